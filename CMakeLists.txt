@@ -1,0 +1,36 @@
+# gmp: Global Modal Parametrization for real-time flexible multibody simulation.
+#
+# The folders are the layers of the pipeline; a lower layer never includes an upper one:
+#   common/     the FE model, the input schema and parser, the integrator coefficients (no MPI)
+#   reference/  gmp-fom, the full-order DAE reference solver (common + Eigen)
+#   builder/    gmp-build, the MPI/PETSc/SLEPc database builder          (later issue)
+#   runtime/    libgmp_runtime and gmp-sim, Eigen and serial HDF5 only   (later issue)
+cmake_minimum_required(VERSION 3.25)
+project(gmp VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(GMP_BUILD_TESTS "Build the test suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(toml11 3.7 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(common)
+add_subdirectory(reference)
+
+if(GMP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,45 @@
+# Sourced by the jobs: installs the Debian 12 packages the project needs (idempotent), and
+# configures and builds the project in build/ (Release). Usage: source jobs/setup.sh; gmp_setup
+set -euo pipefail
+
+GMP_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+GMP_BUILD=${GMP_BUILD:-$GMP_ROOT/build}
+
+# Open MPI refuses to run as root without these; the builder's jobs and tests run as root here.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+
+GMP_PACKAGES=(
+  cmake g++ make pkg-config
+  libeigen3-dev libtoml11-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libhdf5-dev libhdf5-openmpi-dev hdf5-tools
+  libopenmpi-dev openmpi-bin petsc-dev slepc-dev
+  python3 python3-numpy python3-matplotlib
+)
+
+gmp_install_packages() {
+  local missing=()
+  for p in "${GMP_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "gmp: installing ${missing[*]}"
+    local sudo=""
+    [[ $(id -u) -ne 0 ]] && sudo=sudo
+    $sudo apt-get update -q
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y --no-install-recommends "${missing[@]}"
+  fi
+}
+
+# Debian's interpreter, which has python3-matplotlib (another python3 may come first on PATH).
+GMP_PYTHON=/usr/bin/python3
+
+gmp_build() {
+  cmake -S "$GMP_ROOT" -B "$GMP_BUILD" -DCMAKE_BUILD_TYPE=Release
+  cmake --build "$GMP_BUILD" -j"$(nproc)"
+}
+
+gmp_setup() {
+  gmp_install_packages
+  gmp_build
+}

@@ -1,0 +1,6 @@
+# The full-order reference: the slider beam's index-3 DAE solved with generalized-α.
+add_library(gmp_reference STATIC dae_solver.cpp fom.cpp)
+target_link_libraries(gmp_reference PUBLIC gmp_common)
+
+add_executable(gmp-fom gmp_fom.cpp)
+target_link_libraries(gmp-fom PRIVATE gmp_reference CLI11::CLI11)

@@ -1,0 +1,111 @@
+#include "reference/dae_solver.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "common/error.hpp"
+
+namespace gmp {
+
+GeneralizedAlphaDae::GeneralizedAlphaDae(const DaeModel& model, const GeneralizedAlpha& coeffs,
+                                         double h, const NewtonOptions& options)
+    : model_(model), c_(coeffs), h_(h), opt_(options) {
+  GMP_VERIFY(h > 0 && std::isfinite(h), "the time step must be positive, got " << h);
+  beta_p_ = c_.beta_prime(h);
+  gamma_p_ = c_.gamma_prime(h);
+}
+
+void GeneralizedAlphaDae::assemble_saddle(const Eigen::SparseMatrix<double>& top_left,
+                                          double scale) {
+  // A = [[top_left * scale, Bᵀ], [B, 0]]
+  const int n = model_.n_dof(), m = model_.n_constraints();
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(top_left.nonZeros() + 2 * B_.nonZeros() + m);
+  for (int k = 0; k < top_left.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(top_left, k); it; ++it)
+      t.emplace_back(it.row(), it.col(), scale * it.value());
+  for (int k = 0; k < B_.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(B_, k); it; ++it) {
+      t.emplace_back(n + it.row(), it.col(), it.value());
+      t.emplace_back(it.col(), n + it.row(), it.value());
+    }
+  A_.resize(n + m, n + m);
+  A_.setFromTriplets(t.begin(), t.end());
+  lu_.compute(A_);
+  GMP_VERIFY(lu_.info() == Eigen::Success,
+             "the iteration matrix is singular (are the constraints independent?): "
+                 << lu_.lastErrorMessage());
+}
+
+DaeState GeneralizedAlphaDae::initialize(double t0, const Eigen::VectorXd& q0,
+                                         const Eigen::VectorXd& v0) {
+  const int n = model_.n_dof(), m = model_.n_constraints();
+  GMP_VERIFY(q0.size() == n && v0.size() == n, "initial state has the wrong size");
+  DaeState s;
+  s.t = t0;
+  s.q = q0;
+  s.v = v0;
+  // [[M, Bᵀ], [B, 0]] [q̈; λ] = [−r(q, q̇, 0); −c]
+  Eigen::SparseMatrix<double> M;
+  model_.mass(t0, q0, M);
+  model_.constraint_jacobian(t0, q0, B_);
+  assemble_saddle(M, 1.0);
+  Eigen::VectorXd r, c;
+  model_.residual(t0, q0, v0, Eigen::VectorXd::Zero(n), r);
+  model_.constraint_acceleration_terms(t0, q0, v0, c);
+  Eigen::VectorXd rhs(n + m);
+  rhs << -r, -c;
+  const Eigen::VectorXd x = lu_.solve(rhs);
+  s.qdd = x.head(n);
+  s.lambda = x.tail(m);
+  s.a = s.qdd;
+  return s;
+}
+
+int GeneralizedAlphaDae::step(DaeState& s) {
+  const int n = model_.n_dof(), m = model_.n_constraints();
+  const double h = h_, t1 = s.t + h;
+  // Predictor: q̈_{n+1} = 0, a and q, q̇ from the recurrences.
+  const Eigen::VectorXd a1_pred = (c_.alpha_f * s.qdd - c_.alpha_m * s.a) / (1.0 - c_.alpha_m);
+  Eigen::VectorXd q = s.q + h * s.v + h * h * (0.5 - c_.beta) * s.a + h * h * c_.beta * a1_pred;
+  Eigen::VectorXd v = s.v + h * (1.0 - c_.gamma) * s.a + h * c_.gamma * a1_pred;
+  Eigen::VectorXd qdd = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd lambda = s.lambda;
+
+  rhs_.resize(n + m);
+  for (int it = 0;; ++it) {
+    model_.residual(t1, q, v, qdd, r_);
+    model_.constraints(t1, q, phi_);
+    model_.constraint_jacobian(t1, q, B_);
+    r_ += B_.transpose() * lambda;
+    const double res = r_.lpNorm<Eigen::Infinity>(), con = phi_.lpNorm<Eigen::Infinity>();
+    GMP_VERIFY(std::isfinite(res) && std::isfinite(con),
+               "Newton diverged at t = " << t1 << " (non-finite residual)");
+    if (res < opt_.tol_residual && con < opt_.tol_constraint) {
+      last_residual_ = res;
+      last_constraint_ = con;
+      s.a = ((1.0 - c_.alpha_f) * qdd + c_.alpha_f * s.qdd - c_.alpha_m * s.a) / (1.0 - c_.alpha_m);
+      s.t = t1;
+      s.q = std::move(q);
+      s.v = std::move(v);
+      s.qdd = std::move(qdd);
+      s.lambda = std::move(lambda);
+      return it;
+    }
+    GMP_VERIFY(it < opt_.max_iterations,
+               "Newton did not converge at t = " << t1 << " s within " << opt_.max_iterations
+                                                 << " iterations: |residual| = " << res
+                                                 << ", |constraints| = " << con);
+    model_.iteration_matrix(t1, q, v, qdd, beta_p_, gamma_p_, S_);
+    model_.add_constraint_hessian(t1, q, lambda, S_);
+    assemble_saddle(S_, 1.0 / beta_p_);
+    rhs_ << -r_ / beta_p_, -phi_;
+    dx_ = lu_.solve(rhs_);
+    q += dx_.head(n);
+    v += gamma_p_ * dx_.head(n);
+    qdd += beta_p_ * dx_.head(n);
+    lambda += beta_p_ * dx_.tail(m);
+  }
+}
+
+}  // namespace gmp

@@ -1,0 +1,30 @@
+// The full-order simulation of an input's scenario, shared by gmp-fom, the tests and benchmarks.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "common/input.hpp"
+#include "reference/dae_solver.hpp"
+
+namespace gmp {
+
+struct FomSummary {
+  long steps = 0;           ///< time steps taken
+  long newton = 0;          ///< Newton iterations (linear solves) in all
+  double max_phi = 0.0;     ///< max over the steps of ‖Φ‖∞ at convergence
+  double seconds = 0.0;     ///< wall time
+};
+
+/// Number of fixed steps h that reach t_end (rounded up to whole steps).
+inline long step_count(double t_end, double h) { return static_cast<long>(std::ceil(t_end / h - 1e-9)); }
+
+/// Integrates the slider beam DAE of `in` from rest at t = 0 up to t_end (rounded up to whole
+/// steps of [integrator] step). Calls `on_step(state, tip_w_dof)` at t = 0 and after every step.
+/// Progress goes to `progress` (nullptr: silent). @throws gmp::Error if Newton fails.
+FomSummary simulate_fom(const Input& in, double t_end,
+                        const std::function<void(const DaeState&, int)>& on_step,
+                        std::FILE* progress = nullptr);
+
+}  // namespace gmp

@@ -1,0 +1,53 @@
+// The slider beam of slider_beam.md as a DaeModel: the beam's material DOFs q with the
+// rheonomic slider constraint Φ(q, t) = B(θ(t)) q = 0 and the tip load F(t).
+//
+//   M q̈ + K q + B(θ(t))ᵀ λ = F(t) e_tip,   B(θ(t)) q = 0.
+#pragma once
+
+#include "common/beam_model.hpp"
+#include "common/input.hpp"
+#include "reference/dae_solver.hpp"
+
+namespace gmp {
+
+class SliderBeamDae : public DaeModel {
+ public:
+  /// Does not take ownership of the beam, which must outlive the model.
+  SliderBeamDae(const HermiteBeam& beam, const HarmonicMotion& motion, const SmoothedStepLoad& load)
+      : beam_(beam), motion_(motion), load_(load), f_tip_(beam.tip_load()) {}
+
+  int n_dof() const override { return beam_.n_dof(); }
+  int n_constraints() const override { return 2; }
+
+  void residual(double t, const Vector& q, const Vector&, const Vector& a, Vector& r) const override {
+    r = beam_.mass() * a + beam_.stiffness() * q - load_(t) * f_tip_;
+  }
+  void iteration_matrix(double, const Vector&, const Vector&, const Vector&, double beta_p, double,
+                        Sparse& S) const override {
+    S = beta_p * beam_.mass() + beam_.stiffness();
+  }
+  void mass(double, const Vector&, Sparse& M) const override { M = beam_.mass(); }
+  void constraints(double t, const Vector& q, Vector& phi) const override {
+    const SliderRows s = beam_.slider_rows(motion_.theta(t));
+    phi = s.B * q.segment<4>(s.first_dof);
+  }
+  void constraint_jacobian(double t, const Vector&, Sparse& B) const override {
+    B = beam_.slider_constraint(motion_.theta(t));
+  }
+  void constraint_acceleration_terms(double t, const Vector& q, const Vector& v,
+                                     Vector& c) const override {
+    // d²/dt² [B(θ) q] = B q̈ + 2 θ̇ B,θ q̇ + (θ̈ B,θ + θ̇² B,θθ) q
+    const SliderRows s = beam_.slider_rows(motion_.theta(t));
+    const double td = motion_.theta_dot(t), tdd = motion_.theta_ddot(t);
+    const Eigen::Vector4d qe = q.segment<4>(s.first_dof), ve = v.segment<4>(s.first_dof);
+    c = 2.0 * td * s.B_theta * ve + (tdd * s.B_theta + td * td * s.B_theta2) * qe;
+  }
+
+ private:
+  const HermiteBeam& beam_;
+  HarmonicMotion motion_;
+  SmoothedStepLoad load_;
+  Eigen::VectorXd f_tip_;
+};
+
+}  // namespace gmp

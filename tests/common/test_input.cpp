@@ -1,0 +1,170 @@
+// The input files: the shipped inputs parse to the case's numbers, and a table of malformed
+// files each fails with a message naming the file, the line and the key.
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "common/error.hpp"
+#include "common/input.hpp"
+
+namespace gmp {
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::ostringstream os;
+  os << f.rdbuf();
+  return os.str();
+}
+
+const std::string kDefault = std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_1eig_1static.toml";
+
+TEST(Input, ShippedInputsCarryTheCaseNumbers) {
+  const Input in = read_input(kDefault);
+  EXPECT_EQ(in.beam.length, 0.53);
+  EXPECT_EQ(in.beam.elements, 30);
+  EXPECT_EQ(in.beam.area, 4.53e-4);
+  EXPECT_EQ(in.beam.inertia, 1.427e-8);
+  EXPECT_EQ(in.beam.density, 7800.0);
+  EXPECT_EQ(in.beam.youngs_modulus, 210e9);
+  EXPECT_EQ(in.theta_min, 0.15);
+  EXPECT_EQ(in.theta_max, 0.25);
+  EXPECT_EQ(in.motion.mean, 0.20);
+  EXPECT_EQ(in.motion.amplitude, 0.04);
+  EXPECT_EQ(in.motion.frequency, 10.0);
+  EXPECT_EQ(in.load.amplitude, 1.0);
+  EXPECT_EQ(in.load.rise_time, 0.2);
+  EXPECT_EQ(in.reduction.eigenmodes, 1);
+  EXPECT_EQ(in.reduction.static_modes, std::vector<std::string>{"tip"});
+  EXPECT_EQ(in.reduction.grid_points, 101);
+  EXPECT_EQ(in.integrator.rho_inf, 0.95);
+  EXPECT_EQ(in.integrator.step, 2e-5);
+  EXPECT_EQ(in.integrator.t_end, 0.3);
+  EXPECT_EQ(in.text, slurp(kDefault));
+
+  const Input a = read_input(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_1eig.toml");
+  EXPECT_EQ(a.reduction.eigenmodes, 1);
+  EXPECT_TRUE(a.reduction.static_modes.empty());
+  const Input b = read_input(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_2eig.toml");
+  EXPECT_EQ(b.reduction.eigenmodes, 2);
+  EXPECT_TRUE(b.reduction.static_modes.empty());
+}
+
+TEST(Input, IntegersAreAcceptedForRealKeysAndAThresholdForEigenmodes) {
+  std::string t = slurp(kDefault);
+  t.replace(t.find("length = 0.53"), 13, "length = 1");
+  t.replace(t.find("eigenmodes = 1"), 14, "eigen_frequency_max = 2000.0");
+  const Input in = parse_input(t, "x.toml");
+  EXPECT_EQ(in.beam.length, 1.0);
+  EXPECT_EQ(in.reduction.eigenmodes, -1);
+  EXPECT_EQ(in.reduction.eigen_frequency_max, 2000.0);
+}
+
+struct BadCase {
+  const char* name;
+  const char* find;     // text of the valid file to replace ...
+  const char* replace;  // ... by this
+  const char* key;      // the message must name this key
+  const char* line_of;  // ... and the line holding this text (nullptr: no line to name)
+};
+
+// Each row breaks one thing in the valid default input.
+const BadCase kBad[] = {
+    {"syntax_error", "length = 0.53", "length = = 0.53", "length", "length = = 0.53"},
+    {"string_for_integer", "elements = 30", "elements = \"30\"", "beam.elements", "elements ="},
+    {"real_for_integer", "elements = 30", "elements = 30.0", "beam.elements", "elements ="},
+    {"zero_elements", "elements = 30", "elements = 0", "beam.elements", "elements ="},
+    {"negative_length", "length = 0.53", "length = -0.53", "beam.length", "length ="},
+    {"zero_area", "area = 4.53e-4", "area = 0.0", "beam.area", "area ="},
+    {"string_inertia", "inertia = 1.427e-8", "inertia = \"big\"", "beam.inertia", "inertia ="},
+    {"nan_density", "density = 7800.0", "density = nan", "beam.density", "density ="},
+    {"zero_modulus", "youngs_modulus = 210e9", "youngs_modulus = 0", "beam.youngs_modulus",
+     "youngs_modulus ="},
+    {"unknown_key", "elements = 30", "elements = 30\nlenght = 0.5", "beam.lenght", "lenght ="},
+    {"unknown_section", "[slider]", "[slidr]", "slidr", "[slidr]"},
+    {"missing_key", "inertia = 1.427e-8", "", "beam.inertia", "[beam]"},
+    {"missing_section", "[load]                   # tip force F0 (1 - cos(pi t / rise_time)) / 2, then F0\ntype = \"smoothed_step\"\namplitude = 1.0          # N\nrise_time = 0.2          # s\n",
+     "", "[load]", nullptr},
+    {"key_as_section", "[integrator]\nrho_inf = 0.95\nstep = 2e-5              # s\nt_end = 0.3              # s\n",
+     "integrator = 1\n", "integrator", "integrator = 1"},
+    {"theta_min_above_max", "theta_min = 0.15", "theta_min = 0.3", "slider.theta_max", "theta_max ="},
+    {"theta_min_outside_beam", "theta_min = 0.15", "theta_min = 0.0", "slider.theta_min",
+     "theta_min ="},
+    {"theta_max_outside_beam", "theta_max = 0.25", "theta_max = 0.6", "slider.theta_max",
+     "theta_max ="},
+    {"motion_leaves_range", "amplitude = 0.04", "amplitude = 0.06", "motion.mean", "mean ="},
+    {"motion_type", "type = \"harmonic\"", "type = \"linear\"", "motion.type", "type = \"linear\""},
+    {"negative_frequency", "frequency = 10.0", "frequency = -10.0", "motion.frequency",
+     "frequency ="},
+    {"load_type", "type = \"smoothed_step\"", "type = \"step\"", "load.type", "type = \"step\""},
+    {"zero_rise_time", "rise_time = 0.2", "rise_time = 0.0", "load.rise_time", "rise_time ="},
+    {"one_grid_point", "grid_points = 101", "grid_points = 1", "reduction.grid_points",
+     "grid_points ="},
+    {"real_grid_points", "grid_points = 101", "grid_points = 10.5", "reduction.grid_points",
+     "grid_points ="},
+    {"negative_eigenmodes", "eigenmodes = 1", "eigenmodes = -1", "reduction.eigenmodes",
+     "eigenmodes ="},
+    {"unknown_static_mode", "static_modes = [\"tip\"]", "static_modes = [\"root\"]",
+     "reduction.static_modes", "static_modes ="},
+    {"static_modes_not_array", "static_modes = [\"tip\"]", "static_modes = \"tip\"",
+     "reduction.static_modes", "static_modes ="},
+    {"empty_mode_set", "eigenmodes = 1           # eigenmodes of the loaded part\nstatic_modes = [\"tip\"]",
+     "eigenmodes = 0\nstatic_modes = []", "reduction.static_modes", "static_modes ="},
+    {"count_and_threshold", "grid_points = 101", "grid_points = 101\neigen_frequency_max = 900.0",
+     "reduction.eigen_frequency_max", "eigen_frequency_max ="},
+    {"rho_inf_above_one", "rho_inf = 0.95", "rho_inf = 1.5", "integrator.rho_inf", "rho_inf ="},
+    {"rho_inf_negative", "rho_inf = 0.95", "rho_inf = -0.1", "integrator.rho_inf", "rho_inf ="},
+    {"zero_step", "step = 2e-5", "step = 0.0", "integrator.step", "step ="},
+    {"negative_step", "step = 2e-5", "step = -2e-5", "integrator.step", "step ="},
+    {"zero_t_end", "t_end = 0.3", "t_end = 0", "integrator.t_end", "t_end ="},
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, FailsNamingFileLineAndKey) {
+  const BadCase& c = GetParam();
+  std::string text = slurp(kDefault);
+  const size_t at = text.find(c.find);
+  ASSERT_NE(at, std::string::npos) << "test table out of date: " << c.find;
+  text.replace(at, std::string(c.find).size(), c.replace);
+  std::string msg;
+  try {
+    parse_input(text, "bad.toml");
+    FAIL() << "accepted a malformed input: " << c.name;
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find(c.key), std::string::npos) << msg;
+  EXPECT_NE(msg.find("bad.toml"), std::string::npos) << msg;
+  if (c.line_of) {
+    const size_t pos = text.find(c.line_of);
+    ASSERT_NE(pos, std::string::npos);
+    const long line = 1 + std::count(text.begin(), text.begin() + pos, '\n');
+    const bool named = msg.find("bad.toml:" + std::to_string(line) + ":") != std::string::npos ||
+                       msg.find("bad.toml:" + std::to_string(line) + "\n") != std::string::npos ||
+                       msg.find(" " + std::to_string(line) + " | ") != std::string::npos;
+    EXPECT_TRUE(named) << "line " << line << " not named in: " << msg;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Table, BadInput, ::testing::ValuesIn(kBad),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Input, MissingEmptyAndDirectoryInputsAreRefused) {
+  EXPECT_THROW(read_input("/nonexistent/input.toml"), InputError);
+  EXPECT_THROW(read_input(GMP_SOURCE_DIR), InputError);
+  const std::string empty = ::testing::TempDir() + "/empty.toml";
+  std::ofstream(empty).close();
+  try {
+    read_input(empty);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("empty"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace gmp

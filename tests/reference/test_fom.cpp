@@ -1,0 +1,124 @@
+// gmp-fom on the default case: the constraints hold at every step, the steady response follows
+// the quasi-static closed form F (L − θ)³ / (3 EI); and the executable's contract on bad input
+// (exit code 2, a message naming the key, no output file).
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "common/input.hpp"
+#include "reference/fom.hpp"
+
+namespace gmp {
+namespace {
+
+const std::string kInput = std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_1eig_1static.toml";
+const std::string kFom = std::string(GMP_BIN_DIR) + "/gmp-fom";
+
+TEST(Fom, DefaultCaseKeepsConstraintsAndFollowsTheQuasiStaticDeflection) {
+  const Input in = read_input(kInput);
+  const double EI = in.beam.youngs_modulus * in.beam.inertia;
+  double worst_phi = 0.0, worst_rel = 0.0;
+  long rows = 0;
+  const FomSummary sum = simulate_fom(in, in.integrator.t_end, [&](const DaeState& s, int tip) {
+    ++rows;
+    if (s.t >= 0.2) {
+      const double ell = in.beam.length - in.motion.theta(s.t);
+      const double quasi_static = in.load.amplitude * ell * ell * ell / (3 * EI);
+      worst_rel = std::max(worst_rel, std::abs(s.q(tip) - quasi_static) / quasi_static);
+    }
+  });
+  worst_phi = sum.max_phi;
+  EXPECT_EQ(sum.steps, 15000);
+  EXPECT_EQ(rows, 15001);
+  EXPECT_LT(worst_phi, 1e-10);
+  EXPECT_LT(worst_rel, 0.06);
+  EXPECT_GE(sum.newton, sum.steps);
+}
+
+struct ExecResult {
+  int code;
+  std::string output;
+};
+
+ExecResult run(const std::string& args) {
+  const std::string cmd = kFom + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+std::string temp_file(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(FomExecutable, WritesTheCsvOfAShortRun) {
+  const std::string out = ::testing::TempDir() + "/fom_short.csv";
+  std::remove(out.c_str());
+  const ExecResult r = run(kInput + " -o " + out + " --t-end 0.001");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("steps 50"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("max |Phi|"), std::string::npos) << r.output;
+  std::ifstream f(out);
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "t,tip_w");
+  long rows = 0;
+  double t = 0, w = 0;
+  while (std::getline(f, line)) {
+    ++rows;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf", &t, &w), 2) << line;
+  }
+  EXPECT_EQ(rows, 51);
+  EXPECT_NEAR(t, 0.001, 1e-15);
+}
+
+TEST(FomExecutable, BadInputExitsWithTwoNamesTheKeyAndWritesNothing) {
+  std::ifstream f(kInput);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string bad = ss.str();
+  bad.replace(bad.find("rho_inf = 0.95"), 14, "rho_inf = 1.5");
+  const std::string bad_path = temp_file("bad_rho.toml", bad);
+  const std::string empty_path = temp_file("empty.toml", "");
+  const std::string syntax_path = temp_file("syntax.toml", "[beam\nlength = 0.53\n");
+  const std::string out = ::testing::TempDir() + "/fom_bad.csv";
+  struct Case {
+    std::string args, expect;
+  };
+  const Case cases[] = {
+      {bad_path + " -o " + out, "integrator.rho_inf"},
+      {empty_path + " -o " + out, "empty"},
+      {syntax_path + " -o " + out, "syntax"},
+      {"/nonexistent/input.toml -o " + out, "does not exist"},
+      {std::string(GMP_SOURCE_DIR) + " -o " + out, "directory"},
+      {kInput + " -o /nonexistent/folder/out.csv", "/nonexistent/folder/out.csv"},
+      {kInput + " -o " + out + " --t-end -1", "--t-end"},
+      {kInput, "--output"},
+  };
+  for (const Case& c : cases) {
+    std::remove(out.c_str());
+    const ExecResult r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_FALSE(exists(out)) << c.args;
+  }
+}
+
+}  // namespace
+}  // namespace gmp
