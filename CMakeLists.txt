@@ -6,7 +6,7 @@
 #   builder/    gmp-build, the MPI/PETSc/SLEPc database builder          (later issue)
 #   runtime/    libgmp_runtime and gmp-sim, Eigen and serial HDF5 only   (later issue)
 cmake_minimum_required(VERSION 3.25)
-project(gmp VERSION 0.1.0 LANGUAGES CXX)
+project(gmp VERSION 0.1.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -29,6 +29,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 
 add_subdirectory(common)
 add_subdirectory(reference)
+add_subdirectory(builder)
 
 if(GMP_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,13 @@
+# The database builder: MPI, PETSc, SLEPc and parallel HDF5 (Debian's hdf5-openmpi).
+find_package(MPI REQUIRED COMPONENTS C CXX)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc>=3.18)
+pkg_check_modules(SLEPC REQUIRED IMPORTED_TARGET SLEPc>=3.18)
+pkg_check_modules(HDF5_MPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
+
+add_library(gmp_builder STATIC mode_set.cpp point_solver.cpp database_writer.cpp)
+target_link_libraries(gmp_builder PUBLIC gmp_common PkgConfig::SLEPC PkgConfig::PETSC
+                                         PkgConfig::HDF5_MPI MPI::MPI_CXX MPI::MPI_C)
+
+add_executable(gmp-build gmp_build.cpp)
+target_link_libraries(gmp-build PRIVATE gmp_builder)

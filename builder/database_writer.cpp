@@ -1,0 +1,147 @@
+#include "builder/database_writer.hpp"
+
+#include <hdf5.h>
+
+#include <functional>
+
+#include "common/database_schema.hpp"
+#include "common/error.hpp"
+
+namespace gmp {
+
+namespace {
+
+/// An HDF5 identifier closed on scope exit.
+class Handle {
+ public:
+  Handle(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
+    GMP_VERIFY(id >= 0, "HDF5: " << what << " failed");
+  }
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  operator hid_t() const { return id_; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+void check(herr_t status, const std::string& what) { GMP_VERIFY(status >= 0, "HDF5: " << what << " failed"); }
+
+void string_attribute(hid_t obj, const char* name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  check(H5Tset_size(type, value.size() + 1), "H5Tset_size");
+  check(H5Tset_strpad(type, H5T_STR_NULLTERM), "H5Tset_strpad");
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  Handle attr(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+              std::string("attribute ") + name);
+  check(H5Awrite(attr, type, value.c_str()), std::string("writing attribute ") + name);
+}
+
+template <class T>
+void scalar_attribute(hid_t obj, const char* name, hid_t type, T value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  Handle attr(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+              std::string("attribute ") + name);
+  check(H5Awrite(attr, type, &value), std::string("writing attribute ") + name);
+}
+
+/// One dataset of shape [n_points × dims...]: this rank writes rows [first, first + count).
+void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, hsize_t first,
+                   hsize_t count, bool writes, const char* units,
+                   const std::function<void(std::vector<double>&)>& fill) {
+  Handle space(H5Screate_simple(dims.size(), dims.data(), nullptr), H5Sclose, name);
+  Handle dset(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+              H5Dclose, std::string("creating ") + name);
+  string_attribute(dset, db::kAttrUnits, units);
+  std::vector<hsize_t> start(dims.size(), 0), cnt = dims;
+  start[0] = first;
+  cnt[0] = writes ? count : 0;
+  std::vector<double> buf;
+  if (writes && count > 0) {
+    fill(buf);
+    check(H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, cnt.data(), nullptr),
+          std::string("selecting ") + name);
+  } else {
+    check(H5Sselect_none(space), "H5Sselect_none");
+    cnt[0] = 0;
+  }
+  Handle mem(H5Screate_simple(cnt.size(), cnt.data(), nullptr), H5Sclose, "memory space");
+  if (!(writes && count > 0)) check(H5Sselect_none(mem), "H5Sselect_none");
+  Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "transfer property list");
+  check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio");
+  const double dummy = 0.0;
+  check(H5Dwrite(dset, H5T_NATIVE_DOUBLE, mem, space, dxpl, buf.empty() ? &dummy : buf.data()),
+        std::string("writing ") + name);
+}
+
+/// Row-major copy of per-point matrices selected by `get`.
+std::function<void(std::vector<double>&)> rows_of(
+    const std::vector<PointRecord>& recs, const std::function<Eigen::MatrixXd(const PointRecord&)>& get) {
+  return [&recs, get](std::vector<double>& buf) {
+    for (const PointRecord& r : recs) {
+      const Eigen::MatrixXd m = get(r);
+      for (int i = 0; i < m.rows(); ++i)
+        for (int j = 0; j < m.cols(); ++j) buf.push_back(m(i, j));
+    }
+  };
+}
+
+}  // namespace
+
+void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& h, int first,
+                    const std::vector<PointRecord>& recs, bool writes) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors come back as status codes, with our message
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
+  check(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL), "H5Pset_fapl_mpio");
+  check(H5Pset_all_coll_metadata_ops(fapl, true), "H5Pset_all_coll_metadata_ops");
+  check(H5Pset_coll_metadata_write(fapl, true), "H5Pset_coll_metadata_write");
+  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
+              "creating " + path);
+
+  string_attribute(file, db::kAttrFormat, db::kFormat);
+  scalar_attribute(file, db::kAttrVersion, H5T_NATIVE_INT, db::kVersion);
+  string_attribute(file, db::kAttrInput, h.input_text);
+  string_attribute(file, db::kAttrModeSet, h.mode_set);
+  scalar_attribute(file, db::kAttrNDof, H5T_NATIVE_INT, h.n_dof);
+  scalar_attribute(file, db::kAttrNModes, H5T_NATIVE_INT, h.n_modes);
+  scalar_attribute(file, db::kAttrRanks, H5T_NATIVE_INT, h.ranks);
+  scalar_attribute(file, db::kAttrRanksPerPoint, H5T_NATIVE_INT, h.ranks_per_point);
+  scalar_attribute(file, db::kAttrBuildSeconds, H5T_NATIVE_DOUBLE, h.build_seconds);
+  Handle g1(H5Gcreate2(file, db::kGroupReduced, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+            db::kGroupReduced);
+  Handle g2(H5Gcreate2(file, db::kGroupModes, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+            db::kGroupModes);
+
+  const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof, c = recs.size(), f = first;
+  const char* modal = "SI in modal coordinates (eigenmodes mass-normalized, static modes unit DOF displacement)";
+  using R = const PointRecord&;
+  write_dataset(file, db::kTheta, {N}, f, c, writes, "m",
+                rows_of(recs, [](R r) { return Eigen::MatrixXd::Constant(1, 1, r.theta); }));
+  write_dataset(file, db::kMass, {N, nd, nd}, f, c, writes, modal, rows_of(recs, [](R r) { return r.M; }));
+  write_dataset(file, db::kStiffness, {N, nd, nd}, f, c, writes, modal, rows_of(recs, [](R r) { return r.K; }));
+  write_dataset(file, db::kG1, {N, nd, nd}, f, c, writes, "modal per m", rows_of(recs, [](R r) { return r.G1; }));
+  write_dataset(file, db::kH, {N, nd, nd}, f, c, writes, "modal per m^2", rows_of(recs, [](R r) { return r.H; }));
+  write_dataset(file, db::kLoad, {N, nd}, f, c, writes, "modal per N",
+                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.load.transpose()); }));
+  write_dataset(file, db::kOutput, {N, hsize_t(h.n_out), nd}, f, c, writes, "m per modal unit",
+                rows_of(recs, [](R r) { return r.output; }));
+  write_dataset(file, db::kPsi, {N, n, nd}, f, c, writes, "DOF units per modal unit",
+                rows_of(recs, [](R r) { return r.psi; }));
+  write_dataset(file, db::kPsiTheta, {N, n, nd}, f, c, writes, "DOF units per modal unit per m",
+                rows_of(recs, [](R r) { return r.psi_theta; }));
+  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, f, c, writes, "Hz",
+                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.frequency_hz.transpose()); }));
+  write_dataset(file, db::kLoadedFraction, {N, nd}, f, c, writes, "1",
+                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.loaded_fraction.transpose()); }));
+  write_dataset(file, db::kRotation, {N, nd}, f, c, writes, "1",
+                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.rotation.transpose()); }));
+  write_dataset(file, db::kMac, {N, nd}, f, c, writes, "1",
+                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.mac.transpose()); }));
+  check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
+}
+
+}  // namespace gmp

@@ -1,0 +1,39 @@
+// Writes the GMP database (common/database_schema.hpp) collectively from all ranks with parallel
+// HDF5: one file, each writing rank its own hyperslab of contiguous grid points, collective
+// metadata and transfers (the pattern of libROM's HDFDatabaseMPIO).
+#pragma once
+
+#include <mpi.h>
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace gmp {
+
+/// Everything the database holds for one grid point.
+struct PointRecord {
+  double theta = 0.0;
+  Eigen::MatrixXd M, K, G1, H;      ///< nδ × nδ
+  Eigen::VectorXd load;             ///< nδ
+  Eigen::MatrixXd output;           ///< n_out × nδ
+  Eigen::MatrixXd psi, psi_theta;   ///< n × nδ
+  Eigen::VectorXd frequency_hz;     ///< n_freq
+  Eigen::VectorXd loaded_fraction, rotation, mac;  ///< nδ
+};
+
+struct DatabaseHeader {
+  std::string input_text, mode_set;
+  int n_dof = 0, n_modes = 0, n_out = 1, n_freq = 0, n_points = 0;
+  int ranks = 1, ranks_per_point = 1;
+  double build_seconds = 0.0;
+};
+
+/// Collective on `comm`. Ranks with `writes` = true contribute `records` for the points
+/// [first, first + records.size()); the others join with an empty selection.
+/// @throws gmp::Error on any HDF5 failure (the caller removes the file).
+void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& header,
+                    int first, const std::vector<PointRecord>& records, bool writes);
+
+}  // namespace gmp

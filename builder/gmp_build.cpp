@@ -1,0 +1,388 @@
+// gmp-build: the distributed GMP database builder.
+//
+// For every point of a uniform θ grid it computes the configuration-dependent mode set (the
+// lowest eigenmodes of the loaded part with the slider clamped, plus static constraint modes),
+// its analytic θ-sensitivity, and the projected matrices of the reduced model, and writes them
+// all into one HDF5 database, collectively from all ranks (schema: common/database_schema.hpp).
+//
+// Usage:
+//   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N]
+//          [--ranks-per-point K] [--force] [PETSc/SLEPc options: -log_view, -eps_*, -st_*, ...]
+// Sample runs:
+//   mpirun -np 2 build/bin/gmp-build inputs/slider_beam_1eig_1static.toml -o db.h5
+//   mpirun -np 2 build/bin/gmp-build inputs/slider_beam_2eig.toml -o db.h5 --ranks-per-point 2
+//
+// The P ranks form P/K groups of K ranks; each group owns a contiguous block of grid points and
+// solves each of them with PETSc objects distributed over the group. Any P and K (K dividing P,
+// more ranks than points included) give the same database. The file is written under a
+// temporary name in the target folder and renamed only when every rank has succeeded; an
+// existing database is kept unless --force is given. Exit codes: 0 success, 1 a computation or
+// I/O failed (the failing rank's message is printed), 2 bad input or command line.
+#include <slepceps.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "builder/database_writer.hpp"
+#include "builder/mode_set.hpp"
+#include "builder/petsc_check.hpp"
+#include "builder/point_solver.hpp"
+#include "common/beam_model.hpp"
+#include "common/error.hpp"
+#include "common/input.hpp"
+#include "common/progress.hpp"
+
+namespace {
+
+const char kHelp[] =
+    "gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--ranks-per-point K] [--force]\n"
+    "  builds the GMP database of INPUT.toml; PETSc/SLEPc options (-eps_*, -st_*, -log_view,\n"
+    "  -options_file) pass through.\n";
+
+struct Options {
+  std::string input, output;
+  int grid_points = 0;  // 0: from the input
+  int ranks_per_point = 1;
+  bool force = false, help = false;
+};
+
+/// Our options; everything else starting with '-' belongs to PETSc (which parsed argv already).
+Options parse_options(int argc, char** argv) {
+  Options o;
+  auto integer = [&](int& i, const char* name) {
+    if (i + 1 >= argc) throw gmp::InputError(std::string(name) + ": missing value");
+    char* end = nullptr;
+    const long v = std::strtol(argv[++i], &end, 10);
+    if (*end || v < 1 || v > 100000000)
+      throw gmp::InputError(std::string(name) + ": must be a positive integer, got '" + argv[i] + "'");
+    return static_cast<int>(v);
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-o" || a == "--output") {
+      if (i + 1 >= argc) throw gmp::InputError(a + ": missing value");
+      o.output = argv[++i];
+    } else if (a == "--grid-points") {
+      o.grid_points = integer(i, "--grid-points");
+      if (o.grid_points < 2) throw gmp::InputError("--grid-points: must be >= 2");
+    } else if (a == "--ranks-per-point") {
+      o.ranks_per_point = integer(i, "--ranks-per-point");
+    } else if (a == "--force") {
+      o.force = true;
+    } else if (a == "-h" || a == "--help") {
+      o.help = true;
+    } else if (a.size() > 1 && a[0] == '-') {
+      if (i + 1 < argc && argv[i + 1][0] != '-') ++i;  // a PETSc option and its value
+    } else if (o.input.empty()) {
+      o.input = a;
+    } else {
+      throw gmp::InputError("unexpected argument '" + a + "'");
+    }
+  }
+  if (o.help) return o;
+  if (o.input.empty()) throw gmp::InputError("missing INPUT.toml\n" + std::string(kHelp));
+  if (o.output.empty()) throw gmp::InputError("missing -o DB.h5\n" + std::string(kHelp));
+  return o;
+}
+
+bool exists(const std::string& p) {
+  struct stat st {};
+  return stat(p.c_str(), &st) == 0;
+}
+
+/// Prints the messages of every failing rank on rank 0; true if any rank failed.
+bool any_failed(MPI_Comm comm, const std::string& my_error) {
+  int mine = my_error.empty() ? 0 : 1, any = 0;
+  MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, comm);
+  if (!any) return false;
+  int rank, size;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  const int len = static_cast<int>(my_error.size());
+  std::vector<int> lens(size), offs(size, 0);
+  MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, comm);
+  int total = 0;
+  for (int r = 0; r < size; ++r) {
+    offs[r] = total;
+    total += lens[r];
+  }
+  std::string all(rank == 0 ? total : 0, '\0');
+  MPI_Gatherv(my_error.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0, comm);
+  if (rank == 0)
+    for (int r = 0; r < size; ++r)
+      if (lens[r]) std::fprintf(stderr, "gmp-build: error on rank %d: %s\n", r, all.substr(offs[r], lens[r]).c_str());
+  return true;
+}
+
+/// Mass-weighted MAC of two mode sets, column by column.
+Eigen::VectorXd mac(const gmp::HermiteBeam& beam, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  Eigen::VectorXd m(a.cols());
+  for (int j = 0; j < a.cols(); ++j) {
+    const double ab = a.col(j).dot(beam.mass() * b.col(j));
+    m(j) = ab * ab / (a.col(j).dot(beam.mass() * a.col(j)) * b.col(j).dot(beam.mass() * b.col(j)));
+  }
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // 1. Initialize MPI, PETSc and SLEPc; PETSc errors come back to us as codes.
+  if (SlepcInitialize(&argc, &argv, nullptr, nullptr)) return 1;
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  int rank, size, code = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  const double t_start = MPI_Wtime();
+  std::string tmp_path;
+
+  try {
+    // 2. Options and input (every rank reads the same file and reaches the same verdict).
+    Options opt;
+    gmp::Input in;
+    std::string bad;
+    try {
+      opt = parse_options(argc, argv);
+      if (!opt.help) {
+        in = gmp::read_input(opt.input);
+        if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
+        if (size % opt.ranks_per_point)
+          throw gmp::InputError("--ranks-per-point " + std::to_string(opt.ranks_per_point) +
+                                " does not divide the " + std::to_string(size) + " ranks");
+        if (exists(opt.output) && !opt.force)
+          throw gmp::InputError(opt.output + ": exists; pass --force to replace it");
+        struct stat st {};
+        const std::string dir = opt.output.find('/') == std::string::npos
+                                    ? "." : opt.output.substr(0, opt.output.rfind('/') + (opt.output.rfind('/') == 0));
+        if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(dir.c_str(), W_OK) != 0)
+          throw gmp::InputError(opt.output + ": cannot write into folder '" + dir + "'");
+      }
+    } catch (const gmp::InputError& e) {
+      bad = e.what();
+    }
+    if (!bad.empty()) {
+      if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
+      SlepcFinalize();
+      return 2;
+    }
+    if (opt.help) {
+      if (rank == 0) std::fputs(kHelp, stdout);
+      SlepcFinalize();
+      return 0;
+    }
+
+    const gmp::HermiteBeam beam(in.beam);
+    const int N = in.reduction.grid_points, K = opt.ranks_per_point, groups = size / K;
+    std::vector<int> static_dofs;
+    for (const auto& s : in.reduction.static_modes)
+      if (s == "tip") static_dofs.push_back(beam.tip_w_dof());
+    if (rank == 0)
+      std::fprintf(stderr,
+                   "gmp-build: input %s -> %s\n  beam: %d elements, %d DOFs; theta grid: %d points "
+                   "on [%g, %g] m\n  mode set: %s\n  %d ranks in %d groups of %d\n",
+                   opt.input.c_str(), opt.output.c_str(), in.beam.elements, beam.n_dof(), N,
+                   in.theta_min, in.theta_max,
+                   in.reduction.eigenmodes >= 0
+                       ? gmp::describe_mode_set(in.reduction.eigenmodes, in.reduction.static_modes).c_str()
+                       : ("loaded eigenmodes below " + std::to_string(in.reduction.eigen_frequency_max) + " Hz").c_str(),
+                   size, groups, K);
+
+    // 3. Groups of K ranks, each with a contiguous block of grid points.
+    MPI_Comm group;
+    MPI_Comm_split(PETSC_COMM_WORLD, rank / K, rank, &group);
+    int grank;
+    MPI_Comm_rank(group, &grank);
+    const int g = rank / K;
+    auto block_first = [&](int gg) { return static_cast<int>((static_cast<long>(N) * gg) / groups); };
+    const int p0 = block_first(g), p1 = block_first(g + 1);
+    auto theta_at = [&](int p) {
+      return p == N - 1 ? in.theta_max : in.theta_min + (in.theta_max - in.theta_min) * p / (N - 1);
+    };
+
+    gmp::StageTimes times;
+    std::vector<gmp::PointRecord> recs;
+    std::string err;
+    int k_modes = in.reduction.eigenmodes;
+    gmp::ModeSelection sel;
+    sel.static_dofs = static_dofs;
+    {
+      gmp::PointSolver solver(group, beam, static_dofs);
+      auto mode_set_at = [&](double theta, int k, int* nev_used, gmp::RawModes* raw_out) {
+        sel.eigenmodes = k;
+        int nev = std::min(2 * std::max(k, 1) + 4, beam.n_dof() - 2);
+        for (;;) {
+          gmp::RawModes raw = solver.solve(theta, nev, times);
+          gmp::ModeSet ms = gmp::build_mode_set(beam, theta, raw, sel);
+          const double top = std::sqrt(raw.lambda(nev - 1)) / (2 * M_PI);
+          const bool enough_for_threshold =
+              k > 0 || in.reduction.eigen_frequency_max <= 0 ||
+              top > (1 + sel.cluster_gap) * in.reduction.eigen_frequency_max;
+          if (!ms.need_more_modes && enough_for_threshold) {
+            if (nev_used) *nev_used = nev;
+            if (raw_out) *raw_out = std::move(raw);
+            return ms;
+          }
+          if (nev == beam.n_dof() - 2)
+            throw gmp::Error("theta = " + std::to_string(theta) + " m: all " + std::to_string(nev) +
+                             " eigenpairs do not contain the requested loaded modes");
+          nev = std::min(2 * nev, beam.n_dof() - 2);
+        }
+      };
+      try {
+        // 4. The threshold rule: keep every loaded mode that is below f somewhere on the grid.
+        if (k_modes < 0) {
+          int local = 0;
+          for (int p = p0; p < p1; ++p) {
+            const gmp::ModeSet ms = mode_set_at(theta_at(p), 0, nullptr, nullptr);
+            int below = 0;
+            for (int i = 0; i < ms.loaded_hz.size(); ++i) below += ms.loaded_hz(i) < in.reduction.eigen_frequency_max;
+            local = std::max(local, below);
+          }
+          k_modes = local;
+        }
+      } catch (const std::exception& e) {
+        err = e.what();
+      }
+      if (in.reduction.eigenmodes < 0) {
+        if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+        int kmax = 0;
+        MPI_Allreduce(&k_modes, &kmax, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
+        k_modes = kmax;
+        if (k_modes == 0 && static_dofs.empty())
+          throw gmp::InputError("no loaded eigenmode lies below eigen_frequency_max = " +
+                                std::to_string(in.reduction.eigen_frequency_max) + " Hz and there are no static modes");
+        if (rank == 0) std::fprintf(stderr, "  threshold rule: %d loaded eigenmode(s)\n", k_modes);
+      }
+
+      // 5. The mode set, its sensitivity and the projection at every point of the block.
+      gmp::Progress progress("gmp-build (rank 0's block)", p1 - p0, rank == 0 ? stderr : nullptr);
+      try {
+        const int n_freq = std::min(2 * std::max(k_modes, 1) + 4, beam.n_dof() - 2);
+        for (int p = p0; p < p1; ++p) {
+          const double theta = theta_at(p);
+          gmp::RawModes raw;
+          const gmp::ModeSet ms = mode_set_at(theta, k_modes, nullptr, &raw);
+          const double t0 = MPI_Wtime();
+          gmp::PointRecord r;
+          r.theta = theta;
+          const Eigen::MatrixXd MPsi = beam.mass() * ms.psi;
+          r.M = ms.psi.transpose() * MPsi;
+          r.K = ms.psi.transpose() * (beam.stiffness() * ms.psi);
+          r.G1 = MPsi.transpose() * ms.psi_theta;
+          r.H = ms.psi_theta.transpose() * (beam.mass() * ms.psi_theta);
+          r.load = ms.psi.transpose() * beam.tip_load();
+          r.output = ms.psi.row(beam.tip_w_dof());
+          r.psi = ms.psi;
+          r.psi_theta = ms.psi_theta;
+          r.frequency_hz = raw.lambda.head(n_freq).cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+          r.loaded_fraction = ms.loaded_fraction;
+          r.rotation = ms.rotation;
+          Eigen::LLT<Eigen::MatrixXd> llt(r.M);
+          GMP_VERIFY(llt.info() == Eigen::Success,
+                     "theta = " << theta << " m: the reduced mass matrix is not positive definite "
+                                "(the modes are linearly dependent)");
+          times.projection += MPI_Wtime() - t0;
+          recs.push_back(std::move(r));
+          progress.update(p - p0 + 1);
+        }
+      } catch (const std::exception& e) {
+        err = e.what();
+      }
+    }
+    if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+
+    // 6. MAC with the previous grid point: the owner of point p0 − 1 sends its Ψ.
+    const int nd = recs.empty() ? 0 : static_cast<int>(recs[0].psi.cols());
+    int nd_all = 0;
+    MPI_Allreduce(&nd, &nd_all, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
+    const int n = beam.n_dof(), count = n * nd_all;
+    auto owner_leader = [&](int p) {
+      int gg = 0;
+      while (block_first(gg + 1) <= p) ++gg;
+      return gg * K;
+    };
+    std::vector<MPI_Request> req;
+    Eigen::MatrixXd prev(n, nd_all);
+    Eigen::MatrixXd last = recs.empty() ? Eigen::MatrixXd() : recs.back().psi;
+    if (grank == 0 && p1 > p0) {
+      if (p0 > 0) {
+        req.emplace_back();
+        MPI_Irecv(prev.data(), count, MPI_DOUBLE, owner_leader(p0 - 1), 7, PETSC_COMM_WORLD, &req.back());
+      }
+      if (p1 < N) {
+        req.emplace_back();
+        MPI_Isend(last.data(), count, MPI_DOUBLE, owner_leader(p1), 7, PETSC_COMM_WORLD, &req.back());
+      }
+      MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+    }
+    double worst_mac = 1.0;
+    for (size_t i = 0; i < recs.size(); ++i) {
+      const int p = p0 + static_cast<int>(i);
+      recs[i].mac = p == 0 ? Eigen::VectorXd::Ones(nd_all)
+                           : mac(beam, recs[i].psi, i == 0 ? prev : recs[i - 1].psi);
+      worst_mac = std::min(worst_mac, recs[i].mac.minCoeff());
+    }
+    double worst_all = 1.0;
+    MPI_Reduce(&worst_mac, &worst_all, 1, MPI_DOUBLE, MPI_MIN, 0, PETSC_COMM_WORLD);
+
+    // 7. Write the database collectively under a temporary name, then rename.
+    gmp::DatabaseHeader hdr;
+    hdr.input_text = in.text;
+    hdr.mode_set = gmp::describe_mode_set(k_modes, in.reduction.static_modes);
+    hdr.n_dof = n;
+    hdr.n_modes = nd_all;
+    hdr.n_freq = std::min(2 * std::max(k_modes, 1) + 4, n - 2);
+    hdr.n_points = N;
+    hdr.ranks = size;
+    hdr.ranks_per_point = K;
+    hdr.build_seconds = MPI_Wtime() - t_start;
+    char tmp[64];
+    std::snprintf(tmp, sizeof tmp, ".tmp.%ld", rank == 0 ? static_cast<long>(getpid()) : 0L);
+    long pid = rank == 0 ? static_cast<long>(getpid()) : 0;
+    MPI_Bcast(&pid, 1, MPI_LONG, 0, PETSC_COMM_WORLD);
+    tmp_path = opt.output + ".tmp." + std::to_string(pid);
+    const double tw = MPI_Wtime();
+    try {
+      gmp::write_database(PETSC_COMM_WORLD, tmp_path, hdr, p0, recs, grank == 0);
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+    times.write += MPI_Wtime() - tw;
+    if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+    if (rank == 0 && std::rename(tmp_path.c_str(), opt.output.c_str()) != 0)
+      err = "renaming " + tmp_path + " to " + opt.output + " failed";
+    if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+    tmp_path.clear();
+
+    // 8. Report: time per stage (slowest rank) and per point.
+    double mine[5] = {times.assembly, times.eigensolve, times.static_modes, times.projection, times.write}, worst[5];
+    MPI_Reduce(mine, worst, 5, MPI_DOUBLE, MPI_MAX, 0, PETSC_COMM_WORLD);
+    if (rank == 0) {
+      const double total = MPI_Wtime() - t_start;
+      std::fprintf(stderr,
+                   "gmp-build: wrote %s (%d points, %d modes: %s)\n"
+                   "  stages (slowest rank) [s]: assembly %.3f, eigensolve %.3f, static modes %.3f, "
+                   "projection %.3f, write %.3f\n"
+                   "  wall time %.3f s, %.2f ms per point per group; min MAC with the neighbour %.6f\n",
+                   opt.output.c_str(), N, nd_all, hdr.mode_set.c_str(), worst[0], worst[1], worst[2],
+                   worst[3], worst[4], total, 1e3 * total * groups / N, worst_all);
+    }
+    MPI_Comm_free(&group);
+  } catch (const gmp::InputError& e) {
+    if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", e.what());
+    code = 2;
+  } catch (const std::exception& e) {
+    if (rank == 0 && *e.what()) std::fprintf(stderr, "gmp-build: error: %s\n", e.what());
+    code = 1;
+  }
+  if (!tmp_path.empty() && rank == 0) std::remove(tmp_path.c_str());
+  if (code && rank == 0) std::fprintf(stderr, "gmp-build: failed; no database written\n");
+  SlepcFinalize();
+  return code;
+}

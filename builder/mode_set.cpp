@@ -1,0 +1,274 @@
+#include "builder/mode_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include <Eigen/SparseLU>
+
+#include "common/error.hpp"
+
+namespace gmp {
+
+namespace {
+
+using Sparse = Eigen::SparseMatrix<double>;
+
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+double smoothstep_slope(double t) { return (t <= 0.0 || t >= 1.0) ? 0.0 : 6.0 * t * (1.0 - t); }
+
+/// Bilinear loaded-part mass ∫_θ^L ρA x y ds, by polarization of the kinetic-energy split.
+double loaded_mass(const HermiteBeam& beam, double theta, const Eigen::VectorXd& x,
+                   const Eigen::VectorXd& y) {
+  return 0.25 * (beam.kinetic_energy_split(x + y, theta).second -
+                 beam.kinetic_energy_split(x - y, theta).second);
+}
+double loaded_fraction(const HermiteBeam& beam, double theta, const Eigen::VectorXd& x) {
+  const auto [u, l] = beam.kinetic_energy_split(x, theta);
+  return l / (u + l);
+}
+
+/// Solves the bordered system
+///   [A   Bᵀ  −W] [x]   [r1]
+///   [B   0    0] [m] = [r2]
+///   [−Wᵀ 0    0] [l]   [0 ]
+/// for x (n), with A (n × n) sparse, B (2 × n), W (n × k) dense columns. Rows are scaled by
+/// `scale` (a typical size of A) for conditioning.
+Eigen::VectorXd bordered_solve(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
+                               const Eigen::VectorXd& r1, const Eigen::VectorXd& r2, double scale,
+                               double theta, const char* what) {
+  const int n = A.rows(), m = B.rows(), k = W.cols();
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(A.nonZeros() + 2 * B.nonZeros() + 2 * n * k);
+  for (int c = 0; c < A.outerSize(); ++c)
+    for (Sparse::InnerIterator it(A, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale);
+  for (int c = 0; c < B.outerSize(); ++c)
+    for (Sparse::InnerIterator it(B, c); it; ++it) {
+      t.emplace_back(n + it.row(), it.col(), it.value());
+      t.emplace_back(it.col(), n + it.row(), it.value());
+    }
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < n; ++i)
+      if (W(i, j) != 0.0) {
+        t.emplace_back(i, n + m + j, -W(i, j) / scale);
+        t.emplace_back(n + m + j, i, -W(i, j) / scale);
+      }
+  Sparse S(n + m + k, n + m + k);
+  S.setFromTriplets(t.begin(), t.end());
+  Eigen::SparseLU<Sparse, Eigen::COLAMDOrdering<int>> lu(S);
+  GMP_VERIFY(lu.info() == Eigen::Success,
+             "theta = " << theta << ": the sensitivity system of the " << what << " is singular");
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m + k);
+  rhs.head(n) = r1 / scale;
+  rhs.segment(n, m) = r2;
+  return lu.solve(rhs).head(n);
+}
+
+/// μ with Bᵀμ = r in the least-squares sense (r lies in the range of Bᵀ up to round-off).
+Eigen::VectorXd multipliers(const Sparse& B, const Eigen::VectorXd& r) {
+  const Eigen::MatrixXd Bd(B);
+  return (Bd * Bd.transpose()).ldlt().solve(Bd * r);
+}
+
+struct Candidate {
+  Eigen::VectorXd phi;
+  double lambda = 0.0, fraction = 0.0, weight = 0.0;
+  int i = -1, j = -1;  ///< raw indices: i alone (plain) or the pair (i, j) it was rotated from
+  bool first = true;   ///< which column of the rotated pair
+  double beta_star = 0.0;
+  bool degenerate = false;
+};
+
+}  // namespace
+
+std::string describe_mode_set(int eigenmodes, const std::vector<std::string>& static_names) {
+  std::ostringstream os;
+  os << eigenmodes << " loaded eigenmode" << (eigenmodes == 1 ? "" : "s");
+  for (const auto& s : static_names) os << " + static mode '" << s << "'";
+  return os.str();
+}
+
+ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& raw,
+                       const ModeSelection& sel) {
+  const int n = beam.n_dof(), nev = raw.phi.cols();
+  GMP_VERIFY(raw.phi.rows() == n && raw.lambda.size() == nev, "raw modes have the wrong shape");
+  const Sparse& M = beam.mass();
+  const Sparse& K = beam.stiffness();
+  const Sparse B = beam.slider_constraint(theta, 0), Bt = beam.slider_constraint(theta, 1);
+  const int tip = beam.tip_w_dof();
+
+  // 1. Mass-normalize, fix a deterministic sign, classify.
+  Eigen::MatrixXd phi = raw.phi;
+  Eigen::VectorXd hz(nev), frac(nev);
+  for (int i = 0; i < nev; ++i) {
+    phi.col(i) /= std::sqrt(phi.col(i).dot(M * phi.col(i)));
+    Eigen::Index at;
+    phi.col(i).cwiseAbs().maxCoeff(&at);
+    if (phi(at, i) < 0) phi.col(i) = -phi.col(i);
+    hz(i) = std::sqrt(std::max(raw.lambda(i), 0.0)) / (2 * M_PI);
+    frac(i) = loaded_fraction(beam, theta, phi.col(i));
+  }
+
+  // 2. Clusters (pairs) and their rotation.
+  std::vector<int> partner(nev, -1);
+  for (int i = 0; i + 1 < nev; ++i)
+    if (hz(i + 1) < (1.0 + sel.cluster_gap) * hz(i)) {
+      GMP_VERIFY(partner[i] < 0, "theta = " << theta << ": three or more eigenfrequencies within "
+                                            << 100 * sel.cluster_gap << " % (" << hz(i - 1) << ", "
+                                            << hz(i) << ", " << hz(i + 1)
+                                            << " Hz): clusters of more than two modes are not supported");
+      partner[i] = i + 1;
+      partner[i + 1] = i;
+    }
+  std::vector<Candidate> cand;
+  for (int i = 0; i < nev; ++i) {
+    if (partner[i] < 0) {
+      Candidate c;
+      c.phi = phi.col(i);
+      c.lambda = raw.lambda(i);
+      c.fraction = frac(i);
+      c.i = i;
+      cand.push_back(c);
+    } else if (partner[i] > i) {
+      const int j = partner[i];
+      const double c11 = loaded_mass(beam, theta, phi.col(i), phi.col(i));
+      const double c22 = loaded_mass(beam, theta, phi.col(j), phi.col(j));
+      const double c12 = loaded_mass(beam, theta, phi.col(i), phi.col(j));
+      const double d = c11 - c22;
+      const double beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c12 / d) : (c12 >= 0 ? M_PI / 4 : -M_PI / 4);
+      const bool degenerate = hz(j) < (1.0 + 1e-9) * hz(i);
+      const double w = degenerate ? 1.0
+                                  : smoothstep((std::abs(beta_star) - sel.blend_lo) /
+                                               (sel.blend_hi - sel.blend_lo));
+      const double beta = w * beta_star, cs = std::cos(beta), sn = std::sin(beta);
+      for (int col = 0; col < 2; ++col) {
+        Candidate c;
+        c.phi = col == 0 ? Eigen::VectorXd(cs * phi.col(i) + sn * phi.col(j))
+                         : Eigen::VectorXd(-sn * phi.col(i) + cs * phi.col(j));
+        c.lambda = c.phi.dot(K * c.phi);  // Rayleigh quotient (M-normalized)
+        c.fraction = loaded_fraction(beam, theta, c.phi);
+        c.weight = w;
+        c.i = i;
+        c.j = j;
+        c.first = col == 0;
+        c.beta_star = beta_star;
+        c.degenerate = degenerate;
+        cand.push_back(c);
+      }
+    }
+  }
+
+  // 3. Select the first k loaded modes by frequency.
+  std::vector<int> loaded;
+  for (int c = 0; c < static_cast<int>(cand.size()); ++c)
+    if (cand[c].fraction > 0.5) loaded.push_back(c);
+  std::stable_sort(loaded.begin(), loaded.end(),
+                   [&](int a, int b) { return cand[a].lambda < cand[b].lambda; });
+  ModeSet out;
+  out.loaded_hz.resize(loaded.size());
+  for (size_t c = 0; c < loaded.size(); ++c)
+    out.loaded_hz(c) = std::sqrt(std::max(cand[loaded[c]].lambda, 0.0)) / (2 * M_PI);
+  const int k = sel.eigenmodes;
+  if (static_cast<int>(loaded.size()) < k) {
+    out.need_more_modes = true;
+    return out;
+  }
+  int highest_raw = -1;
+  for (int c = 0; c < k; ++c) highest_raw = std::max({highest_raw, cand[loaded[c]].i, cand[loaded[c]].j});
+  if (highest_raw + 1 >= nev) {  // the next mode, which may pair with the last one kept, is unknown
+    out.need_more_modes = true;
+    return out;
+  }
+
+  // 4. Eigenmodes with their sensitivities.
+  const int ns = static_cast<int>(sel.static_dofs.size()), nd = k + ns;
+  out.psi.resize(n, nd);
+  out.psi_theta.resize(n, nd);
+  out.loaded_fraction.resize(nd);
+  out.rotation.resize(nd);
+  const double scale = K.coeffs().cwiseAbs().maxCoeff();
+  auto plain_derivative = [&](const Eigen::VectorXd& p, double lam, const Eigen::MatrixXd& border) {
+    const Sparse A = K - lam * M;
+    const Eigen::VectorXd mu = multipliers(B, -(A * p));
+    return bordered_solve(A, B, M * border, -(Bt.transpose() * mu), -(Bt * p), scale, theta,
+                          "eigenmode");
+  };
+  for (int c = 0; c < k; ++c) {
+    const Candidate& m = cand[loaded[c]];
+    Eigen::VectorXd p = m.phi, dp;
+    if (m.j < 0) {
+      dp = plain_derivative(p, m.lambda, p);
+    } else if (m.degenerate) {
+      // Individual eigenvector derivatives do not exist at an exact degeneracy: keep the part of
+      // the derivative outside the degenerate pair (rotation rate within it taken as zero).
+      Eigen::MatrixXd pair(n, 2);
+      pair << phi.col(m.i), phi.col(m.j);
+      dp = plain_derivative(p, m.lambda, pair);
+    } else {
+      const Eigen::VectorXd pi = phi.col(m.i), pj = phi.col(m.j);
+      const Eigen::VectorXd di = plain_derivative(pi, raw.lambda(m.i), pi);
+      const Eigen::VectorXd dj = plain_derivative(pj, raw.lambda(m.j), pj);
+      // C' = Φᵀ M_L Φ' + Φ'ᵀ M_L Φ (the moving end of M_L adds nothing: w(θ) = 0 for every mode).
+      const double c11 = loaded_mass(beam, theta, pi, pi), c22 = loaded_mass(beam, theta, pj, pj);
+      const double c12 = loaded_mass(beam, theta, pi, pj);
+      const double dc11 = 2 * loaded_mass(beam, theta, pi, di), dc22 = 2 * loaded_mass(beam, theta, pj, dj);
+      const double dc12 = loaded_mass(beam, theta, pi, dj) + loaded_mass(beam, theta, di, pj);
+      const double d = c11 - c22, dd = dc11 - dc22;
+      const double dbeta_star = (dc12 * d - c12 * dd) / (d * d + 4 * c12 * c12);
+      const double t = (std::abs(m.beta_star) - sel.blend_lo) / (sel.blend_hi - sel.blend_lo);
+      const double dw = smoothstep_slope(t) * (m.beta_star >= 0 ? 1.0 : -1.0) * dbeta_star /
+                        (sel.blend_hi - sel.blend_lo);
+      const double beta = m.weight * m.beta_star, dbeta = dw * m.beta_star + m.weight * dbeta_star;
+      const double cs = std::cos(beta), sn = std::sin(beta);
+      if (m.first)
+        dp = cs * di + sn * dj + dbeta * (-sn * pi + cs * pj);
+      else
+        dp = -sn * di + cs * dj + dbeta * (-cs * pi - sn * pj);
+    }
+    const double sign = p(tip) < 0 ? -1.0 : 1.0;
+    out.psi.col(c) = sign * p;
+    out.psi_theta.col(c) = sign * dp;
+    out.loaded_fraction(c) = m.fraction;
+    out.rotation(c) = m.weight;
+  }
+
+  // 5. Static constraint modes: unit displacement at their DOF.
+  GMP_VERIFY(raw.statics.cols() == ns, "expected " << ns << " static responses");
+  Eigen::SparseLU<Sparse, Eigen::COLAMDOrdering<int>> lu;
+  if (ns > 0) {
+    std::vector<Eigen::Triplet<double>> t;
+    for (int c = 0; c < K.outerSize(); ++c)
+      for (Sparse::InnerIterator it(K, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale);
+    for (int c = 0; c < B.outerSize(); ++c)
+      for (Sparse::InnerIterator it(B, c); it; ++it) {
+        t.emplace_back(n + it.row(), it.col(), it.value());
+        t.emplace_back(it.col(), n + it.row(), it.value());
+      }
+    Sparse S(n + 2, n + 2);
+    S.setFromTriplets(t.begin(), t.end());
+    lu.compute(S);
+    GMP_VERIFY(lu.info() == Eigen::Success, "theta = " << theta << ": the clamped stiffness is singular");
+  }
+  for (int s = 0; s < ns; ++s) {
+    const int dof = sel.static_dofs[s];
+    const Eigen::VectorXd x = raw.statics.col(s);
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+    f(dof) = 1.0;
+    const Eigen::VectorXd mu = multipliers(B, f - K * x);
+    Eigen::VectorXd rhs(n + 2);
+    rhs << -(Bt.transpose() * mu) / scale, -(Bt * x);
+    const Eigen::VectorXd dx = lu.solve(rhs).head(n);
+    GMP_VERIFY(std::abs(x(dof)) > 0, "theta = " << theta << ": static mode with zero displacement at its DOF");
+    out.psi.col(k + s) = x / x(dof);
+    out.psi_theta.col(k + s) = dx / x(dof) - x * (dx(dof) / (x(dof) * x(dof)));
+    out.loaded_fraction(k + s) = loaded_fraction(beam, theta, x);
+    out.rotation(k + s) = 0.0;
+  }
+  return out;
+}
+
+}  // namespace gmp

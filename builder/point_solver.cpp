@@ -1,0 +1,245 @@
+#include "builder/point_solver.hpp"
+
+#include <slepceps.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "builder/petsc_check.hpp"
+
+namespace gmp {
+
+namespace {
+
+PetscLogStage register_stage(const char* name) {
+  PetscLogStage s = 0;
+  GMP_PETSC(PetscLogStageRegister(name, &s));
+  return s;
+}
+
+/// Distributed AIJ copy of an Eigen sparse matrix; each rank inserts its own rows.
+Mat to_petsc(MPI_Comm comm, const Eigen::SparseMatrix<double>& A) {
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> R(A);
+  Mat P;
+  GMP_PETSC(MatCreateAIJ(comm, PETSC_DECIDE, PETSC_DECIDE, A.rows(), A.cols(), 8, nullptr, 8,
+                         nullptr, &P));
+  PetscInt r0, r1;
+  GMP_PETSC(MatGetOwnershipRange(P, &r0, &r1));
+  for (PetscInt r = r0; r < r1; ++r)
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(R, r); it; ++it)
+      GMP_PETSC(MatSetValue(P, r, it.col(), it.value(), INSERT_VALUES));
+  GMP_PETSC(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
+  GMP_PETSC(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
+  return P;
+}
+
+/// Direct factorization for a KSP: PETSc's LU on one rank, MUMPS on several.
+void use_direct_solver(KSP ksp, MPI_Comm comm) {
+  int size;
+  MPI_Comm_size(comm, &size);
+  PC pc;
+  GMP_PETSC(KSPSetType(ksp, KSPPREONLY));
+  GMP_PETSC(KSPGetPC(ksp, &pc));
+  GMP_PETSC(PCSetType(pc, PCLU));
+  if (size > 1) GMP_PETSC(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+}
+
+}  // namespace
+
+PointSolver::PointSolver(MPI_Comm comm, const HermiteBeam& beam, std::vector<int> static_dofs)
+    : comm_(comm), beam_(beam), static_dofs_(std::move(static_dofs)) {
+  stage_assembly_ = register_stage("GMP assembly");
+  stage_eigen_ = register_stage("GMP eigensolve");
+  stage_static_ = register_stage("GMP static modes");
+  M_ = to_petsc(comm, beam.mass());
+  K_ = to_petsc(comm, beam.stiffness());
+  GMP_PETSC(MatGetOwnershipRange(M_, &row_begin_, &row_end_));
+}
+
+PointSolver::~PointSolver() {
+  MatDestroy(&M_);
+  MatDestroy(&K_);
+}
+
+Mat PointSolver::null_space_basis(double theta) const {
+  // Of the four DOFs of the element holding θ, eliminate the pair whose 2 × 2 block of B is
+  // best conditioned (rotation columns scaled by the element length to compare like with like).
+  const SliderRows r = beam_.slider_rows(theta);
+  const double le = beam_.element_length();
+  int pa = 0, pb = 1;
+  double best = -1;
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b) {
+      const double sa = (a % 2) ? le : 1.0, sb = (b % 2) ? le : 1.0;
+      const double det = std::abs(r.B(0, a) * r.B(1, b) - r.B(0, b) * r.B(1, a)) * sa * sb;
+      if (det > best * (1 + 1e-12)) {
+        best = det;
+        pa = a;
+        pb = b;
+      }
+    }
+  int free_local[2], nf = 0;
+  for (int c = 0; c < 4; ++c)
+    if (c != pa && c != pb) free_local[nf++] = c;
+  Eigen::Matrix2d P, F;
+  P << r.B(0, pa), r.B(0, pb), r.B(1, pa), r.B(1, pb);
+  F << r.B(0, free_local[0]), r.B(0, free_local[1]), r.B(1, free_local[0]), r.B(1, free_local[1]);
+  const Eigen::Matrix2d E = -P.inverse() * F;  // q_pivots = E q_free
+  const int n = beam_.n_dof();
+  const int piv[2] = {r.first_dof + pa, r.first_dof + pb};
+  auto column = [&](int dof) { return dof - (dof > piv[0]) - (dof > piv[1]); };
+
+  Mat Z;
+  GMP_PETSC(MatCreateAIJ(comm_, row_end_ - row_begin_, PETSC_DECIDE, n, n - 2, 2, nullptr, 2,
+                         nullptr, &Z));
+  for (PetscInt row = row_begin_; row < row_end_; ++row) {
+    if (row == piv[0] || row == piv[1]) {
+      const int k = row == piv[0] ? 0 : 1;
+      for (int f = 0; f < 2; ++f)
+        GMP_PETSC(MatSetValue(Z, row, column(r.first_dof + free_local[f]), E(k, f), INSERT_VALUES));
+    } else {
+      GMP_PETSC(MatSetValue(Z, row, column(row), 1.0, INSERT_VALUES));
+    }
+  }
+  GMP_PETSC(MatAssemblyBegin(Z, MAT_FINAL_ASSEMBLY));
+  GMP_PETSC(MatAssemblyEnd(Z, MAT_FINAL_ASSEMBLY));
+  return Z;
+}
+
+Eigen::VectorXd PointSolver::gather(Vec v) const {
+  VecScatter sc;
+  Vec all;
+  GMP_PETSC(VecScatterCreateToAll(v, &sc, &all));
+  GMP_PETSC(VecScatterBegin(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
+  GMP_PETSC(VecScatterEnd(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
+  PetscInt n;
+  const PetscScalar* a;
+  GMP_PETSC(VecGetSize(all, &n));
+  GMP_PETSC(VecGetArrayRead(all, &a));
+  Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(a, n);
+  GMP_PETSC(VecRestoreArrayRead(all, &a));
+  VecDestroy(&all);
+  VecScatterDestroy(&sc);
+  return out;
+}
+
+RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
+  const int n = beam_.n_dof();
+  GMP_VERIFY(nev >= 1 && nev <= n - 2, "theta = " << theta << ": cannot compute " << nev
+                                                  << " eigenpairs of a model with " << n - 2
+                                                  << " free DOFs");
+  RawModes raw;
+
+  // 1. Null-space basis of the slider and the reduced pencil.
+  double t0 = MPI_Wtime();
+  GMP_PETSC(PetscLogStagePush(stage_assembly_));
+  Mat Z = null_space_basis(theta), Kz, Mz;
+  GMP_PETSC(MatPtAP(K_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &Kz));
+  GMP_PETSC(MatPtAP(M_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &Mz));
+  GMP_PETSC(PetscLogStagePop());
+  times.assembly += MPI_Wtime() - t0;
+
+  // 2. The constrained eigenproblem Kz y = λ Mz y by shift-and-invert around 0.
+  t0 = MPI_Wtime();
+  GMP_PETSC(PetscLogStagePush(stage_eigen_));
+  EPS eps;
+  ST st;
+  KSP ksp;
+  GMP_PETSC(EPSCreate(comm_, &eps));
+  GMP_PETSC(EPSSetOperators(eps, Kz, Mz));
+  GMP_PETSC(EPSSetProblemType(eps, EPS_GHEP));
+  GMP_PETSC(EPSSetDimensions(eps, nev, PETSC_DEFAULT, PETSC_DEFAULT));
+  GMP_PETSC(EPSSetWhichEigenpairs(eps, EPS_TARGET_MAGNITUDE));
+  GMP_PETSC(EPSSetTarget(eps, 0.0));
+  GMP_PETSC(EPSSetTolerances(eps, 1e-14, 500));
+  GMP_PETSC(EPSGetST(eps, &st));
+  GMP_PETSC(STSetType(st, STSINVERT));
+  GMP_PETSC(STGetKSP(st, &ksp));
+  use_direct_solver(ksp, comm_);
+  GMP_PETSC(EPSSetFromOptions(eps));
+  GMP_PETSC(EPSSolve(eps));
+  PetscInt nconv;
+  GMP_PETSC(EPSGetConverged(eps, &nconv));
+  if (nconv < nev) {
+    EPSConvergedReason reason;
+    PetscInt its;
+    EPSGetConvergedReason(eps, &reason);
+    EPSGetIterationNumber(eps, &its);
+    EPSDestroy(&eps);
+    MatDestroy(&Kz);
+    MatDestroy(&Mz);
+    MatDestroy(&Z);
+    throw Error("theta = " + std::to_string(theta) + " m: the eigensolver converged " +
+                std::to_string(nconv) + " of " + std::to_string(nev) + " eigenpairs in " +
+                std::to_string(its) + " iterations (reason " + EPSConvergedReasons[reason] +
+                "); raise -eps_max_it or loosen -eps_tol");
+  }
+  Vec y, phi;
+  GMP_PETSC(MatCreateVecs(Z, &y, &phi));
+  std::vector<std::pair<double, Eigen::VectorXd>> pairs;
+  for (PetscInt i = 0; i < nev; ++i) {
+    PetscScalar kr;
+    GMP_PETSC(EPSGetEigenpair(eps, i, &kr, nullptr, y, nullptr));
+    GMP_PETSC(MatMult(Z, y, phi));
+    pairs.emplace_back(PetscRealPart(kr), gather(phi));
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  raw.lambda.resize(nev);
+  raw.phi.resize(n, nev);
+  for (int i = 0; i < nev; ++i) {
+    raw.lambda(i) = pairs[i].first;
+    raw.phi.col(i) = pairs[i].second;
+  }
+  EPSDestroy(&eps);
+  GMP_PETSC(PetscLogStagePop());
+  times.eigensolve += MPI_Wtime() - t0;
+
+  // 3. Static responses Kz y = Zᵀ f for a unit load at each static DOF.
+  t0 = MPI_Wtime();
+  GMP_PETSC(PetscLogStagePush(stage_static_));
+  raw.statics.resize(n, static_dofs_.size());
+  if (!static_dofs_.empty()) {
+    KSP sk;
+    GMP_PETSC(KSPCreate(comm_, &sk));
+    GMP_PETSC(KSPSetOperators(sk, Kz, Kz));
+    use_direct_solver(sk, comm_);
+    GMP_PETSC(KSPSetOptionsPrefix(sk, "static_"));
+    GMP_PETSC(KSPSetFromOptions(sk));
+    Vec f, b;
+    GMP_PETSC(VecDuplicate(phi, &f));
+    GMP_PETSC(VecDuplicate(y, &b));
+    for (size_t s = 0; s < static_dofs_.size(); ++s) {
+      GMP_PETSC(VecSet(f, 0.0));
+      if (static_dofs_[s] >= row_begin_ && static_dofs_[s] < row_end_)
+        GMP_PETSC(VecSetValue(f, static_dofs_[s], 1.0, INSERT_VALUES));
+      GMP_PETSC(VecAssemblyBegin(f));
+      GMP_PETSC(VecAssemblyEnd(f));
+      GMP_PETSC(MatMultTranspose(Z, f, b));
+      GMP_PETSC(KSPSolve(sk, b, y));
+      KSPConvergedReason reason;
+      GMP_PETSC(KSPGetConvergedReason(sk, &reason));
+      if (reason < 0) {
+        KSPDestroy(&sk);
+        throw Error("theta = " + std::to_string(theta) + " m: the static mode solve failed (" +
+                    KSPConvergedReasons[reason] + ")");
+      }
+      GMP_PETSC(MatMult(Z, y, phi));
+      raw.statics.col(s) = gather(phi);
+    }
+    VecDestroy(&f);
+    VecDestroy(&b);
+    KSPDestroy(&sk);
+  }
+  GMP_PETSC(PetscLogStagePop());
+  times.static_modes += MPI_Wtime() - t0;
+
+  VecDestroy(&y);
+  VecDestroy(&phi);
+  MatDestroy(&Kz);
+  MatDestroy(&Mz);
+  MatDestroy(&Z);
+  return raw;
+}
+
+}  // namespace gmp
