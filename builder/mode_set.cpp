@@ -14,6 +14,39 @@ namespace gmp {
 namespace {
 
 using Sparse = Eigen::SparseMatrix<double>;
+using Real = long double;  // extended precision for the polish of the eigensolver's results
+using SparseL = Eigen::SparseMatrix<Real>;
+using VectorL = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
+
+/// LU of the saddle-point matrix [[A/scale, Bᵀ], [B, 0]] in extended precision.
+class SaddleLU {
+ public:
+  SaddleLU(const SparseL& A, const SparseL& B, double scale) : n_(A.rows()), scale_(scale) {
+    std::vector<Eigen::Triplet<Real>> t;
+    for (int c = 0; c < A.outerSize(); ++c)
+      for (SparseL::InnerIterator it(A, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale_);
+    for (int c = 0; c < B.outerSize(); ++c)
+      for (SparseL::InnerIterator it(B, c); it; ++it) {
+        t.emplace_back(n_ + it.row(), it.col(), it.value());
+        t.emplace_back(it.col(), n_ + it.row(), it.value());
+      }
+    SparseL S(n_ + B.rows(), n_ + B.rows());
+    S.setFromTriplets(t.begin(), t.end());
+    lu_.compute(S);
+    GMP_VERIFY(lu_.info() == Eigen::Success, "the constrained system is singular");
+  }
+  /// x of [[A, Bᵀ], [B, 0]] [x; m] = [r1; r2].
+  VectorL solve(const VectorL& r1, const VectorL& r2) const {
+    VectorL rhs(n_ + r2.size());
+    rhs << r1 / scale_, r2;
+    return lu_.solve(rhs).head(n_);
+  }
+
+ private:
+  int n_;
+  Real scale_;
+  Eigen::SparseLU<SparseL, Eigen::COLAMDOrdering<int>> lu_;
+};
 
 double smoothstep(double t) {
   t = std::clamp(t, 0.0, 1.0);
@@ -101,15 +134,42 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
   const Sparse B = beam.slider_constraint(theta, 0), Bt = beam.slider_constraint(theta, 1);
   const int tip = beam.tip_w_dof();
 
-  // 1. Mass-normalize, fix a deterministic sign, classify.
+  // 1. Polish each eigenpair by two steps of inverse iteration on the full constrained system
+  //    in extended precision, then round to double. The eigensolver's result depends on its
+  //    tolerance and parallel layout at the 1e-13 level (a veering pair's vectors are
+  //    ill-conditioned); after the polish the inputs of everything below agree to the last bit
+  //    or so, which keeps databases built on different partitions equal to ~1e-14.
+  //    Exactly degenerate pairs are made M-orthogonal again. Then mass-normalize, fix a
+  //    deterministic sign, classify.
   Eigen::MatrixXd phi = raw.phi;
+  Eigen::VectorXd lambda = raw.lambda;
+  const double scale = K.coeffs().cwiseAbs().maxCoeff();
+  {
+    const SparseL Ml = M.cast<Real>(), Kl = K.cast<Real>(), Bl = B.cast<Real>();
+    std::vector<VectorL> done;
+    for (int i = 0; i < nev; ++i) {
+      VectorL x = phi.col(i).cast<Real>();
+      Real lam = lambda(i);
+      const Real sigma = lam * (1.0L - 1e-7L);
+      const SaddleLU lu(Kl - sigma * Ml, Bl, scale);
+      for (int it = 0; it < 2; ++it) {
+        x = lu.solve(Ml * x, VectorL::Zero(2));
+        for (int j = i - 1; j >= 0 && lambda(i) < (1.0 + 1e-9) * lambda(j); --j)
+          x -= done[j] * done[j].dot(Ml * x);  // Gram–Schmidt within a degenerate group
+        x /= std::sqrt(x.dot(Ml * x));
+      }
+      lam = x.dot(Kl * x);
+      done.push_back(x);
+      phi.col(i) = x.cast<double>();
+      lambda(i) = static_cast<double>(lam);
+    }
+  }
   Eigen::VectorXd hz(nev), frac(nev);
   for (int i = 0; i < nev; ++i) {
-    phi.col(i) /= std::sqrt(phi.col(i).dot(M * phi.col(i)));
     Eigen::Index at;
     phi.col(i).cwiseAbs().maxCoeff(&at);
     if (phi(at, i) < 0) phi.col(i) = -phi.col(i);
-    hz(i) = std::sqrt(std::max(raw.lambda(i), 0.0)) / (2 * M_PI);
+    hz(i) = std::sqrt(std::max(lambda(i), 0.0)) / (2 * M_PI);
     frac(i) = loaded_fraction(beam, theta, phi.col(i));
   }
 
@@ -129,7 +189,7 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
     if (partner[i] < 0) {
       Candidate c;
       c.phi = phi.col(i);
-      c.lambda = raw.lambda(i);
+      c.lambda = lambda(i);
       c.fraction = frac(i);
       c.i = i;
       cand.push_back(c);
@@ -190,44 +250,56 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
   out.psi_theta.resize(n, nd);
   out.loaded_fraction.resize(nd);
   out.rotation.resize(nd);
-  const double scale = K.coeffs().cwiseAbs().maxCoeff();
-  auto plain_derivative = [&](const Eigen::VectorXd& p, double lam, const Eigen::MatrixXd& border) {
+  // P⊥-part of an eigenvector's derivative: the bordered solve with every column of `border`
+  // (the vector itself, or its pair) held M-orthogonal; μ is the vector's slider reaction.
+  auto derivative = [&](const Eigen::VectorXd& p, double lam, const Eigen::MatrixXd& border,
+                        Eigen::VectorXd* mu_out) {
     const Sparse A = K - lam * M;
     const Eigen::VectorXd mu = multipliers(B, -(A * p));
+    if (mu_out) *mu_out = mu;
     return bordered_solve(A, B, M * border, -(Bt.transpose() * mu), -(Bt * p), scale, theta,
                           "eigenmode");
   };
   for (int c = 0; c < k; ++c) {
     const Candidate& m = cand[loaded[c]];
-    Eigen::VectorXd p = m.phi, dp;
+    const Eigen::VectorXd p = m.phi;
+    Eigen::VectorXd dp;
     if (m.j < 0) {
-      dp = plain_derivative(p, m.lambda, p);
-    } else if (m.degenerate) {
-      // Individual eigenvector derivatives do not exist at an exact degeneracy: keep the part of
-      // the derivative outside the degenerate pair (rotation rate within it taken as zero).
-      Eigen::MatrixXd pair(n, 2);
-      pair << phi.col(m.i), phi.col(m.j);
-      dp = plain_derivative(p, m.lambda, pair);
+      dp = derivative(p, m.lambda, p, nullptr);
     } else {
+      // A rotated pair φ_A = cos β φi + sin β φj, φ_B = −sin β φi + cos β φj, β = w(β*) β*.
+      // Its derivative is the part outside the pair's subspace (well conditioned: bordered by
+      // both vectors) plus a rotation rate within it, rate = (1 − g) a + g ω_C, where a is the
+      // plain eigenvectors' rate (∝ 1/(λj − λi), not needed when fully rotated), ω_C the rate of
+      // the loaded/unloaded basis that diagonalizes C (from ψaᵀ M_L ψb ≡ 0), and
+      // g = w + s'(t) |β*| / (blend_hi − blend_lo).
       const Eigen::VectorXd pi = phi.col(m.i), pj = phi.col(m.j);
-      const Eigen::VectorXd di = plain_derivative(pi, raw.lambda(m.i), pi);
-      const Eigen::VectorXd dj = plain_derivative(pj, raw.lambda(m.j), pj);
-      // C' = Φᵀ M_L Φ' + Φ'ᵀ M_L Φ (the moving end of M_L adds nothing: w(θ) = 0 for every mode).
-      const double c11 = loaded_mass(beam, theta, pi, pi), c22 = loaded_mass(beam, theta, pj, pj);
-      const double c12 = loaded_mass(beam, theta, pi, pj);
-      const double dc11 = 2 * loaded_mass(beam, theta, pi, di), dc22 = 2 * loaded_mass(beam, theta, pj, dj);
-      const double dc12 = loaded_mass(beam, theta, pi, dj) + loaded_mass(beam, theta, di, pj);
-      const double d = c11 - c22, dd = dc11 - dc22;
-      const double dbeta_star = (dc12 * d - c12 * dd) / (d * d + 4 * c12 * c12);
+      Eigen::MatrixXd pair(n, 2);
+      pair << pi, pj;
+      Eigen::VectorXd mui, muj;
+      const Eigen::VectorXd yi = derivative(pi, lambda(m.i), pair, &mui);
+      const Eigen::VectorXd yj = derivative(pj, lambda(m.j), pair, &muj);
       const double t = (std::abs(m.beta_star) - sel.blend_lo) / (sel.blend_hi - sel.blend_lo);
-      const double dw = smoothstep_slope(t) * (m.beta_star >= 0 ? 1.0 : -1.0) * dbeta_star /
-                        (sel.blend_hi - sel.blend_lo);
-      const double beta = m.weight * m.beta_star, dbeta = dw * m.beta_star + m.weight * dbeta_star;
-      const double cs = std::cos(beta), sn = std::sin(beta);
+      const double g = m.degenerate ? 1.0
+                                    : m.weight + smoothstep_slope(t) * std::abs(m.beta_star) /
+                                                     (sel.blend_hi - sel.blend_lo);
+      double a = 0.0;
+      if (g != 1.0)
+        a = -(mui.dot(Bt * pj) + muj.dot(Bt * pi)) / (lambda(m.j) - lambda(m.i));
+      const double cs_ = std::cos(m.beta_star), sn_ = std::sin(m.beta_star);
+      const Eigen::VectorXd psa = cs_ * pi + sn_ * pj, psb = -sn_ * pi + cs_ * pj;
+      const Eigen::VectorXd ya = cs_ * yi + sn_ * yj, yb = -sn_ * yi + cs_ * yj;
+      const double caa = loaded_mass(beam, theta, psa, psa), cbb = loaded_mass(beam, theta, psb, psb);
+      GMP_VERIFY(std::abs(caa - cbb) > 0.2, "theta = " << theta << ": the pair at " << hz(m.i) << " and "
+                                                      << hz(m.j) << " Hz does not separate into loaded and unloaded parts");
+      const double omega_c = (loaded_mass(beam, theta, ya, psb) + loaded_mass(beam, theta, psa, yb)) / (caa - cbb);
+      const double rate = (1.0 - g) * a + g * omega_c;
+      const double beta = m.weight * m.beta_star, cs = std::cos(beta), sn = std::sin(beta);
+      const Eigen::VectorXd pA = cs * pi + sn * pj, pB = -sn * pi + cs * pj;
       if (m.first)
-        dp = cs * di + sn * dj + dbeta * (-sn * pi + cs * pj);
+        dp = cs * yi + sn * yj + rate * pB;
       else
-        dp = -sn * di + cs * dj + dbeta * (-cs * pi - sn * pj);
+        dp = -sn * yi + cs * yj - rate * pA;
     }
     const double sign = p(tip) < 0 ? -1.0 : 1.0;
     out.psi.col(c) = sign * p;
@@ -236,7 +308,8 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
     out.rotation(c) = m.weight;
   }
 
-  // 5. Static constraint modes: unit displacement at their DOF.
+  // 5. Static constraint modes: unit displacement at their DOF. The eigensolver side's solution
+  //    is refined twice on the full system in extended precision (same reason as the polish).
   GMP_VERIFY(raw.statics.cols() == ns, "expected " << ns << " static responses");
   Eigen::SparseLU<Sparse, Eigen::COLAMDOrdering<int>> lu;
   if (ns > 0) {
@@ -255,9 +328,23 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
   }
   for (int s = 0; s < ns; ++s) {
     const int dof = sel.static_dofs[s];
-    const Eigen::VectorXd x = raw.statics.col(s);
     Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
     f(dof) = 1.0;
+    Eigen::VectorXd x;
+    {
+      const SparseL Kl = K.cast<Real>(), Bl = B.cast<Real>();
+      const SaddleLU lul(Kl, Bl, scale);
+      VectorL xl = raw.statics.col(s).cast<Real>();
+      const VectorL fl = f.cast<Real>();
+      for (int it = 0; it < 2; ++it) {
+        const Eigen::Matrix<Real, 2, 2> BBt = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>(Bl) *
+                                              Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>(Bl).transpose();
+        const VectorL r = fl - Kl * xl;
+        const Eigen::Matrix<Real, 2, 1> mu0 = BBt.ldlt().solve(Bl * r);
+        xl += lul.solve(r - Bl.transpose() * mu0, -(Bl * xl));
+      }
+      x = xl.cast<double>();
+    }
     const Eigen::VectorXd mu = multipliers(B, f - K * x);
     Eigen::VectorXd rhs(n + 2);
     rhs << -(Bt.transpose() * mu) / scale, -(Bt * x);

@@ -41,15 +41,15 @@ HermiteBeam::HermiteBeam(const BeamProperties& p) : p_(p) {
 }
 
 Eigen::Matrix4d HermiteBeam::shape_functions(double xi, double le) {
-  const double x2 = xi * xi, x3 = x2 * xi;
+  // Hermite cubics for the DOFs (w_0, le w'_0, w_1, le w'_1) of an element.
+  const double x2 = xi * xi, x3 = x2 * xi, l2 = le * le, l3 = l2 * le;
   Eigen::Matrix4d N;
-  // Values.
-  N.row(0) << 1 - 3 * x2 + 2 * x3, le * (xi - 2 * x2 + x3), 3 * x2 - 2 * x3, le * (-x2 + x3);
+  N.row(0) << 1 - 3 * x2 + 2 * x3, xi - 2 * x2 + x3, 3 * x2 - 2 * x3, -x2 + x3;
   // d/ds = (1/le) d/dxi.
-  N.row(1) << (-6 * xi + 6 * x2) / le, 1 - 4 * xi + 3 * x2, (6 * xi - 6 * x2) / le, -2 * xi + 3 * x2;
-  N.row(2) << (-6 + 12 * xi) / (le * le), (-4 + 6 * xi) / le, (6 - 12 * xi) / (le * le),
-      (-2 + 6 * xi) / le;
-  N.row(3) << 12 / (le * le * le), 6 / (le * le), -12 / (le * le * le), 6 / (le * le);
+  N.row(1) << (-6 * xi + 6 * x2) / le, (1 - 4 * xi + 3 * x2) / le, (6 * xi - 6 * x2) / le,
+      (-2 * xi + 3 * x2) / le;
+  N.row(2) << (-6 + 12 * xi) / l2, (-4 + 6 * xi) / l2, (6 - 12 * xi) / l2, (-2 + 6 * xi) / l2;
+  N.row(3) << 12 / l3, 6 / l3, -12 / l3, 6 / l3;
   return N;
 }
 

@@ -2,7 +2,9 @@
 //
 // A planar Euler–Bernoulli beam, lateral dynamics only, of `elements` identical two-noded Hermite
 // (cubic) elements with consistent mass. Node i sits at s_i = i L / elements; its DOFs are
-// (w_i, w'_i) at global indices (2i, 2i+1). A slider at material coordinate s = θ imposes
+// (w_i, le w'_i) at global indices (2i, 2i+1), le the element length: the rotation is carried as
+// a length, so that all DOFs share one unit and the matrices are well scaled (this lowers the
+// round-off of the eigenvectors about a thousandfold at 30 elements). A slider at material coordinate s = θ imposes
 // w(θ) = 0 and w'(θ) = 0 through the shape functions of the element that contains θ:
 // B(θ) q = 0 with B(θ) a 2 × n matrix that is nonzero on four DOFs only.
 //

@@ -20,3 +20,22 @@ gmp_add_test(test_reference
   SOURCES reference/test_generalized_alpha.cpp reference/test_fom.cpp
   LIBS gmp_reference)
 add_dependencies(test_reference gmp-fom)
+
+# The builder's tests read databases that a ctest fixture builds once with mpirun.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
+set(GMP_DB_DIR ${CMAKE_BINARY_DIR}/tests/db)
+set(GMP_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+add_test(NAME builder_databases
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/builder/make_databases.sh ${GMP_DB_DIR}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(builder_databases PROPERTIES FIXTURES_SETUP builder_dbs
+                     ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 900 RUN_SERIAL TRUE)
+add_executable(test_builder builder/test_builder.cpp)
+target_link_libraries(test_builder PRIVATE gmp_common PkgConfig::HDF5_SERIAL GTest::gtest_main)
+set_target_properties(test_builder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_compile_definitions(test_builder PRIVATE GMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin" GMP_DB_DIR="${GMP_DB_DIR}")
+add_dependencies(test_builder gmp-build)
+gtest_discover_tests(test_builder DISCOVERY_TIMEOUT 60
+                     PROPERTIES FIXTURES_REQUIRED builder_dbs ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 600)

@@ -24,6 +24,10 @@ TEST(HermiteBeam, ElementMatricesMatchTextbookClosedForms) {
   k << 12, 6 * l, -12, 6 * l, 6 * l, 4 * l * l, -6 * l, 2 * l * l, -12, -6 * l, 12, -6 * l, 6 * l,
       2 * l * l, -6 * l, 4 * l * l;
   k *= EI / (l * l * l);
+  // The textbook DOFs are (w, w'); ours are (w, le w'): q_text = D q with D = diag(1, 1/le, ...).
+  const Eigen::Matrix4d D = Eigen::Vector4d(1, 1 / l, 1, 1 / l).asDiagonal();
+  m = D * m * D;
+  k = D * k * D;
   EXPECT_LT((HermiteBeam::element_mass(rA, l) - m).norm(), 1e-13 * m.norm());
   EXPECT_LT((HermiteBeam::element_stiffness(EI, l) - k).norm(), 1e-13 * k.norm());
 }
@@ -53,7 +57,7 @@ TEST(HermiteBeam, SliderRowsInterpolateCubicsExactlyWithTheirDerivatives) {
   for (int i = 0; i <= beam.properties().elements; ++i) {
     const double s = i * beam.element_length();
     q(2 * i) = w(s);
-    q(2 * i + 1) = w1(s);
+    q(2 * i + 1) = beam.element_length() * w1(s);  // the rotation DOF is le w'
   }
   for (double theta : {0.0, 0.0001, 0.159, 0.2, 0.53 / 2, 0.3456, 0.53}) {
     const SliderRows r = beam.slider_rows(theta);
@@ -98,7 +102,7 @@ TEST(HermiteBeam, KineticEnergySplitOfRigidMotionsIsExact) {
   for (int i = 0; i <= p.elements; ++i) {
     one(2 * i) = 1.0;
     lin(2 * i) = i * beam.element_length();
-    lin(2 * i + 1) = 1.0;
+    lin(2 * i + 1) = beam.element_length();  // le w' with w' = 1
   }
   for (double theta : {0.159, 0.2, 0.41}) {
     const auto [u, l] = beam.kinetic_energy_split(one, theta);

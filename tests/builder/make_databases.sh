@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# ctest fixture: builds the databases the builder tests read, into the folder given as $1.
+#   make_databases.sh OUT_DIR SOURCE_DIR BIN_DIR
+set -euo pipefail
+out=$1 src=$2 bin=$3
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mkdir -p "$out"
+rm -f "$out"/*.h5
+run() { local np=$1; shift; mpirun --oversubscribe --bind-to none -np "$np" "$bin/gmp-build" "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }
+
+# The paper's mode sets on the default grid.
+run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/2eig.h5"
+run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/1eig_1static.h5"
+
+# Two eigenmodes and the static mode, on three partitions (reproducibility).
+sed 's/^static_modes = \[\]/static_modes = ["tip"]/' "$src/inputs/slider_beam_2eig.toml" > "$out/2eig_tip.toml"
+run 1 "$out/2eig_tip.toml" -o "$out/repro_np1.h5" --grid-points 41
+run 2 "$out/2eig_tip.toml" -o "$out/repro_np2.h5" --grid-points 41
+run 2 "$out/2eig_tip.toml" -o "$out/repro_np2_k2.h5" --grid-points 41 --ranks-per-point 2
+# The same on a fine grid, for the convergence of differences of Psi to G1.
+run 2 "$out/2eig_tip.toml" -o "$out/fine.h5" --grid-points 1001
+# More ranks than points: one of three groups has nothing to do.
+run 1 "$out/2eig_tip.toml" -o "$out/few_np1.h5" --grid-points 2
+run 3 "$out/2eig_tip.toml" -o "$out/few_np3.h5" --grid-points 2
+
+# A grid whose range contains theta = L/2 (a node where both parts have equal frequencies).
+sed -e 's/^theta_min = 0.15 /theta_min = 0.22 /' -e 's/^theta_max = 0.25 /theta_max = 0.31 /' \
+    -e 's/^mean = 0.20 /mean = 0.265/' "$src/inputs/slider_beam_2eig.toml" > "$out/half.toml"
+run 2 "$out/half.toml" -o "$out/half.h5"
+echo "databases in $out"

@@ -1,0 +1,316 @@
+// gmp-build's databases against independent computations: the partition does not change the
+// result; the reduced eigenfrequencies equal the full model's loaded-part ones (dense Eigen
+// solve here) and the closed forms on nodes; the modes are loaded-part modes, continuous in θ,
+// with a correct sensitivity; and failures leave no database.
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "common/beam_model.hpp"
+#include "common/database_schema.hpp"
+#include "tests/support/dense_beam.hpp"
+#include "tests/support/h5_reader.hpp"
+
+namespace gmp {
+namespace {
+
+const std::string kDb = GMP_DB_DIR;
+const std::string kSrc = GMP_SOURCE_DIR;
+
+std::string db(const std::string& name) { return kDb + "/" + name; }
+
+/// ‖a − b‖ / ‖a‖ over the whole dataset (Frobenius).
+double relative_difference(const test::Array& a, const test::Array& b) {
+  double diff = 0, size = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    diff += (a.data[i] - b.data[i]) * (a.data[i] - b.data[i]);
+    size += a.data[i] * a.data[i];
+  }
+  return size > 0 ? std::sqrt(diff / size) : std::sqrt(diff);
+}
+
+void expect_same_database(const std::string& x, const std::string& y) {
+  const test::H5Reader a(db(x)), b(db(y));
+  const auto names = a.datasets();
+  EXPECT_GE(names.size(), 13u);
+  for (const std::string& name : names) {
+    const test::Array da = a.read(name), dbb = b.read(name);
+    ASSERT_EQ(da.dims, dbb.dims) << name;
+    const double rel = relative_difference(da, dbb);
+    EXPECT_LE(rel, 1e-12) << x << " vs " << y << ": " << name;
+    std::printf("  %s vs %s: %-24s %.2e\n", x.c_str(), y.c_str(), name.c_str(), rel);
+  }
+}
+
+TEST(Builder, PartitionDoesNotChangeTheDatabase) {
+  expect_same_database("repro_np1.h5", "repro_np2.h5");
+  expect_same_database("repro_np1.h5", "repro_np2_k2.h5");
+  expect_same_database("few_np1.h5", "few_np3.h5");
+}
+
+TEST(Builder, RootAttributesDescribeTheDatabase) {
+  const test::H5Reader r(db("1eig_1static.h5"));
+  EXPECT_EQ(r.string_attribute(db::kAttrFormat), db::kFormat);
+  EXPECT_EQ(r.number_attribute(db::kAttrVersion), db::kVersion);
+  EXPECT_EQ(r.number_attribute(db::kAttrNDof), 62);
+  EXPECT_EQ(r.number_attribute(db::kAttrNModes), 2);
+  EXPECT_EQ(r.number_attribute(db::kAttrRanks), 2);
+  EXPECT_GT(r.number_attribute(db::kAttrBuildSeconds), 0.0);
+  EXPECT_NE(r.string_attribute(db::kAttrModeSet).find("static mode 'tip'"), std::string::npos);
+  std::ifstream f(kSrc + "/inputs/slider_beam_1eig_1static.toml");
+  std::stringstream text;
+  text << f.rdbuf();
+  EXPECT_EQ(r.string_attribute(db::kAttrInput), text.str());
+  const test::Array theta = r.read(db::kTheta);
+  ASSERT_EQ(theta.points(), 101);
+  EXPECT_EQ(theta.data.front(), 0.15);
+  EXPECT_EQ(theta.data.back(), 0.25);
+  for (int p = 1; p < 101; ++p) EXPECT_NEAR(theta.data[p] - theta.data[p - 1], 0.001, 1e-15);
+}
+
+/// Loaded-part eigenfrequencies of the full model at θ by a dense solve (most energy beyond θ).
+std::vector<double> dense_loaded_hz(const HermiteBeam& beam, double theta, int count) {
+  const test::DenseModes m = test::clamped_modes(beam, theta);
+  std::vector<double> out;
+  for (int i = 0; i < m.hz.size() && static_cast<int>(out.size()) < count; ++i) {
+    const auto [u, l] = beam.kinetic_energy_split(m.shapes.col(i), theta);
+    if (l > u) out.push_back(m.hz(i));
+  }
+  return out;
+}
+
+Eigen::VectorXd reduced_hz(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M) {
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M);
+  return es.eigenvalues().cwiseSqrt() / (2 * M_PI);
+}
+
+TEST(Builder, ReducedFrequenciesAreTheFullModelsLoadedPartFrequencies) {
+  const test::H5Reader r(db("2eig.h5"));
+  const HermiteBeam beam(test::case_beam());
+  const test::Array theta = r.read(db::kTheta), M = r.read(db::kMass), K = r.read(db::kStiffness),
+                    rot = r.read(db::kRotation);
+  int plain = 0, nodes = 0;
+  for (int p = 0; p < theta.points(); ++p) {
+    const Eigen::VectorXd hz = reduced_hz(K.at(p), M.at(p));
+    const double th = theta.data[p];
+    if (rot.at(p).cwiseAbs().maxCoeff() == 0.0) {
+      const std::vector<double> full = dense_loaded_hz(beam, th, 2);
+      for (int i = 0; i < 2; ++i) EXPECT_NEAR(hz(i), full[i], 1e-8 * full[i]) << "theta " << th;
+      ++plain;
+    }
+    const double x = th / beam.element_length();
+    if (std::abs(x - std::round(x)) < 1e-9) {
+      for (int i = 0; i < 2; ++i) {
+        const double exact = test::clamped_free_hz(beam.properties(), 0.53 - th, i);
+        EXPECT_NEAR(hz(i), exact, 1e-4 * exact) << "node at theta " << th;
+      }
+      ++nodes;
+    }
+  }
+  EXPECT_GE(plain, 85) << "most grid points should hold plain eigenmodes";
+  EXPECT_EQ(nodes, 2) << "0.159 and 0.212 are nodes of the default grid";
+}
+
+void expect_loaded_modes(const std::string& name, int eigenmodes) {
+  const test::H5Reader r(db(name));
+  const HermiteBeam beam(test::case_beam());
+  const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi);
+  double worst = 1.0;
+  for (int p = 0; p < theta.points(); ++p) {
+    const Eigen::MatrixXd P = psi.at(p);
+    for (int j = 0; j < eigenmodes; ++j) {
+      const auto [u, l] = beam.kinetic_energy_split(P.col(j), theta.data[p]);
+      worst = std::min(worst, l / (u + l));
+    }
+  }
+  EXPECT_GE(worst, 0.98) << name;
+}
+
+TEST(Builder, SelectedEigenmodesLiveInTheLoadedPart) {
+  expect_loaded_modes("2eig.h5", 2);
+  expect_loaded_modes("1eig_1static.h5", 1);
+  expect_loaded_modes("half.h5", 2);  // its grid contains θ = L/2
+}
+
+void expect_continuous(const std::string& name) {
+  const test::H5Reader r(db(name));
+  const HermiteBeam beam(test::case_beam());
+  const test::Array psi = r.read(db::kPsi), M = r.read(db::kMass);
+  const Eigen::SparseMatrix<double>& Mf = beam.mass();
+  for (int p = 0; p < psi.points(); ++p) {
+    const Eigen::MatrixXd Mr = M.at(p);
+    EXPECT_LT((Mr - Mr.transpose()).norm(), 1e-12 * Mr.norm()) << name << " point " << p;
+    EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(Mr).info(), Eigen::Success) << name << " point " << p;
+    if (p == 0) continue;
+    const Eigen::MatrixXd a = psi.at(p - 1), b = psi.at(p);
+    for (int j = 0; j < a.cols(); ++j) {
+      const double ab = a.col(j).dot(Mf * b.col(j));
+      const double mac = ab * ab / (a.col(j).dot(Mf * a.col(j)) * b.col(j).dot(Mf * b.col(j)));
+      EXPECT_GE(mac, 0.98) << name << " mode " << j << " between points " << p - 1 << " and " << p;
+      EXPECT_GT(ab, 0.0) << name << " mode " << j << " flips sign at point " << p;
+    }
+  }
+}
+
+TEST(Builder, ModesAreContinuousAndTheReducedMassIsPositiveDefinite) {
+  expect_continuous("2eig.h5");
+  expect_continuous("1eig_1static.h5");
+  expect_continuous("half.h5");
+}
+
+/// Relative errors ‖ΨᵀM (Ψ(θ+) − Ψ(θ−))/(2Δθ) − G1‖ / ‖G1‖ at the grid points whose stencil holds
+/// no node (Ψ,θ jumps there) and does not straddle the rotation blend.
+std::vector<double> g1_fd_errors(const std::string& name) {
+  const test::H5Reader r(db(name));
+  const HermiteBeam beam(test::case_beam());
+  const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi), G1 = r.read(db::kG1),
+                    rot = r.read(db::kRotation);
+  std::vector<double> errors;
+  for (int p = 1; p + 1 < theta.points(); ++p) {
+    const double a = theta.data[p - 1] / beam.element_length(), b = theta.data[p + 1] / beam.element_length();
+    if (std::floor(a) != std::floor(b) || rot.at(p - 1) != rot.at(p + 1)) continue;
+    const Eigen::MatrixXd fd = (beam.mass() * psi.at(p)).transpose() * (psi.at(p + 1) - psi.at(p - 1)) /
+                               (theta.data[p + 1] - theta.data[p - 1]);
+    errors.push_back((fd - G1.at(p)).norm() / G1.at(p).norm());
+  }
+  std::sort(errors.begin(), errors.end());
+  return errors;
+}
+
+TEST(Builder, G1AgreesWithCentredDifferencesOfPsiAwayFromNodes) {
+  // Same mode set (two eigenmodes and the static mode) at Δθ = 2.5e-3 and 1e-4: the centred
+  // differences converge to the stored G1 at second order.
+  const std::vector<double> coarse = g1_fd_errors("repro_np1.h5"), fine = g1_fd_errors("fine.h5");
+  ASSERT_GE(coarse.size(), 20u);
+  ASSERT_GE(fine.size(), 900u);
+  const double median_coarse = coarse[coarse.size() / 2], median_fine = fine[fine.size() / 2];
+  std::printf("  G1 vs centred differences: median %.2e at 41 points, %.2e at 1001 (max %.2e)\n",
+              median_coarse, median_fine, fine.back());
+  EXPECT_LT(median_fine, 1e-3);
+  EXPECT_LT(fine.back(), 2e-2);
+  EXPECT_GT(median_coarse / median_fine, 0.5 * 25.0 * 25.0 / 10.0) << "second order in Δθ";
+}
+
+/// Dense, independent Ψ of the plain eigenmodes (first `k` loaded, tip > 0) and the static tip mode.
+Eigen::MatrixXd dense_psi(const HermiteBeam& beam, double theta, int k, bool tip_static) {
+  const test::DenseModes m = test::clamped_modes(beam, theta);
+  Eigen::MatrixXd out(beam.n_dof(), k + (tip_static ? 1 : 0));
+  int c = 0;
+  for (int i = 0; i < m.hz.size() && c < k; ++i) {
+    const auto [u, l] = beam.kinetic_energy_split(m.shapes.col(i), theta);
+    if (l <= u) continue;
+    Eigen::VectorXd v = m.shapes.col(i);
+    v /= std::sqrt(v.dot(beam.mass() * v));
+    if (v(beam.tip_w_dof()) < 0) v = -v;
+    out.col(c++) = v;
+  }
+  if (tip_static) {
+    const Eigen::MatrixXd Z = test::slider_null_space(beam, theta);
+    const Eigen::VectorXd y = (Z.transpose() * Eigen::MatrixXd(beam.stiffness()) * Z)
+                                  .ldlt()
+                                  .solve(Z.transpose() * beam.tip_load());
+    const Eigen::VectorXd x = Z * y;
+    out.col(k) = x / x(beam.tip_w_dof());
+  }
+  return out;
+}
+
+TEST(Builder, PsiThetaIsTheDerivativeOfPsi) {
+  const test::H5Reader r(db("repro_np1.h5"));  // two eigenmodes and the static tip mode
+  const HermiteBeam beam(test::case_beam());
+  const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi),
+                    dpsi = r.read(db::kPsiTheta), rot = r.read(db::kRotation);
+  int checked = 0;
+  for (int p = 0; p < theta.points(); ++p) {
+    const double th = theta.data[p];
+    const Eigen::MatrixXd P = psi.at(p), D = dpsi.at(p);
+    // The constraint B(θ) Ψ(θ) = 0 holds for all θ, so B Ψ,θ = −B,θ Ψ.
+    const Eigen::MatrixXd B = Eigen::MatrixXd(beam.slider_constraint(th, 0));
+    const Eigen::MatrixXd Bt = Eigen::MatrixXd(beam.slider_constraint(th, 1));
+    EXPECT_LT((B * D + Bt * P).norm(), 1e-8 * (Bt * P).norm()) << "theta " << th;
+    // Against centred differences of the dense solution, for plain modes inside an element.
+    const double d = 3e-6, x = th / beam.element_length();
+    if (rot.at(p).cwiseAbs().maxCoeff() > 0 || std::floor(x - 1e-3) != std::floor(x + 1e-3)) continue;
+    const Eigen::MatrixXd fd = (dense_psi(beam, th + d, 2, true) - dense_psi(beam, th - d, 2, true)) / (2 * d);
+    for (int j = 0; j < 3; ++j)
+      EXPECT_LT((fd.col(j) - D.col(j)).norm(), 3e-5 * D.col(j).norm()) << "theta " << th << " mode " << j;
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
+struct Exec {
+  int code;
+  std::string output;
+};
+
+Exec run(const std::string& args) {
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // the tests run as root here
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const std::string cmd = "mpirun --oversubscribe --bind-to none " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
+  const std::string out = ::testing::TempDir() + "/fail.h5";
+  std::remove(out.c_str());
+
+  // An eigensolver limited to one iteration of a small basis cannot converge.
+  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " -eps_max_it 1 -eps_ncv 9");
+  EXPECT_NE(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("eigensolver converged"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("theta ="), std::string::npos) << e.output;
+  EXPECT_FALSE(exists(out));
+
+  // Bad input: exit code 2, the key named, nothing written.
+  std::ifstream f(input);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string bad = ss.str();
+  bad.replace(bad.find("rho_inf = 0.95"), 14, "rho_inf = 1.5");
+  const std::string bad_path = ::testing::TempDir() + "/bad_builder.toml";
+  std::ofstream(bad_path) << bad;
+  e = run("-np 2 " + build + " " + bad_path + " -o " + out);
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("integrator.rho_inf"), std::string::npos) << e.output;
+  EXPECT_FALSE(exists(out));
+
+  e = run("-np 2 " + build + " " + input + " -o " + out + " --ranks-per-point 3");
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_FALSE(exists(out));
+
+  // An existing database is kept unless --force.
+  std::ofstream(out) << "keep me";
+  e = run("-np 1 " + build + " " + input + " -o " + out);
+  EXPECT_EQ(e.code, 2) << e.output;
+  std::ifstream kept(out);
+  std::string line;
+  std::getline(kept, line);
+  EXPECT_EQ(line, "keep me");
+  e = run("-np 1 " + build + " " + input + " -o " + out + " --force --grid-points 3");
+  EXPECT_EQ(e.code, 0) << e.output;
+  EXPECT_EQ(std::system(("h5dump -H " + out + " > /dev/null").c_str()), 0);
+  std::remove(out.c_str());
+}
+
+}  // namespace
+}  // namespace gmp
