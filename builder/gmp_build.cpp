@@ -218,7 +218,9 @@ int main(int argc, char** argv) {
         int nev = std::min(2 * std::max(k, 1) + 4, beam.n_dof() - 2);
         for (;;) {
           gmp::RawModes raw = solver.solve(theta, nev, times);
+          const double ts = MPI_Wtime();
           gmp::ModeSet ms = gmp::build_mode_set(beam, theta, raw, sel);
+          times.selection += MPI_Wtime() - ts;
           const double top = std::sqrt(raw.lambda(nev - 1)) / (2 * M_PI);
           const bool enough_for_threshold =
               k > 0 || in.reduction.eigen_frequency_max <= 0 ||
@@ -261,6 +263,8 @@ int main(int argc, char** argv) {
       }
 
       // 5. The mode set, its sensitivity and the projection at every point of the block.
+      PetscLogStage stage_projection = 0;
+      GMP_PETSC(PetscLogStageRegister("GMP projection", &stage_projection));
       gmp::Progress progress("gmp-build (rank 0's block)", p1 - p0, rank == 0 ? stderr : nullptr);
       try {
         const int n_freq = std::min(2 * std::max(k_modes, 1) + 4, beam.n_dof() - 2);
@@ -269,6 +273,7 @@ int main(int argc, char** argv) {
           gmp::RawModes raw;
           const gmp::ModeSet ms = mode_set_at(theta, k_modes, nullptr, &raw);
           const double t0 = MPI_Wtime();
+          GMP_PETSC(PetscLogStagePush(stage_projection));
           gmp::PointRecord r;
           r.theta = theta;
           const Eigen::MatrixXd MPsi = beam.mass() * ms.psi;
@@ -287,6 +292,7 @@ int main(int argc, char** argv) {
           GMP_VERIFY(llt.info() == Eigen::Success,
                      "theta = " << theta << " m: the reduced mass matrix is not positive definite "
                                 "(the modes are linearly dependent)");
+          GMP_PETSC(PetscLogStagePop());
           times.projection += MPI_Wtime() - t0;
           recs.push_back(std::move(r));
           progress.update(p - p0 + 1);
@@ -342,17 +348,19 @@ int main(int argc, char** argv) {
     hdr.ranks = size;
     hdr.ranks_per_point = K;
     hdr.build_seconds = MPI_Wtime() - t_start;
-    char tmp[64];
-    std::snprintf(tmp, sizeof tmp, ".tmp.%ld", rank == 0 ? static_cast<long>(getpid()) : 0L);
     long pid = rank == 0 ? static_cast<long>(getpid()) : 0;
     MPI_Bcast(&pid, 1, MPI_LONG, 0, PETSC_COMM_WORLD);
     tmp_path = opt.output + ".tmp." + std::to_string(pid);
     const double tw = MPI_Wtime();
+    PetscLogStage stage_write = 0;
+    GMP_PETSC(PetscLogStageRegister("GMP write", &stage_write));
+    GMP_PETSC(PetscLogStagePush(stage_write));
     try {
       gmp::write_database(PETSC_COMM_WORLD, tmp_path, hdr, p0, recs, grank == 0);
     } catch (const std::exception& e) {
       err = e.what();
     }
+    GMP_PETSC(PetscLogStagePop());
     times.write += MPI_Wtime() - tw;
     if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
     if (rank == 0 && std::rename(tmp_path.c_str(), opt.output.c_str()) != 0)
@@ -361,17 +369,19 @@ int main(int argc, char** argv) {
     tmp_path.clear();
 
     // 8. Report: time per stage (slowest rank) and per point.
-    double mine[5] = {times.assembly, times.eigensolve, times.static_modes, times.projection, times.write}, worst[5];
-    MPI_Reduce(mine, worst, 5, MPI_DOUBLE, MPI_MAX, 0, PETSC_COMM_WORLD);
+    double mine[6] = {times.assembly, times.eigensolve, times.static_modes, times.selection,
+                      times.projection, times.write},
+           worst[6];
+    MPI_Reduce(mine, worst, 6, MPI_DOUBLE, MPI_MAX, 0, PETSC_COMM_WORLD);
     if (rank == 0) {
       const double total = MPI_Wtime() - t_start;
       std::fprintf(stderr,
                    "gmp-build: wrote %s (%d points, %d modes: %s)\n"
                    "  stages (slowest rank) [s]: assembly %.3f, eigensolve %.3f, static modes %.3f, "
-                   "projection %.3f, write %.3f\n"
+                   "selection and sensitivity %.3f, projection %.3f, write %.3f\n"
                    "  wall time %.3f s, %.2f ms per point per group; min MAC with the neighbour %.6f\n",
                    opt.output.c_str(), N, nd_all, hdr.mode_set.c_str(), worst[0], worst[1], worst[2],
-                   worst[3], worst[4], total, 1e3 * total * groups / N, worst_all);
+                   worst[3], worst[4], worst[5], total, 1e3 * total * groups / N, worst_all);
     }
     MPI_Comm_free(&group);
   } catch (const gmp::InputError& e) {

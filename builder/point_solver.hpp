@@ -24,7 +24,7 @@ namespace gmp {
 
 /// Seconds spent per stage, accumulated over the points of a rank.
 struct StageTimes {
-  double assembly = 0, eigensolve = 0, static_modes = 0, projection = 0, write = 0;
+  double assembly = 0, eigensolve = 0, static_modes = 0, selection = 0, projection = 0, write = 0;
 };
 
 class PointSolver {

@@ -7,6 +7,8 @@ GMP_BUILD=${GMP_BUILD:-$GMP_ROOT/build}
 
 # Open MPI refuses to run as root without these; the builder's jobs and tests run as root here.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# One BLAS thread per MPI rank: threaded BLAS under mpirun oversubscribes the cores.
+export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 
 GMP_PACKAGES=(
   cmake g++ make pkg-config

@@ -23,6 +23,11 @@ run 2 "$out/2eig_tip.toml" -o "$out/fine.h5" --grid-points 1001
 run 1 "$out/2eig_tip.toml" -o "$out/few_np1.h5" --grid-points 2
 run 3 "$out/2eig_tip.toml" -o "$out/few_np3.h5" --grid-points 2
 
+# The paper's threshold rule: every loaded mode below 900 Hz somewhere on the grid (two modes:
+# the second loaded mode is at 710 Hz at theta = 0.15 and above 900 Hz at 0.175).
+sed 's/^eigenmodes = 2 .*/eigen_frequency_max = 900.0/' "$src/inputs/slider_beam_2eig.toml" > "$out/threshold.toml"
+run 2 "$out/threshold.toml" -o "$out/threshold.h5"
+
 # A grid whose range contains theta = L/2 (a node where both parts have equal frequencies).
 sed -e 's/^theta_min = 0.15 /theta_min = 0.22 /' -e 's/^theta_max = 0.25 /theta_max = 0.31 /' \
     -e 's/^mean = 0.20 /mean = 0.265/' "$src/inputs/slider_beam_2eig.toml" > "$out/half.toml"

@@ -36,6 +36,11 @@ double relative_difference(const test::Array& a, const test::Array& b) {
   return size > 0 ? std::sqrt(diff / size) : std::sqrt(diff);
 }
 
+Eigen::VectorXd reduced_hz(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M) {
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M);
+  return es.eigenvalues().cwiseSqrt() / (2 * M_PI);
+}
+
 void expect_same_database(const std::string& x, const std::string& y) {
   const test::H5Reader a(db(x)), b(db(y));
   const auto names = a.datasets();
@@ -53,6 +58,17 @@ TEST(Builder, PartitionDoesNotChangeTheDatabase) {
   expect_same_database("repro_np1.h5", "repro_np2.h5");
   expect_same_database("repro_np1.h5", "repro_np2_k2.h5");
   expect_same_database("few_np1.h5", "few_np3.h5");
+}
+
+TEST(Builder, ThresholdRuleKeepsEveryLoadedModeBelowTheFrequencySomewhereOnTheGrid) {
+  const test::H5Reader t(db("threshold.h5")), e(db("2eig.h5"));
+  EXPECT_EQ(t.number_attribute(db::kAttrNModes), 2);
+  EXPECT_LE(relative_difference(e.read(db::kPsi), t.read(db::kPsi)), 1e-12);
+  EXPECT_LE(relative_difference(e.read(db::kStiffness), t.read(db::kStiffness)), 1e-12);
+  // The second loaded mode is below 900 Hz at the start of the grid only.
+  const test::Array K = t.read(db::kStiffness), M = t.read(db::kMass);
+  EXPECT_LT(reduced_hz(K.at(0), M.at(0))(1), 900.0);
+  EXPECT_GT(reduced_hz(K.at(K.points() - 1), M.at(M.points() - 1))(1), 900.0);
 }
 
 TEST(Builder, RootAttributesDescribeTheDatabase) {
@@ -84,11 +100,6 @@ std::vector<double> dense_loaded_hz(const HermiteBeam& beam, double theta, int c
     if (l > u) out.push_back(m.hz(i));
   }
   return out;
-}
-
-Eigen::VectorXd reduced_hz(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M) {
-  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M);
-  return es.eigenvalues().cwiseSqrt() / (2 * M_PI);
 }
 
 TEST(Builder, ReducedFrequenciesAreTheFullModelsLoadedPartFrequencies) {
