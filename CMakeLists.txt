@@ -30,6 +30,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_subdirectory(common)
 add_subdirectory(reference)
 add_subdirectory(builder)
+add_subdirectory(runtime)
 
 if(GMP_BUILD_TESTS)
   enable_testing()

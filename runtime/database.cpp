@@ -1,0 +1,185 @@
+#include "runtime/database.hpp"
+
+#include <hdf5.h>
+#include <sys/stat.h>
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "common/database_schema.hpp"
+
+namespace gmp::rt {
+
+namespace {
+
+/// HDF5 calls with its automatic error printing switched off (restored on exit), so a damaged
+/// file turns into our status and message instead of a stack dump on the host's stderr.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
+
+ private:
+  H5E_auto2_t func_ = nullptr;
+  void* data_ = nullptr;
+};
+
+class Id {
+ public:
+  Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  ~Id() {
+    if (id_ >= 0) close_(id_);
+  }
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  operator hid_t() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+struct Reader {
+  std::string path;
+  hid_t file;
+
+  [[noreturn]] void fail(gmp_status s, const std::string& what) const { throw Failure(s, path + ": " + what); }
+
+  std::string string_attribute(const char* name) const {
+    if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
+    Id a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+    Id t(H5Aget_type(a), H5Tclose);
+    if (!a.ok() || !t.ok() || H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) > 0)
+      fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not a fixed-length string");
+    const size_t size = H5Tget_size(t);
+    if (size == 0 || size > (size_t(1) << 26)) fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' has a bad size");
+    std::string s(size, '\0');
+    if (H5Aread(a, t, s.data()) < 0) fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
+    return std::string(s.c_str());
+  }
+
+  long integer_attribute(const char* name) const {
+    if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
+    Id a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+    Id t(H5Aget_type(a), H5Tclose);
+    Id s(H5Aget_space(a), H5Sclose);
+    if (!a.ok() || H5Tget_class(t) != H5T_INTEGER || H5Sget_simple_extent_npoints(s) != 1)
+      fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not an integer");
+    long v = 0;
+    if (H5Aread(a, H5T_NATIVE_LONG, &v) < 0) fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
+    return v;
+  }
+
+  bool has(const char* name) const { return H5Lexists(file, name, H5P_DEFAULT) > 0 && H5Oexists_by_name(file, name, H5P_DEFAULT) > 0; }
+
+  /// Reads a float dataset whose shape must be `dims` (0 = any, returned in dims).
+  std::vector<double> dataset(const char* name, std::vector<hsize_t>& dims) const {
+    if (!has(name)) fail(GMP_ERR_FORMAT, std::string("missing dataset ") + name);
+    Id d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+    if (!d.ok()) fail(GMP_ERR_FORMAT, std::string("cannot open dataset ") + name);
+    Id t(H5Dget_type(d), H5Tclose);
+    if (H5Tget_class(t) != H5T_FLOAT) fail(GMP_ERR_FORMAT, std::string(name) + " is not a floating-point dataset");
+    Id s(H5Dget_space(d), H5Sclose);
+    const int nd = H5Sget_simple_extent_ndims(s);
+    if (nd != static_cast<int>(dims.size()))
+      fail(GMP_ERR_FORMAT, std::string(name) + " has " + std::to_string(nd) + " dimensions, expected " +
+                               std::to_string(dims.size()));
+    std::vector<hsize_t> got(nd);
+    H5Sget_simple_extent_dims(s, got.data(), nullptr);
+    size_t count = 1;
+    for (int k = 0; k < nd; ++k) {
+      if (dims[k] != 0 && got[k] != dims[k])
+        fail(GMP_ERR_FORMAT, std::string(name) + " has extent " + std::to_string(got[k]) + " in dimension " +
+                                 std::to_string(k) + ", expected " + std::to_string(dims[k]));
+      dims[k] = got[k];
+      if (got[k] == 0 || got[k] > (hsize_t(1) << 31)) fail(GMP_ERR_FORMAT, std::string(name) + " has a bad extent");
+      count *= got[k];
+    }
+    if (count > (size_t(1) << 31)) fail(GMP_ERR_FORMAT, std::string(name) + " is too large");
+    std::vector<double> v(count);
+    if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
+      fail(GMP_ERR_FILE, std::string("cannot read dataset ") + name + " (damaged or truncated file?)");
+    for (double x : v)
+      if (!std::isfinite(x)) fail(GMP_ERR_FORMAT, std::string(name) + " holds a NaN or Inf value");
+    return v;
+  }
+};
+
+}  // namespace
+
+Database load_database(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) throw Failure(GMP_ERR_FILE, path + ": no such file");
+  if (!S_ISREG(st.st_mode)) throw Failure(GMP_ERR_FILE, path + ": not a regular file");
+  QuietHdf5 quiet;
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw Failure(GMP_ERR_FILE, path + ": not an HDF5 file, or damaged/truncated");
+  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw Failure(GMP_ERR_FILE, path + ": cannot open (damaged or truncated HDF5 file?)");
+  Reader r{path, file};
+
+  // 1. Format and version.
+  if (H5Aexists(file, db::kAttrFormat) <= 0 || r.string_attribute(db::kAttrFormat) != db::kFormat)
+    r.fail(GMP_ERR_FORMAT, std::string("not a GMP database (attribute '") + db::kAttrFormat + "' is not \"" +
+                               db::kFormat + "\")");
+  const long version = r.integer_attribute(db::kAttrVersion);
+  if (version != db::kVersion)
+    r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) + ", this runtime reads version " +
+                               std::to_string(db::kVersion));
+
+  Database d;
+  d.path = path;
+  d.input_text = r.string_attribute(db::kAttrInput);
+  d.mode_set = r.string_attribute(db::kAttrModeSet);
+  const long n_dof = r.integer_attribute(db::kAttrNDof), n_modes = r.integer_attribute(db::kAttrNModes);
+  if (n_modes < 1 || n_modes > GMP_MAX_MODES)
+    r.fail(GMP_ERR_FORMAT, "n_modes = " + std::to_string(n_modes) + " outside [1, " + std::to_string(GMP_MAX_MODES) + "]");
+  if (n_dof < 1) r.fail(GMP_ERR_FORMAT, "n_dof = " + std::to_string(n_dof) + " is not positive");
+
+  // 2. Datasets, with shapes checked against each other.
+  std::vector<hsize_t> dims{0};
+  d.theta = r.dataset(db::kTheta, dims);
+  const hsize_t N = dims[0], nd = n_modes;
+  if (N < 2) r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " has fewer than 2 grid points");
+  for (hsize_t p = 1; p < N; ++p)
+    if (!(d.theta[p] > d.theta[p - 1]))
+      r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " is not strictly increasing at index " + std::to_string(p));
+  auto square = [&](const char* name) {
+    std::vector<hsize_t> s{N, nd, nd};
+    return r.dataset(name, s);
+  };
+  d.M = square(db::kMass);
+  d.K = square(db::kStiffness);
+  d.G1 = square(db::kG1);
+  d.H = square(db::kH);
+  std::vector<hsize_t> sl{N, nd};
+  d.load = r.dataset(db::kLoad, sl);
+  std::vector<hsize_t> so{N, 0, nd};
+  d.output = r.dataset(db::kOutput, so);
+  if (r.has(db::kPsi)) {
+    std::vector<hsize_t> sp{N, hsize_t(n_dof), nd};
+    d.psi = r.dataset(db::kPsi, sp);
+  }
+  d.n_points = static_cast<int>(N);
+  d.n_modes = static_cast<int>(nd);
+  d.n_dof = static_cast<int>(n_dof);
+  d.n_out = static_cast<int>(so[1]);
+
+  // 3. Mr symmetric positive definite at every point.
+  for (hsize_t p = 0; p < N; ++p) {
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(
+        d.M.data() + p * nd * nd, nd, nd);
+    if ((M - M.transpose()).norm() > 1e-9 * M.norm() || Eigen::LLT<Eigen::MatrixXd>(M).info() != Eigen::Success)
+      r.fail(GMP_ERR_FORMAT, std::string(db::kMass) + " is not symmetric positive definite at grid point " +
+                                 std::to_string(p) + " (theta = " + std::to_string(d.theta[p]) + ")");
+  }
+  return d;
+}
+
+}  // namespace gmp::rt

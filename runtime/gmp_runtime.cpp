@@ -1,0 +1,139 @@
+// The C interface of the runtime: every entry point catches everything, so nothing throws across
+// the boundary, and reports failures as a status plus a message.
+#include "gmp_runtime.h"
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <new>
+
+#include "runtime/simulator.hpp"
+
+struct gmp_runtime {
+  std::unique_ptr<gmp::rt::Simulator> sim;
+};
+
+namespace {
+
+void write_error(char* error, size_t size, const char* text) {
+  if (error && size > 0) std::snprintf(error, size, "%s", text);
+}
+
+gmp_status null_handle() { return GMP_ERR_ARGUMENT; }
+
+}  // namespace
+
+extern "C" {
+
+gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runtime** out, char* error,
+                    size_t error_size) {
+  write_error(error, error_size, "");
+  if (!out) {
+    write_error(error, error_size, "gmp_open: out is NULL");
+    return GMP_ERR_ARGUMENT;
+  }
+  *out = nullptr;
+  if (!path) {
+    write_error(error, error_size, "gmp_open: path is NULL");
+    return GMP_ERR_ARGUMENT;
+  }
+  if (interpolation != GMP_INTERP_LINEAR && interpolation != GMP_INTERP_CUBIC) {
+    write_error(error, error_size, "gmp_open: unknown interpolation (use GMP_INTERP_LINEAR or GMP_INTERP_CUBIC)");
+    return GMP_ERR_ARGUMENT;
+  }
+  try {
+    auto rt = std::make_unique<gmp_runtime>();
+    rt->sim = std::make_unique<gmp::rt::Simulator>(gmp::rt::load_database(path), interpolation);
+    *out = rt.release();
+    return GMP_OK;
+  } catch (const gmp::rt::Failure& e) {
+    write_error(error, error_size, e.what());
+    return e.status();
+  } catch (const std::bad_alloc&) {
+    write_error(error, error_size, "gmp_open: out of memory");
+    return GMP_ERR_FILE;
+  } catch (const std::exception& e) {
+    write_error(error, error_size, e.what());
+    return GMP_ERR_FORMAT;
+  } catch (...) {
+    write_error(error, error_size, "gmp_open: unknown failure");
+    return GMP_ERR_FORMAT;
+  }
+}
+
+void gmp_close(gmp_runtime* rt) { delete rt; }
+
+const char* gmp_error_message(const gmp_runtime* rt) { return rt ? rt->sim->message() : "gmp: NULL handle"; }
+
+int gmp_n_modes(const gmp_runtime* rt) { return rt ? rt->sim->n_modes() : 0; }
+int gmp_n_dofs(const gmp_runtime* rt) { return rt ? rt->sim->database().n_dof : 0; }
+int gmp_n_outputs(const gmp_runtime* rt) { return rt ? rt->sim->database().n_out : 0; }
+double gmp_step_size(const gmp_runtime* rt) { return rt ? rt->sim->step_size() : NAN; }
+double gmp_rho_inf(const gmp_runtime* rt) { return rt ? rt->sim->rho_inf() : NAN; }
+double gmp_time(const gmp_runtime* rt) { return rt ? rt->sim->time() : NAN; }
+const char* gmp_input_text(const gmp_runtime* rt) { return rt ? rt->sim->database().input_text.c_str() : ""; }
+
+gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* theta_max) {
+  if (!rt || !theta_min || !theta_max) return null_handle();
+  *theta_min = rt->sim->grid().front();
+  *theta_max = rt->sim->grid().back();
+  return GMP_OK;
+}
+
+gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot, double theta_ddot, double load) {
+  if (!rt) return null_handle();
+  return rt->sim->reset(t0, theta, theta_dot, theta_ddot, load);
+}
+
+gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot, double load) {
+  if (!rt) return null_handle();
+  return rt->sim->set_inputs(theta, theta_dot, theta_ddot, load);
+}
+
+gmp_status gmp_step(gmp_runtime* rt) {
+  if (!rt) return null_handle();
+  return rt->sim->step();
+}
+
+gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
+  if (!rt) return null_handle();
+  gmp::rt::Simulator& s = *rt->sim;
+  if (!outputs || n < static_cast<size_t>(s.database().n_out)) {
+    s.set_message("gmp_get_outputs: NULL or too small output array");
+    return GMP_ERR_ARGUMENT;
+  }
+  s.outputs(outputs);
+  return GMP_OK;
+}
+
+gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot, size_t n) {
+  if (!rt) return null_handle();
+  gmp::rt::Simulator& s = *rt->sim;
+  if (!delta || !delta_dot || n < static_cast<size_t>(s.n_modes())) {
+    s.set_message("gmp_get_state: NULL or too small arrays");
+    return GMP_ERR_ARGUMENT;
+  }
+  for (int j = 0; j < s.n_modes(); ++j) {
+    delta[j] = s.delta()(j);
+    delta_dot[j] = s.delta_dot()(j);
+  }
+  return GMP_OK;
+}
+
+gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n) {
+  if (!rt) return null_handle();
+  gmp::rt::Simulator& s = *rt->sim;
+  if (!s.has_psi()) {
+    s.set_message("gmp_get_dofs: the database has no /modes/psi");
+    return GMP_ERR_STATE;
+  }
+  if (!q || n < static_cast<size_t>(s.database().n_dof)) {
+    s.set_message("gmp_get_dofs: NULL or too small array");
+    return GMP_ERR_ARGUMENT;
+  }
+  s.dofs(q);
+  return GMP_OK;
+}
+
+}  // extern "C"

@@ -1,0 +1,100 @@
+// gmp-sim: the reduced GMP simulation of the scenario a database was built for.
+//
+// Opens DB.h5 through the runtime's C interface, rebuilds the scenario (θ(t), F(t), h, t_end) from
+// the input file stored in the database, steps the reduced model and writes the tip displacement.
+//
+// Usage:
+//   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic]
+// Sample run:
+//   build/bin/gmp-sim results/database.h5 -o results/rom.csv --interp cubic
+//
+// Output: the same CSV as gmp-fom (header `t,tip_w`, one row per step from t = 0, 17 significant
+// digits), written only if the run succeeds. On stderr: steps, wall time, µs per step (the time in
+// gmp_step alone). Exit codes: 0 success, 1 the simulation failed, 2 bad command line or database.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "common/error.hpp"
+#include "common/input.hpp"
+#include "common/output_file.hpp"
+#include "gmp_runtime.h"
+#include "reference/fom.hpp"
+
+int main(int argc, char** argv) {
+  // 1. Command line.
+  CLI::App app{"gmp-sim: reduced (GMP) simulation of the scenario stored in a database"};
+  std::string db_path, out_path, interp = "linear";
+  double t_end = -1.0;
+  app.add_option("database", db_path, "GMP database (HDF5) from gmp-build")->required();
+  app.add_option("-o,--output", out_path, "output CSV (t,tip_w)")->required();
+  app.add_option("--t-end", t_end, "end time [s], overrides the input's [integrator] t_end");
+  app.add_option("--interp", interp, "interpolation in theta")->check(CLI::IsMember({"linear", "cubic"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  // 2. Open the database (all checks happen here).
+  char err[1024];
+  gmp_runtime* rt = nullptr;
+  if (gmp_open(db_path.c_str(), interp == "cubic" ? GMP_INTERP_CUBIC : GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) {
+    std::fprintf(stderr, "gmp-sim: error: %s\n", err);
+    return 2;
+  }
+  struct Closer {
+    gmp_runtime* rt;
+    ~Closer() { gmp_close(rt); }
+  } closer{rt};
+
+  try {
+    // 3. The scenario of the stored input.
+    const gmp::Input in = gmp::parse_input(gmp_input_text(rt), db_path + " (attribute 'input')");
+    if (app.count("--t-end") && !(t_end > 0 && std::isfinite(t_end)))
+      throw gmp::InputError("--t-end: must be > 0 s");
+    if (t_end <= 0) t_end = in.integrator.t_end;
+    const double h = gmp_step_size(rt);
+    const long steps = gmp::step_count(t_end, h);
+    std::fprintf(stderr, "gmp-sim: %s, %d modes, %s interpolation, h = %g s, %ld steps\n", db_path.c_str(),
+                 gmp_n_modes(rt), interp.c_str(), h, steps);
+    gmp::OutputFile out(out_path);
+
+    // 4. Step the reduced model; only gmp_step is timed.
+    const gmp::HarmonicMotion& m = in.motion;
+    if (gmp_reset(rt, 0.0, m.theta(0), m.theta_dot(0), m.theta_ddot(0), in.load(0.0)) != GMP_OK)
+      throw gmp::Error(gmp_error_message(rt));
+    double w = 0.0;
+    gmp_get_outputs(rt, &w, 1);
+    std::fprintf(out.stream(), "t,tip_w\n%.17g,%.17g\n", 0.0, w);
+    using Clock = std::chrono::steady_clock;
+    double step_seconds = 0.0;
+    const auto start = Clock::now();
+    for (long k = 1; k <= steps; ++k) {
+      const double t = k * h;
+      if (gmp_set_inputs(rt, m.theta(t), m.theta_dot(t), m.theta_ddot(t), in.load(t)) != GMP_OK)
+        throw gmp::Error(gmp_error_message(rt));
+      const auto t0 = Clock::now();
+      const gmp_status s = gmp_step(rt);
+      step_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      if (s != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+      gmp_get_outputs(rt, &w, 1);
+      std::fprintf(out.stream(), "%.17g,%.17g\n", t, w);
+    }
+    out.commit();
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    std::fprintf(stderr, "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step\n", out_path.c_str(),
+                 steps, wall, 1e6 * step_seconds / steps);
+    return 0;
+  } catch (const gmp::InputError& e) {
+    std::fprintf(stderr, "gmp-sim: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "gmp-sim: error: %s\n", e.what());
+    return 1;
+  }
+}

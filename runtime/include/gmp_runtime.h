@@ -1,0 +1,111 @@
+/* gmp_runtime.h: the real-time GMP reduced simulator, as a plain C interface.
+ *
+ * A simulator opens a database written by gmp-build, then for every time step sets the imposed
+ * rigid-body motion (θ, θ̇, θ̈) and the load amplitude at the end of the step, steps, and reads the
+ * outputs (the tip displacement) or the reduced state:
+ *
+ *   char err[256];
+ *   gmp_runtime* rt = NULL;
+ *   if (gmp_open("db.h5", GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) { puts(err); ... }
+ *   gmp_reset(rt, theta0, 0.0, 0.0, 0.0);              // undeformed, at rest, at t = 0
+ *   for (k = 1; k <= steps; ++k) {
+ *     gmp_set_inputs(rt, theta, theta_dot, theta_ddot, force);   // at t_k = k h
+ *     if (gmp_step(rt) != GMP_OK) { puts(gmp_error_message(rt)); break; }
+ *     gmp_get_outputs(rt, &tip_w, 1);
+ *   }
+ *   gmp_close(rt);
+ *
+ * Contracts. Every call returns a status; nothing aborts or throws. The instance allocates all
+ * it needs in gmp_open; gmp_set_inputs, gmp_step and the getters do no heap allocation and no
+ * I/O, and a step costs the same every time. A failed step leaves the state as it was. An
+ * instance is single-threaded: use one per thread. The step size h and ρ∞ are those of the
+ * database's input ([integrator]), the same the full model uses.
+ */
+#ifndef GMP_RUNTIME_H
+#define GMP_RUNTIME_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__)
+#define GMP_API __attribute__((visibility("default")))
+#else
+#define GMP_API
+#endif
+
+typedef enum {
+  GMP_OK = 0,
+  GMP_ERR_ARGUMENT = 1, /* a NULL pointer, a too small buffer, a NaN or Inf input */
+  GMP_ERR_FILE = 2,     /* the database cannot be opened or read */
+  GMP_ERR_FORMAT = 3,   /* not a GMP database, a wrong version, or inconsistent/invalid data */
+  GMP_ERR_RANGE = 4,    /* θ outside the database's grid (never extrapolated) */
+  GMP_ERR_SOLVER = 5,   /* the step's equations could not be solved to tolerance */
+  GMP_ERR_STATE = 6     /* a call out of order, e.g. gmp_step before gmp_reset */
+} gmp_status;
+
+typedef enum {
+  GMP_INTERP_LINEAR = 0, /* piecewise linear in θ, as in the paper */
+  GMP_INTERP_CUBIC = 1   /* piecewise cubic Hermite with centred-difference slopes (C¹) */
+} gmp_interpolation;
+
+/* Largest number of modes (nδ) a database may have. */
+#define GMP_MAX_MODES 16
+
+typedef struct gmp_runtime gmp_runtime; /* opaque */
+
+/* Opens and validates a database. On success *out owns a new instance (free with gmp_close).
+ * On failure *out is NULL and, if error is not NULL, a message naming the file and the dataset
+ * is written there (truncated to error_size, always NUL-terminated). */
+GMP_API gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runtime** out,
+                    char* error, size_t error_size);
+
+/* Frees the instance; NULL is allowed. */
+GMP_API void gmp_close(gmp_runtime* rt);
+
+/* The message of the last failed call on rt ("" if none). Owned by rt, valid until the next call. */
+GMP_API const char* gmp_error_message(const gmp_runtime* rt);
+
+/* Sizes and constants of the database. */
+GMP_API int gmp_n_modes(const gmp_runtime* rt);   /* nδ */
+GMP_API int gmp_n_dofs(const gmp_runtime* rt);    /* n of the full model */
+GMP_API int gmp_n_outputs(const gmp_runtime* rt); /* output DOFs (the tip w) */
+GMP_API double gmp_step_size(const gmp_runtime* rt);
+GMP_API double gmp_rho_inf(const gmp_runtime* rt);
+GMP_API gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* theta_max);
+/* The input file the database was built from (its `input` attribute). Owned by rt. */
+GMP_API const char* gmp_input_text(const gmp_runtime* rt);
+
+/* Starts at time t0 undeformed and at rest (δ = δ̇ = 0), with the inputs at t0 giving the initial
+ * accelerations. */
+GMP_API gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot,
+                     double theta_ddot, double load);
+
+/* The inputs at the end of the next step, t_{n+1} = t_n + h: slider position θ [m], its first two
+ * time derivatives, and the tip load amplitude [N]. */
+GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot,
+                          double load);
+
+/* Advances the reduced model by one step of size h with the inputs last set. */
+GMP_API gmp_status gmp_step(gmp_runtime* rt);
+
+/* Time of the current state. */
+GMP_API double gmp_time(const gmp_runtime* rt);
+
+/* The outputs (tip w [m]) of the current state; n must be ≥ gmp_n_outputs. */
+GMP_API gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n);
+
+/* The reduced state δ, δ̇ of the current state; each array must hold ≥ gmp_n_modes values. */
+GMP_API gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot, size_t n);
+
+/* The full DOF vector q = Ψ(θ) δ of the current state (back-transformation of all DOFs);
+ * n must be ≥ gmp_n_dofs. Costs O(n nδ). */
+GMP_API gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GMP_RUNTIME_H */

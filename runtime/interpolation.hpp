@@ -1,0 +1,123 @@
+// Interpolation of per-point database arrays in θ: the interval is found in O(1) on a uniform
+// grid (O(log N) bisection otherwise), and each array is interpolated piecewise linearly (the
+// paper's choice) or by cubic Hermite polynomials with three-point slopes (C¹, third order).
+// Evaluation writes into caller-provided storage and never allocates.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "gmp_runtime.h"
+
+namespace gmp::rt {
+
+class Grid {
+ public:
+  /// @pre at least two strictly increasing points (the database loader checks this).
+  explicit Grid(std::vector<double> theta) : x_(std::move(theta)) {
+    const int n = static_cast<int>(x_.size());
+    const double h = (x_.back() - x_.front()) / (n - 1);
+    uniform_ = true;
+    for (int i = 0; i + 1 < n && uniform_; ++i)
+      uniform_ = std::abs((x_[i + 1] - x_[i]) - h) <= 1e-9 * h;
+    h_ = h;
+  }
+
+  /// The interval i (θ in [x_i, x_{i+1}]) and the local coordinate t ∈ [0, 1]; false outside.
+  bool locate(double theta, int* i, double* t) const {
+    const int n = static_cast<int>(x_.size());
+    const double slack = 1e-12 * (x_.back() - x_.front());
+    if (!(theta >= x_.front() - slack && theta <= x_.back() + slack)) return false;
+    int k;
+    if (uniform_) {
+      k = static_cast<int>((theta - x_.front()) / h_);
+      k = std::clamp(k, 0, n - 2);
+      // Round-off may put θ just beside the interval computed from the uniform spacing.
+      if (theta < x_[k] && k > 0) --k;
+      if (theta > x_[k + 1] && k < n - 2) ++k;
+    } else {
+      k = static_cast<int>(std::upper_bound(x_.begin(), x_.end(), theta) - x_.begin()) - 1;
+      k = std::clamp(k, 0, n - 2);
+    }
+    *i = k;
+    *t = std::clamp((theta - x_[k]) / (x_[k + 1] - x_[k]), 0.0, 1.0);
+    return true;
+  }
+  double width(int i) const { return x_[i + 1] - x_[i]; }
+  int size() const { return static_cast<int>(x_.size()); }
+  bool uniform() const { return uniform_; }
+  double front() const { return x_.front(); }
+  double back() const { return x_.back(); }
+  double at(int i) const { return x_[i]; }
+
+ private:
+  std::vector<double> x_;
+  double h_ = 0.0;
+  bool uniform_ = true;
+};
+
+/// One per-point array of `size` values, interpolated on a Grid.
+class Table {
+ public:
+  Table() = default;
+  /// Copies `values` ([N × size]); computes the cubic slopes at construction.
+  Table(const Grid& grid, const std::vector<double>& values, int size, gmp_interpolation kind)
+      : grid_(&grid), v_(values), size_(size), cubic_(kind == GMP_INTERP_CUBIC) {
+    if (!cubic_) return;
+    const int n = grid.size();
+    m_.assign(v_.size(), 0.0);
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < n; ++i) {
+        // Slope of the parabola through three neighbouring points (one-sided at the ends).
+        const int a = std::clamp(i - 1, 0, n - 3 < 0 ? 0 : n - 3), b = std::min(a + 1, n - 1), c = std::min(a + 2, n - 1);
+        if (n == 2) {
+          m_[i * size + j] = (v(1, j) - v(0, j)) / grid.width(0);
+          continue;
+        }
+        const double xa = grid.at(a), xb = grid.at(b), xc = grid.at(c), x = grid.at(i);
+        const double ya = v(a, j), yb = v(b, j), yc = v(c, j);
+        // d/dx of the Lagrange parabola at x.
+        m_[i * size + j] = ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) +
+                           yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
+                           yc * ((x - xa) + (x - xb)) / ((xc - xa) * (xc - xb));
+      }
+  }
+
+  int size() const { return size_; }
+
+  /// Value at local coordinate t of interval i, into out[size].
+  void value(int i, double t, double* out) const {
+    if (!cubic_) {
+      for (int j = 0; j < size_; ++j) out[j] = (1.0 - t) * v(i, j) + t * v(i + 1, j);
+      return;
+    }
+    const double w = grid_->width(i), t2 = t * t, t3 = t2 * t;
+    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+    for (int j = 0; j < size_; ++j)
+      out[j] = h00 * v(i, j) + h10 * w * m(i, j) + h01 * v(i + 1, j) + h11 * w * m(i + 1, j);
+  }
+
+  /// d/dθ of the interpolant at local coordinate t of interval i, into out[size].
+  void derivative(int i, double t, double* out) const {
+    const double w = grid_->width(i);
+    if (!cubic_) {
+      for (int j = 0; j < size_; ++j) out[j] = (v(i + 1, j) - v(i, j)) / w;
+      return;
+    }
+    const double t2 = t * t;
+    const double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d01 = -6 * t2 + 6 * t, d11 = 3 * t2 - 2 * t;
+    for (int j = 0; j < size_; ++j)
+      out[j] = (d00 * v(i, j) + d01 * v(i + 1, j)) / w + d10 * m(i, j) + d11 * m(i + 1, j);
+  }
+
+ private:
+  const Grid* grid_ = nullptr;
+  std::vector<double> v_, m_;
+  int size_ = 0;
+  bool cubic_ = false;
+  double v(int i, int j) const { return v_[static_cast<size_t>(i) * size_ + j]; }
+  double m(int i, int j) const { return m_[static_cast<size_t>(i) * size_ + j]; }
+};
+
+}  // namespace gmp::rt

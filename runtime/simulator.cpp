@@ -1,0 +1,197 @@
+#include "runtime/simulator.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "common/error.hpp"
+#include "common/input.hpp"
+
+namespace gmp::rt {
+
+namespace {
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
+constexpr int kMaxIterations = 3;
+constexpr double kEpsilonForce = 1e-8;  // ε of paper Eq. 25 [N], projected as in Eq. 27
+}  // namespace
+
+Simulator::Simulator(Database db, gmp_interpolation interpolation)
+    : db_(std::move(db)), grid_(db_.theta), nd_(db_.n_modes) {
+  Input in;
+  try {
+    in = parse_input(db_.input_text, db_.path + " (attribute 'input')");
+  } catch (const Error& e) {
+    throw Failure(GMP_ERR_FORMAT, e.what());
+  }
+  h_ = in.integrator.step;
+  rho_inf_ = in.integrator.rho_inf;
+  c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
+  beta_p_ = c_.beta_prime(h_);
+  gamma_p_ = c_.gamma_prime(h_);
+
+  const int nd = nd_, N = db_.n_points, n = db_.n_dof;
+  M_ = Table(grid_, db_.M, nd * nd, interpolation);
+  K_ = Table(grid_, db_.K, nd * nd, interpolation);
+  G1_ = Table(grid_, db_.G1, nd * nd, interpolation);
+  H_ = Table(grid_, db_.H, nd * nd, interpolation);
+  load_ = Table(grid_, db_.load, nd, interpolation);
+  out_ = Table(grid_, db_.output, db_.n_out * nd, interpolation);
+  // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
+  std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
+  if (has_psi()) {
+    for (int p = 0; p < N; ++p)
+      for (int j = 0; j < nd; ++j) {
+        double s = 0;
+        for (int k = 0; k < n; ++k) s += std::abs(db_.psi[(static_cast<size_t>(p) * n + k) * nd + j]);
+        tol[static_cast<size_t>(p) * nd + j] = kEpsilonForce * s;
+      }
+    psi_ = Table(grid_, db_.psi, n * nd, interpolation);
+  }
+  tol_ = Table(grid_, tol, nd, GMP_INTERP_LINEAR);
+
+  // Work space: everything the step touches is sized here.
+  for (Mat* m : {&Mr_, &Kr_, &G1r_, &dG1r_, &Hr_, &C_, &Ke_, &S_}) m->setZero(nd, nd);
+  for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_}) v->setZero(nd);
+  lu_ = Eigen::PartialPivLU<Mat>(nd);
+  scratch_out_.assign(static_cast<size_t>(db_.n_out) * nd, 0.0);
+  scratch_psi_.assign(has_psi() ? static_cast<size_t>(n) * nd : 0, 0.0);
+}
+
+void Simulator::set_message(const char* m) { std::snprintf(message_, sizeof message_, "%s", m); }
+
+gmp_status Simulator::fail(gmp_status s, const char* format, double value) {
+  std::snprintf(message_, sizeof message_, format, value);
+  return s;
+}
+
+bool Simulator::locate(double theta, int* i, double* t) { return grid_.locate(theta, i, t); }
+
+void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, double load) {
+  double buf[GMP_MAX_MODES * GMP_MAX_MODES];
+  const int nd = nd_;
+  auto square = [&](const Table& tab, Mat& m, bool derivative) {
+    if (derivative)
+      tab.derivative(i, t, buf);
+    else
+      tab.value(i, t, buf);
+    m = Eigen::Map<const RowMat>(buf, nd, nd);
+  };
+  square(M_, Mr_, false);
+  square(K_, Kr_, false);
+  square(G1_, G1r_, false);
+  square(G1_, dG1r_, true);
+  square(H_, Hr_, false);
+  load_.value(i, t, buf);
+  f_ = load * Eigen::Map<const Vec>(buf, nd);
+  tol_.value(i, t, buf);
+  tol_v_ = Eigen::Map<const Vec>(buf, nd);
+  C_ = (2.0 * theta_dot) * G1r_;
+  Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot * theta_dot) * (dG1r_ - Hr_);
+}
+
+gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot, double load) {
+  if (!(std::isfinite(t0) && std::isfinite(theta) && std::isfinite(theta_dot) && std::isfinite(theta_ddot) &&
+        std::isfinite(load)))
+    return fail(GMP_ERR_ARGUMENT, "gmp_reset: an input is NaN or Inf (theta = %g)", theta);
+  int i = 0;
+  double t = 0.0;
+  if (!locate(theta, &i, &t))
+    return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g m lies outside the database's grid", theta);
+  evaluate(i, t, theta_dot, theta_ddot, load);
+  t0_ = t_ = t0;
+  steps_ = 0;
+  theta_ = theta;
+  d_.setZero();
+  v_.setZero();
+  lu_.compute(Mr_);
+  acc_ = lu_.solve(f_);  // Mr δ̈0 = F load (δ = δ̇ = 0)
+  a_ = acc_;
+  started_ = true;
+  inputs_pending_ = false;
+  message_[0] = '\0';
+  return GMP_OK;
+}
+
+gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot, double load) {
+  if (!(std::isfinite(theta) && std::isfinite(theta_dot) && std::isfinite(theta_ddot) && std::isfinite(load)))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_inputs: an input is NaN or Inf (theta = %g)", theta);
+  int i = 0;
+  double t = 0.0;
+  if (!locate(theta, &i, &t))
+    return fail(GMP_ERR_RANGE, "gmp_set_inputs: theta = %.17g m lies outside the database's grid", theta);
+  in_theta_ = theta;
+  in_theta_dot_ = theta_dot;
+  in_theta_ddot_ = theta_ddot;
+  in_load_ = load;
+  inputs_pending_ = true;
+  return GMP_OK;
+}
+
+gmp_status Simulator::step() {
+  if (!started_) return fail(GMP_ERR_STATE, "gmp_step: call gmp_reset first (t = %g)", t_);
+  if (!inputs_pending_) return fail(GMP_ERR_STATE, "gmp_step: no inputs set for the step after t = %g s", t_);
+  int i = 0;
+  double t = 0.0;
+  locate(in_theta_, &i, &t);  // checked by set_inputs
+  evaluate(i, t, in_theta_dot_, in_theta_ddot_, in_load_);
+
+  // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).
+  const double h = h_;
+  const Vec a1 = (c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
+  Vec d = d_ + h * v_ + (h * h * (0.5 - c_.beta)) * a_ + (h * h * c_.beta) * a1;
+  Vec v = v_ + (h * (1.0 - c_.gamma)) * a_ + (h * c_.gamma) * a1;
+  Vec acc = Vec::Zero(nd_);
+  bool converged = false;
+  for (int it = 0; it <= kMaxIterations; ++it) {
+    r_.noalias() = Mr_ * acc;
+    r_.noalias() += C_ * v;
+    r_.noalias() += Ke_ * d;
+    r_ -= f_;
+    if (it > 0 && (r_.array().abs() < tol_v_.array()).all()) {
+      converged = true;
+      break;
+    }
+    if (it == kMaxIterations) break;
+    if (it == 0) {
+      S_ = beta_p_ * Mr_ + gamma_p_ * C_ + Ke_;
+      lu_.compute(S_);
+    }
+    x_ = lu_.solve(-r_);
+    d += x_;
+    v += gamma_p_ * x_;
+    acc += beta_p_ * x_;
+  }
+  if (!converged || !d.allFinite())
+    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
+
+  a_ = ((1.0 - c_.alpha_f) * acc + c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
+  acc_ = acc;
+  d_ = d;
+  v_ = v;
+  t_ = t0_ + static_cast<double>(++steps_) * h;  // no drift from repeated addition
+  theta_ = in_theta_;
+  inputs_pending_ = false;
+  return GMP_OK;
+}
+
+void Simulator::outputs(double* out) {
+  int i = 0;
+  double t = 0.0;
+  locate(theta_, &i, &t);
+  out_.value(i, t, scratch_out_.data());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> O(
+      scratch_out_.data(), db_.n_out, nd_);
+  Eigen::Map<Eigen::VectorXd>(out, db_.n_out).noalias() = O * d_;
+}
+
+void Simulator::dofs(double* q) {
+  int i = 0;
+  double t = 0.0;
+  locate(theta_, &i, &t);
+  psi_.value(i, t, scratch_psi_.data());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> P(
+      scratch_psi_.data(), db_.n_dof, nd_);
+  Eigen::Map<Eigen::VectorXd>(q, db_.n_dof).noalias() = P * d_;
+}
+
+}  // namespace gmp::rt

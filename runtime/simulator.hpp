@@ -1,0 +1,83 @@
+// The reduced GMP model of a database and its generalized-α integrator.
+//
+// With θ imposed, q = Ψ(θ) δ and the Galerkin projection of the DAE is the ODE
+//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = F(t) load,
+// where dG1/dθ is the derivative of the interpolated G1 (Ψ,θθ itself is never formed: it spikes
+// where the slider crosses a node, and refining the grid would not converge). Each step solves
+// the equations at t_{n+1} with the generalized-α recurrences (common/generalized_alpha.hpp),
+// the same scheme and constants as the full model, checks the residual against the projected
+// tolerance of paper Eq. 27, |r| < |Ψᵀ ε| with ε = 1e-8 N, and back-transforms the outputs.
+//
+// All storage is allocated when the simulator is made; the step works on fixed-capacity Eigen
+// matrices (at most GMP_MAX_MODES modes) and never allocates.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "common/generalized_alpha.hpp"
+#include "runtime/database.hpp"
+#include "runtime/interpolation.hpp"
+
+namespace gmp::rt {
+
+using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
+using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES, 1>;
+
+class Simulator {
+ public:
+  /// Takes the database over. @throws Failure (GMP_ERR_FORMAT) if its input text is invalid.
+  Simulator(Database db, gmp_interpolation interpolation);
+
+  const Database& database() const { return db_; }
+  double step_size() const { return h_; }
+  double rho_inf() const { return rho_inf_; }
+  double time() const { return t_; }
+  int n_modes() const { return nd_; }
+  const Vec& delta() const { return d_; }
+  const Vec& delta_dot() const { return v_; }
+  const Grid& grid() const { return grid_; }
+
+  /// The following return GMP_OK or a status with message(); on failure the state is unchanged.
+  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot, double load);
+  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot, double load);
+  gmp_status step();
+  /// outputs[n_out] of the current state.
+  void outputs(double* out);
+  /// q[n_dof] = Ψ(θ) δ of the current state. @pre the database has /modes/psi.
+  void dofs(double* q);
+  bool has_psi() const { return !db_.psi.empty(); }
+
+  /// The message of the last failure ("" if none); a fixed buffer, so failing never allocates.
+  const char* message() const { return message_; }
+  void set_message(const char* m);
+
+ private:
+  Database db_;
+  Grid grid_;
+  Table M_, K_, G1_, H_, load_, out_, tol_, psi_;
+  GeneralizedAlpha c_{};
+  double h_ = 0.0, rho_inf_ = 0.0, beta_p_ = 0.0, gamma_p_ = 0.0;
+  int nd_ = 0;
+  // State at t_n.
+  double t0_ = 0.0, t_ = 0.0, theta_ = 0.0;
+  long steps_ = 0;
+  Vec d_, v_, acc_, a_;
+  bool started_ = false;
+  // Inputs at t_{n+1}.
+  double in_theta_ = 0.0, in_theta_dot_ = 0.0, in_theta_ddot_ = 0.0, in_load_ = 0.0;
+  bool inputs_pending_ = false;
+  // Work space, sized at construction.
+  Mat Mr_, Kr_, G1r_, dG1r_, Hr_, C_, Ke_, S_;
+  Vec f_, tol_v_, r_, x_;
+  Eigen::PartialPivLU<Mat> lu_;
+  char message_[512] = "";
+  std::vector<double> scratch_out_, scratch_psi_;
+
+  bool locate(double theta, int* i, double* t);
+  void evaluate(int i, double t, double theta_dot, double theta_ddot, double load);
+  gmp_status fail(gmp_status s, const char* format, double value);
+};
+
+}  // namespace gmp::rt
