@@ -173,17 +173,37 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
     frac(i) = loaded_fraction(beam, theta, phi.col(i));
   }
 
-  // 2. Clusters (pairs) and their rotation.
+  // 2. Clusters (pairs) and their rotation. Two neighbours closer than cluster_gap form a pair
+  //    when they are mixed enough to be rotated at all (w > 0) or exactly degenerate; a mode that
+  //    would pair with both of its neighbours is refused.
+  struct Pair {
+    double beta_star = 0.0, weight = 0.0;
+    bool degenerate = false;
+  };
   std::vector<int> partner(nev, -1);
-  for (int i = 0; i + 1 < nev; ++i)
-    if (hz(i + 1) < (1.0 + sel.cluster_gap) * hz(i)) {
-      GMP_VERIFY(partner[i] < 0, "theta = " << theta << ": three or more eigenfrequencies within "
-                                            << 100 * sel.cluster_gap << " % (" << hz(i - 1) << ", "
-                                            << hz(i) << ", " << hz(i + 1)
-                                            << " Hz): clusters of more than two modes are not supported");
-      partner[i] = i + 1;
-      partner[i + 1] = i;
+  std::vector<Pair> pair_of(nev);
+  std::vector<bool> tangled(nev, false);
+  for (int i = 0; i + 1 < nev; ++i) {
+    if (!(hz(i + 1) < (1.0 + sel.cluster_gap) * hz(i))) continue;
+    const int j = i + 1;
+    const double c11 = loaded_mass(beam, theta, phi.col(i), phi.col(i));
+    const double c22 = loaded_mass(beam, theta, phi.col(j), phi.col(j));
+    const double c12 = loaded_mass(beam, theta, phi.col(i), phi.col(j));
+    const double d = c11 - c22;
+    Pair pr;
+    pr.beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c12 / d) : (c12 >= 0 ? M_PI / 4 : -M_PI / 4);
+    pr.degenerate = hz(j) < (1.0 + 1e-9) * hz(i);
+    pr.weight = pr.degenerate ? 1.0
+                              : smoothstep((std::abs(pr.beta_star) - sel.blend_lo) / (sel.blend_hi - sel.blend_lo));
+    if (pr.weight == 0.0) continue;  // nearly pure: the plain eigenvectors are kept
+    if (partner[i] >= 0) {  // i mixes with both neighbours: an error if one of them is selected
+      tangled[i - 1] = tangled[i] = tangled[j] = true;
+      continue;
     }
+    partner[i] = j;
+    partner[j] = i;
+    pair_of[i] = pr;
+  }
   std::vector<Candidate> cand;
   for (int i = 0; i < nev; ++i) {
     if (partner[i] < 0) {
@@ -195,28 +215,20 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
       cand.push_back(c);
     } else if (partner[i] > i) {
       const int j = partner[i];
-      const double c11 = loaded_mass(beam, theta, phi.col(i), phi.col(i));
-      const double c22 = loaded_mass(beam, theta, phi.col(j), phi.col(j));
-      const double c12 = loaded_mass(beam, theta, phi.col(i), phi.col(j));
-      const double d = c11 - c22;
-      const double beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c12 / d) : (c12 >= 0 ? M_PI / 4 : -M_PI / 4);
-      const bool degenerate = hz(j) < (1.0 + 1e-9) * hz(i);
-      const double w = degenerate ? 1.0
-                                  : smoothstep((std::abs(beta_star) - sel.blend_lo) /
-                                               (sel.blend_hi - sel.blend_lo));
-      const double beta = w * beta_star, cs = std::cos(beta), sn = std::sin(beta);
+      const Pair& pr = pair_of[i];
+      const double beta = pr.weight * pr.beta_star, cs = std::cos(beta), sn = std::sin(beta);
       for (int col = 0; col < 2; ++col) {
         Candidate c;
         c.phi = col == 0 ? Eigen::VectorXd(cs * phi.col(i) + sn * phi.col(j))
                          : Eigen::VectorXd(-sn * phi.col(i) + cs * phi.col(j));
         c.lambda = c.phi.dot(K * c.phi);  // Rayleigh quotient (M-normalized)
         c.fraction = loaded_fraction(beam, theta, c.phi);
-        c.weight = w;
+        c.weight = pr.weight;
         c.i = i;
         c.j = j;
         c.first = col == 0;
-        c.beta_star = beta_star;
-        c.degenerate = degenerate;
+        c.beta_star = pr.beta_star;
+        c.degenerate = pr.degenerate;
         cand.push_back(c);
       }
     }
@@ -238,7 +250,14 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
     return out;
   }
   int highest_raw = -1;
-  for (int c = 0; c < k; ++c) highest_raw = std::max({highest_raw, cand[loaded[c]].i, cand[loaded[c]].j});
+  for (int c = 0; c < k; ++c) {
+    const Candidate& m = cand[loaded[c]];
+    highest_raw = std::max({highest_raw, m.i, m.j});
+    GMP_VERIFY(!tangled[m.i] && (m.j < 0 || !tangled[m.j]),
+               "theta = " << theta << ": the selected mode at " << hz(m.i)
+                          << " Hz mixes with both of its neighbours; clusters of more than two modes are "
+                             "not supported (refine the mesh or keep fewer modes)");
+  }
   if (highest_raw + 1 >= nev) {  // the next mode, which may pair with the last one kept, is unknown
     out.need_more_modes = true;
     return out;

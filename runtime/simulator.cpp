@@ -32,8 +32,11 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   const int nd = nd_, N = db_.n_points, n = db_.n_dof;
   M_ = Table(grid_, db_.M, nd * nd, interpolation);
   K_ = Table(grid_, db_.K, nd * nd, interpolation);
-  G1_ = Table(grid_, db_.G1, nd * nd, interpolation);
-  H_ = Table(grid_, db_.H, nd * nd, interpolation);
+  // G1 and H jump where the slider crosses an element node (Ψ,θ does), so a smooth interpolant
+  // would only ring there: both options interpolate them linearly, and dG1/dθ of the linear
+  // interpolant carries the jump as a finite impulse over one interval.
+  G1_ = Table(grid_, db_.G1, nd * nd, GMP_INTERP_LINEAR);
+  H_ = Table(grid_, db_.H, nd * nd, GMP_INTERP_LINEAR);
   load_ = Table(grid_, db_.load, nd, interpolation);
   out_ = Table(grid_, db_.output, db_.n_out * nd, interpolation);
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.

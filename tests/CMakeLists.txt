@@ -39,3 +39,13 @@ target_compile_definitions(test_builder PRIVATE GMP_SOURCE_DIR="${PROJECT_SOURCE
 add_dependencies(test_builder gmp-build)
 gtest_discover_tests(test_builder DISCOVERY_TIMEOUT 60
                      PROPERTIES FIXTURES_REQUIRED builder_dbs ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 600)
+
+# The runtime: against the full model, independent computations and damaged databases.
+add_executable(test_runtime runtime/test_runtime.cpp)
+target_link_libraries(test_runtime PRIVATE gmp_runtime gmp_reference PkgConfig::HDF5_SERIAL GTest::gtest_main)
+target_include_directories(test_runtime PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(test_runtime PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_compile_definitions(test_runtime PRIVATE GMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin" GMP_DB_DIR="${GMP_DB_DIR}")
+add_dependencies(test_runtime gmp-sim)
+gtest_discover_tests(test_runtime DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 600)

@@ -11,6 +11,19 @@ run() { local np=$1; shift; mpirun --oversubscribe --bind-to none -np "$np" "$bi
 # The paper's mode sets on the default grid.
 run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/2eig.h5"
 run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/1eig_1static.h5"
+run 2 "$src/inputs/slider_beam_1eig.toml" -o "$out/1eig.h5"
+
+# Grid refinement of 1eig_1static (runtime tests).
+for n in 11 51 201; do
+  run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/refine_$n.h5" --grid-points $n
+done
+
+# The slider held fixed at theta = 0.20 (a point of the 11-point grid), k eigenmodes, no static mode.
+for k in 1 2 4 8; do
+  sed -e 's/^amplitude = 0.04 .*/amplitude = 0.0/' -e "s/^eigenmodes = 1 .*/eigenmodes = $k/" \
+      "$src/inputs/slider_beam_1eig.toml" > "$out/fixed_$k.toml"
+  run 2 "$out/fixed_$k.toml" -o "$out/fixed_$k.h5" --grid-points 11
+done
 
 # Two eigenmodes and the static mode, on three partitions (reproducibility).
 sed 's/^static_modes = \[\]/static_modes = ["tip"]/' "$src/inputs/slider_beam_2eig.toml" > "$out/2eig_tip.toml"

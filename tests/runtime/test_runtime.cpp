@@ -1,0 +1,398 @@
+// The runtime against the full model and independent computations: the paper's three mode sets,
+// convergence under grid refinement, the fixed slider as a classic modal superposition, the
+// interpolation's exactness, and the error statuses of damaged databases and bad inputs.
+#include <hdf5.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "common/database_schema.hpp"
+#include "runtime/interpolation.hpp"
+#include "tests/support/dense_beam.hpp"
+#include "tests/support/h5_reader.hpp"
+#include "tests/support/rom_support.hpp"
+
+namespace gmp {
+namespace {
+
+const std::string kDb = GMP_DB_DIR;
+std::string db(const std::string& name) { return kDb + "/" + name; }
+constexpr double kH = 2e-5;
+
+TEST(Runtime, ThePapersThreeModeSetsAgainstTheFullModel) {
+  const std::vector<double> fom = test::run_fom(db("1eig.h5"));
+  test::ErrorMeasures e[3];
+  const char* names[3] = {"1eig.h5", "1eig_1static.h5", "2eig.h5"};
+  for (int i = 0; i < 3; ++i) {
+    e[i] = test::error_measures(test::run_rom(db(names[i]), GMP_INTERP_LINEAR), fom, kH);
+    std::printf("  %-16s RMS %.3f %%  max %.3f %%  below 100 Hz %.3f %%  above %.3f %%\n", names[i],
+                100 * e[i].rms, 100 * e[i].max, 100 * e[i].low, 100 * e[i].high);
+  }
+  // 1eig: a clear low-frequency error (the static stiffness is overestimated).
+  EXPECT_GT(e[0].low, 0.01);
+  EXPECT_GT(e[0].low, 3 * e[0].high);
+  // 1eig_1static: the static mode removes most of it.
+  EXPECT_LT(e[1].rms, 0.005);
+  EXPECT_LT(e[1].low, 0.1 * e[0].low);
+  // 2eig: lowers both parts relative to 1eig.
+  EXPECT_LT(e[2].rms, 0.01);
+  EXPECT_LT(e[2].low, e[0].low);
+  EXPECT_LT(e[2].high, e[0].high);
+}
+
+TEST(Runtime, RefiningTheGridConverges) {
+  const std::vector<double> fom = test::run_fom(db("refine_11.h5"));
+  for (gmp_interpolation interp : {GMP_INTERP_LINEAR, GMP_INTERP_CUBIC}) {
+    double rms[3];
+    const int points[3] = {11, 51, 201};
+    for (int i = 0; i < 3; ++i) {
+      rms[i] = test::error_measures(test::run_rom(db("refine_" + std::to_string(points[i]) + ".h5"), interp), fom, kH).rms;
+      std::printf("  %s, %3d points: RMS error %.4f %%\n", interp == GMP_INTERP_CUBIC ? "cubic " : "linear",
+                  points[i], 100 * rms[i]);
+    }
+    EXPECT_LE(rms[2], 1.1 * rms[1]);
+    EXPECT_LT(rms[1], rms[0]);
+    EXPECT_LT(rms[2], rms[0]);
+  }
+}
+
+/// The reduced model with θ fixed, from the database's modes at θ but the full FE matrices, by an
+/// independent generalized-α loop: Mr δ̈ + Kr δ = F(t) Ψᵀ f, w = Ψ(tip, :) δ.
+std::vector<double> modal_superposition(const Eigen::MatrixXd& psi, const HermiteBeam& beam, const Input& in) {
+  const Eigen::MatrixXd Mr = psi.transpose() * (beam.mass() * psi);
+  const Eigen::MatrixXd Kr = psi.transpose() * (beam.stiffness() * psi);
+  const Eigen::VectorXd p = psi.transpose() * beam.tip_load();
+  const Eigen::RowVectorXd out = psi.row(beam.tip_w_dof());
+  const double rho = in.integrator.rho_inf, h = in.integrator.step;
+  const double am = (2 * rho - 1) / (rho + 1), af = rho / (rho + 1), g = 0.5 + af - am, b = 0.25 * (g + 0.5) * (g + 0.5);
+  const int nd = psi.cols();
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(nd), v = d, acc = Mr.ldlt().solve(p * in.load(0.0)), a = acc;
+  // d_{n+1} = d̂ + h² β (1 − αf)/(1 − αm) q̈_{n+1}, with d̂ from the known part of the step.
+  const double c = h * h * b * (1 - af) / (1 - am), cv = h * g * (1 - af) / (1 - am);
+  const Eigen::MatrixXd S = Mr + c * Kr;
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(S);
+  const long steps = step_count(in.integrator.t_end, h);
+  std::vector<double> w(steps + 1);
+  w[0] = out.dot(d);
+  for (long k = 1; k <= steps; ++k) {
+    const Eigen::VectorXd a_known = (af * acc - am * a) / (1 - am);
+    const Eigen::VectorXd d_hat = d + h * v + h * h * (0.5 - b) * a + h * h * b * a_known;
+    const Eigen::VectorXd v_hat = v + h * (1 - g) * a + h * g * a_known;
+    const Eigen::VectorXd acc1 = lu.solve(p * in.load(k * h) - Kr * d_hat);
+    d = d_hat + c * acc1;
+    v = v_hat + cv * acc1;
+    a = a_known + (1 - af) / (1 - am) * acc1;
+    acc = acc1;
+    w[k] = out.dot(d);
+  }
+  return w;
+}
+
+TEST(Runtime, FixedSliderIsAClassicModalSuperpositionThatConvergesWithMoreModes) {
+  const HermiteBeam beam(test::case_beam());
+  double previous = 1e300;
+  for (int k : {1, 2, 4, 8}) {
+    const std::string name = db("fixed_" + std::to_string(k) + ".h5");
+    const test::H5Reader r(name);
+    const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi);
+    ASSERT_NEAR(theta.data[5], 0.20, 1e-15);
+    char err[256];
+    gmp_runtime* rt = nullptr;
+    ASSERT_EQ(gmp_open(name.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+    const Input in = parse_input(gmp_input_text(rt), name);
+    gmp_close(rt);
+    ASSERT_EQ(in.motion.amplitude, 0.0);
+    const std::vector<double> rom = test::run_rom(name, GMP_INTERP_LINEAR);
+    const std::vector<double> ref = modal_superposition(psi.at(5), beam, in);
+    double diff = 0, size = 0;
+    for (size_t i = 0; i < rom.size(); ++i) {
+      diff = std::max(diff, std::abs(rom[i] - ref[i]));
+      size = std::max(size, std::abs(ref[i]));
+    }
+    EXPECT_LT(diff, 1e-10 * size) << k << " modes";
+    const double e = test::error_measures(rom, test::run_fom(name), kH).rms;
+    std::printf("  %d eigenmodes: RMS error against gmp-fom %.4f %%\n", k, 100 * e);
+    EXPECT_LT(e, previous) << k << " modes";
+    previous = e;
+  }
+}
+
+TEST(Interpolation, LinearIsExactOnLinesAndCubicOnCubics) {
+  for (bool uniform : {true, false}) {
+    std::vector<double> x;
+    for (int i = 0; i < 9; ++i) x.push_back(uniform ? 0.1 * i : 0.1 * i + 0.013 * std::sin(i));
+    const rt::Grid grid(x);
+    EXPECT_EQ(grid.uniform(), uniform);
+    auto f1 = [](double s) { return 2 - 3 * s; };
+    auto f3 = [](double s) { return 1 + s - 2 * s * s + 4 * s * s * s; };
+    auto d3 = [](double s) { return 1 - 4 * s + 12 * s * s; };
+    std::vector<double> v1, v3;
+    for (double s : x) {
+      v1.push_back(f1(s));
+      v3.push_back(f3(s));
+    }
+    // Cubic Hermite with parabola slopes is exact for quadratics; for a cubic it is third order.
+    const rt::Table lin(grid, v1, 1, GMP_INTERP_LINEAR), cub(grid, v3, 1, GMP_INTERP_CUBIC);
+    for (double s = x.front(); s <= x.back(); s += 0.0173) {
+      int i;
+      double t, y, dy;
+      ASSERT_TRUE(grid.locate(s, &i, &t));
+      EXPECT_GE(s, x[i] - 1e-15);
+      EXPECT_LE(s, x[i + 1] + 1e-15);
+      lin.value(i, t, &y);
+      EXPECT_NEAR(y, f1(s), 1e-13);
+      lin.derivative(i, t, &dy);
+      EXPECT_NEAR(dy, -3, 1e-12);
+      cub.value(i, t, &y);
+      EXPECT_NEAR(y, f3(s), 4 * 0.1 * 0.1 * 0.1);
+      cub.derivative(i, t, &dy);
+      EXPECT_NEAR(dy, d3(s), 12 * 0.1 * 0.1);
+    }
+    int i;
+    double t;
+    EXPECT_FALSE(grid.locate(x.front() - 1e-6, &i, &t));
+    EXPECT_FALSE(grid.locate(x.back() + 1e-6, &i, &t));
+    EXPECT_FALSE(grid.locate(std::nan(""), &i, &t));
+  }
+}
+
+TEST(Interpolation, CubicConvergesAtThirdOrder) {
+  auto f = [](double s) { return std::sin(3 * s); };
+  double prev = 0;
+  for (int n : {11, 21, 41}) {
+    std::vector<double> x, v;
+    for (int i = 0; i < n; ++i) {
+      x.push_back(static_cast<double>(i) / (n - 1));
+      v.push_back(f(x.back()));
+    }
+    const rt::Grid grid(x);
+    const rt::Table cub(grid, v, 1, GMP_INTERP_CUBIC);
+    double err = 0;
+    for (double s = 0; s <= 1; s += 0.001) {
+      int i = 0;
+      double t = 0, y;
+      ASSERT_TRUE(grid.locate(s, &i, &t));
+      cub.value(i, t, &y);
+      err = std::max(err, std::abs(y - f(s)));
+    }
+    if (prev > 0) {
+      EXPECT_GT(prev / err, 6.0) << n;  // 2³ = 8 for third order
+    }
+    prev = err;
+  }
+}
+
+// ---- Error statuses -------------------------------------------------------------------------
+
+std::string copy_of(const std::string& name, const std::string& to) {
+  const std::string out = ::testing::TempDir() + "/" + to;
+  std::ifstream in(db(name), std::ios::binary);
+  std::ofstream(out, std::ios::binary) << in.rdbuf();
+  return out;
+}
+
+gmp_status open_status(const std::string& path, std::string* message) {
+  char err[1024];
+  gmp_runtime* rt = nullptr;
+  const gmp_status s = gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err);
+  *message = err;
+  if (s == GMP_OK) {
+    EXPECT_NE(rt, nullptr);
+    gmp_close(rt);
+  } else {
+    EXPECT_EQ(rt, nullptr);
+  }
+  return s;
+}
+
+/// Opens a copy for writing with HDF5 and applies `edit` to it.
+void edit_copy(const std::string& path, void (*edit)(hid_t)) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  edit(f);
+  H5Fclose(f);
+}
+
+void overwrite_value(hid_t f, const char* name, size_t index, double value) {
+  const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+  const hid_t s = H5Dget_space(d);
+  const hssize_t n = H5Sget_simple_extent_npoints(s);
+  std::vector<double> v(n);
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  v[index] = value;
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(s);
+  H5Dclose(d);
+}
+
+TEST(RuntimeErrors, DamagedOrForeignDatabasesAreRefusedWithAStatusNamingTheProblem) {
+  std::string msg;
+  EXPECT_EQ(open_status("/nonexistent/db.h5", &msg), GMP_ERR_FILE);
+  EXPECT_NE(msg.find("no such file"), std::string::npos) << msg;
+
+  // Not HDF5 at all.
+  const std::string text = ::testing::TempDir() + "/not_hdf5.h5";
+  std::ofstream(text) << "this is not a database\n";
+  EXPECT_EQ(open_status(text, &msg), GMP_ERR_FILE) << msg;
+
+  // Truncated: half of the file.
+  {
+    const std::string full = copy_of("2eig.h5", "full.h5"), cut = ::testing::TempDir() + "/truncated.h5";
+    struct stat st {};
+    stat(full.c_str(), &st);
+    std::ifstream in(full, std::ios::binary);
+    std::vector<char> bytes(st.st_size / 2);
+    in.read(bytes.data(), bytes.size());
+    std::ofstream(cut, std::ios::binary).write(bytes.data(), bytes.size());
+    EXPECT_NE(open_status(cut, &msg), GMP_OK);
+    EXPECT_FALSE(msg.empty());
+  }
+
+  // An HDF5 file that is not a GMP database.
+  {
+    const std::string other = ::testing::TempDir() + "/other.h5";
+    const hid_t f = H5Fcreate(other.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    H5Fclose(f);
+    EXPECT_EQ(open_status(other, &msg), GMP_ERR_FORMAT);
+    EXPECT_NE(msg.find("not a GMP database"), std::string::npos) << msg;
+  }
+
+  struct Case {
+    const char* name;
+    void (*edit)(hid_t);
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"wrong_version",
+       [](hid_t f) {
+         const hid_t a = H5Aopen(f, db::kAttrVersion, H5P_DEFAULT);
+         const int v = 2;
+         H5Awrite(a, H5T_NATIVE_INT, &v);
+         H5Aclose(a);
+       },
+       "version 2"},
+      {"missing_dataset", [](hid_t f) { H5Ldelete(f, db::kG1, H5P_DEFAULT); }, "/reduced/G1"},
+      {"nan_value", [](hid_t f) { overwrite_value(f, db::kStiffness, 3, std::nan("")); }, "/reduced/K"},
+      {"non_increasing_grid", [](hid_t f) { overwrite_value(f, db::kTheta, 4, 0.1); }, "/theta"},
+      {"mass_not_positive", [](hid_t f) { overwrite_value(f, db::kMass, 0, -5.0); }, "/reduced/M"},
+      {"wrong_shape",
+       [](hid_t f) {
+         H5Ldelete(f, db::kLoad, H5P_DEFAULT);
+         const hsize_t dims[2] = {3, 2};
+         const hid_t s = H5Screate_simple(2, dims, nullptr);
+         const hid_t d = H5Dcreate2(f, db::kLoad, H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+         const double zeros[6] = {0, 0, 0, 0, 0, 0};
+         H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros);
+         H5Dclose(d);
+         H5Sclose(s);
+       },
+       "/reduced/load"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = copy_of("2eig.h5", std::string(c.name) + ".h5");
+    edit_copy(path, c.edit);
+    EXPECT_EQ(open_status(path, &msg), GMP_ERR_FORMAT) << c.name << ": " << msg;
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.name << ": " << msg;
+  }
+}
+
+TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
+  char err[256];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_CUBIC, &rt, err, sizeof err), GMP_OK) << err;
+  EXPECT_EQ(gmp_step(rt), GMP_ERR_STATE);  // before gmp_reset
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0, 0.0), GMP_OK);
+  EXPECT_EQ(gmp_step(rt), GMP_ERR_STATE);  // no inputs set
+  for (int k = 1; k <= 100; ++k) {
+    ASSERT_EQ(gmp_set_inputs(rt, 0.2 + 1e-5 * k, 0.5, 0.0, 1.0), GMP_OK);
+    ASSERT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
+  }
+  double d0[GMP_MAX_MODES], v0[GMP_MAX_MODES], d1[GMP_MAX_MODES], v1[GMP_MAX_MODES], w0, w1;
+  gmp_get_state(rt, d0, v0, GMP_MAX_MODES);
+  gmp_get_outputs(rt, &w0, 1);
+  const double t0 = gmp_time(rt);
+  double lo, hi;
+  gmp_theta_range(rt, &lo, &hi);
+  EXPECT_EQ(gmp_set_inputs(rt, hi + 1e-6, 0, 0, 1), GMP_ERR_RANGE);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("outside"), std::string::npos);
+  EXPECT_EQ(gmp_set_inputs(rt, lo - 1e-6, 0, 0, 1), GMP_ERR_RANGE);
+  EXPECT_EQ(gmp_set_inputs(rt, std::nan(""), 0, 0, 1), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_set_inputs(rt, 0.2, INFINITY, 0, 1), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_step(rt), GMP_ERR_STATE);  // the refused inputs were not taken
+  gmp_get_state(rt, d1, v1, GMP_MAX_MODES);
+  gmp_get_outputs(rt, &w1, 1);
+  EXPECT_EQ(gmp_time(rt), t0);
+  EXPECT_EQ(w0, w1);
+  for (int j = 0; j < gmp_n_modes(rt); ++j) {
+    EXPECT_EQ(d0[j], d1[j]);
+    EXPECT_EQ(v0[j], v1[j]);
+  }
+  double small[1];
+  EXPECT_EQ(gmp_get_state(rt, small, small, 1), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_get_outputs(rt, nullptr, 1), GMP_ERR_ARGUMENT);
+  std::vector<double> q(gmp_n_dofs(rt));
+  EXPECT_EQ(gmp_get_dofs(rt, q.data(), q.size()), GMP_OK);
+  // The back-transformed DOFs give the same tip displacement as the output rows.
+  const HermiteBeam beam(test::case_beam());
+  EXPECT_NEAR(q[beam.tip_w_dof()], w1, 1e-12 * std::abs(w1));
+  gmp_close(rt);
+  EXPECT_EQ(gmp_step(nullptr), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_open(nullptr, GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(rt, nullptr);
+}
+
+// ---- gmp-sim ----------------------------------------------------------------------------------
+
+struct Exec {
+  int code;
+  std::string output;
+};
+Exec run(const std::string& args) {
+  FILE* p = popen((std::string(GMP_BIN_DIR) + "/gmp-sim " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(GmpSim, WritesTheSameRowsAsTheLibraryAndReportsItsCost) {
+  const std::string out = ::testing::TempDir() + "/rom.csv";
+  std::remove(out.c_str());
+  const Exec e = run(db("1eig_1static.h5") + " -o " + out + " --t-end 0.01 --interp cubic");
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("us per step"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("steps 500"), std::string::npos) << e.output;
+  const std::vector<double> lib = test::run_rom(db("1eig_1static.h5"), GMP_INTERP_CUBIC, 0.01);
+  std::ifstream f(out);
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "t,tip_w");
+  size_t k = 0;
+  while (std::getline(f, line)) {
+    double t, w;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf", &t, &w), 2);
+    ASSERT_LT(k, lib.size());
+    EXPECT_EQ(w, lib[k]) << "row " << k;  // 17 significant digits round-trip exactly
+    ++k;
+  }
+  EXPECT_EQ(k, lib.size());
+
+  std::remove(out.c_str());
+  Exec bad = run("/nonexistent.h5 -o " + out);
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("no such file"), std::string::npos) << bad.output;
+  bad = run(db("2eig.h5") + " -o " + out + " --interp quadratic");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  struct stat st {};
+  EXPECT_NE(stat(out.c_str(), &st), 0) << "no output on failure";
+}
+
+}  // namespace
+}  // namespace gmp
