@@ -49,3 +49,29 @@ target_compile_definitions(test_runtime PRIVATE GMP_SOURCE_DIR="${PROJECT_SOURCE
                            GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin" GMP_DB_DIR="${GMP_DB_DIR}")
 add_dependencies(test_runtime gmp-sim)
 gtest_discover_tests(test_runtime DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 600)
+
+# The real-time contract: no allocation in the step (runtime linked statically, malloc wrapped).
+add_executable(test_no_alloc runtime/test_no_alloc.cpp)
+target_link_libraries(test_no_alloc PRIVATE gmp_runtime_checked GTest::gtest_main
+                      -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+set_target_properties(test_no_alloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_compile_definitions(test_no_alloc PRIVATE GMP_DB_DIR="${GMP_DB_DIR}")
+gtest_discover_tests(test_no_alloc DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs)
+
+# The header compiles as C, and a C program links the shared library.
+add_executable(c_api_test runtime/c_api_test.c)
+set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
+                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(c_api_test PRIVATE gmp_runtime m)
+add_test(NAME runtime_c_api COMMAND c_api_test ${GMP_DB_DIR}/1eig_1static.h5)
+set_tests_properties(runtime_c_api PROPERTIES FIXTURES_REQUIRED builder_dbs)
+
+# The runtime and gmp-sim depend on Eigen and serial HDF5 only.
+add_test(NAME runtime_links_no_mpi
+         COMMAND sh -c "! ldd $<TARGET_FILE:gmp_runtime> $<TARGET_FILE:gmp-sim> | grep -E 'libmpi|petsc|slepc'")
+
+# Installation: find_package(gmp_runtime) and pkg-config consumers.
+add_test(NAME runtime_install
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runtime/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${GMP_DB_DIR}/1eig_1static.h5)
+set_tests_properties(runtime_install PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 300)

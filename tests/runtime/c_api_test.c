@@ -1,0 +1,38 @@
+/* The C interface compiled as C (C99) and linked against the shared runtime: opens a database,
+ * runs its first steps with the slider fixed, checks statuses and a NULL-safe error path.
+ * Usage: c_api_test DB.h5 */
+#include <math.h>
+#include <stdio.h>
+
+#include "gmp_runtime.h"
+
+int main(int argc, char** argv) {
+  char err[512];
+  gmp_runtime* rt = NULL;
+  double w = 0.0, lo = 0.0, hi = 0.0;
+  int k;
+  if (argc != 2) return 2;
+  if (gmp_open("/nonexistent.h5", GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_ERR_FILE || rt) {
+    fprintf(stderr, "a missing file was not refused\n");
+    return 1;
+  }
+  if (gmp_open(argv[1], GMP_INTERP_CUBIC, &rt, err, sizeof err) != GMP_OK) {
+    fprintf(stderr, "gmp_open: %s\n", err);
+    return 1;
+  }
+  gmp_theta_range(rt, &lo, &hi);
+  if (gmp_reset(rt, 0.0, 0.5 * (lo + hi), 0.0, 0.0, 0.0) != GMP_OK) return 1;
+  for (k = 1; k <= 1000; ++k) {
+    if (gmp_set_inputs(rt, 0.5 * (lo + hi), 0.0, 0.0, 1.0) != GMP_OK || gmp_step(rt) != GMP_OK) {
+      fprintf(stderr, "step %d: %s\n", k, gmp_error_message(rt));
+      return 1;
+    }
+  }
+  gmp_get_outputs(rt, &w, 1);
+  printf("c_api_test: %d modes, h = %g s, tip w after 1000 steps = %.6e m\n", gmp_n_modes(rt), gmp_step_size(rt), w);
+  if (!(w > 0.0) || !isfinite(w)) return 1;
+  if (gmp_set_inputs(rt, hi + 1.0, 0.0, 0.0, 1.0) != GMP_ERR_RANGE) return 1;
+  gmp_close(rt);
+  gmp_close(NULL);
+  return 0;
+}

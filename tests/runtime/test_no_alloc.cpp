@@ -1,0 +1,102 @@
+// The real-time contract: set_inputs, step and get_outputs do no heap allocation.
+//
+// Three independent witnesses: a counting replacement of the global operator new, a counting wrap
+// of malloc/calloc/realloc (the test links the runtime statically with -Wl,--wrap=...), and
+// Eigen's own guard (the runtime is compiled with EIGEN_RUNTIME_NO_MALLOC and assertions on, so
+// an Eigen allocation while the guard is down aborts the test).
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+
+#include "gmp_runtime.h"
+
+namespace {
+bool g_counting = false;
+long g_allocations = 0;
+}  // namespace
+
+extern "C" {
+void* __real_malloc(size_t);
+void* __real_calloc(size_t, size_t);
+void* __real_realloc(void*, size_t);
+void* __wrap_malloc(size_t n) {
+  if (g_counting) ++g_allocations;
+  return __real_malloc(n);
+}
+void* __wrap_calloc(size_t n, size_t s) {
+  if (g_counting) ++g_allocations;
+  return __real_calloc(n, s);
+}
+void* __wrap_realloc(void* p, size_t n) {
+  if (g_counting) ++g_allocations;
+  return __real_realloc(p, n);
+}
+}
+
+void* operator new(size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = __real_malloc(n ? n : 1)) return p;  // counted once, here
+  throw std::bad_alloc();
+}
+void* operator new[](size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+void operator delete[](void* p, size_t) noexcept { std::free(p); }
+
+namespace {
+
+void run_steps(const char* name, gmp_interpolation interp) {
+  const std::string path = std::string(GMP_DB_DIR) + "/" + name;
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(path.c_str(), interp, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0, 0.0), GMP_OK);
+  std::vector<double> q(gmp_n_dofs(rt));
+  double w = 0, d[GMP_MAX_MODES], v[GMP_MAX_MODES];
+  // The witnesses are armed only around the real-time calls.
+  g_allocations = 0;
+  g_counting = true;
+  Eigen::internal::set_is_malloc_allowed(false);
+  gmp_status worst = GMP_OK;
+  for (int k = 1; k <= 2000; ++k) {
+    const double t = k * 2e-5;
+    const double theta = 0.2 + 0.04 * std::sin(62.83185307179586 * t);
+    if (gmp_set_inputs(rt, theta, 2.5 * std::cos(62.83185307179586 * t), -157.9 * std::sin(62.83185307179586 * t),
+                       t) != GMP_OK ||
+        gmp_step(rt) != GMP_OK || gmp_get_outputs(rt, &w, 1) != GMP_OK ||
+        gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK || gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK)
+      worst = GMP_ERR_SOLVER;
+  }
+  // A refused input must not allocate either (its message goes to a fixed buffer).
+  gmp_set_inputs(rt, 10.0, 0, 0, 0);
+  Eigen::internal::set_is_malloc_allowed(true);
+  g_counting = false;
+  EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
+  EXPECT_EQ(g_allocations, 0) << name << ": heap allocations in the step loop";
+  EXPECT_NE(w, 0.0);
+  gmp_close(rt);
+}
+
+TEST(RealTime, StepDoesNotAllocateLinear) { run_steps("1eig_1static.h5", GMP_INTERP_LINEAR); }
+TEST(RealTime, StepDoesNotAllocateCubic) { run_steps("2eig.h5", GMP_INTERP_CUBIC); }
+
+TEST(RealTime, TheWitnessesSeeAnAllocation) {
+  // The counters are not dead: an allocation while armed is counted.
+  // (Through volatile function pointers, so the compiler cannot elide the allocations.)
+  void* (*volatile do_malloc)(size_t) = &std::malloc;
+  void* (*volatile do_new)(size_t) = &::operator new;
+  g_allocations = 0;
+  g_counting = true;
+  void* p = do_malloc(64);
+  void* i = do_new(16);
+  g_counting = false;
+  std::free(p);
+  ::operator delete(i);
+  EXPECT_EQ(g_allocations, 2);
+}
+
+}  // namespace
