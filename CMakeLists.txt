@@ -31,6 +31,7 @@ add_subdirectory(common)
 add_subdirectory(reference)
 add_subdirectory(builder)
 add_subdirectory(runtime)
+add_subdirectory(bench)
 
 if(GMP_BUILD_TESTS)
   enable_testing()

@@ -73,15 +73,23 @@ inline ErrorMeasures error_measures(const std::vector<double>& rom, const std::v
     e_sq += e[i] * e[i];
     e_max = std::max(e_max, std::abs(e[i]));
   }
+  // Low-pass: the straight line through the end values plus the FFT low-pass of the rest (which
+  // is then periodic, so the cut does not ring at the ends), as jobs/validate.py does.
+  std::vector<double> rest(n), ramp(n);
+  for (size_t i = 0; i < n; ++i) {
+    ramp[i] = e[0] + (e[n - 1] - e[0]) * static_cast<double>(i) / static_cast<double>(n - 1);
+    rest[i] = e[i] - ramp[i];
+  }
   Eigen::FFT<double> fft;
   std::vector<std::complex<double>> spec;
-  fft.fwd(spec, e);
+  fft.fwd(spec, rest);
   for (size_t k = 0; k < spec.size(); ++k) {
     const size_t kk = std::min(k, n - k);  // frequency index of bin k
     if (kk / (n * h) >= split_hz) spec[k] = 0;
   }
   std::vector<double> low;
   fft.inv(low, spec);
+  for (size_t i = 0; i < n; ++i) low[i] += ramp[i];
   double lo_sq = 0, hi_sq = 0;
   for (size_t i = 0; i < n; ++i) {
     lo_sq += low[i] * low[i];
