@@ -4,14 +4,19 @@
 // the input file stored in the database, steps the reduced model and writes the tip displacement.
 //
 // Usage:
-//   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic]
-// Sample run:
-//   build/bin/gmp-sim results/database.h5 -o results/rom.csv --interp cubic
+//   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency]
+// Sample runs:
+//   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --interp cubic
+//   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --t-end 10 --latency
+// --latency reports the distribution of the time per step (median, 99th and 99.9th percentiles,
+// max) against the step h that real time allows.
 //
 // Output: the same CSV as gmp-fom (header `t,tip_w`, one row per step from t = 0, 17 significant
 // digits), written only if the run succeeds. On stderr: steps, wall time, µs per step (the time in
 // gmp_step alone). Exit codes: 0 success, 1 the simulation failed, 2 bad command line or database.
+#include <algorithm>
 #include <chrono>
+#include <vector>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -33,6 +38,8 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out_path, "output CSV (t,tip_w)")->required();
   app.add_option("--t-end", t_end, "end time [s], overrides the input's [integrator] t_end");
   app.add_option("--interp", interp, "interpolation in theta")->check(CLI::IsMember({"linear", "cubic"}));
+  bool latency = false;
+  app.add_flag("--latency", latency, "report the distribution of the time per step");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -73,6 +80,8 @@ int main(int argc, char** argv) {
     std::fprintf(out.stream(), "t,tip_w\n%.17g,%.17g\n", 0.0, w);
     using Clock = std::chrono::steady_clock;
     double step_seconds = 0.0;
+    std::vector<double> per_step;
+    if (latency) per_step.reserve(steps);
     const auto start = Clock::now();
     for (long k = 1; k <= steps; ++k) {
       const double t = k * h;
@@ -80,7 +89,9 @@ int main(int argc, char** argv) {
         throw gmp::Error(gmp_error_message(rt));
       const auto t0 = Clock::now();
       const gmp_status s = gmp_step(rt);
-      step_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+      step_seconds += dt;
+      if (latency) per_step.push_back(dt);
       if (s != GMP_OK) throw gmp::Error(gmp_error_message(rt));
       gmp_get_outputs(rt, &w, 1);
       std::fprintf(out.stream(), "%.17g,%.17g\n", t, w);
@@ -89,6 +100,14 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     std::fprintf(stderr, "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step\n", out_path.c_str(),
                  steps, wall, 1e6 * step_seconds / steps);
+    if (latency && !per_step.empty()) {
+      std::sort(per_step.begin(), per_step.end());
+      auto q = [&](double p) { return 1e6 * per_step[std::min(per_step.size() - 1, static_cast<size_t>(p * per_step.size()))]; };
+      std::fprintf(stderr,
+                   "  latency per step [us]: median %.3f, 99th %.3f, 99.9th %.3f, max %.3f; real time allows "
+                   "%.1f us (h), max/h = %.3f\n",
+                   q(0.5), q(0.99), q(0.999), 1e6 * per_step.back(), 1e6 * h, per_step.back() / h);
+    }
     return 0;
   } catch (const gmp::InputError& e) {
     std::fprintf(stderr, "gmp-sim: error: %s\n", e.what());

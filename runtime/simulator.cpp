@@ -17,6 +17,7 @@ constexpr double kEpsilonForce = 1e-8;  // ε of paper Eq. 25 [N], projected as 
 
 Simulator::Simulator(Database db, gmp_interpolation interpolation)
     : db_(std::move(db)), grid_(db_.theta), nd_(db_.n_modes) {
+  const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
   Input in;
   try {
     in = parse_input(db_.input_text, db_.path + " (attribute 'input')");
@@ -30,15 +31,15 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   gamma_p_ = c_.gamma_prime(h_);
 
   const int nd = nd_, N = db_.n_points, n = db_.n_dof;
-  M_ = Table(grid_, db_.M, nd * nd, interpolation);
-  K_ = Table(grid_, db_.K, nd * nd, interpolation);
+  M_ = Table(grid_, db_.M, nd * nd, kind);
+  K_ = Table(grid_, db_.K, nd * nd, kind);
   // G1 and H jump where the slider crosses an element node (Ψ,θ does), so a smooth interpolant
   // would only ring there: both options interpolate them linearly, and dG1/dθ of the linear
   // interpolant carries the jump as a finite impulse over one interval.
-  G1_ = Table(grid_, db_.G1, nd * nd, GMP_INTERP_LINEAR);
-  H_ = Table(grid_, db_.H, nd * nd, GMP_INTERP_LINEAR);
-  load_ = Table(grid_, db_.load, nd, interpolation);
-  out_ = Table(grid_, db_.output, db_.n_out * nd, interpolation);
+  G1_ = Table(grid_, db_.G1, nd * nd, Interpolation::linear);
+  H_ = Table(grid_, db_.H, nd * nd, Interpolation::linear);
+  load_ = Table(grid_, db_.load, nd, kind);
+  out_ = Table(grid_, db_.output, db_.n_out * nd, kind);
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
   std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
   if (has_psi()) {
@@ -48,9 +49,9 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
         for (int k = 0; k < n; ++k) s += std::abs(db_.psi[(static_cast<size_t>(p) * n + k) * nd + j]);
         tol[static_cast<size_t>(p) * nd + j] = kEpsilonForce * s;
       }
-    psi_ = Table(grid_, db_.psi, n * nd, interpolation);
+    psi_ = Table(grid_, db_.psi, n * nd, kind);
   }
-  tol_ = Table(grid_, tol, nd, GMP_INTERP_LINEAR);
+  tol_ = Table(grid_, tol, nd, Interpolation::linear);
 
   // Work space: everything the step touches is sized here.
   for (Mat* m : {&Mr_, &Kr_, &G1r_, &dG1r_, &Hr_, &C_, &Ke_, &S_}) m->setZero(nd, nd);

@@ -18,9 +18,12 @@
 
 #include "common/generalized_alpha.hpp"
 #include "runtime/database.hpp"
-#include "runtime/interpolation.hpp"
+#include "common/interpolation.hpp"
 
 namespace gmp::rt {
+
+using gmp::Grid;
+using gmp::Table;
 
 using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES, 1>;

@@ -13,7 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "common/database_schema.hpp"
-#include "runtime/interpolation.hpp"
+#include "common/interpolation.hpp"
 #include "tests/support/dense_beam.hpp"
 #include "tests/support/h5_reader.hpp"
 #include "tests/support/rom_support.hpp"
@@ -127,7 +127,7 @@ TEST(Interpolation, LinearIsExactOnLinesAndCubicOnCubics) {
   for (bool uniform : {true, false}) {
     std::vector<double> x;
     for (int i = 0; i < 9; ++i) x.push_back(uniform ? 0.1 * i : 0.1 * i + 0.013 * std::sin(i));
-    const rt::Grid grid(x);
+    const Grid grid(x);
     EXPECT_EQ(grid.uniform(), uniform);
     auto f1 = [](double s) { return 2 - 3 * s; };
     auto f3 = [](double s) { return 1 + s - 2 * s * s + 4 * s * s * s; };
@@ -138,7 +138,7 @@ TEST(Interpolation, LinearIsExactOnLinesAndCubicOnCubics) {
       v3.push_back(f3(s));
     }
     // Cubic Hermite with parabola slopes is exact for quadratics; for a cubic it is third order.
-    const rt::Table lin(grid, v1, 1, GMP_INTERP_LINEAR), cub(grid, v3, 1, GMP_INTERP_CUBIC);
+    const Table lin(grid, v1, 1, Interpolation::linear), cub(grid, v3, 1, Interpolation::cubic);
     for (double s = x.front(); s <= x.back(); s += 0.0173) {
       int i;
       double t, y, dy;
@@ -171,8 +171,8 @@ TEST(Interpolation, CubicConvergesAtThirdOrder) {
       x.push_back(static_cast<double>(i) / (n - 1));
       v.push_back(f(x.back()));
     }
-    const rt::Grid grid(x);
-    const rt::Table cub(grid, v, 1, GMP_INTERP_CUBIC);
+    const Grid grid(x);
+    const Table cub(grid, v, 1, Interpolation::cubic);
     double err = 0;
     for (double s = 0; s <= 1; s += 0.001) {
       int i = 0;

@@ -1,16 +1,18 @@
-// Interpolation of per-point database arrays in θ: the interval is found in O(1) on a uniform
-// grid (O(log N) bisection otherwise), and each array is interpolated piecewise linearly (the
-// paper's choice) or by cubic Hermite polynomials with three-point slopes (C¹, third order).
-// Evaluation writes into caller-provided storage and never allocates.
+// Interpolation of per-point database arrays in θ, shared by the runtime (which steps with it)
+// and the builder (whose adaptive refinement measures its error). The interval is found in O(1)
+// on a uniform grid (O(log N) bisection otherwise), and each array is interpolated piecewise
+// linearly (the paper's choice) or by cubic Hermite polynomials with three-point slopes (C¹,
+// third order). Evaluation writes into caller-provided storage and never allocates.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "gmp_runtime.h"
 
-namespace gmp::rt {
+namespace gmp {
+
+enum class Interpolation { linear, cubic };
 
 class Grid {
  public:
@@ -62,8 +64,8 @@ class Table {
  public:
   Table() = default;
   /// Copies `values` ([N × size]); computes the cubic slopes at construction.
-  Table(const Grid& grid, const std::vector<double>& values, int size, gmp_interpolation kind)
-      : grid_(&grid), v_(values), size_(size), cubic_(kind == GMP_INTERP_CUBIC) {
+  Table(const Grid& grid, const std::vector<double>& values, int size, Interpolation kind)
+      : grid_(&grid), v_(values), size_(size), cubic_(kind == Interpolation::cubic) {
     if (!cubic_) return;
     const int n = grid.size();
     m_.assign(v_.size(), 0.0);
@@ -120,4 +122,4 @@ class Table {
   double m(int i, int j) const { return m_[static_cast<size_t>(i) * size_ + j]; }
 };
 
-}  // namespace gmp::rt
+}  // namespace gmp
