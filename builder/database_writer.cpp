@@ -49,22 +49,30 @@ void scalar_attribute(hid_t obj, const char* name, hid_t type, T value) {
   check(H5Awrite(attr, type, &value), std::string("writing attribute ") + name);
 }
 
-/// One dataset of shape [n_points × dims...]: this rank writes rows [first, first + count).
-void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, hsize_t first,
-                   hsize_t count, bool writes, const char* units,
-                   const std::function<void(std::vector<double>&)>& fill) {
+/// One dataset of shape [n_points × dims...]: this rank writes the given rows (increasing).
+void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, const std::vector<int>& rows,
+                   bool writes, const char* units, const std::function<void(std::vector<double>&)>& fill) {
   Handle space(H5Screate_simple(dims.size(), dims.data(), nullptr), H5Sclose, name);
   Handle dset(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
               H5Dclose, std::string("creating ") + name);
   string_attribute(dset, db::kAttrUnits, units);
-  std::vector<hsize_t> start(dims.size(), 0), cnt = dims;
-  start[0] = first;
-  cnt[0] = writes ? count : 0;
+  const hsize_t count = rows.size();
+  std::vector<hsize_t> cnt = dims;
   std::vector<double> buf;
   if (writes && count > 0) {
     fill(buf);
-    check(H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, cnt.data(), nullptr),
-          std::string("selecting ") + name);
+    check(H5Sselect_none(space), "H5Sselect_none");
+    for (size_t r = 0; r < rows.size();) {  // one hyperslab per run of consecutive rows
+      size_t e = r + 1;
+      while (e < rows.size() && rows[e] == rows[e - 1] + 1) ++e;
+      std::vector<hsize_t> start(dims.size(), 0), block = dims;
+      start[0] = rows[r];
+      block[0] = e - r;
+      check(H5Sselect_hyperslab(space, H5S_SELECT_OR, start.data(), nullptr, block.data(), nullptr),
+            std::string("selecting ") + name);
+      r = e;
+    }
+    cnt[0] = count;
   } else {
     check(H5Sselect_none(space), "H5Sselect_none");
     cnt[0] = 0;
@@ -92,8 +100,8 @@ std::function<void(std::vector<double>&)> rows_of(
 
 }  // namespace
 
-void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& h, int first,
-                    const std::vector<PointRecord>& recs, bool writes) {
+void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& h,
+                    const std::vector<int>& rows, const std::vector<PointRecord>& recs, bool writes) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors come back as status codes, with our message
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
   check(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL), "H5Pset_fapl_mpio");
@@ -116,30 +124,32 @@ void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader
   Handle g2(H5Gcreate2(file, db::kGroupModes, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
             db::kGroupModes);
 
-  const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof, c = recs.size(), f = first;
+  const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof;
   const char* modal = "SI in modal coordinates (eigenmodes mass-normalized, static modes unit DOF displacement)";
   using R = const PointRecord&;
-  write_dataset(file, db::kTheta, {N}, f, c, writes, "m",
+  write_dataset(file, db::kTheta, {N}, rows, writes, "m",
                 rows_of(recs, [](R r) { return Eigen::MatrixXd::Constant(1, 1, r.theta); }));
-  write_dataset(file, db::kMass, {N, nd, nd}, f, c, writes, modal, rows_of(recs, [](R r) { return r.M; }));
-  write_dataset(file, db::kStiffness, {N, nd, nd}, f, c, writes, modal, rows_of(recs, [](R r) { return r.K; }));
-  write_dataset(file, db::kG1, {N, nd, nd}, f, c, writes, "modal per m", rows_of(recs, [](R r) { return r.G1; }));
-  write_dataset(file, db::kH, {N, nd, nd}, f, c, writes, "modal per m^2", rows_of(recs, [](R r) { return r.H; }));
-  write_dataset(file, db::kLoad, {N, nd}, f, c, writes, "modal per N",
+  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of(recs, [](R r) { return r.M; }));
+  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of(recs, [](R r) { return r.K; }));
+  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, "modal per m", rows_of(recs, [](R r) { return r.G1; }));
+  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, "modal per m^2", rows_of(recs, [](R r) { return r.H; }));
+  write_dataset(file, db::kLoad, {N, nd}, rows, writes, "modal per N",
                 rows_of(recs, [](R r) { return Eigen::MatrixXd(r.load.transpose()); }));
-  write_dataset(file, db::kOutput, {N, hsize_t(h.n_out), nd}, f, c, writes, "m per modal unit",
+  write_dataset(file, db::kOutput, {N, hsize_t(h.n_out), nd}, rows, writes, "m per modal unit",
                 rows_of(recs, [](R r) { return r.output; }));
-  write_dataset(file, db::kPsi, {N, n, nd}, f, c, writes, "DOF units per modal unit",
-                rows_of(recs, [](R r) { return r.psi; }));
-  write_dataset(file, db::kPsiTheta, {N, n, nd}, f, c, writes, "DOF units per modal unit per m",
-                rows_of(recs, [](R r) { return r.psi_theta; }));
-  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, f, c, writes, "Hz",
+  if (h.write_psi) {
+    write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit",
+                  rows_of(recs, [](R r) { return r.psi; }));
+    write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, "DOF units per modal unit per m",
+                  rows_of(recs, [](R r) { return r.psi_theta; }));
+  }
+  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz",
                 rows_of(recs, [](R r) { return Eigen::MatrixXd(r.frequency_hz.transpose()); }));
-  write_dataset(file, db::kLoadedFraction, {N, nd}, f, c, writes, "1",
+  write_dataset(file, db::kLoadedFraction, {N, nd}, rows, writes, "1",
                 rows_of(recs, [](R r) { return Eigen::MatrixXd(r.loaded_fraction.transpose()); }));
-  write_dataset(file, db::kRotation, {N, nd}, f, c, writes, "1",
+  write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1",
                 rows_of(recs, [](R r) { return Eigen::MatrixXd(r.rotation.transpose()); }));
-  write_dataset(file, db::kMac, {N, nd}, f, c, writes, "1",
+  write_dataset(file, db::kMac, {N, nd}, rows, writes, "1",
                 rows_of(recs, [](R r) { return Eigen::MatrixXd(r.mac.transpose()); }));
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
 }

@@ -27,13 +27,15 @@ struct DatabaseHeader {
   std::string input_text, mode_set;
   int n_dof = 0, n_modes = 0, n_out = 1, n_freq = 0, n_points = 0;
   int ranks = 1, ranks_per_point = 1;
+  bool write_psi = true;  ///< /modes/psi and /modes/psi_theta
   double build_seconds = 0.0;
 };
 
-/// Collective on `comm`. Ranks with `writes` = true contribute `records` for the points
-/// [first, first + records.size()); the others join with an empty selection.
+/// Collective on `comm`. Ranks with `writes` = true contribute `records` for the grid rows
+/// `rows` (increasing; contiguous runs become one hyperslab each); the others join with an empty
+/// selection.
 /// @throws gmp::Error on any HDF5 failure (the caller removes the file).
 void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& header,
-                    int first, const std::vector<PointRecord>& records, bool writes);
+                    const std::vector<int>& rows, const std::vector<PointRecord>& records, bool writes);
 
 }  // namespace gmp

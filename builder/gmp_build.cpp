@@ -7,18 +7,26 @@
 //
 // Usage:
 //   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N]
-//          [--ranks-per-point K] [--force] [PETSc/SLEPc options: -log_view, -eps_*, -st_*, ...]
+//          [--ranks-per-point K] [--force] [--no-psi]
+//          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]
+//          [PETSc/SLEPc options: -log_view, -eps_*, -st_*, ...]
 // Sample runs:
 //   mpirun -np 2 build/bin/gmp-build inputs/slider_beam_1eig_1static.toml -o db.h5
 //   mpirun -np 2 build/bin/gmp-build inputs/slider_beam_2eig.toml -o db.h5 --ranks-per-point 2
 //
 // The P ranks form P/K groups of K ranks; each group owns a contiguous block of grid points and
 // solves each of them with PETSc objects distributed over the group. Any P and K (K dividing P,
-// more ranks than points included) give the same database. The file is written under a
+// more ranks than points included) give the same database. With --refine-tol the grid is then
+// refined adaptively: intervals whose midpoint the runtime's interpolation misses by more than EPS
+// (relative Frobenius error of Mr, Kr, G1, H, the load or the outputs) are bisected, round after
+// round, within --max-points and down to --min-spacing (default 1e-4 of the θ range); the
+// database then has a non-uniform grid, dense around the element nodes where G1 and H jump. --no-psi leaves out /modes/psi
+// and /modes/psi_theta (large models; the runtime then cannot return all DOFs). The file is written under a
 // temporary name in the target folder and renamed only when every rank has succeeded; an
 // existing database is kept unless --force is given. Exit codes: 0 success, 1 a computation or
 // I/O failed (the failing rank's message is printed), 2 bad input or command line.
 #include <slepceps.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -26,6 +34,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -36,12 +45,14 @@
 #include "common/beam_model.hpp"
 #include "common/error.hpp"
 #include "common/input.hpp"
+#include "common/interpolation.hpp"
 #include "common/progress.hpp"
 
 namespace {
 
 const char kHelp[] =
-    "gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--ranks-per-point K] [--force]\n"
+    "gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--ranks-per-point K] [--force] [--no-psi]\n"
+    "          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]\n"
     "  builds the GMP database of INPUT.toml; PETSc/SLEPc options (-eps_*, -st_*, -log_view,\n"
     "  -options_file) pass through.\n";
 
@@ -49,7 +60,11 @@ struct Options {
   std::string input, output;
   int grid_points = 0;  // 0: from the input
   int ranks_per_point = 1;
-  bool force = false, help = false;
+  double refine_tol = 0.0;  // 0: no adaptive refinement
+  int max_points = 1000;
+  double min_spacing = 0.0;  // 0: 1e-4 of the θ range
+  std::string refine_interp = "linear";
+  bool force = false, help = false, no_psi = false;
 };
 
 /// Our options; everything else starting with '-' belongs to PETSc (which parsed argv already).
@@ -73,6 +88,26 @@ Options parse_options(int argc, char** argv) {
       if (o.grid_points < 2) throw gmp::InputError("--grid-points: must be >= 2");
     } else if (a == "--ranks-per-point") {
       o.ranks_per_point = integer(i, "--ranks-per-point");
+    } else if (a == "--refine-tol") {
+      if (i + 1 >= argc) throw gmp::InputError("--refine-tol: missing value");
+      char* end = nullptr;
+      o.refine_tol = std::strtod(argv[++i], &end);
+      if (*end || !(o.refine_tol > 0 && o.refine_tol < 1))
+        throw gmp::InputError(std::string("--refine-tol: must be a number in (0, 1), got '") + argv[i] + "'");
+    } else if (a == "--max-points") {
+      o.max_points = integer(i, "--max-points");
+    } else if (a == "--refine-interp") {
+      if (i + 1 >= argc) throw gmp::InputError("--refine-interp: missing value");
+      o.refine_interp = argv[++i];
+      if (o.refine_interp != "linear" && o.refine_interp != "cubic")
+        throw gmp::InputError("--refine-interp: must be linear or cubic, got '" + o.refine_interp + "'");
+    } else if (a == "--min-spacing") {
+      if (i + 1 >= argc) throw gmp::InputError("--min-spacing: missing value");
+      char* end = nullptr;
+      o.min_spacing = std::strtod(argv[++i], &end);
+      if (*end || !(o.min_spacing > 0)) throw gmp::InputError(std::string("--min-spacing: must be > 0 m, got '") + argv[i] + "'");
+    } else if (a == "--no-psi") {
+      o.no_psi = true;
     } else if (a == "--force") {
       o.force = true;
     } else if (a == "-h" || a == "--help") {
@@ -152,6 +187,7 @@ int main(int argc, char** argv) {
       if (!opt.help) {
         in = gmp::read_input(opt.input);
         if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
+        if (opt.min_spacing <= 0) opt.min_spacing = 1e-4 * (in.theta_max - in.theta_min);
         if (size % opt.ranks_per_point)
           throw gmp::InputError("--ranks-per-point " + std::to_string(opt.ranks_per_point) +
                                 " does not divide the " + std::to_string(size) + " ranks");
@@ -193,29 +229,34 @@ int main(int argc, char** argv) {
                        : ("loaded eigenmodes below " + std::to_string(in.reduction.eigen_frequency_max) + " Hz").c_str(),
                    size, groups, K);
 
-    // 3. Groups of K ranks, each with a contiguous block of grid points.
+    // 3. Groups of K ranks. Every list of θ points to compute is cut into contiguous blocks, one
+    //    per group; all ranks of a group hold the results of its block.
     MPI_Comm group;
     MPI_Comm_split(PETSC_COMM_WORLD, rank / K, rank, &group);
     int grank;
     MPI_Comm_rank(group, &grank);
     const int g = rank / K;
-    auto block_first = [&](int gg) { return static_cast<int>((static_cast<long>(N) * gg) / groups); };
-    const int p0 = block_first(g), p1 = block_first(g + 1);
-    auto theta_at = [&](int p) {
-      return p == N - 1 ? in.theta_max : in.theta_min + (in.theta_max - in.theta_min) * p / (N - 1);
-    };
+    auto block_first = [&](int count, int gg) { return static_cast<int>((static_cast<long>(count) * gg) / groups); };
+    std::vector<double> uniform(N);
+    for (int p = 0; p < N; ++p)
+      uniform[p] = p == N - 1 ? in.theta_max : in.theta_min + (in.theta_max - in.theta_min) * p / (N - 1);
 
     gmp::StageTimes times;
-    std::vector<gmp::PointRecord> recs;
+    std::vector<gmp::PointRecord> recs;  // this group's points, from every round
     std::string err;
     int k_modes = in.reduction.eigenmodes;
     gmp::ModeSelection sel;
     sel.static_dofs = static_dofs;
+    const int n = beam.n_dof();
+    std::vector<double> grid;  // every θ computed so far, sorted (identical on all ranks)
+    std::vector<std::vector<double>> summary;  // per point of `grid`: what refinement compares
+    int rounds = 0;
+    double worst_estimate = 0.0;
     {
       gmp::PointSolver solver(group, beam, static_dofs);
-      auto mode_set_at = [&](double theta, int k, int* nev_used, gmp::RawModes* raw_out) {
+      auto mode_set_at = [&](double theta, int k, gmp::RawModes* raw_out) {
         sel.eigenmodes = k;
-        int nev = std::min(2 * std::max(k, 1) + 4, beam.n_dof() - 2);
+        int nev = std::min(2 * std::max(k, 1) + 4, n - 2);
         for (;;) {
           gmp::RawModes raw = solver.solve(theta, nev, times);
           const double ts = MPI_Wtime();
@@ -226,22 +267,21 @@ int main(int argc, char** argv) {
               k > 0 || in.reduction.eigen_frequency_max <= 0 ||
               top > (1 + sel.cluster_gap) * in.reduction.eigen_frequency_max;
           if (!ms.need_more_modes && enough_for_threshold) {
-            if (nev_used) *nev_used = nev;
             if (raw_out) *raw_out = std::move(raw);
             return ms;
           }
-          if (nev == beam.n_dof() - 2)
+          if (nev == n - 2)
             throw gmp::Error("theta = " + std::to_string(theta) + " m: all " + std::to_string(nev) +
                              " eigenpairs do not contain the requested loaded modes");
-          nev = std::min(2 * nev, beam.n_dof() - 2);
+          nev = std::min(2 * nev, n - 2);
         }
       };
       try {
         // 4. The threshold rule: keep every loaded mode that is below f somewhere on the grid.
         if (k_modes < 0) {
           int local = 0;
-          for (int p = p0; p < p1; ++p) {
-            const gmp::ModeSet ms = mode_set_at(theta_at(p), 0, nullptr, nullptr);
+          for (int p = block_first(N, g); p < block_first(N, g + 1); ++p) {
+            const gmp::ModeSet ms = mode_set_at(uniform[p], 0, nullptr);
             int below = 0;
             for (int i = 0; i < ms.loaded_hz.size(); ++i) below += ms.loaded_hz(i) < in.reduction.eigen_frequency_max;
             local = std::max(local, below);
@@ -261,92 +301,223 @@ int main(int argc, char** argv) {
                                 std::to_string(in.reduction.eigen_frequency_max) + " Hz and there are no static modes");
         if (rank == 0) std::fprintf(stderr, "  threshold rule: %d loaded eigenmode(s)\n", k_modes);
       }
+      const int nd = k_modes + static_cast<int>(static_dofs.size());
+      const int n_freq = std::min(2 * std::max(k_modes, 1) + 4, n - 2);
 
-      // 5. The mode set, its sensitivity and the projection at every point of the block.
+      // 5. The mode set, its sensitivity and the projection at every point of a list.
       PetscLogStage stage_projection = 0;
       GMP_PETSC(PetscLogStageRegister("GMP projection", &stage_projection));
-      gmp::Progress progress("gmp-build (rank 0's block)", p1 - p0, rank == 0 ? stderr : nullptr);
-      try {
-        const int n_freq = std::min(2 * std::max(k_modes, 1) + 4, beam.n_dof() - 2);
-        for (int p = p0; p < p1; ++p) {
-          const double theta = theta_at(p);
-          gmp::RawModes raw;
-          const gmp::ModeSet ms = mode_set_at(theta, k_modes, nullptr, &raw);
-          const double t0 = MPI_Wtime();
-          GMP_PETSC(PetscLogStagePush(stage_projection));
-          gmp::PointRecord r;
-          r.theta = theta;
-          const Eigen::MatrixXd MPsi = beam.mass() * ms.psi;
-          r.M = ms.psi.transpose() * MPsi;
-          r.K = ms.psi.transpose() * (beam.stiffness() * ms.psi);
-          r.G1 = MPsi.transpose() * ms.psi_theta;
-          r.H = ms.psi_theta.transpose() * (beam.mass() * ms.psi_theta);
-          r.load = ms.psi.transpose() * beam.tip_load();
-          r.output = ms.psi.row(beam.tip_w_dof());
-          r.psi = ms.psi;
-          r.psi_theta = ms.psi_theta;
-          r.frequency_hz = raw.lambda.head(n_freq).cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-          r.loaded_fraction = ms.loaded_fraction;
-          r.rotation = ms.rotation;
-          Eigen::LLT<Eigen::MatrixXd> llt(r.M);
-          GMP_VERIFY(llt.info() == Eigen::Success,
-                     "theta = " << theta << " m: the reduced mass matrix is not positive definite "
-                                "(the modes are linearly dependent)");
-          GMP_PETSC(PetscLogStagePop());
-          times.projection += MPI_Wtime() - t0;
-          recs.push_back(std::move(r));
-          progress.update(p - p0 + 1);
+      auto compute = [&](const std::vector<double>& thetas, const char* label) {
+        const int q0 = block_first(static_cast<int>(thetas.size()), g);
+        const int q1 = block_first(static_cast<int>(thetas.size()), g + 1);
+        gmp::Progress progress(label, q1 - q0, rank == 0 ? stderr : nullptr);
+        try {
+          for (int p = q0; p < q1; ++p) {
+            const double theta = thetas[p];
+            gmp::RawModes raw;
+            const gmp::ModeSet ms = mode_set_at(theta, k_modes, &raw);
+            const double t0 = MPI_Wtime();
+            GMP_PETSC(PetscLogStagePush(stage_projection));
+            gmp::PointRecord r;
+            r.theta = theta;
+            const Eigen::MatrixXd MPsi = beam.mass() * ms.psi;
+            r.M = ms.psi.transpose() * MPsi;
+            r.K = ms.psi.transpose() * (beam.stiffness() * ms.psi);
+            r.G1 = MPsi.transpose() * ms.psi_theta;
+            r.H = ms.psi_theta.transpose() * (beam.mass() * ms.psi_theta);
+            r.load = ms.psi.transpose() * beam.tip_load();
+            r.output = ms.psi.row(beam.tip_w_dof());
+            r.psi = ms.psi;
+            r.psi_theta = ms.psi_theta;
+            r.frequency_hz = raw.lambda.head(n_freq).cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+            r.loaded_fraction = ms.loaded_fraction;
+            r.rotation = ms.rotation;
+            Eigen::LLT<Eigen::MatrixXd> llt(r.M);
+            GMP_VERIFY(llt.info() == Eigen::Success,
+                       "theta = " << theta << " m: the reduced mass matrix is not positive definite "
+                                  "(the modes are linearly dependent)");
+            GMP_PETSC(PetscLogStagePop());
+            times.projection += MPI_Wtime() - t0;
+            recs.push_back(std::move(r));
+            progress.update(p - q0 + 1);
+          }
+        } catch (const std::exception& e) {
+          err = e.what();
         }
-      } catch (const std::exception& e) {
-        err = e.what();
-      }
-    }
-    if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+        if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+      };
+      // What refinement compares, for the points computed last: θ, Mr, Kr, G1, H, load, output, gathered
+      // from the group leaders to every rank and merged into `grid` and `summary`.
+      const int per = 1 + 4 * nd * nd + nd + nd;
+      auto gather = [&](size_t from) {
+        std::vector<double> mine;
+        if (grank == 0)
+          for (size_t r = from; r < recs.size(); ++r) {
+            const gmp::PointRecord& x = recs[r];
+            mine.push_back(x.theta);
+            for (const Eigen::MatrixXd* m : {&x.M, &x.K, &x.G1, &x.H})
+              for (int i = 0; i < nd; ++i)
+                for (int j = 0; j < nd; ++j) mine.push_back((*m)(i, j));
+            for (int j = 0; j < nd; ++j) mine.push_back(x.load(j));
+            for (int j = 0; j < nd; ++j) mine.push_back(x.output(0, j));
+          }
+        int count = static_cast<int>(mine.size());
+        std::vector<int> counts(size), offsets(size, 0);
+        MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, PETSC_COMM_WORLD);
+        int total = 0;
+        for (int r = 0; r < size; ++r) {
+          offsets[r] = total;
+          total += counts[r];
+        }
+        std::vector<double> all(total);
+        MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE,
+                       PETSC_COMM_WORLD);
+        for (int at = 0; at < total; at += per) {
+          const double th = all[at];
+          const size_t pos = std::lower_bound(grid.begin(), grid.end(), th) - grid.begin();
+          grid.insert(grid.begin() + pos, th);
+          summary.insert(summary.begin() + pos, std::vector<double>(all.begin() + at + 1, all.begin() + at + per));
+        }
+      };
 
-    // 6. MAC with the previous grid point: the owner of point p0 − 1 sends its Ψ.
-    const int nd = recs.empty() ? 0 : static_cast<int>(recs[0].psi.cols());
-    int nd_all = 0;
-    MPI_Allreduce(&nd, &nd_all, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
-    const int n = beam.n_dof(), count = n * nd_all;
-    auto owner_leader = [&](int p) {
-      int gg = 0;
-      while (block_first(gg + 1) <= p) ++gg;
-      return gg * K;
-    };
-    std::vector<MPI_Request> req;
-    Eigen::MatrixXd prev(n, nd_all);
-    Eigen::MatrixXd last = recs.empty() ? Eigen::MatrixXd() : recs.back().psi;
-    if (grank == 0 && p1 > p0) {
-      if (p0 > 0) {
-        req.emplace_back();
-        MPI_Irecv(prev.data(), count, MPI_DOUBLE, owner_leader(p0 - 1), 7, PETSC_COMM_WORLD, &req.back());
+      // 6. The input's uniform grid, then (--refine-tol) rounds of bisection: the midpoint of every
+      //    candidate interval is computed, compared with what the runtime's interpolation on the
+      //    grid without it gives there, and the halves of each interval whose error exceeds the
+      //    tolerance become the next round's candidates (largest errors first within --max-points).
+      compute(uniform, "gmp-build (rank 0's block)");
+      gather(0);
+      if (opt.refine_tol > 0) {
+        std::vector<std::pair<double, double>> candidates;  // (left end, parent error)
+        for (int p = 0; p + 1 < N; ++p) candidates.emplace_back(uniform[p], 1e300);
+        const gmp::Interpolation kind =
+            opt.refine_interp == "cubic" ? gmp::Interpolation::cubic : gmp::Interpolation::linear;
+        while (!candidates.empty()) {
+          const int room = opt.max_points - static_cast<int>(grid.size());
+          if (room <= 0) break;
+          std::stable_sort(candidates.begin(), candidates.end(),
+                           [](const auto& a, const auto& b) { return a.second > b.second; });
+          if (static_cast<int>(candidates.size()) > room) candidates.resize(room);
+          std::vector<double> mids;
+          std::vector<std::pair<double, double>> intervals;
+          for (const auto& c : candidates) {
+            const size_t i = std::lower_bound(grid.begin(), grid.end(), c.first) - grid.begin();
+            intervals.emplace_back(grid[i], grid[i + 1]);
+            mids.push_back(0.5 * (grid[i] + grid[i + 1]));
+          }
+          std::vector<size_t> order(mids.size());
+          std::iota(order.begin(), order.end(), 0);
+          std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return mids[a] < mids[b]; });
+          std::vector<double> sorted_mids;
+          for (size_t o : order) sorted_mids.push_back(mids[o]);
+          // The interpolation of the grid as it was before this round.
+          const gmp::Grid coarse(grid);
+          std::vector<double> flat;
+          for (const auto& v : summary) flat.insert(flat.end(), v.begin(), v.end());
+          const gmp::Table table(coarse, flat, per - 1, kind);
+          ++rounds;
+          const size_t before = recs.size();
+          compute(sorted_mids, ("gmp-build refinement round " + std::to_string(rounds)).c_str());
+          gather(before);
+          // Error of each interval: the largest relative Frobenius error of Mr, Kr, the load, the
+          // output rows, G1 and H. G1 and H jump where the slider crosses an element node, so the
+          // intervals holding a node keep failing and are bisected down to --min-spacing: that is
+          // wanted, since the error a jump causes in the dynamics is of the order of the width of
+          // the interval that holds it.
+          std::vector<std::pair<double, double>> next;
+          worst_estimate = 0;
+          std::vector<double> interp(per - 1);
+          for (size_t c = 0; c < mids.size(); ++c) {
+            const double m = mids[c];
+            int i = 0;
+            double t = 0.0;
+            coarse.locate(m, &i, &t);
+            table.value(i, t, interp.data());
+            const std::vector<double>& exact =
+                summary[std::lower_bound(grid.begin(), grid.end(), m) - grid.begin()];
+            const int q = nd * nd;
+            const int parts[6][2] = {{0, q}, {q, 2 * q}, {4 * q, 4 * q + nd}, {4 * q + nd, 4 * q + 2 * nd},
+                                     {2 * q, 3 * q}, {3 * q, 4 * q}};
+            double e = 0;
+            for (int part = 0; part < 6; ++part) {
+              double d2 = 0, x2 = 0;
+              for (int j = parts[part][0]; j < parts[part][1]; ++j) {
+                d2 += (interp[j] - exact[j]) * (interp[j] - exact[j]);
+                x2 += exact[j] * exact[j];
+              }
+              e = std::max(e, std::sqrt(d2 / std::max(x2, 1e-300)));
+            }
+            if (intervals[c].second - intervals[c].first < 2 * opt.min_spacing) e = 0;  // fine enough
+            worst_estimate = std::max(worst_estimate, e);
+            if (e > opt.refine_tol) {
+              next.emplace_back(intervals[c].first, e);
+              next.emplace_back(m, e);
+            }
+          }
+          if (rank == 0)
+            std::fprintf(stderr, "gmp-build: refinement round %d: %zu midpoints, %zu grid points, largest error %.3e\n",
+                         rounds, mids.size(), grid.size(), worst_estimate);
+          candidates = std::move(next);
+        }
       }
-      if (p1 < N) {
-        req.emplace_back();
-        MPI_Isend(last.data(), count, MPI_DOUBLE, owner_leader(p1), 7, PETSC_COMM_WORLD, &req.back());
-      }
-      MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
     }
+
+    // 7. Global order: each record's row in the sorted grid; MAC with the previous grid point,
+    //    whose Ψ comes from the group that computed it.
+    const int N_all = static_cast<int>(grid.size());
+    std::sort(recs.begin(), recs.end(), [](const auto& a, const auto& b) { return a.theta < b.theta; });
+    std::vector<int> rows(recs.size());
+    for (size_t r = 0; r < recs.size(); ++r)
+      rows[r] = static_cast<int>(std::lower_bound(grid.begin(), grid.end(), recs[r].theta) - grid.begin());
+    std::vector<int> owner(N_all, -1), mine_owner(N_all, -1);
+    if (grank == 0)
+      for (int row : rows) mine_owner[row] = rank;
+    MPI_Allreduce(mine_owner.data(), owner.data(), N_all, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
+    const int nd_all = recs.empty() ? 0 : static_cast<int>(recs[0].psi.cols());
+    int nd_max = 0;
+    MPI_Allreduce(&nd_all, &nd_max, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
+    const int count = n * nd_max;
+    std::vector<MPI_Request> req;
+    std::vector<Eigen::MatrixXd> prev(recs.size());
+    if (grank == 0)
+      for (size_t r = 0; r < recs.size(); ++r) {
+        const int row = rows[r];
+        if (row > 0 && owner[row - 1] != rank) {
+          prev[r].resize(n, nd_max);
+          req.emplace_back();
+          MPI_Irecv(prev[r].data(), count, MPI_DOUBLE, owner[row - 1], row, PETSC_COMM_WORLD, &req.back());
+        }
+        if (row + 1 < N_all && owner[row + 1] != rank) {
+          req.emplace_back();
+          MPI_Isend(recs[r].psi.data(), count, MPI_DOUBLE, owner[row + 1], row + 1, PETSC_COMM_WORLD, &req.back());
+        }
+      }
+    MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
     double worst_mac = 1.0;
-    for (size_t i = 0; i < recs.size(); ++i) {
-      const int p = p0 + static_cast<int>(i);
-      recs[i].mac = p == 0 ? Eigen::VectorXd::Ones(nd_all)
-                           : mac(beam, recs[i].psi, i == 0 ? prev : recs[i - 1].psi);
-      worst_mac = std::min(worst_mac, recs[i].mac.minCoeff());
+    for (size_t r = 0; r < recs.size(); ++r) {
+      const int row = rows[r];
+      if (row == 0) {
+        recs[r].mac = Eigen::VectorXd::Ones(nd_max);
+      } else {
+        const bool local = r > 0 && rows[r - 1] == row - 1;
+        recs[r].mac = grank == 0 || local ? mac(beam, recs[r].psi, local ? recs[r - 1].psi : prev[r])
+                                          : Eigen::VectorXd::Ones(nd_max);  // only leaders write
+      }
+      worst_mac = std::min(worst_mac, recs[r].mac.minCoeff());
     }
     double worst_all = 1.0;
     MPI_Reduce(&worst_mac, &worst_all, 1, MPI_DOUBLE, MPI_MIN, 0, PETSC_COMM_WORLD);
 
-    // 7. Write the database collectively under a temporary name, then rename.
+    // 8. Write the database collectively under a temporary name, then rename.
     gmp::DatabaseHeader hdr;
     hdr.input_text = in.text;
     hdr.mode_set = gmp::describe_mode_set(k_modes, in.reduction.static_modes);
     hdr.n_dof = n;
-    hdr.n_modes = nd_all;
+    hdr.n_modes = nd_max;
     hdr.n_freq = std::min(2 * std::max(k_modes, 1) + 4, n - 2);
-    hdr.n_points = N;
+    hdr.n_points = N_all;
     hdr.ranks = size;
     hdr.ranks_per_point = K;
+    hdr.write_psi = !opt.no_psi;
     hdr.build_seconds = MPI_Wtime() - t_start;
     long pid = rank == 0 ? static_cast<long>(getpid()) : 0;
     MPI_Bcast(&pid, 1, MPI_LONG, 0, PETSC_COMM_WORLD);
@@ -356,7 +527,7 @@ int main(int argc, char** argv) {
     GMP_PETSC(PetscLogStageRegister("GMP write", &stage_write));
     GMP_PETSC(PetscLogStagePush(stage_write));
     try {
-      gmp::write_database(PETSC_COMM_WORLD, tmp_path, hdr, p0, recs, grank == 0);
+      gmp::write_database(PETSC_COMM_WORLD, tmp_path, hdr, rows, recs, grank == 0);
     } catch (const std::exception& e) {
       err = e.what();
     }
@@ -368,20 +539,27 @@ int main(int argc, char** argv) {
     if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
     tmp_path.clear();
 
-    // 8. Report: time per stage (slowest rank) and per point.
+    // 9. Report: time per stage (slowest rank), per point, and the peak memory of a rank.
     double mine[6] = {times.assembly, times.eigensolve, times.static_modes, times.selection,
                       times.projection, times.write},
            worst[6];
     MPI_Reduce(mine, worst, 6, MPI_DOUBLE, MPI_MAX, 0, PETSC_COMM_WORLD);
+    struct rusage ru {};
+    getrusage(RUSAGE_SELF, &ru);
+    long peak_kb = ru.ru_maxrss, peak_all = 0;
+    MPI_Reduce(&peak_kb, &peak_all, 1, MPI_LONG, MPI_MAX, 0, PETSC_COMM_WORLD);
     if (rank == 0) {
       const double total = MPI_Wtime() - t_start;
       std::fprintf(stderr,
-                   "gmp-build: wrote %s (%d points, %d modes: %s)\n"
+                   "gmp-build: wrote %s (%d points%s, %d modes: %s)\n"
                    "  stages (slowest rank) [s]: assembly %.3f, eigensolve %.3f, static modes %.3f, "
                    "selection and sensitivity %.3f, projection %.3f, write %.3f\n"
-                   "  wall time %.3f s, %.2f ms per point per group; min MAC with the neighbour %.6f\n",
-                   opt.output.c_str(), N, nd_all, hdr.mode_set.c_str(), worst[0], worst[1], worst[2],
-                   worst[3], worst[4], worst[5], total, 1e3 * total * groups / N, worst_all);
+                   "  wall time %.3f s, %.2f ms per point per group; min MAC with the neighbour %.6f; "
+                   "peak memory per rank %.1f MB\n",
+                   opt.output.c_str(), N_all,
+                   opt.refine_tol > 0 ? (", adaptive after " + std::to_string(rounds) + " rounds").c_str() : "",
+                   nd_max, hdr.mode_set.c_str(), worst[0], worst[1], worst[2], worst[3], worst[4], worst[5], total,
+                   1e3 * total * groups / N_all, worst_all, peak_all / 1024.0);
     }
     MPI_Comm_free(&group);
   } catch (const gmp::InputError& e) {

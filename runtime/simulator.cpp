@@ -54,7 +54,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   tol_ = Table(grid_, tol, nd, Interpolation::linear);
 
   // Work space: everything the step touches is sized here.
-  for (Mat* m : {&Mr_, &Kr_, &G1r_, &dG1r_, &Hr_, &C_, &Ke_, &S_}) m->setZero(nd, nd);
+  for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_}) m->setZero(nd, nd);
   for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_}) v->setZero(nd);
   lu_ = Eigen::PartialPivLU<Mat>(nd);
   scratch_out_.assign(static_cast<size_t>(db_.n_out) * nd, 0.0);
@@ -73,24 +73,21 @@ bool Simulator::locate(double theta, int* i, double* t) { return grid_.locate(th
 void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, double load) {
   double buf[GMP_MAX_MODES * GMP_MAX_MODES];
   const int nd = nd_;
-  auto square = [&](const Table& tab, Mat& m, bool derivative) {
-    if (derivative)
-      tab.derivative(i, t, buf);
-    else
-      tab.value(i, t, buf);
+  auto square = [&](const Table& tab, Mat& m) {
+    tab.value(i, t, buf);
     m = Eigen::Map<const RowMat>(buf, nd, nd);
   };
-  square(M_, Mr_, false);
-  square(K_, Kr_, false);
-  square(G1_, G1r_, false);
-  square(G1_, dG1r_, true);
-  square(H_, Hr_, false);
+  square(M_, Mr_);
+  square(K_, Kr_);
+  square(G1_, G1r_);
+  square(H_, Hr_);
   load_.value(i, t, buf);
   f_ = load * Eigen::Map<const Vec>(buf, nd);
   tol_.value(i, t, buf);
   tol_v_ = Eigen::Map<const Vec>(buf, nd);
   C_ = (2.0 * theta_dot) * G1r_;
-  Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot * theta_dot) * (dG1r_ - Hr_);
+  // θ̇² dG1/dθ = θ̇ dG1/dt, by the backward difference along the trajectory (see the header).
+  Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot / h_) * (G1r_ - G1_prev_) - (theta_dot * theta_dot) * Hr_;
 }
 
 gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot, double load) {
@@ -102,6 +99,7 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   if (!locate(theta, &i, &t))
     return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g m lies outside the database's grid", theta);
   evaluate(i, t, theta_dot, theta_ddot, load);
+  G1_prev_ = G1r_;
   t0_ = t_ = t0;
   steps_ = 0;
   theta_ = theta;
@@ -172,6 +170,7 @@ gmp_status Simulator::step() {
   acc_ = acc;
   d_ = d;
   v_ = v;
+  G1_prev_ = G1r_;
   t_ = t0_ + static_cast<double>(++steps_) * h;  // no drift from repeated addition
   theta_ = in_theta_;
   inputs_pending_ = false;

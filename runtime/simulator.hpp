@@ -1,9 +1,12 @@
 // The reduced GMP model of a database and its generalized-α integrator.
 //
 // With θ imposed, q = Ψ(θ) δ and the Galerkin projection of the DAE is the ODE
-//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = F(t) load,
-// where dG1/dθ is the derivative of the interpolated G1 (Ψ,θθ itself is never formed: it spikes
-// where the slider crosses a node, and refining the grid would not converge). Each step solves
+//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = F(t) load.
+// Ψ,θθ itself is never formed: Ψ,θ jumps where the slider crosses an element node, so G1 jumps
+// there and dG1/dθ holds a Dirac impulse. The term θ̇² dG1/dθ = θ̇ dG1/dt is formed as
+// θ̇_{n+1} (G1(θ_{n+1}) − G1(θ_n)) / h along the trajectory, which sums to exactly the jump of G1
+// whatever the grid spacing (a derivative of the interpolant in θ would squeeze the impulse
+// into one grid interval, and fail once an interval is crossed in about one step). Each step solves
 // the equations at t_{n+1} with the generalized-α recurrences (common/generalized_alpha.hpp),
 // the same scheme and constants as the full model, checks the residual against the projected
 // tolerance of paper Eq. 27, |r| < |Ψᵀ ε| with ε = 1e-8 N, and back-transforms the outputs.
@@ -72,7 +75,7 @@ class Simulator {
   double in_theta_ = 0.0, in_theta_dot_ = 0.0, in_theta_ddot_ = 0.0, in_load_ = 0.0;
   bool inputs_pending_ = false;
   // Work space, sized at construction.
-  Mat Mr_, Kr_, G1r_, dG1r_, Hr_, C_, Ke_, S_;
+  Mat Mr_, Kr_, G1r_, G1_prev_, Hr_, C_, Ke_, S_;
   Vec f_, tol_v_, r_, x_;
   Eigen::PartialPivLU<Mat> lu_;
   char message_[512] = "";
