@@ -18,7 +18,8 @@
 // solves each of them with PETSc objects distributed over the group. Any P and K (K dividing P,
 // more ranks than points included) give the same database. With --refine-tol the grid is then
 // refined adaptively: intervals whose midpoint the runtime's interpolation misses by more than EPS
-// (relative Frobenius error of Mr, Kr, G1, H, the load or the outputs) are bisected, round after
+// (Frobenius error of Mr, Kr, G1, H, the load or the outputs, relative to the largest norm of
+// that quantity on the grid) are bisected, round after
 // round, within --max-points and down to --min-spacing (default 1e-4 of the θ range); the
 // database then has a non-uniform grid, dense around the element nodes where G1 and H jump. --no-psi leaves out /modes/psi
 // and /modes/psi_theta (large models; the runtime then cannot return all DOFs). The file is written under a
@@ -418,14 +419,32 @@ int main(int argc, char** argv) {
           const size_t before = recs.size();
           compute(sorted_mids, ("gmp-build refinement round " + std::to_string(rounds)).c_str());
           gather(before);
-          // Error of each interval: the largest relative Frobenius error of Mr, Kr, the load, the
-          // output rows, G1 and H. G1 and H jump where the slider crosses an element node, so the
+          // Error of each interval: the largest Frobenius error of Mr, Kr, the load, the output rows,
+          // G1 and H, each relative to the quantity's largest norm on the grid. G1 and H jump where the slider crosses an element node, so the
           // intervals holding a node keep failing and are bisected down to --min-spacing: that is
           // wanted, since the error a jump causes in the dynamics is of the order of the width of
           // the interval that holds it.
           std::vector<std::pair<double, double>> next;
           worst_estimate = 0;
           std::vector<double> interp(per - 1);
+          const int q = nd * nd;
+          const int parts[6][2] = {{0, q}, {q, 2 * q}, {4 * q, 4 * q + nd}, {4 * q + nd, 4 * q + 2 * nd},
+                                   {2 * q, 3 * q}, {3 * q, 4 * q}};
+          // Each quantity's error is relative to its largest Frobenius norm over the grid (G1 of a
+          // single mass-normalized mode is zero everywhere, so a pointwise relative error would not do).
+          double scale[6];
+          for (int part = 0; part < 6; ++part) {
+            scale[part] = 0;
+            for (const auto& v : summary) {
+              double x2 = 0;
+              for (int j = parts[part][0]; j < parts[part][1]; ++j) x2 += v[j] * v[j];
+              scale[part] = std::max(scale[part], std::sqrt(x2));
+            }
+            scale[part] = std::max(scale[part], 1e-300);
+          }
+          // |G1_ij| ≤ √(Mr_ii H_jj): G1 is measured against that bound, as it vanishes for a
+          // single mass-normalized mode.
+          scale[4] = std::max(scale[4], std::sqrt(scale[0] * scale[5]));
           for (size_t c = 0; c < mids.size(); ++c) {
             const double m = mids[c];
             int i = 0;
@@ -434,17 +453,11 @@ int main(int argc, char** argv) {
             table.value(i, t, interp.data());
             const std::vector<double>& exact =
                 summary[std::lower_bound(grid.begin(), grid.end(), m) - grid.begin()];
-            const int q = nd * nd;
-            const int parts[6][2] = {{0, q}, {q, 2 * q}, {4 * q, 4 * q + nd}, {4 * q + nd, 4 * q + 2 * nd},
-                                     {2 * q, 3 * q}, {3 * q, 4 * q}};
             double e = 0;
             for (int part = 0; part < 6; ++part) {
-              double d2 = 0, x2 = 0;
-              for (int j = parts[part][0]; j < parts[part][1]; ++j) {
-                d2 += (interp[j] - exact[j]) * (interp[j] - exact[j]);
-                x2 += exact[j] * exact[j];
-              }
-              e = std::max(e, std::sqrt(d2 / std::max(x2, 1e-300)));
+              double d2 = 0;
+              for (int j = parts[part][0]; j < parts[part][1]; ++j) d2 += (interp[j] - exact[j]) * (interp[j] - exact[j]);
+              e = std::max(e, std::sqrt(d2) / scale[part]);
             }
             if (intervals[c].second - intervals[c].first < 2 * opt.min_spacing) e = 0;  // fine enough
             worst_estimate = std::max(worst_estimate, e);
