@@ -3,6 +3,8 @@
 set -euo pipefail
 
 GMP_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# Cores of the machine (nproc would obey OMP_NUM_THREADS, set below).
+GMP_CORES=$(getconf _NPROCESSORS_ONLN)
 GMP_BUILD=${GMP_BUILD:-$GMP_ROOT/build}
 
 # Open MPI refuses to run as root without these; the builder's jobs and tests run as root here.
@@ -38,7 +40,7 @@ GMP_PYTHON=/usr/bin/python3
 
 gmp_build() {
   cmake -S "$GMP_ROOT" -B "$GMP_BUILD" -DCMAKE_BUILD_TYPE=Release
-  cmake --build "$GMP_BUILD" -j"$(nproc)"
+  cmake --build "$GMP_BUILD" -j"$GMP_CORES"
 }
 
 gmp_setup() {

@@ -4,4 +4,4 @@
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_setup
 cd "$GMP_BUILD"
-ctest --output-on-failure -j"$(nproc)" "$@"
+ctest --output-on-failure -j"$GMP_CORES" "$@"

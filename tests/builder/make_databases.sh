@@ -30,6 +30,8 @@ sed 's/^static_modes = \[\]/static_modes = ["tip"]/' "$src/inputs/slider_beam_2e
 run 1 "$out/2eig_tip.toml" -o "$out/repro_np1.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2_k2.h5" --grid-points 41 --ranks-per-point 2
+# Adaptive refinement of the same from 11 points (its grid contains the 41-point one).
+run 2 "$out/2eig_tip.toml" -o "$out/adaptive.h5" --grid-points 11 --refine-tol 1e-3
 # The same on a fine grid, for the convergence of differences of Psi to G1.
 run 2 "$out/2eig_tip.toml" -o "$out/fine.h5" --grid-points 1001
 # More ranks than points: one of three groups has nothing to do.

@@ -41,6 +41,8 @@ Eigen::VectorXd reduced_hz(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M) {
   return es.eigenvalues().cwiseSqrt() / (2 * M_PI);
 }
 
+void expect_continuous(const std::string& name);
+
 void expect_same_database(const std::string& x, const std::string& y) {
   const test::H5Reader a(db(x)), b(db(y));
   const auto names = a.datasets();
@@ -69,6 +71,45 @@ TEST(Builder, ThresholdRuleKeepsEveryLoadedModeBelowTheFrequencySomewhereOnTheGr
   const test::Array K = t.read(db::kStiffness), M = t.read(db::kMass);
   EXPECT_LT(reduced_hz(K.at(0), M.at(0))(1), 900.0);
   EXPECT_GT(reduced_hz(K.at(K.points() - 1), M.at(M.points() - 1))(1), 900.0);
+}
+
+TEST(Builder, AdaptiveGridMatchesTheUniformBuildAtSharedPointsAndClustersAtNodes) {
+  const test::H5Reader a(db("adaptive.h5")), u(db("repro_np1.h5"));
+  const test::Array ta = a.read(db::kTheta), tu = u.read(db::kTheta);
+  ASSERT_GT(ta.points(), tu.points());
+  for (int p = 1; p < ta.points(); ++p) ASSERT_GT(ta.data[p], ta.data[p - 1]) << "strictly increasing";
+  // Every point of the 41-point grid is in the adaptive grid (bisection from 11 points), with the
+  // same data: the rows written from different rounds and ranks are in their right places.
+  int shared = 0;
+  for (const char* name : {db::kMass, db::kStiffness, db::kG1, db::kH, db::kLoad, db::kPsi, db::kMac}) {
+    const test::Array xa = a.read(name), xu = u.read(name);
+    shared = 0;
+    for (int q = 0; q < tu.points(); ++q)
+      for (int p = 0; p < ta.points(); ++p)
+        if (std::abs(ta.data[p] - tu.data[q]) < 1e-12) {
+          ++shared;
+          if (std::string(name) != db::kMac)  // MAC depends on the neighbour, which differs
+            EXPECT_LT((xa.at(p) - xu.at(q)).norm(), 1e-12 * (1 + xu.at(q).norm())) << name << " theta " << tu.data[q];
+        }
+  }
+  EXPECT_EQ(shared, tu.points());
+  // Clustering: the points within 2e-4 m of an element node, against a uniform grid of as many.
+  const HermiteBeam beam(test::case_beam());
+  auto near_nodes = [&](const std::vector<double>& x) {
+    int c = 0;
+    for (double th : x) {
+      const double k = std::round(th / beam.element_length());
+      c += std::abs(th - k * beam.element_length()) < 2e-4;
+    }
+    return c;
+  };
+  std::vector<double> uniform(ta.points());
+  for (int p = 0; p < ta.points(); ++p) uniform[p] = 0.15 + 0.1 * p / (ta.points() - 1);
+  std::printf("  adaptive grid: %d points, %d within 2e-4 m of a node (uniform: %d)\n", ta.points(),
+              near_nodes(ta.data), near_nodes(uniform));
+  EXPECT_GT(near_nodes(ta.data), 2 * near_nodes(uniform));
+  // Continuity holds on the refined grid too.
+  expect_continuous("adaptive.h5");
 }
 
 TEST(Builder, RootAttributesDescribeTheDatabase) {

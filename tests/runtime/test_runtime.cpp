@@ -62,6 +62,15 @@ TEST(Runtime, RefiningTheGridConverges) {
   }
 }
 
+TEST(Runtime, NonUniformAdaptiveGridRunsAsWellAsTheUniformOne) {
+  const std::vector<double> fom = test::run_fom(db("adaptive.h5"));
+  const test::ErrorMeasures a = test::error_measures(test::run_rom(db("adaptive.h5"), GMP_INTERP_LINEAR), fom, kH);
+  const test::ErrorMeasures u = test::error_measures(test::run_rom(db("repro_np1.h5"), GMP_INTERP_LINEAR), fom, kH);
+  std::printf("  2eig + tip: RMS error %.4f %% adaptive, %.4f %% on 41 uniform points\n", 100 * a.rms, 100 * u.rms);
+  EXPECT_LT(a.rms, u.rms);
+  EXPECT_LT(a.rms, 0.005);
+}
+
 /// The reduced model with θ fixed, from the database's modes at θ but the full FE matrices, by an
 /// independent generalized-α loop: Mr δ̈ + Kr δ = F(t) Ψᵀ f, w = Ψ(tip, :) δ.
 std::vector<double> modal_superposition(const Eigen::MatrixXd& psi, const HermiteBeam& beam, const Input& in) {
