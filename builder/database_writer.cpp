@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <functional>
 
 #include "common/database_schema.hpp"
@@ -53,7 +54,14 @@ void scalar_attribute(hid_t obj, const char* name, hid_t type, T value) {
 void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, const std::vector<int>& rows,
                    bool writes, const char* units, const std::function<void(std::vector<double>&)>& fill) {
   Handle space(H5Screate_simple(dims.size(), dims.data(), nullptr), H5Sclose, name);
-  Handle dset(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  // Chunked with the Fletcher32 checksum, so that damage to the data itself fails the read.
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dataset creation property list");
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = std::min<hsize_t>(dims[0], 16);
+  check(H5Pset_chunk(dcpl, chunk.size(), chunk.data()), "H5Pset_chunk");
+  check(H5Pset_fletcher32(dcpl), "H5Pset_fletcher32");
+  check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time");
+  Handle dset(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
               H5Dclose, std::string("creating ") + name);
   string_attribute(dset, db::kAttrUnits, units);
   const hsize_t count = rows.size();
@@ -107,6 +115,9 @@ void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader
   check(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL), "H5Pset_fapl_mpio");
   check(H5Pset_all_coll_metadata_ops(fapl, true), "H5Pset_all_coll_metadata_ops");
   check(H5Pset_coll_metadata_write(fapl, true), "H5Pset_coll_metadata_write");
+  // The newest file format: its superblock, object headers (attributes included) and indices
+  // carry checksums, so damaged metadata is refused on open instead of read as something else.
+  check(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "H5Pset_libver_bounds");
   Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
               "creating " + path);
 

@@ -91,6 +91,19 @@ gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, doubl
   return rt->sim->set_inputs(theta, theta_dot, theta_ddot, load);
 }
 
+gmp_status gmp_check_step_size(gmp_runtime* rt, double h) {
+  if (!rt) return null_handle();
+  const double expected = rt->sim->step_size();
+  if (!(std::isfinite(h) && std::abs(h - expected) <= 1e-12 * expected)) {
+    char m[256];
+    std::snprintf(m, sizeof m, "gmp_check_step_size: h = %.17g s, but the database was built for h = %.17g s", h,
+                  expected);
+    rt->sim->set_message(m);
+    return GMP_ERR_ARGUMENT;
+  }
+  return GMP_OK;
+}
+
 gmp_status gmp_step(gmp_runtime* rt) {
   if (!rt) return null_handle();
   return rt->sim->step();

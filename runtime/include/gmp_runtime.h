@@ -88,6 +88,11 @@ GMP_API gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double th
 GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot,
                           double load);
 
+/* Checks that the simulator's step is the database's h (the full model's, which the reduced one
+ * must share to be compared with it): GMP_OK if |h − gmp_step_size| ≤ 1e-12 h, else
+ * GMP_ERR_ARGUMENT; the state is not touched either way. */
+GMP_API gmp_status gmp_check_step_size(gmp_runtime* rt, double h);
+
 /* Advances the reduced model by one step of size h with the inputs last set. */
 GMP_API gmp_status gmp_step(gmp_runtime* rt);
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -342,6 +343,10 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
     EXPECT_EQ(d0[j], d1[j]);
     EXPECT_EQ(v0[j], v1[j]);
   }
+  EXPECT_EQ(gmp_check_step_size(rt, 2e-5), GMP_OK);
+  EXPECT_EQ(gmp_check_step_size(rt, 1e-5), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("built for h"), std::string::npos);
+  EXPECT_EQ(gmp_check_step_size(rt, std::nan("")), GMP_ERR_ARGUMENT);
   double small[1];
   EXPECT_EQ(gmp_get_state(rt, small, small, 1), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_get_outputs(rt, nullptr, 1), GMP_ERR_ARGUMENT);
@@ -354,6 +359,75 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
   EXPECT_EQ(gmp_step(nullptr), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_open(nullptr, GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_ERR_ARGUMENT);
   EXPECT_EQ(rt, nullptr);
+}
+
+/// Outputs of 200 steps of a database's own scenario (empty if it does not open).
+std::vector<double> first_steps(const std::string& path, std::string* input, gmp_status* status) {
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  *status = gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err);
+  std::vector<double> w;
+  if (*status != GMP_OK) {
+    EXPECT_NE(err[0], '\0') << "a refusal must say why";
+    return w;
+  }
+  *input = gmp_input_text(rt);
+  double lo, hi;
+  gmp_theta_range(rt, &lo, &hi);
+  gmp_reset(rt, 0, 0.5 * (lo + hi), 0, 0, 0);
+  for (int k = 1; k <= 200; ++k) {
+    const double theta = 0.5 * (lo + hi) + 0.25 * (hi - lo) * std::sin(0.05 * k);
+    if (gmp_set_inputs(rt, theta, 1.0, 0.0, 1.0) != GMP_OK || gmp_step(rt) != GMP_OK) break;
+    double y;
+    gmp_get_outputs(rt, &y, 1);
+    w.push_back(y);
+  }
+  gmp_close(rt);
+  return w;
+}
+
+TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
+  // A small database (2 points, 3 modes); every damaged copy must be refused with a status and a
+  // message, or, if it opens, give exactly the undamaged results: never a crash or a silent change.
+  const std::string good = db("few_np1.h5");
+  std::ifstream in(good, std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string input0;
+  gmp_status s0;
+  const std::vector<double> ref = first_steps(good, &input0, &s0);
+  ASSERT_EQ(s0, GMP_OK);
+  ASSERT_EQ(ref.size(), 200u);
+  const std::string path = ::testing::TempDir() + "/damaged.h5";
+  int refused = 0, harmless = 0, tried = 0;
+  auto check = [&](const std::vector<char>& b, const std::string& what) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(b.data(), b.size());
+    std::string input;
+    gmp_status s;
+    const std::vector<double> w = first_steps(path, &input, &s);
+    ++tried;
+    if (s != GMP_OK) {
+      ++refused;
+      return;
+    }
+    EXPECT_EQ(input, input0) << what << ": opened with a different input text";
+    EXPECT_EQ(w, ref) << what << ": opened and gave different results";
+    ++harmless;
+  };
+  for (size_t cut = 0; cut < bytes.size(); cut += std::max<size_t>(1, bytes.size() / 97))
+    check(std::vector<char>(bytes.begin(), bytes.begin() + cut), "truncated at " + std::to_string(cut));
+  for (size_t cut = bytes.size() - 64; cut < bytes.size(); ++cut)
+    check(std::vector<char>(bytes.begin(), bytes.begin() + cut), "truncated at " + std::to_string(cut));
+  unsigned long state = 12345;
+  for (int k = 0; k < 400; ++k) {
+    state = state * 6364136223846793005UL + 1442695040888963407UL;
+    const size_t at = (state >> 17) % bytes.size();
+    std::vector<char> b = bytes;
+    b[at] = static_cast<char>(b[at] ^ (1 + (state >> 5) % 255));
+    check(b, "byte " + std::to_string(at) + " changed");
+  }
+  std::printf("  %d damaged copies: %d refused, %d harmless (the change hit unused bytes)\n", tried, refused,
+              harmless);
+  EXPECT_GT(refused, tried / 2);
 }
 
 // ---- gmp-sim ----------------------------------------------------------------------------------
