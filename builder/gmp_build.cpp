@@ -7,7 +7,7 @@
 //
 // Usage:
 //   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N]
-//          [--ranks-per-point K] [--force] [--no-psi]
+//          [--ranks-per-point K] [--force] [--resume] [--no-psi]
 //          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]
 //          [PETSc/SLEPc options: -log_view, -eps_*, -st_*, ...]
 // Sample runs:
@@ -24,8 +24,12 @@
 // database then has a non-uniform grid, dense around the element nodes where G1 and H jump. --no-psi leaves out /modes/psi
 // and /modes/psi_theta (large models; the runtime then cannot return all DOFs). The file is written under a
 // temporary name in the target folder and renamed only when every rank has succeeded; an
-// existing database is kept unless --force is given. Exit codes: 0 success, 1 a computation or
-// I/O failed (the failing rank's message is printed), 2 bad input or command line.
+// existing database is kept unless --force is given. Every computed point is also checkpointed in
+// DB.h5.partial/ (builder/checkpoint.hpp): after a crash, a kill or Ctrl-C (SIGINT/SIGTERM stop
+// after the point at hand), --resume computes only the missing points. Exit codes: 0 success,
+// 1 a computation or I/O failed (the failing rank's message is printed), 2 bad input or command
+// line, 128 + signal when interrupted. (--abort-after K makes rank 0 die after K new points: for
+// the tests of --resume only.)
 #include <slepceps.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -33,12 +37,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "builder/checkpoint.hpp"
 #include "builder/database_writer.hpp"
 #include "builder/mode_set.hpp"
 #include "builder/petsc_check.hpp"
@@ -52,7 +59,7 @@
 namespace {
 
 const char kHelp[] =
-    "gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--ranks-per-point K] [--force] [--no-psi]\n"
+    "gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--ranks-per-point K] [--force] [--resume] [--no-psi]\n"
     "          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]\n"
     "  builds the GMP database of INPUT.toml; PETSc/SLEPc options (-eps_*, -st_*, -log_view,\n"
     "  -options_file) pass through.\n";
@@ -65,7 +72,8 @@ struct Options {
   int max_points = 1000;
   double min_spacing = 0.0;  // 0: 1e-4 of the θ range
   std::string refine_interp = "linear";
-  bool force = false, help = false, no_psi = false;
+  bool force = false, help = false, no_psi = false, resume = false;
+  int abort_after = 0;  // test only: rank 0 dies after this many new points
 };
 
 /// Our options; everything else starting with '-' belongs to PETSc (which parsed argv already).
@@ -107,6 +115,10 @@ Options parse_options(int argc, char** argv) {
       char* end = nullptr;
       o.min_spacing = std::strtod(argv[++i], &end);
       if (*end || !(o.min_spacing > 0)) throw gmp::InputError(std::string("--min-spacing: must be > 0 m, got '") + argv[i] + "'");
+    } else if (a == "--resume") {
+      o.resume = true;
+    } else if (a == "--abort-after") {
+      o.abort_after = integer(i, "--abort-after");
     } else if (a == "--no-psi") {
       o.no_psi = true;
     } else if (a == "--force") {
@@ -126,6 +138,9 @@ Options parse_options(int argc, char** argv) {
   if (o.output.empty()) throw gmp::InputError("missing -o DB.h5\n" + std::string(kHelp));
   return o;
 }
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
 
 bool exists(const std::string& p) {
   struct stat st {};
@@ -172,11 +187,14 @@ int main(int argc, char** argv) {
   // 1. Initialize MPI, PETSc and SLEPc; PETSc errors come back to us as codes.
   if (SlepcInitialize(&argc, &argv, nullptr, nullptr)) return 1;
   PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  // Ours, not PETSc's: stop after the point at hand, keeping the checkpoint.
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   int rank, size, code = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   const double t_start = MPI_Wtime();
-  std::string tmp_path;
+  std::string tmp_path, opt_output;
 
   try {
     // 2. Options and input (every rank reads the same file and reaches the same verdict).
@@ -185,6 +203,7 @@ int main(int argc, char** argv) {
     std::string bad;
     try {
       opt = parse_options(argc, argv);
+      opt_output = opt.output;
       if (!opt.help) {
         in = gmp::read_input(opt.input);
         if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
@@ -212,6 +231,27 @@ int main(int argc, char** argv) {
       if (rank == 0) std::fputs(kHelp, stdout);
       SlepcFinalize();
       return 0;
+    }
+    // The checkpoint folder: everything that changes the result goes into its manifest.
+    std::ostringstream manifest;
+    manifest << in.text << "\n# gmp-build: grid_points " << in.reduction.grid_points << " refine_tol " << opt.refine_tol
+             << " max_points " << opt.max_points << " min_spacing " << opt.min_spacing << " refine_interp "
+             << opt.refine_interp << "\n";
+    if (rank == 0) {
+      try {
+        gmp::Checkpoint::prepare(opt.output, manifest.str(), opt.resume, opt.force);
+      } catch (const gmp::InputError& e) {
+        bad = e.what();
+      }
+    }
+    int bad_len = static_cast<int>(bad.size());
+    MPI_Bcast(&bad_len, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+    bad.resize(bad_len);
+    MPI_Bcast(bad.data(), bad_len, MPI_CHAR, 0, PETSC_COMM_WORLD);
+    if (!bad.empty()) {
+      if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
+      SlepcFinalize();
+      return 2;
     }
 
     const gmp::HermiteBeam beam(in.beam);
@@ -241,6 +281,11 @@ int main(int argc, char** argv) {
     std::vector<double> uniform(N);
     for (int p = 0; p < N; ++p)
       uniform[p] = p == N - 1 ? in.theta_max : in.theta_min + (in.theta_max - in.theta_min) * p / (N - 1);
+
+    gmp::Checkpoint checkpoint(opt.output, opt.resume, rank, grank == 0);
+    if (rank == 0 && opt.resume)
+      std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", checkpoint.previous().size());
+    long new_points = 0;
 
     gmp::StageTimes times;
     std::vector<gmp::PointRecord> recs;  // this group's points, from every round
@@ -315,6 +360,16 @@ int main(int argc, char** argv) {
         try {
           for (int p = q0; p < q1; ++p) {
             const double theta = thetas[p];
+            const auto kept = checkpoint.previous().find(theta);
+            if (kept != checkpoint.previous().end()) {  // computed by an earlier, interrupted run
+              recs.push_back(kept->second);
+              progress.update(p - q0 + 1);
+              continue;
+            }
+            if (g_signal)
+              throw gmp::Error("interrupted by signal " + std::to_string(g_signal) + " before theta = " +
+                               std::to_string(theta) + " m; the points computed so far are kept in " +
+                               gmp::Checkpoint::folder_for(opt.output) + ": run again with --resume");
             gmp::RawModes raw;
             const gmp::ModeSet ms = mode_set_at(theta, k_modes, &raw);
             const double t0 = MPI_Wtime();
@@ -339,8 +394,10 @@ int main(int argc, char** argv) {
                                   "(the modes are linearly dependent)");
             GMP_PETSC(PetscLogStagePop());
             times.projection += MPI_Wtime() - t0;
+            checkpoint.append(r);
             recs.push_back(std::move(r));
             progress.update(p - q0 + 1);
+            if (opt.abort_after && rank == 0 && ++new_points >= opt.abort_after) std::_Exit(9);  // tests only
           }
         } catch (const std::exception& e) {
           err = e.what();
@@ -551,6 +608,7 @@ int main(int argc, char** argv) {
       err = "renaming " + tmp_path + " to " + opt.output + " failed";
     if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
     tmp_path.clear();
+    if (rank == 0) gmp::Checkpoint::remove(opt.output);  // the database is in place
 
     // 9. Report: time per stage (slowest rank), per point, and the peak memory of a rank.
     double mine[6] = {times.assembly, times.eigensolve, times.static_modes, times.selection,
@@ -583,7 +641,13 @@ int main(int argc, char** argv) {
     code = 1;
   }
   if (!tmp_path.empty() && rank == 0) std::remove(tmp_path.c_str());
-  if (code && rank == 0) std::fprintf(stderr, "gmp-build: failed; no database written\n");
+  if (code == 1 && g_signal) code = 128 + g_signal;
+  if (code && rank == 0) {
+    std::fprintf(stderr, "gmp-build: failed; no database written\n");
+    if (code != 2 && exists(gmp::Checkpoint::folder_for(opt_output)))
+      std::fprintf(stderr, "gmp-build: the points computed so far are kept in %s; --resume goes on from them\n",
+                   gmp::Checkpoint::folder_for(opt_output).c_str());
+  }
   SlepcFinalize();
   return code;
 }

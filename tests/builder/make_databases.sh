@@ -4,6 +4,8 @@
 set -euo pipefail
 out=$1 src=$2 bin=$3
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# Under the sanitizer build (jobs/test_sanitizers.sh) Open MPI's allocations at exit read as leaks.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
 mkdir -p "$out"
 rm -f "$out"/*.h5
 run() { local np=$1; shift; mpirun --oversubscribe --bind-to none -np "$np" "$bin/gmp-build" "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }

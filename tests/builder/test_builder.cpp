@@ -4,6 +4,9 @@
 // with a correct sensitivity; and failures leave no database.
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include <algorithm>
 #include <cmath>
@@ -362,6 +365,83 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   EXPECT_EQ(e.code, 0) << e.output;
   EXPECT_EQ(std::system(("h5dump -H " + out + " > /dev/null").c_str()), 0);
   std::remove(out.c_str());
+}
+
+TEST(BuilderExecutable, ABuildKilledPartWayResumesToTheSameDatabase) {
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
+  const std::string out = ::testing::TempDir() + "/resumed.h5", partial = out + ".partial";
+  std::remove(out.c_str());
+  std::system(("rm -rf " + partial).c_str());
+  // Rank 0 dies (like a killed process) after 15 points.
+  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " --abort-after 15");
+  EXPECT_NE(e.code, 0) << e.output;
+  EXPECT_FALSE(exists(out));
+  EXPECT_TRUE(exists(partial));
+  // A plain rerun refuses to throw the points away; --resume goes on from them.
+  e = run("-np 2 " + build + " " + input + " -o " + out);
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("--resume"), std::string::npos) << e.output;
+  e = run("-np 2 " + build + " " + input + " -o " + out + " --resume");
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
+  EXPECT_FALSE(exists(partial)) << "the checkpoint goes once the database is in place";
+  const test::H5Reader a(out), b(db("2eig.h5"));
+  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  std::remove(out.c_str());
+}
+
+TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
+  // A model large enough to be caught mid-build: 3000 elements, 41 points (about 2 s on 2 ranks).
+  std::ifstream f(kSrc + "/inputs/slider_beam_1eig_1static.toml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("elements = 30"), 13, "elements = 3000");
+  const std::string input = ::testing::TempDir() + "/big.toml", out = ::testing::TempDir() + "/big.h5",
+                    partial = out + ".partial", ref = ::testing::TempDir() + "/big_ref.h5";
+  std::ofstream(input) << text;
+  std::remove(out.c_str());
+  std::remove(ref.c_str());
+  std::system(("rm -rf " + partial + " " + ref + ".partial").c_str());
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execlp("mpirun", "mpirun", "--oversubscribe", "--bind-to", "none", "-np", "2", build.c_str(), input.c_str(),
+           "-o", out.c_str(), "--grid-points", "41", (char*)nullptr);
+    _exit(127);
+  }
+  // Wait until a few points are on disk, then ask the job to stop.
+  for (int i = 0; i < 400; ++i) {
+    struct stat st {};
+    const std::string p0 = partial;
+    FILE* ls = popen(("cat " + partial + "/points_* 2>/dev/null | wc -c").c_str(), "r");
+    long bytes = 0;
+    if (ls) {
+      if (std::fscanf(ls, "%ld", &bytes) != 1) bytes = 0;
+      pclose(ls);
+    }
+    if (bytes > 2 * 3000 * 8 * 2 * 2 * 4) break;  // a few records of Ψ and Ψ,θ
+    usleep(10000);
+    (void)st;
+    (void)p0;
+  }
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "an interrupted build must not succeed";
+  EXPECT_FALSE(exists(out));
+  ASSERT_TRUE(exists(partial));
+  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " --grid-points 41 --resume");
+  ASSERT_EQ(e.code, 0) << e.output;
+  e = run("-np 2 " + build + " " + input + " -o " + ref + " --grid-points 41");
+  ASSERT_EQ(e.code, 0) << e.output;
+  const test::H5Reader a(out), b(ref);
+  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  std::remove(out.c_str());
+  std::remove(ref.c_str());
 }
 
 }  // namespace

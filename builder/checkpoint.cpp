@@ -1,0 +1,173 @@
+#include "builder/checkpoint.hpp"
+
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "common/error.hpp"
+
+namespace gmp {
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'M', 'P', 'P', 'O', 'I', 'N', 'T'};
+
+uint64_t fnv1a(const char* p, size_t n) {
+  uint64_t h = 1469598103934665603ULL;
+  for (size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(p[i]);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+void put(std::string& b, double x) { b.append(reinterpret_cast<const char*>(&x), sizeof x); }
+void put(std::string& b, int64_t x) { b.append(reinterpret_cast<const char*>(&x), sizeof x); }
+void put(std::string& b, const Eigen::MatrixXd& m) {
+  put(b, static_cast<int64_t>(m.rows()));
+  put(b, static_cast<int64_t>(m.cols()));
+  b.append(reinterpret_cast<const char*>(m.data()), sizeof(double) * m.size());
+}
+
+struct Cursor {
+  const char* p;
+  const char* end;
+  bool ok = true;
+  template <class T>
+  T get() {
+    T x{};
+    if (end - p < static_cast<long>(sizeof x)) {
+      ok = false;
+      return x;
+    }
+    std::memcpy(&x, p, sizeof x);
+    p += sizeof x;
+    return x;
+  }
+  Eigen::MatrixXd matrix() {
+    const int64_t r = get<int64_t>(), c = get<int64_t>();
+    if (!ok || r < 0 || c < 0 || r > (1 << 28) || c > (1 << 28) || (end - p) / 8 < r * c) {
+      ok = false;
+      return {};
+    }
+    Eigen::MatrixXd m(r, c);
+    std::memcpy(m.data(), p, sizeof(double) * r * c);
+    p += sizeof(double) * r * c;
+    return m;
+  }
+};
+
+std::string serialize(const PointRecord& r) {
+  std::string b;
+  put(b, r.theta);
+  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.output, &r.psi, &r.psi_theta}) put(b, *m);
+  for (const Eigen::VectorXd* v : {&r.load, &r.frequency_hz, &r.loaded_fraction, &r.rotation})
+    put(b, Eigen::MatrixXd(*v));
+  return b;
+}
+
+bool deserialize(const char* p, size_t n, PointRecord* r) {
+  Cursor c{p, p + n};
+  r->theta = c.get<double>();
+  for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->G1, &r->H, &r->output, &r->psi, &r->psi_theta}) *m = c.matrix();
+  for (Eigen::VectorXd* v : {&r->load, &r->frequency_hz, &r->loaded_fraction, &r->rotation}) *v = c.matrix();
+  return c.ok && c.p == c.end;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream os;
+  os << f.rdbuf();
+  return os.str();
+}
+
+}  // namespace
+
+void Checkpoint::prepare(const std::string& database, const std::string& manifest, bool resume, bool force) {
+  const std::string dir = folder_for(database);
+  struct stat st {};
+  const bool exists = stat(dir.c_str(), &st) == 0;
+  if (exists && !resume) {
+    if (!force)
+      throw InputError(dir + ": an interrupted build left its points here; pass --resume to go on from them, "
+                             "or --force to start over");
+    remove(database);
+  }
+  if (resume && exists) {
+    if (slurp(dir + "/manifest") != manifest)
+      throw InputError(dir + ": was made by a build with another input or other options; --resume needs the same");
+    return;
+  }
+  if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
+    throw InputError(dir + ": cannot create the checkpoint folder (" + std::strerror(errno) + ")");
+  std::ofstream(dir + "/manifest", std::ios::binary) << manifest;
+}
+
+Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool writer)
+    : dir_(folder_for(database)) {
+  if (resume) {
+    if (DIR* d = opendir(dir_.c_str())) {
+      while (dirent* e = readdir(d)) {
+        const std::string name = e->d_name;
+        if (name.rfind("points_", 0) != 0) continue;
+        const std::string data = slurp(dir_ + "/" + name);
+        size_t at = 0;
+        while (data.size() - at >= sizeof kMagic + 16) {
+          if (std::memcmp(data.data() + at, kMagic, sizeof kMagic) != 0) break;
+          uint64_t len = 0, sum = 0;
+          std::memcpy(&len, data.data() + at + 8, 8);
+          if (data.size() - at - 16 < len + 8) break;  // an incomplete last record
+          std::memcpy(&sum, data.data() + at + 16 + len, 8);
+          const char* body = data.data() + at + 16;
+          PointRecord r;
+          if (fnv1a(body, len) == sum && deserialize(body, len, &r)) previous_[r.theta] = std::move(r);
+          at += 16 + len + 8;
+        }
+      }
+      closedir(d);
+    }
+  }
+  if (writer) {
+    const std::string path = dir_ + "/points_" + std::to_string(rank) + "_" + std::to_string(getpid());
+    out_ = std::fopen(path.c_str(), "ab");
+    GMP_VERIFY(out_, path << ": cannot write the checkpoint (" << std::strerror(errno) << ")");
+  }
+}
+
+Checkpoint::~Checkpoint() {
+  if (out_) std::fclose(out_);
+}
+
+void Checkpoint::append(const PointRecord& r) {
+  if (!out_) return;
+  const std::string body = serialize(r);
+  const uint64_t len = body.size(), sum = fnv1a(body.data(), body.size());
+  std::string rec(kMagic, sizeof kMagic);
+  rec.append(reinterpret_cast<const char*>(&len), 8);
+  rec += body;
+  rec.append(reinterpret_cast<const char*>(&sum), 8);
+  GMP_VERIFY(std::fwrite(rec.data(), 1, rec.size(), out_) == rec.size() && std::fflush(out_) == 0 &&
+                 fsync(fileno(out_)) == 0,
+             dir_ << ": writing the checkpoint failed (" << std::strerror(errno) << ")");
+}
+
+void Checkpoint::remove(const std::string& database) {
+  const std::string dir = folder_for(database);
+  if (DIR* d = opendir(dir.c_str())) {
+    while (dirent* e = readdir(d)) {
+      const std::string name = e->d_name;
+      if (name != "." && name != "..") std::remove((dir + "/" + name).c_str());
+    }
+    closedir(d);
+  }
+  rmdir(dir.c_str());
+}
+
+}  // namespace gmp

@@ -1,0 +1,51 @@
+// Checkpoints of a build, so that an interrupted one (a killed rank, a node failure, Ctrl-C) can
+// go on where it stopped with --resume.
+//
+// Next to the database, `<DB>.partial/` holds a manifest (the input text and every option that
+// changes the result) and one append-only file per writing rank and run. Each computed point is
+// appended as a record with its length and an FNV-1a checksum and flushed to disk (fsync) before
+// the next point starts, so a record is either complete and verified or ignored. On --resume all
+// valid records of all earlier runs are read back and their points are not computed again; the
+// folder is removed once the database is in place.
+#pragma once
+
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "builder/database_writer.hpp"
+
+namespace gmp {
+
+class Checkpoint {
+ public:
+  static std::string folder_for(const std::string& database) { return database + ".partial"; }
+
+  /// After prepare() on rank 0: every rank reads the earlier records (if resume); writer ranks
+  /// open their own file for appending.
+  Checkpoint(const std::string& database, bool resume, int rank, bool writer);
+  ~Checkpoint();
+  Checkpoint(const Checkpoint&) = delete;
+  Checkpoint& operator=(const Checkpoint&) = delete;
+
+  /// Records found on --resume, by θ (bit pattern), on every rank.
+  const std::map<double, PointRecord>& previous() const { return previous_; }
+
+  /// Appends and syncs a record (writer ranks only). @throws gmp::Error on I/O failure.
+  void append(const PointRecord& r);
+
+  /// Removes the folder (call once, on rank 0, after the database is in place).
+  static void remove(const std::string& database);
+
+  /// Rank 0, before the others construct: creates the folder and writes the manifest. Without
+  /// resume an existing folder is an error unless force (it is then cleared); with resume its
+  /// manifest must equal `manifest`. @throws gmp::InputError saying what to do.
+  static void prepare(const std::string& database, const std::string& manifest, bool resume, bool force);
+
+ private:
+  std::string dir_;
+  std::FILE* out_ = nullptr;
+  std::map<double, PointRecord> previous_;
+};
+
+}  // namespace gmp

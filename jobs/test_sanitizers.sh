@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The common code's and the runtime's tests under AddressSanitizer and UndefinedBehaviorSanitizer,
+# in their own build folder (build-sanitize/). The builder runs there only to make the tests'
+# databases, with leak detection off: Open MPI's own allocations at exit are reported as leaks.
+# The no-allocation test (which wraps malloc itself) and the install test are left to jobs/test.sh.
+#   bash jobs/test_sanitizers.sh
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+gmp_install_packages
+build=$GMP_ROOT/build-sanitize
+cmake -S "$GMP_ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGMP_SANITIZE=ON > /dev/null
+cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime c_api_test \
+  gmp-build gmp-fom gmp-sim
+cd "$build"
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$GMP_ROOT/tests/lsan.supp
+ctest --output-on-failure -j"$GMP_CORES" \
+  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Runtime|Interpolation|GmpSim|runtime_c_api|builder_databases'
