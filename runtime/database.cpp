@@ -118,10 +118,7 @@ Database load_database(const std::string& path) {
   if (stat(path.c_str(), &st) != 0) throw Failure(GMP_ERR_FILE, path + ": no such file");
   if (!S_ISREG(st.st_mode)) throw Failure(GMP_ERR_FILE, path + ": not a regular file");
   QuietHdf5 quiet;
-  // Closing the file closes everything opened in it, also after a failure half-way.
-  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
-  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl), H5Fclose);
+  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw Failure(GMP_ERR_FILE, path + ": cannot open (damaged or truncated HDF5 file?)");
   Reader r{path, file};
 
