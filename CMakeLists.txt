@@ -21,6 +21,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(GMP_BUILD_TESTS "Build the test suite" ON)
 option(GMP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GMP_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
 if(GMP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -31,6 +32,11 @@ find_package(toml11 3.7 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+
+if(GMP_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(common)
 add_subdirectory(reference)

@@ -1,0 +1,18 @@
+# libFuzzer targets (clang only): configure a separate build with
+#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DGMP_FUZZ=ON   (jobs/fuzz.sh does it)
+set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HDF5_SERIAL_FUZZ REQUIRED IMPORTED_TARGET hdf5-serial)
+add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp
+               ${PROJECT_SOURCE_DIR}/common/beam_model.cpp)
+add_executable(fuzz_database fuzz_database.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp
+               ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${PROJECT_SOURCE_DIR}/runtime/database.cpp
+               ${PROJECT_SOURCE_DIR}/runtime/simulator.cpp ${PROJECT_SOURCE_DIR}/runtime/gmp_runtime.cpp)
+foreach(t fuzz_input fuzz_database)
+  target_compile_options(${t} PRIVATE ${fuzz_flags})
+  target_link_options(${t} PRIVATE ${fuzz_flags})
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/runtime/include)
+  target_link_libraries(${t} PRIVATE Eigen3::Eigen toml11::toml11)
+  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endforeach()
+target_link_libraries(fuzz_database PRIVATE PkgConfig::HDF5_SERIAL_FUZZ)
