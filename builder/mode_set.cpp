@@ -18,34 +18,37 @@ using Real = long double;  // extended precision for the polish of the eigensolv
 using SparseL = Eigen::SparseMatrix<Real>;
 using VectorL = Eigen::Matrix<Real, Eigen::Dynamic, 1>;
 
-/// LU of the saddle-point matrix [[A/scale, Bᵀ], [B, 0]] in extended precision.
+/// LU of the saddle-point matrix [[A/scale, Bᵀ], [B, 0]], in double or extended precision.
+template <class T>
 class SaddleLU {
  public:
-  SaddleLU(const SparseL& A, const SparseL& B, double scale) : n_(A.rows()), scale_(scale) {
-    std::vector<Eigen::Triplet<Real>> t;
+  using Mat = Eigen::SparseMatrix<T>;
+  using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+  SaddleLU(const Mat& A, const Mat& B, double scale) : n_(A.rows()), scale_(scale) {
+    std::vector<Eigen::Triplet<T>> t;
     for (int c = 0; c < A.outerSize(); ++c)
-      for (SparseL::InnerIterator it(A, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale_);
+      for (typename Mat::InnerIterator it(A, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale_);
     for (int c = 0; c < B.outerSize(); ++c)
-      for (SparseL::InnerIterator it(B, c); it; ++it) {
+      for (typename Mat::InnerIterator it(B, c); it; ++it) {
         t.emplace_back(n_ + it.row(), it.col(), it.value());
         t.emplace_back(it.col(), n_ + it.row(), it.value());
       }
-    SparseL S(n_ + B.rows(), n_ + B.rows());
+    Mat S(n_ + B.rows(), n_ + B.rows());
     S.setFromTriplets(t.begin(), t.end());
     lu_.compute(S);
     GMP_VERIFY(lu_.info() == Eigen::Success, "the constrained system is singular");
   }
   /// x of [[A, Bᵀ], [B, 0]] [x; m] = [r1; r2].
-  VectorL solve(const VectorL& r1, const VectorL& r2) const {
-    VectorL rhs(n_ + r2.size());
+  Vec solve(const Vec& r1, const Vec& r2) const {
+    Vec rhs(n_ + r2.size());
     rhs << r1 / scale_, r2;
     return lu_.solve(rhs).head(n_);
   }
 
  private:
   int n_;
-  Real scale_;
-  Eigen::SparseLU<SparseL, Eigen::COLAMDOrdering<int>> lu_;
+  T scale_;
+  Eigen::SparseLU<Mat, Eigen::COLAMDOrdering<int>> lu_;
 };
 
 double smoothstep(double t) {
@@ -151,7 +154,7 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
       VectorL x = phi.col(i).cast<Real>();
       Real lam = lambda(i);
       const Real sigma = lam * (1.0L - 1e-7L);
-      const SaddleLU lu(Kl - sigma * Ml, Bl, scale);
+      const SaddleLU<Real> lu(Kl - sigma * Ml, Bl, scale);
       for (int it = 0; it < 2; ++it) {
         x = lu.solve(Ml * x, VectorL::Zero(2));
         for (int j = i - 1; j >= 0 && lambda(i) < (1.0 + 1e-9) * lambda(j); --j)
@@ -328,51 +331,35 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
   }
 
   // 5. Static constraint modes: unit displacement at their DOF. The eigensolver side's solution
-  //    is refined twice on the full system in extended precision (same reason as the polish).
+  //    is refined twice on the full system in extended precision (same reason as the polish);
+  //    the sensitivity comes from the same system in double precision.
   GMP_VERIFY(raw.statics.cols() == ns, "expected " << ns << " static responses");
-  Eigen::SparseLU<Sparse, Eigen::COLAMDOrdering<int>> lu;
   if (ns > 0) {
-    std::vector<Eigen::Triplet<double>> t;
-    for (int c = 0; c < K.outerSize(); ++c)
-      for (Sparse::InnerIterator it(K, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale);
-    for (int c = 0; c < B.outerSize(); ++c)
-      for (Sparse::InnerIterator it(B, c); it; ++it) {
-        t.emplace_back(n + it.row(), it.col(), it.value());
-        t.emplace_back(it.col(), n + it.row(), it.value());
-      }
-    Sparse S(n + 2, n + 2);
-    S.setFromTriplets(t.begin(), t.end());
-    lu.compute(S);
-    GMP_VERIFY(lu.info() == Eigen::Success, "theta = " << theta << ": the clamped stiffness is singular");
-  }
-  for (int s = 0; s < ns; ++s) {
-    const int dof = sel.static_dofs[s];
-    Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
-    f(dof) = 1.0;
-    Eigen::VectorXd x;
-    {
-      const SparseL Kl = K.cast<Real>(), Bl = B.cast<Real>();
-      const SaddleLU lul(Kl, Bl, scale);
+    const SparseL Kl = K.cast<Real>(), Bl = B.cast<Real>();
+    const SaddleLU<Real> refine(Kl, Bl, scale);
+    const SaddleLU<double> sensitivity(K, B, scale);
+    const Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> Bd(Bl);
+    const Eigen::Matrix<Real, 2, 2> BBt = Bd * Bd.transpose();
+    for (int s = 0; s < ns; ++s) {
+      const int dof = sel.static_dofs[s];
+      Eigen::VectorXd f = Eigen::VectorXd::Zero(n);
+      f(dof) = 1.0;
       VectorL xl = raw.statics.col(s).cast<Real>();
       const VectorL fl = f.cast<Real>();
       for (int it = 0; it < 2; ++it) {
-        const Eigen::Matrix<Real, 2, 2> BBt = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>(Bl) *
-                                              Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>(Bl).transpose();
         const VectorL r = fl - Kl * xl;
         const Eigen::Matrix<Real, 2, 1> mu0 = BBt.ldlt().solve(Bl * r);
-        xl += lul.solve(r - Bl.transpose() * mu0, -(Bl * xl));
+        xl += refine.solve(r - Bl.transpose() * mu0, -(Bl * xl));
       }
-      x = xl.cast<double>();
+      const Eigen::VectorXd x = xl.cast<double>();
+      const Eigen::VectorXd mu = multipliers(B, f - K * x);
+      const Eigen::VectorXd dx = sensitivity.solve(-(Bt.transpose() * mu), -(Bt * x));
+      GMP_VERIFY(std::abs(x(dof)) > 0, "theta = " << theta << ": static mode with zero displacement at its DOF");
+      out.psi.col(k + s) = x / x(dof);
+      out.psi_theta.col(k + s) = dx / x(dof) - x * (dx(dof) / (x(dof) * x(dof)));
+      out.loaded_fraction(k + s) = loaded_fraction(beam, theta, x);
+      out.rotation(k + s) = 0.0;
     }
-    const Eigen::VectorXd mu = multipliers(B, f - K * x);
-    Eigen::VectorXd rhs(n + 2);
-    rhs << -(Bt.transpose() * mu) / scale, -(Bt * x);
-    const Eigen::VectorXd dx = lu.solve(rhs).head(n);
-    GMP_VERIFY(std::abs(x(dof)) > 0, "theta = " << theta << ": static mode with zero displacement at its DOF");
-    out.psi.col(k + s) = x / x(dof);
-    out.psi_theta.col(k + s) = dx / x(dof) - x * (dx(dof) / (x(dof) * x(dof)));
-    out.loaded_fraction(k + s) = loaded_fraction(beam, theta, x);
-    out.rotation(k + s) = 0.0;
   }
   return out;
 }

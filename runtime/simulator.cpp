@@ -177,24 +177,18 @@ gmp_status Simulator::step() {
   return GMP_OK;
 }
 
-void Simulator::outputs(double* out) {
+void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out) {
   int i = 0;
   double t = 0.0;
   locate(theta_, &i, &t);
-  out_.value(i, t, scratch_out_.data());
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> O(
-      scratch_out_.data(), db_.n_out, nd_);
-  Eigen::Map<Eigen::VectorXd>(out, db_.n_out).noalias() = O * d_;
+  rows.value(i, t, scratch.data());
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> R(scratch.data(),
+                                                                                                  n_rows, nd_);
+  Eigen::Map<Eigen::VectorXd>(out, n_rows).noalias() = R * d_;
 }
 
-void Simulator::dofs(double* q) {
-  int i = 0;
-  double t = 0.0;
-  locate(theta_, &i, &t);
-  psi_.value(i, t, scratch_psi_.data());
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> P(
-      scratch_psi_.data(), db_.n_dof, nd_);
-  Eigen::Map<Eigen::VectorXd>(q, db_.n_dof).noalias() = P * d_;
-}
+void Simulator::outputs(double* out) { back_transform(out_, scratch_out_, db_.n_out, out); }
+
+void Simulator::dofs(double* q) { back_transform(psi_, scratch_psi_, db_.n_dof, q); }
 
 }  // namespace gmp::rt

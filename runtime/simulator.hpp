@@ -82,6 +82,8 @@ class Simulator {
   std::vector<double> scratch_out_, scratch_psi_;
 
   bool locate(double theta, int* i, double* t);
+  /// out[n_rows] = rows(θ) δ at the current θ, rows interpolated into `scratch` (no allocation).
+  void back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out);
   void evaluate(int i, double t, double theta_dot, double theta_ddot, double load);
   gmp_status fail(gmp_status s, const char* format, double value);
 };

@@ -19,6 +19,7 @@
 #include "common/beam_model.hpp"
 #include "common/database_schema.hpp"
 #include "tests/support/dense_beam.hpp"
+#include "tests/support/exec.hpp"
 #include "tests/support/h5_reader.hpp"
 
 namespace gmp {
@@ -91,8 +92,9 @@ TEST(Builder, AdaptiveGridMatchesTheUniformBuildAtSharedPointsAndClustersAtNodes
       for (int p = 0; p < ta.points(); ++p)
         if (std::abs(ta.data[p] - tu.data[q]) < 1e-12) {
           ++shared;
-          if (std::string(name) != db::kMac)  // MAC depends on the neighbour, which differs
+          if (std::string(name) != db::kMac) {  // MAC depends on the neighbour, which differs
             EXPECT_LT((xa.at(p) - xu.at(q)).norm(), 1e-12 * (1 + xu.at(q).norm())) << name << " theta " << tu.data[q];
+          }
         }
   }
   EXPECT_EQ(shared, tu.points());
@@ -301,27 +303,9 @@ TEST(Builder, PsiThetaIsTheDerivativeOfPsi) {
   EXPECT_GE(checked, 20);
 }
 
-struct Exec {
-  int code;
-  std::string output;
-};
-
-Exec run(const std::string& args) {
-  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // the tests run as root here
-  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-  const std::string cmd = "mpirun --oversubscribe --bind-to none " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
+using test::Exec;
+using test::exists;
+Exec run(const std::string& args) { return test::run_command("mpirun --oversubscribe --bind-to none " + args); }
 
 TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";

@@ -13,6 +13,7 @@
 
 #include "common/input.hpp"
 #include "reference/fom.hpp"
+#include "tests/support/exec.hpp"
 
 namespace gmp {
 namespace {
@@ -41,25 +42,8 @@ TEST(Fom, DefaultCaseKeepsConstraintsAndFollowsTheQuasiStaticDeflection) {
   EXPECT_GE(sum.newton, sum.steps);
 }
 
-struct ExecResult {
-  int code;
-  std::string output;
-};
-
-ExecResult run(const std::string& args) {
-  const std::string cmd = kFom + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-bool exists(const std::string& path) {
-  struct stat st {};
-  return stat(path.c_str(), &st) == 0;
-}
+using test::exists;
+test::Exec run(const std::string& args) { return test::run_command(kFom + " " + args); }
 
 std::string temp_file(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "/" + name;
@@ -70,7 +54,7 @@ std::string temp_file(const std::string& name, const std::string& text) {
 TEST(FomExecutable, WritesTheCsvOfAShortRun) {
   const std::string out = ::testing::TempDir() + "/fom_short.csv";
   std::remove(out.c_str());
-  const ExecResult r = run(kInput + " -o " + out + " --t-end 0.001");
+  const test::Exec r = run(kInput + " -o " + out + " --t-end 0.001");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("steps 50"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("max |Phi|"), std::string::npos) << r.output;
@@ -113,7 +97,7 @@ TEST(FomExecutable, BadInputExitsWithTwoNamesTheKeyAndWritesNothing) {
   };
   for (const Case& c : cases) {
     std::remove(out.c_str());
-    const ExecResult r = run(c.args);
+    const test::Exec r = run(c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
     EXPECT_FALSE(exists(out)) << c.args;

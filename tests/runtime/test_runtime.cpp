@@ -17,6 +17,7 @@
 #include "common/interpolation.hpp"
 #include "tests/support/dense_beam.hpp"
 #include "tests/support/h5_reader.hpp"
+#include "tests/support/exec.hpp"
 #include "tests/support/rom_support.hpp"
 
 namespace gmp {
@@ -432,18 +433,8 @@ TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
 
 // ---- gmp-sim ----------------------------------------------------------------------------------
 
-struct Exec {
-  int code;
-  std::string output;
-};
-Exec run(const std::string& args) {
-  FILE* p = popen((std::string(GMP_BIN_DIR) + "/gmp-sim " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using test::Exec;
+Exec run(const std::string& args) { return test::run_command(std::string(GMP_BIN_DIR) + "/gmp-sim " + args); }
 
 TEST(GmpSim, WritesTheSameRowsAsTheLibraryAndReportsItsCost) {
   const std::string out = ::testing::TempDir() + "/rom.csv";
