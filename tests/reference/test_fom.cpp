@@ -13,6 +13,7 @@
 
 #include "common/input.hpp"
 #include "reference/fom.hpp"
+#include "tests/support/bad_inputs.hpp"
 #include "tests/support/exec.hpp"
 
 namespace gmp {
@@ -102,6 +103,30 @@ TEST(FomExecutable, BadInputExitsWithTwoNamesTheKeyAndWritesNothing) {
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << "\n" << r.output;
     EXPECT_FALSE(exists(out)) << c.args;
   }
+}
+
+TEST(FomExecutable, EveryRowOfTheBadInputTableExitsWithTwoAndWritesNothing) {
+  std::ifstream f(kInput);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string out = ::testing::TempDir() + "/fom_table.csv";
+  int rows = 0;
+  for (const test::BadCase& c : test::kBad) {
+    std::string text = ss.str();
+    const size_t at = text.find(c.find);
+    ASSERT_NE(at, std::string::npos) << c.name;
+    text.replace(at, std::string(c.find).size(), c.replace);
+    const std::string path = ::testing::TempDir() + "/bad_" + c.name + ".toml";
+    std::ofstream(path) << text;
+    std::remove(out.c_str());
+    const test::Exec r = run(path + " -o " + out);
+    EXPECT_EQ(r.code, 2) << c.name << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.key), std::string::npos) << c.name << "\n" << r.output;
+    EXPECT_NE(r.output.find(path), std::string::npos) << c.name << "\n" << r.output;
+    EXPECT_FALSE(exists(out)) << c.name;
+    ++rows;
+  }
+  EXPECT_GE(rows, 40);
 }
 
 }  // namespace

@@ -289,6 +289,18 @@ TEST(RuntimeErrors, DamagedOrForeignDatabasesAreRefusedWithAStatusNamingTheProbl
        },
        "version 2"},
       {"missing_dataset", [](hid_t f) { H5Ldelete(f, db::kG1, H5P_DEFAULT); }, "/reduced/G1"},
+      {"wrong_type",
+       [](hid_t f) {
+         H5Ldelete(f, db::kStiffness, H5P_DEFAULT);
+         const hsize_t dims[3] = {101, 2, 2};
+         const hid_t s = H5Screate_simple(3, dims, nullptr);
+         const hid_t d = H5Dcreate2(f, db::kStiffness, H5T_NATIVE_INT, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+         std::vector<int> ones(101 * 4, 1);
+         H5Dwrite(d, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, ones.data());
+         H5Dclose(d);
+         H5Sclose(s);
+       },
+       "not a floating-point dataset"},
       {"nan_value", [](hid_t f) { overwrite_value(f, db::kStiffness, 3, std::nan("")); }, "/reduced/K"},
       {"non_increasing_grid", [](hid_t f) { overwrite_value(f, db::kTheta, 4, 0.1); }, "/theta"},
       {"mass_not_positive", [](hid_t f) { overwrite_value(f, db::kMass, 0, -5.0); }, "/reduced/M"},
