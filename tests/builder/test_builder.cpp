@@ -312,6 +312,7 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
   const std::string out = ::testing::TempDir() + "/fail.h5";
   std::remove(out.c_str());
+  std::system(("rm -rf " + out + ".partial").c_str());  // left by an earlier, failed run of this test
 
   // An eigensolver limited to one iteration of a small basis cannot converge.
   Exec e = run("-np 2 " + build + " " + input + " -o " + out + " -eps_max_it 1 -eps_ncv 9");
