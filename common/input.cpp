@@ -126,7 +126,61 @@ const std::vector<std::string>& static_mode_names() {
   return names;
 }
 
+namespace {
+
+/// TOML files are UTF-8 without control characters other than tab, CR and LF. Checked before
+/// toml11 sees the text: its parser (3.7) reads past the end of its buffer on some invalid bytes.
+void check_encoding(const std::string& text, const std::string& name) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const size_t n = text.size();
+  long line = 1;
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = p[i];
+    int extra = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the first continuation byte
+    if (c < 0x80) {
+      if (c == '\n') ++line;
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') {
+        throw InputError(name + ":" + std::to_string(line) + ": control character 0x" +
+                         (std::ostringstream() << std::hex << int(c)).str() + " (TOML allows none but tab)");
+      }
+      if (c == 0x7F) throw InputError(name + ":" + std::to_string(line) + ": control character DEL");
+      ++i;
+      continue;
+    }
+    if (c >= 0xC2 && c <= 0xDF) {
+      extra = 1;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      extra = 2;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      extra = 3;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      extra = -1;
+    }
+    bool ok = extra > 0;
+    for (int k = 1; ok && k <= extra; ++k) {
+      if (i + k >= n) {
+        ok = false;
+        break;
+      }
+      const unsigned char d = p[i + k];
+      ok = k == 1 ? (d >= lo && d <= hi) : (d >= 0x80 && d <= 0xBF);
+    }
+    if (!ok)
+      throw InputError(name + ":" + std::to_string(line) + ": invalid UTF-8 byte 0x" +
+                       (std::ostringstream() << std::hex << int(c)).str() + " (a TOML file is UTF-8 text)");
+    i += extra + 1;
+  }
+}
+
+}  // namespace
+
 Input parse_input(const std::string& text, const std::string& name) {
+  check_encoding(text, name);
   toml::value root;
   try {
     std::istringstream is(text);

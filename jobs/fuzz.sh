@@ -3,7 +3,9 @@
 # Replays the kept regression inputs (tests/fuzz/regressions/), then fuzzes each target for
 # GMP_FUZZ_SECONDS (default 60) from a seed corpus of valid files: the shipped inputs, and the
 # small databases of the test fixture (build/tests/db, made by jobs/test.sh; skipped if absent).
-# A crash fails the job and leaves the input in results/fuzz/ (keep it in regressions/).
+# A crash fails the job and leaves the input in results/fuzz/ (keep it in regressions/). The seed
+# is fixed (GMP_FUZZ_SEED, default 1) and the runs capped (GMP_FUZZ_RUNS) so that CI replays the
+# same inputs; GMP_FUZZ_SEED=0 GMP_FUZZ_RUNS=-1 explores instead.
 #   bash jobs/fuzz.sh
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 GMP_PACKAGES+=(clang libclang-rt-14-dev)
@@ -28,7 +30,12 @@ for target in input database; do
       || { cat "$out/regressions_$target.log"; exit 1; }
     echo "fuzz: $target: ${#regressions[@]} regression inputs pass"
   fi
-  "$build/bin/fuzz_$target" -max_total_time="$seconds" -rss_limit_mb=4096 -artifact_prefix="$out/crash_$target-" \
+  # A fixed seed: the same inputs every run, so that CI is reproducible (GMP_FUZZ_SEED=0: random).
+  # With the fixed seed, a cap on the runs makes the job replay exactly a sequence checked before
+  # (GMP_FUZZ_RUNS=-1 lifts it); the time limit still bounds a slow machine.
+  runs=${GMP_FUZZ_RUNS:-$([[ $target == input ]] && echo 90000 || echo 6000)}
+  "$build/bin/fuzz_$target" -seed="${GMP_FUZZ_SEED:-1}" -runs="$runs" -max_total_time="$seconds" -rss_limit_mb=4096 \
+    -artifact_prefix="$out/crash_$target-" \
     "$out/corpus_$target" > "$out/fuzz_$target.log" 2>&1 || { tail -n 60 "$out/fuzz_$target.log"; exit 1; }
   echo "fuzz: $target: $(grep -E '^Done|#[0-9]+.*DONE' "$out/fuzz_$target.log" | tail -n 1)"
 done

@@ -16,6 +16,8 @@ struct BadCase {
 // Each row breaks one thing in the valid default input.
 inline const BadCase kBad[] = {
     {"syntax_error", "length = 0.53", "length = = 0.53", "length", "length = = 0.53"},
+    {"invalid_utf8", "length = 0.53", "length = 0.53 # caf\xe9", "UTF-8", "length = 0.53 # caf"},
+    {"control_character", "length = 0.53", "length = 0.53 # \x01", "control character", "length = 0.53 # "},
     {"string_for_integer", "elements = 30", "elements = \"30\"", "beam.elements", "elements ="},
     {"real_for_integer", "elements = 30", "elements = 30.0", "beam.elements", "elements ="},
     {"zero_elements", "elements = 30", "elements = 0", "beam.elements", "elements ="},
