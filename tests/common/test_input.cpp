@@ -65,8 +65,6 @@ TEST(Input, IntegersAreAcceptedForRealKeysAndAThresholdForEigenmodes) {
 using test::BadCase;
 using test::kBad;
 
-void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
-
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, FailsNamingFileLineAndKey) {

@@ -3,6 +3,8 @@
 // default input inputs/slider_beam_1eig_1static.toml.
 #pragma once
 
+#include <ostream>
+
 namespace gmp::test {
 
 struct BadCase {
@@ -76,5 +78,8 @@ inline const BadCase kBad[] = {
     {"zero_t_end", "t_end = 0.3", "t_end = 0", "integrator.t_end", "t_end ="},
 };
 
+
+/// Names the row in test listings (found by GoogleTest through argument-dependent lookup).
+inline void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
 
 }  // namespace gmp::test
