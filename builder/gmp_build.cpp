@@ -7,7 +7,7 @@
 //
 // Usage:
 //   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N]
-//          [--ranks-per-point K] [--force] [--resume] [--no-psi]
+//          [--ranks-per-point K] [--force] [--resume] [--no-psi] [--split-nodes]
 //          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]
 //          [PETSc/SLEPc options: -log_view, -eps_*, -st_*, ...]
 // Sample runs:
@@ -21,7 +21,11 @@
 // (Frobenius error of Mr, Kr, G1, H, the load or the outputs, relative to the largest norm of
 // that quantity on the grid) are bisected, round after
 // round, within --max-points and down to --min-spacing (default 1e-4 of the θ range); the
-// database then has a non-uniform grid, dense around the element nodes where G1 and H jump. --no-psi leaves out /modes/psi
+// database then has a non-uniform grid. G1 and H jump where the slider crosses an element node:
+// --split-nodes (implied by --refine-tol) replaces the grid points near each node inside the
+// range by a pair θ_k ± δ (δ = 1e-7 of the range), a break that the interpolation keeps sharp
+// (common/interpolation.hpp), so that no grid spacing smears the jumps and refinement is spent
+// on the smooth variation. --no-psi leaves out /modes/psi
 // and /modes/psi_theta (large models; the runtime then cannot return all DOFs). The file is written under a
 // temporary name in the target folder and renamed only when every rank has succeeded; an
 // existing database is kept unless --force is given. Every computed point is also checkpointed in
@@ -60,6 +64,7 @@ namespace {
 
 const char kHelp[] =
     "gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--ranks-per-point K] [--force] [--resume] [--no-psi]\n"
+    "          [--split-nodes]\n"
     "          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]\n"
     "  builds the GMP database of INPUT.toml; PETSc/SLEPc options (-eps_*, -st_*, -log_view,\n"
     "  -options_file) pass through.\n";
@@ -72,7 +77,7 @@ struct Options {
   int max_points = 1000;
   double min_spacing = 0.0;  // 0: 1e-4 of the θ range
   std::string refine_interp = "linear";
-  bool force = false, help = false, no_psi = false, resume = false;
+  bool force = false, help = false, no_psi = false, resume = false, split_nodes = false;
   int abort_after = 0;  // test only: rank 0 dies after this many new points
 };
 
@@ -119,6 +124,8 @@ Options parse_options(int argc, char** argv) {
       o.resume = true;
     } else if (a == "--abort-after") {
       o.abort_after = integer(i, "--abort-after");
+    } else if (a == "--split-nodes") {
+      o.split_nodes = true;
     } else if (a == "--no-psi") {
       o.no_psi = true;
     } else if (a == "--force") {
@@ -181,6 +188,37 @@ Eigen::VectorXd mac(const gmp::HermiteBeam& beam, const Eigen::MatrixXd& a, cons
   return m;
 }
 
+/// The first grid: N uniform points on [θmin, θmax]; with `split`, every element node θ_k strictly
+/// inside the range gets the pair θ_k ± δ (δ = 1e-7 of the range, far below the interpolation's
+/// break width) instead of the uniform points within `min_spacing` of it. `nodes` counts the pairs.
+std::vector<double> initial_grid(const gmp::Input& in, int N, bool split, double min_spacing, double le,
+                                 int* nodes) {
+  const double range = in.theta_max - in.theta_min;
+  std::vector<double> x(N);
+  for (int p = 0; p < N; ++p) x[p] = p == N - 1 ? in.theta_max : in.theta_min + range * p / (N - 1);
+  *nodes = 0;
+  if (!split) return x;
+  const double delta = 1e-7 * range;
+  std::vector<double> knots;
+  for (int k = 1; k < in.beam.elements; ++k) {
+    const double node = k * le;
+    if (node - delta > in.theta_min && node + delta < in.theta_max) knots.push_back(node);
+  }
+  std::vector<double> out;
+  for (int p = 0; p < N; ++p) {
+    const bool near = std::any_of(knots.begin(), knots.end(),
+                                  [&](double node) { return std::abs(x[p] - node) < min_spacing; });
+    if (!near || p == 0 || p == N - 1) out.push_back(x[p]);
+  }
+  for (double node : knots) {
+    out.push_back(node - delta);
+    out.push_back(node + delta);
+  }
+  std::sort(out.begin(), out.end());
+  *nodes = static_cast<int>(knots.size());
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -208,6 +246,7 @@ int main(int argc, char** argv) {
         in = gmp::read_input(opt.input);
         if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
         if (opt.min_spacing <= 0) opt.min_spacing = 1e-4 * (in.theta_max - in.theta_min);
+        if (opt.refine_tol > 0) opt.split_nodes = true;  // refinement is for the smooth variation
         if (size % opt.ranks_per_point)
           throw gmp::InputError("--ranks-per-point " + std::to_string(opt.ranks_per_point) +
                                 " does not divide the " + std::to_string(size) + " ranks");
@@ -236,7 +275,7 @@ int main(int argc, char** argv) {
     std::ostringstream manifest;
     manifest << in.text << "\n# gmp-build: grid_points " << in.reduction.grid_points << " refine_tol " << opt.refine_tol
              << " max_points " << opt.max_points << " min_spacing " << opt.min_spacing << " refine_interp "
-             << opt.refine_interp << "\n";
+             << opt.refine_interp << " split_nodes " << opt.split_nodes << "\n";
     if (rank == 0) {
       try {
         gmp::Checkpoint::prepare(opt.output, manifest.str(), opt.resume, opt.force);
@@ -255,16 +294,22 @@ int main(int argc, char** argv) {
     }
 
     const gmp::HermiteBeam beam(in.beam);
-    const int N = in.reduction.grid_points, K = opt.ranks_per_point, groups = size / K;
+    const int K = opt.ranks_per_point, groups = size / K;
+    int split = 0;
+    const std::vector<double> initial = initial_grid(in, in.reduction.grid_points, opt.split_nodes,
+                                                     opt.min_spacing, beam.element_length(), &split);
+    const int N = static_cast<int>(initial.size());
     std::vector<int> static_dofs;
     for (const auto& s : in.reduction.static_modes)
       if (s == "tip") static_dofs.push_back(beam.tip_w_dof());
     if (rank == 0)
       std::fprintf(stderr,
                    "gmp-build: input %s -> %s\n  beam: %d elements, %d DOFs; theta grid: %d points "
-                   "on [%g, %g] m\n  mode set: %s\n  %d ranks in %d groups of %d\n",
+                   "on [%g, %g] m%s\n  mode set: %s\n  %d ranks in %d groups of %d\n",
                    opt.input.c_str(), opt.output.c_str(), in.beam.elements, beam.n_dof(), N,
                    in.theta_min, in.theta_max,
+                   opt.split_nodes ? (" (" + std::to_string(in.reduction.grid_points) + " uniform, split at " +
+                                      std::to_string(split) + " element nodes)").c_str() : "",
                    in.reduction.eigenmodes >= 0
                        ? gmp::describe_mode_set(in.reduction.eigenmodes, in.reduction.static_modes).c_str()
                        : ("loaded eigenmodes below " + std::to_string(in.reduction.eigen_frequency_max) + " Hz").c_str(),
@@ -278,9 +323,6 @@ int main(int argc, char** argv) {
     MPI_Comm_rank(group, &grank);
     const int g = rank / K;
     auto block_first = [&](int count, int gg) { return static_cast<int>((static_cast<long>(count) * gg) / groups); };
-    std::vector<double> uniform(N);
-    for (int p = 0; p < N; ++p)
-      uniform[p] = p == N - 1 ? in.theta_max : in.theta_min + (in.theta_max - in.theta_min) * p / (N - 1);
 
     gmp::Checkpoint checkpoint(opt.output, opt.resume, rank, grank == 0);
     if (rank == 0 && opt.resume)
@@ -327,7 +369,7 @@ int main(int argc, char** argv) {
         if (k_modes < 0) {
           int local = 0;
           for (int p = block_first(N, g); p < block_first(N, g + 1); ++p) {
-            const gmp::ModeSet ms = mode_set_at(uniform[p], 0, nullptr);
+            const gmp::ModeSet ms = mode_set_at(initial[p], 0, nullptr);
             int below = 0;
             for (int i = 0; i < ms.loaded_hz.size(); ++i) below += ms.loaded_hz(i) < in.reduction.eigen_frequency_max;
             local = std::max(local, below);
@@ -438,15 +480,17 @@ int main(int argc, char** argv) {
         }
       };
 
-      // 6. The input's uniform grid, then (--refine-tol) rounds of bisection: the midpoint of every
-      //    candidate interval is computed, compared with what the runtime's interpolation on the
-      //    grid without it gives there, and the halves of each interval whose error exceeds the
-      //    tolerance become the next round's candidates (largest errors first within --max-points).
-      compute(uniform, "gmp-build (rank 0's block)");
+      // 6. The first grid (uniform, split at the nodes with --split-nodes), then (--refine-tol)
+      //    rounds of bisection: the midpoint of every candidate interval is computed, compared with
+      //    what the runtime's interpolation on the grid without it gives there, and the halves of
+      //    each interval whose error exceeds the tolerance become the next round's candidates
+      //    (largest errors first within --max-points; no half narrower than --min-spacing).
+      compute(initial, "gmp-build (rank 0's block)");
       gather(0);
       if (opt.refine_tol > 0) {
         std::vector<std::pair<double, double>> candidates;  // (left end, parent error)
-        for (int p = 0; p + 1 < N; ++p) candidates.emplace_back(uniform[p], 1e300);
+        for (int p = 0; p + 1 < N; ++p)
+          if (initial[p + 1] - initial[p] >= 2 * opt.min_spacing) candidates.emplace_back(initial[p], 1e300);
         const gmp::Interpolation kind =
             opt.refine_interp == "cubic" ? gmp::Interpolation::cubic : gmp::Interpolation::linear;
         while (!candidates.empty()) {
@@ -471,24 +515,25 @@ int main(int argc, char** argv) {
           const gmp::Grid coarse(grid);
           std::vector<double> flat;
           for (const auto& v : summary) flat.insert(flat.end(), v.begin(), v.end());
+          // As the runtime does: G1 and H linear whatever the interpolation of the rest.
           const gmp::Table table(coarse, flat, per - 1, kind);
+          const gmp::Table table_linear(coarse, flat, per - 1, gmp::Interpolation::linear);
+          std::vector<double> interp_linear(per - 1);
           ++rounds;
           const size_t before = recs.size();
           compute(sorted_mids, ("gmp-build refinement round " + std::to_string(rounds)).c_str());
           gather(before);
-          // Error of each interval: the largest Frobenius error of Mr, Kr, the load, the output rows,
-          // G1 and H, each relative to the quantity's largest norm on the grid. G1 and H jump where the slider crosses an element node, so the
-          // intervals holding a node keep failing and are bisected down to --min-spacing: that is
-          // wanted, since the error a jump causes in the dynamics is of the order of the width of
-          // the interval that holds it.
+          // Error of each interval: the largest Frobenius error of Mr, Kr, the load and the output
+          // rows, each relative to the quantity's largest norm on the grid, and of G1 and H weighted
+          // by what they add to the reduced equations (see below). The jumps of G1 and H at the
+          // element nodes sit in the breaks, which are never candidates.
           std::vector<std::pair<double, double>> next;
           worst_estimate = 0;
+          int stuck = 0;  // intervals above the tolerance whose halves would be below --min-spacing
           std::vector<double> interp(per - 1);
           const int q = nd * nd;
           const int parts[6][2] = {{0, q}, {q, 2 * q}, {4 * q, 4 * q + nd}, {4 * q + nd, 4 * q + 2 * nd},
                                    {2 * q, 3 * q}, {3 * q, 4 * q}};
-          // Each quantity's error is relative to its largest Frobenius norm over the grid (G1 of a
-          // single mass-normalized mode is zero everywhere, so a pointwise relative error would not do).
           double scale[6];
           for (int part = 0; part < 6; ++part) {
             scale[part] = 0;
@@ -499,15 +544,23 @@ int main(int argc, char** argv) {
             }
             scale[part] = std::max(scale[part], 1e-300);
           }
-          // |G1_ij| ≤ √(Mr_ii H_jj): G1 is measured against that bound, as it vanishes for a
-          // single mass-normalized mode.
-          scale[4] = std::max(scale[4], std::sqrt(scale[0] * scale[5]));
+          // G1 and H enter the stiffness and damping of the reduced equations as θ̈ G1, θ̇² H and
+          // 2 θ̇ G1 δ̇ (δ̇ ~ ω δ, ω² ~ ‖Kr‖ / ‖Mr‖): with the input's largest θ̇ and θ̈ their errors
+          // are measured in units of ‖Kr‖, like an error of Kr. A slider at rest (amplitude 0)
+          // makes them irrelevant.
+          const double v_max = in.motion.amplitude * in.motion.omega();
+          const double a_max = v_max * in.motion.omega();
+          const double omega = std::sqrt(scale[1] / scale[0]);
+          scale[4] = scale[1] / std::max(2 * v_max * omega + a_max, 1e-300);
+          scale[5] = scale[1] / std::max(v_max * v_max, 1e-300);
           for (size_t c = 0; c < mids.size(); ++c) {
             const double m = mids[c];
             int i = 0;
             double t = 0.0;
             coarse.locate(m, &i, &t);
             table.value(i, t, interp.data());
+            table_linear.value(i, t, interp_linear.data());
+            std::copy(interp_linear.begin() + 2 * q, interp_linear.begin() + 4 * q, interp.begin() + 2 * q);
             const std::vector<double>& exact =
                 summary[std::lower_bound(grid.begin(), grid.end(), m) - grid.begin()];
             double e = 0;
@@ -516,16 +569,21 @@ int main(int argc, char** argv) {
               for (int j = parts[part][0]; j < parts[part][1]; ++j) d2 += (interp[j] - exact[j]) * (interp[j] - exact[j]);
               e = std::max(e, std::sqrt(d2) / scale[part]);
             }
-            if (intervals[c].second - intervals[c].first < 2 * opt.min_spacing) e = 0;  // fine enough
             worst_estimate = std::max(worst_estimate, e);
             if (e > opt.refine_tol) {
-              next.emplace_back(intervals[c].first, e);
-              next.emplace_back(m, e);
+              if (0.5 * (intervals[c].second - intervals[c].first) >= 2 * opt.min_spacing) {
+                next.emplace_back(intervals[c].first, e);
+                next.emplace_back(m, e);
+              } else {
+                ++stuck;
+              }
             }
           }
           if (rank == 0)
-            std::fprintf(stderr, "gmp-build: refinement round %d: %zu midpoints, %zu grid points, largest error %.3e\n",
-                         rounds, mids.size(), grid.size(), worst_estimate);
+            std::fprintf(stderr,
+                         "gmp-build: refinement round %d: %zu midpoints, %zu grid points, largest error %.3e; "
+                         "%d interval(s) above the tolerance at the minimum spacing\n",
+                         rounds, mids.size(), grid.size(), worst_estimate, stuck);
           candidates = std::move(next);
         }
       }

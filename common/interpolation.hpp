@@ -3,6 +3,12 @@
 // on a uniform grid (O(log N) bisection otherwise), and each array is interpolated piecewise
 // linearly (the paper's choice) or by cubic Hermite polynomials with three-point slopes (C¹,
 // third order). Evaluation writes into caller-provided storage and never allocates.
+//
+// An interval narrower than kBreakFraction of the grid's range is a break: the quantities may
+// jump across it (G1 and H where the slider crosses an element node; gmp-build --split-nodes
+// puts such a pair of points θ_k ± δ around every node). It is interpolated linearly, and the
+// cubic slopes of the points on either side come from their own side only, so a jump or a kink
+// of the data inside a break does not spoil the neighbouring intervals.
 #pragma once
 
 #include <algorithm>
@@ -14,6 +20,9 @@ namespace gmp {
 
 enum class Interpolation { linear, cubic };
 
+/// Intervals narrower than this fraction of the θ range are breaks (see above).
+inline constexpr double kBreakFraction = 1e-6;
+
 class Grid {
  public:
   /// @pre at least two strictly increasing points (the database loader checks this).
@@ -24,6 +33,7 @@ class Grid {
     for (int i = 0; i + 1 < n && uniform_; ++i)
       uniform_ = std::abs((x_[i + 1] - x_[i]) - h) <= 1e-9 * h;
     h_ = h;
+    break_width_ = kBreakFraction * (x_.back() - x_.front());
   }
 
   /// The interval i (θ in [x_i, x_{i+1}]) and the local coordinate t ∈ [0, 1]; false outside.
@@ -47,6 +57,8 @@ class Grid {
     return true;
   }
   double width(int i) const { return x_[i + 1] - x_[i]; }
+  /// Whether interval i is a break (narrower than kBreakFraction of the range).
+  bool is_break(int i) const { return x_[i + 1] - x_[i] < break_width_; }
   int size() const { return static_cast<int>(x_.size()); }
   bool uniform() const { return uniform_; }
   double front() const { return x_.front(); }
@@ -56,6 +68,7 @@ class Grid {
  private:
   std::vector<double> x_;
   double h_ = 0.0;
+  double break_width_ = 0.0;
   bool uniform_ = true;
 };
 
@@ -69,28 +82,21 @@ class Table {
     if (!cubic_) return;
     const int n = grid.size();
     m_.assign(v_.size(), 0.0);
-    for (int j = 0; j < size; ++j)
-      for (int i = 0; i < n; ++i) {
-        // Slope of the parabola through three neighbouring points (one-sided at the ends).
-        const int a = std::clamp(i - 1, 0, n - 3 < 0 ? 0 : n - 3), b = std::min(a + 1, n - 1), c = std::min(a + 2, n - 1);
-        if (n == 2) {
-          m_[i * size + j] = (v(1, j) - v(0, j)) / grid.width(0);
-          continue;
-        }
-        const double xa = grid.at(a), xb = grid.at(b), xc = grid.at(c), x = grid.at(i);
-        const double ya = v(a, j), yb = v(b, j), yc = v(c, j);
-        // d/dx of the Lagrange parabola at x.
-        m_[i * size + j] = ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) +
-                           yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
-                           yc * ((x - xa) + (x - xb)) / ((xc - xa) * (xc - xb));
-      }
+    // Each piece (the points between two breaks, or an end and a break) gets its own slopes.
+    for (int lo = 0; lo < n;) {
+      int hi = lo;
+      while (hi + 1 < n && !grid.is_break(hi)) ++hi;
+      for (int i = lo; i <= hi; ++i)
+        for (int j = 0; j < size; ++j) m_[i * size + j] = slope(grid, lo, hi, i, j);
+      lo = hi + 1;
+    }
   }
 
   int size() const { return size_; }
 
   /// Value at local coordinate t of interval i, into out[size].
   void value(int i, double t, double* out) const {
-    if (!cubic_) {
+    if (!cubic_ || grid_->is_break(i)) {
       for (int j = 0; j < size_; ++j) out[j] = (1.0 - t) * v(i, j) + t * v(i + 1, j);
       return;
     }
@@ -103,7 +109,7 @@ class Table {
   /// d/dθ of the interpolant at local coordinate t of interval i, into out[size].
   void derivative(int i, double t, double* out) const {
     const double w = grid_->width(i);
-    if (!cubic_) {
+    if (!cubic_ || grid_->is_break(i)) {
       for (int j = 0; j < size_; ++j) out[j] = (v(i + 1, j) - v(i, j)) / w;
       return;
     }
@@ -120,6 +126,21 @@ class Table {
   bool cubic_ = false;
   double v(int i, int j) const { return v_[static_cast<size_t>(i) * size_ + j]; }
   double m(int i, int j) const { return m_[static_cast<size_t>(i) * size_ + j]; }
+
+  /// Slope at point i of the piece lo..hi: the parabola through three neighbouring points of the
+  /// piece (one-sided at its ends), the secant of a two-point piece, 0 for a lone point (both of
+  /// its intervals are breaks, interpolated linearly).
+  double slope(const Grid& grid, int lo, int hi, int i, int j) const {
+    if (hi == lo) return 0.0;
+    if (hi == lo + 1) return (v(hi, j) - v(lo, j)) / grid.width(lo);
+    const int a = std::clamp(i - 1, lo, hi - 2), b = a + 1, c = a + 2;
+    const double xa = grid.at(a), xb = grid.at(b), xc = grid.at(c), x = grid.at(i);
+    const double ya = v(a, j), yb = v(b, j), yc = v(c, j);
+    // d/dx of the Lagrange parabola at x.
+    return ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) +
+           yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
+           yc * ((x - xa) + (x - xb)) / ((xc - xa) * (xc - xb));
+  }
 };
 
 }  // namespace gmp

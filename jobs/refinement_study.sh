@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Database refinement study: what the grid costs and what it buys.
 # For each input (default: the paper's three mode sets) builds databases on uniform grids of
-# 11, 21, 41, 81, 161, 321, 641 points (GMP_GRIDS overrides the list) and adaptive ones (GMP_TOLS, default
-# 1e-3 3e-4 1e-4, from 11 points), runs gmp-sim with each interpolation, compares with gmp-fom and
-# with a 6401-point reference database, and writes a table (errors, database size, build time,
-# cost per step) and a log-log plot of error against grid points.
+# 11, 21, 41, 81, 161, 321, 641 points (GMP_GRIDS overrides the list), plain and split at the
+# element nodes (--split-nodes), and adaptive ones (GMP_TOLS, default 1e-3 3e-4 1e-4 3e-5, from 11
+# points, split at the nodes), runs gmp-sim with each interpolation, compares with gmp-fom and
+# with a 6401-point reference database split at the nodes, and writes a table (errors, database
+# size, build time, cost per step), the points each kind of grid needs for a given error, and
+# log-log plots of error against grid points.
 #   bash jobs/refinement_study.sh [INPUT.toml ...]     results in results/refinement/
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_setup
@@ -14,7 +16,7 @@ mkdir -p "$out"
 inputs=("$@")
 ((${#inputs[@]})) || inputs=("$GMP_ROOT"/inputs/slider_beam_{1eig,1eig_1static,2eig}.toml)
 grids=(${GMP_GRIDS:-11 21 41 81 161 321 641})
-tols=(${GMP_TOLS:-1e-3 3e-4 1e-4})
+tols=(${GMP_TOLS:-1e-3 3e-4 1e-4 3e-5})
 rows=$out/runs.csv
 echo "set,grid,points,interp,db_bytes,build_s,us_per_step,rom_csv,fom_csv,ref_csv" > "$rows"
 
@@ -39,10 +41,12 @@ for input in "${inputs[@]}"; do
   echo "refinement_study: $set"
   "$GMP_BUILD/bin/gmp-fom" "$input" -o "$out/$set.fom.csv" 2> "$out/$set.fom.log"
   grid_label=reference
-  build "$set.ref" "$input" "$set" --grid-points 6401
+  build "$set.ref" "$input" "$set" --grid-points 6401 --split-nodes
   for n in "${grids[@]}"; do
     grid_label="uniform"
     build "$set.u$n" "$input" "$set" --grid-points "$n"
+    grid_label="uniform split"
+    build "$set.s$n" "$input" "$set" --grid-points "$n" --split-nodes
   done
   for tol in "${tols[@]}"; do
     grid_label="adaptive $tol"

@@ -20,6 +20,11 @@ for n in 11 51 201; do
   run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/refine_$n.h5" --grid-points $n
 done
 
+# The same with every element node split (a break at each jump of G1 and H), and a fine reference.
+for n in 81 161 321 1281; do
+  run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/split_$n.h5" --grid-points $n --split-nodes
+done
+
 # The slider held fixed at theta = 0.20 (a point of the 11-point grid), k eigenmodes, no static mode.
 for k in 1 2 4 8; do
   sed -e 's/^amplitude = 0.04 .*/amplitude = 0.0/' -e "s/^eigenmodes = 1 .*/eigenmodes = $k/" \
@@ -32,8 +37,8 @@ sed 's/^static_modes = \[\]/static_modes = ["tip"]/' "$src/inputs/slider_beam_2e
 run 1 "$out/2eig_tip.toml" -o "$out/repro_np1.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2_k2.h5" --grid-points 41 --ranks-per-point 2
-# Adaptive refinement of the same from 11 points (its grid contains the 41-point one).
-run 2 "$out/2eig_tip.toml" -o "$out/adaptive.h5" --grid-points 11 --refine-tol 1e-3
+# Adaptive refinement of the same from 11 points (every element node split).
+run 2 "$out/2eig_tip.toml" -o "$out/adaptive.h5" --grid-points 11 --refine-tol 1e-4
 # The same on a fine grid, for the convergence of differences of Psi to G1.
 run 2 "$out/2eig_tip.toml" -o "$out/fine.h5" --grid-points 1001
 # More ranks than points: one of three groups has nothing to do.

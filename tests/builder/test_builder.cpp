@@ -77,42 +77,49 @@ TEST(Builder, ThresholdRuleKeepsEveryLoadedModeBelowTheFrequencySomewhereOnTheGr
   EXPECT_GT(reduced_hz(K.at(K.points() - 1), M.at(M.points() - 1))(1), 900.0);
 }
 
-TEST(Builder, AdaptiveGridMatchesTheUniformBuildAtSharedPointsAndClustersAtNodes) {
-  const test::H5Reader a(db("adaptive.h5")), u(db("repro_np1.h5"));
-  const test::Array ta = a.read(db::kTheta), tu = u.read(db::kTheta);
-  ASSERT_GT(ta.points(), tu.points());
-  for (int p = 1; p < ta.points(); ++p) ASSERT_GT(ta.data[p], ta.data[p - 1]) << "strictly increasing";
-  // Every point of the 41-point grid is in the adaptive grid (bisection from 11 points), with the
-  // same data: the rows written from different rounds and ranks are in their right places.
-  int shared = 0;
-  for (const char* name : {db::kMass, db::kStiffness, db::kG1, db::kH, db::kLoad, db::kPsi, db::kMac}) {
-    const test::Array xa = a.read(name), xu = u.read(name);
-    shared = 0;
-    for (int q = 0; q < tu.points(); ++q)
-      for (int p = 0; p < ta.points(); ++p)
-        if (std::abs(ta.data[p] - tu.data[q]) < 1e-12) {
-          ++shared;
-          if (std::string(name) != db::kMac) {  // MAC depends on the neighbour, which differs
-            EXPECT_LT((xa.at(p) - xu.at(q)).norm(), 1e-12 * (1 + xu.at(q).norm())) << name << " theta " << tu.data[q];
-          }
-        }
-  }
-  EXPECT_EQ(shared, tu.points());
-  // Clustering: the points within 2e-4 m of an element node, against a uniform grid of as many.
+TEST(Builder, AdaptiveGridSplitsEveryNodeAndEachRowIsItsPoint) {
+  const test::H5Reader a(db("adaptive.h5"));
+  const test::Array ta = a.read(db::kTheta), hz = a.read(db::kFrequency), M = a.read(db::kMass),
+                    G1 = a.read(db::kG1);
+  const std::vector<double>& x = ta.data;
+  ASSERT_GT(ta.points(), 11);
+  for (int p = 1; p < ta.points(); ++p) ASSERT_GT(x[p], x[p - 1]) << "strictly increasing";
+  // The 11 starting points are kept (none is within the minimum spacing of a node).
+  for (int p = 0; p < 11; ++p)
+    EXPECT_TRUE(std::binary_search(x.begin(), x.end(), p == 10 ? 0.25 : 0.15 + (0.25 - 0.15) * p / 10)) << p;
+  // Every element node inside the range is split into θ_k ± 1e-7 · range, and G1 jumps across it
+  // while Mr is continuous.
   const HermiteBeam beam(test::case_beam());
-  auto near_nodes = [&](const std::vector<double>& x) {
-    int c = 0;
-    for (double th : x) {
-      const double k = std::round(th / beam.element_length());
-      c += std::abs(th - k * beam.element_length()) < 2e-4;
+  const double delta = 1e-7 * (0.25 - 0.15);
+  int pairs = 0;
+  for (int k = 1; k < 30; ++k) {
+    const double node = k * beam.element_length();
+    if (node <= 0.15 || node >= 0.25) continue;
+    const auto it = std::lower_bound(x.begin(), x.end(), node);
+    ASSERT_TRUE(it != x.begin() && it != x.end()) << node;
+    const int r = static_cast<int>(it - x.begin()), l = r - 1;
+    EXPECT_NEAR(x[l], node - delta, 1e-15) << "node " << node;
+    EXPECT_NEAR(x[r], node + delta, 1e-15) << "node " << node;
+    EXPECT_LT((M.at(r) - M.at(l)).norm(), 1e-5 * M.at(r).norm()) << "node " << node;
+    const double jump = (G1.at(r) - G1.at(l)).norm() / std::max(G1.at(r).norm(), G1.at(l).norm());
+    std::printf("  node %.5f m: relative jump of G1 %.3f\n", node, jump);
+    EXPECT_GT(jump, 0.05) << "node " << node;
+    ++pairs;
+  }
+  EXPECT_EQ(pairs, 6);  // nodes at 9, 10, ..., 14 element lengths
+  // Apart from the pairs, no spacing below --min-spacing (default 1e-4 of the range).
+  for (int p = 1; p < ta.points(); ++p) {
+    if (x[p] - x[p - 1] > 2.5 * delta) {
+      EXPECT_GE(x[p] - x[p - 1], 1e-5 * (1 - 1e-9)) << x[p];
     }
-    return c;
-  };
-  std::vector<double> uniform(ta.points());
-  for (int p = 0; p < ta.points(); ++p) uniform[p] = 0.15 + 0.1 * p / (ta.points() - 1);
-  std::printf("  adaptive grid: %d points, %d within 2e-4 m of a node (uniform: %d)\n", ta.points(),
-              near_nodes(ta.data), near_nodes(uniform));
-  EXPECT_GT(near_nodes(ta.data), 2 * near_nodes(uniform));
+  }
+  // Each row was computed at its θ, whichever round and rank computed it: the stored lowest
+  // eigenfrequencies are those of a dense solve of the full model there.
+  for (int p = 0; p < ta.points(); ++p) {
+    const Eigen::VectorXd dense = test::clamped_modes(beam, x[p]).hz.head(hz.at(p).size());
+    ASSERT_LT((hz.at(p) - dense).norm(), 1e-8 * dense.norm()) << "theta " << x[p];
+  }
+  std::printf("  adaptive grid: %d points, %d nodes split\n", ta.points(), pairs);
   // Continuity holds on the refined grid too.
   expect_continuous("adaptive.h5");
 }

@@ -64,13 +64,39 @@ TEST(Runtime, RefiningTheGridConverges) {
   }
 }
 
+TEST(Runtime, GridsSplitAtTheNodesConvergeAtSecondOrder) {
+  // The interpolation error alone: against the same model on a fine split grid (1281 points).
+  // G1 and H jump at the element nodes; on a plain grid the interval holding a node smears its
+  // jump, so the error falls irregularly and at first order at best. With every node split the
+  // data are smooth between the breaks and the error falls as h² (G1 and H are linear with
+  // either interpolation, so cubic is second order too).
+  for (gmp_interpolation interp : {GMP_INTERP_LINEAR, GMP_INTERP_CUBIC}) {
+    const std::vector<double> ref = test::run_rom(db("split_1281.h5"), interp);
+    double e[3];
+    const int points[3] = {81, 161, 321};
+    for (int i = 0; i < 3; ++i) {
+      e[i] = test::error_measures(test::run_rom(db("split_" + std::to_string(points[i]) + ".h5"), interp), ref, kH).rms;
+      std::printf("  %s, %3d points split at the nodes: interpolation error %.5f %%\n",
+                  interp == GMP_INTERP_CUBIC ? "cubic " : "linear", points[i], 100 * e[i]);
+    }
+    EXPECT_GT(e[0] / e[1], 3.0);  // 4 for second order
+    EXPECT_GT(e[1] / e[2], 3.0);
+    const double plain = test::error_measures(test::run_rom(db("refine_201.h5"), interp), ref, kH).rms;
+    std::printf("  %s, 201 points, plain grid: interpolation error %.5f %%\n",
+                interp == GMP_INTERP_CUBIC ? "cubic " : "linear", 100 * plain);
+    EXPECT_LT(e[1], 0.5 * plain);  // 161 uniform points (+ 12 at the nodes) beat 201 plain ones
+  }
+}
+
 TEST(Runtime, NonUniformAdaptiveGridRunsAsWellAsTheUniformOne) {
   const std::vector<double> fom = test::run_fom(db("adaptive.h5"));
   const test::ErrorMeasures a = test::error_measures(test::run_rom(db("adaptive.h5"), GMP_INTERP_LINEAR), fom, kH);
   const test::ErrorMeasures u = test::error_measures(test::run_rom(db("repro_np1.h5"), GMP_INTERP_LINEAR), fom, kH);
   std::printf("  2eig + tip: RMS error %.4f %% adaptive, %.4f %% on 41 uniform points\n", 100 * a.rms, 100 * u.rms);
-  EXPECT_LT(a.rms, u.rms);
-  EXPECT_LT(a.rms, 0.005);
+  // The adaptive grid (--refine-tol 1e-4, nodes split: about 300 points) is bisected from 11 points
+  // and located by bisection in the runtime; measured 0.05 % against 0.36 %.
+  EXPECT_LT(a.rms, 0.25 * u.rms);
+  EXPECT_LT(a.rms, 0.001);
 }
 
 /// The reduced model with θ fixed, from the database's modes at θ but the full FE matrices, by an
@@ -170,6 +196,50 @@ TEST(Interpolation, LinearIsExactOnLinesAndCubicOnCubics) {
     EXPECT_FALSE(grid.locate(x.front() - 1e-6, &i, &t));
     EXPECT_FALSE(grid.locate(x.back() + 1e-6, &i, &t));
     EXPECT_FALSE(grid.locate(std::nan(""), &i, &t));
+  }
+}
+
+TEST(Interpolation, ABreakKeepsAJumpSharpAndEachSideExact) {
+  // Two quadratics that differ in value and slope at 0.5, on points either side of 0.5 and a
+  // gap of 2e-7 (a break: below 1e-6 of the range) or of 2e-2 (an ordinary interval).
+  auto f = [](double s) { return s < 0.5 ? 1 + s - 2 * s * s : -3 + 4 * s + s * s; };
+  for (double gap : {2e-7, 2e-2}) {
+    std::vector<double> x, v;
+    for (int i = 0; i <= 8; ++i) x.push_back((0.5 - gap / 2) * i / 8);
+    for (int i = 0; i <= 8; ++i) x.push_back(0.5 + gap / 2 + (0.5 - gap / 2) * i / 8);
+    for (double s : x) v.push_back(f(s));
+    const Grid grid(x);
+    EXPECT_EQ(grid.is_break(8), gap < 1e-6);
+    for (int i = 0; i + 1 < grid.size(); ++i) {
+      if (i != 8) {
+        EXPECT_FALSE(grid.is_break(i)) << i;
+      }
+    }
+    const Table lin(grid, v, 1, Interpolation::linear), cub(grid, v, 1, Interpolation::cubic);
+    double worst = 0;
+    for (double s = 0; s <= 1; s += 0.00731) {
+      if (std::abs(s - 0.5) <= gap / 2) continue;
+      int i;
+      double t, y;
+      ASSERT_TRUE(grid.locate(s, &i, &t));
+      cub.value(i, t, &y);
+      worst = std::max(worst, std::abs(y - f(s)));
+    }
+    if (gap < 1e-6) {
+      EXPECT_LT(worst, 1e-12) << "cubic Hermite with one-sided parabola slopes is exact on each side";
+      // Inside the break: the straight line between the two one-sided values.
+      int i;
+      double t, y;
+      ASSERT_TRUE(grid.locate(0.5, &i, &t));
+      EXPECT_EQ(i, 8);
+      EXPECT_NEAR(t, 0.5, 1e-8);
+      cub.value(i, t, &y);
+      EXPECT_NEAR(y, (1 - t) * f(x[8]) + t * f(x[9]), 1e-12);
+      lin.value(i, t, &y);
+      EXPECT_NEAR(y, (1 - t) * f(x[8]) + t * f(x[9]), 1e-12);
+    } else {
+      EXPECT_GT(worst, 1e-3) << "slopes taken across the jump spoil the neighbouring intervals";
+    }
   }
 }
 
