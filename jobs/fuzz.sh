@@ -17,7 +17,7 @@ CC=clang CXX=clang++ cmake -S "$GMP_ROOT" -B "$build" -DGMP_FUZZ=ON -DCMAKE_BUIL
 cmake --build "$build" -j"$GMP_CORES"
 mkdir -p "$out/corpus_input" "$out/corpus_database"
 cp "$GMP_ROOT"/inputs/*.toml "$out/corpus_input/"
-for db in few_np1 fixed_1 threshold; do
+for db in few_np1 few_split fixed_1 threshold; do
   [[ -f $GMP_BUILD/tests/db/$db.h5 ]] && cp "$GMP_BUILD/tests/db/$db.h5" "$out/corpus_database/"
 done
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -44,6 +44,8 @@ run 2 "$out/2eig_tip.toml" -o "$out/fine.h5" --grid-points 1001
 # More ranks than points: one of three groups has nothing to do.
 run 1 "$out/2eig_tip.toml" -o "$out/few_np1.h5" --grid-points 2
 run 3 "$out/2eig_tip.toml" -o "$out/few_np3.h5" --grid-points 2
+# Two points split at the six nodes, without Psi: a small non-uniform seed for the database fuzzer.
+run 2 "$out/2eig_tip.toml" -o "$out/few_split.h5" --grid-points 2 --split-nodes --no-psi
 
 # The paper's threshold rule: every loaded mode below 900 Hz somewhere on the grid (two modes:
 # the second loaded mode is at 710 Hz at theta = 0.15 and above 900 Hz at 0.175).
