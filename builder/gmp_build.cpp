@@ -18,10 +18,11 @@
 // solves each of them with PETSc objects distributed over the group. Any P and K (K dividing P,
 // more ranks than points included) give the same database. With --refine-tol the grid is then
 // refined adaptively: intervals whose midpoint the runtime's interpolation misses by more than EPS
-// (Frobenius error of Mr, Kr, G1, H, the load or the outputs, relative to the largest norm of
-// that quantity on the grid) are bisected, round after
-// round, within --max-points and down to --min-spacing (default 1e-4 of the θ range); the
-// database then has a non-uniform grid. G1 and H jump where the slider crosses an element node:
+// (Frobenius error of Mr, Kr, the load or the outputs relative to the largest norm of that
+// quantity on the grid; of G1 and H through the terms they add to the reduced equations for the
+// input's motion, in units of Kr) are bisected, round after round, within --max-points and into
+// halves no narrower than --min-spacing (default 1e-4 of the θ range); the database then has a
+// non-uniform grid. G1 and H jump where the slider crosses an element node:
 // --split-nodes (implied by --refine-tol) replaces the grid points near each node inside the
 // range by a pair θ_k ± δ (δ = 1e-7 of the range), a break that the interpolation keeps sharp
 // (common/interpolation.hpp), so that no grid spacing smears the jumps and refinement is spent
