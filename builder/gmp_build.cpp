@@ -340,7 +340,6 @@ int main(int argc, char** argv) {
     std::vector<double> grid;  // every θ computed so far, sorted (identical on all ranks)
     std::vector<std::vector<double>> summary;  // per point of `grid`: what refinement compares
     int rounds = 0;
-    double worst_estimate = 0.0;
     {
       gmp::PointSolver solver(group, beam, static_dofs);
       auto mode_set_at = [&](double theta, int k, gmp::RawModes* raw_out) {
@@ -529,7 +528,7 @@ int main(int argc, char** argv) {
           // by what they add to the reduced equations (see below). The jumps of G1 and H at the
           // element nodes sit in the breaks, which are never candidates.
           std::vector<std::pair<double, double>> next;
-          worst_estimate = 0;
+          double worst_estimate = 0;
           int stuck = 0;  // intervals above the tolerance whose halves would be below --min-spacing
           std::vector<double> interp(per - 1);
           const int q = nd * nd;

@@ -32,6 +32,21 @@ def low_pass(e, h):
     return ramp + np.fft.irfft(np.where(freq < SPLIT_HZ, spec, 0), len(e))
 
 
+def save_plot(path, t, curves, ylabel, title):
+    """One figure against time: curves are (values, line style, colour, width, label)."""
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for y, style, color, width, label in curves:
+        ax.plot(t, y, style, color=color, lw=width, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def measures(rom, ref, h):
     e = rom - ref
     low = low_pass(e, h)
@@ -56,28 +71,14 @@ def main(out, sets):
             rows.append((s, interp, m))
             curves[interp] = (rom, e, low)
         rom, e, low = curves["linear"]
-        fig, ax = plt.subplots(figsize=(8, 4))
-        ax.plot(t, ref * 1e6, "-", color="k", lw=1.2, label="full model (DAE)")
-        ax.plot(t, rom * 1e6, "--", color="tab:red", lw=1.2, label=f"GMP reduced ({s}, linear)")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("tip displacement [µm]")
-        ax.set_title(f"Slider beam, mode set {s}: lateral displacement of the loaded end")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(f"{out}/{s}_tip.png", dpi=110)
-        plt.close(fig)
-        fig, ax = plt.subplots(figsize=(8, 4))
-        ax.plot(t, e * 1e9, "-", color="tab:blue", lw=0.8, label="error (reduced − full)")
-        ax.plot(t, low * 1e9, "-", color="tab:orange", lw=1.5, label=f"its part below {SPLIT_HZ:g} Hz")
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("error of the tip displacement [nm]")
-        ax.set_title(f"Approximation error, mode set {s} (linear interpolation)")
-        ax.grid(True, alpha=0.3)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(f"{out}/{s}_error.png", dpi=110)
-        plt.close(fig)
+        tip_plot = [(ref * 1e6, "-", "k", 1.2, "full model (DAE)"),
+                    (rom * 1e6, "--", "tab:red", 1.2, f"GMP reduced ({s}, linear)")]
+        save_plot(f"{out}/{s}_tip.png", t, tip_plot, "tip displacement [µm]",
+                  f"Slider beam, mode set {s}: lateral displacement of the loaded end")
+        error_plot = [(e * 1e9, "-", "tab:blue", 0.8, "error (reduced − full)"),
+                      (low * 1e9, "-", "tab:orange", 1.5, f"its part below {SPLIT_HZ:g} Hz")]
+        save_plot(f"{out}/{s}_error.png", t, error_plot, "error of the tip displacement [nm]",
+                  f"Approximation error, mode set {s} (linear interpolation)")
 
     lines = [
         f"| mode set | interpolation | RMS error | max error | RMS below {SPLIT_HZ:g} Hz | RMS above {SPLIT_HZ:g} Hz |",
