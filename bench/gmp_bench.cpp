@@ -52,7 +52,7 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
     gmp_get_outputs(rt, &w, 1);
     benchmark::DoNotOptimize(w);
   }
-  gmp_close(rt);
+  gmp_close(&rt);
 }
 
 void full_step(benchmark::State& state) {

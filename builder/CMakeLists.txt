@@ -10,4 +10,4 @@ target_link_libraries(gmp_builder PUBLIC gmp_common PkgConfig::SLEPC PkgConfig::
                                          PkgConfig::HDF5_MPI MPI::MPI_CXX MPI::MPI_C)
 
 add_executable(gmp-build gmp_build.cpp)
-target_link_libraries(gmp-build PRIVATE gmp_builder)
+target_link_libraries(gmp-build PRIVATE gmp_builder CLI11::CLI11)

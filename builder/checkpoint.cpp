@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -90,6 +91,40 @@ std::string slurp(const std::string& path) {
 
 }  // namespace
 
+void Checkpoint::read_records(const std::string& path) {
+  const std::string data = slurp(path);
+  constexpr size_t kHead = sizeof kMagic + 8, kTail = 8;  // magic and length; checksum
+  size_t at = 0;
+  bool damaged = false;
+  while (at < data.size()) {
+    // Every size is compared with what is left of the file before it is used, so that no damaged
+    // length can make the reader step outside the data.
+    const size_t left = data.size() - at;
+    uint64_t len = 0, sum = 0;
+    if (left >= kHead) std::memcpy(&len, data.data() + at + sizeof kMagic, 8);
+    const bool framed = left >= kHead && std::memcmp(data.data() + at, kMagic, sizeof kMagic) == 0 &&
+                        len <= left - kHead && left - kHead - len >= kTail;
+    PointRecord r;
+    if (framed) {
+      const char* body = data.data() + at + kHead;
+      std::memcpy(&sum, body + len, 8);
+      if (fnv1a(body, len) == sum && deserialize(body, len, &r) && std::isfinite(r.theta)) {
+        previous_[r.theta] = std::move(r);
+        at += kHead + len + kTail;
+        continue;
+      }
+    }
+    // A damaged record, or the incomplete last one of a killed run: skip to the next record's
+    // magic (its point, if any, is computed again).
+    damaged = true;
+    const char* next = static_cast<const char*>(
+        memmem(data.data() + at + 1, data.size() - at - 1, kMagic, sizeof kMagic));
+    if (!next) break;
+    at = static_cast<size_t>(next - data.data());
+  }
+  if (damaged) damaged_files_.push_back(path);
+}
+
 void Checkpoint::prepare(const std::string& database, const std::string& manifest, bool resume, bool force) {
   const std::string dir = folder_for(database);
   struct stat st {};
@@ -107,7 +142,11 @@ void Checkpoint::prepare(const std::string& database, const std::string& manifes
   }
   if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
     throw InputError(dir + ": cannot create the checkpoint folder (" + std::strerror(errno) + ")");
-  std::ofstream(dir + "/manifest", std::ios::binary) << manifest;
+  const std::string path = dir + "/manifest";
+  std::ofstream f(path, std::ios::binary);
+  f << manifest;
+  f.close();
+  if (!f) throw InputError(path + ": cannot write the checkpoint manifest (" + std::strerror(errno) + ")");
 }
 
 Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool writer)
@@ -116,20 +155,7 @@ Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool 
     if (DIR* d = opendir(dir_.c_str())) {
       while (dirent* e = readdir(d)) {
         const std::string name = e->d_name;
-        if (name.rfind("points_", 0) != 0) continue;
-        const std::string data = slurp(dir_ + "/" + name);
-        size_t at = 0;
-        while (data.size() - at >= sizeof kMagic + 16) {
-          if (std::memcmp(data.data() + at, kMagic, sizeof kMagic) != 0) break;
-          uint64_t len = 0, sum = 0;
-          std::memcpy(&len, data.data() + at + 8, 8);
-          if (data.size() - at - 16 < len + 8) break;  // an incomplete last record
-          std::memcpy(&sum, data.data() + at + 16 + len, 8);
-          const char* body = data.data() + at + 16;
-          PointRecord r;
-          if (fnv1a(body, len) == sum && deserialize(body, len, &r)) previous_[r.theta] = std::move(r);
-          at += 16 + len + 8;
-        }
+        if (name.rfind("points_", 0) == 0) read_records(dir_ + "/" + name);
       }
       closedir(d);
     }

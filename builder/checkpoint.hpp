@@ -4,7 +4,8 @@
 // Next to the database, `<DB>.partial/` holds a manifest (the input text and every option that
 // changes the result) and one append-only file per writing rank and run. Each computed point is
 // appended as a record with its length and an FNV-1a checksum and flushed to disk (fsync) before
-// the next point starts, so a record is either complete and verified or ignored. On --resume all
+// the next point starts, so a record is either complete and verified or ignored: a damaged,
+// truncated or foreign record is skipped (reported, and its point computed again), never trusted. On --resume all
 // valid records of all earlier runs are read back and their points are not computed again; the
 // folder is removed once the database is in place.
 #pragma once
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "builder/database_writer.hpp"
 
@@ -31,6 +33,10 @@ class Checkpoint {
   /// Records found on --resume, by θ (bit pattern), on every rank.
   const std::map<double, PointRecord>& previous() const { return previous_; }
 
+  /// Checkpoint files in which a record was damaged, cut short or not ours (found on --resume);
+  /// their valid records are used, the rest is computed again.
+  const std::vector<std::string>& damaged_files() const { return damaged_files_; }
+
   /// Appends and syncs a record (writer ranks only). @throws gmp::Error on I/O failure.
   void append(const PointRecord& r);
 
@@ -46,6 +52,9 @@ class Checkpoint {
   std::string dir_;
   std::FILE* out_ = nullptr;
   std::map<double, PointRecord> previous_;
+  std::vector<std::string> damaged_files_;
+
+  void read_records(const std::string& path);
 };
 
 }  // namespace gmp

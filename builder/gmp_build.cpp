@@ -9,10 +9,13 @@
 //   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N]
 //          [--ranks-per-point K] [--force] [--resume] [--no-psi] [--split-nodes]
 //          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]
-//          [PETSc/SLEPc options: -log_view, -eps_*, -st_*, ...]
+//          [-- PETSc/SLEPc options: -log_view, -eps_*, -st_*, -options_file F, ...]
 // Sample runs:
 //   mpirun -np 2 build/bin/gmp-build inputs/slider_beam_1eig_1static.toml -o db.h5
 //   mpirun -np 2 build/bin/gmp-build inputs/slider_beam_2eig.toml -o db.h5 --ranks-per-point 2
+//   mpirun -np 2 build/bin/gmp-build inputs/slider_beam_2eig.toml -o db.h5 -- -log_view -eps_tol 1e-12
+// Our options come first and are checked (an unknown one is an error, exit code 2); PETSc and
+// SLEPc read only what follows "--" (and the PETSC_OPTIONS environment variable).
 //
 // The P ranks form P/K groups of K ranks; each group owns a contiguous block of grid points and
 // solves each of them with PETSc objects distributed over the group. Any P and K (K dividing P,
@@ -50,6 +53,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "builder/checkpoint.hpp"
 #include "builder/database_writer.hpp"
 #include "builder/mode_set.hpp"
@@ -63,13 +68,6 @@
 
 namespace {
 
-const char kHelp[] =
-    "gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--ranks-per-point K] [--force] [--resume] [--no-psi]\n"
-    "          [--split-nodes]\n"
-    "          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]\n"
-    "  builds the GMP database of INPUT.toml; PETSc/SLEPc options (-eps_*, -st_*, -log_view,\n"
-    "  -options_file) pass through.\n";
-
 struct Options {
   std::string input, output;
   int grid_points = 0;  // 0: from the input
@@ -78,73 +76,57 @@ struct Options {
   int max_points = 1000;
   double min_spacing = 0.0;  // 0: 1e-4 of the θ range
   std::string refine_interp = "linear";
-  bool force = false, help = false, no_psi = false, resume = false, split_nodes = false;
+  bool force = false, no_psi = false, resume = false, split_nodes = false;
   int abort_after = 0;  // test only: rank 0 dies after this many new points
 };
 
-/// Our options; everything else starting with '-' belongs to PETSc (which parsed argv already).
-Options parse_options(int argc, char** argv) {
-  Options o;
-  auto integer = [&](int& i, const char* name) {
-    if (i + 1 >= argc) throw gmp::InputError(std::string(name) + ": missing value");
-    char* end = nullptr;
-    const long v = std::strtol(argv[++i], &end, 10);
-    if (*end || v < 1 || v > 100000000)
-      throw gmp::InputError(std::string(name) + ": must be a positive integer, got '" + argv[i] + "'");
-    return static_cast<int>(v);
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-o" || a == "--output") {
-      if (i + 1 >= argc) throw gmp::InputError(a + ": missing value");
-      o.output = argv[++i];
-    } else if (a == "--grid-points") {
-      o.grid_points = integer(i, "--grid-points");
-      if (o.grid_points < 2) throw gmp::InputError("--grid-points: must be >= 2");
-    } else if (a == "--ranks-per-point") {
-      o.ranks_per_point = integer(i, "--ranks-per-point");
-    } else if (a == "--refine-tol") {
-      if (i + 1 >= argc) throw gmp::InputError("--refine-tol: missing value");
-      char* end = nullptr;
-      o.refine_tol = std::strtod(argv[++i], &end);
-      if (*end || !(o.refine_tol > 0 && o.refine_tol < 1))
-        throw gmp::InputError(std::string("--refine-tol: must be a number in (0, 1), got '") + argv[i] + "'");
-    } else if (a == "--max-points") {
-      o.max_points = integer(i, "--max-points");
-    } else if (a == "--refine-interp") {
-      if (i + 1 >= argc) throw gmp::InputError("--refine-interp: missing value");
-      o.refine_interp = argv[++i];
-      if (o.refine_interp != "linear" && o.refine_interp != "cubic")
-        throw gmp::InputError("--refine-interp: must be linear or cubic, got '" + o.refine_interp + "'");
-    } else if (a == "--min-spacing") {
-      if (i + 1 >= argc) throw gmp::InputError("--min-spacing: missing value");
-      char* end = nullptr;
-      o.min_spacing = std::strtod(argv[++i], &end);
-      if (*end || !(o.min_spacing > 0)) throw gmp::InputError(std::string("--min-spacing: must be > 0 m, got '") + argv[i] + "'");
-    } else if (a == "--resume") {
-      o.resume = true;
-    } else if (a == "--abort-after") {
-      o.abort_after = integer(i, "--abort-after");
-    } else if (a == "--split-nodes") {
-      o.split_nodes = true;
-    } else if (a == "--no-psi") {
-      o.no_psi = true;
-    } else if (a == "--force") {
-      o.force = true;
-    } else if (a == "-h" || a == "--help") {
-      o.help = true;
-    } else if (a.size() > 1 && a[0] == '-') {
-      if (i + 1 < argc && argv[i + 1][0] != '-') ++i;  // a PETSc option and its value
-    } else if (o.input.empty()) {
-      o.input = a;
-    } else {
-      throw gmp::InputError("unexpected argument '" + a + "'");
+/// Our options (CLI11), from the arguments before the first "--"; PETSc took the ones after it.
+/// Returns -1 to go on, else the exit code (0 after --help, 2 for a bad command line); only rank 0
+/// prints.
+int parse_options(int argc, char** argv, int rank, Options* o) {
+  CLI::App app{"gmp-build: the GMP database builder (MPI, PETSc, SLEPc, parallel HDF5)"};
+  app.footer(
+      "PETSc and SLEPc options go after \"--\", e.g.\n"
+      "  mpirun -np 2 gmp-build IN.toml -o DB.h5 -- -log_view -eps_tol 1e-12\n"
+      "(or in the PETSC_OPTIONS environment variable).\n");
+  app.add_option("input", o->input, "input file (TOML)")->required();
+  app.add_option("-o,--output", o->output, "the database to write (HDF5)")->required();
+  app.add_option("--grid-points", o->grid_points, "points of the uniform theta grid (overrides the input)")
+      ->check(CLI::Range(2, 100000000));
+  app.add_option("--ranks-per-point", o->ranks_per_point, "ranks that solve one grid point together (K)")
+      ->check(CLI::Range(1, 1 << 20));
+  app.add_flag("--force", o->force, "replace an existing database or checkpoint");
+  app.add_flag("--resume", o->resume, "go on from the checkpoint of an interrupted build");
+  app.add_flag("--no-psi", o->no_psi, "leave /modes/psi and /modes/psi_theta out of the database");
+  app.add_flag("--split-nodes", o->split_nodes, "split the grid at the element nodes (a break at each)");
+  CLI::Option* tol = app.add_option("--refine-tol", o->refine_tol, "adaptive refinement to this relative error")
+                         ->check(CLI::Range(0.0, 1.0) & CLI::PositiveNumber);
+  app.add_option("--max-points", o->max_points, "at most this many grid points when refining")
+      ->check(CLI::Range(2, 100000000))->needs(tol);
+  app.add_option("--min-spacing", o->min_spacing, "no refined interval narrower than this [m]")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--refine-interp", o->refine_interp, "the interpolation refinement measures")
+      ->check(CLI::IsMember({"linear", "cubic"}))->needs(tol);
+  app.add_option("--abort-after", o->abort_after, "tests only: rank 0 dies after this many new points")
+      ->check(CLI::PositiveNumber)->group("");
+  std::ostringstream out, err;
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e, out, err);
+    if (rank == 0) {
+      std::fputs(out.str().c_str(), stdout);
+      std::fputs(err.str().c_str(), stderr);
+      if (rc && argc > 1)
+        for (int i = 1; i < argc; ++i)
+          if (argv[i][0] == '-' && argv[i][1] != '-' && argv[i][1] != 'o' && argv[i][1] != 'h') {
+            std::fprintf(stderr, "gmp-build: '%s' looks like a PETSc option: those go after \"--\"\n", argv[i]);
+            break;
+          }
     }
+    return rc == 0 ? 0 : 2;
   }
-  if (o.help) return o;
-  if (o.input.empty()) throw gmp::InputError("missing INPUT.toml\n" + std::string(kHelp));
-  if (o.output.empty()) throw gmp::InputError("missing -o DB.h5\n" + std::string(kHelp));
-  return o;
 }
 
 volatile std::sig_atomic_t g_signal = 0;
@@ -220,11 +202,48 @@ std::vector<double> initial_grid(const gmp::Input& in, int N, bool split, double
   return out;
 }
 
+/// The projected quantities of the reduced model at θ from its mode set (paper Eqs. 19–24 for
+/// an imposed θ): Mr, Kr, G1 = ΨᵀMΨ,θ, H = Ψ,θᵀMΨ,θ, the load and the output rows.
+gmp::PointRecord project(const gmp::HermiteBeam& beam, double theta, const gmp::ModeSet& ms,
+                         const gmp::RawModes& raw, int n_freq) {
+  gmp::PointRecord r;
+  r.theta = theta;
+  const Eigen::MatrixXd MPsi = beam.mass() * ms.psi;
+  r.M = ms.psi.transpose() * MPsi;
+  r.K = ms.psi.transpose() * (beam.stiffness() * ms.psi);
+  r.G1 = MPsi.transpose() * ms.psi_theta;
+  r.H = ms.psi_theta.transpose() * (beam.mass() * ms.psi_theta);
+  r.load = ms.psi.transpose() * beam.tip_load();
+  r.output = ms.psi.row(beam.tip_w_dof());
+  r.psi = ms.psi;
+  r.psi_theta = ms.psi_theta;
+  r.frequency_hz = raw.lambda.head(n_freq).cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+  r.loaded_fraction = ms.loaded_fraction;
+  r.rotation = ms.rotation;
+  Eigen::LLT<Eigen::MatrixXd> llt(r.M);
+  GMP_VERIFY(llt.info() == Eigen::Success,
+             "theta = " << theta << " m: the reduced mass matrix is not positive definite "
+                        "(the modes are linearly dependent)");
+  return r;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  // 1. Initialize MPI, PETSc and SLEPc; PETSc errors come back to us as codes.
-  if (SlepcInitialize(&argc, &argv, nullptr, nullptr)) return 1;
+  // 1. Initialize MPI, PETSc and SLEPc with the arguments after "--" (ours come before it);
+  //    PETSc errors come back to us as codes.
+  int ours = argc;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--") {
+      ours = i;
+      break;
+    }
+  std::vector<char*> petsc_argv{argv[0]};
+  for (int i = ours + 1; i < argc; ++i) petsc_argv.push_back(argv[i]);
+  petsc_argv.push_back(nullptr);
+  int petsc_argc = static_cast<int>(petsc_argv.size()) - 1;
+  char** petsc_args = petsc_argv.data();
+  if (SlepcInitialize(&petsc_argc, &petsc_args, nullptr, nullptr)) return 1;
   PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
   // Ours, not PETSc's: stop after the point at hand, keeping the checkpoint.
   std::signal(SIGINT, on_signal);
@@ -238,27 +257,28 @@ int main(int argc, char** argv) {
   try {
     // 2. Options and input (every rank reads the same file and reaches the same verdict).
     Options opt;
+    if (const int rc = parse_options(ours, argv, rank, &opt); rc >= 0) {
+      SlepcFinalize();
+      return rc;
+    }
+    opt_output = opt.output;
     gmp::Input in;
     std::string bad;
     try {
-      opt = parse_options(argc, argv);
-      opt_output = opt.output;
-      if (!opt.help) {
-        in = gmp::read_input(opt.input);
-        if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
-        if (opt.min_spacing <= 0) opt.min_spacing = 1e-4 * (in.theta_max - in.theta_min);
-        if (opt.refine_tol > 0) opt.split_nodes = true;  // refinement is for the smooth variation
-        if (size % opt.ranks_per_point)
-          throw gmp::InputError("--ranks-per-point " + std::to_string(opt.ranks_per_point) +
-                                " does not divide the " + std::to_string(size) + " ranks");
-        if (exists(opt.output) && !opt.force)
-          throw gmp::InputError(opt.output + ": exists; pass --force to replace it");
-        struct stat st {};
-        const std::string dir = opt.output.find('/') == std::string::npos
-                                    ? "." : opt.output.substr(0, opt.output.rfind('/') + (opt.output.rfind('/') == 0));
-        if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(dir.c_str(), W_OK) != 0)
-          throw gmp::InputError(opt.output + ": cannot write into folder '" + dir + "'");
-      }
+      in = gmp::read_input(opt.input);
+      if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
+      if (opt.min_spacing <= 0) opt.min_spacing = 1e-4 * (in.theta_max - in.theta_min);
+      if (opt.refine_tol > 0) opt.split_nodes = true;  // refinement is for the smooth variation
+      if (size % opt.ranks_per_point)
+        throw gmp::InputError("--ranks-per-point " + std::to_string(opt.ranks_per_point) +
+                              " does not divide the " + std::to_string(size) + " ranks");
+      if (exists(opt.output) && !opt.force)
+        throw gmp::InputError(opt.output + ": exists; pass --force to replace it");
+      struct stat st {};
+      const std::string dir = opt.output.find('/') == std::string::npos
+                                  ? "." : opt.output.substr(0, opt.output.rfind('/') + (opt.output.rfind('/') == 0));
+      if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(dir.c_str(), W_OK) != 0)
+        throw gmp::InputError(opt.output + ": cannot write into folder '" + dir + "'");
     } catch (const gmp::InputError& e) {
       bad = e.what();
     }
@@ -266,11 +286,6 @@ int main(int argc, char** argv) {
       if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
       SlepcFinalize();
       return 2;
-    }
-    if (opt.help) {
-      if (rank == 0) std::fputs(kHelp, stdout);
-      SlepcFinalize();
-      return 0;
     }
     // The checkpoint folder: everything that changes the result goes into its manifest.
     std::ostringstream manifest;
@@ -328,6 +343,10 @@ int main(int argc, char** argv) {
     gmp::Checkpoint checkpoint(opt.output, opt.resume, rank, grank == 0);
     if (rank == 0 && opt.resume)
       std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", checkpoint.previous().size());
+    if (rank == 0)
+      for (const std::string& f : checkpoint.damaged_files())
+        std::fprintf(stderr, "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
+                             "their points computed again\n", f.c_str());
     long new_points = 0;
 
     gmp::StageTimes times;
@@ -403,7 +422,8 @@ int main(int argc, char** argv) {
           for (int p = q0; p < q1; ++p) {
             const double theta = thetas[p];
             const auto kept = checkpoint.previous().find(theta);
-            if (kept != checkpoint.previous().end()) {  // computed by an earlier, interrupted run
+            if (kept != checkpoint.previous().end() && kept->second.psi.rows() == n &&
+                kept->second.psi.cols() == nd && kept->second.frequency_hz.size() == n_freq) {  // computed by an earlier, interrupted run
               recs.push_back(kept->second);
               progress.update(p - q0 + 1);
               continue;
@@ -414,28 +434,11 @@ int main(int argc, char** argv) {
                                gmp::Checkpoint::folder_for(opt.output) + ": run again with --resume");
             gmp::RawModes raw;
             const gmp::ModeSet ms = mode_set_at(theta, k_modes, &raw);
-            const double t0 = MPI_Wtime();
-            GMP_PETSC(PetscLogStagePush(stage_projection));
             gmp::PointRecord r;
-            r.theta = theta;
-            const Eigen::MatrixXd MPsi = beam.mass() * ms.psi;
-            r.M = ms.psi.transpose() * MPsi;
-            r.K = ms.psi.transpose() * (beam.stiffness() * ms.psi);
-            r.G1 = MPsi.transpose() * ms.psi_theta;
-            r.H = ms.psi_theta.transpose() * (beam.mass() * ms.psi_theta);
-            r.load = ms.psi.transpose() * beam.tip_load();
-            r.output = ms.psi.row(beam.tip_w_dof());
-            r.psi = ms.psi;
-            r.psi_theta = ms.psi_theta;
-            r.frequency_hz = raw.lambda.head(n_freq).cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-            r.loaded_fraction = ms.loaded_fraction;
-            r.rotation = ms.rotation;
-            Eigen::LLT<Eigen::MatrixXd> llt(r.M);
-            GMP_VERIFY(llt.info() == Eigen::Success,
-                       "theta = " << theta << " m: the reduced mass matrix is not positive definite "
-                                  "(the modes are linearly dependent)");
-            GMP_PETSC(PetscLogStagePop());
-            times.projection += MPI_Wtime() - t0;
+            {
+              const gmp::StageScope stage(stage_projection, &times.projection);
+              r = project(beam, theta, ms, raw, n_freq);
+            }
             checkpoint.append(r);
             recs.push_back(std::move(r));
             progress.update(p - q0 + 1);
@@ -650,17 +653,14 @@ int main(int argc, char** argv) {
     long pid = rank == 0 ? static_cast<long>(getpid()) : 0;
     MPI_Bcast(&pid, 1, MPI_LONG, 0, PETSC_COMM_WORLD);
     tmp_path = opt.output + ".tmp." + std::to_string(pid);
-    const double tw = MPI_Wtime();
     PetscLogStage stage_write = 0;
     GMP_PETSC(PetscLogStageRegister("GMP write", &stage_write));
-    GMP_PETSC(PetscLogStagePush(stage_write));
     try {
+      const gmp::StageScope stage(stage_write, &times.write);
       gmp::write_database(PETSC_COMM_WORLD, tmp_path, hdr, rows, recs, grank == 0);
     } catch (const std::exception& e) {
       err = e.what();
     }
-    GMP_PETSC(PetscLogStagePop());
-    times.write += MPI_Wtime() - tw;
     if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
     if (rank == 0 && std::rename(tmp_path.c_str(), opt.output.c_str()) != 0)
       err = "renaming " + tmp_path + " to " + opt.output + " failed";

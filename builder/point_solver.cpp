@@ -12,6 +12,12 @@ namespace gmp {
 
 namespace {
 
+using OwnedMat = PetscHandle<Mat, MatDestroy>;
+using OwnedVec = PetscHandle<Vec, VecDestroy>;
+using OwnedKsp = PetscHandle<KSP, KSPDestroy>;
+using OwnedEps = PetscHandle<EPS, EPSDestroy>;
+using OwnedScatter = PetscHandle<VecScatter, VecScatterDestroy>;
+
 PetscLogStage register_stage(const char* name) {
   PetscLogStage s = 0;
   GMP_PETSC(PetscLogStageRegister(name, &s));
@@ -19,11 +25,11 @@ PetscLogStage register_stage(const char* name) {
 }
 
 /// Distributed AIJ copy of an Eigen sparse matrix; each rank inserts its own rows.
-Mat to_petsc(MPI_Comm comm, const Eigen::SparseMatrix<double>& A) {
+OwnedMat to_petsc(MPI_Comm comm, const Eigen::SparseMatrix<double>& A) {
   const Eigen::SparseMatrix<double, Eigen::RowMajor> R(A);
-  Mat P;
+  OwnedMat P;
   GMP_PETSC(MatCreateAIJ(comm, PETSC_DECIDE, PETSC_DECIDE, A.rows(), A.cols(), 8, nullptr, 8,
-                         nullptr, &P));
+                         nullptr, P.out()));
   PetscInt r0, r1;
   GMP_PETSC(MatGetOwnershipRange(P, &r0, &r1));
   for (PetscInt r = r0; r < r1; ++r)
@@ -57,12 +63,9 @@ PointSolver::PointSolver(MPI_Comm comm, const HermiteBeam& beam, std::vector<int
   GMP_PETSC(MatGetOwnershipRange(M_, &row_begin_, &row_end_));
 }
 
-PointSolver::~PointSolver() {
-  MatDestroy(&M_);
-  MatDestroy(&K_);
-}
+PointSolver::~PointSolver() = default;
 
-Mat PointSolver::null_space_basis(double theta) const {
+OwnedMat PointSolver::null_space_basis(double theta) const {
   // Of the four DOFs of the element holding θ, eliminate the pair whose 2 × 2 block of B is
   // best conditioned (rotation columns scaled by the element length to compare like with like).
   const SliderRows r = beam_.slider_rows(theta);
@@ -90,9 +93,9 @@ Mat PointSolver::null_space_basis(double theta) const {
   const int piv[2] = {r.first_dof + pa, r.first_dof + pb};
   auto column = [&](int dof) { return dof - (dof > piv[0]) - (dof > piv[1]); };
 
-  Mat Z;
+  OwnedMat Z;
   GMP_PETSC(MatCreateAIJ(comm_, row_end_ - row_begin_, PETSC_DECIDE, n, n - 2, 2, nullptr, 2,
-                         nullptr, &Z));
+                         nullptr, Z.out()));
   for (PetscInt row = row_begin_; row < row_end_; ++row) {
     if (row == piv[0] || row == piv[1]) {
       const int k = row == piv[0] ? 0 : 1;
@@ -108,9 +111,9 @@ Mat PointSolver::null_space_basis(double theta) const {
 }
 
 Eigen::VectorXd PointSolver::gather(Vec v) const {
-  VecScatter sc;
-  Vec all;
-  GMP_PETSC(VecScatterCreateToAll(v, &sc, &all));
+  OwnedScatter sc;
+  OwnedVec all;
+  GMP_PETSC(VecScatterCreateToAll(v, sc.out(), all.out()));
   GMP_PETSC(VecScatterBegin(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
   GMP_PETSC(VecScatterEnd(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
   PetscInt n;
@@ -119,8 +122,6 @@ Eigen::VectorXd PointSolver::gather(Vec v) const {
   GMP_PETSC(VecGetArrayRead(all, &a));
   Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(a, n);
   GMP_PETSC(VecRestoreArrayRead(all, &a));
-  VecDestroy(&all);
-  VecScatterDestroy(&sc);
   return out;
 }
 
@@ -132,83 +133,76 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
   RawModes raw;
 
   // 1. Null-space basis of the slider and the reduced pencil.
-  double t0 = MPI_Wtime();
-  GMP_PETSC(PetscLogStagePush(stage_assembly_));
-  Mat Z = null_space_basis(theta), Kz, Mz;
-  GMP_PETSC(MatPtAP(K_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &Kz));
-  GMP_PETSC(MatPtAP(M_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &Mz));
-  GMP_PETSC(PetscLogStagePop());
-  times.assembly += MPI_Wtime() - t0;
+  OwnedMat Z, Kz, Mz;
+  {
+    const StageScope stage(stage_assembly_, &times.assembly);
+    Z = null_space_basis(theta);
+    GMP_PETSC(MatPtAP(K_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Kz.out()));
+    GMP_PETSC(MatPtAP(M_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Mz.out()));
+  }
 
   // 2. The constrained eigenproblem Kz y = λ Mz y by shift-and-invert around 0.
-  t0 = MPI_Wtime();
-  GMP_PETSC(PetscLogStagePush(stage_eigen_));
-  EPS eps;
-  ST st;
-  KSP ksp;
-  GMP_PETSC(EPSCreate(comm_, &eps));
-  GMP_PETSC(EPSSetOperators(eps, Kz, Mz));
-  GMP_PETSC(EPSSetProblemType(eps, EPS_GHEP));
-  GMP_PETSC(EPSSetDimensions(eps, nev, PETSC_DEFAULT, PETSC_DEFAULT));
-  GMP_PETSC(EPSSetWhichEigenpairs(eps, EPS_TARGET_MAGNITUDE));
-  GMP_PETSC(EPSSetTarget(eps, 0.0));
-  GMP_PETSC(EPSSetTolerances(eps, 1e-14, 500));
-  GMP_PETSC(EPSGetST(eps, &st));
-  GMP_PETSC(STSetType(st, STSINVERT));
-  GMP_PETSC(STGetKSP(st, &ksp));
-  use_direct_solver(ksp, comm_);
-  GMP_PETSC(EPSSetFromOptions(eps));
-  GMP_PETSC(EPSSolve(eps));
-  PetscInt nconv;
-  GMP_PETSC(EPSGetConverged(eps, &nconv));
-  if (nconv < nev) {
-    EPSConvergedReason reason;
-    PetscInt its;
-    EPSGetConvergedReason(eps, &reason);
-    EPSGetIterationNumber(eps, &its);
-    EPSDestroy(&eps);
-    MatDestroy(&Kz);
-    MatDestroy(&Mz);
-    MatDestroy(&Z);
-    throw Error("theta = " + std::to_string(theta) + " m: the eigensolver converged " +
-                std::to_string(nconv) + " of " + std::to_string(nev) + " eigenpairs in " +
-                std::to_string(its) + " iterations (reason " + EPSConvergedReasons[reason] +
-                "); raise -eps_max_it or loosen -eps_tol");
+  OwnedVec y, phi;
+  GMP_PETSC(MatCreateVecs(Z, y.out(), phi.out()));
+  {
+    const StageScope stage(stage_eigen_, &times.eigensolve);
+    OwnedEps eps;
+    ST st;
+    KSP ksp;
+    GMP_PETSC(EPSCreate(comm_, eps.out()));
+    GMP_PETSC(EPSSetOperators(eps, Kz, Mz));
+    GMP_PETSC(EPSSetProblemType(eps, EPS_GHEP));
+    GMP_PETSC(EPSSetDimensions(eps, nev, PETSC_DEFAULT, PETSC_DEFAULT));
+    GMP_PETSC(EPSSetWhichEigenpairs(eps, EPS_TARGET_MAGNITUDE));
+    GMP_PETSC(EPSSetTarget(eps, 0.0));
+    GMP_PETSC(EPSSetTolerances(eps, 1e-14, 500));
+    GMP_PETSC(EPSGetST(eps, &st));
+    GMP_PETSC(STSetType(st, STSINVERT));
+    GMP_PETSC(STGetKSP(st, &ksp));
+    use_direct_solver(ksp, comm_);
+    GMP_PETSC(EPSSetFromOptions(eps));
+    GMP_PETSC(EPSSolve(eps));
+    PetscInt nconv;
+    GMP_PETSC(EPSGetConverged(eps, &nconv));
+    if (nconv < nev) {
+      EPSConvergedReason reason;
+      PetscInt its;
+      GMP_PETSC(EPSGetConvergedReason(eps, &reason));
+      GMP_PETSC(EPSGetIterationNumber(eps, &its));
+      throw Error("theta = " + std::to_string(theta) + " m: the eigensolver converged " +
+                  std::to_string(nconv) + " of " + std::to_string(nev) + " eigenpairs in " +
+                  std::to_string(its) + " iterations (reason " + EPSConvergedReasons[reason] +
+                  "); raise -eps_max_it or loosen -eps_tol");
+    }
+    std::vector<std::pair<double, Eigen::VectorXd>> pairs;
+    for (PetscInt i = 0; i < nev; ++i) {
+      PetscScalar kr;
+      GMP_PETSC(EPSGetEigenpair(eps, i, &kr, nullptr, y, nullptr));
+      GMP_PETSC(MatMult(Z, y, phi));
+      pairs.emplace_back(PetscRealPart(kr), gather(phi));
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    raw.lambda.resize(nev);
+    raw.phi.resize(n, nev);
+    for (int i = 0; i < nev; ++i) {
+      raw.lambda(i) = pairs[i].first;
+      raw.phi.col(i) = pairs[i].second;
+    }
   }
-  Vec y, phi;
-  GMP_PETSC(MatCreateVecs(Z, &y, &phi));
-  std::vector<std::pair<double, Eigen::VectorXd>> pairs;
-  for (PetscInt i = 0; i < nev; ++i) {
-    PetscScalar kr;
-    GMP_PETSC(EPSGetEigenpair(eps, i, &kr, nullptr, y, nullptr));
-    GMP_PETSC(MatMult(Z, y, phi));
-    pairs.emplace_back(PetscRealPart(kr), gather(phi));
-  }
-  std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  raw.lambda.resize(nev);
-  raw.phi.resize(n, nev);
-  for (int i = 0; i < nev; ++i) {
-    raw.lambda(i) = pairs[i].first;
-    raw.phi.col(i) = pairs[i].second;
-  }
-  EPSDestroy(&eps);
-  GMP_PETSC(PetscLogStagePop());
-  times.eigensolve += MPI_Wtime() - t0;
 
   // 3. Static responses Kz y = Zᵀ f for a unit load at each static DOF.
-  t0 = MPI_Wtime();
-  GMP_PETSC(PetscLogStagePush(stage_static_));
+  const StageScope stage(stage_static_, &times.static_modes);
   raw.statics.resize(n, static_dofs_.size());
   if (!static_dofs_.empty()) {
-    KSP sk;
-    GMP_PETSC(KSPCreate(comm_, &sk));
+    OwnedKsp sk;
+    GMP_PETSC(KSPCreate(comm_, sk.out()));
     GMP_PETSC(KSPSetOperators(sk, Kz, Kz));
     use_direct_solver(sk, comm_);
     GMP_PETSC(KSPSetOptionsPrefix(sk, "static_"));
     GMP_PETSC(KSPSetFromOptions(sk));
-    Vec f, b;
-    GMP_PETSC(VecDuplicate(phi, &f));
-    GMP_PETSC(VecDuplicate(y, &b));
+    OwnedVec f, b;
+    GMP_PETSC(VecDuplicate(phi, f.out()));
+    GMP_PETSC(VecDuplicate(y, b.out()));
     for (size_t s = 0; s < static_dofs_.size(); ++s) {
       GMP_PETSC(VecSet(f, 0.0));
       if (static_dofs_[s] >= row_begin_ && static_dofs_[s] < row_end_)
@@ -219,26 +213,13 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
       GMP_PETSC(KSPSolve(sk, b, y));
       KSPConvergedReason reason;
       GMP_PETSC(KSPGetConvergedReason(sk, &reason));
-      if (reason < 0) {
-        KSPDestroy(&sk);
+      if (reason < 0)
         throw Error("theta = " + std::to_string(theta) + " m: the static mode solve failed (" +
                     KSPConvergedReasons[reason] + ")");
-      }
       GMP_PETSC(MatMult(Z, y, phi));
       raw.statics.col(s) = gather(phi);
     }
-    VecDestroy(&f);
-    VecDestroy(&b);
-    KSPDestroy(&sk);
   }
-  GMP_PETSC(PetscLogStagePop());
-  times.static_modes += MPI_Wtime() - t0;
-
-  VecDestroy(&y);
-  VecDestroy(&phi);
-  MatDestroy(&Kz);
-  MatDestroy(&Mz);
-  MatDestroy(&Z);
   return raw;
 }
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "builder/mode_set.hpp"
+#include "builder/petsc_check.hpp"
 #include "common/beam_model.hpp"
 
 namespace gmp {
@@ -43,11 +44,11 @@ class PointSolver {
   MPI_Comm comm_;
   const HermiteBeam& beam_;
   std::vector<int> static_dofs_;
-  Mat M_ = nullptr, K_ = nullptr;
+  PetscHandle<Mat, MatDestroy> M_, K_;
   PetscInt row_begin_ = 0, row_end_ = 0;
   int stage_assembly_ = 0, stage_eigen_ = 0, stage_static_ = 0;
 
-  Mat null_space_basis(double theta) const;
+  PetscHandle<Mat, MatDestroy> null_space_basis(double theta) const;
   Eigen::VectorXd gather(Vec v) const;
 };
 

@@ -36,7 +36,7 @@ target_compile_definitions(gmp_runtime_checked PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(gmp_runtime_checked PUBLIC -UNDEBUG)
 
 add_executable(gmp-sim gmp_sim.cpp)
-target_link_libraries(gmp-sim PRIVATE gmp_runtime gmp_common CLI11::CLI11)
+target_link_libraries(gmp-sim PRIVATE gmp_runtime gmp_common CLI11::CLI11 PkgConfig::HDF5_SERIAL)
 target_include_directories(gmp-sim PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Installation: headers, libraries, a CMake package (find_package(gmp_runtime) -> gmp::runtime)

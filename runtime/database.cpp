@@ -9,41 +9,13 @@
 #include <Eigen/Core>
 
 #include "common/database_schema.hpp"
+#include "common/hdf5_handle.hpp"
 
 namespace gmp::rt {
 
 namespace {
 
-/// HDF5 calls with its automatic error printing switched off (restored on exit), so a damaged
-/// file turns into our status and message instead of a stack dump on the host's stderr.
-class QuietHdf5 {
- public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
-
-class Id {
- public:
-  Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  ~Id() {
-    if (id_ >= 0) close_(id_);
-  }
-  Id(const Id&) = delete;
-  Id& operator=(const Id&) = delete;
-  operator hid_t() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
+using h5::Handle;
 
 struct Reader {
   std::string path;
@@ -53,8 +25,8 @@ struct Reader {
 
   std::string string_attribute(const char* name) const {
     if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
-    Id a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
-    Id t(H5Aget_type(a), H5Tclose);
+    Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+    Handle t(H5Aget_type(a), H5Tclose);
     if (!a.ok() || !t.ok() || H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) > 0)
       fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not a fixed-length string");
     const size_t size = H5Tget_size(t);
@@ -66,9 +38,9 @@ struct Reader {
 
   long integer_attribute(const char* name) const {
     if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
-    Id a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
-    Id t(H5Aget_type(a), H5Tclose);
-    Id s(H5Aget_space(a), H5Sclose);
+    Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+    Handle t(H5Aget_type(a), H5Tclose);
+    Handle s(H5Aget_space(a), H5Sclose);
     if (!a.ok() || H5Tget_class(t) != H5T_INTEGER || H5Sget_simple_extent_npoints(s) != 1)
       fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not an integer");
     long v = 0;
@@ -81,11 +53,11 @@ struct Reader {
   /// Reads a float dataset whose shape must be `dims` (0 = any, returned in dims).
   std::vector<double> dataset(const char* name, std::vector<hsize_t>& dims) const {
     if (!has(name)) fail(GMP_ERR_FORMAT, std::string("missing dataset ") + name);
-    Id d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+    Handle d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
     if (!d.ok()) fail(GMP_ERR_FORMAT, std::string("cannot open dataset ") + name);
-    Id t(H5Dget_type(d), H5Tclose);
+    Handle t(H5Dget_type(d), H5Tclose);
     if (H5Tget_class(t) != H5T_FLOAT) fail(GMP_ERR_FORMAT, std::string(name) + " is not a floating-point dataset");
-    Id s(H5Dget_space(d), H5Sclose);
+    Handle s(H5Dget_space(d), H5Sclose);
     const int nd = H5Sget_simple_extent_ndims(s);
     if (nd != static_cast<int>(dims.size()))
       fail(GMP_ERR_FORMAT, std::string(name) + " has " + std::to_string(nd) + " dimensions, expected " +
@@ -104,7 +76,7 @@ struct Reader {
     if (count > (size_t(1) << 31)) fail(GMP_ERR_FORMAT, std::string(name) + " is too large");
     std::vector<double> v(count);
     if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-      fail(GMP_ERR_FILE, std::string("cannot read dataset ") + name + " (damaged or truncated file?)");
+      fail(GMP_ERR_FILE, std::string("cannot read dataset ") + name + " (HDF5: " + h5::error_stack() + ")");
     for (double x : v)
       if (!std::isfinite(x)) fail(GMP_ERR_FORMAT, std::string(name) + " holds a NaN or Inf value");
     return v;
@@ -117,9 +89,10 @@ Database load_database(const std::string& path) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) throw Failure(GMP_ERR_FILE, path + ": no such file");
   if (!S_ISREG(st.st_mode)) throw Failure(GMP_ERR_FILE, path + ": not a regular file");
-  QuietHdf5 quiet;
-  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw Failure(GMP_ERR_FILE, path + ": cannot open (damaged or truncated HDF5 file?)");
+  h5::QuietErrors quiet;
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  // HDF5's own reason: a lock held by a writer, a damaged superblock, a failed checksum ...
+  if (!file.ok()) throw Failure(GMP_ERR_FILE, path + ": cannot open (HDF5: " + h5::error_stack() + ")");
   Reader r{path, file};
 
   // 1. Format and version.

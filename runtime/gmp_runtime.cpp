@@ -11,10 +11,15 @@
 #include "runtime/simulator.hpp"
 
 struct gmp_runtime {
+  static constexpr unsigned long kAlive = 0x676d7052554e4e47UL;  // "GMPRUNNG"
+  unsigned long magic = kAlive;  ///< cleared by gmp_close: a stale pointer is caught on a best-effort basis
   std::unique_ptr<gmp::rt::Simulator> sim;
 };
 
 namespace {
+
+/// A handle that gmp_open made and gmp_close has not freed (NULL and stale handles are not).
+bool alive(const gmp_runtime* rt) { return rt && rt->magic == gmp_runtime::kAlive; }
 
 void write_error(char* error, size_t size, const char* text) {
   if (error && size > 0) std::snprintf(error, size, "%s", text);
@@ -62,37 +67,44 @@ gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runti
   }
 }
 
-void gmp_close(gmp_runtime* rt) { delete rt; }
+void gmp_close(gmp_runtime** rt) {
+  if (!rt || !alive(*rt)) return;
+  (*rt)->magic = 0;
+  delete *rt;
+  *rt = nullptr;
+}
 
-const char* gmp_error_message(const gmp_runtime* rt) { return rt ? rt->sim->message() : "gmp: NULL handle"; }
+const char* gmp_error_message(const gmp_runtime* rt) {
+  return alive(rt) ? rt->sim->message() : "gmp: NULL or closed handle";
+}
 
-int gmp_n_modes(const gmp_runtime* rt) { return rt ? rt->sim->n_modes() : 0; }
-int gmp_n_dofs(const gmp_runtime* rt) { return rt ? rt->sim->database().n_dof : 0; }
-int gmp_n_outputs(const gmp_runtime* rt) { return rt ? rt->sim->database().n_out : 0; }
-double gmp_step_size(const gmp_runtime* rt) { return rt ? rt->sim->step_size() : NAN; }
-double gmp_rho_inf(const gmp_runtime* rt) { return rt ? rt->sim->rho_inf() : NAN; }
-double gmp_time(const gmp_runtime* rt) { return rt ? rt->sim->time() : NAN; }
-const char* gmp_input_text(const gmp_runtime* rt) { return rt ? rt->sim->database().input_text.c_str() : ""; }
+int gmp_n_modes(const gmp_runtime* rt) { return alive(rt) ? rt->sim->n_modes() : 0; }
+int gmp_n_dofs(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().n_dof : 0; }
+int gmp_n_outputs(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().n_out : 0; }
+double gmp_step_size(const gmp_runtime* rt) { return alive(rt) ? rt->sim->step_size() : NAN; }
+double gmp_rho_inf(const gmp_runtime* rt) { return alive(rt) ? rt->sim->rho_inf() : NAN; }
+double gmp_time(const gmp_runtime* rt) { return alive(rt) && rt->sim->started() ? rt->sim->time() : NAN; }
+const char* gmp_input_text(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().input_text.c_str() : ""; }
 
 gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* theta_max) {
-  if (!rt || !theta_min || !theta_max) return null_handle();
+  if (!alive(rt) || !theta_min || !theta_max) return null_handle();
   *theta_min = rt->sim->grid().front();
   *theta_max = rt->sim->grid().back();
   return GMP_OK;
 }
 
 gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot, double theta_ddot, double load) {
-  if (!rt) return null_handle();
+  if (!alive(rt)) return null_handle();
   return rt->sim->reset(t0, theta, theta_dot, theta_ddot, load);
 }
 
 gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot, double load) {
-  if (!rt) return null_handle();
+  if (!alive(rt)) return null_handle();
   return rt->sim->set_inputs(theta, theta_dot, theta_ddot, load);
 }
 
 gmp_status gmp_check_step_size(gmp_runtime* rt, double h) {
-  if (!rt) return null_handle();
+  if (!alive(rt)) return null_handle();
   const double expected = rt->sim->step_size();
   if (!(std::isfinite(h) && std::abs(h - expected) <= 1e-12 * expected)) {
     char m[256];
@@ -105,13 +117,17 @@ gmp_status gmp_check_step_size(gmp_runtime* rt, double h) {
 }
 
 gmp_status gmp_step(gmp_runtime* rt) {
-  if (!rt) return null_handle();
+  if (!alive(rt)) return null_handle();
   return rt->sim->step();
 }
 
 gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
-  if (!rt) return null_handle();
+  if (!alive(rt)) return null_handle();
   gmp::rt::Simulator& s = *rt->sim;
+  if (!s.started()) {
+    s.set_message("gmp_get_outputs: no state yet; call gmp_reset first");
+    return GMP_ERR_STATE;
+  }
   if (!outputs || n < static_cast<size_t>(s.database().n_out)) {
     s.set_message("gmp_get_outputs: NULL or too small output array");
     return GMP_ERR_ARGUMENT;
@@ -121,8 +137,12 @@ gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
 }
 
 gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot, size_t n) {
-  if (!rt) return null_handle();
+  if (!alive(rt)) return null_handle();
   gmp::rt::Simulator& s = *rt->sim;
+  if (!s.started()) {
+    s.set_message("gmp_get_state: no state yet; call gmp_reset first");
+    return GMP_ERR_STATE;
+  }
   if (!delta || !delta_dot || n < static_cast<size_t>(s.n_modes())) {
     s.set_message("gmp_get_state: NULL or too small arrays");
     return GMP_ERR_ARGUMENT;
@@ -135,10 +155,14 @@ gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot
 }
 
 gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n) {
-  if (!rt) return null_handle();
+  if (!alive(rt)) return null_handle();
   gmp::rt::Simulator& s = *rt->sim;
   if (!s.has_psi()) {
     s.set_message("gmp_get_dofs: the database has no /modes/psi");
+    return GMP_ERR_STATE;
+  }
+  if (!s.started()) {
+    s.set_message("gmp_get_dofs: no state yet; call gmp_reset first");
     return GMP_ERR_STATE;
   }
   if (!q || n < static_cast<size_t>(s.database().n_dof)) {

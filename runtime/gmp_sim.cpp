@@ -22,6 +22,7 @@
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <hdf5.h>
 
 #include "common/error.hpp"
 #include "common/input.hpp"
@@ -47,7 +48,12 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
 
-  // 2. Open the database (all checks happen here).
+  // 2. Open the database (all checks happen here). HDF5's automatic error printing is switched
+  //    off for the whole process: the runtime reports every failure in its own message, and
+  //    HDF5 1.10 leaks an internal block when it fails to read a damaged object header (upstream
+  //    issue HDFGroup/hdf5#3790, fixed in 1.14.4), which it would otherwise report at exit as
+  //    "HDF5: infinite loop closing library" although every identifier is closed.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   char err[1024];
   gmp_runtime* rt = nullptr;
   if (gmp_open(db_path.c_str(), interp == "cubic" ? GMP_INTERP_CUBIC : GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) {
@@ -56,7 +62,7 @@ int main(int argc, char** argv) {
   }
   struct Closer {
     gmp_runtime* rt;
-    ~Closer() { gmp_close(rt); }
+    ~Closer() { gmp_close(&rt); }
   } closer{rt};
 
   try {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "common/error.hpp"
 #include "common/input.hpp"
@@ -63,6 +64,11 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
 
 void Simulator::set_message(const char* m) { std::snprintf(message_, sizeof message_, "%s", m); }
 
+gmp_status Simulator::fail_input(const char* call, const char* name, double value) {
+  std::snprintf(message_, sizeof message_, "%s: %s = %g is not a finite number", call, name, value);
+  return GMP_ERR_ARGUMENT;
+}
+
 gmp_status Simulator::fail(gmp_status s, const char* format, double value) {
   std::snprintf(message_, sizeof message_, format, value);
   return s;
@@ -91,9 +97,10 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
 }
 
 gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot, double load) {
-  if (!(std::isfinite(t0) && std::isfinite(theta) && std::isfinite(theta_dot) && std::isfinite(theta_ddot) &&
-        std::isfinite(load)))
-    return fail(GMP_ERR_ARGUMENT, "gmp_reset: an input is NaN or Inf (theta = %g)", theta);
+  const std::pair<const char*, double> in[] = {
+      {"t0", t0}, {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}, {"load", load}};
+  for (const auto& [name, value] : in)
+    if (!std::isfinite(value)) return fail_input("gmp_reset", name, value);
   int i = 0;
   double t = 0.0;
   if (!locate(theta, &i, &t))
@@ -115,8 +122,10 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
 }
 
 gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot, double load) {
-  if (!(std::isfinite(theta) && std::isfinite(theta_dot) && std::isfinite(theta_ddot) && std::isfinite(load)))
-    return fail(GMP_ERR_ARGUMENT, "gmp_set_inputs: an input is NaN or Inf (theta = %g)", theta);
+  const std::pair<const char*, double> in[] = {
+      {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}, {"load", load}};
+  for (const auto& [name, value] : in)
+    if (!std::isfinite(value)) return fail_input("gmp_set_inputs", name, value);
   int i = 0;
   double t = 0.0;
   if (!locate(theta, &i, &t))

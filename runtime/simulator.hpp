@@ -44,6 +44,8 @@ class Simulator {
   const Vec& delta() const { return d_; }
   const Vec& delta_dot() const { return v_; }
   const Grid& grid() const { return grid_; }
+  /// Whether reset() has given the simulator a state.
+  bool started() const { return started_; }
 
   /// The following return GMP_OK or a status with message(); on failure the state is unchanged.
   gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot, double load);
@@ -86,6 +88,8 @@ class Simulator {
   void back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out);
   void evaluate(int i, double t, double theta_dot, double theta_ddot, double load);
   gmp_status fail(gmp_status s, const char* format, double value);
+  /// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number".
+  gmp_status fail_input(const char* call, const char* name, double value);
 };
 
 }  // namespace gmp::rt

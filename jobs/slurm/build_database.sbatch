@@ -23,4 +23,4 @@ export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 export ROMIO_HINTS=${ROMIO_HINTS:-}
 
 echo "gmp-build: $SLURM_NTASKS ranks on $SLURM_JOB_NUM_NODES nodes, $ranks_per_point per point"
-srun "$GMP_BIN/gmp-build" "$input" -o "$output" --ranks-per-point "$ranks_per_point" --force -log_view
+srun "$GMP_BIN/gmp-build" "$input" -o "$output" --ranks-per-point "$ranks_per_point" --force -- -log_view

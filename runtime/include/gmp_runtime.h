@@ -7,19 +7,26 @@
  *   char err[256];
  *   gmp_runtime* rt = NULL;
  *   if (gmp_open("db.h5", GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) { puts(err); ... }
- *   gmp_reset(rt, theta0, 0.0, 0.0, 0.0);              // undeformed, at rest, at t = 0
+ *   gmp_reset(rt, 0.0, theta0, 0.0, 0.0, 0.0);   // t0 = 0: undeformed, at rest, θ0, no load
  *   for (k = 1; k <= steps; ++k) {
  *     gmp_set_inputs(rt, theta, theta_dot, theta_ddot, force);   // at t_k = k h
  *     if (gmp_step(rt) != GMP_OK) { puts(gmp_error_message(rt)); break; }
  *     gmp_get_outputs(rt, &tip_w, 1);
  *   }
- *   gmp_close(rt);
+ *   gmp_close(&rt);                                // frees the instance and sets rt = NULL
  *
  * Contracts. Every call returns a status; nothing aborts or throws. The instance allocates all
  * it needs in gmp_open; gmp_set_inputs, gmp_step and the getters do no heap allocation and no
  * I/O, and a step costs the same every time. A failed step leaves the state as it was. An
  * instance is single-threaded: use one per thread. The step size h and ρ∞ are those of the
  * database's input ([integrator]), the same the full model uses.
+ *
+ * Lifetime. gmp_open makes an instance; gmp_close(&rt) frees it and sets rt to NULL, so closing
+ * twice is harmless and any later call on rt returns GMP_ERR_ARGUMENT (a NULL handle). A copy of
+ * the pointer taken before gmp_close dangles like any freed pointer: the library clears a marker
+ * when it closes, so such a call is refused with GMP_ERR_ARGUMENT as long as the memory has not
+ * been reused, and AddressSanitizer reports it, but it must not be relied on. The getters of the
+ * state (gmp_get_outputs, gmp_get_state, gmp_get_dofs) return GMP_ERR_STATE before gmp_reset.
  */
 #ifndef GMP_RUNTIME_H
 #define GMP_RUNTIME_H
@@ -62,10 +69,11 @@ typedef struct gmp_runtime gmp_runtime; /* opaque */
 GMP_API gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runtime** out,
                     char* error, size_t error_size);
 
-/* Frees the instance; NULL is allowed. */
-GMP_API void gmp_close(gmp_runtime* rt);
+/* Frees *rt and sets *rt = NULL; rt == NULL or *rt == NULL (already closed) do nothing. */
+GMP_API void gmp_close(gmp_runtime** rt);
 
-/* The message of the last failed call on rt ("" if none). Owned by rt, valid until the next call. */
+/* The message of the last failed call on rt ("" if none). Owned by rt, valid until the next call.
+ * For a NULL or closed handle, a static message saying so. */
 GMP_API const char* gmp_error_message(const gmp_runtime* rt);
 
 /* Sizes and constants of the database. */
@@ -96,7 +104,7 @@ GMP_API gmp_status gmp_check_step_size(gmp_runtime* rt, double h);
 /* Advances the reduced model by one step of size h with the inputs last set. */
 GMP_API gmp_status gmp_step(gmp_runtime* rt);
 
-/* Time of the current state. */
+/* Time of the current state (NaN before gmp_reset). */
 GMP_API double gmp_time(const gmp_runtime* rt);
 
 /* The outputs (tip w [m]) of the current state; n must be ≥ gmp_n_outputs. */

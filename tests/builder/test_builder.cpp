@@ -322,7 +322,7 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   std::system(("rm -rf " + out + ".partial").c_str());  // left by an earlier, failed run of this test
 
   // An eigensolver limited to one iteration of a small basis cannot converge.
-  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " -eps_max_it 1 -eps_ncv 9");
+  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " -- -eps_max_it 1 -eps_ncv 9");
   EXPECT_NE(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("eigensolver converged"), std::string::npos) << e.output;
   EXPECT_NE(e.output.find("theta ="), std::string::npos) << e.output;

@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (gmp_set_inputs(rt, lo + (hi - lo) * k / 19.0, 1.0, 0.0, 1.0) != GMP_OK || gmp_step(rt) != GMP_OK) break;
         gmp_get_outputs(rt, &w, 1);
       }
-    gmp_close(rt);
+    gmp_close(&rt);
   }
   return 0;
 }

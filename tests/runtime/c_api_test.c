@@ -1,5 +1,6 @@
 /* The C interface compiled as C (C99) and linked against the shared runtime: opens a database,
- * runs its first steps with the slider fixed, checks statuses and a NULL-safe error path.
+ * runs its first steps with the slider fixed, checks statuses, the getters before gmp_reset and
+ * the handle after gmp_close.
  * Usage: c_api_test DB.h5 */
 #include <math.h>
 #include <stdio.h>
@@ -21,6 +22,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   gmp_theta_range(rt, &lo, &hi);
+  /* No state before gmp_reset: the getters say so. */
+  if (gmp_get_outputs(rt, &w, 1) != GMP_ERR_STATE) {
+    fprintf(stderr, "gmp_get_outputs before gmp_reset did not return GMP_ERR_STATE\n");
+    return 1;
+  }
   if (gmp_reset(rt, 0.0, 0.5 * (lo + hi), 0.0, 0.0, 0.0) != GMP_OK) return 1;
   for (k = 1; k <= 1000; ++k) {
     if (gmp_set_inputs(rt, 0.5 * (lo + hi), 0.0, 0.0, 1.0) != GMP_OK || gmp_step(rt) != GMP_OK) {
@@ -32,7 +38,14 @@ int main(int argc, char** argv) {
   printf("c_api_test: %d modes, h = %g s, tip w after 1000 steps = %.6e m\n", gmp_n_modes(rt), gmp_step_size(rt), w);
   if (!(w > 0.0) || !isfinite(w)) return 1;
   if (gmp_set_inputs(rt, hi + 1.0, 0.0, 0.0, 1.0) != GMP_ERR_RANGE) return 1;
-  gmp_close(rt);
+  /* Closing sets the handle to NULL: a second close and later calls are refused, not a crash. */
+  gmp_close(&rt);
+  if (rt != NULL) return 1;
+  gmp_close(&rt);
   gmp_close(NULL);
+  if (gmp_step(rt) != GMP_ERR_ARGUMENT || gmp_get_outputs(rt, &w, 1) != GMP_ERR_ARGUMENT) {
+    fprintf(stderr, "calls on a closed handle were not refused\n");
+    return 1;
+  }
   return 0;
 }

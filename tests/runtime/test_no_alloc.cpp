@@ -78,7 +78,7 @@ void run_steps(const char* name, gmp_interpolation interp) {
   EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
   EXPECT_EQ(g_allocations, 0) << name << ": heap allocations in the step loop";
   EXPECT_NE(w, 0.0);
-  gmp_close(rt);
+  gmp_close(&rt);
 }
 
 TEST(RealTime, StepDoesNotAllocateLinear) { run_steps("1eig_1static.h5", GMP_INTERP_LINEAR); }

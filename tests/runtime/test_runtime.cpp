@@ -143,7 +143,7 @@ TEST(Runtime, FixedSliderIsAClassicModalSuperpositionThatConvergesWithMoreModes)
     gmp_runtime* rt = nullptr;
     ASSERT_EQ(gmp_open(name.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
     const Input in = parse_input(gmp_input_text(rt), name);
-    gmp_close(rt);
+    gmp_close(&rt);
     ASSERT_EQ(in.motion.amplitude, 0.0);
     const std::vector<double> rom = test::run_rom(name, GMP_INTERP_LINEAR);
     const std::vector<double> ref = modal_superposition(psi.at(5), beam, in);
@@ -285,7 +285,7 @@ gmp_status open_status(const std::string& path, std::string* message) {
   *message = err;
   if (s == GMP_OK) {
     EXPECT_NE(rt, nullptr);
-    gmp_close(rt);
+    gmp_close(&rt);
   } else {
     EXPECT_EQ(rt, nullptr);
   }
@@ -438,7 +438,7 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
   // The back-transformed DOFs give the same tip displacement as the output rows.
   const HermiteBeam beam(test::case_beam());
   EXPECT_NEAR(q[beam.tip_w_dof()], w1, 1e-12 * std::abs(w1));
-  gmp_close(rt);
+  gmp_close(&rt);
   EXPECT_EQ(gmp_step(nullptr), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_open(nullptr, GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_ERR_ARGUMENT);
   EXPECT_EQ(rt, nullptr);
@@ -465,7 +465,7 @@ std::vector<double> first_steps(const std::string& path, std::string* input, gmp
     gmp_get_outputs(rt, &y, 1);
     w.push_back(y);
   }
-  gmp_close(rt);
+  gmp_close(&rt);
   return w;
 }
 

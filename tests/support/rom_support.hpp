@@ -33,12 +33,12 @@ inline std::vector<double> run_rom(const std::string& db, gmp_interpolation inte
     if (gmp_set_inputs(rt, m.theta(t), m.theta_dot(t), m.theta_ddot(t), in.load(t)) != GMP_OK ||
         gmp_step(rt) != GMP_OK) {
       const std::string msg = gmp_error_message(rt);
-      gmp_close(rt);
+      gmp_close(&rt);
       throw std::runtime_error(msg);
     }
     gmp_get_outputs(rt, &w[k], 1);
   }
-  gmp_close(rt);
+  gmp_close(&rt);
   return w;
 }
 
@@ -48,7 +48,7 @@ inline std::vector<double> run_fom(const std::string& db) {
   gmp_runtime* rt = nullptr;
   if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) throw std::runtime_error(err);
   const Input in = parse_input(gmp_input_text(rt), db);
-  gmp_close(rt);
+  gmp_close(&rt);
   std::vector<double> w;
   simulate_fom(in, in.integrator.t_end, [&](const DaeState& s, int tip) { w.push_back(s.q(tip)); });
   return w;
