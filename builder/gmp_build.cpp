@@ -129,6 +129,12 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
   }
 }
 
+/// Ends PETSc and SLEPc (and MPI), after popping the error handler that main pushed.
+void finalize() {
+  PetscPopErrorHandler();
+  SlepcFinalize();
+}
+
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
 
@@ -258,7 +264,7 @@ int main(int argc, char** argv) {
     // 2. Options and input (every rank reads the same file and reaches the same verdict).
     Options opt;
     if (const int rc = parse_options(ours, argv, rank, &opt); rc >= 0) {
-      SlepcFinalize();
+      finalize();
       return rc;
     }
     opt_output = opt.output;
@@ -284,7 +290,7 @@ int main(int argc, char** argv) {
     }
     if (!bad.empty()) {
       if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
-      SlepcFinalize();
+      finalize();
       return 2;
     }
     // The checkpoint folder: everything that changes the result goes into its manifest.
@@ -305,7 +311,7 @@ int main(int argc, char** argv) {
     MPI_Bcast(bad.data(), bad_len, MPI_CHAR, 0, PETSC_COMM_WORLD);
     if (!bad.empty()) {
       if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
-      SlepcFinalize();
+      finalize();
       return 2;
     }
 
@@ -706,6 +712,6 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "gmp-build: the points computed so far are kept in %s; --resume goes on from them\n",
                    gmp::Checkpoint::folder_for(opt_output).c_str());
   }
-  SlepcFinalize();
+  finalize();
   return code;
 }

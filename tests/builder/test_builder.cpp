@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <cstring>
+#include <regex>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -321,12 +323,16 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   std::remove(out.c_str());
   std::system(("rm -rf " + out + ".partial").c_str());  // left by an earlier, failed run of this test
 
-  // An eigensolver limited to one iteration of a small basis cannot converge.
-  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " -- -eps_max_it 1 -eps_ncv 9");
+  // An eigensolver limited to one iteration of a small basis cannot converge. The solve throws
+  // half-way, and PETSc's -malloc_dump lists at PetscFinalize whatever was not freed: nothing.
+  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " -- -eps_max_it 1 -eps_ncv 9 -malloc_dump");
   EXPECT_NE(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("eigensolver converged"), std::string::npos) << e.output;
   EXPECT_NE(e.output.find("theta ="), std::string::npos) << e.output;
+  EXPECT_FALSE(std::regex_search(e.output, std::regex(R"(\[ *[0-9]+\] *[0-9]+ bytes )")))
+      << "PETSc objects leaked on the error path:\n" << e.output;
   EXPECT_FALSE(exists(out));
+  std::system(("rm -rf " + out + ".partial").c_str());
 
   // Bad input: exit code 2, the key named, nothing written.
   std::ifstream f(input);
@@ -356,6 +362,85 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   e = run("-np 1 " + build + " " + input + " -o " + out + " --force --grid-points 3");
   EXPECT_EQ(e.code, 0) << e.output;
   EXPECT_EQ(std::system(("h5dump -H " + out + " > /dev/null").c_str()), 0);
+  std::remove(out.c_str());
+}
+
+TEST(BuilderExecutable, OurOptionsAreCheckedAndPetscOptionsFollowTheDoubleDash) {
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
+  const std::string out = ::testing::TempDir() + "/options.h5";
+  std::remove(out.c_str());
+  std::system(("rm -rf " + out + ".partial").c_str());
+  // Misspelt options are errors, not silently ignored (this once built 101 points).
+  Exec e = run("-np 1 " + build + " " + input + " -o " + out + " --grid-point 3 --forse");
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("--forse"), std::string::npos) << e.output;
+  EXPECT_FALSE(exists(out));
+  // A PETSc option before "--" is refused with a hint (it once swallowed the input file's name).
+  e = run("-np 1 " + build + " -log_view " + input + " -o " + out);
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("go after \"--\""), std::string::npos) << e.output;
+  // Values are checked with the range in the message.
+  e = run("-np 1 " + build + " " + input + " -o " + out + " --grid-points 1");
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("--grid-points"), std::string::npos) << e.output;
+  EXPECT_FALSE(exists(out));
+  // After "--" PETSc gets its options: -log_view prints our stages.
+  e = run("-np 2 " + build + " " + input + " -o " + out + " --grid-points 3 -- -log_view");
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("GMP eigensolve"), std::string::npos) << e.output;
+  EXPECT_TRUE(exists(out));
+  std::remove(out.c_str());
+}
+
+/// The checkpoint files (points_<rank>_<pid>) of an interrupted build.
+std::vector<std::string> checkpoint_files(const std::string& partial) {
+  std::vector<std::string> files;
+  FILE* ls = popen(("ls " + partial + "/points_* 2>/dev/null").c_str(), "r");
+  char line[4096];
+  while (ls && std::fgets(line, sizeof line, ls)) files.emplace_back(std::string(line, std::strlen(line) - 1));
+  if (ls) pclose(ls);
+  return files;
+}
+
+TEST(BuilderExecutable, ADamagedCheckpointIsReportedAndItsPointsComputedAgain) {
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
+  const std::string out = ::testing::TempDir() + "/damaged_checkpoint.h5", partial = out + ".partial";
+  std::remove(out.c_str());
+  std::system(("rm -rf " + partial).c_str());
+  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " --abort-after 15");
+  ASSERT_NE(e.code, 0) << e.output;
+  const std::vector<std::string> files = checkpoint_files(partial);
+  ASSERT_GE(files.size(), 1u);
+  // 1. The length of a file's first record overflows when 24 bytes are added to it (this once
+  //    made the reader run off the end of its buffer).
+  {
+    std::fstream f(files[0], std::ios::binary | std::ios::in | std::ios::out);
+    const uint64_t huge = ~uint64_t(0) - 7;
+    f.seekp(8);
+    f.write(reinterpret_cast<const char*>(&huge), 8);
+  }
+  // 2. A changed byte inside a record of the last file (its checksum fails).
+  {
+    std::fstream f(files.back(), std::ios::binary | std::ios::in | std::ios::out);
+    f.seekg(0, std::ios::end);
+    const std::streamoff size = f.tellg();
+    f.seekg(size / 2);
+    char c = 0;
+    f.read(&c, 1);
+    c = static_cast<char>(c ^ 0x5a);
+    f.seekp(size / 2);
+    f.write(&c, 1);
+  }
+  // 3. A foreign file with our magic and a length beyond its end, and one of random bytes.
+  std::ofstream(partial + "/points_99_1", std::ios::binary) << "GMPPOINT\xff\xff\xff\xff\xff\xff\xff\x7f";
+  std::ofstream(partial + "/points_98_1", std::ios::binary) << std::string(1000, '\x42');
+  e = run("-np 2 " + build + " " + input + " -o " + out + " --resume");
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("damaged, truncated or foreign records"), std::string::npos) << e.output;
+  const test::H5Reader a(out), b(db("2eig.h5"));
+  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
   std::remove(out.c_str());
 }
 

@@ -4,6 +4,9 @@
 #include <hdf5.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include <cmath>
 #include <cstdio>
@@ -415,8 +418,16 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
   EXPECT_EQ(gmp_set_inputs(rt, hi + 1e-6, 0, 0, 1), GMP_ERR_RANGE);
   EXPECT_NE(std::string(gmp_error_message(rt)).find("outside"), std::string::npos);
   EXPECT_EQ(gmp_set_inputs(rt, lo - 1e-6, 0, 0, 1), GMP_ERR_RANGE);
+  // A non-finite input is refused with its own name in the message, whichever it is.
   EXPECT_EQ(gmp_set_inputs(rt, std::nan(""), 0, 0, 1), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_set_inputs: theta = nan"), std::string::npos)
+      << gmp_error_message(rt);
   EXPECT_EQ(gmp_set_inputs(rt, 0.2, INFINITY, 0, 1), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("theta_dot = inf"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_EQ(gmp_set_inputs(rt, 0.2, 0, -INFINITY, 1), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("theta_ddot = -inf"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_EQ(gmp_set_inputs(rt, 0.2, 0, 0, std::nan("")), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("load = nan"), std::string::npos) << gmp_error_message(rt);
   EXPECT_EQ(gmp_step(rt), GMP_ERR_STATE);  // the refused inputs were not taken
   gmp_get_state(rt, d1, v1, GMP_MAX_MODES);
   gmp_get_outputs(rt, &w1, 1);
@@ -439,9 +450,69 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
   const HermiteBeam beam(test::case_beam());
   EXPECT_NEAR(q[beam.tip_w_dof()], w1, 1e-12 * std::abs(w1));
   gmp_close(&rt);
+  EXPECT_EQ(rt, nullptr) << "gmp_close(&rt) sets the handle to NULL";
+  gmp_close(&rt);  // a second close does nothing
+  EXPECT_EQ(gmp_step(rt), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_get_outputs(rt, &w1, 1), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_step(nullptr), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_open(nullptr, GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_ERR_ARGUMENT);
   EXPECT_EQ(rt, nullptr);
+}
+
+TEST(RuntimeErrors, TheStateGettersRefuseToAnswerBeforeReset) {
+  char err[256];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  double w = 42.0, d[GMP_MAX_MODES], v[GMP_MAX_MODES];
+  std::vector<double> q(gmp_n_dofs(rt));
+  EXPECT_EQ(gmp_get_outputs(rt, &w, 1), GMP_ERR_STATE);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_reset"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_EQ(w, 42.0) << "nothing written";
+  EXPECT_EQ(gmp_get_state(rt, d, v, GMP_MAX_MODES), GMP_ERR_STATE);
+  EXPECT_EQ(gmp_get_dofs(rt, q.data(), q.size()), GMP_ERR_STATE);
+  EXPECT_TRUE(std::isnan(gmp_time(rt)));
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0, 0.0), GMP_OK);
+  EXPECT_EQ(gmp_get_outputs(rt, &w, 1), GMP_OK);
+  EXPECT_EQ(w, 0.0);
+  gmp_close(&rt);
+}
+
+TEST(RuntimeErrors, AFileLockedByAWriterIsReportedWithHdf5sReason) {
+  // Another process holds a copy open for writing (HDF5 locks the file); the runtime's message
+  // passes on HDF5's reason instead of calling the file damaged.
+  const std::string path = ::testing::TempDir() + "/locked.h5";
+  std::ifstream src(db("few_np1.h5"), std::ios::binary);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << src.rdbuf();
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const char c = f >= 0 ? 'y' : 'n';
+    if (write(ready[1], &c, 1) != 1) _exit(1);
+    pause();  // until killed
+    _exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(read(ready[0], &c, 1), 1);
+  ASSERT_EQ(c, 'y') << "the writer could not open the copy";
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  const gmp_status s = gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err);
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  EXPECT_EQ(s, GMP_ERR_FILE);
+  const std::string m = err;
+  EXPECT_NE(m.find("lock"), std::string::npos) << m;
+  EXPECT_EQ(m.find("damaged"), std::string::npos) << m;
+  std::printf("  %s\n", m.c_str());
+  // The writer was killed with the file open: HDF5 now says so (the file's consistency flags are
+  // set), and after h5clear, as its message suggests, the same file opens.
+  EXPECT_EQ(gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_ERR_FILE);
+  EXPECT_NE(std::string(err).find("h5clear"), std::string::npos) << err;
+  ASSERT_EQ(std::system(("h5clear -s " + path).c_str()), 0);
+  EXPECT_EQ(gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  gmp_close(&rt);
 }
 
 /// Outputs of 200 steps of a database's own scenario (empty if it does not open).
@@ -488,6 +559,8 @@ TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
     gmp_status s;
     const std::vector<double> w = first_steps(path, &input, &s);
     ++tried;
+    // Every HDF5 identifier the loader opened is closed again, on the error paths too.
+    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0) << what << ": HDF5 identifiers left open";
     if (s != GMP_OK) {
       ++refused;
       return;
@@ -544,6 +617,16 @@ TEST(GmpSim, WritesTheSameRowsAsTheLibraryAndReportsItsCost) {
   Exec bad = run("/nonexistent.h5 -o " + out);
   EXPECT_EQ(bad.code, 2) << bad.output;
   EXPECT_NE(bad.output.find("no such file"), std::string::npos) << bad.output;
+  // A damaged root object header: refused, and nothing from HDF5's exit handlers on stderr.
+  {
+    std::ifstream in(db("few_np1.h5"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    bytes[69] = static_cast<char>(bytes[69] ^ 0x5a);
+    std::ofstream(::testing::TempDir() + "/root_damaged.h5", std::ios::binary) << bytes;
+  }
+  bad = run(::testing::TempDir() + "/root_damaged.h5 -o " + out);
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_EQ(bad.output.find("HDF5:"), std::string::npos) << bad.output;
   bad = run(db("2eig.h5") + " -o " + out + " --interp quadratic");
   EXPECT_EQ(bad.code, 2) << bad.output;
   struct stat st {};
