@@ -61,6 +61,7 @@
 #include "builder/petsc_check.hpp"
 #include "builder/point_solver.hpp"
 #include "common/beam_model.hpp"
+#include "common/database_schema.hpp"
 #include "common/error.hpp"
 #include "common/input.hpp"
 #include "common/interpolation.hpp"
@@ -412,6 +413,12 @@ int main(int argc, char** argv) {
         if (k_modes == 0 && static_dofs.empty())
           throw gmp::InputError("no loaded eigenmode lies below eigen_frequency_max = " +
                                 std::to_string(in.reduction.eigen_frequency_max) + " Hz and there are no static modes");
+        if (k_modes + static_cast<int>(static_dofs.size()) > gmp::db::kMaxModes)
+          throw gmp::InputError(opt.input + ": reduction.eigen_frequency_max = " +
+                                std::to_string(in.reduction.eigen_frequency_max) + " Hz keeps " + std::to_string(k_modes) +
+                                " loaded eigenmodes + " + std::to_string(static_dofs.size()) +
+                                " static modes: a database holds at most " + std::to_string(gmp::db::kMaxModes) +
+                                " modes; lower the threshold");
         if (rank == 0) std::fprintf(stderr, "  threshold rule: %d loaded eigenmode(s)\n", k_modes);
       }
       const int nd = k_modes + static_cast<int>(static_dofs.size());

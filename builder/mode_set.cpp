@@ -193,9 +193,17 @@ ModeSet build_mode_set(const HermiteBeam& beam, double theta, const RawModes& ra
     const double c22 = loaded_mass(beam, theta, phi.col(j), phi.col(j));
     const double c12 = loaded_mass(beam, theta, phi.col(i), phi.col(j));
     const double d = c11 - c22;
+    // Only a pair whose loaded-part mass separates under rotation is a veering pair of the two
+    // sides: the eigenvalues of the 2 × 2 C differ by `separation`. Two neighbours that live on
+    // the same side (common among high modes, whose spacing falls below cluster_gap) have C
+    // eigenvalues both near 1 or both near 0; their plain eigenvectors are well defined (the
+    // frequencies differ by several per cent) and no rotation could make one of them loaded.
+    const double separation = std::sqrt(d * d + 4 * c12 * c12);
+    const bool degenerate = hz(j) < (1.0 + 1e-9) * hz(i);
+    if (!degenerate && separation < sel.min_separation) continue;
     Pair pr;
     pr.beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c12 / d) : (c12 >= 0 ? M_PI / 4 : -M_PI / 4);
-    pr.degenerate = hz(j) < (1.0 + 1e-9) * hz(i);
+    pr.degenerate = degenerate;
     pr.weight = pr.degenerate ? 1.0
                               : smoothstep((std::abs(pr.beta_star) - sel.blend_lo) / (sel.blend_hi - sel.blend_lo));
     if (pr.weight == 0.0) continue;  // nearly pure: the plain eigenvectors are kept

@@ -9,7 +9,8 @@
 // form a cluster. Where the loaded and unloaded parts are weakly coupled their modes veer: a
 // plain eigenvector of such a pair is a mixture of both sides. Inside a cluster the pair is
 // rotated by the angle β* that separates the sides best (it diagonalizes the loaded-part mass
-// C = Φᵀ M_L Φ), blended smoothly from no rotation (|β*| ≤ blend_lo) to full rotation
+// C = Φᵀ M_L Φ; a pair whose C eigenvalues differ by less than min_separation lives on one side
+// and is left as it is), blended smoothly from no rotation (|β*| ≤ blend_lo) to full rotation
 // (|β*| ≥ blend_hi), so Ψ stays continuous in θ and nearly pure pairs stay plain eigenmodes.
 // An exactly degenerate pair (θ = L/2 on a node) is always rotated fully, which makes the result
 // independent of the arbitrary mixture the eigensolver returns. Clusters of three or more
@@ -48,6 +49,7 @@ struct ModeSelection {
   std::vector<int> static_dofs;    ///< DOFs of the static constraint modes
   double cluster_gap = 0.15;       ///< relative frequency gap that makes a pair a cluster
   double blend_lo = 0.05, blend_hi = 0.12;  ///< rotation angles [rad] of the blend
+  double min_separation = 0.5;     ///< C's eigenvalues of a veering pair differ by at least this
 };
 
 struct ModeSet {

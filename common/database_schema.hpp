@@ -33,6 +33,10 @@ namespace gmp::db {
 
 inline constexpr const char* kFormat = "gmp-database";
 inline constexpr int kVersion = 1;
+/// Most modes (nδ) a database may hold: the runtime's fixed-capacity step is sized for it
+/// (GMP_MAX_MODES in gmp_runtime.h, checked equal at compile time), and the input is refused
+/// beyond it.
+inline constexpr int kMaxModes = 16;
 
 // Root attributes.
 inline constexpr const char* kAttrFormat = "format";

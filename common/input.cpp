@@ -8,6 +8,7 @@
 
 #include <toml.hpp>
 
+#include "common/database_schema.hpp"
 #include "common/error.hpp"
 
 namespace gmp {
@@ -112,6 +113,10 @@ class TableReader {
   }
 };
 
+// Upper bounds that keep sizes in int and memory finite; every message states them.
+constexpr long kMaxElements = 10000000;
+constexpr long kMaxGridPoints = 100000000;
+
 std::string fmt(double x) {
   std::ostringstream os;
   os.precision(10);
@@ -211,7 +216,8 @@ Input parse_input(const std::string& text, const std::string& name) {
     b.length = t.real("length");
     t.require(b.length > 0, "length", "must be > 0 m, got " + fmt(b.length));
     const long ne = t.integer("elements");
-    t.require(ne >= 1 && ne <= 10000000, "elements", "must be an integer >= 1, got " + std::to_string(ne));
+    t.require(ne >= 1 && ne <= kMaxElements, "elements",
+              "must be an integer in [1, " + std::to_string(kMaxElements) + "], got " + std::to_string(ne));
     b.elements = static_cast<int>(ne);
     for (auto [key, ptr, unit] : {std::tuple{"area", &b.area, "m^2"},
                                   std::tuple{"inertia", &b.inertia, "m^4"},
@@ -270,7 +276,9 @@ Input parse_input(const std::string& text, const std::string& name) {
       t.fail("eigen_frequency_max", "give either eigenmodes or eigen_frequency_max, not both");
     if (by_count) {
       const long k = t.integer("eigenmodes");
-      t.require(k >= 0 && k <= 100000, "eigenmodes", "must be an integer >= 0, got " + std::to_string(k));
+      t.require(k >= 0 && k <= db::kMaxModes, "eigenmodes",
+                "must be an integer in [0, " + std::to_string(db::kMaxModes) + "] (a database holds at most " +
+                    std::to_string(db::kMaxModes) + " modes), got " + std::to_string(k));
       r.eigenmodes = static_cast<int>(k);
     } else if (by_freq) {
       r.eigen_frequency_max = t.real("eigen_frequency_max");
@@ -290,8 +298,13 @@ Input parse_input(const std::string& text, const std::string& name) {
     }
     t.require(r.eigenmodes != 0 || !r.static_modes.empty(), "static_modes",
               "the mode set is empty: eigenmodes = 0 and no static modes");
+    if (r.eigenmodes > 0)
+      t.require(r.eigenmodes + static_cast<long>(r.static_modes.size()) <= db::kMaxModes, "static_modes",
+                std::to_string(r.eigenmodes) + " eigenmodes + " + std::to_string(r.static_modes.size()) +
+                    " static modes: a database holds at most " + std::to_string(db::kMaxModes) + " modes");
     const long n = t.integer("grid_points");
-    t.require(n >= 2 && n <= 100000000, "grid_points", "must be an integer >= 2, got " + std::to_string(n));
+    t.require(n >= 2 && n <= kMaxGridPoints, "grid_points",
+              "must be an integer in [2, " + std::to_string(kMaxGridPoints) + "], got " + std::to_string(n));
     r.grid_points = static_cast<int>(n);
   }
   // [integrator]

@@ -8,7 +8,10 @@
 #include <memory>
 #include <new>
 
+#include "common/database_schema.hpp"
 #include "runtime/simulator.hpp"
+
+static_assert(GMP_MAX_MODES == gmp::db::kMaxModes, "gmp_runtime.h and the database schema disagree on the mode limit");
 
 struct gmp_runtime {
   static constexpr unsigned long kAlive = 0x676d7052554e4e47UL;  // "GMPRUNNG"

@@ -7,7 +7,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # Under the sanitizer build (jobs/test_sanitizers.sh) Open MPI's allocations at exit read as leaks.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
 mkdir -p "$out"
-rm -f "$out"/*.h5
+rm -rf "$out"/*.h5 "$out"/*.h5.partial
 run() { local np=$1; shift; mpirun --oversubscribe --bind-to none -np "$np" "$bin/gmp-build" "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }
 
 # The paper's mode sets on the default grid.
@@ -56,4 +56,9 @@ run 2 "$out/threshold.toml" -o "$out/threshold.h5"
 sed -e 's/^theta_min = 0.15 /theta_min = 0.22 /' -e 's/^theta_max = 0.25 /theta_max = 0.31 /' \
     -e 's/^mean = 0.20 /mean = 0.265/' "$src/inputs/slider_beam_2eig.toml" > "$out/half.toml"
 run 2 "$out/half.toml" -o "$out/half.h5"
+# The most modes a database holds (16), at 300 elements: high modes of the two sides lie closer
+# than the veering gap without mixing (this once stopped the build with "does not separate").
+sed -e 's/^elements = 30$/elements = 300/' -e 's/^eigenmodes = 2 .*/eigenmodes = 16/' \
+    "$src/inputs/slider_beam_2eig.toml" > "$out/many_modes.toml"
+run 2 "$out/many_modes.toml" -o "$out/many_modes.h5" --grid-points 11
 echo "databases in $out"

@@ -184,6 +184,43 @@ TEST(Builder, ReducedFrequenciesAreTheFullModelsLoadedPartFrequencies) {
   EXPECT_EQ(nodes, 2) << "0.159 and 0.212 are nodes of the default grid";
 }
 
+TEST(Builder, SixteenModesAtThreeHundredElementsAreTheFullModelsLoadedPartModes) {
+  // Each plain (unrotated) selected mode is one of the 16 lowest loaded-part eigenmodes of a
+  // dense solve at its θ: its Rayleigh quotient is that mode's frequency. Rotated modes (veering
+  // pairs, a few per point among 16) are mixtures and are checked by their loaded fraction only.
+  const test::H5Reader r(db("many_modes.h5"));
+  const HermiteBeam beam(test::case_beam(300));
+  const test::Array theta = r.read(db::kTheta), M = r.read(db::kMass), K = r.read(db::kStiffness),
+                    rot = r.read(db::kRotation), frac = r.read(db::kLoadedFraction);
+  ASSERT_EQ(M.dims[1], 16u);
+  int plain = 0;
+  for (int p = 0; p < theta.points(); ++p) {
+    EXPECT_GT(frac.at(p).minCoeff(), 0.5) << "theta " << theta.data[p];
+    EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(M.at(p)).info(), Eigen::Success) << "theta " << theta.data[p];
+    if (p % 5) continue;  // dense solves at three points
+    // The dense solve's eigenvalues carry round-off of order ε λmax (1e-6 relative at 113 Hz with
+    // 602 DOFs); the Rayleigh quotients of its eigenvectors, second order in their error, do not.
+    const test::DenseModes dm = test::clamped_modes(beam, theta.data[p]);
+    std::vector<double> full;
+    for (int i = 0; i < dm.hz.size() && full.size() < 17; ++i) {
+      const Eigen::VectorXd x = dm.shapes.col(i);
+      const auto [u, l] = beam.kinetic_energy_split(x, theta.data[p]);
+      if (l > u) full.push_back(std::sqrt(x.dot(beam.stiffness() * x) / x.dot(beam.mass() * x)) / (2 * M_PI));
+    }
+    ASSERT_EQ(full.size(), 17u);
+    const Eigen::MatrixXd Kp = K.at(p), Mp = M.at(p);
+    for (int j = 0; j < 16; ++j) {
+      if (rot.at(p)(j) != 0.0) continue;
+      const double hz = std::sqrt(Kp(j, j) / Mp(j, j)) / (2 * M_PI);
+      double nearest = 1e300;
+      for (int i = 0; i < 17; ++i) nearest = std::min(nearest, std::abs(full[i] - hz) / full[i]);
+      EXPECT_LT(nearest, 1e-8) << "theta " << theta.data[p] << " mode " << j << " at " << hz << " Hz";
+      ++plain;
+    }
+  }
+  EXPECT_GE(plain, 40) << "most of the 3 x 16 modes are plain eigenmodes";
+}
+
 void expect_loaded_modes(const std::string& name, int eigenmodes) {
   const test::H5Reader r(db(name));
   const HermiteBeam beam(test::case_beam());

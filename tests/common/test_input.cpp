@@ -62,6 +62,29 @@ TEST(Input, IntegersAreAcceptedForRealKeysAndAThresholdForEigenmodes) {
   EXPECT_EQ(in.reduction.eigen_frequency_max, 2000.0);
 }
 
+/// The message of parsing the default input with `find` replaced by `replace`.
+std::string refusal(const std::string& find, const std::string& replace) {
+  std::string t = slurp(kDefault);
+  t.replace(t.find(find), find.size(), replace);
+  try {
+    parse_input(t, "x.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(Input, MessagesStateTheAcceptedRange) {
+  // The database's mode limit (the runtime's GMP_MAX_MODES) is checked where the input is read.
+  EXPECT_NE(refusal("eigenmodes = 1", "eigenmodes = 17").find("[0, 16]"), std::string::npos);
+  EXPECT_NE(refusal("eigenmodes = 1", "eigenmodes = 16").find("at most 16 modes"), std::string::npos);
+  EXPECT_NE(refusal("elements = 30", "elements = 20000000").find("[1, 10000000]"), std::string::npos);
+  EXPECT_NE(refusal("elements = 30", "elements = 0").find("[1, 10000000]"), std::string::npos);
+  EXPECT_NE(refusal("grid_points = 101", "grid_points = 1").find("[2, 100000000]"), std::string::npos);
+  // 15 eigenmodes and the static mode make 16: accepted.
+  EXPECT_EQ(refusal("eigenmodes = 1", "eigenmodes = 15"), "accepted");
+}
+
 using test::BadCase;
 using test::kBad;
 
