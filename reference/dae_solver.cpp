@@ -1,5 +1,8 @@
 #include "reference/dae_solver.hpp"
 
+#include <algorithm>
+#include <limits>
+
 #include <cmath>
 #include <vector>
 
@@ -73,17 +76,25 @@ int GeneralizedAlphaDae::step(DaeState& s) {
   Eigen::VectorXd lambda = s.lambda;
 
   rhs_.resize(n + m);
+  double previous_res = std::numeric_limits<double>::infinity(), before_previous_res = previous_res;
   for (int it = 0;; ++it) {
     model_.residual(t1, q, v, qdd, r_);
     model_.constraints(t1, q, phi_);
     model_.constraint_jacobian(t1, q, B_);
-    r_ += B_.transpose() * lambda;
+    force_ = B_.transpose() * lambda;
+    r_ += force_;
+    const double F = model_.force_scale(t1, q, v, qdd) + force_.lpNorm<Eigen::Infinity>();
+    const double tol = opt_.tol_residual + opt_.rel_residual * F;
     const double res = r_.lpNorm<Eigen::Infinity>(), con = phi_.lpNorm<Eigen::Infinity>();
     GMP_VERIFY(std::isfinite(res) && std::isfinite(con),
                "Newton diverged at t = " << t1 << " (non-finite residual)");
-    if (res < opt_.tol_residual && con < opt_.tol_constraint) {
+    // Stagnation at round-off: close to the tolerance, and no longer falling.
+    const bool stagnated = it >= 2 && res < 100 * tol && res >= 0.5 * before_previous_res;
+    if ((res < tol || stagnated) && con < opt_.tol_constraint) {
+      if (res >= tol) ++stagnated_;
       last_residual_ = res;
       last_constraint_ = con;
+      last_tolerance_ = tol;
       s.a = ((1.0 - c_.alpha_f) * qdd + c_.alpha_f * s.qdd - c_.alpha_m * s.a) / (1.0 - c_.alpha_m);
       s.t = t1;
       s.q = std::move(q);
@@ -94,8 +105,10 @@ int GeneralizedAlphaDae::step(DaeState& s) {
     }
     GMP_VERIFY(it < opt_.max_iterations,
                "Newton did not converge at t = " << t1 << " s within " << opt_.max_iterations
-                                                 << " iterations: |residual| = " << res
-                                                 << ", |constraints| = " << con);
+                                                 << " iterations: |residual| = " << res << " (tolerance " << tol
+                                                 << "), |constraints| = " << con);
+    before_previous_res = previous_res;
+    previous_res = res;
     model_.iteration_matrix(t1, q, v, qdd, beta_p_, gamma_p_, S_);
     model_.add_constraint_hessian(t1, q, lambda, S_);
     assemble_saddle(S_, 1.0 / beta_p_);

@@ -4,7 +4,13 @@
 //
 // Each step solves the equations at t_{n+1} by Newton iterations on (q_{n+1}, λ_{n+1}), with the
 // generalized-α recurrences (common/generalized_alpha.hpp) linking q̇ and q̈ to q, until
-// ‖r + Φ,qᵀλ‖∞ < tol_residual and ‖Φ‖∞ < tol_constraint (paper Eqs. 25–26). The iteration matrix
+// ‖r + Φ,qᵀλ‖∞ < tol_residual + rel_residual F and ‖Φ‖∞ < tol_constraint (paper Eqs. 25–26).
+// F (the model's force_scale plus ‖Φ,qᵀλ‖∞) is the size of the terms the residual sums before they
+// cancel, e.g. ‖ |M||q̈| + |K||q| + |g| ‖∞: the residual's round-off floor is a few ε F, and F
+// grows with the mesh (stiffness ∝ 1/le³), so an absolute tolerance alone is out of reach for
+// fine meshes (the floor is 1.4e-8 N at 60 002 DOFs). Newton also accepts a step that has
+// stagnated at round-off: the constraints hold, the residual is within 100 times the tolerance
+// and did not fall by half in the last two iterations. The iteration matrix
 // is rebuilt and refactorized at every iteration (full Newton), so nonlinear models converge
 // quadratically and a linear model converges in one iteration.
 //
@@ -45,6 +51,12 @@ class DaeModel {
   /// Adds ∂(Φ,qᵀλ)/∂q to S, for constraints nonlinear in q. The default adds nothing (Φ linear in q).
   virtual void add_constraint_hessian(double /*t*/, const Vector& /*q*/, const Vector& /*lambda*/,
                                       Sparse& /*S*/) const {}
+  /// The size of the terms of r before they cancel, ‖ |M||q̈| + |∂V/∂q| + |g| ‖∞ or a bound of it
+  /// (N), which sets the round-off floor of the residual. The default, 0, leaves only the absolute
+  /// tolerance and the constraint forces.
+  virtual double force_scale(double /*t*/, const Vector& /*q*/, const Vector& /*v*/, const Vector& /*a*/) const {
+    return 0.0;
+  }
   /// The part of d²Φ/dt² that does not multiply q̈: d²Φ/dt² = Φ,q q̈ + c(q, q̇, t).
   virtual void constraint_acceleration_terms(double t, const Vector& q, const Vector& v,
                                              Vector& c) const = 0;
@@ -57,7 +69,8 @@ struct DaeState {
 };
 
 struct NewtonOptions {
-  double tol_residual = 1e-8;     ///< on ‖r + Φ,qᵀλ‖∞ (N, N·m)
+  double tol_residual = 1e-8;     ///< absolute part of the tolerance on ‖r + Φ,qᵀλ‖∞ (N, N·m)
+  double rel_residual = 1e-13;    ///< relative part, times F (about 450 ε: sums of many terms)
   double tol_constraint = 1e-10;  ///< on ‖Φ‖∞ (m, rad)
   int max_iterations = 25;
 };
@@ -78,6 +91,10 @@ class GeneralizedAlphaDae {
 
   /// Norms at the converged end of the last step.
   double last_residual_norm() const { return last_residual_; }
+  /// The residual tolerance of the last step (tol_residual + rel_residual F).
+  double last_tolerance() const { return last_tolerance_; }
+  /// Steps so far that ended by stagnation at round-off rather than below the tolerance.
+  long stagnated_steps() const { return stagnated_; }
   double last_constraint_norm() const { return last_constraint_; }
   double step_size() const { return h_; }
 
@@ -86,9 +103,10 @@ class GeneralizedAlphaDae {
   GeneralizedAlpha c_;
   double h_, beta_p_, gamma_p_;
   NewtonOptions opt_;
-  double last_residual_ = 0.0, last_constraint_ = 0.0;
+  double last_residual_ = 0.0, last_constraint_ = 0.0, last_tolerance_ = 0.0;
+  long stagnated_ = 0;
   // Work space, reused from step to step.
-  Eigen::VectorXd r_, phi_, rhs_, dx_;
+  Eigen::VectorXd r_, phi_, rhs_, dx_, force_;
   Eigen::SparseMatrix<double> S_, B_, A_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
 

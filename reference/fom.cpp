@@ -30,6 +30,7 @@ FomSummary simulate_fom(const Input& in, double t_end,
     bar.update(k);
   }
   sum.seconds = bar.seconds();
+  sum.stagnated = solver.stagnated_steps();
   return sum;
 }
 

@@ -14,6 +14,7 @@ struct FomSummary {
   long steps = 0;           ///< time steps taken
   long newton = 0;          ///< Newton iterations (linear solves) in all
   double max_phi = 0.0;     ///< max over the steps of ‖Φ‖∞ at convergence
+  long stagnated = 0;       ///< steps accepted at the residual's round-off floor, above the tolerance
   double seconds = 0.0;     ///< wall time
 };
 

@@ -70,8 +70,8 @@ int main(int argc, char** argv) {
     // 4. Summary.
     std::fprintf(stderr,
                  "gmp-fom: wrote %s\n  steps %ld, Newton iterations %ld, wall time %.3f s, "
-                 "max |Phi| %.3e\n",
-                 output_path.c_str(), sum.steps, sum.newton, sum.seconds, sum.max_phi);
+                 "max |Phi| %.3e, steps stopped at round-off %ld\n",
+                 output_path.c_str(), sum.steps, sum.newton, sum.seconds, sum.max_phi, sum.stagnated);
     return 0;
   } catch (const gmp::InputError& e) {
     std::cerr << "gmp-fom: error: " << e.what() << "\n";

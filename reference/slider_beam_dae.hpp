@@ -14,7 +14,8 @@ class SliderBeamDae : public DaeModel {
  public:
   /// Does not take ownership of the beam, which must outlive the model.
   SliderBeamDae(const HermiteBeam& beam, const HarmonicMotion& motion, const SmoothedStepLoad& load)
-      : beam_(beam), motion_(motion), load_(load), f_tip_(beam.tip_load()) {}
+      : beam_(beam), motion_(motion), load_(load), f_tip_(beam.tip_load()), abs_mass_(beam.mass().cwiseAbs()),
+        abs_stiffness_(beam.stiffness().cwiseAbs()) {}
 
   int n_dof() const override { return beam_.n_dof(); }
   int n_constraints() const override { return 2; }
@@ -27,6 +28,11 @@ class SliderBeamDae : public DaeModel {
     S = beta_p * beam_.mass() + beam_.stiffness();
   }
   void mass(double, const Vector&, Sparse& M) const override { M = beam_.mass(); }
+  double force_scale(double t, const Vector& q, const Vector&, const Vector& a) const override {
+    const Vector terms =
+        abs_mass_ * a.cwiseAbs() + abs_stiffness_ * q.cwiseAbs() + std::abs(load_(t)) * f_tip_.cwiseAbs();
+    return terms.lpNorm<Eigen::Infinity>();
+  }
   void constraints(double t, const Vector& q, Vector& phi) const override {
     const SliderRows s = beam_.slider_rows(motion_.theta(t));
     phi = s.B * q.segment<4>(s.first_dof);
@@ -48,6 +54,7 @@ class SliderBeamDae : public DaeModel {
   HarmonicMotion motion_;
   SmoothedStepLoad load_;
   Eigen::VectorXd f_tip_;
+  Sparse abs_mass_, abs_stiffness_;  ///< |M|, |K| for force_scale
 };
 
 }  // namespace gmp

@@ -43,6 +43,40 @@ TEST(Fom, DefaultCaseKeepsConstraintsAndFollowsTheQuasiStaticDeflection) {
   EXPECT_GE(sum.newton, sum.steps);
 }
 
+TEST(Fom, ThirtyThousandElementsConvergeAndTheResponseConvergesUnderRefinement) {
+  // 60 002 DOFs: the residual's round-off floor (1.4e-8 N) lies above the absolute tolerance of
+  // 1e-8 N, which once stopped the run at t = 0.54 ms. The tolerance now scales with the force
+  // terms: the linear model takes one solve per step at every mesh, and the tip response to 1 ms
+  // of the 30 000-element model stays with the 3000-element one (the transient's high-frequency
+  // content differs between meshes at the level of 3e-3 of its maximum).
+  Input in = read_input(kInput);
+  const double t_end = 1e-3;
+  std::vector<std::vector<double>> w;
+  for (int elements : {300, 3000, 30000}) {
+    in.beam.elements = elements;
+    w.emplace_back();
+    FomSummary sum;
+    ASSERT_NO_THROW(sum = simulate_fom(in, t_end, [&](const DaeState& s, int tip) { w.back().push_back(s.q(tip)); }))
+        << elements << " elements";
+    EXPECT_EQ(sum.steps, 50);
+    EXPECT_LT(sum.max_phi, 1e-10);
+    EXPECT_LE(sum.newton, sum.steps) << "a linear model needs one solve per step";
+    std::printf("  %d elements: %ld Newton iterations, %ld steps stopped at round-off\n", elements, sum.newton,
+                sum.stagnated);
+  }
+  auto difference = [&](int a, int b) {
+    double d = 0, size = 0;
+    for (size_t k = 0; k < w[a].size(); ++k) {
+      d = std::max(d, std::abs(w[a][k] - w[b][k]));
+      size = std::max(size, std::abs(w[b][k]));
+    }
+    return d / size;
+  };
+  const double coarse = difference(0, 2), middle = difference(1, 2);
+  std::printf("  max tip difference to 30000 elements: 300 %.3e, 3000 %.3e\n", coarse, middle);
+  EXPECT_LT(middle, 1e-2);
+}
+
 using test::exists;
 test::Exec run(const std::string& args) { return test::run_command(kFom + " " + args); }
 
