@@ -3,8 +3,11 @@
 # The folders are the layers of the pipeline; a lower layer never includes an upper one:
 #   common/     the FE model, the input schema and parser, the integrator coefficients (no MPI)
 #   reference/  gmp-fom, the full-order DAE reference solver (common + Eigen)
-#   builder/    gmp-build, the MPI/PETSc/SLEPc database builder          (later issue)
-#   runtime/    libgmp_runtime and gmp-sim, Eigen and serial HDF5 only   (later issue)
+#   builder/    gmp-build, the MPI/PETSc/SLEPc database builder (GMP_BUILD_BUILDER)
+#   runtime/    libgmp_runtime and gmp-sim, Eigen and serial HDF5 only
+#   bench/      gmp-bench, Google Benchmark (GMP_BUILD_BENCH)
+# A simulator vendor builds the runtime alone, without MPI, PETSc or Google Benchmark:
+#   cmake -S . -B build -DGMP_BUILD_BUILDER=OFF -DGMP_BUILD_BENCH=OFF -DGMP_BUILD_TESTS=OFF
 cmake_minimum_required(VERSION 3.25)
 project(gmp VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -18,8 +21,16 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Installed executables find the installed libraries next to them (no LD_LIBRARY_PATH).
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-option(GMP_BUILD_TESTS "Build the test suite" ON)
+option(GMP_BUILD_TESTS "Build the test suite (the tests that need databases need the builder)" ON)
+option(GMP_BUILD_BUILDER "Build gmp-build (needs MPI, PETSc, SLEPc and parallel HDF5)" ON)
+option(GMP_BUILD_BENCH "Build gmp-bench (needs Google Benchmark)" ON)
+# pkg-config names of the two HDF5 flavours: Debian's by default; Spack and conda ship hdf5.pc.
+set(GMP_HDF5_SERIAL_PC "hdf5-serial" CACHE STRING "pkg-config module of the serial HDF5 (runtime)")
+set(GMP_HDF5_PARALLEL_PC "hdf5-openmpi" CACHE STRING "pkg-config module of the parallel HDF5 (builder)")
 option(GMP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GMP_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
 if(GMP_SANITIZE)
@@ -40,9 +51,13 @@ endif()
 
 add_subdirectory(common)
 add_subdirectory(reference)
-add_subdirectory(builder)
+if(GMP_BUILD_BUILDER)
+  add_subdirectory(builder)
+endif()
 add_subdirectory(runtime)
-add_subdirectory(bench)
+if(GMP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(GMP_BUILD_TESTS)
   enable_testing()

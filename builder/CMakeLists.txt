@@ -1,9 +1,9 @@
-# The database builder: MPI, PETSc, SLEPc and parallel HDF5 (Debian's hdf5-openmpi).
+# The database builder: MPI, PETSc, SLEPc and parallel HDF5 (pkg-config ${GMP_HDF5_PARALLEL_PC}).
 find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc>=3.18)
 pkg_check_modules(SLEPC REQUIRED IMPORTED_TARGET SLEPc>=3.18)
-pkg_check_modules(HDF5_MPI REQUIRED IMPORTED_TARGET hdf5-openmpi)
+pkg_check_modules(HDF5_MPI REQUIRED IMPORTED_TARGET ${GMP_HDF5_PARALLEL_PC})
 
 add_library(gmp_builder STATIC mode_set.cpp point_solver.cpp database_writer.cpp checkpoint.cpp)
 target_link_libraries(gmp_builder PUBLIC gmp_common PkgConfig::SLEPC PkgConfig::PETSC
@@ -11,3 +11,4 @@ target_link_libraries(gmp_builder PUBLIC gmp_common PkgConfig::SLEPC PkgConfig::
 
 add_executable(gmp-build gmp_build.cpp)
 target_link_libraries(gmp-build PRIVATE gmp_builder CLI11::CLI11)
+install(TARGETS gmp-build RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,5 +1,10 @@
 # gmp_common: what the builder, the runtime and the reference solver must agree on.
-# No MPI, no PETSc: Eigen and toml11 (header-only) only.
-add_library(gmp_common STATIC beam_model.cpp input.cpp output_file.cpp)
+# No MPI, no PETSc: Eigen and toml11 (header-only) only; hdf5_handle.hpp is header-only and
+# compiles against whichever HDF5 its user links. The objects also go into the runtime's libraries,
+# so that an installed runtime needs no gmp_common and no Eigen.
+add_library(gmp_common_objects OBJECT beam_model.cpp input.cpp output_file.cpp)
+target_include_directories(gmp_common_objects PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(gmp_common_objects PUBLIC Eigen3::Eigen PRIVATE toml11::toml11)
+add_library(gmp_common STATIC $<TARGET_OBJECTS:gmp_common_objects>)
 target_include_directories(gmp_common PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(gmp_common PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:toml11::toml11>)
+target_link_libraries(gmp_common PUBLIC Eigen3::Eigen)

@@ -4,3 +4,4 @@ target_link_libraries(gmp_reference PUBLIC gmp_common)
 
 add_executable(gmp-fom gmp_fom.cpp)
 target_link_libraries(gmp-fom PRIVATE gmp_reference CLI11::CLI11)
+install(TARGETS gmp-fom RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

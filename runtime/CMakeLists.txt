@@ -1,26 +1,28 @@
-# libgmp_runtime: the reduced simulator that simulators link. Eigen and serial HDF5 only
-# (pkg-config hdf5-serial); toml11 is header-only and reaches it through gmp_common.
+# libgmp_runtime: the reduced simulator that simulators link. Eigen (header-only, private) and
+# serial HDF5 (pkg-config ${GMP_HDF5_SERIAL_PC}) only; gmp_common's objects are compiled in.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
+pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
 
 set(GMP_RUNTIME_SOURCES database.cpp simulator.cpp gmp_runtime.cpp)
 
-# Shared and static libraries from the same objects.
+# Shared and static libraries from the same objects (the runtime's and gmp_common's).
 add_library(gmp_runtime_objects OBJECT ${GMP_RUNTIME_SOURCES})
 target_include_directories(gmp_runtime_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(gmp_runtime_objects PUBLIC gmp_common PkgConfig::HDF5_SERIAL Eigen3::Eigen)
 set_target_properties(gmp_runtime_objects PROPERTIES C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)
+set(GMP_RUNTIME_OBJECTS $<TARGET_OBJECTS:gmp_runtime_objects> $<TARGET_OBJECTS:gmp_common_objects>)
 
-add_library(gmp_runtime SHARED $<TARGET_OBJECTS:gmp_runtime_objects>)
-add_library(gmp_runtime_static STATIC $<TARGET_OBJECTS:gmp_runtime_objects>)
+add_library(gmp_runtime SHARED ${GMP_RUNTIME_OBJECTS})
+add_library(gmp_runtime_static STATIC ${GMP_RUNTIME_OBJECTS})
 foreach(t gmp_runtime gmp_runtime_static)
   target_include_directories(${t} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                         $<INSTALL_INTERFACE:include>)
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
-target_link_libraries(gmp_runtime PRIVATE gmp_common PkgConfig::HDF5_SERIAL)
-target_link_libraries(gmp_runtime_static PUBLIC gmp_common $<BUILD_INTERFACE:PkgConfig::HDF5_SERIAL>
-                                                $<INSTALL_INTERFACE:hdf5_serial>)
+target_link_libraries(gmp_runtime PRIVATE PkgConfig::HDF5_SERIAL)
+# A static archive of C++ objects: its users link HDF5, the C++ library and libm, also from C.
+target_link_libraries(gmp_runtime_static INTERFACE $<BUILD_INTERFACE:PkgConfig::HDF5_SERIAL>
+                      $<INSTALL_INTERFACE:gmp::hdf5_serial> stdc++ m)
 target_link_options(gmp_runtime PRIVATE -Wl,--exclude-libs,ALL)  # export the C API only
 set_target_properties(gmp_runtime PROPERTIES OUTPUT_NAME gmp_runtime VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME runtime)
@@ -39,23 +41,22 @@ add_executable(gmp-sim gmp_sim.cpp)
 target_link_libraries(gmp-sim PRIVATE gmp_runtime gmp_common CLI11::CLI11 PkgConfig::HDF5_SERIAL)
 target_include_directories(gmp-sim PRIVATE ${PROJECT_SOURCE_DIR})
 
-# Installation: headers, libraries, a CMake package (find_package(gmp_runtime) -> gmp::runtime)
-# and a pkg-config file.
-include(GNUInstallDirs)
+# Installation: the header, both libraries, gmp-sim, a CMake package (find_package(gmp_runtime)
+# -> gmp::runtime, and gmp::runtime_static where HDF5 is found) and a pkg-config file.
 include(CMakePackageConfigHelpers)
+set(GMP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gmp_runtime)
 install(FILES include/gmp_runtime.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS gmp_runtime gmp_runtime_static EXPORT gmp_runtimeTargets
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS gmp_common EXPORT gmp_runtimeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS gmp_runtime EXPORT gmp_runtimeTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS gmp_runtime_static EXPORT gmp_runtimeStaticTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS gmp-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(EXPORT gmp_runtimeTargets NAMESPACE gmp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gmp_runtime)
+install(EXPORT gmp_runtimeTargets NAMESPACE gmp:: DESTINATION ${GMP_CMAKE_DIR})
+install(EXPORT gmp_runtimeStaticTargets NAMESPACE gmp:: DESTINATION ${GMP_CMAKE_DIR})
 configure_package_config_file(gmp_runtimeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfig.cmake
-                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gmp_runtime)
+                              INSTALL_DESTINATION ${GMP_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfigVersion.cmake
                                  COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfig.cmake
-              ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gmp_runtime)
+              ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfigVersion.cmake DESTINATION ${GMP_CMAKE_DIR})
 configure_file(gmp_runtime.pc.in ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtime.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtime.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

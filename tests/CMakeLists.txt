@@ -2,7 +2,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# gmp_add_test(NAME SOURCES... LIBS ...): one GoogleTest binary, its tests registered with ctest.
+# Labels: "unit" needs no MPI and no database (ctest -L unit runs in seconds); "mpi" runs
+# gmp-build under mpiexec or reads the databases that the MPI fixture builds.
+
+# gmp_add_test(NAME SOURCES... LIBS ...): one GoogleTest binary of unit tests, registered with ctest.
 function(gmp_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -10,35 +13,57 @@ function(gmp_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     GMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS unit)
 endfunction()
 
 gmp_add_test(test_common
-  SOURCES common/test_beam_model.cpp common/test_input.cpp
+  SOURCES common/test_beam_model.cpp common/test_input.cpp common/test_interpolation.cpp
   LIBS gmp_common)
 gmp_add_test(test_reference
   SOURCES reference/test_generalized_alpha.cpp reference/test_fom.cpp
   LIBS gmp_reference)
 add_dependencies(test_reference gmp-fom)
 
-# The builder's tests read databases that a ctest fixture builds once with mpirun.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
+pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
+
+# The runtime and gmp-sim depend on Eigen and serial HDF5 only.
+add_test(NAME runtime_links_no_mpi
+         COMMAND sh -c "! ldd $<TARGET_FILE:gmp_runtime> $<TARGET_FILE:gmp-sim> | grep -E 'libmpi|petsc|slepc'")
+set_tests_properties(runtime_links_no_mpi PROPERTIES LABELS unit)
+
+if(NOT GMP_BUILD_BUILDER)
+  return()  # everything below reads databases that gmp-build makes
+endif()
+
+# The builder's tests read databases that a ctest fixture builds once with mpiexec. The launcher
+# comes from FindMPI; Open MPI also needs --oversubscribe to run 3 ranks on 2 cores.
+find_package(MPI REQUIRED COMPONENTS C)
+set(gmp_oversubscribe "")
+execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE gmp_mpiexec_version ERROR_QUIET)
+if(gmp_mpiexec_version MATCHES "Open MPI|OpenRTE")
+  set(gmp_oversubscribe "--oversubscribe --bind-to none")
+endif()
+set(GMP_MPIEXEC_EXTRA_FLAGS "${gmp_oversubscribe}" CACHE STRING "the tests' mpiexec flags after MPIEXEC_PREFLAGS")
+list(JOIN MPIEXEC_PREFLAGS " " GMP_MPIEXEC_PREFLAGS_TEXT)
+set(GMP_MPIEXEC_COMMAND "${MPIEXEC_EXECUTABLE} ${GMP_MPIEXEC_PREFLAGS_TEXT} ${GMP_MPIEXEC_EXTRA_FLAGS} ${MPIEXEC_NUMPROC_FLAG}")
+message(STATUS "gmp tests launch MPI jobs with: ${GMP_MPIEXEC_COMMAND} N ...")
 set(GMP_DB_DIR ${CMAKE_BINARY_DIR}/tests/db)
-set(GMP_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+set(GMP_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;GMP_MPIEXEC=${GMP_MPIEXEC_COMMAND}")
 add_test(NAME builder_databases
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/builder/make_databases.sh ${GMP_DB_DIR}
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(builder_databases PROPERTIES FIXTURES_SETUP builder_dbs
-                     ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 900 RUN_SERIAL TRUE)
+                     ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 900 RUN_SERIAL TRUE LABELS mpi)
 add_executable(test_builder builder/test_builder.cpp)
 target_link_libraries(test_builder PRIVATE gmp_common PkgConfig::HDF5_SERIAL GTest::gtest_main)
 set_target_properties(test_builder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_compile_definitions(test_builder PRIVATE GMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin" GMP_DB_DIR="${GMP_DB_DIR}")
+                           GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin" GMP_DB_DIR="${GMP_DB_DIR}"
+                           GMP_MPIEXEC="${GMP_MPIEXEC_COMMAND}")
 add_dependencies(test_builder gmp-build)
 gtest_discover_tests(test_builder DISCOVERY_TIMEOUT 60
-                     PROPERTIES FIXTURES_REQUIRED builder_dbs ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 600)
+                     PROPERTIES FIXTURES_REQUIRED builder_dbs ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 600 LABELS mpi)
 
 # The runtime: against the full model, independent computations and damaged databases.
 add_executable(test_runtime runtime/test_runtime.cpp)
@@ -48,7 +73,7 @@ set_target_properties(test_runtime PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_B
 target_compile_definitions(test_runtime PRIVATE GMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin" GMP_DB_DIR="${GMP_DB_DIR}")
 add_dependencies(test_runtime gmp-sim)
-gtest_discover_tests(test_runtime DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 600)
+gtest_discover_tests(test_runtime DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 600 LABELS mpi)
 
 # The real-time contract: no allocation in the step (runtime linked statically, malloc wrapped).
 add_executable(test_no_alloc runtime/test_no_alloc.cpp)
@@ -56,7 +81,7 @@ target_link_libraries(test_no_alloc PRIVATE gmp_runtime_checked GTest::gtest_mai
                       -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 set_target_properties(test_no_alloc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_compile_definitions(test_no_alloc PRIVATE GMP_DB_DIR="${GMP_DB_DIR}")
-gtest_discover_tests(test_no_alloc DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs)
+gtest_discover_tests(test_no_alloc DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
 
 # The header compiles as C, and a C program links the shared library.
 add_executable(c_api_test runtime/c_api_test.c)
@@ -64,14 +89,6 @@ set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_link_libraries(c_api_test PRIVATE gmp_runtime m)
 add_test(NAME runtime_c_api COMMAND c_api_test ${GMP_DB_DIR}/1eig_1static.h5)
-set_tests_properties(runtime_c_api PROPERTIES FIXTURES_REQUIRED builder_dbs)
-
-# The runtime and gmp-sim depend on Eigen and serial HDF5 only.
-add_test(NAME runtime_links_no_mpi
-         COMMAND sh -c "! ldd $<TARGET_FILE:gmp_runtime> $<TARGET_FILE:gmp-sim> | grep -E 'libmpi|petsc|slepc'")
-
-# Installation: find_package(gmp_runtime) and pkg-config consumers.
-add_test(NAME runtime_install
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runtime/install_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                 ${GMP_DB_DIR}/1eig_1static.h5)
-set_tests_properties(runtime_install PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 300)
+set_tests_properties(runtime_c_api PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
+# Installing and embedding the runtime (CMake and pkg-config, shared and static, C and C++) is
+# checked by jobs/test_embedding.sh, which jobs/test.sh runs after ctest.

@@ -8,7 +8,9 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
 mkdir -p "$out"
 rm -rf "$out"/*.h5 "$out"/*.h5.partial
-run() { local np=$1; shift; mpirun --oversubscribe --bind-to none -np "$np" "$bin/gmp-build" "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }
+# The launcher and its flags up to the rank count, from FindMPI through ctest (GMP_MPIEXEC).
+mpiexec=${GMP_MPIEXEC:-mpirun --oversubscribe --bind-to none -np}
+run() { local np=$1; shift; $mpiexec "$np" "$bin/gmp-build" "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }
 
 # The paper's mode sets on the default grid.
 run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/2eig.h5"

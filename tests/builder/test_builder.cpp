@@ -351,7 +351,8 @@ TEST(Builder, PsiThetaIsTheDerivativeOfPsi) {
 
 using test::Exec;
 using test::exists;
-Exec run(const std::string& args) { return test::run_command("mpirun --oversubscribe --bind-to none " + args); }
+/// gmp-build under the launcher FindMPI found ("mpiexec [flags] -n"): args start with the rank count.
+Exec run(const std::string& args) { return test::run_command(std::string(GMP_MPIEXEC) + " " + args); }
 
 TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
@@ -362,7 +363,7 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
 
   // An eigensolver limited to one iteration of a small basis cannot converge. The solve throws
   // half-way, and PETSc's -malloc_dump lists at PetscFinalize whatever was not freed: nothing.
-  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " -- -eps_max_it 1 -eps_ncv 9 -malloc_dump");
+  Exec e = run("2 " + build + " " + input + " -o " + out + " -- -eps_max_it 1 -eps_ncv 9 -malloc_dump");
   EXPECT_NE(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("eigensolver converged"), std::string::npos) << e.output;
   EXPECT_NE(e.output.find("theta ="), std::string::npos) << e.output;
@@ -379,24 +380,24 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   bad.replace(bad.find("rho_inf = 0.95"), 14, "rho_inf = 1.5");
   const std::string bad_path = ::testing::TempDir() + "/bad_builder.toml";
   std::ofstream(bad_path) << bad;
-  e = run("-np 2 " + build + " " + bad_path + " -o " + out);
+  e = run("2 " + build + " " + bad_path + " -o " + out);
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_NE(e.output.find("integrator.rho_inf"), std::string::npos) << e.output;
   EXPECT_FALSE(exists(out));
 
-  e = run("-np 2 " + build + " " + input + " -o " + out + " --ranks-per-point 3");
+  e = run("2 " + build + " " + input + " -o " + out + " --ranks-per-point 3");
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_FALSE(exists(out));
 
   // An existing database is kept unless --force.
   std::ofstream(out) << "keep me";
-  e = run("-np 1 " + build + " " + input + " -o " + out);
+  e = run("1 " + build + " " + input + " -o " + out);
   EXPECT_EQ(e.code, 2) << e.output;
   std::ifstream kept(out);
   std::string line;
   std::getline(kept, line);
   EXPECT_EQ(line, "keep me");
-  e = run("-np 1 " + build + " " + input + " -o " + out + " --force --grid-points 3");
+  e = run("1 " + build + " " + input + " -o " + out + " --force --grid-points 3");
   EXPECT_EQ(e.code, 0) << e.output;
   EXPECT_EQ(std::system(("h5dump -H " + out + " > /dev/null").c_str()), 0);
   std::remove(out.c_str());
@@ -409,21 +410,21 @@ TEST(BuilderExecutable, OurOptionsAreCheckedAndPetscOptionsFollowTheDoubleDash) 
   std::remove(out.c_str());
   std::system(("rm -rf " + out + ".partial").c_str());
   // Misspelt options are errors, not silently ignored (this once built 101 points).
-  Exec e = run("-np 1 " + build + " " + input + " -o " + out + " --grid-point 3 --forse");
+  Exec e = run("1 " + build + " " + input + " -o " + out + " --grid-point 3 --forse");
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_NE(e.output.find("--forse"), std::string::npos) << e.output;
   EXPECT_FALSE(exists(out));
   // A PETSc option before "--" is refused with a hint (it once swallowed the input file's name).
-  e = run("-np 1 " + build + " -log_view " + input + " -o " + out);
+  e = run("1 " + build + " -log_view " + input + " -o " + out);
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_NE(e.output.find("go after \"--\""), std::string::npos) << e.output;
   // Values are checked with the range in the message.
-  e = run("-np 1 " + build + " " + input + " -o " + out + " --grid-points 1");
+  e = run("1 " + build + " " + input + " -o " + out + " --grid-points 1");
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_NE(e.output.find("--grid-points"), std::string::npos) << e.output;
   EXPECT_FALSE(exists(out));
   // After "--" PETSc gets its options: -log_view prints our stages.
-  e = run("-np 2 " + build + " " + input + " -o " + out + " --grid-points 3 -- -log_view");
+  e = run("2 " + build + " " + input + " -o " + out + " --grid-points 3 -- -log_view");
   ASSERT_EQ(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("GMP eigensolve"), std::string::npos) << e.output;
   EXPECT_TRUE(exists(out));
@@ -446,7 +447,7 @@ TEST(BuilderExecutable, ADamagedCheckpointIsReportedAndItsPointsComputedAgain) {
   const std::string out = ::testing::TempDir() + "/damaged_checkpoint.h5", partial = out + ".partial";
   std::remove(out.c_str());
   std::system(("rm -rf " + partial).c_str());
-  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " --abort-after 15");
+  Exec e = run("2 " + build + " " + input + " -o " + out + " --abort-after 15");
   ASSERT_NE(e.code, 0) << e.output;
   const std::vector<std::string> files = checkpoint_files(partial);
   ASSERT_GE(files.size(), 1u);
@@ -473,7 +474,7 @@ TEST(BuilderExecutable, ADamagedCheckpointIsReportedAndItsPointsComputedAgain) {
   // 3. A foreign file with our magic and a length beyond its end, and one of random bytes.
   std::ofstream(partial + "/points_99_1", std::ios::binary) << "GMPPOINT\xff\xff\xff\xff\xff\xff\xff\x7f";
   std::ofstream(partial + "/points_98_1", std::ios::binary) << std::string(1000, '\x42');
-  e = run("-np 2 " + build + " " + input + " -o " + out + " --resume");
+  e = run("2 " + build + " " + input + " -o " + out + " --resume");
   ASSERT_EQ(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("damaged, truncated or foreign records"), std::string::npos) << e.output;
   const test::H5Reader a(out), b(db("2eig.h5"));
@@ -488,15 +489,15 @@ TEST(BuilderExecutable, ABuildKilledPartWayResumesToTheSameDatabase) {
   std::remove(out.c_str());
   std::system(("rm -rf " + partial).c_str());
   // Rank 0 dies (like a killed process) after 15 points.
-  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " --abort-after 15");
+  Exec e = run("2 " + build + " " + input + " -o " + out + " --abort-after 15");
   EXPECT_NE(e.code, 0) << e.output;
   EXPECT_FALSE(exists(out));
   EXPECT_TRUE(exists(partial));
   // A plain rerun refuses to throw the points away; --resume goes on from them.
-  e = run("-np 2 " + build + " " + input + " -o " + out);
+  e = run("2 " + build + " " + input + " -o " + out);
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_NE(e.output.find("--resume"), std::string::npos) << e.output;
-  e = run("-np 2 " + build + " " + input + " -o " + out + " --resume");
+  e = run("2 " + build + " " + input + " -o " + out + " --resume");
   ASSERT_EQ(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
   EXPECT_FALSE(exists(partial)) << "the checkpoint goes once the database is in place";
@@ -523,8 +524,9 @@ TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   const pid_t pid = fork();
   if (pid == 0) {
-    execlp("mpirun", "mpirun", "--oversubscribe", "--bind-to", "none", "-np", "2", build.c_str(), input.c_str(),
-           "-o", out.c_str(), "--grid-points", "81", (char*)nullptr);
+    const std::string cmd = "exec " + std::string(GMP_MPIEXEC) + " 2 " + build + " " + input + " -o " + out +
+                            " --grid-points 81";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), (char*)nullptr);
     _exit(127);
   }
   // Wait until a few points are on disk, then ask the job to stop.
@@ -547,10 +549,10 @@ TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
               WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
   EXPECT_FALSE(exists(out));
   ASSERT_TRUE(exists(partial));
-  Exec e = run("-np 2 " + build + " " + input + " -o " + out + " --grid-points 81 --resume");
+  Exec e = run("2 " + build + " " + input + " -o " + out + " --grid-points 81 --resume");
   ASSERT_EQ(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
-  e = run("-np 2 " + build + " " + input + " -o " + ref + " --grid-points 81");
+  e = run("2 " + build + " " + input + " -o " + ref + " --grid-points 81");
   ASSERT_EQ(e.code, 0) << e.output;
   const test::H5Reader a(out), b(ref);
   for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;

@@ -2,7 +2,7 @@
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz -DGMP_FUZZ=ON   (jobs/fuzz.sh does it)
 set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HDF5_SERIAL_FUZZ REQUIRED IMPORTED_TARGET hdf5-serial)
+pkg_check_modules(HDF5_SERIAL_FUZZ REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
 add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp
                ${PROJECT_SOURCE_DIR}/common/beam_model.cpp)
 add_executable(fuzz_database fuzz_database.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp

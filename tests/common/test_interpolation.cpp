@@ -1,0 +1,127 @@
+// The interpolation of tabulated quantities in θ (common/interpolation.hpp), which the runtime
+// and the builder's refinement share: exactness on polynomials, breaks, convergence order. Needs
+// no database (label "unit").
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/interpolation.hpp"
+
+namespace gmp {
+namespace {
+
+TEST(Interpolation, LinearIsExactOnLinesAndCubicOnCubics) {
+  for (bool uniform : {true, false}) {
+    std::vector<double> x;
+    for (int i = 0; i < 9; ++i) x.push_back(uniform ? 0.1 * i : 0.1 * i + 0.013 * std::sin(i));
+    const Grid grid(x);
+    EXPECT_EQ(grid.uniform(), uniform);
+    auto f1 = [](double s) { return 2 - 3 * s; };
+    auto f3 = [](double s) { return 1 + s - 2 * s * s + 4 * s * s * s; };
+    auto d3 = [](double s) { return 1 - 4 * s + 12 * s * s; };
+    std::vector<double> v1, v3;
+    for (double s : x) {
+      v1.push_back(f1(s));
+      v3.push_back(f3(s));
+    }
+    // Cubic Hermite with parabola slopes is exact for quadratics; for a cubic it is third order.
+    const Table lin(grid, v1, 1, Interpolation::linear), cub(grid, v3, 1, Interpolation::cubic);
+    for (double s = x.front(); s <= x.back(); s += 0.0173) {
+      int i;
+      double t, y, dy;
+      ASSERT_TRUE(grid.locate(s, &i, &t));
+      EXPECT_GE(s, x[i] - 1e-15);
+      EXPECT_LE(s, x[i + 1] + 1e-15);
+      lin.value(i, t, &y);
+      EXPECT_NEAR(y, f1(s), 1e-13);
+      lin.derivative(i, t, &dy);
+      EXPECT_NEAR(dy, -3, 1e-12);
+      cub.value(i, t, &y);
+      EXPECT_NEAR(y, f3(s), 4 * 0.1 * 0.1 * 0.1);
+      cub.derivative(i, t, &dy);
+      EXPECT_NEAR(dy, d3(s), 12 * 0.1 * 0.1);
+    }
+    int i;
+    double t;
+    EXPECT_FALSE(grid.locate(x.front() - 1e-6, &i, &t));
+    EXPECT_FALSE(grid.locate(x.back() + 1e-6, &i, &t));
+    EXPECT_FALSE(grid.locate(std::nan(""), &i, &t));
+  }
+}
+
+TEST(Interpolation, ABreakKeepsAJumpSharpAndEachSideExact) {
+  // Two quadratics that differ in value and slope at 0.5, on points either side of 0.5 and a
+  // gap of 2e-7 (a break: below 1e-6 of the range) or of 2e-2 (an ordinary interval).
+  auto f = [](double s) { return s < 0.5 ? 1 + s - 2 * s * s : -3 + 4 * s + s * s; };
+  for (double gap : {2e-7, 2e-2}) {
+    std::vector<double> x, v;
+    for (int i = 0; i <= 8; ++i) x.push_back((0.5 - gap / 2) * i / 8);
+    for (int i = 0; i <= 8; ++i) x.push_back(0.5 + gap / 2 + (0.5 - gap / 2) * i / 8);
+    for (double s : x) v.push_back(f(s));
+    const Grid grid(x);
+    EXPECT_EQ(grid.is_break(8), gap < 1e-6);
+    for (int i = 0; i + 1 < grid.size(); ++i) {
+      if (i != 8) {
+        EXPECT_FALSE(grid.is_break(i)) << i;
+      }
+    }
+    const Table lin(grid, v, 1, Interpolation::linear), cub(grid, v, 1, Interpolation::cubic);
+    double worst = 0;
+    for (double s = 0; s <= 1; s += 0.00731) {
+      if (std::abs(s - 0.5) <= gap / 2) continue;
+      int i;
+      double t, y;
+      ASSERT_TRUE(grid.locate(s, &i, &t));
+      cub.value(i, t, &y);
+      worst = std::max(worst, std::abs(y - f(s)));
+    }
+    if (gap < 1e-6) {
+      EXPECT_LT(worst, 1e-12) << "cubic Hermite with one-sided parabola slopes is exact on each side";
+      // Inside the break: the straight line between the two one-sided values.
+      int i;
+      double t, y;
+      ASSERT_TRUE(grid.locate(0.5, &i, &t));
+      EXPECT_EQ(i, 8);
+      EXPECT_NEAR(t, 0.5, 1e-8);
+      cub.value(i, t, &y);
+      EXPECT_NEAR(y, (1 - t) * f(x[8]) + t * f(x[9]), 1e-12);
+      lin.value(i, t, &y);
+      EXPECT_NEAR(y, (1 - t) * f(x[8]) + t * f(x[9]), 1e-12);
+    } else {
+      EXPECT_GT(worst, 1e-3) << "slopes taken across the jump spoil the neighbouring intervals";
+    }
+  }
+}
+
+TEST(Interpolation, CubicConvergesAtThirdOrder) {
+  auto f = [](double s) { return std::sin(3 * s); };
+  double prev = 0;
+  for (int n : {11, 21, 41}) {
+    std::vector<double> x, v;
+    for (int i = 0; i < n; ++i) {
+      x.push_back(static_cast<double>(i) / (n - 1));
+      v.push_back(f(x.back()));
+    }
+    const Grid grid(x);
+    const Table cub(grid, v, 1, Interpolation::cubic);
+    double err = 0;
+    for (double s = 0; s <= 1; s += 0.001) {
+      int i = 0;
+      double t = 0, y;
+      ASSERT_TRUE(grid.locate(s, &i, &t));
+      cub.value(i, t, &y);
+      err = std::max(err, std::abs(y - f(s)));
+    }
+    if (prev > 0) {
+      EXPECT_GT(prev / err, 6.0) << n;  // 2³ = 8 for third order
+    }
+    prev = err;
+  }
+}
+
+// ---- Error statuses -------------------------------------------------------------------------
+
+}  // namespace
+}  // namespace gmp
