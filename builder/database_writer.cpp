@@ -7,45 +7,38 @@
 
 #include "common/database_schema.hpp"
 #include "common/error.hpp"
+#include "common/hdf5_handle.hpp"
 
 namespace gmp {
 
 namespace {
 
-/// An HDF5 identifier closed on scope exit.
-class Handle {
- public:
-  Handle(hid_t id, herr_t (*close)(hid_t), const std::string& what) : id_(id), close_(close) {
-    GMP_VERIFY(id >= 0, "HDF5: " << what << " failed");
-  }
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  operator hid_t() const { return id_; }
+/// An HDF5 identifier owned by common/hdf5_handle.hpp's class; a failed creation throws with
+/// HDF5's own reason.
+h5::Handle checked(hid_t id, herr_t (*close)(hid_t), const std::string& what) {
+  GMP_VERIFY(id >= 0, "HDF5: " << what << " failed (" << h5::error_stack() << ")");
+  return h5::Handle(id, close);
+}
+using Handle = h5::Handle;
 
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
-
-void check(herr_t status, const std::string& what) { GMP_VERIFY(status >= 0, "HDF5: " << what << " failed"); }
+void check(herr_t status, const std::string& what) {
+  GMP_VERIFY(status >= 0, "HDF5: " << what << " failed (" << h5::error_stack() << ")");
+}
 
 void string_attribute(hid_t obj, const char* name, const std::string& value) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  const Handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
   check(H5Tset_size(type, value.size() + 1), "H5Tset_size");
   check(H5Tset_strpad(type, H5T_STR_NULLTERM), "H5Tset_strpad");
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
-  Handle attr(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+  const Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  const Handle attr = checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
               std::string("attribute ") + name);
   check(H5Awrite(attr, type, value.c_str()), std::string("writing attribute ") + name);
 }
 
 template <class T>
 void scalar_attribute(hid_t obj, const char* name, hid_t type, T value) {
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
-  Handle attr(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+  const Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  const Handle attr = checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
               std::string("attribute ") + name);
   check(H5Awrite(attr, type, &value), std::string("writing attribute ") + name);
 }
@@ -53,15 +46,15 @@ void scalar_attribute(hid_t obj, const char* name, hid_t type, T value) {
 /// One dataset of shape [n_points × dims...]: this rank writes the given rows (increasing).
 void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, const std::vector<int>& rows,
                    bool writes, const char* units, const std::function<void(std::vector<double>&)>& fill) {
-  Handle space(H5Screate_simple(dims.size(), dims.data(), nullptr), H5Sclose, name);
+  const Handle space = checked(H5Screate_simple(dims.size(), dims.data(), nullptr), H5Sclose, name);
   // Chunked with the Fletcher32 checksum, so that damage to the data itself fails the read.
-  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dataset creation property list");
+  const Handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dataset creation property list");
   std::vector<hsize_t> chunk = dims;
   chunk[0] = std::min<hsize_t>(dims[0], 16);
   check(H5Pset_chunk(dcpl, chunk.size(), chunk.data()), "H5Pset_chunk");
   check(H5Pset_fletcher32(dcpl), "H5Pset_fletcher32");
   check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time");
-  Handle dset(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+  const Handle dset = checked(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
               H5Dclose, std::string("creating ") + name);
   string_attribute(dset, db::kAttrUnits, units);
   const hsize_t count = rows.size();
@@ -85,9 +78,9 @@ void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, cons
     check(H5Sselect_none(space), "H5Sselect_none");
     cnt[0] = 0;
   }
-  Handle mem(H5Screate_simple(cnt.size(), cnt.data(), nullptr), H5Sclose, "memory space");
+  const Handle mem = checked(H5Screate_simple(cnt.size(), cnt.data(), nullptr), H5Sclose, "memory space");
   if (!(writes && count > 0)) check(H5Sselect_none(mem), "H5Sselect_none");
-  Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "transfer property list");
+  const Handle dxpl = checked(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "transfer property list");
   check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio");
   const double dummy = 0.0;
   check(H5Dwrite(dset, H5T_NATIVE_DOUBLE, mem, space, dxpl, buf.empty() ? &dummy : buf.data()),
@@ -111,14 +104,14 @@ std::function<void(std::vector<double>&)> rows_of(
 void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& h,
                     const std::vector<int>& rows, const std::vector<PointRecord>& recs, bool writes) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors come back as status codes, with our message
-  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
+  const Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
   check(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL), "H5Pset_fapl_mpio");
   check(H5Pset_all_coll_metadata_ops(fapl, true), "H5Pset_all_coll_metadata_ops");
   check(H5Pset_coll_metadata_write(fapl, true), "H5Pset_coll_metadata_write");
   // The newest file format: its superblock, object headers (attributes included) and indices
   // carry checksums, so damaged metadata is refused on open instead of read as something else.
   check(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "H5Pset_libver_bounds");
-  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
+  const Handle file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
               "creating " + path);
 
   string_attribute(file, db::kAttrFormat, db::kFormat);
@@ -130,9 +123,9 @@ void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader
   scalar_attribute(file, db::kAttrRanks, H5T_NATIVE_INT, h.ranks);
   scalar_attribute(file, db::kAttrRanksPerPoint, H5T_NATIVE_INT, h.ranks_per_point);
   scalar_attribute(file, db::kAttrBuildSeconds, H5T_NATIVE_DOUBLE, h.build_seconds);
-  Handle g1(H5Gcreate2(file, db::kGroupReduced, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+  const Handle g1 = checked(H5Gcreate2(file, db::kGroupReduced, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
             db::kGroupReduced);
-  Handle g2(H5Gcreate2(file, db::kGroupModes, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+  const Handle g2 = checked(H5Gcreate2(file, db::kGroupModes, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
             db::kGroupModes);
 
   const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof;
