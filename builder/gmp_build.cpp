@@ -48,6 +48,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -121,7 +122,8 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
       std::fputs(err.str().c_str(), stderr);
       if (rc && argc > 1)
         for (int i = 1; i < argc; ++i)
-          if (argv[i][0] == '-' && argv[i][1] != '-' && argv[i][1] != 'o' && argv[i][1] != 'h') {
+          if (argv[i][0] == '-' && argv[i][1] != '-' && std::strcmp(argv[i], "-o") != 0 &&
+              std::strcmp(argv[i], "-h") != 0) {
             std::fprintf(stderr, "gmp-build: '%s' looks like a PETSc option: those go after \"--\"\n", argv[i]);
             break;
           }
