@@ -46,7 +46,6 @@ class PetscHandle {
     return *this;
   }
   operator T() const { return obj_; }
-  T get() const { return obj_; }
   /// Destroys what is held and returns the slot for a creation call: MatCreateAIJ(..., m.out()).
   T* out() {
     reset();

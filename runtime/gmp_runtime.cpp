@@ -30,6 +30,14 @@ void write_error(char* error, size_t size, const char* text) {
 
 gmp_status null_handle() { return GMP_ERR_ARGUMENT; }
 
+/// GMP_ERR_STATE for a getter of the state called before gmp_reset.
+gmp_status no_state(gmp::rt::Simulator& s, const char* call) {
+  char m[128];
+  std::snprintf(m, sizeof m, "%s: no state yet; call gmp_reset first", call);
+  s.set_message(m);
+  return GMP_ERR_STATE;
+}
+
 }  // namespace
 
 extern "C" {
@@ -127,10 +135,7 @@ gmp_status gmp_step(gmp_runtime* rt) {
 gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Simulator& s = *rt->sim;
-  if (!s.started()) {
-    s.set_message("gmp_get_outputs: no state yet; call gmp_reset first");
-    return GMP_ERR_STATE;
-  }
+  if (!s.started()) return no_state(s, "gmp_get_outputs");
   if (!outputs || n < static_cast<size_t>(s.database().n_out)) {
     s.set_message("gmp_get_outputs: NULL or too small output array");
     return GMP_ERR_ARGUMENT;
@@ -142,10 +147,7 @@ gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
 gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Simulator& s = *rt->sim;
-  if (!s.started()) {
-    s.set_message("gmp_get_state: no state yet; call gmp_reset first");
-    return GMP_ERR_STATE;
-  }
+  if (!s.started()) return no_state(s, "gmp_get_state");
   if (!delta || !delta_dot || n < static_cast<size_t>(s.n_modes())) {
     s.set_message("gmp_get_state: NULL or too small arrays");
     return GMP_ERR_ARGUMENT;
@@ -164,10 +166,7 @@ gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n) {
     s.set_message("gmp_get_dofs: the database has no /modes/psi");
     return GMP_ERR_STATE;
   }
-  if (!s.started()) {
-    s.set_message("gmp_get_dofs: no state yet; call gmp_reset first");
-    return GMP_ERR_STATE;
-  }
+  if (!s.started()) return no_state(s, "gmp_get_dofs");
   if (!q || n < static_cast<size_t>(s.database().n_dof)) {
     s.set_message("gmp_get_dofs: NULL or too small array");
     return GMP_ERR_ARGUMENT;
