@@ -1,6 +1,5 @@
 #include "reference/dae_solver.hpp"
 
-#include <algorithm>
 #include <limits>
 
 #include <cmath>

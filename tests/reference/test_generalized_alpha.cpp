@@ -173,6 +173,39 @@ TEST(GeneralizedAlphaDae, NonlinearPendulumDaeConvergesAtSecondOrderAndKeepsItsC
   }
 }
 
+/// The oscillator with a residual floor: every evaluation adds ±noise (alternating), which Newton
+/// cannot remove, as round-off in a large model.
+class NoisyOscillator : public Oscillator {
+ public:
+  NoisyOscillator(double omega, double noise) : Oscillator(omega), noise_(noise) {}
+  void residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const override {
+    Oscillator::residual(t, q, v, a, r);
+    sign_ = -sign_;
+    r(0) += sign_ * noise_;
+  }
+
+ private:
+  double noise_;
+  mutable double sign_ = 1.0;
+};
+
+TEST(GeneralizedAlphaDae, NewtonStopsAtAResidualFloorNearTheToleranceButNotFarAboveIt) {
+  const GeneralizedAlpha c = GeneralizedAlpha::from_rho_inf(0.95);
+  // A floor of 5e-8 (twice that after a correction) lies within 100 times the tolerance of 1e-8:
+  // the steps stop there and are counted.
+  const NoisyOscillator near(10.0, 5e-8);
+  GeneralizedAlphaDae solver(near, c, 1e-2);
+  DaeState s = solver.initialize(0.0, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1));
+  for (int k = 0; k < 10; ++k) ASSERT_NO_THROW(solver.step(s)) << "step " << k;
+  EXPECT_EQ(solver.stagnated_steps(), 10);
+  EXPECT_NEAR(s.q(0), std::cos(10.0 * 0.1), 0.05);  // still the oscillator
+  // A floor of 1e-5 is a failure to converge, not round-off.
+  const NoisyOscillator far(10.0, 1e-5);
+  GeneralizedAlphaDae failing(far, c, 1e-2);
+  DaeState f = failing.initialize(0.0, Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1));
+  EXPECT_THROW(failing.step(f), Error);
+}
+
 TEST(GeneralizedAlphaDae, NewtonFailureLeavesTheStateUnchanged) {
   Pendulum model;
   NewtonOptions opt;
