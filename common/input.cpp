@@ -2,128 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
-#include <sys/stat.h>
-
-#include <toml.hpp>
 
 #include "common/database_schema.hpp"
 #include "common/error.hpp"
+#include "common/toml_reader.hpp"
 
 namespace gmp {
 
 namespace {
 
-/// Raises an InputError "FILE:LINE: KEY: WHAT", followed by the offending source line.
-[[noreturn]] void fail_at(const std::string& file, const toml::source_location& loc,
-                          const std::string& key, const std::string& what) {
-  std::ostringstream os;
-  os << file;
-  if (loc.line() > 0) os << ":" << loc.line();
-  os << ": " << key << ": " << what;
-  if (loc.line() > 0 && !loc.line_str().empty())
-    os << "\n  " << loc.line() << " | " << loc.line_str();
-  throw InputError(os.str());
-}
-
-/// One table of the input file: typed, checked access to its keys, and a final check that no
-/// key was left unread (an unknown key is almost always a typo).
-class TableReader {
- public:
-  /// Declares the keys the table may hold; any other key is reported at once (a typo is more
-  /// helpful to point at than the "missing key" it causes).
-  TableReader(const toml::value& table, std::string file, std::string name,
-              std::vector<std::string> known)
-      : table_(table), file_(std::move(file)), name_(std::move(name)), known_(std::move(known)) {
-    for (const auto& kv : table_.as_table())
-      if (std::find(known_.begin(), known_.end(), kv.first) == known_.end()) {
-        std::string list;
-        for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
-        fail(kv.first, std::string("unknown ") + (name_.empty() ? "section" : "key") +
-                           " (a typo?); " + (name_.empty() ? "the file takes: " : "[" + name_ + "] takes: ") +
-                           list);
-      }
-  }
-
-  bool has(const std::string& key) const { return table_.as_table().count(key) > 0; }
-
-  const toml::value& at(const std::string& key) {
-    if (!has(key)) fail_at(file_, table_.location(), qualified(key), "missing key");
-    return table_.as_table().at(key);
-  }
-
-  /// A finite real number; an integer is accepted (length = 1 means 1.0).
-  double real(const std::string& key) {
-    const toml::value& v = at(key);
-    double x;
-    if (v.is_floating())
-      x = v.as_floating();
-    else if (v.is_integer())
-      x = static_cast<double>(v.as_integer());
-    else
-      fail(key, "must be a number, got " + type_name(v));
-    if (!std::isfinite(x)) fail(key, "must be finite, got " + toml::format(v));
-    return x;
-  }
-
-  long integer(const std::string& key) {
-    const toml::value& v = at(key);
-    if (!v.is_integer()) fail(key, "must be an integer, got " + type_name(v));
-    return static_cast<long>(v.as_integer());
-  }
-
-  std::string string(const std::string& key) {
-    const toml::value& v = at(key);
-    if (!v.is_string()) fail(key, "must be a string, got " + type_name(v));
-    return v.as_string().str;
-  }
-
-  std::vector<std::string> strings(const std::string& key) {
-    const toml::value& v = at(key);
-    if (!v.is_array()) fail(key, "must be an array of strings, got " + type_name(v));
-    std::vector<std::string> out;
-    for (const toml::value& e : v.as_array()) {
-      if (!e.is_string()) fail(key, "must be an array of strings, found " + type_name(e));
-      out.push_back(e.as_string().str);
-    }
-    return out;
-  }
-
-  /// Fails at the line of `key` (which must exist).
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    fail_at(file_, table_.as_table().at(key).location(), qualified(key), what);
-  }
-  void require(bool ok, const std::string& key, const std::string& what) const {
-    if (!ok) fail(key, what);
-  }
-
- private:
-  const toml::value& table_;
-  std::string file_, name_;
-  std::vector<std::string> known_;
-
-  std::string qualified(const std::string& key) const {
-    return name_.empty() ? key : name_ + "." + key;
-  }
-  static std::string type_name(const toml::value& v) {
-    std::ostringstream os;
-    os << v.type() << " " << toml::format(v);
-    return os.str();
-  }
-};
+using toml_input::fail_at;
+using toml_input::TableReader;
 
 // Upper bounds that keep sizes in int and memory finite; every message states them.
 constexpr long kMaxElements = 10000000;
 constexpr long kMaxGridPoints = 100000000;
 
-std::string fmt(double x) {
-  std::ostringstream os;
-  os.precision(10);
-  os << x;
-  return os.str();
-}
-
+using toml_input::fmt;
 }  // namespace
 
 const std::vector<std::string>& static_mode_names() {
@@ -131,70 +27,9 @@ const std::vector<std::string>& static_mode_names() {
   return names;
 }
 
-namespace {
-
-/// TOML files are UTF-8 without control characters other than tab, CR and LF. Checked before
-/// toml11 sees the text: its parser (3.7) reads past the end of its buffer on some invalid bytes.
-void check_encoding(const std::string& text, const std::string& name) {
-  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
-  const size_t n = text.size();
-  long line = 1;
-  for (size_t i = 0; i < n;) {
-    const unsigned char c = p[i];
-    int extra = 0;
-    unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the first continuation byte
-    if (c < 0x80) {
-      if (c == '\n') ++line;
-      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') {
-        throw InputError(name + ":" + std::to_string(line) + ": control character 0x" +
-                         (std::ostringstream() << std::hex << int(c)).str() + " (TOML allows none but tab)");
-      }
-      if (c == 0x7F) throw InputError(name + ":" + std::to_string(line) + ": control character DEL");
-      ++i;
-      continue;
-    }
-    if (c >= 0xC2 && c <= 0xDF) {
-      extra = 1;
-    } else if (c >= 0xE0 && c <= 0xEF) {
-      extra = 2;
-      if (c == 0xE0) lo = 0xA0;
-      if (c == 0xED) hi = 0x9F;
-    } else if (c >= 0xF0 && c <= 0xF4) {
-      extra = 3;
-      if (c == 0xF0) lo = 0x90;
-      if (c == 0xF4) hi = 0x8F;
-    } else {
-      extra = -1;
-    }
-    bool ok = extra > 0;
-    for (int k = 1; ok && k <= extra; ++k) {
-      if (i + k >= n) {
-        ok = false;
-        break;
-      }
-      const unsigned char d = p[i + k];
-      ok = k == 1 ? (d >= lo && d <= hi) : (d >= 0x80 && d <= 0xBF);
-    }
-    if (!ok)
-      throw InputError(name + ":" + std::to_string(line) + ": invalid UTF-8 byte 0x" +
-                       (std::ostringstream() << std::hex << int(c)).str() + " (a TOML file is UTF-8 text)");
-    i += extra + 1;
-  }
-}
-
-}  // namespace
-
-Input parse_input(const std::string& text, const std::string& name) {
-  check_encoding(text, name);
-  toml::value root;
-  try {
-    std::istringstream is(text);
-    root = toml::parse(is, name);
-  } catch (const toml::syntax_error& e) {
-    throw InputError(name + ": TOML syntax error:\n" + e.what());
-  } catch (const std::exception& e) {
-    throw InputError(name + ": cannot parse: " + e.what());
-  }
+Input parse_input(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
+  toml::value root = toml_input::parse(text, name);
+  toml_input::apply_overrides(root, sets, name);
 
   Input in;
   in.path = name;
@@ -323,17 +158,8 @@ Input parse_input(const std::string& text, const std::string& name) {
   return in;
 }
 
-Input read_input(const std::string& path) {
-  struct stat st {};
-  if (stat(path.c_str(), &st) != 0) throw InputError(path + ": input file does not exist");
-  if (S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory, not an input file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path + ": cannot open the input file for reading");
-  std::ostringstream os;
-  os << f.rdbuf();
-  if (os.str().find_first_not_of(" \t\r\n") == std::string::npos)
-    throw InputError(path + ": the input file is empty");
-  return parse_input(os.str(), path);
+Input read_input(const std::string& path, const std::vector<std::string>& sets) {
+  return parse_input(toml_input::read_file(path), path, sets);
 }
 
 }  // namespace gmp

@@ -38,11 +38,12 @@ struct Input {
   IntegratorInput integrator;
 };
 
-/// Reads and checks an input file. @throws gmp::InputError naming file, line and key.
-Input read_input(const std::string& path);
+/// Reads and checks an input file, after applying --set KEY=VALUE changes (`sets`, see
+/// toml_reader.hpp). @throws gmp::InputError naming file, line and key (or the --set option).
+Input read_input(const std::string& path, const std::vector<std::string>& sets = {});
 
 /// Parses and checks input text; `name` stands for the file in messages (e.g. a database path).
-Input parse_input(const std::string& text, const std::string& name);
+Input parse_input(const std::string& text, const std::string& name, const std::vector<std::string>& sets = {});
 
 /// Names accepted in [reduction] static_modes.
 const std::vector<std::string>& static_mode_names();

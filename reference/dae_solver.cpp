@@ -9,7 +9,7 @@
 
 namespace gmp {
 
-GeneralizedAlphaDae::GeneralizedAlphaDae(const DaeModel& model, const GeneralizedAlpha& coeffs,
+GeneralizedAlphaDae::GeneralizedAlphaDae(const Model& model, const GeneralizedAlpha& coeffs,
                                          double h, const NewtonOptions& options)
     : model_(model), c_(coeffs), h_(h), opt_(options) {
   GMP_VERIFY(h > 0 && std::isfinite(h), "the time step must be positive, got " << h);

@@ -25,42 +25,9 @@
 #include <Eigen/SparseLU>
 
 #include "common/generalized_alpha.hpp"
+#include "common/model.hpp"
 
 namespace gmp {
-
-/// A second-order DAE as the solver sees it. Implementations own their matrices.
-class DaeModel {
- public:
-  using Vector = Eigen::VectorXd;
-  using Sparse = Eigen::SparseMatrix<double>;
-  virtual ~DaeModel() = default;
-
-  virtual int n_dof() const = 0;
-  virtual int n_constraints() const = 0;
-  /// r = M q̈ + h + V,q − g, without the constraint forces.
-  virtual void residual(double t, const Vector& q, const Vector& v, const Vector& a,
-                        Vector& r) const = 0;
-  /// S = ∂r/∂q + γ' ∂r/∂q̇ + β' ∂r/∂q̈ (n × n), without the constraint forces.
-  virtual void iteration_matrix(double t, const Vector& q, const Vector& v, const Vector& a,
-                                double beta_p, double gamma_p, Sparse& S) const = 0;
-  /// ∂r/∂q̈ = M(q), for consistent initial accelerations.
-  virtual void mass(double t, const Vector& q, Sparse& M) const = 0;
-  virtual void constraints(double t, const Vector& q, Vector& phi) const = 0;
-  /// Φ,q (m × n).
-  virtual void constraint_jacobian(double t, const Vector& q, Sparse& B) const = 0;
-  /// Adds ∂(Φ,qᵀλ)/∂q to S, for constraints nonlinear in q. The default adds nothing (Φ linear in q).
-  virtual void add_constraint_hessian(double /*t*/, const Vector& /*q*/, const Vector& /*lambda*/,
-                                      Sparse& /*S*/) const {}
-  /// The size of the terms of r before they cancel, ‖ |M||q̈| + |∂V/∂q| + |g| ‖∞ or a bound of it
-  /// (N), which sets the round-off floor of the residual. The default, 0, leaves only the absolute
-  /// tolerance and the constraint forces.
-  virtual double force_scale(double /*t*/, const Vector& /*q*/, const Vector& /*v*/, const Vector& /*a*/) const {
-    return 0.0;
-  }
-  /// The part of d²Φ/dt² that does not multiply q̈: d²Φ/dt² = Φ,q q̈ + c(q, q̇, t).
-  virtual void constraint_acceleration_terms(double t, const Vector& q, const Vector& v,
-                                             Vector& c) const = 0;
-};
 
 /// The state of the integrator at t_n: q, q̇, q̈, the acceleration-like variable a, and λ.
 struct DaeState {
@@ -78,7 +45,7 @@ struct NewtonOptions {
 class GeneralizedAlphaDae {
  public:
   /// @pre h > 0. Does not take ownership of the model, which must outlive the solver.
-  GeneralizedAlphaDae(const DaeModel& model, const GeneralizedAlpha& coeffs, double h,
+  GeneralizedAlphaDae(const Model& model, const GeneralizedAlpha& coeffs, double h,
                       const NewtonOptions& options = {});
 
   /// The state at t0 from q0, q̇0: q̈0 and λ0 from the acceleration-level constraints, a0 = q̈0.
@@ -99,7 +66,7 @@ class GeneralizedAlphaDae {
   double step_size() const { return h_; }
 
  private:
-  const DaeModel& model_;
+  const Model& model_;
   GeneralizedAlpha c_;
   double h_, beta_p_, gamma_p_;
   NewtonOptions opt_;

@@ -21,6 +21,12 @@ struct FomSummary {
 /// Number of fixed steps h that reach t_end (rounded up to whole steps).
 inline long step_count(double t_end, double h) { return static_cast<long>(std::ceil(t_end / h - 1e-9)); }
 
+/// Integrates any model from its initial state at t = 0 up to t_end (rounded up to whole steps h)
+/// with generalized-α (ρ∞). Calls `on_step(state)` at t = 0 and after every step. Progress goes to
+/// `progress` (nullptr: silent). @throws gmp::Error if Newton fails.
+FomSummary simulate_model(const Model& model, double rho_inf, double h, double t_end,
+                          const std::function<void(const DaeState&)>& on_step, std::FILE* progress = nullptr);
+
 /// Integrates the slider beam DAE of `in` from rest at t = 0 up to t_end (rounded up to whole
 /// steps of [integrator] step). Calls `on_step(state, tip_w_dof)` at t = 0 and after every step.
 /// Progress goes to `progress` (nullptr: silent). @throws gmp::Error if Newton fails.

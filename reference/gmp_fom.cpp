@@ -1,38 +1,87 @@
-// gmp-fom: the full-order reference simulation of the slider beam.
+// gmp-fom: the full-order reference simulation of a flexible mechanism or of the slider beam.
 //
-// Solves the original index-3 DAE (paper Eqs. 1–2) of the input's scenario, the beam pushed
-// through the slider with θ(t) imposed and the tip load F(t), with generalized-α (ρ∞ and h from
-// [integrator]) and Newton iterations to |dynamic residual| < 1e-8 N and |Φ| < 1e-10 at every
-// step (paper Eqs. 25–26). Every reduced result is judged against this.
+// Solves the original index-3 DAE of the input's model with generalized-α (ρ∞ and h from
+// [integrator]) and Newton iterations with the analytic tangent, to |dynamic residual| <
+// 1e-8 N + 1e-13 F and |Φ| < 1e-10 at every step (reference/dae_solver.hpp). Every reduced result
+// is judged against this. A mechanism input (it has [bodies], see
+// common/mechanism/mechanism_input.hpp) is solved as such; a slider-beam input (slider_beam.md,
+// common/input.hpp) as the paper's beam with its slider.
 //
 // Usage:
-//   build/bin/gmp-fom INPUT.toml -o OUT.csv [--t-end T]
-// Sample run:
-//   build/bin/gmp-fom inputs/slider_beam_1eig_1static.toml -o results/fom.csv
+//   build/bin/gmp-fom INPUT.toml -o OUT.csv [--t-end T] [--set KEY=VALUE ...]
+// Sample runs:
+//   build/bin/gmp-fom inputs/slider_crank.toml -o results/slider_crank_fom.csv
+//   build/bin/gmp-fom inputs/slider_crank.toml -o r.csv --set bodies.rod.elements=16 --set integrator.step=1e-5
 //
-// Output: CSV with the header `t,tip_w` and one row per step from t = 0 (17 significant digits).
-// The file appears only when the run has succeeded. Summary on stderr: steps, Newton iterations,
-// wall time, max |Φ|. Exit codes: 0 success, 1 the solver failed, 2 bad input or command line.
-#include <chrono>
+// Output: CSV with the header `t,` and the model's outputs in the input's order (for the slider
+// beam `t,tip_w`), one row per step from t = 0, 17 significant digits. The file appears only when
+// the run has succeeded. Summary on stderr: DOFs, steps, Newton iterations, wall time, max |Φ|.
+// Exit codes: 0 success, 1 the solver failed, 2 bad input or command line.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "common/beam_model.hpp"
 #include "common/error.hpp"
 #include "common/input.hpp"
+#include "common/mechanism/mechanism_input.hpp"
 #include "common/output_file.hpp"
+#include "common/toml_reader.hpp"
 #include "reference/fom.hpp"
+#include "reference/slider_beam_dae.hpp"
+
+namespace {
+
+/// A model read from an input file, with what the run needs of the file.
+struct LoadedModel {
+  std::unique_ptr<gmp::HermiteBeam> beam;  // the slider beam's FE model, which the model refers to
+  std::unique_ptr<gmp::Model> model;
+  double rho_inf = 0.0, step = 0.0, t_end = 0.0;
+  std::string description;
+};
+
+LoadedModel load(const std::string& path, const std::vector<std::string>& sets) {
+  LoadedModel m;
+  const std::string text = gmp::toml_input::read_file(path);
+  char line[512];
+  if (gmp::is_mechanism_input(text, path)) {
+    const gmp::MechanismSpec spec = gmp::parse_mechanism(text, path, sets);
+    m.model = std::make_unique<gmp::Mechanism>(spec);
+    m.rho_inf = spec.integrator.rho_inf, m.step = spec.integrator.step, m.t_end = spec.integrator.t_end;
+    std::snprintf(line, sizeof line, "  mechanism: %zu bodies, %zu joints, %zu rigid coordinates, %d DOFs, %d constraints\n",
+                  spec.bodies.size(), spec.joints.size(), spec.coordinates.size(), m.model->n_dof(),
+                  m.model->n_constraints());
+  } else {
+    const gmp::Input in = gmp::parse_input(text, path, sets);
+    m.beam = std::make_unique<gmp::HermiteBeam>(in.beam);
+    m.model = std::make_unique<gmp::SliderBeamDae>(*m.beam, in.motion, in.load);
+    m.rho_inf = in.integrator.rho_inf, m.step = in.integrator.step, m.t_end = in.integrator.t_end;
+    std::snprintf(line, sizeof line,
+                  "  slider beam: L = %g m, %d elements, %d DOFs; theta(t) = %g + %g sin(2 pi %g t) m; "
+                  "load %g N, rise %g s\n",
+                  in.beam.length, in.beam.elements, m.model->n_dof(), in.motion.mean, in.motion.amplitude,
+                  in.motion.frequency, in.load.amplitude, in.load.rise_time);
+  }
+  m.description = line;
+  return m;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // 1. Parse the command line.
-  CLI::App app{"gmp-fom: full-order generalized-alpha reference solution of the slider beam DAE"};
+  CLI::App app{"gmp-fom: full-order generalized-alpha reference solution of a mechanism's DAE"};
   std::string input_path, output_path;
   double t_end = -1.0;
+  std::vector<std::string> sets;
   app.add_option("input", input_path, "input file (TOML)")->required();
-  app.add_option("-o,--output", output_path, "output CSV (t,tip_w)")->required();
+  app.add_option("-o,--output", output_path, "output CSV (t and the model's outputs)")->required();
   app.add_option("--t-end", t_end, "end time [s], overrides [integrator] t_end");
+  app.add_option("--set", sets, "change a value of the input, KEY=VALUE (e.g. bodies.rod.elements=16); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -41,37 +90,40 @@ int main(int argc, char** argv) {
   }
 
   try {
-    // 2. Read and check the input; open the output (bad input exits with 2, nothing written).
-    const gmp::Input in = gmp::read_input(input_path);
+    // 2. Read and check the input, build the model; open the output (bad input exits with 2,
+    // nothing written).
+    const LoadedModel m = load(input_path, sets);
     if (app.count("--t-end") && !(t_end > 0 && std::isfinite(t_end)))
       throw gmp::InputError("--t-end: must be > 0 s, got " + std::to_string(t_end));
-    if (t_end <= 0) t_end = in.integrator.t_end;
-    const double h = in.integrator.step;
-    const long steps = gmp::step_count(t_end, h);
-    std::fprintf(stderr,
-                 "gmp-fom: input %s\n  beam: L = %g m, %d elements, %d DOFs\n"
-                 "  motion: theta(t) = %g + %g sin(2 pi %g t) m; load: %g N, rise %g s\n"
-                 "  integrator: rho_inf = %g, h = %g s, t_end = %g s (%ld steps)\n",
-                 input_path.c_str(), in.beam.length, in.beam.elements, 2 * (in.beam.elements + 1),
-                 in.motion.mean, in.motion.amplitude, in.motion.frequency, in.load.amplitude,
-                 in.load.rise_time, in.integrator.rho_inf, h, t_end, steps);
+    if (t_end <= 0) t_end = m.t_end;
+    const long steps = gmp::step_count(t_end, m.step);
+    std::fprintf(stderr, "gmp-fom: input %s\n%s  integrator: rho_inf = %g, h = %g s, t_end = %g s (%ld steps)\n",
+                 input_path.c_str(), m.description.c_str(), m.rho_inf, m.step, t_end, steps);
     gmp::OutputFile out(output_path);
 
-    // 3. Integrate from rest, writing one row per step.
-    std::fprintf(out.stream(), "t,tip_w\n");
-    const gmp::FomSummary sum = gmp::simulate_fom(
-        in, t_end,
-        [&](const gmp::DaeState& s, int tip) {
-          std::fprintf(out.stream(), "%.17g,%.17g\n", s.t, s.q(tip));
+    // 3. Integrate, writing one row per step.
+    const std::vector<std::string> names = m.model->output_names();
+    std::fprintf(out.stream(), "t");
+    for (const std::string& n : names) std::fprintf(out.stream(), ",%s", n.c_str());
+    std::fprintf(out.stream(), "\n");
+    std::vector<double> y(names.size());
+    const gmp::FomSummary sum = gmp::simulate_model(
+        *m.model, m.rho_inf, m.step, t_end,
+        [&](const gmp::DaeState& s) {
+          m.model->outputs(s.t, s.q, s.v, s.lambda, y.data());
+          std::fprintf(out.stream(), "%.17g", s.t);
+          for (double v : y) std::fprintf(out.stream(), ",%.17g", v);
+          std::fprintf(out.stream(), "\n");
         },
         stderr);
     out.commit();
 
     // 4. Summary.
     std::fprintf(stderr,
-                 "gmp-fom: wrote %s\n  steps %ld, Newton iterations %ld, wall time %.3f s, "
+                 "gmp-fom: wrote %s\n  steps %ld, Newton iterations %ld (%.2f per step), wall time %.3f s, "
                  "max |Phi| %.3e, steps stopped at round-off %ld\n",
-                 output_path.c_str(), sum.steps, sum.newton, sum.seconds, sum.max_phi, sum.stagnated);
+                 output_path.c_str(), sum.steps, sum.newton, double(sum.newton) / std::max(sum.steps, 1L),
+                 sum.seconds, sum.max_phi, sum.stagnated);
     return 0;
   } catch (const gmp::InputError& e) {
     std::cerr << "gmp-fom: error: " << e.what() << "\n";

@@ -1,4 +1,4 @@
-// The slider beam of slider_beam.md as a DaeModel: the beam's material DOFs q with the
+// The slider beam of slider_beam.md as a Model: the beam's material DOFs q with the
 // rheonomic slider constraint Φ(q, t) = B(θ(t)) q = 0 and the tip load F(t).
 //
 //   M q̈ + K q + B(θ(t))ᵀ λ = F(t) e_tip,   B(θ(t)) q = 0.
@@ -10,7 +10,7 @@
 
 namespace gmp {
 
-class SliderBeamDae : public DaeModel {
+class SliderBeamDae : public Model {
  public:
   /// Does not take ownership of the beam, which must outlive the model.
   SliderBeamDae(const HermiteBeam& beam, const HarmonicMotion& motion, const SmoothedStepLoad& load)
@@ -28,6 +28,30 @@ class SliderBeamDae : public DaeModel {
     S = beta_p * beam_.mass() + beam_.stiffness();
   }
   void mass(double, const Vector&, Sparse& M) const override { M = beam_.mass(); }
+  void internal_force(const Vector& q, Vector& f, Vector* abs_terms) const override {
+    f = beam_.stiffness() * q;
+    if (abs_terms) *abs_terms = abs_stiffness_ * q.cwiseAbs();
+  }
+  void stiffness(const Vector&, Sparse& K) const override { K = beam_.stiffness(); }
+  void applied_force(double t, const Vector&, const Vector&, Vector& Q) const override { Q = load_(t) * f_tip_; }
+  void applied_force_tangent(double, const Vector&, const Vector&, Sparse& Kq, Sparse& Cv) const override {
+    Kq.resize(n_dof(), n_dof());
+    Cv.resize(n_dof(), n_dof());
+  }
+  void constraint_rate(double t, const Vector& q, Vector& phi_t) const override {
+    // d/dt [B(θ(t)) q] at fixed q = θ̇ B,θ q
+    const SliderRows s = beam_.slider_rows(motion_.theta(t));
+    phi_t = motion_.theta_dot(t) * s.B_theta * q.segment<4>(s.first_dof);
+  }
+  std::vector<RigidCoordinate> rigid_coordinates() const override { return {{"theta", -1, true, -1}}; }
+  std::vector<std::string> output_names() const override { return {"tip_w"}; }
+  void outputs(double, const Vector& q, const Vector&, const Vector&, double* out) const override {
+    out[0] = q(beam_.tip_w_dof());
+  }
+  void initial_state(Vector& q0, Vector& v0) const override {
+    q0 = Vector::Zero(n_dof());
+    v0 = Vector::Zero(n_dof());
+  }
   double force_scale(double t, const Vector& q, const Vector&, const Vector& a) const override {
     const Vector terms =
         abs_mass_ * a.cwiseAbs() + abs_stiffness_ * q.cwiseAbs() + std::abs(load_(t)) * f_tip_.cwiseAbs();

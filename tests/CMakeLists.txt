@@ -18,6 +18,7 @@ endfunction()
 
 gmp_add_test(test_common
   SOURCES common/test_beam_model.cpp common/test_input.cpp common/test_interpolation.cpp
+          common/test_mechanism.cpp
   LIBS gmp_common)
 gmp_add_test(test_reference
   SOURCES reference/test_generalized_alpha.cpp reference/test_fom.cpp

@@ -11,24 +11,49 @@
 namespace gmp {
 namespace {
 
-/// q̈ + ω² q = 0, no constraints.
-class Oscillator : public DaeModel {
+/// What these small models share: constant mass m I, no applied-force tangent, no outputs.
+class SmallModel : public Model {
  public:
-  explicit Oscillator(double omega) : k_(omega * omega) {}
-  int n_dof() const override { return 1; }
-  int n_constraints() const override { return 0; }
-  void residual(double, const Vector& q, const Vector&, const Vector& a, Vector& r) const override {
-    r = a + k_ * q;
-  }
-  void iteration_matrix(double, const Vector&, const Vector&, const Vector&, double bp, double,
-                        Sparse& S) const override {
-    S.resize(1, 1);
-    S.insert(0, 0) = bp + k_;
-  }
+  SmallModel(int n, double m) : n_(n), m_(m) {}
+  int n_dof() const override { return n_; }
   void mass(double, const Vector&, Sparse& M) const override {
-    M.resize(1, 1);
-    M.insert(0, 0) = 1.0;
+    M.resize(n_, n_);
+    for (int i = 0; i < n_; ++i) M.insert(i, i) = m_;
   }
+  void applied_force_tangent(double, const Vector&, const Vector&, Sparse& Kq, Sparse& Cv) const override {
+    Kq.resize(n_, n_);
+    Cv.resize(n_, n_);
+  }
+  void constraint_rate(double, const Vector&, Vector& phi_t) const override {
+    phi_t = Vector::Zero(n_constraints());
+  }
+  std::vector<RigidCoordinate> rigid_coordinates() const override { return {}; }
+  std::vector<std::string> output_names() const override { return {}; }
+  void outputs(double, const Vector&, const Vector&, const Vector&, double*) const override {}
+  void initial_state(Vector& q0, Vector& v0) const override {
+    q0 = Vector::Zero(n_);
+    v0 = Vector::Zero(n_);
+  }
+
+ private:
+  int n_;
+  double m_;
+};
+
+/// q̈ + ω² q = 0, no constraints.
+class Oscillator : public SmallModel {
+ public:
+  explicit Oscillator(double omega) : SmallModel(1, 1.0), k_(omega * omega) {}
+  int n_constraints() const override { return 0; }
+  void internal_force(const Vector& q, Vector& f, Vector* abs_terms) const override {
+    f = k_ * q;
+    if (abs_terms) *abs_terms = f.cwiseAbs();
+  }
+  void stiffness(const Vector&, Sparse& K) const override {
+    K.resize(1, 1);
+    K.insert(0, 0) = k_;
+  }
+  void applied_force(double, const Vector&, const Vector&, Vector& Q) const override { Q = Vector::Zero(1); }
   void constraints(double, const Vector&, Vector& phi) const override { phi.resize(0); }
   void constraint_jacobian(double, const Vector&, Sparse& B) const override { B.resize(0, 1); }
   void constraint_acceleration_terms(double, const Vector&, const Vector&, Vector& c) const override {
@@ -40,29 +65,23 @@ class Oscillator : public DaeModel {
 };
 
 /// A point mass m on a massless rod of length l, gravity g: q = (x, y), Φ = (x² + y² − l²)/2.
-class Pendulum : public DaeModel {
+class Pendulum : public SmallModel {
  public:
   static constexpr double m = 2.0, l = 0.7, g = 9.81;
-  int n_dof() const override { return 2; }
+  Pendulum() : SmallModel(2, m) {}
   int n_constraints() const override { return 1; }
-  void residual(double, const Vector&, const Vector&, const Vector& a, Vector& r) const override {
-    r = m * a;
-    r(1) += m * g;
+  void internal_force(const Vector&, Vector& f, Vector* abs_terms) const override {
+    f = Vector::Zero(2);
+    if (abs_terms) *abs_terms = f;
   }
-  void iteration_matrix(double, const Vector&, const Vector&, const Vector&, double bp, double,
-                        Sparse& S) const override {
-    S.resize(2, 2);
-    S.insert(0, 0) = bp * m;
-    S.insert(1, 1) = bp * m;
+  void stiffness(const Vector&, Sparse& K) const override { K.resize(2, 2); }
+  void applied_force(double, const Vector&, const Vector&, Vector& Q) const override {
+    Q = Vector::Zero(2);
+    Q(1) = -m * g;
   }
   void add_constraint_hessian(double, const Vector&, const Vector& lambda, Sparse& S) const override {
     S.coeffRef(0, 0) += lambda(0);
     S.coeffRef(1, 1) += lambda(0);
-  }
-  void mass(double, const Vector&, Sparse& M) const override {
-    M.resize(2, 2);
-    M.insert(0, 0) = m;
-    M.insert(1, 1) = m;
   }
   void constraints(double, const Vector& q, Vector& phi) const override {
     phi.resize(1);

@@ -1,0 +1,134 @@
+#include "common/mechanism/ancf_beam.hpp"
+
+#include <cmath>
+
+#include "common/error.hpp"
+
+namespace gmp {
+
+namespace {
+
+// 5-point Gauss–Legendre rule on [0, 1]: exact to degree 9 (the mass, degree 6, exactly).
+constexpr int kGauss = 5;
+const double kGaussX[kGauss] = {0.04691007703066800, 0.23076534494715845, 0.5,
+                                0.76923465505284155, 0.95308992296933200};
+const double kGaussW[kGauss] = {0.11846344252809454, 0.23931433524968324, 0.28444444444444444,
+                                0.23931433524968324, 0.11846344252809454};
+
+/// h_k(ξ) and its ξ-derivatives: row d holds d^d h / dξ^d.
+Eigen::Matrix4d hermite(double x) {
+  Eigen::Matrix4d h;
+  const double x2 = x * x, x3 = x2 * x;
+  h.row(0) << 1 - 3 * x2 + 2 * x3, x - 2 * x2 + x3, 3 * x2 - 2 * x3, -x2 + x3;
+  h.row(1) << -6 * x + 6 * x2, 1 - 4 * x + 3 * x2, 6 * x - 6 * x2, -2 * x + 3 * x2;
+  h.row(2) << -6 + 12 * x, -4 + 6 * x, 6 - 12 * x, -2 + 6 * x;
+  h.row(3) << 12, 6, -12, 6;
+  return h;
+}
+
+/// J a: a rotated by +90°.
+Eigen::Vector2d perp(const Eigen::Vector2d& a) { return {-a.y(), a.x()}; }
+
+}  // namespace
+
+AncfBeam::AncfBeam(const BeamSection& s) : p_(s) {
+  GMP_VERIFY(s.length > 0 && s.elements >= 1 && s.EA > 0 && s.EI > 0 && s.rhoA > 0,
+             "beam properties must be positive (length " << s.length << ", elements " << s.elements
+                                                          << ", EA " << s.EA << ", EI " << s.EI
+                                                          << ", rhoA " << s.rhoA << ")");
+  le_ = s.length / s.elements;
+  mass_.setZero();
+  for (int g = 0; g < kGauss; ++g) {
+    const Mat28 S = shape(kGaussX[g], 0);
+    mass_ += (kGaussW[g] * le_ * p_.rhoA) * S.transpose() * S;
+  }
+}
+
+int AncfBeam::locate(double s, double* xi) const {
+  const double tol = 1e-12 * le_;
+  GMP_VERIFY(s >= -tol && s <= p_.length + tol,
+             "arc length s = " << s << " m lies outside the beam [0, " << p_.length << "] m");
+  int e = static_cast<int>(std::floor(s / le_));
+  double x = s / le_ - e;
+  if (x > 1.0 - 1e-12) ++e, x = 0.0;  // on a node: the element to the right
+  if (e >= p_.elements) e = p_.elements - 1, x = 1.0;
+  if (e < 0) e = 0, x = 0.0;
+  *xi = std::min(std::max(x, 0.0), 1.0);
+  return e;
+}
+
+AncfBeam::Mat28 AncfBeam::shape(double xi, int d) const {
+  const Eigen::Matrix4d h = hermite(xi);
+  const double scale = std::pow(le_, -d);
+  Mat28 S = Mat28::Zero();
+  for (int k = 0; k < 4; ++k) S(0, 2 * k) = S(1, 2 * k + 1) = scale * h(d, k);
+  return S;
+}
+
+AncfBeam::Vec8 AncfBeam::element_gravity(const Eigen::Vector2d& g) const {
+  Vec8 f = Vec8::Zero();
+  for (int k = 0; k < kGauss; ++k) f += (kGaussW[k] * le_ * p_.rhoA) * shape(kGaussX[k], 0).transpose() * g;
+  return f;
+}
+
+void AncfBeam::element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms) const {
+  f.setZero();
+  if (K) K->setZero();
+  if (abs_terms) abs_terms->setZero();
+  Eigen::Matrix2d Jm;
+  Jm << 0, -1, 1, 0;
+  for (int k = 0; k < kGauss; ++k) {
+    const double w = kGaussW[k] * le_;
+    const Mat28 S1 = shape(kGaussX[k], 1), S2 = shape(kGaussX[k], 2);
+    const Eigen::Vector2d r1 = S1 * e, r2 = S2 * e;
+    const double g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
+    const double c = r1.x() * r2.y() - r1.y() * r2.x();
+    const double g32 = std::pow(g, -1.5), kappa = c * g32;
+    const Vec8 d_eps = S1.transpose() * r1;  // ∂ε/∂e; ∂g/∂e = 2 d_eps
+    const Vec8 d_c = S1.transpose() * (-perp(r2)) + S2.transpose() * perp(r1);
+    const Vec8 d_kappa = g32 * d_c - 3.0 * c * g32 / g * d_eps;
+    f += (w * p_.EA * eps) * d_eps + (w * p_.EI * kappa) * d_kappa;
+    if (abs_terms) {
+      // The size of the terms before they cancel: r' and r'' are sums of nodal values much larger
+      // than their result (absolute positions), so their round-off is ε_mach times |S'||e|, and
+      // ε = (r'·r' − 1)/2 inherits it times |r'|.
+      const Mat28 A1 = S1.cwiseAbs(), A2 = S2.cwiseAbs();
+      const Eigen::Vector2d r1a = A1 * e.cwiseAbs(), r2a = A2 * e.cwiseAbs();
+      const double eps_terms = 0.5 * (r1a.norm() * r1.norm() + 1.0);
+      const double kappa_terms = (r1a.x() * r2a.y() + r1a.y() * r2a.x()) * g32;
+      *abs_terms += (w * p_.EA * eps_terms) * (A1.transpose() * r1a) +
+                    (w * p_.EI * kappa_terms * g32) * (A1.transpose() * r2a + A2.transpose() * r1a);
+    }
+    if (!K) continue;
+    const Mat8 dd_eps = S1.transpose() * S1;
+    const Mat8 dd_c = -S1.transpose() * Jm * S2 + S2.transpose() * Jm * S1;
+    // κ = c g^{-3/2}, with ∂g = 2 ∂ε and ∂²g = 2 ∂²ε.
+    const Mat8 dd_kappa = g32 * dd_c - 3.0 * g32 / g * (d_c * d_eps.transpose() + d_eps * d_c.transpose()) +
+                          15.0 * c * g32 / (g * g) * d_eps * d_eps.transpose() - 3.0 * c * g32 / g * dd_eps;
+    *K += (w * p_.EA) * (d_eps * d_eps.transpose() + eps * dd_eps) +
+          (w * p_.EI) * (d_kappa * d_kappa.transpose() + kappa * dd_kappa);
+  }
+}
+
+double AncfBeam::element_energy(const Vec8& e) const {
+  double U = 0.0;
+  for (int k = 0; k < kGauss; ++k) {
+    const Eigen::Vector2d r1 = shape(kGaussX[k], 1) * e, r2 = shape(kGaussX[k], 2) * e;
+    const double g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
+    const double kappa = (r1.x() * r2.y() - r1.y() * r2.x()) * std::pow(g, -1.5);
+    U += kGaussW[k] * le_ * 0.5 * (p_.EA * eps * eps + p_.EI * kappa * kappa);
+  }
+  return U;
+}
+
+Eigen::VectorXd AncfBeam::straight(const Eigen::Vector2d& start, double angle) const {
+  const Eigen::Vector2d t(std::cos(angle), std::sin(angle));
+  Eigen::VectorXd q(n_dof());
+  for (int i = 0; i <= p_.elements; ++i) {
+    q.segment<2>(4 * i) = start + (i * le_) * t;
+    q.segment<2>(4 * i + 2) = le_ * t;
+  }
+  return q;
+}
+
+}  // namespace gmp

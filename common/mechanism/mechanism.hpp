@@ -1,0 +1,163 @@
+// A planar flexible mechanism as a Model: flexible beams (ANCF, large rotations), rigid bodies and
+// point masses, joined by revolute, prismatic, weld and sliding joints, with rigid coordinates
+// (joint angles and slides) that are imposed or free, drives and force elements on them, loads,
+// and named outputs. Described by a MechanismSpec (read from TOML by mechanism_input.hpp).
+//
+// Coordinates q: every body's own coordinates (a beam's nodal positions and tangents, a rigid
+// body's centre of mass and angle, a point mass's position), then one DOF per rigid coordinate θ
+// (massless; a joint's constraint ties it to the bodies). An imposed θ adds the drive constraint
+// θ − θ_ref(t) = 0, whose multiplier is the drive's torque (or force) with the sign reversed.
+//
+// Frames: a joint, a load or an output attaches to a point of a body, written "body.point":
+// "ground" (the origin) or "ground.NAME" (a point listed in [ground]), a rigid body's "body"
+// (its centre) or "body.NAME" (a point listed in the body), a point mass's "body", a beam's
+// "beam.start", "beam.end", "beam.mid" or "beam@S" (arc length S in metres). A frame of a rigid
+// body or a beam has an angle (the body's angle, the beam's tangent angle); a point mass's has not.
+//
+// Joints (between frames a and b):
+//   revolute: positions coincide; coordinate: θ = angle(b) − angle(a).
+//   prismatic: b stays on the line through a along angle(a) + axis; if both frames have an angle,
+//              their relative angle is locked; coordinate: θ = the slide along the axis.
+//   weld: positions coincide and the relative angle stays as at t = 0.
+//   sliding (the paper's slider): a guide at frame a through which beam b slides, its tangent along
+//              angle(a) + axis; coordinate (required): θ = the arc length of b at the guide.
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/mechanism/ancf_beam.hpp"
+#include "common/model.hpp"
+#include "common/time_function.hpp"
+
+namespace gmp {
+
+using Point2 = std::array<double, 2>;
+
+struct BodySpec {
+  enum class Type { beam, rigid, point_mass };
+  std::string name;
+  Type type = Type::beam;
+  // beam
+  BeamSection section;
+  Point2 start{0, 0};
+  double angle = 0.0;  ///< beam: direction from start; rigid: the body's angle at t = 0 [rad]
+  // rigid body and point mass
+  double mass = 0.0, inertia = 0.0;  ///< [kg], about the centre [kg m²]
+  Point2 centre{0, 0};               ///< rigid: centre of mass; point mass: position
+  std::map<std::string, Point2> points;  ///< rigid: named points in the body frame
+};
+
+struct JointSpec {
+  enum class Type { revolute, prismatic, weld, sliding };
+  std::string name;
+  Type type = Type::revolute;
+  std::string a, b;   ///< frames
+  double axis = 0.0;  ///< prismatic and sliding: the axis angle relative to frame a [rad]
+};
+
+struct CoordinateSpec {
+  enum class Drive { imposed, free };
+  std::string name, joint;
+  Drive drive = Drive::free;
+  TimeFunction motion;          ///< imposed: θ(t); servo: the reference profile
+  bool motion_has_initial = false;  ///< else motion.initial is θ at t = 0 from the geometry
+  // Force elements on θ (free coordinates), summed:
+  bool motor = false;
+  double stall_torque = 0.0, no_load_speed = 0.0;  ///< T = T_stall (1 − θ̇ / Ω_0)
+  bool servo = false;
+  double kp = 0.0, kd = 0.0;                       ///< T = Kp (θ_ref − θ) + Kd (θ̇_ref − θ̇)
+  bool spring = false;
+  double stiffness = 0.0, damping = 0.0, rest = 0.0;  ///< T = −k (θ − rest) − c θ̇
+};
+
+struct LoadSpec {
+  enum class Type { force, moment };
+  Type type = Type::force;
+  std::string frame;
+  Point2 force{0, 0};    ///< world components [N]
+  double moment = 0.0;   ///< [N m]
+  TimeFunction history;  ///< multiplies the force or moment (constant 1 by default)
+};
+
+struct OutputSpec {
+  enum class Kind { time, coordinate, coordinate_rate, drive_torque, position, displacement,
+                    chord_deflection, rigid_chain_deviation };
+  std::string name;
+  Kind kind = Kind::coordinate;
+  std::string coordinate;         ///< coordinate, coordinate_rate, drive_torque
+  std::string point;              ///< position, displacement, chord_deflection, rigid_chain_deviation
+  int component = 0;              ///< 0: x, 1: y
+  std::string frame;              ///< position, displacement: express in this frame (default: world)
+  std::string rotor;              ///< ... or in the rotor frame of this coordinate's joint
+  std::string chord_from, chord_to;  ///< chord_deflection
+  Point2 origin{0, 0};            ///< rigid_chain_deviation
+  std::vector<std::string> chain; ///< rigid_chain_deviation: coordinates, summed angles
+  std::vector<double> lengths;    ///< rigid_chain_deviation: link lengths
+};
+
+struct IntegratorSpec {
+  double rho_inf = 0.9, step = 0.0, t_end = 0.0;
+};
+
+struct MechanismSpec {
+  std::string path, text;  ///< where it was read from, and the input text
+  Point2 gravity{0, 0};
+  std::map<std::string, Point2> ground_points;
+  std::vector<BodySpec> bodies;
+  std::vector<JointSpec> joints;
+  std::vector<CoordinateSpec> coordinates;
+  std::vector<LoadSpec> loads;
+  std::vector<OutputSpec> outputs;
+  IntegratorSpec integrator;
+};
+
+class Mechanism : public Model {
+ public:
+  /// @throws gmp::InputError if the initial configuration violates a joint or an imposed motion.
+  explicit Mechanism(const MechanismSpec& spec);
+  ~Mechanism() override;
+
+  int n_dof() const override { return n_dof_; }
+  int n_constraints() const override { return n_rows_; }
+  void mass(double t, const Vector& q, Sparse& M) const override;
+  void internal_force(const Vector& q, Vector& f, Vector* abs_terms = nullptr) const override;
+  void stiffness(const Vector& q, Sparse& K) const override;
+  void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const override;
+  void applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
+                             Sparse& Cv) const override;
+  void constraints(double t, const Vector& q, Vector& phi) const override;
+  void constraint_jacobian(double t, const Vector& q, Sparse& B) const override;
+  void add_constraint_hessian(double t, const Vector& q, const Vector& lambda, Sparse& S) const override;
+  void constraint_acceleration_terms(double t, const Vector& q, const Vector& v, Vector& c) const override;
+  void constraint_rate(double t, const Vector& q, Vector& phi_t) const override;
+  std::vector<RigidCoordinate> rigid_coordinates() const override;
+  std::vector<std::string> output_names() const override;
+  void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda, double* out) const override;
+  void initial_state(Vector& q0, Vector& v0) const override;
+
+  const MechanismSpec& spec() const { return spec_; }
+  /// Strain energy of all beams, kinetic energy ½ q̇ᵀ M q̇, and the potential of gravity.
+  double strain_energy(const Vector& q) const;
+  double kinetic_energy(const Vector& v) const;
+  double gravity_potential(const Vector& q) const;
+  /// The index in q of a rigid coordinate, and the first DOF of a body (throws if unknown).
+  int coordinate_dof(const std::string& name) const;
+  int body_dof(const std::string& name) const;
+  /// The beam of a body (throws if it is not a beam).
+  const AncfBeam& beam(const std::string& name) const;
+  /// Position of a frame at q.
+  Eigen::Vector2d frame_position(const std::string& frame, const Vector& q) const;
+
+  struct Impl;
+
+ private:
+  MechanismSpec spec_;
+  int n_dof_ = 0, n_rows_ = 0;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gmp

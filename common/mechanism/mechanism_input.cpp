@@ -1,0 +1,458 @@
+#include "common/mechanism/mechanism_input.hpp"
+
+#include <algorithm>
+#include <set>
+
+#include "common/error.hpp"
+#include "common/toml_reader.hpp"
+
+namespace gmp {
+
+namespace {
+
+using toml_input::fail_at;
+using toml_input::fmt;
+using toml_input::TableReader;
+
+constexpr long kMaxElements = 10000000;
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "\"" : ", \"") + x + "\"";
+  return s;
+}
+
+/// One of `names` (by position).
+int choice(TableReader& t, const std::string& key, const std::vector<std::string>& names) {
+  const std::string v = t.string(key);
+  const auto it = std::find(names.begin(), names.end(), v);
+  if (it == names.end()) t.fail(key, "unknown value \"" + v + "\"; known: " + join(names));
+  return static_cast<int>(it - names.begin());
+}
+
+void positive(TableReader& t, const std::string& key, double x, const std::string& unit) {
+  t.require(x > 0, key, "must be > 0 " + unit + ", got " + fmt(x));
+}
+void non_negative(TableReader& t, const std::string& key, double x, const std::string& unit) {
+  t.require(x >= 0, key, "must be >= 0 " + unit + ", got " + fmt(x));
+}
+
+/// A time function table; `initial_default` applies when the table has no `initial` key.
+TimeFunction time_function(const toml::value& v, const std::string& file, const std::string& name,
+                           bool* has_initial, double initial_default) {
+  TableReader t(v, file, name, {"kind", "initial", "amplitude", "frequency", "speed", "duration"});
+  TimeFunction f;
+  f.kind = static_cast<TimeFunction::Kind>(choice(t, "kind", TimeFunction::kind_names()));
+  using K = TimeFunction::Kind;
+  if (has_initial) *has_initial = t.has("initial");
+  f.initial = t.real_or("initial", initial_default);
+  std::vector<std::string> needs;
+  switch (f.kind) {
+    case K::constant: break;
+    case K::harmonic: needs = {"amplitude", "frequency"}; break;
+    case K::smoothed_step:
+    case K::rest_to_rest: needs = {"amplitude", "duration"}; break;
+    case K::speed_ramp_cosine:
+    case K::speed_ramp_cycloidal: needs = {"speed", "duration"}; break;
+  }
+  for (const std::string& k : {"amplitude", "frequency", "speed", "duration"})
+    if (t.has(k) && std::find(needs.begin(), needs.end(), k) == needs.end())
+      t.fail(k, "is not used by kind \"" + TimeFunction::kind_names()[int(f.kind)] + "\", which takes: initial" +
+                    (needs.empty() ? "" : ", " + join(needs)));
+  for (const std::string& k : needs) {
+    const double x = t.real(k);
+    if (k == "amplitude") f.amplitude = x;
+    if (k == "frequency") non_negative(t, k, f.frequency = x, "Hz");
+    if (k == "speed") f.speed = x;
+    if (k == "duration") positive(t, k, f.duration = x, "s");
+  }
+  return f;
+}
+
+/// Checks a frame string against the bodies; fails at `key` of `t` naming what is wrong.
+void check_frame(TableReader& t, const std::string& key, const std::string& frame, const MechanismSpec& s,
+                 bool beam_only = false) {
+  std::string body = frame, point;
+  bool at_s = false;
+  double arc = 0.0;
+  if (const size_t at = frame.find('@'); at != std::string::npos) {
+    body = frame.substr(0, at);
+    try {
+      size_t used = 0;
+      arc = std::stod(frame.substr(at + 1), &used);
+      t.require(used == frame.size() - at - 1, key, "\"" + frame + "\": after @ comes an arc length in m");
+    } catch (const std::logic_error&) {
+      t.fail(key, "\"" + frame + "\": after @ comes an arc length in m");
+    }
+    at_s = true;
+  } else if (const size_t dot = frame.find('.'); dot != std::string::npos) {
+    body = frame.substr(0, dot);
+    point = frame.substr(dot + 1);
+  }
+  if (body == "ground") {
+    t.require(!beam_only, key, "must name a beam, got the ground");
+    t.require(!at_s, key, "\"" + frame + "\": the ground has named points, not arc lengths");
+    if (!point.empty())
+      t.require(s.ground_points.count(point) > 0, key,
+                "\"" + frame + "\": [ground] points has no point \"" + point + "\"");
+    return;
+  }
+  const auto b = std::find_if(s.bodies.begin(), s.bodies.end(), [&](const BodySpec& x) { return x.name == body; });
+  if (b == s.bodies.end()) {
+    std::vector<std::string> names = {"ground"};
+    for (const BodySpec& x : s.bodies) names.push_back(x.name);
+    t.fail(key, "\"" + frame + "\": unknown body \"" + body + "\"; known: " + join(names));
+  }
+  if (beam_only) {
+    t.require(b->type == BodySpec::Type::beam && point.empty() && !at_s, key,
+              "must name a beam body (the beam that slides), got \"" + frame + "\"");
+    return;
+  }
+  switch (b->type) {
+    case BodySpec::Type::beam:
+      if (at_s)
+        t.require(arc >= 0 && arc <= b->section.length, key,
+                  "\"" + frame + "\": the arc length must lie in [0, " + fmt(b->section.length) + "] m");
+      else
+        t.require(point == "start" || point == "end" || point == "mid", key,
+                  "\"" + frame + "\": a beam's points are " + body + ".start, " + body + ".end, " + body +
+                      ".mid or " + body + "@S (arc length S in m)");
+      return;
+    case BodySpec::Type::rigid:
+      t.require(!at_s, key, "\"" + frame + "\": a rigid body has named points, not arc lengths");
+      if (!point.empty())
+        t.require(b->points.count(point) > 0, key,
+                  "\"" + frame + "\": body " + body + " has no point \"" + point + "\" (see its points)");
+      return;
+    case BodySpec::Type::point_mass:
+      t.require(point.empty() && !at_s, key, "\"" + frame + "\": a point mass is its only point; write \"" + body + "\"");
+      return;
+  }
+}
+
+bool frame_has_angle(const std::string& frame, const MechanismSpec& s) {
+  const std::string body = frame.substr(0, frame.find_first_of(".@"));
+  for (const BodySpec& b : s.bodies)
+    if (b.name == body) return b.type != BodySpec::Type::point_mass;
+  return true;  // ground
+}
+
+bool valid_name(const std::string& n) {
+  return !n.empty() && n.find_first_of(",.@ \t\"") == std::string::npos;
+}
+
+}  // namespace
+
+bool is_mechanism_input(const std::string& text, const std::string& name) {
+  const toml::value root = toml_input::parse(text, name);
+  return root.is_table() && root.as_table().count("bodies") > 0;
+}
+
+MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
+                              const std::vector<std::string>& sets) {
+  toml::value root = toml_input::parse(text, name);
+  toml_input::apply_overrides(root, sets, name);
+  MechanismSpec s;
+  s.path = name;
+  s.text = text;
+  TableReader top(root, name, "",
+                  {"model", "ground", "bodies", "joints", "coordinates", "loads", "outputs", "integrator"});
+  auto section = [&](const std::string& key) -> const toml::value& {
+    if (!top.has(key)) fail_at(name, toml::source_location(), "[" + key + "]", "missing section");
+    return top.table(key);
+  };
+
+  // [model], [ground]
+  if (top.has("model")) {
+    TableReader t(section("model"), name, "model", {"gravity"});
+    if (t.has("gravity")) s.gravity = t.point("gravity");
+  }
+  if (top.has("ground")) {
+    TableReader t(section("ground"), name, "ground", {"points"});
+    if (t.has("points")) {
+      const toml::value& pts = t.table("points");
+      std::vector<std::string> known;
+      for (const auto& kv : pts.as_table()) known.push_back(kv.first);
+      TableReader p(pts, name, "ground.points", known);
+      for (const std::string& k : known) {
+        if (!valid_name(k)) p.fail(k, "a point name may not contain , . @ spaces or quotes");
+        s.ground_points[k] = p.point(k);
+      }
+    }
+  }
+
+  // [bodies.NAME]
+  {
+    const toml::value& bodies = section("bodies");
+    for (const auto& [bname, v] : toml_input::in_file_order(bodies)) {
+      const std::string q = "bodies." + bname;
+      if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
+      if (!valid_name(bname) || bname == "ground")
+        fail_at(name, v->location(), q, "a body name may not be \"ground\" or contain , . @ spaces or quotes");
+      TableReader t0(*v, name, q,
+                     {"type", "length", "elements", "youngs_modulus", "density", "area", "inertia", "start",
+                      "angle", "mass", "centre", "points", "position"});
+      BodySpec b;
+      b.name = bname;
+      b.type = static_cast<BodySpec::Type>(choice(t0, "type", {"beam", "rigid", "point_mass"}));
+      std::vector<std::string> keys;
+      switch (b.type) {
+        case BodySpec::Type::beam:
+          keys = {"type", "length", "elements", "youngs_modulus", "density", "area", "inertia", "start", "angle"};
+          break;
+        case BodySpec::Type::rigid:
+          keys = {"type", "mass", "inertia", "centre", "angle", "points"};
+          break;
+        case BodySpec::Type::point_mass:
+          keys = {"type", "mass", "position"};
+          break;
+      }
+      TableReader t(*v, name, q, keys);
+      if (b.type == BodySpec::Type::beam) {
+        const double L = t.real("length");
+        positive(t, "length", L, "m");
+        const long ne = t.integer("elements");
+        t.require(ne >= 1 && ne <= kMaxElements, "elements",
+                  "must be an integer in [1, " + std::to_string(kMaxElements) + "], got " + std::to_string(ne));
+        const double E = t.real("youngs_modulus"), rho = t.real("density"), A = t.real("area"),
+                     I = t.real("inertia");
+        positive(t, "youngs_modulus", E, "Pa");
+        positive(t, "density", rho, "kg/m^3");
+        positive(t, "area", A, "m^2");
+        positive(t, "inertia", I, "m^4");
+        b.section = {L, static_cast<int>(ne), E * A, E * I, rho * A};
+        b.start = t.point("start");
+        b.angle = t.real("angle");
+      } else {
+        b.mass = t.real("mass");
+        non_negative(t, "mass", b.mass, "kg");
+        if (b.type == BodySpec::Type::rigid) {
+          b.inertia = t.real("inertia");
+          non_negative(t, "inertia", b.inertia, "kg m^2");
+          b.centre = t.point("centre");
+          b.angle = t.real("angle");
+          if (t.has("points")) {
+            const toml::value& pts = t.table("points");
+            std::vector<std::string> known;
+            for (const auto& kv : pts.as_table()) known.push_back(kv.first);
+            TableReader p(pts, name, q + ".points", known);
+            for (const std::string& k : known) {
+              if (!valid_name(k)) p.fail(k, "a point name may not contain , . @ spaces or quotes");
+              b.points[k] = p.point(k);
+            }
+          }
+        } else {
+          positive(t, "mass", b.mass, "kg");
+          b.centre = t.point("position");
+        }
+      }
+      s.bodies.push_back(b);
+    }
+    if (s.bodies.empty()) fail_at(name, bodies.location(), "[bodies]", "no bodies");
+  }
+
+  // [joints.NAME]
+  if (top.has("joints")) {
+    const toml::value& joints = section("joints");
+    for (const auto& [jname, v] : toml_input::in_file_order(joints)) {
+      const std::string q = "joints." + jname;
+      if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
+      TableReader t(*v, name, q, {"type", "a", "b", "axis"});
+      JointSpec j;
+      j.name = jname;
+      j.type = static_cast<JointSpec::Type>(choice(t, "type", {"revolute", "prismatic", "weld", "sliding"}));
+      j.a = t.string("a");
+      j.b = t.string("b");
+      check_frame(t, "a", j.a, s);
+      check_frame(t, "b", j.b, s, j.type == JointSpec::Type::sliding);
+      const bool axis = j.type == JointSpec::Type::prismatic || j.type == JointSpec::Type::sliding;
+      if (t.has("axis")) {
+        t.require(axis, "axis", "only prismatic and sliding joints have an axis");
+        j.axis = t.real("axis");
+      }
+      if (axis) t.require(frame_has_angle(j.a, s), "a", "the guide of a " + t.string("type") +
+                                                         " joint must be a frame with an angle (ground, rigid body or beam)");
+      s.joints.push_back(j);
+    }
+  }
+
+  // [coordinates.NAME]
+  if (top.has("coordinates")) {
+    const toml::value& coords = section("coordinates");
+    std::set<std::string> used_joints;
+    for (const auto& [cname, v] : toml_input::in_file_order(coords)) {
+      const std::string q = "coordinates." + cname;
+      if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
+      if (!valid_name(cname)) fail_at(name, v->location(), q, "a coordinate name may not contain , . @ spaces or quotes");
+      TableReader t(*v, name, q, {"joint", "drive", "motion", "motor", "servo", "spring_damper"});
+      CoordinateSpec c;
+      c.name = cname;
+      c.joint = t.string("joint");
+      const auto j = std::find_if(s.joints.begin(), s.joints.end(), [&](const JointSpec& x) { return x.name == c.joint; });
+      if (j == s.joints.end()) t.fail("joint", "unknown joint \"" + c.joint + "\"");
+      t.require(j->type != JointSpec::Type::weld, "joint", "a weld has no coordinate");
+      t.require(used_joints.insert(c.joint).second, "joint", "joint " + c.joint + " already has a coordinate");
+      if (j->type == JointSpec::Type::revolute)
+        t.require(frame_has_angle(j->a, s) && frame_has_angle(j->b, s), "joint",
+                  "the angle of revolute joint " + c.joint + " needs frames with an angle (not a point mass)");
+      c.drive = static_cast<CoordinateSpec::Drive>(choice(t, "drive", {"imposed", "free"}));
+      const bool imposed = c.drive == CoordinateSpec::Drive::imposed;
+      if (t.has("motion"))
+        c.motion = time_function(t.table("motion"), name, q + ".motion", &c.motion_has_initial, 0.0);
+      if (t.has("motor")) {
+        t.require(!imposed, "motor", "an imposed coordinate has no motor (its drive imposes it)");
+        TableReader m(t.table("motor"), name, q + ".motor", {"stall_torque", "no_load_speed"});
+        c.motor = true;
+        c.stall_torque = m.real("stall_torque");
+        c.no_load_speed = m.real("no_load_speed");
+        m.require(c.no_load_speed != 0, "no_load_speed", "must not be 0");
+      }
+      if (t.has("servo")) {
+        t.require(!imposed, "servo", "an imposed coordinate has no servo (its drive imposes it)");
+        t.require(t.has("motion"), "servo", "a servo tracks the coordinate's motion = { ... }, which is missing");
+        TableReader m(t.table("servo"), name, q + ".servo", {"kp", "kd"});
+        c.servo = true;
+        non_negative(m, "kp", c.kp = m.real("kp"), "N m/rad");
+        non_negative(m, "kd", c.kd = m.real("kd"), "N m s/rad");
+      }
+      if (t.has("spring_damper")) {
+        TableReader m(t.table("spring_damper"), name, q + ".spring_damper", {"stiffness", "damping", "rest"});
+        c.spring = true;
+        non_negative(m, "stiffness", c.stiffness = m.real("stiffness"), "");
+        non_negative(m, "damping", c.damping = m.real("damping"), "");
+        c.rest = m.real_or("rest", 0.0);
+      }
+      if (imposed) t.require(t.has("motion"), "drive", "an imposed coordinate needs motion = { kind = ..., ... }");
+      if (!imposed && t.has("motion") && !c.servo) t.fail("motion", "a free coordinate uses a motion only for its servo");
+      s.coordinates.push_back(c);
+    }
+  }
+  for (const JointSpec& j : s.joints)
+    if (j.type == JointSpec::Type::sliding &&
+        std::none_of(s.coordinates.begin(), s.coordinates.end(), [&](const CoordinateSpec& c) { return c.joint == j.name; }))
+      fail_at(name, top.at("joints").location(), "joints." + j.name,
+              "a sliding joint needs a coordinate (the arc length at the guide) in [coordinates]");
+
+  // [[loads]]
+  if (top.has("loads")) {
+    const toml::value& loads = top.at("loads");
+    if (!loads.is_array()) top.fail("loads", "must be an array of tables [[loads]]");
+    for (size_t i = 0; i < loads.as_array().size(); ++i) {
+      const toml::value& v = loads.as_array()[i];
+      const std::string q = "loads[" + std::to_string(i) + "]";
+      if (!v.is_table()) fail_at(name, v.location(), q, "must be a table");
+      TableReader t(v, name, q, {"type", "frame", "force", "moment", "history"});
+      LoadSpec l;
+      l.type = static_cast<LoadSpec::Type>(choice(t, "type", {"force", "moment"}));
+      l.frame = t.string("frame");
+      check_frame(t, "frame", l.frame, s);
+      if (l.type == LoadSpec::Type::force) {
+        t.require(!t.has("moment"), "moment", "a force load takes force = [fx, fy]");
+        l.force = t.point("force");
+      } else {
+        t.require(!t.has("force"), "force", "a moment load takes moment = M");
+        t.require(frame_has_angle(l.frame, s), "frame", "a moment needs a frame with an angle");
+        l.moment = t.real("moment");
+      }
+      l.history.initial = 1.0;
+      if (t.has("history")) l.history = time_function(t.table("history"), name, q + ".history", nullptr, 0.0);
+      s.loads.push_back(l);
+    }
+  }
+
+  // [[outputs]]
+  {
+    if (!top.has("outputs")) fail_at(name, toml::source_location(), "[[outputs]]", "missing: a run needs outputs");
+    const toml::value& outs = top.at("outputs");
+    if (!outs.is_array()) top.fail("outputs", "must be an array of tables [[outputs]]");
+    std::set<std::string> names = {"t"};
+    const std::vector<std::string> kinds = {"coordinate", "coordinate_rate", "drive_torque", "position",
+                                            "displacement", "chord_deflection", "rigid_chain_deviation"};
+    for (size_t i = 0; i < outs.as_array().size(); ++i) {
+      const toml::value& v = outs.as_array()[i];
+      const std::string q = "outputs[" + std::to_string(i) + "]";
+      if (!v.is_table()) fail_at(name, v.location(), q, "must be a table");
+      TableReader t0(v, name, q,
+                     {"name", "kind", "coordinate", "point", "component", "frame", "rotor", "chord", "origin",
+                      "chain", "lengths"});
+      OutputSpec o;
+      o.name = t0.string("name");
+      t0.require(valid_name(o.name), "name", "an output name may not be empty or contain , . @ spaces or quotes");
+      t0.require(names.insert(o.name).second, "name", "output \"" + o.name + "\" is listed twice (t is always the first column)");
+      o.kind = static_cast<OutputSpec::Kind>(choice(t0, "kind", kinds) + 1);
+      using K = OutputSpec::Kind;
+      std::vector<std::string> keys = {"name", "kind"};
+      switch (o.kind) {
+        case K::coordinate: case K::coordinate_rate: case K::drive_torque: keys.push_back("coordinate"); break;
+        case K::position: case K::displacement: keys.insert(keys.end(), {"point", "component", "frame", "rotor"}); break;
+        case K::chord_deflection: keys.insert(keys.end(), {"point", "chord"}); break;
+        case K::rigid_chain_deviation: keys.insert(keys.end(), {"point", "component", "origin", "chain", "lengths"}); break;
+        case K::time: break;
+      }
+      TableReader t(v, name, q, keys);
+      auto coordinate = [&](const std::string& key) {
+        const std::string c = t.string(key);
+        if (std::none_of(s.coordinates.begin(), s.coordinates.end(), [&](const CoordinateSpec& x) { return x.name == c; }))
+          t.fail(key, "unknown coordinate \"" + c + "\"");
+        return c;
+      };
+      if (t.has("coordinate") || o.kind == K::coordinate || o.kind == K::coordinate_rate || o.kind == K::drive_torque)
+        o.coordinate = coordinate("coordinate");
+      if (o.kind >= K::position) {
+        o.point = t.string("point");
+        check_frame(t, "point", o.point, s);
+      }
+      if (o.kind == K::position || o.kind == K::displacement || o.kind == K::rigid_chain_deviation)
+        o.component = choice(t, "component", {"x", "y"});
+      if (t.has("frame")) {
+        t.require(!t.has("rotor"), "rotor", "give frame or rotor, not both");
+        o.frame = t.string("frame");
+        check_frame(t, "frame", o.frame, s);
+        t.require(frame_has_angle(o.frame, s), "frame", "must be a frame with an angle");
+      }
+      if (t.has("rotor")) {
+        o.rotor = coordinate("rotor");
+        const CoordinateSpec& c = *std::find_if(s.coordinates.begin(), s.coordinates.end(),
+                                                [&](const CoordinateSpec& x) { return x.name == o.rotor; });
+        const JointSpec& j = *std::find_if(s.joints.begin(), s.joints.end(), [&](const JointSpec& x) { return x.name == c.joint; });
+        t.require(j.type == JointSpec::Type::revolute, "rotor", "the rotor frame is that of a revolute joint's coordinate");
+      }
+      if (o.kind == K::chord_deflection) {
+        const std::vector<std::string> chord = t.strings("chord");
+        t.require(chord.size() == 2, "chord", "must be two frames [from, to]");
+        check_frame(t, "chord", chord[0], s);
+        check_frame(t, "chord", chord[1], s);
+        o.chord_from = chord[0], o.chord_to = chord[1];
+      }
+      if (o.kind == K::rigid_chain_deviation) {
+        if (t.has("origin")) o.origin = t.point("origin");
+        o.chain = t.strings("chain");
+        for (const std::string& c : o.chain)
+          t.require(std::any_of(s.coordinates.begin(), s.coordinates.end(), [&](const CoordinateSpec& x) { return x.name == c; }),
+                    "chain", "unknown coordinate \"" + c + "\"");
+        o.lengths = t.reals("lengths");
+        t.require(o.lengths.size() == o.chain.size() && !o.chain.empty(), "lengths",
+                  "must have one length per coordinate of chain (" + std::to_string(o.chain.size()) + ")");
+      }
+      s.outputs.push_back(o);
+    }
+  }
+
+  // [integrator]
+  {
+    TableReader t(section("integrator"), name, "integrator", {"rho_inf", "step", "t_end"});
+    IntegratorSpec& g = s.integrator;
+    g.rho_inf = t.real("rho_inf");
+    t.require(g.rho_inf >= 0 && g.rho_inf <= 1, "rho_inf", "must lie in [0, 1], got " + fmt(g.rho_inf));
+    positive(t, "step", g.step = t.real("step"), "s");
+    positive(t, "t_end", g.t_end = t.real("t_end"), "s");
+    t.require(g.t_end / g.step <= 1e10, "step", "t_end / step = " + fmt(g.t_end / g.step) + " steps is more than 1e10");
+  }
+  return s;
+}
+
+MechanismSpec read_mechanism(const std::string& path, const std::vector<std::string>& sets) {
+  return parse_mechanism(toml_input::read_file(path), path, sets);
+}
+
+}  // namespace gmp

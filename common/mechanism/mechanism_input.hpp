@@ -1,0 +1,46 @@
+// The mechanism input file (TOML): schema, parser and checks. Every key is declared and checked in
+// mechanism_input.cpp; a bad file raises gmp::InputError naming the file, the line, the key and
+// what is accepted (toml_reader.hpp). The schema, by example (inputs/slider_crank.toml):
+//
+//   [model]        gravity = [0, -9.81]                       (optional)
+//   [ground]       points = { O = [0, 0] }                    (optional)
+//   [bodies.NAME]  type = "beam":       length, elements, youngs_modulus, density, area, inertia,
+//                                       start = [x, y], angle
+//                  type = "rigid":      mass, inertia (about the centre), centre = [x, y], angle,
+//                                       points = { tip = [x, y] } (in the body frame)
+//                  type = "point_mass": mass, position = [x, y]
+//   [joints.NAME]  type = "revolute" | "prismatic" | "weld" | "sliding", a = FRAME, b = FRAME,
+//                  axis (prismatic, sliding)
+//   [coordinates.NAME]  joint, drive = "imposed" | "free", motion = { kind, ... },
+//                  motor = { stall_torque, no_load_speed }, servo = { kp, kd } (tracks motion),
+//                  spring_damper = { stiffness, damping, rest }
+//   [[loads]]      type = "force" (force = [fx, fy]) | "moment" (moment), frame,
+//                  history = { kind, ... } (a multiplier; default 1)
+//   [[outputs]]    name, kind = "coordinate" | "coordinate_rate" | "drive_torque" | "position" |
+//                  "displacement" | "chord_deflection" | "rigid_chain_deviation", and its keys
+//   [integrator]   rho_inf, step, t_end
+//
+// FRAME strings are described in mechanism.hpp. Time functions (motion, history) take kind =
+// "constant" | "harmonic" | "smoothed_step" | "speed_ramp_cosine" | "speed_ramp_cycloidal" |
+// "rest_to_rest" with initial, amplitude, frequency, speed, duration as the kind needs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/mechanism/mechanism.hpp"
+
+namespace gmp {
+
+/// Reads and checks a mechanism file, after applying --set KEY=VALUE changes (`sets`).
+/// @throws gmp::InputError naming file, line and key (or the --set option).
+MechanismSpec read_mechanism(const std::string& path, const std::vector<std::string>& sets = {});
+
+/// Parses and checks mechanism text; `name` stands for the file in messages.
+MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
+                              const std::vector<std::string>& sets = {});
+
+/// True if the text is a mechanism input (it has [bodies]) rather than a slider-beam input.
+bool is_mechanism_input(const std::string& text, const std::string& name);
+
+}  // namespace gmp

@@ -1,0 +1,33 @@
+#include "common/model.hpp"
+
+namespace gmp {
+
+void Model::residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const {
+  Sparse M;
+  mass(t, q, M);
+  Vector f, Q;
+  internal_force(q, f);
+  applied_force(t, q, v, Q);
+  r = M * a + f - Q;
+}
+
+void Model::iteration_matrix(double t, const Vector& q, const Vector& v, const Vector&, double beta_p,
+                             double gamma_p, Sparse& S) const {
+  Sparse M, K, Kq, Cv;
+  mass(t, q, M);
+  stiffness(q, K);
+  applied_force_tangent(t, q, v, Kq, Cv);
+  S = beta_p * M + gamma_p * Cv + K + Kq;
+}
+
+double Model::force_scale(double t, const Vector& q, const Vector& v, const Vector& a) const {
+  Sparse M;
+  mass(t, q, M);
+  Vector f, f_abs, Q;
+  internal_force(q, f, &f_abs);
+  applied_force(t, q, v, Q);
+  const Vector terms = Sparse(M.cwiseAbs()) * a.cwiseAbs() + f_abs + Q.cwiseAbs();
+  return terms.lpNorm<Eigen::Infinity>();
+}
+
+}  // namespace gmp

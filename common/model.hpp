@@ -1,0 +1,85 @@
+// The model interface: what every layer (the full-order solver, the builder, the tests) asks of a
+// flexible multibody model, and the only way they reach one.
+//
+// A model is a second-order index-3 DAE in the coordinates q (n of them):
+//   M(q) q̈ + f(q) − Q(t, q, q̇) + Φ,qᵀ λ = 0,   Φ(q, t) = 0   (m constraints)
+// with M the mass matrix, f the internal (elastic) forces, Q the applied generalized forces (loads,
+// drives, force elements) and Φ the kinematic constraints. Everything is sparse: nothing of size
+// n × n is ever dense. A model also names its outputs and says which of its coordinates are the
+// rigid coordinates θ of GMP, each imposed (by a rheonomic constraint) or free.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+
+namespace gmp {
+
+/// A rigid coordinate θ of GMP.
+struct RigidCoordinate {
+  std::string name;
+  int dof = -1;          ///< its index in q, or -1 when θ is a time function outside q
+  bool imposed = false;  ///< θ(t) is imposed by a drive constraint (else it is free)
+  int drive_row = -1;    ///< for imposed coordinates in q: the row of Φ that imposes it
+};
+
+class Model {
+ public:
+  using Vector = Eigen::VectorXd;
+  using Sparse = Eigen::SparseMatrix<double>;
+  virtual ~Model() = default;
+
+  virtual int n_dof() const = 0;
+  virtual int n_constraints() const = 0;
+
+  // --- Inertia, internal forces, applied forces -------------------------------------------
+  /// M(q), n × n.
+  virtual void mass(double t, const Vector& q, Sparse& M) const = 0;
+  /// f(q), the internal (elastic) forces; `abs_terms` (when not null) receives the sum of the
+  /// absolute values of what f sums, for the round-off scale of the residual.
+  virtual void internal_force(const Vector& q, Vector& f, Vector* abs_terms = nullptr) const = 0;
+  /// ∂f/∂q, n × n.
+  virtual void stiffness(const Vector& q, Sparse& K) const = 0;
+  /// Q(t, q, q̇), the applied generalized forces.
+  virtual void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const = 0;
+  /// −∂Q/∂q (Kq) and −∂Q/∂q̇ (Cv), n × n each.
+  virtual void applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
+                                     Sparse& Cv) const = 0;
+
+  // --- Constraints ------------------------------------------------------------------------
+  virtual void constraints(double t, const Vector& q, Vector& phi) const = 0;
+  /// Φ,q (m × n).
+  virtual void constraint_jacobian(double t, const Vector& q, Sparse& B) const = 0;
+  /// Adds ∂(Φ,qᵀλ)/∂q to S (constraints nonlinear in q). The default adds nothing.
+  virtual void add_constraint_hessian(double /*t*/, const Vector& /*q*/, const Vector& /*lambda*/,
+                                      Sparse& /*S*/) const {}
+  /// c with d²Φ/dt² = Φ,q q̈ + c(q, q̇, t).
+  virtual void constraint_acceleration_terms(double t, const Vector& q, const Vector& v,
+                                             Vector& c) const = 0;
+  /// Φ,t, so that dΦ/dt = Φ,q q̇ + Φ,t (consistent initial velocities).
+  virtual void constraint_rate(double t, const Vector& q, Vector& phi_t) const = 0;
+
+  // --- What the layers read off --------------------------------------------------------
+  virtual std::vector<RigidCoordinate> rigid_coordinates() const = 0;
+  virtual std::vector<std::string> output_names() const = 0;
+  /// The outputs (output_names().size() of them) at a state, λ the constraint multipliers.
+  virtual void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda,
+                       double* out) const = 0;
+  /// The initial state; q0 and v0 satisfy the position and velocity constraints.
+  virtual void initial_state(Vector& q0, Vector& v0) const = 0;
+
+  // --- Composed from the above (what the time integrators use); a model may override them
+  // --- with faster equivalents, never with anything else.
+  /// r = M q̈ + f − Q, without the constraint forces.
+  virtual void residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const;
+  /// S = β' M + γ' (−∂Q/∂q̇) + ∂f/∂q − ∂Q/∂q, without the constraint forces.
+  virtual void iteration_matrix(double t, const Vector& q, const Vector& v, const Vector& a,
+                                double beta_p, double gamma_p, Sparse& S) const;
+  /// The size of the terms the residual sums before they cancel, ‖ |M||q̈| + |f terms| + |Q| ‖∞,
+  /// which sets its round-off floor.
+  virtual double force_scale(double t, const Vector& q, const Vector& v, const Vector& a) const;
+};
+
+}  // namespace gmp
