@@ -21,7 +21,7 @@ gmp_add_test(test_common
           common/test_mechanism.cpp
   LIBS gmp_common)
 gmp_add_test(test_reference
-  SOURCES reference/test_generalized_alpha.cpp reference/test_fom.cpp
+  SOURCES reference/test_generalized_alpha.cpp reference/test_fom.cpp reference/test_mechanisms.cpp
   LIBS gmp_reference)
 add_dependencies(test_reference gmp-fom)
 

@@ -83,10 +83,10 @@ void AncfBeam::element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms) c
     const Eigen::Vector2d r1 = S1 * e, r2 = S2 * e;
     const double g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
     const double c = r1.x() * r2.y() - r1.y() * r2.x();
-    const double g32 = std::pow(g, -1.5), kappa = c * g32;
+    const double kappa = c / g;
     const Vec8 d_eps = S1.transpose() * r1;  // ∂ε/∂e; ∂g/∂e = 2 d_eps
     const Vec8 d_c = S1.transpose() * (-perp(r2)) + S2.transpose() * perp(r1);
-    const Vec8 d_kappa = g32 * d_c - 3.0 * c * g32 / g * d_eps;
+    const Vec8 d_kappa = d_c / g - 2.0 * c / (g * g) * d_eps;
     f += (w * p_.EA * eps) * d_eps + (w * p_.EI * kappa) * d_kappa;
     if (abs_terms) {
       // The size of the terms before they cancel: r' and r'' are sums of nodal values much larger
@@ -95,16 +95,16 @@ void AncfBeam::element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms) c
       const Mat28 A1 = S1.cwiseAbs(), A2 = S2.cwiseAbs();
       const Eigen::Vector2d r1a = A1 * e.cwiseAbs(), r2a = A2 * e.cwiseAbs();
       const double eps_terms = 0.5 * (r1a.norm() * r1.norm() + 1.0);
-      const double kappa_terms = (r1a.x() * r2a.y() + r1a.y() * r2a.x()) * g32;
-      *abs_terms += (w * p_.EA * eps_terms) * (A1.transpose() * r1a) +
-                    (w * p_.EI * kappa_terms * g32) * (A1.transpose() * r2a + A2.transpose() * r1a);
+      const double kappa_terms = (r1a.x() * r2a.y() + r1a.y() * r2a.x()) / g;
+      *abs_terms += (w * p_.EA * eps_terms) * (A1.transpose() * r1.cwiseAbs()) +
+                    (w * p_.EI * kappa_terms / g) * (A1.transpose() * r2a + A2.transpose() * r1a);
     }
     if (!K) continue;
     const Mat8 dd_eps = S1.transpose() * S1;
     const Mat8 dd_c = -S1.transpose() * Jm * S2 + S2.transpose() * Jm * S1;
-    // κ = c g^{-3/2}, with ∂g = 2 ∂ε and ∂²g = 2 ∂²ε.
-    const Mat8 dd_kappa = g32 * dd_c - 3.0 * g32 / g * (d_c * d_eps.transpose() + d_eps * d_c.transpose()) +
-                          15.0 * c * g32 / (g * g) * d_eps * d_eps.transpose() - 3.0 * c * g32 / g * dd_eps;
+    // κ = c / g, with ∂g = 2 ∂ε and ∂²g = 2 ∂²ε.
+    const Mat8 dd_kappa = dd_c / g - 2.0 / (g * g) * (d_c * d_eps.transpose() + d_eps * d_c.transpose()) +
+                          8.0 * c / (g * g * g) * d_eps * d_eps.transpose() - 2.0 * c / (g * g) * dd_eps;
     *K += (w * p_.EA) * (d_eps * d_eps.transpose() + eps * dd_eps) +
           (w * p_.EI) * (d_kappa * d_kappa.transpose() + kappa * dd_kappa);
   }
@@ -115,7 +115,7 @@ double AncfBeam::element_energy(const Vec8& e) const {
   for (int k = 0; k < kGauss; ++k) {
     const Eigen::Vector2d r1 = shape(kGaussX[k], 1) * e, r2 = shape(kGaussX[k], 2) * e;
     const double g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
-    const double kappa = (r1.x() * r2.y() - r1.y() * r2.x()) * std::pow(g, -1.5);
+    const double kappa = (r1.x() * r2.y() - r1.y() * r2.x()) / g;
     U += kGaussW[k] * le_ * 0.5 * (p_.EA * eps * eps + p_.EI * kappa * kappa);
   }
   return U;

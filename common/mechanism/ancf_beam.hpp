@@ -8,7 +8,10 @@
 // Along an element r(ξ) = Σ_k h_k(ξ) e_k, ξ = s/le ∈ [0, 1], with the Hermite cubics h_k.
 //
 // Strain energy U = ∫ ½ EA ε² + ½ EI κ² ds, with the Green strain ε = (r'·r' − 1)/2 and the
-// exact curvature κ = (r' × r'') / |r'|³. Both are invariant under rigid motions, so a rigid
+// bending strain κ = (r' × r'') / |r'|², the rate of rotation of the tangent per unit undeformed
+// length, dφ/ds. (The geometric curvature (r' × r'')/|r'|³ would couple bending and stretch: a
+// tip moment would stretch the beam by EI κ²/EA and miss the exact circle by that much; with
+// dφ/ds a pure moment gives ε = 0 and the exact circle.) Both are invariant under rigid motions, so a rigid
 // rotation of the undeformed beam (|r'| = 1, r'' = 0) has zero strain and zero elastic force for
 // any angle. The mass matrix ∫ ρA SᵀS ds is constant: the inertial forces have no velocity terms,
 // and the reduced mass of GMP is exactly polynomial (quadratic) in the modal coordinates.
