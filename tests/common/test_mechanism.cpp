@@ -1,10 +1,13 @@
 // The mechanism model (common/mechanism/): its analytic derivatives against finite differences of
 // its own functions, and its parts against closed forms.
 #include <cmath>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
+#include "common/error.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 
@@ -15,6 +18,13 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 std::string input(const std::string& name) { return std::string(GMP_SOURCE_DIR) + "/inputs/" + name; }
+
+std::string toml_text(const std::string& name) {
+  std::ifstream f(input(name));
+  std::ostringstream os;
+  os << f.rdbuf();
+  return os.str();
+}
 
 /// A perturbed state near the initial one: every DOF moved by up to `size`.
 VectorXd perturbed(const Mechanism& m, double size, unsigned seed) {
@@ -95,7 +105,56 @@ void check_derivatives(const std::string& file, double t) {
 }
 
 TEST(Mechanism, AnalyticDerivativesMatchFiniteDifferences) {
-  for (const char* f : {"slider_crank.toml"}) check_derivatives(f, 0.03);
+  for (const char* f : {"slider_crank.toml", "slider_crank_motor.toml", "spin_up.toml", "two_link_arm.toml",
+                        "two_link_arm_servo.toml"})
+    check_derivatives(f, 0.03);
+}
+
+/// The message of the InputError that reading `file` with `sets` raises ("" if none).
+std::string input_error(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_mechanism(text, "m.toml", sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MechanismInput, SetChangesAValueAndRefusesUnknownKeys) {
+  const MechanismSpec s = read_mechanism(input("slider_crank.toml"), {"bodies.rod.elements=16", "integrator.step=1e-5"});
+  EXPECT_EQ(s.bodies[1].section.elements, 16);
+  EXPECT_EQ(s.integrator.step, 1e-5);
+  const std::string text = toml_text("slider_crank.toml");
+  EXPECT_NE(input_error(text, {"bodies.rod.elemnts=16"}).find("--set bodies.rod.elemnts=16: m.toml has no key bodies.rod.elemnts"), std::string::npos);
+  EXPECT_NE(input_error(text, {"bodies.rod.elements=0"}).find("--set bodies.rod.elements=0: bodies.rod.elements: must be an integer in [1, 10000000], got 0"), std::string::npos)
+      << input_error(text, {"bodies.rod.elements=0"});
+  EXPECT_NE(input_error(text, {"bodies.rod.elements"}).find("expected KEY=VALUE"), std::string::npos);
+  EXPECT_NE(input_error(text, {"bodies.rod=3"}).find("is a section"), std::string::npos);
+}
+
+TEST(MechanismInput, BadReferencesNameTheLineTheKeyAndWhatIsKnown) {
+  const std::string text = toml_text("slider_crank.toml");
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  const std::string e1 = input_error(replaced("b = \"rod.start\"", "b = \"rod.begin\""));
+  EXPECT_NE(e1.find("m.toml:39: joints.A.b: \"rod.begin\": a beam's points are rod.start, rod.end, rod.mid or rod@S"), std::string::npos) << e1;
+  const std::string e2 = input_error(replaced("a = \"crank.A\"", "a = \"crank.B\""));
+  EXPECT_NE(e2.find("joints.A.a: \"crank.B\": body crank has no point \"B\""), std::string::npos) << e2;
+  const std::string e3 = input_error(replaced("joint = \"O\"", "joint = \"P\""));
+  EXPECT_NE(e3.find("coordinates.phi1.joint: unknown joint \"P\""), std::string::npos) << e3;
+  const std::string e4 = input_error(replaced("kind = \"speed_ramp_cosine\"", "kind = \"ramp\""));
+  EXPECT_NE(e4.find("coordinates.phi1.motion.kind: unknown value \"ramp\"; known: \"constant\""), std::string::npos) << e4;
+  const std::string e5 = input_error(replaced("position = [0.45, 0.0]", "position = [0.46, 0.0]"));
+  EXPECT_EQ(e5, "");  // parses; the geometry is checked when the model is built:
+  try {
+    Mechanism m(parse_mechanism(replaced("position = [0.45, 0.0]", "position = [0.46, 0.0]"), "m.toml"));
+    ADD_FAILURE() << "a block 1 cm off the rod's end was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the configuration at t = 0 violates joint B by 0.01"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
