@@ -7,7 +7,10 @@
 //
 // Each reduced benchmark steps the default scenario (θ(t), F(t)) through the C interface, linear
 // and cubic interpolation; the full benchmark steps the index-3 DAE with generalized-α and
-// Newton. At the end a table gives ns per step and the full/reduced ratio.
+// Newton. At the end a table gives ns per step and the full/reduced ratio. The fom/ benchmarks
+// step the full-order slider-crank (case C) and two-link arm (case P) at 8, 32 and 128 elements
+// per flexible link, with Newton iterations per step and nonzeros per DOF as counters.
+// Only some: --benchmark_filter=fom/
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -19,12 +22,14 @@
 #include "common/beam_model.hpp"
 #include "common/input.hpp"
 #include "gmp_runtime.h"
+#include "common/mechanism/mechanism_input.hpp"
 #include "reference/dae_solver.hpp"
-#include "reference/slider_beam_dae.hpp"
+#include "reference/fom.hpp"
 
 namespace {
 
 std::string g_dir = "results/validation";
+std::string g_inputs = GMP_SOURCE_DIR "/inputs";
 
 void reduced_step(benchmark::State& state, const std::string& set, gmp_interpolation interp) {
   const std::string path = g_dir + "/" + set + ".h5";
@@ -55,6 +60,33 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
   gmp_close(&rt);
 }
 
+/// Steps a model's DAE with generalized-α and Newton, from its initial state over and over (back to
+/// t = 0 after `steps` steps). Counters: Newton iterations per step, DOFs, and the nonzeros of the
+/// saddle-point iteration matrix per DOF (memory: constant when memory is linear in the DOFs).
+void dae_steps(benchmark::State& state, const gmp::Model& model, double rho_inf, double h, long steps) {
+  gmp::GeneralizedAlphaDae solver(model, gmp::GeneralizedAlpha::from_rho_inf(rho_inf), h);
+  Eigen::VectorXd q0, v0;
+  model.initial_state(q0, v0);
+  gmp::DaeState s = solver.initialize(0, q0, v0);
+  long k = 0, newton = 0, taken = 0;
+  for (auto _ : state) {
+    if (++k > steps) {
+      k = 1;
+      s = solver.initialize(0, q0, v0);
+    }
+    newton += solver.step(s);
+    ++taken;
+    benchmark::DoNotOptimize(s.q.data());
+  }
+  gmp::Model::Sparse S, B;
+  model.iteration_matrix(s.t, s.q, s.v, s.qdd, 1.0, 1.0, S);
+  model.constraint_jacobian(s.t, s.q, B);
+  state.counters["newton/step"] = double(newton) / std::max(taken, 1L);
+  state.counters["dofs"] = model.n_dof();
+  state.counters["nnz/dof"] = double(S.nonZeros() + 2 * B.nonZeros()) / model.n_dof();
+}
+
+/// The default case's full model (the slider beam, as a mechanism).
 void full_step(benchmark::State& state) {
   const gmp::Input in = gmp::parse_input(
       "[beam]\nlength = 0.53\nelements = 30\narea = 4.53e-4\ninertia = 1.427e-8\ndensity = 7800.0\n"
@@ -63,22 +95,19 @@ void full_step(benchmark::State& state) {
       "rise_time = 0.2\n[reduction]\neigenmodes = 1\nstatic_modes = [\"tip\"]\ngrid_points = 101\n"
       "[integrator]\nrho_inf = 0.95\nstep = 2e-5\nt_end = 0.3\n",
       "default case");
-  const gmp::HermiteBeam beam(in.beam);
-  const gmp::SliderBeamDae model(beam, in.motion, in.load);
-  gmp::GeneralizedAlphaDae solver(model, gmp::GeneralizedAlpha::from_rho_inf(in.integrator.rho_inf),
-                                  in.integrator.step);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(beam.n_dof());
-  gmp::DaeState s = solver.initialize(0, zero, zero);
-  const long steps = static_cast<long>(std::llround(in.integrator.t_end / in.integrator.step));
-  long k = 0;
-  for (auto _ : state) {
-    if (++k > steps) {
-      k = 1;
-      s = solver.initialize(0, zero, zero);
-    }
-    solver.step(s);
-    benchmark::DoNotOptimize(s.q.data());
-  }
+  const gmp::Mechanism model(gmp::slider_beam_mechanism(in));
+  dae_steps(state, model, in.integrator.rho_inf, in.integrator.step,
+            static_cast<long>(std::llround(in.integrator.t_end / in.integrator.step)));
+}
+
+/// A mechanism case of inputs/ with `elements` per flexible link (each of `links`).
+void mechanism_step(benchmark::State& state, const std::string& file, const std::vector<std::string>& links) {
+  std::vector<std::string> sets;
+  for (const std::string& l : links) sets.push_back("bodies." + l + ".elements=" + std::to_string(state.range(0)));
+  const gmp::MechanismSpec spec = gmp::read_mechanism(g_inputs + "/" + file, sets);
+  const gmp::Mechanism model(spec);
+  dae_steps(state, model, spec.integrator.rho_inf, spec.integrator.step,
+            gmp::step_count(spec.integrator.t_end, spec.integrator.step));
 }
 
 /// Console output plus a closing table of ns per step and the full/reduced ratio.
@@ -120,6 +149,12 @@ int main(int argc, char** argv) {
                                      reduced_step(st, set, interp);
                                    });
   benchmark::RegisterBenchmark("full/dae_step", full_step);
+  benchmark::RegisterBenchmark("fom/slider_crank", [](benchmark::State& st) {
+    mechanism_step(st, "slider_crank.toml", {"rod"});
+  })->Arg(8)->Arg(32)->Arg(128);
+  benchmark::RegisterBenchmark("fom/two_link_arm", [](benchmark::State& st) {
+    mechanism_step(st, "two_link_arm.toml", {"link1", "link2"});
+  })->Arg(8)->Arg(32)->Arg(128);
   benchmark::Initialize(&n, args.data());
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);

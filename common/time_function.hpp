@@ -31,6 +31,7 @@ struct TimeFunction {
   /// f(t), ḟ(t), f̈(t) into d[0..2].
   void evaluate(double t, double d[3]) const {
     const double T = duration;
+    d[0] = initial, d[1] = 0.0, d[2] = 0.0;
     switch (kind) {
       case Kind::constant:
         d[0] = initial, d[1] = 0.0, d[2] = 0.0;

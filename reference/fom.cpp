@@ -5,15 +5,16 @@
 
 #include "common/beam_model.hpp"
 #include "common/progress.hpp"
-#include "reference/slider_beam_dae.hpp"
+#include "common/mechanism/mechanism_input.hpp"
 
 namespace gmp {
 
 FomSummary simulate_model(const Model& model, double rho_inf, double h, double t_end,
-                          const std::function<void(const DaeState&)>& on_step, std::FILE* progress) {
+                          const std::function<void(const DaeState&)>& on_step, std::FILE* progress,
+                          const NewtonOptions& newton) {
   FomSummary sum;
   sum.steps = step_count(t_end, h);
-  GeneralizedAlphaDae solver(model, GeneralizedAlpha::from_rho_inf(rho_inf), h);
+  GeneralizedAlphaDae solver(model, GeneralizedAlpha::from_rho_inf(rho_inf), h, newton);
   Eigen::VectorXd q0, v0;
   model.initial_state(q0, v0);
   DaeState s = solver.initialize(0.0, q0, v0);
@@ -34,10 +35,11 @@ FomSummary simulate_model(const Model& model, double rho_inf, double h, double t
 FomSummary simulate_fom(const Input& in, double t_end,
                         const std::function<void(const DaeState&, int)>& on_step,
                         std::FILE* progress) {
-  const HermiteBeam beam(in.beam);
-  const SliderBeamDae model(beam, in.motion, in.load);
+  const Mechanism model(slider_beam_mechanism(in));
+  // The linear beam is the mechanism's only body: its lateral DOFs come first, as in HermiteBeam.
+  const int tip = HermiteBeam(in.beam).tip_w_dof();
   return simulate_model(model, in.integrator.rho_inf, in.integrator.step, t_end,
-                        [&](const DaeState& s) { on_step(s, beam.tip_w_dof()); }, progress);
+                        [&](const DaeState& s) { on_step(s, tip); }, progress);
 }
 
 }  // namespace gmp

@@ -25,9 +25,10 @@ inline long step_count(double t_end, double h) { return static_cast<long>(std::c
 /// with generalized-α (ρ∞). Calls `on_step(state)` at t = 0 and after every step. Progress goes to
 /// `progress` (nullptr: silent). @throws gmp::Error if Newton fails.
 FomSummary simulate_model(const Model& model, double rho_inf, double h, double t_end,
-                          const std::function<void(const DaeState&)>& on_step, std::FILE* progress = nullptr);
+                          const std::function<void(const DaeState&)>& on_step, std::FILE* progress = nullptr,
+                          const NewtonOptions& newton = {});
 
-/// Integrates the slider beam DAE of `in` from rest at t = 0 up to t_end (rounded up to whole
+/// Integrates the slider beam, as a mechanism (slider_beam_mechanism), DAE of `in` from rest at t = 0 up to t_end (rounded up to whole
 /// steps of [integrator] step). Calls `on_step(state, tip_w_dof)` at t = 0 and after every step.
 /// Progress goes to `progress` (nullptr: silent). @throws gmp::Error if Newton fails.
 FomSummary simulate_fom(const Input& in, double t_end,

@@ -5,7 +5,7 @@
 // 1e-8 N + 1e-13 F and |Φ| < 1e-10 at every step (reference/dae_solver.hpp). Every reduced result
 // is judged against this. A mechanism input (it has [bodies], see
 // common/mechanism/mechanism_input.hpp) is solved as such; a slider-beam input (slider_beam.md,
-// common/input.hpp) as the paper's beam with its slider.
+// common/input.hpp) is turned into the same mechanism (slider_beam_mechanism) first.
 //
 // Usage:
 //   build/bin/gmp-fom INPUT.toml -o OUT.csv [--t-end T] [--set KEY=VALUE ...]
@@ -25,20 +25,17 @@
 
 #include <CLI/CLI.hpp>
 
-#include "common/beam_model.hpp"
 #include "common/error.hpp"
 #include "common/input.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "common/output_file.hpp"
 #include "common/toml_reader.hpp"
 #include "reference/fom.hpp"
-#include "reference/slider_beam_dae.hpp"
 
 namespace {
 
 /// A model read from an input file, with what the run needs of the file.
 struct LoadedModel {
-  std::unique_ptr<gmp::HermiteBeam> beam;  // the slider beam's FE model, which the model refers to
   std::unique_ptr<gmp::Model> model;
   double rho_inf = 0.0, step = 0.0, t_end = 0.0;
   std::string description;
@@ -57,11 +54,10 @@ LoadedModel load(const std::string& path, const std::vector<std::string>& sets) 
                   m.model->n_constraints());
   } else {
     const gmp::Input in = gmp::parse_input(text, path, sets);
-    m.beam = std::make_unique<gmp::HermiteBeam>(in.beam);
-    m.model = std::make_unique<gmp::SliderBeamDae>(*m.beam, in.motion, in.load);
+    m.model = std::make_unique<gmp::Mechanism>(gmp::slider_beam_mechanism(in));
     m.rho_inf = in.integrator.rho_inf, m.step = in.integrator.step, m.t_end = in.integrator.t_end;
     std::snprintf(line, sizeof line,
-                  "  slider beam: L = %g m, %d elements, %d DOFs; theta(t) = %g + %g sin(2 pi %g t) m; "
+                  "  slider beam (as a mechanism): L = %g m, %d elements, %d DOFs; theta(t) = %g + %g sin(2 pi %g t) m; "
                   "load %g N, rise %g s\n",
                   in.beam.length, in.beam.elements, m.model->n_dof(), in.motion.mean, in.motion.amplitude,
                   in.motion.frequency, in.load.amplitude, in.load.rise_time);

@@ -44,7 +44,10 @@ struct Mechanism::Impl {
   struct Body {
     BodySpec::Type type;
     int dof0 = 0, ndof = 0;
-    std::unique_ptr<AncfBeam> beam;
+    std::unique_ptr<AncfBeam> beam;      ///< ANCF beams
+    std::unique_ptr<HermiteBeam> linear; ///< linear beams: lateral DOFs, then u
+    Vector2d start{0, 0}, e{1, 0};       ///< linear beams: reference line
+    int u_dof() const { return dof0 + ndof - 1; }
   };
   struct Frame {
     enum class Kind { ground, rigid, point_mass, beam, beam_sliding } kind = Kind::ground;
@@ -204,6 +207,7 @@ struct Mechanism::Impl {
       }
       case Frame::Kind::beam:
       case Frame::Kind::beam_sliding: {
+        if (bodies[f.body].linear) return eval_linear_beam(f, q, out);
         const AncfBeam& beam = *bodies[f.body].beam;
         const bool sliding = f.kind == Frame::Kind::beam_sliding;
         const double s = sliding ? q(f.s_dof) : f.s;
@@ -247,6 +251,47 @@ struct Mechanism::Impl {
         return;
       }
     }
+  }
+
+  /// A point of a linear beam: p = start + (s + u) e + w(s) n, angle = angle(e) + atan w'(s).
+  void eval_linear_beam(const Frame& f, const VectorXd& q, FrameValue& out) const {
+    const Body& b = bodies[f.body];
+    const bool sliding = f.kind == Frame::Kind::beam_sliding;
+    const double s = sliding ? q(f.s_dof) : f.s;
+    const SliderRows r = b.linear->slider_rows(s);  // rows w, w' and their s-derivatives
+    const int d = b.dof0 + r.first_dof, k = sliding ? 6 : 5;
+    out.dofs = {d, d + 1, d + 2, d + 3, b.u_dof()};
+    if (sliding) out.dofs.push_back(f.s_dof);
+    const Eigen::Vector4d de = q.segment<4>(d);
+    const Vector2d e = b.e, n = perp(e);
+    const double w = r.B.row(0).dot(de), wp = r.B.row(1).dot(de), wpp = r.B_theta.row(1).dot(de),
+                 wppp = r.B_theta2.row(1).dot(de);
+    out.p = b.start + (s + q(b.u_dof())) * e + w * n;
+    out.P = MatrixXd::Zero(2, k);
+    for (int j = 0; j < 4; ++j) out.P.col(j) = r.B(0, j) * n;
+    out.P.col(4) = e;
+    // ∇w', ∇²w' in the local DOFs.
+    RowVectorXd gw = RowVectorXd::Zero(k);
+    gw.head(4) = r.B.row(1);
+    MatrixXd hw = MatrixXd::Zero(k, k);
+    for (int i = 0; i < 2; ++i) out.Hp[i] = MatrixXd::Zero(k, k);
+    if (sliding) {
+      out.P.col(5) = e + wp * n;
+      gw(5) = wpp;
+      hw.block(0, 5, 4, 1) = r.B_theta.row(1).transpose();
+      hw.block(5, 0, 1, 4) = r.B_theta.row(1);
+      hw(5, 5) = wppp;
+      for (int i = 0; i < 2; ++i) {
+        out.Hp[i].block(0, 5, 4, 1) = n(i) * r.B_theta.row(0).transpose();
+        out.Hp[i].block(5, 0, 1, 4) = n(i) * r.B_theta.row(0);
+        out.Hp[i](5, 5) = n(i) * wpp;
+      }
+    }
+    const double c = 1.0 / (1.0 + wp * wp);  // d atan(x)/dx, and its derivative −2x c²
+    out.has_angle = true;
+    out.alpha = std::atan2(e.y(), e.x()) + std::atan(wp);
+    out.A = c * gw;
+    out.Ha = (-2.0 * wp * c * c) * gw.transpose() * gw + c * hw;
   }
 
   // ---- constraints ---------------------------------------------------------------------
@@ -352,7 +397,12 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
     Impl::Body body;
     body.type = b.type;
     body.dof0 = n_dof_;
-    if (b.type == BodySpec::Type::beam) {
+    if (b.type == BodySpec::Type::beam && b.formulation == BodySpec::Formulation::linear) {
+      body.linear = std::make_unique<HermiteBeam>(b.material);
+      body.ndof = body.linear->n_dof() + 1;
+      body.start = {b.start[0], b.start[1]};
+      body.e = unit(b.angle);
+    } else if (b.type == BodySpec::Type::beam) {
       body.beam = std::make_unique<AncfBeam>(b.section);
       body.ndof = body.beam->n_dof();
     } else {
@@ -381,8 +431,10 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
   for (size_t i = 0; i < spec_.bodies.size(); ++i) {
     const BodySpec& b = spec_.bodies[i];
     const Impl::Body& body = m.bodies[i];
-    if (b.type == BodySpec::Type::beam)
+    if (body.beam)
       m.q0.segment(body.dof0, body.ndof) = body.beam->straight({b.start[0], b.start[1]}, b.angle);
+    else if (body.linear)
+      ;  // w = 0, u = 0: straight and at its reference
     else
       m.q0.segment<2>(body.dof0) << b.centre[0], b.centre[1];
     if (b.type == BodySpec::Type::rigid) m.q0(body.dof0 + 2) = b.angle;
@@ -409,7 +461,11 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
       const BodySpec& beam = spec_.bodies[m.frames[fb].body];
       Impl::FrameValue a;
       m.eval_frame(fa, m.q0, a);
-      m.q0(m.coords[coord].dof) = (a.p - Vector2d(beam.start[0], beam.start[1])).dot(unit(beam.angle));
+      const double s0 = (a.p - Vector2d(beam.start[0], beam.start[1])).dot(unit(beam.angle));
+      if (!(s0 >= 0.0 && s0 <= beam.section.length))
+        throw InputError(spec_.path + ": " + what + ": the guide " + j.a + " lies at arc length " + fmt(s0) +
+                         " m of beam " + beam.name + ", outside [0, " + fmt(beam.section.length) + "] m");
+      m.q0(m.coords[coord].dof) = s0;
     } else {
       fb = m.add_frame(spec_, j.b);
     }
@@ -485,7 +541,18 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
   for (size_t i = 0; i < spec_.bodies.size(); ++i) {
     const BodySpec& b = spec_.bodies[i];
     const Impl::Body& body = m.bodies[i];
-    if (b.type == BodySpec::Type::beam) {
+    if (body.linear) {
+      const HermiteBeam& beam = *body.linear;
+      const Sparse& Ml = beam.mass();
+      for (int k = 0; k < Ml.outerSize(); ++k)
+        for (Sparse::InnerIterator it(Ml, k); it; ++it) tm.emplace_back(body.dof0 + it.row(), body.dof0 + it.col(), it.value());
+      const double rhoA = b.material.density * b.material.area, le = beam.element_length();
+      tm.emplace_back(body.u_dof(), body.u_dof(), rhoA * b.material.length);
+      const double gn = g.dot(perp(body.e));
+      const Eigen::Vector4d fe = gn * rhoA * le * Eigen::Vector4d(0.5, 1.0 / 12, 0.5, -1.0 / 12);
+      for (int e = 0; e < b.material.elements; ++e) m.gravity_force.segment<4>(body.dof0 + 2 * e) += fe;
+      m.gravity_force(body.u_dof()) += g.dot(body.e) * rhoA * b.material.length;
+    } else if (b.type == BodySpec::Type::beam) {
       const AncfBeam& beam = *body.beam;
       const AncfBeam::Vec8 fg = beam.element_gravity(g);
       for (int e = 0; e < beam.elements(); ++e) {
@@ -555,7 +622,9 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
     if (res.lpNorm<Eigen::Infinity>() > 0.0) {
       const Sparse BBt = B * B.transpose();
       Eigen::SparseLU<Sparse> lu(BBt);
-      GMP_VERIFY(lu.info() == Eigen::Success, "the constraints at t = 0 are not independent");
+      if (lu.info() != Eigen::Success)
+        throw InputError(spec_.path + ": the joints and drives at t = 0 are not independent (a body held twice "
+                                      "the same way?), so their speeds cannot be made consistent");
       m.v0 -= B.transpose() * lu.solve(res);
     }
   }
@@ -570,6 +639,11 @@ void Mechanism::internal_force(const Vector& q, Vector& f, Vector* abs_terms) co
   if (abs_terms) *abs_terms = Vector::Zero(n_dof_);
   AncfBeam::Vec8 fe, ae;
   for (const Impl::Body& b : impl_->bodies) {
+    if (b.linear) {
+      const int nl = b.linear->n_dof();
+      f.segment(b.dof0, nl) = b.linear->stiffness() * q.segment(b.dof0, nl);
+      if (abs_terms) abs_terms->segment(b.dof0, nl) = b.linear->stiffness().cwiseAbs() * q.segment(b.dof0, nl).cwiseAbs();
+    }
     if (!b.beam) continue;
     for (int e = 0; e < b.beam->elements(); ++e) {
       const int d = b.dof0 + 4 * e;
@@ -585,6 +659,11 @@ void Mechanism::stiffness(const Vector& q, Sparse& K) const {
   AncfBeam::Vec8 fe;
   AncfBeam::Mat8 Ke;
   for (const Impl::Body& b : impl_->bodies) {
+    if (b.linear) {
+      const Sparse& Kl = b.linear->stiffness();
+      for (int k = 0; k < Kl.outerSize(); ++k)
+        for (Sparse::InnerIterator it(Kl, k); it; ++it) t.emplace_back(b.dof0 + it.row(), b.dof0 + it.col(), it.value());
+    }
     if (!b.beam) continue;
     for (int e = 0; e < b.beam->elements(); ++e) {
       const int d = b.dof0 + 4 * e;
@@ -825,9 +904,14 @@ void Mechanism::initial_state(Vector& q0, Vector& v0) const {
 
 double Mechanism::strain_energy(const Vector& q) const {
   double U = 0.0;
-  for (const Impl::Body& b : impl_->bodies)
+  for (const Impl::Body& b : impl_->bodies) {
     if (b.beam)
       for (int e = 0; e < b.beam->elements(); ++e) U += b.beam->element_energy(q.segment<8>(b.dof0 + 4 * e));
+    if (b.linear) {
+      const int nl = b.linear->n_dof();
+      U += 0.5 * q.segment(b.dof0, nl).dot(b.linear->stiffness() * q.segment(b.dof0, nl));
+    }
+  }
   return U;
 }
 

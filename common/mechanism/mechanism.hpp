@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "common/beam_model.hpp"
 #include "common/mechanism/ancf_beam.hpp"
 #include "common/model.hpp"
 #include "common/time_function.hpp"
@@ -39,10 +40,16 @@ using Point2 = std::array<double, 2>;
 
 struct BodySpec {
   enum class Type { beam, rigid, point_mass };
+  /// ancf: large rotations (ancf_beam.hpp). linear: small lateral deflection w(s) of the straight
+  /// reference line (Euler–Bernoulli, beam_model.hpp: DOFs w and le w' per node) plus a rigid
+  /// translation u along it: r(s) = start + (s + u) e + w(s) n. The slider beam's model.
+  enum class Formulation { ancf, linear };
   std::string name;
   Type type = Type::beam;
   // beam
+  Formulation formulation = Formulation::ancf;
   BeamSection section;
+  BeamProperties material;  ///< the same beam as given (E, ρ, A, I), for the linear formulation
   Point2 start{0, 0};
   double angle = 0.0;  ///< beam: direction from start; rigid: the body's angle at t = 0 [rad]
   // rigid body and point mass

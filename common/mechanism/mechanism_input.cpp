@@ -55,7 +55,7 @@ TimeFunction time_function(const toml::value& v, const std::string& file, const 
     case K::speed_ramp_cosine:
     case K::speed_ramp_cycloidal: needs = {"speed", "duration"}; break;
   }
-  for (const std::string& k : {"amplitude", "frequency", "speed", "duration"})
+  for (const char* k : {"amplitude", "frequency", "speed", "duration"})
     if (t.has(k) && std::find(needs.begin(), needs.end(), k) == needs.end())
       t.fail(k, "is not used by kind \"" + TimeFunction::kind_names()[int(f.kind)] + "\", which takes: initial" +
                     (needs.empty() ? "" : ", " + join(needs)));
@@ -190,15 +190,15 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       if (!valid_name(bname) || bname == "ground")
         fail_at(name, v->location(), q, "a body name may not be \"ground\" or contain , . @ spaces or quotes");
       TableReader t0(*v, name, q,
-                     {"type", "length", "elements", "youngs_modulus", "density", "area", "inertia", "start",
-                      "angle", "mass", "centre", "points", "position"});
+                     {"type", "formulation", "length", "elements", "youngs_modulus", "density", "area", "inertia",
+                      "start", "angle", "mass", "centre", "points", "position"});
       BodySpec b;
       b.name = bname;
       b.type = static_cast<BodySpec::Type>(choice(t0, "type", {"beam", "rigid", "point_mass"}));
       std::vector<std::string> keys;
       switch (b.type) {
         case BodySpec::Type::beam:
-          keys = {"type", "length", "elements", "youngs_modulus", "density", "area", "inertia", "start", "angle"};
+          keys = {"type", "formulation", "length", "elements", "youngs_modulus", "density", "area", "inertia", "start", "angle"};
           break;
         case BodySpec::Type::rigid:
           keys = {"type", "mass", "inertia", "centre", "angle", "points"};
@@ -221,6 +221,9 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         positive(t, "area", A, "m^2");
         positive(t, "inertia", I, "m^4");
         b.section = {L, static_cast<int>(ne), E * A, E * I, rho * A};
+        b.material = {L, static_cast<int>(ne), A, I, rho, E};
+        if (t.has("formulation"))
+          b.formulation = static_cast<BodySpec::Formulation>(choice(t, "formulation", {"ancf", "linear"}));
         b.start = t.point("start");
         b.angle = t.real("angle");
       } else {
@@ -448,6 +451,48 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     positive(t, "t_end", g.t_end = t.real("t_end"), "s");
     t.require(g.t_end / g.step <= 1e10, "step", "t_end / step = " + fmt(g.t_end / g.step) + " steps is more than 1e10");
   }
+  return s;
+}
+
+MechanismSpec slider_beam_mechanism(const Input& in) {
+  MechanismSpec s;
+  s.path = in.path;
+  s.text = in.text;
+  // The guide sits where the beam's material point θ(0) is at t = 0; the beam starts at the origin.
+  s.ground_points["guide"] = {in.motion.theta(0.0), 0.0};
+  BodySpec b;
+  b.name = "beam";
+  b.type = BodySpec::Type::beam;
+  b.formulation = BodySpec::Formulation::linear;
+  b.material = in.beam;
+  const BeamProperties& p = in.beam;
+  b.section = {p.length, p.elements, p.youngs_modulus * p.area, p.youngs_modulus * p.inertia, p.density * p.area};
+  s.bodies.push_back(b);
+  s.joints.push_back({"slider", JointSpec::Type::sliding, "ground.guide", "beam", 0.0});
+  CoordinateSpec c;
+  c.name = "theta";
+  c.joint = "slider";
+  c.drive = CoordinateSpec::Drive::imposed;
+  c.motion.kind = TimeFunction::Kind::harmonic;
+  c.motion.initial = in.motion.mean;
+  c.motion.amplitude = in.motion.amplitude;
+  c.motion.frequency = in.motion.frequency;
+  c.motion_has_initial = true;
+  s.coordinates.push_back(c);
+  LoadSpec l;
+  l.frame = "beam.end";
+  l.force = {0.0, 1.0};
+  l.history.kind = TimeFunction::Kind::smoothed_step;
+  l.history.amplitude = in.load.amplitude;
+  l.history.duration = in.load.rise_time;
+  s.loads.push_back(l);
+  OutputSpec o;
+  o.name = "tip_w";
+  o.kind = OutputSpec::Kind::displacement;
+  o.point = "beam.end";
+  o.component = 1;
+  s.outputs.push_back(o);
+  s.integrator = {in.integrator.rho_inf, in.integrator.step, in.integrator.t_end};
   return s;
 }
 

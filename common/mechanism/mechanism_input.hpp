@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "common/input.hpp"
 #include "common/mechanism/mechanism.hpp"
 
 namespace gmp {
@@ -39,6 +40,12 @@ MechanismSpec read_mechanism(const std::string& path, const std::vector<std::str
 /// Parses and checks mechanism text; `name` stands for the file in messages.
 MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                               const std::vector<std::string>& sets = {});
+
+/// The slider beam of a slider-beam input (slider_beam.md) as a mechanism: a linear beam from the
+/// origin along x, pushed through a guide fixed on the ground (a sliding joint whose arc length θ
+/// at the guide is imposed, harmonic), the smoothed-step tip force, output tip_w. The same FE
+/// model as HermiteBeam's, so the same lateral dynamics; inputs/slider_beam.toml writes it out.
+MechanismSpec slider_beam_mechanism(const Input& in);
 
 /// True if the text is a mechanism input (it has [bodies]) rather than a slider-beam input.
 bool is_mechanism_input(const std::string& text, const std::string& name);

@@ -3,9 +3,11 @@
 set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5_SERIAL_FUZZ REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
-add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp
-               ${PROJECT_SOURCE_DIR}/common/beam_model.cpp)
-add_executable(fuzz_database fuzz_database.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp
+set(gmp_fuzz_model_sources ${PROJECT_SOURCE_DIR}/common/model.cpp ${PROJECT_SOURCE_DIR}/common/mechanism/ancf_beam.cpp
+    ${PROJECT_SOURCE_DIR}/common/mechanism/mechanism.cpp ${PROJECT_SOURCE_DIR}/common/mechanism/mechanism_input.cpp)
+add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reader.cpp
+               ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${gmp_fuzz_model_sources})
+add_executable(fuzz_database fuzz_database.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reader.cpp
                ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${PROJECT_SOURCE_DIR}/runtime/database.cpp
                ${PROJECT_SOURCE_DIR}/runtime/simulator.cpp ${PROJECT_SOURCE_DIR}/runtime/gmp_runtime.cpp)
 foreach(t fuzz_input fuzz_database)

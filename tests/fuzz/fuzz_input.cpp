@@ -1,17 +1,27 @@
-// libFuzzer target: the input-file parser. Any input must either parse or raise gmp::InputError;
-// a crash, a sanitizer report, or any other exception is a bug.
+// libFuzzer target: the input-file parsers. A slider-beam input must parse or raise
+// gmp::InputError; a mechanism input (with [bodies]) must parse and build its model (when small:
+// at most 1000 elements in all) or raise gmp::InputError. A crash, a sanitizer report, or any
+// other exception is a bug.
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 
 #include "common/error.hpp"
 #include "common/input.hpp"
+#include "common/mechanism/mechanism_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const gmp::Input in = gmp::parse_input(text, "fuzz.toml");
-    (void)in;
+    if (gmp::is_mechanism_input(text, "fuzz.toml")) {
+      const gmp::MechanismSpec spec = gmp::parse_mechanism(text, "fuzz.toml");
+      long elements = 0;
+      for (const gmp::BodySpec& b : spec.bodies) elements += b.section.elements;
+      if (elements <= 1000) gmp::Mechanism model(spec);
+    } else {
+      const gmp::Input in = gmp::parse_input(text, "fuzz.toml");
+      (void)in;
+    }
   } catch (const gmp::InputError&) {
     // the expected refusal
   } catch (...) {

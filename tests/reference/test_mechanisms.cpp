@@ -54,9 +54,13 @@ TEST(MechanismStatics, ATipMomentBendsTheCantileverIntoACircle) {
       const double e = (tip - exact).norm();
       const double order = previous > 0 ? std::log2(previous / e) : 0.0;
       std::printf("  %6.3f   %8d   %15.3e   %5.2f\n", kl, n, e, order);
-      if (n == 32) EXPECT_LT(e, 1e-3 * kl) << "kappa L = " << kl;
+      if (n == 32) {
+        EXPECT_LT(e, 1e-3 * kl) << "kappa L = " << kl;
+      }
       // (below 1e-6 m the static solver's tolerance shows: 1.7e-7 m at κL = π/2, 32 elements)
-      if (previous > 0 && e > 1e-6) EXPECT_GT(order, 3.5) << "kappa L = " << kl << ", n = " << n;
+      if (previous > 0 && e > 1e-6) {
+        EXPECT_GT(order, 3.5) << "kappa L = " << kl << ", n = " << n;
+      }
       previous = e;
     }
   }
@@ -100,7 +104,9 @@ TEST(MechanismStatics, ADeadTipForceGivesTheElastica) {
     // The axial stretch under the force's axial part, P sinθ / EA ≲ 1e-5, is part of the model.
     const double e = (tip - exact).norm();
     std::printf("  elements %2d: deflection %.7f, shortening %.7f, |error| %.3e\n", n, -tip.y(), 1 - tip.x(), e);
-    if (previous > 0) EXPECT_LT(e, previous) << n;
+    if (previous > 0) {
+      EXPECT_LT(e, previous) << n;
+    }
     previous = e;
   }
   EXPECT_LT(previous, 2e-5);
