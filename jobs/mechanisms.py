@@ -60,6 +60,9 @@ def study(title, runs, reference, columns):
 text = "# Mechanism convergence studies (gmp-fom)\n\n"
 text += study("Slider-crank C, mesh (h = 2e-5 s)", ["sc_n4", "sc_n8", "sc_n16"], "sc_n32", ["w_mid", "x_B", "torque"])
 text += "\n" + study("Slider-crank C, step (16 elements)", ["sc_n16"], "sc_n16_h2", ["w_mid", "x_B", "torque"])
+text += "\n" + study("Slider-crank M, mesh (h = 2e-5 s)", ["scm_n4", "scm_n8", "scm_n16"], "scm_n32",
+                     ["w_mid", "x_B", "phi1_dot"])
+text += "\n" + study("Slider-crank M, step (16 elements)", ["scm_n16"], "scm_n16_h2", ["w_mid", "x_B", "phi1_dot"])
 text += "\n" + study("Spin-up, mesh (h = 1e-3 s)", ["su_n4", "su_n8"], "su_n16", ["tip_w", "tip_u"])
 text += "\n" + study("Spin-up, step (8 elements)", ["su_n8"], "su_n8_h2", ["tip_w", "tip_u"])
 text += "\n" + study("Two-link arm P, mesh (h = 1e-4 s)", ["arm_n4", "arm_n8"], "arm_n16", ["tip_dx", "tip_dy", "torque1"])

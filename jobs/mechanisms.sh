@@ -20,10 +20,12 @@ fom() {  # fom NAME INPUT [--set ...]
 # 1. Each case at its default mesh and step.
 for c in slider_crank slider_crank_motor spin_up two_link_arm two_link_arm_servo; do fom "$c" "$c"; done
 
-# 2. Studies: the slider-crank (case C) on 4, 8, 16, 32 elements at h and at h/2 = 1e-5 s on 16;
+# 2. Studies: the slider-crank (cases C and M) on 4, 8, 16, 32 elements at h and at h/2 = 1e-5 s on 16;
 # the spin-up on 4, 8, 16 elements and at h/2; the two-link arm (case P) on 4, 8, 16 and at h/2.
 for n in 4 8 16 32; do fom "sc_n$n" slider_crank --set bodies.rod.elements=$n; done
 fom sc_n16_h2 slider_crank --set bodies.rod.elements=16 --set integrator.step=1e-5
+for n in 4 8 16 32; do fom "scm_n$n" slider_crank_motor --set bodies.rod.elements=$n; done
+fom scm_n16_h2 slider_crank_motor --set bodies.rod.elements=16 --set integrator.step=1e-5
 for n in 4 8 16; do fom "su_n$n" spin_up --set bodies.beam.elements=$n; done
 fom su_n8_h2 spin_up --set integrator.step=5e-4
 for n in 4 8 16; do fom "arm_n$n" two_link_arm --set bodies.link1.elements=$n --set bodies.link2.elements=$n; done

@@ -54,9 +54,9 @@ double rel_error(const MatrixXd& a, const MatrixXd& b) {
 }
 
 /// Every derivative the solver uses, at a perturbed state, against central differences.
-void check_derivatives(const std::string& file, double t) {
-  SCOPED_TRACE(file);
-  const Mechanism m(read_mechanism(input(file)));
+void check_derivatives(const MechanismSpec& spec, double t) {
+  SCOPED_TRACE(spec.path);
+  const Mechanism m(spec);
   const int n = m.n_dof(), c = m.n_constraints();
   const VectorXd q = perturbed(m, 1e-3, 7), v = perturbed(m, 1.0, 8) - perturbed(m, 0.0, 8);
   // Stiffness.
@@ -107,7 +107,147 @@ void check_derivatives(const std::string& file, double t) {
 TEST(Mechanism, AnalyticDerivativesMatchFiniteDifferences) {
   for (const char* f : {"slider_crank.toml", "slider_crank_motor.toml", "spin_up.toml", "two_link_arm.toml",
                         "two_link_arm_servo.toml"})
-    check_derivatives(f, 0.03);
+    check_derivatives(read_mechanism(input(f)), 0.03);
+}
+
+TEST(Mechanism, EveryJointFrameAndLoadKindHasExactDerivatives) {
+  // Not in any case file: a prismatic joint guided by a rotating rigid body, a weld between a rigid
+  // body and a beam, sliding joints on an ANCF beam (guided by another beam's end) and on a linear
+  // beam, a rigid coordinate between two beams, a point mass on a beam's inner point, forces on
+  // offset points, moments on a rigid body and a beam, a motor, a servo and a spring-damper.
+  const std::string text = R"(
+[model]
+gravity = [0.3, -9.81]
+[ground]
+points = { P = [0.0, 1.0], G = [0.4, 2.0] }
+[bodies.arm]
+type = "rigid"
+mass = 1.5
+inertia = 0.02
+centre = [0.1, 1.0]
+angle = 0.0
+points = { pivot = [-0.1, 0.0], tip = [0.3, 0.0] }
+[bodies.slider]
+type = "rigid"
+mass = 0.4
+inertia = 0.001
+centre = [0.25, 1.0]
+angle = 0.0
+[bodies.flex]
+type = "beam"
+length = 0.6
+elements = 3
+youngs_modulus = 7e10
+density = 2700.0
+area = 1e-4
+inertia = 1e-9
+start = [0.4, 1.0]
+angle = 0.0
+[bodies.flex2]
+type = "beam"
+length = 0.5
+elements = 2
+youngs_modulus = 7e10
+density = 2700.0
+area = 1e-4
+inertia = 1e-9
+start = [1.0, 1.0]
+angle = 3.141592653589793
+[bodies.lin]
+type = "beam"
+formulation = "linear"
+length = 1.0
+elements = 4
+youngs_modulus = 2e11
+density = 7800.0
+area = 1e-4
+inertia = 1e-9
+start = [0.0, 2.0]
+angle = 0.0
+[bodies.bob]
+type = "point_mass"
+mass = 0.3
+position = [0.75, 1.0]
+[joints.pivot]
+type = "revolute"
+a = "ground.P"
+b = "arm.pivot"
+[joints.track]
+type = "prismatic"
+a = "arm"
+b = "slider"
+axis = 0.0
+[joints.clamp]
+type = "weld"
+a = "arm.tip"
+b = "flex.start"
+[joints.knee]
+type = "revolute"
+a = "flex.end"
+b = "flex2.start"
+[joints.ring]
+type = "sliding"
+a = "flex2.end"
+b = "flex"
+axis = 3.141592653589793
+[joints.bob]
+type = "revolute"
+a = "flex2@0.25"
+b = "bob"
+[joints.guide]
+type = "sliding"
+a = "ground.G"
+b = "lin"
+axis = 0.0
+[coordinates.phi]
+joint = "pivot"
+drive = "free"
+motor = { stall_torque = 2.0, no_load_speed = 10.0 }
+spring_damper = { stiffness = 5.0, damping = 0.1, rest = 0.2 }
+[coordinates.x]
+joint = "track"
+drive = "free"
+motion = { kind = "harmonic", amplitude = 0.05, frequency = 2.0 }
+servo = { kp = 100.0, kd = 2.0 }
+[coordinates.knee]
+joint = "knee"
+drive = "imposed"
+motion = { kind = "smoothed_step", amplitude = 0.1, duration = 0.5 }
+[coordinates.s]
+joint = "ring"
+drive = "free"
+[coordinates.g]
+joint = "guide"
+drive = "imposed"
+motion = { kind = "rest_to_rest", amplitude = 0.1, duration = 0.3 }
+[[loads]]
+type = "force"
+frame = "arm.tip"
+force = [1.0, 2.0]
+history = { kind = "harmonic", initial = 1.0, amplitude = 0.5, frequency = 1.0 }
+[[loads]]
+type = "moment"
+frame = "flex@0.35"
+moment = 0.7
+[[loads]]
+type = "moment"
+frame = "slider"
+moment = -0.2
+[[loads]]
+type = "force"
+frame = "lin.end"
+force = [0.0, 3.0]
+[[outputs]]
+name = "phi"
+kind = "coordinate"
+coordinate = "phi"
+[integrator]
+rho_inf = 0.9
+step = 1e-4
+t_end = 0.1
+)";
+  const MechanismSpec spec = parse_mechanism(text, "all_kinds.toml");
+  check_derivatives(spec, 0.21);
 }
 
 /// The message of the InputError that reading `file` with `sets` raises ("" if none).

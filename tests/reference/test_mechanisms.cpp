@@ -12,6 +12,7 @@
 
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
+#include "reference/dae_solver.hpp"
 #include "reference/fom.hpp"
 #include "reference/static_solver.hpp"
 
@@ -170,6 +171,41 @@ TEST(MechanismDynamics, ARigidRotationOfTheUndeformedBeamHasNoElasticForce) {
     EXPECT_LT(worst, 1e-9) << "angle " << angle;
     EXPECT_LT(energy, 1e-20) << "angle " << angle;
   }
+}
+
+TEST(MechanismDynamics, AFreeBeamSpunAtConstantRateOnlyStretchesCentrifugally) {
+  // A free undeformed beam (no joints) started in rigid rotation at ω about its centre. The exact
+  // motion stays a rotation with the centrifugal stretch N(x) = ρAω²(L²/4 − x²)/2: starting
+  // unstretched, its strain energy oscillates between 0 and 4 U_s, U_s = (ρAω²)² L⁵ / (240 EA),
+  // and no bending appears. Generalized-α with ρ∞ = 1, 2 s (about 0.3 turns).
+  const double omega = 1.0, L = 1.0, EA = 1e5, rhoA = 1.0;
+  const std::string text =
+      "[bodies.beam]\ntype = \"beam\"\nlength = 1.0\nelements = 8\nyoungs_modulus = 1e7\ndensity = 100.0\n"
+      "area = 1e-2\ninertia = 1e-7\nstart = [-0.5, 0.0]\nangle = 0.0\n"
+      "[[outputs]]\nname = \"x\"\nkind = \"position\"\npoint = \"beam.end\"\ncomponent = \"x\"\n"
+      "[integrator]\nrho_inf = 1.0\nstep = 1e-3\nt_end = 2.0\n";
+  const Mechanism m(parse_mechanism(text, "spin"));
+  VectorXd q0, v0;
+  m.initial_state(q0, v0);
+  for (int i = 0; i < q0.size(); i += 2) v0.segment<2>(i) = omega * Eigen::Vector2d(-q0(i + 1), q0(i));  // ω × r
+  GeneralizedAlphaDae solver(m, GeneralizedAlpha::from_rho_inf(1.0), 1e-3);
+  DaeState s = solver.initialize(0.0, q0, v0);
+  const double Us = std::pow(rhoA * omega * omega, 2) * std::pow(L, 5) / (240 * EA);
+  const double T0 = m.kinetic_energy(v0);
+  double U_max = 0.0, angle_err = 0.0;
+  for (int k = 1; k <= 2000; ++k) {
+    solver.step(s);
+    U_max = std::max(U_max, m.strain_energy(s.q));
+    const Eigen::Vector2d tip = m.frame_position("beam.end", s.q), root = m.frame_position("beam.start", s.q);
+    const Eigen::Vector2d d = tip - root;
+    angle_err = std::max(angle_err, std::abs(std::remainder(std::atan2(d.y(), d.x()) - omega * s.t, 2 * M_PI)));
+  }
+  std::printf("  spinning free beam: max strain energy %.3e J (bound 4 U_s = %.3e J), kinetic %.4e J, chord angle "
+              "off the rigid rotation by %.2e rad\n", U_max, 4 * Us, T0, angle_err);
+  EXPECT_LT(U_max, 4.4 * Us);  // 10 % for the discretization of the axial vibration
+  EXPECT_GT(U_max, 0.5 * Us);  // the stretch is there
+  // The integrator's phase error, O((ωh)² ω t) = 2e-6 rad here (measured 4.7e-6).
+  EXPECT_LT(angle_err, 5 * std::pow(omega * 1e-3, 2) * omega * 2.0);
 }
 
 /// A flexible pendulum: a beam pinned at the origin, horizontal at rest, a tip mass, gravity; no
