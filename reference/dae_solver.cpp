@@ -1,5 +1,6 @@
 #include "reference/dae_solver.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include <cmath>
@@ -33,7 +34,20 @@ void GeneralizedAlphaDae::assemble_saddle(const Eigen::SparseMatrix<double>& top
     }
   A_.resize(n + m, n + m);
   A_.setFromTriplets(t.begin(), t.end());
-  lu_.compute(A_);
+  A_.makeCompressed();
+  // The ordering depends on the pattern only: analyse again only when the pattern changes (for a
+  // mechanism, when a sliding joint moves into another element).
+  const bool same_pattern =
+      A_.nonZeros() == static_cast<Eigen::Index>(pattern_inner_.size()) &&
+      std::equal(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.outerSize() + 1, pattern_outer_.begin(),
+                 pattern_outer_.end()) &&
+      std::equal(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros(), pattern_inner_.begin());
+  if (!same_pattern) {
+    lu_.analyzePattern(A_);
+    pattern_outer_.assign(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.outerSize() + 1);
+    pattern_inner_.assign(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros());
+  }
+  lu_.factorize(A_);
   GMP_VERIFY(lu_.info() == Eigen::Success,
              "the iteration matrix is singular (are the constraints independent?): "
                  << lu_.lastErrorMessage());

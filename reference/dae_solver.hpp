@@ -24,6 +24,8 @@
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
 
+#include <vector>
+
 #include "common/generalized_alpha.hpp"
 #include "common/model.hpp"
 
@@ -76,6 +78,7 @@ class GeneralizedAlphaDae {
   Eigen::VectorXd r_, phi_, rhs_, dx_, force_;
   Eigen::SparseMatrix<double> S_, B_, A_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+  std::vector<int> pattern_outer_, pattern_inner_;  ///< the pattern lu_ was analysed for
 
   void assemble_saddle(const Eigen::SparseMatrix<double>& top_left, double scale);
 };

@@ -104,7 +104,8 @@ struct Mechanism::Impl {
   std::map<std::string, int> coord_index;
   std::vector<Load> loads;
   std::vector<Output> outputs;
-  Sparse M;
+  Sparse M, M_abs;                      ///< constant mass matrix and its absolute values
+  std::vector<Sparse> linear_K_abs;     ///< per body: |K| of a linear beam (else empty)
   VectorXd gravity_force;
   VectorXd q0, v0;
   int n = 0;
@@ -574,6 +575,8 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
   m.M.resize(n_dof_, n_dof_);
   m.M.setFromTriplets(tm.begin(), tm.end());
   m.M.makeCompressed();
+  m.M_abs = m.M.cwiseAbs();
+  for (const Impl::Body& b : m.bodies) m.linear_K_abs.push_back(b.linear ? Sparse(b.linear->stiffness().cwiseAbs()) : Sparse());
 
   // 8. Loads and outputs.
   for (const LoadSpec& l : spec_.loads) m.loads.push_back({l, m.add_frame(spec_, l.frame)});
@@ -634,15 +637,40 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
 
 void Mechanism::mass(double, const Vector&, Sparse& M) const { M = impl_->M; }
 
+void Mechanism::residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const {
+  Vector Q;
+  internal_force(q, r);
+  applied_force(t, q, v, Q);
+  r += impl_->M * a - Q;
+}
+
+void Mechanism::iteration_matrix(double t, const Vector& q, const Vector& v, const Vector&, double beta_p,
+                                 double gamma_p, Sparse& S) const {
+  Sparse K, Kq, Cv;
+  stiffness(q, K);
+  applied_force_tangent(t, q, v, Kq, Cv);
+  S = beta_p * impl_->M + K;
+  if (Kq.nonZeros() > 0) S += Kq;
+  if (Cv.nonZeros() > 0) S += gamma_p * Cv;
+}
+
+double Mechanism::force_scale(double t, const Vector& q, const Vector& v, const Vector& a) const {
+  Vector f, f_abs, Q;
+  internal_force(q, f, &f_abs);
+  applied_force(t, q, v, Q);
+  return (impl_->M_abs * a.cwiseAbs() + f_abs + Q.cwiseAbs()).lpNorm<Eigen::Infinity>();
+}
+
 void Mechanism::internal_force(const Vector& q, Vector& f, Vector* abs_terms) const {
   f = Vector::Zero(n_dof_);
   if (abs_terms) *abs_terms = Vector::Zero(n_dof_);
   AncfBeam::Vec8 fe, ae;
-  for (const Impl::Body& b : impl_->bodies) {
+  for (size_t i = 0; i < impl_->bodies.size(); ++i) {
+    const Impl::Body& b = impl_->bodies[i];
     if (b.linear) {
       const int nl = b.linear->n_dof();
       f.segment(b.dof0, nl) = b.linear->stiffness() * q.segment(b.dof0, nl);
-      if (abs_terms) abs_terms->segment(b.dof0, nl) = b.linear->stiffness().cwiseAbs() * q.segment(b.dof0, nl).cwiseAbs();
+      if (abs_terms) abs_terms->segment(b.dof0, nl) = impl_->linear_K_abs[i] * q.segment(b.dof0, nl).cwiseAbs();
     }
     if (!b.beam) continue;
     for (int e = 0; e < b.beam->elements(); ++e) {

@@ -141,6 +141,11 @@ class Mechanism : public Model {
   void add_constraint_hessian(double t, const Vector& q, const Vector& lambda, Sparse& S) const override;
   void constraint_acceleration_terms(double t, const Vector& q, const Vector& v, Vector& c) const override;
   void constraint_rate(double t, const Vector& q, Vector& phi_t) const override;
+  // Faster equivalents of the composed forms (constant M and |M|, cached |K| of linear beams).
+  void residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const override;
+  void iteration_matrix(double t, const Vector& q, const Vector& v, const Vector& a, double beta_p, double gamma_p,
+                        Sparse& S) const override;
+  double force_scale(double t, const Vector& q, const Vector& v, const Vector& a) const override;
   std::vector<RigidCoordinate> rigid_coordinates() const override;
   std::vector<std::string> output_names() const override;
   void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda, double* out) const override;

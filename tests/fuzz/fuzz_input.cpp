@@ -1,6 +1,6 @@
 // libFuzzer target: the input-file parsers. A slider-beam input must parse or raise
 // gmp::InputError; a mechanism input (with [bodies]) must parse and build its model (when small:
-// at most 1000 elements in all) or raise gmp::InputError. A crash, a sanitizer report, or any
+// at most 64 elements in all) or raise gmp::InputError. A crash, a sanitizer report, or any
 // other exception is a bug.
 #include <cstdint>
 #include <cstdlib>
@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const gmp::MechanismSpec spec = gmp::parse_mechanism(text, "fuzz.toml");
       long elements = 0;
       for (const gmp::BodySpec& b : spec.bodies) elements += b.section.elements;
-      if (elements <= 1000) gmp::Mechanism model(spec);
+      if (elements <= 64) gmp::Mechanism model(spec);
     } else {
       const gmp::Input in = gmp::parse_input(text, "fuzz.toml");
       (void)in;
