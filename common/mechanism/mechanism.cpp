@@ -89,6 +89,44 @@ struct Mechanism::Impl {
     LoadSpec spec;
     int frame = -1;
   };
+  struct Spring {
+    ForceElementSpec spec;
+    int a = -1, b = -1;
+  };
+  /// A spring-damper's generalized force Q on its local DOFs, and −∂Q/∂q, −∂Q/∂q̇ (when asked).
+  void eval_spring(const Spring& sp, const VectorXd& q, const VectorXd& v, std::vector<int>& dofs, VectorXd& Q,
+                   MatrixXd* Kq, MatrixXd* Cv) const {
+    FrameValue fa, fb;
+    eval_frame(sp.a, q, fa);
+    eval_frame(sp.b, q, fb);
+    const int ka = static_cast<int>(fa.dofs.size()), kb = static_cast<int>(fb.dofs.size()), k = ka + kb;
+    dofs = fa.dofs;
+    dofs.insert(dofs.end(), fb.dofs.begin(), fb.dofs.end());
+    MatrixXd D = MatrixXd::Zero(2, k);
+    D.leftCols(ka) = -fa.P;
+    D.middleCols(ka, kb) = fb.P;
+    VectorXd vl(k);
+    for (int i = 0; i < k; ++i) vl(i) = v(dofs[i]);
+    const Vector2d d = fb.p - fa.p, dd = D * vl;
+    const double l = d.norm();
+    const Vector2d u = d / l;
+    const double N = sp.spec.stiffness * (l - sp.spec.rest_length) + sp.spec.damping * u.dot(dd);
+    Q = -N * D.transpose() * u;
+    if (!Kq) return;
+    MatrixXd Hu[2];  // ∂²(p_b − p_a)_i
+    for (int i = 0; i < 2; ++i) {
+      Hu[i] = MatrixXd::Zero(k, k);
+      Hu[i].topLeftCorner(ka, ka) = -fa.Hp[i];
+      Hu[i].block(ka, ka, kb, kb) = fb.Hp[i];
+    }
+    const Eigen::Matrix2d Pperp = (Eigen::Matrix2d::Identity() - u * u.transpose()) / l;
+    const VectorXd Dtu = D.transpose() * u;
+    // ∂(u·ḋ)/∂q = ḋᵀ (I − uuᵀ)/ℓ D + Σ_i u_i (Hd_i v)ᵀ
+    const RowVectorXd dldot = dd.transpose() * Pperp * D + u(0) * (Hu[0] * vl).transpose() + u(1) * (Hu[1] * vl).transpose();
+    *Kq = Dtu * (sp.spec.stiffness * Dtu.transpose() + sp.spec.damping * dldot) +
+          N * (u(0) * Hu[0] + u(1) * Hu[1] + D.transpose() * Pperp * D);
+    *Cv = sp.spec.damping * Dtu * Dtu.transpose();
+  }
   struct Output {
     OutputSpec spec;
     int coord = -1, point = -1, frame = -1, rotor = -1, from = -1, to = -1;
@@ -103,6 +141,7 @@ struct Mechanism::Impl {
   std::vector<Coord> coords;
   std::map<std::string, int> coord_index;
   std::vector<Load> loads;
+  std::vector<Spring> springs;
   std::vector<Output> outputs;
   Sparse M, M_abs;                      ///< constant mass matrix and its absolute values
   std::vector<Sparse> linear_K_abs;     ///< per body: |K| of a linear beam (else empty)
@@ -580,6 +619,16 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
 
   // 8. Loads and outputs.
   for (const LoadSpec& l : spec_.loads) m.loads.push_back({l, m.add_frame(spec_, l.frame)});
+  for (const ForceElementSpec& fe : spec_.force_elements) {
+    Impl::Spring sp{fe, m.add_frame(spec_, fe.a), m.add_frame(spec_, fe.b)};
+    if (sp.spec.rest_length < 0) sp.spec.rest_length = (frame_position(fe.b, m.q0) - frame_position(fe.a, m.q0)).norm();
+    Impl::FrameValue a, b;
+    m.eval_frame(sp.a, m.q0, a);
+    m.eval_frame(sp.b, m.q0, b);
+    if ((b.p - a.p).norm() < 1e-9)
+      throw InputError(spec_.path + ": force element " + fe.name + ": its two points coincide at t = 0 (no direction)");
+    m.springs.push_back(sp);
+  }
   for (const OutputSpec& o : spec_.outputs) {
     Impl::Output out;
     out.spec = o;
@@ -740,6 +789,12 @@ void Mechanism::applied_force(double t, const Vector& q, const Vector& v, Vector
       local = (s * l.spec.moment) * f.A.transpose();
     for (size_t i = 0; i < f.dofs.size(); ++i) Q(f.dofs[i]) += local(i);
   }
+  std::vector<int> dofs;
+  Vector Qs;
+  for (const Impl::Spring& sp : impl_->springs) {
+    impl_->eval_spring(sp, q, v, dofs, Qs, nullptr, nullptr);
+    for (size_t i = 0; i < dofs.size(); ++i) Q(dofs[i]) += Qs(i);
+  }
   double k, d;
   for (const Impl::Coord& c : impl_->coords)
     Q(c.dof) += coordinate_force(c.spec, t, q(c.dof), v(c.dof), &k, &d);
@@ -760,6 +815,17 @@ void Mechanism::applied_force_tangent(double t, const Vector& q, const Vector& v
     for (size_t i = 0; i < f.dofs.size(); ++i)
       for (size_t j = 0; j < f.dofs.size(); ++j)
         if (H(i, j) != 0.0) tk.emplace_back(f.dofs[i], f.dofs[j], H(i, j));
+  }
+  std::vector<int> dofs;
+  Vector Qs;
+  Eigen::MatrixXd Ks, Cs;
+  for (const Impl::Spring& sp : impl_->springs) {
+    impl_->eval_spring(sp, q, v, dofs, Qs, &Ks, &Cs);
+    for (size_t i = 0; i < dofs.size(); ++i)
+      for (size_t j = 0; j < dofs.size(); ++j) {
+        if (Ks(i, j) != 0.0) tk.emplace_back(dofs[i], dofs[j], Ks(i, j));
+        if (Cs(i, j) != 0.0) tc.emplace_back(dofs[i], dofs[j], Cs(i, j));
+      }
   }
   double k, d;
   for (const Impl::Coord& c : impl_->coords) {

@@ -21,6 +21,8 @@
 //   weld: positions coincide and the relative angle stays as at t = 0.
 //   sliding (the paper's slider): a guide at frame a through which beam b slides, its tangent along
 //              angle(a) + axis; coordinate (required): θ = the arc length of b at the guide.
+// Force elements: on a coordinate (motor, servo, spring-damper, see CoordinateSpec) or a linear
+// spring-damper between two frames (ForceElementSpec).
 #pragma once
 
 #include <array>
@@ -90,6 +92,14 @@ struct LoadSpec {
   TimeFunction history;  ///< multiplies the force or moment (constant 1 by default)
 };
 
+/// A linear spring-damper between two frames: force N = k (ℓ − ℓ0) + c ℓ̇ along the line a → b,
+/// pulling the points together when N > 0 (ℓ the distance, ℓ0 its rest length).
+struct ForceElementSpec {
+  std::string name, a, b;
+  double stiffness = 0.0, damping = 0.0;  ///< [N/m], [N s/m]
+  double rest_length = -1.0;              ///< [m]; < 0: the distance at t = 0
+};
+
 struct OutputSpec {
   enum class Kind { time, coordinate, coordinate_rate, drive_torque, position, displacement,
                     chord_deflection, rigid_chain_deviation };
@@ -118,6 +128,7 @@ struct MechanismSpec {
   std::vector<JointSpec> joints;
   std::vector<CoordinateSpec> coordinates;
   std::vector<LoadSpec> loads;
+  std::vector<ForceElementSpec> force_elements;
   std::vector<OutputSpec> outputs;
   IntegratorSpec integrator;
 };

@@ -156,7 +156,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   s.path = name;
   s.text = text;
   TableReader top(root, name, "",
-                  {"model", "ground", "bodies", "joints", "coordinates", "loads", "outputs", "integrator"});
+                  {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements", "outputs",
+                   "integrator"});
   auto section = [&](const std::string& key) -> const toml::value& {
     if (!top.has(key)) fail_at(name, toml::source_location(), "[" + key + "]", "missing section");
     return top.table(key);
@@ -360,6 +361,27 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       l.history.initial = 1.0;
       if (t.has("history")) l.history = time_function(t.table("history"), name, q + ".history", nullptr, 0.0);
       s.loads.push_back(l);
+    }
+  }
+
+  // [force_elements.NAME]
+  if (top.has("force_elements")) {
+    const toml::value& fes = section("force_elements");
+    for (const auto& [fname, v] : toml_input::in_file_order(fes)) {
+      const std::string q = "force_elements." + fname;
+      if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
+      TableReader t(*v, name, q, {"type", "a", "b", "stiffness", "damping", "rest_length"});
+      choice(t, "type", {"spring_damper"});
+      ForceElementSpec f;
+      f.name = fname;
+      f.a = t.string("a");
+      f.b = t.string("b");
+      check_frame(t, "a", f.a, s);
+      check_frame(t, "b", f.b, s);
+      non_negative(t, "stiffness", f.stiffness = t.real("stiffness"), "N/m");
+      non_negative(t, "damping", f.damping = t.real("damping"), "N s/m");
+      if (t.has("rest_length")) non_negative(t, "rest_length", f.rest_length = t.real("rest_length"), "m");
+      s.force_elements.push_back(f);
     }
   }
 

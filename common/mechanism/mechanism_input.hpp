@@ -16,6 +16,8 @@
 //                  spring_damper = { stiffness, damping, rest }
 //   [[loads]]      type = "force" (force = [fx, fy]) | "moment" (moment), frame,
 //                  history = { kind, ... } (a multiplier; default 1)
+//   [force_elements.NAME]  type = "spring_damper", a = FRAME, b = FRAME, stiffness, damping,
+//                  rest_length (default: the distance at t = 0)
 //   [[outputs]]    name, kind = "coordinate" | "coordinate_rate" | "drive_torque" | "position" |
 //                  "displacement" | "chord_deflection" | "rigid_chain_deviation", and its keys
 //   [integrator]   rho_inf, step, t_end

@@ -114,7 +114,8 @@ TEST(Mechanism, EveryJointFrameAndLoadKindHasExactDerivatives) {
   // Not in any case file: a prismatic joint guided by a rotating rigid body, a weld between a rigid
   // body and a beam, sliding joints on an ANCF beam (guided by another beam's end) and on a linear
   // beam, a rigid coordinate between two beams, a point mass on a beam's inner point, forces on
-  // offset points, moments on a rigid body and a beam, a motor, a servo and a spring-damper.
+  // offset points, moments on a rigid body and a beam, a motor, a servo, a spring-damper on a
+  // coordinate and two between points (one on a rigid body's offset point, one on a beam).
   const std::string text = R"(
 [model]
 gravity = [0.3, -9.81]
@@ -237,6 +238,19 @@ moment = -0.2
 type = "force"
 frame = "lin.end"
 force = [0.0, 3.0]
+[force_elements.strut]
+type = "spring_damper"
+a = "ground.G"
+b = "arm.tip"
+stiffness = 300.0
+damping = 4.0
+rest_length = 0.9
+[force_elements.tendon]
+type = "spring_damper"
+a = "flex@0.2"
+b = "bob"
+stiffness = 50.0
+damping = 0.5
 [[outputs]]
 name = "phi"
 kind = "coordinate"

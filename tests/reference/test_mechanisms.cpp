@@ -208,6 +208,32 @@ TEST(MechanismDynamics, AFreeBeamSpunAtConstantRateOnlyStretchesCentrifugally) {
   EXPECT_LT(angle_err, 5 * std::pow(omega * 1e-3, 2) * omega * 2.0);
 }
 
+TEST(MechanismDynamics, AMassOnASpringDamperOscillatesAsTheClosedForm) {
+  // m = 2 kg hung from the ground by k = 800 N/m, c = 4 N s/m (ζ = c / (2√(km)) = 0.05), released
+  // at the spring's rest length under gravity: y(t) = −δ (1 − e^{−ζω t}(cos ω_d t + ζω/ω_d sin ω_d t)),
+  // δ = m g / k. The spring stays vertical, so the motion is one-dimensional.
+  const double m = 2.0, k = 800.0, c = 4.0, g = 9.81;
+  const std::string text =
+      "[model]\ngravity = [0.0, -9.81]\n[ground]\npoints = { top = [0.0, 1.0] }\n"
+      "[bodies.mass]\ntype = \"point_mass\"\nmass = 2.0\nposition = [0.0, 0.0]\n"
+      "[force_elements.spring]\ntype = \"spring_damper\"\na = \"ground.top\"\nb = \"mass\"\nstiffness = 800.0\n"
+      "damping = 4.0\n"
+      "[[outputs]]\nname = \"y\"\nkind = \"position\"\npoint = \"mass\"\ncomponent = \"y\"\n"
+      "[integrator]\nrho_inf = 1.0\nstep = 1e-4\nt_end = 1.0\n";
+  const Mechanism model(parse_mechanism(text, "spring"));
+  const double w = std::sqrt(k / m), zeta = c / (2 * std::sqrt(k * m)), wd = w * std::sqrt(1 - zeta * zeta);
+  const double delta = m * g / k;
+  double err = 0.0, y = 0.0;
+  simulate_model(model, 1.0, 1e-4, 1.0, [&](const DaeState& s) {
+    model.outputs(s.t, s.q, s.v, s.lambda, &y);
+    const double exact =
+        -delta * (1 - std::exp(-zeta * w * s.t) * (std::cos(wd * s.t) + zeta * w / wd * std::sin(wd * s.t)));
+    err = std::max(err, std::abs(y - exact));
+  });
+  std::printf("  mass on a spring-damper: max |y - closed form| = %.3e m (static deflection %.4f m)\n", err, delta);
+  EXPECT_LT(err, 1e-5 * delta);  // the integrator's O((ωh)²) error: measured 2.4e-6 δ at ω h = 2e-3
+}
+
 /// A flexible pendulum: a beam pinned at the origin, horizontal at rest, a tip mass, gravity; no
 /// drive, no damping. Returns max |E(t) − E(0)| / E_scale over 0.5 s with ρ∞ = 1.
 double pendulum_energy_drift(double h) {
