@@ -6,7 +6,7 @@
 // all into one HDF5 database, collectively from all ranks (schema: common/database_schema.hpp).
 //
 // Usage:
-//   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N]
+//   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--set KEY=VALUE ...]
 //          [--ranks-per-point K] [--force] [--resume] [--no-psi] [--split-nodes]
 //          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]
 //          [-- PETSc/SLEPc options: -log_view, -eps_*, -st_*, -options_file F, ...]
@@ -72,6 +72,7 @@ namespace {
 
 struct Options {
   std::string input, output;
+  std::vector<std::string> sets;  // --set KEY=VALUE changes of the input
   int grid_points = 0;  // 0: from the input
   int ranks_per_point = 1;
   double refine_tol = 0.0;  // 0: no adaptive refinement
@@ -93,6 +94,8 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
       "(or in the PETSC_OPTIONS environment variable).\n");
   app.add_option("input", o->input, "input file (TOML)")->required();
   app.add_option("-o,--output", o->output, "the database to write (HDF5)")->required();
+  app.add_option("--set", o->sets, "change a value of the input, KEY=VALUE (e.g. beam.elements=60); repeatable; "
+                                   "the database records the changed input");
   app.add_option("--grid-points", o->grid_points, "points of the uniform theta grid (overrides the input)")
       ->check(CLI::Range(2, 100000000));
   app.add_option("--ranks-per-point", o->ranks_per_point, "ranks that solve one grid point together (K)")
@@ -274,7 +277,7 @@ int main(int argc, char** argv) {
     gmp::Input in;
     std::string bad;
     try {
-      in = gmp::read_input(opt.input);
+      in = gmp::read_input(opt.input, opt.sets);
       if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
       if (opt.min_spacing <= 0) opt.min_spacing = 1e-4 * (in.theta_max - in.theta_min);
       if (opt.refine_tol > 0) opt.split_nodes = true;  // refinement is for the smooth variation

@@ -33,7 +33,7 @@ Input parse_input(const std::string& text, const std::string& name, const std::v
 
   Input in;
   in.path = name;
-  in.text = text;
+  in.text = toml_input::effective_text(text, root, sets, name);
   TableReader top(root, name, "",
                   {"beam", "slider", "motion", "load", "reduction", "integrator"});
   auto section = [&](const std::string& s) -> const toml::value& {

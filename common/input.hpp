@@ -29,7 +29,7 @@ struct IntegratorInput {
 
 struct Input {
   std::string path;  ///< where the input was read from (for messages)
-  std::string text;  ///< the full text of the file (stored in the database)
+  std::string text;  ///< the full text of the file, with any --set changes (stored in the database)
   BeamProperties beam;
   double theta_min = 0.0, theta_max = 0.0;  ///< database range of θ [m]
   HarmonicMotion motion;

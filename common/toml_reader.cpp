@@ -128,6 +128,16 @@ void apply_overrides(toml::value& root, const std::vector<std::string>& sets, co
   }
 }
 
+std::string effective_text(const std::string& text, const toml::value& root, const std::vector<std::string>& sets,
+                           const std::string& name) {
+  if (sets.empty()) return text;
+  std::ostringstream os;
+  os << "# " << name << " with";
+  for (const std::string& s : sets) os << " --set " << s;
+  os << "\n" << toml::format(root);
+  return os.str();
+}
+
 std::vector<std::pair<std::string, const toml::value*>> in_file_order(const toml::value& table) {
   std::vector<std::pair<std::string, const toml::value*>> out;
   for (const auto& kv : table.as_table()) out.emplace_back(kv.first, &kv.second);

@@ -180,6 +180,12 @@ toml::value parse(const std::string& text, const std::string& name);
 /// @throws InputError naming the option.
 void apply_overrides(toml::value& root, const std::vector<std::string>& sets, const std::string& name);
 
+/// The text that a run records as its input: `text` itself without changes, else the changed
+/// document written out by toml11 after a comment that names the file and the changes (comments
+/// of the file are not kept). Parsing it gives what the run used.
+std::string effective_text(const std::string& text, const toml::value& root, const std::vector<std::string>& sets,
+                           const std::string& name);
+
 /// Entries of a table in the order of their lines in the file.
 std::vector<std::pair<std::string, const toml::value*>> in_file_order(const toml::value& table);
 

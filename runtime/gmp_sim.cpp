@@ -4,7 +4,7 @@
 // the input file stored in the database, steps the reduced model and writes the tip displacement.
 //
 // Usage:
-//   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency]
+//   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency] [--set motion.K=V ...]
 // Sample runs:
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --interp cubic
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --t-end 10 --latency
@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   // 1. Command line.
   CLI::App app{"gmp-sim: reduced (GMP) simulation of the scenario stored in a database"};
   std::string db_path, out_path, interp = "linear";
+  std::vector<std::string> sets;
   double t_end = -1.0;
   app.add_option("database", db_path, "GMP database (HDF5) from gmp-build")->required();
   app.add_option("-o,--output", out_path, "output CSV (t,tip_w)")->required();
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
   app.add_option("--interp", interp, "interpolation in theta")->check(CLI::IsMember({"linear", "cubic"}));
   bool latency = false;
   app.add_flag("--latency", latency, "report the distribution of the time per step");
+  app.add_option("--set", sets, "change the scenario, KEY=VALUE with KEY in motion.* or load.* (e.g. "
+                                "load.amplitude=2); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -67,7 +70,12 @@ int main(int argc, char** argv) {
 
   try {
     // 3. The scenario of the stored input.
-    const gmp::Input in = gmp::parse_input(gmp_input_text(rt), db_path + " (attribute 'input')");
+    // --set may change the scenario only: the database holds the model and the integrator.
+    for (const std::string& set : sets)
+      if (set.rfind("motion.", 0) != 0 && set.rfind("load.", 0) != 0)
+        throw gmp::InputError("--set " + set + ": only motion.* and load.* can change after the build (the database "
+                              "holds the model, the grid and the integrator)");
+    const gmp::Input in = gmp::parse_input(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
     if (app.count("--t-end") && !(t_end > 0 && std::isfinite(t_end)))
       throw gmp::InputError("--t-end: must be > 0 s");
     if (t_end <= 0) t_end = in.integrator.t_end;

@@ -154,7 +154,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   toml_input::apply_overrides(root, sets, name);
   MechanismSpec s;
   s.path = name;
-  s.text = text;
+  s.text = toml_input::effective_text(text, root, sets, name);
   TableReader top(root, name, "",
                   {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements", "outputs",
                    "integrator"});

@@ -132,5 +132,36 @@ TEST(Input, MissingEmptyAndDirectoryInputsAreRefused) {
   }
 }
 
+TEST(Input, SetChangesValuesAndTheRecordedTextReproducesThem) {
+  const Input in = read_input(kDefault, {"beam.elements=60", "integrator.step=1e-5", "motion.amplitude=0.03"});
+  EXPECT_EQ(in.beam.elements, 60);
+  EXPECT_EQ(in.integrator.step, 1e-5);
+  EXPECT_EQ(in.motion.amplitude, 0.03);
+  // The text a database records parses to the same input, and says what was changed.
+  EXPECT_EQ(in.text.rfind("# " + kDefault + " with --set beam.elements=60 --set integrator.step=1e-5", 0), 0u);
+  const Input again = parse_input(in.text, "recorded");
+  EXPECT_EQ(again.beam.elements, 60);
+  EXPECT_EQ(again.integrator.step, 1e-5);
+  EXPECT_EQ(again.motion.amplitude, 0.03);
+  EXPECT_EQ(again.beam.youngs_modulus, in.beam.youngs_modulus);
+  EXPECT_EQ(again.integrator.t_end, in.integrator.t_end);
+  // Without changes the file's text is kept as it is.
+  EXPECT_EQ(read_input(kDefault).text, slurp(kDefault));
+  auto message = [&](const std::string& set) {
+    try {
+      read_input(kDefault, {set});
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("beam.element=60").find("--set beam.element=60: " + kDefault + " has no key beam.element"),
+            std::string::npos);
+  EXPECT_NE(message("beam.elements=0").find("--set beam.elements=0: beam.elements: must be an integer in [1, "),
+            std::string::npos)
+      << message("beam.elements=0");
+  EXPECT_NE(message("motion.type=harmonic").find("the value is not TOML (strings need quotes)"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace gmp

@@ -522,5 +522,32 @@ TEST(GmpSim, WritesTheSameRowsAsTheLibraryAndReportsItsCost) {
   EXPECT_NE(stat(out.c_str(), &st), 0) << "no output on failure";
 }
 
+TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
+  const std::string out = ::testing::TempDir() + "/rom_set.csv";
+  std::remove(out.c_str());
+  const Exec refused = run(db("1eig_1static.h5") + " -o " + out + " --t-end 0.01 --set beam.elements=3");
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--set beam.elements=3: only motion.* and load.* can change"), std::string::npos)
+      << refused.output;
+  EXPECT_FALSE(std::ifstream(out).good());
+  // Twice the load: the reduced model is linear in it from rest.
+  const Exec e = run(db("1eig_1static.h5") + " -o " + out + " --t-end 0.01 --set load.amplitude=2.0");
+  ASSERT_EQ(e.code, 0) << e.output;
+  const std::vector<double> once = test::run_rom(db("1eig_1static.h5"), GMP_INTERP_LINEAR, 0.01);
+  std::ifstream f(out);
+  std::string line;
+  std::getline(f, line);
+  size_t k = 0;
+  double worst = 0.0, peak = 0.0;
+  while (std::getline(f, line) && k < once.size()) {
+    const double w = std::stod(line.substr(line.find(',') + 1));
+    worst = std::max(worst, std::abs(w - 2.0 * once[k]));
+    peak = std::max(peak, std::abs(once[k]));
+    ++k;
+  }
+  EXPECT_EQ(k, once.size());
+  EXPECT_LT(worst, 1e-9 * peak);
+}
+
 }  // namespace
 }  // namespace gmp
