@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -153,6 +154,43 @@ TEST(FomExecutable, WritesTheCsvOfAShortRun) {
   }
   EXPECT_EQ(rows, 51);
   EXPECT_NEAR(t, 0.001, 1e-15);
+}
+
+TEST(FomExecutable, EachMechanismCaseWritesTheColumnsOfItsCaseFile) {
+  // The headers of ../shared/cases/*.md, in their order.
+  const std::pair<const char*, const char*> cases[] = {
+      {"slider_crank", "t,phi1,w_mid,x_B,torque"},
+      {"slider_crank_motor", "t,phi1,phi1_dot,w_mid,x_B"},
+      {"spin_up", "t,theta,tip_w,tip_u"},
+      {"two_link_arm", "t,theta1,theta2,tip_x,tip_y,tip_dx,tip_dy,torque1,torque2"},
+      {"two_link_arm_servo", "t,theta1,theta2,tip_x,tip_y,tip_dx,tip_dy"}};
+  for (const auto& [name, header] : cases) {
+    const std::string out = ::testing::TempDir() + "/" + name + ".csv";
+    std::remove(out.c_str());
+    const test::Exec r = run(std::string(GMP_SOURCE_DIR) + "/inputs/" + name + ".toml -o " + out + " --t-end 0.002");
+    ASSERT_EQ(r.code, 0) << name << ": " << r.output;
+    EXPECT_NE(r.output.find("Newton iterations"), std::string::npos) << r.output;
+    std::ifstream f(out);
+    std::string line;
+    std::getline(f, line);
+    EXPECT_EQ(line, header) << name;
+    // One value per column.
+    std::getline(f, line);
+    const std::string h(header);
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), std::count(h.begin(), h.end(), ','));
+  }
+  // A mechanism input with a bad value: exit code 2, the key named, nothing written; a bad --set too.
+  const std::string out = ::testing::TempDir() + "/bad_mechanism.csv";
+  std::remove(out.c_str());
+  const std::string crank = std::string(GMP_SOURCE_DIR) + "/inputs/slider_crank.toml";
+  const test::Exec bad = run(crank + " -o " + out + " --set bodies.rod.density=-1");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("bodies.rod.density: must be > 0 kg/m^3, got -1"), std::string::npos) << bad.output;
+  EXPECT_FALSE(exists(out));
+  const test::Exec typo = run(crank + " -o " + out + " --set bodies.rod.elemnts=4");
+  EXPECT_EQ(typo.code, 2) << typo.output;
+  EXPECT_NE(typo.output.find("has no key bodies.rod.elemnts"), std::string::npos) << typo.output;
+  EXPECT_FALSE(exists(out));
 }
 
 TEST(FomExecutable, BadInputExitsWithTwoNamesTheKeyAndWritesNothing) {
