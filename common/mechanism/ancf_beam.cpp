@@ -37,6 +37,7 @@ AncfBeam::AncfBeam(const BeamSection& s) : p_(s) {
                                                           << ", EA " << s.EA << ", EI " << s.EI
                                                           << ", rhoA " << s.rhoA << ")");
   le_ = s.length / s.elements;
+  for (int g = 0; g < kGauss; ++g) gauss_S1_[g] = shape(kGaussX[g], 1), gauss_S2_[g] = shape(kGaussX[g], 2);
   mass_.setZero();
   for (int g = 0; g < kGauss; ++g) {
     const Mat28 S = shape(kGaussX[g], 0);
@@ -59,7 +60,7 @@ int AncfBeam::locate(double s, double* xi) const {
 
 AncfBeam::Mat28 AncfBeam::shape(double xi, int d) const {
   const Eigen::Matrix4d h = hermite(xi);
-  const double scale = std::pow(le_, -d);
+  const double scale = d == 0 ? 1.0 : d == 1 ? 1.0 / le_ : d == 2 ? 1.0 / (le_ * le_) : 1.0 / (le_ * le_ * le_);
   Mat28 S = Mat28::Zero();
   for (int k = 0; k < 4; ++k) S(0, 2 * k) = S(1, 2 * k + 1) = scale * h(d, k);
   return S;
@@ -79,7 +80,7 @@ void AncfBeam::element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms) c
   Jm << 0, -1, 1, 0;
   for (int k = 0; k < kGauss; ++k) {
     const double w = kGaussW[k] * le_;
-    const Mat28 S1 = shape(kGaussX[k], 1), S2 = shape(kGaussX[k], 2);
+    const Mat28 &S1 = gauss_S1_[k], &S2 = gauss_S2_[k];
     const Eigen::Vector2d r1 = S1 * e, r2 = S2 * e;
     const double g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
     const double c = r1.x() * r2.y() - r1.y() * r2.x();
@@ -113,7 +114,7 @@ void AncfBeam::element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms) c
 double AncfBeam::element_energy(const Vec8& e) const {
   double U = 0.0;
   for (int k = 0; k < kGauss; ++k) {
-    const Eigen::Vector2d r1 = shape(kGaussX[k], 1) * e, r2 = shape(kGaussX[k], 2) * e;
+    const Eigen::Vector2d r1 = gauss_S1_[k] * e, r2 = gauss_S2_[k] * e;
     const double g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
     const double kappa = (r1.x() * r2.y() - r1.y() * r2.x()) / g;
     U += kGaussW[k] * le_ * 0.5 * (p_.EA * eps * eps + p_.EI * kappa * kappa);

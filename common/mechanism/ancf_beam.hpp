@@ -66,6 +66,7 @@ class AncfBeam {
   BeamSection p_;
   double le_ = 0.0;
   Mat8 mass_;
+  Mat28 gauss_S1_[5], gauss_S2_[5];  ///< S' and S'' at the Gauss points, computed once
 };
 
 }  // namespace gmp
