@@ -417,13 +417,12 @@ struct Mechanism::Impl {
     }
   }
 
-  double coordinate_value_from_geometry(const Coord& co, const JointSpec& j, int fa, int fb,
-                                        const VectorXd& q) const {
+  /// θ of a revolute (relative angle) or prismatic (slide along the axis) joint at q.
+  double coordinate_value_from_geometry(const JointSpec& j, int fa, int fb, const VectorXd& q) const {
     FrameValue a, b;
     eval_frame(fa, q, a);
     eval_frame(fb, q, b);
     if (j.type == JointSpec::Type::revolute) return wrap(b.alpha - a.alpha);
-    (void)co;
     return unit(a.alpha + j.axis).dot(b.p - a.p);
   }
 };
@@ -514,7 +513,7 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
     m.eval_frame(fb, m.q0, b);
     const bool both_angles = a.has_angle && b.has_angle;
     if (coord >= 0 && j.type != JointSpec::Type::sliding)
-      m.q0(m.coords[coord].dof) = m.coordinate_value_from_geometry(m.coords[coord], j, fa, fb, m.q0);
+      m.q0(m.coords[coord].dof) = m.coordinate_value_from_geometry(j, fa, fb, m.q0);
     using K = Impl::Constraint::Kind;
     switch (j.type) {
       case JointSpec::Type::revolute:

@@ -322,8 +322,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       if (t.has("spring_damper")) {
         TableReader m(t.table("spring_damper"), name, q + ".spring_damper", {"stiffness", "damping", "rest"});
         c.spring = true;
-        non_negative(m, "stiffness", c.stiffness = m.real("stiffness"), "");
-        non_negative(m, "damping", c.damping = m.real("damping"), "");
+        non_negative(m, "stiffness", c.stiffness = m.real("stiffness"), "(N m/rad or N/m)");
+        non_negative(m, "damping", c.damping = m.real("damping"), "(N m s/rad or N s/m)");
         c.rest = m.real_or("rest", 0.0);
       }
       if (imposed) t.require(t.has("motion"), "drive", "an imposed coordinate needs motion = { kind = ..., ... }");
