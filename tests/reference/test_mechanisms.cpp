@@ -308,6 +308,45 @@ TEST(MechanismCases, SliderCrankFollowsItsKinematicsAndTheDriveDoesTheWork) {
   EXPECT_NEAR(work / energy, 1.0, 2e-3);
 }
 
+TEST(MechanismCases, SliderCrankRodBendsAtThePinnedPinnedFrequencyInAnyCrankPosition) {
+  // The case file's check: with the crank held and the block free along its guide, the rod's first
+  // bending frequency is the pinned–pinned one, f = π/(2 L2²) √(EI/ρA) ≈ 203 Hz; the block only
+  // lowers the axial modes. At φ1 = 0 and, with the mechanism drawn there (--set), at φ1 = 1 rad.
+  const double L1 = 0.15, L2 = 0.30, EI = 2.0e11 * 3.41333e-10, rhoA = 7870 * 6.4e-5;
+  const double f_exact = M_PI / (2 * L2 * L2) * std::sqrt(EI / rhoA);
+  double f0 = 0.0;
+  for (double phi : {0.0, 1.0}) {
+    const double ax = L1 * std::cos(phi), ay = L1 * std::sin(phi);
+    const double bx = ax + std::sqrt(L2 * L2 - ay * ay), rod = std::atan2(-ay, bx - ax);
+    auto str = [](double x) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%.17g", x);
+      return std::string(b);
+    };
+    const MechanismSpec spec = read_mechanism(
+        input("slider_crank.toml"),
+        {"bodies.crank.angle=" + str(phi), "bodies.rod.start=[" + str(ax) + ", " + str(ay) + "]",
+         "bodies.rod.angle=" + str(rod), "bodies.block.position=[" + str(bx) + ", 0.0]",
+         "bodies.rod.elements=16"});
+    const Mechanism m(spec);
+    std::vector<double> f;
+    const VectorXd w = frequencies(m, 3);
+    for (int k = 0; k < 3; ++k) f.push_back(w(k) / (2 * M_PI));
+    std::printf("  slider-crank at phi1 = %.1f rad, crank held: lowest frequencies %.3f, %.3f, %.3f Hz "
+                "(pinned-pinned bending %.3f Hz)\n", phi, f[0], f[1], f[2], f_exact);
+    if (phi == 0.0) {  // the rod along the guide: exactly pinned–pinned (16 elements)
+      EXPECT_NEAR(f[0] / f_exact, 1.0, 1e-5);
+      EXPECT_NEAR(f[1] / (4 * f_exact), 1.0, 1e-4);  // the second bending mode, (2π)²
+      f0 = f[0];
+    } else {
+      // Inclined, the rod's transverse motion at B has a part along the guide, so the block takes
+      // part through the rod's axial compliance: a little lower (measured 1.3e-4).
+      EXPECT_LT(f[0], f0);
+      EXPECT_NEAR(f[0] / f_exact, 1.0, 1e-3);
+    }
+  }
+}
+
 TEST(MechanismCases, SpinUpStaysBoundedWithTheCentrifugalStretch) {
   double peak = 0.0, late = 0.0, u_sum = 0.0;
   long u_count = 0;
