@@ -347,6 +347,72 @@ TEST(MechanismCases, SliderCrankRodBendsAtThePinnedPinnedFrequencyInAnyCrankPosi
   }
 }
 
+/// One output of a case over [0, t_end], every `stride`-th step (so that runs at h and h/2 align).
+std::vector<double> case_output(const std::string& file, std::vector<std::string> sets, double t_end, int column,
+                                int stride = 1) {
+  std::vector<double> y;
+  long k = 0;
+  run_case(file, sets, t_end, [&](const Mechanism&, const DaeState&, const std::vector<double>& out) {
+    if (k++ % stride == 0) y.push_back(out[column]);
+  });
+  return y;
+}
+
+double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+TEST(MechanismConvergence, MeshAndStepRefinementConvergeOnTheCases) {
+  struct Study {
+    const char* file;
+    std::vector<std::string> links;
+    const char* name;
+    double t_end, h;
+    int column;
+  };
+  // The slider-crank through its start (w_mid), the spin-up past its peak (tip_w), the two-link arm
+  // through its move (tip_dx).
+  const Study studies[] = {{"slider_crank.toml", {"rod"}, "slider-crank w_mid", 0.06, 2e-5, 1},
+                           {"spin_up.toml", {"beam"}, "spin-up tip_w", 8.0, 1e-3, 1},
+                           {"two_link_arm.toml", {"link1", "link2"}, "two-link tip_dx", 0.5, 1e-4, 4}};
+  for (const Study& st : studies) {
+    auto mesh = [&](int n) {
+      std::vector<std::string> sets;
+      for (const std::string& l : st.links) sets.push_back("bodies." + l + ".elements=" + std::to_string(n));
+      return sets;
+    };
+    const auto y4 = case_output(st.file, mesh(4), st.t_end, st.column), y8 = case_output(st.file, mesh(8), st.t_end, st.column),
+               y16 = case_output(st.file, mesh(16), st.t_end, st.column), y32 = case_output(st.file, mesh(32), st.t_end, st.column);
+    const double e4 = max_diff(y4, y32), e8 = max_diff(y8, y32), e16 = max_diff(y16, y32);
+    // Step: h, h/2, h/4 on 8 elements, compared at the steps of h.
+    auto step = [&](int div) {
+      std::vector<std::string> sets = mesh(8);
+      char b[64];
+      std::snprintf(b, sizeof b, "integrator.step=%.17g", st.h / div);
+      sets.push_back(b);
+      return case_output(st.file, sets, st.t_end, st.column, div);
+    };
+    const auto s1 = step(1), s2 = step(2), s4 = step(4);
+    const double d1 = max_diff(s1, s2), d2 = max_diff(s2, s4);
+    std::printf("  %s: mesh 4/8/16 vs 32: %.3e %.3e %.3e (orders %.2f, %.2f); step h vs h/2 %.3e, h/2 vs h/4 %.3e "
+                "(order %.2f)\n", st.name, e4, e8, e16, std::log2(e4 / e8), std::log2(e8 / e16), d1, d2, std::log2(d1 / d2));
+    EXPECT_GT(std::log2(e4 / e8), 1.5) << st.name;
+    EXPECT_GT(std::log2(e8 / e16), 1.5) << st.name;
+    if (st.column == 4) {
+      // The two-link arm's start is an equilibrium only to within the links' axial stretch under
+      // gravity (below a micrometre, the case file says); the fast axial vibration it starts is
+      // not resolved by any of these steps and sets a floor of 2.3e-7 m (measured) on the step's
+      // share: below a micrometre at every step.
+      EXPECT_LT(d1, 1e-6) << st.name;
+      EXPECT_LT(d2, 1e-6) << st.name;
+    } else {
+      EXPECT_NEAR(std::log2(d1 / d2), 2.0, 0.3) << st.name;  // generalized-α is second order
+    }
+  }
+}
+
 TEST(MechanismCases, SpinUpStaysBoundedWithTheCentrifugalStretch) {
   double peak = 0.0, late = 0.0, u_sum = 0.0;
   long u_count = 0;
