@@ -151,6 +151,11 @@ struct Mechanism::Impl {
 
   // ---- frames --------------------------------------------------------------------------
   int add_frame(const MechanismSpec& spec, const std::string& name, int s_dof = -1) {
+    frames.push_back(make_frame(spec, name, s_dof));
+    return static_cast<int>(frames.size()) - 1;
+  }
+
+  Frame make_frame(const MechanismSpec& spec, const std::string& name, int s_dof = -1) const {
     Frame f;
     std::string body = name, point;
     double s = -1.0;
@@ -197,12 +202,12 @@ struct Mechanism::Impl {
           break;
       }
     }
-    frames.push_back(f);
-    return static_cast<int>(frames.size()) - 1;
+    return f;
   }
 
-  void eval_frame(int index, const VectorXd& q, FrameValue& out) const {
-    const Frame& f = frames[index];
+  void eval_frame(int index, const VectorXd& q, FrameValue& out) const { eval_frame(frames[index], q, out); }
+
+  void eval_frame(const Frame& f, const VectorXd& q, FrameValue& out) const {
     out.dofs.clear();
     switch (f.kind) {
       case Frame::Kind::ground:
@@ -1031,10 +1036,8 @@ const AncfBeam& Mechanism::beam(const std::string& name) const {
 }
 
 Eigen::Vector2d Mechanism::frame_position(const std::string& frame, const Vector& q) const {
-  const int f = impl_->add_frame(spec_, frame);
   Impl::FrameValue v;
-  impl_->eval_frame(f, q, v);
-  impl_->frames.pop_back();
+  impl_->eval_frame(impl_->make_frame(spec_, frame), q, v);
   return v.p;
 }
 
