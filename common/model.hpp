@@ -70,6 +70,19 @@ class Model {
   /// The initial state; q0 and v0 satisfy the position and velocity constraints.
   virtual void initial_state(Vector& q0, Vector& v0) const = 0;
 
+  // --- The rigid parametrization: GMP's rigid configuration ρ (paper Eqs. 7–9) -------------
+  // Pose variables z: each body's rigid pose and each rigid coordinate. q = ρ(z) places every body
+  // undeformed at its pose. A model without one (n_pose() = 0) cannot give ρ(θ).
+  virtual int n_pose() const { return 0; }
+  /// z of the initial state.
+  virtual void initial_pose(Vector& z) const { z.resize(0); }
+  /// q = ρ(z) and, when J is not null, ∂ρ/∂z (n × n_pose).
+  virtual void rigid_map(const Vector& /*z*/, Vector& q, Sparse* /*J*/) const { q.resize(0); }
+  /// Σ_ij ∂²ρ/∂z_i∂z_j a_i a_j.
+  virtual void rigid_map_second(const Vector& /*z*/, const Vector& /*a*/, Vector& out) const { out.resize(0); }
+  /// The index in z of each rigid coordinate, in the order of rigid_coordinates().
+  virtual std::vector<int> coordinate_poses() const { return {}; }
+
   // --- Composed from the above (what the time integrators use); a model may override them
   // --- with faster equivalents, never with anything else.
   /// r = M q̈ + f − Q, without the constraint forces.

@@ -18,7 +18,7 @@ endfunction()
 
 gmp_add_test(test_common
   SOURCES common/test_beam_model.cpp common/test_input.cpp common/test_interpolation.cpp
-          common/test_mechanism.cpp
+          common/test_mechanism.cpp common/test_kinematics.cpp
   LIBS gmp_common)
 gmp_add_test(test_reference
   SOURCES reference/test_generalized_alpha.cpp reference/test_fom.cpp reference/test_mechanisms.cpp

@@ -1000,6 +1000,107 @@ void Mechanism::initial_state(Vector& q0, Vector& v0) const {
   v0 = impl_->v0;
 }
 
+namespace {
+int pose_size(const BodySpec& b) {
+  if (b.type == BodySpec::Type::beam) return b.formulation == BodySpec::Formulation::linear ? 1 : 3;
+  return b.type == BodySpec::Type::rigid ? 3 : 2;
+}
+}  // namespace
+
+int Mechanism::n_pose() const {
+  int n = static_cast<int>(impl_->coords.size());
+  for (const BodySpec& b : spec_.bodies) n += pose_size(b);
+  return n;
+}
+
+void Mechanism::initial_pose(Vector& z) const {
+  z.resize(n_pose());
+  int k = 0;
+  for (const BodySpec& b : spec_.bodies) {
+    if (b.type == BodySpec::Type::beam && b.formulation == BodySpec::Formulation::linear) {
+      z(k++) = 0.0;
+    } else if (b.type == BodySpec::Type::beam) {
+      z.segment<3>(k) << b.start[0], b.start[1], b.angle;
+      k += 3;
+    } else {
+      z.segment<2>(k) << b.centre[0], b.centre[1];
+      k += 2;
+      if (b.type == BodySpec::Type::rigid) z(k++) = b.angle;
+    }
+  }
+  for (const Impl::Coord& c : impl_->coords) z(k++) = impl_->q0(c.dof);
+}
+
+std::vector<int> Mechanism::coordinate_poses() const {
+  std::vector<int> out;
+  const int first = n_pose() - static_cast<int>(impl_->coords.size());
+  for (size_t i = 0; i < impl_->coords.size(); ++i) out.push_back(first + static_cast<int>(i));
+  return out;
+}
+
+void Mechanism::rigid_map(const Vector& z, Vector& q, Sparse* J) const {
+  q = Vector::Zero(n_dof_);
+  Triplets t;
+  int k = 0;
+  for (size_t i = 0; i < spec_.bodies.size(); ++i) {
+    const BodySpec& b = spec_.bodies[i];
+    const Impl::Body& body = impl_->bodies[i];
+    if (body.linear) {
+      q(body.u_dof()) = z(k);
+      t.emplace_back(body.u_dof(), k, 1.0);
+      k += 1;
+    } else if (body.beam) {
+      const Vector2d p = z.segment<2>(k), e = unit(z(k + 2)), n = perp(e);
+      const double le = body.beam->element_length();
+      for (int node = 0; node <= b.section.elements; ++node) {
+        const int d = body.dof0 + 4 * node;
+        q.segment<2>(d) = p + (node * le) * e;
+        q.segment<2>(d + 2) = le * e;
+        for (int r = 0; r < 2; ++r) {
+          t.emplace_back(d + r, k + r, 1.0);
+          t.emplace_back(d + r, k + 2, node * le * n(r));
+          t.emplace_back(d + 2 + r, k + 2, le * n(r));
+        }
+      }
+      k += 3;
+    } else {
+      const int m = body.ndof;  // rigid: (x, y, φ), point mass: (x, y)
+      q.segment(body.dof0, m) = z.segment(k, m);
+      for (int r = 0; r < m; ++r) t.emplace_back(body.dof0 + r, k + r, 1.0);
+      k += m;
+    }
+  }
+  for (const Impl::Coord& c : impl_->coords) {
+    q(c.dof) = z(k);
+    t.emplace_back(c.dof, k, 1.0);
+    ++k;
+  }
+  if (J) {
+    J->resize(n_dof_, n_pose());
+    J->setFromTriplets(t.begin(), t.end());
+  }
+}
+
+void Mechanism::rigid_map_second(const Vector& z, const Vector& a, Vector& out) const {
+  // Only a beam's angle enters nonlinearly: ∂²/∂α² of (p + s e(α), le e(α)) is −(s e, le e).
+  out = Vector::Zero(n_dof_);
+  int k = 0;
+  for (size_t i = 0; i < spec_.bodies.size(); ++i) {
+    const BodySpec& b = spec_.bodies[i];
+    const Impl::Body& body = impl_->bodies[i];
+    if (body.beam) {
+      const Vector2d e = unit(z(k + 2));
+      const double aa = a(k + 2) * a(k + 2), le = body.beam->element_length();
+      for (int node = 0; node <= b.section.elements; ++node) {
+        const int d = body.dof0 + 4 * node;
+        out.segment<2>(d) = -aa * node * le * e;
+        out.segment<2>(d + 2) = -aa * le * e;
+      }
+    }
+    k += pose_size(b);
+  }
+}
+
 double Mechanism::strain_energy(const Vector& q) const {
   double U = 0.0;
   for (const Impl::Body& b : impl_->bodies) {

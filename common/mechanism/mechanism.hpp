@@ -162,6 +162,14 @@ class Mechanism : public Model {
   void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda, double* out) const override;
   void initial_state(Vector& q0, Vector& v0) const override;
 
+  /// Poses: an ANCF beam (x, y, angle) of its start, a linear beam its axial translation u, a rigid
+  /// body (x, y, φ), a point mass (x, y), a rigid coordinate its value.
+  int n_pose() const override;
+  void initial_pose(Vector& z) const override;
+  void rigid_map(const Vector& z, Vector& q, Sparse* J) const override;
+  void rigid_map_second(const Vector& z, const Vector& a, Vector& out) const override;
+  std::vector<int> coordinate_poses() const override;
+
   const MechanismSpec& spec() const { return spec_; }
   /// Strain energy of all beams, kinetic energy ½ q̇ᵀ M q̇, and the potential of gravity.
   double strain_energy(const Vector& q) const;

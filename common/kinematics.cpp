@@ -1,0 +1,92 @@
+#include "common/kinematics.hpp"
+
+#include <algorithm>
+#include <vector>
+
+#include "common/error.hpp"
+
+namespace gmp {
+
+namespace {
+
+/// The constraint rows that are not drives.
+std::vector<int> joint_rows(const Model& m) {
+  std::vector<bool> drive(m.n_constraints(), false);
+  for (const RigidCoordinate& c : m.rigid_coordinates())
+    if (c.drive_row >= 0) drive[c.drive_row] = true;
+  std::vector<int> rows;
+  for (int i = 0; i < m.n_constraints(); ++i)
+    if (!drive[i]) rows.push_back(i);
+  return rows;
+}
+
+}  // namespace
+
+RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
+                                       const Eigen::VectorXd& z_start, int k, double tol) {
+  const int nz = model.n_pose();
+  GMP_VERIFY(nz > 0, "the model has no rigid parametrization (Model::n_pose() = 0)");
+  const std::vector<int> cz = model.coordinate_poses();
+  GMP_VERIFY(theta.size() == static_cast<Eigen::Index>(cz.size()),
+             "one value per rigid coordinate: " << cz.size() << " expected, got " << theta.size());
+  GMP_VERIFY(k >= 0 && k < static_cast<int>(cz.size()), "no rigid coordinate " << k);
+  const std::vector<int> rows = joint_rows(model);
+  std::vector<int> free;
+  for (int i = 0; i < nz; ++i)
+    if (std::find(cz.begin(), cz.end(), i) == cz.end()) free.push_back(i);
+  const int m = static_cast<int>(rows.size()), nf = static_cast<int>(free.size());
+
+  RigidConfiguration r;
+  r.z = z_start;
+  for (size_t i = 0; i < cz.size(); ++i) r.z(cz[i]) = theta(i);
+  Eigen::VectorXd phi;
+  Model::Sparse B, J;
+  // A = B_rows ρ,z restricted to the free poses (dense: a few per body), and the residual.
+  auto linearize = [&](Eigen::MatrixXd& A, Eigen::VectorXd& res, Eigen::MatrixXd* BJ_full) {
+    model.rigid_map(r.z, r.q, &J);
+    model.constraints(0.0, r.q, phi);
+    model.constraint_jacobian(0.0, r.q, B);
+    const Eigen::MatrixXd BJ = Eigen::MatrixXd(B * J);
+    A.resize(m, nf);
+    res.resize(m);
+    for (int i = 0; i < m; ++i) {
+      res(i) = phi(rows[i]);
+      for (int j = 0; j < nf; ++j) A(i, j) = BJ(rows[i], free[j]);
+    }
+    if (BJ_full) *BJ_full = BJ;
+  };
+  Eigen::MatrixXd A, BJ;
+  Eigen::VectorXd res;
+  for (;; ++r.iterations) {
+    linearize(A, res, nullptr);
+    if (res.lpNorm<Eigen::Infinity>() < tol) break;
+    GMP_VERIFY(r.iterations < 50, "the kinematic loop does not close at theta = " << theta.transpose()
+                                                                                   << ": |Phi| = " << res.lpNorm<Eigen::Infinity>());
+    const Eigen::VectorXd dz = A.completeOrthogonalDecomposition().solve(-res);
+    for (int j = 0; j < nf; ++j) r.z(free[j]) += dz(j);
+  }
+  linearize(A, res, &BJ);
+  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A);
+  GMP_VERIFY(cod.rank() == nf, "the joints do not fix the rigid poses at theta = "
+                                   << theta.transpose() << " (rank " << cod.rank() << " of " << nf << ")");
+  // z' : A z'_free = −(B ρ,z)[:, θ_k]
+  Eigen::VectorXd rhs(m), zp = Eigen::VectorXd::Zero(nz);
+  for (int i = 0; i < m; ++i) rhs(i) = -BJ(rows[i], cz[k]);
+  const Eigen::VectorXd zp_free = cod.solve(rhs);
+  for (int j = 0; j < nf; ++j) zp(free[j]) = zp_free(j);
+  zp(cz[k]) = 1.0;
+  r.q_theta = J * zp;
+  // z'': A z''_free = −(B ρ_zz(z', z') + q'ᵀ Φ,qq q')
+  Eigen::VectorXd second, c;
+  model.rigid_map_second(r.z, zp, second);
+  model.constraint_acceleration_terms(0.0, r.q, r.q_theta, c);
+  const Eigen::VectorXd Bs = B * second;
+  for (int i = 0; i < m; ++i) rhs(i) = -(Bs(rows[i]) + c(rows[i]));
+  const Eigen::VectorXd zpp_free = cod.solve(rhs);
+  Eigen::VectorXd zpp = Eigen::VectorXd::Zero(nz);
+  for (int j = 0; j < nf; ++j) zpp(free[j]) = zpp_free(j);
+  r.q_theta2 = J * zpp + second;
+  return r;
+}
+
+}  // namespace gmp

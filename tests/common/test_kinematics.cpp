@@ -1,0 +1,88 @@
+// The rigid configuration ρ(θ) and its θ-derivatives (common/kinematics.hpp) against closed forms:
+// the slider-crank's slider position, the slider beam's slide, the two-link arm's rigid chain.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "common/kinematics.hpp"
+#include "common/mechanism/mechanism.hpp"
+#include "common/mechanism/mechanism_input.hpp"
+
+namespace gmp {
+namespace {
+
+using Eigen::VectorXd;
+
+std::string input(const std::string& name) { return std::string(GMP_SOURCE_DIR) + "/inputs/" + name; }
+
+TEST(Kinematics, SliderCrankClosesItsLoopAtEveryCrankAngle) {
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  const double L1 = 0.15, L2 = 0.30;
+  const int xB = m.body_dof("block");
+  VectorXd z;
+  m.initial_pose(z);
+  double worst[3] = {0, 0, 0}, worst_fd = 0.0;
+  // Once round, each point from its neighbour (as the builder will walk its grid).
+  for (int i = 0; i <= 64; ++i) {
+    const double th = 2 * M_PI * i / 64, s = std::sin(th), c = std::cos(th), D = std::sqrt(L2 * L2 - L1 * L1 * s * s);
+    const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, th), z);
+    z = r.z;
+    const double x = L1 * c + D, x1 = -L1 * s - L1 * L1 * s * c / D,
+                 x2 = -L1 * c - L1 * L1 * (c * c - s * s) / D - std::pow(L1, 4) * s * s * c * c / (D * D * D);
+    worst[0] = std::max(worst[0], std::abs(r.q(xB) - x));
+    worst[1] = std::max(worst[1], std::abs(r.q_theta(xB) - x1));
+    worst[2] = std::max(worst[2], std::abs(r.q_theta2(xB) - x2));
+    EXPECT_LT(m.strain_energy(r.q), 1e-18) << "the bodies stay undeformed";
+    if (i % 16 == 3) {  // ρ,θ of every DOF against central differences of ρ
+      const double h = 1e-6;
+      const VectorXd qp = rigid_configuration(m, VectorXd::Constant(1, th + h), z).q,
+                     qm = rigid_configuration(m, VectorXd::Constant(1, th - h), z).q;
+      worst_fd = std::max(worst_fd, ((qp - qm) / (2 * h) - r.q_theta).lpNorm<Eigen::Infinity>());
+    }
+  }
+  std::printf("  slider-crank over a turn: max |x_B - closed form| %.2e m, of its first derivative %.2e, second "
+              "%.2e; |rho_theta - central differences| %.2e\n", worst[0], worst[1], worst[2], worst_fd);
+  EXPECT_LT(worst[0], 1e-12);
+  EXPECT_LT(worst[1], 1e-10);
+  EXPECT_LT(worst[2], 1e-9);
+  EXPECT_LT(worst_fd, 1e-8);
+}
+
+TEST(Kinematics, TheSliderBeamSlidesWithItsCoordinate) {
+  const Mechanism m(read_mechanism(input("slider_beam.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  const int s = m.coordinate_dof("theta"), u = m.body_dof("beam") + 62;  // after the 62 lateral DOFs
+  for (double th : {0.16, 0.2, 0.24}) {
+    const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, th), z);
+    EXPECT_NEAR(r.q(s), th, 1e-15);
+    EXPECT_NEAR(r.q(u), 0.20 - th, 1e-14);  // the guide holds material point θ at x = 0.20
+    EXPECT_NEAR(r.q_theta(u), -1.0, 1e-14);
+    EXPECT_LT(r.q.head(62).lpNorm<Eigen::Infinity>(), 1e-15);
+    EXPECT_LT(r.q_theta2.lpNorm<Eigen::Infinity>(), 1e-12);
+  }
+}
+
+TEST(Kinematics, TheTwoLinkArmIsARigidChainInBothCoordinates) {
+  const Mechanism m(read_mechanism(input("two_link_arm.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  const int p = m.body_dof("payload");
+  for (double t1 : {-1.5707963267948966, -0.8, 0.3})
+    for (double t2 : {0.0, 0.5, 1.7}) {
+      for (int k = 0; k < 2; ++k) {
+        const RigidConfiguration r = rigid_configuration(m, (VectorXd(2) << t1, t2).finished(), z, k);
+        const Eigen::Vector2d e1(std::cos(t1), std::sin(t1)), e12(std::cos(t1 + t2), std::sin(t1 + t2));
+        const Eigen::Vector2d tip = 0.5 * (e1 + e12);
+        const Eigen::Vector2d d1 = 0.5 * (Eigen::Vector2d(-e1.y(), e1.x()) + Eigen::Vector2d(-e12.y(), e12.x()));
+        const Eigen::Vector2d d2 = 0.5 * Eigen::Vector2d(-e12.y(), e12.x());
+        EXPECT_LT((r.q.segment<2>(p) - tip).norm(), 1e-12) << t1 << ", " << t2;
+        EXPECT_LT((r.q_theta.segment<2>(p) - (k == 0 ? d1 : d2)).norm(), 1e-11) << t1 << ", " << t2 << ", k " << k;
+        // ∂²/∂θ2² of 0.5 e(θ1 + θ2) is −0.5 e12; ∂²/∂θ1² is −tip.
+        EXPECT_LT((r.q_theta2.segment<2>(p) - (k == 0 ? Eigen::Vector2d(-tip) : Eigen::Vector2d(-0.5 * e12))).norm(), 1e-10);
+      }
+    }
+}
+
+}  // namespace
+}  // namespace gmp
