@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
+#include "common/beam_model.hpp"
 #include "common/kinematics.hpp"
+#include "common/null_space.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 
@@ -82,6 +86,70 @@ TEST(Kinematics, TheTwoLinkArmIsARigidChainInBothCoordinates) {
         EXPECT_LT((r.q_theta2.segment<2>(p) - (k == 0 ? Eigen::Vector2d(-tip) : Eigen::Vector2d(-0.5 * e12))).norm(), 1e-10);
       }
     }
+}
+
+/// The lowest `count` eigenvalues of (Zᵀ K Z, Zᵀ M Z), dense.
+VectorXd reduced_eigenvalues(const Model::Sparse& K, const Model::Sparse& M, const Model::Sparse& Z, int count) {
+  const Eigen::MatrixXd Kz = Eigen::MatrixXd(Z.transpose() * K * Z), Mz = Eigen::MatrixXd(Z.transpose() * M * Z);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Kz + Kz.transpose()), 0.5 * (Mz + Mz.transpose()));
+  return es.eigenvalues().head(count);
+}
+
+/// The same from a dense kernel of B (FullPivLU), the independent computation.
+VectorXd kernel_eigenvalues(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M, const Eigen::MatrixXd& B, int count) {
+  const Eigen::MatrixXd N = Eigen::FullPivLU<Eigen::MatrixXd>(B).kernel();
+  const Eigen::MatrixXd Kn = N.transpose() * K * N, Mn = N.transpose() * M * N;
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Kn + Kn.transpose()), 0.5 * (Mn + Mn.transpose()));
+  return es.eigenvalues().head(count);
+}
+
+TEST(NullSpace, SliderCrankModesWithTheCrankHeldAtAnyAngle) {
+  // At ρ(θ) the constraints with the drive row (θ held): B Z = 0, Zᵀ M Z positive definite with
+  // the massless crank and θ eliminated, and the eigenvalues of the dense kernel's.
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  for (double th : {0.0, 0.7, 2.5, 4.0}) {
+    const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, th), z);
+    z = r.z;
+    Model::Sparse B, K, M;
+    m.constraint_jacobian(0.0, r.q, B);
+    m.stiffness(r.q, K);
+    m.mass(0.0, r.q, M);
+    const NullSpaceBasis ns = null_space_basis(B, VectorXd(M.diagonal()));
+    EXPECT_EQ(ns.rank, m.n_constraints());
+    EXPECT_EQ(ns.Z.cols(), m.n_dof() - m.n_constraints());
+    EXPECT_LT(Eigen::MatrixXd(B * ns.Z).lpNorm<Eigen::Infinity>(), 1e-13);
+    const VectorXd lz = reduced_eigenvalues(K, M, ns.Z, 3);
+    const VectorXd ln = kernel_eigenvalues(Eigen::MatrixXd(K), Eigen::MatrixXd(M), Eigen::MatrixXd(B), 3);
+    EXPECT_GT(lz(0), 0.0) << "theta = " << th;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(lz(k) / ln(k), 1.0, 1e-9) << "theta = " << th << ", mode " << k;
+    std::printf("  slider-crank, crank held at %.1f rad: %.3f, %.3f, %.3f Hz\n", th, std::sqrt(lz(0)) / (2 * M_PI),
+                std::sqrt(lz(1)) / (2 * M_PI), std::sqrt(lz(2)) / (2 * M_PI));
+  }
+}
+
+TEST(NullSpace, TheSliderBeamMechanismHasThePapersConstrainedModes) {
+  // The slider beam as a mechanism at ρ(θ), with θ held, against HermiteBeam's K, M and the
+  // slider rows B(θ) on the 62 lateral DOFs alone: the same constrained eigenvalues.
+  const Input in = read_input(input("slider_beam_1eig.toml"));
+  const Mechanism m(slider_beam_mechanism(in));
+  const HermiteBeam beam(in.beam);
+  VectorXd z;
+  m.initial_pose(z);
+  for (double th : {0.15, 0.2, 0.2177, 0.25}) {
+    const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, th), z);
+    Model::Sparse B, K, M;
+    m.constraint_jacobian(0.0, r.q, B);
+    m.stiffness(r.q, K);
+    m.mass(0.0, r.q, M);
+    const NullSpaceBasis ns = null_space_basis(B, VectorXd(M.diagonal()));
+    EXPECT_LT(Eigen::MatrixXd(B * ns.Z).lpNorm<Eigen::Infinity>(), 1e-12);
+    const VectorXd lz = reduced_eigenvalues(K, M, ns.Z, 4);
+    const VectorXd lb = kernel_eigenvalues(Eigen::MatrixXd(beam.stiffness()), Eigen::MatrixXd(beam.mass()),
+                                           Eigen::MatrixXd(beam.slider_constraint(th)), 4);
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(lz(k) / lb(k), 1.0, 1e-9) << "theta = " << th << ", mode " << k;
+  }
 }
 
 }  // namespace
