@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <vector>
 
+#include <Eigen/SparseLU>
+
 #include "common/error.hpp"
+#include "common/null_space.hpp"
 
 namespace gmp {
 
@@ -87,6 +90,23 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   for (int j = 0; j < nf; ++j) zpp(free[j]) = zpp_free(j);
   r.q_theta2 = J * zpp + second;
   return r;
+}
+
+InertialStaticModes inertial_static_modes(const Model& model, const RigidConfiguration& rho) {
+  Model::Sparse B, K, M;
+  model.constraint_jacobian(0.0, rho.q, B);
+  model.stiffness(rho.q, K);
+  model.mass(0.0, rho.q, M);
+  const NullSpaceBasis ns = null_space_basis(B, Eigen::VectorXd(M.diagonal()));
+  const Model::Sparse Kz = ns.Z.transpose() * K * ns.Z;
+  Eigen::SparseLU<Model::Sparse> lu(Kz);
+  GMP_VERIFY(lu.info() == Eigen::Success, "the stiffness with the rigid coordinates held is singular (a free "
+                                          "rigid motion left?)");
+  InertialStaticModes out;
+  const Eigen::VectorXd f1 = -(M * rho.q_theta), f2 = -(M * rho.q_theta2);
+  out.acceleration = ns.Z * lu.solve(Eigen::VectorXd(ns.Z.transpose() * f1));
+  out.velocity_squared = ns.Z * lu.solve(Eigen::VectorXd(ns.Z.transpose() * f2));
+  return out;
 }
 
 }  // namespace gmp

@@ -26,4 +26,13 @@ struct RigidConfiguration {
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
                                        const Eigen::VectorXd& z_start, int k = 0, double tol = 1e-13);
 
+/// The static deflections under the inertial loads of the rigid motion at ρ(θ), with θ held (issue
+/// 11's inertial static modes): K x = f in null(Φ,q), for f = −M ρ,θ (a unit θ̈) and f = −M ρ,θθ
+/// (a unit θ̇²). Sparse: x = Z y with Zᵀ K Z y = Zᵀ f (null_space.hpp).
+struct InertialStaticModes {
+  Eigen::VectorXd acceleration;      ///< per unit θ̈ [m per rad/s² for lengths]
+  Eigen::VectorXd velocity_squared;  ///< per unit θ̇²
+};
+InertialStaticModes inertial_static_modes(const Model& model, const RigidConfiguration& rho);
+
 }  // namespace gmp

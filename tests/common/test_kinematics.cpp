@@ -152,5 +152,32 @@ TEST(NullSpace, TheSliderBeamMechanismHasThePapersConstrainedModes) {
   }
 }
 
+TEST(InertialStaticModes, TheSpinUpBeamsAgainstTheCantileverClosedForms) {
+  // The spin-up beam clamped to its hub: a unit θ̈ loads it with −ρA x transversely, whose static
+  // tip deflection is −11 ρA L⁵ / (120 EI) (the case file's estimate per rad/s²); a unit θ̇² with
+  // the centrifugal ρA x axially, tip stretch ρA L³ / (3 EA). At any hub angle, read in the hub
+  // frame. Hermite elements with consistent loads give the exact static deflection at the nodes of
+  // an Euler–Bernoulli beam (Tong 1969), so both are exact at the tip on every mesh.
+  const double rhoA = 1.2, EA = 2.8e7, EI = 1.4e4, L = 10.0;
+  const double w_exact = -11 * rhoA * std::pow(L, 5) / (120 * EI), u_exact = rhoA * L * L * L / (3 * EA);
+  for (int n : {2, 4, 8, 16}) {
+    const Mechanism m(read_mechanism(input("spin_up.toml"), {"bodies.beam.elements=" + std::to_string(n)}));
+    VectorXd z;
+    m.initial_pose(z);
+    for (double th : {0.0, 2.0}) {
+      const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, th), z);
+      const InertialStaticModes s = inertial_static_modes(m, r);
+      const int tip = m.body_dof("beam") + 4 * n;
+      const Eigen::Vector2d e(std::cos(th), std::sin(th)), nrm(-std::sin(th), std::cos(th));
+      const double w = nrm.dot(s.acceleration.segment<2>(tip)), u = e.dot(s.velocity_squared.segment<2>(tip));
+      const double ew = std::abs(w / w_exact - 1), eu = std::abs(u / u_exact - 1);
+      std::printf("  %2d elements, hub at %.0f rad: theta_ddot mode tip %.6f m (exact %.6f, %.1e), theta_dot^2 mode "
+                  "tip stretch %.6e m (exact %.6e, %.1e)\n", n, th, w, w_exact, ew, u, u_exact, eu);
+      EXPECT_LT(eu, 1e-9) << n;
+      EXPECT_LT(ew, 1e-9) << n;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace gmp
