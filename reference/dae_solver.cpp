@@ -16,6 +16,8 @@ GeneralizedAlphaDae::GeneralizedAlphaDae(const Model& model, const GeneralizedAl
   GMP_VERIFY(h > 0 && std::isfinite(h), "the time step must be positive, got " << h);
   beta_p_ = c_.beta_prime(h);
   gamma_p_ = c_.gamma_prime(h);
+  for (const RigidCoordinate& c : model.rigid_coordinates())
+    if (c.dof >= 0 && c.drive_row >= 0) imposed_.push_back({c.dof, c.drive_row});
 }
 
 void GeneralizedAlphaDae::assemble_saddle(const Eigen::SparseMatrix<double>& top_left,
@@ -87,6 +89,18 @@ int GeneralizedAlphaDae::step(DaeState& s) {
   Eigen::VectorXd v = s.v + h * (1.0 - c_.gamma) * s.a + h * c_.gamma * a1_pred;
   Eigen::VectorXd qdd = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd lambda = s.lambda;
+  // Imposed rigid coordinates start Newton at their imposed value: their drive rows, θ − θ_ref(t),
+  // are linear with a unit coefficient, so this is the Newton update of those rows alone. With θ
+  // right, a mechanism's other constraints are close to linear and Newton needs one solve less.
+  if (!imposed_.empty()) {
+    model_.constraints(t1, q, phi_);
+    for (const auto& [dof, row] : imposed_) {
+      const double d = -phi_(row);
+      q(dof) += d;
+      v(dof) += gamma_p_ * d;
+      qdd(dof) += beta_p_ * d;
+    }
+  }
 
   rhs_.resize(n + m);
   double previous_res = std::numeric_limits<double>::infinity(), before_previous_res = previous_res;

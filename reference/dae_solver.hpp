@@ -79,6 +79,7 @@ class GeneralizedAlphaDae {
   Eigen::SparseMatrix<double> S_, B_, A_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
   std::vector<int> pattern_outer_, pattern_inner_;  ///< the pattern lu_ was analysed for
+  std::vector<std::pair<int, int>> imposed_;        ///< (DOF, drive row) of the imposed coordinates in q
 
   void assemble_saddle(const Eigen::SparseMatrix<double>& top_left, double scale);
 };

@@ -49,22 +49,19 @@ TEST(Fom, DefaultCaseKeepsConstraintsAndFollowsTheQuasiStaticDeflection) {
 TEST(Fom, TheSliderBeamAsAMechanismGivesTheDirectModelsResponse) {
   // gmp-fom solves the slider beam as a mechanism (a linear beam pushed through a guide by an
   // imposed slide); the direct DAE B(θ(t)) q = 0 it replaced is the independent reference. The
-  // mechanism's slider constraint is nonlinear in the slide θ (w(θ) with θ a DOF), so Newton stops
-  // with |Φ| up to 1.4e-13 m (within the paper's 1e-10), where the direct linear model reached
-  // 1e-22: that moves tip_w by 1.3e-14 m = 2.4e-9 of its peak. With |Φ| < 1e-15 the two agree to
-  // 1.7e-10 of the peak (the residual tolerance's share): the FE model and the equations are the same.
+  // mechanism's slider constraint is nonlinear in the slide θ (w(θ), θ a DOF); Newton starts from
+  // the imposed θ (dae_solver.cpp), so it converges in one solve as the direct linear model did,
+  // to |Φ| ~ 1e-22. (Starting from the plain predictor it stopped at |Φ| = 1.4e-13 m, inside the
+  // paper's 1e-10, which moved tip_w by 2.4e-9 of its peak.)
   const Input in = read_input(kInput);
   const HermiteBeam beam(in.beam);
   const SliderBeamDae direct(beam, in.motion, in.load);
-  std::vector<double> w_direct, w_mech, w_tight, w_file;
+  std::vector<double> w_direct, w_mech, w_file;
   simulate_model(direct, in.integrator.rho_inf, in.integrator.step, in.integrator.t_end,
                  [&](const DaeState& s) { w_direct.push_back(s.q(beam.tip_w_dof())); });
-  simulate_fom(in, in.integrator.t_end, [&](const DaeState& s, int tip) { w_mech.push_back(s.q(tip)); });
-  NewtonOptions tight;
-  tight.tol_constraint = 1e-15;
-  const Mechanism converted(slider_beam_mechanism(in));
-  simulate_model(converted, in.integrator.rho_inf, in.integrator.step, in.integrator.t_end,
-                 [&](const DaeState& s) { w_tight.push_back(s.q(beam.tip_w_dof())); }, nullptr, tight);
+  FomSummary sum = simulate_fom(in, in.integrator.t_end, [&](const DaeState& s, int tip) { w_mech.push_back(s.q(tip)); });
+  EXPECT_LT(sum.max_phi, 1e-18);
+  EXPECT_LT(sum.newton, 1.05 * sum.steps);
   // ... and inputs/slider_beam.toml, the same mechanism written out, through its output tip_w.
   const MechanismSpec spec = read_mechanism(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam.toml");
   const Mechanism file_model(spec);
@@ -76,19 +73,16 @@ TEST(Fom, TheSliderBeamAsAMechanismGivesTheDirectModelsResponse) {
                  });
   ASSERT_EQ(w_direct.size(), w_mech.size());
   ASSERT_EQ(w_direct.size(), w_file.size());
-  ASSERT_EQ(w_direct.size(), w_tight.size());
-  double peak = 0.0, diff = 0.0, diff_tight = 0.0, diff_file = 0.0;
+  double peak = 0.0, diff = 0.0, diff_file = 0.0;
   for (size_t k = 0; k < w_direct.size(); ++k) {
     peak = std::max(peak, std::abs(w_direct[k]));
     diff = std::max(diff, std::abs(w_mech[k] - w_direct[k]));
-    diff_tight = std::max(diff_tight, std::abs(w_tight[k] - w_direct[k]));
     diff_file = std::max(diff_file, std::abs(w_file[k] - w_mech[k]));
   }
-  std::printf("  max |tip_w| %.6e m; mechanism vs direct: max |diff| %.3e m (%.2e relative), with |Phi| < 1e-15 "
-              "%.3e m (%.2e); file vs converted %.3e m\n",
-              peak, diff, diff / peak, diff_tight, diff_tight / peak, diff_file);
-  EXPECT_LT(diff_tight, 1e-9 * peak);
-  EXPECT_LT(diff, 5e-9 * peak);  // the constraint tolerance's share, explained above
+  std::printf("  max |tip_w| %.6e m; mechanism vs direct: max |diff| %.3e m (%.2e relative); file vs converted "
+              "%.3e m; %.3f Newton iterations per step, max |Phi| %.1e\n",
+              peak, diff, diff / peak, diff_file, double(sum.newton) / sum.steps, sum.max_phi);
+  EXPECT_LT(diff, 1e-9 * peak);
   EXPECT_LT(diff_file, 1e-12 * peak);
 }
 
