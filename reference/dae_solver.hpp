@@ -11,8 +11,10 @@
 // fine meshes (the floor is 1.4e-8 N at 60 002 DOFs). Newton also accepts a step that has
 // stagnated at round-off: the constraints hold, the residual is within 100 times the tolerance
 // and did not fall by half in the last two iterations. The iteration matrix
-// is rebuilt and refactorized at every iteration (full Newton), so nonlinear models converge
-// quadratically and a linear model converges in one iteration.
+// is rebuilt and refactorized at every iteration (full Newton; the sparse LU's ordering is reused
+// while the pattern stays), so nonlinear models converge quadratically and a linear model
+// converges in one iteration. The model is any gmp::Model (common/model.hpp); Newton starts with
+// its imposed rigid coordinates at their imposed values (their drive rows are linear).
 //
 // Conditioning: the raw iteration matrix [[β'M + γ'C + K, Bᵀ], [B, 0]] has a condition number
 // growing like h⁻⁴. As usual (Bottasso, Bauchau & Cardona 2007) the dynamic rows are scaled by
