@@ -60,7 +60,10 @@ NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B, const Eige
     for (int j = 0; j < out.rank; ++j) Bp(i, j) = A(rows[i], pivot_col[j]);
     for (size_t j = 0; j < free_local.size(); ++j) Bf(i, j) = A(rows[i], free_local[j]);
   }
-  const Eigen::MatrixXd E = -Bp.fullPivLu().solve(Bf);
+  // Bp is square and nonsingular by the pivot choice: partial pivoting suffices.
+  const Eigen::MatrixXd E = free_local.empty() || out.rank == 0
+                                ? Eigen::MatrixXd(out.rank, free_local.size())
+                                : Eigen::MatrixXd(-Bp.partialPivLu().solve(Bf));
   // 4. Z: one column per DOF that is not a pivot.
   std::vector<int> column(n, -1);
   std::vector<bool> is_pivot(n, false);
