@@ -2,7 +2,9 @@
 # The common code's and the runtime's tests under AddressSanitizer and UndefinedBehaviorSanitizer,
 # in their own build folder (build-sanitize/). The builder runs there only to make the tests'
 # databases, with leak detection off: Open MPI's own allocations at exit are reported as leaks.
-# The no-allocation test (which wraps malloc itself) and the install test are left to jobs/test.sh.
+# The no-allocation test (which wraps malloc itself) and the install test are left to jobs/test.sh,
+# and so is the mechanisms' convergence study (8 minutes under the sanitizers; the same code runs
+# in the other mechanism tests here).
 #   bash jobs/test_sanitizers.sh
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_install_packages
@@ -14,4 +16,5 @@ cd "$build"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$GMP_ROOT/tests/lsan.supp
 ctest --output-on-failure -j"$GMP_CORES" \
-  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|GmpSim|runtime_c_api|builder_databases'
+  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|GmpSim|runtime_c_api|builder_databases' \
+  -E 'MechanismConvergence'
