@@ -28,12 +28,12 @@ const std::vector<std::string>& static_mode_names() {
 }
 
 Input parse_input(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
-  toml::value root = toml_input::parse(text, name);
-  toml_input::apply_overrides(root, sets, name);
+  const toml_input::Document doc = toml_input::parse_with_overrides(text, name, sets);
+  const toml::value& root = doc.root;
 
   Input in;
   in.path = name;
-  in.text = toml_input::effective_text(text, root, sets, name);
+  in.text = doc.text;
   TableReader top(root, name, "",
                   {"beam", "slider", "motion", "load", "reduction", "integrator"});
   auto section = [&](const std::string& s) -> const toml::value& {
@@ -142,19 +142,7 @@ Input parse_input(const std::string& text, const std::string& name, const std::v
               "must be an integer in [2, " + std::to_string(kMaxGridPoints) + "], got " + std::to_string(n));
     r.grid_points = static_cast<int>(n);
   }
-  // [integrator]
-  {
-    TableReader t(section("integrator"), name, "integrator", {"rho_inf", "step", "t_end"});
-    IntegratorInput& g = in.integrator;
-    g.rho_inf = t.real("rho_inf");
-    t.require(g.rho_inf >= 0 && g.rho_inf <= 1, "rho_inf", "must lie in [0, 1], got " + fmt(g.rho_inf));
-    g.step = t.real("step");
-    t.require(g.step > 0, "step", "must be > 0 s, got " + fmt(g.step));
-    g.t_end = t.real("t_end");
-    t.require(g.t_end > 0, "t_end", "must be > 0 s, got " + fmt(g.t_end));
-    t.require(g.t_end / g.step <= 1e10, "step",
-              "t_end / step = " + fmt(g.t_end / g.step) + " steps is more than 1e10");
-  }
+  in.integrator = toml_input::read_integrator(section("integrator"), name);
   return in;
 }
 

@@ -138,6 +138,27 @@ std::string effective_text(const std::string& text, const toml::value& root, con
   return os.str();
 }
 
+Document parse_with_overrides(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
+  Document d;
+  d.root = parse(text, name);
+  apply_overrides(d.root, sets, name);
+  d.text = effective_text(text, d.root, sets, name);
+  return d;
+}
+
+IntegratorInput read_integrator(const toml::value& section, const std::string& name) {
+  TableReader t(section, name, "integrator", {"rho_inf", "step", "t_end"});
+  IntegratorInput g;
+  g.rho_inf = t.real("rho_inf");
+  t.require(g.rho_inf >= 0 && g.rho_inf <= 1, "rho_inf", "must lie in [0, 1], got " + fmt(g.rho_inf));
+  g.step = t.real("step");
+  t.require(g.step > 0, "step", "must be > 0 s, got " + fmt(g.step));
+  g.t_end = t.real("t_end");
+  t.require(g.t_end > 0, "t_end", "must be > 0 s, got " + fmt(g.t_end));
+  t.require(g.t_end / g.step <= 1e10, "step", "t_end / step = " + fmt(g.t_end / g.step) + " steps is more than 1e10");
+  return g;
+}
+
 std::vector<std::pair<std::string, const toml::value*>> in_file_order(const toml::value& table) {
   std::vector<std::pair<std::string, const toml::value*>> out;
   for (const auto& kv : table.as_table()) out.emplace_back(kv.first, &kv.second);

@@ -17,6 +17,7 @@
 #include <toml.hpp>
 
 #include "common/error.hpp"
+#include "common/input.hpp"
 
 namespace gmp::toml_input {
 
@@ -188,6 +189,16 @@ std::string effective_text(const std::string& text, const toml::value& root, con
 
 /// Entries of a table in the order of their lines in the file.
 std::vector<std::pair<std::string, const toml::value*>> in_file_order(const toml::value& table);
+
+/// The checked [integrator] section (rho_inf, step, t_end) that every input schema shares.
+IntegratorInput read_integrator(const toml::value& section, const std::string& name);
+
+/// The parsed document with the --set changes applied, and the text a run records (effective_text).
+struct Document {
+  toml::value root;
+  std::string text;
+};
+Document parse_with_overrides(const std::string& text, const std::string& name, const std::vector<std::string>& sets);
 
 /// A number for messages (10 significant digits).
 std::string fmt(double x);

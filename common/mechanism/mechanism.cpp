@@ -7,11 +7,13 @@
 #include <Eigen/SparseLU>
 
 #include "common/error.hpp"
+#include "common/toml_reader.hpp"
 
 namespace gmp {
 
 namespace {
 
+using toml_input::fmt;
 using Eigen::MatrixXd;
 using Eigen::RowVectorXd;
 using Eigen::Vector2d;
@@ -29,13 +31,6 @@ void angle_derivatives(const Vector2d& t, Eigen::RowVector2d& g, Eigen::Matrix2d
   g << -t.y() / n, t.x() / n;
   const double xy = 2.0 * t.x() * t.y() / (n * n), d = (t.y() * t.y() - t.x() * t.x()) / (n * n);
   H << xy, d, d, -xy;
-}
-
-std::string fmt(double x) {
-  std::ostringstream os;
-  os.precision(6);
-  os << x;
-  return os.str();
 }
 
 }  // namespace

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "common/beam_model.hpp"
+#include "common/input.hpp"
 #include "common/mechanism/ancf_beam.hpp"
 #include "common/model.hpp"
 #include "common/time_function.hpp"
@@ -116,9 +117,7 @@ struct OutputSpec {
   std::vector<double> lengths;    ///< rigid_chain_deviation: link lengths
 };
 
-struct IntegratorSpec {
-  double rho_inf = 0.9, step = 0.0, t_end = 0.0;
-};
+using IntegratorSpec = IntegratorInput;  ///< the same [integrator] section as every input
 
 struct MechanismSpec {
   std::string path, text;  ///< where it was read from, and the input text

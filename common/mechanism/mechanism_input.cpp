@@ -141,6 +141,19 @@ bool valid_name(const std::string& n) {
   return !n.empty() && n.find_first_of(",.@ \t\"") == std::string::npos;
 }
 
+/// A points = { NAME = [x, y], ... } table.
+std::map<std::string, Point2> read_points(const toml::value& pts, const std::string& file, const std::string& qualified) {
+  std::vector<std::string> known;
+  for (const auto& kv : pts.as_table()) known.push_back(kv.first);
+  TableReader p(pts, file, qualified, known);
+  std::map<std::string, Point2> out;
+  for (const std::string& k : known) {
+    if (!valid_name(k)) p.fail(k, "a point name may not contain , . @ spaces or quotes");
+    out[k] = p.point(k);
+  }
+  return out;
+}
+
 }  // namespace
 
 bool is_mechanism_input(const std::string& text, const std::string& name) {
@@ -150,11 +163,11 @@ bool is_mechanism_input(const std::string& text, const std::string& name) {
 
 MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                               const std::vector<std::string>& sets) {
-  toml::value root = toml_input::parse(text, name);
-  toml_input::apply_overrides(root, sets, name);
+  const toml_input::Document doc = toml_input::parse_with_overrides(text, name, sets);
+  const toml::value& root = doc.root;
   MechanismSpec s;
   s.path = name;
-  s.text = toml_input::effective_text(text, root, sets, name);
+  s.text = doc.text;
   TableReader top(root, name, "",
                   {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements", "outputs",
                    "integrator"});
@@ -170,16 +183,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   }
   if (top.has("ground")) {
     TableReader t(section("ground"), name, "ground", {"points"});
-    if (t.has("points")) {
-      const toml::value& pts = t.table("points");
-      std::vector<std::string> known;
-      for (const auto& kv : pts.as_table()) known.push_back(kv.first);
-      TableReader p(pts, name, "ground.points", known);
-      for (const std::string& k : known) {
-        if (!valid_name(k)) p.fail(k, "a point name may not contain , . @ spaces or quotes");
-        s.ground_points[k] = p.point(k);
-      }
-    }
+    if (t.has("points")) s.ground_points = read_points(t.table("points"), name, "ground.points");
   }
 
   // [bodies.NAME]
@@ -235,16 +239,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
           non_negative(t, "inertia", b.inertia, "kg m^2");
           b.centre = t.point("centre");
           b.angle = t.real("angle");
-          if (t.has("points")) {
-            const toml::value& pts = t.table("points");
-            std::vector<std::string> known;
-            for (const auto& kv : pts.as_table()) known.push_back(kv.first);
-            TableReader p(pts, name, q + ".points", known);
-            for (const std::string& k : known) {
-              if (!valid_name(k)) p.fail(k, "a point name may not contain , . @ spaces or quotes");
-              b.points[k] = p.point(k);
-            }
-          }
+          if (t.has("points")) b.points = read_points(t.table("points"), name, q + ".points");
         } else {
           positive(t, "mass", b.mass, "kg");
           b.centre = t.point("position");
@@ -463,16 +458,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     }
   }
 
-  // [integrator]
-  {
-    TableReader t(section("integrator"), name, "integrator", {"rho_inf", "step", "t_end"});
-    IntegratorSpec& g = s.integrator;
-    g.rho_inf = t.real("rho_inf");
-    t.require(g.rho_inf >= 0 && g.rho_inf <= 1, "rho_inf", "must lie in [0, 1], got " + fmt(g.rho_inf));
-    positive(t, "step", g.step = t.real("step"), "s");
-    positive(t, "t_end", g.t_end = t.real("t_end"), "s");
-    t.require(g.t_end / g.step <= 1e10, "step", "t_end / step = " + fmt(g.t_end / g.step) + " steps is more than 1e10");
-  }
+  s.integrator = toml_input::read_integrator(section("integrator"), name);
   return s;
 }
 
@@ -514,7 +500,7 @@ MechanismSpec slider_beam_mechanism(const Input& in) {
   o.point = "beam.end";
   o.component = 1;
   s.outputs.push_back(o);
-  s.integrator = {in.integrator.rho_inf, in.integrator.step, in.integrator.t_end};
+  s.integrator = in.integrator;
   return s;
 }
 
