@@ -7,6 +7,7 @@
 
 #include <Eigen/SparseLU>
 
+#include "builder/saddle.hpp"
 #include "common/error.hpp"
 
 namespace gmp {
@@ -66,48 +67,6 @@ double loaded_mass(const HermiteBeam& beam, double theta, const Eigen::VectorXd&
 double loaded_fraction(const HermiteBeam& beam, double theta, const Eigen::VectorXd& x) {
   const auto [u, l] = beam.kinetic_energy_split(x, theta);
   return l / (u + l);
-}
-
-/// Solves the bordered system
-///   [A   Bᵀ  −W] [x]   [r1]
-///   [B   0    0] [m] = [r2]
-///   [−Wᵀ 0    0] [l]   [0 ]
-/// for x (n), with A (n × n) sparse, B (2 × n), W (n × k) dense columns. Rows are scaled by
-/// `scale` (a typical size of A) for conditioning.
-Eigen::VectorXd bordered_solve(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
-                               const Eigen::VectorXd& r1, const Eigen::VectorXd& r2, double scale,
-                               double theta, const char* what) {
-  const int n = A.rows(), m = B.rows(), k = W.cols();
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(A.nonZeros() + 2 * B.nonZeros() + 2 * n * k);
-  for (int c = 0; c < A.outerSize(); ++c)
-    for (Sparse::InnerIterator it(A, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale);
-  for (int c = 0; c < B.outerSize(); ++c)
-    for (Sparse::InnerIterator it(B, c); it; ++it) {
-      t.emplace_back(n + it.row(), it.col(), it.value());
-      t.emplace_back(it.col(), n + it.row(), it.value());
-    }
-  for (int j = 0; j < k; ++j)
-    for (int i = 0; i < n; ++i)
-      if (W(i, j) != 0.0) {
-        t.emplace_back(i, n + m + j, -W(i, j) / scale);
-        t.emplace_back(n + m + j, i, -W(i, j) / scale);
-      }
-  Sparse S(n + m + k, n + m + k);
-  S.setFromTriplets(t.begin(), t.end());
-  Eigen::SparseLU<Sparse, Eigen::COLAMDOrdering<int>> lu(S);
-  GMP_VERIFY(lu.info() == Eigen::Success,
-             "theta = " << theta << ": the sensitivity system of the " << what << " is singular");
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m + k);
-  rhs.head(n) = r1 / scale;
-  rhs.segment(n, m) = r2;
-  return lu.solve(rhs).head(n);
-}
-
-/// μ with Bᵀμ = r in the least-squares sense (r lies in the range of Bᵀ up to round-off).
-Eigen::VectorXd multipliers(const Sparse& B, const Eigen::VectorXd& r) {
-  const Eigen::MatrixXd Bd(B);
-  return (Bd * Bd.transpose()).ldlt().solve(Bd * r);
 }
 
 struct Candidate {

@@ -33,16 +33,10 @@
 
 #include <Eigen/Dense>
 
+#include "builder/raw_modes.hpp"
 #include "common/beam_model.hpp"
 
 namespace gmp {
-
-/// What the eigensolver delivers at one θ (full DOFs, gathered).
-struct RawModes {
-  Eigen::VectorXd lambda;   ///< ω² of the constrained eigenpairs, ascending
-  Eigen::MatrixXd phi;      ///< n × nev constrained eigenvectors
-  Eigen::MatrixXd statics;  ///< n × n_static responses to a unit load at each static DOF
-};
 
 struct ModeSelection {
   int eigenmodes = 1;              ///< loaded-part eigenmodes to keep

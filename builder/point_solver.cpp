@@ -24,15 +24,28 @@ PetscLogStage register_stage(const char* name) {
   return s;
 }
 
-/// Distributed AIJ copy of an Eigen sparse matrix; each rank inserts its own rows.
+/// Distributed AIJ copy of an Eigen sparse matrix; each rank inserts its own rows, preallocated
+/// exactly (the row and column layouts are PETSc's default split, so that a rectangular Z has
+/// the row layout of the square matrices it multiplies).
 OwnedMat to_petsc(MPI_Comm comm, const Eigen::SparseMatrix<double>& A) {
   const Eigen::SparseMatrix<double, Eigen::RowMajor> R(A);
+  PetscInt rows = A.rows(), cols = A.cols();
+  PetscInt lr = PETSC_DECIDE, lc = PETSC_DECIDE;
+  GMP_PETSC(PetscSplitOwnership(comm, &lr, &rows));
+  GMP_PETSC(PetscSplitOwnership(comm, &lc, &cols));
+  PetscInt r0 = 0, c0 = 0;
+  MPI_Exscan(&lr, &r0, 1, MPIU_INT, MPI_SUM, comm);
+  MPI_Exscan(&lc, &c0, 1, MPIU_INT, MPI_SUM, comm);
+  int rank;
+  MPI_Comm_rank(comm, &rank);
+  if (rank == 0) r0 = c0 = 0;  // MPI_Exscan leaves rank 0's result undefined
+  std::vector<PetscInt> d(lr, 0), o(lr, 0);
+  for (PetscInt r = 0; r < lr; ++r)
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(R, r0 + r); it; ++it)
+      ++((it.col() >= c0 && it.col() < c0 + lc) ? d[r] : o[r]);
   OwnedMat P;
-  GMP_PETSC(MatCreateAIJ(comm, PETSC_DECIDE, PETSC_DECIDE, A.rows(), A.cols(), 8, nullptr, 8,
-                         nullptr, P.out()));
-  PetscInt r0, r1;
-  GMP_PETSC(MatGetOwnershipRange(P, &r0, &r1));
-  for (PetscInt r = r0; r < r1; ++r)
+  GMP_PETSC(MatCreateAIJ(comm, lr, lc, rows, cols, 0, d.data(), 0, o.data(), P.out()));
+  for (PetscInt r = r0; r < r0 + lr; ++r)
     for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(R, r); it; ++it)
       GMP_PETSC(MatSetValue(P, r, it.col(), it.value(), INSERT_VALUES));
   GMP_PETSC(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
@@ -49,6 +62,22 @@ void use_direct_solver(KSP ksp, MPI_Comm comm) {
   GMP_PETSC(KSPGetPC(ksp, &pc));
   GMP_PETSC(PCSetType(pc, PCLU));
   if (size > 1) GMP_PETSC(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+}
+
+/// The distributed vector on every rank.
+Eigen::VectorXd gather_all(Vec v) {
+  OwnedScatter sc;
+  OwnedVec all;
+  GMP_PETSC(VecScatterCreateToAll(v, sc.out(), all.out()));
+  GMP_PETSC(VecScatterBegin(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
+  GMP_PETSC(VecScatterEnd(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
+  PetscInt n;
+  const PetscScalar* a;
+  GMP_PETSC(VecGetSize(all, &n));
+  GMP_PETSC(VecGetArrayRead(all, &a));
+  Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(a, n);
+  GMP_PETSC(VecRestoreArrayRead(all, &a));
+  return out;
 }
 
 }  // namespace
@@ -110,33 +139,22 @@ OwnedMat PointSolver::null_space_basis(double theta) const {
   return Z;
 }
 
-Eigen::VectorXd PointSolver::gather(Vec v) const {
-  OwnedScatter sc;
-  OwnedVec all;
-  GMP_PETSC(VecScatterCreateToAll(v, sc.out(), all.out()));
-  GMP_PETSC(VecScatterBegin(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
-  GMP_PETSC(VecScatterEnd(sc, v, all, INSERT_VALUES, SCATTER_FORWARD));
-  PetscInt n;
-  const PetscScalar* a;
-  GMP_PETSC(VecGetSize(all, &n));
-  GMP_PETSC(VecGetArrayRead(all, &a));
-  Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(a, n);
-  GMP_PETSC(VecRestoreArrayRead(all, &a));
-  return out;
-}
 
-RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
-  const int n = beam_.n_dof();
-  GMP_VERIFY(nev >= 1 && nev <= n - 2, "theta = " << theta << ": cannot compute " << nev
-                                                  << " eigenpairs of a model with " << n - 2
-                                                  << " free DOFs");
+namespace {
+
+/// The lowest `nev` eigenpairs of Zᵀ K Z y = λ Zᵀ M Z y and the static responses Zᵀ K Z y = Zᵀ f
+/// for each column f of `loads`, as full-DOF vectors Z y gathered on every rank of `comm`.
+RawModes solve_in_null_space(MPI_Comm comm_, Mat Z, Mat K_, Mat M_, int nev, const Eigen::MatrixXd& loads,
+                             const Stages& stages, StageTimes& times, const std::string& where) {
+  const int n = static_cast<int>(loads.rows());
+  PetscInt row_begin_, row_end_;
+  GMP_PETSC(MatGetOwnershipRange(Z, &row_begin_, &row_end_));
   RawModes raw;
 
-  // 1. Null-space basis of the slider and the reduced pencil.
-  OwnedMat Z, Kz, Mz;
+  // 1. The reduced pencil.
+  OwnedMat Kz, Mz;
   {
-    const StageScope stage(stage_assembly_, &times.assembly);
-    Z = null_space_basis(theta);
+    const StageScope stage(stages.assembly, &times.assembly);
     GMP_PETSC(MatPtAP(K_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Kz.out()));
     GMP_PETSC(MatPtAP(M_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Mz.out()));
   }
@@ -145,7 +163,7 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
   OwnedVec y, phi;
   GMP_PETSC(MatCreateVecs(Z, y.out(), phi.out()));
   {
-    const StageScope stage(stage_eigen_, &times.eigensolve);
+    const StageScope stage(stages.eigen, &times.eigensolve);
     OwnedEps eps;
     ST st;
     KSP ksp;
@@ -169,7 +187,7 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
       PetscInt its;
       GMP_PETSC(EPSGetConvergedReason(eps, &reason));
       GMP_PETSC(EPSGetIterationNumber(eps, &its));
-      throw Error("theta = " + std::to_string(theta) + " m: the eigensolver converged " +
+      throw Error(where + ": the eigensolver converged " +
                   std::to_string(nconv) + " of " + std::to_string(nev) + " eigenpairs in " +
                   std::to_string(its) + " iterations (reason " + EPSConvergedReasons[reason] +
                   "); raise -eps_max_it or loosen -eps_tol");
@@ -179,7 +197,7 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
       PetscScalar kr;
       GMP_PETSC(EPSGetEigenpair(eps, i, &kr, nullptr, y, nullptr));
       GMP_PETSC(MatMult(Z, y, phi));
-      pairs.emplace_back(PetscRealPart(kr), gather(phi));
+      pairs.emplace_back(PetscRealPart(kr), gather_all(phi));
     }
     std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     raw.lambda.resize(nev);
@@ -190,10 +208,10 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
     }
   }
 
-  // 3. Static responses Kz y = Zᵀ f for a unit load at each static DOF.
-  const StageScope stage(stage_static_, &times.static_modes);
-  raw.statics.resize(n, static_dofs_.size());
-  if (!static_dofs_.empty()) {
+  // 3. Static responses Kz y = Zᵀ f for each load.
+  const StageScope stage(stages.statics, &times.static_modes);
+  raw.statics.resize(n, loads.cols());
+  if (loads.cols() > 0) {
     OwnedKsp sk;
     GMP_PETSC(KSPCreate(comm_, sk.out()));
     GMP_PETSC(KSPSetOperators(sk, Kz, Kz));
@@ -203,10 +221,10 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
     OwnedVec f, b;
     GMP_PETSC(VecDuplicate(phi, f.out()));
     GMP_PETSC(VecDuplicate(y, b.out()));
-    for (size_t s = 0; s < static_dofs_.size(); ++s) {
+    for (int s = 0; s < loads.cols(); ++s) {
       GMP_PETSC(VecSet(f, 0.0));
-      if (static_dofs_[s] >= row_begin_ && static_dofs_[s] < row_end_)
-        GMP_PETSC(VecSetValue(f, static_dofs_[s], 1.0, INSERT_VALUES));
+      for (PetscInt r = row_begin_; r < row_end_; ++r)
+        if (loads(r, s) != 0.0) GMP_PETSC(VecSetValue(f, r, loads(r, s), INSERT_VALUES));
       GMP_PETSC(VecAssemblyBegin(f));
       GMP_PETSC(VecAssemblyEnd(f));
       GMP_PETSC(MatMultTranspose(Z, f, b));
@@ -214,13 +232,51 @@ RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
       KSPConvergedReason reason;
       GMP_PETSC(KSPGetConvergedReason(sk, &reason));
       if (reason < 0)
-        throw Error("theta = " + std::to_string(theta) + " m: the static mode solve failed (" +
+        throw Error(where + ": the static mode solve failed (" +
                     KSPConvergedReasons[reason] + ")");
       GMP_PETSC(MatMult(Z, y, phi));
-      raw.statics.col(s) = gather(phi);
+      raw.statics.col(s) = gather_all(phi);
     }
   }
   return raw;
+}
+
+}  // namespace
+
+RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
+  const int n = beam_.n_dof();
+  GMP_VERIFY(nev >= 1 && nev <= n - 2, "theta = " << theta << ": cannot compute " << nev
+                                                  << " eigenpairs of a model with " << n - 2
+                                                  << " free DOFs");
+  OwnedMat Z;
+  {
+    const StageScope stage(stage_assembly_, &times.assembly);
+    Z = null_space_basis(theta);
+  }
+  Eigen::MatrixXd loads = Eigen::MatrixXd::Zero(n, static_dofs_.size());
+  for (size_t s = 0; s < static_dofs_.size(); ++s) loads(static_dofs_[s], s) = 1.0;
+  const Stages stages{stage_assembly_, stage_eigen_, stage_static_};
+  return solve_in_null_space(comm_, Z, K_, M_, nev, loads, stages, times, "theta = " + std::to_string(theta) + " m");
+}
+
+MechanismSolver::MechanismSolver(MPI_Comm comm) : comm_(comm) {
+  stages_.assembly = register_stage("GMP assembly");
+  stages_.eigen = register_stage("GMP eigensolve");
+  stages_.statics = register_stage("GMP static modes");
+}
+
+RawModes MechanismSolver::solve(const PointModel& p, int nev, const Eigen::MatrixXd& loads, StageTimes& times) {
+  const int nz = p.null_space.Z.cols();
+  GMP_VERIFY(nev >= 1 && nev <= nz, "theta = " << p.theta << ": cannot compute " << nev
+                                               << " eigenpairs of a model with " << nz << " free DOFs");
+  OwnedMat Z, K, M;
+  {
+    const StageScope stage(stages_.assembly, &times.assembly);
+    Z = to_petsc(comm_, p.null_space.Z);
+    K = to_petsc(comm_, p.K);
+    M = to_petsc(comm_, p.M);
+  }
+  return solve_in_null_space(comm_, Z, K, M, nev, loads, stages_, times, "theta = " + std::to_string(p.theta));
 }
 
 }  // namespace gmp

@@ -8,6 +8,8 @@
 // LU solves Kz y = Zᵀ f for each static constraint mode. Results are gathered to every rank of
 // the group as full-DOF vectors.
 //
+// MechanismSolver does the same for a mechanism, whose Z, K and M change with θ.
+//
 // Options: the eigensolver reads -eps_* and -st_* (e.g. -eps_tol, -eps_max_it); the static
 // solves read -static_ksp_* and -static_pc_*.
 #pragma once
@@ -17,11 +19,17 @@
 
 #include <vector>
 
+#include "builder/mechanism_point.hpp"
 #include "builder/mode_set.hpp"
 #include "builder/petsc_check.hpp"
 #include "common/beam_model.hpp"
 
 namespace gmp {
+
+/// The PETSc log stages of a point's work.
+struct Stages {
+  int assembly = 0, eigen = 0, statics = 0;
+};
 
 /// Seconds spent per stage, accumulated over the points of a rank.
 struct StageTimes {
@@ -49,7 +57,19 @@ class PointSolver {
   int stage_assembly_ = 0, stage_eigen_ = 0, stage_static_ = 0;
 
   PetscHandle<Mat, MatDestroy> null_space_basis(double theta) const;
-  Eigen::VectorXd gather(Vec v) const;
+};
+
+/// The same solves for a mechanism's point (builder/mechanism_point.hpp): the null-space basis,
+/// K and M come from the model linearized at ρ(θ), and the static loads are given as vectors.
+class MechanismSolver {
+ public:
+  explicit MechanismSolver(MPI_Comm comm);
+  /// The lowest `nev` eigenpairs and the responses to the columns of `loads` (n × k). Collective.
+  RawModes solve(const PointModel& p, int nev, const Eigen::MatrixXd& loads, StageTimes& times);
+
+ private:
+  MPI_Comm comm_;
+  Stages stages_;
 };
 
 }  // namespace gmp

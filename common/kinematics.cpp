@@ -89,12 +89,59 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   Eigen::VectorXd zpp = Eigen::VectorXd::Zero(nz);
   for (int j = 0; j < nf; ++j) zpp(free[j]) = zpp_free(j);
   r.q_theta2 = J * zpp + second;
+
+  // z''': A z'''_free = −(3 C_zz(z', z'') + C_zzz(z', z', z')), see the header. F(z, a) = C_zz(a, a)
+  // on the joint rows, S(z, a) = ρ_zz(a, a).
+  auto F = [&](const Eigen::VectorXd& z, const Eigen::VectorXd& a) {
+    Eigen::VectorXd q, s, cc;
+    Model::Sparse Bz, Jz;
+    model.rigid_map(z, q, &Jz);
+    model.constraint_jacobian(0.0, q, Bz);
+    model.rigid_map_second(z, a, s);
+    model.constraint_acceleration_terms(0.0, q, Jz * a, cc);
+    Eigen::VectorXd out = Bz * s + cc, o(m);
+    for (int i = 0; i < m; ++i) o(i) = out(rows[i]);
+    return o;
+  };
+  auto S = [&](const Eigen::VectorXd& z, const Eigen::VectorXd& a) {
+    Eigen::VectorXd s;
+    model.rigid_map_second(z, a, s);
+    return s;
+  };
+  const double h = 1e-3;
+  auto along = [&](const auto& f) {  // d/dε f(z + ε z', z') at ε = 0, five-point central
+    return Eigen::VectorXd((f(Eigen::VectorXd(r.z - 2 * h * zp), zp) - 8 * f(Eigen::VectorXd(r.z - h * zp), zp) +
+                            8 * f(Eigen::VectorXd(r.z + h * zp), zp) - f(Eigen::VectorXd(r.z + 2 * h * zp), zp)) /
+                           (12 * h));
+  };
+  const Eigen::VectorXd Czz12 = 0.25 * (F(r.z, zp + zpp) - F(r.z, zp - zpp));
+  const Eigen::VectorXd zppp_free = cod.solve(-(3 * Czz12 + along(F)));
+  Eigen::VectorXd zppp = Eigen::VectorXd::Zero(nz);
+  for (int j = 0; j < nf; ++j) zppp(free[j]) = zppp_free(j);
+  const Eigen::VectorXd rho_zz12 = 0.25 * (S(r.z, zp + zpp) - S(r.z, zp - zpp));
+  r.q_theta3 = J * zppp + 3 * rho_zz12 + along(S);
   return r;
 }
 
+Model::Sparse held_constraint_jacobian(const Model& model, const Eigen::VectorXd& q) {
+  Model::Sparse B;
+  model.constraint_jacobian(0.0, q, B);
+  std::vector<int> held;
+  for (const RigidCoordinate& c : model.rigid_coordinates())
+    if (!c.imposed && c.dof >= 0) held.push_back(c.dof);
+  if (held.empty()) return B;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < B.outerSize(); ++k)
+    for (Model::Sparse::InnerIterator it(B, k); it; ++it) t.emplace_back(it.row(), it.col(), it.value());
+  for (size_t i = 0; i < held.size(); ++i) t.emplace_back(B.rows() + static_cast<int>(i), held[i], 1.0);
+  Model::Sparse out(B.rows() + static_cast<int>(held.size()), B.cols());
+  out.setFromTriplets(t.begin(), t.end());
+  return out;
+}
+
 InertialStaticModes inertial_static_modes(const Model& model, const RigidConfiguration& rho) {
-  Model::Sparse B, K, M;
-  model.constraint_jacobian(0.0, rho.q, B);
+  Model::Sparse K, M;
+  const Model::Sparse B = held_constraint_jacobian(model, rho.q);
   model.stiffness(rho.q, K);
   model.mass(0.0, rho.q, M);
   const NullSpaceBasis ns = null_space_basis(B, Eigen::VectorXd(M.diagonal()));

@@ -1,8 +1,18 @@
 // The rigid configuration of a model, GMP's ρ(θ) (paper Eqs. 7–9): every body undeformed, every
 // joint closed, the rigid coordinates at θ. Solved by Newton on the model's pose variables z
 // (Model::rigid_map) from a start (the initial pose, or the neighbouring grid point), with its
-// first two derivatives along one coordinate, ρ,θ (the rigid-body mode Ψqθ) and ρ,θθ, from the
-// differentiated constraints: Φ,q ρ,θ = 0 and Φ,q ρ,θθ + ρ,θᵀ Φ,qq ρ,θ = 0.
+// first three derivatives along one coordinate, ρ,θ (the rigid-body mode Ψqθ), ρ,θθ and ρ,θθθ, from
+// the differentiated constraints: Φ,q ρ,θ = 0 and Φ,q ρ,θθ + ρ,θᵀ Φ,qq ρ,θ = 0, and once more for
+// the third (needed by the θ-sensitivity of the static deflection under a unit θ̇², whose load is
+// −M ρ,θθ).
+//
+// In the pose variables, with C(z) = Φ(ρ(z)) and z' = dz/dθ: C_z z''' = −3 C_zz(z', z'') −
+// C_zzz(z', z', z'), and ρ''' = ρ_z z''' + 3 ρ_zz(z', z'') + ρ_zzz(z', z', z'). The bilinear terms
+// come exactly from the model's quadratic forms by polarization; the two cubic terms are the
+// derivative of those quadratic forms along z' at fixed θ, taken by a five-point central
+// difference in the pose variables (step 1e-3 of θ: truncation ~1e-14, round-off ~1e-13 relative;
+// the test checks it against the slider-crank's closed form). Nothing here differentiates along
+// the θ grid.
 #pragma once
 
 #include <Eigen/Dense>
@@ -16,6 +26,7 @@ struct RigidConfiguration {
   Eigen::VectorXd q;         ///< ρ(θ)
   Eigen::VectorXd q_theta;   ///< ∂ρ/∂θ_k
   Eigen::VectorXd q_theta2;  ///< ∂²ρ/∂θ_k²
+  Eigen::VectorXd q_theta3;  ///< ∂³ρ/∂θ_k³
   int iterations = 0;
 };
 
@@ -34,5 +45,10 @@ struct InertialStaticModes {
   Eigen::VectorXd velocity_squared;  ///< per unit θ̇²
 };
 InertialStaticModes inertial_static_modes(const Model& model, const RigidConfiguration& rho);
+
+/// Φ,q at q with every rigid coordinate held: the model's Jacobian, plus a unit row for each free
+/// coordinate in q (an imposed one is held by its drive row already). The flexible modes of GMP
+/// live in its null space.
+Eigen::SparseMatrix<double> held_constraint_jacobian(const Model& model, const Eigen::VectorXd& q);
 
 }  // namespace gmp

@@ -1,6 +1,19 @@
 #include "common/model.hpp"
 
+#include "common/error.hpp"
+
 namespace gmp {
+
+void Model::stiffness_derivative(const Vector&, const Vector&, Sparse&) const {
+  throw Error("this model does not give the derivative of its stiffness (Model::stiffness_derivative), "
+              "which the GMP mode sensitivities need");
+}
+
+std::vector<OutputInfo> Model::output_info() const {
+  std::vector<OutputInfo> out;
+  for (const std::string& n : output_names()) out.push_back({n, OutputInfo::Depends::configuration, -1, ""});
+  return out;
+}
 
 void Model::residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const {
   Sparse M;

@@ -25,6 +25,16 @@ struct RigidCoordinate {
   int drive_row = -1;    ///< for imposed coordinates in q: the row of Φ that imposes it
 };
 
+/// A named output and what it depends on: the reduced model of GMP linearizes configuration
+/// outputs about ρ(θ) and forms the others from the rigid coordinates and their equation.
+struct OutputInfo {
+  enum class Depends { configuration, coordinate_rate, drive_torque, time };
+  std::string name;
+  Depends depends = Depends::configuration;
+  int coordinate = -1;  ///< coordinate_rate, drive_torque: the index in rigid_coordinates()
+  std::string units;    ///< SI, e.g. "m", "rad", "N m"
+};
+
 class Model {
  public:
   using Vector = Eigen::VectorXd;
@@ -42,6 +52,10 @@ class Model {
   virtual void internal_force(const Vector& q, Vector& f, Vector* abs_terms = nullptr) const = 0;
   /// ∂f/∂q, n × n.
   virtual void stiffness(const Vector& q, Sparse& K) const = 0;
+  /// dK = d/dε (∂f/∂q)(q + ε dq) at ε = 0, n × n: how the tangent stiffness turns with the
+  /// configuration (GMP's mode sensitivities need it along ρ,θ). The default refuses: a model
+  /// that GMP reduces must give it exactly.
+  virtual void stiffness_derivative(const Vector& q, const Vector& dq, Sparse& dK) const;
   /// Q(t, q, q̇), the applied generalized forces.
   virtual void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const = 0;
   /// −∂Q/∂q (Kq) and −∂Q/∂q̇ (Cv), n × n each.
@@ -64,6 +78,9 @@ class Model {
   // --- What the layers read off --------------------------------------------------------
   virtual std::vector<RigidCoordinate> rigid_coordinates() const = 0;
   virtual std::vector<std::string> output_names() const = 0;
+  /// What each output depends on, and its units. The default: every output a function of the
+  /// configuration q, units unknown ("").
+  virtual std::vector<OutputInfo> output_info() const;
   /// The outputs (output_names().size() of them) at a state, λ the constraint multipliers.
   virtual void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda,
                        double* out) const = 0;

@@ -53,6 +53,7 @@ NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B, const Eige
   std::vector<int> rows, free_local;
   for (int i = 0; i < m; ++i)
     if (used_row[i]) rows.push_back(i);
+  out.rows = rows;
   for (int j = 0; j < nt; ++j)
     if (!used_col[j]) free_local.push_back(j);
   Eigen::MatrixXd Bp(out.rank, out.rank), Bf(out.rank, free_local.size());

@@ -18,6 +18,7 @@ namespace gmp {
 struct NullSpaceBasis {
   Eigen::SparseMatrix<double> Z;  ///< n × (n − rank B)
   std::vector<int> pivots;        ///< the eliminated DOFs
+  std::vector<int> rows;          ///< the independent rows of B (the pivot rows), increasing
   int rank = 0;                   ///< rank of B (rows beyond it are dependent and dropped)
 };
 

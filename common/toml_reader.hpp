@@ -104,6 +104,12 @@ class TableReader {
     return out;
   }
 
+  bool boolean(const std::string& key) {
+    const toml::value& v = at(key);
+    if (!v.is_boolean()) fail(key, "must be true or false, got " + type_name(v));
+    return v.as_boolean();
+  }
+
   /// A real number if the key is there, else `fallback`.
   double real_or(const std::string& key, double fallback) { return has(key) ? real(key) : fallback; }
 

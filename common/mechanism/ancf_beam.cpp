@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <unsupported/Eigen/AutoDiff>
+
 #include "common/error.hpp"
 
 namespace gmp {
@@ -27,7 +29,35 @@ Eigen::Matrix4d hermite(double x) {
 }
 
 /// J a: a rotated by +90°.
-Eigen::Vector2d perp(const Eigen::Vector2d& a) { return {-a.y(), a.x()}; }
+template <class S>
+Eigen::Matrix<S, 2, 1> perp(const Eigen::Matrix<S, 2, 1>& a) { return {-a.y(), a.x()}; }
+
+/// The tangent ∂²(½ EA ε² + ½ EI κ²)/∂e² at one Gauss point (weights folded into wEA, wEI), for
+/// the element DOFs e of scalar type T: double for the stiffness, a forward-mode dual number for
+/// its exact directional derivative (element_stiffness_derivative).
+template <class T>
+Eigen::Matrix<T, 8, 8> tangent_at(const AncfBeam::Mat28& S1d, const AncfBeam::Mat28& S2d,
+                                  const Eigen::Matrix<T, 8, 1>& e, double wEA, double wEI) {
+  using V2 = Eigen::Matrix<T, 2, 1>;
+  using V8 = Eigen::Matrix<T, 8, 1>;
+  using M8 = Eigen::Matrix<T, 8, 8>;
+  const Eigen::Matrix<T, 2, 8> S1 = S1d.cast<T>(), S2 = S2d.cast<T>();
+  Eigen::Matrix<T, 2, 2> Jm;
+  Jm << T(0), T(-1), T(1), T(0);
+  const V2 r1 = S1 * e, r2 = S2 * e;
+  const T g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
+  const T c = r1.x() * r2.y() - r1.y() * r2.x();
+  const T kappa = c / g;
+  const V8 d_eps = S1.transpose() * r1;  // ∂ε/∂e; ∂g/∂e = 2 d_eps
+  const V8 d_c = S1.transpose() * (-perp<T>(r2)) + S2.transpose() * perp<T>(r1);
+  const V8 d_kappa = d_c / g - 2.0 * c / (g * g) * d_eps;
+  const M8 dd_eps = S1.transpose() * S1;
+  const M8 dd_c = -S1.transpose() * Jm * S2 + S2.transpose() * Jm * S1;
+  // κ = c / g, with ∂g = 2 ∂ε and ∂²g = 2 ∂²ε.
+  const M8 dd_kappa = dd_c / g - 2.0 / (g * g) * (d_c * d_eps.transpose() + d_eps * d_c.transpose()) +
+                      8.0 * c / (g * g * g) * d_eps * d_eps.transpose() - 2.0 * c / (g * g) * dd_eps;
+  return wEA * (d_eps * d_eps.transpose() + eps * dd_eps) + wEI * (d_kappa * d_kappa.transpose() + kappa * dd_kappa);
+}
 
 }  // namespace
 
@@ -86,7 +116,7 @@ void AncfBeam::element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms) c
     const double c = r1.x() * r2.y() - r1.y() * r2.x();
     const double kappa = c / g;
     const Vec8 d_eps = S1.transpose() * r1;  // ∂ε/∂e; ∂g/∂e = 2 d_eps
-    const Vec8 d_c = S1.transpose() * (-perp(r2)) + S2.transpose() * perp(r1);
+    const Vec8 d_c = S1.transpose() * (-perp<double>(r2)) + S2.transpose() * perp<double>(r1);
     const Vec8 d_kappa = d_c / g - 2.0 * c / (g * g) * d_eps;
     f += (w * p_.EA * eps) * d_eps + (w * p_.EI * kappa) * d_kappa;
     if (abs_terms) {
@@ -100,14 +130,20 @@ void AncfBeam::element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms) c
       *abs_terms += (w * p_.EA * eps_terms) * (A1.transpose() * r1.cwiseAbs()) +
                     (w * p_.EI * kappa_terms / g) * (A1.transpose() * r2a + A2.transpose() * r1a);
     }
-    if (!K) continue;
-    const Mat8 dd_eps = S1.transpose() * S1;
-    const Mat8 dd_c = -S1.transpose() * Jm * S2 + S2.transpose() * Jm * S1;
-    // κ = c / g, with ∂g = 2 ∂ε and ∂²g = 2 ∂²ε.
-    const Mat8 dd_kappa = dd_c / g - 2.0 / (g * g) * (d_c * d_eps.transpose() + d_eps * d_c.transpose()) +
-                          8.0 * c / (g * g * g) * d_eps * d_eps.transpose() - 2.0 * c / (g * g) * dd_eps;
-    *K += (w * p_.EA) * (d_eps * d_eps.transpose() + eps * dd_eps) +
-          (w * p_.EI) * (d_kappa * d_kappa.transpose() + kappa * dd_kappa);
+    if (K) *K += tangent_at(S1, S2, e, w * p_.EA, w * p_.EI);
+  }
+}
+
+void AncfBeam::element_stiffness_derivative(const Vec8& e, const Vec8& de, Mat8& dK) const {
+  using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<double, 1, 1>>;
+  Eigen::Matrix<Dual, 8, 1> x;
+  for (int i = 0; i < 8; ++i) x(i) = Dual(e(i), Eigen::Matrix<double, 1, 1>(de(i)));
+  dK.setZero();
+  for (int k = 0; k < kGauss; ++k) {
+    const double w = kGaussW[k] * le_;
+    const Eigen::Matrix<Dual, 8, 8> Kd = tangent_at<Dual>(gauss_S1_[k], gauss_S2_[k], x, w * p_.EA, w * p_.EI);
+    for (int i = 0; i < 8; ++i)
+      for (int j = 0; j < 8; ++j) dK(i, j) += Kd(i, j).derivatives()(0);
   }
 }
 

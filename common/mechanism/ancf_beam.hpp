@@ -56,6 +56,9 @@ class AncfBeam {
   /// Elastic force of one element, f = ∂U_e/∂e, its tangent ∂f/∂e (K, when not null) and the
   /// sum of the absolute values of the terms f sums (abs_terms, when not null).
   void element_force(const Vec8& e, Vec8& f, Mat8* K, Vec8* abs_terms = nullptr) const;
+  /// dK = d/dε K(e + ε de) at ε = 0, exact (forward-mode automatic differentiation of the
+  /// tangent): what the θ-sensitivity of GMP's modes needs of a body that rotates with θ.
+  void element_stiffness_derivative(const Vec8& e, const Vec8& de, Mat8& dK) const;
   /// Strain energy of one element.
   double element_energy(const Vec8& e) const;
 

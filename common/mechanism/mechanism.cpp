@@ -752,6 +752,24 @@ void Mechanism::stiffness(const Vector& q, Sparse& K) const {
   K.setFromTriplets(t.begin(), t.end());
 }
 
+void Mechanism::stiffness_derivative(const Vector& q, const Vector& dq, Sparse& dK) const {
+  // Only the ANCF beams' tangent depends on q (the linear beams' is constant, the other bodies
+  // have no elastic forces).
+  Triplets t;
+  AncfBeam::Mat8 Ke;
+  for (const Impl::Body& b : impl_->bodies) {
+    if (!b.beam) continue;
+    for (int e = 0; e < b.beam->elements(); ++e) {
+      const int d = b.dof0 + 4 * e;
+      b.beam->element_stiffness_derivative(q.segment<8>(d), dq.segment<8>(d), Ke);
+      for (int r = 0; r < 8; ++r)
+        for (int c = 0; c < 8; ++c) t.emplace_back(d + r, d + c, Ke(r, c));
+    }
+  }
+  dK.resize(n_dof_, n_dof_);
+  dK.setFromTriplets(t.begin(), t.end());
+}
+
 namespace {
 /// The generalized force on a coordinate from its force elements, with −∂/∂θ and −∂/∂θ̇.
 double coordinate_force(const CoordinateSpec& c, double t, double th, double thd, double* k, double* d) {
@@ -915,6 +933,27 @@ std::vector<std::string> Mechanism::output_names() const {
   std::vector<std::string> names;
   for (const OutputSpec& o : spec_.outputs) names.push_back(o.name);
   return names;
+}
+
+std::vector<OutputInfo> Mechanism::output_info() const {
+  std::vector<OutputInfo> out;
+  using K = OutputSpec::Kind;
+  using D = OutputInfo::Depends;
+  for (const Impl::Output& o : impl_->outputs) {
+    OutputInfo info{o.spec.name, D::configuration, o.coord, "m"};
+    const bool linear = o.coord >= 0 && impl_->coords[o.coord].joint >= 0 &&
+                        spec_.joints[impl_->coords[o.coord].joint].type != JointSpec::Type::revolute;
+    switch (o.spec.kind) {
+      case K::time: info.depends = D::time, info.units = "s"; break;
+      case K::coordinate: info.units = linear ? "m" : "rad"; break;
+      case K::coordinate_rate: info.depends = D::coordinate_rate, info.units = linear ? "m/s" : "rad/s"; break;
+      case K::drive_torque: info.depends = D::drive_torque, info.units = linear ? "N" : "N m"; break;
+      default: break;
+    }
+    if (info.depends == D::configuration && o.spec.kind != K::coordinate) info.coordinate = -1;
+    out.push_back(info);
+  }
+  return out;
 }
 
 void Mechanism::outputs(double t, const Vector& q, const Vector& v, const Vector& lambda, double* out) const {

@@ -117,6 +117,16 @@ struct OutputSpec {
   std::vector<double> lengths;    ///< rigid_chain_deviation: link lengths
 };
 
+/// How gmp-build reduces the mechanism (GMP over its one rigid coordinate).
+struct ReductionSpec {
+  bool present = false;            ///< the input has a [reduction] section
+  int grid_points = 0;             ///< points of the θ grid
+  int eigenmodes = 0;              ///< lowest constrained eigenmodes kept
+  bool inertial_static_modes = false;  ///< + the static deflections under a unit θ̈ and θ̇²
+  bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
+  double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
+};
+
 using IntegratorSpec = IntegratorInput;  ///< the same [integrator] section as every input
 
 struct MechanismSpec {
@@ -130,6 +140,7 @@ struct MechanismSpec {
   std::vector<ForceElementSpec> force_elements;
   std::vector<OutputSpec> outputs;
   IntegratorSpec integrator;
+  ReductionSpec reduction;
 };
 
 class Mechanism : public Model {
@@ -143,6 +154,7 @@ class Mechanism : public Model {
   void mass(double t, const Vector& q, Sparse& M) const override;
   void internal_force(const Vector& q, Vector& f, Vector* abs_terms = nullptr) const override;
   void stiffness(const Vector& q, Sparse& K) const override;
+  void stiffness_derivative(const Vector& q, const Vector& dq, Sparse& dK) const override;
   void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const override;
   void applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
                              Sparse& Cv) const override;
@@ -158,6 +170,7 @@ class Mechanism : public Model {
   double force_scale(double t, const Vector& q, const Vector& v, const Vector& a) const override;
   std::vector<RigidCoordinate> rigid_coordinates() const override;
   std::vector<std::string> output_names() const override;
+  std::vector<OutputInfo> output_info() const override;
   void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda, double* out) const override;
   void initial_state(Vector& q0, Vector& v0) const override;
 

@@ -1,6 +1,7 @@
 #include "common/mechanism/mechanism_input.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "common/error.hpp"
@@ -170,7 +171,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   s.text = doc.text;
   TableReader top(root, name, "",
                   {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements", "outputs",
-                   "integrator"});
+                   "integrator", "reduction"});
   auto section = [&](const std::string& key) -> const toml::value& {
     if (!top.has(key)) fail_at(name, toml::source_location(), "[" + key + "]", "missing section");
     return top.table(key);
@@ -459,6 +460,43 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   }
 
   s.integrator = toml_input::read_integrator(section("integrator"), name);
+
+  // [reduction]
+  if (top.has("reduction")) {
+    TableReader t(section("reduction"), name, "reduction",
+                  {"grid_points", "eigenmodes", "inertial_static_modes", "periodic", "range"});
+    ReductionSpec& r = s.reduction;
+    r.present = true;
+    const long np = t.integer("grid_points");
+    if (np < 2 || np > 100000000) t.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
+    r.grid_points = static_cast<int>(np);
+    const long ne = t.integer("eigenmodes");
+    r.inertial_static_modes = t.has("inertial_static_modes") && t.boolean("inertial_static_modes");
+    const long limit = 16 - (r.inertial_static_modes ? 2 : 0);
+    if (ne < 0 || ne > limit)
+      t.fail("eigenmodes", "must lie in [0, " + std::to_string(limit) + "] (at most 16 modes in all), got " +
+                               std::to_string(ne));
+    r.eigenmodes = static_cast<int>(ne);
+    if (r.eigenmodes + (r.inertial_static_modes ? 2 : 0) == 0)
+      t.fail("eigenmodes", "0 eigenmodes and no inertial static modes leave no mode");
+    r.periodic = t.has("periodic") && t.boolean("periodic");
+    if (r.periodic) {
+      r.range[0] = 0.0;
+      if (t.has("range")) {
+        const std::vector<double> x = t.reals("range");
+        if (x.size() != 1) t.fail("range", "with periodic = true, give the start only: range = [min]");
+        r.range[0] = x[0];
+      }
+      r.range[1] = r.range[0] + 2 * M_PI;
+    } else {
+      const std::vector<double> x = t.reals("range");
+      if (x.size() != 2 || !(x[0] < x[1])) t.fail("range", "must be [min, max] with min < max");
+      r.range[0] = x[0], r.range[1] = x[1];
+    }
+    if (s.coordinates.size() != 1)
+      t.fail("grid_points", "GMP reduces mechanisms with one rigid coordinate; this one has " +
+                                std::to_string(s.coordinates.size()));
+  }
   return s;
 }
 

@@ -21,6 +21,9 @@
 //   [[outputs]]    name, kind = "coordinate" | "coordinate_rate" | "drive_torque" | "position" |
 //                  "displacement" | "chord_deflection" | "rigid_chain_deviation", and its keys
 //   [integrator]   rho_inf, step, t_end
+//   [reduction]    (gmp-build) grid_points, eigenmodes, inertial_static_modes = true | false,
+//                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
+//                  defaults to 0) or range = [min, max]
 //
 // FRAME strings are described in mechanism.hpp. Time functions (motion, history) take kind =
 // "constant" | "harmonic" | "smoothed_step" | "speed_ramp_cosine" | "speed_ramp_cycloidal" |

@@ -1,0 +1,212 @@
+#include "builder/mechanism_point.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/SparseLU>
+
+#include "builder/saddle.hpp"
+#include "common/error.hpp"
+
+namespace gmp {
+
+namespace {
+
+using Sparse = Model::Sparse;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+/// The rows `rows` of A.
+Sparse select_rows(const Sparse& A, const std::vector<int>& rows) {
+  std::vector<int> where(A.rows(), -1);
+  for (size_t i = 0; i < rows.size(); ++i) where[rows[i]] = static_cast<int>(i);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int k = 0; k < A.outerSize(); ++k)
+    for (Sparse::InnerIterator it(A, k); it; ++it)
+      if (where[it.row()] >= 0) t.emplace_back(where[it.row()], it.col(), it.value());
+  Sparse out(static_cast<int>(rows.size()), A.cols());
+  out.setFromTriplets(t.begin(), t.end());
+  return out;
+}
+
+double m_dot(const Sparse& M, const VectorXd& a, const VectorXd& b) { return a.dot(M * b); }
+
+}  // namespace
+
+PointModel linearize_at(const Model& model, double theta, const VectorXd& z_start) {
+  GMP_VERIFY(model.rigid_coordinates().size() == 1,
+             "GMP for mechanisms reduces one rigid coordinate (this model has "
+                 << model.rigid_coordinates().size() << ")");
+  PointModel p;
+  p.theta = theta;
+  p.rho = rigid_configuration(model, VectorXd::Constant(1, theta), z_start, 0);
+  const VectorXd& q = p.rho.q;
+  model.mass(0.0, q, p.M);
+  model.stiffness(q, p.K);
+  model.stiffness_derivative(q, p.rho.q_theta, p.dK);
+  const Sparse held = held_constraint_jacobian(model, q);
+  p.null_space = null_space_basis(held, VectorXd(p.M.diagonal()));
+  p.B = select_rows(held, p.null_space.rows);
+  // dB/dθ along ρ,θ, row by row from the constraint Hessian: row i of dB is (H_i ρ,θ)ᵀ. The rows
+  // that hold a free coordinate, and the drives, are constant.
+  const int n = model.n_dof(), m = model.n_constraints();
+  std::vector<Eigen::Triplet<double>> t;
+  for (size_t r = 0; r < p.null_space.rows.size(); ++r) {
+    const int i = p.null_space.rows[r];
+    if (i >= m) continue;
+    VectorXd e = VectorXd::Zero(m);
+    e(i) = 1.0;
+    Sparse Hi(n, n);
+    model.add_constraint_hessian(0.0, q, e, Hi);
+    const VectorXd row = Hi * p.rho.q_theta;
+    for (int j = 0; j < n; ++j)
+      if (row(j) != 0.0) t.emplace_back(static_cast<int>(r), j, row(j));
+  }
+  p.dB.resize(p.B.rows(), n);
+  p.dB.setFromTriplets(t.begin(), t.end());
+  return p;
+}
+
+MatrixXd inertial_loads(const PointModel& p) {
+  MatrixXd f(p.M.rows(), 2);
+  f.col(0) = -(p.M * p.rho.q_theta);
+  f.col(1) = -(p.M * p.rho.q_theta2);
+  return f;
+}
+
+PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o) {
+  const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
+  const int ns = o.inertial_static ? 2 : 0, nd = k + ns;
+  const double theta = p.theta;
+  GMP_VERIFY(raw.phi.rows() == n && raw.lambda.size() == nev, "raw modes have the wrong shape");
+  GMP_VERIFY(nev > k, "theta = " << theta << ": " << nev << " eigenpairs for " << k
+                                 << " kept eigenmodes (one more is needed to check the gap)");
+  GMP_VERIFY(raw.statics.cols() == ns, "expected " << ns << " static responses, got " << raw.statics.cols());
+  const Sparse& M = p.M;
+  const Sparse& K = p.K;
+  const double scale = std::max(K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
+  PointModes out;
+  out.psi.resize(n, nd);
+  out.psi_theta.resize(n, nd);
+  out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+
+  // 1. Eigenmodes: mass-normalize, Rayleigh quotient, refuse a veering pair, differentiate.
+  for (int c = 0; c < k; ++c) {
+    VectorXd phi = raw.phi.col(c);
+    phi /= std::sqrt(m_dot(M, phi, phi));
+    const double lambda = m_dot(K, phi, phi);
+    const double f = out.frequency_hz(c);
+    for (int d : {c - 1, c + 1}) {
+      if (d < 0 || d >= nev) continue;
+      GMP_VERIFY(std::abs(out.frequency_hz(d) - f) > o.min_gap * f,
+                 "theta = " << theta << ": eigenmode " << c + 1 << " at " << f << " Hz and its neighbour at "
+                            << out.frequency_hz(d) << " Hz are closer than " << o.min_gap
+                            << " relative: a veering pair, not supported for mechanisms yet (keep a different "
+                               "number of eigenmodes)");
+    }
+    const Sparse A = K - lambda * M;
+    const VectorXd mu = multipliers(p.B, -(A * phi));
+    const VectorXd dphi = bordered_solve(A, p.B, M * phi, -(p.dK * phi) - p.dB.transpose() * mu,
+                                         -(p.dB * phi), scale, theta, "eigenmode");
+    out.psi.col(c) = phi;
+    out.psi_theta.col(c) = dphi;
+  }
+
+  // 2. Inertial static modes: K x + Bᵀμ = f, B x = 0, and the same system differentiated. Then
+  //    M-orthogonalized against the columns before them (Gram–Schmidt, differentiated by the
+  //    product rule) and mass-normalized: the span is unchanged and M_δδ stays well conditioned
+  //    (the θ̈ deflection is close to the first bending mode).
+  if (ns > 0) {
+    const MatrixXd f = inertial_loads(p);
+    MatrixXd df(n, 2);
+    df.col(0) = -(M * p.rho.q_theta2);
+    df.col(1) = -(M * p.rho.q_theta3);
+    for (int s = 0; s < ns; ++s) {
+      VectorXd x = raw.statics.col(s);
+      const VectorXd mu = multipliers(p.B, f.col(s) - K * x);
+      VectorXd dx = bordered_solve(K, p.B, MatrixXd(n, 0), df.col(s) - p.dK * x - p.dB.transpose() * mu,
+                                   -(p.dB * x), scale, theta, "inertial static mode");
+      const int col = k + s;
+      for (int j = 0; j < col; ++j) {
+        const VectorXd& pj = out.psi.col(j);
+        const VectorXd& dpj = out.psi_theta.col(j);
+        const double a = m_dot(M, pj, x), da = m_dot(M, dpj, x) + m_dot(M, pj, dx);
+        x -= a * pj;
+        dx -= da * pj + a * dpj;
+      }
+      const double norm = std::sqrt(m_dot(M, x, x));
+      GMP_VERIFY(norm > 1e-10 * std::sqrt(m_dot(M, raw.statics.col(s), raw.statics.col(s))),
+                 "theta = " << theta << ": inertial static mode " << s + 1
+                            << " lies in the span of the modes before it");
+      const double dnorm = m_dot(M, x, dx) / norm;
+      out.psi.col(col) = x / norm;
+      out.psi_theta.col(col) = dx / norm - x * (dnorm / (norm * norm));
+    }
+  }
+  return out;
+}
+
+MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes) {
+  MechanismRecord r;
+  const MatrixXd& Psi = modes.psi;
+  const MatrixXd& dPsi = modes.psi_theta;
+  const VectorXd& r1 = p.rho.q_theta;
+  const VectorXd& r2 = p.rho.q_theta2;
+  r.theta = p.theta;
+  const MatrixXd MPsi = p.M * Psi;
+  r.M = Psi.transpose() * MPsi;
+  r.K = Psi.transpose() * (p.K * Psi);
+  r.G1 = MPsi.transpose() * dPsi;
+  r.H = dPsi.transpose() * (p.M * dPsi);
+  r.g1 = MPsi.transpose() * r1;
+  r.g2 = MPsi.transpose() * r2;
+  const VectorXd Mr1 = p.M * r1;
+  r.m1 = dPsi.transpose() * Mr1;
+  r.m0 = r1.dot(Mr1);
+  r.dm0 = 2.0 * Mr1.dot(r2);
+  r.psi = Psi;
+  r.psi_theta = dPsi;
+  r.frequency_hz = modes.frequency_hz;
+  r.mac = VectorXd::Ones(Psi.cols());
+  Eigen::LLT<MatrixXd> llt(r.M);
+  GMP_VERIFY(llt.info() == Eigen::Success, "theta = " << p.theta
+                                                      << ": the reduced mass matrix is not positive definite "
+                                                         "(the modes are linearly dependent)");
+
+  // Outputs: y0 = y(ρ) and, for the configuration outputs, Y = ∂y/∂q Ψ by a five-point central
+  // difference of the output function along each mode at fixed θ (exact for the outputs linear in
+  // q; the step, 1e-4 of the configuration's size, leaves ~1e-13 of the nonlinear ones).
+  const std::vector<OutputInfo> info = model.output_info();
+  const int n_out = static_cast<int>(info.size()), n = model.n_dof();
+  r.y0 = VectorXd::Zero(n_out);
+  r.Y = MatrixXd::Zero(n_out, Psi.cols());
+  const VectorXd v0 = VectorXd::Zero(n), l0 = VectorXd::Zero(model.n_constraints());
+  VectorXd y(n_out), acc(n_out);
+  auto eval = [&](const VectorXd& q) {
+    model.outputs(0.0, q, v0, l0, y.data());
+    return y;
+  };
+  const VectorXd y0 = eval(p.rho.q);
+  const double size = 1.0 + p.rho.q.lpNorm<Eigen::Infinity>();
+  for (int j = 0; j < Psi.cols(); ++j) {
+    const double h = 1e-4 * size / std::max(Psi.col(j).lpNorm<Eigen::Infinity>(), 1e-300);
+    const VectorXd d = h * Psi.col(j);
+    acc = (eval(p.rho.q - 2 * d) - 8 * eval(p.rho.q - d) + 8 * eval(p.rho.q + d) - eval(p.rho.q + 2 * d)) / (12 * h);
+    for (int i = 0; i < n_out; ++i)
+      if (info[i].depends == OutputInfo::Depends::configuration) r.Y(i, j) = acc(i);
+  }
+  for (int i = 0; i < n_out; ++i)
+    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i);
+  return r;
+}
+
+void flip_modes(MechanismRecord& r, const VectorXd& sign) {
+  const Eigen::DiagonalMatrix<double, Eigen::Dynamic> S(sign);
+  for (MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H}) *m = S * *m * S;
+  for (VectorXd* v : {&r.g1, &r.g2, &r.m1}) *v = S * *v;
+  r.Y = r.Y * S;
+  r.psi = r.psi * S;
+  r.psi_theta = r.psi_theta * S;
+}
+
+}  // namespace gmp

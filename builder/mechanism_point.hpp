@@ -1,0 +1,96 @@
+// GMP at one grid point of a mechanism with one rigid coordinate θ (issue 11): the model
+// linearized at the rigid configuration ρ(θ) with θ held, the mode set Ψ(θ) with its analytic
+// θ-sensitivity Ψ,θ, and the projected quantities of the reduced equations (database v2). Pure
+// Eigen on the model interface (no PETSc, no MPI): the eigenpairs come from the caller (SLEPc in
+// gmp-build, a dense solver in the tests).
+//
+// Modes. With B the constraint Jacobian at ρ(θ) with θ held (common/kinematics.hpp), the
+// eigenmodes solve (K − λM)φ + Bᵀμ = 0, Bφ = 0, φᵀMφ = 1 (paper Eqs. 13–15), K the tangent
+// stiffness at the undeformed ρ(θ); the inertial static modes (an option) solve K x + Bᵀμ = f,
+// B x = 0 for the loads of a unit θ̈ (f = −M ρ,θ) and a unit θ̇² (f = −M ρ,θθ). Eigenmodes are
+// mass-normalized; an inertial mode is scaled to unit mass norm too (its sign and size carry no
+// meaning but must be smooth in θ: the load is).
+//
+// Sensitivities, differentiating those systems along θ (K' = dK/dθ and B' = dB/dθ along ρ,θ, both
+// exact: Model::stiffness_derivative and the constraint Hessian):
+//   [K − λM  Bᵀ  −Mφ] [φ' ]   [−K'φ − B'ᵀμ]
+//   [B       0    0 ] [μ' ] = [−B'φ       ]        (an eigenmode; simple eigenvalues only)
+//   [−φᵀM    0    0 ] [λ' ]   [ 0         ]
+//   [K Bᵀ; B 0] [x'; μ'] = [f' − K'x − B'ᵀμ; −B'x],  f' = −M ρ,θθ or −M ρ,θθθ,
+// then the normalization's derivative for the inertial modes. Signs are fixed by the builder's
+// tracking along the grid (flip_modes), not here.
+//
+// Projection, for q = ρ(θ) + Ψ(θ) δ with a constant M (common/database_schema.hpp has the
+// reduced equations they make):
+//   M_δδ = ΨᵀMΨ, K_δδ = ΨᵀKΨ, G1 = ΨᵀMΨ,θ, H = Ψ,θᵀMΨ,θ, g1 = ΨᵀMρ,θ, g2 = ΨᵀMρ,θθ,
+//   m0 = ρ,θᵀMρ,θ, dm0 = 2 ρ,θᵀMρ,θθ, m1 = Ψ,θᵀMρ,θ,
+// and the outputs linearized about ρ(θ): y ≈ y0(θ) + Y(θ) δ.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+
+#include "builder/raw_modes.hpp"
+#include "common/kinematics.hpp"
+#include "common/model.hpp"
+#include "common/null_space.hpp"
+
+namespace gmp {
+
+/// The model at ρ(θ) with θ held, and its θ-derivatives along ρ,θ.
+struct PointModel {
+  double theta = 0.0;
+  RigidConfiguration rho;
+  Model::Sparse M, K, dK;  ///< mass, tangent stiffness at ρ(θ), dK/dθ
+  Model::Sparse B, dB;     ///< independent rows of the held constraint Jacobian, dB/dθ
+  NullSpaceBasis null_space;  ///< of the held Jacobian: the modes are Z y
+};
+
+/// ρ(θ) by Newton from the poses `z_start`, then everything above. @throws gmp::Error naming θ.
+PointModel linearize_at(const Model& model, double theta, const Eigen::VectorXd& z_start);
+
+/// The loads of the inertial static modes at a point: −M ρ,θ and −M ρ,θθ (n × 2).
+Eigen::MatrixXd inertial_loads(const PointModel& p);
+
+struct ModeSetOptions {
+  int eigenmodes = 2;            ///< the lowest constrained eigenmodes kept
+  bool inertial_static = false;  ///< + the static deflections under a unit θ̈ and a unit θ̇²
+  /// A kept eigenvalue closer than this (relative, in frequency) to its neighbour is refused: the
+  /// sensitivity of a veering pair needs the pair rotation, not implemented for mechanisms yet.
+  double min_gap = 1e-3;
+};
+
+struct PointModes {
+  Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes
+  Eigen::VectorXd frequency_hz;    ///< of every eigenpair given (the kept ones first)
+};
+
+/// The mode set and its sensitivity from the raw modes (raw.statics: the responses to
+/// inertial_loads(p), when options.inertial_static). @throws gmp::Error naming θ.
+PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& options);
+
+/// Everything database v2 holds for one grid point.
+struct MechanismRecord {
+  double theta = 0.0;
+  Eigen::MatrixXd M, K, G1, H;   ///< nδ × nδ
+  Eigen::VectorXd g1, g2, m1;    ///< nδ
+  double m0 = 0.0, dm0 = 0.0;
+  Eigen::VectorXd y0;            ///< n_out
+  Eigen::MatrixXd Y;             ///< n_out × nδ
+  Eigen::MatrixXd psi, psi_theta;
+  Eigen::VectorXd frequency_hz;  ///< n_freq
+  Eigen::VectorXd mac;           ///< nδ: mass-weighted MAC with the previous grid point (1 at the first)
+};
+
+/// The projected quantities of the point. The outputs that depend on the configuration only
+/// (OutputInfo::Depends::configuration) are linearized about ρ(θ); the others get y0 = 0, Y = 0
+/// (the runtime forms them from θ̇ or the θ equation).
+MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes);
+
+/// Multiplies column j of the modes by sign[j] and every projected quantity accordingly.
+void flip_modes(MechanismRecord& r, const Eigen::VectorXd& sign);
+
+}  // namespace gmp

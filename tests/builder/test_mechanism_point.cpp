@@ -1,0 +1,161 @@
+// GMP at one θ point of a mechanism (builder/mechanism_point.hpp), against independent
+// computations: the stiffness derivative and ρ,θθθ against central differences and a closed form,
+// the analytic mode sensitivities against central differences of modes solved independently at
+// θ ± h (a dense generalized eigensolver on the null-space basis), the projection's identities.
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include "builder/mechanism_point.hpp"
+#include "common/mechanism/mechanism.hpp"
+#include "common/mechanism/mechanism_input.hpp"
+
+namespace gmp {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+std::string input(const std::string& name) { return std::string(GMP_SOURCE_DIR) + "/inputs/" + name; }
+
+/// The raw modes of a point by a dense solver on Zᵀ K Z, Zᵀ M Z (independent of SLEPc), with the
+/// inertial static responses.
+RawModes dense_raw_modes(const PointModel& p, int nev, bool statics) {
+  const Model::Sparse& Z = p.null_space.Z;
+  const MatrixXd Kz = MatrixXd(Z.transpose() * p.K * Z), Mz = MatrixXd(Z.transpose() * p.M * Z);
+  const Eigen::GeneralizedSelfAdjointEigenSolver<MatrixXd> es(Kz, Mz);
+  RawModes raw;
+  raw.lambda = es.eigenvalues().head(nev);
+  raw.phi = Z * es.eigenvectors().leftCols(nev);
+  if (statics) {
+    const MatrixXd f = inertial_loads(p);
+    raw.statics = Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f));
+  } else {
+    raw.statics.resize(p.M.rows(), 0);
+  }
+  return raw;
+}
+
+TEST(MechanismPoint, StiffnessDerivativeMatchesCentralDifferencesOfTheTangent) {
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, 0.7), z);
+  // At the rigid configuration (the rod turned and moved) and at a deformed one.
+  VectorXd q_def = r.q;
+  for (int i = 0; i < q_def.size(); ++i) q_def(i) += 1e-3 * std::sin(3.0 * i);
+  for (const VectorXd& q : {r.q, q_def}) {
+    Model::Sparse dK, Kp, Km;
+    m.stiffness_derivative(q, r.q_theta, dK);
+    const double h = 1e-6;
+    m.stiffness(q + h * r.q_theta, Kp);
+    m.stiffness(q - h * r.q_theta, Km);
+    const MatrixXd fd = MatrixXd(Kp - Km) / (2 * h);
+    const double err = (MatrixXd(dK) - fd).cwiseAbs().maxCoeff(), size = fd.cwiseAbs().maxCoeff();
+    std::printf("  |dK - central difference| / |dK| = %.2e\n", err / size);
+    EXPECT_GT(size, 0.0) << "the rod's tangent turns with the crank";
+    EXPECT_LT(err / size, 1e-6);
+  }
+}
+
+TEST(MechanismPoint, ThirdDerivativeOfTheRigidConfigurationMatchesTheSliderCrankClosedForm) {
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  const double L1 = 0.15, L2 = 0.30;
+  const int xB = m.body_dof("block");
+  auto x2 = [&](long double th) {  // closed form of x_B''(θ)
+    const long double s = std::sin(th), c = std::cos(th), D = std::sqrt(L2 * L2 - L1 * L1 * s * s);
+    return -L1 * c - L1 * L1 * (c * c - s * s) / D - std::pow(L1, 4) * s * s * c * c / (D * D * D);
+  };
+  VectorXd z;
+  m.initial_pose(z);
+  double worst = 0, size = 0;
+  for (int i = 0; i < 16; ++i) {
+    const double th = 2 * M_PI * (i + 0.3) / 16;
+    const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, th), z);
+    z = r.z;
+    const long double h = 1e-4L;
+    const double x3 = static_cast<double>((-x2(th + 2 * h) + 8 * x2(th + h) - 8 * x2(th - h) + x2(th - 2 * h)) / (12 * h));
+    worst = std::max(worst, std::abs(r.q_theta3(xB) - x3));
+    size = std::max(size, std::abs(x3));
+  }
+  std::printf("  max |x_B''' - closed form| = %.2e m (max |x_B'''| %.3f m)\n", worst, size);
+  EXPECT_LT(worst, 1e-9 * size);
+}
+
+/// Column j of b, signed to agree with a (the eigensolver's sign is arbitrary).
+VectorXd aligned(const Model::Sparse& M, const VectorXd& a, VectorXd b) {
+  if (a.dot(M * b) < 0) b = -b;
+  return b;
+}
+
+void check_sensitivities(const std::string& file, double theta, const ModeSetOptions& o, double tol) {
+  const Mechanism m(read_mechanism(input(file)));
+  VectorXd z;
+  m.initial_pose(z);
+  const int nev = o.eigenmodes + 2;
+  auto modes_at = [&](double th, PointModel* pm) {
+    *pm = linearize_at(m, th, z);
+    return point_modes(*pm, dense_raw_modes(*pm, nev, o.inertial_static), o);
+  };
+  PointModel p, pp, pm;
+  const PointModes c = modes_at(theta, &p);
+  // h = 1e-4 sits at the floor of the central difference: its truncation (∝ h², 1.8e-5 at
+  // h = 1e-3) meets the eigensolver's round-off (∝ 1/h, 5e-6 at h = 1e-6) near 1e-7.
+  const double h = 1e-4;
+  const PointModes a = modes_at(theta + h, &pp), b = modes_at(theta - h, &pm);
+  double worst = 0.0;
+  for (int j = 0; j < c.psi.cols(); ++j) {
+    const VectorXd plus = aligned(p.M, c.psi.col(j), a.psi.col(j));
+    const VectorXd minus = aligned(p.M, c.psi.col(j), b.psi.col(j));
+    const VectorXd fd = (plus - minus) / (2 * h);
+    const double err = (c.psi_theta.col(j) - fd).norm() / std::max(fd.norm(), c.psi.col(j).norm());
+    std::printf("  %s theta %.2f: mode %d, |psi_theta - central difference| / |psi| = %.2e\n", file.c_str(), theta,
+                j + 1, err);
+    worst = std::max(worst, err);
+  }
+  EXPECT_LT(worst, tol);
+  // The modes satisfy the held constraints, and their derivatives the differentiated ones.
+  EXPECT_LT((p.B * c.psi).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_LT((p.B * c.psi_theta + p.dB * c.psi).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
+  ModeSetOptions o;
+  o.eigenmodes = 4;
+  o.inertial_static = true;
+  for (double th : {0.4, 2.0, 4.5}) check_sensitivities("slider_crank.toml", th, o, 1e-6);
+}
+
+TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.inertial_static = true;
+  const PointModel p = linearize_at(m, 1.1, z);
+  const PointModes modes = point_modes(p, dense_raw_modes(p, 4, true), o);
+  const MechanismRecord r = project_point(m, p, modes);
+  // Eigenmodes: unit modal mass, ω² on the diagonal of K_δδ; the first is the rod's first bending
+  // mode, near the pinned-pinned 203 Hz (the block and the crank's tip make the ends pins).
+  EXPECT_NEAR(r.M(0, 0), 1.0, 1e-12);
+  EXPECT_NEAR(r.M(1, 1), 1.0, 1e-12);
+  EXPECT_NEAR(std::sqrt(r.K(0, 0)) / (2 * M_PI), modes.frequency_hz(0), 1e-9 * modes.frequency_hz(0));
+  EXPECT_NEAR(modes.frequency_hz(0), 203.2, 2.0);
+  // The inertial modes are M-orthonormal to the rest.
+  EXPECT_LT((r.M - MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff(), 1e-10);
+  // m0 = |ρ,θ|²_M: the block's x_B'² m_B plus the rod's rigid kinetic energy (nonzero).
+  EXPECT_GT(r.m0, 0.075552 * std::pow(p.rho.q_theta(m.body_dof("block")), 2));
+  // The outputs at ρ: φ1 = θ, no chord deflection, x_B on the closed loop; and x_B's row is Ψ's.
+  EXPECT_NEAR(r.y0(0), 1.1, 1e-14);
+  EXPECT_NEAR(r.y0(1), 0.0, 1e-12);
+  EXPECT_NEAR(r.y0(2), p.rho.q(m.body_dof("block")), 1e-14);
+  for (int j = 0; j < 4; ++j) EXPECT_NEAR(r.Y(2, j), modes.psi(m.body_dof("block"), j), 1e-9);
+  EXPECT_EQ(r.Y(3, 0), 0.0) << "the drive torque is no configuration output";
+}
+
+}  // namespace
+}  // namespace gmp
