@@ -87,11 +87,39 @@ void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, cons
         std::string("writing ") + name);
 }
 
-/// Row-major copy of per-point matrices selected by `get`.
-std::function<void(std::vector<double>&)> rows_of(
-    const std::vector<PointRecord>& recs, const std::function<Eigen::MatrixXd(const PointRecord&)>& get) {
+/// Creates the file collectively with the root attributes that every version has.
+Handle create_file(MPI_Comm comm, const std::string& path, const DatabaseHeader& h, int version) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors come back as status codes, with our message
+  const Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
+  check(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL), "H5Pset_fapl_mpio");
+  check(H5Pset_all_coll_metadata_ops(fapl, true), "H5Pset_all_coll_metadata_ops");
+  check(H5Pset_coll_metadata_write(fapl, true), "H5Pset_coll_metadata_write");
+  // The newest file format: its superblock, object headers (attributes included) and indices
+  // carry checksums, so damaged metadata is refused on open instead of read as something else.
+  check(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "H5Pset_libver_bounds");
+  Handle file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose, "creating " + path);
+  string_attribute(file, db::kAttrFormat, db::kFormat);
+  scalar_attribute(file, db::kAttrVersion, H5T_NATIVE_INT, version);
+  string_attribute(file, db::kAttrInput, h.input_text);
+  string_attribute(file, db::kAttrModeSet, h.mode_set);
+  scalar_attribute(file, db::kAttrNDof, H5T_NATIVE_INT, h.n_dof);
+  scalar_attribute(file, db::kAttrNModes, H5T_NATIVE_INT, h.n_modes);
+  scalar_attribute(file, db::kAttrRanks, H5T_NATIVE_INT, h.ranks);
+  scalar_attribute(file, db::kAttrRanksPerPoint, H5T_NATIVE_INT, h.ranks_per_point);
+  scalar_attribute(file, db::kAttrBuildSeconds, H5T_NATIVE_DOUBLE, h.build_seconds);
+  return file;
+}
+
+Handle create_group(hid_t file, const char* name) {
+  return checked(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, name);
+}
+
+/// Row-major copy of a per-point matrix, vector (one row) or scalar of records of any type.
+template <class Rec>
+std::function<void(std::vector<double>&)> rows_of_records(const std::vector<Rec>& recs,
+                                                          std::function<Eigen::MatrixXd(const Rec&)> get) {
   return [&recs, get](std::vector<double>& buf) {
-    for (const PointRecord& r : recs) {
+    for (const Rec& r : recs) {
       const Eigen::MatrixXd m = get(r);
       for (int i = 0; i < m.rows(); ++i)
         for (int j = 0; j < m.cols(); ++j) buf.push_back(m(i, j));
@@ -103,58 +131,107 @@ std::function<void(std::vector<double>&)> rows_of(
 
 void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& h,
                     const std::vector<int>& rows, const std::vector<PointRecord>& recs, bool writes) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors come back as status codes, with our message
-  const Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
-  check(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL), "H5Pset_fapl_mpio");
-  check(H5Pset_all_coll_metadata_ops(fapl, true), "H5Pset_all_coll_metadata_ops");
-  check(H5Pset_coll_metadata_write(fapl, true), "H5Pset_coll_metadata_write");
-  // The newest file format: its superblock, object headers (attributes included) and indices
-  // carry checksums, so damaged metadata is refused on open instead of read as something else.
-  check(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "H5Pset_libver_bounds");
-  const Handle file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
-              "creating " + path);
-
-  string_attribute(file, db::kAttrFormat, db::kFormat);
-  scalar_attribute(file, db::kAttrVersion, H5T_NATIVE_INT, db::kVersion);
-  string_attribute(file, db::kAttrInput, h.input_text);
-  string_attribute(file, db::kAttrModeSet, h.mode_set);
-  scalar_attribute(file, db::kAttrNDof, H5T_NATIVE_INT, h.n_dof);
-  scalar_attribute(file, db::kAttrNModes, H5T_NATIVE_INT, h.n_modes);
-  scalar_attribute(file, db::kAttrRanks, H5T_NATIVE_INT, h.ranks);
-  scalar_attribute(file, db::kAttrRanksPerPoint, H5T_NATIVE_INT, h.ranks_per_point);
-  scalar_attribute(file, db::kAttrBuildSeconds, H5T_NATIVE_DOUBLE, h.build_seconds);
-  const Handle g1 = checked(H5Gcreate2(file, db::kGroupReduced, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-            db::kGroupReduced);
-  const Handle g2 = checked(H5Gcreate2(file, db::kGroupModes, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-            db::kGroupModes);
+  const Handle file = create_file(comm, path, h, db::kVersion);
+  const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes);
+  auto rows_of = [&recs](std::function<Eigen::MatrixXd(const PointRecord&)> get) {
+    return rows_of_records<PointRecord>(recs, std::move(get));
+  };
 
   const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof;
   const char* modal = "SI in modal coordinates (eigenmodes mass-normalized, static modes unit DOF displacement)";
   using R = const PointRecord&;
   write_dataset(file, db::kTheta, {N}, rows, writes, "m",
-                rows_of(recs, [](R r) { return Eigen::MatrixXd::Constant(1, 1, r.theta); }));
-  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of(recs, [](R r) { return r.M; }));
-  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of(recs, [](R r) { return r.K; }));
-  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, "modal per m", rows_of(recs, [](R r) { return r.G1; }));
-  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, "modal per m^2", rows_of(recs, [](R r) { return r.H; }));
+                rows_of([](R r) { return Eigen::MatrixXd::Constant(1, 1, r.theta); }));
+  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.M; }));
+  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.K; }));
+  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, "modal per m", rows_of([](R r) { return r.G1; }));
+  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, "modal per m^2", rows_of([](R r) { return r.H; }));
   write_dataset(file, db::kLoad, {N, nd}, rows, writes, "modal per N",
-                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.load.transpose()); }));
+                rows_of([](R r) { return Eigen::MatrixXd(r.load.transpose()); }));
   write_dataset(file, db::kOutput, {N, hsize_t(h.n_out), nd}, rows, writes, "m per modal unit",
-                rows_of(recs, [](R r) { return r.output; }));
+                rows_of([](R r) { return r.output; }));
   if (h.write_psi) {
     write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit",
-                  rows_of(recs, [](R r) { return r.psi; }));
+                  rows_of([](R r) { return r.psi; }));
     write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, "DOF units per modal unit per m",
-                  rows_of(recs, [](R r) { return r.psi_theta; }));
+                  rows_of([](R r) { return r.psi_theta; }));
   }
   write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz",
-                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.frequency_hz.transpose()); }));
+                rows_of([](R r) { return Eigen::MatrixXd(r.frequency_hz.transpose()); }));
   write_dataset(file, db::kLoadedFraction, {N, nd}, rows, writes, "1",
-                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.loaded_fraction.transpose()); }));
+                rows_of([](R r) { return Eigen::MatrixXd(r.loaded_fraction.transpose()); }));
   write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1",
-                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.rotation.transpose()); }));
+                rows_of([](R r) { return Eigen::MatrixXd(r.rotation.transpose()); }));
   write_dataset(file, db::kMac, {N, nd}, rows, writes, "1",
-                rows_of(recs, [](R r) { return Eigen::MatrixXd(r.mac.transpose()); }));
+                rows_of([](R r) { return Eigen::MatrixXd(r.mac.transpose()); }));
+  check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
+}
+
+}  // namespace gmp
+
+namespace gmp {
+
+void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& mh,
+                              const std::vector<int>& rows, const std::vector<MechanismRecord>& recs, bool writes) {
+  const DatabaseHeader& h = mh.base;
+  const Handle file = create_file(comm, path, h, db::kVersionMechanism);
+  scalar_attribute(file, db::kAttrNOutputs, H5T_NATIVE_INT, static_cast<int>(mh.outputs.size()));
+  scalar_attribute(file, db::kAttrStep, H5T_NATIVE_DOUBLE, mh.step);
+  scalar_attribute(file, db::kAttrRhoInf, H5T_NATIVE_DOUBLE, mh.rho_inf);
+  const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes),
+               g3 = create_group(file, db::kGroupOutputs);
+  std::string names, units, depends;
+  for (const OutputInfo& o : mh.outputs) {
+    names += o.name + "\n";
+    units += (o.units.empty() ? "1" : o.units) + "\n";
+    using D = OutputInfo::Depends;
+    depends += std::string(o.depends == D::configuration     ? "configuration"
+                           : o.depends == D::coordinate      ? "coordinate"
+                           : o.depends == D::coordinate_rate ? "coordinate_rate"
+                           : o.depends == D::drive_torque    ? "drive_torque"
+                                                             : "time") + "\n";
+  }
+  string_attribute(g3, db::kAttrNames, names);
+  string_attribute(g3, db::kAttrUnits, units);
+  string_attribute(g3, db::kAttrDepends, depends);
+
+  const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof, no = mh.outputs.size();
+  using R = const MechanismRecord&;
+  auto rows_of = [&recs](std::function<Eigen::MatrixXd(R)> get) { return rows_of_records<MechanismRecord>(recs, std::move(get)); };
+  auto row = [](const Eigen::VectorXd& v) { return Eigen::MatrixXd(v.transpose()); };
+  auto scalar = [](double x) { return Eigen::MatrixXd::Constant(1, 1, x); };
+  const std::string u = mh.coordinate_units;
+  write_dataset(file, db::kTheta, {N}, rows, writes, u.c_str(), rows_of([&](R r) { return scalar(r.theta); }));
+  {
+    const Handle th = checked(H5Dopen2(file, db::kTheta, H5P_DEFAULT), H5Dclose, db::kTheta);
+    string_attribute(th, db::kAttrName, mh.coordinate);
+    scalar_attribute(th, db::kAttrImposed, H5T_NATIVE_INT, mh.imposed ? 1 : 0);
+    scalar_attribute(th, db::kAttrPeriodic, H5T_NATIVE_INT, mh.periodic ? 1 : 0);
+    scalar_attribute(th, db::kAttrPeriod, H5T_NATIVE_DOUBLE, mh.period);
+    scalar_attribute(th, db::kAttrRangeMin, H5T_NATIVE_DOUBLE, mh.range_min);
+    scalar_attribute(th, db::kAttrRangeMax, H5T_NATIVE_DOUBLE, mh.range_max);
+  }
+  const std::string per = " per " + u, per2 = " per " + u + "^2";
+  const char* modal = "SI in modal coordinates (every mode of unit modal mass, kg^(1/2))";
+  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.M; }));
+  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.K; }));
+  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, ("modal" + per).c_str(), rows_of([](R r) { return r.G1; }));
+  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, ("modal" + per2).c_str(), rows_of([](R r) { return r.H; }));
+  write_dataset(file, db::kG1Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per).c_str(), rows_of([&](R r) { return row(r.g1); }));
+  write_dataset(file, db::kG2Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.g2); }));
+  write_dataset(file, db::kM1, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.m1); }));
+  write_dataset(file, db::kM0, {N}, rows, writes, ("kg m^2" + per2).c_str(), rows_of([&](R r) { return scalar(r.m0); }));
+  write_dataset(file, db::kDM0, {N}, rows, writes, ("kg m^2 per " + u + "^3").c_str(), rows_of([&](R r) { return scalar(r.dm0); }));
+  write_dataset(file, db::kY0, {N, no}, rows, writes, "the outputs' units (/outputs attribute units)",
+                rows_of([&](R r) { return row(r.y0); }));
+  write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit", rows_of([](R r) { return r.Y; }));
+  if (h.write_psi) {
+    write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit", rows_of([](R r) { return r.psi; }));
+    write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, ("DOF units per modal unit" + per).c_str(),
+                  rows_of([](R r) { return r.psi_theta; }));
+  }
+  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz", rows_of([&](R r) { return row(r.frequency_hz); }));
+  write_dataset(file, db::kMac, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.mac); }));
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
 }
 

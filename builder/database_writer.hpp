@@ -10,6 +10,8 @@
 
 #include <Eigen/Dense>
 
+#include "builder/mechanism_point.hpp"
+
 namespace gmp {
 
 /// Everything the database holds for one grid point.
@@ -37,5 +39,21 @@ struct DatabaseHeader {
 /// @throws gmp::Error on any HDF5 failure (the caller removes the file).
 void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& header,
                     const std::vector<int>& rows, const std::vector<PointRecord>& records, bool writes);
+
+/// Database v2 (a mechanism): what the header of version 1 has, plus the rigid coordinate and the
+/// outputs.
+struct MechanismHeader {
+  DatabaseHeader base;  ///< n_out is the number of outputs
+  std::string coordinate, coordinate_units;
+  bool imposed = true, periodic = false;
+  double period = 0.0, range_min = 0.0, range_max = 0.0;
+  std::vector<OutputInfo> outputs;
+  double step = 0.0, rho_inf = 0.0;
+};
+
+/// As write_database, for version 2 (common/database_schema.hpp).
+void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& header,
+                              const std::vector<int>& rows, const std::vector<MechanismRecord>& records,
+                              bool writes);
 
 }  // namespace gmp

@@ -56,7 +56,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "builder/build_mechanism.hpp"
 #include "builder/checkpoint.hpp"
+#include "builder/collective.hpp"
 #include "builder/database_writer.hpp"
 #include "builder/mode_set.hpp"
 #include "builder/petsc_check.hpp"
@@ -66,6 +68,8 @@
 #include "common/error.hpp"
 #include "common/input.hpp"
 #include "common/interpolation.hpp"
+#include "common/mechanism/mechanism_input.hpp"
+#include "common/toml_reader.hpp"
 #include "common/progress.hpp"
 
 namespace {
@@ -147,30 +151,6 @@ extern "C" void on_signal(int sig) { g_signal = sig; }
 bool exists(const std::string& p) {
   struct stat st {};
   return stat(p.c_str(), &st) == 0;
-}
-
-/// Prints the messages of every failing rank on rank 0; true if any rank failed.
-bool any_failed(MPI_Comm comm, const std::string& my_error) {
-  int mine = my_error.empty() ? 0 : 1, any = 0;
-  MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, comm);
-  if (!any) return false;
-  int rank, size;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
-  const int len = static_cast<int>(my_error.size());
-  std::vector<int> lens(size), offs(size, 0);
-  MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, comm);
-  int total = 0;
-  for (int r = 0; r < size; ++r) {
-    offs[r] = total;
-    total += lens[r];
-  }
-  std::string all(rank == 0 ? total : 0, '\0');
-  MPI_Gatherv(my_error.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0, comm);
-  if (rank == 0)
-    for (int r = 0; r < size; ++r)
-      if (lens[r]) std::fprintf(stderr, "gmp-build: error on rank %d: %s\n", r, all.substr(offs[r], lens[r]).c_str());
-  return true;
 }
 
 /// Mass-weighted MAC of two mode sets, column by column.
@@ -274,8 +254,35 @@ int main(int argc, char** argv) {
       return rc;
     }
     opt_output = opt.output;
-    gmp::Input in;
     std::string bad;
+    // A mechanism input (issue 11): database v2, by builder/build_mechanism.hpp.
+    try {
+      if (gmp::is_mechanism_input(gmp::toml_input::read_file(opt.input), opt.input)) {
+        if (opt.resume || opt.refine_tol > 0 || opt.split_nodes || opt.abort_after)
+          throw gmp::InputError("--resume, --refine-tol, --split-nodes and --abort-after are not supported for "
+                                "mechanism inputs yet");
+        if (exists(opt.output) && !opt.force)
+          throw gmp::InputError(opt.output + ": exists; pass --force to replace it");
+        gmp::MechanismBuild mb;
+        mb.input = opt.input;
+        mb.output = opt.output;
+        mb.sets = opt.sets;
+        mb.grid_points = opt.grid_points;
+        mb.ranks_per_point = opt.ranks_per_point;
+        mb.write_psi = !opt.no_psi;
+        gmp::build_mechanism(PETSC_COMM_WORLD, mb);
+        finalize();
+        return 0;
+      }
+    } catch (const gmp::InputError& e) {
+      bad = e.what();
+    }
+    if (!bad.empty()) {
+      if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
+      finalize();
+      return 2;
+    }
+    gmp::Input in;
     try {
       in = gmp::read_input(opt.input, opt.sets);
       if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
@@ -411,7 +418,7 @@ int main(int argc, char** argv) {
         err = e.what();
       }
       if (in.reduction.eigenmodes < 0) {
-        if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+        if (gmp::any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
         int kmax = 0;
         MPI_Allreduce(&k_modes, &kmax, 1, MPI_INT, MPI_MAX, PETSC_COMM_WORLD);
         k_modes = kmax;
@@ -465,7 +472,7 @@ int main(int argc, char** argv) {
         } catch (const std::exception& e) {
           err = e.what();
         }
-        if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+        if (gmp::any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
       };
       // What refinement compares, for the points computed last: θ, Mr, Kr, G1, H, load, output, gathered
       // from the group leaders to every rank and merged into `grid` and `summary`.
@@ -679,10 +686,10 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       err = e.what();
     }
-    if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+    if (gmp::any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
     if (rank == 0 && std::rename(tmp_path.c_str(), opt.output.c_str()) != 0)
       err = "renaming " + tmp_path + " to " + opt.output + " failed";
-    if (any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
+    if (gmp::any_failed(PETSC_COMM_WORLD, err)) throw gmp::Error("");
     tmp_path.clear();
     if (rank == 0) gmp::Checkpoint::remove(opt.output);  // the database is in place
 

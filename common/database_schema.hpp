@@ -27,12 +27,35 @@
 //   Mr δ̈ + 2 θ̇ G1 δ̇ + (θ̈ G1 + θ̇² (dG1/dθ − H) + Kr) δ = F(t) load,   w_out = output δ.
 // Units are SI; modal coordinates carry the modes' normalization: eigenmodes are mass-normalized
 // (ψᵀ M ψ = 1 kg), static modes have a unit displacement at their DOF.
+//
+// Version 2 (a mechanism with one rigid coordinate θ, builder/mechanism_point.hpp), the same root
+// attributes (version = 2) plus n_outputs, step and rho_inf (the input's integrator: defaults), and
+//   /theta                 [Nθ]              the grid of the rigid coordinate (periodic: one period,
+//                                            without its end)
+//   /theta attributes      name, units, imposed (1/0), periodic (1/0), period, range_min, range_max
+//   /reduced/M, K, G1, H   [Nθ × nδ × nδ]    ΨᵀMΨ, ΨᵀKΨ, ΨᵀMΨ,θ, Ψ,θᵀMΨ,θ
+//   /reduced/g1, g2, m1    [Nθ × nδ]         ΨᵀMρ,θ, ΨᵀMρ,θθ, Ψ,θᵀMρ,θ
+//   /reduced/m0, dm0       [Nθ]              ρ,θᵀMρ,θ and its θ-derivative 2ρ,θᵀMρ,θθ
+//   /outputs/y0            [Nθ × n_out]      the outputs at ρ(θ)
+//   /outputs/Y             [Nθ × n_out × nδ] their linearization in δ
+//   /outputs attributes    names, units, depends (one line per output; depends is
+//                          "configuration" (y0 + Y δ), "coordinate" (θ), "coordinate_rate"
+//                          (θ̇), "drive_torque" (the θ equation's residual) or "time")
+//   /modes/psi, psi_theta, frequency_hz, mac as in version 1
+// The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
+//   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = −θ̈ g1 − θ̇² g2,
+// and the θ equation (its residual is the drive torque when θ is imposed):
+//   (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2)
+//     + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2 = τ,
+// the d-quantities being θ-slopes of the stored ones (the identity of the slider beam's Ψᵀ M Ψ,θθ
+// = dG1/dθ − H, and ½ δᵀ dK δ = ∂/∂θ of the reduced strain energy, which keeps energy).
 #pragma once
 
 namespace gmp::db {
 
 inline constexpr const char* kFormat = "gmp-database";
 inline constexpr int kVersion = 1;
+inline constexpr int kVersionMechanism = 2;
 /// Most modes (nδ) a database may hold: the runtime's fixed-capacity step is sized for it
 /// (GMP_MAX_MODES in gmp_runtime.h, checked equal at compile time), and the input is refused
 /// beyond it.
@@ -51,6 +74,20 @@ inline constexpr const char* kAttrBuildSeconds = "build_seconds";
 /// Attribute on every dataset: its units.
 inline constexpr const char* kAttrUnits = "units";
 
+inline constexpr const char* kAttrNOutputs = "n_outputs";
+inline constexpr const char* kAttrStep = "step";
+inline constexpr const char* kAttrRhoInf = "rho_inf";
+// Attributes of /theta (version 2).
+inline constexpr const char* kAttrName = "name";
+inline constexpr const char* kAttrImposed = "imposed";
+inline constexpr const char* kAttrPeriodic = "periodic";
+inline constexpr const char* kAttrPeriod = "period";
+inline constexpr const char* kAttrRangeMin = "range_min";
+inline constexpr const char* kAttrRangeMax = "range_max";
+// Attributes of /outputs (version 2): one line per output.
+inline constexpr const char* kAttrNames = "names";
+inline constexpr const char* kAttrDepends = "depends";
+
 // Groups and datasets.
 inline constexpr const char* kGroupReduced = "/reduced";
 inline constexpr const char* kGroupModes = "/modes";
@@ -67,5 +104,14 @@ inline constexpr const char* kFrequency = "/modes/frequency_hz";
 inline constexpr const char* kLoadedFraction = "/modes/loaded_fraction";
 inline constexpr const char* kRotation = "/modes/rotation";
 inline constexpr const char* kMac = "/modes/mac";
+// Version 2.
+inline constexpr const char* kGroupOutputs = "/outputs";
+inline constexpr const char* kG1Rigid = "/reduced/g1";
+inline constexpr const char* kG2Rigid = "/reduced/g2";
+inline constexpr const char* kM1 = "/reduced/m1";
+inline constexpr const char* kM0 = "/reduced/m0";
+inline constexpr const char* kDM0 = "/reduced/dm0";
+inline constexpr const char* kY0 = "/outputs/y0";
+inline constexpr const char* kY = "/outputs/Y";
 
 }  // namespace gmp::db

@@ -28,10 +28,10 @@ struct RigidCoordinate {
 /// A named output and what it depends on: the reduced model of GMP linearizes configuration
 /// outputs about ρ(θ) and forms the others from the rigid coordinates and their equation.
 struct OutputInfo {
-  enum class Depends { configuration, coordinate_rate, drive_torque, time };
+  enum class Depends { configuration, coordinate, coordinate_rate, drive_torque, time };
   std::string name;
   Depends depends = Depends::configuration;
-  int coordinate = -1;  ///< coordinate_rate, drive_torque: the index in rigid_coordinates()
+  int coordinate = -1;  ///< coordinate, coordinate_rate, drive_torque: the index in rigid_coordinates()
   std::string units;    ///< SI, e.g. "m", "rad", "N m"
 };
 

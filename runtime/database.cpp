@@ -48,6 +48,19 @@ struct Reader {
     return v;
   }
 
+  double real_attribute(const char* name) const {
+    if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
+    Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+    Handle t(H5Aget_type(a), H5Tclose);
+    Handle s(H5Aget_space(a), H5Sclose);
+    if (!a.ok() || H5Tget_class(t) != H5T_FLOAT || H5Sget_simple_extent_npoints(s) != 1)
+      fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not a number");
+    double v = 0;
+    if (H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
+    if (!std::isfinite(v)) fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not finite");
+    return v;
+  }
+
   bool has(const char* name) const { return H5Lexists(file, name, H5P_DEFAULT) > 0 && H5Oexists_by_name(file, name, H5P_DEFAULT) > 0; }
 
   /// Reads a float dataset whose shape must be `dims` (0 = any, returned in dims).
@@ -100,12 +113,14 @@ Database load_database(const std::string& path) {
     r.fail(GMP_ERR_FORMAT, std::string("not a GMP database (attribute '") + db::kAttrFormat + "' is not \"" +
                                db::kFormat + "\")");
   const long version = r.integer_attribute(db::kAttrVersion);
-  if (version != db::kVersion)
-    r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) + ", this runtime reads version " +
-                               std::to_string(db::kVersion));
+  if (version != db::kVersion && version != db::kVersionMechanism)
+    r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) + ", this runtime reads versions " +
+                               std::to_string(db::kVersion) + " (the slider beam) and " +
+                               std::to_string(db::kVersionMechanism) + " (mechanisms); rebuild it with this gmp-build");
 
   Database d;
   d.path = path;
+  d.version = static_cast<int>(version);
   d.input_text = r.string_attribute(db::kAttrInput);
   d.mode_set = r.string_attribute(db::kAttrModeSet);
   const long n_dof = r.integer_attribute(db::kAttrNDof), n_modes = r.integer_attribute(db::kAttrNModes);
@@ -130,9 +145,71 @@ Database load_database(const std::string& path) {
   d.G1 = square(db::kG1);
   d.H = square(db::kH);
   std::vector<hsize_t> sl{N, nd};
-  d.load = r.dataset(db::kLoad, sl);
   std::vector<hsize_t> so{N, 0, nd};
-  d.output = r.dataset(db::kOutput, so);
+  if (version == db::kVersion) {
+    d.load = r.dataset(db::kLoad, sl);
+    d.output = r.dataset(db::kOutput, so);
+    d.g1.assign(N * nd, 0.0);
+    d.g2.assign(N * nd, 0.0);
+    d.y0.assign(N * so[1], 0.0);
+    d.output_depends.assign(so[1], "configuration");
+  } else {
+    // Version 2: the rigid coordinate, the rigid inertia terms, the outputs by name.
+    for (const char* name : {db::kG1Rigid, db::kG2Rigid, db::kM1}) {
+      std::vector<hsize_t> sv{N, nd};
+      std::vector<double> v = r.dataset(name, sv);
+      (name == db::kG1Rigid ? d.g1 : name == db::kG2Rigid ? d.g2 : d.m1) = std::move(v);
+    }
+    std::vector<hsize_t> s1{N};
+    d.m0 = r.dataset(db::kM0, s1);
+    d.dm0 = r.dataset(db::kDM0, s1);
+    d.output = r.dataset(db::kY, so);
+    std::vector<hsize_t> sy{N, so[1]};
+    d.y0 = r.dataset(db::kY0, sy);
+    d.load.assign(N * nd, 0.0);
+    auto object = [&](const char* name) {
+      Handle o(H5Oopen(file, name, H5P_DEFAULT), H5Oclose);
+      if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
+      return o;
+    };
+    {
+      const Handle th = object(db::kTheta);
+      const Reader a{path + ": " + db::kTheta, th};
+      d.coordinate = a.string_attribute(db::kAttrName);
+      d.coordinate_units = a.string_attribute(db::kAttrUnits);
+      d.imposed = a.integer_attribute(db::kAttrImposed) != 0;
+      d.periodic = a.integer_attribute(db::kAttrPeriodic) != 0;
+      d.period = a.real_attribute(db::kAttrPeriod);
+      if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
+        a.fail(GMP_ERR_FORMAT, "the period " + std::to_string(d.period) + " does not exceed the grid's span");
+    }
+    {
+      const Handle out = object(db::kGroupOutputs);
+      const Reader a{path + ": " + db::kGroupOutputs, out};
+      auto lines = [&](const char* name) {
+        std::vector<std::string> v;
+        const std::string text = a.string_attribute(name);
+        size_t at = 0;
+        for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
+        if (v.size() != so[1])
+          a.fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' names " + std::to_string(v.size()) +
+                                     " outputs, the datasets hold " + std::to_string(so[1]));
+        return v;
+      };
+      d.output_names = lines(db::kAttrNames);
+      d.output_units = lines(db::kAttrUnits);
+      d.output_depends = lines(db::kAttrDepends);
+      for (const std::string& dep : d.output_depends)
+        if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" && dep != "drive_torque" &&
+            dep != "time")
+          a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
+    }
+    d.step = r.real_attribute(db::kAttrStep);
+    d.rho_inf = r.real_attribute(db::kAttrRhoInf);
+    if (!(d.step > 0) || !(d.rho_inf >= 0 && d.rho_inf <= 1))
+      r.fail(GMP_ERR_FORMAT, "step = " + std::to_string(d.step) + " s or rho_inf = " + std::to_string(d.rho_inf) +
+                                 " outside (0, inf) and [0, 1]");
+  }
   if (r.has(db::kPsi)) {
     std::vector<hsize_t> sp{N, hsize_t(n_dof), nd};
     d.psi = r.dataset(db::kPsi, sp);

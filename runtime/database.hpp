@@ -20,14 +20,25 @@ class Failure : public std::runtime_error {
 };
 
 /// The database in memory. Per-point arrays are row-major with the grid index first.
+/// Version 1 (the slider beam) is read into the same form as version 2 (a mechanism): no rigid
+/// inertia terms (g1 = g2 = 0: the beam does not move rigidly) and outputs y = Y δ.
 struct Database {
   std::string path, input_text, mode_set;
+  int version = 1;
   int n_points = 0, n_modes = 0, n_dof = 0, n_out = 0;
   std::vector<double> theta;
   std::vector<double> M, K, G1, H;  ///< [N × nδ × nδ]
-  std::vector<double> load;         ///< [N × nδ]
-  std::vector<double> output;       ///< [N × n_out × nδ]
+  std::vector<double> load;         ///< [N × nδ] (version 1; zero in version 2)
+  std::vector<double> output;       ///< [N × n_out × nδ]: Y
   std::vector<double> psi;          ///< [N × n × nδ], empty if the database has none
+  // Version 2 (zero or empty for version 1).
+  std::vector<double> g1, g2, m1;   ///< [N × nδ]
+  std::vector<double> m0, dm0;      ///< [N]
+  std::vector<double> y0;           ///< [N × n_out]
+  std::vector<std::string> output_names, output_units, output_depends;
+  std::string coordinate, coordinate_units;
+  bool imposed = true, periodic = false;
+  double period = 0.0, step = 0.0, rho_inf = 0.0;
 };
 
 /// Reads and validates: format and version, shapes against each other, finite values, a strictly

@@ -92,6 +92,12 @@ const char* gmp_error_message(const gmp_runtime* rt) {
 int gmp_n_modes(const gmp_runtime* rt) { return alive(rt) ? rt->sim->n_modes() : 0; }
 int gmp_n_dofs(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().n_dof : 0; }
 int gmp_n_outputs(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().n_out : 0; }
+const char* gmp_output_name(const gmp_runtime* rt, int k) {
+  if (!alive(rt) || k < 0 || k >= rt->sim->database().n_out) return "";
+  const auto& names = rt->sim->database().output_names;
+  return k < static_cast<int>(names.size()) ? names[k].c_str() : "tip_w";
+}
+int gmp_database_version(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().version : 0; }
 double gmp_step_size(const gmp_runtime* rt) { return alive(rt) ? rt->sim->step_size() : NAN; }
 double gmp_rho_inf(const gmp_runtime* rt) { return alive(rt) ? rt->sim->rho_inf() : NAN; }
 double gmp_time(const gmp_runtime* rt) { return alive(rt) && rt->sim->started() ? rt->sim->time() : NAN; }

@@ -26,9 +26,66 @@
 
 #include "common/error.hpp"
 #include "common/input.hpp"
+#include "common/mechanism/mechanism_input.hpp"
 #include "common/output_file.hpp"
 #include "gmp_runtime.h"
 #include "reference/fom.hpp"
+
+namespace {
+
+/// A version-2 database: the imposed coordinate's motion from the stored mechanism input, every
+/// output of the case in the columns gmp-fom writes (t and the outputs' names).
+int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
+                       const std::vector<std::string>& sets, double t_end) {
+  for (const std::string& set : sets)
+    if (set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos)
+      throw gmp::InputError("--set " + set + ": only coordinates.NAME.motion.* can change after the build (the "
+                            "database holds the model, the grid and the integrator)");
+  const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
+  if (t_end == 0 || (t_end > 0 && !std::isfinite(t_end))) throw gmp::InputError("--t-end: must be > 0 s");
+  if (t_end < 0) t_end = spec.integrator.t_end;
+  const double h = gmp_step_size(rt);
+  const long steps = gmp::step_count(t_end, h);
+  const gmp::TimeFunction& motion = spec.coordinates.at(0).motion;
+  const int no = gmp_n_outputs(rt);
+  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate %s imposed), %d modes, h = %g s, %ld steps\n", db_path.c_str(),
+               spec.coordinates.at(0).name.c_str(), gmp_n_modes(rt), h, steps);
+  gmp::OutputFile out(out_path);
+  std::vector<double> y(no);
+  auto row = [&](double t) {
+    gmp_get_outputs(rt, y.data(), no);
+    std::fprintf(out.stream(), "%.17g", t);
+    for (double v : y) std::fprintf(out.stream(), ",%.17g", v);
+    std::fprintf(out.stream(), "\n");
+  };
+  std::fprintf(out.stream(), "t");
+  for (int k = 0; k < no; ++k) std::fprintf(out.stream(), ",%s", gmp_output_name(rt, k));
+  std::fprintf(out.stream(), "\n");
+  double f[3];
+  motion.evaluate(0.0, f);
+  if (gmp_reset(rt, 0.0, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+  row(0.0);
+  using Clock = std::chrono::steady_clock;
+  double step_seconds = 0.0;
+  const auto start = Clock::now();
+  for (long k = 1; k <= steps; ++k) {
+    const double t = k * h;
+    motion.evaluate(t, f);
+    if (gmp_set_inputs(rt, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    const auto t0 = Clock::now();
+    const gmp_status s = gmp_step(rt);
+    step_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (s != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    row(t);
+  }
+  out.commit();
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  std::fprintf(stderr, "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step\n", out_path.c_str(), steps,
+               wall, 1e6 * step_seconds / steps);
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // 1. Command line.
@@ -75,6 +132,7 @@ int main(int argc, char** argv) {
       if (set.rfind("motion.", 0) != 0 && set.rfind("load.", 0) != 0)
         throw gmp::InputError("--set " + set + ": only motion.* and load.* can change after the build (the database "
                               "holds the model, the grid and the integrator)");
+    if (gmp_database_version(rt) >= 2) return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") ? t_end : -1.0);
     const gmp::Input in = gmp::parse_input(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
     if (app.count("--t-end") && !(t_end > 0 && std::isfinite(t_end)))
       throw gmp::InputError("--t-end: must be > 0 s");

@@ -16,31 +16,72 @@ constexpr int kMaxIterations = 3;
 constexpr double kEpsilonForce = 1e-8;  // ε of paper Eq. 25 [N], projected as in Eq. 27
 }  // namespace
 
+namespace {
+/// A periodic grid closes with its first point one period on; per-point data of `stride` values
+/// get their first point's copy appended.
+std::vector<double> closed(const std::vector<double>& v, size_t stride, bool periodic) {
+  std::vector<double> out = v;
+  if (periodic) out.insert(out.end(), v.begin(), v.begin() + static_cast<long>(stride));
+  return out;
+}
+std::vector<double> closed_grid(const Database& db) {
+  std::vector<double> x = db.theta;
+  if (db.periodic) x.push_back(db.theta.front() + db.period);
+  return x;
+}
+}  // namespace
+
 Simulator::Simulator(Database db, gmp_interpolation interpolation)
-    : db_(std::move(db)), grid_(db_.theta), nd_(db_.n_modes) {
+    : db_(std::move(db)), grid_(closed_grid(db_)), nd_(db_.n_modes) {
   const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
-  Input in;
-  try {
-    in = parse_input(db_.input_text, db_.path + " (attribute 'input')");
-  } catch (const Error& e) {
-    throw Failure(GMP_ERR_FORMAT, e.what());
+  if (db_.version == 1) {
+    Input in;
+    try {
+      in = parse_input(db_.input_text, db_.path + " (attribute 'input')");
+    } catch (const Error& e) {
+      throw Failure(GMP_ERR_FORMAT, e.what());
+    }
+    h_ = in.integrator.step;
+    rho_inf_ = in.integrator.rho_inf;
+  } else {
+    h_ = db_.step;
+    rho_inf_ = db_.rho_inf;
   }
-  h_ = in.integrator.step;
-  rho_inf_ = in.integrator.rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
   beta_p_ = c_.beta_prime(h_);
   gamma_p_ = c_.gamma_prime(h_);
 
-  const int nd = nd_, N = db_.n_points, n = db_.n_dof;
-  M_ = Table(grid_, db_.M, nd * nd, kind);
-  K_ = Table(grid_, db_.K, nd * nd, kind);
+  const int nd = nd_, N = db_.n_points, n = db_.n_dof, no = db_.n_out;
+  const bool per = db_.periodic;
+  auto table = [&](const std::vector<double>& v, int stride, Interpolation k) {
+    return Table(grid_, closed(v, stride, per), stride, k);
+  };
+  M_ = table(db_.M, nd * nd, kind);
+  K_ = table(db_.K, nd * nd, kind);
   // G1 and H jump where the slider crosses an element node (Ψ,θ does), so a smooth interpolant
   // would only ring there: both options interpolate them linearly, and dG1/dθ of the linear
   // interpolant carries the jump as a finite impulse over one interval.
-  G1_ = Table(grid_, db_.G1, nd * nd, Interpolation::linear);
-  H_ = Table(grid_, db_.H, nd * nd, Interpolation::linear);
-  load_ = Table(grid_, db_.load, nd, kind);
-  out_ = Table(grid_, db_.output, db_.n_out * nd, kind);
+  G1_ = table(db_.G1, nd * nd, Interpolation::linear);
+  H_ = table(db_.H, nd * nd, Interpolation::linear);
+  load_ = table(db_.load, nd, kind);
+  out_ = table(db_.output, no * nd, kind);
+  g1_ = table(db_.g1, nd, kind);
+  g2_ = table(db_.g2, nd, kind);
+  y0_ = table(db_.y0, no, kind);
+  output_kind_.assign(no, OutputKind::configuration);
+  for (int k = 0; k < no; ++k) {
+    const std::string& dep = db_.output_depends[k];
+    output_kind_[k] = dep == "coordinate"        ? OutputKind::coordinate
+                      : dep == "coordinate_rate" ? OutputKind::coordinate_rate
+                      : dep == "drive_torque"  ? OutputKind::drive_torque
+                      : dep == "time"          ? OutputKind::time
+                                               : OutputKind::configuration;
+  }
+  if (db_.version >= 2) {
+    m0_ = table(db_.m0, 1, kind);
+    dm0_ = table(db_.dm0, 1, kind);
+    m1_ = table(db_.m1, nd, kind);
+  }
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
   std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
   if (has_psi()) {
@@ -50,15 +91,16 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
         for (int k = 0; k < n; ++k) s += std::abs(db_.psi[(static_cast<size_t>(p) * n + k) * nd + j]);
         tol[static_cast<size_t>(p) * nd + j] = kEpsilonForce * s;
       }
-    psi_ = Table(grid_, db_.psi, n * nd, kind);
+    psi_ = table(db_.psi, n * nd, kind);
   }
-  tol_ = Table(grid_, tol, nd, Interpolation::linear);
+  tol_ = table(tol, nd, Interpolation::linear);
 
   // Work space: everything the step touches is sized here.
   for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_}) m->setZero(nd, nd);
-  for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_}) v->setZero(nd);
+  for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_, &g1r_, &g2r_}) v->setZero(nd);
   lu_ = Eigen::PartialPivLU<Mat>(nd);
-  scratch_out_.assign(static_cast<size_t>(db_.n_out) * nd, 0.0);
+  scratch_out_.assign(static_cast<size_t>(no) * nd, 0.0);
+  scratch_y0_.assign(static_cast<size_t>(std::max(no, 1)), 0.0);
   scratch_psi_.assign(has_psi() ? static_cast<size_t>(n) * nd : 0, 0.0);
 }
 
@@ -74,7 +116,13 @@ gmp_status Simulator::fail(gmp_status s, const char* format, double value) {
   return s;
 }
 
-bool Simulator::locate(double theta, int* i, double* t) { return grid_.locate(theta, i, t); }
+bool Simulator::locate(double theta, int* i, double* t) {
+  if (db_.periodic && std::isfinite(theta)) {  // into [θ0, θ0 + period)
+    const double x0 = db_.theta.front(), P = db_.period;
+    theta = x0 + (theta - x0) - P * std::floor((theta - x0) / P);
+  }
+  return grid_.locate(theta, i, t);
+}
 
 void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, double load) {
   double buf[GMP_MAX_MODES * GMP_MAX_MODES];
@@ -89,6 +137,11 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
   square(H_, Hr_);
   load_.value(i, t, buf);
   f_ = load * Eigen::Map<const Vec>(buf, nd);
+  g1_.value(i, t, buf);
+  g1r_ = Eigen::Map<const Vec>(buf, nd);
+  g2_.value(i, t, buf);
+  g2r_ = Eigen::Map<const Vec>(buf, nd);
+  f_ -= theta_ddot * g1r_ + (theta_dot * theta_dot) * g2r_;  // the rigid motion's inertia
   tol_.value(i, t, buf);
   tol_v_ = Eigen::Map<const Vec>(buf, nd);
   C_ = (2.0 * theta_dot) * G1r_;
@@ -110,6 +163,8 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   t0_ = t_ = t0;
   steps_ = 0;
   theta_ = theta;
+  theta_dot_ = theta_dot;
+  theta_ddot_ = theta_ddot;
   d_.setZero();
   v_.setZero();
   lu_.compute(Mr_);
@@ -182,6 +237,8 @@ gmp_status Simulator::step() {
   G1_prev_ = G1r_;
   t_ = t0_ + static_cast<double>(++steps_) * h;  // no drift from repeated addition
   theta_ = in_theta_;
+  theta_dot_ = in_theta_dot_;
+  theta_ddot_ = in_theta_ddot_;
   inputs_pending_ = false;
   return GMP_OK;
 }
@@ -196,7 +253,48 @@ void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, 
   Eigen::Map<Eigen::VectorXd>(out, n_rows).noalias() = R * d_;
 }
 
-void Simulator::outputs(double* out) { back_transform(out_, scratch_out_, db_.n_out, out); }
+double Simulator::theta_equation(int i, double t) {
+  // (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2)
+  //   + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2  (common/database_schema.hpp), at the current state.
+  double buf[GMP_MAX_MODES * GMP_MAX_MODES], m0 = 0, dm0 = 0;
+  const int nd = nd_;
+  m0_.value(i, t, &m0);
+  dm0_.value(i, t, &dm0);
+  m1_.value(i, t, buf);
+  const Vec m1 = Eigen::Map<const Vec>(buf, nd);
+  m1_.derivative(i, t, buf);
+  const Vec dm1 = Eigen::Map<const Vec>(buf, nd);
+  H_.value(i, t, buf);
+  const Mat H = Eigen::Map<const RowMat>(buf, nd, nd);
+  H_.derivative(i, t, buf);
+  const Mat dH = Eigen::Map<const RowMat>(buf, nd, nd);
+  K_.derivative(i, t, buf);
+  const Mat dK = Eigen::Map<const RowMat>(buf, nd, nd);
+  G1_.value(i, t, buf);
+  const Mat G1 = Eigen::Map<const RowMat>(buf, nd, nd);
+  g1_.value(i, t, buf);
+  const Vec g1 = Eigen::Map<const Vec>(buf, nd);
+  const Vec Hd = H * d_;
+  const double td = theta_dot_, tdd = theta_ddot_;
+  return (m0 + 2 * m1.dot(d_) + d_.dot(Hd)) * tdd + (g1 + G1 * d_).dot(acc_) +
+         td * td * (0.5 * dm0 + dm1.dot(d_) + 0.5 * d_.dot(dH * d_)) + 2 * td * (m1 + Hd).dot(v_) +
+         0.5 * d_.dot(dK * d_);
+}
+
+void Simulator::outputs(double* out) {
+  back_transform(out_, scratch_out_, db_.n_out, out);
+  int i = 0;
+  double t = 0.0;
+  locate(theta_, &i, &t);
+  y0_.value(i, t, scratch_y0_.data());
+  for (int k = 0; k < db_.n_out; ++k) switch (output_kind_[k]) {
+      case OutputKind::configuration: out[k] += scratch_y0_[k]; break;
+      case OutputKind::coordinate: out[k] = theta_; break;
+      case OutputKind::coordinate_rate: out[k] = theta_dot_; break;
+      case OutputKind::drive_torque: out[k] = db_.version >= 2 ? theta_equation(i, t) : 0.0; break;
+      case OutputKind::time: out[k] = t_; break;
+    }
+}
 
 void Simulator::dofs(double* q) { back_transform(psi_, scratch_psi_, db_.n_dof, q); }
 

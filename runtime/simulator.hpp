@@ -1,7 +1,12 @@
 // The reduced GMP model of a database and its generalized-α integrator.
 //
-// With θ imposed, q = Ψ(θ) δ and the Galerkin projection of the DAE is the ODE
-//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = F(t) load.
+// With θ imposed, q = ρ(θ) + Ψ(θ) δ and the Galerkin projection of the DAE is the ODE
+//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = F(t) load − θ̈ g1 − θ̇² g2
+// (common/database_schema.hpp; the slider beam's version-1 databases have g1 = g2 = 0 and one
+// load, a mechanism's version-2 databases no load so far). A periodic coordinate is wrapped into
+// its grid's period, and the grid closes with a copy of its first point one period on, so the
+// interpolation has no seam. Outputs: y0(θ) + Y(θ) δ for those that depend on the configuration,
+// θ̇ for a coordinate rate, and the residual of the θ equation for the drive torque.
 // Ψ,θθ itself is never formed: Ψ,θ jumps where the slider crosses an element node, so G1 jumps
 // there and dG1/dθ holds a Dirac impulse. The term θ̇² dG1/dθ = θ̇ dG1/dt is formed as
 // θ̇_{n+1} (G1(θ_{n+1}) − G1(θ_n)) / h along the trajectory, which sums to exactly the jump of G1
@@ -65,11 +70,14 @@ class Simulator {
   Database db_;
   Grid grid_;
   Table M_, K_, G1_, H_, load_, out_, tol_, psi_;
+  Table g1_, g2_, y0_, m0_, dm0_, m1_;  ///< version 2 (zero for version 1)
+  enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time };
+  std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
   double h_ = 0.0, rho_inf_ = 0.0, beta_p_ = 0.0, gamma_p_ = 0.0;
   int nd_ = 0;
   // State at t_n.
-  double t0_ = 0.0, t_ = 0.0, theta_ = 0.0;
+  double t0_ = 0.0, t_ = 0.0, theta_ = 0.0, theta_dot_ = 0.0, theta_ddot_ = 0.0;
   long steps_ = 0;
   Vec d_, v_, acc_, a_;
   bool started_ = false;
@@ -78,15 +86,17 @@ class Simulator {
   bool inputs_pending_ = false;
   // Work space, sized at construction.
   Mat Mr_, Kr_, G1r_, G1_prev_, Hr_, C_, Ke_, S_;
-  Vec f_, tol_v_, r_, x_;
+  Vec f_, tol_v_, r_, x_, g1r_, g2r_;
   Eigen::PartialPivLU<Mat> lu_;
   char message_[512] = "";
-  std::vector<double> scratch_out_, scratch_psi_;
+  std::vector<double> scratch_out_, scratch_psi_, scratch_y0_;
 
   bool locate(double theta, int* i, double* t);
   /// out[n_rows] = rows(θ) δ at the current θ, rows interpolated into `scratch` (no allocation).
   void back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out);
   void evaluate(int i, double t, double theta_dot, double theta_ddot, double load);
+  /// The residual of the θ equation at the current state: the drive torque of an imposed θ.
+  double theta_equation(int i, double t);
   gmp_status fail(gmp_status s, const char* format, double value);
   /// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number".
   gmp_status fail_input(const char* call, const char* name, double value);

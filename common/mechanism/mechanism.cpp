@@ -945,12 +945,12 @@ std::vector<OutputInfo> Mechanism::output_info() const {
                         spec_.joints[impl_->coords[o.coord].joint].type != JointSpec::Type::revolute;
     switch (o.spec.kind) {
       case K::time: info.depends = D::time, info.units = "s"; break;
-      case K::coordinate: info.units = linear ? "m" : "rad"; break;
+      case K::coordinate: info.depends = D::coordinate, info.units = linear ? "m" : "rad"; break;
       case K::coordinate_rate: info.depends = D::coordinate_rate, info.units = linear ? "m/s" : "rad/s"; break;
       case K::drive_torque: info.depends = D::drive_torque, info.units = linear ? "N" : "N m"; break;
       default: break;
     }
-    if (info.depends == D::configuration && o.spec.kind != K::coordinate) info.coordinate = -1;
+    if (info.depends == D::configuration) info.coordinate = -1;
     out.push_back(info);
   }
   return out;

@@ -79,7 +79,12 @@ GMP_API const char* gmp_error_message(const gmp_runtime* rt);
 /* Sizes and constants of the database. */
 GMP_API int gmp_n_modes(const gmp_runtime* rt);   /* nδ */
 GMP_API int gmp_n_dofs(const gmp_runtime* rt);    /* n of the full model */
-GMP_API int gmp_n_outputs(const gmp_runtime* rt); /* output DOFs (the tip w) */
+GMP_API int gmp_n_outputs(const gmp_runtime* rt); /* outputs (version 1: the tip w) */
+/* The name of output k (0 ≤ k < gmp_n_outputs), owned by rt; "" out of range. Version-1 databases
+ * name their one output "tip_w". Look an index up once at set-up, then read by index. */
+GMP_API const char* gmp_output_name(const gmp_runtime* rt, int k);
+/* The database's format version: 1 (the slider beam) or 2 (a mechanism). */
+GMP_API int gmp_database_version(const gmp_runtime* rt);
 GMP_API double gmp_step_size(const gmp_runtime* rt);
 GMP_API double gmp_rho_inf(const gmp_runtime* rt);
 GMP_API gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* theta_max);

@@ -63,4 +63,8 @@ run 2 "$out/half.toml" -o "$out/half.h5"
 sed -e 's/^elements = 30$/elements = 300/' -e 's/^eigenmodes = 2 .*/eigenmodes = 16/' \
     "$src/inputs/slider_beam_2eig.toml" > "$out/many_modes.toml"
 run 2 "$out/many_modes.toml" -o "$out/many_modes.h5" --grid-points 11
+
+# Mechanisms (database v2): the slider-crank over one turn of the crank, on two partitions.
+run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_np1.h5"
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_np2.h5"
 echo "databases in $out"

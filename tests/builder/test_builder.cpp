@@ -68,6 +68,25 @@ TEST(Builder, PartitionDoesNotChangeTheDatabase) {
   expect_same_database("few_np1.h5", "few_np3.h5");
 }
 
+TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundTheTurn) {
+  // Two partitions put the block boundary elsewhere: the sign tracking across blocks (a product
+  // scan) must give the same signs as one block's sweep, or the datasets would differ.
+  expect_same_database("crank_np1.h5", "crank_np2.h5");
+  const test::H5Reader a(db("crank_np2.h5"));
+  EXPECT_EQ(a.number_attribute(db::kAttrVersion), db::kVersionMechanism);
+  EXPECT_EQ(a.number_attribute(db::kAttrNModes), 4);
+  const test::Array theta = a.read(db::kTheta), mac = a.read(db::kMac), hz = a.read(db::kFrequency);
+  ASSERT_EQ(theta.dims[0], 64u);
+  EXPECT_NEAR(theta.data[1] - theta.data[0], 2 * M_PI / 64, 1e-15) << "one period, without its end";
+  // Neighbours agree in sign (MAC near 1 for the eigenmodes), and the first bending frequency of
+  // the rod stays near its pinned-pinned 203 Hz all round the turn.
+  const size_t nd = 4, nf = hz.dims[1];
+  for (size_t p = 0; p < 64; ++p) {
+    for (size_t j = 0; j < 2; ++j) EXPECT_GT(mac.data[p * nd + j], 0.99) << "point " << p << " mode " << j;
+    EXPECT_NEAR(hz.data[p * nf], 203.2, 3.0) << "point " << p;
+  }
+}
+
 TEST(Builder, ThresholdRuleKeepsEveryLoadedModeBelowTheFrequencySomewhereOnTheGrid) {
   const test::H5Reader t(db("threshold.h5")), e(db("2eig.h5"));
   EXPECT_EQ(t.number_attribute(db::kAttrNModes), 2);

@@ -149,8 +149,9 @@ TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   EXPECT_LT((r.M - MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff(), 1e-10);
   // m0 = |ρ,θ|²_M: the block's x_B'² m_B plus the rod's rigid kinetic energy (nonzero).
   EXPECT_GT(r.m0, 0.075552 * std::pow(p.rho.q_theta(m.body_dof("block")), 2));
-  // The outputs at ρ: φ1 = θ, no chord deflection, x_B on the closed loop; and x_B's row is Ψ's.
-  EXPECT_NEAR(r.y0(0), 1.1, 1e-14);
+  // The outputs at ρ: no chord deflection, x_B on the closed loop, and x_B's row is Ψ's; φ1 is θ
+  // itself, which the runtime forms (as the torque, from the θ equation).
+  EXPECT_EQ(r.y0(0), 0.0);
   EXPECT_NEAR(r.y0(1), 0.0, 1e-12);
   EXPECT_NEAR(r.y0(2), p.rho.q(m.body_dof("block")), 1e-14);
   for (int j = 0; j < 4; ++j) EXPECT_NEAR(r.Y(2, j), modes.psi(m.body_dof("block"), j), 1e-9);

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -245,11 +246,19 @@ TEST(RuntimeErrors, DamagedOrForeignDatabasesAreRefusedWithAStatusNamingTheProbl
       {"wrong_version",
        [](hid_t f) {
          const hid_t a = H5Aopen(f, db::kAttrVersion, H5P_DEFAULT);
+         const int v = 3;  // a version this runtime does not know
+         H5Awrite(a, H5T_NATIVE_INT, &v);
+         H5Aclose(a);
+       },
+       "database version 3, this runtime reads versions 1 (the slider beam) and 2 (mechanisms); rebuild it"},
+      {"version_2_without_its_datasets",  // a version-1 file relabelled: v2's datasets are missing
+       [](hid_t f) {
+         const hid_t a = H5Aopen(f, db::kAttrVersion, H5P_DEFAULT);
          const int v = 2;
          H5Awrite(a, H5T_NATIVE_INT, &v);
          H5Aclose(a);
        },
-       "version 2"},
+       "missing dataset /reduced/g1"},
       {"missing_dataset", [](hid_t f) { H5Ldelete(f, db::kG1, H5P_DEFAULT); }, "/reduced/G1"},
       {"wrong_type",
        [](hid_t f) {
@@ -520,6 +529,47 @@ TEST(GmpSim, WritesTheSameRowsAsTheLibraryAndReportsItsCost) {
   EXPECT_EQ(bad.code, 2) << bad.output;
   struct stat st {};
   EXPECT_NE(stat(out.c_str(), &st), 0) << "no output on failure";
+}
+
+/// Columns of a CSV file with a header row.
+std::map<std::string, std::vector<double>> read_csv(const std::string& path) {
+  std::ifstream f(path);
+  std::string line, name;
+  std::getline(f, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  while (std::getline(header, name, ',')) names.push_back(name);
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(f, line)) {
+    std::stringstream row(line);
+    std::string cell;
+    for (size_t k = 0; k < names.size() && std::getline(row, cell, ','); ++k) cols[names[k]].push_back(std::stod(cell));
+  }
+  return cols;
+}
+
+TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
+  // Case C (imposed crank angle), 2 eigenmodes + the inertial static modes on 64 points of a turn,
+  // against gmp-fom on the same input. Measured: phi1 exact, x_B 3.5e-4, torque 1.1e-2 and w_mid
+  // 5.4e-2 RMS relative to the full model's RMS. w_mid's error does not move with 4 eigenmodes or
+  // 256 points (README, "GMP for mechanisms"): neither truncation nor interpolation dominates, so
+  // the bounds below guard the state reached, not issue 11's 1 % target.
+  const std::string rom = ::testing::TempDir() + "/crank_rom.csv", fom = ::testing::TempDir() + "/crank_fom.csv";
+  const Exec e = run(db("crank_np2.h5") + " -o " + rom);
+  ASSERT_EQ(e.code, 0) << e.output;
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                   "/inputs/slider_crank.toml -o " + fom);
+  ASSERT_EQ(f.code, 0) << f.output;
+  auto r = read_csv(rom), q = read_csv(fom);
+  ASSERT_EQ(r["t"].size(), q["t"].size());
+  for (const char* c : {"phi1", "w_mid", "x_B", "torque"}) {
+    double e2 = 0, f2 = 0;
+    for (size_t k = 0; k < q[c].size(); ++k) e2 += std::pow(r[c][k] - q[c][k], 2), f2 += q[c][k] * q[c][k];
+    const double rel = std::sqrt(e2 / f2);
+    std::printf("  slider-crank C, %-6s RMS error / RMS of the full model %.3e\n", c, rel);
+    const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-3 : std::string(c) == "torque" ? 3e-2 : 8e-2;
+    EXPECT_LT(rel, bound) << c;
+  }
 }
 
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {

@@ -1,0 +1,35 @@
+// gmp-build for a mechanism input (issue 11): database v2 over its one rigid coordinate.
+//
+// The grid (the input's [reduction]: a range, or one period that wraps) is cut into contiguous
+// blocks, one per group of ranks, as for the slider beam. Each group walks its block: ρ(θ) by
+// Newton from the previous point (the block's first point is reached from the initial pose in
+// steps of at most 0.1 of the coordinate, so that every block closes the loop on the same
+// branch), the modes with SLEPc (MechanismSolver), their sensitivities and the projection
+// (builder/mechanism_point.hpp). Then the modes are tracked along the whole grid: the sign of
+// each mode follows its neighbour (Ψ_kᵀ M Ψ_{k−1} > 0), within a block directly and across blocks
+// by a product scan of the blocks' relative signs; a periodic grid must close with every sign
+// positive across the seam, and a MAC below 0.5 between neighbours (modes that cross or veer) is
+// reported. Finally all ranks write the database collectively and it is renamed into place.
+#pragma once
+
+#include <mpi.h>
+
+#include <string>
+#include <vector>
+
+namespace gmp {
+
+struct MechanismBuild {
+  std::string input, output;
+  std::vector<std::string> sets;
+  int grid_points = 0;  ///< 0: the input's
+  int ranks_per_point = 1;
+  bool write_psi = true;
+};
+
+/// Builds the database; every rank calls it. @throws InputError (bad input) or Error (a failed
+/// computation or write, with every failing rank's message already printed); no file is left
+/// behind on failure.
+void build_mechanism(MPI_Comm world, const MechanismBuild& b);
+
+}  // namespace gmp
