@@ -255,39 +255,20 @@ int main(int argc, char** argv) {
     }
     opt_output = opt.output;
     std::string bad;
-    // A mechanism input (issue 11): database v2, by builder/build_mechanism.hpp.
+    gmp::Input in;
+    bool mechanism = false;  // a mechanism input (issue 11): database v2, by builder/build_mechanism.hpp
     try {
-      if (gmp::is_mechanism_input(gmp::toml_input::read_file(opt.input), opt.input)) {
+      mechanism = gmp::is_mechanism_input(gmp::toml_input::read_file(opt.input), opt.input);
+      if (mechanism) {
         if (opt.resume || opt.refine_tol > 0 || opt.split_nodes || opt.abort_after)
           throw gmp::InputError("--resume, --refine-tol, --split-nodes and --abort-after are not supported for "
                                 "mechanism inputs yet");
-        if (exists(opt.output) && !opt.force)
-          throw gmp::InputError(opt.output + ": exists; pass --force to replace it");
-        gmp::MechanismBuild mb;
-        mb.input = opt.input;
-        mb.output = opt.output;
-        mb.sets = opt.sets;
-        mb.grid_points = opt.grid_points;
-        mb.ranks_per_point = opt.ranks_per_point;
-        mb.write_psi = !opt.no_psi;
-        gmp::build_mechanism(PETSC_COMM_WORLD, mb);
-        finalize();
-        return 0;
+      } else {
+        in = gmp::read_input(opt.input, opt.sets);
+        if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
+        if (opt.min_spacing <= 0) opt.min_spacing = 1e-4 * (in.theta_max - in.theta_min);
+        if (opt.refine_tol > 0) opt.split_nodes = true;  // refinement is for the smooth variation
       }
-    } catch (const gmp::InputError& e) {
-      bad = e.what();
-    }
-    if (!bad.empty()) {
-      if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
-      finalize();
-      return 2;
-    }
-    gmp::Input in;
-    try {
-      in = gmp::read_input(opt.input, opt.sets);
-      if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
-      if (opt.min_spacing <= 0) opt.min_spacing = 1e-4 * (in.theta_max - in.theta_min);
-      if (opt.refine_tol > 0) opt.split_nodes = true;  // refinement is for the smooth variation
       if (size % opt.ranks_per_point)
         throw gmp::InputError("--ranks-per-point " + std::to_string(opt.ranks_per_point) +
                               " does not divide the " + std::to_string(size) + " ranks");
@@ -305,6 +286,18 @@ int main(int argc, char** argv) {
       if (rank == 0) std::fprintf(stderr, "gmp-build: error: %s\n", bad.c_str());
       finalize();
       return 2;
+    }
+    if (mechanism) {
+      gmp::MechanismBuild mb;
+      mb.input = opt.input;
+      mb.output = opt.output;
+      mb.sets = opt.sets;
+      mb.grid_points = opt.grid_points;
+      mb.ranks_per_point = opt.ranks_per_point;
+      mb.write_psi = !opt.no_psi;
+      gmp::build_mechanism(PETSC_COMM_WORLD, mb);
+      finalize();
+      return 0;
     }
     // The checkpoint folder: everything that changes the result goes into its manifest.
     std::ostringstream manifest;

@@ -373,6 +373,27 @@ using test::exists;
 /// gmp-build under the launcher FindMPI found ("mpiexec [flags] -n"): args start with the rank count.
 Exec run(const std::string& args) { return test::run_command(std::string(GMP_MPIEXEC) + " " + args); }
 
+TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductions) {
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string out = ::testing::TempDir() + "/crank_fail.h5";
+  std::remove(out.c_str());
+  const struct {
+    std::string args, expect, file = "slider_crank.toml";
+  } cases[] = {
+      {"--resume", "--resume, --refine-tol, --split-nodes and --abort-after are not supported for mechanism inputs"},
+      {"--set reduction.eigenmodes=40", "reduction.eigenmodes: must lie in [0, 14] (at most 16 modes in all), got 40"},
+      {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
+      {"--set reduction.periodic=false", "reduction.range: missing key"},
+      {"", "no [reduction] section", "slider_crank_motor.toml"},
+  };
+  for (const auto& c : cases) {
+    const Exec e = run("2 " + build + " " + kSrc + "/inputs/" + c.file + " -o " + out + " " + c.args);
+    EXPECT_EQ(e.code, 2) << c.args << "\n" << e.output;
+    EXPECT_NE(e.output.find(c.expect), std::string::npos) << c.args << "\n" << e.output;
+    EXPECT_FALSE(exists(out)) << c.args;
+  }
+}
+
 TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
   const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
