@@ -95,13 +95,16 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     const double theta0 = q0(coords[0].dof);
     MechanismSolver solver(group);
     Progress progress("gmp-build (rank 0's block)", p1 - p0, rank == 0 ? stderr : nullptr);
+    // Each point is reached from the last in steps of at most 0.1 (the block's first from the
+    // initial pose), so that every point, whatever the grid and the partition, closes the loop on
+    // the initial pose's branch.
     Eigen::VectorXd z = z0;
-    if (p0 < p1) {  // reach the block's first point on the initial pose's branch
-      const int steps = static_cast<int>(std::ceil(std::abs(grid[p0] - theta0) / 0.1));
-      for (int s = 1; s <= steps; ++s)
-        z = rigid_configuration(model, Eigen::VectorXd::Constant(1, theta0 + (grid[p0] - theta0) * s / steps), z).z;
-    }
+    double at = theta0;
     for (int p = p0; p < p1; ++p) {
+      const int steps = static_cast<int>(std::ceil(std::abs(grid[p] - at) / 0.1));
+      for (int s = 1; s < steps; ++s)
+        z = rigid_configuration(model, Eigen::VectorXd::Constant(1, at + (grid[p] - at) * s / steps), z).z;
+      at = grid[p];
       const PointModel pm = linearize_at(model, grid[p], z);
       z = pm.rho.z;
       const Eigen::MatrixXd loads = mo.inertial_static ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
@@ -135,19 +138,23 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     Eigen::MatrixXd prev(n, nd);
     std::vector<MPI_Request> req;
     const bool has = !recs.empty();
-    // Groups with points form a prefix of the groups (blocks are empty only when N < groups).
-    const int next = rank + K, before = rank - K;
-    const bool next_has = g + 1 < groups && static_cast<long>(N) * (g + 2) / groups > static_cast<long>(N) * (g + 1) / groups;
-    if (has && next_has) {
+    // The neighbour across a block boundary is the group owning the next (previous) point; with
+    // more groups than points some blocks are empty and are skipped.
+    auto owner = [&](int point) {
+      int h = 0;
+      while (static_cast<long>(N) * (h + 1) / groups <= point) ++h;
+      return h;
+    };
+    if (has && p1 < N) {
       req.emplace_back();
-      MPI_Isend(recs.back().psi.data(), n * nd, MPI_DOUBLE, next, 7, world, &req.back());
+      MPI_Isend(recs.back().psi.data(), n * nd, MPI_DOUBLE, owner(p1) * K + grank, 7, world, &req.back());
     }
-    if (has && g > 0) {
+    if (has && p0 > 0) {
       req.emplace_back();
-      MPI_Irecv(prev.data(), n * nd, MPI_DOUBLE, before, 7, world, &req.back());
+      MPI_Irecv(prev.data(), n * nd, MPI_DOUBLE, owner(p0 - 1) * K + grank, 7, world, &req.back());
     }
     MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
-    if (has && g > 0) {
+    if (has && p0 > 0) {
       Eigen::VectorXd mac;
       compare(M, prev, recs.front().psi, &relative, &mac);
       recs.front().mac = mac;
@@ -158,8 +165,10 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   }
   if (red.periodic) {  // the last point against the first, across the seam
     Eigen::MatrixXd first(n, nd);
-    if (rank == 0) first = recs.front().psi;
-    MPI_Bcast(first.data(), n * nd, MPI_DOUBLE, 0, world);
+    int root = 0;  // the first rank of the group with point 0 (the first non-empty block)
+    while (static_cast<long>(N) * (root / K + 1) / groups <= 0) root += K;
+    if (rank == root) first = recs.front().psi;
+    MPI_Bcast(first.data(), n * nd, MPI_DOUBLE, root, world);
     int bad = 0;
     std::string what;
     if (grank == 0 && p1 == N && !recs.empty()) {

@@ -1,10 +1,10 @@
 // gmp-build for a mechanism input (issue 11): database v2 over its one rigid coordinate.
 //
 // The grid (the input's [reduction]: a range, or one period that wraps) is cut into contiguous
-// blocks, one per group of ranks, as for the slider beam. Each group walks its block: ρ(θ) by
-// Newton from the previous point (the block's first point is reached from the initial pose in
-// steps of at most 0.1 of the coordinate, so that every block closes the loop on the same
-// branch), the modes with SLEPc (MechanismSolver), their sensitivities and the projection
+// blocks, one per group of ranks, as for the slider beam (with more groups than points, some
+// blocks are empty). Each group walks its block: ρ(θ) by Newton from the previous point in steps
+// of at most 0.1 of the coordinate (the block's first point from the initial pose), so that every
+// point closes the loop on the initial pose's branch whatever the grid and the partition, the modes with SLEPc (MechanismSolver), their sensitivities and the projection
 // (builder/mechanism_point.hpp). Then the modes are tracked along the whole grid: the sign of
 // each mode follows its neighbour (Ψ_kᵀ M Ψ_{k−1} > 0), within a block directly and across blocks
 // by a product scan of the blocks' relative signs; a periodic grid must close with every sign

@@ -67,4 +67,7 @@ run 2 "$out/many_modes.toml" -o "$out/many_modes.h5" --grid-points 11
 # Mechanisms (database v2): the slider-crank over one turn of the crank, on two partitions.
 run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_np1.h5"
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_np2.h5"
+# Two points a half turn apart: each reached on the initial pose's branch; three ranks leave a block empty.
+run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np1.h5" --grid-points 2
+run 3 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np3.h5" --grid-points 2
 echo "databases in $out"

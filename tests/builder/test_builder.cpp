@@ -72,6 +72,7 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   // Two partitions put the block boundary elsewhere: the sign tracking across blocks (a product
   // scan) must give the same signs as one block's sweep, or the datasets would differ.
   expect_same_database("crank_np1.h5", "crank_np2.h5");
+  expect_same_database("crank_few_np1.h5", "crank_few_np3.h5");
   const test::H5Reader a(db("crank_np2.h5"));
   EXPECT_EQ(a.number_attribute(db::kAttrVersion), db::kVersionMechanism);
   EXPECT_EQ(a.number_attribute(db::kAttrNModes), 4);
