@@ -195,7 +195,6 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.base.mode_set = mode_set;
   h.base.n_dof = n;
   h.base.n_modes = nd;
-  h.base.n_out = static_cast<int>(model.output_info().size());
   h.base.n_freq = nev;
   h.base.n_points = N;
   h.base.ranks = size;
@@ -204,6 +203,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.base.build_seconds = MPI_Wtime() - t_start;
   h.coordinate = coords[0].name;
   h.outputs = model.output_info();
+  h.base.n_out = static_cast<int>(h.outputs.size());
   for (const OutputInfo& o : h.outputs)
     if (o.depends == OutputInfo::Depends::coordinate && o.coordinate == 0) h.coordinate_units = o.units;
   if (h.coordinate_units.empty()) h.coordinate_units = red.periodic ? "rad" : "1";

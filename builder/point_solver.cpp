@@ -144,19 +144,19 @@ namespace {
 
 /// The lowest `nev` eigenpairs of Zᵀ K Z y = λ Zᵀ M Z y and the static responses Zᵀ K Z y = Zᵀ f
 /// for each column f of `loads`, as full-DOF vectors Z y gathered on every rank of `comm`.
-RawModes solve_in_null_space(MPI_Comm comm_, Mat Z, Mat K_, Mat M_, int nev, const Eigen::MatrixXd& loads,
+RawModes solve_in_null_space(MPI_Comm comm, Mat Z, Mat K, Mat M, int nev, const Eigen::MatrixXd& loads,
                              const Stages& stages, StageTimes& times, const std::string& where) {
   const int n = static_cast<int>(loads.rows());
-  PetscInt row_begin_, row_end_;
-  GMP_PETSC(MatGetOwnershipRange(Z, &row_begin_, &row_end_));
+  PetscInt row_begin, row_end;
+  GMP_PETSC(MatGetOwnershipRange(Z, &row_begin, &row_end));
   RawModes raw;
 
   // 1. The reduced pencil.
   OwnedMat Kz, Mz;
   {
     const StageScope stage(stages.assembly, &times.assembly);
-    GMP_PETSC(MatPtAP(K_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Kz.out()));
-    GMP_PETSC(MatPtAP(M_, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Mz.out()));
+    GMP_PETSC(MatPtAP(K, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Kz.out()));
+    GMP_PETSC(MatPtAP(M, Z, MAT_INITIAL_MATRIX, PETSC_DEFAULT, Mz.out()));
   }
 
   // 2. The constrained eigenproblem Kz y = λ Mz y by shift-and-invert around 0.
@@ -167,7 +167,7 @@ RawModes solve_in_null_space(MPI_Comm comm_, Mat Z, Mat K_, Mat M_, int nev, con
     OwnedEps eps;
     ST st;
     KSP ksp;
-    GMP_PETSC(EPSCreate(comm_, eps.out()));
+    GMP_PETSC(EPSCreate(comm, eps.out()));
     GMP_PETSC(EPSSetOperators(eps, Kz, Mz));
     GMP_PETSC(EPSSetProblemType(eps, EPS_GHEP));
     GMP_PETSC(EPSSetDimensions(eps, nev, PETSC_DEFAULT, PETSC_DEFAULT));
@@ -177,7 +177,7 @@ RawModes solve_in_null_space(MPI_Comm comm_, Mat Z, Mat K_, Mat M_, int nev, con
     GMP_PETSC(EPSGetST(eps, &st));
     GMP_PETSC(STSetType(st, STSINVERT));
     GMP_PETSC(STGetKSP(st, &ksp));
-    use_direct_solver(ksp, comm_);
+    use_direct_solver(ksp, comm);
     GMP_PETSC(EPSSetFromOptions(eps));
     GMP_PETSC(EPSSolve(eps));
     PetscInt nconv;
@@ -213,9 +213,9 @@ RawModes solve_in_null_space(MPI_Comm comm_, Mat Z, Mat K_, Mat M_, int nev, con
   raw.statics.resize(n, loads.cols());
   if (loads.cols() > 0) {
     OwnedKsp sk;
-    GMP_PETSC(KSPCreate(comm_, sk.out()));
+    GMP_PETSC(KSPCreate(comm, sk.out()));
     GMP_PETSC(KSPSetOperators(sk, Kz, Kz));
-    use_direct_solver(sk, comm_);
+    use_direct_solver(sk, comm);
     GMP_PETSC(KSPSetOptionsPrefix(sk, "static_"));
     GMP_PETSC(KSPSetFromOptions(sk));
     OwnedVec f, b;
@@ -223,7 +223,7 @@ RawModes solve_in_null_space(MPI_Comm comm_, Mat Z, Mat K_, Mat M_, int nev, con
     GMP_PETSC(VecDuplicate(y, b.out()));
     for (int s = 0; s < loads.cols(); ++s) {
       GMP_PETSC(VecSet(f, 0.0));
-      for (PetscInt r = row_begin_; r < row_end_; ++r)
+      for (PetscInt r = row_begin; r < row_end; ++r)
         if (loads(r, s) != 0.0) GMP_PETSC(VecSetValue(f, r, loads(r, s), INSERT_VALUES));
       GMP_PETSC(VecAssemblyBegin(f));
       GMP_PETSC(VecAssemblyEnd(f));

@@ -36,14 +36,14 @@ namespace {
 /// A version-2 database: the imposed coordinate's motion from the stored mechanism input, every
 /// output of the case in the columns gmp-fom writes (t and the outputs' names).
 int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
-                       const std::vector<std::string>& sets, double t_end) {
+                       const std::vector<std::string>& sets, bool has_t_end, double t_end) {
   for (const std::string& set : sets)
     if (set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos)
       throw gmp::InputError("--set " + set + ": only coordinates.NAME.motion.* can change after the build (the "
                             "database holds the model, the grid and the integrator)");
   const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
-  if (t_end == 0 || (t_end > 0 && !std::isfinite(t_end))) throw gmp::InputError("--t-end: must be > 0 s");
-  if (t_end < 0) t_end = spec.integrator.t_end;
+  if (has_t_end && !(t_end > 0 && std::isfinite(t_end))) throw gmp::InputError("--t-end: must be > 0 s");
+  if (!has_t_end) t_end = spec.integrator.t_end;
   const double h = gmp_step_size(rt);
   const long steps = gmp::step_count(t_end, h);
   const gmp::TimeFunction& motion = spec.coordinates.at(0).motion;
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
       if (set.rfind("motion.", 0) != 0 && set.rfind("load.", 0) != 0)
         throw gmp::InputError("--set " + set + ": only motion.* and load.* can change after the build (the database "
                               "holds the model, the grid and the integrator)");
-    if (gmp_database_version(rt) >= 2) return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") ? t_end : -1.0);
+    if (gmp_database_version(rt) >= 2) return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end);
     const gmp::Input in = gmp::parse_input(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
     if (app.count("--t-end") && !(t_end > 0 && std::isfinite(t_end)))
       throw gmp::InputError("--t-end: must be > 0 s");

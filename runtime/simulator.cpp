@@ -77,7 +77,8 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
                       : dep == "time"          ? OutputKind::time
                                                : OutputKind::configuration;
   }
-  if (db_.version >= 2) {
+  rigid_inertia_ = db_.version >= 2;
+  if (rigid_inertia_) {
     m0_ = table(db_.m0, 1, kind);
     dm0_ = table(db_.dm0, 1, kind);
     m1_ = table(db_.m1, nd, kind);
@@ -137,11 +138,13 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
   square(H_, Hr_);
   load_.value(i, t, buf);
   f_ = load * Eigen::Map<const Vec>(buf, nd);
-  g1_.value(i, t, buf);
-  g1r_ = Eigen::Map<const Vec>(buf, nd);
-  g2_.value(i, t, buf);
-  g2r_ = Eigen::Map<const Vec>(buf, nd);
-  f_ -= theta_ddot * g1r_ + (theta_dot * theta_dot) * g2r_;  // the rigid motion's inertia
+  if (rigid_inertia_) {  // the rigid motion's inertia (a version-1 slider beam has none)
+    g1_.value(i, t, buf);
+    g1r_ = Eigen::Map<const Vec>(buf, nd);
+    g2_.value(i, t, buf);
+    g2r_ = Eigen::Map<const Vec>(buf, nd);
+    f_ -= theta_ddot * g1r_ + (theta_dot * theta_dot) * g2r_;
+  }
   tol_.value(i, t, buf);
   tol_v_ = Eigen::Map<const Vec>(buf, nd);
   C_ = (2.0 * theta_dot) * G1r_;
@@ -291,7 +294,7 @@ void Simulator::outputs(double* out) {
       case OutputKind::configuration: out[k] += scratch_y0_[k]; break;
       case OutputKind::coordinate: out[k] = theta_; break;
       case OutputKind::coordinate_rate: out[k] = theta_dot_; break;
-      case OutputKind::drive_torque: out[k] = db_.version >= 2 ? theta_equation(i, t) : 0.0; break;
+      case OutputKind::drive_torque: out[k] = rigid_inertia_ ? theta_equation(i, t) : 0.0; break;
       case OutputKind::time: out[k] = t_; break;
     }
 }

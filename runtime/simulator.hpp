@@ -71,6 +71,7 @@ class Simulator {
   Grid grid_;
   Table M_, K_, G1_, H_, load_, out_, tol_, psi_;
   Table g1_, g2_, y0_, m0_, dm0_, m1_;  ///< version 2 (zero for version 1)
+  bool rigid_inertia_ = false;          ///< g1, g2 and the θ equation exist (version 2)
   enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time };
   std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
