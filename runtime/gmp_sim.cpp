@@ -127,12 +127,12 @@ int main(int argc, char** argv) {
 
   try {
     // 3. The scenario of the stored input.
+    if (gmp_database_version(rt) >= 2) return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end);
     // --set may change the scenario only: the database holds the model and the integrator.
     for (const std::string& set : sets)
       if (set.rfind("motion.", 0) != 0 && set.rfind("load.", 0) != 0)
         throw gmp::InputError("--set " + set + ": only motion.* and load.* can change after the build (the database "
                               "holds the model, the grid and the integrator)");
-    if (gmp_database_version(rt) >= 2) return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end);
     const gmp::Input in = gmp::parse_input(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
     if (app.count("--t-end") && !(t_end > 0 && std::isfinite(t_end)))
       throw gmp::InputError("--t-end: must be > 0 s");

@@ -570,6 +570,12 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
     const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-3 : std::string(c) == "torque" ? 3e-2 : 8e-2;
     EXPECT_LT(rel, bound) << c;
   }
+  // The scenario may change after the build (the crank's speed), the model may not.
+  const Exec slower = run(db("crank_np2.h5") + " -o " + rom + " --t-end 0.01 --set coordinates.phi1.motion.speed=75");
+  EXPECT_EQ(slower.code, 0) << slower.output;
+  const Exec refused = run(db("crank_np2.h5") + " -o " + rom + " --set bodies.rod.elements=4");
+  EXPECT_EQ(refused.code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("only coordinates.NAME.motion.* can change"), std::string::npos) << refused.output;
 }
 
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
