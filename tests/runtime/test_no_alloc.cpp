@@ -4,9 +4,11 @@
 // of malloc/calloc/realloc (the test links the runtime statically with -Wl,--wrap=...), and
 // Eigen's own guard (the runtime is compiled with EIGEN_RUNTIME_NO_MALLOC and assertions on, so
 // an Eigen allocation while the guard is down aborts the test).
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include <Eigen/Core>
 #include <gtest/gtest.h>
@@ -80,6 +82,36 @@ void run_steps(const char* name, gmp_interpolation interp) {
   EXPECT_NE(w, 0.0);
   gmp_close(&rt);
 }
+
+/// A mechanism database (version 2): the crank turning at 150 rad/s over its periodic grid, every
+/// output read each step (the drive torque evaluates the θ equation).
+void run_mechanism_steps(const char* name) {
+  const std::string path = std::string(GMP_DB_DIR) + "/" + name;
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 150.0, 0.0, 0.0), GMP_OK);
+  const int no = gmp_n_outputs(rt);
+  std::vector<double> y(no);
+  g_allocations = 0;
+  g_counting = true;
+  Eigen::internal::set_is_malloc_allowed(false);
+  gmp_status worst = GMP_OK;
+  for (int k = 1; k <= 2000; ++k) {  // 6 rad: across the grid's seam
+    const double t = k * 2e-5;
+    if (gmp_set_inputs(rt, 150.0 * t, 150.0, 0.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK ||
+        gmp_get_outputs(rt, y.data(), no) != GMP_OK)
+      worst = GMP_ERR_SOLVER;
+  }
+  gmp_set_inputs(rt, NAN, 0, 0, 0);
+  Eigen::internal::set_is_malloc_allowed(true);
+  g_counting = false;
+  EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
+  EXPECT_EQ(g_allocations, 0) << name << ": heap allocations in the step loop";
+  gmp_close(&rt);
+}
+
+TEST(RealTime, AMechanismStepAndItsOutputsDoNotAllocate) { run_mechanism_steps("crank_np2.h5"); }
 
 TEST(RealTime, StepDoesNotAllocateLinear) { run_steps("1eig_1static.h5", GMP_INTERP_LINEAR); }
 TEST(RealTime, StepDoesNotAllocateCubic) { run_steps("2eig.h5", GMP_INTERP_CUBIC); }
