@@ -64,10 +64,12 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   ModeSetOptions mo;
   mo.eigenmodes = red.eigenmodes;
   mo.inertial_static = red.inertial_static_modes;
+  mo.stress_stiffening = red.stress_stiffening;
   const int n = model.n_dof(), nd = mo.eigenmodes + (mo.inertial_static ? 2 : 0);
   const int nev = mo.eigenmodes + 2;
   const std::string mode_set = std::to_string(mo.eigenmodes) + " eigenmode" + (mo.eigenmodes == 1 ? "" : "s") +
-                               (mo.inertial_static ? " + 2 inertial static modes (unit theta'' and theta'^2)" : "");
+                               (mo.inertial_static ? " + 2 inertial static modes (unit theta'' and theta'^2)" : "") +
+                               (mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening");
   const int K = b.ranks_per_point, groups = size / K, g = rank / K;
   if (rank == 0)
     std::fprintf(stderr,
@@ -107,7 +109,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       at = grid[p];
       const PointModel pm = linearize_at(model, grid[p], z);
       z = pm.rho.z;
-      const Eigen::MatrixXd loads = mo.inertial_static ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
+      const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
       const RawModes raw = solver.solve(pm, nev, loads, times);
       const double ts = MPI_Wtime();
       const PointModes modes = point_modes(pm, raw, mo);
@@ -212,6 +214,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.period = red.periodic ? 2 * M_PI : 0.0;
   h.range_min = red.range[0];
   h.range_max = red.range[1];
+  h.stress_stiffening = mo.stress_stiffening;
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;
   std::vector<int> rows(recs.size());

@@ -178,6 +178,7 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   scalar_attribute(file, db::kAttrNOutputs, H5T_NATIVE_INT, static_cast<int>(mh.outputs.size()));
   scalar_attribute(file, db::kAttrStep, H5T_NATIVE_DOUBLE, mh.step);
   scalar_attribute(file, db::kAttrRhoInf, H5T_NATIVE_DOUBLE, mh.rho_inf);
+  scalar_attribute(file, db::kAttrStressStiffening, H5T_NATIVE_INT, mh.stress_stiffening ? 1 : 0);
   const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes),
                g3 = create_group(file, db::kGroupOutputs);
   std::string names, units, depends;
@@ -217,6 +218,11 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.K; }));
   write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, ("modal" + per).c_str(), rows_of([](R r) { return r.G1; }));
   write_dataset(file, db::kH, {N, nd, nd}, rows, writes, ("modal" + per2).c_str(), rows_of([](R r) { return r.H; }));
+  const std::string kg = mh.stress_stiffening ? "" : " (zero: built without stress stiffening)";
+  write_dataset(file, db::kKg1, {N, nd, nd}, rows, writes, ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(),
+                rows_of([](R r) { return r.Kg1; }));
+  write_dataset(file, db::kKg2, {N, nd, nd}, rows, writes, ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(),
+                rows_of([](R r) { return r.Kg2; }));
   write_dataset(file, db::kG1Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per).c_str(), rows_of([&](R r) { return row(r.g1); }));
   write_dataset(file, db::kG2Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.g2); }));
   write_dataset(file, db::kM1, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.m1); }));

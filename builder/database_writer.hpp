@@ -49,6 +49,7 @@ struct MechanismHeader {
   double period = 0.0, range_min = 0.0, range_max = 0.0;
   std::vector<OutputInfo> outputs;
   double step = 0.0, rho_inf = 0.0;
+  bool stress_stiffening = false;  ///< /reduced/Kg1 and Kg2 hold the geometric stiffness (else zeros)
 };
 
 /// As write_database, for version 2 (common/database_schema.hpp).

@@ -76,12 +76,13 @@ MatrixXd inertial_loads(const PointModel& p) {
 
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
-  const int ns = o.inertial_static ? 2 : 0, nd = k + ns;
+  const int ns = o.inertial_static ? 2 : 0, nd = k + ns, nr = needs_inertial_responses(o) ? 2 : 0;
   const double theta = p.theta;
   GMP_VERIFY(raw.phi.rows() == n && raw.lambda.size() == nev, "raw modes have the wrong shape");
   GMP_VERIFY(nev > k, "theta = " << theta << ": " << nev << " eigenpairs for " << k
                                  << " kept eigenmodes (one more is needed to check the gap)");
-  GMP_VERIFY(raw.statics.cols() == ns, "expected " << ns << " static responses, got " << raw.statics.cols());
+  GMP_VERIFY(raw.statics.rows() == n && raw.statics.cols() == nr,
+             "expected " << nr << " static responses, got " << raw.statics.cols());
   const Sparse& M = p.M;
   const Sparse& K = p.K;
   const double scale = std::max(K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
@@ -89,6 +90,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.psi.resize(n, nd);
   out.psi_theta.resize(n, nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+  out.prestress = o.stress_stiffening ? raw.statics : MatrixXd(n, 0);
 
   // 1. Eigenmodes: mass-normalize, Rayleigh quotient, refuse a veering pair, differentiate.
   for (int c = 0; c < k; ++c) {
@@ -158,6 +160,17 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.K = Psi.transpose() * (p.K * Psi);
   r.G1 = MPsi.transpose() * dPsi;
   r.H = dPsi.transpose() * (p.M * dPsi);
+  // The geometric stiffness of the inertial prestress (see the header): Ψᵀ Kσ[u] Ψ.
+  r.Kg1 = MatrixXd::Zero(Psi.cols(), Psi.cols());
+  r.Kg2 = r.Kg1;
+  if (modes.prestress.cols() == 2) {
+    Sparse dKu;
+    for (int s = 0; s < 2; ++s) {
+      model.geometric_stiffness(p.rho.q, modes.prestress.col(s), dKu);
+      MatrixXd Kg = Psi.transpose() * (dKu * Psi);
+      (s == 0 ? r.Kg1 : r.Kg2) = 0.5 * (Kg + Kg.transpose());  // symmetric up to round-off
+    }
+  }
   r.g1 = MPsi.transpose() * r1;
   r.g2 = MPsi.transpose() * r2;
   const VectorXd Mr1 = p.M * r1;
@@ -202,7 +215,7 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
 
 void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   const Eigen::DiagonalMatrix<double, Eigen::Dynamic> S(sign);
-  for (MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H}) *m = S * *m * S;
+  for (MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2}) *m = S * *m * S;
   for (VectorXd* v : {&r.g1, &r.g2, &r.m1}) *v = S * *v;
   r.Y = r.Y * S;
   r.psi = r.psi * S;

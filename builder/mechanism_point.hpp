@@ -25,6 +25,19 @@
 //   M_δδ = ΨᵀMΨ, K_δδ = ΨᵀKΨ, G1 = ΨᵀMΨ,θ, H = Ψ,θᵀMΨ,θ, g1 = ΨᵀMρ,θ, g2 = ΨᵀMρ,θθ,
 //   m0 = ρ,θᵀMρ,θ, dm0 = 2 ρ,θᵀMρ,θθ, m1 = Ψ,θᵀMρ,θ,
 // and the outputs linearized about ρ(θ): y ≈ y0(θ) + Y(θ) δ.
+//
+// Stress stiffening (an option). The elastic forces of the reduced model are linear about the
+// undeformed ρ(θ), which misses the stiffness that the rigid motion's inertial loads give a
+// body through the stress they cause (a spinning blade stiffens). Let u1 and u2 be the static
+// responses, θ held, to a unit θ̈ and a unit θ̇² (the inertial static responses above, before
+// any normalization: K u + Bᵀμ = f, B u = 0, f = −Mρ,θ and −Mρ,θθ), so that the quasi-static
+// prestress displacement is θ̈ u1 + θ̇² u2. Its stresses add the geometric stiffness
+// θ̈ Kσ[u1] + θ̇² Kσ[u2] (Model::geometric_stiffness: the stress increment of u times the strains'
+// second derivatives; not the whole derivative dK[u] of the tangent, whose displacement part
+// couples a large bending prestress to the stiff axial modes and makes the linearized stiffness
+// indefinite). Projected: Kg1 = Ψᵀ Kσ[u1] Ψ and Kg2 = Ψᵀ Kσ[u2] Ψ, scaled by θ̈ and θ̇² at run
+// time (common/database_schema.hpp has the equations, README the derivation from a Lagrangian,
+// which also gives the θ equation's terms).
 #pragma once
 
 #include <string>
@@ -61,21 +74,27 @@ struct ModeSetOptions {
   /// A kept eigenvalue closer than this (relative, in frequency) to its neighbour is refused: the
   /// sensitivity of a veering pair needs the pair rotation, not implemented for mechanisms yet.
   double min_gap = 1e-3;
+  bool stress_stiffening = false;  ///< project the geometric stiffness of the inertial prestress
 };
+
+/// Whether the point needs the static responses to inertial_loads (as modes or as prestress).
+inline bool needs_inertial_responses(const ModeSetOptions& o) { return o.inertial_static || o.stress_stiffening; }
 
 struct PointModes {
   Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes
   Eigen::VectorXd frequency_hz;    ///< of every eigenpair given (the kept ones first)
+  Eigen::MatrixXd prestress;       ///< n × 2: u1, u2 (stress stiffening), else n × 0
 };
 
 /// The mode set and its sensitivity from the raw modes (raw.statics: the responses to
-/// inertial_loads(p), when options.inertial_static). @throws gmp::Error naming θ.
+/// inertial_loads(p), when needs_inertial_responses(options)). @throws gmp::Error naming θ.
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& options);
 
 /// Everything database v2 holds for one grid point.
 struct MechanismRecord {
   double theta = 0.0;
   Eigen::MatrixXd M, K, G1, H;   ///< nδ × nδ
+  Eigen::MatrixXd Kg1, Kg2;      ///< nδ × nδ: Ψᵀ Kσ[u1] Ψ, Ψᵀ Kσ[u2] Ψ (zero without stress stiffening)
   Eigen::VectorXd g1, g2, m1;    ///< nδ
   double m0 = 0.0, dm0 = 0.0;
   Eigen::VectorXd y0;            ///< n_out

@@ -29,11 +29,15 @@
 // (ψᵀ M ψ = 1 kg), static modes have a unit displacement at their DOF.
 //
 // Version 2 (a mechanism with one rigid coordinate θ, builder/mechanism_point.hpp), the same root
-// attributes (version = 2) plus n_outputs, step and rho_inf (the input's integrator: defaults), and
+// attributes (version = 2) plus n_outputs, step and rho_inf (the input's integrator: defaults),
+// stress_stiffening (1/0), and
 //   /theta                 [Nθ]              the grid of the rigid coordinate (periodic: one period,
 //                                            without its end)
 //   /theta attributes      name, units, imposed (1/0), periodic (1/0), period, range_min, range_max
 //   /reduced/M, K, G1, H   [Nθ × nδ × nδ]    ΨᵀMΨ, ΨᵀKΨ, ΨᵀMΨ,θ, Ψ,θᵀMΨ,θ
+//   /reduced/Kg1, Kg2      [Nθ × nδ × nδ]    Ψᵀ Kσ[u1] Ψ, Ψᵀ Kσ[u2] Ψ: the geometric stiffness of the
+//                                            prestress of a unit θ̈ and a unit θ̇² (zero when built
+//                                            without stress stiffening)
 //   /reduced/g1, g2, m1    [Nθ × nδ]         ΨᵀMρ,θ, ΨᵀMρ,θθ, Ψ,θᵀMρ,θ
 //   /reduced/m0, dm0       [Nθ]              ρ,θᵀMρ,θ and its θ-derivative 2ρ,θᵀMρ,θθ
 //   /outputs/y0            [Nθ × n_out]      the outputs at ρ(θ)
@@ -43,12 +47,15 @@
 //                          (θ̇), "drive_torque" (the θ equation's residual) or "time")
 //   /modes/psi, psi_theta, frequency_hz, mac as in version 1
 // The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
-//   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = −θ̈ g1 − θ̇² g2,
+//   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = −θ̈ g1 − θ̇² g2,
 // and the θ equation (its residual is the drive torque when θ is imposed):
 //   (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2)
-//     + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2 = τ,
+//     + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2
+//     + δᵀKg1δ̈ + δ̇ᵀKg1δ̇ + 2θ̇ δᵀdKg1 δ̇ + θ̈ δᵀdKg1 δ + θ̇² δᵀ d²Kg1 δ / 2
+//     − θ̈ δᵀKg2δ − 2θ̇ δᵀKg2δ̇ − θ̇² δᵀ dKg2 δ / 2 = τ,
 // the d-quantities being θ-slopes of the stored ones (the identity of the slider beam's Ψᵀ M Ψ,θθ
-// = dG1/dθ − H, and ½ δᵀ dK δ = ∂/∂θ of the reduced strain energy, which keeps energy).
+// = dG1/dθ − H, and ½ δᵀ dK δ = ∂/∂θ of the reduced strain energy, which keeps energy); the
+// Kg terms come from the stiffening's Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇² δᵀKg2δ (README).
 #pragma once
 
 namespace gmp::db {
@@ -77,6 +84,7 @@ inline constexpr const char* kAttrUnits = "units";
 inline constexpr const char* kAttrNOutputs = "n_outputs";
 inline constexpr const char* kAttrStep = "step";
 inline constexpr const char* kAttrRhoInf = "rho_inf";
+inline constexpr const char* kAttrStressStiffening = "stress_stiffening";
 // Attributes of /theta (version 2).
 inline constexpr const char* kAttrName = "name";
 inline constexpr const char* kAttrImposed = "imposed";
@@ -111,6 +119,8 @@ inline constexpr const char* kG2Rigid = "/reduced/g2";
 inline constexpr const char* kM1 = "/reduced/m1";
 inline constexpr const char* kM0 = "/reduced/m0";
 inline constexpr const char* kDM0 = "/reduced/dm0";
+inline constexpr const char* kKg1 = "/reduced/Kg1";
+inline constexpr const char* kKg2 = "/reduced/Kg2";
 inline constexpr const char* kY0 = "/outputs/y0";
 inline constexpr const char* kY = "/outputs/Y";
 

@@ -76,8 +76,10 @@ class Grid {
 class Table {
  public:
   Table() = default;
-  /// Copies `values` ([N × size]); computes the cubic slopes at construction.
-  Table(const Grid& grid, const std::vector<double>& values, int size, Interpolation kind)
+  /// Copies `values` ([N × size]); computes the cubic slopes at construction. A `periodic` grid
+  /// is closed (its last point is its first one period on, with the same values): the slope there
+  /// comes from both sides of the seam, so the cubic interpolant is C¹ all round.
+  Table(const Grid& grid, const std::vector<double>& values, int size, Interpolation kind, bool periodic = false)
       : grid_(&grid), v_(values), size_(size), cubic_(kind == Interpolation::cubic) {
     if (!cubic_) return;
     const int n = grid.size();
@@ -89,6 +91,15 @@ class Table {
       for (int i = lo; i <= hi; ++i)
         for (int j = 0; j < size; ++j) m_[i * size + j] = slope(grid, lo, hi, i, j);
       lo = hi + 1;
+    }
+    if (periodic && n >= 3 && !grid.is_break(0) && !grid.is_break(n - 2)) {
+      // The parabola through the last point before the seam (one period back), the first, the second.
+      const double ha = grid.width(n - 2), hb = grid.width(0);
+      for (int j = 0; j < size; ++j) {
+        const double ya = v(n - 2, j), yb = v(0, j), yc = v(1, j);
+        const double m = (-hb / (ha * (ha + hb))) * ya + ((hb - ha) / (ha * hb)) * yb + (ha / (hb * (ha + hb))) * yc;
+        m_[j] = m_[static_cast<size_t>(n - 1) * size + j] = m;
+      }
     }
   }
 
@@ -117,6 +128,18 @@ class Table {
     const double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d01 = -6 * t2 + 6 * t, d11 = 3 * t2 - 2 * t;
     for (int j = 0; j < size_; ++j)
       out[j] = (d00 * v(i, j) + d01 * v(i + 1, j)) / w + d10 * m(i, j) + d11 * m(i + 1, j);
+  }
+
+  /// d²/dθ² of the interpolant inside interval i, into out[size] (0 for the linear one).
+  void second_derivative(int i, double t, double* out) const {
+    if (!cubic_ || grid_->is_break(i)) {
+      for (int j = 0; j < size_; ++j) out[j] = 0.0;
+      return;
+    }
+    const double w = grid_->width(i);
+    const double e00 = 12 * t - 6, e10 = 6 * t - 4, e01 = 6 - 12 * t, e11 = 6 * t - 2;
+    for (int j = 0; j < size_; ++j)
+      out[j] = (e00 * v(i, j) + e01 * v(i + 1, j)) / (w * w) + (e10 * m(i, j) + e11 * m(i + 1, j)) / w;
   }
 
  private:

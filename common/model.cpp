@@ -9,6 +9,12 @@ void Model::stiffness_derivative(const Vector&, const Vector&, Sparse&) const {
               "which the GMP mode sensitivities need");
 }
 
+void Model::geometric_stiffness(const Vector&, const Vector&, Sparse&) const {
+  throw Error("this model does not give the geometric stiffness of a stress increment "
+              "(Model::geometric_stiffness), which GMP's stress stiffening needs ([reduction] "
+              "stress_stiffening = false builds without it)");
+}
+
 std::vector<OutputInfo> Model::output_info() const {
   std::vector<OutputInfo> out;
   for (const std::string& n : output_names()) out.push_back({n, OutputInfo::Depends::configuration, -1, ""});

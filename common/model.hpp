@@ -56,6 +56,11 @@ class Model {
   /// configuration (GMP's mode sensitivities need it along ρ,θ). The default refuses: a model
   /// that GMP reduces must give it exactly.
   virtual void stiffness_derivative(const Vector& q, const Vector& dq, Sparse& dK) const;
+  /// The geometric stiffness of the stress increment that dq causes at q, n × n: the part of
+  /// stiffness_derivative that comes from the change of the stresses alone (for strain measures
+  /// ε(q) with stress resultants N = D ε: Σ (D ∂ε/∂q·dq) ∂²ε/∂q²). GMP's stress stiffening
+  /// needs it for the prestress of the rigid motion's inertial loads. The default refuses.
+  virtual void geometric_stiffness(const Vector& q, const Vector& dq, Sparse& Kg) const;
   /// Q(t, q, q̇), the applied generalized forces.
   virtual void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const = 0;
   /// −∂Q/∂q (Kq) and −∂Q/∂q̇ (Cv), n × n each.

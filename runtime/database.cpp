@@ -151,6 +151,8 @@ Database load_database(const std::string& path) {
     d.output = r.dataset(db::kOutput, so);
     d.g1.assign(N * nd, 0.0);
     d.g2.assign(N * nd, 0.0);
+    d.Kg1.assign(N * nd * nd, 0.0);
+    d.Kg2.assign(N * nd * nd, 0.0);
     d.y0.assign(N * so[1], 0.0);
     d.output_depends.assign(so[1], "configuration");
   } else {
@@ -160,6 +162,12 @@ Database load_database(const std::string& path) {
       std::vector<double> v = r.dataset(name, sv);
       (name == db::kG1Rigid ? d.g1 : name == db::kG2Rigid ? d.g2 : d.m1) = std::move(v);
     }
+    if (!r.has(db::kKg1))
+      r.fail(GMP_ERR_FORMAT, std::string("missing dataset ") + db::kKg1 +
+                                 " (stress stiffening, added to version 2 on 2026-12-15): rebuild the database "
+                                 "with this gmp-build");
+    d.Kg1 = square(db::kKg1);
+    d.Kg2 = square(db::kKg2);
     std::vector<hsize_t> s1{N};
     d.m0 = r.dataset(db::kM0, s1);
     d.dm0 = r.dataset(db::kDM0, s1);

@@ -33,6 +33,7 @@ struct Database {
   std::vector<double> psi;          ///< [N × n × nδ], empty if the database has none
   // Version 2 (zero or empty for version 1).
   std::vector<double> g1, g2, m1;   ///< [N × nδ]
+  std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
   std::vector<double> m0, dm0;      ///< [N]
   std::vector<double> y0;           ///< [N × n_out]
   std::vector<std::string> output_names, output_units, output_depends;

@@ -54,7 +54,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   const int nd = nd_, N = db_.n_points, n = db_.n_dof, no = db_.n_out;
   const bool per = db_.periodic;
   auto table = [&](const std::vector<double>& v, int stride, Interpolation k) {
-    return Table(grid_, closed(v, stride, per), stride, k);
+    return Table(grid_, closed(v, stride, per), stride, k, per);
   };
   M_ = table(db_.M, nd * nd, kind);
   K_ = table(db_.K, nd * nd, kind);
@@ -82,6 +82,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     m0_ = table(db_.m0, 1, kind);
     dm0_ = table(db_.dm0, 1, kind);
     m1_ = table(db_.m1, nd, kind);
+    Kg1_ = table(db_.Kg1, nd * nd, kind);
+    Kg2_ = table(db_.Kg2, nd * nd, kind);
+    for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
+      for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   }
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
   std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
@@ -97,7 +101,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   tol_ = table(tol, nd, Interpolation::linear);
 
   // Work space: everything the step touches is sized here.
-  for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_}) m->setZero(nd, nd);
+  for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_, &Kg1r_, &Kg2r_}) m->setZero(nd, nd);
   for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_, &g1r_, &g2r_}) v->setZero(nd);
   lu_ = Eigen::PartialPivLU<Mat>(nd);
   scratch_out_.assign(static_cast<size_t>(no) * nd, 0.0);
@@ -150,6 +154,11 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
   C_ = (2.0 * theta_dot) * G1r_;
   // θ̇² dG1/dθ = θ̇ dG1/dt, by the backward difference along the trajectory (see the header).
   Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot / h_) * (G1r_ - G1_prev_) - (theta_dot * theta_dot) * Hr_;
+  if (stiffening_) {  // the geometric stiffness of the inertial prestress
+    square(Kg1_, Kg1r_);
+    square(Kg2_, Kg2r_);
+    Ke_ += theta_ddot * Kg1r_ + (theta_dot * theta_dot) * Kg2r_;
+  }
 }
 
 gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot, double load) {
@@ -279,9 +288,30 @@ double Simulator::theta_equation(int i, double t) {
   const Vec g1 = Eigen::Map<const Vec>(buf, nd);
   const Vec Hd = H * d_;
   const double td = theta_dot_, tdd = theta_ddot_;
-  return (m0 + 2 * m1.dot(d_) + d_.dot(Hd)) * tdd + (g1 + G1 * d_).dot(acc_) +
-         td * td * (0.5 * dm0 + dm1.dot(d_) + 0.5 * d_.dot(dH * d_)) + 2 * td * (m1 + Hd).dot(v_) +
-         0.5 * d_.dot(dK * d_);
+  double tau = (m0 + 2 * m1.dot(d_) + d_.dot(Hd)) * tdd + (g1 + G1 * d_).dot(acc_) +
+               td * td * (0.5 * dm0 + dm1.dot(d_) + 0.5 * d_.dot(dH * d_)) + 2 * td * (m1 + Hd).dot(v_) +
+               0.5 * d_.dot(dK * d_);
+  if (stiffening_) {
+    // The stress stiffening's share, from its Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇² δᵀKg2δ
+    // (README, "Stress stiffening"): δᵀKg1δ̈ + δ̇ᵀKg1δ̇ + 2θ̇ δᵀKg1'δ̇ + θ̈ δᵀKg1'δ + ½θ̇² δᵀKg1''δ
+    //   − θ̈ δᵀKg2δ − 2θ̇ δᵀKg2δ̇ − ½θ̇² δᵀKg2'δ, the primes θ-derivatives of the interpolants.
+    auto load = [&](void (Table::*f)(int, double, double*) const, const Table& tab, Mat& m) {
+      (tab.*f)(i, t, buf);
+      m = Eigen::Map<const RowMat>(buf, nd, nd);
+    };
+    Mat A, B;
+    load(&Table::value, Kg1_, A);
+    tau += d_.dot(A * acc_) + v_.dot(A * v_);
+    load(&Table::derivative, Kg1_, A);
+    tau += 2 * td * d_.dot(A * v_) + tdd * d_.dot(A * d_);
+    load(&Table::second_derivative, Kg1_, A);
+    tau += 0.5 * td * td * d_.dot(A * d_);
+    load(&Table::value, Kg2_, B);
+    tau -= tdd * d_.dot(B * d_) + 2 * td * d_.dot(B * v_);
+    load(&Table::derivative, Kg2_, B);
+    tau -= 0.5 * td * td * d_.dot(B * d_);
+  }
+  return tau;
 }
 
 void Simulator::outputs(double* out) {

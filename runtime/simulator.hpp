@@ -1,9 +1,9 @@
 // The reduced GMP model of a database and its generalized-α integrator.
 //
 // With θ imposed, q = ρ(θ) + Ψ(θ) δ and the Galerkin projection of the DAE is the ODE
-//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ G1 + θ̇² (dG1/dθ − H)) δ = F(t) load − θ̈ g1 − θ̇² g2
-// (common/database_schema.hpp; the slider beam's version-1 databases have g1 = g2 = 0 and one
-// load, a mechanism's version-2 databases no load so far). A periodic coordinate is wrapped into
+//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = F(t) load − θ̈ g1 − θ̇² g2
+// (common/database_schema.hpp; the slider beam's version-1 databases have g1 = g2 = 0, no stress
+// stiffening Kg1 = Kg2 = 0 and one load, a mechanism's version-2 databases no load so far). A periodic coordinate is wrapped into
 // its grid's period, and the grid closes with a copy of its first point one period on, so the
 // interpolation has no seam. Outputs: y0(θ) + Y(θ) δ for those that depend on the configuration,
 // θ̇ for a coordinate rate, and the residual of the θ equation for the drive torque.
@@ -71,7 +71,9 @@ class Simulator {
   Grid grid_;
   Table M_, K_, G1_, H_, load_, out_, tol_, psi_;
   Table g1_, g2_, y0_, m0_, dm0_, m1_;  ///< version 2 (zero for version 1)
+  Table Kg1_, Kg2_;                     ///< stress stiffening per unit θ̈ and θ̇² (version 2)
   bool rigid_inertia_ = false;          ///< g1, g2 and the θ equation exist (version 2)
+  bool stiffening_ = false;             ///< Kg1, Kg2 are not all zero
   enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time };
   std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
@@ -86,7 +88,7 @@ class Simulator {
   double in_theta_ = 0.0, in_theta_dot_ = 0.0, in_theta_ddot_ = 0.0, in_load_ = 0.0;
   bool inputs_pending_ = false;
   // Work space, sized at construction.
-  Mat Mr_, Kr_, G1r_, G1_prev_, Hr_, C_, Ke_, S_;
+  Mat Mr_, Kr_, G1r_, G1_prev_, Hr_, C_, Ke_, S_, Kg1r_, Kg2r_;
   Vec f_, tol_v_, r_, x_, g1r_, g2r_;
   Eigen::PartialPivLU<Mat> lu_;
   char message_[512] = "";

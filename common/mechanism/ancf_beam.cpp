@@ -32,31 +32,45 @@ Eigen::Matrix4d hermite(double x) {
 template <class S>
 Eigen::Matrix<S, 2, 1> perp(const Eigen::Matrix<S, 2, 1>& a) { return {-a.y(), a.x()}; }
 
-/// The tangent ∂²(½ EA ε² + ½ EI κ²)/∂e² at one Gauss point (weights folded into wEA, wEI), for
-/// the element DOFs e of scalar type T: double for the stiffness, a forward-mode dual number for
-/// its exact directional derivative (element_stiffness_derivative).
+/// The strains ε, κ at one Gauss point and their first and second derivatives with respect to
+/// the element DOFs e, for a scalar type T: double, or a forward-mode dual number for the exact
+/// directional derivative of the tangent (element_stiffness_derivative).
 template <class T>
-Eigen::Matrix<T, 8, 8> tangent_at(const AncfBeam::Mat28& S1d, const AncfBeam::Mat28& S2d,
-                                  const Eigen::Matrix<T, 8, 1>& e, double wEA, double wEI) {
-  using V2 = Eigen::Matrix<T, 2, 1>;
+struct StrainTerms {
   using V8 = Eigen::Matrix<T, 8, 1>;
   using M8 = Eigen::Matrix<T, 8, 8>;
-  const Eigen::Matrix<T, 2, 8> S1 = S1d.cast<T>(), S2 = S2d.cast<T>();
-  Eigen::Matrix<T, 2, 2> Jm;
-  Jm << T(0), T(-1), T(1), T(0);
-  const V2 r1 = S1 * e, r2 = S2 * e;
-  const T g = r1.squaredNorm(), eps = 0.5 * (g - 1.0);
-  const T c = r1.x() * r2.y() - r1.y() * r2.x();
-  const T kappa = c / g;
-  const V8 d_eps = S1.transpose() * r1;  // ∂ε/∂e; ∂g/∂e = 2 d_eps
-  const V8 d_c = S1.transpose() * (-perp<T>(r2)) + S2.transpose() * perp<T>(r1);
-  const V8 d_kappa = d_c / g - 2.0 * c / (g * g) * d_eps;
-  const M8 dd_eps = S1.transpose() * S1;
-  const M8 dd_c = -S1.transpose() * Jm * S2 + S2.transpose() * Jm * S1;
-  // κ = c / g, with ∂g = 2 ∂ε and ∂²g = 2 ∂²ε.
-  const M8 dd_kappa = dd_c / g - 2.0 / (g * g) * (d_c * d_eps.transpose() + d_eps * d_c.transpose()) +
-                      8.0 * c / (g * g * g) * d_eps * d_eps.transpose() - 2.0 * c / (g * g) * dd_eps;
-  return wEA * (d_eps * d_eps.transpose() + eps * dd_eps) + wEI * (d_kappa * d_kappa.transpose() + kappa * dd_kappa);
+  T eps, kappa;
+  V8 d_eps, d_kappa;
+  M8 dd_eps, dd_kappa;
+
+  StrainTerms(const AncfBeam::Mat28& S1d, const AncfBeam::Mat28& S2d, const V8& e) {
+    using V2 = Eigen::Matrix<T, 2, 1>;
+    const Eigen::Matrix<T, 2, 8> S1 = S1d.cast<T>(), S2 = S2d.cast<T>();
+    Eigen::Matrix<T, 2, 2> Jm;
+    Jm << T(0), T(-1), T(1), T(0);
+    const V2 r1 = S1 * e, r2 = S2 * e;
+    const T g = r1.squaredNorm();
+    eps = 0.5 * (g - 1.0);
+    const T c = r1.x() * r2.y() - r1.y() * r2.x();
+    kappa = c / g;
+    d_eps = S1.transpose() * r1;  // ∂g/∂e = 2 d_eps
+    const V8 d_c = S1.transpose() * (-perp<T>(r2)) + S2.transpose() * perp<T>(r1);
+    d_kappa = d_c / g - 2.0 * c / (g * g) * d_eps;
+    dd_eps = S1.transpose() * S1;
+    const M8 dd_c = -S1.transpose() * Jm * S2 + S2.transpose() * Jm * S1;
+    // κ = c / g, with ∂g = 2 ∂ε and ∂²g = 2 ∂²ε.
+    dd_kappa = dd_c / g - 2.0 / (g * g) * (d_c * d_eps.transpose() + d_eps * d_c.transpose()) +
+               8.0 * c / (g * g * g) * d_eps * d_eps.transpose() - 2.0 * c / (g * g) * dd_eps;
+  }
+};
+
+/// The tangent ∂²(½ EA ε² + ½ EI κ²)/∂e² at one Gauss point (weights folded into wEA, wEI).
+template <class T>
+Eigen::Matrix<T, 8, 8> tangent_at(const AncfBeam::Mat28& S1, const AncfBeam::Mat28& S2,
+                                  const Eigen::Matrix<T, 8, 1>& e, double wEA, double wEI) {
+  const StrainTerms<T> s(S1, S2, e);
+  return wEA * (s.d_eps * s.d_eps.transpose() + s.eps * s.dd_eps) +
+         wEI * (s.d_kappa * s.d_kappa.transpose() + s.kappa * s.dd_kappa);
 }
 
 }  // namespace
@@ -144,6 +158,15 @@ void AncfBeam::element_stiffness_derivative(const Vec8& e, const Vec8& de, Mat8&
     const Eigen::Matrix<Dual, 8, 8> Kd = tangent_at<Dual>(gauss_S1_[k], gauss_S2_[k], x, w * p_.EA, w * p_.EI);
     for (int i = 0; i < 8; ++i)
       for (int j = 0; j < 8; ++j) dK(i, j) += Kd(i, j).derivatives()(0);
+  }
+}
+
+void AncfBeam::element_geometric_stiffness(const Vec8& e, const Vec8& de, Mat8& Kg) const {
+  Kg.setZero();
+  for (int k = 0; k < kGauss; ++k) {
+    const double w = kGaussW[k] * le_;
+    const StrainTerms<double> s(gauss_S1_[k], gauss_S2_[k], e);
+    Kg += (w * p_.EA * s.d_eps.dot(de)) * s.dd_eps + (w * p_.EI * s.d_kappa.dot(de)) * s.dd_kappa;
   }
 }
 

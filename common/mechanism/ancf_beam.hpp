@@ -59,6 +59,10 @@ class AncfBeam {
   /// dK = d/dε K(e + ε de) at ε = 0, exact (forward-mode automatic differentiation of the
   /// tangent): what the θ-sensitivity of GMP's modes needs of a body that rotates with θ.
   void element_stiffness_derivative(const Vec8& e, const Vec8& de, Mat8& dK) const;
+  /// The geometric stiffness of the stress increment that de causes at e:
+  /// Kg = ∫ EA (∂ε/∂e·de) ∂²ε/∂e² + EI (∂κ/∂e·de) ∂²κ/∂e² ds, the part of dK[de] that comes from
+  /// the change of the stress resultants alone (GMP's stress stiffening, builder/mechanism_point.hpp).
+  void element_geometric_stiffness(const Vec8& e, const Vec8& de, Mat8& Kg) const;
   /// Strain energy of one element.
   double element_energy(const Vec8& e) const;
 

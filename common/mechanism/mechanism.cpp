@@ -752,22 +752,33 @@ void Mechanism::stiffness(const Vector& q, Sparse& K) const {
   K.setFromTriplets(t.begin(), t.end());
 }
 
-void Mechanism::stiffness_derivative(const Vector& q, const Vector& dq, Sparse& dK) const {
-  // Only the ANCF beams' tangent depends on q (the linear beams' is constant, the other bodies
-  // have no elastic forces).
+void Mechanism::beam_matrices(const Vector& q, const Vector& dq, Sparse& A,
+                              void (AncfBeam::*element)(const AncfBeam::Vec8&, const AncfBeam::Vec8&,
+                                                        AncfBeam::Mat8&) const) const {
   Triplets t;
   AncfBeam::Mat8 Ke;
   for (const Impl::Body& b : impl_->bodies) {
     if (!b.beam) continue;
     for (int e = 0; e < b.beam->elements(); ++e) {
       const int d = b.dof0 + 4 * e;
-      b.beam->element_stiffness_derivative(q.segment<8>(d), dq.segment<8>(d), Ke);
+      (b.beam.get()->*element)(q.segment<8>(d), dq.segment<8>(d), Ke);
       for (int r = 0; r < 8; ++r)
         for (int c = 0; c < 8; ++c) t.emplace_back(d + r, d + c, Ke(r, c));
     }
   }
-  dK.resize(n_dof_, n_dof_);
-  dK.setFromTriplets(t.begin(), t.end());
+  A.resize(n_dof_, n_dof_);
+  A.setFromTriplets(t.begin(), t.end());
+}
+
+void Mechanism::stiffness_derivative(const Vector& q, const Vector& dq, Sparse& dK) const {
+  // Only the ANCF beams' tangent depends on q (the linear beams' is constant, the other bodies
+  // have no elastic forces).
+  beam_matrices(q, dq, dK, &AncfBeam::element_stiffness_derivative);
+}
+
+void Mechanism::geometric_stiffness(const Vector& q, const Vector& dq, Sparse& Kg) const {
+  // The linear beams have none (their strains are linear in q), the other bodies no elastic forces.
+  beam_matrices(q, dq, Kg, &AncfBeam::element_geometric_stiffness);
 }
 
 namespace {

@@ -123,6 +123,7 @@ struct ReductionSpec {
   int grid_points = 0;             ///< points of the θ grid
   int eigenmodes = 0;              ///< lowest constrained eigenmodes kept
   bool inertial_static_modes = false;  ///< + the static deflections under a unit θ̈ and θ̇²
+  bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
   double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
 };
@@ -155,6 +156,7 @@ class Mechanism : public Model {
   void internal_force(const Vector& q, Vector& f, Vector* abs_terms = nullptr) const override;
   void stiffness(const Vector& q, Sparse& K) const override;
   void stiffness_derivative(const Vector& q, const Vector& dq, Sparse& dK) const override;
+  void geometric_stiffness(const Vector& q, const Vector& dq, Sparse& Kg) const override;
   void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const override;
   void applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
                              Sparse& Cv) const override;
@@ -201,6 +203,10 @@ class Mechanism : public Model {
   MechanismSpec spec_;
   int n_dof_ = 0, n_rows_ = 0;
   std::unique_ptr<Impl> impl_;
+  /// Assembles an element matrix of every ANCF beam that depends on (q, dq).
+  void beam_matrices(const Vector& q, const Vector& dq, Sparse& A,
+                     void (AncfBeam::*element)(const AncfBeam::Vec8&, const AncfBeam::Vec8&, AncfBeam::Mat8&)
+                         const) const;
 };
 
 }  // namespace gmp

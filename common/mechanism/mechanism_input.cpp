@@ -464,7 +464,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   // [reduction]
   if (top.has("reduction")) {
     TableReader t(section("reduction"), name, "reduction",
-                  {"grid_points", "eigenmodes", "inertial_static_modes", "periodic", "range"});
+                  {"grid_points", "eigenmodes", "inertial_static_modes", "stress_stiffening", "periodic", "range"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const long np = t.integer("grid_points");
@@ -479,6 +479,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     r.eigenmodes = static_cast<int>(ne);
     if (r.eigenmodes + (r.inertial_static_modes ? 2 : 0) == 0)
       t.fail("eigenmodes", "0 eigenmodes and no inertial static modes leave no mode");
+    r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
     r.periodic = t.has("periodic") && t.boolean("periodic");
     if (r.periodic) {
       r.range[0] = 0.0;

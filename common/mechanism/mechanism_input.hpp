@@ -22,6 +22,7 @@
 //                  "displacement" | "chord_deflection" | "rigid_chain_deviation", and its keys
 //   [integrator]   rho_inf, step, t_end
 //   [reduction]    (gmp-build) grid_points, eigenmodes, inertial_static_modes = true | false,
+//                  stress_stiffening = true (default) | false,
 //                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
 //                  defaults to 0) or range = [min, max]
 //

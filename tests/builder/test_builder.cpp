@@ -88,6 +88,28 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   }
 }
 
+TEST(Builder, TheSpinningArmIsUnstableWithoutStressStiffeningAndStableWithIt) {
+  // The spin-up's first bending mode: ω1 = 1.8751² √(EI / (ρA L⁴)) = 3.80 rad/s (closed form of the
+  // clamped-free beam). At the final speed Ω = 6 rad/s the rotation's softening −Ω² H (H ≈ 1 for an
+  // in-plane mode of unit modal mass) exceeds ω1²; the stiffening Ω² Kg2 (Southwell coefficient
+  // 1.193) brings it back: ω1² + Ω² (Kg2 − H) > 0 (about (4.6 rad/s)²).
+  const test::H5Reader a(db("spin_up.h5")), b(db("spin_up_unstiffened.h5"));
+  EXPECT_EQ(a.number_attribute(db::kAttrStressStiffening), 1);
+  EXPECT_EQ(b.number_attribute(db::kAttrStressStiffening), 0);
+  const double omega1 = std::pow(1.8751040687, 2) * std::sqrt(1.4e4 / (1.2 * 1e4)), W = 6.0;
+  const test::Array K = a.read(db::kStiffness), H = a.read(db::kH), Kg2 = a.read(db::kKg2), Kg2b = b.read(db::kKg2);
+  for (int p = 0; p < K.points(); ++p) {
+    EXPECT_NEAR(std::sqrt(K.at(p)(0, 0)), omega1, 1e-4 * omega1) << "point " << p;
+    const double soft = K.at(p)(0, 0) - W * W * H.at(p)(0, 0), stiff = soft + W * W * Kg2.at(p)(0, 0);
+    if (p == 0) std::printf("  mode 1 at 6 rad/s: K - W^2 H = %.3f, + W^2 Kg2 = %.3f (rad/s)^2\n", soft, stiff);
+    EXPECT_LT(soft, 0.0) << "point " << p;
+    EXPECT_GT(stiff, 0.0) << "point " << p;
+    EXPECT_EQ(Kg2b.at(p).norm(), 0.0) << "built without stress stiffening";
+    // A rigid rotation of the whole system: the stiffening is the same at every hub angle.
+    EXPECT_NEAR(Kg2.at(p)(0, 0), Kg2.at(0)(0, 0), 1e-9 * Kg2.at(0)(0, 0)) << "point " << p;
+  }
+}
+
 TEST(Builder, ThresholdRuleKeepsEveryLoadedModeBelowTheFrequencySomewhereOnTheGrid) {
   const test::H5Reader t(db("threshold.h5")), e(db("2eig.h5"));
   EXPECT_EQ(t.number_attribute(db::kAttrNModes), 2);
@@ -385,6 +407,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       {"--set reduction.eigenmodes=40", "reduction.eigenmodes: must lie in [0, 14] (at most 16 modes in all), got 40"},
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
       {"--set reduction.periodic=false", "reduction.range: missing key"},
+      {"--set reduction.stress_stiffening=3", "reduction.stress_stiffening: must be true or false, got integer 3"},
       {"", "no [reduction] section", "slider_crank_motor.toml"},
   };
   for (const auto& c : cases) {

@@ -158,5 +158,66 @@ TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   EXPECT_EQ(r.Y(3, 0), 0.0) << "the drive torque is no configuration output";
 }
 
+TEST(MechanismPoint, ARigidMotionCausesNoGeometricStiffness) {
+  // The stress increment of a rigid rotation is zero at the undeformed configuration, and so is
+  // its geometric stiffness.
+  const Mechanism m(read_mechanism(input("spin_up.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, 0.8), z);
+  Model::Sparse Kg, K;
+  m.geometric_stiffness(r.q, r.q_theta, Kg);
+  m.stiffness(r.q, K);
+  EXPECT_LT(MatrixXd(Kg).cwiseAbs().maxCoeff(), 1e-12 * MatrixXd(K).cwiseAbs().maxCoeff());
+}
+
+TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoefficient) {
+  // The spin-up's beam (L = 10 m, ρA = 1.2 kg/m, clamped at the hub): a unit θ̇² loads it with the
+  // centrifugal force, whose axial force is N(x) = ρA (L² − x²)/2 per (rad/s)². The geometric
+  // stiffness it gives the first bending mode, relative to its modal mass, is the Southwell
+  // coefficient ∫ N φ'² dx / ∫ ρA φ² dx of the exact clamped-free mode φ (≈ 1.193), computed here
+  // by quadrature of the closed-form mode; the builder's Kg2(0, 0) with the FE mode (unit modal
+  // mass) must match it (measured: 2.3e-8 relative with 8 elements).
+  const double L = 10.0, beta = 1.8751040687119611 / L;
+  const double sigma = (std::cosh(beta * L) + std::cos(beta * L)) / (std::sinh(beta * L) + std::sin(beta * L));
+  auto dphi = [&](double x) {
+    return beta * (std::sinh(beta * x) + std::sin(beta * x) - sigma * (std::cosh(beta * x) - std::cos(beta * x)));
+  };
+  auto phi = [&](double x) {
+    return std::cosh(beta * x) - std::cos(beta * x) - sigma * (std::sinh(beta * x) - std::sin(beta * x));
+  };
+  double num = 0, den = 0;
+  const int n = 20000;  // Simpson's rule: error ~1e-15 relative
+  for (int k = 0; k <= n; ++k) {
+    const double x = L * k / n, w = (k == 0 || k == n ? 1 : k % 2 ? 4 : 2) * L / (3.0 * n);
+    num += w * 0.5 * (L * L - x * x) * dphi(x) * dphi(x);
+    den += w * phi(x) * phi(x);
+  }
+  const double southwell = num / den;
+  std::printf("  Southwell coefficient of the exact first mode %.9f\n", southwell);
+  EXPECT_NEAR(southwell, 1.193, 1e-3) << "the quadrature of the closed form";
+
+  const Mechanism m(read_mechanism(input("spin_up.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.stress_stiffening = true;
+  for (double th : {0.0, 2.5}) {
+    const PointModel p = linearize_at(m, th, z);
+    const PointModes modes = point_modes(p, dense_raw_modes(p, 3, true), o);
+    const MechanismRecord r = project_point(m, p, modes);
+    std::printf("  theta = %.1f: Kg2(0,0) / M(0,0) = %.9f, Kg1(0,0) = %.3e, |Kg2 - Kg2'| = %.1e\n", th,
+                r.Kg2(0, 0) / r.M(0, 0), r.Kg1(0, 0), (r.Kg2 - r.Kg2.transpose()).norm());
+    EXPECT_NEAR(r.Kg2(0, 0) / r.M(0, 0), southwell, 1e-6 * southwell) << "theta = " << th;
+    // A rigid rotation of the whole system: the reduced stiffening does not depend on θ.
+    if (th > 0) continue;
+    const PointModel p2 = linearize_at(m, 2.5, z);
+    const MechanismRecord r2 = project_point(m, p2, point_modes(p2, dense_raw_modes(p2, 3, true), o));
+    EXPECT_NEAR(std::abs(r2.Kg2(0, 1)), std::abs(r.Kg2(0, 1)), 1e-9 * r.Kg2(0, 0));
+    EXPECT_NEAR(r2.Kg2(1, 1), r.Kg2(1, 1), 1e-9 * r.Kg2(1, 1));
+  }
+}
+
 }  // namespace
 }  // namespace gmp

@@ -121,6 +121,50 @@ TEST(Interpolation, CubicConvergesAtThirdOrder) {
   }
 }
 
+TEST(Interpolation, APeriodicTableHasNoSeamAndSecondDerivativesAreExactOnQuadratics) {
+  // sin(θ + 0.7) on one closed period: the slope at the seam from both sides, so the derivative is
+  // continuous across it and the error near the seam falls at third order like the interior's.
+  double prev = 0;
+  for (int n : {16, 32, 64}) {
+    std::vector<double> x, v;
+    for (int i = 0; i <= n; ++i) {
+      x.push_back(2 * M_PI * i / n);
+      v.push_back(std::sin(x.back() + 0.7));
+    }
+    const Grid grid(x);
+    const Table per(grid, v, 1, Interpolation::cubic, true), open(grid, v, 1, Interpolation::cubic);
+    double left, right, open_left, open_right;
+    per.derivative(n - 1, 1.0, &left);
+    per.derivative(0, 0.0, &right);
+    open.derivative(n - 1, 1.0, &open_left);
+    open.derivative(0, 0.0, &open_right);
+    EXPECT_NEAR(left, right, 1e-15) << n;
+    EXPECT_NEAR(right, std::cos(0.7), 7.0 / (n * n)) << "the parabola across the seam: error h² f''' / 6";
+    EXPECT_GT(std::abs(open_left - open_right), 10 * std::abs(left - right)) << "one-sided slopes differ";
+    double err = 0;
+    for (int i : {0, n - 1})
+      for (double t = 0; t <= 1; t += 0.01) {
+        double y;
+        per.value(i, t, &y);
+        err = std::max(err, std::abs(y - std::sin(x[i] + t * (x[i + 1] - x[i]) + 0.7)));
+      }
+    if (prev > 0) EXPECT_GT(prev / err, 6.0) << n;  // 2³ = 8 for third order
+    prev = err;
+  }
+  std::vector<double> x, v;
+  for (int i = 0; i < 7; ++i) x.push_back(0.2 * i + 0.03 * std::cos(i)), v.push_back(3 * x.back() * x.back() - x.back());
+  const Grid grid(x);
+  const Table cub(grid, v, 1, Interpolation::cubic), lin(grid, v, 1, Interpolation::linear);
+  for (int i = 0; i < 6; ++i)
+    for (double t : {0.0, 0.4, 1.0}) {
+      double d2;
+      cub.second_derivative(i, t, &d2);
+      EXPECT_NEAR(d2, 6.0, 1e-11) << i;
+      lin.second_derivative(i, t, &d2);
+      EXPECT_EQ(d2, 0.0);
+    }
+}
+
 // ---- Error statuses -------------------------------------------------------------------------
 
 }  // namespace

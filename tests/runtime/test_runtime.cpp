@@ -549,11 +549,11 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path) {
 }
 
 TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
-  // Case C (imposed crank angle), 2 eigenmodes + the inertial static modes on 64 points of a turn,
-  // against gmp-fom on the same input. Measured: phi1 exact, x_B 3.5e-4, torque 1.1e-2 and w_mid
-  // 5.4e-2 RMS relative to the full model's RMS. w_mid's error does not move with 4 eigenmodes or
-  // 256 points (README, "GMP for mechanisms"): neither truncation nor interpolation dominates, so
-  // the bounds below guard the state reached, not issue 11's 1 % target.
+  // Case C (imposed crank angle), 2 eigenmodes + the inertial static modes + stress stiffening on
+  // 64 points of a turn, against gmp-fom on the same input. Measured: phi1 exact, x_B 3.5e-4,
+  // torque 1.1e-2 and w_mid 3.1e-3 RMS relative to the full model's RMS (5.4e-2 without the
+  // stiffening). w_mid is held to issue 11's target, 1 %; x_B and the torque to about three times
+  // what they reach (their error is the grid's: 3.1e-5 and 8.8e-4 on 256 points).
   const std::string rom = ::testing::TempDir() + "/crank_rom.csv", fom = ::testing::TempDir() + "/crank_fom.csv";
   const Exec e = run(db("crank_np2.h5") + " -o " + rom);
   ASSERT_EQ(e.code, 0) << e.output;
@@ -567,7 +567,7 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
     for (size_t k = 0; k < q[c].size(); ++k) e2 += std::pow(r[c][k] - q[c][k], 2), f2 += q[c][k] * q[c][k];
     const double rel = std::sqrt(e2 / f2);
     std::printf("  slider-crank C, %-6s RMS error / RMS of the full model %.3e\n", c, rel);
-    const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-3 : std::string(c) == "torque" ? 3e-2 : 8e-2;
+    const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-3 : std::string(c) == "torque" ? 3e-2 : 1e-2;
     EXPECT_LT(rel, bound) << c;
   }
   // The scenario may change after the build (the crank's speed), the model may not.
@@ -576,6 +576,36 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   const Exec refused = run(db("crank_np2.h5") + " -o " + rom + " --set bodies.rod.elements=4");
   EXPECT_EQ(refused.code, 2) << refused.output;
   EXPECT_NE(refused.output.find("only coordinates.NAME.motion.* can change"), std::string::npos) << refused.output;
+}
+
+TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
+  // The spin-up (2 eigenmodes, 16 points of a turn) against gmp-fom over its 30 s: with the
+  // stiffening of the centrifugal prestress tip_w is within issue 11's 2 % RMS target (measured
+  // 4.6e-3; 4 eigenmodes 7e-4); without it the reduced model diverges once the hub turns faster
+  // than the first bending frequency (3.80 rad/s), and gmp-sim fails without writing its output.
+  const std::string rom = ::testing::TempDir() + "/spin_rom.csv", fom = ::testing::TempDir() + "/spin_fom.csv";
+  const Exec e = run(db("spin_up.h5") + " -o " + rom);
+  ASSERT_EQ(e.code, 0) << e.output;
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                   "/inputs/spin_up.toml -o " + fom);
+  ASSERT_EQ(f.code, 0) << f.output;
+  auto r = read_csv(rom), q = read_csv(fom);
+  ASSERT_EQ(r["t"].size(), q["t"].size());
+  double e2 = 0, f2 = 0, peak = 0;
+  for (size_t k = 0; k < q["t"].size(); ++k) {
+    e2 += std::pow(r["tip_w"][k] - q["tip_w"][k], 2), f2 += std::pow(q["tip_w"][k], 2);
+    peak = std::max(peak, std::abs(r["tip_w"][k]));
+  }
+  std::printf("  spin-up, tip_w RMS error / RMS of the full model %.3e (peak %.3f m)\n", std::sqrt(e2 / f2), peak);
+  EXPECT_LT(std::sqrt(e2 / f2), 2e-2);
+  EXPECT_LT(peak, 0.63) << "below the quasi-static lag of the peak angular acceleration (case file)";
+
+  const std::string bad = ::testing::TempDir() + "/spin_rom_unstiffened.csv";
+  std::remove(bad.c_str());
+  const Exec u = run(db("spin_up_unstiffened.h5") + " -o " + bad);
+  EXPECT_NE(u.code, 0) << u.output;
+  EXPECT_NE(u.output.find("did not converge"), std::string::npos) << u.output;
+  EXPECT_FALSE(std::ifstream(bad).good()) << "no output from a failed run";
 }
 
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# GMP on the mechanism cases, reduced against full (issue 11): builds each mode set's database
+# with `mpirun -np 2 gmp-build`, runs gmp-sim and gmp-fom on the same input, and writes to OUT_DIR
+# the Markdown tables of the RMS and max errors (relative to the full model's RMS of each output),
+# the slider-crank's grid refinement, and PNG plots of reduced against full.
+#   bash jobs/reduced_mechanisms.sh [OUT_DIR]     (default results/reduced_mechanisms; about 1 minute)
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+gmp_setup
+
+out=${1:-$GMP_ROOT/results/reduced_mechanisms}
+mkdir -p "$out"
+bin=$GMP_BUILD/bin
+fail() { cat "$1"; exit 1; }
+fom() {  # fom NAME INPUT
+  "$bin/gmp-fom" "$GMP_ROOT/inputs/$2.toml" -o "$out/$1_fom.csv" 2> "$out/$1_fom.log" || fail "$out/$1_fom.log"
+}
+rom() {  # rom NAME INPUT [--set reduction.KEY=VALUE ...]: database, then the reduced run
+  local name=$1 input=$2
+  shift 2
+  mpirun -np 2 "$bin/gmp-build" "$GMP_ROOT/inputs/$input.toml" -o "$out/$name.h5" --force "$@" \
+    > "$out/$name.build.log" 2>&1 || fail "$out/$name.build.log"
+  # A diverging model (no stress stiffening on the spin-up) fails: its log says where.
+  "$bin/gmp-sim" "$out/$name.h5" -o "$out/$name.csv" > "$out/$name.sim.log" 2>&1 || rm -f "$out/$name.csv"
+  echo "  $name: $(grep -h 'wrote\|error' "$out/$name.build.log" "$out/$name.sim.log" | tail -n 1)"
+}
+set_of() {  # set_of EIG INERTIAL STIFFENING [POINTS]: the --set flags of a mode set
+  echo "--set reduction.eigenmodes=$1 --set reduction.inertial_static_modes=$2 --set reduction.stress_stiffening=$3" \
+       "${4:+--set reduction.grid_points=$4}"
+}
+
+# 1. Slider-crank case C: 1, 2, 4 eigenmodes, with and without the inertial static modes, with
+#    and without stress stiffening, on the default 64 points; then the grid (2 eigenmodes + 2
+#    inertial + stiffening) from 16 to 512 points.
+fom crank slider_crank
+for k in 1 2 4; do
+  for i in true false; do
+    for s in true false; do
+      # shellcheck disable=SC2046
+      rom "crank_e${k}_i${i}_s${s}" slider_crank $(set_of $k $i $s)
+    done
+  done
+done
+for n in 16 32 128 256 512; do
+  # shellcheck disable=SC2046
+  rom "crank_grid$n" slider_crank $(set_of 2 true true $n)
+done
+cp "$out/crank_e2_itrue_strue.h5" "$out/crank_grid64.h5"
+for n in 16 32 64 128 256 512; do  # the same databases, interpolated by cubic Hermite polynomials
+  "$bin/gmp-sim" "$out/crank_grid$n.h5" -o "$out/crank_grid${n}_cubic.csv" --interp cubic > "$out/crank_grid${n}_cubic.log" 2>&1 ||
+    fail "$out/crank_grid${n}_cubic.log"
+done
+
+# 2. Spin-up: 1, 2, 4 eigenmodes (and 2 with the inertial static modes), with and without stress
+#    stiffening.
+fom spin spin_up
+for k in 1 2 4; do
+  for s in true false; do
+    # shellcheck disable=SC2046
+    rom "spin_e${k}_ifalse_s${s}" spin_up $(set_of $k false $s)
+  done
+done
+# shellcheck disable=SC2046
+rom spin_e2_itrue_strue spin_up $(set_of 2 true true)
+
+# 3. Tables and plots.
+"$GMP_PYTHON" "$GMP_ROOT/jobs/reduced_mechanisms.py" "$out"
