@@ -48,9 +48,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
                                "(or periodic = true)");
   const Mechanism model(spec);
   const std::vector<RigidCoordinate> coords = model.rigid_coordinates();
-  if (coords.size() != 1 || !coords[0].imposed)
-    throw InputError(b.input + ": gmp-build reduces one imposed rigid coordinate so far (a free one, and "
-                               "several, are issue 11's and 12's next steps)");
+  if (coords.size() != 1)
+    throw InputError(b.input + ": gmp-build reduces one rigid coordinate (several are issue 12's)");
   if (!spec.loads.empty() || !spec.force_elements.empty())
     throw InputError(b.input + ": loads and force elements are not reduced yet for mechanisms");
   const int N = b.grid_points > 0 ? b.grid_points : red.grid_points;
@@ -215,6 +214,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.range_min = red.range[0];
   h.range_max = red.range[1];
   h.stress_stiffening = mo.stress_stiffening;
+  h.law = model.coordinate(0);
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;
   std::vector<int> rows(recs.size());

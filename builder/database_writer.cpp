@@ -211,6 +211,13 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
     scalar_attribute(th, db::kAttrPeriod, H5T_NATIVE_DOUBLE, mh.period);
     scalar_attribute(th, db::kAttrRangeMin, H5T_NATIVE_DOUBLE, mh.range_min);
     scalar_attribute(th, db::kAttrRangeMax, H5T_NATIVE_DOUBLE, mh.range_max);
+    const CoordinateLaw& l = mh.law;
+    for (const auto& [name, on] : {std::pair{db::kAttrMotor, l.motor}, {db::kAttrServo, l.servo}, {db::kAttrSpring, l.spring}})
+      scalar_attribute(th, name, H5T_NATIVE_INT, on ? 1 : 0);
+    for (const auto& [name, x] : {std::pair{db::kAttrStallTorque, l.stall_torque}, {db::kAttrNoLoadSpeed, l.no_load_speed},
+                                  {db::kAttrKp, l.kp}, {db::kAttrKd, l.kd}, {db::kAttrStiffness, l.stiffness},
+                                  {db::kAttrDamping, l.damping}, {db::kAttrRest, l.rest}})
+      scalar_attribute(th, name, H5T_NATIVE_DOUBLE, x);
   }
   const std::string per = " per " + u, per2 = " per " + u + "^2";
   const char* modal = "SI in modal coordinates (every mode of unit modal mass, kg^(1/2))";

@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "builder/mechanism_point.hpp"
+#include "common/coordinate_law.hpp"
 
 namespace gmp {
 
@@ -50,6 +51,7 @@ struct MechanismHeader {
   std::vector<OutputInfo> outputs;
   double step = 0.0, rho_inf = 0.0;
   bool stress_stiffening = false;  ///< /reduced/Kg1 and Kg2 hold the geometric stiffness (else zeros)
+  CoordinateLaw law;               ///< a free coordinate's force elements
 };
 
 /// As write_database, for version 2 (common/database_schema.hpp).

@@ -33,7 +33,10 @@
 // stress_stiffening (1/0), and
 //   /theta                 [Nθ]              the grid of the rigid coordinate (periodic: one period,
 //                                            without its end)
-//   /theta attributes      name, units, imposed (1/0), periodic (1/0), period, range_min, range_max
+//   /theta attributes      name, units, imposed (1/0), periodic (1/0), period, range_min, range_max,
+//                          and a free coordinate's force elements (common/coordinate_law.hpp):
+//                          motor (1/0), stall_torque [N m], no_load_speed [rad/s]; servo (1/0),
+//                          kp [N m/rad], kd [N m s/rad]; spring (1/0), stiffness, damping, rest
 //   /reduced/M, K, G1, H   [Nθ × nδ × nδ]    ΨᵀMΨ, ΨᵀKΨ, ΨᵀMΨ,θ, Ψ,θᵀMΨ,θ
 //   /reduced/Kg1, Kg2      [Nθ × nδ × nδ]    Ψᵀ Kσ[u1] Ψ, Ψᵀ Kσ[u2] Ψ: the geometric stiffness of the
 //                                            prestress of a unit θ̈ and a unit θ̇² (zero when built
@@ -92,6 +95,17 @@ inline constexpr const char* kAttrPeriodic = "periodic";
 inline constexpr const char* kAttrPeriod = "period";
 inline constexpr const char* kAttrRangeMin = "range_min";
 inline constexpr const char* kAttrRangeMax = "range_max";
+// A free coordinate's force elements (attributes of /theta, version 2).
+inline constexpr const char* kAttrMotor = "motor";
+inline constexpr const char* kAttrStallTorque = "stall_torque";
+inline constexpr const char* kAttrNoLoadSpeed = "no_load_speed";
+inline constexpr const char* kAttrServo = "servo";
+inline constexpr const char* kAttrKp = "kp";
+inline constexpr const char* kAttrKd = "kd";
+inline constexpr const char* kAttrSpring = "spring";
+inline constexpr const char* kAttrStiffness = "stiffness";
+inline constexpr const char* kAttrDamping = "damping";
+inline constexpr const char* kAttrRest = "rest";
 // Attributes of /outputs (version 2): one line per output.
 inline constexpr const char* kAttrNames = "names";
 inline constexpr const char* kAttrDepends = "depends";

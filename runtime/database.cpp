@@ -188,6 +188,20 @@ Database load_database(const std::string& path) {
       d.imposed = a.integer_attribute(db::kAttrImposed) != 0;
       d.periodic = a.integer_attribute(db::kAttrPeriodic) != 0;
       d.period = a.real_attribute(db::kAttrPeriod);
+      CoordinateLaw& l = d.law;
+      l.motor = a.integer_attribute(db::kAttrMotor) != 0;
+      l.servo = a.integer_attribute(db::kAttrServo) != 0;
+      l.spring = a.integer_attribute(db::kAttrSpring) != 0;
+      l.stall_torque = a.real_attribute(db::kAttrStallTorque);
+      l.no_load_speed = a.real_attribute(db::kAttrNoLoadSpeed);
+      l.kp = a.real_attribute(db::kAttrKp);
+      l.kd = a.real_attribute(db::kAttrKd);
+      l.stiffness = a.real_attribute(db::kAttrStiffness);
+      l.damping = a.real_attribute(db::kAttrDamping);
+      l.rest = a.real_attribute(db::kAttrRest);
+      for (double x : {l.stall_torque, l.no_load_speed, l.kp, l.kd, l.stiffness, l.damping, l.rest})
+        if (!std::isfinite(x)) a.fail(GMP_ERR_FORMAT, "a force element's parameter is not finite");
+      if (l.motor && l.no_load_speed == 0) a.fail(GMP_ERR_FORMAT, "the motor's no_load_speed is 0");
       if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
         a.fail(GMP_ERR_FORMAT, "the period " + std::to_string(d.period) + " does not exceed the grid's span");
     }

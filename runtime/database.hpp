@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/coordinate_law.hpp"
 #include "gmp_runtime.h"
 
 namespace gmp::rt {
@@ -39,6 +40,7 @@ struct Database {
   std::vector<std::string> output_names, output_units, output_depends;
   std::string coordinate, coordinate_units;
   bool imposed = true, periodic = false;
+  CoordinateLaw law;                ///< a free coordinate's force elements
   double period = 0.0, step = 0.0, rho_inf = 0.0;
 };
 

@@ -110,6 +110,28 @@ gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* the
   return GMP_OK;
 }
 
+int gmp_coordinate_imposed(const gmp_runtime* rt) { return alive(rt) && rt->sim->imposed() ? 1 : 0; }
+
+int gmp_n_inputs(const gmp_runtime* rt) { return alive(rt) ? static_cast<int>(rt->sim->input_names().size()) : 0; }
+
+const char* gmp_input_name(const gmp_runtime* rt, int k) {
+  if (!alive(rt) || k < 0 || k >= gmp_n_inputs(rt)) return "";
+  return rt->sim->input_names()[k].c_str();
+}
+
+int gmp_input_index(const gmp_runtime* rt, const char* name) {
+  if (!alive(rt) || !name) return -1;
+  const auto& names = rt->sim->input_names();
+  for (size_t k = 0; k < names.size(); ++k)
+    if (names[k] == name) return static_cast<int>(k);
+  return -1;
+}
+
+gmp_status gmp_set_input(gmp_runtime* rt, int k, double value) {
+  if (!alive(rt)) return null_handle();
+  return rt->sim->set_input(k, value);
+}
+
 gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot, double theta_ddot, double load) {
   if (!alive(rt)) return null_handle();
   return rt->sim->reset(t0, theta, theta_dot, theta_ddot, load);

@@ -1,7 +1,9 @@
 // gmp-sim: the reduced GMP simulation of the scenario a database was built for.
 //
 // Opens DB.h5 through the runtime's C interface, rebuilds the scenario (θ(t), F(t), h, t_end) from
-// the input file stored in the database, steps the reduced model and writes the tip displacement.
+// the input file stored in the database, steps the reduced model and writes the tip displacement
+// (version 1) or the case's output columns, as gmp-fom does (version 2: a mechanism, its
+// coordinate imposed from its motion or free under its own force elements).
 //
 // Usage:
 //   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency] [--set motion.K=V ...]
@@ -26,6 +28,7 @@
 
 #include "common/error.hpp"
 #include "common/input.hpp"
+#include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "common/output_file.hpp"
 #include "gmp_runtime.h"
@@ -46,10 +49,24 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
   if (!has_t_end) t_end = spec.integrator.t_end;
   const double h = gmp_step_size(rt);
   const long steps = gmp::step_count(t_end, h);
-  const gmp::TimeFunction& motion = spec.coordinates.at(0).motion;
+  // The model as the full one sees it: the initial state, and the motion (imposed: θ(t); a free
+  // coordinate's servo: its reference) starting where the geometry puts θ.
+  const gmp::Mechanism model(spec);
+  const gmp::CoordinateSpec& coord = model.coordinate(0);
+  const gmp::TimeFunction& motion = coord.motion;
+  const bool imposed = gmp_coordinate_imposed(rt) != 0;
   const int no = gmp_n_outputs(rt);
-  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate %s imposed), %d modes, h = %g s, %ld steps\n", db_path.c_str(),
-               spec.coordinates.at(0).name.c_str(), gmp_n_modes(rt), h, steps);
+  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate %s %s), %d modes, h = %g s, %ld steps\n", db_path.c_str(),
+               coord.name.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt), h, steps);
+  const int ref = gmp_input_index(rt, (coord.name + "_ref").c_str()),
+            ref_dot = gmp_input_index(rt, (coord.name + "_ref_dot").c_str());
+  auto set_free_inputs = [&](double t) {  // the servo's reference (no host force: 0)
+    if (ref < 0) return;
+    double r[3];
+    motion.evaluate(t, r);
+    if (gmp_set_input(rt, ref, r[0]) != GMP_OK || gmp_set_input(rt, ref_dot, r[1]) != GMP_OK)
+      throw gmp::Error(gmp_error_message(rt));
+  };
   gmp::OutputFile out(out_path);
   std::vector<double> y(no);
   auto row = [&](double t) {
@@ -62,7 +79,15 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
   for (int k = 0; k < no; ++k) std::fprintf(out.stream(), ",%s", gmp_output_name(rt, k));
   std::fprintf(out.stream(), "\n");
   double f[3];
-  motion.evaluate(0.0, f);
+  if (imposed) {
+    motion.evaluate(0.0, f);
+  } else {
+    Eigen::VectorXd q0, v0;
+    model.initial_state(q0, v0);
+    const int dof = model.rigid_coordinates().at(0).dof;
+    f[0] = q0(dof), f[1] = v0(dof), f[2] = 0.0;
+    set_free_inputs(0.0);
+  }
   if (gmp_reset(rt, 0.0, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
   row(0.0);
   using Clock = std::chrono::steady_clock;
@@ -70,8 +95,12 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
   const auto start = Clock::now();
   for (long k = 1; k <= steps; ++k) {
     const double t = k * h;
-    motion.evaluate(t, f);
-    if (gmp_set_inputs(rt, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    if (imposed) {
+      motion.evaluate(t, f);
+      if (gmp_set_inputs(rt, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    } else {
+      set_free_inputs(t);
+    }
     const auto t0 = Clock::now();
     const gmp_status s = gmp_step(rt);
     step_seconds += std::chrono::duration<double>(Clock::now() - t0).count();

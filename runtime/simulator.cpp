@@ -87,6 +87,20 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
       for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   }
+  // The inputs (a free coordinate's own force elements are the database's, db_.law).
+  free_ = db_.version >= 2 && !db_.imposed;
+  if (db_.version == 1) {
+    input_names_ = {"theta", "theta_dot", "theta_ddot", "load"};
+    required_ = 0xF;
+  } else if (!free_) {
+    input_names_ = {db_.coordinate, db_.coordinate + "_dot", db_.coordinate + "_ddot"};
+    required_ = 0x7;
+  } else {
+    input_names_ = {db_.coordinate + "_force"};
+    if (db_.law.servo) input_names_.insert(input_names_.end(), {db_.coordinate + "_ref", db_.coordinate + "_ref_dot"});
+    required_ = 0;
+  }
+
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
   std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
   if (has_psi()) {
@@ -104,6 +118,14 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_, &Kg1r_, &Kg2r_}) m->setZero(nd, nd);
   for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_, &g1r_, &g2r_}) v->setZero(nd);
   lu_ = Eigen::PartialPivLU<Mat>(nd);
+  for (Mat* m : {&co_.M, &co_.K, &co_.G1, &co_.H, &co_.Kg1, &co_.Kg2, &co_.dM, &co_.dK, &co_.dG1, &co_.dH, &co_.dKg1,
+                 &co_.dKg2, &co_.d2Kg1})
+    m->setZero(nd, nd);
+  for (Vec* v : {&co_.g1, &co_.g2, &co_.m1, &co_.dg1, &co_.dg2, &co_.dm1}) v->setZero(nd);
+  J_.setZero(nd + 1, nd + 1);
+  rE_.setZero(nd + 1);
+  xE_.setZero(nd + 1);
+  luE_ = Eigen::PartialPivLU<MatE>(nd + 1);
   scratch_out_.assign(static_cast<size_t>(no) * nd, 0.0);
   scratch_y0_.assign(static_cast<size_t>(std::max(no, 1)), 0.0);
   scratch_psi_.assign(has_psi() ? static_cast<size_t>(n) * nd : 0, 0.0);
@@ -166,10 +188,11 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
       {"t0", t0}, {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}, {"load", load}};
   for (const auto& [name, value] : in)
     if (!std::isfinite(value)) return fail_input("gmp_reset", name, value);
+  if (free_) return reset_free(t0, theta, theta_dot);
   int i = 0;
   double t = 0.0;
   if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g m lies outside the database's grid", theta);
+    return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g lies outside the database's grid", theta);
   evaluate(i, t, theta_dot, theta_ddot, load);
   G1_prev_ = G1r_;
   t0_ = t_ = t0;
@@ -183,12 +206,17 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   acc_ = lu_.solve(f_);  // Mr δ̈0 = F load (δ = δ̇ = 0)
   a_ = acc_;
   started_ = true;
-  inputs_pending_ = false;
+  pending_ = 0;
   message_[0] = '\0';
   return GMP_OK;
 }
 
 gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot, double load) {
+  if (free_)
+    return fail(GMP_ERR_STATE,
+                "gmp_set_inputs: the coordinate is free: give its generalized force with gmp_set_input (input "
+                "NAME_force) (t = %g s)",
+                t_);
   const std::pair<const char*, double> in[] = {
       {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}, {"load", load}};
   for (const auto& [name, value] : in)
@@ -196,22 +224,39 @@ gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_dd
   int i = 0;
   double t = 0.0;
   if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_set_inputs: theta = %.17g m lies outside the database's grid", theta);
-  in_theta_ = theta;
-  in_theta_dot_ = theta_dot;
-  in_theta_ddot_ = theta_ddot;
-  in_load_ = load;
-  inputs_pending_ = true;
+    return fail(GMP_ERR_RANGE, "gmp_set_inputs: theta = %.17g lies outside the database's grid", theta);
+  in_[0] = theta;
+  in_[1] = theta_dot;
+  in_[2] = theta_ddot;
+  in_[3] = load;
+  pending_ = required_;
+  return GMP_OK;
+}
+
+gmp_status Simulator::set_input(int k, double value) {
+  if (k < 0 || k >= static_cast<int>(input_names_.size()))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_input: no input %g (see gmp_n_inputs and gmp_input_index)", k);
+  if (!std::isfinite(value)) return fail_input("gmp_set_input", input_names_[k].c_str(), value);
+  if (!free_ && k == 0) {
+    int i = 0;
+    double t = 0.0;
+    if (!locate(value, &i, &t))
+      return fail(GMP_ERR_RANGE, "gmp_set_input: theta = %.17g lies outside the database's grid", value);
+  }
+  in_[k] = value;
+  pending_ |= 1u << k;
   return GMP_OK;
 }
 
 gmp_status Simulator::step() {
   if (!started_) return fail(GMP_ERR_STATE, "gmp_step: call gmp_reset first (t = %g)", t_);
-  if (!inputs_pending_) return fail(GMP_ERR_STATE, "gmp_step: no inputs set for the step after t = %g s", t_);
+  if (free_) return step_free();
+  if ((pending_ & required_) != required_)
+    return fail(GMP_ERR_STATE, "gmp_step: not every input of the coordinate is set for the step after t = %g s", t_);
   int i = 0;
   double t = 0.0;
-  locate(in_theta_, &i, &t);  // checked by set_inputs
-  evaluate(i, t, in_theta_dot_, in_theta_ddot_, in_load_);
+  locate(in_[0], &i, &t);  // checked by set_inputs
+  evaluate(i, t, in_[1], in_[2], in_[3]);
 
   // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).
   const double h = h_;
@@ -248,10 +293,10 @@ gmp_status Simulator::step() {
   v_ = v;
   G1_prev_ = G1r_;
   t_ = t0_ + static_cast<double>(++steps_) * h;  // no drift from repeated addition
-  theta_ = in_theta_;
-  theta_dot_ = in_theta_dot_;
-  theta_ddot_ = in_theta_ddot_;
-  inputs_pending_ = false;
+  theta_ = in_[0];
+  theta_dot_ = in_[1];
+  theta_ddot_ = in_[2];
+  pending_ = 0;
   return GMP_OK;
 }
 
@@ -266,52 +311,8 @@ void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, 
 }
 
 double Simulator::theta_equation(int i, double t) {
-  // (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2)
-  //   + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2  (common/database_schema.hpp), at the current state.
-  double buf[GMP_MAX_MODES * GMP_MAX_MODES], m0 = 0, dm0 = 0;
-  const int nd = nd_;
-  m0_.value(i, t, &m0);
-  dm0_.value(i, t, &dm0);
-  m1_.value(i, t, buf);
-  const Vec m1 = Eigen::Map<const Vec>(buf, nd);
-  m1_.derivative(i, t, buf);
-  const Vec dm1 = Eigen::Map<const Vec>(buf, nd);
-  H_.value(i, t, buf);
-  const Mat H = Eigen::Map<const RowMat>(buf, nd, nd);
-  H_.derivative(i, t, buf);
-  const Mat dH = Eigen::Map<const RowMat>(buf, nd, nd);
-  K_.derivative(i, t, buf);
-  const Mat dK = Eigen::Map<const RowMat>(buf, nd, nd);
-  G1_.value(i, t, buf);
-  const Mat G1 = Eigen::Map<const RowMat>(buf, nd, nd);
-  g1_.value(i, t, buf);
-  const Vec g1 = Eigen::Map<const Vec>(buf, nd);
-  const Vec Hd = H * d_;
-  const double td = theta_dot_, tdd = theta_ddot_;
-  double tau = (m0 + 2 * m1.dot(d_) + d_.dot(Hd)) * tdd + (g1 + G1 * d_).dot(acc_) +
-               td * td * (0.5 * dm0 + dm1.dot(d_) + 0.5 * d_.dot(dH * d_)) + 2 * td * (m1 + Hd).dot(v_) +
-               0.5 * d_.dot(dK * d_);
-  if (stiffening_) {
-    // The stress stiffening's share, from its Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇² δᵀKg2δ
-    // (README, "Stress stiffening"): δᵀKg1δ̈ + δ̇ᵀKg1δ̇ + 2θ̇ δᵀKg1'δ̇ + θ̈ δᵀKg1'δ + ½θ̇² δᵀKg1''δ
-    //   − θ̈ δᵀKg2δ − 2θ̇ δᵀKg2δ̇ − ½θ̇² δᵀKg2'δ, the primes θ-derivatives of the interpolants.
-    auto load = [&](void (Table::*f)(int, double, double*) const, const Table& tab, Mat& m) {
-      (tab.*f)(i, t, buf);
-      m = Eigen::Map<const RowMat>(buf, nd, nd);
-    };
-    Mat A, B;
-    load(&Table::value, Kg1_, A);
-    tau += d_.dot(A * acc_) + v_.dot(A * v_);
-    load(&Table::derivative, Kg1_, A);
-    tau += 2 * td * d_.dot(A * v_) + tdd * d_.dot(A * d_);
-    load(&Table::second_derivative, Kg1_, A);
-    tau += 0.5 * td * td * d_.dot(A * d_);
-    load(&Table::value, Kg2_, B);
-    tau -= tdd * d_.dot(B * d_) + 2 * td * d_.dot(B * v_);
-    load(&Table::derivative, Kg2_, B);
-    tau -= 0.5 * td * td * d_.dot(B * d_);
-  }
-  return tau;
+  coefficients(i, t, true);
+  return theta_lhs(theta_dot_, theta_ddot_, d_, v_, acc_);
 }
 
 void Simulator::outputs(double* out) {

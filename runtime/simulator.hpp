@@ -25,8 +25,8 @@
 #include <vector>
 
 #include "common/generalized_alpha.hpp"
-#include "runtime/database.hpp"
 #include "common/interpolation.hpp"
+#include "runtime/database.hpp"
 
 namespace gmp::rt {
 
@@ -35,6 +35,9 @@ using gmp::Table;
 
 using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES, 1>;
+/// η = [θ; δ] of a free coordinate.
+using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES + 1, GMP_MAX_MODES + 1>;
+using VecE = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + 1, 1>;
 
 class Simulator {
  public:
@@ -52,9 +55,23 @@ class Simulator {
   /// Whether reset() has given the simulator a state.
   bool started() const { return started_; }
 
+  /// Whether the rigid coordinate is imposed (θ, θ̇, θ̈ are inputs) or free (its generalized
+  /// force is, with the coordinate's own force elements evaluated inside the step).
+  bool imposed() const { return !free_; }
+  double theta() const { return theta_; }
+  double theta_dot() const { return theta_dot_; }
+  /// The named inputs: version 1 theta, theta_dot, theta_ddot, load; version 2 imposed NAME,
+  /// NAME_dot, NAME_ddot; version 2 free NAME_force (the host's generalized force on θ, held
+  /// until changed, 0 at first), and with a servo NAME_ref, NAME_ref_dot (its reference).
+  const std::vector<std::string>& input_names() const { return input_names_; }
+
   /// The following return GMP_OK or a status with message(); on failure the state is unchanged.
+  /// A free coordinate starts from θ and θ̇; its θ̈ comes from the equations (theta_ddot and load
+  /// are not used).
   gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot, double load);
   gmp_status set_inputs(double theta, double theta_dot, double theta_ddot, double load);
+  /// Input k (0 ≤ k < input_names().size()) for the next step.
+  gmp_status set_input(int k, double value);
   gmp_status step();
   /// outputs[n_out] of the current state.
   void outputs(double* out);
@@ -84,9 +101,23 @@ class Simulator {
   long steps_ = 0;
   Vec d_, v_, acc_, a_;
   bool started_ = false;
-  // Inputs at t_{n+1}.
-  double in_theta_ = 0.0, in_theta_dot_ = 0.0, in_theta_ddot_ = 0.0, in_load_ = 0.0;
-  bool inputs_pending_ = false;
+  // Inputs at t_{n+1}: in_[k] for input k; an imposed coordinate needs all of its values anew
+  // before each step (pending_ has bit k set when input k was given).
+  std::vector<std::string> input_names_;
+  double in_[4] = {0, 0, 0, 0};
+  unsigned pending_ = 0, required_ = 0;
+  // A free coordinate (version 2): its force elements, the α-acceleration of θ, and the
+  // interpolated coefficients of the reduced equations with their θ-slopes.
+  bool free_ = false;
+  double a_theta_ = 0.0;
+  struct Coefficients {
+    Mat M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2, d2Kg1;
+    Vec g1, g2, m1, dg1, dg2, dm1;
+    double m0 = 0, dm0 = 0, ddm0 = 0;
+  } co_;
+  MatE J_;
+  VecE rE_, xE_;
+  Eigen::PartialPivLU<MatE> luE_;
   // Work space, sized at construction.
   Mat Mr_, Kr_, G1r_, G1_prev_, Hr_, C_, Ke_, S_, Kg1r_, Kg2r_;
   Vec f_, tol_v_, r_, x_, g1r_, g2r_;
@@ -100,6 +131,12 @@ class Simulator {
   void evaluate(int i, double t, double theta_dot, double theta_ddot, double load);
   /// The residual of the θ equation at the current state: the drive torque of an imposed θ.
   double theta_equation(int i, double t);
+  /// co_ at interval i, local coordinate t (slopes too when `slopes`).
+  void coefficients(int i, double t, bool slopes);
+  /// The left-hand side of the θ equation from co_ at (θ̇, θ̈, δ, δ̇, δ̈), without the forces.
+  double theta_lhs(double thd, double thdd, const Vec& d, const Vec& v, const Vec& acc) const;
+  gmp_status reset_free(double t0, double theta, double theta_dot);
+  gmp_status step_free();
   gmp_status fail(gmp_status s, const char* format, double value);
   /// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number".
   gmp_status fail_input(const char* call, const char* name, double value);

@@ -781,28 +781,17 @@ void Mechanism::geometric_stiffness(const Vector& q, const Vector& dq, Sparse& K
   beam_matrices(q, dq, Kg, &AncfBeam::element_geometric_stiffness);
 }
 
-namespace {
-/// The generalized force on a coordinate from its force elements, with −∂/∂θ and −∂/∂θ̇.
-double coordinate_force(const CoordinateSpec& c, double t, double th, double thd, double* k, double* d) {
-  double Q = 0.0;
-  *k = *d = 0.0;
-  if (c.motor) {
-    Q += c.stall_torque * (1.0 - thd / c.no_load_speed);
-    *d += c.stall_torque / c.no_load_speed;
-  }
-  if (c.servo) {
-    double r[3];
-    c.motion.evaluate(t, r);
-    Q += c.kp * (r[0] - th) + c.kd * (r[1] - thd);
-    *k += c.kp, *d += c.kd;
-  }
-  if (c.spring) {
-    Q += -c.stiffness * (th - c.rest) - c.damping * thd;
-    *k += c.stiffness, *d += c.damping;
-  }
-  return Q;
+double Mechanism::coordinate_force(const CoordinateSpec& c, double t, double th, double thd, double* k,
+                                   double* d) {
+  double r[3] = {0, 0, 0};
+  if (c.servo) c.motion.evaluate(t, r);
+  return c.force(th, thd, r[0], r[1], k, d);
 }
-}  // namespace
+
+const CoordinateSpec& Mechanism::coordinate(int i) const {
+  GMP_VERIFY(i >= 0 && i < static_cast<int>(impl_->coords.size()), "no coordinate " << i);
+  return impl_->coords[i].spec;
+}
 
 void Mechanism::applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const {
   Q = impl_->gravity_force;

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "common/beam_model.hpp"
+#include "common/coordinate_law.hpp"
 #include "common/input.hpp"
 #include "common/mechanism/ancf_beam.hpp"
 #include "common/model.hpp"
@@ -69,19 +70,13 @@ struct JointSpec {
   double axis = 0.0;  ///< prismatic and sliding: the axis angle relative to frame a [rad]
 };
 
-struct CoordinateSpec {
+/// A rigid coordinate; its force elements (free coordinates) are the CoordinateLaw it extends.
+struct CoordinateSpec : CoordinateLaw {
   enum class Drive { imposed, free };
   std::string name, joint;
   Drive drive = Drive::free;
   TimeFunction motion;          ///< imposed: θ(t); servo: the reference profile
   bool motion_has_initial = false;  ///< else motion.initial is θ at t = 0 from the geometry
-  // Force elements on θ (free coordinates), summed:
-  bool motor = false;
-  double stall_torque = 0.0, no_load_speed = 0.0;  ///< T = T_stall (1 − θ̇ / Ω_0)
-  bool servo = false;
-  double kp = 0.0, kd = 0.0;                       ///< T = Kp (θ_ref − θ) + Kd (θ̇_ref − θ̇)
-  bool spring = false;
-  double stiffness = 0.0, damping = 0.0, rest = 0.0;  ///< T = −k (θ − rest) − c θ̇
 };
 
 struct LoadSpec {
@@ -185,6 +180,11 @@ class Mechanism : public Model {
   std::vector<int> coordinate_poses() const override;
 
   const MechanismSpec& spec() const { return spec_; }
+  /// Coordinate i as the model uses it (a servo's profile starts where the geometry puts θ).
+  const CoordinateSpec& coordinate(int i) const;
+  /// The generalized force of coordinate c's force elements at time t (CoordinateLaw::force with
+  /// the servo's reference from c.motion).
+  static double coordinate_force(const CoordinateSpec& c, double t, double th, double thd, double* k, double* d);
   /// Strain energy of all beams, kinetic energy ½ q̇ᵀ M q̇, and the potential of gravity.
   double strain_energy(const Vector& q) const;
   double kinetic_energy(const Vector& v) const;

@@ -91,13 +91,30 @@ GMP_API gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, dou
 /* The input file the database was built from (its `input` attribute). Owned by rt. */
 GMP_API const char* gmp_input_text(const gmp_runtime* rt);
 
+/* Whether the database's rigid coordinate is imposed (1: θ, θ̇, θ̈ are inputs) or free (0: its
+ * generalized force is an input; its own force elements, motor, servo or spring-damper, act in
+ * the step). */
+GMP_API int gmp_coordinate_imposed(const gmp_runtime* rt);
+
+/* Inputs by name. Version 1: "theta", "theta_dot", "theta_ddot", "load". Version 2 with an
+ * imposed coordinate NAME: "NAME", "NAME_dot", "NAME_ddot"; a free one: "NAME_force" (the host's
+ * generalized force on θ, added to the coordinate's own force elements; held until changed, 0 at
+ * first). Look an index up once at set-up (gmp_input_index: −1 for an unknown name), then set by
+ * index. An imposed coordinate needs all of its inputs anew before each step. */
+GMP_API int gmp_n_inputs(const gmp_runtime* rt);
+GMP_API const char* gmp_input_name(const gmp_runtime* rt, int k); /* "" out of range */
+GMP_API int gmp_input_index(const gmp_runtime* rt, const char* name);
+GMP_API gmp_status gmp_set_input(gmp_runtime* rt, int k, double value);
+
 /* Starts at time t0 undeformed and at rest (δ = δ̇ = 0), with the inputs at t0 giving the initial
- * accelerations. */
+ * accelerations. A free coordinate starts at θ with rate θ̇; its θ̈ comes from the equations
+ * (theta_ddot and load are not used). */
 GMP_API gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot,
                      double theta_ddot, double load);
 
-/* The inputs at the end of the next step, t_{n+1} = t_n + h: slider position θ [m], its first two
- * time derivatives, and the tip load amplitude [N]. */
+/* The inputs at the end of the next step, t_{n+1} = t_n + h: the coordinate θ (the slider
+ * position [m] of version 1), its first two time derivatives, and the tip load amplitude [N] of
+ * version 1 (ignored by version 2). GMP_ERR_STATE for a free coordinate (use gmp_set_input). */
 GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot,
                           double load);
 

@@ -70,6 +70,8 @@ run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_np2.h5"
 # Two points a half turn apart: each reached on the initial pose's branch; three ranks leave a block empty.
 run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np1.h5" --grid-points 2
 run 3 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np3.h5" --grid-points 2
+# Case M: the crank free under its motor (the runtime integrates theta with the modes).
+run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor.h5"
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false

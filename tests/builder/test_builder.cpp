@@ -408,7 +408,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
       {"--set reduction.periodic=false", "reduction.range: missing key"},
       {"--set reduction.stress_stiffening=3", "reduction.stress_stiffening: must be true or false, got integer 3"},
-      {"", "no [reduction] section", "slider_crank_motor.toml"},
+      {"", "no [reduction] section", "two_link_arm.toml"},
   };
   for (const auto& c : cases) {
     const Exec e = run("2 " + build + " " + kSrc + "/inputs/" + c.file + " -o " + out + " " + c.args);

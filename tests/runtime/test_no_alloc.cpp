@@ -113,6 +113,36 @@ void run_mechanism_steps(const char* name) {
 
 TEST(RealTime, AMechanismStepAndItsOutputsDoNotAllocate) { run_mechanism_steps("crank_np2.h5"); }
 
+TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) {
+  // Case M: the crank free under its motor, Newton on θ and δ together, every output each step,
+  // the host's force changed by index.
+  const std::string path = std::string(GMP_DB_DIR) + "/crank_motor.h5";
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(path.c_str(), GMP_INTERP_CUBIC, &rt, err, sizeof err), GMP_OK) << err;
+  const int force = gmp_input_index(rt, "phi1_force");
+  ASSERT_GE(force, 0);
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
+  const int no = gmp_n_outputs(rt);
+  std::vector<double> y(no);
+  g_allocations = 0;
+  g_counting = true;
+  Eigen::internal::set_is_malloc_allowed(false);
+  gmp_status worst = GMP_OK;
+  for (int k = 1; k <= 3000; ++k)
+    if (gmp_set_input(rt, force, 0.1 * std::sin(1e-2 * k)) != GMP_OK || gmp_step(rt) != GMP_OK ||
+        gmp_get_outputs(rt, y.data(), no) != GMP_OK)
+      worst = GMP_ERR_SOLVER;
+  gmp_set_input(rt, force, NAN);
+  gmp_set_input(rt, 7, 0.0);
+  Eigen::internal::set_is_malloc_allowed(true);
+  g_counting = false;
+  EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
+  EXPECT_EQ(g_allocations, 0) << "heap allocations in the free coordinate's step loop";
+  EXPECT_GT(y[0], 0.5) << "the motor turned the crank";
+  gmp_close(&rt);
+}
+
 TEST(RealTime, StepDoesNotAllocateLinear) { run_steps("1eig_1static.h5", GMP_INTERP_LINEAR); }
 TEST(RealTime, StepDoesNotAllocateCubic) { run_steps("2eig.h5", GMP_INTERP_CUBIC); }
 

@@ -608,6 +608,97 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   EXPECT_FALSE(std::ifstream(bad).good()) << "no output from a failed run";
 }
 
+TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
+  // Case M: the crank free, T = 10 (1 − φ̇1/150) N m; the runtime integrates φ1 with the modes
+  // (2 eigenmodes + 2 inertial, stiffening, 64 points). Measured (RMS error / RMS of the full
+  // model): φ1 1.7e-4, φ̇1 6.9e-4, x_B 4.3e-4, w_mid 4.0e-2. w_mid misses issue 11's 1 %: its error
+  // is the rod's first bending vibration (213 Hz) that the motor's sudden start excites, drifting in
+  // phase; it moves neither with 4 eigenmodes nor with 256 points (README, "A free coordinate"), so
+  // the bounds below guard the state reached.
+  const std::string rom = ::testing::TempDir() + "/motor_rom.csv", fom = ::testing::TempDir() + "/motor_fom.csv";
+  const Exec e = run(db("crank_motor.h5") + " -o " + rom);
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("coordinate phi1 free"), std::string::npos) << e.output;
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                   "/inputs/slider_crank_motor.toml -o " + fom);
+  ASSERT_EQ(f.code, 0) << f.output;
+  auto r = read_csv(rom), q = read_csv(fom);
+  ASSERT_EQ(r["t"].size(), q["t"].size());
+  const std::pair<const char*, double> bounds[] = {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}, {"w_mid", 6e-2}};
+  for (const auto& [c, bound] : bounds) {
+    double e2 = 0, f2 = 0;
+    for (size_t k = 0; k < q[c].size(); ++k) e2 += std::pow(r[c][k] - q[c][k], 2), f2 += q[c][k] * q[c][k];
+    const double rel = std::sqrt(e2 / f2);
+    std::printf("  slider-crank M, %-8s RMS error / RMS of the full model %.3e\n", c, rel);
+    EXPECT_LT(rel, bound) << c;
+  }
+  EXPECT_GT(q["phi1"].back(), 10.0) << "the motor turns the crank about twice in 0.15 s";
+}
+
+TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  // Version 1 and an imposed mechanism coordinate: θ and its rates by name.
+  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  EXPECT_EQ(gmp_n_inputs(rt), 4);
+  EXPECT_EQ(gmp_input_index(rt, "load"), 3);
+  EXPECT_EQ(gmp_coordinate_imposed(rt), 1);
+  gmp_close(&rt);
+  ASSERT_EQ(gmp_open(db("crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_n_inputs(rt), 3);
+  EXPECT_STREQ(gmp_input_name(rt, 0), "phi1");
+  EXPECT_STREQ(gmp_input_name(rt, 2), "phi1_ddot");
+  EXPECT_STREQ(gmp_input_name(rt, 3), "");
+  EXPECT_EQ(gmp_input_index(rt, "phi1_dot"), 1);
+  EXPECT_EQ(gmp_input_index(rt, "phi1_force"), -1);
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 150.0, 0.0, 0.0), GMP_OK);
+  // By index, the same step as gmp_set_inputs; a step with an input missing is refused.
+  EXPECT_EQ(gmp_set_input(rt, 0, 150.0 * 2e-5), GMP_OK);
+  EXPECT_EQ(gmp_set_input(rt, 1, 150.0), GMP_OK);
+  EXPECT_EQ(gmp_step(rt), GMP_ERR_STATE) << "phi1_ddot not given";
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("not every input"), std::string::npos);
+  EXPECT_EQ(gmp_set_input(rt, 2, 0.0), GMP_OK);
+  EXPECT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
+  EXPECT_EQ(gmp_set_input(rt, 9, 0.0), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_set_input(rt, 1, NAN), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("phi1_dot = nan"), std::string::npos) << gmp_error_message(rt);
+  gmp_close(&rt);
+  // A free coordinate: its force by name, gmp_set_inputs refused, θ̈ from the equations. At rest
+  // the motor's stall torque T = 10 N m accelerates the crank against the reduced inertia at
+  // θ = 0, the Schur complement m0 − g1ᵀ M⁻¹ g1 (the modes lag behind, so less than the rigid m0),
+  // read here from the database: φ1(h) ≈ ½ θ̈ h².
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  EXPECT_EQ(gmp_coordinate_imposed(rt), 0);
+  ASSERT_EQ(gmp_n_inputs(rt), 1);
+  EXPECT_STREQ(gmp_input_name(rt, 0), "phi1_force");
+  EXPECT_EQ(gmp_set_inputs(rt, 0.0, 0.0, 0.0, 0.0), GMP_ERR_STATE);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("the coordinate is free"), std::string::npos);
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
+  const test::H5Reader file(db("crank_motor.h5"));
+  const double m0 = file.read(db::kM0).data[0];
+  const Eigen::MatrixXd M = file.read(db::kMass).at(0);
+  const Eigen::VectorXd g1 = file.read(db::kG1Rigid).at(0);
+  const double inertia = m0 - g1.dot(M.ldlt().solve(g1));
+  EXPECT_GT(m0, 0.002727) << "the crank's J_O and the rod's share";
+  EXPECT_LT(inertia, m0);
+  ASSERT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
+  std::vector<double> y(gmp_n_outputs(rt));
+  gmp_get_outputs(rt, y.data(), y.size());
+  const double h = gmp_step_size(rt), expect = 0.5 * 10.0 / inertia * h * h;
+  std::printf("  free crank after one step: phi1 = %.6e, 1/2 T/(m0 - g1'M^-1 g1) h^2 = %.6e (rigid %.6e)\n", y[0],
+              expect, 0.5 * 10.0 / m0 * h * h);
+  EXPECT_NEAR(y[0], expect, 5e-3 * expect);  // measured 1e-3: the first step of generalized-α
+  gmp_close(&rt);
+  // The host's force adds to the motor's: with −10 N m the crank stays put.
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_set_input(rt, 0, -10.0), GMP_OK);
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
+  gmp_get_outputs(rt, y.data(), y.size());
+  EXPECT_LT(std::abs(y[0]), 1e-9) << "motor torque 10 N m at rest, host -10 N m";
+  gmp_close(&rt);
+}
+
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
   const std::string out = ::testing::TempDir() + "/rom_set.csv";
   std::remove(out.c_str());
