@@ -73,6 +73,11 @@ crank = [f"crank_e{k}_i{i}_s{s}" for k in (1, 2, 4) for i in ("true", "false") f
 spin = [f"spin_e{k}_ifalse_s{s}" for k in (1, 2, 4) for s in ("true", "false")] + ["spin_e2_itrue_strue"]
 text = "# GMP against the full model on the mechanism cases\n\n"
 text += table("Slider-crank C (64 points of a turn)", "crank_fom", crank, ["w_mid", "x_B", "torque"])
+motor = [f"motor_e{k}_i{i}_strue" for k in (1, 2, 4) for i in ("true", "false")] + ["motor_e2_itrue_sfalse"]
+text += "\n" + table("Slider-crank M, the crank free under its motor (64 points of a turn)", "motor_fom", motor,
+                     ["phi1", "phi1_dot", "w_mid", "x_B"])
+text += "\n" + table("Slider-crank C started in 0.01 s (its free vibration)", "fast_fom", ["fast_e2_itrue_strue"],
+                     ["w_mid", "x_B", "torque"])
 text += "\n" + table("Spin-up (16 points of a turn)", "spin_fom", spin, ["tip_w", "tip_u"])
 
 # The crank's grid refinement (2 eigenmodes + 2 inertial + stiffening), linear and cubic.
@@ -108,6 +113,8 @@ plt.close(fig)
 
 compare_plot("crank_fom", ["crank_e2_itrue_strue", "crank_e2_itrue_sfalse"], ["w_mid", "x_B", "torque"],
              "Slider-crank C: GMP against the full model", "crank_rom_vs_fom.png")
+compare_plot("motor_fom", ["motor_e2_itrue_strue"], ["phi1_dot", "w_mid", "x_B"],
+             "Slider-crank M: GMP against the full model", "motor_rom_vs_fom.png")
 compare_plot("spin_fom", ["spin_e2_ifalse_strue", "spin_e2_ifalse_sfalse"], ["tip_w", "tip_u"],
              "Spin-up: GMP with and without stress stiffening", "spin_rom_vs_fom.png")
 open(f"{out}/reduced_mechanisms.md", "w").write(text)

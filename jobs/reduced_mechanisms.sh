@@ -3,7 +3,7 @@
 # with `mpirun -np 2 gmp-build`, runs gmp-sim and gmp-fom on the same input, and writes to OUT_DIR
 # the Markdown tables of the RMS and max errors (relative to the full model's RMS of each output),
 # the slider-crank's grid refinement, and PNG plots of reduced against full.
-#   bash jobs/reduced_mechanisms.sh [OUT_DIR]     (default results/reduced_mechanisms; about 1 minute)
+#   bash jobs/reduced_mechanisms.sh [OUT_DIR]     (default results/reduced_mechanisms; about 2 minutes)
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_setup
 
@@ -50,7 +50,24 @@ for n in 16 32 64 128 256 512; do  # the same databases, interpolated by cubic H
     fail "$out/crank_grid${n}_cubic.log"
 done
 
-# 2. Spin-up: 1, 2, 4 eigenmodes (and 2 with the inertial static modes), with and without stress
+# 2. Slider-crank case M (the crank free under its motor): the same mode sets with stiffening, and
+#    the default without it.
+fom motor slider_crank_motor
+for k in 1 2 4; do
+  for i in true false; do
+    # shellcheck disable=SC2046
+    rom "motor_e${k}_i${i}_strue" slider_crank_motor $(set_of $k $i true)
+  done
+done
+# shellcheck disable=SC2046
+rom motor_e2_itrue_sfalse slider_crank_motor $(set_of 2 true false)
+# The crank's free vibration: case C started in 0.01 s instead of 0.05 s, full and reduced.
+"$bin/gmp-fom" "$GMP_ROOT/inputs/slider_crank.toml" -o "$out/fast_fom.csv" --set coordinates.phi1.motion.duration=0.01 \
+  2> "$out/fast_fom.log" || fail "$out/fast_fom.log"
+"$bin/gmp-sim" "$out/crank_e2_itrue_strue.h5" -o "$out/fast_e2_itrue_strue.csv" --set coordinates.phi1.motion.duration=0.01 \
+  > "$out/fast.log" 2>&1 || fail "$out/fast.log"
+
+# 3. Spin-up: 1, 2, 4 eigenmodes (and 2 with the inertial static modes), with and without stress
 #    stiffening.
 fom spin spin_up
 for k in 1 2 4; do
@@ -62,5 +79,5 @@ done
 # shellcheck disable=SC2046
 rom spin_e2_itrue_strue spin_up $(set_of 2 true true)
 
-# 3. Tables and plots.
+# 4. Tables and plots.
 "$GMP_PYTHON" "$GMP_ROOT/jobs/reduced_mechanisms.py" "$out"

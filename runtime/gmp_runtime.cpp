@@ -110,6 +110,8 @@ gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* the
   return GMP_OK;
 }
 
+int gmp_last_iterations(const gmp_runtime* rt) { return alive(rt) ? rt->sim->last_iterations() : 0; }
+
 int gmp_coordinate_imposed(const gmp_runtime* rt) { return alive(rt) && rt->sim->imposed() ? 1 : 0; }
 
 int gmp_n_inputs(const gmp_runtime* rt) { return alive(rt) ? static_cast<int>(rt->sim->input_names().size()) : 0; }

@@ -92,6 +92,8 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
   row(0.0);
   using Clock = std::chrono::steady_clock;
   double step_seconds = 0.0;
+  long iterations = 0;
+  int most = 0;
   const auto start = Clock::now();
   for (long k = 1; k <= steps; ++k) {
     const double t = k * h;
@@ -105,12 +107,16 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
     const gmp_status s = gmp_step(rt);
     step_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
     if (s != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    iterations += gmp_last_iterations(rt);
+    most = std::max(most, gmp_last_iterations(rt));
     row(t);
   }
   out.commit();
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  std::fprintf(stderr, "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step\n", out_path.c_str(), steps,
-               wall, 1e6 * step_seconds / steps);
+  std::fprintf(stderr,
+               "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step, Newton iterations %.2f per step "
+               "(at most %d)\n",
+               out_path.c_str(), steps, wall, 1e6 * step_seconds / steps, static_cast<double>(iterations) / steps, most);
   return 0;
 }
 

@@ -272,6 +272,7 @@ gmp_status Simulator::step() {
     r_ -= f_;
     if (it > 0 && (r_.array().abs() < tol_v_.array()).all()) {
       converged = true;
+      last_iterations_ = it;
       break;
     }
     if (it == kMaxIterations) break;

@@ -52,6 +52,8 @@ class Simulator {
   const Vec& delta() const { return d_; }
   const Vec& delta_dot() const { return v_; }
   const Grid& grid() const { return grid_; }
+  /// Newton iterations of the last step (the equations solved once more to check counts as one).
+  int last_iterations() const { return last_iterations_; }
   /// Whether reset() has given the simulator a state.
   bool started() const { return started_; }
 
@@ -99,6 +101,7 @@ class Simulator {
   // State at t_n.
   double t0_ = 0.0, t_ = 0.0, theta_ = 0.0, theta_dot_ = 0.0, theta_ddot_ = 0.0;
   long steps_ = 0;
+  int last_iterations_ = 0;
   Vec d_, v_, acc_, a_;
   bool started_ = false;
   // Inputs at t_{n+1}: in_[k] for input k; an imposed coordinate needs all of its values anew

@@ -138,6 +138,7 @@ gmp_status Simulator::step_free() {
     tol_v_ = Eigen::Map<const Vec>(tb, nd);
     if (it > 0 && std::abs(r_theta) < tol_theta && (r_.array().abs() < tol_v_.array()).all()) {
       converged = true;
+      last_iterations_ = it;
       break;
     }
     if (it == kMaxIterationsFree) break;

@@ -126,6 +126,9 @@ GMP_API gmp_status gmp_check_step_size(gmp_runtime* rt, double h);
 /* Advances the reduced model by one step of size h with the inputs last set. */
 GMP_API gmp_status gmp_step(gmp_runtime* rt);
 
+/* The Newton iterations the last step took (0 before the first step). */
+GMP_API int gmp_last_iterations(const gmp_runtime* rt);
+
 /* Time of the current state (NaN before gmp_reset). */
 GMP_API double gmp_time(const gmp_runtime* rt);
 
