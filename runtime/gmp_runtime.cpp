@@ -162,6 +162,27 @@ gmp_status gmp_step(gmp_runtime* rt) {
   return rt->sim->step();
 }
 
+gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, double* outputs, size_t n_out) {
+  if (!alive(rt)) return null_handle();
+  gmp::rt::Simulator& s = *rt->sim;
+  if (!inputs || !outputs || n_in != s.input_names().size() || n_out < static_cast<size_t>(s.database().n_out)) {
+    s.set_message("gmp_step_io: NULL arrays, n_in other than gmp_n_inputs, or n_out below gmp_n_outputs");
+    return GMP_ERR_ARGUMENT;
+  }
+  if (!s.started()) return no_state(s, "gmp_step_io");
+  return s.step_io(inputs, outputs);
+}
+
+gmp_status gmp_set_integrator(gmp_runtime* rt, double h, double rho_inf) {
+  if (!alive(rt)) return null_handle();
+  return rt->sim->set_integrator(h, rho_inf);
+}
+
+gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n) {
+  if (!alive(rt)) return null_handle();
+  return rt->sim->set_fixed_iterations(n);
+}
+
 gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Simulator& s = *rt->sim;

@@ -41,12 +41,16 @@ namespace {
 int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
                        const std::vector<std::string>& sets, bool has_t_end, double t_end) {
   for (const std::string& set : sets)
-    if (set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos)
-      throw gmp::InputError("--set " + set + ": only coordinates.NAME.motion.* can change after the build (the "
-                            "database holds the model, the grid and the integrator)");
+    if ((set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos) &&
+        set.rfind("integrator.", 0) != 0)
+      throw gmp::InputError("--set " + set + ": only coordinates.NAME.motion.* and integrator.* can change after the "
+                            "build (the database holds the model and the grid)");
   const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
   if (has_t_end && !(t_end > 0 && std::isfinite(t_end))) throw gmp::InputError("--t-end: must be > 0 s");
   if (!has_t_end) t_end = spec.integrator.t_end;
+  // The simulator's step and ρ∞ (the database's unless --set integrator.* changes them).
+  if (gmp_set_integrator(rt, spec.integrator.step, spec.integrator.rho_inf) != GMP_OK)
+    throw gmp::Error(gmp_error_message(rt));
   const double h = gmp_step_size(rt);
   const long steps = gmp::step_count(t_end, h);
   // The model as the full one sees it: the initial state, and the motion (imposed: θ(t); a free

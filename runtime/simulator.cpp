@@ -1,5 +1,6 @@
 #include "runtime/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -207,6 +208,7 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   a_ = acc_;
   started_ = true;
   pending_ = 0;
+  cell_i_ = i, cell_t_ = t;
   message_[0] = '\0';
   return GMP_OK;
 }
@@ -255,7 +257,8 @@ gmp_status Simulator::step() {
     return fail(GMP_ERR_STATE, "gmp_step: not every input of the coordinate is set for the step after t = %g s", t_);
   int i = 0;
   double t = 0.0;
-  locate(in_[0], &i, &t);  // checked by set_inputs
+  if (!locate(in_[0], &i, &t))
+    return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
   evaluate(i, t, in_[1], in_[2], in_[3]);
 
   // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).
@@ -265,7 +268,13 @@ gmp_status Simulator::step() {
   Vec v = v_ + (h * (1.0 - c_.gamma)) * a_ + (h * c_.gamma) * a1;
   Vec acc = Vec::Zero(nd_);
   bool converged = false;
-  for (int it = 0; it <= kMaxIterations; ++it) {
+  const int most = fixed_iterations_ > 0 ? fixed_iterations_ : kMaxIterations;
+  for (int it = 0; it <= most; ++it) {
+    if (fixed_iterations_ > 0 && it == most) {  // a bounded cost: no check
+      converged = true;
+      last_iterations_ = it;
+      break;
+    }
     r_.noalias() = Mr_ * acc;
     r_.noalias() += C_ * v;
     r_.noalias() += Ke_ * d;
@@ -275,7 +284,7 @@ gmp_status Simulator::step() {
       last_iterations_ = it;
       break;
     }
-    if (it == kMaxIterations) break;
+    if (it == most) break;
     if (it == 0) {
       S_ = beta_p_ * Mr_ + gamma_p_ * C_ + Ke_;
       lu_.compute(S_);
@@ -298,14 +307,51 @@ gmp_status Simulator::step() {
   theta_dot_ = in_[1];
   theta_ddot_ = in_[2];
   pending_ = 0;
+  cell_i_ = i, cell_t_ = t;
+  return GMP_OK;
+}
+
+void Simulator::set_cell() { locate(theta_, &cell_i_, &cell_t_); }
+
+gmp_status Simulator::step_io(const double* inputs, double* outputs_out) {
+  const int n = static_cast<int>(input_names_.size());
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(inputs[k])) return fail_input("gmp_step_io", input_names_[k].c_str(), inputs[k]);
+  double saved[4];
+  std::copy(in_, in_ + 4, saved);
+  std::copy(inputs, inputs + n, in_);
+  pending_ = required_;
+  const gmp_status s = step();
+  if (s != GMP_OK) {
+    std::copy(saved, saved + 4, in_);  // a failed step leaves the inputs as they were
+    return s;
+  }
+  outputs(outputs_out);
+  return GMP_OK;
+}
+
+gmp_status Simulator::set_integrator(double h, double rho_inf) {
+  if (!(std::isfinite(h) && h > 0.0))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_integrator: h = %g s is not a positive number", h);
+  if (!(rho_inf >= 0.0 && rho_inf <= 1.0))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_integrator: rho_inf = %g lies outside [0, 1]", rho_inf);
+  h_ = h;
+  rho_inf_ = rho_inf;
+  c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
+  beta_p_ = c_.beta_prime(h_);
+  gamma_p_ = c_.gamma_prime(h_);
+  started_ = false;
+  return GMP_OK;
+}
+
+gmp_status Simulator::set_fixed_iterations(int n) {
+  if (n < 0 || n > 50) return fail(GMP_ERR_ARGUMENT, "gmp_set_fixed_iterations: n = %g outside [0, 50]", n);
+  fixed_iterations_ = n;
   return GMP_OK;
 }
 
 void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out) {
-  int i = 0;
-  double t = 0.0;
-  locate(theta_, &i, &t);
-  rows.value(i, t, scratch.data());
+  rows.value(cell_i_, cell_t_, scratch.data());
   const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> R(scratch.data(),
                                                                                                   n_rows, nd_);
   Eigen::Map<Eigen::VectorXd>(out, n_rows).noalias() = R * d_;
@@ -318,9 +364,8 @@ double Simulator::theta_equation(int i, double t) {
 
 void Simulator::outputs(double* out) {
   back_transform(out_, scratch_out_, db_.n_out, out);
-  int i = 0;
-  double t = 0.0;
-  locate(theta_, &i, &t);
+  const int i = cell_i_;
+  const double t = cell_t_;
   y0_.value(i, t, scratch_y0_.data());
   for (int k = 0; k < db_.n_out; ++k) switch (output_kind_[k]) {
       case OutputKind::configuration: out[k] += scratch_y0_[k]; break;

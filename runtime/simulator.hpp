@@ -75,6 +75,15 @@ class Simulator {
   /// Input k (0 ≤ k < input_names().size()) for the next step.
   gmp_status set_input(int k, double value);
   gmp_status step();
+  /// The fused call: every input (input_names() order), one step, every output, with one θ lookup
+  /// for an imposed coordinate. @pre n_in == input_names().size(), outputs has n_out values.
+  gmp_status step_io(const double* inputs, double* outputs);
+  /// The step size and ρ∞ from now on (the database's are the defaults); the state is dropped, so
+  /// gmp_reset must follow.
+  gmp_status set_integrator(double h, double rho_inf);
+  /// n > 0: every step does exactly n Newton corrections and does not check the residual (a
+  /// bounded cost for hard real time); 0: iterate to the tolerance (the default).
+  gmp_status set_fixed_iterations(int n);
   /// outputs[n_out] of the current state.
   void outputs(double* out);
   /// q[n_dof] = Ψ(θ) δ of the current state. @pre the database has /modes/psi.
@@ -101,7 +110,11 @@ class Simulator {
   // State at t_n.
   double t0_ = 0.0, t_ = 0.0, theta_ = 0.0, theta_dot_ = 0.0, theta_ddot_ = 0.0;
   long steps_ = 0;
-  int last_iterations_ = 0;
+  int last_iterations_ = 0, fixed_iterations_ = 0;
+  // Where θ of the current state lies on the grid (found by the step, reused by the outputs).
+  int cell_i_ = 0;
+  double cell_t_ = 0.0;
+  void set_cell();
   Vec d_, v_, acc_, a_;
   bool started_ = false;
   // Inputs at t_{n+1}: in_[k] for input k; an imposed coordinate needs all of its values anew

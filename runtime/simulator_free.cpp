@@ -97,6 +97,7 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   G1_prev_ = co_.G1;
   started_ = true;
   pending_ = 0;
+  cell_i_ = i, cell_t_ = t;
   message_[0] = '\0';
   return GMP_OK;
 }
@@ -115,7 +116,8 @@ gmp_status Simulator::step_free() {
   Vec acc = Vec::Zero(nd);
   const Coefficients& c = co_;
   bool converged = false;
-  for (int it = 0; it <= kMaxIterationsFree; ++it) {
+  const int most = fixed_iterations_ > 0 ? fixed_iterations_ : kMaxIterationsFree;
+  for (int it = 0; it <= most; ++it) {
     int i = 0;
     double t = 0.0;
     if (!locate(th, &i, &t))
@@ -136,12 +138,15 @@ gmp_status Simulator::step_free() {
     double tb[GMP_MAX_MODES];
     tol_.value(i, t, tb);
     tol_v_ = Eigen::Map<const Vec>(tb, nd);
-    if (it > 0 && std::abs(r_theta) < tol_theta && (r_.array().abs() < tol_v_.array()).all()) {
+    const bool done = fixed_iterations_ > 0 ? it == most
+                                            : it > 0 && std::abs(r_theta) < tol_theta &&
+                                                  (r_.array().abs() < tol_v_.array()).all();
+    if (done) {
       converged = true;
       last_iterations_ = it;
       break;
     }
-    if (it == kMaxIterationsFree) break;
+    if (it == most) break;
 
     // The Jacobian β' ∂r/∂η̈ + γ' ∂r/∂η̇ + ∂r/∂η (README, "A free coordinate"); the θ-slopes of
     // the terms second order in δ in the θ row are left out (the residual is exact).
@@ -194,6 +199,7 @@ gmp_status Simulator::step_free() {
   G1_prev_ = c.G1;
   t_ = tn1;
   ++steps_;
+  set_cell();
   return GMP_OK;
 }
 

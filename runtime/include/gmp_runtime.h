@@ -126,6 +126,21 @@ GMP_API gmp_status gmp_check_step_size(gmp_runtime* rt, double h);
 /* Advances the reduced model by one step of size h with the inputs last set. */
 GMP_API gmp_status gmp_step(gmp_runtime* rt);
 
+/* The fused call of a real-time loop: sets every input (n_in = gmp_n_inputs values, in the order of
+ * gmp_input_name), steps, and writes every output (n_out ≥ gmp_n_outputs), with one lookup of θ in
+ * the grid. On failure nothing changes: the state, the inputs and outputs[] are as they were. */
+GMP_API gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, double* outputs, size_t n_out);
+
+/* The integrator: the step size h [s] and ρ∞ ∈ [0, 1] from now on (defaults: the database's,
+ * gmp_step_size and gmp_rho_inf). Nothing in the database depends on h: a rig runs at its own
+ * rate. Drops the state: call gmp_reset next. */
+GMP_API gmp_status gmp_set_integrator(gmp_runtime* rt, double h, double rho_inf);
+
+/* n > 0: every step does exactly n Newton corrections and does not check the residual (a bounded
+ * cost per step; 1 is exact for an imposed coordinate, whose reduced equations are linear, and 2
+ * sufficed for the slider-crank's free one); n = 0: iterate to the tolerance (the default). */
+GMP_API gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n);
+
 /* The Newton iterations the last step took (0 before the first step). */
 GMP_API int gmp_last_iterations(const gmp_runtime* rt);
 

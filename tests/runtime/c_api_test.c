@@ -36,6 +36,18 @@ int main(int argc, char** argv) {
   }
   gmp_get_outputs(rt, &w, 1);
   printf("c_api_test: %d modes, h = %g s, tip w after 1000 steps = %.6e m\n", gmp_n_modes(rt), gmp_step_size(rt), w);
+  /* The same by name and through the fused call, with one fixed Newton correction. */
+  {
+    double in[4], w2 = 0.0;
+    const int load = gmp_input_index(rt, "load");
+    if (gmp_n_inputs(rt) != 4 || load != 3 || gmp_coordinate_imposed(rt) != 1) return 1;
+    in[0] = 0.5 * (lo + hi), in[1] = 0.0, in[2] = 0.0, in[3] = 1.0;
+    if (gmp_set_fixed_iterations(rt, 1) != GMP_OK || gmp_step_io(rt, in, 4, &w2, 1) != GMP_OK ||
+        gmp_last_iterations(rt) != 1) {
+      fprintf(stderr, "gmp_step_io: %s\n", gmp_error_message(rt));
+      return 1;
+    }
+  }
   if (!(w > 0.0) || !isfinite(w)) return 1;
   if (gmp_set_inputs(rt, hi + 1.0, 0.0, 0.0, 1.0) != GMP_ERR_RANGE) return 1;
   /* Closing sets the handle to NULL: a second close and later calls are refused, not a crash. */

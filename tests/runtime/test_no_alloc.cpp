@@ -103,6 +103,10 @@ void run_mechanism_steps(const char* name) {
         gmp_get_outputs(rt, y.data(), no) != GMP_OK)
       worst = GMP_ERR_SOLVER;
   }
+  for (int k = 2001; k <= 3000; ++k) {  // the fused call
+    const double in[3] = {150.0 * k * 2e-5, 150.0, 0.0};
+    if (gmp_step_io(rt, in, 3, y.data(), no) != GMP_OK) worst = GMP_ERR_SOLVER;
+  }
   gmp_set_inputs(rt, NAN, 0, 0, 0);
   Eigen::internal::set_is_malloc_allowed(true);
   g_counting = false;
@@ -133,6 +137,12 @@ TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) {
     if (gmp_set_input(rt, force, 0.1 * std::sin(1e-2 * k)) != GMP_OK || gmp_step(rt) != GMP_OK ||
         gmp_get_outputs(rt, y.data(), no) != GMP_OK)
       worst = GMP_ERR_SOLVER;
+  // The fused call with a fixed number of corrections (the hard real-time set-up).
+  gmp_set_fixed_iterations(rt, 2);
+  for (int k = 1; k <= 1000; ++k) {
+    const double f = 0.05;
+    if (gmp_step_io(rt, &f, 1, y.data(), no) != GMP_OK) worst = GMP_ERR_SOLVER;
+  }
   gmp_set_input(rt, force, NAN);
   gmp_set_input(rt, 7, 0.0);
   Eigen::internal::set_is_malloc_allowed(true);

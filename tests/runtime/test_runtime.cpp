@@ -19,6 +19,7 @@
 
 #include "common/database_schema.hpp"
 #include "common/interpolation.hpp"
+#include "common/mechanism/mechanism_input.hpp"
 #include "tests/support/dense_beam.hpp"
 #include "tests/support/h5_reader.hpp"
 #include "tests/support/exec.hpp"
@@ -575,7 +576,12 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   EXPECT_EQ(slower.code, 0) << slower.output;
   const Exec refused = run(db("crank_np2.h5") + " -o " + rom + " --set bodies.rod.elements=4");
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("only coordinates.NAME.motion.* can change"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("only coordinates.NAME.motion.* and integrator.* can change"), std::string::npos)
+      << refused.output;
+  // The step is the simulator's: h/4 runs (4 times the rows over 0.001 s).
+  const Exec quarter = run(db("crank_np2.h5") + " -o " + rom + " --t-end 0.001 --set integrator.step=5e-6");
+  ASSERT_EQ(quarter.code, 0) << quarter.output;
+  EXPECT_EQ(read_csv(rom)["t"].size(), 201u);
 }
 
 TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
@@ -696,6 +702,80 @@ TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   for (int k = 0; k < 100; ++k) ASSERT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
   gmp_get_outputs(rt, y.data(), y.size());
   EXPECT_LT(std::abs(y[0]), 1e-9) << "motor torque 10 N m at rest, host -10 N m";
+  gmp_close(&rt);
+}
+
+/// Runs the slider-crank C database for `steps` steps of h with its stored motion; returns w_mid.
+std::vector<double> run_crank(gmp_runtime* rt, double h, long steps, bool fused) {
+  const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), "crank");
+  const TimeFunction& m = spec.coordinates.at(0).motion;
+  double f[3];
+  m.evaluate(0.0, f);
+  EXPECT_EQ(gmp_reset(rt, 0.0, f[0], f[1], f[2], 0.0), GMP_OK) << gmp_error_message(rt);
+  std::vector<double> w{0.0}, y(gmp_n_outputs(rt));
+  for (long k = 1; k <= steps; ++k) {
+    m.evaluate(k * h, f);
+    const gmp_status s = fused ? gmp_step_io(rt, f, 3, y.data(), y.size())
+                               : (gmp_set_inputs(rt, f[0], f[1], f[2], 0.0), gmp_step(rt));
+    EXPECT_EQ(s, GMP_OK) << gmp_error_message(rt);
+    if (!fused) gmp_get_outputs(rt, y.data(), y.size());
+    w.push_back(y[1]);
+  }
+  return w;
+}
+
+TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(db("crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  const double h = gmp_step_size(rt);
+  const long n = 7500;  // 0.15 s
+  const std::vector<double> plain = run_crank(rt, h, n, false);
+  // The fused call gives the same numbers; one Newton correction is exact for an imposed θ.
+  EXPECT_EQ(run_crank(rt, h, n, true), plain);
+  ASSERT_EQ(gmp_set_fixed_iterations(rt, 1), GMP_OK);
+  EXPECT_EQ(run_crank(rt, h, n, true), plain);
+  EXPECT_EQ(gmp_last_iterations(rt), 1);
+  EXPECT_EQ(gmp_set_fixed_iterations(rt, -1), GMP_ERR_ARGUMENT);
+  ASSERT_EQ(gmp_set_fixed_iterations(rt, 0), GMP_OK);
+  // Half the step: the reduced model against the full one at the same h/2 (an independent run),
+  // as close as at h (w_mid 3.1e-3).
+  EXPECT_EQ(gmp_set_integrator(rt, 0.0, 0.9), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_set_integrator(rt, h, 1.5), GMP_ERR_ARGUMENT);
+  ASSERT_EQ(gmp_set_integrator(rt, h / 2, 0.9), GMP_OK);
+  EXPECT_EQ(gmp_step(rt), GMP_ERR_STATE) << "the state is dropped: reset first";
+  EXPECT_EQ(gmp_step_size(rt), h / 2);
+  const std::vector<double> half = run_crank(rt, h / 2, 2 * n, true);
+  const std::string fom = ::testing::TempDir() + "/crank_fom_half.csv";
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                   "/inputs/slider_crank.toml -o " + fom + " --set integrator.step=1e-5");
+  ASSERT_EQ(f.code, 0) << f.output;
+  const std::vector<double> ref = read_csv(fom)["w_mid"];
+  ASSERT_EQ(ref.size(), half.size());
+  double e2 = 0, f2 = 0;
+  for (size_t k = 0; k < ref.size(); ++k) e2 += std::pow(half[k] - ref[k], 2), f2 += ref[k] * ref[k];
+  std::printf("  slider-crank C at h/2: w_mid RMS error / RMS %.3e\n", std::sqrt(e2 / f2));
+  EXPECT_LT(std::sqrt(e2 / f2), 1e-2);
+  // A fused call with the wrong number of inputs, or a θ off a non-periodic grid, changes nothing.
+  double in[3] = {0, 0, 0}, y[8] = {7, 7, 7, 7, 7, 7, 7, 7};
+  EXPECT_EQ(gmp_step_io(rt, in, 2, y, 8), GMP_ERR_ARGUMENT);
+  in[1] = NAN;
+  EXPECT_EQ(gmp_step_io(rt, in, 3, y, 8), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("phi1_dot = nan"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_EQ(y[0], 7.0);
+  gmp_close(&rt);
+
+  // A free coordinate: two fixed corrections are what the adaptive iteration takes on case M.
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  std::vector<double> a(gmp_n_outputs(rt)), b(a.size());
+  for (int fixed : {0, 2}) {
+    ASSERT_EQ(gmp_set_fixed_iterations(rt, fixed), GMP_OK);
+    ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
+    const double force = 0.0;
+    for (int k = 0; k < 2000; ++k) ASSERT_EQ(gmp_step_io(rt, &force, 1, (fixed ? b : a).data(), a.size()), GMP_OK);
+    EXPECT_EQ(gmp_last_iterations(rt), 2);
+  }
+  EXPECT_EQ(a, b);
   gmp_close(&rt);
 }
 
