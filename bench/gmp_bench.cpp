@@ -60,6 +60,43 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
   gmp_close(&rt);
 }
 
+/// A mechanism database (version 2) through the fused call gmp_step_io, its inputs computed before
+/// the timed loop (an imposed coordinate: 4096 steps of θ = Ω t at Ω = 150 rad/s, over and over; a
+/// free one: no host force). Only the step is timed, not the scenario.
+/// With `with_outputs`, the fused call (every output, the drive torque's θ equation included);
+/// without, the inputs by index and gmp_step alone.
+void mechanism_reduced_step(benchmark::State& state, const std::string& path, bool with_outputs) {
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  if (gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) {
+    state.SkipWithError(err);
+    return;
+  }
+  const int ni = gmp_n_inputs(rt), no = gmp_n_outputs(rt);
+  const bool imposed = gmp_coordinate_imposed(rt) != 0;
+  const double h = gmp_step_size(rt), W = 150.0;
+  constexpr int kSteps = 4096;
+  std::vector<double> in(static_cast<size_t>(kSteps) * ni, 0.0), y(no);
+  for (int k = 0; k < kSteps && imposed; ++k) in[k * ni] = W * (k + 1) * h, in[k * ni + 1] = W;
+  int k = kSteps;
+  for (auto _ : state) {
+    if (k == kSteps) {  // back to the start (one reset per 4096 steps, not timed apart)
+      k = 0;
+      gmp_reset(rt, 0.0, 0.0, imposed ? W : 0.0, 0.0, 0.0);
+    }
+    const double* x = &in[static_cast<size_t>(k++) * ni];
+    if (with_outputs) {
+      gmp_step_io(rt, x, ni, y.data(), no);
+    } else {
+      for (int j = 0; j < ni; ++j) gmp_set_input(rt, j, x[j]);
+      gmp_step(rt);
+    }
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["modes"] = gmp_n_modes(rt);
+  gmp_close(&rt);
+}
+
 /// Steps a model's DAE with generalized-α and Newton, from its initial state over and over (back to
 /// t = 0 after `steps` steps). Counters: Newton iterations per step, DOFs, and the nonzeros of the
 /// saddle-point iteration matrix per DOF (memory: constant when memory is linear in the DOFs).
@@ -148,6 +185,20 @@ int main(int argc, char** argv) {
                                    [set = std::string(set), interp = interp](benchmark::State& st) {
                                      reduced_step(st, set, interp);
                                    });
+  // Mechanism databases in DIR (jobs/bench_mechanisms.sh writes imposed_N.h5 and free_N.h5 for
+  // N modes); the missing ones are skipped.
+  for (const char* kind : {"imposed", "free"})
+    for (int nd : {1, 2, 4, 8, 16}) {
+      const std::string file = g_dir + "/" + kind + "_" + std::to_string(nd) + ".h5";
+      if (std::FILE* f = std::fopen(file.c_str(), "r")) {
+        std::fclose(f);
+        for (bool io : {false, true})
+          benchmark::RegisterBenchmark(
+              (std::string("mechanism/") + kind + (io ? "/step_io/" : "/step/") + (nd < 10 ? "0" : "") +
+               std::to_string(nd)).c_str(),
+              [file, io](benchmark::State& st) { mechanism_reduced_step(st, file, io); });
+      }
+    }
   benchmark::RegisterBenchmark("full/dae_step", full_step);
   benchmark::RegisterBenchmark("fom/slider_crank", [](benchmark::State& st) {
     mechanism_step(st, "slider_crank.toml", {"rod"});

@@ -51,6 +51,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
   beta_p_ = c_.beta_prime(h_);
   gamma_p_ = c_.gamma_prime(h_);
+  set_recurrence();
 
   const int nd = nd_, N = db_.n_points, n = db_.n_dof, no = db_.n_out;
   const bool per = db_.periodic;
@@ -114,6 +115,30 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     psi_ = table(db_.psi, n * nd, kind);
   }
   tol_ = table(tol, nd, Interpolation::linear);
+
+  // The packed table of the fixed-size kernels (an imposed coordinate, nδ ≤ 4, linear: every
+  // quantity of the step then interpolates alike).
+  fixed_size_ = !free_ && nd <= 4 && kind == Interpolation::linear;
+  if (fixed_size_) {
+    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 4 * nd;
+    std::vector<double> packed(static_cast<size_t>(N) * stride);
+    const std::vector<double>* squares[] = {&db_.M, &db_.K, &db_.G1, &db_.H, &db_.Kg1, &db_.Kg2};
+    const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &db_.load, &tol};
+    for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
+      double* out = &packed[p * stride];
+      for (const std::vector<double>* m : squares) {
+        if (m->empty()) std::fill(out, out + nd2, 0.0);  // version 1: no stiffening
+        else std::copy(m->begin() + p * nd2, m->begin() + (p + 1) * nd2, out);
+        out += nd2;
+      }
+      for (const std::vector<double>* v : vectors) {
+        std::copy(v->begin() + p * nd, v->begin() + (p + 1) * nd, out);
+        out += nd;
+      }
+    }
+    packed_ = table(packed, static_cast<int>(stride), Interpolation::linear);
+    packed_buffer_.assign(stride, 0.0);
+  }
 
   // Work space: everything the step touches is sized here.
   for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_, &Kg1r_, &Kg2r_}) m->setZero(nd, nd);
@@ -227,6 +252,7 @@ gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_dd
   double t = 0.0;
   if (!locate(theta, &i, &t))
     return fail(GMP_ERR_RANGE, "gmp_set_inputs: theta = %.17g lies outside the database's grid", theta);
+  in_cell_i_ = i, in_cell_t_ = t, in_cell_ = true;
   in_[0] = theta;
   in_[1] = theta_dot;
   in_[2] = theta_ddot;
@@ -244,6 +270,7 @@ gmp_status Simulator::set_input(int k, double value) {
     double t = 0.0;
     if (!locate(value, &i, &t))
       return fail(GMP_ERR_RANGE, "gmp_set_input: theta = %.17g lies outside the database's grid", value);
+    in_cell_i_ = i, in_cell_t_ = t, in_cell_ = true;
   }
   in_[k] = value;
   pending_ |= 1u << k;
@@ -255,6 +282,7 @@ gmp_status Simulator::step() {
   if (free_) return step_free();
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE, "gmp_step: not every input of the coordinate is set for the step after t = %g s", t_);
+  if (fixed_size_ && fixed_iterations_ <= 1) return step_fixed_size();
   int i = 0;
   double t = 0.0;
   if (!locate(in_[0], &i, &t))
@@ -311,6 +339,13 @@ gmp_status Simulator::step() {
   return GMP_OK;
 }
 
+void Simulator::set_recurrence() {
+  const double h = h_, m = 1.0 - c_.alpha_m;
+  inv_h_ = 1.0 / h;
+  rc_ = {h * h * (0.5 - c_.beta), h * h * c_.beta, h * (1.0 - c_.gamma), h * c_.gamma, c_.alpha_f / m,
+         c_.alpha_m / m, (1.0 - c_.alpha_f) / m, c_.alpha_f / m, c_.alpha_m / m};
+}
+
 void Simulator::set_cell() { locate(theta_, &cell_i_, &cell_t_); }
 
 gmp_status Simulator::step_io(const double* inputs, double* outputs_out) {
@@ -320,6 +355,7 @@ gmp_status Simulator::step_io(const double* inputs, double* outputs_out) {
   double saved[4];
   std::copy(in_, in_ + 4, saved);
   std::copy(inputs, inputs + n, in_);
+  in_cell_ = false;  // θ not located yet: the step does it
   pending_ = required_;
   const gmp_status s = step();
   if (s != GMP_OK) {
@@ -340,6 +376,7 @@ gmp_status Simulator::set_integrator(double h, double rho_inf) {
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
   beta_p_ = c_.beta_prime(h_);
   gamma_p_ = c_.gamma_prime(h_);
+  set_recurrence();
   started_ = false;
   return GMP_OK;
 }

@@ -106,6 +106,18 @@ class Simulator {
   std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
   double h_ = 0.0, rho_inf_ = 0.0, beta_p_ = 0.0, gamma_p_ = 0.0;
+  /// The generalized-α recurrences' constants for h (no division in a step): the predictor
+  /// d = d_n + h v_n + pd_a a_n + pd_a1 a1, v = v_n + pv_a a_n + pv_a1 a1 with
+  /// a1 = af_acc acc_n − af_a a_n, and a_{n+1} = an_acc acc + an_accn acc_n − an_a a_n.
+  struct Recurrence {
+    double pd_a, pd_a1, pv_a, pv_a1, af_acc, af_a, an_acc, an_accn, an_a;
+  } rc_{};
+  double inv_h_ = 0.0;
+  void set_recurrence();
+  // θ's cell as set_input / set_inputs found it (a step reuses it instead of a second lookup).
+  int in_cell_i_ = 0;
+  double in_cell_t_ = 0.0;
+  bool in_cell_ = false;
   int nd_ = 0;
   // State at t_n.
   double t0_ = 0.0, t_ = 0.0, theta_ = 0.0, theta_dot_ = 0.0, theta_ddot_ = 0.0;
@@ -153,6 +165,15 @@ class Simulator {
   double theta_lhs(double thd, double thdd, const Vec& d, const Vec& v, const Vec& acc) const;
   gmp_status reset_free(double t0, double theta, double theta_dot);
   gmp_status step_free();
+  // The fixed-size kernels of an imposed coordinate (runtime/simulator_fixed.cpp): nδ ≤ 4 with
+  // linear interpolation, from one packed table [M K G1 H Kg1 Kg2 (nδ² each) g1 g2 load tol (nδ
+  // each)] per point.
+  bool fixed_size_ = false;
+  Table packed_;
+  std::vector<double> packed_buffer_;
+  template <int N>
+  gmp_status step_fixed();
+  gmp_status step_fixed_size();
   gmp_status fail(gmp_status s, const char* format, double value);
   /// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number".
   gmp_status fail_input(const char* call, const char* name, double value);

@@ -737,6 +737,16 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   EXPECT_EQ(run_crank(rt, h, n, true), plain);
   EXPECT_EQ(gmp_last_iterations(rt), 1);
   EXPECT_EQ(gmp_set_fixed_iterations(rt, -1), GMP_ERR_ARGUMENT);
+  // Two corrections take the general path (dynamic sizes, per-quantity tables, an LU); the
+  // default one, for nδ ≤ 4 and linear interpolation, the fixed-size kernel on the packed table
+  // (runtime/simulator_fixed.cpp). The same equations: equal to round-off over the whole run.
+  ASSERT_EQ(gmp_set_fixed_iterations(rt, 2), GMP_OK);
+  const std::vector<double> general = run_crank(rt, h, n, true);
+  double worst = 0, peak = 0;
+  for (size_t k = 0; k < plain.size(); ++k)
+    worst = std::max(worst, std::abs(general[k] - plain[k])), peak = std::max(peak, std::abs(plain[k]));
+  std::printf("  fixed-size kernel against the general step: max |w_mid difference| = %.2e of %.2e m\n", worst, peak);
+  EXPECT_LT(worst, 1e-10 * peak);
   ASSERT_EQ(gmp_set_fixed_iterations(rt, 0), GMP_OK);
   // Half the step: the reduced model against the full one at the same h/2 (an independent run),
   // as close as at h (w_mid 3.1e-3).

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The cost of a reduced step on mechanism databases: builds the slider-crank with its coordinate
+# imposed (case C) and free (case M, the motor) for 1, 2, 4, 8 and 16 modes (eigenmodes only, 16
+# elements so that 17 constrained eigenpairs exist), then runs gmp-bench's mechanism/ benchmarks
+# (one core, the fused call, the inputs precomputed) and prints the ns per step.
+#   bash jobs/bench_mechanisms.sh [OUT_DIR]        (default results/bench_mechanisms)
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+gmp_setup
+
+out=${1:-$GMP_ROOT/results/bench_mechanisms}
+mkdir -p "$out"
+for n in 1 2 4 8 16; do
+  for case in imposed:slider_crank free:slider_crank_motor; do
+    kind=${case%%:*} input=${case#*:}
+    mpirun -np 2 "$GMP_BUILD/bin/gmp-build" "$GMP_ROOT/inputs/$input.toml" -o "$out/${kind}_$n.h5" --force \
+      --set reduction.eigenmodes=$n --set reduction.inertial_static_modes=false --set bodies.rod.elements=16 \
+      > "$out/${kind}_$n.log" 2>&1 || { cat "$out/${kind}_$n.log"; exit 1; }
+  done
+done
+"$GMP_BUILD/bin/gmp-bench" --databases "$out" --benchmark_filter='mechanism/' | tee "$out/bench.txt"

@@ -1,0 +1,74 @@
+// The step of an imposed coordinate with fixed-size kernels: for nδ ≤ 4 and linear interpolation
+// (chosen at construction), every per-point quantity of the step lies in one packed table, so a
+// step is one lookup of θ, one interpolation of 6nδ² + 4nδ contiguous values, and Eigen's
+// fixed-size arithmetic (a closed-form inverse for the iteration matrix). The same equations as
+// Simulator::step's general path, to round-off (tested).
+#include <cmath>
+
+#include "runtime/simulator.hpp"
+
+namespace gmp::rt {
+
+template <int N>
+gmp_status Simulator::step_fixed() {
+  using MN = Eigen::Matrix<double, N, N, Eigen::RowMajor>;
+  using VN = Eigen::Matrix<double, N, 1>;
+  int i = in_cell_i_;
+  double t = in_cell_t_;
+  if (!in_cell_ && !locate(in_[0], &i, &t))
+    return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
+  double* b = packed_buffer_.data();
+  packed_.value(i, t, b);
+  constexpr int N2 = N * N;
+  const Eigen::Map<const MN> M(b), K(b + N2), G1(b + 2 * N2), H(b + 3 * N2), Kg1(b + 4 * N2), Kg2(b + 5 * N2);
+  const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), load(b + 6 * N2 + 2 * N), tol(b + 6 * N2 + 3 * N);
+  const double thd = in_[1], thdd = in_[2], h = h_;
+  const MN G1prev = G1_prev_;
+  const MN C = (2.0 * thd) * G1;
+  const MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
+  const VN f = in_[3] * load - thdd * g1 - (thd * thd) * g2;
+
+  const VN acc_n = acc_, a_n = a_, d_n = d_, v_n = v_;
+  const Recurrence& q = rc_;
+  const VN a1 = q.af_acc * acc_n - q.af_a * a_n;
+  VN d = d_n + h * v_n + q.pd_a * a_n + q.pd_a1 * a1;
+  VN v = v_n + q.pv_a * a_n + q.pv_a1 * a1;
+  VN acc = VN::Zero();
+  // One Newton correction solves the linear equations; then the residual check of paper Eq. 27.
+  const VN r0 = C * v + Ke * d - f;
+  const MN S = beta_p_ * M + gamma_p_ * C + Ke;
+  const VN x = -(S.inverse() * r0);
+  d += x;
+  v += gamma_p_ * x;
+  acc += beta_p_ * x;
+  if (fixed_iterations_ != 1) {
+    const VN r = M * acc + C * v + Ke * d - f;
+    if (!((r.array().abs() < tol.array()).all()) || !d.allFinite())
+      return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
+  }
+  last_iterations_ = 1;
+  a_ = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
+  acc_ = acc;
+  d_ = d;
+  v_ = v;
+  G1_prev_ = G1;
+  t_ = t0_ + static_cast<double>(++steps_) * h;
+  theta_ = in_[0];
+  theta_dot_ = in_[1];
+  theta_ddot_ = in_[2];
+  pending_ = 0;
+  in_cell_ = false;
+  cell_i_ = i, cell_t_ = t;
+  return GMP_OK;
+}
+
+gmp_status Simulator::step_fixed_size() {
+  switch (nd_) {
+    case 1: return step_fixed<1>();
+    case 2: return step_fixed<2>();
+    case 3: return step_fixed<3>();
+    default: return step_fixed<4>();
+  }
+}
+
+}  // namespace gmp::rt
