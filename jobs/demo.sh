@@ -1,17 +1,28 @@
 #!/usr/bin/env bash
-# The main job, end to end on the default case (the slider beam of ../shared/cases/slider_beam.md):
-# installs what it needs, builds, then for the paper's three mode sets builds the GMP database with
-# mpirun -np 2, runs the reduced model (gmp-sim) and the full model (gmp-fom), and prints the
-# validation table; the plots stay in the folder it names.
-#   bash jobs/demo.sh
+# The main job, end to end: installs what it needs, builds, then
+#  1. the slider beam (the default case, ../shared/cases/slider_beam.md): for the paper's three
+#     mode sets, the GMP database with mpirun -np 2, the reduced model (gmp-sim) and the full
+#     model (gmp-fom), and the validation table (jobs/validate.sh);
+#  2. the mechanisms (../shared/cases/slider_crank.md, spin_up.md): every mode set of the
+#     slider-crank, imposed (case C) and free under its motor (case M), and of the spin-up, the
+#     same three steps, their tables and plots (jobs/reduced_mechanisms.sh).
+# The plots stay in the folders it names.
+#   bash jobs/demo.sh        (about 3 minutes after the build)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 out=$here/../results/validation
+mech=$here/../results/reduced_mechanisms
 bash "$here/validate.sh" "$out"
+bash "$here/reduced_mechanisms.sh" "$mech"
 out=$(cd "$out" && pwd)
+mech=$(cd "$mech" && pwd)
 echo
 echo "gmp demo: results in $out"
 echo "  fom.csv, rom_<set>_<interp>.csv   tip displacement w(L, t), full and reduced"
 echo "  <set>.h5                          GMP databases (h5ls -r to list one)"
 echo "  <set>_tip.png, <set>_error.png    the paper's Figs. 4-9"
 echo "  table.md                          the table above"
+echo "and in $mech"
+echo "  *_fom.csv, <case>_e<K>_i<inertial>_s<stiffening>.csv   full and reduced runs of each mode set"
+echo "  crank_rom_vs_fom.png, motor_rom_vs_fom.png, spin_rom_vs_fom.png, crank_refinement.png"
+echo "  reduced_mechanisms.md             the mechanism tables above"
