@@ -50,8 +50,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   const std::vector<RigidCoordinate> coords = model.rigid_coordinates();
   if (coords.size() != 1)
     throw InputError(b.input + ": gmp-build reduces one rigid coordinate (several are issue 12's)");
-  if (!spec.loads.empty() || !spec.force_elements.empty())
-    throw InputError(b.input + ": loads and force elements are not reduced yet for mechanisms");
+  if (!spec.loads.empty() || !spec.force_elements.empty() || spec.gravity[0] != 0.0 || spec.gravity[1] != 0.0)
+    throw InputError(b.input + ": loads, gravity and force elements between bodies are not reduced yet for mechanisms");
   const int N = b.grid_points > 0 ? b.grid_points : red.grid_points;
   if (b.ranks_per_point < 1 || size % b.ranks_per_point)
     throw InputError("--ranks-per-point " + std::to_string(b.ranks_per_point) + " does not divide the " +

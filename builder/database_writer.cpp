@@ -190,6 +190,7 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                            : o.depends == D::coordinate      ? "coordinate"
                            : o.depends == D::coordinate_rate ? "coordinate_rate"
                            : o.depends == D::drive_torque    ? "drive_torque"
+                           : o.depends == D::energy          ? "energy"
                                                              : "time") + "\n";
   }
   string_attribute(g3, db::kAttrNames, names);

@@ -47,7 +47,9 @@
 //   /outputs/Y             [Nθ × n_out × nδ] their linearization in δ
 //   /outputs attributes    names, units, depends (one line per output; depends is
 //                          "configuration" (y0 + Y δ), "coordinate" (θ), "coordinate_rate"
-//                          (θ̇), "drive_torque" (the θ equation's residual) or "time")
+//                          (θ̇), "drive_torque" (the θ equation's residual), "time" or "energy"
+//                          (the reduced model's: ½η̇ᵀM_ηη η̇ + ½δᵀKδ + the stiffening's
+//                          θ̇ d/dt(½δᵀKg1δ) − ½θ̇²δᵀKg2δ + a coordinate spring's ½k(θ − rest)²))
 //   /modes/psi, psi_theta, frequency_hz, mac as in version 1
 // The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
 //   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = −θ̈ g1 − θ̇² g2,

@@ -28,7 +28,7 @@ struct RigidCoordinate {
 /// A named output and what it depends on: the reduced model of GMP linearizes configuration
 /// outputs about ρ(θ) and forms the others from the rigid coordinates and their equation.
 struct OutputInfo {
-  enum class Depends { configuration, coordinate, coordinate_rate, drive_torque, time };
+  enum class Depends { configuration, coordinate, coordinate_rate, drive_torque, time, energy };
   std::string name;
   Depends depends = Depends::configuration;
   int coordinate = -1;  ///< coordinate, coordinate_rate, drive_torque: the index in rigid_coordinates()

@@ -222,7 +222,7 @@ Database load_database(const std::string& path) {
       d.output_units = lines(db::kAttrUnits);
       d.output_depends = lines(db::kAttrDepends);
       for (const std::string& dep : d.output_depends)
-        if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" && dep != "drive_torque" &&
+        if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" && dep != "drive_torque" && dep != "energy" &&
             dep != "time")
           a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
     }

@@ -77,6 +77,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
                       : dep == "coordinate_rate" ? OutputKind::coordinate_rate
                       : dep == "drive_torque"  ? OutputKind::drive_torque
                       : dep == "time"          ? OutputKind::time
+                      : dep == "energy"        ? OutputKind::energy
                                                : OutputKind::configuration;
   }
   rigid_inertia_ = db_.version >= 2;
@@ -410,6 +411,14 @@ void Simulator::outputs(double* out) {
       case OutputKind::coordinate_rate: out[k] = theta_dot_; break;
       case OutputKind::drive_torque: out[k] = rigid_inertia_ ? theta_equation(i, t) : 0.0; break;
       case OutputKind::time: out[k] = t_; break;
+      case OutputKind::energy:
+        if (rigid_inertia_) {
+          coefficients(i, t, true);
+          out[k] = energy();
+        } else {
+          out[k] = 0.0;
+        }
+        break;
     }
 }
 

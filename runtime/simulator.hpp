@@ -102,7 +102,7 @@ class Simulator {
   Table Kg1_, Kg2_;                     ///< stress stiffening per unit θ̈ and θ̇² (version 2)
   bool rigid_inertia_ = false;          ///< g1, g2 and the θ equation exist (version 2)
   bool stiffening_ = false;             ///< Kg1, Kg2 are not all zero
-  enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time };
+  enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time, energy };
   std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
   double h_ = 0.0, rho_inf_ = 0.0, beta_p_ = 0.0, gamma_p_ = 0.0;
@@ -161,6 +161,9 @@ class Simulator {
   double theta_equation(int i, double t);
   /// co_ at interval i, local coordinate t (slopes too when `slopes`).
   void coefficients(int i, double t, bool slopes);
+  /// The reduced model's mechanical energy at the current state (the Jacobi integral of its
+  /// Lagrangian, conserved when nothing drives it), from co_ with slopes.
+  double energy() const;
   /// The left-hand side of the θ equation from co_ at (θ̇, θ̈, δ, δ̇, δ̈), without the forces.
   double theta_lhs(double thd, double thdd, const Vec& d, const Vec& v, const Vec& acc) const;
   gmp_status reset_free(double t0, double theta, double theta_dot);

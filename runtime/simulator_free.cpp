@@ -66,6 +66,22 @@ double Simulator::theta_lhs(double thd, double thdd, const Vec& d, const Vec& v,
   return tau;
 }
 
+double Simulator::energy() const {
+  // T = ½θ̇² (m0 + 2m1ᵀδ + δᵀHδ) + θ̇ δ̇ᵀ(g1 + G1δ) + ½δ̇ᵀMδ̇, V = ½δᵀKδ, and the stiffening's
+  // Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇²δᵀKg2δ (homogeneous quadratic in the rates, so its share of
+  // the Jacobi integral is itself).
+  const Coefficients& c = co_;
+  const Vec& d = d_;
+  const Vec& v = v_;
+  const double thd = theta_dot_;
+  double E = 0.5 * thd * thd * (c.m0 + 2 * c.m1.dot(d) + d.dot(c.H * d)) + thd * v.dot(c.g1 + c.G1 * d) +
+             0.5 * v.dot(c.M * v) + 0.5 * d.dot(c.K * d);
+  if (stiffening_)
+    E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) - 0.5 * thd * thd * d.dot(c.Kg2 * d);
+  if (db_.law.spring) E += 0.5 * db_.law.stiffness * (theta_ - db_.law.rest) * (theta_ - db_.law.rest);
+  return E;
+}
+
 gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   int i = 0;
   double t = 0.0;

@@ -948,6 +948,7 @@ std::vector<OutputInfo> Mechanism::output_info() const {
       case K::coordinate: info.depends = D::coordinate, info.units = linear ? "m" : "rad"; break;
       case K::coordinate_rate: info.depends = D::coordinate_rate, info.units = linear ? "m/s" : "rad/s"; break;
       case K::drive_torque: info.depends = D::drive_torque, info.units = linear ? "N" : "N m"; break;
+      case K::energy: info.depends = D::energy, info.units = "J"; break;
       default: break;
     }
     if (info.depends == D::configuration) info.coordinate = -1;
@@ -1024,9 +1025,28 @@ void Mechanism::outputs(double t, const Vector& q, const Vector& v, const Vector
         y = (p.p - r)(o.spec.component);
         break;
       }
+      case K::energy:
+        y = energy(q, v);
+        break;
     }
     out[i] = y;
   }
+}
+
+double Mechanism::energy(const Vector& q, const Vector& v) const {
+  const Impl& m = *impl_;
+  double E = 0.5 * v.dot(m.M * v) - m.gravity_force.dot(q - m.q0);
+  for (const Impl::Body& b : m.bodies) {
+    if (b.linear) {
+      const int nl = b.linear->n_dof();
+      E += 0.5 * q.segment(b.dof0, nl).dot(b.linear->stiffness() * q.segment(b.dof0, nl));
+    } else if (b.beam) {
+      for (int e = 0; e < b.beam->elements(); ++e) E += b.beam->element_energy(q.segment<8>(b.dof0 + 4 * e));
+    }
+  }
+  for (const Impl::Coord& c : m.coords)
+    if (c.spec.spring) E += 0.5 * c.spec.stiffness * std::pow(q(c.dof) - c.spec.rest, 2);
+  return E;
 }
 
 void Mechanism::initial_state(Vector& q0, Vector& v0) const {

@@ -98,7 +98,7 @@ struct ForceElementSpec {
 
 struct OutputSpec {
   enum class Kind { time, coordinate, coordinate_rate, drive_torque, position, displacement,
-                    chord_deflection, rigid_chain_deviation };
+                    chord_deflection, rigid_chain_deviation, energy };
   std::string name;
   Kind kind = Kind::coordinate;
   std::string coordinate;         ///< coordinate, coordinate_rate, drive_torque
@@ -180,6 +180,10 @@ class Mechanism : public Model {
   std::vector<int> coordinate_poses() const override;
 
   const MechanismSpec& spec() const { return spec_; }
+  /// The mechanical energy at (q, q̇): kinetic ½ q̇ᵀMq̇, strain, gravity's potential (0 at the
+  /// initial pose) and the coordinates' springs. Loads, springs between bodies and dampers do
+  /// work on it (output kind "energy").
+  double energy(const Vector& q, const Vector& v) const;
   /// Coordinate i as the model uses it (a servo's profile starts where the geometry puts θ).
   const CoordinateSpec& coordinate(int i) const;
   /// The generalized force of coordinate c's force elements at time t (CoordinateLaw::force with

@@ -388,7 +388,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     if (!outs.is_array()) top.fail("outputs", "must be an array of tables [[outputs]]");
     std::set<std::string> names = {"t"};
     const std::vector<std::string> kinds = {"coordinate", "coordinate_rate", "drive_torque", "position",
-                                            "displacement", "chord_deflection", "rigid_chain_deviation"};
+                                            "displacement", "chord_deflection", "rigid_chain_deviation", "energy"};
     for (size_t i = 0; i < outs.as_array().size(); ++i) {
       const toml::value& v = outs.as_array()[i];
       const std::string q = "outputs[" + std::to_string(i) + "]";
@@ -408,7 +408,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         case K::position: case K::displacement: keys.insert(keys.end(), {"point", "component", "frame", "rotor"}); break;
         case K::chord_deflection: keys.insert(keys.end(), {"point", "chord"}); break;
         case K::rigid_chain_deviation: keys.insert(keys.end(), {"point", "component", "origin", "chain", "lengths"}); break;
-        case K::time: break;
+        case K::time: case K::energy: break;
       }
       TableReader t(v, name, q, keys);
       auto coordinate = [&](const std::string& key) {
@@ -419,7 +419,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       };
       if (t.has("coordinate") || o.kind == K::coordinate || o.kind == K::coordinate_rate || o.kind == K::drive_torque)
         o.coordinate = coordinate("coordinate");
-      if (o.kind >= K::position) {
+      if (o.kind >= K::position && o.kind != K::energy) {
         o.point = t.string("point");
         check_frame(t, "point", o.point, s);
       }

@@ -19,7 +19,8 @@
 //   [force_elements.NAME]  type = "spring_damper", a = FRAME, b = FRAME, stiffness, damping,
 //                  rest_length (default: the distance at t = 0)
 //   [[outputs]]    name, kind = "coordinate" | "coordinate_rate" | "drive_torque" | "position" |
-//                  "displacement" | "chord_deflection" | "rigid_chain_deviation", and its keys
+//                  "displacement" | "chord_deflection" | "rigid_chain_deviation" | "energy" (kinetic,
+//                  strain, gravity and the coordinates' springs: Mechanism::energy), and its keys
 //   [integrator]   rho_inf, step, t_end
 //   [reduction]    (gmp-build) grid_points, eigenmodes, inertial_static_modes = true | false,
 //                  stress_stiffening = true (default) | false,

@@ -72,6 +72,15 @@ run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np1.h5" --grid-points 2
 run 3 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np3.h5" --grid-points 2
 # Case M: the crank free under its motor (the runtime integrates theta with the modes).
 run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor.h5"
+# A free mechanism that keeps its energy: case M with the motor replaced by an undamped spring on
+# the crank (rest 3 rad: it swings through 6 rad), rho_inf = 1, and an energy output; 64 and 256
+# points.
+sed -e 's/^motor = { stall_torque = 10.0, no_load_speed = 150.0 }/spring_damper = { stiffness = 10.0, damping = 0.0, rest = 3.0 }/' \
+    -e 's/^rho_inf = 0.9/rho_inf = 1.0/' "$src/inputs/slider_crank_motor.toml" > "$out/crank_spring.toml"
+printf '\n[[outputs]]\nname = "energy"\nkind = "energy"\n' >> "$out/crank_spring.toml"
+grep -q '^spring_damper = ' "$out/crank_spring.toml" || { echo "crank_spring.toml: the motor line was not replaced"; exit 1; }
+run 2 "$out/crank_spring.toml" -o "$out/crank_spring.h5"
+run 2 "$out/crank_spring.toml" -o "$out/crank_spring_256.h5" --grid-points 256
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false

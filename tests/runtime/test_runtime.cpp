@@ -641,6 +641,45 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   EXPECT_GT(q["phi1"].back(), 10.0) << "the motor turns the crank about twice in 0.15 s";
 }
 
+TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
+  // The crank on an undamped spring (45 J at the start, swinging through 6 rad at up to 150 rad/s),
+  // rho_inf = 1, no motor: the full model keeps its energy to 2e-6 (measured). The reduced model's
+  // energy output is the Jacobi integral of its Lagrangian (stiffening included). It has no drift
+  // (6.7e-7 at the end) but wanders by 8.7e-4 with linear interpolation on 64 points: the stored
+  // slopes (dm0, the θ-slopes in the θ equation) and the interpolants agree only to O(Δθ²). It falls
+  // at second order with the grid (6.3e-5 on 256 points) and to 5e-5 with cubic interpolation.
+  const std::string dir = ::testing::TempDir();
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + db("crank_spring.toml") + " -o " + dir +
+                                   "/spring_fom.csv");
+  ASSERT_EQ(f.code, 0) << f.output;
+  auto wander = [](const std::vector<double>& E) {
+    double w = 0;
+    for (double e : E) w = std::max(w, std::abs(e - E[0]) / E[0]);
+    return w;
+  };
+  const std::vector<double> full = read_csv(dir + "/spring_fom.csv")["energy"];
+  ASSERT_NEAR(full.front(), 45.0, 1e-9) << "½ k rest² at rest";
+  struct Run {
+    std::string db, args;
+    double bound;
+  } runs[] = {{"crank_spring.h5", "", 2e-3}, {"crank_spring_256.h5", "", 2e-4}, {"crank_spring.h5", " --interp cubic", 2e-4}};
+  std::vector<double> w;
+  for (const Run& r : runs) {
+    const Exec e = run(db(r.db) + " -o " + dir + "/spring_rom.csv" + r.args);
+    ASSERT_EQ(e.code, 0) << e.output;
+    const std::vector<double> E = read_csv(dir + "/spring_rom.csv")["energy"];
+    ASSERT_EQ(E.size(), full.size());
+    EXPECT_NEAR(E.front(), 45.0, 1e-9);
+    w.push_back(wander(E));
+    std::printf("  %s%s: energy wanders by %.2e (full model %.2e), drift at the end %.2e\n", r.db.c_str(),
+                r.args.c_str(), w.back(), wander(full), (E.back() - E.front()) / E.front());
+    EXPECT_LT(w.back(), r.bound) << r.db << r.args;
+    EXPECT_LT(std::abs(E.back() - E.front()) / E.front(), 1e-5) << "no drift: " << r.db << r.args;
+  }
+  EXPECT_LT(wander(full), 1e-5);
+  EXPECT_GT(w[0] / w[1], 8.0) << "second order in the grid spacing (16 for 4 times the points)";
+}
+
 TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   char err[512];
   gmp_runtime* rt = nullptr;
