@@ -179,6 +179,9 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   scalar_attribute(file, db::kAttrStep, H5T_NATIVE_DOUBLE, mh.step);
   scalar_attribute(file, db::kAttrRhoInf, H5T_NATIVE_DOUBLE, mh.rho_inf);
   scalar_attribute(file, db::kAttrStressStiffening, H5T_NATIVE_INT, mh.stress_stiffening ? 1 : 0);
+  std::string inputs;
+  for (const std::string& name : db::input_names(mh.coordinate, mh.imposed, mh.law.servo)) inputs += name + "\n";
+  string_attribute(file, db::kAttrInputs, inputs);
   const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes),
                g3 = create_group(file, db::kGroupOutputs);
   std::string names, units, depends;

@@ -30,7 +30,7 @@
 //
 // Version 2 (a mechanism with one rigid coordinate θ, builder/mechanism_point.hpp), the same root
 // attributes (version = 2) plus n_outputs, step and rho_inf (the input's integrator: defaults),
-// stress_stiffening (1/0), and
+// stress_stiffening (1/0), inputs (the runtime's named inputs, one per line: input_names), and
 //   /theta                 [Nθ]              the grid of the rigid coordinate (periodic: one period,
 //                                            without its end)
 //   /theta attributes      name, units, imposed (1/0), periodic (1/0), period, range_min, range_max,
@@ -62,6 +62,9 @@
 // = dG1/dθ − H, and ½ δᵀ dK δ = ∂/∂θ of the reduced strain energy, which keeps energy); the
 // Kg terms come from the stiffening's Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇² δᵀKg2δ (README).
 #pragma once
+
+#include <string>
+#include <vector>
 
 namespace gmp::db {
 
@@ -108,6 +111,18 @@ inline constexpr const char* kAttrSpring = "spring";
 inline constexpr const char* kAttrStiffness = "stiffness";
 inline constexpr const char* kAttrDamping = "damping";
 inline constexpr const char* kAttrRest = "rest";
+/// Root attribute (version 2): the runtime's named inputs, one per line (input_names below).
+inline constexpr const char* kAttrInputs = "inputs";
+
+/// The named inputs of a version-2 database, in the runtime's order: an imposed coordinate NAME
+/// takes NAME, NAME_dot, NAME_ddot; a free one NAME_force (the host's generalized force), and
+/// NAME_ref, NAME_ref_dot when it has a servo. One definition for the writer and the runtime.
+inline std::vector<std::string> input_names(const std::string& coordinate, bool imposed, bool servo) {
+  if (imposed) return {coordinate, coordinate + "_dot", coordinate + "_ddot"};
+  if (servo) return {coordinate + "_force", coordinate + "_ref", coordinate + "_ref_dot"};
+  return {coordinate + "_force"};
+}
+
 // Attributes of /outputs (version 2): one line per output.
 inline constexpr const char* kAttrNames = "names";
 inline constexpr const char* kAttrDepends = "depends";

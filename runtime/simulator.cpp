@@ -6,6 +6,7 @@
 #include <cstring>
 #include <utility>
 
+#include "common/database_schema.hpp"
 #include "common/error.hpp"
 #include "common/input.hpp"
 
@@ -95,13 +96,9 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   if (db_.version == 1) {
     input_names_ = {"theta", "theta_dot", "theta_ddot", "load"};
     required_ = 0xF;
-  } else if (!free_) {
-    input_names_ = {db_.coordinate, db_.coordinate + "_dot", db_.coordinate + "_ddot"};
-    required_ = 0x7;
   } else {
-    input_names_ = {db_.coordinate + "_force"};
-    if (db_.law.servo) input_names_.insert(input_names_.end(), {db_.coordinate + "_ref", db_.coordinate + "_ref_dot"});
-    required_ = 0;
+    input_names_ = db::input_names(db_.coordinate, !free_, db_.law.servo);
+    required_ = free_ ? 0 : 0x7;
   }
 
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.

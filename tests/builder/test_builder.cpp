@@ -76,6 +76,10 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   const test::H5Reader a(db("crank_np2.h5"));
   EXPECT_EQ(a.number_attribute(db::kAttrVersion), db::kVersionMechanism);
   EXPECT_EQ(a.number_attribute(db::kAttrNModes), 4);
+  // The named inputs, readable without the code: an imposed crank angle and its rates; the free
+  // crank of case M takes a generalized force.
+  EXPECT_EQ(a.string_attribute(db::kAttrInputs), "phi1\nphi1_dot\nphi1_ddot\n");
+  EXPECT_EQ(test::H5Reader(db("crank_motor.h5")).string_attribute(db::kAttrInputs), "phi1_force\n");
   const test::Array theta = a.read(db::kTheta), mac = a.read(db::kMac), hz = a.read(db::kFrequency);
   ASSERT_EQ(theta.dims[0], 64u);
   EXPECT_NEAR(theta.data[1] - theta.data[0], 2 * M_PI / 64, 1e-15) << "one period, without its end";
