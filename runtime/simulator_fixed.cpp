@@ -20,8 +20,10 @@ gmp_status Simulator::step_fixed() {
   double* b = packed_buffer_.data();
   packed_.value(i, t, b);
   constexpr int N2 = N * N;
-  const Eigen::Map<const MN> M(b), K(b + N2), G1(b + 2 * N2), H(b + 3 * N2), Kg1(b + 4 * N2), Kg2(b + 5 * N2);
-  const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), load(b + 6 * N2 + 2 * N), tol(b + 6 * N2 + 3 * N);
+  const Eigen::Map<const MN> M(b), K(b + N2), G1(b + 2 * N2), H(b + 3 * N2), Kg1(b + 4 * N2),
+      Kg2(b + 5 * N2);
+  const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), load(b + 6 * N2 + 2 * N),
+      tol(b + 6 * N2 + 3 * N);
   const double thd = in_[1], thdd = in_[2], h = h_;
   const MN G1prev = G1_prev_;
   const MN C = (2.0 * thd) * G1;
@@ -44,7 +46,8 @@ gmp_status Simulator::step_fixed() {
   if (fixed_iterations_ != 1) {
     const VN r = M * acc + C * v + Ke * d - f;
     if (!((r.array().abs() < tol.array()).all()) || !d.allFinite())
-      return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
+      return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
+                  t_ + h);
   }
   last_iterations_ = 1;
   a_ = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
@@ -64,10 +67,14 @@ gmp_status Simulator::step_fixed() {
 
 gmp_status Simulator::step_fixed_size() {
   switch (nd_) {
-    case 1: return step_fixed<1>();
-    case 2: return step_fixed<2>();
-    case 3: return step_fixed<3>();
-    default: return step_fixed<4>();
+    case 1:
+      return step_fixed<1>();
+    case 2:
+      return step_fixed<2>();
+    case 3:
+      return step_fixed<3>();
+    default:
+      return step_fixed<4>();
   }
 }
 

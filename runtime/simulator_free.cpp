@@ -9,7 +9,8 @@
 namespace gmp::rt {
 
 namespace {
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES,
+                             GMP_MAX_MODES>;
 constexpr int kMaxIterationsFree = 12;
 }  // namespace
 
@@ -51,17 +52,19 @@ void Simulator::coefficients(int i, double t, bool slopes) {
   dm0_.derivative(i, t, &c.ddm0);
 }
 
-double Simulator::theta_lhs(double thd, double thdd, const Vec& d, const Vec& v, const Vec& acc) const {
+double Simulator::theta_lhs(double thd, double thdd, const Vec& d, const Vec& v,
+                            const Vec& acc) const {
   // (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2) + 2θ̇ (m1 + H δ)ᵀ δ̇
   //   + δᵀ dK δ / 2 + the stress stiffening's share (common/database_schema.hpp).
   const Coefficients& c = co_;
   const Vec Hd = c.H * d;
   double tau = (c.m0 + 2 * c.m1.dot(d) + d.dot(Hd)) * thdd + (c.g1 + c.G1 * d).dot(acc) +
-               thd * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(c.dH * d)) + 2 * thd * (c.m1 + Hd).dot(v) +
-               0.5 * d.dot(c.dK * d);
+               thd * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(c.dH * d)) +
+               2 * thd * (c.m1 + Hd).dot(v) + 0.5 * d.dot(c.dK * d);
   if (stiffening_)
-    tau += d.dot(c.Kg1 * acc) + v.dot(c.Kg1 * v) + 2 * thd * d.dot(c.dKg1 * v) + thdd * d.dot(c.dKg1 * d) +
-           0.5 * thd * thd * d.dot(c.d2Kg1 * d) - thdd * d.dot(c.Kg2 * d) - 2 * thd * d.dot(c.Kg2 * v) -
+    tau += d.dot(c.Kg1 * acc) + v.dot(c.Kg1 * v) + 2 * thd * d.dot(c.dKg1 * v) +
+           thdd * d.dot(c.dKg1 * d) + 0.5 * thd * thd * d.dot(c.d2Kg1 * d) -
+           thdd * d.dot(c.Kg2 * d) - 2 * thd * d.dot(c.Kg2 * v) -
            0.5 * thd * thd * d.dot(c.dKg2 * d);
   return tau;
 }
@@ -74,11 +77,13 @@ double Simulator::energy() const {
   const Vec& d = d_;
   const Vec& v = v_;
   const double thd = theta_dot_;
-  double E = 0.5 * thd * thd * (c.m0 + 2 * c.m1.dot(d) + d.dot(c.H * d)) + thd * v.dot(c.g1 + c.G1 * d) +
-             0.5 * v.dot(c.M * v) + 0.5 * d.dot(c.K * d);
+  double E = 0.5 * thd * thd * (c.m0 + 2 * c.m1.dot(d) + d.dot(c.H * d)) +
+             thd * v.dot(c.g1 + c.G1 * d) + 0.5 * v.dot(c.M * v) + 0.5 * d.dot(c.K * d);
   if (stiffening_)
-    E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) - 0.5 * thd * thd * d.dot(c.Kg2 * d);
-  if (db_.law.spring) E += 0.5 * db_.law.stiffness * (theta_ - db_.law.rest) * (theta_ - db_.law.rest);
+    E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) -
+         0.5 * thd * thd * d.dot(c.Kg2 * d);
+  if (db_.law.spring)
+    E += 0.5 * db_.law.stiffness * (theta_ - db_.law.rest) * (theta_ - db_.law.rest);
   return E;
 }
 
@@ -100,7 +105,9 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   rE_.tail(nd) = -(theta_dot * theta_dot) * co_.g2;
   luE_.compute(J_);
   xE_ = luE_.solve(rE_);
-  if (!xE_.allFinite()) return fail(GMP_ERR_SOLVER, "gmp_reset: the initial accelerations are not finite (t = %g s)", t0);
+  if (!xE_.allFinite())
+    return fail(GMP_ERR_SOLVER, "gmp_reset: the initial accelerations are not finite (t = %g s)",
+                t0);
   t0_ = t_ = t0;
   steps_ = 0;
   theta_ = theta;
@@ -150,7 +157,8 @@ gmp_status Simulator::step_free() {
     r_ += thdd * c.g1 + (thd * thd) * c.g2;
     const double lhs = theta_lhs(thd, thdd, d, v, acc);
     const double r_theta = lhs - Q;
-    const double tol_theta = 1e-10 * (std::abs(c.m0 * thdd) + std::abs(Q) + std::abs(0.5 * thd * thd * c.dm0)) + 1e-14;
+    const double tol_theta =
+        1e-10 * (std::abs(c.m0 * thdd) + std::abs(Q) + std::abs(0.5 * thd * thd * c.dm0)) + 1e-14;
     double tb[GMP_MAX_MODES];
     tol_.value(i, t, tb);
     tol_v_ = Eigen::Map<const Vec>(tb, nd);
@@ -169,25 +177,33 @@ gmp_status Simulator::step_free() {
     const Vec Gd = c.G1 * d, Hd = c.H * d, K1d = c.Kg1 * d, K2d = c.Kg2 * d;
     const double bp = beta_p_, gp = gamma_p_;
     // θ row.
-    const double m_tt = c.m0 + 2 * c.m1.dot(d) + d.dot(Hd) + (stiffening_ ? d.dot(c.dKg1 * d) - d.dot(K2d) : 0.0);
-    double c_tt = 2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(c.dH * d)) + 2 * (c.m1 + Hd).dot(v) + cQ;
-    Vec row = bp * (c.g1 + Gd) + (2 * gp * thd) * (c.m1 + Hd) + (2 * thdd) * (c.m1 + Hd) + c.G1.transpose() * acc +
-              (thd * thd) * (c.dm1 + c.dH * d) + (2 * thd) * (c.H * v) + c.dK * d;
+    const double m_tt =
+        c.m0 + 2 * c.m1.dot(d) + d.dot(Hd) + (stiffening_ ? d.dot(c.dKg1 * d) - d.dot(K2d) : 0.0);
+    double c_tt = 2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(c.dH * d)) +
+                  2 * (c.m1 + Hd).dot(v) + cQ;
+    Vec row = bp * (c.g1 + Gd) + (2 * gp * thd) * (c.m1 + Hd) + (2 * thdd) * (c.m1 + Hd) +
+              c.G1.transpose() * acc + (thd * thd) * (c.dm1 + c.dH * d) + (2 * thd) * (c.H * v) +
+              c.dK * d;
     if (stiffening_) {
-      c_tt += 2 * d.dot(c.dKg1 * v) + thd * d.dot(c.d2Kg1 * d) - 2 * d.dot(c.Kg2 * v) - thd * d.dot(c.dKg2 * d);
-      row += bp * K1d + gp * (2.0 * (c.Kg1 * v) + (2 * thd) * (c.dKg1 * d) - (2 * thd) * K2d) + c.Kg1 * acc +
-             (2 * thd) * (c.dKg1 * v) + (2 * thdd) * (c.dKg1 * d) + (thd * thd) * (c.d2Kg1 * d) - (2 * thdd) * K2d -
-             (2 * thd) * (c.Kg2 * v) - (thd * thd) * (c.dKg2 * d);
+      c_tt += 2 * d.dot(c.dKg1 * v) + thd * d.dot(c.d2Kg1 * d) - 2 * d.dot(c.Kg2 * v) -
+              thd * d.dot(c.dKg2 * d);
+      row += bp * K1d + gp * (2.0 * (c.Kg1 * v) + (2 * thd) * (c.dKg1 * d) - (2 * thd) * K2d) +
+             c.Kg1 * acc + (2 * thd) * (c.dKg1 * v) + (2 * thdd) * (c.dKg1 * d) +
+             (thd * thd) * (c.d2Kg1 * d) - (2 * thdd) * K2d - (2 * thd) * (c.Kg2 * v) -
+             (thd * thd) * (c.dKg2 * d);
     }
     const double k_tt = c.dm0 * thdd + (c.dg1 + c.dG1 * d).dot(acc) + 0.5 * thd * thd * c.ddm0 + kQ;
     J_(0, 0) = bp * m_tt + gp * c_tt + k_tt;
     J_.block(0, 1, 1, nd) = row.transpose();
     // δ rows.
-    const Vec col = bp * (c.g1 + Gd + K1d) +
-                    gp * (2.0 * (c.G1 * v) + dG1h * d - (2 * thd) * Hd + (2 * thd) * K2d + (2 * thd) * c.g2) +
-                    c.dM * acc + (2 * thd) * (c.dG1 * v) +
-                    (c.dK + thdd * (c.dG1 + c.dKg1) + (thd / h) * c.dG1 - (thd * thd) * c.dH + (thd * thd) * c.dKg2) * d +
-                    thdd * c.dg1 + (thd * thd) * c.dg2;
+    const Vec col =
+        bp * (c.g1 + Gd + K1d) +
+        gp * (2.0 * (c.G1 * v) + dG1h * d - (2 * thd) * Hd + (2 * thd) * K2d + (2 * thd) * c.g2) +
+        c.dM * acc + (2 * thd) * (c.dG1 * v) +
+        (c.dK + thdd * (c.dG1 + c.dKg1) + (thd / h) * c.dG1 - (thd * thd) * c.dH +
+         (thd * thd) * c.dKg2) *
+            d +
+        thdd * c.dg1 + (thd * thd) * c.dg2;
     J_.block(1, 0, nd, 1) = col;
     J_.block(1, 1, nd, nd) = bp * c.M + gp * (2.0 * thd) * c.G1 + Ke_;
     rE_(0) = -r_theta;
@@ -202,9 +218,11 @@ gmp_status Simulator::step_free() {
     acc += bp * xE_.tail(nd);
   }
   if (!converged || !d.allFinite() || !std::isfinite(th))
-    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", tn1);
+    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
+                tn1);
 
-  a_theta_ = ((1.0 - c_.alpha_f) * thdd + c_.alpha_f * theta_ddot_ - c_.alpha_m * a_theta_) / (1.0 - c_.alpha_m);
+  a_theta_ = ((1.0 - c_.alpha_f) * thdd + c_.alpha_f * theta_ddot_ - c_.alpha_m * a_theta_) /
+             (1.0 - c_.alpha_m);
   a_ = ((1.0 - c_.alpha_f) * acc + c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
   theta_ = th;
   theta_dot_ = thd;

@@ -10,8 +10,8 @@
 #include <new>
 #include <vector>
 
-#include <Eigen/Core>
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 #include "gmp_runtime.h"
 
@@ -67,10 +67,11 @@ void run_steps(const char* name, gmp_interpolation interp) {
   for (int k = 1; k <= 2000; ++k) {
     const double t = k * 2e-5;
     const double theta = 0.2 + 0.04 * std::sin(62.83185307179586 * t);
-    if (gmp_set_inputs(rt, theta, 2.5 * std::cos(62.83185307179586 * t), -157.9 * std::sin(62.83185307179586 * t),
-                       t) != GMP_OK ||
+    if (gmp_set_inputs(rt, theta, 2.5 * std::cos(62.83185307179586 * t),
+                       -157.9 * std::sin(62.83185307179586 * t), t) != GMP_OK ||
         gmp_step(rt) != GMP_OK || gmp_get_outputs(rt, &w, 1) != GMP_OK ||
-        gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK || gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK)
+        gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK ||
+        gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK)
       worst = GMP_ERR_SOLVER;
   }
   // A refused input must not allocate either (its message goes to a fixed buffer).
@@ -83,33 +84,51 @@ void run_steps(const char* name, gmp_interpolation interp) {
   gmp_close(&rt);
 }
 
-/// A mechanism database (version 2): the crank turning at 150 rad/s over its periodic grid, every
-/// output read each step (the drive torque evaluates the θ equation).
-void run_mechanism_steps(const char* name) {
+/// The witnesses armed for its lifetime: counts every allocation and makes Eigen's assert on one.
+struct Armed {
+  Armed() {
+    g_allocations = 0;
+    g_counting = true;
+    Eigen::internal::set_is_malloc_allowed(false);
+  }
+  ~Armed() {
+    Eigen::internal::set_is_malloc_allowed(true);
+    g_counting = false;
+  }
+};
+
+/// Opens a test database. @pre it exists (the fixture builds it).
+gmp_runtime* open_database(const char* name, gmp_interpolation interp) {
   const std::string path = std::string(GMP_DB_DIR) + "/" + name;
   char err[512];
   gmp_runtime* rt = nullptr;
-  ASSERT_EQ(gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  EXPECT_EQ(gmp_open(path.c_str(), interp, &rt, err, sizeof err), GMP_OK) << err;
+  return rt;
+}
+
+/// A mechanism database (version 2): the crank turning at 150 rad/s over its periodic grid, every
+/// output read each step (the drive torque evaluates the θ equation).
+void run_mechanism_steps(const char* name) {
+  gmp_runtime* rt = open_database(name, GMP_INTERP_LINEAR);
+  ASSERT_TRUE(rt);
   ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 150.0, 0.0, 0.0), GMP_OK);
   const int no = gmp_n_outputs(rt);
   std::vector<double> y(no);
-  g_allocations = 0;
-  g_counting = true;
-  Eigen::internal::set_is_malloc_allowed(false);
   gmp_status worst = GMP_OK;
-  for (int k = 1; k <= 2000; ++k) {  // 6 rad: across the grid's seam
-    const double t = k * 2e-5;
-    if (gmp_set_inputs(rt, 150.0 * t, 150.0, 0.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK ||
-        gmp_get_outputs(rt, y.data(), no) != GMP_OK)
-      worst = GMP_ERR_SOLVER;
+  {
+    const Armed armed;
+    for (int k = 1; k <= 2000; ++k) {  // 6 rad: across the grid's seam
+      const double t = k * 2e-5;
+      if (gmp_set_inputs(rt, 150.0 * t, 150.0, 0.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK ||
+          gmp_get_outputs(rt, y.data(), no) != GMP_OK)
+        worst = GMP_ERR_SOLVER;
+    }
+    for (int k = 2001; k <= 3000; ++k) {  // the fused call
+      const double in[3] = {150.0 * k * 2e-5, 150.0, 0.0};
+      if (gmp_step_io(rt, in, 3, y.data(), no) != GMP_OK) worst = GMP_ERR_SOLVER;
+    }
+    gmp_set_inputs(rt, NAN, 0, 0, 0);
   }
-  for (int k = 2001; k <= 3000; ++k) {  // the fused call
-    const double in[3] = {150.0 * k * 2e-5, 150.0, 0.0};
-    if (gmp_step_io(rt, in, 3, y.data(), no) != GMP_OK) worst = GMP_ERR_SOLVER;
-  }
-  gmp_set_inputs(rt, NAN, 0, 0, 0);
-  Eigen::internal::set_is_malloc_allowed(true);
-  g_counting = false;
   EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
   EXPECT_EQ(g_allocations, 0) << name << ": heap allocations in the step loop";
   gmp_close(&rt);
@@ -120,33 +139,29 @@ TEST(RealTime, AMechanismStepAndItsOutputsDoNotAllocate) { run_mechanism_steps("
 TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) {
   // Case M: the crank free under its motor, Newton on θ and δ together, every output each step,
   // the host's force changed by index.
-  const std::string path = std::string(GMP_DB_DIR) + "/crank_motor.h5";
-  char err[512];
-  gmp_runtime* rt = nullptr;
-  ASSERT_EQ(gmp_open(path.c_str(), GMP_INTERP_CUBIC, &rt, err, sizeof err), GMP_OK) << err;
+  gmp_runtime* rt = open_database("crank_motor.h5", GMP_INTERP_CUBIC);
+  ASSERT_TRUE(rt);
   const int force = gmp_input_index(rt, "phi1_force");
   ASSERT_GE(force, 0);
   ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
   const int no = gmp_n_outputs(rt);
   std::vector<double> y(no);
-  g_allocations = 0;
-  g_counting = true;
-  Eigen::internal::set_is_malloc_allowed(false);
   gmp_status worst = GMP_OK;
-  for (int k = 1; k <= 3000; ++k)
-    if (gmp_set_input(rt, force, 0.1 * std::sin(1e-2 * k)) != GMP_OK || gmp_step(rt) != GMP_OK ||
-        gmp_get_outputs(rt, y.data(), no) != GMP_OK)
-      worst = GMP_ERR_SOLVER;
-  // The fused call with a fixed number of corrections (the hard real-time set-up).
-  gmp_set_fixed_iterations(rt, 2);
-  for (int k = 1; k <= 1000; ++k) {
-    const double f = 0.05;
-    if (gmp_step_io(rt, &f, 1, y.data(), no) != GMP_OK) worst = GMP_ERR_SOLVER;
+  {
+    const Armed armed;
+    for (int k = 1; k <= 3000; ++k)
+      if (gmp_set_input(rt, force, 0.1 * std::sin(1e-2 * k)) != GMP_OK || gmp_step(rt) != GMP_OK ||
+          gmp_get_outputs(rt, y.data(), no) != GMP_OK)
+        worst = GMP_ERR_SOLVER;
+    // The fused call with a fixed number of corrections (the hard real-time set-up).
+    gmp_set_fixed_iterations(rt, 2);
+    for (int k = 1; k <= 1000; ++k) {
+      const double f = 0.05;
+      if (gmp_step_io(rt, &f, 1, y.data(), no) != GMP_OK) worst = GMP_ERR_SOLVER;
+    }
+    gmp_set_input(rt, force, NAN);
+    gmp_set_input(rt, 7, 0.0);
   }
-  gmp_set_input(rt, force, NAN);
-  gmp_set_input(rt, 7, 0.0);
-  Eigen::internal::set_is_malloc_allowed(true);
-  g_counting = false;
   EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
   EXPECT_EQ(g_allocations, 0) << "heap allocations in the free coordinate's step loop";
   EXPECT_GT(y[0], 0.5) << "the motor turned the crank";

@@ -549,24 +549,41 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path) {
   return cols;
 }
 
+/// RMS of a − b over RMS of b (the tables' error measure).
+double relative_rms(const std::vector<double>& a, const std::vector<double>& b) {
+  double e2 = 0, f2 = 0;
+  for (size_t k = 0; k < b.size(); ++k) e2 += std::pow(a[k] - b[k], 2), f2 += b[k] * b[k];
+  return std::sqrt(e2 / f2);
+}
+
+using Csv = std::map<std::string, std::vector<double>>;
+/// gmp-sim on a test database and gmp-fom on an input of inputs/, their columns (empty on failure,
+/// which is reported).
+std::pair<Csv, Csv> reduced_and_full(const std::string& database, const std::string& input) {
+  const std::string rom = ::testing::TempDir() + "/" + input + "_rom.csv", fom = ::testing::TempDir() + "/" + input + "_fom.csv";
+  const Exec e = run(db(database) + " -o " + rom);
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR + "/inputs/" + input +
+                                   ".toml -o " + fom);
+  if (e.code != 0 || f.code != 0) {
+    ADD_FAILURE() << e.output << f.output;
+    return {};
+  }
+  auto r = read_csv(rom), q = read_csv(fom);
+  EXPECT_EQ(r["t"].size(), q["t"].size());
+  return {r, q};
+}
+
 TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   // Case C (imposed crank angle), 2 eigenmodes + the inertial static modes + stress stiffening on
   // 64 points of a turn, against gmp-fom on the same input. Measured: phi1 exact, x_B 3.5e-4,
   // torque 1.1e-2 and w_mid 3.1e-3 RMS relative to the full model's RMS (5.4e-2 without the
   // stiffening). w_mid is held to issue 11's target, 1 %; x_B and the torque to about three times
   // what they reach (their error is the grid's: 3.1e-5 and 8.8e-4 on 256 points).
-  const std::string rom = ::testing::TempDir() + "/crank_rom.csv", fom = ::testing::TempDir() + "/crank_fom.csv";
-  const Exec e = run(db("crank_np2.h5") + " -o " + rom);
-  ASSERT_EQ(e.code, 0) << e.output;
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
-                                   "/inputs/slider_crank.toml -o " + fom);
-  ASSERT_EQ(f.code, 0) << f.output;
-  auto r = read_csv(rom), q = read_csv(fom);
-  ASSERT_EQ(r["t"].size(), q["t"].size());
+  auto [r, q] = reduced_and_full("crank_np2.h5", "slider_crank");
+  ASSERT_FALSE(q.empty());
+  const std::string rom = ::testing::TempDir() + "/crank_rom.csv";
   for (const char* c : {"phi1", "w_mid", "x_B", "torque"}) {
-    double e2 = 0, f2 = 0;
-    for (size_t k = 0; k < q[c].size(); ++k) e2 += std::pow(r[c][k] - q[c][k], 2), f2 += q[c][k] * q[c][k];
-    const double rel = std::sqrt(e2 / f2);
+    const double rel = relative_rms(r[c], q[c]);
     std::printf("  slider-crank C, %-6s RMS error / RMS of the full model %.3e\n", c, rel);
     const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-3 : std::string(c) == "torque" ? 3e-2 : 1e-2;
     EXPECT_LT(rel, bound) << c;
@@ -589,21 +606,13 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   // stiffening of the centrifugal prestress tip_w is within issue 11's 2 % RMS target (measured
   // 4.6e-3; 4 eigenmodes 7e-4); without it the reduced model diverges once the hub turns faster
   // than the first bending frequency (3.80 rad/s), and gmp-sim fails without writing its output.
-  const std::string rom = ::testing::TempDir() + "/spin_rom.csv", fom = ::testing::TempDir() + "/spin_fom.csv";
-  const Exec e = run(db("spin_up.h5") + " -o " + rom);
-  ASSERT_EQ(e.code, 0) << e.output;
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
-                                   "/inputs/spin_up.toml -o " + fom);
-  ASSERT_EQ(f.code, 0) << f.output;
-  auto r = read_csv(rom), q = read_csv(fom);
-  ASSERT_EQ(r["t"].size(), q["t"].size());
-  double e2 = 0, f2 = 0, peak = 0;
-  for (size_t k = 0; k < q["t"].size(); ++k) {
-    e2 += std::pow(r["tip_w"][k] - q["tip_w"][k], 2), f2 += std::pow(q["tip_w"][k], 2);
-    peak = std::max(peak, std::abs(r["tip_w"][k]));
-  }
-  std::printf("  spin-up, tip_w RMS error / RMS of the full model %.3e (peak %.3f m)\n", std::sqrt(e2 / f2), peak);
-  EXPECT_LT(std::sqrt(e2 / f2), 2e-2);
+  auto [r, q] = reduced_and_full("spin_up.h5", "spin_up");
+  ASSERT_FALSE(q.empty());
+  double peak = 0;
+  for (double w : r["tip_w"]) peak = std::max(peak, std::abs(w));
+  const double rel = relative_rms(r["tip_w"], q["tip_w"]);
+  std::printf("  spin-up, tip_w RMS error / RMS of the full model %.3e (peak %.3f m)\n", rel, peak);
+  EXPECT_LT(rel, 2e-2);
   EXPECT_LT(peak, 0.63) << "below the quasi-static lag of the peak angular acceleration (case file)";
 
   const std::string bad = ::testing::TempDir() + "/spin_rom_unstiffened.csv";
@@ -621,20 +630,13 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   // is the rod's first bending vibration (213 Hz) that the motor's sudden start excites, drifting in
   // phase; it moves neither with 4 eigenmodes nor with 256 points (README, "A free coordinate"), so
   // the bounds below guard the state reached.
-  const std::string rom = ::testing::TempDir() + "/motor_rom.csv", fom = ::testing::TempDir() + "/motor_fom.csv";
-  const Exec e = run(db("crank_motor.h5") + " -o " + rom);
-  ASSERT_EQ(e.code, 0) << e.output;
+  auto [r, q] = reduced_and_full("crank_motor.h5", "slider_crank_motor");
+  ASSERT_FALSE(q.empty());
+  const Exec e = run(db("crank_motor.h5") + " -o " + ::testing::TempDir() + "/motor_rom_again.csv");
   EXPECT_NE(e.output.find("coordinate phi1 free"), std::string::npos) << e.output;
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
-                                   "/inputs/slider_crank_motor.toml -o " + fom);
-  ASSERT_EQ(f.code, 0) << f.output;
-  auto r = read_csv(rom), q = read_csv(fom);
-  ASSERT_EQ(r["t"].size(), q["t"].size());
   const std::pair<const char*, double> bounds[] = {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}, {"w_mid", 6e-2}};
   for (const auto& [c, bound] : bounds) {
-    double e2 = 0, f2 = 0;
-    for (size_t k = 0; k < q[c].size(); ++k) e2 += std::pow(r[c][k] - q[c][k], 2), f2 += q[c][k] * q[c][k];
-    const double rel = std::sqrt(e2 / f2);
+    const double rel = relative_rms(r[c], q[c]);
     std::printf("  slider-crank M, %-8s RMS error / RMS of the full model %.3e\n", c, rel);
     EXPECT_LT(rel, bound) << c;
   }
@@ -801,10 +803,8 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   ASSERT_EQ(f.code, 0) << f.output;
   const std::vector<double> ref = read_csv(fom)["w_mid"];
   ASSERT_EQ(ref.size(), half.size());
-  double e2 = 0, f2 = 0;
-  for (size_t k = 0; k < ref.size(); ++k) e2 += std::pow(half[k] - ref[k], 2), f2 += ref[k] * ref[k];
-  std::printf("  slider-crank C at h/2: w_mid RMS error / RMS %.3e\n", std::sqrt(e2 / f2));
-  EXPECT_LT(std::sqrt(e2 / f2), 1e-2);
+  std::printf("  slider-crank C at h/2: w_mid RMS error / RMS %.3e\n", relative_rms(half, ref));
+  EXPECT_LT(relative_rms(half, ref), 1e-2);
   // A fused call with the wrong number of inputs, or a θ off a non-periodic grid, changes nothing.
   double in[3] = {0, 0, 0}, y[8] = {7, 7, 7, 7, 7, 7, 7, 7};
   EXPECT_EQ(gmp_step_io(rt, in, 2, y, 8), GMP_ERR_ARGUMENT);
