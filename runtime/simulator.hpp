@@ -16,6 +16,10 @@
 // the same scheme and constants as the full model, checks the residual against the projected
 // tolerance of paper Eq. 27, |r| < |Ψᵀ ε| with ε = 1e-8 N, and back-transforms the outputs.
 //
+// A free θ (version 2) is integrated with δ, η = [θ; δ], by Newton on the θ equation and the δ
+// equations (runtime/simulator_free.cpp); an imposed θ with nδ ≤ 4 and linear interpolation
+// steps on fixed-size kernels (runtime/simulator_fixed.cpp), the same equations.
+//
 // All storage is allocated when the simulator is made; the step works on fixed-capacity Eigen
 // matrices (at most GMP_MAX_MODES modes) and never allocates.
 #pragma once
