@@ -2,7 +2,8 @@
 # Fuzzing with libFuzzer (clang, ASan, UBSan): the input-file parser and the database loader.
 # Replays the kept regression inputs (tests/fuzz/regressions/), then fuzzes each target for
 # GMP_FUZZ_SECONDS (default 60) from a seed corpus of valid files: the shipped inputs, and the
-# small databases of the test fixture (build/tests/db, made by jobs/test.sh; skipped if absent).
+# small databases of the test fixture (build/tests/db, made by jobs/test.sh; skipped if absent),
+# version 1 and a version-2 mechanism (crank_few_np1).
 # A crash fails the job and leaves the input in results/fuzz/ (keep it in regressions/). The seed
 # is fixed (GMP_FUZZ_SEED, default 1) and the runs capped (GMP_FUZZ_RUNS) so that CI replays the
 # same inputs; GMP_FUZZ_SEED=0 GMP_FUZZ_RUNS=-1 explores instead.
@@ -17,7 +18,7 @@ CC=clang CXX=clang++ cmake -S "$GMP_ROOT" -B "$build" -DGMP_FUZZ=ON -DCMAKE_BUIL
 cmake --build "$build" -j"$GMP_CORES"
 mkdir -p "$out/corpus_input" "$out/corpus_database"
 cp "$GMP_ROOT"/inputs/*.toml "$out/corpus_input/"
-for db in few_np1 few_split fixed_1 threshold; do
+for db in few_np1 few_split fixed_1 threshold crank_few_np1; do
   [[ -f $GMP_BUILD/tests/db/$db.h5 ]] && cp "$GMP_BUILD/tests/db/$db.h5" "$out/corpus_database/"
 done
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

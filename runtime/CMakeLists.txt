@@ -3,7 +3,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
 
-set(GMP_RUNTIME_SOURCES database.cpp simulator.cpp simulator_free.cpp simulator_fixed.cpp gmp_runtime.cpp)
+set(GMP_RUNTIME_SOURCES ${GMP_RUNTIME_FILES})
 
 # Shared and static libraries from the same objects (the runtime's and gmp_common's).
 add_library(gmp_runtime_objects OBJECT ${GMP_RUNTIME_SOURCES})

@@ -7,9 +7,9 @@ set(gmp_fuzz_model_sources ${PROJECT_SOURCE_DIR}/common/model.cpp ${PROJECT_SOUR
     ${PROJECT_SOURCE_DIR}/common/mechanism/mechanism.cpp ${PROJECT_SOURCE_DIR}/common/mechanism/mechanism_input.cpp)
 add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reader.cpp
                ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${gmp_fuzz_model_sources})
+list(TRANSFORM GMP_RUNTIME_FILES PREPEND ${PROJECT_SOURCE_DIR}/runtime/ OUTPUT_VARIABLE gmp_fuzz_runtime_sources)
 add_executable(fuzz_database fuzz_database.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reader.cpp
-               ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${PROJECT_SOURCE_DIR}/runtime/database.cpp
-               ${PROJECT_SOURCE_DIR}/runtime/simulator.cpp ${PROJECT_SOURCE_DIR}/runtime/gmp_runtime.cpp)
+               ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${gmp_fuzz_runtime_sources})
 foreach(t fuzz_input fuzz_database)
   target_compile_options(${t} PRIVATE ${fuzz_flags})
   target_link_options(${t} PRIVATE ${fuzz_flags})
