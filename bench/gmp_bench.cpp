@@ -63,15 +63,21 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
 /// A mechanism database (version 2) through the fused call gmp_step_io, its inputs computed before
 /// the timed loop (an imposed coordinate: 4096 steps of θ = Ω t at Ω = 150 rad/s, over and over; a
 /// free one: no host force). Only the step is timed, not the scenario.
-/// With `with_outputs`, the fused call (every output, the drive torque's θ equation included);
-/// without, the inputs by index and gmp_step alone.
-void mechanism_reduced_step(benchmark::State& state, const std::string& path, bool with_outputs) {
+/// The variants: `step`, the inputs by index and gmp_step alone, Newton to the tolerance; `step_io`,
+/// the fused call (every output, the drive torque's θ equation included); `one_correction`, gmp_step
+/// with one fixed Newton correction (the bounded cost of hard real time); `general`, as `step` with
+/// the fixed-size kernels off (what they gain).
+enum class StepVariant { step, step_io, one_correction, general };
+void mechanism_reduced_step(benchmark::State& state, const std::string& path, StepVariant variant) {
   char err[512];
   gmp_runtime* rt = nullptr;
   if (gmp_open(path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) {
     state.SkipWithError(err);
     return;
   }
+  const bool with_outputs = variant == StepVariant::step_io;
+  if (variant == StepVariant::one_correction) gmp_set_fixed_iterations(rt, 1);
+  if (variant == StepVariant::general) gmp_use_fixed_size_kernels(rt, 0);
   const int ni = gmp_n_inputs(rt), no = gmp_n_outputs(rt);
   const bool imposed = gmp_coordinate_imposed(rt) != 0;
   const double h = gmp_step_size(rt), W = 150.0;
@@ -79,6 +85,7 @@ void mechanism_reduced_step(benchmark::State& state, const std::string& path, bo
   std::vector<double> in(static_cast<size_t>(kSteps) * ni, 0.0), y(no);
   for (int k = 0; k < kSteps && imposed; ++k) in[k * ni] = W * (k + 1) * h, in[k * ni + 1] = W;
   int k = kSteps;
+  long iterations = 0, steps = 0;
   for (auto _ : state) {
     if (k == kSteps) {  // back to the start (one reset per 4096 steps, not timed apart)
       k = 0;
@@ -91,9 +98,12 @@ void mechanism_reduced_step(benchmark::State& state, const std::string& path, bo
       for (int j = 0; j < ni; ++j) gmp_set_input(rt, j, x[j]);
       gmp_step(rt);
     }
+    iterations += gmp_last_iterations(rt);
+    ++steps;
     benchmark::DoNotOptimize(y.data());
   }
   state.counters["modes"] = gmp_n_modes(rt);
+  state.counters["newton/step"] = double(iterations) / std::max(steps, 1L);
   gmp_close(&rt);
 }
 
@@ -192,11 +202,12 @@ int main(int argc, char** argv) {
       const std::string file = g_dir + "/" + kind + "_" + std::to_string(nd) + ".h5";
       if (std::FILE* f = std::fopen(file.c_str(), "r")) {
         std::fclose(f);
-        for (bool io : {false, true})
+        for (auto [name, variant] : {std::pair{"step", StepVariant::step}, std::pair{"step_io", StepVariant::step_io},
+                                     std::pair{"one_correction", StepVariant::one_correction},
+                                     std::pair{"general", StepVariant::general}})
           benchmark::RegisterBenchmark(
-              (std::string("mechanism/") + kind + (io ? "/step_io/" : "/step/") + (nd < 10 ? "0" : "") +
-               std::to_string(nd)).c_str(),
-              [file, io](benchmark::State& st) { mechanism_reduced_step(st, file, io); });
+              (std::string("mechanism/") + kind + "/" + name + "/" + (nd < 10 ? "0" : "") + std::to_string(nd)).c_str(),
+              [file, variant = variant](benchmark::State& st) { mechanism_reduced_step(st, file, variant); });
       }
     }
   benchmark::RegisterBenchmark("full/dae_step", full_step);

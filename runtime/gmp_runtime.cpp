@@ -183,6 +183,12 @@ gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n) {
   return rt->sim->set_fixed_iterations(n);
 }
 
+gmp_status gmp_use_fixed_size_kernels(gmp_runtime* rt, int on) {
+  if (!alive(rt)) return null_handle();
+  rt->sim->set_fixed_size(on != 0);
+  return GMP_OK;
+}
+
 gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Simulator& s = *rt->sim;

@@ -114,25 +114,25 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   }
   tol_ = table(tol, nd, Interpolation::linear);
 
-  // The packed table of the fixed-size kernels (an imposed coordinate, nδ ≤ 4, linear: every
-  // quantity of the step then interpolates alike).
-  fixed_size_ = !free_ && nd <= 4 && kind == Interpolation::linear;
+  // The packed table of the fixed-size kernels (nδ ≤ 4, linear: every quantity of the step then
+  // interpolates alike), in the layout of simulator.hpp.
+  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
   if (fixed_size_) {
-    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 4 * nd;
+    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 5 * nd + 2;
     std::vector<double> packed(static_cast<size_t>(N) * stride);
     const std::vector<double>* squares[] = {&db_.M, &db_.K, &db_.G1, &db_.H, &db_.Kg1, &db_.Kg2};
-    const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &db_.load, &tol};
+    const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &db_.load, &tol, &db_.m1};
+    const std::vector<double>* scalars[] = {&db_.m0, &db_.dm0};
+    auto put = [](const std::vector<double>* from, size_t p, size_t n, double*& out) {
+      if (from->empty()) std::fill(out, out + n, 0.0);  // version 1: no rigid inertia, no stiffening
+      else std::copy(from->begin() + p * n, from->begin() + (p + 1) * n, out);
+      out += n;
+    };
     for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
       double* out = &packed[p * stride];
-      for (const std::vector<double>* m : squares) {
-        if (m->empty()) std::fill(out, out + nd2, 0.0);  // version 1: no stiffening
-        else std::copy(m->begin() + p * nd2, m->begin() + (p + 1) * nd2, out);
-        out += nd2;
-      }
-      for (const std::vector<double>* v : vectors) {
-        std::copy(v->begin() + p * nd, v->begin() + (p + 1) * nd, out);
-        out += nd;
-      }
+      for (const std::vector<double>* m : squares) put(m, p, nd2, out);
+      for (const std::vector<double>* v : vectors) put(v, p, nd, out);
+      for (const std::vector<double>* v : scalars) put(v, p, 1, out);
     }
     packed_ = table(packed, static_cast<int>(stride), Interpolation::linear);
     packed_buffer_.assign(stride, 0.0);
@@ -145,7 +145,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   for (Mat* m : {&co_.M, &co_.K, &co_.G1, &co_.H, &co_.Kg1, &co_.Kg2, &co_.dM, &co_.dK, &co_.dG1, &co_.dH, &co_.dKg1,
                  &co_.dKg2, &co_.d2Kg1})
     m->setZero(nd, nd);
-  for (Vec* v : {&co_.g1, &co_.g2, &co_.m1, &co_.dg1, &co_.dg2, &co_.dm1}) v->setZero(nd);
+  for (Vec* v : {&co_.g1, &co_.g2, &co_.m1, &co_.dg1, &co_.dg2, &co_.dm1, &co_.tol}) v->setZero(nd);
   J_.setZero(nd + 1, nd + 1);
   rE_.setZero(nd + 1);
   xE_.setZero(nd + 1);
@@ -277,7 +277,15 @@ gmp_status Simulator::set_input(int k, double value) {
 
 gmp_status Simulator::step() {
   if (!started_) return fail(GMP_ERR_STATE, "gmp_step: call gmp_reset first (t = %g)", t_);
-  if (free_) return step_free();
+  if (free_) {
+    if (!fixed_size_) return step_free<Eigen::Dynamic>();
+    switch (nd_) {
+      case 1: return step_free<1>();
+      case 2: return step_free<2>();
+      case 3: return step_free<3>();
+      default: return step_free<4>();
+    }
+  }
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE, "gmp_step: not every input of the coordinate is set for the step after t = %g s", t_);
   if (fixed_size_ && fixed_iterations_ <= 1) return step_fixed_size();

@@ -17,8 +17,10 @@
 // tolerance of paper Eq. 27, |r| < |Ψᵀ ε| with ε = 1e-8 N, and back-transforms the outputs.
 //
 // A free θ (version 2) is integrated with δ, η = [θ; δ], by Newton on the θ equation and the δ
-// equations (runtime/simulator_free.cpp); an imposed θ with nδ ≤ 4 and linear interpolation
-// steps on fixed-size kernels (runtime/simulator_fixed.cpp), the same equations.
+// equations (runtime/simulator_free.cpp). With nδ ≤ 4 and linear interpolation both kinds of
+// coordinate step on fixed-size kernels over one packed table per point (the free one: the same
+// template instantiated for N = nδ; the imposed one: runtime/simulator_fixed.cpp), the same
+// equations as the general path to round-off; set_fixed_size(false) chooses the general path.
 //
 // All storage is allocated when the simulator is made; the step works on fixed-capacity Eigen
 // matrices (at most GMP_MAX_MODES modes) and never allocates.
@@ -88,6 +90,10 @@ class Simulator {
   /// n > 0: every step does exactly n Newton corrections and does not check the residual (a
   /// bounded cost for hard real time); 0: iterate to the tolerance (the default).
   gmp_status set_fixed_iterations(int n);
+  /// Whether the fixed-size kernels step where they apply (the default) or the general path
+  /// always (the reference the kernels are checked against).
+  void set_fixed_size(bool on) { fixed_size_ = on && fixed_size_possible_; }
+  bool fixed_size() const { return fixed_size_; }
   /// outputs[n_out] of the current state.
   void outputs(double* out);
   /// q[n_dof] = Ψ(θ) δ of the current state. @pre the database has /modes/psi.
@@ -142,9 +148,12 @@ class Simulator {
   // interpolated coefficients of the reduced equations with their θ-slopes.
   bool free_ = false;
   double a_theta_ = 0.0;
+  /// The coefficients at θ of the general path; the fixed-size kernels read the same names from
+  /// the packed table (FreePacked in simulator_free.cpp), so one template serves both.
   struct Coefficients {
+    static constexpr bool curved = true;  ///< has second θ-derivatives (cubic interpolation)
     Mat M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2, d2Kg1;
-    Vec g1, g2, m1, dg1, dg2, dm1;
+    Vec g1, g2, m1, dg1, dg2, dm1, tol;
     double m0 = 0, dm0 = 0, ddm0 = 0;
   } co_;
   MatE J_;
@@ -171,11 +180,14 @@ class Simulator {
   /// The left-hand side of the θ equation from co_ at (θ̇, θ̈, δ, δ̇, δ̈), without the forces.
   double theta_lhs(double thd, double thdd, const Vec& d, const Vec& v, const Vec& acc) const;
   gmp_status reset_free(double t0, double theta, double theta_dot);
+  /// The step of a free coordinate: N = Eigen::Dynamic on the per-quantity tables, N = nδ ≤ 4 on
+  /// the packed one.
+  template <int N>
   gmp_status step_free();
-  // The fixed-size kernels of an imposed coordinate (runtime/simulator_fixed.cpp): nδ ≤ 4 with
-  // linear interpolation, from one packed table [M K G1 H Kg1 Kg2 (nδ² each) g1 g2 load tol (nδ
-  // each)] per point.
-  bool fixed_size_ = false;
+  // The fixed-size kernels: nδ ≤ 4 with linear interpolation, from one packed table per point,
+  // [M K G1 H Kg1 Kg2 (nδ² each, row-major) g1 g2 load tol m1 (nδ each) m0 dm0], the version-2
+  // quantities zero for version 1.
+  bool fixed_size_possible_ = false, fixed_size_ = false;
   Table packed_;
   std::vector<double> packed_buffer_;
   template <int N>

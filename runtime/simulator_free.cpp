@@ -3,6 +3,7 @@
 // 1 + nδ equations (common/database_schema.hpp has them; README "A free coordinate" the
 // Jacobian). Nothing here allocates: every matrix has a fixed capacity, sized at construction.
 #include <cmath>
+#include <type_traits>
 
 #include "runtime/simulator.hpp"
 
@@ -12,6 +13,86 @@ namespace {
 using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES,
                              GMP_MAX_MODES>;
 constexpr int kMaxIterationsFree = 12;
+
+/// The products of the coefficients with δ, δ̇ and δ̈ that the θ equation, the δ equations and
+/// their Jacobian share, formed once per evaluation. H, Kg1, Kg2 and the θ-slopes of K, H, Kg1,
+/// Kg2 are symmetric, so d·(A v) = (A d)·v for them.
+template <class V>
+struct Products {
+  V Kd, Gd, Hd, K1d, K2d, dKd, dGd, dHd, dK1d, dK2d, d2K1d;  // · δ
+  V Gv, Hv, K1v, K2v, dGv, dK1v;                              // · δ̇
+  V Ma, dMa, GTa, K1a;                                        // · δ̈ (GTa = G1ᵀ δ̈)
+  template <class C>
+  Products(const C& c, bool stiffening, const V& d, const V& v, const V& acc)
+      : Kd(c.K * d), Gd(c.G1 * d), Hd(c.H * d), dKd(c.dK * d), dGd(c.dG1 * d), dHd(c.dH * d),
+        Gv(c.G1 * v), Hv(c.H * v), dGv(c.dG1 * v), Ma(c.M * acc), dMa(c.dM * acc),
+        GTa(c.G1.transpose() * acc) {
+    if (!stiffening) return;
+    K1d = c.Kg1 * d, K2d = c.Kg2 * d, dK1d = c.dKg1 * d, dK2d = c.dKg2 * d;
+    K1v = c.Kg1 * v, K2v = c.Kg2 * v, dK1v = c.dKg1 * v, K1a = c.Kg1 * acc;
+    if constexpr (C::curved) d2K1d = c.d2Kg1 * d;
+  }
+};
+
+/// The left-hand side of the θ equation from the coefficients c and their products p at
+/// (θ̇, θ̈, δ, δ̇, δ̈), without the forces:
+///   (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2) + 2θ̇ (m1 + H δ)ᵀ δ̇
+///   + δᵀ dK δ / 2 + the stress stiffening's share (common/database_schema.hpp).
+template <class C, class V>
+double theta_equation_lhs(const C& c, const Products<V>& p, bool stiffening, double thd,
+                          double thdd, const V& d, const V& v, const V& acc) {
+  double tau = (c.m0 + 2 * c.m1.dot(d) + d.dot(p.Hd)) * thdd + (c.g1 + p.Gd).dot(acc) +
+               thd * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(p.dHd)) +
+               2 * thd * (c.m1 + p.Hd).dot(v) + 0.5 * d.dot(p.dKd);
+  if (stiffening) {
+    tau += p.K1d.dot(acc) + p.K1v.dot(v) + 2 * thd * p.dK1d.dot(v) + thdd * d.dot(p.dK1d) -
+           thdd * d.dot(p.K2d) - 2 * thd * p.K2d.dot(v) - 0.5 * thd * thd * d.dot(p.dK2d);
+    if constexpr (C::curved) tau += 0.5 * thd * thd * d.dot(p.d2K1d);
+  }
+  return tau;
+}
+
+/// The block of an η-sized matrix or vector a (θ first, then δ) from row I0, column J0 to its end:
+/// the θ row (0, 1), the θ column (1, 0) or the δ block (1, 1); of compile-time size when a's is.
+template <int I0, int J0, class A>
+auto corner(A& a) {
+  constexpr int R = A::RowsAtCompileTime, C = A::ColsAtCompileTime;
+  constexpr int BR = I0 ? R - 1 : 1, BC = C == 1 ? 1 : (J0 ? C - 1 : 1);
+  if constexpr (R == Eigen::Dynamic)
+    return a.block(I0, J0, I0 ? a.rows() - 1 : 1, a.cols() == 1 ? 1 : (J0 ? a.cols() - 1 : 1));
+  else
+    return a.template block<BR, BC>(I0, J0);
+}
+
+/// dst (of the simulator's dynamic, fixed-capacity type) = src, fixed-size or not.
+template <class Dst, class Src>
+void put(Dst& dst, const Src& src) {
+  constexpr int R = Src::RowsAtCompileTime, C = Src::ColsAtCompileTime;
+  if constexpr (R == Eigen::Dynamic || C == Eigen::Dynamic)
+    dst = src;
+  else
+    dst.template topLeftCorner<R, C>() = src;
+}
+
+/// The coefficients of the fixed-size kernel of a free coordinate: views of the packed table's
+/// values v and θ-slopes s at θ (layout in simulator.hpp). Linear interpolation: no second
+/// derivatives.
+template <int N>
+struct FreePacked {
+  static constexpr bool curved = false;
+  static constexpr int N2 = N * N, kSize = 6 * N2 + 5 * N + 2;
+  using MN = Eigen::Matrix<double, N, N, Eigen::RowMajor>;
+  using VN = Eigen::Matrix<double, N, 1>;
+  Eigen::Map<const MN> M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2;
+  Eigen::Map<const VN> g1, g2, tol, m1, dg1, dg2, dm1;
+  double m0, dm0, ddm0;
+  FreePacked(const double* v, const double* s)
+      : M(v), K(v + N2), G1(v + 2 * N2), H(v + 3 * N2), Kg1(v + 4 * N2), Kg2(v + 5 * N2),
+        dM(s), dK(s + N2), dG1(s + 2 * N2), dH(s + 3 * N2), dKg1(s + 4 * N2), dKg2(s + 5 * N2),
+        g1(v + 6 * N2), g2(v + 6 * N2 + N), tol(v + 6 * N2 + 3 * N), m1(v + 6 * N2 + 4 * N),
+        dg1(s + 6 * N2), dg2(s + 6 * N2 + N), dm1(s + 6 * N2 + 4 * N),
+        m0(v[6 * N2 + 5 * N]), dm0(v[6 * N2 + 5 * N + 1]), ddm0(s[6 * N2 + 5 * N + 1]) {}
+};
 }  // namespace
 
 void Simulator::coefficients(int i, double t, bool slopes) {
@@ -36,6 +117,7 @@ void Simulator::coefficients(int i, double t, bool slopes) {
   vector(&Table::value, g1_, c.g1);
   vector(&Table::value, g2_, c.g2);
   vector(&Table::value, m1_, c.m1);
+  vector(&Table::value, tol_, c.tol);
   m0_.value(i, t, &c.m0);
   dm0_.value(i, t, &c.dm0);
   if (!slopes) return;
@@ -54,19 +136,8 @@ void Simulator::coefficients(int i, double t, bool slopes) {
 
 double Simulator::theta_lhs(double thd, double thdd, const Vec& d, const Vec& v,
                             const Vec& acc) const {
-  // (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2) + 2θ̇ (m1 + H δ)ᵀ δ̇
-  //   + δᵀ dK δ / 2 + the stress stiffening's share (common/database_schema.hpp).
-  const Coefficients& c = co_;
-  const Vec Hd = c.H * d;
-  double tau = (c.m0 + 2 * c.m1.dot(d) + d.dot(Hd)) * thdd + (c.g1 + c.G1 * d).dot(acc) +
-               thd * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(c.dH * d)) +
-               2 * thd * (c.m1 + Hd).dot(v) + 0.5 * d.dot(c.dK * d);
-  if (stiffening_)
-    tau += d.dot(c.Kg1 * acc) + v.dot(c.Kg1 * v) + 2 * thd * d.dot(c.dKg1 * v) +
-           thdd * d.dot(c.dKg1 * d) + 0.5 * thd * thd * d.dot(c.d2Kg1 * d) -
-           thdd * d.dot(c.Kg2 * d) - 2 * thd * d.dot(c.Kg2 * v) -
-           0.5 * thd * thd * d.dot(c.dKg2 * d);
-  return tau;
+  return theta_equation_lhs(co_, Products<Vec>(co_, stiffening_, d, v, acc), stiffening_, thd, thdd, d, v,
+                            acc);
 }
 
 double Simulator::energy() const {
@@ -125,116 +196,169 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   return GMP_OK;
 }
 
+template <int N>
 gmp_status Simulator::step_free() {
-  const int nd = nd_;
+  constexpr bool kFixed = N != Eigen::Dynamic;
+  constexpr int kMax = kFixed ? N : GMP_MAX_MODES;
+  constexpr int NE = kFixed ? N + 1 : Eigen::Dynamic;
+  using V = Eigen::Matrix<double, N, 1, Eigen::ColMajor, kMax, 1>;
+  using M = Eigen::Matrix<double, N, N, Eigen::ColMajor, kMax, kMax>;
+  using JE = Eigen::Matrix<double, NE, NE, Eigen::ColMajor, kMax + 1, kMax + 1>;
+  using VE = Eigen::Matrix<double, NE, 1, Eigen::ColMajor, kMax + 1, 1>;
+  const int nd = kFixed ? N : nd_;
   const double h = h_, tn1 = t0_ + static_cast<double>(steps_ + 1) * h;
   // Predictor (the generalized-α recurrences for θ and δ alike), then Newton on the residuals.
-  const double a1t = (c_.alpha_f * theta_ddot_ - c_.alpha_m * a_theta_) / (1.0 - c_.alpha_m);
-  double th = theta_ + h * theta_dot_ + h * h * ((0.5 - c_.beta) * a_theta_ + c_.beta * a1t);
-  double thd = theta_dot_ + h * ((1.0 - c_.gamma) * a_theta_ + c_.gamma * a1t);
+  const Recurrence& q = rc_;
+  const double a1t = q.af_acc * theta_ddot_ - q.af_a * a_theta_;
+  double th = theta_ + h * theta_dot_ + q.pd_a * a_theta_ + q.pd_a1 * a1t;
+  double thd = theta_dot_ + q.pv_a * a_theta_ + q.pv_a1 * a1t;
   double thdd = 0.0;
-  const Vec a1 = (c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
-  Vec d = d_ + h * v_ + (h * h * (0.5 - c_.beta)) * a_ + (h * h * c_.beta) * a1;
-  Vec v = v_ + (h * (1.0 - c_.gamma)) * a_ + (h * c_.gamma) * a1;
-  Vec acc = Vec::Zero(nd);
-  const Coefficients& c = co_;
-  bool converged = false;
+  const V acc_n = acc_, a_n = a_;
+  const V a1 = q.af_acc * acc_n - q.af_a * a_n;
+  V d = d_ + h * v_ + q.pd_a * a_n + q.pd_a1 * a1;
+  V v = v_ + q.pv_a * a_n + q.pv_a1 * a1;
+  V acc = V::Zero(nd);
+  const M G1prev = G1_prev_;
+  M G1_last = G1prev;
+  // The fixed-size kernel's coefficients: the packed table's values and slopes at θ.
+  double packed_v[kFixed ? FreePacked<kFixed ? N : 1>::kSize : 1];
+  double packed_s[kFixed ? FreePacked<kFixed ? N : 1>::kSize : 1];
+  const double bp = beta_p_, gp = gamma_p_;
+
+  // One Newton iteration with the coefficients c at the current θ: 1 when converged, 0 to go on,
+  // −1 when out of iterations.
   const int most = fixed_iterations_ > 0 ? fixed_iterations_ : kMaxIterationsFree;
-  for (int it = 0; it <= most; ++it) {
+  auto iterate = [&](const auto& c, int it) -> int {
+    constexpr bool kCurved = std::decay_t<decltype(c)>::curved;
+    const bool stiff = stiffening_;
+    double kQ = 0, cQ = 0;
+    const double Q = db_.law.force(th, thd, in_[1], in_[2], &kQ, &cQ) + in_[0];
+    const Products<V> p(c, stiff, d, v, acc);
+    // Residuals: the δ equations, then the θ equation (its forces on the right). θ̇ dG1/dθ is
+    // (G1 − G1(θ_n)) / h along the trajectory, as for an imposed θ.
+    const V dG1hd = (p.Gd - G1prev * d) * inv_h_;
+    const double th2 = thd * thd;
+    V Ked = p.Kd + thdd * p.Gd + thd * dG1hd - th2 * p.Hd;
+    if (stiff) Ked += thdd * p.K1d + th2 * p.K2d;
+    const V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
+    const double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
+    if (fixed_iterations_ == 0 && it > 0) {
+      const double tol_theta =
+          1e-10 * (std::abs(c.m0 * thdd) + std::abs(Q) + std::abs(0.5 * th2 * c.dm0)) + 1e-14;
+      if (std::abs(r_theta) < tol_theta && (r.array().abs() < c.tol.array()).all()) {
+        last_iterations_ = it;
+        G1_last = c.G1;
+        return 1;
+      }
+    }
+    if (it == most) return -1;
+
+    // The Jacobian β' ∂r/∂η̈ + γ' ∂r/∂η̇ + ∂r/∂η (README, "A free coordinate"); the θ-slopes of
+    // the terms second order in δ in the θ row are left out (the residual is exact).
+    const V m1Hd = c.m1 + p.Hd;
+    double m_tt = c.m0 + 2 * c.m1.dot(d) + d.dot(p.Hd);
+    double c_tt = 2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(p.dHd)) + 2 * m1Hd.dot(v) + cQ;
+    V row = bp * (c.g1 + p.Gd) + (2 * gp * thd + 2 * thdd) * m1Hd + p.GTa + th2 * (c.dm1 + p.dHd) +
+            (2 * thd) * p.Hv + p.dKd;
+    V col = bp * (c.g1 + p.Gd) +
+            gp * (2.0 * p.Gv + dG1hd - (2 * thd) * p.Hd + (2 * thd) * c.g2) + p.dMa +
+            (2 * thd) * p.dGv + p.dKd + (thdd + thd * inv_h_) * p.dGd - th2 * p.dHd +
+            thdd * c.dg1 + th2 * c.dg2;
+    if (stiff) {
+      m_tt += d.dot(p.dK1d) - d.dot(p.K2d);
+      c_tt += 2 * p.dK1d.dot(v) - 2 * p.K2d.dot(v) - thd * d.dot(p.dK2d);
+      row += bp * p.K1d + gp * (2.0 * p.K1v + (2 * thd) * (p.dK1d - p.K2d)) + p.K1a +
+             (2 * thd) * (p.dK1v - p.K2v) + (2 * thdd) * (p.dK1d - p.K2d) - th2 * p.dK2d;
+      col += bp * p.K1d + gp * (2 * thd) * p.K2d + thdd * p.dK1d + th2 * p.dK2d;
+      if constexpr (kCurved) {
+        c_tt += thd * d.dot(p.d2K1d);
+        row += th2 * p.d2K1d;
+      }
+    }
+    const double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;
+    JE J;
+    if constexpr (!kFixed) J.resize(nd + 1, nd + 1);
+    J(0, 0) = bp * m_tt + gp * c_tt + k_tt;
+    corner<0, 1>(J) = row.transpose();
+    corner<1, 0>(J) = col;
+    auto S = corner<1, 1>(J);
+    S = bp * c.M + gp * (2.0 * thd) * c.G1 + c.K + thdd * c.G1 + (thd * inv_h_) * (c.G1 - G1prev) -
+        th2 * c.H;
+    if (stiff) S += thdd * c.Kg1 + th2 * c.Kg2;
+    VE rhs, x;
+    if constexpr (!kFixed) rhs.resize(nd + 1);
+    rhs(0) = -r_theta;
+    corner<1, 0>(rhs) = -r;
+    if constexpr (kFixed && N <= 3) {
+      x = J.inverse() * rhs;  // closed form up to 4 × 4
+    } else if constexpr (kFixed) {
+      x = J.partialPivLu().solve(rhs);
+    } else {
+      luE_.compute(J);
+      x = luE_.solve(rhs);
+    }
+    th += x(0);
+    thd += gp * x(0);
+    thdd += bp * x(0);
+    const V xd = corner<1, 0>(x);
+    d += xd;
+    v += gp * xd;
+    acc += bp * xd;
+    return 0;
+  };
+
+  // Fixed iterations: `most` corrections and no check, so the last evaluation is not needed.
+  const int evaluations = fixed_iterations_ > 0 ? most : most + 1;
+  int state = 0;
+  for (int it = 0; it < evaluations && state == 0; ++it) {
     int i = 0;
     double t = 0.0;
     if (!locate(th, &i, &t))
       return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g leaves the database's grid", th);
-    coefficients(i, t, true);
-    double kQ = 0, cQ = 0;
-    const double Q = db_.law.force(th, thd, in_[1], in_[2], &kQ, &cQ) + in_[0];
-    // Residuals: the δ equations, then the θ equation (its forces on the right).
-    const Mat dG1h = (c.G1 - G1_prev_) / h;  // θ̇ dG1/dθ along the trajectory, as for an imposed θ
-    Ke_ = c.K + thdd * (c.G1 + c.Kg1) + thd * dG1h - (thd * thd) * c.H + (thd * thd) * c.Kg2;
-    r_.noalias() = c.M * acc;
-    r_.noalias() += (2.0 * thd) * (c.G1 * v);
-    r_.noalias() += Ke_ * d;
-    r_ += thdd * c.g1 + (thd * thd) * c.g2;
-    const double lhs = theta_lhs(thd, thdd, d, v, acc);
-    const double r_theta = lhs - Q;
-    const double tol_theta =
-        1e-10 * (std::abs(c.m0 * thdd) + std::abs(Q) + std::abs(0.5 * thd * thd * c.dm0)) + 1e-14;
-    double tb[GMP_MAX_MODES];
-    tol_.value(i, t, tb);
-    tol_v_ = Eigen::Map<const Vec>(tb, nd);
-    const bool done = fixed_iterations_ > 0 ? it == most
-                                            : it > 0 && std::abs(r_theta) < tol_theta &&
-                                                  (r_.array().abs() < tol_v_.array()).all();
-    if (done) {
-      converged = true;
-      last_iterations_ = it;
-      break;
+    if constexpr (kFixed) {
+      packed_.value(i, t, packed_v);
+      packed_.derivative(i, t, packed_s);
+      state = iterate(FreePacked<N>(packed_v, packed_s), it);
+    } else {
+      coefficients(i, t, true);
+      state = iterate(co_, it);
     }
-    if (it == most) break;
-
-    // The Jacobian β' ∂r/∂η̈ + γ' ∂r/∂η̇ + ∂r/∂η (README, "A free coordinate"); the θ-slopes of
-    // the terms second order in δ in the θ row are left out (the residual is exact).
-    const Vec Gd = c.G1 * d, Hd = c.H * d, K1d = c.Kg1 * d, K2d = c.Kg2 * d;
-    const double bp = beta_p_, gp = gamma_p_;
-    // θ row.
-    const double m_tt =
-        c.m0 + 2 * c.m1.dot(d) + d.dot(Hd) + (stiffening_ ? d.dot(c.dKg1 * d) - d.dot(K2d) : 0.0);
-    double c_tt = 2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(c.dH * d)) +
-                  2 * (c.m1 + Hd).dot(v) + cQ;
-    Vec row = bp * (c.g1 + Gd) + (2 * gp * thd) * (c.m1 + Hd) + (2 * thdd) * (c.m1 + Hd) +
-              c.G1.transpose() * acc + (thd * thd) * (c.dm1 + c.dH * d) + (2 * thd) * (c.H * v) +
-              c.dK * d;
-    if (stiffening_) {
-      c_tt += 2 * d.dot(c.dKg1 * v) + thd * d.dot(c.d2Kg1 * d) - 2 * d.dot(c.Kg2 * v) -
-              thd * d.dot(c.dKg2 * d);
-      row += bp * K1d + gp * (2.0 * (c.Kg1 * v) + (2 * thd) * (c.dKg1 * d) - (2 * thd) * K2d) +
-             c.Kg1 * acc + (2 * thd) * (c.dKg1 * v) + (2 * thdd) * (c.dKg1 * d) +
-             (thd * thd) * (c.d2Kg1 * d) - (2 * thdd) * K2d - (2 * thd) * (c.Kg2 * v) -
-             (thd * thd) * (c.dKg2 * d);
-    }
-    const double k_tt = c.dm0 * thdd + (c.dg1 + c.dG1 * d).dot(acc) + 0.5 * thd * thd * c.ddm0 + kQ;
-    J_(0, 0) = bp * m_tt + gp * c_tt + k_tt;
-    J_.block(0, 1, 1, nd) = row.transpose();
-    // δ rows.
-    const Vec col =
-        bp * (c.g1 + Gd + K1d) +
-        gp * (2.0 * (c.G1 * v) + dG1h * d - (2 * thd) * Hd + (2 * thd) * K2d + (2 * thd) * c.g2) +
-        c.dM * acc + (2 * thd) * (c.dG1 * v) +
-        (c.dK + thdd * (c.dG1 + c.dKg1) + (thd / h) * c.dG1 - (thd * thd) * c.dH +
-         (thd * thd) * c.dKg2) *
-            d +
-        thdd * c.dg1 + (thd * thd) * c.dg2;
-    J_.block(1, 0, nd, 1) = col;
-    J_.block(1, 1, nd, nd) = bp * c.M + gp * (2.0 * thd) * c.G1 + Ke_;
-    rE_(0) = -r_theta;
-    rE_.tail(nd) = -r_;
-    luE_.compute(J_);
-    xE_ = luE_.solve(rE_);
-    th += xE_(0);
-    thd += gp * xE_(0);
-    thdd += bp * xE_(0);
-    d += xE_.tail(nd);
-    v += gp * xE_.tail(nd);
-    acc += bp * xE_.tail(nd);
   }
-  if (!converged || !d.allFinite() || !std::isfinite(th))
+  const bool unchecked = fixed_iterations_ > 0 && state == 0;  // `most` corrections done
+  if (unchecked) last_iterations_ = most;
+  if (!(state == 1 || unchecked) || !d.allFinite() || !std::isfinite(th))
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                 tn1);
 
-  a_theta_ = ((1.0 - c_.alpha_f) * thdd + c_.alpha_f * theta_ddot_ - c_.alpha_m * a_theta_) /
-             (1.0 - c_.alpha_m);
-  a_ = ((1.0 - c_.alpha_f) * acc + c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
+  a_theta_ = q.an_acc * thdd + q.an_accn * theta_ddot_ - q.an_a * a_theta_;
+  a_ = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
   theta_ = th;
   theta_dot_ = thd;
   theta_ddot_ = thdd;
-  acc_ = acc;
-  d_ = d;
-  v_ = v;
-  G1_prev_ = c.G1;
+  put(acc_, acc);
+  put(d_, d);
+  put(v_, v);
   t_ = tn1;
   ++steps_;
   set_cell();
+  if (unchecked) {  // G1 at θ_{n+1}, which no evaluation has seen
+    if constexpr (kFixed) {
+      packed_.value(cell_i_, cell_t_, packed_v);
+      G1_last = FreePacked<N>(packed_v, packed_s).G1;
+    } else {
+      double buf[GMP_MAX_MODES * GMP_MAX_MODES];
+      G1_.value(cell_i_, cell_t_, buf);
+      G1_last = Eigen::Map<const RowMat>(buf, nd, nd);
+    }
+  }
+  put(G1_prev_, G1_last);
   return GMP_OK;
 }
+
+template gmp_status Simulator::step_free<Eigen::Dynamic>();
+template gmp_status Simulator::step_free<1>();
+template gmp_status Simulator::step_free<2>();
+template gmp_status Simulator::step_free<3>();
+template gmp_status Simulator::step_free<4>();
 
 }  // namespace gmp::rt

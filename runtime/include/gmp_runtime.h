@@ -141,6 +141,12 @@ GMP_API gmp_status gmp_set_integrator(gmp_runtime* rt, double h, double rho_inf)
  * sufficed for the slider-crank's free one); n = 0: iterate to the tolerance (the default). */
 GMP_API gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n);
 
+/* on ≠ 0 (the default): with nδ ≤ 4 and linear interpolation, the step runs on fixed-size kernels
+ * over one packed table per grid point; on = 0: always the general path (per-quantity tables,
+ * dynamic sizes), the reference the kernels are tested against. The same equations, equal to
+ * round-off; the state is kept. */
+GMP_API gmp_status gmp_use_fixed_size_kernels(gmp_runtime* rt, int on);
+
 /* The Newton iterations the last step took (0 before the first step). */
 GMP_API int gmp_last_iterations(const gmp_runtime* rt);
 

@@ -136,10 +136,11 @@ void run_mechanism_steps(const char* name) {
 
 TEST(RealTime, AMechanismStepAndItsOutputsDoNotAllocate) { run_mechanism_steps("crank_np2.h5"); }
 
-TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) {
-  // Case M: the crank free under its motor, Newton on θ and δ together, every output each step,
-  // the host's force changed by index.
-  gmp_runtime* rt = open_database("crank_motor.h5", GMP_INTERP_CUBIC);
+/// Case M: the crank free under its motor, Newton on θ and δ together, every output each step,
+/// the host's force changed by index; with cubic interpolation on the general path, with linear
+/// on the fixed-size kernel.
+void run_free_steps(gmp_interpolation kind) {
+  gmp_runtime* rt = open_database("crank_motor.h5", kind);
   ASSERT_TRUE(rt);
   const int force = gmp_input_index(rt, "phi1_force");
   ASSERT_GE(force, 0);
@@ -167,6 +168,9 @@ TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) {
   EXPECT_GT(y[0], 0.5) << "the motor turned the crank";
   gmp_close(&rt);
 }
+
+TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) { run_free_steps(GMP_INTERP_CUBIC); }
+TEST(RealTime, AFreeCoordinatesFixedSizeStepDoesNotAllocate) { run_free_steps(GMP_INTERP_LINEAR); }
 
 TEST(RealTime, StepDoesNotAllocateLinear) { run_steps("1eig_1static.h5", GMP_INTERP_LINEAR); }
 TEST(RealTime, StepDoesNotAllocateCubic) { run_steps("2eig.h5", GMP_INTERP_CUBIC); }

@@ -828,6 +828,57 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   gmp_close(&rt);
 }
 
+/// Case M's database from rest for `steps` steps of the fused call; every output of every step.
+std::vector<std::vector<double>> run_motor(gmp_runtime* rt, long steps) {
+  std::vector<std::vector<double>> y;
+  EXPECT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK) << gmp_error_message(rt);
+  std::vector<double> out(gmp_n_outputs(rt));
+  const double force = 0.0;
+  for (long k = 0; k < steps; ++k) {
+    EXPECT_EQ(gmp_step_io(rt, &force, 1, out.data(), out.size()), GMP_OK) << gmp_error_message(rt);
+    y.push_back(out);
+  }
+  return y;
+}
+
+/// max_k |a_k[j] − b_k[j]| / max_k |b_k[j]| over the outputs j.
+double worst_relative(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
+  double worst = 0;
+  for (size_t j = 0; j < b.front().size(); ++j) {
+    double diff = 0, peak = 0;
+    for (size_t k = 0; k < b.size(); ++k)
+      diff = std::max(diff, std::abs(a[k][j] - b[k][j])), peak = std::max(peak, std::abs(b[k][j]));
+    if (peak > 0) worst = std::max(worst, diff / peak);
+  }
+  return worst;
+}
+
+TEST(RuntimeApi, TheFreeCoordinatesFixedSizeKernelIsTheGeneralPath) {
+  // Case M (2 eigenmodes + 2 inertial modes, linear interpolation) over the whole run of 0.15 s:
+  // the fixed-size kernel on the packed table against the general path (per-quantity tables,
+  // dynamic sizes, an LU), every output (φ1, w_mid, x_B, φ̇1, torque): the same equations.
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  const long n = 7500;
+  const auto fixed = run_motor(rt, n);
+  ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
+  const auto general = run_motor(rt, n);
+  const double d = worst_relative(fixed, general);
+  std::printf("  case M, fixed-size kernel against the general path: %.2e of each output's peak\n", d);
+  EXPECT_LT(d, 1e-9);
+  EXPECT_GT(fixed.back()[0], 10.0) << "the motor turned the crank";
+  // A bounded cost: one correction per step instead of the two that converge. Measured 2e-5 of
+  // the outputs' peaks, far under the reduced model's own error against the full one (w_mid 4e-2).
+  ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
+  ASSERT_EQ(gmp_set_fixed_iterations(rt, 1), GMP_OK);
+  const double one = worst_relative(run_motor(rt, n), fixed);
+  std::printf("  case M, one Newton correction per step against converged steps: %.2e of the peak\n", one);
+  EXPECT_LT(one, 1e-3);
+  EXPECT_EQ(gmp_last_iterations(rt), 1);
+  gmp_close(&rt);
+}
+
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
   const std::string out = ::testing::TempDir() + "/rom_set.csv";
   std::remove(out.c_str());
