@@ -33,6 +33,7 @@ class Grid {
     for (int i = 0; i + 1 < n && uniform_; ++i)
       uniform_ = std::abs((x_[i + 1] - x_[i]) - h) <= 1e-9 * h;
     h_ = h;
+    inv_h_ = 1.0 / h;
     break_width_ = kBreakFraction * (x_.back() - x_.front());
   }
 
@@ -43,7 +44,7 @@ class Grid {
     if (!(theta >= x_.front() - slack && theta <= x_.back() + slack)) return false;
     int k;
     if (uniform_) {
-      k = static_cast<int>((theta - x_.front()) / h_);
+      k = static_cast<int>((theta - x_.front()) * inv_h_);
       k = std::clamp(k, 0, n - 2);
       // Round-off may put θ just beside the interval computed from the uniform spacing.
       if (theta < x_[k] && k > 0) --k;
@@ -53,7 +54,9 @@ class Grid {
       k = std::clamp(k, 0, n - 2);
     }
     *i = k;
-    *t = std::clamp((theta - x_[k]) / (x_[k + 1] - x_[k]), 0.0, 1.0);
+    // On a uniform grid the spacing's inverse, computed once (no division in a step).
+    const double inv_w = uniform_ ? inv_h_ : 1.0 / (x_[k + 1] - x_[k]);
+    *t = std::clamp((theta - x_[k]) * inv_w, 0.0, 1.0);
     return true;
   }
   double width(int i) const { return x_[i + 1] - x_[i]; }
@@ -67,7 +70,7 @@ class Grid {
 
  private:
   std::vector<double> x_;
-  double h_ = 0.0;
+  double h_ = 0.0, inv_h_ = 0.0;
   double break_width_ = 0.0;
   bool uniform_ = true;
 };
@@ -117,17 +120,29 @@ class Table {
       out[j] = h00 * v(i, j) + h10 * w * m(i, j) + h01 * v(i + 1, j) + h11 * w * m(i + 1, j);
   }
 
+  /// Values first … first + count − 1 only, into out[count].
+  void value(int i, double t, double* out, int first, int count) const {
+    if (!cubic_ || grid_->is_break(i)) {
+      for (int j = first; j < first + count; ++j) out[j - first] = (1.0 - t) * v(i, j) + t * v(i + 1, j);
+      return;
+    }
+    const double w = grid_->width(i), t2 = t * t, t3 = t2 * t;
+    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+    for (int j = first; j < first + count; ++j)
+      out[j - first] = h00 * v(i, j) + h10 * w * m(i, j) + h01 * v(i + 1, j) + h11 * w * m(i + 1, j);
+  }
+
   /// d/dθ of the interpolant at local coordinate t of interval i, into out[size].
   void derivative(int i, double t, double* out) const {
-    const double w = grid_->width(i);
+    const double inv_w = 1.0 / grid_->width(i);
     if (!cubic_ || grid_->is_break(i)) {
-      for (int j = 0; j < size_; ++j) out[j] = (v(i + 1, j) - v(i, j)) / w;
+      for (int j = 0; j < size_; ++j) out[j] = (v(i + 1, j) - v(i, j)) * inv_w;
       return;
     }
     const double t2 = t * t;
     const double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d01 = -6 * t2 + 6 * t, d11 = 3 * t2 - 2 * t;
     for (int j = 0; j < size_; ++j)
-      out[j] = (d00 * v(i, j) + d01 * v(i + 1, j)) / w + d10 * m(i, j) + d11 * m(i + 1, j);
+      out[j] = (d00 * v(i, j) + d01 * v(i + 1, j)) * inv_w + d10 * m(i, j) + d11 * m(i + 1, j);
   }
 
   /// d²/dθ² of the interpolant inside interval i, into out[size] (0 for the linear one).

@@ -53,6 +53,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   beta_p_ = c_.beta_prime(h_);
   gamma_p_ = c_.gamma_prime(h_);
   set_recurrence();
+  inv_period_ = db_.periodic ? 1.0 / db_.period : 0.0;
 
   const int nd = nd_, N = db_.n_points, n = db_.n_dof, no = db_.n_out;
   const bool per = db_.periodic;
@@ -169,8 +170,8 @@ gmp_status Simulator::fail(gmp_status s, const char* format, double value) {
 
 bool Simulator::locate(double theta, int* i, double* t) {
   if (db_.periodic && std::isfinite(theta)) {  // into [θ0, θ0 + period)
-    const double x0 = db_.theta.front(), P = db_.period;
-    theta = x0 + (theta - x0) - P * std::floor((theta - x0) / P);
+    const double x0 = db_.theta.front(), P = db_.period, s = theta - x0;
+    if (!(s >= 0.0 && s < P)) theta = x0 + s - P * std::floor(s * inv_period_);
   }
   return grid_.locate(theta, i, t);
 }
@@ -401,6 +402,12 @@ void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, 
 }
 
 double Simulator::theta_equation(int i, double t) {
+  if (fixed_size_) switch (nd_) {
+      case 1: return theta_equation_packed<1>(i, t);
+      case 2: return theta_equation_packed<2>(i, t);
+      case 3: return theta_equation_packed<3>(i, t);
+      default: return theta_equation_packed<4>(i, t);
+    }
   coefficients(i, t, true);
   return theta_lhs(theta_dot_, theta_ddot_, d_, v_, acc_);
 }

@@ -122,7 +122,7 @@ class Simulator {
   struct Recurrence {
     double pd_a, pd_a1, pv_a, pv_a1, af_acc, af_a, an_acc, an_accn, an_a;
   } rc_{};
-  double inv_h_ = 0.0;
+  double inv_h_ = 0.0, inv_period_ = 0.0;
   void set_recurrence();
   // θ's cell as set_input / set_inputs found it (a step reuses it instead of a second lookup).
   int in_cell_i_ = 0;
@@ -172,6 +172,9 @@ class Simulator {
   void evaluate(int i, double t, double theta_dot, double theta_ddot, double load);
   /// The residual of the θ equation at the current state: the drive torque of an imposed θ.
   double theta_equation(int i, double t);
+  /// The same from the packed table (the fixed-size kernels, N = nδ).
+  template <int N>
+  double theta_equation_packed(int i, double t);
   /// co_ at interval i, local coordinate t (slopes too when `slopes`).
   void coefficients(int i, double t, bool slopes);
   /// The reduced model's mechanical energy at the current state (the Jacobi integral of its

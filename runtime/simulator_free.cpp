@@ -343,8 +343,9 @@ gmp_status Simulator::step_free() {
   set_cell();
   if (unchecked) {  // G1 at θ_{n+1}, which no evaluation has seen
     if constexpr (kFixed) {
-      packed_.value(cell_i_, cell_t_, packed_v);
-      G1_last = FreePacked<N>(packed_v, packed_s).G1;
+      constexpr int N2 = N * N;  // G1 is the packed table's third square
+      packed_.value(cell_i_, cell_t_, packed_v, 2 * N2, N2);
+      G1_last = Eigen::Map<const typename FreePacked<N>::MN>(packed_v);
     } else {
       double buf[GMP_MAX_MODES * GMP_MAX_MODES];
       G1_.value(cell_i_, cell_t_, buf);
@@ -355,6 +356,23 @@ gmp_status Simulator::step_free() {
   return GMP_OK;
 }
 
+template <int N>
+double Simulator::theta_equation_packed(int i, double t) {
+  using P = FreePacked<N>;
+  using V = typename P::VN;
+  double value[P::kSize], slope[P::kSize];
+  packed_.value(i, t, value);
+  packed_.derivative(i, t, slope);
+  const P c(value, slope);
+  const V d = d_, v = v_, acc = acc_;
+  return theta_equation_lhs(c, Products<V>(c, stiffening_, d, v, acc), stiffening_, theta_dot_, theta_ddot_, d, v,
+                            acc);
+}
+
+template double Simulator::theta_equation_packed<1>(int, double);
+template double Simulator::theta_equation_packed<2>(int, double);
+template double Simulator::theta_equation_packed<3>(int, double);
+template double Simulator::theta_equation_packed<4>(int, double);
 template gmp_status Simulator::step_free<Eigen::Dynamic>();
 template gmp_status Simulator::step_free<1>();
 template gmp_status Simulator::step_free<2>();

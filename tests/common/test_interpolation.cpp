@@ -148,7 +148,9 @@ TEST(Interpolation, APeriodicTableHasNoSeamAndSecondDerivativesAreExactOnQuadrat
         per.value(i, t, &y);
         err = std::max(err, std::abs(y - std::sin(x[i] + t * (x[i + 1] - x[i]) + 0.7)));
       }
-    if (prev > 0) EXPECT_GT(prev / err, 6.0) << n;  // 2³ = 8 for third order
+    if (prev > 0) {
+      EXPECT_GT(prev / err, 6.0) << n;  // 2³ = 8 for third order
+    }
     prev = err;
   }
   std::vector<double> x, v;

@@ -746,8 +746,9 @@ TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   gmp_close(&rt);
 }
 
-/// Runs the slider-crank C database for `steps` steps of h with its stored motion; returns w_mid.
-std::vector<double> run_crank(gmp_runtime* rt, double h, long steps, bool fused) {
+/// Runs the slider-crank C database for `steps` steps of h with its stored motion; returns output
+/// `column` (w_mid by default).
+std::vector<double> run_crank(gmp_runtime* rt, double h, long steps, bool fused, int column = 1) {
   const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), "crank");
   const TimeFunction& m = spec.coordinates.at(0).motion;
   double f[3];
@@ -760,7 +761,7 @@ std::vector<double> run_crank(gmp_runtime* rt, double h, long steps, bool fused)
                                : (gmp_set_inputs(rt, f[0], f[1], f[2], 0.0), gmp_step(rt));
     EXPECT_EQ(s, GMP_OK) << gmp_error_message(rt);
     if (!fused) gmp_get_outputs(rt, y.data(), y.size());
-    w.push_back(y[1]);
+    w.push_back(y[column]);
   }
   return w;
 }
@@ -789,6 +790,22 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   std::printf("  fixed-size kernel against the general step: max |w_mid difference| = %.2e of %.2e m\n", worst, peak);
   EXPECT_LT(worst, 1e-10 * peak);
   ASSERT_EQ(gmp_set_fixed_iterations(rt, 0), GMP_OK);
+  // The drive torque (the θ equation's residual, from the packed table's values and slopes on the
+  // fixed-size path) against the general path's.
+  int torque = -1;
+  for (int j = 0; j < gmp_n_outputs(rt); ++j)
+    if (std::string(gmp_output_name(rt, j)) == "torque") torque = j;
+  ASSERT_GE(torque, 0);
+  const std::vector<double> tau = run_crank(rt, h, n, true, torque);
+  ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
+  const std::vector<double> tau_general = run_crank(rt, h, n, true, torque);
+  ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
+  double tau_worst = 0, tau_peak = 0;
+  for (size_t k = 0; k < tau.size(); ++k)
+    tau_worst = std::max(tau_worst, std::abs(tau[k] - tau_general[k])), tau_peak = std::max(tau_peak, std::abs(tau[k]));
+  std::printf("  fixed-size kernel against the general step: max |torque difference| = %.2e of %.2e N m\n", tau_worst,
+              tau_peak);
+  EXPECT_LT(tau_worst, 1e-10 * tau_peak);
   // Half the step: the reduced model against the full one at the same h/2 (an independent run),
   // as close as at h (w_mid 3.1e-3).
   EXPECT_EQ(gmp_set_integrator(rt, 0.0, 0.9), GMP_ERR_ARGUMENT);
