@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "builder/collective.hpp"
 #include "builder/database_writer.hpp"
 #include "builder/mechanism_point.hpp"
 #include "builder/point_solver.hpp"
 #include "common/error.hpp"
+#include "common/interpolation.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "common/progress.hpp"
@@ -30,6 +32,63 @@ void compare(const Model::Sparse& M, const Eigen::MatrixXd& a, const Eigen::Matr
     (*sign)(j) = ab < 0 ? -1.0 : 1.0;
     (*mac)(j) = ab * ab / (a.col(j).dot(M * a.col(j)) * b.col(j).dot(Mb.col(j)));
   }
+}
+
+/// A record's tables in one row, as refinement interpolates them: M K G1 H Kg1 Kg2 (nδ² each,
+/// row-major), g1 g2 m1 (nδ each), m0, dm0, then per output its y0 and its row of Y (1 + nδ).
+size_t flat_size(int nd, int n_out) { return 6 * nd * nd + 3 * nd + 2 + n_out * (1 + nd); }
+std::vector<double> flatten(const MechanismRecord& r) {
+  std::vector<double> f;
+  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2})
+    for (int i = 0; i < m->rows(); ++i)
+      for (int j = 0; j < m->cols(); ++j) f.push_back((*m)(i, j));
+  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1}) f.insert(f.end(), v->data(), v->data() + v->size());
+  f.push_back(r.m0);
+  f.push_back(r.dm0);
+  for (int i = 0; i < r.Y.rows(); ++i) {
+    f.push_back(r.y0(i));
+    for (int j = 0; j < r.Y.cols(); ++j) f.push_back(r.Y(i, j));
+  }
+  return f;
+}
+/// What refinement measures at a point, from its flattened row: every output's quasi-static
+/// response y0 + Y δ to the rigid motion's inertial loads at the coordinate's largest rate Ω and
+/// acceleration α over the run, δ = Ke⁻¹ f for (Ke, f) = (K + Ω² (Kg2 − H), −Ω² g2) and
+/// (K + α (G1 + Kg1), −α g1). These do not depend on the modes' basis, which may turn fast inside
+/// the span (the inertial modes near the extended dead centre) with no effect on the response:
+/// measured on the tables themselves, or with the eigenvalues of (K + Ω² (Kg2 − H), M) among the
+/// measures, refinement spent its points there and did worse than a uniform grid.
+std::vector<double> invariants(const double* f, int nd, int n_out, double rate, double accel) {
+  using Eigen::Map;
+  using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const int q = nd * nd;
+  const Map<const RowMat> K(f + q, nd, nd), G1(f + 2 * q, nd, nd), H(f + 3 * q, nd, nd), Kg1(f + 4 * q, nd, nd),
+      Kg2(f + 5 * q, nd, nd);
+  const Map<const Eigen::VectorXd> g1(f + 6 * q, nd), g2(f + 6 * q + nd, nd);
+  const double* out = f + 6 * q + 3 * nd + 2;
+  const Eigen::MatrixXd Kw = K + rate * rate * (Kg2 - H), Ka = K + accel * (G1 + Kg1);
+  const Eigen::VectorXd d1 = Kw.partialPivLu().solve(-rate * rate * g2), d2 = Ka.partialPivLu().solve(-accel * g1);
+  std::vector<double> v;
+  for (const Eigen::VectorXd* d : {&d1, &d2})
+    for (int k = 0; k < n_out; ++k) {
+      const double* row = out + k * (1 + nd);
+      v.push_back(row[0] + Map<const Eigen::VectorXd>(row + 1, nd).dot(*d));
+    }
+  return v;
+}
+
+/// Every rank's `mine`, concatenated in rank order, on every rank.
+std::vector<double> all_gather(MPI_Comm comm, const std::vector<double>& mine) {
+  int size;
+  MPI_Comm_size(comm, &size);
+  int count = static_cast<int>(mine.size());
+  std::vector<int> counts(size), offsets(size, 0);
+  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  int total = 0;
+  for (int r = 0; r < size; ++r) offsets[r] = total, total += counts[r];
+  std::vector<double> all(total);
+  MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, comm);
+  return all;
 }
 
 }  // namespace
@@ -77,65 +136,66 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
                  b.input.c_str(), b.output.c_str(), n, model.n_constraints(), coords[0].name.c_str(), N, red.range[0],
                  red.range[1], red.periodic ? " (periodic)" : "", mode_set.c_str(), size, groups, K);
 
-  // 2. Groups of K ranks, each with a contiguous block of points.
+  // 2. Groups of K ranks; every list of points is cut into contiguous blocks, one per group.
   MPI_Comm group, column;
   MPI_Comm_split(world, g, rank, &group);
   int grank;
   MPI_Comm_rank(group, &grank);
   MPI_Comm_split(world, grank, rank, &column);  // the ranks of equal place in every group
-  const int p0 = static_cast<int>(static_cast<long>(N) * g / groups);
-  const int p1 = static_cast<int>(static_cast<long>(N) * (g + 1) / groups);
-  std::vector<MechanismRecord> recs;
+  auto block = [&](int count, int h) { return static_cast<int>(static_cast<long>(count) * h / groups); };
+  std::vector<MechanismRecord> recs;  // this group's points, from every round
   std::string err;
   Model::Sparse M;
   StageTimes times;
-  try {
-    Eigen::VectorXd z0, q0, v0;
-    model.initial_pose(z0);
-    model.initial_state(q0, v0);
-    const double theta0 = q0(coords[0].dof);
-    MechanismSolver solver(group);
-    Progress progress("gmp-build (rank 0's block)", p1 - p0, rank == 0 ? stderr : nullptr);
-    // Each point is reached from the last in steps of at most 0.1 (the block's first from the
-    // initial pose), so that every point, whatever the grid and the partition, closes the loop on
-    // the initial pose's branch.
-    Eigen::VectorXd z = z0;
-    double at = theta0;
-    for (int p = p0; p < p1; ++p) {
-      const int steps = static_cast<int>(std::ceil(std::abs(grid[p] - at) / 0.1));
-      for (int s = 1; s < steps; ++s)
-        z = rigid_configuration(model, Eigen::VectorXd::Constant(1, at + (grid[p] - at) * s / steps), z).z;
-      at = grid[p];
-      const PointModel pm = linearize_at(model, grid[p], z);
-      z = pm.rho.z;
-      const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
-      const RawModes raw = solver.solve(pm, nev, loads, times);
-      const double ts = MPI_Wtime();
-      const PointModes modes = point_modes(pm, raw, mo);
-      times.selection += MPI_Wtime() - ts;
-      const double tp = MPI_Wtime();
-      recs.push_back(project_point(model, pm, modes));
-      times.projection += MPI_Wtime() - tp;
-      M = pm.M;
-      progress.update(p - p0 + 1);
+  Eigen::VectorXd z0, q0, v0;
+  model.initial_pose(z0);
+  model.initial_state(q0, v0);
+  const double theta0 = q0(coords[0].dof);
+  // This group's block of the sorted list `thetas`, appended to recs. Each point is reached from
+  // the last in steps of at most 0.1 (the block's first from the initial pose), so that every
+  // point, whatever the grid and the partition, closes the loop on the initial pose's branch.
+  MechanismSolver solver(group);  // once: it registers PETSc's log stages
+  auto compute = [&](const std::vector<double>& thetas, const std::string& label) {
+    const int q0b = block(static_cast<int>(thetas.size()), g), q1b = block(static_cast<int>(thetas.size()), g + 1);
+    try {
+      Progress progress(label, q1b - q0b, rank == 0 ? stderr : nullptr);
+      Eigen::VectorXd z = z0;
+      double at = theta0;
+      for (int p = q0b; p < q1b; ++p) {
+        const int steps = static_cast<int>(std::ceil(std::abs(thetas[p] - at) / 0.1));
+        for (int s = 1; s < steps; ++s)
+          z = rigid_configuration(model, Eigen::VectorXd::Constant(1, at + (thetas[p] - at) * s / steps), z).z;
+        at = thetas[p];
+        const PointModel pm = linearize_at(model, thetas[p], z);
+        z = pm.rho.z;
+        const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
+        const RawModes raw = solver.solve(pm, nev, loads, times);
+        const double ts = MPI_Wtime();
+        const PointModes modes = point_modes(pm, raw, mo);
+        times.selection += MPI_Wtime() - ts;
+        const double tp = MPI_Wtime();
+        recs.push_back(project_point(model, pm, modes));
+        times.projection += MPI_Wtime() - tp;
+        M = pm.M;
+        progress.update(p - q0b + 1);
+      }
+    } catch (const std::exception& e) {
+      err = e.what();
     }
-  } catch (const std::exception& e) {
-    err = e.what();
-  }
-  if (any_failed(world, err)) throw Error("");
+    if (any_failed(world, err)) throw Error("");
+  };
+  compute(grid, "gmp-build (rank 0's block)");
+  const int p0 = block(N, g), p1 = block(N, g + 1);
 
   // 3. Tracking: signs within the block, then across blocks by a product scan (each rank gets
-  //    the last Ψ of the same place in the previous group), then the seam of a periodic grid.
-  double worst_mac = 1.0;
+  //    the last Ψ of the same place in the previous group).
   for (size_t r = 1; r < recs.size(); ++r) {
     Eigen::VectorXd sign, mac;
     compare(M, recs[r - 1].psi, recs[r].psi, &sign, &mac);
     flip_modes(recs[r], sign);
-    recs[r].mac = mac;
-    worst_mac = std::min(worst_mac, mac.minCoeff());
   }
-  Eigen::VectorXd relative = Eigen::VectorXd::Ones(nd), correction(nd);
   {
+    Eigen::VectorXd relative = Eigen::VectorXd::Ones(nd), correction(nd);
     Eigen::MatrixXd prev(n, nd);
     std::vector<MPI_Request> req;
     const bool has = !recs.empty();
@@ -143,7 +203,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     // more groups than points some blocks are empty and are skipped.
     auto owner = [&](int point) {
       int h = 0;
-      while (static_cast<long>(N) * (h + 1) / groups <= point) ++h;
+      while (block(N, h + 1) <= point) ++h;
       return h;
     };
     if (has && p1 < N) {
@@ -158,30 +218,233 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     if (has && p0 > 0) {
       Eigen::VectorXd mac;
       compare(M, prev, recs.front().psi, &relative, &mac);
-      recs.front().mac = mac;
-      worst_mac = std::min(worst_mac, mac.minCoeff());
     }
     MPI_Scan(relative.data(), correction.data(), nd, MPI_DOUBLE, MPI_PROD, column);
     for (MechanismRecord& r : recs) flip_modes(r, correction);
   }
-  if (red.periodic) {  // the last point against the first, across the seam
-    Eigen::MatrixXd first(n, nd);
-    int root = 0;  // the first rank of the group with point 0 (the first non-empty block)
-    while (static_cast<long>(N) * (root / K + 1) / groups <= 0) root += K;
-    if (rank == root) first = recs.front().psi;
-    MPI_Bcast(first.data(), n * nd, MPI_DOUBLE, root, world);
-    int bad = 0;
-    std::string what;
-    if (grank == 0 && p1 == N && !recs.empty()) {
-      Eigen::VectorXd sign, mac;
-      compare(M, recs.back().psi, first, &sign, &mac);
-      worst_mac = std::min(worst_mac, mac.minCoeff());
-      for (int j = 0; j < nd; ++j)
-        if (sign(j) < 0) bad = 1, what += " " + std::to_string(j + 1);
+
+  // Every rank keeps the sorted grid, the group owning each point and what refinement compares
+  // there (the records' tables, flattened), gathered from the groups' leaders.
+  std::vector<double> all;                   // θ of every point computed so far, sorted
+  std::vector<int> owner_of;                 // the group holding it
+  std::vector<std::vector<double>> summary;  // its tables
+  const int n_out = static_cast<int>(model.output_info().size());
+  auto gather = [&](size_t from) {
+    std::vector<double> mine;
+    if (grank == 0)
+      for (size_t r = from; r < recs.size(); ++r) {
+        const std::vector<double> f = flatten(recs[r]);
+        mine.push_back(recs[r].theta);
+        mine.push_back(g);
+        mine.insert(mine.end(), f.begin(), f.end());
+      }
+    std::vector<double> got = all_gather(world, mine);
+    const size_t per = 2 + flat_size(nd, n_out);
+    for (size_t at = 0; at < got.size(); at += per) {
+      const size_t pos = std::lower_bound(all.begin(), all.end(), got[at]) - all.begin();
+      all.insert(all.begin() + pos, got[at]);
+      owner_of.insert(owner_of.begin() + pos, static_cast<int>(got[at + 1]));
+      summary.insert(summary.begin() + pos, std::vector<double>(got.begin() + at + 2, got.begin() + at + per));
     }
-    int any = 0;
-    MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, world);
-    if (any && bad) err = "the tracked mode(s)" + what + " come back with the opposite sign after one period: a mode crossing inside the period?";
+  };
+  gather(0);
+  // The Ψ of the points want[k] (by θ, held by group src[k]) sent to every rank of group dst[k]
+  // (from the rank of equal place); on each rank, its requests' Ψ by k. Tags repeat past the
+  // 32767 that MPI guarantees, which is safe: messages between two ranks with one tag arrive in
+  // the order sent, and both sides go through the requests in the same order.
+  auto exchange = [&](const std::vector<double>& want, const std::vector<int>& src, const std::vector<int>& dst) {
+    std::map<int, Eigen::MatrixXd> got;
+    std::vector<MPI_Request> req;
+    for (size_t k = 0; k < want.size(); ++k) {
+      const int from = src[k] * K + grank, to = dst[k] * K + grank;
+      if (g == src[k]) {
+        const auto it = std::find_if(recs.begin(), recs.end(), [&](const MechanismRecord& r) { return r.theta == want[k]; });
+        if (it == recs.end()) throw Error("internal: point " + std::to_string(want[k]) + " is not held by its owner");
+        if (to == rank) {
+          got[static_cast<int>(k)] = it->psi;
+        } else {
+          req.emplace_back();
+          MPI_Isend(it->psi.data(), n * nd, MPI_DOUBLE, to, static_cast<int>(k % 32767), world, &req.back());
+        }
+      }
+      if (g == dst[k] && from != rank) {
+        Eigen::MatrixXd& m = got[static_cast<int>(k)];
+        m.resize(n, nd);
+        req.emplace_back();
+        MPI_Irecv(m.data(), n * nd, MPI_DOUBLE, from, static_cast<int>(k % 32767), world, &req.back());
+      }
+    }
+    MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+    return got;
+  };
+
+  // 4. Adaptive refinement (refine_tol > 0): rounds of bisection (see the header).
+  if (b.refine_tol > 0) {
+    const double span = red.periodic ? 2 * M_PI : red.range[1] - red.range[0];
+    const double min_spacing = b.min_spacing > 0 ? b.min_spacing : 1e-4 * span;
+    // The coordinate's largest rate and acceleration over the run: from its motion if imposed
+    // (sampled), else from its motor's no-load speed (the acceleration then unknown: 0).
+    double rate_max = 0, accel_max = 0;
+    const CoordinateSpec& cs = spec.coordinates.at(0);
+    if (coords[0].imposed) {
+      for (int k = 0; k <= 2000; ++k) {
+        double f[3];
+        cs.motion.evaluate(spec.integrator.t_end * k / 2000, f);
+        rate_max = std::max(rate_max, std::abs(f[1]));
+        accel_max = std::max(accel_max, std::abs(f[2]));
+      }
+    } else if (cs.motor) {
+      rate_max = cs.no_load_speed;
+    }
+    if (rank == 0)
+      std::fprintf(stderr, "  refinement measures the outputs' quasi-static responses at rate %g and acceleration %g\n",
+                   rate_max, accel_max);
+    std::vector<std::pair<double, double>> candidates;  // (left end, parent error)
+    const int intervals0 = red.periodic ? N : N - 1;
+    for (int p = 0; p < intervals0; ++p) {
+      const double right = p + 1 < N ? grid[p + 1] : grid[0] + 2 * M_PI;
+      if (right - grid[p] >= 2 * min_spacing) candidates.emplace_back(grid[p], 1e300);
+    }
+    int rounds = 0;
+    while (!candidates.empty()) {
+      const int room = b.max_points - static_cast<int>(all.size());
+      if (room <= 0) break;
+      std::stable_sort(candidates.begin(), candidates.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
+      if (static_cast<int>(candidates.size()) > room) candidates.resize(room);
+      std::sort(candidates.begin(), candidates.end());
+      // The grid before this round, closed one period on for a periodic coordinate.
+      std::vector<double> coarse_x = all;
+      std::vector<double> flat;
+      for (const auto& v : summary) flat.insert(flat.end(), v.begin(), v.end());
+      if (red.periodic) {
+        coarse_x.push_back(all.front() + 2 * M_PI);
+        flat.insert(flat.end(), summary.front().begin(), summary.front().end());
+      }
+      std::vector<double> mids, lefts, rights;
+      std::vector<int> left_owner;
+      for (const auto& c : candidates) {
+        const size_t i = std::lower_bound(coarse_x.begin(), coarse_x.end(), c.first) - coarse_x.begin();
+        lefts.push_back(coarse_x[i]);
+        rights.push_back(coarse_x[i + 1]);
+        mids.push_back(0.5 * (coarse_x[i] + coarse_x[i + 1]));
+        left_owner.push_back(owner_of[i]);
+      }
+      ++rounds;
+      const size_t before = recs.size();
+      compute(mids, "gmp-build refinement round " + std::to_string(rounds));
+      // Each midpoint's modes follow its left neighbour's (already tracked).
+      std::vector<int> dst(mids.size());
+      for (size_t k = 0; k < mids.size(); ++k) {
+        int h = 0;
+        while (block(static_cast<int>(mids.size()), h + 1) <= static_cast<int>(k)) ++h;
+        dst[k] = h;
+      }
+      try {
+        const std::map<int, Eigen::MatrixXd> left = exchange(lefts, left_owner, dst);
+        const int q0b = block(static_cast<int>(mids.size()), g);
+        for (size_t r = before; r < recs.size(); ++r) {
+          Eigen::VectorXd sign, mac;
+          compare(M, left.at(q0b + static_cast<int>(r - before)), recs[r].psi, &sign, &mac);
+          flip_modes(recs[r], sign);
+        }
+      } catch (const std::exception& e) {
+        err = e.what();
+      }
+      if (any_failed(world, err)) throw Error("");
+      gather(before);
+      // The error of each interval: the worst relative error of a table at its midpoint.
+      const Grid coarse(coarse_x);
+      const int width = static_cast<int>(flat_size(nd, n_out));
+      const Table table(coarse, flat, width, b.refine_cubic ? Interpolation::cubic : Interpolation::linear, red.periodic);
+      const Table table_linear(coarse, flat, width, Interpolation::linear);
+      // The scales: each output's largest quasi-static response on the grid (per load case).
+      std::vector<double> scale;
+      for (const auto& v : summary) {
+        const std::vector<double> x = invariants(v.data(), nd, n_out, rate_max, accel_max);
+        scale.resize(x.size(), 0.0);
+        for (size_t j = 0; j < x.size(); ++j) scale[j] = std::max(scale[j], std::abs(x[j]));
+      }
+      std::vector<double> interp(width), interp_linear(width);
+      std::vector<std::pair<double, double>> next;
+      double worst_estimate = 0;
+      int stuck = 0;
+      const int q2 = nd * nd;
+      for (size_t k = 0; k < mids.size(); ++k) {
+        int i = 0;
+        double t = 0;
+        coarse.locate(mids[k], &i, &t);
+        table.value(i, t, interp.data());
+        table_linear.value(i, t, interp_linear.data());
+        // As the runtime does: G1 and H linear whatever the interpolation of the rest.
+        std::copy(interp_linear.begin() + 2 * q2, interp_linear.begin() + 4 * q2, interp.begin() + 2 * q2);
+        const std::vector<double>& exact = summary[std::lower_bound(all.begin(), all.end(), mids[k]) - all.begin()];
+        const std::vector<double> xe = invariants(exact.data(), nd, n_out, rate_max, accel_max);
+        const std::vector<double> xi = invariants(interp.data(), nd, n_out, rate_max, accel_max);
+        double e = 0;
+        for (size_t j = 0; j < xe.size(); ++j)
+          if (scale[j] > 0) e = std::max(e, std::abs(xi[j] - xe[j]) / scale[j]);
+        worst_estimate = std::max(worst_estimate, e);
+        if (e > b.refine_tol) {
+          if (0.5 * (rights[k] - lefts[k]) >= 2 * min_spacing) {
+            next.emplace_back(lefts[k], e);
+            next.emplace_back(mids[k], e);
+          } else {
+            ++stuck;
+          }
+        }
+      }
+      if (rank == 0)
+        std::fprintf(stderr,
+                     "gmp-build: refinement round %d: %zu midpoints, %zu grid points, largest error %.3e; "
+                     "%d interval(s) above the tolerance at the minimum spacing\n",
+                     rounds, mids.size(), all.size(), worst_estimate, stuck);
+      candidates = std::move(next);
+    }
+  }
+  const int N_all = static_cast<int>(all.size());
+
+  // 5. Every point against the one before it (the last across the seam of a periodic grid): the
+  //    MAC, and a periodic grid must close with every sign positive.
+  std::sort(recs.begin(), recs.end(), [](const auto& x, const auto& y) { return x.theta < y.theta; });
+  std::vector<int> rows(recs.size());
+  for (size_t r = 0; r < recs.size(); ++r)
+    rows[r] = static_cast<int>(std::lower_bound(all.begin(), all.end(), recs[r].theta) - all.begin());
+  double worst_mac = 1.0;
+  {
+    std::vector<double> want;
+    std::vector<int> src, dst, row_of;
+    for (int row = 0; row < N_all; ++row) {
+      const int before = row > 0 ? row - 1 : (red.periodic && N_all > 1 ? N_all - 1 : -1);
+      if (before < 0) continue;
+      want.push_back(all[before]);
+      src.push_back(owner_of[before]);
+      dst.push_back(owner_of[row]);
+      row_of.push_back(row);
+    }
+    std::string what;
+    try {
+      const std::map<int, Eigen::MatrixXd> prev = exchange(want, src, dst);
+      for (const auto& [k, psi] : prev) {
+        const int row = row_of[k];
+        const size_t r = std::lower_bound(rows.begin(), rows.end(), row) - rows.begin();
+        Eigen::VectorXd sign, mac;
+        compare(M, psi, recs[r].psi, &sign, &mac);
+        worst_mac = std::min(worst_mac, mac.minCoeff());
+        if (row > 0) {
+          recs[r].mac = mac;
+        } else {  // the seam
+          recs[r].mac = Eigen::VectorXd::Ones(nd);
+          for (int j = 0; j < nd; ++j)
+            if (sign(j) < 0) what += " " + std::to_string(j + 1);
+        }
+      }
+      for (size_t r = 0; r < recs.size(); ++r)
+        if (rows[r] == 0 && !red.periodic) recs[r].mac = Eigen::VectorXd::Ones(nd);
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+    if (!what.empty() && grank == 0)
+      err = "the tracked mode(s)" + what + " come back with the opposite sign after one period: a mode crossing inside the period?";
     if (any_failed(world, err)) throw Error("");
   }
   double worst_all = 1.0;
@@ -190,14 +453,14 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     std::fprintf(stderr, "  warning: a mode changes between neighbouring points (MAC %.3f): modes cross or veer; "
                          "refine the grid or keep another number of modes\n", worst_all);
 
-  // 4. Write collectively under a temporary name, then rename.
+  // 6. Write collectively under a temporary name, then rename.
   MechanismHeader h;
   h.base.input_text = spec.text;
   h.base.mode_set = mode_set;
   h.base.n_dof = n;
   h.base.n_modes = nd;
   h.base.n_freq = nev;
-  h.base.n_points = N;
+  h.base.n_points = N_all;
   h.base.ranks = size;
   h.base.ranks_per_point = K;
   h.base.write_psi = b.write_psi;
@@ -217,8 +480,6 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.law = model.coordinate(0);
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;
-  std::vector<int> rows(recs.size());
-  for (size_t r = 0; r < recs.size(); ++r) rows[r] = p0 + static_cast<int>(r);
   long pid = rank == 0 ? static_cast<long>(getpid()) : 0;
   MPI_Bcast(&pid, 1, MPI_LONG, 0, world);
   const std::string tmp = b.output + ".tmp." + std::to_string(pid);
@@ -238,7 +499,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   MPI_Comm_free(&column);
   if (failed) throw Error("");
 
-  // 5. Report.
+  // 7. Report.
   double mine[5] = {times.assembly, times.eigensolve, times.static_modes, times.selection + times.projection, times.write},
          worst[5];
   MPI_Reduce(mine, worst, 5, MPI_DOUBLE, MPI_MAX, 0, world);
@@ -247,7 +508,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
                  "gmp-build: wrote %s (%d points, %d modes: %s)\n  stages (slowest rank) [s]: assembly %.3f, "
                  "eigensolve %.3f, static modes %.3f, sensitivity and projection %.3f, write %.3f\n"
                  "  wall time %.3f s; min MAC with the neighbour %.6f\n",
-                 b.output.c_str(), N, nd, mode_set.c_str(), worst[0], worst[1], worst[2], worst[3], worst[4],
+                 b.output.c_str(), N_all, nd, mode_set.c_str(), worst[0], worst[1], worst[2], worst[3], worst[4],
                  MPI_Wtime() - t_start, worst_all);
 }
 

@@ -9,7 +9,17 @@
 // each mode follows its neighbour (Ψ_kᵀ M Ψ_{k−1} > 0), within a block directly and across blocks
 // by a product scan of the blocks' relative signs; a periodic grid must close with every sign
 // positive across the seam, and a MAC below 0.5 between neighbours (modes that cross or veer) is
-// reported. Finally all ranks write the database collectively and it is renamed into place.
+// reported.
+//
+// With refine_tol > 0 the grid is then refined adaptively, as for the slider beam: in rounds,
+// the midpoint of every candidate interval is computed (the midpoints cut into blocks over the
+// groups), its modes aligned with its left neighbour's, and compared with what the runtime's
+// interpolation of the grid without it gives there. The measure is each output's quasi-static
+// response to the rigid motion's inertial loads at the coordinate's largest rate and acceleration
+// (which does not depend on the modes' basis), relative to its largest value on the grid; the
+// halves of an interval whose worst error exceeds the tolerance are the next round's candidates
+// (largest first within max_points; none narrower than min_spacing).
+// Finally all ranks write the database collectively and it is renamed into place.
 #pragma once
 
 #include <mpi.h>
@@ -25,6 +35,10 @@ struct MechanismBuild {
   int grid_points = 0;  ///< 0: the input's
   int ranks_per_point = 1;
   bool write_psi = true;
+  double refine_tol = 0.0;         ///< 0: the uniform grid only
+  int max_points = 1000;           ///< at most this many points when refining
+  double min_spacing = 0.0;        ///< no refined interval narrower (0: 1e-4 of the range)
+  bool refine_cubic = false;       ///< refinement measures cubic interpolation (else linear)
 };
 
 /// Builds the database; every rank calls it. @throws InputError (bad input) or Error (a failed

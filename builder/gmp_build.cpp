@@ -38,6 +38,11 @@
 // 1 a computation or I/O failed (the failing rank's message is printed), 2 bad input or command
 // line, 128 + signal when interrupted. (--abort-after K makes rank 0 die after K new points: for
 // the tests of --resume only.)
+//
+// A mechanism input (database v2, builder/build_mechanism.hpp) takes --refine-tol, --max-points,
+// --min-spacing (in the coordinate's units; default 1e-4 of its range or period) and
+// --refine-interp too, measured on the outputs' quasi-static responses to the rigid motion's
+// inertial loads; --resume, --split-nodes and the checkpoint are the slider beam's only, for now.
 #include <slepceps.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -112,7 +117,7 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
                          ->check(CLI::Range(0.0, 1.0) & CLI::PositiveNumber);
   app.add_option("--max-points", o->max_points, "at most this many grid points when refining")
       ->check(CLI::Range(2, 100000000))->needs(tol);
-  app.add_option("--min-spacing", o->min_spacing, "no refined interval narrower than this [m]")
+  app.add_option("--min-spacing", o->min_spacing, "no refined interval narrower than this (the coordinate's units)")
       ->check(CLI::PositiveNumber);
   app.add_option("--refine-interp", o->refine_interp, "the interpolation refinement measures")
       ->check(CLI::IsMember({"linear", "cubic"}))->needs(tol);
@@ -260,9 +265,8 @@ int main(int argc, char** argv) {
     try {
       mechanism = gmp::is_mechanism_input(gmp::toml_input::read_file(opt.input), opt.input);
       if (mechanism) {
-        if (opt.resume || opt.refine_tol > 0 || opt.split_nodes || opt.abort_after)
-          throw gmp::InputError("--resume, --refine-tol, --split-nodes and --abort-after are not supported for "
-                                "mechanism inputs yet");
+        if (opt.resume || opt.split_nodes || opt.abort_after)
+          throw gmp::InputError("--resume, --split-nodes and --abort-after are not supported for mechanism inputs yet");
       } else {
         in = gmp::read_input(opt.input, opt.sets);
         if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
@@ -295,6 +299,10 @@ int main(int argc, char** argv) {
       mb.grid_points = opt.grid_points;
       mb.ranks_per_point = opt.ranks_per_point;
       mb.write_psi = !opt.no_psi;
+      mb.refine_tol = opt.refine_tol;
+      mb.max_points = opt.max_points;
+      mb.min_spacing = opt.min_spacing;
+      mb.refine_cubic = opt.refine_interp == "cubic";
       gmp::build_mechanism(PETSC_COMM_WORLD, mb);
       finalize();
       return 0;

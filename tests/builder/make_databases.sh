@@ -70,6 +70,12 @@ run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_np2.h5"
 # Two points a half turn apart: each reached on the initial pose's branch; three ranks leave a block empty.
 run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np1.h5" --grid-points 2
 run 3 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np3.h5" --grid-points 2
+# Adaptive refinement of the crank from 16 points (on two partitions: the midpoints' blocks and
+# the alignment of their modes with neighbours held elsewhere), and a uniform 256-point grid
+# against which the refined one's interpolation is checked.
+run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_refined_np1.h5" --grid-points 16 --refine-tol 1e-2
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_refined_np2.h5" --grid-points 16 --refine-tol 1e-2
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_256.h5" --grid-points 256
 # Case M: the crank free under its motor (the runtime integrates theta with the modes).
 run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor.h5"
 # A free mechanism that keeps its energy: case M with the motor replaced by an undamped spring on

@@ -20,6 +20,7 @@
 
 #include "common/beam_model.hpp"
 #include "common/database_schema.hpp"
+#include "common/mechanism/mechanism_input.hpp"
 #include "tests/support/dense_beam.hpp"
 #include "tests/support/exec.hpp"
 #include "tests/support/h5_reader.hpp"
@@ -90,6 +91,74 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
     for (size_t j = 0; j < 2; ++j) EXPECT_GT(mac.data[p * nd + j], 0.99) << "point " << p << " mode " << j;
     EXPECT_NEAR(hz.data[p * nf], 203.2, 3.0) << "point " << p;
   }
+}
+
+/// The crank's outputs' quasi-static responses at point p of a database, or of its tables
+/// interpolated linearly at θ (wrapped into the period) between its points: y0 + Y δ for
+/// δ = (K + Ω² (Kg2 − H))⁻¹ (−Ω² g2) and δ = (K + α (G1 + Kg1))⁻¹ (−α g1). Written here from the
+/// schema, apart from the builder's own measure.
+struct QuasiStatic {
+  const test::H5Reader& r;
+  test::Array theta, K, G1, H, Kg1, Kg2, g1, g2, y0, Y;
+  explicit QuasiStatic(const test::H5Reader& reader)
+      : r(reader), theta(r.read(db::kTheta)), K(r.read(db::kStiffness)), G1(r.read(db::kG1)), H(r.read(db::kH)),
+        Kg1(r.read(db::kKg1)), Kg2(r.read(db::kKg2)), g1(r.read(db::kG1Rigid)), g2(r.read(db::kG2Rigid)),
+        y0(r.read(db::kY0)), Y(r.read(db::kY)) {}
+  Eigen::VectorXd at(double th, double W, double A) const {
+    const int N = theta.points();
+    th = theta.data[0] + std::fmod(th - theta.data[0] + 4 * M_PI, 2 * M_PI);
+    int i = N - 1;
+    while (i > 0 && theta.data[i] > th) --i;
+    const double x0 = theta.data[i], x1 = i + 1 < N ? theta.data[i + 1] : theta.data[0] + 2 * M_PI;
+    const double t = (th - x0) / (x1 - x0);
+    const int j = (i + 1) % N;
+    auto lerp = [&](const test::Array& a) -> Eigen::MatrixXd { return (1 - t) * a.at(i) + t * a.at(j); };
+    const Eigen::MatrixXd k = lerp(K), y = lerp(Y);
+    const Eigen::VectorXd d1 = (k + W * W * (lerp(Kg2) - lerp(H))).lu().solve(-W * W * lerp(g2));
+    const Eigen::VectorXd d2 = (k + A * (lerp(G1) + lerp(Kg1))).lu().solve(-A * lerp(g1));
+    Eigen::VectorXd out(2 * y.rows());
+    out << lerp(y0) + y * d1, lerp(y0) + y * d2;
+    return out;
+  }
+};
+
+TEST(Builder, AMechanismGridRefinedAdaptivelyMeetsItsToleranceBetweenItsPoints) {
+  // The crank refined from 16 points to 1e-2 of each output's quasi-static response to the rigid
+  // motion's inertial loads (at the motion's largest rate and acceleration). Checked at the 256
+  // points of a uniform grid, built apart, against the refined grid's linear interpolation: the
+  // builder measures at its intervals' midpoints only, so the bound allows twice its tolerance.
+  expect_same_database("crank_refined_np1.h5", "crank_refined_np2.h5");
+  const test::H5Reader refined_file(db("crank_refined_np2.h5")), fine_file(db("crank_256.h5"));
+  const QuasiStatic refined(refined_file), fine(fine_file);
+  const int N = refined.theta.points();
+  EXPECT_GT(N, 16);
+  EXPECT_LT(N, 256);
+  // The motion's largest rate and acceleration (the speed ramp of the case: 150 rad/s, reached in
+  // 0.05 s along 1 − cos).
+  const MechanismSpec spec = parse_mechanism(fine_file.string_attribute(db::kAttrInput), "crank");
+  double W = 0, A = 0;
+  for (int k = 0; k <= 2000; ++k) {
+    double f[3];
+    spec.coordinates.at(0).motion.evaluate(spec.integrator.t_end * k / 2000, f);
+    W = std::max(W, std::abs(f[1])), A = std::max(A, std::abs(f[2]));
+  }
+  EXPECT_NEAR(W, 150.0, 1e-9);
+  const int M = fine.theta.points();
+  std::vector<Eigen::VectorXd> exact;
+  Eigen::VectorXd scale;
+  for (int p = 0; p < M; ++p) {
+    exact.push_back(fine.at(fine.theta.data[p], W, A));
+    scale = p == 0 ? Eigen::VectorXd(exact[0].cwiseAbs()) : Eigen::VectorXd(scale.cwiseMax(exact[p].cwiseAbs()));
+  }
+  scale = scale.cwiseMax(1e-300);  // an output that is zero everywhere (none here) has no error
+  double worst = 0;
+  for (int p = 0; p < M; ++p) {
+    const Eigen::VectorXd e = (refined.at(fine.theta.data[p], W, A) - exact[p]).cwiseQuotient(scale);
+    worst = std::max(worst, e.cwiseAbs().maxCoeff());
+  }
+  std::printf("  refined crank: %d points, worst relative error of the quasi-static outputs %.2e (tolerance 1e-2)\n", N,
+              worst);
+  EXPECT_LT(worst, 2e-2);
 }
 
 TEST(Builder, TheSpinningArmIsUnstableWithoutStressStiffeningAndStableWithIt) {
