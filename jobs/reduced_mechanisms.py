@@ -3,6 +3,7 @@
     python3 jobs/reduced_mechanisms.py OUT_DIR      (jobs/reduced_mechanisms.sh writes the CSVs)
 """
 import os
+import re
 import sys
 
 import matplotlib
@@ -98,9 +99,27 @@ for n in points:
         cells.append(f"{curves[(c, 'linear')][-1]:.2e} \\| {curves[(c, 'cubic')][-1]:.2e}")
     lines.append(f"| {n} | " + " | ".join(cells) + " |")
 text += "\n" + "\n".join(lines) + "\n"
+# Adaptive refinement from 16 points (linear interpolation): the points it chose, and the errors.
+adaptive = []  # (tolerance, points, {column: error})
+for tol in ("3e-2", "1e-2", "3e-3", "1e-3"):
+    rom = load(f"crank_adapt{tol}")
+    log = open(f"{out}/crank_adapt{tol}.build.log").read()
+    found = re.search(r"wrote \S+ \((\d+) points", log)
+    if rom is None or not found:
+        continue
+    adaptive.append((tol, int(found.group(1)), {c: errors(rom, fom, c)[0] for c in columns}))
+lines = ["### Slider-crank C, adaptive refinement from 16 points (linear interpolation)", "",
+         "`gmp-build --refine-tol TOL`: RMS error / RMS of the full model.", "",
+         "| tolerance | grid points | " + " | ".join(columns) + " |", "|---" * (2 + len(columns)) + "|"]
+for tol, n, e in adaptive:
+    lines.append(f"| {tol} | {n} | " + " | ".join(f"{e[c]:.2e}" for c in columns) + " |")
+text += "\n" + "\n".join(lines) + "\n"
 fig, ax = plt.subplots(figsize=(6.5, 4.5))
 for (c, k), v in curves.items():
     ax.loglog(points, v, "o-" if k == "linear" else "s--", label=f"{c}, {k}")
+for c in columns:
+    if adaptive:
+        ax.loglog([n for _, n, _ in adaptive], [e[c] for _, _, e in adaptive], "^:", label=f"{c}, adaptive")
 ax.loglog(points, [curves[("x_B", "linear")][0] * (points[0] / n) ** 2 for n in points], "k:", lw=0.8, label="slope -2")
 ax.set_xlabel("grid points per turn")
 ax.set_ylabel("RMS error / RMS of the full model")

@@ -30,7 +30,7 @@ set_of() {  # set_of EIG INERTIAL STIFFENING [POINTS]: the --set flags of a mode
 
 # 1. Slider-crank case C: 1, 2, 4 eigenmodes, with and without the inertial static modes, with
 #    and without stress stiffening, on the default 64 points; then the grid (2 eigenmodes + 2
-#    inertial + stiffening) from 16 to 512 points.
+#    inertial + stiffening) from 16 to 512 points, uniform and refined adaptively.
 fom crank slider_crank
 for k in 1 2 4; do
   for i in true false; do
@@ -45,6 +45,10 @@ for n in 16 32 128 256 512; do
   rom "crank_grid$n" slider_crank $(set_of 2 true true $n)
 done
 cp "$out/crank_e2_itrue_strue.h5" "$out/crank_grid64.h5"
+for tol in 3e-2 1e-2 3e-3 1e-3; do  # adaptive refinement from 16 points (gmp-build --refine-tol)
+  # shellcheck disable=SC2046
+  rom "crank_adapt$tol" slider_crank $(set_of 2 true true 16) --refine-tol $tol
+done
 for n in 16 32 64 128 256 512; do  # the same databases, interpolated by cubic Hermite polynomials
   "$bin/gmp-sim" "$out/crank_grid$n.h5" -o "$out/crank_grid${n}_cubic.csv" --interp cubic > "$out/crank_grid${n}_cubic.log" 2>&1 ||
     fail "$out/crank_grid${n}_cubic.log"

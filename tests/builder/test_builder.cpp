@@ -125,8 +125,8 @@ struct QuasiStatic {
 TEST(Builder, AMechanismGridRefinedAdaptivelyMeetsItsToleranceBetweenItsPoints) {
   // The crank refined from 16 points to 1e-2 of each output's quasi-static response to the rigid
   // motion's inertial loads (at the motion's largest rate and acceleration). Checked at the 256
-  // points of a uniform grid, built apart, against the refined grid's linear interpolation: the
-  // builder measures at its intervals' midpoints only, so the bound allows twice its tolerance.
+  // points of a uniform grid, built apart, against the refined grid's linear interpolation (the
+  // builder measures at its intervals' midpoints only; measured 2.5e-3 elsewhere).
   expect_same_database("crank_refined_np1.h5", "crank_refined_np2.h5");
   const test::H5Reader refined_file(db("crank_refined_np2.h5")), fine_file(db("crank_256.h5"));
   const QuasiStatic refined(refined_file), fine(fine_file);
@@ -158,7 +158,7 @@ TEST(Builder, AMechanismGridRefinedAdaptivelyMeetsItsToleranceBetweenItsPoints) 
   }
   std::printf("  refined crank: %d points, worst relative error of the quasi-static outputs %.2e (tolerance 1e-2)\n", N,
               worst);
-  EXPECT_LT(worst, 2e-2);
+  EXPECT_LT(worst, 1e-2);
 }
 
 TEST(Builder, TheSpinningArmIsUnstableWithoutStressStiffeningAndStableWithIt) {
