@@ -127,7 +127,13 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   const int nev = mo.eigenmodes + 2;
   const std::string mode_set = std::to_string(mo.eigenmodes) + " eigenmode" + (mo.eigenmodes == 1 ? "" : "s") +
                                (mo.inertial_static ? " + 2 inertial static modes (unit theta'' and theta'^2)" : "") +
-                               (mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening");
+                               (mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening") +
+                               (red.basis == ReductionSpec::Basis::gmp
+                                    ? ""
+                                    : "; fixed basis: the modes at " + coords[0].name + " = " +
+                                          (red.has_reference ? std::to_string(red.reference) : "its initial value") +
+                                          (red.basis == ReductionSpec::Basis::fixed ? ", carried by the bodies' rotations"
+                                                                                    : ", frozen in the world frame"));
   const int K = b.ranks_per_point, groups = size / K, g = rank / K;
   if (rank == 0)
     std::fprintf(stderr,
@@ -155,6 +161,27 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   // the last in steps of at most 0.1 (the block's first from the initial pose), so that every
   // point, whatever the grid and the partition, closes the loop on the initial pose's branch.
   MechanismSolver solver(group);  // once: it registers PETSc's log stages
+  // A fixed basis: the modes at θ = reference, computed by every group alike (reached from the
+  // initial pose as any point is), kept for every point.
+  const bool fixed = red.basis != ReductionSpec::Basis::gmp, turn = red.basis == ReductionSpec::Basis::fixed;
+  Eigen::MatrixXd psi_ref;
+  Eigen::VectorXd z_ref;
+  if (fixed) {
+    try {
+      Eigen::VectorXd z = z0;
+      const double target = red.has_reference ? red.reference : theta0;
+      const int steps = static_cast<int>(std::ceil(std::abs(target - theta0) / 0.1));
+      for (int s = 1; s < steps; ++s)
+        z = rigid_configuration(model, Eigen::VectorXd::Constant(1, theta0 + (target - theta0) * s / steps), z).z;
+      const PointModel pm = linearize_at(model, target, z);
+      const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
+      psi_ref = point_modes(pm, solver.solve(pm, nev, loads, times), mo).psi;
+      z_ref = pm.rho.z;
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+    if (any_failed(world, err)) throw Error("");
+  }
   auto compute = [&](const std::vector<double>& thetas, const std::string& label) {
     const int q0b = block(static_cast<int>(thetas.size()), g), q1b = block(static_cast<int>(thetas.size()), g + 1);
     try {
@@ -171,7 +198,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
         const RawModes raw = solver.solve(pm, nev, loads, times);
         const double ts = MPI_Wtime();
-        const PointModes modes = point_modes(pm, raw, mo);
+        const PointModes modes = fixed ? fixed_basis_modes(model, pm, raw, mo, psi_ref, z_ref, turn) : point_modes(pm, raw, mo);
         times.selection += MPI_Wtime() - ts;
         const double tp = MPI_Wtime();
         recs.push_back(project_point(model, pm, modes));

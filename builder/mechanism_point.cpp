@@ -148,6 +148,29 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   return out;
 }
 
+PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawModes& raw, const ModeSetOptions& o,
+                             const MatrixXd& psi_ref, const VectorXd& z_ref, bool turn) {
+  const int n = p.M.rows(), nd = static_cast<int>(psi_ref.cols());
+  GMP_VERIFY(psi_ref.rows() == n, "the fixed basis has " << psi_ref.rows() << " rows for " << n << " DOFs");
+  MatrixXd T = psi_ref, dT = MatrixXd::Zero(n, nd);
+  if (turn) model.transport(z_ref, p.rho.z, p.rho.z_theta, psi_ref, T, dT);
+  const double scale = std::max(p.M.coeffs().cwiseAbs().maxCoeff(), 1e-300);
+  PointModes out;
+  out.psi.resize(n, nd);
+  out.psi_theta.resize(n, nd);
+  out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+  out.prestress = o.stress_stiffening ? raw.statics : MatrixXd(n, 0);
+  const VectorXd zero = VectorXd::Zero(p.B.rows());
+  for (int c = 0; c < nd; ++c) {
+    const VectorXd psi = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * T.col(c), zero, scale, p.theta, "fixed basis");
+    const VectorXd m = multipliers(p.B, p.M * (T.col(c) - psi));
+    out.psi.col(c) = psi;
+    out.psi_theta.col(c) = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * dT.col(c) - p.dB.transpose() * m,
+                                          -(p.dB * psi), scale, p.theta, "fixed basis sensitivity");
+  }
+  return out;
+}
+
 MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes) {
   MechanismRecord r;
   const MatrixXd& Psi = modes.psi;

@@ -90,6 +90,18 @@ struct PointModes {
 /// inertial_loads(p), when needs_inertial_responses(options)). @throws gmp::Error naming θ.
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& options);
 
+/// The fixed basis at a point ([reduction] basis = "fixed": what a body-level reduction does, for
+/// the comparison with GMP): the modes psi_ref computed once at the poses z_ref, carried to ρ(θ)
+/// by each body's rotation (Model::transport) and projected M-orthogonally onto the held joints'
+/// null space, Ψ = P T Ψ*:
+///   [M Bᵀ; B 0] [ψ; m] = [M Tψ*; 0],
+/// and Ψ,θ from the same system differentiated along θ (M constant, (Tψ*)' from the poses' rate):
+///   [M Bᵀ; B 0] [ψ'; m'] = [M (Tψ*)' − B'ᵀ m; −B' ψ].
+/// With `turn` false the modes are not carried (T = I: frozen in the world frame). The frequencies
+/// and the prestress (stress stiffening) are the point's own, from `raw`.
+PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawModes& raw, const ModeSetOptions& options,
+                             const Eigen::MatrixXd& psi_ref, const Eigen::VectorXd& z_ref, bool turn = true);
+
 /// Everything database v2 holds for one grid point.
 struct MechanismRecord {
   double theta = 0.0;

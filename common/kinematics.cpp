@@ -78,6 +78,7 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   const Eigen::VectorXd zp_free = cod.solve(rhs);
   for (int j = 0; j < nf; ++j) zp(free[j]) = zp_free(j);
   zp(cz[k]) = 1.0;
+  r.z_theta = zp;
   r.q_theta = J * zp;
   // z'': A z''_free = −(B ρ_zz(z', z') + q'ᵀ Φ,qq q')
   Eigen::VectorXd second, c;

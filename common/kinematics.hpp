@@ -23,6 +23,7 @@ namespace gmp {
 
 struct RigidConfiguration {
   Eigen::VectorXd z;         ///< the pose variables
+  Eigen::VectorXd z_theta;   ///< ∂z/∂θ_k
   Eigen::VectorXd q;         ///< ρ(θ)
   Eigen::VectorXd q_theta;   ///< ∂ρ/∂θ_k
   Eigen::VectorXd q_theta2;  ///< ∂²ρ/∂θ_k²

@@ -15,6 +15,12 @@ void Model::geometric_stiffness(const Vector&, const Vector&, Sparse&) const {
               "stress_stiffening = false builds without it)");
 }
 
+void Model::transport(const Vector&, const Vector&, const Vector&, const Eigen::MatrixXd&, Eigen::MatrixXd&,
+                      Eigen::MatrixXd&) const {
+  throw Error("this model cannot carry displacement fields by its bodies' rotations (Model::transport), which "
+              "a fixed basis ([reduction] basis = \"fixed\") needs");
+}
+
 std::vector<OutputInfo> Model::output_info() const {
   std::vector<OutputInfo> out;
   for (const std::string& n : output_names()) out.push_back({n, OutputInfo::Depends::configuration, -1, ""});

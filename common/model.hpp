@@ -104,6 +104,12 @@ class Model {
   virtual void rigid_map_second(const Vector& /*z*/, const Vector& /*a*/, Vector& out) const { out.resize(0); }
   /// The index in z of each rigid coordinate, in the order of rigid_coordinates().
   virtual std::vector<int> coordinate_poses() const { return {}; }
+  /// Carries the displacement fields U (n × k) given on the rigid configuration at poses z_from to
+  /// the one at poses z_to, each body turned by the change of its pose angle (what a body-level,
+  /// floating-frame reduction does with modes computed once), into `out`; with dz_to (a rate of
+  /// z_to) the rate of the result into `dout`. The default refuses.
+  virtual void transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to, const Eigen::MatrixXd& U,
+                         Eigen::MatrixXd& out, Eigen::MatrixXd& dout) const;
 
   // --- Composed from the above (what the time integrators use); a model may override them
   // --- with faster equivalents, never with anything else.

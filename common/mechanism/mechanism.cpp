@@ -1135,6 +1135,41 @@ void Mechanism::rigid_map(const Vector& z, Vector& q, Sparse* J) const {
   }
 }
 
+void Mechanism::transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to, const Eigen::MatrixXd& U,
+                          Eigen::MatrixXd& out, Eigen::MatrixXd& dout) const {
+  GMP_VERIFY(U.rows() == n_dof_ && z_from.size() == n_pose() && z_to.size() == n_pose() && dz_to.size() == n_pose(),
+             "transport: fields of " << U.rows() << " rows for " << n_dof_ << " DOFs, or poses of the wrong size");
+  out = U;
+  dout = Eigen::MatrixXd::Zero(U.rows(), U.cols());
+  // Rows r, r + 1 (a planar vector) turned by the angle change at pose k, and the rate of it.
+  auto turn = [&](int r, int k) {
+    const double a = z_to(k) - z_from(k), c = std::cos(a), s = std::sin(a), da = dz_to(k);
+    for (int j = 0; j < U.cols(); ++j) {
+      const double x = U(r, j), y = U(r + 1, j);
+      out(r, j) = c * x - s * y;
+      out(r + 1, j) = s * x + c * y;
+      dout(r, j) = -da * out(r + 1, j);  // d/da of R(a) u is the perpendicular of R(a) u
+      dout(r + 1, j) = da * out(r, j);
+    }
+  };
+  int k = 0;
+  for (size_t i = 0; i < spec_.bodies.size(); ++i) {
+    const Impl::Body& body = impl_->bodies[i];
+    if (body.linear) {
+      k += 1;
+    } else if (body.beam) {
+      for (int node = 0; node <= spec_.bodies[i].section.elements; ++node) {
+        turn(body.dof0 + 4 * node, k + 2);
+        turn(body.dof0 + 4 * node + 2, k + 2);
+      }
+      k += 3;
+    } else {
+      if (body.ndof == 3) turn(body.dof0, k + 2);  // a rigid body; a point mass (2) does not turn
+      k += body.ndof;
+    }
+  }
+}
+
 void Mechanism::rigid_map_second(const Vector& z, const Vector& a, Vector& out) const {
   // Only a beam's angle enters nonlinearly: ∂²/∂α² of (p + s e(α), le e(α)) is −(s e, le e).
   out = Vector::Zero(n_dof_);

@@ -121,6 +121,13 @@ struct ReductionSpec {
   bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
   double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
+  /// gmp: the modes of every grid point (GMP); fixed: the modes of one configuration, carried by
+  /// each body's rotation and made admissible at every point (a body-level reduction, to compare);
+  /// frozen: the same without the rotation (modes frozen in the world frame).
+  enum class Basis { gmp, fixed, frozen };
+  Basis basis = Basis::gmp;
+  bool has_reference = false;      ///< fixed, frozen: reference given, else the coordinate's initial value
+  double reference = 0.0;          ///< fixed, frozen: θ of the configuration whose modes are kept
 };
 
 using IntegratorSpec = IntegratorInput;  ///< the same [integrator] section as every input
@@ -178,6 +185,10 @@ class Mechanism : public Model {
   void rigid_map(const Vector& z, Vector& q, Sparse* J) const override;
   void rigid_map_second(const Vector& z, const Vector& a, Vector& out) const override;
   std::vector<int> coordinate_poses() const override;
+  /// A beam turns its nodal positions and slopes by the change of its pose angle, a rigid body its
+  /// translation (its angle DOF is a rotation already); point masses and coordinates do not turn.
+  void transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to, const Eigen::MatrixXd& U,
+                 Eigen::MatrixXd& out, Eigen::MatrixXd& dout) const override;
 
   const MechanismSpec& spec() const { return spec_; }
   /// The mechanical energy at (q, q̇): kinetic ½ q̇ᵀMq̇, strain, gravity's potential (0 at the

@@ -464,7 +464,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   // [reduction]
   if (top.has("reduction")) {
     TableReader t(section("reduction"), name, "reduction",
-                  {"grid_points", "eigenmodes", "inertial_static_modes", "stress_stiffening", "periodic", "range"});
+                  {"grid_points", "eigenmodes", "inertial_static_modes", "stress_stiffening", "periodic", "range", "basis",
+                   "reference"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const long np = t.integer("grid_points");
@@ -493,6 +494,12 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       const std::vector<double> x = t.reals("range");
       if (x.size() != 2 || !(x[0] < x[1])) t.fail("range", "must be [min, max] with min < max");
       r.range[0] = x[0], r.range[1] = x[1];
+    }
+    if (t.has("basis")) r.basis = static_cast<ReductionSpec::Basis>(choice(t, "basis", {"gmp", "fixed", "frozen"}));
+    if (t.has("reference")) {
+      if (r.basis == ReductionSpec::Basis::gmp) t.fail("reference", "is for basis = \"fixed\" or \"frozen\" only");
+      r.has_reference = true;
+      r.reference = t.real("reference");
     }
     if (s.coordinates.size() != 1)
       t.fail("grid_points", "GMP reduces mechanisms with one rigid coordinate; this one has " +

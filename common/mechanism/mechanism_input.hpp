@@ -25,7 +25,10 @@
 //   [reduction]    (gmp-build) grid_points, eigenmodes, inertial_static_modes = true | false,
 //                  stress_stiffening = true (default) | false,
 //                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
-//                  defaults to 0) or range = [min, max]
+//                  defaults to 0) or range = [min, max],
+//                  basis = "gmp" (default) | "fixed" (the modes of the configuration at
+//                  θ = reference, default the coordinate's initial value, carried by the bodies'
+//                  rotations for the whole motion) | "frozen" (the same, not turned)
 //
 // FRAME strings are described in mechanism.hpp. Time functions (motion, history) take kind =
 // "constant" | "harmonic" | "smoothed_step" | "speed_ramp_cosine" | "speed_ramp_cycloidal" |

@@ -90,4 +90,9 @@ run 2 "$out/crank_spring.toml" -o "$out/crank_spring_256.h5" --grid-points 256
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false
+# GMP against a fixed basis: the modes of the initial configuration kept, carried by the bodies'
+# rotations or frozen in the world frame.
+run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_fixed.h5" --set 'reduction.basis="fixed"'
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_fixed.h5" --set 'reduction.basis="fixed"'
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_frozen.h5" --set 'reduction.basis="frozen"'
 echo "databases in $out"

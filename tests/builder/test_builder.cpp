@@ -93,6 +93,33 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   }
 }
 
+TEST(Builder, TheSpinUpsFixedBasisIsItsGmpBasis) {
+  // One beam clamped to a turning hub: its modes at every hub angle are those of the initial
+  // angle turned with the hub, so the fixed basis carried by the bodies' rotations gives GMP's
+  // database (up to the modes' signs, which tracking makes agree, and round-off). Each table is
+  // compared in units of its kind's scale: G1, H with M, Kg1, Kg2 with K, g2 with g1 (G1, Kg1 and
+  // g2 are zero here but for round-off: the turning modes stay transverse to their rotation rate,
+  // the unit θ̈ load's prestress, and the centripetal load).
+  const test::H5Reader a(db("spin_up.h5")), b(db("spin_up_fixed.h5"));
+  EXPECT_NE(b.string_attribute(db::kAttrModeSet).find("fixed basis"), std::string::npos);
+  auto norm = [](const test::Array& x) {
+    double s = 0;
+    for (double v : x.data) s += v * v;
+    return std::sqrt(s);
+  };
+  const double sM = norm(a.read(db::kMass)), sK = norm(a.read(db::kStiffness)), sg = norm(a.read(db::kG1Rigid));
+  const std::pair<const char*, double> tables[] = {{db::kMass, sM}, {db::kG1, sM},      {db::kH, sM},
+                                                   {db::kStiffness, sK}, {db::kKg1, sK}, {db::kKg2, sK},
+                                                   {db::kG1Rigid, sg}, {db::kG2Rigid, sg}};
+  for (const auto& [name, scale] : tables) {
+    const test::Array x = a.read(name), y = b.read(name);
+    double d = 0;
+    for (size_t i = 0; i < x.data.size(); ++i) d += (x.data[i] - y.data[i]) * (x.data[i] - y.data[i]);
+    std::printf("  spin-up, fixed basis against GMP: %-16s %.2e\n", name, std::sqrt(d) / scale);
+    EXPECT_LT(std::sqrt(d) / scale, 1e-8) << name;
+  }
+}
+
 /// The crank's outputs' quasi-static responses at point p of a database, or of its tables
 /// interpolated linearly at θ (wrapped into the period) between its points: y0 + Y δ for
 /// δ = (K + Ω² (Kg2 − H))⁻¹ (−Ω² g2) and δ = (K + α (G1 + Kg1))⁻¹ (−α g1). Written here from the
@@ -476,7 +503,8 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
   const struct {
     std::string args, expect, file = "slider_crank.toml";
   } cases[] = {
-      {"--resume", "--resume, --refine-tol, --split-nodes and --abort-after are not supported for mechanism inputs"},
+      {"--resume", "--resume, --split-nodes and --abort-after are not supported for mechanism inputs"},
+      {"--set 'reduction.basis=\"body\"'", "reduction.basis: unknown value \"body\"; known: \"gmp\", \"fixed\", \"frozen\""},
       {"--set reduction.eigenmodes=40", "reduction.eigenmodes: must lie in [0, 14] (at most 16 modes in all), got 40"},
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
       {"--set reduction.periodic=false", "reduction.range: missing key"},

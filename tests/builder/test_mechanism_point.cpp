@@ -129,6 +129,48 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
   for (double th : {0.4, 2.0, 4.5}) check_sensitivities("slider_crank.toml", th, o, 1e-6);
 }
 
+TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) {
+  // The crank's modes at φ1 = 0.3 (2 eigenmodes + 2 inertial) kept for other configurations,
+  // carried by the bodies' rotations (basis = "fixed") or not (frozen). At the reference they are
+  // the modes themselves; elsewhere they satisfy the held joints (the projection), and Ψ,θ from
+  // the differentiated projection and rotation matches central differences of the whole
+  // construction (measured 1e-9).
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.inertial_static = true;
+  const PointModel ref = linearize_at(m, 0.3, z);
+  const RawModes raw_ref = dense_raw_modes(ref, 4, true);
+  const MatrixXd psi_ref = point_modes(ref, raw_ref, o).psi;
+  for (bool turn : {true, false}) {
+    const PointModes same = fixed_basis_modes(m, ref, raw_ref, o, psi_ref, ref.rho.z, turn);
+    EXPECT_LT((same.psi - psi_ref).cwiseAbs().maxCoeff(), 1e-12 * psi_ref.cwiseAbs().maxCoeff());
+    for (double theta : {1.2, 4.0}) {
+      auto at = [&](double th, PointModel* pm) {
+        *pm = linearize_at(m, th, z);
+        return fixed_basis_modes(m, *pm, dense_raw_modes(*pm, 4, true), o, psi_ref, ref.rho.z, turn);
+      };
+      PointModel p, pp, pm;
+      const PointModes c = at(theta, &p), a = at(theta + 1e-5, &pp), b = at(theta - 1e-5, &pm);
+      const MatrixXd fd = (a.psi - b.psi) / 2e-5;
+      const double err = (c.psi_theta - fd).norm() / std::max(fd.norm(), c.psi.norm());
+      std::printf("  fixed basis (%s) at theta %.1f: |psi_theta - central difference| / |.| = %.2e\n",
+                  turn ? "turned" : "frozen", theta, err);
+      EXPECT_LT(err, 1e-7);
+      EXPECT_LT((p.B * c.psi).cwiseAbs().maxCoeff(), 1e-10 * c.psi.cwiseAbs().maxCoeff());
+      if (!turn) {
+        // With the crank held, the crank tip A is fixed and the block B slides along x whatever
+        // φ1: the held joints do not change in the world frame, so frozen modes are admissible
+        // as they are (and wrong once the rod has turned: README, "GMP against a fixed basis").
+        EXPECT_LT((c.psi - psi_ref).cwiseAbs().maxCoeff(), 1e-12 * psi_ref.cwiseAbs().maxCoeff());
+        EXPECT_LT(c.psi_theta.cwiseAbs().maxCoeff(), 1e-9 * psi_ref.cwiseAbs().maxCoeff());
+      }
+    }
+  }
+}
+
 TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   const Mechanism m(read_mechanism(input("slider_crank.toml")));
   VectorXd z;

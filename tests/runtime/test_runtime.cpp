@@ -623,6 +623,33 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   EXPECT_FALSE(std::ifstream(bad).good()) << "no output from a failed run";
 }
 
+TEST(GmpSim, GmpAgainstAFixedBasisOnTheSliderCrank) {
+  // Case C with the modes of the initial configuration (φ1 = 0) kept for the whole turn. Carried
+  // by the bodies' rotations and made admissible at each point (a body-level reduction), they do
+  // as well as GMP here (measured w_mid 2.9e-3 against GMP's 3.1e-3): in the rod's own frame its
+  // modes hardly change round the turn. Frozen in the world frame they are admissible (the held
+  // joints do not move) but wrong once the rod has turned: w_mid 99 %, the torque 380 %.
+  struct Run {
+    const char* db;
+    double w_mid, torque;  // bounds
+    bool below;
+  } runs[] = {{"crank_fixed.h5", 1e-2, 3e-2, true}, {"crank_frozen.h5", 0.5, 1.0, false}};
+  for (const Run& run_ : runs) {
+    auto [r, q] = reduced_and_full(run_.db, "slider_crank");
+    ASSERT_FALSE(q.empty());
+    const double w = relative_rms(r["w_mid"], q["w_mid"]), tau = relative_rms(r["torque"], q["torque"]);
+    std::printf("  slider-crank C, %s: w_mid %.3e, x_B %.3e, torque %.3e\n", run_.db, w, relative_rms(r["x_B"], q["x_B"]),
+                tau);
+    if (run_.below) {
+      EXPECT_LT(w, run_.w_mid) << run_.db;
+      EXPECT_LT(tau, run_.torque) << run_.db;
+    } else {
+      EXPECT_GT(w, run_.w_mid) << run_.db;
+      EXPECT_GT(tau, run_.torque) << run_.db;
+    }
+  }
+}
+
 TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   // Case M: the crank free, T = 10 (1 − φ̇1/150) N m; the runtime integrates φ1 with the modes
   // (2 eigenmodes + 2 inertial, stiffening, 64 points). Measured (RMS error / RMS of the full
