@@ -29,7 +29,8 @@ def errors(rom, fom, col):
 def label(name):
     parts = name.split("_")
     k, i, s = parts[1][1:], parts[2][1:] == "true", parts[3][1:] == "true"
-    return f"{k} eig" + (" + 2 inertial" if i else "") + (", stiffening" if s else ", no stiffening")
+    basis = {"fixed": ", fixed basis", "frozen": ", frozen basis"}.get(parts[4], "") if len(parts) > 4 else ""
+    return f"{k} eig" + (" + 2 inertial" if i else "") + (", stiffening" if s else ", no stiffening") + basis
 
 
 def table(title, fom_name, names, columns):
@@ -130,6 +131,32 @@ fig.tight_layout()
 fig.savefig(f"{out}/crank_refinement.png", dpi=120)
 plt.close(fig)
 
+# GMP against a fixed basis: errors, build time and cost per step side by side.
+def seconds(log, pattern):
+    path = f"{out}/{log}"
+    found = re.search(pattern, open(path).read()) if os.path.exists(path) else None
+    return float(found.group(1)) if found else float("nan")
+
+
+lines = ["### GMP against a fixed basis", "",
+         "The modes of the initial configuration kept for the whole motion: carried by the bodies' rotations and "
+         "made admissible at each point (fixed, a body-level reduction), or frozen in the world frame (frozen). "
+         "RMS error / RMS of the full model; the build's wall time on 2 ranks; gmp-sim's cost per step.", "",
+         "| case | basis | errors | build [s] | step [µs] |", "|---|---|---|---|---|"]
+for case, fom_name, base, cols in [("slider-crank C", "crank_fom", "crank_e2_itrue_strue", ["w_mid", "x_B", "torque"]),
+                                   ("slider-crank M", "motor_fom", "motor_e2_itrue_strue", ["phi1", "w_mid", "x_B"]),
+                                   ("spin-up", "spin_fom", "spin_e2_ifalse_strue", ["tip_w", "tip_u"])]:
+    fom = load(fom_name)
+    for basis, name in [("GMP", base), ("fixed", base + "_fixed"), ("frozen", base + "_frozen")]:
+        rom = load(name)
+        cells = ", ".join(f"{c} {errors(rom, fom, c)[0]:.2e}" for c in cols) if rom is not None else "diverges"
+        build = seconds(f"{name}.build.log", r"wall time ([0-9.]+) s")
+        step = seconds(f"{name}.sim.log", r"([0-9.]+) us per step")
+        lines.append(f"| {case} | {basis} | {cells} | {build:.3f} | {step:.3f} |")
+text += "\n" + "\n".join(lines) + "\n"
+
+compare_plot("crank_fom", ["crank_e2_itrue_strue", "crank_e2_itrue_strue_fixed", "crank_e2_itrue_strue_frozen"],
+             ["w_mid", "torque"], "Slider-crank C: GMP against a fixed basis", "crank_fixed_basis.png")
 compare_plot("crank_fom", ["crank_e2_itrue_strue", "crank_e2_itrue_sfalse"], ["w_mid", "x_B", "torque"],
              "Slider-crank C: GMP against the full model", "crank_rom_vs_fom.png")
 compare_plot("motor_fom", ["motor_e2_itrue_strue"], ["phi1_dot", "w_mid", "x_B"],

@@ -83,5 +83,14 @@ done
 # shellcheck disable=SC2046
 rom spin_e2_itrue_strue spin_up $(set_of 2 true true)
 
-# 4. Tables and plots.
+# 4. GMP against a fixed basis, on the default mode sets: the modes of the initial configuration
+#    kept for the whole motion, carried by the bodies' rotations ("fixed", a body-level reduction)
+#    or frozen in the world frame ("frozen").
+for b in fixed frozen; do
+  rom "crank_e2_itrue_strue_$b" slider_crank --set "reduction.basis=\"$b\""
+  rom "motor_e2_itrue_strue_$b" slider_crank_motor --set "reduction.basis=\"$b\""
+  rom "spin_e2_ifalse_strue_$b" spin_up --set "reduction.basis=\"$b\""
+done
+
+# 5. Tables and plots.
 "$GMP_PYTHON" "$GMP_ROOT/jobs/reduced_mechanisms.py" "$out"
