@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 
+#include "builder/checkpoint.hpp"
 #include "builder/collective.hpp"
 #include "builder/database_writer.hpp"
 #include "builder/mechanism_point.hpp"
@@ -93,6 +95,19 @@ std::vector<double> all_gather(MPI_Comm comm, const std::vector<double>& mine) {
 
 }  // namespace
 
+MechanismSpec check_mechanism_build(const MechanismBuild& b) {
+  MechanismSpec spec = read_mechanism(b.input, b.sets);
+  const ReductionSpec& red = spec.reduction;
+  if (!red.present)
+    throw InputError(b.input + ": no [reduction] section: gmp-build needs grid_points, eigenmodes and a range "
+                               "(or periodic = true)");
+  if (spec.coordinates.size() != 1)
+    throw InputError(b.input + ": gmp-build reduces one rigid coordinate (several are issue 12's)");
+  if (!spec.loads.empty() || !spec.force_elements.empty() || spec.gravity[0] != 0.0 || spec.gravity[1] != 0.0)
+    throw InputError(b.input + ": loads, gravity and force elements between bodies are not reduced yet for mechanisms");
+  return spec;
+}
+
 void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   const double t_start = MPI_Wtime();
   int rank, size;
@@ -100,17 +115,10 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   MPI_Comm_size(world, &size);
 
   // 1. The input and its reduction.
-  const MechanismSpec spec = read_mechanism(b.input, b.sets);
+  const MechanismSpec spec = check_mechanism_build(b);
   const ReductionSpec& red = spec.reduction;
-  if (!red.present)
-    throw InputError(b.input + ": no [reduction] section: gmp-build needs grid_points, eigenmodes and a range "
-                               "(or periodic = true)");
   const Mechanism model(spec);
   const std::vector<RigidCoordinate> coords = model.rigid_coordinates();
-  if (coords.size() != 1)
-    throw InputError(b.input + ": gmp-build reduces one rigid coordinate (several are issue 12's)");
-  if (!spec.loads.empty() || !spec.force_elements.empty() || spec.gravity[0] != 0.0 || spec.gravity[1] != 0.0)
-    throw InputError(b.input + ": loads, gravity and force elements between bodies are not reduced yet for mechanisms");
   const int N = b.grid_points > 0 ? b.grid_points : red.grid_points;
   if (b.ranks_per_point < 1 || size % b.ranks_per_point)
     throw InputError("--ranks-per-point " + std::to_string(b.ranks_per_point) + " does not divide the " +
@@ -153,10 +161,19 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   std::string err;
   Model::Sparse M;
   StageTimes times;
+  MechanismCheckpoint checkpoint(b.output, b.resume, rank, grank == 0);
+  if (rank == 0 && b.resume)
+    std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", checkpoint.previous().size());
+  if (rank == 0)
+    for (const std::string& f : checkpoint.damaged_files())
+      std::fprintf(stderr, "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
+                           "their points computed again\n", f.c_str());
+  long new_points = 0;
   Eigen::VectorXd z0, q0, v0;
   model.initial_pose(z0);
   model.initial_state(q0, v0);
   const double theta0 = q0(coords[0].dof);
+  model.mass(0.0, q0, M);  // constant (ANCF): tracking needs it also when every point is resumed
   // This group's block of the sorted list `thetas`, appended to recs. Each point is reached from
   // the last in steps of at most 0.1 (the block's first from the initial pose), so that every
   // point, whatever the grid and the partition, closes the loop on the initial pose's branch.
@@ -189,6 +206,17 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       Eigen::VectorXd z = z0;
       double at = theta0;
       for (int p = q0b; p < q1b; ++p) {
+        const auto kept = checkpoint.previous().find(thetas[p]);
+        if (kept != checkpoint.previous().end() && kept->second.psi.rows() == n && kept->second.psi.cols() == nd &&
+            kept->second.frequency_hz.size() == nev) {  // computed by an earlier, interrupted run
+          recs.push_back(kept->second);
+          progress.update(p - q0b + 1);
+          continue;
+        }
+        if (b.stop && *b.stop)
+          throw Error("interrupted by signal " + std::to_string(*b.stop) + " before " + coords[0].name + " = " +
+                      std::to_string(thetas[p]) + "; the points computed so far are kept in " +
+                      CheckpointFolder::folder_for(b.output) + ": run again with --resume");
         const int steps = static_cast<int>(std::ceil(std::abs(thetas[p] - at) / 0.1));
         for (int s = 1; s < steps; ++s)
           z = rigid_configuration(model, Eigen::VectorXd::Constant(1, at + (thetas[p] - at) * s / steps), z).z;
@@ -203,8 +231,9 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         const double tp = MPI_Wtime();
         recs.push_back(project_point(model, pm, modes));
         times.projection += MPI_Wtime() - tp;
-        M = pm.M;
+        checkpoint.append(recs.back());
         progress.update(p - q0b + 1);
+        if (b.abort_after && rank == 0 && ++new_points >= b.abort_after) std::_Exit(9);  // tests only
       }
     } catch (const std::exception& e) {
       err = e.what();
@@ -522,6 +551,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     err = "renaming " + tmp + " to " + b.output + " failed";
   failed = failed || any_failed(world, err);
   if (failed && rank == 0) std::remove(tmp.c_str());
+  if (!failed && rank == 0) CheckpointFolder::remove(b.output);  // the database is in place
   MPI_Comm_free(&group);
   MPI_Comm_free(&column);
   if (failed) throw Error("");

@@ -19,13 +19,20 @@
 // (which does not depend on the modes' basis), relative to its largest value on the grid; the
 // halves of an interval whose worst error exceeds the tolerance are the next round's candidates
 // (largest first within max_points; none narrower than min_spacing).
-// Finally all ranks write the database collectively and it is renamed into place.
+// Every computed point is appended to the checkpoint (builder/checkpoint.hpp; the caller prepares
+// its folder), and --resume takes the points found there instead of computing them again.
+// Finally all ranks write the database collectively, it is renamed into place and the checkpoint
+// removed.
 #pragma once
 
 #include <mpi.h>
 
+#include <csignal>
+
 #include <string>
 #include <vector>
+
+#include "common/mechanism/mechanism.hpp"
 
 namespace gmp {
 
@@ -39,7 +46,14 @@ struct MechanismBuild {
   int max_points = 1000;           ///< at most this many points when refining
   double min_spacing = 0.0;        ///< no refined interval narrower (0: 1e-4 of the range)
   bool refine_cubic = false;       ///< refinement measures cubic interpolation (else linear)
+  bool resume = false;             ///< take the points of the checkpoint (prepared by the caller)
+  int abort_after = 0;             ///< tests only: rank 0 dies after this many new points
+  const volatile std::sig_atomic_t* stop = nullptr;  ///< set by a signal: stop before the next point
 };
+
+/// The input, checked for what gmp-build reduces (before anything is written: the caller then
+/// prepares the checkpoint). @throws InputError naming the file and what is not supported.
+MechanismSpec check_mechanism_build(const MechanismBuild& b);
 
 /// Builds the database; every rank calls it. @throws InputError (bad input) or Error (a failed
 /// computation or write, with every failing rank's message already printed); no file is left

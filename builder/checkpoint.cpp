@@ -82,6 +82,31 @@ bool deserialize(const char* p, size_t n, PointRecord* r) {
   return c.ok && c.p == c.end;
 }
 
+std::string serialize(const MechanismRecord& r) {
+  std::string b;
+  put(b, r.theta);
+  put(b, r.m0);
+  put(b, r.dm0);
+  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2, &r.Y, &r.psi, &r.psi_theta}) put(b, *m);
+  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1, &r.y0, &r.frequency_hz, &r.mac}) put(b, Eigen::MatrixXd(*v));
+  return b;
+}
+
+bool deserialize(const char* p, size_t n, MechanismRecord* r) {
+  Cursor c{p, p + n};
+  r->theta = c.get<double>();
+  r->m0 = c.get<double>();
+  r->dm0 = c.get<double>();
+  for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->G1, &r->H, &r->Kg1, &r->Kg2, &r->Y, &r->psi, &r->psi_theta})
+    *m = c.matrix();
+  for (Eigen::VectorXd* v : {&r->g1, &r->g2, &r->m1, &r->y0, &r->frequency_hz, &r->mac}) {
+    const Eigen::MatrixXd m = c.matrix();
+    if (m.cols() > 1) return false;  // a vector was stored as one column
+    *v = m;
+  }
+  return c.ok && c.p == c.end;
+}
+
 std::string slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::ostringstream os;
@@ -91,7 +116,8 @@ std::string slurp(const std::string& path) {
 
 }  // namespace
 
-void Checkpoint::read_records(const std::string& path) {
+template <class Record>
+void CheckpointOf<Record>::read_records(const std::string& path) {
   const std::string data = slurp(path);
   constexpr size_t kHead = sizeof kMagic + 8, kTail = 8;  // magic and length; checksum
   size_t at = 0;
@@ -104,7 +130,7 @@ void Checkpoint::read_records(const std::string& path) {
     if (left >= kHead) std::memcpy(&len, data.data() + at + sizeof kMagic, 8);
     const bool framed = left >= kHead && std::memcmp(data.data() + at, kMagic, sizeof kMagic) == 0 &&
                         len <= left - kHead && left - kHead - len >= kTail;
-    PointRecord r;
+    Record r;
     if (framed) {
       const char* body = data.data() + at + kHead;
       std::memcpy(&sum, body + len, 8);
@@ -125,7 +151,7 @@ void Checkpoint::read_records(const std::string& path) {
   if (damaged) damaged_files_.push_back(path);
 }
 
-void Checkpoint::prepare(const std::string& database, const std::string& manifest, bool resume, bool force) {
+void CheckpointFolder::prepare(const std::string& database, const std::string& manifest, bool resume, bool force) {
   const std::string dir = folder_for(database);
   struct stat st {};
   const bool exists = stat(dir.c_str(), &st) == 0;
@@ -149,7 +175,8 @@ void Checkpoint::prepare(const std::string& database, const std::string& manifes
   if (!f) throw InputError(path + ": cannot write the checkpoint manifest (" + std::strerror(errno) + ")");
 }
 
-Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool writer)
+template <class Record>
+CheckpointOf<Record>::CheckpointOf(const std::string& database, bool resume, int rank, bool writer)
     : dir_(folder_for(database)) {
   if (resume) {
     if (DIR* d = opendir(dir_.c_str())) {
@@ -167,11 +194,13 @@ Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool 
   }
 }
 
-Checkpoint::~Checkpoint() {
+template <class Record>
+CheckpointOf<Record>::~CheckpointOf() {
   if (out_) std::fclose(out_);
 }
 
-void Checkpoint::append(const PointRecord& r) {
+template <class Record>
+void CheckpointOf<Record>::append(const Record& r) {
   if (!out_) return;
   const std::string body = serialize(r);
   const uint64_t len = body.size(), sum = fnv1a(body.data(), body.size());
@@ -184,7 +213,7 @@ void Checkpoint::append(const PointRecord& r) {
              dir_ << ": writing the checkpoint failed (" << std::strerror(errno) << ")");
 }
 
-void Checkpoint::remove(const std::string& database) {
+void CheckpointFolder::remove(const std::string& database) {
   const std::string dir = folder_for(database);
   if (DIR* d = opendir(dir.c_str())) {
     while (dirent* e = readdir(d)) {
@@ -195,5 +224,8 @@ void Checkpoint::remove(const std::string& database) {
   }
   rmdir(dir.c_str());
 }
+
+template class CheckpointOf<PointRecord>;
+template class CheckpointOf<MechanismRecord>;
 
 }  // namespace gmp

@@ -16,29 +16,14 @@
 #include <vector>
 
 #include "builder/database_writer.hpp"
+#include "builder/mechanism_point.hpp"
 
 namespace gmp {
 
-class Checkpoint {
+/// The checkpoint folder, whatever its records.
+class CheckpointFolder {
  public:
   static std::string folder_for(const std::string& database) { return database + ".partial"; }
-
-  /// After prepare() on rank 0: every rank reads the earlier records (if resume); writer ranks
-  /// open their own file for appending.
-  Checkpoint(const std::string& database, bool resume, int rank, bool writer);
-  ~Checkpoint();
-  Checkpoint(const Checkpoint&) = delete;
-  Checkpoint& operator=(const Checkpoint&) = delete;
-
-  /// Records found on --resume, by θ (bit pattern), on every rank.
-  const std::map<double, PointRecord>& previous() const { return previous_; }
-
-  /// Checkpoint files in which a record was damaged, cut short or not ours (found on --resume);
-  /// their valid records are used, the rest is computed again.
-  const std::vector<std::string>& damaged_files() const { return damaged_files_; }
-
-  /// Appends and syncs a record (writer ranks only). @throws gmp::Error on I/O failure.
-  void append(const PointRecord& r);
 
   /// Removes the folder (call once, on rank 0, after the database is in place).
   static void remove(const std::string& database);
@@ -47,14 +32,40 @@ class Checkpoint {
   /// resume an existing folder is an error unless force (it is then cleared); with resume its
   /// manifest must equal `manifest`. @throws gmp::InputError saying what to do.
   static void prepare(const std::string& database, const std::string& manifest, bool resume, bool force);
+};
+
+/// The records of one kind of build: the slider beam's PointRecord (database v1) or a mechanism's
+/// MechanismRecord (v2).
+template <class Record>
+class CheckpointOf : public CheckpointFolder {
+ public:
+  /// After prepare() on rank 0: every rank reads the earlier records (if resume); writer ranks
+  /// open their own file for appending.
+  CheckpointOf(const std::string& database, bool resume, int rank, bool writer);
+  ~CheckpointOf();
+  CheckpointOf(const CheckpointOf&) = delete;
+  CheckpointOf& operator=(const CheckpointOf&) = delete;
+
+  /// Records found on --resume, by θ (bit pattern), on every rank.
+  const std::map<double, Record>& previous() const { return previous_; }
+
+  /// Checkpoint files in which a record was damaged, cut short or not ours (found on --resume);
+  /// their valid records are used, the rest is computed again.
+  const std::vector<std::string>& damaged_files() const { return damaged_files_; }
+
+  /// Appends and syncs a record (writer ranks only). @throws gmp::Error on I/O failure.
+  void append(const Record& r);
 
  private:
   std::string dir_;
   std::FILE* out_ = nullptr;
-  std::map<double, PointRecord> previous_;
+  std::map<double, Record> previous_;
   std::vector<std::string> damaged_files_;
 
   void read_records(const std::string& path);
 };
+
+using Checkpoint = CheckpointOf<PointRecord>;
+using MechanismCheckpoint = CheckpointOf<MechanismRecord>;
 
 }  // namespace gmp

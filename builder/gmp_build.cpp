@@ -42,7 +42,7 @@
 // A mechanism input (database v2, builder/build_mechanism.hpp) takes --refine-tol, --max-points,
 // --min-spacing (in the coordinate's units; default 1e-4 of its range or period) and
 // --refine-interp too, measured on the outputs' quasi-static responses to the rigid motion's
-// inertial loads; --resume, --split-nodes and the checkpoint are the slider beam's only, for now.
+// inertial loads, and is checkpointed and resumed alike; --split-nodes is the slider beam's only.
 #include <slepceps.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -265,8 +265,11 @@ int main(int argc, char** argv) {
     try {
       mechanism = gmp::is_mechanism_input(gmp::toml_input::read_file(opt.input), opt.input);
       if (mechanism) {
-        if (opt.resume || opt.split_nodes || opt.abort_after)
-          throw gmp::InputError("--resume, --split-nodes and --abort-after are not supported for mechanism inputs yet");
+        if (opt.split_nodes) throw gmp::InputError("--split-nodes is the slider beam's (v1 inputs) only");
+        gmp::MechanismBuild check;
+        check.input = opt.input;
+        check.sets = opt.sets;
+        in.text = gmp::check_mechanism_build(check).text;  // for the checkpoint's manifest
       } else {
         in = gmp::read_input(opt.input, opt.sets);
         if (opt.grid_points) in.reduction.grid_points = opt.grid_points;
@@ -291,25 +294,10 @@ int main(int argc, char** argv) {
       finalize();
       return 2;
     }
-    if (mechanism) {
-      gmp::MechanismBuild mb;
-      mb.input = opt.input;
-      mb.output = opt.output;
-      mb.sets = opt.sets;
-      mb.grid_points = opt.grid_points;
-      mb.ranks_per_point = opt.ranks_per_point;
-      mb.write_psi = !opt.no_psi;
-      mb.refine_tol = opt.refine_tol;
-      mb.max_points = opt.max_points;
-      mb.min_spacing = opt.min_spacing;
-      mb.refine_cubic = opt.refine_interp == "cubic";
-      gmp::build_mechanism(PETSC_COMM_WORLD, mb);
-      finalize();
-      return 0;
-    }
     // The checkpoint folder: everything that changes the result goes into its manifest.
     std::ostringstream manifest;
-    manifest << in.text << "\n# gmp-build: grid_points " << in.reduction.grid_points << " refine_tol " << opt.refine_tol
+    manifest << in.text << "\n# gmp-build: grid_points " << (mechanism ? opt.grid_points : in.reduction.grid_points)
+             << " refine_tol " << opt.refine_tol
              << " max_points " << opt.max_points << " min_spacing " << opt.min_spacing << " refine_interp "
              << opt.refine_interp << " split_nodes " << opt.split_nodes << "\n";
     if (rank == 0) {
@@ -329,6 +317,25 @@ int main(int argc, char** argv) {
       return 2;
     }
 
+    if (mechanism) {
+      gmp::MechanismBuild mb;
+      mb.input = opt.input;
+      mb.output = opt.output;
+      mb.sets = opt.sets;
+      mb.grid_points = opt.grid_points;
+      mb.ranks_per_point = opt.ranks_per_point;
+      mb.write_psi = !opt.no_psi;
+      mb.refine_tol = opt.refine_tol;
+      mb.max_points = opt.max_points;
+      mb.min_spacing = opt.min_spacing;
+      mb.refine_cubic = opt.refine_interp == "cubic";
+      mb.resume = opt.resume;
+      mb.abort_after = opt.abort_after;
+      mb.stop = &g_signal;
+      gmp::build_mechanism(PETSC_COMM_WORLD, mb);
+      finalize();
+      return 0;
+    }
     const gmp::HermiteBeam beam(in.beam);
     const int K = opt.ranks_per_point, groups = size / K;
     int split = 0;

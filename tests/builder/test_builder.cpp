@@ -503,7 +503,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
   const struct {
     std::string args, expect, file = "slider_crank.toml";
   } cases[] = {
-      {"--resume", "--resume, --split-nodes and --abort-after are not supported for mechanism inputs"},
+      {"--split-nodes", "--split-nodes is the slider beam's (v1 inputs) only"},
       {"--set 'reduction.basis=\"body\"'", "reduction.basis: unknown value \"body\"; known: \"gmp\", \"fixed\", \"frozen\""},
       {"--set reduction.eigenmodes=40", "reduction.eigenmodes: must lie in [0, 14] (at most 16 modes in all), got 40"},
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
@@ -668,6 +668,41 @@ TEST(BuilderExecutable, ABuildKilledPartWayResumesToTheSameDatabase) {
   EXPECT_FALSE(exists(partial)) << "the checkpoint goes once the database is in place";
   const test::H5Reader a(out), b(db("2eig.h5"));
   for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  std::remove(out.c_str());
+}
+
+TEST(BuilderExecutable, AMechanismBuildKilledPartWayResumesToTheSameDatabase) {
+  // The crank refined from 16 points to 1e-2 (tests/builder/make_databases.sh builds the same
+  // without interruption): rank 0 dies after 30 new points, in the second refinement round. The
+  // resumed build takes the checkpoint's points (uniform and refined) and gives the same database.
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string input = kSrc + "/inputs/slider_crank.toml", args = " --grid-points 16 --refine-tol 1e-2";
+  const std::string out = ::testing::TempDir() + "/crank_resumed.h5", partial = out + ".partial";
+  std::remove(out.c_str());
+  std::system(("rm -rf " + partial).c_str());
+  Exec e = run("2 " + build + " " + input + " -o " + out + args + " --abort-after 30");
+  EXPECT_NE(e.code, 0) << e.output;
+  EXPECT_FALSE(exists(out));
+  EXPECT_TRUE(exists(partial));
+  e = run("2 " + build + " " + input + " -o " + out + args);
+  EXPECT_EQ(e.code, 2) << e.output;
+  EXPECT_NE(e.output.find("--resume"), std::string::npos) << e.output;
+  e = run("2 " + build + " " + input + " -o " + out + args + " --resume");
+  ASSERT_EQ(e.code, 0) << e.output;
+  const std::smatch m = [&] {
+    std::smatch x;
+    std::regex_search(e.output, x, std::regex("resuming: ([0-9]+) points"));
+    return x;
+  }();
+  ASSERT_EQ(m.size(), 2u) << e.output;
+  EXPECT_GE(std::stoi(m[1]), 30) << "rank 0's 30 points and what rank 1 had done by then";
+  EXPECT_FALSE(exists(partial)) << "the checkpoint goes once the database is in place";
+  const test::H5Reader a(out), b(db("crank_refined_np2.h5"));
+  for (const std::string& name : b.datasets()) {
+    const test::Array x = a.read(name), y = b.read(name);
+    ASSERT_EQ(x.dims, y.dims) << name;
+    EXPECT_LE(relative_difference(x, y), 1e-12) << name;
+  }
   std::remove(out.c_str());
 }
 
