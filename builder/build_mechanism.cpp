@@ -189,7 +189,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       const double target = red.has_reference ? red.reference : theta0;
       const int steps = static_cast<int>(std::ceil(std::abs(target - theta0) / 0.1));
       for (int s = 1; s < steps; ++s)
-        z = rigid_configuration(model, Eigen::VectorXd::Constant(1, theta0 + (target - theta0) * s / steps), z).z;
+        z = rigid_configuration(model, Eigen::VectorXd::Constant(1, theta0 + (target - theta0) * s / steps), z, 0, 1e-13,
+                                false).z;
       const PointModel pm = linearize_at(model, target, z);
       const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
       psi_ref = point_modes(pm, solver.solve(pm, nev, loads, times), mo).psi;
@@ -219,7 +220,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
                       CheckpointFolder::folder_for(b.output) + ": run again with --resume");
         const int steps = static_cast<int>(std::ceil(std::abs(thetas[p] - at) / 0.1));
         for (int s = 1; s < steps; ++s)
-          z = rigid_configuration(model, Eigen::VectorXd::Constant(1, at + (thetas[p] - at) * s / steps), z).z;
+          z = rigid_configuration(model, Eigen::VectorXd::Constant(1, at + (thetas[p] - at) * s / steps), z, 0, 1e-13,
+                                  false).z;
         at = thetas[p];
         const PointModel pm = linearize_at(model, thetas[p], z);
         z = pm.rho.z;

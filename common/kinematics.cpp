@@ -26,7 +26,7 @@ std::vector<int> joint_rows(const Model& m) {
 }  // namespace
 
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
-                                       const Eigen::VectorXd& z_start, int k, double tol) {
+                                       const Eigen::VectorXd& z_start, int k, double tol, bool derivatives) {
   const int nz = model.n_pose();
   GMP_VERIFY(nz > 0, "the model has no rigid parametrization (Model::n_pose() = 0)");
   const std::vector<int> cz = model.coordinate_poses();
@@ -72,6 +72,7 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A);
   GMP_VERIFY(cod.rank() == nf, "the joints do not fix the rigid poses at theta = "
                                    << theta.transpose() << " (rank " << cod.rank() << " of " << nf << ")");
+  if (!derivatives) return r;
   // z' : A z'_free = −(B ρ,z)[:, θ_k]
   Eigen::VectorXd rhs(m), zp = Eigen::VectorXd::Zero(nz);
   for (int i = 0; i < m; ++i) rhs(i) = -BJ(rows[i], cz[k]);

@@ -33,10 +33,12 @@ struct RigidConfiguration {
 
 /// ρ at the rigid coordinates `theta` (one value per rigid coordinate), Newton from the poses
 /// `z_start`, derivatives with respect to coordinate `k`. The drive rows are left out (θ is held
-/// instead). @throws gmp::Error if the model has no rigid parametrization, the loop does not close
-/// (no convergence in 50 iterations to |Φ| < tol) or the joints do not fix the poses.
+/// instead). Without `derivatives`, only z and q (a continuation step). @throws gmp::Error if the
+/// model has no rigid parametrization, the loop does not close (no convergence in 50 iterations to
+/// |Φ| < tol) or the joints do not fix the poses.
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
-                                       const Eigen::VectorXd& z_start, int k = 0, double tol = 1e-13);
+                                       const Eigen::VectorXd& z_start, int k = 0, double tol = 1e-13,
+                                       bool derivatives = true);
 
 /// The static deflections under the inertial loads of the rigid motion at ρ(θ), with θ held (issue
 /// 11's inertial static modes): K x = f in null(Φ,q), for f = −M ρ,θ (a unit θ̈) and f = −M ρ,θθ

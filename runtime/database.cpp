@@ -198,9 +198,7 @@ Database load_database(const std::string& path) {
       l.kd = a.real_attribute(db::kAttrKd);
       l.stiffness = a.real_attribute(db::kAttrStiffness);
       l.damping = a.real_attribute(db::kAttrDamping);
-      l.rest = a.real_attribute(db::kAttrRest);
-      for (double x : {l.stall_torque, l.no_load_speed, l.kp, l.kd, l.stiffness, l.damping, l.rest})
-        if (!std::isfinite(x)) a.fail(GMP_ERR_FORMAT, "a force element's parameter is not finite");
+      l.rest = a.real_attribute(db::kAttrRest);  // real_attribute refuses a non-finite value
       if (l.motor && l.no_load_speed == 0) a.fail(GMP_ERR_FORMAT, "the motor's no_load_speed is 0");
       if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
         a.fail(GMP_ERR_FORMAT, "the period " + std::to_string(d.period) + " does not exceed the grid's span");

@@ -112,8 +112,10 @@ void Simulator::coefficients(int i, double t, bool slopes) {
   square(&Table::value, K_, c.K);
   square(&Table::value, G1_, c.G1);
   square(&Table::value, H_, c.H);
-  square(&Table::value, Kg1_, c.Kg1);
-  square(&Table::value, Kg2_, c.Kg2);
+  if (stiffening_) {  // else Kg1, Kg2 and their slopes stay zero, as set at construction
+    square(&Table::value, Kg1_, c.Kg1);
+    square(&Table::value, Kg2_, c.Kg2);
+  }
   vector(&Table::value, g1_, c.g1);
   vector(&Table::value, g2_, c.g2);
   vector(&Table::value, m1_, c.m1);
@@ -125,9 +127,11 @@ void Simulator::coefficients(int i, double t, bool slopes) {
   square(&Table::derivative, K_, c.dK);
   square(&Table::derivative, G1_, c.dG1);
   square(&Table::derivative, H_, c.dH);
-  square(&Table::derivative, Kg1_, c.dKg1);
-  square(&Table::derivative, Kg2_, c.dKg2);
-  square(&Table::second_derivative, Kg1_, c.d2Kg1);
+  if (stiffening_) {
+    square(&Table::derivative, Kg1_, c.dKg1);
+    square(&Table::derivative, Kg2_, c.dKg2);
+    square(&Table::second_derivative, Kg1_, c.d2Kg1);
+  }
   vector(&Table::derivative, g1_, c.dg1);
   vector(&Table::derivative, g2_, c.dg2);
   vector(&Table::derivative, m1_, c.dm1);
