@@ -18,7 +18,7 @@ GMP_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev libhdf5-openmpi-dev hdf5-tools
   libopenmpi-dev openmpi-bin petsc-dev slepc-dev
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-dev pybind11-dev
 )
 
 gmp_install_packages() {

@@ -92,5 +92,12 @@ set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
 target_link_libraries(c_api_test PRIVATE gmp_runtime m)
 add_test(NAME runtime_c_api COMMAND c_api_test ${GMP_DB_DIR}/1eig_1static.h5)
 set_tests_properties(runtime_c_api PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
+# The Python module, against gmp-sim and closed forms (Debian's python3, which has numpy).
+if(GMP_BUILD_PYTHON)
+  add_test(NAME python_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_gmp.py -v)
+  set_tests_properties(python_module PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GMP_DB_DIR=${GMP_DB_DIR};GMP_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+endif()
+
 # Installing and embedding the runtime (CMake and pkg-config, shared and static, C and C++) is
 # checked by jobs/test_embedding.sh, which jobs/test.sh runs after ctest.

@@ -1,0 +1,233 @@
+// The Python module `gmp` (pybind11): the runtime for notebooks and controller prototyping.
+//
+//   import gmp
+//   db = gmp.read_database("crank.h5")        # the grid and every reduced table as numpy arrays
+//   rt = gmp.Runtime("crank.h5")              # a simulator (the C API's gmp_runtime)
+//   rt.reset(theta=0.0, theta_dot=0.0)
+//   y = rt.step([phi1, phi1_dot, phi1_ddot])  # one step of the fused call: the outputs
+//   Y = rt.run(U)                             # U[n_steps × n_inputs] -> Y[n_steps × n_outputs], the loop in C++
+//
+// It wraps the C API (runtime/include/gmp_runtime.h) and, for read_database, the runtime's own
+// loader (runtime/database.hpp), so the numbers are the runtime's. Every failure becomes a
+// gmp.Error carrying the runtime's message; a wrong array shape is a ValueError. Build: CMake
+// next to the runtime (python/CMakeLists.txt); tests: tests/python/test_gmp.py from ctest.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "gmp_runtime.h"
+#include "runtime/database.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+/// gmp.Error, registered in the module below.
+PyObject* g_error = nullptr;
+
+[[noreturn]] void raise(const std::string& message) {
+  PyErr_SetString(g_error, message.c_str());
+  throw py::error_already_set();
+}
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+/// A copy of per-point data as an array of the given shape.
+Array array_of(const std::vector<double>& v, std::vector<py::ssize_t> shape) {
+  py::ssize_t count = 1;
+  for (py::ssize_t s : shape) count *= s;
+  if (static_cast<py::ssize_t>(v.size()) != count) shape = {static_cast<py::ssize_t>(v.size())};
+  Array a(shape);
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+/// The simulator of one database: the C API's handle, owned (closed on destruction).
+class Runtime {
+ public:
+  Runtime(const std::string& path, const std::string& interpolation) {
+    gmp_interpolation kind = GMP_INTERP_LINEAR;
+    if (interpolation == "cubic") kind = GMP_INTERP_CUBIC;
+    else if (interpolation != "linear")
+      throw py::value_error("interpolation must be \"linear\" or \"cubic\", got \"" + interpolation + "\"");
+    char err[1024] = "";
+    if (gmp_open(path.c_str(), kind, &rt_, err, sizeof err) != GMP_OK) raise(err);
+  }
+  ~Runtime() { gmp_close(&rt_); }
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  std::vector<std::string> inputs() const {
+    std::vector<std::string> v;
+    for (int k = 0; k < gmp_n_inputs(rt_); ++k) v.emplace_back(gmp_input_name(rt_, k));
+    return v;
+  }
+  std::vector<std::string> outputs() const {
+    std::vector<std::string> v;
+    for (int k = 0; k < gmp_n_outputs(rt_); ++k) v.emplace_back(gmp_output_name(rt_, k));
+    return v;
+  }
+  py::tuple theta_range() const {
+    double lo = 0, hi = 0;
+    gmp_theta_range(rt_, &lo, &hi);
+    return py::make_tuple(lo, hi);
+  }
+
+  void check(gmp_status s) const {
+    if (s != GMP_OK) raise(gmp_error_message(rt_));
+  }
+  void reset(double t0, double theta, double theta_dot, double theta_ddot, double load) {
+    check(gmp_reset(rt_, t0, theta, theta_dot, theta_ddot, load));
+  }
+  void set_integrator(double h, double rho_inf) { check(gmp_set_integrator(rt_, h, rho_inf)); }
+  void set_fixed_iterations(int n) { check(gmp_set_fixed_iterations(rt_, n)); }
+  void set_input(const std::string& name, double value) {
+    const int k = gmp_input_index(rt_, name.c_str());
+    if (k < 0) throw py::key_error("no input \"" + name + "\" (the inputs are " + join(inputs()) + ")");
+    check(gmp_set_input(rt_, k, value));
+  }
+
+  /// One step of the fused call with every input, in the order of `inputs`; the outputs.
+  Array step(const Array& u) {
+    const py::ssize_t ni = gmp_n_inputs(rt_), no = gmp_n_outputs(rt_);
+    if (u.ndim() != 1 || u.shape(0) != ni)
+      throw py::value_error("step: " + std::to_string(ni) + " inputs expected (" + join(inputs()) + "), got shape " +
+                            shape_of(u));
+    Array y(no);
+    check(gmp_step_io(rt_, u.data(), static_cast<size_t>(ni), y.mutable_data(), static_cast<size_t>(no)));
+    return y;
+  }
+
+  /// Steps once per row of U[n_steps × n_inputs]; Y[n_steps × n_outputs]. The loop runs in C++
+  /// without the GIL. A failing step raises gmp.Error saying which step; the state is then that
+  /// of the last good step.
+  Array run(const Array& U) {
+    const py::ssize_t ni = gmp_n_inputs(rt_), no = gmp_n_outputs(rt_);
+    if (U.ndim() != 2 || U.shape(1) != ni)
+      throw py::value_error("run: an array of shape (n_steps, " + std::to_string(ni) + ") expected (" +
+                            join(inputs()) + "), got shape " + shape_of(U));
+    const py::ssize_t n = U.shape(0);
+    Array Y({n, no});
+    const double* u = U.data();
+    double* y = Y.mutable_data();
+    py::ssize_t failed = -1;
+    {
+      py::gil_scoped_release release;
+      for (py::ssize_t k = 0; k < n; ++k)
+        if (gmp_step_io(rt_, u + k * ni, static_cast<size_t>(ni), y + k * no, static_cast<size_t>(no)) != GMP_OK) {
+          failed = k;
+          break;
+        }
+    }
+    if (failed >= 0) raise("run: step " + std::to_string(failed) + " (row " + std::to_string(failed) + " of U): " +
+                           gmp_error_message(rt_));
+    return Y;
+  }
+
+  Array output_values() const {
+    Array y(gmp_n_outputs(rt_));
+    check(gmp_get_outputs(rt_, y.mutable_data(), static_cast<size_t>(y.size())));
+    return y;
+  }
+  py::tuple state() const {
+    Array d(gmp_n_modes(rt_)), v(gmp_n_modes(rt_));
+    check(gmp_get_state(rt_, d.mutable_data(), v.mutable_data(), static_cast<size_t>(d.size())));
+    return py::make_tuple(d, v);
+  }
+  Array dofs() const {
+    Array q(gmp_n_dofs(rt_));
+    check(gmp_get_dofs(rt_, q.mutable_data(), static_cast<size_t>(q.size())));
+    return q;
+  }
+  gmp_runtime* handle() const { return rt_; }
+
+ private:
+  gmp_runtime* rt_ = nullptr;
+  static std::string join(const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s;
+  }
+  static std::string shape_of(const Array& a) {
+    std::string s = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+    return s + (a.ndim() == 1 ? ",)" : ")");
+  }
+};
+
+/// The database as the runtime reads it (validated): the grid, every per-point table with the
+/// grid index first, and what describes them.
+py::dict read_database(const std::string& path) {
+  gmp::rt::Database d;
+  try {
+    d = gmp::rt::load_database(path);
+  } catch (const std::exception& e) {
+    raise(e.what());
+  }
+  const py::ssize_t N = d.n_points, nd = d.n_modes, no = d.n_out, n = d.n_dof;
+  py::dict out;
+  out["path"] = d.path;
+  out["version"] = d.version;
+  out["mode_set"] = d.mode_set;
+  out["input"] = d.input_text;
+  out["theta"] = array_of(d.theta, {N});
+  for (auto [name, v] : {std::pair{"M", &d.M}, std::pair{"K", &d.K}, std::pair{"G1", &d.G1}, std::pair{"H", &d.H},
+                         std::pair{"Kg1", &d.Kg1}, std::pair{"Kg2", &d.Kg2}})
+    if (!v->empty()) out[name] = array_of(*v, {N, nd, nd});
+  for (auto [name, v] : {std::pair{"g1", &d.g1}, std::pair{"g2", &d.g2}, std::pair{"m1", &d.m1},
+                         std::pair{"load", &d.load}})
+    if (!v->empty()) out[name] = array_of(*v, {N, nd});
+  for (auto [name, v] : {std::pair{"m0", &d.m0}, std::pair{"dm0", &d.dm0}})
+    if (!v->empty()) out[name] = array_of(*v, {N});
+  out["Y"] = array_of(d.output, {N, no, nd});
+  if (!d.y0.empty()) out["y0"] = array_of(d.y0, {N, no});
+  if (!d.psi.empty()) out["psi"] = array_of(d.psi, {N, n, nd});
+  out["outputs"] = d.output_names;
+  out["output_units"] = d.output_units;
+  out["coordinate"] = d.coordinate;
+  out["imposed"] = d.imposed;
+  out["periodic"] = d.periodic;
+  out["period"] = d.period;
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(gmp, m) {
+  m.doc() = "GMP's runtime: reduced flexible-mechanism models from a gmp-build database";
+  static py::exception<std::runtime_error> error(m, "Error");
+  g_error = error.ptr();
+  m.def("read_database", &read_database, py::arg("path"),
+        "The grid and every reduced table of a database as numpy arrays (grid index first), validated as the "
+        "runtime does.");
+  py::class_<Runtime>(m, "Runtime", "A reduced simulator of one database (the C API's gmp_runtime).")
+      .def(py::init<const std::string&, const std::string&>(), py::arg("path"), py::arg("interpolation") = "linear")
+      .def_property_readonly("version", [](const Runtime& r) { return gmp_database_version(r.handle()); })
+      .def_property_readonly("n_modes", [](const Runtime& r) { return gmp_n_modes(r.handle()); })
+      .def_property_readonly("n_dofs", [](const Runtime& r) { return gmp_n_dofs(r.handle()); })
+      .def_property_readonly("inputs", &Runtime::inputs, "the input names, in the order step and run take them")
+      .def_property_readonly("outputs", &Runtime::outputs, "the output names, in the order step and run give them")
+      .def_property_readonly("imposed", [](const Runtime& r) { return gmp_coordinate_imposed(r.handle()) != 0; })
+      .def_property_readonly("step_size", [](const Runtime& r) { return gmp_step_size(r.handle()); })
+      .def_property_readonly("rho_inf", [](const Runtime& r) { return gmp_rho_inf(r.handle()); })
+      .def_property_readonly("theta_range", &Runtime::theta_range)
+      .def_property_readonly("input_text", [](const Runtime& r) { return std::string(gmp_input_text(r.handle())); })
+      .def_property_readonly("time", [](const Runtime& r) { return gmp_time(r.handle()); })
+      .def_property_readonly("last_iterations", [](const Runtime& r) { return gmp_last_iterations(r.handle()); })
+      .def("reset", &Runtime::reset, py::arg("t0") = 0.0, py::arg("theta") = 0.0, py::arg("theta_dot") = 0.0,
+           py::arg("theta_ddot") = 0.0, py::arg("load") = 0.0,
+           "The state at t0 (a free coordinate starts from theta and theta_dot).")
+      .def("set_integrator", &Runtime::set_integrator, py::arg("h"), py::arg("rho_inf"),
+           "The step size and rho_inf from now on; reset must follow.")
+      .def("set_fixed_iterations", &Runtime::set_fixed_iterations, py::arg("n"))
+      .def("set_input", &Runtime::set_input, py::arg("name"), py::arg("value"))
+      .def("step", &Runtime::step, py::arg("inputs"), "One step with every input; the outputs.")
+      .def("run", &Runtime::run, py::arg("inputs"),
+           "One step per row of inputs[n_steps, n_inputs]; the outputs [n_steps, n_outputs].")
+      .def("output_values", &Runtime::output_values, "The outputs of the current state.")
+      .def("state", &Runtime::state, "(delta, delta_dot) of the current state.")
+      .def("dofs", &Runtime::dofs, "q = Psi(theta) delta of the current state (needs /modes/psi).");
+}

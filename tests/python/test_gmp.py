@@ -1,0 +1,116 @@
+"""The Python module gmp against the runtime's other faces and closed forms.
+
+Run by ctest (python_module) with PYTHONPATH=build/python, GMP_DB_DIR (the builder fixture's
+databases) and GMP_BIN_DIR (gmp-sim):
+    PYTHONPATH=build/python GMP_DB_DIR=build/tests/db GMP_BIN_DIR=build/bin /usr/bin/python3 tests/python/test_gmp.py
+"""
+import csv
+import math
+import os
+import subprocess
+import tempfile
+import unittest
+
+import numpy as np
+
+import gmp
+
+DB = os.environ["GMP_DB_DIR"]
+BIN = os.environ["GMP_BIN_DIR"]
+
+
+def db(name):
+    return os.path.join(DB, name)
+
+
+def gmp_sim(database, *args):
+    """gmp-sim's CSV of a database as a dict of columns (an independent program on the runtime)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "out.csv")
+        subprocess.run([os.path.join(BIN, "gmp-sim"), database, "-o", out, *args], check=True,
+                       capture_output=True)
+        with open(out) as f:
+            rows = list(csv.reader(f))
+    return {name: np.array([float(r[j]) for r in rows[1:]]) for j, name in enumerate(rows[0])}
+
+
+class Tables(unittest.TestCase):
+    def test_the_crank_database_as_arrays(self):
+        d = gmp.read_database(db("crank_np2.h5"))
+        self.assertEqual(d["version"], 2)
+        self.assertEqual(d["outputs"], ["phi1", "w_mid", "x_B", "torque"])
+        # One period of the crank angle in 64 equal steps, without its end.
+        np.testing.assert_allclose(d["theta"], 2 * math.pi * np.arange(64) / 64, rtol=0, atol=1e-15)
+        self.assertEqual(d["M"].shape, (64, 4, 4))
+        self.assertEqual(d["Y"].shape, (64, 4, 4))
+        # Mass-normalized eigenmodes, inertial modes M-orthonormalized to them: M = I.
+        np.testing.assert_allclose(d["M"], np.broadcast_to(np.eye(4), (64, 4, 4)), atol=1e-10)
+        K = d["K"]
+        self.assertLess(np.abs(K - np.transpose(K, (0, 2, 1))).max(), 1e-9 * np.abs(K).max())
+        # The rod's first bending mode: near the pinned-pinned 203 Hz all round the turn.
+        hz = np.sqrt(d["K"][:, 0, 0]) / (2 * math.pi)
+        self.assertTrue(np.all(np.abs(hz - 203.2) < 3.0), hz)
+
+    def test_a_damaged_path_is_a_gmp_error(self):
+        with self.assertRaises(gmp.Error) as e:
+            gmp.read_database(db("no_such.h5"))
+        self.assertIn("no_such.h5", str(e.exception))
+
+
+class Simulation(unittest.TestCase):
+    def test_run_is_the_step_loop_and_gmp_sims_run(self):
+        # Case M from rest with no host force: run() (the loop in C++), step() one by one, and
+        # gmp-sim on the same database.
+        rt = gmp.Runtime(db("crank_motor.h5"))
+        self.assertEqual(rt.inputs, ["phi1_force"])
+        self.assertFalse(rt.imposed)
+        n = 2000
+        rt.reset()
+        Y = rt.run(np.zeros((n, 1)))
+        self.assertEqual(Y.shape, (n, len(rt.outputs)))
+        rt.reset()
+        Z = np.array([rt.step(np.zeros(1)) for _ in range(n)])
+        np.testing.assert_array_equal(Y, Z)
+        self.assertAlmostEqual(rt.time, n * rt.step_size, delta=1e-15)
+        delta, delta_dot = rt.state()
+        self.assertEqual(delta.shape, (rt.n_modes,))
+        sim = gmp_sim(db("crank_motor.h5"), "--t-end", repr(n * rt.step_size))
+        for j, name in enumerate(rt.outputs):
+            np.testing.assert_allclose(Y[:, j], sim[name][1:n + 1], rtol=1e-14, atol=1e-15 * np.abs(Y[:, j]).max(),
+                                       err_msg=name)
+        self.assertGreater(Y[-1, 0], 0.0, "the motor turns the crank")
+
+    def test_the_host_force_holds_the_crank(self):
+        # The motor's stall torque is 10 N m: a host force of -10 N m on the crank at rest keeps it
+        # there (the torque balance of the θ equation, as in the C API's test). Set before the reset,
+        # the force enters the initial accelerations too.
+        rt = gmp.Runtime(db("crank_motor.h5"))
+        rt.set_input("phi1_force", -10.0)
+        rt.reset()
+        Y = rt.run(np.full((100, 1), -10.0))
+        self.assertLess(abs(Y[-1, rt.outputs.index("phi1")]), 1e-9)
+
+    def test_errors_carry_the_runtimes_message(self):
+        with self.assertRaises(ValueError):
+            gmp.Runtime(db("crank_motor.h5"), interpolation="quadratic")
+        rt = gmp.Runtime(db("crank_motor.h5"), interpolation="cubic")
+        with self.assertRaises(gmp.Error) as e:
+            rt.step(np.zeros(1))
+        self.assertIn("gmp_reset first", str(e.exception))
+        rt.reset()
+        with self.assertRaises(ValueError):
+            rt.run(np.zeros((3, 2)))
+        with self.assertRaises(KeyError):
+            rt.set_input("torque", 1.0)
+        with self.assertRaises(gmp.Error) as e:
+            rt.step(np.array([math.nan]))
+        self.assertIn("phi1_force = nan", str(e.exception))
+        # The slider beam's grid is [0.15, 0.25] m: θ outside it is refused, never extrapolated.
+        beam = gmp.Runtime(db("2eig.h5"))
+        with self.assertRaises(gmp.Error) as e:
+            beam.reset(theta=1.0)
+        self.assertIn("outside", str(e.exception))
+
+
+if __name__ == "__main__":
+    unittest.main()
