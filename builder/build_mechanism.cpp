@@ -13,6 +13,7 @@
 #include "builder/database_writer.hpp"
 #include "builder/mechanism_point.hpp"
 #include "builder/point_solver.hpp"
+#include "builder/refinement.hpp"
 #include "common/error.hpp"
 #include "common/interpolation.hpp"
 #include "common/mechanism/mechanism.hpp"
@@ -162,12 +163,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   Model::Sparse M;
   StageTimes times;
   MechanismCheckpoint checkpoint(b.output, b.resume, rank, grank == 0);
-  if (rank == 0 && b.resume)
-    std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", checkpoint.previous().size());
-  if (rank == 0)
-    for (const std::string& f : checkpoint.damaged_files())
-      std::fprintf(stderr, "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
-                           "their points computed again\n", f.c_str());
+  if (rank == 0) checkpoint.report(b.resume);
   long new_points = 0;
   Eigen::VectorXd z0, q0, v0;
   model.initial_pose(z0);
@@ -357,7 +353,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     if (rank == 0)
       std::fprintf(stderr, "  refinement measures the outputs' quasi-static responses at rate %g and acceleration %g\n",
                    rate_max, accel_max);
-    std::vector<std::pair<double, double>> candidates;  // (left end, parent error)
+    std::vector<Candidate> candidates;
     const int intervals0 = red.periodic ? N : N - 1;
     for (int p = 0; p < intervals0; ++p) {
       const double right = p + 1 < N ? grid[p + 1] : grid[0] + 2 * M_PI;
@@ -367,9 +363,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     while (!candidates.empty()) {
       const int room = b.max_points - static_cast<int>(all.size());
       if (room <= 0) break;
-      std::stable_sort(candidates.begin(), candidates.end(), [](const auto& x, const auto& y) { return x.second > y.second; });
-      if (static_cast<int>(candidates.size()) > room) candidates.resize(room);
-      std::sort(candidates.begin(), candidates.end());
+      select_candidates(candidates, room);
+      std::sort(candidates.begin(), candidates.end());  // by position: the midpoints' blocks
       // The grid before this round, closed one period on for a periodic coordinate.
       std::vector<double> coarse_x = all;
       std::vector<double> flat;
@@ -423,50 +418,27 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         for (size_t j = 0; j < x.size(); ++j) scale[j] = std::max(scale[j], std::abs(x[j]));
       }
       std::vector<double> interp(width), interp_linear(width);
-      std::vector<std::pair<double, double>> next;
-      double worst_estimate = 0;
-      int stuck = 0;
+      Bisection round(b.refine_tol, min_spacing);
       const int q2 = nd * nd;
       for (size_t k = 0; k < mids.size(); ++k) {
-        int i = 0;
-        double t = 0;
-        coarse.locate(mids[k], &i, &t);
-        table.value(i, t, interp.data());
-        table_linear.value(i, t, interp_linear.data());
-        // As the runtime does: G1 and H linear whatever the interpolation of the rest.
-        std::copy(interp_linear.begin() + 2 * q2, interp_linear.begin() + 4 * q2, interp.begin() + 2 * q2);
+        interpolate_as_runtime(coarse, table, table_linear, mids[k], 2 * q2, 4 * q2, interp, interp_linear);
         const std::vector<double>& exact = summary[std::lower_bound(all.begin(), all.end(), mids[k]) - all.begin()];
         const std::vector<double> xe = invariants(exact.data(), nd, n_out, rate_max, accel_max);
         const std::vector<double> xi = invariants(interp.data(), nd, n_out, rate_max, accel_max);
         double e = 0;
         for (size_t j = 0; j < xe.size(); ++j)
           if (scale[j] > 0) e = std::max(e, std::abs(xi[j] - xe[j]) / scale[j]);
-        worst_estimate = std::max(worst_estimate, e);
-        if (e > b.refine_tol) {
-          if (0.5 * (rights[k] - lefts[k]) >= 2 * min_spacing) {
-            next.emplace_back(lefts[k], e);
-            next.emplace_back(mids[k], e);
-          } else {
-            ++stuck;
-          }
-        }
+        round.judge(lefts[k], mids[k], rights[k], e);
       }
-      if (rank == 0)
-        std::fprintf(stderr,
-                     "gmp-build: refinement round %d: %zu midpoints, %zu grid points, largest error %.3e; "
-                     "%d interval(s) above the tolerance at the minimum spacing\n",
-                     rounds, mids.size(), all.size(), worst_estimate, stuck);
-      candidates = std::move(next);
+      if (rank == 0) round.report(rounds, mids.size(), all.size());
+      candidates = std::move(round.next);
     }
   }
   const int N_all = static_cast<int>(all.size());
 
   // 5. Every point against the one before it (the last across the seam of a periodic grid): the
   //    MAC, and a periodic grid must close with every sign positive.
-  std::sort(recs.begin(), recs.end(), [](const auto& x, const auto& y) { return x.theta < y.theta; });
-  std::vector<int> rows(recs.size());
-  for (size_t r = 0; r < recs.size(); ++r)
-    rows[r] = static_cast<int>(std::lower_bound(all.begin(), all.end(), recs[r].theta) - all.begin());
+  const std::vector<int> rows = rows_in_grid(all, recs);
   double worst_mac = 1.0;
   {
     std::vector<double> want;

@@ -213,6 +213,14 @@ void CheckpointOf<Record>::append(const Record& r) {
              dir_ << ": writing the checkpoint failed (" << std::strerror(errno) << ")");
 }
 
+template <class Record>
+void CheckpointOf<Record>::report(bool resume) const {
+  if (resume) std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", previous_.size());
+  for (const std::string& f : damaged_files_)
+    std::fprintf(stderr, "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
+                         "their points computed again\n", f.c_str());
+}
+
 void CheckpointFolder::remove(const std::string& database) {
   const std::string dir = folder_for(database);
   if (DIR* d = opendir(dir.c_str())) {

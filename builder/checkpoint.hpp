@@ -56,6 +56,9 @@ class CheckpointOf : public CheckpointFolder {
   /// Appends and syncs a record (writer ranks only). @throws gmp::Error on I/O failure.
   void append(const Record& r);
 
+  /// On stderr (rank 0 calls it): how many points a resumed build takes, and the damaged files.
+  void report(bool resume) const;
+
  private:
   std::string dir_;
   std::FILE* out_ = nullptr;

@@ -62,6 +62,7 @@
 #include <CLI/CLI.hpp>
 
 #include "builder/build_mechanism.hpp"
+#include "builder/refinement.hpp"
 #include "builder/checkpoint.hpp"
 #include "builder/collective.hpp"
 #include "builder/database_writer.hpp"
@@ -368,12 +369,7 @@ int main(int argc, char** argv) {
     auto block_first = [&](int count, int gg) { return static_cast<int>((static_cast<long>(count) * gg) / groups); };
 
     gmp::Checkpoint checkpoint(opt.output, opt.resume, rank, grank == 0);
-    if (rank == 0 && opt.resume)
-      std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", checkpoint.previous().size());
-    if (rank == 0)
-      for (const std::string& f : checkpoint.damaged_files())
-        std::fprintf(stderr, "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
-                             "their points computed again\n", f.c_str());
+    if (rank == 0) checkpoint.report(opt.resume);
     long new_points = 0;
 
     gmp::StageTimes times;
@@ -524,7 +520,7 @@ int main(int argc, char** argv) {
       compute(initial, "gmp-build (rank 0's block)");
       gather(0);
       if (opt.refine_tol > 0) {
-        std::vector<std::pair<double, double>> candidates;  // (left end, parent error)
+        std::vector<gmp::Candidate> candidates;
         for (int p = 0; p + 1 < N; ++p)
           if (initial[p + 1] - initial[p] >= 2 * opt.min_spacing) candidates.emplace_back(initial[p], 1e300);
         const gmp::Interpolation kind =
@@ -532,9 +528,7 @@ int main(int argc, char** argv) {
         while (!candidates.empty()) {
           const int room = opt.max_points - static_cast<int>(grid.size());
           if (room <= 0) break;
-          std::stable_sort(candidates.begin(), candidates.end(),
-                           [](const auto& a, const auto& b) { return a.second > b.second; });
-          if (static_cast<int>(candidates.size()) > room) candidates.resize(room);
+          gmp::select_candidates(candidates, room);
           std::vector<double> mids;
           std::vector<std::pair<double, double>> intervals;
           for (const auto& c : candidates) {
@@ -563,9 +557,7 @@ int main(int argc, char** argv) {
           // rows, each relative to the quantity's largest norm on the grid, and of G1 and H weighted
           // by what they add to the reduced equations (see below). The jumps of G1 and H at the
           // element nodes sit in the breaks, which are never candidates.
-          std::vector<std::pair<double, double>> next;
-          double worst_estimate = 0;
-          int stuck = 0;  // intervals above the tolerance whose halves would be below --min-spacing
+          gmp::Bisection round(opt.refine_tol, opt.min_spacing);
           std::vector<double> interp(per - 1);
           const int q = nd * nd;
           const int parts[6][2] = {{0, q}, {q, 2 * q}, {4 * q, 4 * q + nd}, {4 * q + nd, 4 * q + 2 * nd},
@@ -591,12 +583,7 @@ int main(int argc, char** argv) {
           scale[5] = scale[1] / std::max(v_max * v_max, 1e-300);
           for (size_t c = 0; c < mids.size(); ++c) {
             const double m = mids[c];
-            int i = 0;
-            double t = 0.0;
-            coarse.locate(m, &i, &t);
-            table.value(i, t, interp.data());
-            table_linear.value(i, t, interp_linear.data());
-            std::copy(interp_linear.begin() + 2 * q, interp_linear.begin() + 4 * q, interp.begin() + 2 * q);
+            gmp::interpolate_as_runtime(coarse, table, table_linear, m, 2 * q, 4 * q, interp, interp_linear);
             const std::vector<double>& exact =
                 summary[std::lower_bound(grid.begin(), grid.end(), m) - grid.begin()];
             double e = 0;
@@ -605,22 +592,10 @@ int main(int argc, char** argv) {
               for (int j = parts[part][0]; j < parts[part][1]; ++j) d2 += (interp[j] - exact[j]) * (interp[j] - exact[j]);
               e = std::max(e, std::sqrt(d2) / scale[part]);
             }
-            worst_estimate = std::max(worst_estimate, e);
-            if (e > opt.refine_tol) {
-              if (0.5 * (intervals[c].second - intervals[c].first) >= 2 * opt.min_spacing) {
-                next.emplace_back(intervals[c].first, e);
-                next.emplace_back(m, e);
-              } else {
-                ++stuck;
-              }
-            }
+            round.judge(intervals[c].first, m, intervals[c].second, e);
           }
-          if (rank == 0)
-            std::fprintf(stderr,
-                         "gmp-build: refinement round %d: %zu midpoints, %zu grid points, largest error %.3e; "
-                         "%d interval(s) above the tolerance at the minimum spacing\n",
-                         rounds, mids.size(), grid.size(), worst_estimate, stuck);
-          candidates = std::move(next);
+          if (rank == 0) round.report(rounds, mids.size(), grid.size());
+          candidates = std::move(round.next);
         }
       }
     }
@@ -628,10 +603,7 @@ int main(int argc, char** argv) {
     // 7. Global order: each record's row in the sorted grid; MAC with the previous grid point,
     //    whose Ψ comes from the group that computed it.
     const int N_all = static_cast<int>(grid.size());
-    std::sort(recs.begin(), recs.end(), [](const auto& a, const auto& b) { return a.theta < b.theta; });
-    std::vector<int> rows(recs.size());
-    for (size_t r = 0; r < recs.size(); ++r)
-      rows[r] = static_cast<int>(std::lower_bound(grid.begin(), grid.end(), recs[r].theta) - grid.begin());
+    const std::vector<int> rows = gmp::rows_in_grid(grid, recs);
     std::vector<int> owner(N_all, -1), mine_owner(N_all, -1);
     if (grank == 0)
       for (int row : rows) mine_owner[row] = rank;

@@ -129,6 +129,20 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
   for (double th : {0.4, 2.0, 4.5}) check_sensitivities("slider_crank.toml", th, o, 1e-6);
 }
 
+VectorXd initial_pose(const Model& m) {
+  VectorXd z;
+  m.initial_pose(z);
+  return z;
+}
+
+/// The slider-crank's default mode set: 2 eigenmodes and the inertial static modes.
+ModeSetOptions two_eigenmodes_and_inertial() {
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.inertial_static = true;
+  return o;
+}
+
 TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) {
   // The crank's modes at φ1 = 0.3 (2 eigenmodes + 2 inertial) kept for other configurations,
   // carried by the bodies' rotations (basis = "fixed") or not (frozen). At the reference they are
@@ -136,11 +150,8 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
   // the differentiated projection and rotation matches central differences of the whole
   // construction (measured 1e-9).
   const Mechanism m(read_mechanism(input("slider_crank.toml")));
-  VectorXd z;
-  m.initial_pose(z);
-  ModeSetOptions o;
-  o.eigenmodes = 2;
-  o.inertial_static = true;
+  const VectorXd z = initial_pose(m);
+  const ModeSetOptions o = two_eigenmodes_and_inertial();
   const PointModel ref = linearize_at(m, 0.3, z);
   const RawModes raw_ref = dense_raw_modes(ref, 4, true);
   const MatrixXd psi_ref = point_modes(ref, raw_ref, o).psi;
@@ -173,11 +184,8 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
 
 TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   const Mechanism m(read_mechanism(input("slider_crank.toml")));
-  VectorXd z;
-  m.initial_pose(z);
-  ModeSetOptions o;
-  o.eigenmodes = 2;
-  o.inertial_static = true;
+  const VectorXd z = initial_pose(m);
+  const ModeSetOptions o = two_eigenmodes_and_inertial();
   const PointModel p = linearize_at(m, 1.1, z);
   const PointModes modes = point_modes(p, dense_raw_modes(p, 4, true), o);
   const MechanismRecord r = project_point(m, p, modes);
