@@ -5,7 +5,8 @@
 #     model (gmp-fom), and the validation table (jobs/validate.sh);
 #  2. the mechanisms (../shared/cases/slider_crank.md, spin_up.md): every mode set of the
 #     slider-crank, imposed (case C) and free under its motor (case M), and of the spin-up, the
-#     same three steps, their tables and plots (jobs/reduced_mechanisms.sh).
+#     same three steps, with the crank's grid refinement (uniform and adaptive) and GMP against a
+#     fixed basis, their tables and plots (jobs/reduced_mechanisms.sh).
 # The plots stay in the folders it names.
 #   bash jobs/demo.sh        (about 3 minutes after the build)
 set -euo pipefail
@@ -23,6 +24,8 @@ echo "  <set>.h5                          GMP databases (h5ls -r to list one)"
 echo "  <set>_tip.png, <set>_error.png    the paper's Figs. 4-9"
 echo "  table.md                          the table above"
 echo "and in $mech"
-echo "  *_fom.csv, <case>_e<K>_i<inertial>_s<stiffening>.csv   full and reduced runs of each mode set"
-echo "  crank_rom_vs_fom.png, motor_rom_vs_fom.png, spin_rom_vs_fom.png, crank_refinement.png"
+echo "  *_fom.csv, <case>_e<K>_i<inertial>_s<stiffening>[_fixed|_frozen].csv   full and reduced runs of each mode set"
+echo "  crank_adapt<TOL>.csv                adaptive refinement of the crank's grid"
+echo "  crank_rom_vs_fom.png, motor_rom_vs_fom.png, spin_rom_vs_fom.png, crank_refinement.png,"
+echo "  crank_fixed_basis.png"
 echo "  reduced_mechanisms.md             the mechanism tables above"
