@@ -35,11 +35,12 @@ PyObject* g_error = nullptr;
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-/// A copy of per-point data as an array of the given shape.
-Array array_of(const std::vector<double>& v, std::vector<py::ssize_t> shape) {
+/// A copy of per-point data as an array of the given shape (the loader has checked the sizes).
+Array array_of(const std::vector<double>& v, const std::vector<py::ssize_t>& shape) {
   py::ssize_t count = 1;
   for (py::ssize_t s : shape) count *= s;
-  if (static_cast<py::ssize_t>(v.size()) != count) shape = {static_cast<py::ssize_t>(v.size())};
+  if (static_cast<py::ssize_t>(v.size()) != count)
+    raise("internal: " + std::to_string(v.size()) + " values for an array of " + std::to_string(count));
   Array a(shape);
   std::copy(v.begin(), v.end(), a.mutable_data());
   return a;
