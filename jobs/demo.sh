@@ -8,7 +8,7 @@
 #     same three steps, with the crank's grid refinement (uniform and adaptive) and GMP against a
 #     fixed basis, their tables and plots (jobs/reduced_mechanisms.sh).
 # The plots stay in the folders it names.
-#   bash jobs/demo.sh        (about 3 minutes after the build)
+#   bash jobs/demo.sh        (about a minute after the build)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 out=$here/../results/validation

@@ -3,7 +3,7 @@
 # with `mpirun -np 2 gmp-build`, runs gmp-sim and gmp-fom on the same input, and writes to OUT_DIR
 # the Markdown tables of the RMS and max errors (relative to the full model's RMS of each output),
 # the slider-crank's grid refinement, and PNG plots of reduced against full.
-#   bash jobs/reduced_mechanisms.sh [OUT_DIR]     (default results/reduced_mechanisms; about 2 minutes)
+#   bash jobs/reduced_mechanisms.sh [OUT_DIR]     (default results/reduced_mechanisms; about a minute)
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_setup
 
