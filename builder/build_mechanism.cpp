@@ -174,6 +174,19 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   // the last in steps of at most 0.1 (the block's first from the initial pose), so that every
   // point, whatever the grid and the partition, closes the loop on the initial pose's branch.
   MechanismSolver solver(group);  // once: it registers PETSc's log stages
+  // The poses at θ = to, walked from the poses z at θ = from in steps of at most 0.1 (the last
+  // step is linearize_at's).
+  auto walk = [&](Eigen::VectorXd z, double from, double to) {
+    const int steps = static_cast<int>(std::ceil(std::abs(to - from) / 0.1));
+    for (int s = 1; s < steps; ++s)
+      z = rigid_configuration(model, Eigen::VectorXd::Constant(1, from + (to - from) * s / steps), z, 0, 1e-13, false).z;
+    return z;
+  };
+  // A point's eigenpairs and, when the mode set needs them, its inertial static responses.
+  auto solve = [&](const PointModel& pm) {
+    const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
+    return solver.solve(pm, nev, loads, times);
+  };
   // A fixed basis: the modes at θ = reference, computed by every group alike (reached from the
   // initial pose as any point is), kept for every point.
   const bool fixed = red.basis != ReductionSpec::Basis::gmp, turn = red.basis == ReductionSpec::Basis::fixed;
@@ -181,15 +194,9 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   Eigen::VectorXd z_ref;
   if (fixed) {
     try {
-      Eigen::VectorXd z = z0;
       const double target = red.has_reference ? red.reference : theta0;
-      const int steps = static_cast<int>(std::ceil(std::abs(target - theta0) / 0.1));
-      for (int s = 1; s < steps; ++s)
-        z = rigid_configuration(model, Eigen::VectorXd::Constant(1, theta0 + (target - theta0) * s / steps), z, 0, 1e-13,
-                                false).z;
-      const PointModel pm = linearize_at(model, target, z);
-      const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
-      psi_ref = point_modes(pm, solver.solve(pm, nev, loads, times), mo).psi;
+      const PointModel pm = linearize_at(model, target, walk(z0, theta0, target));
+      psi_ref = point_modes(pm, solve(pm), mo).psi;
       z_ref = pm.rho.z;
     } catch (const std::exception& e) {
       err = e.what();
@@ -214,15 +221,10 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
           throw Error("interrupted by signal " + std::to_string(*b.stop) + " before " + coords[0].name + " = " +
                       std::to_string(thetas[p]) + "; the points computed so far are kept in " +
                       CheckpointFolder::folder_for(b.output) + ": run again with --resume");
-        const int steps = static_cast<int>(std::ceil(std::abs(thetas[p] - at) / 0.1));
-        for (int s = 1; s < steps; ++s)
-          z = rigid_configuration(model, Eigen::VectorXd::Constant(1, at + (thetas[p] - at) * s / steps), z, 0, 1e-13,
-                                  false).z;
+        const PointModel pm = linearize_at(model, thetas[p], walk(z, at, thetas[p]));
         at = thetas[p];
-        const PointModel pm = linearize_at(model, thetas[p], z);
         z = pm.rho.z;
-        const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
-        const RawModes raw = solver.solve(pm, nev, loads, times);
+        const RawModes raw = solve(pm);
         const double ts = MPI_Wtime();
         const PointModes modes = fixed ? fixed_basis_modes(model, pm, raw, mo, psi_ref, z_ref, turn) : point_modes(pm, raw, mo);
         times.selection += MPI_Wtime() - ts;

@@ -280,16 +280,12 @@ gmp_status Simulator::step() {
   if (!started_) return fail(GMP_ERR_STATE, "gmp_step: call gmp_reset first (t = %g)", t_);
   if (free_) {
     if (!fixed_size_) return step_free<Eigen::Dynamic>();
-    switch (nd_) {
-      case 1: return step_free<1>();
-      case 2: return step_free<2>();
-      case 3: return step_free<3>();
-      default: return step_free<4>();
-    }
+    return with_fixed_size([this](auto n) { return step_free<decltype(n)::value>(); });
   }
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE, "gmp_step: not every input of the coordinate is set for the step after t = %g s", t_);
-  if (fixed_size_ && fixed_iterations_ <= 1) return step_fixed_size();
+  if (fixed_size_ && fixed_iterations_ <= 1)
+    return with_fixed_size([this](auto n) { return step_fixed<decltype(n)::value>(); });
   int i = 0;
   double t = 0.0;
   if (!locate(in_[0], &i, &t))
@@ -402,12 +398,7 @@ void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, 
 }
 
 double Simulator::theta_equation(int i, double t) {
-  if (fixed_size_) switch (nd_) {
-      case 1: return theta_equation_packed<1>(i, t);
-      case 2: return theta_equation_packed<2>(i, t);
-      case 3: return theta_equation_packed<3>(i, t);
-      default: return theta_equation_packed<4>(i, t);
-    }
+  if (fixed_size_) return with_fixed_size([&](auto n) { return theta_equation_packed<decltype(n)::value>(i, t); });
   coefficients(i, t, true);
   return theta_lhs(theta_dot_, theta_ddot_, d_, v_, acc_);
 }

@@ -28,6 +28,7 @@
 
 #include <Eigen/Dense>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "common/generalized_alpha.hpp"
@@ -93,7 +94,6 @@ class Simulator {
   /// Whether the fixed-size kernels step where they apply (the default) or the general path
   /// always (the reference the kernels are checked against).
   void set_fixed_size(bool on) { fixed_size_ = on && fixed_size_possible_; }
-  bool fixed_size() const { return fixed_size_; }
   /// outputs[n_out] of the current state.
   void outputs(double* out);
   /// q[n_dof] = Ψ(θ) δ of the current state. @pre the database has /modes/psi.
@@ -195,7 +195,16 @@ class Simulator {
   std::vector<double> packed_buffer_;
   template <int N>
   gmp_status step_fixed();
-  gmp_status step_fixed_size();
+  /// f(std::integral_constant<int, N>{}) with N = nδ ∈ {1, …, 4}: the fixed-size kernels' dispatch.
+  template <class F>
+  decltype(auto) with_fixed_size(F&& f) const {
+    switch (nd_) {
+      case 1: return f(std::integral_constant<int, 1>{});
+      case 2: return f(std::integral_constant<int, 2>{});
+      case 3: return f(std::integral_constant<int, 3>{});
+      default: return f(std::integral_constant<int, 4>{});
+    }
+  }
   gmp_status fail(gmp_status s, const char* format, double value);
   /// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number".
   gmp_status fail_input(const char* call, const char* name, double value);

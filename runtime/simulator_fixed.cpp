@@ -65,17 +65,9 @@ gmp_status Simulator::step_fixed() {
   return GMP_OK;
 }
 
-gmp_status Simulator::step_fixed_size() {
-  switch (nd_) {
-    case 1:
-      return step_fixed<1>();
-    case 2:
-      return step_fixed<2>();
-    case 3:
-      return step_fixed<3>();
-    default:
-      return step_fixed<4>();
-  }
-}
+template gmp_status Simulator::step_fixed<1>();
+template gmp_status Simulator::step_fixed<2>();
+template gmp_status Simulator::step_fixed<3>();
+template gmp_status Simulator::step_fixed<4>();
 
 }  // namespace gmp::rt
