@@ -5,10 +5,11 @@
 #   reference/  gmp-fom, the full-order DAE reference solver (common + Eigen)
 #   builder/    gmp-build, the MPI/PETSc/SLEPc database builder (GMP_BUILD_BUILDER)
 #   runtime/    libgmp_runtime and gmp-sim, Eigen and serial HDF5 only
+#   fmu/        gmp-fmu and the FMI 3.0 co-simulation FMU's binary on the runtime, libzip (GMP_BUILD_FMU)
 #   python/     the Python module gmp on the runtime, pybind11 (GMP_BUILD_PYTHON)
 #   bench/      gmp-bench, Google Benchmark (GMP_BUILD_BENCH)
 # A simulator vendor builds the runtime alone, without MPI, PETSc, pybind11 or Google Benchmark:
-#   cmake -S . -B build -DGMP_BUILD_BUILDER=OFF -DGMP_BUILD_BENCH=OFF -DGMP_BUILD_PYTHON=OFF -DGMP_BUILD_TESTS=OFF
+#   cmake -S . -B build -DGMP_BUILD_BUILDER=OFF -DGMP_BUILD_BENCH=OFF -DGMP_BUILD_PYTHON=OFF -DGMP_BUILD_FMU=OFF -DGMP_BUILD_TESTS=OFF
 cmake_minimum_required(VERSION 3.25)
 project(gmp VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -29,6 +30,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 option(GMP_BUILD_TESTS "Build the test suite (the tests that need databases need the builder)" ON)
 option(GMP_BUILD_BUILDER "Build gmp-build (needs MPI, PETSc, SLEPc and parallel HDF5)" ON)
 option(GMP_BUILD_BENCH "Build gmp-bench (needs Google Benchmark)" ON)
+option(GMP_BUILD_FMU "Build gmp-fmu and the FMU binary (needs libzip)" ON)
 option(GMP_BUILD_PYTHON "Build the Python module gmp (needs pybind11 and Debian's python3-dev)" ON)
 # Debian's interpreter, which has numpy (another python3 may come first on PATH).
 set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
@@ -62,6 +64,9 @@ if(GMP_BUILD_BUILDER)
   add_subdirectory(builder)
 endif()
 add_subdirectory(runtime)
+if(GMP_BUILD_FMU)
+  add_subdirectory(fmu)
+endif()
 if(GMP_BUILD_PYTHON)
   add_subdirectory(python)
 endif()

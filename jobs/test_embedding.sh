@@ -17,9 +17,9 @@ prefix=$work/prefix
 step() { echo "test_embedding: $*"; }
 
 # 1. The runtime alone. MPI is hidden from CMake, so a dependency on it would fail the configure.
-step "runtime-only build (GMP_BUILD_BUILDER=OFF GMP_BUILD_BENCH=OFF GMP_BUILD_PYTHON=OFF GMP_BUILD_TESTS=OFF)"
+step "runtime-only build (GMP_BUILD_BUILDER=OFF GMP_BUILD_BENCH=OFF GMP_BUILD_PYTHON=OFF GMP_BUILD_FMU=OFF GMP_BUILD_TESTS=OFF)"
 cmake -S "$GMP_ROOT" -B "$work/runtime" -DCMAKE_BUILD_TYPE=Release -DGMP_BUILD_BUILDER=OFF -DGMP_BUILD_BENCH=OFF \
-  -DGMP_BUILD_PYTHON=OFF -DGMP_BUILD_TESTS=OFF -DCMAKE_DISABLE_FIND_PACKAGE_MPI=ON -DCMAKE_DISABLE_FIND_PACKAGE_benchmark=ON > "$work/configure.log"
+  -DGMP_BUILD_PYTHON=OFF -DGMP_BUILD_FMU=OFF -DGMP_BUILD_TESTS=OFF -DCMAKE_DISABLE_FIND_PACKAGE_MPI=ON -DCMAKE_DISABLE_FIND_PACKAGE_benchmark=ON > "$work/configure.log"
 if grep -qiE '^(PETSC|SLEPC|MPI)_' "$work/runtime/CMakeCache.txt"; then
   echo "test_embedding: the runtime-only configure looked for PETSc, SLEPc or MPI"; exit 1
 fi

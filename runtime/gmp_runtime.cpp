@@ -97,6 +97,21 @@ const char* gmp_output_name(const gmp_runtime* rt, int k) {
   const auto& names = rt->sim->database().output_names;
   return k < static_cast<int>(names.size()) ? names[k].c_str() : "tip_w";
 }
+const char* gmp_output_units(const gmp_runtime* rt, int k) {
+  if (!alive(rt) || k < 0 || k >= rt->sim->database().n_out) return "";
+  const auto& units = rt->sim->database().output_units;
+  return k < static_cast<int>(units.size()) ? units[k].c_str() : "m";
+}
+const char* gmp_coordinate_name(const gmp_runtime* rt) {
+  if (!alive(rt)) return "";
+  const auto& d = rt->sim->database();
+  return d.version >= 2 ? d.coordinate.c_str() : "theta";
+}
+const char* gmp_coordinate_units(const gmp_runtime* rt) {
+  if (!alive(rt)) return "";
+  const auto& d = rt->sim->database();
+  return d.version >= 2 ? d.coordinate_units.c_str() : "m";
+}
 int gmp_database_version(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().version : 0; }
 double gmp_step_size(const gmp_runtime* rt) { return alive(rt) ? rt->sim->step_size() : NAN; }
 double gmp_rho_inf(const gmp_runtime* rt) { return alive(rt) ? rt->sim->rho_inf() : NAN; }
@@ -198,6 +213,19 @@ gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
     return GMP_ERR_ARGUMENT;
   }
   s.outputs(outputs);
+  return GMP_OK;
+}
+
+gmp_status gmp_get_coordinate(const gmp_runtime* rt, double* theta, double* theta_dot) {
+  if (!alive(rt)) return null_handle();
+  gmp::rt::Simulator& s = *rt->sim;
+  if (!s.started()) return no_state(s, "gmp_get_coordinate");
+  if (!theta || !theta_dot) {
+    s.set_message("gmp_get_coordinate: NULL pointer");
+    return GMP_ERR_ARGUMENT;
+  }
+  *theta = s.theta();
+  *theta_dot = s.theta_dot();
   return GMP_OK;
 }
 

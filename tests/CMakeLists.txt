@@ -92,6 +92,19 @@ set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
 target_link_libraries(c_api_test PRIVATE gmp_runtime m)
 add_test(NAME runtime_c_api COMMAND c_api_test ${GMP_DB_DIR}/1eig_1static.h5)
 set_tests_properties(runtime_c_api PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
+# The FMU through a small importer (dlopen, libzip, libxml2), against the C API.
+if(GMP_BUILD_FMU)
+  pkg_check_modules(GMP_LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
+  pkg_check_modules(GMP_LIBZIP_TEST REQUIRED IMPORTED_TARGET libzip)
+  add_executable(test_fmu fmu/test_fmu.cpp)
+  target_link_libraries(test_fmu PRIVATE gmp_runtime PkgConfig::GMP_LIBZIP_TEST PkgConfig::GMP_LIBXML2 GTest::gtest_main
+                        ${CMAKE_DL_LIBS})
+  target_include_directories(test_fmu PRIVATE ${PROJECT_SOURCE_DIR})
+  set_target_properties(test_fmu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_compile_definitions(test_fmu PRIVATE GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin" GMP_DB_DIR="${GMP_DB_DIR}")
+  add_dependencies(test_fmu gmp-fmu gmp_fmu)
+  gtest_discover_tests(test_fmu DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 600 LABELS mpi)
+endif()
 # The Python module, against gmp-sim and closed forms (Debian's python3, which has numpy).
 if(GMP_BUILD_PYTHON)
   add_test(NAME python_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_gmp.py -v)

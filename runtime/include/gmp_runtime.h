@@ -83,6 +83,12 @@ GMP_API int gmp_n_outputs(const gmp_runtime* rt); /* outputs (version 1: the tip
 /* The name of output k (0 ≤ k < gmp_n_outputs), owned by rt; "" out of range. Version-1 databases
  * name their one output "tip_w". Look an index up once at set-up, then read by index. */
 GMP_API const char* gmp_output_name(const gmp_runtime* rt, int k);
+/* The units of output k ("m", "rad", "N m", "J", "1", ...; version 1: "m"), owned by rt; "" out of
+ * range. */
+GMP_API const char* gmp_output_units(const gmp_runtime* rt, int k);
+/* The rigid coordinate's name and units (version 1: "theta" in "m", the slider position). */
+GMP_API const char* gmp_coordinate_name(const gmp_runtime* rt);
+GMP_API const char* gmp_coordinate_units(const gmp_runtime* rt);
 /* The database's format version: 1 (the slider beam) or 2 (a mechanism). */
 GMP_API int gmp_database_version(const gmp_runtime* rt);
 GMP_API double gmp_step_size(const gmp_runtime* rt);
@@ -155,6 +161,9 @@ GMP_API double gmp_time(const gmp_runtime* rt);
 
 /* The outputs (tip w [m]) of the current state; n must be ≥ gmp_n_outputs. */
 GMP_API gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n);
+
+/* The rigid coordinate θ and its rate θ̇ of the current state (imposed: the last inputs). */
+GMP_API gmp_status gmp_get_coordinate(const gmp_runtime* rt, double* theta, double* theta_dot);
 
 /* The reduced state δ, δ̇ of the current state; each array must hold ≥ gmp_n_modes values. */
 GMP_API gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot, size_t n);

@@ -1,0 +1,135 @@
+#include "fmu/fmu_layout.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+
+#include "common/error.hpp"
+#include "common/input.hpp"
+#include "common/mechanism/mechanism.hpp"
+#include "common/mechanism/mechanism_input.hpp"
+
+namespace gmp::fmu {
+
+namespace {
+
+using C = Variable::Causality;
+using R = Variable::Role;
+
+Variable variable(std::string name, std::string units, std::string description, C causality, R role, int index,
+                  bool has_start, double start) {
+  Variable v;
+  v.name = std::move(name), v.units = std::move(units), v.description = std::move(description);
+  v.causality = causality, v.role = role, v.index = index, v.has_start = has_start, v.start = start;
+  return v;
+}
+
+/// The units of an input, from its name's suffix and the coordinate's units.
+std::string input_units(const std::string& name, const std::string& coordinate, const std::string& u) {
+  const bool linear = u == "m";
+  if (name == coordinate || name == coordinate + "_ref") return u;
+  if (name == coordinate + "_dot" || name == coordinate + "_ref_dot") return u + "/s";
+  if (name == coordinate + "_ddot") return u + "/s2";
+  if (name == coordinate + "_force") return linear ? "N" : "N m";
+  if (name == "load") return "N";
+  return "1";
+}
+
+}  // namespace
+
+Layout layout(gmp_runtime* rt, const std::string& db_path) {
+  Layout l;
+  l.coordinate = gmp_coordinate_name(rt);
+  l.imposed = gmp_coordinate_imposed(rt) != 0;
+  l.h = gmp_step_size(rt), l.rho_inf = gmp_rho_inf(rt);
+  l.n_outputs = gmp_n_outputs(rt);
+  const std::string u = gmp_coordinate_units(rt), c = l.coordinate;
+  const std::string where = db_path + " (attribute 'input')";
+
+  // The inputs' values at t = 0 and a free coordinate's initial state, from the stored input as
+  // gmp-sim reads it.
+  std::vector<double> input_start(gmp_n_inputs(rt), 0.0);
+  double theta0 = 0.0, theta_dot0 = 0.0;
+  auto set_start = [&](const std::string& name, double value) {
+    const int k = gmp_input_index(rt, name.c_str());
+    if (k >= 0) input_start[k] = value;
+  };
+  if (gmp_database_version(rt) >= 2) {
+    const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), where);
+    l.stop_time = spec.integrator.t_end;
+    const Mechanism model(spec);
+    double f[3];
+    model.coordinate(0).motion.evaluate(0.0, f);
+    if (l.imposed) {
+      set_start(c, f[0]), set_start(c + "_dot", f[1]), set_start(c + "_ddot", f[2]);
+    } else {
+      set_start(c + "_ref", f[0]), set_start(c + "_ref_dot", f[1]);
+      Eigen::VectorXd q0, v0;
+      model.initial_state(q0, v0);
+      const int dof = model.rigid_coordinates().at(0).dof;
+      theta0 = q0(dof), theta_dot0 = v0(dof);
+    }
+  } else {
+    const Input in = parse_input(gmp_input_text(rt), where);
+    l.stop_time = in.integrator.t_end;
+    set_start("theta", in.motion.theta(0.0)), set_start("theta_dot", in.motion.theta_dot(0.0));
+    set_start("theta_ddot", in.motion.theta_ddot(0.0)), set_start("load", in.load(0.0));
+  }
+
+  // 1. Time and the parameters.
+  l.variables.push_back(variable("time", "s", "simulation time", C::independent, R::time, -1, false, 0.0));
+  l.variables.push_back(variable("integrator.h", "s",
+                                 "the reduced model's time step; communication steps are whole multiples of it",
+                                 C::parameter, R::step, -1, true, l.h));
+  l.variables.push_back(variable("integrator.rho_inf", "1", "generalized-alpha spectral radius at infinity, in [0, 1]",
+                                 C::parameter, R::rho_inf, -1, true, l.rho_inf));
+  if (!l.imposed) {
+    l.variables.push_back(variable("start." + c, u, "the free coordinate at the start time", C::parameter,
+                                   R::start_theta, -1, true, theta0));
+    l.variables.push_back(variable("start." + c + "_dot", u + "/s", "its rate at the start time", C::parameter,
+                                   R::start_theta_dot, -1, true, theta_dot0));
+  }
+  // 2. The runtime's named inputs.
+  for (int k = 0; k < gmp_n_inputs(rt); ++k) {
+    const std::string name = gmp_input_name(rt, k);
+    const std::string what = l.imposed ? "imposed motion at the end of each communication step"
+                                       : "held over each communication step";
+    l.variables.push_back(variable("inputs." + name, input_units(name, c, u), what, C::input, R::input, k, true,
+                                   input_start[k]));
+  }
+  // 3. The outputs and the coordinate's state.
+  for (int k = 0; k < l.n_outputs; ++k) {
+    std::string units = gmp_output_units(rt, k);
+    l.variables.push_back(variable(std::string("outputs.") + gmp_output_name(rt, k), units == "1" ? "1" : units,
+                                   "the case's output", C::output, R::output, k, false, 0.0));
+  }
+  l.variables.push_back(variable("coordinate." + c, u, "the rigid coordinate", C::output, R::coordinate, -1, false, 0.0));
+  l.variables.push_back(variable("coordinate." + c + "_dot", u + "/s", "its rate", C::output, R::coordinate_rate, -1,
+                                 false, 0.0));
+  return l;
+}
+
+std::string instantiation_token(const std::string& db_path) {
+  std::ifstream f(db_path, std::ios::binary);
+  if (!f) throw Error(db_path + ": cannot be read (for the FMU's instantiation token)");
+  // Two FNV-1a digests of 64 bits with different offset bases.
+  std::uint64_t a = 0xcbf29ce484222325ULL, b = 0x84222325cbf29ce4ULL;
+  const std::uint64_t prime = 0x100000001b3ULL;
+  char buf[1 << 16];
+  while (f) {
+    f.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < f.gcount(); ++i) {
+      const auto byte = static_cast<unsigned char>(buf[i]);
+      a = (a ^ byte) * prime;
+      b = (b ^ byte) * prime;
+    }
+  }
+  if (f.bad()) throw Error(db_path + ": read error (for the FMU's instantiation token)");
+  char s[40];
+  std::snprintf(s, sizeof s, "{%08x-%04x-%04x-%04x-%012llx}", static_cast<unsigned>(a >> 32),
+                static_cast<unsigned>((a >> 16) & 0xffff), static_cast<unsigned>(a & 0xffff),
+                static_cast<unsigned>(b >> 48), static_cast<unsigned long long>(b & 0xffffffffffffULL));
+  return s;
+}
+
+}  // namespace gmp::fmu
