@@ -8,6 +8,7 @@ target_link_libraries(gmp_common_objects PUBLIC Eigen3::Eigen PRIVATE toml11::to
 # The model layer (model.hpp, mechanism/) is for the full-order solver, the builder and the tests;
 # the runtime does not need it.
 add_library(gmp_common STATIC $<TARGET_OBJECTS:gmp_common_objects> model.cpp kinematics.cpp null_space.cpp
-            mechanism/ancf_beam.cpp mechanism/mechanism.cpp mechanism/mechanism_input.cpp)
+            mechanism/ancf_beam.cpp mechanism/mechanism.cpp mechanism/mechanism_input.cpp
+            mechanism/paraview_series.cpp)
 target_include_directories(gmp_common PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(gmp_common PUBLIC Eigen3::Eigen PRIVATE toml11::toml11)

@@ -19,7 +19,7 @@ GMP_PACKAGES=(
   libhdf5-dev libhdf5-openmpi-dev hdf5-tools
   libopenmpi-dev openmpi-bin petsc-dev slepc-dev
   python3 python3-numpy python3-matplotlib python3-dev pybind11-dev
-  libzip-dev libxml2-dev libxml2-utils
+  libzip-dev libxml2-dev libxml2-utils python3-vtk9
 )
 
 gmp_install_packages() {

@@ -8,15 +8,18 @@
 // common/input.hpp) is turned into the same mechanism (slider_beam_mechanism) first.
 //
 // Usage:
-//   build/bin/gmp-fom INPUT.toml -o OUT.csv [--t-end T] [--set KEY=VALUE ...]
+//   build/bin/gmp-fom INPUT.toml -o OUT.csv [--t-end T] [--set KEY=VALUE ...] [--paraview OUT.pvd [--frames N]]
 // Sample runs:
 //   build/bin/gmp-fom inputs/slider_crank.toml -o results/slider_crank_fom.csv
 //   build/bin/gmp-fom inputs/slider_crank.toml -o r.csv --set bodies.rod.elements=16 --set integrator.step=1e-5
 //
 // Output: CSV with the header `t,` and the model's outputs in the input's order (for the slider
 // beam `t,tip_w`), one row per step from t = 0, 17 significant digits. The file appears only when
-// the run has succeeded. Summary on stderr: DOFs, steps, Newton iterations, wall time, max |Φ|.
+// the run has succeeded. --paraview also writes the deformed mechanism over time for ParaView
+// (common/mechanism/paraview_series.hpp: OUT.pvd and the frames in OUT/, N of them, 100 by
+// default, evenly spaced in steps), also only when the run succeeds. Summary on stderr: DOFs, steps, Newton iterations, wall time, max |Φ|.
 // Exit codes: 0 success, 1 the solver failed, 2 bad input or command line.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -28,6 +31,7 @@
 #include "common/error.hpp"
 #include "common/input.hpp"
 #include "common/mechanism/mechanism_input.hpp"
+#include "common/mechanism/paraview_series.hpp"
 #include "common/output_file.hpp"
 #include "common/toml_reader.hpp"
 #include "reference/fom.hpp"
@@ -36,7 +40,7 @@ namespace {
 
 /// A model read from an input file, with what the run needs of the file.
 struct LoadedModel {
-  std::unique_ptr<gmp::Model> model;
+  std::unique_ptr<gmp::Mechanism> model;
   double rho_inf = 0.0, step = 0.0, t_end = 0.0;
   std::string description;
 };
@@ -78,6 +82,11 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output_path, "output CSV (t and the model's outputs)")->required();
   app.add_option("--t-end", t_end, "end time [s], overrides [integrator] t_end");
   app.add_option("--set", sets, "change a value of the input, KEY=VALUE (e.g. bodies.rod.elements=16); repeatable");
+  std::string paraview_path;
+  long frames = 100;
+  app.add_option("--paraview", paraview_path, "also write the deformed mechanism over time for ParaView (OUT.pvd)");
+  app.add_option("--frames", frames, "frames of the ParaView series (evenly spaced in steps)")
+      ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -96,22 +105,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gmp-fom: input %s\n%s  integrator: rho_inf = %g, h = %g s, t_end = %g s (%ld steps)\n",
                  input_path.c_str(), m.description.c_str(), m.rho_inf, m.step, t_end, steps);
     gmp::OutputFile out(output_path);
+    std::unique_ptr<gmp::ParaviewSeries> series;
+    if (!paraview_path.empty())
+      series = std::make_unique<gmp::ParaviewSeries>(*m.model, paraview_path, std::max(1L, steps / frames));
 
-    // 3. Integrate, writing one row per step.
+    // 3. Integrate, writing one row per step (and the series' frames).
     const std::vector<std::string> names = m.model->output_names();
     std::fprintf(out.stream(), "t");
     for (const std::string& n : names) std::fprintf(out.stream(), ",%s", n.c_str());
     std::fprintf(out.stream(), "\n");
     std::vector<double> y(names.size());
+    long step = 0;
     const gmp::FomSummary sum = gmp::simulate_model(
         *m.model, m.rho_inf, m.step, t_end,
         [&](const gmp::DaeState& s) {
+          if (series && series->due(step)) series->add(step, s.t, s.q, series->rigid(series->coordinates(s.q)));
+          ++step;
           m.model->outputs(s.t, s.q, s.v, s.lambda, y.data());
           std::fprintf(out.stream(), "%.17g", s.t);
           for (double v : y) std::fprintf(out.stream(), ",%.17g", v);
           std::fprintf(out.stream(), "\n");
         },
         stderr);
+    if (series) series->commit();
     out.commit();
 
     // 4. Summary.
@@ -120,6 +136,7 @@ int main(int argc, char** argv) {
                  "max |Phi| %.3e, steps stopped at round-off %ld\n",
                  output_path.c_str(), sum.steps, sum.newton, double(sum.newton) / std::max(sum.steps, 1L),
                  sum.seconds, sum.max_phi, sum.stagnated);
+    if (series) std::fprintf(stderr, "  ParaView: %s (%ld frames)\n", paraview_path.c_str(), series->frames());
     return 0;
   } catch (const gmp::InputError& e) {
     std::cerr << "gmp-fom: error: " << e.what() << "\n";

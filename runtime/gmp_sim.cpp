@@ -7,11 +7,15 @@
 //
 // Usage:
 //   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency] [--set motion.K=V ...]
+//                     [--paraview OUT.pvd [--frames N]]
 // Sample runs:
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --interp cubic
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --t-end 10 --latency
 // --latency reports the distribution of the time per step (median, 99th and 99.9th percentiles,
 // max) against the step h that real time allows.
+//
+// --paraview (a mechanism's database with /modes/psi) also writes the deformed mechanism over time
+// as gmp-fom does (common/mechanism/paraview_series.hpp), from q = ρ(θ) + Ψ(θ) δ.
 //
 // Output: the same CSV as gmp-fom (header `t,tip_w`, one row per step from t = 0, 17 significant
 // digits), written only if the run succeeds. On stderr: steps, wall time, µs per step (the time in
@@ -22,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 
 #include <CLI/CLI.hpp>
 #include <hdf5.h>
@@ -30,6 +35,7 @@
 #include "common/input.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
+#include "common/mechanism/paraview_series.hpp"
 #include "common/output_file.hpp"
 #include "gmp_runtime.h"
 #include "reference/fom.hpp"
@@ -39,7 +45,8 @@ namespace {
 /// A version-2 database: the imposed coordinate's motion from the stored mechanism input, every
 /// output of the case in the columns gmp-fom writes (t and the outputs' names).
 int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
-                       const std::vector<std::string>& sets, bool has_t_end, double t_end) {
+                       const std::vector<std::string>& sets, bool has_t_end, double t_end,
+                       const std::string& paraview_path, long frames) {
   for (const std::string& set : sets)
     if ((set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos) &&
         set.rfind("integrator.", 0) != 0)
@@ -72,6 +79,26 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
       throw gmp::Error(gmp_error_message(rt));
   };
   gmp::OutputFile out(out_path);
+  // The ParaView series: the back-transformation q = ρ(θ) + Ψ(θ) δ, with ρ(θ) from the model's
+  // kinematics and Ψ(θ) δ from the runtime (the database's /modes/psi, interpolated as the step
+  // interpolates).
+  std::unique_ptr<gmp::ParaviewSeries> series;
+  Eigen::VectorXd psi_delta(gmp_n_dofs(rt));
+  if (!paraview_path.empty()) {
+    if (gmp_n_dofs(rt) != model.n_dof())
+      throw gmp::InputError(db_path + ": the database has " + std::to_string(gmp_n_dofs(rt)) +
+                            " DOFs, the model of its input " + std::to_string(model.n_dof()));
+    series = std::make_unique<gmp::ParaviewSeries>(model, paraview_path, std::max(1L, steps / frames));
+  }
+  auto frame = [&](long k, double t) {
+    if (!series || !series->due(k)) return;
+    double theta = 0.0, theta_dot = 0.0;
+    gmp_get_coordinate(rt, &theta, &theta_dot);
+    if (gmp_get_dofs(rt, psi_delta.data(), psi_delta.size()) != GMP_OK)
+      throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)) + " (rebuild it without --no-psi)");
+    const Eigen::VectorXd& rho = series->rigid(Eigen::VectorXd::Constant(1, theta));
+    series->add(k, t, rho + psi_delta, rho);
+  };
   std::vector<double> y(no);
   auto row = [&](double t) {
     gmp_get_outputs(rt, y.data(), no);
@@ -94,6 +121,7 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
   }
   if (gmp_reset(rt, 0.0, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
   row(0.0);
+  frame(0, 0.0);
   using Clock = std::chrono::steady_clock;
   double step_seconds = 0.0;
   long iterations = 0;
@@ -114,13 +142,16 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
     iterations += gmp_last_iterations(rt);
     most = std::max(most, gmp_last_iterations(rt));
     row(t);
+    frame(k, t);
   }
+  if (series) series->commit();
   out.commit();
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   std::fprintf(stderr,
                "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step, Newton iterations %.2f per step "
                "(at most %d)\n",
                out_path.c_str(), steps, wall, 1e6 * step_seconds / steps, static_cast<double>(iterations) / steps, most);
+  if (series) std::fprintf(stderr, "  ParaView: %s (%ld frames)\n", paraview_path.c_str(), series->frames());
   return 0;
 }
 
@@ -138,6 +169,12 @@ int main(int argc, char** argv) {
   app.add_option("--interp", interp, "interpolation in theta")->check(CLI::IsMember({"linear", "cubic"}));
   bool latency = false;
   app.add_flag("--latency", latency, "report the distribution of the time per step");
+  std::string paraview_path;
+  long frames = 100;
+  app.add_option("--paraview", paraview_path, "also write the deformed mechanism over time for ParaView (OUT.pvd; "
+                                              "a version-2 database with /modes/psi)");
+  app.add_option("--frames", frames, "frames of the ParaView series (evenly spaced in steps)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--set", sets, "change the scenario, KEY=VALUE with KEY in motion.* or load.* (e.g. "
                                 "load.amplitude=2); repeatable");
   try {
@@ -166,7 +203,11 @@ int main(int argc, char** argv) {
 
   try {
     // 3. The scenario of the stored input.
-    if (gmp_database_version(rt) >= 2) return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end);
+    if (gmp_database_version(rt) >= 2)
+      return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end, paraview_path, frames);
+    if (!paraview_path.empty())
+      throw gmp::InputError("--paraview: " + db_path + " is a version-1 database (the slider beam's own model); "
+                            "rebuild it from inputs/slider_beam.toml, a mechanism, for the ParaView output");
     // --set may change the scenario only: the database holds the model and the integrator.
     for (const std::string& set : sets)
       if (set.rfind("motion.", 0) != 0 && set.rfind("load.", 0) != 0)

@@ -110,6 +110,10 @@ if(GMP_BUILD_PYTHON)
   add_test(NAME python_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_gmp.py -v)
   set_tests_properties(python_module PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GMP_DB_DIR=${GMP_DB_DIR};GMP_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+  # gmp-fom's and gmp-sim's ParaView series, read back with VTK (Debian's python3-vtk9).
+  add_test(NAME paraview_output COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_paraview.py -v)
+  set_tests_properties(paraview_output PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GMP_DB_DIR=${GMP_DB_DIR};GMP_BIN_DIR=${CMAKE_BINARY_DIR}/bin;GMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
 
 # Installing and embedding the runtime (CMake and pkg-config, shared and static, C and C++) is
