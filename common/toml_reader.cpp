@@ -1,6 +1,8 @@
 #include "common/toml_reader.hpp"
 
+#include <cstring>
 #include <fstream>
+#include <sstream>
 #include <sys/stat.h>
 
 namespace gmp::toml_input {
@@ -128,21 +130,49 @@ void apply_overrides(toml::value& root, const std::vector<std::string>& sets, co
   }
 }
 
-std::string effective_text(const std::string& text, const toml::value& root, const std::vector<std::string>& sets,
-                           const std::string& name) {
-  if (sets.empty()) return text;
+namespace {
+
+constexpr const char* kRecordedSet = "#@set ";
+
+/// Splits a recorded text into its recorded --set changes (the leading "#@set K=V" lines after the
+/// first comment line) and the file's text below them; a text without them is the file itself.
+void split_recorded(const std::string& text, std::vector<std::string>& sets, std::string& body) {
+  sets.clear();
+  body = text;
+  if (text.rfind(kRecordedHeader, 0) != 0) return;
+  size_t pos = text.find('\n');
+  while (pos != std::string::npos && text.compare(pos + 1, std::strlen(kRecordedSet), kRecordedSet) == 0) {
+    const size_t start = pos + 1 + std::strlen(kRecordedSet), end = text.find('\n', start);
+    sets.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    pos = end;
+  }
+  body = pos == std::string::npos ? std::string() : text.substr(pos + 1);
+}
+
+}  // namespace
+
+std::string effective_text(const std::string& text, const std::vector<std::string>& sets, const std::string& name) {
+  std::vector<std::string> all;
+  std::string body;
+  split_recorded(text, all, body);
+  all.insert(all.end(), sets.begin(), sets.end());
+  if (all.empty()) return text;
   std::ostringstream os;
-  os << "# " << name << " with";
-  for (const std::string& s : sets) os << " --set " << s;
-  os << "\n" << toml::format(root);
+  os << kRecordedHeader << " " << name << ", with these --set changes applied on top:\n";
+  for (const std::string& s : all) os << kRecordedSet << s << "\n";
+  os << body;
   return os.str();
 }
 
 Document parse_with_overrides(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
   Document d;
-  d.root = parse(text, name);
+  std::vector<std::string> recorded;
+  std::string body;
+  split_recorded(text, recorded, body);
+  d.root = parse(body, name);
+  apply_overrides(d.root, recorded, name + " (a recorded --set)");
   apply_overrides(d.root, sets, name);
-  d.text = effective_text(text, d.root, sets, name);
+  d.text = effective_text(text, sets, name);
   return d;
 }
 

@@ -187,11 +187,18 @@ toml::value parse(const std::string& text, const std::string& name);
 /// @throws InputError naming the option.
 void apply_overrides(toml::value& root, const std::vector<std::string>& sets, const std::string& name);
 
-/// The text that a run records as its input: `text` itself without changes, else the changed
-/// document written out by toml11 after a comment that names the file and the changes (comments
-/// of the file are not kept). Parsing it gives what the run used.
-std::string effective_text(const std::string& text, const toml::value& root, const std::vector<std::string>& sets,
-                           const std::string& name);
+/// The text that a run records as its input: `text` itself without changes, else the file's text
+/// unchanged (its comments and its order kept) below a header that names the file and lists the
+/// changes, one "#@set KEY=VALUE" comment line each:
+///   # gmp: the input FILE, with these --set changes applied on top:
+///   #@set reduction.eigenmodes=2
+///   ... the file ...
+/// parse_with_overrides applies the recorded changes again, so parsing the recorded text gives
+/// what the run used, in the file's order (which fixes the model's DOF numbering: a text written
+/// back out by toml11 would list the tables in hash order). A recorded text with more changes
+/// records them all.
+inline constexpr const char* kRecordedHeader = "# gmp: the input";
+std::string effective_text(const std::string& text, const std::vector<std::string>& sets, const std::string& name);
 
 /// Entries of a table in the order of their lines in the file.
 std::vector<std::pair<std::string, const toml::value*>> in_file_order(const toml::value& table);

@@ -138,13 +138,25 @@ TEST(Input, SetChangesValuesAndTheRecordedTextReproducesThem) {
   EXPECT_EQ(in.integrator.step, 1e-5);
   EXPECT_EQ(in.motion.amplitude, 0.03);
   // The text a database records parses to the same input, and says what was changed.
-  EXPECT_EQ(in.text.rfind("# " + kDefault + " with --set beam.elements=60 --set integrator.step=1e-5", 0), 0u);
+  EXPECT_EQ(in.text.rfind("# gmp: the input " + kDefault + ", with these --set changes applied on top:\n"
+                          "#@set beam.elements=60\n#@set integrator.step=1e-5\n#@set motion.amplitude=0.03\n",
+                          0),
+            0u);
+  // The file's own text follows, unchanged.
+  const std::string file = slurp(kDefault);
+  EXPECT_EQ(in.text.substr(in.text.size() - file.size()), file);
   const Input again = parse_input(in.text, "recorded");
   EXPECT_EQ(again.beam.elements, 60);
   EXPECT_EQ(again.integrator.step, 1e-5);
   EXPECT_EQ(again.motion.amplitude, 0.03);
   EXPECT_EQ(again.beam.youngs_modulus, in.beam.youngs_modulus);
   EXPECT_EQ(again.integrator.t_end, in.integrator.t_end);
+  // A recorded text changed once more records every change; the last one wins.
+  const Input twice = parse_input(in.text, "recorded", {"beam.elements=40"});
+  EXPECT_EQ(twice.beam.elements, 40);
+  EXPECT_EQ(twice.integrator.step, 1e-5);
+  EXPECT_NE(twice.text.find("#@set motion.amplitude=0.03\n#@set beam.elements=40\n"), std::string::npos);
+  EXPECT_EQ(parse_input(twice.text, "recorded twice").beam.elements, 40);
   // Without changes the file's text is kept as it is.
   EXPECT_EQ(read_input(kDefault).text, slurp(kDefault));
   auto message = [&](const std::string& set) {

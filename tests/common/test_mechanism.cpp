@@ -286,6 +286,21 @@ TEST(MechanismInput, SetChangesAValueAndRefusesUnknownKeys) {
   EXPECT_NE(input_error(text, {"bodies.rod=3"}).find("is a section"), std::string::npos);
 }
 
+TEST(MechanismInput, TheRecordedTextOfAChangedInputKeepsTheFileOrderAndSoTheDofNumbering) {
+  // A database records the input as run; its readers (gmp-sim, the FMU, ParaView output) rebuild the
+  // model from it, and Psi's rows must mean the same DOFs. The bodies, joints and DOFs in the order
+  // of the file, as the unchanged input has them.
+  const MechanismSpec changed = read_mechanism(input("slider_crank.toml"), {"reduction.eigenmodes=1"});
+  const MechanismSpec again = parse_mechanism(changed.text, "recorded");
+  const MechanismSpec plain = read_mechanism(input("slider_crank.toml"));
+  ASSERT_EQ(again.bodies.size(), plain.bodies.size());
+  for (size_t b = 0; b < plain.bodies.size(); ++b) EXPECT_EQ(again.bodies[b].name, plain.bodies[b].name);
+  for (size_t j = 0; j < plain.joints.size(); ++j) EXPECT_EQ(again.joints[j].name, plain.joints[j].name);
+  EXPECT_EQ(again.reduction.eigenmodes, 1);
+  const Mechanism m_again(again), m_plain(plain);
+  for (const BodySpec& b : plain.bodies) EXPECT_EQ(m_again.body_dof(b.name), m_plain.body_dof(b.name)) << b.name;
+}
+
 TEST(MechanismInput, BadReferencesNameTheLineTheKeyAndWhatIsKnown) {
   const std::string text = toml_text("slider_crank.toml");
   auto replaced = [&](const std::string& from, const std::string& to) {
