@@ -5,8 +5,9 @@
 // n_freq computed eigenfrequencies per point. Arrays are row-major with the grid index first.
 //
 //   /                      attributes: format = "gmp-database", version = 1, input (the input
-//                          file's text), mode_set (human-readable), n_dof, n_modes, ranks,
-//                          ranks_per_point, build_seconds
+//                          file's text; with --set changes, below "#@set KEY=VALUE" header
+//                          lines: toml_reader.hpp, effective_text), mode_set (human-readable),
+//                          n_dof, n_modes, ranks, ranks_per_point, build_seconds
 //   /theta                 [Nθ]              slider position θ [m], strictly increasing
 //   /reduced/M             [Nθ × nδ × nδ]    Mr = Ψᵀ M Ψ
 //   /reduced/K             [Nθ × nδ × nδ]    Kr = Ψᵀ K Ψ

@@ -6,7 +6,8 @@
 #  2. the mechanisms (../shared/cases/slider_crank.md, spin_up.md): every mode set of the
 #     slider-crank, imposed (case C) and free under its motor (case M), and of the spin-up, the
 #     same three steps, with the crank's grid refinement (uniform and adaptive) and GMP against a
-#     fixed basis, their tables and plots (jobs/reduced_mechanisms.sh).
+#     fixed basis, their tables and plots, and the slider-crank for ParaView, as an animation and
+#     as an FMU (jobs/reduced_mechanisms.sh).
 # The plots stay in the folders it names.
 #   bash jobs/demo.sh        (about a minute after the build)
 set -euo pipefail
@@ -28,4 +29,7 @@ echo "  *_fom.csv, <case>_e<K>_i<inertial>_s<stiffening>[_fixed|_frozen].csv   f
 echo "  crank_adapt<TOL>.csv                adaptive refinement of the crank's grid"
 echo "  crank_rom_vs_fom.png, motor_rom_vs_fom.png, spin_rom_vs_fom.png, crank_refinement.png,"
 echo "  crank_fixed_basis.png"
+echo "  slider_crank.gif                  the slider-crank moving, full and reduced side by side"
+echo "  crank_fom.pvd, crank_rom.pvd      the same for ParaView (paraview crank_fom.pvd)"
+echo "  slider_crank_C.fmu                the reduced slider-crank as an FMI 3.0 co-simulation FMU"
 echo "  reduced_mechanisms.md             the mechanism tables above"

@@ -2,7 +2,8 @@
 # GMP on the mechanism cases, reduced against full (issue 11): builds each mode set's database
 # with `mpirun -np 2 gmp-build`, runs gmp-sim and gmp-fom on the same input, and writes to OUT_DIR
 # the Markdown tables of the RMS and max errors (relative to the full model's RMS of each output),
-# the slider-crank's grid refinement, and PNG plots of reduced against full.
+# the slider-crank's grid refinement, and PNG plots of reduced against full; then the slider-crank
+# for ParaView (full and reduced), its animation (GIF) and its FMU.
 #   bash jobs/reduced_mechanisms.sh [OUT_DIR]     (default results/reduced_mechanisms; about a minute)
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_setup
@@ -92,5 +93,18 @@ for b in fixed frozen; do
   rom "spin_e2_ifalse_strue_$b" spin_up --set "reduction.basis=\"$b\""
 done
 
-# 5. Tables and plots.
+# 5. The slider-crank moving (case C, 2 eigenmodes + 2 inertial static modes): the ParaView series
+#    of the full and the reduced model (crank_fom.pvd, crank_rom.pvd), an animation of both side by
+#    side (slider_crank.gif), and the database as an FMI 3.0 co-simulation FMU (slider_crank_C.fmu).
+"$bin/gmp-fom" "$GMP_ROOT/inputs/slider_crank.toml" -o "$out/anim_fom.csv" --paraview "$out/crank_fom.pvd" --frames 75 \
+  2> "$out/anim_fom.log" || fail "$out/anim_fom.log"
+"$bin/gmp-sim" "$out/crank_e2_itrue_strue.h5" -o "$out/anim_rom.csv" --paraview "$out/crank_rom.pvd" --frames 75 \
+  > "$out/anim_rom.log" 2>&1 || fail "$out/anim_rom.log"
+"$GMP_PYTHON" "$GMP_ROOT/jobs/animate_mechanism.py" "$out/crank_fom.pvd" "$out/crank_rom.pvd" "$out/slider_crank.gif" \
+  --title "slider-crank, case C" > "$out/anim.log" 2>&1 || fail "$out/anim.log"
+echo "  $(cat "$out/anim.log")"
+"$bin/gmp-fmu" "$out/crank_e2_itrue_strue.h5" -o "$out/slider_crank_C.fmu" > "$out/fmu.log" 2>&1 || fail "$out/fmu.log"
+echo "  $(cat "$out/fmu.log")"
+
+# 6. Tables and plots.
 "$GMP_PYTHON" "$GMP_ROOT/jobs/reduced_mechanisms.py" "$out"
