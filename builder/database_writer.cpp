@@ -242,6 +242,8 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   write_dataset(file, db::kY0, {N, no}, rows, writes, "the outputs' units (/outputs attribute units)",
                 rows_of([&](R r) { return row(r.y0); }));
   write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit", rows_of([](R r) { return r.Y; }));
+  write_dataset(file, db::kDY0, {N, no}, rows, writes, ("the outputs' units" + per).c_str(),
+                rows_of([&](R r) { return row(r.dy0); }));
   if (h.write_psi) {
     write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit", rows_of([](R r) { return r.psi; }));
     write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, ("DOF units per modal unit" + per).c_str(),

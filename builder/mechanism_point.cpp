@@ -231,8 +231,15 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     for (int i = 0; i < n_out; ++i)
       if (info[i].depends == OutputInfo::Depends::configuration) r.Y(i, j) = acc(i);
   }
+  // dy0/dθ: the same difference along the rigid-body mode ρ,θ.
+  r.dy0 = VectorXd::Zero(n_out);
+  {
+    const double h = 1e-4 * size / std::max(p.rho.q_theta.lpNorm<Eigen::Infinity>(), 1e-300);
+    const VectorXd d = h * p.rho.q_theta;
+    acc = (eval(p.rho.q - 2 * d) - 8 * eval(p.rho.q - d) + 8 * eval(p.rho.q + d) - eval(p.rho.q + 2 * d)) / (12 * h);
+  }
   for (int i = 0; i < n_out; ++i)
-    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i);
+    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0(i) = acc(i);
   return r;
 }
 

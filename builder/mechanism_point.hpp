@@ -24,7 +24,9 @@
 // reduced equations they make):
 //   M_δδ = ΨᵀMΨ, K_δδ = ΨᵀKΨ, G1 = ΨᵀMΨ,θ, H = Ψ,θᵀMΨ,θ, g1 = ΨᵀMρ,θ, g2 = ΨᵀMρ,θθ,
 //   m0 = ρ,θᵀMρ,θ, dm0 = 2 ρ,θᵀMρ,θθ, m1 = Ψ,θᵀMρ,θ,
-// and the outputs linearized about ρ(θ): y ≈ y0(θ) + Y(θ) δ.
+// and the outputs linearized about ρ(θ): y ≈ y0(θ) + Y(θ) δ, with the exact θ-slope of the rigid
+// part, dy0/dθ = ∂y/∂q ρ,θ (the chain rule along the rigid-body mode, not a difference along the
+// grid), so that the runtime interpolates y0 to fourth order.
 //
 // Stress stiffening (an option). The elastic forces of the reduced model are linear about the
 // undeformed ρ(θ), which misses the stiffness that the rigid motion's inertial loads give a
@@ -110,6 +112,7 @@ struct MechanismRecord {
   Eigen::VectorXd g1, g2, m1;    ///< nδ
   double m0 = 0.0, dm0 = 0.0;
   Eigen::VectorXd y0;            ///< n_out
+  Eigen::VectorXd dy0;           ///< n_out: dy0/dθ = ∂y/∂q ρ,θ (the runtime's Hermite interpolation of y0)
   Eigen::MatrixXd Y;             ///< n_out × nδ
   Eigen::MatrixXd psi, psi_theta;
   Eigen::VectorXd frequency_hz;  ///< n_freq

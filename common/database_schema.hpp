@@ -46,6 +46,9 @@
 //   /reduced/m0, dm0       [Nθ]              ρ,θᵀMρ,θ and its θ-derivative 2ρ,θᵀMρ,θθ
 //   /outputs/y0            [Nθ × n_out]      the outputs at ρ(θ)
 //   /outputs/Y             [Nθ × n_out × nδ] their linearization in δ
+//   /outputs/dy0           [Nθ × n_out]      dy0/dθ = ∂y/∂q ρ,θ, the exact θ-slope of y0 (the runtime
+//                                            interpolates y0 by cubic Hermite polynomials with it;
+//                                            optional: without it, as the other tables)
 //   /outputs attributes    names, units, depends (one line per output; depends is
 //                          "configuration" (y0 + Y δ), "coordinate" (θ), "coordinate_rate"
 //                          (θ̇), "drive_torque" (the θ equation's residual), "time" or "energy"
@@ -155,5 +158,6 @@ inline constexpr const char* kKg1 = "/reduced/Kg1";
 inline constexpr const char* kKg2 = "/reduced/Kg2";
 inline constexpr const char* kY0 = "/outputs/y0";
 inline constexpr const char* kY = "/outputs/Y";
+inline constexpr const char* kDY0 = "/outputs/dy0";
 
 }  // namespace gmp::db

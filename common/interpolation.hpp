@@ -2,7 +2,8 @@
 // and the builder (whose adaptive refinement measures its error). The interval is found in O(1)
 // on a uniform grid (O(log N) bisection otherwise), and each array is interpolated piecewise
 // linearly (the paper's choice) or by cubic Hermite polynomials with three-point slopes (C¹,
-// third order). Evaluation writes into caller-provided storage and never allocates.
+// third order), or, where the database stores a quantity's exact θ-slope, by cubic Hermite
+// polynomials with those slopes (fourth order). Evaluation writes into caller-provided storage and never allocates.
 //
 // An interval narrower than kBreakFraction of the grid's range is a break: the quantities may
 // jump across it (G1 and H where the slider crosses an element node; gmp-build --split-nodes
@@ -105,6 +106,11 @@ class Table {
       }
     }
   }
+
+  /// Cubic Hermite interpolation with the given slopes ([N × size], d/dθ of each value at each
+  /// point: exact sensitivities, not estimated from neighbours), fourth order; breaks stay linear.
+  Table(const Grid& grid, const std::vector<double>& values, const std::vector<double>& slopes, int size)
+      : grid_(&grid), v_(values), m_(slopes), size_(size), cubic_(true) {}
 
   int size() const { return size_; }
 

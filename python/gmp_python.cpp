@@ -185,6 +185,7 @@ py::dict read_database(const std::string& path) {
     if (!v->empty()) out[name] = array_of(*v, {N});
   out["Y"] = array_of(d.output, {N, no, nd});
   if (!d.y0.empty()) out["y0"] = array_of(d.y0, {N, no});
+  if (!d.dy0.empty()) out["dy0"] = array_of(d.dy0, {N, no});
   if (!d.psi.empty()) out["psi"] = array_of(d.psi, {N, n, nd});
   out["outputs"] = d.output_names;
   out["output_units"] = d.output_units;

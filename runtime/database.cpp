@@ -174,6 +174,7 @@ Database load_database(const std::string& path) {
     d.output = r.dataset(db::kY, so);
     std::vector<hsize_t> sy{N, so[1]};
     d.y0 = r.dataset(db::kY0, sy);
+    if (r.has(db::kDY0)) d.dy0 = r.dataset(db::kDY0, sy);
     d.load.assign(N * nd, 0.0);
     auto object = [&](const char* name) {
       Handle o(H5Oopen(file, name, H5P_DEFAULT), H5Oclose);

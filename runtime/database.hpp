@@ -37,6 +37,7 @@ struct Database {
   std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
   std::vector<double> m0, dm0;      ///< [N]
   std::vector<double> y0;           ///< [N × n_out]
+  std::vector<double> dy0;          ///< [N × n_out], dy0/dθ; empty if the database has none
   std::vector<std::string> output_names, output_units, output_depends;
   std::string coordinate, coordinate_units;
   bool imposed = true, periodic = false;

@@ -71,7 +71,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   out_ = table(db_.output, no * nd, kind);
   g1_ = table(db_.g1, nd, kind);
   g2_ = table(db_.g2, nd, kind);
-  y0_ = table(db_.y0, no, kind);
+  // The outputs' rigid part: with its exact θ-slope (gmp-build writes it), cubic Hermite for both
+  // options, fourth order (linear interpolation of y0 was the largest error of x_B on the crank).
+  y0_ = db_.dy0.empty() ? table(db_.y0, no, kind)
+                        : Table(grid_, closed(db_.y0, no, per), closed(db_.dy0, no, per), no);
   output_kind_.assign(no, OutputKind::configuration);
   for (int k = 0; k < no; ++k) {
     const std::string& dep = db_.output_depends[k];

@@ -121,6 +121,50 @@ TEST(Interpolation, CubicConvergesAtThirdOrder) {
   }
 }
 
+TEST(Interpolation, HermiteWithExactSlopesIsExactOnCubicsAndFourthOrder) {
+  // A cubic with its exact slopes is reproduced exactly on any grid; sin(3s) converges at fourth
+  // order, within the classical bound h^4/384 max|f^(4)| = 81 h^4/384.
+  auto f3 = [](double s) { return 1 + s - 2 * s * s + 4 * s * s * s; };
+  auto d3 = [](double s) { return 1 - 4 * s + 12 * s * s; };
+  std::vector<double> x, v, m;
+  for (int i = 0; i < 7; ++i) x.push_back(0.1 * i + 0.02 * std::sin(i));
+  for (double s : x) v.push_back(f3(s)), m.push_back(d3(s));
+  const Grid g3(x);
+  const Table exact(g3, v, m, 1);
+  for (double s = x.front(); s <= x.back(); s += 0.0137) {
+    int i = 0;
+    double t = 0, y;
+    ASSERT_TRUE(g3.locate(s, &i, &t));
+    exact.value(i, t, &y);
+    EXPECT_NEAR(y, f3(s), 1e-13);
+  }
+  double prev = 0;
+  for (int n : {11, 21, 41}) {
+    std::vector<double> xs, vs, ms;
+    for (int i = 0; i < n; ++i) {
+      xs.push_back(static_cast<double>(i) / (n - 1));
+      vs.push_back(std::sin(3 * xs.back()));
+      ms.push_back(3 * std::cos(3 * xs.back()));
+    }
+    const Grid grid(xs);
+    const Table herm(grid, vs, ms, 1);
+    double err = 0;
+    for (double s = 0; s <= 1; s += 0.001) {
+      int i = 0;
+      double t = 0, y;
+      ASSERT_TRUE(grid.locate(s, &i, &t));
+      herm.value(i, t, &y);
+      err = std::max(err, std::abs(y - std::sin(3 * s)));
+    }
+    const double h = 1.0 / (n - 1);
+    EXPECT_LE(err, std::pow(h, 4) * 81 / 384 * (1 + 1e-9)) << n;
+    if (prev > 0) {
+      EXPECT_GT(prev / err, 14.0) << n;  // 2^4 = 16 for fourth order
+    }
+    prev = err;
+  }
+}
+
 TEST(Interpolation, APeriodicTableHasNoSeamAndSecondDerivativesAreExactOnQuadratics) {
   // sin(θ + 0.7) on one closed period: the slope at the seam from both sides, so the derivative is
   // continuous across it and the error near the seam falls at third order like the interior's.

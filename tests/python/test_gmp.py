@@ -50,6 +50,12 @@ class Tables(unittest.TestCase):
         # The rod's first bending mode: near the pinned-pinned 203 Hz all round the turn.
         hz = np.sqrt(d["K"][:, 0, 0]) / (2 * math.pi)
         self.assertTrue(np.all(np.abs(hz - 203.2) < 3.0), hz)
+        # The rigid part of x_B and its exact slope against the closed form of the kinematics.
+        th, L1, L2 = d["theta"], 0.15, 0.30
+        root = np.sqrt(L2 ** 2 - (L1 * np.sin(th)) ** 2)
+        np.testing.assert_allclose(d["y0"][:, 2], L1 * np.cos(th) + root, atol=1e-12)
+        np.testing.assert_allclose(d["dy0"][:, 2], -L1 * np.sin(th) - L1 ** 2 * np.sin(th) * np.cos(th) / root,
+                                   atol=1e-9)
 
     def test_a_damaged_path_is_a_gmp_error(self):
         with self.assertRaises(gmp.Error) as e:

@@ -573,19 +573,56 @@ std::pair<Csv, Csv> reduced_and_full(const std::string& database, const std::str
   return {r, q};
 }
 
+TEST(Runtime, TheRigidPartOfTheOutputsIsInterpolatedWithItsExactSlope) {
+  // The crank at rest (delta = 0) at angles between the 64 grid points: the runtime's x_B is y0(phi1)
+  // interpolated by cubic Hermite polynomials with the stored dy0/dphi1, within the fourth-order
+  // bound h^4/384 max|x_B''''| of the closed form x_B = L1 cos(phi) + sqrt(L2^2 - L1^2 sin^2(phi)).
+  // Linear interpolation of y0 (before dy0 was stored) gave up to h^2/8 max|x_B''| = 2.7e-4 m.
+  const double L1 = 0.15, L2 = 0.30;
+  auto x_B = [&](double p) { return L1 * std::cos(p) + std::sqrt(L2 * L2 - L1 * L1 * std::sin(p) * std::sin(p)); };
+  double d4 = 0.0;
+  const double e = 1e-2;
+  for (double p = 0; p < 2 * M_PI; p += 1e-3)
+    d4 = std::max(d4, std::abs(x_B(p - 2 * e) - 4 * x_B(p - e) + 6 * x_B(p) - 4 * x_B(p + e) + x_B(p + 2 * e)) /
+                          std::pow(e, 4));
+  for (gmp_interpolation kind : {GMP_INTERP_LINEAR, GMP_INTERP_CUBIC}) {
+    gmp_runtime* rt = nullptr;
+    char err[512];
+    ASSERT_EQ(gmp_open(db("crank_np2.h5").c_str(), kind, &rt, err, sizeof err), GMP_OK) << err;
+    const double h = 2 * M_PI / 64;
+    int k = -1;
+    for (int j = 0; j < gmp_n_outputs(rt); ++j)
+      if (std::string(gmp_output_name(rt, j)) == "x_B") k = j;
+    ASSERT_GE(k, 0);
+    double worst = 0.0;
+    std::vector<double> y(gmp_n_outputs(rt));
+    for (double p = 0.0; p < 2 * M_PI; p += 0.0123) {
+      ASSERT_EQ(gmp_reset(rt, 0.0, p, 0.0, 0.0, 0.0), GMP_OK) << gmp_error_message(rt);
+      ASSERT_EQ(gmp_get_outputs(rt, y.data(), y.size()), GMP_OK);
+      worst = std::max(worst, std::abs(y[k] - x_B(p)));
+    }
+    const double bound = std::pow(h, 4) / 384 * d4;
+    std::printf("  x_B at rest between grid points: error %.2e m, fourth-order bound %.2e m\n", worst, bound);
+    EXPECT_LE(worst, 1.05 * bound);
+    EXPECT_GT(worst, 0.0);
+    gmp_close(&rt);
+  }
+}
+
 TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   // Case C (imposed crank angle), 2 eigenmodes + the inertial static modes + stress stiffening on
-  // 64 points of a turn, against gmp-fom on the same input. Measured: phi1 exact, x_B 3.5e-4,
-  // torque 1.1e-2 and w_mid 3.1e-3 RMS relative to the full model's RMS (5.4e-2 without the
-  // stiffening). w_mid is held to issue 11's target, 1 %; x_B and the torque to about three times
-  // what they reach (their error is the grid's: 3.1e-5 and 8.8e-4 on 256 points).
+  // 64 points of a turn, against gmp-fom on the same input. Measured: phi1 exact, x_B 2.7e-5
+  // (3.5e-4 when y0 was interpolated linearly), torque 1.1e-2 and w_mid 3.1e-3 RMS relative to the
+  // full model's RMS (5.4e-2 without the stiffening). w_mid is held to issue 11's target, 1 %; x_B
+  // and the torque to about three times what they reach (the torque's error is the grid's: 8.8e-4
+  // on 256 points).
   auto [r, q] = reduced_and_full("crank_np2.h5", "slider_crank");
   ASSERT_FALSE(q.empty());
   const std::string rom = ::testing::TempDir() + "/crank_rom.csv";
   for (const char* c : {"phi1", "w_mid", "x_B", "torque"}) {
     const double rel = relative_rms(r[c], q[c]);
     std::printf("  slider-crank C, %-6s RMS error / RMS of the full model %.3e\n", c, rel);
-    const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-3 : std::string(c) == "torque" ? 3e-2 : 1e-2;
+    const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-4 : std::string(c) == "torque" ? 3e-2 : 1e-2;
     EXPECT_LT(rel, bound) << c;
   }
   // The scenario may change after the build (the crank's speed), the model may not.
