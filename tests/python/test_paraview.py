@@ -155,14 +155,18 @@ class SliderCrank(unittest.TestCase):
             r = run("gmp-sim", os.path.join(DB, "crank_np2.h5"), "-o", out, "--t-end", 0.03, "--paraview", pvd,
                     "--frames", 10)
             self.assertEqual(r.returncode, 0, r.stderr)
-            # The runtime's x_B interpolates the rigid x_B(phi1) linearly on the grid: within
-            # h^2/8 max|x_B''| of the exact one (10 % more for the deflection's part).
+            # The runtime's x_B interpolates the rigid x_B(phi1) by cubic Hermite polynomials with
+            # its exact slope: within h^4/384 max|x_B^(4)| of the exact one, while the frames put it
+            # at the exact rho(phi1); both interpolate the deflection linearly, Psi delta against
+            # Y delta, which differ by up to h^2/8 of the deflection.
             theta = gmp.read_database(os.path.join(DB, "crank_np2.h5"))["theta"]
             h = theta[1] - theta[0]
+            e = 1e-2
             phi = np.linspace(0, 2 * math.pi, 20001)
-            x = 0.15 * np.cos(phi) + np.sqrt(0.3 ** 2 - (0.15 * np.sin(phi)) ** 2)
-            curvature = abs(np.diff(x, 2)).max() / (phi[1] - phi[0]) ** 2
-            self.check(out, pvd, 1.1 * h ** 2 / 8 * curvature)
+            x = lambda p: 0.15 * np.cos(p) + np.sqrt(0.3 ** 2 - (0.15 * np.sin(p)) ** 2)
+            d4 = abs(x(phi - 2 * e) - 4 * x(phi - e) + 6 * x(phi) - 4 * x(phi + e) + x(phi + 2 * e)).max() / e ** 4
+            deflection = max(abs(f["deflection"]).max() for f in read_series(pvd))
+            self.check(out, pvd, 1.05 * h ** 4 / 384 * d4 + h ** 2 / 8 * deflection)
 
 
 class Errors(unittest.TestCase):
