@@ -4,17 +4,18 @@
 # databases, with leak detection off: Open MPI's own allocations at exit are reported as leaks.
 # The no-allocation test (which wraps malloc itself) and the install test are left to jobs/test.sh,
 # and so is the mechanisms' convergence study (8 minutes under the sanitizers; the same code runs
-# in the other mechanism tests here).
+# in the other mechanism tests here). The FMU's binary runs here too, loaded by the importer test;
+# only its dependency check is left out (built with the sanitizers it needs their libraries).
 #   bash jobs/test_sanitizers.sh
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_install_packages
 build=$GMP_ROOT/build-sanitize
 cmake -S "$GMP_ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGMP_SANITIZE=ON > /dev/null
-cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime c_api_test \
-  gmp-build gmp-fom gmp-sim
+cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime c_api_test test_fmu \
+  gmp-build gmp-fom gmp-sim gmp-fmu gmp_fmu
 cd "$build"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$GMP_ROOT/tests/lsan.supp
 ctest --output-on-failure -j"$GMP_CORES" \
-  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|GmpSim|runtime_c_api|builder_databases' \
-  -E 'MechanismConvergence'
+  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|GmpSim|runtime_c_api|Fmu|builder_databases' \
+  -E 'MechanismConvergence|Fmu.BinaryNeeds'
