@@ -104,8 +104,8 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
                                "(or periodic = true)");
   if (spec.coordinates.size() != 1)
     throw InputError(b.input + ": gmp-build reduces one rigid coordinate (several are issue 12's)");
-  if (!spec.loads.empty() || !spec.force_elements.empty() || spec.gravity[0] != 0.0 || spec.gravity[1] != 0.0)
-    throw InputError(b.input + ": loads, gravity and force elements between bodies are not reduced yet for mechanisms");
+  if (!spec.force_elements.empty())
+    throw InputError(b.input + ": force elements between bodies are not reduced yet for mechanisms");
   return spec;
 }
 
@@ -510,6 +510,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.range_max = red.range[1];
   h.stress_stiffening = mo.stress_stiffening;
   h.law = model.coordinate(0);
+  h.loads = model.load_info();
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;
   long pid = rank == 0 ? static_cast<long>(getpid()) : 0;

@@ -87,8 +87,11 @@ std::string serialize(const MechanismRecord& r) {
   put(b, r.theta);
   put(b, r.m0);
   put(b, r.dm0);
-  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2, &r.Y, &r.psi, &r.psi_theta}) put(b, *m);
-  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1, &r.y0, &r.dy0, &r.frequency_hz, &r.mac}) put(b, Eigen::MatrixXd(*v));
+  for (const Eigen::MatrixXd* m :
+       {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2, &r.Y, &r.load_f, &r.load_tau_delta, &r.psi, &r.psi_theta})
+    put(b, *m);
+  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1, &r.y0, &r.dy0, &r.load_tau, &r.frequency_hz, &r.mac})
+    put(b, Eigen::MatrixXd(*v));
   return b;
 }
 
@@ -97,9 +100,10 @@ bool deserialize(const char* p, size_t n, MechanismRecord* r) {
   r->theta = c.get<double>();
   r->m0 = c.get<double>();
   r->dm0 = c.get<double>();
-  for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->G1, &r->H, &r->Kg1, &r->Kg2, &r->Y, &r->psi, &r->psi_theta})
+  for (Eigen::MatrixXd* m :
+       {&r->M, &r->K, &r->G1, &r->H, &r->Kg1, &r->Kg2, &r->Y, &r->load_f, &r->load_tau_delta, &r->psi, &r->psi_theta})
     *m = c.matrix();
-  for (Eigen::VectorXd* v : {&r->g1, &r->g2, &r->m1, &r->y0, &r->dy0, &r->frequency_hz, &r->mac}) {
+  for (Eigen::VectorXd* v : {&r->g1, &r->g2, &r->m1, &r->y0, &r->dy0, &r->load_tau, &r->frequency_hz, &r->mac}) {
     const Eigen::MatrixXd m = c.matrix();
     if (m.cols() > 1) return false;  // a vector was stored as one column
     *v = m;

@@ -180,7 +180,11 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   scalar_attribute(file, db::kAttrRhoInf, H5T_NATIVE_DOUBLE, mh.rho_inf);
   scalar_attribute(file, db::kAttrStressStiffening, H5T_NATIVE_INT, mh.stress_stiffening ? 1 : 0);
   std::string inputs;
-  for (const std::string& name : db::input_names(mh.coordinate, mh.imposed, mh.law.servo)) inputs += name + "\n";
+  std::vector<std::string> load_inputs;
+  for (const LoadInfo& l : mh.loads)
+    if (!l.constant) load_inputs.push_back(l.name);
+  for (const std::string& name : db::input_names(mh.coordinate, mh.imposed, mh.law.servo, load_inputs))
+    inputs += name + "\n";
   string_attribute(file, db::kAttrInputs, inputs);
   const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes),
                g3 = create_group(file, db::kGroupOutputs);
@@ -244,6 +248,21 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit", rows_of([](R r) { return r.Y; }));
   write_dataset(file, db::kDY0, {N, no}, rows, writes, ("the outputs' units" + per).c_str(),
                 rows_of([&](R r) { return row(r.dy0); }));
+  if (!mh.loads.empty()) {
+    const Handle g4 = create_group(file, db::kGroupLoads);
+    std::string load_names, constant;
+    for (const LoadInfo& l : mh.loads) load_names += l.name + "\n", constant += (l.constant ? "1\n" : "0\n");
+    string_attribute(g4, db::kAttrNames, load_names);
+    string_attribute(g4, db::kAttrConstant, constant);
+    const hsize_t nl = mh.loads.size();
+    const std::string force = u == "m" ? "N" : "N m";
+    write_dataset(file, db::kLoadForce, {N, nl, nd}, rows, writes, "N kg^(-1/2) (a modal force) per unit amplitude",
+                  rows_of([](R r) { return r.load_f; }));
+    write_dataset(file, db::kLoadTau, {N, nl}, rows, writes, (force + " per unit amplitude").c_str(),
+                  rows_of([&](R r) { return row(r.load_tau); }));
+    write_dataset(file, db::kLoadTauDelta, {N, nl, nd}, rows, writes,
+                  (force + " per modal unit per unit amplitude").c_str(), rows_of([](R r) { return r.load_tau_delta; }));
+  }
   if (h.write_psi) {
     write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit", rows_of([](R r) { return r.psi; }));
     write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, ("DOF units per modal unit" + per).c_str(),

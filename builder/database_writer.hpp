@@ -52,6 +52,7 @@ struct MechanismHeader {
   double step = 0.0, rho_inf = 0.0;
   bool stress_stiffening = false;  ///< /reduced/Kg1 and Kg2 hold the geometric stiffness (else zeros)
   CoordinateLaw law;               ///< a free coordinate's force elements
+  std::vector<LoadInfo> loads;     ///< the external loads (/loads), Model::load_info
 };
 
 /// As write_database, for version 2 (common/database_schema.hpp).

@@ -200,6 +200,19 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.m1 = dPsi.transpose() * Mr1;
   r.m0 = r1.dot(Mr1);
   r.dm0 = 2.0 * Mr1.dot(r2);
+  // The external loads at unit amplitude, at ρ(θ).
+  const std::vector<LoadInfo> loads = model.load_info();
+  const int nl = static_cast<int>(loads.size());
+  r.load_f = MatrixXd::Zero(nl, Psi.cols());
+  r.load_tau = VectorXd::Zero(nl);
+  r.load_tau_delta = MatrixXd::Zero(nl, Psi.cols());
+  for (int k = 0; k < nl; ++k) {
+    VectorXd f;
+    model.load_force(k, p.rho.q, f);
+    r.load_f.row(k) = (Psi.transpose() * f).transpose();
+    r.load_tau(k) = r1.dot(f);
+    r.load_tau_delta.row(k) = (dPsi.transpose() * f).transpose();
+  }
   r.psi = Psi;
   r.psi_theta = dPsi;
   r.frequency_hz = modes.frequency_hz;
@@ -248,6 +261,8 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   for (MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2}) *m = S * *m * S;
   for (VectorXd* v : {&r.g1, &r.g2, &r.m1}) *v = S * *v;
   r.Y = r.Y * S;
+  r.load_f = r.load_f * S;
+  r.load_tau_delta = r.load_tau_delta * S;
   r.psi = r.psi * S;
   r.psi_theta = r.psi_theta * S;
 }

@@ -24,6 +24,9 @@
 // reduced equations they make):
 //   M_δδ = ΨᵀMΨ, K_δδ = ΨᵀKΨ, G1 = ΨᵀMΨ,θ, H = Ψ,θᵀMΨ,θ, g1 = ΨᵀMρ,θ, g2 = ΨᵀMρ,θθ,
 //   m0 = ρ,θᵀMρ,θ, dm0 = 2 ρ,θᵀMρ,θθ, m1 = Ψ,θᵀMρ,θ,
+// the external loads (Model::load_info) at unit amplitude, f_k at ρ(θ): Ψᵀ f_k, ρ,θᵀ f_k and Ψ,θᵀ f_k
+// (the generalized forces on δ and θ of q = ρ + Ψ δ, to first order in δ: exact for the
+// constant f of gravity and of forces at beam points and point masses),
 // and the outputs linearized about ρ(θ): y ≈ y0(θ) + Y(θ) δ, with the exact θ-slope of the rigid
 // part, dy0/dθ = ∂y/∂q ρ,θ (the chain rule along the rigid-body mode, not a difference along the
 // grid), so that the runtime interpolates y0 to fourth order.
@@ -114,6 +117,9 @@ struct MechanismRecord {
   Eigen::VectorXd y0;            ///< n_out
   Eigen::VectorXd dy0;           ///< n_out: dy0/dθ = ∂y/∂q ρ,θ (the runtime's Hermite interpolation of y0)
   Eigen::MatrixXd Y;             ///< n_out × nδ
+  Eigen::MatrixXd load_f;        ///< n_l × nδ: row k = (Ψᵀ f_k(ρ))ᵀ, the loads of Model::load_info
+  Eigen::VectorXd load_tau;      ///< n_l: ρ,θᵀ f_k(ρ)
+  Eigen::MatrixXd load_tau_delta;  ///< n_l × nδ: row k = (Ψ,θᵀ f_k(ρ))ᵀ
   Eigen::MatrixXd psi, psi_theta;
   Eigen::VectorXd frequency_hz;  ///< n_freq
   Eigen::VectorXd mac;           ///< nδ: mass-weighted MAC with the previous grid point (1 at the first)

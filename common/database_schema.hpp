@@ -54,14 +54,22 @@
 //                          (θ̇), "drive_torque" (the θ equation's residual), "time" or "energy"
 //                          (the reduced model's: ½η̇ᵀM_ηη η̇ + ½δᵀKδ + the stiffening's
 //                          θ̇ d/dt(½δᵀKg1δ) − ½θ̇²δᵀKg2δ + a coordinate spring's ½k(θ − rest)²))
+//   /loads (only with loads) the external loads Q = Σ_k a_k(t) f_k(q) (Model::load_info): gravity
+//                          first (constant: a = 1), then each [[loads]] (a: the runtime's input of
+//                          that name); attributes names and constant (one per line)
+//   /loads/f               [Nθ × n_l × nδ]   Ψᵀ f_k(ρ): the δ equations' right-hand side per unit a_k
+//   /loads/tau             [Nθ × n_l]        ρ,θᵀ f_k(ρ): the generalized force on θ ...
+//   /loads/tau_delta       [Nθ × n_l × nδ]   Ψ,θᵀ f_k(ρ): ... and its part linear in δ (f's change
+//                                            with q, zero for forces at beam points and point
+//                                            masses, is left out)
 //   /modes/psi, psi_theta, frequency_hz, mac as in version 1
 // The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
-//   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = −θ̈ g1 − θ̇² g2,
+//   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = −θ̈ g1 − θ̇² g2 + Σ a_k f_k,
 // and the θ equation (its residual is the drive torque when θ is imposed):
 //   (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2)
 //     + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2
 //     + δᵀKg1δ̈ + δ̇ᵀKg1δ̇ + 2θ̇ δᵀdKg1 δ̇ + θ̈ δᵀdKg1 δ + θ̇² δᵀ d²Kg1 δ / 2
-//     − θ̈ δᵀKg2δ − 2θ̇ δᵀKg2δ̇ − θ̇² δᵀ dKg2 δ / 2 = τ,
+//     − θ̈ δᵀKg2δ − 2θ̇ δᵀKg2δ̇ − θ̇² δᵀ dKg2 δ / 2 = τ + Σ a_k (tau_k + tau_deltaᵀ_k δ),
 // the d-quantities being θ-slopes of the stored ones (the identity of the slider beam's Ψᵀ M Ψ,θθ
 // = dG1/dθ − H, and ½ δᵀ dK δ = ∂/∂θ of the reduced strain energy, which keeps energy); the
 // Kg terms come from the stiffening's Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇² δᵀKg2δ (README).
@@ -121,10 +129,18 @@ inline constexpr const char* kAttrInputs = "inputs";
 /// The named inputs of a version-2 database, in the runtime's order: an imposed coordinate NAME
 /// takes NAME, NAME_dot, NAME_ddot; a free one NAME_force (the host's generalized force), and
 /// NAME_ref, NAME_ref_dot when it has a servo. One definition for the writer and the runtime.
-inline std::vector<std::string> input_names(const std::string& coordinate, bool imposed, bool servo) {
-  if (imposed) return {coordinate, coordinate + "_dot", coordinate + "_ddot"};
-  if (servo) return {coordinate + "_force", coordinate + "_ref", coordinate + "_ref_dot"};
-  return {coordinate + "_force"};
+/// Then the amplitudes of the time-varying loads (/loads), by their names.
+inline std::vector<std::string> input_names(const std::string& coordinate, bool imposed, bool servo,
+                                            const std::vector<std::string>& load_inputs = {}) {
+  std::vector<std::string> names;
+  if (imposed)
+    names = {coordinate, coordinate + "_dot", coordinate + "_ddot"};
+  else if (servo)
+    names = {coordinate + "_force", coordinate + "_ref", coordinate + "_ref_dot"};
+  else
+    names = {coordinate + "_force"};
+  names.insert(names.end(), load_inputs.begin(), load_inputs.end());
+  return names;
 }
 
 // Attributes of /outputs (version 2): one line per output.
@@ -159,5 +175,11 @@ inline constexpr const char* kKg2 = "/reduced/Kg2";
 inline constexpr const char* kY0 = "/outputs/y0";
 inline constexpr const char* kY = "/outputs/Y";
 inline constexpr const char* kDY0 = "/outputs/dy0";
+inline constexpr const char* kGroupLoads = "/loads";
+inline constexpr const char* kLoadForce = "/loads/f";
+inline constexpr const char* kLoadTau = "/loads/tau";
+inline constexpr const char* kLoadTauDelta = "/loads/tau_delta";
+/// Attribute of /loads: one 1/0 per line, whether load k is constant (gravity: amplitude 1, not an input).
+inline constexpr const char* kAttrConstant = "constant";
 
 }  // namespace gmp::db

@@ -1,5 +1,7 @@
 #include "common/model.hpp"
 
+#include <string>
+
 #include "common/error.hpp"
 
 namespace gmp {
@@ -13,6 +15,10 @@ void Model::geometric_stiffness(const Vector&, const Vector&, Sparse&) const {
   throw Error("this model does not give the geometric stiffness of a stress increment "
               "(Model::geometric_stiffness), which GMP's stress stiffening needs ([reduction] "
               "stress_stiffening = false builds without it)");
+}
+
+void Model::load_force(int k, const Vector&, Vector&) const {
+  throw Error("this model has no load " + std::to_string(k) + " (Model::load_force)");
 }
 
 void Model::transport(const Vector&, const Vector&, const Vector&, const Eigen::MatrixXd&, Eigen::MatrixXd&,

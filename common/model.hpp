@@ -35,6 +35,13 @@ struct OutputInfo {
   std::string units;    ///< SI, e.g. "m", "rad", "N m"
 };
 
+/// An external load: its generalized force is an amplitude a(t) times f(q). GMP projects f at the
+/// rigid configuration and the runtime takes a time-varying amplitude as a named input.
+struct LoadInfo {
+  std::string name;
+  bool constant = false;  ///< amplitude 1 at all times (gravity), not an input
+};
+
 class Model {
  public:
   using Vector = Eigen::VectorXd;
@@ -63,6 +70,11 @@ class Model {
   virtual void geometric_stiffness(const Vector& q, const Vector& dq, Sparse& Kg) const;
   /// Q(t, q, q̇), the applied generalized forces.
   virtual void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const = 0;
+  /// The external loads within Q (gravity, point forces and moments): Q = Σ_k a_k(t) f_k(q) + the
+  /// force elements. The default: none.
+  virtual std::vector<LoadInfo> load_info() const { return {}; }
+  /// f_k(q), load k's generalized force at unit amplitude. The default refuses.
+  virtual void load_force(int k, const Vector& q, Vector& f) const;
   /// −∂Q/∂q (Kq) and −∂Q/∂q̇ (Cv), n × n each.
   virtual void applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
                                      Sparse& Cv) const = 0;

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <set>
 
 #include "common/error.hpp"
 #include "common/input.hpp"
@@ -50,6 +51,7 @@ Layout layout(gmp_runtime* rt, const std::string& db_path) {
   // gmp-sim reads it.
   std::vector<double> input_start(gmp_n_inputs(rt), 0.0);
   double theta0 = 0.0, theta_dot0 = 0.0;
+  std::set<std::string> load_inputs;
   auto set_start = [&](const std::string& name, double value) {
     const int k = gmp_input_index(rt, name.c_str());
     if (k >= 0) input_start[k] = value;
@@ -58,6 +60,10 @@ Layout layout(gmp_runtime* rt, const std::string& db_path) {
     const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), where);
     l.stop_time = spec.integrator.t_end;
     const Mechanism model(spec);
+    for (const LoadSpec& load : spec.loads) {
+      set_start(load.name, load.history.value(0.0));
+      load_inputs.insert(load.name);
+    }
     double f[3];
     model.coordinate(0).motion.evaluate(0.0, f);
     if (l.imposed) {
@@ -92,8 +98,10 @@ Layout layout(gmp_runtime* rt, const std::string& db_path) {
   // 2. The runtime's named inputs.
   for (int k = 0; k < gmp_n_inputs(rt); ++k) {
     const std::string name = gmp_input_name(rt, k);
-    const std::string what = l.imposed ? "imposed motion at the end of each communication step"
-                                       : "held over each communication step";
+    const std::string when = l.imposed ? "at the end of each communication step" : "held over each communication step";
+    const std::string what = load_inputs.count(name) ? "a load's amplitude (the multiplier of its force or moment), " + when
+                             : l.imposed             ? "imposed motion " + when
+                                                     : when;
     l.variables.push_back(variable("inputs." + name, input_units(name, c, u), what, C::input, R::input, k, true,
                                    input_start[k]));
   }

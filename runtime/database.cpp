@@ -225,6 +225,29 @@ Database load_database(const std::string& path) {
             dep != "time")
           a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
     }
+    if (r.has(db::kLoadForce)) {  // the external loads
+      const Handle lg = object(db::kGroupLoads);
+      const Reader a{path + ": " + db::kGroupLoads, lg};
+      auto split = [](const std::string& text) {
+        std::vector<std::string> v;
+        size_t at = 0;
+        for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
+        return v;
+      };
+      d.load_names = split(a.string_attribute(db::kAttrNames));
+      const std::vector<std::string> constant = split(a.string_attribute(db::kAttrConstant));
+      if (constant.size() != d.load_names.size())
+        a.fail(GMP_ERR_FORMAT, "attributes 'names' and 'constant' list different numbers of loads");
+      for (const std::string& c : constant) {
+        if (c != "0" && c != "1") a.fail(GMP_ERR_FORMAT, "attribute 'constant' holds \"" + c + "\", not 0 or 1");
+        d.load_constant.push_back(c == "1" ? 1 : 0);
+      }
+      const hsize_t nl = d.load_names.size();
+      std::vector<hsize_t> sf{N, nl, nd}, st{N, nl};
+      d.load_f = r.dataset(db::kLoadForce, sf);
+      d.load_tau = r.dataset(db::kLoadTau, st);
+      d.load_tau_delta = r.dataset(db::kLoadTauDelta, sf);
+    }
     d.step = r.real_attribute(db::kAttrStep);
     d.rho_inf = r.real_attribute(db::kAttrRhoInf);
     if (!(d.step > 0) || !(d.rho_inf >= 0 && d.rho_inf <= 1))

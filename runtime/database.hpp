@@ -38,6 +38,11 @@ struct Database {
   std::vector<double> m0, dm0;      ///< [N]
   std::vector<double> y0;           ///< [N × n_out]
   std::vector<double> dy0;          ///< [N × n_out], dy0/dθ; empty if the database has none
+  // The external loads (/loads; none: empty): names, constant (gravity: amplitude 1, not an input).
+  std::vector<std::string> load_names;
+  std::vector<int> load_constant;
+  std::vector<double> load_f, load_tau_delta;  ///< [N × n_l × nδ]: Ψᵀ f_k, Ψ,θᵀ f_k
+  std::vector<double> load_tau;                ///< [N × n_l]: ρ,θᵀ f_k
   std::vector<std::string> output_names, output_units, output_depends;
   std::string coordinate, coordinate_units;
   bool imposed = true, periodic = false;

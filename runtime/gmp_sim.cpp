@@ -71,6 +71,14 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
                coord.name.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt), h, steps);
   const int ref = gmp_input_index(rt, (coord.name + "_ref").c_str()),
             ref_dot = gmp_input_index(rt, (coord.name + "_ref_dot").c_str());
+  // The loads' amplitudes: their histories in the stored input.
+  std::vector<std::pair<int, const gmp::TimeFunction*>> loads;
+  for (const gmp::LoadSpec& l : spec.loads)
+    if (const int k = gmp_input_index(rt, l.name.c_str()); k >= 0) loads.emplace_back(k, &l.history);
+  auto set_loads = [&](double t) {
+    for (const auto& [k, history] : loads)
+      if (gmp_set_input(rt, k, history->value(t)) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+  };
   auto set_free_inputs = [&](double t) {  // the servo's reference (no host force: 0)
     if (ref < 0) return;
     double r[3];
@@ -119,6 +127,7 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
     f[0] = q0(dof), f[1] = v0(dof), f[2] = 0.0;
     set_free_inputs(0.0);
   }
+  set_loads(0.0);
   if (gmp_reset(rt, 0.0, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
   row(0.0);
   frame(0, 0.0);
@@ -135,6 +144,7 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
     } else {
       set_free_inputs(t);
     }
+    set_loads(t);
     const auto t0 = Clock::now();
     const gmp_status s = gmp_step(rt);
     step_seconds += std::chrono::duration<double>(Clock::now() - t0).count();

@@ -104,6 +104,24 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     input_names_ = db::input_names(db_.coordinate, !free_, db_.law.servo);
     required_ = free_ ? 0 : 0x7;
   }
+  n_base_inputs_ = static_cast<int>(input_names_.size());
+  n_loads_ = static_cast<int>(db_.load_names.size());
+  amp_.assign(n_loads_, 0.0);
+  for (int k = 0; k < n_loads_; ++k) {
+    if (db_.load_constant[k]) {
+      amp_[k] = 1.0;
+    } else {
+      input_names_.push_back(db_.load_names[k]);
+      input_load_.push_back(k);
+    }
+  }
+  amp_saved_ = amp_;
+  if (n_loads_ > 0) {
+    load_f_ = table(db_.load_f, n_loads_ * nd, kind);
+    load_tau_ = table(db_.load_tau, n_loads_, kind);
+    load_tau_delta_ = table(db_.load_tau_delta, n_loads_ * nd, kind);
+    load_buf_.assign(static_cast<size_t>(n_loads_) * nd, 0.0);
+  }
 
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
   std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
@@ -120,7 +138,8 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
 
   // The packed table of the fixed-size kernels (nδ ≤ 4, linear: every quantity of the step then
   // interpolates alike), in the layout of simulator.hpp.
-  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
+  // (The packed table has no loads: with loads, the general path.)
+  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear && n_loads_ == 0;
   if (fixed_size_) {
     const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 5 * nd + 2;
     std::vector<double> packed(static_cast<size_t>(N) * stride);
@@ -144,7 +163,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
 
   // Work space: everything the step touches is sized here.
   for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_, &Kg1r_, &Kg2r_}) m->setZero(nd, nd);
-  for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_, &g1r_, &g2r_}) v->setZero(nd);
+  for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_, &g1r_, &g2r_, &lf_, &dlf_, &ltd_, &dltd_}) v->setZero(nd);
   lu_ = Eigen::PartialPivLU<Mat>(nd);
   for (Mat* m : {&co_.M, &co_.K, &co_.G1, &co_.H, &co_.Kg1, &co_.Kg2, &co_.dM, &co_.dK, &co_.dG1, &co_.dH, &co_.dKg1,
                  &co_.dKg2, &co_.d2Kg1})
@@ -198,6 +217,10 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
     g2_.value(i, t, buf);
     g2r_ = Eigen::Map<const Vec>(buf, nd);
     f_ -= theta_ddot * g1r_ + (theta_dot * theta_dot) * g2r_;
+  }
+  if (n_loads_ > 0) {
+    load_terms(i, t, false);
+    f_ += lf_;
   }
   tol_.value(i, t, buf);
   tol_v_ = Eigen::Map<const Vec>(buf, nd);
@@ -267,6 +290,10 @@ gmp_status Simulator::set_input(int k, double value) {
   if (k < 0 || k >= static_cast<int>(input_names_.size()))
     return fail(GMP_ERR_ARGUMENT, "gmp_set_input: no input %g (see gmp_n_inputs and gmp_input_index)", k);
   if (!std::isfinite(value)) return fail_input("gmp_set_input", input_names_[k].c_str(), value);
+  if (k >= n_base_inputs_) {  // a load's amplitude, held until changed
+    amp_[input_load_[k - n_base_inputs_]] = value;
+    return GMP_OK;
+  }
   if (!free_ && k == 0) {
     int i = 0;
     double t = 0.0;
@@ -360,12 +387,15 @@ gmp_status Simulator::step_io(const double* inputs, double* outputs_out) {
     if (!std::isfinite(inputs[k])) return fail_input("gmp_step_io", input_names_[k].c_str(), inputs[k]);
   double saved[4];
   std::copy(in_, in_ + 4, saved);
-  std::copy(inputs, inputs + n, in_);
+  std::copy(inputs, inputs + n_base_inputs_, in_);
+  std::copy(amp_.begin(), amp_.end(), amp_saved_.begin());
+  for (int k = n_base_inputs_; k < n; ++k) amp_[input_load_[k - n_base_inputs_]] = inputs[k];
   in_cell_ = false;  // θ not located yet: the step does it
   pending_ = required_;
   const gmp_status s = step();
   if (s != GMP_OK) {
     std::copy(saved, saved + 4, in_);  // a failed step leaves the inputs as they were
+    std::copy(amp_saved_.begin(), amp_saved_.end(), amp_.begin());
     return s;
   }
   outputs(outputs_out);
@@ -403,7 +433,39 @@ void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, 
 double Simulator::theta_equation(int i, double t) {
   if (fixed_size_) return with_fixed_size([&](auto n) { return theta_equation_packed<decltype(n)::value>(i, t); });
   coefficients(i, t, true);
-  return theta_lhs(theta_dot_, theta_ddot_, d_, v_, acc_);
+  double tau = theta_lhs(theta_dot_, theta_ddot_, d_, v_, acc_);
+  if (n_loads_ > 0) {  // the loads' share of the generalized force on θ is not the drive's
+    load_terms(i, t, false);
+    tau -= lt_ + ltd_.dot(d_);
+  }
+  return tau;
+}
+
+void Simulator::load_terms(int i, double t, bool slopes) {
+  const int nd = nd_, nl = n_loads_;
+  double* buf = load_buf_.data();
+  auto sum_rows = [&](Vec& out) {  // Σ_k a_k row k of an [n_l × nδ] table value in buf
+    out.setZero();
+    for (int k = 0; k < nl; ++k) out += amp_[k] * Eigen::Map<const Vec>(buf + static_cast<size_t>(k) * nd, nd);
+  };
+  auto sum = [&]() {
+    double s = 0.0;
+    for (int k = 0; k < nl; ++k) s += amp_[k] * buf[k];
+    return s;
+  };
+  load_f_.value(i, t, buf);
+  sum_rows(lf_);
+  load_tau_delta_.value(i, t, buf);
+  sum_rows(ltd_);
+  load_tau_.value(i, t, buf);
+  lt_ = sum();
+  if (!slopes) return;
+  load_f_.derivative(i, t, buf);
+  sum_rows(dlf_);
+  load_tau_delta_.derivative(i, t, buf);
+  sum_rows(dltd_);
+  load_tau_.derivative(i, t, buf);
+  dlt_ = sum();
 }
 
 void Simulator::outputs(double* out) {

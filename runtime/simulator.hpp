@@ -143,6 +143,18 @@ class Simulator {
   // before each step (pending_ has bit k set when input k was given).
   std::vector<std::string> input_names_;
   double in_[4] = {0, 0, 0, 0};
+  // The external loads (/loads): their amplitudes (a constant one 1; an input's held until
+  // changed, 0 at first), the inputs from n_base_inputs_ on are amplitudes (of load input_load_[k]),
+  // the tables, and their sums at the current θ: Σ a_k Ψᵀ f_k, Σ a_k ρ,θᵀ f_k, Σ a_k Ψ,θᵀ f_k and
+  // the θ-slopes of the three.
+  int n_loads_ = 0, n_base_inputs_ = 0;
+  std::vector<int> input_load_;
+  std::vector<double> amp_, amp_saved_, load_buf_;
+  Table load_f_, load_tau_, load_tau_delta_;
+  Vec lf_, dlf_, ltd_, dltd_;
+  double lt_ = 0.0, dlt_ = 0.0;
+  /// The sums above at interval i, local coordinate t (slopes too when `slopes`).
+  void load_terms(int i, double t, bool slopes);
   unsigned pending_ = 0, required_ = 0;
   // A free coordinate (version 2): its force elements, the α-acceleration of θ, and the
   // interpolated coefficients of the reduced equations with their θ-slopes.

@@ -168,16 +168,21 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   if (!locate(theta, &i, &t))
     return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g lies outside the database's grid", theta);
   coefficients(i, t, false);
-  // At δ = δ̇ = 0: [m0 g1ᵀ; g1 M] [θ̈; δ̈] = [Q + F − θ̇² dm0/2; −θ̇² g2].
+  // At δ = δ̇ = 0: [m0 g1ᵀ; g1 M] [θ̈; δ̈] = [Q + F − θ̇² dm0/2; −θ̇² g2 + loads].
   const int nd = nd_;
   double k = 0, c = 0;
-  const double Q = db_.law.force(theta, theta_dot, in_[1], in_[2], &k, &c) + in_[0];
+  double Q = db_.law.force(theta, theta_dot, in_[1], in_[2], &k, &c) + in_[0];
+  if (n_loads_ > 0) {
+    load_terms(i, t, false);
+    Q += lt_;
+  }
   J_(0, 0) = co_.m0;
   J_.block(0, 1, 1, nd) = co_.g1.transpose();
   J_.block(1, 0, nd, 1) = co_.g1;
   J_.block(1, 1, nd, nd) = co_.M;
   rE_(0) = Q - 0.5 * theta_dot * theta_dot * co_.dm0;
   rE_.tail(nd) = -(theta_dot * theta_dot) * co_.g2;
+  if (n_loads_ > 0) rE_.tail(nd) += lf_;
   luE_.compute(J_);
   xE_ = luE_.solve(rE_);
   if (!xE_.allFinite())
@@ -236,7 +241,11 @@ gmp_status Simulator::step_free() {
     constexpr bool kCurved = std::decay_t<decltype(c)>::curved;
     const bool stiff = stiffening_;
     double kQ = 0, cQ = 0;
-    const double Q = db_.law.force(th, thd, in_[1], in_[2], &kQ, &cQ) + in_[0];
+    double Q = db_.law.force(th, thd, in_[1], in_[2], &kQ, &cQ) + in_[0];
+    // The external loads (the general path only: with loads the kernels are off): on θ,
+    // lt + ltdᵀδ; on δ, lf; at the θ of the coefficients, with their slopes (load_terms).
+    const bool loaded = !kFixed && n_loads_ > 0;
+    if (loaded) Q += lt_ + ltd_.dot(d);
     const Products<V> p(c, stiff, d, v, acc);
     // Residuals: the δ equations, then the θ equation (its forces on the right). θ̇ dG1/dθ is
     // (G1 − G1(θ_n)) / h along the trajectory, as for an imposed θ.
@@ -244,7 +253,8 @@ gmp_status Simulator::step_free() {
     const double th2 = thd * thd;
     V Ked = p.Kd + thdd * p.Gd + thd * dG1hd - th2 * p.Hd;
     if (stiff) Ked += thdd * p.K1d + th2 * p.K2d;
-    const V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
+    V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
+    if (loaded) r -= lf_;
     const double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
     if (fixed_iterations_ == 0 && it > 0) {
       const double tol_theta =
@@ -279,7 +289,12 @@ gmp_status Simulator::step_free() {
         row += th2 * p.d2K1d;
       }
     }
-    const double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;
+    double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;
+    if (loaded) {
+      k_tt -= dlt_ + dltd_.dot(d);
+      row -= ltd_;
+      col -= dlf_;
+    }
     JE J;
     if constexpr (!kFixed) J.resize(nd + 1, nd + 1);
     J(0, 0) = bp * m_tt + gp * c_tt + k_tt;
@@ -325,6 +340,7 @@ gmp_status Simulator::step_free() {
       state = iterate(FreePacked<N>(packed_v, packed_s), it);
     } else {
       coefficients(i, t, true);
+      if (n_loads_ > 0) load_terms(i, t, true);
       state = iterate(co_, it);
     }
   }

@@ -817,6 +817,31 @@ void Mechanism::applied_force(double t, const Vector& q, const Vector& v, Vector
     Q(c.dof) += coordinate_force(c.spec, t, q(c.dof), v(c.dof), &k, &d);
 }
 
+std::vector<LoadInfo> Mechanism::load_info() const {
+  std::vector<LoadInfo> info;
+  if (spec_.gravity[0] != 0.0 || spec_.gravity[1] != 0.0) info.push_back({"gravity", true});
+  for (const Impl::Load& l : impl_->loads) info.push_back({l.spec.name, false});
+  return info;
+}
+
+void Mechanism::load_force(int k, const Vector& q, Vector& f) const {
+  const bool gravity = spec_.gravity[0] != 0.0 || spec_.gravity[1] != 0.0;
+  if (gravity && k == 0) {
+    f = impl_->gravity_force;
+    return;
+  }
+  const int l = k - (gravity ? 1 : 0);
+  GMP_VERIFY(l >= 0 && l < static_cast<int>(impl_->loads.size()), "load_force: no load " << k);
+  const Impl::Load& load = impl_->loads[l];
+  Impl::FrameValue fv;
+  impl_->eval_frame(load.frame, q, fv);
+  const Vector local = load.spec.type == LoadSpec::Type::force
+                           ? Vector(fv.P.transpose() * Vector2d(load.spec.force[0], load.spec.force[1]))
+                           : Vector(load.spec.moment * fv.A.transpose());
+  f = Vector::Zero(n_dof_);
+  for (size_t i = 0; i < fv.dofs.size(); ++i) f(fv.dofs[i]) += local(i);
+}
+
 void Mechanism::applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
                                       Sparse& Cv) const {
   Triplets tk, tc;

@@ -81,6 +81,7 @@ struct CoordinateSpec : CoordinateLaw {
 
 struct LoadSpec {
   enum class Type { force, moment };
+  std::string name;      ///< the runtime's input of its amplitude (default load1, load2, ...)
   Type type = Type::force;
   std::string frame;
   Point2 force{0, 0};    ///< world components [N]
@@ -162,6 +163,10 @@ class Mechanism : public Model {
   void applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const override;
   void applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
                              Sparse& Cv) const override;
+  /// Gravity (if not zero: "gravity", constant) and then the [[loads]] in input order, their
+  /// amplitudes the loads' histories.
+  std::vector<LoadInfo> load_info() const override;
+  void load_force(int k, const Vector& q, Vector& f) const override;
   void constraints(double t, const Vector& q, Vector& phi) const override;
   void constraint_jacobian(double t, const Vector& q, Sparse& B) const override;
   void add_constraint_hessian(double t, const Vector& q, const Vector& lambda, Sparse& S) const override;

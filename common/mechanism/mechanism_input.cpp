@@ -341,8 +341,14 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       const toml::value& v = loads.as_array()[i];
       const std::string q = "loads[" + std::to_string(i) + "]";
       if (!v.is_table()) fail_at(name, v.location(), q, "must be a table");
-      TableReader t(v, name, q, {"type", "frame", "force", "moment", "history"});
+      TableReader t(v, name, q, {"name", "type", "frame", "force", "moment", "history"});
       LoadSpec l;
+      l.name = t.has("name") ? t.string("name") : "load" + std::to_string(i + 1);
+      t.require(!l.name.empty() && l.name.find_first_of(" \t\n=,") == std::string::npos, "name",
+                "must be a non-empty name without spaces, '=' or ','");
+      for (const LoadSpec& other : s.loads)
+        t.require(other.name != l.name, "name", "\"" + l.name + "\" names two loads");
+      t.require(l.name != "gravity", "name", "\"gravity\" is the model's gravity (the input's gravity key)");
       l.type = static_cast<LoadSpec::Type>(choice(t, "type", {"force", "moment"}));
       l.frame = t.string("frame");
       check_frame(t, "frame", l.frame, s);

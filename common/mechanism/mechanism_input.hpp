@@ -14,7 +14,8 @@
 //   [coordinates.NAME]  joint, drive = "imposed" | "free", motion = { kind, ... },
 //                  motor = { stall_torque, no_load_speed }, servo = { kp, kd } (tracks motion),
 //                  spring_damper = { stiffness, damping, rest }
-//   [[loads]]      type = "force" (force = [fx, fy]) | "moment" (moment), frame,
+//   [[loads]]      name (default load1, load2, ...: the reduced model's input of its amplitude),
+//                  type = "force" (force = [fx, fy]) | "moment" (moment), frame,
 //                  history = { kind, ... } (a multiplier; default 1)
 //   [force_elements.NAME]  type = "spring_damper", a = FRAME, b = FRAME, stiffness, damping,
 //                  rest_length (default: the distance at t = 0)

@@ -87,6 +87,14 @@ printf '\n[[outputs]]\nname = "energy"\nkind = "energy"\n' >> "$out/crank_spring
 grep -q '^spring_damper = ' "$out/crank_spring.toml" || { echo "crank_spring.toml: the motor line was not replaced"; exit 1; }
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring.h5"
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring_256.h5" --grid-points 256
+# External loads: case C with gravity and a transverse push at the rod's middle (a smoothed step
+# to 20 N), and case M with a constant 30 N load on the block against its motion (a piston).
+cp "$src/inputs/slider_crank.toml" "$out/crank_loaded.toml"
+printf '\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = "push"\ntype = "force"\nframe = "rod.mid"\nforce = [0.0, -20.0]\nhistory = { kind = "smoothed_step", amplitude = 1.0, duration = 0.02 }\n' >> "$out/crank_loaded.toml"
+run 2 "$out/crank_loaded.toml" -o "$out/crank_loaded.h5"
+cp "$src/inputs/slider_crank_motor.toml" "$out/motor_loaded.toml"
+printf '\n[[loads]]\nname = "piston"\ntype = "force"\nframe = "block"\nforce = [-30.0, 0.0]\n' >> "$out/motor_loaded.toml"
+run 2 "$out/motor_loaded.toml" -o "$out/motor_loaded.h5"
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false

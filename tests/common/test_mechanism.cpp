@@ -301,6 +301,43 @@ TEST(MechanismInput, TheRecordedTextOfAChangedInputKeepsTheFileOrderAndSoTheDofN
   for (const BodySpec& b : plain.bodies) EXPECT_EQ(m_again.body_dof(b.name), m_plain.body_dof(b.name)) << b.name;
 }
 
+TEST(MechanismInput, TheLoadsSumToTheAppliedForce) {
+  // Gravity and two named loads on the slider-crank: Q(t, q) = Σ_k a_k(t) f_k(q) with a = 1 for
+  // gravity and a_k the history, at a deformed q (the loads' split that GMP projects).
+  const std::string text = toml_text("slider_crank.toml") +
+                           "\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = \"push\"\ntype = \"force\"\n"
+                           "frame = \"rod.mid\"\nforce = [1.0, -20.0]\nhistory = { kind = \"harmonic\", amplitude = 2.0, "
+                           "frequency = 5.0 }\n\n[[loads]]\ntype = \"moment\"\nframe = \"rod@0.1\"\nmoment = 3.0\n";
+  const MechanismSpec spec = parse_mechanism(text, "loaded.toml");
+  const Mechanism m(spec);
+  const std::vector<LoadInfo> info = m.load_info();
+  ASSERT_EQ(info.size(), 3u);
+  EXPECT_EQ(info[0].name, "gravity");
+  EXPECT_TRUE(info[0].constant);
+  EXPECT_EQ(info[1].name, "push");
+  EXPECT_EQ(info[2].name, "load2");  // the default name: the second [[loads]]
+  Eigen::VectorXd q0, v0;
+  m.initial_state(q0, v0);
+  Eigen::VectorXd q = q0;
+  for (int i = 0; i < q.size(); ++i) q(i) += 1e-3 * std::sin(1.0 + i);
+  const double t = 0.013;
+  Eigen::VectorXd Q, f, sum = Eigen::VectorXd::Zero(q.size());
+  m.applied_force(t, q, v0, Q);
+  for (int k = 0; k < 3; ++k) {
+    m.load_force(k, q, f);
+    sum += (k == 0 ? 1.0 : spec.loads[k - 1].history.value(t)) * f;
+  }
+  EXPECT_LT((Q - sum).lpNorm<Eigen::Infinity>(), 1e-12 * Q.lpNorm<Eigen::Infinity>());
+  EXPECT_GT(Q.lpNorm<Eigen::Infinity>(), 1.0);
+  // Two loads of one name, and the reserved name, are refused.
+  EXPECT_NE(input_error(text + "\n[[loads]]\nname = \"push\"\ntype = \"force\"\nframe = \"block\"\nforce = [1.0, 0.0]\n", {})
+                .find("names two loads"),
+            std::string::npos);
+  EXPECT_NE(input_error(text + "\n[[loads]]\nname = \"gravity\"\ntype = \"force\"\nframe = \"block\"\nforce = [1.0, 0.0]\n", {})
+                .find("the model's gravity"),
+            std::string::npos);
+}
+
 TEST(MechanismInput, BadReferencesNameTheLineTheKeyAndWhatIsKnown) {
   const std::string text = toml_text("slider_crank.toml");
   auto replaced = [&](const std::string& from, const std::string& to) {

@@ -309,6 +309,12 @@ TEST(Fmu, DescriptionFollowsTheStandardForAFreeAndAnImposedCoordinate) {
   EXPECT_EQ(c.xml.by_name("coordinate.phi1").unit, "rad");
   EXPECT_EQ(c.xml.by_name("integrator.rho_inf").start, gmp_rho_inf(rt));
   EXPECT_EQ(c.xml.cosim.at("canHandleVariableCommunicationStepSize"), "false");
+  // A load's amplitude is an input (start: its history at t = 0); gravity is part of the model.
+  const Fmu l(kDb + "/crank_loaded.h5", "crank_loaded");
+  check_description(l);
+  EXPECT_EQ(l.xml.by_name("inputs.push").causality, "input");
+  EXPECT_EQ(l.xml.by_name("inputs.push").start, 0.0);
+  EXPECT_THROW(l.xml.by_name("inputs.gravity"), std::runtime_error);
   EXPECT_EQ(m.xml.cosim.at("canHandleVariableCommunicationStepSize"), "true");
   gmp_close(&rt);
 }

@@ -559,11 +559,11 @@ double relative_rms(const std::vector<double>& a, const std::vector<double>& b) 
 using Csv = std::map<std::string, std::vector<double>>;
 /// gmp-sim on a test database and gmp-fom on an input of inputs/, their columns (empty on failure,
 /// which is reported).
-std::pair<Csv, Csv> reduced_and_full(const std::string& database, const std::string& input) {
+std::pair<Csv, Csv> reduced_and_full(const std::string& database, const std::string& input,
+                                     const std::string& input_dir = std::string(GMP_SOURCE_DIR) + "/inputs") {
   const std::string rom = ::testing::TempDir() + "/" + input + "_rom.csv", fom = ::testing::TempDir() + "/" + input + "_fom.csv";
   const Exec e = run(db(database) + " -o " + rom);
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR + "/inputs/" + input +
-                                   ".toml -o " + fom);
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + input_dir + "/" + input + ".toml -o " + fom);
   if (e.code != 0 || f.code != 0) {
     ADD_FAILURE() << e.output << f.output;
     return {};
@@ -636,6 +636,48 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   const Exec quarter = run(db("crank_np2.h5") + " -o " + rom + " --t-end 0.001 --set integrator.step=5e-6");
   ASSERT_EQ(quarter.code, 0) << quarter.output;
   EXPECT_EQ(read_csv(rom)["t"].size(), 201u);
+}
+
+TEST(GmpSim, ExternalLoadsReducedAgainstTheFullModel) {
+  // Gravity and a 20 N push at the rod's middle on case C, a 30 N piston load on case M's block:
+  // the reduced model against gmp-fom on the same input, and each load's effect (the loaded full
+  // model against the unloaded one) ten times larger than the error. Measured: C w_mid 4.0e-3
+  // (the push's effect 0.20), torque 9.9e-3 (3.2e-2); M phi1 3.0e-4 (0.12), phi1_dot 9.8e-4
+  // (0.23), w_mid 2.4e-2 (1.1), x_B 6.1e-4 (0.23).
+  struct Case {
+    const char *db, *input, *unloaded;
+    std::vector<std::pair<std::string, double>> bounds;
+    std::string load_input;
+  };
+  const Case cases[] = {
+      {"crank_loaded.h5", "crank_loaded", "slider_crank", {{"w_mid", 1e-2}, {"x_B", 1e-4}, {"torque", 3e-2}}, "push"},
+      {"motor_loaded.h5", "motor_loaded", "slider_crank_motor",
+       {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"w_mid", 5e-2}, {"x_B", 2e-3}}, "piston"}};
+  for (const Case& c : cases) {
+    auto [r, q] = reduced_and_full(c.db, c.input, kDb);
+    ASSERT_FALSE(q.empty());
+    const std::string plain = ::testing::TempDir() + "/" + c.input + "_unloaded.csv";
+    ASSERT_EQ(test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR + "/inputs/" + c.unloaded +
+                                ".toml -o " + plain).code, 0);
+    Csv u = read_csv(plain);
+    for (const auto& [name, bound] : c.bounds) {
+      const double rel = relative_rms(r[name], q[name]), effect = relative_rms(u[name], q[name]);
+      std::printf("  %s, %-8s RMS error / RMS of the full model %.3e (the loads' effect %.3e)\n", c.input, name.c_str(),
+                  rel, effect);
+      EXPECT_LT(rel, bound) << c.input << " " << name;
+      // (On case C the loads move x_B and the torque by little more than the reduction's error.)
+      if (std::string(c.input) == "motor_loaded" || name == "w_mid") {
+        EXPECT_GT(effect, 10 * rel) << c.input << " " << name;
+      }
+    }
+    // The amplitude of a [[loads]] entry is a named input; gravity is not (its amplitude is 1).
+    gmp_runtime* rt = nullptr;
+    char err[512];
+    ASSERT_EQ(gmp_open(db(c.db).c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+    EXPECT_GE(gmp_input_index(rt, c.load_input.c_str()), 0);
+    EXPECT_LT(gmp_input_index(rt, "gravity"), 0);
+    gmp_close(&rt);
+  }
 }
 
 TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
