@@ -105,8 +105,10 @@ GMP_API int gmp_coordinate_imposed(const gmp_runtime* rt);
 /* Inputs by name. Version 1: "theta", "theta_dot", "theta_ddot", "load". Version 2 with an
  * imposed coordinate NAME: "NAME", "NAME_dot", "NAME_ddot"; a free one: "NAME_force" (the host's
  * generalized force on θ, added to the coordinate's own force elements; held until changed, 0 at
- * first). Look an index up once at set-up (gmp_input_index: −1 for an unknown name), then set by
- * index. An imposed coordinate needs all of its inputs anew before each step. */
+ * first); then the amplitude of each time-varying external load by its name (the multiplier of its
+ * force or moment, held until changed, 0 at first; gravity is part of the model). Look an index up
+ * once at set-up (gmp_input_index: −1 for an unknown name), then set by index. An imposed
+ * coordinate needs all of its inputs anew before each step. */
 GMP_API int gmp_n_inputs(const gmp_runtime* rt);
 GMP_API const char* gmp_input_name(const gmp_runtime* rt, int k); /* "" out of range */
 GMP_API int gmp_input_index(const gmp_runtime* rt, const char* name);
