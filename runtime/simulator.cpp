@@ -453,19 +453,17 @@ void Simulator::load_terms(int i, double t, bool slopes) {
     for (int k = 0; k < nl; ++k) s += amp_[k] * buf[k];
     return s;
   };
-  load_f_.value(i, t, buf);
-  sum_rows(lf_);
-  load_tau_delta_.value(i, t, buf);
-  sum_rows(ltd_);
-  load_tau_.value(i, t, buf);
-  lt_ = sum();
-  if (!slopes) return;
-  load_f_.derivative(i, t, buf);
-  sum_rows(dlf_);
-  load_tau_delta_.derivative(i, t, buf);
-  sum_rows(dltd_);
-  load_tau_.derivative(i, t, buf);
-  dlt_ = sum();
+  using F = void (Table::*)(int, double, double*) const;
+  auto fill = [&](F f, Vec& on_delta, Vec& on_theta_delta, double& on_theta) {  // values or θ-slopes
+    (load_f_.*f)(i, t, buf);
+    sum_rows(on_delta);
+    (load_tau_delta_.*f)(i, t, buf);
+    sum_rows(on_theta_delta);
+    (load_tau_.*f)(i, t, buf);
+    on_theta = sum();
+  };
+  fill(&Table::value, lf_, ltd_, lt_);
+  if (slopes) fill(&Table::derivative, dlf_, dltd_, dlt_);
 }
 
 void Simulator::outputs(double* out) {

@@ -39,6 +39,14 @@ def read_csv(path):
     return {name: np.array([float(r[j]) for r in rows[1:]]) for j, name in enumerate(rows[0])}
 
 
+def run_series(tmp, name, program, source, t_end, frames):
+    """Runs gmp-fom (source: an input) or gmp-sim (a database) with --paraview: (CSV, .pvd)."""
+    out, pvd = os.path.join(tmp, name + ".csv"), os.path.join(tmp, name + ".pvd")
+    r = run(program, source, "-o", out, "--t-end", t_end, "--paraview", pvd, "--frames", frames)
+    assert r.returncode == 0, r.stderr
+    return out, pvd
+
+
 def read_series(pvd):
     """The frames of a .pvd as (time, points, deflection, part per cell, lines, vertices)."""
     frames = []
@@ -92,15 +100,8 @@ class SpinUp(unittest.TestCase):
 
     def test_full_and_reduced(self):
         with tempfile.TemporaryDirectory() as tmp:
-            out, pvd = os.path.join(tmp, "fom.csv"), os.path.join(tmp, "fom.pvd")
-            r = run("gmp-fom", os.path.join(SRC, "inputs/spin_up.toml"), "-o", out, "--t-end", 2,
-                    "--paraview", pvd, "--frames", 20)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            self.check(out, pvd)
-            out, pvd = os.path.join(tmp, "rom.csv"), os.path.join(tmp, "rom.pvd")
-            r = run("gmp-sim", os.path.join(DB, "spin_up.h5"), "-o", out, "--t-end", 2, "--paraview", pvd,
-                    "--frames", 20)
-            self.assertEqual(r.returncode, 0, r.stderr)
+            self.check(*run_series(tmp, "fom", "gmp-fom", os.path.join(SRC, "inputs/spin_up.toml"), 2, 20))
+            out, pvd = run_series(tmp, "rom", "gmp-sim", os.path.join(DB, "spin_up.h5"), 2, 20)
             theta = gmp.read_database(os.path.join(DB, "spin_up.h5"))["theta"]
             self.check(out, pvd, grid_h=theta[1] - theta[0])
 
@@ -146,15 +147,8 @@ class SliderCrank(unittest.TestCase):
 
     def test_full_and_reduced(self):
         with tempfile.TemporaryDirectory() as tmp:
-            out, pvd = os.path.join(tmp, "fom.csv"), os.path.join(tmp, "fom.pvd")
-            r = run("gmp-fom", os.path.join(SRC, "inputs/slider_crank.toml"), "-o", out, "--t-end", 0.03,
-                    "--paraview", pvd, "--frames", 10)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            self.check(out, pvd, 1e-12)
-            out, pvd = os.path.join(tmp, "rom.csv"), os.path.join(tmp, "rom.pvd")
-            r = run("gmp-sim", os.path.join(DB, "crank_np2.h5"), "-o", out, "--t-end", 0.03, "--paraview", pvd,
-                    "--frames", 10)
-            self.assertEqual(r.returncode, 0, r.stderr)
+            self.check(*run_series(tmp, "fom", "gmp-fom", os.path.join(SRC, "inputs/slider_crank.toml"), 0.03, 10), 1e-12)
+            out, pvd = run_series(tmp, "rom", "gmp-sim", os.path.join(DB, "crank_np2.h5"), 0.03, 10)
             # The runtime's x_B interpolates the rigid x_B(phi1) by cubic Hermite polynomials with
             # its exact slope: within h^4/384 max|x_B^(4)| of the exact one, while the frames put it
             # at the exact rho(phi1); both interpolate the deflection linearly, Psi delta against
