@@ -97,8 +97,9 @@ fmi3Status start_run(Instance* in) {
   for (size_t k = 0; k < in->input_vr.size(); ++k) {
     const double v = in->value[in->input_vr[k]];
     if (k < 4) u[k] = v;
-    if (!in->layout.imposed && gmp_set_input(rt, static_cast<int>(k), v) != GMP_OK)
-      return fail(in, gmp_error_message(rt));
+    // Every input before the reset: a free coordinate's force and reference, and the loads'
+    // amplitudes, which the initial accelerations use.
+    if (gmp_set_input(rt, static_cast<int>(k), v) != GMP_OK) return fail(in, gmp_error_message(rt));
   }
   const gmp_status s = in->layout.imposed
                            ? gmp_reset(rt, in->t0, u[0], u[1], u[2], u[3])

@@ -366,6 +366,7 @@ std::vector<double> c_api_run(const std::string& db, const std::vector<std::vect
   };
   const std::vector<double>& u0 = inputs[0];
   if (imposed) {
+    for (int k = 3; k < ni; ++k) gmp_set_input(rt, k, u0[k]);  // a slider beam's load, the loads' amplitudes
     EXPECT_EQ(gmp_reset(rt, 0.0, u0[0], u0[1], u0[2], ni > 3 ? u0[3] : 0.0), GMP_OK);
   } else {
     for (int k = 0; k < ni; ++k) gmp_set_input(rt, k, u0[k]);
@@ -475,6 +476,18 @@ TEST(Fmu, ImposedCoordinateRunEqualsTheCApiBitwise) {
   EXPECT_EQ(a[a.size() - 1], u.back()[1]);
   EXPECT_EQ(row, f.xml.outputs.size());
   f.fmi.fmi3FreeInstance(in);
+
+  // With gravity and a load whose amplitude is the fourth input.
+  const std::string dbl = kDb + "/crank_loaded.h5";
+  const Fmu fl(dbl, "crank_loaded");
+  fmi3Instance il = fl.instantiate("loaded", &log);
+  ASSERT_NE(il, nullptr) << log.all();
+  auto ul = crank_motion(400, h);
+  for (size_t k = 0; k < ul.size(); ++k) ul[k].push_back(0.5 + 0.5 * std::sin(0.01 * k));
+  const std::vector<double> al = fmu_run(fl, il, ul, 1, log);
+  EXPECT_TRUE(bitwise_equal(al, c_api_run(dbl, ul, 1, 0.0, 0.0)));
+  EXPECT_FALSE(bitwise_equal(al, a)) << "the loads change the outputs";
+  fl.fmi.fmi3FreeInstance(il);
 }
 
 TEST(Fmu, TwoInstancesInOneProcessAreIndependent) {

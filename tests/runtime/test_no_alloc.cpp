@@ -172,6 +172,43 @@ void run_free_steps(gmp_interpolation kind) {
 TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) { run_free_steps(GMP_INTERP_CUBIC); }
 TEST(RealTime, AFreeCoordinatesFixedSizeStepDoesNotAllocate) { run_free_steps(GMP_INTERP_LINEAR); }
 
+/// External loads (their amplitudes set by name-index, the fused call with every input): case C
+/// with gravity and a push (imposed), case M with a piston load (free, on the general path).
+TEST(RealTime, StepsWithExternalLoadsDoNotAllocate) {
+  gmp_runtime* c = open_database("crank_loaded.h5", GMP_INTERP_LINEAR);
+  gmp_runtime* m = open_database("motor_loaded.h5", GMP_INTERP_LINEAR);
+  ASSERT_TRUE(c && m);
+  const int push = gmp_input_index(c, "push"), piston = gmp_input_index(m, "piston");
+  ASSERT_EQ(gmp_n_inputs(c), 4);
+  ASSERT_GE(push, 0);
+  ASSERT_GE(piston, 0);
+  ASSERT_EQ(gmp_reset(c, 0.0, 0.0, 150.0, 0.0, 0.0), GMP_OK);
+  ASSERT_EQ(gmp_reset(m, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
+  std::vector<double> y(8);
+  gmp_status worst = GMP_OK;
+  {
+    const Armed armed;
+    for (int k = 1; k <= 1000; ++k) {
+      const double t = k * 2e-5;
+      if (gmp_set_inputs(c, 150.0 * t, 150.0, 0.0, 0.0) != GMP_OK || gmp_set_input(c, push, std::sin(t)) != GMP_OK ||
+          gmp_step(c) != GMP_OK || gmp_get_outputs(c, y.data(), y.size()) != GMP_OK)
+        worst = GMP_ERR_SOLVER;
+      if (gmp_set_input(m, piston, 1.0) != GMP_OK || gmp_step(m) != GMP_OK ||
+          gmp_get_outputs(m, y.data(), y.size()) != GMP_OK)
+        worst = GMP_ERR_SOLVER;
+    }
+    for (int k = 1001; k <= 1500; ++k) {
+      const double in[4] = {150.0 * k * 2e-5, 150.0, 0.0, 1.0}, inm[2] = {0.0, 1.0};
+      if (gmp_step_io(c, in, 4, y.data(), y.size()) != GMP_OK || gmp_step_io(m, inm, 2, y.data(), y.size()) != GMP_OK)
+        worst = GMP_ERR_SOLVER;
+    }
+  }
+  EXPECT_EQ(worst, GMP_OK) << gmp_error_message(c) << gmp_error_message(m);
+  EXPECT_EQ(g_allocations, 0) << "heap allocations in the steps with loads";
+  gmp_close(&c);
+  gmp_close(&m);
+}
+
 TEST(RealTime, StepDoesNotAllocateLinear) { run_steps("1eig_1static.h5", GMP_INTERP_LINEAR); }
 TEST(RealTime, StepDoesNotAllocateCubic) { run_steps("2eig.h5", GMP_INTERP_CUBIC); }
 
