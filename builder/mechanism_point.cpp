@@ -230,29 +230,29 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.y0 = VectorXd::Zero(n_out);
   r.Y = MatrixXd::Zero(n_out, Psi.cols());
   const VectorXd v0 = VectorXd::Zero(n), l0 = VectorXd::Zero(model.n_constraints());
-  VectorXd y(n_out), acc(n_out);
+  VectorXd y(n_out);
   auto eval = [&](const VectorXd& q) {
     model.outputs(0.0, q, v0, l0, y.data());
     return y;
   };
   const VectorXd y0 = eval(p.rho.q);
   const double size = 1.0 + p.rho.q.lpNorm<Eigen::Infinity>();
+  auto along = [&](const VectorXd& dir) {  // ∂y/∂q dir, the same difference for every direction
+    const double h = 1e-4 * size / std::max(dir.lpNorm<Eigen::Infinity>(), 1e-300);
+    const VectorXd d = h * dir;
+    return VectorXd((eval(p.rho.q - 2 * d) - 8 * eval(p.rho.q - d) + 8 * eval(p.rho.q + d) - eval(p.rho.q + 2 * d)) /
+                    (12 * h));
+  };
+  // dy0/dθ: the same difference along the rigid-body mode ρ,θ.
+  const VectorXd dy0 = along(p.rho.q_theta);
+  r.dy0 = VectorXd::Zero(n_out);
   for (int j = 0; j < Psi.cols(); ++j) {
-    const double h = 1e-4 * size / std::max(Psi.col(j).lpNorm<Eigen::Infinity>(), 1e-300);
-    const VectorXd d = h * Psi.col(j);
-    acc = (eval(p.rho.q - 2 * d) - 8 * eval(p.rho.q - d) + 8 * eval(p.rho.q + d) - eval(p.rho.q + 2 * d)) / (12 * h);
+    const VectorXd acc = along(Psi.col(j));
     for (int i = 0; i < n_out; ++i)
       if (info[i].depends == OutputInfo::Depends::configuration) r.Y(i, j) = acc(i);
   }
-  // dy0/dθ: the same difference along the rigid-body mode ρ,θ.
-  r.dy0 = VectorXd::Zero(n_out);
-  {
-    const double h = 1e-4 * size / std::max(p.rho.q_theta.lpNorm<Eigen::Infinity>(), 1e-300);
-    const VectorXd d = h * p.rho.q_theta;
-    acc = (eval(p.rho.q - 2 * d) - 8 * eval(p.rho.q - d) + 8 * eval(p.rho.q + d) - eval(p.rho.q + 2 * d)) / (12 * h);
-  }
   for (int i = 0; i < n_out; ++i)
-    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0(i) = acc(i);
+    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0(i) = dy0(i);
   return r;
 }
 

@@ -141,6 +141,7 @@ struct Mechanism::Impl {
   Sparse M, M_abs;                      ///< constant mass matrix and its absolute values
   std::vector<Sparse> linear_K_abs;     ///< per body: |K| of a linear beam (else empty)
   VectorXd gravity_force;
+  bool has_gravity = false;  ///< a gravity that is not zero (the first of load_info's loads)
   VectorXd q0, v0;
   int n = 0;
 
@@ -201,6 +202,18 @@ struct Mechanism::Impl {
   }
 
   void eval_frame(int index, const VectorXd& q, FrameValue& out) const { eval_frame(frames[index], q, out); }
+
+  /// Adds `scale` times load l's generalized force at q to Q.
+  void add_load(const Load& l, const VectorXd& q, double scale, VectorXd& Q) const {
+    FrameValue f;
+    eval_frame(l.frame, q, f);
+    VectorXd local;
+    if (l.spec.type == LoadSpec::Type::force)
+      local = f.P.transpose() * (scale * Vector2d(l.spec.force[0], l.spec.force[1]));
+    else
+      local = (scale * l.spec.moment) * f.A.transpose();
+    for (size_t i = 0; i < f.dofs.size(); ++i) Q(f.dofs[i]) += local(i);
+  }
 
   void eval_frame(const Frame& f, const VectorXd& q, FrameValue& out) const {
     out.dofs.clear();
@@ -576,6 +589,7 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
   // 7. Constant matrices: mass and gravity.
   Triplets tm;
   m.gravity_force = VectorXd::Zero(n_dof_);
+  m.has_gravity = spec_.gravity[0] != 0.0 || spec_.gravity[1] != 0.0;
   const Vector2d g(spec_.gravity[0], spec_.gravity[1]);
   for (size_t i = 0; i < spec_.bodies.size(); ++i) {
     const BodySpec& b = spec_.bodies[i];
@@ -795,17 +809,7 @@ const CoordinateSpec& Mechanism::coordinate(int i) const {
 
 void Mechanism::applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const {
   Q = impl_->gravity_force;
-  Impl::FrameValue f;
-  for (const Impl::Load& l : impl_->loads) {
-    impl_->eval_frame(l.frame, q, f);
-    const double s = l.spec.history.value(t);
-    Vector local;
-    if (l.spec.type == LoadSpec::Type::force)
-      local = f.P.transpose() * (s * Vector2d(l.spec.force[0], l.spec.force[1]));
-    else
-      local = (s * l.spec.moment) * f.A.transpose();
-    for (size_t i = 0; i < f.dofs.size(); ++i) Q(f.dofs[i]) += local(i);
-  }
+  for (const Impl::Load& l : impl_->loads) impl_->add_load(l, q, l.spec.history.value(t), Q);
   std::vector<int> dofs;
   Vector Qs;
   for (const Impl::Spring& sp : impl_->springs) {
@@ -819,27 +823,20 @@ void Mechanism::applied_force(double t, const Vector& q, const Vector& v, Vector
 
 std::vector<LoadInfo> Mechanism::load_info() const {
   std::vector<LoadInfo> info;
-  if (spec_.gravity[0] != 0.0 || spec_.gravity[1] != 0.0) info.push_back({"gravity", true});
+  if (impl_->has_gravity) info.push_back({"gravity", true});
   for (const Impl::Load& l : impl_->loads) info.push_back({l.spec.name, false});
   return info;
 }
 
 void Mechanism::load_force(int k, const Vector& q, Vector& f) const {
-  const bool gravity = spec_.gravity[0] != 0.0 || spec_.gravity[1] != 0.0;
-  if (gravity && k == 0) {
+  if (impl_->has_gravity && k == 0) {
     f = impl_->gravity_force;
     return;
   }
-  const int l = k - (gravity ? 1 : 0);
+  const int l = k - (impl_->has_gravity ? 1 : 0);
   GMP_VERIFY(l >= 0 && l < static_cast<int>(impl_->loads.size()), "load_force: no load " << k);
-  const Impl::Load& load = impl_->loads[l];
-  Impl::FrameValue fv;
-  impl_->eval_frame(load.frame, q, fv);
-  const Vector local = load.spec.type == LoadSpec::Type::force
-                           ? Vector(fv.P.transpose() * Vector2d(load.spec.force[0], load.spec.force[1]))
-                           : Vector(load.spec.moment * fv.A.transpose());
   f = Vector::Zero(n_dof_);
-  for (size_t i = 0; i < fv.dofs.size(); ++i) f(fv.dofs[i]) += local(i);
+  impl_->add_load(impl_->loads[l], q, 1.0, f);
 }
 
 void Mechanism::applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,

@@ -12,6 +12,20 @@
 namespace gmp {
 namespace {
 
+/// The largest error of a one-value table against f on [0, 1], sampled every 0.001.
+template <class F>
+double max_error_on_unit_interval(const Grid& grid, const Table& table, F f) {
+  double err = 0;
+  for (double s = 0; s <= 1; s += 0.001) {
+    int i = 0;
+    double t = 0, y;
+    EXPECT_TRUE(grid.locate(s, &i, &t));
+    table.value(i, t, &y);
+    err = std::max(err, std::abs(y - f(s)));
+  }
+  return err;
+}
+
 TEST(Interpolation, LinearIsExactOnLinesAndCubicOnCubics) {
   for (bool uniform : {true, false}) {
     std::vector<double> x;
@@ -106,14 +120,7 @@ TEST(Interpolation, CubicConvergesAtThirdOrder) {
     }
     const Grid grid(x);
     const Table cub(grid, v, 1, Interpolation::cubic);
-    double err = 0;
-    for (double s = 0; s <= 1; s += 0.001) {
-      int i = 0;
-      double t = 0, y;
-      ASSERT_TRUE(grid.locate(s, &i, &t));
-      cub.value(i, t, &y);
-      err = std::max(err, std::abs(y - f(s)));
-    }
+    const double err = max_error_on_unit_interval(grid, cub, f);
     if (prev > 0) {
       EXPECT_GT(prev / err, 6.0) << n;  // 2³ = 8 for third order
     }
@@ -148,14 +155,7 @@ TEST(Interpolation, HermiteWithExactSlopesIsExactOnCubicsAndFourthOrder) {
     }
     const Grid grid(xs);
     const Table herm(grid, vs, ms, 1);
-    double err = 0;
-    for (double s = 0; s <= 1; s += 0.001) {
-      int i = 0;
-      double t = 0, y;
-      ASSERT_TRUE(grid.locate(s, &i, &t));
-      herm.value(i, t, &y);
-      err = std::max(err, std::abs(y - std::sin(3 * s)));
-    }
+    const double err = max_error_on_unit_interval(grid, herm, [](double x) { return std::sin(3 * x); });
     const double h = 1.0 / (n - 1);
     EXPECT_LE(err, std::pow(h, 4) * 81 / 384 * (1 + 1e-9)) << n;
     if (prev > 0) {
