@@ -94,6 +94,28 @@ std::vector<double> all_gather(MPI_Comm comm, const std::vector<double>& mine) {
   return all;
 }
 
+/// The mode set in words, for the log and the database's mode_set attribute.
+std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const std::string& coordinate) {
+  std::string d = std::to_string(mo.eigenmodes) + " eigenmode" + (mo.eigenmodes == 1 ? "" : "s");
+  if (mo.inertial_static) d += " + 2 inertial static modes (unit theta'' and theta'^2)";
+  for (const std::string& name : red.static_loads) d += " + the static mode of " + name;
+  d += mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening";
+  if (red.basis != ReductionSpec::Basis::gmp)
+    d += "; fixed basis: the modes at " + coordinate + " = " +
+         (red.has_reference ? std::to_string(red.reference) : "its initial value") +
+         (red.basis == ReductionSpec::Basis::fixed ? ", carried by the bodies' rotations" : ", frozen in the world frame");
+  return d;
+}
+
+/// What each mode is, in the order of the mode set (database_schema.hpp, /modes attribute kinds).
+std::vector<std::string> mode_kinds(const ModeSetOptions& mo, const ReductionSpec& red) {
+  std::vector<std::string> k;
+  for (int j = 1; j <= mo.eigenmodes; ++j) k.push_back("eigenmode " + std::to_string(j));
+  if (mo.inertial_static) k.insert(k.end(), {"inertial theta''", "inertial theta'^2"});
+  for (const std::string& name : red.static_loads) k.push_back("static " + name);
+  return k;
+}
+
 }  // namespace
 
 MechanismSpec check_mechanism_build(const MechanismBuild& b) {
@@ -132,17 +154,14 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   mo.eigenmodes = red.eigenmodes;
   mo.inertial_static = red.inertial_static_modes;
   mo.stress_stiffening = red.stress_stiffening;
-  const int n = model.n_dof(), nd = mo.eigenmodes + (mo.inertial_static ? 2 : 0);
+  const std::vector<LoadInfo> load_info = model.load_info();
+  for (const std::string& name : red.static_loads)
+    for (size_t k = 0; k < load_info.size(); ++k)
+      if (load_info[k].name == name) mo.static_loads.push_back(static_cast<int>(k));
+  GMP_VERIFY(mo.static_loads.size() == red.static_loads.size(), "a static load is not among the model's loads");
+  const int n = model.n_dof(), nd = mode_count(mo);
   const int nev = mo.eigenmodes + 2;
-  const std::string mode_set = std::to_string(mo.eigenmodes) + " eigenmode" + (mo.eigenmodes == 1 ? "" : "s") +
-                               (mo.inertial_static ? " + 2 inertial static modes (unit theta'' and theta'^2)" : "") +
-                               (mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening") +
-                               (red.basis == ReductionSpec::Basis::gmp
-                                    ? ""
-                                    : "; fixed basis: the modes at " + coords[0].name + " = " +
-                                          (red.has_reference ? std::to_string(red.reference) : "its initial value") +
-                                          (red.basis == ReductionSpec::Basis::fixed ? ", carried by the bodies' rotations"
-                                                                                    : ", frozen in the world frame"));
+  const std::string mode_set = describe(mo, red, coords[0].name);
   const int K = b.ranks_per_point, groups = size / K, g = rank / K;
   if (rank == 0)
     std::fprintf(stderr,
@@ -182,11 +201,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       z = rigid_configuration(model, Eigen::VectorXd::Constant(1, from + (to - from) * s / steps), z, 0, 1e-13, false).z;
     return z;
   };
-  // A point's eigenpairs and, when the mode set needs them, its inertial static responses.
-  auto solve = [&](const PointModel& pm) {
-    const Eigen::MatrixXd loads = needs_inertial_responses(mo) ? inertial_loads(pm) : Eigen::MatrixXd(n, 0);
-    return solver.solve(pm, nev, loads, times);
-  };
+  // A point's eigenpairs and, when the mode set needs them, its static responses.
+  auto solve = [&](const PointModel& pm) { return solver.solve(pm, nev, static_response_loads(pm, mo), times); };
   // A fixed basis: the modes at θ = reference, computed by every group alike (reached from the
   // initial pose as any point is), kept for every point.
   const bool fixed = red.basis != ReductionSpec::Basis::gmp, turn = red.basis == ReductionSpec::Basis::fixed;
@@ -511,6 +527,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.stress_stiffening = mo.stress_stiffening;
   h.law = model.coordinate(0);
   h.loads = model.load_info();
+  h.mode_kinds = mode_kinds(mo, red);
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;
   long pid = rank == 0 ? static_cast<long>(getpid()) : 0;

@@ -203,6 +203,9 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   string_attribute(g3, db::kAttrNames, names);
   string_attribute(g3, db::kAttrUnits, units);
   string_attribute(g3, db::kAttrDepends, depends);
+  std::string kinds;
+  for (const std::string& k : mh.mode_kinds) kinds += k + "\n";
+  string_attribute(g2, db::kAttrKinds, kinds);
 
   const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof, no = mh.outputs.size();
   using R = const MechanismRecord&;

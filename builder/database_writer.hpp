@@ -53,6 +53,7 @@ struct MechanismHeader {
   bool stress_stiffening = false;  ///< /reduced/Kg1 and Kg2 hold the geometric stiffness (else zeros)
   CoordinateLaw law;               ///< a free coordinate's force elements
   std::vector<LoadInfo> loads;     ///< the external loads (/loads), Model::load_info
+  std::vector<std::string> mode_kinds;  ///< what each mode is (/modes attribute kinds)
 };
 
 /// As write_database, for version 2 (common/database_schema.hpp).

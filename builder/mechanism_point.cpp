@@ -64,6 +64,17 @@ PointModel linearize_at(const Model& model, double theta, const VectorXd& z_star
   }
   p.dB.resize(p.B.rows(), n);
   p.dB.setFromTriplets(t.begin(), t.end());
+  // The external loads at unit amplitude and how they turn along ρ,θ.
+  const int nl = static_cast<int>(model.load_info().size());
+  p.load_f.resize(n, nl);
+  p.load_df.resize(n, nl);
+  for (int k = 0; k < nl; ++k) {
+    VectorXd f, df;
+    model.load_force(k, q, f);
+    model.load_force_derivative(k, q, p.rho.q_theta, df);
+    p.load_f.col(k) = f;
+    p.load_df.col(k) = df;
+  }
   return p;
 }
 
@@ -74,9 +85,22 @@ MatrixXd inertial_loads(const PointModel& p) {
   return f;
 }
 
+MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
+  const int nr = needs_inertial_responses(o) ? 2 : 0, nl = static_cast<int>(o.static_loads.size());
+  MatrixXd f(p.M.rows(), nr + nl);
+  if (nr) f.leftCols(2) = inertial_loads(p);
+  for (int j = 0; j < nl; ++j) {
+    const int k = o.static_loads[j];
+    GMP_VERIFY(k >= 0 && k < p.load_f.cols(), "static mode for load " << k << ": the model has " << p.load_f.cols());
+    f.col(nr + j) = p.load_f.col(k);
+  }
+  return f;
+}
+
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
-  const int ns = o.inertial_static ? 2 : 0, nd = k + ns, nr = needs_inertial_responses(o) ? 2 : 0;
+  const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? 2 : 0) + nl, nd = k + ns;
+  const int nr = (needs_inertial_responses(o) ? 2 : 0) + nl;
   const double theta = p.theta;
   GMP_VERIFY(raw.phi.rows() == n && raw.lambda.size() == nev, "raw modes have the wrong shape");
   GMP_VERIFY(nev > k, "theta = " << theta << ": " << nev << " eigenpairs for " << k
@@ -90,7 +114,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.psi.resize(n, nd);
   out.psi_theta.resize(n, nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-  out.prestress = o.stress_stiffening ? raw.statics : MatrixXd(n, 0);
+  out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
 
   // 1. Eigenmodes: mass-normalize, Rayleigh quotient, refuse a veering pair, differentiate.
   for (int c = 0; c < k; ++c) {
@@ -114,20 +138,30 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     out.psi_theta.col(c) = dphi;
   }
 
-  // 2. Inertial static modes: K x + Bᵀμ = f, B x = 0, and the same system differentiated. Then
-  //    M-orthogonalized against the columns before them (Gram–Schmidt, differentiated by the
-  //    product rule) and mass-normalized: the span is unchanged and M_δδ stays well conditioned
-  //    (the θ̈ deflection is close to the first bending mode).
+  // 2. Static modes, the inertial ones (unit θ̈, unit θ̇²) and then the loads' (the paper's):
+  //    K x + Bᵀμ = f, B x = 0, and the same system differentiated. Then M-orthogonalized against
+  //    the columns before them (Gram–Schmidt, differentiated by the product rule) and
+  //    mass-normalized: the span is unchanged and M_δδ stays well conditioned (the θ̈ deflection is
+  //    close to the first bending mode).
   if (ns > 0) {
-    const MatrixXd f = inertial_loads(p);
-    MatrixXd df(n, 2);
-    df.col(0) = -(M * p.rho.q_theta2);
-    df.col(1) = -(M * p.rho.q_theta3);
+    const MatrixXd f = static_response_loads(p, o);
+    MatrixXd df(n, f.cols());
+    if (needs_inertial_responses(o)) {
+      df.col(0) = -(M * p.rho.q_theta2);
+      df.col(1) = -(M * p.rho.q_theta3);
+    }
+    for (int j = 0; j < nl; ++j) df.col(nr - nl + j) = p.load_df.col(o.static_loads[j]);
     for (int s = 0; s < ns; ++s) {
-      VectorXd x = raw.statics.col(s);
-      const VectorXd mu = multipliers(p.B, f.col(s) - K * x);
-      VectorXd dx = bordered_solve(K, p.B, MatrixXd(n, 0), df.col(s) - p.dK * x - p.dB.transpose() * mu,
-                                   -(p.dB * x), scale, theta, "inertial static mode");
+      const int from = s < ns - nl ? s : nr - nl + (s - (ns - nl));  // the column of raw.statics
+      const std::string what = s < ns - nl ? "inertial static mode " + std::to_string(s + 1)
+                                           : "static mode of load " + std::to_string(o.static_loads[s - (ns - nl)]);
+      VectorXd x = raw.statics.col(from);
+      GMP_VERIFY((K * x).norm() > 1e-10 * f.col(from).norm(),
+                 "theta = " << theta << ": the " << what
+                            << " is zero: with the coordinate held the joints carry the load and nothing deforms");
+      const VectorXd mu = multipliers(p.B, f.col(from) - K * x);
+      VectorXd dx = bordered_solve(K, p.B, MatrixXd(n, 0), df.col(from) - p.dK * x - p.dB.transpose() * mu,
+                                   -(p.dB * x), scale, theta, what.c_str());
       const int col = k + s;
       for (int j = 0; j < col; ++j) {
         const VectorXd& pj = out.psi.col(j);
@@ -137,9 +171,8 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
         dx -= da * pj + a * dpj;
       }
       const double norm = std::sqrt(m_dot(M, x, x));
-      GMP_VERIFY(norm > 1e-10 * std::sqrt(m_dot(M, raw.statics.col(s), raw.statics.col(s))),
-                 "theta = " << theta << ": inertial static mode " << s + 1
-                            << " lies in the span of the modes before it");
+      GMP_VERIFY(norm > 1e-10 * std::sqrt(m_dot(M, raw.statics.col(from), raw.statics.col(from))),
+                 "theta = " << theta << ": the " << what << " lies in the span of the modes before it");
       const double dnorm = m_dot(M, x, dx) / norm;
       out.psi.col(col) = x / norm;
       out.psi_theta.col(col) = dx / norm - x * (dnorm / (norm * norm));
@@ -159,7 +192,7 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.psi.resize(n, nd);
   out.psi_theta.resize(n, nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-  out.prestress = o.stress_stiffening ? raw.statics : MatrixXd(n, 0);
+  out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   const VectorXd zero = VectorXd::Zero(p.B.rows());
   for (int c = 0; c < nd; ++c) {
     const VectorXd psi = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * T.col(c), zero, scale, p.theta, "fixed basis");
@@ -186,7 +219,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   // The geometric stiffness of the inertial prestress (see the header): Ψᵀ Kσ[u] Ψ.
   r.Kg1 = MatrixXd::Zero(Psi.cols(), Psi.cols());
   r.Kg2 = r.Kg1;
-  if (modes.prestress.cols() == 2) {
+  if (modes.prestress.cols() > 0) {
+    GMP_VERIFY(modes.prestress.cols() == 2, "the prestress has " << modes.prestress.cols() << " fields, not 2 (u1, u2)");
     Sparse dKu;
     for (int s = 0; s < 2; ++s) {
       model.geometric_stiffness(p.rho.q, modes.prestress.col(s), dKu);
@@ -201,18 +235,9 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.m0 = r1.dot(Mr1);
   r.dm0 = 2.0 * Mr1.dot(r2);
   // The external loads at unit amplitude, at ρ(θ).
-  const std::vector<LoadInfo> loads = model.load_info();
-  const int nl = static_cast<int>(loads.size());
-  r.load_f = MatrixXd::Zero(nl, Psi.cols());
-  r.load_tau = VectorXd::Zero(nl);
-  r.load_tau_delta = MatrixXd::Zero(nl, Psi.cols());
-  for (int k = 0; k < nl; ++k) {
-    VectorXd f;
-    model.load_force(k, p.rho.q, f);
-    r.load_f.row(k) = (Psi.transpose() * f).transpose();
-    r.load_tau(k) = r1.dot(f);
-    r.load_tau_delta.row(k) = (dPsi.transpose() * f).transpose();
-  }
+  r.load_f = (Psi.transpose() * p.load_f).transpose();
+  r.load_tau = p.load_f.transpose() * r1;
+  r.load_tau_delta = (dPsi.transpose() * p.load_f).transpose();
   r.psi = Psi;
   r.psi_theta = dPsi;
   r.frequency_hz = modes.frequency_hz;

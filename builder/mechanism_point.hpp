@@ -9,14 +9,15 @@
 // stiffness at the undeformed ρ(θ); the inertial static modes (an option) solve K x + Bᵀμ = f,
 // B x = 0 for the loads of a unit θ̈ (f = −M ρ,θ) and a unit θ̇² (f = −M ρ,θθ). Eigenmodes are
 // mass-normalized; an inertial mode is scaled to unit mass norm too (its sign and size carry no
-// meaning but must be smooth in θ: the load is).
+// meaning but must be smooth in θ: the load is). The paper's static modes (an option) solve the
+// same system for the named external loads at unit amplitude, f = f_k(ρ) (Model::load_force).
 //
 // Sensitivities, differentiating those systems along θ (K' = dK/dθ and B' = dB/dθ along ρ,θ, both
 // exact: Model::stiffness_derivative and the constraint Hessian):
 //   [K − λM  Bᵀ  −Mφ] [φ' ]   [−K'φ − B'ᵀμ]
 //   [B       0    0 ] [μ' ] = [−B'φ       ]        (an eigenmode; simple eigenvalues only)
 //   [−φᵀM    0    0 ] [λ' ]   [ 0         ]
-//   [K Bᵀ; B 0] [x'; μ'] = [f' − K'x − B'ᵀμ; −B'x],  f' = −M ρ,θθ or −M ρ,θθθ,
+//   [K Bᵀ; B 0] [x'; μ'] = [f' − K'x − B'ᵀμ; −B'x],  f' = −M ρ,θθ, −M ρ,θθθ or ∂f_k/∂q ρ,θ,
 // then the normalization's derivative for the inertial modes. Signs are fixed by the builder's
 // tracking along the grid (flip_modes), not here.
 //
@@ -65,6 +66,7 @@ struct PointModel {
   Model::Sparse M, K, dK;  ///< mass, tangent stiffness at ρ(θ), dK/dθ
   Model::Sparse B, dB;     ///< independent rows of the held constraint Jacobian, dB/dθ
   NullSpaceBasis null_space;  ///< of the held Jacobian: the modes are Z y
+  Eigen::MatrixXd load_f, load_df;  ///< n × n_l: the loads f_k(ρ) of Model::load_info, and ∂f_k/∂q ρ,θ
 };
 
 /// ρ(θ) by Newton from the poses `z_start`, then everything above. @throws gmp::Error naming θ.
@@ -76,6 +78,7 @@ Eigen::MatrixXd inertial_loads(const PointModel& p);
 struct ModeSetOptions {
   int eigenmodes = 2;            ///< the lowest constrained eigenmodes kept
   bool inertial_static = false;  ///< + the static deflections under a unit θ̈ and a unit θ̇²
+  std::vector<int> static_loads;  ///< + the static deflections under these loads (indices in Model::load_info)
   /// A kept eigenvalue closer than this (relative, in frequency) to its neighbour is refused: the
   /// sensitivity of a veering pair needs the pair rotation, not implemented for mechanisms yet.
   double min_gap = 1e-3;
@@ -85,14 +88,23 @@ struct ModeSetOptions {
 /// Whether the point needs the static responses to inertial_loads (as modes or as prestress).
 inline bool needs_inertial_responses(const ModeSetOptions& o) { return o.inertial_static || o.stress_stiffening; }
 
+/// The modes of the set: eigenmodes, inertial static modes, load static modes.
+inline int mode_count(const ModeSetOptions& o) {
+  return o.eigenmodes + (o.inertial_static ? 2 : 0) + static_cast<int>(o.static_loads.size());
+}
+
+/// The loads whose static responses the point needs (RawModes::statics): inertial_loads(p) when
+/// needs_inertial_responses(o), then the static loads' f_k(ρ) (n × columns).
+Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o);
+
 struct PointModes {
-  Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes
+  Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes, then the loads'
   Eigen::VectorXd frequency_hz;    ///< of every eigenpair given (the kept ones first)
   Eigen::MatrixXd prestress;       ///< n × 2: u1, u2 (stress stiffening), else n × 0
 };
 
 /// The mode set and its sensitivity from the raw modes (raw.statics: the responses to
-/// inertial_loads(p), when needs_inertial_responses(options)). @throws gmp::Error naming θ.
+/// static_response_loads(p, options)). @throws gmp::Error naming θ.
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& options);
 
 /// The fixed basis at a point ([reduction] basis = "fixed": what a body-level reduction does, for

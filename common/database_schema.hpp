@@ -62,6 +62,11 @@
 //   /loads/tau_delta       [Nθ × n_l × nδ]   Ψ,θᵀ f_k(ρ): ... and its part linear in δ (f's change
 //                                            with q, zero for forces at beam points and point
 //                                            masses, is left out)
+//   /modes attributes      kinds: what each mode is, one line per mode, in order: "eigenmode K"
+//                          (the K-th lowest), "inertial theta''" and "inertial theta'^2" (the static
+//                          deflections under a unit θ̈ and θ̇²), "static NAME" (under load NAME at unit
+//                          amplitude: the paper's static modes); each static mode is M-orthogonalized
+//                          against the modes before it and mass-normalized
 //   /modes/psi, psi_theta, frequency_hz, mac as in version 1
 // The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
 //   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = −θ̈ g1 − θ̇² g2 + Σ a_k f_k,
@@ -181,5 +186,6 @@ inline constexpr const char* kLoadTau = "/loads/tau";
 inline constexpr const char* kLoadTauDelta = "/loads/tau_delta";
 /// Attribute of /loads: one 1/0 per line, whether load k is constant (gravity: amplitude 1, not an input).
 inline constexpr const char* kAttrConstant = "constant";
+inline constexpr const char* kAttrKinds = "kinds";  ///< /modes: what each mode is (version 2)
 
 }  // namespace gmp::db

@@ -21,6 +21,12 @@ void Model::load_force(int k, const Vector&, Vector&) const {
   throw Error("this model has no load " + std::to_string(k) + " (Model::load_force)");
 }
 
+void Model::load_force_derivative(int k, const Vector&, const Vector&, Vector&) const {
+  throw Error("this model does not give how its load " + std::to_string(k) +
+              " turns with the configuration (Model::load_force_derivative), which a static mode for the load "
+              "([reduction] static_loads) needs");
+}
+
 void Model::transport(const Vector&, const Vector&, const Vector&, const Eigen::MatrixXd&, Eigen::MatrixXd&,
                       Eigen::MatrixXd&) const {
   throw Error("this model cannot carry displacement fields by its bodies' rotations (Model::transport), which "

@@ -75,6 +75,10 @@ class Model {
   virtual std::vector<LoadInfo> load_info() const { return {}; }
   /// f_k(q), load k's generalized force at unit amplitude. The default refuses.
   virtual void load_force(int k, const Vector& q, Vector& f) const;
+  /// df = ∂f_k/∂q dq, how load k's generalized force turns with the configuration (GMP's static
+  /// modes for a load need it along ρ,θ; zero for gravity and forces fixed in the world). The
+  /// default refuses.
+  virtual void load_force_derivative(int k, const Vector& q, const Vector& dq, Vector& df) const;
   /// −∂Q/∂q (Kq) and −∂Q/∂q̇ (Cv), n × n each.
   virtual void applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
                                      Sparse& Cv) const = 0;

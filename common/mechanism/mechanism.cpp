@@ -215,6 +215,13 @@ struct Mechanism::Impl {
     for (size_t i = 0; i < f.dofs.size(); ++i) Q(f.dofs[i]) += local(i);
   }
 
+  /// ∂(the load's generalized force at unit amplitude)/∂q on the frame's DOFs f.dofs.
+  MatrixXd load_tangent(const Load& l, const VectorXd& q, FrameValue& f) const {
+    eval_frame(l.frame, q, f);
+    if (l.spec.type == LoadSpec::Type::force) return l.spec.force[0] * f.Hp[0] + l.spec.force[1] * f.Hp[1];
+    return l.spec.moment * f.Ha;
+  }
+
   void eval_frame(const Frame& f, const VectorXd& q, FrameValue& out) const {
     out.dofs.clear();
     switch (f.kind) {
@@ -839,18 +846,23 @@ void Mechanism::load_force(int k, const Vector& q, Vector& f) const {
   impl_->add_load(impl_->loads[l], q, 1.0, f);
 }
 
+void Mechanism::load_force_derivative(int k, const Vector& q, const Vector& dq, Vector& df) const {
+  df = Vector::Zero(n_dof_);
+  if (impl_->has_gravity && k == 0) return;  // constant
+  const int l = k - (impl_->has_gravity ? 1 : 0);
+  GMP_VERIFY(l >= 0 && l < static_cast<int>(impl_->loads.size()), "load_force_derivative: no load " << k);
+  Impl::FrameValue f;
+  const Eigen::MatrixXd H = impl_->load_tangent(impl_->loads[l], q, f);
+  for (size_t i = 0; i < f.dofs.size(); ++i)
+    for (size_t j = 0; j < f.dofs.size(); ++j) df(f.dofs[i]) += H(i, j) * dq(f.dofs[j]);
+}
+
 void Mechanism::applied_force_tangent(double t, const Vector& q, const Vector& v, Sparse& Kq,
                                       Sparse& Cv) const {
   Triplets tk, tc;
   Impl::FrameValue f;
   for (const Impl::Load& l : impl_->loads) {
-    impl_->eval_frame(l.frame, q, f);
-    const double s = l.spec.history.value(t);
-    Eigen::MatrixXd H;
-    if (l.spec.type == LoadSpec::Type::force)
-      H = -s * (l.spec.force[0] * f.Hp[0] + l.spec.force[1] * f.Hp[1]);
-    else
-      H = -s * l.spec.moment * f.Ha;
+    const Eigen::MatrixXd H = -l.spec.history.value(t) * impl_->load_tangent(l, q, f);
     for (size_t i = 0; i < f.dofs.size(); ++i)
       for (size_t j = 0; j < f.dofs.size(); ++j)
         if (H(i, j) != 0.0) tk.emplace_back(f.dofs[i], f.dofs[j], H(i, j));

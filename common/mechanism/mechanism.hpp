@@ -119,6 +119,11 @@ struct ReductionSpec {
   int grid_points = 0;             ///< points of the θ grid
   int eigenmodes = 0;              ///< lowest constrained eigenmodes kept
   bool inertial_static_modes = false;  ///< + the static deflections under a unit θ̈ and θ̇²
+  /// + the static deflections under these loads at unit amplitude (the paper's static modes):
+  /// names of [[loads]], or "gravity"
+  std::vector<std::string> static_loads;
+  /// The modes in all: the eigenmodes, 2 inertial static modes when asked, one per static load.
+  int modes() const { return eigenmodes + (inertial_static_modes ? 2 : 0) + static_cast<int>(static_loads.size()); }
   bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
   double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
@@ -167,6 +172,7 @@ class Mechanism : public Model {
   /// amplitudes the loads' histories.
   std::vector<LoadInfo> load_info() const override;
   void load_force(int k, const Vector& q, Vector& f) const override;
+  void load_force_derivative(int k, const Vector& q, const Vector& dq, Vector& df) const override;
   void constraints(double t, const Vector& q, Vector& phi) const override;
   void constraint_jacobian(double t, const Vector& q, Sparse& B) const override;
   void add_constraint_hessian(double t, const Vector& q, const Vector& lambda, Sparse& S) const override;

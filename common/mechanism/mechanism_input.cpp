@@ -470,8 +470,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   // [reduction]
   if (top.has("reduction")) {
     TableReader t(section("reduction"), name, "reduction",
-                  {"grid_points", "eigenmodes", "inertial_static_modes", "stress_stiffening", "periodic", "range", "basis",
-                   "reference"});
+                  {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening", "periodic",
+                   "range", "basis", "reference"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const long np = t.integer("grid_points");
@@ -479,13 +479,27 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     r.grid_points = static_cast<int>(np);
     const long ne = t.integer("eigenmodes");
     r.inertial_static_modes = t.has("inertial_static_modes") && t.boolean("inertial_static_modes");
-    const long limit = 16 - (r.inertial_static_modes ? 2 : 0);
-    if (ne < 0 || ne > limit)
-      t.fail("eigenmodes", "must lie in [0, " + std::to_string(limit) + "] (at most 16 modes in all), got " +
+    if (t.has("static_loads")) {
+      const bool gravity = s.gravity[0] != 0.0 || s.gravity[1] != 0.0;
+      std::string known = gravity ? "\"gravity\"" : "";
+      for (const LoadSpec& l : s.loads) known += (known.empty() ? "\"" : ", \"") + l.name + "\"";
+      for (const std::string& name : t.strings("static_loads")) {
+        const bool found = (name == "gravity" && gravity) ||
+                           std::any_of(s.loads.begin(), s.loads.end(), [&](const LoadSpec& l) { return l.name == name; });
+        if (!found)
+          t.fail("static_loads", "\"" + name + "\" is not a load of this input (" +
+                                     (known.empty() ? std::string("it has none") : "it has " + known) + ")");
+        if (std::find(r.static_loads.begin(), r.static_loads.end(), name) != r.static_loads.end())
+          t.fail("static_loads", "\"" + name + "\" is named twice");
+        r.static_loads.push_back(name);
+      }
+    }
+    const long others = r.modes();
+    if (ne < 0 || ne > 16 - others)
+      t.fail("eigenmodes", "must lie in [0, " + std::to_string(16 - others) + "] (at most 16 modes in all), got " +
                                std::to_string(ne));
     r.eigenmodes = static_cast<int>(ne);
-    if (r.eigenmodes + (r.inertial_static_modes ? 2 : 0) == 0)
-      t.fail("eigenmodes", "0 eigenmodes and no inertial static modes leave no mode");
+    if (r.modes() == 0) t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
     r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
     r.periodic = t.has("periodic") && t.boolean("periodic");
     if (r.periodic) {

@@ -24,6 +24,7 @@
 //                  strain, gravity and the coordinates' springs: Mechanism::energy), and its keys
 //   [integrator]   rho_inf, step, t_end
 //   [reduction]    (gmp-build) grid_points, eigenmodes, inertial_static_modes = true | false,
+//                  static_loads = [names of [[loads]] or "gravity"] (a static mode per load),
 //                  stress_stiffening = true (default) | false,
 //                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
 //                  defaults to 0) or range = [min, max],

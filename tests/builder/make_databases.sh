@@ -95,6 +95,22 @@ run 2 "$out/crank_loaded.toml" -o "$out/crank_loaded.h5"
 cp "$src/inputs/slider_crank_motor.toml" "$out/motor_loaded.toml"
 printf '\n[[loads]]\nname = "piston"\ntype = "force"\nframe = "block"\nforce = [-30.0, 0.0]\n' >> "$out/motor_loaded.toml"
 run 2 "$out/motor_loaded.toml" -o "$out/motor_loaded.h5"
+# The paper's static modes: a push at the rod's quarter (a smoothed step to 20 N over 0.05 s),
+# with w_q the deflection there; one eigenmode, with and without the push's static mode. Once
+# with the crank held at 0 (the response is quasi-static), once turning as in case C.
+held_push() {
+  printf '\n[[outputs]]\nname = "w_q"\nkind = "chord_deflection"\npoint = "rod@0.075"\nchord = ["rod.start", "rod.end"]\n'
+  printf '\n[[loads]]\nname = "push"\ntype = "force"\nframe = "rod@0.075"\nforce = [0.0, -20.0]\n'
+  printf 'history = { kind = "smoothed_step", amplitude = 1.0, duration = 0.05 }\n'
+}
+{ cat "$src/inputs/slider_crank.toml"; held_push; } > "$out/crank_push.toml"
+sed 's/^motion = .*/motion = { kind = "constant", initial = 0.0 }/' "$out/crank_push.toml" > "$out/crank_held_push.toml"
+grep -q 'kind = "constant", initial = 0.0' "$out/crank_held_push.toml" || { echo "crank_held_push.toml: the motion line was not replaced"; exit 1; }
+for c in crank_push crank_held_push; do
+  run 2 "$out/$c.toml" -o "$out/${c}_eig.h5" --set reduction.eigenmodes=1 --set reduction.inertial_static_modes=false
+  run 2 "$out/$c.toml" -o "$out/${c}_static.h5" --set reduction.eigenmodes=1 --set reduction.inertial_static_modes=false \
+    --set 'reduction.static_loads=["push"]'
+done
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false

@@ -81,6 +81,11 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   // crank of case M takes a generalized force.
   EXPECT_EQ(a.string_attribute(db::kAttrInputs), "phi1\nphi1_dot\nphi1_ddot\n");
   EXPECT_EQ(test::H5Reader(db("crank_motor.h5")).string_attribute(db::kAttrInputs), "phi1_force\n");
+  // What each mode is: the default mode set, and one eigenmode with the push's static mode.
+  EXPECT_EQ(a.string_attribute(db::kAttrKinds, db::kGroupModes),
+            "eigenmode 1\neigenmode 2\ninertial theta''\ninertial theta'^2\n");
+  EXPECT_EQ(test::H5Reader(db("crank_push_static.h5")).string_attribute(db::kAttrKinds, db::kGroupModes),
+            "eigenmode 1\nstatic push\n");
   const test::Array theta = a.read(db::kTheta), mac = a.read(db::kMac), hz = a.read(db::kFrequency);
   ASSERT_EQ(theta.dims[0], 64u);
   EXPECT_NEAR(theta.data[1] - theta.data[0], 2 * M_PI / 64, 1e-15) << "one period, without its end";

@@ -4,6 +4,8 @@
 // θ ± h (a dense generalized eigensolver on the null-space basis), the projection's identities.
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -22,20 +24,16 @@ using Eigen::VectorXd;
 std::string input(const std::string& name) { return std::string(GMP_SOURCE_DIR) + "/inputs/" + name; }
 
 /// The raw modes of a point by a dense solver on Zᵀ K Z, Zᵀ M Z (independent of SLEPc), with the
-/// inertial static responses.
-RawModes dense_raw_modes(const PointModel& p, int nev, bool statics) {
+/// static responses the mode set needs.
+RawModes dense_raw_modes(const PointModel& p, int nev, const ModeSetOptions& o) {
   const Model::Sparse& Z = p.null_space.Z;
   const MatrixXd Kz = MatrixXd(Z.transpose() * p.K * Z), Mz = MatrixXd(Z.transpose() * p.M * Z);
   const Eigen::GeneralizedSelfAdjointEigenSolver<MatrixXd> es(Kz, Mz);
   RawModes raw;
   raw.lambda = es.eigenvalues().head(nev);
   raw.phi = Z * es.eigenvectors().leftCols(nev);
-  if (statics) {
-    const MatrixXd f = inertial_loads(p);
-    raw.statics = Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f));
-  } else {
-    raw.statics.resize(p.M.rows(), 0);
-  }
+  const MatrixXd f = static_response_loads(p, o);
+  raw.statics = Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f));
   return raw;
 }
 
@@ -91,14 +89,15 @@ VectorXd aligned(const Model::Sparse& M, const VectorXd& a, VectorXd b) {
   return b;
 }
 
-void check_sensitivities(const std::string& file, double theta, const ModeSetOptions& o, double tol) {
-  const Mechanism m(read_mechanism(input(file)));
+void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetOptions& o, double tol) {
+  const std::string file = spec.path;
+  const Mechanism m(spec);
   VectorXd z;
   m.initial_pose(z);
   const int nev = o.eigenmodes + 2;
   auto modes_at = [&](double th, PointModel* pm) {
     *pm = linearize_at(m, th, z);
-    return point_modes(*pm, dense_raw_modes(*pm, nev, o.inertial_static), o);
+    return point_modes(*pm, dense_raw_modes(*pm, nev, o), o);
   };
   PointModel p, pp, pm;
   const PointModes c = modes_at(theta, &p);
@@ -126,13 +125,66 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
   ModeSetOptions o;
   o.eigenmodes = 4;
   o.inertial_static = true;
-  for (double th : {0.4, 2.0, 4.5}) check_sensitivities("slider_crank.toml", th, o, 1e-6);
+  for (double th : {0.4, 2.0, 4.5}) check_sensitivities(read_mechanism(input("slider_crank.toml")), th, o, 1e-6);
 }
 
 VectorXd initial_pose(const Model& m) {
   VectorXd z;
   m.initial_pose(z);
   return z;
+}
+
+/// The slider-crank with gravity, a force on the block (a piston: it compresses the rod) and a
+/// moment on the rod (it turns with the rod's slope: a generalized force that depends on q).
+MechanismSpec loaded_crank() {
+  std::ifstream f(input("slider_crank.toml"));
+  std::ostringstream text;
+  text << f.rdbuf()
+       << "\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = \"piston\"\ntype = \"force\"\nframe = \"block\"\n"
+          "force = [-30.0, 0.0]\n\n[[loads]]\nname = \"twist\"\ntype = \"moment\"\nframe = \"rod@0.07\"\nmoment = 2.0\n";
+  return parse_mechanism(text.str(), "loaded_crank.toml");
+}
+
+TEST(MechanismPoint, LoadStaticModesHaveExactSensitivities) {
+  // The paper's static modes for the three loads (0 gravity, 1 piston, 2 twist), after two eigenmodes
+  // and the inertial modes, against central differences of modes solved at θ ± h.
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.inertial_static = true;
+  o.stress_stiffening = true;
+  o.static_loads = {2, 0, 1};
+  for (double th : {0.4, 2.0, 4.5}) check_sensitivities(loaded_crank(), th, o, 1e-6);
+}
+
+TEST(MechanismPoint, ALoadsStaticModeMakesItsStaticResponseExact) {
+  // What the paper's static modes are for: the reduced static response to a load in their span,
+  // Ψ (ΨᵀKΨ)⁻¹ Ψᵀ f, is the full model's linear static response to it (with the joints held, by
+  // the dense solve on the null space), whatever else the set holds; with eigenmodes alone it is not.
+  const MechanismSpec spec = loaded_crank();
+  const Mechanism m(spec);
+  const PointModel p = linearize_at(m, 1.3, initial_pose(m));
+  const Model::Sparse& Z = p.null_space.Z;
+  const MatrixXd Kz = MatrixXd(Z.transpose() * p.K * Z);
+  for (int k = 0; k < 3; ++k) {
+    const VectorXd exact = Z * Kz.ldlt().solve(VectorXd(Z.transpose() * p.load_f.col(k)));
+    for (bool with : {false, true}) {
+      ModeSetOptions o;
+      o.eigenmodes = 2;
+      o.stress_stiffening = false;
+      if (with) o.static_loads = {k};
+      const PointModes modes = point_modes(p, dense_raw_modes(p, 3, o), o);
+      const MatrixXd Kr = modes.psi.transpose() * (p.K * modes.psi);
+      const VectorXd x = modes.psi * Kr.ldlt().solve(modes.psi.transpose() * p.load_f.col(k));
+      const double err = (x - exact).norm() / exact.norm();
+      std::printf("  load %d, %s its static mode: |reduced - full static response| / |full| = %.2e\n", k,
+                  with ? "with" : "without", err);
+      if (with) {
+        EXPECT_LT(err, 1e-10) << "load " << k;
+      } else {
+        EXPECT_GT(err, 1e-3) << "load " << k << ": two eigenmodes already hold it, so the test shows nothing";
+      }
+    }
+  }
 }
 
 /// The slider-crank's default mode set: 2 eigenmodes and the inertial static modes.
@@ -153,7 +205,7 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
   const VectorXd z = initial_pose(m);
   const ModeSetOptions o = two_eigenmodes_and_inertial();
   const PointModel ref = linearize_at(m, 0.3, z);
-  const RawModes raw_ref = dense_raw_modes(ref, 4, true);
+  const RawModes raw_ref = dense_raw_modes(ref, 4, o);
   const MatrixXd psi_ref = point_modes(ref, raw_ref, o).psi;
   for (bool turn : {true, false}) {
     const PointModes same = fixed_basis_modes(m, ref, raw_ref, o, psi_ref, ref.rho.z, turn);
@@ -161,7 +213,7 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
     for (double theta : {1.2, 4.0}) {
       auto at = [&](double th, PointModel* pm) {
         *pm = linearize_at(m, th, z);
-        return fixed_basis_modes(m, *pm, dense_raw_modes(*pm, 4, true), o, psi_ref, ref.rho.z, turn);
+        return fixed_basis_modes(m, *pm, dense_raw_modes(*pm, 4, o), o, psi_ref, ref.rho.z, turn);
       };
       PointModel p, pp, pm;
       const PointModes c = at(theta, &p), a = at(theta + 1e-5, &pp), b = at(theta - 1e-5, &pm);
@@ -187,7 +239,7 @@ TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   const VectorXd z = initial_pose(m);
   const ModeSetOptions o = two_eigenmodes_and_inertial();
   const PointModel p = linearize_at(m, 1.1, z);
-  const PointModes modes = point_modes(p, dense_raw_modes(p, 4, true), o);
+  const PointModes modes = point_modes(p, dense_raw_modes(p, 4, o), o);
   const MechanismRecord r = project_point(m, p, modes);
   // Eigenmodes: unit modal mass, ω² on the diagonal of K_δδ; the first is the rod's first bending
   // mode, near the pinned-pinned 203 Hz (the block and the crank's tip make the ends pins).
@@ -255,7 +307,7 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
   o.stress_stiffening = true;
   for (double th : {0.0, 2.5}) {
     const PointModel p = linearize_at(m, th, z);
-    const PointModes modes = point_modes(p, dense_raw_modes(p, 3, true), o);
+    const PointModes modes = point_modes(p, dense_raw_modes(p, 3, o), o);
     const MechanismRecord r = project_point(m, p, modes);
     std::printf("  theta = %.1f: Kg2(0,0) / M(0,0) = %.9f, Kg1(0,0) = %.3e, |Kg2 - Kg2'| = %.1e\n", th,
                 r.Kg2(0, 0) / r.M(0, 0), r.Kg1(0, 0), (r.Kg2 - r.Kg2.transpose()).norm());
@@ -263,7 +315,7 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
     // A rigid rotation of the whole system: the reduced stiffening does not depend on θ.
     if (th > 0) continue;
     const PointModel p2 = linearize_at(m, 2.5, z);
-    const MechanismRecord r2 = project_point(m, p2, point_modes(p2, dense_raw_modes(p2, 3, true), o));
+    const MechanismRecord r2 = project_point(m, p2, point_modes(p2, dense_raw_modes(p2, 3, o), o));
     EXPECT_NEAR(std::abs(r2.Kg2(0, 1)), std::abs(r.Kg2(0, 1)), 1e-9 * r.Kg2(0, 0));
     EXPECT_NEAR(r2.Kg2(1, 1), r.Kg2(1, 1), 1e-9 * r.Kg2(1, 1));
   }

@@ -102,6 +102,14 @@ void check_derivatives(const MechanismSpec& spec, double t) {
   const MatrixXd Cvfd = fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.applied_force(t, q, x, f); }, v, n);
   EXPECT_LT(rel_error(MatrixXd(Kq), -Kqfd), 1e-7) << "applied force, -dQ/dq";
   EXPECT_LT(rel_error(MatrixXd(Cv), -Cvfd), 1e-7) << "applied force, -dQ/dv";
+  // Each external load's turn with the configuration along v (the static modes' sensitivities).
+  for (int k = 0; k < static_cast<int>(m.load_info().size()); ++k) {
+    VectorXd df, fp, fm;
+    m.load_force_derivative(k, q, v, df);
+    m.load_force(k, q + 1e-6 * v, fp);
+    m.load_force(k, q - 1e-6 * v, fm);
+    EXPECT_LT(rel_error(df, (fp - fm) / 2e-6), 1e-7) << "load " << m.load_info()[k].name << ", df/dq v";
+  }
 }
 
 TEST(Mechanism, AnalyticDerivativesMatchFiniteDifferences) {
@@ -335,6 +343,18 @@ TEST(MechanismInput, TheLoadsSumToTheAppliedForce) {
             std::string::npos);
   EXPECT_NE(input_error(text + "\n[[loads]]\nname = \"gravity\"\ntype = \"force\"\nframe = \"block\"\nforce = [1.0, 0.0]\n", {})
                 .find("the model's gravity"),
+            std::string::npos);
+  // The static modes' loads are named; an unknown name is refused with the ones there are.
+  EXPECT_EQ(parse_mechanism(text, "loaded.toml", {"reduction.static_loads=[\"push\",\"gravity\"]"}).reduction.modes(),
+            2 + 2 + 2);
+  const std::string e = input_error(text, {"reduction.static_loads=[\"pull\"]"});
+  EXPECT_NE(e.find("reduction.static_loads: \"pull\" is not a load of this input (it has \"gravity\", \"push\", "
+                   "\"load2\")"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(input_error(text, {"reduction.static_loads=[\"push\",\"push\"]"}).find("\"push\" is named twice"),
+            std::string::npos);
+  EXPECT_NE(input_error(text, {"reduction.static_loads=[\"push\"]", "reduction.eigenmodes=14"}).find("[0, 13]"),
             std::string::npos);
 }
 

@@ -680,6 +680,29 @@ TEST(GmpSim, ExternalLoadsReducedAgainstTheFullModel) {
   }
 }
 
+TEST(GmpSim, ALoadsStaticModeTakesItsQuasiStaticResponseToTheFullModel) {
+  // The paper's static modes on a mechanism: a push at the rod's quarter (a smoothed step to 20 N
+  // in 0.05 s), one eigenmode, with and without the push's static mode, against gmp-fom; w_q is the
+  // deflection at the push. Crank held at 0: the response is quasi-static, which the static mode
+  // holds exactly and the bending mode does not (measured w_q 1.2e-1 without, 1.0e-5 with). Crank
+  // turning (case C): 5.6e-2 without, 3.0e-3 with, the level of case C's other errors.
+  struct Case {
+    const char* input;
+    double without, with;  // bounds: the error without the static mode is above, with it below
+  } cases[] = {{"crank_held_push", 5e-2, 1e-4}, {"crank_push", 2e-2, 1e-2}};
+  for (const Case& c : cases) {
+    auto [e, q] = reduced_and_full(std::string(c.input) + "_eig.h5", c.input, kDb);
+    auto [s, q2] = reduced_and_full(std::string(c.input) + "_static.h5", c.input, kDb);
+    ASSERT_FALSE(q.empty());
+    ASSERT_FALSE(q2.empty());
+    const double without = relative_rms(e["w_q"], q["w_q"]), with = relative_rms(s["w_q"], q["w_q"]);
+    std::printf("  %s, w_q RMS error / RMS of the full model: 1 eigenmode %.3e, + the push's static mode %.3e\n",
+                c.input, without, with);
+    EXPECT_GT(without, c.without) << c.input;
+    EXPECT_LT(with, c.with) << c.input;
+  }
+}
+
 TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   // The spin-up (2 eigenmodes, 16 points of a turn) against gmp-fom over its 30 s: with the
   // stiffening of the centrifugal prestress tip_w is within issue 11's 2 % RMS target (measured

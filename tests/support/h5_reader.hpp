@@ -63,8 +63,9 @@ class H5Reader {
     return out;
   }
 
-  std::string string_attribute(const char* name) const {
-    const hid_t a = H5Aopen(file_, name, H5P_DEFAULT);
+  /// The string attribute `name` of the object at path `object` (the root by default).
+  std::string string_attribute(const char* name, const char* object = "/") const {
+    const hid_t a = H5Aopen_by_name(file_, object, name, H5P_DEFAULT, H5P_DEFAULT);
     const hid_t t = H5Aget_type(a);
     std::string s(H5Tget_size(t), '\0');
     H5Aread(a, t, s.data());
