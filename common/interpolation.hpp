@@ -126,6 +126,15 @@ class Table {
       out[j] = h00 * v(i, j) + h10 * w * m(i, j) + h01 * v(i + 1, j) + h11 * w * m(i + 1, j);
   }
 
+  /// The first W ≤ size() values of a linear table, W known at compile time: a loop that the
+  /// compiler unrolls and vectorizes, for the runtime's fixed-size kernels.
+  template <int W>
+  void linear_value(int i, double t, double* out) const {
+    const double* a = v_.data() + static_cast<size_t>(i) * size_;
+    const double* b = a + size_;
+    for (int j = 0; j < W; ++j) out[j] = (1.0 - t) * a[j] + t * b[j];
+  }
+
   /// Values first … first + count − 1 only, into out[count].
   void value(int i, double t, double* out, int first, int count) const {
     if (!cubic_ || grid_->is_break(i)) {

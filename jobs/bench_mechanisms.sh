@@ -2,7 +2,8 @@
 # The cost of a reduced step on mechanism databases: builds the slider-crank with its coordinate
 # imposed (case C) and free (case M, the motor) for 1, 2, 4, 8 and 16 modes (eigenmodes only, 16
 # elements so that 17 constrained eigenpairs exist), then runs gmp-bench's mechanism/ benchmarks
-# (one core, the fused call, the inputs precomputed) and prints the ns per step.
+# (one core, pinned with taskset when there is one, the inputs precomputed; five repetitions) and
+# prints the median ns per step (this virtual machine's timings vary by up to 30 % between runs).
 #   bash jobs/bench_mechanisms.sh [OUT_DIR]        (default results/bench_mechanisms)
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_setup
@@ -17,4 +18,6 @@ for n in 1 2 4 8 16; do
       > "$out/${kind}_$n.log" 2>&1 || { cat "$out/${kind}_$n.log"; exit 1; }
   done
 done
-"$GMP_BUILD/bin/gmp-bench" --databases "$out" --benchmark_filter='mechanism/' | tee "$out/bench.txt"
+pin=$(command -v taskset > /dev/null && [ "$(nproc)" -ge 2 ] && echo "taskset -c 1" || true)
+$pin "$GMP_BUILD/bin/gmp-bench" --databases "$out" --benchmark_filter='mechanism/' --benchmark_repetitions=5 \
+  --benchmark_report_aggregates_only=true | tee "$out/bench.txt"

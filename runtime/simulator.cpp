@@ -137,7 +137,9 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   tol_ = table(tol, nd, Interpolation::linear);
 
   // The packed table of the fixed-size kernels (nδ ≤ 4, linear: every quantity of the step then
-  // interpolates alike), in the layout of simulator.hpp.
+  // interpolates alike), in the layout of simulator.hpp, the squares column-major (a fixed-size
+  // matrix-vector product then adds whole columns; row-major, its dot products stored each
+  // result in halves that the next load stalled on).
   // (The packed table has no loads: with loads, the general path.)
   fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear && n_loads_ == 0;
   if (fixed_size_) {
@@ -153,7 +155,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     };
     for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
       double* out = &packed[p * stride];
-      for (const std::vector<double>* m : squares) put(m, p, nd2, out);
+      for (const std::vector<double>* m : squares) {  // column-major: the kernels' products vectorize
+        put(m, p, nd2, out);
+        Eigen::Map<Eigen::MatrixXd>(out - nd2, nd, nd).transposeInPlace();
+      }
       for (const std::vector<double>* v : vectors) put(v, p, nd, out);
       for (const std::vector<double>* v : scalars) put(v, p, 1, out);
     }

@@ -200,7 +200,7 @@ class Simulator {
   template <int N>
   gmp_status step_free();
   // The fixed-size kernels: nδ ≤ 4 with linear interpolation, from one packed table per point,
-  // [M K G1 H Kg1 Kg2 (nδ² each, row-major) g1 g2 load tol m1 (nδ each) m0 dm0], the version-2
+  // [M K G1 H Kg1 Kg2 (nδ² each, column-major) g1 g2 load tol m1 (nδ each) m0 dm0], the version-2
   // quantities zero for version 1.
   bool fixed_size_possible_ = false, fixed_size_ = false;
   Table packed_;

@@ -11,26 +11,29 @@ namespace gmp::rt {
 
 template <int N>
 gmp_status Simulator::step_fixed() {
-  using MN = Eigen::Matrix<double, N, N, Eigen::RowMajor>;
+  using MN = Eigen::Matrix<double, N, N>;  // the packed table's squares are column-major
   using VN = Eigen::Matrix<double, N, 1>;
+  using MapV = Eigen::Map<VN>;
+  // The state in place (sized nδ = N at open): no copies through dynamic-size assignments.
+  MapV acc_s(acc_.data()), a_s(a_.data()), d_s(d_.data()), v_s(v_.data());
+  Eigen::Map<Eigen::Matrix<double, N, N>> G1prev(G1_prev_.data());
   int i = in_cell_i_;
   double t = in_cell_t_;
   if (!in_cell_ && !locate(in_[0], &i, &t))
     return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
-  double* b = packed_buffer_.data();
-  packed_.value(i, t, b);
   constexpr int N2 = N * N;
+  double* b = packed_buffer_.data();
+  packed_.linear_value<6 * N2 + 4 * N>(i, t, b);
   const Eigen::Map<const MN> M(b), K(b + N2), G1(b + 2 * N2), H(b + 3 * N2), Kg1(b + 4 * N2),
       Kg2(b + 5 * N2);
   const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), load(b + 6 * N2 + 2 * N),
       tol(b + 6 * N2 + 3 * N);
   const double thd = in_[1], thdd = in_[2], h = h_;
-  const MN G1prev = G1_prev_;
   const MN C = (2.0 * thd) * G1;
   const MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
   const VN f = in_[3] * load - thdd * g1 - (thd * thd) * g2;
 
-  const VN acc_n = acc_, a_n = a_, d_n = d_, v_n = v_;
+  const VN acc_n = acc_s, a_n = a_s, d_n = d_s, v_n = v_s;
   const Recurrence& q = rc_;
   const VN a1 = q.af_acc * acc_n - q.af_a * a_n;
   VN d = d_n + h * v_n + q.pd_a * a_n + q.pd_a1 * a1;
@@ -50,11 +53,11 @@ gmp_status Simulator::step_fixed() {
                   t_ + h);
   }
   last_iterations_ = 1;
-  a_ = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
-  acc_ = acc;
-  d_ = d;
-  v_ = v;
-  G1_prev_ = G1;
+  a_s = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
+  acc_s = acc;
+  d_s = d;
+  v_s = v;
+  G1prev = G1;
   t_ = t0_ + static_cast<double>(++steps_) * h;
   theta_ = in_[0];
   theta_dot_ = in_[1];

@@ -81,7 +81,7 @@ template <int N>
 struct FreePacked {
   static constexpr bool curved = false;
   static constexpr int N2 = N * N, kSize = 6 * N2 + 5 * N + 2;
-  using MN = Eigen::Matrix<double, N, N, Eigen::RowMajor>;
+  using MN = Eigen::Matrix<double, N, N>;  // the packed table's squares are column-major
   using VN = Eigen::Matrix<double, N, 1>;
   Eigen::Map<const MN> M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2;
   Eigen::Map<const VN> g1, g2, tol, m1, dg1, dg2, dm1;
