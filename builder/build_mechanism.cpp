@@ -100,6 +100,7 @@ std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const s
   if (mo.inertial_static) d += " + 2 inertial static modes (unit theta'' and theta'^2)";
   for (const std::string& name : red.static_loads) d += " + the static mode of " + name;
   d += mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening";
+  if (mo.second_order_outputs) d += ", second-order outputs";
   if (red.basis != ReductionSpec::Basis::gmp)
     d += "; fixed basis: the modes at " + coordinate + " = " +
          (red.has_reference ? std::to_string(red.reference) : "its initial value") +
@@ -154,6 +155,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   mo.eigenmodes = red.eigenmodes;
   mo.inertial_static = red.inertial_static_modes;
   mo.stress_stiffening = red.stress_stiffening;
+  mo.second_order_outputs = red.second_order_outputs;
   const std::vector<LoadInfo> load_info = model.load_info();
   for (const std::string& name : red.static_loads)
     for (size_t k = 0; k < load_info.size(); ++k)
@@ -228,6 +230,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       for (int p = q0b; p < q1b; ++p) {
         const auto kept = checkpoint.previous().find(thetas[p]);
         if (kept != checkpoint.previous().end() && kept->second.psi.rows() == n && kept->second.psi.cols() == nd &&
+            kept->second.Y2.cols() == (mo.second_order_outputs ? nd * nd : 0) &&
             kept->second.frequency_hz.size() == nev) {  // computed by an earlier, interrupted run
           recs.push_back(kept->second);
           progress.update(p - q0b + 1);
@@ -245,7 +248,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         const PointModes modes = fixed ? fixed_basis_modes(model, pm, raw, mo, psi_ref, z_ref, turn) : point_modes(pm, raw, mo);
         times.selection += MPI_Wtime() - ts;
         const double tp = MPI_Wtime();
-        recs.push_back(project_point(model, pm, modes));
+        recs.push_back(project_point(model, pm, modes, mo.second_order_outputs));
         times.projection += MPI_Wtime() - tp;
         checkpoint.append(recs.back());
         progress.update(p - q0b + 1);
@@ -528,6 +531,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.law = model.coordinate(0);
   h.loads = model.load_info();
   h.mode_kinds = mode_kinds(mo, red);
+  h.second_order_outputs = mo.second_order_outputs;
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;
   long pid = rank == 0 ? static_cast<long>(getpid()) : 0;

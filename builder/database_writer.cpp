@@ -251,6 +251,9 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit", rows_of([](R r) { return r.Y; }));
   write_dataset(file, db::kDY0, {N, no}, rows, writes, ("the outputs' units" + per).c_str(),
                 rows_of([&](R r) { return row(r.dy0); }));
+  if (mh.second_order_outputs)
+    write_dataset(file, db::kY2, {N, no, nd, nd}, rows, writes, "the outputs' units per modal unit^2",
+                  rows_of([](R r) { return r.Y2; }));
   if (!mh.loads.empty()) {
     const Handle g4 = create_group(file, db::kGroupLoads);
     std::string load_names, constant;

@@ -54,6 +54,7 @@ struct MechanismHeader {
   CoordinateLaw law;               ///< a free coordinate's force elements
   std::vector<LoadInfo> loads;     ///< the external loads (/loads), Model::load_info
   std::vector<std::string> mode_kinds;  ///< what each mode is (/modes attribute kinds)
+  bool second_order_outputs = false;    ///< /outputs/Y2 (the records' Y2)
 };
 
 /// As write_database, for version 2 (common/database_schema.hpp).

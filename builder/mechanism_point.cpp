@@ -85,6 +85,12 @@ MatrixXd inertial_loads(const PointModel& p) {
   return f;
 }
 
+std::vector<bool> prestress_carriers(const ModeSetOptions& o) {
+  std::vector<bool> c(mode_count(o), false);
+  if (o.inertial_static && o.stress_stiffening) c[o.eigenmodes] = c[o.eigenmodes + 1] = true;
+  return c;
+}
+
 MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
   const int nr = needs_inertial_responses(o) ? 2 : 0, nl = static_cast<int>(o.static_loads.size());
   MatrixXd f(p.M.rows(), nr + nl);
@@ -115,6 +121,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.psi_theta.resize(n, nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  out.carries_prestress = prestress_carriers(o);
 
   // 1. Eigenmodes: mass-normalize, Rayleigh quotient, refuse a veering pair, differentiate.
   for (int c = 0; c < k; ++c) {
@@ -193,6 +200,8 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.psi_theta.resize(n, nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  out.carries_prestress = prestress_carriers(o);
+  out.carries_prestress.resize(nd, false);
   const VectorXd zero = VectorXd::Zero(p.B.rows());
   for (int c = 0; c < nd; ++c) {
     const VectorXd psi = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * T.col(c), zero, scale, p.theta, "fixed basis");
@@ -204,7 +213,8 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   return out;
 }
 
-MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes) {
+MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes,
+                              bool second_order_outputs) {
   MechanismRecord r;
   const MatrixXd& Psi = modes.psi;
   const MatrixXd& dPsi = modes.psi_theta;
@@ -278,6 +288,59 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   }
   for (int i = 0; i < n_out; ++i)
     if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0(i) = dy0(i);
+
+  // Second-order outputs (see the header): the modal derivatives X_ij, i ≤ j, in one factorization.
+  const int nd = static_cast<int>(Psi.cols());
+  r.Y2 = MatrixXd::Zero(n_out, second_order_outputs ? nd * nd : 0);
+  if (second_order_outputs) {
+    auto carrier = [&](int j) { return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j]; };
+    const int pairs = nd * (nd + 1) / 2, m = model.n_constraints();
+    MatrixXd R1(n, pairs), R2 = MatrixXd::Zero(p.B.rows(), pairs);
+    Sparse dKi;
+    std::vector<MatrixXd> KsPsi(nd);  // Kσ[ψ_i] Ψ of the modes whose stress the equations hold
+    Sparse Ks;
+    for (int i = 0; i < nd; ++i)
+      if (carrier(i)) {
+        model.geometric_stiffness(p.rho.q, Psi.col(i), Ks);
+        KsPsi[i] = Ks * Psi;
+      }
+    for (int i = 0, c = 0; i < nd; ++i) {
+      model.stiffness_derivative(p.rho.q, Psi.col(i), dKi);
+      const MatrixXd dKPsi = dKi * Psi;
+      for (int j = i; j < nd; ++j, ++c) {
+        R1.col(c) = -dKPsi.col(j);
+        if (carrier(i)) R1.col(c) += KsPsi[i].col(j);  // Kσ[ψ_i] ψ_j
+        if (carrier(j)) R1.col(c) += KsPsi[j].col(i);  // Kσ[ψ_j] ψ_i
+      }
+    }
+    for (size_t row = 0; row < p.null_space.rows.size(); ++row) {  // Φ,qq[ψ_i, ψ_j], row by row
+      const int k = p.null_space.rows[row];
+      if (k >= m) continue;  // a held coordinate's row or a drive: linear
+      VectorXd e = VectorXd::Zero(m);
+      e(k) = 1.0;
+      Sparse Hk(n, n);
+      model.add_constraint_hessian(0.0, p.rho.q, e, Hk);
+      const MatrixXd HPsi = Hk * Psi;
+      for (int i = 0, c = 0; i < nd; ++i)
+        for (int j = i; j < nd; ++j, ++c) R2(static_cast<int>(row), c) = -Psi.col(i).dot(HPsi.col(j));
+    }
+    const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
+    const MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.theta, "modal derivatives");
+    // ∂²y/∂q²[a, b] = (D²y[a + b] − D²y[a − b]) / 4, D² a five-point second difference along a direction.
+    auto second = [&](const VectorXd& dir) {
+      const double h = 1e-3 * size / std::max(dir.lpNorm<Eigen::Infinity>(), 1e-300);
+      const VectorXd d = h * dir;
+      return VectorXd((-eval(p.rho.q - 2 * d) + 16 * eval(p.rho.q - d) - 30 * y0 + 16 * eval(p.rho.q + d) -
+                       eval(p.rho.q + 2 * d)) / (12 * h * h));
+    };
+    for (int i = 0, c = 0; i < nd; ++i)
+      for (int j = i; j < nd; ++j, ++c) {
+        const VectorXd y2 =
+            along(X.col(c)) + 0.25 * (second(Psi.col(i) + Psi.col(j)) - second(Psi.col(i) - Psi.col(j)));
+        for (int k = 0; k < n_out; ++k)
+          if (info[k].depends == OutputInfo::Depends::configuration) r.Y2(k, i * nd + j) = r.Y2(k, j * nd + i) = y2(k);
+      }
+  }
   return r;
 }
 
@@ -286,6 +349,10 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   for (MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2}) *m = S * *m * S;
   for (VectorXd* v : {&r.g1, &r.g2, &r.m1}) *v = S * *v;
   r.Y = r.Y * S;
+  const int nd = static_cast<int>(sign.size());
+  if (r.Y2.cols() > 0)  // each output's Hessian in δ: S Y2_k S
+    for (int i = 0; i < nd; ++i)
+      for (int j = 0; j < nd; ++j) r.Y2.col(i * nd + j) *= sign(i) * sign(j);
   r.load_f = r.load_f * S;
   r.load_tau_delta = r.load_tau_delta * S;
   r.psi = r.psi * S;

@@ -83,6 +83,7 @@ struct ModeSetOptions {
   /// sensitivity of a veering pair needs the pair rotation, not implemented for mechanisms yet.
   double min_gap = 1e-3;
   bool stress_stiffening = false;  ///< project the geometric stiffness of the inertial prestress
+  bool second_order_outputs = false;  ///< the outputs' second order in δ (MechanismRecord::Y2)
 };
 
 /// Whether the point needs the static responses to inertial_loads (as modes or as prestress).
@@ -93,6 +94,9 @@ inline int mode_count(const ModeSetOptions& o) {
   return o.eigenmodes + (o.inertial_static ? 2 : 0) + static_cast<int>(o.static_loads.size());
 }
 
+/// Per mode of the set: whether the reduced equations hold its stress (PointModes::carries_prestress).
+std::vector<bool> prestress_carriers(const ModeSetOptions& o);
+
 /// The loads whose static responses the point needs (RawModes::statics): inertial_loads(p) when
 /// needs_inertial_responses(o), then the static loads' f_k(ρ) (n × columns).
 Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o);
@@ -101,6 +105,9 @@ struct PointModes {
   Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes, then the loads'
   Eigen::VectorXd frequency_hz;    ///< of every eigenpair given (the kept ones first)
   Eigen::MatrixXd prestress;       ///< n × 2: u1, u2 (stress stiffening), else n × 0
+  /// Per mode: whether the reduced equations hold its stress already, as the stress stiffening's
+  /// Kg1, Kg2 (the inertial static modes, with stress stiffening): see project_point.
+  std::vector<bool> carries_prestress;
 };
 
 /// The mode set and its sensitivity from the raw modes (raw.statics: the responses to
@@ -129,6 +136,9 @@ struct MechanismRecord {
   Eigen::VectorXd y0;            ///< n_out
   Eigen::VectorXd dy0;           ///< n_out: dy0/dθ = ∂y/∂q ρ,θ (the runtime's Hermite interpolation of y0)
   Eigen::MatrixXd Y;             ///< n_out × nδ
+  /// n_out × nδ²: row k the Hessian of output k in δ, row-major (second-order outputs; else
+  /// n_out × 0), so that y ≈ y0 + Y δ + ½ δᵀ Y2_k δ
+  Eigen::MatrixXd Y2;
   Eigen::MatrixXd load_f;        ///< n_l × nδ: row k = (Ψᵀ f_k(ρ))ᵀ, the loads of Model::load_info
   Eigen::VectorXd load_tau;      ///< n_l: ρ,θᵀ f_k(ρ)
   Eigen::MatrixXd load_tau_delta;  ///< n_l × nδ: row k = (Ψ,θᵀ f_k(ρ))ᵀ
@@ -140,7 +150,21 @@ struct MechanismRecord {
 /// The projected quantities of the point. The outputs that depend on the configuration only
 /// (OutputInfo::Depends::configuration) are linearized about ρ(θ); the others get y0 = 0, Y = 0
 /// (the runtime forms them from θ̇ or the θ equation).
-MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes);
+///
+/// Second-order outputs (an option). A linear y0 + Y δ misses what is second order in the modal
+/// amplitudes, such as a bending beam's foreshortening, −½∫w'², which no q = ρ + Ψ δ holds. With
+/// the static modal derivatives X_ij (Idelsohn & Cardona 1985), the second-order displacement
+/// that the stiff directions take when the modes deflect, θ and the joints held,
+///   K X_ij + Bᵀμ = −dK[ψ_i] ψ_j,   B X_ij = −Φ,qq[ψ_i, ψ_j],
+/// the configuration is q ≈ ρ + Ψ δ + ½ Σ X_ij δ_i δ_j, and each output gains ½ δᵀ Y2 δ with
+///   Y2_ij = ∂y/∂q X_ij + ∂²y/∂q²[ψ_i, ψ_j],
+/// for every pair of modes. With stress stiffening the equations hold the stress of the inertial
+/// modes already (Kg1, Kg2: modes.carries_prestress), so their part of dK[ψ_i] ψ_j, the geometric
+/// stiffness Kσ[ψ_i] ψ_j, is left out (kept, it counts the stiffening twice: the spin-up's tip_w
+/// went from 9e-4 to 106 % error). Only the outputs: the reduced equations stay those of
+/// q = ρ + Ψ δ.
+MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes,
+                              bool second_order_outputs = false);
 
 /// Multiplies column j of the modes by sign[j] and every projected quantity accordingly.
 void flip_modes(MechanismRecord& r, const Eigen::VectorXd& sign);

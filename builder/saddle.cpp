@@ -13,6 +13,12 @@ using Sparse = Eigen::SparseMatrix<double>;
 Eigen::VectorXd bordered_solve(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
                                const Eigen::VectorXd& r1, const Eigen::VectorXd& r2, double scale,
                                double theta, const char* what) {
+  return bordered_solve_many(A, B, W, Eigen::MatrixXd(r1), Eigen::MatrixXd(r2), scale, theta, what).col(0);
+}
+
+Eigen::MatrixXd bordered_solve_many(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
+                               const Eigen::MatrixXd& r1, const Eigen::MatrixXd& r2, double scale,
+                               double theta, const char* what) {
   const int n = A.rows(), m = B.rows(), k = W.cols();
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(A.nonZeros() + 2 * B.nonZeros() + 2 * n * k);
@@ -34,10 +40,10 @@ Eigen::VectorXd bordered_solve(const Sparse& A, const Sparse& B, const Eigen::Ma
   Eigen::SparseLU<Sparse, Eigen::COLAMDOrdering<int>> lu(S);
   GMP_VERIFY(lu.info() == Eigen::Success,
              "theta = " << theta << ": the sensitivity system of the " << what << " is singular");
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m + k);
-  rhs.head(n) = r1 / scale;
-  rhs.segment(n, m) = r2;
-  return lu.solve(rhs).head(n);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n + m + k, r1.cols());
+  rhs.topRows(n) = r1 / scale;
+  rhs.middleRows(n, m) = r2;
+  return lu.solve(rhs).topRows(n);
 }
 
 Eigen::VectorXd multipliers(const Sparse& B, const Eigen::VectorXd& r) {

@@ -18,6 +18,10 @@ namespace gmp {
 Eigen::VectorXd bordered_solve(const Eigen::SparseMatrix<double>& A, const Eigen::SparseMatrix<double>& B,
                                const Eigen::MatrixXd& W, const Eigen::VectorXd& r1, const Eigen::VectorXd& r2,
                                double scale, double theta, const char* what);
+/// The same for several right-hand sides (the columns of r1 and r2), one factorization.
+Eigen::MatrixXd bordered_solve_many(const Eigen::SparseMatrix<double>& A, const Eigen::SparseMatrix<double>& B,
+                               const Eigen::MatrixXd& W, const Eigen::MatrixXd& r1, const Eigen::MatrixXd& r2,
+                               double scale, double theta, const char* what);
 
 /// μ with Bᵀμ = r in the least-squares sense (r lies in the range of Bᵀ up to round-off).
 Eigen::VectorXd multipliers(const Eigen::SparseMatrix<double>& B, const Eigen::VectorXd& r);

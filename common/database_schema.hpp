@@ -49,6 +49,9 @@
 //   /outputs/dy0           [Nθ × n_out]      dy0/dθ = ∂y/∂q ρ,θ, the exact θ-slope of y0 (the runtime
 //                                            interpolates y0 by cubic Hermite polynomials with it;
 //                                            optional: without it, as the other tables)
+//   /outputs/Y2            [Nθ × n_out × nδ × nδ] optional ([reduction] second_order_outputs): each
+//                                            output's Hessian in δ, y ≈ y0 + Y δ + ½ δᵀ Y2 δ, from the
+//                                            static modal derivatives (builder/mechanism_point.hpp)
 //   /outputs attributes    names, units, depends (one line per output; depends is
 //                          "configuration" (y0 + Y δ), "coordinate" (θ), "coordinate_rate"
 //                          (θ̇), "drive_torque" (the θ equation's residual), "time" or "energy"
@@ -180,6 +183,7 @@ inline constexpr const char* kKg2 = "/reduced/Kg2";
 inline constexpr const char* kY0 = "/outputs/y0";
 inline constexpr const char* kY = "/outputs/Y";
 inline constexpr const char* kDY0 = "/outputs/dy0";
+inline constexpr const char* kY2 = "/outputs/Y2";
 inline constexpr const char* kGroupLoads = "/loads";
 inline constexpr const char* kLoadForce = "/loads/f";
 inline constexpr const char* kLoadTau = "/loads/tau";

@@ -29,8 +29,10 @@ def errors(rom, fom, col):
 def label(name):
     parts = name.split("_")
     k, i, s = parts[1][1:], parts[2][1:] == "true", parts[3][1:] == "true"
-    basis = {"fixed": ", fixed basis", "frozen": ", frozen basis"}.get(parts[4], "") if len(parts) > 4 else ""
-    return f"{k} eig" + (" + 2 inertial" if i else "") + (", stiffening" if s else ", no stiffening") + basis
+    extra = {"fixed": ", fixed basis", "frozen": ", frozen basis", "o2": ", second-order outputs",
+             "o1": ", outputs linear in delta"}
+    return (f"{k} eig" + (" + 2 inertial" if i else "") + (", stiffening" if s else ", no stiffening") +
+            "".join(extra.get(p, "") for p in parts[4:]))
 
 
 def table(title, fom_name, names, columns):
@@ -72,7 +74,9 @@ def compare_plot(fom_name, runs, columns, title, file):
 
 
 crank = [f"crank_e{k}_i{i}_s{s}" for k in (1, 2, 4) for i in ("true", "false") for s in ("true", "false")]
-spin = [f"spin_e{k}_ifalse_s{s}" for k in (1, 2, 4) for s in ("true", "false")] + ["spin_e2_itrue_strue"]
+crank += ["crank_e2_itrue_strue_o2", "crank_e2_ifalse_strue_o2", "crank_e4_itrue_strue_o2"]
+spin = [f"spin_e{k}_ifalse_s{s}" for k in (1, 2, 4) for s in ("true", "false")]
+spin += ["spin_e2_itrue_strue", "spin_e4_itrue_strue", "spin_e2_ifalse_strue_o1"]
 text = "# GMP against the full model on the mechanism cases\n\n"
 text += table("Slider-crank C (64 points of a turn)", "crank_fom", crank, ["w_mid", "x_B", "torque"])
 motor = [f"motor_e{k}_i{i}_strue" for k in (1, 2, 4) for i in ("true", "false")] + ["motor_e2_itrue_sfalse"]

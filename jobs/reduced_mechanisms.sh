@@ -45,6 +45,12 @@ for n in 16 32 128 256 512; do
   # shellcheck disable=SC2046
   rom "crank_grid$n" slider_crank $(set_of 2 true true $n)
 done
+# Second-order outputs (the modal derivatives' ½ δᵀ Y2 δ) on three of those mode sets.
+for ki in 2:true 2:false 4:true; do
+  # shellcheck disable=SC2046
+  rom "crank_e${ki%%:*}_i${ki#*:}_strue_o2" slider_crank $(set_of "${ki%%:*}" "${ki#*:}" true) \
+    --set reduction.second_order_outputs=true
+done
 cp "$out/crank_e2_itrue_strue.h5" "$out/crank_grid64.h5"
 for tol in 3e-2 1e-2 3e-3 1e-3; do  # adaptive refinement from 16 points (gmp-build --refine-tol)
   # shellcheck disable=SC2046
@@ -72,8 +78,9 @@ rom motor_e2_itrue_sfalse slider_crank_motor $(set_of 2 true false)
 "$bin/gmp-sim" "$out/crank_e2_itrue_strue.h5" -o "$out/fast_e2_itrue_strue.csv" --set coordinates.phi1.motion.duration=0.01 \
   > "$out/fast.log" 2>&1 || fail "$out/fast.log"
 
-# 3. Spin-up: 1, 2, 4 eigenmodes (and 2 with the inertial static modes), with and without stress
-#    stiffening.
+# 3. Spin-up: 1, 2, 4 eigenmodes (and 2 and 4 with the inertial static modes), with and without
+#    stress stiffening, second-order outputs (the input's default); and the default with outputs
+#    linear in the modal amplitudes.
 fom spin spin_up
 for k in 1 2 4; do
   for s in true false; do
@@ -83,6 +90,10 @@ for k in 1 2 4; do
 done
 # shellcheck disable=SC2046
 rom spin_e2_itrue_strue spin_up $(set_of 2 true true)
+# shellcheck disable=SC2046
+rom spin_e4_itrue_strue spin_up $(set_of 4 true true)
+# shellcheck disable=SC2046
+rom spin_e2_ifalse_strue_o1 spin_up $(set_of 2 false true) --set reduction.second_order_outputs=false
 
 # 4. GMP against a fixed basis, on the default mode sets: the modes of the initial configuration
 #    kept for the whole motion, carried by the bodies' rotations ("fixed", a body-level reduction)

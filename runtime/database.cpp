@@ -175,6 +175,10 @@ Database load_database(const std::string& path) {
     std::vector<hsize_t> sy{N, so[1]};
     d.y0 = r.dataset(db::kY0, sy);
     if (r.has(db::kDY0)) d.dy0 = r.dataset(db::kDY0, sy);
+    if (r.has(db::kY2)) {
+      std::vector<hsize_t> s2{N, so[1], nd, nd};
+      d.Y2 = r.dataset(db::kY2, s2);
+    }
     d.load.assign(N * nd, 0.0);
     auto object = [&](const char* name) {
       Handle o(H5Oopen(file, name, H5P_DEFAULT), H5Oclose);

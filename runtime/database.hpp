@@ -38,6 +38,7 @@ struct Database {
   std::vector<double> m0, dm0;      ///< [N]
   std::vector<double> y0;           ///< [N × n_out]
   std::vector<double> dy0;          ///< [N × n_out], dy0/dθ; empty if the database has none
+  std::vector<double> Y2;           ///< [N × n_out × nδ × nδ], the outputs' Hessians in δ; empty if none
   // The external loads (/loads; none: empty): names, constant (gravity: amplitude 1, not an input).
   std::vector<std::string> load_names;
   std::vector<int> load_constant;

@@ -75,6 +75,8 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // options, fourth order (linear interpolation of y0 was the largest error of x_B on the crank).
   y0_ = db_.dy0.empty() ? table(db_.y0, no, kind)
                         : Table(grid_, closed(db_.y0, no, per), closed(db_.dy0, no, per), no);
+  // The outputs' second order in δ (optional): ½ δᵀ Y2_k δ.
+  if (!db_.Y2.empty()) y2_ = table(db_.Y2, no * nd * nd, kind);
   output_kind_.assign(no, OutputKind::configuration);
   for (int k = 0; k < no; ++k) {
     const std::string& dep = db_.output_depends[k];
@@ -180,6 +182,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   luE_ = Eigen::PartialPivLU<MatE>(nd + 1);
   scratch_out_.assign(static_cast<size_t>(no) * nd, 0.0);
   scratch_y0_.assign(static_cast<size_t>(std::max(no, 1)), 0.0);
+  scratch_y2_.assign(db_.Y2.empty() ? 0 : static_cast<size_t>(no) * nd * nd, 0.0);
   scratch_psi_.assign(has_psi() ? static_cast<size_t>(n) * nd : 0, 0.0);
 }
 
@@ -476,6 +479,12 @@ void Simulator::outputs(double* out) {
   const int i = cell_i_;
   const double t = cell_t_;
   y0_.value(i, t, scratch_y0_.data());
+  if (!scratch_y2_.empty()) {  // + ½ δᵀ Y2_k δ (Y2_k symmetric, row-major)
+    y2_.value(i, t, scratch_y2_.data());
+    const int nd = nd_;
+    for (int k = 0; k < db_.n_out; ++k)
+      scratch_y0_[k] += 0.5 * d_.dot(Eigen::Map<const RowMat>(scratch_y2_.data() + static_cast<size_t>(k) * nd * nd, nd, nd) * d_);
+  }
   for (int k = 0; k < db_.n_out; ++k) switch (output_kind_[k]) {
       case OutputKind::configuration: out[k] += scratch_y0_[k]; break;
       case OutputKind::coordinate: out[k] = theta_; break;

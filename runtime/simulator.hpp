@@ -109,6 +109,7 @@ class Simulator {
   Grid grid_;
   Table M_, K_, G1_, H_, load_, out_, tol_, psi_;
   Table g1_, g2_, y0_, m0_, dm0_, m1_;  ///< version 2 (zero for version 1)
+  Table y2_;                            ///< the outputs' Hessians in δ (/outputs/Y2), if stored
   Table Kg1_, Kg2_;                     ///< stress stiffening per unit θ̈ and θ̇² (version 2)
   bool rigid_inertia_ = false;          ///< g1, g2 and the θ equation exist (version 2)
   bool stiffening_ = false;             ///< Kg1, Kg2 are not all zero
@@ -176,7 +177,7 @@ class Simulator {
   Vec f_, tol_v_, r_, x_, g1r_, g2r_;
   Eigen::PartialPivLU<Mat> lu_;
   char message_[512] = "";
-  std::vector<double> scratch_out_, scratch_psi_, scratch_y0_;
+  std::vector<double> scratch_out_, scratch_psi_, scratch_y0_, scratch_y2_;
 
   bool locate(double theta, int* i, double* t);
   /// out[n_rows] = rows(θ) δ at the current θ, rows interpolated into `scratch` (no allocation).

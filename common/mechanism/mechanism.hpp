@@ -125,6 +125,7 @@ struct ReductionSpec {
   /// The modes in all: the eigenmodes, 2 inertial static modes when asked, one per static load.
   int modes() const { return eigenmodes + (inertial_static_modes ? 2 : 0) + static_cast<int>(static_loads.size()); }
   bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
+  bool second_order_outputs = false;  ///< the outputs' second order in δ, from the modal derivatives
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
   double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
   /// gmp: the modes of every grid point (GMP); fixed: the modes of one configuration, carried by

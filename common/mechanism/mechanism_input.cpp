@@ -470,8 +470,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   // [reduction]
   if (top.has("reduction")) {
     TableReader t(section("reduction"), name, "reduction",
-                  {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening", "periodic",
-                   "range", "basis", "reference"});
+                  {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
+                   "second_order_outputs", "periodic", "range", "basis", "reference"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const long np = t.integer("grid_points");
@@ -501,6 +501,9 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     r.eigenmodes = static_cast<int>(ne);
     if (r.modes() == 0) t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
     r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
+    r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
+    if (r.second_order_outputs && r.eigenmodes == 0)
+      t.fail("second_order_outputs", "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");
     r.periodic = t.has("periodic") && t.boolean("periodic");
     if (r.periodic) {
       r.range[0] = 0.0;

@@ -26,6 +26,7 @@
 //   [reduction]    (gmp-build) grid_points, eigenmodes, inertial_static_modes = true | false,
 //                  static_loads = [names of [[loads]] or "gravity"] (a static mode per load),
 //                  stress_stiffening = true (default) | false,
+//                  second_order_outputs = false (default) | true (½ δᵀ Y2 δ from modal derivatives),
 //                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
 //                  defaults to 0) or range = [min, max],
 //                  basis = "gmp" (default) | "fixed" (the modes of the configuration at

@@ -111,9 +111,13 @@ for c in crank_push crank_held_push; do
   run 2 "$out/$c.toml" -o "$out/${c}_static.h5" --set reduction.eigenmodes=1 --set reduction.inertial_static_modes=false \
     --set 'reduction.static_loads=["push"]'
 done
+# Case C with the outputs' second order in the modal amplitudes (the rod's foreshortening on x_B).
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order.h5" --set reduction.second_order_outputs=true
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false
+# The spin-up with the inertial static modes (its centrifugal stretch) and second-order outputs.
+run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_inertial.h5" --set reduction.inertial_static_modes=true
 # GMP against a fixed basis: the modes of the initial configuration kept, carried by the bodies'
 # rotations or frozen in the world frame.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_fixed.h5" --set 'reduction.basis="fixed"'

@@ -234,6 +234,100 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
   }
 }
 
+/// The full model's nonlinear static solution with θ and the joints held, under the constant load
+/// f: Newton on [f_int(q) + Bᵀλ − f; the held constraints' change from ρ] from q = ρ + u0.
+VectorXd held_static_solution(const Model& m, const PointModel& p, const VectorXd& f, const VectorXd& u0) {
+  const int n = m.n_dof(), mc = m.n_constraints(), nb = static_cast<int>(p.null_space.rows.size());
+  const std::vector<RigidCoordinate> coords = m.rigid_coordinates();
+  VectorXd phi0;
+  m.constraints(0.0, p.rho.q, phi0);
+  VectorXd q = p.rho.q + u0, lambda = VectorXd::Zero(nb);
+  for (int it = 0; it < 30; ++it) {
+    VectorXd fi, phi, lfull = VectorXd::Zero(mc);
+    m.internal_force(q, fi);
+    m.constraints(0.0, q, phi);
+    Model::Sparse K, Bq, Hs(n, n);
+    m.stiffness(q, K);
+    const Model::Sparse held = held_constraint_jacobian(m, q);
+    MatrixXd J = MatrixXd::Zero(n + nb, n + nb);
+    VectorXd R(n + nb);
+    const MatrixXd Bd(held);
+    for (int r = 0; r < nb; ++r) {
+      const int k = p.null_space.rows[r];
+      J.block(n + r, 0, 1, n) = Bd.row(k);
+      J.block(0, n + r, n, 1) = Bd.row(k).transpose();
+      if (k < mc) {
+        lfull(k) = lambda(r);
+        R(n + r) = phi(k) - phi0(k);
+      } else {  // a held free coordinate
+        int dof = -1;
+        for (const RigidCoordinate& c : coords)
+          if (!c.imposed && c.dof >= 0) dof = c.dof;
+        R(n + r) = q(dof) - p.rho.q(dof);
+      }
+    }
+    m.add_constraint_hessian(0.0, q, lfull, Hs);
+    J.topLeftCorner(n, n) = MatrixXd(K) + MatrixXd(Hs);
+    R.head(n) = fi + J.block(0, n, n, nb) * lambda - f;
+    const VectorXd dx = J.fullPivLu().solve(-R);
+    q += dx.head(n);
+    lambda += dx.tail(nb);
+    if (dx.head(n).lpNorm<Eigen::Infinity>() < 1e-15 * (1.0 + q.lpNorm<Eigen::Infinity>())) break;
+  }
+  return q;
+}
+
+TEST(MechanismPoint, SecondOrderOutputsFollowTheNonlinearStaticSolutionToThirdOrder) {
+  // Under the load f = K Ψ d ε, whose linear response is Ψ d ε, the nonlinear static solution (θ
+  // and the joints held) is q = ρ + Ψ d ε + ½ X[d, d] ε² + O(ε³) (the modal derivatives of
+  // builder/mechanism_point.hpp). So the outputs with ½ ε² dᵀ Y2 d err by O(ε³) against it, and
+  // the linearized ones by O(ε²): the order of each, from three ε halving, on the crank's w_mid and
+  // x_B and the spin-up's tip_u (the foreshortening) and tip_w. Measured at the smallest ε, linear /
+  // second order: w_mid 2.7e-6 / 8.9e-9, x_B 3.4e-6 / 2.6e-8, tip_u 6.0e-8 / 1.2e-15.
+  for (const char* file : {"slider_crank.toml", "spin_up.toml"}) {
+    const Mechanism m(read_mechanism(input(file)));
+    ModeSetOptions o;
+    o.eigenmodes = 2;
+    o.stress_stiffening = false;
+    const PointModel p = linearize_at(m, 0.8, initial_pose(m));
+    const PointModes modes = point_modes(p, dense_raw_modes(p, 3, o), o);
+    const MechanismRecord r = project_point(m, p, modes, true);
+    const VectorXd d = (VectorXd(2) << 1.0, 0.6).finished();
+    const VectorXd u = modes.psi * d;
+    const double base = 2e-3 / u.lpNorm<Eigen::Infinity>();  // the largest DOF moves 2 mm (or rad)
+    const std::vector<OutputInfo> info = m.output_info();
+    const int n_out = static_cast<int>(info.size());
+    std::vector<VectorXd> e1, e2;
+    for (double scale : {1.0, 0.5, 0.25}) {
+      const double eps = base * scale;
+      const VectorXd q = held_static_solution(m, p, eps * (p.K * u), eps * u);
+      VectorXd y(n_out);
+      m.outputs(0.0, q, VectorXd::Zero(m.n_dof()), VectorXd::Zero(m.n_constraints()), y.data());
+      VectorXd a(n_out), b(n_out);
+      for (int k = 0; k < n_out; ++k) {
+        Eigen::Matrix2d Y2k;
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j < 2; ++j) Y2k(i, j) = r.Y2(k, i * 2 + j);
+        const double lin = r.y0(k) + eps * r.Y.row(k).dot(d);
+        a(k) = std::abs(y(k) - lin);
+        b(k) = std::abs(y(k) - lin - 0.5 * eps * eps * d.dot(Y2k * d));
+      }
+      e1.push_back(a);
+      e2.push_back(b);
+    }
+    for (int k = 0; k < n_out; ++k) {
+      if (info[k].depends != OutputInfo::Depends::configuration) continue;
+      const double o1 = std::log2(e1[1](k) / e1[2](k)), o2 = std::log2(e2[1](k) / e2[2](k));
+      std::printf("  %s %-6s linear: error %.2e (order %.2f); second order: %.2e (order %.2f)\n", file,
+                  info[k].name.c_str(), e1[2](k), o1, e2[2](k), o2);
+      // An output linear in q near ρ (the spin-up's tip_w, in the hub's frame) has no second order
+      // to capture: its linearization is already third order, and stays so.
+      EXPECT_GT(o2, 2.8) << file << " " << info[k].name;
+      if (o1 < 2.5) EXPECT_LT(e2[2](k), 0.01 * e1[2](k)) << file << " " << info[k].name;
+    }
+  }
+}
+
 TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   const Mechanism m(read_mechanism(input("slider_crank.toml")));
   const VectorXd z = initial_pose(m);

@@ -135,6 +135,7 @@ void run_mechanism_steps(const char* name) {
 }
 
 TEST(RealTime, AMechanismStepAndItsOutputsDoNotAllocate) { run_mechanism_steps("crank_np2.h5"); }
+TEST(RealTime, SecondOrderOutputsDoNotAllocate) { run_mechanism_steps("crank_second_order.h5"); }
 
 /// Case M: the crank free under its motor, Newton on θ and δ together, every output each step,
 /// the host's force changed by index; with cubic interpolation on the general path, with linear

@@ -703,6 +703,22 @@ TEST(GmpSim, ALoadsStaticModeTakesItsQuasiStaticResponseToTheFullModel) {
   }
 }
 
+TEST(GmpSim, SecondOrderOutputsHoldTheCranksForeshortening) {
+  // Case C's x_B floor (2.7e-5 of its RMS) is the rod's foreshortening, second order in the
+  // modes; the second-order outputs take it to 3.3e-7 (measured). w_mid gets worse, 3.1e-3 to
+  // 6.4e-3 (README, "Second-order outputs"): bounded here, not claimed.
+  auto [r, q] = reduced_and_full("crank_second_order.h5", "slider_crank");
+  auto [r1, q1] = reduced_and_full("crank_np2.h5", "slider_crank");
+  ASSERT_FALSE(q.empty());
+  ASSERT_FALSE(q1.empty());
+  const double x2 = relative_rms(r["x_B"], q["x_B"]), x1 = relative_rms(r1["x_B"], q1["x_B"]);
+  const double w2 = relative_rms(r["w_mid"], q["w_mid"]);
+  std::printf("  slider-crank C, x_B: linear outputs %.3e, second order %.3e; w_mid second order %.3e\n", x1, x2, w2);
+  EXPECT_LT(x2, 2e-6);
+  EXPECT_GT(x1, 1e-5);
+  EXPECT_LT(w2, 1e-2);
+}
+
 TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   // The spin-up (2 eigenmodes, 16 points of a turn) against gmp-fom over its 30 s: with the
   // stiffening of the centrifugal prestress tip_w is within issue 11's 2 % RMS target (measured
@@ -716,6 +732,18 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   std::printf("  spin-up, tip_w RMS error / RMS of the full model %.3e (peak %.3f m)\n", rel, peak);
   EXPECT_LT(rel, 2e-2);
   EXPECT_LT(peak, 0.63) << "below the quasi-static lag of the peak angular acceleration (case file)";
+  // tip_u is the foreshortening of the bending, −½∫w'², second order in the modes: the input's
+  // second-order outputs hold it (measured 6.1e-2; linear in δ it was 100 %), and with the
+  // inertial static modes, which hold the centrifugal stretch too, tip_u and tip_w are at 1e-3.
+  const double u_rel = relative_rms(r["tip_u"], q["tip_u"]);
+  std::printf("  spin-up, tip_u RMS error / RMS of the full model %.3e\n", u_rel);
+  EXPECT_LT(u_rel, 0.1);
+  auto [ri, qi] = reduced_and_full("spin_up_inertial.h5", "spin_up");
+  ASSERT_FALSE(qi.empty());
+  const double wi = relative_rms(ri["tip_w"], qi["tip_w"]), ui = relative_rms(ri["tip_u"], qi["tip_u"]);
+  std::printf("  spin-up with the inertial modes: tip_w %.3e, tip_u %.3e\n", wi, ui);
+  EXPECT_LT(wi, 2e-3);
+  EXPECT_LT(ui, 5e-3);
 
   const std::string bad = ::testing::TempDir() + "/spin_rom_unstiffened.csv";
   std::remove(bad.c_str());
