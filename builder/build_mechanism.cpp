@@ -161,6 +161,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     for (size_t k = 0; k < load_info.size(); ++k)
       if (load_info[k].name == name) mo.static_loads.push_back(static_cast<int>(k));
   GMP_VERIFY(mo.static_loads.size() == red.static_loads.size(), "a static load is not among the model's loads");
+  mo.static_load_names = red.static_loads;
   const int n = model.n_dof(), nd = mode_count(mo);
   const int nev = mo.eigenmodes + 2;
   const std::string mode_set = describe(mo, red, coords[0].name);

@@ -79,6 +79,7 @@ struct ModeSetOptions {
   int eigenmodes = 2;            ///< the lowest constrained eigenmodes kept
   bool inertial_static = false;  ///< + the static deflections under a unit θ̈ and a unit θ̇²
   std::vector<int> static_loads;  ///< + the static deflections under these loads (indices in Model::load_info)
+  std::vector<std::string> static_load_names;  ///< their names, for messages (optional)
   /// A kept eigenvalue closer than this (relative, in frequency) to its neighbour is refused: the
   /// sensitivity of a veering pair needs the pair rotation, not implemented for mechanisms yet.
   double min_gap = 1e-3;

@@ -559,6 +559,22 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_FALSE(exists(out));
 
+  // A static mode for a load that the held joints carry alone (a force on the held crank): the
+  // build stops and says why, and writes no database.
+  std::ifstream crank(kSrc + "/inputs/slider_crank.toml");
+  std::stringstream cs;
+  cs << crank.rdbuf() << "\n[[loads]]\nname = \"tip\"\ntype = \"force\"\nframe = \"crank.A\"\nforce = [0.0, -20.0]\n";
+  const std::string tip_path = ::testing::TempDir() + "/crank_tip_load.toml";
+  std::ofstream(tip_path) << cs.str();
+  e = run("2 " + build + " " + tip_path + " -o " + out + " --set 'reduction.static_loads=[\"tip\"]'");
+  EXPECT_NE(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("the static mode of load \"tip\" is zero: with the coordinate held the joints carry the "
+                          "load and nothing deforms"),
+            std::string::npos)
+      << e.output;
+  EXPECT_FALSE(exists(out));
+  std::system(("rm -rf " + out + ".partial").c_str());
+
   // An existing database is kept unless --force.
   std::ofstream(out) << "keep me";
   e = run("1 " + build + " " + input + " -o " + out);
