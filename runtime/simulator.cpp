@@ -142,8 +142,8 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // interpolates alike), in the layout of simulator.hpp, the squares column-major (a fixed-size
   // matrix-vector product then adds whole columns; row-major, its dot products stored each
   // result in halves that the next load stalled on).
-  // (The packed table has no loads: with loads, the general path.)
-  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear && n_loads_ == 0;
+  // The loads keep their own tables (load_terms), which the kernels read too.
+  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
   if (fixed_size_) {
     const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 5 * nd + 2;
     std::vector<double> packed(static_cast<size_t>(N) * stride);
@@ -439,9 +439,13 @@ void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, 
 }
 
 double Simulator::theta_equation(int i, double t) {
-  if (fixed_size_) return with_fixed_size([&](auto n) { return theta_equation_packed<decltype(n)::value>(i, t); });
-  coefficients(i, t, true);
-  double tau = theta_lhs(theta_dot_, theta_ddot_, d_, v_, acc_);
+  double tau = 0.0;
+  if (fixed_size_) {
+    tau = with_fixed_size([&](auto n) { return theta_equation_packed<decltype(n)::value>(i, t); });
+  } else {
+    coefficients(i, t, true);
+    tau = theta_lhs(theta_dot_, theta_ddot_, d_, v_, acc_);
+  }
   if (n_loads_ > 0) {  // the loads' share of the generalized force on θ is not the drive's
     load_terms(i, t, false);
     tau -= lt_ + ltd_.dot(d_);

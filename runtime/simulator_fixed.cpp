@@ -31,7 +31,11 @@ gmp_status Simulator::step_fixed() {
   const double thd = in_[1], thdd = in_[2], h = h_;
   const MN C = (2.0 * thd) * G1;
   const MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
-  const VN f = in_[3] * load - thdd * g1 - (thd * thd) * g2;
+  VN f = in_[3] * load - thdd * g1 - (thd * thd) * g2;
+  if (n_loads_ > 0) {  // the external loads, from their own tables
+    load_terms(i, t, false);
+    f += Eigen::Map<const VN>(lf_.data());
+  }
 
   const VN acc_n = acc_s, a_n = a_s, d_n = d_s, v_n = v_s;
   const Recurrence& q = rc_;

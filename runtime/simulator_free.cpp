@@ -242,9 +242,9 @@ gmp_status Simulator::step_free() {
     const bool stiff = stiffening_;
     double kQ = 0, cQ = 0;
     double Q = db_.law.force(th, thd, in_[1], in_[2], &kQ, &cQ) + in_[0];
-    // The external loads (the general path only: with loads the kernels are off): on θ,
-    // lt + ltdᵀδ; on δ, lf; at the θ of the coefficients, with their slopes (load_terms).
-    const bool loaded = !kFixed && n_loads_ > 0;
+    // The external loads: on θ, lt + ltdᵀδ; on δ, lf; at the θ of the coefficients, with their
+    // slopes (load_terms, from the loads' own tables on either path).
+    const bool loaded = n_loads_ > 0;
     if (loaded) Q += lt_ + ltd_.dot(d);
     const Products<V> p(c, stiff, d, v, acc);
     // Residuals: the δ equations, then the θ equation (its forces on the right). θ̇ dG1/dθ is
@@ -337,6 +337,7 @@ gmp_status Simulator::step_free() {
     if constexpr (kFixed) {
       packed_.value(i, t, packed_v);
       packed_.derivative(i, t, packed_s);
+      if (n_loads_ > 0) load_terms(i, t, true);
       state = iterate(FreePacked<N>(packed_v, packed_s), it);
     } else {
       coefficients(i, t, true);

@@ -1053,6 +1053,42 @@ TEST(RuntimeApi, TheFreeCoordinatesFixedSizeKernelIsTheGeneralPath) {
   gmp_close(&rt);
 }
 
+TEST(RuntimeApi, TheFixedSizeKernelsCarryTheLoadsAsTheGeneralPathDoes) {
+  // The loaded crank (imposed: gravity and the push) and the loaded motor (free: the piston), every
+  // input set by name, every output of 4000 steps: the fixed-size kernels against the general path.
+  for (const char* name : {"crank_loaded.h5", "motor_loaded.h5"}) {
+    char err[512];
+    gmp_runtime* rt = nullptr;
+    ASSERT_EQ(gmp_open(db(name).c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+    const bool imposed = gmp_coordinate_imposed(rt) != 0;
+    const int ni = gmp_n_inputs(rt), load = gmp_input_index(rt, imposed ? "push" : "piston");
+    ASSERT_GE(load, 0);
+    const double h = gmp_step_size(rt), alpha = 3000.0;  // imposed: θ = α t² / 2 from rest
+    auto run_all = [&]() {
+      std::vector<std::vector<double>> y;
+      // The amplitude is held until changed, and the initial accelerations use it: 0 at t = 0.
+      EXPECT_EQ(gmp_set_input(rt, load, 0.0), GMP_OK);
+      EXPECT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, imposed ? alpha : 0.0, 0.0), GMP_OK) << gmp_error_message(rt);
+      std::vector<double> in(ni, 0.0), out(gmp_n_outputs(rt));
+      for (long k = 1; k <= 4000; ++k) {
+        const double t = k * h;
+        if (imposed) in[0] = 0.5 * alpha * t * t, in[1] = alpha * t, in[2] = alpha;
+        in[load] = std::min(1.0, t / 0.02);
+        EXPECT_EQ(gmp_step_io(rt, in.data(), in.size(), out.data(), out.size()), GMP_OK) << gmp_error_message(rt);
+        y.push_back(out);
+      }
+      return y;
+    };
+    const auto fixed = run_all();
+    ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
+    const auto general = run_all();
+    const double d = worst_relative(fixed, general);
+    std::printf("  %s, fixed-size kernels against the general path: %.2e of each output's peak\n", name, d);
+    EXPECT_LT(d, 1e-9) << name;
+    gmp_close(&rt);
+  }
+}
+
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
   const std::string out = ::testing::TempDir() + "/rom_set.csv";
   std::remove(out.c_str());
