@@ -159,8 +159,8 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     }
     for (int j = 0; j < nl; ++j) df.col(nr - nl + j) = p.load_df.col(o.static_loads[j]);
     for (int s = 0; s < ns; ++s) {
-      const int from = s < ns - nl ? s : nr - nl + (s - (ns - nl));  // the column of raw.statics
-      const int l = s - (ns - nl);  // the static load, if s is one
+      const int l = s - (ns - nl);                // the static load, if s is one
+      const int from = l < 0 ? s : nr - nl + l;  // its column of raw.statics
       const std::string what =
           l < 0 ? "inertial static mode " + std::to_string(s + 1)
                 : "static mode of load " + (l < static_cast<int>(o.static_load_names.size())
