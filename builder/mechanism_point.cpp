@@ -31,6 +31,21 @@ Sparse select_rows(const Sparse& A, const std::vector<int>& rows) {
 
 double m_dot(const Sparse& M, const VectorXd& a, const VectorXd& b) { return a.dot(M * b); }
 
+/// f(r, H_i) for each independent held row r that is a constraint of the model, H_i the Hessian of
+/// its Φ_i at q; the rows that hold a free coordinate, and the drives, are linear (no Hessian).
+template <class F>
+void for_each_row_hessian(const Model& model, const Eigen::VectorXd& q, const std::vector<int>& rows, F f) {
+  const int n = model.n_dof(), m = model.n_constraints();
+  for (size_t r = 0; r < rows.size(); ++r) {
+    if (rows[r] >= m) continue;
+    VectorXd e = VectorXd::Zero(m);
+    e(rows[r]) = 1.0;
+    Sparse H(n, n);
+    model.add_constraint_hessian(0.0, q, e, H);
+    f(static_cast<int>(r), H);
+  }
+}
+
 }  // namespace
 
 PointModel linearize_at(const Model& model, double theta, const VectorXd& z_start) {
@@ -47,21 +62,14 @@ PointModel linearize_at(const Model& model, double theta, const VectorXd& z_star
   const Sparse held = held_constraint_jacobian(model, q);
   p.null_space = null_space_basis(held, VectorXd(p.M.diagonal()));
   p.B = select_rows(held, p.null_space.rows);
-  // dB/dθ along ρ,θ, row by row from the constraint Hessian: row i of dB is (H_i ρ,θ)ᵀ. The rows
-  // that hold a free coordinate, and the drives, are constant.
-  const int n = model.n_dof(), m = model.n_constraints();
+  // dB/dθ along ρ,θ, row by row from the constraint Hessian: row r of dB is (H_r ρ,θ)ᵀ.
+  const int n = model.n_dof();
   std::vector<Eigen::Triplet<double>> t;
-  for (size_t r = 0; r < p.null_space.rows.size(); ++r) {
-    const int i = p.null_space.rows[r];
-    if (i >= m) continue;
-    VectorXd e = VectorXd::Zero(m);
-    e(i) = 1.0;
-    Sparse Hi(n, n);
-    model.add_constraint_hessian(0.0, q, e, Hi);
-    const VectorXd row = Hi * p.rho.q_theta;
+  for_each_row_hessian(model, q, p.null_space.rows, [&](int r, const Sparse& H) {
+    const VectorXd row = H * p.rho.q_theta;
     for (int j = 0; j < n; ++j)
-      if (row(j) != 0.0) t.emplace_back(static_cast<int>(r), j, row(j));
-  }
+      if (row(j) != 0.0) t.emplace_back(r, j, row(j));
+  });
   p.dB.resize(p.B.rows(), n);
   p.dB.setFromTriplets(t.begin(), t.end());
   // The external loads at unit amplitude and how they turn along ρ,θ.
@@ -298,7 +306,7 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.Y2 = MatrixXd::Zero(n_out, second_order_outputs ? nd * nd : 0);
   if (second_order_outputs) {
     auto carrier = [&](int j) { return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j]; };
-    const int pairs = nd * (nd + 1) / 2, m = model.n_constraints();
+    const int pairs = nd * (nd + 1) / 2;
     MatrixXd R1(n, pairs), R2 = MatrixXd::Zero(p.B.rows(), pairs);
     Sparse dKi;
     std::vector<MatrixXd> KsPsi(nd);  // Kσ[ψ_i] Ψ of the modes whose stress the equations hold
@@ -317,17 +325,11 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
         if (carrier(j)) R1.col(c) += KsPsi[j].col(i);  // Kσ[ψ_j] ψ_i
       }
     }
-    for (size_t row = 0; row < p.null_space.rows.size(); ++row) {  // Φ,qq[ψ_i, ψ_j], row by row
-      const int k = p.null_space.rows[row];
-      if (k >= m) continue;  // a held coordinate's row or a drive: linear
-      VectorXd e = VectorXd::Zero(m);
-      e(k) = 1.0;
-      Sparse Hk(n, n);
-      model.add_constraint_hessian(0.0, p.rho.q, e, Hk);
-      const MatrixXd HPsi = Hk * Psi;
+    for_each_row_hessian(model, p.rho.q, p.null_space.rows, [&](int row, const Sparse& H) {  // Φ,qq[ψ_i, ψ_j]
+      const MatrixXd HPsi = H * Psi;
       for (int i = 0, c = 0; i < nd; ++i)
-        for (int j = i; j < nd; ++j, ++c) R2(static_cast<int>(row), c) = -Psi.col(i).dot(HPsi.col(j));
-    }
+        for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
+    });
     const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
     const MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.theta, "modal derivatives");
     // ∂²y/∂q²[a, b] = (D²y[a + b] − D²y[a − b]) / 4, D² a five-point second difference along a direction.

@@ -334,14 +334,13 @@ gmp_status Simulator::step_free() {
     double t = 0.0;
     if (!locate(th, &i, &t))
       return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g leaves the database's grid", th);
+    if (n_loads_ > 0) load_terms(i, t, true);
     if constexpr (kFixed) {
       packed_.value(i, t, packed_v);
       packed_.derivative(i, t, packed_s);
-      if (n_loads_ > 0) load_terms(i, t, true);
       state = iterate(FreePacked<N>(packed_v, packed_s), it);
     } else {
       coefficients(i, t, true);
-      if (n_loads_ > 0) load_terms(i, t, true);
       state = iterate(co_, it);
     }
   }
