@@ -97,6 +97,11 @@ std::vector<double> all_gather(MPI_Comm comm, const std::vector<double>& mine) {
 /// The mode set in words, for the log and the database's mode_set attribute.
 std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const std::string& coordinate) {
   std::string d = std::to_string(mo.eigenmodes) + " eigenmode" + (mo.eigenmodes == 1 ? "" : "s");
+  if (mo.participation_min > 0 && mo.eigenmodes > 0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " (participation >= %g)", mo.participation_min);
+    d += buf;
+  }
   if (mo.inertial_static) d += " + 2 inertial static modes (unit theta'' and theta'^2)";
   for (const std::string& name : red.static_loads) d += " + the static mode of " + name;
   d += mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening";
@@ -156,6 +161,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   mo.inertial_static = red.inertial_static_modes;
   mo.stress_stiffening = red.stress_stiffening;
   mo.second_order_outputs = red.second_order_outputs;
+  if (red.participation == ReductionSpec::Participation::paths) mo.participation_min = red.participation_min;
   const std::vector<LoadInfo> load_info = model.load_info();
   for (const std::string& name : red.static_loads)
     for (size_t k = 0; k < load_info.size(); ++k)
@@ -163,7 +169,12 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   GMP_VERIFY(mo.static_loads.size() == red.static_loads.size(), "a static load is not among the model's loads");
   mo.static_load_names = red.static_loads;
   const int n = model.n_dof(), nd = mode_count(mo);
-  const int nev = mo.eigenmodes + 2;
+  Eigen::VectorXd z0, q0, v0;
+  model.initial_pose(z0);
+  model.initial_state(q0, v0);
+  const double theta0 = q0(coords[0].dof);
+  // The eigenpairs of every point: the held null space has the same dimension nz everywhere.
+  const int nev = eigenpairs_needed(mo, static_cast<int>(linearize_at(model, theta0, z0).null_space.Z.cols()));
   const std::string mode_set = describe(mo, red, coords[0].name);
   const int K = b.ranks_per_point, groups = size / K, g = rank / K;
   if (rank == 0)
@@ -187,10 +198,6 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   MechanismCheckpoint checkpoint(b.output, b.resume, rank, grank == 0);
   if (rank == 0) checkpoint.report(b.resume);
   long new_points = 0;
-  Eigen::VectorXd z0, q0, v0;
-  model.initial_pose(z0);
-  model.initial_state(q0, v0);
-  const double theta0 = q0(coords[0].dof);
   model.mass(0.0, q0, M);  // constant (ANCF): tracking needs it also when every point is resumed
   // This group's block of the sorted list `thetas`, appended to recs. Each point is reached from
   // the last in steps of at most 0.1 (the block's first from the initial pose), so that every
@@ -215,7 +222,9 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     try {
       const double target = red.has_reference ? red.reference : theta0;
       const PointModel pm = linearize_at(model, target, walk(z0, theta0, target));
-      psi_ref = point_modes(pm, solve(pm), mo).psi;
+      const RawModes raw = solve(pm);
+      const Eigen::VectorXd part = participation(model, pm, raw);
+      psi_ref = point_modes(pm, raw, mo, &part).psi;
       z_ref = pm.rho.z;
     } catch (const std::exception& e) {
       err = e.what();
@@ -246,7 +255,9 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         z = pm.rho.z;
         const RawModes raw = solve(pm);
         const double ts = MPI_Wtime();
-        const PointModes modes = fixed ? fixed_basis_modes(model, pm, raw, mo, psi_ref, z_ref, turn) : point_modes(pm, raw, mo);
+        const Eigen::VectorXd part = mo.participation_min > 0 ? participation(model, pm, raw) : Eigen::VectorXd();
+        const PointModes modes =
+            fixed ? fixed_basis_modes(model, pm, raw, mo, psi_ref, z_ref, turn) : point_modes(pm, raw, mo, &part);
         times.selection += MPI_Wtime() - ts;
         const double tp = MPI_Wtime();
         recs.push_back(project_point(model, pm, modes, mo.second_order_outputs));

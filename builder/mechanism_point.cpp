@@ -46,6 +46,27 @@ void for_each_row_hessian(const Model& model, const Eigen::VectorXd& q, const st
   }
 }
 
+/// ∂y/∂q dir for each column dir of `dirs` (n_out × cols): a five-point central difference of the
+/// output function at fixed θ, the step 1e-4 of the configuration's size (exact for the outputs
+/// linear in q; ~1e-13 of the nonlinear ones).
+MatrixXd output_rates(const Model& model, const VectorXd& q, const MatrixXd& dirs) {
+  const int n_out = static_cast<int>(model.output_names().size()), n = model.n_dof();
+  const VectorXd v0 = VectorXd::Zero(n), l0 = VectorXd::Zero(model.n_constraints());
+  VectorXd y(n_out);
+  auto eval = [&](const VectorXd& x) {
+    model.outputs(0.0, x, v0, l0, y.data());
+    return y;
+  };
+  const double size = 1.0 + q.lpNorm<Eigen::Infinity>();
+  MatrixXd out(n_out, dirs.cols());
+  for (int j = 0; j < dirs.cols(); ++j) {
+    const double h = 1e-4 * size / std::max(dirs.col(j).lpNorm<Eigen::Infinity>(), 1e-300);
+    const VectorXd d = h * dirs.col(j);
+    out.col(j) = (eval(q - 2 * d) - 8 * eval(q - d) + 8 * eval(q + d) - eval(q + 2 * d)) / (12 * h);
+  }
+  return out;
+}
+
 }  // namespace
 
 PointModel linearize_at(const Model& model, double theta, const VectorXd& z_start) {
@@ -111,7 +132,33 @@ MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
   return f;
 }
 
-PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o) {
+VectorXd participation(const Model& model, const PointModel& p, const RawModes& raw) {
+  const int nev = static_cast<int>(raw.phi.cols());
+  MatrixXd phi = raw.phi;
+  for (int i = 0; i < nev; ++i) phi.col(i) /= std::sqrt(m_dot(p.M, phi.col(i), phi.col(i)));
+  // Each path's projections aᵀφ_i, one row per path: the loads', then the outputs' rates.
+  const MatrixXd loads = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_f, inertial_loads(p)).finished();
+  const std::vector<OutputInfo> info = model.output_info();
+  const MatrixXd rates = output_rates(model, p.rho.q, phi);
+  std::vector<int> configuration;
+  for (size_t k = 0; k < info.size(); ++k)
+    if (info[k].depends == OutputInfo::Depends::configuration) configuration.push_back(static_cast<int>(k));
+  MatrixXd a(loads.cols() + configuration.size(), nev);
+  a.topRows(loads.cols()) = loads.transpose() * phi;
+  for (size_t k = 0; k < configuration.size(); ++k) a.row(loads.cols() + k) = rates.row(configuration[k]);
+  VectorXd part = VectorXd::Zero(nev);
+  bool any = false;
+  for (int r = 0; r < a.rows(); ++r) {
+    const VectorXd e = a.row(r).transpose().cwiseAbs2();  // twice the kinetic energy of a unit impulse along the path
+    const double sum = e.sum();
+    if (!(sum > 0.0)) continue;
+    any = true;
+    part = part.cwiseMax(e / sum);
+  }
+  return any ? part : VectorXd::Ones(nev);
+}
+
+PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o, const VectorXd* part) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
   const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? 2 : 0) + nl, nd = k + ns;
   const int nr = (needs_inertial_responses(o) ? 2 : 0) + nl;
@@ -131,16 +178,32 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   out.carries_prestress = prestress_carriers(o);
 
-  // 1. Eigenmodes: mass-normalize, Rayleigh quotient, refuse a veering pair, differentiate.
+  // 1. Eigenmodes: which ones, then mass-normalize, Rayleigh quotient, refuse a veering pair,
+  //    differentiate.
+  std::vector<int> kept;
+  if (o.participation_min > 0) {
+    GMP_VERIFY(part && part->size() == nev, "theta = " << theta << ": the selection by participation needs "
+                                                       << nev << " participations");
+    for (int i = 0; i < nev && static_cast<int>(kept.size()) < k; ++i)
+      if ((*part)(i) >= o.participation_min) kept.push_back(i);
+    GMP_VERIFY(static_cast<int>(kept.size()) == k && (k == 0 || kept.back() + 1 < nev),
+               "theta = " << theta << ": " << kept.size() << " of the " << nev
+                          << " lowest eigenmodes reach the participation " << o.participation_min << " in a load or output"
+                          << (static_cast<int>(kept.size()) == k ? ", and the last of them is the highest computed" : "")
+                          << "; keep fewer eigenmodes, or lower [reduction] participation_min");
+  } else {
+    for (int i = 0; i < k; ++i) kept.push_back(i);
+  }
   for (int c = 0; c < k; ++c) {
-    VectorXd phi = raw.phi.col(c);
+    const int e = kept[c];
+    VectorXd phi = raw.phi.col(e);
     phi /= std::sqrt(m_dot(M, phi, phi));
     const double lambda = m_dot(K, phi, phi);
-    const double f = out.frequency_hz(c);
-    for (int d : {c - 1, c + 1}) {
+    const double f = out.frequency_hz(e);
+    for (int d : {e - 1, e + 1}) {
       if (d < 0 || d >= nev) continue;
       GMP_VERIFY(std::abs(out.frequency_hz(d) - f) > o.min_gap * f,
-                 "theta = " << theta << ": eigenmode " << c + 1 << " at " << f << " Hz and its neighbour at "
+                 "theta = " << theta << ": eigenmode " << e + 1 << " at " << f << " Hz and its neighbour at "
                             << out.frequency_hz(d) << " Hz are closer than " << o.min_gap
                             << " relative: a veering pair, not supported for mechanisms yet (keep a different "
                                "number of eigenmodes)");
@@ -284,20 +347,14 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   };
   const VectorXd y0 = eval(p.rho.q);
   const double size = 1.0 + p.rho.q.lpNorm<Eigen::Infinity>();
-  auto along = [&](const VectorXd& dir) {  // ∂y/∂q dir, the same difference for every direction
-    const double h = 1e-4 * size / std::max(dir.lpNorm<Eigen::Infinity>(), 1e-300);
-    const VectorXd d = h * dir;
-    return VectorXd((eval(p.rho.q - 2 * d) - 8 * eval(p.rho.q - d) + 8 * eval(p.rho.q + d) - eval(p.rho.q + 2 * d)) /
-                    (12 * h));
-  };
+  auto along = [&](const VectorXd& dir) { return VectorXd(output_rates(model, p.rho.q, dir).col(0)); };
   // dy0/dθ: the same difference along the rigid-body mode ρ,θ.
   const VectorXd dy0 = along(p.rho.q_theta);
   r.dy0 = VectorXd::Zero(n_out);
-  for (int j = 0; j < Psi.cols(); ++j) {
-    const VectorXd acc = along(Psi.col(j));
+  const MatrixXd rates = output_rates(model, p.rho.q, Psi);
+  for (int j = 0; j < Psi.cols(); ++j)
     for (int i = 0; i < n_out; ++i)
-      if (info[i].depends == OutputInfo::Depends::configuration) r.Y(i, j) = acc(i);
-  }
+      if (info[i].depends == OutputInfo::Depends::configuration) r.Y(i, j) = rates(i, j);
   for (int i = 0; i < n_out; ++i)
     if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0(i) = dy0(i);
 

@@ -6,7 +6,8 @@
 //
 // Modes. With B the constraint Jacobian at ρ(θ) with θ held (common/kinematics.hpp), the
 // eigenmodes solve (K − λM)φ + Bᵀμ = 0, Bφ = 0, φᵀMφ = 1 (paper Eqs. 13–15), K the tangent
-// stiffness at the undeformed ρ(θ); the inertial static modes (an option) solve K x + Bᵀμ = f,
+// stiffness at the undeformed ρ(θ): the lowest ones, or the lowest that the loads and outputs
+// reach (participation, below); the inertial static modes (an option) solve K x + Bᵀμ = f,
 // B x = 0 for the loads of a unit θ̈ (f = −M ρ,θ) and a unit θ̇² (f = −M ρ,θθ). Eigenmodes are
 // mass-normalized; an inertial mode is scaled to unit mass norm too (its sign and size carry no
 // meaning but must be smooth in θ: the load is). The paper's static modes (an option) solve the
@@ -46,6 +47,7 @@
 // which also gives the θ equation's terms).
 #pragma once
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -76,7 +78,9 @@ PointModel linearize_at(const Model& model, double theta, const Eigen::VectorXd&
 Eigen::MatrixXd inertial_loads(const PointModel& p);
 
 struct ModeSetOptions {
-  int eigenmodes = 2;            ///< the lowest constrained eigenmodes kept
+  int eigenmodes = 2;            ///< the constrained eigenmodes kept
+  /// 0: the lowest eigenmodes; > 0: the lowest whose participation (below) reaches it.
+  double participation_min = 0.0;
   bool inertial_static = false;  ///< + the static deflections under a unit θ̈ and a unit θ̇²
   std::vector<int> static_loads;  ///< + the static deflections under these loads (indices in Model::load_info)
   std::vector<std::string> static_load_names;  ///< their names, for messages (optional)
@@ -86,6 +90,13 @@ struct ModeSetOptions {
   bool stress_stiffening = false;  ///< project the geometric stiffness of the inertial prestress
   bool second_order_outputs = false;  ///< the outputs' second order in δ (MechanismRecord::Y2)
 };
+
+/// The eigenpairs a point computes: two more than kept, and with participation twice as many (at
+/// most the nz of the held null space), since the modes that a load or output does not see are
+/// skipped.
+inline int eigenpairs_needed(const ModeSetOptions& o, int nz) {
+  return o.participation_min > 0 ? std::min(2 * o.eigenmodes + 2, nz) : o.eigenmodes + 2;
+}
 
 /// Whether the point needs the static responses to inertial_loads (as modes or as prestress).
 inline bool needs_inertial_responses(const ModeSetOptions& o) { return o.inertial_static || o.stress_stiffening; }
@@ -104,16 +115,32 @@ Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions&
 
 struct PointModes {
   Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes, then the loads'
-  Eigen::VectorXd frequency_hz;    ///< of every eigenpair given (the kept ones first)
+  Eigen::VectorXd frequency_hz;    ///< of every eigenpair given, in the order of frequency
   Eigen::MatrixXd prestress;       ///< n × 2: u1, u2 (stress stiffening), else n × 0
   /// Per mode: whether the reduced equations hold its stress already, as the stress stiffening's
   /// Kg1, Kg2 (the inertial static modes, with stress stiffening): see project_point.
   std::vector<bool> carries_prestress;
 };
 
+/// The participation of each eigenpair of `raw` in the point's load and output paths: the largest
+/// share it takes, among the eigenpairs given, of the kinetic energy that a unit impulse along a
+/// path gives them,
+///   share_i(a) = (aᵀφ_i)² / Σ_m (aᵀφ_m)²   (φ mass-normalized; not weighted by 1/λ, which would
+///   make every high mode's share small),
+/// over the paths a = each external load at unit amplitude (Model::load_info), the two inertial
+/// loads −M ρ,θ and −M ρ,θθ, and each configuration output y (a = ∂y/∂q: aᵀφ is y's rate along φ,
+/// by the same difference as the projection's Y). A mode that no load excites and no output sees
+/// (the slider beam's part behind the guide) has a small participation; with the mode set's
+/// participation_min, point_modes skips it. Paths that no mode sees are left out; with no path at
+/// all every participation is 1.
+Eigen::VectorXd participation(const Model& model, const PointModel& p, const RawModes& raw);
+
 /// The mode set and its sensitivity from the raw modes (raw.statics: the responses to
-/// static_response_loads(p, options)). @throws gmp::Error naming θ.
-PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& options);
+/// static_response_loads(p, options)). With options.participation_min > 0, `part` is
+/// participation(model, p, raw) and the eigenmodes kept are the lowest whose participation reaches
+/// it. @throws gmp::Error naming θ.
+PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& options,
+                       const Eigen::VectorXd* part = nullptr);
 
 /// The fixed basis at a point ([reduction] basis = "fixed": what a body-level reduction does, for
 /// the comparison with GMP): the modes psi_ref computed once at the poses z_ref, carried to ρ(θ)

@@ -124,6 +124,11 @@ struct ReductionSpec {
   std::vector<std::string> static_loads;
   /// The modes in all: the eigenmodes, 2 inertial static modes when asked, one per static load.
   int modes() const { return eigenmodes + (inertial_static_modes ? 2 : 0) + static_cast<int>(static_loads.size()); }
+  /// Which eigenmodes are kept: the lowest ones (none), or the lowest whose participation in a
+  /// load or output path reaches participation_min (paths; README, "Which eigenmodes").
+  enum class Participation { paths, none };
+  Participation participation = Participation::paths;
+  double participation_min = 0.01;  ///< paths: the share of a path's impulse energy a kept mode takes at least
   bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
   bool second_order_outputs = false;  ///< the outputs' second order in δ, from the modal derivatives
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps

@@ -471,7 +471,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   if (top.has("reduction")) {
     TableReader t(section("reduction"), name, "reduction",
                   {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
-                   "second_order_outputs", "periodic", "range", "basis", "reference"});
+                   "second_order_outputs", "periodic", "range", "basis", "reference", "participation",
+                   "participation_min"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const long np = t.integer("grid_points");
@@ -500,6 +501,15 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                                std::to_string(ne));
     r.eigenmodes = static_cast<int>(ne);
     if (r.modes() == 0) t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
+    if (t.has("participation"))
+      r.participation = static_cast<ReductionSpec::Participation>(choice(t, "participation", {"paths", "none"}));
+    if (t.has("participation_min")) {
+      if (r.participation == ReductionSpec::Participation::none)
+        t.fail("participation_min", "is for participation = \"paths\" only");
+      r.participation_min = t.real("participation_min");
+      if (!(r.participation_min > 0.0 && r.participation_min < 1.0))
+        t.fail("participation_min", "must lie in (0, 1), got " + fmt(r.participation_min));
+    }
     r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
     r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
     if (r.second_order_outputs && r.eigenmodes == 0)

@@ -64,7 +64,10 @@ sed -e 's/^elements = 30$/elements = 300/' -e 's/^eigenmodes = 2 .*/eigenmodes =
     "$src/inputs/slider_beam_2eig.toml" > "$out/many_modes.toml"
 run 2 "$out/many_modes.toml" -o "$out/many_modes.h5" --grid-points 11
 
-# Mechanisms (database v2): the slider-crank over one turn of the crank, on two partitions.
+# Mechanisms (database v2): the slider beam as a mechanism (inputs/slider_beam.toml, the mode set of
+# 2eig.h5, selected by participation), against the v1 path's 2eig.h5.
+run 2 "$src/inputs/slider_beam.toml" -o "$out/slider_beam_mechanism.h5"
+# The slider-crank over one turn of the crank, on two partitions.
 run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_np1.h5"
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_np2.h5"
 # Two points a half turn apart: each reached on the initial pose's branch; three ranks leave a block empty.

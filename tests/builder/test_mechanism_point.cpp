@@ -89,21 +89,23 @@ VectorXd aligned(const Model::Sparse& M, const VectorXd& a, VectorXd b) {
   return b;
 }
 
-void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetOptions& o, double tol) {
+void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetOptions& o, double tol,
+                         double h = 1e-4) {
   const std::string file = spec.path;
   const Mechanism m(spec);
   VectorXd z;
   m.initial_pose(z);
-  const int nev = o.eigenmodes + 2;
+  const int nev = eigenpairs_needed(o, static_cast<int>(linearize_at(m, theta, z).null_space.Z.cols()));
   auto modes_at = [&](double th, PointModel* pm) {
     *pm = linearize_at(m, th, z);
-    return point_modes(*pm, dense_raw_modes(*pm, nev, o), o);
+    const RawModes raw = dense_raw_modes(*pm, nev, o);
+    const VectorXd part = participation(m, *pm, raw);
+    return point_modes(*pm, raw, o, &part);
   };
   PointModel p, pp, pm;
   const PointModes c = modes_at(theta, &p);
-  // h = 1e-4 sits at the floor of the central difference: its truncation (∝ h², 1.8e-5 at
-  // h = 1e-3) meets the eigensolver's round-off (∝ 1/h, 5e-6 at h = 1e-6) near 1e-7.
-  const double h = 1e-4;
+  // On the crank h = 1e-4 sits at the floor of the central difference: its truncation (∝ h²,
+  // 1.8e-5 at h = 1e-3) meets the eigensolver's round-off (∝ 1/h, 5e-6 at h = 1e-6) near 1e-7.
   const PointModes a = modes_at(theta + h, &pp), b = modes_at(theta - h, &pm);
   double worst = 0.0;
   for (int j = 0; j < c.psi.cols(); ++j) {
@@ -126,6 +128,58 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
   o.eigenmodes = 4;
   o.inertial_static = true;
   for (double th : {0.4, 2.0, 4.5}) check_sensitivities(read_mechanism(input("slider_crank.toml")), th, o, 1e-6);
+}
+
+// The slider beam as a mechanism: its lowest eigenmodes alternate between the part beyond the
+// guide, which the tip load excites and the tip output sees, and the part behind it, which neither
+// does (the guide clamps the beam). With participation the kept modes are the loaded part's: their
+// frequencies are the clamped–free closed forms of the length L − θ (within 3 %: the guide inside
+// an element stiffens a little, as in the slider beam's own tests), the plain lowest two include
+// the other part's first mode (the closed form of the length θ), and the selected modes'
+// sensitivities match central differences.
+TEST(MechanismPoint, ParticipationKeepsTheSliderBeamsLoadedModes) {
+  const MechanismSpec spec = read_mechanism(input("slider_beam.toml"));
+  const Mechanism m(spec);
+  const VectorXd z = [&] {
+    VectorXd z0;
+    m.initial_pose(z0);
+    return z0;
+  }();
+  const BeamProperties& beam = spec.bodies.front().material;
+  const double L = beam.length, c = std::sqrt(beam.youngs_modulus * beam.inertia / (beam.density * beam.area));
+  auto clamped_free = [&](double beta, double l) { return beta * beta / (2 * M_PI * l * l) * c; };
+  const double b1 = 1.8751040687, b2 = 4.6940911330;  // the roots of cos β cosh β = −1
+  ASSERT_EQ(spec.bodies.front().name, "beam");
+  ASSERT_DOUBLE_EQ(L, 0.53);
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.participation_min = 0.01;
+  ModeSetOptions plain = o;
+  plain.participation_min = 0.0;
+  for (double th : {0.16, 0.2, 0.24}) {
+    const PointModel p = linearize_at(m, th, z);
+    const int nev = eigenpairs_needed(o, static_cast<int>(p.null_space.Z.cols()));
+    ASSERT_EQ(nev, 6);
+    const RawModes raw = dense_raw_modes(p, nev, o);
+    const VectorXd part = participation(m, p, raw);
+    const PointModes kept = point_modes(p, raw, o, &part), lowest = point_modes(p, raw, plain);
+    auto hz = [&](const PointModes& s, int j) {
+      return std::sqrt(s.psi.col(j).dot(p.K * s.psi.col(j)) / s.psi.col(j).dot(p.M * s.psi.col(j))) / (2 * M_PI);
+    };
+    std::printf("  theta %.2f: kept %.1f, %.1f Hz (loaded part %.1f, %.1f); lowest %.1f, %.1f Hz (other part %.1f)\n",
+                th, hz(kept, 0), hz(kept, 1), clamped_free(b1, L - th), clamped_free(b2, L - th), hz(lowest, 0),
+                hz(lowest, 1), clamped_free(b1, th));
+    EXPECT_NEAR(hz(kept, 0) / clamped_free(b1, L - th), 1.0, 0.03);
+    EXPECT_NEAR(hz(kept, 1) / clamped_free(b2, L - th), 1.0, 0.03);
+    EXPECT_NEAR(hz(lowest, 1) / clamped_free(b1, th), 1.0, 0.03) << "the plain second mode is the other part's first";
+    EXPECT_LT(part(1), 1e-3) << "the other part's first mode";
+    EXPECT_GT(part(0), 0.1);
+    EXPECT_GT(part(2), 0.1);
+  }
+  // The slider's modes turn on the scale of an element (17.7 mm), not of a radian. Measured
+  // |ψ,θ − central difference| / |ψ| of the two modes: h = 1e-4 m 2.5e-4, 1.9e-4; 3e-5 m 2.2e-5,
+  // 1.7e-5 (the h² order); 1e-5 m 1.7e-6, 1.9e-6; below, the round-off floor (3.5e-6 at 3e-6 m).
+  check_sensitivities(spec, 0.2, o, 5e-6, 1e-5);
 }
 
 VectorXd initial_pose(const Model& m) {

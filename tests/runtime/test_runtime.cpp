@@ -609,6 +609,27 @@ TEST(Runtime, TheRigidPartOfTheOutputsIsInterpolatedWithItsExactSlope) {
   }
 }
 
+TEST(GmpSim, TheSliderBeamOnTheMechanismPathIsTheV1PathsModel) {
+  // inputs/slider_beam.toml through the mechanism builder (ANCF-free linear beam, the held
+  // constraints from the model interface, the eigenmodes selected by their participation in the
+  // tip load and tip_w) and slider_beam_2eig.toml through the v1 builder (HermiteBeam, the loaded
+  // part's kinetic energy): the same modes, so the same reduced model. Measured: 2.1e-11 of the
+  // full model's largest |tip_w| apart; RMS error against gmp-fom 0.478 % on both (README table).
+  const std::string a = ::testing::TempDir() + "/sb_mechanism.csv", b = ::testing::TempDir() + "/sb_v1.csv";
+  ASSERT_EQ(run(db("slider_beam_mechanism.h5") + " -o " + a).code, 0);
+  ASSERT_EQ(run(db("2eig.h5") + " -o " + b).code, 0);
+  const Csv m = read_csv(a), v = read_csv(b);
+  ASSERT_EQ(m.at("tip_w").size(), v.at("tip_w").size());
+  double worst = 0.0, scale = 0.0;
+  for (size_t k = 0; k < v.at("tip_w").size(); ++k) {
+    worst = std::max(worst, std::abs(m.at("tip_w")[k] - v.at("tip_w")[k]));
+    scale = std::max(scale, std::abs(v.at("tip_w")[k]));
+  }
+  std::printf("  slider beam, mechanism path against the v1 path: max |tip_w difference| / max |tip_w| = %.2e\n",
+              worst / scale);
+  EXPECT_LT(worst, 1e-9 * scale);
+}
+
 TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   // Case C (imposed crank angle), 2 eigenmodes + the inertial static modes + stress stiffening on
   // 64 points of a turn, against gmp-fom on the same input. Measured: phi1 exact, x_B 2.7e-5
