@@ -358,6 +358,23 @@ TEST(MechanismInput, TheLoadsSumToTheAppliedForce) {
             std::string::npos);
 }
 
+TEST(MechanismInput, TheEigenmodesSelectionIsReadAndItsBadValuesAreRefused) {
+  const std::string text = toml_text("slider_crank.toml");  // [reduction] is its last section
+  const MechanismSpec plain = parse_mechanism(text, "m.toml");
+  EXPECT_EQ(plain.reduction.participation, ReductionSpec::Participation::paths);
+  EXPECT_EQ(plain.reduction.participation_min, 0.01);
+  EXPECT_EQ(parse_mechanism(text + "participation_min = 1e-3\n", "m.toml").reduction.participation_min, 1e-3);
+  EXPECT_EQ(parse_mechanism(text + "participation = \"none\"\n", "m.toml").reduction.participation,
+            ReductionSpec::Participation::none);
+  const std::string e1 = input_error(text + "participation = \"loads\"\n");
+  EXPECT_NE(e1.find("reduction.participation"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("\"paths\""), std::string::npos) << e1;
+  const std::string e2 = input_error(text + "participation_min = 1.5\n");
+  EXPECT_NE(e2.find("reduction.participation_min: must lie in (0, 1), got 1.5"), std::string::npos) << e2;
+  const std::string e3 = input_error(text + "participation = \"none\"\nparticipation_min = 0.1\n");
+  EXPECT_NE(e3.find("is for participation = \"paths\" only"), std::string::npos) << e3;
+}
+
 TEST(MechanismInput, BadReferencesNameTheLineTheKeyAndWhatIsKnown) {
   const std::string text = toml_text("slider_crank.toml");
   auto replaced = [&](const std::string& from, const std::string& to) {
