@@ -117,7 +117,7 @@ if(GMP_BUILD_PYTHON)
 endif()
 
 # gmp-fom's slider-crank rod under rotation against an independent chain of point masses
-# (jobs/chain_model.py; Debian's python3 with numpy, about 30 s).
+# (jobs/chain_model.py; Debian's python3 with numpy, about 20 s).
 add_test(NAME fom_against_chain_model COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_crank_frequency.py -v)
 set_tests_properties(fom_against_chain_model PROPERTIES TIMEOUT 600
   ENVIRONMENT "GMP_BIN_DIR=${CMAKE_BINARY_DIR}/bin;GMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -27,8 +27,7 @@
 //                  static_loads = [names of [[loads]] or "gravity"] (a static mode per load),
 //                  participation = "paths" (default: the lowest eigenmodes whose share of a unit
 //                  impulse's energy along a load or an output reaches participation_min, default
-//                  0.01) | "none"
-//                  (the lowest eigenmodes),
+//                  0.01) | "none" (the lowest eigenmodes),
 //                  stress_stiffening = true (default) | false,
 //                  second_order_outputs = false (default) | true (½ δᵀ Y2 δ from modal derivatives),
 //                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
