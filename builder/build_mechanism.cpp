@@ -223,7 +223,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       const double target = red.has_reference ? red.reference : theta0;
       const PointModel pm = linearize_at(model, target, walk(z0, theta0, target));
       const RawModes raw = solve(pm);
-      const Eigen::VectorXd part = participation(model, pm, raw);
+      const Eigen::VectorXd part = mo.participation_min > 0 ? participation(model, pm, raw) : Eigen::VectorXd();
       psi_ref = point_modes(pm, raw, mo, &part).psi;
       z_ref = pm.rho.z;
     } catch (const std::exception& e) {
