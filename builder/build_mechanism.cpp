@@ -104,7 +104,9 @@ std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const s
   }
   if (mo.inertial_static) d += " + 2 inertial static modes (unit theta'' and theta'^2)";
   for (const std::string& name : red.static_loads) d += " + the static mode of " + name;
-  d += mo.stress_stiffening ? ", stress stiffening" : ", no stress stiffening";
+  d += !mo.stress_stiffening ? ", no stress stiffening"
+       : mo.prestress_tangent ? ", stress stiffening (tangent)"
+                              : ", stress stiffening (stress part)";
   if (mo.second_order_outputs) d += ", second-order outputs";
   if (red.basis != ReductionSpec::Basis::gmp)
     d += "; fixed basis: the modes at " + coordinate + " = " +
@@ -160,6 +162,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   mo.eigenmodes = red.eigenmodes;
   mo.inertial_static = red.inertial_static_modes;
   mo.stress_stiffening = red.stress_stiffening;
+  mo.prestress_tangent = red.prestress == ReductionSpec::Prestress::tangent;
   mo.second_order_outputs = red.second_order_outputs;
   if (red.participation == ReductionSpec::Participation::paths) mo.participation_min = red.participation_min;
   const std::vector<LoadInfo> load_info = model.load_info();

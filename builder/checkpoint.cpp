@@ -88,7 +88,7 @@ std::string serialize(const MechanismRecord& r) {
   put(b, r.m0);
   put(b, r.dm0);
   for (const Eigen::MatrixXd* m :
-       {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2, &r.Y, &r.load_f, &r.load_tau_delta, &r.psi, &r.psi_theta, &r.Y2})
+       {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.load_tau_delta, &r.psi, &r.psi_theta, &r.Y2})
     put(b, *m);
   for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1, &r.y0, &r.dy0, &r.load_tau, &r.frequency_hz, &r.mac})
     put(b, Eigen::MatrixXd(*v));
@@ -101,7 +101,7 @@ bool deserialize(const char* p, size_t n, MechanismRecord* r) {
   r->m0 = c.get<double>();
   r->dm0 = c.get<double>();
   for (Eigen::MatrixXd* m :
-       {&r->M, &r->K, &r->G1, &r->H, &r->Kg1, &r->Kg2, &r->Y, &r->load_f, &r->load_tau_delta, &r->psi, &r->psi_theta,
+       {&r->M, &r->K, &r->G1, &r->H, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->load_tau_delta, &r->psi, &r->psi_theta,
         &r->Y2})
     *m = c.matrix();
   for (Eigen::VectorXd* v : {&r->g1, &r->g2, &r->m1, &r->y0, &r->dy0, &r->load_tau, &r->frequency_hz, &r->mac}) {

@@ -241,6 +241,11 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                 rows_of([](R r) { return r.Kg1; }));
   write_dataset(file, db::kKg2, {N, nd, nd}, rows, writes, ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(),
                 rows_of([](R r) { return r.Kg2; }));
+  if (mh.stress_stiffening)
+    write_dataset(file, db::kPrestressForce, {N, 3, nd}, rows, writes,
+                  ("modal force (as K times a modal coordinate) per " + u + "^2/s^4: rows theta''^2, theta'' theta'^2, "
+                   "theta'^4").c_str(),
+                  rows_of([](R r) { return r.prestress_force; }));
   write_dataset(file, db::kG1Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per).c_str(), rows_of([&](R r) { return row(r.g1); }));
   write_dataset(file, db::kG2Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.g2); }));
   write_dataset(file, db::kM1, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.m1); }));

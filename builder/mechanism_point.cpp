@@ -177,6 +177,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   out.carries_prestress = prestress_carriers(o);
+  out.prestress_tangent = o.prestress_tangent;
 
   // 1. Eigenmodes: which ones, then mass-normalize, Rayleigh quotient, refuse a veering pair,
   //    differentiate.
@@ -276,6 +277,7 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   out.carries_prestress = prestress_carriers(o);
+  out.prestress_tangent = o.prestress_tangent;
   out.carries_prestress.resize(nd, false);
   const VectorXd zero = VectorXd::Zero(p.B.rows());
   for (int c = 0; c < nd; ++c) {
@@ -301,17 +303,41 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.K = Psi.transpose() * (p.K * Psi);
   r.G1 = MPsi.transpose() * dPsi;
   r.H = dPsi.transpose() * (p.M * dPsi);
-  // The geometric stiffness of the inertial prestress (see the header): Ψᵀ Kσ[u] Ψ.
-  r.Kg1 = MatrixXd::Zero(Psi.cols(), Psi.cols());
+  // The stress stiffening (see the header): Kg_s = Ψᵀ dK[u_s] Ψ on the block of the modes that do
+  // not carry the prestress, Ψᵀ Kσ[u_s] Ψ where a carrier is involved, and the prestress force
+  // P = −Kg δ_qs + ½ Ψᵀ dK[u] u in the monomials θ̈², θ̈θ̇², θ̇⁴.
+  const int nd = static_cast<int>(Psi.cols());
+  auto carrier = [&](int j) { return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j]; };
+  r.Kg1 = MatrixXd::Zero(nd, nd);
   r.Kg2 = r.Kg1;
+  r.prestress_force = MatrixXd::Zero(3, nd);
+  MatrixXd e(nd, 3);  // Ψᵀ dK[u1] u1, Ψᵀ dK[u1] u2 (= Ψᵀ dK[u2] u1), Ψᵀ dK[u2] u2
   if (modes.prestress.cols() > 0) {
     GMP_VERIFY(modes.prestress.cols() == 2, "the prestress has " << modes.prestress.cols() << " fields, not 2 (u1, u2)");
-    Sparse dKu;
+    Sparse dKu, Ksu;
     for (int s = 0; s < 2; ++s) {
-      model.geometric_stiffness(p.rho.q, modes.prestress.col(s), dKu);
-      MatrixXd Kg = Psi.transpose() * (dKu * Psi);
-      (s == 0 ? r.Kg1 : r.Kg2) = 0.5 * (Kg + Kg.transpose());  // symmetric up to round-off
+      const VectorXd& u = modes.prestress.col(s);
+      model.stiffness_derivative(p.rho.q, u, dKu);
+      model.geometric_stiffness(p.rho.q, u, Ksu);
+      const MatrixXd Kd = Psi.transpose() * (dKu * Psi), Ks = Psi.transpose() * (Ksu * Psi);
+      MatrixXd& Kg = s == 0 ? r.Kg1 : r.Kg2;
+      for (int i = 0; i < nd; ++i)
+        for (int j = 0; j < nd; ++j) Kg(i, j) = !modes.prestress_tangent || carrier(i) || carrier(j) ? Ks(i, j) : Kd(i, j);
+      Kg = 0.5 * (Kg + Kg.transpose());  // symmetric up to round-off
+      const MatrixXd dKuU = dKu * modes.prestress;
+      if (s == 0) e.col(0) = Psi.transpose() * dKuU.col(0), e.col(1) = Psi.transpose() * dKuU.col(1);
+      else e.col(2) = Psi.transpose() * dKuU.col(1);
     }
+  }
+  if (modes.prestress.cols() > 0 && modes.prestress_tangent) {  // prestress = "stress": no prestress force
+    // δ_qs = θ̈ c1 + θ̇² c2, the reduced static response: K c_s = −g_s.
+    const Eigen::LDLT<MatrixXd> Kr(r.K);
+    GMP_VERIFY(Kr.info() == Eigen::Success && Kr.isPositive(),
+               "theta = " << p.theta << ": the reduced stiffness is not positive definite (stress stiffening)");
+    const VectorXd c1 = Kr.solve(-(MPsi.transpose() * r1)), c2 = Kr.solve(-(MPsi.transpose() * r2));
+    r.prestress_force.row(0) = (-(r.Kg1 * c1) + 0.5 * e.col(0)).transpose();
+    r.prestress_force.row(1) = (-(r.Kg1 * c2 + r.Kg2 * c1) + e.col(1)).transpose();
+    r.prestress_force.row(2) = (-(r.Kg2 * c2) + 0.5 * e.col(2)).transpose();
   }
   r.g1 = MPsi.transpose() * r1;
   r.g2 = MPsi.transpose() * r2;
@@ -359,10 +385,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0(i) = dy0(i);
 
   // Second-order outputs (see the header): the modal derivatives X_ij, i ≤ j, in one factorization.
-  const int nd = static_cast<int>(Psi.cols());
   r.Y2 = MatrixXd::Zero(n_out, second_order_outputs ? nd * nd : 0);
   if (second_order_outputs) {
-    auto carrier = [&](int j) { return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j]; };
     const int pairs = nd * (nd + 1) / 2;
     MatrixXd R1(n, pairs), R2 = MatrixXd::Zero(p.B.rows(), pairs);
     Sparse dKi;
@@ -416,6 +440,7 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   if (r.Y2.cols() > 0)  // each output's Hessian in δ: S Y2_k S
     for (int i = 0; i < nd; ++i)
       for (int j = 0; j < nd; ++j) r.Y2.col(i * nd + j) *= sign(i) * sign(j);
+  r.prestress_force = r.prestress_force * S;
   r.load_f = r.load_f * S;
   r.load_tau_delta = r.load_tau_delta * S;
   r.psi = r.psi * S;

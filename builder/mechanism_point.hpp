@@ -38,13 +38,24 @@
 // body through the stress they cause (a spinning blade stiffens). Let u1 and u2 be the static
 // responses, θ held, to a unit θ̈ and a unit θ̇² (the inertial static responses above, before
 // any normalization: K u + Bᵀμ = f, B u = 0, f = −Mρ,θ and −Mρ,θθ), so that the quasi-static
-// prestress displacement is θ̈ u1 + θ̇² u2. Its stresses add the geometric stiffness
-// θ̈ Kσ[u1] + θ̇² Kσ[u2] (Model::geometric_stiffness: the stress increment of u times the strains'
-// second derivatives; not the whole derivative dK[u] of the tangent, whose displacement part
-// couples a large bending prestress to the stiff axial modes and makes the linearized stiffness
-// indefinite). Projected: Kg1 = Ψᵀ Kσ[u1] Ψ and Kg2 = Ψᵀ Kσ[u2] Ψ, scaled by θ̈ and θ̇² at run
-// time (common/database_schema.hpp has the equations, README the derivation from a Lagrangian,
-// which also gives the θ equation's terms).
+// prestress displacement is u = θ̈ u1 + θ̇² u2. The strain energy's third derivative at ρ(θ), dK[u]
+// (Model::stiffness_derivative), gives the stiffness of the prestressed body, K + dK[u], and its
+// elastic force at u + v, K(u + v) + ½ dK[u] u + dK[u] v + O(v²). Projected:
+//   Kg1 = Ψᵀ dK[u1] Ψ, Kg2 = Ψᵀ dK[u2] Ψ, scaled by θ̈ and θ̇² at run time, except on the rows and
+//   columns of the inertial static modes (the carriers of the prestress), which take only its
+//   stress part Kσ[u] (Model::geometric_stiffness: the stress increment of u times the strains'
+//   second derivatives). There the displacement part of dK couples the prestress's own stretch to
+//   its bending through EA and locks the mode (the full model's fourth-order terms balance it).
+// Written about the reduced quasi-static response δ_qs = θ̈ c1 + θ̇² c2 (K c_s = −g_s), the reduced
+// elastic force is K δ + Kg (δ − δ_qs) + ½ Ψᵀ dK[u] u, Kg = θ̈ Kg1 + θ̇² Kg2, so the equations gain the
+// prestress force P = −Kg δ_qs + ½ Ψᵀ dK[u] u, a quadratic form in (θ̈, θ̇²):
+//   P = θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22,   p11 = −Kg1 c1 + ½ Ψᵀ dK[u1] u1,
+//   p12 = −(Kg1 c2 + Kg2 c1) + Ψᵀ dK[u1] u2,   p22 = −Kg2 c2 + ½ Ψᵀ dK[u2] u2
+// (MechanismRecord::prestress_force). Without P, Kg δ counts the prestress's own force twice. The
+// displacement part matters where a bending mode carries axial strain: the crank rod's bending
+// frequency at 150 rad/s rises by +0.69 Hz in the full model, +0.17 Hz with Kσ alone (README,
+// "A free coordinate"). common/database_schema.hpp has the equations, README the derivation from a
+// Lagrangian, which also gives the θ equation's terms.
 #pragma once
 
 #include <algorithm>
@@ -88,6 +99,8 @@ struct ModeSetOptions {
   /// sensitivity of a veering pair needs the pair rotation, not implemented for mechanisms yet.
   double min_gap = 1e-3;
   bool stress_stiffening = false;  ///< project the geometric stiffness of the inertial prestress
+  /// with stress stiffening: Kg from the whole dK[u] and the prestress force (true), or Kσ[u] alone
+  bool prestress_tangent = true;
   bool second_order_outputs = false;  ///< the outputs' second order in δ (MechanismRecord::Y2)
 };
 
@@ -120,6 +133,7 @@ struct PointModes {
   /// Per mode: whether the reduced equations hold its stress already, as the stress stiffening's
   /// Kg1, Kg2 (the inertial static modes, with stress stiffening): see project_point.
   std::vector<bool> carries_prestress;
+  bool prestress_tangent = true;  ///< ModeSetOptions::prestress_tangent
 };
 
 /// The participation of each eigenpair of `raw` in the point's load and output paths: the largest
@@ -158,7 +172,12 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
 struct MechanismRecord {
   double theta = 0.0;
   Eigen::MatrixXd M, K, G1, H;   ///< nδ × nδ
-  Eigen::MatrixXd Kg1, Kg2;      ///< nδ × nδ: Ψᵀ Kσ[u1] Ψ, Ψᵀ Kσ[u2] Ψ (zero without stress stiffening)
+  /// nδ × nδ: the stress stiffening per unit θ̈ and θ̇², Ψᵀ dK[u_s] Ψ (Ψᵀ Kσ[u_s] Ψ on the rows and
+  /// columns of the prestress's carriers); zero without stress stiffening
+  Eigen::MatrixXd Kg1, Kg2;
+  /// 3 × nδ: the prestress force per unit θ̈², θ̈θ̇² and θ̇⁴ (rows p11, p12, p22; zero without stress
+  /// stiffening)
+  Eigen::MatrixXd prestress_force;
   Eigen::VectorXd g1, g2, m1;    ///< nδ
   double m0 = 0.0, dm0 = 0.0;
   Eigen::VectorXd y0;            ///< n_out

@@ -39,9 +39,13 @@
 //                          motor (1/0), stall_torque [N m], no_load_speed [rad/s]; servo (1/0),
 //                          kp [N m/rad], kd [N m s/rad]; spring (1/0), stiffness, damping, rest
 //   /reduced/M, K, G1, H   [Nθ × nδ × nδ]    ΨᵀMΨ, ΨᵀKΨ, ΨᵀMΨ,θ, Ψ,θᵀMΨ,θ
-//   /reduced/Kg1, Kg2      [Nθ × nδ × nδ]    Ψᵀ Kσ[u1] Ψ, Ψᵀ Kσ[u2] Ψ: the geometric stiffness of the
-//                                            prestress of a unit θ̈ and a unit θ̇² (zero when built
-//                                            without stress stiffening)
+//   /reduced/Kg1, Kg2      [Nθ × nδ × nδ]    Ψᵀ dK[u1] Ψ, Ψᵀ dK[u2] Ψ: the stiffness of the prestress
+//                                            of a unit θ̈ and a unit θ̇² (its stress part Kσ alone on
+//                                            the rows and columns of the inertial static modes; zero
+//                                            when built without stress stiffening)
+//   /reduced/prestress_force [Nθ × 3 × nδ]  p11, p12, p22: the prestress force per unit θ̈², θ̈θ̇² and
+//                                            θ̇⁴ (only with stress stiffening; absent, zero: the
+//                                            databases built before 2026-12-18, whose Kg are Kσ)
 //   /reduced/g1, g2, m1    [Nθ × nδ]         ΨᵀMρ,θ, ΨᵀMρ,θθ, Ψ,θᵀMρ,θ
 //   /reduced/m0, dm0       [Nθ]              ρ,θᵀMρ,θ and its θ-derivative 2ρ,θᵀMρ,θθ
 //   /outputs/y0            [Nθ × n_out]      the outputs at ρ(θ)
@@ -56,7 +60,8 @@
 //                          "configuration" (y0 + Y δ), "coordinate" (θ), "coordinate_rate"
 //                          (θ̇), "drive_torque" (the θ equation's residual), "time" or "energy"
 //                          (the reduced model's: ½η̇ᵀM_ηη η̇ + ½δᵀKδ + the stiffening's
-//                          θ̇ d/dt(½δᵀKg1δ) − ½θ̇²δᵀKg2δ + a coordinate spring's ½k(θ − rest)²))
+//                          θ̇ d/dt(½δᵀKg1δ) − ½θ̇²δᵀKg2δ + θ̇³ d/dt(p12ᵀδ) − 3θ̇⁴ p22ᵀδ + a
+//                          coordinate spring's ½k(θ − rest)²))
 //   /loads (only with loads) the external loads Q = Σ_k a_k(t) f_k(q) (Model::load_info): gravity
 //                          first (constant: a = 1), then each [[loads]] (a: the runtime's input of
 //                          that name); attributes names and constant (one per line)
@@ -72,15 +77,20 @@
 //                          against the modes before it and mass-normalized
 //   /modes/psi, psi_theta, frequency_hz, mac as in version 1
 // The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
-//   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = −θ̈ g1 − θ̇² g2 + Σ a_k f_k,
+//   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ + θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22
+//     = −θ̈ g1 − θ̇² g2 + Σ a_k f_k
+// (a free θ leaves out θ̈² p11, which no Lagrangian of θ, θ̇ gives: README),
 // and the θ equation (its residual is the drive torque when θ is imposed):
 //   (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2)
 //     + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2
 //     + δᵀKg1δ̈ + δ̇ᵀKg1δ̇ + 2θ̇ δᵀdKg1 δ̇ + θ̈ δᵀdKg1 δ + θ̇² δᵀ d²Kg1 δ / 2
-//     − θ̈ δᵀKg2δ − 2θ̇ δᵀKg2δ̇ − θ̇² δᵀ dKg2 δ / 2 = τ + Σ a_k (tau_k + tau_deltaᵀ_k δ),
+//     − θ̈ δᵀKg2δ − 2θ̇ δᵀKg2δ̇ − θ̇² δᵀ dKg2 δ / 2
+//     + 4θ̇²θ̈ dp12ᵀδ + 2θ̇θ̈ p12ᵀδ̇ + θ̇⁴ d²p12ᵀδ + 2θ̇³ dp12ᵀδ̇ + θ̇² p12ᵀδ̈
+//     − 12θ̇²θ̈ p22ᵀδ − 3θ̇⁴ dp22ᵀδ − 4θ̇³ p22ᵀδ̇ = τ + Σ a_k (tau_k + tau_deltaᵀ_k δ),
 // the d-quantities being θ-slopes of the stored ones (the identity of the slider beam's Ψᵀ M Ψ,θθ
 // = dG1/dθ − H, and ½ δᵀ dK δ = ∂/∂θ of the reduced strain energy, which keeps energy); the
-// Kg terms come from the stiffening's Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇² δᵀKg2δ (README).
+// Kg terms come from the stiffening's Lagrangian θ̇ d/dt(½δᵀKg1δ) − ½θ̇² δᵀKg2δ, the p terms from
+// (θ̇³/3) d/dt(p12ᵀδ) − θ̇⁴ p22ᵀδ (README).
 #pragma once
 
 #include <string>
@@ -180,6 +190,7 @@ inline constexpr const char* kM0 = "/reduced/m0";
 inline constexpr const char* kDM0 = "/reduced/dm0";
 inline constexpr const char* kKg1 = "/reduced/Kg1";
 inline constexpr const char* kKg2 = "/reduced/Kg2";
+inline constexpr const char* kPrestressForce = "/reduced/prestress_force";
 inline constexpr const char* kY0 = "/outputs/y0";
 inline constexpr const char* kY = "/outputs/Y";
 inline constexpr const char* kDY0 = "/outputs/dy0";

@@ -115,6 +115,8 @@ def main():
         models.append(("reduced: 2 eigenmodes + 2 inertial, stiffening (default)", run_reduced(bin_dir, source, work, "default")))
         models.append(("reduced: 2 eigenmodes, stiffening",
                        run_reduced(bin_dir, source, work, "eig2", ["--set", "reduction.inertial_static_modes=false"])))
+        models.append(("reduced: 2 eigenmodes + 2 inertial, stiffening's stress part only",
+                       run_reduced(bin_dir, source, work, "stress", ["--set", 'reduction.prestress="stress"'])))
         models.append(("reduced: 2 eigenmodes, no stiffening",
                        run_reduced(bin_dir, source, work, "eig2_plain", ["--set", "reduction.inertial_static_modes=false",
                                                                         "--set", "reduction.stress_stiffening=false"])))

@@ -51,6 +51,13 @@ for ki in 2:true 2:false 4:true; do
   rom "crank_e${ki%%:*}_i${ki#*:}_strue_o2" slider_crank $(set_of "${ki%%:*}" "${ki#*:}" true) \
     --set reduction.second_order_outputs=true
 done
+# The stiffening's stress part alone (prestress = "stress": Kσ[u], no prestress force), against
+# the default whole dK[u] with its force.
+for ki in 2:true 4:true 4:false; do
+  # shellcheck disable=SC2046
+  rom "crank_e${ki%%:*}_i${ki#*:}_strue_ps" slider_crank $(set_of "${ki%%:*}" "${ki#*:}" true) \
+    --set 'reduction.prestress="stress"'
+done
 cp "$out/crank_e2_itrue_strue.h5" "$out/crank_grid64.h5"
 for tol in 3e-2 1e-2 3e-3 1e-3; do  # adaptive refinement from 16 points (gmp-build --refine-tol)
   # shellcheck disable=SC2046
@@ -72,11 +79,18 @@ for k in 1 2 4; do
 done
 # shellcheck disable=SC2046
 rom motor_e2_itrue_sfalse slider_crank_motor $(set_of 2 true false)
+for ki in 2:true 4:true 4:false; do
+  # shellcheck disable=SC2046
+  rom "motor_e${ki%%:*}_i${ki#*:}_strue_ps" slider_crank_motor $(set_of "${ki%%:*}" "${ki#*:}" true) \
+    --set 'reduction.prestress="stress"'
+done
 # The crank's free vibration: case C started in 0.01 s instead of 0.05 s, full and reduced.
 "$bin/gmp-fom" "$GMP_ROOT/inputs/slider_crank.toml" -o "$out/fast_fom.csv" --set coordinates.phi1.motion.duration=0.01 \
   2> "$out/fast_fom.log" || fail "$out/fast_fom.log"
 "$bin/gmp-sim" "$out/crank_e2_itrue_strue.h5" -o "$out/fast_e2_itrue_strue.csv" --set coordinates.phi1.motion.duration=0.01 \
   > "$out/fast.log" 2>&1 || fail "$out/fast.log"
+"$bin/gmp-sim" "$out/crank_e2_itrue_strue_ps.h5" -o "$out/fast_e2_itrue_strue_ps.csv" \
+  --set coordinates.phi1.motion.duration=0.01 > "$out/fast_ps.log" 2>&1 || fail "$out/fast_ps.log"
 
 # 3. Spin-up: 1, 2, 4 eigenmodes (and 2 and 4 with the inertial static modes), with and without
 #    stress stiffening, second-order outputs (the input's default); and the default with outputs
@@ -92,6 +106,10 @@ done
 rom spin_e2_itrue_strue spin_up $(set_of 2 true true)
 # shellcheck disable=SC2046
 rom spin_e4_itrue_strue spin_up $(set_of 4 true true)
+for ki in 2:false 2:true; do
+  # shellcheck disable=SC2046
+  rom "spin_e${ki%%:*}_i${ki#*:}_strue_ps" spin_up $(set_of "${ki%%:*}" "${ki#*:}" true) --set 'reduction.prestress="stress"'
+done
 # shellcheck disable=SC2046
 rom spin_e2_ifalse_strue_o1 spin_up $(set_of 2 false true) --set reduction.second_order_outputs=false
 

@@ -178,6 +178,7 @@ py::dict read_database(const std::string& path) {
   for (auto [name, v] : {std::pair{"M", &d.M}, std::pair{"K", &d.K}, std::pair{"G1", &d.G1}, std::pair{"H", &d.H},
                          std::pair{"Kg1", &d.Kg1}, std::pair{"Kg2", &d.Kg2}})
     if (!v->empty()) out[name] = array_of(*v, {N, nd, nd});
+  if (!d.prestress_force.empty()) out["prestress_force"] = array_of(d.prestress_force, {N, 3, nd});
   for (auto [name, v] : {std::pair{"g1", &d.g1}, std::pair{"g2", &d.g2}, std::pair{"m1", &d.m1},
                          std::pair{"load", &d.load}})
     if (!v->empty()) out[name] = array_of(*v, {N, nd});

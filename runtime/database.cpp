@@ -153,6 +153,7 @@ Database load_database(const std::string& path) {
     d.g2.assign(N * nd, 0.0);
     d.Kg1.assign(N * nd * nd, 0.0);
     d.Kg2.assign(N * nd * nd, 0.0);
+    d.prestress_force.assign(N * 3 * nd, 0.0);
     d.y0.assign(N * so[1], 0.0);
     d.output_depends.assign(so[1], "configuration");
   } else {
@@ -168,6 +169,12 @@ Database load_database(const std::string& path) {
                                  "with this gmp-build");
     d.Kg1 = square(db::kKg1);
     d.Kg2 = square(db::kKg2);
+    if (r.has(db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
+      std::vector<hsize_t> sp{N, 3, nd};
+      d.prestress_force = r.dataset(db::kPrestressForce, sp);
+    } else {
+      d.prestress_force.assign(N * 3 * nd, 0.0);
+    }
     std::vector<hsize_t> s1{N};
     d.m0 = r.dataset(db::kM0, s1);
     d.dm0 = r.dataset(db::kDM0, s1);

@@ -35,6 +35,7 @@ struct Database {
   // Version 2 (zero or empty for version 1).
   std::vector<double> g1, g2, m1;   ///< [N × nδ]
   std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
+  std::vector<double> prestress_force;  ///< [N × 3 × nδ]: p11, p12, p22 per unit θ̈², θ̈θ̇², θ̇⁴ (zero if absent)
   std::vector<double> m0, dm0;      ///< [N]
   std::vector<double> y0;           ///< [N × n_out]
   std::vector<double> dy0;          ///< [N × n_out], dy0/dθ; empty if the database has none

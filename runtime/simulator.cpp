@@ -94,7 +94,14 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     m1_ = table(db_.m1, nd, kind);
     Kg1_ = table(db_.Kg1, nd * nd, kind);
     Kg2_ = table(db_.Kg2, nd * nd, kind);
-    for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
+    // A free coordinate keeps the prestress force's θ̇⁴ p22 alone: θ̈² p11 and θ̈θ̇² p12, forces in
+    // its own acceleration, feed θ̈ back through the mass coupling and make the step unstable
+    // (README, "A free coordinate").
+    if (!db_.imposed)
+      for (size_t p = 0; p < static_cast<size_t>(N); ++p)
+        std::fill_n(db_.prestress_force.begin() + static_cast<long>(p * 3 * nd), 2 * nd, 0.0);
+    P_ = table(db_.prestress_force, 3 * nd, kind);
+    for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2, &db_.prestress_force})
       for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   }
   // The inputs (a free coordinate's own force elements are the database's, db_.law).
@@ -145,7 +152,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // The loads keep their own tables (load_terms), which the kernels read too.
   fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
   if (fixed_size_) {
-    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 5 * nd + 2;
+    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 8 * nd + 2;
     std::vector<double> packed(static_cast<size_t>(N) * stride);
     const std::vector<double>* squares[] = {&db_.M, &db_.K, &db_.G1, &db_.H, &db_.Kg1, &db_.Kg2};
     const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &db_.load, &tol, &db_.m1};
@@ -161,7 +168,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
         put(m, p, nd2, out);
         Eigen::Map<Eigen::MatrixXd>(out - nd2, nd, nd).transposeInPlace();
       }
-      for (const std::vector<double>* v : vectors) put(v, p, nd, out);
+      for (const std::vector<double>* v : vectors) {
+        put(v, p, nd, out);
+        if (v == &tol) put(&db_.prestress_force, p, 3 * static_cast<size_t>(nd), out);  // p11 p12 p22 after tol
+      }
       for (const std::vector<double>* v : scalars) put(v, p, 1, out);
     }
     packed_ = table(packed, static_cast<int>(stride), Interpolation::linear);
@@ -175,7 +185,9 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   for (Mat* m : {&co_.M, &co_.K, &co_.G1, &co_.H, &co_.Kg1, &co_.Kg2, &co_.dM, &co_.dK, &co_.dG1, &co_.dH, &co_.dKg1,
                  &co_.dKg2, &co_.d2Kg1})
     m->setZero(nd, nd);
-  for (Vec* v : {&co_.g1, &co_.g2, &co_.m1, &co_.dg1, &co_.dg2, &co_.dm1, &co_.tol}) v->setZero(nd);
+  for (Vec* v : {&co_.g1, &co_.g2, &co_.m1, &co_.dg1, &co_.dg2, &co_.dm1, &co_.tol, &co_.p11, &co_.p12, &co_.p22,
+                 &co_.dp12, &co_.dp22, &co_.d2p12})
+    v->setZero(nd);
   J_.setZero(nd + 1, nd + 1);
   rE_.setZero(nd + 1);
   xE_.setZero(nd + 1);
@@ -235,10 +247,14 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
   C_ = (2.0 * theta_dot) * G1r_;
   // θ̇² dG1/dθ = θ̇ dG1/dt, by the backward difference along the trajectory (see the header).
   Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot / h_) * (G1r_ - G1_prev_) - (theta_dot * theta_dot) * Hr_;
-  if (stiffening_) {  // the geometric stiffness of the inertial prestress
+  if (stiffening_) {  // the stiffness and the force of the inertial prestress
     square(Kg1_, Kg1r_);
     square(Kg2_, Kg2r_);
-    Ke_ += theta_ddot * Kg1r_ + (theta_dot * theta_dot) * Kg2r_;
+    const double w2 = theta_dot * theta_dot;
+    Ke_ += theta_ddot * Kg1r_ + w2 * Kg2r_;
+    P_.value(i, t, buf);
+    const Eigen::Map<const Vec> p11(buf, nd), p12(buf + nd, nd), p22(buf + 2 * nd, nd);
+    f_ -= (theta_ddot * theta_ddot) * p11 + (theta_ddot * w2) * p12 + (w2 * w2) * p22;
   }
 }
 

@@ -1,7 +1,8 @@
 // The reduced GMP model of a database and its generalized-α integrator.
 //
 // With θ imposed, q = ρ(θ) + Ψ(θ) δ and the Galerkin projection of the DAE is the ODE
-//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ = F(t) load − θ̈ g1 − θ̇² g2
+//   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ
+//     = F(t) load − θ̈ g1 − θ̇² g2 − (θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22)
 // (common/database_schema.hpp; the slider beam's version-1 databases have g1 = g2 = 0, no stress
 // stiffening Kg1 = Kg2 = 0 and one load, a mechanism's version-2 databases no load so far). A periodic coordinate is wrapped into
 // its grid's period, and the grid closes with a copy of its first point one period on, so the
@@ -111,8 +112,9 @@ class Simulator {
   Table g1_, g2_, y0_, m0_, dm0_, m1_;  ///< version 2 (zero for version 1)
   Table y2_;                            ///< the outputs' Hessians in δ (/outputs/Y2), if stored
   Table Kg1_, Kg2_;                     ///< stress stiffening per unit θ̈ and θ̇² (version 2)
+  Table P_;                             ///< the prestress force p11 p12 p22 (3nδ per point; zero if absent)
   bool rigid_inertia_ = false;          ///< g1, g2 and the θ equation exist (version 2)
-  bool stiffening_ = false;             ///< Kg1, Kg2 are not all zero
+  bool stiffening_ = false;             ///< Kg1, Kg2, P are not all zero
   enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time, energy };
   std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
@@ -167,6 +169,7 @@ class Simulator {
     static constexpr bool curved = true;  ///< has second θ-derivatives (cubic interpolation)
     Mat M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2, d2Kg1;
     Vec g1, g2, m1, dg1, dg2, dm1, tol;
+    Vec p11, p12, p22, dp12, dp22, d2p12;  ///< the prestress force and the θ-slopes that a free θ needs
     double m0 = 0, dm0 = 0, ddm0 = 0;
   } co_;
   MatE J_;
@@ -201,8 +204,8 @@ class Simulator {
   template <int N>
   gmp_status step_free();
   // The fixed-size kernels: nδ ≤ 4 with linear interpolation, from one packed table per point,
-  // [M K G1 H Kg1 Kg2 (nδ² each, column-major) g1 g2 load tol m1 (nδ each) m0 dm0], the version-2
-  // quantities zero for version 1.
+  // [M K G1 H Kg1 Kg2 (nδ² each, column-major) g1 g2 load tol p11 p12 p22 m1 (nδ each) m0 dm0], the
+  // version-2 quantities zero for version 1.
   bool fixed_size_possible_ = false, fixed_size_ = false;
   Table packed_;
   std::vector<double> packed_buffer_;

@@ -1,6 +1,6 @@
 // The step of an imposed coordinate with fixed-size kernels: for nδ ≤ 4 and linear interpolation
 // (chosen at construction), every per-point quantity of the step lies in one packed table, so a
-// step is one lookup of θ, one interpolation of 6nδ² + 4nδ contiguous values, and Eigen's
+// step is one lookup of θ, one interpolation of 6nδ² + 7nδ contiguous values, and Eigen's
 // fixed-size arithmetic (a closed-form inverse for the iteration matrix). The same equations as
 // Simulator::step's general path, to round-off (tested).
 #include <cmath>
@@ -23,7 +23,7 @@ gmp_status Simulator::step_fixed() {
     return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
   constexpr int N2 = N * N;
   double* b = packed_buffer_.data();
-  packed_.linear_value<6 * N2 + 4 * N>(i, t, b);
+  packed_.linear_value<6 * N2 + 7 * N>(i, t, b);
   const Eigen::Map<const MN> M(b), K(b + N2), G1(b + 2 * N2), H(b + 3 * N2), Kg1(b + 4 * N2),
       Kg2(b + 5 * N2);
   const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), load(b + 6 * N2 + 2 * N),
@@ -32,6 +32,11 @@ gmp_status Simulator::step_fixed() {
   const MN C = (2.0 * thd) * G1;
   const MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
   VN f = in_[3] * load - thdd * g1 - (thd * thd) * g2;
+  if (stiffening_) {  // the prestress force
+    const Eigen::Map<const VN> p11(b + 6 * N2 + 4 * N), p12(b + 6 * N2 + 5 * N), p22(b + 6 * N2 + 6 * N);
+    const double w2 = thd * thd;
+    f -= (thdd * thdd) * p11 + (thdd * w2) * p12 + (w2 * w2) * p22;
+  }
   if (n_loads_ > 0) {  // the external loads, from their own tables
     load_terms(i, t, false);
     f += Eigen::Map<const VN>(lf_.data());

@@ -45,9 +45,13 @@ double theta_equation_lhs(const C& c, const Products<V>& p, bool stiffening, dou
                thd * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(p.dHd)) +
                2 * thd * (c.m1 + p.Hd).dot(v) + 0.5 * d.dot(p.dKd);
   if (stiffening) {
+    const double w2 = thd * thd, w3 = w2 * thd, w4 = w2 * w2;
     tau += p.K1d.dot(acc) + p.K1v.dot(v) + 2 * thd * p.dK1d.dot(v) + thdd * d.dot(p.dK1d) -
-           thdd * d.dot(p.K2d) - 2 * thd * p.K2d.dot(v) - 0.5 * thd * thd * d.dot(p.dK2d);
-    if constexpr (C::curved) tau += 0.5 * thd * thd * d.dot(p.d2K1d);
+           thdd * d.dot(p.K2d) - 2 * thd * p.K2d.dot(v) - 0.5 * w2 * d.dot(p.dK2d);
+    // The prestress force's share, from its Lagrangian (θ̇³/3) d/dt(p12ᵀδ) − θ̇⁴ p22ᵀδ.
+    tau += 4 * w2 * thdd * c.dp12.dot(d) + 2 * thd * thdd * c.p12.dot(v) + 2 * w3 * c.dp12.dot(v) +
+           w2 * c.p12.dot(acc) - 12 * w2 * thdd * c.p22.dot(d) - 3 * w4 * c.dp22.dot(d) - 4 * w3 * c.p22.dot(v);
+    if constexpr (C::curved) tau += 0.5 * w2 * d.dot(p.d2K1d) + w4 * c.d2p12.dot(d);
   }
   return tau;
 }
@@ -80,18 +84,19 @@ void put(Dst& dst, const Src& src) {
 template <int N>
 struct FreePacked {
   static constexpr bool curved = false;
-  static constexpr int N2 = N * N, kSize = 6 * N2 + 5 * N + 2;
+  static constexpr int N2 = N * N, kSize = 6 * N2 + 8 * N + 2;
   using MN = Eigen::Matrix<double, N, N>;  // the packed table's squares are column-major
   using VN = Eigen::Matrix<double, N, 1>;
   Eigen::Map<const MN> M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2;
-  Eigen::Map<const VN> g1, g2, tol, m1, dg1, dg2, dm1;
+  Eigen::Map<const VN> g1, g2, tol, p11, p12, p22, m1, dg1, dg2, dp12, dp22, dm1;
   double m0, dm0, ddm0;
   FreePacked(const double* v, const double* s)
       : M(v), K(v + N2), G1(v + 2 * N2), H(v + 3 * N2), Kg1(v + 4 * N2), Kg2(v + 5 * N2),
         dM(s), dK(s + N2), dG1(s + 2 * N2), dH(s + 3 * N2), dKg1(s + 4 * N2), dKg2(s + 5 * N2),
-        g1(v + 6 * N2), g2(v + 6 * N2 + N), tol(v + 6 * N2 + 3 * N), m1(v + 6 * N2 + 4 * N),
-        dg1(s + 6 * N2), dg2(s + 6 * N2 + N), dm1(s + 6 * N2 + 4 * N),
-        m0(v[6 * N2 + 5 * N]), dm0(v[6 * N2 + 5 * N + 1]), ddm0(s[6 * N2 + 5 * N + 1]) {}
+        g1(v + 6 * N2), g2(v + 6 * N2 + N), tol(v + 6 * N2 + 3 * N), p11(v + 6 * N2 + 4 * N),
+        p12(v + 6 * N2 + 5 * N), p22(v + 6 * N2 + 6 * N), m1(v + 6 * N2 + 7 * N), dg1(s + 6 * N2),
+        dg2(s + 6 * N2 + N), dp12(s + 6 * N2 + 5 * N), dp22(s + 6 * N2 + 6 * N), dm1(s + 6 * N2 + 7 * N),
+        m0(v[6 * N2 + 8 * N]), dm0(v[6 * N2 + 8 * N + 1]), ddm0(s[6 * N2 + 8 * N + 1]) {}
 };
 }  // namespace
 
@@ -112,9 +117,17 @@ void Simulator::coefficients(int i, double t, bool slopes) {
   square(&Table::value, K_, c.K);
   square(&Table::value, G1_, c.G1);
   square(&Table::value, H_, c.H);
-  if (stiffening_) {  // else Kg1, Kg2 and their slopes stay zero, as set at construction
+  // The prestress force's three vectors p11 p12 p22 (or their slopes) from one table value.
+  auto prestress = [&](F f, Vec* p11, Vec* p12, Vec* p22) {
+    (P_.*f)(i, t, buf);
+    if (p11) *p11 = Eigen::Map<const Vec>(buf, nd);
+    if (p12) *p12 = Eigen::Map<const Vec>(buf + nd, nd);
+    if (p22) *p22 = Eigen::Map<const Vec>(buf + 2 * nd, nd);
+  };
+  if (stiffening_) {  // else Kg1, Kg2, P and their slopes stay zero, as set at construction
     square(&Table::value, Kg1_, c.Kg1);
     square(&Table::value, Kg2_, c.Kg2);
+    prestress(&Table::value, &c.p11, &c.p12, &c.p22);
   }
   vector(&Table::value, g1_, c.g1);
   vector(&Table::value, g2_, c.g2);
@@ -131,6 +144,8 @@ void Simulator::coefficients(int i, double t, bool slopes) {
     square(&Table::derivative, Kg1_, c.dKg1);
     square(&Table::derivative, Kg2_, c.dKg2);
     square(&Table::second_derivative, Kg1_, c.d2Kg1);
+    prestress(&Table::derivative, nullptr, &c.dp12, &c.dp22);
+    prestress(&Table::second_derivative, nullptr, &c.d2p12, nullptr);
   }
   vector(&Table::derivative, g1_, c.dg1);
   vector(&Table::derivative, g2_, c.dg2);
@@ -154,9 +169,9 @@ double Simulator::energy() const {
   const double thd = theta_dot_;
   double E = 0.5 * thd * thd * (c.m0 + 2 * c.m1.dot(d) + d.dot(c.H * d)) +
              thd * v.dot(c.g1 + c.G1 * d) + 0.5 * v.dot(c.M * v) + 0.5 * d.dot(c.K * d);
-  if (stiffening_)
-    E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) -
-         0.5 * thd * thd * d.dot(c.Kg2 * d);
+  if (stiffening_)  // + the prestress force's θ̇³ d/dt(p12ᵀδ) − 3θ̇⁴ p22ᵀδ (README)
+    E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) - 0.5 * thd * thd * d.dot(c.Kg2 * d) +
+         thd * thd * thd * (thd * c.dp12.dot(d) + c.p12.dot(v)) - 3 * thd * thd * thd * thd * c.p22.dot(d);
   if (db_.law.spring)
     E += 0.5 * db_.law.stiffness * (theta_ - db_.law.rest) * (theta_ - db_.law.rest);
   return E;
@@ -180,8 +195,14 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   J_.block(0, 1, 1, nd) = co_.g1.transpose();
   J_.block(1, 0, nd, 1) = co_.g1;
   J_.block(1, 1, nd, nd) = co_.M;
-  rE_(0) = Q - 0.5 * theta_dot * theta_dot * co_.dm0;
-  rE_.tail(nd) = -(theta_dot * theta_dot) * co_.g2;
+  const double w2 = theta_dot * theta_dot;
+  rE_(0) = Q - 0.5 * w2 * co_.dm0;
+  rE_.tail(nd) = -w2 * co_.g2;
+  if (stiffening_) {  // the prestress force θ̈θ̇² p12 + θ̇⁴ p22 and its θ-equation share θ̇² p12ᵀδ̈
+    J_.block(0, 1, 1, nd) += w2 * co_.p12.transpose();
+    J_.block(1, 0, nd, 1) += w2 * co_.p12;
+    rE_.tail(nd) -= (w2 * w2) * co_.p22;
+  }
   if (n_loads_ > 0) rE_.tail(nd) += lf_;
   luE_.compute(J_);
   xE_ = luE_.solve(rE_);
@@ -254,6 +275,8 @@ gmp_status Simulator::step_free() {
     V Ked = p.Kd + thdd * p.Gd + thd * dG1hd - th2 * p.Hd;
     if (stiff) Ked += thdd * p.K1d + th2 * p.K2d;
     V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
+    // The prestress force without θ̈² p11, which would feed θ̈ back (README, "A free coordinate").
+    if (stiff) r += (thdd * th2) * c.p12 + (th2 * th2) * c.p22;
     if (loaded) r -= lf_;
     const double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
     if (fixed_iterations_ == 0 && it > 0) {
@@ -284,9 +307,20 @@ gmp_status Simulator::step_free() {
       row += bp * p.K1d + gp * (2.0 * p.K1v + (2 * thd) * (p.dK1d - p.K2d)) + p.K1a +
              (2 * thd) * (p.dK1v - p.K2v) + (2 * thdd) * (p.dK1d - p.K2d) - th2 * p.dK2d;
       col += bp * p.K1d + gp * (2 * thd) * p.K2d + thdd * p.dK1d + th2 * p.dK2d;
+      // The prestress force, in the δ equations and in the θ equation (its θ-slopes there left out).
+      const double th3 = th2 * thd, th4 = th2 * th2;
+      const double sd = c.dp12.dot(d), sv = c.p12.dot(v), dsv = c.dp12.dot(v), sa = c.p12.dot(acc),
+                   rd = c.p22.dot(d), drd = c.dp22.dot(d), rv = c.p22.dot(v);
+      m_tt += 4 * th2 * sd + 2 * thd * sv - 12 * th2 * rd;
+      c_tt += 8 * thd * thdd * sd + 2 * thdd * sv + 6 * th2 * dsv + 2 * thd * sa - 24 * thd * thdd * rd -
+              12 * th3 * drd - 12 * th2 * rv;
+      row += (bp * th2) * c.p12 + gp * ((2 * thd * thdd) * c.p12 + (2 * th3) * c.dp12 - (4 * th3) * c.p22) +
+             (4 * th2 * thdd) * c.dp12 - (12 * th2 * thdd) * c.p22 - (3 * th4) * c.dp22;
+      col += (bp * th2) * c.p12 + gp * ((2 * thd * thdd) * c.p12 + (4 * th3) * c.p22) + (thdd * th2) * c.dp12 +
+             th4 * c.dp22;
       if constexpr (kCurved) {
-        c_tt += thd * d.dot(p.d2K1d);
-        row += th2 * p.d2K1d;
+        c_tt += thd * d.dot(p.d2K1d) + 4 * th3 * c.d2p12.dot(d);
+        row += th2 * p.d2K1d + th4 * c.d2p12;
       }
     }
     double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;

@@ -130,6 +130,10 @@ struct ReductionSpec {
   Participation participation = Participation::paths;
   double participation_min = 0.01;  ///< paths: the share of a path's impulse energy a kept mode takes at least
   bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
+  /// tangent: the whole derivative dK[u] of the tangent stiffness, with the prestress force that
+  /// makes it consistent; stress: its stress part Kσ[u] alone (builder/mechanism_point.hpp)
+  enum class Prestress { tangent, stress };
+  Prestress prestress = Prestress::tangent;
   bool second_order_outputs = false;  ///< the outputs' second order in δ, from the modal derivatives
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
   double range[2] = {0.0, 0.0};    ///< θ range [rad or m]

@@ -471,7 +471,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   if (top.has("reduction")) {
     TableReader t(section("reduction"), name, "reduction",
                   {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
-                   "second_order_outputs", "periodic", "range", "basis", "reference", "participation",
+                   "prestress", "second_order_outputs", "periodic", "range", "basis", "reference", "participation",
                    "participation_min"});
     ReductionSpec& r = s.reduction;
     r.present = true;
@@ -511,6 +511,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         t.fail("participation_min", "must lie in (0, 1), got " + fmt(r.participation_min));
     }
     r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
+    if (t.has("prestress"))  // (without stress stiffening it has nothing to choose)
+      r.prestress = static_cast<ReductionSpec::Prestress>(choice(t, "prestress", {"tangent", "stress"}));
     r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
     if (r.second_order_outputs && r.eigenmodes == 0)
       t.fail("second_order_outputs", "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");

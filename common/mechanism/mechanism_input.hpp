@@ -28,7 +28,8 @@
 //                  participation = "paths" (default: the lowest eigenmodes whose share of a unit
 //                  impulse's energy along a load or an output reaches participation_min, default
 //                  0.01) | "none" (the lowest eigenmodes),
-//                  stress_stiffening = true (default) | false,
+//                  stress_stiffening = true (default) | false, prestress = "tangent" (default: the
+//                  whole dK[u] with its consistent force) | "stress" (Kσ[u] alone),
 //                  second_order_outputs = false (default) | true (½ δᵀ Y2 δ from modal derivatives),
 //                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
 //                  defaults to 0) or range = [min, max],

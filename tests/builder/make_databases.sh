@@ -114,13 +114,19 @@ for c in crank_push crank_held_push; do
   run 2 "$out/$c.toml" -o "$out/${c}_static.h5" --set reduction.eigenmodes=1 --set reduction.inertial_static_modes=false \
     --set 'reduction.static_loads=["push"]'
 done
-# Case C with the outputs' second order in the modal amplitudes (the rod's foreshortening on x_B).
-run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order.h5" --set reduction.second_order_outputs=true
+# Case C with the outputs' second order in the modal amplitudes (the rod's foreshortening on x_B),
+# with the stiffening's stress part alone, and that stiffening with outputs linear in δ.
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order.h5" --set reduction.second_order_outputs=true \
+  --set 'reduction.prestress="stress"'
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_stress.h5" --set 'reduction.prestress="stress"'
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false
-# The spin-up with the inertial static modes (its centrifugal stretch) and second-order outputs.
-run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_inertial.h5" --set reduction.inertial_static_modes=true
+# The spin-up with the inertial static modes (its centrifugal stretch) and second-order outputs,
+# with the stiffening's stress part alone (README, "Stress stiffening": with the whole dK[u] the
+# prestress force and the second-order outputs both hold the foreshortening).
+run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_inertial.h5" --set reduction.inertial_static_modes=true \
+  --set 'reduction.prestress="stress"'
 # GMP against a fixed basis: the modes of the initial configuration kept, carried by the bodies'
 # rotations or frozen in the world frame.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_fixed.h5" --set 'reduction.basis="fixed"'

@@ -427,24 +427,34 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
   // stiffness it gives the first bending mode, relative to its modal mass, is the Southwell
   // coefficient ∫ N φ'² dx / ∫ ρA φ² dx of the exact clamped-free mode φ (≈ 1.193), computed here
   // by quadrature of the closed-form mode; the builder's Kg2(0, 0) with the FE mode (unit modal
-  // mass) must match it (measured: 2.3e-8 relative with 8 elements).
+  // mass) must match it (measured: 2.3e-8 relative with 8 elements) with prestress = "stress".
+  // With the whole dK[u] (prestress = "tangent") it gains the displacement part of the bending
+  // energy: the beam's bending strain κ = (r' × r'')/|r'|² changes with the stretch u,
+  // κ_{φ,u} = −(u' φ')', so K_u(φ, φ) = 2 EI ∫ φ'' κ_{φ,u} with u' = N/EA, which per modal mass is
+  // (2I/A) ∫ [x φ' φ'' − ½ (L² − x²) φ''²] dx / ∫ φ² dx (I/A = 5e-4 m², −4.3e-5 of the Southwell
+  // coefficient).
   const double L = 10.0, beta = 1.8751040687119611 / L;
   const double sigma = (std::cosh(beta * L) + std::cos(beta * L)) / (std::sinh(beta * L) + std::sin(beta * L));
   auto dphi = [&](double x) {
     return beta * (std::sinh(beta * x) + std::sin(beta * x) - sigma * (std::cosh(beta * x) - std::cos(beta * x)));
   };
+  auto ddphi = [&](double x) {
+    return beta * beta * (std::cosh(beta * x) + std::cos(beta * x) - sigma * (std::sinh(beta * x) + std::sin(beta * x)));
+  };
   auto phi = [&](double x) {
     return std::cosh(beta * x) - std::cos(beta * x) - sigma * (std::sinh(beta * x) - std::sin(beta * x));
   };
-  double num = 0, den = 0;
+  double num = 0, den = 0, bend = 0;
   const int n = 20000;  // Simpson's rule: error ~1e-15 relative
   for (int k = 0; k <= n; ++k) {
     const double x = L * k / n, w = (k == 0 || k == n ? 1 : k % 2 ? 4 : 2) * L / (3.0 * n);
     num += w * 0.5 * (L * L - x * x) * dphi(x) * dphi(x);
     den += w * phi(x) * phi(x);
+    bend += w * (x * dphi(x) * ddphi(x) - 0.5 * (L * L - x * x) * ddphi(x) * ddphi(x));
   }
-  const double southwell = num / den;
-  std::printf("  Southwell coefficient of the exact first mode %.9f\n", southwell);
+  const double southwell = num / den, I_over_A = 2.0e-7 / 4.0e-4, tangent = southwell + 2 * I_over_A * bend / den;
+  std::printf("  Southwell coefficient of the exact first mode %.9f, with the bending's displacement part %.9f\n",
+              southwell, tangent);
   EXPECT_NEAR(southwell, 1.193, 1e-3) << "the quadrature of the closed form";
 
   const Mechanism m(read_mechanism(input("spin_up.toml")));
@@ -453,19 +463,86 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
   ModeSetOptions o;
   o.eigenmodes = 2;
   o.stress_stiffening = true;
+  ModeSetOptions os = o;
+  os.prestress_tangent = false;
   for (double th : {0.0, 2.5}) {
     const PointModel p = linearize_at(m, th, z);
     const PointModes modes = point_modes(p, dense_raw_modes(p, 3, o), o);
     const MechanismRecord r = project_point(m, p, modes);
-    std::printf("  theta = %.1f: Kg2(0,0) / M(0,0) = %.9f, Kg1(0,0) = %.3e, |Kg2 - Kg2'| = %.1e\n", th,
-                r.Kg2(0, 0) / r.M(0, 0), r.Kg1(0, 0), (r.Kg2 - r.Kg2.transpose()).norm());
-    EXPECT_NEAR(r.Kg2(0, 0) / r.M(0, 0), southwell, 1e-6 * southwell) << "theta = " << th;
+    const MechanismRecord rs = project_point(m, p, point_modes(p, dense_raw_modes(p, 3, os), os));
+    std::printf("  theta = %.1f: Kg2(0,0) / M(0,0) = %.9f (stress part %.9f), Kg1(0,0) = %.3e, |Kg2 - Kg2'| = %.1e\n",
+                th, r.Kg2(0, 0) / r.M(0, 0), rs.Kg2(0, 0) / rs.M(0, 0), r.Kg1(0, 0), (r.Kg2 - r.Kg2.transpose()).norm());
+    EXPECT_NEAR(rs.Kg2(0, 0) / rs.M(0, 0), southwell, 1e-6 * southwell) << "theta = " << th;
+    EXPECT_NEAR(r.Kg2(0, 0) / r.M(0, 0), tangent, 1e-6 * southwell) << "theta = " << th;
     // A rigid rotation of the whole system: the reduced stiffening does not depend on θ.
     if (th > 0) continue;
     const PointModel p2 = linearize_at(m, 2.5, z);
     const MechanismRecord r2 = project_point(m, p2, point_modes(p2, dense_raw_modes(p2, 3, o), o));
     EXPECT_NEAR(std::abs(r2.Kg2(0, 1)), std::abs(r.Kg2(0, 1)), 1e-9 * r.Kg2(0, 0));
     EXPECT_NEAR(r2.Kg2(1, 1), r.Kg2(1, 1), 1e-9 * r.Kg2(1, 1));
+  }
+}
+
+}  // namespace
+}  // namespace gmp
+
+namespace gmp {
+namespace {
+
+TEST(MechanismPoint, ThePrestressForceAndStiffnessFollowTheFullModelToSecondOrder) {
+  // The crank with its default mode set (2 eigenmodes + the 2 inertial static modes, so that the
+  // prestress u = a u1 + b u2 lies in the span). At q = ρ + ε u, against the model's own elastic
+  // force and tangent (Model::internal_force, Model::stiffness at q, not the derivatives the
+  // builder projects):
+  // - the reduced elastic force at δ with Ψ δ = ε u, K δ + ε Kg δ + ε² P(a, b), errs by O(ε³);
+  //   K δ alone by O(ε²);
+  // - the eigenmodes' block of the tangent, Ψᵀ K(q) Ψ against K + ε Kg, errs by O(ε²); with the
+  //   stress part alone (prestress = "stress") by O(ε): the rod's bending modes carry axial strain.
+  // Measured at the smallest ε (the largest DOF moving 5 µm), u = u1: force 2.4e-5 (linear 5.2e-2),
+  // tangent 53 (stress part 1.0e3, of K's 1.6e6).
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.inertial_static = true;
+  o.stress_stiffening = true;
+  ModeSetOptions os = o;
+  os.prestress_tangent = false;
+  const PointModel p = linearize_at(m, 0.8, initial_pose(m));
+  const PointModes modes = point_modes(p, dense_raw_modes(p, 4, o), o);
+  const MechanismRecord r = project_point(m, p, modes), rs = project_point(m, p, point_modes(p, dense_raw_modes(p, 4, os), os));
+  const MatrixXd& Psi = modes.psi;
+  for (const auto& [a, b] : {std::pair{1.0, 0.0}, {0.0, 1.0}, {1.0, 1.0}}) {
+    const VectorXd u = a * modes.prestress.col(0) + b * modes.prestress.col(1);
+    const VectorXd du = r.M.ldlt().solve(Psi.transpose() * (p.M * u));  // Ψ du = u: the M-projection
+    ASSERT_LT((Psi * du - u).norm(), 1e-9 * u.norm()) << "the prestress lies in the span";
+    const double base = 2e-5 / u.lpNorm<Eigen::Infinity>();  // the largest DOF moves 20 µm
+    const MatrixXd Kg = a * r.Kg1 + b * r.Kg2, Kgs = a * rs.Kg1 + b * rs.Kg2;
+    const VectorXd P = a * a * r.prestress_force.row(0).transpose() + a * b * r.prestress_force.row(1).transpose() +
+                       b * b * r.prestress_force.row(2).transpose();
+    std::vector<double> ef, ef_lin, ek, ek_stress;
+    for (double scale : {1.0, 0.5, 0.25}) {
+      const double eps = base * scale;
+      const VectorXd q = p.rho.q + eps * u, d = eps * du;
+      VectorXd f;
+      m.internal_force(q, f);
+      const VectorXd exact = Psi.transpose() * f;
+      ef.push_back((r.K * d + eps * (Kg * d) + eps * eps * P - exact).norm());
+      ef_lin.push_back((r.K * d - exact).norm());
+      Model::Sparse Kq;
+      m.stiffness(q, Kq);
+      const MatrixXd KE = (Psi.transpose() * (Kq * Psi)).topLeftCorner(2, 2);
+      ek.push_back((r.K.topLeftCorner(2, 2) + eps * Kg.topLeftCorner(2, 2) - KE).norm());
+      ek_stress.push_back((rs.K.topLeftCorner(2, 2) + eps * Kgs.topLeftCorner(2, 2) - KE).norm());
+    }
+    auto order = [](const std::vector<double>& e) { return std::log2(e[1] / e[2]); };
+    std::printf("  (a, b) = (%g, %g): force %.2e (order %.2f), linear %.2e (order %.2f); eigenmodes' tangent %.2e "
+                "(order %.2f), stress part alone %.2e (order %.2f)\n",
+                a, b, ef[2], order(ef), ef_lin[2], order(ef_lin), ek[2], order(ek), ek_stress[2], order(ek_stress));
+    EXPECT_GT(order(ef), 2.8) << a << ", " << b;
+    EXPECT_LT(ef[2], 0.1 * ef_lin[2]) << a << ", " << b;
+    EXPECT_GT(order(ek), 1.8) << a << ", " << b;
+    EXPECT_LT(order(ek_stress), 1.2) << "the stress part misses a first-order term";
+    EXPECT_LT(ek[2], 0.1 * ek_stress[2]) << a << ", " << b;
   }
 }
 

@@ -375,6 +375,16 @@ TEST(MechanismInput, TheEigenmodesSelectionIsReadAndItsBadValuesAreRefused) {
   EXPECT_NE(e3.find("is for participation = \"paths\" only"), std::string::npos) << e3;
 }
 
+TEST(MechanismInput, ThePrestressChoiceIsReadAndItsBadValuesAreRefused) {
+  const std::string text = toml_text("slider_crank.toml");  // [reduction] is its last section
+  EXPECT_EQ(parse_mechanism(text, "m.toml").reduction.prestress, ReductionSpec::Prestress::tangent);
+  EXPECT_EQ(parse_mechanism(text, "m.toml", {"reduction.prestress=\"stress\""}).reduction.prestress,
+            ReductionSpec::Prestress::stress);
+  const std::string e1 = input_error(text, {"reduction.prestress=\"full\""});
+  EXPECT_NE(e1.find("reduction.prestress"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("\"tangent\""), std::string::npos) << e1;
+}
+
 TEST(MechanismInput, BadReferencesNameTheLineTheKeyAndWhatIsKnown) {
   const std::string text = toml_text("slider_crank.toml");
   auto replaced = [&](const std::string& from, const std::string& to) {

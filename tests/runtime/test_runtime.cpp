@@ -725,19 +725,25 @@ TEST(GmpSim, ALoadsStaticModeTakesItsQuasiStaticResponseToTheFullModel) {
 }
 
 TEST(GmpSim, SecondOrderOutputsHoldTheCranksForeshortening) {
-  // Case C's x_B floor (2.7e-5 of its RMS) is the rod's foreshortening, second order in the
-  // modes; the second-order outputs take it to 3.3e-7 (measured). w_mid gets worse, 3.1e-3 to
-  // 6.4e-3 (README, "Second-order outputs"): bounded here, not claimed.
+  // With the stiffening's stress part alone, case C's x_B floor (2.7e-5 of its RMS) is the rod's
+  // foreshortening, second order in the modes; the second-order outputs take it to 3.3e-7
+  // (measured). w_mid gets worse, 3.1e-3 to 6.4e-3 (README, "Second-order outputs"): bounded here,
+  // not claimed. With the whole dK[u] (the default), the prestress force holds the foreshortening
+  // of the quasi-static deflection in the equations: x_B is at 1.7e-6 with outputs linear in δ.
   auto [r, q] = reduced_and_full("crank_second_order.h5", "slider_crank");
-  auto [r1, q1] = reduced_and_full("crank_np2.h5", "slider_crank");
+  auto [r1, q1] = reduced_and_full("crank_stress.h5", "slider_crank");
+  auto [rt, qt] = reduced_and_full("crank_np2.h5", "slider_crank");
   ASSERT_FALSE(q.empty());
   ASSERT_FALSE(q1.empty());
+  ASSERT_FALSE(qt.empty());
   const double x2 = relative_rms(r["x_B"], q["x_B"]), x1 = relative_rms(r1["x_B"], q1["x_B"]);
-  const double w2 = relative_rms(r["w_mid"], q["w_mid"]);
-  std::printf("  slider-crank C, x_B: linear outputs %.3e, second order %.3e; w_mid second order %.3e\n", x1, x2, w2);
+  const double w2 = relative_rms(r["w_mid"], q["w_mid"]), xt = relative_rms(rt["x_B"], qt["x_B"]);
+  std::printf("  slider-crank C, x_B: stress part, linear outputs %.3e, second order %.3e (w_mid %.3e); whole dK[u], "
+              "linear outputs %.3e\n", x1, x2, w2, xt);
   EXPECT_LT(x2, 2e-6);
   EXPECT_GT(x1, 1e-5);
   EXPECT_LT(w2, 1e-2);
+  EXPECT_LT(xt, 3e-6);
 }
 
 TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
@@ -755,7 +761,9 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   EXPECT_LT(peak, 0.63) << "below the quasi-static lag of the peak angular acceleration (case file)";
   // tip_u is the foreshortening of the bending, −½∫w'², second order in the modes: the input's
   // second-order outputs hold it (measured 6.1e-2; linear in δ it was 100 %), and with the
-  // inertial static modes, which hold the centrifugal stretch too, tip_u and tip_w are at 1e-3.
+  // inertial static modes, which hold the centrifugal stretch too, tip_u and tip_w are at 1e-3 (with
+  // the stiffening's stress part: with the whole dK[u] the prestress force holds the
+  // foreshortening too, and tip_u counts it twice, 0.82: README).
   const double u_rel = relative_rms(r["tip_u"], q["tip_u"]);
   std::printf("  spin-up, tip_u RMS error / RMS of the full model %.3e\n", u_rel);
   EXPECT_LT(u_rel, 0.1);
@@ -779,12 +787,14 @@ TEST(GmpSim, GmpAgainstAFixedBasisOnTheSliderCrank) {
   // by the bodies' rotations and made admissible at each point (a body-level reduction), they do
   // as well as GMP here (measured w_mid 2.9e-3 against GMP's 3.1e-3): in the rod's own frame its
   // modes hardly change round the turn. Frozen in the world frame they are admissible (the held
-  // joints do not move) but wrong once the rod has turned: w_mid 99 %, the torque 380 %.
+  // joints do not move) but wrong once the rod has turned: w_mid 99 %, the torque 380 %. (The fixed
+  // basis's torque went from 9.1e-3 to 3.4e-2 with the whole dK[u] of the stiffening; GMP's from
+  // 1.1e-2 to 1.2e-2: README.)
   struct Run {
     const char* db;
     double w_mid, torque;  // bounds
     bool below;
-  } runs[] = {{"crank_fixed.h5", 1e-2, 3e-2, true}, {"crank_frozen.h5", 0.5, 1.0, false}};
+  } runs[] = {{"crank_fixed.h5", 1e-2, 5e-2, true}, {"crank_frozen.h5", 0.5, 1.0, false}};
   for (const Run& run_ : runs) {
     auto [r, q] = reduced_and_full(run_.db, "slider_crank");
     ASSERT_FALSE(q.empty());
