@@ -746,6 +746,33 @@ TEST(GmpSim, SecondOrderOutputsHoldTheCranksForeshortening) {
   EXPECT_LT(xt, 3e-6);
 }
 
+TEST(GmpSim, TheWholeStiffeningHoldsTheCranksFreeVibrationUnderRotation) {
+  // Case C started in 0.01 s instead of 0.05 s: the start leaves the rod vibrating at 203 Hz for
+  // the rest of the run, so w_mid follows the full model only if the reduced rod's frequency under
+  // rotation is right to about 1e-4. With the whole dK[u] and its prestress force (the default)
+  // the error was 5.0e-3 of the full model's RMS (measured); with the stress part alone 0.13,
+  // the rod stiffening by +0.17 Hz at 150 rad/s against the full model's +0.69 (README, "A free
+  // coordinate").
+  const std::string dir = ::testing::TempDir(), fast = " --set coordinates.phi1.motion.duration=0.01";
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                   "/inputs/slider_crank.toml -o " + dir + "/fast_fom.csv" + fast);
+  ASSERT_EQ(f.code, 0) << f.output;
+  const Csv q = read_csv(dir + "/fast_fom.csv");
+  double e[2] = {0, 0};
+  const char* dbs[] = {"crank_np2.h5", "crank_stress.h5"};
+  for (int k = 0; k < 2; ++k) {
+    const Exec r = run(db(dbs[k]) + " -o " + dir + "/fast_rom.csv" + fast);
+    ASSERT_EQ(r.code, 0) << r.output;
+    Csv rom = read_csv(dir + "/fast_rom.csv");
+    ASSERT_EQ(rom["t"].size(), q.at("t").size());
+    e[k] = relative_rms(rom["w_mid"], q.at("w_mid"));
+  }
+  std::printf("  slider-crank C started in 0.01 s, w_mid RMS error / RMS of the full model: whole dK[u] %.3e, stress "
+              "part alone %.3e\n", e[0], e[1]);
+  EXPECT_LT(e[0], 1e-2) << "issue 11's target, on the harder start";
+  EXPECT_GT(e[1], 5e-2) << "the stress part alone misses the rod's frequency under rotation";
+}
+
 TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   // The spin-up (2 eigenmodes, 16 points of a turn) against gmp-fom over its 30 s: with the
   // stiffening of the centrifugal prestress tip_w is within issue 11's 2 % RMS target (measured
