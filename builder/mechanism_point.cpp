@@ -412,7 +412,10 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
         for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
     });
     const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
-    const MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.theta, "modal derivatives");
+    MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.theta, "modal derivatives");
+    // With the prestress force the equations hold the second-order response of the quasi-static
+    // deflection inside the span already (see the header): the outputs take X's part outside it.
+    if (modes.prestress.cols() > 0 && modes.prestress_tangent) X -= Psi * r.M.ldlt().solve(MPsi.transpose() * X);
     // ∂²y/∂q²[a, b] = (D²y[a + b] − D²y[a − b]) / 4, D² a five-point second difference along a direction.
     auto second = [&](const VectorXd& dir) {
       const double h = 1e-3 * size / std::max(dir.lpNorm<Eigen::Infinity>(), 1e-300);

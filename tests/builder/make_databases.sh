@@ -119,6 +119,7 @@ done
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order.h5" --set reduction.second_order_outputs=true \
   --set 'reduction.prestress="stress"'
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_stress.h5" --set 'reduction.prestress="stress"'
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order_tangent.h5" --set reduction.second_order_outputs=true
 # The spin-up with its stress stiffening (the input's default), and without it.
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false

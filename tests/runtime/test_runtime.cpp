@@ -729,21 +729,28 @@ TEST(GmpSim, SecondOrderOutputsHoldTheCranksForeshortening) {
   // foreshortening, second order in the modes; the second-order outputs take it to 3.3e-7
   // (measured). w_mid gets worse, 3.1e-3 to 6.4e-3 (README, "Second-order outputs"): bounded here,
   // not claimed. With the whole dK[u] (the default), the prestress force holds the foreshortening
-  // of the quasi-static deflection in the equations: x_B is at 1.7e-6 with outputs linear in δ.
+  // of the quasi-static deflection in the equations: x_B is at 1.7e-6 with outputs linear in δ, and
+  // the second-order outputs, which then take the modal derivatives' part outside the span only,
+  // give 1.0e-6 and leave w_mid as it is (2.3e-3; with the whole modal derivatives 2.5e-5, 5.9e-3).
   auto [r, q] = reduced_and_full("crank_second_order.h5", "slider_crank");
   auto [r1, q1] = reduced_and_full("crank_stress.h5", "slider_crank");
   auto [rt, qt] = reduced_and_full("crank_np2.h5", "slider_crank");
+  auto [rt2, qt2] = reduced_and_full("crank_second_order_tangent.h5", "slider_crank");
   ASSERT_FALSE(q.empty());
   ASSERT_FALSE(q1.empty());
   ASSERT_FALSE(qt.empty());
+  ASSERT_FALSE(qt2.empty());
   const double x2 = relative_rms(r["x_B"], q["x_B"]), x1 = relative_rms(r1["x_B"], q1["x_B"]);
   const double w2 = relative_rms(r["w_mid"], q["w_mid"]), xt = relative_rms(rt["x_B"], qt["x_B"]);
+  const double xt2 = relative_rms(rt2["x_B"], qt2["x_B"]), wt2 = relative_rms(rt2["w_mid"], qt2["w_mid"]);
   std::printf("  slider-crank C, x_B: stress part, linear outputs %.3e, second order %.3e (w_mid %.3e); whole dK[u], "
-              "linear outputs %.3e\n", x1, x2, w2, xt);
+              "linear outputs %.3e, second order %.3e (w_mid %.3e)\n", x1, x2, w2, xt, xt2, wt2);
   EXPECT_LT(x2, 2e-6);
   EXPECT_GT(x1, 1e-5);
   EXPECT_LT(w2, 1e-2);
   EXPECT_LT(xt, 3e-6);
+  EXPECT_LT(xt2, 2e-6);
+  EXPECT_LT(wt2, 3e-3);
 }
 
 TEST(GmpSim, TheWholeStiffeningHoldsTheCranksFreeVibrationUnderRotation) {
