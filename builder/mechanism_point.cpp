@@ -414,8 +414,9 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
     MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.theta, "modal derivatives");
     // With the prestress force the equations hold the second-order response of the quasi-static
-    // deflection inside the span already (see the header): the outputs take X's part outside it.
-    if (modes.prestress.cols() > 0 && modes.prestress_tangent) X -= Psi * r.M.ldlt().solve(MPsi.transpose() * X);
+    // deflection inside the span already, as their Galerkin (K-orthogonal) projection of it (see the
+    // header): the outputs take the rest of X.
+    if (modes.prestress.cols() > 0 && modes.prestress_tangent) X -= Psi * r.K.ldlt().solve(Psi.transpose() * (p.K * X));
     // ∂²y/∂q²[a, b] = (D²y[a + b] − D²y[a − b]) / 4, D² a five-point second difference along a direction.
     auto second = [&](const VectorXd& dir) {
       const double h = 1e-3 * size / std::max(dir.lpNorm<Eigen::Infinity>(), 1e-300);

@@ -209,9 +209,9 @@ struct MechanismRecord {
 /// modes already (Kg1, Kg2: modes.carries_prestress), so their part of dK[ψ_i] ψ_j, the geometric
 /// stiffness Kσ[ψ_i] ψ_j, is left out (kept, it counts the stiffening twice: the spin-up's tip_w
 /// went from 9e-4 to 106 % error). With the prestress force (prestress_tangent), the equations
-/// hold the second-order response of the quasi-static deflection inside the span already, so X is
-/// replaced by its M-orthogonal part outside the span, X − Ψ (ΨᵀMΨ)⁻¹ ΨᵀM X (whole, the crank's x_B
-/// counted the rod's foreshortening twice: 2.5e-5 against 1.0e-6). Only the outputs: the reduced
+/// hold the second-order response of the quasi-static deflection inside the span already, as its
+/// Galerkin projection Ψ (ΨᵀKΨ)⁻¹ ΨᵀK X, so X is replaced by the rest, X − Ψ (ΨᵀKΨ)⁻¹ ΨᵀK X (whole,
+/// the crank's x_B counted the rod's foreshortening twice: 2.5e-5 against 1.1e-6). Only the outputs: the reduced
 /// equations stay those of q = ρ + Ψ δ.
 MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes,
                               bool second_order_outputs = false);

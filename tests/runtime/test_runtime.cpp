@@ -561,7 +561,10 @@ using Csv = std::map<std::string, std::vector<double>>;
 /// which is reported).
 std::pair<Csv, Csv> reduced_and_full(const std::string& database, const std::string& input,
                                      const std::string& input_dir = std::string(GMP_SOURCE_DIR) + "/inputs") {
-  const std::string rom = ::testing::TempDir() + "/" + input + "_rom.csv", fom = ::testing::TempDir() + "/" + input + "_fom.csv";
+  // Named after the test and the database: ctest runs tests in parallel, in the same TempDir.
+  const std::string tag = ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                          "_" + database;
+  const std::string rom = tag + "_rom.csv", fom = tag + "_fom.csv";
   const Exec e = run(db(database) + " -o " + rom);
   const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + input_dir + "/" + input + ".toml -o " + fom);
   if (e.code != 0 || f.code != 0) {
@@ -730,8 +733,9 @@ TEST(GmpSim, SecondOrderOutputsHoldTheCranksForeshortening) {
   // (measured). w_mid gets worse, 3.1e-3 to 6.4e-3 (README, "Second-order outputs"): bounded here,
   // not claimed. With the whole dK[u] (the default), the prestress force holds the foreshortening
   // of the quasi-static deflection in the equations: x_B is at 1.7e-6 with outputs linear in δ, and
-  // the second-order outputs, which then take the modal derivatives' part outside the span only,
-  // give 1.0e-6 and leave w_mid as it is (2.3e-3; with the whole modal derivatives 2.5e-5, 5.9e-3).
+  // the second-order outputs, which then take only the modal derivatives' part that the equations'
+  // Galerkin response does not hold, give 1.1e-6 and leave w_mid about as it is (2.4e-3; with the
+  // whole modal derivatives 2.5e-5, 5.9e-3).
   auto [r, q] = reduced_and_full("crank_second_order.h5", "slider_crank");
   auto [r1, q1] = reduced_and_full("crank_stress.h5", "slider_crank");
   auto [rt, qt] = reduced_and_full("crank_np2.h5", "slider_crank");
