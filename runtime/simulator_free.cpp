@@ -308,6 +308,8 @@ gmp_status Simulator::step_free() {
              (2 * thd) * (p.dK1v - p.K2v) + (2 * thdd) * (p.dK1d - p.K2d) - th2 * p.dK2d;
       col += bp * p.K1d + gp * (2 * thd) * p.K2d + thdd * p.dK1d + th2 * p.dK2d;
       // The prestress force, in the δ equations and in the θ equation (its θ-slopes there left out).
+      // A free coordinate's p12 is zero (the constructor's choice, README): its terms stay for the
+      // Lagrangian's sake and cost nothing measurable.
       const double th3 = th2 * thd, th4 = th2 * th2;
       const double sd = c.dp12.dot(d), sv = c.p12.dot(v), dsv = c.dp12.dot(v), sa = c.p12.dot(acc),
                    rd = c.p22.dot(d), drd = c.dp22.dot(d), rv = c.p22.dot(v);
