@@ -79,7 +79,8 @@
 // The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
 //   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ + θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22
 //     = −θ̈ g1 − θ̇² g2 + Σ a_k f_k
-// (a free θ leaves out θ̈² p11, which no Lagrangian of θ, θ̇ gives: README),
+// (a free θ keeps θ̇⁴ p22 alone: θ̈² p11 has no Lagrangian of θ, θ̇, and θ̈θ̇² p12 makes the mass
+// matrix of η indefinite at speed; README, "Stress stiffening"),
 // and the θ equation (its residual is the drive torque when θ is imposed):
 //   (m0 + 2 m1ᵀδ + δᵀHδ) θ̈ + (g1 + G1 δ)ᵀ δ̈ + θ̇² (dm0/2 + dm1ᵀδ + δᵀ dH δ / 2)
 //     + 2θ̇ (m1 + H δ)ᵀ δ̇ + δᵀ dK δ / 2

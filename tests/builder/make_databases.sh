@@ -115,7 +115,8 @@ for c in crank_push crank_held_push; do
     --set 'reduction.static_loads=["push"]'
 done
 # Case C with the outputs' second order in the modal amplitudes (the rod's foreshortening on x_B),
-# with the stiffening's stress part alone, and that stiffening with outputs linear in δ.
+# with the stiffening's stress part alone; that stiffening with outputs linear in δ; and the
+# default stiffening (the whole dK[u]) with second-order outputs.
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order.h5" --set reduction.second_order_outputs=true \
   --set 'reduction.prestress="stress"'
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_stress.h5" --set 'reduction.prestress="stress"'
@@ -124,8 +125,8 @@ run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order_tangent.h5" --
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false
 # The spin-up with the inertial static modes (its centrifugal stretch) and second-order outputs,
-# with the stiffening's stress part alone (README, "Stress stiffening": with the whole dK[u] the
-# prestress force and the second-order outputs both hold the foreshortening).
+# with the stiffening's stress part alone (README, "Reduced against full": with the whole dK[u]
+# this set's tip_u is 0.19, not traced).
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_inertial.h5" --set reduction.inertial_static_modes=true \
   --set 'reduction.prestress="stress"'
 # GMP against a fixed basis: the modes of the initial configuration kept, carried by the bodies'
