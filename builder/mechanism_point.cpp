@@ -317,16 +317,20 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     Sparse dKu, Ksu;
     for (int s = 0; s < 2; ++s) {
       const VectorXd& u = modes.prestress.col(s);
-      model.stiffness_derivative(p.rho.q, u, dKu);
       model.geometric_stiffness(p.rho.q, u, Ksu);
-      const MatrixXd Kd = Psi.transpose() * (dKu * Psi), Ks = Psi.transpose() * (Ksu * Psi);
       MatrixXd& Kg = s == 0 ? r.Kg1 : r.Kg2;
-      for (int i = 0; i < nd; ++i)
-        for (int j = 0; j < nd; ++j) Kg(i, j) = !modes.prestress_tangent || carrier(i) || carrier(j) ? Ks(i, j) : Kd(i, j);
+      Kg = Psi.transpose() * (Ksu * Psi);
+      if (modes.prestress_tangent) {  // dK[u] off the carriers' rows and columns, and Ψᵀ dK[u_s] u
+        model.stiffness_derivative(p.rho.q, u, dKu);
+        const MatrixXd Kd = Psi.transpose() * (dKu * Psi);
+        for (int i = 0; i < nd; ++i)
+          for (int j = 0; j < nd; ++j)
+            if (!carrier(i) && !carrier(j)) Kg(i, j) = Kd(i, j);
+        const MatrixXd dKuU = dKu * modes.prestress;
+        if (s == 0) e.col(0) = Psi.transpose() * dKuU.col(0), e.col(1) = Psi.transpose() * dKuU.col(1);
+        else e.col(2) = Psi.transpose() * dKuU.col(1);
+      }
       Kg = 0.5 * (Kg + Kg.transpose());  // symmetric up to round-off
-      const MatrixXd dKuU = dKu * modes.prestress;
-      if (s == 0) e.col(0) = Psi.transpose() * dKuU.col(0), e.col(1) = Psi.transpose() * dKuU.col(1);
-      else e.col(2) = Psi.transpose() * dKuU.col(1);
     }
   }
   if (modes.prestress.cols() > 0 && modes.prestress_tangent) {  // prestress = "stress": no prestress force

@@ -198,11 +198,7 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   const double w2 = theta_dot * theta_dot;
   rE_(0) = Q - 0.5 * w2 * co_.dm0;
   rE_.tail(nd) = -w2 * co_.g2;
-  if (stiffening_) {  // the prestress force θ̈θ̇² p12 + θ̇⁴ p22 and its θ-equation share θ̇² p12ᵀδ̈
-    J_.block(0, 1, 1, nd) += w2 * co_.p12.transpose();
-    J_.block(1, 0, nd, 1) += w2 * co_.p12;
-    rE_.tail(nd) -= (w2 * w2) * co_.p22;
-  }
+  if (stiffening_) rE_.tail(nd) -= (w2 * w2) * co_.p22;  // the prestress force (a free θ: θ̇⁴ p22 alone)
   if (n_loads_ > 0) rE_.tail(nd) += lf_;
   luE_.compute(J_);
   xE_ = luE_.solve(rE_);
@@ -275,8 +271,9 @@ gmp_status Simulator::step_free() {
     V Ked = p.Kd + thdd * p.Gd + thd * dG1hd - th2 * p.Hd;
     if (stiff) Ked += thdd * p.K1d + th2 * p.K2d;
     V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
-    // The prestress force without θ̈² p11, which would feed θ̈ back (README, "A free coordinate").
-    if (stiff) r += (thdd * th2) * c.p12 + (th2 * th2) * c.p22;
+    // The prestress force: θ̇⁴ p22 alone for a free θ (the constructor zeroes p11 and p12, which
+    // would feed θ̈ back: README, "Stress stiffening").
+    if (stiff) r += (th2 * th2) * c.p22;
     if (loaded) r -= lf_;
     const double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
     if (fixed_iterations_ == 0 && it > 0) {
@@ -307,22 +304,17 @@ gmp_status Simulator::step_free() {
       row += bp * p.K1d + gp * (2.0 * p.K1v + (2 * thd) * (p.dK1d - p.K2d)) + p.K1a +
              (2 * thd) * (p.dK1v - p.K2v) + (2 * thdd) * (p.dK1d - p.K2d) - th2 * p.dK2d;
       col += bp * p.K1d + gp * (2 * thd) * p.K2d + thdd * p.dK1d + th2 * p.dK2d;
-      // The prestress force, in the δ equations and in the θ equation (its θ-slopes there left out).
-      // A free coordinate's p12 is zero (the constructor's choice, README): its terms stay for the
-      // Lagrangian's sake and cost nothing measurable.
+      // The prestress force θ̇⁴ p22, in the δ equations and in the θ equation (p12 is zero for a
+      // free θ; the θ-slopes of its θ equation terms are left out).
       const double th3 = th2 * thd, th4 = th2 * th2;
-      const double sd = c.dp12.dot(d), sv = c.p12.dot(v), dsv = c.dp12.dot(v), sa = c.p12.dot(acc),
-                   rd = c.p22.dot(d), drd = c.dp22.dot(d), rv = c.p22.dot(v);
-      m_tt += 4 * th2 * sd + 2 * thd * sv - 12 * th2 * rd;
-      c_tt += 8 * thd * thdd * sd + 2 * thdd * sv + 6 * th2 * dsv + 2 * thd * sa - 24 * thd * thdd * rd -
-              12 * th3 * drd - 12 * th2 * rv;
-      row += (bp * th2) * c.p12 + gp * ((2 * thd * thdd) * c.p12 + (2 * th3) * c.dp12 - (4 * th3) * c.p22) +
-             (4 * th2 * thdd) * c.dp12 - (12 * th2 * thdd) * c.p22 - (3 * th4) * c.dp22;
-      col += (bp * th2) * c.p12 + gp * ((2 * thd * thdd) * c.p12 + (4 * th3) * c.p22) + (thdd * th2) * c.dp12 +
-             th4 * c.dp22;
+      const double rd = c.p22.dot(d), drd = c.dp22.dot(d), rv = c.p22.dot(v);
+      m_tt += -12 * th2 * rd;
+      c_tt += -24 * thd * thdd * rd - 12 * th3 * drd - 12 * th2 * rv;
+      row += -gp * (4 * th3) * c.p22 - (12 * th2 * thdd) * c.p22 - (3 * th4) * c.dp22;
+      col += gp * (4 * th3) * c.p22 + th4 * c.dp22;
       if constexpr (kCurved) {
-        c_tt += thd * d.dot(p.d2K1d) + 4 * th3 * c.d2p12.dot(d);
-        row += th2 * p.d2K1d + th4 * c.d2p12;
+        c_tt += thd * d.dot(p.d2K1d);
+        row += th2 * p.d2K1d;
       }
     }
     double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;

@@ -377,7 +377,9 @@ TEST(MechanismPoint, SecondOrderOutputsFollowTheNonlinearStaticSolutionToThirdOr
       // An output linear in q near ρ (the spin-up's tip_w, in the hub's frame) has no second order
       // to capture: its linearization is already third order, and stays so.
       EXPECT_GT(o2, 2.8) << file << " " << info[k].name;
-      if (o1 < 2.5) EXPECT_LT(e2[2](k), 0.01 * e1[2](k)) << file << " " << info[k].name;
+      if (o1 < 2.5) {
+        EXPECT_LT(e2[2](k), 0.01 * e1[2](k)) << file << " " << info[k].name;
+      }
     }
   }
 }
@@ -431,7 +433,7 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
   // With the whole dK[u] (prestress = "tangent") it gains the displacement part of the bending
   // energy: the beam's bending strain κ = (r' × r'')/|r'|² changes with the stretch u,
   // κ_{φ,u} = −(u' φ')', so K_u(φ, φ) = 2 EI ∫ φ'' κ_{φ,u} with u' = N/EA, which per modal mass is
-  // (2I/A) ∫ [x φ' φ'' − ½ (L² − x²) φ''²] dx / ∫ φ² dx (I/A = 5e-4 m², −4.3e-5 of the Southwell
+  // (2I/A) ∫ [x φ' φ'' − ½ (L² − x²) φ''²] dx / ∫ φ² dx (I/A = 5e-4 m², −3.6e-5 of the Southwell
   // coefficient).
   const double L = 10.0, beta = 1.8751040687119611 / L;
   const double sigma = (std::cosh(beta * L) + std::cos(beta * L)) / (std::sinh(beta * L) + std::sin(beta * L));
