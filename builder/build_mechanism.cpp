@@ -14,11 +14,13 @@
 #include "builder/mechanism_point.hpp"
 #include "builder/point_solver.hpp"
 #include "builder/refinement.hpp"
+#include "common/database_schema.hpp"
 #include "common/error.hpp"
 #include "common/interpolation.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "common/progress.hpp"
+#include "common/toml_reader.hpp"
 
 namespace gmp {
 
@@ -38,8 +40,9 @@ void compare(const Model::Sparse& M, const Eigen::MatrixXd& a, const Eigen::Matr
 }
 
 /// A record's tables in one row, as refinement interpolates them: M K G1 H Kg1 Kg2 (nδ² each,
-/// row-major), g1 g2 m1 (nδ each), m0, dm0, then per output its y0 and its row of Y (1 + nδ).
-size_t flat_size(int nd, int n_out) { return 6 * nd * nd + 3 * nd + 2 + n_out * (1 + nd); }
+/// row-major), g1 g2 m1 (nδ each), m0, dm0, per output its y0 and its row of Y (1 + nδ), then per
+/// external load its Ψᵀf (nδ).
+size_t flat_size(int nd, int n_out, int n_load) { return 6 * nd * nd + 3 * nd + 2 + n_out * (1 + nd) + n_load * nd; }
 std::vector<double> flatten(const MechanismRecord& r) {
   std::vector<double> f;
   for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2})
@@ -52,16 +55,20 @@ std::vector<double> flatten(const MechanismRecord& r) {
     f.push_back(r.y0(i));
     for (int j = 0; j < r.Y.cols(); ++j) f.push_back(r.Y(i, j));
   }
+  for (int k = 0; k < r.load_f.rows(); ++k)
+    for (int j = 0; j < r.load_f.cols(); ++j) f.push_back(r.load_f(k, j));
   return f;
 }
 /// What refinement measures at a point, from its flattened row: every output's quasi-static
 /// response y0 + Y δ to the rigid motion's inertial loads at the coordinate's largest rate Ω and
 /// acceleration α over the run, δ = Ke⁻¹ f for (Ke, f) = (K + Ω² (Kg2 − H), −Ω² g2) and
-/// (K + α (G1 + Kg1), −α g1). These do not depend on the modes' basis, which may turn fast inside
+/// (K + α (G1 + Kg1), −α g1), and Y δ for each external load at unit amplitude with either Ke (the
+/// slider beam's tip load, where the rigid motion loads nothing). These do not depend on the
+/// modes' basis, which may turn fast inside
 /// the span (the inertial modes near the extended dead centre) with no effect on the response:
 /// measured on the tables themselves, or with the eigenvalues of (K + Ω² (Kg2 − H), M) among the
 /// measures, refinement spent its points there and did worse than a uniform grid.
-std::vector<double> invariants(const double* f, int nd, int n_out, double rate, double accel) {
+std::vector<double> invariants(const double* f, int nd, int n_out, int n_load, double rate, double accel) {
   using Eigen::Map;
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const int q = nd * nd;
@@ -76,6 +83,12 @@ std::vector<double> invariants(const double* f, int nd, int n_out, double rate, 
     for (int k = 0; k < n_out; ++k) {
       const double* row = out + k * (1 + nd);
       v.push_back(row[0] + Map<const Eigen::VectorXd>(row + 1, nd).dot(*d));
+    }
+  const double* loads = out + n_out * (1 + nd);
+  for (const Eigen::MatrixXd* Ke : {&Kw, &Ka})
+    for (int l = 0; l < n_load; ++l) {
+      const Eigen::VectorXd d = Ke->partialPivLu().solve(Map<const Eigen::VectorXd>(loads + l * nd, nd));
+      for (int k = 0; k < n_out; ++k) v.push_back(Map<const Eigen::VectorXd>(out + k * (1 + nd) + 1, nd).dot(d));
     }
   return v;
 }
@@ -136,6 +149,12 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
     throw InputError(b.input + ": gmp-build reduces one rigid coordinate (several are issue 12's)");
   if (!spec.force_elements.empty())
     throw InputError(b.input + ": force elements between bodies are not reduced yet for mechanisms");
+  if (b.split_breaks) {
+    const RigidCoordinate c = Mechanism(spec).rigid_coordinates().at(0);
+    if (red.periodic || c.breaks.empty())
+      throw InputError("--split-nodes: coordinate " + c.name + " of " + b.input +
+                       " has no breaks to split (a sliding joint's coordinate has: the beam's element nodes)");
+  }
   return spec;
 }
 
@@ -150,14 +169,23 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   const ReductionSpec& red = spec.reduction;
   const Mechanism model(spec);
   const std::vector<RigidCoordinate> coords = model.rigid_coordinates();
-  const int N = b.grid_points > 0 ? b.grid_points : red.grid_points;
+  const int uniform = b.grid_points > 0 ? b.grid_points : red.grid_points;
   if (b.ranks_per_point < 1 || size % b.ranks_per_point)
     throw InputError("--ranks-per-point " + std::to_string(b.ranks_per_point) + " does not divide the " +
                      std::to_string(size) + " ranks");
-  std::vector<double> grid(N);
-  for (int p = 0; p < N; ++p)
-    grid[p] = red.periodic ? red.range[0] + 2 * M_PI * p / N
-                           : (p == N - 1 ? red.range[1] : red.range[0] + (red.range[1] - red.range[0]) * p / (N - 1));
+  std::vector<double> grid(uniform);
+  for (int p = 0; p < uniform; ++p)
+    grid[p] = red.periodic ? red.range[0] + 2 * M_PI * p / uniform
+                           : (p == uniform - 1 ? red.range[1]
+                                               : red.range[0] + (red.range[1] - red.range[0]) * p / (uniform - 1));
+  // The breaks of the coordinate (a sliding joint's element nodes) split, on request or when
+  // refining: refinement is then spent on the smooth variation, not on the kinks.
+  const double span = red.periodic ? 2 * M_PI : red.range[1] - red.range[0];
+  const double min_spacing = b.min_spacing > 0 ? b.min_spacing : 1e-4 * span;
+  int split = 0;
+  if ((b.split_breaks || b.refine_tol > 0) && !red.periodic && !coords[0].breaks.empty())
+    grid = split_at_breaks(grid, coords[0].breaks, min_spacing, &split);
+  const int N = static_cast<int>(grid.size());
   ModeSetOptions mo;
   mo.eigenmodes = red.eigenmodes;
   mo.inertial_static = red.inertial_static_modes;
@@ -171,21 +199,28 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       if (load_info[k].name == name) mo.static_loads.push_back(static_cast<int>(k));
   GMP_VERIFY(mo.static_loads.size() == red.static_loads.size(), "a static load is not among the model's loads");
   mo.static_load_names = red.static_loads;
-  const int n = model.n_dof(), nd = mode_count(mo);
+  const int n = model.n_dof();
+  int nd = mode_count(mo);
   Eigen::VectorXd z0, q0, v0;
   model.initial_pose(z0);
   model.initial_state(q0, v0);
   const double theta0 = q0(coords[0].dof);
   // The eigenpairs of every point: the held null space has the same dimension nz everywhere.
-  const int nev = eigenpairs_needed(mo, static_cast<int>(linearize_at(model, theta0, z0).null_space.Z.cols()));
-  const std::string mode_set = describe(mo, red, coords[0].name);
+  const int nz = static_cast<int>(linearize_at(model, theta0, z0).null_space.Z.cols());
+  int nev = eigenpairs_needed(mo, nz);
+  const bool threshold = red.eigen_frequency_max > 0;
+  std::string mode_set = threshold ? "the eigenmodes below " + toml_input::fmt(red.eigen_frequency_max) + " Hz somewhere on the grid"
+                                   : describe(mo, red, coords[0].name);
   const int K = b.ranks_per_point, groups = size / K, g = rank / K;
   if (rank == 0)
     std::fprintf(stderr,
-                 "gmp-build: mechanism %s -> %s\n  %d DOFs, %d constraints; coordinate %s on %d points of [%g, %g]%s\n"
+                 "gmp-build: mechanism %s -> %s\n  %d DOFs, %d constraints; coordinate %s on %d points of [%g, %g]%s%s\n"
                  "  mode set: %s\n  %d ranks in %d groups of %d\n",
                  b.input.c_str(), b.output.c_str(), n, model.n_constraints(), coords[0].name.c_str(), N, red.range[0],
-                 red.range[1], red.periodic ? " (periodic)" : "", mode_set.c_str(), size, groups, K);
+                 red.range[1], red.periodic ? " (periodic)" : "",
+                 split ? (" (" + std::to_string(uniform) + " uniform, split at " + std::to_string(split) +
+                          " element nodes)").c_str() : "",
+                 mode_set.c_str(), size, groups, K);
 
   // 2. Groups of K ranks; every list of points is cut into contiguous blocks, one per group.
   MPI_Comm group, column;
@@ -216,6 +251,52 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   };
   // A point's eigenpairs and, when the mode set needs them, its static responses.
   auto solve = [&](const PointModel& pm) { return solver.solve(pm, nev, static_response_loads(pm, mo), times); };
+  // The paper's threshold rule: as many eigenmodes as lie below eigen_frequency_max at any point
+  // of the first grid (counting, with participation, only those that reach participation_min),
+  // from eigenpairs enough that the highest computed lies above the threshold.
+  if (threshold) {
+    int below = 0;
+    try {
+      Eigen::VectorXd z = z0;
+      double at = theta0;
+      Progress progress("gmp-build: threshold rule (rank 0's block)", block(N, g + 1) - block(N, g),
+                        rank == 0 ? stderr : nullptr);
+      for (int p = block(N, g); p < block(N, g + 1); ++p) {
+        const PointModel pm = linearize_at(model, grid[p], walk(z, at, grid[p]));
+        at = grid[p];
+        z = pm.rho.z;
+        for (int want = std::min(8, nz);; want = std::min(2 * want, nz)) {
+          const RawModes raw = solver.solve(pm, want, Eigen::MatrixXd(n, 0), times);
+          const Eigen::VectorXd hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+          if (hz(want - 1) <= red.eigen_frequency_max && want < nz) continue;
+          const Eigen::VectorXd part =
+              mo.participation_min > 0 ? participation(model, pm, raw) : Eigen::VectorXd::Ones(want);
+          int count = 0;
+          for (int i = 0; i < want; ++i) count += hz(i) < red.eigen_frequency_max && part(i) >= mo.participation_min;
+          below = std::max(below, count);
+          break;
+        }
+        progress.update(p - block(N, g) + 1);
+      }
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+    if (any_failed(world, err)) throw Error("");
+    MPI_Allreduce(MPI_IN_PLACE, &below, 1, MPI_INT, MPI_MAX, world);
+    mo.eigenmodes = below;
+    nd = mode_count(mo);
+    if (nd == 0)
+      throw InputError(b.input + ": reduction.eigen_frequency_max = " + toml_input::fmt(red.eigen_frequency_max) +
+                       " Hz: no eigenmode lies below it and there are no static modes");
+    if (nd > db::kMaxModes)
+      throw InputError(b.input + ": reduction.eigen_frequency_max = " + toml_input::fmt(red.eigen_frequency_max) + " Hz keeps " +
+                       std::to_string(mo.eigenmodes) + " eigenmodes, " + std::to_string(nd) +
+                       " modes in all: a database holds at most " + std::to_string(db::kMaxModes) +
+                       "; lower the threshold");
+    nev = eigenpairs_needed(mo, nz);
+    mode_set = describe(mo, red, coords[0].name);
+    if (rank == 0) std::fprintf(stderr, "  threshold rule: %d eigenmode(s); mode set: %s\n", mo.eigenmodes, mode_set.c_str());
+  }
   // A fixed basis: the modes at θ = reference, computed by every group alike (reached from the
   // initial pose as any point is), kept for every point.
   const bool fixed = red.basis != ReductionSpec::Basis::gmp, turn = red.basis == ReductionSpec::Basis::fixed;
@@ -319,6 +400,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   std::vector<int> owner_of;                 // the group holding it
   std::vector<std::vector<double>> summary;  // its tables
   const int n_out = static_cast<int>(model.output_info().size());
+  const int n_load = static_cast<int>(load_info.size());
   auto gather = [&](size_t from) {
     std::vector<double> mine;
     if (grank == 0)
@@ -329,7 +411,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         mine.insert(mine.end(), f.begin(), f.end());
       }
     std::vector<double> got = all_gather(world, mine);
-    const size_t per = 2 + flat_size(nd, n_out);
+    const size_t per = 2 + flat_size(nd, n_out, n_load);
     for (size_t at = 0; at < got.size(); at += per) {
       const size_t pos = std::lower_bound(all.begin(), all.end(), got[at]) - all.begin();
       all.insert(all.begin() + pos, got[at]);
@@ -370,8 +452,6 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
 
   // 4. Adaptive refinement (refine_tol > 0): rounds of bisection (see the header).
   if (b.refine_tol > 0) {
-    const double span = red.periodic ? 2 * M_PI : red.range[1] - red.range[0];
-    const double min_spacing = b.min_spacing > 0 ? b.min_spacing : 1e-4 * span;
     // The coordinate's largest rate and acceleration over the run: from its motion if imposed
     // (sampled), else from its motor's no-load speed (the acceleration then unknown: 0).
     double rate_max = 0, accel_max = 0;
@@ -443,13 +523,13 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       gather(before);
       // The error of each interval: the worst relative error of a table at its midpoint.
       const Grid coarse(coarse_x);
-      const int width = static_cast<int>(flat_size(nd, n_out));
+      const int width = static_cast<int>(flat_size(nd, n_out, n_load));
       const Table table(coarse, flat, width, b.refine_cubic ? Interpolation::cubic : Interpolation::linear, red.periodic);
       const Table table_linear(coarse, flat, width, Interpolation::linear);
       // The scales: each output's largest quasi-static response on the grid (per load case).
       std::vector<double> scale;
       for (const auto& v : summary) {
-        const std::vector<double> x = invariants(v.data(), nd, n_out, rate_max, accel_max);
+        const std::vector<double> x = invariants(v.data(), nd, n_out, n_load, rate_max, accel_max);
         scale.resize(x.size(), 0.0);
         for (size_t j = 0; j < x.size(); ++j) scale[j] = std::max(scale[j], std::abs(x[j]));
       }
@@ -459,8 +539,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       for (size_t k = 0; k < mids.size(); ++k) {
         interpolate_as_runtime(coarse, table, table_linear, mids[k], 2 * q2, 4 * q2, interp, interp_linear);
         const std::vector<double>& exact = summary[std::lower_bound(all.begin(), all.end(), mids[k]) - all.begin()];
-        const std::vector<double> xe = invariants(exact.data(), nd, n_out, rate_max, accel_max);
-        const std::vector<double> xi = invariants(interp.data(), nd, n_out, rate_max, accel_max);
+        const std::vector<double> xe = invariants(exact.data(), nd, n_out, n_load, rate_max, accel_max);
+        const std::vector<double> xi = invariants(interp.data(), nd, n_out, n_load, rate_max, accel_max);
         double e = 0;
         for (size_t j = 0; j < xe.size(); ++j)
           if (scale[j] > 0) e = std::max(e, std::abs(xi[j] - xe[j]) / scale[j]);

@@ -1,6 +1,7 @@
 // gmp-build for a mechanism input (issue 11): database v2 over its one rigid coordinate.
 //
-// The grid (the input's [reduction]: a range, or one period that wraps) is cut into contiguous
+// The grid (the input's [reduction]: a range, or one period that wraps; split at the coordinate's
+// breaks with split_breaks, and always when refining) is cut into contiguous
 // blocks, one per group of ranks, as for the slider beam (with more groups than points, some
 // blocks are empty). Each group walks its block: ρ(θ) by Newton from the previous point in steps
 // of at most 0.1 of the coordinate (the block's first point from the initial pose), so that every
@@ -15,10 +16,13 @@
 // the midpoint of every candidate interval is computed (the midpoints cut into blocks over the
 // groups), its modes aligned with its left neighbour's, and compared with what the runtime's
 // interpolation of the grid without it gives there. The measure is each output's quasi-static
-// response to the rigid motion's inertial loads at the coordinate's largest rate and acceleration
-// (which does not depend on the modes' basis), relative to its largest value on the grid; the
+// response to the rigid motion's inertial loads at the coordinate's largest rate and acceleration,
+// and to each external load at unit amplitude (none depends on the modes' basis), relative to its
+// largest value on the grid; the
 // halves of an interval whose worst error exceeds the tolerance are the next round's candidates
 // (largest first within max_points; none narrower than min_spacing).
+// With [reduction] eigen_frequency_max (the paper's threshold rule) a first pass over the grid
+// counts the eigenmodes below it at each point and the build keeps the largest count.
 // Every computed point is appended to the checkpoint (builder/checkpoint.hpp; the caller prepares
 // its folder), and --resume takes the points found there instead of computing them again.
 // Finally all ranks write the database collectively, it is renamed into place and the checkpoint
@@ -46,6 +50,9 @@ struct MechanismBuild {
   int max_points = 1000;           ///< at most this many points when refining
   double min_spacing = 0.0;        ///< no refined interval narrower (0: 1e-4 of the range)
   bool refine_cubic = false;       ///< refinement measures cubic interpolation (else linear)
+  /// Split the first grid at the coordinate's breaks (RigidCoordinate::breaks; implied by
+  /// refine_tol > 0 when it has any): a sliding joint's element nodes, where G1 and H jump.
+  bool split_breaks = false;
   bool resume = false;             ///< take the points of the checkpoint (prepared by the caller)
   int abort_after = 0;             ///< tests only: rank 0 dies after this many new points
   const volatile std::sig_atomic_t* stop = nullptr;  ///< set by a signal: stop before the next point

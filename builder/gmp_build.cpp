@@ -42,7 +42,8 @@
 // A mechanism input (database v2, builder/build_mechanism.hpp) takes --refine-tol, --max-points,
 // --min-spacing (in the coordinate's units; default 1e-4 of its range or period) and
 // --refine-interp too, measured on the outputs' quasi-static responses to the rigid motion's
-// inertial loads, and is checkpointed and resumed alike; --split-nodes is the slider beam's only.
+// inertial loads and to each external load, and is checkpointed and resumed alike;
+// --split-nodes splits its grid at the coordinate's breaks (a sliding joint's element nodes).
 #include <slepceps.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -266,10 +267,10 @@ int main(int argc, char** argv) {
     try {
       mechanism = gmp::is_mechanism_input(gmp::toml_input::read_file(opt.input), opt.input);
       if (mechanism) {
-        if (opt.split_nodes) throw gmp::InputError("--split-nodes is the slider beam's (v1 inputs) only");
         gmp::MechanismBuild check;
         check.input = opt.input;
         check.sets = opt.sets;
+        check.split_breaks = opt.split_nodes;
         in.text = gmp::check_mechanism_build(check).text;  // for the checkpoint's manifest
       } else {
         in = gmp::read_input(opt.input, opt.sets);
@@ -330,6 +331,7 @@ int main(int argc, char** argv) {
       mb.max_points = opt.max_points;
       mb.min_spacing = opt.min_spacing;
       mb.refine_cubic = opt.refine_interp == "cubic";
+      mb.split_breaks = opt.split_nodes;
       mb.resume = opt.resume;
       mb.abort_after = opt.abort_after;
       mb.stop = &g_signal;

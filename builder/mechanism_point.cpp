@@ -152,6 +152,15 @@ VectorXd participation(const Model& model, const PointModel& p, const RawModes& 
     const VectorXd e = a.row(r).transpose().cwiseAbs2();  // twice the kinetic energy of a unit impulse along the path
     const double sum = e.sum();
     if (!(sum > 0.0)) continue;
+    // A load that no mode sees up to round-off (the slider beam's inertial loads, axial, against
+    // lateral modes): its shares would be the noise's, so it is left out. Seen means some
+    // |fᵀφ_i| above 1e-9 |f| |φ_i| (Euclidean, per mode).
+    if (r < loads.cols()) {
+      double seen = 0;
+      for (int i = 0; i < nev; ++i)
+        seen = std::max(seen, std::abs(a(r, i)) / (loads.col(r).norm() * phi.col(i).norm()));
+      if (!(seen > 1e-9)) continue;
+    }
     any = true;
     part = part.cwiseMax(e / sum);
   }

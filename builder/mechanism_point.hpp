@@ -145,8 +145,8 @@ struct PointModes {
 /// loads −M ρ,θ and −M ρ,θθ, and each configuration output y (a = ∂y/∂q: aᵀφ is y's rate along φ,
 /// by the same difference as the projection's Y). A mode that no load excites and no output sees
 /// (the slider beam's part behind the guide) has a small participation; with the mode set's
-/// participation_min, point_modes skips it. Paths that no mode sees are left out; with no path at
-/// all every participation is 1.
+/// participation_min, point_modes skips it. Paths that no mode sees are left out (for a load: no
+/// |fᵀφ_i| above 1e-9 |f| |φ_i|, round-off); with no path at all every participation is 1.
 Eigen::VectorXd participation(const Model& model, const PointModel& p, const RawModes& raw);
 
 /// The mode set and its sensitivity from the raw modes (raw.statics: the responses to

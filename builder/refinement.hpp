@@ -1,11 +1,12 @@
-// The bookkeeping of adaptive grid refinement by bisection, shared by the slider beam's build
-// (gmp_build.cpp) and a mechanism's (build_mechanism.cpp); each measures its midpoints its own way.
+// The bookkeeping of grids for gmp-build (build_mechanism.cpp): the first grid split at breaks,
+// and adaptive refinement by bisection.
 // A candidate is an interval (by its left end) with its parent's error; a round computes the
 // midpoint of every candidate, and an interval whose midpoint misses the tolerance gives its two
 // halves to the next round, unless they would be narrower than twice the minimum spacing.
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <utility>
@@ -14,6 +15,30 @@
 #include "common/interpolation.hpp"
 
 namespace gmp {
+
+/// The first grid `x` (sorted) split at the coordinate's breaks (RigidCoordinate::breaks): every
+/// break strictly inside [x.front(), x.back()] gets the pair b ± δ (δ = 1e-7 of the range, far below
+/// the interpolation's break width, common/interpolation.hpp) instead of the grid's points within
+/// `min_spacing` of it (the ends stay). `pairs` counts the breaks split.
+inline std::vector<double> split_at_breaks(const std::vector<double>& x, const std::vector<double>& breaks,
+                                           double min_spacing, int* pairs) {
+  const double delta = 1e-7 * (x.back() - x.front());
+  std::vector<double> inside;
+  for (double b : breaks)
+    if (b - delta > x.front() && b + delta < x.back()) inside.push_back(b);
+  std::vector<double> out;
+  for (size_t p = 0; p < x.size(); ++p) {
+    const bool near = std::any_of(inside.begin(), inside.end(), [&](double b) { return std::abs(x[p] - b) < min_spacing; });
+    if (!near || p == 0 || p + 1 == x.size()) out.push_back(x[p]);
+  }
+  for (double b : inside) {
+    out.push_back(b - delta);
+    out.push_back(b + delta);
+  }
+  std::sort(out.begin(), out.end());
+  *pairs = static_cast<int>(inside.size());
+  return out;
+}
 
 /// (left end, parent error) of an interval to bisect.
 using Candidate = std::pair<double, double>;

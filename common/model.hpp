@@ -23,6 +23,10 @@ struct RigidCoordinate {
   int dof = -1;          ///< its index in q, or -1 when θ is a time function outside q
   bool imposed = false;  ///< θ(t) is imposed by a drive constraint (else it is free)
   int drive_row = -1;    ///< for imposed coordinates in q: the row of Φ that imposes it
+  /// Values of θ at which the model's matrices at ρ(θ) are not smooth in θ, sorted (a sliding
+  /// joint's guide at one of the beam's element nodes): the reduced quantities have kinks there,
+  /// which gmp-build can keep sharp by a break in the grid (--split-nodes).
+  std::vector<double> breaks;
 };
 
 /// A named output and what it depends on: the reduced model of GMP linearizes configuration

@@ -79,6 +79,7 @@ struct Mechanism::Impl {
   struct Coord {
     CoordinateSpec spec;
     int dof = -1, joint = -1, drive_row = -1;
+    std::vector<double> breaks;  ///< a sliding joint's coordinate: the beam's element nodes inside it
   };
   struct Load {
     LoadSpec spec;
@@ -525,6 +526,8 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
         throw InputError(spec_.path + ": " + what + ": the guide " + j.a + " lies at arc length " + fmt(s0) +
                          " m of beam " + beam.name + ", outside [0, " + fmt(beam.section.length) + "] m");
       m.q0(m.coords[coord].dof) = s0;
+      for (int k = 1; k < beam.section.elements; ++k)
+        m.coords[coord].breaks.push_back(beam.section.length * k / beam.section.elements);
     } else {
       fb = m.add_frame(spec_, j.b);
     }
@@ -959,7 +962,7 @@ void Mechanism::constraint_rate(double t, const Vector&, Vector& phi_t) const {
 std::vector<RigidCoordinate> Mechanism::rigid_coordinates() const {
   std::vector<RigidCoordinate> out;
   for (const Impl::Coord& c : impl_->coords)
-    out.push_back({c.spec.name, c.dof, c.drive_row >= 0, c.drive_row});
+    out.push_back({c.spec.name, c.dof, c.drive_row >= 0, c.drive_row, c.breaks});
   return out;
 }
 

@@ -118,6 +118,9 @@ struct ReductionSpec {
   bool present = false;            ///< the input has a [reduction] section
   int grid_points = 0;             ///< points of the θ grid
   int eigenmodes = 0;              ///< lowest constrained eigenmodes kept
+  /// > 0: the paper's threshold rule instead of a count [Hz]: gmp-build keeps as many eigenmodes
+  /// as lie below it at any point of the first grid (eigenmodes is then 0 here)
+  double eigen_frequency_max = 0.0;
   bool inertial_static_modes = false;  ///< + the static deflections under a unit θ̈ and θ̇²
   /// + the static deflections under these loads at unit amplitude (the paper's static modes):
   /// names of [[loads]], or "gravity"

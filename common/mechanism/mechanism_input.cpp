@@ -472,13 +472,20 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     TableReader t(section("reduction"), name, "reduction",
                   {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
                    "prestress", "second_order_outputs", "periodic", "range", "basis", "reference", "participation",
-                   "participation_min"});
+                   "participation_min", "eigen_frequency_max"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const long np = t.integer("grid_points");
     if (np < 2 || np > 100000000) t.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
     r.grid_points = static_cast<int>(np);
-    const long ne = t.integer("eigenmodes");
+    const bool by_count = t.has("eigenmodes"), by_frequency = t.has("eigen_frequency_max");
+    if (by_count && by_frequency) t.fail("eigen_frequency_max", "give either eigenmodes or eigen_frequency_max, not both");
+    const long ne = by_frequency ? 0 : t.integer("eigenmodes");  // (missing: the error names eigenmodes)
+    if (by_frequency) {
+      r.eigen_frequency_max = t.real("eigen_frequency_max");
+      if (!(r.eigen_frequency_max > 0.0 && r.eigen_frequency_max < 1e12))
+        t.fail("eigen_frequency_max", "must lie in (0, 1e12) Hz, got " + fmt(r.eigen_frequency_max));
+    }
     r.inertial_static_modes = t.has("inertial_static_modes") && t.boolean("inertial_static_modes");
     if (t.has("static_loads")) {
       const bool gravity = s.gravity[0] != 0.0 || s.gravity[1] != 0.0;
@@ -500,7 +507,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       t.fail("eigenmodes", "must lie in [0, " + std::to_string(16 - others) + "] (at most 16 modes in all), got " +
                                std::to_string(ne));
     r.eigenmodes = static_cast<int>(ne);
-    if (r.modes() == 0) t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
+    if (r.modes() == 0 && by_count) t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
     if (t.has("participation"))
       r.participation = static_cast<ReductionSpec::Participation>(choice(t, "participation", {"paths", "none"}));
     if (t.has("participation_min")) {

@@ -23,7 +23,8 @@
 //                  "displacement" | "chord_deflection" | "rigid_chain_deviation" | "energy" (kinetic,
 //                  strain, gravity and the coordinates' springs: Mechanism::energy), and its keys
 //   [integrator]   rho_inf, step, t_end
-//   [reduction]    (gmp-build) grid_points, eigenmodes, inertial_static_modes = true | false,
+//   [reduction]    (gmp-build) grid_points, eigenmodes (or eigen_frequency_max [Hz]: as many as lie
+//                  below it somewhere on the grid), inertial_static_modes = true | false,
 //                  static_loads = [names of [[loads]] or "gravity"] (a static mode per load),
 //                  participation = "paths" (default: the lowest eigenmodes whose share of a unit
 //                  impulse's energy along a load or an output reaches participation_min, default

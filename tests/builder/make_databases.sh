@@ -67,6 +67,13 @@ run 2 "$out/many_modes.toml" -o "$out/many_modes.h5" --grid-points 11
 # Mechanisms (database v2): the slider beam as a mechanism (inputs/slider_beam.toml, the mode set of
 # 2eig.h5, selected by participation), against the v1 path's 2eig.h5.
 run 2 "$src/inputs/slider_beam.toml" -o "$out/slider_beam_mechanism.h5"
+# The same split at the element nodes inside its range (a break at each kink of G1 and H).
+run 2 "$src/inputs/slider_beam.toml" -o "$out/slider_beam_split.h5" --grid-points 11 --split-nodes
+# The paper's threshold rule on the crank: every eigenmode below 2850 Hz somewhere on the turn (the
+# fourth, the rod's stretching, lies between 2805 and 2880 Hz), the lowest ones (no participation).
+sed 's/^eigenmodes = 2$/eigen_frequency_max = 2850.0\nparticipation = "none"/' "$src/inputs/slider_crank.toml" > "$out/crank_threshold.toml"
+grep -q '^eigen_frequency_max = 2850.0$' "$out/crank_threshold.toml" || { echo "crank_threshold.toml: the eigenmodes line was not replaced"; exit 1; }
+run 2 "$out/crank_threshold.toml" -o "$out/crank_threshold.h5"
 # The slider-crank over one turn of the crank, on two partitions.
 run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_np1.h5"
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_np2.h5"

@@ -226,6 +226,41 @@ TEST(Builder, ThresholdRuleKeepsEveryLoadedModeBelowTheFrequencySomewhereOnTheGr
   EXPECT_GT(reduced_hz(K.at(K.points() - 1), M.at(M.points() - 1))(1), 900.0);
 }
 
+TEST(Builder, AMechanismsThresholdRuleKeepsEveryEigenmodeBelowTheFrequencySomewhereOnTheGrid) {
+  // crank_threshold.h5 keeps the eigenmodes below 2850 Hz at any crank angle; the count is taken
+  // here from another build's eigenfrequencies (crank_np2.h5 stores its 6 lowest at every point).
+  const test::H5Reader t(db("crank_threshold.h5")), e(db("crank_np2.h5"));
+  const test::Array f = e.read(db::kFrequency);
+  int below = 0, somewhere = 0;
+  for (int p = 0; p < f.points(); ++p) {
+    const Eigen::VectorXd row = f.at(p).col(0);
+    ASSERT_GT(row(row.size() - 1), 2850.0) << "the stored eigenfrequencies do not reach the threshold";
+    const int k = static_cast<int>((row.array() < 2850.0).count());
+    below = std::max(below, k);
+    somewhere += k == below;
+  }
+  EXPECT_EQ(below, 4);  // the stretching mode dips below 2850 Hz on part of the turn only
+  EXPECT_LT(somewhere, f.points());
+  EXPECT_EQ(t.number_attribute(db::kAttrNModes), below + 2);  // + the two inertial static modes
+  EXPECT_EQ(t.string_attribute(db::kAttrKinds, db::kGroupModes),
+            "eigenmode 1\neigenmode 2\neigenmode 3\neigenmode 4\ninertial theta''\ninertial theta'^2\n");
+}
+
+TEST(Builder, ASlidingJointsGridIsSplitAtTheBeamsElementNodes) {
+  // inputs/slider_beam.toml on 11 points of [0.15, 0.25] m with --split-nodes: the nodes k L / 30
+  // (L = 0.53 m) inside the range, k = 9 ... 14, each become the pair node ± 1e-7 of the range (a
+  // uniform point within 1e-4 of the range of a node would go: none is here).
+  const test::H5Reader a(db("slider_beam_split.h5"));
+  const std::vector<double> theta = a.read(db::kTheta).data;
+  std::vector<double> expected;
+  for (int p = 0; p < 11; ++p) expected.push_back(p == 10 ? 0.25 : 0.15 + 0.01 * p);
+  for (int k = 9; k <= 14; ++k)
+    for (double side : {-1.0, 1.0}) expected.push_back(0.53 * k / 30 + side * 1e-8);
+  std::sort(expected.begin(), expected.end());
+  ASSERT_EQ(theta.size(), expected.size());
+  for (size_t i = 0; i < theta.size(); ++i) EXPECT_NEAR(theta[i], expected[i], 1e-15) << "point " << i;
+}
+
 TEST(Builder, AdaptiveGridSplitsEveryNodeAndEachRowIsItsPoint) {
   const test::H5Reader a(db("adaptive.h5"));
   const test::Array ta = a.read(db::kTheta), hz = a.read(db::kFrequency), M = a.read(db::kMass),
@@ -508,7 +543,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
   const struct {
     std::string args, expect, file = "slider_crank.toml";
   } cases[] = {
-      {"--split-nodes", "--split-nodes is the slider beam's (v1 inputs) only"},
+      {"--split-nodes", "--split-nodes: coordinate phi1 of " + kSrc + "/inputs/slider_crank.toml has no breaks to split"},
       {"--set 'reduction.basis=\"body\"'", "reduction.basis: unknown value \"body\"; known: \"gmp\", \"fixed\", \"frozen\""},
       {"--set reduction.eigenmodes=40", "reduction.eigenmodes: must lie in [0, 14] (at most 16 modes in all), got 40"},
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},

@@ -12,6 +12,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "builder/mechanism_point.hpp"
+#include "builder/refinement.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 
@@ -137,6 +138,22 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
 // an element stiffens a little, as in the slider beam's own tests), the plain lowest two include
 // the other part's first mode (the closed form of the length θ), and the selected modes'
 // sensitivities match central differences.
+TEST(MechanismPoint, ASlidingCoordinatesBreaksAreTheBeamsElementNodesAndTheGridSplitsThere) {
+  // The slider beam: 30 elements over L = 0.53 m, so the 29 inner nodes k L / 30.
+  const std::vector<double> breaks = Mechanism(read_mechanism(input("slider_beam.toml"))).rigid_coordinates()[0].breaks;
+  ASSERT_EQ(breaks.size(), 29u);
+  for (int k = 1; k <= 29; ++k) EXPECT_NEAR(breaks[k - 1], 0.53 * k / 30, 1e-15);
+  EXPECT_TRUE(Mechanism(read_mechanism(input("slider_crank.toml"))).rigid_coordinates()[0].breaks.empty());
+  // On [0, 1] by 0.25, breaks at 0.5 (a grid point, which goes), 0.6 (none near) and 1.0 (the end:
+  // not inside); a spacing of 0.01.
+  int pairs = -1;
+  const std::vector<double> x = split_at_breaks({0.0, 0.25, 0.5, 0.75, 1.0}, {0.5, 0.6, 1.0}, 0.01, &pairs);
+  EXPECT_EQ(pairs, 2);
+  const std::vector<double> expected = {0.0, 0.25, 0.5 - 1e-7, 0.5 + 1e-7, 0.6 - 1e-7, 0.6 + 1e-7, 0.75, 1.0};
+  ASSERT_EQ(x.size(), expected.size());
+  for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], expected[i], 1e-16) << i;
+}
+
 TEST(MechanismPoint, ParticipationKeepsTheSliderBeamsLoadedModes) {
   const MechanismSpec spec = read_mechanism(input("slider_beam.toml"));
   const Mechanism m(spec);

@@ -375,6 +375,24 @@ TEST(MechanismInput, TheEigenmodesSelectionIsReadAndItsBadValuesAreRefused) {
   EXPECT_NE(e3.find("is for participation = \"paths\" only"), std::string::npos) << e3;
 }
 
+TEST(MechanismInput, TheThresholdRuleReplacesTheEigenmodeCount) {
+  std::string text = toml_text("slider_crank.toml");  // [reduction] is its last section
+  const size_t at = text.find("\neigenmodes = 2\n");
+  ASSERT_NE(at, std::string::npos);
+  const std::string threshold = "\neigen_frequency_max = 900.0\n";
+  text.replace(at, 16, threshold);
+  const ReductionSpec r = parse_mechanism(text, "m.toml").reduction;
+  EXPECT_EQ(r.eigen_frequency_max, 900.0);
+  EXPECT_EQ(r.eigenmodes, 0);  // the builder counts them
+  const std::string e1 = input_error(text, {"reduction.eigen_frequency_max=-1.0"});
+  EXPECT_NE(e1.find("reduction.eigen_frequency_max: must lie in (0, 1e12) Hz, got -1"), std::string::npos) << e1;
+  const std::string e2 = input_error(text + "eigenmodes = 2\n");
+  EXPECT_NE(e2.find("give either eigenmodes or eigen_frequency_max, not both"), std::string::npos) << e2;
+  text.replace(at, threshold.size(), "\n");
+  const std::string e3 = input_error(text);
+  EXPECT_NE(e3.find("reduction.eigenmodes: missing key"), std::string::npos) << e3;
+}
+
 TEST(MechanismInput, ThePrestressChoiceIsReadAndItsBadValuesAreRefused) {
   const std::string text = toml_text("slider_crank.toml");  // [reduction] is its last section
   EXPECT_EQ(parse_mechanism(text, "m.toml").reduction.prestress, ReductionSpec::Prestress::tangent);

@@ -45,7 +45,7 @@ class SliderBeamDae : public Model {
     const SliderRows s = beam_.slider_rows(motion_.theta(t));
     phi_t = motion_.theta_dot(t) * s.B_theta * q.segment<4>(s.first_dof);
   }
-  std::vector<RigidCoordinate> rigid_coordinates() const override { return {{"theta", -1, true, -1}}; }
+  std::vector<RigidCoordinate> rigid_coordinates() const override { return {{"theta", -1, true, -1, {}}}; }
   std::vector<std::string> output_names() const override { return {"tip_w"}; }
   void outputs(double, const Vector& q, const Vector&, const Vector&, double* out) const override {
     out[0] = q(beam_.tip_w_dof());
