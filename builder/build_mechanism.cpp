@@ -14,6 +14,7 @@
 #include "builder/mechanism_point.hpp"
 #include "builder/point_solver.hpp"
 #include "builder/refinement.hpp"
+#include "builder/veering.hpp"
 #include "common/database_schema.hpp"
 #include "common/error.hpp"
 #include "common/interpolation.hpp"
@@ -266,11 +267,15 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         at = grid[p];
         z = pm.rho.z;
         for (int want = std::min(8, nz);; want = std::min(2 * want, nz)) {
-          const RawModes raw = solver.solve(pm, want, Eigen::MatrixXd(n, 0), times);
+          RawModes raw = solver.solve(pm, want, Eigen::MatrixXd(n, 0), times);
+          if (std::sqrt(std::max(raw.lambda(want - 1), 0.0)) / (2 * M_PI) <= red.eigen_frequency_max && want < nz)
+            continue;
+          Eigen::VectorXd part = Eigen::VectorXd::Ones(want);
+          if (mo.participation_min > 0) {  // as gmp_modes chooses them
+            rotate_veering_pairs(pm, raw);
+            part = participation(model, pm, raw);
+          }
           const Eigen::VectorXd hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-          if (hz(want - 1) <= red.eigen_frequency_max && want < nz) continue;
-          const Eigen::VectorXd part =
-              mo.participation_min > 0 ? participation(model, pm, raw) : Eigen::VectorXd::Ones(want);
           int count = 0;
           for (int i = 0; i < want; ++i) count += hz(i) < red.eigen_frequency_max && part(i) >= mo.participation_min;
           below = std::max(below, count);
@@ -306,9 +311,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     try {
       const double target = red.has_reference ? red.reference : theta0;
       const PointModel pm = linearize_at(model, target, walk(z0, theta0, target));
-      const RawModes raw = solve(pm);
-      const Eigen::VectorXd part = mo.participation_min > 0 ? participation(model, pm, raw) : Eigen::VectorXd();
-      psi_ref = point_modes(pm, raw, mo, &part).psi;
+      psi_ref = gmp_modes(model, pm, solve(pm), mo).psi;
       z_ref = pm.rho.z;
     } catch (const std::exception& e) {
       err = e.what();
@@ -339,9 +342,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         z = pm.rho.z;
         const RawModes raw = solve(pm);
         const double ts = MPI_Wtime();
-        const Eigen::VectorXd part = mo.participation_min > 0 ? participation(model, pm, raw) : Eigen::VectorXd();
         const PointModes modes =
-            fixed ? fixed_basis_modes(model, pm, raw, mo, psi_ref, z_ref, turn) : point_modes(pm, raw, mo, &part);
+            fixed ? fixed_basis_modes(model, pm, raw, mo, psi_ref, z_ref, turn) : gmp_modes(model, pm, raw, mo);
         times.selection += MPI_Wtime() - ts;
         const double tp = MPI_Wtime();
         recs.push_back(project_point(model, pm, modes, mo.second_order_outputs));

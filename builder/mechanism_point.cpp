@@ -6,6 +6,7 @@
 #include <Eigen/SparseLU>
 
 #include "builder/saddle.hpp"
+#include "builder/veering.hpp"
 #include "common/error.hpp"
 
 namespace gmp {
@@ -167,7 +168,15 @@ VectorXd participation(const Model& model, const PointModel& p, const RawModes& 
   return any ? part : VectorXd::Ones(nev);
 }
 
-PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o, const VectorXd* part) {
+PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, const ModeSetOptions& o) {
+  if (!(o.participation_min > 0)) return point_modes(p, raw, o);
+  const Veering veering = rotate_veering_pairs(p, raw);
+  const VectorXd part = participation(model, p, raw);
+  return point_modes(p, raw, o, &part, &veering);
+}
+
+PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o, const VectorXd* part,
+                       const Veering* veering) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
   const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? 2 : 0) + nl, nd = k + ns;
   const int nr = (needs_inertial_responses(o) ? 2 : 0) + nl;
@@ -204,12 +213,26 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   } else {
     for (int i = 0; i < k; ++i) kept.push_back(i);
   }
+  std::vector<MatrixXd> pair_derivatives(veering ? veering->pairs.size() : 0);
   for (int c = 0; c < k; ++c) {
     const int e = kept[c];
     VectorXd phi = raw.phi.col(e);
     phi /= std::sqrt(m_dot(M, phi, phi));
     const double lambda = m_dot(K, phi, phi);
     const double f = out.frequency_hz(e);
+    if (veering) {
+      GMP_VERIFY(!veering->tangled.at(e), "theta = " << theta << ": eigenmode " << e + 1 << " at " << f
+                                                     << " Hz veers with both of its neighbours; clusters of more than "
+                                                        "two modes are not supported (keep a different number of "
+                                                        "eigenmodes)");
+      if (const int v = veering->pair_of.at(e); v >= 0) {  // a turned pair (veering.hpp)
+        const VeeringPair& vp = veering->pairs[v];
+        if (pair_derivatives[v].size() == 0) pair_derivatives[v] = veering_pair_derivatives(p, vp);
+        out.psi.col(c) = phi;
+        out.psi_theta.col(c) = pair_derivatives[v].col(e == vp.i ? 0 : 1);
+        continue;
+      }
+    }
     for (int d : {e - 1, e + 1}) {
       if (d < 0 || d >= nev) continue;
       GMP_VERIFY(std::abs(out.frequency_hz(d) - f) > o.min_gap * f,

@@ -149,12 +149,20 @@ struct PointModes {
 /// |fᵀφ_i| above 1e-9 |f| |φ_i|, round-off); with no path at all every participation is 1.
 Eigen::VectorXd participation(const Model& model, const PointModel& p, const RawModes& raw);
 
+struct Veering;  // builder/veering.hpp
+
 /// The mode set and its sensitivity from the raw modes (raw.statics: the responses to
 /// static_response_loads(p, options)). With options.participation_min > 0, `part` is
 /// participation(model, p, raw) and the eigenmodes kept are the lowest whose participation reaches
-/// it. @throws gmp::Error naming θ.
+/// it. With `veering` (rotate_veering_pairs on raw), the turned pairs take their exact
+/// derivatives. @throws gmp::Error naming θ.
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& options,
-                       const Eigen::VectorXd* part = nullptr);
+                       const Eigen::VectorXd* part = nullptr, const Veering* veering = nullptr);
+
+/// GMP's mode set at a point: with participation (options.participation_min > 0), the veering
+/// pairs of `raw` turned (builder/veering.hpp) and the eigenmodes chosen by participation among
+/// them; else the lowest eigenmodes.
+PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, const ModeSetOptions& options);
 
 /// The fixed basis at a point ([reduction] basis = "fixed": what a body-level reduction does, for
 /// the comparison with GMP): the modes psi_ref computed once at the poses z_ref, carried to ρ(θ)

@@ -13,6 +13,7 @@
 
 #include "builder/mechanism_point.hpp"
 #include "builder/refinement.hpp"
+#include "builder/veering.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 
@@ -99,9 +100,7 @@ void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetO
   const int nev = eigenpairs_needed(o, static_cast<int>(linearize_at(m, theta, z).null_space.Z.cols()));
   auto modes_at = [&](double th, PointModel* pm) {
     *pm = linearize_at(m, th, z);
-    const RawModes raw = dense_raw_modes(*pm, nev, o);
-    const VectorXd part = participation(m, *pm, raw);
-    return point_modes(*pm, raw, o, &part);
+    return gmp_modes(m, *pm, dense_raw_modes(*pm, nev, o), o);
   };
   PointModel p, pp, pm;
   const PointModes c = modes_at(theta, &p);
@@ -114,7 +113,7 @@ void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetO
     const VectorXd minus = aligned(p.M, c.psi.col(j), b.psi.col(j));
     const VectorXd fd = (plus - minus) / (2 * h);
     const double err = (c.psi_theta.col(j) - fd).norm() / std::max(fd.norm(), c.psi.col(j).norm());
-    std::printf("  %s theta %.2f: mode %d, |psi_theta - central difference| / |psi| = %.2e\n", file.c_str(), theta,
+    std::printf("  %s theta %.4f: mode %d, |psi_theta - central difference| / |psi| = %.2e\n", file.c_str(), theta,
                 j + 1, err);
     worst = std::max(worst, err);
   }
@@ -197,6 +196,64 @@ TEST(MechanismPoint, ParticipationKeepsTheSliderBeamsLoadedModes) {
   // |ψ,θ − central difference| / |ψ| of the two modes: h = 1e-4 m 2.5e-4, 1.9e-4; 3e-5 m 2.2e-5,
   // 1.7e-5 (the h² order); 1e-5 m 1.7e-6, 1.9e-6; below, the round-off floor (3.5e-6 at 3e-6 m).
   check_sensitivities(spec, 0.2, o, 5e-6, 1e-5);
+}
+
+TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysContinuous) {
+  // Near θ = 0.1515 m the loaded part's second mode and the first mode behind the guide (coupled
+  // through the element holding the guide) veer: their plain eigenvectors swap character within
+  // a few tenths of a millimetre. Kept among plain eigenvectors by participation, the set's second
+  // mode jumps (MAC with its neighbour below 0.5 somewhere on 81 points of [0.149, 0.157]); with
+  // the pair turned (builder/veering.hpp) every neighbour's MAC stays above 0.99, and the turned
+  // vectors' analytic sensitivities match central differences of the same construction.
+  const MechanismSpec spec = read_mechanism(input("slider_beam.toml"));
+  const Mechanism m(spec);
+  VectorXd z;
+  m.initial_pose(z);
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.participation_min = 0.01;
+  auto sets = [&](double th, PointModes* turned, PointModes* plain) {
+    const PointModel p = linearize_at(m, th, z);
+    const RawModes raw = dense_raw_modes(p, eigenpairs_needed(o, static_cast<int>(p.null_space.Z.cols())), o);
+    *turned = gmp_modes(m, p, raw, o);
+    const VectorXd part = participation(m, p, raw);
+    *plain = point_modes(p, raw, o, &part);
+    return p.M;
+  };
+  double worst_turned = 1, worst_plain = 1;
+  PointModes prev_t, prev_p;
+  for (int k = 0; k <= 80; ++k) {
+    PointModes t, pl;
+    const Model::Sparse M = sets(0.149 + 0.008 * k / 80, &t, &pl);
+    if (k > 0)
+      for (int j = 0; j < 2; ++j) {
+        auto mac = [&](const VectorXd& a, const VectorXd& b) {
+          const double ab = a.dot(M * b);
+          return ab * ab / (a.dot(M * a) * b.dot(M * b));
+        };
+        worst_turned = std::min(worst_turned, mac(prev_t.psi.col(j), t.psi.col(j)));
+        worst_plain = std::min(worst_plain, mac(prev_p.psi.col(j), pl.psi.col(j)));
+      }
+    prev_t = t;
+    prev_p = pl;
+  }
+  std::printf("  least MAC between neighbours on [0.149, 0.157]: turned %.6f, plain %.6f\n", worst_turned, worst_plain);
+  EXPECT_GT(worst_turned, 0.99);
+  EXPECT_LT(worst_plain, 0.5) << "the plain set no longer jumps here: the test does not see the veering";
+  // Turned fully at 0.1505 and 0.1515 m; at 0.1575 the blend is half way (w = 0.44) and its rate
+  // factor g = 2.2: the blend's slope enters. There w falls from 0.92 to 0.02 within 1 mm, and the
+  // central difference's truncation dominates down to h = 1e-6 m (measured on mode 2: h = 3e-5
+  // 9.7e-4, 1e-5 1.1e-4, 3e-6 9.5e-6, 1e-6 6.8e-7: the h² order).
+  for (double th : {0.1505, 0.1515, 0.1575}) {
+    const PointModel p = linearize_at(m, th, z);
+    RawModes raw = dense_raw_modes(p, 6, o);
+    const Veering v = rotate_veering_pairs(p, raw);
+    ASSERT_GE(v.pair_of[1], 0) << "theta " << th << ": the veering pair is not turned";
+    const VeeringPair& vp = v.pairs[v.pair_of[1]];
+    EXPECT_EQ(vp.i, 1);
+    EXPECT_TRUE(th < 0.155 ? vp.weight == 1.0 : vp.weight > 0.1 && vp.weight < 0.9) << th << ": w = " << vp.weight;
+    check_sensitivities(spec, th, o, 2e-6, th < 0.155 ? 1e-5 : 1e-6);
+  }
 }
 
 VectorXd initial_pose(const Model& m) {

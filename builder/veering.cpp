@@ -1,0 +1,155 @@
+#include "builder/veering.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "builder/saddle.hpp"
+#include "common/error.hpp"
+
+namespace gmp {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using Sparse = Model::Sparse;
+
+double smoothstep(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+double smoothstep_slope(double t) { return (t <= 0.0 || t >= 1.0) ? 0.0 : 6.0 * t * (1.0 - t); }
+
+/// The load paths a_p (n × n_p: the external loads, then −M ρ,θ and −M ρ,θθ) and their
+/// θ-derivatives.
+void load_paths(const PointModel& p, MatrixXd* a, MatrixXd* da) {
+  const MatrixXd inertial = inertial_loads(p);
+  *a = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_f, inertial).finished();
+  *da = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_df, -(p.M * p.rho.q_theta2), -(p.M * p.rho.q_theta3))
+            .finished();
+}
+
+/// Whether path a sees the pair's span at all: some |aᵀφ| above 1e-9 |a| |φ| (as participation).
+bool sees(const VectorXd& a, const MatrixXd& pair) {
+  const double na = a.norm();
+  for (int c = 0; c < pair.cols(); ++c)
+    if (std::abs(a.dot(pair.col(c))) > 1e-9 * na * pair.col(c).norm()) return true;
+  return false;
+}
+
+}  // namespace
+
+Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOptions& o) {
+  const int nev = static_cast<int>(raw.phi.cols());
+  Veering v;
+  v.pair_of.assign(nev, -1);
+  v.tangled.assign(nev, false);
+  MatrixXd a, da;
+  load_paths(p, &a, &da);
+  MatrixXd phi = raw.phi;
+  for (int i = 0; i < nev; ++i) phi.col(i) /= std::sqrt(phi.col(i).dot(p.M * phi.col(i)));
+  const VectorXd hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
+  for (int i = 0; i + 1 < nev; ++i) {
+    const int j = i + 1;
+    if (!(hz(j) < (1.0 + o.cluster_gap) * hz(i))) continue;
+    MatrixXd pair(phi.rows(), 2);
+    pair << phi.col(i), phi.col(j);
+    Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
+    for (int q = 0; q < a.cols(); ++q) {
+      if (!sees(a.col(q), pair)) continue;
+      const Eigen::Vector2d u = pair.transpose() * a.col(q);
+      P += u * u.transpose() / u.squaredNorm();
+    }
+    const double trace = P.trace();
+    if (!(trace > 0.0)) continue;  // no load sees the pair
+    const double d = P(0, 0) - P(1, 1), c = P(0, 1);
+    const bool degenerate = hz(j) < (1.0 + 1e-9) * hz(i);
+    if (!degenerate && std::sqrt(d * d + 4 * c * c) < o.min_separation * trace) continue;
+    VeeringPair vp;
+    vp.i = i;
+    vp.j = j;
+    vp.phi = pair;
+    vp.lambda << raw.lambda(i), raw.lambda(j);
+    vp.beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c / d) : (c >= 0 ? M_PI / 4 : -M_PI / 4);
+    vp.degenerate = degenerate;
+    const double t = (std::abs(vp.beta_star) - o.blend_lo) / (o.blend_hi - o.blend_lo);
+    vp.weight = degenerate ? 1.0 : smoothstep(t);
+    if (vp.weight == 0.0) continue;  // nearly pure: the plain eigenvectors are kept
+    vp.g = degenerate ? 1.0 : vp.weight + smoothstep_slope(t) * std::abs(vp.beta_star) / (o.blend_hi - o.blend_lo);
+    if (v.pair_of[i] >= 0) {  // i mixes with both neighbours: left plain, an error if kept
+      const VeeringPair& before = v.pairs[v.pair_of[i]];
+      v.tangled[before.i] = v.tangled[i] = v.tangled[j] = true;
+      continue;
+    }
+    v.pair_of[i] = v.pair_of[j] = static_cast<int>(v.pairs.size());
+    v.pairs.push_back(vp);
+  }
+  // Undo the pairs of tangled modes (their vectors stay plain), then turn the rest.
+  for (int i = 0; i < nev; ++i)
+    if (v.tangled[i]) v.pair_of[i] = -1;
+  for (int k = 0; k < static_cast<int>(v.pairs.size()); ++k) {
+    const VeeringPair& vp = v.pairs[k];
+    if (v.pair_of[vp.i] != k || v.pair_of[vp.j] != k) continue;
+    const double beta = vp.weight * vp.beta_star, cs = std::cos(beta), sn = std::sin(beta);
+    raw.phi.col(vp.i) = cs * vp.phi.col(0) + sn * vp.phi.col(1);
+    raw.phi.col(vp.j) = -sn * vp.phi.col(0) + cs * vp.phi.col(1);
+    for (int x : {vp.i, vp.j}) raw.lambda(x) = raw.phi.col(x).dot(p.K * raw.phi.col(x));  // Rayleigh quotients
+  }
+  return v;
+}
+
+MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
+  const int n = static_cast<int>(p.M.rows());
+  const Sparse& M = p.M;
+  const Sparse& K = p.K;
+  const double scale = std::max(K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
+  const MatrixXd border = M * vp.phi;
+  // 1. Each plain vector's part outside the pair, and its multipliers.
+  MatrixXd y(n, 2), mu(p.B.rows(), 2);
+  for (int c = 0; c < 2; ++c) {
+    const Sparse A = K - vp.lambda(c) * M;
+    const VectorXd& x = vp.phi.col(c);
+    mu.col(c) = multipliers(p.B, -(A * x));
+    y.col(c) = bordered_solve(A, p.B, border, -(p.dK * x) - p.dB.transpose() * mu.col(c), -(p.dB * x), scale, p.theta,
+                              "veering pair");
+  }
+  const VectorXd &phi_i = vp.phi.col(0), &phi_j = vp.phi.col(1);
+  // 2. The plain pair's own rate (not needed when fully rotated, and undefined when degenerate).
+  double a = 0.0;
+  if (vp.g != 1.0)
+    a = -(phi_j.dot(p.dK * phi_i) + mu.col(0).dot(p.dB * phi_j) + mu.col(1).dot(p.dB * phi_i)) /
+        (vp.lambda(1) - vp.lambda(0));
+  // 3. The separating basis's rate ω, from d/dθ (ψ_aᵀ W ψ_b) = 0.
+  const double cs_ = std::cos(vp.beta_star), sn_ = std::sin(vp.beta_star);
+  const VectorXd psa = cs_ * phi_i + sn_ * phi_j, psb = -sn_ * phi_i + cs_ * phi_j;
+  const VectorXd ya = cs_ * y.col(0) + sn_ * y.col(1), yb = -sn_ * y.col(0) + cs_ * y.col(1);
+  MatrixXd paths, dpaths;
+  load_paths(p, &paths, &dpaths);
+  double Paa = 0, Pbb = 0, num = 0;
+  for (int q = 0; q < paths.cols(); ++q) {
+    if (!sees(paths.col(q), vp.phi)) continue;
+    const double ua = paths.col(q).dot(psa), ub = paths.col(q).dot(psb);
+    const double va = paths.col(q).dot(ya), vb = paths.col(q).dot(yb);
+    const double dua = dpaths.col(q).dot(psa), dub = dpaths.col(q).dot(psb);
+    const double s = ua * ua + ub * ub, ds = 2 * (ua * (dua + va) + ub * (dub + vb));
+    const double w = 1.0 / s, dw = -ds / (s * s);
+    Paa += w * ua * ua;
+    Pbb += w * ub * ub;
+    num += w * (va * ub + ua * vb + dua * ub + ua * dub) + dw * ua * ub;
+  }
+  GMP_VERIFY(std::abs(Paa - Pbb) > 0.2 * (Paa + Pbb),
+             "theta = " << p.theta << ": the pair at " << std::sqrt(std::max(vp.lambda(0), 0.0)) / (2 * M_PI) << " and "
+                        << std::sqrt(std::max(vp.lambda(1), 0.0)) / (2 * M_PI)
+                        << " Hz does not separate into what the loads see and what they do not");
+  const double omega = num / (Paa - Pbb);
+  // 4. The blended pair.
+  const double rate = (1.0 - vp.g) * a + vp.g * omega;
+  const double beta = vp.weight * vp.beta_star, cs = std::cos(beta), sn = std::sin(beta);
+  const VectorXd pA = cs * phi_i + sn * phi_j, pB = -sn * phi_i + cs * phi_j;
+  MatrixXd out(n, 2);
+  out.col(0) = cs * y.col(0) + sn * y.col(1) + rate * pB;
+  out.col(1) = -sn * y.col(0) + cs * y.col(1) - rate * pA;
+  return out;
+}
+
+}  // namespace gmp

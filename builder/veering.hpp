@@ -1,0 +1,73 @@
+// Veering pairs of a mechanism's eigenmodes at one θ: rotated so that the mode set follows what
+// the loads excite, with the rotation's exact θ-derivative. Pure Eigen, like mechanism_point.hpp.
+//
+// Where two parts of a mechanism are weakly coupled their eigenfrequencies veer: over a short
+// span of θ the plain eigenvectors of the pair turn by 90° and swap character (the slider beam:
+// the loaded part's second mode and the first mode behind the guide, coupled through the element
+// that holds the guide, near θ = 0.1515 m). A mode set chosen among plain eigenvectors by
+// participation then jumps from one to the other. Inside such a pair we turn the vectors instead
+// by the angle β* that separates what the loads see from what they do not:
+//   W = Σ_p a_p a_pᵀ / s_p,  s_p = (a_pᵀφ_i)² + (a_pᵀφ_j)²,  P = [φ_i φ_j]ᵀ W [φ_i φ_j] (2 × 2),
+// over the load paths a_p (the external loads at unit amplitude and the inertial loads −M ρ,θ,
+// −M ρ,θθ, each normalized on the pair so that P does not depend on the loads' units); β*
+// diagonalizes P, the first rotated vector taking the larger eigenvalue. (With one path, as on the
+// slider beam, the second rotated vector is the pair's combination that the load does not see.)
+// As on the slider beam's v1 path (mode_set.hpp): a pair is two neighbours closer than
+// cluster_gap (relative frequency) whose P eigenvalues, over their sum, differ by at least
+// min_separation; the rotation β = w β* blends from none (|β*| ≤ blend_lo) to full (|β*| ≥
+// blend_hi) by a smoothstep w, so Ψ stays continuous in θ and nearly pure pairs stay plain
+// eigenmodes; an exactly degenerate pair is always turned fully; a mode that would pair with both
+// of its neighbours is left plain and marked tangled (an error if kept).
+//
+// Derivatives. Each plain vector's derivative is split into its part outside the pair, y (the
+// bordered solve with both vectors held M-orthogonal: well conditioned however close the pair),
+// and the rate a at which φ_i turns towards φ_j,
+//   a = −(φ_jᵀ dK φ_i + μ_iᵀ dB φ_j + μ_jᵀ dB φ_i) / (λ_j − λ_i)       (M constant).
+// The fully rotated basis ψ_a, ψ_b turns at ω, from d/dθ (ψ_aᵀ W ψ_b) = 0:
+//   ω = (y_aᵀ W ψ_b + ψ_aᵀ W y_b + ψ_aᵀ W' ψ_b) / (P_aa − P_bb),
+// W' from the paths' derivatives (∂f/∂q ρ,θ, −M ρ,θθ, −M ρ,θθθ) and s_p' (in which ω cancels).
+// The blended pair turns at (1 − g) a + g ω with g = w + s'(t) |β*| / (blend_hi − blend_lo), and
+//   ψ_A' = y_A + rate ψ_B,   ψ_B' = y_B − rate ψ_A.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "builder/mechanism_point.hpp"
+#include "builder/raw_modes.hpp"
+
+namespace gmp {
+
+struct VeeringOptions {
+  double cluster_gap = 0.15;                 ///< relative frequency gap that makes neighbours a pair
+  double min_separation = 0.5;               ///< P's eigenvalues, over their sum, differ by at least this
+  double blend_lo = 0.05, blend_hi = 0.12;   ///< |β*| [rad] of no and of full rotation
+};
+
+struct VeeringPair {
+  int i = -1, j = -1;          ///< the raw eigenpairs (j = i + 1)
+  Eigen::MatrixXd phi;         ///< n × 2: the plain vectors, M-normalized
+  Eigen::Vector2d lambda;      ///< their eigenvalues ω²
+  double beta_star = 0.0;      ///< the separating angle [rad]
+  double weight = 0.0;         ///< w in (0, 1]: β = w β*
+  double g = 0.0;              ///< the blend's rate factor (above)
+  bool degenerate = false;
+};
+
+struct Veering {
+  std::vector<VeeringPair> pairs;
+  std::vector<int> pair_of;   ///< per raw eigenpair: the index of its pair, or −1
+  std::vector<bool> tangled;  ///< per raw eigenpair: it would pair with both neighbours
+};
+
+/// Finds the veering pairs among raw's eigenpairs and turns them in place (raw.phi: the rotated
+/// vectors, M-normalized; raw.lambda: their Rayleigh quotients). Without load paths (none seen)
+/// nothing is turned.
+Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOptions& o = {});
+
+/// The θ-derivatives of a pair's two rotated vectors (n × 2, in the order of raw after
+/// rotate_veering_pairs). @throws gmp::Error naming θ if a system is singular.
+Eigen::MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& pair);
+
+}  // namespace gmp
