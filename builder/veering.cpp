@@ -62,9 +62,10 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     }
     const double trace = P.trace();
     if (!(trace > 0.0)) continue;  // no load sees the pair
-    const double d = P(0, 0) - P(1, 1), c = P(0, 1);
+    const double d = P(0, 0) - P(1, 1), c = P(0, 1), root = std::sqrt(d * d + 4 * c * c);
     const bool degenerate = hz(j) < (1.0 + 1e-9) * hz(i);
-    if (!degenerate && std::sqrt(d * d + 4 * c * c) < o.min_separation * trace) continue;
+    if (!degenerate && root < o.min_separation * trace) continue;
+    const double minor = 0.5 * (trace - root) / trace;  // P's smaller eigenvalue over its trace
     VeeringPair vp;
     vp.i = i;
     vp.j = j;
@@ -73,9 +74,13 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     vp.beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c / d) : (c >= 0 ? M_PI / 4 : -M_PI / 4);
     vp.degenerate = degenerate;
     const double t = (std::abs(vp.beta_star) - o.blend_lo) / (o.blend_hi - o.blend_lo);
-    vp.weight = degenerate ? 1.0 : smoothstep(t);
-    if (vp.weight == 0.0) continue;  // nearly pure: the plain eigenvectors are kept
-    vp.g = degenerate ? 1.0 : vp.weight + smoothstep_slope(t) * std::abs(vp.beta_star) / (o.blend_hi - o.blend_lo);
+    const double tm = (o.minor_hi - minor) / (o.minor_hi - o.minor_lo);
+    vp.w_beta = smoothstep(t);
+    vp.w_minor = smoothstep(tm);
+    vp.weight = degenerate ? 1.0 : vp.w_beta * vp.w_minor;
+    if (vp.weight == 0.0) continue;  // nearly pure, or seen on both sides: the plain eigenvectors are kept
+    vp.g = degenerate ? 1.0 : vp.w_minor * (vp.w_beta + smoothstep_slope(t) * std::abs(vp.beta_star) / (o.blend_hi - o.blend_lo));
+    vp.minor_slope = degenerate ? 0.0 : -smoothstep_slope(tm) / (o.minor_hi - o.minor_lo);
     if (v.pair_of[i] >= 0) {  // i mixes with both neighbours: left plain, an error if kept
       const VeeringPair& before = v.pairs[v.pair_of[i]];
       v.tangled[before.i] = v.tangled[i] = v.tangled[j] = true;
@@ -125,7 +130,9 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
   const VectorXd ya = cs_ * y.col(0) + sn_ * y.col(1), yb = -sn_ * y.col(0) + cs_ * y.col(1);
   MatrixXd paths, dpaths;
   load_paths(p, &paths, &dpaths);
-  double Paa = 0, Pbb = 0, num = 0;
+  // dPaa, dPbb: the diagonal's θ-derivatives (ω drops out of them), for the blend in P's minor
+  // eigenvalue; the trace (the paths that see the pair) is constant.
+  double Paa = 0, Pbb = 0, num = 0, dPaa = 0, dPbb = 0, trace = 0;
   for (int q = 0; q < paths.cols(); ++q) {
     if (!sees(paths.col(q), vp.phi)) continue;
     const double ua = paths.col(q).dot(psa), ub = paths.col(q).dot(psb);
@@ -136,6 +143,9 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
     Paa += w * ua * ua;
     Pbb += w * ub * ub;
     num += w * (va * ub + ua * vb + dua * ub + ua * dub) + dw * ua * ub;
+    dPaa += 2 * w * ua * (va + dua) + dw * ua * ua;
+    dPbb += 2 * w * ub * (vb + dub) + dw * ub * ub;
+    trace += 1.0;
   }
   GMP_VERIFY(std::abs(Paa - Pbb) > 0.2 * (Paa + Pbb),
              "theta = " << p.theta << ": the pair at " << std::sqrt(std::max(vp.lambda(0), 0.0)) / (2 * M_PI) << " and "
@@ -143,7 +153,9 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
                         << " Hz does not separate into what the loads see and what they do not");
   const double omega = num / (Paa - Pbb);
   // 4. The blended pair.
-  const double rate = (1.0 - vp.g) * a + vp.g * omega;
+  // The blend's slope in the minor eigenvalue m: β = w_β w_m β* turns also at w_β w_m'(m) m' β*.
+  const double dminor = (Paa < Pbb ? dPaa : dPbb) / trace;
+  const double rate = (1.0 - vp.g) * a + vp.g * omega + vp.w_beta * vp.minor_slope * dminor * vp.beta_star;
   const double beta = vp.weight * vp.beta_star, cs = std::cos(beta), sn = std::sin(beta);
   const VectorXd pA = cs * phi_i + sn * phi_j, pB = -sn * phi_i + cs * phi_j;
   MatrixXd out(n, 2);

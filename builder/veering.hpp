@@ -15,8 +15,11 @@
 // As on the slider beam's v1 path (mode_set.hpp): a pair is two neighbours closer than
 // cluster_gap (relative frequency) whose P eigenvalues, over their sum, differ by at least
 // min_separation; the rotation β = w β* blends from none (|β*| ≤ blend_lo) to full (|β*| ≥
-// blend_hi) by a smoothstep w, so Ψ stays continuous in θ and nearly pure pairs stay plain
-// eigenmodes; an exactly degenerate pair is always turned fully; a mode that would pair with both
+// blend_hi) by a smoothstep w_β, so Ψ stays continuous in θ and nearly pure pairs stay plain
+// eigenmodes. A second smoothstep w_m (w = w_β w_m) turns only pairs of which one combination no
+// load sees: P's smaller eigenvalue over its trace, m, below minor_lo (full) to minor_hi (none);
+// two neighbours that the loads see both are distinct modes, and turned they stop being
+// eigenmodes. An exactly degenerate pair is always turned fully; a mode that would pair with both
 // of its neighbours is left plain and marked tangled (an error if kept).
 //
 // Derivatives. Each plain vector's derivative is split into its part outside the pair, y (the
@@ -26,7 +29,9 @@
 // The fully rotated basis ψ_a, ψ_b turns at ω, from d/dθ (ψ_aᵀ W ψ_b) = 0:
 //   ω = (y_aᵀ W ψ_b + ψ_aᵀ W y_b + ψ_aᵀ W' ψ_b) / (P_aa − P_bb),
 // W' from the paths' derivatives (∂f/∂q ρ,θ, −M ρ,θθ, −M ρ,θθθ) and s_p' (in which ω cancels).
-// The blended pair turns at (1 − g) a + g ω with g = w + s'(t) |β*| / (blend_hi − blend_lo), and
+// The blended pair turns at (1 − g) a + g ω + w_β w_m'(m) m' β*, with
+// g = w_m (w_β + s'(t) |β*| / (blend_hi − blend_lo)) and m' from the diagonal of P in the fully
+// turned basis (the minor one's d/dθ (ψᵀ W ψ), in which ω drops out), and
 //   ψ_A' = y_A + rate ψ_B,   ψ_B' = y_B − rate ψ_A.
 #pragma once
 
@@ -43,6 +48,10 @@ struct VeeringOptions {
   double cluster_gap = 0.15;                 ///< relative frequency gap that makes neighbours a pair
   double min_separation = 0.5;               ///< P's eigenvalues, over their sum, differ by at least this
   double blend_lo = 0.05, blend_hi = 0.12;   ///< |β*| [rad] of no and of full rotation
+  /// P's smaller eigenvalue over its trace, m, of full and of no rotation: a veering pair has a
+  /// side that no load sees (m ≈ 0; with one path m = 0); the slider-crank's neighbours at 13 %,
+  /// both seen by both inertial loads, have m ≥ 0.025 and stay plain eigenmodes.
+  double minor_lo = 0.005, minor_hi = 0.015;
 };
 
 struct VeeringPair {
@@ -50,7 +59,9 @@ struct VeeringPair {
   Eigen::MatrixXd phi;         ///< n × 2: the plain vectors, M-normalized
   Eigen::Vector2d lambda;      ///< their eigenvalues ω²
   double beta_star = 0.0;      ///< the separating angle [rad]
-  double weight = 0.0;         ///< w in (0, 1]: β = w β*
+  double weight = 0.0;         ///< w = w_β w_m in (0, 1]: β = w β*
+  double w_beta = 0.0, w_minor = 0.0;  ///< the blend's factors in |β*| and in m
+  double minor_slope = 0.0;    ///< dw_m/dm
   double g = 0.0;              ///< the blend's rate factor (above)
   bool degenerate = false;
 };

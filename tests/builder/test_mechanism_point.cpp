@@ -256,6 +256,51 @@ TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysConti
   }
 }
 
+TEST(MechanismPoint, ATurnedPairsDerivativeHoldsInTheBlendOfItsMinorEigenvalue) {
+  // The crank's fourth and fifth eigenmodes (2871 and 3265 Hz) are both seen by the two inertial
+  // loads (P's minor eigenvalue over its trace m = 0.03 … 0.16), so the default options leave them
+  // plain. With the blend in m widened to [0, 0.3] they are turned part way, and both turned
+  // vectors' derivatives, with the slope of w_m, match central differences of the same rotation.
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  VectorXd z;
+  m.initial_pose(z);
+  VeeringOptions vo;
+  vo.minor_lo = 0.0;
+  vo.minor_hi = 0.3;
+  ModeSetOptions o;
+  o.eigenmodes = 5;
+  auto turned = [&](double th, PointModel* p, VeeringPair* pair) {
+    *p = linearize_at(m, th, z);
+    RawModes raw = dense_raw_modes(*p, 8, o);
+    const Veering v = rotate_veering_pairs(*p, raw, vo);
+    if (v.pair_of[3] < 0) return MatrixXd();
+    *pair = v.pairs[v.pair_of[3]];
+    return MatrixXd(raw.phi.middleCols(3, 2));
+  };
+  int blended = 0;
+  for (double th : {0.1, 2.95, 6.08}) {
+    PointModel p, pp, pm;
+    VeeringPair vp, vpp, vpm;
+    const MatrixXd c = turned(th, &p, &vp);
+    ASSERT_EQ(c.cols(), 2) << "theta " << th << ": the pair is not turned";
+    EXPECT_EQ(vp.i, 3);
+    blended += vp.w_minor > 0.05 && vp.w_minor < 0.95 && vp.minor_slope != 0.0;
+    const double h = 1e-5;
+    const MatrixXd a = turned(th + h, &pp, &vpp), b = turned(th - h, &pm, &vpm);
+    ASSERT_EQ(a.cols(), 2);
+    ASSERT_EQ(b.cols(), 2);
+    const MatrixXd d = veering_pair_derivatives(p, vp);
+    for (int j = 0; j < 2; ++j) {
+      const VectorXd fd = (aligned(p.M, c.col(j), a.col(j)) - aligned(p.M, c.col(j), b.col(j))) / (2 * h);
+      const double err = (d.col(j) - fd).norm() / std::max(fd.norm(), c.col(j).norm());
+      std::printf("  crank theta %.2f: w_beta %.3f, w_minor %.3f; turned vector %d: |derivative - central difference| / |psi| = %.2e\n",
+                  th, vp.w_beta, vp.w_minor, j + 1, err);
+      EXPECT_LT(err, 1e-6);
+    }
+  }
+  EXPECT_GT(blended, 0) << "no point lies inside the blend in m";
+}
+
 VectorXd initial_pose(const Model& m) {
   VectorXd z;
   m.initial_pose(z);
