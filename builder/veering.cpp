@@ -29,6 +29,12 @@ void load_paths(const PointModel& p, MatrixXd* a, MatrixXd* da) {
             .finished();
 }
 
+/// The coupling that turning a pair (eigenvalues λ) by β* leaves between its vectors, over their
+/// mean eigenvalue: ½ |sin 2β*| (λ_j − λ_i) / λ̄.
+double coupling(double beta_star, const Eigen::Vector2d& lambda) {
+  return 0.5 * std::abs(std::sin(2 * beta_star)) * (lambda(1) - lambda(0)) / (0.5 * (lambda(0) + lambda(1)));
+}
+
 /// Whether path a sees the pair's span at all: some |aᵀφ| above 1e-9 |a| |φ| (as participation).
 bool sees(const VectorXd& a, const MatrixXd& pair) {
   const double na = a.norm();
@@ -73,14 +79,22 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     vp.lambda << raw.lambda(i), raw.lambda(j);
     vp.beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c / d) : (c >= 0 ? M_PI / 4 : -M_PI / 4);
     vp.degenerate = degenerate;
+    // The three blends: the mixing |β*|, P's minor eigenvalue m, the coupling κ that turning
+    // leaves between the vectors (ψ_aᵀ K ψ_b over the mean eigenvalue).
+    const double kappa = coupling(vp.beta_star, vp.lambda);
     const double t = (std::abs(vp.beta_star) - o.blend_lo) / (o.blend_hi - o.blend_lo);
     const double tm = (o.minor_hi - minor) / (o.minor_hi - o.minor_lo);
+    const double tk = (o.coupling_hi - kappa) / (o.coupling_hi - o.coupling_lo);
     vp.w_beta = smoothstep(t);
     vp.w_minor = smoothstep(tm);
-    vp.weight = degenerate ? 1.0 : vp.w_beta * vp.w_minor;
-    if (vp.weight == 0.0) continue;  // nearly pure, or seen on both sides: the plain eigenvectors are kept
-    vp.g = degenerate ? 1.0 : vp.w_minor * (vp.w_beta + smoothstep_slope(t) * std::abs(vp.beta_star) / (o.blend_hi - o.blend_lo));
-    vp.minor_slope = degenerate ? 0.0 : -smoothstep_slope(tm) / (o.minor_hi - o.minor_lo);
+    vp.w_coupling = smoothstep(tk);
+    vp.weight = degenerate ? 1.0 : vp.w_beta * vp.w_minor * vp.w_coupling;
+    if (vp.weight == 0.0) continue;  // nearly pure, seen on both sides, or distinct: the plain eigenvectors are kept
+    if (!degenerate) {
+      vp.beta_slope = smoothstep_slope(t) / (o.blend_hi - o.blend_lo);
+      vp.minor_slope = -smoothstep_slope(tm) / (o.minor_hi - o.minor_lo);
+      vp.coupling_slope = -smoothstep_slope(tk) / (o.coupling_hi - o.coupling_lo);
+    }
     if (v.pair_of[i] >= 0) {  // i mixes with both neighbours: left plain, an error if kept
       const VeeringPair& before = v.pairs[v.pair_of[i]];
       v.tangled[before.i] = v.tangled[i] = v.tangled[j] = true;
@@ -119,11 +133,15 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
                               "veering pair");
   }
   const VectorXd &phi_i = vp.phi.col(0), &phi_j = vp.phi.col(1);
-  // 2. The plain pair's own rate (not needed when fully rotated, and undefined when degenerate).
+  // 2. The plain pair's own rate (undefined when degenerate, and not needed: turned fully) and
+  //    the eigenvalues' derivatives λ' = φᵀ dK φ + 2 μᵀ dB φ.
   double a = 0.0;
-  if (vp.g != 1.0)
+  if (!vp.degenerate)
     a = -(phi_j.dot(p.dK * phi_i) + mu.col(0).dot(p.dB * phi_j) + mu.col(1).dot(p.dB * phi_i)) /
         (vp.lambda(1) - vp.lambda(0));
+  Eigen::Vector2d dlambda;
+  for (int c = 0; c < 2; ++c)
+    dlambda(c) = vp.phi.col(c).dot(p.dK * vp.phi.col(c)) + 2 * mu.col(c).dot(p.dB * vp.phi.col(c));
   // 3. The separating basis's rate ω, from d/dθ (ψ_aᵀ W ψ_b) = 0.
   const double cs_ = std::cos(vp.beta_star), sn_ = std::sin(vp.beta_star);
   const VectorXd psa = cs_ * phi_i + sn_ * phi_j, psb = -sn_ * phi_i + cs_ * phi_j;
@@ -153,9 +171,21 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
                         << " Hz does not separate into what the loads see and what they do not");
   const double omega = num / (Paa - Pbb);
   // 4. The blended pair.
-  // The blend's slope in the minor eigenvalue m: β = w_β w_m β* turns also at w_β w_m'(m) m' β*.
-  const double dminor = (Paa < Pbb ? dPaa : dPbb) / trace;
-  const double rate = (1.0 - vp.g) * a + vp.g * omega + vp.w_beta * vp.minor_slope * dminor * vp.beta_star;
+  // 4. The pair turns at a + β', β = w β* with w = w_β w_m w_κ: β' = w' β* + w β*', β*' = ω − a,
+  //    and w' from the three blends' slopes (m' from P's diagonal, κ' from β*' and λ').
+  double rate = omega;  // degenerate: turned fully, β + the plain angle turns with the separating basis
+  if (!vp.degenerate) {
+    const double dbeta_star = omega - a, sign = vp.beta_star < 0 ? -1.0 : 1.0, ab = std::abs(vp.beta_star);
+    const double dminor = (Paa < Pbb ? dPaa : dPbb) / trace;
+    const double mean = 0.5 * (vp.lambda(0) + vp.lambda(1)), dmean = 0.5 * (dlambda(0) + dlambda(1));
+    const double r = (vp.lambda(1) - vp.lambda(0)) / mean;
+    const double dr = ((dlambda(1) - dlambda(0)) * mean - (vp.lambda(1) - vp.lambda(0)) * dmean) / (mean * mean);
+    const double dkappa = std::cos(2 * ab) * sign * dbeta_star * r + 0.5 * std::sin(2 * ab) * dr;
+    const double dw = vp.beta_slope * sign * dbeta_star * vp.w_minor * vp.w_coupling +
+                      vp.w_beta * vp.minor_slope * dminor * vp.w_coupling +
+                      vp.w_beta * vp.w_minor * vp.coupling_slope * dkappa;
+    rate = a + dw * vp.beta_star + vp.weight * dbeta_star;
+  }
   const double beta = vp.weight * vp.beta_star, cs = std::cos(beta), sn = std::sin(beta);
   const VectorXd pA = cs * phi_i + sn * phi_j, pB = -sn * phi_i + cs * phi_j;
   MatrixXd out(n, 2);

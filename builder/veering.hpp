@@ -19,8 +19,12 @@
 // eigenmodes. A second smoothstep w_m (w = w_β w_m) turns only pairs of which one combination no
 // load sees: P's smaller eigenvalue over its trace, m, below minor_lo (full) to minor_hi (none);
 // two neighbours that the loads see both are distinct modes, and turned they stop being
-// eigenmodes. An exactly degenerate pair is always turned fully; a mode that would pair with both
-// of its neighbours is left plain and marked tangled (an error if kept).
+// eigenmodes. A third, w_κ, turns only pairs whose turned vectors stay near eigenvectors: the
+// coupling κ = ½ |sin 2β*| (λ_j − λ_i) / λ̄ left between them below coupling_lo (full) to
+// coupling_hi (none); with one load path (m = 0 always) it is what tells a veering pair from two
+// distinct modes that the load sees both. An exactly degenerate pair is always turned fully; a
+// mode that would pair with both of its neighbours is left plain and marked tangled (an error if
+// kept).
 //
 // Derivatives. Each plain vector's derivative is split into its part outside the pair, y (the
 // bordered solve with both vectors held M-orthogonal: well conditioned however close the pair),
@@ -29,9 +33,9 @@
 // The fully rotated basis ψ_a, ψ_b turns at ω, from d/dθ (ψ_aᵀ W ψ_b) = 0:
 //   ω = (y_aᵀ W ψ_b + ψ_aᵀ W y_b + ψ_aᵀ W' ψ_b) / (P_aa − P_bb),
 // W' from the paths' derivatives (∂f/∂q ρ,θ, −M ρ,θθ, −M ρ,θθθ) and s_p' (in which ω cancels).
-// The blended pair turns at (1 − g) a + g ω + w_β w_m'(m) m' β*, with
-// g = w_m (w_β + s'(t) |β*| / (blend_hi − blend_lo)) and m' from the diagonal of P in the fully
-// turned basis (the minor one's d/dθ (ψᵀ W ψ), in which ω drops out), and
+// The blended pair turns at a + β', β = w β*: β' = w' β* + w (ω − a), w' from the three blends'
+// slopes (m' from the diagonal of P in the fully turned basis, in which ω drops out; κ' from
+// β*' = ω − a and the eigenvalues' λ' = φᵀ dK φ + 2 μᵀ dB φ), and
 //   ψ_A' = y_A + rate ψ_B,   ψ_B' = y_B − rate ψ_A.
 #pragma once
 
@@ -47,11 +51,20 @@ namespace gmp {
 struct VeeringOptions {
   double cluster_gap = 0.15;                 ///< relative frequency gap that makes neighbours a pair
   double min_separation = 0.5;               ///< P's eigenvalues, over their sum, differ by at least this
-  double blend_lo = 0.05, blend_hi = 0.12;   ///< |β*| [rad] of no and of full rotation
+  /// |β*| [rad] of no and of full rotation: a pair mixed by less than 0.15 rad has plain
+  /// eigenvectors that turn slowly enough to interpolate (the slider beam at 300 elements: high
+  /// neighbours 13 % apart mixed by 0.08 rad, which turned would tangle with the next pair).
+  double blend_lo = 0.15, blend_hi = 0.30;
   /// P's smaller eigenvalue over its trace, m, of full and of no rotation: a veering pair has a
   /// side that no load sees (m ≈ 0; with one path m = 0); the slider-crank's neighbours at 13 %,
   /// both seen by both inertial loads, have m ≥ 0.025 and stay plain eigenmodes.
   double minor_lo = 0.005, minor_hi = 0.015;
+  /// The coupling κ = ½ |sin 2β*| (λ_j − λ_i) / λ̄ that turning leaves between the two vectors, of
+  /// full and of no rotation. A weakly coupled (veering) pair keeps κ small across its veering
+  /// (the slider beam's: 0.019 at its centre, 0.025 on its flank); two distinct modes that the
+  /// loads see both would be turned into vectors far from eigenvectors (the crank's 4th and 5th:
+  /// κ ≈ 0.065).
+  double coupling_lo = 0.02, coupling_hi = 0.04;
 };
 
 struct VeeringPair {
@@ -59,10 +72,9 @@ struct VeeringPair {
   Eigen::MatrixXd phi;         ///< n × 2: the plain vectors, M-normalized
   Eigen::Vector2d lambda;      ///< their eigenvalues ω²
   double beta_star = 0.0;      ///< the separating angle [rad]
-  double weight = 0.0;         ///< w = w_β w_m in (0, 1]: β = w β*
-  double w_beta = 0.0, w_minor = 0.0;  ///< the blend's factors in |β*| and in m
-  double minor_slope = 0.0;    ///< dw_m/dm
-  double g = 0.0;              ///< the blend's rate factor (above)
+  double weight = 0.0;         ///< w = w_β w_m w_κ in (0, 1]: β = w β*
+  double w_beta = 0.0, w_minor = 0.0, w_coupling = 0.0;  ///< the blend's factors in |β*|, m and κ
+  double beta_slope = 0.0, minor_slope = 0.0, coupling_slope = 0.0;  ///< dw_β/d|β*|, dw_m/dm, dw_κ/dκ
   bool degenerate = false;
 };
 

@@ -240,33 +240,40 @@ TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysConti
   std::printf("  least MAC between neighbours on [0.149, 0.157]: turned %.6f, plain %.6f\n", worst_turned, worst_plain);
   EXPECT_GT(worst_turned, 0.99);
   EXPECT_LT(worst_plain, 0.5) << "the plain set no longer jumps here: the test does not see the veering";
-  // Turned fully at 0.1505 and 0.1515 m; at 0.1575 the blend is half way (w = 0.44) and its rate
-  // factor g = 2.2: the blend's slope enters. There w falls from 0.92 to 0.02 within 1 mm, and the
-  // central difference's truncation dominates down to h = 1e-6 m (measured on mode 2: h = 3e-5
-  // 9.7e-4, 1e-5 1.1e-4, 3e-6 9.5e-6, 1e-6 6.8e-7: the h² order).
-  for (double th : {0.1505, 0.1515, 0.1575}) {
+  // Turned fully at 0.1505 and 0.1515 m; at 0.1553 m the blends in |β*| and in κ are part way
+  // (w = 0.17): their slopes enter. There w falls from 1 to 0 within 2 mm, and the central
+  // difference's truncation dominates down to h = 1e-6 m (measured at 0.1575 m with the former
+  // windows: h = 3e-5 9.7e-4, 1e-5 1.1e-4, 3e-6 9.5e-6, 1e-6 6.8e-7: the h² order; at 1e-6 the
+  // eigensolver's round-off reaches 5e-6 on the first mode).
+  for (double th : {0.1505, 0.1515, 0.1553}) {
     const PointModel p = linearize_at(m, th, z);
     RawModes raw = dense_raw_modes(p, 6, o);
     const Veering v = rotate_veering_pairs(p, raw);
     ASSERT_GE(v.pair_of[1], 0) << "theta " << th << ": the veering pair is not turned";
     const VeeringPair& vp = v.pairs[v.pair_of[1]];
     EXPECT_EQ(vp.i, 1);
-    EXPECT_TRUE(th < 0.155 ? vp.weight == 1.0 : vp.weight > 0.1 && vp.weight < 0.9) << th << ": w = " << vp.weight;
-    check_sensitivities(spec, th, o, 2e-6, th < 0.155 ? 1e-5 : 1e-6);
+    EXPECT_TRUE(th < 0.152 ? vp.weight == 1.0 : vp.weight > 0.1 && vp.weight < 0.9) << th << ": w = " << vp.weight;
+    check_sensitivities(spec, th, o, 1e-5, th < 0.152 ? 1e-5 : 1e-6);
   }
 }
 
-TEST(MechanismPoint, ATurnedPairsDerivativeHoldsInTheBlendOfItsMinorEigenvalue) {
+TEST(MechanismPoint, ATurnedPairsDerivativeHoldsInsideItsBlends) {
   // The crank's fourth and fifth eigenmodes (2871 and 3265 Hz) are both seen by the two inertial
-  // loads (P's minor eigenvalue over its trace m = 0.03 … 0.16), so the default options leave them
-  // plain. With the blend in m widened to [0, 0.3] they are turned part way, and both turned
-  // vectors' derivatives, with the slope of w_m, match central differences of the same rotation.
+  // loads (P's minor eigenvalue over its trace m = 0.03 … 0.16) and turning them would leave a
+  // coupling κ ≈ 0.07 between them, so the default options leave them plain. With the blends in m
+  // and κ widened to [0, 0.3] (and in |β*| to [0.05, 0.5]) they are turned part way, and both
+  // turned vectors' derivatives, with the slopes of all three blends, match central differences of
+  // the same rotation.
   const Mechanism m(read_mechanism(input("slider_crank.toml")));
   VectorXd z;
   m.initial_pose(z);
   VeeringOptions vo;
   vo.minor_lo = 0.0;
   vo.minor_hi = 0.3;
+  vo.coupling_lo = 0.0;
+  vo.coupling_hi = 0.3;
+  vo.blend_lo = 0.05;
+  vo.blend_hi = 0.5;
   ModeSetOptions o;
   o.eigenmodes = 5;
   auto turned = [&](double th, PointModel* p, VeeringPair* pair) {
@@ -284,7 +291,8 @@ TEST(MechanismPoint, ATurnedPairsDerivativeHoldsInTheBlendOfItsMinorEigenvalue) 
     const MatrixXd c = turned(th, &p, &vp);
     ASSERT_EQ(c.cols(), 2) << "theta " << th << ": the pair is not turned";
     EXPECT_EQ(vp.i, 3);
-    blended += vp.w_minor > 0.05 && vp.w_minor < 0.95 && vp.minor_slope != 0.0;
+    blended += vp.w_beta > 0.05 && vp.w_beta < 0.95 && vp.w_minor > 0.05 && vp.w_minor < 0.95 &&
+               vp.w_coupling > 0.05 && vp.w_coupling < 0.95;
     const double h = 1e-5;
     const MatrixXd a = turned(th + h, &pp, &vpp), b = turned(th - h, &pm, &vpm);
     ASSERT_EQ(a.cols(), 2);
@@ -293,8 +301,9 @@ TEST(MechanismPoint, ATurnedPairsDerivativeHoldsInTheBlendOfItsMinorEigenvalue) 
     for (int j = 0; j < 2; ++j) {
       const VectorXd fd = (aligned(p.M, c.col(j), a.col(j)) - aligned(p.M, c.col(j), b.col(j))) / (2 * h);
       const double err = (d.col(j) - fd).norm() / std::max(fd.norm(), c.col(j).norm());
-      std::printf("  crank theta %.2f: w_beta %.3f, w_minor %.3f; turned vector %d: |derivative - central difference| / |psi| = %.2e\n",
-                  th, vp.w_beta, vp.w_minor, j + 1, err);
+      std::printf("  crank theta %.2f: w_beta %.3f, w_minor %.3f, w_coupling %.3f; turned vector %d: "
+                  "|derivative - central difference| / |psi| = %.2e\n",
+                  th, vp.w_beta, vp.w_minor, vp.w_coupling, j + 1, err);
       EXPECT_LT(err, 1e-6);
     }
   }
