@@ -112,7 +112,6 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     const double beta = vp.weight * vp.beta_star, cs = std::cos(beta), sn = std::sin(beta);
     raw.phi.col(vp.i) = cs * vp.phi.col(0) + sn * vp.phi.col(1);
     raw.phi.col(vp.j) = -sn * vp.phi.col(0) + cs * vp.phi.col(1);
-    for (int x : {vp.i, vp.j}) raw.lambda(x) = raw.phi.col(x).dot(p.K * raw.phi.col(x));  // Rayleigh quotients
   }
   return v;
 }

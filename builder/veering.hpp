@@ -85,8 +85,8 @@ struct Veering {
 };
 
 /// Finds the veering pairs among raw's eigenpairs and turns them in place (raw.phi: the rotated
-/// vectors, M-normalized; raw.lambda: their Rayleigh quotients). Without load paths (none seen)
-/// nothing is turned.
+/// vectors, M-normalized; raw.lambda keeps the plain eigenvalues, which the database stores as the
+/// eigenfrequencies). Without load paths (none seen) nothing is turned.
 Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOptions& o = {});
 
 /// The θ-derivatives of a pair's two rotated vectors (n × 2, in the order of raw after

@@ -196,6 +196,15 @@ TEST(MechanismPoint, ParticipationKeepsTheSliderBeamsLoadedModes) {
   // |ψ,θ − central difference| / |ψ| of the two modes: h = 1e-4 m 2.5e-4, 1.9e-4; 3e-5 m 2.2e-5,
   // 1.7e-5 (the h² order); 1e-5 m 1.7e-6, 1.9e-6; below, the round-off floor (3.5e-6 at 3e-6 m).
   check_sensitivities(spec, 0.2, o, 5e-6, 1e-5);
+  // With the tip load's static mode (M-orthogonal to the eigenmodes, mass-normalized). Near the
+  // range's end that mode is the small rest of the tip's static deflection after its eigenmode
+  // parts, and it turns fast with θ (MAC 0.887 between neighbours 1 mm apart): at θ = 0.2475 the
+  // central difference converges at h² to the analytic derivative (measured h = 1e-4 7.7e-2,
+  // 3e-5 7.0e-3, 1e-5 7.8e-4, 3e-6 7.0e-5, 1e-6 7.8e-6).
+  ModeSetOptions ot = o;
+  ot.static_loads = {0};
+  for (double th : {0.1675, 0.2}) check_sensitivities(spec, th, ot, 1e-5, 1e-5);
+  check_sensitivities(spec, 0.2475, ot, 2e-5, 1e-6);
 }
 
 TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysContinuous) {
