@@ -103,9 +103,9 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     v.pair_of[i] = v.pair_of[j] = static_cast<int>(v.pairs.size());
     v.pairs.push_back(vp);
   }
-  // Undo the pairs of tangled modes (their vectors stay plain), then turn the rest.
-  for (int i = 0; i < nev; ++i)
-    if (v.tangled[i]) v.pair_of[i] = -1;
+  // Undo every pair with a tangled member (both its vectors stay plain), then turn the rest.
+  for (const VeeringPair& vp : v.pairs)
+    if (v.tangled[vp.i] || v.tangled[vp.j]) v.pair_of[vp.i] = v.pair_of[vp.j] = -1;
   for (int k = 0; k < static_cast<int>(v.pairs.size()); ++k) {
     const VeeringPair& vp = v.pairs[k];
     if (v.pair_of[vp.i] != k || v.pair_of[vp.j] != k) continue;
