@@ -231,16 +231,17 @@ TEST(Builder, AMechanismsThresholdRuleKeepsEveryEigenmodeBelowTheFrequencySomewh
   // here from another build's eigenfrequencies (crank_np2.h5 stores its 6 lowest at every point).
   const test::H5Reader t(db("crank_threshold.h5")), e(db("crank_np2.h5"));
   const test::Array f = e.read(db::kFrequency);
-  int below = 0, somewhere = 0;
+  std::vector<int> counts;
   for (int p = 0; p < f.points(); ++p) {
     const Eigen::VectorXd row = f.at(p).col(0);
     ASSERT_GT(row(row.size() - 1), 2850.0) << "the stored eigenfrequencies do not reach the threshold";
-    const int k = static_cast<int>((row.array() < 2850.0).count());
-    below = std::max(below, k);
-    somewhere += k == below;
+    counts.push_back(static_cast<int>((row.array() < 2850.0).count()));
   }
-  EXPECT_EQ(below, 4);  // the stretching mode dips below 2850 Hz on part of the turn only
-  EXPECT_LT(somewhere, f.points());
+  const int below = *std::max_element(counts.begin(), counts.end());
+  EXPECT_EQ(below, 4);
+  // The stretching mode dips below 2850 Hz on part of the turn only: elsewhere 3 are below.
+  EXPECT_GT(std::count(counts.begin(), counts.end(), 3), 0);
+  EXPECT_GT(std::count(counts.begin(), counts.end(), 4), 0);
   EXPECT_EQ(t.number_attribute(db::kAttrNModes), below + 2);  // + the two inertial static modes
   EXPECT_EQ(t.string_attribute(db::kAttrKinds, db::kGroupModes),
             "eigenmode 1\neigenmode 2\neigenmode 3\neigenmode 4\ninertial theta''\ninertial theta'^2\n");
