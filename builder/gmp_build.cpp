@@ -180,25 +180,9 @@ std::vector<double> initial_grid(const gmp::Input& in, int N, bool split, double
   for (int p = 0; p < N; ++p) x[p] = p == N - 1 ? in.theta_max : in.theta_min + range * p / (N - 1);
   *nodes = 0;
   if (!split) return x;
-  const double delta = 1e-7 * range;
   std::vector<double> knots;
-  for (int k = 1; k < in.beam.elements; ++k) {
-    const double node = k * le;
-    if (node - delta > in.theta_min && node + delta < in.theta_max) knots.push_back(node);
-  }
-  std::vector<double> out;
-  for (int p = 0; p < N; ++p) {
-    const bool near = std::any_of(knots.begin(), knots.end(),
-                                  [&](double node) { return std::abs(x[p] - node) < min_spacing; });
-    if (!near || p == 0 || p == N - 1) out.push_back(x[p]);
-  }
-  for (double node : knots) {
-    out.push_back(node - delta);
-    out.push_back(node + delta);
-  }
-  std::sort(out.begin(), out.end());
-  *nodes = static_cast<int>(knots.size());
-  return out;
+  for (int k = 1; k < in.beam.elements; ++k) knots.push_back(k * le);
+  return gmp::split_at_breaks(x, knots, min_spacing, nodes);
 }
 
 /// The projected quantities of the reduced model at θ from its mode set (paper Eqs. 19–24 for

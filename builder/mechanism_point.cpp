@@ -133,6 +133,13 @@ MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
   return f;
 }
 
+bool path_sees(const VectorXd& a, const MatrixXd& phi) {
+  const double na = a.norm();
+  for (int c = 0; c < phi.cols(); ++c)
+    if (std::abs(a.dot(phi.col(c))) > 1e-9 * na * phi.col(c).norm()) return true;
+  return false;
+}
+
 VectorXd participation(const Model& model, const PointModel& p, const RawModes& raw) {
   const int nev = static_cast<int>(raw.phi.cols());
   MatrixXd phi = raw.phi;
@@ -156,12 +163,7 @@ VectorXd participation(const Model& model, const PointModel& p, const RawModes& 
     // A load that no mode sees up to round-off (the slider beam's inertial loads, axial, against
     // lateral modes): its shares would be the noise's, so it is left out. Seen means some
     // |fᵀφ_i| above 1e-9 |f| |φ_i| (Euclidean, per mode).
-    if (r < loads.cols()) {
-      double seen = 0;
-      for (int i = 0; i < nev; ++i)
-        seen = std::max(seen, std::abs(a(r, i)) / (loads.col(r).norm() * phi.col(i).norm()));
-      if (!(seen > 1e-9)) continue;
-    }
+    if (r < loads.cols() && !path_sees(loads.col(r), phi)) continue;
     any = true;
     part = part.cwiseMax(e / sum);
   }

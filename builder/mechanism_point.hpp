@@ -149,6 +149,10 @@ struct PointModes {
 /// |fᵀφ_i| above 1e-9 |f| |φ_i|, round-off); with no path at all every participation is 1.
 Eigen::VectorXd participation(const Model& model, const PointModel& p, const RawModes& raw);
 
+/// Whether load path a sees any column of phi above round-off: some |aᵀφ| above 1e-9 |a| |φ|
+/// (Euclidean). participation and the veering pairs' path matrix leave out paths that do not.
+bool path_sees(const Eigen::VectorXd& a, const Eigen::MatrixXd& phi);
+
 struct Veering;  // builder/veering.hpp
 
 /// The mode set and its sensitivity from the raw modes (raw.statics: the responses to

@@ -35,14 +35,6 @@ double coupling(double beta_star, const Eigen::Vector2d& lambda) {
   return 0.5 * std::abs(std::sin(2 * beta_star)) * (lambda(1) - lambda(0)) / (0.5 * (lambda(0) + lambda(1)));
 }
 
-/// Whether path a sees the pair's span at all: some |aᵀφ| above 1e-9 |a| |φ| (as participation).
-bool sees(const VectorXd& a, const MatrixXd& pair) {
-  const double na = a.norm();
-  for (int c = 0; c < pair.cols(); ++c)
-    if (std::abs(a.dot(pair.col(c))) > 1e-9 * na * pair.col(c).norm()) return true;
-  return false;
-}
-
 }  // namespace
 
 Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOptions& o) {
@@ -62,7 +54,7 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     pair << phi.col(i), phi.col(j);
     Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
     for (int q = 0; q < a.cols(); ++q) {
-      if (!sees(a.col(q), pair)) continue;
+      if (!path_sees(a.col(q), pair)) continue;
       const Eigen::Vector2d u = pair.transpose() * a.col(q);
       P += u * u.transpose() / u.squaredNorm();
     }
@@ -151,7 +143,7 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
   // eigenvalue; the trace (the paths that see the pair) is constant.
   double Paa = 0, Pbb = 0, num = 0, dPaa = 0, dPbb = 0, trace = 0;
   for (int q = 0; q < paths.cols(); ++q) {
-    if (!sees(paths.col(q), vp.phi)) continue;
+    if (!path_sees(paths.col(q), vp.phi)) continue;
     const double ua = paths.col(q).dot(psa), ub = paths.col(q).dot(psb);
     const double va = paths.col(q).dot(ya), vb = paths.col(q).dot(yb);
     const double dua = dpaths.col(q).dot(psa), dub = dpaths.col(q).dot(psb);
