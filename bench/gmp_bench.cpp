@@ -5,8 +5,8 @@
 // DIR holds 1eig.h5, 1eig_1static.h5 and 2eig.h5 (jobs/validate.sh writes them to
 // results/validation); default: results/validation.
 //
-// Each reduced benchmark steps the default scenario (θ(t), F(t)) through the C interface, linear
-// and cubic interpolation; the full benchmark steps the index-3 DAE with generalized-α and
+// Each reduced benchmark steps the default scenario (θ(t), the tip load's F(t)) through the C
+// interface, linear and cubic interpolation, the scenario evaluated inside the timed loop; the full benchmark steps the index-3 DAE with generalized-α and
 // Newton. At the end a table gives ns per step and the full/reduced ratio. The fom/ benchmarks
 // step the full-order slider-crank (case C) and two-link arm (case P) at 8, 32 and 128 elements
 // per flexible link, with Newton iterations per step and nonzeros per DOF as counters.
@@ -19,8 +19,6 @@
 #include <string>
 #include <vector>
 
-#include "common/beam_model.hpp"
-#include "common/input.hpp"
 #include "gmp_runtime.h"
 #include "common/mechanism/mechanism_input.hpp"
 #include "reference/dae_solver.hpp"
@@ -39,20 +37,27 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
     state.SkipWithError(err);
     return;
   }
-  const gmp::Input in = gmp::parse_input(gmp_input_text(rt), path);
-  const gmp::HarmonicMotion& m = in.motion;
+  const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), path);
+  const gmp::TimeFunction& motion = spec.coordinates.at(0).motion;
+  const gmp::TimeFunction& load = spec.loads.at(0).history;
+  const int tip = gmp_input_index(rt, spec.loads.at(0).name.c_str());
   const double h = gmp_step_size(rt);
-  const long steps = static_cast<long>(std::llround(in.integrator.t_end / h));
-  gmp_reset(rt, 0, m.theta(0), m.theta_dot(0), m.theta_ddot(0), 0);
+  const long steps = static_cast<long>(std::llround(spec.integrator.t_end / h));
+  double f[3];
+  motion.evaluate(0.0, f);
+  gmp_reset(rt, 0, f[0], f[1], f[2]);
   long k = 0;
   double w = 0;
   for (auto _ : state) {
     if (++k > steps) {  // start the scenario again (not timed apart: one reset per 15000 steps)
       k = 1;
-      gmp_reset(rt, 0, m.theta(0), m.theta_dot(0), m.theta_ddot(0), 0);
+      motion.evaluate(0.0, f);
+      gmp_reset(rt, 0, f[0], f[1], f[2]);
     }
     const double t = k * h;
-    gmp_set_inputs(rt, m.theta(t), m.theta_dot(t), m.theta_ddot(t), in.load(t));
+    motion.evaluate(t, f);
+    gmp_set_inputs(rt, f[0], f[1], f[2]);
+    gmp_set_input(rt, tip, load.value(t));
     gmp_step(rt);
     gmp_get_outputs(rt, &w, 1);
     benchmark::DoNotOptimize(w);
@@ -60,7 +65,7 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
   gmp_close(&rt);
 }
 
-/// A mechanism database (version 2) through the fused call gmp_step_io, its inputs computed before
+/// A mechanism database through the fused call gmp_step_io, its inputs computed before
 /// the timed loop (an imposed coordinate: 4096 steps of θ = Ω t at Ω = 150 rad/s, over and over; a
 /// free one: no host force). Only the step is timed, not the scenario.
 /// The variants: `step`, the inputs by index and gmp_step alone, Newton to the tolerance; `step_io`,
@@ -89,7 +94,7 @@ void mechanism_reduced_step(benchmark::State& state, const std::string& path, St
   for (auto _ : state) {
     if (k == kSteps) {  // back to the start (one reset per 4096 steps, not timed apart)
       k = 0;
-      gmp_reset(rt, 0.0, 0.0, imposed ? W : 0.0, 0.0, 0.0);
+      gmp_reset(rt, 0.0, 0.0, imposed ? W : 0.0, 0.0);
     }
     const double* x = &in[static_cast<size_t>(k++) * ni];
     if (with_outputs) {
@@ -133,18 +138,12 @@ void dae_steps(benchmark::State& state, const gmp::Model& model, double rho_inf,
   state.counters["nnz/dof"] = double(S.nonZeros() + 2 * B.nonZeros()) / model.n_dof();
 }
 
-/// The default case's full model (the slider beam, as a mechanism).
+/// The default case's full model (the slider beam, inputs/slider_beam_1eig_1static.toml).
 void full_step(benchmark::State& state) {
-  const gmp::Input in = gmp::parse_input(
-      "[beam]\nlength = 0.53\nelements = 30\narea = 4.53e-4\ninertia = 1.427e-8\ndensity = 7800.0\n"
-      "youngs_modulus = 210e9\n[slider]\ntheta_min = 0.15\ntheta_max = 0.25\n[motion]\ntype = \"harmonic\"\n"
-      "mean = 0.20\namplitude = 0.04\nfrequency = 10.0\n[load]\ntype = \"smoothed_step\"\namplitude = 1.0\n"
-      "rise_time = 0.2\n[reduction]\neigenmodes = 1\nstatic_modes = [\"tip\"]\ngrid_points = 101\n"
-      "[integrator]\nrho_inf = 0.95\nstep = 2e-5\nt_end = 0.3\n",
-      "default case");
-  const gmp::Mechanism model(gmp::slider_beam_mechanism(in));
-  dae_steps(state, model, in.integrator.rho_inf, in.integrator.step,
-            static_cast<long>(std::llround(in.integrator.t_end / in.integrator.step)));
+  const gmp::MechanismSpec spec = gmp::read_mechanism(g_inputs + "/slider_beam_1eig_1static.toml");
+  const gmp::Mechanism model(spec);
+  dae_steps(state, model, spec.integrator.rho_inf, spec.integrator.step,
+            static_cast<long>(std::llround(spec.integrator.t_end / spec.integrator.step)));
 }
 
 /// A mechanism case of inputs/ with `elements` per flexible link (each of `links`).

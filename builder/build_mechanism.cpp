@@ -234,7 +234,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   std::string err;
   Model::Sparse M;
   StageTimes times;
-  MechanismCheckpoint checkpoint(b.output, b.resume, rank, grank == 0);
+  Checkpoint checkpoint(b.output, b.resume, rank, grank == 0);
   if (rank == 0) checkpoint.report(b.resume);
   long new_points = 0;
   model.mass(0.0, q0, M);  // constant (ANCF): tracking needs it also when every point is resumed
@@ -336,7 +336,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         if (b.stop && *b.stop)
           throw Error("interrupted by signal " + std::to_string(*b.stop) + " before " + coords[0].name + " = " +
                       std::to_string(thetas[p]) + "; the points computed so far are kept in " +
-                      CheckpointFolder::folder_for(b.output) + ": run again with --resume");
+                      Checkpoint::folder_for(b.output) + ": run again with --resume");
         const PointModel pm = linearize_at(model, thetas[p], walk(z, at, thetas[p]));
         at = thetas[p];
         z = pm.rho.z;
@@ -646,7 +646,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     err = "renaming " + tmp + " to " + b.output + " failed";
   failed = failed || any_failed(world, err);
   if (failed && rank == 0) std::remove(tmp.c_str());
-  if (!failed && rank == 0) CheckpointFolder::remove(b.output);  // the database is in place
+  if (!failed && rank == 0) Checkpoint::remove(b.output);  // the database is in place
   MPI_Comm_free(&group);
   MPI_Comm_free(&column);
   if (failed) throw Error("");

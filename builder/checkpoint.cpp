@@ -65,23 +65,6 @@ struct Cursor {
   }
 };
 
-std::string serialize(const PointRecord& r) {
-  std::string b;
-  put(b, r.theta);
-  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.output, &r.psi, &r.psi_theta}) put(b, *m);
-  for (const Eigen::VectorXd* v : {&r.load, &r.frequency_hz, &r.loaded_fraction, &r.rotation})
-    put(b, Eigen::MatrixXd(*v));
-  return b;
-}
-
-bool deserialize(const char* p, size_t n, PointRecord* r) {
-  Cursor c{p, p + n};
-  r->theta = c.get<double>();
-  for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->G1, &r->H, &r->output, &r->psi, &r->psi_theta}) *m = c.matrix();
-  for (Eigen::VectorXd* v : {&r->load, &r->frequency_hz, &r->loaded_fraction, &r->rotation}) *v = c.matrix();
-  return c.ok && c.p == c.end;
-}
-
 std::string serialize(const MechanismRecord& r) {
   std::string b;
   put(b, r.theta);
@@ -90,7 +73,7 @@ std::string serialize(const MechanismRecord& r) {
   for (const Eigen::MatrixXd* m :
        {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.load_tau_delta, &r.psi, &r.psi_theta, &r.Y2})
     put(b, *m);
-  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1, &r.y0, &r.dy0, &r.load_tau, &r.frequency_hz, &r.mac})
+  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1, &r.y0, &r.dy0, &r.load_tau, &r.frequency_hz, &r.rotation, &r.mac})
     put(b, Eigen::MatrixXd(*v));
   return b;
 }
@@ -104,7 +87,7 @@ bool deserialize(const char* p, size_t n, MechanismRecord* r) {
        {&r->M, &r->K, &r->G1, &r->H, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->load_tau_delta, &r->psi, &r->psi_theta,
         &r->Y2})
     *m = c.matrix();
-  for (Eigen::VectorXd* v : {&r->g1, &r->g2, &r->m1, &r->y0, &r->dy0, &r->load_tau, &r->frequency_hz, &r->mac}) {
+  for (Eigen::VectorXd* v : {&r->g1, &r->g2, &r->m1, &r->y0, &r->dy0, &r->load_tau, &r->frequency_hz, &r->rotation, &r->mac}) {
     const Eigen::MatrixXd m = c.matrix();
     if (m.cols() > 1) return false;  // a vector was stored as one column
     *v = m;
@@ -121,8 +104,7 @@ std::string slurp(const std::string& path) {
 
 }  // namespace
 
-template <class Record>
-void CheckpointOf<Record>::read_records(const std::string& path) {
+void Checkpoint::read_records(const std::string& path) {
   const std::string data = slurp(path);
   constexpr size_t kHead = sizeof kMagic + 8, kTail = 8;  // magic and length; checksum
   size_t at = 0;
@@ -135,7 +117,7 @@ void CheckpointOf<Record>::read_records(const std::string& path) {
     if (left >= kHead) std::memcpy(&len, data.data() + at + sizeof kMagic, 8);
     const bool framed = left >= kHead && std::memcmp(data.data() + at, kMagic, sizeof kMagic) == 0 &&
                         len <= left - kHead && left - kHead - len >= kTail;
-    Record r;
+    MechanismRecord r;
     if (framed) {
       const char* body = data.data() + at + kHead;
       std::memcpy(&sum, body + len, 8);
@@ -156,7 +138,7 @@ void CheckpointOf<Record>::read_records(const std::string& path) {
   if (damaged) damaged_files_.push_back(path);
 }
 
-void CheckpointFolder::prepare(const std::string& database, const std::string& manifest, bool resume, bool force) {
+void Checkpoint::prepare(const std::string& database, const std::string& manifest, bool resume, bool force) {
   const std::string dir = folder_for(database);
   struct stat st {};
   const bool exists = stat(dir.c_str(), &st) == 0;
@@ -180,8 +162,7 @@ void CheckpointFolder::prepare(const std::string& database, const std::string& m
   if (!f) throw InputError(path + ": cannot write the checkpoint manifest (" + std::strerror(errno) + ")");
 }
 
-template <class Record>
-CheckpointOf<Record>::CheckpointOf(const std::string& database, bool resume, int rank, bool writer)
+Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool writer)
     : dir_(folder_for(database)) {
   if (resume) {
     if (DIR* d = opendir(dir_.c_str())) {
@@ -199,13 +180,11 @@ CheckpointOf<Record>::CheckpointOf(const std::string& database, bool resume, int
   }
 }
 
-template <class Record>
-CheckpointOf<Record>::~CheckpointOf() {
+Checkpoint::~Checkpoint() {
   if (out_) std::fclose(out_);
 }
 
-template <class Record>
-void CheckpointOf<Record>::append(const Record& r) {
+void Checkpoint::append(const MechanismRecord& r) {
   if (!out_) return;
   const std::string body = serialize(r);
   const uint64_t len = body.size(), sum = fnv1a(body.data(), body.size());
@@ -218,15 +197,14 @@ void CheckpointOf<Record>::append(const Record& r) {
              dir_ << ": writing the checkpoint failed (" << std::strerror(errno) << ")");
 }
 
-template <class Record>
-void CheckpointOf<Record>::report(bool resume) const {
+void Checkpoint::report(bool resume) const {
   if (resume) std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", previous_.size());
   for (const std::string& f : damaged_files_)
     std::fprintf(stderr, "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
                          "their points computed again\n", f.c_str());
 }
 
-void CheckpointFolder::remove(const std::string& database) {
+void Checkpoint::remove(const std::string& database) {
   const std::string dir = folder_for(database);
   if (DIR* d = opendir(dir.c_str())) {
     while (dirent* e = readdir(d)) {
@@ -237,8 +215,5 @@ void CheckpointFolder::remove(const std::string& database) {
   }
   rmdir(dir.c_str());
 }
-
-template class CheckpointOf<PointRecord>;
-template class CheckpointOf<MechanismRecord>;
 
 }  // namespace gmp

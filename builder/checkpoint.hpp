@@ -15,13 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "builder/database_writer.hpp"
 #include "builder/mechanism_point.hpp"
 
 namespace gmp {
 
-/// The checkpoint folder, whatever its records.
-class CheckpointFolder {
+/// The checkpoint of a build: its folder and the records of its points (MechanismRecord).
+class Checkpoint {
  public:
   static std::string folder_for(const std::string& database) { return database + ".partial"; }
 
@@ -32,29 +31,23 @@ class CheckpointFolder {
   /// resume an existing folder is an error unless force (it is then cleared); with resume its
   /// manifest must equal `manifest`. @throws gmp::InputError saying what to do.
   static void prepare(const std::string& database, const std::string& manifest, bool resume, bool force);
-};
 
-/// The records of one kind of build: the slider beam's PointRecord (database v1) or a mechanism's
-/// MechanismRecord (v2).
-template <class Record>
-class CheckpointOf : public CheckpointFolder {
- public:
   /// After prepare() on rank 0: every rank reads the earlier records (if resume); writer ranks
   /// open their own file for appending.
-  CheckpointOf(const std::string& database, bool resume, int rank, bool writer);
-  ~CheckpointOf();
-  CheckpointOf(const CheckpointOf&) = delete;
-  CheckpointOf& operator=(const CheckpointOf&) = delete;
+  Checkpoint(const std::string& database, bool resume, int rank, bool writer);
+  ~Checkpoint();
+  Checkpoint(const Checkpoint&) = delete;
+  Checkpoint& operator=(const Checkpoint&) = delete;
 
   /// Records found on --resume, by θ (bit pattern), on every rank.
-  const std::map<double, Record>& previous() const { return previous_; }
+  const std::map<double, MechanismRecord>& previous() const { return previous_; }
 
   /// Checkpoint files in which a record was damaged, cut short or not ours (found on --resume);
   /// their valid records are used, the rest is computed again.
   const std::vector<std::string>& damaged_files() const { return damaged_files_; }
 
   /// Appends and syncs a record (writer ranks only). @throws gmp::Error on I/O failure.
-  void append(const Record& r);
+  void append(const MechanismRecord& r);
 
   /// On stderr (rank 0 calls it): how many points a resumed build takes, and the damaged files.
   void report(bool resume) const;
@@ -62,13 +55,10 @@ class CheckpointOf : public CheckpointFolder {
  private:
   std::string dir_;
   std::FILE* out_ = nullptr;
-  std::map<double, Record> previous_;
+  std::map<double, MechanismRecord> previous_;
   std::vector<std::string> damaged_files_;
 
   void read_records(const std::string& path);
 };
-
-using Checkpoint = CheckpointOf<PointRecord>;
-using MechanismCheckpoint = CheckpointOf<MechanismRecord>;
 
 }  // namespace gmp

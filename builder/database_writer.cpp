@@ -129,52 +129,10 @@ std::function<void(std::vector<double>&)> rows_of_records(const std::vector<Rec>
 
 }  // namespace
 
-void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& h,
-                    const std::vector<int>& rows, const std::vector<PointRecord>& recs, bool writes) {
-  const Handle file = create_file(comm, path, h, db::kVersion);
-  const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes);
-  auto rows_of = [&recs](std::function<Eigen::MatrixXd(const PointRecord&)> get) {
-    return rows_of_records<PointRecord>(recs, std::move(get));
-  };
-
-  const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof;
-  const char* modal = "SI in modal coordinates (eigenmodes mass-normalized, static modes unit DOF displacement)";
-  using R = const PointRecord&;
-  write_dataset(file, db::kTheta, {N}, rows, writes, "m",
-                rows_of([](R r) { return Eigen::MatrixXd::Constant(1, 1, r.theta); }));
-  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.M; }));
-  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.K; }));
-  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, "modal per m", rows_of([](R r) { return r.G1; }));
-  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, "modal per m^2", rows_of([](R r) { return r.H; }));
-  write_dataset(file, db::kLoad, {N, nd}, rows, writes, "modal per N",
-                rows_of([](R r) { return Eigen::MatrixXd(r.load.transpose()); }));
-  write_dataset(file, db::kOutput, {N, hsize_t(h.n_out), nd}, rows, writes, "m per modal unit",
-                rows_of([](R r) { return r.output; }));
-  if (h.write_psi) {
-    write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit",
-                  rows_of([](R r) { return r.psi; }));
-    write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, "DOF units per modal unit per m",
-                  rows_of([](R r) { return r.psi_theta; }));
-  }
-  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz",
-                rows_of([](R r) { return Eigen::MatrixXd(r.frequency_hz.transpose()); }));
-  write_dataset(file, db::kLoadedFraction, {N, nd}, rows, writes, "1",
-                rows_of([](R r) { return Eigen::MatrixXd(r.loaded_fraction.transpose()); }));
-  write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1",
-                rows_of([](R r) { return Eigen::MatrixXd(r.rotation.transpose()); }));
-  write_dataset(file, db::kMac, {N, nd}, rows, writes, "1",
-                rows_of([](R r) { return Eigen::MatrixXd(r.mac.transpose()); }));
-  check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
-}
-
-}  // namespace gmp
-
-namespace gmp {
-
 void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& mh,
                               const std::vector<int>& rows, const std::vector<MechanismRecord>& recs, bool writes) {
   const DatabaseHeader& h = mh.base;
-  const Handle file = create_file(comm, path, h, db::kVersionMechanism);
+  const Handle file = create_file(comm, path, h, db::kVersion);
   scalar_attribute(file, db::kAttrNOutputs, H5T_NATIVE_INT, static_cast<int>(mh.outputs.size()));
   scalar_attribute(file, db::kAttrStep, H5T_NATIVE_DOUBLE, mh.step);
   scalar_attribute(file, db::kAttrRhoInf, H5T_NATIVE_DOUBLE, mh.rho_inf);
@@ -280,6 +238,7 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                   rows_of([](R r) { return r.psi_theta; }));
   }
   write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz", rows_of([&](R r) { return row(r.frequency_hz); }));
+  write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.rotation); }));
   write_dataset(file, db::kMac, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.mac); }));
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
 }

@@ -15,17 +15,7 @@
 
 namespace gmp {
 
-/// Everything the database holds for one grid point.
-struct PointRecord {
-  double theta = 0.0;
-  Eigen::MatrixXd M, K, G1, H;      ///< nδ × nδ
-  Eigen::VectorXd load;             ///< nδ
-  Eigen::MatrixXd output;           ///< n_out × nδ
-  Eigen::MatrixXd psi, psi_theta;   ///< n × nδ
-  Eigen::VectorXd frequency_hz;     ///< n_freq
-  Eigen::VectorXd loaded_fraction, rotation, mac;  ///< nδ
-};
-
+/// The root attributes of a database.
 struct DatabaseHeader {
   std::string input_text, mode_set;
   int n_dof = 0, n_modes = 0, n_out = 1, n_freq = 0, n_points = 0;
@@ -34,15 +24,7 @@ struct DatabaseHeader {
   double build_seconds = 0.0;
 };
 
-/// Collective on `comm`. Ranks with `writes` = true contribute `records` for the grid rows
-/// `rows` (increasing; contiguous runs become one hyperslab each); the others join with an empty
-/// selection.
-/// @throws gmp::Error on any HDF5 failure (the caller removes the file).
-void write_database(MPI_Comm comm, const std::string& path, const DatabaseHeader& header,
-                    const std::vector<int>& rows, const std::vector<PointRecord>& records, bool writes);
-
-/// Database v2 (a mechanism): what the header of version 1 has, plus the rigid coordinate and the
-/// outputs.
+/// Database v2 (a mechanism): the root attributes, the rigid coordinate, the outputs and the loads.
 struct MechanismHeader {
   DatabaseHeader base;  ///< n_out is the number of outputs
   std::string coordinate, coordinate_units;
@@ -57,7 +39,10 @@ struct MechanismHeader {
   bool second_order_outputs = false;    ///< /outputs/Y2 (the records' Y2)
 };
 
-/// As write_database, for version 2 (common/database_schema.hpp).
+/// Collective on `comm`. Ranks with `writes` = true contribute `records` for the grid rows
+/// `rows` (increasing; contiguous runs become one hyperslab each); the others join with an empty
+/// selection (common/database_schema.hpp, version 2).
+/// @throws gmp::Error on any HDF5 failure (the caller removes the file).
 void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& header,
                               const std::vector<int>& rows, const std::vector<MechanismRecord>& records,
                               bool writes);

@@ -194,6 +194,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   PointModes out;
   out.psi.resize(n, nd);
   out.psi_theta.resize(n, nd);
+  out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   out.carries_prestress = prestress_carriers(o);
@@ -230,6 +231,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
       if (const int v = veering->pair_of.at(e); v >= 0) {  // a turned pair (veering.hpp)
         const VeeringPair& vp = veering->pairs[v];
         if (pair_derivatives[v].size() == 0) pair_derivatives[v] = veering_pair_derivatives(p, vp);
+        out.rotation(c) = vp.weight;
         out.psi.col(c) = phi;
         out.psi_theta.col(c) = pair_derivatives[v].col(e == vp.i ? 0 : 1);
         continue;
@@ -308,6 +310,7 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   PointModes out;
   out.psi.resize(n, nd);
   out.psi_theta.resize(n, nd);
+  out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   out.carries_prestress = prestress_carriers(o);
@@ -390,6 +393,7 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.psi = Psi;
   r.psi_theta = dPsi;
   r.frequency_hz = modes.frequency_hz;
+  r.rotation = modes.rotation;
   r.mac = VectorXd::Ones(Psi.cols());
   Eigen::LLT<MatrixXd> llt(r.M);
   GMP_VERIFY(llt.info() == Eigen::Success, "theta = " << p.theta

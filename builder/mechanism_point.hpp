@@ -129,6 +129,9 @@ Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions&
 struct PointModes {
   Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes, then the loads'
   Eigen::VectorXd frequency_hz;    ///< of every eigenpair given, in the order of frequency
+  /// nδ: the rotation weight w of a turned veering pair's mode (builder/veering.hpp), 0 for a plain
+  /// eigenmode and every static mode
+  Eigen::VectorXd rotation;
   Eigen::MatrixXd prestress;       ///< n × 2: u1, u2 (stress stiffening), else n × 0
   /// Per mode: whether the reduced equations hold its stress already, as the stress stiffening's
   /// Kg1, Kg2 (the inertial static modes, with stress stiffening): see project_point.
@@ -203,6 +206,7 @@ struct MechanismRecord {
   Eigen::MatrixXd load_tau_delta;  ///< n_l × nδ: row k = (Ψ,θᵀ f_k(ρ))ᵀ
   Eigen::MatrixXd psi, psi_theta;
   Eigen::VectorXd frequency_hz;  ///< n_freq
+  Eigen::VectorXd rotation;      ///< nδ: PointModes::rotation
   Eigen::VectorXd mac;           ///< nδ: mass-weighted MAC with the previous grid point (1 at the first)
 };
 

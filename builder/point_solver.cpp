@@ -82,64 +82,6 @@ Eigen::VectorXd gather_all(Vec v) {
 
 }  // namespace
 
-PointSolver::PointSolver(MPI_Comm comm, const HermiteBeam& beam, std::vector<int> static_dofs)
-    : comm_(comm), beam_(beam), static_dofs_(std::move(static_dofs)) {
-  stage_assembly_ = register_stage("GMP assembly");
-  stage_eigen_ = register_stage("GMP eigensolve");
-  stage_static_ = register_stage("GMP static modes");
-  M_ = to_petsc(comm, beam.mass());
-  K_ = to_petsc(comm, beam.stiffness());
-  GMP_PETSC(MatGetOwnershipRange(M_, &row_begin_, &row_end_));
-}
-
-PointSolver::~PointSolver() = default;
-
-OwnedMat PointSolver::null_space_basis(double theta) const {
-  // Of the four DOFs of the element holding θ, eliminate the pair whose 2 × 2 block of B is
-  // best conditioned (rotation columns scaled by the element length to compare like with like).
-  const SliderRows r = beam_.slider_rows(theta);
-  const double le = beam_.element_length();
-  int pa = 0, pb = 1;
-  double best = -1;
-  for (int a = 0; a < 4; ++a)
-    for (int b = a + 1; b < 4; ++b) {
-      const double sa = (a % 2) ? le : 1.0, sb = (b % 2) ? le : 1.0;
-      const double det = std::abs(r.B(0, a) * r.B(1, b) - r.B(0, b) * r.B(1, a)) * sa * sb;
-      if (det > best * (1 + 1e-12)) {
-        best = det;
-        pa = a;
-        pb = b;
-      }
-    }
-  int free_local[2], nf = 0;
-  for (int c = 0; c < 4; ++c)
-    if (c != pa && c != pb) free_local[nf++] = c;
-  Eigen::Matrix2d P, F;
-  P << r.B(0, pa), r.B(0, pb), r.B(1, pa), r.B(1, pb);
-  F << r.B(0, free_local[0]), r.B(0, free_local[1]), r.B(1, free_local[0]), r.B(1, free_local[1]);
-  const Eigen::Matrix2d E = -P.inverse() * F;  // q_pivots = E q_free
-  const int n = beam_.n_dof();
-  const int piv[2] = {r.first_dof + pa, r.first_dof + pb};
-  auto column = [&](int dof) { return dof - (dof > piv[0]) - (dof > piv[1]); };
-
-  OwnedMat Z;
-  GMP_PETSC(MatCreateAIJ(comm_, row_end_ - row_begin_, PETSC_DECIDE, n, n - 2, 2, nullptr, 2,
-                         nullptr, Z.out()));
-  for (PetscInt row = row_begin_; row < row_end_; ++row) {
-    if (row == piv[0] || row == piv[1]) {
-      const int k = row == piv[0] ? 0 : 1;
-      for (int f = 0; f < 2; ++f)
-        GMP_PETSC(MatSetValue(Z, row, column(r.first_dof + free_local[f]), E(k, f), INSERT_VALUES));
-    } else {
-      GMP_PETSC(MatSetValue(Z, row, column(row), 1.0, INSERT_VALUES));
-    }
-  }
-  GMP_PETSC(MatAssemblyBegin(Z, MAT_FINAL_ASSEMBLY));
-  GMP_PETSC(MatAssemblyEnd(Z, MAT_FINAL_ASSEMBLY));
-  return Z;
-}
-
-
 namespace {
 
 /// The lowest `nev` eigenpairs of Zᵀ K Z y = λ Zᵀ M Z y and the static responses Zᵀ K Z y = Zᵀ f
@@ -242,22 +184,6 @@ RawModes solve_in_null_space(MPI_Comm comm, Mat Z, Mat K, Mat M, int nev, const 
 }
 
 }  // namespace
-
-RawModes PointSolver::solve(double theta, int nev, StageTimes& times) {
-  const int n = beam_.n_dof();
-  GMP_VERIFY(nev >= 1 && nev <= n - 2, "theta = " << theta << ": cannot compute " << nev
-                                                  << " eigenpairs of a model with " << n - 2
-                                                  << " free DOFs");
-  OwnedMat Z;
-  {
-    const StageScope stage(stage_assembly_, &times.assembly);
-    Z = null_space_basis(theta);
-  }
-  Eigen::MatrixXd loads = Eigen::MatrixXd::Zero(n, static_dofs_.size());
-  for (size_t s = 0; s < static_dofs_.size(); ++s) loads(static_dofs_[s], s) = 1.0;
-  const Stages stages{stage_assembly_, stage_eigen_, stage_static_};
-  return solve_in_null_space(comm_, Z, K_, M_, nev, loads, stages, times, "theta = " + std::to_string(theta) + " m");
-}
 
 MechanismSolver::MechanismSolver(MPI_Comm comm) : comm_(comm) {
   stages_.assembly = register_stage("GMP assembly");

@@ -1,39 +1,21 @@
 // The GMP database: dataset and attribute names, shapes and version, defined once for the builder
 // (which writes it with parallel HDF5) and the runtime (which reads it with serial HDF5).
 //
-// Version 1. Nθ grid points, n full DOFs, nδ modes, n_out output DOFs (here the tip w),
-// n_freq computed eigenfrequencies per point. Arrays are row-major with the grid index first.
+// Version 2: a mechanism with one rigid coordinate θ (builder/mechanism_point.hpp). Nθ grid points,
+// n full DOFs, nδ modes, n_out outputs, n_l external loads, n_freq computed eigenfrequencies per
+// point. Arrays are row-major with the grid index first; every dataset has a units attribute.
+// Version-1 databases (the slider beam's own format, before 2026-12-18) are refused by the runtime
+// with a message that says how to rebuild them.
 //
-//   /                      attributes: format = "gmp-database", version = 1, input (the input
+//   /                      attributes: format = "gmp-database", version = 2, input (the input
 //                          file's text; with --set changes, below "#@set KEY=VALUE" header
 //                          lines: toml_reader.hpp, effective_text), mode_set (human-readable),
-//                          n_dof, n_modes, ranks, ranks_per_point, build_seconds
-//   /theta                 [Nθ]              slider position θ [m], strictly increasing
-//   /reduced/M             [Nθ × nδ × nδ]    Mr = Ψᵀ M Ψ
-//   /reduced/K             [Nθ × nδ × nδ]    Kr = Ψᵀ K Ψ
-//   /reduced/G1            [Nθ × nδ × nδ]    G1 = Ψᵀ M Ψ,θ
-//   /reduced/H             [Nθ × nδ × nδ]    H  = Ψ,θᵀ M Ψ,θ
-//   /reduced/load          [Nθ × nδ]         Ψᵀ f for a unit tip force
-//   /reduced/output        [Nθ × n_out × nδ] rows of Ψ at the output DOFs (tip w)
-//   /modes/psi             [Nθ × n × nδ]     Ψ(θ)
-//   /modes/psi_theta       [Nθ × n × nδ]     Ψ,θ(θ) (analytic sensitivity)
-//   /modes/frequency_hz    [Nθ × n_freq]     lowest constrained eigenfrequencies (all parts)
-//   /modes/loaded_fraction [Nθ × nδ]         share of each mode's kinetic energy in the loaded part
-//   /modes/rotation        [Nθ × nδ]         cluster rotation weight (0: a plain eigenmode or a
-//                                            static mode; 1: fully rotated in its cluster)
-//   /modes/mac             [Nθ × nδ]         mass-weighted MAC with the previous grid point (1 at
-//                                            the first)
-//
-// The reduced equations with θ imposed are
-//   Mr δ̈ + 2 θ̇ G1 δ̇ + (θ̈ G1 + θ̇² (dG1/dθ − H) + Kr) δ = F(t) load,   w_out = output δ.
-// Units are SI; modal coordinates carry the modes' normalization: eigenmodes are mass-normalized
-// (ψᵀ M ψ = 1 kg), static modes have a unit displacement at their DOF.
-//
-// Version 2 (a mechanism with one rigid coordinate θ, builder/mechanism_point.hpp), the same root
-// attributes (version = 2) plus n_outputs, step and rho_inf (the input's integrator: defaults),
-// stress_stiffening (1/0), inputs (the runtime's named inputs, one per line: input_names), and
-//   /theta                 [Nθ]              the grid of the rigid coordinate (periodic: one period,
-//                                            without its end)
+//                          n_dof, n_modes, ranks, ranks_per_point, build_seconds, n_outputs, step
+//                          and rho_inf (the input's integrator: the runtime's defaults),
+//                          stress_stiffening (1/0), inputs (the runtime's named inputs, one per
+//                          line: input_names)
+//   /theta                 [Nθ]              the grid of the rigid coordinate, strictly increasing
+//                                            (periodic: one period, without its end)
 //   /theta attributes      name, units, imposed (1/0), periodic (1/0), period, range_min, range_max,
 //                          and a free coordinate's force elements (common/coordinate_law.hpp):
 //                          motor (1/0), stall_torque [N m], no_load_speed [rad/s]; servo (1/0),
@@ -75,7 +57,15 @@
 //                          deflections under a unit θ̈ and θ̇²), "static NAME" (under load NAME at unit
 //                          amplitude: the paper's static modes); each static mode is M-orthogonalized
 //                          against the modes before it and mass-normalized
-//   /modes/psi, psi_theta, frequency_hz, mac as in version 1
+//   /modes/psi             [Nθ × n × nδ]     Ψ(θ) (absent with gmp-build --no-psi)
+//   /modes/psi_theta       [Nθ × n × nδ]     Ψ,θ(θ), the analytic sensitivity (absent with --no-psi)
+//   /modes/frequency_hz    [Nθ × n_freq]     the lowest constrained eigenfrequencies (plain, also
+//                                            where a veering pair is turned)
+//   /modes/rotation        [Nθ × nδ]         a turned veering pair's rotation weight w in (0, 1]
+//                                            (builder/veering.hpp), 0 for a plain eigenmode and every
+//                                            static mode
+//   /modes/mac             [Nθ × nδ]         mass-weighted MAC with the previous grid point (1 at the
+//                                            first; a periodic grid's first with its last)
 // The reduced equations for δ with θ imposed (q = ρ(θ) + Ψ(θ) δ, M constant):
 //   M δ̈ + 2θ̇ G1 δ̇ + (K + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ + θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22
 //     = −θ̈ g1 − θ̇² g2 + Σ a_k f_k
@@ -100,8 +90,7 @@
 namespace gmp::db {
 
 inline constexpr const char* kFormat = "gmp-database";
-inline constexpr int kVersion = 1;
-inline constexpr int kVersionMechanism = 2;
+inline constexpr int kVersion = 2;
 /// Most modes (nδ) a database may hold: the runtime's fixed-capacity step is sized for it
 /// (GMP_MAX_MODES in gmp_runtime.h, checked equal at compile time), and the input is refused
 /// beyond it.
@@ -124,14 +113,14 @@ inline constexpr const char* kAttrNOutputs = "n_outputs";
 inline constexpr const char* kAttrStep = "step";
 inline constexpr const char* kAttrRhoInf = "rho_inf";
 inline constexpr const char* kAttrStressStiffening = "stress_stiffening";
-// Attributes of /theta (version 2).
+// Attributes of /theta.
 inline constexpr const char* kAttrName = "name";
 inline constexpr const char* kAttrImposed = "imposed";
 inline constexpr const char* kAttrPeriodic = "periodic";
 inline constexpr const char* kAttrPeriod = "period";
 inline constexpr const char* kAttrRangeMin = "range_min";
 inline constexpr const char* kAttrRangeMax = "range_max";
-// A free coordinate's force elements (attributes of /theta, version 2).
+// A free coordinate's force elements (attributes of /theta).
 inline constexpr const char* kAttrMotor = "motor";
 inline constexpr const char* kAttrStallTorque = "stall_torque";
 inline constexpr const char* kAttrNoLoadSpeed = "no_load_speed";
@@ -142,10 +131,10 @@ inline constexpr const char* kAttrSpring = "spring";
 inline constexpr const char* kAttrStiffness = "stiffness";
 inline constexpr const char* kAttrDamping = "damping";
 inline constexpr const char* kAttrRest = "rest";
-/// Root attribute (version 2): the runtime's named inputs, one per line (input_names below).
+/// Root attribute: the runtime's named inputs, one per line (input_names below).
 inline constexpr const char* kAttrInputs = "inputs";
 
-/// The named inputs of a version-2 database, in the runtime's order: an imposed coordinate NAME
+/// The named inputs of a database, in the runtime's order: an imposed coordinate NAME
 /// takes NAME, NAME_dot, NAME_ddot; a free one NAME_force (the host's generalized force), and
 /// NAME_ref, NAME_ref_dot when it has a servo. One definition for the writer and the runtime.
 /// Then the amplitudes of the time-varying loads (/loads), by their names.
@@ -162,7 +151,7 @@ inline std::vector<std::string> input_names(const std::string& coordinate, bool 
   return names;
 }
 
-// Attributes of /outputs (version 2): one line per output.
+// Attributes of /outputs: one line per output.
 inline constexpr const char* kAttrNames = "names";
 inline constexpr const char* kAttrDepends = "depends";
 
@@ -174,15 +163,11 @@ inline constexpr const char* kMass = "/reduced/M";
 inline constexpr const char* kStiffness = "/reduced/K";
 inline constexpr const char* kG1 = "/reduced/G1";
 inline constexpr const char* kH = "/reduced/H";
-inline constexpr const char* kLoad = "/reduced/load";
-inline constexpr const char* kOutput = "/reduced/output";
 inline constexpr const char* kPsi = "/modes/psi";
 inline constexpr const char* kPsiTheta = "/modes/psi_theta";
 inline constexpr const char* kFrequency = "/modes/frequency_hz";
-inline constexpr const char* kLoadedFraction = "/modes/loaded_fraction";
 inline constexpr const char* kRotation = "/modes/rotation";
 inline constexpr const char* kMac = "/modes/mac";
-// Version 2.
 inline constexpr const char* kGroupOutputs = "/outputs";
 inline constexpr const char* kG1Rigid = "/reduced/g1";
 inline constexpr const char* kG2Rigid = "/reduced/g2";
@@ -202,6 +187,6 @@ inline constexpr const char* kLoadTau = "/loads/tau";
 inline constexpr const char* kLoadTauDelta = "/loads/tau_delta";
 /// Attribute of /loads: one 1/0 per line, whether load k is constant (gravity: amplitude 1, not an input).
 inline constexpr const char* kAttrConstant = "constant";
-inline constexpr const char* kAttrKinds = "kinds";  ///< /modes: what each mode is (version 2)
+inline constexpr const char* kAttrKinds = "kinds";  ///< /modes: what each mode is
 
 }  // namespace gmp::db

@@ -104,12 +104,29 @@ void apply_overrides(toml::value& root, const std::vector<std::string>& sets, co
     size_t start = 0;
     for (;;) {
       const size_t dot = key.find('.', start);
-      const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
       path += (path.empty() ? "" : ".") + part;
+      // NAME[K]: element K (from 0) of an array, e.g. of tables: loads[0].history.amplitude.
+      long index = -1;
+      if (const size_t open = part.find('['); open != std::string::npos && part.back() == ']') {
+        const std::string digits = part.substr(open + 1, part.size() - open - 2);
+        if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+          throw InputError(option + ": " + path + ": the index in [] must be a number from 0");
+        index = std::stol(digits);
+        part = part.substr(0, open);
+      }
       if (!table->is_table() || table->as_table().count(part) == 0)
         throw InputError(option + ": " + name + " has no key " + path +
                          " (--set changes a key that the file has)");
-      toml::value& next = table->as_table().at(part);
+      toml::value* at = &table->as_table().at(part);
+      if (index >= 0) {
+        if (!at->is_array() || index >= static_cast<long>(at->as_array().size()))
+          throw InputError(option + ": " + name + " has no " + path + " (" + part +
+                           (at->is_array() ? " has " + std::to_string(at->as_array().size()) + " elements, from 0)"
+                                           : " is not an array)"));
+        at = &at->as_array()[static_cast<size_t>(index)];
+      }
+      toml::value& next = *at;
       if (dot == std::string::npos) {
         if (next.is_table())
           throw InputError(option + ": " + path + " is a section; give one of its keys");

@@ -1,5 +1,5 @@
-// Reading TOML input files: the checks every input file of gmp gets, shared by the slider-beam
-// input (input.hpp) and the mechanism input (mechanism/mechanism_input.hpp).
+// Reading TOML input files: the checks every input file of gmp gets (the mechanism input,
+// mechanism/mechanism_input.hpp, is read with them).
 //
 // A bad file raises gmp::InputError whose message names the file, the line and the key, and shows
 // the line, e.g.
@@ -17,7 +17,6 @@
 #include <toml.hpp>
 
 #include "common/error.hpp"
-#include "common/input.hpp"
 
 namespace gmp::toml_input {
 
@@ -183,7 +182,8 @@ std::string read_file(const std::string& path);
 toml::value parse(const std::string& text, const std::string& name);
 
 /// Applies "--set KEY=VALUE" changes: KEY is a dotted path to a key that the file has (a typo is
-/// an error, not a new key), VALUE a TOML value ("16", "2e-5", "\"motor\"", "[0, -9.81]").
+/// an error, not a new key; NAME[K] is element K of an array, e.g. loads[0].history.amplitude),
+/// VALUE a TOML value ("16", "2e-5", "\"motor\"", "[0, -9.81]").
 /// @throws InputError naming the option.
 void apply_overrides(toml::value& root, const std::vector<std::string>& sets, const std::string& name);
 
@@ -202,6 +202,13 @@ std::string effective_text(const std::string& text, const std::vector<std::strin
 
 /// Entries of a table in the order of their lines in the file.
 std::vector<std::pair<std::string, const toml::value*>> in_file_order(const toml::value& table);
+
+/// The [integrator] section that every input has.
+struct IntegratorInput {
+  double rho_inf = 0.0;  ///< generalized-α spectral radius at infinite frequency
+  double step = 0.0;     ///< fixed time step h [s]
+  double t_end = 0.0;    ///< end of the simulated interval [s]
+};
 
 /// The checked [integrator] section (rho_inf, step, t_end) that every input schema shares.
 IntegratorInput read_integrator(const toml::value& section, const std::string& name);

@@ -6,7 +6,6 @@
 #include <set>
 
 #include "common/error.hpp"
-#include "common/input.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 
@@ -32,7 +31,6 @@ std::string input_units(const std::string& name, const std::string& coordinate, 
   if (name == coordinate + "_dot" || name == coordinate + "_ref_dot") return u + "/s";
   if (name == coordinate + "_ddot") return u + "/s2";
   if (name == coordinate + "_force") return linear ? "N" : "N m";
-  if (name == "load") return "N";
   return "1";
 }
 
@@ -56,30 +54,23 @@ Layout layout(gmp_runtime* rt, const std::string& db_path) {
     const int k = gmp_input_index(rt, name.c_str());
     if (k >= 0) input_start[k] = value;
   };
-  if (gmp_database_version(rt) >= 2) {
-    const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), where);
-    l.stop_time = spec.integrator.t_end;
-    const Mechanism model(spec);
-    for (const LoadSpec& load : spec.loads) {
-      set_start(load.name, load.history.value(0.0));
-      load_inputs.insert(load.name);
-    }
-    double f[3];
-    model.coordinate(0).motion.evaluate(0.0, f);
-    if (l.imposed) {
-      set_start(c, f[0]), set_start(c + "_dot", f[1]), set_start(c + "_ddot", f[2]);
-    } else {
-      set_start(c + "_ref", f[0]), set_start(c + "_ref_dot", f[1]);
-      Eigen::VectorXd q0, v0;
-      model.initial_state(q0, v0);
-      const int dof = model.rigid_coordinates().at(0).dof;
-      theta0 = q0(dof), theta_dot0 = v0(dof);
-    }
+  const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), where);
+  l.stop_time = spec.integrator.t_end;
+  const Mechanism model(spec);
+  for (const LoadSpec& load : spec.loads) {
+    set_start(load.name, load.history.value(0.0));
+    load_inputs.insert(load.name);
+  }
+  double f[3];
+  model.coordinate(0).motion.evaluate(0.0, f);
+  if (l.imposed) {
+    set_start(c, f[0]), set_start(c + "_dot", f[1]), set_start(c + "_ddot", f[2]);
   } else {
-    const Input in = parse_input(gmp_input_text(rt), where);
-    l.stop_time = in.integrator.t_end;
-    set_start("theta", in.motion.theta(0.0)), set_start("theta_dot", in.motion.theta_dot(0.0));
-    set_start("theta_ddot", in.motion.theta_ddot(0.0)), set_start("load", in.load(0.0));
+    set_start(c + "_ref", f[0]), set_start(c + "_ref_dot", f[1]);
+    Eigen::VectorXd q0, v0;
+    model.initial_state(q0, v0);
+    const int dof = model.rigid_coordinates().at(0).dof;
+    theta0 = q0(dof), theta_dot0 = v0(dof);
   }
 
   // 1. Time and the parameters.

@@ -93,17 +93,17 @@ fmi3Status start_run(Instance* in) {
   gmp_runtime* rt = in->rt;
   const double h = in->param(R::step), rho = in->param(R::rho_inf);
   if (gmp_set_integrator(rt, h, rho) != GMP_OK) return fail(in, gmp_error_message(rt));
-  double u[4] = {0, 0, 0, 0};
+  double u[3] = {0, 0, 0};
   for (size_t k = 0; k < in->input_vr.size(); ++k) {
     const double v = in->value[in->input_vr[k]];
-    if (k < 4) u[k] = v;
+    if (k < 3) u[k] = v;
     // Every input before the reset: a free coordinate's force and reference, and the loads'
     // amplitudes, which the initial accelerations use.
     if (gmp_set_input(rt, static_cast<int>(k), v) != GMP_OK) return fail(in, gmp_error_message(rt));
   }
   const gmp_status s = in->layout.imposed
-                           ? gmp_reset(rt, in->t0, u[0], u[1], u[2], u[3])
-                           : gmp_reset(rt, in->t0, in->param(R::start_theta), in->param(R::start_theta_dot), 0.0, 0.0);
+                           ? gmp_reset(rt, in->t0, u[0], u[1], u[2])
+                           : gmp_reset(rt, in->t0, in->param(R::start_theta), in->param(R::start_theta_dot), 0.0);
   if (s != GMP_OK) return fail(in, gmp_error_message(rt));
   in->h = h;
   in->steps = 0;

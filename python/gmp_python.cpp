@@ -80,8 +80,8 @@ class Runtime {
   void check(gmp_status s) const {
     if (s != GMP_OK) raise(gmp_error_message(rt_));
   }
-  void reset(double t0, double theta, double theta_dot, double theta_ddot, double load) {
-    check(gmp_reset(rt_, t0, theta, theta_dot, theta_ddot, load));
+  void reset(double t0, double theta, double theta_dot, double theta_ddot) {
+    check(gmp_reset(rt_, t0, theta, theta_dot, theta_ddot));
   }
   void set_integrator(double h, double rho_inf) { check(gmp_set_integrator(rt_, h, rho_inf)); }
   void set_fixed_iterations(int n) { check(gmp_set_fixed_iterations(rt_, n)); }
@@ -179,8 +179,7 @@ py::dict read_database(const std::string& path) {
                          std::pair{"Kg1", &d.Kg1}, std::pair{"Kg2", &d.Kg2}})
     if (!v->empty()) out[name] = array_of(*v, {N, nd, nd});
   if (!d.prestress_force.empty()) out["prestress_force"] = array_of(d.prestress_force, {N, 3, nd});
-  for (auto [name, v] : {std::pair{"g1", &d.g1}, std::pair{"g2", &d.g2}, std::pair{"m1", &d.m1},
-                         std::pair{"load", &d.load}})
+  for (auto [name, v] : {std::pair{"g1", &d.g1}, std::pair{"g2", &d.g2}, std::pair{"m1", &d.m1}})
     if (!v->empty()) out[name] = array_of(*v, {N, nd});
   for (auto [name, v] : {std::pair{"m0", &d.m0}, std::pair{"dm0", &d.dm0}})
     if (!v->empty()) out[name] = array_of(*v, {N});
@@ -221,7 +220,7 @@ PYBIND11_MODULE(gmp, m) {
       .def_property_readonly("time", [](const Runtime& r) { return gmp_time(r.handle()); })
       .def_property_readonly("last_iterations", [](const Runtime& r) { return gmp_last_iterations(r.handle()); })
       .def("reset", &Runtime::reset, py::arg("t0") = 0.0, py::arg("theta") = 0.0, py::arg("theta_dot") = 0.0,
-           py::arg("theta_ddot") = 0.0, py::arg("load") = 0.0,
+           py::arg("theta_ddot") = 0.0,
            "The state at t0 (a free coordinate starts from theta and theta_dot).")
       .def("set_integrator", &Runtime::set_integrator, py::arg("h"), py::arg("rho_inf"),
            "The step size and rho_inf from now on; reset must follow.")

@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/beam_model.hpp"
 #include "common/progress.hpp"
-#include "common/mechanism/mechanism_input.hpp"
 
 namespace gmp {
 
@@ -30,16 +28,6 @@ FomSummary simulate_model(const Model& model, double rho_inf, double h, double t
   sum.seconds = bar.seconds();
   sum.stagnated = solver.stagnated_steps();
   return sum;
-}
-
-FomSummary simulate_fom(const Input& in, double t_end,
-                        const std::function<void(const DaeState&, int)>& on_step,
-                        std::FILE* progress) {
-  const Mechanism model(slider_beam_mechanism(in));
-  // The linear beam is the mechanism's only body: its lateral DOFs come first, as in HermiteBeam.
-  const int tip = HermiteBeam(in.beam).tip_w_dof();
-  return simulate_model(model, in.integrator.rho_inf, in.integrator.step, t_end,
-                        [&](const DaeState& s) { on_step(s, tip); }, progress);
 }
 
 }  // namespace gmp

@@ -1,11 +1,10 @@
-// The full-order simulation of an input's scenario, shared by gmp-fom, the tests and benchmarks.
+// The full-order simulation of a model's scenario, shared by gmp-fom, the tests and benchmarks.
 #pragma once
 
 #include <cmath>
 #include <cstdio>
 #include <functional>
 
-#include "common/input.hpp"
 #include "reference/dae_solver.hpp"
 
 namespace gmp {
@@ -27,12 +26,5 @@ inline long step_count(double t_end, double h) { return static_cast<long>(std::c
 FomSummary simulate_model(const Model& model, double rho_inf, double h, double t_end,
                           const std::function<void(const DaeState&)>& on_step, std::FILE* progress = nullptr,
                           const NewtonOptions& newton = {});
-
-/// Integrates the slider beam, as a mechanism (slider_beam_mechanism), DAE of `in` from rest at t = 0 up to t_end (rounded up to whole
-/// steps of [integrator] step). Calls `on_step(state, tip_w_dof)` at t = 0 and after every step.
-/// Progress goes to `progress` (nullptr: silent). @throws gmp::Error if Newton fails.
-FomSummary simulate_fom(const Input& in, double t_end,
-                        const std::function<void(const DaeState&, int)>& on_step,
-                        std::FILE* progress = nullptr);
 
 }  // namespace gmp

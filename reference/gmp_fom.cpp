@@ -1,11 +1,10 @@
-// gmp-fom: the full-order reference simulation of a flexible mechanism or of the slider beam.
+// gmp-fom: the full-order reference simulation of a flexible mechanism.
 //
 // Solves the original index-3 DAE of the input's model with generalized-α (ρ∞ and h from
 // [integrator]) and Newton iterations with the analytic tangent, to |dynamic residual| <
 // 1e-8 N + 1e-13 F and |Φ| < 1e-10 at every step (reference/dae_solver.hpp). Every reduced result
-// is judged against this. A mechanism input (it has [bodies], see
-// common/mechanism/mechanism_input.hpp) is solved as such; a slider-beam input (slider_beam.md,
-// common/input.hpp) is turned into the same mechanism (slider_beam_mechanism) first.
+// is judged against this. The input is a mechanism (common/mechanism/mechanism_input.hpp; the slider
+// beam of the paper is one: inputs/slider_beam_*.toml).
 //
 // Usage:
 //   build/bin/gmp-fom INPUT.toml -o OUT.csv [--t-end T] [--set KEY=VALUE ...] [--paraview OUT.pvd [--frames N]]
@@ -29,11 +28,9 @@
 #include <CLI/CLI.hpp>
 
 #include "common/error.hpp"
-#include "common/input.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "common/mechanism/paraview_series.hpp"
 #include "common/output_file.hpp"
-#include "common/toml_reader.hpp"
 #include "reference/fom.hpp"
 
 namespace {
@@ -47,25 +44,13 @@ struct LoadedModel {
 
 LoadedModel load(const std::string& path, const std::vector<std::string>& sets) {
   LoadedModel m;
-  const std::string text = gmp::toml_input::read_file(path);
   char line[512];
-  if (gmp::is_mechanism_input(text, path)) {
-    const gmp::MechanismSpec spec = gmp::parse_mechanism(text, path, sets);
-    m.model = std::make_unique<gmp::Mechanism>(spec);
-    m.rho_inf = spec.integrator.rho_inf, m.step = spec.integrator.step, m.t_end = spec.integrator.t_end;
-    std::snprintf(line, sizeof line, "  mechanism: %zu bodies, %zu joints, %zu rigid coordinates, %d DOFs, %d constraints\n",
-                  spec.bodies.size(), spec.joints.size(), spec.coordinates.size(), m.model->n_dof(),
-                  m.model->n_constraints());
-  } else {
-    const gmp::Input in = gmp::parse_input(text, path, sets);
-    m.model = std::make_unique<gmp::Mechanism>(gmp::slider_beam_mechanism(in));
-    m.rho_inf = in.integrator.rho_inf, m.step = in.integrator.step, m.t_end = in.integrator.t_end;
-    std::snprintf(line, sizeof line,
-                  "  slider beam (as a mechanism): L = %g m, %d elements, %d DOFs; theta(t) = %g + %g sin(2 pi %g t) m; "
-                  "load %g N, rise %g s\n",
-                  in.beam.length, in.beam.elements, m.model->n_dof(), in.motion.mean, in.motion.amplitude,
-                  in.motion.frequency, in.load.amplitude, in.load.rise_time);
-  }
+  const gmp::MechanismSpec spec = gmp::read_mechanism(path, sets);
+  m.model = std::make_unique<gmp::Mechanism>(spec);
+  m.rho_inf = spec.integrator.rho_inf, m.step = spec.integrator.step, m.t_end = spec.integrator.t_end;
+  std::snprintf(line, sizeof line, "  mechanism: %zu bodies, %zu joints, %zu rigid coordinates, %d DOFs, %d constraints\n",
+                spec.bodies.size(), spec.joints.size(), spec.coordinates.size(), m.model->n_dof(),
+                m.model->n_constraints());
   m.description = line;
   return m;
 }

@@ -1,17 +1,18 @@
 # libgmp_runtime: the reduced simulator that simulators link. Eigen (header-only, private) and
-# serial HDF5 (pkg-config ${GMP_HDF5_SERIAL_PC}) only; gmp_common's objects are compiled in.
+# serial HDF5 (pkg-config ${GMP_HDF5_SERIAL_PC}) only; it parses no input file (the headers of
+# common/ it uses, the schema, the interpolation and generalized-α, are header-only).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
 
 set(GMP_RUNTIME_SOURCES ${GMP_RUNTIME_FILES})
 
-# Shared and static libraries from the same objects (the runtime's and gmp_common's).
+# Shared and static libraries from the same objects.
 add_library(gmp_runtime_objects OBJECT ${GMP_RUNTIME_SOURCES})
 target_include_directories(gmp_runtime_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(gmp_runtime_objects PUBLIC gmp_common PkgConfig::HDF5_SERIAL Eigen3::Eigen)
+target_link_libraries(gmp_runtime_objects PUBLIC PkgConfig::HDF5_SERIAL Eigen3::Eigen)
 set_target_properties(gmp_runtime_objects PROPERTIES C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden)
-set(GMP_RUNTIME_OBJECTS $<TARGET_OBJECTS:gmp_runtime_objects> $<TARGET_OBJECTS:gmp_common_objects>)
+set(GMP_RUNTIME_OBJECTS $<TARGET_OBJECTS:gmp_runtime_objects>)
 
 add_library(gmp_runtime SHARED ${GMP_RUNTIME_OBJECTS})
 add_library(gmp_runtime_static STATIC ${GMP_RUNTIME_OBJECTS})
@@ -33,7 +34,7 @@ target_compile_definitions(gmp_runtime_objects PRIVATE GMP_RUNTIME_BUILD)
 # A copy compiled with Eigen's allocation guard and assertions on, for the no-allocation test.
 add_library(gmp_runtime_checked STATIC ${GMP_RUNTIME_SOURCES})
 target_include_directories(gmp_runtime_checked PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR})
-target_link_libraries(gmp_runtime_checked PUBLIC gmp_common PkgConfig::HDF5_SERIAL Eigen3::Eigen)
+target_link_libraries(gmp_runtime_checked PUBLIC PkgConfig::HDF5_SERIAL Eigen3::Eigen)
 target_compile_definitions(gmp_runtime_checked PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(gmp_runtime_checked PUBLIC -UNDEBUG)
 

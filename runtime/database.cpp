@@ -113,10 +113,12 @@ Database load_database(const std::string& path) {
     r.fail(GMP_ERR_FORMAT, std::string("not a GMP database (attribute '") + db::kAttrFormat + "' is not \"" +
                                db::kFormat + "\")");
   const long version = r.integer_attribute(db::kAttrVersion);
-  if (version != db::kVersion && version != db::kVersionMechanism)
-    r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) + ", this runtime reads versions " +
-                               std::to_string(db::kVersion) + " (the slider beam) and " +
-                               std::to_string(db::kVersionMechanism) + " (mechanisms); rebuild it with this gmp-build");
+  if (version == 1)
+    r.fail(GMP_ERR_FORMAT, "a version-1 database (the slider beam's own format, retired on 2026-12-18); rebuild it "
+                           "with this gmp-build from the mechanism form of its input (inputs/slider_beam_*.toml)");
+  if (version != db::kVersion)
+    r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) + ", this runtime reads version " +
+                               std::to_string(db::kVersion) + "; rebuild it with this gmp-build");
 
   Database d;
   d.path = path;
@@ -144,20 +146,9 @@ Database load_database(const std::string& path) {
   d.K = square(db::kStiffness);
   d.G1 = square(db::kG1);
   d.H = square(db::kH);
-  std::vector<hsize_t> sl{N, nd};
   std::vector<hsize_t> so{N, 0, nd};
-  if (version == db::kVersion) {
-    d.load = r.dataset(db::kLoad, sl);
-    d.output = r.dataset(db::kOutput, so);
-    d.g1.assign(N * nd, 0.0);
-    d.g2.assign(N * nd, 0.0);
-    d.Kg1.assign(N * nd * nd, 0.0);
-    d.Kg2.assign(N * nd * nd, 0.0);
-    d.prestress_force.assign(N * 3 * nd, 0.0);
-    d.y0.assign(N * so[1], 0.0);
-    d.output_depends.assign(so[1], "configuration");
-  } else {
-    // Version 2: the rigid coordinate, the rigid inertia terms, the outputs by name.
+  {
+    // The rigid coordinate, the rigid inertia terms, the outputs by name.
     for (const char* name : {db::kG1Rigid, db::kG2Rigid, db::kM1}) {
       std::vector<hsize_t> sv{N, nd};
       std::vector<double> v = r.dataset(name, sv);
@@ -165,7 +156,7 @@ Database load_database(const std::string& path) {
     }
     if (!r.has(db::kKg1))
       r.fail(GMP_ERR_FORMAT, std::string("missing dataset ") + db::kKg1 +
-                                 " (stress stiffening, added to version 2 on 2026-12-15): rebuild the database "
+                                 " (stress stiffening, added on 2026-12-15): rebuild the database "
                                  "with this gmp-build");
     d.Kg1 = square(db::kKg1);
     d.Kg2 = square(db::kKg2);
@@ -186,7 +177,6 @@ Database load_database(const std::string& path) {
       std::vector<hsize_t> s2{N, so[1], nd, nd};
       d.Y2 = r.dataset(db::kY2, s2);
     }
-    d.load.assign(N * nd, 0.0);
     auto object = [&](const char* name) {
       Handle o(H5Oopen(file, name, H5P_DEFAULT), H5Oclose);
       if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
@@ -236,7 +226,7 @@ Database load_database(const std::string& path) {
             dep != "time")
           a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
     }
-    if (r.has(db::kLoadForce)) {  // the external loads
+    if (H5Lexists(file, db::kGroupLoads, H5P_DEFAULT) > 0) {  // the external loads (each dataset required)
       const Handle lg = object(db::kGroupLoads);
       const Reader a{path + ": " + db::kGroupLoads, lg};
       auto split = [](const std::string& text) {
@@ -258,6 +248,19 @@ Database load_database(const std::string& path) {
       d.load_f = r.dataset(db::kLoadForce, sf);
       d.load_tau = r.dataset(db::kLoadTau, st);
       d.load_tau_delta = r.dataset(db::kLoadTauDelta, sf);
+    }
+    // The named inputs that the builder recorded are those this runtime will offer: a damaged
+    // name, flag or load list is refused here rather than giving other inputs.
+    {
+      std::vector<std::string> load_inputs;
+      for (size_t k = 0; k < d.load_names.size(); ++k)
+        if (!d.load_constant[k]) load_inputs.push_back(d.load_names[k]);
+      std::string expected;
+      for (const std::string& name : db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
+        expected += name + "\n";
+      if (r.string_attribute(db::kAttrInputs) != expected)
+        r.fail(GMP_ERR_FORMAT, std::string("attribute '") + db::kAttrInputs +
+                                   "' does not list the inputs that the coordinate and the loads define");
     }
     d.step = r.real_attribute(db::kAttrStep);
     d.rho_inf = r.real_attribute(db::kAttrRhoInf);

@@ -20,19 +20,15 @@ class Failure : public std::runtime_error {
   gmp_status status_;
 };
 
-/// The database in memory. Per-point arrays are row-major with the grid index first.
-/// Version 1 (the slider beam) is read into the same form as version 2 (a mechanism): no rigid
-/// inertia terms (g1 = g2 = 0: the beam does not move rigidly) and outputs y = Y δ.
+/// The database in memory (version 2). Per-point arrays are row-major with the grid index first.
 struct Database {
   std::string path, input_text, mode_set;
-  int version = 1;
+  int version = 2;
   int n_points = 0, n_modes = 0, n_dof = 0, n_out = 0;
   std::vector<double> theta;
   std::vector<double> M, K, G1, H;  ///< [N × nδ × nδ]
-  std::vector<double> load;         ///< [N × nδ] (version 1; zero in version 2)
   std::vector<double> output;       ///< [N × n_out × nδ]: Y
   std::vector<double> psi;          ///< [N × n × nδ], empty if the database has none
-  // Version 2 (zero or empty for version 1).
   std::vector<double> g1, g2, m1;   ///< [N × nδ]
   std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
   std::vector<double> prestress_force;  ///< [N × 3 × nδ]: p11, p12, p22 per unit θ̈², θ̈θ̇², θ̇⁴ (zero if absent)

@@ -105,12 +105,12 @@ const char* gmp_output_units(const gmp_runtime* rt, int k) {
 const char* gmp_coordinate_name(const gmp_runtime* rt) {
   if (!alive(rt)) return "";
   const auto& d = rt->sim->database();
-  return d.version >= 2 ? d.coordinate.c_str() : "theta";
+  return d.coordinate.c_str();
 }
 const char* gmp_coordinate_units(const gmp_runtime* rt) {
   if (!alive(rt)) return "";
   const auto& d = rt->sim->database();
-  return d.version >= 2 ? d.coordinate_units.c_str() : "m";
+  return d.coordinate_units.c_str();
 }
 int gmp_database_version(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().version : 0; }
 double gmp_step_size(const gmp_runtime* rt) { return alive(rt) ? rt->sim->step_size() : NAN; }
@@ -149,14 +149,14 @@ gmp_status gmp_set_input(gmp_runtime* rt, int k, double value) {
   return rt->sim->set_input(k, value);
 }
 
-gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot, double theta_ddot, double load) {
+gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot, double theta_ddot) {
   if (!alive(rt)) return null_handle();
-  return rt->sim->reset(t0, theta, theta_dot, theta_ddot, load);
+  return rt->sim->reset(t0, theta, theta_dot, theta_ddot);
 }
 
-gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot, double load) {
+gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot) {
   if (!alive(rt)) return null_handle();
-  return rt->sim->set_inputs(theta, theta_dot, theta_ddot, load);
+  return rt->sim->set_inputs(theta, theta_dot, theta_ddot);
 }
 
 gmp_status gmp_check_step_size(gmp_runtime* rt, double h) {

@@ -1,24 +1,27 @@
 // gmp-sim: the reduced GMP simulation of the scenario a database was built for.
 //
-// Opens DB.h5 through the runtime's C interface, rebuilds the scenario (θ(t), F(t), h, t_end) from
-// the input file stored in the database, steps the reduced model and writes the tip displacement
-// (version 1) or the case's output columns, as gmp-fom does (version 2: a mechanism, its
-// coordinate imposed from its motion or free under its own force elements).
+// Opens DB.h5 through the runtime's C interface, rebuilds the scenario (the coordinate's motion or
+// a free coordinate's own force elements, the loads' histories, h, t_end) from the input file
+// stored in the database, steps the reduced model and writes the case's output columns, as gmp-fom
+// does.
 //
 // Usage:
-//   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency] [--set motion.K=V ...]
+//   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency] [--set KEY=V ...]
 //                     [--paraview OUT.pvd [--frames N]]
 // Sample runs:
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --interp cubic
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --t-end 10 --latency
+//   build/bin/gmp-sim crank.h5 -o rom.csv --set coordinates.phi1.motion.speed=100 --set 'loads[0].history.amplitude=2'
+// --set changes the scenario only (coordinates.NAME.motion.*, loads[K].history.*, integrator.*):
+// the database holds the model and the grid.
 // --latency reports the distribution of the time per step (median, 99th and 99.9th percentiles,
 // max) against the step h that real time allows.
 //
-// --paraview (a mechanism's database with /modes/psi) also writes the deformed mechanism over time
+// --paraview (a database with /modes/psi) also writes the deformed mechanism over time
 // as gmp-fom does (common/mechanism/paraview_series.hpp), from q = ρ(θ) + Ψ(θ) δ.
 //
-// Output: the same CSV as gmp-fom (header `t,tip_w`, one row per step from t = 0, 17 significant
-// digits), written only if the run succeeds. On stderr: steps, wall time, µs per step (the time in
+// Output: the same CSV as gmp-fom (header `t,` and the outputs' names, one row per step from t = 0,
+// 17 significant digits), written only if the run succeeds. On stderr: steps, wall time, µs per step (the time in
 // gmp_step alone). Exit codes: 0 success, 1 the simulation failed, 2 bad command line or database.
 #include <algorithm>
 #include <chrono>
@@ -32,26 +35,25 @@
 #include <hdf5.h>
 
 #include "common/error.hpp"
-#include "common/input.hpp"
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "common/mechanism/paraview_series.hpp"
 #include "common/output_file.hpp"
 #include "gmp_runtime.h"
-#include "reference/fom.hpp"
+#include "reference/fom.hpp"  // step_count
 
 namespace {
 
-/// A version-2 database: the imposed coordinate's motion from the stored mechanism input, every
-/// output of the case in the columns gmp-fom writes (t and the outputs' names).
-int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
-                       const std::vector<std::string>& sets, bool has_t_end, double t_end,
-                       const std::string& paraview_path, long frames) {
+/// The scenario of the stored mechanism input (the imposed coordinate's motion, the loads'
+/// histories), every output of the case in the columns gmp-fom writes (t and the outputs' names).
+int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
+             const std::vector<std::string>& sets, bool has_t_end, double t_end, const std::string& paraview_path,
+             long frames, bool latency) {
   for (const std::string& set : sets)
     if ((set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos) &&
-        set.rfind("integrator.", 0) != 0)
-      throw gmp::InputError("--set " + set + ": only coordinates.NAME.motion.* and integrator.* can change after the "
-                            "build (the database holds the model and the grid)");
+        (set.rfind("loads[", 0) != 0 || set.find("].history.") == std::string::npos) && set.rfind("integrator.", 0) != 0)
+      throw gmp::InputError("--set " + set + ": only coordinates.NAME.motion.*, loads[K].history.* and integrator.* "
+                            "can change after the build (the database holds the model and the grid)");
   const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
   if (has_t_end && !(t_end > 0 && std::isfinite(t_end))) throw gmp::InputError("--t-end: must be > 0 s");
   if (!has_t_end) t_end = spec.integrator.t_end;
@@ -128,26 +130,30 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
     set_free_inputs(0.0);
   }
   set_loads(0.0);
-  if (gmp_reset(rt, 0.0, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+  if (gmp_reset(rt, 0.0, f[0], f[1], f[2]) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
   row(0.0);
   frame(0, 0.0);
   using Clock = std::chrono::steady_clock;
   double step_seconds = 0.0;
   long iterations = 0;
   int most = 0;
+  std::vector<double> per_step;
+  if (latency) per_step.reserve(steps);
   const auto start = Clock::now();
   for (long k = 1; k <= steps; ++k) {
     const double t = k * h;
     if (imposed) {
       motion.evaluate(t, f);
-      if (gmp_set_inputs(rt, f[0], f[1], f[2], 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+      if (gmp_set_inputs(rt, f[0], f[1], f[2]) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
     } else {
       set_free_inputs(t);
     }
     set_loads(t);
     const auto t0 = Clock::now();
     const gmp_status s = gmp_step(rt);
-    step_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+    step_seconds += dt;
+    if (latency) per_step.push_back(dt);
     if (s != GMP_OK) throw gmp::Error(gmp_error_message(rt));
     iterations += gmp_last_iterations(rt);
     most = std::max(most, gmp_last_iterations(rt));
@@ -162,6 +168,14 @@ int simulate_mechanism(gmp_runtime* rt, const std::string& db_path, const std::s
                "(at most %d)\n",
                out_path.c_str(), steps, wall, 1e6 * step_seconds / steps, static_cast<double>(iterations) / steps, most);
   if (series) std::fprintf(stderr, "  ParaView: %s (%ld frames)\n", paraview_path.c_str(), series->frames());
+  if (latency && !per_step.empty()) {
+    std::sort(per_step.begin(), per_step.end());
+    auto q = [&](double p) { return 1e6 * per_step[std::min(per_step.size() - 1, static_cast<size_t>(p * per_step.size()))]; };
+    std::fprintf(stderr,
+                 "  latency per step [us]: median %.3f, 99th %.3f, 99.9th %.3f, max %.3f; real time allows "
+                 "%.1f us (h), max/h = %.3f\n",
+                 q(0.5), q(0.99), q(0.999), 1e6 * per_step.back(), 1e6 * h, per_step.back() / h);
+  }
   return 0;
 }
 
@@ -174,7 +188,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   double t_end = -1.0;
   app.add_option("database", db_path, "GMP database (HDF5) from gmp-build")->required();
-  app.add_option("-o,--output", out_path, "output CSV (t,tip_w)")->required();
+  app.add_option("-o,--output", out_path, "output CSV (t and the outputs)")->required();
   app.add_option("--t-end", t_end, "end time [s], overrides the input's [integrator] t_end");
   app.add_option("--interp", interp, "interpolation in theta")->check(CLI::IsMember({"linear", "cubic"}));
   bool latency = false;
@@ -182,11 +196,11 @@ int main(int argc, char** argv) {
   std::string paraview_path;
   long frames = 100;
   app.add_option("--paraview", paraview_path, "also write the deformed mechanism over time for ParaView (OUT.pvd; "
-                                              "a version-2 database with /modes/psi)");
+                                              "a database with /modes/psi)");
   app.add_option("--frames", frames, "frames of the ParaView series (evenly spaced in steps)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--set", sets, "change the scenario, KEY=VALUE with KEY in motion.* or load.* (e.g. "
-                                "load.amplitude=2); repeatable");
+  app.add_option("--set", sets, "change the scenario, KEY=VALUE with KEY in coordinates.NAME.motion.*, "
+                                "loads[K].history.* or integrator.* (e.g. loads[0].history.amplitude=2); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -212,65 +226,8 @@ int main(int argc, char** argv) {
   } closer{rt};
 
   try {
-    // 3. The scenario of the stored input.
-    if (gmp_database_version(rt) >= 2)
-      return simulate_mechanism(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end, paraview_path, frames);
-    if (!paraview_path.empty())
-      throw gmp::InputError("--paraview: " + db_path + " is a version-1 database (the slider beam's own model); "
-                            "rebuild it from inputs/slider_beam.toml, a mechanism, for the ParaView output");
-    // --set may change the scenario only: the database holds the model and the integrator.
-    for (const std::string& set : sets)
-      if (set.rfind("motion.", 0) != 0 && set.rfind("load.", 0) != 0)
-        throw gmp::InputError("--set " + set + ": only motion.* and load.* can change after the build (the database "
-                              "holds the model, the grid and the integrator)");
-    const gmp::Input in = gmp::parse_input(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
-    if (app.count("--t-end") && !(t_end > 0 && std::isfinite(t_end)))
-      throw gmp::InputError("--t-end: must be > 0 s");
-    if (t_end <= 0) t_end = in.integrator.t_end;
-    const double h = gmp_step_size(rt);
-    const long steps = gmp::step_count(t_end, h);
-    std::fprintf(stderr, "gmp-sim: %s, %d modes, %s interpolation, h = %g s, %ld steps\n", db_path.c_str(),
-                 gmp_n_modes(rt), interp.c_str(), h, steps);
-    gmp::OutputFile out(out_path);
-
-    // 4. Step the reduced model; only gmp_step is timed.
-    const gmp::HarmonicMotion& m = in.motion;
-    if (gmp_reset(rt, 0.0, m.theta(0), m.theta_dot(0), m.theta_ddot(0), in.load(0.0)) != GMP_OK)
-      throw gmp::Error(gmp_error_message(rt));
-    double w = 0.0;
-    gmp_get_outputs(rt, &w, 1);
-    std::fprintf(out.stream(), "t,tip_w\n%.17g,%.17g\n", 0.0, w);
-    using Clock = std::chrono::steady_clock;
-    double step_seconds = 0.0;
-    std::vector<double> per_step;
-    if (latency) per_step.reserve(steps);
-    const auto start = Clock::now();
-    for (long k = 1; k <= steps; ++k) {
-      const double t = k * h;
-      if (gmp_set_inputs(rt, m.theta(t), m.theta_dot(t), m.theta_ddot(t), in.load(t)) != GMP_OK)
-        throw gmp::Error(gmp_error_message(rt));
-      const auto t0 = Clock::now();
-      const gmp_status s = gmp_step(rt);
-      const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
-      step_seconds += dt;
-      if (latency) per_step.push_back(dt);
-      if (s != GMP_OK) throw gmp::Error(gmp_error_message(rt));
-      gmp_get_outputs(rt, &w, 1);
-      std::fprintf(out.stream(), "%.17g,%.17g\n", t, w);
-    }
-    out.commit();
-    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-    std::fprintf(stderr, "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step\n", out_path.c_str(),
-                 steps, wall, 1e6 * step_seconds / steps);
-    if (latency && !per_step.empty()) {
-      std::sort(per_step.begin(), per_step.end());
-      auto q = [&](double p) { return 1e6 * per_step[std::min(per_step.size() - 1, static_cast<size_t>(p * per_step.size()))]; };
-      std::fprintf(stderr,
-                   "  latency per step [us]: median %.3f, 99th %.3f, 99.9th %.3f, max %.3f; real time allows "
-                   "%.1f us (h), max/h = %.3f\n",
-                   q(0.5), q(0.99), q(0.999), 1e6 * per_step.back(), 1e6 * h, per_step.back() / h);
-    }
-    return 0;
+    // 3. The scenario of the stored input, stepped; only gmp_step is timed.
+    return simulate(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end, paraview_path, frames, latency);
   } catch (const gmp::InputError& e) {
     std::fprintf(stderr, "gmp-sim: error: %s\n", e.what());
     return 2;

@@ -8,7 +8,6 @@
 
 #include "common/database_schema.hpp"
 #include "common/error.hpp"
-#include "common/input.hpp"
 
 namespace gmp::rt {
 
@@ -36,19 +35,8 @@ std::vector<double> closed_grid(const Database& db) {
 Simulator::Simulator(Database db, gmp_interpolation interpolation)
     : db_(std::move(db)), grid_(closed_grid(db_)), nd_(db_.n_modes) {
   const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
-  if (db_.version == 1) {
-    Input in;
-    try {
-      in = parse_input(db_.input_text, db_.path + " (attribute 'input')");
-    } catch (const Error& e) {
-      throw Failure(GMP_ERR_FORMAT, e.what());
-    }
-    h_ = in.integrator.step;
-    rho_inf_ = in.integrator.rho_inf;
-  } else {
-    h_ = db_.step;
-    rho_inf_ = db_.rho_inf;
-  }
+  h_ = db_.step;
+  rho_inf_ = db_.rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
   beta_p_ = c_.beta_prime(h_);
   gamma_p_ = c_.gamma_prime(h_);
@@ -67,7 +55,6 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // interpolant carries the jump as a finite impulse over one interval.
   G1_ = table(db_.G1, nd * nd, Interpolation::linear);
   H_ = table(db_.H, nd * nd, Interpolation::linear);
-  load_ = table(db_.load, nd, kind);
   out_ = table(db_.output, no * nd, kind);
   g1_ = table(db_.g1, nd, kind);
   g2_ = table(db_.g2, nd, kind);
@@ -87,8 +74,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
                       : dep == "energy"        ? OutputKind::energy
                                                : OutputKind::configuration;
   }
-  rigid_inertia_ = db_.version >= 2;
-  if (rigid_inertia_) {
+  {
     m0_ = table(db_.m0, 1, kind);
     dm0_ = table(db_.dm0, 1, kind);
     m1_ = table(db_.m1, nd, kind);
@@ -105,14 +91,9 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
       for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   }
   // The inputs (a free coordinate's own force elements are the database's, db_.law).
-  free_ = db_.version >= 2 && !db_.imposed;
-  if (db_.version == 1) {
-    input_names_ = {"theta", "theta_dot", "theta_ddot", "load"};
-    required_ = 0xF;
-  } else {
-    input_names_ = db::input_names(db_.coordinate, !free_, db_.law.servo);
-    required_ = free_ ? 0 : 0x7;
-  }
+  free_ = !db_.imposed;
+  input_names_ = db::input_names(db_.coordinate, !free_, db_.law.servo);
+  required_ = free_ ? 0 : 0x7;
   n_base_inputs_ = static_cast<int>(input_names_.size());
   n_loads_ = static_cast<int>(db_.load_names.size());
   amp_.assign(n_loads_, 0.0);
@@ -152,14 +133,13 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // The loads keep their own tables (load_terms), which the kernels read too.
   fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
   if (fixed_size_) {
-    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 8 * nd + 2;
+    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 7 * nd + 2;
     std::vector<double> packed(static_cast<size_t>(N) * stride);
     const std::vector<double>* squares[] = {&db_.M, &db_.K, &db_.G1, &db_.H, &db_.Kg1, &db_.Kg2};
-    const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &db_.load, &tol, &db_.m1};
+    const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &tol, &db_.m1};
     const std::vector<double>* scalars[] = {&db_.m0, &db_.dm0};
     auto put = [](const std::vector<double>* from, size_t p, size_t n, double*& out) {
-      if (from->empty()) std::fill(out, out + n, 0.0);  // version 1: no rigid inertia, no stiffening
-      else std::copy(from->begin() + p * n, from->begin() + (p + 1) * n, out);
+      std::copy(from->begin() + p * n, from->begin() + (p + 1) * n, out);
       out += n;
     };
     for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
@@ -218,7 +198,7 @@ bool Simulator::locate(double theta, int* i, double* t) {
   return grid_.locate(theta, i, t);
 }
 
-void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, double load) {
+void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot) {
   double buf[GMP_MAX_MODES * GMP_MAX_MODES];
   const int nd = nd_;
   auto square = [&](const Table& tab, Mat& m) {
@@ -229,15 +209,12 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
   square(K_, Kr_);
   square(G1_, G1r_);
   square(H_, Hr_);
-  load_.value(i, t, buf);
-  f_ = load * Eigen::Map<const Vec>(buf, nd);
-  if (rigid_inertia_) {  // the rigid motion's inertia (a version-1 slider beam has none)
-    g1_.value(i, t, buf);
-    g1r_ = Eigen::Map<const Vec>(buf, nd);
-    g2_.value(i, t, buf);
-    g2r_ = Eigen::Map<const Vec>(buf, nd);
-    f_ -= theta_ddot * g1r_ + (theta_dot * theta_dot) * g2r_;
-  }
+  // The rigid motion's inertia.
+  g1_.value(i, t, buf);
+  g1r_ = Eigen::Map<const Vec>(buf, nd);
+  g2_.value(i, t, buf);
+  g2r_ = Eigen::Map<const Vec>(buf, nd);
+  f_ = -theta_ddot * g1r_ - (theta_dot * theta_dot) * g2r_;
   if (n_loads_ > 0) {
     load_terms(i, t, false);
     f_ += lf_;
@@ -258,9 +235,9 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot, d
   }
 }
 
-gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot, double load) {
+gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot) {
   const std::pair<const char*, double> in[] = {
-      {"t0", t0}, {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}, {"load", load}};
+      {"t0", t0}, {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}};
   for (const auto& [name, value] : in)
     if (!std::isfinite(value)) return fail_input("gmp_reset", name, value);
   if (free_) return reset_free(t0, theta, theta_dot);
@@ -268,7 +245,7 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   double t = 0.0;
   if (!locate(theta, &i, &t))
     return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g lies outside the database's grid", theta);
-  evaluate(i, t, theta_dot, theta_ddot, load);
+  evaluate(i, t, theta_dot, theta_ddot);
   G1_prev_ = G1r_;
   t0_ = t_ = t0;
   steps_ = 0;
@@ -278,7 +255,7 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   d_.setZero();
   v_.setZero();
   lu_.compute(Mr_);
-  acc_ = lu_.solve(f_);  // Mr δ̈0 = F load (δ = δ̇ = 0)
+  acc_ = lu_.solve(f_);  // Mr δ̈0 = f (δ = δ̇ = 0)
   a_ = acc_;
   started_ = true;
   pending_ = 0;
@@ -287,14 +264,14 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   return GMP_OK;
 }
 
-gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot, double load) {
+gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot) {
   if (free_)
     return fail(GMP_ERR_STATE,
                 "gmp_set_inputs: the coordinate is free: give its generalized force with gmp_set_input (input "
                 "NAME_force) (t = %g s)",
                 t_);
   const std::pair<const char*, double> in[] = {
-      {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}, {"load", load}};
+      {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}};
   for (const auto& [name, value] : in)
     if (!std::isfinite(value)) return fail_input("gmp_set_inputs", name, value);
   int i = 0;
@@ -305,7 +282,6 @@ gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_dd
   in_[0] = theta;
   in_[1] = theta_dot;
   in_[2] = theta_ddot;
-  in_[3] = load;
   pending_ = required_;
   return GMP_OK;
 }
@@ -344,7 +320,7 @@ gmp_status Simulator::step() {
   double t = 0.0;
   if (!locate(in_[0], &i, &t))
     return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
-  evaluate(i, t, in_[1], in_[2], in_[3]);
+  evaluate(i, t, in_[1], in_[2]);
 
   // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).
   const double h = h_;
@@ -509,15 +485,11 @@ void Simulator::outputs(double* out) {
       case OutputKind::configuration: out[k] += scratch_y0_[k]; break;
       case OutputKind::coordinate: out[k] = theta_; break;
       case OutputKind::coordinate_rate: out[k] = theta_dot_; break;
-      case OutputKind::drive_torque: out[k] = rigid_inertia_ ? theta_equation(i, t) : 0.0; break;
+      case OutputKind::drive_torque: out[k] = theta_equation(i, t); break;
       case OutputKind::time: out[k] = t_; break;
       case OutputKind::energy:
-        if (rigid_inertia_) {
-          coefficients(i, t, true);
-          out[k] = energy();
-        } else {
-          out[k] = 0.0;
-        }
+        coefficients(i, t, true);
+        out[k] = energy();
         break;
     }
 }

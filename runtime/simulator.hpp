@@ -2,9 +2,8 @@
 //
 // With θ imposed, q = ρ(θ) + Ψ(θ) δ and the Galerkin projection of the DAE is the ODE
 //   Mr δ̈ + 2 θ̇ G1 δ̇ + (Kr + θ̈ (G1 + Kg1) + θ̇² (dG1/dθ − H + Kg2)) δ
-//     = F(t) load − θ̈ g1 − θ̇² g2 − (θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22)
-// (common/database_schema.hpp; the slider beam's version-1 databases have g1 = g2 = 0, no stress
-// stiffening Kg1 = Kg2 = 0 and one load, a mechanism's version-2 databases no load so far). A periodic coordinate is wrapped into
+//     = −θ̈ g1 − θ̇² g2 − (θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22) + Σ a_k f_k
+// (common/database_schema.hpp; a_k the amplitudes of the external loads). A periodic coordinate is wrapped into
 // its grid's period, and the grid closes with a copy of its first point one period on, so the
 // interpolation has no seam. Outputs: y0(θ) + Y(θ) δ for those that depend on the configuration,
 // θ̇ for a coordinate rate, and the residual of the θ equation for the drive torque.
@@ -17,7 +16,7 @@
 // the same scheme and constants as the full model, checks the residual against the projected
 // tolerance of paper Eq. 27, |r| < |Ψᵀ ε| with ε = 1e-8 N, and back-transforms the outputs.
 //
-// A free θ (version 2) is integrated with δ, η = [θ; δ], by Newton on the θ equation and the δ
+// A free θ is integrated with δ, η = [θ; δ], by Newton on the θ equation and the δ
 // equations (runtime/simulator_free.cpp). With nδ ≤ 4 and linear interpolation both kinds of
 // coordinate step on fixed-size kernels over one packed table per point (the free one: the same
 // template instantiated for N = nδ; the imposed one: runtime/simulator_fixed.cpp), the same
@@ -70,16 +69,15 @@ class Simulator {
   bool imposed() const { return !free_; }
   double theta() const { return theta_; }
   double theta_dot() const { return theta_dot_; }
-  /// The named inputs: version 1 theta, theta_dot, theta_ddot, load; version 2 imposed NAME,
-  /// NAME_dot, NAME_ddot; version 2 free NAME_force (the host's generalized force on θ, held
+  /// The named inputs: an imposed coordinate's NAME, NAME_dot, NAME_ddot; a free one's NAME_force (the host's generalized force on θ, held
   /// until changed, 0 at first), and with a servo NAME_ref, NAME_ref_dot (its reference).
   const std::vector<std::string>& input_names() const { return input_names_; }
 
   /// The following return GMP_OK or a status with message(); on failure the state is unchanged.
-  /// A free coordinate starts from θ and θ̇; its θ̈ comes from the equations (theta_ddot and load
-  /// are not used).
-  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot, double load);
-  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot, double load);
+  /// A free coordinate starts from θ and θ̇; its θ̈ comes from the equations (theta_ddot is not
+  /// used).
+  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot);
+  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot);
   /// Input k (0 ≤ k < input_names().size()) for the next step.
   gmp_status set_input(int k, double value);
   gmp_status step();
@@ -108,12 +106,11 @@ class Simulator {
  private:
   Database db_;
   Grid grid_;
-  Table M_, K_, G1_, H_, load_, out_, tol_, psi_;
-  Table g1_, g2_, y0_, m0_, dm0_, m1_;  ///< version 2 (zero for version 1)
+  Table M_, K_, G1_, H_, out_, tol_, psi_;
+  Table g1_, g2_, y0_, m0_, dm0_, m1_;
   Table y2_;                            ///< the outputs' Hessians in δ (/outputs/Y2), if stored
-  Table Kg1_, Kg2_;                     ///< stress stiffening per unit θ̈ and θ̇² (version 2)
+  Table Kg1_, Kg2_;                     ///< stress stiffening per unit θ̈ and θ̇²
   Table P_;                             ///< the prestress force p11 p12 p22 (3nδ per point; zero if absent)
-  bool rigid_inertia_ = false;          ///< g1, g2 and the θ equation exist (version 2)
   bool stiffening_ = false;             ///< Kg1, Kg2, P are not all zero
   enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time, energy };
   std::vector<OutputKind> output_kind_;
@@ -145,7 +142,7 @@ class Simulator {
   // Inputs at t_{n+1}: in_[k] for input k; an imposed coordinate needs all of its values anew
   // before each step (pending_ has bit k set when input k was given).
   std::vector<std::string> input_names_;
-  double in_[4] = {0, 0, 0, 0};
+  double in_[3] = {0, 0, 0};
   // The external loads (/loads): their amplitudes (a constant one 1; an input's held until
   // changed, 0 at first), the inputs from n_base_inputs_ on are amplitudes (of load input_load_[k]),
   // the tables, and their sums at the current θ: Σ a_k Ψᵀ f_k, Σ a_k ρ,θᵀ f_k, Σ a_k Ψ,θᵀ f_k and
@@ -159,7 +156,7 @@ class Simulator {
   /// The sums above at interval i, local coordinate t (slopes too when `slopes`).
   void load_terms(int i, double t, bool slopes);
   unsigned pending_ = 0, required_ = 0;
-  // A free coordinate (version 2): its force elements, the α-acceleration of θ, and the
+  // A free coordinate: its force elements, the α-acceleration of θ, and the
   // interpolated coefficients of the reduced equations with their θ-slopes.
   bool free_ = false;
   double a_theta_ = 0.0;
@@ -185,7 +182,7 @@ class Simulator {
   bool locate(double theta, int* i, double* t);
   /// out[n_rows] = rows(θ) δ at the current θ, rows interpolated into `scratch` (no allocation).
   void back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out);
-  void evaluate(int i, double t, double theta_dot, double theta_ddot, double load);
+  void evaluate(int i, double t, double theta_dot, double theta_ddot);
   /// The residual of the θ equation at the current state: the drive torque of an imposed θ.
   double theta_equation(int i, double t);
   /// The same from the packed table (the fixed-size kernels, N = nδ).
@@ -204,8 +201,7 @@ class Simulator {
   template <int N>
   gmp_status step_free();
   // The fixed-size kernels: nδ ≤ 4 with linear interpolation, from one packed table per point,
-  // [M K G1 H Kg1 Kg2 (nδ² each, column-major) g1 g2 load tol p11 p12 p22 m1 (nδ each) m0 dm0], the
-  // version-2 quantities zero for version 1.
+  // [M K G1 H Kg1 Kg2 (nδ² each, column-major) g1 g2 tol p11 p12 p22 m1 (nδ each) m0 dm0].
   bool fixed_size_possible_ = false, fixed_size_ = false;
   Table packed_;
   std::vector<double> packed_buffer_;

@@ -23,17 +23,16 @@ gmp_status Simulator::step_fixed() {
     return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
   constexpr int N2 = N * N;
   double* b = packed_buffer_.data();
-  packed_.linear_value<6 * N2 + 7 * N>(i, t, b);
+  packed_.linear_value<6 * N2 + 6 * N>(i, t, b);
   const Eigen::Map<const MN> M(b), K(b + N2), G1(b + 2 * N2), H(b + 3 * N2), Kg1(b + 4 * N2),
       Kg2(b + 5 * N2);
-  const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), load(b + 6 * N2 + 2 * N),
-      tol(b + 6 * N2 + 3 * N);
+  const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), tol(b + 6 * N2 + 2 * N);
   const double thd = in_[1], thdd = in_[2], h = h_;
   const MN C = (2.0 * thd) * G1;
   const MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
-  VN f = in_[3] * load - thdd * g1 - (thd * thd) * g2;
+  VN f = -thdd * g1 - (thd * thd) * g2;
   if (stiffening_) {  // the prestress force
-    const Eigen::Map<const VN> p11(b + 6 * N2 + 4 * N), p12(b + 6 * N2 + 5 * N), p22(b + 6 * N2 + 6 * N);
+    const Eigen::Map<const VN> p11(b + 6 * N2 + 3 * N), p12(b + 6 * N2 + 4 * N), p22(b + 6 * N2 + 5 * N);
     const double w2 = thd * thd;
     f -= (thdd * thdd) * p11 + (thdd * w2) * p12 + (w2 * w2) * p22;
   }

@@ -84,7 +84,7 @@ void put(Dst& dst, const Src& src) {
 template <int N>
 struct FreePacked {
   static constexpr bool curved = false;
-  static constexpr int N2 = N * N, kSize = 6 * N2 + 8 * N + 2;
+  static constexpr int N2 = N * N, kSize = 6 * N2 + 7 * N + 2;
   using MN = Eigen::Matrix<double, N, N>;  // the packed table's squares are column-major
   using VN = Eigen::Matrix<double, N, 1>;
   Eigen::Map<const MN> M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2;
@@ -93,10 +93,10 @@ struct FreePacked {
   FreePacked(const double* v, const double* s)
       : M(v), K(v + N2), G1(v + 2 * N2), H(v + 3 * N2), Kg1(v + 4 * N2), Kg2(v + 5 * N2),
         dM(s), dK(s + N2), dG1(s + 2 * N2), dH(s + 3 * N2), dKg1(s + 4 * N2), dKg2(s + 5 * N2),
-        g1(v + 6 * N2), g2(v + 6 * N2 + N), tol(v + 6 * N2 + 3 * N), p11(v + 6 * N2 + 4 * N),
-        p12(v + 6 * N2 + 5 * N), p22(v + 6 * N2 + 6 * N), m1(v + 6 * N2 + 7 * N), dg1(s + 6 * N2),
-        dg2(s + 6 * N2 + N), dp12(s + 6 * N2 + 5 * N), dp22(s + 6 * N2 + 6 * N), dm1(s + 6 * N2 + 7 * N),
-        m0(v[6 * N2 + 8 * N]), dm0(v[6 * N2 + 8 * N + 1]), ddm0(s[6 * N2 + 8 * N + 1]) {}
+        g1(v + 6 * N2), g2(v + 6 * N2 + N), tol(v + 6 * N2 + 2 * N), p11(v + 6 * N2 + 3 * N),
+        p12(v + 6 * N2 + 4 * N), p22(v + 6 * N2 + 5 * N), m1(v + 6 * N2 + 6 * N), dg1(s + 6 * N2),
+        dg2(s + 6 * N2 + N), dp12(s + 6 * N2 + 4 * N), dp22(s + 6 * N2 + 5 * N), dm1(s + 6 * N2 + 6 * N),
+        m0(v[6 * N2 + 7 * N]), dm0(v[6 * N2 + 7 * N + 1]), ddm0(s[6 * N2 + 7 * N + 1]) {}
 };
 }  // namespace
 

@@ -33,7 +33,7 @@
 
 #include "common/beam_model.hpp"
 #include "common/coordinate_law.hpp"
-#include "common/input.hpp"
+#include "common/toml_reader.hpp"
 #include "common/mechanism/ancf_beam.hpp"
 #include "common/model.hpp"
 #include "common/time_function.hpp"
@@ -149,7 +149,7 @@ struct ReductionSpec {
   double reference = 0.0;          ///< fixed, frozen: θ of the configuration whose modes are kept
 };
 
-using IntegratorSpec = IntegratorInput;  ///< the same [integrator] section as every input
+using IntegratorSpec = toml_input::IntegratorInput;  ///< the same [integrator] section as every input
 
 struct MechanismSpec {
   std::string path, text;  ///< where it was read from, and the input text

@@ -157,11 +157,6 @@ std::map<std::string, Point2> read_points(const toml::value& pts, const std::str
 
 }  // namespace
 
-bool is_mechanism_input(const std::string& text, const std::string& name) {
-  const toml::value root = toml_input::parse(text, name);
-  return root.is_table() && root.as_table().count("bodies") > 0;
-}
-
 MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                               const std::vector<std::string>& sets) {
   const toml_input::Document doc = toml_input::parse_with_overrides(text, name, sets);
@@ -169,6 +164,10 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   MechanismSpec s;
   s.path = name;
   s.text = doc.text;
+  if (root.is_table() && root.as_table().count("bodies") == 0 && root.as_table().count("beam") > 0 &&
+      root.as_table().count("slider") > 0)
+    throw InputError(name + ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired "
+                            "on 2026-12-18: write it as a mechanism, as inputs/slider_beam_2eig.toml does");
   TableReader top(root, name, "",
                   {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements", "outputs",
                    "integrator", "reduction"});
@@ -550,47 +549,6 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   return s;
 }
 
-MechanismSpec slider_beam_mechanism(const Input& in) {
-  MechanismSpec s;
-  s.path = in.path;
-  s.text = in.text;
-  // The guide sits where the beam's material point θ(0) is at t = 0; the beam starts at the origin.
-  s.ground_points["guide"] = {in.motion.theta(0.0), 0.0};
-  BodySpec b;
-  b.name = "beam";
-  b.type = BodySpec::Type::beam;
-  b.formulation = BodySpec::Formulation::linear;
-  b.material = in.beam;
-  const BeamProperties& p = in.beam;
-  b.section = {p.length, p.elements, p.youngs_modulus * p.area, p.youngs_modulus * p.inertia, p.density * p.area};
-  s.bodies.push_back(b);
-  s.joints.push_back({"slider", JointSpec::Type::sliding, "ground.guide", "beam", 0.0});
-  CoordinateSpec c;
-  c.name = "theta";
-  c.joint = "slider";
-  c.drive = CoordinateSpec::Drive::imposed;
-  c.motion.kind = TimeFunction::Kind::harmonic;
-  c.motion.initial = in.motion.mean;
-  c.motion.amplitude = in.motion.amplitude;
-  c.motion.frequency = in.motion.frequency;
-  c.motion_has_initial = true;
-  s.coordinates.push_back(c);
-  LoadSpec l;
-  l.frame = "beam.end";
-  l.force = {0.0, 1.0};
-  l.history.kind = TimeFunction::Kind::smoothed_step;
-  l.history.amplitude = in.load.amplitude;
-  l.history.duration = in.load.rise_time;
-  s.loads.push_back(l);
-  OutputSpec o;
-  o.name = "tip_w";
-  o.kind = OutputSpec::Kind::displacement;
-  o.point = "beam.end";
-  o.component = 1;
-  s.outputs.push_back(o);
-  s.integrator = in.integrator;
-  return s;
-}
 
 MechanismSpec read_mechanism(const std::string& path, const std::vector<std::string>& sets) {
   return parse_mechanism(toml_input::read_file(path), path, sets);

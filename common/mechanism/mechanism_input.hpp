@@ -46,7 +46,6 @@
 #include <string>
 #include <vector>
 
-#include "common/input.hpp"
 #include "common/mechanism/mechanism.hpp"
 
 namespace gmp {
@@ -55,17 +54,9 @@ namespace gmp {
 /// @throws gmp::InputError naming file, line and key (or the --set option).
 MechanismSpec read_mechanism(const std::string& path, const std::vector<std::string>& sets = {});
 
-/// Parses and checks mechanism text; `name` stands for the file in messages.
+/// Parses and checks mechanism text; `name` stands for the file in messages. A slider-beam input
+/// of the first format ([beam], [slider]) is refused with a message that names its replacement.
 MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                               const std::vector<std::string>& sets = {});
-
-/// The slider beam of a slider-beam input (slider_beam.md) as a mechanism: a linear beam from the
-/// origin along x, pushed through a guide fixed on the ground (a sliding joint whose arc length θ
-/// at the guide is imposed, harmonic), the smoothed-step tip force, output tip_w. The same FE
-/// model as HermiteBeam's, so the same lateral dynamics; inputs/slider_beam.toml writes it out.
-MechanismSpec slider_beam_mechanism(const Input& in);
-
-/// True if the text is a mechanism input (it has [bodies]) rather than a slider-beam input.
-bool is_mechanism_input(const std::string& text, const std::string& name);
 
 }  // namespace gmp

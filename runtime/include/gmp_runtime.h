@@ -1,17 +1,19 @@
 /* gmp_runtime.h: the real-time GMP reduced simulator, as a plain C interface.
  *
- * A simulator opens a database written by gmp-build, then for every time step sets the imposed
- * rigid-body motion (θ, θ̇, θ̈) and the load amplitude at the end of the step, steps, and reads the
- * outputs (the tip displacement) or the reduced state:
+ * A simulator opens a database written by gmp-build, then for every time step sets the inputs at
+ * the end of the step (an imposed rigid coordinate's θ, θ̇, θ̈, or a free one's generalized force;
+ * the amplitudes of the external loads), steps, and reads the named outputs or the reduced state:
  *
  *   char err[256];
  *   gmp_runtime* rt = NULL;
  *   if (gmp_open("db.h5", GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) { puts(err); ... }
- *   gmp_reset(rt, 0.0, theta0, 0.0, 0.0, 0.0);   // t0 = 0: undeformed, at rest, θ0, no load
+ *   const int tip = gmp_input_index(rt, "tip");    // a load's amplitude, by name
+ *   gmp_reset(rt, 0.0, theta0, 0.0, 0.0);         // t0 = 0: undeformed, at rest, θ0
  *   for (k = 1; k <= steps; ++k) {
- *     gmp_set_inputs(rt, theta, theta_dot, theta_ddot, force);   // at t_k = k h
+ *     gmp_set_inputs(rt, theta, theta_dot, theta_ddot);   // an imposed θ at t_k = k h
+ *     gmp_set_input(rt, tip, force);
  *     if (gmp_step(rt) != GMP_OK) { puts(gmp_error_message(rt)); break; }
- *     gmp_get_outputs(rt, &tip_w, 1);
+ *     gmp_get_outputs(rt, outputs, n_outputs);
  *   }
  *   gmp_close(&rt);                                // frees the instance and sets rt = NULL
  *
@@ -79,17 +81,16 @@ GMP_API const char* gmp_error_message(const gmp_runtime* rt);
 /* Sizes and constants of the database. */
 GMP_API int gmp_n_modes(const gmp_runtime* rt);   /* nδ */
 GMP_API int gmp_n_dofs(const gmp_runtime* rt);    /* n of the full model */
-GMP_API int gmp_n_outputs(const gmp_runtime* rt); /* outputs (version 1: the tip w) */
-/* The name of output k (0 ≤ k < gmp_n_outputs), owned by rt; "" out of range. Version-1 databases
- * name their one output "tip_w". Look an index up once at set-up, then read by index. */
+GMP_API int gmp_n_outputs(const gmp_runtime* rt); /* outputs */
+/* The name of output k (0 ≤ k < gmp_n_outputs), owned by rt; "" out of range. Look an index up
+ * once at set-up, then read by index. */
 GMP_API const char* gmp_output_name(const gmp_runtime* rt, int k);
-/* The units of output k ("m", "rad", "N m", "J", "1", ...; version 1: "m"), owned by rt; "" out of
- * range. */
+/* The units of output k ("m", "rad", "N m", "J", "1", ...), owned by rt; "" out of range. */
 GMP_API const char* gmp_output_units(const gmp_runtime* rt, int k);
-/* The rigid coordinate's name and units (version 1: "theta" in "m", the slider position). */
+/* The rigid coordinate's name and units (e.g. "phi1" in "rad"). */
 GMP_API const char* gmp_coordinate_name(const gmp_runtime* rt);
 GMP_API const char* gmp_coordinate_units(const gmp_runtime* rt);
-/* The database's format version: 1 (the slider beam) or 2 (a mechanism). */
+/* The database's format version: 2 (version-1 databases are refused on open, with how to rebuild). */
 GMP_API int gmp_database_version(const gmp_runtime* rt);
 GMP_API double gmp_step_size(const gmp_runtime* rt);
 GMP_API double gmp_rho_inf(const gmp_runtime* rt);
@@ -102,8 +103,7 @@ GMP_API const char* gmp_input_text(const gmp_runtime* rt);
  * the step). */
 GMP_API int gmp_coordinate_imposed(const gmp_runtime* rt);
 
-/* Inputs by name. Version 1: "theta", "theta_dot", "theta_ddot", "load". Version 2 with an
- * imposed coordinate NAME: "NAME", "NAME_dot", "NAME_ddot"; a free one: "NAME_force" (the host's
+/* Inputs by name. An imposed coordinate NAME: "NAME", "NAME_dot", "NAME_ddot"; a free one: "NAME_force" (the host's
  * generalized force on θ, added to the coordinate's own force elements; held until changed, 0 at
  * first); then the amplitude of each time-varying external load by its name (the multiplier of its
  * force or moment, held until changed, 0 at first; gravity is part of the model). Look an index up
@@ -116,15 +116,14 @@ GMP_API gmp_status gmp_set_input(gmp_runtime* rt, int k, double value);
 
 /* Starts at time t0 undeformed and at rest (δ = δ̇ = 0), with the inputs at t0 giving the initial
  * accelerations. A free coordinate starts at θ with rate θ̇; its θ̈ comes from the equations
- * (theta_ddot and load are not used). */
+ * (theta_ddot is not used). The load amplitudes are those set (0 until set). */
 GMP_API gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot,
-                     double theta_ddot, double load);
+                     double theta_ddot);
 
-/* The inputs at the end of the next step, t_{n+1} = t_n + h: the coordinate θ (the slider
- * position [m] of version 1), its first two time derivatives, and the tip load amplitude [N] of
- * version 1 (ignored by version 2). GMP_ERR_STATE for a free coordinate (use gmp_set_input). */
-GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot,
-                          double load);
+/* An imposed coordinate's inputs at the end of the next step, t_{n+1} = t_n + h: θ and its first
+ * two time derivatives (the same as gmp_set_input on its first three inputs). GMP_ERR_STATE for a
+ * free coordinate (use gmp_set_input). */
+GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot);
 
 /* Checks that the simulator's step is the database's h (the full model's, which the reduced one
  * must share to be compared with it): GMP_OK if |h − gmp_step_size| ≤ 1e-12 h, else
@@ -161,7 +160,7 @@ GMP_API int gmp_last_iterations(const gmp_runtime* rt);
 /* Time of the current state (NaN before gmp_reset). */
 GMP_API double gmp_time(const gmp_runtime* rt);
 
-/* The outputs (tip w [m]) of the current state; n must be ≥ gmp_n_outputs. */
+/* The outputs of the current state, in the order of gmp_output_name; n must be ≥ gmp_n_outputs. */
 GMP_API gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n);
 
 /* The rigid coordinate θ and its rate θ̇ of the current state (imposed: the last inputs). */

@@ -23,19 +23,19 @@ for n in 11 51 201; do
 done
 
 # The same with every element node split (a break at each jump of G1 and H), and a fine reference.
-for n in 81 161 321 1281; do
+for n in 161 321 641 2561; do
   run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/split_$n.h5" --grid-points $n --split-nodes
 done
 
 # The slider held fixed at theta = 0.20 (a point of the 11-point grid), k eigenmodes, no static mode.
 for k in 1 2 4 8; do
-  sed -e 's/^amplitude = 0.04 .*/amplitude = 0.0/' -e "s/^eigenmodes = 1 .*/eigenmodes = $k/" \
-      "$src/inputs/slider_beam_1eig.toml" > "$out/fixed_$k.toml"
-  run 2 "$out/fixed_$k.toml" -o "$out/fixed_$k.h5" --grid-points 11
+  run 2 "$src/inputs/slider_beam_1eig.toml" -o "$out/fixed_$k.h5" --grid-points 11 \
+    --set coordinates.theta.motion.amplitude=0.0 --set reduction.eigenmodes=$k
 done
 
 # Two eigenmodes and the static mode, on three partitions (reproducibility).
-sed 's/^static_modes = \[\]/static_modes = ["tip"]/' "$src/inputs/slider_beam_2eig.toml" > "$out/2eig_tip.toml"
+sed 's/^eigenmodes = 1 /eigenmodes = 2 /' "$src/inputs/slider_beam_1eig_1static.toml" > "$out/2eig_tip.toml"
+grep -q '^eigenmodes = 2 ' "$out/2eig_tip.toml" || { echo "2eig_tip.toml: the eigenmodes line was not replaced"; exit 1; }
 run 1 "$out/2eig_tip.toml" -o "$out/repro_np1.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2_k2.h5" --grid-points 41 --ranks-per-point 2
@@ -52,23 +52,22 @@ run 2 "$out/2eig_tip.toml" -o "$out/few_split.h5" --grid-points 2 --split-nodes 
 # The paper's threshold rule: every loaded mode below 900 Hz somewhere on the grid (two modes:
 # the second loaded mode is at 710 Hz at theta = 0.15 and above 900 Hz at 0.175).
 sed 's/^eigenmodes = 2 .*/eigen_frequency_max = 900.0/' "$src/inputs/slider_beam_2eig.toml" > "$out/threshold.toml"
+grep -q '^eigen_frequency_max = 900.0$' "$out/threshold.toml" || { echo "threshold.toml: the eigenmodes line was not replaced"; exit 1; }
 run 2 "$out/threshold.toml" -o "$out/threshold.h5"
 
 # A grid whose range contains theta = L/2 (a node where both parts have equal frequencies).
-sed -e 's/^theta_min = 0.15 /theta_min = 0.22 /' -e 's/^theta_max = 0.25 /theta_max = 0.31 /' \
-    -e 's/^mean = 0.20 /mean = 0.265/' "$src/inputs/slider_beam_2eig.toml" > "$out/half.toml"
+sed -e 's/^points = { guide = \[0.20, 0.0\] }/points = { guide = [0.265, 0.0] }/' -e 's/initial = 0.20,/initial = 0.265,/' \
+    -e 's/^range = \[0.15, 0.25\]/range = [0.22, 0.31]/' "$src/inputs/slider_beam_2eig.toml" > "$out/half.toml"
+[ "$(grep -c '0.265\|0.22, 0.31' "$out/half.toml")" = 3 ] || { echo "half.toml: the guide, motion or range line was not replaced"; exit 1; }
 run 2 "$out/half.toml" -o "$out/half.h5"
 # The most modes a database holds (16), at 300 elements: high modes of the two sides lie closer
 # than the veering gap without mixing (this once stopped the build with "does not separate").
-sed -e 's/^elements = 30$/elements = 300/' -e 's/^eigenmodes = 2 .*/eigenmodes = 16/' \
-    "$src/inputs/slider_beam_2eig.toml" > "$out/many_modes.toml"
-run 2 "$out/many_modes.toml" -o "$out/many_modes.h5" --grid-points 11
+run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/many_modes.h5" --grid-points 11 \
+  --set bodies.beam.elements=300 --set reduction.eigenmodes=16
 
-# Mechanisms (database v2): the slider beam as a mechanism (inputs/slider_beam.toml, the mode set of
-# 2eig.h5, selected by participation), against the v1 path's 2eig.h5.
-run 2 "$src/inputs/slider_beam.toml" -o "$out/slider_beam_mechanism.h5"
-# The same split at the element nodes inside its range (a break at each kink of G1 and H).
-run 2 "$src/inputs/slider_beam.toml" -o "$out/slider_beam_split.h5" --grid-points 11 --split-nodes
+# The slider beam split at the element nodes inside its range, from 11 points (a break at each kink
+# of G1 and H).
+run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/slider_beam_split.h5" --grid-points 11 --split-nodes
 # The paper's threshold rule on the crank: every eigenmode below 2850 Hz somewhere on the turn (the
 # fourth, the rod's stretching, lies between 2805 and 2880 Hz), the lowest ones (no participation).
 sed 's/^eigenmodes = 2$/eigen_frequency_max = 2850.0\nparticipation = "none"/' "$src/inputs/slider_crank.toml" > "$out/crank_threshold.toml"

@@ -48,9 +48,13 @@ Eigen::VectorXd reduced_hz(const Eigen::MatrixXd& K, const Eigen::MatrixXd& M) {
   return es.eigenvalues().cwiseSqrt() / (2 * M_PI);
 }
 
-void expect_continuous(const std::string& name);
+void expect_continuous(const std::string& name, int eigenmodes, double static_mac);
 
-void expect_same_database(const std::string& x, const std::string& y) {
+/// The slider beam's DOFs are the beam's lateral ones (those of HermiteBeam, first) and its axial
+/// translation u (last): the rows of Ψ that HermiteBeam's matrices act on.
+Eigen::MatrixXd lateral(const Eigen::MatrixXd& psi, const HermiteBeam& beam) { return psi.topRows(beam.n_dof()); }
+
+void expect_same_database(const std::string& x, const std::string& y, double tol = 1e-12) {
   const test::H5Reader a(db(x)), b(db(y));
   const auto names = a.datasets();
   EXPECT_GE(names.size(), 13u);
@@ -58,14 +62,18 @@ void expect_same_database(const std::string& x, const std::string& y) {
     const test::Array da = a.read(name), dbb = b.read(name);
     ASSERT_EQ(da.dims, dbb.dims) << name;
     const double rel = relative_difference(da, dbb);
-    EXPECT_LE(rel, 1e-12) << x << " vs " << y << ": " << name;
+    EXPECT_LE(rel, tol) << x << " vs " << y << ": " << name;
     std::printf("  %s vs %s: %-24s %.2e\n", x.c_str(), y.c_str(), name.c_str(), rel);
   }
 }
 
 TEST(Builder, PartitionDoesNotChangeTheDatabase) {
+  // Groups of one rank: every point is solved by the same serial code, whichever rank holds it.
   expect_same_database("repro_np1.h5", "repro_np2.h5");
-  expect_same_database("repro_np1.h5", "repro_np2_k2.h5");
+  // Points solved by two ranks together: MUMPS's distributed factorization rounds otherwise, the
+  // eigenvectors agree to SLEPc's tolerance (1e-14) times their conditioning, and the sensitivities
+  // (bordered solves across the slider beam's close pairs) amplify that: measured 5.6e-11 on G1.
+  expect_same_database("repro_np1.h5", "repro_np2_k2.h5", 1e-10);
   expect_same_database("few_np1.h5", "few_np3.h5");
 }
 
@@ -75,7 +83,7 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   expect_same_database("crank_np1.h5", "crank_np2.h5");
   expect_same_database("crank_few_np1.h5", "crank_few_np3.h5");
   const test::H5Reader a(db("crank_np2.h5"));
-  EXPECT_EQ(a.number_attribute(db::kAttrVersion), db::kVersionMechanism);
+  EXPECT_EQ(a.number_attribute(db::kAttrVersion), db::kVersion);
   EXPECT_EQ(a.number_attribute(db::kAttrNModes), 4);
   // The named inputs, readable without the code: an imposed crank angle and its rates; the free
   // crank of case M takes a generalized force.
@@ -248,7 +256,7 @@ TEST(Builder, AMechanismsThresholdRuleKeepsEveryEigenmodeBelowTheFrequencySomewh
 }
 
 TEST(Builder, ASlidingJointsGridIsSplitAtTheBeamsElementNodes) {
-  // inputs/slider_beam.toml on 11 points of [0.15, 0.25] m with --split-nodes: the nodes k L / 30
+  // inputs/slider_beam_2eig.toml on 11 points of [0.15, 0.25] m with --split-nodes: the nodes k L / 30
   // (L = 0.53 m) inside the range, k = 9 ... 14, each become the pair node ± 1e-7 of the range (a
   // uniform point within 1e-4 of the range of a node would go: none is here).
   const test::H5Reader a(db("slider_beam_split.h5"));
@@ -306,18 +314,18 @@ TEST(Builder, AdaptiveGridSplitsEveryNodeAndEachRowIsItsPoint) {
   }
   std::printf("  adaptive grid: %d points, %d nodes split\n", ta.points(), pairs);
   // Continuity holds on the refined grid too.
-  expect_continuous("adaptive.h5");
+  expect_continuous("adaptive.h5", 2, 0.7);
 }
 
 TEST(Builder, RootAttributesDescribeTheDatabase) {
   const test::H5Reader r(db("1eig_1static.h5"));
   EXPECT_EQ(r.string_attribute(db::kAttrFormat), db::kFormat);
   EXPECT_EQ(r.number_attribute(db::kAttrVersion), db::kVersion);
-  EXPECT_EQ(r.number_attribute(db::kAttrNDof), 62);
+  EXPECT_EQ(r.number_attribute(db::kAttrNDof), 64);  // 62 lateral DOFs of 30 elements, u and the slide
   EXPECT_EQ(r.number_attribute(db::kAttrNModes), 2);
   EXPECT_EQ(r.number_attribute(db::kAttrRanks), 2);
   EXPECT_GT(r.number_attribute(db::kAttrBuildSeconds), 0.0);
-  EXPECT_NE(r.string_attribute(db::kAttrModeSet).find("static mode 'tip'"), std::string::npos);
+  EXPECT_NE(r.string_attribute(db::kAttrModeSet).find("the static mode of tip"), std::string::npos);
   std::ifstream f(kSrc + "/inputs/slider_beam_1eig_1static.toml");
   std::stringstream text;
   text << f.rdbuf();
@@ -374,11 +382,15 @@ TEST(Builder, SixteenModesAtThreeHundredElementsAreTheFullModelsLoadedPartModes)
   const test::H5Reader r(db("many_modes.h5"));
   const HermiteBeam beam(test::case_beam(300));
   const test::Array theta = r.read(db::kTheta), M = r.read(db::kMass), K = r.read(db::kStiffness),
-                    rot = r.read(db::kRotation), frac = r.read(db::kLoadedFraction);
+                    rot = r.read(db::kRotation), psi = r.read(db::kPsi);
   ASSERT_EQ(M.dims[1], 16u);
   int plain = 0;
   for (int p = 0; p < theta.points(); ++p) {
-    EXPECT_GT(frac.at(p).minCoeff(), 0.5) << "theta " << theta.data[p];
+    const Eigen::MatrixXd P = lateral(psi.at(p), beam);
+    for (int j = 0; j < 16; ++j) {
+      const auto [u, l] = beam.kinetic_energy_split(P.col(j), theta.data[p]);
+      EXPECT_GT(l / (u + l), 0.5) << "theta " << theta.data[p] << " mode " << j;
+    }
     EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(M.at(p)).info(), Eigen::Success) << "theta " << theta.data[p];
     if (p % 5) continue;  // dense solves at three points
     // The dense solve's eigenvalues carry round-off of order ε λmax (1e-6 relative at 113 Hz with
@@ -404,67 +416,86 @@ TEST(Builder, SixteenModesAtThreeHundredElementsAreTheFullModelsLoadedPartModes)
   EXPECT_GE(plain, 40) << "most of the 3 x 16 modes are plain eigenmodes";
 }
 
-void expect_loaded_modes(const std::string& name, int eigenmodes) {
+/// The selected eigenmodes' share of kinetic energy in the loaded part (beyond the guide): plain
+/// eigenmodes at least 0.98; turned veering pairs (a loaded mode mixed with one behind the guide,
+/// builder/veering.hpp) at least `turned_min`.
+void expect_loaded_modes(const std::string& name, int eigenmodes, double turned_min) {
   const test::H5Reader r(db(name));
   const HermiteBeam beam(test::case_beam());
-  const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi);
-  double worst = 1.0;
+  const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi), rot = r.read(db::kRotation);
+  double worst = 1.0, worst_turned = 1.0;
   for (int p = 0; p < theta.points(); ++p) {
-    const Eigen::MatrixXd P = psi.at(p);
+    const Eigen::MatrixXd P = lateral(psi.at(p), beam);
     for (int j = 0; j < eigenmodes; ++j) {
       const auto [u, l] = beam.kinetic_energy_split(P.col(j), theta.data[p]);
-      worst = std::min(worst, l / (u + l));
+      (rot.at(p)(j) > 0 ? worst_turned : worst) = std::min(rot.at(p)(j) > 0 ? worst_turned : worst, l / (u + l));
     }
   }
+  std::printf("  %s: least loaded share %.4f plain, %.4f turned\n", name.c_str(), worst, worst_turned);
   EXPECT_GE(worst, 0.98) << name;
+  EXPECT_GE(worst_turned, turned_min) << name;
 }
 
 TEST(Builder, SelectedEigenmodesLiveInTheLoadedPart) {
-  expect_loaded_modes("2eig.h5", 2);
-  expect_loaded_modes("1eig_1static.h5", 1);
-  expect_loaded_modes("half.h5", 2);  // its grid contains θ = L/2
+  expect_loaded_modes("2eig.h5", 2, 0.95);
+  expect_loaded_modes("1eig_1static.h5", 1, 0.95);
+  expect_loaded_modes("half.h5", 2, 0.95);  // its grid contains θ = L/2
 }
 
-void expect_continuous(const std::string& name) {
+/// Mr symmetric positive definite at every point, and every mode continuous between neighbours:
+/// no sign flip, and a MAC of at least 0.98 for the eigenmodes (the first `eigenmodes` columns),
+/// `static_mac` for the static modes. A static mode M-orthogonalized against the eigenmodes (as
+/// the builder makes it) turns fast where the tip's static response is nearly in their span, at
+/// the range's ends: measured MAC 0.887 over 1 mm (1eig_1static.h5 near θ = 0.25) and 0.744 on the
+/// adaptive grid (two eigenmodes), where the same mode unorthogonalized stayed above 0.98; a mode
+/// that jumps to another one has a MAC near 0.
+void expect_continuous(const std::string& name, int eigenmodes, double static_mac) {
   const test::H5Reader r(db(name));
   const HermiteBeam beam(test::case_beam());
   const test::Array psi = r.read(db::kPsi), M = r.read(db::kMass);
-  const Eigen::SparseMatrix<double>& Mf = beam.mass();
+  const Eigen::MatrixXd Mf = beam.mass();
+  double worst_static = 1.0;
   for (int p = 0; p < psi.points(); ++p) {
     const Eigen::MatrixXd Mr = M.at(p);
     EXPECT_LT((Mr - Mr.transpose()).norm(), 1e-12 * Mr.norm()) << name << " point " << p;
     EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(Mr).info(), Eigen::Success) << name << " point " << p;
     if (p == 0) continue;
-    const Eigen::MatrixXd a = psi.at(p - 1), b = psi.at(p);
+    const Eigen::MatrixXd a = lateral(psi.at(p - 1), beam), b = lateral(psi.at(p), beam);
     for (int j = 0; j < a.cols(); ++j) {
       const double ab = a.col(j).dot(Mf * b.col(j));
       const double mac = ab * ab / (a.col(j).dot(Mf * a.col(j)) * b.col(j).dot(Mf * b.col(j)));
-      EXPECT_GE(mac, 0.98) << name << " mode " << j << " between points " << p - 1 << " and " << p;
+      if (j >= eigenmodes) worst_static = std::min(worst_static, mac);
+      EXPECT_GE(mac, j < eigenmodes ? 0.98 : static_mac) << name << " mode " << j << " between points " << p - 1
+                                                          << " and " << p;
       EXPECT_GT(ab, 0.0) << name << " mode " << j << " flips sign at point " << p;
     }
   }
+  if (eigenmodes < psi.dims[2]) std::printf("  %s: least MAC of a static mode with its neighbour %.4f\n", name.c_str(), worst_static);
 }
 
 TEST(Builder, ModesAreContinuousAndTheReducedMassIsPositiveDefinite) {
-  expect_continuous("2eig.h5");
-  expect_continuous("1eig_1static.h5");
-  expect_continuous("half.h5");
+  expect_continuous("2eig.h5", 2, 1.0);
+  expect_continuous("1eig_1static.h5", 1, 0.85);
+  expect_continuous("half.h5", 2, 1.0);
 }
 
-/// Relative errors ‖ΨᵀM (Ψ(θ+) − Ψ(θ−))/(2Δθ) − G1‖ / ‖G1‖ at the grid points whose stencil holds
-/// no node (Ψ,θ jumps there) and does not straddle the rotation blend.
-std::vector<double> g1_fd_errors(const std::string& name) {
+/// Relative errors ‖ΨᵀM (Ψ(θ+) − Ψ(θ−))/(2Δθ) − G1‖ / (‖MΨ‖ ‖Ψ,θ‖) at the grid points whose
+/// stencil holds no node (Ψ,θ jumps there) and does not straddle the rotation blend. (Not over
+/// ‖G1‖: with M-orthonormal modes G1 is skew, and small where the modes barely turn.)
+std::vector<double> g1_fd_errors(const std::string& name, double* worst_theta = nullptr) {
   const test::H5Reader r(db(name));
   const HermiteBeam beam(test::case_beam());
   const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi), G1 = r.read(db::kG1),
-                    rot = r.read(db::kRotation);
+                    rot = r.read(db::kRotation), dpsi = r.read(db::kPsiTheta);
   std::vector<double> errors;
   for (int p = 1; p + 1 < theta.points(); ++p) {
     const double a = theta.data[p - 1] / beam.element_length(), b = theta.data[p + 1] / beam.element_length();
     if (std::floor(a) != std::floor(b) || rot.at(p - 1) != rot.at(p + 1)) continue;
-    const Eigen::MatrixXd fd = (beam.mass() * psi.at(p)).transpose() * (psi.at(p + 1) - psi.at(p - 1)) /
-                               (theta.data[p + 1] - theta.data[p - 1]);
-    errors.push_back((fd - G1.at(p)).norm() / G1.at(p).norm());
+    const Eigen::MatrixXd MPsi = beam.mass() * lateral(psi.at(p), beam);
+    const Eigen::MatrixXd fd =
+        MPsi.transpose() * lateral(psi.at(p + 1) - psi.at(p - 1), beam) / (theta.data[p + 1] - theta.data[p - 1]);
+    errors.push_back((fd - G1.at(p)).norm() / (MPsi.norm() * lateral(dpsi.at(p), beam).norm()));
+    if (worst_theta && errors.back() >= *std::max_element(errors.begin(), errors.end())) *worst_theta = theta.data[p];
   }
   std::sort(errors.begin(), errors.end());
   return errors;
@@ -473,38 +504,47 @@ std::vector<double> g1_fd_errors(const std::string& name) {
 TEST(Builder, G1AgreesWithCentredDifferencesOfPsiAwayFromNodes) {
   // Same mode set (two eigenmodes and the static mode) at Δθ = 2.5e-3 and 1e-4: the centred
   // differences converge to the stored G1 at second order.
-  const std::vector<double> coarse = g1_fd_errors("repro_np1.h5"), fine = g1_fd_errors("fine.h5");
+  double worst_at = 0.0;
+  const std::vector<double> coarse = g1_fd_errors("repro_np1.h5"), fine = g1_fd_errors("fine.h5", &worst_at);
   ASSERT_GE(coarse.size(), 20u);
   ASSERT_GE(fine.size(), 900u);
   const double median_coarse = coarse[coarse.size() / 2], median_fine = fine[fine.size() / 2];
-  std::printf("  G1 vs centred differences: median %.2e at 41 points, %.2e at 1001 (max %.2e)\n",
-              median_coarse, median_fine, fine.back());
+  std::printf("  G1 vs centred differences: median %.2e at 41 points, %.2e at 1001 (max %.2e at theta %.4f)\n",
+              median_coarse, median_fine, fine.back(), worst_at);
   EXPECT_LT(median_fine, 1e-3);
-  EXPECT_LT(fine.back(), 2e-2);
+  // The largest where the static mode turns fastest, near the range's end (its own centred
+  // difference at this step misses Ψ,θ by 7.7e-2 at θ = 0.2475: PsiThetaIsTheDerivativeOfPsi).
+  EXPECT_LT(fine.back(), 0.1);
+  EXPECT_GT(worst_at, 0.24);
   EXPECT_GT(median_coarse / median_fine, 0.5 * 25.0 * 25.0 / 10.0) << "second order in Δθ";
 }
 
-/// Dense, independent Ψ of the plain eigenmodes (first `k` loaded, tip > 0) and the static tip mode.
-Eigen::MatrixXd dense_psi(const HermiteBeam& beam, double theta, int k, bool tip_static) {
+/// Dense, independent Ψ of the plain eigenmodes (first `k` loaded, mass-normalized) and the static
+/// tip mode made as the builder makes a load's static mode: the static response to the tip load,
+/// M-orthogonalized against the eigenmodes and mass-normalized. Each column's sign is that of
+/// `like` (the stored Ψ at a nearby θ).
+Eigen::MatrixXd dense_psi(const HermiteBeam& beam, double theta, int k, bool tip_static, const Eigen::MatrixXd& like) {
   const test::DenseModes m = test::clamped_modes(beam, theta);
+  const Eigen::SparseMatrix<double>& M = beam.mass();
   Eigen::MatrixXd out(beam.n_dof(), k + (tip_static ? 1 : 0));
   int c = 0;
   for (int i = 0; i < m.hz.size() && c < k; ++i) {
     const auto [u, l] = beam.kinetic_energy_split(m.shapes.col(i), theta);
     if (l <= u) continue;
     Eigen::VectorXd v = m.shapes.col(i);
-    v /= std::sqrt(v.dot(beam.mass() * v));
-    if (v(beam.tip_w_dof()) < 0) v = -v;
-    out.col(c++) = v;
+    out.col(c++) = v / std::sqrt(v.dot(M * v));
   }
   if (tip_static) {
     const Eigen::MatrixXd Z = test::slider_null_space(beam, theta);
     const Eigen::VectorXd y = (Z.transpose() * Eigen::MatrixXd(beam.stiffness()) * Z)
                                   .ldlt()
                                   .solve(Z.transpose() * beam.tip_load());
-    const Eigen::VectorXd x = Z * y;
-    out.col(k) = x / x(beam.tip_w_dof());
+    Eigen::VectorXd x = Z * y;
+    for (int j = 0; j < k; ++j) x -= out.col(j) * out.col(j).dot(M * x);
+    out.col(k) = x / std::sqrt(x.dot(M * x));
   }
+  for (int j = 0; j < out.cols(); ++j)
+    if (out.col(j).dot(M * like.col(j)) < 0) out.col(j) = -out.col(j);
   return out;
 }
 
@@ -514,22 +554,41 @@ TEST(Builder, PsiThetaIsTheDerivativeOfPsi) {
   const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi),
                     dpsi = r.read(db::kPsiTheta), rot = r.read(db::kRotation);
   int checked = 0;
+  double worst_static = 0.0;
+  int checked_static = 0;
   for (int p = 0; p < theta.points(); ++p) {
     const double th = theta.data[p];
-    const Eigen::MatrixXd P = psi.at(p), D = dpsi.at(p);
+    const Eigen::MatrixXd P = lateral(psi.at(p), beam), D = lateral(dpsi.at(p), beam);
     // The constraint B(θ) Ψ(θ) = 0 holds for all θ, so B Ψ,θ = −B,θ Ψ.
     const Eigen::MatrixXd B = Eigen::MatrixXd(beam.slider_constraint(th, 0));
     const Eigen::MatrixXd Bt = Eigen::MatrixXd(beam.slider_constraint(th, 1));
     EXPECT_LT((B * D + Bt * P).norm(), 1e-8 * (Bt * P).norm()) << "theta " << th;
-    // Against centred differences of the dense solution, for plain modes inside an element.
+    // The stored Ψ is the dense one (as the builder makes it), and Ψ,θ its centred difference,
+    // for plain modes inside an element.
     const double d = 3e-6, x = th / beam.element_length();
     if (rot.at(p).cwiseAbs().maxCoeff() > 0 || std::floor(x - 1e-3) != std::floor(x + 1e-3)) continue;
-    const Eigen::MatrixXd fd = (dense_psi(beam, th + d, 2, true) - dense_psi(beam, th - d, 2, true)) / (2 * d);
-    for (int j = 0; j < 3; ++j)
+    EXPECT_LT((dense_psi(beam, th, 2, true, P) - P).norm(), 1e-7 * P.norm()) << "theta " << th;
+    auto centred = [&](double h) { return Eigen::MatrixXd((dense_psi(beam, th + h, 2, true, P) - dense_psi(beam, th - h, 2, true, P)) / (2 * h)); };
+    const Eigen::MatrixXd fd = centred(d);
+    for (int j = 0; j < 2; ++j)
       EXPECT_LT((fd.col(j) - D.col(j)).norm(), 3e-5 * D.col(j).norm()) << "theta " << th << " mode " << j;
+    // The static mode, M-orthogonalized against the eigenmodes, is a small difference of nearly
+    // parallel vectors: the dense solve's round-off in it, divided by the step, is 1e-4 of its
+    // derivative at a step of 1e-5 (measured), and near the range's end it also turns fast (MAC
+    // 0.887 over 1 mm). Richardson's extrapolation of steps 1e-4 and 2e-4 removes the h² term with
+    // steps at which the round-off is 1e-5 of it (worst 4.4e-5, 0.5 mm from a node).
     ++checked;
+    const double le = beam.element_length();
+    if (std::floor((th - 4e-4) / le) != std::floor((th + 4e-4) / le)) continue;  // a node inside the stencil
+    const Eigen::VectorXd rich = (4 * centred(1e-4).col(2) - centred(2e-4).col(2)) / 3;
+    ++checked_static;
+    worst_static = std::max(worst_static, (rich - D.col(2)).norm() / D.col(2).norm());
+    EXPECT_LT((rich - D.col(2)).norm(), 1e-4 * D.col(2).norm()) << "theta " << th << " static mode";
   }
+  std::printf("  the static mode's Psi_theta against the dense Richardson difference: worst %.2e at %d points\n",
+              worst_static, checked_static);
   EXPECT_GE(checked, 20);
+  EXPECT_GE(checked_static, 15);
 }
 
 using test::Exec;
@@ -764,7 +823,7 @@ TEST(BuilderExecutable, AMechanismBuildKilledPartWayResumesToTheSameDatabase) {
 }
 
 TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
-  // A model large enough to be caught mid-build: 3000 elements, 81 points (about 4 s on 2 ranks).
+  // A model large enough to be caught mid-build: 3000 elements, 241 points (about 3.5 s on 2 ranks).
   std::ifstream f(kSrc + "/inputs/slider_beam_1eig_1static.toml");
   std::stringstream ss;
   ss << f.rdbuf();
@@ -782,7 +841,7 @@ TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
   const pid_t pid = fork();
   if (pid == 0) {
     const std::string cmd = "exec " + std::string(GMP_MPIEXEC) + " 2 " + build + " " + input + " -o " + out +
-                            " --grid-points 81";
+                            " --grid-points 241";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), (char*)nullptr);
     _exit(127);
   }
@@ -800,16 +859,16 @@ TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && exists(out))
+  if (exists(out))  // (mpirun may report the signal it forwarded after the ranks succeeded)
     GTEST_SKIP() << "the build finished before the signal arrived (machine too fast for this test)";
   std::printf("  interrupted build: %s %d\n", WIFEXITED(status) ? "exit code" : "signal",
               WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
   EXPECT_FALSE(exists(out));
   ASSERT_TRUE(exists(partial));
-  Exec e = run("2 " + build + " " + input + " -o " + out + " --grid-points 81 --resume");
+  Exec e = run("2 " + build + " " + input + " -o " + out + " --grid-points 241 --resume");
   ASSERT_EQ(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
-  e = run("2 " + build + " " + input + " -o " + ref + " --grid-points 81");
+  e = run("2 " + build + " " + input + " -o " + ref + " --grid-points 241");
   ASSERT_EQ(e.code, 0) << e.output;
   const test::H5Reader a(out), b(ref);
   for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;

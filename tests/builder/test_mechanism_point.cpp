@@ -139,7 +139,7 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
 // sensitivities match central differences.
 TEST(MechanismPoint, ASlidingCoordinatesBreaksAreTheBeamsElementNodesAndTheGridSplitsThere) {
   // The slider beam: 30 elements over L = 0.53 m, so the 29 inner nodes k L / 30.
-  const std::vector<double> breaks = Mechanism(read_mechanism(input("slider_beam.toml"))).rigid_coordinates()[0].breaks;
+  const std::vector<double> breaks = Mechanism(read_mechanism(input("slider_beam_2eig.toml"))).rigid_coordinates()[0].breaks;
   ASSERT_EQ(breaks.size(), 29u);
   for (int k = 1; k <= 29; ++k) EXPECT_NEAR(breaks[k - 1], 0.53 * k / 30, 1e-15);
   EXPECT_TRUE(Mechanism(read_mechanism(input("slider_crank.toml"))).rigid_coordinates()[0].breaks.empty());
@@ -154,7 +154,7 @@ TEST(MechanismPoint, ASlidingCoordinatesBreaksAreTheBeamsElementNodesAndTheGridS
 }
 
 TEST(MechanismPoint, ParticipationKeepsTheSliderBeamsLoadedModes) {
-  const MechanismSpec spec = read_mechanism(input("slider_beam.toml"));
+  const MechanismSpec spec = read_mechanism(input("slider_beam_2eig.toml"));
   const Mechanism m(spec);
   const VectorXd z = [&] {
     VectorXd z0;
@@ -214,7 +214,7 @@ TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysConti
   // mode jumps (MAC with its neighbour below 0.5 somewhere on 81 points of [0.149, 0.157]); with
   // the pair turned (builder/veering.hpp) every neighbour's MAC stays above 0.99, and the turned
   // vectors' analytic sensitivities match central differences of the same construction.
-  const MechanismSpec spec = read_mechanism(input("slider_beam.toml"));
+  const MechanismSpec spec = read_mechanism(input("slider_beam_2eig.toml"));
   const Mechanism m(spec);
   VectorXd z;
   m.initial_pose(z);

@@ -53,7 +53,7 @@ TEST(Kinematics, SliderCrankClosesItsLoopAtEveryCrankAngle) {
 }
 
 TEST(Kinematics, TheSliderBeamSlidesWithItsCoordinate) {
-  const Mechanism m(read_mechanism(input("slider_beam.toml")));
+  const Mechanism m(read_mechanism(input("slider_beam_2eig.toml")));
   VectorXd z;
   m.initial_pose(z);
   const int s = m.coordinate_dof("theta"), u = m.body_dof("beam") + 62;  // after the 62 lateral DOFs
@@ -132,9 +132,9 @@ TEST(NullSpace, SliderCrankModesWithTheCrankHeldAtAnyAngle) {
 TEST(NullSpace, TheSliderBeamMechanismHasThePapersConstrainedModes) {
   // The slider beam as a mechanism at ρ(θ), with θ held, against HermiteBeam's K, M and the
   // slider rows B(θ) on the 62 lateral DOFs alone: the same constrained eigenvalues.
-  const Input in = read_input(input("slider_beam_1eig.toml"));
-  const Mechanism m(slider_beam_mechanism(in));
-  const HermiteBeam beam(in.beam);
+  const MechanismSpec spec = read_mechanism(input("slider_beam_1eig.toml"));
+  const Mechanism m(spec);
+  const HermiteBeam beam(spec.bodies.at(0).material);
   VectorXd z;
   m.initial_pose(z);
   for (double th : {0.15, 0.2, 0.2177, 0.25}) {

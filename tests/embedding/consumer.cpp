@@ -1,5 +1,5 @@
 // A C++ simulator embedding the runtime (jobs/test_embedding.sh): opens a database, holds the
-// slider still and steps; prints the tip displacement. Usage: consumer DB.h5
+// slider still under the tip load (its "tip" input, 1 N) and steps; prints the tip displacement. Usage: consumer DB.h5
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -19,9 +19,11 @@ int main(int argc, char** argv) {
   double lo = 0, hi = 0, w = 0;
   gmp_theta_range(rt.get(), &lo, &hi);
   const double theta = 0.5 * (lo + hi);
-  if (gmp_reset(rt.get(), 0.0, theta, 0.0, 0.0, 0.0) != GMP_OK) return 1;
+  if (gmp_set_input(rt.get(), gmp_input_index(rt.get(), "tip"), 1.0) != GMP_OK ||
+      gmp_reset(rt.get(), 0.0, theta, 0.0, 0.0) != GMP_OK)
+    return 1;
   for (int k = 1; k <= 1000; ++k)
-    if (gmp_set_inputs(rt.get(), theta, 0.0, 0.0, 1.0) != GMP_OK || gmp_step(rt.get()) != GMP_OK) {
+    if (gmp_set_inputs(rt.get(), theta, 0.0, 0.0) != GMP_OK || gmp_step(rt.get()) != GMP_OK) {
       std::fprintf(stderr, "step %d: %s\n", k, gmp_error_message(rt.get()));
       return 1;
     }

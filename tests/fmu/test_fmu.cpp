@@ -366,11 +366,11 @@ std::vector<double> c_api_run(const std::string& db, const std::vector<std::vect
   };
   const std::vector<double>& u0 = inputs[0];
   if (imposed) {
-    for (int k = 3; k < ni; ++k) gmp_set_input(rt, k, u0[k]);  // a slider beam's load, the loads' amplitudes
-    EXPECT_EQ(gmp_reset(rt, 0.0, u0[0], u0[1], u0[2], ni > 3 ? u0[3] : 0.0), GMP_OK);
+    for (int k = 3; k < ni; ++k) gmp_set_input(rt, k, u0[k]);  // the loads' amplitudes
+    EXPECT_EQ(gmp_reset(rt, 0.0, u0[0], u0[1], u0[2]), GMP_OK);
   } else {
     for (int k = 0; k < ni; ++k) gmp_set_input(rt, k, u0[k]);
-    EXPECT_EQ(gmp_reset(rt, 0.0, theta0, theta_dot0, 0.0, 0.0), GMP_OK) << gmp_error_message(rt);
+    EXPECT_EQ(gmp_reset(rt, 0.0, theta0, theta_dot0, 0.0), GMP_OK) << gmp_error_message(rt);
   }
   record();
   for (size_t n = 1; n < inputs.size(); ++n) {
@@ -599,7 +599,7 @@ TEST(Fmu, MisuseIsAnErrorWithAMessage) {
 }
 
 TEST(Fmu, ThetaOutsideTheGridIsAnErrorAndResetRecovers) {
-  // The slider beam's database (version 1): θ in [0.15, 0.25] m, not periodic.
+  // The slider beam's database: θ in [0.15, 0.25] m, not periodic.
   const std::string db = kDb + "/1eig_1static.h5";
   const Fmu f(db, "slider_beam");
   Log log;

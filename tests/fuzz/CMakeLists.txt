@@ -5,11 +5,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5_SERIAL_FUZZ REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
 set(gmp_fuzz_model_sources ${PROJECT_SOURCE_DIR}/common/model.cpp ${PROJECT_SOURCE_DIR}/common/mechanism/ancf_beam.cpp
     ${PROJECT_SOURCE_DIR}/common/mechanism/mechanism.cpp ${PROJECT_SOURCE_DIR}/common/mechanism/mechanism_input.cpp)
-add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reader.cpp
+add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reader.cpp
                ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${gmp_fuzz_model_sources})
 list(TRANSFORM GMP_RUNTIME_FILES PREPEND ${PROJECT_SOURCE_DIR}/runtime/ OUTPUT_VARIABLE gmp_fuzz_runtime_sources)
-add_executable(fuzz_database fuzz_database.cpp ${PROJECT_SOURCE_DIR}/common/input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reader.cpp
-               ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${gmp_fuzz_runtime_sources})
+add_executable(fuzz_database fuzz_database.cpp ${gmp_fuzz_runtime_sources})
 foreach(t fuzz_input fuzz_database)
   target_compile_options(${t} PRIVATE ${fuzz_flags})
   target_link_options(${t} PRIVATE ${fuzz_flags})

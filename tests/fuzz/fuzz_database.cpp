@@ -21,9 +21,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (gmp_open(path.c_str(), GMP_INTERP_CUBIC, &rt, err, sizeof err) == GMP_OK) {
     double lo = 0, hi = 0, w = 0;
     gmp_theta_range(rt, &lo, &hi);
-    if (gmp_reset(rt, 0, 0.5 * (lo + hi), 0, 0, 0) == GMP_OK)
+    if (gmp_reset(rt, 0, 0.5 * (lo + hi), 0, 0) == GMP_OK)
       for (int k = 0; k < 20; ++k) {
-        if (gmp_set_inputs(rt, lo + (hi - lo) * k / 19.0, 1.0, 0.0, 1.0) != GMP_OK || gmp_step(rt) != GMP_OK) break;
+        if (gmp_set_inputs(rt, lo + (hi - lo) * k / 19.0, 1.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK) break;
         gmp_get_outputs(rt, &w, 1);
       }
     gmp_close(&rt);

@@ -167,10 +167,10 @@ class Errors(unittest.TestCase):
     def test_a_failed_or_refused_run_writes_nothing(self):
         with tempfile.TemporaryDirectory() as tmp:
             out, pvd = os.path.join(tmp, "rom.csv"), os.path.join(tmp, "rom.pvd")
-            # A version-1 database has no mechanism to draw.
-            r = run("gmp-sim", os.path.join(DB, "1eig_1static.h5"), "-o", out, "--paraview", pvd)
+            # A database built with --no-psi has no deformed shape to draw.
+            r = run("gmp-sim", os.path.join(DB, "few_split.h5"), "-o", out, "--paraview", pvd)
             self.assertEqual(r.returncode, 2)
-            self.assertIn("version-1", r.stderr)
+            self.assertIn("rebuild it without --no-psi", r.stderr)
             # Not a .pvd; a folder that does not exist.
             r = run("gmp-fom", os.path.join(SRC, "inputs/spin_up.toml"), "-o", out, "--paraview",
                     os.path.join(tmp, "a.vtp"))

@@ -12,7 +12,6 @@
 
 #include <gtest/gtest.h>
 
-#include "common/input.hpp"
 #include "reference/fom.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "tests/support/bad_inputs.hpp"
@@ -25,65 +24,73 @@ namespace {
 const std::string kInput = std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_1eig_1static.toml";
 const std::string kFom = std::string(GMP_BIN_DIR) + "/gmp-fom";
 
-TEST(Fom, DefaultCaseKeepsConstraintsAndFollowsTheQuasiStaticDeflection) {
-  const Input in = read_input(kInput);
-  const double EI = in.beam.youngs_modulus * in.beam.inertia;
-  double worst_phi = 0.0, worst_rel = 0.0;
-  long rows = 0;
-  const FomSummary sum = simulate_fom(in, in.integrator.t_end, [&](const DaeState& s, int tip) {
-    ++rows;
-    if (s.t >= 0.2) {
-      const double ell = in.beam.length - in.motion.theta(s.t);
-      const double quasi_static = in.load.amplitude * ell * ell * ell / (3 * EI);
-      worst_rel = std::max(worst_rel, std::abs(s.q(tip) - quasi_static) / quasi_static);
-    }
+/// The slider beam's tip_w (its first output) at t = 0, h, 2h, ... of the input with `sets`.
+std::vector<double> tip_w(const std::vector<std::string>& sets, double t_end, FomSummary* sum) {
+  const MechanismSpec spec = read_mechanism(kInput, sets);
+  const Mechanism model(spec);
+  std::vector<double> w;
+  double y[1];
+  *sum = simulate_model(model, spec.integrator.rho_inf, spec.integrator.step, t_end, [&](const DaeState& s) {
+    model.outputs(s.t, s.q, s.v, s.lambda, y);
+    w.push_back(y[0]);
   });
-  worst_phi = sum.max_phi;
+  return w;
+}
+
+TEST(Fom, DefaultCaseKeepsConstraintsAndFollowsTheQuasiStaticDeflection) {
+  const MechanismSpec spec = read_mechanism(kInput);
+  const BeamProperties& beam = spec.bodies.at(0).material;
+  const TimeFunction& motion = spec.coordinates.at(0).motion;
+  const double EI = beam.youngs_modulus * beam.inertia, F0 = spec.loads.at(0).history.amplitude;
+  FomSummary sum;
+  const std::vector<double> w = tip_w({}, spec.integrator.t_end, &sum);
+  double worst_rel = 0.0;
+  for (size_t k = 0; k < w.size(); ++k) {
+    const double t = k * spec.integrator.step;
+    if (t < 0.2) continue;
+    const double ell = beam.length - motion.value(t);
+    const double quasi_static = F0 * ell * ell * ell / (3 * EI);
+    worst_rel = std::max(worst_rel, std::abs(w[k] - quasi_static) / quasi_static);
+  }
   EXPECT_EQ(sum.steps, 15000);
-  EXPECT_EQ(rows, 15001);
-  EXPECT_LT(worst_phi, 1e-10);
+  EXPECT_EQ(w.size(), 15001u);
+  EXPECT_LT(sum.max_phi, 1e-10);
   EXPECT_LT(worst_rel, 0.06);
   EXPECT_GE(sum.newton, sum.steps);
 }
 
 TEST(Fom, TheSliderBeamAsAMechanismGivesTheDirectModelsResponse) {
   // gmp-fom solves the slider beam as a mechanism (a linear beam pushed through a guide by an
-  // imposed slide); the direct DAE B(θ(t)) q = 0 it replaced is the independent reference. The
-  // mechanism's slider constraint is nonlinear in the slide θ (w(θ), θ a DOF); Newton starts from
-  // the imposed θ (dae_solver.cpp), so it converges in one solve as the direct linear model did,
-  // to |Φ| ~ 1e-22. (Starting from the plain predictor it stopped at |Φ| = 1.4e-13 m, inside the
-  // paper's 1e-10, which moved tip_w by 2.4e-9 of its peak.)
-  const Input in = read_input(kInput);
-  const HermiteBeam beam(in.beam);
-  const SliderBeamDae direct(beam, in.motion, in.load);
-  std::vector<double> w_direct, w_mech, w_file;
-  simulate_model(direct, in.integrator.rho_inf, in.integrator.step, in.integrator.t_end,
+  // imposed slide); the direct DAE B(θ(t)) q = 0 on HermiteBeam's DOFs is the independent
+  // reference. The mechanism's slider constraint is nonlinear in the slide θ (w(θ), θ a DOF);
+  // Newton starts from the imposed θ (dae_solver.cpp), so it converges in one solve as the direct
+  // linear model does, to |Φ| ~ 1e-22. (Starting from the plain predictor it stopped at
+  // |Φ| = 1.4e-13 m, inside the paper's 1e-10, which moved tip_w by 2.4e-9 of its peak.)
+  const MechanismSpec spec = read_mechanism(kInput);
+  const HermiteBeam beam(spec.bodies.at(0).material);
+  const TimeFunction& m = spec.coordinates.at(0).motion;
+  const TimeFunction& f = spec.loads.at(0).history;
+  ASSERT_EQ(m.kind, TimeFunction::Kind::harmonic);
+  ASSERT_EQ(f.kind, TimeFunction::Kind::smoothed_step);
+  const SliderBeamDae direct(beam, HarmonicMotion{m.initial, m.amplitude, m.frequency},
+                             SmoothedStepLoad{f.amplitude, f.duration});
+  std::vector<double> w_direct;
+  simulate_model(direct, spec.integrator.rho_inf, spec.integrator.step, spec.integrator.t_end,
                  [&](const DaeState& s) { w_direct.push_back(s.q(beam.tip_w_dof())); });
-  FomSummary sum = simulate_fom(in, in.integrator.t_end, [&](const DaeState& s, int tip) { w_mech.push_back(s.q(tip)); });
+  FomSummary sum;
+  const std::vector<double> w_mech = tip_w({}, spec.integrator.t_end, &sum);
   EXPECT_LT(sum.max_phi, 1e-18);
   EXPECT_LT(sum.newton, 1.05 * sum.steps);
-  // ... and inputs/slider_beam.toml, the same mechanism written out, through its output tip_w.
-  const MechanismSpec spec = read_mechanism(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam.toml");
-  const Mechanism file_model(spec);
-  double y = 0.0;
-  simulate_model(file_model, spec.integrator.rho_inf, spec.integrator.step, spec.integrator.t_end,
-                 [&](const DaeState& s) {
-                   file_model.outputs(s.t, s.q, s.v, s.lambda, &y);
-                   w_file.push_back(y);
-                 });
   ASSERT_EQ(w_direct.size(), w_mech.size());
-  ASSERT_EQ(w_direct.size(), w_file.size());
-  double peak = 0.0, diff = 0.0, diff_file = 0.0;
+  double peak = 0.0, diff = 0.0;
   for (size_t k = 0; k < w_direct.size(); ++k) {
     peak = std::max(peak, std::abs(w_direct[k]));
     diff = std::max(diff, std::abs(w_mech[k] - w_direct[k]));
-    diff_file = std::max(diff_file, std::abs(w_file[k] - w_mech[k]));
   }
-  std::printf("  max |tip_w| %.6e m; mechanism vs direct: max |diff| %.3e m (%.2e relative); file vs converted "
-              "%.3e m; %.3f Newton iterations per step, max |Phi| %.1e\n",
-              peak, diff, diff / peak, diff_file, double(sum.newton) / sum.steps, sum.max_phi);
+  std::printf("  max |tip_w| %.6e m; mechanism vs direct: max |diff| %.3e m (%.2e relative); %.3f Newton "
+              "iterations per step, max |Phi| %.1e\n",
+              peak, diff, diff / peak, double(sum.newton) / sum.steps, sum.max_phi);
   EXPECT_LT(diff, 1e-9 * peak);
-  EXPECT_LT(diff_file, 1e-12 * peak);
 }
 
 TEST(Fom, ThirtyThousandElementsConvergeAndTheResponseConvergesUnderRefinement) {
@@ -92,14 +99,11 @@ TEST(Fom, ThirtyThousandElementsConvergeAndTheResponseConvergesUnderRefinement) 
   // terms: the linear model takes one solve per step at every mesh, and the tip response to 1 ms
   // of the 30 000-element model stays with the 3000-element one (the transient's high-frequency
   // content differs between meshes at the level of 3e-3 of its maximum).
-  Input in = read_input(kInput);
   const double t_end = 1e-3;
   std::vector<std::vector<double>> w;
   for (int elements : {300, 3000, 30000}) {
-    in.beam.elements = elements;
-    w.emplace_back();
     FomSummary sum;
-    ASSERT_NO_THROW(sum = simulate_fom(in, t_end, [&](const DaeState& s, int tip) { w.back().push_back(s.q(tip)); }))
+    ASSERT_NO_THROW(w.push_back(tip_w({"bodies.beam.elements=" + std::to_string(elements)}, t_end, &sum)))
         << elements << " elements";
     EXPECT_EQ(sum.steps, 50);
     EXPECT_LT(sum.max_phi, 1e-10);
@@ -195,7 +199,7 @@ TEST(FomExecutable, BadInputExitsWithTwoNamesTheKeyAndWritesNothing) {
   bad.replace(bad.find("rho_inf = 0.95"), 14, "rho_inf = 1.5");
   const std::string bad_path = temp_file("bad_rho.toml", bad);
   const std::string empty_path = temp_file("empty.toml", "");
-  const std::string syntax_path = temp_file("syntax.toml", "[beam\nlength = 0.53\n");
+  const std::string syntax_path = temp_file("syntax.toml", "[bodies.beam\nlength = 0.53\n");
   const std::string out = ::testing::TempDir() + "/fom_bad.csv";
   struct Case {
     std::string args, expect;

@@ -1,5 +1,5 @@
 /* The C interface compiled as C (C99) and linked against the shared runtime: opens a database,
- * runs its first steps with the slider fixed, checks statuses, the getters before gmp_reset and
+ * sets the tip load to 1 by name, runs its first steps with the slider fixed, checks statuses, the getters before gmp_reset and
  * the handle after gmp_close.
  * Usage: c_api_test DB.h5 */
 #include <math.h>
@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   char err[512];
   gmp_runtime* rt = NULL;
   double w = 0.0, lo = 0.0, hi = 0.0;
-  int k;
+  int k, tip;
   if (argc != 2) return 2;
   if (gmp_open("/nonexistent.h5", GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_ERR_FILE || rt) {
     fprintf(stderr, "a missing file was not refused\n");
@@ -27,9 +27,14 @@ int main(int argc, char** argv) {
     fprintf(stderr, "gmp_get_outputs before gmp_reset did not return GMP_ERR_STATE\n");
     return 1;
   }
-  if (gmp_reset(rt, 0.0, 0.5 * (lo + hi), 0.0, 0.0, 0.0) != GMP_OK) return 1;
+  tip = gmp_input_index(rt, "tip");
+  if (tip != 3 || gmp_input_index(rt, "no such input") != -1 || gmp_set_input(rt, tip, 1.0) != GMP_OK) {
+    fprintf(stderr, "the tip load is not input 3 or cannot be set\n");
+    return 1;
+  }
+  if (gmp_reset(rt, 0.0, 0.5 * (lo + hi), 0.0, 0.0) != GMP_OK) return 1;
   for (k = 1; k <= 1000; ++k) {
-    if (gmp_set_inputs(rt, 0.5 * (lo + hi), 0.0, 0.0, 1.0) != GMP_OK || gmp_step(rt) != GMP_OK) {
+    if (gmp_set_inputs(rt, 0.5 * (lo + hi), 0.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK) {
       fprintf(stderr, "step %d: %s\n", k, gmp_error_message(rt));
       return 1;
     }
@@ -39,8 +44,7 @@ int main(int argc, char** argv) {
   /* The same by name and through the fused call, with one fixed Newton correction. */
   {
     double in[4], w2 = 0.0;
-    const int load = gmp_input_index(rt, "load");
-    if (gmp_n_inputs(rt) != 4 || load != 3 || gmp_coordinate_imposed(rt) != 1) return 1;
+    if (gmp_n_inputs(rt) != 4 || gmp_coordinate_imposed(rt) != 1) return 1;
     in[0] = 0.5 * (lo + hi), in[1] = 0.0, in[2] = 0.0, in[3] = 1.0;
     if (gmp_set_fixed_iterations(rt, 1) != GMP_OK || gmp_step_io(rt, in, 4, &w2, 1) != GMP_OK ||
         gmp_last_iterations(rt) != 1) {
@@ -49,7 +53,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!(w > 0.0) || !isfinite(w)) return 1;
-  if (gmp_set_inputs(rt, hi + 1.0, 0.0, 0.0, 1.0) != GMP_ERR_RANGE) return 1;
+  if (gmp_set_inputs(rt, hi + 1.0, 0.0, 0.0) != GMP_ERR_RANGE) return 1;
   /* Closing sets the handle to NULL: a second close and later calls are refused, not a crash. */
   gmp_close(&rt);
   if (rt != NULL) return 1;

@@ -56,7 +56,9 @@ void run_steps(const char* name, gmp_interpolation interp) {
   char err[512];
   gmp_runtime* rt = nullptr;
   ASSERT_EQ(gmp_open(path.c_str(), interp, &rt, err, sizeof err), GMP_OK) << err;
-  ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0, 0.0), GMP_OK);
+  const int tip = gmp_input_index(rt, "tip");
+  ASSERT_GE(tip, 0);
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0), GMP_OK);
   std::vector<double> q(gmp_n_dofs(rt));
   double w = 0, d[GMP_MAX_MODES], v[GMP_MAX_MODES];
   // The witnesses are armed only around the real-time calls.
@@ -68,14 +70,15 @@ void run_steps(const char* name, gmp_interpolation interp) {
     const double t = k * 2e-5;
     const double theta = 0.2 + 0.04 * std::sin(62.83185307179586 * t);
     if (gmp_set_inputs(rt, theta, 2.5 * std::cos(62.83185307179586 * t),
-                       -157.9 * std::sin(62.83185307179586 * t), t) != GMP_OK ||
+                       -157.9 * std::sin(62.83185307179586 * t)) != GMP_OK ||
+        gmp_set_input(rt, tip, t) != GMP_OK ||
         gmp_step(rt) != GMP_OK || gmp_get_outputs(rt, &w, 1) != GMP_OK ||
         gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK ||
         gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK)
       worst = GMP_ERR_SOLVER;
   }
   // A refused input must not allocate either (its message goes to a fixed buffer).
-  gmp_set_inputs(rt, 10.0, 0, 0, 0);
+  gmp_set_inputs(rt, 10.0, 0, 0);
   Eigen::internal::set_is_malloc_allowed(true);
   g_counting = false;
   EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
@@ -111,7 +114,7 @@ gmp_runtime* open_database(const char* name, gmp_interpolation interp) {
 void run_mechanism_steps(const char* name) {
   gmp_runtime* rt = open_database(name, GMP_INTERP_LINEAR);
   ASSERT_TRUE(rt);
-  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 150.0, 0.0, 0.0), GMP_OK);
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 150.0, 0.0), GMP_OK);
   const int no = gmp_n_outputs(rt);
   std::vector<double> y(no);
   gmp_status worst = GMP_OK;
@@ -119,7 +122,7 @@ void run_mechanism_steps(const char* name) {
     const Armed armed;
     for (int k = 1; k <= 2000; ++k) {  // 6 rad: across the grid's seam
       const double t = k * 2e-5;
-      if (gmp_set_inputs(rt, 150.0 * t, 150.0, 0.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK ||
+      if (gmp_set_inputs(rt, 150.0 * t, 150.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK ||
           gmp_get_outputs(rt, y.data(), no) != GMP_OK)
         worst = GMP_ERR_SOLVER;
     }
@@ -127,7 +130,7 @@ void run_mechanism_steps(const char* name) {
       const double in[3] = {150.0 * k * 2e-5, 150.0, 0.0};
       if (gmp_step_io(rt, in, 3, y.data(), no) != GMP_OK) worst = GMP_ERR_SOLVER;
     }
-    gmp_set_inputs(rt, NAN, 0, 0, 0);
+    gmp_set_inputs(rt, NAN, 0, 0);
   }
   EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
   EXPECT_EQ(g_allocations, 0) << name << ": heap allocations in the step loop";
@@ -145,7 +148,7 @@ void run_free_steps(gmp_interpolation kind) {
   ASSERT_TRUE(rt);
   const int force = gmp_input_index(rt, "phi1_force");
   ASSERT_GE(force, 0);
-  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0), GMP_OK);
   const int no = gmp_n_outputs(rt);
   std::vector<double> y(no);
   gmp_status worst = GMP_OK;
@@ -183,15 +186,15 @@ TEST(RealTime, StepsWithExternalLoadsDoNotAllocate) {
   ASSERT_EQ(gmp_n_inputs(c), 4);
   ASSERT_GE(push, 0);
   ASSERT_GE(piston, 0);
-  ASSERT_EQ(gmp_reset(c, 0.0, 0.0, 150.0, 0.0, 0.0), GMP_OK);
-  ASSERT_EQ(gmp_reset(m, 0.0, 0.0, 0.0, 0.0, 0.0), GMP_OK);
+  ASSERT_EQ(gmp_reset(c, 0.0, 0.0, 150.0, 0.0), GMP_OK);
+  ASSERT_EQ(gmp_reset(m, 0.0, 0.0, 0.0, 0.0), GMP_OK);
   std::vector<double> y(8);
   gmp_status worst = GMP_OK;
   {
     const Armed armed;
     for (int k = 1; k <= 1000; ++k) {
       const double t = k * 2e-5;
-      if (gmp_set_inputs(c, 150.0 * t, 150.0, 0.0, 0.0) != GMP_OK || gmp_set_input(c, push, std::sin(t)) != GMP_OK ||
+      if (gmp_set_inputs(c, 150.0 * t, 150.0, 0.0) != GMP_OK || gmp_set_input(c, push, std::sin(t)) != GMP_OK ||
           gmp_step(c) != GMP_OK || gmp_get_outputs(c, y.data(), y.size()) != GMP_OK)
         worst = GMP_ERR_SOLVER;
       if (gmp_set_input(m, piston, 1.0) != GMP_OK || gmp_step(m) != GMP_OK ||

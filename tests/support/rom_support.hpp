@@ -9,48 +9,68 @@
 
 #include <unsupported/Eigen/FFT>
 
-#include "common/input.hpp"
+#include "common/mechanism/mechanism_input.hpp"
 #include "gmp_runtime.h"
 #include "reference/fom.hpp"
 
 namespace gmp::test {
 
-/// Tip displacement at t = 0, h, 2h, ... of the scenario stored in the database.
+/// The first output (the slider beam's tip_w) at t = 0, h, 2h, ... of the scenario stored in the
+/// database: its imposed coordinate's motion and each load's history, as gmp-sim runs it.
 inline std::vector<double> run_rom(const std::string& db, gmp_interpolation interp, double t_end = -1) {
   char err[1024];
   gmp_runtime* rt = nullptr;
   if (gmp_open(db.c_str(), interp, &rt, err, sizeof err) != GMP_OK) throw std::runtime_error(err);
-  const Input in = parse_input(gmp_input_text(rt), db);
-  if (t_end <= 0) t_end = in.integrator.t_end;
+  const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), db);
+  if (t_end <= 0) t_end = spec.integrator.t_end;
   const double h = gmp_step_size(rt);
   const long steps = step_count(t_end, h);
-  const HarmonicMotion& m = in.motion;
-  std::vector<double> w(steps + 1);
-  gmp_reset(rt, 0.0, m.theta(0), m.theta_dot(0), m.theta_ddot(0), in.load(0));
-  gmp_get_outputs(rt, &w[0], 1);
-  for (long k = 1; k <= steps; ++k) {
+  const TimeFunction& m = spec.coordinates.at(0).motion;
+  std::vector<std::pair<int, const TimeFunction*>> loads;
+  for (const LoadSpec& l : spec.loads) loads.emplace_back(gmp_input_index(rt, l.name.c_str()), &l.history);
+  const int no = gmp_n_outputs(rt);
+  std::vector<double> w(steps + 1), y(no);
+  double f[3];
+  bool ok = true;
+  auto set_loads = [&](double t) {
+    for (const auto& [k, history] : loads) ok = ok && gmp_set_input(rt, k, history->value(t)) == GMP_OK;
+  };
+  m.evaluate(0.0, f);
+  set_loads(0.0);
+  ok = ok && gmp_reset(rt, 0.0, f[0], f[1], f[2]) == GMP_OK;
+  gmp_get_outputs(rt, y.data(), no);
+  w[0] = y[0];
+  for (long k = 1; k <= steps && ok; ++k) {
     const double t = k * h;
-    if (gmp_set_inputs(rt, m.theta(t), m.theta_dot(t), m.theta_ddot(t), in.load(t)) != GMP_OK ||
-        gmp_step(rt) != GMP_OK) {
-      const std::string msg = gmp_error_message(rt);
-      gmp_close(&rt);
-      throw std::runtime_error(msg);
-    }
-    gmp_get_outputs(rt, &w[k], 1);
+    m.evaluate(t, f);
+    set_loads(t);
+    ok = ok && gmp_set_inputs(rt, f[0], f[1], f[2]) == GMP_OK && gmp_step(rt) == GMP_OK;
+    gmp_get_outputs(rt, y.data(), no);
+    w[k] = y[0];
+  }
+  if (!ok) {
+    const std::string msg = gmp_error_message(rt);
+    gmp_close(&rt);
+    throw std::runtime_error(msg);
   }
   gmp_close(&rt);
   return w;
 }
 
-/// Tip displacement of the full model for the scenario stored in the database.
+/// The first output of the full model (gmp-fom's) for the scenario stored in the database.
 inline std::vector<double> run_fom(const std::string& db) {
   char err[1024];
   gmp_runtime* rt = nullptr;
   if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) throw std::runtime_error(err);
-  const Input in = parse_input(gmp_input_text(rt), db);
+  const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), db);
   gmp_close(&rt);
+  const Mechanism model(spec);
   std::vector<double> w;
-  simulate_fom(in, in.integrator.t_end, [&](const DaeState& s, int tip) { w.push_back(s.q(tip)); });
+  std::vector<double> y(model.output_names().size());
+  simulate_model(model, spec.integrator.rho_inf, spec.integrator.step, spec.integrator.t_end, [&](const DaeState& s) {
+    model.outputs(s.t, s.q, s.v, s.lambda, y.data());
+    w.push_back(y[0]);
+  });
   return w;
 }
 

@@ -1,13 +1,13 @@
 // The slider beam of slider_beam.md written directly as a Model, as gmp-fom solved it before the
 // mechanism layer: the beam's material DOFs q with the rheonomic slider constraint
 // Φ(q, t) = B(θ(t)) q = 0 and the tip load F(t). The tests keep it as an independent computation
-// of what the mechanism form (slider_beam_mechanism) must reproduce.
+// of what the mechanism form (inputs/slider_beam_*.toml) must reproduce.
 //
 //   M q̈ + K q + B(θ(t))ᵀ λ = F(t) e_tip,   B(θ(t)) q = 0.
 #pragma once
 
 #include "common/beam_model.hpp"
-#include "common/input.hpp"
+#include "common/scenario.hpp"
 #include "common/model.hpp"
 
 namespace gmp {
