@@ -1,5 +1,6 @@
 #include "builder/build_mechanism.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -655,13 +656,17 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   double mine[5] = {times.assembly, times.eigensolve, times.static_modes, times.selection + times.projection, times.write},
          worst[5];
   MPI_Reduce(mine, worst, 5, MPI_DOUBLE, MPI_MAX, 0, world);
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  long peak_kb = ru.ru_maxrss, peak_all = 0;  // Linux: kilobytes
+  MPI_Reduce(&peak_kb, &peak_all, 1, MPI_LONG, MPI_MAX, 0, world);
   if (rank == 0)
     std::fprintf(stderr,
                  "gmp-build: wrote %s (%d points, %d modes: %s)\n  stages (slowest rank) [s]: assembly %.3f, "
                  "eigensolve %.3f, static modes %.3f, sensitivity and projection %.3f, write %.3f\n"
-                 "  wall time %.3f s; min MAC with the neighbour %.6f\n",
+                 "  wall time %.3f s; min MAC with the neighbour %.6f; peak memory per rank %.1f MB\n",
                  b.output.c_str(), N_all, nd, mode_set.c_str(), worst[0], worst[1], worst[2], worst[3], worst[4],
-                 MPI_Wtime() - t_start, worst_all);
+                 MPI_Wtime() - t_start, worst_all, peak_all / 1024.0);
 }
 
 }  // namespace gmp

@@ -82,7 +82,7 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
       "(or in the PETSC_OPTIONS environment variable).\n");
   app.add_option("input", o->input, "input file (TOML)")->required();
   app.add_option("-o,--output", o->output, "the database to write (HDF5)")->required();
-  app.add_option("--set", o->sets, "change a value of the input, KEY=VALUE (e.g. beam.elements=60); repeatable; "
+  app.add_option("--set", o->sets, "change a value of the input, KEY=VALUE (e.g. bodies.rod.elements=16); repeatable; "
                                    "the database records the changed input");
   app.add_option("--grid-points", o->grid_points, "points of the uniform theta grid (overrides the input)")
       ->check(CLI::Range(2, 100000000));

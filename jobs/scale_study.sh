@@ -47,7 +47,7 @@ for ne in "${sizes[@]}"; do
   full_us=$(awk -v w="$fwall" -v s="$steps" 'BEGIN {printf "%.0f", 1e6 * w / s}')
   "$GMP_BUILD/bin/gmp-sim" "$out/db_$ne.h5" -o "$out/rom_$ne.csv" 2> "$out/rom_$ne.log"
   rom_us=$(field "$out/rom_$ne.log" '[0-9.]+ us per step')
-  dofs=$((2 * (ne + 1)))
+  dofs=$(grep -oE '[0-9]+ DOFs' "$out/build_${ne}_nopsi.log" | grep -oE '[0-9]+')
   echo "| $ne | $dofs | ${ms[11]} | ${ms[21]} | ${ms[22]} | ${mem[11]} / ${mem[21]} / ${mem[22]} | $full_us | $rom_us | $((size_psi / 1024)) / $((size_nopsi / 1024)) KiB |" >> "$table"
   echo "scale_study: $ne elements done"
 done
