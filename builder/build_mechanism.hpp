@@ -1,8 +1,8 @@
-// gmp-build for a mechanism input (issue 11): database v2 over its one rigid coordinate.
+// gmp-build's work: database v2 over a mechanism's one rigid coordinate.
 //
 // The grid (the input's [reduction]: a range, or one period that wraps; split at the coordinate's
 // breaks with split_breaks, and always when refining) is cut into contiguous
-// blocks, one per group of ranks, as for the slider beam (with more groups than points, some
+// blocks, one per group of ranks (with more groups than points, some
 // blocks are empty). Each group walks its block: ρ(θ) by Newton from the previous point in steps
 // of at most 0.1 of the coordinate (the block's first point from the initial pose), so that every
 // point closes the loop on the initial pose's branch whatever the grid and the partition, the modes with SLEPc (MechanismSolver), their sensitivities and the projection
@@ -12,7 +12,7 @@
 // positive across the seam, and a MAC below 0.5 between neighbours (modes that cross or veer) is
 // reported.
 //
-// With refine_tol > 0 the grid is then refined adaptively, as for the slider beam: in rounds,
+// With refine_tol > 0 the grid is then refined adaptively: in rounds,
 // the midpoint of every candidate interval is computed (the midpoints cut into blocks over the
 // groups), its modes aligned with its left neighbour's, and compared with what the runtime's
 // interpolation of the grid without it gives there. The measure is each output's quasi-static

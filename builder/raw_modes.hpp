@@ -1,6 +1,5 @@
 // What the eigensolver and the static solves of one θ point deliver (builder/point_solver.hpp),
-// gathered as full-DOF vectors, for the mode sets of the slider beam (mode_set.hpp) and of
-// mechanisms (mechanism_point.hpp).
+// gathered as full-DOF vectors, for a mechanism's mode set (mechanism_point.hpp).
 #pragma once
 
 #include <Eigen/Dense>

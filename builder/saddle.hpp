@@ -1,5 +1,4 @@
-// Saddle-point solves shared by the mode sets of the slider beam (mode_set.hpp) and of
-// mechanisms (mechanism_point.hpp): the bordered systems of the analytic mode sensitivities and
+// Saddle-point solves of a mechanism's mode set (mechanism_point.hpp, veering.hpp): the bordered systems of the analytic mode sensitivities and
 // the least-squares constraint multipliers.
 #pragma once
 

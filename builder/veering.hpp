@@ -12,7 +12,7 @@
 // −M ρ,θθ, each normalized on the pair so that P does not depend on the loads' units); β*
 // diagonalizes P, the first rotated vector taking the larger eigenvalue. (With one path, as on the
 // slider beam, the second rotated vector is the pair's combination that the load does not see.)
-// As on the slider beam's v1 path (mode_set.hpp): a pair is two neighbours closer than
+// As the slider beam's own builder did before mechanisms (v1): a pair is two neighbours closer than
 // cluster_gap (relative frequency) whose P eigenvalues, over their sum, differ by at least
 // min_separation; the rotation β = w β* blends from none (|β*| ≤ blend_lo) to full (|β*| ≥
 // blend_hi) by a smoothstep w_β, so Ψ stays continuous in θ and nearly pure pairs stay plain
