@@ -17,7 +17,7 @@ function(gmp_add_test name)
 endfunction()
 
 gmp_add_test(test_common
-  SOURCES common/test_beam_model.cpp common/test_input.cpp common/test_interpolation.cpp
+  SOURCES common/test_beam_model.cpp common/test_input.cpp common/test_interpolation.cpp common/test_tensor_grid.cpp
           common/test_mechanism.cpp common/test_kinematics.cpp
   LIBS gmp_common)
 gmp_add_test(test_reference
