@@ -22,6 +22,7 @@
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "common/progress.hpp"
+#include "common/tensor_grid.hpp"
 #include "common/toml_reader.hpp"
 
 namespace gmp {
@@ -230,7 +231,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   int grank;
   MPI_Comm_rank(group, &grank);
   MPI_Comm_split(world, grank, rank, &column);  // the ranks of equal place in every group
-  auto block = [&](int count, int h) { return static_cast<int>(static_cast<long>(count) * h / groups); };
+  // The first point of group h's block of a list of `count` (h = groups: the list's end).
+  auto block = [&](int count, int h) { return static_cast<int>(contiguous_block(count, groups, h).first); };
   std::vector<MechanismRecord> recs;  // this group's points, from every round
   std::string err;
   Model::Sparse M;
