@@ -470,7 +470,7 @@ void expect_continuous(const std::string& name, int eigenmodes, double static_ma
       EXPECT_GT(ab, 0.0) << name << " mode " << j << " flips sign at point " << p;
     }
   }
-  if (eigenmodes < psi.dims[2]) std::printf("  %s: least MAC of a static mode with its neighbour %.4f\n", name.c_str(), worst_static);
+  if (eigenmodes < static_cast<int>(psi.dims[2])) std::printf("  %s: least MAC of a static mode with its neighbour %.4f\n", name.c_str(), worst_static);
 }
 
 TEST(Builder, ModesAreContinuousAndTheReducedMassIsPositiveDefinite) {

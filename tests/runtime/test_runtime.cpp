@@ -100,7 +100,9 @@ TEST(Runtime, GridsSplitAtTheNodesConvergeAtSecondOrder) {
                   interp == GMP_INTERP_CUBIC ? "cubic " : "linear", points[i], 100 * e[i]);
     }
     EXPECT_GT(e[1] / e[2], 3.0);  // 4 for second order
-    if (interp == GMP_INTERP_LINEAR) EXPECT_GT(e[0] / e[1], 3.0);
+    if (interp == GMP_INTERP_LINEAR) {
+      EXPECT_GT(e[0] / e[1], 3.0);
+    }
     const double plain = test::error_measures(test::run_rom(db("refine_201.h5"), interp), ref, kH).rms;
     std::printf("  %s, 201 points, plain grid: interpolation error %.5f %%\n",
                 interp == GMP_INTERP_CUBIC ? "cubic " : "linear", 100 * plain);
