@@ -74,22 +74,20 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
                       : dep == "energy"        ? OutputKind::energy
                                                : OutputKind::configuration;
   }
-  {
-    m0_ = table(db_.m0, 1, kind);
-    dm0_ = table(db_.dm0, 1, kind);
-    m1_ = table(db_.m1, nd, kind);
-    Kg1_ = table(db_.Kg1, nd * nd, kind);
-    Kg2_ = table(db_.Kg2, nd * nd, kind);
-    // A free coordinate keeps the prestress force's θ̇⁴ p22 alone: θ̈² p11 and θ̈θ̇² p12, forces in
-    // its own acceleration, feed θ̈ back through the mass coupling and make the step unstable
-    // (README, "A free coordinate").
-    if (!db_.imposed)
-      for (size_t p = 0; p < static_cast<size_t>(N); ++p)
-        std::fill_n(db_.prestress_force.begin() + static_cast<long>(p * 3 * nd), 2 * nd, 0.0);
-    P_ = table(db_.prestress_force, 3 * nd, kind);
-    for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2, &db_.prestress_force})
-      for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
-  }
+  m0_ = table(db_.m0, 1, kind);
+  dm0_ = table(db_.dm0, 1, kind);
+  m1_ = table(db_.m1, nd, kind);
+  Kg1_ = table(db_.Kg1, nd * nd, kind);
+  Kg2_ = table(db_.Kg2, nd * nd, kind);
+  // A free coordinate keeps the prestress force's θ̇⁴ p22 alone: θ̈² p11 and θ̈θ̇² p12, forces in
+  // its own acceleration, feed θ̈ back through the mass coupling and make the step unstable
+  // (README, "A free coordinate").
+  if (!db_.imposed)
+    for (size_t p = 0; p < static_cast<size_t>(N); ++p)
+      std::fill_n(db_.prestress_force.begin() + static_cast<long>(p * 3 * nd), 2 * nd, 0.0);
+  P_ = table(db_.prestress_force, 3 * nd, kind);
+  for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2, &db_.prestress_force})
+    for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   // The inputs (a free coordinate's own force elements are the database's, db_.law).
   free_ = !db_.imposed;
   input_names_ = db::input_names(db_.coordinate, !free_, db_.law.servo);
