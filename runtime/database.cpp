@@ -147,127 +147,125 @@ Database load_database(const std::string& path) {
   d.G1 = square(db::kG1);
   d.H = square(db::kH);
   std::vector<hsize_t> so{N, 0, nd};
-  {
-    // The rigid coordinate, the rigid inertia terms, the outputs by name.
-    for (const char* name : {db::kG1Rigid, db::kG2Rigid, db::kM1}) {
-      std::vector<hsize_t> sv{N, nd};
-      std::vector<double> v = r.dataset(name, sv);
-      (name == db::kG1Rigid ? d.g1 : name == db::kG2Rigid ? d.g2 : d.m1) = std::move(v);
-    }
-    if (!r.has(db::kKg1))
-      r.fail(GMP_ERR_FORMAT, std::string("missing dataset ") + db::kKg1 +
-                                 " (stress stiffening, added on 2026-12-15): rebuild the database "
-                                 "with this gmp-build");
-    d.Kg1 = square(db::kKg1);
-    d.Kg2 = square(db::kKg2);
-    if (r.has(db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
-      std::vector<hsize_t> sp{N, 3, nd};
-      d.prestress_force = r.dataset(db::kPrestressForce, sp);
-    } else {
-      d.prestress_force.assign(N * 3 * nd, 0.0);
-    }
-    std::vector<hsize_t> s1{N};
-    d.m0 = r.dataset(db::kM0, s1);
-    d.dm0 = r.dataset(db::kDM0, s1);
-    d.output = r.dataset(db::kY, so);
-    std::vector<hsize_t> sy{N, so[1]};
-    d.y0 = r.dataset(db::kY0, sy);
-    if (r.has(db::kDY0)) d.dy0 = r.dataset(db::kDY0, sy);
-    if (r.has(db::kY2)) {
-      std::vector<hsize_t> s2{N, so[1], nd, nd};
-      d.Y2 = r.dataset(db::kY2, s2);
-    }
-    auto object = [&](const char* name) {
-      Handle o(H5Oopen(file, name, H5P_DEFAULT), H5Oclose);
-      if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
-      return o;
-    };
-    {
-      const Handle th = object(db::kTheta);
-      const Reader a{path + ": " + db::kTheta, th};
-      d.coordinate = a.string_attribute(db::kAttrName);
-      d.coordinate_units = a.string_attribute(db::kAttrUnits);
-      d.imposed = a.integer_attribute(db::kAttrImposed) != 0;
-      d.periodic = a.integer_attribute(db::kAttrPeriodic) != 0;
-      d.period = a.real_attribute(db::kAttrPeriod);
-      CoordinateLaw& l = d.law;
-      l.motor = a.integer_attribute(db::kAttrMotor) != 0;
-      l.servo = a.integer_attribute(db::kAttrServo) != 0;
-      l.spring = a.integer_attribute(db::kAttrSpring) != 0;
-      l.stall_torque = a.real_attribute(db::kAttrStallTorque);
-      l.no_load_speed = a.real_attribute(db::kAttrNoLoadSpeed);
-      l.kp = a.real_attribute(db::kAttrKp);
-      l.kd = a.real_attribute(db::kAttrKd);
-      l.stiffness = a.real_attribute(db::kAttrStiffness);
-      l.damping = a.real_attribute(db::kAttrDamping);
-      l.rest = a.real_attribute(db::kAttrRest);  // real_attribute refuses a non-finite value
-      if (l.motor && l.no_load_speed == 0) a.fail(GMP_ERR_FORMAT, "the motor's no_load_speed is 0");
-      if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
-        a.fail(GMP_ERR_FORMAT, "the period " + std::to_string(d.period) + " does not exceed the grid's span");
-    }
-    {
-      const Handle out = object(db::kGroupOutputs);
-      const Reader a{path + ": " + db::kGroupOutputs, out};
-      auto lines = [&](const char* name) {
-        std::vector<std::string> v;
-        const std::string text = a.string_attribute(name);
-        size_t at = 0;
-        for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
-        if (v.size() != so[1])
-          a.fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' names " + std::to_string(v.size()) +
-                                     " outputs, the datasets hold " + std::to_string(so[1]));
-        return v;
-      };
-      d.output_names = lines(db::kAttrNames);
-      d.output_units = lines(db::kAttrUnits);
-      d.output_depends = lines(db::kAttrDepends);
-      for (const std::string& dep : d.output_depends)
-        if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" && dep != "drive_torque" && dep != "energy" &&
-            dep != "time")
-          a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
-    }
-    if (H5Lexists(file, db::kGroupLoads, H5P_DEFAULT) > 0) {  // the external loads (each dataset required)
-      const Handle lg = object(db::kGroupLoads);
-      const Reader a{path + ": " + db::kGroupLoads, lg};
-      auto split = [](const std::string& text) {
-        std::vector<std::string> v;
-        size_t at = 0;
-        for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
-        return v;
-      };
-      d.load_names = split(a.string_attribute(db::kAttrNames));
-      const std::vector<std::string> constant = split(a.string_attribute(db::kAttrConstant));
-      if (constant.size() != d.load_names.size())
-        a.fail(GMP_ERR_FORMAT, "attributes 'names' and 'constant' list different numbers of loads");
-      for (const std::string& c : constant) {
-        if (c != "0" && c != "1") a.fail(GMP_ERR_FORMAT, "attribute 'constant' holds \"" + c + "\", not 0 or 1");
-        d.load_constant.push_back(c == "1" ? 1 : 0);
-      }
-      const hsize_t nl = d.load_names.size();
-      std::vector<hsize_t> sf{N, nl, nd}, st{N, nl};
-      d.load_f = r.dataset(db::kLoadForce, sf);
-      d.load_tau = r.dataset(db::kLoadTau, st);
-      d.load_tau_delta = r.dataset(db::kLoadTauDelta, sf);
-    }
-    // The named inputs that the builder recorded are those this runtime will offer: a damaged
-    // name, flag or load list is refused here rather than giving other inputs.
-    {
-      std::vector<std::string> load_inputs;
-      for (size_t k = 0; k < d.load_names.size(); ++k)
-        if (!d.load_constant[k]) load_inputs.push_back(d.load_names[k]);
-      std::string expected;
-      for (const std::string& name : db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
-        expected += name + "\n";
-      if (r.string_attribute(db::kAttrInputs) != expected)
-        r.fail(GMP_ERR_FORMAT, std::string("attribute '") + db::kAttrInputs +
-                                   "' does not list the inputs that the coordinate and the loads define");
-    }
-    d.step = r.real_attribute(db::kAttrStep);
-    d.rho_inf = r.real_attribute(db::kAttrRhoInf);
-    if (!(d.step > 0) || !(d.rho_inf >= 0 && d.rho_inf <= 1))
-      r.fail(GMP_ERR_FORMAT, "step = " + std::to_string(d.step) + " s or rho_inf = " + std::to_string(d.rho_inf) +
-                                 " outside (0, inf) and [0, 1]");
+  // The rigid coordinate, the rigid inertia terms, the outputs by name.
+  for (const char* name : {db::kG1Rigid, db::kG2Rigid, db::kM1}) {
+    std::vector<hsize_t> sv{N, nd};
+    std::vector<double> v = r.dataset(name, sv);
+    (name == db::kG1Rigid ? d.g1 : name == db::kG2Rigid ? d.g2 : d.m1) = std::move(v);
   }
+  if (!r.has(db::kKg1))
+    r.fail(GMP_ERR_FORMAT, std::string("missing dataset ") + db::kKg1 +
+                               " (stress stiffening, added on 2026-12-15): rebuild the database "
+                               "with this gmp-build");
+  d.Kg1 = square(db::kKg1);
+  d.Kg2 = square(db::kKg2);
+  if (r.has(db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
+    std::vector<hsize_t> sp{N, 3, nd};
+    d.prestress_force = r.dataset(db::kPrestressForce, sp);
+  } else {
+    d.prestress_force.assign(N * 3 * nd, 0.0);
+  }
+  std::vector<hsize_t> s1{N};
+  d.m0 = r.dataset(db::kM0, s1);
+  d.dm0 = r.dataset(db::kDM0, s1);
+  d.output = r.dataset(db::kY, so);
+  std::vector<hsize_t> sy{N, so[1]};
+  d.y0 = r.dataset(db::kY0, sy);
+  if (r.has(db::kDY0)) d.dy0 = r.dataset(db::kDY0, sy);
+  if (r.has(db::kY2)) {
+    std::vector<hsize_t> s2{N, so[1], nd, nd};
+    d.Y2 = r.dataset(db::kY2, s2);
+  }
+  auto object = [&](const char* name) {
+    Handle o(H5Oopen(file, name, H5P_DEFAULT), H5Oclose);
+    if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
+    return o;
+  };
+  {
+    const Handle th = object(db::kTheta);
+    const Reader a{path + ": " + db::kTheta, th};
+    d.coordinate = a.string_attribute(db::kAttrName);
+    d.coordinate_units = a.string_attribute(db::kAttrUnits);
+    d.imposed = a.integer_attribute(db::kAttrImposed) != 0;
+    d.periodic = a.integer_attribute(db::kAttrPeriodic) != 0;
+    d.period = a.real_attribute(db::kAttrPeriod);
+    CoordinateLaw& l = d.law;
+    l.motor = a.integer_attribute(db::kAttrMotor) != 0;
+    l.servo = a.integer_attribute(db::kAttrServo) != 0;
+    l.spring = a.integer_attribute(db::kAttrSpring) != 0;
+    l.stall_torque = a.real_attribute(db::kAttrStallTorque);
+    l.no_load_speed = a.real_attribute(db::kAttrNoLoadSpeed);
+    l.kp = a.real_attribute(db::kAttrKp);
+    l.kd = a.real_attribute(db::kAttrKd);
+    l.stiffness = a.real_attribute(db::kAttrStiffness);
+    l.damping = a.real_attribute(db::kAttrDamping);
+    l.rest = a.real_attribute(db::kAttrRest);  // real_attribute refuses a non-finite value
+    if (l.motor && l.no_load_speed == 0) a.fail(GMP_ERR_FORMAT, "the motor's no_load_speed is 0");
+    if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
+      a.fail(GMP_ERR_FORMAT, "the period " + std::to_string(d.period) + " does not exceed the grid's span");
+  }
+  {
+    const Handle out = object(db::kGroupOutputs);
+    const Reader a{path + ": " + db::kGroupOutputs, out};
+    auto lines = [&](const char* name) {
+      std::vector<std::string> v;
+      const std::string text = a.string_attribute(name);
+      size_t at = 0;
+      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
+      if (v.size() != so[1])
+        a.fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' names " + std::to_string(v.size()) +
+                                   " outputs, the datasets hold " + std::to_string(so[1]));
+      return v;
+    };
+    d.output_names = lines(db::kAttrNames);
+    d.output_units = lines(db::kAttrUnits);
+    d.output_depends = lines(db::kAttrDepends);
+    for (const std::string& dep : d.output_depends)
+      if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" && dep != "drive_torque" && dep != "energy" &&
+          dep != "time")
+        a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
+  }
+  if (H5Lexists(file, db::kGroupLoads, H5P_DEFAULT) > 0) {  // the external loads (each dataset required)
+    const Handle lg = object(db::kGroupLoads);
+    const Reader a{path + ": " + db::kGroupLoads, lg};
+    auto split = [](const std::string& text) {
+      std::vector<std::string> v;
+      size_t at = 0;
+      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
+      return v;
+    };
+    d.load_names = split(a.string_attribute(db::kAttrNames));
+    const std::vector<std::string> constant = split(a.string_attribute(db::kAttrConstant));
+    if (constant.size() != d.load_names.size())
+      a.fail(GMP_ERR_FORMAT, "attributes 'names' and 'constant' list different numbers of loads");
+    for (const std::string& c : constant) {
+      if (c != "0" && c != "1") a.fail(GMP_ERR_FORMAT, "attribute 'constant' holds \"" + c + "\", not 0 or 1");
+      d.load_constant.push_back(c == "1" ? 1 : 0);
+    }
+    const hsize_t nl = d.load_names.size();
+    std::vector<hsize_t> sf{N, nl, nd}, st{N, nl};
+    d.load_f = r.dataset(db::kLoadForce, sf);
+    d.load_tau = r.dataset(db::kLoadTau, st);
+    d.load_tau_delta = r.dataset(db::kLoadTauDelta, sf);
+  }
+  // The named inputs that the builder recorded are those this runtime will offer: a damaged
+  // name, flag or load list is refused here rather than giving other inputs.
+  {
+    std::vector<std::string> load_inputs;
+    for (size_t k = 0; k < d.load_names.size(); ++k)
+      if (!d.load_constant[k]) load_inputs.push_back(d.load_names[k]);
+    std::string expected;
+    for (const std::string& name : db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
+      expected += name + "\n";
+    if (r.string_attribute(db::kAttrInputs) != expected)
+      r.fail(GMP_ERR_FORMAT, std::string("attribute '") + db::kAttrInputs +
+                                 "' does not list the inputs that the coordinate and the loads define");
+  }
+  d.step = r.real_attribute(db::kAttrStep);
+  d.rho_inf = r.real_attribute(db::kAttrRhoInf);
+  if (!(d.step > 0) || !(d.rho_inf >= 0 && d.rho_inf <= 1))
+    r.fail(GMP_ERR_FORMAT, "step = " + std::to_string(d.step) + " s or rho_inf = " + std::to_string(d.rho_inf) +
+                               " outside (0, inf) and [0, 1]");
   if (r.has(db::kPsi)) {
     std::vector<hsize_t> sp{N, hsize_t(n_dof), nd};
     d.psi = r.dataset(db::kPsi, sp);
