@@ -76,6 +76,12 @@ class Grid {
   bool uniform_ = true;
 };
 
+/// d/dx at x of the parabola through (xa, ya), (xb, yb), (xc, yc): the cubic slopes' estimate.
+inline double parabola_slope(double xa, double xb, double xc, double ya, double yb, double yc, double x) {
+  return ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) + yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
+         yc * ((x - xa) + (x - xb)) / ((xc - xa) * (xc - xb));
+}
+
 /// One per-point array of `size` values, interpolated on a Grid.
 class Table {
  public:
@@ -187,12 +193,7 @@ class Table {
     if (hi == lo) return 0.0;
     if (hi == lo + 1) return (v(hi, j) - v(lo, j)) / grid.width(lo);
     const int a = std::clamp(i - 1, lo, hi - 2), b = a + 1, c = a + 2;
-    const double xa = grid.at(a), xb = grid.at(b), xc = grid.at(c), x = grid.at(i);
-    const double ya = v(a, j), yb = v(b, j), yc = v(c, j);
-    // d/dx of the Lagrange parabola at x.
-    return ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) +
-           yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
-           yc * ((x - xa) + (x - xb)) / ((xc - xa) * (xc - xb));
+    return parabola_slope(grid.at(a), grid.at(b), grid.at(c), v(a, j), v(b, j), v(c, j), grid.at(i));
   }
 };
 

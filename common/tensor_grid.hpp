@@ -222,12 +222,6 @@ class TensorTable {
     }
     return out;
   }
-
-  /// d/dx at x of the parabola through (xa, ya), (xb, yb), (xc, yc).
-  static double parabola_slope(double xa, double xb, double xc, double ya, double yb, double yc, double x) {
-    return ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) + yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
-           yc * ((x - xa) + (x - xb)) / ((xc - xa) * (xc - xb));
-  }
 };
 
 }  // namespace gmp
