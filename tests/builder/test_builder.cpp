@@ -424,14 +424,18 @@ void expect_loaded_modes(const std::string& name, int eigenmodes, double turned_
   const HermiteBeam beam(test::case_beam());
   const test::Array theta = r.read(db::kTheta), psi = r.read(db::kPsi), rot = r.read(db::kRotation);
   double worst = 1.0, worst_turned = 1.0;
+  int turned = 0;
   for (int p = 0; p < theta.points(); ++p) {
     const Eigen::MatrixXd P = lateral(psi.at(p), beam);
     for (int j = 0; j < eigenmodes; ++j) {
       const auto [u, l] = beam.kinetic_energy_split(P.col(j), theta.data[p]);
-      (rot.at(p)(j) > 0 ? worst_turned : worst) = std::min(rot.at(p)(j) > 0 ? worst_turned : worst, l / (u + l));
+      turned += rot.at(p)(j) > 0;
+      double& least = rot.at(p)(j) > 0 ? worst_turned : worst;
+      least = std::min(least, l / (u + l));
     }
   }
-  std::printf("  %s: least loaded share %.4f plain, %.4f turned\n", name.c_str(), worst, worst_turned);
+  std::printf("  %s: least loaded share %.4f of the plain modes, %.4f of %d turned ones\n", name.c_str(), worst,
+              worst_turned, turned);
   EXPECT_GE(worst, 0.98) << name;
   EXPECT_GE(worst_turned, turned_min) << name;
 }
