@@ -25,8 +25,10 @@ target_link_libraries(gmp_runtime PRIVATE PkgConfig::HDF5_SERIAL)
 target_link_libraries(gmp_runtime_static INTERFACE $<BUILD_INTERFACE:PkgConfig::HDF5_SERIAL>
                       $<INSTALL_INTERFACE:gmp::hdf5_serial> stdc++ m)
 target_link_options(gmp_runtime PRIVATE -Wl,--exclude-libs,ALL)  # export the C API only
+# Before 1.0 every minor version may change the C API (0.2: gmp_reset and gmp_set_inputs without
+# the slider beam's load argument), so the soname carries major.minor: libgmp_runtime.so.0.2.
 set_target_properties(gmp_runtime PROPERTIES OUTPUT_NAME gmp_runtime VERSION ${PROJECT_VERSION}
-                      SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME runtime)
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} EXPORT_NAME runtime)
 set_target_properties(gmp_runtime_static PROPERTIES OUTPUT_NAME gmp_runtime EXPORT_NAME runtime_static)
 # The C interface is what the shared library exports.
 target_compile_definitions(gmp_runtime_objects PRIVATE GMP_RUNTIME_BUILD)
@@ -56,7 +58,7 @@ install(EXPORT gmp_runtimeStaticTargets NAMESPACE gmp:: DESTINATION ${GMP_CMAKE_
 configure_package_config_file(gmp_runtimeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfig.cmake
                               INSTALL_DESTINATION ${GMP_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfigVersion.cmake
-                                 COMPATIBILITY SameMajorVersion)
+                                 COMPATIBILITY SameMinorVersion)  # before 1.0 a minor version may break the API
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtimeConfigVersion.cmake DESTINATION ${GMP_CMAKE_DIR})
 configure_file(gmp_runtime.pc.in ${CMAKE_CURRENT_BINARY_DIR}/gmp_runtime.pc @ONLY)
