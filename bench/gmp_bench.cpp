@@ -6,7 +6,8 @@
 // results/validation); default: results/validation.
 //
 // Each reduced benchmark steps the default scenario (θ(t), the tip load's F(t)) through the C
-// interface, linear and cubic interpolation, the scenario evaluated inside the timed loop; the full benchmark steps the index-3 DAE with generalized-α and
+// interface, linear and cubic interpolation, the scenario evaluated inside the timed loop; the
+// full benchmark steps the index-3 DAE with generalized-α and
 // Newton. At the end a table gives ns per step and the full/reduced ratio. The fom/ benchmarks
 // step the full-order slider-crank (case C) and two-link arm (case P) at 8, 32 and 128 elements
 // per flexible link, with Newton iterations per step and nonzeros per DOF as counters.
@@ -38,6 +39,11 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
     return;
   }
   const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), path);
+  if (spec.loads.empty() || !gmp_coordinate_imposed(rt)) {
+    state.SkipWithError((path + ": not the slider beam (an imposed coordinate and a load)").c_str());
+    gmp_close(&rt);
+    return;
+  }
   const gmp::TimeFunction& motion = spec.coordinates.at(0).motion;
   const gmp::TimeFunction& load = spec.loads.at(0).history;
   const int tip = gmp_input_index(rt, spec.loads.at(0).name.c_str());
