@@ -7,7 +7,7 @@
 #pragma once
 
 #include "common/beam_model.hpp"
-#include "common/scenario.hpp"
+#include "tests/support/slider_beam_scenario.hpp"
 #include "common/model.hpp"
 
 namespace gmp {

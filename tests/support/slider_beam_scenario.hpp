@@ -1,4 +1,5 @@
-// The imposed rigid-body motion θ(t) and the tip load F(t) of a scenario (slider_beam.md).
+// The slider beam's imposed slide θ(t) and tip load F(t) (slider_beam.md), for the direct DAE of
+// the tests (slider_beam_dae.hpp); the inputs describe them as time functions (common/time_function.hpp).
 #pragma once
 
 #include <cmath>
