@@ -48,12 +48,12 @@ void compare(const Model::Sparse& M, const Eigen::MatrixXd& a, const Eigen::Matr
 size_t flat_size(int nd, int n_out, int n_load) { return 6 * nd * nd + 3 * nd + 2 + n_out * (1 + nd) + n_load * nd; }
 std::vector<double> flatten(const MechanismRecord& r) {
   std::vector<double> f;
-  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2})
+  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1[0], &r.H[0], &r.Kg1, &r.Kg2})
     for (int i = 0; i < m->rows(); ++i)
       for (int j = 0; j < m->cols(); ++j) f.push_back((*m)(i, j));
-  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1}) f.insert(f.end(), v->data(), v->data() + v->size());
-  f.push_back(r.m0);
-  f.push_back(r.dm0);
+  for (const Eigen::MatrixXd* v : {&r.g1, &r.g2, &r.m1[0]}) f.insert(f.end(), v->data(), v->data() + v->rows());
+  f.push_back(r.m0(0, 0));
+  f.push_back(r.dm0[0](0, 0));
   for (int i = 0; i < r.Y.rows(); ++i) {
     f.push_back(r.y0(i));
     for (int j = 0; j < r.Y.cols(); ++j) f.push_back(r.Y(i, j));

@@ -65,29 +65,35 @@ struct Cursor {
   }
 };
 
+void put(std::string& b, const std::vector<Eigen::MatrixXd>& list) {
+  put(b, static_cast<int64_t>(list.size()));
+  for (const Eigen::MatrixXd& m : list) put(b, m);
+}
+
 std::string serialize(const MechanismRecord& r) {
   std::string b;
   put(b, r.theta);
-  put(b, r.m0);
-  put(b, r.dm0);
-  for (const Eigen::MatrixXd* m :
-       {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.load_tau_delta, &r.psi, &r.psi_theta, &r.Y2})
+  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.psi, &r.Y2, &r.g1,
+                                   &r.g2, &r.m0, &r.dy0, &r.load_tau})
     put(b, *m);
-  for (const Eigen::VectorXd* v : {&r.g1, &r.g2, &r.m1, &r.y0, &r.dy0, &r.load_tau, &r.frequency_hz, &r.rotation, &r.mac})
-    put(b, Eigen::MatrixXd(*v));
+  for (const std::vector<Eigen::MatrixXd>* l : {&r.G1, &r.H, &r.m1, &r.dm0, &r.load_tau_delta, &r.psi_theta}) put(b, *l);
+  for (const Eigen::VectorXd* v : {&r.thetas, &r.y0, &r.frequency_hz, &r.rotation, &r.mac}) put(b, Eigen::MatrixXd(*v));
   return b;
 }
 
 bool deserialize(const char* p, size_t n, MechanismRecord* r) {
   Cursor c{p, p + n};
   r->theta = c.get<double>();
-  r->m0 = c.get<double>();
-  r->dm0 = c.get<double>();
-  for (Eigen::MatrixXd* m :
-       {&r->M, &r->K, &r->G1, &r->H, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->load_tau_delta, &r->psi, &r->psi_theta,
-        &r->Y2})
+  for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->psi, &r->Y2,
+                             &r->g1, &r->g2, &r->m0, &r->dy0, &r->load_tau})
     *m = c.matrix();
-  for (Eigen::VectorXd* v : {&r->g1, &r->g2, &r->m1, &r->y0, &r->dy0, &r->load_tau, &r->frequency_hz, &r->rotation, &r->mac}) {
+  for (std::vector<Eigen::MatrixXd>* l : {&r->G1, &r->H, &r->m1, &r->dm0, &r->load_tau_delta, &r->psi_theta}) {
+    const int64_t count = c.get<int64_t>();
+    if (!c.ok || count < 0 || count > 64) return false;
+    l->resize(count);
+    for (Eigen::MatrixXd& m : *l) m = c.matrix();
+  }
+  for (Eigen::VectorXd* v : {&r->thetas, &r->y0, &r->frequency_hz, &r->rotation, &r->mac}) {
     const Eigen::MatrixXd m = c.matrix();
     if (m.cols() > 1) return false;  // a vector was stored as one column
     *v = m;

@@ -132,6 +132,9 @@ std::function<void(std::vector<double>&)> rows_of_records(const std::vector<Rec>
 void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& mh,
                               const std::vector<int>& rows, const std::vector<MechanismRecord>& recs, bool writes) {
   const DatabaseHeader& h = mh.base;
+  for (const MechanismRecord& r : recs)  // before the file is created: nothing is written for a bad record
+    GMP_VERIFY(r.G1.size() == 1 && r.thetas.size() == 1,
+               "database v2 holds one rigid coordinate; the record at theta = " << r.theta << " has " << r.thetas.size());
   const Handle file = create_file(comm, path, h, db::kVersion);
   scalar_attribute(file, db::kAttrNOutputs, H5T_NATIVE_INT, static_cast<int>(mh.outputs.size()));
   scalar_attribute(file, db::kAttrStep, H5T_NATIVE_DOUBLE, mh.step);
@@ -192,8 +195,8 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   const char* modal = "SI in modal coordinates (every mode of unit modal mass, kg^(1/2))";
   write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.M; }));
   write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.K; }));
-  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, ("modal" + per).c_str(), rows_of([](R r) { return r.G1; }));
-  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, ("modal" + per2).c_str(), rows_of([](R r) { return r.H; }));
+  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, ("modal" + per).c_str(), rows_of([](R r) { return r.G1[0]; }));
+  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, ("modal" + per2).c_str(), rows_of([](R r) { return r.H[0]; }));
   const std::string kg = mh.stress_stiffening ? "" : " (zero: built without stress stiffening)";
   write_dataset(file, db::kKg1, {N, nd, nd}, rows, writes, ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(),
                 rows_of([](R r) { return r.Kg1; }));
@@ -204,16 +207,16 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                   ("modal force (as K times a modal coordinate) per " + u + "^2/s^4: rows theta''^2, theta'' theta'^2, "
                    "theta'^4").c_str(),
                   rows_of([](R r) { return r.prestress_force; }));
-  write_dataset(file, db::kG1Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per).c_str(), rows_of([&](R r) { return row(r.g1); }));
-  write_dataset(file, db::kG2Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.g2); }));
-  write_dataset(file, db::kM1, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.m1); }));
-  write_dataset(file, db::kM0, {N}, rows, writes, ("kg m^2" + per2).c_str(), rows_of([&](R r) { return scalar(r.m0); }));
-  write_dataset(file, db::kDM0, {N}, rows, writes, ("kg m^2 per " + u + "^3").c_str(), rows_of([&](R r) { return scalar(r.dm0); }));
+  write_dataset(file, db::kG1Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per).c_str(), rows_of([&](R r) { return row(r.g1.col(0)); }));
+  write_dataset(file, db::kG2Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.g2.col(0)); }));
+  write_dataset(file, db::kM1, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.m1[0].col(0)); }));
+  write_dataset(file, db::kM0, {N}, rows, writes, ("kg m^2" + per2).c_str(), rows_of([&](R r) { return scalar(r.m0(0, 0)); }));
+  write_dataset(file, db::kDM0, {N}, rows, writes, ("kg m^2 per " + u + "^3").c_str(), rows_of([&](R r) { return scalar(r.dm0[0](0, 0)); }));
   write_dataset(file, db::kY0, {N, no}, rows, writes, "the outputs' units (/outputs attribute units)",
                 rows_of([&](R r) { return row(r.y0); }));
   write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit", rows_of([](R r) { return r.Y; }));
   write_dataset(file, db::kDY0, {N, no}, rows, writes, ("the outputs' units" + per).c_str(),
-                rows_of([&](R r) { return row(r.dy0); }));
+                rows_of([&](R r) { return row(r.dy0.col(0)); }));
   if (mh.second_order_outputs)
     write_dataset(file, db::kY2, {N, no, nd, nd}, rows, writes, "the outputs' units per modal unit^2",
                   rows_of([](R r) { return r.Y2; }));
@@ -228,14 +231,14 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
     write_dataset(file, db::kLoadForce, {N, nl, nd}, rows, writes, "N kg^(-1/2) (a modal force) per unit amplitude",
                   rows_of([](R r) { return r.load_f; }));
     write_dataset(file, db::kLoadTau, {N, nl}, rows, writes, (force + " per unit amplitude").c_str(),
-                  rows_of([&](R r) { return row(r.load_tau); }));
+                  rows_of([&](R r) { return row(r.load_tau.col(0)); }));
     write_dataset(file, db::kLoadTauDelta, {N, nl, nd}, rows, writes,
-                  (force + " per modal unit per unit amplitude").c_str(), rows_of([](R r) { return r.load_tau_delta; }));
+                  (force + " per modal unit per unit amplitude").c_str(), rows_of([](R r) { return r.load_tau_delta[0]; }));
   }
   if (h.write_psi) {
     write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit", rows_of([](R r) { return r.psi; }));
     write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, ("DOF units per modal unit" + per).c_str(),
-                  rows_of([](R r) { return r.psi_theta; }));
+                  rows_of([](R r) { return r.psi_theta[0]; }));
   }
   write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz", rows_of([&](R r) { return row(r.frequency_hz); }));
   write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.rotation); }));

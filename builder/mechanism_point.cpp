@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include <Eigen/SparseLU>
 
@@ -70,61 +71,105 @@ MatrixXd output_rates(const Model& model, const VectorXd& q, const MatrixXd& dir
 
 }  // namespace
 
+std::string PointModel::where() const {
+  std::ostringstream o;
+  o << "theta = ";
+  if (theta.size() == 1) {
+    o << theta(0);
+  } else {
+    o << "(";
+    for (int i = 0; i < theta.size(); ++i) o << (i ? ", " : "") << theta(i);
+    o << ")";
+  }
+  return o.str();
+}
+
 PointModel linearize_at(const Model& model, double theta, const VectorXd& z_start) {
   GMP_VERIFY(model.rigid_coordinates().size() == 1,
-             "GMP for mechanisms reduces one rigid coordinate (this model has "
-                 << model.rigid_coordinates().size() << ")");
+             "one value of theta for a model with " << model.rigid_coordinates().size() << " rigid coordinates");
+  return linearize_at(model, VectorXd::Constant(1, theta), z_start);
+}
+
+PointModel linearize_at(const Model& model, const VectorXd& theta, const VectorXd& z_start) {
+  const int s = static_cast<int>(model.rigid_coordinates().size());
+  GMP_VERIFY(theta.size() == s, "the model has " << s << " rigid coordinates, the point " << theta.size());
   PointModel p;
   p.theta = theta;
-  p.rho = rigid_configuration(model, VectorXd::Constant(1, theta), z_start, 0);
+  p.rho = rigid_derivatives(model, theta, z_start);
   const VectorXd& q = p.rho.q;
   model.mass(0.0, q, p.M);
   model.stiffness(q, p.K);
-  model.stiffness_derivative(q, p.rho.q_theta, p.dK);
+  p.dK.resize(s);
+  for (int i = 0; i < s; ++i) model.stiffness_derivative(q, p.rho.q1.col(i), p.dK[i]);
   const Sparse held = held_constraint_jacobian(model, q);
   p.null_space = null_space_basis(held, VectorXd(p.M.diagonal()));
   p.B = select_rows(held, p.null_space.rows);
-  // dB/dθ along ρ,θ, row by row from the constraint Hessian: row r of dB is (H_r ρ,θ)ᵀ.
+  // dB/dθ_i along ρ,i, row by row from the constraint Hessian: row r of dB_i is (H_r ρ,i)ᵀ.
   const int n = model.n_dof();
-  std::vector<Eigen::Triplet<double>> t;
+  std::vector<std::vector<Eigen::Triplet<double>>> t(s);
   for_each_row_hessian(model, q, p.null_space.rows, [&](int r, const Sparse& H) {
-    const VectorXd row = H * p.rho.q_theta;
-    for (int j = 0; j < n; ++j)
-      if (row(j) != 0.0) t.emplace_back(r, j, row(j));
+    for (int i = 0; i < s; ++i) {
+      const VectorXd row = H * p.rho.q1.col(i);
+      for (int j = 0; j < n; ++j)
+        if (row(j) != 0.0) t[i].emplace_back(r, j, row(j));
+    }
   });
-  p.dB.resize(p.B.rows(), n);
-  p.dB.setFromTriplets(t.begin(), t.end());
-  // The external loads at unit amplitude and how they turn along ρ,θ.
+  p.dB.resize(s);
+  for (int i = 0; i < s; ++i) {
+    p.dB[i].resize(p.B.rows(), n);
+    p.dB[i].setFromTriplets(t[i].begin(), t[i].end());
+  }
+  // The external loads at unit amplitude and how they turn along each ρ,i.
   const int nl = static_cast<int>(model.load_info().size());
   p.load_f.resize(n, nl);
-  p.load_df.resize(n, nl);
+  p.load_df.assign(s, MatrixXd(n, nl));
   for (int k = 0; k < nl; ++k) {
     VectorXd f, df;
     model.load_force(k, q, f);
-    model.load_force_derivative(k, q, p.rho.q_theta, df);
     p.load_f.col(k) = f;
-    p.load_df.col(k) = df;
+    for (int i = 0; i < s; ++i) {
+      model.load_force_derivative(k, q, p.rho.q1.col(i), df);
+      p.load_df[i].col(k) = df;
+    }
   }
   return p;
 }
 
 MatrixXd inertial_loads(const PointModel& p) {
-  MatrixXd f(p.M.rows(), 2);
-  f.col(0) = -(p.M * p.rho.q_theta);
-  f.col(1) = -(p.M * p.rho.q_theta2);
+  const int s = p.coordinates();
+  MatrixXd f(p.M.rows(), inertial_load_count(s));
+  f.leftCols(s) = -(p.M * p.rho.q1);
+  f.rightCols(f.cols() - s) = -(p.M * p.rho.q2);
   return f;
 }
 
+namespace {
+
+/// The inertial loads' derivatives along coordinate k (M constant): −M ρ,ik, then −M ρ,ijk.
+MatrixXd inertial_load_rates(const PointModel& p, int k) {
+  const int s = p.coordinates();
+  MatrixXd f(p.M.rows(), inertial_load_count(s));
+  for (int i = 0; i < s; ++i) f.col(i) = -(p.M * p.rho.q2.col(pair_index(i, k, s)));
+  for (int i = 0; i < s; ++i)
+    for (int j = i; j < s; ++j) f.col(s + pair_index(i, j, s)) = -(p.M * p.rho.q3.col(triple_index(i, j, k, s)));
+  return f;
+}
+
+}  // namespace
+
 std::vector<bool> prestress_carriers(const ModeSetOptions& o) {
   std::vector<bool> c(mode_count(o), false);
-  if (o.inertial_static && o.stress_stiffening) c[o.eigenmodes] = c[o.eigenmodes + 1] = true;
+  if (o.inertial_static && o.stress_stiffening)
+    for (int j = 0; j < inertial_load_count(o.coordinates); ++j) c[o.eigenmodes + j] = true;
   return c;
 }
 
 MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
-  const int nr = needs_inertial_responses(o) ? 2 : 0, nl = static_cast<int>(o.static_loads.size());
+  GMP_VERIFY(o.coordinates == p.coordinates(), "the mode set is for " << o.coordinates << " rigid coordinates, the point has "
+                                                                     << p.coordinates());
+  const int nr = inertial_responses(o), nl = static_cast<int>(o.static_loads.size());
   MatrixXd f(p.M.rows(), nr + nl);
-  if (nr) f.leftCols(2) = inertial_loads(p);
+  if (nr) f.leftCols(nr) = inertial_loads(p);
   for (int j = 0; j < nl; ++j) {
     const int k = o.static_loads[j];
     GMP_VERIFY(k >= 0 && k < p.load_f.cols(), "static mode for load " << k << ": the model has " << p.load_f.cols());
@@ -145,7 +190,8 @@ VectorXd participation(const Model& model, const PointModel& p, const RawModes& 
   MatrixXd phi = raw.phi;
   for (int i = 0; i < nev; ++i) phi.col(i) /= std::sqrt(m_dot(p.M, phi.col(i), phi.col(i)));
   // Each path's projections aᵀφ_i, one row per path: the loads', then the outputs' rates.
-  const MatrixXd loads = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_f, inertial_loads(p)).finished();
+  const MatrixXd inertial = inertial_loads(p);
+  const MatrixXd loads = (MatrixXd(p.M.rows(), p.load_f.cols() + inertial.cols()) << p.load_f, inertial).finished();
   const std::vector<OutputInfo> info = model.output_info();
   const MatrixXd rates = output_rates(model, p.rho.q, phi);
   std::vector<int> configuration;
@@ -172,6 +218,8 @@ VectorXd participation(const Model& model, const PointModel& p, const RawModes& 
 
 PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, const ModeSetOptions& o) {
   if (!(o.participation_min > 0)) return point_modes(p, raw, o);
+  GMP_VERIFY(p.coordinates() == 1, p.where() << ": the choice of eigenmodes by participation turns veering pairs, "
+                                                "which is for one rigid coordinate only");
   const Veering veering = rotate_veering_pairs(p, raw);
   const VectorXd part = participation(model, p, raw);
   return point_modes(p, raw, o, &part, &veering);
@@ -180,11 +228,14 @@ PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, cons
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o, const VectorXd* part,
                        const Veering* veering) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
-  const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? 2 : 0) + nl, nd = k + ns;
-  const int nr = (needs_inertial_responses(o) ? 2 : 0) + nl;
-  const double theta = p.theta;
+  const int sc = p.coordinates(), ni = inertial_load_count(sc);
+  const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? ni : 0) + nl, nd = k + ns;
+  const int nr = inertial_responses(o) + nl;
+  const std::string theta = p.where();
+  GMP_VERIFY(!veering || sc == 1, theta << ": veering pairs are turned for one rigid coordinate only");
+  GMP_VERIFY(!o.stress_stiffening || sc == 1, theta << ": stress stiffening is for one rigid coordinate only");
   GMP_VERIFY(raw.phi.rows() == n && raw.lambda.size() == nev, "raw modes have the wrong shape");
-  GMP_VERIFY(nev > k, "theta = " << theta << ": " << nev << " eigenpairs for " << k
+  GMP_VERIFY(nev > k, theta << ": " << nev << " eigenpairs for " << k
                                  << " kept eigenmodes (one more is needed to check the gap)");
   GMP_VERIFY(raw.statics.rows() == n && raw.statics.cols() == nr,
              "expected " << nr << " static responses, got " << raw.statics.cols());
@@ -193,7 +244,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   const double scale = std::max(K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
   PointModes out;
   out.psi.resize(n, nd);
-  out.psi_theta.resize(n, nd);
+  out.psi_theta.assign(sc, MatrixXd(n, nd));
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
@@ -204,12 +255,12 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   //    differentiate.
   std::vector<int> kept;
   if (o.participation_min > 0) {
-    GMP_VERIFY(part && part->size() == nev, "theta = " << theta << ": the selection by participation needs "
+    GMP_VERIFY(part && part->size() == nev, theta << ": the selection by participation needs "
                                                        << nev << " participations");
     for (int i = 0; i < nev && static_cast<int>(kept.size()) < k; ++i)
       if ((*part)(i) >= o.participation_min) kept.push_back(i);
     GMP_VERIFY(static_cast<int>(kept.size()) == k && (k == 0 || kept.back() + 1 < nev),
-               "theta = " << theta << ": " << kept.size() << " of the " << nev
+               theta << ": " << kept.size() << " of the " << nev
                           << " lowest eigenmodes reach the participation " << o.participation_min << " in a load or output"
                           << (static_cast<int>(kept.size()) == k ? ", and the last of them is the highest computed" : "")
                           << "; keep fewer eigenmodes, or lower [reduction] participation_min");
@@ -224,7 +275,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     const double lambda = m_dot(K, phi, phi);
     const double f = out.frequency_hz(e);
     if (veering) {
-      GMP_VERIFY(!veering->tangled.at(e), "theta = " << theta << ": eigenmode " << e + 1 << " at " << f
+      GMP_VERIFY(!veering->tangled.at(e), theta << ": eigenmode " << e + 1 << " at " << f
                                                      << " Hz veers with both of its neighbours; clusters of more than "
                                                         "two modes are not supported (keep a different number of "
                                                         "eigenmodes)");
@@ -233,39 +284,38 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
         if (pair_derivatives[v].size() == 0) pair_derivatives[v] = veering_pair_derivatives(p, vp);
         out.rotation(c) = vp.weight;
         out.psi.col(c) = phi;
-        out.psi_theta.col(c) = pair_derivatives[v].col(e == vp.i ? 0 : 1);
+        out.psi_theta[0].col(c) = pair_derivatives[v].col(e == vp.i ? 0 : 1);
         continue;
       }
     }
     for (int d : {e - 1, e + 1}) {
       if (d < 0 || d >= nev) continue;
       GMP_VERIFY(std::abs(out.frequency_hz(d) - f) > o.min_gap * f,
-                 "theta = " << theta << ": eigenmode " << e + 1 << " at " << f << " Hz and its neighbour at "
+                 theta << ": eigenmode " << e + 1 << " at " << f << " Hz and its neighbour at "
                             << out.frequency_hz(d) << " Hz are closer than " << o.min_gap
                             << " relative: a veering pair, not supported for mechanisms yet (keep a different "
                                "number of eigenmodes)");
     }
     const Sparse A = K - lambda * M;
     const VectorXd mu = multipliers(p.B, -(A * phi));
-    const VectorXd dphi = bordered_solve(A, p.B, M * phi, -(p.dK * phi) - p.dB.transpose() * mu,
-                                         -(p.dB * phi), scale, theta, "eigenmode");
     out.psi.col(c) = phi;
-    out.psi_theta.col(c) = dphi;
+    for (int i = 0; i < sc; ++i)
+      out.psi_theta[i].col(c) = bordered_solve(A, p.B, M * phi, -(p.dK[i] * phi) - p.dB[i].transpose() * mu,
+                                               -(p.dB[i] * phi), scale, theta, "eigenmode");
   }
 
-  // 2. Static modes, the inertial ones (unit θ̈, unit θ̇²) and then the loads' (the paper's):
+  // 2. Static modes, the inertial ones (unit θ̈_i, unit θ̇_iθ̇_j) and then the loads' (the paper's):
   //    K x + Bᵀμ = f, B x = 0, and the same system differentiated. Then M-orthogonalized against
   //    the columns before them (Gram–Schmidt, differentiated by the product rule) and
   //    mass-normalized: the span is unchanged and M_δδ stays well conditioned (the θ̈ deflection is
   //    close to the first bending mode).
   if (ns > 0) {
     const MatrixXd f = static_response_loads(p, o);
-    MatrixXd df(n, f.cols());
-    if (needs_inertial_responses(o)) {
-      df.col(0) = -(M * p.rho.q_theta2);
-      df.col(1) = -(M * p.rho.q_theta3);
+    std::vector<MatrixXd> df(sc, MatrixXd(n, f.cols()));  // per coordinate: the loads' rates
+    for (int i = 0; i < sc; ++i) {
+      if (needs_inertial_responses(o)) df[i].leftCols(ni) = inertial_load_rates(p, i);
+      for (int j = 0; j < nl; ++j) df[i].col(nr - nl + j) = p.load_df[i].col(o.static_loads[j]);
     }
-    for (int j = 0; j < nl; ++j) df.col(nr - nl + j) = p.load_df.col(o.static_loads[j]);
     for (int s = 0; s < ns; ++s) {
       const int l = s - (ns - nl);                // the static load, if s is one
       const int from = l < 0 ? s : nr - nl + l;  // its column of raw.statics
@@ -276,25 +326,33 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
                                                 : std::to_string(o.static_loads[l]));
       VectorXd x = raw.statics.col(from);
       GMP_VERIFY((K * x).norm() > 1e-10 * f.col(from).norm(),
-                 "theta = " << theta << ": the " << what
-                            << " is zero: with the coordinate held the joints carry the load and nothing deforms");
+                 theta << ": the " << what
+                       << " is zero: with the coordinate" << (sc == 1 ? "" : "s")
+                       << " held the joints carry the load and nothing deforms");
       const VectorXd mu = multipliers(p.B, f.col(from) - K * x);
-      VectorXd dx = bordered_solve(K, p.B, MatrixXd(n, 0), df.col(from) - p.dK * x - p.dB.transpose() * mu,
-                                   -(p.dB * x), scale, theta, what.c_str());
+      std::vector<VectorXd> dx(sc);
+      for (int i = 0; i < sc; ++i)
+        dx[i] = bordered_solve(K, p.B, MatrixXd(n, 0), df[i].col(from) - p.dK[i] * x - p.dB[i].transpose() * mu,
+                               -(p.dB[i] * x), scale, theta, what.c_str());
       const int col = k + s;
       for (int j = 0; j < col; ++j) {
         const VectorXd& pj = out.psi.col(j);
-        const VectorXd& dpj = out.psi_theta.col(j);
-        const double a = m_dot(M, pj, x), da = m_dot(M, dpj, x) + m_dot(M, pj, dx);
+        const double a = m_dot(M, pj, x);
+        for (int i = 0; i < sc; ++i) {
+          const VectorXd& dpj = out.psi_theta[i].col(j);
+          const double da = m_dot(M, dpj, x) + m_dot(M, pj, dx[i]);
+          dx[i] -= da * pj + a * dpj;
+        }
         x -= a * pj;
-        dx -= da * pj + a * dpj;
       }
       const double norm = std::sqrt(m_dot(M, x, x));
       GMP_VERIFY(norm > 1e-10 * std::sqrt(m_dot(M, raw.statics.col(from), raw.statics.col(from))),
-                 "theta = " << theta << ": the " << what << " lies in the span of the modes before it");
-      const double dnorm = m_dot(M, x, dx) / norm;
+                 theta << ": the " << what << " lies in the span of the modes before it");
       out.psi.col(col) = x / norm;
-      out.psi_theta.col(col) = dx / norm - x * (dnorm / (norm * norm));
+      for (int i = 0; i < sc; ++i) {
+        const double dnorm = m_dot(M, x, dx[i]) / norm;
+        out.psi_theta[i].col(col) = dx[i] / norm - x * (dnorm / (norm * norm));
+      }
     }
   }
   return out;
@@ -304,12 +362,13 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
                              const MatrixXd& psi_ref, const VectorXd& z_ref, bool turn) {
   const int n = p.M.rows(), nd = static_cast<int>(psi_ref.cols());
   GMP_VERIFY(psi_ref.rows() == n, "the fixed basis has " << psi_ref.rows() << " rows for " << n << " DOFs");
+  GMP_VERIFY(p.coordinates() == 1, p.where() << ": the fixed basis is for one rigid coordinate only");
   MatrixXd T = psi_ref, dT = MatrixXd::Zero(n, nd);
-  if (turn) model.transport(z_ref, p.rho.z, p.rho.z_theta, psi_ref, T, dT);
+  if (turn) model.transport(z_ref, p.rho.z, p.rho.z1.col(0), psi_ref, T, dT);
   const double scale = std::max(p.M.coeffs().cwiseAbs().maxCoeff(), 1e-300);
   PointModes out;
   out.psi.resize(n, nd);
-  out.psi_theta.resize(n, nd);
+  out.psi_theta.assign(1, MatrixXd(n, nd));
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
@@ -318,11 +377,11 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.carries_prestress.resize(nd, false);
   const VectorXd zero = VectorXd::Zero(p.B.rows());
   for (int c = 0; c < nd; ++c) {
-    const VectorXd psi = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * T.col(c), zero, scale, p.theta, "fixed basis");
+    const VectorXd psi = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * T.col(c), zero, scale, p.where(), "fixed basis");
     const VectorXd m = multipliers(p.B, p.M * (T.col(c) - psi));
     out.psi.col(c) = psi;
-    out.psi_theta.col(c) = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * dT.col(c) - p.dB.transpose() * m,
-                                          -(p.dB * psi), scale, p.theta, "fixed basis sensitivity");
+    out.psi_theta[0].col(c) = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * dT.col(c) - p.dB[0].transpose() * m,
+                                             -(p.dB[0] * psi), scale, p.where(), "fixed basis sensitivity");
   }
   return out;
 }
@@ -330,16 +389,26 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
 MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes,
                               bool second_order_outputs) {
   MechanismRecord r;
+  const int sc = p.coordinates();
   const MatrixXd& Psi = modes.psi;
-  const MatrixXd& dPsi = modes.psi_theta;
-  const VectorXd& r1 = p.rho.q_theta;
-  const VectorXd& r2 = p.rho.q_theta2;
-  r.theta = p.theta;
+  const std::vector<MatrixXd>& dPsi = modes.psi_theta;
+  GMP_VERIFY(static_cast<int>(dPsi.size()) == sc, p.where() << ": the modes have sensitivities in " << dPsi.size()
+                                                             << " coordinates, the point " << sc);
+  GMP_VERIFY(modes.prestress.cols() == 0 || sc == 1, p.where() << ": stress stiffening is for one rigid coordinate only");
+  r.theta = p.theta(0);
+  r.thetas = p.theta;
   const MatrixXd MPsi = p.M * Psi;
   r.M = Psi.transpose() * MPsi;
   r.K = Psi.transpose() * (p.K * Psi);
-  r.G1 = MPsi.transpose() * dPsi;
-  r.H = dPsi.transpose() * (p.M * dPsi);
+  std::vector<MatrixXd> MdPsi(sc);
+  r.G1.resize(sc);
+  r.H.resize(sc * sc);
+  for (int i = 0; i < sc; ++i) {
+    MdPsi[i] = p.M * dPsi[i];
+    r.G1[i] = MPsi.transpose() * dPsi[i];
+  }
+  for (int i = 0; i < sc; ++i)
+    for (int j = 0; j < sc; ++j) r.H[i * sc + j] = dPsi[i].transpose() * MdPsi[j];
   // The stress stiffening (see the header): Kg_s = Ψᵀ dK[u_s] Ψ on the block of the modes that do
   // not carry the prestress, Ψᵀ Kσ[u_s] Ψ where a carrier is involved, and the prestress force
   // P = −Kg δ_qs + ½ Ψᵀ dK[u] u in the monomials θ̈², θ̈θ̇², θ̇⁴.
@@ -374,29 +443,39 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     // δ_qs = θ̈ c1 + θ̇² c2, the reduced static response: K c_s = −g_s.
     const Eigen::LDLT<MatrixXd> Kr(r.K);
     GMP_VERIFY(Kr.info() == Eigen::Success && Kr.isPositive(),
-               "theta = " << p.theta << ": the reduced stiffness is not positive definite (stress stiffening)");
-    const VectorXd c1 = Kr.solve(-(MPsi.transpose() * r1)), c2 = Kr.solve(-(MPsi.transpose() * r2));
+               p.where() << ": the reduced stiffness is not positive definite (stress stiffening)");
+    const VectorXd c1 = Kr.solve(-(MPsi.transpose() * p.rho.q1.col(0))), c2 = Kr.solve(-(MPsi.transpose() * p.rho.q2.col(0)));
     r.prestress_force.row(0) = (-(r.Kg1 * c1) + 0.5 * e.col(0)).transpose();
     r.prestress_force.row(1) = (-(r.Kg1 * c2 + r.Kg2 * c1) + e.col(1)).transpose();
     r.prestress_force.row(2) = (-(r.Kg2 * c2) + 0.5 * e.col(2)).transpose();
   }
+  const MatrixXd& r1 = p.rho.q1;
   r.g1 = MPsi.transpose() * r1;
-  r.g2 = MPsi.transpose() * r2;
-  const VectorXd Mr1 = p.M * r1;
-  r.m1 = dPsi.transpose() * Mr1;
-  r.m0 = r1.dot(Mr1);
-  r.dm0 = 2.0 * Mr1.dot(r2);
+  r.g2 = MPsi.transpose() * p.rho.q2;
+  const MatrixXd Mr1 = p.M * r1;
+  r.m1.resize(sc);
+  for (int i = 0; i < sc; ++i) r.m1[i] = dPsi[i].transpose() * Mr1;
+  r.m0 = r1.transpose() * Mr1;
+  // ∂m0_ij/∂θ_k = ρ,ikᵀMρ,j + ρ,iᵀMρ,jk: C(i, j) = ρ,ikᵀMρ,j, then C + Cᵀ (one coordinate: 2 ρ,θᵀMρ,θθ).
+  r.dm0.resize(sc);
+  for (int k = 0; k < sc; ++k) {
+    MatrixXd C(sc, sc);
+    for (int i = 0; i < sc; ++i)
+      for (int j = 0; j < sc; ++j) C(i, j) = Mr1.col(j).dot(p.rho.q2.col(pair_index(i, k, sc)));
+    r.dm0[k] = sc == 1 ? MatrixXd::Constant(1, 1, 2.0 * Mr1.col(0).dot(p.rho.q2.col(0))) : MatrixXd(C + C.transpose());
+  }
   // The external loads at unit amplitude, at ρ(θ).
   r.load_f = (Psi.transpose() * p.load_f).transpose();
   r.load_tau = p.load_f.transpose() * r1;
-  r.load_tau_delta = (dPsi.transpose() * p.load_f).transpose();
+  r.load_tau_delta.resize(sc);
+  for (int i = 0; i < sc; ++i) r.load_tau_delta[i] = (dPsi[i].transpose() * p.load_f).transpose();
   r.psi = Psi;
   r.psi_theta = dPsi;
   r.frequency_hz = modes.frequency_hz;
   r.rotation = modes.rotation;
   r.mac = VectorXd::Ones(Psi.cols());
   Eigen::LLT<MatrixXd> llt(r.M);
-  GMP_VERIFY(llt.info() == Eigen::Success, "theta = " << p.theta
+  GMP_VERIFY(llt.info() == Eigen::Success, p.where()
                                                       << ": the reduced mass matrix is not positive definite "
                                                          "(the modes are linearly dependent)");
 
@@ -416,15 +495,15 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   const VectorXd y0 = eval(p.rho.q);
   const double size = 1.0 + p.rho.q.lpNorm<Eigen::Infinity>();
   auto along = [&](const VectorXd& dir) { return VectorXd(output_rates(model, p.rho.q, dir).col(0)); };
-  // dy0/dθ: the same difference along the rigid-body mode ρ,θ.
-  const VectorXd dy0 = along(p.rho.q_theta);
-  r.dy0 = VectorXd::Zero(n_out);
+  // ∂y0/∂θ_i: the same difference along the rigid-body modes ρ,i.
+  const MatrixXd dy0 = output_rates(model, p.rho.q, r1);
+  r.dy0 = MatrixXd::Zero(n_out, sc);
   const MatrixXd rates = output_rates(model, p.rho.q, Psi);
   for (int j = 0; j < Psi.cols(); ++j)
     for (int i = 0; i < n_out; ++i)
       if (info[i].depends == OutputInfo::Depends::configuration) r.Y(i, j) = rates(i, j);
   for (int i = 0; i < n_out; ++i)
-    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0(i) = dy0(i);
+    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0.row(i) = dy0.row(i);
 
   // Second-order outputs (see the header): the modal derivatives X_ij, i ≤ j, in one factorization.
   r.Y2 = MatrixXd::Zero(n_out, second_order_outputs ? nd * nd : 0);
@@ -454,7 +533,7 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
         for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
     });
     const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
-    MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.theta, "modal derivatives");
+    MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.where(), "modal derivatives");
     // With the prestress force the equations hold the second-order response of the quasi-static
     // deflection inside the span already, as their Galerkin (K-orthogonal) projection of it (see the
     // header): the outputs take the rest of X.
@@ -479,8 +558,11 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
 
 void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   const Eigen::DiagonalMatrix<double, Eigen::Dynamic> S(sign);
-  for (MatrixXd* m : {&r.M, &r.K, &r.G1, &r.H, &r.Kg1, &r.Kg2}) *m = S * *m * S;
-  for (VectorXd* v : {&r.g1, &r.g2, &r.m1}) *v = S * *v;
+  for (MatrixXd* m : {&r.M, &r.K, &r.Kg1, &r.Kg2}) *m = S * *m * S;
+  for (std::vector<MatrixXd>* ms : {&r.G1, &r.H})
+    for (MatrixXd& m : *ms) m = S * m * S;
+  for (MatrixXd* m : {&r.g1, &r.g2}) *m = S * *m;
+  for (MatrixXd& m : r.m1) m = S * m;
   r.Y = r.Y * S;
   const int nd = static_cast<int>(sign.size());
   if (r.Y2.cols() > 0)  // each output's Hessian in δ: S Y2_k S
@@ -488,9 +570,9 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
       for (int j = 0; j < nd; ++j) r.Y2.col(i * nd + j) *= sign(i) * sign(j);
   r.prestress_force = r.prestress_force * S;
   r.load_f = r.load_f * S;
-  r.load_tau_delta = r.load_tau_delta * S;
+  for (MatrixXd& m : r.load_tau_delta) m = m * S;
   r.psi = r.psi * S;
-  r.psi_theta = r.psi_theta * S;
+  for (MatrixXd& m : r.psi_theta) m = m * S;
 }
 
 }  // namespace gmp

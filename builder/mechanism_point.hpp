@@ -1,8 +1,12 @@
-// GMP at one grid point of a mechanism with one rigid coordinate θ (issue 11): the model
-// linearized at the rigid configuration ρ(θ) with θ held, the mode set Ψ(θ) with its analytic
-// θ-sensitivity Ψ,θ, and the projected quantities of the reduced equations (database v2). Pure
-// Eigen on the model interface (no PETSc, no MPI): the eigenpairs come from the caller (SLEPc in
-// gmp-build, a dense solver in the tests).
+// GMP at one grid point of a mechanism with rigid coordinates θ (s of them; issues 11 and 12): the
+// model linearized at the rigid configuration ρ(θ) with θ held, the mode set Ψ(θ) with its analytic
+// sensitivities Ψ,i = ∂Ψ/∂θ_i, and the projected quantities of the reduced equations (database v2).
+// Pure Eigen on the model interface (no PETSc, no MPI): the eigenpairs come from the caller (SLEPc
+// in gmp-build, a dense solver in the tests). Below, "θ" and ",θ" stand for each coordinate θ_i and
+// ,i; with several coordinates every sensitivity and every rigid-motion load is taken per
+// coordinate (per pair for the second derivatives), and what is written for one coordinate holds
+// per coordinate. The veering-pair rotation, the stress stiffening and the fixed basis are for one
+// coordinate only (refused with several).
 //
 // Modes. With B the constraint Jacobian at ρ(θ) with θ held (common/kinematics.hpp), the
 // eigenmodes solve (K − λM)φ + Bᵀμ = 0, Bφ = 0, φᵀMφ = 1 (paper Eqs. 13–15), K the tangent
@@ -10,7 +14,8 @@
 // reach (participation, below); the inertial static modes (an option) solve K x + Bᵀμ = f,
 // B x = 0 for the loads of a unit θ̈ (f = −M ρ,θ) and a unit θ̇² (f = −M ρ,θθ). Eigenmodes are
 // mass-normalized; an inertial mode is scaled to unit mass norm too (its sign and size carry no
-// meaning but must be smooth in θ: the load is). The paper's static modes (an option) solve the
+// meaning but must be smooth in θ: the load is). With s coordinates the inertial loads are −M ρ,i
+// (a unit θ̈_i) and −M ρ,ij, i ≤ j (a unit θ̇_i θ̇_j, twice for i ≠ j): s + s(s+1)/2 of them. The paper's static modes (an option) solve the
 // same system for the named external loads at unit amplitude, f = f_k(ρ) (Model::load_force).
 //
 // Sensitivities, differentiating those systems along θ (K' = dK/dθ and B' = dB/dθ along ρ,θ, both
@@ -72,23 +77,36 @@
 
 namespace gmp {
 
-/// The model at ρ(θ) with θ held, and its θ-derivatives along ρ,θ.
+/// The model at ρ(θ) with θ held, and its derivatives in each rigid coordinate θ_i along ρ,i.
 struct PointModel {
-  double theta = 0.0;
-  RigidConfiguration rho;
-  Model::Sparse M, K, dK;  ///< mass, tangent stiffness at ρ(θ), dK/dθ
-  Model::Sparse B, dB;     ///< independent rows of the held constraint Jacobian, dB/dθ
+  Eigen::VectorXd theta;   ///< the s rigid coordinates
+  RigidDerivatives rho;    ///< ρ(θ) and its derivatives (kinematics.hpp)
+  Model::Sparse M, K;      ///< mass, tangent stiffness at ρ(θ)
+  std::vector<Model::Sparse> dK;  ///< per coordinate i: dK/dθ_i along ρ,i
+  Model::Sparse B;         ///< independent rows of the held constraint Jacobian
+  std::vector<Model::Sparse> dB;  ///< per coordinate: dB/dθ_i
   NullSpaceBasis null_space;  ///< of the held Jacobian: the modes are Z y
-  Eigen::MatrixXd load_f, load_df;  ///< n × n_l: the loads f_k(ρ) of Model::load_info, and ∂f_k/∂q ρ,θ
+  Eigen::MatrixXd load_f;  ///< n × n_l: the loads f_k(ρ) of Model::load_info
+  std::vector<Eigen::MatrixXd> load_df;  ///< per coordinate, n × n_l: ∂f_k/∂q ρ,i
+  int coordinates() const { return static_cast<int>(theta.size()); }
+  /// "theta = 0.3" (one coordinate) or "theta = (0.3, 1.2)", for messages.
+  std::string where() const;
 };
 
 /// ρ(θ) by Newton from the poses `z_start`, then everything above. @throws gmp::Error naming θ.
+PointModel linearize_at(const Model& model, const Eigen::VectorXd& theta, const Eigen::VectorXd& z_start);
+/// The same for a model with one rigid coordinate.
 PointModel linearize_at(const Model& model, double theta, const Eigen::VectorXd& z_start);
 
-/// The loads of the inertial static modes at a point: −M ρ,θ and −M ρ,θθ (n × 2).
+/// The number of inertial loads of s coordinates: s + s(s+1)/2 (2 for one).
+inline int inertial_load_count(int s) { return s + s * (s + 1) / 2; }
+
+/// The loads of the inertial static modes at a point: −M ρ,i for each coordinate, then −M ρ,ij
+/// for the pairs i ≤ j (pair_index order); one coordinate: −M ρ,θ and −M ρ,θθ (n × 2).
 Eigen::MatrixXd inertial_loads(const PointModel& p);
 
 struct ModeSetOptions {
+  int coordinates = 1;           ///< s, the rigid coordinates (the number of inertial loads)
   int eigenmodes = 2;            ///< the constrained eigenmodes kept
   /// 0: the lowest eigenmodes; > 0: the lowest whose participation (below) reaches it.
   double participation_min = 0.0;
@@ -114,9 +132,15 @@ inline int eigenpairs_needed(const ModeSetOptions& o, int nz) {
 /// Whether the point needs the static responses to inertial_loads (as modes or as prestress).
 inline bool needs_inertial_responses(const ModeSetOptions& o) { return o.inertial_static || o.stress_stiffening; }
 
+/// The inertial loads whose static responses the point needs (static_response_loads).
+inline int inertial_responses(const ModeSetOptions& o) {
+  return needs_inertial_responses(o) ? inertial_load_count(o.coordinates) : 0;
+}
+
 /// The modes of the set: eigenmodes, inertial static modes, load static modes.
 inline int mode_count(const ModeSetOptions& o) {
-  return o.eigenmodes + (o.inertial_static ? 2 : 0) + static_cast<int>(o.static_loads.size());
+  return o.eigenmodes + (o.inertial_static ? inertial_load_count(o.coordinates) : 0) +
+         static_cast<int>(o.static_loads.size());
 }
 
 /// Per mode of the set: whether the reduced equations hold its stress (PointModes::carries_prestress).
@@ -127,7 +151,8 @@ std::vector<bool> prestress_carriers(const ModeSetOptions& o);
 Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o);
 
 struct PointModes {
-  Eigen::MatrixXd psi, psi_theta;  ///< n × nδ: eigenmodes first, then the inertial modes, then the loads'
+  Eigen::MatrixXd psi;  ///< n × nδ: eigenmodes first, then the inertial modes, then the loads'
+  std::vector<Eigen::MatrixXd> psi_theta;  ///< per coordinate i, n × nδ: Ψ,i
   Eigen::VectorXd frequency_hz;    ///< of every eigenpair given, in the order of frequency
   /// nδ: the rotation weight w of a turned veering pair's mode (builder/veering.hpp), 0 for a plain
   /// eigenmode and every static mode
@@ -183,28 +208,36 @@ PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, cons
 PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawModes& raw, const ModeSetOptions& options,
                              const Eigen::MatrixXd& psi_ref, const Eigen::VectorXd& z_ref, bool turn = true);
 
-/// Everything database v2 holds for one grid point.
+/// Everything database v2 holds for one grid point. Per coordinate i (s of them, index i in the
+/// vectors and columns): one coordinate has s = 1 and the entries [0].
 struct MechanismRecord {
-  double theta = 0.0;
-  Eigen::MatrixXd M, K, G1, H;   ///< nδ × nδ
+  double theta = 0.0;            ///< the grid coordinate (one-coordinate builds: θ)
+  Eigen::VectorXd thetas;        ///< the s rigid coordinates of the point
+  Eigen::MatrixXd M, K;          ///< nδ × nδ
+  std::vector<Eigen::MatrixXd> G1;  ///< per coordinate i: ΨᵀMΨ,i
+  std::vector<Eigen::MatrixXd> H;   ///< per pair, s × s of them, H[i s + j] = Ψ,iᵀMΨ,j (H[j s + i] = H[i s + j]ᵀ)
   /// nδ × nδ: the stress stiffening per unit θ̈ and θ̇², Ψᵀ dK[u_s] Ψ (Ψᵀ Kσ[u_s] Ψ on the rows and
   /// columns of the prestress's carriers); zero without stress stiffening
   Eigen::MatrixXd Kg1, Kg2;
   /// 3 × nδ: the prestress force per unit θ̈², θ̈θ̇² and θ̇⁴ (rows p11, p12, p22; zero without stress
   /// stiffening)
   Eigen::MatrixXd prestress_force;
-  Eigen::VectorXd g1, g2, m1;    ///< nδ
-  double m0 = 0.0, dm0 = 0.0;
+  Eigen::MatrixXd g1;            ///< nδ × s: ΨᵀMρ,i
+  Eigen::MatrixXd g2;            ///< nδ × s(s+1)/2: ΨᵀMρ,ij (column pair_index)
+  std::vector<Eigen::MatrixXd> m1;  ///< per coordinate i, nδ × s: column j = Ψ,iᵀMρ,j
+  Eigen::MatrixXd m0;            ///< s × s: ρ,iᵀMρ,j
+  std::vector<Eigen::MatrixXd> dm0;  ///< per coordinate k, s × s: ∂m0/∂θ_k = ρ,ikᵀMρ,j + ρ,iᵀMρ,jk
   Eigen::VectorXd y0;            ///< n_out
-  Eigen::VectorXd dy0;           ///< n_out: dy0/dθ = ∂y/∂q ρ,θ (the runtime's Hermite interpolation of y0)
+  Eigen::MatrixXd dy0;           ///< n_out × s: ∂y0/∂θ_i = ∂y/∂q ρ,i (the runtime's Hermite interpolation of y0)
   Eigen::MatrixXd Y;             ///< n_out × nδ
   /// n_out × nδ²: row k the Hessian of output k in δ, row-major (second-order outputs; else
   /// n_out × 0), so that y ≈ y0 + Y δ + ½ δᵀ Y2_k δ
   Eigen::MatrixXd Y2;
   Eigen::MatrixXd load_f;        ///< n_l × nδ: row k = (Ψᵀ f_k(ρ))ᵀ, the loads of Model::load_info
-  Eigen::VectorXd load_tau;      ///< n_l: ρ,θᵀ f_k(ρ)
-  Eigen::MatrixXd load_tau_delta;  ///< n_l × nδ: row k = (Ψ,θᵀ f_k(ρ))ᵀ
-  Eigen::MatrixXd psi, psi_theta;
+  Eigen::MatrixXd load_tau;      ///< n_l × s: ρ,iᵀ f_k(ρ)
+  std::vector<Eigen::MatrixXd> load_tau_delta;  ///< per coordinate i, n_l × nδ: row k = (Ψ,iᵀ f_k(ρ))ᵀ
+  Eigen::MatrixXd psi;
+  std::vector<Eigen::MatrixXd> psi_theta;  ///< per coordinate: Ψ,i
   Eigen::VectorXd frequency_hz;  ///< n_freq
   Eigen::VectorXd rotation;      ///< nδ: PointModes::rotation
   Eigen::VectorXd mac;           ///< nδ: mass-weighted MAC with the previous grid point (1 at the first)

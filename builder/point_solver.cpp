@@ -193,7 +193,7 @@ MechanismSolver::MechanismSolver(MPI_Comm comm) : comm_(comm) {
 
 RawModes MechanismSolver::solve(const PointModel& p, int nev, const Eigen::MatrixXd& loads, StageTimes& times) {
   const int nz = p.null_space.Z.cols();
-  GMP_VERIFY(nev >= 1 && nev <= nz, "theta = " << p.theta << ": cannot compute " << nev
+  GMP_VERIFY(nev >= 1 && nev <= nz, p.where() << ": cannot compute " << nev
                                                << " eigenpairs of a model with " << nz << " free DOFs");
   OwnedMat Z, K, M;
   {
@@ -202,7 +202,7 @@ RawModes MechanismSolver::solve(const PointModel& p, int nev, const Eigen::Matri
     K = to_petsc(comm_, p.K);
     M = to_petsc(comm_, p.M);
   }
-  return solve_in_null_space(comm_, Z, K, M, nev, loads, stages_, times, "theta = " + std::to_string(p.theta));
+  return solve_in_null_space(comm_, Z, K, M, nev, loads, stages_, times, p.where());
 }
 
 }  // namespace gmp

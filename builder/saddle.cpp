@@ -12,13 +12,13 @@ using Sparse = Eigen::SparseMatrix<double>;
 
 Eigen::VectorXd bordered_solve(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
                                const Eigen::VectorXd& r1, const Eigen::VectorXd& r2, double scale,
-                               double theta, const char* what) {
-  return bordered_solve_many(A, B, W, Eigen::MatrixXd(r1), Eigen::MatrixXd(r2), scale, theta, what).col(0);
+                               const std::string& where, const char* what) {
+  return bordered_solve_many(A, B, W, Eigen::MatrixXd(r1), Eigen::MatrixXd(r2), scale, where, what).col(0);
 }
 
 Eigen::MatrixXd bordered_solve_many(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
                                const Eigen::MatrixXd& r1, const Eigen::MatrixXd& r2, double scale,
-                               double theta, const char* what) {
+                               const std::string& where, const char* what) {
   const int n = A.rows(), m = B.rows(), k = W.cols();
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(A.nonZeros() + 2 * B.nonZeros() + 2 * n * k);
@@ -39,7 +39,7 @@ Eigen::MatrixXd bordered_solve_many(const Sparse& A, const Sparse& B, const Eige
   S.setFromTriplets(t.begin(), t.end());
   Eigen::SparseLU<Sparse, Eigen::COLAMDOrdering<int>> lu(S);
   GMP_VERIFY(lu.info() == Eigen::Success,
-             "theta = " << theta << ": the sensitivity system of the " << what << " is singular");
+             where << ": the sensitivity system of the " << what << " is singular");
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n + m + k, r1.cols());
   rhs.topRows(n) = r1 / scale;
   rhs.middleRows(n, m) = r2;

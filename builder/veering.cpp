@@ -23,9 +23,10 @@ double smoothstep_slope(double t) { return (t <= 0.0 || t >= 1.0) ? 0.0 : 6.0 * 
 /// The load paths a_p (n × n_p: the external loads, then −M ρ,θ and −M ρ,θθ) and their
 /// θ-derivatives.
 void load_paths(const PointModel& p, MatrixXd* a, MatrixXd* da) {
+  GMP_VERIFY(p.coordinates() == 1, p.where() << ": veering pairs are turned for one rigid coordinate only");
   const MatrixXd inertial = inertial_loads(p);
   *a = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_f, inertial).finished();
-  *da = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_df, -(p.M * p.rho.q_theta2), -(p.M * p.rho.q_theta3))
+  *da = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_df[0], -(p.M * p.rho.q2.col(0)), -(p.M * p.rho.q3.col(0)))
             .finished();
 }
 
@@ -109,6 +110,9 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
 }
 
 MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
+  GMP_VERIFY(p.coordinates() == 1, p.where() << ": veering pairs are turned for one rigid coordinate only");
+  const Sparse& dK = p.dK[0];
+  const Sparse& dB = p.dB[0];
   const int n = static_cast<int>(p.M.rows());
   const Sparse& M = p.M;
   const Sparse& K = p.K;
@@ -120,7 +124,7 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
     const Sparse A = K - vp.lambda(c) * M;
     const VectorXd& x = vp.phi.col(c);
     mu.col(c) = multipliers(p.B, -(A * x));
-    y.col(c) = bordered_solve(A, p.B, border, -(p.dK * x) - p.dB.transpose() * mu.col(c), -(p.dB * x), scale, p.theta,
+    y.col(c) = bordered_solve(A, p.B, border, -(dK * x) - dB.transpose() * mu.col(c), -(dB * x), scale, p.where(),
                               "veering pair");
   }
   const VectorXd &phi_i = vp.phi.col(0), &phi_j = vp.phi.col(1);
@@ -128,11 +132,11 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
   //    the eigenvalues' derivatives λ' = φᵀ dK φ + 2 μᵀ dB φ.
   double a = 0.0;
   if (!vp.degenerate)
-    a = -(phi_j.dot(p.dK * phi_i) + mu.col(0).dot(p.dB * phi_j) + mu.col(1).dot(p.dB * phi_i)) /
+    a = -(phi_j.dot(dK * phi_i) + mu.col(0).dot(dB * phi_j) + mu.col(1).dot(dB * phi_i)) /
         (vp.lambda(1) - vp.lambda(0));
   Eigen::Vector2d dlambda;
   for (int c = 0; c < 2; ++c)
-    dlambda(c) = vp.phi.col(c).dot(p.dK * vp.phi.col(c)) + 2 * mu.col(c).dot(p.dB * vp.phi.col(c));
+    dlambda(c) = vp.phi.col(c).dot(dK * vp.phi.col(c)) + 2 * mu.col(c).dot(dB * vp.phi.col(c));
   // 3. The separating basis's rate ω, from d/dθ (ψ_aᵀ W ψ_b) = 0.
   const double cs_ = std::cos(vp.beta_star), sn_ = std::sin(vp.beta_star);
   const VectorXd psa = cs_ * phi_i + sn_ * phi_j, psb = -sn_ * phi_i + cs_ * phi_j;
@@ -157,7 +161,7 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
     trace += 1.0;
   }
   GMP_VERIFY(std::abs(Paa - Pbb) > 0.2 * (Paa + Pbb),
-             "theta = " << p.theta << ": the pair at " << std::sqrt(std::max(vp.lambda(0), 0.0)) / (2 * M_PI) << " and "
+             p.where() << ": the pair at " << std::sqrt(std::max(vp.lambda(0), 0.0)) / (2 * M_PI) << " and "
                         << std::sqrt(std::max(vp.lambda(1), 0.0)) / (2 * M_PI)
                         << " Hz does not separate into what the loads see and what they do not");
   const double omega = num / (Paa - Pbb);

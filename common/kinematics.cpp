@@ -27,12 +27,21 @@ std::vector<int> joint_rows(const Model& m) {
 
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
                                        const Eigen::VectorXd& z_start, int k, double tol, bool derivatives) {
+  const int s = static_cast<int>(model.coordinate_poses().size());
+  GMP_VERIFY(k >= 0 && k < s, "no rigid coordinate " << k);
+  return rigid_configuration(model, theta, z_start, Eigen::VectorXd::Unit(s, k), tol, derivatives);
+}
+
+RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
+                                       const Eigen::VectorXd& z_start, const Eigen::VectorXd& direction, double tol,
+                                       bool derivatives) {
   const int nz = model.n_pose();
   GMP_VERIFY(nz > 0, "the model has no rigid parametrization (Model::n_pose() = 0)");
   const std::vector<int> cz = model.coordinate_poses();
   GMP_VERIFY(theta.size() == static_cast<Eigen::Index>(cz.size()),
              "one value per rigid coordinate: " << cz.size() << " expected, got " << theta.size());
-  GMP_VERIFY(k >= 0 && k < static_cast<int>(cz.size()), "no rigid coordinate " << k);
+  GMP_VERIFY(direction.size() == theta.size(), "a direction in the rigid coordinates has " << theta.size()
+                                                  << " components, got " << direction.size());
   const std::vector<int> rows = joint_rows(model);
   std::vector<int> free;
   for (int i = 0; i < nz; ++i)
@@ -73,12 +82,14 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   GMP_VERIFY(cod.rank() == nf, "the joints do not fix the rigid poses at theta = "
                                    << theta.transpose() << " (rank " << cod.rank() << " of " << nf << ")");
   if (!derivatives) return r;
-  // z' : A z'_free = −(B ρ,z)[:, θ_k]
-  Eigen::VectorXd rhs(m), zp = Eigen::VectorXd::Zero(nz);
-  for (int i = 0; i < m; ++i) rhs(i) = -BJ(rows[i], cz[k]);
+  // z' : A z'_free = −Σ_k d_k (B ρ,z)[:, θ_k]
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m), zp = Eigen::VectorXd::Zero(nz);
+  for (size_t k = 0; k < cz.size(); ++k)
+    if (direction(k) != 0.0)
+      for (int i = 0; i < m; ++i) rhs(i) -= direction(k) * BJ(rows[i], cz[k]);
   const Eigen::VectorXd zp_free = cod.solve(rhs);
   for (int j = 0; j < nf; ++j) zp(free[j]) = zp_free(j);
-  zp(cz[k]) = 1.0;
+  for (size_t k = 0; k < cz.size(); ++k) zp(cz[k]) = direction(k);
   r.z_theta = zp;
   r.q_theta = J * zp;
   // z'': A z''_free = −(B ρ_zz(z', z') + q'ᵀ Φ,qq q')
@@ -123,6 +134,71 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   const Eigen::VectorXd rho_zz12 = 0.25 * (S(r.z, zp + zpp) - S(r.z, zp - zpp));
   r.q_theta3 = J * zppp + 3 * rho_zz12 + along(S);
   return r;
+}
+
+int pair_index(int i, int j, int s) {
+  if (i > j) std::swap(i, j);
+  return i * s - i * (i - 1) / 2 + (j - i);  // (0,0) (0,1) … (0,s−1) (1,1) …
+}
+
+int triple_index(int i, int j, int k, int s) {
+  int a[3] = {i, j, k};
+  std::sort(a, a + 3);
+  int index = 0;
+  for (int x = 0; x < s; ++x)
+    for (int y = x; y < s; ++y)
+      for (int z = y; z < s; ++z, ++index)
+        if (x == a[0] && y == a[1] && z == a[2]) return index;
+  return -1;
+}
+
+RigidDerivatives rigid_derivatives(const Model& model, const Eigen::VectorXd& theta, const Eigen::VectorXd& z_start,
+                                   bool third, double tol) {
+  const int s = static_cast<int>(theta.size());
+  RigidDerivatives out;
+  auto along = [&](const Eigen::VectorXd& d, const Eigen::VectorXd& z) {
+    return rigid_configuration(model, theta, z, d, tol, true);
+  };
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(s, s);
+  std::vector<RigidConfiguration> unit;
+  for (int i = 0; i < s; ++i) unit.push_back(along(I.col(i), i == 0 ? z_start : unit[0].z));
+  const RigidConfiguration& r0 = unit[0];
+  out.z = r0.z;
+  out.q = r0.q;
+  out.iterations = r0.iterations;
+  const int n = static_cast<int>(r0.q.size()), nz = static_cast<int>(r0.z.size());
+  out.z1.resize(nz, s);
+  out.q1.resize(n, s);
+  out.q2.resize(n, s * (s + 1) / 2);
+  for (int i = 0; i < s; ++i) {
+    out.z1.col(i) = unit[i].z_theta;
+    out.q1.col(i) = unit[i].q_theta;
+    out.q2.col(pair_index(i, i, s)) = unit[i].q_theta2;
+  }
+  // ρ,ij = ¼ (ρ_dd(e_i + e_j) − ρ_dd(e_i − e_j)), ρ_dd the second derivative along d.
+  for (int i = 0; i < s; ++i)
+    for (int j = i + 1; j < s; ++j)
+      out.q2.col(pair_index(i, j, s)) =
+          0.25 * (along(I.col(i) + I.col(j), out.z).q_theta2 - along(I.col(i) - I.col(j), out.z).q_theta2);
+  if (!third) return out;
+  // ρ,ijk = (D(a+b+c) − D(a+b−c) − D(a−b+c) + D(a−b−c)) / 24 for a = e_i, b = e_j, c = e_k, D the
+  // third derivative along a direction (odd in it): the polarization of a symmetric trilinear form.
+  out.q3.resize(n, s * (s + 1) * (s + 2) / 6);
+  for (int i = 0; i < s; ++i)
+    for (int j = i; j < s; ++j)
+      for (int k = j; k < s; ++k) {
+        Eigen::VectorXd d3;
+        if (i == j && j == k) {
+          d3 = unit[i].q_theta3;
+        } else {
+          const Eigen::VectorXd a = I.col(i), b = I.col(j), c = I.col(k);
+          d3 = (along(a + b + c, out.z).q_theta3 - along(a + b - c, out.z).q_theta3 - along(a - b + c, out.z).q_theta3 +
+                along(a - b - c, out.z).q_theta3) /
+               24.0;
+        }
+        out.q3.col(triple_index(i, j, k, s)) = d3;
+      }
+  return out;
 }
 
 Model::Sparse held_constraint_jacobian(const Model& model, const Eigen::VectorXd& q) {

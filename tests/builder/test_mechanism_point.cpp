@@ -112,7 +112,7 @@ void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetO
     const VectorXd plus = aligned(p.M, c.psi.col(j), a.psi.col(j));
     const VectorXd minus = aligned(p.M, c.psi.col(j), b.psi.col(j));
     const VectorXd fd = (plus - minus) / (2 * h);
-    const double err = (c.psi_theta.col(j) - fd).norm() / std::max(fd.norm(), c.psi.col(j).norm());
+    const double err = (c.psi_theta[0].col(j) - fd).norm() / std::max(fd.norm(), c.psi.col(j).norm());
     std::printf("  %s theta %.4f: mode %d, |psi_theta - central difference| / |psi| = %.2e\n", file.c_str(), theta,
                 j + 1, err);
     worst = std::max(worst, err);
@@ -120,7 +120,7 @@ void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetO
   EXPECT_LT(worst, tol);
   // The modes satisfy the held constraints, and their derivatives the differentiated ones.
   EXPECT_LT((p.B * c.psi).cwiseAbs().maxCoeff(), 1e-10);
-  EXPECT_LT((p.B * c.psi_theta + p.dB * c.psi).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((p.B * c.psi_theta[0] + p.dB[0] * c.psi).cwiseAbs().maxCoeff(), 1e-8);
 }
 
 TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
@@ -409,7 +409,7 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
       PointModel p, pp, pm;
       const PointModes c = at(theta, &p), a = at(theta + 1e-5, &pp), b = at(theta - 1e-5, &pm);
       const MatrixXd fd = (a.psi - b.psi) / 2e-5;
-      const double err = (c.psi_theta - fd).norm() / std::max(fd.norm(), c.psi.norm());
+      const double err = (c.psi_theta[0] - fd).norm() / std::max(fd.norm(), c.psi.norm());
       std::printf("  fixed basis (%s) at theta %.1f: |psi_theta - central difference| / |.| = %.2e\n",
                   turn ? "turned" : "frozen", theta, err);
       EXPECT_LT(err, 1e-7);
@@ -419,7 +419,7 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
         // φ1: the held joints do not change in the world frame, so frozen modes are admissible
         // as they are (and wrong once the rod has turned: README, "GMP against a fixed basis").
         EXPECT_LT((c.psi - psi_ref).cwiseAbs().maxCoeff(), 1e-12 * psi_ref.cwiseAbs().maxCoeff());
-        EXPECT_LT(c.psi_theta.cwiseAbs().maxCoeff(), 1e-9 * psi_ref.cwiseAbs().maxCoeff());
+        EXPECT_LT(c.psi_theta[0].cwiseAbs().maxCoeff(), 1e-9 * psi_ref.cwiseAbs().maxCoeff());
       }
     }
   }
@@ -537,7 +537,7 @@ TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   // The inertial modes are M-orthonormal to the rest.
   EXPECT_LT((r.M - MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff(), 1e-10);
   // m0 = |ρ,θ|²_M: the block's x_B'² m_B plus the rod's rigid kinetic energy (nonzero).
-  EXPECT_GT(r.m0, 0.075552 * std::pow(p.rho.q_theta(m.body_dof("block")), 2));
+  EXPECT_GT(r.m0(0, 0), 0.075552 * std::pow(p.rho.q1(m.body_dof("block")), 2));
   // The outputs at ρ: no chord deflection, x_B on the closed loop, and x_B's row is Ψ's; φ1 is θ
   // itself, which the runtime forms (as the torque, from the θ equation).
   EXPECT_EQ(r.y0(0), 0.0);
