@@ -157,19 +157,47 @@ MatrixXd inertial_load_rates(const PointModel& p, int k) {
 
 }  // namespace
 
+std::vector<int> distinct_inertial_loads(const PointModel& p) {
+  const MatrixXd f = inertial_loads(p);
+  double largest = 0.0;
+  for (int j = 0; j < f.cols(); ++j) largest = std::max(largest, f.col(j).norm());
+  std::vector<int> kept;
+  for (int j = 0; j < f.cols(); ++j) {
+    bool same = false;
+    for (int i : kept) same = same || (f.col(j) - f.col(i)).norm() <= 1e-10 * largest;
+    if (!same) kept.push_back(j);
+  }
+  return kept;
+}
+
 std::vector<bool> prestress_carriers(const ModeSetOptions& o) {
   std::vector<bool> c(mode_count(o), false);
   if (o.inertial_static && o.stress_stiffening)
-    for (int j = 0; j < inertial_load_count(o.coordinates); ++j) c[o.eigenmodes + j] = true;
+    for (int j = 0; j < inertial_kept_count(o); ++j) c[o.eigenmodes + j] = true;
   return c;
 }
+
+namespace {
+
+/// The columns of the inertial loads (or their rates) that the mode set keeps.
+MatrixXd kept_inertial(const MatrixXd& f, const ModeSetOptions& o) {
+  if (o.inertial_kept.empty()) return f;
+  MatrixXd out(f.rows(), o.inertial_kept.size());
+  for (size_t j = 0; j < o.inertial_kept.size(); ++j) {
+    GMP_VERIFY(o.inertial_kept[j] >= 0 && o.inertial_kept[j] < f.cols(), "no inertial load " << o.inertial_kept[j]);
+    out.col(j) = f.col(o.inertial_kept[j]);
+  }
+  return out;
+}
+
+}  // namespace
 
 MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
   GMP_VERIFY(o.coordinates == p.coordinates(), "the mode set is for " << o.coordinates << " rigid coordinates, the point has "
                                                                      << p.coordinates());
   const int nr = inertial_responses(o), nl = static_cast<int>(o.static_loads.size());
   MatrixXd f(p.M.rows(), nr + nl);
-  if (nr) f.leftCols(nr) = inertial_loads(p);
+  if (nr) f.leftCols(nr) = kept_inertial(inertial_loads(p), o);
   for (int j = 0; j < nl; ++j) {
     const int k = o.static_loads[j];
     GMP_VERIFY(k >= 0 && k < p.load_f.cols(), "static mode for load " << k << ": the model has " << p.load_f.cols());
@@ -228,7 +256,7 @@ PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, cons
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o, const VectorXd* part,
                        const Veering* veering) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
-  const int sc = p.coordinates(), ni = inertial_load_count(sc);
+  const int sc = p.coordinates(), ni = inertial_kept_count(o);
   const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? ni : 0) + nl, nd = k + ns;
   const int nr = inertial_responses(o) + nl;
   const std::string theta = p.where();
@@ -313,7 +341,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     const MatrixXd f = static_response_loads(p, o);
     std::vector<MatrixXd> df(sc, MatrixXd(n, f.cols()));  // per coordinate: the loads' rates
     for (int i = 0; i < sc; ++i) {
-      if (needs_inertial_responses(o)) df[i].leftCols(ni) = inertial_load_rates(p, i);
+      if (needs_inertial_responses(o)) df[i].leftCols(ni) = kept_inertial(inertial_load_rates(p, i), o);
       for (int j = 0; j < nl; ++j) df[i].col(nr - nl + j) = p.load_df[i].col(o.static_loads[j]);
     }
     for (int s = 0; s < ns; ++s) {

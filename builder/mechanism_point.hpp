@@ -105,8 +105,17 @@ inline int inertial_load_count(int s) { return s + s * (s + 1) / 2; }
 /// for the pairs i ≤ j (pair_index order); one coordinate: −M ρ,θ and −M ρ,θθ (n × 2).
 Eigen::MatrixXd inertial_loads(const PointModel& p);
 
+/// The inertial loads of the point (inertial_loads order) that are not the same as an earlier one
+/// (to 1e-10 of the largest): with several coordinates some pairs load alike structurally, for
+/// example the two-link arm's θ̇1θ̇2 and θ̇2² (link 2's centripetal field, the same whatever θ),
+/// whose static modes would be one mode twice. The builder decides them once, at its first point.
+std::vector<int> distinct_inertial_loads(const PointModel& p);
+
 struct ModeSetOptions {
   int coordinates = 1;           ///< s, the rigid coordinates (the number of inertial loads)
+  /// The inertial loads whose static responses the point needs (indices in inertial_loads; empty:
+  /// all): distinct_inertial_loads of a point.
+  std::vector<int> inertial_kept;
   int eigenmodes = 2;            ///< the constrained eigenmodes kept
   /// 0: the lowest eigenmodes; > 0: the lowest whose participation (below) reaches it.
   double participation_min = 0.0;
@@ -132,22 +141,25 @@ inline int eigenpairs_needed(const ModeSetOptions& o, int nz) {
 /// Whether the point needs the static responses to inertial_loads (as modes or as prestress).
 inline bool needs_inertial_responses(const ModeSetOptions& o) { return o.inertial_static || o.stress_stiffening; }
 
-/// The inertial loads whose static responses the point needs (static_response_loads).
-inline int inertial_responses(const ModeSetOptions& o) {
-  return needs_inertial_responses(o) ? inertial_load_count(o.coordinates) : 0;
+/// The inertial loads of the mode set: inertial_kept, or all of the coordinates'.
+inline int inertial_kept_count(const ModeSetOptions& o) {
+  return o.inertial_kept.empty() ? inertial_load_count(o.coordinates) : static_cast<int>(o.inertial_kept.size());
 }
+
+/// The inertial loads whose static responses the point needs (static_response_loads).
+inline int inertial_responses(const ModeSetOptions& o) { return needs_inertial_responses(o) ? inertial_kept_count(o) : 0; }
 
 /// The modes of the set: eigenmodes, inertial static modes, load static modes.
 inline int mode_count(const ModeSetOptions& o) {
-  return o.eigenmodes + (o.inertial_static ? inertial_load_count(o.coordinates) : 0) +
-         static_cast<int>(o.static_loads.size());
+  return o.eigenmodes + (o.inertial_static ? inertial_kept_count(o) : 0) + static_cast<int>(o.static_loads.size());
 }
 
 /// Per mode of the set: whether the reduced equations hold its stress (PointModes::carries_prestress).
 std::vector<bool> prestress_carriers(const ModeSetOptions& o);
 
-/// The loads whose static responses the point needs (RawModes::statics): inertial_loads(p) when
-/// needs_inertial_responses(o), then the static loads' f_k(ρ) (n × columns).
+/// The loads whose static responses the point needs (RawModes::statics): inertial_loads(p) (the
+/// columns of o.inertial_kept) when needs_inertial_responses(o), then the static loads' f_k(ρ)
+/// (n × columns).
 Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o);
 
 struct PointModes {

@@ -56,7 +56,8 @@ add_test(NAME builder_databases
                  ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(builder_databases PROPERTIES FIXTURES_SETUP builder_dbs
                      ENVIRONMENT "${GMP_MPI_ENV}" TIMEOUT 900 RUN_SERIAL TRUE LABELS mpi)
-gmp_add_test(test_builder_units SOURCES builder/test_mechanism_point.cpp LIBS gmp_builder)
+gmp_add_test(test_builder_units SOURCES builder/test_mechanism_point.cpp builder/test_several_coordinates.cpp
+             LIBS gmp_builder)
 add_executable(test_builder builder/test_builder.cpp)
 target_link_libraries(test_builder PRIVATE gmp_common PkgConfig::HDF5_SERIAL GTest::gtest_main)
 set_target_properties(test_builder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
