@@ -118,7 +118,10 @@ std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const s
     std::snprintf(buf, sizeof buf, " (participation >= %g)", mo.participation_min);
     d += buf;
   }
-  if (mo.inertial_static) d += " + 2 inertial static modes (unit theta'' and theta'^2)";
+  if (mo.inertial_static && mo.coordinates == 1) d += " + 2 inertial static modes (unit theta'' and theta'^2)";
+  if (mo.inertial_static && mo.coordinates > 1)
+    d += " + " + std::to_string(inertial_kept_count(mo)) + " inertial static modes (unit coordinate accelerations and "
+         "rate products)";
   for (const std::string& name : red.static_loads) d += " + the static mode of " + name;
   d += !mo.stress_stiffening ? ", no stress stiffening"
        : mo.prestress_tangent ? ", stress stiffening (tangent)"
@@ -131,13 +134,105 @@ std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const s
   return d;
 }
 
+/// The inertial loads in inertial_loads order, in words: one coordinate "theta''" and "theta'^2";
+/// several "NAME''" per coordinate, then "NAME'^2" and "NAME1' NAME2'" per pair.
+std::vector<std::string> inertial_names(const std::vector<RigidCoordinate>& c) {
+  const int s = static_cast<int>(c.size());
+  if (s == 1) return {"theta''", "theta'^2"};
+  std::vector<std::string> out;
+  for (int i = 0; i < s; ++i) out.push_back(c[i].name + "''");
+  for (int i = 0; i < s; ++i)
+    for (int j = i; j < s; ++j) out.push_back(i == j ? c[i].name + "'^2" : c[i].name + "' " + c[j].name + "'");
+  return out;
+}
+
 /// What each mode is, in the order of the mode set (database_schema.hpp, /modes attribute kinds).
-std::vector<std::string> mode_kinds(const ModeSetOptions& mo, const ReductionSpec& red) {
+std::vector<std::string> mode_kinds(const ModeSetOptions& mo, const ReductionSpec& red,
+                                    const std::vector<RigidCoordinate>& coords) {
   std::vector<std::string> k;
   for (int j = 1; j <= mo.eigenmodes; ++j) k.push_back("eigenmode " + std::to_string(j));
-  if (mo.inertial_static) k.insert(k.end(), {"inertial theta''", "inertial theta'^2"});
+  if (mo.inertial_static) {
+    const std::vector<std::string> names = inertial_names(coords);
+    if (mo.inertial_kept.empty())
+      for (const std::string& n : names) k.push_back("inertial " + n);
+    else
+      for (int j : mo.inertial_kept) k.push_back("inertial " + names.at(j));
+  }
   for (const std::string& name : red.static_loads) k.push_back("static " + name);
   return k;
+}
+
+/// The tables that an invariant coordinate leaves unchanged, in one row: M K, then per coordinate
+/// G1_i, per pair H_ij, g1, g2, m0, per coordinate m1_i (row-major).
+std::vector<double> invariant_tables(const MechanismRecord& r) {
+  std::vector<double> f;
+  auto put = [&f](const Eigen::MatrixXd& m) {
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j < m.cols(); ++j) f.push_back(m(i, j));
+  };
+  put(r.M);
+  put(r.K);
+  for (const Eigen::MatrixXd& m : r.G1) put(m);
+  for (const Eigen::MatrixXd& m : r.H) put(m);
+  put(r.g1);
+  put(r.g2);
+  put(r.m0);
+  for (const Eigen::MatrixXd& m : r.m1) put(m);
+  return f;
+}
+
+/// The check of the invariant coordinates (AxisSpec::invariant) once the modes are tracked: at the
+/// 3 samples of an invariant axis, every other coordinate alike, the tables of invariant_tables
+/// agree to 1e-3 of their largest size over the grid (round-off: about 2e-5 on the two-link arm,
+/// whose inertial static modes are ill-conditioned; tests/builder/test_several_coordinates.cpp).
+/// Collective; the leaders (`leader`) hold the records at database rows `rows`.
+/// @throws InputError naming the coordinate and the worst point if they do not agree.
+void check_invariant_axes(MPI_Comm world, bool leader, const ReductionSpec& red, const std::vector<int>& extent,
+                          const std::vector<int>& rows, const std::vector<MechanismRecord>& recs,
+                          const std::string& input, bool report) {
+  const int S = static_cast<int>(extent.size());
+  if (std::none_of(red.axes.begin(), red.axes.end(), [](const AxisSpec& x) { return x.invariant; })) return;
+  std::vector<double> mine;
+  size_t width = 0;
+  if (leader)
+    for (size_t r = 0; r < recs.size(); ++r) {
+      const std::vector<double> f = invariant_tables(recs[r]);
+      width = f.size();
+      mine.push_back(rows[r]);
+      mine.insert(mine.end(), f.begin(), f.end());
+    }
+  unsigned long w = width;
+  MPI_Allreduce(MPI_IN_PLACE, &w, 1, MPI_UNSIGNED_LONG, MPI_MAX, world);
+  const std::vector<double> got = all_gather(world, mine);
+  std::map<int, std::vector<double>> table;  // by row
+  for (size_t at = 0; at < got.size(); at += 1 + w)
+    table[static_cast<int>(got[at])] = std::vector<double>(got.begin() + at + 1, got.begin() + at + 1 + w);
+  double size = 0.0;
+  for (const auto& [row, f] : table)
+    for (double x : f) size = std::max(size, std::abs(x));
+  for (int a = 0; a < S; ++a) {
+    if (!red.axes[a].invariant) continue;
+    int stride = 1;
+    for (int i = a + 1; i < S; ++i) stride *= extent[i];
+    double worst = 0.0;
+    int worst_row = 0;
+    for (const auto& [row, f] : table) {
+      if ((row / stride) % extent[a] != 1) continue;  // the middle sample, against the two others
+      for (int d : {-1, 1}) {
+        const std::vector<double>& o = table.at(row + d * stride);
+        for (size_t k = 0; k < f.size(); ++k)
+          if (std::abs(o[k] - f[k]) > worst) worst = std::abs(o[k] - f[k]), worst_row = row;
+      }
+    }
+    const double rel = worst / std::max(size, 1e-300);
+    if (report)
+      std::fprintf(stderr, "  invariant %s: the reduced matrices at its 3 samples agree to %.1e of their size\n",
+                   red.axes[a].coordinate.c_str(), rel);
+    if (!(rel <= 1e-3))
+      throw InputError(input + ": reduction.grid." + red.axes[a].coordinate + ".invariant = true, but the reduced matrices "
+                       "change with it by " + std::to_string(rel) + " of their size (at database row " +
+                       std::to_string(worst_row) + "): it does not move the whole mechanism rigidly; give it a grid");
+  }
 }
 
 }  // namespace
@@ -148,8 +243,21 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
   if (!red.present)
     throw InputError(b.input + ": no [reduction] section: gmp-build needs grid_points, eigenmodes and a range "
                                "(or periodic = true)");
-  if (spec.coordinates.size() != 1)
-    throw InputError(b.input + ": gmp-build reduces one rigid coordinate (several are issue 12's)");
+  if (spec.coordinates.size() > 1) {  // a tensor grid: what it does not do yet
+    const std::string what = b.input + ": with " + std::to_string(spec.coordinates.size()) + " rigid coordinates ";
+    if (b.refine_tol > 0 || b.split_breaks || b.grid_points > 0)
+      throw InputError(what + "the grid is each coordinate's [reduction.grid.NAME] (--refine-tol, --split-nodes and "
+                              "--grid-points are for one coordinate)");
+    if (red.eigen_frequency_max > 0)
+      throw InputError(what + "reduction.eigen_frequency_max is not supported yet: give reduction.eigenmodes");
+    if (red.basis != ReductionSpec::Basis::gmp)
+      throw InputError(what + "reduction.basis must be \"gmp\" (the fixed basis is for one coordinate)");
+    if (red.participation == ReductionSpec::Participation::paths)
+      throw InputError(what + "reduction.participation must be \"none\" (the choice by participation turns veering "
+                              "pairs, for one coordinate only)");
+    if (red.stress_stiffening)
+      throw InputError(what + "reduction.stress_stiffening must be false (for one coordinate only)");
+  }
   if (!spec.force_elements.empty())
     throw InputError(b.input + ": force elements between bodies are not reduced yet for mechanisms");
   if (b.split_breaks) {
@@ -176,11 +284,24 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   if (b.ranks_per_point < 1 || size % b.ranks_per_point)
     throw InputError("--ranks-per-point " + std::to_string(b.ranks_per_point) + " does not divide the " +
                      std::to_string(size) + " ranks");
-  std::vector<double> grid(uniform);
-  for (int p = 0; p < uniform; ++p)
-    grid[p] = red.periodic ? red.range[0] + 2 * M_PI * p / uniform
-                           : (p == uniform - 1 ? red.range[1]
-                                               : red.range[0] + (red.range[1] - red.range[0]) * p / (uniform - 1));
+  const int S = static_cast<int>(coords.size());
+  Eigen::VectorXd z0, q0, v0;
+  model.initial_pose(z0);
+  model.initial_state(q0, v0);
+  Eigen::VectorXd theta0(S);
+  for (int i = 0; i < S; ++i) theta0(i) = q0(coords[i].dof);
+  // Each axis's points: uniform, one period, or an invariant coordinate's 3 samples.
+  std::vector<std::vector<double>> axes(S);
+  for (int i = 0; i < S; ++i) {
+    const AxisSpec& x = red.axes.at(i);
+    const int n_a = S == 1 ? uniform : x.grid_points;
+    for (int p = 0; p < n_a; ++p)
+      axes[i].push_back(x.invariant  ? theta0(i) + (p - 1) * M_PI / 6
+                        : x.periodic ? x.range[0] + 2 * M_PI * p / n_a
+                        : p == n_a - 1 ? x.range[1]
+                                       : x.range[0] + (x.range[1] - x.range[0]) * p / (n_a - 1));
+  }
+  std::vector<double> grid = axes[0];
   // The breaks of the coordinate (a sliding joint's element nodes) split, on request or when
   // refining: refinement is then spent on the smooth variation, not on the kinks.
   const double span = red.periodic ? 2 * M_PI : red.range[1] - red.range[0];
@@ -188,8 +309,38 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   int split = 0;
   if ((b.split_breaks || b.refine_tol > 0) && !red.periodic && !coords[0].breaks.empty())
     grid = split_at_breaks(grid, coords[0].breaks, min_spacing, &split);
-  const int N = static_cast<int>(grid.size());
+  // The points in the order the groups walk them: the tensor grid's boustrophedon (a reflected
+  // Gray order: consecutive points are neighbours on one axis, so that the continuation of ρ and
+  // the tracking of the modes go from neighbour to neighbour), and each point's database row
+  // (row-major over the axes, the last fastest).
+  std::vector<Eigen::VectorXd> path;
+  std::vector<int> path_row;
+  if (S == 1) {
+    for (size_t p = 0; p < grid.size(); ++p) path.push_back(Eigen::VectorXd::Constant(1, grid[p]));
+  } else {
+    std::vector<int> extent(S);
+    for (int i = 0; i < S; ++i) extent[i] = static_cast<int>(axes[i].size());
+    size_t count = 1;
+    for (int e : extent) count *= static_cast<size_t>(e);
+    for (size_t k = 0; k < count; ++k) {
+      std::vector<int> digit(S);
+      size_t rest = k;
+      for (int i = S - 1; i >= 0; --i) digit[i] = static_cast<int>(rest % extent[i]), rest /= extent[i];
+      int parity = 0, row = 0;
+      Eigen::VectorXd th(S);
+      for (int i = 0; i < S; ++i) {
+        const int e = parity % 2 ? extent[i] - 1 - digit[i] : digit[i];
+        parity += digit[i];
+        row = row * extent[i] + e;
+        th(i) = axes[i][e];
+      }
+      path.push_back(th);
+      path_row.push_back(row);
+    }
+  }
+  const int N = S == 1 ? static_cast<int>(grid.size()) : static_cast<int>(path.size());
   ModeSetOptions mo;
+  mo.coordinates = S;
   mo.eigenmodes = red.eigenmodes;
   mo.inertial_static = red.inertial_static_modes;
   mo.stress_stiffening = red.stress_stiffening;
@@ -203,19 +354,43 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   GMP_VERIFY(mo.static_loads.size() == red.static_loads.size(), "a static load is not among the model's loads");
   mo.static_load_names = red.static_loads;
   const int n = model.n_dof();
+  // The eigenpairs of every point: the held null space has the same dimension nz everywhere. With
+  // several coordinates some inertial loads may be alike (distinct_inertial_loads): decided here,
+  // at the initial configuration, the same on every rank.
+  int nz = 0;
+  {
+    const PointModel p0 = linearize_at(model, theta0, z0);
+    nz = static_cast<int>(p0.null_space.Z.cols());
+    if (S > 1 && mo.inertial_static) mo.inertial_kept = distinct_inertial_loads(p0);
+  }
   int nd = mode_count(mo);
-  Eigen::VectorXd z0, q0, v0;
-  model.initial_pose(z0);
-  model.initial_state(q0, v0);
-  const double theta0 = q0(coords[0].dof);
-  // The eigenpairs of every point: the held null space has the same dimension nz everywhere.
-  const int nz = static_cast<int>(linearize_at(model, theta0, z0).null_space.Z.cols());
+  if (nd > db::kMaxModes)
+    throw InputError(b.input + ": the mode set has " + std::to_string(nd) + " modes (" + std::to_string(mode_count(mo) - mo.eigenmodes) +
+                     " static), a database holds at most " + std::to_string(db::kMaxModes) + "; keep fewer eigenmodes");
   int nev = eigenpairs_needed(mo, nz);
   const bool threshold = red.eigen_frequency_max > 0;
   std::string mode_set = threshold ? "the eigenmodes below " + toml_input::fmt(red.eigen_frequency_max) + " Hz somewhere on the grid"
                                    : describe(mo, red, coords[0].name);
   const int K = b.ranks_per_point, groups = size / K, g = rank / K;
-  if (rank == 0)
+  if (rank == 0 && S > 1) {
+    std::string grids;
+    for (int i = 0; i < S; ++i) {
+      char buf[160];
+      const AxisSpec& x = red.axes[i];
+      if (x.invariant)
+        std::snprintf(buf, sizeof buf, "%s invariant (3 samples, %g +- pi/6)", coords[i].name.c_str(), theta0(i));
+      else
+        std::snprintf(buf, sizeof buf, "%s on %d points of [%g, %g]%s", coords[i].name.c_str(), x.grid_points, x.range[0],
+                      x.range[1], x.periodic ? " (periodic)" : "");
+      grids += (i ? " x " : "") + std::string(buf);
+    }
+    std::fprintf(stderr,
+                 "gmp-build: mechanism %s -> %s\n  %d DOFs, %d constraints; %d rigid coordinates, %d points: %s\n"
+                 "  mode set: %s\n  %d ranks in %d groups of %d\n",
+                 b.input.c_str(), b.output.c_str(), n, model.n_constraints(), S, N, grids.c_str(), mode_set.c_str(), size,
+                 size / b.ranks_per_point, b.ranks_per_point);
+  }
+  if (rank == 0 && S == 1)
     std::fprintf(stderr,
                  "gmp-build: mechanism %s -> %s\n  %d DOFs, %d constraints; coordinate %s on %d points of [%g, %g]%s%s\n"
                  "  mode set: %s\n  %d ranks in %d groups of %d\n",
@@ -241,17 +416,26 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   if (rank == 0) checkpoint.report(b.resume);
   long new_points = 0;
   model.mass(0.0, q0, M);  // constant (ANCF): tracking needs it also when every point is resumed
-  // This group's block of the sorted list `thetas`, appended to recs. Each point is reached from
-  // the last in steps of at most 0.1 (the block's first from the initial pose), so that every
-  // point, whatever the grid and the partition, closes the loop on the initial pose's branch.
+  // This group's block of the list `thetas`, appended to recs. Each point is reached from the
+  // initial pose along the straight line in the coordinates, in steps of at most 0.1, so that
+  // every point closes the loop on the initial pose's branch and its ρ, to the last bit, depends
+  // on the point alone, whatever the grid and the partition (walked from its neighbour, the block's
+  // first point would start Newton elsewhere and differ in the last bits, which the two-link arm's
+  // ill-conditioned inertial static modes magnify to 1e-5).
   MechanismSolver solver(group);  // once: it registers PETSc's log stages
   // The poses at θ = to, walked from the poses z at θ = from in steps of at most 0.1 (the last
   // step is linearize_at's).
-  auto walk = [&](Eigen::VectorXd z, double from, double to) {
-    const int steps = static_cast<int>(std::ceil(std::abs(to - from) / 0.1));
+  auto walk = [&](Eigen::VectorXd z, const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+    const int steps = static_cast<int>(std::ceil((to - from).lpNorm<Eigen::Infinity>() / 0.1));
     for (int s = 1; s < steps; ++s)
-      z = rigid_configuration(model, Eigen::VectorXd::Constant(1, from + (to - from) * s / steps), z, 0, 1e-13, false).z;
+      z = rigid_configuration(model, Eigen::VectorXd(from + (to - from) * s / steps), z, 0, 1e-13, false).z;
     return z;
+  };
+  // A point's coordinates for messages: "phi1 = 0.3" or "theta1 = 0.3, theta2 = 1.2".
+  auto point_name = [&](const Eigen::VectorXd& th) {
+    std::string out;
+    for (int i = 0; i < S; ++i) out += (i ? ", " : "") + coords[i].name + " = " + std::to_string(th(i));
+    return out;
   };
   // A point's eigenpairs and, when the mode set needs them, its static responses.
   auto solve = [&](const PointModel& pm) { return solver.solve(pm, nev, static_response_loads(pm, mo), times); };
@@ -261,14 +445,10 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   if (threshold) {
     int below = 0;
     try {
-      Eigen::VectorXd z = z0;
-      double at = theta0;
       Progress progress("gmp-build: threshold rule (rank 0's block)", block(N, g + 1) - block(N, g),
                         rank == 0 ? stderr : nullptr);
       for (int p = block(N, g); p < block(N, g + 1); ++p) {
-        const PointModel pm = linearize_at(model, grid[p], walk(z, at, grid[p]));
-        at = grid[p];
-        z = pm.rho.z;
+        const PointModel pm = linearize_at(model, path[p], walk(z0, theta0, path[p]));
         for (int want = std::min(8, nz);; want = std::min(2 * want, nz)) {
           RawModes raw = solver.solve(pm, want, Eigen::MatrixXd(n, 0), times);
           if (std::sqrt(std::max(raw.lambda(want - 1), 0.0)) / (2 * M_PI) <= red.eigen_frequency_max && want < nz)
@@ -312,7 +492,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   Eigen::VectorXd z_ref;
   if (fixed) {
     try {
-      const double target = red.has_reference ? red.reference : theta0;
+      const Eigen::VectorXd target = red.has_reference ? Eigen::VectorXd::Constant(1, red.reference) : theta0;
       const PointModel pm = linearize_at(model, target, walk(z0, theta0, target));
       psi_ref = gmp_modes(model, pm, solve(pm), mo).psi;
       z_ref = pm.rho.z;
@@ -321,14 +501,12 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     }
     if (any_failed(world, err)) throw Error("");
   }
-  auto compute = [&](const std::vector<double>& thetas, const std::string& label) {
+  auto compute = [&](const std::vector<Eigen::VectorXd>& thetas, const std::string& label) {
     const int q0b = block(static_cast<int>(thetas.size()), g), q1b = block(static_cast<int>(thetas.size()), g + 1);
     try {
       Progress progress(label, q1b - q0b, rank == 0 ? stderr : nullptr);
-      Eigen::VectorXd z = z0;
-      double at = theta0;
       for (int p = q0b; p < q1b; ++p) {
-        const auto kept = checkpoint.previous().find(thetas[p]);
+        const auto kept = checkpoint.previous().find(Checkpoint::key(thetas[p]));
         if (kept != checkpoint.previous().end() && kept->second.psi.rows() == n && kept->second.psi.cols() == nd &&
             kept->second.Y2.cols() == (mo.second_order_outputs ? nd * nd : 0) &&
             kept->second.frequency_hz.size() == nev) {  // computed by an earlier, interrupted run
@@ -337,12 +515,10 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
           continue;
         }
         if (b.stop && *b.stop)
-          throw Error("interrupted by signal " + std::to_string(*b.stop) + " before " + coords[0].name + " = " +
-                      std::to_string(thetas[p]) + "; the points computed so far are kept in " +
+          throw Error("interrupted by signal " + std::to_string(*b.stop) + " before " + point_name(thetas[p]) +
+                      "; the points computed so far are kept in " +
                       Checkpoint::folder_for(b.output) + ": run again with --resume");
-        const PointModel pm = linearize_at(model, thetas[p], walk(z, at, thetas[p]));
-        at = thetas[p];
-        z = pm.rho.z;
+        const PointModel pm = linearize_at(model, thetas[p], walk(z0, theta0, thetas[p]));
         const RawModes raw = solve(pm);
         const double ts = MPI_Wtime();
         const PointModes modes =
@@ -360,7 +536,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     }
     if (any_failed(world, err)) throw Error("");
   };
-  compute(grid, "gmp-build (rank 0's block)");
+  compute(path, "gmp-build (rank 0's block)");
   const int p0 = block(N, g), p1 = block(N, g + 1);
 
   // 3. Tracking: signs within the block, then across blocks by a product scan (each rank gets
@@ -369,6 +545,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     Eigen::VectorXd sign, mac;
     compare(M, recs[r - 1].psi, recs[r].psi, &sign, &mac);
     flip_modes(recs[r], sign);
+    if (S > 1) recs[r].mac = mac;  // along the path (one coordinate: against the grid neighbour, step 5)
   }
   {
     Eigen::VectorXd relative = Eigen::VectorXd::Ones(nd), correction(nd);
@@ -394,11 +571,37 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     if (has && p0 > 0) {
       Eigen::VectorXd mac;
       compare(M, prev, recs.front().psi, &relative, &mac);
+      if (S > 1) recs.front().mac = mac;
     }
     MPI_Scan(relative.data(), correction.data(), nd, MPI_DOUBLE, MPI_PROD, column);
     for (MechanismRecord& r : recs) flip_modes(r, correction);
   }
 
+  std::vector<int> rows;  // each record's row in the database
+  int N_all = N;
+  double worst_mac = 1.0;
+  if (S > 1) {
+    // 4'. A tensor grid: the rows of the block's records, in increasing order for the writer; the
+    //     worst MAC along the path; and the invariant coordinates' check.
+    for (size_t r = 0; r < recs.size(); ++r) rows.push_back(path_row[p0 + r]);
+    std::vector<size_t> order(recs.size());
+    for (size_t r = 0; r < order.size(); ++r) order[r] = r;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t c) { return rows[a] < rows[c]; });
+    std::vector<MechanismRecord> sorted;
+    std::vector<int> sorted_rows;
+    for (size_t r : order) sorted.push_back(std::move(recs[r])), sorted_rows.push_back(rows[r]);
+    recs = std::move(sorted);
+    rows = std::move(sorted_rows);
+    for (const MechanismRecord& r : recs) worst_mac = std::min(worst_mac, r.mac.minCoeff());
+    std::vector<int> extent(S);
+    for (int i = 0; i < S; ++i) extent[i] = static_cast<int>(axes[i].size());
+    try {
+      check_invariant_axes(world, grank == 0, red, extent, rows, recs, spec.path, rank == 0);
+    } catch (const std::exception& e) {
+      err = e.what();
+    }
+    if (any_failed(world, err)) throw Error("");
+  } else {
   // Every rank keeps the sorted grid, the group owning each point and what refinement compares
   // there (the records' tables, flattened), gathered from the groups' leaders.
   std::vector<double> all;                   // θ of every point computed so far, sorted
@@ -505,7 +708,11 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       }
       ++rounds;
       const size_t before = recs.size();
-      compute(mids, "gmp-build refinement round " + std::to_string(rounds));
+      {
+        std::vector<Eigen::VectorXd> points;
+        for (double x : mids) points.push_back(Eigen::VectorXd::Constant(1, x));
+        compute(points, "gmp-build refinement round " + std::to_string(rounds));
+      }
       // Each midpoint's modes follow its left neighbour's (already tracked).
       std::vector<int> dst(mids.size());
       for (size_t k = 0; k < mids.size(); ++k) {
@@ -555,12 +762,11 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       candidates = std::move(round.next);
     }
   }
-  const int N_all = static_cast<int>(all.size());
+  N_all = static_cast<int>(all.size());
 
   // 5. Every point against the one before it (the last across the seam of a periodic grid): the
   //    MAC, and a periodic grid must close with every sign positive.
-  const std::vector<int> rows = rows_in_grid(all, recs);
-  double worst_mac = 1.0;
+  rows = rows_in_grid(all, recs);
   {
     std::vector<double> want;
     std::vector<int> src, dst, row_of;
@@ -598,6 +804,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       err = "the tracked mode(s)" + what + " come back with the opposite sign after one period: a mode crossing inside the period?";
     if (any_failed(world, err)) throw Error("");
   }
+  }  // one coordinate
   double worst_all = 1.0;
   MPI_Allreduce(&worst_mac, &worst_all, 1, MPI_DOUBLE, MPI_MIN, world);
   if (rank == 0 && worst_all < 0.5)
@@ -616,21 +823,28 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.base.ranks_per_point = K;
   h.base.write_psi = b.write_psi;
   h.base.build_seconds = MPI_Wtime() - t_start;
-  h.coordinate = coords[0].name;
   h.outputs = model.output_info();
   h.base.n_out = static_cast<int>(h.outputs.size());
-  for (const OutputInfo& o : h.outputs)
-    if (o.depends == OutputInfo::Depends::coordinate && o.coordinate == 0) h.coordinate_units = o.units;
-  if (h.coordinate_units.empty()) h.coordinate_units = red.periodic ? "rad" : "1";
-  h.imposed = coords[0].imposed;
-  h.periodic = red.periodic;
-  h.period = red.periodic ? 2 * M_PI : 0.0;
-  h.range_min = red.range[0];
-  h.range_max = red.range[1];
+  for (int i = 0; i < S; ++i) {
+    CoordinateHeader c;
+    c.name = coords[i].name;
+    for (const OutputInfo& o : h.outputs)
+      if (o.depends == OutputInfo::Depends::coordinate && o.coordinate == i) c.units = o.units;
+    const AxisSpec& x = red.axes.at(i);
+    if (c.units.empty()) c.units = x.periodic || x.invariant ? "rad" : "1";
+    c.imposed = coords[i].imposed;
+    c.periodic = x.periodic;
+    c.invariant = x.invariant;
+    c.period = x.periodic ? 2 * M_PI : 0.0;
+    c.range_min = S == 1 ? red.range[0] : axes[i].front();
+    c.range_max = S == 1 ? red.range[1] : (x.periodic ? x.range[1] : axes[i].back());
+    c.law = model.coordinate(i);
+    c.values = axes[i];
+    h.coordinates.push_back(c);
+  }
   h.stress_stiffening = mo.stress_stiffening;
-  h.law = model.coordinate(0);
   h.loads = model.load_info();
-  h.mode_kinds = mode_kinds(mo, red);
+  h.mode_kinds = mode_kinds(mo, red, coords);
   h.second_order_outputs = mo.second_order_outputs;
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;

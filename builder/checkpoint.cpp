@@ -127,8 +127,8 @@ void Checkpoint::read_records(const std::string& path) {
     if (framed) {
       const char* body = data.data() + at + kHead;
       std::memcpy(&sum, body + len, 8);
-      if (fnv1a(body, len) == sum && deserialize(body, len, &r) && std::isfinite(r.theta)) {
-        previous_[r.theta] = std::move(r);
+      if (fnv1a(body, len) == sum && deserialize(body, len, &r) && r.thetas.size() > 0 && r.thetas.allFinite()) {
+        previous_[key(r.thetas)] = std::move(r);
         at += kHead + len + kTail;
         continue;
       }

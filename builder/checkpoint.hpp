@@ -39,8 +39,10 @@ class Checkpoint {
   Checkpoint(const Checkpoint&) = delete;
   Checkpoint& operator=(const Checkpoint&) = delete;
 
-  /// Records found on --resume, by θ (bit pattern), on every rank.
-  const std::map<double, MechanismRecord>& previous() const { return previous_; }
+  /// A point's key: its rigid coordinates (bit patterns).
+  static std::vector<double> key(const Eigen::VectorXd& theta) { return {theta.data(), theta.data() + theta.size()}; }
+  /// Records found on --resume, by their rigid coordinates (key), on every rank.
+  const std::map<std::vector<double>, MechanismRecord>& previous() const { return previous_; }
 
   /// Checkpoint files in which a record was damaged, cut short or not ours (found on --resume);
   /// their valid records are used, the rest is computed again.
@@ -55,7 +57,7 @@ class Checkpoint {
  private:
   std::string dir_;
   std::FILE* out_ = nullptr;
-  std::map<double, MechanismRecord> previous_;
+  std::map<std::vector<double>, MechanismRecord> previous_;
   std::vector<std::string> damaged_files_;
 
   void read_records(const std::string& path);

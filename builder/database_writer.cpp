@@ -132,10 +132,14 @@ std::function<void(std::vector<double>&)> rows_of_records(const std::vector<Rec>
 void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& mh,
                               const std::vector<int>& rows, const std::vector<MechanismRecord>& recs, bool writes) {
   const DatabaseHeader& h = mh.base;
+  const int S = static_cast<int>(mh.coordinates.size());
+  GMP_VERIFY(S >= 1, "a database needs a rigid coordinate");
   for (const MechanismRecord& r : recs)  // before the file is created: nothing is written for a bad record
-    GMP_VERIFY(r.G1.size() == 1 && r.thetas.size() == 1,
-               "database v2 holds one rigid coordinate; the record at theta = " << r.theta << " has " << r.thetas.size());
+    GMP_VERIFY(static_cast<int>(r.G1.size()) == S && r.thetas.size() == S,
+               "the database has " << S << " rigid coordinates; the record at theta = " << r.theta << " has "
+                                   << r.thetas.size());
   const Handle file = create_file(comm, path, h, db::kVersion);
+  scalar_attribute(file, db::kAttrNCoordinates, H5T_NATIVE_INT, S);
   scalar_attribute(file, db::kAttrNOutputs, H5T_NATIVE_INT, static_cast<int>(mh.outputs.size()));
   scalar_attribute(file, db::kAttrStep, H5T_NATIVE_DOUBLE, mh.step);
   scalar_attribute(file, db::kAttrRhoInf, H5T_NATIVE_DOUBLE, mh.rho_inf);
@@ -144,8 +148,12 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   std::vector<std::string> load_inputs;
   for (const LoadInfo& l : mh.loads)
     if (!l.constant) load_inputs.push_back(l.name);
-  for (const std::string& name : db::input_names(mh.coordinate, mh.imposed, mh.law.servo, load_inputs))
-    inputs += name + "\n";
+  for (int i = 0; i < S; ++i) {
+    const CoordinateHeader& c = mh.coordinates[i];
+    for (const std::string& name : db::input_names(c.name, c.imposed, c.law.servo, i + 1 == S ? load_inputs
+                                                                                           : std::vector<std::string>{}))
+      inputs += name + "\n";
+  }
   string_attribute(file, db::kAttrInputs, inputs);
   const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes),
                g3 = create_group(file, db::kGroupOutputs);
@@ -173,30 +181,71 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   auto rows_of = [&recs](std::function<Eigen::MatrixXd(R)> get) { return rows_of_records<MechanismRecord>(recs, std::move(get)); };
   auto row = [](const Eigen::VectorXd& v) { return Eigen::MatrixXd(v.transpose()); };
   auto scalar = [](double x) { return Eigen::MatrixXd::Constant(1, 1, x); };
-  const std::string u = mh.coordinate_units;
-  write_dataset(file, db::kTheta, {N}, rows, writes, u.c_str(), rows_of([&](R r) { return scalar(r.theta); }));
-  {
-    const Handle th = checked(H5Dopen2(file, db::kTheta, H5P_DEFAULT), H5Dclose, db::kTheta);
-    string_attribute(th, db::kAttrName, mh.coordinate);
-    scalar_attribute(th, db::kAttrImposed, H5T_NATIVE_INT, mh.imposed ? 1 : 0);
-    scalar_attribute(th, db::kAttrPeriodic, H5T_NATIVE_INT, mh.periodic ? 1 : 0);
-    scalar_attribute(th, db::kAttrPeriod, H5T_NATIVE_DOUBLE, mh.period);
-    scalar_attribute(th, db::kAttrRangeMin, H5T_NATIVE_DOUBLE, mh.range_min);
-    scalar_attribute(th, db::kAttrRangeMax, H5T_NATIVE_DOUBLE, mh.range_max);
-    const CoordinateLaw& l = mh.law;
+  // The coordinate dimensions follow the grid index, and are left out with one coordinate.
+  const hsize_t s = S, pairs = S * (S + 1) / 2;
+  auto dims = [&](std::vector<hsize_t> coordinate, std::vector<hsize_t> rest) {
+    std::vector<hsize_t> d{N};
+    if (S > 1) d.insert(d.end(), coordinate.begin(), coordinate.end());
+    d.insert(d.end(), rest.begin(), rest.end());
+    return d;
+  };
+  // Per-coordinate matrices stacked row-wise: the row-major copy is [s × rows × cols].
+  auto stack = [](const std::vector<Eigen::MatrixXd>& list) {
+    Eigen::Index rows = 0;
+    for (const Eigen::MatrixXd& m : list) rows += m.rows();
+    Eigen::MatrixXd out(rows, list.empty() ? 0 : list[0].cols());
+    Eigen::Index at = 0;
+    for (const Eigen::MatrixXd& m : list) out.middleRows(at, m.rows()) = m, at += m.rows();
+    return out;
+  };
+  // The units of a coordinate ("rad", "m"): one coordinate's, or "the coordinates' units" for several.
+  const std::string u = S == 1 ? mh.coordinates[0].units : "coordinate unit";
+  auto coordinate_attributes = [&](hid_t obj, const CoordinateHeader& c) {
+    string_attribute(obj, db::kAttrName, c.name);
+    scalar_attribute(obj, db::kAttrImposed, H5T_NATIVE_INT, c.imposed ? 1 : 0);
+    scalar_attribute(obj, db::kAttrPeriodic, H5T_NATIVE_INT, c.periodic ? 1 : 0);
+    scalar_attribute(obj, db::kAttrPeriod, H5T_NATIVE_DOUBLE, c.period);
+    scalar_attribute(obj, db::kAttrRangeMin, H5T_NATIVE_DOUBLE, c.range_min);
+    scalar_attribute(obj, db::kAttrRangeMax, H5T_NATIVE_DOUBLE, c.range_max);
+    const CoordinateLaw& l = c.law;
     for (const auto& [name, on] : {std::pair{db::kAttrMotor, l.motor}, {db::kAttrServo, l.servo}, {db::kAttrSpring, l.spring}})
-      scalar_attribute(th, name, H5T_NATIVE_INT, on ? 1 : 0);
+      scalar_attribute(obj, name, H5T_NATIVE_INT, on ? 1 : 0);
     for (const auto& [name, x] : {std::pair{db::kAttrStallTorque, l.stall_torque}, {db::kAttrNoLoadSpeed, l.no_load_speed},
                                   {db::kAttrKp, l.kp}, {db::kAttrKd, l.kd}, {db::kAttrStiffness, l.stiffness},
                                   {db::kAttrDamping, l.damping}, {db::kAttrRest, l.rest}})
-      scalar_attribute(th, name, H5T_NATIVE_DOUBLE, x);
+      scalar_attribute(obj, name, H5T_NATIVE_DOUBLE, x);
+  };
+  if (S == 1) {
+    write_dataset(file, db::kTheta, {N}, rows, writes, u.c_str(), rows_of([&](R r) { return scalar(r.theta); }));
+    const Handle th = checked(H5Dopen2(file, db::kTheta, H5P_DEFAULT), H5Dclose, db::kTheta);
+    coordinate_attributes(th, mh.coordinates[0]);
+  } else {
+    write_dataset(file, db::kTheta, {N, s}, rows, writes, "each coordinate's (/axes/NAME)",
+                  rows_of([&](R r) { return row(r.thetas); }));
+    const Handle ga = create_group(file, db::kGroupAxes);
+    std::string names;
+    for (const CoordinateHeader& c : mh.coordinates) {
+      names += c.name + "\n";
+      const hsize_t na = c.values.size();
+      const Handle space = checked(H5Screate_simple(1, &na, nullptr), H5Sclose, "axis space");
+      const std::string name = std::string(db::kGroupAxes) + "/" + c.name;
+      const Handle d = checked(H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                               H5Dclose, "creating " + name);
+      check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.values.data()), "writing " + name);
+      string_attribute(d, db::kAttrUnits, c.units);
+      coordinate_attributes(d, c);
+      scalar_attribute(d, db::kAttrInvariant, H5T_NATIVE_INT, c.invariant ? 1 : 0);
+    }
+    string_attribute(ga, db::kAttrNames, names);
   }
   const std::string per = " per " + u, per2 = " per " + u + "^2";
   const char* modal = "SI in modal coordinates (every mode of unit modal mass, kg^(1/2))";
   write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.M; }));
   write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.K; }));
-  write_dataset(file, db::kG1, {N, nd, nd}, rows, writes, ("modal" + per).c_str(), rows_of([](R r) { return r.G1[0]; }));
-  write_dataset(file, db::kH, {N, nd, nd}, rows, writes, ("modal" + per2).c_str(), rows_of([](R r) { return r.H[0]; }));
+  write_dataset(file, db::kG1, dims({s}, {nd, nd}), rows, writes, ("modal" + per).c_str(),
+                rows_of([&](R r) { return stack(r.G1); }));
+  write_dataset(file, db::kH, dims({s, s}, {nd, nd}), rows, writes, ("modal" + per2).c_str(),
+                rows_of([&](R r) { return stack(r.H); }));
   const std::string kg = mh.stress_stiffening ? "" : " (zero: built without stress stiffening)";
   write_dataset(file, db::kKg1, {N, nd, nd}, rows, writes, ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(),
                 rows_of([](R r) { return r.Kg1; }));
@@ -207,16 +256,23 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                   ("modal force (as K times a modal coordinate) per " + u + "^2/s^4: rows theta''^2, theta'' theta'^2, "
                    "theta'^4").c_str(),
                   rows_of([](R r) { return r.prestress_force; }));
-  write_dataset(file, db::kG1Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per).c_str(), rows_of([&](R r) { return row(r.g1.col(0)); }));
-  write_dataset(file, db::kG2Rigid, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.g2.col(0)); }));
-  write_dataset(file, db::kM1, {N, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) { return row(r.m1[0].col(0)); }));
-  write_dataset(file, db::kM0, {N}, rows, writes, ("kg m^2" + per2).c_str(), rows_of([&](R r) { return scalar(r.m0(0, 0)); }));
-  write_dataset(file, db::kDM0, {N}, rows, writes, ("kg m^2 per " + u + "^3").c_str(), rows_of([&](R r) { return scalar(r.dm0[0](0, 0)); }));
+  write_dataset(file, db::kG1Rigid, dims({s}, {nd}), rows, writes, ("kg^(1/2) m" + per).c_str(),
+                rows_of([&](R r) { return Eigen::MatrixXd(r.g1.transpose()); }));
+  write_dataset(file, db::kG2Rigid, dims({pairs}, {nd}), rows, writes, ("kg^(1/2) m" + per2).c_str(),
+                rows_of([&](R r) { return Eigen::MatrixXd(r.g2.transpose()); }));
+  write_dataset(file, db::kM1, dims({s, s}, {nd}), rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) {
+                  std::vector<Eigen::MatrixXd> t;
+                  for (const Eigen::MatrixXd& m : r.m1) t.push_back(m.transpose());  // row j: Ψ,iᵀMρ,j
+                  return stack(t);
+                }));
+  write_dataset(file, db::kM0, dims({s, s}, {}), rows, writes, ("kg m^2" + per2).c_str(), rows_of([&](R r) { return r.m0; }));
+  write_dataset(file, db::kDM0, dims({s, s, s}, {}), rows, writes, ("kg m^2 per " + u + "^3").c_str(),
+                rows_of([&](R r) { return stack(r.dm0); }));
   write_dataset(file, db::kY0, {N, no}, rows, writes, "the outputs' units (/outputs attribute units)",
                 rows_of([&](R r) { return row(r.y0); }));
   write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit", rows_of([](R r) { return r.Y; }));
-  write_dataset(file, db::kDY0, {N, no}, rows, writes, ("the outputs' units" + per).c_str(),
-                rows_of([&](R r) { return row(r.dy0.col(0)); }));
+  write_dataset(file, db::kDY0, dims({s}, {no}), rows, writes, ("the outputs' units" + per).c_str(),
+                rows_of([&](R r) { return Eigen::MatrixXd(r.dy0.transpose()); }));
   if (mh.second_order_outputs)
     write_dataset(file, db::kY2, {N, no, nd, nd}, rows, writes, "the outputs' units per modal unit^2",
                   rows_of([](R r) { return r.Y2; }));
@@ -230,15 +286,16 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
     const std::string force = u == "m" ? "N" : "N m";
     write_dataset(file, db::kLoadForce, {N, nl, nd}, rows, writes, "N kg^(-1/2) (a modal force) per unit amplitude",
                   rows_of([](R r) { return r.load_f; }));
-    write_dataset(file, db::kLoadTau, {N, nl}, rows, writes, (force + " per unit amplitude").c_str(),
-                  rows_of([&](R r) { return row(r.load_tau.col(0)); }));
-    write_dataset(file, db::kLoadTauDelta, {N, nl, nd}, rows, writes,
-                  (force + " per modal unit per unit amplitude").c_str(), rows_of([](R r) { return r.load_tau_delta[0]; }));
+    write_dataset(file, db::kLoadTau, dims({s}, {nl}), rows, writes, (force + " per unit amplitude").c_str(),
+                  rows_of([&](R r) { return Eigen::MatrixXd(r.load_tau.transpose()); }));
+    write_dataset(file, db::kLoadTauDelta, dims({s}, {nl, nd}), rows, writes,
+                  (force + " per modal unit per unit amplitude").c_str(),
+                  rows_of([&](R r) { return stack(r.load_tau_delta); }));
   }
   if (h.write_psi) {
     write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit", rows_of([](R r) { return r.psi; }));
-    write_dataset(file, db::kPsiTheta, {N, n, nd}, rows, writes, ("DOF units per modal unit" + per).c_str(),
-                  rows_of([](R r) { return r.psi_theta[0]; }));
+    write_dataset(file, db::kPsiTheta, dims({s}, {n, nd}), rows, writes, ("DOF units per modal unit" + per).c_str(),
+                  rows_of([&](R r) { return stack(r.psi_theta); }));
   }
   write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz", rows_of([&](R r) { return row(r.frequency_hz); }));
   write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.rotation); }));

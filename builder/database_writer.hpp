@@ -24,16 +24,22 @@ struct DatabaseHeader {
   double build_seconds = 0.0;
 };
 
-/// Database v2 (a mechanism): the root attributes, the rigid coordinate, the outputs and the loads.
+/// One rigid coordinate of a database: /theta's attributes (one coordinate) or /axes/NAME's.
+struct CoordinateHeader {
+  std::string name, units;
+  bool imposed = true, periodic = false, invariant = false;
+  double period = 0.0, range_min = 0.0, range_max = 0.0;
+  CoordinateLaw law;            ///< a free coordinate's force elements
+  std::vector<double> values;   ///< its axis (several coordinates: /axes/NAME)
+};
+
+/// Database v2 (a mechanism): the root attributes, the rigid coordinates, the outputs and the loads.
 struct MechanismHeader {
   DatabaseHeader base;  ///< n_out is the number of outputs
-  std::string coordinate, coordinate_units;
-  bool imposed = true, periodic = false;
-  double period = 0.0, range_min = 0.0, range_max = 0.0;
+  std::vector<CoordinateHeader> coordinates;  ///< s of them
   std::vector<OutputInfo> outputs;
   double step = 0.0, rho_inf = 0.0;
   bool stress_stiffening = false;  ///< /reduced/Kg1 and Kg2 hold the geometric stiffness (else zeros)
-  CoordinateLaw law;               ///< a free coordinate's force elements
   std::vector<LoadInfo> loads;     ///< the external loads (/loads), Model::load_info
   std::vector<std::string> mode_kinds;  ///< what each mode is (/modes attribute kinds)
   bool second_order_outputs = false;    ///< /outputs/Y2 (the records' Y2)

@@ -177,6 +177,8 @@ int main(int argc, char** argv) {
       check.input = opt.input;
       check.sets = opt.sets;
       check.split_breaks = opt.split_nodes;
+      check.refine_tol = opt.refine_tol;
+      check.grid_points = opt.grid_points;
       input_text = gmp::check_mechanism_build(check).text;  // for the checkpoint's manifest
       if (size % opt.ranks_per_point)
         throw gmp::InputError("--ranks-per-point " + std::to_string(opt.ranks_per_point) +

@@ -131,6 +131,11 @@ inline constexpr const char* kAttrSpring = "spring";
 inline constexpr const char* kAttrStiffness = "stiffness";
 inline constexpr const char* kAttrDamping = "damping";
 inline constexpr const char* kAttrRest = "rest";
+/// Root attribute: the number s of rigid coordinates (absent: 1, the databases before 2026-12-23).
+inline constexpr const char* kAttrNCoordinates = "n_coordinates";
+/// Several coordinates: the group of their axes, /axes/NAME, and each axis's attribute invariant.
+inline constexpr const char* kGroupAxes = "/axes";
+inline constexpr const char* kAttrInvariant = "invariant";
 /// Root attribute: the runtime's named inputs, one per line (input_names below).
 inline constexpr const char* kAttrInputs = "inputs";
 

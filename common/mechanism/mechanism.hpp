@@ -113,7 +113,20 @@ struct OutputSpec {
   std::vector<double> lengths;    ///< rigid_chain_deviation: link lengths
 };
 
-/// How gmp-build reduces the mechanism (GMP over its one rigid coordinate).
+/// The grid of one rigid coordinate in gmp-build ([reduction] for one coordinate, [reduction.grid.NAME]
+/// for each of several).
+struct AxisSpec {
+  std::string coordinate;  ///< its name
+  int grid_points = 0;     ///< uniform points (an invariant axis: the 3 samples)
+  bool periodic = false;   ///< the points cover one period [range[0], range[0] + 2π) and wrap
+  /// The coordinate moves the whole mechanism rigidly (a ground pivot): every reduced matrix is the
+  /// same at every value and the rest is a first harmonic in it, so 3 samples, at the initial value
+  /// and ±π/6 from it, hold it exactly (issue 12); gmp-build checks the matrices agree.
+  bool invariant = false;
+  double range[2] = {0.0, 0.0};  ///< [rad or m] (an invariant axis: the samples' extremes)
+};
+
+/// How gmp-build reduces the mechanism (GMP over its rigid coordinates).
 struct ReductionSpec {
   bool present = false;            ///< the input has a [reduction] section
   int grid_points = 0;             ///< points of the θ grid
@@ -140,6 +153,9 @@ struct ReductionSpec {
   bool second_order_outputs = false;  ///< the outputs' second order in δ, from the modal derivatives
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
   double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
+  /// One per rigid coordinate, in the order of [coordinates]; with one coordinate axes[0] holds
+  /// grid_points, periodic and range above (the one-coordinate builder reads those).
+  std::vector<AxisSpec> axes;
   /// gmp: the modes of every grid point (GMP); fixed: the modes of one configuration, carried by
   /// each body's rotation and made admissible at every point (a body-level reduction, to compare);
   /// frozen: the same without the rotation (modes frozen in the world frame).

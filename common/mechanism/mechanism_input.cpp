@@ -471,12 +471,72 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     TableReader t(section("reduction"), name, "reduction",
                   {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
                    "prestress", "second_order_outputs", "periodic", "range", "basis", "reference", "participation",
-                   "participation_min", "eigen_frequency_max"});
+                   "participation_min", "eigen_frequency_max", "grid"});
     ReductionSpec& r = s.reduction;
     r.present = true;
-    const long np = t.integer("grid_points");
-    if (np < 2 || np > 100000000) t.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
-    r.grid_points = static_cast<int>(np);
+    const bool several = s.coordinates.size() > 1;
+    // The axes: [reduction]'s own grid_points, periodic and range for one coordinate; a
+    // [reduction.grid.NAME] table for each of several.
+    auto read_axis = [&](TableReader& a, const std::string& coordinate) {
+      AxisSpec x;
+      x.coordinate = coordinate;
+      x.invariant = a.has("invariant") && a.boolean("invariant");
+      // An invariant coordinate's grid_points, range and periodic (optional) are read and checked
+      // all the same: the grid of the full tensor build, with --set reduction.grid.NAME.invariant=false.
+      if (x.invariant && !a.has("grid_points")) {
+        for (const char* k : {"range", "periodic"})
+          if (a.has(k)) a.fail(k, "an invariant coordinate's grid (for invariant = false) needs grid_points too");
+        x.grid_points = 3;
+        return x;
+      }
+      const long np = a.integer("grid_points");
+      if (np < 2 || np > 100000000) a.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
+      x.grid_points = static_cast<int>(np);
+      x.periodic = a.has("periodic") && a.boolean("periodic");
+      if (x.periodic) {
+        if (a.has("range")) {
+          const std::vector<double> v = a.reals("range");
+          if (v.size() != 1) a.fail("range", "with periodic = true, give the start only: range = [min]");
+          x.range[0] = v[0];
+        }
+        x.range[1] = x.range[0] + 2 * M_PI;
+      } else {
+        const std::vector<double> v = a.reals("range");
+        if (v.size() != 2 || !(v[0] < v[1])) a.fail("range", "must be [min, max] with min < max");
+        x.range[0] = v[0], x.range[1] = v[1];
+      }
+      if (x.invariant) x.grid_points = 3, x.periodic = false;  // its 3 samples (the grid above is for invariant = false)
+      return x;
+    };
+    if (several) {
+      for (const char* k : {"grid_points", "range", "periodic"})
+        if (t.has(k))
+          t.fail(k, "with several rigid coordinates each has its grid in [reduction.grid.NAME] (grid_points, range, "
+                    "periodic, or invariant = true)");
+      const toml::value& grids = t.at("grid");
+      if (!grids.is_table()) t.fail("grid", "must be a table of the coordinates' grids, [reduction.grid.NAME]");
+      std::vector<std::string> names;
+      for (const CoordinateSpec& c : s.coordinates) names.push_back(c.name);
+      TableReader all(grids, name, "reduction.grid", names);
+      for (const CoordinateSpec& c : s.coordinates) {
+        if (!all.has(c.name))
+          all.fail(c.name, "missing: every rigid coordinate needs its grid (grid_points and range, or invariant = true)");
+        TableReader a(all.at(c.name), name, "reduction.grid." + c.name, {"grid_points", "range", "periodic", "invariant"});
+        r.axes.push_back(read_axis(a, c.name));
+      }
+      if (std::all_of(r.axes.begin(), r.axes.end(), [](const AxisSpec& x) { return x.invariant; }))
+        all.fail(s.coordinates[0].name, "every coordinate is invariant: at least one needs a grid");
+      r.grid_points = 1;
+      for (const AxisSpec& x : r.axes) r.grid_points *= x.grid_points;
+    } else {
+      if (t.has("grid")) t.fail("grid", "is for several rigid coordinates; with one, give grid_points and range here");
+      if (s.coordinates.size() == 1) {
+        r.axes.push_back(read_axis(t, s.coordinates[0].name));
+        r.grid_points = r.axes[0].grid_points;
+        r.periodic = r.axes[0].periodic;
+        r.range[0] = r.axes[0].range[0], r.range[1] = r.axes[0].range[1];
+      }
+    }
     const bool by_count = t.has("eigenmodes"), by_frequency = t.has("eigen_frequency_max");
     if (by_count && by_frequency) t.fail("eigen_frequency_max", "give either eigenmodes or eigen_frequency_max, not both");
     const long ne = by_frequency ? 0 : t.integer("eigenmodes");  // (missing: the error names eigenmodes)
@@ -522,29 +582,13 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
     if (r.second_order_outputs && r.eigenmodes == 0)
       t.fail("second_order_outputs", "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");
-    r.periodic = t.has("periodic") && t.boolean("periodic");
-    if (r.periodic) {
-      r.range[0] = 0.0;
-      if (t.has("range")) {
-        const std::vector<double> x = t.reals("range");
-        if (x.size() != 1) t.fail("range", "with periodic = true, give the start only: range = [min]");
-        r.range[0] = x[0];
-      }
-      r.range[1] = r.range[0] + 2 * M_PI;
-    } else {
-      const std::vector<double> x = t.reals("range");
-      if (x.size() != 2 || !(x[0] < x[1])) t.fail("range", "must be [min, max] with min < max");
-      r.range[0] = x[0], r.range[1] = x[1];
-    }
     if (t.has("basis")) r.basis = static_cast<ReductionSpec::Basis>(choice(t, "basis", {"gmp", "fixed", "frozen"}));
     if (t.has("reference")) {
       if (r.basis == ReductionSpec::Basis::gmp) t.fail("reference", "is for basis = \"fixed\" or \"frozen\" only");
       r.has_reference = true;
       r.reference = t.real("reference");
     }
-    if (s.coordinates.size() != 1)
-      t.fail("grid_points", "GMP reduces mechanisms with one rigid coordinate; this one has " +
-                                std::to_string(s.coordinates.size()));
+    if (s.coordinates.empty()) t.fail("grid_points", "the mechanism has no rigid coordinate to reduce over");
   }
   return s;
 }

@@ -613,13 +613,22 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
       {"--set reduction.periodic=false", "reduction.range: missing key"},
       {"--set reduction.stress_stiffening=3", "reduction.stress_stiffening: must be true or false, got integer 3"},
-      {"", "no [reduction] section", "two_link_arm.toml"},
+      {"", "no [reduction] section", "two_link_arm_servo.toml"},
+      // Several rigid coordinates: what the tensor grid does not do yet, and a bad grid.
+      {"--set reduction.participation='\"paths\"'", "reduction.participation must be \"none\"", "two_link_arm.toml"},
+      {"--set reduction.stress_stiffening=true", "reduction.stress_stiffening must be false", "two_link_arm.toml"},
+      {"--refine-tol 1e-3", "--refine-tol, --split-nodes and --grid-points are for one coordinate", "two_link_arm.toml"},
+      {"--set reduction.grid.theta2.grid_points=1", "reduction.grid.theta2.grid_points: must lie in [2, 100000000], got 1",
+       "two_link_arm.toml"},
+      {"--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.range=[0.5,0.1]",
+       "reduction.grid.theta1.range: must be [min, max] with min < max", "two_link_arm.toml"},
   };
   for (const auto& c : cases) {
     const Exec e = run("2 " + build + " " + kSrc + "/inputs/" + c.file + " -o " + out + " " + c.args);
     EXPECT_EQ(e.code, 2) << c.args << "\n" << e.output;
     EXPECT_NE(e.output.find(c.expect), std::string::npos) << c.args << "\n" << e.output;
     EXPECT_FALSE(exists(out)) << c.args;
+    EXPECT_FALSE(exists(out + ".partial")) << c.args << ": a refused input leaves no checkpoint";
   }
 }
 
