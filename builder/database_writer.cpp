@@ -172,6 +172,12 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   string_attribute(g3, db::kAttrNames, names);
   string_attribute(g3, db::kAttrUnits, units);
   string_attribute(g3, db::kAttrDepends, depends);
+  std::string output_coordinates;  // the coordinate of a coordinate, rate or drive-torque output
+  for (const OutputInfo& o : mh.outputs)
+    output_coordinates += (o.coordinate >= 0 && o.coordinate < static_cast<int>(mh.coordinates.size())
+                               ? mh.coordinates[o.coordinate].name
+                               : std::string()) + "\n";
+  string_attribute(g3, db::kAttrOutputCoordinates, output_coordinates);
   std::string kinds;
   for (const std::string& k : mh.mode_kinds) kinds += k + "\n";
   string_attribute(g2, db::kAttrKinds, kinds);

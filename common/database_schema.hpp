@@ -159,6 +159,9 @@ inline std::vector<std::string> input_names(const std::string& coordinate, bool 
 // Attributes of /outputs: one line per output.
 inline constexpr const char* kAttrNames = "names";
 inline constexpr const char* kAttrDepends = "depends";
+/// /outputs: per output the coordinate it reads (coordinate, coordinate_rate, drive_torque), else
+/// an empty line (absent before 2026-12-23; several coordinates need it).
+inline constexpr const char* kAttrOutputCoordinates = "coordinates";
 
 // Groups and datasets.
 inline constexpr const char* kGroupReduced = "/reduced";

@@ -3,6 +3,7 @@
 #include <hdf5.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -10,6 +11,7 @@
 
 #include "common/database_schema.hpp"
 #include "common/hdf5_handle.hpp"
+#include "common/tensor_grid.hpp"
 
 namespace gmp::rt {
 
@@ -130,28 +132,44 @@ Database load_database(const std::string& path) {
     r.fail(GMP_ERR_FORMAT, "n_modes = " + std::to_string(n_modes) + " outside [1, " + std::to_string(GMP_MAX_MODES) + "]");
   if (n_dof < 1) r.fail(GMP_ERR_FORMAT, "n_dof = " + std::to_string(n_dof) + " is not positive");
 
-  // 2. Datasets, with shapes checked against each other.
-  std::vector<hsize_t> dims{0};
+  // 2. Datasets, with shapes checked against each other. With s > 1 coordinates the per-coordinate
+  //    datasets carry the coordinate dimensions after the grid index (cd below).
+  const long S = H5Aexists(file, db::kAttrNCoordinates) > 0 ? r.integer_attribute(db::kAttrNCoordinates) : 1;
+  if (S < 1 || S > kMaxAxes)
+    r.fail(GMP_ERR_FORMAT, "n_coordinates = " + std::to_string(S) + " outside [1, " + std::to_string(kMaxAxes) + "]");
+  d.n_coordinates = static_cast<int>(S);
+  std::vector<hsize_t> dims = S == 1 ? std::vector<hsize_t>{0} : std::vector<hsize_t>{0, hsize_t(S)};
   d.theta = r.dataset(db::kTheta, dims);
-  const hsize_t N = dims[0], nd = n_modes;
+  const hsize_t N = dims[0], nd = n_modes, s = S, pairs = S * (S + 1) / 2;
+  auto cd = [&](std::vector<hsize_t> coordinate, std::vector<hsize_t> rest) {
+    std::vector<hsize_t> v{N};
+    if (S > 1) v.insert(v.end(), coordinate.begin(), coordinate.end());
+    v.insert(v.end(), rest.begin(), rest.end());
+    return v;
+  };
   if (N < 2) r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " has fewer than 2 grid points");
-  for (hsize_t p = 1; p < N; ++p)
-    if (!(d.theta[p] > d.theta[p - 1]))
-      r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " is not strictly increasing at index " + std::to_string(p));
+  if (S == 1)
+    for (hsize_t p = 1; p < N; ++p)
+      if (!(d.theta[p] > d.theta[p - 1]))
+        r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " is not strictly increasing at index " + std::to_string(p));
   auto square = [&](const char* name) {
     std::vector<hsize_t> s{N, nd, nd};
     return r.dataset(name, s);
   };
   d.M = square(db::kMass);
   d.K = square(db::kStiffness);
-  d.G1 = square(db::kG1);
-  d.H = square(db::kH);
+  {
+    std::vector<hsize_t> s1 = cd({s}, {nd, nd}), s2 = cd({s, s}, {nd, nd});
+    d.G1 = r.dataset(db::kG1, s1);
+    d.H = r.dataset(db::kH, s2);
+  }
   std::vector<hsize_t> so{N, 0, nd};
-  // The rigid coordinate, the rigid inertia terms, the outputs by name.
-  for (const char* name : {db::kG1Rigid, db::kG2Rigid, db::kM1}) {
-    std::vector<hsize_t> sv{N, nd};
-    std::vector<double> v = r.dataset(name, sv);
-    (name == db::kG1Rigid ? d.g1 : name == db::kG2Rigid ? d.g2 : d.m1) = std::move(v);
+  // The rigid coordinates, the rigid inertia terms, the outputs by name.
+  {
+    std::vector<hsize_t> a = cd({s}, {nd}), b = cd({pairs}, {nd}), c = cd({s, s}, {nd});
+    d.g1 = r.dataset(db::kG1Rigid, a);
+    d.g2 = r.dataset(db::kG2Rigid, b);
+    d.m1 = r.dataset(db::kM1, c);
   }
   if (!r.has(db::kKg1))
     r.fail(GMP_ERR_FORMAT, std::string("missing dataset ") + db::kKg1 +
@@ -165,13 +183,18 @@ Database load_database(const std::string& path) {
   } else {
     d.prestress_force.assign(N * 3 * nd, 0.0);
   }
-  std::vector<hsize_t> s1{N};
-  d.m0 = r.dataset(db::kM0, s1);
-  d.dm0 = r.dataset(db::kDM0, s1);
+  {
+    std::vector<hsize_t> a = cd({s, s}, {}), b = cd({s, s, s}, {});
+    d.m0 = r.dataset(db::kM0, a);
+    d.dm0 = r.dataset(db::kDM0, b);
+  }
   d.output = r.dataset(db::kY, so);
   std::vector<hsize_t> sy{N, so[1]};
   d.y0 = r.dataset(db::kY0, sy);
-  if (r.has(db::kDY0)) d.dy0 = r.dataset(db::kDY0, sy);
+  if (r.has(db::kDY0)) {
+    std::vector<hsize_t> sd = cd({s}, {so[1]});
+    d.dy0 = r.dataset(db::kDY0, sd);
+  }
   if (r.has(db::kY2)) {
     std::vector<hsize_t> s2{N, so[1], nd, nd};
     d.Y2 = r.dataset(db::kY2, s2);
@@ -181,15 +204,7 @@ Database load_database(const std::string& path) {
     if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
     return o;
   };
-  {
-    const Handle th = object(db::kTheta);
-    const Reader a{path + ": " + db::kTheta, th};
-    d.coordinate = a.string_attribute(db::kAttrName);
-    d.coordinate_units = a.string_attribute(db::kAttrUnits);
-    d.imposed = a.integer_attribute(db::kAttrImposed) != 0;
-    d.periodic = a.integer_attribute(db::kAttrPeriodic) != 0;
-    d.period = a.real_attribute(db::kAttrPeriod);
-    CoordinateLaw& l = d.law;
+  auto read_law = [](const Reader& a, CoordinateLaw& l) {
     l.motor = a.integer_attribute(db::kAttrMotor) != 0;
     l.servo = a.integer_attribute(db::kAttrServo) != 0;
     l.spring = a.integer_attribute(db::kAttrSpring) != 0;
@@ -201,6 +216,69 @@ Database load_database(const std::string& path) {
     l.damping = a.real_attribute(db::kAttrDamping);
     l.rest = a.real_attribute(db::kAttrRest);  // real_attribute refuses a non-finite value
     if (l.motor && l.no_load_speed == 0) a.fail(GMP_ERR_FORMAT, "the motor's no_load_speed is 0");
+  };
+  if (S > 1) {  // the axes, and the points as their row-major tensor product
+    const Handle ga = object(db::kGroupAxes);
+    const Reader g{path + ": " + db::kGroupAxes, ga};
+    std::vector<std::string> names;
+    {
+      const std::string text = g.string_attribute(db::kAttrNames);
+      size_t at = 0;
+      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) names.push_back(text.substr(at, nl - at));
+    }
+    if (static_cast<long>(names.size()) != S)
+      g.fail(GMP_ERR_FORMAT, "attribute 'names' lists " + std::to_string(names.size()) + " axes for " + std::to_string(S) +
+                                 " coordinates");
+    hsize_t count = 1;
+    for (const std::string& name : names) {
+      CoordinateAxis x;
+      x.name = name;
+      const std::string where = std::string(db::kGroupAxes) + "/" + name;
+      std::vector<hsize_t> da{0};
+      x.values = r.dataset(where.c_str(), da);
+      const Handle ax = object(where.c_str());
+      const Reader a{path + ": " + where, ax};
+      x.units = a.string_attribute(db::kAttrUnits);
+      x.imposed = a.integer_attribute(db::kAttrImposed) != 0;
+      x.periodic = a.integer_attribute(db::kAttrPeriodic) != 0;
+      x.invariant = a.integer_attribute(db::kAttrInvariant) != 0;
+      x.period = a.real_attribute(db::kAttrPeriod);
+      read_law(a, x.law);
+      if (x.values.size() < (x.invariant ? 3u : 2u) || (x.invariant && x.values.size() != 3))
+        a.fail(GMP_ERR_FORMAT, "an axis has at least 2 points (an invariant one exactly 3)");
+      for (size_t k = 1; k < x.values.size(); ++k)
+        if (!(x.values[k] > x.values[k - 1])) a.fail(GMP_ERR_FORMAT, "the axis is not strictly increasing");
+      if (x.periodic && !(x.period > x.values.back() - x.values.front()))
+        a.fail(GMP_ERR_FORMAT, "the period does not exceed the axis's span");
+      count *= x.values.size();
+      d.axes.push_back(std::move(x));
+    }
+    if (count != N)
+      r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " has " + std::to_string(N) + " points, its axes make " +
+                                 std::to_string(count));
+    for (hsize_t p = 0; p < N; ++p) {
+      hsize_t rest = p;
+      for (long i = S - 1; i >= 0; --i) {
+        const std::vector<double>& v = d.axes[i].values;
+        if (d.theta[p * S + i] != v[rest % v.size()])
+          r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " row " + std::to_string(p) +
+                                     " is not the axes' row-major tensor product");
+        rest /= v.size();
+      }
+    }
+    d.coordinate = d.axes[0].name;
+    d.coordinate_units = d.axes[0].units;
+    d.imposed = std::all_of(d.axes.begin(), d.axes.end(), [](const CoordinateAxis& x) { return x.imposed; });
+    d.periodic = false;
+  } else {
+    const Handle th = object(db::kTheta);
+    const Reader a{path + ": " + db::kTheta, th};
+    d.coordinate = a.string_attribute(db::kAttrName);
+    d.coordinate_units = a.string_attribute(db::kAttrUnits);
+    d.imposed = a.integer_attribute(db::kAttrImposed) != 0;
+    d.periodic = a.integer_attribute(db::kAttrPeriodic) != 0;
+    d.period = a.real_attribute(db::kAttrPeriod);
+    read_law(a, d.law);
     if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
       a.fail(GMP_ERR_FORMAT, "the period " + std::to_string(d.period) + " does not exceed the grid's span");
   }
@@ -220,6 +298,8 @@ Database load_database(const std::string& path) {
     d.output_names = lines(db::kAttrNames);
     d.output_units = lines(db::kAttrUnits);
     d.output_depends = lines(db::kAttrDepends);
+    if (H5Aexists(out, db::kAttrOutputCoordinates) > 0) d.output_coordinates = lines(db::kAttrOutputCoordinates);
+    else if (S > 1) a.fail(GMP_ERR_FORMAT, std::string("missing attribute '") + db::kAttrOutputCoordinates + "'");
     for (const std::string& dep : d.output_depends)
       if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" && dep != "drive_torque" && dep != "energy" &&
           dep != "time")
@@ -243,10 +323,10 @@ Database load_database(const std::string& path) {
       d.load_constant.push_back(c == "1" ? 1 : 0);
     }
     const hsize_t nl = d.load_names.size();
-    std::vector<hsize_t> sf{N, nl, nd}, st{N, nl};
+    std::vector<hsize_t> sf{N, nl, nd}, st = cd({s}, {nl}), std_ = cd({s}, {nl, nd});
     d.load_f = r.dataset(db::kLoadForce, sf);
     d.load_tau = r.dataset(db::kLoadTau, st);
-    d.load_tau_delta = r.dataset(db::kLoadTauDelta, sf);
+    d.load_tau_delta = r.dataset(db::kLoadTauDelta, std_);
   }
   // The named inputs that the builder recorded are those this runtime will offer: a damaged
   // name, flag or load list is refused here rather than giving other inputs.
@@ -255,8 +335,17 @@ Database load_database(const std::string& path) {
     for (size_t k = 0; k < d.load_names.size(); ++k)
       if (!d.load_constant[k]) load_inputs.push_back(d.load_names[k]);
     std::string expected;
-    for (const std::string& name : db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
-      expected += name + "\n";
+    if (S == 1) {
+      for (const std::string& name : db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
+        expected += name + "\n";
+    } else {
+      for (long i = 0; i < S; ++i) {
+        const CoordinateAxis& x = d.axes[i];
+        for (const std::string& name : db::input_names(x.name, x.imposed, x.law.servo, i + 1 == S ? load_inputs
+                                                                                                 : std::vector<std::string>{}))
+          expected += name + "\n";
+      }
+    }
     if (r.string_attribute(db::kAttrInputs) != expected)
       r.fail(GMP_ERR_FORMAT, std::string("attribute '") + db::kAttrInputs +
                                  "' does not list the inputs that the coordinate and the loads define");
@@ -281,7 +370,7 @@ Database load_database(const std::string& path) {
         d.M.data() + p * nd * nd, nd, nd);
     if ((M - M.transpose()).norm() > 1e-9 * M.norm() || Eigen::LLT<Eigen::MatrixXd>(M).info() != Eigen::Success)
       r.fail(GMP_ERR_FORMAT, std::string(db::kMass) + " is not symmetric positive definite at grid point " +
-                                 std::to_string(p) + " (theta = " + std::to_string(d.theta[p]) + ")");
+                                 std::to_string(p) + " (theta = " + std::to_string(d.theta[p * S]) + ")");
   }
   return d;
 }

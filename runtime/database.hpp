@@ -20,7 +20,17 @@ class Failure : public std::runtime_error {
   gmp_status status_;
 };
 
-/// The database in memory (version 2). Per-point arrays are row-major with the grid index first.
+/// One rigid coordinate of a database with several (/axes/NAME).
+struct CoordinateAxis {
+  std::string name, units;
+  std::vector<double> values;  ///< the axis (an invariant coordinate: its 3 samples)
+  bool imposed = true, periodic = false, invariant = false;
+  double period = 0.0;
+  CoordinateLaw law;
+};
+
+/// The database in memory (version 2). Per-point arrays are row-major with the grid index first,
+/// then (several coordinates) the coordinate dimensions of common/database_schema.hpp.
 struct Database {
   std::string path, input_text, mode_set;
   int version = 2;
@@ -42,6 +52,11 @@ struct Database {
   std::vector<double> load_f, load_tau_delta;  ///< [N × n_l × nδ]: Ψᵀ f_k, Ψ,θᵀ f_k
   std::vector<double> load_tau;                ///< [N × n_l]: ρ,θᵀ f_k
   std::vector<std::string> output_names, output_units, output_depends;
+  std::vector<std::string> output_coordinates;  ///< per output its coordinate's name, or "" (empty if absent)
+  /// s, the rigid coordinates; with several, theta is [N × s] and axes describes each (the
+  /// one-coordinate fields below then hold the first coordinate's)
+  int n_coordinates = 1;
+  std::vector<CoordinateAxis> axes;
   std::string coordinate, coordinate_units;
   bool imposed = true, periodic = false;
   CoordinateLaw law;                ///< a free coordinate's force elements

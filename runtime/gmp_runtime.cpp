@@ -10,13 +10,14 @@
 
 #include "common/database_schema.hpp"
 #include "runtime/simulator.hpp"
+#include "runtime/tensor_simulator.hpp"
 
 static_assert(GMP_MAX_MODES == gmp::db::kMaxModes, "gmp_runtime.h and the database schema disagree on the mode limit");
 
 struct gmp_runtime {
   static constexpr unsigned long kAlive = 0x676d7052554e4e47UL;  // "GMPRUNNG"
   unsigned long magic = kAlive;  ///< cleared by gmp_close: a stale pointer is caught on a best-effort basis
-  std::unique_ptr<gmp::rt::Simulator> sim;
+  std::unique_ptr<gmp::rt::Engine> sim;  ///< Simulator (one coordinate) or TensorSimulator (several)
 };
 
 namespace {
@@ -31,7 +32,7 @@ void write_error(char* error, size_t size, const char* text) {
 gmp_status null_handle() { return GMP_ERR_ARGUMENT; }
 
 /// GMP_ERR_STATE for a getter of the state called before gmp_reset.
-gmp_status no_state(gmp::rt::Simulator& s, const char* call) {
+gmp_status no_state(gmp::rt::Engine& s, const char* call) {
   char m[128];
   std::snprintf(m, sizeof m, "%s: no state yet; call gmp_reset first", call);
   s.set_message(m);
@@ -60,7 +61,11 @@ gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runti
   }
   try {
     auto rt = std::make_unique<gmp_runtime>();
-    rt->sim = std::make_unique<gmp::rt::Simulator>(gmp::rt::load_database(path), interpolation);
+    gmp::rt::Database db = gmp::rt::load_database(path);
+    if (db.n_coordinates > 1)
+      rt->sim = std::make_unique<gmp::rt::TensorSimulator>(std::move(db), interpolation);
+    else
+      rt->sim = std::make_unique<gmp::rt::Simulator>(std::move(db), interpolation);
     *out = rt.release();
     return GMP_OK;
   } catch (const gmp::rt::Failure& e) {
@@ -120,8 +125,38 @@ const char* gmp_input_text(const gmp_runtime* rt) { return alive(rt) ? rt->sim->
 
 gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* theta_max) {
   if (!alive(rt) || !theta_min || !theta_max) return null_handle();
-  *theta_min = rt->sim->grid().front();
-  *theta_max = rt->sim->grid().back();
+  rt->sim->coordinate_range(0, theta_min, theta_max);
+  return GMP_OK;
+}
+
+int gmp_n_coordinates(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().n_coordinates : 0; }
+
+const char* gmp_coordinate_name_at(const gmp_runtime* rt, int i) {
+  if (!alive(rt) || i < 0 || i >= gmp_n_coordinates(rt)) return "";
+  const auto& d = rt->sim->database();
+  return d.n_coordinates == 1 ? d.coordinate.c_str() : d.axes[i].name.c_str();
+}
+
+gmp_status gmp_coordinate_range_at(const gmp_runtime* rt, int i, double* lo, double* hi) {
+  if (!alive(rt) || !lo || !hi || i < 0 || i >= gmp_n_coordinates(rt)) return null_handle();
+  rt->sim->coordinate_range(i, lo, hi);
+  return GMP_OK;
+}
+
+gmp_status gmp_reset_inputs(gmp_runtime* rt, double t0) {
+  if (!alive(rt)) return null_handle();
+  return rt->sim->reset_from_inputs(t0);
+}
+
+gmp_status gmp_get_coordinates(const gmp_runtime* rt, double* theta, double* theta_dot, size_t n) {
+  if (!alive(rt)) return null_handle();
+  gmp::rt::Engine& s = *rt->sim;
+  if (!s.started()) return no_state(s, "gmp_get_coordinates");
+  if (!theta || !theta_dot || n < static_cast<size_t>(s.database().n_coordinates)) {
+    s.set_message("gmp_get_coordinates: NULL or too small arrays (gmp_n_coordinates)");
+    return GMP_ERR_ARGUMENT;
+  }
+  s.coordinates(theta, theta_dot);
   return GMP_OK;
 }
 
@@ -179,7 +214,7 @@ gmp_status gmp_step(gmp_runtime* rt) {
 
 gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, double* outputs, size_t n_out) {
   if (!alive(rt)) return null_handle();
-  gmp::rt::Simulator& s = *rt->sim;
+  gmp::rt::Engine& s = *rt->sim;
   if (!inputs || !outputs || n_in != s.input_names().size() || n_out < static_cast<size_t>(s.database().n_out)) {
     s.set_message("gmp_step_io: NULL arrays, n_in other than gmp_n_inputs, or n_out below gmp_n_outputs");
     return GMP_ERR_ARGUMENT;
@@ -206,7 +241,7 @@ gmp_status gmp_use_fixed_size_kernels(gmp_runtime* rt, int on) {
 
 gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
   if (!alive(rt)) return null_handle();
-  gmp::rt::Simulator& s = *rt->sim;
+  gmp::rt::Engine& s = *rt->sim;
   if (!s.started()) return no_state(s, "gmp_get_outputs");
   if (!outputs || n < static_cast<size_t>(s.database().n_out)) {
     s.set_message("gmp_get_outputs: NULL or too small output array");
@@ -218,7 +253,7 @@ gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n) {
 
 gmp_status gmp_get_coordinate(const gmp_runtime* rt, double* theta, double* theta_dot) {
   if (!alive(rt)) return null_handle();
-  gmp::rt::Simulator& s = *rt->sim;
+  gmp::rt::Engine& s = *rt->sim;
   if (!s.started()) return no_state(s, "gmp_get_coordinate");
   if (!theta || !theta_dot) {
     s.set_message("gmp_get_coordinate: NULL pointer");
@@ -231,7 +266,7 @@ gmp_status gmp_get_coordinate(const gmp_runtime* rt, double* theta, double* thet
 
 gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot, size_t n) {
   if (!alive(rt)) return null_handle();
-  gmp::rt::Simulator& s = *rt->sim;
+  gmp::rt::Engine& s = *rt->sim;
   if (!s.started()) return no_state(s, "gmp_get_state");
   if (!delta || !delta_dot || n < static_cast<size_t>(s.n_modes())) {
     s.set_message("gmp_get_state: NULL or too small arrays");
@@ -246,7 +281,7 @@ gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot
 
 gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n) {
   if (!alive(rt)) return null_handle();
-  gmp::rt::Simulator& s = *rt->sim;
+  gmp::rt::Engine& s = *rt->sim;
   if (!s.has_psi()) {
     s.set_message("gmp_get_dofs: the database has no /modes/psi");
     return GMP_ERR_STATE;

@@ -24,6 +24,7 @@
 // 17 significant digits), written only if the run succeeds. On stderr: steps, wall time, µs per step (the time in
 // gmp_step alone). Exit codes: 0 success, 1 the simulation failed, 2 bad command line or database.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <vector>
 #include <cmath>
@@ -68,9 +69,29 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   const gmp::CoordinateSpec& coord = model.coordinate(0);
   const gmp::TimeFunction& motion = coord.motion;
   const bool imposed = gmp_coordinate_imposed(rt) != 0;
-  const int no = gmp_n_outputs(rt);
-  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate %s %s), %d modes, h = %g s, %ld steps\n", db_path.c_str(),
-               coord.name.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt), h, steps);
+  const int no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
+  std::string names = coord.name;
+  for (int i = 1; i < S; ++i) names += ", " + model.coordinate(i).name;
+  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes, h = %g s, %ld steps\n", db_path.c_str(),
+               S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt), h, steps);
+  // Several coordinates (all imposed): each one's inputs NAME, NAME_dot, NAME_ddot from its motion.
+  std::vector<std::array<int, 3>> coordinate_inputs;
+  for (int i = 0; S > 1 && i < S; ++i) {
+    const std::string& name = model.coordinate(i).name;
+    std::array<int, 3> k{gmp_input_index(rt, name.c_str()), gmp_input_index(rt, (name + "_dot").c_str()),
+                         gmp_input_index(rt, (name + "_ddot").c_str())};
+    if (k[0] < 0 || k[1] < 0 || k[2] < 0)
+      throw gmp::InputError(db_path + ": coordinate " + name + " of the stored input has no inputs in the database");
+    coordinate_inputs.push_back(k);
+  }
+  auto set_coordinates = [&](double t) {
+    for (int i = 0; i < static_cast<int>(coordinate_inputs.size()); ++i) {
+      double g[3];
+      model.coordinate(i).motion.evaluate(t, g);
+      for (int j = 0; j < 3; ++j)
+        if (gmp_set_input(rt, coordinate_inputs[i][j], g[j]) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    }
+  };
   const int ref = gmp_input_index(rt, (coord.name + "_ref").c_str()),
             ref_dot = gmp_input_index(rt, (coord.name + "_ref_dot").c_str());
   // The loads' amplitudes: their histories in the stored input.
@@ -102,11 +123,11 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   }
   auto frame = [&](long k, double t) {
     if (!series || !series->due(k)) return;
-    double theta = 0.0, theta_dot = 0.0;
-    gmp_get_coordinate(rt, &theta, &theta_dot);
+    Eigen::VectorXd theta(S), theta_dot(S);
+    gmp_get_coordinates(rt, theta.data(), theta_dot.data(), S);
     if (gmp_get_dofs(rt, psi_delta.data(), psi_delta.size()) != GMP_OK)
       throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)) + " (rebuild it without --no-psi)");
-    const Eigen::VectorXd& rho = series->rigid(Eigen::VectorXd::Constant(1, theta));
+    const Eigen::VectorXd& rho = series->rigid(theta);
     series->add(k, t, rho + psi_delta, rho);
   };
   std::vector<double> y(no);
@@ -130,7 +151,12 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
     set_free_inputs(0.0);
   }
   set_loads(0.0);
-  if (gmp_reset(rt, 0.0, f[0], f[1], f[2]) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+  if (S > 1) {
+    set_coordinates(0.0);
+    if (gmp_reset_inputs(rt, 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+  } else if (gmp_reset(rt, 0.0, f[0], f[1], f[2]) != GMP_OK) {
+    throw gmp::Error(gmp_error_message(rt));
+  }
   row(0.0);
   frame(0, 0.0);
   using Clock = std::chrono::steady_clock;
@@ -142,7 +168,9 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   const auto start = Clock::now();
   for (long k = 1; k <= steps; ++k) {
     const double t = k * h;
-    if (imposed) {
+    if (S > 1) {
+      set_coordinates(t);
+    } else if (imposed) {
       motion.evaluate(t, f);
       if (gmp_set_inputs(rt, f[0], f[1], f[2]) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
     } else {

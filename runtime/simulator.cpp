@@ -34,6 +34,9 @@ std::vector<double> closed_grid(const Database& db) {
 
 Simulator::Simulator(Database db, gmp_interpolation interpolation)
     : db_(std::move(db)), grid_(closed_grid(db_)), nd_(db_.n_modes) {
+  if (db_.n_coordinates != 1)
+    throw Failure(GMP_ERR_FORMAT, db_.path + ": " + std::to_string(db_.n_coordinates) +
+                                      " rigid coordinates: the one-coordinate engine cannot step it (TensorSimulator can)");
   const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
   h_ = db_.step;
   rho_inf_ = db_.rho_inf;
@@ -260,6 +263,13 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   cell_i_ = i, cell_t_ = t;
   message_[0] = '\0';
   return GMP_OK;
+}
+
+gmp_status Simulator::reset_from_inputs(double t0) {
+  if (free_) return fail(GMP_ERR_STATE, "gmp_reset_inputs: the coordinate is free: start it with gmp_reset (t0 = %g s)", t0);
+  if ((pending_ & required_) != required_)
+    return fail(GMP_ERR_STATE, "gmp_reset_inputs: not every input of the coordinate is set (t0 = %g s)", t0);
+  return reset(t0, in_[0], in_[1], in_[2]);
 }
 
 gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot) {

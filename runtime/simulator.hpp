@@ -34,74 +34,77 @@
 #include "common/generalized_alpha.hpp"
 #include "common/interpolation.hpp"
 #include "runtime/database.hpp"
+#include "runtime/engine.hpp"
 
 namespace gmp::rt {
 
 using gmp::Grid;
 using gmp::Table;
 
-using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
-using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES, 1>;
 /// η = [θ; δ] of a free coordinate.
 using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES + 1, GMP_MAX_MODES + 1>;
 using VecE = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + 1, 1>;
 
-class Simulator {
+class Simulator final : public Engine {
  public:
   /// Takes the database over. @throws Failure (GMP_ERR_FORMAT) if its input text is invalid.
   Simulator(Database db, gmp_interpolation interpolation);
 
-  const Database& database() const { return db_; }
-  double step_size() const { return h_; }
-  double rho_inf() const { return rho_inf_; }
-  double time() const { return t_; }
-  int n_modes() const { return nd_; }
-  const Vec& delta() const { return d_; }
-  const Vec& delta_dot() const { return v_; }
+  const Database& database() const override { return db_; }
+  double step_size() const override { return h_; }
+  double rho_inf() const override { return rho_inf_; }
+  double time() const override { return t_; }
+  int n_modes() const override { return nd_; }
+  const Vec& delta() const override { return d_; }
+  const Vec& delta_dot() const override { return v_; }
   const Grid& grid() const { return grid_; }
   /// Newton iterations of the last step (the equations solved once more to check counts as one).
-  int last_iterations() const { return last_iterations_; }
+  int last_iterations() const override { return last_iterations_; }
   /// Whether reset() has given the simulator a state.
-  bool started() const { return started_; }
+  bool started() const override { return started_; }
 
   /// Whether the rigid coordinate is imposed (θ, θ̇, θ̈ are inputs) or free (its generalized
   /// force is, with the coordinate's own force elements evaluated inside the step).
-  bool imposed() const { return !free_; }
-  double theta() const { return theta_; }
-  double theta_dot() const { return theta_dot_; }
+  bool imposed() const override { return !free_; }
+  double theta() const override { return theta_; }
+  double theta_dot() const override { return theta_dot_; }
+  void coordinates(double* theta, double* theta_dot) const override { *theta = theta_, *theta_dot = theta_dot_; }
+  void coordinate_range(int, double* lo, double* hi) const override { *lo = grid_.front(), *hi = grid_.back(); }
   /// The named inputs: an imposed coordinate's NAME, NAME_dot, NAME_ddot; a free one's NAME_force (the host's generalized force on θ, held
   /// until changed, 0 at first), and with a servo NAME_ref, NAME_ref_dot (its reference).
-  const std::vector<std::string>& input_names() const { return input_names_; }
+  const std::vector<std::string>& input_names() const override { return input_names_; }
 
   /// The following return GMP_OK or a status with message(); on failure the state is unchanged.
   /// A free coordinate starts from θ and θ̇; its θ̈ comes from the equations (theta_ddot is not
   /// used).
-  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot);
-  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot);
+  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot) override;
+  /// An imposed coordinate from its inputs NAME, NAME_dot, NAME_ddot (a free one: gmp_reset).
+  gmp_status reset_from_inputs(double t0) override;
+  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) override;
   /// Input k (0 ≤ k < input_names().size()) for the next step.
-  gmp_status set_input(int k, double value);
-  gmp_status step();
+  gmp_status set_input(int k, double value) override;
+  gmp_status step() override;
   /// The fused call: every input (input_names() order), one step, every output, with one θ lookup
   /// for an imposed coordinate. @pre n_in == input_names().size(), outputs has n_out values.
-  gmp_status step_io(const double* inputs, double* outputs);
+  gmp_status step_io(const double* inputs, double* outputs) override;
   /// The step size and ρ∞ from now on (the database's are the defaults); the state is dropped, so
   /// gmp_reset must follow.
-  gmp_status set_integrator(double h, double rho_inf);
+  gmp_status set_integrator(double h, double rho_inf) override;
   /// n > 0: every step does exactly n Newton corrections and does not check the residual (a
   /// bounded cost for hard real time); 0: iterate to the tolerance (the default).
-  gmp_status set_fixed_iterations(int n);
+  gmp_status set_fixed_iterations(int n) override;
   /// Whether the fixed-size kernels step where they apply (the default) or the general path
   /// always (the reference the kernels are checked against).
-  void set_fixed_size(bool on) { fixed_size_ = on && fixed_size_possible_; }
+  void set_fixed_size(bool on) override { fixed_size_ = on && fixed_size_possible_; }
   /// outputs[n_out] of the current state.
-  void outputs(double* out);
+  void outputs(double* out) override;
   /// q[n_dof] = Ψ(θ) δ of the current state. @pre the database has /modes/psi.
-  void dofs(double* q);
-  bool has_psi() const { return !db_.psi.empty(); }
+  void dofs(double* q) override;
+  bool has_psi() const override { return !db_.psi.empty(); }
 
   /// The message of the last failure ("" if none); a fixed buffer, so failing never allocates.
-  const char* message() const { return message_; }
-  void set_message(const char* m);
+  const char* message() const override { return message_; }
+  void set_message(const char* m) override;
 
  private:
   Database db_;

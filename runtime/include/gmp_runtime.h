@@ -98,6 +98,21 @@ GMP_API gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, dou
 /* The input file the database was built from (its `input` attribute). Owned by rt. */
 GMP_API const char* gmp_input_text(const gmp_runtime* rt);
 
+/* Several rigid coordinates (0.3). The number s of rigid coordinates (1 for most databases),
+ * coordinate i's name ("" out of range), and the range its database covers (an invariant
+ * coordinate, which turns the whole mechanism rigidly: −HUGE_VAL to HUGE_VAL). With s > 1 every
+ * coordinate is imposed: set each one's inputs NAME, NAME_dot, NAME_ddot with gmp_set_input, then
+ * start with gmp_reset_inputs and step; gmp_reset and gmp_set_inputs, which take one coordinate,
+ * return GMP_ERR_STATE. The drive torques and the energy are NaN with s > 1 (not stored yet). */
+GMP_API int gmp_n_coordinates(const gmp_runtime* rt);
+GMP_API const char* gmp_coordinate_name_at(const gmp_runtime* rt, int i);
+GMP_API gmp_status gmp_coordinate_range_at(const gmp_runtime* rt, int i, double* lo, double* hi);
+/* Starts at time t0 undeformed and at rest in the modes, every imposed coordinate at the inputs
+ * set so far (all of them needed), as gmp_reset does for one. */
+GMP_API gmp_status gmp_reset_inputs(gmp_runtime* rt, double t0);
+/* Every rigid coordinate and its rate, into theta[n] and theta_dot[n] (n ≥ gmp_n_coordinates). */
+GMP_API gmp_status gmp_get_coordinates(const gmp_runtime* rt, double* theta, double* theta_dot, size_t n);
+
 /* Whether the database's rigid coordinate is imposed (1: θ, θ̇, θ̈ are inputs) or free (0: its
  * generalized force is an input; its own force elements, motor, servo or spring-damper, act in
  * the step). */

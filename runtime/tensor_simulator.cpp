@@ -1,0 +1,450 @@
+#include "runtime/tensor_simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "common/database_schema.hpp"
+
+namespace gmp::rt {
+
+namespace {
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
+constexpr double kEpsilonForce = 1e-8;  // ε of paper Eq. 25 [N], projected as in Eq. 27 (as simulator.cpp)
+}  // namespace
+
+TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
+    : db_(std::move(db)), s_(db_.n_coordinates), nd_(db_.n_modes) {
+  const std::string where = db_.path + ": ";
+  if (s_ < 2 || static_cast<int>(db_.axes.size()) != s_)
+    throw Failure(GMP_ERR_FORMAT, where + "the tensor engine steps databases of several rigid coordinates");
+  for (int i = 0; i < s_; ++i) {
+    const CoordinateAxis& x = db_.axes[i];
+    if (!x.imposed)
+      throw Failure(GMP_ERR_FORMAT, where + "coordinate " + x.name +
+                                        " is free: with several rigid coordinates the runtime steps imposed ones only");
+    if (x.invariant) {
+      if (invariant_ >= 0) throw Failure(GMP_ERR_FORMAT, where + "more than one invariant coordinate");
+      invariant_ = i;
+    } else {
+      gridded_.push_back(i);
+    }
+  }
+  if (gridded_.empty()) throw Failure(GMP_ERR_FORMAT, where + "every coordinate is invariant: no grid");
+  pairs_ = s_ * (s_ + 1) / 2;
+  n_loads_ = static_cast<int>(db_.load_names.size());
+  const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
+  h_ = db_.step;
+  rho_inf_ = db_.rho_inf;
+  c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
+  beta_p_ = c_.beta_prime(h_);
+  gamma_p_ = c_.gamma_prime(h_);
+
+  // 1. The grid of the gridded axes, and each point's slice (its invariant sample) and place in it.
+  std::vector<TensorGrid::Axis> axes;
+  for (int i : gridded_) {
+    TensorGrid::Axis a;
+    a.points = db_.axes[i].values;
+    a.periodic = db_.axes[i].periodic;
+    a.period = db_.axes[i].period;
+    axes.push_back(std::move(a));
+  }
+  grid_ = std::make_unique<TensorGrid>(std::move(axes));
+  slices_ = invariant_ >= 0 ? 3 : 1;
+  if (invariant_ >= 0) {
+    Eigen::Matrix3d V;
+    for (int k = 0; k < 3; ++k) {
+      const double phi = db_.axes[invariant_].values[k];
+      V.col(k) << 1.0, std::cos(phi), std::sin(phi);
+    }
+    harmonic_inverse_ = V.inverse();
+  }
+  const int N = db_.n_points, Ng = static_cast<int>(grid_->points()), n = db_.n_dof, no = db_.n_out;
+  std::vector<int> slice(N), place(N);
+  for (int p = 0; p < N; ++p) {
+    int rest = p, g = 0, gstride = 1, k = 0;
+    for (int i = s_ - 1; i >= 0; --i) {
+      const int e = static_cast<int>(db_.axes[i].values.size()), digit = rest % e;
+      rest /= e;
+      if (i == invariant_) {
+        k = digit;
+      } else {
+        g += digit * gstride;
+        gstride *= e;
+      }
+    }
+    slice[p] = k, place[p] = g;
+  }
+  // Copies per point of `width` values from the database's arrays into a slice's table.
+  auto gather = [&](int k, int width, const std::vector<std::pair<const std::vector<double>*, int>>& parts) {
+    std::vector<double> out(static_cast<size_t>(Ng) * width);
+    for (int p = 0; p < N; ++p) {
+      if (slice[p] != k) continue;
+      double* o = out.data() + static_cast<size_t>(place[p]) * width;
+      for (const auto& [v, w] : parts) {
+        std::copy_n(v->data() + static_cast<size_t>(p) * w, w, o);
+        o += w;
+      }
+    }
+    return out;
+  };
+
+  // 2. The step's table at the middle sample (the invariant tables), with the tolerance of paper
+  //    Eq. 27 per mode: ε Σ_k |Ψ_kj|, or ε without Ψ.
+  const int nd2 = nd_ * nd_;
+  std::vector<double> tol(static_cast<size_t>(N) * nd_, kEpsilonForce);
+  if (has_psi())
+    for (int p = 0; p < N; ++p)
+      for (int j = 0; j < nd_; ++j) {
+        double sum = 0;
+        for (int r = 0; r < n; ++r) sum += std::abs(db_.psi[(static_cast<size_t>(p) * n + r) * nd_ + j]);
+        tol[static_cast<size_t>(p) * nd_ + j] = kEpsilonForce * sum;
+      }
+  step_width_ = 2 * nd2 + s_ * nd2 + s_ * s_ * nd2 + s_ * nd_ + pairs_ * nd_ + nd_;
+  const int middle = invariant_ >= 0 ? 1 : 0;
+  step_data_.push_back(gather(middle, step_width_,
+                              {{&db_.M, nd2}, {&db_.K, nd2}, {&db_.G1, s_ * nd2}, {&db_.H, s_ * s_ * nd2},
+                               {&db_.g1, s_ * nd_}, {&db_.g2, pairs_ * nd_}, {&tol, nd_}}));
+  step_table_ = TensorTable(*grid_, step_data_[0], step_width_, kind);
+
+  // 3. Per slice the loads, the outputs (y0, Y, Y2) and the modes.
+  const int y2 = db_.Y2.empty() ? 0 : no * nd2;
+  output_width_ = no + no * nd_ + y2;
+  for (int k = 0; k < slices_; ++k) {
+    if (n_loads_ > 0) load_data_.push_back(gather(k, n_loads_ * nd_, {{&db_.load_f, n_loads_ * nd_}}));
+    std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no}, {&db_.output, no * nd_}};
+    if (y2) parts.emplace_back(&db_.Y2, y2);
+    output_data_.push_back(gather(k, output_width_, parts));
+    if (has_psi()) psi_data_.push_back(gather(k, n * nd_, {{&db_.psi, n * nd_}}));
+  }
+  for (int k = 0; k < slices_; ++k) {  // after the data (the tables keep no copy of the grid)
+    if (n_loads_ > 0) load_tables_.emplace_back(*grid_, load_data_[k], n_loads_ * nd_, kind);
+    output_tables_.emplace_back(*grid_, output_data_[k], output_width_, kind);
+    if (has_psi()) psi_tables_.emplace_back(*grid_, psi_data_[k], n * nd_, kind);
+  }
+
+  // 4. Outputs and inputs.
+  for (int k = 0; k < no; ++k) {
+    const std::string& dep = db_.output_depends[k];
+    const std::string c = db_.output_coordinates.empty() ? "" : db_.output_coordinates[k];
+    int ci = -1;
+    for (int i = 0; i < s_; ++i)
+      if (db_.axes[i].name == c) ci = i;
+    output_coordinate_.push_back(ci);
+    output_kind_.push_back(dep == "configuration"                     ? OutputKind::configuration
+                           : dep == "coordinate" && ci >= 0           ? OutputKind::coordinate
+                           : dep == "coordinate_rate" && ci >= 0      ? OutputKind::coordinate_rate
+                           : dep == "time"                            ? OutputKind::time
+                                                                      : OutputKind::unsupported);
+  }
+  for (int i = 0; i < s_; ++i)
+    for (const std::string& name : db::input_names(db_.axes[i].name, true, false)) input_names_.push_back(name);
+  required_ = (1u << (3 * s_)) - 1u;
+  amp_.assign(n_loads_, 0.0);
+  for (int k = 0; k < n_loads_; ++k) {
+    if (db_.load_constant[k]) {
+      amp_[k] = 1.0;
+    } else {
+      input_names_.push_back(db_.load_names[k]);
+      input_load_.push_back(k);
+    }
+  }
+  in_.assign(input_names_.size(), 0.0);
+
+  // 5. Work space.
+  buf_.assign(step_width_, 0.0);
+  load_buf_.assign(static_cast<size_t>(std::max(n_loads_, 1)) * nd_, 0.0);
+  out_buf_.assign(output_width_, 0.0);
+  slice_buf_.assign(std::max(load_buf_.size(), out_buf_.size()), 0.0);
+  psi_buf_.assign(has_psi() ? static_cast<size_t>(n) * nd_ : 0, 0.0);
+  for (Mat* m : {&Mr_, &Kr_, &C_, &Ke_, &S_}) m->setZero(nd_, nd_);
+  for (int i = 0; i < kMaxAxes; ++i) G1_[i].setZero(nd_, nd_), G1_prev_[i].setZero(nd_, nd_);
+  for (Vec* v : {&f_, &tol_, &r_, &x_, &d_, &v_, &acc_, &a_}) v->setZero(nd_);
+  lu_ = Eigen::PartialPivLU<Mat>(nd_);
+}
+
+void TensorSimulator::set_message(const char* m) { std::snprintf(message_, sizeof message_, "%s", m); }
+
+gmp_status TensorSimulator::fail(gmp_status s, const char* format, double value) {
+  std::snprintf(message_, sizeof message_, format, value);
+  return s;
+}
+
+void TensorSimulator::coordinates(double* theta, double* theta_dot) const {
+  for (int i = 0; i < s_; ++i) theta[i] = th_[i], theta_dot[i] = thd_[i];
+}
+
+void TensorSimulator::coordinate_range(int i, double* lo, double* hi) const {
+  const CoordinateAxis& x = db_.axes.at(i);
+  if (x.invariant) {
+    *lo = -HUGE_VAL, *hi = HUGE_VAL;
+  } else {
+    *lo = x.values.front();
+    *hi = x.periodic ? x.values.front() + x.period : x.values.back();
+  }
+}
+
+bool TensorSimulator::locate(const double* th, TensorCell* cell, double* w) const {
+  double g[kMaxAxes];
+  for (size_t a = 0; a < gridded_.size(); ++a) g[a] = th[gridded_[a]];
+  if (!grid_->locate(g, cell)) return false;
+  if (invariant_ >= 0) {
+    const Eigen::Vector3d b(1.0, std::cos(th[invariant_]), std::sin(th[invariant_]));
+    Eigen::Map<Eigen::Vector3d> weights(w);
+    weights.noalias() = harmonic_inverse_ * b;
+  } else {
+    w[0] = 1.0;
+  }
+  return true;
+}
+
+void TensorSimulator::combine(const std::vector<TensorTable>& tabs, const TensorCell& cell, const double* w,
+                              double* out, std::vector<double>& scratch) {
+  const int width = tabs[0].size();
+  if (slices_ == 1) {
+    tabs[0].value(cell, out);
+    return;
+  }
+  std::fill_n(out, width, 0.0);
+  for (int k = 0; k < slices_; ++k) {
+    tabs[k].value(cell, scratch.data());
+    for (int j = 0; j < width; ++j) out[j] += w[k] * scratch[j];
+  }
+}
+
+void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const double* thd, const double* thdd) {
+  const int nd = nd_, nd2 = nd * nd;
+  step_table_.value(cell, buf_.data());
+  const double* b = buf_.data();
+  Mr_ = Eigen::Map<const RowMat>(b, nd, nd);
+  Kr_ = Eigen::Map<const RowMat>(b + nd2, nd, nd);
+  const double* G1 = b + 2 * nd2;
+  const double* H = G1 + s_ * nd2;
+  const double* g1 = H + s_ * s_ * nd2;
+  const double* g2 = g1 + s_ * nd;
+  tol_ = Eigen::Map<const Vec>(g2 + pairs_ * nd, nd);
+  C_.setZero();
+  Ke_ = Kr_;
+  f_.setZero();
+  for (int i = 0; i < s_; ++i) {
+    G1_[i] = Eigen::Map<const RowMat>(G1 + i * nd2, nd, nd);
+    C_ += (2.0 * thd[i]) * G1_[i];
+    Ke_ += thdd[i] * G1_[i] + (thd[i] / h_) * (G1_[i] - G1_prev_[i]);
+    f_ -= thdd[i] * Eigen::Map<const Vec>(g1 + i * nd, nd);
+    for (int j = 0; j < s_; ++j) Ke_ -= (thd[i] * thd[j]) * Eigen::Map<const RowMat>(H + (i * s_ + j) * nd2, nd, nd);
+    for (int j = i; j < s_; ++j) {
+      const int pair = i * s_ - i * (i - 1) / 2 + (j - i);  // kinematics.hpp, pair_index
+      f_ -= ((i == j ? 1.0 : 2.0) * thd[i] * thd[j]) * Eigen::Map<const Vec>(g2 + pair * nd, nd);
+    }
+  }
+  if (n_loads_ > 0) {
+    combine(load_tables_, cell, w, load_buf_.data(), slice_buf_);
+    for (int k = 0; k < n_loads_; ++k) f_ += amp_[k] * Eigen::Map<const Vec>(load_buf_.data() + k * nd, nd);
+  }
+}
+
+gmp_status TensorSimulator::reset(double, double, double, double) {
+  return fail(GMP_ERR_STATE,
+              "gmp_reset: the database has %g rigid coordinates: set each one's inputs (gmp_set_input) and call "
+              "gmp_reset_inputs",
+              s_);
+}
+
+gmp_status TensorSimulator::set_inputs(double, double, double) {
+  return fail(GMP_ERR_STATE,
+              "gmp_set_inputs: the database has %g rigid coordinates: set each one's inputs with gmp_set_input", s_);
+}
+
+gmp_status TensorSimulator::set_input(int k, double value) {
+  if (k < 0 || k >= static_cast<int>(input_names_.size()))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_input: no input %g (see gmp_n_inputs and gmp_input_index)", k);
+  if (!std::isfinite(value)) {
+    std::snprintf(message_, sizeof message_, "gmp_set_input: %s = %g is not a finite number", input_names_[k].c_str(),
+                  value);
+    return GMP_ERR_ARGUMENT;
+  }
+  if (k >= 3 * s_) {
+    amp_[input_load_[k - 3 * s_]] = value;
+    return GMP_OK;
+  }
+  in_[k] = value;
+  pending_ |= 1u << k;
+  return GMP_OK;
+}
+
+gmp_status TensorSimulator::reset_from_inputs(double t0) {
+  if (!std::isfinite(t0)) return fail(GMP_ERR_ARGUMENT, "gmp_reset_inputs: t0 = %g is not a finite number", t0);
+  if ((pending_ & required_) != required_)
+    return fail(GMP_ERR_STATE, "gmp_reset_inputs: not every coordinate's inputs are set (t0 = %g s)", t0);
+  double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {};
+  for (int i = 0; i < s_; ++i) th[i] = in_[3 * i], thd[i] = in_[3 * i + 1], thdd[i] = in_[3 * i + 2];
+  TensorCell cell;
+  if (!locate(th, &cell, w))
+    return fail(GMP_ERR_RANGE, "gmp_reset_inputs: the coordinates lie outside the database's grid (t0 = %g s)", t0);
+  for (int i = 0; i < s_; ++i) G1_prev_[i].setZero();
+  evaluate(cell, w, thd, thdd);
+  for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
+  evaluate(cell, w, thd, thdd);  // with G1_prev = G1: no rate term at the start
+  t0_ = t_ = t0;
+  steps_ = 0;
+  for (int i = 0; i < s_; ++i) th_[i] = th[i], thd_[i] = thd[i], thdd_[i] = thdd[i];
+  d_.setZero();
+  v_.setZero();
+  lu_.compute(Mr_);
+  acc_ = lu_.solve(f_);  // Mr δ̈0 = f (δ = δ̇ = 0)
+  a_ = acc_;
+  started_ = true;
+  pending_ = 0;
+  message_[0] = '\0';
+  return GMP_OK;
+}
+
+gmp_status TensorSimulator::step() {
+  if (!started_) return fail(GMP_ERR_STATE, "gmp_step: call gmp_reset_inputs first (t = %g)", t_);
+  if ((pending_ & required_) != required_)
+    return fail(GMP_ERR_STATE, "gmp_step: not every coordinate's input is set for the step after t = %g s", t_);
+  double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {};
+  for (int i = 0; i < s_; ++i) th[i] = in_[3 * i], thd[i] = in_[3 * i + 1], thdd[i] = in_[3 * i + 2];
+  TensorCell cell;
+  if (!locate(th, &cell, w))
+    return fail(GMP_ERR_RANGE, "gmp_step: the coordinates lie outside the database's grid at t = %g s", t_ + h_);
+  evaluate(cell, w, thd, thdd);
+
+  // Predictor, then Newton (the reduced ODE is linear: one solve, one check), as simulator.cpp.
+  const double h = h_;
+  const Vec a1 = (c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
+  Vec d = d_ + h * v_ + (h * h * (0.5 - c_.beta)) * a_ + (h * h * c_.beta) * a1;
+  Vec v = v_ + (h * (1.0 - c_.gamma)) * a_ + (h * c_.gamma) * a1;
+  Vec acc = Vec::Zero(nd_);
+  bool converged = false;
+  const int most = fixed_iterations_ > 0 ? fixed_iterations_ : 3;
+  for (int it = 0; it <= most; ++it) {
+    if (fixed_iterations_ > 0 && it == most) {
+      converged = true;
+      last_iterations_ = it;
+      break;
+    }
+    r_.noalias() = Mr_ * acc;
+    r_.noalias() += C_ * v;
+    r_.noalias() += Ke_ * d;
+    r_ -= f_;
+    if (it > 0 && (r_.array().abs() < tol_.array()).all()) {
+      converged = true;
+      last_iterations_ = it;
+      break;
+    }
+    if (it == most) break;
+    if (it == 0) {
+      S_ = beta_p_ * Mr_ + gamma_p_ * C_ + Ke_;
+      lu_.compute(S_);
+    }
+    x_ = lu_.solve(-r_);
+    d += x_;
+    v += gamma_p_ * x_;
+    acc += beta_p_ * x_;
+  }
+  if (!converged || !d.allFinite())
+    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
+  a_ = ((1.0 - c_.alpha_f) * acc + c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
+  acc_ = acc;
+  d_ = d;
+  v_ = v;
+  for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
+  t_ = t0_ + static_cast<double>(++steps_) * h;
+  for (int i = 0; i < s_; ++i) th_[i] = th[i], thd_[i] = thd[i], thdd_[i] = thdd[i];
+  pending_ = 0;
+  return GMP_OK;
+}
+
+gmp_status TensorSimulator::step_io(const double* inputs, double* out) {
+  const int n = static_cast<int>(input_names_.size());
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(inputs[k])) {
+      std::snprintf(message_, sizeof message_, "gmp_step_io: %s = %g is not a finite number", input_names_[k].c_str(),
+                    inputs[k]);
+      return GMP_ERR_ARGUMENT;
+    }
+  double saved_in[3 * kMaxAxes];
+  std::copy_n(in_.data(), 3 * s_, saved_in);
+  const unsigned saved_pending = pending_;
+  for (int k = 0; k < n; ++k) set_input(k, inputs[k]);
+  const gmp_status s = step();
+  if (s != GMP_OK) {
+    std::copy_n(saved_in, 3 * s_, in_.data());
+    pending_ = saved_pending;
+    return s;
+  }
+  outputs(out);
+  return GMP_OK;
+}
+
+gmp_status TensorSimulator::set_integrator(double h, double rho_inf) {
+  if (!(std::isfinite(h) && h > 0.0))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_integrator: h = %g s is not a positive number", h);
+  if (!(rho_inf >= 0.0 && rho_inf <= 1.0))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_integrator: rho_inf = %g lies outside [0, 1]", rho_inf);
+  h_ = h;
+  rho_inf_ = rho_inf;
+  c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
+  beta_p_ = c_.beta_prime(h_);
+  gamma_p_ = c_.gamma_prime(h_);
+  started_ = false;
+  return GMP_OK;
+}
+
+gmp_status TensorSimulator::set_fixed_iterations(int n) {
+  if (n < 0 || n > 50) return fail(GMP_ERR_ARGUMENT, "gmp_set_fixed_iterations: n = %g outside [0, 50]", n);
+  fixed_iterations_ = n;
+  return GMP_OK;
+}
+
+void TensorSimulator::outputs(double* out) {
+  const int no = db_.n_out, nd = nd_;
+  TensorCell cell;
+  double w[3];
+  if (!locate(th_.data(), &cell, w)) {  // cannot happen after a step, which located θ
+    std::fill_n(out, no, std::nan(""));
+    return;
+  }
+  combine(output_tables_, cell, w, out_buf_.data(), slice_buf_);
+  const double* y0 = out_buf_.data();
+  const double* Y = y0 + no;
+  const double* Y2 = db_.Y2.empty() ? nullptr : Y + no * nd;
+  for (int k = 0; k < no; ++k) {
+    switch (output_kind_[k]) {
+      case OutputKind::configuration: {
+        double y = y0[k];
+        for (int j = 0; j < nd; ++j) y += Y[k * nd + j] * d_(j);
+        if (Y2)
+          for (int i = 0; i < nd; ++i)
+            for (int j = 0; j < nd; ++j) y += 0.5 * d_(i) * Y2[(k * nd + i) * nd + j] * d_(j);
+        out[k] = y;
+        break;
+      }
+      case OutputKind::coordinate: out[k] = th_[output_coordinate_[k]]; break;
+      case OutputKind::coordinate_rate: out[k] = thd_[output_coordinate_[k]]; break;
+      case OutputKind::time: out[k] = t_; break;
+      case OutputKind::unsupported: out[k] = std::nan(""); break;
+    }
+  }
+}
+
+void TensorSimulator::dofs(double* q) {
+  const int n = db_.n_dof;
+  TensorCell cell;
+  double w[3];
+  if (!has_psi() || !locate(th_.data(), &cell, w)) {
+    std::fill_n(q, n, std::nan(""));
+    return;
+  }
+  // Each slice's modes at θ times δ, summed with the invariant coordinate's weights.
+  std::fill_n(q, n, 0.0);
+  for (int k = 0; k < slices_; ++k) {
+    psi_tables_[k].value(cell, psi_buf_.data());
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> P(psi_buf_.data(), n, nd_);
+    Eigen::Map<Eigen::VectorXd>(q, n).noalias() += (slices_ == 1 ? 1.0 : w[k]) * (P * d_);
+  }
+}
+
+}  // namespace gmp::rt

@@ -1,0 +1,125 @@
+// The reduced GMP model of a database with several rigid coordinates θ ∈ R^s (issue 12), every
+// one imposed, and its generalized-α integrator.
+//
+// With q = ρ(θ) + Ψ(θ) δ the Galerkin projection is the ODE (common/database_schema.hpp)
+//   Mr δ̈ + 2 Σ_i θ̇_i G1_i δ̇ + (Kr + Σ_i θ̈_i G1_i + Σ_i θ̇_i dG1_i/dt − Σ_ij θ̇_i θ̇_j H_ij) δ
+//     = −Σ_i θ̈_i g1_i − Σ_ij θ̇_i θ̇_j g2_ij + Σ_k a_k f_k,
+// from Ψᵀ M Ψ,ij = ∂G1_i/∂θ_j − H_ji: the second derivative of the modes is never formed, and
+// Σ_ij θ̇_i θ̇_j ∂G1_i/∂θ_j = Σ_i θ̇_i dG1_i/dt is the backward difference of each G1_i along the
+// trajectory, as for one coordinate (runtime/simulator.hpp).
+//
+// The tables are interpolated on the tensor grid of the coordinates that have one (TensorTable:
+// multilinear or tensor cubic Hermite; a periodic axis wraps). An invariant coordinate
+// (database_schema.hpp, /axes/NAME attribute invariant) has no grid: every reduced matrix is the
+// same at its 3 samples (gmp-build checked it) and is read at the middle one; the loads', the
+// outputs' and the modes' tables are first harmonics in it, a + b cos θ + c sin θ, and are the
+// exact combination of the 3 samples with weights from the 3 × 3 system of the samples' angles.
+//
+// Outputs: y0 + Y δ (+ ½ δᵀ Y2 δ) for those of the configuration, θ_k and θ̇_k for coordinates
+// and rates, the time. The drive torques and the energy need the θ equations of several
+// coordinates, not stored yet: they are NaN.
+//
+// All storage is allocated at construction; a step interpolates into fixed buffers and never
+// allocates.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/generalized_alpha.hpp"
+#include "common/tensor_grid.hpp"
+#include "runtime/engine.hpp"
+
+namespace gmp::rt {
+
+class TensorSimulator final : public Engine {
+ public:
+  /// Takes the database over. @throws Failure (GMP_ERR_FORMAT) for what it cannot step: a free
+  /// coordinate, more than one invariant coordinate.
+  TensorSimulator(Database db, gmp_interpolation interpolation);
+
+  const Database& database() const override { return db_; }
+  double step_size() const override { return h_; }
+  double rho_inf() const override { return rho_inf_; }
+  double time() const override { return t_; }
+  int n_modes() const override { return nd_; }
+  const Vec& delta() const override { return d_; }
+  const Vec& delta_dot() const override { return v_; }
+  int last_iterations() const override { return last_iterations_; }
+  bool started() const override { return started_; }
+  bool imposed() const override { return true; }
+  double theta() const override { return th_[0]; }
+  double theta_dot() const override { return thd_[0]; }
+  void coordinates(double* theta, double* theta_dot) const override;
+  void coordinate_range(int i, double* lo, double* hi) const override;
+  const std::vector<std::string>& input_names() const override { return input_names_; }
+
+  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot) override;
+  gmp_status reset_from_inputs(double t0) override;
+  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) override;
+  gmp_status set_input(int k, double value) override;
+  gmp_status step() override;
+  gmp_status step_io(const double* inputs, double* outputs) override;
+  gmp_status set_integrator(double h, double rho_inf) override;
+  gmp_status set_fixed_iterations(int n) override;
+  void set_fixed_size(bool) override {}
+  void outputs(double* out) override;
+  void dofs(double* q) override;
+  bool has_psi() const override { return !db_.psi.empty(); }
+  const char* message() const override { return message_; }
+  void set_message(const char* m) override;
+
+ private:
+  Database db_;
+  int s_ = 0, nd_ = 0, pairs_ = 0, n_loads_ = 0;
+  std::unique_ptr<TensorGrid> grid_;  ///< the axes that have a grid (not the invariant one)
+  std::vector<int> gridded_;          ///< their coordinates
+  int invariant_ = -1;                ///< the invariant coordinate, if any
+  Eigen::Matrix3d harmonic_inverse_;  ///< the inverse of [1; cos φ_k; sin φ_k] over its 3 samples
+  int slices_ = 1;                    ///< 3 with an invariant coordinate, else 1
+  /// The tables the step reads, per point: M K (nδ² each), G1_i (s nδ²), H_ij (s² nδ²), g1_i (s nδ),
+  /// g2_ij (pairs nδ), the tolerance (nδ): at the invariant coordinate's middle sample.
+  TensorTable step_table_;
+  /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.
+  std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
+  std::vector<std::vector<double>> step_data_, load_data_, output_data_, psi_data_;  // the tables' storage
+  int step_width_ = 0, output_width_ = 0;
+  enum class OutputKind { configuration, coordinate, coordinate_rate, time, unsupported };
+  std::vector<OutputKind> output_kind_;
+  std::vector<int> output_coordinate_;
+  GeneralizedAlpha c_{};
+  double h_ = 0.0, rho_inf_ = 0.0, beta_p_ = 0.0, gamma_p_ = 0.0;
+  int last_iterations_ = 0, fixed_iterations_ = 0;
+  bool started_ = false;
+  double t0_ = 0.0, t_ = 0.0;
+  long steps_ = 0;
+  std::array<double, kMaxAxes> th_{}, thd_{}, thdd_{};  ///< the coordinates at t_n
+  Vec d_, v_, acc_, a_;
+  // Inputs: per coordinate NAME, NAME_dot, NAME_ddot (3s of them, all needed anew each step),
+  // then the loads' amplitudes (held).
+  std::vector<std::string> input_names_;
+  std::vector<double> in_;
+  unsigned pending_ = 0, required_ = 0;
+  std::vector<int> input_load_;
+  std::vector<double> amp_;
+  // Work space.
+  std::vector<double> buf_, load_buf_, out_buf_, psi_buf_, slice_buf_;
+  Mat Mr_, Kr_, C_, Ke_, S_;
+  std::array<Mat, kMaxAxes> G1_, G1_prev_;
+  Vec f_, tol_, r_, x_;
+  Eigen::PartialPivLU<Mat> lu_;
+  char message_[512] = "";
+
+  gmp_status fail(gmp_status s, const char* format, double value);
+  /// The cell of coordinates th on the grid and the invariant coordinate's weights w[3].
+  bool locate(const double* th, TensorCell* cell, double* w) const;
+  /// The equations' matrices and force at coordinates (th, thd, thdd), into Mr_ … f_.
+  void evaluate(const TensorCell& cell, const double* w, const double* thd, const double* thdd);
+  /// Table `tabs` combined over the slices with weights w, into out[width].
+  void combine(const std::vector<TensorTable>& tabs, const TensorCell& cell, const double* w, double* out,
+               std::vector<double>& scratch);
+};
+
+}  // namespace gmp::rt
