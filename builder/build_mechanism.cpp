@@ -127,6 +127,7 @@ std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const s
        : mo.prestress_tangent ? ", stress stiffening (tangent)"
                               : ", stress stiffening (stress part)";
   if (mo.second_order_outputs) d += ", second-order outputs";
+  if (mo.load_stiffening) d += ", load stiffening";
   if (red.basis != ReductionSpec::Basis::gmp)
     d += "; fixed basis: the modes at " + coordinate + " = " +
          (red.has_reference ? std::to_string(red.reference) : "its initial value") +
@@ -255,8 +256,9 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
     if (red.participation == ReductionSpec::Participation::paths)
       throw InputError(what + "reduction.participation must be \"none\" (the choice by participation turns veering "
                               "pairs, for one coordinate only)");
-    if (red.stress_stiffening)
-      throw InputError(what + "reduction.stress_stiffening must be false (for one coordinate only)");
+    if (red.stress_stiffening && red.prestress != ReductionSpec::Prestress::stress)
+      throw InputError(what + "stress stiffening takes the stress part alone: set reduction.prestress = \"stress\" "
+                              "(or stress_stiffening = false)");
   }
   if (!spec.force_elements.empty())
     throw InputError(b.input + ": force elements between bodies are not reduced yet for mechanisms");
@@ -346,6 +348,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   mo.stress_stiffening = red.stress_stiffening;
   mo.prestress_tangent = red.prestress == ReductionSpec::Prestress::tangent;
   mo.second_order_outputs = red.second_order_outputs;
+  mo.load_stiffening = red.load_stiffening;
   if (red.participation == ReductionSpec::Participation::paths) mo.participation_min = red.participation_min;
   const std::vector<LoadInfo> load_info = model.load_info();
   for (const std::string& name : red.static_loads)
@@ -846,6 +849,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   h.loads = model.load_info();
   h.mode_kinds = mode_kinds(mo, red, coords);
   h.second_order_outputs = mo.second_order_outputs;
+  h.load_stiffening = mo.load_stiffening;
   h.step = spec.integrator.step;
   h.rho_inf = spec.integrator.rho_inf;
   long pid = rank == 0 ? static_cast<long>(getpid()) : 0;

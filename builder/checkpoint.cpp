@@ -76,7 +76,7 @@ std::string serialize(const MechanismRecord& r) {
   for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.psi, &r.Y2, &r.g1,
                                    &r.g2, &r.m0, &r.dy0, &r.load_tau})
     put(b, *m);
-  for (const std::vector<Eigen::MatrixXd>* l : {&r.G1, &r.H, &r.m1, &r.dm0, &r.load_tau_delta, &r.psi_theta}) put(b, *l);
+  for (const std::vector<Eigen::MatrixXd>* l : {&r.G1, &r.H, &r.m1, &r.dm0, &r.load_tau_delta, &r.psi_theta, &r.load_K}) put(b, *l);
   for (const Eigen::VectorXd* v : {&r.thetas, &r.y0, &r.frequency_hz, &r.rotation, &r.mac}) put(b, Eigen::MatrixXd(*v));
   return b;
 }
@@ -87,7 +87,7 @@ bool deserialize(const char* p, size_t n, MechanismRecord* r) {
   for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->psi, &r->Y2,
                              &r->g1, &r->g2, &r->m0, &r->dy0, &r->load_tau})
     *m = c.matrix();
-  for (std::vector<Eigen::MatrixXd>* l : {&r->G1, &r->H, &r->m1, &r->dm0, &r->load_tau_delta, &r->psi_theta}) {
+  for (std::vector<Eigen::MatrixXd>* l : {&r->G1, &r->H, &r->m1, &r->dm0, &r->load_tau_delta, &r->psi_theta, &r->load_K}) {
     const int64_t count = c.get<int64_t>();
     if (!c.ok || count < 0 || count > 64) return false;
     l->resize(count);

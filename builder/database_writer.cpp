@@ -253,10 +253,10 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   write_dataset(file, db::kH, dims({s, s}, {nd, nd}), rows, writes, ("modal" + per2).c_str(),
                 rows_of([&](R r) { return stack(r.H); }));
   const std::string kg = mh.stress_stiffening ? "" : " (zero: built without stress stiffening)";
-  write_dataset(file, db::kKg1, {N, nd, nd}, rows, writes, ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(),
-                rows_of([](R r) { return r.Kg1; }));
-  write_dataset(file, db::kKg2, {N, nd, nd}, rows, writes, ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(),
-                rows_of([](R r) { return r.Kg2; }));
+  write_dataset(file, db::kKg1, dims({s}, {nd, nd}), rows, writes,
+                ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(), rows_of([](R r) { return r.Kg1; }));
+  write_dataset(file, db::kKg2, dims({pairs}, {nd, nd}), rows, writes,
+                ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(), rows_of([](R r) { return r.Kg2; }));
   if (mh.stress_stiffening)
     write_dataset(file, db::kPrestressForce, {N, 3, nd}, rows, writes,
                   ("modal force (as K times a modal coordinate) per " + u + "^2/s^4: rows theta''^2, theta'' theta'^2, "
@@ -297,6 +297,9 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
     write_dataset(file, db::kLoadTauDelta, dims({s}, {nl, nd}), rows, writes,
                   (force + " per modal unit per unit amplitude").c_str(),
                   rows_of([&](R r) { return stack(r.load_tau_delta); }));
+    if (mh.load_stiffening)
+      write_dataset(file, db::kLoadStiffness, {N, nl, nd, nd}, rows, writes,
+                    "modal stiffness (as K) per unit amplitude", rows_of([&](R r) { return stack(r.load_K); }));
   }
   if (h.write_psi) {
     write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit", rows_of([](R r) { return r.psi; }));

@@ -43,6 +43,7 @@ struct MechanismHeader {
   std::vector<LoadInfo> loads;     ///< the external loads (/loads), Model::load_info
   std::vector<std::string> mode_kinds;  ///< what each mode is (/modes attribute kinds)
   bool second_order_outputs = false;    ///< /outputs/Y2 (the records' Y2)
+  bool load_stiffening = false;         ///< /loads/K (the records' load_K)
 };
 
 /// Collective on `comm`. Ranks with `writes` = true contribute `records` for the grid rows

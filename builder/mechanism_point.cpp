@@ -196,13 +196,15 @@ MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
   GMP_VERIFY(o.coordinates == p.coordinates(), "the mode set is for " << o.coordinates << " rigid coordinates, the point has "
                                                                      << p.coordinates());
   const int nr = inertial_responses(o), nl = static_cast<int>(o.static_loads.size());
-  MatrixXd f(p.M.rows(), nr + nl);
+  const int nk = o.load_stiffening ? static_cast<int>(p.load_f.cols()) : 0;
+  MatrixXd f(p.M.rows(), nr + nl + nk);
   if (nr) f.leftCols(nr) = kept_inertial(inertial_loads(p), o);
   for (int j = 0; j < nl; ++j) {
     const int k = o.static_loads[j];
     GMP_VERIFY(k >= 0 && k < p.load_f.cols(), "static mode for load " << k << ": the model has " << p.load_f.cols());
     f.col(nr + j) = p.load_f.col(k);
   }
+  if (nk) f.rightCols(nk) = p.load_f;
   return f;
 }
 
@@ -261,12 +263,14 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   const int nr = inertial_responses(o) + nl;
   const std::string theta = p.where();
   GMP_VERIFY(!veering || sc == 1, theta << ": veering pairs are turned for one rigid coordinate only");
-  GMP_VERIFY(!o.stress_stiffening || sc == 1, theta << ": stress stiffening is for one rigid coordinate only");
+  GMP_VERIFY(!o.stress_stiffening || sc == 1 || !o.prestress_tangent,
+             theta << ": with several rigid coordinates stress stiffening takes the stress part alone (prestress = \"stress\")");
   GMP_VERIFY(raw.phi.rows() == n && raw.lambda.size() == nev, "raw modes have the wrong shape");
   GMP_VERIFY(nev > k, theta << ": " << nev << " eigenpairs for " << k
                                  << " kept eigenmodes (one more is needed to check the gap)");
-  GMP_VERIFY(raw.statics.rows() == n && raw.statics.cols() == nr,
-             "expected " << nr << " static responses, got " << raw.statics.cols());
+  const int nk = o.load_stiffening ? static_cast<int>(p.load_f.cols()) : 0;
+  GMP_VERIFY(raw.statics.rows() == n && raw.statics.cols() == nr + nk,
+             "expected " << nr + nk << " static responses, got " << raw.statics.cols());
   const Sparse& M = p.M;
   const Sparse& K = p.K;
   const double scale = std::max(K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
@@ -276,6 +280,24 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  if (o.stress_stiffening && sc > 1) {
+    // Every inertial load's response, in inertial_loads order: a load left out as the same as a
+    // kept one (distinct_inertial_loads) takes that one's.
+    const MatrixXd all = inertial_loads(p);
+    const std::vector<int> kept = o.inertial_kept.empty() ? distinct_inertial_loads(p) : o.inertial_kept;
+    GMP_VERIFY(o.inertial_kept.empty() || static_cast<int>(kept.size()) == ni, theta << ": the kept inertial loads");
+    out.prestress.resize(n, all.cols());
+    for (int L = 0; L < all.cols(); ++L) {
+      int j = 0;
+      double best = HUGE_VAL;
+      for (size_t c = 0; c < kept.size(); ++c) {
+        const double d = (all.col(L) - all.col(kept[c])).norm();
+        if (d < best) best = d, j = static_cast<int>(c);
+      }
+      out.prestress.col(L) = raw.statics.col(j);
+    }
+  }
+  out.load_prestress = MatrixXd(raw.statics.rightCols(nk));
   out.carries_prestress = prestress_carriers(o);
   out.prestress_tangent = o.prestress_tangent;
 
@@ -400,6 +422,7 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
   out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  out.load_prestress = MatrixXd(raw.statics.rightCols(o.load_stiffening ? p.load_f.cols() : 0));
   out.carries_prestress = prestress_carriers(o);
   out.prestress_tangent = o.prestress_tangent;
   out.carries_prestress.resize(nd, false);
@@ -422,7 +445,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   const std::vector<MatrixXd>& dPsi = modes.psi_theta;
   GMP_VERIFY(static_cast<int>(dPsi.size()) == sc, p.where() << ": the modes have sensitivities in " << dPsi.size()
                                                              << " coordinates, the point " << sc);
-  GMP_VERIFY(modes.prestress.cols() == 0 || sc == 1, p.where() << ": stress stiffening is for one rigid coordinate only");
+  GMP_VERIFY(modes.prestress.cols() == 0 || sc == 1 || !modes.prestress_tangent,
+             p.where() << ": with several rigid coordinates stress stiffening takes the stress part alone");
   r.theta = p.theta(0);
   r.thetas = p.theta;
   const MatrixXd MPsi = p.M * Psi;
@@ -442,11 +466,25 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   // P = −Kg δ_qs + ½ Ψᵀ dK[u] u in the monomials θ̈², θ̈θ̇², θ̇⁴.
   const int nd = static_cast<int>(Psi.cols());
   auto carrier = [&](int j) { return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j]; };
-  r.Kg1 = MatrixXd::Zero(nd, nd);
-  r.Kg2 = r.Kg1;
+  r.Kg1 = MatrixXd::Zero(sc * nd, nd);  // several coordinates: s and s(s+1)/2 blocks (see below)
+  r.Kg2 = MatrixXd::Zero(sc * (sc + 1) / 2 * nd, nd);
   r.prestress_force = MatrixXd::Zero(3, nd);
   MatrixXd e(nd, 3);  // Ψᵀ dK[u1] u1, Ψᵀ dK[u1] u2 (= Ψᵀ dK[u2] u1), Ψᵀ dK[u2] u2
-  if (modes.prestress.cols() > 0) {
+  if (modes.prestress.cols() > 0 && sc > 1) {
+    // Several coordinates, the stress part: Kg1 holds Ψᵀ Kσ[u_i] Ψ per unit θ̈_i and Kg2 Ψᵀ Kσ[u_ij] Ψ
+    // per unit θ̇_iθ̇_j (pair_index order), stacked by rows.
+    const int pairs = sc * (sc + 1) / 2;
+    GMP_VERIFY(modes.prestress.cols() == sc + pairs, p.where() << ": " << modes.prestress.cols() << " prestress fields for "
+                                                               << sc + pairs << " inertial loads");
+    r.Kg1 = MatrixXd::Zero(sc * nd, nd);
+    r.Kg2 = MatrixXd::Zero(pairs * nd, nd);
+    Sparse Ksu;
+    for (int L = 0; L < sc + pairs; ++L) {
+      model.geometric_stiffness(p.rho.q, modes.prestress.col(L), Ksu);
+      const MatrixXd Kg = Psi.transpose() * (Ksu * Psi);
+      (L < sc ? r.Kg1 : r.Kg2).middleRows((L < sc ? L : L - sc) * nd, nd) = 0.5 * (Kg + Kg.transpose());
+    }
+  } else if (modes.prestress.cols() > 0) {
     GMP_VERIFY(modes.prestress.cols() == 2, "the prestress has " << modes.prestress.cols() << " fields, not 2 (u1, u2)");
     Sparse dKu, Ksu;
     for (int s = 0; s < 2; ++s) {
@@ -497,6 +535,21 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.load_tau = p.load_f.transpose() * r1;
   r.load_tau_delta.resize(sc);
   for (int i = 0; i < sc; ++i) r.load_tau_delta[i] = (dPsi[i].transpose() * p.load_f).transpose();
+  // Load stiffening: the stress part alone (the whole dK[u_k] couples the prestress's stretch to
+  // the bending through EA and locks, as for the inertial prestress; on the two-link arm at
+  // (−π/2 + 0.2, 0.2) the held static tip deflection under gravity is −3.194 cm nonlinear, −3.605
+  // linear, −3.174 with Kσ[u_g] and −0.076 with dK[u_g]).
+  r.load_K.clear();
+  if (modes.load_prestress.cols() > 0) {
+    GMP_VERIFY(modes.load_prestress.cols() == p.load_f.cols(),
+               p.where() << ": " << modes.load_prestress.cols() << " load prestresses for " << p.load_f.cols() << " loads");
+    Sparse Ks;
+    for (int k = 0; k < p.load_f.cols(); ++k) {
+      model.geometric_stiffness(p.rho.q, modes.load_prestress.col(k), Ks);
+      const MatrixXd Kk = Psi.transpose() * (Ks * Psi);
+      r.load_K.push_back(0.5 * (Kk + Kk.transpose()));
+    }
+  }
   r.psi = Psi;
   r.psi_theta = dPsi;
   r.frequency_hz = modes.frequency_hz;
@@ -586,7 +639,10 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
 
 void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   const Eigen::DiagonalMatrix<double, Eigen::Dynamic> S(sign);
-  for (MatrixXd* m : {&r.M, &r.K, &r.Kg1, &r.Kg2}) *m = S * *m * S;
+  const Eigen::Index nb = sign.size();
+  for (MatrixXd* m : {&r.M, &r.K}) *m = S * *m * S;
+  for (MatrixXd* m : {&r.Kg1, &r.Kg2})  // nδ × nδ blocks stacked by rows (several coordinates: several)
+    for (Eigen::Index b = 0; b < m->rows() / nb; ++b) m->middleRows(b * nb, nb) = S * m->middleRows(b * nb, nb) * S;
   for (std::vector<MatrixXd>* ms : {&r.G1, &r.H})
     for (MatrixXd& m : *ms) m = S * m * S;
   for (MatrixXd* m : {&r.g1, &r.g2}) *m = S * *m;
@@ -599,6 +655,7 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   r.prestress_force = r.prestress_force * S;
   r.load_f = r.load_f * S;
   for (MatrixXd& m : r.load_tau_delta) m = m * S;
+  for (MatrixXd& m : r.load_K) m = S * m * S;
   r.psi = r.psi * S;
   for (MatrixXd& m : r.psi_theta) m = m * S;
 }

@@ -129,6 +129,10 @@ struct ModeSetOptions {
   /// with stress stiffening: Kg from the whole dK[u] and the prestress force (true), or Kσ[u] alone
   bool prestress_tangent = true;
   bool second_order_outputs = false;  ///< the outputs' second order in δ (MechanismRecord::Y2)
+  /// The geometric stiffness of each external load's prestress (MechanismRecord::load_K): gravity
+  /// stiffens a hanging arm and softens a standing one, which a model linear about the undeformed
+  /// ρ(θ) misses.
+  bool load_stiffening = false;
 };
 
 /// The eigenpairs a point computes: two more than kept, and with participation twice as many (at
@@ -158,8 +162,8 @@ inline int mode_count(const ModeSetOptions& o) {
 std::vector<bool> prestress_carriers(const ModeSetOptions& o);
 
 /// The loads whose static responses the point needs (RawModes::statics): inertial_loads(p) (the
-/// columns of o.inertial_kept) when needs_inertial_responses(o), then the static loads' f_k(ρ)
-/// (n × columns).
+/// columns of o.inertial_kept) when needs_inertial_responses(o), then the static loads' f_k(ρ),
+/// then with load_stiffening every external load's f_k(ρ) (n × columns).
 Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o);
 
 struct PointModes {
@@ -170,6 +174,7 @@ struct PointModes {
   /// eigenmode and every static mode
   Eigen::VectorXd rotation;
   Eigen::MatrixXd prestress;       ///< n × 2: u1, u2 (stress stiffening), else n × 0
+  Eigen::MatrixXd load_prestress;  ///< n × n_l: each external load's static response u_k (load stiffening), else n × 0
   /// Per mode: whether the reduced equations hold its stress already, as the stress stiffening's
   /// Kg1, Kg2 (the inertial static modes, with stress stiffening): see project_point.
   std::vector<bool> carries_prestress;
@@ -247,6 +252,10 @@ struct MechanismRecord {
   Eigen::MatrixXd Y2;
   Eigen::MatrixXd load_f;        ///< n_l × nδ: row k = (Ψᵀ f_k(ρ))ᵀ, the loads of Model::load_info
   Eigen::MatrixXd load_tau;      ///< n_l × s: ρ,iᵀ f_k(ρ)
+  /// Per external load k, nδ × nδ: Ψᵀ Kσ[u_k] Ψ, the geometric stiffness of the stress that the
+  /// load at unit amplitude causes (u_k its static response, θ held; Model::geometric_stiffness),
+  /// scaled at run time by its amplitude (load stiffening; else empty)
+  std::vector<Eigen::MatrixXd> load_K;
   std::vector<Eigen::MatrixXd> load_tau_delta;  ///< per coordinate i, n_l × nδ: row k = (Ψ,iᵀ f_k(ρ))ᵀ
   Eigen::MatrixXd psi;
   std::vector<Eigen::MatrixXd> psi_theta;  ///< per coordinate: Ψ,i

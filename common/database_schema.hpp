@@ -52,6 +52,10 @@
 //   /loads/tau_delta       [Nθ × n_l × nδ]   Ψ,θᵀ f_k(ρ): ... and its part linear in δ (f's change
 //                                            with q, zero for forces at beam points and point
 //                                            masses, is left out)
+//   /loads/K               [Nθ × n_l × nδ × nδ] optional ([reduction] load_stiffening): Ψᵀ Kσ[u_k] Ψ,
+//                                            the geometric stiffness of the stress of load k at unit
+//                                            amplitude (u_k its static response, θ held): the δ
+//                                            equations' stiffness gains Σ a_k K_k
 //   /modes attributes      kinds: what each mode is, one line per mode, in order: "eigenmode K"
 //                          (the K-th lowest), "inertial theta''" and "inertial theta'^2" (the static
 //                          deflections under a unit θ̈ and θ̇²), "static NAME" (under load NAME at unit
@@ -193,6 +197,7 @@ inline constexpr const char* kGroupLoads = "/loads";
 inline constexpr const char* kLoadForce = "/loads/f";
 inline constexpr const char* kLoadTau = "/loads/tau";
 inline constexpr const char* kLoadTauDelta = "/loads/tau_delta";
+inline constexpr const char* kLoadStiffness = "/loads/K";
 /// Attribute of /loads: one 1/0 per line, whether load k is constant (gravity: amplitude 1, not an input).
 inline constexpr const char* kAttrConstant = "constant";
 inline constexpr const char* kAttrKinds = "kinds";  ///< /modes: what each mode is

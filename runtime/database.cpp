@@ -175,8 +175,11 @@ Database load_database(const std::string& path) {
     r.fail(GMP_ERR_FORMAT, std::string("missing dataset ") + db::kKg1 +
                                " (stress stiffening, added on 2026-12-15): rebuild the database "
                                "with this gmp-build");
-  d.Kg1 = square(db::kKg1);
-  d.Kg2 = square(db::kKg2);
+  {
+    std::vector<hsize_t> a = cd({s}, {nd, nd}), b = cd({pairs}, {nd, nd});
+    d.Kg1 = r.dataset(db::kKg1, a);
+    d.Kg2 = r.dataset(db::kKg2, b);
+  }
   if (r.has(db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
     std::vector<hsize_t> sp{N, 3, nd};
     d.prestress_force = r.dataset(db::kPrestressForce, sp);
@@ -327,6 +330,10 @@ Database load_database(const std::string& path) {
     d.load_f = r.dataset(db::kLoadForce, sf);
     d.load_tau = r.dataset(db::kLoadTau, st);
     d.load_tau_delta = r.dataset(db::kLoadTauDelta, std_);
+    if (r.has(db::kLoadStiffness)) {
+      std::vector<hsize_t> sk{N, nl, nd, nd};
+      d.load_K = r.dataset(db::kLoadStiffness, sk);
+    }
   }
   // The named inputs that the builder recorded are those this runtime will offer: a damaged
   // name, flag or load list is refused here rather than giving other inputs.

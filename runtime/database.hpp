@@ -51,6 +51,7 @@ struct Database {
   std::vector<int> load_constant;
   std::vector<double> load_f, load_tau_delta;  ///< [N × n_l × nδ]: Ψᵀ f_k, Ψ,θᵀ f_k
   std::vector<double> load_tau;                ///< [N × n_l]: ρ,θᵀ f_k
+  std::vector<double> load_K;                  ///< [N × n_l × nδ × nδ]: Ψᵀ Kσ[u_k] Ψ (load stiffening); empty if absent
   std::vector<std::string> output_names, output_units, output_depends;
   std::vector<std::string> output_coordinates;  ///< per output its coordinate's name, or "" (empty if absent)
   /// s, the rigid coordinates; with several, theta is [N × s] and axes describes each (the

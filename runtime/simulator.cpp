@@ -111,8 +111,15 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     load_f_ = table(db_.load_f, n_loads_ * nd, kind);
     load_tau_ = table(db_.load_tau, n_loads_, kind);
     load_tau_delta_ = table(db_.load_tau_delta, n_loads_ * nd, kind);
-    load_buf_.assign(static_cast<size_t>(n_loads_) * nd, 0.0);
+    load_buf_.assign(static_cast<size_t>(n_loads_) * nd * (db_.load_K.empty() ? 1 : nd), 0.0);
+    if (!db_.load_K.empty()) {
+      if (!db_.imposed)
+        throw Failure(GMP_ERR_FORMAT, db_.path + ": load stiffening (/loads/K) with a free coordinate is not "
+                                                 "supported yet (its theta equation needs the stiffness's slope)");
+      load_K_ = table(db_.load_K, n_loads_ * nd * nd, kind);
+    }
   }
+  lk_.setZero(nd, nd);
 
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
   std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
@@ -216,15 +223,14 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot) {
   g2_.value(i, t, buf);
   g2r_ = Eigen::Map<const Vec>(buf, nd);
   f_ = -theta_ddot * g1r_ - (theta_dot * theta_dot) * g2r_;
-  if (n_loads_ > 0) {
-    load_terms(i, t, false);
-    f_ += lf_;
-  }
+  if (n_loads_ > 0) load_terms(i, t, false);
+  if (n_loads_ > 0) f_ += lf_;
   tol_.value(i, t, buf);
   tol_v_ = Eigen::Map<const Vec>(buf, nd);
   C_ = (2.0 * theta_dot) * G1r_;
   // θ̇² dG1/dθ = θ̇ dG1/dt, by the backward difference along the trajectory (see the header).
   Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot / h_) * (G1r_ - G1_prev_) - (theta_dot * theta_dot) * Hr_;
+  if (!db_.load_K.empty()) Ke_ += lk_;  // the loads' prestress
   if (stiffening_) {  // the stiffness and the force of the inertial prestress
     square(Kg1_, Kg1r_);
     square(Kg2_, Kg2r_);
@@ -476,6 +482,12 @@ void Simulator::load_terms(int i, double t, bool slopes) {
   };
   fill(&Table::value, lf_, ltd_, lt_);
   if (slopes) fill(&Table::derivative, dlf_, dltd_, dlt_);
+  if (!db_.load_K.empty()) {  // Σ_k a_k K_k (row-major squares, symmetric)
+    load_K_.value(i, t, buf);
+    lk_.setZero();
+    for (int k = 0; k < nl; ++k)
+      lk_ += amp_[k] * Eigen::Map<const RowMat>(buf + static_cast<size_t>(k) * nd * nd, nd, nd);
+  }
 }
 
 void Simulator::outputs(double* out) {

@@ -154,7 +154,9 @@ class Simulator final : public Engine {
   std::vector<int> input_load_;
   std::vector<double> amp_, amp_saved_, load_buf_;
   Table load_f_, load_tau_, load_tau_delta_;
+  Table load_K_;  ///< the loads' geometric stiffness (/loads/K), if stored
   Vec lf_, dlf_, ltd_, dltd_;
+  Mat lk_;        ///< Σ a_k K_k at the current θ (zero without /loads/K)
   double lt_ = 0.0, dlt_ = 0.0;
   /// The sums above at interval i, local coordinate t (slopes too when `slopes`).
   void load_terms(int i, double t, bool slopes);

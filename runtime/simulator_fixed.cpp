@@ -29,7 +29,7 @@ gmp_status Simulator::step_fixed() {
   const Eigen::Map<const VN> g1(b + 6 * N2), g2(b + 6 * N2 + N), tol(b + 6 * N2 + 2 * N);
   const double thd = in_[1], thdd = in_[2], h = h_;
   const MN C = (2.0 * thd) * G1;
-  const MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
+  MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
   VN f = -thdd * g1 - (thd * thd) * g2;
   if (stiffening_) {  // the prestress force
     const Eigen::Map<const VN> p11(b + 6 * N2 + 3 * N), p12(b + 6 * N2 + 4 * N), p22(b + 6 * N2 + 5 * N);
@@ -39,6 +39,7 @@ gmp_status Simulator::step_fixed() {
   if (n_loads_ > 0) {  // the external loads, from their own tables
     load_terms(i, t, false);
     f += Eigen::Map<const VN>(lf_.data());
+    if (!db_.load_K.empty()) Ke += Eigen::Map<const MN>(lk_.data());  // lk_ is nδ × nδ, column-major
   }
 
   const VN acc_n = acc_s, a_n = a_s, d_n = d_s, v_n = v_s;

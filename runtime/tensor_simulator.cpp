@@ -101,25 +101,33 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
         for (int r = 0; r < n; ++r) sum += std::abs(db_.psi[(static_cast<size_t>(p) * n + r) * nd_ + j]);
         tol[static_cast<size_t>(p) * nd_ + j] = kEpsilonForce * sum;
       }
-  step_width_ = 2 * nd2 + s_ * nd2 + s_ * s_ * nd2 + s_ * nd_ + pairs_ * nd_ + nd_;
+  step_width_ = 2 * nd2 + s_ * nd2 + s_ * s_ * nd2 + s_ * nd_ + pairs_ * nd_ + nd_ + (s_ + pairs_) * nd2;
   const int middle = invariant_ >= 0 ? 1 : 0;
   step_data_.push_back(gather(middle, step_width_,
                               {{&db_.M, nd2}, {&db_.K, nd2}, {&db_.G1, s_ * nd2}, {&db_.H, s_ * s_ * nd2},
-                               {&db_.g1, s_ * nd_}, {&db_.g2, pairs_ * nd_}, {&tol, nd_}}));
+                               {&db_.g1, s_ * nd_}, {&db_.g2, pairs_ * nd_}, {&tol, nd_}, {&db_.Kg1, s_ * nd2},
+                               {&db_.Kg2, pairs_ * nd2}}));
+  for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
+    for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   step_table_ = TensorTable(*grid_, step_data_[0], step_width_, kind);
 
   // 3. Per slice the loads, the outputs (y0, Y, Y2) and the modes.
   const int y2 = db_.Y2.empty() ? 0 : no * nd2;
+  load_width_ = n_loads_ * nd_ + (db_.load_K.empty() ? 0 : n_loads_ * nd2);
   output_width_ = no + no * nd_ + y2;
   for (int k = 0; k < slices_; ++k) {
-    if (n_loads_ > 0) load_data_.push_back(gather(k, n_loads_ * nd_, {{&db_.load_f, n_loads_ * nd_}}));
+    if (n_loads_ > 0) {
+      std::vector<std::pair<const std::vector<double>*, int>> lp{{&db_.load_f, n_loads_ * nd_}};
+      if (!db_.load_K.empty()) lp.emplace_back(&db_.load_K, n_loads_ * nd2);
+      load_data_.push_back(gather(k, load_width_, lp));
+    }
     std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no}, {&db_.output, no * nd_}};
     if (y2) parts.emplace_back(&db_.Y2, y2);
     output_data_.push_back(gather(k, output_width_, parts));
     if (has_psi()) psi_data_.push_back(gather(k, n * nd_, {{&db_.psi, n * nd_}}));
   }
   for (int k = 0; k < slices_; ++k) {  // after the data (the tables keep no copy of the grid)
-    if (n_loads_ > 0) load_tables_.emplace_back(*grid_, load_data_[k], n_loads_ * nd_, kind);
+    if (n_loads_ > 0) load_tables_.emplace_back(*grid_, load_data_[k], load_width_, kind);
     output_tables_.emplace_back(*grid_, output_data_[k], output_width_, kind);
     if (has_psi()) psi_tables_.emplace_back(*grid_, psi_data_[k], n * nd_, kind);
   }
@@ -154,7 +162,7 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
 
   // 5. Work space.
   buf_.assign(step_width_, 0.0);
-  load_buf_.assign(static_cast<size_t>(std::max(n_loads_, 1)) * nd_, 0.0);
+  load_buf_.assign(std::max(load_width_, 1), 0.0);
   out_buf_.assign(output_width_, 0.0);
   slice_buf_.assign(std::max(load_buf_.size(), out_buf_.size()), 0.0);
   psi_buf_.assign(has_psi() ? static_cast<size_t>(n) * nd_ : 0, 0.0);
@@ -224,6 +232,8 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
   const double* g1 = H + s_ * s_ * nd2;
   const double* g2 = g1 + s_ * nd;
   tol_ = Eigen::Map<const Vec>(g2 + pairs_ * nd, nd);
+  const double* Kg1 = g2 + pairs_ * nd + nd;
+  const double* Kg2 = Kg1 + s_ * nd2;
   C_.setZero();
   Ke_ = Kr_;
   f_.setZero();
@@ -233,14 +243,20 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
     Ke_ += thdd[i] * G1_[i] + (thd[i] / h_) * (G1_[i] - G1_prev_[i]);
     f_ -= thdd[i] * Eigen::Map<const Vec>(g1 + i * nd, nd);
     for (int j = 0; j < s_; ++j) Ke_ -= (thd[i] * thd[j]) * Eigen::Map<const RowMat>(H + (i * s_ + j) * nd2, nd, nd);
+    if (stiffening_) Ke_ += thdd[i] * Eigen::Map<const RowMat>(Kg1 + i * nd2, nd, nd);
     for (int j = i; j < s_; ++j) {
       const int pair = i * s_ - i * (i - 1) / 2 + (j - i);  // kinematics.hpp, pair_index
-      f_ -= ((i == j ? 1.0 : 2.0) * thd[i] * thd[j]) * Eigen::Map<const Vec>(g2 + pair * nd, nd);
+      const double w2 = (i == j ? 1.0 : 2.0) * thd[i] * thd[j];
+      f_ -= w2 * Eigen::Map<const Vec>(g2 + pair * nd, nd);
+      if (stiffening_) Ke_ += w2 * Eigen::Map<const RowMat>(Kg2 + pair * nd2, nd, nd);
     }
   }
   if (n_loads_ > 0) {
     combine(load_tables_, cell, w, load_buf_.data(), slice_buf_);
     for (int k = 0; k < n_loads_; ++k) f_ += amp_[k] * Eigen::Map<const Vec>(load_buf_.data() + k * nd, nd);
+    if (!db_.load_K.empty())  // the loads' prestress: Σ_k a_k K_k
+      for (int k = 0; k < n_loads_; ++k)
+        Ke_ += amp_[k] * Eigen::Map<const RowMat>(load_buf_.data() + n_loads_ * nd + k * nd2, nd, nd);
   }
 }
 

@@ -15,6 +15,10 @@
 // outputs' and the modes' tables are first harmonics in it, a + b cos θ + c sin θ, and are the
 // exact combination of the 3 samples with weights from the 3 × 3 system of the samples' angles.
 //
+// With stress stiffening (the stress part, /reduced/Kg1 per θ̈_i and Kg2 per θ̇_iθ̇_j) the stiffness
+// gains Σ_i θ̈_i Kg1_i + Σ_ij θ̇_i θ̇_j Kg2_ij. With load stiffening (/loads/K) the stiffness gains Σ_k a_k K_k, the geometric stiffness of the
+// loads' prestress (first harmonics in an invariant coordinate, as the loads).
+//
 // Outputs: y0 + Y δ (+ ½ δᵀ Y2 δ) for those of the configuration, θ_k and θ̇_k for coordinates
 // and rates, the time. The drive torques and the energy need the θ equations of several
 // coordinates, not stored yet: they are NaN.
@@ -74,6 +78,7 @@ class TensorSimulator final : public Engine {
  private:
   Database db_;
   int s_ = 0, nd_ = 0, pairs_ = 0, n_loads_ = 0;
+  bool stiffening_ = false;  ///< Kg1, Kg2 are not all zero
   std::unique_ptr<TensorGrid> grid_;  ///< the axes that have a grid (not the invariant one)
   std::vector<int> gridded_;          ///< their coordinates
   int invariant_ = -1;                ///< the invariant coordinate, if any
@@ -85,7 +90,7 @@ class TensorSimulator final : public Engine {
   /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
   std::vector<std::vector<double>> step_data_, load_data_, output_data_, psi_data_;  // the tables' storage
-  int step_width_ = 0, output_width_ = 0;
+  int step_width_ = 0, output_width_ = 0, load_width_ = 0;
   enum class OutputKind { configuration, coordinate, coordinate_rate, time, unsupported };
   std::vector<OutputKind> output_kind_;
   std::vector<int> output_coordinate_;

@@ -151,6 +151,7 @@ struct ReductionSpec {
   enum class Prestress { tangent, stress };
   Prestress prestress = Prestress::tangent;
   bool second_order_outputs = false;  ///< the outputs' second order in δ, from the modal derivatives
+  bool load_stiffening = false;       ///< the geometric stiffness of the external loads' prestress (gravity)
   bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
   double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
   /// One per rigid coordinate, in the order of [coordinates]; with one coordinate axes[0] holds

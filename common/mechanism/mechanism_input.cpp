@@ -471,7 +471,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     TableReader t(section("reduction"), name, "reduction",
                   {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
                    "prestress", "second_order_outputs", "periodic", "range", "basis", "reference", "participation",
-                   "participation_min", "eigen_frequency_max", "grid"});
+                   "participation_min", "eigen_frequency_max", "grid", "load_stiffening"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const bool several = s.coordinates.size() > 1;
@@ -580,6 +580,9 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     if (t.has("prestress"))  // (without stress stiffening it has nothing to choose)
       r.prestress = static_cast<ReductionSpec::Prestress>(choice(t, "prestress", {"tangent", "stress"}));
     r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
+    r.load_stiffening = t.has("load_stiffening") && t.boolean("load_stiffening");
+    if (r.load_stiffening && s.loads.empty() && s.gravity[0] == 0.0 && s.gravity[1] == 0.0)
+      t.fail("load_stiffening", "the mechanism has no external load (no gravity, no [[loads]]) to stiffen it");
     if (r.second_order_outputs && r.eigenmodes == 0)
       t.fail("second_order_outputs", "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");
     if (t.has("basis")) r.basis = static_cast<ReductionSpec::Basis>(choice(t, "basis", {"gmp", "fixed", "frozen"}));

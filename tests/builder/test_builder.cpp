@@ -616,7 +616,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       {"", "no [reduction] section", "two_link_arm_servo.toml"},
       // Several rigid coordinates: what the tensor grid does not do yet, and a bad grid.
       {"--set reduction.participation='\"paths\"'", "reduction.participation must be \"none\"", "two_link_arm.toml"},
-      {"--set reduction.stress_stiffening=true", "reduction.stress_stiffening must be false", "two_link_arm.toml"},
+      {"--set reduction.stress_stiffening=true", "stress stiffening takes the stress part alone", "two_link_arm.toml"},
       {"--refine-tol 1e-3", "--refine-tol, --split-nodes and --grid-points are for one coordinate", "two_link_arm.toml"},
       {"--set reduction.grid.theta2.grid_points=1", "reduction.grid.theta2.grid_points: must lie in [2, 100000000], got 1",
        "two_link_arm.toml"},
