@@ -140,4 +140,12 @@ run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_inertial.h5" --set reduction.i
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_fixed.h5" --set 'reduction.basis="fixed"'
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_fixed.h5" --set 'reduction.basis="fixed"'
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_frozen.h5" --set 'reduction.basis="frozen"'
+# The two-link arm (case P): theta1 invariant (3 samples) on theta2's grid, the full (theta1,
+# theta2) grid, and without the load stiffening; a small full grid on 1 and 2 ranks (bit-identical).
+run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm.h5"
+run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_2d.h5" --set reduction.grid.theta1.invariant=false
+run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_unloaded.h5" --set reduction.load_stiffening=false
+small="--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=6 --set reduction.grid.theta2.grid_points=7"
+run 1 "$src/inputs/two_link_arm.toml" -o "$out/arm_small_np1.h5" $small
+run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_small_np2.h5" $small
 echo "databases in $out"

@@ -77,6 +77,92 @@ TEST(Builder, PartitionDoesNotChangeTheDatabase) {
   expect_same_database("few_np1.h5", "few_np3.h5");
 }
 
+TEST(Builder, SeveralCoordinatesAreTheSameOnEveryPartitionAndLaidOutOnTheirTensorGrid) {
+  // A 6 × 7 (theta1, theta2) grid of the two-link arm on 1 and on 2 ranks: bit-identical (every
+  // point is walked from the initial pose, so that its rho does not depend on the partition).
+  expect_same_database("arm_small_np1.h5", "arm_small_np2.h5", 0.0);
+  const test::H5Reader a(db("arm.h5")), f(db("arm_2d.h5"));
+  // theta1 invariant: 3 samples at the initial -pi/2 and +-pi/6 from it, times theta2's 33 points.
+  const test::Array t1 = a.read("/axes/theta1"), t2 = a.read("/axes/theta2"), th = a.read(db::kTheta);
+  ASSERT_EQ(t1.data.size(), 3u);
+  EXPECT_NEAR(t1.data[0], -M_PI / 2 - M_PI / 6, 1e-15);
+  EXPECT_NEAR(t1.data[2], -M_PI / 2 + M_PI / 6, 1e-15);
+  ASSERT_EQ(t2.data.size(), 33u);
+  EXPECT_EQ(th.dims, (std::vector<hsize_t>{99, 2}));
+  EXPECT_EQ(th.data[2 * 40], t1.data[1]);       // row-major, theta2 fastest: row 40 = (1, 7)
+  EXPECT_EQ(th.data[2 * 40 + 1], t2.data[7]);
+  const int nd = 6;  // 2 eigenmodes, 4 inertial (theta1'', theta2'', theta1'^2, theta1' theta2')
+  EXPECT_EQ(a.read(db::kG1).dims, (std::vector<hsize_t>{99, 2, nd, nd}));
+  EXPECT_EQ(a.read(db::kH).dims, (std::vector<hsize_t>{99, 2, 2, nd, nd}));
+  EXPECT_EQ(a.read(db::kG2Rigid).dims, (std::vector<hsize_t>{99, 3, nd}));
+  EXPECT_EQ(a.read(db::kM0).dims, (std::vector<hsize_t>{99, 2, 2}));
+  EXPECT_EQ(a.read(db::kPsiTheta).dims[1], 2u);
+  const test::Array ft1 = f.read("/axes/theta1");
+  ASSERT_EQ(ft1.data.size(), 32u);  // the full grid: one period from -pi
+
+  // The invariant reduction against the full grid, at every full-grid point of theta1 and every
+  // theta2: the full grid's modes, gravity's projection and the outputs' rows are the first
+  // harmonics a + b cos + c sin through the invariant database's 3 samples (each mode's sign
+  // aligned by its Ψ), and its reduced matrices are the invariant database's middle sample's.
+  const test::Array psi = a.read(db::kPsi), fpsi = f.read(db::kPsi), lf = a.read(db::kLoadForce),
+                    flf = f.read(db::kLoadForce), Y = a.read(db::kY), fY = f.read(db::kY), K = a.read(db::kStiffness),
+                    fK = f.read(db::kStiffness), G1 = a.read(db::kG1), fG1 = f.read(db::kG1);
+  const size_t n = psi.dims[1];
+  Eigen::Matrix3d V;
+  for (int k = 0; k < 3; ++k) V.col(k) << 1.0, std::cos(t1.data[k]), std::sin(t1.data[k]);
+  const Eigen::Matrix3d Vi = V.inverse();
+  double worst_harmonic = 0.0, worst_invariant = 0.0;
+  std::vector<double> g1_errors;
+  auto slice = [](const test::Array& x, int row) {  // the values of one point
+    const size_t w = x.data.size() / x.dims[0];
+    return Eigen::Map<const Eigen::VectorXd>(x.data.data() + row * w, w);
+  };
+  for (int i = 0; i < 32; ++i)
+    for (int j = 0; j < 33; j += 4) {
+      const Eigen::Vector3d w = Vi * Eigen::Vector3d(1.0, std::cos(ft1.data[i]), std::sin(ft1.data[i]));
+      auto harmonic = [&](const test::Array& x) {
+        Eigen::VectorXd v = Eigen::VectorXd::Zero(x.data.size() / x.dims[0]);
+        for (int k = 0; k < 3; ++k) v += w(k) * slice(x, k * 33 + j);
+        return v;
+      };
+      const int row = i * 33 + j;
+      const Eigen::VectorXd p = harmonic(psi), q = slice(fpsi, row);
+      Eigen::VectorXd sign(nd);
+      for (int m = 0; m < nd; ++m) {
+        double dot = 0;
+        for (size_t r = 0; r < n; ++r) dot += p(r * nd + m) * q(r * nd + m);
+        sign(m) = dot < 0 ? -1.0 : 1.0;
+      }
+      auto signed_columns = [&](Eigen::VectorXd v) {  // rows of nδ values: column m times sign m
+        for (Eigen::Index r = 0; r < v.size(); ++r) v(r) *= sign(r % nd);
+        return v;
+      };
+      auto rel = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) { return (x - y).norm() / y.norm(); };
+      worst_harmonic = std::max({worst_harmonic, rel(signed_columns(p), q), rel(signed_columns(harmonic(lf)), slice(flf, row)),
+                                 rel(signed_columns(harmonic(Y)), slice(fY, row))});
+      const Eigen::MatrixXd S = sign.asDiagonal();
+      auto square = [&](const Eigen::VectorXd& v, int b) {
+        return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v.data() + b * nd * nd, nd, nd);
+      };
+      const Eigen::VectorXd k1 = slice(K, 33 + j), k2 = slice(fK, row), g1 = slice(G1, 33 + j), g2 = slice(fG1, row);
+      worst_invariant = std::max(worst_invariant, (S * square(k1, 0) * S - square(k2, 0)).norm() / square(k2, 0).norm());
+      for (int c = 0; c < 2; ++c)
+        g1_errors.push_back((S * square(g1, c) * S - square(g2, c)).norm() / square(g2, c).norm());
+    }
+  std::sort(g1_errors.begin(), g1_errors.end());
+  const double g1_median = g1_errors[g1_errors.size() / 2], g1_worst = g1_errors.back();
+  std::printf("  invariant theta1 against the full grid: first harmonics %.2e, K %.2e, G1 median %.2e, worst %.2e\n",
+              worst_harmonic, worst_invariant, g1_median, g1_worst);
+  // Round-off: the inertial static modes' 5e-7 (tests/builder/test_several_coordinates.cpp), times
+  // the harmonic weights' size far from the samples (up to about 15 half a turn away). G1 holds
+  // their sensitivities, whose round-off the M-orthogonalization amplifies most where link 2
+  // stands vertical: measured 3e-6 typically, 8.8e-4 at 2 of the 576 (theta1, theta2, i) compared.
+  EXPECT_LT(worst_harmonic, 1e-4);
+  EXPECT_LT(worst_invariant, 1e-8);
+  EXPECT_LT(g1_median, 1e-5);
+  EXPECT_LT(g1_worst, 2e-3);
+}
+
 TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundTheTurn) {
   // Two partitions put the block boundary elsewhere: the sign tracking across blocks (a product
   // scan) must give the same signs as one block's sweep, or the datasets would differ.
@@ -616,7 +702,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       {"", "no [reduction] section", "two_link_arm_servo.toml"},
       // Several rigid coordinates: what the tensor grid does not do yet, and a bad grid.
       {"--set reduction.participation='\"paths\"'", "reduction.participation must be \"none\"", "two_link_arm.toml"},
-      {"--set reduction.stress_stiffening=true", "stress stiffening takes the stress part alone", "two_link_arm.toml"},
+      {"--set reduction.prestress='\"tangent\"'", "stress stiffening takes the stress part alone", "two_link_arm.toml"},
       {"--refine-tol 1e-3", "--refine-tol, --split-nodes and --grid-points are for one coordinate", "two_link_arm.toml"},
       {"--set reduction.grid.theta2.grid_points=1", "reduction.grid.theta2.grid_points: must lie in [2, 100000000], got 1",
        "two_link_arm.toml"},

@@ -173,6 +173,56 @@ void run_free_steps(gmp_interpolation kind) {
   gmp_close(&rt);
 }
 
+/// Several coordinates (the two-link arm, theta1 invariant, gravity with its prestress, stress
+/// stiffening, second-order outputs): every input by index, the step, every output, the state and
+/// the DOFs; the fused call; with linear and cubic interpolation.
+void run_arm_steps(gmp_interpolation kind) {
+  gmp_runtime* rt = open_database("arm.h5", kind);
+  ASSERT_TRUE(rt);
+  ASSERT_EQ(gmp_n_inputs(rt), 6);
+  auto inputs = [](double t, double* in) {
+    for (int i = 0; i < 2; ++i) {
+      in[3 * i] = (i == 0 ? -M_PI / 2 : 0.0) + 0.3 * std::sin(2 * t);
+      in[3 * i + 1] = 0.6 * std::cos(2 * t);
+      in[3 * i + 2] = -1.2 * std::sin(2 * t);
+    }
+  };
+  double in[6];
+  inputs(0.0, in);
+  for (int k = 0; k < 6; ++k) ASSERT_EQ(gmp_set_input(rt, k, in[k]), GMP_OK);
+  ASSERT_EQ(gmp_reset_inputs(rt, 0.0), GMP_OK) << gmp_error_message(rt);
+  std::vector<double> y(gmp_n_outputs(rt)), q(gmp_n_dofs(rt));
+  double d[GMP_MAX_MODES], v[GMP_MAX_MODES], th[2], thd[2];
+  gmp_status worst = GMP_OK;
+  {
+    const Armed armed;
+    for (int s = 1; s <= 1000; ++s) {
+      inputs(s * 1e-4, in);
+      for (int k = 0; k < 6; ++k)
+        if (gmp_set_input(rt, k, in[k]) != GMP_OK) worst = GMP_ERR_ARGUMENT;
+      if (gmp_step(rt) != GMP_OK || gmp_get_outputs(rt, y.data(), y.size()) != GMP_OK ||
+          gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK || gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK ||
+          gmp_get_coordinates(rt, th, thd, 2) != GMP_OK)
+        worst = GMP_ERR_SOLVER;
+    }
+    for (int s = 1001; s <= 2000; ++s) {
+      inputs(s * 1e-4, in);
+      if (gmp_step_io(rt, in, 6, y.data(), y.size()) != GMP_OK) worst = GMP_ERR_SOLVER;
+    }
+    gmp_set_input(rt, 0, NAN);
+    gmp_reset(rt, 0.0, 0.0, 0.0, 0.0);  // refused: several coordinates
+  }
+  EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
+  EXPECT_EQ(g_allocations, 0) << "heap allocations in the several coordinates' step loop";
+  EXPECT_NE(y[4], 0.0) << "the arm deflects";
+  gmp_close(&rt);
+}
+
+TEST(RealTime, SeveralCoordinatesStepsDoNotAllocate) {
+  run_arm_steps(GMP_INTERP_LINEAR);
+  run_arm_steps(GMP_INTERP_CUBIC);
+}
+
 TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) { run_free_steps(GMP_INTERP_CUBIC); }
 TEST(RealTime, AFreeCoordinatesFixedSizeStepDoesNotAllocate) { run_free_steps(GMP_INTERP_LINEAR); }
 

@@ -9,6 +9,7 @@
 #include <csignal>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -568,7 +569,10 @@ std::map<std::string, std::vector<double>> read_csv(const std::string& path) {
   while (std::getline(f, line)) {
     std::stringstream row(line);
     std::string cell;
-    for (size_t k = 0; k < names.size() && std::getline(row, cell, ','); ++k) cols[names[k]].push_back(std::stod(cell));
+    // strtod, not stod: a subnormal value (the arm's theta1 settling after its move) is a number, not
+    // an out_of_range error.
+    for (size_t k = 0; k < names.size() && std::getline(row, cell, ','); ++k)
+      cols[names[k]].push_back(std::strtod(cell.c_str(), nullptr));
   }
   return cols;
 }
@@ -1189,6 +1193,113 @@ TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
   }
   EXPECT_EQ(k, once.size());
   EXPECT_LT(worst, 1e-9 * peak);
+}
+
+}  // namespace
+}  // namespace gmp
+
+namespace gmp {
+namespace {
+
+TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
+  // Case P of ../shared/cases/two_link_arm.md: both joints imposed, theta1 invariant (3 samples)
+  // on theta2's grid, 2 eigenmodes and the 4 inertial static modes, with the inertial prestress's
+  // stress part, gravity's prestress (load stiffening) and second-order outputs. Measured against
+  // gmp-fom: tip_dx 6.1 %, tip_dy 3.8 % RMS; the payload's position 0.96 % and 0.40 %. What is left
+  // is the full model's geometric nonlinearity (links bent by 0.2 m at 1 m): a gentle move, below,
+  // is at 0.06 % (README, "Several rigid coordinates").
+  auto [r, q] = reduced_and_full("arm.h5", "two_link_arm");
+  ASSERT_FALSE(q.empty());
+  const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
+  const double x = relative_rms(r["tip_x"], q["tip_x"]), y = relative_rms(r["tip_y"], q["tip_y"]);
+  std::printf("  arm, case P: tip_dx %.3e, tip_dy %.3e, tip_x %.3e, tip_y %.3e (RMS error / RMS of the full model)\n",
+              dx, dy, x, y);
+  EXPECT_LT(dx, 0.08);
+  EXPECT_LT(dy, 0.05);
+  EXPECT_LT(x, 0.015);
+  EXPECT_LT(y, 0.006);
+  EXPECT_LT(relative_rms(r["theta2"], q["theta2"]), 1e-12) << "the imposed motion, as the full model's";
+  // The full (theta1, theta2) grid, 32 x 33 points: the same results up to its interpolation in
+  // theta1, which the invariant database does not need (measured 3.1e-3 of each other).
+  auto [r2, q2] = reduced_and_full("arm_2d.h5", "two_link_arm");
+  ASSERT_FALSE(q2.empty());
+  const double grid_dx = relative_rms(r2["tip_dx"], r["tip_dx"]);
+  std::printf("  arm, the full grid against the invariant one: tip_dx %.3e\n", grid_dx);
+  EXPECT_LT(grid_dx, 1e-2);
+
+  // A gentle move (0.2 rad in 2 s): the links deflect by 2 cm under gravity, and the reduced model
+  // follows the full one to 6e-4 with gravity's prestress; without it, to 15 % (the hanging links'
+  // tension stiffens them: a model linear about the undeformed configuration misses it).
+  const std::string set = " --set coordinates.theta1.motion.amplitude=0.2 --set coordinates.theta2.motion.amplitude=0.2"
+                          " --set coordinates.theta1.motion.duration=2.0 --set coordinates.theta2.motion.duration=2.0";
+  const std::string dir = ::testing::TempDir();
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR + "/inputs/two_link_arm.toml -o " +
+                                   dir + "/arm_gentle_fom.csv" + set);
+  ASSERT_EQ(f.code, 0) << f.output;
+  const Csv full = read_csv(dir + "/arm_gentle_fom.csv");
+  double gentle[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string out = dir + "/arm_gentle_rom" + std::to_string(k) + ".csv";
+    const Exec e = run(db(k == 0 ? "arm.h5" : "arm_unloaded.h5") + " -o " + out + set);
+    ASSERT_EQ(e.code, 0) << e.output;
+    gentle[k] = relative_rms(read_csv(out)["tip_dx"], full.at("tip_dx"));
+  }
+  std::printf("  arm, gentle move: tip_dx %.3e with gravity's prestress, %.3e without\n", gentle[0], gentle[1]);
+  EXPECT_LT(gentle[0], 2e-3);
+  EXPECT_GT(gentle[1], 0.05);
+}
+
+TEST(RuntimeApi, SeveralCoordinatesByNameAndTheInvariantOneAgainstTheFullGrid) {
+  char err[512];
+  gmp_runtime *a = nullptr, *g = nullptr;
+  ASSERT_EQ(gmp_open(db("arm.h5").c_str(), GMP_INTERP_LINEAR, &a, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("arm_2d.h5").c_str(), GMP_INTERP_LINEAR, &g, err, sizeof err), GMP_OK) << err;
+  EXPECT_EQ(gmp_n_coordinates(a), 2);
+  EXPECT_STREQ(gmp_coordinate_name_at(a, 1), "theta2");
+  EXPECT_STREQ(gmp_coordinate_name_at(a, 2), "");
+  EXPECT_EQ(gmp_n_inputs(a), 6);
+  EXPECT_EQ(gmp_input_index(a, "theta2_ddot"), 5);
+  double lo = 0, hi = 0;
+  ASSERT_EQ(gmp_coordinate_range_at(a, 0, &lo, &hi), GMP_OK);
+  EXPECT_TRUE(std::isinf(lo) && std::isinf(hi)) << "an invariant coordinate covers every angle";
+  ASSERT_EQ(gmp_coordinate_range_at(g, 0, &lo, &hi), GMP_OK);
+  EXPECT_NEAR(lo, -M_PI, 1e-15);
+  EXPECT_NEAR(hi, M_PI, 1e-14);
+  // One coordinate's calls are refused with a message; a step before every input is set too.
+  EXPECT_EQ(gmp_reset(a, 0.0, 0.0, 0.0, 0.0), GMP_ERR_STATE);
+  EXPECT_NE(std::string(gmp_error_message(a)).find("gmp_reset_inputs"), std::string::npos) << gmp_error_message(a);
+  EXPECT_EQ(gmp_reset_inputs(a, 0.0), GMP_ERR_STATE);
+
+  // Held still under gravity at a point of the full grid, the two databases give the same motion
+  // (no interpolation at a grid point, and the invariant one is exact in theta1); between the full
+  // grid's points of theta1 they differ by its interpolation error.
+  auto hold = [](gmp_runtime* rt, double t1, double t2) {
+    const double in[6] = {t1, 0.0, 0.0, t2, 0.0, 0.0};
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(gmp_set_input(rt, k, in[k]), GMP_OK);
+    EXPECT_EQ(gmp_reset_inputs(rt, 0.0), GMP_OK) << gmp_error_message(rt);
+    std::vector<double> y(gmp_n_outputs(rt)), dx;
+    int tip_dx = 0;
+    while (std::string(gmp_output_name(rt, tip_dx)) != "tip_dx") ++tip_dx;
+    for (int s = 0; s < 2000; ++s) {
+      for (int k = 0; k < 6; ++k) gmp_set_input(rt, k, in[k]);
+      EXPECT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
+      gmp_get_outputs(rt, y.data(), y.size());
+      dx.push_back(y[tip_dx]);
+    }
+    double th[2], thd[2];
+    EXPECT_EQ(gmp_get_coordinates(rt, th, thd, 2), GMP_OK);
+    EXPECT_EQ(th[1], t2);
+    return dx;
+  };
+  const double node1 = -M_PI + 2 * M_PI * 5 / 32, node2 = -0.3 + (M_PI / 2 + 0.6) * 12 / 32;
+  const double at_node = relative_rms(hold(a, node1, node2), hold(g, node1, node2));
+  const double between = relative_rms(hold(a, node1 + M_PI / 32, node2), hold(g, node1 + M_PI / 32, node2));
+  std::printf("  held under gravity: the invariant database against the full grid %.2e at a grid point, %.2e between\n",
+              at_node, between);
+  EXPECT_LT(at_node, 1e-6);
+  EXPECT_GT(between, 10 * at_node);
+  gmp_close(&a);
+  gmp_close(&g);
 }
 
 }  // namespace
