@@ -707,7 +707,9 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       {"--set reduction.grid.theta2.grid_points=1", "reduction.grid.theta2.grid_points: must lie in [2, 100000000], got 1",
        "two_link_arm.toml"},
       {"--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.range=[0.5,0.1]",
-       "reduction.grid.theta1.range: must be [min, max] with min < max", "two_link_arm.toml"},
+       "reduction.grid.theta1.range: with periodic = true, give the start only: range = [min]", "two_link_arm.toml"},
+      {"--set reduction.grid.theta2.range=[0.5,0.1]", "reduction.grid.theta2.range: must be [min, max] with min < max",
+       "two_link_arm.toml"},
   };
   for (const auto& c : cases) {
     const Exec e = run("2 " + build + " " + kSrc + "/inputs/" + c.file + " -o " + out + " " + c.args);
