@@ -1,9 +1,29 @@
 // The GMP database: dataset and attribute names, shapes and version, defined once for the builder
 // (which writes it with parallel HDF5) and the runtime (which reads it with serial HDF5).
 //
-// Version 2: a mechanism with one rigid coordinate θ (builder/mechanism_point.hpp). Nθ grid points,
+// Version 2: a mechanism with rigid coordinates θ (builder/mechanism_point.hpp). Nθ grid points,
 // n full DOFs, nδ modes, n_out outputs, n_l external loads, n_freq computed eigenfrequencies per
 // point. Arrays are row-major with the grid index first; every dataset has a units attribute.
+//
+// Several coordinates (s = 2 or 3, root attribute n_coordinates; absent: 1). The points are the
+// row-major tensor product of the axes /axes/NAME (the last axis fastest), /theta [Nθ × s] their
+// coordinates. An axis with attribute invariant = 1 is a coordinate that turns the whole
+// mechanism rigidly: 3 samples, at its initial value and ±π/6 from it; every reduced matrix is the
+// same at the 3 (gmp-build checks it) and the loads', the outputs' and the modes' tables are first
+// harmonics in it, a + b cos θ + c sin θ, exact through the 3 samples. Each per-coordinate dataset
+// below carries the coordinate dimensions, marked (s), (s × s), (P) with P = s(s+1)/2 pairs
+// (i, j), i ≤ j, in the order (0,0) (0,1) … (1,1) …, right after the grid index; with one
+// coordinate they are left out, so a one-coordinate database is as it was before 2026-12-23:
+//   /reduced/G1 [Nθ (× s) × nδ × nδ] (ΨᵀMΨ,i), H [Nθ (× s × s) × nδ × nδ] (Ψ,iᵀMΨ,j),
+//   g1 [Nθ (× s) × nδ] (ΨᵀMρ,i), g2 [Nθ (× P) × nδ] (ΨᵀMρ,ij), m1 [Nθ (× s × s) × nδ] (Ψ,iᵀMρ,j),
+//   m0 [Nθ (× s × s)] (ρ,iᵀMρ,j), dm0 [Nθ (× s × s × s)] (∂m0_ij/∂θ_k, index k first),
+//   Kg1 [Nθ (× s) × nδ × nδ] and Kg2 [Nθ (× P) × nδ × nδ] (several: Ψᵀ Kσ[u] Ψ of a unit θ̈_i and
+//   θ̇_iθ̇_j, the stress part alone), /outputs/dy0 [Nθ (× s) × n_out], /loads/tau [Nθ (× s) × n_l],
+//   /loads/tau_delta [Nθ (× s) × n_l × nδ], /modes/psi_theta [Nθ (× s) × n × nδ].
+// The reduced equations for δ with every θ_i imposed:
+//   M δ̈ + 2 Σ θ̇_i G1_i δ̇ + (K + Σ θ̈_i G1_i + Σ θ̇_i dG1_i/dt − Σ_ij θ̇_iθ̇_j H_ij
+//     + Σ θ̈_i Kg1_i + Σ_ij θ̇_iθ̇_j Kg2_ij + Σ a_k K_k) δ = −Σ θ̈_i g1_i − Σ_ij θ̇_iθ̇_j g2_ij + Σ a_k f_k,
+// (g2_ij, Kg2_ij for i ≠ j counted twice in the sums over all i, j: stored once per pair).
 // Version-1 databases (the slider beam's own format, before 2026-12-18) are refused by the runtime
 // with a message that says how to rebuild them.
 //
@@ -38,7 +58,8 @@
 //   /outputs/Y2            [Nθ × n_out × nδ × nδ] optional ([reduction] second_order_outputs): each
 //                                            output's Hessian in δ, y ≈ y0 + Y δ + ½ δᵀ Y2 δ, from the
 //                                            static modal derivatives (builder/mechanism_point.hpp)
-//   /outputs attributes    names, units, depends (one line per output; depends is
+//   /outputs attributes    names, units, coordinates (the coordinate an output reads, or an empty
+//                          line), depends (one line per output; depends is
 //                          "configuration" (y0 + Y δ), "coordinate" (θ), "coordinate_rate"
 //                          (θ̇), "drive_torque" (the θ equation's residual), "time" or "energy"
 //                          (the reduced model's: ½η̇ᵀM_ηη η̇ + ½δᵀKδ + the stiffening's

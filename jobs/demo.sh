@@ -7,17 +7,22 @@
 #     slider-crank, imposed (case C) and free under its motor (case M), and of the spin-up, the
 #     same three steps, with the crank's grid refinement (uniform and adaptive) and GMP against a
 #     fixed basis, their tables and plots, and the slider-crank for ParaView, as an animation and
-#     as an FMU (jobs/reduced_mechanisms.sh).
+#     as an FMU (jobs/reduced_mechanisms.sh);
+#  3. the two-link arm (../shared/cases/two_link_arm.md, two rigid coordinates): case P and a
+#     gentle move, theta1 invariant and on the full grid, its table and plot (jobs/two_link_arm.sh).
 # The plots stay in the folders it names.
-#   bash jobs/demo.sh        (about a minute after the build)
+#   bash jobs/demo.sh        (about two minutes after the build)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 out=$here/../results/validation
 mech=$here/../results/reduced_mechanisms
+arm=$here/../results/two_link_arm
 bash "$here/validate.sh" "$out"
 bash "$here/reduced_mechanisms.sh" "$mech"
+bash "$here/two_link_arm.sh" "$arm"
 out=$(cd "$out" && pwd)
 mech=$(cd "$mech" && pwd)
+arm=$(cd "$arm" && pwd)
 echo
 echo "gmp demo: results in $out"
 echo "  fom.csv, rom_<set>_<interp>.csv   tip displacement w(L, t), full and reduced"
@@ -33,3 +38,7 @@ echo "  slider_crank.gif                  the slider-crank moving, full and redu
 echo "  crank_fom.pvd, crank_rom.pvd      the same for ParaView (paraview crank_fom.pvd)"
 echo "  slider_crank_C.fmu                the reduced slider-crank as an FMI 3.0 co-simulation FMU"
 echo "  reduced_mechanisms.md             the mechanism tables above"
+echo "and in $arm (two rigid coordinates)"
+echo "  fom.csv, arm*.csv, *_gentle.csv   the two-link arm's case P and a gentle move, full and reduced"
+echo "  arm.h5, arm_2d.h5                 theta1 invariant on theta2's grid, and the full (theta1, theta2) grid"
+echo "  tables.md, two_link_arm.png       the arm's tables above and its plot"

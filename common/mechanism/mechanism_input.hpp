@@ -36,7 +36,13 @@
 //                  defaults to 0) or range = [min, max],
 //                  basis = "gmp" (default) | "fixed" (the modes of the configuration at
 //                  θ = reference, default the coordinate's initial value, carried by the bodies'
-//                  rotations for the whole motion) | "frozen" (the same, not turned)
+//                  rotations for the whole motion) | "frozen" (the same, not turned),
+//                  load_stiffening = false (default) | true (the geometric stiffness of the
+//                  external loads' prestress, gravity's included)
+//   [reduction.grid.NAME]  (several rigid coordinates, one per coordinate) grid_points, range,
+//                  periodic as above, or invariant = true (the coordinate turns the whole
+//                  mechanism rigidly: 3 samples at its initial value and ±π/6; grid_points and
+//                  range may stay, for invariant = false)
 //
 // FRAME strings are described in mechanism.hpp. Time functions (motion, history) take kind =
 // "constant" | "harmonic" | "smoothed_step" | "speed_ramp_cosine" | "speed_ramp_cycloidal" |
