@@ -17,5 +17,5 @@ cd "$build"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$GMP_ROOT/tests/lsan.supp
 ctest --output-on-failure -j"$GMP_CORES" \
-  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|TensorGrid|GmpSim|runtime_c_api|Fmu|builder_databases' \
+  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|TensorGrid|SeveralCoordinates|GmpSim|runtime_c_api|Fmu|builder_databases' \
   -E 'MechanismConvergence|Fmu.BinaryNeeds'
