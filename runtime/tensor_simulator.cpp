@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "common/database_schema.hpp"
+#include "runtime/linear_step.hpp"
 
 namespace gmp::rt {
 
@@ -327,45 +328,11 @@ gmp_status TensorSimulator::step() {
     return fail(GMP_ERR_RANGE, "gmp_step: the coordinates lie outside the database's grid at t = %g s", t_ + h_);
   evaluate(cell, w, thd, thdd);
 
-  // Predictor, then Newton (the reduced ODE is linear: one solve, one check), as simulator.cpp.
+  // Predictor, then Newton (the reduced ODE is linear: one solve, one check).
   const double h = h_;
-  const Vec a1 = (c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
-  Vec d = d_ + h * v_ + (h * h * (0.5 - c_.beta)) * a_ + (h * h * c_.beta) * a1;
-  Vec v = v_ + (h * (1.0 - c_.gamma)) * a_ + (h * c_.gamma) * a1;
-  Vec acc = Vec::Zero(nd_);
-  bool converged = false;
-  const int most = fixed_iterations_ > 0 ? fixed_iterations_ : 3;
-  for (int it = 0; it <= most; ++it) {
-    if (fixed_iterations_ > 0 && it == most) {
-      converged = true;
-      last_iterations_ = it;
-      break;
-    }
-    r_.noalias() = Mr_ * acc;
-    r_.noalias() += C_ * v;
-    r_.noalias() += Ke_ * d;
-    r_ -= f_;
-    if (it > 0 && (r_.array().abs() < tol_.array()).all()) {
-      converged = true;
-      last_iterations_ = it;
-      break;
-    }
-    if (it == most) break;
-    if (it == 0) {
-      S_ = beta_p_ * Mr_ + gamma_p_ * C_ + Ke_;
-      lu_.compute(S_);
-    }
-    x_ = lu_.solve(-r_);
-    d += x_;
-    v += gamma_p_ * x_;
-    acc += beta_p_ * x_;
-  }
-  if (!converged || !d.allFinite())
+  if (!linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_, acc_, a_, S_, lu_,
+                         r_, x_, &last_iterations_))
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
-  a_ = ((1.0 - c_.alpha_f) * acc + c_.alpha_f * acc_ - c_.alpha_m * a_) / (1.0 - c_.alpha_m);
-  acc_ = acc;
-  d_ = d;
-  v_ = v;
   for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
   t_ = t0_ + static_cast<double>(++steps_) * h;
   for (int i = 0; i < s_; ++i) th_[i] = th[i], thd_[i] = thd[i], thdd_[i] = thdd[i];

@@ -1,0 +1,65 @@
+// One generalized-α step of the reduced ODE of an imposed coordinate (or several), linear in δ:
+//   M δ̈ + C δ̇ + Ke δ = f at t_{n+1},
+// with the same recurrences and constants as the full model (common/generalized_alpha.hpp): the
+// predictor, one Newton correction (which solves the linear equations) and the residual check of
+// paper Eq. 27, |r| < tol per mode, or exactly `fixed` corrections without the check (a bounded
+// cost for hard real time). Shared by Simulator (one coordinate, general path) and TensorSimulator;
+// no allocation (fixed-capacity Eigen types, work space passed in).
+#pragma once
+
+#include "common/generalized_alpha.hpp"
+#include "runtime/engine.hpp"
+
+namespace gmp::rt {
+
+/// One step of size h with iteration-matrix factors beta_p, gamma_p, from the state (d, v, acc, a)
+/// at t_n (δ, δ̇, δ̈ and the acceleration-like variable of the recurrences), advanced to t_{n+1} on
+/// success; S, lu, r, x are work space sized nδ. Returns false (the state unchanged) if the
+/// residual check fails after the iterations or δ is not finite; iterations receives the Newton
+/// corrections done.
+inline bool linear_alpha_step(const GeneralizedAlpha& c, double h, double beta_p, double gamma_p, const Mat& M,
+                              const Mat& C, const Mat& Ke, const Vec& f, const Vec& tol, int fixed, Vec& d_n,
+                              Vec& v_n, Vec& acc_n, Vec& a_n, Mat& S, Eigen::PartialPivLU<Mat>& lu, Vec& r, Vec& x,
+                              int* iterations) {
+  constexpr int kMaxIterations = 3;
+  const Eigen::Index nd = d_n.size();
+  const Vec a1 = (c.alpha_f * acc_n - c.alpha_m * a_n) / (1.0 - c.alpha_m);
+  Vec d = d_n + h * v_n + (h * h * (0.5 - c.beta)) * a_n + (h * h * c.beta) * a1;
+  Vec v = v_n + (h * (1.0 - c.gamma)) * a_n + (h * c.gamma) * a1;
+  Vec acc = Vec::Zero(nd);
+  bool converged = false;
+  const int most = fixed > 0 ? fixed : kMaxIterations;
+  for (int it = 0; it <= most; ++it) {
+    if (fixed > 0 && it == most) {  // a bounded cost: no check
+      converged = true;
+      *iterations = it;
+      break;
+    }
+    r.noalias() = M * acc;
+    r.noalias() += C * v;
+    r.noalias() += Ke * d;
+    r -= f;
+    if (it > 0 && (r.array().abs() < tol.array()).all()) {
+      converged = true;
+      *iterations = it;
+      break;
+    }
+    if (it == most) break;
+    if (it == 0) {
+      S = beta_p * M + gamma_p * C + Ke;
+      lu.compute(S);
+    }
+    x = lu.solve(-r);
+    d += x;
+    v += gamma_p * x;
+    acc += beta_p * x;
+  }
+  if (!converged || !d.allFinite()) return false;
+  a_n = ((1.0 - c.alpha_f) * acc + c.alpha_f * acc_n - c.alpha_m * a_n) / (1.0 - c.alpha_m);
+  acc_n = acc;
+  d_n = d;
+  v_n = v;
+  return true;
+}
+
+}  // namespace gmp::rt
