@@ -101,9 +101,16 @@ run 2 "$out/crank_spring.toml" -o "$out/crank_spring_256.h5" --grid-points 256
 cp "$src/inputs/slider_crank.toml" "$out/crank_loaded.toml"
 printf '\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = "push"\ntype = "force"\nframe = "rod.mid"\nforce = [0.0, -20.0]\nhistory = { kind = "smoothed_step", amplitude = 1.0, duration = 0.02 }\n' >> "$out/crank_loaded.toml"
 run 2 "$out/crank_loaded.toml" -o "$out/crank_loaded.h5"
+# The same with load stiffening (gravity's and the push's prestress), and the loaded motor with it
+# (refused by the runtime: a free coordinate's theta equation would need its slope).
+sed '/^\[reduction\]/a load_stiffening = true' "$out/crank_loaded.toml" > "$out/crank_loaded_stiff.toml"
+grep -q '^load_stiffening = true' "$out/crank_loaded_stiff.toml" || { echo "crank_loaded_stiff.toml: not edited"; exit 1; }
+run 2 "$out/crank_loaded_stiff.toml" -o "$out/crank_loaded_stiff.h5"
 cp "$src/inputs/slider_crank_motor.toml" "$out/motor_loaded.toml"
 printf '\n[[loads]]\nname = "piston"\ntype = "force"\nframe = "block"\nforce = [-30.0, 0.0]\n' >> "$out/motor_loaded.toml"
 run 2 "$out/motor_loaded.toml" -o "$out/motor_loaded.h5"
+sed '/^\[reduction\]/a load_stiffening = true' "$out/motor_loaded.toml" > "$out/motor_loaded_stiff.toml"
+run 2 "$out/motor_loaded_stiff.toml" -o "$out/motor_loaded_stiff.h5"
 # The paper's static modes: a push at the rod's quarter (a smoothed step to 20 N over 0.05 s),
 # with w_q the deflection there; one eigenmode, with and without the push's static mode. Once
 # with the crank held at 0 (the response is quasi-static), once turning as in case C.

@@ -1131,9 +1131,10 @@ TEST(RuntimeApi, TheFreeCoordinatesFixedSizeKernelIsTheGeneralPath) {
 }
 
 TEST(RuntimeApi, TheFixedSizeKernelsCarryTheLoadsAsTheGeneralPathDoes) {
-  // The loaded crank (imposed: gravity and the push) and the loaded motor (free: the piston), every
-  // input set by name, every output of 4000 steps: the fixed-size kernels against the general path.
-  for (const char* name : {"crank_loaded.h5", "motor_loaded.h5"}) {
+  // The loaded crank (imposed: gravity and the push; and with the loads' prestress stiffness) and
+  // the loaded motor (free: the piston), every input set by name, every output of 4000 steps: the
+  // fixed-size kernels against the general path.
+  for (const char* name : {"crank_loaded.h5", "crank_loaded_stiff.h5", "motor_loaded.h5"}) {
     char err[512];
     gmp_runtime* rt = nullptr;
     ASSERT_EQ(gmp_open(db(name).c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
@@ -1162,8 +1163,24 @@ TEST(RuntimeApi, TheFixedSizeKernelsCarryTheLoadsAsTheGeneralPathDoes) {
     const double d = worst_relative(fixed, general);
     std::printf("  %s, fixed-size kernels against the general path: %.2e of each output's peak\n", name, d);
     EXPECT_LT(d, 1e-9) << name;
+    if (std::string(name) == "crank_loaded_stiff.h5") {  // the stiffness acts: the outputs move
+      gmp_runtime* plain = nullptr;
+      ASSERT_EQ(gmp_open(db("crank_loaded.h5").c_str(), GMP_INTERP_LINEAR, &plain, err, sizeof err), GMP_OK) << err;
+      std::swap(rt, plain);
+      const auto unstiffened = run_all();
+      std::swap(rt, plain);
+      gmp_close(&plain);
+      const double moved = worst_relative(unstiffened, general);
+      std::printf("  the loads' prestress stiffness moves the crank's outputs by %.2e of their peak\n", moved);
+      EXPECT_GT(moved, 1e-6);
+    }
     gmp_close(&rt);
   }
+  // A free coordinate with the loads' stiffness is refused at open, with what is missing.
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  EXPECT_EQ(gmp_open(db("motor_loaded_stiff.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_ERR_FORMAT);
+  EXPECT_NE(std::string(err).find("load stiffening (/loads/K) with a free coordinate"), std::string::npos) << err;
 }
 
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
