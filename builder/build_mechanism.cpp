@@ -183,17 +183,18 @@ std::vector<double> invariant_tables(const MechanismRecord& r) {
 }
 
 /// The check of the invariant coordinates (AxisSpec::invariant) once the modes are tracked: at the
-/// 3 samples of an invariant axis, every other coordinate alike, the tables of invariant_tables
-/// agree to 1e-3 of their largest size over the grid (round-off: about 2e-5 on the two-link arm,
-/// whose inertial static modes are ill-conditioned; tests/builder/test_several_coordinates.cpp).
+/// 3 samples of an invariant axis, every other coordinate alike, each table of invariant_tables
+/// agrees to 1e-3 of its largest entry over the grid (round-off: up to about 1e-5 on the two-link
+/// arm, whose inertial static modes are ill-conditioned; tests/builder/test_several_coordinates.cpp).
 /// Collective; the leaders (`leader`) hold the records at database rows `rows`.
 /// @throws InputError naming the coordinate and the worst point if they do not agree.
-void check_invariant_axes(MPI_Comm world, bool leader, const ReductionSpec& red, const std::vector<int>& extent,
+void check_invariant_axes(MPI_Comm world, bool leader, const ReductionSpec& red, int nd, const std::vector<int>& extent,
                           const std::vector<int>& rows, const std::vector<MechanismRecord>& recs,
                           const std::string& input, bool report) {
   const int S = static_cast<int>(extent.size());
   if (std::none_of(red.axes.begin(), red.axes.end(), [](const AxisSpec& x) { return x.invariant; })) return;
   std::vector<double> mine;
+  std::vector<size_t> starts;
   size_t width = 0;
   if (leader)
     for (size_t r = 0; r < recs.size(); ++r) {
@@ -208,24 +209,42 @@ void check_invariant_axes(MPI_Comm world, bool leader, const ReductionSpec& red,
   std::map<int, std::vector<double>> table;  // by row
   for (size_t at = 0; at < got.size(); at += 1 + w)
     table[static_cast<int>(got[at])] = std::vector<double>(got.begin() + at + 1, got.begin() + at + 1 + w);
-  double size = 0.0;
+  // Each table's size, its largest entry over the grid; the tables' places in a row follow from nδ
+  // and s alone (invariant_tables), the same on every rank, records or not.
+  {
+    const size_t q = static_cast<size_t>(nd) * nd, P = S * (S + 1) / 2;
+    std::vector<size_t> lengths{q, q};
+    for (int i = 0; i < S; ++i) lengths.push_back(q);
+    for (int i = 0; i < S * S; ++i) lengths.push_back(q);
+    lengths.insert(lengths.end(), {static_cast<size_t>(nd) * S, nd * P, static_cast<size_t>(S) * S});
+    for (int i = 0; i < S; ++i) lengths.push_back(static_cast<size_t>(nd) * S);
+    starts.clear();
+    size_t at = 0;
+    for (size_t len : lengths) starts.push_back(at), at += len;
+    GMP_VERIFY(at == w || table.empty(), "the invariant tables hold " << w << " values per point, expected " << at);
+  }
+  std::vector<int> which(w, 0);
+  for (size_t t = 0; t < starts.size(); ++t)
+    for (size_t k = starts[t]; k < (t + 1 < starts.size() ? starts[t + 1] : w); ++k) which[k] = static_cast<int>(t);
+  std::vector<double> size(starts.size(), 0.0);
   for (const auto& [row, f] : table)
-    for (double x : f) size = std::max(size, std::abs(x));
+    for (size_t k = 0; k < f.size(); ++k) size[which[k]] = std::max(size[which[k]], std::abs(f[k]));
   for (int a = 0; a < S; ++a) {
     if (!red.axes[a].invariant) continue;
     int stride = 1;
     for (int i = a + 1; i < S; ++i) stride *= extent[i];
-    double worst = 0.0;
+    double rel = 0.0;
     int worst_row = 0;
     for (const auto& [row, f] : table) {
       if ((row / stride) % extent[a] != 1) continue;  // the middle sample, against the two others
       for (int d : {-1, 1}) {
         const std::vector<double>& o = table.at(row + d * stride);
-        for (size_t k = 0; k < f.size(); ++k)
-          if (std::abs(o[k] - f[k]) > worst) worst = std::abs(o[k] - f[k]), worst_row = row;
+        for (size_t k = 0; k < f.size(); ++k) {
+          const double e = std::abs(o[k] - f[k]) / std::max(size[which[k]], 1e-300);
+          if (e > rel) rel = e, worst_row = row;
+        }
       }
     }
-    const double rel = worst / std::max(size, 1e-300);
     if (report)
       std::fprintf(stderr, "  invariant %s: the reduced matrices at its 3 samples agree to %.1e of their size\n",
                    red.axes[a].coordinate.c_str(), rel);
@@ -364,7 +383,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   {
     const PointModel p0 = linearize_at(model, theta0, z0);
     nz = static_cast<int>(p0.null_space.Z.cols());
-    if (S > 1 && mo.inertial_static) mo.inertial_kept = distinct_inertial_loads(p0);
+    if (S > 1 && needs_inertial_responses(mo)) mo.inertial_kept = distinct_inertial_loads(p0);
   }
   int nd = mode_count(mo);
   if (nd > db::kMaxModes)
@@ -599,7 +618,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     std::vector<int> extent(S);
     for (int i = 0; i < S; ++i) extent[i] = static_cast<int>(axes[i].size());
     try {
-      check_invariant_axes(world, grank == 0, red, extent, rows, recs, spec.path, rank == 0);
+      check_invariant_axes(world, grank == 0, red, nd, extent, rows, recs, spec.path, rank == 0);
     } catch (const std::exception& e) {
       err = e.what();
     }

@@ -284,8 +284,10 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     // Every inertial load's response, in inertial_loads order: a load left out as the same as a
     // kept one (distinct_inertial_loads) takes that one's.
     const MatrixXd all = inertial_loads(p);
-    const std::vector<int> kept = o.inertial_kept.empty() ? distinct_inertial_loads(p) : o.inertial_kept;
-    GMP_VERIFY(o.inertial_kept.empty() || static_cast<int>(kept.size()) == ni, theta << ": the kept inertial loads");
+    std::vector<int> kept = o.inertial_kept;  // the columns of raw.statics: the kept loads, or all
+    if (kept.empty())
+      for (int L = 0; L < all.cols(); ++L) kept.push_back(L);
+    GMP_VERIFY(static_cast<int>(kept.size()) == ni, theta << ": " << kept.size() << " kept inertial loads for " << ni);
     out.prestress.resize(n, all.cols());
     for (int L = 0; L < all.cols(); ++L) {
       int j = 0;

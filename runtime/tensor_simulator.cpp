@@ -160,6 +160,7 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     }
   }
   in_.assign(input_names_.size(), 0.0);
+  amp_saved_ = amp_;
 
   // 5. Work space.
   buf_.assign(step_width_, 0.0);
@@ -350,11 +351,13 @@ gmp_status TensorSimulator::step_io(const double* inputs, double* out) {
     }
   double saved_in[3 * kMaxAxes];
   std::copy_n(in_.data(), 3 * s_, saved_in);
+  std::copy(amp_.begin(), amp_.end(), amp_saved_.begin());
   const unsigned saved_pending = pending_;
   for (int k = 0; k < n; ++k) set_input(k, inputs[k]);
   const gmp_status s = step();
-  if (s != GMP_OK) {
+  if (s != GMP_OK) {  // a failed step leaves the inputs as they were
     std::copy_n(saved_in, 3 * s_, in_.data());
+    std::copy(amp_saved_.begin(), amp_saved_.end(), amp_.begin());
     pending_ = saved_pending;
     return s;
   }

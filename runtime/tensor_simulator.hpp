@@ -108,7 +108,7 @@ class TensorSimulator final : public Engine {
   std::vector<double> in_;
   unsigned pending_ = 0, required_ = 0;
   std::vector<int> input_load_;
-  std::vector<double> amp_;
+  std::vector<double> amp_, amp_saved_;
   // Work space.
   std::vector<double> buf_, load_buf_, out_buf_, psi_buf_, slice_buf_;
   Mat Mr_, Kr_, C_, Ke_, S_;

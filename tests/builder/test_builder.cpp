@@ -755,6 +755,17 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   EXPECT_EQ(e.code, 2) << e.output;
   EXPECT_FALSE(exists(out));
 
+  // A coordinate declared invariant that is not (the arm's elbow, θ2, bends it): the build stops at
+  // the check of its samples, names it, and writes no database.
+  e = run("2 " + build + " " + kSrc + "/inputs/two_link_arm.toml -o " + out +
+          " --set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=4"
+          " --set reduction.grid.theta2.invariant=true");
+  EXPECT_NE(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("reduction.grid.theta2.invariant = true, but the reduced matrices change with it"),
+            std::string::npos) << e.output;
+  EXPECT_FALSE(exists(out));
+  std::system(("rm -rf " + out + ".partial").c_str());
+
   // A static mode for a load that the held joints carry alone (a force on the held crank): the
   // build stops and says why, and writes no database.
   std::ifstream crank(kSrc + "/inputs/slider_crank.toml");
