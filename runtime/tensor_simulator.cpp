@@ -127,11 +127,14 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     output_data_.push_back(gather(k, output_width_, parts));
     if (has_psi()) psi_data_.push_back(gather(k, n * nd_, {{&db_.psi, n * nd_}}));
   }
-  for (int k = 0; k < slices_; ++k) {  // after the data (the tables keep no copy of the grid)
+  for (int k = 0; k < slices_; ++k) {
     if (n_loads_ > 0) load_tables_.emplace_back(*grid_, load_data_[k], load_width_, kind);
     output_tables_.emplace_back(*grid_, output_data_[k], output_width_, kind);
     if (has_psi()) psi_tables_.emplace_back(*grid_, psi_data_[k], n * nd_, kind);
   }
+  // The tables hold their own copies (and a pointer to grid_): the gathered slices go.
+  for (std::vector<std::vector<double>>* v : {&step_data_, &load_data_, &output_data_, &psi_data_})
+    std::vector<std::vector<double>>().swap(*v);
 
   // 4. Outputs and inputs.
   for (int k = 0; k < no; ++k) {

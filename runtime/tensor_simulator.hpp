@@ -89,7 +89,7 @@ class TensorSimulator final : public Engine {
   TensorTable step_table_;
   /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
-  std::vector<std::vector<double>> step_data_, load_data_, output_data_, psi_data_;  // the tables' storage
+  std::vector<std::vector<double>> step_data_, load_data_, output_data_, psi_data_;  // gathered, freed once tabled
   int step_width_ = 0, output_width_ = 0, load_width_ = 0;
   enum class OutputKind { configuration, coordinate, coordinate_rate, time, unsupported };
   std::vector<OutputKind> output_kind_;
