@@ -11,7 +11,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_install_packages
 build=$GMP_ROOT/build-sanitize
 cmake -S "$GMP_ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGMP_SANITIZE=ON > /dev/null
-cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime c_api_test test_fmu \
+cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime test_builder_units c_api_test test_fmu \
   gmp-build gmp-fom gmp-sim gmp-fmu gmp_fmu
 cd "$build"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
