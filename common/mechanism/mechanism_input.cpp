@@ -493,6 +493,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       if (np < 2 || np > 100000000) a.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
       x.grid_points = static_cast<int>(np);
       x.periodic = a.has("periodic") && a.boolean("periodic");
+      if (x.periodic && np < 3) a.fail("grid_points", "a periodic grid needs at least 3 points, got " + std::to_string(np));
       if (x.periodic) {
         if (a.has("range")) {
           const std::vector<double> v = a.reals("range");
