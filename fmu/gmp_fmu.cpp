@@ -231,6 +231,9 @@ int main(int argc, char** argv) {
       gmp_runtime* rt;
       ~Closer() { gmp_close(&rt); }
     } closer{rt};
+    if (gmp_n_coordinates(rt) != 1)  // its variables and start values are one coordinate's
+      throw gmp::InputError(db_path + ": " + std::to_string(gmp_n_coordinates(rt)) +
+                            " rigid coordinates: the FMU takes a database of one (several: not yet)");
     const gmp::fmu::Layout layout = gmp::fmu::layout(rt, db_path);
     const std::string xml = model_description(layout, rt, id, gmp::fmu::instantiation_token(db_path));
 

@@ -168,6 +168,10 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     in->name = name, in->environment = instanceEnvironment, in->log = logMessage;
     char err[1024];
     if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &in->rt, err, sizeof err) != GMP_OK) return refuse(err);
+    if (gmp_n_coordinates(in->rt) != 1) {
+      gmp_close(&in->rt);
+      return refuse(db + ": several rigid coordinates: the FMU takes a database of one");
+    }
     in->layout = gmp::fmu::layout(in->rt, db);
     const auto& vars = in->layout.variables;
     in->value.assign(vars.size(), 0.0);

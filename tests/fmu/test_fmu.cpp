@@ -538,6 +538,13 @@ bool logged(const Log& log, const std::string& part) {
   return false;
 }
 
+TEST(Fmu, ADatabaseOfSeveralCoordinatesIsRefusedWithAMessage) {
+  const std::string out = run(kBin + "/gmp-fmu " + kDb + "/arm.h5 -o /tmp/gmp_fmu_test_arm.fmu");
+  EXPECT_EQ(out.rfind("FAILED", 0), 0u) << out;
+  EXPECT_NE(out.find("2 rigid coordinates: the FMU takes a database of one"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists("/tmp/gmp_fmu_test_arm.fmu"));
+}
+
 TEST(Fmu, MisuseIsAnErrorWithAMessage) {
   const Fmu m(kDb + "/crank_motor.h5", "crank_M");
   const Fmu c(kDb + "/crank_np2.h5", "crank_C");
