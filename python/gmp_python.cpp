@@ -168,24 +168,43 @@ py::dict read_database(const std::string& path) {
   } catch (const std::exception& e) {
     raise(e.what());
   }
-  const py::ssize_t N = d.n_points, nd = d.n_modes, no = d.n_out, n = d.n_dof;
+  const py::ssize_t N = d.n_points, nd = d.n_modes, no = d.n_out, n = d.n_dof, s = d.n_coordinates,
+                   P = s * (s + 1) / 2;
+  // The shape of a per-point table: the grid index, then (several coordinates) its coordinate
+  // dimensions, then the rest (common/database_schema.hpp).
+  auto shape = [&](std::vector<py::ssize_t> coordinate, std::vector<py::ssize_t> rest) {
+    std::vector<py::ssize_t> v{N};
+    if (s > 1) v.insert(v.end(), coordinate.begin(), coordinate.end());
+    v.insert(v.end(), rest.begin(), rest.end());
+    return v;
+  };
   py::dict out;
   out["path"] = d.path;
   out["version"] = d.version;
   out["mode_set"] = d.mode_set;
   out["input"] = d.input_text;
-  out["theta"] = array_of(d.theta, {N});
-  for (auto [name, v] : {std::pair{"M", &d.M}, std::pair{"K", &d.K}, std::pair{"G1", &d.G1}, std::pair{"H", &d.H},
-                         std::pair{"Kg1", &d.Kg1}, std::pair{"Kg2", &d.Kg2}})
+  out["n_coordinates"] = d.n_coordinates;
+  out["theta"] = array_of(d.theta, shape({s}, {}));
+  if (s > 1) {
+    py::dict axes;
+    for (const gmp::rt::CoordinateAxis& x : d.axes) axes[x.name.c_str()] = py::array_t<double>(x.values.size(), x.values.data());
+    out["axes"] = axes;
+  }
+  for (auto [name, v] : {std::pair{"M", &d.M}, std::pair{"K", &d.K}})
     if (!v->empty()) out[name] = array_of(*v, {N, nd, nd});
+  if (!d.G1.empty()) out["G1"] = array_of(d.G1, shape({s}, {nd, nd}));
+  if (!d.H.empty()) out["H"] = array_of(d.H, shape({s, s}, {nd, nd}));
+  if (!d.Kg1.empty()) out["Kg1"] = array_of(d.Kg1, shape({s}, {nd, nd}));
+  if (!d.Kg2.empty()) out["Kg2"] = array_of(d.Kg2, shape({P}, {nd, nd}));
   if (!d.prestress_force.empty()) out["prestress_force"] = array_of(d.prestress_force, {N, 3, nd});
-  for (auto [name, v] : {std::pair{"g1", &d.g1}, std::pair{"g2", &d.g2}, std::pair{"m1", &d.m1}})
-    if (!v->empty()) out[name] = array_of(*v, {N, nd});
-  for (auto [name, v] : {std::pair{"m0", &d.m0}, std::pair{"dm0", &d.dm0}})
-    if (!v->empty()) out[name] = array_of(*v, {N});
+  if (!d.g1.empty()) out["g1"] = array_of(d.g1, shape({s}, {nd}));
+  if (!d.g2.empty()) out["g2"] = array_of(d.g2, shape({P}, {nd}));
+  if (!d.m1.empty()) out["m1"] = array_of(d.m1, shape({s, s}, {nd}));
+  if (!d.m0.empty()) out["m0"] = array_of(d.m0, shape({s, s}, {}));
+  if (!d.dm0.empty()) out["dm0"] = array_of(d.dm0, shape({s, s, s}, {}));
   out["Y"] = array_of(d.output, {N, no, nd});
   if (!d.y0.empty()) out["y0"] = array_of(d.y0, {N, no});
-  if (!d.dy0.empty()) out["dy0"] = array_of(d.dy0, {N, no});
+  if (!d.dy0.empty()) out["dy0"] = array_of(d.dy0, shape({s}, {no}));
   if (!d.psi.empty()) out["psi"] = array_of(d.psi, {N, n, nd});
   out["outputs"] = d.output_names;
   out["output_units"] = d.output_units;

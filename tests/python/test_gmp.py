@@ -57,6 +57,22 @@ class Tables(unittest.TestCase):
         np.testing.assert_allclose(d["dy0"][:, 2], -L1 * np.sin(th) - L1 ** 2 * np.sin(th) * np.cos(th) / root,
                                    atol=1e-9)
 
+    def test_the_arms_database_of_two_coordinates(self):
+        # Two coordinates: the points on their axes (theta1 invariant, 3 samples), and each
+        # per-coordinate table with its coordinate dimensions after the grid index.
+        d = gmp.read_database(db("arm.h5"))
+        self.assertEqual(d["n_coordinates"], 2)
+        np.testing.assert_allclose(d["axes"]["theta1"], -math.pi / 2 + math.pi / 6 * np.arange(-1, 2), atol=1e-15)
+        self.assertEqual(d["theta"].shape, (99, 2))
+        self.assertEqual(d["G1"].shape, (99, 2, 6, 6))
+        self.assertEqual(d["H"].shape, (99, 2, 2, 6, 6))
+        self.assertEqual(d["g2"].shape, (99, 3, 6))
+        # H_ij = H_ji transposed, and the rigid inertia m0 symmetric and positive definite.
+        np.testing.assert_allclose(d["H"][:, 0, 1], np.transpose(d["H"][:, 1, 0], (0, 2, 1)), atol=1e-12)
+        self.assertTrue(np.all(np.linalg.eigvalsh(d["m0"]) > 0))
+        with self.assertRaisesRegex(gmp.Error, "gmp_reset_inputs"):
+            gmp.Runtime(db("arm.h5")).reset()
+
     def test_a_damaged_path_is_a_gmp_error(self):
         with self.assertRaises(gmp.Error) as e:
             gmp.read_database(db("no_such.h5"))
