@@ -35,7 +35,9 @@ RawModes dense_raw_modes(const PointModel& p, int nev, const ModeSetOptions& o) 
   raw.lambda = es.eigenvalues().head(nev);
   raw.phi = Z * es.eigenvectors().leftCols(nev);
   const MatrixXd f = static_response_loads(p, o);
-  raw.statics = Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f));
+  // No static responses: no solve (Eigen's triangular solve binds a null reference on an empty
+  // right-hand side, which UBSan reports).
+  raw.statics = f.cols() ? MatrixXd(Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f))) : MatrixXd(p.M.rows(), 0);
   return raw;
 }
 
