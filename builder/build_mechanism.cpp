@@ -164,7 +164,7 @@ std::vector<std::string> mode_kinds(const ModeSetOptions& mo, const ReductionSpe
 }
 
 /// The tables that an invariant coordinate leaves unchanged, in one row: M K, then per coordinate
-/// G1_i, per pair H_ij, g1, g2, m0, per coordinate m1_i (row-major).
+/// G1_i, per pair H_ij, g1, g2, m0, per coordinate m1_i and m2_i (row-major).
 std::vector<double> invariant_tables(const MechanismRecord& r) {
   std::vector<double> f;
   auto put = [&f](const Eigen::MatrixXd& m) {
@@ -179,6 +179,7 @@ std::vector<double> invariant_tables(const MechanismRecord& r) {
   put(r.g2);
   put(r.m0);
   for (const Eigen::MatrixXd& m : r.m1) put(m);
+  for (const Eigen::MatrixXd& m : r.m2) put(m);
   return f;
 }
 
@@ -218,6 +219,8 @@ void check_invariant_axes(MPI_Comm world, bool leader, const ReductionSpec& red,
     for (int i = 0; i < S * S; ++i) lengths.push_back(q);
     lengths.insert(lengths.end(), {static_cast<size_t>(nd) * S, nd * P, static_cast<size_t>(S) * S});
     for (int i = 0; i < S; ++i) lengths.push_back(static_cast<size_t>(nd) * S);
+    if (S > 1)
+      for (int i = 0; i < S; ++i) lengths.push_back(nd * P);
     starts.clear();
     size_t at = 0;
     for (size_t len : lengths) starts.push_back(at), at += len;

@@ -271,6 +271,12 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                   for (const Eigen::MatrixXd& m : r.m1) t.push_back(m.transpose());  // row j: Ψ,iᵀMρ,j
                   return stack(t);
                 }));
+  if (s > 1)
+    write_dataset(file, db::kM2, {N, s, pairs, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) {
+                    std::vector<Eigen::MatrixXd> t;
+                    for (const Eigen::MatrixXd& m : r.m2) t.push_back(m.transpose());  // row pair(b, c): Ψ,aᵀMρ,bc
+                    return stack(t);
+                  }));
   write_dataset(file, db::kM0, dims({s, s}, {}), rows, writes, ("kg m^2" + per2).c_str(), rows_of([&](R r) { return r.m0; }));
   write_dataset(file, db::kDM0, dims({s, s, s}, {}), rows, writes, ("kg m^2 per " + u + "^3").c_str(),
                 rows_of([&](R r) { return stack(r.dm0); }));

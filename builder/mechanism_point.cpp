@@ -523,6 +523,11 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   const MatrixXd Mr1 = p.M * r1;
   r.m1.resize(sc);
   for (int i = 0; i < sc; ++i) r.m1[i] = dPsi[i].transpose() * Mr1;
+  r.m2.clear();
+  if (sc > 1) {
+    const MatrixXd Mr2 = p.M * p.rho.q2;
+    for (int i = 0; i < sc; ++i) r.m2.push_back(dPsi[i].transpose() * Mr2);
+  }
   r.m0 = r1.transpose() * Mr1;
   // ∂m0_ij/∂θ_k = ρ,ikᵀMρ,j + ρ,iᵀMρ,jk: C(i, j) = ρ,ikᵀMρ,j, then C + Cᵀ (one coordinate: 2 ρ,θᵀMρ,θθ).
   r.dm0.resize(sc);
@@ -649,6 +654,7 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
     for (MatrixXd& m : *ms) m = S * m * S;
   for (MatrixXd* m : {&r.g1, &r.g2}) *m = S * *m;
   for (MatrixXd& m : r.m1) m = S * m;
+  for (MatrixXd& m : r.m2) m = S * m;
   r.Y = r.Y * S;
   const int nd = static_cast<int>(sign.size());
   if (r.Y2.cols() > 0)  // each output's Hessian in δ: S Y2_k S

@@ -242,6 +242,9 @@ struct MechanismRecord {
   Eigen::MatrixXd g1;            ///< nδ × s: ΨᵀMρ,i
   Eigen::MatrixXd g2;            ///< nδ × s(s+1)/2: ΨᵀMρ,ij (column pair_index)
   std::vector<Eigen::MatrixXd> m1;  ///< per coordinate i, nδ × s: column j = Ψ,iᵀMρ,j
+  /// Several coordinates (else empty): per coordinate a, nδ × s(s+1)/2: column pair_index(b, c) =
+  /// Ψ,aᵀMρ,bc, which the θ equations of free coordinates need (common/database_schema.hpp)
+  std::vector<Eigen::MatrixXd> m2;
   Eigen::MatrixXd m0;            ///< s × s: ρ,iᵀMρ,j
   std::vector<Eigen::MatrixXd> dm0;  ///< per coordinate k, s × s: ∂m0/∂θ_k = ρ,ikᵀMρ,j + ρ,iᵀMρ,jk
   Eigen::VectorXd y0;            ///< n_out

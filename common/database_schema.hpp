@@ -17,6 +17,7 @@
 //   /reduced/G1 [Nθ (× s) × nδ × nδ] (ΨᵀMΨ,i), H [Nθ (× s × s) × nδ × nδ] (Ψ,iᵀMΨ,j),
 //   g1 [Nθ (× s) × nδ] (ΨᵀMρ,i), g2 [Nθ (× P) × nδ] (ΨᵀMρ,ij), m1 [Nθ (× s × s) × nδ] (Ψ,iᵀMρ,j),
 //   m0 [Nθ (× s × s)] (ρ,iᵀMρ,j), dm0 [Nθ (× s × s × s)] (∂m0_ij/∂θ_k, index k first),
+//   m2 [Nθ × s × P × nδ] (Ψ,aᵀMρ,bc; several coordinates only: the θ equations below),
 //   Kg1 [Nθ (× s) × nδ × nδ] and Kg2 [Nθ (× P) × nδ × nδ] (several: Ψᵀ Kσ[u] Ψ of a unit θ̈_i and
 //   θ̇_iθ̇_j, the stress part alone), /outputs/dy0 [Nθ (× s) × n_out], /loads/tau [Nθ (× s) × n_l],
 //   /loads/tau_delta [Nθ (× s) × n_l × nδ], /modes/psi_theta [Nθ (× s) × n × nδ].
@@ -206,6 +207,7 @@ inline constexpr const char* kG1Rigid = "/reduced/g1";
 inline constexpr const char* kG2Rigid = "/reduced/g2";
 inline constexpr const char* kM1 = "/reduced/m1";
 inline constexpr const char* kM0 = "/reduced/m0";
+inline constexpr const char* kM2 = "/reduced/m2";
 inline constexpr const char* kDM0 = "/reduced/dm0";
 inline constexpr const char* kKg1 = "/reduced/Kg1";
 inline constexpr const char* kKg2 = "/reduced/Kg2";

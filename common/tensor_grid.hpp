@@ -139,21 +139,39 @@ class TensorTable {
 
   /// The interpolant in `cell`, into out[size].
   void value(const TensorCell& cell, double* out) const {
+    const std::array<int, kMaxAxes> none{};
+    derivative(cell, none.data(), out);
+  }
+
+  /// A derivative of the interpolant in `cell`, into out[size]: of order order[d] ∈ {0, 1, 2}
+  /// along each axis d (all 0: the value). Within a cell the interpolant is a polynomial (linear
+  /// or cubic per axis), so its derivatives are exact ones of it; linear interpolation has no
+  /// second derivative along an axis (0).
+  void derivative(const TensorCell& cell, const int* order, double* out) const {
     const int s = grid_->dims();
     for (int j = 0; j < size_; ++j) out[j] = 0.0;
     // Per axis the weights of the cell's lower and upper point, for the value and (cubic) the slope.
     std::array<std::array<double, 2>, kMaxAxes> wv{}, ws{};
-    std::array<bool, kMaxAxes> linear{};
     for (int d = 0; d < s; ++d) {
-      const double t = cell.t[d];
-      linear[d] = !cubic_ || grid_->axis(d).is_break(cell.i[d]);
-      if (linear[d]) {
-        wv[d] = {1.0 - t, t};
-        ws[d] = {0.0, 0.0};
-      } else {
-        const double w = grid_->axis(d).width(cell.i[d]), t2 = t * t, t3 = t2 * t;
-        wv[d] = {2 * t3 - 3 * t2 + 1, -2 * t3 + 3 * t2};
-        ws[d] = {w * (t3 - 2 * t2 + t), w * (t3 - t2)};
+      const double t = cell.t[d], w = grid_->axis(d).width(cell.i[d]);
+      const int o = order[d];
+      ws[d] = {0.0, 0.0};
+      if (!cubic_ || grid_->axis(d).is_break(cell.i[d])) {
+        wv[d] = o == 0 ? std::array<double, 2>{1.0 - t, t}
+                : o == 1 ? std::array<double, 2>{-1.0 / w, 1.0 / w}
+                         : std::array<double, 2>{0.0, 0.0};
+      } else {  // the Hermite basis and its derivatives in θ = θ_i + w t
+        const double t2 = t * t, t3 = t2 * t;
+        if (o == 0) {
+          wv[d] = {2 * t3 - 3 * t2 + 1, -2 * t3 + 3 * t2};
+          ws[d] = {w * (t3 - 2 * t2 + t), w * (t3 - t2)};
+        } else if (o == 1) {
+          wv[d] = {(6 * t2 - 6 * t) / w, (-6 * t2 + 6 * t) / w};
+          ws[d] = {3 * t2 - 4 * t + 1, 3 * t2 - 2 * t};
+        } else {
+          wv[d] = {(12 * t - 6) / (w * w), (-12 * t + 6) / (w * w)};
+          ws[d] = {(6 * t - 4) / w, (6 * t - 2) / w};
+        }
       }
     }
     const unsigned corners = 1u << s, masks = static_cast<unsigned>(d_.size());

@@ -110,6 +110,52 @@ TEST(TensorGrid, CubicIsExactOnFunctionsQuadraticInEachCoordinate) {
   }
 }
 
+/// The largest error of the table's derivative of orders `order` against df at random points.
+double max_derivative_error(const TensorGrid& g, const TensorTable& t, const int* order, const Fn& df,
+                            const std::vector<double>& lo, const std::vector<double>& hi, int n = 500) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst = 0.0;
+  for (int k = 0; k < n; ++k) {
+    double x[kMaxAxes];
+    for (int d = 0; d < g.dims(); ++d) x[d] = lo[d] + (hi[d] - lo[d]) * u(rng);
+    TensorCell c;
+    EXPECT_TRUE(g.locate(x, &c));
+    double y[2];
+    t.derivative(c, order, y);
+    worst = std::max({worst, std::abs(y[0] - df(x)), std::abs(y[1] - 2 * df(x))});
+  }
+  return worst;
+}
+
+// The free coordinates' equations take the tables' slopes (and the stress stiffening's second
+// derivatives) from the interpolant: where the interpolant is exact, so are its derivatives.
+TEST(TensorGrid, DerivativesAreExactWhereTheInterpolantIs) {
+  const TensorGrid g({axis({0.0, 0.2, 0.35, 0.6, 0.8, 1.0}), axis({-1.0, -0.5, 0.0, 0.5, 1.0})});
+  const std::vector<double> lo = {0, -1}, hi = {1, 1};
+  // Multilinear on a function affine in each coordinate: f = 1 + 2a − 3b + 4ab.
+  const Fn f = [](const double* x) { return 1 + 2 * x[0] - 3 * x[1] + 4 * x[0] * x[1]; };
+  const TensorTable tl(g, sample(g, f), 2, Interpolation::linear);
+  const int da[2] = {1, 0}, db[2] = {0, 1}, dab[2] = {1, 1}, daa[2] = {2, 0};
+  EXPECT_LT(max_derivative_error(g, tl, da, [](const double* x) { return 2 + 4 * x[1]; }, lo, hi), 1e-12);
+  EXPECT_LT(max_derivative_error(g, tl, db, [](const double* x) { return -3 + 4 * x[0]; }, lo, hi), 1e-12);
+  EXPECT_LT(max_derivative_error(g, tl, dab, [](const double*) { return 4.0; }, lo, hi), 1e-11);
+  EXPECT_LT(max_derivative_error(g, tl, daa, [](const double*) { return 0.0; }, lo, hi), 1e-12);
+  // Cubic on a tensor quadratic q = (1 + a − 2a²)(3 − b + b²): first, mixed and second derivatives.
+  const Fn q = [](const double* x) { return (1 + x[0] - 2 * x[0] * x[0]) * (3 - x[1] + x[1] * x[1]); };
+  const TensorTable tc(g, sample(g, q), 2, Interpolation::cubic);
+  const Fn qa = [](const double* x) { return (1 - 4 * x[0]) * (3 - x[1] + x[1] * x[1]); };
+  const Fn qb = [](const double* x) { return (1 + x[0] - 2 * x[0] * x[0]) * (-1 + 2 * x[1]); };
+  const Fn qab = [](const double* x) { return (1 - 4 * x[0]) * (-1 + 2 * x[1]); };
+  const Fn qaa = [](const double* x) { return -4 * (3 - x[1] + x[1] * x[1]); };
+  EXPECT_LT(max_derivative_error(g, tc, da, qa, lo, hi), 1e-11);
+  EXPECT_LT(max_derivative_error(g, tc, db, qb, lo, hi), 1e-11);
+  EXPECT_LT(max_derivative_error(g, tc, dab, qab, lo, hi), 1e-10);
+  EXPECT_LT(max_derivative_error(g, tc, daa, qaa, lo, hi), 1e-9);
+  // The test can fail: a wrong derivative (of the other axis) is far off.
+  EXPECT_GT(max_derivative_error(g, tc, db, qa, lo, hi), 0.1);
+}
+
 TEST(TensorGrid, ABreakKeepsAJumpSharpAndEachSideExact) {
   // Axis 0 breaks at 0.5 (a pair 0.5 ± 1e-8, as gmp-build --split-nodes puts at a node): f jumps
   // there and is quadratic on each side; axis 1 is smooth.
