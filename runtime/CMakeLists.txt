@@ -27,7 +27,8 @@ target_link_libraries(gmp_runtime_static INTERFACE $<BUILD_INTERFACE:PkgConfig::
 target_link_options(gmp_runtime PRIVATE -Wl,--exclude-libs,ALL)  # export the C API only
 # Before 1.0 every minor version may change the C API (0.2: gmp_reset and gmp_set_inputs without
 # the slider beam's load argument; 0.3: several rigid coordinates, gmp_n_coordinates,
-# gmp_reset_inputs, ...), so the soname carries major.minor: libgmp_runtime.so.0.3.
+# gmp_reset_inputs, ...; 0.4: free coordinates with several, gmp_reset_coordinates), so the soname
+# carries major.minor: libgmp_runtime.so.0.4.
 set_target_properties(gmp_runtime PROPERTIES OUTPUT_NAME gmp_runtime VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} EXPORT_NAME runtime)
 set_target_properties(gmp_runtime_static PROPERTIES OUTPUT_NAME gmp_runtime EXPORT_NAME runtime_static)
@@ -44,6 +45,11 @@ target_compile_options(gmp_runtime_checked PUBLIC -UNDEBUG)
 add_executable(gmp-sim gmp_sim.cpp)
 target_link_libraries(gmp-sim PRIVATE gmp_runtime gmp_common CLI11::CLI11 PkgConfig::HDF5_SERIAL)
 target_include_directories(gmp-sim PRIVATE ${PROJECT_SOURCE_DIR})
+
+# An example host program in plain C: a controller in the host driving the reduced model.
+add_executable(gmp-host-servo examples/host_servo.c)
+set_target_properties(gmp-host-servo PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF)
+target_link_libraries(gmp-host-servo PRIVATE gmp_runtime m)
 
 # Installation: the header, both libraries, gmp-sim, a CMake package (find_package(gmp_runtime)
 # -> gmp::runtime, and gmp::runtime_static where HDF5 is found) and a pkg-config file.

@@ -190,6 +190,10 @@ Database load_database(const std::string& path) {
     std::vector<hsize_t> a = cd({s, s}, {}), b = cd({s, s, s}, {});
     d.m0 = r.dataset(db::kM0, a);
     d.dm0 = r.dataset(db::kDM0, b);
+    if (S > 1 && r.has(db::kM2)) {  // absent before 2026-12-23: free coordinates are then refused
+      std::vector<hsize_t> c2{N, s, pairs, nd};
+      d.m2 = r.dataset(db::kM2, c2);
+    }
   }
   d.output = r.dataset(db::kY, so);
   std::vector<hsize_t> sy{N, so[1]};

@@ -43,6 +43,7 @@ struct Database {
   std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
   std::vector<double> prestress_force;  ///< [N × 3 × nδ]: p11, p12, p22 per unit θ̈², θ̈θ̇², θ̇⁴ (zero if absent)
   std::vector<double> m0, dm0;      ///< [N]
+  std::vector<double> m2;           ///< [N × s × P × nδ] (several coordinates; empty if absent)
   std::vector<double> y0;           ///< [N × n_out]
   std::vector<double> dy0;          ///< [N × n_out], dy0/dθ; empty if the database has none
   std::vector<double> Y2;           ///< [N × n_out × nδ × nδ], the outputs' Hessians in δ; empty if none

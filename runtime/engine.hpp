@@ -1,7 +1,7 @@
 // What the C interface (gmp_runtime.cpp) asks of a reduced model: one interface, two engines.
 // Simulator (runtime/simulator.hpp) steps a database of one rigid coordinate, imposed or free,
 // with its fixed-size kernels; TensorSimulator (runtime/tensor_simulator.hpp) steps a database of
-// several imposed coordinates on their tensor grid. Neither allocates or throws in a step.
+// several coordinates, imposed or free, on their tensor grid. Neither allocates or throws in a step.
 #pragma once
 
 #include <Eigen/Dense>
@@ -48,6 +48,9 @@ class Engine {
   /// The state at t0 from the inputs set so far (every imposed coordinate's NAME, NAME_dot,
   /// NAME_ddot), at rest in the modes.
   virtual gmp_status reset_from_inputs(double t0) = 0;
+  /// The state at t0 with every free coordinate i at theta[i], theta_dot[i] and every imposed one at
+  /// its inputs (set first), at rest in the modes. @pre theta, theta_dot have s values.
+  virtual gmp_status reset_coordinates(double t0, const double* theta, const double* theta_dot) = 0;
   /// One coordinate: its θ, θ̇, θ̈ at the end of the next step.
   virtual gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) = 0;
   virtual gmp_status set_input(int k, double value) = 0;
@@ -56,6 +59,9 @@ class Engine {
   virtual gmp_status step_io(const double* inputs, double* outputs) = 0;
   virtual gmp_status set_integrator(double h, double rho_inf) = 0;
   virtual gmp_status set_fixed_iterations(int n) = 0;
+  /// The host force's gradient on free coordinate i: its NAME_force taken in a step as
+  /// F − k (θ − θ_n) − c (θ̇ − θ̇_n), about the state at the step's start (k, c ≥ 0).
+  virtual gmp_status set_force_gradient(int i, double k, double c) = 0;
   virtual void set_fixed_size(bool on) = 0;
   virtual void outputs(double* out) = 0;
   /// q[n_dof] = Ψ(θ) δ of the current state. @pre has_psi().

@@ -148,6 +148,16 @@ gmp_status gmp_reset_inputs(gmp_runtime* rt, double t0) {
   return rt->sim->reset_from_inputs(t0);
 }
 
+gmp_status gmp_reset_coordinates(gmp_runtime* rt, double t0, const double* theta, const double* theta_dot, size_t n) {
+  if (!alive(rt)) return null_handle();
+  gmp::rt::Engine& s = *rt->sim;
+  if (!theta || !theta_dot || n < static_cast<size_t>(s.database().n_coordinates)) {
+    s.set_message("gmp_reset_coordinates: NULL or too small arrays (gmp_n_coordinates)");
+    return GMP_ERR_ARGUMENT;
+  }
+  return s.reset_coordinates(t0, theta, theta_dot);
+}
+
 gmp_status gmp_get_coordinates(const gmp_runtime* rt, double* theta, double* theta_dot, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Engine& s = *rt->sim;
@@ -231,6 +241,11 @@ gmp_status gmp_set_integrator(gmp_runtime* rt, double h, double rho_inf) {
 gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n) {
   if (!alive(rt)) return null_handle();
   return rt->sim->set_fixed_iterations(n);
+}
+
+gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, double stiffness, double damping) {
+  if (!alive(rt)) return null_handle();
+  return rt->sim->set_force_gradient(coordinate, stiffness, damping);
 }
 
 gmp_status gmp_use_fixed_size_kernels(gmp_runtime* rt, int on) {

@@ -74,22 +74,32 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   for (int i = 1; i < S; ++i) names += ", " + model.coordinate(i).name;
   std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes, h = %g s, %ld steps\n", db_path.c_str(),
                S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt), h, steps);
-  // Several coordinates (all imposed): each one's inputs NAME, NAME_dot, NAME_ddot from its motion.
+  // Several coordinates: an imposed one's inputs NAME, NAME_dot, NAME_ddot from its motion; a free
+  // one's servo reference NAME_ref, NAME_ref_dot from it (no host force: 0), if it has a servo.
   std::vector<std::array<int, 3>> coordinate_inputs;
   for (int i = 0; S > 1 && i < S; ++i) {
     const std::string& name = model.coordinate(i).name;
     std::array<int, 3> k{gmp_input_index(rt, name.c_str()), gmp_input_index(rt, (name + "_dot").c_str()),
                          gmp_input_index(rt, (name + "_ddot").c_str())};
-    if (k[0] < 0 || k[1] < 0 || k[2] < 0)
+    if (k[0] < 0) {  // free
+      k = {-1, gmp_input_index(rt, (name + "_ref").c_str()), gmp_input_index(rt, (name + "_ref_dot").c_str())};
+      if (gmp_input_index(rt, (name + "_force").c_str()) < 0)
+        throw gmp::InputError(db_path + ": coordinate " + name + " of the stored input has no inputs in the database");
+    } else if (k[1] < 0 || k[2] < 0) {
       throw gmp::InputError(db_path + ": coordinate " + name + " of the stored input has no inputs in the database");
+    }
     coordinate_inputs.push_back(k);
   }
   auto set_coordinates = [&](double t) {
     for (int i = 0; i < static_cast<int>(coordinate_inputs.size()); ++i) {
       double g[3];
       model.coordinate(i).motion.evaluate(t, g);
-      for (int j = 0; j < 3; ++j)
-        if (gmp_set_input(rt, coordinate_inputs[i][j], g[j]) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+      const std::array<int, 3>& k = coordinate_inputs[i];
+      for (int j = 0; j < 3; ++j) {
+        // A free coordinate's reference: θ_ref, θ̇_ref at slots 1 and 2 (none without a servo).
+        const double value = k[0] < 0 ? (j == 0 ? 0.0 : g[j - 1]) : g[j];
+        if (k[j] >= 0 && gmp_set_input(rt, k[j], value) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+      }
     }
   };
   const int ref = gmp_input_index(rt, (coord.name + "_ref").c_str()),
@@ -151,9 +161,15 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
     set_free_inputs(0.0);
   }
   set_loads(0.0);
-  if (S > 1) {
+  if (S > 1) {  // a free coordinate starts where the geometry puts it, with its initial rate
     set_coordinates(0.0);
-    if (gmp_reset_inputs(rt, 0.0) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    Eigen::VectorXd q0, v0, theta0(S), rate0(S);
+    model.initial_state(q0, v0);
+    for (int i = 0; i < S; ++i) {
+      const int dof = model.rigid_coordinates().at(i).dof;
+      theta0(i) = q0(dof), rate0(i) = v0(dof);
+    }
+    if (gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
   } else if (gmp_reset(rt, 0.0, f[0], f[1], f[2]) != GMP_OK) {
     throw gmp::Error(gmp_error_message(rt));
   }

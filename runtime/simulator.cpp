@@ -396,6 +396,15 @@ gmp_status Simulator::set_integrator(double h, double rho_inf) {
   return GMP_OK;
 }
 
+gmp_status Simulator::set_force_gradient(int i, double k, double c) {
+  if (i != 0 || !free_)
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: coordinate %g is not a free coordinate of the database", i);
+  if (!(k >= 0.0 && c >= 0.0 && std::isfinite(k) && std::isfinite(c)))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: the stiffness and damping must be finite and >= 0 (k = %g)", k);
+  host_k_ = k, host_c_ = c;
+  return GMP_OK;
+}
+
 gmp_status Simulator::set_fixed_iterations(int n) {
   if (n < 0 || n > 50) return fail(GMP_ERR_ARGUMENT, "gmp_set_fixed_iterations: n = %g outside [0, 50]", n);
   fixed_iterations_ = n;

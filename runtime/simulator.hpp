@@ -78,6 +78,9 @@ class Simulator final : public Engine {
   /// A free coordinate starts from θ and θ̇; its θ̈ comes from the equations (theta_ddot is not
   /// used).
   gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot) override;
+  gmp_status reset_coordinates(double t0, const double* theta, const double* theta_dot) override {
+    return free_ ? reset(t0, theta[0], theta_dot[0], 0.0) : reset_from_inputs(t0);
+  }
   /// An imposed coordinate from its inputs NAME, NAME_dot, NAME_ddot (a free one: gmp_reset).
   gmp_status reset_from_inputs(double t0) override;
   gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) override;
@@ -93,6 +96,7 @@ class Simulator final : public Engine {
   /// n > 0: every step does exactly n Newton corrections and does not check the residual (a
   /// bounded cost for hard real time); 0: iterate to the tolerance (the default).
   gmp_status set_fixed_iterations(int n) override;
+  gmp_status set_force_gradient(int i, double k, double c) override;
   /// Whether the fixed-size kernels step where they apply (the default) or the general path
   /// always (the reference the kernels are checked against).
   void set_fixed_size(bool on) override { fixed_size_ = on && fixed_size_possible_; }
@@ -136,6 +140,7 @@ class Simulator final : public Engine {
   double t0_ = 0.0, t_ = 0.0, theta_ = 0.0, theta_dot_ = 0.0, theta_ddot_ = 0.0;
   long steps_ = 0;
   int last_iterations_ = 0, fixed_iterations_ = 0;
+  double host_k_ = 0.0, host_c_ = 0.0;  ///< the host force's gradient (set_force_gradient)
   // Where θ of the current state lies on the grid (found by the step, reused by the outputs).
   int cell_i_ = 0;
   double cell_t_ = 0.0;

@@ -258,7 +258,10 @@ gmp_status Simulator::step_free() {
     constexpr bool kCurved = std::decay_t<decltype(c)>::curved;
     const bool stiff = stiffening_;
     double kQ = 0, cQ = 0;
-    double Q = db_.law.force(th, thd, in_[1], in_[2], &kQ, &cQ) + in_[0];
+    // The force elements, and the host's force with its gradient about the step's start.
+    double Q = db_.law.force(th, thd, in_[1], in_[2], &kQ, &cQ) + in_[0] - host_k_ * (th - theta_) -
+               host_c_ * (thd - theta_dot_);
+    kQ += host_k_, cQ += host_c_;
     // The external loads: on θ, lt + ltdᵀδ; on δ, lf; at the θ of the coefficients, with their
     // slopes (load_terms, from the loads' own tables on either path).
     const bool loaded = n_loads_ > 0;

@@ -22,9 +22,10 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     throw Failure(GMP_ERR_FORMAT, where + "the tensor engine steps databases of several rigid coordinates");
   for (int i = 0; i < s_; ++i) {
     const CoordinateAxis& x = db_.axes[i];
-    if (!x.imposed)
-      throw Failure(GMP_ERR_FORMAT, where + "coordinate " + x.name +
-                                        " is free: with several rigid coordinates the runtime steps imposed ones only");
+    free_[i] = !x.imposed;
+    law_[i] = x.law;
+    any_free_ = any_free_ || free_[i];
+    axis_of_[i] = x.invariant ? -1 : static_cast<int>(gridded_.size());
     if (x.invariant) {
       if (invariant_ >= 0) throw Failure(GMP_ERR_FORMAT, where + "more than one invariant coordinate");
       invariant_ = i;
@@ -34,6 +35,9 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   }
   if (gridded_.empty()) throw Failure(GMP_ERR_FORMAT, where + "every coordinate is invariant: no grid");
   pairs_ = s_ * (s_ + 1) / 2;
+  if (any_free_ && db_.m2.empty())
+    throw Failure(GMP_ERR_FORMAT, where + "a coordinate is free, and the database has no " + db::kM2 +
+                                      " (the θ equations of several coordinates, since 2026-12-23): rebuild it with this gmp-build");
   n_loads_ = static_cast<int>(db_.load_names.size());
   const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
   h_ = db_.step;
@@ -103,6 +107,8 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
         tol[static_cast<size_t>(p) * nd_ + j] = kEpsilonForce * sum;
       }
   step_width_ = 2 * nd2 + s_ * nd2 + s_ * s_ * nd2 + s_ * nd_ + pairs_ * nd_ + nd_ + (s_ + pairs_) * nd2;
+  o_K_ = nd2, o_G1_ = 2 * nd2, o_H_ = o_G1_ + s_ * nd2, o_g1_ = o_H_ + s_ * s_ * nd2, o_g2_ = o_g1_ + s_ * nd_;
+  o_Kg1_ = o_g2_ + pairs_ * nd_ + nd_, o_Kg2_ = o_Kg1_ + s_ * nd2;
   const int middle = invariant_ >= 0 ? 1 : 0;
   step_data_.push_back(gather(middle, step_width_,
                               {{&db_.M, nd2}, {&db_.K, nd2}, {&db_.G1, s_ * nd2}, {&db_.H, s_ * s_ * nd2},
@@ -111,15 +117,35 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   step_table_ = TensorTable(*grid_, step_data_[0], step_width_, kind);
+  if (any_free_ && stiffening_)  // measured, not derived: README "Several free coordinates"
+    throw Failure(GMP_ERR_FORMAT,
+                  where + "a coordinate is free, and the database has stress stiffening (Kg1, Kg2): with several "
+                          "coordinates its θ̈- and θ̇²-scaled stiffness makes the free reduced equations unstable (the "
+                          "two-link arm's case S diverges within 0.15 s at any step size, also with the scalings lagged a "
+                          "step); rebuild it with [reduction] "
+                          "stress_stiffening = false");
+  if (any_free_) {  // the rigid inertia's tables, for the θ equations
+    free_width_ = s_ * s_ + s_ * s_ * s_ + s_ * s_ * nd_ + s_ * pairs_ * nd_;
+    free_table_ = TensorTable(*grid_,
+                              gather(middle, free_width_,
+                                     {{&db_.m0, s_ * s_}, {&db_.dm0, s_ * s_ * s_}, {&db_.m1, s_ * s_ * nd_},
+                                      {&db_.m2, s_ * pairs_ * nd_}}),
+                              free_width_, kind);
+  }
 
   // 3. Per slice the loads, the outputs (y0, Y, Y2) and the modes.
   const int y2 = db_.Y2.empty() ? 0 : no * nd2;
-  load_width_ = n_loads_ * nd_ + (db_.load_K.empty() ? 0 : n_loads_ * nd2);
+  // The loads: Ψᵀ f_k, their stiffness K_k, and for free coordinates their generalized forces on θ.
+  o_loadK_ = n_loads_ * nd_;
+  o_tau_ = o_loadK_ + (db_.load_K.empty() ? 0 : n_loads_ * nd2);
+  o_taud_ = o_tau_ + (any_free_ ? s_ * n_loads_ : 0);
+  load_width_ = o_taud_ + (any_free_ ? s_ * n_loads_ * nd_ : 0);
   output_width_ = no + no * nd_ + y2;
   for (int k = 0; k < slices_; ++k) {
     if (n_loads_ > 0) {
       std::vector<std::pair<const std::vector<double>*, int>> lp{{&db_.load_f, n_loads_ * nd_}};
       if (!db_.load_K.empty()) lp.emplace_back(&db_.load_K, n_loads_ * nd2);
+      if (any_free_) lp.emplace_back(&db_.load_tau, s_ * n_loads_), lp.emplace_back(&db_.load_tau_delta, s_ * n_loads_ * nd_);
       load_data_.push_back(gather(k, load_width_, lp));
     }
     std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no}, {&db_.output, no * nd_}};
@@ -148,11 +174,17 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
                            : dep == "coordinate" && ci >= 0           ? OutputKind::coordinate
                            : dep == "coordinate_rate" && ci >= 0      ? OutputKind::coordinate_rate
                            : dep == "time"                            ? OutputKind::time
+                           : dep == "energy"                          ? OutputKind::energy
                                                                       : OutputKind::unsupported);
   }
-  for (int i = 0; i < s_; ++i)
-    for (const std::string& name : db::input_names(db_.axes[i].name, true, false)) input_names_.push_back(name);
-  required_ = (1u << (3 * s_)) - 1u;
+  for (int i = 0; i < s_; ++i) {
+    in_at_[i] = static_cast<int>(input_names_.size());
+    const std::vector<std::string> names = db::input_names(db_.axes[i].name, !free_[i], law_[i].servo);
+    for (const std::string& name : names) input_names_.push_back(name);
+    if (!free_[i])  // an imposed coordinate's 3 inputs anew before each step; a free one's held
+      for (int k = 0; k < 3; ++k) required_ |= 1u << (in_at_[i] + k);
+  }
+  coordinate_inputs_ = static_cast<int>(input_names_.size());
   amp_.assign(n_loads_, 0.0);
   for (int k = 0; k < n_loads_; ++k) {
     if (db_.load_constant[k]) {
@@ -175,6 +207,18 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   for (int i = 0; i < kMaxAxes; ++i) G1_[i].setZero(nd_, nd_), G1_prev_[i].setZero(nd_, nd_);
   for (Vec* v : {&f_, &tol_, &r_, &x_, &d_, &v_, &acc_, &a_}) v->setZero(nd_);
   lu_ = Eigen::PartialPivLU<Mat>(nd_);
+  if (any_free_) {
+    fbuf_.assign(free_width_, 0.0);
+    for (int a = 0; a < s_; ++a) {  // an invariant coordinate's slopes of the step tables stay 0
+      dstep_[a].assign(step_width_, 0.0);
+      dfree_[a].assign(free_width_, 0.0);
+      dload_[a].assign(std::max(load_width_, 1), 0.0);
+    }
+    JE_.setZero(s_ + nd_, s_ + nd_);
+    rE_.setZero(s_ + nd_);
+    xE_.setZero(s_ + nd_);
+    luE_ = Eigen::PartialPivLU<MatE>(s_ + nd_);
+  }
 }
 
 void TensorSimulator::set_message(const char* m) { std::snprintf(message_, sizeof message_, "%s", m); }
@@ -285,8 +329,8 @@ gmp_status TensorSimulator::set_input(int k, double value) {
                   value);
     return GMP_ERR_ARGUMENT;
   }
-  if (k >= 3 * s_) {
-    amp_[input_load_[k - 3 * s_]] = value;
+  if (k >= coordinate_inputs_) {
+    amp_[input_load_[k - coordinate_inputs_]] = value;
     return GMP_OK;
   }
   in_[k] = value;
@@ -296,10 +340,13 @@ gmp_status TensorSimulator::set_input(int k, double value) {
 
 gmp_status TensorSimulator::reset_from_inputs(double t0) {
   if (!std::isfinite(t0)) return fail(GMP_ERR_ARGUMENT, "gmp_reset_inputs: t0 = %g is not a finite number", t0);
+  if (any_free_)
+    return fail(GMP_ERR_STATE,
+                "gmp_reset_inputs: a coordinate is free: give its initial state with gmp_reset_coordinates (t0 = %g s)", t0);
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE, "gmp_reset_inputs: not every coordinate's inputs are set (t0 = %g s)", t0);
   double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {};
-  for (int i = 0; i < s_; ++i) th[i] = in_[3 * i], thd[i] = in_[3 * i + 1], thdd[i] = in_[3 * i + 2];
+  for (int i = 0; i < s_; ++i) th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
   if (!locate(th, &cell, w))
     return fail(GMP_ERR_RANGE, "gmp_reset_inputs: the coordinates lie outside the database's grid (t0 = %g s)", t0);
@@ -322,11 +369,15 @@ gmp_status TensorSimulator::reset_from_inputs(double t0) {
 }
 
 gmp_status TensorSimulator::step() {
-  if (!started_) return fail(GMP_ERR_STATE, "gmp_step: call gmp_reset_inputs first (t = %g)", t_);
+  if (!started_)
+    return fail(GMP_ERR_STATE,
+                any_free_ ? "gmp_step: call gmp_reset_coordinates first (t = %g)" : "gmp_step: call gmp_reset_inputs first (t = %g)",
+                t_);
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE, "gmp_step: not every coordinate's input is set for the step after t = %g s", t_);
+  if (any_free_) return step_free();
   double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {};
-  for (int i = 0; i < s_; ++i) th[i] = in_[3 * i], thd[i] = in_[3 * i + 1], thdd[i] = in_[3 * i + 2];
+  for (int i = 0; i < s_; ++i) th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
   if (!locate(th, &cell, w))
     return fail(GMP_ERR_RANGE, "gmp_step: the coordinates lie outside the database's grid at t = %g s", t_ + h_);
@@ -353,13 +404,13 @@ gmp_status TensorSimulator::step_io(const double* inputs, double* out) {
       return GMP_ERR_ARGUMENT;
     }
   double saved_in[3 * kMaxAxes];
-  std::copy_n(in_.data(), 3 * s_, saved_in);
+  std::copy_n(in_.data(), coordinate_inputs_, saved_in);
   std::copy(amp_.begin(), amp_.end(), amp_saved_.begin());
   const unsigned saved_pending = pending_;
   for (int k = 0; k < n; ++k) set_input(k, inputs[k]);
   const gmp_status s = step();
   if (s != GMP_OK) {  // a failed step leaves the inputs as they were
-    std::copy_n(saved_in, 3 * s_, in_.data());
+    std::copy_n(saved_in, coordinate_inputs_, in_.data());
     std::copy(amp_saved_.begin(), amp_saved_.end(), amp_.begin());
     pending_ = saved_pending;
     return s;
@@ -379,6 +430,15 @@ gmp_status TensorSimulator::set_integrator(double h, double rho_inf) {
   beta_p_ = c_.beta_prime(h_);
   gamma_p_ = c_.gamma_prime(h_);
   started_ = false;
+  return GMP_OK;
+}
+
+gmp_status TensorSimulator::set_force_gradient(int i, double k, double c) {
+  if (i < 0 || i >= s_ || !free_[i])
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: coordinate %g is not a free coordinate of the database", i);
+  if (!(k >= 0.0 && c >= 0.0 && std::isfinite(k) && std::isfinite(c)))
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: the stiffness and damping must be finite and >= 0 (k = %g)", k);
+  host_k_[i] = k, host_c_[i] = c;
   return GMP_OK;
 }
 
@@ -414,6 +474,7 @@ void TensorSimulator::outputs(double* out) {
       case OutputKind::coordinate: out[k] = th_[output_coordinate_[k]]; break;
       case OutputKind::coordinate_rate: out[k] = thd_[output_coordinate_[k]]; break;
       case OutputKind::time: out[k] = t_; break;
+      case OutputKind::energy: out[k] = energy(); break;
       case OutputKind::unsupported: out[k] = std::nan(""); break;
     }
   }

@@ -1,5 +1,5 @@
-// The reduced GMP model of a database with several rigid coordinates θ ∈ R^s (issue 12), every
-// one imposed, and its generalized-α integrator.
+// The reduced GMP model of a database with several rigid coordinates θ ∈ R^s (issue 12), each
+// imposed or free, and its generalized-α integrator.
 //
 // With q = ρ(θ) + Ψ(θ) δ the Galerkin projection is the ODE (common/database_schema.hpp)
 //   Mr δ̈ + 2 Σ_i θ̇_i G1_i δ̇ + (Kr + Σ_i θ̈_i G1_i + Σ_i θ̇_i dG1_i/dt − Σ_ij θ̇_i θ̇_j H_ij) δ
@@ -19,9 +19,13 @@
 // gains Σ_i θ̈_i Kg1_i + Σ_ij θ̇_i θ̇_j Kg2_ij. With load stiffening (/loads/K) the stiffness gains Σ_k a_k K_k, the geometric stiffness of the
 // loads' prestress (first harmonics in an invariant coordinate, as the loads).
 //
+// Free coordinates (tensor_simulator_free.cpp): η = [θ; δ] by Newton on the free θ equations and
+// the δ equations together, the θ equations from the Lagrangian of q = ρ(θ) + Ψ(θ) δ
+// (common/database_schema.hpp) with each coordinate's force elements (motor, PD servo,
+// spring-damper) inside the step; the imposed ones, if any, keep their inputs.
+//
 // Outputs: y0 + Y δ (+ ½ δᵀ Y2 δ) for those of the configuration, θ_k and θ̇_k for coordinates
-// and rates, the time. The drive torques and the energy need the θ equations of several
-// coordinates, not stored yet: they are NaN.
+// and rates, the time, and the energy of a free mechanism without loads. The drive torques are NaN.
 //
 // All storage is allocated at construction; a step interpolates into fixed buffers and never
 // allocates.
@@ -32,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "common/coordinate_law.hpp"
 #include "common/generalized_alpha.hpp"
 #include "common/tensor_grid.hpp"
 #include "runtime/engine.hpp"
@@ -40,8 +45,9 @@ namespace gmp::rt {
 
 class TensorSimulator final : public Engine {
  public:
-  /// Takes the database over. @throws Failure (GMP_ERR_FORMAT) for what it cannot step: a free
-  /// coordinate, more than one invariant coordinate.
+  /// Takes the database over. @throws Failure (GMP_ERR_FORMAT) for what it cannot step: more than
+  /// one invariant coordinate; a free coordinate in a database without /reduced/m2 or with stress
+  /// stiffening.
   TensorSimulator(Database db, gmp_interpolation interpolation);
 
   const Database& database() const override { return db_; }
@@ -53,7 +59,7 @@ class TensorSimulator final : public Engine {
   const Vec& delta_dot() const override { return v_; }
   int last_iterations() const override { return last_iterations_; }
   bool started() const override { return started_; }
-  bool imposed() const override { return true; }
+  bool imposed() const override { return !any_free_; }
   double theta() const override { return th_[0]; }
   double theta_dot() const override { return thd_[0]; }
   void coordinates(double* theta, double* theta_dot) const override;
@@ -62,18 +68,24 @@ class TensorSimulator final : public Engine {
 
   gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot) override;
   gmp_status reset_from_inputs(double t0) override;
+  gmp_status reset_coordinates(double t0, const double* theta, const double* theta_dot) override;
   gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) override;
   gmp_status set_input(int k, double value) override;
   gmp_status step() override;
   gmp_status step_io(const double* inputs, double* outputs) override;
   gmp_status set_integrator(double h, double rho_inf) override;
   gmp_status set_fixed_iterations(int n) override;
+  gmp_status set_force_gradient(int i, double k, double c) override;
   void set_fixed_size(bool) override {}
   void outputs(double* out) override;
   void dofs(double* q) override;
   bool has_psi() const override { return !db_.psi.empty(); }
   const char* message() const override { return message_; }
   void set_message(const char* m) override;
+  /// The energy T + V of the current state (with the springs' potential): what a free mechanism
+  /// without damping or loads keeps. NaN without a free coordinate, and with an external load's
+  /// amplitude not 0 (the rigid configuration's potential under the loads is not stored).
+  double energy();
 
  private:
   Database db_;
@@ -91,7 +103,7 @@ class TensorSimulator final : public Engine {
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
   std::vector<std::vector<double>> step_data_, load_data_, output_data_, psi_data_;  // gathered, freed once tabled
   int step_width_ = 0, output_width_ = 0, load_width_ = 0;
-  enum class OutputKind { configuration, coordinate, coordinate_rate, time, unsupported };
+  enum class OutputKind { configuration, coordinate, coordinate_rate, time, energy, unsupported };
   std::vector<OutputKind> output_kind_;
   std::vector<int> output_coordinate_;
   GeneralizedAlpha c_{};
@@ -117,7 +129,43 @@ class TensorSimulator final : public Engine {
   Eigen::PartialPivLU<Mat> lu_;
   char message_[512] = "";
 
+  // Free coordinates.
+  using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes,
+                             GMP_MAX_MODES + kMaxAxes>;
+  using VecE = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes, 1>;
+  bool any_free_ = false;
+  std::array<bool, kMaxAxes> free_{};
+  std::array<CoordinateLaw, kMaxAxes> law_{};
+  std::array<int, kMaxAxes> in_at_{};  ///< coordinate i's first input
+  int coordinate_inputs_ = 0;          ///< the inputs of the coordinates (then the loads')
+  int axis_of_[kMaxAxes] = {};         ///< coordinate i's axis on the grid, −1 if invariant
+  /// Per point m0 (s²), dm0 (s³), m1 (s² nδ), m2 (s P nδ), at the middle sample.
+  TensorTable free_table_;
+  int free_width_ = 0;
+  // Offsets in the step table's row (values or slopes) and the load table's.
+  int o_K_ = 0, o_G1_ = 0, o_H_ = 0, o_g1_ = 0, o_g2_ = 0, o_Kg1_ = 0, o_Kg2_ = 0;
+  int o_loadK_ = 0, o_tau_ = 0, o_taud_ = 0;
+  std::vector<double> fbuf_;                               ///< free_table_ at θ
+  std::array<std::vector<double>, kMaxAxes> dstep_, dfree_, dload_;  ///< their slopes along each θ_a
+  std::array<double, kMaxAxes> a_th_{};                    ///< the coordinates' acceleration-like variables
+  MatE JE_;
+  VecE rE_, xE_;
+  Eigen::PartialPivLU<MatE> luE_;
+  std::array<double, kMaxAxes> scale_{};
+  std::array<double, kMaxAxes> host_k_{}, host_c_{};  ///< the host forces' gradients (set_force_gradient)  ///< the θ equations' size, for their convergence check
+
   gmp_status fail(gmp_status s, const char* format, double value);
+  /// The slopes along every coordinate of the tables at `cell` (weights w, their θ-derivative dw).
+  void slopes(const TensorCell& cell, const double* w, const double* dw);
+  /// The free system's residual rE_ (θ equations, then δ) at the state (th, thd, thdd, d, v, acc),
+  /// after evaluate() and slopes(), and with jacobian its iteration matrix JE_ = bp ∂r/∂η̈ +
+  /// gp ∂r/∂η̇ + kf ∂r/∂δ (∂r/∂θ at fixed rates left out); an imposed coordinate's row is the
+  /// identity (its correction 0).
+  void free_equations(const double* th, const double* thd, const double* thdd, const Vec& d, const Vec& v,
+                      const Vec& acc, bool jacobian, double bp, double gp, double kf);
+  gmp_status step_free();
+  /// The invariant coordinate's harmonic weights' θ-derivative at th, into dw[3].
+  void weight_slope(const double* th, double* dw) const;
   /// The cell of coordinates th on the grid and the invariant coordinate's weights w[3].
   bool locate(const double* th, TensorCell* cell, double* w) const;
   /// The equations' matrices and force at coordinates (th, thd, thdd), into Mr_ … f_.

@@ -98,18 +98,26 @@ GMP_API gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, dou
 /* The input file the database was built from (its `input` attribute). Owned by rt. */
 GMP_API const char* gmp_input_text(const gmp_runtime* rt);
 
-/* Several rigid coordinates (0.3). The number s of rigid coordinates (1 for most databases),
- * coordinate i's name ("" out of range), and the range its database covers (an invariant
- * coordinate, which turns the whole mechanism rigidly: −HUGE_VAL to HUGE_VAL). With s > 1 every
- * coordinate is imposed: set each one's inputs NAME, NAME_dot, NAME_ddot with gmp_set_input, then
- * start with gmp_reset_inputs and step; gmp_reset and gmp_set_inputs, which take one coordinate,
- * return GMP_ERR_STATE. The drive torques and the energy are NaN with s > 1 (not stored yet). */
+/* Several rigid coordinates (0.3; free ones 0.4). The number s of rigid coordinates (1 for most
+ * databases), coordinate i's name ("" out of range), and the range its database covers (an
+ * invariant coordinate, which turns the whole mechanism rigidly: −HUGE_VAL to HUGE_VAL). With
+ * s > 1 set each coordinate's inputs with gmp_set_input (an imposed one NAME, NAME_dot, NAME_ddot;
+ * a free one NAME_force and, with a servo, NAME_ref, NAME_ref_dot), start with gmp_reset_inputs
+ * (all imposed) or gmp_reset_coordinates (any free), and step; gmp_reset and gmp_set_inputs,
+ * which take one coordinate, return GMP_ERR_STATE. The drive torques are NaN with s > 1, and so
+ * is the energy unless a coordinate is free and no load acts. */
 GMP_API int gmp_n_coordinates(const gmp_runtime* rt);
 GMP_API const char* gmp_coordinate_name_at(const gmp_runtime* rt, int i);
 GMP_API gmp_status gmp_coordinate_range_at(const gmp_runtime* rt, int i, double* lo, double* hi);
 /* Starts at time t0 undeformed and at rest in the modes, every imposed coordinate at the inputs
  * set so far (all of them needed), as gmp_reset does for one. */
 GMP_API gmp_status gmp_reset_inputs(gmp_runtime* rt, double t0);
+/* Starts at time t0 undeformed and at rest in the modes, each free coordinate i at theta[i] with
+ * rate theta_dot[i] (its θ̈ from the equations), each imposed one at its inputs set so far (its
+ * theta[i], theta_dot[i] not used); n ≥ gmp_n_coordinates. Any database: with one coordinate it
+ * is gmp_reset for a free one and gmp_reset_inputs for an imposed one. */
+GMP_API gmp_status gmp_reset_coordinates(gmp_runtime* rt, double t0, const double* theta, const double* theta_dot,
+                                         size_t n);
 /* Every rigid coordinate and its rate, into theta[n] and theta_dot[n] (n ≥ gmp_n_coordinates). */
 GMP_API gmp_status gmp_get_coordinates(const gmp_runtime* rt, double* theta, double* theta_dot, size_t n);
 
@@ -162,6 +170,14 @@ GMP_API gmp_status gmp_set_integrator(gmp_runtime* rt, double h, double rho_inf)
  * cost per step; 1 is exact for an imposed coordinate, whose reduced equations are linear, and 2
  * sufficed for the slider-crank's free one); n = 0: iterate to the tolerance (the default). */
 GMP_API gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n);
+
+/* A host force that depends on the state (a controller in the host: 0.4). The step then takes free
+ * coordinate i's NAME_force F as F − stiffness (θ − θ_n) − damping (θ̇ − θ̇_n), about the state
+ * (θ_n, θ̇_n) at the step's start from which the host computed F: for a PD servo in the host, its
+ * gains. Without it the host's torque is explicit, which diverges when h damping exceeds twice the
+ * joint's condensed inertia (on the two-link arm 4e-5 kg m² against Kd = 3 N m s at h = 1e-4 s:
+ * README "Several free coordinates"). Both ≥ 0; 0 and 0 (the default) take F as it is. */
+GMP_API gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, double stiffness, double damping);
 
 /* on ≠ 0 (the default): with nδ ≤ 4 and linear interpolation, the step runs on fixed-size kernels
  * over one packed table per grid point; on = 0: always the general path (per-quantity tables,

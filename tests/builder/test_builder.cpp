@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <cstring>
 #include <regex>
 #include <sstream>
@@ -690,6 +691,15 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
   const std::string out = ::testing::TempDir() + "/crank_fail.h5";
   std::remove(out.c_str());
+  // A mechanism input without [reduction]: case S's with that section cut out.
+  const std::string no_reduction = ::testing::TempDir() + "/arm_no_reduction.toml";
+  {
+    std::ifstream in(kSrc + "/inputs/two_link_arm_servo.toml");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t a = text.find("\n[reduction]"), b = text.find("\n[integrator]");
+    ASSERT_TRUE(a != std::string::npos && b != std::string::npos && a < b);
+    std::ofstream(no_reduction) << text.substr(0, a) << text.substr(b);
+  }
   const struct {
     std::string args, expect, file = "slider_crank.toml";
   } cases[] = {
@@ -699,7 +709,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
       {"--set reduction.periodic=false", "reduction.range: missing key"},
       {"--set reduction.stress_stiffening=3", "reduction.stress_stiffening: must be true or false, got integer 3"},
-      {"", "no [reduction] section", "two_link_arm_servo.toml"},
+      {"", "no [reduction] section", no_reduction},
       // Several rigid coordinates: what the tensor grid does not do yet, and a bad grid.
       {"--set reduction.participation='\"paths\"'", "reduction.participation must be \"none\"", "two_link_arm.toml"},
       {"--set reduction.prestress='\"tangent\"'", "stress stiffening takes the stress part alone", "two_link_arm.toml"},
@@ -712,7 +722,8 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
        "two_link_arm.toml"},
   };
   for (const auto& c : cases) {
-    const Exec e = run("2 " + build + " " + kSrc + "/inputs/" + c.file + " -o " + out + " " + c.args);
+    const std::string input = c.file[0] == '/' ? c.file : kSrc + "/inputs/" + c.file;
+    const Exec e = run("2 " + build + " " + input + " -o " + out + " " + c.args);
     EXPECT_EQ(e.code, 2) << c.args << "\n" << e.output;
     EXPECT_NE(e.output.find(c.expect), std::string::npos) << c.args << "\n" << e.output;
     EXPECT_FALSE(exists(out)) << c.args;

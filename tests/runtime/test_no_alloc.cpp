@@ -223,6 +223,49 @@ TEST(RealTime, SeveralCoordinatesStepsDoNotAllocate) {
   run_arm_steps(GMP_INTERP_CUBIC);
 }
 
+/// Case S, both joints free (servos in the step, the host's torque and its gradient as inputs):
+/// Newton on the θ and δ equations, the fixed-iteration option and the fused call.
+TEST(RealTime, SeveralFreeCoordinatesStepsDoNotAllocate) {
+  for (gmp_interpolation kind : {GMP_INTERP_LINEAR, GMP_INTERP_CUBIC}) {
+    gmp_runtime* rt = open_database("arm_servo.h5", kind);
+    ASSERT_TRUE(rt);
+    const int n = gmp_n_inputs(rt);
+    ASSERT_EQ(n, 6);  // per joint NAME_force, NAME_ref, NAME_ref_dot
+    const double theta0[2] = {-M_PI / 2, 0.0}, rate0[2] = {0.0, 0.0};
+    auto inputs = [&](double t, double* in) {
+      for (int i = 0; i < 2; ++i) in[3 * i] = 0.01, in[3 * i + 1] = theta0[i] + 0.3 * t, in[3 * i + 2] = 0.3;
+    };
+    double in[6];
+    inputs(0.0, in);
+    for (int k = 0; k < n; ++k) ASSERT_EQ(gmp_set_input(rt, k, in[k]), GMP_OK);
+    ASSERT_EQ(gmp_set_force_gradient(rt, 1, 5.0, 0.1), GMP_OK);
+    ASSERT_EQ(gmp_reset_coordinates(rt, 0.0, theta0, rate0, 2), GMP_OK) << gmp_error_message(rt);
+    std::vector<double> y(gmp_n_outputs(rt));
+    double th[2], thd[2];
+    gmp_status worst = GMP_OK;
+    {
+      const Armed armed;
+      for (int s = 1; s <= 500; ++s) {
+        inputs(s * 1e-4, in);
+        for (int k = 0; k < n; ++k)
+          if (gmp_set_input(rt, k, in[k]) != GMP_OK) worst = GMP_ERR_ARGUMENT;
+        if (gmp_step(rt) != GMP_OK || gmp_get_outputs(rt, y.data(), y.size()) != GMP_OK ||
+            gmp_get_coordinates(rt, th, thd, 2) != GMP_OK)
+          worst = GMP_ERR_SOLVER;
+      }
+      if (gmp_set_fixed_iterations(rt, 2) != GMP_OK) worst = GMP_ERR_ARGUMENT;
+      for (int s = 501; s <= 1000; ++s) {
+        inputs(s * 1e-4, in);
+        if (gmp_step_io(rt, in, 6, y.data(), y.size()) != GMP_OK) worst = GMP_ERR_SOLVER;
+      }
+    }
+    EXPECT_EQ(worst, GMP_OK) << gmp_error_message(rt);
+    EXPECT_EQ(g_allocations, 0) << "heap allocations in the free coordinates' step loop";
+    EXPECT_GT(th[0], theta0[0] + 0.01) << "the servo turns the shoulder";
+    gmp_close(&rt);
+  }
+}
+
 TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) { run_free_steps(GMP_INTERP_CUBIC); }
 TEST(RealTime, AFreeCoordinatesFixedSizeStepDoesNotAllocate) { run_free_steps(GMP_INTERP_LINEAR); }
 

@@ -1266,6 +1266,121 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
   EXPECT_GT(gentle[1], 0.05);
 }
 
+TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
+  // Case S of ../shared/cases/two_link_arm.md: both joints free, each driven by its PD servo inside
+  // the step. The θ equations (tensor_simulator_free.cpp) against gmp-fom's DAE, first with links
+  // 1000 times stiffer, where the reduced model is the rigid arm's equations and must agree with
+  // the full one (measured theta1 1.3e-5, theta2 4.6e-6, tip_x 1.4e-4 RMS relative).
+  const std::string stiff = " --set bodies.link1.youngs_modulus=7e13 --set bodies.link2.youngs_modulus=7e13";
+  const std::string dir = ::testing::TempDir() + "/free_arm_";
+  // The database holds the model (gmp-sim takes the motion's --set only): the full model's links.
+  auto pair = [&](const std::string& database, const std::string& set, const std::string& tag,
+                  const std::string& model = "") {
+    const Exec e = run(db(database) + " -o " + dir + tag + "_rom.csv" + set);
+    const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                     "/inputs/two_link_arm_servo.toml -o " + dir + tag + "_fom.csv" + set + model);
+    EXPECT_EQ(e.code, 0) << e.output;
+    EXPECT_EQ(f.code, 0) << f.output;
+    return std::pair<Csv, Csv>(read_csv(dir + tag + "_rom.csv"), read_csv(dir + tag + "_fom.csv"));
+  };
+  {
+    auto [r, q] = pair("arm_servo_stiff.h5", "", "stiff", stiff);
+    ASSERT_FALSE(q.empty());
+    const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
+    const double dx = relative_rms(r["tip_x"], q["tip_x"]);
+    std::printf("  arm, case S with stiff links: theta1 %.3e, theta2 %.3e, tip_x %.3e\n", t1, t2, dx);
+    EXPECT_LT(t1, 1e-4);
+    EXPECT_LT(t2, 1e-4);
+    EXPECT_LT(dx, 5e-4);
+  }
+  // The case itself, links bent by up to 0.18 m on a 1 m arm: measured theta1 1.68 %, theta2 0.42 %,
+  // tip_dx 19 %, tip_dy 31 %, without the inertial prestress (refused with free coordinates, below):
+  // the full model's geometric nonlinearity dominates (README, "Several free coordinates").
+  {
+    auto [r, q] = pair("arm_servo.h5", "", "case");
+    ASSERT_FALSE(q.empty());
+    const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
+    const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
+    std::printf("  arm, case S: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", t1, t2, dx, dy);
+    EXPECT_LT(t1, 0.025);
+    EXPECT_LT(t2, 0.006);
+    EXPECT_LT(dx, 0.25);
+    EXPECT_LT(dy, 0.35);
+  }
+  // A gentle move (0.2 rad in 2 s): measured theta1 1.7e-6, theta2 1.5e-5, tip_dx 4.1e-3, tip_dy 5.6e-2.
+  {
+    const std::string gentle = " --set coordinates.theta1.motion.amplitude=0.2 --set coordinates.theta2.motion.amplitude=0.2"
+                               " --set coordinates.theta1.motion.duration=2.0 --set coordinates.theta2.motion.duration=2.0";
+    auto [r, q] = pair("arm_servo.h5", gentle, "gentle");
+    ASSERT_FALSE(q.empty());
+    const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
+    const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
+    std::printf("  arm, case S gentle: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", t1, t2, dx, dy);
+    EXPECT_LT(t1, 1e-4);
+    EXPECT_LT(t2, 1e-4);
+    EXPECT_LT(dx, 0.01);
+    EXPECT_LT(dy, 0.08);
+  }
+  // Stress stiffening with free coordinates is refused, with a message that says what to change.
+  const Exec refused = run(db("arm_servo_stress.h5") + " -o " + dir + "refused.csv");
+  EXPECT_NE(refused.code, 0);
+  EXPECT_NE(refused.output.find("stress_stiffening = false"), std::string::npos) << refused.output;
+}
+
+TEST(GmpSim, AHostServoThroughTheCInterfaceAgainstTheServoInTheStep) {
+  // runtime/examples/host_servo.c computes each joint's PD torque from the runtime's θ and θ̇ and
+  // gives it, with its gradient, as NAME_force; the database's own gains are 0. It must follow the
+  // servo that the step evaluates itself (the reference at t_n against t_{n+1}: measured 2.1e-4 and
+  // 1.1e-4 on the angles, 7.7e-4 on tip_dx, RMS relative).
+  const std::string dir = ::testing::TempDir() + "/host_servo_";
+  const Exec h = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-host-servo " + db("arm_servo_host.h5") + " " + dir +
+                                   "host.csv");
+  ASSERT_EQ(h.code, 0) << h.output;
+  const Exec e = run(db("arm_servo.h5") + " -o " + dir + "step.csv");
+  ASSERT_EQ(e.code, 0) << e.output;
+  Csv host = read_csv(dir + "host.csv"), step = read_csv(dir + "step.csv");
+  ASSERT_EQ(host["t"].size(), step["t"].size());
+  for (const char* c : {"theta1", "theta2", "tip_dx", "tip_dy"}) {
+    const double rel = relative_rms(host[c], step[c]);
+    std::printf("  host servo against the step's: %-6s %.3e\n", c, rel);
+    EXPECT_LT(rel, std::string(c).rfind("theta", 0) == 0 ? 1e-3 : 3e-3) << c;
+  }
+  // A wrong database (an imposed coordinate) is refused with a message.
+  const Exec wrong = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-host-servo " + db("arm.h5") + " " + dir + "x.csv");
+  EXPECT_NE(wrong.code, 0);
+  EXPECT_NE(wrong.output.find("theta1_force"), std::string::npos) << wrong.output;
+}
+
+TEST(GmpSim, AFreeArmWithoutLoadsOrDampingKeepsItsEnergy) {
+  // tests/runtime/free_arm_energy.toml: the arm without gravity, each joint on an undamped spring,
+  // released from rest; ρ∞ = 1. Its energy T + V is a first integral: gmp-fom keeps it to 9.3e-7,
+  // the reduced model with cubic interpolation to 3.4e-4 over 1 s (what is left: the interpolated
+  // tables' slopes against the interpolated stored derivatives, dm0 and the identities of the θ
+  // equations; linear interpolation 5.3e-3). The test fails if a term of the θ equations is missing
+  // or has its factor wrong (the energy then drifts by O(1)).
+  const std::string dir = ::testing::TempDir() + "/free_arm_energy_";
+  auto drift = [](const std::vector<double>& E) {
+    double worst = 0.0;
+    for (double e : E) worst = std::max(worst, std::abs(e - E[0]));
+    return worst / E[0];
+  };
+  const Exec e = run(db("free_arm_energy.h5") + " -o " + dir + "rom.csv --interp cubic");
+  ASSERT_EQ(e.code, 0) << e.output;
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                   "/tests/runtime/free_arm_energy.toml -o " + dir + "fom.csv");
+  ASSERT_EQ(f.code, 0) << f.output;
+  Csv r = read_csv(dir + "rom.csv"), q = read_csv(dir + "fom.csv");
+  ASSERT_FALSE(r["energy"].empty());
+  double swing = 0.0;
+  for (double t : r["theta2"]) swing = std::max(swing, std::abs(t));
+  const double reduced = drift(r["energy"]), full = drift(q["energy"]);
+  std::printf("  free arm: energy %.4e J (reduced) %.4e J (full); drift %.2e reduced, %.2e full; theta2 swings %.3f rad\n",
+              r["energy"][0], q["energy"][0], reduced, full, swing);
+  EXPECT_GT(swing, 0.2) << "the arm moves";
+  EXPECT_NEAR(r["energy"][0], q["energy"][0], 1e-9 * q["energy"][0]) << "the springs' energy at the start";
+  EXPECT_LT(reduced, 1e-3);
+}
+
 TEST(RuntimeApi, SeveralCoordinatesByNameAndTheInvariantOneAgainstTheFullGrid) {
   char err[512];
   gmp_runtime *a = nullptr, *g = nullptr;
