@@ -24,6 +24,13 @@ LABELS = {
     "arm_theta2_129": "theta2 on 129 points",
 }
 COLUMNS = ["tip_dx", "tip_dy", "tip_x", "tip_y"]
+SERVO = {
+    "servo": "the input's: 2 eig + 4 inertial, load stiffening, outputs linear in delta",
+    "servo_e1": "1 eigenmode",
+    "servo_2d": "the same on the full (theta1, theta2) grid, 32 x 33",
+    "servo_no_load": "no load stiffening (gravity's prestress)",
+}
+SERVO_COLUMNS = ["theta1", "theta2", "tip_dx", "tip_dy", "tip_x", "tip_y"]
 
 
 def errors(rom, fom, col):
@@ -49,6 +56,18 @@ for fom_name, suffix, title in [("fom", "", "Case P (pi/2 per joint in 1 s)"),
         cells = [f"{100 * r:.2f} % ({100 * m:.1f} %)" for r, m in (errors(rom, fom, c) for c in COLUMNS)]
         lines.append(f"| {text} | " + " | ".join(cells) + f" | {build_seconds(name):.2f} |")
     lines.append("")
+for fom_name, suffix, title in [("servo_fom", "", "Case S (the servos track pi/2 per joint in 1 s)"),
+                                ("servo_fom_gentle", "_gentle", "Case S, a gentle move (0.2 rad per joint in 2 s)")]:
+    fom = load(fom_name)
+    lines += [f"### {title}", "", "RMS error / RMS of the full model (max error / RMS in brackets).", "",
+              "| mode set | " + " | ".join(SERVO_COLUMNS) + " |", "|---|" + "---|" * len(SERVO_COLUMNS)]
+    rows = list(SERVO.items()) + ([("servo_host", "the host's servo through the C API (gmp-host-servo)")]
+                                  if not suffix else [])
+    for name, text in rows:
+        rom = load(name + (suffix if name != "servo_host" else ""))
+        cells = [f"{100 * r:.2f} % ({100 * m:.1f} %)" for r, m in (errors(rom, fom, c) for c in SERVO_COLUMNS)]
+        lines.append(f"| {text} | " + " | ".join(cells) + " |")
+    lines.append("")
 open(f"{out}/tables.md", "w").write("\n".join(lines))
 print("\n".join(lines))
 
@@ -66,4 +85,20 @@ axes[1].set_xlabel("t [s]")
 fig.suptitle("two-link arm, case P: the payload's deviation from the rigid arm")
 fig.tight_layout()
 fig.savefig(f"{out}/two_link_arm.png", dpi=110)
-print(f"wrote {out}/tables.md and {out}/two_link_arm.png")
+
+fom = load("servo_fom")
+fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+for ax, cols in zip(axes, [["theta1", "theta2"], ["tip_dx"], ["tip_dy"]]):
+    for col in cols:
+        ax.plot(fom["t"], fom[col], "k", lw=2, label=f"{col}, full (gmp-fom)")
+        for name, style in [("servo", "C0--"), ("servo_host", "C3:")]:
+            rom = load(name)
+            ax.plot(rom["t"], rom[col], style, label=f"{col}, " + (SERVO.get(name) or "the host's servo (C API)"))
+    ax.set_ylabel(" ".join(cols) + (" [rad]" if cols[0].startswith("theta") else " [m]"))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+axes[2].set_xlabel("t [s]")
+fig.suptitle("two-link arm, case S: PD servos on free joints, reduced against full")
+fig.tight_layout()
+fig.savefig(f"{out}/two_link_arm_servo.png", dpi=110)
+print(f"wrote {out}/tables.md, {out}/two_link_arm.png and {out}/two_link_arm_servo.png")

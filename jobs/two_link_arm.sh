@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The two-link flexible arm (case P of ../shared/cases/two_link_arm.md, two imposed joint angles),
-# reduced against full (issue 12): builds each mode set's database with `mpirun -np 2 gmp-build`
-# (theta1 invariant on theta2's grid, and the full (theta1, theta2) grid), runs gmp-sim and gmp-fom
-# on the same input, and writes to OUT_DIR the Markdown table of the errors (RMS and max, relative
-# to the full model's RMS of each output) and PNG plots of reduced against full.
-#   bash jobs/two_link_arm.sh [OUT_DIR]     (default results/two_link_arm; under a minute)
+# The two-link flexible arm (../shared/cases/two_link_arm.md) reduced against full (issue 12): case
+# P (two imposed joint angles) and case S (both joints free, driven by PD servos inside the step,
+# and by the same servos in a host program through the C API: runtime/examples/host_servo.c).
+# Builds each mode set's database with `mpirun -np 2 gmp-build` (theta1 invariant on theta2's grid,
+# and the full (theta1, theta2) grid), runs gmp-sim and gmp-fom on the same input, and writes to
+# OUT_DIR the Markdown tables of the errors (RMS and max, relative to the full model's RMS of each
+# output) and PNG plots of reduced against full.
+#   bash jobs/two_link_arm.sh [OUT_DIR]     (default results/two_link_arm; about a minute)
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_setup
 
@@ -48,5 +50,23 @@ rom arm_no_stress --set reduction.stress_stiffening=false --set reduction.second
 rom arm_linear_outputs --set reduction.second_order_outputs=false
 rom arm_theta2_129 --set reduction.grid.theta2.grid_points=129
 
-# 3. Tables and plots.
+# 3. Case S: the servos in the step (the input's reduction, and 1 eigenmode), the full grid, and
+#    the host's servo through the C interface (the database's gains 0, the torques from the host).
+servo=$GMP_ROOT/inputs/two_link_arm_servo.toml
+"$bin/gmp-fom" "$servo" -o "$out/servo_fom.csv" 2> "$out/servo_fom.log" || fail "$out/servo_fom.log"
+# shellcheck disable=SC2086
+"$bin/gmp-fom" "$servo" -o "$out/servo_fom_gentle.csv" $gentle 2> "$out/servo_fom_gentle.log" ||
+  fail "$out/servo_fom_gentle.log"
+input=$servo
+rom servo
+rom servo_e1 --set reduction.eigenmodes=1
+rom servo_2d --set reduction.grid.theta1.invariant=false
+rom servo_no_load --set reduction.load_stiffening=false
+mpirun -np 2 "$bin/gmp-build" "$servo" -o "$out/servo_host.h5" --force --set coordinates.theta1.servo.kp=0 \
+  --set coordinates.theta1.servo.kd=0 --set coordinates.theta2.servo.kp=0 --set coordinates.theta2.servo.kd=0 \
+  > "$out/servo_host.build.log" 2>&1 || fail "$out/servo_host.build.log"
+"$bin/gmp-host-servo" "$out/servo_host.h5" "$out/servo_host.csv" > "$out/servo_host.log" 2>&1 ||
+  fail "$out/servo_host.log"
+
+# 4. Tables and plots.
 "$GMP_PYTHON" "$GMP_ROOT/jobs/two_link_arm.py" "$out"
