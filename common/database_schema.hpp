@@ -25,6 +25,12 @@
 //   M δ̈ + 2 Σ θ̇_i G1_i δ̇ + (K + Σ θ̈_i G1_i + Σ θ̇_i dG1_i/dt − Σ_ij θ̇_iθ̇_j H_ij
 //     + Σ θ̈_i Kg1_i + Σ_ij θ̇_iθ̇_j Kg2_ij + Σ a_k K_k) δ = −Σ θ̈_i g1_i − Σ_ij θ̇_iθ̇_j g2_ij + Σ a_k f_k,
 // (g2_ij, Kg2_ij for i ≠ j counted twice in the sums over all i, j: stored once per pair).
+// The θ equation of a free coordinate k among several (runtime/tensor_simulator_free.cpp; README,
+// "Several free coordinates"; without stress stiffening, which the runtime refuses there):
+//   Σ_j A_kj θ̈_j + (g1_k + G1_k δ)·δ̈ + Σ_jm θ̇_jθ̇_m [Γ_kjm + C_kjm·δ + δᵀ(∂_mH_kj − ½ ∂_kH_jm) δ]
+//     + 2 Σ_j θ̇_j (m1_jk + H_jk δ)·δ̇ + ½ δᵀ ∂_k(K + Σ a_l K_l) δ = Q_k + Σ a_l (tau_lk + tau_delta_kl·δ),
+//   A_kj = m0_kj + (m1_kj + m1_jk)·δ + δᵀH_kj δ, Γ_kjm = dm0_m,kj − ½ dm0_k,jm,
+//   C_kjm = m2_k;jm + ∂_m m1_jk − m2_j;km (= Ψ,kᵀMρ,jm + Ψ,jmᵀMρ,k), m1_ij = Ψ,iᵀMρ,j.
 // Version-1 databases (the slider beam's own format, before 2026-12-18) are refused by the runtime
 // with a message that says how to rebuild them.
 //
