@@ -87,6 +87,8 @@ run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_refined_np2.h5" --grid-poin
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_256.h5" --grid-points 256
 # Case M: the crank free under its motor (the runtime integrates theta with the modes).
 run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor.h5"
+# The same with the motor's torque 0: a host gives it (gmp_set_force_gradient's test).
+run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor_off.h5" --set coordinates.phi1.motor.stall_torque=0
 # A free mechanism that keeps its energy: case M with the motor replaced by an undamped spring on
 # the crank (rest 3 rad: it swings through 6 rad), rho_inf = 1, and an energy output; 64 and 256
 # points.

@@ -980,6 +980,46 @@ TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   gmp_close(&rt);
 }
 
+TEST(RuntimeApi, AHostForceWithItsGradientIsTheForceElementInTheStep) {
+  // Case M's motor, T = T_s (1 − θ̇/Ω0), computed by the host from θ̇_n and given with its gradient
+  // (damping T_s/Ω0) on a database whose own motor has no torque: the step takes
+  // T(θ̇_n) − (T_s/Ω0)(θ̇ − θ̇_n) = T(θ̇), the motor law itself, so the two runs are the same
+  // equations (to Newton's tolerance). Without the gradient the torque lags a step: O(h) apart.
+  char err[512];
+  gmp_runtime *law = nullptr, *host = nullptr;
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &law, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_motor_off.h5").c_str(), GMP_INTERP_LINEAR, &host, err, sizeof err), GMP_OK) << err;
+  const double Ts = 10.0, W0 = 150.0;
+  EXPECT_EQ(gmp_set_force_gradient(host, 0, -1.0, 0.0), GMP_ERR_ARGUMENT);
+  EXPECT_EQ(gmp_set_force_gradient(host, 1, 0.0, 0.0), GMP_ERR_ARGUMENT) << "one coordinate";
+  auto run = [&](gmp_runtime* rt, bool by_host, int steps) {
+    EXPECT_EQ(gmp_set_input(rt, 0, by_host ? Ts : 0.0), GMP_OK);
+    EXPECT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0), GMP_OK) << gmp_error_message(rt);
+    double th = 0, thd = 0;
+    for (int k = 0; k < steps; ++k) {
+      gmp_get_coordinate(rt, &th, &thd);
+      if (by_host) gmp_set_input(rt, 0, Ts * (1.0 - thd / W0));
+      EXPECT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
+    }
+    gmp_get_coordinate(rt, &th, &thd);
+    return std::pair<double, double>(th, thd);
+  };
+  const int steps = 4000;
+  const auto [th_law, w_law] = run(law, false, steps);
+  ASSERT_EQ(gmp_set_force_gradient(host, 0, 0.0, Ts / W0), GMP_OK) << gmp_error_message(host);
+  const auto [th_host, w_host] = run(host, true, steps);
+  ASSERT_EQ(gmp_set_force_gradient(host, 0, 0.0, 0.0), GMP_OK);
+  const auto [th_explicit, w_explicit] = run(host, true, steps);
+  std::printf("  host motor: phi1 %.12f (law) %.12f (host, gradient) %.12f (host, explicit)\n", th_law, th_host,
+              th_explicit);
+  EXPECT_GT(th_law, 1.0) << "the crank turns";
+  EXPECT_NEAR(th_host, th_law, 1e-8 * th_law);
+  EXPECT_NEAR(w_host, w_law, 1e-8 * w_law);
+  EXPECT_GT(std::abs(th_explicit - th_law), 100 * std::abs(th_host - th_law)) << "the gradient matters";
+  gmp_close(&law);
+  gmp_close(&host);
+}
+
 /// Runs the slider-crank C database for `steps` steps of h with its stored motion; returns output
 /// `column` (w_mid by default).
 std::vector<double> run_crank(gmp_runtime* rt, double h, long steps, bool fused, int column = 1) {
