@@ -83,6 +83,25 @@ class Runtime {
   void reset(double t0, double theta, double theta_dot, double theta_ddot) {
     check(gmp_reset(rt_, t0, theta, theta_dot, theta_ddot));
   }
+  /// Several coordinates: the free ones at theta, theta_dot (one value per coordinate), the
+  /// imposed ones at their inputs (set_input first).
+  void reset_coordinates(double t0, const std::vector<double>& theta, const std::vector<double>& theta_dot) {
+    const size_t s = static_cast<size_t>(gmp_n_coordinates(rt_));
+    if (theta.size() != s || theta_dot.size() != s)
+      throw py::value_error("reset_coordinates: " + std::to_string(s) + " values each of theta and theta_dot expected");
+    check(gmp_reset_coordinates(rt_, t0, theta.data(), theta_dot.data(), s));
+  }
+  void reset_inputs(double t0) { check(gmp_reset_inputs(rt_, t0)); }
+  void set_force_gradient(const std::string& coordinate, double stiffness, double damping) {
+    for (int i = 0; i < gmp_n_coordinates(rt_); ++i)
+      if (coordinate == gmp_coordinate_name_at(rt_, i)) return check(gmp_set_force_gradient(rt_, i, stiffness, damping));
+    throw py::key_error("no coordinate \"" + coordinate + "\"");
+  }
+  py::tuple coordinates() const {
+    Array th(gmp_n_coordinates(rt_)), thd(gmp_n_coordinates(rt_));
+    check(gmp_get_coordinates(rt_, th.mutable_data(), thd.mutable_data(), static_cast<size_t>(th.size())));
+    return py::make_tuple(th, thd);
+  }
   void set_integrator(double h, double rho_inf) { check(gmp_set_integrator(rt_, h, rho_inf)); }
   void set_fixed_iterations(int n) { check(gmp_set_fixed_iterations(rt_, n)); }
   void set_input(const std::string& name, double value) {
@@ -202,6 +221,7 @@ py::dict read_database(const std::string& path) {
   if (!d.m1.empty()) out["m1"] = array_of(d.m1, shape({s, s}, {nd}));
   if (!d.m0.empty()) out["m0"] = array_of(d.m0, shape({s, s}, {}));
   if (!d.dm0.empty()) out["dm0"] = array_of(d.dm0, shape({s, s, s}, {}));
+  if (!d.m2.empty()) out["m2"] = array_of(d.m2, {N, s, P, nd});
   out["Y"] = array_of(d.output, {N, no, nd});
   if (!d.y0.empty()) out["y0"] = array_of(d.y0, {N, no});
   if (!d.dy0.empty()) out["dy0"] = array_of(d.dy0, shape({s}, {no}));
@@ -241,6 +261,15 @@ PYBIND11_MODULE(gmp, m) {
       .def("reset", &Runtime::reset, py::arg("t0") = 0.0, py::arg("theta") = 0.0, py::arg("theta_dot") = 0.0,
            py::arg("theta_ddot") = 0.0,
            "The state at t0 (a free coordinate starts from theta and theta_dot).")
+      .def("reset_coordinates", &Runtime::reset_coordinates, py::arg("t0"), py::arg("theta"), py::arg("theta_dot"),
+           "Several coordinates: the state at t0, each free one at theta[i], theta_dot[i], each imposed one at its "
+           "inputs (set_input first).")
+      .def("reset_inputs", &Runtime::reset_inputs, py::arg("t0") = 0.0,
+           "The state at t0 from the inputs set so far (every coordinate imposed).")
+      .def("set_force_gradient", &Runtime::set_force_gradient, py::arg("coordinate"), py::arg("stiffness"),
+           py::arg("damping"), "A free coordinate's host force taken implicitly, with this gradient about the step's start.")
+      .def("coordinates", &Runtime::coordinates, "(theta, theta_dot) of every rigid coordinate.")
+      .def_property_readonly("n_coordinates", [](const Runtime& r) { return gmp_n_coordinates(r.handle()); })
       .def("set_integrator", &Runtime::set_integrator, py::arg("h"), py::arg("rho_inf"),
            "The step size and rho_inf from now on; reset must follow.")
       .def("set_fixed_iterations", &Runtime::set_fixed_iterations, py::arg("n"))

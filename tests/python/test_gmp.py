@@ -73,6 +73,40 @@ class Tables(unittest.TestCase):
         with self.assertRaisesRegex(gmp.Error, "gmp_reset_inputs"):
             gmp.Runtime(db("arm.h5")).reset()
 
+    def test_case_s_from_python_as_gmp_sim_runs_it(self):
+        # Both joints free, the servos in the step: Python sets each servo's reference and steps
+        # (run, the fused call without the GIL); gmp-sim, an independent program on the same
+        # runtime, must give the same numbers. m2 has its coordinate dimensions.
+        d = gmp.read_database(db("arm_servo.h5"))
+        self.assertEqual(d["m2"].shape, (99, 2, 3, 6))
+        rt = gmp.Runtime(db("arm_servo.h5"))
+        self.assertEqual(rt.n_coordinates, 2)
+        self.assertFalse(rt.imposed)
+        self.assertEqual(rt.inputs, ["theta1_force", "theta1_ref", "theta1_ref_dot",
+                                     "theta2_force", "theta2_ref", "theta2_ref_dot"])
+        h, n = rt.step_size, 2000
+        t = h * np.arange(0, n + 1)
+        tau = np.minimum(t / 1.0, 1.0)
+        s = tau ** 3 * (10 - 15 * tau + 6 * tau ** 2)
+        ds = 30 * tau ** 2 * (1 - tau) ** 2 / 1.0
+        U = np.zeros((n + 1, 6))
+        U[:, 1], U[:, 2] = -math.pi / 2 + math.pi / 2 * s, math.pi / 2 * ds
+        U[:, 4], U[:, 5] = math.pi / 2 * s, math.pi / 2 * ds
+        for k, name in enumerate(rt.inputs):
+            rt.set_input(name, U[0, k])
+        rt.reset_coordinates(0.0, [-math.pi / 2, 0.0], [0.0, 0.0])
+        Y = rt.run(U[1:])
+        ref = gmp_sim(db("arm_servo.h5"), "--t-end", str(n * h))
+        for j, name in enumerate(rt.outputs):
+            np.testing.assert_allclose(Y[:, j], ref[name][1:], rtol=0, atol=1e-12 * (1 + np.abs(ref[name]).max()),
+                                       err_msg=name)
+        theta, rate = rt.coordinates()
+        self.assertAlmostEqual(theta[1], Y[-1, rt.outputs.index("theta2")], places=14)
+        with self.assertRaises(KeyError):
+            rt.set_force_gradient("theta3", 1.0, 0.0)
+        with self.assertRaisesRegex(gmp.Error, "gmp_reset_coordinates"):
+            rt.reset_inputs(0.0)
+
     def test_a_damaged_path_is_a_gmp_error(self):
         with self.assertRaises(gmp.Error) as e:
             gmp.read_database(db("no_such.h5"))
