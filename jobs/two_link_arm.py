@@ -23,7 +23,7 @@ LABELS = {
     "arm_no_stress": "outputs linear in delta, no stress stiffening (inertial prestress)",
     "arm_theta2_129": "theta2 on 129 points",
 }
-COLUMNS = ["tip_dx", "tip_dy", "tip_x", "tip_y"]
+COLUMNS = ["tip_dx", "tip_dy", "tip_x", "tip_y", "torque1", "torque2"]
 SERVO = {
     "servo": "the input's: 2 eig + 4 inertial, load stiffening, outputs linear in delta",
     "servo_e1": "1 eigenmode",

@@ -124,7 +124,8 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
                           "two-link arm's case S diverges within 0.15 s at any step size, also with the scalings lagged a "
                           "step); rebuild it with [reduction] "
                           "stress_stiffening = false");
-  if (any_free_) {  // the rigid inertia's tables, for the θ equations
+  theta_equations_ = !db_.m2.empty();
+  if (theta_equations_) {  // the rigid inertia's tables, for the θ equations
     free_width_ = s_ * s_ + s_ * s_ * s_ + s_ * s_ * nd_ + s_ * pairs_ * nd_;
     free_table_ = TensorTable(*grid_,
                               gather(middle, free_width_,
@@ -138,14 +139,15 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   // The loads: Ψᵀ f_k, their stiffness K_k, and for free coordinates their generalized forces on θ.
   o_loadK_ = n_loads_ * nd_;
   o_tau_ = o_loadK_ + (db_.load_K.empty() ? 0 : n_loads_ * nd2);
-  o_taud_ = o_tau_ + (any_free_ ? s_ * n_loads_ : 0);
-  load_width_ = o_taud_ + (any_free_ ? s_ * n_loads_ * nd_ : 0);
+  o_taud_ = o_tau_ + (theta_equations_ ? s_ * n_loads_ : 0);
+  load_width_ = o_taud_ + (theta_equations_ ? s_ * n_loads_ * nd_ : 0);
   output_width_ = no + no * nd_ + y2;
   for (int k = 0; k < slices_; ++k) {
     if (n_loads_ > 0) {
       std::vector<std::pair<const std::vector<double>*, int>> lp{{&db_.load_f, n_loads_ * nd_}};
       if (!db_.load_K.empty()) lp.emplace_back(&db_.load_K, n_loads_ * nd2);
-      if (any_free_) lp.emplace_back(&db_.load_tau, s_ * n_loads_), lp.emplace_back(&db_.load_tau_delta, s_ * n_loads_ * nd_);
+      if (theta_equations_)
+        lp.emplace_back(&db_.load_tau, s_ * n_loads_), lp.emplace_back(&db_.load_tau_delta, s_ * n_loads_ * nd_);
       load_data_.push_back(gather(k, load_width_, lp));
     }
     std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no}, {&db_.output, no * nd_}};
@@ -175,6 +177,7 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
                            : dep == "coordinate_rate" && ci >= 0      ? OutputKind::coordinate_rate
                            : dep == "time"                            ? OutputKind::time
                            : dep == "energy"                          ? OutputKind::energy
+                           : dep == "drive_torque" && ci >= 0 && !free_[ci] && theta_equations_ ? OutputKind::drive_torque
                                                                       : OutputKind::unsupported);
   }
   for (int i = 0; i < s_; ++i) {
@@ -207,7 +210,7 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   for (int i = 0; i < kMaxAxes; ++i) G1_[i].setZero(nd_, nd_), G1_prev_[i].setZero(nd_, nd_);
   for (Vec* v : {&f_, &tol_, &r_, &x_, &d_, &v_, &acc_, &a_}) v->setZero(nd_);
   lu_ = Eigen::PartialPivLU<Mat>(nd_);
-  if (any_free_) {
+  if (theta_equations_) {
     fbuf_.assign(free_width_, 0.0);
     for (int a = 0; a < s_; ++a) {  // an invariant coordinate's slopes of the step tables stay 0
       dstep_[a].assign(step_width_, 0.0);
@@ -460,6 +463,16 @@ void TensorSimulator::outputs(double* out) {
   const double* y0 = out_buf_.data();
   const double* Y = y0 + no;
   const double* Y2 = db_.Y2.empty() ? nullptr : Y + no * nd;
+  // The drive torques: every θ equation's residual at the state, once (the tables at θ and their
+  // slopes; the outputs' tables are read above, the step's are read again).
+  if (std::find(output_kind_.begin(), output_kind_.end(), OutputKind::drive_torque) != output_kind_.end()) {
+    double dw[3] = {};
+    weight_slope(th_.data(), dw);
+    evaluate(cell, w, thd_.data(), thdd_.data());
+    free_table_.value(cell, fbuf_.data());
+    slopes(cell, w, dw);
+    free_equations(th_.data(), thd_.data(), thdd_.data(), d_, v_, acc_, false, beta_p_, gamma_p_, 1.0, true);
+  }
   for (int k = 0; k < no; ++k) {
     switch (output_kind_[k]) {
       case OutputKind::configuration: {
@@ -475,6 +488,7 @@ void TensorSimulator::outputs(double* out) {
       case OutputKind::coordinate_rate: out[k] = thd_[output_coordinate_[k]]; break;
       case OutputKind::time: out[k] = t_; break;
       case OutputKind::energy: out[k] = energy(); break;
+      case OutputKind::drive_torque: out[k] = rE_(output_coordinate_[k]); break;
       case OutputKind::unsupported: out[k] = std::nan(""); break;
     }
   }

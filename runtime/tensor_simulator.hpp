@@ -25,7 +25,8 @@
 // spring-damper) inside the step; the imposed ones, if any, keep their inputs.
 //
 // Outputs: y0 + Y δ (+ ½ δᵀ Y2 δ) for those of the configuration, θ_k and θ̇_k for coordinates
-// and rates, the time, and the energy of a free mechanism without loads. The drive torques are NaN.
+// and rates, the time, an imposed coordinate's drive torque (its θ equation's residual, without the
+// stress stiffening's share, second order in δ), and the energy of a free mechanism without loads.
 //
 // All storage is allocated at construction; a step interpolates into fixed buffers and never
 // allocates.
@@ -103,7 +104,7 @@ class TensorSimulator final : public Engine {
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
   std::vector<std::vector<double>> step_data_, load_data_, output_data_, psi_data_;  // gathered, freed once tabled
   int step_width_ = 0, output_width_ = 0, load_width_ = 0;
-  enum class OutputKind { configuration, coordinate, coordinate_rate, time, energy, unsupported };
+  enum class OutputKind { configuration, coordinate, coordinate_rate, time, energy, drive_torque, unsupported };
   std::vector<OutputKind> output_kind_;
   std::vector<int> output_coordinate_;
   GeneralizedAlpha c_{};
@@ -134,6 +135,7 @@ class TensorSimulator final : public Engine {
                              GMP_MAX_MODES + kMaxAxes>;
   using VecE = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes, 1>;
   bool any_free_ = false;
+  bool theta_equations_ = false;  ///< the θ equations' tables are there (m2: databases since 2026-12-23)
   std::array<bool, kMaxAxes> free_{};
   std::array<CoordinateLaw, kMaxAxes> law_{};
   std::array<int, kMaxAxes> in_at_{};  ///< coordinate i's first input
@@ -161,8 +163,10 @@ class TensorSimulator final : public Engine {
   /// after evaluate() and slopes(), and with jacobian its iteration matrix JE_ = bp ∂r/∂η̈ +
   /// gp ∂r/∂η̇ + kf ∂r/∂δ (∂r/∂θ at fixed rates left out); an imposed coordinate's row is the
   /// identity (its correction 0).
+  /// With all_rows (no jacobian) every coordinate's θ equation, an imposed one's without force: its
+  /// residual is the drive's torque.
   void free_equations(const double* th, const double* thd, const double* thdd, const Vec& d, const Vec& v,
-                      const Vec& acc, bool jacobian, double bp, double gp, double kf);
+                      const Vec& acc, bool jacobian, double bp, double gp, double kf, bool all_rows = false);
   gmp_status step_free();
   /// The invariant coordinate's harmonic weights' θ-derivative at th, into dw[3].
   void weight_slope(const double* th, double* dw) const;

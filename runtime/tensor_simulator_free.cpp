@@ -81,7 +81,8 @@ void TensorSimulator::slopes(const TensorCell& cell, const double* w, const doub
 }
 
 void TensorSimulator::free_equations(const double* th, const double* thd, const double* thdd, const Vec& d,
-                                     const Vec& v, const Vec& acc, bool jacobian, double bp, double gp, double kf) {
+                                     const Vec& v, const Vec& acc, bool jacobian, double bp, double gp, double kf,
+                                     bool all_rows) {
   const int s = s_, nd = nd_, nd2 = nd * nd, P = pairs_, nl = n_loads_;
   const double* b = buf_.data();
   const double* m0 = fbuf_.data();
@@ -108,7 +109,7 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
   }
 
   for (int k = 0; k < s; ++k) {
-    if (!free_[k]) {  // imposed: its correction is 0
+    if (!free_[k] && !all_rows) {  // imposed: its correction is 0
       rE_(k) = 0.0;
       if (jacobian) JE_(k, k) = 1.0;
       continue;
@@ -163,13 +164,15 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
     for (int j = 0; j < s; ++j)
       for (int m = 0; m < s; ++m) r += thd[j] * thd[m] * gam[j * s + m];
     // The coordinate's force elements and the host's force.
+    // (An imposed coordinate's row, for its drive torque: no force; its inputs are θ, θ̇, θ̈.)
     const int at = in_at_[k];
     const double ref = law_[k].servo ? in_[at + 1] : 0.0, ref_dot = law_[k].servo ? in_[at + 2] : 0.0;
     double kq = 0.0, cq = 0.0;  // −∂Q/∂θ, −∂Q/∂θ̇
     // The force elements, and the host's force with its gradient about the step's start (at the
     // reset th_ is th: no share).
-    const double Q = law_[k].force(th[k], thd[k], ref, ref_dot, &kq, &cq) + in_[at] - host_k_[k] * (th[k] - th_[k]) -
-                     host_c_[k] * (thd[k] - thd_[k]);
+    const double Q = !free_[k] ? 0.0
+                               : law_[k].force(th[k], thd[k], ref, ref_dot, &kq, &cq) + in_[at] -
+                                     host_k_[k] * (th[k] - th_[k]) - host_c_[k] * (thd[k] - thd_[k]);
     kq += host_k_[k], cq += host_c_[k];
     r -= Q;
     scale += std::abs(Q);

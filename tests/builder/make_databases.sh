@@ -154,6 +154,8 @@ run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_frozen.h5" --set 'reduction
 run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm.h5"
 run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_2d.h5" --set reduction.grid.theta1.invariant=false
 run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_unloaded.h5" --set reduction.load_stiffening=false
+run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_stiff.h5" --set bodies.link1.youngs_modulus=7e13 \
+  --set bodies.link2.youngs_modulus=7e13
 # Case S (both joints free, PD servos in the step), the same with links 1000 times stiffer (the
 # rigid arm: the θ equations against the full model's), with the servos' gains 0 (the host
 # computes the torques: runtime/examples/host_servo.c), with stress stiffening (refused at open);

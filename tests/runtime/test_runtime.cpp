@@ -1276,6 +1276,25 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
   EXPECT_LT(x, 0.015);
   EXPECT_LT(y, 0.006);
   EXPECT_LT(relative_rms(r["theta2"], q["theta2"]), 1e-12) << "the imposed motion, as the full model's";
+  // The drive torques, each θ equation's residual at the state (tensor_simulator_free.cpp):
+  // measured 5.2 % and 10.2 % (torque2 at the final pose is all flexible: link 2 stands up, and
+  // its torque is link 1's sag tilting it); with links 1000 times stiffer 0.18 % and 0.26 % (the
+  // stiff links' ringing, which the torque carries and 6 modes do not all span).
+  const double t1 = relative_rms(r["torque1"], q["torque1"]), t2 = relative_rms(r["torque2"], q["torque2"]);
+  const std::string stiff = " --set bodies.link1.youngs_modulus=7e13 --set bodies.link2.youngs_modulus=7e13";
+  const std::string tag = ::testing::TempDir() + "/arm_stiff_torques";
+  const Exec es = run(db("arm_stiff.h5") + " -o " + tag + "_rom.csv");
+  const Exec fs = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                    "/inputs/two_link_arm.toml -o " + tag + "_fom.csv" + stiff);
+  ASSERT_EQ(es.code, 0) << es.output;
+  ASSERT_EQ(fs.code, 0) << fs.output;
+  Csv rs = read_csv(tag + "_rom.csv"), qs = read_csv(tag + "_fom.csv");
+  const double s1 = relative_rms(rs["torque1"], qs["torque1"]), s2 = relative_rms(rs["torque2"], qs["torque2"]);
+  std::printf("  arm, case P drive torques: %.3e, %.3e; with stiff links %.3e, %.3e\n", t1, t2, s1, s2);
+  EXPECT_LT(t1, 0.07);
+  EXPECT_LT(t2, 0.13);
+  EXPECT_LT(s1, 5e-3);
+  EXPECT_LT(s2, 5e-3);
   // The full (theta1, theta2) grid, 32 x 33 points: the same results up to its interpolation in
   // theta1, which the invariant database does not need (measured 3.1e-3 of each other).
   auto [r2, q2] = reduced_and_full("arm_2d.h5", "two_link_arm");
