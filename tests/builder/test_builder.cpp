@@ -876,7 +876,7 @@ TEST(BuilderExecutable, ADamagedCheckpointIsReportedAndItsPointsComputedAgain) {
     f.write(&c, 1);
   }
   // 3. A foreign file with our magic and a length beyond its end, and one of random bytes.
-  std::ofstream(partial + "/points_99_1", std::ios::binary) << "GMPPOINT\xff\xff\xff\xff\xff\xff\xff\x7f";
+  std::ofstream(partial + "/points_99_1", std::ios::binary) << "GMPPNT02\xff\xff\xff\xff\xff\xff\xff\x7f";
   std::ofstream(partial + "/points_98_1", std::ios::binary) << std::string(1000, '\x42');
   e = run("2 " + build + " " + input + " -o " + out + " --resume");
   ASSERT_EQ(e.code, 0) << e.output;
@@ -906,6 +906,30 @@ TEST(BuilderExecutable, ABuildKilledPartWayResumesToTheSameDatabase) {
   EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
   EXPECT_FALSE(exists(partial)) << "the checkpoint goes once the database is in place";
   const test::H5Reader a(out), b(db("2eig.h5"));
+  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  std::remove(out.c_str());
+}
+
+TEST(BuilderExecutable, ATensorGridBuildKilledPartWayResumesToTheSameDatabase) {
+  // The arm's small full (theta1, theta2) grid, 6 x 7 (make_databases.sh builds it without
+  // interruption): rank 0 dies after 10 points; the checkpoint keys each point by both coordinates,
+  // and the resumed build gives the same database, bit for bit.
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string input = kSrc + "/inputs/two_link_arm.toml";
+  const std::string args = " --set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=6"
+                           " --set reduction.grid.theta2.grid_points=7";
+  const std::string out = ::testing::TempDir() + "/arm_resumed.h5", partial = out + ".partial";
+  std::remove(out.c_str());
+  std::system(("rm -rf " + partial).c_str());
+  Exec e = run("2 " + build + " " + input + " -o " + out + args + " --abort-after 10");
+  EXPECT_NE(e.code, 0) << e.output;
+  EXPECT_FALSE(exists(out));
+  EXPECT_TRUE(exists(partial));
+  e = run("2 " + build + " " + input + " -o " + out + args + " --resume");
+  ASSERT_EQ(e.code, 0) << e.output;
+  EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
+  EXPECT_FALSE(exists(partial));
+  const test::H5Reader a(out), b(db("arm_small_np2.h5"));
   for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
   std::remove(out.c_str());
 }
