@@ -42,58 +42,118 @@ void compare(const Model::Sparse& M, const Eigen::MatrixXd& a, const Eigen::Matr
   }
 }
 
-/// A record's tables in one row, as refinement interpolates them: M K G1 H Kg1 Kg2 (nδ² each,
-/// row-major), g1 g2 m1 (nδ each), m0, dm0, per output its y0 and its row of Y (1 + nδ), then per
-/// external load its Ψᵀf (nδ).
-size_t flat_size(int nd, int n_out, int n_load) { return 6 * nd * nd + 3 * nd + 2 + n_out * (1 + nd) + n_load * nd; }
+/// A record's tables in one row, as refinement interpolates them: M K, per coordinate i its G1_i
+/// H_ii Kg1_i Kg2_ii (nδ² each, row-major), per coordinate g1_i g2_ii (nδ each), then m1's first
+/// column Ψ,0ᵀMρ,0 (nδ), m0_00, dm0_0,00, per output its y0 and its row of Y (1 + nδ), per external
+/// load its Ψᵀf (nδ). With one coordinate: M K G1 H Kg1 Kg2 g1 g2 m1 m0 dm0, outputs, loads.
+size_t flat_size(int nd, int n_out, int n_load, int s) {
+  return (2 + 4 * s) * nd * nd + (2 * s + 1) * nd + 2 + n_out * (1 + nd) + n_load * nd;
+}
 std::vector<double> flatten(const MechanismRecord& r) {
+  const int s = static_cast<int>(r.G1.size()), nd = static_cast<int>(r.M.rows());
   std::vector<double> f;
-  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.G1[0], &r.H[0], &r.Kg1, &r.Kg2})
-    for (int i = 0; i < m->rows(); ++i)
-      for (int j = 0; j < m->cols(); ++j) f.push_back((*m)(i, j));
-  for (const Eigen::MatrixXd* v : {&r.g1, &r.g2, &r.m1[0]}) f.insert(f.end(), v->data(), v->data() + v->rows());
+  auto put = [&f](const Eigen::Ref<const Eigen::MatrixXd>& m) {
+    for (int i = 0; i < m.rows(); ++i)
+      for (int j = 0; j < m.cols(); ++j) f.push_back(m(i, j));
+  };
+  put(r.M);
+  put(r.K);
+  for (int i = 0; i < s; ++i) {  // Kg1, Kg2: nδ × nδ blocks stacked by rows, per coordinate and per pair
+    put(r.G1[i]);
+    put(r.H[i * s + i]);
+    put(r.Kg1.middleRows(i * nd, nd));
+    put(r.Kg2.middleRows(pair_index(i, i, s) * nd, nd));
+  }
+  for (int i = 0; i < s; ++i) {
+    put(r.g1.col(i).transpose());
+    put(r.g2.col(pair_index(i, i, s)).transpose());
+  }
+  put(r.m1[0].col(0).transpose());
   f.push_back(r.m0(0, 0));
   f.push_back(r.dm0[0](0, 0));
   for (int i = 0; i < r.Y.rows(); ++i) {
     f.push_back(r.y0(i));
     for (int j = 0; j < r.Y.cols(); ++j) f.push_back(r.Y(i, j));
   }
-  for (int k = 0; k < r.load_f.rows(); ++k)
-    for (int j = 0; j < r.load_f.cols(); ++j) f.push_back(r.load_f(k, j));
+  put(r.load_f);
   return f;
 }
 /// What refinement measures at a point, from its flattened row: every output's quasi-static
-/// response y0 + Y δ to the rigid motion's inertial loads at the coordinate's largest rate Ω and
-/// acceleration α over the run, δ = Ke⁻¹ f for (Ke, f) = (K + Ω² (Kg2 − H), −Ω² g2) and
-/// (K + α (G1 + Kg1), −α g1), and Y δ for each external load at unit amplitude with either Ke (the
-/// slider beam's tip load, where the rigid motion loads nothing). These do not depend on the
-/// modes' basis, which may turn fast inside
-/// the span (the inertial modes near the extended dead centre) with no effect on the response:
-/// measured on the tables themselves, or with the eigenvalues of (K + Ω² (Kg2 − H), M) among the
-/// measures, refinement spent its points there and did worse than a uniform grid.
-std::vector<double> invariants(const double* f, int nd, int n_out, int n_load, double rate, double accel) {
+/// response y0 + Y δ to the rigid motion's inertial loads, per coordinate i at its largest rate Ω_i
+/// and acceleration α_i over the run, δ = Ke⁻¹ f for (Ke, f) = (K + Ω_i² (Kg2_ii − H_ii), −Ω_i² g2_ii)
+/// and (K + α_i (G1_i + Kg1_i), −α_i g1_i), and Y δ for each external load at unit amplitude with
+/// each Ke (the slider beam's tip load, where the rigid motion loads nothing). These do not depend
+/// on the modes' basis, which may turn fast inside the span (the inertial modes near the extended
+/// dead centre) with no effect on the response: measured on the tables themselves, or with the
+/// eigenvalues of (K + Ω² (Kg2 − H), M) among the measures, refinement spent its points there and
+/// did worse than a uniform grid.
+std::vector<double> invariants(const double* f, int nd, int n_out, int n_load, int s, const std::vector<double>& rate,
+                               const std::vector<double>& accel) {
   using Eigen::Map;
   using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const int q = nd * nd;
-  const Map<const RowMat> K(f + q, nd, nd), G1(f + 2 * q, nd, nd), H(f + 3 * q, nd, nd), Kg1(f + 4 * q, nd, nd),
-      Kg2(f + 5 * q, nd, nd);
-  const Map<const Eigen::VectorXd> g1(f + 6 * q, nd), g2(f + 6 * q + nd, nd);
-  const double* out = f + 6 * q + 3 * nd + 2;
-  const Eigen::MatrixXd Kw = K + rate * rate * (Kg2 - H), Ka = K + accel * (G1 + Kg1);
-  const Eigen::VectorXd d1 = Kw.partialPivLu().solve(-rate * rate * g2), d2 = Ka.partialPivLu().solve(-accel * g1);
-  std::vector<double> v;
-  for (const Eigen::VectorXd* d : {&d1, &d2})
-    for (int k = 0; k < n_out; ++k) {
-      const double* row = out + k * (1 + nd);
-      v.push_back(row[0] + Map<const Eigen::VectorXd>(row + 1, nd).dot(*d));
-    }
+  const Map<const RowMat> K(f + q, nd, nd);
+  const double* out = f + (2 + 4 * s) * q + (2 * s + 1) * nd + 2;
   const double* loads = out + n_out * (1 + nd);
-  for (const Eigen::MatrixXd* Ke : {&Kw, &Ka})
-    for (int l = 0; l < n_load; ++l) {
-      const Eigen::VectorXd d = Ke->partialPivLu().solve(Map<const Eigen::VectorXd>(loads + l * nd, nd));
-      for (int k = 0; k < n_out; ++k) v.push_back(Map<const Eigen::VectorXd>(out + k * (1 + nd) + 1, nd).dot(d));
-    }
+  std::vector<double> v;
+  for (int i = 0; i < s; ++i) {
+    const double* b = f + (2 + 4 * i) * q;
+    const Map<const RowMat> G1(b, nd, nd), H(b + q, nd, nd), Kg1(b + 2 * q, nd, nd), Kg2(b + 3 * q, nd, nd);
+    const Map<const Eigen::VectorXd> g1(f + (2 + 4 * s) * q + 2 * i * nd, nd), g2(f + (2 + 4 * s) * q + (2 * i + 1) * nd, nd);
+    const double w2 = rate[i] * rate[i], a = accel[i];
+    const Eigen::MatrixXd Kw = K + w2 * (Kg2 - H), Ka = K + a * (G1 + Kg1);
+    const Eigen::VectorXd d1 = Kw.partialPivLu().solve(-w2 * g2), d2 = Ka.partialPivLu().solve(-a * g1);
+    for (const Eigen::VectorXd* d : {&d1, &d2})
+      for (int k = 0; k < n_out; ++k) {
+        const double* row = out + k * (1 + nd);
+        v.push_back(row[0] + Map<const Eigen::VectorXd>(row + 1, nd).dot(*d));
+      }
+    for (const Eigen::MatrixXd* Ke : {&Kw, &Ka})
+      for (int l = 0; l < n_load; ++l) {
+        const Eigen::VectorXd d = Ke->partialPivLu().solve(Map<const Eigen::VectorXd>(loads + l * nd, nd));
+        for (int k = 0; k < n_out; ++k) v.push_back(Map<const Eigen::VectorXd>(out + k * (1 + nd) + 1, nd).dot(d));
+      }
+  }
   return v;
+}
+
+/// A point's modes in few numbers, to track their signs between neighbours without Ψ: the rows of Ψ
+/// and of MΨ at up to 64 DOFs spread over the model (all of them for a small model), [2r × nδ]
+/// row-major. Σ_rows (MΨ_a)(Ψ_b) + (Ψ_a)(MΨ_b) is then Ψ_aᵀMΨ_b sampled, whose sign between
+/// neighbours, where Ψ_b ≈ ±Ψ_a, is that of the full product.
+std::vector<double> fingerprint(const MechanismRecord& r, const Model::Sparse& M) {
+  const Eigen::Index n = r.psi.rows(), rows = std::min<Eigen::Index>(n, 64);
+  const Eigen::MatrixXd MP = M * r.psi;
+  std::vector<double> f;
+  for (const Eigen::MatrixXd* m : {&r.psi, &MP})
+    for (Eigen::Index k = 0; k < rows; ++k)
+      for (Eigen::Index j = 0; j < m->cols(); ++j) f.push_back((*m)(k * n / rows, j));
+  return f;
+}
+/// The sign per mode that makes b's fingerprint (at `at` in its row) follow a's.
+Eigen::VectorXd fingerprint_sign(const double* a, const double* b, int rows, int nd) {
+  Eigen::VectorXd sign(nd);
+  for (int j = 0; j < nd; ++j) {
+    double ab = 0.0;
+    for (int k = 0; k < rows; ++k) ab += a[(rows + k) * nd + j] * b[k * nd + j] + a[k * nd + j] * b[(rows + k) * nd + j];
+    sign(j) = ab < 0 ? -1.0 : 1.0;
+  }
+  return sign;
+}
+/// A flattened row (flatten, then a fingerprint of `rows`) with its modes' signs changed by `sign`.
+void flip_flat(std::vector<double>& f, const Eigen::VectorXd& sign, int nd, int n_out, int n_load, int s, int rows) {
+  const int q = nd * nd;
+  size_t at = 0;
+  for (int m = 0; m < 2 + 4 * s; ++m, at += q)  // the squares: S A S
+    for (int i = 0; i < nd; ++i)
+      for (int j = 0; j < nd; ++j) f[at + i * nd + j] *= sign(i) * sign(j);
+  for (int v = 0; v < 2 * s + 1; ++v, at += nd)  // g1_i g2_ii, m1: S v
+    for (int i = 0; i < nd; ++i) f[at + i] *= sign(i);
+  at += 2;  // m0, dm0
+  for (int k = 0; k < n_out; ++k, at += 1 + nd)  // y0, then its row of Y: Y S
+    for (int j = 0; j < nd; ++j) f[at + 1 + j] *= sign(j);
+  for (int l = 0; l < n_load + 2 * rows; ++l, at += nd)  // Ψᵀf rows, the fingerprint's rows
+    for (int j = 0; j < nd; ++j) f[at + j] *= sign(j);
 }
 
 /// Every rank's `mine`, concatenated in rank order, on every rank.
@@ -268,9 +328,9 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
                                "(or periodic = true)");
   if (spec.coordinates.size() > 1) {  // a tensor grid: what it does not do yet
     const std::string what = b.input + ": with " + std::to_string(spec.coordinates.size()) + " rigid coordinates ";
-    if (b.refine_tol > 0 || b.split_breaks || b.grid_points > 0)
-      throw InputError(what + "the grid is each coordinate's [reduction.grid.NAME] (--refine-tol, --split-nodes and "
-                              "--grid-points are for one coordinate)");
+    if (b.split_breaks || b.grid_points > 0)
+      throw InputError(what + "the grid is each coordinate's [reduction.grid.NAME] (--split-nodes and --grid-points "
+                              "are for one coordinate; --refine-tol refines each axis)");
     if (red.eigen_frequency_max > 0)
       throw InputError(what + "reduction.eigen_frequency_max is not supported yet: give reduction.eigenmodes");
     if (red.basis != ReductionSpec::Basis::gmp)
@@ -339,9 +399,9 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   // (row-major over the axes, the last fastest).
   std::vector<Eigen::VectorXd> path;
   std::vector<int> path_row;
-  if (S == 1) {
-    for (size_t p = 0; p < grid.size(); ++p) path.push_back(Eigen::VectorXd::Constant(1, grid[p]));
-  } else {
+  auto tensor_path = [&] {
+    path.clear();
+    path_row.clear();
     std::vector<int> extent(S);
     for (int i = 0; i < S; ++i) extent[i] = static_cast<int>(axes[i].size());
     size_t count = 1;
@@ -361,8 +421,12 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       path.push_back(th);
       path_row.push_back(row);
     }
-  }
-  const int N = S == 1 ? static_cast<int>(grid.size()) : static_cast<int>(path.size());
+  };
+  if (S == 1)
+    for (size_t p = 0; p < grid.size(); ++p) path.push_back(Eigen::VectorXd::Constant(1, grid[p]));
+  else
+    tensor_path();
+  int N = S == 1 ? static_cast<int>(grid.size()) : static_cast<int>(path.size());
   ModeSetOptions mo;
   mo.coordinates = S;
   mo.eigenmodes = red.eigenmodes;
@@ -526,11 +590,17 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     }
     if (any_failed(world, err)) throw Error("");
   }
+  std::map<std::vector<double>, MechanismRecord> refined;  // this group's points of a tensor grid's refinement
   auto compute = [&](const std::vector<Eigen::VectorXd>& thetas, const std::string& label) {
     const int q0b = block(static_cast<int>(thetas.size()), g), q1b = block(static_cast<int>(thetas.size()), g + 1);
     try {
       Progress progress(label, q1b - q0b, rank == 0 ? stderr : nullptr);
       for (int p = q0b; p < q1b; ++p) {
+        if (const auto done = refined.find(Checkpoint::key(thetas[p])); done != refined.end()) {  // this run's
+          recs.push_back(done->second);
+          progress.update(p - q0b + 1);
+          continue;
+        }
         const auto kept = checkpoint.previous().find(Checkpoint::key(thetas[p]));
         if (kept != checkpoint.previous().end() && kept->second.psi.rows() == n && kept->second.psi.cols() == nd &&
             kept->second.Y2.cols() == (mo.second_order_outputs ? nd * nd : 0) &&
@@ -561,6 +631,179 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     }
     if (any_failed(world, err)) throw Error("");
   };
+  // 2'. Adaptive refinement of a tensor grid (several coordinates, refine_tol > 0), per axis: a
+  //     round inserts midpoints into a gridded axis's point list, every other axis kept, so the
+  //     grid stays a tensor product, which the runtime's interpolation needs (cells refined alone
+  //     would leave hanging points). An interval of an axis misses the tolerance when, on any line
+  //     along the axis through the other axes' points, the interpolation of the neighbours misses
+  //     the quasi-static responses (invariants) at the midpoint. Every point is walked from the
+  //     initial pose, so a point is the same whichever grid it is computed for: the rounds' records
+  //     are kept (`refined`) for the final pass, which tracks the modes along the final grid.
+  if (S > 1 && b.refine_tol > 0) {
+    const int n_out = static_cast<int>(model.output_info().size()), n_load = static_cast<int>(load_info.size());
+    const int width = static_cast<int>(flat_size(nd, n_out, n_load, S));
+    const int fp_rows = std::min(n, 64), stride = width + 2 * fp_rows * nd;  // the tables, then the fingerprint
+    // Each coordinate's largest rate and acceleration over the run: from its motion if imposed or
+    // servo-driven (sampled), from its motor's no-load speed, else 0.
+    std::vector<double> rate(S, 0.0), accel(S, 0.0);
+    for (int i = 0; i < S; ++i) {
+      const CoordinateSpec& cs = spec.coordinates.at(i);
+      if (coords[i].imposed || cs.servo) {
+        for (int k = 0; k <= 2000; ++k) {
+          double f[3];
+          cs.motion.evaluate(spec.integrator.t_end * k / 2000, f);
+          rate[i] = std::max(rate[i], std::abs(f[1]));
+          accel[i] = std::max(accel[i], std::abs(f[2]));
+        }
+      } else if (cs.motor) {
+        rate[i] = cs.no_load_speed;
+      }
+    }
+    std::map<std::vector<double>, std::vector<double>> summary;  // every point so far: its flattened tables
+    auto measure = [&](const std::vector<Eigen::VectorXd>& points, const std::string& label) {
+      const size_t before = recs.size();
+      compute(points, label);
+      std::vector<double> mine;
+      if (grank == 0)
+        for (size_t r = before; r < recs.size(); ++r) {
+          const std::vector<double> f = flatten(recs[r]), p = fingerprint(recs[r], M);
+          mine.insert(mine.end(), recs[r].thetas.data(), recs[r].thetas.data() + S);
+          mine.insert(mine.end(), f.begin(), f.end());
+          mine.insert(mine.end(), p.begin(), p.end());
+        }
+      const std::vector<double> got = all_gather(world, mine);
+      for (size_t at = 0; at < got.size(); at += S + stride)
+        summary[std::vector<double>(got.begin() + at, got.begin() + at + S)] =
+            std::vector<double>(got.begin() + at + S, got.begin() + at + S + stride);
+      for (size_t r = before; r < recs.size(); ++r) refined.emplace(Checkpoint::key(recs[r].thetas), std::move(recs[r]));
+      recs.resize(before);
+    };
+    measure(path, "gmp-build refinement, the first grid (rank 0's block)");
+    // Every point of the grid whose coordinate a is x and the others those of `line` (indices into
+    // their axes, a's own ignored).
+    auto at = [&](const std::vector<int>& line, int a, double x) {
+      std::vector<double> th(S);
+      for (int i = 0; i < S; ++i) th[i] = i == a ? x : axes[i][line[i]];
+      return th;
+    };
+    std::vector<std::vector<Candidate>> candidates(S);
+    std::vector<double> spacing(S, 0.0);
+    for (int a = 0; a < S; ++a) {
+      const AxisSpec& x = red.axes[a];
+      if (x.invariant) continue;
+      const double span_a = x.periodic ? 2 * M_PI : x.range[1] - x.range[0];
+      spacing[a] = b.min_spacing > 0 ? b.min_spacing : 1e-4 * span_a;
+      const int n_a = static_cast<int>(axes[a].size());
+      for (int p = 0; p < (x.periodic ? n_a : n_a - 1); ++p) {
+        const double right = p + 1 < n_a ? axes[a][p + 1] : axes[a][0] + 2 * M_PI;
+        if (right - axes[a][p] >= 2 * spacing[a]) candidates[a].emplace_back(axes[a][p], 1e300);
+      }
+    }
+    if (rank == 0)
+      std::fprintf(stderr, "  refinement per axis measures the outputs' quasi-static responses (the coordinates' "
+                           "largest rates and accelerations over the run)\n");
+    for (int round = 1;; ++round) {
+      bool any = false;
+      for (int a = 0; a < S; ++a) {
+        if (candidates[a].empty()) continue;
+        const bool periodic = red.axes[a].periodic;
+        long others = 1, total = 1;
+        for (int i = 0; i < S; ++i) total *= static_cast<long>(axes[i].size()), others *= i == a ? 1 : static_cast<long>(axes[i].size());
+        const int room = static_cast<int>((b.max_points - total) / others);
+        if (room <= 0) {
+          candidates[a].clear();
+          continue;
+        }
+        any = true;
+        select_candidates(candidates[a], room);
+        std::sort(candidates[a].begin(), candidates[a].end());
+        // The axis closed one period on, the midpoints and their intervals.
+        std::vector<double> xs = axes[a];
+        if (periodic) xs.push_back(axes[a][0] + 2 * M_PI);
+        std::vector<double> mids, lefts, rights;
+        for (const Candidate& c : candidates[a]) {
+          const size_t i = std::lower_bound(xs.begin(), xs.end(), c.first) - xs.begin();
+          lefts.push_back(xs[i]);
+          rights.push_back(xs[i + 1]);
+          mids.push_back(0.5 * (xs[i] + xs[i + 1]));
+        }
+        // Every line along axis a (the other axes' points, row-major), and the midpoints on each.
+        std::vector<std::vector<int>> lines(1, std::vector<int>(S, 0));
+        for (int i = 0; i < S; ++i) {
+          if (i == a) continue;
+          std::vector<std::vector<int>> next;
+          for (const std::vector<int>& l : lines)
+            for (int k = 0; k < static_cast<int>(axes[i].size()); ++k) next.push_back(l), next.back()[i] = k;
+          lines = std::move(next);
+        }
+        std::vector<Eigen::VectorXd> points;
+        for (const std::vector<int>& l : lines)
+          for (double m : mids) {
+            const std::vector<double> th = at(l, a, m);
+            points.push_back(Eigen::Map<const Eigen::VectorXd>(th.data(), S));
+          }
+        measure(points, "gmp-build refinement round " + std::to_string(round) + ", " + coords[a].name + " (rank 0's block)");
+        // The scales: each response's largest size on the grid; then each interval's error, the
+        // worst over the lines.
+        std::vector<double> scale;
+        for (const auto& [th, f] : summary) {
+          const std::vector<double> v = invariants(f.data(), nd, n_out, n_load, S, rate, accel);
+          scale.resize(v.size(), 0.0);
+          for (size_t j = 0; j < v.size(); ++j) scale[j] = std::max(scale[j], std::abs(v[j]));
+        }
+        std::vector<double> error(mids.size(), 0.0), value(stride);
+        const Grid line_grid(xs);
+        for (const std::vector<int>& l : lines) {
+          // The line's tables in one basis: each point's modes follow the previous one's (the
+          // modes are tracked here as the final pass tracks them along its path).
+          std::vector<std::vector<double>> line;
+          for (double x : xs) {
+            line.push_back(summary.at(at(l, a, x == xs.back() && periodic ? axes[a][0] : x)));
+            if (line.size() > 1)
+              flip_flat(line.back(),
+                        fingerprint_sign(line[line.size() - 2].data() + width, line.back().data() + width, fp_rows, nd), nd,
+                        n_out, n_load, S, fp_rows);
+          }
+          std::vector<double> flat;
+          for (const std::vector<double>& f : line) flat.insert(flat.end(), f.begin(), f.end());
+          const Table table(line_grid, flat, stride, b.refine_cubic ? Interpolation::cubic : Interpolation::linear, periodic);
+          for (size_t k = 0; k < mids.size(); ++k) {
+            int i = 0;
+            double t = 0.0;
+            line_grid.locate(mids[k], &i, &t);
+            table.value(i, t, value.data());
+            const std::vector<double> xi = invariants(value.data(), nd, n_out, n_load, S, rate, accel);
+            std::vector<double> exact = summary.at(at(l, a, mids[k]));  // following its left neighbour
+            const size_t left = std::lower_bound(xs.begin(), xs.end(), lefts[k]) - xs.begin();
+            flip_flat(exact, fingerprint_sign(line[left].data() + width, exact.data() + width, fp_rows, nd), nd, n_out,
+                      n_load, S, fp_rows);
+            const std::vector<double> xe = invariants(exact.data(), nd, n_out, n_load, S, rate, accel);
+            for (size_t j = 0; j < xe.size(); ++j)
+              if (scale[j] > 0) error[k] = std::max(error[k], std::abs(xi[j] - xe[j]) / scale[j]);
+          }
+        }
+        Bisection verdict(b.refine_tol, spacing[a]);
+        for (size_t k = 0; k < mids.size(); ++k) verdict.judge(lefts[k], mids[k], rights[k], error[k]);
+        axes[a].insert(axes[a].end(), mids.begin(), mids.end());
+        std::sort(axes[a].begin(), axes[a].end());
+        long points_now = 1;
+        for (int i = 0; i < S; ++i) points_now *= static_cast<long>(axes[i].size());
+        if (rank == 0) {
+          std::fprintf(stderr, "  (%s) ", coords[a].name.c_str());
+          verdict.report(round, mids.size(), static_cast<size_t>(points_now));
+        }
+        candidates[a] = std::move(verdict.next);
+      }
+      if (!any) break;
+    }
+    tensor_path();
+    N = static_cast<int>(path.size());
+    if (rank == 0) {
+      std::string grids;
+      for (int i = 0; i < S; ++i) grids += (i ? " x " : "") + std::to_string(axes[i].size());
+      std::fprintf(stderr, "  refined grid: %s = %d points\n", grids.c_str(), N);
+    }
+  }
   compute(path, "gmp-build (rank 0's block)");
   const int p0 = block(N, g), p1 = block(N, g + 1);
 
@@ -644,7 +887,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
         mine.insert(mine.end(), f.begin(), f.end());
       }
     std::vector<double> got = all_gather(world, mine);
-    const size_t per = 2 + flat_size(nd, n_out, n_load);
+    const size_t per = 2 + flat_size(nd, n_out, n_load, 1);
     for (size_t at = 0; at < got.size(); at += per) {
       const size_t pos = std::lower_bound(all.begin(), all.end(), got[at]) - all.begin();
       all.insert(all.begin() + pos, got[at]);
@@ -760,13 +1003,13 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       gather(before);
       // The error of each interval: the worst relative error of a table at its midpoint.
       const Grid coarse(coarse_x);
-      const int width = static_cast<int>(flat_size(nd, n_out, n_load));
+      const int width = static_cast<int>(flat_size(nd, n_out, n_load, 1));
       const Table table(coarse, flat, width, b.refine_cubic ? Interpolation::cubic : Interpolation::linear, red.periodic);
       const Table table_linear(coarse, flat, width, Interpolation::linear);
       // The scales: each output's largest quasi-static response on the grid (per load case).
       std::vector<double> scale;
       for (const auto& v : summary) {
-        const std::vector<double> x = invariants(v.data(), nd, n_out, n_load, rate_max, accel_max);
+        const std::vector<double> x = invariants(v.data(), nd, n_out, n_load, 1, {rate_max}, {accel_max});
         scale.resize(x.size(), 0.0);
         for (size_t j = 0; j < x.size(); ++j) scale[j] = std::max(scale[j], std::abs(x[j]));
       }
@@ -776,8 +1019,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       for (size_t k = 0; k < mids.size(); ++k) {
         interpolate_as_runtime(coarse, table, table_linear, mids[k], 2 * q2, 4 * q2, interp, interp_linear);
         const std::vector<double>& exact = summary[std::lower_bound(all.begin(), all.end(), mids[k]) - all.begin()];
-        const std::vector<double> xe = invariants(exact.data(), nd, n_out, n_load, rate_max, accel_max);
-        const std::vector<double> xi = invariants(interp.data(), nd, n_out, n_load, rate_max, accel_max);
+        const std::vector<double> xe = invariants(exact.data(), nd, n_out, n_load, 1, {rate_max}, {accel_max});
+        const std::vector<double> xi = invariants(interp.data(), nd, n_out, n_load, 1, {rate_max}, {accel_max});
         double e = 0;
         for (size_t j = 0; j < xe.size(); ++j)
           if (scale[j] > 0) e = std::max(e, std::abs(xi[j] - xe[j]) / scale[j]);

@@ -21,6 +21,11 @@
 // largest value on the grid; the
 // halves of an interval whose worst error exceeds the tolerance are the next round's candidates
 // (largest first within max_points; none narrower than min_spacing).
+// Several coordinates: each gridded axis is refined so, in turn (its midpoints times every other
+// axis's points: the grid stays the tensor product the runtime interpolates), an interval's error
+// being the worst on the lines along its axis; the modes along a line are aligned from neighbour to
+// neighbour through a fingerprint of Ψ (its rows at up to 64 DOFs). The rounds' points are kept for
+// the final pass, which computes only what they lack and tracks the modes along the final grid.
 // With [reduction] eigen_frequency_max (the paper's threshold rule) a first pass over the grid
 // counts the eigenmodes below it at each point and the build keeps the largest count.
 // Every computed point is appended to the checkpoint (builder/checkpoint.hpp; the caller prepares

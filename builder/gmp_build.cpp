@@ -26,7 +26,9 @@
 // (the outputs' quasi-static responses to the rigid motion's inertial loads and to each external
 // load, relative to their largest value on the grid) are bisected, round after round, within
 // --max-points and into halves no narrower than --min-spacing (in the coordinate's units; default
-// 1e-4 of its range or period); the database then has a non-uniform grid. G1 and H jump where a
+// 1e-4 of its range or period); the database then has a non-uniform grid. With several
+// coordinates each gridded axis is refined so (the other axes' points kept: the grid stays a tensor
+// product), an interval missing the tolerance on any line along its axis. G1 and H jump where a
 // sliding joint's guide crosses an element node: --split-nodes (implied by --refine-tol on such a
 // coordinate; refused on one without breaks) replaces the grid points near each of these breaks
 // by a pair θ_k ± δ (δ = 1e-7 of the range), a break that the interpolation keeps sharp

@@ -713,7 +713,7 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
       // Several rigid coordinates: what the tensor grid does not do yet, and a bad grid.
       {"--set reduction.participation='\"paths\"'", "reduction.participation must be \"none\"", "two_link_arm.toml"},
       {"--set reduction.prestress='\"tangent\"'", "stress stiffening takes the stress part alone", "two_link_arm.toml"},
-      {"--refine-tol 1e-3", "--refine-tol, --split-nodes and --grid-points are for one coordinate", "two_link_arm.toml"},
+      {"--split-nodes", "--split-nodes and --grid-points are for one coordinate", "two_link_arm.toml"},
       {"--set reduction.grid.theta2.grid_points=1", "reduction.grid.theta2.grid_points: must lie in [2, 100000000], got 1",
        "two_link_arm.toml"},
       {"--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.range=[0.5,0.1]",
@@ -932,6 +932,50 @@ TEST(BuilderExecutable, ATensorGridBuildKilledPartWayResumesToTheSameDatabase) {
   const test::H5Reader a(out), b(db("arm_small_np2.h5"));
   for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
   std::remove(out.c_str());
+}
+
+TEST(BuilderExecutable, ATensorGridIsRefinedPerAxisAndItsPointsAreThoseOfAnyGrid) {
+  // The arm from 9 points of theta2 (theta1 invariant), refined to 1e-2: midpoints go into theta2's
+  // list, the grid stays the tensor product of /axes (the runtime needs it), the last round's
+  // midpoints meet the tolerance, and a point is the same whichever grid it was computed for
+  // (every point is walked from the initial pose): at the 9 first points, the refined database's
+  // basis-free tables are bit for bit the 9-point database's.
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string input = kSrc + "/inputs/two_link_arm.toml", nine = " --set reduction.grid.theta2.grid_points=9";
+  const std::string out = ::testing::TempDir() + "/arm_refined.h5", coarse = ::testing::TempDir() + "/arm_nine.h5";
+  Exec e = run("2 " + build + " " + input + " -o " + out + " --force" + nine + " --refine-tol 1e-2");
+  ASSERT_EQ(e.code, 0) << e.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(e.output, m, std::regex("refined grid: 3 x ([0-9]+) = ([0-9]+) points"))) << e.output;
+  const int n2 = std::stoi(m[1]);
+  EXPECT_GT(n2, 9);
+  // The last round's largest error, below the tolerance.
+  double last = 1.0;
+  const std::regex largest("largest error ([0-9.e+-]+)");
+  for (std::sregex_iterator it(e.output.begin(), e.output.end(), largest), end; it != end; ++it) last = std::stod((*it)[1]);
+  EXPECT_LT(last, 1e-2) << e.output;
+  e = run("2 " + build + " " + input + " -o " + coarse + " --force" + nine);
+  ASSERT_EQ(e.code, 0) << e.output;
+  const test::H5Reader r(out), c(coarse);
+  const test::Array axis = r.read("/axes/theta2"), theta = r.read(db::kTheta), theta9 = c.read(db::kTheta);
+  ASSERT_EQ(static_cast<int>(axis.data.size()), n2);
+  EXPECT_TRUE(std::is_sorted(axis.data.begin(), axis.data.end()));
+  ASSERT_EQ(theta.points(), 3 * n2);
+  for (int p = 0; p < theta.points(); ++p) EXPECT_EQ(theta.data[2 * p + 1], axis.data[p % n2]) << "row-major, theta2 fastest";
+  const test::Array m0 = r.read(db::kM0), m0_9 = c.read(db::kM0), K = r.read(db::kStiffness), K9 = c.read(db::kStiffness),
+                    y0 = r.read(db::kY0), y0_9 = c.read(db::kY0);
+  int shared = 0;
+  for (int q = 0; q < theta9.points(); ++q)
+    for (int p = 0; p < theta.points(); ++p) {
+      if (theta.data[2 * p] != theta9.data[2 * q] || theta.data[2 * p + 1] != theta9.data[2 * q + 1]) continue;
+      ++shared;
+      for (int k = 0; k < 4; ++k) EXPECT_EQ(m0.data[4 * p + k], m0_9.data[4 * q + k]) << "m0 at row " << p;
+      EXPECT_EQ(K.at(p).diagonal(), K9.at(q).diagonal()) << "K's diagonal at row " << p;
+      EXPECT_EQ(y0.at(p), y0_9.at(q)) << "y0 at row " << p;
+    }
+  EXPECT_EQ(shared, 27) << "the 9-point grid's points are all in the refined one";
+  std::remove(out.c_str());
+  std::remove(coarse.c_str());
 }
 
 TEST(BuilderExecutable, AMechanismBuildKilledPartWayResumesToTheSameDatabase) {
