@@ -25,10 +25,11 @@ LABELS = {
 }
 COLUMNS = ["tip_dx", "tip_dy", "tip_x", "tip_y", "torque1", "torque2"]
 SERVO = {
-    "servo": "the input's: 2 eig + 4 inertial, load stiffening, outputs linear in delta",
+    "servo": "the input's: 2 eig + 4 inertial, stress (rate part) and load stiffening, 2nd-order outputs",
     "servo_e1": "1 eigenmode",
     "servo_2d": "the same on the full (theta1, theta2) grid, 32 x 33",
     "servo_no_load": "no load stiffening (gravity's prestress)",
+    "servo_no_stress": "outputs linear in delta, no stress stiffening (inertial prestress)",
 }
 SERVO_COLUMNS = ["theta1", "theta2", "tip_dx", "tip_dy", "tip_x", "tip_y"]
 

@@ -62,6 +62,7 @@ rom servo
 rom servo_e1 --set reduction.eigenmodes=1
 rom servo_2d --set reduction.grid.theta1.invariant=false
 rom servo_no_load --set reduction.load_stiffening=false
+rom servo_no_stress --set reduction.stress_stiffening=false --set reduction.second_order_outputs=false
 mpirun -np 2 "$bin/gmp-build" "$servo" -o "$out/servo_host.h5" --force --set coordinates.theta1.servo.kp=0 \
   --set coordinates.theta1.servo.kd=0 --set coordinates.theta2.servo.kp=0 --set coordinates.theta2.servo.kd=0 \
   > "$out/servo_host.build.log" 2>&1 || fail "$out/servo_host.build.log"

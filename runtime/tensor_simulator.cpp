@@ -117,13 +117,6 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   step_table_ = TensorTable(*grid_, step_data_[0], step_width_, kind);
-  if (any_free_ && stiffening_)  // measured, not derived: README "Several free coordinates"
-    throw Failure(GMP_ERR_FORMAT,
-                  where + "a coordinate is free, and the database has stress stiffening (Kg1, Kg2): with several "
-                          "coordinates its θ̈- and θ̇²-scaled stiffness makes the free reduced equations unstable (the "
-                          "two-link arm's case S diverges within 0.15 s at any step size, also with the scalings lagged a "
-                          "step); rebuild it with [reduction] "
-                          "stress_stiffening = false");
   theta_equations_ = !db_.m2.empty();
   if (theta_equations_) {  // the rigid inertia's tables, for the θ equations
     free_width_ = s_ * s_ + s_ * s_ * s_ + s_ * s_ * nd_ + s_ * pairs_ * nd_;
@@ -295,7 +288,10 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
     Ke_ += thdd[i] * G1_[i] + (thd[i] / h_) * (G1_[i] - G1_prev_[i]);
     f_ -= thdd[i] * Eigen::Map<const Vec>(g1 + i * nd, nd);
     for (int j = 0; j < s_; ++j) Ke_ -= (thd[i] * thd[j]) * Eigen::Map<const RowMat>(H + (i * s_ + j) * nd2, nd, nd);
-    if (stiffening_) Ke_ += thdd[i] * Eigen::Map<const RowMat>(Kg1 + i * nd2, nd, nd);
+    // The acceleration prestress for an imposed θ_i only: a free one's θ̈_i carries the ringing of
+    // the joint's small condensed inertia, and a stiffness scaled by it made case S diverge
+    // (README, "Several free coordinates"); the rate prestress Kg2 stays for every coordinate.
+    if (stiffening_ && !free_[i]) Ke_ += thdd[i] * Eigen::Map<const RowMat>(Kg1 + i * nd2, nd, nd);
     for (int j = i; j < s_; ++j) {
       const int pair = i * s_ - i * (i - 1) / 2 + (j - i);  // kinematics.hpp, pair_index
       const double w2 = (i == j ? 1.0 : 2.0) * thd[i] * thd[j];

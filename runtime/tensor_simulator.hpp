@@ -16,7 +16,7 @@
 // exact combination of the 3 samples with weights from the 3 × 3 system of the samples' angles.
 //
 // With stress stiffening (the stress part, /reduced/Kg1 per θ̈_i and Kg2 per θ̇_iθ̇_j) the stiffness
-// gains Σ_i θ̈_i Kg1_i + Σ_ij θ̇_i θ̇_j Kg2_ij. With load stiffening (/loads/K) the stiffness gains Σ_k a_k K_k, the geometric stiffness of the
+// gains Σ_i θ̈_i Kg1_i (imposed θ_i only) + Σ_ij θ̇_i θ̇_j Kg2_ij. With load stiffening (/loads/K) the stiffness gains Σ_k a_k K_k, the geometric stiffness of the
 // loads' prestress (first harmonics in an invariant coordinate, as the loads).
 //
 // Free coordinates (tensor_simulator_free.cpp): η = [θ; δ] by Newton on the free θ equations and
@@ -47,8 +47,7 @@ namespace gmp::rt {
 class TensorSimulator final : public Engine {
  public:
   /// Takes the database over. @throws Failure (GMP_ERR_FORMAT) for what it cannot step: more than
-  /// one invariant coordinate; a free coordinate in a database without /reduced/m2 or with stress
-  /// stiffening.
+  /// one invariant coordinate; a free coordinate in a database without /reduced/m2.
   TensorSimulator(Database db, gmp_interpolation interpolation);
 
   const Database& database() const override { return db_; }
@@ -84,8 +83,9 @@ class TensorSimulator final : public Engine {
   const char* message() const override { return message_; }
   void set_message(const char* m) override;
   /// The energy T + V of the current state (with the springs' potential): what a free mechanism
-  /// without damping or loads keeps. NaN without a free coordinate, and with an external load's
-  /// amplitude not 0 (the rigid configuration's potential under the loads is not stored).
+  /// without damping or loads keeps. NaN without a free coordinate, with stress stiffening (its
+  /// share of the θ equations is left out), and with an external load's amplitude not 0 (the rigid
+  /// configuration's potential under the loads is not stored).
   double energy();
 
  private:

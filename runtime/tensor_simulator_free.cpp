@@ -15,8 +15,10 @@
 // cancelling the δ̇ᵀG1_kδ̇ of d/dt B_k. The slopes ∂_m of K, H, m1 and the loads' K are those of the
 // interpolant (TensorTable::derivative; along an invariant coordinate, zero for the reduced
 // matrices and the harmonic weights' slope for the loads). Q_k: the coordinate's force elements
-// (common/coordinate_law.hpp), implicit in the step, plus the host's force NAME_force. Stress
-// stiffening is refused with free coordinates (tensor_simulator.cpp: it made them unstable).
+// (common/coordinate_law.hpp), implicit in the step, plus the host's force NAME_force. With stress
+// stiffening the δ equations keep the rate prestress Σ θ̇_iθ̇_j Kg2_ij and an imposed coordinate's
+// θ̈_i Kg1_i, not a free one's (it made case S unstable: README "Several free coordinates"); the
+// θ equations leave out the stiffening's share, second order in δ, so the energy is then not kept.
 //
 // The iteration matrix is analytic in the rates, the accelerations and δ, without the terms second
 // order in δ of the θ rows and without the coefficients' θ-slopes at fixed rates (the residual is
@@ -96,6 +98,7 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
   auto e = [&](int i, int j) { return VC(m1 + (i * s + j) * nd); };
   auto W = [&](int a, int i, int j) { return VC(m2 + (a * P + pair_of(i, j, s)) * nd); };
   auto H = [&](const double* base, int i, int j) { return SQ(base + o_H_ + (i * s + j) * nd2); };
+  auto Kg2 = [&](int i, int j) { return SQ(b + o_Kg2_ + pair_of(i, j, s) * nd2); };
   const bool loadK = !db_.load_K.empty();
 
   // The δ equations (evaluate() assembled them at this θ, θ̇, θ̈).
@@ -195,6 +198,7 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
     for (int j = 0; j < s; ++j) {
       col -= gp * thd[j] * (H(b, k, j) * d + H(b, j, k) * d);
       col += gp * (2 * thd[j]) * VC(b + o_g2_ + pair_of(k, j, s) * nd);
+      if (stiffening_) col += gp * (2 * thd[j]) * (Kg2(k, j) * d);
     }
     JE_.block(s, k, nd, 1) = col;
   }
@@ -332,7 +336,7 @@ gmp_status TensorSimulator::step_free() {
 }
 
 double TensorSimulator::energy() {
-  if (!any_free_ || !started_) return std::nan("");
+  if (!any_free_ || !started_ || stiffening_) return std::nan("");
   for (double a : amp_)
     if (a != 0.0) return std::nan("");
   TensorCell cell;

@@ -104,8 +104,9 @@ GMP_API const char* gmp_input_text(const gmp_runtime* rt);
  * s > 1 set each coordinate's inputs with gmp_set_input (an imposed one NAME, NAME_dot, NAME_ddot;
  * a free one NAME_force and, with a servo, NAME_ref, NAME_ref_dot), start with gmp_reset_inputs
  * (all imposed) or gmp_reset_coordinates (any free), and step; gmp_reset and gmp_set_inputs,
- * which take one coordinate, return GMP_ERR_STATE. The drive torques are NaN with s > 1, and so
- * is the energy unless a coordinate is free and no load acts. */
+ * which take one coordinate, return GMP_ERR_STATE. An imposed coordinate's drive torque is its θ
+ * equation's residual; the energy is NaN with s > 1 unless a coordinate is free, no load acts and
+ * the database has no stress stiffening. */
 GMP_API int gmp_n_coordinates(const gmp_runtime* rt);
 GMP_API const char* gmp_coordinate_name_at(const gmp_runtime* rt, int i);
 GMP_API gmp_status gmp_coordinate_range_at(const gmp_runtime* rt, int i, double* lo, double* hi);

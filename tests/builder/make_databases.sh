@@ -158,14 +158,15 @@ run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_stiff.h5" --set bodies.link1.
   --set bodies.link2.youngs_modulus=7e13
 # Case S (both joints free, PD servos in the step), the same with links 1000 times stiffer (the
 # rigid arm: the θ equations against the full model's), with the servos' gains 0 (the host
-# computes the torques: runtime/examples/host_servo.c), with stress stiffening (refused at open);
+# computes the torques: runtime/examples/host_servo.c), without the inertial prestress;
 # and a conservative free arm (no gravity, undamped springs): its energy.
 run 2 "$src/inputs/two_link_arm_servo.toml" -o "$out/arm_servo.h5"
 run 2 "$src/inputs/two_link_arm_servo.toml" -o "$out/arm_servo_stiff.h5" --set bodies.link1.youngs_modulus=7e13 \
   --set bodies.link2.youngs_modulus=7e13
 run 2 "$src/inputs/two_link_arm_servo.toml" -o "$out/arm_servo_host.h5" --set coordinates.theta1.servo.kp=0 \
   --set coordinates.theta1.servo.kd=0 --set coordinates.theta2.servo.kp=0 --set coordinates.theta2.servo.kd=0
-run 2 "$src/inputs/two_link_arm_servo.toml" -o "$out/arm_servo_stress.h5" --set reduction.stress_stiffening=true
+run 2 "$src/inputs/two_link_arm_servo.toml" -o "$out/arm_servo_plain.h5" --set reduction.stress_stiffening=false \
+  --set reduction.second_order_outputs=false
 run 2 "$src/tests/runtime/free_arm_energy.toml" -o "$out/free_arm_energy.h5"
 small="--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=6 --set reduction.grid.theta2.grid_points=7"
 run 1 "$src/inputs/two_link_arm.toml" -o "$out/arm_small_np1.h5" $small

@@ -1352,21 +1352,29 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
     EXPECT_LT(t2, 1e-4);
     EXPECT_LT(dx, 5e-4);
   }
-  // The case itself, links bent by up to 0.18 m on a 1 m arm: measured theta1 1.68 %, theta2 0.42 %,
-  // tip_dx 19 %, tip_dy 31 %, without the inertial prestress (refused with free coordinates, below):
-  // the full model's geometric nonlinearity dominates (README, "Several free coordinates").
+  // The case itself, links bent by up to 0.18 m on a 1 m arm, with the inertial prestress's rate
+  // part (a free joint's θ̈ Kg1 is left out: it made the equations unstable): measured theta1
+  // 0.37 %, theta2 0.16 %, tip_dx 9.7 %, tip_dy 7.0 %; without the inertial prestress (and outputs
+  // linear in δ) 1.7 %, 0.42 %, 19 %, 31 %. What is left is the full model's geometric
+  // nonlinearity, as in case P (README, "Several free coordinates").
   {
     auto [r, q] = pair("arm_servo.h5", "", "case");
     ASSERT_FALSE(q.empty());
     const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
     const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
-    std::printf("  arm, case S: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", t1, t2, dx, dy);
-    EXPECT_LT(t1, 0.025);
-    EXPECT_LT(t2, 0.006);
-    EXPECT_LT(dx, 0.25);
-    EXPECT_LT(dy, 0.35);
+    const Exec plain = run(db("arm_servo_plain.h5") + " -o " + dir + "plain_rom.csv");
+    ASSERT_EQ(plain.code, 0) << plain.output;
+    Csv p = read_csv(dir + "plain_rom.csv");
+    const double plain_dx = relative_rms(p["tip_dx"], q["tip_dx"]);
+    std::printf("  arm, case S: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e; without the inertial prestress "
+                "tip_dx %.3e\n", t1, t2, dx, dy, plain_dx);
+    EXPECT_LT(t1, 0.006);
+    EXPECT_LT(t2, 0.003);
+    EXPECT_LT(dx, 0.12);
+    EXPECT_LT(dy, 0.09);
+    EXPECT_GT(plain_dx, 1.5 * dx) << "the rate prestress matters";
   }
-  // A gentle move (0.2 rad in 2 s): measured theta1 1.7e-6, theta2 1.5e-5, tip_dx 4.1e-3, tip_dy 5.6e-2.
+  // A gentle move (0.2 rad in 2 s): measured theta1 1.5e-6, theta2 1.4e-5, tip_dx 5.2e-4, tip_dy 7.0e-4.
   {
     const std::string gentle = " --set coordinates.theta1.motion.amplitude=0.2 --set coordinates.theta2.motion.amplitude=0.2"
                                " --set coordinates.theta1.motion.duration=2.0 --set coordinates.theta2.motion.duration=2.0";
@@ -1377,20 +1385,16 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
     std::printf("  arm, case S gentle: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", t1, t2, dx, dy);
     EXPECT_LT(t1, 1e-4);
     EXPECT_LT(t2, 1e-4);
-    EXPECT_LT(dx, 0.01);
-    EXPECT_LT(dy, 0.08);
+    EXPECT_LT(dx, 2e-3);
+    EXPECT_LT(dy, 3e-3);
   }
-  // Stress stiffening with free coordinates is refused, with a message that says what to change.
-  const Exec refused = run(db("arm_servo_stress.h5") + " -o " + dir + "refused.csv");
-  EXPECT_NE(refused.code, 0);
-  EXPECT_NE(refused.output.find("stress_stiffening = false"), std::string::npos) << refused.output;
 }
 
 TEST(GmpSim, AHostServoThroughTheCInterfaceAgainstTheServoInTheStep) {
   // runtime/examples/host_servo.c computes each joint's PD torque from the runtime's θ and θ̇ and
   // gives it, with its gradient, as NAME_force; the database's own gains are 0. It must follow the
-  // servo that the step evaluates itself (the reference at t_n against t_{n+1}: measured 2.1e-4 and
-  // 1.1e-4 on the angles, 7.7e-4 on tip_dx, RMS relative).
+  // servo that the step evaluates itself (the reference at t_n against t_{n+1}: measured 2.0e-4 and
+  // 1.1e-4 on the angles, 7.2e-4 on tip_dx, RMS relative).
   const std::string dir = ::testing::TempDir() + "/host_servo_";
   const Exec h = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-host-servo " + db("arm_servo_host.h5") + " " + dir +
                                    "host.csv");
