@@ -12,7 +12,7 @@ gmp_install_packages
 build=$GMP_ROOT/build-sanitize
 cmake -S "$GMP_ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGMP_SANITIZE=ON > /dev/null
 cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime test_builder_units c_api_test test_fmu \
-  gmp-build gmp-fom gmp-sim gmp-fmu gmp_fmu
+  gmp-build gmp-fom gmp-sim gmp-host-servo gmp-fmu gmp_fmu
 cd "$build"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$GMP_ROOT/tests/lsan.supp
