@@ -597,7 +597,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
       Progress progress(label, q1b - q0b, rank == 0 ? stderr : nullptr);
       for (int p = q0b; p < q1b; ++p) {
         if (const auto done = refined.find(Checkpoint::key(thetas[p])); done != refined.end()) {  // this run's
-          recs.push_back(done->second);
+          recs.push_back(std::move(done->second));  // each point once in the final pass
+          refined.erase(done);
           progress.update(p - q0b + 1);
           continue;
         }
