@@ -168,6 +168,8 @@ run 2 "$src/inputs/two_link_arm_servo.toml" -o "$out/arm_servo_host.h5" --set co
 run 2 "$src/inputs/two_link_arm_servo.toml" -o "$out/arm_servo_plain.h5" --set reduction.stress_stiffening=false \
   --set reduction.second_order_outputs=false
 run 2 "$src/tests/runtime/free_arm_energy.toml" -o "$out/free_arm_energy.h5"
+# One joint imposed, one free.
+run 2 "$src/tests/runtime/arm_mixed.toml" -o "$out/arm_mixed.h5"
 small="--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=6 --set reduction.grid.theta2.grid_points=7"
 run 1 "$src/inputs/two_link_arm.toml" -o "$out/arm_small_np1.h5" $small
 run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_small_np2.h5" $small

@@ -1390,6 +1390,22 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
   }
 }
 
+TEST(GmpSim, AnImposedJointAmongFreeOnes) {
+  // tests/runtime/arm_mixed.toml: the shoulder imposed (case P's profile), the elbow free on its
+  // servo. Newton takes the free θ2 and δ, the imposed θ1 keeps its inputs (its row the identity).
+  // Measured against gmp-fom: theta1 2.9e-16 (the imposed motion), theta2 1.3e-3, tip_dx 6.5 %,
+  // tip_dy 4.4 % (between case P's 6.1 / 3.8 % and case S's 9.7 / 7.0 %).
+  auto [r, q] = reduced_and_full("arm_mixed.h5", "arm_mixed", std::string(GMP_SOURCE_DIR) + "/tests/runtime");
+  ASSERT_FALSE(q.empty());
+  const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
+  const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
+  std::printf("  arm, theta1 imposed and theta2 free: %.3e, %.3e, tip_dx %.3e, tip_dy %.3e\n", t1, t2, dx, dy);
+  EXPECT_LT(t1, 1e-12);
+  EXPECT_LT(t2, 3e-3);
+  EXPECT_LT(dx, 0.08);
+  EXPECT_LT(dy, 0.06);
+}
+
 TEST(GmpSim, AHostServoThroughTheCInterfaceAgainstTheServoInTheStep) {
   // runtime/examples/host_servo.c computes each joint's PD torque from the runtime's θ and θ̇ and
   // gives it, with its gradient, as NAME_force; the database's own gains are 0. It must follow the
