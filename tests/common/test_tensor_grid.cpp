@@ -35,10 +35,12 @@ std::vector<double> sample(const TensorGrid& g, const Fn& f) {
   return v;
 }
 
-/// The largest error of the table against f (and 2 f + 1) at `n` random points of the box `lo`..`hi`.
-double max_error(const TensorGrid& g, const TensorTable& t, const Fn& f, const std::vector<double>& lo,
-                 const std::vector<double>& hi, int n = 2000) {
-  std::mt19937 rng(7);
+/// The largest error of the table's derivative of orders `order` (all 0: its value) against df
+/// (and its second column against 2 df + offset) at `n` random points of the box `lo`..`hi`.
+double max_derivative_error(const TensorGrid& g, const TensorTable& t, const int* order, const Fn& df,
+                            const std::vector<double>& lo, const std::vector<double>& hi, int n = 500,
+                            double offset = 0.0, unsigned seed = 11) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double worst = 0.0;
   for (int k = 0; k < n; ++k) {
@@ -47,10 +49,17 @@ double max_error(const TensorGrid& g, const TensorTable& t, const Fn& f, const s
     TensorCell c;
     EXPECT_TRUE(g.locate(x, &c));
     double y[2];
-    t.value(c, y);
-    worst = std::max({worst, std::abs(y[0] - f(x)), std::abs(y[1] - (2 * f(x) + 1))});
+    t.derivative(c, order, y);
+    worst = std::max({worst, std::abs(y[0] - df(x)), std::abs(y[1] - (2 * df(x) + offset))});
   }
   return worst;
+}
+
+/// The largest error of the table against f (and 2 f + 1) at `n` random points of the box `lo`..`hi`.
+double max_error(const TensorGrid& g, const TensorTable& t, const Fn& f, const std::vector<double>& lo,
+                 const std::vector<double>& hi, int n = 2000) {
+  const int value[kMaxAxes] = {};
+  return max_derivative_error(g, t, value, f, lo, hi, n, 1.0, 7);
 }
 
 TensorGrid::Axis axis(std::vector<double> x) { return {std::move(x), false, 0.0}; }
@@ -108,24 +117,6 @@ TEST(TensorGrid, CubicIsExactOnFunctionsQuadraticInEachCoordinate) {
     const Fn c3 = [](const double* x) { return x[0] * x[0] * x[0]; };
     EXPECT_GT(max_error(g, TensorTable(g, sample(g, c3), 2, Interpolation::cubic), c3, lo, hi), 1e-5);
   }
-}
-
-/// The largest error of the table's derivative of orders `order` against df at random points.
-double max_derivative_error(const TensorGrid& g, const TensorTable& t, const int* order, const Fn& df,
-                            const std::vector<double>& lo, const std::vector<double>& hi, int n = 500) {
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  double worst = 0.0;
-  for (int k = 0; k < n; ++k) {
-    double x[kMaxAxes];
-    for (int d = 0; d < g.dims(); ++d) x[d] = lo[d] + (hi[d] - lo[d]) * u(rng);
-    TensorCell c;
-    EXPECT_TRUE(g.locate(x, &c));
-    double y[2];
-    t.derivative(c, order, y);
-    worst = std::max({worst, std::abs(y[0] - df(x)), std::abs(y[1] - 2 * df(x))});
-  }
-  return worst;
 }
 
 // The free coordinates' equations take the tables' slopes (and the stress stiffening's second

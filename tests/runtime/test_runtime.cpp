@@ -1325,6 +1325,16 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
   EXPECT_GT(gentle[1], 0.05);
 }
 
+/// The two-link arm's joint angles and the payload's deviation, reduced r against full q.
+struct ArmErrors {
+  double t1, t2, dx, dy;
+  ArmErrors(Csv& r, Csv& q, const char* what)
+      : t1(relative_rms(r["theta1"], q["theta1"])), t2(relative_rms(r["theta2"], q["theta2"])),
+        dx(relative_rms(r["tip_dx"], q["tip_dx"])), dy(relative_rms(r["tip_dy"], q["tip_dy"])) {
+    std::printf("  arm, %s: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", what, t1, t2, dx, dy);
+  }
+};
+
 TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
   // Case S of ../shared/cases/two_link_arm.md: both joints free, each driven by its PD servo inside
   // the step. The θ equations (tensor_simulator_free.cpp) against gmp-fom's DAE, first with links
@@ -1360,19 +1370,16 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
   {
     auto [r, q] = pair("arm_servo.h5", "", "case");
     ASSERT_FALSE(q.empty());
-    const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
-    const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
+    const ArmErrors e(r, q, "case S");
     const Exec plain = run(db("arm_servo_plain.h5") + " -o " + dir + "plain_rom.csv");
     ASSERT_EQ(plain.code, 0) << plain.output;
     Csv p = read_csv(dir + "plain_rom.csv");
-    const double plain_dx = relative_rms(p["tip_dx"], q["tip_dx"]);
-    std::printf("  arm, case S: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e; without the inertial prestress "
-                "tip_dx %.3e\n", t1, t2, dx, dy, plain_dx);
-    EXPECT_LT(t1, 0.006);
-    EXPECT_LT(t2, 0.003);
-    EXPECT_LT(dx, 0.12);
-    EXPECT_LT(dy, 0.09);
-    EXPECT_GT(plain_dx, 1.5 * dx) << "the rate prestress matters";
+    const ArmErrors without(p, q, "case S without the inertial prestress");
+    EXPECT_LT(e.t1, 0.006);
+    EXPECT_LT(e.t2, 0.003);
+    EXPECT_LT(e.dx, 0.12);
+    EXPECT_LT(e.dy, 0.09);
+    EXPECT_GT(without.dx, 1.5 * e.dx) << "the rate prestress matters";
   }
   // A gentle move (0.2 rad in 2 s): measured theta1 1.5e-6, theta2 1.4e-5, tip_dx 5.2e-4, tip_dy 7.0e-4.
   {
@@ -1380,13 +1387,11 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
                                " --set coordinates.theta1.motion.duration=2.0 --set coordinates.theta2.motion.duration=2.0";
     auto [r, q] = pair("arm_servo.h5", gentle, "gentle");
     ASSERT_FALSE(q.empty());
-    const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
-    const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
-    std::printf("  arm, case S gentle: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", t1, t2, dx, dy);
-    EXPECT_LT(t1, 1e-4);
-    EXPECT_LT(t2, 1e-4);
-    EXPECT_LT(dx, 2e-3);
-    EXPECT_LT(dy, 3e-3);
+    const ArmErrors e(r, q, "case S gentle");
+    EXPECT_LT(e.t1, 1e-4);
+    EXPECT_LT(e.t2, 1e-4);
+    EXPECT_LT(e.dx, 2e-3);
+    EXPECT_LT(e.dy, 3e-3);
   }
 }
 
@@ -1397,13 +1402,11 @@ TEST(GmpSim, AnImposedJointAmongFreeOnes) {
   // tip_dy 4.4 % (between case P's 6.1 / 3.8 % and case S's 9.7 / 7.0 %).
   auto [r, q] = reduced_and_full("arm_mixed.h5", "arm_mixed", std::string(GMP_SOURCE_DIR) + "/tests/runtime");
   ASSERT_FALSE(q.empty());
-  const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
-  const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
-  std::printf("  arm, theta1 imposed and theta2 free: %.3e, %.3e, tip_dx %.3e, tip_dy %.3e\n", t1, t2, dx, dy);
-  EXPECT_LT(t1, 1e-12);
-  EXPECT_LT(t2, 3e-3);
-  EXPECT_LT(dx, 0.08);
-  EXPECT_LT(dy, 0.06);
+  const ArmErrors e(r, q, "theta1 imposed and theta2 free");
+  EXPECT_LT(e.t1, 1e-12);
+  EXPECT_LT(e.t2, 3e-3);
+  EXPECT_LT(e.dx, 0.08);
+  EXPECT_LT(e.dy, 0.06);
 }
 
 TEST(GmpSim, AHostServoThroughTheCInterfaceAgainstTheServoInTheStep) {
