@@ -16,12 +16,11 @@ grids=(${GMP_ARM_GRIDS:-33 65})
 elements=(${GMP_ARM_ELEMENTS:-8 128 1024})
 table=$out/table.md
 {
-  echo "Machine: $GMP_CORES cores, $(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo); the input's mode set (6 modes)."
+  echo "Machine: $(gmp_machine); the input's mode set (6 modes)."
   echo
   echo "| grid | elements per link | DOFs | build np 1 [s] | build np 2 [s] | speed-up | peak memory per rank np 1 / np 2 [MB] | database with / without psi [MiB] |"
   echo "|---|---|---|---|---|---|---|---|"
 } > "$table"
-field() { grep -oE "$2" "$1" | head -n1 | grep -oE '[0-9.]+' | head -n1; }
 for e in "${elements[@]}"; do
   input=$out/arm_$e.toml
   sed "s/^elements = .*/elements = $e/" "$GMP_ROOT/inputs/two_link_arm.toml" > "$input"
@@ -34,8 +33,8 @@ for e in "${elements[@]}"; do
       # shellcheck disable=SC2086
       mpirun -np "$np" "$GMP_BUILD/bin/gmp-build" "$input" -o "$out/db_${g}_$e.h5" --force $set_grid > "$log" 2>&1 ||
         { cat "$log"; exit 1; }
-      wall[$np]=$(field "$log" 'wall time [0-9.]+')
-      mem[$np]=$(field "$log" 'peak memory per rank [0-9.]+')
+      wall[$np]=$(gmp_field "$log" 'wall time [0-9.]+')
+      mem[$np]=$(gmp_field "$log" 'peak memory per rank [0-9.]+')
     done
     size_psi=$(stat -c %s "$out/db_${g}_$e.h5")
     # shellcheck disable=SC2086

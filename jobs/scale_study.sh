@@ -15,13 +15,12 @@ points=${GMP_SCALE_POINTS:-9}
 base=$GMP_ROOT/inputs/slider_beam_1eig_1static.toml
 table=$out/table.md
 {
-  echo "Machine: $GMP_CORES cores, $(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo); mode set 1eig_1static; $points grid points."
+  echo "Machine: $(gmp_machine); mode set 1eig_1static; $points grid points."
   echo
   echo "| elements | DOFs | build np 1 [ms/point] | build np 2 [ms/point] | build np 2, K = 2 [ms/point] | peak memory per rank np 1 / np 2 / K = 2 [MB] | full step [µs] | reduced step [µs] | database with / without psi |"
   echo "|---|---|---|---|---|---|---|---|---|"
 } > "$table"
 
-field() { grep -oE "$2" "$1" | head -n1 | grep -oE '[0-9.]+' | head -n1; }
 for ne in "${sizes[@]}"; do
   input=$out/beam_$ne.toml
   sed "s/^elements = .*/elements = $ne/" "$base" > "$input"
@@ -31,9 +30,9 @@ for ne in "${sizes[@]}"; do
     log=$out/build_${ne}_np$1_k$2.log
     mpirun -np "$1" "$GMP_BUILD/bin/gmp-build" "$input" -o "$out/db_$ne.h5" --force --grid-points "$points" \
       --ranks-per-point "$2" > "$log" 2>&1 || { cat "$log"; exit 1; }
-    wall=$(field "$log" 'wall time [0-9.]+')
+    wall=$(gmp_field "$log" 'wall time [0-9.]+')
     ms[$1$2]=$(awk -v w="$wall" -v n="$points" 'BEGIN {printf "%.1f", 1000 * w / n}')
-    mem[$1$2]=$(field "$log" 'peak memory per rank [0-9.]+')
+    mem[$1$2]=$(gmp_field "$log" 'peak memory per rank [0-9.]+')
   done
   size_psi=$(stat -c %s "$out/db_$ne.h5")
   mpirun -np 2 "$GMP_BUILD/bin/gmp-build" "$input" -o "$out/db_${ne}_nopsi.h5" --force --grid-points "$points" --no-psi \
@@ -42,11 +41,11 @@ for ne in "${sizes[@]}"; do
   # The full model: a few hundred steps (fewer for the large models).
   t_end=$(awk -v n="$ne" 'BEGIN {print (n >= 30000) ? 0.0004 : (n >= 3000) ? 0.002 : 0.01}')
   "$GMP_BUILD/bin/gmp-fom" "$input" -o "$out/fom_$ne.csv" --t-end "$t_end" 2> "$out/fom_$ne.log"
-  steps=$(field "$out/fom_$ne.log" 'steps [0-9]+')
-  fwall=$(field "$out/fom_$ne.log" 'wall time [0-9.]+')
+  steps=$(gmp_field "$out/fom_$ne.log" 'steps [0-9]+')
+  fwall=$(gmp_field "$out/fom_$ne.log" 'wall time [0-9.]+')
   full_us=$(awk -v w="$fwall" -v s="$steps" 'BEGIN {printf "%.0f", 1e6 * w / s}')
   "$GMP_BUILD/bin/gmp-sim" "$out/db_$ne.h5" -o "$out/rom_$ne.csv" 2> "$out/rom_$ne.log"
-  rom_us=$(field "$out/rom_$ne.log" '[0-9.]+ us per step')
+  rom_us=$(gmp_field "$out/rom_$ne.log" '[0-9.]+ us per step')
   dofs=$(grep -oE '[0-9]+ DOFs' "$out/build_${ne}_nopsi.log" | grep -oE '[0-9]+')
   echo "| $ne | $dofs | ${ms[11]} | ${ms[21]} | ${ms[22]} | ${mem[11]} / ${mem[21]} / ${mem[22]} | $full_us | $rom_us | $((size_psi / 1024)) / $((size_nopsi / 1024)) KiB |" >> "$table"
   echo "scale_study: $ne elements done"

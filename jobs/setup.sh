@@ -48,3 +48,8 @@ gmp_setup() {
   gmp_install_packages
   gmp_build
 }
+
+# The studies' helpers. gmp_field LOG REGEX: the first number in the first match of REGEX in LOG.
+gmp_field() { grep -oE "$2" "$1" | head -n1 | grep -oE '[0-9.]+' | head -n1; }
+# gmp_machine: this machine's cores and memory, for a study's table.
+gmp_machine() { echo "$GMP_CORES cores, $(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo)"; }

@@ -1439,7 +1439,7 @@ TEST(GmpSim, AFreeArmWithoutLoadsOrDampingKeepsItsEnergy) {
   // the reduced model with cubic interpolation to 3.4e-4 over 1 s (what is left: the interpolated
   // tables' slopes against the interpolated stored derivatives, dm0 and the identities of the θ
   // equations; linear interpolation 5.3e-3). The test fails if a term of the θ equations is missing
-  // or has its factor wrong (the energy then drifts by O(1)).
+  // or has its factor wrong (measured: Γ's ½ as 0.4 drifts by 4.5, the m1 slope left out by 6.3e-3).
   const std::string dir = ::testing::TempDir() + "/free_arm_energy_";
   auto drift = [](const std::vector<double>& E) {
     double worst = 0.0;
