@@ -312,6 +312,8 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
     write_dataset(file, db::kPsiTheta, dims({s}, {n, nd}), rows, writes, ("DOF units per modal unit" + per).c_str(),
                   rows_of([&](R r) { return stack(r.psi_theta); }));
   }
+  write_dataset(file, db::kPsiL1, {N, nd}, rows, writes, "DOF units per modal unit",
+                rows_of([](R r) { return Eigen::MatrixXd(r.psi.cwiseAbs().colwise().sum()); }));
   write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz", rows_of([&](R r) { return row(r.frequency_hz); }));
   write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.rotation); }));
   write_dataset(file, db::kMac, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.mac); }));

@@ -91,6 +91,9 @@
 //                          against the modes before it and mass-normalized
 //   /modes/psi             [Nθ × n × nδ]     Ψ(θ) (absent with gmp-build --no-psi)
 //   /modes/psi_theta       [Nθ × n × nδ]     Ψ,θ(θ), the analytic sensitivity (absent with --no-psi)
+//   /modes/psi_l1          [Nθ × nδ]         Σ_k |Ψ_kj|, each mode's column sum of |Ψ| (written with
+//                                            and without --no-psi): the runtime's Newton tolerance
+//                                            per mode, ε Σ_k |Ψ_kj| (paper Eq. 27), without reading Ψ
 //   /modes/frequency_hz    [Nθ × n_freq]     the lowest constrained eigenfrequencies (plain, also
 //                                            where a veering pair is turned)
 //   /modes/rotation        [Nθ × nδ]         a turned veering pair's rotation weight w in (0, 1]
@@ -205,6 +208,7 @@ inline constexpr const char* kG1 = "/reduced/G1";
 inline constexpr const char* kH = "/reduced/H";
 inline constexpr const char* kPsi = "/modes/psi";
 inline constexpr const char* kPsiTheta = "/modes/psi_theta";
+inline constexpr const char* kPsiL1 = "/modes/psi_l1";
 inline constexpr const char* kFrequency = "/modes/frequency_hz";
 inline constexpr const char* kRotation = "/modes/rotation";
 inline constexpr const char* kMac = "/modes/mac";

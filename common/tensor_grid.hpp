@@ -117,13 +117,14 @@ class TensorGrid {
 class TensorTable {
  public:
   TensorTable() = default;
-  TensorTable(const TensorGrid& grid, const std::vector<double>& values, int size, Interpolation kind)
+  /// values: [points × size] (taken over when moved in).
+  TensorTable(const TensorGrid& grid, std::vector<double> values, int size, Interpolation kind)
       : grid_(&grid), size_(size), cubic_(kind == Interpolation::cubic) {
     if (values.size() != static_cast<size_t>(grid.points()) * size)
       throw std::invalid_argument("a tensor table needs points × size values");
     const int s = grid.dims();
     d_.assign(cubic_ ? (1u << s) : 1u, std::vector<double>());
-    d_[0] = values;
+    d_[0] = std::move(values);
     if (!cubic_) return;
     // The mixed derivative over each set of axes: the one over the set without its highest axis,
     // differentiated along that axis.

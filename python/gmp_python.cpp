@@ -158,6 +158,7 @@ class Runtime {
     return py::make_tuple(d, v);
   }
   Array dofs() const {
+    check(gmp_load_dofs(rt_));  // the modes, read from the file on the first call
     Array q(gmp_n_dofs(rt_));
     check(gmp_get_dofs(rt_, q.mutable_data(), static_cast<size_t>(q.size())));
     return q;
@@ -225,7 +226,7 @@ py::dict read_database(const std::string& path) {
   out["Y"] = array_of(d.output, {N, no, nd});
   if (!d.y0.empty()) out["y0"] = array_of(d.y0, {N, no});
   if (!d.dy0.empty()) out["dy0"] = array_of(d.dy0, shape({s}, {no}));
-  if (!d.psi.empty()) out["psi"] = array_of(d.psi, {N, n, nd});
+  if (d.has_psi) out["psi"] = array_of(gmp::rt::read_psi(d), {N, n, nd});
   out["outputs"] = d.output_names;
   out["output_units"] = d.output_units;
   out["coordinate"] = d.coordinate;
@@ -279,5 +280,5 @@ PYBIND11_MODULE(gmp, m) {
            "One step per row of inputs[n_steps, n_inputs]; the outputs [n_steps, n_outputs].")
       .def("output_values", &Runtime::output_values, "The outputs of the current state.")
       .def("state", &Runtime::state, "(delta, delta_dot) of the current state.")
-      .def("dofs", &Runtime::dofs, "q = Psi(theta) delta of the current state (needs /modes/psi).");
+      .def("dofs", &Runtime::dofs, "q = Psi(theta) delta of the current state (needs /modes/psi, read from the file on the first call).");
 }

@@ -98,16 +98,22 @@ struct Reader {
   }
 };
 
-}  // namespace
-
-Database load_database(const std::string& path) {
+/// The database file, read-only. @pre quiet HDF5 errors (h5::QuietErrors) in the caller.
+Handle open_file(const std::string& path) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) throw Failure(GMP_ERR_FILE, path + ": no such file");
   if (!S_ISREG(st.st_mode)) throw Failure(GMP_ERR_FILE, path + ": not a regular file");
-  h5::QuietErrors quiet;
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   // HDF5's own reason: a lock held by a writer, a damaged superblock, a failed checksum ...
   if (!file.ok()) throw Failure(GMP_ERR_FILE, path + ": cannot open (HDF5: " + h5::error_stack() + ")");
+  return file;
+}
+
+}  // namespace
+
+Database load_database(const std::string& path) {
+  h5::QuietErrors quiet;
+  const Handle file = open_file(path);
   Reader r{path, file};
 
   // 1. Format and version.
@@ -366,9 +372,19 @@ Database load_database(const std::string& path) {
   if (!(d.step > 0) || !(d.rho_inf >= 0 && d.rho_inf <= 1))
     r.fail(GMP_ERR_FORMAT, "step = " + std::to_string(d.step) + " s or rho_inf = " + std::to_string(d.rho_inf) +
                                " outside (0, inf) and [0, 1]");
-  if (r.has(db::kPsi)) {
+  // Ψ stays in the file until read_psi asks for it (a database of 10⁴ points and thousands of DOFs
+  // holds gigabytes of it); the Newton tolerance needs only its column sums.
+  d.has_psi = r.has(db::kPsi);
+  if (r.has(db::kPsiL1)) {
+    std::vector<hsize_t> sw{N, nd};
+    d.psi_l1 = r.dataset(db::kPsiL1, sw);
+  } else if (d.has_psi) {  // a database from before 2026-12-23: the sums from Ψ itself, once
     std::vector<hsize_t> sp{N, hsize_t(n_dof), nd};
-    d.psi = r.dataset(db::kPsi, sp);
+    const std::vector<double> psi = r.dataset(db::kPsi, sp);
+    d.psi_l1.assign(N * nd, 0.0);
+    for (hsize_t p = 0; p < N; ++p)
+      for (hsize_t k = 0; k < hsize_t(n_dof); ++k)
+        for (hsize_t j = 0; j < nd; ++j) d.psi_l1[p * nd + j] += std::abs(psi[(p * n_dof + k) * nd + j]);
   }
   d.n_points = static_cast<int>(N);
   d.n_modes = static_cast<int>(nd);
@@ -384,6 +400,16 @@ Database load_database(const std::string& path) {
                                  std::to_string(p) + " (theta = " + std::to_string(d.theta[p * S]) + ")");
   }
   return d;
+}
+
+std::vector<double> read_psi(const Database& db) {
+  h5::QuietErrors quiet;
+  const Handle file = open_file(db.path);
+  const Reader r{db.path, file};
+  if (!r.has(db::kPsi))
+    r.fail(GMP_ERR_FORMAT, std::string("no dataset ") + db::kPsi + ": the database was built with gmp-build --no-psi; rebuild it without --no-psi");
+  std::vector<hsize_t> sp{hsize_t(db.n_points), hsize_t(db.n_dof), hsize_t(db.n_modes)};
+  return r.dataset(db::kPsi, sp);
 }
 
 }  // namespace gmp::rt

@@ -38,7 +38,8 @@ struct Database {
   std::vector<double> theta;
   std::vector<double> M, K, G1, H;  ///< [N × nδ × nδ]
   std::vector<double> output;       ///< [N × n_out × nδ]: Y
-  std::vector<double> psi;          ///< [N × n × nδ], empty if the database has none
+  bool has_psi = false;             ///< the file holds /modes/psi (read by read_psi, on request)
+  std::vector<double> psi_l1;       ///< [N × nδ]: Σ_k |Ψ_kj| (the Newton tolerance's weights); empty without Ψ
   std::vector<double> g1, g2, m1;   ///< [N × nδ]
   std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
   std::vector<double> prestress_force;  ///< [N × 3 × nδ]: p11, p12, p22 per unit θ̈², θ̈θ̇², θ̇⁴ (zero if absent)
@@ -66,8 +67,12 @@ struct Database {
 };
 
 /// Reads and validates: format and version, shapes against each other, finite values, a strictly
-/// increasing grid, Mr symmetric positive definite at every point.
+/// increasing grid, Mr symmetric positive definite at every point. Everything but Ψ (read_psi).
 /// @throws Failure (GMP_ERR_FILE or GMP_ERR_FORMAT) naming the dataset.
 Database load_database(const std::string& path);
+
+/// Ψ of a database that load_database read, from its file: [N × n × nδ], finite.
+/// @throws Failure (GMP_ERR_FILE, or GMP_ERR_FORMAT without /modes/psi or with another shape).
+std::vector<double> read_psi(const Database& db);
 
 }  // namespace gmp::rt

@@ -294,11 +294,17 @@ gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot
   return GMP_OK;
 }
 
+gmp_status gmp_load_dofs(gmp_runtime* rt) {
+  if (!alive(rt)) return null_handle();
+  return rt->sim->load_dofs();
+}
+
 gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Engine& s = *rt->sim;
   if (!s.has_psi()) {
-    s.set_message("gmp_get_dofs: the database has no /modes/psi");
+    s.set_message(s.database().has_psi ? "gmp_get_dofs: the modes are not read yet; call gmp_load_dofs first"
+                                       : "gmp_get_dofs: the database has no /modes/psi (built with --no-psi)");
     return GMP_ERR_STATE;
   }
   if (!s.started()) return no_state(s, "gmp_get_dofs");

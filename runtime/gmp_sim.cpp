@@ -18,11 +18,12 @@
 // max) against the step h that real time allows.
 //
 // --paraview (a database with /modes/psi) also writes the deformed mechanism over time
-// as gmp-fom does (common/mechanism/paraview_series.hpp), from q = ρ(θ) + Ψ(θ) δ.
+// as gmp-fom does (common/mechanism/paraview_series.hpp), from q = ρ(θ) + Ψ(θ) δ: only then are the
+// modes read from the file (gmp_load_dofs).
 //
 // Output: the same CSV as gmp-fom (header `t,` and the outputs' names, one row per step from t = 0,
-// 17 significant digits), written only if the run succeeds. On stderr: steps, wall time, µs per step (the time in
-// gmp_step alone). Exit codes: 0 success, 1 the simulation failed, 2 bad command line or database.
+// 17 significant digits), written only if the run succeeds. On stderr: the time gmp_open took (and
+// reading the modes), steps, wall time, µs per step (the time in gmp_step alone). Exit codes: 0 success, 1 the simulation failed, 2 bad command line or database.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -129,6 +130,11 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
     if (gmp_n_dofs(rt) != model.n_dof())
       throw gmp::InputError(db_path + ": the database has " + std::to_string(gmp_n_dofs(rt)) +
                             " DOFs, the model of its input " + std::to_string(model.n_dof()));
+    const auto reading = std::chrono::steady_clock::now();
+    if (gmp_load_dofs(rt) != GMP_OK)  // before any output is written
+      throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)));
+    std::fprintf(stderr, "gmp-sim: read the modes (/modes/psi) in %.3f s\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - reading).count());
     series = std::make_unique<gmp::ParaviewSeries>(model, paraview_path, std::max(1L, steps / frames));
   }
   auto frame = [&](long k, double t) {
@@ -136,7 +142,7 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
     Eigen::VectorXd theta(S), theta_dot(S);
     gmp_get_coordinates(rt, theta.data(), theta_dot.data(), S);
     if (gmp_get_dofs(rt, psi_delta.data(), psi_delta.size()) != GMP_OK)
-      throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)) + " (rebuild it without --no-psi)");
+      throw gmp::Error("--paraview: " + std::string(gmp_error_message(rt)));
     const Eigen::VectorXd& rho = series->rigid(theta);
     series->add(k, t, rho + psi_delta, rho);
   };
@@ -260,10 +266,13 @@ int main(int argc, char** argv) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   char err[1024];
   gmp_runtime* rt = nullptr;
+  const auto opening = std::chrono::steady_clock::now();
   if (gmp_open(db_path.c_str(), interp == "cubic" ? GMP_INTERP_CUBIC : GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) {
     std::fprintf(stderr, "gmp-sim: error: %s\n", err);
     return 2;
   }
+  std::fprintf(stderr, "gmp-sim: opened %s in %.3f s\n", db_path.c_str(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - opening).count());
   struct Closer {
     gmp_runtime* rt;
     ~Closer() { gmp_close(&rt); }

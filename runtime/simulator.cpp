@@ -33,7 +33,7 @@ std::vector<double> closed_grid(const Database& db) {
 }  // namespace
 
 Simulator::Simulator(Database db, gmp_interpolation interpolation)
-    : db_(std::move(db)), grid_(closed_grid(db_)), nd_(db_.n_modes) {
+    : db_(std::move(db)), grid_(closed_grid(db_)), kind_(interpolation), nd_(db_.n_modes) {
   if (db_.n_coordinates != 1)
     throw Failure(GMP_ERR_FORMAT, db_.path + ": " + std::to_string(db_.n_coordinates) +
                                       " rigid coordinates: the one-coordinate engine cannot step it (TensorSimulator can)");
@@ -46,7 +46,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   set_recurrence();
   inv_period_ = db_.periodic ? 1.0 / db_.period : 0.0;
 
-  const int nd = nd_, N = db_.n_points, n = db_.n_dof, no = db_.n_out;
+  const int nd = nd_, N = db_.n_points, no = db_.n_out;
   const bool per = db_.periodic;
   auto table = [&](const std::vector<double>& v, int stride, Interpolation k) {
     return Table(grid_, closed(v, stride, per), stride, k, per);
@@ -123,15 +123,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
 
   // Tolerance of paper Eq. 27 per mode: ε Σ_k |Ψ_kj| (ε on every DOF), or ε without Ψ.
   std::vector<double> tol(static_cast<size_t>(N) * nd, kEpsilonForce);
-  if (has_psi()) {
-    for (int p = 0; p < N; ++p)
-      for (int j = 0; j < nd; ++j) {
-        double s = 0;
-        for (int k = 0; k < n; ++k) s += std::abs(db_.psi[(static_cast<size_t>(p) * n + k) * nd + j]);
-        tol[static_cast<size_t>(p) * nd + j] = kEpsilonForce * s;
-      }
-    psi_ = table(db_.psi, n * nd, kind);
-  }
+  for (size_t k = 0; k < db_.psi_l1.size(); ++k) tol[k] = kEpsilonForce * db_.psi_l1[k];
   tol_ = table(tol, nd, Interpolation::linear);
 
   // The packed table of the fixed-size kernels (nδ ≤ 4, linear: every quantity of the step then
@@ -183,7 +175,25 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   scratch_out_.assign(static_cast<size_t>(no) * nd, 0.0);
   scratch_y0_.assign(static_cast<size_t>(std::max(no, 1)), 0.0);
   scratch_y2_.assign(db_.Y2.empty() ? 0 : static_cast<size_t>(no) * nd * nd, 0.0);
-  scratch_psi_.assign(has_psi() ? static_cast<size_t>(n) * nd : 0, 0.0);
+}
+
+gmp_status Simulator::load_dofs() {
+  if (psi_loaded_) return GMP_OK;
+  try {
+    const std::vector<double> psi = read_psi(db_);
+    const int n = db_.n_dof, nd = nd_;
+    psi_ = Table(grid_, closed(psi, static_cast<size_t>(n) * nd, db_.periodic), n * nd,
+                 kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear, db_.periodic);
+    scratch_psi_.assign(static_cast<size_t>(n) * nd, 0.0);
+    psi_loaded_ = true;
+    return GMP_OK;
+  } catch (const Failure& e) {
+    set_message(e.what());
+    return e.status();
+  } catch (const std::bad_alloc&) {
+    set_message("gmp_load_dofs: out of memory for /modes/psi");
+    return GMP_ERR_FILE;
+  }
 }
 
 void Simulator::set_message(const char* m) { std::snprintf(message_, sizeof message_, "%s", m); }

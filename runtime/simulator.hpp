@@ -102,9 +102,10 @@ class Simulator final : public Engine {
   void set_fixed_size(bool on) override { fixed_size_ = on && fixed_size_possible_; }
   /// outputs[n_out] of the current state.
   void outputs(double* out) override;
-  /// q[n_dof] = Ψ(θ) δ of the current state. @pre the database has /modes/psi.
+  gmp_status load_dofs() override;
+  /// q[n_dof] = Ψ(θ) δ of the current state. @pre has_psi().
   void dofs(double* q) override;
-  bool has_psi() const override { return !db_.psi.empty(); }
+  bool has_psi() const override { return psi_loaded_; }
 
   /// The message of the last failure ("" if none); a fixed buffer, so failing never allocates.
   const char* message() const override { return message_; }
@@ -113,6 +114,8 @@ class Simulator final : public Engine {
  private:
   Database db_;
   Grid grid_;
+  gmp_interpolation kind_;  ///< the interpolation asked at open (Ψ's, when load_dofs reads it)
+  bool psi_loaded_ = false;
   Table M_, K_, G1_, H_, out_, tol_, psi_;
   Table g1_, g2_, y0_, m0_, dm0_, m1_;
   Table y2_;                            ///< the outputs' Hessians in δ (/outputs/Y2), if stored

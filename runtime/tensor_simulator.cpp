@@ -17,6 +17,7 @@ constexpr double kEpsilonForce = 1e-8;  // ε of paper Eq. 25 [N], projected as 
 
 TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     : db_(std::move(db)), s_(db_.n_coordinates), nd_(db_.n_modes) {
+  kind_ = interpolation;
   const std::string where = db_.path + ": ";
   if (s_ < 2 || static_cast<int>(db_.axes.size()) != s_)
     throw Failure(GMP_ERR_FORMAT, where + "the tensor engine steps databases of several rigid coordinates");
@@ -65,8 +66,10 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     }
     harmonic_inverse_ = V.inverse();
   }
-  const int N = db_.n_points, Ng = static_cast<int>(grid_->points()), n = db_.n_dof, no = db_.n_out;
-  std::vector<int> slice(N), place(N);
+  const int N = db_.n_points, no = db_.n_out;
+  std::vector<int>& slice = slice_;
+  std::vector<int>& place = place_;
+  slice.assign(N, 0), place.assign(N, 0);
   for (int p = 0; p < N; ++p) {
     int rest = p, g = 0, gstride = 1, k = 0;
     for (int i = s_ - 1; i >= 0; --i) {
@@ -81,42 +84,24 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     }
     slice[p] = k, place[p] = g;
   }
-  // Copies per point of `width` values from the database's arrays into a slice's table.
-  auto gather = [&](int k, int width, const std::vector<std::pair<const std::vector<double>*, int>>& parts) {
-    std::vector<double> out(static_cast<size_t>(Ng) * width);
-    for (int p = 0; p < N; ++p) {
-      if (slice[p] != k) continue;
-      double* o = out.data() + static_cast<size_t>(place[p]) * width;
-      for (const auto& [v, w] : parts) {
-        std::copy_n(v->data() + static_cast<size_t>(p) * w, w, o);
-        o += w;
-      }
-    }
-    return out;
-  };
 
   // 2. The step's table at the middle sample (the invariant tables), with the tolerance of paper
   //    Eq. 27 per mode: ε Σ_k |Ψ_kj|, or ε without Ψ.
   const int nd2 = nd_ * nd_;
   std::vector<double> tol(static_cast<size_t>(N) * nd_, kEpsilonForce);
-  if (has_psi())
-    for (int p = 0; p < N; ++p)
-      for (int j = 0; j < nd_; ++j) {
-        double sum = 0;
-        for (int r = 0; r < n; ++r) sum += std::abs(db_.psi[(static_cast<size_t>(p) * n + r) * nd_ + j]);
-        tol[static_cast<size_t>(p) * nd_ + j] = kEpsilonForce * sum;
-      }
+  for (size_t k = 0; k < db_.psi_l1.size(); ++k) tol[k] = kEpsilonForce * db_.psi_l1[k];
   step_width_ = 2 * nd2 + s_ * nd2 + s_ * s_ * nd2 + s_ * nd_ + pairs_ * nd_ + nd_ + (s_ + pairs_) * nd2;
   o_K_ = nd2, o_G1_ = 2 * nd2, o_H_ = o_G1_ + s_ * nd2, o_g1_ = o_H_ + s_ * s_ * nd2, o_g2_ = o_g1_ + s_ * nd_;
   o_Kg1_ = o_g2_ + pairs_ * nd_ + nd_, o_Kg2_ = o_Kg1_ + s_ * nd2;
   const int middle = invariant_ >= 0 ? 1 : 0;
-  step_data_.push_back(gather(middle, step_width_,
-                              {{&db_.M, nd2}, {&db_.K, nd2}, {&db_.G1, s_ * nd2}, {&db_.H, s_ * s_ * nd2},
-                               {&db_.g1, s_ * nd_}, {&db_.g2, pairs_ * nd_}, {&tol, nd_}, {&db_.Kg1, s_ * nd2},
-                               {&db_.Kg2, pairs_ * nd2}}));
+  step_table_ = TensorTable(*grid_,
+                            gather(middle, step_width_,
+                                   {{&db_.M, nd2}, {&db_.K, nd2}, {&db_.G1, s_ * nd2}, {&db_.H, s_ * s_ * nd2},
+                                    {&db_.g1, s_ * nd_}, {&db_.g2, pairs_ * nd_}, {&tol, nd_}, {&db_.Kg1, s_ * nd2},
+                                    {&db_.Kg2, pairs_ * nd2}}),
+                            step_width_, kind);
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
-  step_table_ = TensorTable(*grid_, step_data_[0], step_width_, kind);
   theta_equations_ = !db_.m2.empty();
   if (theta_equations_) {  // the rigid inertia's tables, for the θ equations
     free_width_ = s_ * s_ + s_ * s_ * s_ + s_ * s_ * nd_ + s_ * pairs_ * nd_;
@@ -135,27 +120,20 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   o_taud_ = o_tau_ + (theta_equations_ ? s_ * n_loads_ : 0);
   load_width_ = o_taud_ + (theta_equations_ ? s_ * n_loads_ * nd_ : 0);
   output_width_ = no + no * nd_ + y2;
+  // Each table takes over its gathered slice (and keeps a pointer to grid_).
+  load_tables_.reserve(slices_), output_tables_.reserve(slices_);
   for (int k = 0; k < slices_; ++k) {
     if (n_loads_ > 0) {
       std::vector<std::pair<const std::vector<double>*, int>> lp{{&db_.load_f, n_loads_ * nd_}};
       if (!db_.load_K.empty()) lp.emplace_back(&db_.load_K, n_loads_ * nd2);
       if (theta_equations_)
         lp.emplace_back(&db_.load_tau, s_ * n_loads_), lp.emplace_back(&db_.load_tau_delta, s_ * n_loads_ * nd_);
-      load_data_.push_back(gather(k, load_width_, lp));
+      load_tables_.emplace_back(*grid_, gather(k, load_width_, lp), load_width_, kind);
     }
     std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no}, {&db_.output, no * nd_}};
     if (y2) parts.emplace_back(&db_.Y2, y2);
-    output_data_.push_back(gather(k, output_width_, parts));
-    if (has_psi()) psi_data_.push_back(gather(k, n * nd_, {{&db_.psi, n * nd_}}));
+    output_tables_.emplace_back(*grid_, gather(k, output_width_, parts), output_width_, kind);
   }
-  for (int k = 0; k < slices_; ++k) {
-    if (n_loads_ > 0) load_tables_.emplace_back(*grid_, load_data_[k], load_width_, kind);
-    output_tables_.emplace_back(*grid_, output_data_[k], output_width_, kind);
-    if (has_psi()) psi_tables_.emplace_back(*grid_, psi_data_[k], n * nd_, kind);
-  }
-  // The tables hold their own copies (and a pointer to grid_): the gathered slices go.
-  for (std::vector<std::vector<double>>* v : {&step_data_, &load_data_, &output_data_, &psi_data_})
-    std::vector<std::vector<double>>().swap(*v);
 
   // 4. Outputs and inputs.
   for (int k = 0; k < no; ++k) {
@@ -198,7 +176,6 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   load_buf_.assign(std::max(load_width_, 1), 0.0);
   out_buf_.assign(output_width_, 0.0);
   slice_buf_.assign(std::max(load_buf_.size(), out_buf_.size()), 0.0);
-  psi_buf_.assign(has_psi() ? static_cast<size_t>(n) * nd_ : 0, 0.0);
   for (Mat* m : {&Mr_, &Kr_, &C_, &Ke_, &S_}) m->setZero(nd_, nd_);
   for (int i = 0; i < kMaxAxes; ++i) G1_[i].setZero(nd_, nd_), G1_prev_[i].setZero(nd_, nd_);
   for (Vec* v : {&f_, &tol_, &r_, &x_, &d_, &v_, &acc_, &a_}) v->setZero(nd_);
@@ -487,6 +464,41 @@ void TensorSimulator::outputs(double* out) {
       case OutputKind::drive_torque: out[k] = rE_(output_coordinate_[k]); break;
       case OutputKind::unsupported: out[k] = std::nan(""); break;
     }
+  }
+}
+
+std::vector<double> TensorSimulator::gather(int k, int width,
+                                            const std::vector<std::pair<const std::vector<double>*, int>>& parts) const {
+  std::vector<double> out(grid_->points() * static_cast<size_t>(width));
+  for (int p = 0; p < db_.n_points; ++p) {
+    if (slice_[p] != k) continue;
+    double* o = out.data() + static_cast<size_t>(place_[p]) * width;
+    for (const auto& [v, w] : parts) {
+      std::copy_n(v->data() + static_cast<size_t>(p) * w, w, o);
+      o += w;
+    }
+  }
+  return out;
+}
+
+gmp_status TensorSimulator::load_dofs() {
+  if (has_psi()) return GMP_OK;
+  try {
+    const std::vector<double> psi = read_psi(db_);
+    const int width = db_.n_dof * nd_;
+    const Interpolation kind = kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
+    std::vector<TensorTable> tables;
+    tables.reserve(slices_);
+    for (int k = 0; k < slices_; ++k) tables.emplace_back(*grid_, gather(k, width, {{&psi, width}}), width, kind);
+    psi_buf_.assign(static_cast<size_t>(width), 0.0);
+    psi_tables_ = std::move(tables);
+    return GMP_OK;
+  } catch (const Failure& e) {
+    set_message(e.what());
+    return e.status();
+  } catch (const std::bad_alloc&) {
+    set_message("gmp_load_dofs: out of memory for /modes/psi");
+    return GMP_ERR_FILE;
   }
 }
 

@@ -78,8 +78,9 @@ class TensorSimulator final : public Engine {
   gmp_status set_force_gradient(int i, double k, double c) override;
   void set_fixed_size(bool) override {}
   void outputs(double* out) override;
+  gmp_status load_dofs() override;
   void dofs(double* q) override;
-  bool has_psi() const override { return !db_.psi.empty(); }
+  bool has_psi() const override { return !psi_tables_.empty(); }
   const char* message() const override { return message_; }
   void set_message(const char* m) override;
   /// The energy T + V of the current state (with the springs' potential): what a free mechanism
@@ -101,8 +102,13 @@ class TensorSimulator final : public Engine {
   /// g2_ij (pairs nδ), the tolerance (nδ): at the invariant coordinate's middle sample.
   TensorTable step_table_;
   /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.
+  /// Per slice Ψ (n nδ), once load_dofs has read it.
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
-  std::vector<std::vector<double>> step_data_, load_data_, output_data_, psi_data_;  // gathered, freed once tabled
+  std::vector<int> slice_, place_;  ///< each database point's slice and its index in the slice's grid
+  gmp_interpolation kind_ = GMP_INTERP_LINEAR;  ///< the interpolation asked at open
+  /// Copies per point of `width` values from the database's arrays into slice k's table.
+  std::vector<double> gather(int k, int width,
+                             const std::vector<std::pair<const std::vector<double>*, int>>& parts) const;
   int step_width_ = 0, output_width_ = 0, load_width_ = 0;
   enum class OutputKind { configuration, coordinate, coordinate_rate, time, energy, drive_torque, unsupported };
   std::vector<OutputKind> output_kind_;

@@ -18,7 +18,7 @@
  *   gmp_close(&rt);                                // frees the instance and sets rt = NULL
  *
  * Contracts. Every call returns a status; nothing aborts or throws. The instance allocates all
- * it needs in gmp_open; gmp_set_inputs, gmp_step and the getters do no heap allocation and no
+ * it needs in gmp_open (and gmp_load_dofs); gmp_set_inputs, gmp_step and the getters do no heap allocation and no
  * I/O, and a step costs the same every time. A failed step leaves the state as it was. An
  * instance is single-threaded: use one per thread. The step size h and ρ∞ are those of the
  * database's input ([integrator]), the same the full model uses.
@@ -201,8 +201,15 @@ GMP_API gmp_status gmp_get_coordinate(const gmp_runtime* rt, double* theta, doub
 /* The reduced state δ, δ̇ of the current state; each array must hold ≥ gmp_n_modes values. */
 GMP_API gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot, size_t n);
 
+/* Reads the modes Ψ(θ) of every grid point (/modes/psi) for gmp_get_dofs (0.5). gmp_open leaves
+ * them in the file: they are n nδ values per point, gigabytes for a large model on a fine grid,
+ * and a simulator that reads only the outputs never needs them. A set-up call, like gmp_open (I/O
+ * and allocation); the state is kept; a second call does nothing. GMP_ERR_FORMAT if the database
+ * has none (gmp-build --no-psi), GMP_ERR_FILE if it cannot be read. */
+GMP_API gmp_status gmp_load_dofs(gmp_runtime* rt);
+
 /* The full DOF vector q = Ψ(θ) δ of the current state (back-transformation of all DOFs);
- * n must be ≥ gmp_n_dofs. Costs O(n nδ). */
+ * n must be ≥ gmp_n_dofs. Costs O(n nδ). GMP_ERR_STATE before gmp_load_dofs. */
 GMP_API gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n);
 
 #ifdef __cplusplus

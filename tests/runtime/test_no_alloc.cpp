@@ -59,6 +59,7 @@ void run_steps(const char* name, gmp_interpolation interp) {
   const int tip = gmp_input_index(rt, "tip");
   ASSERT_GE(tip, 0);
   ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0), GMP_OK);
+  ASSERT_EQ(gmp_load_dofs(rt), GMP_OK) << gmp_error_message(rt);  // a set-up call: before the witnesses
   std::vector<double> q(gmp_n_dofs(rt));
   double w = 0, d[GMP_MAX_MODES], v[GMP_MAX_MODES];
   // The witnesses are armed only around the real-time calls.
@@ -191,6 +192,7 @@ void run_arm_steps(gmp_interpolation kind) {
   inputs(0.0, in);
   for (int k = 0; k < 6; ++k) ASSERT_EQ(gmp_set_input(rt, k, in[k]), GMP_OK);
   ASSERT_EQ(gmp_reset_inputs(rt, 0.0), GMP_OK) << gmp_error_message(rt);
+  ASSERT_EQ(gmp_load_dofs(rt), GMP_OK) << gmp_error_message(rt);
   std::vector<double> y(gmp_n_outputs(rt)), q(gmp_n_dofs(rt));
   double d[GMP_MAX_MODES], v[GMP_MAX_MODES], th[2], thd[2];
   gmp_status worst = GMP_OK;

@@ -368,6 +368,7 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
   EXPECT_EQ(gmp_get_state(rt, small, small, 1), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_get_outputs(rt, nullptr, 1), GMP_ERR_ARGUMENT);
   std::vector<double> q(gmp_n_dofs(rt));
+  ASSERT_EQ(gmp_load_dofs(rt), GMP_OK) << gmp_error_message(rt);
   EXPECT_EQ(gmp_get_dofs(rt, q.data(), q.size()), GMP_OK);
   // The back-transformed DOFs give the same tip displacement as the output rows.
   const HermiteBeam beam(test::case_beam());
@@ -438,7 +439,8 @@ TEST(RuntimeErrors, AFileLockedByAWriterIsReportedWithHdf5sReason) {
   gmp_close(&rt);
 }
 
-/// The first output over 200 steps of a sliding θ with every load at 1 (empty if it does not open).
+/// The first output over 200 steps of a sliding θ with every load at 1, then the DOFs at the end
+/// (empty if it does not open).
 std::vector<double> first_steps(const std::string& path, std::string* input, gmp_status* status) {
   char err[512];
   gmp_runtime* rt = nullptr;
@@ -460,8 +462,60 @@ std::vector<double> first_steps(const std::string& path, std::string* input, gmp
     gmp_get_outputs(rt, &y, 1);
     w.push_back(y);
   }
+  // Then the modes: a damage that gmp_open does not see, because it leaves them in the file, is
+  // refused by gmp_load_dofs or changes nothing of the back-transformation either.
+  if ((*status = gmp_load_dofs(rt)) != GMP_OK) {
+    EXPECT_NE(gmp_error_message(rt)[0], '\0') << "a refusal must say why";
+  } else {
+    std::vector<double> q(gmp_n_dofs(rt));
+    gmp_get_dofs(rt, q.data(), q.size());
+    w.insert(w.end(), q.begin(), q.end());
+  }
   gmp_close(&rt);
   return w;
+}
+
+TEST(RuntimeApi, TheModesStayInTheFileUntilGmpLoadDofsReadsThem) {
+  // A NaN in /modes/psi: gmp_open does not see it (it reads no Ψ), gmp_load_dofs refuses it.
+  const std::string bad = copy_of("2eig.h5", "psi_nan.h5");
+  edit_copy(bad, [](hid_t f) { overwrite_value(f, db::kPsi, 7, std::nan("")); });
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(bad.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0), GMP_OK);
+  std::vector<double> q(gmp_n_dofs(rt));
+  EXPECT_EQ(gmp_get_dofs(rt, q.data(), q.size()), GMP_ERR_STATE);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("call gmp_load_dofs first"), std::string::npos)
+      << gmp_error_message(rt);
+  EXPECT_EQ(gmp_load_dofs(rt), GMP_ERR_FORMAT);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("/modes/psi holds a NaN"), std::string::npos)
+      << gmp_error_message(rt);
+  EXPECT_EQ(gmp_get_dofs(rt, q.data(), q.size()), GMP_ERR_STATE) << "nothing half-read";
+  EXPECT_EQ(gmp_load_dofs(nullptr), GMP_ERR_ARGUMENT);
+  gmp_close(&rt);
+
+  // Without Ψ (gmp-build --no-psi): a clear refusal, and the same Newton tolerance as with it
+  // (/modes/psi_l1 is written either way), so the same steps as the database with Ψ.
+  const std::string none = copy_of("2eig.h5", "psi_none.h5");
+  edit_copy(none, [](hid_t f) {
+    H5Ldelete(f, db::kPsi, H5P_DEFAULT);
+    H5Ldelete(f, db::kPsiTheta, H5P_DEFAULT);
+  });
+  std::string input;
+  gmp_status s_with, s_none;
+  const std::vector<double> with_psi = first_steps(db("2eig.h5"), &input, &s_with);
+  const std::vector<double> no_psi = first_steps(none, &input, &s_none);
+  EXPECT_EQ(s_with, GMP_OK);
+  EXPECT_EQ(s_none, GMP_ERR_FORMAT) << "gmp_load_dofs without /modes/psi";
+  ASSERT_EQ(no_psi.size(), 200u);
+  EXPECT_EQ(std::vector<double>(with_psi.begin(), with_psi.begin() + 200), no_psi);
+
+  // A database from before /modes/psi_l1: the tolerance's weights from Ψ itself, the same steps.
+  const std::string old = copy_of("2eig.h5", "psi_l1_none.h5");
+  edit_copy(old, [](hid_t f) { H5Ldelete(f, db::kPsiL1, H5P_DEFAULT); });
+  gmp_status s_old;
+  EXPECT_EQ(first_steps(old, &input, &s_old), with_psi);
+  EXPECT_EQ(s_old, GMP_OK);
 }
 
 TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
@@ -474,7 +528,7 @@ TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
   gmp_status s0;
   const std::vector<double> ref = first_steps(good, &input0, &s0);
   ASSERT_EQ(s0, GMP_OK);
-  ASSERT_EQ(ref.size(), 200u);
+  ASSERT_GT(ref.size(), 200u) << "200 outputs, then the DOFs";
   const std::string path = ::testing::TempDir() + "/damaged.h5";
   int refused = 0, harmless = 0, tried = 0;
   auto check = [&](const std::vector<char>& b, const std::string& what) {
