@@ -184,6 +184,7 @@ std::string describe(const ModeSetOptions& mo, const ReductionSpec& red, const s
          "rate products)";
   for (const std::string& name : red.static_loads) d += " + the static mode of " + name;
   d += !mo.stress_stiffening ? ", no stress stiffening"
+       : mo.prestress_modal   ? ", stress stiffening (modal: the strain energy's cubic and quartic terms in delta)"
        : mo.prestress_tangent ? ", stress stiffening (tangent)"
                               : ", stress stiffening (stress part)";
   if (mo.second_order_outputs) d += ", second-order outputs";
@@ -433,6 +434,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   mo.inertial_static = red.inertial_static_modes;
   mo.stress_stiffening = red.stress_stiffening;
   mo.prestress_tangent = red.prestress == ReductionSpec::Prestress::tangent;
+  mo.prestress_modal = red.prestress == ReductionSpec::Prestress::modal;
   mo.second_order_outputs = red.second_order_outputs;
   mo.load_stiffening = red.load_stiffening;
   if (red.participation == ReductionSpec::Participation::paths) mo.participation_min = red.participation_min;
@@ -1111,7 +1113,8 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
     c.values = axes[i];
     h.coordinates.push_back(c);
   }
-  h.stress_stiffening = mo.stress_stiffening;
+  h.stress_stiffening = mo.stress_stiffening && !mo.prestress_modal;
+  h.modal_prestress = mo.prestress_modal;
   h.loads = model.load_info();
   h.mode_kinds = mode_kinds(mo, red, coords);
   h.second_order_outputs = mo.second_order_outputs;

@@ -18,9 +18,10 @@ namespace gmp {
 
 namespace {
 
-// A frame's mark, and the record layout's version: a checkpoint of another layout (before m2,
-// 2026-12-23: "GMPPOINT") is not recognized, and its points are computed again.
-constexpr char kMagic[8] = {'G', 'M', 'P', 'P', 'N', 'T', '0', '2'};
+// A frame's mark, and the record layout's version: a checkpoint of another layout ("GMPPOINT"
+// before m2, "GMPPNT02" before K3 and K4, both 2026-12-23) is not recognized, and its points are
+// computed again.
+constexpr char kMagic[8] = {'G', 'M', 'P', 'P', 'N', 'T', '0', '3'};
 
 uint64_t fnv1a(const char* p, size_t n) {
   uint64_t h = 1469598103934665603ULL;
@@ -76,7 +77,7 @@ std::string serialize(const MechanismRecord& r) {
   std::string b;
   put(b, r.theta);
   for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.psi, &r.Y2, &r.g1,
-                                   &r.g2, &r.m0, &r.dy0, &r.load_tau})
+                                   &r.g2, &r.m0, &r.dy0, &r.load_tau, &r.K3, &r.K4})
     put(b, *m);
   for (const std::vector<Eigen::MatrixXd>* l : {&r.G1, &r.H, &r.m1, &r.m2, &r.dm0, &r.load_tau_delta, &r.psi_theta, &r.load_K}) put(b, *l);
   for (const Eigen::VectorXd* v : {&r.thetas, &r.y0, &r.frequency_hz, &r.rotation, &r.mac}) put(b, Eigen::MatrixXd(*v));
@@ -87,7 +88,7 @@ bool deserialize(const char* p, size_t n, MechanismRecord* r) {
   Cursor c{p, p + n};
   r->theta = c.get<double>();
   for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->psi, &r->Y2,
-                             &r->g1, &r->g2, &r->m0, &r->dy0, &r->load_tau})
+                             &r->g1, &r->g2, &r->m0, &r->dy0, &r->load_tau, &r->K3, &r->K4})
     *m = c.matrix();
   for (std::vector<Eigen::MatrixXd>* l : {&r->G1, &r->H, &r->m1, &r->m2, &r->dm0, &r->load_tau_delta, &r->psi_theta, &r->load_K}) {
     const int64_t count = c.get<int64_t>();

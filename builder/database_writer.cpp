@@ -262,6 +262,12 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                   ("modal force (as K times a modal coordinate) per " + u + "^2/s^4: rows theta''^2, theta'' theta'^2, "
                    "theta'^4").c_str(),
                   rows_of([](R r) { return r.prestress_force; }));
+  if (mh.modal_prestress) {
+    write_dataset(file, db::kK3, {N, nd, nd, nd}, rows, writes, "modal stiffness (as K) per modal unit",
+                  rows_of([](R r) { return r.K3; }));
+    write_dataset(file, db::kK4, {N, nd, nd, nd, nd}, rows, writes, "modal stiffness (as K) per modal unit squared",
+                  rows_of([](R r) { return r.K4; }));
+  }
   write_dataset(file, db::kG1Rigid, dims({s}, {nd}), rows, writes, ("kg^(1/2) m" + per).c_str(),
                 rows_of([&](R r) { return Eigen::MatrixXd(r.g1.transpose()); }));
   write_dataset(file, db::kG2Rigid, dims({pairs}, {nd}), rows, writes, ("kg^(1/2) m" + per2).c_str(),

@@ -40,6 +40,7 @@ struct MechanismHeader {
   std::vector<OutputInfo> outputs;
   double step = 0.0, rho_inf = 0.0;
   bool stress_stiffening = false;  ///< /reduced/Kg1 and Kg2 hold the geometric stiffness (else zeros)
+  bool modal_prestress = false;    ///< /reduced/K3 and K4 (the records' K3, K4): prestress = "modal"
   std::vector<LoadInfo> loads;     ///< the external loads (/loads), Model::load_info
   std::vector<std::string> mode_kinds;  ///< what each mode is (/modes attribute kinds)
   bool second_order_outputs = false;    ///< /outputs/Y2 (the records' Y2)

@@ -172,7 +172,7 @@ std::vector<int> distinct_inertial_loads(const PointModel& p) {
 
 std::vector<bool> prestress_carriers(const ModeSetOptions& o) {
   std::vector<bool> c(mode_count(o), false);
-  if (o.inertial_static && o.stress_stiffening)
+  if (o.inertial_static && o.stress_stiffening && !o.prestress_modal)  // modal: the energy holds every stress
     for (int j = 0; j < inertial_kept_count(o); ++j) c[o.eigenmodes + j] = true;
   return c;
 }
@@ -279,7 +279,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.psi_theta.assign(sc, MatrixXd(n, nd));
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-  out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  out.prestress = o.stress_stiffening && !o.prestress_modal ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   if (o.stress_stiffening && sc > 1) {
     // Every inertial load's response, in inertial_loads order: a load left out as the same as a
     // kept one (distinct_inertial_loads) takes that one's.
@@ -302,6 +302,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.load_prestress = MatrixXd(raw.statics.rightCols(nk));
   out.carries_prestress = prestress_carriers(o);
   out.prestress_tangent = o.prestress_tangent;
+  out.prestress_modal = o.prestress_modal;
 
   // 1. Eigenmodes: which ones, then mass-normalize, Rayleigh quotient, refuse a veering pair,
   //    differentiate.
@@ -423,10 +424,11 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.psi_theta.assign(1, MatrixXd(n, nd));
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-  out.prestress = o.stress_stiffening ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  out.prestress = o.stress_stiffening && !o.prestress_modal ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
   out.load_prestress = MatrixXd(raw.statics.rightCols(o.load_stiffening ? p.load_f.cols() : 0));
   out.carries_prestress = prestress_carriers(o);
   out.prestress_tangent = o.prestress_tangent;
+  out.prestress_modal = o.prestress_modal;
   out.carries_prestress.resize(nd, false);
   const VectorXd zero = VectorXd::Zero(p.B.rows());
   for (int c = 0; c < nd; ++c) {
@@ -437,6 +439,98 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
                                              -(p.dB[0] * psi), scale, p.where(), "fixed basis sensitivity");
   }
   return out;
+}
+
+namespace {
+
+/// The mean of t over every order of its indices: t[idx] over nδ^rank entries, idx's digits in
+/// base nδ, most significant first (K3: k i j; K4: k l i j).
+void symmetrize(double* t, int nd, int rank) {
+  long total = 1;
+  for (int a = 0; a < rank; ++a) total *= nd;
+  std::vector<double> mean(static_cast<size_t>(total));
+  std::vector<int> digits(rank);
+  for (long e = 0; e < total; ++e) {
+    for (long rest = e, a = rank - 1; a >= 0; --a) digits[a] = static_cast<int>(rest % nd), rest /= nd;
+    std::vector<int> perm = digits;
+    std::sort(perm.begin(), perm.end());
+    double sum = 0;
+    int count = 0;
+    do {
+      long at = 0;
+      for (int a = 0; a < rank; ++a) at = at * nd + perm[a];
+      sum += t[at], ++count;
+    } while (std::next_permutation(perm.begin(), perm.end()));
+    mean[e] = sum / count;
+  }
+  std::copy(mean.begin(), mean.end(), t);
+}
+
+}  // namespace
+
+void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Psi, MechanismRecord* r, bool condense) {
+  const int nd = static_cast<int>(Psi.cols());
+  Sparse dK;
+  // K3 exactly: ψ_iᵀ dK[ψ_k] ψ_j at ρ(θ).
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> K3(nd, nd * nd);
+  std::vector<MatrixXd> dKPsi(nd);  // dK[ψ_k] Ψ
+  for (int k = 0; k < nd; ++k) {
+    model.stiffness_derivative(p.rho.q, Psi.col(k), dK);
+    dKPsi[k] = dK * Psi;
+    const MatrixXd A = Psi.transpose() * dKPsi[k];
+    for (int i = 0; i < nd; ++i)
+      for (int j = 0; j < nd; ++j) K3(k, i * nd + j) = A(i, j);
+  }
+  // K4: the slope of ψ_iᵀ dK[ψ_k] ψ_j along each ψ_l, by the fourth-order central difference of dK
+  // at ρ ± h ψ_l, ρ ± 2h ψ_l (the model gives dK at any q, not its slope). dK is linear in q for a
+  // quadratic strain (the beams' axial Green strain), where the difference is exact to round-off.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> K4 =
+      Eigen::MatrixXd::Zero(nd * nd, nd * nd);
+  const double size = 1.0 + p.rho.q.lpNorm<Eigen::Infinity>();
+  const double offsets[4] = {-2, -1, 1, 2}, weights[4] = {1.0 / 12, -8.0 / 12, 8.0 / 12, -1.0 / 12};
+  for (int l = 0; l < nd; ++l) {
+    const double h = 1e-3 * size / std::max(Psi.col(l).lpNorm<Eigen::Infinity>(), 1e-300);
+    for (int o = 0; o < 4; ++o) {
+      const VectorXd q = p.rho.q + (offsets[o] * h) * Psi.col(l);
+      for (int k = 0; k < nd; ++k) {
+        model.stiffness_derivative(q, Psi.col(k), dK);
+        const MatrixXd A = (weights[o] / h) * (Psi.transpose() * (dK * Psi));
+        for (int i = 0; i < nd; ++i)
+          for (int j = 0; j < nd; ++j) K4(k * nd + l, i * nd + j) += A(i, j);
+      }
+    }
+  }
+  if (condense) {
+    // The stiff directions outside the span relax, held by the joints: q = ρ + Ψδ + w with
+    // w = ½ Σ X_ij δ_i δ_j, the modal derivatives (K X_ij + Bᵀμ = −dK[ψ_i]ψ_j, B X_ij = −Φ,qq[ψ_i, ψ_j])
+    // taken K-orthogonal to Ψ (which leaves B X_ij). The potential along them gains
+    // ½ wᵀKw + ½ R[δ,δ]ᵀ w, R_ij = dK[ψ_i]ψ_j, quartic in δ: K4 += sym(3 X_ijᵀ K X_kl + 6 R_ijᵀ X_kl).
+    const int pairs = nd * (nd + 1) / 2, n = static_cast<int>(Psi.rows());
+    MatrixXd R(n, pairs), R2 = MatrixXd::Zero(p.B.rows(), pairs);
+    std::vector<std::pair<int, int>> pair_of;
+    for (int i = 0, c = 0; i < nd; ++i)
+      for (int j = i; j < nd; ++j, ++c) R.col(c) = dKPsi[i].col(j), pair_of.emplace_back(i, j);
+    for_each_row_hessian(model, p.rho.q, p.null_space.rows, [&](int row, const Sparse& H) {
+      const MatrixXd HPsi = H * Psi;
+      for (int i = 0, c = 0; i < nd; ++i)
+        for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
+    });
+    const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
+    MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), -R, R2, scale, p.where(), "modal derivatives");
+    const MatrixXd Kr = Psi.transpose() * (p.K * Psi);
+    X -= Psi * Kr.ldlt().solve(Psi.transpose() * (p.K * X));
+    const MatrixXd KX = p.K * X, Q = 3.0 * X.transpose() * KX + 6.0 * R.transpose() * X;  // pairs × pairs
+    std::vector<int> index(nd * nd);
+    for (int c = 0; c < pairs; ++c) index[pair_of[c].first * nd + pair_of[c].second] = index[pair_of[c].second * nd + pair_of[c].first] = c;
+    for (int k = 0; k < nd; ++k)
+      for (int l = 0; l < nd; ++l)
+        for (int i = 0; i < nd; ++i)
+          for (int j = 0; j < nd; ++j) K4(k * nd + l, i * nd + j) += Q(index[i * nd + j], index[k * nd + l]);
+  }
+  symmetrize(K3.data(), nd, 3);
+  symmetrize(K4.data(), nd, 4);
+  r->K3 = K3;
+  r->K4 = K4;
 }
 
 MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes,
@@ -517,6 +611,7 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     r.prestress_force.row(1) = (-(r.Kg1 * c2 + r.Kg2 * c1) + e.col(1)).transpose();
     r.prestress_force.row(2) = (-(r.Kg2 * c2) + 0.5 * e.col(2)).transpose();
   }
+  if (modes.prestress_modal) modal_prestress(model, p, Psi, &r);
   const MatrixXd& r1 = p.rho.q1;
   r.g1 = MPsi.transpose() * r1;
   r.g2 = MPsi.transpose() * p.rho.q2;
@@ -625,7 +720,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     // With the prestress force the equations hold the second-order response of the quasi-static
     // deflection inside the span already, as their Galerkin (K-orthogonal) projection of it (see the
     // header): the outputs take the rest of X.
-    if (modes.prestress.cols() > 0 && modes.prestress_tangent) X -= Psi * r.K.ldlt().solve(Psi.transpose() * (p.K * X));
+    if ((modes.prestress.cols() > 0 && modes.prestress_tangent) || modes.prestress_modal)  // δ holds the rest
+      X -= Psi * r.K.ldlt().solve(Psi.transpose() * (p.K * X));
     // ∂²y/∂q²[a, b] = (D²y[a + b] − D²y[a − b]) / 4, D² a five-point second difference along a direction.
     auto second = [&](const VectorXd& dir) {
       const double h = 1e-3 * size / std::max(dir.lpNorm<Eigen::Infinity>(), 1e-300);
@@ -661,6 +757,12 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
     for (int i = 0; i < nd; ++i)
       for (int j = 0; j < nd; ++j) r.Y2.col(i * nd + j) *= sign(i) * sign(j);
   r.prestress_force = r.prestress_force * S;
+  for (int k = 0; k < r.K3.rows() && r.K3.cols() == nd * nd; ++k)  // each index's sign
+    for (int i = 0; i < nd; ++i)
+      for (int j = 0; j < nd; ++j) r.K3(k, i * nd + j) *= sign(k) * sign(i) * sign(j);
+  for (int kl = 0; kl < r.K4.rows() && r.K4.cols() == nd * nd; ++kl)
+    for (int i = 0; i < nd; ++i)
+      for (int j = 0; j < nd; ++j) r.K4(kl, i * nd + j) *= sign(kl / nd) * sign(kl % nd) * sign(i) * sign(j);
   r.load_f = r.load_f * S;
   for (MatrixXd& m : r.load_tau_delta) m = m * S;
   for (MatrixXd& m : r.load_K) m = S * m * S;

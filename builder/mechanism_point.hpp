@@ -128,6 +128,9 @@ struct ModeSetOptions {
   bool stress_stiffening = false;  ///< project the geometric stiffness of the inertial prestress
   /// with stress stiffening: Kg from the whole dK[u] and the prestress force (true), or Kσ[u] alone
   bool prestress_tangent = true;
+  /// with stress stiffening: the prestress carried by the modal amplitudes instead (MechanismRecord::K3,
+  /// K4; no Kg1, Kg2, prestress force): needs the inertial static modes, one coordinate
+  bool prestress_modal = false;
   bool second_order_outputs = false;  ///< the outputs' second order in δ (MechanismRecord::Y2)
   /// The geometric stiffness of each external load's prestress (MechanismRecord::load_K): gravity
   /// stiffens a hanging arm and softens a standing one, which a model linear about the undeformed
@@ -179,6 +182,7 @@ struct PointModes {
   /// Kg1, Kg2 (the inertial static modes, with stress stiffening): see project_point.
   std::vector<bool> carries_prestress;
   bool prestress_tangent = true;  ///< ModeSetOptions::prestress_tangent
+  bool prestress_modal = false;   ///< ModeSetOptions::prestress_modal (then prestress is n × 0)
 };
 
 /// The participation of each eigenpair of `raw` in the point's load and output paths: the largest
@@ -239,6 +243,11 @@ struct MechanismRecord {
   /// 3 × nδ: the prestress force per unit θ̈², θ̈θ̇² and θ̇⁴ (rows p11, p12, p22; zero without stress
   /// stiffening)
   Eigen::MatrixXd prestress_force;
+  /// With ModeSetOptions::prestress_modal (else empty), the strain energy's third and fourth
+  /// derivatives along the modes, V(δ) = ½ δᵀKδ + ⅙ K3[δ,δ,δ] + 1/24 K4[δ,δ,δ,δ]:
+  /// K3(k, i nδ + j) = ψ_iᵀ dK[ψ_k] ψ_j (nδ × nδ²) and K4(k nδ + l, i nδ + j) = ψ_iᵀ (∂dK[ψ_k]/∂q · ψ_l) ψ_j
+  /// (nδ² × nδ²), both symmetric in all their indices.
+  Eigen::MatrixXd K3, K4;
   Eigen::MatrixXd g1;            ///< nδ × s: ΨᵀMρ,i
   Eigen::MatrixXd g2;            ///< nδ × s(s+1)/2: ΨᵀMρ,ij (column pair_index)
   std::vector<Eigen::MatrixXd> m1;  ///< per coordinate i, nδ × s: column j = Ψ,iᵀMρ,j
@@ -266,6 +275,15 @@ struct MechanismRecord {
   Eigen::VectorXd rotation;      ///< nδ: PointModes::rotation
   Eigen::VectorXd mac;           ///< nδ: mass-weighted MAC with the previous grid point (1 at the first)
 };
+
+/// The prestress carried by the modal amplitudes (ModeSetOptions::prestress_modal): r->K3 and r->K4
+/// of the modes Psi at the point's ρ(θ) (MechanismRecord), symmetrized over their indices. With
+/// `condense`, K4 also holds the stiff directions outside the span, relaxed quasi-statically with
+/// the joints held (the modal derivatives X_ij, K-orthogonal to Ψ): without them the rod's
+/// stretch, which the few modes cannot relax, locks its bending (README, "The modal prestress").
+/// Without, K3 and K4 are the strain energy's Taylor series along the modes.
+void modal_prestress(const Model& model, const PointModel& p, const Eigen::MatrixXd& Psi, MechanismRecord* r,
+                     bool condense = true);
 
 /// The projected quantities of the point. The outputs that depend on the configuration only
 /// (OutputInfo::Depends::configuration) are linearized about ρ(θ); the others get y0 = 0, Y = 0

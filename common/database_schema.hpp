@@ -55,6 +55,15 @@
 //   /reduced/prestress_force [Nθ × 3 × nδ]  p11, p12, p22: the prestress force per unit θ̈², θ̈θ̇² and
 //                                            θ̇⁴ (only with stress stiffening; absent, zero: the
 //                                            databases built before 2026-12-18, whose Kg are Kσ)
+//   /reduced/K3            [Nθ × nδ × nδ × nδ] optional ([reduction] prestress = "modal", one
+//                                            coordinate; then Kg1, Kg2 are zero and prestress_force
+//                                            absent): ψ_iᵀ dK[ψ_k] ψ_j at [k][i][j], the strain
+//                                            energy's third derivative along the modes
+//   /reduced/K4            [Nθ × nδ × nδ × nδ × nδ] with K3: its fourth, at [k][l][i][j]. Both
+//                                            symmetric in all indices. The δ equations' elastic force
+//                                            is K δ + ½ K3[δ, δ] + ⅙ K4[δ, δ, δ], from the potential
+//                                            ½ δᵀKδ + ⅙ K3[δ,δ,δ] + 1/24 K4[δ,δ,δ,δ], whose θ-slope
+//                                            at fixed δ enters a free coordinate's θ equation
 //   /reduced/g1, g2, m1    [Nθ × nδ]         ΨᵀMρ,θ, ΨᵀMρ,θθ, Ψ,θᵀMρ,θ
 //   /reduced/m0, dm0       [Nθ]              ρ,θᵀMρ,θ and its θ-derivative 2ρ,θᵀMρ,θθ
 //   /outputs/y0            [Nθ × n_out]      the outputs at ρ(θ)
@@ -222,6 +231,8 @@ inline constexpr const char* kDM0 = "/reduced/dm0";
 inline constexpr const char* kKg1 = "/reduced/Kg1";
 inline constexpr const char* kKg2 = "/reduced/Kg2";
 inline constexpr const char* kPrestressForce = "/reduced/prestress_force";
+inline constexpr const char* kK3 = "/reduced/K3";
+inline constexpr const char* kK4 = "/reduced/K4";
 inline constexpr const char* kY0 = "/outputs/y0";
 inline constexpr const char* kY = "/outputs/Y";
 inline constexpr const char* kDY0 = "/outputs/dy0";

@@ -217,6 +217,7 @@ py::dict read_database(const std::string& path) {
   if (!d.Kg1.empty()) out["Kg1"] = array_of(d.Kg1, shape({s}, {nd, nd}));
   if (!d.Kg2.empty()) out["Kg2"] = array_of(d.Kg2, shape({P}, {nd, nd}));
   if (!d.prestress_force.empty()) out["prestress_force"] = array_of(d.prestress_force, {N, 3, nd});
+  if (!d.K3.empty()) out["K3"] = array_of(d.K3, {N, nd, nd, nd}), out["K4"] = array_of(d.K4, {N, nd, nd, nd, nd});
   if (!d.g1.empty()) out["g1"] = array_of(d.g1, shape({s}, {nd}));
   if (!d.g2.empty()) out["g2"] = array_of(d.g2, shape({P}, {nd}));
   if (!d.m1.empty()) out["m1"] = array_of(d.m1, shape({s, s}, {nd}));

@@ -186,6 +186,12 @@ Database load_database(const std::string& path) {
     d.Kg1 = r.dataset(db::kKg1, a);
     d.Kg2 = r.dataset(db::kKg2, b);
   }
+  if (r.has(db::kK3) || r.has(db::kK4)) {  // prestress = "modal" (2026-12-23)
+    if (S > 1) r.fail(GMP_ERR_FORMAT, std::string(db::kK3) + " with several rigid coordinates is not supported");
+    std::vector<hsize_t> s3{N, nd, nd, nd}, s4{N, nd, nd, nd, nd};
+    d.K3 = r.dataset(db::kK3, s3);
+    d.K4 = r.dataset(db::kK4, s4);
+  }
   if (r.has(db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
     std::vector<hsize_t> sp{N, 3, nd};
     d.prestress_force = r.dataset(db::kPrestressForce, sp);

@@ -43,6 +43,7 @@ struct Database {
   std::vector<double> g1, g2, m1;   ///< [N × nδ]
   std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
   std::vector<double> prestress_force;  ///< [N × 3 × nδ]: p11, p12, p22 per unit θ̈², θ̈θ̇², θ̇⁴ (zero if absent)
+  std::vector<double> K3, K4;       ///< [N × nδ³], [N × nδ⁴]: the modal prestress (empty if absent)
   std::vector<double> m0, dm0;      ///< [N]
   std::vector<double> m2;           ///< [N × s × P × nδ] (several coordinates; empty if absent)
   std::vector<double> y0;           ///< [N × n_out]

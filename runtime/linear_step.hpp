@@ -1,5 +1,6 @@
-// One generalized-α step of the reduced ODE of an imposed coordinate (or several), linear in δ:
-//   M δ̈ + C δ̇ + Ke δ = f at t_{n+1},
+// One generalized-α step of the reduced ODE of an imposed coordinate (or several), linear in δ
+// (or with a nonlinear elastic force F(δ), the modal prestress):
+//   M δ̈ + C δ̇ + Ke δ (+ F(δ)) = f at t_{n+1},
 // with the same recurrences and constants as the full model (common/generalized_alpha.hpp): the
 // predictor, one Newton correction (which solves the linear equations) and the residual check of
 // paper Eq. 27, |r| < tol per mode, or exactly `fixed` corrections without the check (a bounded
@@ -17,12 +18,32 @@ namespace gmp::rt {
 /// success; S, lu, r, x are work space sized nδ. Returns false (the state unchanged) if the
 /// residual check fails after the iterations or δ is not finite; iterations receives the Newton
 /// corrections done.
+/// No elastic force beyond Ke δ: the equations are linear.
+struct Linear {
+  static constexpr bool active = false;
+  void operator()(const Vec&, Vec&, Mat&) const {}
+};
+
+/// A nonlinear elastic force from a callable f(δ, F, Kt).
+template <class Fn>
+struct NonlinearForce {
+  static constexpr bool active = true;
+  Fn f;
+  void operator()(const Vec& d, Vec& F, Mat& Kt) const { f(d, F, Kt); }
+};
+
+/// With a nonlinear elastic force (Nonlinear::active; the modal prestress), nl(δ, F, Kt) gives the
+/// force F(δ) added to Ke δ and its tangent Kt; every iteration then re-forms the iteration
+/// matrix (Newton), up to 12 of them.
+template <class Nonlinear = Linear>
 inline bool linear_alpha_step(const GeneralizedAlpha& c, double h, double beta_p, double gamma_p, const Mat& M,
                               const Mat& C, const Mat& Ke, const Vec& f, const Vec& tol, int fixed, Vec& d_n,
                               Vec& v_n, Vec& acc_n, Vec& a_n, Mat& S, Eigen::PartialPivLU<Mat>& lu, Vec& r, Vec& x,
-                              int* iterations) {
-  constexpr int kMaxIterations = 3;
+                              int* iterations, const Nonlinear& nl = {}) {
+  constexpr int kMaxIterations = Nonlinear::active ? 12 : 3;
   const Eigen::Index nd = d_n.size();
+  Vec F;
+  Mat Kt;
   const Vec a1 = (c.alpha_f * acc_n - c.alpha_m * a_n) / (1.0 - c.alpha_m);
   Vec d = d_n + h * v_n + (h * h * (0.5 - c.beta)) * a_n + (h * h * c.beta) * a1;
   Vec v = v_n + (h * (1.0 - c.gamma)) * a_n + (h * c.gamma) * a1;
@@ -39,14 +60,19 @@ inline bool linear_alpha_step(const GeneralizedAlpha& c, double h, double beta_p
     r.noalias() += C * v;
     r.noalias() += Ke * d;
     r -= f;
+    if constexpr (Nonlinear::active) {
+      nl(d, F, Kt);
+      r += F;
+    }
     if (it > 0 && (r.array().abs() < tol.array()).all()) {
       converged = true;
       *iterations = it;
       break;
     }
     if (it == most) break;
-    if (it == 0) {
+    if (Nonlinear::active || it == 0) {
       S = beta_p * M + gamma_p * C + Ke;
+      if constexpr (Nonlinear::active) S += Kt;
       lu.compute(S);
     }
     x = lu.solve(-r);

@@ -89,6 +89,18 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     for (size_t p = 0; p < static_cast<size_t>(N); ++p)
       std::fill_n(db_.prestress_force.begin() + static_cast<long>(p * 3 * nd), 2 * nd, 0.0);
   P_ = table(db_.prestress_force, 3 * nd, kind);
+  modal_ = !db_.K3.empty();
+  if (modal_) {  // K3 then K4 per point
+    const size_t n3 = static_cast<size_t>(nd) * nd * nd, n4 = n3 * nd;
+    std::vector<double> k34(static_cast<size_t>(N) * (n3 + n4));
+    for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
+      std::copy_n(db_.K3.begin() + static_cast<long>(p * n3), n3, k34.begin() + static_cast<long>(p * (n3 + n4)));
+      std::copy_n(db_.K4.begin() + static_cast<long>(p * n4), n4, k34.begin() + static_cast<long>(p * (n3 + n4) + n3));
+    }
+    K34_ = table(k34, static_cast<int>(n3 + n4), kind);
+    k34_.assign(n3 + n4, 0.0);
+    dk34_.assign(n3 + n4, 0.0);
+  }
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2, &db_.prestress_force})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   // The inputs (a free coordinate's own force elements are the database's, db_.law).
@@ -131,7 +143,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // matrix-vector product then adds whole columns; row-major, its dot products stored each
   // result in halves that the next load stalled on).
   // The loads keep their own tables (load_terms), which the kernels read too.
-  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
+  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear && !modal_;
   if (fixed_size_) {
     const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 7 * nd + 2;
     std::vector<double> packed(static_cast<size_t>(N) * stride);
@@ -241,6 +253,7 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot) {
   // θ̇² dG1/dθ = θ̇ dG1/dt, by the backward difference along the trajectory (see the header).
   Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot / h_) * (G1r_ - G1_prev_) - (theta_dot * theta_dot) * Hr_;
   if (!db_.load_K.empty()) Ke_ += lk_;  // the loads' prestress
+  if (modal_) K34_.value(i, t, k34_.data());  // the modal prestress, at δ in the step's iterations
   if (stiffening_) {  // the stiffness and the force of the inertial prestress
     square(Kg1_, Kg1r_);
     square(Kg2_, Kg2r_);
@@ -250,6 +263,19 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot) {
     const Eigen::Map<const Vec> p11(buf, nd), p12(buf + nd, nd), p22(buf + 2 * nd, nd);
     f_ -= (theta_ddot * theta_ddot) * p11 + (theta_ddot * w2) * p12 + (w2 * w2) * p22;
   }
+}
+
+void Simulator::modal_terms(const double* k, const Vec& d, Mat* Kt, Vec* F, double* pot) const {
+  const int nd = nd_, n2 = nd * nd, n3 = n2 * nd;
+  Mat A = Mat::Zero(nd, nd), B = Mat::Zero(nd, nd);  // K3[δ], K4[δ, δ] (symmetric: either layout)
+  for (int a = 0; a < nd; ++a) {
+    A += d(a) * Eigen::Map<const Eigen::MatrixXd>(k + a * n2, nd, nd);
+    for (int b = 0; b < nd; ++b) B += (d(a) * d(b)) * Eigen::Map<const Eigen::MatrixXd>(k + n3 + (a * nd + b) * n2, nd, nd);
+  }
+  const Vec Ad = A * d, Bd = B * d;
+  if (Kt) *Kt = A + 0.5 * B;
+  if (F) *F = 0.5 * Ad + Bd / 6.0;
+  if (pot) *pot = d.dot(Ad) / 6.0 + d.dot(Bd) / 24.0;
 }
 
 gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot) {
@@ -348,8 +374,13 @@ gmp_status Simulator::step() {
 
   // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).
   const double h = h_;
-  if (!linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_, a_, S_,
-                         lu_, r_, x_, &last_iterations_))
+  auto modal = [this](const Vec& d, Vec& F, Mat& Kt) { modal_terms(k34_.data(), d, &Kt, &F, nullptr); };
+  const bool converged =
+      modal_ ? linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_,
+                                 a_, S_, lu_, r_, x_, &last_iterations_, NonlinearForce<decltype(modal)>{modal})
+             : linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_,
+                                 a_, S_, lu_, r_, x_, &last_iterations_);
+  if (!converged)
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
   G1_prev_ = G1r_;
   t_ = t0_ + static_cast<double>(++steps_) * h;  // no drift from repeated addition

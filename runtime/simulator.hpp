@@ -233,6 +233,15 @@ class Simulator final : public Engine {
   gmp_status fail(gmp_status s, const char* format, double value);
   /// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number".
   gmp_status fail_input(const char* call, const char* name, double value);
+
+  // The modal prestress ([reduction] prestress = "modal"): the potential's cubic and quartic terms
+  // in δ, from /reduced/K3 and K4 (one table of nδ³ + nδ⁴ per point; the general path only).
+  bool modal_ = false;
+  Table K34_;
+  std::vector<double> k34_, dk34_;  ///< K34_ at θ and its θ-slope (filled by evaluate, coefficients)
+  /// From one K34 row k (at θ, or its θ-slope): the tangent Kt = K3[δ] + ½ K4[δ, δ], the force
+  /// F = ½ K3[δ, δ] + ⅙ K4[δ, δ, δ] (= ∂V/∂δ) and the potential V = ⅙ K3[δ,δ,δ] + 1/24 K4[δ,δ,δ,δ].
+  void modal_terms(const double* k, const Vec& d, Mat* Kt, Vec* F, double* pot) const;
 };
 
 }  // namespace gmp::rt

@@ -135,7 +135,9 @@ void Simulator::coefficients(int i, double t, bool slopes) {
   vector(&Table::value, tol_, c.tol);
   m0_.value(i, t, &c.m0);
   dm0_.value(i, t, &c.dm0);
+  if (modal_) K34_.value(i, t, k34_.data());
   if (!slopes) return;
+  if (modal_) K34_.derivative(i, t, dk34_.data());
   square(&Table::derivative, M_, c.dM);
   square(&Table::derivative, K_, c.dK);
   square(&Table::derivative, G1_, c.dG1);
@@ -155,8 +157,13 @@ void Simulator::coefficients(int i, double t, bool slopes) {
 
 double Simulator::theta_lhs(double thd, double thdd, const Vec& d, const Vec& v,
                             const Vec& acc) const {
-  return theta_equation_lhs(co_, Products<Vec>(co_, stiffening_, d, v, acc), stiffening_, thd, thdd, d, v,
-                            acc);
+  double tau = theta_equation_lhs(co_, Products<Vec>(co_, stiffening_, d, v, acc), stiffening_, thd, thdd, d, v, acc);
+  if (modal_) {  // + ∂V/∂θ at fixed δ of the modal prestress's potential
+    double dV = 0;
+    modal_terms(dk34_.data(), d, nullptr, nullptr, &dV);
+    tau += dV;
+  }
+  return tau;
 }
 
 double Simulator::energy() const {
@@ -172,6 +179,11 @@ double Simulator::energy() const {
   if (stiffening_)  // + the prestress force's θ̇³ d/dt(p12ᵀδ) − 3θ̇⁴ p22ᵀδ (README)
     E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) - 0.5 * thd * thd * d.dot(c.Kg2 * d) +
          thd * thd * thd * (thd * c.dp12.dot(d) + c.p12.dot(v)) - 3 * thd * thd * thd * thd * c.p22.dot(d);
+  if (modal_) {  // the potential's cubic and quartic terms
+    double V = 0;
+    modal_terms(k34_.data(), d, nullptr, nullptr, &V);
+    E += V;
+  }
   if (db_.law.spring)
     E += 0.5 * db_.law.stiffness * (theta_ - db_.law.rest) * (theta_ - db_.law.rest);
   return E;
@@ -278,7 +290,21 @@ gmp_status Simulator::step_free() {
     // would feed θ̈ back: README, "Stress stiffening").
     if (stiff) r += (th2 * th2) * c.p22;
     if (loaded) r -= lf_;
-    const double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
+    double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
+    // The modal prestress (general path only): its force and tangent at δ, and the θ-slopes of its
+    // potential (dV) and force (dF), which the θ row and column take.
+    Vec modal_dF;
+    Mat modal_Kt;
+    if constexpr (!kFixed) {
+      if (modal_) {
+        Vec F;
+        double dV = 0;
+        modal_terms(k34_.data(), d, &modal_Kt, &F, nullptr);
+        modal_terms(dk34_.data(), d, nullptr, &modal_dF, &dV);
+        r += F;
+        r_theta += dV;
+      }
+    }
     if (fixed_iterations_ == 0 && it > 0) {
       const double tol_theta =
           1e-10 * (std::abs(c.m0 * thdd) + std::abs(Q) + std::abs(0.5 * th2 * c.dm0)) + 1e-14;
@@ -320,6 +346,9 @@ gmp_status Simulator::step_free() {
         row += th2 * p.d2K1d;
       }
     }
+    if constexpr (!kFixed) {
+      if (modal_) row += modal_dF, col += modal_dF;
+    }
     double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;
     if (loaded) {
       k_tt -= dlt_ + dltd_.dot(d);
@@ -335,6 +364,9 @@ gmp_status Simulator::step_free() {
     S = bp * c.M + gp * (2.0 * thd) * c.G1 + c.K + thdd * c.G1 + (thd * inv_h_) * (c.G1 - G1prev) -
         th2 * c.H;
     if (stiff) S += thdd * c.Kg1 + th2 * c.Kg2;
+    if constexpr (!kFixed) {
+      if (modal_) S += modal_Kt;
+    }
     VE rhs, x;
     if constexpr (!kFixed) rhs.resize(nd + 1);
     rhs(0) = -r_theta;

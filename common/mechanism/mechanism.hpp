@@ -148,7 +148,10 @@ struct ReductionSpec {
   bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
   /// tangent: the whole derivative dK[u] of the tangent stiffness, with the prestress force that
   /// makes it consistent; stress: its stress part Kσ[u] alone (builder/mechanism_point.hpp)
-  enum class Prestress { tangent, stress };
+  /// tangent: Kg from the whole dK[u] of the quasi-static prestress, scaled by θ̈ and θ̇², with its
+  /// force; stress: Kσ[u] alone; modal: the prestress carried by the modal amplitudes, the strain
+  /// energy's cubic and quartic terms in δ (MechanismRecord::K3, K4)
+  enum class Prestress { tangent, stress, modal };
   Prestress prestress = Prestress::tangent;
   bool second_order_outputs = false;  ///< the outputs' second order in δ, from the modal derivatives
   bool load_stiffening = false;       ///< the geometric stiffness of the external loads' prestress (gravity)

@@ -579,7 +579,13 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     }
     r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
     if (t.has("prestress"))  // (without stress stiffening it has nothing to choose)
-      r.prestress = static_cast<ReductionSpec::Prestress>(choice(t, "prestress", {"tangent", "stress"}));
+      r.prestress = static_cast<ReductionSpec::Prestress>(choice(t, "prestress", {"tangent", "stress", "modal"}));
+    if (r.prestress == ReductionSpec::Prestress::modal) {
+      if (!r.stress_stiffening) t.fail("prestress", "\"modal\" is a kind of stress stiffening, and stress_stiffening = false");
+      if (!r.inertial_static_modes)
+        t.fail("prestress", "\"modal\" needs inertial_static_modes = true: the inertial modes' amplitudes carry the prestress");
+      if (several) t.fail("prestress", "\"modal\" is for one rigid coordinate (not yet for several)");
+    }
     r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
     r.load_stiffening = t.has("load_stiffening") && t.boolean("load_stiffening");
     if (r.load_stiffening && s.loads.empty() && s.gravity[0] == 0.0 && s.gravity[1] == 0.0)

@@ -30,7 +30,9 @@
 //                  impulse's energy along a load or an output reaches participation_min, default
 //                  0.01) | "none" (the lowest eigenmodes),
 //                  stress_stiffening = true (default) | false, prestress = "tangent" (default: the
-//                  whole dK[u] with its consistent force) | "stress" (Kσ[u] alone),
+//                  whole dK[u] with its consistent force) | "stress" (Kσ[u] alone) | "modal" (the
+//                  prestress carried by the modal amplitudes: the strain energy's cubic and quartic
+//                  terms in δ; needs inertial_static_modes, one coordinate),
 //                  second_order_outputs = false (default) | true (½ δᵀ Y2 δ from modal derivatives),
 //                  periodic = true (the grid covers [range[0], range[0] + 2π) and wraps; range[0]
 //                  defaults to 0) or range = [min, max],

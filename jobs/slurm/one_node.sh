@@ -83,5 +83,6 @@ for group in /reduced /modes /outputs; do
   h5diff "$out/slurm.h5" "$out/mpirun.h5" "$group" "$group" ||
     { echo "one_node: $group differs between sbatch and mpirun"; exit 1; }
 done
-grep -E "^gmp-build: [0-9]+ ranks|wall time" "$log"
+grep -E "^gmp-build: [0-9]+ ranks|wall time" "$log" | sed "s/^/sbatch: /"
+grep -E "wall time" "$out/mpirun.log" | sed "s/^/mpirun: /"
 echo "one_node: the template's database equals mpirun's ($out/slurm.h5)"

@@ -98,6 +98,10 @@ printf '\n[[outputs]]\nname = "energy"\nkind = "energy"\n' >> "$out/crank_spring
 grep -q '^spring_damper = ' "$out/crank_spring.toml" || { echo "crank_spring.toml: the motor line was not replaced"; exit 1; }
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring.h5"
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring_256.h5" --grid-points 256
+# Cases C, M and the spring with the prestress carried by the modal amplitudes (prestress = "modal").
+run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_modal.h5" --set 'reduction.prestress="modal"'
+run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor_modal.h5" --set 'reduction.prestress="modal"'
+run 2 "$out/crank_spring.toml" -o "$out/crank_spring_modal.h5" --set 'reduction.prestress="modal"'
 # External loads: case C with gravity and a transverse push at the rod's middle (a smoothed step
 # to 20 N), and case M with a constant 30 N load on the block against its motion (a piston).
 cp "$src/inputs/slider_crank.toml" "$out/crank_loaded.toml"

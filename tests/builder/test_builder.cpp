@@ -876,7 +876,7 @@ TEST(BuilderExecutable, ADamagedCheckpointIsReportedAndItsPointsComputedAgain) {
     f.write(&c, 1);
   }
   // 3. A foreign file with our magic and a length beyond its end, and one of random bytes.
-  std::ofstream(partial + "/points_99_1", std::ios::binary) << "GMPPNT02\xff\xff\xff\xff\xff\xff\xff\x7f";
+  std::ofstream(partial + "/points_99_1", std::ios::binary) << "GMPPNT03\xff\xff\xff\xff\xff\xff\xff\x7f";
   std::ofstream(partial + "/points_98_1", std::ios::binary) << std::string(1000, '\x42');
   e = run("2 " + build + " " + input + " -o " + out + " --resume");
   ASSERT_EQ(e.code, 0) << e.output;

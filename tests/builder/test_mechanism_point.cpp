@@ -689,3 +689,78 @@ TEST(MechanismPoint, ThePrestressForceAndStiffnessFollowTheFullModelToSecondOrde
 
 }  // namespace
 }  // namespace gmp
+
+namespace gmp {
+namespace {
+
+TEST(MechanismPoint, TheModalPrestressIsTheStrainEnergysTaylorSeriesAlongTheModes) {
+  // prestress = "modal": at q = ρ + Ψ d on the crank (2 eigenmodes + 2 inertial static modes),
+  // against the model's own elastic force and tangent (Model::internal_force, Model::stiffness at
+  // q): the reduced force K d + ½ K3[d, d] + ⅙ K4[d, d, d] errs by O(|d|⁴), without K4 by O(|d|³),
+  // and the tangent K + K3[d] + ½ K4[d, d] by O(|d|³). K3 comes from dK exactly, K4 from a
+  // difference of dK in q: the orders check both.
+  const Mechanism m(read_mechanism(input("slider_crank.toml")));
+  ModeSetOptions o;
+  o.eigenmodes = 2;
+  o.inertial_static = true;
+  o.stress_stiffening = true;
+  o.prestress_tangent = false;
+  o.prestress_modal = true;
+  const PointModel p = linearize_at(m, 0.8, initial_pose(m));
+  const PointModes modes = point_modes(p, dense_raw_modes(p, 4, o), o);
+  const MechanismRecord built = project_point(m, p, modes);
+  const MatrixXd& Psi = modes.psi;
+  const int nd = static_cast<int>(Psi.cols());
+  ASSERT_EQ(built.K3.rows(), nd);
+  ASSERT_EQ(built.K4.rows(), nd * nd);
+  EXPECT_EQ(built.Kg1.norm() + built.Kg2.norm() + built.prestress_force.norm(), 0.0) << "no θ̈, θ̇² prestress beside it";
+  MechanismRecord r = built;  // the Taylor series itself, without the condensed stiff directions
+  modal_prestress(m, p, Psi, &r, false);
+  EXPECT_EQ((r.K3 - built.K3).norm(), 0.0) << "the condensation changes the quartic terms alone";
+  // The stiff directions' relaxation softens: it lowers the quartic energy along every direction.
+  for (const VectorXd& dir : {VectorXd(VectorXd::Unit(4, 0)), VectorXd(VectorXd::Ones(4))}) {
+    VectorXd dd(nd * nd);  // dir ⊗ dir: K4[dir, dir, dir, dir] = ddᵀ K4 dd
+    for (int k = 0; k < nd; ++k)
+      for (int l = 0; l < nd; ++l) dd(k * nd + l) = dir(k) * dir(l);
+    EXPECT_LT(dd.dot(built.K4 * dd), dd.dot(r.K4 * dd));
+  }
+  auto terms = [&](const VectorXd& d, VectorXd* f3, VectorXd* f4, MatrixXd* k3, MatrixXd* k4) {
+    MatrixXd A = MatrixXd::Zero(nd, nd), B = MatrixXd::Zero(nd, nd);
+    for (int a = 0; a < nd; ++a)
+      for (int i = 0; i < nd; ++i)
+        for (int j = 0; j < nd; ++j) {
+          A(i, j) += d(a) * r.K3(a, i * nd + j);
+          for (int b = 0; b < nd; ++b) B(i, j) += d(a) * d(b) * r.K4(a * nd + b, i * nd + j);
+        }
+    *f3 = 0.5 * A * d, *f4 = B * d / 6.0, *k3 = A, *k4 = 0.5 * B;
+  };
+  // Directions: an eigenmode with an inertial mode (bending with stretch), and all four.
+  const std::vector<VectorXd> directions = {(VectorXd(4) << 1, 0, 1, 0).finished(), VectorXd::Ones(4)};
+  for (const VectorXd& dir : directions) {
+    const double base = 2e-3 / (Psi * dir).lpNorm<Eigen::Infinity>();  // the largest DOF moves 2 mm
+    std::vector<double> e4, e3, ek;
+    for (double scale : {1.0, 0.5, 0.25}) {
+      const VectorXd d = base * scale * dir, q = p.rho.q + Psi * d;
+      VectorXd f, f3, f4;
+      MatrixXd k3, k4;
+      m.internal_force(q, f);
+      terms(d, &f3, &f4, &k3, &k4);
+      const VectorXd exact = Psi.transpose() * f;
+      e4.push_back((r.K * d + f3 + f4 - exact).norm());
+      e3.push_back((r.K * d + f3 - exact).norm());
+      Model::Sparse Kq;
+      m.stiffness(q, Kq);
+      ek.push_back((r.K + k3 + k4 - Psi.transpose() * (Kq * Psi)).norm());
+    }
+    auto order = [](const std::vector<double>& e) { return std::log2(e[1] / e[2]); };
+    std::printf("  force with K4 %.2e (order %.2f), without %.2e (order %.2f); tangent %.2e (order %.2f)\n", e4[2],
+                order(e4), e3[2], order(e3), ek[2], order(ek));
+    EXPECT_GT(order(e4), 3.7);
+    EXPECT_GT(order(e3), 2.8);
+    EXPECT_GT(order(ek), 2.8);
+    EXPECT_LT(e4[2], 0.1 * e3[2]);
+  }
+}
+
+}  // namespace
+}  // namespace gmp

@@ -292,6 +292,10 @@ TEST(MechanismInput, SetChangesAValueAndRefusesUnknownKeys) {
       << input_error(text, {"bodies.rod.elements=0"});
   EXPECT_NE(input_error(text, {"bodies.rod.elements"}).find("expected KEY=VALUE"), std::string::npos);
   EXPECT_NE(input_error(text, {"bodies.rod=3"}).find("is a section"), std::string::npos);
+  // The modal prestress needs the inertial static modes, whose amplitudes carry it.
+  const std::string modal = input_error(text, {"reduction.prestress=\"modal\"", "reduction.inertial_static_modes=false"});
+  EXPECT_NE(modal.find("reduction.prestress: \"modal\" needs inertial_static_modes = true"), std::string::npos) << modal;
+  EXPECT_EQ(input_error(text, {"reduction.prestress=\"modal\""}), "");
 }
 
 TEST(MechanismInput, TheRecordedTextOfAChangedInputKeepsTheFileOrderAndSoTheDofNumbering) {

@@ -930,6 +930,29 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   EXPECT_GT(q["phi1"].back(), 10.0) << "the motor turns the crank about twice in 0.15 s";
 }
 
+TEST(GmpSim, ThePrestressCarriedByTheModalAmplitudesTakesCaseMBelowOnePercent) {
+  // prestress = "modal": the strain energy's cubic and quartic terms in δ (K3, K4, the stiff
+  // directions condensed) instead of Kg θ̈, Kg θ̇². A free step can hold all of it (the tangent
+  // prestress loses its θ̈ terms there: README, "The modal prestress"). Measured (RMS error / RMS of
+  // the full model): case M w_mid 7.9e-3 (tangent 1.4e-2; issue 11's target 1e-2), φ1 1.8e-4, φ̇1
+  // 6.2e-4; case C w_mid 2.5e-3 (tangent 2.3e-3), x_B 1.5e-6, torque 1.2e-2.
+  struct Case {
+    const char* db;
+    const char* input;
+    std::vector<std::pair<const char*, double>> bounds;
+  } cases[] = {{"crank_motor_modal.h5", "slider_crank_motor", {{"w_mid", 1e-2}, {"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}}},
+               {"crank_modal.h5", "slider_crank", {{"w_mid", 4e-3}, {"x_B", 1e-5}, {"torque", 2e-2}}}};
+  for (const Case& c : cases) {
+    auto [r, q] = reduced_and_full(c.db, c.input);
+    ASSERT_FALSE(q.empty()) << c.db;
+    for (const auto& [name, bound] : c.bounds) {
+      const double rel = relative_rms(r[name], q[name]);
+      std::printf("  %s, %-8s RMS error / RMS of the full model %.3e\n", c.db, name, rel);
+      EXPECT_LT(rel, bound) << c.db << " " << name;
+    }
+  }
+}
+
 TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
   // The crank on an undamped spring (45 J at the start, swinging through 6 rad at up to 150 rad/s),
   // rho_inf = 1, no motor: the full model keeps its energy to 2e-6 (measured). The reduced model's
@@ -951,7 +974,13 @@ TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
   struct Run {
     std::string db, args;
     double bound;
-  } runs[] = {{"crank_spring.h5", "", 2e-3}, {"crank_spring_256.h5", "", 2e-4}, {"crank_spring.h5", " --interp cubic", 2e-4}};
+  } runs[] = {{"crank_spring.h5", "", 2e-3},
+              {"crank_spring_256.h5", "", 2e-4},
+              {"crank_spring.h5", " --interp cubic", 2e-4},
+              // The modal prestress, its potential's cubic and quartic terms in the energy: no drift
+              // either. Its terms are small on this slow swing (F halved changes the wander by 1e-5):
+              // the case M test above is what checks them.
+              {"crank_spring_modal.h5", "", 2e-3}};
   std::vector<double> w;
   for (const Run& r : runs) {
     const Exec e = run(db(r.db) + " -o " + dir + "/spring_rom.csv" + r.args);
