@@ -65,8 +65,8 @@ class Engine {
   virtual void set_fixed_size(bool on) = 0;
   virtual void outputs(double* out) = 0;
   /// Reads Ψ from the database's file and tables it, once (I/O and allocation: a set-up call, as
-  /// the constructor; the state is kept). GMP_ERR_FORMAT if the file has none.
-  virtual gmp_status load_dofs() = 0;
+  /// the constructor; the state is kept). @throws Failure (GMP_ERR_FORMAT if the file has none).
+  virtual void load_dofs() = 0;
   /// q[n_dof] = Ψ(θ) δ of the current state. @pre has_psi().
   virtual void dofs(double* q) = 0;
   /// Whether load_dofs has read Ψ.

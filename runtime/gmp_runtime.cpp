@@ -296,7 +296,17 @@ gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* delta_dot
 
 gmp_status gmp_load_dofs(gmp_runtime* rt) {
   if (!alive(rt)) return null_handle();
-  return rt->sim->load_dofs();
+  gmp::rt::Engine& s = *rt->sim;
+  try {
+    s.load_dofs();
+    return GMP_OK;
+  } catch (const gmp::rt::Failure& e) {
+    s.set_message(e.what());
+    return e.status();
+  } catch (const std::bad_alloc&) {
+    s.set_message("gmp_load_dofs: out of memory for /modes/psi");
+    return GMP_ERR_FILE;
+  }
 }
 
 gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n) {

@@ -189,23 +189,14 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   scratch_y2_.assign(db_.Y2.empty() ? 0 : static_cast<size_t>(no) * nd * nd, 0.0);
 }
 
-gmp_status Simulator::load_dofs() {
-  if (psi_loaded_) return GMP_OK;
-  try {
-    const std::vector<double> psi = read_psi(db_);
-    const int n = db_.n_dof, nd = nd_;
-    psi_ = Table(grid_, closed(psi, static_cast<size_t>(n) * nd, db_.periodic), n * nd,
-                 kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear, db_.periodic);
-    scratch_psi_.assign(static_cast<size_t>(n) * nd, 0.0);
-    psi_loaded_ = true;
-    return GMP_OK;
-  } catch (const Failure& e) {
-    set_message(e.what());
-    return e.status();
-  } catch (const std::bad_alloc&) {
-    set_message("gmp_load_dofs: out of memory for /modes/psi");
-    return GMP_ERR_FILE;
-  }
+void Simulator::load_dofs() {
+  if (psi_loaded_) return;
+  const std::vector<double> psi = read_psi(db_);
+  const int n = db_.n_dof, nd = nd_;
+  psi_ = Table(grid_, closed(psi, static_cast<size_t>(n) * nd, db_.periodic), n * nd,
+               kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear, db_.periodic);
+  scratch_psi_.assign(static_cast<size_t>(n) * nd, 0.0);
+  psi_loaded_ = true;
 }
 
 void Simulator::set_message(const char* m) { std::snprintf(message_, sizeof message_, "%s", m); }

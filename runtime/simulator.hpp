@@ -102,7 +102,7 @@ class Simulator final : public Engine {
   void set_fixed_size(bool on) override { fixed_size_ = on && fixed_size_possible_; }
   /// outputs[n_out] of the current state.
   void outputs(double* out) override;
-  gmp_status load_dofs() override;
+  void load_dofs() override;
   /// q[n_dof] = Ψ(θ) δ of the current state. @pre has_psi().
   void dofs(double* q) override;
   bool has_psi() const override { return psi_loaded_; }

@@ -481,25 +481,16 @@ std::vector<double> TensorSimulator::gather(int k, int width,
   return out;
 }
 
-gmp_status TensorSimulator::load_dofs() {
-  if (has_psi()) return GMP_OK;
-  try {
-    const std::vector<double> psi = read_psi(db_);
-    const int width = db_.n_dof * nd_;
-    const Interpolation kind = kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
-    std::vector<TensorTable> tables;
-    tables.reserve(slices_);
-    for (int k = 0; k < slices_; ++k) tables.emplace_back(*grid_, gather(k, width, {{&psi, width}}), width, kind);
-    psi_buf_.assign(static_cast<size_t>(width), 0.0);
-    psi_tables_ = std::move(tables);
-    return GMP_OK;
-  } catch (const Failure& e) {
-    set_message(e.what());
-    return e.status();
-  } catch (const std::bad_alloc&) {
-    set_message("gmp_load_dofs: out of memory for /modes/psi");
-    return GMP_ERR_FILE;
-  }
+void TensorSimulator::load_dofs() {
+  if (has_psi()) return;
+  const std::vector<double> psi = read_psi(db_);
+  const int width = db_.n_dof * nd_;
+  const Interpolation kind = kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
+  std::vector<TensorTable> tables;
+  tables.reserve(slices_);
+  for (int k = 0; k < slices_; ++k) tables.emplace_back(*grid_, gather(k, width, {{&psi, width}}), width, kind);
+  psi_buf_.assign(static_cast<size_t>(width), 0.0);
+  psi_tables_ = std::move(tables);
 }
 
 void TensorSimulator::dofs(double* q) {

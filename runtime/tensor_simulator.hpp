@@ -78,7 +78,7 @@ class TensorSimulator final : public Engine {
   gmp_status set_force_gradient(int i, double k, double c) override;
   void set_fixed_size(bool) override {}
   void outputs(double* out) override;
-  gmp_status load_dofs() override;
+  void load_dofs() override;
   void dofs(double* q) override;
   bool has_psi() const override { return !psi_tables_.empty(); }
   const char* message() const override { return message_; }
