@@ -30,7 +30,8 @@ def label(name):
     parts = name.split("_")
     k, i, s = parts[1][1:], parts[2][1:] == "true", parts[3][1:] == "true"
     extra = {"fixed": ", fixed basis", "frozen": ", frozen basis", "o2": ", second-order outputs",
-             "o1": ", outputs linear in delta", "ps": ", stress part only"}
+             "o1": ", outputs linear in delta", "ps": ", stress part only",
+             "modal": ", the modal prestress"}
     return (f"{k} eig" + (" + 2 inertial" if i else "") + (", stiffening" if s else ", no stiffening") +
             "".join(extra.get(p, "") for p in parts[4:]))
 
@@ -75,14 +76,14 @@ def compare_plot(fom_name, runs, columns, title, file):
 
 crank = [f"crank_e{k}_i{i}_s{s}" for k in (1, 2, 4) for i in ("true", "false") for s in ("true", "false")]
 crank += ["crank_e2_itrue_strue_o2", "crank_e2_ifalse_strue_o2", "crank_e4_itrue_strue_o2"]
-crank += ["crank_e2_itrue_strue_ps", "crank_e4_itrue_strue_ps", "crank_e4_ifalse_strue_ps"]
+crank += ["crank_e2_itrue_strue_ps", "crank_e4_itrue_strue_ps", "crank_e4_ifalse_strue_ps", "crank_e2_itrue_strue_modal"]
 spin = [f"spin_e{k}_ifalse_s{s}" for k in (1, 2, 4) for s in ("true", "false")]
 spin += ["spin_e2_itrue_strue", "spin_e4_itrue_strue", "spin_e2_ifalse_strue_o1"]
-spin += ["spin_e2_ifalse_strue_ps", "spin_e2_itrue_strue_ps"]
+spin += ["spin_e2_ifalse_strue_ps", "spin_e2_itrue_strue_ps", "spin_e2_itrue_strue_modal"]
 text = "# GMP against the full model on the mechanism cases\n\n"
 text += table("Slider-crank C (64 points of a turn)", "crank_fom", crank, ["w_mid", "x_B", "torque"])
 motor = [f"motor_e{k}_i{i}_strue" for k in (1, 2, 4) for i in ("true", "false")] + ["motor_e2_itrue_sfalse"]
-motor += ["motor_e2_itrue_strue_ps", "motor_e4_itrue_strue_ps", "motor_e4_ifalse_strue_ps"]
+motor += ["motor_e2_itrue_strue_ps", "motor_e4_itrue_strue_ps", "motor_e4_ifalse_strue_ps", "motor_e2_itrue_strue_modal"]
 text += "\n" + table("Slider-crank M, the crank free under its motor (64 points of a turn)", "motor_fom", motor,
                      ["phi1", "phi1_dot", "w_mid", "x_B"])
 text += "\n" + table("Slider-crank C started in 0.01 s (its free vibration)", "fast_fom", ["fast_e2_itrue_strue", "fast_e2_itrue_strue_ps"],

@@ -84,6 +84,11 @@ for ki in 2:true 4:true 4:false; do
   rom "motor_e${ki%%:*}_i${ki#*:}_strue_ps" slider_crank_motor $(set_of "${ki%%:*}" "${ki#*:}" true) \
     --set 'reduction.prestress="stress"'
 done
+# The prestress carried by the modal amplitudes (README, "The modal prestress"), on C, M and the
+# spin-up with its inertial modes (which diverges with it).
+rom crank_e2_itrue_strue_modal slider_crank --set 'reduction.prestress="modal"'
+rom motor_e2_itrue_strue_modal slider_crank_motor --set 'reduction.prestress="modal"'
+rom spin_e2_itrue_strue_modal spin_up --set reduction.inertial_static_modes=true --set 'reduction.prestress="modal"'
 # The crank's free vibration: case C started in 0.01 s instead of 0.05 s, full and reduced.
 "$bin/gmp-fom" "$GMP_ROOT/inputs/slider_crank.toml" -o "$out/fast_fom.csv" --set coordinates.phi1.motion.duration=0.01 \
   2> "$out/fast_fom.log" || fail "$out/fast_fom.log"
