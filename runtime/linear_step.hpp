@@ -13,11 +13,6 @@
 
 namespace gmp::rt {
 
-/// One step of size h with iteration-matrix factors beta_p, gamma_p, from the state (d, v, acc, a)
-/// at t_n (δ, δ̇, δ̈ and the acceleration-like variable of the recurrences), advanced to t_{n+1} on
-/// success; S, lu, r, x are work space sized nδ. Returns false (the state unchanged) if the
-/// residual check fails after the iterations or δ is not finite; iterations receives the Newton
-/// corrections done.
 /// No elastic force beyond Ke δ: the equations are linear.
 struct Linear {
   static constexpr bool active = false;
@@ -32,6 +27,11 @@ struct NonlinearForce {
   void operator()(const Vec& d, Vec& F, Mat& Kt) const { f(d, F, Kt); }
 };
 
+/// One step of size h with iteration-matrix factors beta_p, gamma_p, from the state (d, v, acc, a)
+/// at t_n (δ, δ̇, δ̈ and the acceleration-like variable of the recurrences), advanced to t_{n+1} on
+/// success; S, lu, r, x are work space sized nδ. Returns false (the state unchanged) if the
+/// residual check fails after the iterations or δ is not finite; iterations receives the Newton
+/// corrections done.
 /// With a nonlinear elastic force (Nonlinear::active; the modal prestress), nl(δ, F, Kt) gives the
 /// force F(δ) added to Ke δ and its tangent Kt; every iteration then re-forms the iteration
 /// matrix (Newton), up to 12 of them.

@@ -143,9 +143,9 @@ TEST(RealTime, SecondOrderOutputsDoNotAllocate) { run_mechanism_steps("crank_sec
 
 /// Case M: the crank free under its motor, Newton on θ and δ together, every output each step,
 /// the host's force changed by index; with cubic interpolation on the general path, with linear
-/// on the fixed-size kernel.
-void run_free_steps(gmp_interpolation kind) {
-  gmp_runtime* rt = open_database("crank_motor.h5", kind);
+/// on the fixed-size kernel; with the modal prestress (the general path, its K3, K4 terms).
+void run_free_steps(gmp_interpolation kind, const char* name = "crank_motor.h5") {
+  gmp_runtime* rt = open_database(name, kind);
   ASSERT_TRUE(rt);
   const int force = gmp_input_index(rt, "phi1_force");
   ASSERT_GE(force, 0);
@@ -270,6 +270,10 @@ TEST(RealTime, SeveralFreeCoordinatesStepsDoNotAllocate) {
 
 TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) { run_free_steps(GMP_INTERP_CUBIC); }
 TEST(RealTime, AFreeCoordinatesFixedSizeStepDoesNotAllocate) { run_free_steps(GMP_INTERP_LINEAR); }
+TEST(RealTime, TheModalPrestressStepsDoNotAllocate) {
+  run_free_steps(GMP_INTERP_LINEAR, "crank_motor_modal.h5");
+  run_mechanism_steps("crank_modal.h5");
+}
 
 /// External loads (their amplitudes set by name-index, the fused call with every input): case C
 /// with gravity and a push (imposed), case M with a piston load (free, on the general path).
