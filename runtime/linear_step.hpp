@@ -27,6 +27,23 @@ struct NonlinearForce {
   void operator()(const Vec& d, Vec& F, Mat& Kt) const { f(d, F, Kt); }
 };
 
+/// The modal prestress's terms from one row k of its table (K3 [k][i][j] then K4 [k][l][i][j], at θ or
+/// a θ-slope): the tangent Kt = K3[δ] + ½ K4[δ, δ], the force F = ½ K3[δ, δ] + ⅙ K4[δ, δ, δ]
+/// (= ∂V/∂δ) and the potential V = ⅙ K3[δ,δ,δ] + 1/24 K4[δ,δ,δ,δ]; any of them may be null. The
+/// tensors are symmetric, so either storage order of a block reads the same. No allocation.
+inline void modal_prestress_terms(const double* k, int nd, const Vec& d, Mat* Kt, Vec* F, double* V) {
+  const int n2 = nd * nd, n3 = n2 * nd;
+  Mat A = Mat::Zero(nd, nd), B = Mat::Zero(nd, nd);  // K3[δ], K4[δ, δ]
+  for (int a = 0; a < nd; ++a) {
+    A += d(a) * Eigen::Map<const Eigen::MatrixXd>(k + a * n2, nd, nd);
+    for (int b = 0; b < nd; ++b) B += (d(a) * d(b)) * Eigen::Map<const Eigen::MatrixXd>(k + n3 + (a * nd + b) * n2, nd, nd);
+  }
+  const Vec Ad = A * d, Bd = B * d;
+  if (Kt) *Kt = A + 0.5 * B;
+  if (F) *F = 0.5 * Ad + Bd / 6.0;
+  if (V) *V = d.dot(Ad) / 6.0 + d.dot(Bd) / 24.0;
+}
+
 /// One step of size h with iteration-matrix factors beta_p, gamma_p, from the state (d, v, acc, a)
 /// at t_n (δ, δ̇, δ̈ and the acceleration-like variable of the recurrences), advanced to t_{n+1} on
 /// success; S, lu, r, x are work space sized nδ. Returns false (the state unchanged) if the

@@ -256,19 +256,6 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot) {
   }
 }
 
-void Simulator::modal_terms(const double* k, const Vec& d, Mat* Kt, Vec* F, double* pot) const {
-  const int nd = nd_, n2 = nd * nd, n3 = n2 * nd;
-  Mat A = Mat::Zero(nd, nd), B = Mat::Zero(nd, nd);  // K3[δ], K4[δ, δ] (symmetric: either layout)
-  for (int a = 0; a < nd; ++a) {
-    A += d(a) * Eigen::Map<const Eigen::MatrixXd>(k + a * n2, nd, nd);
-    for (int b = 0; b < nd; ++b) B += (d(a) * d(b)) * Eigen::Map<const Eigen::MatrixXd>(k + n3 + (a * nd + b) * n2, nd, nd);
-  }
-  const Vec Ad = A * d, Bd = B * d;
-  if (Kt) *Kt = A + 0.5 * B;
-  if (F) *F = 0.5 * Ad + Bd / 6.0;
-  if (pot) *pot = d.dot(Ad) / 6.0 + d.dot(Bd) / 24.0;
-}
-
 gmp_status Simulator::reset(double t0, double theta, double theta_dot, double theta_ddot) {
   const std::pair<const char*, double> in[] = {
       {"t0", t0}, {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}};
@@ -365,7 +352,7 @@ gmp_status Simulator::step() {
 
   // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).
   const double h = h_;
-  auto modal = [this](const Vec& d, Vec& F, Mat& Kt) { modal_terms(k34_.data(), d, &Kt, &F, nullptr); };
+  auto modal = [this](const Vec& d, Vec& F, Mat& Kt) { modal_prestress_terms(k34_.data(), nd_, d, &Kt, &F, nullptr); };
   const bool converged =
       modal_ ? linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_,
                                  a_, S_, lu_, r_, x_, &last_iterations_, NonlinearForce<decltype(modal)>{modal})

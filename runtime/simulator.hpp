@@ -238,10 +238,7 @@ class Simulator final : public Engine {
   // in δ, from /reduced/K3 and K4 (one table of nδ³ + nδ⁴ per point; the general path only).
   bool modal_ = false;
   Table K34_;
-  std::vector<double> k34_, dk34_;  ///< K34_ at θ and its θ-slope (filled by evaluate, coefficients)
-  /// From one K34 row k (at θ, or its θ-slope): the tangent Kt = K3[δ] + ½ K4[δ, δ], the force
-  /// F = ½ K3[δ, δ] + ⅙ K4[δ, δ, δ] (= ∂V/∂δ) and the potential V = ⅙ K3[δ,δ,δ] + 1/24 K4[δ,δ,δ,δ].
-  void modal_terms(const double* k, const Vec& d, Mat* Kt, Vec* F, double* pot) const;
+  std::vector<double> k34_, dk34_;  ///< K34_ at θ and its θ-slope (evaluate, coefficients): modal_prestress_terms
 };
 
 }  // namespace gmp::rt

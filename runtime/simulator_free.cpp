@@ -5,6 +5,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "runtime/linear_step.hpp"
 #include "runtime/simulator.hpp"
 
 namespace gmp::rt {
@@ -160,7 +161,7 @@ double Simulator::theta_lhs(double thd, double thdd, const Vec& d, const Vec& v,
   double tau = theta_equation_lhs(co_, Products<Vec>(co_, stiffening_, d, v, acc), stiffening_, thd, thdd, d, v, acc);
   if (modal_) {  // + ∂V/∂θ at fixed δ of the modal prestress's potential
     double dV = 0;
-    modal_terms(dk34_.data(), d, nullptr, nullptr, &dV);
+    modal_prestress_terms(dk34_.data(), nd_, d, nullptr, nullptr, &dV);
     tau += dV;
   }
   return tau;
@@ -181,7 +182,7 @@ double Simulator::energy() const {
          thd * thd * thd * (thd * c.dp12.dot(d) + c.p12.dot(v)) - 3 * thd * thd * thd * thd * c.p22.dot(d);
   if (modal_) {  // the potential's cubic and quartic terms
     double V = 0;
-    modal_terms(k34_.data(), d, nullptr, nullptr, &V);
+    modal_prestress_terms(k34_.data(), nd_, d, nullptr, nullptr, &V);
     E += V;
   }
   if (db_.law.spring)
@@ -299,8 +300,8 @@ gmp_status Simulator::step_free() {
       if (modal_) {
         Vec F;
         double dV = 0;
-        modal_terms(k34_.data(), d, &modal_Kt, &F, nullptr);
-        modal_terms(dk34_.data(), d, nullptr, &modal_dF, &dV);
+        modal_prestress_terms(k34_.data(), nd_, d, &modal_Kt, &F, nullptr);
+        modal_prestress_terms(dk34_.data(), nd_, d, nullptr, &modal_dF, &dV);
         r += F;
         r_theta += dV;
       }
