@@ -466,6 +466,20 @@ void symmetrize(double* t, int nd, int rank) {
   std::copy(mean.begin(), mean.end(), t);
 }
 
+/// The modal derivatives X_ij (i ≤ j, in pair order) with θ and the joints held, in one
+/// factorization: K X_ij + Bᵀμ = −R_ij, B X_ij = −Φ,qq[ψ_i, ψ_j] (R: n × the pairs).
+MatrixXd modal_derivatives(const Model& model, const PointModel& p, const MatrixXd& Psi, const MatrixXd& R) {
+  const int nd = static_cast<int>(Psi.cols()), n = static_cast<int>(Psi.rows());
+  MatrixXd R2 = MatrixXd::Zero(p.B.rows(), R.cols());
+  for_each_row_hessian(model, p.rho.q, p.null_space.rows, [&](int row, const Sparse& H) {  // Φ,qq[ψ_i, ψ_j]
+    const MatrixXd HPsi = H * Psi;
+    for (int i = 0, c = 0; i < nd; ++i)
+      for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
+  });
+  const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
+  return bordered_solve_many(p.K, p.B, MatrixXd(n, 0), -R, R2, scale, p.where(), "modal derivatives");
+}
+
 }  // namespace
 
 void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Psi, MechanismRecord* r, bool condense) {
@@ -506,17 +520,11 @@ void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Ps
     // taken K-orthogonal to Ψ (which leaves B X_ij). The potential along them gains
     // ½ wᵀKw + ½ R[δ,δ]ᵀ w, R_ij = dK[ψ_i]ψ_j, quartic in δ: K4 += sym(3 X_ijᵀ K X_kl + 6 R_ijᵀ X_kl).
     const int pairs = nd * (nd + 1) / 2, n = static_cast<int>(Psi.rows());
-    MatrixXd R(n, pairs), R2 = MatrixXd::Zero(p.B.rows(), pairs);
+    MatrixXd R(n, pairs);
     std::vector<std::pair<int, int>> pair_of;
     for (int i = 0, c = 0; i < nd; ++i)
       for (int j = i; j < nd; ++j, ++c) R.col(c) = dKPsi[i].col(j), pair_of.emplace_back(i, j);
-    for_each_row_hessian(model, p.rho.q, p.null_space.rows, [&](int row, const Sparse& H) {
-      const MatrixXd HPsi = H * Psi;
-      for (int i = 0, c = 0; i < nd; ++i)
-        for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
-    });
-    const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
-    MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), -R, R2, scale, p.where(), "modal derivatives");
+    MatrixXd X = modal_derivatives(model, p, Psi, R);
     const MatrixXd Kr = Psi.transpose() * (p.K * Psi);
     X -= Psi * Kr.ldlt().solve(Psi.transpose() * (p.K * X));
     const MatrixXd KX = p.K * X, Q = 3.0 * X.transpose() * KX + 6.0 * R.transpose() * X;  // pairs × pairs
@@ -692,7 +700,7 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.Y2 = MatrixXd::Zero(n_out, second_order_outputs ? nd * nd : 0);
   if (second_order_outputs) {
     const int pairs = nd * (nd + 1) / 2;
-    MatrixXd R1(n, pairs), R2 = MatrixXd::Zero(p.B.rows(), pairs);
+    MatrixXd R1(n, pairs);
     Sparse dKi;
     std::vector<MatrixXd> KsPsi(nd);  // Kσ[ψ_i] Ψ of the modes whose stress the equations hold
     Sparse Ks;
@@ -710,13 +718,7 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
         if (carrier(j)) R1.col(c) += KsPsi[j].col(i);  // Kσ[ψ_j] ψ_i
       }
     }
-    for_each_row_hessian(model, p.rho.q, p.null_space.rows, [&](int row, const Sparse& H) {  // Φ,qq[ψ_i, ψ_j]
-      const MatrixXd HPsi = H * Psi;
-      for (int i = 0, c = 0; i < nd; ++i)
-        for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
-    });
-    const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
-    MatrixXd X = bordered_solve_many(p.K, p.B, MatrixXd(n, 0), R1, R2, scale, p.where(), "modal derivatives");
+    MatrixXd X = modal_derivatives(model, p, Psi, -R1);
     // With the prestress force the equations hold the second-order response of the quasi-static
     // deflection inside the span already, as their Galerkin (K-orthogonal) projection of it (see the
     // header): the outputs take the rest of X.
