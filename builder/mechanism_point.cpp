@@ -529,7 +529,10 @@ void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Ps
     X -= Psi * Kr.ldlt().solve(Psi.transpose() * (p.K * X));
     const MatrixXd KX = p.K * X, Q = 3.0 * X.transpose() * KX + 6.0 * R.transpose() * X;  // pairs × pairs
     std::vector<int> index(nd * nd);
-    for (int c = 0; c < pairs; ++c) index[pair_of[c].first * nd + pair_of[c].second] = index[pair_of[c].second * nd + pair_of[c].first] = c;
+    for (int c = 0; c < pairs; ++c) {
+      const auto [i, j] = pair_of[c];
+      index[i * nd + j] = index[j * nd + i] = c;
+    }
     for (int k = 0; k < nd; ++k)
       for (int l = 0; l < nd; ++l)
         for (int i = 0; i < nd; ++i)

@@ -281,5 +281,6 @@ PYBIND11_MODULE(gmp, m) {
            "One step per row of inputs[n_steps, n_inputs]; the outputs [n_steps, n_outputs].")
       .def("output_values", &Runtime::output_values, "The outputs of the current state.")
       .def("state", &Runtime::state, "(delta, delta_dot) of the current state.")
-      .def("dofs", &Runtime::dofs, "q = Psi(theta) delta of the current state (needs /modes/psi, read from the file on the first call).");
+      .def("dofs", &Runtime::dofs,
+           "q = Psi(theta) delta of the current state (needs /modes/psi, read from the file on the first call).");
 }

@@ -413,7 +413,8 @@ std::vector<double> read_psi(const Database& db) {
   const Handle file = open_file(db.path);
   const Reader r{db.path, file};
   if (!r.has(db::kPsi))
-    r.fail(GMP_ERR_FORMAT, std::string("no dataset ") + db::kPsi + ": the database was built with gmp-build --no-psi; rebuild it without --no-psi");
+    r.fail(GMP_ERR_FORMAT, std::string("no dataset ") + db::kPsi +
+                               ": the database was built with gmp-build --no-psi; rebuild it without --no-psi");
   std::vector<hsize_t> sp{hsize_t(db.n_points), hsize_t(db.n_dof), hsize_t(db.n_modes)};
   return r.dataset(db::kPsi, sp);
 }

@@ -23,7 +23,8 @@
 //
 // Output: the same CSV as gmp-fom (header `t,` and the outputs' names, one row per step from t = 0,
 // 17 significant digits), written only if the run succeeds. On stderr: the time gmp_open took (and
-// reading the modes), steps, wall time, µs per step (the time in gmp_step alone). Exit codes: 0 success, 1 the simulation failed, 2 bad command line or database.
+// reading the modes), steps, wall time, µs per step (the time in gmp_step alone). Exit codes: 0
+// success, 1 the simulation failed, 2 bad command line or database.
 #include <algorithm>
 #include <array>
 #include <chrono>

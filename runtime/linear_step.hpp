@@ -36,7 +36,8 @@ inline void modal_prestress_terms(const double* k, int nd, const Vec& d, Mat* Kt
   Mat A = Mat::Zero(nd, nd), B = Mat::Zero(nd, nd);  // K3[δ], K4[δ, δ]
   for (int a = 0; a < nd; ++a) {
     A += d(a) * Eigen::Map<const Eigen::MatrixXd>(k + a * n2, nd, nd);
-    for (int b = 0; b < nd; ++b) B += (d(a) * d(b)) * Eigen::Map<const Eigen::MatrixXd>(k + n3 + (a * nd + b) * n2, nd, nd);
+    for (int b = 0; b < nd; ++b)
+      B += (d(a) * d(b)) * Eigen::Map<const Eigen::MatrixXd>(k + n3 + (a * nd + b) * n2, nd, nd);
   }
   const Vec Ad = A * d, Bd = B * d;
   if (Kt) *Kt = A + 0.5 * B;

@@ -18,8 +18,8 @@
  *   gmp_close(&rt);                                // frees the instance and sets rt = NULL
  *
  * Contracts. Every call returns a status; nothing aborts or throws. The instance allocates all
- * it needs in gmp_open (and gmp_load_dofs); gmp_set_inputs, gmp_step and the getters do no heap allocation and no
- * I/O, and a step costs the same every time. A failed step leaves the state as it was. An
+ * it needs in gmp_open (and gmp_load_dofs); gmp_set_inputs, gmp_step and the getters do no heap
+ * allocation and no I/O, and a step costs the same every time. A failed step leaves the state as it was. An
  * instance is single-threaded: use one per thread. The step size h and ρ∞ are those of the
  * database's input ([integrator]), the same the full model uses.
  *
