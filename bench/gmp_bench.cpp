@@ -201,8 +201,9 @@ int main(int argc, char** argv) {
                                      reduced_step(st, set, interp);
                                    });
   // Mechanism databases in DIR (jobs/bench_mechanisms.sh writes imposed_N.h5 and free_N.h5 for
-  // N modes); the missing ones are skipped.
-  for (const char* kind : {"imposed", "free"})
+  // N eigenmodes, and modal_4.h5: case M's input, 2 eigenmodes + 2 inertial, the modal
+  // prestress); the missing ones are skipped.
+  for (const char* kind : {"imposed", "free", "modal"})
     for (int nd : {1, 2, 4, 8, 16}) {
       const std::string file = g_dir + "/" + kind + "_" + std::to_string(nd) + ".h5";
       if (std::FILE* f = std::fopen(file.c_str(), "r")) {

@@ -31,8 +31,12 @@ def label(name):
     k, i, s = parts[1][1:], parts[2][1:] == "true", parts[3][1:] == "true"
     extra = {"fixed": ", fixed basis", "frozen": ", frozen basis", "o2": ", second-order outputs",
              "o1": ", outputs linear in delta", "ps": ", stress part only",
-             "modal": ", the modal prestress"}
+             "modal": ", the modal prestress", "tangent": ", the tangent prestress"}
+    # Case M's input has the modal prestress; the job sets the tangent one where the inertial modes
+    # or the stiffening are off (reduced_mechanisms.sh, set_of).
+    modal = parts[0] == "motor" and i and s and not set(parts[4:]) & {"ps", "tangent"}
     return (f"{k} eig" + (" + 2 inertial" if i else "") + (", stiffening" if s else ", no stiffening") +
+            (", the modal prestress (the input's)" if modal else "") +
             "".join(extra.get(p, "") for p in parts[4:]))
 
 
@@ -83,7 +87,7 @@ spin += ["spin_e2_ifalse_strue_ps", "spin_e2_itrue_strue_ps", "spin_e2_itrue_str
 text = "# GMP against the full model on the mechanism cases\n\n"
 text += table("Slider-crank C (64 points of a turn)", "crank_fom", crank, ["w_mid", "x_B", "torque"])
 motor = [f"motor_e{k}_i{i}_strue" for k in (1, 2, 4) for i in ("true", "false")] + ["motor_e2_itrue_sfalse"]
-motor += ["motor_e2_itrue_strue_ps", "motor_e4_itrue_strue_ps", "motor_e4_ifalse_strue_ps", "motor_e2_itrue_strue_modal"]
+motor += ["motor_e2_itrue_strue_ps", "motor_e4_itrue_strue_ps", "motor_e4_ifalse_strue_ps", "motor_e2_itrue_strue_tangent"]
 text += "\n" + table("Slider-crank M, the crank free under its motor (64 points of a turn)", "motor_fom", motor,
                      ["phi1", "phi1_dot", "w_mid", "x_B"])
 text += "\n" + table("Slider-crank C started in 0.01 s (its free vibration)", "fast_fom", ["fast_e2_itrue_strue", "fast_e2_itrue_strue_ps"],

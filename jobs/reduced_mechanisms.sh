@@ -25,8 +25,11 @@ rom() {  # rom NAME INPUT [--set reduction.KEY=VALUE ...]: database, then the re
   echo "  $name: $(grep -h 'wrote\|error' "$out/$name.build.log" "$out/$name.sim.log" | tail -n 1)"
 }
 set_of() {  # set_of EIG INERTIAL STIFFENING [POINTS]: the --set flags of a mode set
+  # Without the inertial modes or the stiffening, the tangent prestress: case M's input has the
+  # modal one, which needs both (the other inputs have the tangent one already).
   echo "--set reduction.eigenmodes=$1 --set reduction.inertial_static_modes=$2 --set reduction.stress_stiffening=$3" \
-       "${4:+--set reduction.grid_points=$4}"
+       "${4:+--set reduction.grid_points=$4}" \
+       "$([ "$2" = true ] && [ "$3" = true ] || echo '--set reduction.prestress="tangent"')"
 }
 
 # 1. Slider-crank case C: 1, 2, 4 eigenmodes, with and without the inertial static modes, with
@@ -68,8 +71,9 @@ for n in 16 32 64 128 256 512; do  # the same databases, interpolated by cubic H
     fail "$out/crank_grid${n}_cubic.log"
 done
 
-# 2. Slider-crank case M (the crank free under its motor): the same mode sets with stiffening, and
-#    the default without it.
+# 2. Slider-crank case M (the crank free under its motor): the same mode sets with stiffening (the
+#    input's modal prestress with the inertial modes, the tangent one without), and the default
+#    without it.
 fom motor slider_crank_motor
 for k in 1 2 4; do
   for i in true false; do
@@ -84,10 +88,11 @@ for ki in 2:true 4:true 4:false; do
   rom "motor_e${ki%%:*}_i${ki#*:}_strue_ps" slider_crank_motor $(set_of "${ki%%:*}" "${ki#*:}" true) \
     --set 'reduction.prestress="stress"'
 done
-# The prestress carried by the modal amplitudes (README, "The modal prestress"), on C, M and the
-# spin-up with its inertial modes (which diverges with it).
+# The prestress carried by the modal amplitudes (README, "The modal prestress"; case M's input
+# has it) on C and on the spin-up with its inertial modes (which diverges with it); M with the
+# tangent prestress of the other inputs.
 rom crank_e2_itrue_strue_modal slider_crank --set 'reduction.prestress="modal"'
-rom motor_e2_itrue_strue_modal slider_crank_motor --set 'reduction.prestress="modal"'
+rom motor_e2_itrue_strue_tangent slider_crank_motor --set 'reduction.prestress="tangent"'
 rom spin_e2_itrue_strue_modal spin_up --set reduction.inertial_static_modes=true --set 'reduction.prestress="modal"'
 # The crank's free vibration: case C started in 0.01 s instead of 0.05 s, full and reduced.
 "$bin/gmp-fom" "$GMP_ROOT/inputs/slider_crank.toml" -o "$out/fast_fom.csv" --set coordinates.phi1.motion.duration=0.01 \

@@ -8,6 +8,8 @@
 // no allocation (fixed-capacity Eigen types, work space passed in).
 #pragma once
 
+#include <type_traits>
+
 #include "common/generalized_alpha.hpp"
 #include "runtime/engine.hpp"
 
@@ -27,19 +29,38 @@ struct NonlinearForce {
   void operator()(const Vec& d, Vec& F, Mat& Kt) const { f(d, F, Kt); }
 };
 
+/// The vector and matrix types of nδ = N modes: fixed-size, or the runtime's fixed-capacity Vec and
+/// Mat for N = Eigen::Dynamic.
+template <int N>
+struct ModeTypes {
+  using V = Eigen::Matrix<double, N, 1>;
+  using M = Eigen::Matrix<double, N, N>;
+};
+template <>
+struct ModeTypes<Eigen::Dynamic> {
+  using V = Vec;
+  using M = Mat;
+};
+
 /// The modal prestress's terms from one row k of its table (K3 [k][i][j] then K4 [k][l][i][j], at θ or
 /// a θ-slope): the tangent Kt = K3[δ] + ½ K4[δ, δ], the force F = ½ K3[δ, δ] + ⅙ K4[δ, δ, δ]
 /// (= ∂V/∂δ) and the potential V = ⅙ K3[δ,δ,δ] + 1/24 K4[δ,δ,δ,δ]; any of them may be null. The
-/// tensors are symmetric, so either storage order of a block reads the same. No allocation.
-inline void modal_prestress_terms(const double* k, int nd, const Vec& d, Mat* Kt, Vec* F, double* V) {
+/// tensors are symmetric, so either storage order of a block reads the same. N = nδ on the
+/// fixed-size kernels, Eigen::Dynamic on the general path. No allocation.
+template <int N = Eigen::Dynamic>
+inline void modal_prestress_terms(const double* k, int nd, const typename ModeTypes<N>::V& d,
+                                  typename ModeTypes<N>::M* Kt, typename ModeTypes<N>::V* F, double* V) {
+  using M = typename ModeTypes<N>::M;
+  using Block = std::conditional_t<N == Eigen::Dynamic, Eigen::MatrixXd, Eigen::Matrix<double, N, N>>;
+  if constexpr (N != Eigen::Dynamic) nd = N;
   const int n2 = nd * nd, n3 = n2 * nd;
-  Mat A = Mat::Zero(nd, nd), B = Mat::Zero(nd, nd);  // K3[δ], K4[δ, δ]
+  M A = M::Zero(nd, nd), B = M::Zero(nd, nd);  // K3[δ], K4[δ, δ]
   for (int a = 0; a < nd; ++a) {
-    A += d(a) * Eigen::Map<const Eigen::MatrixXd>(k + a * n2, nd, nd);
+    A += d(a) * Eigen::Map<const Block>(k + a * n2, nd, nd);
     for (int b = 0; b < nd; ++b)
-      B += (d(a) * d(b)) * Eigen::Map<const Eigen::MatrixXd>(k + n3 + (a * nd + b) * n2, nd, nd);
+      B += (d(a) * d(b)) * Eigen::Map<const Block>(k + n3 + (a * nd + b) * n2, nd, nd);
   }
-  const Vec Ad = A * d, Bd = B * d;
+  const typename ModeTypes<N>::V Ad = A * d, Bd = B * d;
   if (Kt) *Kt = A + 0.5 * B;
   if (F) *F = 0.5 * Ad + Bd / 6.0;
   if (V) *V = d.dot(Ad) / 6.0 + d.dot(Bd) / 24.0;

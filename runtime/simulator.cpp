@@ -142,10 +142,12 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // interpolates alike), in the layout of simulator.hpp, the squares column-major (a fixed-size
   // matrix-vector product then adds whole columns; row-major, its dot products stored each
   // result in halves that the next load stalled on).
-  // The loads keep their own tables (load_terms), which the kernels read too.
-  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear && !modal_;
+  // The loads keep their own tables (load_terms), which the kernels read too. The modal prestress's
+  // K3 and K4 follow, on a free coordinate's kernel (an imposed one's keeps the general path).
+  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear && (!modal_ || free_);
   if (fixed_size_) {
-    const size_t nd2 = static_cast<size_t>(nd) * nd, stride = 6 * nd2 + 7 * nd + 2;
+    const size_t nd2 = static_cast<size_t>(nd) * nd, n34 = modal_ ? nd2 * nd + nd2 * nd2 : 0,
+                 stride = 6 * nd2 + 7 * nd + 2 + n34;
     std::vector<double> packed(static_cast<size_t>(N) * stride);
     const std::vector<double>* squares[] = {&db_.M, &db_.K, &db_.G1, &db_.H, &db_.Kg1, &db_.Kg2};
     const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &tol, &db_.m1};
@@ -165,6 +167,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
         if (v == &tol) put(&db_.prestress_force, p, 3 * static_cast<size_t>(nd), out);  // p11 p12 p22 after tol
       }
       for (const std::vector<double>* v : scalars) put(v, p, 1, out);
+      if (modal_) {  // K3 then K4, symmetric: any storage order
+        put(&db_.K3, p, nd2 * nd, out);
+        put(&db_.K4, p, nd2 * nd2, out);
+      }
     }
     packed_ = table(packed, static_cast<int>(stride), Interpolation::linear);
     packed_buffer_.assign(stride, 0.0);

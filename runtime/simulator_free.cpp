@@ -81,23 +81,25 @@ void put(Dst& dst, const Src& src) {
 
 /// The coefficients of the fixed-size kernel of a free coordinate: views of the packed table's
 /// values v and θ-slopes s at θ (layout in simulator.hpp). Linear interpolation: no second
-/// derivatives.
+/// derivatives. The modal prestress's K3 and K4 (with a modal database) follow the kSize values.
 template <int N>
 struct FreePacked {
   static constexpr bool curved = false;
-  static constexpr int N2 = N * N, kSize = 6 * N2 + 7 * N + 2;
+  static constexpr int N2 = N * N, kSize = 6 * N2 + 7 * N + 2, kModal = N2 * N + N2 * N2;
   using MN = Eigen::Matrix<double, N, N>;  // the packed table's squares are column-major
   using VN = Eigen::Matrix<double, N, 1>;
   Eigen::Map<const MN> M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2;
   Eigen::Map<const VN> g1, g2, tol, p11, p12, p22, m1, dg1, dg2, dp12, dp22, dm1;
   double m0, dm0, ddm0;
+  const double *k34, *dk34;  ///< K3 and K4 at θ, and their θ-slopes (modal_prestress_terms)
   FreePacked(const double* v, const double* s)
       : M(v), K(v + N2), G1(v + 2 * N2), H(v + 3 * N2), Kg1(v + 4 * N2), Kg2(v + 5 * N2),
         dM(s), dK(s + N2), dG1(s + 2 * N2), dH(s + 3 * N2), dKg1(s + 4 * N2), dKg2(s + 5 * N2),
         g1(v + 6 * N2), g2(v + 6 * N2 + N), tol(v + 6 * N2 + 2 * N), p11(v + 6 * N2 + 3 * N),
         p12(v + 6 * N2 + 4 * N), p22(v + 6 * N2 + 5 * N), m1(v + 6 * N2 + 6 * N), dg1(s + 6 * N2),
         dg2(s + 6 * N2 + N), dp12(s + 6 * N2 + 4 * N), dp22(s + 6 * N2 + 5 * N), dm1(s + 6 * N2 + 6 * N),
-        m0(v[6 * N2 + 7 * N]), dm0(v[6 * N2 + 7 * N + 1]), ddm0(s[6 * N2 + 7 * N + 1]) {}
+        m0(v[6 * N2 + 7 * N]), dm0(v[6 * N2 + 7 * N + 1]), ddm0(s[6 * N2 + 7 * N + 1]), k34(v + kSize),
+        dk34(s + kSize) {}
 };
 }  // namespace
 
@@ -259,9 +261,11 @@ gmp_status Simulator::step_free() {
   V acc = V::Zero(nd);
   const M G1prev = G1_prev_;
   M G1_last = G1prev;
-  // The fixed-size kernel's coefficients: the packed table's values and slopes at θ.
-  double packed_v[kFixed ? FreePacked<kFixed ? N : 1>::kSize : 1];
-  double packed_s[kFixed ? FreePacked<kFixed ? N : 1>::kSize : 1];
+  // The fixed-size kernel's coefficients: the packed table's values and slopes at θ (room for the
+  // modal prestress's K3 and K4).
+  using Packed = FreePacked<kFixed ? N : 1>;
+  double packed_v[kFixed ? Packed::kSize + Packed::kModal : 1];
+  double packed_s[kFixed ? Packed::kSize + Packed::kModal : 1];
   const double bp = beta_p_, gp = gamma_p_;
 
   // One Newton iteration with the coefficients c at the current θ: 1 when converged, 0 to go on,
@@ -292,19 +296,19 @@ gmp_status Simulator::step_free() {
     if (stiff) r += (th2 * th2) * c.p22;
     if (loaded) r -= lf_;
     double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
-    // The modal prestress (general path only): its force and tangent at δ, and the θ-slopes of its
-    // potential (dV) and force (dF), which the θ row and column take.
-    Vec modal_dF;
-    Mat modal_Kt;
-    if constexpr (!kFixed) {
-      if (modal_) {
-        Vec F;
-        double dV = 0;
-        modal_prestress_terms(k34_.data(), nd_, d, &modal_Kt, &F, nullptr);
-        modal_prestress_terms(dk34_.data(), nd_, d, nullptr, &modal_dF, &dV);
-        r += F;
-        r_theta += dV;
-      }
+    // The modal prestress: its force and tangent at δ, and the θ-slopes of its potential (dV) and
+    // force (dF), which the θ row and column take; K3 and K4 from the packed table or co_'s.
+    V modal_dF;
+    M modal_Kt;
+    if (modal_) {
+      const double *k34 = k34_.data(), *dk34 = dk34_.data();
+      if constexpr (kFixed) k34 = c.k34, dk34 = c.dk34;
+      V F;
+      double dV = 0;
+      modal_prestress_terms<N>(k34, nd, d, &modal_Kt, &F, nullptr);
+      modal_prestress_terms<N>(dk34, nd, d, nullptr, &modal_dF, &dV);
+      r += F;
+      r_theta += dV;
     }
     if (fixed_iterations_ == 0 && it > 0) {
       const double tol_theta =
@@ -347,9 +351,7 @@ gmp_status Simulator::step_free() {
         row += th2 * p.d2K1d;
       }
     }
-    if constexpr (!kFixed) {
-      if (modal_) row += modal_dF, col += modal_dF;
-    }
+    if (modal_) row += modal_dF, col += modal_dF;
     double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;
     if (loaded) {
       k_tt -= dlt_ + dltd_.dot(d);
@@ -365,9 +367,7 @@ gmp_status Simulator::step_free() {
     S = bp * c.M + gp * (2.0 * thd) * c.G1 + c.K + thdd * c.G1 + (thd * inv_h_) * (c.G1 - G1prev) -
         th2 * c.H;
     if (stiff) S += thdd * c.Kg1 + th2 * c.Kg2;
-    if constexpr (!kFixed) {
-      if (modal_) S += modal_Kt;
-    }
+    if (modal_) S += modal_Kt;
     VE rhs, x;
     if constexpr (!kFixed) rhs.resize(nd + 1);
     rhs(0) = -r_theta;
@@ -444,13 +444,19 @@ template <int N>
 double Simulator::theta_equation_packed(int i, double t) {
   using P = FreePacked<N>;
   using V = typename P::VN;
-  double value[P::kSize], slope[P::kSize];
+  double value[P::kSize + P::kModal], slope[P::kSize + P::kModal];
   packed_.value(i, t, value);
   packed_.derivative(i, t, slope);
   const P c(value, slope);
   const V d = d_, v = v_, acc = acc_;
-  return theta_equation_lhs(c, Products<V>(c, stiffening_, d, v, acc), stiffening_, theta_dot_, theta_ddot_, d, v,
-                            acc);
+  double tau = theta_equation_lhs(c, Products<V>(c, stiffening_, d, v, acc), stiffening_, theta_dot_, theta_ddot_, d,
+                                  v, acc);
+  if (modal_) {  // + ∂V/∂θ at fixed δ, as theta_lhs
+    double dV = 0;
+    modal_prestress_terms<N>(c.dk34, N, d, nullptr, nullptr, &dV);
+    tau += dV;
+  }
+  return tau;
 }
 
 template double Simulator::theta_equation_packed<1>(int, double);

@@ -85,8 +85,10 @@ run 3 "$src/inputs/slider_crank.toml" -o "$out/crank_few_np3.h5" --grid-points 2
 run 1 "$src/inputs/slider_crank.toml" -o "$out/crank_refined_np1.h5" --grid-points 16 --refine-tol 1e-2
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_refined_np2.h5" --grid-points 16 --refine-tol 1e-2
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_256.h5" --grid-points 256
-# Case M: the crank free under its motor (the runtime integrates theta with the modes).
+# Case M: the crank free under its motor (the runtime integrates theta with the modes), with the
+# input's modal prestress, and with the tangent one.
 run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor.h5"
+run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor_tangent.h5" --set 'reduction.prestress="tangent"'
 # The same with the motor's torque 0: a host gives it (gmp_set_force_gradient's test).
 run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor_off.h5" --set coordinates.phi1.motor.stall_torque=0
 # A free mechanism that keeps its energy: case M with the motor replaced by an undamped spring on
@@ -98,10 +100,10 @@ printf '\n[[outputs]]\nname = "energy"\nkind = "energy"\n' >> "$out/crank_spring
 grep -q '^spring_damper = ' "$out/crank_spring.toml" || { echo "crank_spring.toml: the motor line was not replaced"; exit 1; }
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring.h5"
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring_256.h5" --grid-points 256
-# Cases C, M and the spring with the prestress carried by the modal amplitudes (prestress = "modal").
+# Case C and the spring with the other prestress: case C carried by the modal amplitudes (case M's
+# and the spring's default, prestress = "modal"), the spring with the tangent prestress.
 run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_modal.h5" --set 'reduction.prestress="modal"'
-run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor_modal.h5" --set 'reduction.prestress="modal"'
-run 2 "$out/crank_spring.toml" -o "$out/crank_spring_modal.h5" --set 'reduction.prestress="modal"'
+run 2 "$out/crank_spring.toml" -o "$out/crank_spring_tangent.h5" --set 'reduction.prestress="tangent"'
 # External loads: case C with gravity and a transverse push at the rod's middle (a smoothed step
 # to 20 N), and case M with a constant 30 N load on the block against its motion (a piston).
 cp "$src/inputs/slider_crank.toml" "$out/crank_loaded.toml"

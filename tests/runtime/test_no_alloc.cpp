@@ -268,15 +268,18 @@ TEST(RealTime, SeveralFreeCoordinatesStepsDoNotAllocate) {
   }
 }
 
+// Case M's database has the modal prestress (its input's): cubic steps on the general path, linear
+// ones on the fixed-size kernel, both with K3 and K4.
 TEST(RealTime, AFreeCoordinatesStepDoesNotAllocate) { run_free_steps(GMP_INTERP_CUBIC); }
 TEST(RealTime, AFreeCoordinatesFixedSizeStepDoesNotAllocate) { run_free_steps(GMP_INTERP_LINEAR); }
-TEST(RealTime, TheModalPrestressStepsDoNotAllocate) {
-  run_free_steps(GMP_INTERP_LINEAR, "crank_motor_modal.h5");
-  run_mechanism_steps("crank_modal.h5");
+TEST(RealTime, TheOtherPrestressStepsDoNotAllocate) {
+  run_free_steps(GMP_INTERP_LINEAR, "crank_motor_tangent.h5");
+  run_free_steps(GMP_INTERP_CUBIC, "crank_motor_tangent.h5");
+  run_mechanism_steps("crank_modal.h5");  // an imposed coordinate's modal steps
 }
 
 /// External loads (their amplitudes set by name-index, the fused call with every input): case C
-/// with gravity and a push (imposed), case M with a piston load (free, on the general path).
+/// with gravity and a push (imposed), case M with a piston load (free, its modal prestress).
 TEST(RealTime, StepsWithExternalLoadsDoNotAllocate) {
   gmp_runtime* c = open_database("crank_loaded.h5", GMP_INTERP_LINEAR);
   gmp_runtime* m = open_database("motor_loaded.h5", GMP_INTERP_LINEAR);

@@ -726,9 +726,10 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
 TEST(GmpSim, ExternalLoadsReducedAgainstTheFullModel) {
   // Gravity and a 20 N push at the rod's middle on case C, a 30 N piston load on case M's block:
   // the reduced model against gmp-fom on the same input, and each load's effect (the loaded full
-  // model against the unloaded one) ten times larger than the error. Measured: C w_mid 4.0e-3
-  // (the push's effect 0.20), torque 9.9e-3 (3.2e-2); M phi1 3.0e-4 (0.12), phi1_dot 9.8e-4
-  // (0.23), w_mid 2.4e-2 (1.1), x_B 6.1e-4 (0.23).
+  // model against the unloaded one) ten times larger than the error. Measured: C w_mid 3.2e-3
+  // (the push's effect 0.20), torque 1.3e-2 (3.2e-2); M (its input's modal prestress) phi1 3.1e-4
+  // (0.12), phi1_dot 9.6e-4 (0.23), w_mid 8.8e-3 (1.1; 2.4e-2 with the tangent prestress), x_B
+  // 6.1e-4 (0.23).
   struct Case {
     const char *db, *input, *unloaded;
     std::vector<std::pair<std::string, double>> bounds;
@@ -737,7 +738,7 @@ TEST(GmpSim, ExternalLoadsReducedAgainstTheFullModel) {
   const Case cases[] = {
       {"crank_loaded.h5", "crank_loaded", "slider_crank", {{"w_mid", 1e-2}, {"x_B", 1e-4}, {"torque", 3e-2}}, "push"},
       {"motor_loaded.h5", "motor_loaded", "slider_crank_motor",
-       {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"w_mid", 5e-2}, {"x_B", 2e-3}}, "piston"}};
+       {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"w_mid", 1.5e-2}, {"x_B", 2e-3}}, "piston"}};
   for (const Case& c : cases) {
     auto [r, q] = reduced_and_full(c.db, c.input, kDb);
     ASSERT_FALSE(q.empty());
@@ -912,16 +913,15 @@ TEST(GmpSim, GmpAgainstAFixedBasisOnTheSliderCrank) {
 
 TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   // Case M: the crank free, T = 10 (1 − φ̇1/150) N m; the runtime integrates φ1 with the modes
-  // (2 eigenmodes + 2 inertial, stiffening, 64 points). Measured (RMS error / RMS of the full
-  // model): φ1 1.7e-4, φ̇1 6.9e-4, x_B 4.3e-4, w_mid 4.0e-2. w_mid misses issue 11's 1 %: its error
-  // is the rod's first bending vibration (213 Hz) that the motor's sudden start excites, drifting in
-  // phase; it moves neither with 4 eigenmodes nor with 256 points (README, "A free coordinate"), so
-  // the bounds below guard the state reached.
+  // (the input's: 2 eigenmodes + 2 inertial, the modal prestress, 64 points). Measured (RMS error /
+  // RMS of the full model): φ1 1.8e-4, φ̇1 6.2e-4, x_B 3.4e-4, w_mid 7.9e-3: under issue 11's 1 %.
   auto [r, q] = reduced_and_full("crank_motor.h5", "slider_crank_motor");
   ASSERT_FALSE(q.empty());
   const Exec e = run(db("crank_motor.h5") + " -o " + ::testing::TempDir() + "/motor_rom_again.csv");
   EXPECT_NE(e.output.find("coordinate phi1 free"), std::string::npos) << e.output;
-  const std::pair<const char*, double> bounds[] = {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}, {"w_mid", 6e-2}};
+  const test::H5Reader file(db("crank_motor.h5"));
+  EXPECT_TRUE(file.has("/reduced/K3") && file.has("/reduced/K4")) << "the input's prestress is the modal one";
+  const std::pair<const char*, double> bounds[] = {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}, {"w_mid", 1e-2}};
   for (const auto& [c, bound] : bounds) {
     const double rel = relative_rms(r[c], q[c]);
     std::printf("  slider-crank M, %-8s RMS error / RMS of the full model %.3e\n", c, rel);
@@ -930,18 +930,20 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   EXPECT_GT(q["phi1"].back(), 10.0) << "the motor turns the crank about twice in 0.15 s";
 }
 
-TEST(GmpSim, ThePrestressCarriedByTheModalAmplitudesTakesCaseMBelowOnePercent) {
+TEST(GmpSim, TheTangentPrestressMissesOnePercentOnCaseMAndTheModalOneHoldsCaseC) {
   // prestress = "modal": the strain energy's cubic and quartic terms in δ (K3, K4, the stiff
-  // directions condensed) instead of Kg θ̈, Kg θ̇². A free step can hold all of it (the tangent
-  // prestress loses its θ̈ terms there: README, "The modal prestress"). Measured (RMS error / RMS of
-  // the full model): case M w_mid 7.9e-3 (tangent 1.4e-2; issue 11's target 1e-2), φ1 1.8e-4, φ̇1
-  // 6.2e-4; case C w_mid 2.5e-3 (tangent 2.3e-3), x_B 1.5e-6, torque 1.2e-2.
+  // directions condensed) instead of Kg θ̈, Kg θ̇². A free step can hold all of it; the tangent
+  // prestress loses its θ̈ terms there (README, "The modal prestress"). So on case M it is what
+  // takes w_mid under issue 11's 1 % (the test above: 7.9e-3); with the tangent prestress, w_mid is
+  // at 1.4e-2 and the rest as close. On case C (imposed) both hold every term: modal w_mid 2.5e-3
+  // (tangent 2.3e-3), x_B 1.5e-6, torque 1.2e-2. RMS error / RMS of the full model.
   struct Case {
     const char* db;
     const char* input;
     std::vector<std::pair<const char*, double>> bounds;
-  } cases[] = {{"crank_motor_modal.h5", "slider_crank_motor", {{"w_mid", 1e-2}, {"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}}},
-               {"crank_modal.h5", "slider_crank", {{"w_mid", 4e-3}, {"x_B", 1e-5}, {"torque", 2e-2}}}};
+    double w_mid_above;  ///< w_mid's error lies above this (0: no lower bound)
+  } cases[] = {{"crank_motor_tangent.h5", "slider_crank_motor", {{"w_mid", 2e-2}, {"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}}, 1e-2},
+               {"crank_modal.h5", "slider_crank", {{"w_mid", 4e-3}, {"x_B", 1e-5}, {"torque", 2e-2}}, 0}};
   for (const Case& c : cases) {
     auto [r, q] = reduced_and_full(c.db, c.input);
     ASSERT_FALSE(q.empty()) << c.db;
@@ -950,16 +952,18 @@ TEST(GmpSim, ThePrestressCarriedByTheModalAmplitudesTakesCaseMBelowOnePercent) {
       std::printf("  %s, %-8s RMS error / RMS of the full model %.3e\n", c.db, name, rel);
       EXPECT_LT(rel, bound) << c.db << " " << name;
     }
+    EXPECT_GT(relative_rms(r["w_mid"], q["w_mid"]), c.w_mid_above) << c.db << ": the tangent prestress misses 1 % on M";
   }
 }
 
 TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
   // The crank on an undamped spring (45 J at the start, swinging through 6 rad at up to 150 rad/s),
   // rho_inf = 1, no motor: the full model keeps its energy to 2e-6 (measured). The reduced model's
-  // energy output is the Jacobi integral of its Lagrangian (stiffening included). It has no drift
-  // (6.7e-7 at the end) but wanders by 8.7e-4 with linear interpolation on 64 points: the stored
+  // energy output is the Jacobi integral of its Lagrangian (the stiffening included: case M's
+  // modal prestress, its potential's cubic and quartic terms, and the tangent one). It has no drift
+  // (2e-6 at the end) but wanders by 8.7e-4 with linear interpolation on 64 points: the stored
   // slopes (dm0, the θ-slopes in the θ equation) and the interpolants agree only to O(Δθ²). It falls
-  // at second order with the grid (6.3e-5 on 256 points) and to 5e-5 with cubic interpolation.
+  // at second order with the grid (5.6e-5 on 256 points) and to 5e-5 with cubic interpolation.
   const std::string dir = ::testing::TempDir();
   const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + db("crank_spring.toml") + " -o " + dir +
                                    "/spring_fom.csv");
@@ -977,10 +981,10 @@ TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
   } runs[] = {{"crank_spring.h5", "", 2e-3},
               {"crank_spring_256.h5", "", 2e-4},
               {"crank_spring.h5", " --interp cubic", 2e-4},
-              // The modal prestress, its potential's cubic and quartic terms in the energy: no drift
-              // either. Its terms are small on this slow swing (F halved changes the wander by 1e-5):
-              // the case M test above is what checks them.
-              {"crank_spring_modal.h5", "", 2e-3}};
+              // The tangent prestress: no drift either. The prestress's terms are small on this slow
+              // swing (the modal force halved changes the wander by 1e-5): the case M tests above are
+              // what check them.
+              {"crank_spring_tangent.h5", "", 2e-3}};
   std::vector<double> w;
   for (const Run& r : runs) {
     const Exec e = run(db(r.db) + " -o " + dir + "/spring_rom.csv" + r.args);
@@ -1230,20 +1234,27 @@ double worst_relative(const std::vector<std::vector<double>>& a, const std::vect
 TEST(RuntimeApi, TheFreeCoordinatesFixedSizeKernelIsTheGeneralPath) {
   // Case M (2 eigenmodes + 2 inertial modes, linear interpolation) over the whole run of 0.15 s:
   // the fixed-size kernel on the packed table against the general path (per-quantity tables,
-  // dynamic sizes, an LU), every output (φ1, w_mid, x_B, φ̇1, torque): the same equations.
+  // dynamic sizes, an LU), every output (φ1, w_mid, x_B, φ̇1, torque): the same equations. With
+  // the tangent prestress and with the modal one (K3 and K4 in the packed table).
   char err[512];
   gmp_runtime* rt = nullptr;
-  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
   const long n = 7500;
+  for (const char* name : {"crank_motor.h5", "crank_motor_tangent.h5"}) {
+    ASSERT_EQ(gmp_open(db(name).c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+    const auto fixed = run_motor(rt, n);
+    ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
+    const auto general = run_motor(rt, n);
+    const double d = worst_relative(fixed, general);
+    std::printf("  %s, fixed-size kernel against the general path: %.2e of each output's peak\n", name, d);
+    EXPECT_LT(d, 1e-9) << name;
+    EXPECT_GT(fixed.back()[0], 10.0) << "the motor turned the crank";
+    gmp_close(&rt);
+  }
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
   const auto fixed = run_motor(rt, n);
-  ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
-  const auto general = run_motor(rt, n);
-  const double d = worst_relative(fixed, general);
-  std::printf("  case M, fixed-size kernel against the general path: %.2e of each output's peak\n", d);
-  EXPECT_LT(d, 1e-9);
-  EXPECT_GT(fixed.back()[0], 10.0) << "the motor turned the crank";
-  // A bounded cost: one correction per step instead of the two that converge. Measured 2e-5 of
-  // the outputs' peaks, far under the reduced model's own error against the full one (w_mid 4e-2).
+  // A bounded cost: one correction per step instead of the two that converge. Measured 2.6e-6 of
+  // the outputs' peaks (2.1e-5 with the tangent prestress), far under the reduced model's own
+  // error against the full one (w_mid 7.9e-3).
   ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
   ASSERT_EQ(gmp_set_fixed_iterations(rt, 1), GMP_OK);
   const double one = worst_relative(run_motor(rt, n), fixed);
