@@ -56,7 +56,9 @@ gmp_status Simulator::step_fixed() {
   v += gamma_p_ * x;
   acc += beta_p_ * x;
   if (fixed_iterations_ != 1) {
-    const VN r = M * acc + C * v + Ke * d - f;
+    // The residual after the correction, M δ̈ + C δ̇ + Ke δ − f with δ̈ = β′x, δ̇ = δ̇_p + γ′x,
+    // δ = δ_p + x, is r0 + S x exactly (the equations are linear): one product instead of three.
+    const VN r = r0 + S * x;
     if (!((r.array().abs() < tol.array()).all()) || !d.allFinite())
       return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                   t_ + h);
