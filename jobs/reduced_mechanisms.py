@@ -80,7 +80,8 @@ def compare_plot(fom_name, runs, columns, title, file):
 
 crank = [f"crank_e{k}_i{i}_s{s}" for k in (1, 2, 4) for i in ("true", "false") for s in ("true", "false")]
 crank += ["crank_e2_itrue_strue_o2", "crank_e2_ifalse_strue_o2", "crank_e4_itrue_strue_o2"]
-crank += ["crank_e2_itrue_strue_ps", "crank_e4_itrue_strue_ps", "crank_e4_ifalse_strue_ps", "crank_e2_itrue_strue_modal"]
+crank += ["crank_e2_itrue_strue_ps", "crank_e4_itrue_strue_ps", "crank_e4_ifalse_strue_ps"]
+crank += [f"crank_e{k}_itrue_strue_modal" for k in (1, 2, 4)]
 spin = [f"spin_e{k}_ifalse_s{s}" for k in (1, 2, 4) for s in ("true", "false")]
 spin += ["spin_e2_itrue_strue", "spin_e4_itrue_strue", "spin_e2_ifalse_strue_o1"]
 spin += ["spin_e2_ifalse_strue_ps", "spin_e2_itrue_strue_ps", "spin_e2_itrue_strue_modal"]

@@ -91,7 +91,9 @@ done
 # The prestress carried by the modal amplitudes (README, "The modal prestress"; case M's input
 # has it) on C and on the spin-up with its inertial modes (which diverges with it); M with the
 # tangent prestress of the other inputs.
-rom crank_e2_itrue_strue_modal slider_crank --set 'reduction.prestress="modal"'
+for k in 1 2 4; do
+  rom "crank_e${k}_itrue_strue_modal" slider_crank --set reduction.eigenmodes=$k --set 'reduction.prestress="modal"'
+done
 rom motor_e2_itrue_strue_tangent slider_crank_motor --set 'reduction.prestress="tangent"'
 rom spin_e2_itrue_strue_modal spin_up --set reduction.inertial_static_modes=true --set 'reduction.prestress="modal"'
 # The crank's free vibration: case C started in 0.01 s instead of 0.05 s, full and reduced.
