@@ -143,8 +143,8 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // matrix-vector product then adds whole columns; row-major, its dot products stored each
   // result in halves that the next load stalled on).
   // The loads keep their own tables (load_terms), which the kernels read too. The modal prestress's
-  // K3 and K4 follow, on a free coordinate's kernel (an imposed one's keeps the general path).
-  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear && (!modal_ || free_);
+  // K3 and K4 follow.
+  fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
   if (fixed_size_) {
     const size_t nd2 = static_cast<size_t>(nd) * nd, n34 = modal_ ? nd2 * nd + nd2 * nd2 : 0,
                  stride = 6 * nd2 + 7 * nd + 2 + n34;
@@ -348,7 +348,9 @@ gmp_status Simulator::step() {
   }
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE, "gmp_step: not every input of the coordinate is set for the step after t = %g s", t_);
-  if (fixed_size_ && fixed_iterations_ <= 1)
+  // The kernel's linear step is one correction (fixed or checked); with the modal prestress it
+  // iterates as the general path does.
+  if (fixed_size_ && (fixed_iterations_ <= 1 || modal_))
     return with_fixed_size([this](auto n) { return step_fixed<decltype(n)::value>(); });
   int i = 0;
   double t = 0.0;

@@ -215,7 +215,7 @@ class Simulator final : public Engine {
   gmp_status step_free();
   // The fixed-size kernels: nδ ≤ 4 with linear interpolation, from one packed table per point,
   // [M K G1 H Kg1 Kg2 (nδ² each, column-major) g1 g2 tol p11 p12 p22 m1 (nδ each) m0 dm0], then
-  // with the modal prestress K3 K4 (nδ³ + nδ⁴; a free coordinate's kernel only).
+  // with the modal prestress K3 K4 (nδ³ + nδ⁴).
   bool fixed_size_possible_ = false, fixed_size_ = false;
   Table packed_;
   std::vector<double> packed_buffer_;
@@ -237,7 +237,7 @@ class Simulator final : public Engine {
 
   // The modal prestress ([reduction] prestress = "modal"): the potential's cubic and quartic terms
   // in δ, from /reduced/K3 and K4 (one table of nδ³ + nδ⁴ per point for the general path; the
-  // fixed-size kernel of a free coordinate reads them from the packed table).
+  // fixed-size kernels read them from the packed table).
   bool modal_ = false;
   Table K34_;
   std::vector<double> k34_, dk34_;  ///< K34_ at θ and its θ-slope (evaluate, coefficients): modal_prestress_terms

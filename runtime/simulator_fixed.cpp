@@ -2,9 +2,11 @@
 // (chosen at construction), every per-point quantity of the step lies in one packed table, so a
 // step is one lookup of θ, one interpolation of 6nδ² + 7nδ contiguous values, and Eigen's
 // fixed-size arithmetic (a closed-form inverse for the iteration matrix). The same equations as
-// Simulator::step's general path, to round-off (tested).
+// Simulator::step's general path, to round-off (tested). With the modal prestress the elastic
+// force is nonlinear in δ: K3 and K4 follow in the packed table, and Newton iterates.
 #include <cmath>
 
+#include "runtime/linear_step.hpp"
 #include "runtime/simulator.hpp"
 
 namespace gmp::rt {
@@ -32,14 +34,16 @@ gmp_status Simulator::step_fixed() {
   MN Ke = K + thdd * (G1 + Kg1) + (thd * inv_h_) * (G1 - G1prev) + (thd * thd) * (Kg2 - H);
   VN f = -thdd * g1 - (thd * thd) * g2;
   if (stiffening_) {  // the prestress force
-    const Eigen::Map<const VN> p11(b + 6 * N2 + 3 * N), p12(b + 6 * N2 + 4 * N), p22(b + 6 * N2 + 5 * N);
+    const Eigen::Map<const VN> p11(b + 6 * N2 + 3 * N), p12(b + 6 * N2 + 4 * N),
+        p22(b + 6 * N2 + 5 * N);
     const double w2 = thd * thd;
     f -= (thdd * thdd) * p11 + (thdd * w2) * p12 + (w2 * w2) * p22;
   }
   if (n_loads_ > 0) {  // the external loads, from their own tables
     load_terms(i, t, false);
     f += Eigen::Map<const VN>(lf_.data());
-    if (!db_.load_K.empty()) Ke += Eigen::Map<const MN>(lk_.data());  // lk_ is nδ × nδ, column-major
+    if (!db_.load_K.empty())
+      Ke += Eigen::Map<const MN>(lk_.data());  // lk_ is nδ × nδ, column-major
   }
 
   const VN acc_n = acc_s, a_n = a_s, d_n = d_s, v_n = v_s;
@@ -48,22 +52,54 @@ gmp_status Simulator::step_fixed() {
   VN d = d_n + h * v_n + q.pd_a * a_n + q.pd_a1 * a1;
   VN v = v_n + q.pv_a * a_n + q.pv_a1 * a1;
   VN acc = VN::Zero();
-  // One Newton correction solves the linear equations; then the residual check of paper Eq. 27.
-  const VN r0 = C * v + Ke * d - f;
-  const MN S = beta_p_ * M + gamma_p_ * C + Ke;
-  const VN x = -(S.inverse() * r0);
-  d += x;
-  v += gamma_p_ * x;
-  acc += beta_p_ * x;
-  if (fixed_iterations_ != 1) {
-    // The residual after the correction, M δ̈ + C δ̇ + Ke δ − f with δ̈ = β′x, δ̇ = δ̇_p + γ′x,
-    // δ = δ_p + x, is r0 + S x exactly (the equations are linear): one product instead of three.
-    const VN r = r0 + S * x;
-    if (!((r.array().abs() < tol.array()).all()) || !d.allFinite())
+  if (modal_) {  // Newton on M δ̈ + C δ̇ + Ke δ + F(δ) = f, as linear_alpha_step does
+    constexpr int kBase = 6 * N2 + 7 * N + 2, kModal = N2 * N + N2 * N2;
+    packed_.value(i, t, b + kBase, kBase, kModal);  // K3 and K4 at θ
+    const int most = fixed_iterations_ > 0 ? fixed_iterations_ : 12;
+    bool converged = false;
+    for (int it = 0; it <= most; ++it) {
+      if (fixed_iterations_ > 0 && it == most) {  // a bounded cost: no check
+        converged = true;
+        last_iterations_ = it;
+        break;
+      }
+      VN F;
+      MN Kt;
+      modal_prestress_terms<N>(b + kBase, N, d, &Kt, &F, nullptr);
+      const VN r = M * acc + C * v + Ke * d - f + F;
+      if (it > 0 && (r.array().abs() < tol.array()).all()) {
+        converged = true;
+        last_iterations_ = it;
+        break;
+      }
+      if (it == most) break;
+      const MN S = beta_p_ * M + gamma_p_ * C + Ke + Kt;
+      const VN x = -(S.inverse() * r);
+      d += x;
+      v += gamma_p_ * x;
+      acc += beta_p_ * x;
+    }
+    if (!converged || !d.allFinite())
       return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                   t_ + h);
+  } else {
+    // One Newton correction solves the linear equations; then the residual check of paper Eq. 27.
+    const VN r0 = C * v + Ke * d - f;
+    const MN S = beta_p_ * M + gamma_p_ * C + Ke;
+    const VN x = -(S.inverse() * r0);
+    d += x;
+    v += gamma_p_ * x;
+    acc += beta_p_ * x;
+    if (fixed_iterations_ != 1) {
+      // The residual after the correction, M δ̈ + C δ̇ + Ke δ − f with δ̈ = β′x, δ̇ = δ̇_p + γ′x,
+      // δ = δ_p + x, is r0 + S x exactly (the equations are linear): one product instead of three.
+      const VN r = r0 + S * x;
+      if (!((r.array().abs() < tol.array()).all()) || !d.allFinite())
+        return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
+                    t_ + h);
+    }
+    last_iterations_ = 1;
   }
-  last_iterations_ = 1;
   a_s = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
   acc_s = acc;
   d_s = d;

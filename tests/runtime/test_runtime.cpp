@@ -1264,6 +1264,49 @@ TEST(RuntimeApi, TheFreeCoordinatesFixedSizeKernelIsTheGeneralPath) {
   gmp_close(&rt);
 }
 
+TEST(RuntimeApi, TheImposedKernelCarriesTheModalPrestressAsTheGeneralPathDoes) {
+  // Case C with the modal prestress (2 eigenmodes + 2 inertial, linear interpolation), 0.15 s:
+  // the imposed coordinate's fixed-size kernel, whose Newton iterations take K3 and K4 from the
+  // packed table, against the general path (linear_alpha_step on the per-quantity tables), on
+  // w_mid and on the drive torque (the θ equation with ∂V/∂θ).
+  char err[512];
+  gmp_runtime* rt = nullptr;
+  ASSERT_EQ(gmp_open(db("crank_modal.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  const double h = gmp_step_size(rt);
+  const long n = 7500;
+  int torque = -1;
+  for (int j = 0; j < gmp_n_outputs(rt); ++j)
+    if (std::string(gmp_output_name(rt, j)) == "torque") torque = j;
+  ASSERT_GE(torque, 0);
+  for (int column : {1, torque}) {
+    ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
+    const std::vector<double> fixed = run_crank(rt, h, n, true, column);
+    const int iterations = gmp_last_iterations(rt);
+    ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
+    const std::vector<double> general = run_crank(rt, h, n, true, column);
+    EXPECT_EQ(gmp_last_iterations(rt), iterations);
+    double worst = 0, peak = 0;
+    for (size_t k = 0; k < fixed.size(); ++k)
+      worst = std::max(worst, std::abs(fixed[k] - general[k])), peak = std::max(peak, std::abs(general[k]));
+    std::printf("  case C, modal: kernel against the general path, output %d: %.2e of its peak %.3e\n", column,
+                worst / peak, peak);
+    EXPECT_LT(worst, 1e-9 * peak) << "output " << column;
+  }
+  // Iterated (the elastic force is nonlinear in δ), and with a fixed number of corrections.
+  ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
+  const std::vector<double> converged = run_crank(rt, h, n, true);
+  ASSERT_EQ(gmp_set_fixed_iterations(rt, 1), GMP_OK);
+  const std::vector<double> one = run_crank(rt, h, n, true);
+  EXPECT_EQ(gmp_last_iterations(rt), 1);
+  double worst = 0, peak = 0;
+  for (size_t k = 0; k < one.size(); ++k)
+    worst = std::max(worst, std::abs(one[k] - converged[k])), peak = std::max(peak, std::abs(converged[k]));
+  std::printf("  case C, modal: one correction per step against converged steps: %.2e of the peak\n", worst / peak);
+  EXPECT_LT(worst, 1e-3 * peak);
+  EXPECT_GT(worst, 0.0) << "one correction does not solve the nonlinear step exactly";
+  gmp_close(&rt);
+}
+
 TEST(RuntimeApi, TheFixedSizeKernelsCarryTheLoadsAsTheGeneralPathDoes) {
   // The loaded crank (imposed: gravity and the push; and with the loads' prestress stiffness) and
   // the loaded motor (free: the piston), every input set by name, every output of 4000 steps: the
