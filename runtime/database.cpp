@@ -99,10 +99,14 @@ struct Reader {
 };
 
 /// The database file, read-only. @pre quiet HDF5 errors (h5::QuietErrors) in the caller.
-Handle open_file(const std::string& path) {
+/// Opens path read-only; *stamp receives its identity (Database::FileStamp).
+Handle open_file(const std::string& path, Database::FileStamp* stamp) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) throw Failure(GMP_ERR_FILE, path + ": no such file");
   if (!S_ISREG(st.st_mode)) throw Failure(GMP_ERR_FILE, path + ": not a regular file");
+  *stamp = {static_cast<unsigned long long>(st.st_dev), static_cast<unsigned long long>(st.st_ino),
+            static_cast<unsigned long long>(st.st_size),
+            static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec};
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   // HDF5's own reason: a lock held by a writer, a damaged superblock, a failed checksum ...
   if (!file.ok()) throw Failure(GMP_ERR_FILE, path + ": cannot open (HDF5: " + h5::error_stack() + ")");
@@ -113,7 +117,8 @@ Handle open_file(const std::string& path) {
 
 Database load_database(const std::string& path) {
   h5::QuietErrors quiet;
-  const Handle file = open_file(path);
+  Database::FileStamp stamp;
+  const Handle file = open_file(path, &stamp);
   Reader r{path, file};
 
   // 1. Format and version.
@@ -129,6 +134,7 @@ Database load_database(const std::string& path) {
                                std::to_string(db::kVersion) + "; rebuild it with this gmp-build");
 
   Database d;
+  d.stamp = stamp;
   d.path = path;
   d.version = static_cast<int>(version);
   d.input_text = r.string_attribute(db::kAttrInput);
@@ -410,7 +416,11 @@ Database load_database(const std::string& path) {
 
 std::vector<double> read_psi(const Database& db) {
   h5::QuietErrors quiet;
-  const Handle file = open_file(db.path);
+  Database::FileStamp now;
+  const Handle file = open_file(db.path, &now);
+  if (!(now == db.stamp))  // rebuilt or replaced: its Ψ would not be the tables' modes
+    throw Failure(GMP_ERR_FILE, db.path + ": the file changed since gmp_open (rebuilt or replaced?): close the "
+                                          "runtime and open the database again to read its modes");
   const Reader r{db.path, file};
   if (!r.has(db::kPsi))
     r.fail(GMP_ERR_FORMAT, std::string("no dataset ") + db::kPsi +

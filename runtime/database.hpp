@@ -33,6 +33,15 @@ struct CoordinateAxis {
 /// then (several coordinates) the coordinate dimensions of common/database_schema.hpp.
 struct Database {
   std::string path, input_text, mode_set;
+  /// The file as opened (device, inode, size, modification time in ns): read_psi reads Ψ later, from
+  /// the same file only.
+  struct FileStamp {
+    unsigned long long device = 0, inode = 0, size = 0;
+    long long mtime_ns = 0;
+    bool operator==(const FileStamp& o) const {
+      return device == o.device && inode == o.inode && size == o.size && mtime_ns == o.mtime_ns;
+    }
+  } stamp;
   int version = 2;
   int n_points = 0, n_modes = 0, n_dof = 0, n_out = 0;
   std::vector<double> theta;

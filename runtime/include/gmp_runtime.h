@@ -205,7 +205,8 @@ GMP_API gmp_status gmp_get_state(const gmp_runtime* rt, double* delta, double* d
  * them in the file: they are n nδ values per point, gigabytes for a large model on a fine grid,
  * and a simulator that reads only the outputs never needs them. A set-up call, like gmp_open (I/O
  * and allocation); the state is kept; a second call does nothing. GMP_ERR_FORMAT if the database
- * has none (gmp-build --no-psi), GMP_ERR_FILE if it cannot be read. */
+ * has none (gmp-build --no-psi), GMP_ERR_FILE if it cannot be read or is no longer the file that
+ * gmp_open read (rebuilt or replaced since: open it again). */
 GMP_API gmp_status gmp_load_dofs(gmp_runtime* rt);
 
 /* The full DOF vector q = Ψ(θ) δ of the current state (back-transformation of all DOFs);

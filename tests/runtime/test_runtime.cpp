@@ -516,6 +516,28 @@ TEST(RuntimeApi, TheModesStayInTheFileUntilGmpLoadDofsReadsThem) {
   gmp_status s_old;
   EXPECT_EQ(first_steps(old, &input, &s_old), with_psi);
   EXPECT_EQ(s_old, GMP_OK);
+
+  // The database rebuilt in place after gmp_open (another file renamed over it, as gmp-build puts
+  // its output in place; here with the same sizes, 1eig_1static over 2eig): its Ψ would not be the
+  // tables' modes, so gmp_load_dofs refuses it; the untouched file is read.
+  const std::string kept = copy_of("2eig.h5", "psi_kept.h5"), other = copy_of("1eig_1static.h5", "psi_other.h5");
+  ASSERT_EQ(gmp_open(kept.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  gmp_runtime *untouched = nullptr, *same_sizes = nullptr;
+  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &untouched, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(other.c_str(), GMP_INTERP_LINEAR, &same_sizes, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_n_dofs(rt), gmp_n_dofs(same_sizes)) << "Ψ's shape alone would not tell them apart";
+  ASSERT_EQ(gmp_n_modes(rt), gmp_n_modes(same_sizes));
+  gmp_close(&same_sizes);
+  ASSERT_EQ(std::rename(other.c_str(), kept.c_str()), 0);
+  EXPECT_EQ(gmp_load_dofs(rt), GMP_ERR_FILE);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("changed since gmp_open"), std::string::npos)
+      << gmp_error_message(rt);
+  EXPECT_EQ(gmp_load_dofs(untouched), GMP_OK) << gmp_error_message(untouched);
+  gmp_close(&rt);
+  gmp_close(&untouched);
+  ASSERT_EQ(gmp_open(kept.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  EXPECT_EQ(gmp_load_dofs(rt), GMP_OK) << "opened again, it reads: " << gmp_error_message(rt);
+  gmp_close(&rt);
 }
 
 TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
