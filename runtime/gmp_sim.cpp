@@ -74,8 +74,14 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   const int no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
   std::string names = coord.name;
   for (int i = 1; i < S; ++i) names += ", " + model.coordinate(i).name;
-  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes, h = %g s, %ld steps\n", db_path.c_str(),
-               S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt), h, steps);
+  const gmp::ReductionSpec& red = spec.reduction;  // as built (the input's text, with the build's --set)
+  const char* prestress = !red.stress_stiffening                                     ? ""
+                          : red.prestress == gmp::ReductionSpec::Prestress::modal   ? ", the modal prestress"
+                          : red.prestress == gmp::ReductionSpec::Prestress::stress ? ", the stress part of the prestress"
+                                                                                    : ", the tangent prestress";
+  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes%s, h = %g s, %ld steps\n",
+               db_path.c_str(), S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt),
+               prestress, h, steps);
   // Several coordinates: an imposed one's inputs NAME, NAME_dot, NAME_ddot from its motion; a free
   // one's servo reference NAME_ref, NAME_ref_dot from it (no host force: 0), if it has a servo.
   std::vector<std::array<int, 3>> coordinate_inputs;

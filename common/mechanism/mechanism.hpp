@@ -146,8 +146,6 @@ struct ReductionSpec {
   Participation participation = Participation::paths;
   double participation_min = 0.01;  ///< paths: the share of a path's impulse energy a kept mode takes at least
   bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
-  /// tangent: the whole derivative dK[u] of the tangent stiffness, with the prestress force that
-  /// makes it consistent; stress: its stress part Kσ[u] alone (builder/mechanism_point.hpp)
   /// tangent: Kg from the whole dK[u] of the quasi-static prestress, scaled by θ̈ and θ̇², with its
   /// force; stress: Kσ[u] alone; modal: the prestress carried by the modal amplitudes, the strain
   /// energy's cubic and quartic terms in δ (MechanismRecord::K3, K4)

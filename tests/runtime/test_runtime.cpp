@@ -941,6 +941,7 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   ASSERT_FALSE(q.empty());
   const Exec e = run(db("crank_motor.h5") + " -o " + ::testing::TempDir() + "/motor_rom_again.csv");
   EXPECT_NE(e.output.find("coordinate phi1 free"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("4 modes, the modal prestress"), std::string::npos) << "gmp-sim says which: " << e.output;
   const test::H5Reader file(db("crank_motor.h5"));
   EXPECT_TRUE(file.has("/reduced/K3") && file.has("/reduced/K4")) << "the input's prestress is the modal one";
   const std::pair<const char*, double> bounds[] = {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}, {"w_mid", 1e-2}};
