@@ -1315,7 +1315,8 @@ TEST(RuntimeApi, TheImposedKernelCarriesTheModalPrestressAsTheGeneralPathDoes) {
                 worst / peak, peak);
     EXPECT_LT(worst, 1e-9 * peak) << "output " << column;
   }
-  // Iterated (the elastic force is nonlinear in δ), and with a fixed number of corrections.
+  // Iterated (the elastic force is nonlinear in δ), and with one correction per step: measured
+  // 4e-12 of the peak, since the step's nonlinearity is that small against the linear part here.
   ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
   const std::vector<double> converged = run_crank(rt, h, n, true);
   ASSERT_EQ(gmp_set_fixed_iterations(rt, 1), GMP_OK);
@@ -1325,7 +1326,7 @@ TEST(RuntimeApi, TheImposedKernelCarriesTheModalPrestressAsTheGeneralPathDoes) {
   for (size_t k = 0; k < one.size(); ++k)
     worst = std::max(worst, std::abs(one[k] - converged[k])), peak = std::max(peak, std::abs(converged[k]));
   std::printf("  case C, modal: one correction per step against converged steps: %.2e of the peak\n", worst / peak);
-  EXPECT_LT(worst, 1e-3 * peak);
+  EXPECT_LT(worst, 1e-9 * peak);
   EXPECT_GT(worst, 0.0) << "one correction does not solve the nonlinear step exactly";
   gmp_close(&rt);
 }
