@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "gmp_runtime.h"
 #include "common/mechanism/mechanism_input.hpp"
+#include "gmp_runtime.h"
 #include "reference/dae_solver.hpp"
 #include "reference/fom.hpp"
 
@@ -40,7 +40,8 @@ void reduced_step(benchmark::State& state, const std::string& set, gmp_interpola
   }
   const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), path);
   if (spec.loads.empty() || !gmp_coordinate_imposed(rt)) {
-    state.SkipWithError((path + ": not the slider beam (an imposed coordinate and a load)").c_str());
+    state.SkipWithError(
+        (path + ": not the slider beam (an imposed coordinate and a load)").c_str());
     gmp_close(&rt);
     return;
   }
@@ -121,7 +122,8 @@ void mechanism_reduced_step(benchmark::State& state, const std::string& path, St
 /// Steps a model's DAE with generalized-α and Newton, from its initial state over and over (back to
 /// t = 0 after `steps` steps). Counters: Newton iterations per step, DOFs, and the nonzeros of the
 /// saddle-point iteration matrix per DOF (memory: constant when memory is linear in the DOFs).
-void dae_steps(benchmark::State& state, const gmp::Model& model, double rho_inf, double h, long steps) {
+void dae_steps(benchmark::State& state, const gmp::Model& model, double rho_inf, double h,
+               long steps) {
   gmp::GeneralizedAlphaDae solver(model, gmp::GeneralizedAlpha::from_rho_inf(rho_inf), h);
   Eigen::VectorXd q0, v0;
   model.initial_state(q0, v0);
@@ -153,9 +155,11 @@ void full_step(benchmark::State& state) {
 }
 
 /// A mechanism case of inputs/ with `elements` per flexible link (each of `links`).
-void mechanism_step(benchmark::State& state, const std::string& file, const std::vector<std::string>& links) {
+void mechanism_step(benchmark::State& state, const std::string& file,
+                    const std::vector<std::string>& links) {
   std::vector<std::string> sets;
-  for (const std::string& l : links) sets.push_back("bodies." + l + ".elements=" + std::to_string(state.range(0)));
+  for (const std::string& l : links)
+    sets.push_back("bodies." + l + ".elements=" + std::to_string(state.range(0)));
   const gmp::MechanismSpec spec = gmp::read_mechanism(g_inputs + "/" + file, sets);
   const gmp::Mechanism model(spec);
   dae_steps(state, model, spec.integrator.rho_inf, spec.integrator.step,
@@ -175,7 +179,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     const auto full = ns_.find("full/dae_step");
     std::printf("\n%-36s %12s %14s\n", "step", "ns per step", "full / this");
     for (const auto& [name, ns] : ns_)
-      std::printf("%-36s %12.1f %14.1f\n", name.c_str(), ns, full == ns_.end() ? NAN : full->second / ns);
+      std::printf("%-36s %12.1f %14.1f\n", name.c_str(), ns,
+                  full == ns_.end() ? NAN : full->second / ns);
   }
 
  private:
@@ -195,7 +200,8 @@ int main(int argc, char** argv) {
   }
   int n = static_cast<int>(args.size());
   for (const char* set : {"1eig", "1eig_1static", "2eig"})
-    for (auto [name, interp] : {std::pair{"linear", GMP_INTERP_LINEAR}, std::pair{"cubic", GMP_INTERP_CUBIC}})
+    for (auto [name, interp] :
+         {std::pair{"linear", GMP_INTERP_LINEAR}, std::pair{"cubic", GMP_INTERP_CUBIC}})
       benchmark::RegisterBenchmark((std::string("reduced/") + set + "/" + name).c_str(),
                                    [set = std::string(set), interp = interp](benchmark::State& st) {
                                      reduced_step(st, set, interp);
@@ -208,21 +214,32 @@ int main(int argc, char** argv) {
       const std::string file = g_dir + "/" + kind + "_" + std::to_string(nd) + ".h5";
       if (std::FILE* f = std::fopen(file.c_str(), "r")) {
         std::fclose(f);
-        for (auto [name, variant] : {std::pair{"step", StepVariant::step}, std::pair{"step_io", StepVariant::step_io},
-                                     std::pair{"one_correction", StepVariant::one_correction},
-                                     std::pair{"general", StepVariant::general}})
-          benchmark::RegisterBenchmark(
-              (std::string("mechanism/") + kind + "/" + name + "/" + (nd < 10 ? "0" : "") + std::to_string(nd)).c_str(),
-              [file, variant = variant](benchmark::State& st) { mechanism_reduced_step(st, file, variant); });
+        for (auto [name, variant] :
+             {std::pair{"step", StepVariant::step}, std::pair{"step_io", StepVariant::step_io},
+              std::pair{"one_correction", StepVariant::one_correction},
+              std::pair{"general", StepVariant::general}})
+          benchmark::RegisterBenchmark((std::string("mechanism/") + kind + "/" + name + "/" +
+                                        (nd < 10 ? "0" : "") + std::to_string(nd))
+                                           .c_str(),
+                                       [file, variant = variant](benchmark::State& st) {
+                                         mechanism_reduced_step(st, file, variant);
+                                       });
       }
     }
   benchmark::RegisterBenchmark("full/dae_step", full_step);
-  benchmark::RegisterBenchmark("fom/slider_crank", [](benchmark::State& st) {
-    mechanism_step(st, "slider_crank.toml", {"rod"});
-  })->Arg(8)->Arg(32)->Arg(128);
-  benchmark::RegisterBenchmark("fom/two_link_arm", [](benchmark::State& st) {
-    mechanism_step(st, "two_link_arm.toml", {"link1", "link2"});
-  })->Arg(8)->Arg(32)->Arg(128);
+  benchmark::RegisterBenchmark(
+      "fom/slider_crank",
+      [](benchmark::State& st) { mechanism_step(st, "slider_crank.toml", {"rod"}); })
+      ->Arg(8)
+      ->Arg(32)
+      ->Arg(128);
+  benchmark::RegisterBenchmark("fom/two_link_arm",
+                               [](benchmark::State& st) {
+                                 mechanism_step(st, "two_link_arm.toml", {"link1", "link2"});
+                               })
+      ->Arg(8)
+      ->Arg(32)
+      ->Arg(128);
   benchmark::Initialize(&n, args.data());
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);

@@ -51,16 +51,17 @@ struct MechanismBuild {
   int grid_points = 0;  ///< 0: the input's
   int ranks_per_point = 1;
   bool write_psi = true;
-  double refine_tol = 0.0;         ///< 0: the uniform grid only
-  int max_points = 1000;           ///< at most this many points when refining
-  double min_spacing = 0.0;        ///< no refined interval narrower (0: 1e-4 of the range)
-  bool refine_cubic = false;       ///< refinement measures cubic interpolation (else linear)
+  double refine_tol = 0.0;    ///< 0: the uniform grid only
+  int max_points = 1000;      ///< at most this many points when refining
+  double min_spacing = 0.0;   ///< no refined interval narrower (0: 1e-4 of the range)
+  bool refine_cubic = false;  ///< refinement measures cubic interpolation (else linear)
   /// Split the first grid at the coordinate's breaks (RigidCoordinate::breaks; implied by
   /// refine_tol > 0 when it has any): a sliding joint's element nodes, where G1 and H jump.
   bool split_breaks = false;
-  bool resume = false;             ///< take the points of the checkpoint (prepared by the caller)
-  int abort_after = 0;             ///< tests only: rank 0 dies after this many new points
-  const volatile std::sig_atomic_t* stop = nullptr;  ///< set by a signal: stop before the next point
+  bool resume = false;  ///< take the points of the checkpoint (prepared by the caller)
+  int abort_after = 0;  ///< tests only: rank 0 dies after this many new points
+  const volatile std::sig_atomic_t* stop =
+      nullptr;  ///< set by a signal: stop before the next point
 };
 
 /// The input, checked for what gmp-build reduces (before anything is written: the caller then

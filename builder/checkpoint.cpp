@@ -76,21 +76,27 @@ void put(std::string& b, const std::vector<Eigen::MatrixXd>& list) {
 std::string serialize(const MechanismRecord& r) {
   std::string b;
   put(b, r.theta);
-  for (const Eigen::MatrixXd* m : {&r.M, &r.K, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.psi, &r.Y2, &r.g1,
-                                   &r.g2, &r.m0, &r.dy0, &r.load_tau, &r.K3, &r.K4})
+  for (const Eigen::MatrixXd* m :
+       {&r.M, &r.K, &r.Kg1, &r.Kg2, &r.prestress_force, &r.Y, &r.load_f, &r.psi, &r.Y2, &r.g1,
+        &r.g2, &r.m0, &r.dy0, &r.load_tau, &r.K3, &r.K4})
     put(b, *m);
-  for (const std::vector<Eigen::MatrixXd>* l : {&r.G1, &r.H, &r.m1, &r.m2, &r.dm0, &r.load_tau_delta, &r.psi_theta, &r.load_K}) put(b, *l);
-  for (const Eigen::VectorXd* v : {&r.thetas, &r.y0, &r.frequency_hz, &r.rotation, &r.mac}) put(b, Eigen::MatrixXd(*v));
+  for (const std::vector<Eigen::MatrixXd>* l :
+       {&r.G1, &r.H, &r.m1, &r.m2, &r.dm0, &r.load_tau_delta, &r.psi_theta, &r.load_K})
+    put(b, *l);
+  for (const Eigen::VectorXd* v : {&r.thetas, &r.y0, &r.frequency_hz, &r.rotation, &r.mac})
+    put(b, Eigen::MatrixXd(*v));
   return b;
 }
 
 bool deserialize(const char* p, size_t n, MechanismRecord* r) {
   Cursor c{p, p + n};
   r->theta = c.get<double>();
-  for (Eigen::MatrixXd* m : {&r->M, &r->K, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->psi, &r->Y2,
-                             &r->g1, &r->g2, &r->m0, &r->dy0, &r->load_tau, &r->K3, &r->K4})
+  for (Eigen::MatrixXd* m :
+       {&r->M, &r->K, &r->Kg1, &r->Kg2, &r->prestress_force, &r->Y, &r->load_f, &r->psi, &r->Y2,
+        &r->g1, &r->g2, &r->m0, &r->dy0, &r->load_tau, &r->K3, &r->K4})
     *m = c.matrix();
-  for (std::vector<Eigen::MatrixXd>* l : {&r->G1, &r->H, &r->m1, &r->m2, &r->dm0, &r->load_tau_delta, &r->psi_theta, &r->load_K}) {
+  for (std::vector<Eigen::MatrixXd>* l :
+       {&r->G1, &r->H, &r->m1, &r->m2, &r->dm0, &r->load_tau_delta, &r->psi_theta, &r->load_K}) {
     const int64_t count = c.get<int64_t>();
     if (!c.ok || count < 0 || count > 64) return false;
     l->resize(count);
@@ -124,13 +130,15 @@ void Checkpoint::read_records(const std::string& path) {
     const size_t left = data.size() - at;
     uint64_t len = 0, sum = 0;
     if (left >= kHead) std::memcpy(&len, data.data() + at + sizeof kMagic, 8);
-    const bool framed = left >= kHead && std::memcmp(data.data() + at, kMagic, sizeof kMagic) == 0 &&
+    const bool framed = left >= kHead &&
+                        std::memcmp(data.data() + at, kMagic, sizeof kMagic) == 0 &&
                         len <= left - kHead && left - kHead - len >= kTail;
     MechanismRecord r;
     if (framed) {
       const char* body = data.data() + at + kHead;
       std::memcpy(&sum, body + len, 8);
-      if (fnv1a(body, len) == sum && deserialize(body, len, &r) && r.thetas.size() > 0 && r.thetas.allFinite()) {
+      if (fnv1a(body, len) == sum && deserialize(body, len, &r) && r.thetas.size() > 0 &&
+          r.thetas.allFinite()) {
         previous_[key(r.thetas)] = std::move(r);
         at += kHead + len + kTail;
         continue;
@@ -147,19 +155,24 @@ void Checkpoint::read_records(const std::string& path) {
   if (damaged) damaged_files_.push_back(path);
 }
 
-void Checkpoint::prepare(const std::string& database, const std::string& manifest, bool resume, bool force) {
+void Checkpoint::prepare(const std::string& database, const std::string& manifest, bool resume,
+                         bool force) {
   const std::string dir = folder_for(database);
   struct stat st {};
   const bool exists = stat(dir.c_str(), &st) == 0;
   if (exists && !resume) {
     if (!force)
-      throw InputError(dir + ": an interrupted build left its points here; pass --resume to go on from them, "
-                             "or --force to start over");
+      throw InputError(
+          dir +
+          ": an interrupted build left its points here; pass --resume to go on from them, "
+          "or --force to start over");
     remove(database);
   }
   if (resume && exists) {
     if (slurp(dir + "/manifest") != manifest)
-      throw InputError(dir + ": was made by a build with another input or other options; --resume needs the same");
+      throw InputError(
+          dir +
+          ": was made by a build with another input or other options; --resume needs the same");
     return;
   }
   if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
@@ -168,7 +181,9 @@ void Checkpoint::prepare(const std::string& database, const std::string& manifes
   std::ofstream f(path, std::ios::binary);
   f << manifest;
   f.close();
-  if (!f) throw InputError(path + ": cannot write the checkpoint manifest (" + std::strerror(errno) + ")");
+  if (!f)
+    throw InputError(path + ": cannot write the checkpoint manifest (" + std::strerror(errno) +
+                     ")");
 }
 
 Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool writer)
@@ -183,7 +198,8 @@ Checkpoint::Checkpoint(const std::string& database, bool resume, int rank, bool 
     }
   }
   if (writer) {
-    const std::string path = dir_ + "/points_" + std::to_string(rank) + "_" + std::to_string(getpid());
+    const std::string path =
+        dir_ + "/points_" + std::to_string(rank) + "_" + std::to_string(getpid());
     out_ = std::fopen(path.c_str(), "ab");
     GMP_VERIFY(out_, path << ": cannot write the checkpoint (" << std::strerror(errno) << ")");
   }
@@ -207,10 +223,13 @@ void Checkpoint::append(const MechanismRecord& r) {
 }
 
 void Checkpoint::report(bool resume) const {
-  if (resume) std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", previous_.size());
+  if (resume)
+    std::fprintf(stderr, "  resuming: %zu points from the checkpoint\n", previous_.size());
   for (const std::string& f : damaged_files_)
-    std::fprintf(stderr, "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
-                         "their points computed again\n", f.c_str());
+    std::fprintf(stderr,
+                 "  warning: %s holds damaged, truncated or foreign records; they are skipped and "
+                 "their points computed again\n",
+                 f.c_str());
 }
 
 void Checkpoint::remove(const std::string& database) {

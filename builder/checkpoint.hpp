@@ -30,7 +30,8 @@ class Checkpoint {
   /// Rank 0, before the others construct: creates the folder and writes the manifest. Without
   /// resume an existing folder is an error unless force (it is then cleared); with resume its
   /// manifest must equal `manifest`. @throws gmp::InputError saying what to do.
-  static void prepare(const std::string& database, const std::string& manifest, bool resume, bool force);
+  static void prepare(const std::string& database, const std::string& manifest, bool resume,
+                      bool force);
 
   /// After prepare() on rank 0: every rank reads the earlier records (if resume); writer ranks
   /// open their own file for appending.
@@ -40,7 +41,9 @@ class Checkpoint {
   Checkpoint& operator=(const Checkpoint&) = delete;
 
   /// A point's key: its rigid coordinates (bit patterns).
-  static std::vector<double> key(const Eigen::VectorXd& theta) { return {theta.data(), theta.data() + theta.size()}; }
+  static std::vector<double> key(const Eigen::VectorXd& theta) {
+    return {theta.data(), theta.data() + theta.size()};
+  }
   /// Records found on --resume, by their rigid coordinates (key), on every rank.
   const std::map<std::vector<double>, MechanismRecord>& previous() const { return previous_; }
 

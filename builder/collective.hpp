@@ -26,10 +26,13 @@ inline bool any_failed(MPI_Comm comm, const std::string& my_error) {
     total += lens[r];
   }
   std::string all(rank == 0 ? total : 0, '\0');
-  MPI_Gatherv(my_error.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0, comm);
+  MPI_Gatherv(my_error.data(), len, MPI_CHAR, all.data(), lens.data(), offs.data(), MPI_CHAR, 0,
+              comm);
   if (rank == 0)
     for (int r = 0; r < size; ++r)
-      if (lens[r]) std::fprintf(stderr, "gmp-build: error on rank %d: %s\n", r, all.substr(offs[r], lens[r]).c_str());
+      if (lens[r])
+        std::fprintf(stderr, "gmp-build: error on rank %d: %s\n", r,
+                     all.substr(offs[r], lens[r]).c_str());
   return true;
 }
 

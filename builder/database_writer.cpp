@@ -30,31 +30,34 @@ void string_attribute(hid_t obj, const char* name, const std::string& value) {
   check(H5Tset_size(type, value.size() + 1), "H5Tset_size");
   check(H5Tset_strpad(type, H5T_STR_NULLTERM), "H5Tset_strpad");
   const Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
-  const Handle attr = checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-              std::string("attribute ") + name);
+  const Handle attr = checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
+                              H5Aclose, std::string("attribute ") + name);
   check(H5Awrite(attr, type, value.c_str()), std::string("writing attribute ") + name);
 }
 
 template <class T>
 void scalar_attribute(hid_t obj, const char* name, hid_t type, T value) {
   const Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
-  const Handle attr = checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-              std::string("attribute ") + name);
+  const Handle attr = checked(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
+                              H5Aclose, std::string("attribute ") + name);
   check(H5Awrite(attr, type, &value), std::string("writing attribute ") + name);
 }
 
 /// One dataset of shape [n_points × dims...]: this rank writes the given rows (increasing).
-void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, const std::vector<int>& rows,
-                   bool writes, const char* units, const std::function<void(std::vector<double>&)>& fill) {
+void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims,
+                   const std::vector<int>& rows, bool writes, const char* units,
+                   const std::function<void(std::vector<double>&)>& fill) {
   const Handle space = checked(H5Screate_simple(dims.size(), dims.data(), nullptr), H5Sclose, name);
   // Chunked with the Fletcher32 checksum, so that damage to the data itself fails the read.
-  const Handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dataset creation property list");
+  const Handle dcpl =
+      checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "dataset creation property list");
   std::vector<hsize_t> chunk = dims;
   chunk[0] = std::min<hsize_t>(dims[0], 16);
   check(H5Pset_chunk(dcpl, chunk.size(), chunk.data()), "H5Pset_chunk");
   check(H5Pset_fletcher32(dcpl), "H5Pset_fletcher32");
   check(H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER), "H5Pset_fill_time");
-  const Handle dset = checked(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+  const Handle dset =
+      checked(H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
               H5Dclose, std::string("creating ") + name);
   string_attribute(dset, db::kAttrUnits, units);
   const hsize_t count = rows.size();
@@ -78,7 +81,8 @@ void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, cons
     check(H5Sselect_none(space), "H5Sselect_none");
     cnt[0] = 0;
   }
-  const Handle mem = checked(H5Screate_simple(cnt.size(), cnt.data(), nullptr), H5Sclose, "memory space");
+  const Handle mem =
+      checked(H5Screate_simple(cnt.size(), cnt.data(), nullptr), H5Sclose, "memory space");
   if (!(writes && count > 0)) check(H5Sselect_none(mem), "H5Sselect_none");
   const Handle dxpl = checked(H5Pcreate(H5P_DATASET_XFER), H5Pclose, "transfer property list");
   check(H5Pset_dxpl_mpio(dxpl, H5FD_MPIO_COLLECTIVE), "H5Pset_dxpl_mpio");
@@ -89,7 +93,8 @@ void write_dataset(hid_t file, const char* name, std::vector<hsize_t> dims, cons
 
 /// Creates the file collectively with the root attributes that every version has.
 Handle create_file(MPI_Comm comm, const std::string& path, const DatabaseHeader& h, int version) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors come back as status codes, with our message
+  H5Eset_auto2(H5E_DEFAULT, nullptr,
+               nullptr);  // errors come back as status codes, with our message
   const Handle fapl = checked(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "file access property list");
   check(H5Pset_fapl_mpio(fapl, comm, MPI_INFO_NULL), "H5Pset_fapl_mpio");
   check(H5Pset_all_coll_metadata_ops(fapl, true), "H5Pset_all_coll_metadata_ops");
@@ -97,7 +102,8 @@ Handle create_file(MPI_Comm comm, const std::string& path, const DatabaseHeader&
   // The newest file format: its superblock, object headers (attributes included) and indices
   // carry checksums, so damaged metadata is refused on open instead of read as something else.
   check(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "H5Pset_libver_bounds");
-  Handle file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose, "creating " + path);
+  Handle file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose,
+                        "creating " + path);
   string_attribute(file, db::kAttrFormat, db::kFormat);
   scalar_attribute(file, db::kAttrVersion, H5T_NATIVE_INT, version);
   string_attribute(file, db::kAttrInput, h.input_text);
@@ -116,8 +122,8 @@ Handle create_group(hid_t file, const char* name) {
 
 /// Row-major copy of a per-point matrix, vector (one row) or scalar of records of any type.
 template <class Rec>
-std::function<void(std::vector<double>&)> rows_of_records(const std::vector<Rec>& recs,
-                                                          std::function<Eigen::MatrixXd(const Rec&)> get) {
+std::function<void(std::vector<double>&)> rows_of_records(
+    const std::vector<Rec>& recs, std::function<Eigen::MatrixXd(const Rec&)> get) {
   return [&recs, get](std::vector<double>& buf) {
     for (const Rec& r : recs) {
       const Eigen::MatrixXd m = get(r);
@@ -130,14 +136,16 @@ std::function<void(std::vector<double>&)> rows_of_records(const std::vector<Rec>
 }  // namespace
 
 void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& mh,
-                              const std::vector<int>& rows, const std::vector<MechanismRecord>& recs, bool writes) {
+                              const std::vector<int>& rows,
+                              const std::vector<MechanismRecord>& recs, bool writes) {
   const DatabaseHeader& h = mh.base;
   const int S = static_cast<int>(mh.coordinates.size());
   GMP_VERIFY(S >= 1, "a database needs a rigid coordinate");
-  for (const MechanismRecord& r : recs)  // before the file is created: nothing is written for a bad record
+  for (const MechanismRecord& r :
+       recs)  // before the file is created: nothing is written for a bad record
     GMP_VERIFY(static_cast<int>(r.G1.size()) == S && r.thetas.size() == S,
-               "the database has " << S << " rigid coordinates; the record at theta = " << r.theta << " has "
-                                   << r.thetas.size());
+               "the database has " << S << " rigid coordinates; the record at theta = " << r.theta
+                                   << " has " << r.thetas.size());
   const Handle file = create_file(comm, path, h, db::kVersion);
   scalar_attribute(file, db::kAttrNCoordinates, H5T_NATIVE_INT, S);
   scalar_attribute(file, db::kAttrNOutputs, H5T_NATIVE_INT, static_cast<int>(mh.outputs.size()));
@@ -150,8 +158,8 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
     if (!l.constant) load_inputs.push_back(l.name);
   for (int i = 0; i < S; ++i) {
     const CoordinateHeader& c = mh.coordinates[i];
-    for (const std::string& name : db::input_names(c.name, c.imposed, c.law.servo, i + 1 == S ? load_inputs
-                                                                                           : std::vector<std::string>{}))
+    for (const std::string& name : db::input_names(
+             c.name, c.imposed, c.law.servo, i + 1 == S ? load_inputs : std::vector<std::string>{}))
       inputs += name + "\n";
   }
   string_attribute(file, db::kAttrInputs, inputs);
@@ -167,16 +175,19 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
                            : o.depends == D::coordinate_rate ? "coordinate_rate"
                            : o.depends == D::drive_torque    ? "drive_torque"
                            : o.depends == D::energy          ? "energy"
-                                                             : "time") + "\n";
+                                                             : "time") +
+               "\n";
   }
   string_attribute(g3, db::kAttrNames, names);
   string_attribute(g3, db::kAttrUnits, units);
   string_attribute(g3, db::kAttrDepends, depends);
   std::string output_coordinates;  // the coordinate of a coordinate, rate or drive-torque output
   for (const OutputInfo& o : mh.outputs)
-    output_coordinates += (o.coordinate >= 0 && o.coordinate < static_cast<int>(mh.coordinates.size())
-                               ? mh.coordinates[o.coordinate].name
-                               : std::string()) + "\n";
+    output_coordinates +=
+        (o.coordinate >= 0 && o.coordinate < static_cast<int>(mh.coordinates.size())
+             ? mh.coordinates[o.coordinate].name
+             : std::string()) +
+        "\n";
   string_attribute(g3, db::kAttrOutputCoordinates, output_coordinates);
   std::string kinds;
   for (const std::string& k : mh.mode_kinds) kinds += k + "\n";
@@ -184,7 +195,9 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
 
   const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof, no = mh.outputs.size();
   using R = const MechanismRecord&;
-  auto rows_of = [&recs](std::function<Eigen::MatrixXd(R)> get) { return rows_of_records<MechanismRecord>(recs, std::move(get)); };
+  auto rows_of = [&recs](std::function<Eigen::MatrixXd(R)> get) {
+    return rows_of_records<MechanismRecord>(recs, std::move(get));
+  };
   auto row = [](const Eigen::VectorXd& v) { return Eigen::MatrixXd(v.transpose()); };
   auto scalar = [](double x) { return Eigen::MatrixXd::Constant(1, 1, x); };
   // The coordinate dimensions follow the grid index, and are left out with one coordinate.
@@ -214,15 +227,22 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
     scalar_attribute(obj, db::kAttrRangeMin, H5T_NATIVE_DOUBLE, c.range_min);
     scalar_attribute(obj, db::kAttrRangeMax, H5T_NATIVE_DOUBLE, c.range_max);
     const CoordinateLaw& l = c.law;
-    for (const auto& [name, on] : {std::pair{db::kAttrMotor, l.motor}, {db::kAttrServo, l.servo}, {db::kAttrSpring, l.spring}})
+    for (const auto& [name, on] : {std::pair{db::kAttrMotor, l.motor},
+                                   {db::kAttrServo, l.servo},
+                                   {db::kAttrSpring, l.spring}})
       scalar_attribute(obj, name, H5T_NATIVE_INT, on ? 1 : 0);
-    for (const auto& [name, x] : {std::pair{db::kAttrStallTorque, l.stall_torque}, {db::kAttrNoLoadSpeed, l.no_load_speed},
-                                  {db::kAttrKp, l.kp}, {db::kAttrKd, l.kd}, {db::kAttrStiffness, l.stiffness},
-                                  {db::kAttrDamping, l.damping}, {db::kAttrRest, l.rest}})
+    for (const auto& [name, x] : {std::pair{db::kAttrStallTorque, l.stall_torque},
+                                  {db::kAttrNoLoadSpeed, l.no_load_speed},
+                                  {db::kAttrKp, l.kp},
+                                  {db::kAttrKd, l.kd},
+                                  {db::kAttrStiffness, l.stiffness},
+                                  {db::kAttrDamping, l.damping},
+                                  {db::kAttrRest, l.rest}})
       scalar_attribute(obj, name, H5T_NATIVE_DOUBLE, x);
   };
   if (S == 1) {
-    write_dataset(file, db::kTheta, {N}, rows, writes, u.c_str(), rows_of([&](R r) { return scalar(r.theta); }));
+    write_dataset(file, db::kTheta, {N}, rows, writes, u.c_str(),
+                  rows_of([&](R r) { return scalar(r.theta); }));
     const Handle th = checked(H5Dopen2(file, db::kTheta, H5P_DEFAULT), H5Dclose, db::kTheta);
     coordinate_attributes(th, mh.coordinates[0]);
   } else {
@@ -235,9 +255,11 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
       const hsize_t na = c.values.size();
       const Handle space = checked(H5Screate_simple(1, &na, nullptr), H5Sclose, "axis space");
       const std::string name = std::string(db::kGroupAxes) + "/" + c.name;
-      const Handle d = checked(H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      const Handle d = checked(H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT,
+                                          H5P_DEFAULT, H5P_DEFAULT),
                                H5Dclose, "creating " + name);
-      check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.values.data()), "writing " + name);
+      check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.values.data()),
+            "writing " + name);
       string_attribute(d, db::kAttrUnits, c.units);
       coordinate_attributes(d, c);
       scalar_attribute(d, db::kAttrInvariant, H5T_NATIVE_INT, c.invariant ? 1 : 0);
@@ -246,83 +268,107 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   }
   const std::string per = " per " + u, per2 = " per " + u + "^2";
   const char* modal = "SI in modal coordinates (every mode of unit modal mass, kg^(1/2))";
-  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.M; }));
-  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal, rows_of([](R r) { return r.K; }));
+  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal,
+                rows_of([](R r) { return r.M; }));
+  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal,
+                rows_of([](R r) { return r.K; }));
   write_dataset(file, db::kG1, dims({s}, {nd, nd}), rows, writes, ("modal" + per).c_str(),
                 rows_of([&](R r) { return stack(r.G1); }));
   write_dataset(file, db::kH, dims({s, s}, {nd, nd}), rows, writes, ("modal" + per2).c_str(),
                 rows_of([&](R r) { return stack(r.H); }));
   const std::string kg = mh.stress_stiffening ? "" : " (zero: built without stress stiffening)";
   write_dataset(file, db::kKg1, dims({s}, {nd, nd}), rows, writes,
-                ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(), rows_of([](R r) { return r.Kg1; }));
+                ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(),
+                rows_of([](R r) { return r.Kg1; }));
   write_dataset(file, db::kKg2, dims({pairs}, {nd, nd}), rows, writes,
-                ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(), rows_of([](R r) { return r.Kg2; }));
+                ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(),
+                rows_of([](R r) { return r.Kg2; }));
   if (mh.stress_stiffening)
     write_dataset(file, db::kPrestressForce, {N, 3, nd}, rows, writes,
-                  ("modal force (as K times a modal coordinate) per " + u + "^2/s^4: rows theta''^2, theta'' theta'^2, "
-                   "theta'^4").c_str(),
+                  ("modal force (as K times a modal coordinate) per " + u +
+                   "^2/s^4: rows theta''^2, theta'' theta'^2, "
+                   "theta'^4")
+                      .c_str(),
                   rows_of([](R r) { return r.prestress_force; }));
   if (mh.modal_prestress) {
-    write_dataset(file, db::kK3, {N, nd, nd, nd}, rows, writes, "modal stiffness (as K) per modal unit",
-                  rows_of([](R r) { return r.K3; }));
-    write_dataset(file, db::kK4, {N, nd, nd, nd, nd}, rows, writes, "modal stiffness (as K) per modal unit squared",
+    write_dataset(file, db::kK3, {N, nd, nd, nd}, rows, writes,
+                  "modal stiffness (as K) per modal unit", rows_of([](R r) { return r.K3; }));
+    write_dataset(file, db::kK4, {N, nd, nd, nd, nd}, rows, writes,
+                  "modal stiffness (as K) per modal unit squared",
                   rows_of([](R r) { return r.K4; }));
   }
   write_dataset(file, db::kG1Rigid, dims({s}, {nd}), rows, writes, ("kg^(1/2) m" + per).c_str(),
                 rows_of([&](R r) { return Eigen::MatrixXd(r.g1.transpose()); }));
-  write_dataset(file, db::kG2Rigid, dims({pairs}, {nd}), rows, writes, ("kg^(1/2) m" + per2).c_str(),
+  write_dataset(file, db::kG2Rigid, dims({pairs}, {nd}), rows, writes,
+                ("kg^(1/2) m" + per2).c_str(),
                 rows_of([&](R r) { return Eigen::MatrixXd(r.g2.transpose()); }));
-  write_dataset(file, db::kM1, dims({s, s}, {nd}), rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) {
+  write_dataset(file, db::kM1, dims({s, s}, {nd}), rows, writes, ("kg^(1/2) m" + per2).c_str(),
+                rows_of([&](R r) {
                   std::vector<Eigen::MatrixXd> t;
-                  for (const Eigen::MatrixXd& m : r.m1) t.push_back(m.transpose());  // row j: Ψ,iᵀMρ,j
+                  for (const Eigen::MatrixXd& m : r.m1)
+                    t.push_back(m.transpose());  // row j: Ψ,iᵀMρ,j
                   return stack(t);
                 }));
   if (s > 1)
-    write_dataset(file, db::kM2, {N, s, pairs, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(), rows_of([&](R r) {
+    write_dataset(file, db::kM2, {N, s, pairs, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(),
+                  rows_of([&](R r) {
                     std::vector<Eigen::MatrixXd> t;
-                    for (const Eigen::MatrixXd& m : r.m2) t.push_back(m.transpose());  // row pair(b, c): Ψ,aᵀMρ,bc
+                    for (const Eigen::MatrixXd& m : r.m2)
+                      t.push_back(m.transpose());  // row pair(b, c): Ψ,aᵀMρ,bc
                     return stack(t);
                   }));
-  write_dataset(file, db::kM0, dims({s, s}, {}), rows, writes, ("kg m^2" + per2).c_str(), rows_of([&](R r) { return r.m0; }));
-  write_dataset(file, db::kDM0, dims({s, s, s}, {}), rows, writes, ("kg m^2 per " + u + "^3").c_str(),
-                rows_of([&](R r) { return stack(r.dm0); }));
-  write_dataset(file, db::kY0, {N, no}, rows, writes, "the outputs' units (/outputs attribute units)",
+  write_dataset(file, db::kM0, dims({s, s}, {}), rows, writes, ("kg m^2" + per2).c_str(),
+                rows_of([&](R r) { return r.m0; }));
+  write_dataset(file, db::kDM0, dims({s, s, s}, {}), rows, writes,
+                ("kg m^2 per " + u + "^3").c_str(), rows_of([&](R r) { return stack(r.dm0); }));
+  write_dataset(file, db::kY0, {N, no}, rows, writes,
+                "the outputs' units (/outputs attribute units)",
                 rows_of([&](R r) { return row(r.y0); }));
-  write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit", rows_of([](R r) { return r.Y; }));
+  write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit",
+                rows_of([](R r) { return r.Y; }));
   write_dataset(file, db::kDY0, dims({s}, {no}), rows, writes, ("the outputs' units" + per).c_str(),
                 rows_of([&](R r) { return Eigen::MatrixXd(r.dy0.transpose()); }));
   if (mh.second_order_outputs)
-    write_dataset(file, db::kY2, {N, no, nd, nd}, rows, writes, "the outputs' units per modal unit^2",
-                  rows_of([](R r) { return r.Y2; }));
+    write_dataset(file, db::kY2, {N, no, nd, nd}, rows, writes,
+                  "the outputs' units per modal unit^2", rows_of([](R r) { return r.Y2; }));
   if (!mh.loads.empty()) {
     const Handle g4 = create_group(file, db::kGroupLoads);
     std::string load_names, constant;
-    for (const LoadInfo& l : mh.loads) load_names += l.name + "\n", constant += (l.constant ? "1\n" : "0\n");
+    for (const LoadInfo& l : mh.loads)
+      load_names += l.name + "\n", constant += (l.constant ? "1\n" : "0\n");
     string_attribute(g4, db::kAttrNames, load_names);
     string_attribute(g4, db::kAttrConstant, constant);
     const hsize_t nl = mh.loads.size();
     const std::string force = u == "m" ? "N" : "N m";
-    write_dataset(file, db::kLoadForce, {N, nl, nd}, rows, writes, "N kg^(-1/2) (a modal force) per unit amplitude",
+    write_dataset(file, db::kLoadForce, {N, nl, nd}, rows, writes,
+                  "N kg^(-1/2) (a modal force) per unit amplitude",
                   rows_of([](R r) { return r.load_f; }));
-    write_dataset(file, db::kLoadTau, dims({s}, {nl}), rows, writes, (force + " per unit amplitude").c_str(),
+    write_dataset(file, db::kLoadTau, dims({s}, {nl}), rows, writes,
+                  (force + " per unit amplitude").c_str(),
                   rows_of([&](R r) { return Eigen::MatrixXd(r.load_tau.transpose()); }));
     write_dataset(file, db::kLoadTauDelta, dims({s}, {nl, nd}), rows, writes,
                   (force + " per modal unit per unit amplitude").c_str(),
                   rows_of([&](R r) { return stack(r.load_tau_delta); }));
     if (mh.load_stiffening)
       write_dataset(file, db::kLoadStiffness, {N, nl, nd, nd}, rows, writes,
-                    "modal stiffness (as K) per unit amplitude", rows_of([&](R r) { return stack(r.load_K); }));
+                    "modal stiffness (as K) per unit amplitude",
+                    rows_of([&](R r) { return stack(r.load_K); }));
   }
   if (h.write_psi) {
-    write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit", rows_of([](R r) { return r.psi; }));
-    write_dataset(file, db::kPsiTheta, dims({s}, {n, nd}), rows, writes, ("DOF units per modal unit" + per).c_str(),
+    write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit",
+                  rows_of([](R r) { return r.psi; }));
+    write_dataset(file, db::kPsiTheta, dims({s}, {n, nd}), rows, writes,
+                  ("DOF units per modal unit" + per).c_str(),
                   rows_of([&](R r) { return stack(r.psi_theta); }));
   }
   write_dataset(file, db::kPsiL1, {N, nd}, rows, writes, "DOF units per modal unit",
                 rows_of([](R r) { return Eigen::MatrixXd(r.psi.cwiseAbs().colwise().sum()); }));
-  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz", rows_of([&](R r) { return row(r.frequency_hz); }));
-  write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.rotation); }));
-  write_dataset(file, db::kMac, {N, nd}, rows, writes, "1", rows_of([&](R r) { return row(r.mac); }));
+  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz",
+                rows_of([&](R r) { return row(r.frequency_hz); }));
+  write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1",
+                rows_of([&](R r) { return row(r.rotation); }));
+  write_dataset(file, db::kMac, {N, nd}, rows, writes, "1",
+                rows_of([&](R r) { return row(r.mac); }));
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
 }
 

@@ -63,7 +63,7 @@ namespace {
 struct Options {
   std::string input, output;
   std::vector<std::string> sets;  // --set KEY=VALUE changes of the input
-  int grid_points = 0;  // 0: from the input
+  int grid_points = 0;            // 0: from the input
   int ranks_per_point = 1;
   double refine_tol = 0.0;  // 0: no adaptive refinement
   int max_points = 1000;
@@ -84,26 +84,37 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
       "(or in the PETSC_OPTIONS environment variable).\n");
   app.add_option("input", o->input, "input file (TOML)")->required();
   app.add_option("-o,--output", o->output, "the database to write (HDF5)")->required();
-  app.add_option("--set", o->sets, "change a value of the input, KEY=VALUE (e.g. bodies.rod.elements=16); repeatable; "
-                                   "the database records the changed input");
-  app.add_option("--grid-points", o->grid_points, "points of the uniform theta grid (overrides the input)")
+  app.add_option(
+      "--set", o->sets,
+      "change a value of the input, KEY=VALUE (e.g. bodies.rod.elements=16); repeatable; "
+      "the database records the changed input");
+  app.add_option("--grid-points", o->grid_points,
+                 "points of the uniform theta grid (overrides the input)")
       ->check(CLI::Range(2, 100000000));
-  app.add_option("--ranks-per-point", o->ranks_per_point, "ranks that solve one grid point together (K)")
+  app.add_option("--ranks-per-point", o->ranks_per_point,
+                 "ranks that solve one grid point together (K)")
       ->check(CLI::Range(1, 1 << 20));
   app.add_flag("--force", o->force, "replace an existing database or checkpoint");
   app.add_flag("--resume", o->resume, "go on from the checkpoint of an interrupted build");
   app.add_flag("--no-psi", o->no_psi, "leave /modes/psi and /modes/psi_theta out of the database");
-  app.add_flag("--split-nodes", o->split_nodes, "split the grid at the element nodes (a break at each)");
-  CLI::Option* tol = app.add_option("--refine-tol", o->refine_tol, "adaptive refinement to this relative error")
-                         ->check(CLI::Range(0.0, 1.0) & CLI::PositiveNumber);
+  app.add_flag("--split-nodes", o->split_nodes,
+               "split the grid at the element nodes (a break at each)");
+  CLI::Option* tol =
+      app.add_option("--refine-tol", o->refine_tol, "adaptive refinement to this relative error")
+          ->check(CLI::Range(0.0, 1.0) & CLI::PositiveNumber);
   app.add_option("--max-points", o->max_points, "at most this many grid points when refining")
-      ->check(CLI::Range(2, 100000000))->needs(tol);
-  app.add_option("--min-spacing", o->min_spacing, "no refined interval narrower than this (the coordinate's units)")
+      ->check(CLI::Range(2, 100000000))
+      ->needs(tol);
+  app.add_option("--min-spacing", o->min_spacing,
+                 "no refined interval narrower than this (the coordinate's units)")
       ->check(CLI::PositiveNumber);
   app.add_option("--refine-interp", o->refine_interp, "the interpolation refinement measures")
-      ->check(CLI::IsMember({"linear", "cubic"}))->needs(tol);
-  app.add_option("--abort-after", o->abort_after, "tests only: rank 0 dies after this many new points")
-      ->check(CLI::PositiveNumber)->group("");
+      ->check(CLI::IsMember({"linear", "cubic"}))
+      ->needs(tol);
+  app.add_option("--abort-after", o->abort_after,
+                 "tests only: rank 0 dies after this many new points")
+      ->check(CLI::PositiveNumber)
+      ->group("");
   std::ostringstream out, err;
   try {
     app.parse(argc, argv);
@@ -117,7 +128,9 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
         for (int i = 1; i < argc; ++i)
           if (argv[i][0] == '-' && argv[i][1] != '-' && std::strcmp(argv[i], "-o") != 0 &&
               std::strcmp(argv[i], "-h") != 0) {
-            std::fprintf(stderr, "gmp-build: '%s' looks like a PETSc option: those go after \"--\"\n", argv[i]);
+            std::fprintf(stderr,
+                         "gmp-build: '%s' looks like a PETSc option: those go after \"--\"\n",
+                         argv[i]);
             break;
           }
     }
@@ -188,8 +201,10 @@ int main(int argc, char** argv) {
       if (exists(opt.output) && !opt.force)
         throw gmp::InputError(opt.output + ": exists; pass --force to replace it");
       struct stat st {};
-      const std::string dir = opt.output.find('/') == std::string::npos
-                                  ? "." : opt.output.substr(0, opt.output.rfind('/') + (opt.output.rfind('/') == 0));
+      const std::string dir =
+          opt.output.find('/') == std::string::npos
+              ? "."
+              : opt.output.substr(0, opt.output.rfind('/') + (opt.output.rfind('/') == 0));
       if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(dir.c_str(), W_OK) != 0)
         throw gmp::InputError(opt.output + ": cannot write into folder '" + dir + "'");
     } catch (const gmp::InputError& e) {
@@ -202,10 +217,10 @@ int main(int argc, char** argv) {
     }
     // The checkpoint folder: everything that changes the result goes into its manifest.
     std::ostringstream manifest;
-    manifest << input_text << "\n# gmp-build: grid_points " << opt.grid_points
-             << " refine_tol " << opt.refine_tol
-             << " max_points " << opt.max_points << " min_spacing " << opt.min_spacing << " refine_interp "
-             << opt.refine_interp << " split_nodes " << opt.split_nodes << "\n";
+    manifest << input_text << "\n# gmp-build: grid_points " << opt.grid_points << " refine_tol "
+             << opt.refine_tol << " max_points " << opt.max_points << " min_spacing "
+             << opt.min_spacing << " refine_interp " << opt.refine_interp << " split_nodes "
+             << opt.split_nodes << "\n";
     if (rank == 0) {
       try {
         gmp::Checkpoint::prepare(opt.output, manifest.str(), opt.resume, opt.force);
@@ -251,8 +266,10 @@ int main(int argc, char** argv) {
   if (code && rank == 0) {
     std::fprintf(stderr, "gmp-build: failed; no database written\n");
     if (code != 2 && exists(gmp::Checkpoint::folder_for(opt_output)))
-      std::fprintf(stderr, "gmp-build: the points computed so far are kept in %s; --resume goes on from them\n",
-                   gmp::Checkpoint::folder_for(opt_output).c_str());
+      std::fprintf(
+          stderr,
+          "gmp-build: the points computed so far are kept in %s; --resume goes on from them\n",
+          gmp::Checkpoint::folder_for(opt_output).c_str());
   }
   finalize();
   return code;

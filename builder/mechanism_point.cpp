@@ -36,7 +36,8 @@ double m_dot(const Sparse& M, const VectorXd& a, const VectorXd& b) { return a.d
 /// f(r, H_i) for each independent held row r that is a constraint of the model, H_i the Hessian of
 /// its Φ_i at q; the rows that hold a free coordinate, and the drives, are linear (no Hessian).
 template <class F>
-void for_each_row_hessian(const Model& model, const Eigen::VectorXd& q, const std::vector<int>& rows, F f) {
+void for_each_row_hessian(const Model& model, const Eigen::VectorXd& q,
+                          const std::vector<int>& rows, F f) {
   const int n = model.n_dof(), m = model.n_constraints();
   for (size_t r = 0; r < rows.size(); ++r) {
     if (rows[r] >= m) continue;
@@ -85,14 +86,16 @@ std::string PointModel::where() const {
 }
 
 PointModel linearize_at(const Model& model, double theta, const VectorXd& z_start) {
-  GMP_VERIFY(model.rigid_coordinates().size() == 1,
-             "one value of theta for a model with " << model.rigid_coordinates().size() << " rigid coordinates");
+  GMP_VERIFY(model.rigid_coordinates().size() == 1, "one value of theta for a model with "
+                                                        << model.rigid_coordinates().size()
+                                                        << " rigid coordinates");
   return linearize_at(model, VectorXd::Constant(1, theta), z_start);
 }
 
 PointModel linearize_at(const Model& model, const VectorXd& theta, const VectorXd& z_start) {
   const int s = static_cast<int>(model.rigid_coordinates().size());
-  GMP_VERIFY(theta.size() == s, "the model has " << s << " rigid coordinates, the point " << theta.size());
+  GMP_VERIFY(theta.size() == s,
+             "the model has " << s << " rigid coordinates, the point " << theta.size());
   PointModel p;
   p.theta = theta;
   p.rho = rigid_derivatives(model, theta, z_start);
@@ -151,7 +154,8 @@ MatrixXd inertial_load_rates(const PointModel& p, int k) {
   MatrixXd f(p.M.rows(), inertial_load_count(s));
   for (int i = 0; i < s; ++i) f.col(i) = -(p.M * p.rho.q2.col(pair_index(i, k, s)));
   for (int i = 0; i < s; ++i)
-    for (int j = i; j < s; ++j) f.col(s + pair_index(i, j, s)) = -(p.M * p.rho.q3.col(triple_index(i, j, k, s)));
+    for (int j = i; j < s; ++j)
+      f.col(s + pair_index(i, j, s)) = -(p.M * p.rho.q3.col(triple_index(i, j, k, s)));
   return f;
 }
 
@@ -172,7 +176,8 @@ std::vector<int> distinct_inertial_loads(const PointModel& p) {
 
 std::vector<bool> prestress_carriers(const ModeSetOptions& o) {
   std::vector<bool> c(mode_count(o), false);
-  if (o.inertial_static && o.stress_stiffening && !o.prestress_modal)  // modal: the energy holds every stress
+  if (o.inertial_static && o.stress_stiffening &&
+      !o.prestress_modal)  // modal: the energy holds every stress
     for (int j = 0; j < inertial_kept_count(o); ++j) c[o.eigenmodes + j] = true;
   return c;
 }
@@ -184,7 +189,8 @@ MatrixXd kept_inertial(const MatrixXd& f, const ModeSetOptions& o) {
   if (o.inertial_kept.empty()) return f;
   MatrixXd out(f.rows(), o.inertial_kept.size());
   for (size_t j = 0; j < o.inertial_kept.size(); ++j) {
-    GMP_VERIFY(o.inertial_kept[j] >= 0 && o.inertial_kept[j] < f.cols(), "no inertial load " << o.inertial_kept[j]);
+    GMP_VERIFY(o.inertial_kept[j] >= 0 && o.inertial_kept[j] < f.cols(),
+               "no inertial load " << o.inertial_kept[j]);
     out.col(j) = f.col(o.inertial_kept[j]);
   }
   return out;
@@ -193,15 +199,17 @@ MatrixXd kept_inertial(const MatrixXd& f, const ModeSetOptions& o) {
 }  // namespace
 
 MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions& o) {
-  GMP_VERIFY(o.coordinates == p.coordinates(), "the mode set is for " << o.coordinates << " rigid coordinates, the point has "
-                                                                     << p.coordinates());
+  GMP_VERIFY(o.coordinates == p.coordinates(),
+             "the mode set is for " << o.coordinates << " rigid coordinates, the point has "
+                                    << p.coordinates());
   const int nr = inertial_responses(o), nl = static_cast<int>(o.static_loads.size());
   const int nk = o.load_stiffening ? static_cast<int>(p.load_f.cols()) : 0;
   MatrixXd f(p.M.rows(), nr + nl + nk);
   if (nr) f.leftCols(nr) = kept_inertial(inertial_loads(p), o);
   for (int j = 0; j < nl; ++j) {
     const int k = o.static_loads[j];
-    GMP_VERIFY(k >= 0 && k < p.load_f.cols(), "static mode for load " << k << ": the model has " << p.load_f.cols());
+    GMP_VERIFY(k >= 0 && k < p.load_f.cols(),
+               "static mode for load " << k << ": the model has " << p.load_f.cols());
     f.col(nr + j) = p.load_f.col(k);
   }
   if (nk) f.rightCols(nk) = p.load_f;
@@ -221,19 +229,25 @@ VectorXd participation(const Model& model, const PointModel& p, const RawModes& 
   for (int i = 0; i < nev; ++i) phi.col(i) /= std::sqrt(m_dot(p.M, phi.col(i), phi.col(i)));
   // Each path's projections aᵀφ_i, one row per path: the loads', then the outputs' rates.
   const MatrixXd inertial = inertial_loads(p);
-  const MatrixXd loads = (MatrixXd(p.M.rows(), p.load_f.cols() + inertial.cols()) << p.load_f, inertial).finished();
+  const MatrixXd loads =
+      (MatrixXd(p.M.rows(), p.load_f.cols() + inertial.cols()) << p.load_f, inertial).finished();
   const std::vector<OutputInfo> info = model.output_info();
   const MatrixXd rates = output_rates(model, p.rho.q, phi);
   std::vector<int> configuration;
   for (size_t k = 0; k < info.size(); ++k)
-    if (info[k].depends == OutputInfo::Depends::configuration) configuration.push_back(static_cast<int>(k));
+    if (info[k].depends == OutputInfo::Depends::configuration)
+      configuration.push_back(static_cast<int>(k));
   MatrixXd a(loads.cols() + configuration.size(), nev);
   a.topRows(loads.cols()) = loads.transpose() * phi;
-  for (size_t k = 0; k < configuration.size(); ++k) a.row(loads.cols() + k) = rates.row(configuration[k]);
+  for (size_t k = 0; k < configuration.size(); ++k)
+    a.row(loads.cols() + k) = rates.row(configuration[k]);
   VectorXd part = VectorXd::Zero(nev);
   bool any = false;
   for (int r = 0; r < a.rows(); ++r) {
-    const VectorXd e = a.row(r).transpose().cwiseAbs2();  // twice the kinetic energy of a unit impulse along the path
+    const VectorXd e =
+        a.row(r)
+            .transpose()
+            .cwiseAbs2();  // twice the kinetic energy of a unit impulse along the path
     const double sum = e.sum();
     if (!(sum > 0.0)) continue;
     // A load that no mode sees up to round-off (the slider beam's inertial loads, axial, against
@@ -246,28 +260,33 @@ VectorXd participation(const Model& model, const PointModel& p, const RawModes& 
   return any ? part : VectorXd::Ones(nev);
 }
 
-PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, const ModeSetOptions& o) {
+PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw,
+                     const ModeSetOptions& o) {
   if (!(o.participation_min > 0)) return point_modes(p, raw, o);
-  GMP_VERIFY(p.coordinates() == 1, p.where() << ": the choice of eigenmodes by participation turns veering pairs, "
-                                                "which is for one rigid coordinate only");
+  GMP_VERIFY(p.coordinates() == 1,
+             p.where() << ": the choice of eigenmodes by participation turns veering pairs, "
+                          "which is for one rigid coordinate only");
   const Veering veering = rotate_veering_pairs(p, raw);
   const VectorXd part = participation(model, p, raw);
   return point_modes(p, raw, o, &part, &veering);
 }
 
-PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o, const VectorXd* part,
-                       const Veering* veering) {
+PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o,
+                       const VectorXd* part, const Veering* veering) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
   const int sc = p.coordinates(), ni = inertial_kept_count(o);
-  const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? ni : 0) + nl, nd = k + ns;
+  const int nl = static_cast<int>(o.static_loads.size()), ns = (o.inertial_static ? ni : 0) + nl,
+            nd = k + ns;
   const int nr = inertial_responses(o) + nl;
   const std::string theta = p.where();
-  GMP_VERIFY(!veering || sc == 1, theta << ": veering pairs are turned for one rigid coordinate only");
+  GMP_VERIFY(!veering || sc == 1,
+             theta << ": veering pairs are turned for one rigid coordinate only");
   GMP_VERIFY(!o.stress_stiffening || sc == 1 || !o.prestress_tangent,
-             theta << ": with several rigid coordinates stress stiffening takes the stress part alone (prestress = \"stress\")");
+             theta << ": with several rigid coordinates stress stiffening takes the stress part "
+                      "alone (prestress = \"stress\")");
   GMP_VERIFY(raw.phi.rows() == n && raw.lambda.size() == nev, "raw modes have the wrong shape");
   GMP_VERIFY(nev > k, theta << ": " << nev << " eigenpairs for " << k
-                                 << " kept eigenmodes (one more is needed to check the gap)");
+                            << " kept eigenmodes (one more is needed to check the gap)");
   const int nk = o.load_stiffening ? static_cast<int>(p.load_f.cols()) : 0;
   GMP_VERIFY(raw.statics.rows() == n && raw.statics.cols() == nr + nk,
              "expected " << nr + nk << " static responses, got " << raw.statics.cols());
@@ -279,7 +298,8 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   out.psi_theta.assign(sc, MatrixXd(n, nd));
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-  out.prestress = o.stress_stiffening && !o.prestress_modal ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  out.prestress = o.stress_stiffening && !o.prestress_modal ? MatrixXd(raw.statics.leftCols(2))
+                                                            : MatrixXd(n, 0);
   if (o.stress_stiffening && sc > 1) {
     // Every inertial load's response, in inertial_loads order: a load left out as the same as a
     // kept one (distinct_inertial_loads) takes that one's.
@@ -287,7 +307,8 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     std::vector<int> kept = o.inertial_kept;  // the columns of raw.statics: the kept loads, or all
     if (kept.empty())
       for (int L = 0; L < all.cols(); ++L) kept.push_back(L);
-    GMP_VERIFY(static_cast<int>(kept.size()) == ni, theta << ": " << kept.size() << " kept inertial loads for " << ni);
+    GMP_VERIFY(static_cast<int>(kept.size()) == ni,
+               theta << ": " << kept.size() << " kept inertial loads for " << ni);
     out.prestress.resize(n, all.cols());
     for (int L = 0; L < all.cols(); ++L) {
       int j = 0;
@@ -308,15 +329,18 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   //    differentiate.
   std::vector<int> kept;
   if (o.participation_min > 0) {
-    GMP_VERIFY(part && part->size() == nev, theta << ": the selection by participation needs "
-                                                       << nev << " participations");
+    GMP_VERIFY(part && part->size() == nev,
+               theta << ": the selection by participation needs " << nev << " participations");
     for (int i = 0; i < nev && static_cast<int>(kept.size()) < k; ++i)
       if ((*part)(i) >= o.participation_min) kept.push_back(i);
     GMP_VERIFY(static_cast<int>(kept.size()) == k && (k == 0 || kept.back() + 1 < nev),
                theta << ": " << kept.size() << " of the " << nev
-                          << " lowest eigenmodes reach the participation " << o.participation_min << " in a load or output"
-                          << (static_cast<int>(kept.size()) == k ? ", and the last of them is the highest computed" : "")
-                          << "; keep fewer eigenmodes, or lower [reduction] participation_min");
+                     << " lowest eigenmodes reach the participation " << o.participation_min
+                     << " in a load or output"
+                     << (static_cast<int>(kept.size()) == k
+                             ? ", and the last of them is the highest computed"
+                             : "")
+                     << "; keep fewer eigenmodes, or lower [reduction] participation_min");
   } else {
     for (int i = 0; i < k; ++i) kept.push_back(i);
   }
@@ -328,10 +352,11 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     const double lambda = m_dot(K, phi, phi);
     const double f = out.frequency_hz(e);
     if (veering) {
-      GMP_VERIFY(!veering->tangled.at(e), theta << ": eigenmode " << e + 1 << " at " << f
-                                                     << " Hz veers with both of its neighbours; clusters of more than "
-                                                        "two modes are not supported (keep a different number of "
-                                                        "eigenmodes)");
+      GMP_VERIFY(!veering->tangled.at(e),
+                 theta << ": eigenmode " << e + 1 << " at " << f
+                       << " Hz veers with both of its neighbours; clusters of more than "
+                          "two modes are not supported (keep a different number of "
+                          "eigenmodes)");
       if (const int v = veering->pair_of.at(e); v >= 0) {  // a turned pair (veering.hpp)
         const VeeringPair& vp = veering->pairs[v];
         if (pair_derivatives[v].size() == 0) pair_derivatives[v] = veering_pair_derivatives(p, vp);
@@ -343,18 +368,20 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     }
     for (int d : {e - 1, e + 1}) {
       if (d < 0 || d >= nev) continue;
-      GMP_VERIFY(std::abs(out.frequency_hz(d) - f) > o.min_gap * f,
-                 theta << ": eigenmode " << e + 1 << " at " << f << " Hz and its neighbour at "
-                            << out.frequency_hz(d) << " Hz are closer than " << o.min_gap
-                            << " relative: a veering pair, not supported for mechanisms yet (keep a different "
-                               "number of eigenmodes)");
+      GMP_VERIFY(
+          std::abs(out.frequency_hz(d) - f) > o.min_gap * f,
+          theta << ": eigenmode " << e + 1 << " at " << f << " Hz and its neighbour at "
+                << out.frequency_hz(d) << " Hz are closer than " << o.min_gap
+                << " relative: a veering pair, not supported for mechanisms yet (keep a different "
+                   "number of eigenmodes)");
     }
     const Sparse A = K - lambda * M;
     const VectorXd mu = multipliers(p.B, -(A * phi));
     out.psi.col(c) = phi;
     for (int i = 0; i < sc; ++i)
-      out.psi_theta[i].col(c) = bordered_solve(A, p.B, M * phi, -(p.dK[i] * phi) - p.dB[i].transpose() * mu,
-                                               -(p.dB[i] * phi), scale, theta, "eigenmode");
+      out.psi_theta[i].col(c) =
+          bordered_solve(A, p.B, M * phi, -(p.dK[i] * phi) - p.dB[i].transpose() * mu,
+                         -(p.dB[i] * phi), scale, theta, "eigenmode");
   }
 
   // 2. Static modes, the inertial ones (unit θ̈_i, unit θ̇_iθ̇_j) and then the loads' (the paper's):
@@ -366,11 +393,12 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     const MatrixXd f = static_response_loads(p, o);
     std::vector<MatrixXd> df(sc, MatrixXd(n, f.cols()));  // per coordinate: the loads' rates
     for (int i = 0; i < sc; ++i) {
-      if (needs_inertial_responses(o)) df[i].leftCols(ni) = kept_inertial(inertial_load_rates(p, i), o);
+      if (needs_inertial_responses(o))
+        df[i].leftCols(ni) = kept_inertial(inertial_load_rates(p, i), o);
       for (int j = 0; j < nl; ++j) df[i].col(nr - nl + j) = p.load_df[i].col(o.static_loads[j]);
     }
     for (int s = 0; s < ns; ++s) {
-      const int l = s - (ns - nl);                // the static load, if s is one
+      const int l = s - (ns - nl);               // the static load, if s is one
       const int from = l < 0 ? s : nr - nl + l;  // its column of raw.statics
       const std::string what =
           l < 0 ? "inertial static mode " + std::to_string(s + 1)
@@ -379,13 +407,14 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
                                                 : std::to_string(o.static_loads[l]));
       VectorXd x = raw.statics.col(from);
       GMP_VERIFY((K * x).norm() > 1e-10 * f.col(from).norm(),
-                 theta << ": the " << what
-                       << " is zero: with the coordinate" << (sc == 1 ? "" : "s")
+                 theta << ": the " << what << " is zero: with the coordinate"
+                       << (sc == 1 ? "" : "s")
                        << " held the joints carry the load and nothing deforms");
       const VectorXd mu = multipliers(p.B, f.col(from) - K * x);
       std::vector<VectorXd> dx(sc);
       for (int i = 0; i < sc; ++i)
-        dx[i] = bordered_solve(K, p.B, MatrixXd(n, 0), df[i].col(from) - p.dK[i] * x - p.dB[i].transpose() * mu,
+        dx[i] = bordered_solve(K, p.B, MatrixXd(n, 0),
+                               df[i].col(from) - p.dK[i] * x - p.dB[i].transpose() * mu,
                                -(p.dB[i] * x), scale, theta, what.c_str());
       const int col = k + s;
       for (int j = 0; j < col; ++j) {
@@ -411,11 +440,14 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
   return out;
 }
 
-PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawModes& raw, const ModeSetOptions& o,
-                             const MatrixXd& psi_ref, const VectorXd& z_ref, bool turn) {
+PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawModes& raw,
+                             const ModeSetOptions& o, const MatrixXd& psi_ref,
+                             const VectorXd& z_ref, bool turn) {
   const int n = p.M.rows(), nd = static_cast<int>(psi_ref.cols());
-  GMP_VERIFY(psi_ref.rows() == n, "the fixed basis has " << psi_ref.rows() << " rows for " << n << " DOFs");
-  GMP_VERIFY(p.coordinates() == 1, p.where() << ": the fixed basis is for one rigid coordinate only");
+  GMP_VERIFY(psi_ref.rows() == n,
+             "the fixed basis has " << psi_ref.rows() << " rows for " << n << " DOFs");
+  GMP_VERIFY(p.coordinates() == 1, p.where()
+                                       << ": the fixed basis is for one rigid coordinate only");
   MatrixXd T = psi_ref, dT = MatrixXd::Zero(n, nd);
   if (turn) model.transport(z_ref, p.rho.z, p.rho.z1.col(0), psi_ref, T, dT);
   const double scale = std::max(p.M.coeffs().cwiseAbs().maxCoeff(), 1e-300);
@@ -424,7 +456,8 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.psi_theta.assign(1, MatrixXd(n, nd));
   out.rotation = VectorXd::Zero(nd);
   out.frequency_hz = raw.lambda.cwiseMax(0.0).cwiseSqrt() / (2 * M_PI);
-  out.prestress = o.stress_stiffening && !o.prestress_modal ? MatrixXd(raw.statics.leftCols(2)) : MatrixXd(n, 0);
+  out.prestress = o.stress_stiffening && !o.prestress_modal ? MatrixXd(raw.statics.leftCols(2))
+                                                            : MatrixXd(n, 0);
   out.load_prestress = MatrixXd(raw.statics.rightCols(o.load_stiffening ? p.load_f.cols() : 0));
   out.carries_prestress = prestress_carriers(o);
   out.prestress_tangent = o.prestress_tangent;
@@ -432,11 +465,13 @@ PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawM
   out.carries_prestress.resize(nd, false);
   const VectorXd zero = VectorXd::Zero(p.B.rows());
   for (int c = 0; c < nd; ++c) {
-    const VectorXd psi = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * T.col(c), zero, scale, p.where(), "fixed basis");
+    const VectorXd psi = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * T.col(c), zero, scale,
+                                        p.where(), "fixed basis");
     const VectorXd m = multipliers(p.B, p.M * (T.col(c) - psi));
     out.psi.col(c) = psi;
-    out.psi_theta[0].col(c) = bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * dT.col(c) - p.dB[0].transpose() * m,
-                                             -(p.dB[0] * psi), scale, p.where(), "fixed basis sensitivity");
+    out.psi_theta[0].col(c) =
+        bordered_solve(p.M, p.B, MatrixXd(n, 0), p.M * dT.col(c) - p.dB[0].transpose() * m,
+                       -(p.dB[0] * psi), scale, p.where(), "fixed basis sensitivity");
   }
   return out;
 }
@@ -451,7 +486,8 @@ void symmetrize(double* t, int nd, int rank) {
   std::vector<double> mean(static_cast<size_t>(total));
   std::vector<int> digits(rank);
   for (long e = 0; e < total; ++e) {
-    for (long rest = e, a = rank - 1; a >= 0; --a) digits[a] = static_cast<int>(rest % nd), rest /= nd;
+    for (long rest = e, a = rank - 1; a >= 0; --a)
+      digits[a] = static_cast<int>(rest % nd), rest /= nd;
     std::vector<int> perm = digits;
     std::sort(perm.begin(), perm.end());
     double sum = 0;
@@ -468,21 +504,26 @@ void symmetrize(double* t, int nd, int rank) {
 
 /// The modal derivatives X_ij (i ≤ j, in pair order) with θ and the joints held, in one
 /// factorization: K X_ij + Bᵀμ = −R_ij, B X_ij = −Φ,qq[ψ_i, ψ_j] (R: n × the pairs).
-MatrixXd modal_derivatives(const Model& model, const PointModel& p, const MatrixXd& Psi, const MatrixXd& R) {
+MatrixXd modal_derivatives(const Model& model, const PointModel& p, const MatrixXd& Psi,
+                           const MatrixXd& R) {
   const int nd = static_cast<int>(Psi.cols()), n = static_cast<int>(Psi.rows());
   MatrixXd R2 = MatrixXd::Zero(p.B.rows(), R.cols());
-  for_each_row_hessian(model, p.rho.q, p.null_space.rows, [&](int row, const Sparse& H) {  // Φ,qq[ψ_i, ψ_j]
-    const MatrixXd HPsi = H * Psi;
-    for (int i = 0, c = 0; i < nd; ++i)
-      for (int j = i; j < nd; ++j, ++c) R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
-  });
+  for_each_row_hessian(model, p.rho.q, p.null_space.rows,
+                       [&](int row, const Sparse& H) {  // Φ,qq[ψ_i, ψ_j]
+                         const MatrixXd HPsi = H * Psi;
+                         for (int i = 0, c = 0; i < nd; ++i)
+                           for (int j = i; j < nd; ++j, ++c)
+                             R2(row, c) = -Psi.col(i).dot(HPsi.col(j));
+                       });
   const double scale = std::max(p.K.coeffs().cwiseAbs().maxCoeff(), 1e-300);
-  return bordered_solve_many(p.K, p.B, MatrixXd(n, 0), -R, R2, scale, p.where(), "modal derivatives");
+  return bordered_solve_many(p.K, p.B, MatrixXd(n, 0), -R, R2, scale, p.where(),
+                             "modal derivatives");
 }
 
 }  // namespace
 
-void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Psi, MechanismRecord* r, bool condense) {
+void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Psi,
+                     MechanismRecord* r, bool condense) {
   const int nd = static_cast<int>(Psi.cols());
   Sparse dK;
   // K3 exactly: ψ_iᵀ dK[ψ_k] ψ_j at ρ(θ).
@@ -527,7 +568,8 @@ void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Ps
     MatrixXd X = modal_derivatives(model, p, Psi, R);
     const MatrixXd Kr = Psi.transpose() * (p.K * Psi);
     X -= Psi * Kr.ldlt().solve(Psi.transpose() * (p.K * X));
-    const MatrixXd KX = p.K * X, Q = 3.0 * X.transpose() * KX + 6.0 * R.transpose() * X;  // pairs × pairs
+    const MatrixXd KX = p.K * X,
+                   Q = 3.0 * X.transpose() * KX + 6.0 * R.transpose() * X;  // pairs × pairs
     std::vector<int> index(nd * nd);
     for (int c = 0; c < pairs; ++c) {
       const auto [i, j] = pair_of[c];
@@ -536,7 +578,8 @@ void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Ps
     for (int k = 0; k < nd; ++k)
       for (int l = 0; l < nd; ++l)
         for (int i = 0; i < nd; ++i)
-          for (int j = 0; j < nd; ++j) K4(k * nd + l, i * nd + j) += Q(index[i * nd + j], index[k * nd + l]);
+          for (int j = 0; j < nd; ++j)
+            K4(k * nd + l, i * nd + j) += Q(index[i * nd + j], index[k * nd + l]);
   }
   symmetrize(K3.data(), nd, 3);
   symmetrize(K4.data(), nd, 4);
@@ -550,10 +593,13 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   const int sc = p.coordinates();
   const MatrixXd& Psi = modes.psi;
   const std::vector<MatrixXd>& dPsi = modes.psi_theta;
-  GMP_VERIFY(static_cast<int>(dPsi.size()) == sc, p.where() << ": the modes have sensitivities in " << dPsi.size()
-                                                             << " coordinates, the point " << sc);
-  GMP_VERIFY(modes.prestress.cols() == 0 || sc == 1 || !modes.prestress_tangent,
-             p.where() << ": with several rigid coordinates stress stiffening takes the stress part alone");
+  GMP_VERIFY(static_cast<int>(dPsi.size()) == sc, p.where() << ": the modes have sensitivities in "
+                                                            << dPsi.size()
+                                                            << " coordinates, the point " << sc);
+  GMP_VERIFY(
+      modes.prestress.cols() == 0 || sc == 1 || !modes.prestress_tangent,
+      p.where()
+          << ": with several rigid coordinates stress stiffening takes the stress part alone");
   r.theta = p.theta(0);
   r.thetas = p.theta;
   const MatrixXd MPsi = p.M * Psi;
@@ -572,7 +618,9 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   // not carry the prestress, Ψᵀ Kσ[u_s] Ψ where a carrier is involved, and the prestress force
   // P = −Kg δ_qs + ½ Ψᵀ dK[u] u in the monomials θ̈², θ̈θ̇², θ̇⁴.
   const int nd = static_cast<int>(Psi.cols());
-  auto carrier = [&](int j) { return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j]; };
+  auto carrier = [&](int j) {
+    return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j];
+  };
   r.Kg1 = MatrixXd::Zero(sc * nd, nd);  // several coordinates: s and s(s+1)/2 blocks (see below)
   r.Kg2 = MatrixXd::Zero(sc * (sc + 1) / 2 * nd, nd);
   r.prestress_force = MatrixXd::Zero(3, nd);
@@ -581,7 +629,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     // Several coordinates, the stress part: Kg1 holds Ψᵀ Kσ[u_i] Ψ per unit θ̈_i and Kg2 Ψᵀ Kσ[u_ij] Ψ
     // per unit θ̇_iθ̇_j (pair_index order), stacked by rows.
     const int pairs = sc * (sc + 1) / 2;
-    GMP_VERIFY(modes.prestress.cols() == sc + pairs, p.where() << ": " << modes.prestress.cols() << " prestress fields for "
+    GMP_VERIFY(modes.prestress.cols() == sc + pairs, p.where() << ": " << modes.prestress.cols()
+                                                               << " prestress fields for "
                                                                << sc + pairs << " inertial loads");
     r.Kg1 = MatrixXd::Zero(sc * nd, nd);
     r.Kg2 = MatrixXd::Zero(pairs * nd, nd);
@@ -589,10 +638,12 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     for (int L = 0; L < sc + pairs; ++L) {
       model.geometric_stiffness(p.rho.q, modes.prestress.col(L), Ksu);
       const MatrixXd Kg = Psi.transpose() * (Ksu * Psi);
-      (L < sc ? r.Kg1 : r.Kg2).middleRows((L < sc ? L : L - sc) * nd, nd) = 0.5 * (Kg + Kg.transpose());
+      (L < sc ? r.Kg1 : r.Kg2).middleRows((L < sc ? L : L - sc) * nd, nd) =
+          0.5 * (Kg + Kg.transpose());
     }
   } else if (modes.prestress.cols() > 0) {
-    GMP_VERIFY(modes.prestress.cols() == 2, "the prestress has " << modes.prestress.cols() << " fields, not 2 (u1, u2)");
+    GMP_VERIFY(modes.prestress.cols() == 2,
+               "the prestress has " << modes.prestress.cols() << " fields, not 2 (u1, u2)");
     Sparse dKu, Ksu;
     for (int s = 0; s < 2; ++s) {
       const VectorXd& u = modes.prestress.col(s);
@@ -606,18 +657,22 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
           for (int j = 0; j < nd; ++j)
             if (!carrier(i) && !carrier(j)) Kg(i, j) = Kd(i, j);
         const MatrixXd dKuU = dKu * modes.prestress;
-        if (s == 0) e.col(0) = Psi.transpose() * dKuU.col(0), e.col(1) = Psi.transpose() * dKuU.col(1);
-        else e.col(2) = Psi.transpose() * dKuU.col(1);
+        if (s == 0)
+          e.col(0) = Psi.transpose() * dKuU.col(0), e.col(1) = Psi.transpose() * dKuU.col(1);
+        else
+          e.col(2) = Psi.transpose() * dKuU.col(1);
       }
       Kg = 0.5 * (Kg + Kg.transpose());  // symmetric up to round-off
     }
   }
-  if (modes.prestress.cols() > 0 && modes.prestress_tangent) {  // prestress = "stress": no prestress force
+  if (modes.prestress.cols() > 0 &&
+      modes.prestress_tangent) {  // prestress = "stress": no prestress force
     // δ_qs = θ̈ c1 + θ̇² c2, the reduced static response: K c_s = −g_s.
     const Eigen::LDLT<MatrixXd> Kr(r.K);
     GMP_VERIFY(Kr.info() == Eigen::Success && Kr.isPositive(),
                p.where() << ": the reduced stiffness is not positive definite (stress stiffening)");
-    const VectorXd c1 = Kr.solve(-(MPsi.transpose() * p.rho.q1.col(0))), c2 = Kr.solve(-(MPsi.transpose() * p.rho.q2.col(0)));
+    const VectorXd c1 = Kr.solve(-(MPsi.transpose() * p.rho.q1.col(0))),
+                   c2 = Kr.solve(-(MPsi.transpose() * p.rho.q2.col(0)));
     r.prestress_force.row(0) = (-(r.Kg1 * c1) + 0.5 * e.col(0)).transpose();
     r.prestress_force.row(1) = (-(r.Kg1 * c2 + r.Kg2 * c1) + e.col(1)).transpose();
     r.prestress_force.row(2) = (-(r.Kg2 * c2) + 0.5 * e.col(2)).transpose();
@@ -641,7 +696,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     MatrixXd C(sc, sc);
     for (int i = 0; i < sc; ++i)
       for (int j = 0; j < sc; ++j) C(i, j) = Mr1.col(j).dot(p.rho.q2.col(pair_index(i, k, sc)));
-    r.dm0[k] = sc == 1 ? MatrixXd::Constant(1, 1, 2.0 * Mr1.col(0).dot(p.rho.q2.col(0))) : MatrixXd(C + C.transpose());
+    r.dm0[k] = sc == 1 ? MatrixXd::Constant(1, 1, 2.0 * Mr1.col(0).dot(p.rho.q2.col(0)))
+                       : MatrixXd(C + C.transpose());
   }
   // The external loads at unit amplitude, at ρ(θ).
   r.load_f = (Psi.transpose() * p.load_f).transpose();
@@ -655,7 +711,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.load_K.clear();
   if (modes.load_prestress.cols() > 0) {
     GMP_VERIFY(modes.load_prestress.cols() == p.load_f.cols(),
-               p.where() << ": " << modes.load_prestress.cols() << " load prestresses for " << p.load_f.cols() << " loads");
+               p.where() << ": " << modes.load_prestress.cols() << " load prestresses for "
+                         << p.load_f.cols() << " loads");
     Sparse Ks;
     for (int k = 0; k < p.load_f.cols(); ++k) {
       model.geometric_stiffness(p.rho.q, modes.load_prestress.col(k), Ks);
@@ -669,9 +726,9 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   r.rotation = modes.rotation;
   r.mac = VectorXd::Ones(Psi.cols());
   Eigen::LLT<MatrixXd> llt(r.M);
-  GMP_VERIFY(llt.info() == Eigen::Success, p.where()
-                                                      << ": the reduced mass matrix is not positive definite "
-                                                         "(the modes are linearly dependent)");
+  GMP_VERIFY(llt.info() == Eigen::Success,
+             p.where() << ": the reduced mass matrix is not positive definite "
+                          "(the modes are linearly dependent)");
 
   // Outputs: y0 = y(ρ) and, for the configuration outputs, Y = ∂y/∂q Ψ by a five-point central
   // difference of the output function along each mode at fixed θ (exact for the outputs linear in
@@ -688,7 +745,9 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
   };
   const VectorXd y0 = eval(p.rho.q);
   const double size = 1.0 + p.rho.q.lpNorm<Eigen::Infinity>();
-  auto along = [&](const VectorXd& dir) { return VectorXd(output_rates(model, p.rho.q, dir).col(0)); };
+  auto along = [&](const VectorXd& dir) {
+    return VectorXd(output_rates(model, p.rho.q, dir).col(0));
+  };
   // ∂y0/∂θ_i: the same difference along the rigid-body modes ρ,i.
   const MatrixXd dy0 = output_rates(model, p.rho.q, r1);
   r.dy0 = MatrixXd::Zero(n_out, sc);
@@ -697,7 +756,8 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     for (int i = 0; i < n_out; ++i)
       if (info[i].depends == OutputInfo::Depends::configuration) r.Y(i, j) = rates(i, j);
   for (int i = 0; i < n_out; ++i)
-    if (info[i].depends == OutputInfo::Depends::configuration) r.y0(i) = y0(i), r.dy0.row(i) = dy0.row(i);
+    if (info[i].depends == OutputInfo::Depends::configuration)
+      r.y0(i) = y0(i), r.dy0.row(i) = dy0.row(i);
 
   // Second-order outputs (see the header): the modal derivatives X_ij, i ≤ j, in one factorization.
   r.Y2 = MatrixXd::Zero(n_out, second_order_outputs ? nd * nd : 0);
@@ -725,21 +785,24 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     // With the prestress force the equations hold the second-order response of the quasi-static
     // deflection inside the span already, as their Galerkin (K-orthogonal) projection of it (see the
     // header): the outputs take the rest of X.
-    if ((modes.prestress.cols() > 0 && modes.prestress_tangent) || modes.prestress_modal)  // δ holds the rest
+    if ((modes.prestress.cols() > 0 && modes.prestress_tangent) ||
+        modes.prestress_modal)  // δ holds the rest
       X -= Psi * r.K.ldlt().solve(Psi.transpose() * (p.K * X));
     // ∂²y/∂q²[a, b] = (D²y[a + b] − D²y[a − b]) / 4, D² a five-point second difference along a direction.
     auto second = [&](const VectorXd& dir) {
       const double h = 1e-3 * size / std::max(dir.lpNorm<Eigen::Infinity>(), 1e-300);
       const VectorXd d = h * dir;
-      return VectorXd((-eval(p.rho.q - 2 * d) + 16 * eval(p.rho.q - d) - 30 * y0 + 16 * eval(p.rho.q + d) -
-                       eval(p.rho.q + 2 * d)) / (12 * h * h));
+      return VectorXd((-eval(p.rho.q - 2 * d) + 16 * eval(p.rho.q - d) - 30 * y0 +
+                       16 * eval(p.rho.q + d) - eval(p.rho.q + 2 * d)) /
+                      (12 * h * h));
     };
     for (int i = 0, c = 0; i < nd; ++i)
       for (int j = i; j < nd; ++j, ++c) {
-        const VectorXd y2 =
-            along(X.col(c)) + 0.25 * (second(Psi.col(i) + Psi.col(j)) - second(Psi.col(i) - Psi.col(j)));
+        const VectorXd y2 = along(X.col(c)) + 0.25 * (second(Psi.col(i) + Psi.col(j)) -
+                                                      second(Psi.col(i) - Psi.col(j)));
         for (int k = 0; k < n_out; ++k)
-          if (info[k].depends == OutputInfo::Depends::configuration) r.Y2(k, i * nd + j) = r.Y2(k, j * nd + i) = y2(k);
+          if (info[k].depends == OutputInfo::Depends::configuration)
+            r.Y2(k, i * nd + j) = r.Y2(k, j * nd + i) = y2(k);
       }
   }
   return r;
@@ -749,8 +812,10 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
   const Eigen::DiagonalMatrix<double, Eigen::Dynamic> S(sign);
   const Eigen::Index nb = sign.size();
   for (MatrixXd* m : {&r.M, &r.K}) *m = S * *m * S;
-  for (MatrixXd* m : {&r.Kg1, &r.Kg2})  // nδ × nδ blocks stacked by rows (several coordinates: several)
-    for (Eigen::Index b = 0; b < m->rows() / nb; ++b) m->middleRows(b * nb, nb) = S * m->middleRows(b * nb, nb) * S;
+  for (MatrixXd* m :
+       {&r.Kg1, &r.Kg2})  // nδ × nδ blocks stacked by rows (several coordinates: several)
+    for (Eigen::Index b = 0; b < m->rows() / nb; ++b)
+      m->middleRows(b * nb, nb) = S * m->middleRows(b * nb, nb) * S;
   for (std::vector<MatrixXd>* ms : {&r.G1, &r.H})
     for (MatrixXd& m : *ms) m = S * m * S;
   for (MatrixXd* m : {&r.g1, &r.g2}) *m = S * *m;
@@ -767,7 +832,8 @@ void flip_modes(MechanismRecord& r, const VectorXd& sign) {
       for (int j = 0; j < nd; ++j) r.K3(k, i * nd + j) *= sign(k) * sign(i) * sign(j);
   for (int kl = 0; kl < r.K4.rows() && r.K4.cols() == nd * nd; ++kl)
     for (int i = 0; i < nd; ++i)
-      for (int j = 0; j < nd; ++j) r.K4(kl, i * nd + j) *= sign(kl / nd) * sign(kl % nd) * sign(i) * sign(j);
+      for (int j = 0; j < nd; ++j)
+        r.K4(kl, i * nd + j) *= sign(kl / nd) * sign(kl % nd) * sign(i) * sign(j);
   r.load_f = r.load_f * S;
   for (MatrixXd& m : r.load_tau_delta) m = m * S;
   for (MatrixXd& m : r.load_K) m = S * m * S;

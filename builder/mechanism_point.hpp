@@ -79,14 +79,14 @@ namespace gmp {
 
 /// The model at ρ(θ) with θ held, and its derivatives in each rigid coordinate θ_i along ρ,i.
 struct PointModel {
-  Eigen::VectorXd theta;   ///< the s rigid coordinates
-  RigidDerivatives rho;    ///< ρ(θ) and its derivatives (kinematics.hpp)
-  Model::Sparse M, K;      ///< mass, tangent stiffness at ρ(θ)
-  std::vector<Model::Sparse> dK;  ///< per coordinate i: dK/dθ_i along ρ,i
-  Model::Sparse B;         ///< independent rows of the held constraint Jacobian
-  std::vector<Model::Sparse> dB;  ///< per coordinate: dB/dθ_i
-  NullSpaceBasis null_space;  ///< of the held Jacobian: the modes are Z y
-  Eigen::MatrixXd load_f;  ///< n × n_l: the loads f_k(ρ) of Model::load_info
+  Eigen::VectorXd theta;                 ///< the s rigid coordinates
+  RigidDerivatives rho;                  ///< ρ(θ) and its derivatives (kinematics.hpp)
+  Model::Sparse M, K;                    ///< mass, tangent stiffness at ρ(θ)
+  std::vector<Model::Sparse> dK;         ///< per coordinate i: dK/dθ_i along ρ,i
+  Model::Sparse B;                       ///< independent rows of the held constraint Jacobian
+  std::vector<Model::Sparse> dB;         ///< per coordinate: dB/dθ_i
+  NullSpaceBasis null_space;             ///< of the held Jacobian: the modes are Z y
+  Eigen::MatrixXd load_f;                ///< n × n_l: the loads f_k(ρ) of Model::load_info
   std::vector<Eigen::MatrixXd> load_df;  ///< per coordinate, n × n_l: ∂f_k/∂q ρ,i
   int coordinates() const { return static_cast<int>(theta.size()); }
   /// "theta = 0.3" (one coordinate) or "theta = (0.3, 1.2)", for messages.
@@ -94,7 +94,8 @@ struct PointModel {
 };
 
 /// ρ(θ) by Newton from the poses `z_start`, then everything above. @throws gmp::Error naming θ.
-PointModel linearize_at(const Model& model, const Eigen::VectorXd& theta, const Eigen::VectorXd& z_start);
+PointModel linearize_at(const Model& model, const Eigen::VectorXd& theta,
+                        const Eigen::VectorXd& z_start);
 /// The same for a model with one rigid coordinate.
 PointModel linearize_at(const Model& model, double theta, const Eigen::VectorXd& z_start);
 
@@ -112,15 +113,16 @@ Eigen::MatrixXd inertial_loads(const PointModel& p);
 std::vector<int> distinct_inertial_loads(const PointModel& p);
 
 struct ModeSetOptions {
-  int coordinates = 1;           ///< s, the rigid coordinates (the number of inertial loads)
+  int coordinates = 1;  ///< s, the rigid coordinates (the number of inertial loads)
   /// The inertial loads whose static responses the point needs (indices in inertial_loads; empty:
   /// all): distinct_inertial_loads of a point.
   std::vector<int> inertial_kept;
-  int eigenmodes = 2;            ///< the constrained eigenmodes kept
+  int eigenmodes = 2;  ///< the constrained eigenmodes kept
   /// 0: the lowest eigenmodes; > 0: the lowest whose participation (below) reaches it.
   double participation_min = 0.0;
   bool inertial_static = false;  ///< + the static deflections under a unit θ̈ and a unit θ̇²
-  std::vector<int> static_loads;  ///< + the static deflections under these loads (indices in Model::load_info)
+  std::vector<int>
+      static_loads;  ///< + the static deflections under these loads (indices in Model::load_info)
   std::vector<std::string> static_load_names;  ///< their names, for messages (optional)
   /// A kept eigenvalue closer than this (relative, in frequency) to its neighbour is refused: the
   /// sensitivity of a veering pair needs the pair rotation, not implemented for mechanisms yet.
@@ -146,19 +148,25 @@ inline int eigenpairs_needed(const ModeSetOptions& o, int nz) {
 }
 
 /// Whether the point needs the static responses to inertial_loads (as modes or as prestress).
-inline bool needs_inertial_responses(const ModeSetOptions& o) { return o.inertial_static || o.stress_stiffening; }
+inline bool needs_inertial_responses(const ModeSetOptions& o) {
+  return o.inertial_static || o.stress_stiffening;
+}
 
 /// The inertial loads of the mode set: inertial_kept, or all of the coordinates'.
 inline int inertial_kept_count(const ModeSetOptions& o) {
-  return o.inertial_kept.empty() ? inertial_load_count(o.coordinates) : static_cast<int>(o.inertial_kept.size());
+  return o.inertial_kept.empty() ? inertial_load_count(o.coordinates)
+                                 : static_cast<int>(o.inertial_kept.size());
 }
 
 /// The inertial loads whose static responses the point needs (static_response_loads).
-inline int inertial_responses(const ModeSetOptions& o) { return needs_inertial_responses(o) ? inertial_kept_count(o) : 0; }
+inline int inertial_responses(const ModeSetOptions& o) {
+  return needs_inertial_responses(o) ? inertial_kept_count(o) : 0;
+}
 
 /// The modes of the set: eigenmodes, inertial static modes, load static modes.
 inline int mode_count(const ModeSetOptions& o) {
-  return o.eigenmodes + (o.inertial_static ? inertial_kept_count(o) : 0) + static_cast<int>(o.static_loads.size());
+  return o.eigenmodes + (o.inertial_static ? inertial_kept_count(o) : 0) +
+         static_cast<int>(o.static_loads.size());
 }
 
 /// Per mode of the set: whether the reduced equations hold its stress (PointModes::carries_prestress).
@@ -172,12 +180,13 @@ Eigen::MatrixXd static_response_loads(const PointModel& p, const ModeSetOptions&
 struct PointModes {
   Eigen::MatrixXd psi;  ///< n × nδ: eigenmodes first, then the inertial modes, then the loads'
   std::vector<Eigen::MatrixXd> psi_theta;  ///< per coordinate i, n × nδ: Ψ,i
-  Eigen::VectorXd frequency_hz;    ///< of every eigenpair given, in the order of frequency
+  Eigen::VectorXd frequency_hz;            ///< of every eigenpair given, in the order of frequency
   /// nδ: the rotation weight w of a turned veering pair's mode (builder/veering.hpp), 0 for a plain
   /// eigenmode and every static mode
   Eigen::VectorXd rotation;
-  Eigen::MatrixXd prestress;       ///< n × 2: u1, u2 (stress stiffening), else n × 0
-  Eigen::MatrixXd load_prestress;  ///< n × n_l: each external load's static response u_k (load stiffening), else n × 0
+  Eigen::MatrixXd prestress;  ///< n × 2: u1, u2 (stress stiffening), else n × 0
+  Eigen::MatrixXd
+      load_prestress;  ///< n × n_l: each external load's static response u_k (load stiffening), else n × 0
   /// Per mode: whether the reduced equations hold its stress already, as the stress stiffening's
   /// Kg1, Kg2 (the inertial static modes, with stress stiffening): see project_point.
   std::vector<bool> carries_prestress;
@@ -215,7 +224,8 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
 /// GMP's mode set at a point: with participation (options.participation_min > 0), the veering
 /// pairs of `raw` turned (builder/veering.hpp) and the eigenmodes chosen by participation among
 /// them; else the lowest eigenmodes.
-PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, const ModeSetOptions& options);
+PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw,
+                     const ModeSetOptions& options);
 
 /// The fixed basis at a point ([reduction] basis = "fixed": what a body-level reduction does, for
 /// the comparison with GMP): the modes psi_ref computed once at the poses z_ref, carried to ρ(θ)
@@ -226,17 +236,19 @@ PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw, cons
 ///   [M Bᵀ; B 0] [ψ'; m'] = [M (Tψ*)' − B'ᵀ m; −B' ψ].
 /// With `turn` false the modes are not carried (T = I: frozen in the world frame). The frequencies
 /// and the prestress (stress stiffening) are the point's own, from `raw`.
-PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawModes& raw, const ModeSetOptions& options,
-                             const Eigen::MatrixXd& psi_ref, const Eigen::VectorXd& z_ref, bool turn = true);
+PointModes fixed_basis_modes(const Model& model, const PointModel& p, const RawModes& raw,
+                             const ModeSetOptions& options, const Eigen::MatrixXd& psi_ref,
+                             const Eigen::VectorXd& z_ref, bool turn = true);
 
 /// Everything database v2 holds for one grid point. Per coordinate i (s of them, index i in the
 /// vectors and columns): one coordinate has s = 1 and the entries [0].
 struct MechanismRecord {
-  double theta = 0.0;            ///< the grid coordinate (one-coordinate builds: θ)
-  Eigen::VectorXd thetas;        ///< the s rigid coordinates of the point
-  Eigen::MatrixXd M, K;          ///< nδ × nδ
+  double theta = 0.0;               ///< the grid coordinate (one-coordinate builds: θ)
+  Eigen::VectorXd thetas;           ///< the s rigid coordinates of the point
+  Eigen::MatrixXd M, K;             ///< nδ × nδ
   std::vector<Eigen::MatrixXd> G1;  ///< per coordinate i: ΨᵀMΨ,i
-  std::vector<Eigen::MatrixXd> H;   ///< per pair, s × s of them, H[i s + j] = Ψ,iᵀMΨ,j (H[j s + i] = H[i s + j]ᵀ)
+  std::vector<Eigen::MatrixXd>
+      H;  ///< per pair, s × s of them, H[i s + j] = Ψ,iᵀMΨ,j (H[j s + i] = H[i s + j]ᵀ)
   /// nδ × nδ: the stress stiffening per unit θ̈ and θ̇², Ψᵀ dK[u_s] Ψ (Ψᵀ Kσ[u_s] Ψ on the rows and
   /// columns of the prestress's carriers); zero without stress stiffening
   Eigen::MatrixXd Kg1, Kg2;
@@ -248,32 +260,34 @@ struct MechanismRecord {
   /// K3(k, i nδ + j) = ψ_iᵀ dK[ψ_k] ψ_j (nδ × nδ²) and K4(k nδ + l, i nδ + j) = ψ_iᵀ (∂dK[ψ_k]/∂q · ψ_l) ψ_j
   /// (nδ² × nδ²), both symmetric in all their indices.
   Eigen::MatrixXd K3, K4;
-  Eigen::MatrixXd g1;            ///< nδ × s: ΨᵀMρ,i
-  Eigen::MatrixXd g2;            ///< nδ × s(s+1)/2: ΨᵀMρ,ij (column pair_index)
+  Eigen::MatrixXd g1;               ///< nδ × s: ΨᵀMρ,i
+  Eigen::MatrixXd g2;               ///< nδ × s(s+1)/2: ΨᵀMρ,ij (column pair_index)
   std::vector<Eigen::MatrixXd> m1;  ///< per coordinate i, nδ × s: column j = Ψ,iᵀMρ,j
   /// Several coordinates (else empty): per coordinate a, nδ × s(s+1)/2: column pair_index(b, c) =
   /// Ψ,aᵀMρ,bc, which the θ equations of free coordinates need (common/database_schema.hpp)
   std::vector<Eigen::MatrixXd> m2;
-  Eigen::MatrixXd m0;            ///< s × s: ρ,iᵀMρ,j
+  Eigen::MatrixXd m0;                ///< s × s: ρ,iᵀMρ,j
   std::vector<Eigen::MatrixXd> dm0;  ///< per coordinate k, s × s: ∂m0/∂θ_k = ρ,ikᵀMρ,j + ρ,iᵀMρ,jk
-  Eigen::VectorXd y0;            ///< n_out
-  Eigen::MatrixXd dy0;           ///< n_out × s: ∂y0/∂θ_i = ∂y/∂q ρ,i (the runtime's Hermite interpolation of y0)
-  Eigen::MatrixXd Y;             ///< n_out × nδ
+  Eigen::VectorXd y0;                ///< n_out
+  Eigen::MatrixXd
+      dy0;  ///< n_out × s: ∂y0/∂θ_i = ∂y/∂q ρ,i (the runtime's Hermite interpolation of y0)
+  Eigen::MatrixXd Y;  ///< n_out × nδ
   /// n_out × nδ²: row k the Hessian of output k in δ, row-major (second-order outputs; else
   /// n_out × 0), so that y ≈ y0 + Y δ + ½ δᵀ Y2_k δ
   Eigen::MatrixXd Y2;
-  Eigen::MatrixXd load_f;        ///< n_l × nδ: row k = (Ψᵀ f_k(ρ))ᵀ, the loads of Model::load_info
-  Eigen::MatrixXd load_tau;      ///< n_l × s: ρ,iᵀ f_k(ρ)
+  Eigen::MatrixXd load_f;  ///< n_l × nδ: row k = (Ψᵀ f_k(ρ))ᵀ, the loads of Model::load_info
+  Eigen::MatrixXd load_tau;  ///< n_l × s: ρ,iᵀ f_k(ρ)
   /// Per external load k, nδ × nδ: Ψᵀ Kσ[u_k] Ψ, the geometric stiffness of the stress that the
   /// load at unit amplitude causes (u_k its static response, θ held; Model::geometric_stiffness),
   /// scaled at run time by its amplitude (load stiffening; else empty)
   std::vector<Eigen::MatrixXd> load_K;
-  std::vector<Eigen::MatrixXd> load_tau_delta;  ///< per coordinate i, n_l × nδ: row k = (Ψ,iᵀ f_k(ρ))ᵀ
+  std::vector<Eigen::MatrixXd>
+      load_tau_delta;  ///< per coordinate i, n_l × nδ: row k = (Ψ,iᵀ f_k(ρ))ᵀ
   Eigen::MatrixXd psi;
   std::vector<Eigen::MatrixXd> psi_theta;  ///< per coordinate: Ψ,i
-  Eigen::VectorXd frequency_hz;  ///< n_freq
-  Eigen::VectorXd rotation;      ///< nδ: PointModes::rotation
-  Eigen::VectorXd mac;           ///< nδ: mass-weighted MAC with the previous grid point (1 at the first)
+  Eigen::VectorXd frequency_hz;            ///< n_freq
+  Eigen::VectorXd rotation;                ///< nδ: PointModes::rotation
+  Eigen::VectorXd mac;  ///< nδ: mass-weighted MAC with the previous grid point (1 at the first)
 };
 
 /// The prestress carried by the modal amplitudes (ModeSetOptions::prestress_modal): r->K3 and r->K4
@@ -282,8 +296,8 @@ struct MechanismRecord {
 /// the joints held (the modal derivatives X_ij, K-orthogonal to Ψ): without them the rod's
 /// stretch, which the few modes cannot relax, locks its bending (README, "The modal prestress").
 /// Without, K3 and K4 are the strain energy's Taylor series along the modes.
-void modal_prestress(const Model& model, const PointModel& p, const Eigen::MatrixXd& Psi, MechanismRecord* r,
-                     bool condense = true);
+void modal_prestress(const Model& model, const PointModel& p, const Eigen::MatrixXd& Psi,
+                     MechanismRecord* r, bool condense = true);
 
 /// The projected quantities of the point. The outputs that depend on the configuration only
 /// (OutputInfo::Depends::configuration) are linearized about ρ(θ); the others get y0 = 0, Y = 0

@@ -11,17 +11,17 @@
 
 #include "common/error.hpp"
 
-#define GMP_PETSC(call)                                                                 \
-  do {                                                                                  \
-    const PetscErrorCode gmp_petsc_ierr_ = (call);                                      \
-    if (gmp_petsc_ierr_) {                                                              \
-      const char* gmp_petsc_text_ = nullptr;                                            \
-      PetscErrorMessage(gmp_petsc_ierr_, &gmp_petsc_text_, nullptr);                    \
-      std::ostringstream gmp_petsc_os_;                                                 \
-      gmp_petsc_os_ << "PETSc error " << gmp_petsc_ierr_ << " ("                        \
-                    << (gmp_petsc_text_ ? gmp_petsc_text_ : "?") << ") in " #call;      \
-      throw ::gmp::Error(gmp_petsc_os_.str());                                          \
-    }                                                                                   \
+#define GMP_PETSC(call)                                                            \
+  do {                                                                             \
+    const PetscErrorCode gmp_petsc_ierr_ = (call);                                 \
+    if (gmp_petsc_ierr_) {                                                         \
+      const char* gmp_petsc_text_ = nullptr;                                       \
+      PetscErrorMessage(gmp_petsc_ierr_, &gmp_petsc_text_, nullptr);               \
+      std::ostringstream gmp_petsc_os_;                                            \
+      gmp_petsc_os_ << "PETSc error " << gmp_petsc_ierr_ << " ("                   \
+                    << (gmp_petsc_text_ ? gmp_petsc_text_ : "?") << ") in " #call; \
+      throw ::gmp::Error(gmp_petsc_os_.str());                                     \
+    }                                                                              \
   } while (0)
 
 namespace gmp {

@@ -86,8 +86,9 @@ namespace {
 
 /// The lowest `nev` eigenpairs of Zᵀ K Z y = λ Zᵀ M Z y and the static responses Zᵀ K Z y = Zᵀ f
 /// for each column f of `loads`, as full-DOF vectors Z y gathered on every rank of `comm`.
-RawModes solve_in_null_space(MPI_Comm comm, Mat Z, Mat K, Mat M, int nev, const Eigen::MatrixXd& loads,
-                             const Stages& stages, StageTimes& times, const std::string& where) {
+RawModes solve_in_null_space(MPI_Comm comm, Mat Z, Mat K, Mat M, int nev,
+                             const Eigen::MatrixXd& loads, const Stages& stages, StageTimes& times,
+                             const std::string& where) {
   const int n = static_cast<int>(loads.rows());
   PetscInt row_begin, row_end;
   GMP_PETSC(MatGetOwnershipRange(Z, &row_begin, &row_end));
@@ -129,9 +130,9 @@ RawModes solve_in_null_space(MPI_Comm comm, Mat Z, Mat K, Mat M, int nev, const 
       PetscInt its;
       GMP_PETSC(EPSGetConvergedReason(eps, &reason));
       GMP_PETSC(EPSGetIterationNumber(eps, &its));
-      throw Error(where + ": the eigensolver converged " +
-                  std::to_string(nconv) + " of " + std::to_string(nev) + " eigenpairs in " +
-                  std::to_string(its) + " iterations (reason " + EPSConvergedReasons[reason] +
+      throw Error(where + ": the eigensolver converged " + std::to_string(nconv) + " of " +
+                  std::to_string(nev) + " eigenpairs in " + std::to_string(its) +
+                  " iterations (reason " + EPSConvergedReasons[reason] +
                   "); raise -eps_max_it or loosen -eps_tol");
     }
     std::vector<std::pair<double, Eigen::VectorXd>> pairs;
@@ -141,7 +142,8 @@ RawModes solve_in_null_space(MPI_Comm comm, Mat Z, Mat K, Mat M, int nev, const 
       GMP_PETSC(MatMult(Z, y, phi));
       pairs.emplace_back(PetscRealPart(kr), gather_all(phi));
     }
-    std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::sort(pairs.begin(), pairs.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
     raw.lambda.resize(nev);
     raw.phi.resize(n, nev);
     for (int i = 0; i < nev; ++i) {
@@ -174,8 +176,7 @@ RawModes solve_in_null_space(MPI_Comm comm, Mat Z, Mat K, Mat M, int nev, const 
       KSPConvergedReason reason;
       GMP_PETSC(KSPGetConvergedReason(sk, &reason));
       if (reason < 0)
-        throw Error(where + ": the static mode solve failed (" +
-                    KSPConvergedReasons[reason] + ")");
+        throw Error(where + ": the static mode solve failed (" + KSPConvergedReasons[reason] + ")");
       GMP_PETSC(MatMult(Z, y, phi));
       raw.statics.col(s) = gather_all(phi);
     }
@@ -191,10 +192,12 @@ MechanismSolver::MechanismSolver(MPI_Comm comm) : comm_(comm) {
   stages_.statics = register_stage("GMP static modes");
 }
 
-RawModes MechanismSolver::solve(const PointModel& p, int nev, const Eigen::MatrixXd& loads, StageTimes& times) {
+RawModes MechanismSolver::solve(const PointModel& p, int nev, const Eigen::MatrixXd& loads,
+                                StageTimes& times) {
   const int nz = p.null_space.Z.cols();
-  GMP_VERIFY(nev >= 1 && nev <= nz, p.where() << ": cannot compute " << nev
-                                               << " eigenpairs of a model with " << nz << " free DOFs");
+  GMP_VERIFY(nev >= 1 && nev <= nz, p.where()
+                                        << ": cannot compute " << nev
+                                        << " eigenpairs of a model with " << nz << " free DOFs");
   OwnedMat Z, K, M;
   {
     const StageScope stage(stages_.assembly, &times.assembly);

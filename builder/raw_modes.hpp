@@ -7,9 +7,10 @@
 namespace gmp {
 
 struct RawModes {
-  Eigen::VectorXd lambda;   ///< ω² of the constrained eigenpairs, ascending
-  Eigen::MatrixXd phi;      ///< n × nev constrained eigenvectors
-  Eigen::MatrixXd statics;  ///< n × n_static static responses K x = f in the constraints' null space
+  Eigen::VectorXd lambda;  ///< ω² of the constrained eigenpairs, ascending
+  Eigen::MatrixXd phi;     ///< n × nev constrained eigenvectors
+  Eigen::MatrixXd
+      statics;  ///< n × n_static static responses K x = f in the constraints' null space
 };
 
 }  // namespace gmp

@@ -13,17 +13,19 @@ using Sparse = Eigen::SparseMatrix<double>;
 Eigen::VectorXd bordered_solve(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
                                const Eigen::VectorXd& r1, const Eigen::VectorXd& r2, double scale,
                                const std::string& where, const char* what) {
-  return bordered_solve_many(A, B, W, Eigen::MatrixXd(r1), Eigen::MatrixXd(r2), scale, where, what).col(0);
+  return bordered_solve_many(A, B, W, Eigen::MatrixXd(r1), Eigen::MatrixXd(r2), scale, where, what)
+      .col(0);
 }
 
 Eigen::MatrixXd bordered_solve_many(const Sparse& A, const Sparse& B, const Eigen::MatrixXd& W,
-                               const Eigen::MatrixXd& r1, const Eigen::MatrixXd& r2, double scale,
-                               const std::string& where, const char* what) {
+                                    const Eigen::MatrixXd& r1, const Eigen::MatrixXd& r2,
+                                    double scale, const std::string& where, const char* what) {
   const int n = A.rows(), m = B.rows(), k = W.cols();
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(A.nonZeros() + 2 * B.nonZeros() + 2 * n * k);
   for (int c = 0; c < A.outerSize(); ++c)
-    for (Sparse::InnerIterator it(A, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value() / scale);
+    for (Sparse::InnerIterator it(A, c); it; ++it)
+      t.emplace_back(it.row(), it.col(), it.value() / scale);
   for (int c = 0; c < B.outerSize(); ++c)
     for (Sparse::InnerIterator it(B, c); it; ++it) {
       t.emplace_back(n + it.row(), it.col(), it.value());

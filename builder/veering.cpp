@@ -23,17 +23,20 @@ double smoothstep_slope(double t) { return (t <= 0.0 || t >= 1.0) ? 0.0 : 6.0 * 
 /// The load paths a_p (n × n_p: the external loads, then −M ρ,θ and −M ρ,θθ) and their
 /// θ-derivatives.
 void load_paths(const PointModel& p, MatrixXd* a, MatrixXd* da) {
-  GMP_VERIFY(p.coordinates() == 1, p.where() << ": veering pairs are turned for one rigid coordinate only");
+  GMP_VERIFY(p.coordinates() == 1,
+             p.where() << ": veering pairs are turned for one rigid coordinate only");
   const MatrixXd inertial = inertial_loads(p);
   *a = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_f, inertial).finished();
-  *da = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_df[0], -(p.M * p.rho.q2.col(0)), -(p.M * p.rho.q3.col(0)))
+  *da = (MatrixXd(p.M.rows(), p.load_f.cols() + 2) << p.load_df[0], -(p.M * p.rho.q2.col(0)),
+         -(p.M * p.rho.q3.col(0)))
             .finished();
 }
 
 /// The coupling that turning a pair (eigenvalues λ) by β* leaves between its vectors, over their
 /// mean eigenvalue: ½ |sin 2β*| (λ_j − λ_i) / λ̄.
 double coupling(double beta_star, const Eigen::Vector2d& lambda) {
-  return 0.5 * std::abs(std::sin(2 * beta_star)) * (lambda(1) - lambda(0)) / (0.5 * (lambda(0) + lambda(1)));
+  return 0.5 * std::abs(std::sin(2 * beta_star)) * (lambda(1) - lambda(0)) /
+         (0.5 * (lambda(0) + lambda(1)));
 }
 
 }  // namespace
@@ -70,7 +73,8 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     vp.j = j;
     vp.phi = pair;
     vp.lambda << raw.lambda(i), raw.lambda(j);
-    vp.beta_star = std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c / d) : (c >= 0 ? M_PI / 4 : -M_PI / 4);
+    vp.beta_star =
+        std::abs(d) > 1e-300 ? 0.5 * std::atan(2 * c / d) : (c >= 0 ? M_PI / 4 : -M_PI / 4);
     vp.degenerate = degenerate;
     // The three blends: the mixing |β*|, P's minor eigenvalue m, the coupling κ that turning
     // leaves between the vectors (ψ_aᵀ K ψ_b over the mean eigenvalue).
@@ -82,7 +86,8 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
     vp.w_minor = smoothstep(tm);
     vp.w_coupling = smoothstep(tk);
     vp.weight = degenerate ? 1.0 : vp.w_beta * vp.w_minor * vp.w_coupling;
-    if (vp.weight == 0.0) continue;  // nearly pure, seen on both sides, or distinct: the plain eigenvectors are kept
+    if (vp.weight == 0.0)
+      continue;  // nearly pure, seen on both sides, or distinct: the plain eigenvectors are kept
     if (!degenerate) {
       vp.beta_slope = smoothstep_slope(t) / (o.blend_hi - o.blend_lo);
       vp.minor_slope = -smoothstep_slope(tm) / (o.minor_hi - o.minor_lo);
@@ -110,7 +115,8 @@ Veering rotate_veering_pairs(const PointModel& p, RawModes& raw, const VeeringOp
 }
 
 MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
-  GMP_VERIFY(p.coordinates() == 1, p.where() << ": veering pairs are turned for one rigid coordinate only");
+  GMP_VERIFY(p.coordinates() == 1,
+             p.where() << ": veering pairs are turned for one rigid coordinate only");
   const Sparse& dK = p.dK[0];
   const Sparse& dB = p.dB[0];
   const int n = static_cast<int>(p.M.rows());
@@ -124,8 +130,8 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
     const Sparse A = K - vp.lambda(c) * M;
     const VectorXd& x = vp.phi.col(c);
     mu.col(c) = multipliers(p.B, -(A * x));
-    y.col(c) = bordered_solve(A, p.B, border, -(dK * x) - dB.transpose() * mu.col(c), -(dB * x), scale, p.where(),
-                              "veering pair");
+    y.col(c) = bordered_solve(A, p.B, border, -(dK * x) - dB.transpose() * mu.col(c), -(dB * x),
+                              scale, p.where(), "veering pair");
   }
   const VectorXd &phi_i = vp.phi.col(0), &phi_j = vp.phi.col(1);
   // 2. The plain pair's own rate (undefined when degenerate, and not needed: turned fully) and
@@ -161,20 +167,24 @@ MatrixXd veering_pair_derivatives(const PointModel& p, const VeeringPair& vp) {
     trace += 1.0;
   }
   GMP_VERIFY(std::abs(Paa - Pbb) > 0.2 * (Paa + Pbb),
-             p.where() << ": the pair at " << std::sqrt(std::max(vp.lambda(0), 0.0)) / (2 * M_PI) << " and "
-                        << std::sqrt(std::max(vp.lambda(1), 0.0)) / (2 * M_PI)
-                        << " Hz does not separate into what the loads see and what they do not");
+             p.where() << ": the pair at " << std::sqrt(std::max(vp.lambda(0), 0.0)) / (2 * M_PI)
+                       << " and " << std::sqrt(std::max(vp.lambda(1), 0.0)) / (2 * M_PI)
+                       << " Hz does not separate into what the loads see and what they do not");
   const double omega = num / (Paa - Pbb);
   // 4. The blended pair.
   // 4. The pair turns at a + β', β = w β* with w = w_β w_m w_κ: β' = w' β* + w β*', β*' = ω − a,
   //    and w' from the three blends' slopes (m' from P's diagonal, κ' from β*' and λ').
-  double rate = omega;  // degenerate: turned fully, β + the plain angle turns with the separating basis
+  double rate =
+      omega;  // degenerate: turned fully, β + the plain angle turns with the separating basis
   if (!vp.degenerate) {
-    const double dbeta_star = omega - a, sign = vp.beta_star < 0 ? -1.0 : 1.0, ab = std::abs(vp.beta_star);
+    const double dbeta_star = omega - a, sign = vp.beta_star < 0 ? -1.0 : 1.0,
+                 ab = std::abs(vp.beta_star);
     const double dminor = (Paa < Pbb ? dPaa : dPbb) / trace;
-    const double mean = 0.5 * (vp.lambda(0) + vp.lambda(1)), dmean = 0.5 * (dlambda(0) + dlambda(1));
+    const double mean = 0.5 * (vp.lambda(0) + vp.lambda(1)),
+                 dmean = 0.5 * (dlambda(0) + dlambda(1));
     const double r = (vp.lambda(1) - vp.lambda(0)) / mean;
-    const double dr = ((dlambda(1) - dlambda(0)) * mean - (vp.lambda(1) - vp.lambda(0)) * dmean) / (mean * mean);
+    const double dr =
+        ((dlambda(1) - dlambda(0)) * mean - (vp.lambda(1) - vp.lambda(0)) * dmean) / (mean * mean);
     const double dkappa = std::cos(2 * ab) * sign * dbeta_star * r + 0.5 * std::sin(2 * ab) * dr;
     const double dw = vp.beta_slope * sign * dbeta_star * vp.w_minor * vp.w_coupling +
                       vp.w_beta * vp.minor_slope * dminor * vp.w_coupling +

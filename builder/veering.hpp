@@ -49,8 +49,8 @@
 namespace gmp {
 
 struct VeeringOptions {
-  double cluster_gap = 0.15;                 ///< relative frequency gap that makes neighbours a pair
-  double min_separation = 0.5;               ///< P's eigenvalues, over their sum, differ by at least this
+  double cluster_gap = 0.15;    ///< relative frequency gap that makes neighbours a pair
+  double min_separation = 0.5;  ///< P's eigenvalues, over their sum, differ by at least this
   /// |β*| [rad] of no and of full rotation: a pair mixed by less than 0.15 rad has plain
   /// eigenvectors that turn slowly enough to interpolate (the slider beam at 300 elements: high
   /// neighbours 13 % apart mixed by 0.08 rad, which turned would tangle with the next pair).
@@ -68,13 +68,14 @@ struct VeeringOptions {
 };
 
 struct VeeringPair {
-  int i = -1, j = -1;          ///< the raw eigenpairs (j = i + 1)
-  Eigen::MatrixXd phi;         ///< n × 2: the plain vectors, M-normalized
-  Eigen::Vector2d lambda;      ///< their eigenvalues ω²
-  double beta_star = 0.0;      ///< the separating angle [rad]
-  double weight = 0.0;         ///< w = w_β w_m w_κ in (0, 1]: β = w β*
+  int i = -1, j = -1;      ///< the raw eigenpairs (j = i + 1)
+  Eigen::MatrixXd phi;     ///< n × 2: the plain vectors, M-normalized
+  Eigen::Vector2d lambda;  ///< their eigenvalues ω²
+  double beta_star = 0.0;  ///< the separating angle [rad]
+  double weight = 0.0;     ///< w = w_β w_m w_κ in (0, 1]: β = w β*
   double w_beta = 0.0, w_minor = 0.0, w_coupling = 0.0;  ///< the blend's factors in |β*|, m and κ
-  double beta_slope = 0.0, minor_slope = 0.0, coupling_slope = 0.0;  ///< dw_β/d|β*|, dw_m/dm, dw_κ/dκ
+  double beta_slope = 0.0, minor_slope = 0.0,
+         coupling_slope = 0.0;  ///< dw_β/d|β*|, dw_m/dm, dw_κ/dκ
   bool degenerate = false;
 };
 

@@ -11,8 +11,9 @@ namespace {
 
 // 4-point Gauss–Legendre rule on [0, 1]: exact to degree 7, enough for the mass integrand (degree 6).
 constexpr int kGaussPoints = 4;
-const double kGaussXi[kGaussPoints] = {0.5 - 0.5 * 0.8611363115940526, 0.5 - 0.5 * 0.3399810435848563,
-                                       0.5 + 0.5 * 0.3399810435848563, 0.5 + 0.5 * 0.8611363115940526};
+const double kGaussXi[kGaussPoints] = {
+    0.5 - 0.5 * 0.8611363115940526, 0.5 - 0.5 * 0.3399810435848563, 0.5 + 0.5 * 0.3399810435848563,
+    0.5 + 0.5 * 0.8611363115940526};
 const double kGaussW[kGaussPoints] = {0.5 * 0.3478548451374538, 0.5 * 0.6521451548625461,
                                       0.5 * 0.6521451548625461, 0.5 * 0.3478548451374538};
 
@@ -72,8 +73,9 @@ Eigen::Matrix4d HermiteBeam::element_stiffness(double e_inertia, double le) {
 }
 
 int HermiteBeam::element_of(double s, double* xi) const {
-  GMP_VERIFY(std::isfinite(s) && s >= 0.0 && s <= p_.length,
-             "material coordinate s = " << s << " m lies outside the beam [0, " << p_.length << "]");
+  GMP_VERIFY(
+      std::isfinite(s) && s >= 0.0 && s <= p_.length,
+      "material coordinate s = " << s << " m lies outside the beam [0, " << p_.length << "]");
   const double x = s / le_;
   double node = std::round(x);
   int e;
@@ -107,7 +109,9 @@ SliderRows HermiteBeam::slider_rows(double theta) const {
 Eigen::SparseMatrix<double> HermiteBeam::slider_constraint(double theta, int derivative) const {
   GMP_VERIFY(derivative >= 0 && derivative <= 2, "derivative order must be 0, 1 or 2");
   const SliderRows r = slider_rows(theta);
-  const Eigen::Matrix<double, 2, 4>& b = derivative == 0 ? r.B : derivative == 1 ? r.B_theta : r.B_theta2;
+  const Eigen::Matrix<double, 2, 4>& b = derivative == 0   ? r.B
+                                         : derivative == 1 ? r.B_theta
+                                                           : r.B_theta2;
   std::vector<Eigen::Triplet<double>> t;
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 4; ++j) t.emplace_back(i, r.first_dof + j, b(i, j));
@@ -123,13 +127,15 @@ Eigen::VectorXd HermiteBeam::tip_load() const {
 }
 
 double HermiteBeam::deflection(const Eigen::VectorXd& q, double s) const {
-  GMP_VERIFY(q.size() == n_dof(), "DOF vector has " << q.size() << " entries, expected " << n_dof());
+  GMP_VERIFY(q.size() == n_dof(),
+             "DOF vector has " << q.size() << " entries, expected " << n_dof());
   double xi;
   const int e = element_of(s, &xi);
   return shape_functions(xi, le_).row(0).dot(q.segment<4>(2 * e));
 }
 
-double HermiteBeam::segment_mass_norm(const Eigen::VectorXd& q, int e, double xi0, double xi1) const {
+double HermiteBeam::segment_mass_norm(const Eigen::VectorXd& q, int e, double xi0,
+                                      double xi1) const {
   // ∫ ρA w² ds over local [xi0, xi1] of element e (w is cubic: 4 Gauss points are exact).
   double sum = 0.0;
   for (int g = 0; g < kGaussPoints; ++g) {
@@ -142,7 +148,8 @@ double HermiteBeam::segment_mass_norm(const Eigen::VectorXd& q, int e, double xi
 
 std::pair<double, double> HermiteBeam::kinetic_energy_split(const Eigen::VectorXd& q,
                                                             double theta) const {
-  GMP_VERIFY(q.size() == n_dof(), "DOF vector has " << q.size() << " entries, expected " << n_dof());
+  GMP_VERIFY(q.size() == n_dof(),
+             "DOF vector has " << q.size() << " entries, expected " << n_dof());
   double xi;
   const int ec = element_of(theta, &xi);
   double before = 0.0, after = 0.0;

@@ -30,12 +30,12 @@ struct BeamProperties {
 
 /// The slider rows of B(θ), B,θ and B,θθ restricted to the DOFs of the element containing θ.
 struct SliderRows {
-  int element = 0;    ///< element index containing θ
-  int first_dof = 0;  ///< global index of that element's first DOF (w of its left node)
-  double xi = 0.0;    ///< local coordinate of θ in the element, in [0, 1]
-  Eigen::Matrix<double, 2, 4> B;        ///< rows: w(θ), w'(θ)
-  Eigen::Matrix<double, 2, 4> B_theta;  ///< dB/dθ
-  Eigen::Matrix<double, 2, 4> B_theta2; ///< d²B/dθ²
+  int element = 0;                ///< element index containing θ
+  int first_dof = 0;              ///< global index of that element's first DOF (w of its left node)
+  double xi = 0.0;                ///< local coordinate of θ in the element, in [0, 1]
+  Eigen::Matrix<double, 2, 4> B;  ///< rows: w(θ), w'(θ)
+  Eigen::Matrix<double, 2, 4> B_theta;   ///< dB/dθ
+  Eigen::Matrix<double, 2, 4> B_theta2;  ///< d²B/dθ²
 };
 
 class HermiteBeam {

@@ -8,9 +8,9 @@ namespace gmp {
 
 struct CoordinateLaw {
   bool motor = false;
-  double stall_torque = 0.0, no_load_speed = 0.0;     ///< T = T_stall (1 − θ̇ / Ω_0)
+  double stall_torque = 0.0, no_load_speed = 0.0;  ///< T = T_stall (1 − θ̇ / Ω_0)
   bool servo = false;
-  double kp = 0.0, kd = 0.0;                          ///< T = Kp (θ_ref − θ) + Kd (θ̇_ref − θ̇)
+  double kp = 0.0, kd = 0.0;  ///< T = Kp (θ_ref − θ) + Kd (θ̇_ref − θ̇)
   bool spring = false;
   double stiffness = 0.0, damping = 0.0, rest = 0.0;  ///< T = −k (θ − rest) − c θ̇
 

@@ -26,12 +26,12 @@ class InputError : public Error {
 
 }  // namespace gmp
 
-#define GMP_VERIFY(cond, msg)                                                       \
-  do {                                                                              \
-    if (!(cond)) {                                                                  \
-      std::ostringstream gmp_verify_os_;                                            \
-      gmp_verify_os_ << msg << " [check '" #cond "' failed at " << __FILE__ << ":" \
-                     << __LINE__ << "]";                                            \
-      throw ::gmp::Error(gmp_verify_os_.str());                                     \
-    }                                                                               \
+#define GMP_VERIFY(cond, msg)                                                                  \
+  do {                                                                                         \
+    if (!(cond)) {                                                                             \
+      std::ostringstream gmp_verify_os_;                                                       \
+      gmp_verify_os_ << msg << " [check '" #cond "' failed at " << __FILE__ << ":" << __LINE__ \
+                     << "]";                                                                   \
+      throw ::gmp::Error(gmp_verify_os_.str());                                                \
+    }                                                                                          \
   } while (0)

@@ -64,7 +64,8 @@ inline std::string error_stack() {
       [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
         auto& s = *static_cast<std::string*>(data);
         if (e->desc && *e->desc) {
-          if (s.find(e->desc) == std::string::npos) s += (s.empty() ? "" : "; ") + std::string(e->desc);
+          if (s.find(e->desc) == std::string::npos)
+            s += (s.empty() ? "" : "; ") + std::string(e->desc);
         }
         return 0;
       },

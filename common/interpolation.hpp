@@ -16,7 +16,6 @@
 #include <cmath>
 #include <vector>
 
-
 namespace gmp {
 
 enum class Interpolation { linear, cubic };
@@ -77,8 +76,10 @@ class Grid {
 };
 
 /// d/dx at x of the parabola through (xa, ya), (xb, yb), (xc, yc): the cubic slopes' estimate.
-inline double parabola_slope(double xa, double xb, double xc, double ya, double yb, double yc, double x) {
-  return ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) + yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
+inline double parabola_slope(double xa, double xb, double xc, double ya, double yb, double yc,
+                             double x) {
+  return ya * ((x - xb) + (x - xc)) / ((xa - xb) * (xa - xc)) +
+         yb * ((x - xa) + (x - xc)) / ((xb - xa) * (xb - xc)) +
          yc * ((x - xa) + (x - xb)) / ((xc - xa) * (xc - xb));
 }
 
@@ -89,7 +90,8 @@ class Table {
   /// Copies `values` ([N × size]); computes the cubic slopes at construction. A `periodic` grid
   /// is closed (its last point is its first one period on, with the same values): the slope there
   /// comes from both sides of the seam, so the cubic interpolant is C¹ all round.
-  Table(const Grid& grid, const std::vector<double>& values, int size, Interpolation kind, bool periodic = false)
+  Table(const Grid& grid, const std::vector<double>& values, int size, Interpolation kind,
+        bool periodic = false)
       : grid_(&grid), v_(values), size_(size), cubic_(kind == Interpolation::cubic) {
     if (!cubic_) return;
     const int n = grid.size();
@@ -107,7 +109,8 @@ class Table {
       const double ha = grid.width(n - 2), hb = grid.width(0);
       for (int j = 0; j < size; ++j) {
         const double ya = v(n - 2, j), yb = v(0, j), yc = v(1, j);
-        const double m = (-hb / (ha * (ha + hb))) * ya + ((hb - ha) / (ha * hb)) * yb + (ha / (hb * (ha + hb))) * yc;
+        const double m = (-hb / (ha * (ha + hb))) * ya + ((hb - ha) / (ha * hb)) * yb +
+                         (ha / (hb * (ha + hb))) * yc;
         m_[j] = m_[static_cast<size_t>(n - 1) * size + j] = m;
       }
     }
@@ -115,7 +118,8 @@ class Table {
 
   /// Cubic Hermite interpolation with the given slopes ([N × size], d/dθ of each value at each
   /// point: exact sensitivities, not estimated from neighbours), fourth order; breaks stay linear.
-  Table(const Grid& grid, const std::vector<double>& values, const std::vector<double>& slopes, int size)
+  Table(const Grid& grid, const std::vector<double>& values, const std::vector<double>& slopes,
+        int size)
       : grid_(&grid), v_(values), m_(slopes), size_(size), cubic_(true) {}
 
   int size() const { return size_; }
@@ -127,7 +131,8 @@ class Table {
       return;
     }
     const double w = grid_->width(i), t2 = t * t, t3 = t2 * t;
-    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
+                 h11 = t3 - t2;
     for (int j = 0; j < size_; ++j)
       out[j] = h00 * v(i, j) + h10 * w * m(i, j) + h01 * v(i + 1, j) + h11 * w * m(i + 1, j);
   }
@@ -144,13 +149,16 @@ class Table {
   /// Values first … first + count − 1 only, into out[count].
   void value(int i, double t, double* out, int first, int count) const {
     if (!cubic_ || grid_->is_break(i)) {
-      for (int j = first; j < first + count; ++j) out[j - first] = (1.0 - t) * v(i, j) + t * v(i + 1, j);
+      for (int j = first; j < first + count; ++j)
+        out[j - first] = (1.0 - t) * v(i, j) + t * v(i + 1, j);
       return;
     }
     const double w = grid_->width(i), t2 = t * t, t3 = t2 * t;
-    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+    const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2,
+                 h11 = t3 - t2;
     for (int j = first; j < first + count; ++j)
-      out[j - first] = h00 * v(i, j) + h10 * w * m(i, j) + h01 * v(i + 1, j) + h11 * w * m(i + 1, j);
+      out[j - first] =
+          h00 * v(i, j) + h10 * w * m(i, j) + h01 * v(i + 1, j) + h11 * w * m(i + 1, j);
   }
 
   /// d/dθ of the interpolant at local coordinate t of interval i, into out[size].
@@ -161,7 +169,8 @@ class Table {
       return;
     }
     const double t2 = t * t;
-    const double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d01 = -6 * t2 + 6 * t, d11 = 3 * t2 - 2 * t;
+    const double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d01 = -6 * t2 + 6 * t,
+                 d11 = 3 * t2 - 2 * t;
     for (int j = 0; j < size_; ++j)
       out[j] = (d00 * v(i, j) + d01 * v(i + 1, j)) * inv_w + d10 * m(i, j) + d11 * m(i + 1, j);
   }
@@ -175,7 +184,8 @@ class Table {
     const double w = grid_->width(i);
     const double e00 = 12 * t - 6, e10 = 6 * t - 4, e01 = 6 - 12 * t, e11 = 6 * t - 2;
     for (int j = 0; j < size_; ++j)
-      out[j] = (e00 * v(i, j) + e01 * v(i + 1, j)) / (w * w) + (e10 * m(i, j) + e11 * m(i + 1, j)) / w;
+      out[j] =
+          (e00 * v(i, j) + e01 * v(i + 1, j)) / (w * w) + (e10 * m(i, j) + e11 * m(i + 1, j)) / w;
   }
 
  private:
@@ -193,7 +203,8 @@ class Table {
     if (hi == lo) return 0.0;
     if (hi == lo + 1) return (v(hi, j) - v(lo, j)) / grid.width(lo);
     const int a = std::clamp(i - 1, lo, hi - 2), b = a + 1, c = a + 2;
-    return parabola_slope(grid.at(a), grid.at(b), grid.at(c), v(a, j), v(b, j), v(c, j), grid.at(i));
+    return parabola_slope(grid.at(a), grid.at(b), grid.at(c), v(a, j), v(b, j), v(c, j),
+                          grid.at(i));
   }
 };
 

@@ -26,22 +26,25 @@ std::vector<int> joint_rows(const Model& m) {
 }  // namespace
 
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
-                                       const Eigen::VectorXd& z_start, int k, double tol, bool derivatives) {
+                                       const Eigen::VectorXd& z_start, int k, double tol,
+                                       bool derivatives) {
   const int s = static_cast<int>(model.coordinate_poses().size());
   GMP_VERIFY(k >= 0 && k < s, "no rigid coordinate " << k);
   return rigid_configuration(model, theta, z_start, Eigen::VectorXd::Unit(s, k), tol, derivatives);
 }
 
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
-                                       const Eigen::VectorXd& z_start, const Eigen::VectorXd& direction, double tol,
+                                       const Eigen::VectorXd& z_start,
+                                       const Eigen::VectorXd& direction, double tol,
                                        bool derivatives) {
   const int nz = model.n_pose();
   GMP_VERIFY(nz > 0, "the model has no rigid parametrization (Model::n_pose() = 0)");
   const std::vector<int> cz = model.coordinate_poses();
   GMP_VERIFY(theta.size() == static_cast<Eigen::Index>(cz.size()),
              "one value per rigid coordinate: " << cz.size() << " expected, got " << theta.size());
-  GMP_VERIFY(direction.size() == theta.size(), "a direction in the rigid coordinates has " << theta.size()
-                                                  << " components, got " << direction.size());
+  GMP_VERIFY(direction.size() == theta.size(), "a direction in the rigid coordinates has "
+                                                   << theta.size() << " components, got "
+                                                   << direction.size());
   const std::vector<int> rows = joint_rows(model);
   std::vector<int> free;
   for (int i = 0; i < nz; ++i)
@@ -72,15 +75,17 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   for (;; ++r.iterations) {
     linearize(A, res, nullptr);
     if (res.lpNorm<Eigen::Infinity>() < tol) break;
-    GMP_VERIFY(r.iterations < 50, "the kinematic loop does not close at theta = " << theta.transpose()
-                                                                                   << ": |Phi| = " << res.lpNorm<Eigen::Infinity>());
+    GMP_VERIFY(r.iterations < 50, "the kinematic loop does not close at theta = "
+                                      << theta.transpose()
+                                      << ": |Phi| = " << res.lpNorm<Eigen::Infinity>());
     const Eigen::VectorXd dz = A.completeOrthogonalDecomposition().solve(-res);
     for (int j = 0; j < nf; ++j) r.z(free[j]) += dz(j);
   }
   linearize(A, res, &BJ);
   const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A);
   GMP_VERIFY(cod.rank() == nf, "the joints do not fix the rigid poses at theta = "
-                                   << theta.transpose() << " (rank " << cod.rank() << " of " << nf << ")");
+                                   << theta.transpose() << " (rank " << cod.rank() << " of " << nf
+                                   << ")");
   if (!derivatives) return r;
   // z' : A z'_free = −Σ_k d_k (B ρ,z)[:, θ_k]
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m), zp = Eigen::VectorXd::Zero(nz);
@@ -123,9 +128,10 @@ RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd
   };
   const double h = 1e-3;
   auto along = [&](const auto& f) {  // d/dε f(z + ε z', z') at ε = 0, five-point central
-    return Eigen::VectorXd((f(Eigen::VectorXd(r.z - 2 * h * zp), zp) - 8 * f(Eigen::VectorXd(r.z - h * zp), zp) +
-                            8 * f(Eigen::VectorXd(r.z + h * zp), zp) - f(Eigen::VectorXd(r.z + 2 * h * zp), zp)) /
-                           (12 * h));
+    return Eigen::VectorXd(
+        (f(Eigen::VectorXd(r.z - 2 * h * zp), zp) - 8 * f(Eigen::VectorXd(r.z - h * zp), zp) +
+         8 * f(Eigen::VectorXd(r.z + h * zp), zp) - f(Eigen::VectorXd(r.z + 2 * h * zp), zp)) /
+        (12 * h));
   };
   const Eigen::VectorXd Czz12 = 0.25 * (F(r.z, zp + zpp) - F(r.z, zp - zpp));
   const Eigen::VectorXd zppp_free = cod.solve(-(3 * Czz12 + along(F)));
@@ -152,8 +158,8 @@ int triple_index(int i, int j, int k, int s) {
   return -1;
 }
 
-RigidDerivatives rigid_derivatives(const Model& model, const Eigen::VectorXd& theta, const Eigen::VectorXd& z_start,
-                                   bool third, double tol) {
+RigidDerivatives rigid_derivatives(const Model& model, const Eigen::VectorXd& theta,
+                                   const Eigen::VectorXd& z_start, bool third, double tol) {
   const int s = static_cast<int>(theta.size());
   RigidDerivatives out;
   auto along = [&](const Eigen::VectorXd& d, const Eigen::VectorXd& z) {
@@ -178,8 +184,8 @@ RigidDerivatives rigid_derivatives(const Model& model, const Eigen::VectorXd& th
   // ρ,ij = ¼ (ρ_dd(e_i + e_j) − ρ_dd(e_i − e_j)), ρ_dd the second derivative along d.
   for (int i = 0; i < s; ++i)
     for (int j = i + 1; j < s; ++j)
-      out.q2.col(pair_index(i, j, s)) =
-          0.25 * (along(I.col(i) + I.col(j), out.z).q_theta2 - along(I.col(i) - I.col(j), out.z).q_theta2);
+      out.q2.col(pair_index(i, j, s)) = 0.25 * (along(I.col(i) + I.col(j), out.z).q_theta2 -
+                                                along(I.col(i) - I.col(j), out.z).q_theta2);
   if (!third) return out;
   // ρ,ijk = (D(a+b+c) − D(a+b−c) − D(a−b+c) + D(a−b−c)) / 24 for a = e_i, b = e_j, c = e_k, D the
   // third derivative along a direction (odd in it): the polarization of a symmetric trilinear form.
@@ -192,8 +198,8 @@ RigidDerivatives rigid_derivatives(const Model& model, const Eigen::VectorXd& th
           d3 = unit[i].q_theta3;
         } else {
           const Eigen::VectorXd a = I.col(i), b = I.col(j), c = I.col(k);
-          d3 = (along(a + b + c, out.z).q_theta3 - along(a + b - c, out.z).q_theta3 - along(a - b + c, out.z).q_theta3 +
-                along(a - b - c, out.z).q_theta3) /
+          d3 = (along(a + b + c, out.z).q_theta3 - along(a + b - c, out.z).q_theta3 -
+                along(a - b + c, out.z).q_theta3 + along(a - b - c, out.z).q_theta3) /
                24.0;
         }
         out.q3.col(triple_index(i, j, k, s)) = d3;
@@ -210,8 +216,10 @@ Model::Sparse held_constraint_jacobian(const Model& model, const Eigen::VectorXd
   if (held.empty()) return B;
   std::vector<Eigen::Triplet<double>> t;
   for (int k = 0; k < B.outerSize(); ++k)
-    for (Model::Sparse::InnerIterator it(B, k); it; ++it) t.emplace_back(it.row(), it.col(), it.value());
-  for (size_t i = 0; i < held.size(); ++i) t.emplace_back(B.rows() + static_cast<int>(i), held[i], 1.0);
+    for (Model::Sparse::InnerIterator it(B, k); it; ++it)
+      t.emplace_back(it.row(), it.col(), it.value());
+  for (size_t i = 0; i < held.size(); ++i)
+    t.emplace_back(B.rows() + static_cast<int>(i), held[i], 1.0);
   Model::Sparse out(B.rows() + static_cast<int>(held.size()), B.cols());
   out.setFromTriplets(t.begin(), t.end());
   return out;
@@ -225,8 +233,9 @@ InertialStaticModes inertial_static_modes(const Model& model, const RigidConfigu
   const NullSpaceBasis ns = null_space_basis(B, Eigen::VectorXd(M.diagonal()));
   const Model::Sparse Kz = ns.Z.transpose() * K * ns.Z;
   Eigen::SparseLU<Model::Sparse> lu(Kz);
-  GMP_VERIFY(lu.info() == Eigen::Success, "the stiffness with the rigid coordinates held is singular (a free "
-                                          "rigid motion left?)");
+  GMP_VERIFY(lu.info() == Eigen::Success,
+             "the stiffness with the rigid coordinates held is singular (a free "
+             "rigid motion left?)");
   InertialStaticModes out;
   const Eigen::VectorXd f1 = -(M * rho.q_theta), f2 = -(M * rho.q_theta2);
   out.acceleration = ns.Z * lu.solve(Eigen::VectorXd(ns.Z.transpose() * f1));

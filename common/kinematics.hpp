@@ -41,14 +41,15 @@ struct RigidConfiguration {
 /// model has no rigid parametrization, the loop does not close (no convergence in 50 iterations to
 /// |Φ| < tol) or the joints do not fix the poses.
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
-                                       const Eigen::VectorXd& z_start, int k = 0, double tol = 1e-13,
-                                       bool derivatives = true);
+                                       const Eigen::VectorXd& z_start, int k = 0,
+                                       double tol = 1e-13, bool derivatives = true);
 
 /// The same along the direction `direction` in the rigid coordinates (one value per coordinate):
 /// the derivatives are d/dε of ρ(θ + ε d) at ε = 0.
 RigidConfiguration rigid_configuration(const Model& model, const Eigen::VectorXd& theta,
-                                       const Eigen::VectorXd& z_start, const Eigen::VectorXd& direction,
-                                       double tol = 1e-13, bool derivatives = true);
+                                       const Eigen::VectorXd& z_start,
+                                       const Eigen::VectorXd& direction, double tol = 1e-13,
+                                       bool derivatives = true);
 
 /// The index of the pair (i, j), in either order, among the s(s+1)/2 pairs i ≤ j in the order
 /// (0,0) (0,1) … (0,s−1) (1,1) (1,2) …; the same for the s(s+1)(s+2)/6 triples i ≤ j ≤ k.
@@ -63,11 +64,13 @@ struct RigidDerivatives {
   Eigen::MatrixXd z1;    ///< nz × s: ∂z/∂θ_i
   Eigen::MatrixXd q1;    ///< n × s: ρ,i, the rigid-body modes
   Eigen::MatrixXd q2;    ///< n × s(s+1)/2: ρ,ij, column pair_index(i, j, s)
-  Eigen::MatrixXd q3;    ///< n × s(s+1)(s+2)/6: ρ,ijk, column triple_index(i, j, k, s) (n × 0 without `third`)
-  int iterations = 0;    ///< Newton's, closing the loop from z_start
+  Eigen::MatrixXd
+      q3;  ///< n × s(s+1)(s+2)/6: ρ,ijk, column triple_index(i, j, k, s) (n × 0 without `third`)
+  int iterations = 0;  ///< Newton's, closing the loop from z_start
 };
-RigidDerivatives rigid_derivatives(const Model& model, const Eigen::VectorXd& theta, const Eigen::VectorXd& z_start,
-                                   bool third = true, double tol = 1e-13);
+RigidDerivatives rigid_derivatives(const Model& model, const Eigen::VectorXd& theta,
+                                   const Eigen::VectorXd& z_start, bool third = true,
+                                   double tol = 1e-13);
 
 /// The static deflections under the inertial loads of the rigid motion at ρ(θ), with θ held (issue
 /// 11's inertial static modes): K x = f in null(Φ,q), for f = −M ρ,θ (a unit θ̈) and f = −M ρ,θθ

@@ -7,14 +7,16 @@
 namespace gmp {
 
 void Model::stiffness_derivative(const Vector&, const Vector&, Sparse&) const {
-  throw Error("this model does not give the derivative of its stiffness (Model::stiffness_derivative), "
-              "which the GMP mode sensitivities need");
+  throw Error(
+      "this model does not give the derivative of its stiffness (Model::stiffness_derivative), "
+      "which the GMP mode sensitivities need");
 }
 
 void Model::geometric_stiffness(const Vector&, const Vector&, Sparse&) const {
-  throw Error("this model does not give the geometric stiffness of a stress increment "
-              "(Model::geometric_stiffness), which GMP's stress stiffening needs ([reduction] "
-              "stress_stiffening = false builds without it)");
+  throw Error(
+      "this model does not give the geometric stiffness of a stress increment "
+      "(Model::geometric_stiffness), which GMP's stress stiffening needs ([reduction] "
+      "stress_stiffening = false builds without it)");
 }
 
 void Model::load_force(int k, const Vector&, Vector&) const {
@@ -23,19 +25,23 @@ void Model::load_force(int k, const Vector&, Vector&) const {
 
 void Model::load_force_derivative(int k, const Vector&, const Vector&, Vector&) const {
   throw Error("this model does not give how its load " + std::to_string(k) +
-              " turns with the configuration (Model::load_force_derivative), which a static mode for the load "
+              " turns with the configuration (Model::load_force_derivative), which a static mode "
+              "for the load "
               "([reduction] static_loads) needs");
 }
 
-void Model::transport(const Vector&, const Vector&, const Vector&, const Eigen::MatrixXd&, Eigen::MatrixXd&,
-                      Eigen::MatrixXd&) const {
-  throw Error("this model cannot carry displacement fields by its bodies' rotations (Model::transport), which "
-              "a fixed basis ([reduction] basis = \"fixed\") needs");
+void Model::transport(const Vector&, const Vector&, const Vector&, const Eigen::MatrixXd&,
+                      Eigen::MatrixXd&, Eigen::MatrixXd&) const {
+  throw Error(
+      "this model cannot carry displacement fields by its bodies' rotations (Model::transport), "
+      "which "
+      "a fixed basis ([reduction] basis = \"fixed\") needs");
 }
 
 std::vector<OutputInfo> Model::output_info() const {
   std::vector<OutputInfo> out;
-  for (const std::string& n : output_names()) out.push_back({n, OutputInfo::Depends::configuration, -1, ""});
+  for (const std::string& n : output_names())
+    out.push_back({n, OutputInfo::Depends::configuration, -1, ""});
   return out;
 }
 
@@ -48,8 +54,8 @@ void Model::residual(double t, const Vector& q, const Vector& v, const Vector& a
   r = M * a + f - Q;
 }
 
-void Model::iteration_matrix(double t, const Vector& q, const Vector& v, const Vector&, double beta_p,
-                             double gamma_p, Sparse& S) const {
+void Model::iteration_matrix(double t, const Vector& q, const Vector& v, const Vector&,
+                             double beta_p, double gamma_p, Sparse& S) const {
   Sparse M, K, Kq, Cv;
   mass(t, q, M);
   stiffness(q, K);

@@ -35,8 +35,9 @@ struct OutputInfo {
   enum class Depends { configuration, coordinate, coordinate_rate, drive_torque, time, energy };
   std::string name;
   Depends depends = Depends::configuration;
-  int coordinate = -1;  ///< coordinate, coordinate_rate, drive_torque: the index in rigid_coordinates()
-  std::string units;    ///< SI, e.g. "m", "rad", "N m"
+  int coordinate =
+      -1;  ///< coordinate, coordinate_rate, drive_torque: the index in rigid_coordinates()
+  std::string units;  ///< SI, e.g. "m", "rad", "N m"
 };
 
 /// An external load: its generalized force is an amplitude a(t) times f(q). GMP projects f at the
@@ -121,20 +122,24 @@ class Model {
   /// q = ρ(z) and, when J is not null, ∂ρ/∂z (n × n_pose).
   virtual void rigid_map(const Vector& /*z*/, Vector& q, Sparse* /*J*/) const { q.resize(0); }
   /// Σ_ij ∂²ρ/∂z_i∂z_j a_i a_j.
-  virtual void rigid_map_second(const Vector& /*z*/, const Vector& /*a*/, Vector& out) const { out.resize(0); }
+  virtual void rigid_map_second(const Vector& /*z*/, const Vector& /*a*/, Vector& out) const {
+    out.resize(0);
+  }
   /// The index in z of each rigid coordinate, in the order of rigid_coordinates().
   virtual std::vector<int> coordinate_poses() const { return {}; }
   /// Carries the displacement fields U (n × k) given on the rigid configuration at poses z_from to
   /// the one at poses z_to, each body turned by the change of its pose angle (what a body-level,
   /// floating-frame reduction does with modes computed once), into `out`; with dz_to (a rate of
   /// z_to) the rate of the result into `dout`. The default refuses.
-  virtual void transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to, const Eigen::MatrixXd& U,
-                         Eigen::MatrixXd& out, Eigen::MatrixXd& dout) const;
+  virtual void transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to,
+                         const Eigen::MatrixXd& U, Eigen::MatrixXd& out,
+                         Eigen::MatrixXd& dout) const;
 
   // --- Composed from the above (what the time integrators use); a model may override them
   // --- with faster equivalents, never with anything else.
   /// r = M q̈ + f − Q, without the constraint forces.
-  virtual void residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const;
+  virtual void residual(double t, const Vector& q, const Vector& v, const Vector& a,
+                        Vector& r) const;
   /// S = β' M + γ' (−∂Q/∂q̇) + ∂f/∂q − ∂Q/∂q, without the constraint forces.
   virtual void iteration_matrix(double t, const Vector& q, const Vector& v, const Vector& a,
                                 double beta_p, double gamma_p, Sparse& S) const;

@@ -10,9 +10,11 @@
 
 namespace gmp {
 
-NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B, const Eigen::VectorXd& mass_diagonal) {
+NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B,
+                                const Eigen::VectorXd& mass_diagonal) {
   const int m = static_cast<int>(B.rows()), n = static_cast<int>(B.cols());
-  GMP_VERIFY(mass_diagonal.size() == n, "mass diagonal of size " << mass_diagonal.size() << " for " << n << " DOFs");
+  GMP_VERIFY(mass_diagonal.size() == n,
+             "mass diagonal of size " << mass_diagonal.size() << " for " << n << " DOFs");
   // 1. The touched columns and the dense block of B on them.
   std::vector<int> touched;
   for (int k = 0; k < B.outerSize(); ++k)
@@ -25,7 +27,8 @@ NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B, const Eige
   for (int j = 0; j < nt; ++j) local[touched[j]] = j;
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, nt);
   for (int k = 0; k < B.outerSize(); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it(B, k); it; ++it) A(it.row(), local[it.col()]) += it.value();
+    for (Eigen::SparseMatrix<double>::InnerIterator it(B, k); it; ++it)
+      A(it.row(), local[it.col()]) += it.value();
   // 2. Gaussian elimination with full pivoting on the scaled block; massless columns first.
   const double scale = A.cwiseAbs().maxCoeff();
   Eigen::VectorXd weight(nt);
@@ -40,7 +43,8 @@ NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B, const Eige
     for (int i = 0; i < m; ++i) {
       if (used_row[i]) continue;
       for (int j = 0; j < nt; ++j)
-        if (!used_col[j] && std::abs(W(i, j)) * weight(j) > best) best = std::abs(W(i, j)) * weight(j), br = i, bc = j;
+        if (!used_col[j] && std::abs(W(i, j)) * weight(j) > best)
+          best = std::abs(W(i, j)) * weight(j), br = i, bc = j;
     }
     if (br < 0 || std::abs(W(br, bc)) <= 1e-12 * scale) break;  // the remaining rows are dependent
     used_row[br] = used_col[bc] = true;
@@ -77,7 +81,8 @@ NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B, const Eige
     if (!is_pivot[d]) t.emplace_back(d, column[d], 1.0);
   for (int i = 0; i < out.rank; ++i)
     for (size_t j = 0; j < free_local.size(); ++j)
-      if (E(i, j) != 0.0) t.emplace_back(touched[pivot_col[i]], column[touched[free_local[j]]], E(i, j));
+      if (E(i, j) != 0.0)
+        t.emplace_back(touched[pivot_col[i]], column[touched[free_local[j]]], E(i, j));
   out.Z.resize(n, nc);
   out.Z.setFromTriplets(t.begin(), t.end());
   return out;

@@ -23,6 +23,7 @@ struct NullSpaceBasis {
 };
 
 /// @param B the constraint Jacobian (m × n); @param mass_diagonal M's diagonal (zero: massless DOF).
-NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B, const Eigen::VectorXd& mass_diagonal);
+NullSpaceBasis null_space_basis(const Eigen::SparseMatrix<double>& B,
+                                const Eigen::VectorXd& mass_diagonal);
 
 }  // namespace gmp

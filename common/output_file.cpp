@@ -1,9 +1,9 @@
 #include "common/output_file.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <cerrno>
+#include <cstring>
 
 #include "common/error.hpp"
 
@@ -16,8 +16,7 @@ OutputFile::OutputFile(const std::string& path) : path_(path) {
     throw InputError(path + ": the output path is a directory");
   tmp_ = path + ".tmp." + std::to_string(getpid());
   f_ = std::fopen(tmp_.c_str(), "w");
-  if (!f_)
-    throw InputError(path + ": cannot write the output file (" + std::strerror(errno) + ")");
+  if (!f_) throw InputError(path + ": cannot write the output file (" + std::strerror(errno) + ")");
 }
 
 OutputFile::~OutputFile() {

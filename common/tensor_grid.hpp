@@ -34,7 +34,9 @@ inline constexpr int kMaxAxes = 3;
 /// The block [first, last) of `count` points that group g of `groups` owns: contiguous, in order,
 /// sizes differing by at most one (a group may own none when there are more groups than points).
 inline std::pair<long, long> contiguous_block(long count, int groups, int g) {
-  auto first = [&](int k) { return static_cast<long>((static_cast<long double>(count) * k) / groups); };
+  auto first = [&](int k) {
+    return static_cast<long>((static_cast<long double>(count) * k) / groups);
+  };
   return {first(g), first(g + 1)};
 }
 
@@ -47,21 +49,25 @@ struct TensorCell {
 class TensorGrid {
  public:
   struct Axis {
-    std::vector<double> points;  ///< strictly increasing; a periodic axis: one period without its end
+    std::vector<double>
+        points;  ///< strictly increasing; a periodic axis: one period without its end
     bool periodic = false;
-    double period = 0.0;         ///< periodic: > points.back() − points.front()
+    double period = 0.0;  ///< periodic: > points.back() − points.front()
   };
 
   /// @throws std::invalid_argument for no axis or more than kMaxAxes, an axis of fewer than two
   /// points (three when periodic) or not increasing, a period not beyond the axis's span, or a
   /// periodic axis with breaks.
   explicit TensorGrid(std::vector<Axis> axes) : axes_(std::move(axes)) {
-    if (axes_.empty() || axes_.size() > kMaxAxes) throw std::invalid_argument("a tensor grid has 1 to 3 axes");
+    if (axes_.empty() || axes_.size() > kMaxAxes)
+      throw std::invalid_argument("a tensor grid has 1 to 3 axes");
     for (const Axis& a : axes_) {
       const size_t n = a.points.size();
-      if (n < (a.periodic ? 3u : 2u)) throw std::invalid_argument("an axis needs 2 points (3 when periodic)");
+      if (n < (a.periodic ? 3u : 2u))
+        throw std::invalid_argument("an axis needs 2 points (3 when periodic)");
       for (size_t k = 1; k < n; ++k)
-        if (!(a.points[k] > a.points[k - 1])) throw std::invalid_argument("an axis's points must increase strictly");
+        if (!(a.points[k] > a.points[k - 1]))
+          throw std::invalid_argument("an axis's points must increase strictly");
       std::vector<double> closed = a.points;
       if (a.periodic) {
         if (!(a.period > a.points.back() - a.points.front()))
@@ -71,10 +77,12 @@ class TensorGrid {
       grids_.emplace_back(std::move(closed));
       if (a.periodic)
         for (int k = 0; k + 1 < grids_.back().size(); ++k)
-          if (grids_.back().is_break(k)) throw std::invalid_argument("a periodic axis may not have breaks");
+          if (grids_.back().is_break(k))
+            throw std::invalid_argument("a periodic axis may not have breaks");
     }
     stride_.assign(axes_.size(), 1);
-    for (int d = static_cast<int>(axes_.size()) - 2; d >= 0; --d) stride_[d] = stride_[d + 1] * count(d + 1);
+    for (int d = static_cast<int>(axes_.size()) - 2; d >= 0; --d)
+      stride_[d] = stride_[d + 1] * count(d + 1);
   }
 
   int dims() const { return static_cast<int>(axes_.size()); }
@@ -100,7 +108,8 @@ class TensorGrid {
       const Axis& a = axes_[d];
       if (a.periodic && std::isfinite(x)) {
         const double s = x - a.points.front();
-        if (!(s >= 0.0 && s < a.period)) x = a.points.front() + s - a.period * std::floor(s / a.period);
+        if (!(s >= 0.0 && s < a.period))
+          x = a.points.front() + s - a.period * std::floor(s / a.period);
       }
       if (!grids_[d].locate(x, &cell->i[d], &cell->t[d])) return false;
     }
@@ -158,7 +167,7 @@ class TensorTable {
       const int o = order[d];
       ws[d] = {0.0, 0.0};
       if (!cubic_ || grid_->axis(d).is_break(cell.i[d])) {
-        wv[d] = o == 0 ? std::array<double, 2>{1.0 - t, t}
+        wv[d] = o == 0   ? std::array<double, 2>{1.0 - t, t}
                 : o == 1 ? std::array<double, 2>{-1.0 / w, 1.0 / w}
                          : std::array<double, 2>{0.0, 0.0};
       } else {  // the Hermite basis and its derivatives in θ = θ_i + w t

@@ -10,21 +10,21 @@ namespace gmp {
 
 struct TimeFunction {
   enum class Kind {
-    constant,          ///< f = initial
-    harmonic,          ///< f = initial + amplitude sin(2π frequency t)
-    smoothed_step,     ///< f = initial + amplitude (1 − cos(π t / duration)) / 2, then initial + amplitude
-    speed_ramp_cosine, ///< ḟ = speed (1 − cos(π t / duration)) / 2, then speed; f(0) = initial
+    constant,  ///< f = initial
+    harmonic,  ///< f = initial + amplitude sin(2π frequency t)
+    smoothed_step,  ///< f = initial + amplitude (1 − cos(π t / duration)) / 2, then initial + amplitude
+    speed_ramp_cosine,  ///< ḟ = speed (1 − cos(π t / duration)) / 2, then speed; f(0) = initial
     speed_ramp_cycloidal,  ///< ḟ = speed (t/T − sin(2π t/T) / 2π), then speed; f(0) = initial
-    rest_to_rest,      ///< f = initial + amplitude s(t / duration), s = 10τ³ − 15τ⁴ + 6τ⁵, then s = 1
+    rest_to_rest,  ///< f = initial + amplitude s(t / duration), s = 10τ³ − 15τ⁴ + 6τ⁵, then s = 1
   };
   Kind kind = Kind::constant;
   double initial = 0.0, amplitude = 0.0, frequency = 0.0, speed = 0.0, duration = 1.0;
 
   /// Names as the input files spell them, in Kind order.
   static const std::vector<std::string>& kind_names() {
-    static const std::vector<std::string> n = {"constant",          "harmonic",
-                                               "smoothed_step",     "speed_ramp_cosine",
-                                               "speed_ramp_cycloidal", "rest_to_rest"};
+    static const std::vector<std::string> n = {
+        "constant",    "harmonic", "smoothed_step", "speed_ramp_cosine", "speed_ramp_cycloidal",
+        "rest_to_rest"};
     return n;
   }
 

@@ -1,9 +1,9 @@
 #include "common/toml_reader.hpp"
 
+#include <sys/stat.h>
 #include <cstring>
 #include <fstream>
 #include <sstream>
-#include <sys/stat.h>
 
 namespace gmp::toml_input {
 
@@ -23,9 +23,11 @@ void check_encoding(const std::string& text, const std::string& name) {
       if (c == '\n') ++line;
       if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') {
         throw InputError(name + ":" + std::to_string(line) + ": control character 0x" +
-                         (std::ostringstream() << std::hex << int(c)).str() + " (TOML allows none but tab)");
+                         (std::ostringstream() << std::hex << int(c)).str() +
+                         " (TOML allows none but tab)");
       }
-      if (c == 0x7F) throw InputError(name + ":" + std::to_string(line) + ": control character DEL");
+      if (c == 0x7F)
+        throw InputError(name + ":" + std::to_string(line) + ": control character DEL");
       ++i;
       continue;
     }
@@ -53,7 +55,8 @@ void check_encoding(const std::string& text, const std::string& name) {
     }
     if (!ok)
       throw InputError(name + ":" + std::to_string(line) + ": invalid UTF-8 byte 0x" +
-                       (std::ostringstream() << std::hex << int(c)).str() + " (a TOML file is UTF-8 text)");
+                       (std::ostringstream() << std::hex << int(c)).str() +
+                       " (a TOML file is UTF-8 text)");
     i += extra + 1;
   }
 }
@@ -92,7 +95,8 @@ toml::value parse(const std::string& text, const std::string& name) {
   }
 }
 
-void apply_overrides(toml::value& root, const std::vector<std::string>& sets, const std::string& name) {
+void apply_overrides(toml::value& root, const std::vector<std::string>& sets,
+                     const std::string& name) {
   for (const std::string& set : sets) {
     const std::string option = kSetPrefix + set;
     const size_t eq = set.find('=');
@@ -104,13 +108,15 @@ void apply_overrides(toml::value& root, const std::vector<std::string>& sets, co
     size_t start = 0;
     for (;;) {
       const size_t dot = key.find('.', start);
-      std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      std::string part =
+          key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
       path += (path.empty() ? "" : ".") + part;
       // NAME[K]: element K (from 0) of an array, e.g. of tables: loads[0].history.amplitude.
       long index = -1;
       if (const size_t open = part.find('['); open != std::string::npos && part.back() == ']') {
         const std::string digits = part.substr(open + 1, part.size() - open - 2);
-        if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos)
+        if (digits.empty() || digits.size() > 9 ||
+            digits.find_first_not_of("0123456789") != std::string::npos)
           throw InputError(option + ": " + path + ": the index in [] must be a number from 0");
         index = std::stol(digits);
         part = part.substr(0, open);
@@ -122,7 +128,8 @@ void apply_overrides(toml::value& root, const std::vector<std::string>& sets, co
       if (index >= 0) {
         if (!at->is_array() || index >= static_cast<long>(at->as_array().size()))
           throw InputError(option + ": " + name + " has no " + path + " (" + part +
-                           (at->is_array() ? " has " + std::to_string(at->as_array().size()) + " elements, from 0)"
+                           (at->is_array() ? " has " + std::to_string(at->as_array().size()) +
+                                                 " elements, from 0)"
                                            : " is not an array)"));
         at = &at->as_array()[static_cast<size_t>(index)];
       }
@@ -158,7 +165,8 @@ void split_recorded(const std::string& text, std::vector<std::string>& sets, std
   body = text;
   if (text.rfind(kRecordedHeader, 0) != 0) return;
   size_t pos = text.find('\n');
-  while (pos != std::string::npos && text.compare(pos + 1, std::strlen(kRecordedSet), kRecordedSet) == 0) {
+  while (pos != std::string::npos &&
+         text.compare(pos + 1, std::strlen(kRecordedSet), kRecordedSet) == 0) {
     const size_t start = pos + 1 + std::strlen(kRecordedSet), end = text.find('\n', start);
     sets.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
     pos = end;
@@ -168,7 +176,8 @@ void split_recorded(const std::string& text, std::vector<std::string>& sets, std
 
 }  // namespace
 
-std::string effective_text(const std::string& text, const std::vector<std::string>& sets, const std::string& name) {
+std::string effective_text(const std::string& text, const std::vector<std::string>& sets,
+                           const std::string& name) {
   std::vector<std::string> all;
   std::string body;
   split_recorded(text, all, body);
@@ -181,7 +190,8 @@ std::string effective_text(const std::string& text, const std::vector<std::strin
   return os.str();
 }
 
-Document parse_with_overrides(const std::string& text, const std::string& name, const std::vector<std::string>& sets) {
+Document parse_with_overrides(const std::string& text, const std::string& name,
+                              const std::vector<std::string>& sets) {
   Document d;
   std::vector<std::string> recorded;
   std::string body;
@@ -197,12 +207,14 @@ IntegratorInput read_integrator(const toml::value& section, const std::string& n
   TableReader t(section, name, "integrator", {"rho_inf", "step", "t_end"});
   IntegratorInput g;
   g.rho_inf = t.real("rho_inf");
-  t.require(g.rho_inf >= 0 && g.rho_inf <= 1, "rho_inf", "must lie in [0, 1], got " + fmt(g.rho_inf));
+  t.require(g.rho_inf >= 0 && g.rho_inf <= 1, "rho_inf",
+            "must lie in [0, 1], got " + fmt(g.rho_inf));
   g.step = t.real("step");
   t.require(g.step > 0, "step", "must be > 0 s, got " + fmt(g.step));
   g.t_end = t.real("t_end");
   t.require(g.t_end > 0, "t_end", "must be > 0 s, got " + fmt(g.t_end));
-  t.require(g.t_end / g.step <= 1e10, "step", "t_end / step = " + fmt(g.t_end / g.step) + " steps is more than 1e10");
+  t.require(g.t_end / g.step <= 1e10, "step",
+            "t_end / step = " + fmt(g.t_end / g.step) + " steps is more than 1e10");
   return g;
 }
 

@@ -25,7 +25,7 @@ inline const std::string kSetPrefix = "--set ";
 
 /// Raises an InputError "FILE:LINE: KEY: WHAT", followed by the offending source line.
 [[noreturn]] inline void fail_at(const std::string& file, const toml::source_location& loc,
-                          const std::string& key, const std::string& what) {
+                                 const std::string& key, const std::string& what) {
   std::ostringstream os;
   const bool from_set = loc.file_name().rfind(kSetPrefix, 0) == 0;
   if (from_set) {
@@ -54,8 +54,8 @@ class TableReader {
         std::string list;
         for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
         fail(kv.first, std::string("unknown ") + (name_.empty() ? "section" : "key") +
-                           " (a typo?); " + (name_.empty() ? "the file takes: " : "[" + name_ + "] takes: ") +
-                           list);
+                           " (a typo?); " +
+                           (name_.empty() ? "the file takes: " : "[" + name_ + "] takes: ") + list);
       }
   }
 
@@ -110,18 +110,24 @@ class TableReader {
   }
 
   /// A real number if the key is there, else `fallback`.
-  double real_or(const std::string& key, double fallback) { return has(key) ? real(key) : fallback; }
+  double real_or(const std::string& key, double fallback) {
+    return has(key) ? real(key) : fallback;
+  }
 
   /// A point or vector [x, y] of two numbers.
   std::array<double, 2> point(const std::string& key) {
     const toml::value& v = at(key);
-    if (!v.is_array() || v.as_array().size() != 2) fail(key, "must be an array of two numbers [x, y], got " + type_name(v));
+    if (!v.is_array() || v.as_array().size() != 2)
+      fail(key, "must be an array of two numbers [x, y], got " + type_name(v));
     std::array<double, 2> p{};
     for (int i = 0; i < 2; ++i) {
       const toml::value& e = v.as_array()[i];
-      if (e.is_floating()) p[i] = e.as_floating();
-      else if (e.is_integer()) p[i] = static_cast<double>(e.as_integer());
-      else fail(key, "must be an array of two numbers [x, y], got " + type_name(v));
+      if (e.is_floating())
+        p[i] = e.as_floating();
+      else if (e.is_integer())
+        p[i] = static_cast<double>(e.as_integer());
+      else
+        fail(key, "must be an array of two numbers [x, y], got " + type_name(v));
       if (!std::isfinite(p[i])) fail(key, "must be finite, got " + toml::format(v));
     }
     return p;
@@ -132,9 +138,12 @@ class TableReader {
     if (!v.is_array()) fail(key, "must be an array of numbers, got " + type_name(v));
     std::vector<double> out;
     for (const toml::value& e : v.as_array()) {
-      if (e.is_floating()) out.push_back(e.as_floating());
-      else if (e.is_integer()) out.push_back(static_cast<double>(e.as_integer()));
-      else fail(key, "must be an array of numbers, found " + type_name(e));
+      if (e.is_floating())
+        out.push_back(e.as_floating());
+      else if (e.is_integer())
+        out.push_back(static_cast<double>(e.as_integer()));
+      else
+        fail(key, "must be an array of numbers, found " + type_name(e));
       if (!std::isfinite(out.back())) fail(key, "must be finite, got " + toml::format(v));
     }
     return out;
@@ -143,7 +152,8 @@ class TableReader {
   /// A sub-table (a [section] or an inline { ... }).
   const toml::value& table(const std::string& key) {
     const toml::value& v = at(key);
-    if (!v.is_table()) fail(key, "must be a table, e.g. [" + qualified(key) + "] or { ... }, got " + type_name(v));
+    if (!v.is_table())
+      fail(key, "must be a table, e.g. [" + qualified(key) + "] or { ... }, got " + type_name(v));
     return v;
   }
 
@@ -173,7 +183,6 @@ class TableReader {
   }
 };
 
-
 /// Reads a whole input file. @throws InputError if it is missing, a directory, unreadable or empty.
 std::string read_file(const std::string& path);
 
@@ -185,7 +194,8 @@ toml::value parse(const std::string& text, const std::string& name);
 /// an error, not a new key; NAME[K] is element K of an array, e.g. loads[0].history.amplitude),
 /// VALUE a TOML value ("16", "2e-5", "\"motor\"", "[0, -9.81]").
 /// @throws InputError naming the option.
-void apply_overrides(toml::value& root, const std::vector<std::string>& sets, const std::string& name);
+void apply_overrides(toml::value& root, const std::vector<std::string>& sets,
+                     const std::string& name);
 
 /// The text that a run records as its input: `text` itself without changes, else the file's text
 /// unchanged (its comments and its order kept) below a header that names the file and lists the
@@ -198,7 +208,8 @@ void apply_overrides(toml::value& root, const std::vector<std::string>& sets, co
 /// back out by toml11 would list the tables in hash order). A recorded text with more changes
 /// records them all.
 inline constexpr const char* kRecordedHeader = "# gmp: the input";
-std::string effective_text(const std::string& text, const std::vector<std::string>& sets, const std::string& name);
+std::string effective_text(const std::string& text, const std::vector<std::string>& sets,
+                           const std::string& name);
 
 /// Entries of a table in the order of their lines in the file.
 std::vector<std::pair<std::string, const toml::value*>> in_file_order(const toml::value& table);
@@ -218,7 +229,8 @@ struct Document {
   toml::value root;
   std::string text;
 };
-Document parse_with_overrides(const std::string& text, const std::string& name, const std::vector<std::string>& sets);
+Document parse_with_overrides(const std::string& text, const std::string& name,
+                              const std::vector<std::string>& sets);
 
 /// A number for messages (10 significant digits).
 std::string fmt(double x);

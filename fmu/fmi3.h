@@ -52,57 +52,70 @@ typedef bool fmi3Clock;
 
 /* 2.2.3 Status returned by the functions: the order is the standard's. */
 typedef enum { fmi3OK, fmi3Warning, fmi3Discard, fmi3Error, fmi3Fatal } fmi3Status;
-typedef enum { fmi3Independent, fmi3Constant, fmi3Fixed, fmi3Tunable, fmi3Discrete, fmi3Dependent } fmi3DependencyKind;
-typedef enum { fmi3IntervalNotYetKnown, fmi3IntervalUnchanged, fmi3IntervalChanged } fmi3IntervalQualifier;
+typedef enum {
+  fmi3Independent,
+  fmi3Constant,
+  fmi3Fixed,
+  fmi3Tunable,
+  fmi3Discrete,
+  fmi3Dependent
+} fmi3DependencyKind;
+typedef enum {
+  fmi3IntervalNotYetKnown,
+  fmi3IntervalUnchanged,
+  fmi3IntervalChanged
+} fmi3IntervalQualifier;
 
 /* Callbacks from the FMU to the importer. */
-typedef void (*fmi3LogMessageCallback)(fmi3InstanceEnvironment instanceEnvironment, fmi3Status status,
-                                       fmi3String category, fmi3String message);
+typedef void (*fmi3LogMessageCallback)(fmi3InstanceEnvironment instanceEnvironment,
+                                       fmi3Status status, fmi3String category, fmi3String message);
 typedef void (*fmi3ClockUpdateCallback)(fmi3InstanceEnvironment instanceEnvironment);
-typedef void (*fmi3IntermediateUpdateCallback)(fmi3InstanceEnvironment instanceEnvironment,
-                                               fmi3Float64 intermediateUpdateTime,
-                                               fmi3Boolean intermediateVariableSetRequested,
-                                               fmi3Boolean intermediateVariableGetAllowed,
-                                               fmi3Boolean intermediateStepFinished, fmi3Boolean canReturnEarly,
-                                               fmi3Boolean* earlyReturnRequested, fmi3Float64* earlyReturnTime);
+typedef void (*fmi3IntermediateUpdateCallback)(
+    fmi3InstanceEnvironment instanceEnvironment, fmi3Float64 intermediateUpdateTime,
+    fmi3Boolean intermediateVariableSetRequested, fmi3Boolean intermediateVariableGetAllowed,
+    fmi3Boolean intermediateStepFinished, fmi3Boolean canReturnEarly,
+    fmi3Boolean* earlyReturnRequested, fmi3Float64* earlyReturnTime);
 typedef void (*fmi3LockPreemptionCallback)(void);
 typedef void (*fmi3UnlockPreemptionCallback)(void);
 
 /* Common functions: version, logging, instantiation, modes. */
 GMP_FMI3_EXPORT const char* fmi3GetVersion(void);
-GMP_FMI3_EXPORT fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
-                                               const fmi3String categories[]);
-GMP_FMI3_EXPORT fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
-                                                          fmi3String resourcePath, fmi3Boolean visible,
-                                                          fmi3Boolean loggingOn,
-                                                          fmi3InstanceEnvironment instanceEnvironment,
-                                                          fmi3LogMessageCallback logMessage);
+GMP_FMI3_EXPORT fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn,
+                                               size_t nCategories, const fmi3String categories[]);
+GMP_FMI3_EXPORT fmi3Instance fmi3InstantiateModelExchange(
+    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
+    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage);
 GMP_FMI3_EXPORT fmi3Instance fmi3InstantiateCoSimulation(
-    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath, fmi3Boolean visible,
-    fmi3Boolean loggingOn, fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
-    const fmi3ValueReference requiredIntermediateVariables[], size_t nRequiredIntermediateVariables,
-    fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
-    fmi3IntermediateUpdateCallback intermediateUpdate);
+    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
+    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3Boolean eventModeUsed,
+    fmi3Boolean earlyReturnAllowed, const fmi3ValueReference requiredIntermediateVariables[],
+    size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate);
 GMP_FMI3_EXPORT fmi3Instance fmi3InstantiateScheduledExecution(
-    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath, fmi3Boolean visible,
-    fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
-    fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
-    fmi3UnlockPreemptionCallback unlockPreemption);
+    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath,
+    fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate,
+    fmi3LockPreemptionCallback lockPreemption, fmi3UnlockPreemptionCallback unlockPreemption);
 GMP_FMI3_EXPORT void fmi3FreeInstance(fmi3Instance instance);
-GMP_FMI3_EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined,
+GMP_FMI3_EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance instance,
+                                                       fmi3Boolean toleranceDefined,
                                                        fmi3Float64 tolerance, fmi3Float64 startTime,
-                                                       fmi3Boolean stopTimeDefined, fmi3Float64 stopTime);
+                                                       fmi3Boolean stopTimeDefined,
+                                                       fmi3Float64 stopTime);
 GMP_FMI3_EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance instance);
 GMP_FMI3_EXPORT fmi3Status fmi3EnterEventMode(fmi3Instance instance);
 GMP_FMI3_EXPORT fmi3Status fmi3Terminate(fmi3Instance instance);
 GMP_FMI3_EXPORT fmi3Status fmi3Reset(fmi3Instance instance);
 
 /* Getting and setting values: (instance, valueReferences[], nValueReferences, values[], nValues). */
-#define GMP_FMI3_ACCESSORS(T)                                                                                  \
-  GMP_FMI3_EXPORT fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],   \
-                                        size_t nValueReferences, fmi3##T values[], size_t nValues);          \
-  GMP_FMI3_EXPORT fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference valueReferences[],   \
-                                        size_t nValueReferences, const fmi3##T values[], size_t nValues);
+#define GMP_FMI3_ACCESSORS(T)                                                                     \
+  GMP_FMI3_EXPORT fmi3Status fmi3Get##T(                                                          \
+      fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, \
+      fmi3##T values[], size_t nValues);                                                          \
+  GMP_FMI3_EXPORT fmi3Status fmi3Set##T(                                                          \
+      fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences, \
+      const fmi3##T values[], size_t nValues);
 GMP_FMI3_ACCESSORS(Float32)
 GMP_FMI3_ACCESSORS(Float64)
 GMP_FMI3_ACCESSORS(Int8)
@@ -116,106 +129,134 @@ GMP_FMI3_ACCESSORS(UInt64)
 GMP_FMI3_ACCESSORS(Boolean)
 GMP_FMI3_ACCESSORS(String)
 #undef GMP_FMI3_ACCESSORS
-GMP_FMI3_EXPORT fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                                         size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
-                                         size_t nValues);
-GMP_FMI3_EXPORT fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetBinary(fmi3Instance instance,
+                                         const fmi3ValueReference valueReferences[],
+                                         size_t nValueReferences, size_t valueSizes[],
+                                         fmi3Binary values[], size_t nValues);
+GMP_FMI3_EXPORT fmi3Status fmi3SetBinary(fmi3Instance instance,
+                                         const fmi3ValueReference valueReferences[],
                                          size_t nValueReferences, const size_t valueSizes[],
                                          const fmi3Binary values[], size_t nValues);
-GMP_FMI3_EXPORT fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetClock(fmi3Instance instance,
+                                        const fmi3ValueReference valueReferences[],
                                         size_t nValueReferences, fmi3Clock values[]);
-GMP_FMI3_EXPORT fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+GMP_FMI3_EXPORT fmi3Status fmi3SetClock(fmi3Instance instance,
+                                        const fmi3ValueReference valueReferences[],
                                         size_t nValueReferences, const fmi3Clock values[]);
 
 /* Dependencies, FMU state, derivatives. */
 GMP_FMI3_EXPORT fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
                                                                fmi3ValueReference valueReference,
                                                                size_t* nDependencies);
-GMP_FMI3_EXPORT fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
-                                                       size_t elementIndicesOfDependent[],
-                                                       fmi3ValueReference independents[],
-                                                       size_t elementIndicesOfIndependents[],
-                                                       fmi3DependencyKind dependencyKinds[], size_t nDependencies);
+GMP_FMI3_EXPORT fmi3Status fmi3GetVariableDependencies(
+    fmi3Instance instance, fmi3ValueReference dependent, size_t elementIndicesOfDependent[],
+    fmi3ValueReference independents[], size_t elementIndicesOfIndependents[],
+    fmi3DependencyKind dependencyKinds[], size_t nDependencies);
 GMP_FMI3_EXPORT fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState* FMUState);
 GMP_FMI3_EXPORT fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState);
 GMP_FMI3_EXPORT fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState* FMUState);
-GMP_FMI3_EXPORT fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t* size);
+GMP_FMI3_EXPORT fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState,
+                                                      size_t* size);
 GMP_FMI3_EXPORT fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState,
                                                  fmi3Byte serializedState[], size_t size);
-GMP_FMI3_EXPORT fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[],
-                                                   size_t size, fmi3FMUState* FMUState);
-GMP_FMI3_EXPORT fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
-                                                        size_t nUnknowns, const fmi3ValueReference knowns[],
-                                                        size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
-                                                        fmi3Float64 sensitivity[], size_t nSensitivity);
-GMP_FMI3_EXPORT fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[],
-                                                    size_t nUnknowns, const fmi3ValueReference knowns[],
-                                                    size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
-                                                    fmi3Float64 sensitivity[], size_t nSensitivity);
+GMP_FMI3_EXPORT fmi3Status fmi3DeserializeFMUState(fmi3Instance instance,
+                                                   const fmi3Byte serializedState[], size_t size,
+                                                   fmi3FMUState* FMUState);
+GMP_FMI3_EXPORT fmi3Status fmi3GetDirectionalDerivative(
+    fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+    fmi3Float64 sensitivity[], size_t nSensitivity);
+GMP_FMI3_EXPORT fmi3Status fmi3GetAdjointDerivative(
+    fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,
+    const fmi3ValueReference knowns[], size_t nKnowns, const fmi3Float64 seed[], size_t nSeed,
+    fmi3Float64 sensitivity[], size_t nSensitivity);
 
 /* Configuration mode, clocks, discrete states. */
 GMP_FMI3_EXPORT fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance);
 GMP_FMI3_EXPORT fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance);
-GMP_FMI3_EXPORT fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance,
+                                                  const fmi3ValueReference valueReferences[],
                                                   size_t nValueReferences, fmi3Float64 intervals[],
                                                   fmi3IntervalQualifier qualifiers[]);
-GMP_FMI3_EXPORT fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetIntervalFraction(fmi3Instance instance,
+                                                   const fmi3ValueReference valueReferences[],
                                                    size_t nValueReferences, fmi3UInt64 counters[],
-                                                   fmi3UInt64 resolutions[], fmi3IntervalQualifier qualifiers[]);
-GMP_FMI3_EXPORT fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                                                   fmi3UInt64 resolutions[],
+                                                   fmi3IntervalQualifier qualifiers[]);
+GMP_FMI3_EXPORT fmi3Status fmi3GetShiftDecimal(fmi3Instance instance,
+                                               const fmi3ValueReference valueReferences[],
                                                size_t nValueReferences, fmi3Float64 shifts[]);
-GMP_FMI3_EXPORT fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetShiftFraction(fmi3Instance instance,
+                                                const fmi3ValueReference valueReferences[],
                                                 size_t nValueReferences, fmi3UInt64 counters[],
                                                 fmi3UInt64 resolutions[]);
-GMP_FMI3_EXPORT fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                                                  size_t nValueReferences, const fmi3Float64 intervals[]);
-GMP_FMI3_EXPORT fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                                                   size_t nValueReferences, const fmi3UInt64 counters[],
+GMP_FMI3_EXPORT fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance,
+                                                  const fmi3ValueReference valueReferences[],
+                                                  size_t nValueReferences,
+                                                  const fmi3Float64 intervals[]);
+GMP_FMI3_EXPORT fmi3Status fmi3SetIntervalFraction(fmi3Instance instance,
+                                                   const fmi3ValueReference valueReferences[],
+                                                   size_t nValueReferences,
+                                                   const fmi3UInt64 counters[],
                                                    const fmi3UInt64 resolutions[]);
-GMP_FMI3_EXPORT fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+GMP_FMI3_EXPORT fmi3Status fmi3SetShiftDecimal(fmi3Instance instance,
+                                               const fmi3ValueReference valueReferences[],
                                                size_t nValueReferences, const fmi3Float64 shifts[]);
-GMP_FMI3_EXPORT fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                                                size_t nValueReferences, const fmi3UInt64 counters[],
+GMP_FMI3_EXPORT fmi3Status fmi3SetShiftFraction(fmi3Instance instance,
+                                                const fmi3ValueReference valueReferences[],
+                                                size_t nValueReferences,
+                                                const fmi3UInt64 counters[],
                                                 const fmi3UInt64 resolutions[]);
 GMP_FMI3_EXPORT fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance);
-GMP_FMI3_EXPORT fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean* discreteStatesNeedUpdate,
-                                                    fmi3Boolean* terminateSimulation,
-                                                    fmi3Boolean* nominalsOfContinuousStatesChanged,
-                                                    fmi3Boolean* valuesOfContinuousStatesChanged,
-                                                    fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime);
+GMP_FMI3_EXPORT fmi3Status fmi3UpdateDiscreteStates(
+    fmi3Instance instance, fmi3Boolean* discreteStatesNeedUpdate, fmi3Boolean* terminateSimulation,
+    fmi3Boolean* nominalsOfContinuousStatesChanged, fmi3Boolean* valuesOfContinuousStatesChanged,
+    fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime);
 
 /* Model exchange (not supported by this FMU). */
 GMP_FMI3_EXPORT fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance);
 GMP_FMI3_EXPORT fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance,
                                                        fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                                       fmi3Boolean* enterEventMode, fmi3Boolean* terminateSimulation);
+                                                       fmi3Boolean* enterEventMode,
+                                                       fmi3Boolean* terminateSimulation);
 GMP_FMI3_EXPORT fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time);
-GMP_FMI3_EXPORT fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 continuousStates[],
+GMP_FMI3_EXPORT fmi3Status fmi3SetContinuousStates(fmi3Instance instance,
+                                                   const fmi3Float64 continuousStates[],
                                                    size_t nContinuousStates);
-GMP_FMI3_EXPORT fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 derivatives[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance,
+                                                             fmi3Float64 derivatives[],
                                                              size_t nContinuousStates);
-GMP_FMI3_EXPORT fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 eventIndicators[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetEventIndicators(fmi3Instance instance,
+                                                  fmi3Float64 eventIndicators[],
                                                   size_t nEventIndicators);
-GMP_FMI3_EXPORT fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 continuousStates[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetContinuousStates(fmi3Instance instance,
+                                                   fmi3Float64 continuousStates[],
                                                    size_t nContinuousStates);
-GMP_FMI3_EXPORT fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[],
+GMP_FMI3_EXPORT fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance,
+                                                             fmi3Float64 nominals[],
                                                              size_t nContinuousStates);
-GMP_FMI3_EXPORT fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t* nEventIndicators);
-GMP_FMI3_EXPORT fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t* nContinuousStates);
+GMP_FMI3_EXPORT fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance,
+                                                          size_t* nEventIndicators);
+GMP_FMI3_EXPORT fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance,
+                                                           size_t* nContinuousStates);
 
 /* Co-simulation. */
 GMP_FMI3_EXPORT fmi3Status fmi3EnterStepMode(fmi3Instance instance);
-GMP_FMI3_EXPORT fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference valueReferences[],
-                                                    size_t nValueReferences, const fmi3Int32 orders[],
-                                                    fmi3Float64 values[], size_t nValues);
+GMP_FMI3_EXPORT fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance,
+                                                    const fmi3ValueReference valueReferences[],
+                                                    size_t nValueReferences,
+                                                    const fmi3Int32 orders[], fmi3Float64 values[],
+                                                    size_t nValues);
 GMP_FMI3_EXPORT fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
                                       fmi3Float64 communicationStepSize,
                                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                      fmi3Boolean* eventHandlingNeeded, fmi3Boolean* terminateSimulation,
-                                      fmi3Boolean* earlyReturn, fmi3Float64* lastSuccessfulTime);
+                                      fmi3Boolean* eventHandlingNeeded,
+                                      fmi3Boolean* terminateSimulation, fmi3Boolean* earlyReturn,
+                                      fmi3Float64* lastSuccessfulTime);
 
 /* Scheduled execution (not supported by this FMU). */
-GMP_FMI3_EXPORT fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clockReference,
+GMP_FMI3_EXPORT fmi3Status fmi3ActivateModelPartition(fmi3Instance instance,
+                                                      fmi3ValueReference clockReference,
                                                       fmi3Float64 activationTime);
 
 #ifdef __cplusplus

@@ -16,8 +16,8 @@ namespace {
 using C = Variable::Causality;
 using R = Variable::Role;
 
-Variable variable(std::string name, std::string units, std::string description, C causality, R role, int index,
-                  bool has_start, double start) {
+Variable variable(std::string name, std::string units, std::string description, C causality, R role,
+                  int index, bool has_start, double start) {
   Variable v;
   v.name = std::move(name), v.units = std::move(units), v.description = std::move(description);
   v.causality = causality, v.role = role, v.index = index, v.has_start = has_start, v.start = start;
@@ -25,7 +25,8 @@ Variable variable(std::string name, std::string units, std::string description, 
 }
 
 /// The units of an input, from its name's suffix and the coordinate's units.
-std::string input_units(const std::string& name, const std::string& coordinate, const std::string& u) {
+std::string input_units(const std::string& name, const std::string& coordinate,
+                        const std::string& u) {
   const bool linear = u == "m";
   if (name == coordinate || name == coordinate + "_ref") return u;
   if (name == coordinate + "_dot" || name == coordinate + "_ref_dot") return u + "/s";
@@ -74,37 +75,45 @@ Layout layout(gmp_runtime* rt, const std::string& db_path) {
   }
 
   // 1. Time and the parameters.
-  l.variables.push_back(variable("time", "s", "simulation time", C::independent, R::time, -1, false, 0.0));
-  l.variables.push_back(variable("integrator.h", "s",
-                                 "the reduced model's time step; communication steps are whole multiples of it",
-                                 C::parameter, R::step, -1, true, l.h));
-  l.variables.push_back(variable("integrator.rho_inf", "1", "generalized-alpha spectral radius at infinity, in [0, 1]",
+  l.variables.push_back(
+      variable("time", "s", "simulation time", C::independent, R::time, -1, false, 0.0));
+  l.variables.push_back(
+      variable("integrator.h", "s",
+               "the reduced model's time step; communication steps are whole multiples of it",
+               C::parameter, R::step, -1, true, l.h));
+  l.variables.push_back(variable("integrator.rho_inf", "1",
+                                 "generalized-alpha spectral radius at infinity, in [0, 1]",
                                  C::parameter, R::rho_inf, -1, true, l.rho_inf));
   if (!l.imposed) {
-    l.variables.push_back(variable("start." + c, u, "the free coordinate at the start time", C::parameter,
-                                   R::start_theta, -1, true, theta0));
-    l.variables.push_back(variable("start." + c + "_dot", u + "/s", "its rate at the start time", C::parameter,
-                                   R::start_theta_dot, -1, true, theta_dot0));
+    l.variables.push_back(variable("start." + c, u, "the free coordinate at the start time",
+                                   C::parameter, R::start_theta, -1, true, theta0));
+    l.variables.push_back(variable("start." + c + "_dot", u + "/s", "its rate at the start time",
+                                   C::parameter, R::start_theta_dot, -1, true, theta_dot0));
   }
   // 2. The runtime's named inputs.
   for (int k = 0; k < gmp_n_inputs(rt); ++k) {
     const std::string name = gmp_input_name(rt, k);
-    const std::string when = l.imposed ? "at the end of each communication step" : "held over each communication step";
-    const std::string what = load_inputs.count(name) ? "a load's amplitude (the multiplier of its force or moment), " + when
-                             : l.imposed             ? "imposed motion " + when
-                                                     : when;
-    l.variables.push_back(variable("inputs." + name, input_units(name, c, u), what, C::input, R::input, k, true,
-                                   input_start[k]));
+    const std::string when =
+        l.imposed ? "at the end of each communication step" : "held over each communication step";
+    const std::string what =
+        load_inputs.count(name)
+            ? "a load's amplitude (the multiplier of its force or moment), " + when
+        : l.imposed ? "imposed motion " + when
+                    : when;
+    l.variables.push_back(variable("inputs." + name, input_units(name, c, u), what, C::input,
+                                   R::input, k, true, input_start[k]));
   }
   // 3. The outputs and the coordinate's state.
   for (int k = 0; k < l.n_outputs; ++k) {
     std::string units = gmp_output_units(rt, k);
-    l.variables.push_back(variable(std::string("outputs.") + gmp_output_name(rt, k), units == "1" ? "1" : units,
-                                   "the case's output", C::output, R::output, k, false, 0.0));
+    l.variables.push_back(variable(std::string("outputs.") + gmp_output_name(rt, k),
+                                   units == "1" ? "1" : units, "the case's output", C::output,
+                                   R::output, k, false, 0.0));
   }
-  l.variables.push_back(variable("coordinate." + c, u, "the rigid coordinate", C::output, R::coordinate, -1, false, 0.0));
-  l.variables.push_back(variable("coordinate." + c + "_dot", u + "/s", "its rate", C::output, R::coordinate_rate, -1,
-                                 false, 0.0));
+  l.variables.push_back(variable("coordinate." + c, u, "the rigid coordinate", C::output,
+                                 R::coordinate, -1, false, 0.0));
+  l.variables.push_back(variable("coordinate." + c + "_dot", u + "/s", "its rate", C::output,
+                                 R::coordinate_rate, -1, false, 0.0));
   return l;
 }
 
@@ -127,7 +136,8 @@ std::string instantiation_token(const std::string& db_path) {
   char s[40];
   std::snprintf(s, sizeof s, "{%08x-%04x-%04x-%04x-%012llx}", static_cast<unsigned>(a >> 32),
                 static_cast<unsigned>((a >> 16) & 0xffff), static_cast<unsigned>(a & 0xffff),
-                static_cast<unsigned>(b >> 48), static_cast<unsigned long long>(b & 0xffffffffffffULL));
+                static_cast<unsigned>(b >> 48),
+                static_cast<unsigned long long>(b & 0xffffffffffffULL));
   return s;
 }
 

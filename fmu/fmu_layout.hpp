@@ -23,11 +23,21 @@ namespace gmp::fmu {
 
 struct Variable {
   enum class Causality { independent, parameter, input, output };
-  enum class Role { time, step, rho_inf, start_theta, start_theta_dot, input, output, coordinate, coordinate_rate };
+  enum class Role {
+    time,
+    step,
+    rho_inf,
+    start_theta,
+    start_theta_dot,
+    input,
+    output,
+    coordinate,
+    coordinate_rate
+  };
   std::string name, units, description;
   Causality causality = Causality::output;
   Role role = Role::output;
-  int index = -1;        ///< the runtime's input or output index (Role::input, Role::output)
+  int index = -1;  ///< the runtime's input or output index (Role::input, Role::output)
   bool has_start = false;
   double start = 0.0;
 };

@@ -29,8 +29,8 @@
 #include <sstream>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <hdf5.h>
+#include <CLI/CLI.hpp>
 
 #include "common/error.hpp"
 #include "fmu/fmu_layout.hpp"
@@ -45,12 +45,23 @@ std::string xml_escape(const std::string& s) {
   std::string r;
   for (char c : s) {
     switch (c) {
-      case '&': r += "&amp;"; break;
-      case '<': r += "&lt;"; break;
-      case '>': r += "&gt;"; break;
-      case '"': r += "&quot;"; break;
-      case '\'': r += "&apos;"; break;
-      default: r += c;
+      case '&':
+        r += "&amp;";
+        break;
+      case '<':
+        r += "&lt;";
+        break;
+      case '>':
+        r += "&gt;";
+        break;
+      case '"':
+        r += "&quot;";
+        break;
+      case '\'':
+        r += "&apos;";
+        break;
+      default:
+        r += c;
     }
   }
   return r;
@@ -90,10 +101,13 @@ std::string model_description(const gmp::fmu::Layout& l, gmp_runtime* rt, const 
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"" << xml_escape(id) << "\"\n"
     << "  description=\"GMP reduced model (" << gmp_n_modes(rt) << " modes, "
-    << (l.imposed ? "imposed" : "free") << " coordinate " << xml_escape(l.coordinate) << ") built by gmp-build\"\n"
-    << "  generationTool=\"gmp-fmu\" instantiationToken=\"" << token << "\" variableNamingConvention=\"structured\">\n\n"
-    << "  <CoSimulation modelIdentifier=\"" << xml_escape(id) << "\" canHandleVariableCommunicationStepSize=\""
-    << (l.imposed ? "false" : "true") << "\" fixedInternalStepSize=\"" << number(l.h)
+    << (l.imposed ? "imposed" : "free") << " coordinate " << xml_escape(l.coordinate)
+    << ") built by gmp-build\"\n"
+    << "  generationTool=\"gmp-fmu\" instantiationToken=\"" << token
+    << "\" variableNamingConvention=\"structured\">\n\n"
+    << "  <CoSimulation modelIdentifier=\"" << xml_escape(id)
+    << "\" canHandleVariableCommunicationStepSize=\"" << (l.imposed ? "false" : "true")
+    << "\" fixedInternalStepSize=\"" << number(l.h)
     << "\"\n    canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"false\" "
        "canSerializeFMUState=\"false\" hasEventMode=\"false\"/>\n\n";
   // Units, each once.
@@ -109,18 +123,27 @@ std::string model_description(const gmp::fmu::Layout& l, gmp_runtime* rt, const 
       x << "><BaseUnit " << base << "/></Unit>\n";
   }
   x << "  </UnitDefinitions>\n\n"
-    << "  <LogCategories>\n    <Category name=\"logStatusError\" description=\"errors: misuse, a step the runtime "
+    << "  <LogCategories>\n    <Category name=\"logStatusError\" description=\"errors: misuse, a "
+       "step the runtime "
        "refuses\"/>\n  </LogCategories>\n\n"
-    << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << number(l.stop_time) << "\" stepSize=\"" << number(l.h)
-    << "\"/>\n\n  <ModelVariables>\n";
+    << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << number(l.stop_time) << "\" stepSize=\""
+    << number(l.h) << "\"/>\n\n  <ModelVariables>\n";
   for (size_t vr = 0; vr < l.variables.size(); ++vr) {
     const Variable& v = l.variables[vr];
     x << "    <Float64 name=\"" << xml_escape(v.name) << "\" valueReference=\"" << vr << "\"";
     switch (v.causality) {
-      case Cz::independent: x << " causality=\"independent\" variability=\"continuous\""; break;
-      case Cz::parameter: x << " causality=\"parameter\" variability=\"fixed\" initial=\"exact\""; break;
-      case Cz::input: x << " causality=\"input\" variability=\"continuous\""; break;
-      case Cz::output: x << " causality=\"output\" variability=\"continuous\" initial=\"calculated\""; break;
+      case Cz::independent:
+        x << " causality=\"independent\" variability=\"continuous\"";
+        break;
+      case Cz::parameter:
+        x << " causality=\"parameter\" variability=\"fixed\" initial=\"exact\"";
+        break;
+      case Cz::input:
+        x << " causality=\"input\" variability=\"continuous\"";
+        break;
+      case Cz::output:
+        x << " causality=\"output\" variability=\"continuous\" initial=\"calculated\"";
+        break;
     }
     if (v.units != "1") x << " unit=\"" << xml_escape(fmi_unit(v.units).name) << "\"";
     if (v.has_start) x << " start=\"" << number(v.start) << "\"";
@@ -128,9 +151,11 @@ std::string model_description(const gmp::fmu::Layout& l, gmp_runtime* rt, const 
   }
   x << "  </ModelVariables>\n\n  <ModelStructure>\n";
   for (size_t vr = 0; vr < l.variables.size(); ++vr)
-    if (l.variables[vr].causality == Cz::output) x << "    <Output valueReference=\"" << vr << "\"/>\n";
+    if (l.variables[vr].causality == Cz::output)
+      x << "    <Output valueReference=\"" << vr << "\"/>\n";
   for (size_t vr = 0; vr < l.variables.size(); ++vr)
-    if (l.variables[vr].causality == Cz::output) x << "    <InitialUnknown valueReference=\"" << vr << "\"/>\n";
+    if (l.variables[vr].causality == Cz::output)
+      x << "    <InitialUnknown valueReference=\"" << vr << "\"/>\n";
   x << "  </ModelStructure>\n\n</fmiModelDescription>\n";
   return x.str();
 }
@@ -138,7 +163,8 @@ std::string model_description(const gmp::fmu::Layout& l, gmp_runtime* rt, const 
 /// A zip archive written under a temporary name and renamed by commit(); removed otherwise.
 class ZipWriter {
  public:
-  explicit ZipWriter(const std::string& path) : path_(path), tmp_(path + ".tmp." + std::to_string(getpid())) {
+  explicit ZipWriter(const std::string& path)
+      : path_(path), tmp_(path + ".tmp." + std::to_string(getpid())) {
     int err = 0;
     z_ = zip_open(tmp_.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err);
     if (!z_) {
@@ -165,7 +191,8 @@ class ZipWriter {
     }
   }
   void add_file(const std::string& name, const std::string& file) {
-    if (!fs::is_regular_file(file)) throw gmp::InputError(file + ": no such file (for " + name + " in " + path_ + ")");
+    if (!fs::is_regular_file(file))
+      throw gmp::InputError(file + ": no such file (for " + name + " in " + path_ + ")");
     zip_source_t* s = zip_source_file(z_, file.c_str(), 0, 0);
     if (!s || zip_file_add(z_, name.c_str(), s, ZIP_FL_ENC_UTF_8 | ZIP_FL_OVERWRITE) < 0) {
       if (s) zip_source_free(s);
@@ -193,19 +220,23 @@ class ZipWriter {
 std::string default_binary() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("gmp_fmu.so") : (exe.parent_path().parent_path() / "lib" / "gmp_fmu.so").string();
+  return ec ? std::string("gmp_fmu.so")
+            : (exe.parent_path().parent_path() / "lib" / "gmp_fmu.so").string();
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   // 1. Command line.
-  CLI::App app{"gmp-fmu: packages a GMP database and the runtime into an FMI 3.0 co-simulation FMU"};
+  CLI::App app{
+      "gmp-fmu: packages a GMP database and the runtime into an FMI 3.0 co-simulation FMU"};
   std::string db_path, out_path, binary = default_binary();
   app.add_option("database", db_path, "GMP database (HDF5) from gmp-build")->required();
-  app.add_option("-o,--output", out_path, "the FMU to write, NAME.fmu (NAME: a C identifier, the model identifier)")
+  app.add_option("-o,--output", out_path,
+                 "the FMU to write, NAME.fmu (NAME: a C identifier, the model identifier)")
       ->required();
-  app.add_option("--binary", binary, "the FMU binary to package (default: gmp_fmu.so in ../lib next to gmp-fmu)");
+  app.add_option("--binary", binary,
+                 "the FMU binary to package (default: gmp_fmu.so in ../lib next to gmp-fmu)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -218,24 +249,29 @@ int main(int argc, char** argv) {
     // 2. The model identifier, from the file name.
     const fs::path out(out_path);
     const std::string id = out.stem().string();
-    if (out.extension() != ".fmu") throw gmp::InputError(out_path + ": the FMU's name must end in .fmu");
+    if (out.extension() != ".fmu")
+      throw gmp::InputError(out_path + ": the FMU's name must end in .fmu");
     if (!std::regex_match(id, std::regex("[A-Za-z_][A-Za-z0-9_]*")))
-      throw gmp::InputError(out_path + ": the name '" + id +
-                            "' is the FMU's model identifier and must be a C identifier (letters, digits, _)");
+      throw gmp::InputError(
+          out_path + ": the name '" + id +
+          "' is the FMU's model identifier and must be a C identifier (letters, digits, _)");
 
     // 3. The database, through the runtime (every check of gmp_open), and its variables.
     char err[1024];
     gmp_runtime* rt = nullptr;
-    if (gmp_open(db_path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) throw gmp::InputError(err);
+    if (gmp_open(db_path.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK)
+      throw gmp::InputError(err);
     struct Closer {
       gmp_runtime* rt;
       ~Closer() { gmp_close(&rt); }
     } closer{rt};
     if (gmp_n_coordinates(rt) != 1)  // its variables and start values are one coordinate's
-      throw gmp::InputError(db_path + ": " + std::to_string(gmp_n_coordinates(rt)) +
-                            " rigid coordinates: the FMU takes a database of one (several: not yet)");
+      throw gmp::InputError(
+          db_path + ": " + std::to_string(gmp_n_coordinates(rt)) +
+          " rigid coordinates: the FMU takes a database of one (several: not yet)");
     const gmp::fmu::Layout layout = gmp::fmu::layout(rt, db_path);
-    const std::string xml = model_description(layout, rt, id, gmp::fmu::instantiation_token(db_path));
+    const std::string xml =
+        model_description(layout, rt, id, gmp::fmu::instantiation_token(db_path));
 
     // 4. The archive.
     ZipWriter zip(out_path);
@@ -246,8 +282,10 @@ int main(int argc, char** argv) {
     zip.add_directory("resources");
     zip.add_file("resources/database.h5", db_path);
     zip.commit();
-    std::fprintf(stderr, "gmp-fmu: wrote %s (%zu variables: %d inputs, %d outputs + the coordinate; h = %g s)\n",
-                 out_path.c_str(), layout.variables.size(), gmp_n_inputs(rt), layout.n_outputs, layout.h);
+    std::fprintf(
+        stderr,
+        "gmp-fmu: wrote %s (%zu variables: %d inputs, %d outputs + the coordinate; h = %g s)\n",
+        out_path.c_str(), layout.variables.size(), gmp_n_inputs(rt), layout.n_outputs, layout.h);
     return 0;
   } catch (const gmp::InputError& e) {
     std::fprintf(stderr, "gmp-fmu: error: %s\n", e.what());

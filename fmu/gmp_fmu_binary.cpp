@@ -38,9 +38,9 @@ struct Instance {
   fmi3LogMessageCallback log = nullptr;
   gmp_runtime* rt = nullptr;
   gmp::fmu::Layout layout;
-  std::vector<double> value;       ///< parameters' and inputs' values, by value reference
+  std::vector<double> value;                 ///< parameters' and inputs' values, by value reference
   std::vector<fmi3ValueReference> input_vr;  ///< the value reference of the runtime's input k
-  std::vector<double> outputs;     ///< the runtime's outputs of the current state
+  std::vector<double> outputs;               ///< the runtime's outputs of the current state
   Mode mode = Mode::instantiated;
   double t0 = 0.0;
   long steps = 0;  ///< internal steps since t0: the time is t0 + steps h, without accumulation
@@ -63,7 +63,8 @@ Instance* alive(fmi3Instance p) {
   return in && in->magic == Instance::kAlive ? in : nullptr;
 }
 
-void log_message(fmi3LogMessageCallback log, fmi3InstanceEnvironment env, fmi3Status status, const std::string& text) {
+void log_message(fmi3LogMessageCallback log, fmi3InstanceEnvironment env, fmi3Status status,
+                 const std::string& text) {
   if (log) log(env, status, "logStatusError", text.c_str());
 }
 
@@ -74,11 +75,16 @@ fmi3Status fail(Instance* in, const std::string& text) {
 
 const char* mode_name(Instance::Mode m) {
   switch (m) {
-    case Instance::Mode::instantiated: return "Instantiated";
-    case Instance::Mode::initialization: return "Initialization Mode";
-    case Instance::Mode::step: return "Step Mode";
-    case Instance::Mode::terminated: return "Terminated";
-    case Instance::Mode::failed: return "the error state (call fmi3Reset or fmi3FreeInstance)";
+    case Instance::Mode::instantiated:
+      return "Instantiated";
+    case Instance::Mode::initialization:
+      return "Initialization Mode";
+    case Instance::Mode::step:
+      return "Step Mode";
+    case Instance::Mode::terminated:
+      return "Terminated";
+    case Instance::Mode::failed:
+      return "the error state (call fmi3Reset or fmi3FreeInstance)";
   }
   return "?";
 }
@@ -101,9 +107,9 @@ fmi3Status start_run(Instance* in) {
     // amplitudes, which the initial accelerations use.
     if (gmp_set_input(rt, static_cast<int>(k), v) != GMP_OK) return fail(in, gmp_error_message(rt));
   }
-  const gmp_status s = in->layout.imposed
-                           ? gmp_reset(rt, in->t0, u[0], u[1], u[2])
-                           : gmp_reset(rt, in->t0, in->param(R::start_theta), in->param(R::start_theta_dot), 0.0);
+  const gmp_status s = in->layout.imposed ? gmp_reset(rt, in->t0, u[0], u[1], u[2])
+                                          : gmp_reset(rt, in->t0, in->param(R::start_theta),
+                                                      in->param(R::start_theta_dot), 0.0);
   if (s != GMP_OK) return fail(in, gmp_error_message(rt));
   in->h = h;
   in->steps = 0;
@@ -127,8 +133,9 @@ fmi3Status guarded(fmi3Instance instance, const char* call, F&& f) {
 
 fmi3Status unsupported(fmi3Instance instance, const char* call) {
   return guarded(instance, call, [&](Instance* in) {
-    return fail(in, std::string(call) + ": not supported (a co-simulation FMU without event mode, clocks, FMU "
-                                        "state, directional derivatives or variables other than Float64)");
+    return fail(in, std::string(call) +
+                        ": not supported (a co-simulation FMU without event mode, clocks, FMU "
+                        "state, directional derivatives or variables other than Float64)");
   });
 }
 
@@ -144,30 +151,37 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean, size_t, const
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
-                                         fmi3String resourcePath, fmi3Boolean, fmi3Boolean, fmi3Boolean eventModeUsed,
-                                         fmi3Boolean, const fmi3ValueReference[], size_t,
+                                         fmi3String resourcePath, fmi3Boolean, fmi3Boolean,
+                                         fmi3Boolean eventModeUsed, fmi3Boolean,
+                                         const fmi3ValueReference[], size_t,
                                          fmi3InstanceEnvironment instanceEnvironment,
-                                         fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback) {
+                                         fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback) {
   const std::string name = instanceName ? instanceName : "(unnamed)";
   auto refuse = [&](const std::string& text) -> fmi3Instance {
-    log_message(logMessage, instanceEnvironment, fmi3Error, name + ": fmi3InstantiateCoSimulation: " + text);
+    log_message(logMessage, instanceEnvironment, fmi3Error,
+                name + ": fmi3InstantiateCoSimulation: " + text);
     return nullptr;
   };
   try {
     if (!instanceName || !*instanceName) return refuse("instanceName must be a non-empty string");
-    if (!resourcePath) return refuse("resourcePath is NULL (the database is in the FMU's resources/)");
-    if (eventModeUsed) return refuse("eventModeUsed: this FMU has no event mode (hasEventMode is false)");
+    if (!resourcePath)
+      return refuse("resourcePath is NULL (the database is in the FMU's resources/)");
+    if (eventModeUsed)
+      return refuse("eventModeUsed: this FMU has no event mode (hasEventMode is false)");
     std::string db = resourcePath;
     if (!db.empty() && db.back() != '/') db += '/';
     db += "database.h5";
     const std::string token = gmp::fmu::instantiation_token(db);
     if (!instantiationToken || token != instantiationToken)
-      return refuse(std::string("instantiationToken ") + (instantiationToken ? instantiationToken : "NULL") +
+      return refuse(std::string("instantiationToken ") +
+                    (instantiationToken ? instantiationToken : "NULL") +
                     " does not match the FMU's database " + db + " (" + token + ")");
     auto in = std::make_unique<Instance>();
     in->name = name, in->environment = instanceEnvironment, in->log = logMessage;
     char err[1024];
-    if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &in->rt, err, sizeof err) != GMP_OK) return refuse(err);
+    if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &in->rt, err, sizeof err) != GMP_OK)
+      return refuse(err);
     if (gmp_n_coordinates(in->rt) != 1) {
       gmp_close(&in->rt);
       return refuse(db + ": several rigid coordinates: the FMU takes a database of one");
@@ -178,7 +192,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     in->input_vr.assign(gmp_n_inputs(in->rt), 0);
     for (size_t vr = 0; vr < vars.size(); ++vr) {
       in->value[vr] = vars[vr].start;
-      if (vars[vr].role == R::input) in->input_vr[vars[vr].index] = static_cast<fmi3ValueReference>(vr);
+      if (vars[vr].role == R::input)
+        in->input_vr[vars[vr].index] = static_cast<fmi3ValueReference>(vr);
     }
     in->outputs.assign(in->layout.n_outputs, 0.0);
     return in.release();
@@ -189,29 +204,37 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
   }
 }
 
-fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String, fmi3String, fmi3Boolean, fmi3Boolean,
-                                          fmi3InstanceEnvironment env, fmi3LogMessageCallback log) {
-  log_message(log, env, fmi3Error, std::string(instanceName ? instanceName : "") +
-                                       ": fmi3InstantiateModelExchange: this FMU is for co-simulation only");
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String, fmi3String,
+                                          fmi3Boolean, fmi3Boolean, fmi3InstanceEnvironment env,
+                                          fmi3LogMessageCallback log) {
+  log_message(log, env, fmi3Error,
+              std::string(instanceName ? instanceName : "") +
+                  ": fmi3InstantiateModelExchange: this FMU is for co-simulation only");
   return nullptr;
 }
 
-fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String, fmi3String, fmi3Boolean,
-                                               fmi3Boolean, fmi3InstanceEnvironment env, fmi3LogMessageCallback log,
-                                               fmi3ClockUpdateCallback, fmi3LockPreemptionCallback,
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String, fmi3String,
+                                               fmi3Boolean, fmi3Boolean,
+                                               fmi3InstanceEnvironment env,
+                                               fmi3LogMessageCallback log, fmi3ClockUpdateCallback,
+                                               fmi3LockPreemptionCallback,
                                                fmi3UnlockPreemptionCallback) {
-  log_message(log, env, fmi3Error, std::string(instanceName ? instanceName : "") +
-                                       ": fmi3InstantiateScheduledExecution: this FMU is for co-simulation only");
+  log_message(log, env, fmi3Error,
+              std::string(instanceName ? instanceName : "") +
+                  ": fmi3InstantiateScheduledExecution: this FMU is for co-simulation only");
   return nullptr;
 }
 
 void fmi3FreeInstance(fmi3Instance instance) { delete alive(instance); }
 
-fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean, fmi3Float64, fmi3Float64 startTime,
-                                       fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean, fmi3Float64,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined,
+                                       fmi3Float64 stopTime) {
   return guarded(instance, "fmi3EnterInitializationMode", [&](Instance* in) {
-    if (in->mode != Instance::Mode::instantiated) return wrong_mode(in, "fmi3EnterInitializationMode");
-    if (!std::isfinite(startTime)) return fail(in, "fmi3EnterInitializationMode: startTime is not finite");
+    if (in->mode != Instance::Mode::instantiated)
+      return wrong_mode(in, "fmi3EnterInitializationMode");
+    if (!std::isfinite(startTime))
+      return fail(in, "fmi3EnterInitializationMode: startTime is not finite");
     if (stopTimeDefined && !(stopTime >= startTime))
       return fail(in, "fmi3EnterInitializationMode: stopTime is before startTime");
     in->t0 = startTime, in->steps = 0;
@@ -222,7 +245,8 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean, fmi3F
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
   return guarded(instance, "fmi3ExitInitializationMode", [](Instance* in) {
-    if (in->mode != Instance::Mode::initialization) return wrong_mode(in, "fmi3ExitInitializationMode");
+    if (in->mode != Instance::Mode::initialization)
+      return wrong_mode(in, "fmi3ExitInitializationMode");
     const fmi3Status s = start_run(in);
     in->mode = s == fmi3OK ? Instance::Mode::step : Instance::Mode::failed;
     return s;
@@ -247,13 +271,16 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
   });
 }
 
-fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[], size_t n, fmi3Float64 values[],
-                          size_t nValues) {
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[], size_t n,
+                          fmi3Float64 values[], size_t nValues) {
   return guarded(instance, "fmi3GetFloat64", [&](Instance* in) {
     if (n == 0) return fmi3OK;
     if (!vrs || !values || nValues != n)
-      return fail(in, "fmi3GetFloat64: NULL arrays, or nValues other than nValueReferences (all variables are scalars)");
-    const bool have_state = in->mode == Instance::Mode::step || in->mode == Instance::Mode::terminated;
+      return fail(in,
+                  "fmi3GetFloat64: NULL arrays, or nValues other than nValueReferences (all "
+                  "variables are scalars)");
+    const bool have_state =
+        in->mode == Instance::Mode::step || in->mode == Instance::Mode::terminated;
     if (in->mode == Instance::Mode::initialization) {
       // The outputs at the start time follow the parameters and inputs set so far.
       for (size_t i = 0; i < n; ++i)
@@ -270,26 +297,33 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[],
         return fail(in, "fmi3GetFloat64: " + v.name + " has no value in " + mode_name(in->mode));
       double theta = 0.0, theta_dot = 0.0;
       switch (v.role) {
-        case R::time: values[i] = in->mode == Instance::Mode::instantiated ? in->t0 : in->time(); break;
-        case R::output: values[i] = in->outputs[v.index]; break;
+        case R::time:
+          values[i] = in->mode == Instance::Mode::instantiated ? in->t0 : in->time();
+          break;
+        case R::output:
+          values[i] = in->outputs[v.index];
+          break;
         case R::coordinate:
         case R::coordinate_rate:
           gmp_get_coordinate(in->rt, &theta, &theta_dot);
           values[i] = v.role == R::coordinate ? theta : theta_dot;
           break;
-        default: values[i] = in->value[vrs[i]];
+        default:
+          values[i] = in->value[vrs[i]];
       }
     }
     return fmi3OK;
   });
 }
 
-fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[], size_t n, const fmi3Float64 values[],
-                          size_t nValues) {
+fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[], size_t n,
+                          const fmi3Float64 values[], size_t nValues) {
   return guarded(instance, "fmi3SetFloat64", [&](Instance* in) {
     if (n == 0) return fmi3OK;
     if (!vrs || !values || nValues != n)
-      return fail(in, "fmi3SetFloat64: NULL arrays, or nValues other than nValueReferences (all variables are scalars)");
+      return fail(in,
+                  "fmi3SetFloat64: NULL arrays, or nValues other than nValueReferences (all "
+                  "variables are scalars)");
     // Check every value before changing any.
     for (size_t i = 0; i < n; ++i) {
       if (vrs[i] >= in->value.size())
@@ -298,26 +332,31 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[],
       const double x = values[i];
       if (v.causality == C::independent || v.causality == C::output)
         return fail(in, "fmi3SetFloat64: " + v.name + " is an " +
-                            (v.causality == C::output ? "output" : "independent variable") + " and cannot be set");
+                            (v.causality == C::output ? "output" : "independent variable") +
+                            " and cannot be set");
       if (v.causality == C::parameter && in->mode != Instance::Mode::instantiated &&
           in->mode != Instance::Mode::initialization)
-        return fail(in, "fmi3SetFloat64: " + v.name + " is a fixed parameter: set it before fmi3ExitInitializationMode");
+        return fail(in, "fmi3SetFloat64: " + v.name +
+                            " is a fixed parameter: set it before fmi3ExitInitializationMode");
       if (v.causality == C::input && in->mode != Instance::Mode::instantiated &&
           in->mode != Instance::Mode::initialization && in->mode != Instance::Mode::step)
         return wrong_mode(in, "fmi3SetFloat64");
-      if (!std::isfinite(x)) return fail(in, "fmi3SetFloat64: " + v.name + " = " + std::to_string(x) + " is not finite");
+      if (!std::isfinite(x))
+        return fail(in, "fmi3SetFloat64: " + v.name + " = " + std::to_string(x) + " is not finite");
       if (v.role == R::step && !(x > 0.0))
         return fail(in, "fmi3SetFloat64: integrator.h = " + std::to_string(x) + " s must be > 0");
       if (v.role == R::rho_inf && !(x >= 0.0 && x <= 1.0))
-        return fail(in, "fmi3SetFloat64: integrator.rho_inf = " + std::to_string(x) + " must be in [0, 1]");
+        return fail(
+            in, "fmi3SetFloat64: integrator.rho_inf = " + std::to_string(x) + " must be in [0, 1]");
     }
     for (size_t i = 0; i < n; ++i) in->value[vrs[i]] = values[i];
     return fmi3OK;
   });
 }
 
-fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 H, fmi3Boolean, fmi3Boolean* eventHandlingNeeded,
-                      fmi3Boolean* terminateSimulation, fmi3Boolean* earlyReturn, fmi3Float64* lastSuccessfulTime) {
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 H, fmi3Boolean,
+                      fmi3Boolean* eventHandlingNeeded, fmi3Boolean* terminateSimulation,
+                      fmi3Boolean* earlyReturn, fmi3Float64* lastSuccessfulTime) {
   return guarded(instance, "fmi3DoStep", [&](Instance* in) {
     if (in->mode != Instance::Mode::step) return wrong_mode(in, "fmi3DoStep");
     if (eventHandlingNeeded) *eventHandlingNeeded = false;
@@ -327,21 +366,28 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 H, fmi3B
     const double h = in->h;
     char m[320];
     if (!(std::abs(t - in->time()) <= 1e-6 * h)) {
-      std::snprintf(m, sizeof m, "fmi3DoStep: currentCommunicationPoint = %.17g s, but the FMU is at t = %.17g s", t,
-                    in->time());
+      std::snprintf(
+          m, sizeof m,
+          "fmi3DoStep: currentCommunicationPoint = %.17g s, but the FMU is at t = %.17g s", t,
+          in->time());
       return fail(in, m);
     }
     const double k_real = H / h;
     const long k = std::isfinite(k_real) ? std::lround(k_real) : 0;
     if (k < 1 || std::abs(H - static_cast<double>(k) * h) > 1e-9 * H) {
       std::snprintf(m, sizeof m,
-                    "fmi3DoStep: communicationStepSize = %.17g s is not a whole multiple of integrator.h = %.17g s", H, h);
+                    "fmi3DoStep: communicationStepSize = %.17g s is not a whole multiple of "
+                    "integrator.h = %.17g s",
+                    H, h);
       return fail(in, m);
     }
     if (in->layout.imposed && k != 1) {
-      std::snprintf(m, sizeof m,
-                    "fmi3DoStep: communicationStepSize = %.17g s: the imposed coordinate's inputs are its motion at "
-                    "the end of the step, so each communication step must be integrator.h = %.17g s", H, h);
+      std::snprintf(
+          m, sizeof m,
+          "fmi3DoStep: communicationStepSize = %.17g s: the imposed coordinate's inputs are its "
+          "motion at "
+          "the end of the step, so each communication step must be integrator.h = %.17g s",
+          H, h);
       return fail(in, m);
     }
     for (long j = 0; j < k; ++j) {
@@ -364,14 +410,16 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 H, fmi3B
 }
 
 // Accessors of the types the FMU has no variable of: nothing to get or set.
-#define GMP_FMI3_NO_VARIABLES(T)                                                                                  \
-  fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference[], size_t n, fmi3##T[], size_t) {       \
-    return n == 0 ? guarded(instance, "fmi3Get" #T, [](Instance*) { return fmi3OK; })                            \
-                  : unsupported(instance, "fmi3Get" #T);                                                         \
-  }                                                                                                              \
-  fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference[], size_t n, const fmi3##T[], size_t) { \
-    return n == 0 ? guarded(instance, "fmi3Set" #T, [](Instance*) { return fmi3OK; })                            \
-                  : unsupported(instance, "fmi3Set" #T);                                                         \
+#define GMP_FMI3_NO_VARIABLES(T)                                                                \
+  fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference[], size_t n, fmi3##T[], \
+                        size_t) {                                                               \
+    return n == 0 ? guarded(instance, "fmi3Get" #T, [](Instance*) { return fmi3OK; })           \
+                  : unsupported(instance, "fmi3Get" #T);                                        \
+  }                                                                                             \
+  fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference[], size_t n,            \
+                        const fmi3##T[], size_t) {                                              \
+    return n == 0 ? guarded(instance, "fmi3Set" #T, [](Instance*) { return fmi3OK; })           \
+                  : unsupported(instance, "fmi3Set" #T);                                        \
   }
 GMP_FMI3_NO_VARIABLES(Float32)
 GMP_FMI3_NO_VARIABLES(Int8)
@@ -389,35 +437,43 @@ GMP_FMI3_NO_VARIABLES(String)
 // The entry points of capabilities that modelDescription.xml does not declare.
 #define GMP_FMI3_UNSUPPORTED(name, ...) \
   fmi3Status name(fmi3Instance instance, __VA_ARGS__) { return unsupported(instance, #name); }
-GMP_FMI3_UNSUPPORTED(fmi3GetBinary, const fmi3ValueReference[], size_t, size_t[], fmi3Binary[], size_t)
-GMP_FMI3_UNSUPPORTED(fmi3SetBinary, const fmi3ValueReference[], size_t, const size_t[], const fmi3Binary[], size_t)
+GMP_FMI3_UNSUPPORTED(fmi3GetBinary, const fmi3ValueReference[], size_t, size_t[], fmi3Binary[],
+                     size_t)
+GMP_FMI3_UNSUPPORTED(fmi3SetBinary, const fmi3ValueReference[], size_t, const size_t[],
+                     const fmi3Binary[], size_t)
 GMP_FMI3_UNSUPPORTED(fmi3GetClock, const fmi3ValueReference[], size_t, fmi3Clock[])
 GMP_FMI3_UNSUPPORTED(fmi3SetClock, const fmi3ValueReference[], size_t, const fmi3Clock[])
 GMP_FMI3_UNSUPPORTED(fmi3GetNumberOfVariableDependencies, fmi3ValueReference, size_t*)
-GMP_FMI3_UNSUPPORTED(fmi3GetVariableDependencies, fmi3ValueReference, size_t[], fmi3ValueReference[], size_t[],
-                     fmi3DependencyKind[], size_t)
+GMP_FMI3_UNSUPPORTED(fmi3GetVariableDependencies, fmi3ValueReference, size_t[],
+                     fmi3ValueReference[], size_t[], fmi3DependencyKind[], size_t)
 GMP_FMI3_UNSUPPORTED(fmi3GetFMUState, fmi3FMUState*)
 GMP_FMI3_UNSUPPORTED(fmi3SetFMUState, fmi3FMUState)
 GMP_FMI3_UNSUPPORTED(fmi3FreeFMUState, fmi3FMUState*)
 GMP_FMI3_UNSUPPORTED(fmi3SerializedFMUStateSize, fmi3FMUState, size_t*)
 GMP_FMI3_UNSUPPORTED(fmi3SerializeFMUState, fmi3FMUState, fmi3Byte[], size_t)
 GMP_FMI3_UNSUPPORTED(fmi3DeserializeFMUState, const fmi3Byte[], size_t, fmi3FMUState*)
-GMP_FMI3_UNSUPPORTED(fmi3GetDirectionalDerivative, const fmi3ValueReference[], size_t, const fmi3ValueReference[],
-                     size_t, const fmi3Float64[], size_t, fmi3Float64[], size_t)
-GMP_FMI3_UNSUPPORTED(fmi3GetAdjointDerivative, const fmi3ValueReference[], size_t, const fmi3ValueReference[], size_t,
-                     const fmi3Float64[], size_t, fmi3Float64[], size_t)
-GMP_FMI3_UNSUPPORTED(fmi3GetIntervalDecimal, const fmi3ValueReference[], size_t, fmi3Float64[], fmi3IntervalQualifier[])
-GMP_FMI3_UNSUPPORTED(fmi3GetIntervalFraction, const fmi3ValueReference[], size_t, fmi3UInt64[], fmi3UInt64[],
+GMP_FMI3_UNSUPPORTED(fmi3GetDirectionalDerivative, const fmi3ValueReference[], size_t,
+                     const fmi3ValueReference[], size_t, const fmi3Float64[], size_t, fmi3Float64[],
+                     size_t)
+GMP_FMI3_UNSUPPORTED(fmi3GetAdjointDerivative, const fmi3ValueReference[], size_t,
+                     const fmi3ValueReference[], size_t, const fmi3Float64[], size_t, fmi3Float64[],
+                     size_t)
+GMP_FMI3_UNSUPPORTED(fmi3GetIntervalDecimal, const fmi3ValueReference[], size_t, fmi3Float64[],
                      fmi3IntervalQualifier[])
+GMP_FMI3_UNSUPPORTED(fmi3GetIntervalFraction, const fmi3ValueReference[], size_t, fmi3UInt64[],
+                     fmi3UInt64[], fmi3IntervalQualifier[])
 GMP_FMI3_UNSUPPORTED(fmi3GetShiftDecimal, const fmi3ValueReference[], size_t, fmi3Float64[])
-GMP_FMI3_UNSUPPORTED(fmi3GetShiftFraction, const fmi3ValueReference[], size_t, fmi3UInt64[], fmi3UInt64[])
-GMP_FMI3_UNSUPPORTED(fmi3SetIntervalDecimal, const fmi3ValueReference[], size_t, const fmi3Float64[])
-GMP_FMI3_UNSUPPORTED(fmi3SetIntervalFraction, const fmi3ValueReference[], size_t, const fmi3UInt64[],
-                     const fmi3UInt64[])
+GMP_FMI3_UNSUPPORTED(fmi3GetShiftFraction, const fmi3ValueReference[], size_t, fmi3UInt64[],
+                     fmi3UInt64[])
+GMP_FMI3_UNSUPPORTED(fmi3SetIntervalDecimal, const fmi3ValueReference[], size_t,
+                     const fmi3Float64[])
+GMP_FMI3_UNSUPPORTED(fmi3SetIntervalFraction, const fmi3ValueReference[], size_t,
+                     const fmi3UInt64[], const fmi3UInt64[])
 GMP_FMI3_UNSUPPORTED(fmi3SetShiftDecimal, const fmi3ValueReference[], size_t, const fmi3Float64[])
-GMP_FMI3_UNSUPPORTED(fmi3SetShiftFraction, const fmi3ValueReference[], size_t, const fmi3UInt64[], const fmi3UInt64[])
-GMP_FMI3_UNSUPPORTED(fmi3UpdateDiscreteStates, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*,
-                     fmi3Float64*)
+GMP_FMI3_UNSUPPORTED(fmi3SetShiftFraction, const fmi3ValueReference[], size_t, const fmi3UInt64[],
+                     const fmi3UInt64[])
+GMP_FMI3_UNSUPPORTED(fmi3UpdateDiscreteStates, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*,
+                     fmi3Boolean*, fmi3Boolean*, fmi3Float64*)
 GMP_FMI3_UNSUPPORTED(fmi3CompletedIntegratorStep, fmi3Boolean, fmi3Boolean*, fmi3Boolean*)
 GMP_FMI3_UNSUPPORTED(fmi3SetTime, fmi3Float64)
 GMP_FMI3_UNSUPPORTED(fmi3SetContinuousStates, const fmi3Float64[], size_t)
@@ -427,12 +483,14 @@ GMP_FMI3_UNSUPPORTED(fmi3GetContinuousStates, fmi3Float64[], size_t)
 GMP_FMI3_UNSUPPORTED(fmi3GetNominalsOfContinuousStates, fmi3Float64[], size_t)
 GMP_FMI3_UNSUPPORTED(fmi3GetNumberOfEventIndicators, size_t*)
 GMP_FMI3_UNSUPPORTED(fmi3GetNumberOfContinuousStates, size_t*)
-GMP_FMI3_UNSUPPORTED(fmi3GetOutputDerivatives, const fmi3ValueReference[], size_t, const fmi3Int32[], fmi3Float64[],
-                     size_t)
+GMP_FMI3_UNSUPPORTED(fmi3GetOutputDerivatives, const fmi3ValueReference[], size_t,
+                     const fmi3Int32[], fmi3Float64[], size_t)
 GMP_FMI3_UNSUPPORTED(fmi3ActivateModelPartition, fmi3ValueReference, fmi3Float64)
 #undef GMP_FMI3_UNSUPPORTED
 
-fmi3Status fmi3EnterEventMode(fmi3Instance instance) { return unsupported(instance, "fmi3EnterEventMode"); }
+fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
+  return unsupported(instance, "fmi3EnterEventMode");
+}
 fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) {
   return unsupported(instance, "fmi3EnterConfigurationMode");
 }
@@ -445,6 +503,8 @@ fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) {
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) {
   return unsupported(instance, "fmi3EnterContinuousTimeMode");
 }
-fmi3Status fmi3EnterStepMode(fmi3Instance instance) { return unsupported(instance, "fmi3EnterStepMode"); }
+fmi3Status fmi3EnterStepMode(fmi3Instance instance) {
+  return unsupported(instance, "fmi3EnterStepMode");
+}
 
 }  // extern "C"

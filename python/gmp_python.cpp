@@ -40,7 +40,8 @@ Array array_of(const std::vector<double>& v, const std::vector<py::ssize_t>& sha
   py::ssize_t count = 1;
   for (py::ssize_t s : shape) count *= s;
   if (static_cast<py::ssize_t>(v.size()) != count)
-    raise("internal: " + std::to_string(v.size()) + " values for an array of " + std::to_string(count));
+    raise("internal: " + std::to_string(v.size()) + " values for an array of " +
+          std::to_string(count));
   Array a(shape);
   std::copy(v.begin(), v.end(), a.mutable_data());
   return a;
@@ -51,9 +52,11 @@ class Runtime {
  public:
   Runtime(const std::string& path, const std::string& interpolation) {
     gmp_interpolation kind = GMP_INTERP_LINEAR;
-    if (interpolation == "cubic") kind = GMP_INTERP_CUBIC;
+    if (interpolation == "cubic")
+      kind = GMP_INTERP_CUBIC;
     else if (interpolation != "linear")
-      throw py::value_error("interpolation must be \"linear\" or \"cubic\", got \"" + interpolation + "\"");
+      throw py::value_error("interpolation must be \"linear\" or \"cubic\", got \"" +
+                            interpolation + "\"");
     char err[1024] = "";
     if (gmp_open(path.c_str(), kind, &rt_, err, sizeof err) != GMP_OK) raise(err);
   }
@@ -85,28 +88,33 @@ class Runtime {
   }
   /// Several coordinates: the free ones at theta, theta_dot (one value per coordinate), the
   /// imposed ones at their inputs (set_input first).
-  void reset_coordinates(double t0, const std::vector<double>& theta, const std::vector<double>& theta_dot) {
+  void reset_coordinates(double t0, const std::vector<double>& theta,
+                         const std::vector<double>& theta_dot) {
     const size_t s = static_cast<size_t>(gmp_n_coordinates(rt_));
     if (theta.size() != s || theta_dot.size() != s)
-      throw py::value_error("reset_coordinates: " + std::to_string(s) + " values each of theta and theta_dot expected");
+      throw py::value_error("reset_coordinates: " + std::to_string(s) +
+                            " values each of theta and theta_dot expected");
     check(gmp_reset_coordinates(rt_, t0, theta.data(), theta_dot.data(), s));
   }
   void reset_inputs(double t0) { check(gmp_reset_inputs(rt_, t0)); }
   void set_force_gradient(const std::string& coordinate, double stiffness, double damping) {
     for (int i = 0; i < gmp_n_coordinates(rt_); ++i)
-      if (coordinate == gmp_coordinate_name_at(rt_, i)) return check(gmp_set_force_gradient(rt_, i, stiffness, damping));
+      if (coordinate == gmp_coordinate_name_at(rt_, i))
+        return check(gmp_set_force_gradient(rt_, i, stiffness, damping));
     throw py::key_error("no coordinate \"" + coordinate + "\"");
   }
   py::tuple coordinates() const {
     Array th(gmp_n_coordinates(rt_)), thd(gmp_n_coordinates(rt_));
-    check(gmp_get_coordinates(rt_, th.mutable_data(), thd.mutable_data(), static_cast<size_t>(th.size())));
+    check(gmp_get_coordinates(rt_, th.mutable_data(), thd.mutable_data(),
+                              static_cast<size_t>(th.size())));
     return py::make_tuple(th, thd);
   }
   void set_integrator(double h, double rho_inf) { check(gmp_set_integrator(rt_, h, rho_inf)); }
   void set_fixed_iterations(int n) { check(gmp_set_fixed_iterations(rt_, n)); }
   void set_input(const std::string& name, double value) {
     const int k = gmp_input_index(rt_, name.c_str());
-    if (k < 0) throw py::key_error("no input \"" + name + "\" (the inputs are " + join(inputs()) + ")");
+    if (k < 0)
+      throw py::key_error("no input \"" + name + "\" (the inputs are " + join(inputs()) + ")");
     check(gmp_set_input(rt_, k, value));
   }
 
@@ -114,10 +122,11 @@ class Runtime {
   Array step(const Array& u) {
     const py::ssize_t ni = gmp_n_inputs(rt_), no = gmp_n_outputs(rt_);
     if (u.ndim() != 1 || u.shape(0) != ni)
-      throw py::value_error("step: " + std::to_string(ni) + " inputs expected (" + join(inputs()) + "), got shape " +
-                            shape_of(u));
+      throw py::value_error("step: " + std::to_string(ni) + " inputs expected (" + join(inputs()) +
+                            "), got shape " + shape_of(u));
     Array y(no);
-    check(gmp_step_io(rt_, u.data(), static_cast<size_t>(ni), y.mutable_data(), static_cast<size_t>(no)));
+    check(gmp_step_io(rt_, u.data(), static_cast<size_t>(ni), y.mutable_data(),
+                      static_cast<size_t>(no)));
     return y;
   }
 
@@ -127,8 +136,8 @@ class Runtime {
   Array run(const Array& U) {
     const py::ssize_t ni = gmp_n_inputs(rt_), no = gmp_n_outputs(rt_);
     if (U.ndim() != 2 || U.shape(1) != ni)
-      throw py::value_error("run: an array of shape (n_steps, " + std::to_string(ni) + ") expected (" +
-                            join(inputs()) + "), got shape " + shape_of(U));
+      throw py::value_error("run: an array of shape (n_steps, " + std::to_string(ni) +
+                            ") expected (" + join(inputs()) + "), got shape " + shape_of(U));
     const py::ssize_t n = U.shape(0);
     Array Y({n, no});
     const double* u = U.data();
@@ -137,13 +146,15 @@ class Runtime {
     {
       py::gil_scoped_release release;
       for (py::ssize_t k = 0; k < n; ++k)
-        if (gmp_step_io(rt_, u + k * ni, static_cast<size_t>(ni), y + k * no, static_cast<size_t>(no)) != GMP_OK) {
+        if (gmp_step_io(rt_, u + k * ni, static_cast<size_t>(ni), y + k * no,
+                        static_cast<size_t>(no)) != GMP_OK) {
           failed = k;
           break;
         }
     }
-    if (failed >= 0) raise("run: step " + std::to_string(failed) + " (row " + std::to_string(failed) + " of U): " +
-                           gmp_error_message(rt_));
+    if (failed >= 0)
+      raise("run: step " + std::to_string(failed) + " (row " + std::to_string(failed) +
+            " of U): " + gmp_error_message(rt_));
     return Y;
   }
 
@@ -189,7 +200,7 @@ py::dict read_database(const std::string& path) {
     raise(e.what());
   }
   const py::ssize_t N = d.n_points, nd = d.n_modes, no = d.n_out, n = d.n_dof, s = d.n_coordinates,
-                   P = s * (s + 1) / 2;
+                    P = s * (s + 1) / 2;
   // The shape of a per-point table: the grid index, then (several coordinates) its coordinate
   // dimensions, then the rest (common/database_schema.hpp).
   auto shape = [&](std::vector<py::ssize_t> coordinate, std::vector<py::ssize_t> rest) {
@@ -207,7 +218,8 @@ py::dict read_database(const std::string& path) {
   out["theta"] = array_of(d.theta, shape({s}, {}));
   if (s > 1) {
     py::dict axes;
-    for (const gmp::rt::CoordinateAxis& x : d.axes) axes[x.name.c_str()] = py::array_t<double>(x.values.size(), x.values.data());
+    for (const gmp::rt::CoordinateAxis& x : d.axes)
+      axes[x.name.c_str()] = py::array_t<double>(x.values.size(), x.values.data());
     out["axes"] = axes;
   }
   for (auto [name, v] : {std::pair{"M", &d.M}, std::pair{"K", &d.K}})
@@ -217,7 +229,8 @@ py::dict read_database(const std::string& path) {
   if (!d.Kg1.empty()) out["Kg1"] = array_of(d.Kg1, shape({s}, {nd, nd}));
   if (!d.Kg2.empty()) out["Kg2"] = array_of(d.Kg2, shape({P}, {nd, nd}));
   if (!d.prestress_force.empty()) out["prestress_force"] = array_of(d.prestress_force, {N, 3, nd});
-  if (!d.K3.empty()) out["K3"] = array_of(d.K3, {N, nd, nd, nd}), out["K4"] = array_of(d.K4, {N, nd, nd, nd, nd});
+  if (!d.K3.empty())
+    out["K3"] = array_of(d.K3, {N, nd, nd, nd}), out["K4"] = array_of(d.K4, {N, nd, nd, nd, nd});
   if (!d.g1.empty()) out["g1"] = array_of(d.g1, shape({s}, {nd}));
   if (!d.g2.empty()) out["g2"] = array_of(d.g2, shape({P}, {nd}));
   if (!d.m1.empty()) out["m1"] = array_of(d.m1, shape({s, s}, {nd}));
@@ -244,34 +257,49 @@ PYBIND11_MODULE(gmp, m) {
   static py::exception<std::runtime_error> error(m, "Error");
   g_error = error.ptr();
   m.def("read_database", &read_database, py::arg("path"),
-        "The grid and every reduced table of a database as numpy arrays (grid index first), validated as the "
+        "The grid and every reduced table of a database as numpy arrays (grid index first), "
+        "validated as the "
         "runtime does.");
-  py::class_<Runtime>(m, "Runtime", "A reduced simulator of one database (the C API's gmp_runtime).")
-      .def(py::init<const std::string&, const std::string&>(), py::arg("path"), py::arg("interpolation") = "linear")
-      .def_property_readonly("version", [](const Runtime& r) { return gmp_database_version(r.handle()); })
+  py::class_<Runtime>(m, "Runtime",
+                      "A reduced simulator of one database (the C API's gmp_runtime).")
+      .def(py::init<const std::string&, const std::string&>(), py::arg("path"),
+           py::arg("interpolation") = "linear")
+      .def_property_readonly("version",
+                             [](const Runtime& r) { return gmp_database_version(r.handle()); })
       .def_property_readonly("n_modes", [](const Runtime& r) { return gmp_n_modes(r.handle()); })
       .def_property_readonly("n_dofs", [](const Runtime& r) { return gmp_n_dofs(r.handle()); })
-      .def_property_readonly("inputs", &Runtime::inputs, "the input names, in the order step and run take them")
-      .def_property_readonly("outputs", &Runtime::outputs, "the output names, in the order step and run give them")
-      .def_property_readonly("imposed", [](const Runtime& r) { return gmp_coordinate_imposed(r.handle()) != 0; })
-      .def_property_readonly("step_size", [](const Runtime& r) { return gmp_step_size(r.handle()); })
+      .def_property_readonly("inputs", &Runtime::inputs,
+                             "the input names, in the order step and run take them")
+      .def_property_readonly("outputs", &Runtime::outputs,
+                             "the output names, in the order step and run give them")
+      .def_property_readonly(
+          "imposed", [](const Runtime& r) { return gmp_coordinate_imposed(r.handle()) != 0; })
+      .def_property_readonly("step_size",
+                             [](const Runtime& r) { return gmp_step_size(r.handle()); })
       .def_property_readonly("rho_inf", [](const Runtime& r) { return gmp_rho_inf(r.handle()); })
       .def_property_readonly("theta_range", &Runtime::theta_range)
-      .def_property_readonly("input_text", [](const Runtime& r) { return std::string(gmp_input_text(r.handle())); })
+      .def_property_readonly(
+          "input_text", [](const Runtime& r) { return std::string(gmp_input_text(r.handle())); })
       .def_property_readonly("time", [](const Runtime& r) { return gmp_time(r.handle()); })
-      .def_property_readonly("last_iterations", [](const Runtime& r) { return gmp_last_iterations(r.handle()); })
-      .def("reset", &Runtime::reset, py::arg("t0") = 0.0, py::arg("theta") = 0.0, py::arg("theta_dot") = 0.0,
-           py::arg("theta_ddot") = 0.0,
+      .def_property_readonly("last_iterations",
+                             [](const Runtime& r) { return gmp_last_iterations(r.handle()); })
+      .def("reset", &Runtime::reset, py::arg("t0") = 0.0, py::arg("theta") = 0.0,
+           py::arg("theta_dot") = 0.0, py::arg("theta_ddot") = 0.0,
            "The state at t0 (a free coordinate starts from theta and theta_dot).")
-      .def("reset_coordinates", &Runtime::reset_coordinates, py::arg("t0"), py::arg("theta"), py::arg("theta_dot"),
-           "Several coordinates: the state at t0, each free one at theta[i], theta_dot[i], each imposed one at its "
+      .def("reset_coordinates", &Runtime::reset_coordinates, py::arg("t0"), py::arg("theta"),
+           py::arg("theta_dot"),
+           "Several coordinates: the state at t0, each free one at theta[i], theta_dot[i], each "
+           "imposed one at its "
            "inputs (set_input first).")
       .def("reset_inputs", &Runtime::reset_inputs, py::arg("t0") = 0.0,
            "The state at t0 from the inputs set so far (every coordinate imposed).")
-      .def("set_force_gradient", &Runtime::set_force_gradient, py::arg("coordinate"), py::arg("stiffness"),
-           py::arg("damping"), "A free coordinate's host force taken implicitly, with this gradient about the step's start.")
+      .def("set_force_gradient", &Runtime::set_force_gradient, py::arg("coordinate"),
+           py::arg("stiffness"), py::arg("damping"),
+           "A free coordinate's host force taken implicitly, with this gradient about the step's "
+           "start.")
       .def("coordinates", &Runtime::coordinates, "(theta, theta_dot) of every rigid coordinate.")
-      .def_property_readonly("n_coordinates", [](const Runtime& r) { return gmp_n_coordinates(r.handle()); })
+      .def_property_readonly("n_coordinates",
+                             [](const Runtime& r) { return gmp_n_coordinates(r.handle()); })
       .def("set_integrator", &Runtime::set_integrator, py::arg("h"), py::arg("rho_inf"),
            "The step size and rho_inf from now on; reset must follow.")
       .def("set_fixed_iterations", &Runtime::set_fixed_iterations, py::arg("n"))
@@ -282,5 +310,6 @@ PYBIND11_MODULE(gmp, m) {
       .def("output_values", &Runtime::output_values, "The outputs of the current state.")
       .def("state", &Runtime::state, "(delta, delta_dot) of the current state.")
       .def("dofs", &Runtime::dofs,
-           "q = Psi(theta) delta of the current state (needs /modes/psi, read from the file on the first call).");
+           "q = Psi(theta) delta of the current state (needs /modes/psi, read from the file on the "
+           "first call).");
 }

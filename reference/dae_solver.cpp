@@ -41,8 +41,8 @@ void GeneralizedAlphaDae::assemble_saddle(const Eigen::SparseMatrix<double>& top
   // mechanism, when a sliding joint moves into another element).
   const bool same_pattern =
       A_.nonZeros() == static_cast<Eigen::Index>(pattern_inner_.size()) &&
-      std::equal(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.outerSize() + 1, pattern_outer_.begin(),
-                 pattern_outer_.end()) &&
+      std::equal(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.outerSize() + 1,
+                 pattern_outer_.begin(), pattern_outer_.end()) &&
       std::equal(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros(), pattern_inner_.begin());
   if (!same_pattern) {
     lu_.analyzePattern(A_);
@@ -132,7 +132,8 @@ int GeneralizedAlphaDae::step(DaeState& s) {
     }
     GMP_VERIFY(it < opt_.max_iterations,
                "Newton did not converge at t = " << t1 << " s within " << opt_.max_iterations
-                                                 << " iterations: |residual| = " << res << " (tolerance " << tol
+                                                 << " iterations: |residual| = " << res
+                                                 << " (tolerance " << tol
                                                  << "), |constraints| = " << con);
     before_previous_res = previous_res;
     previous_res = res;

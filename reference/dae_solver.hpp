@@ -40,7 +40,7 @@ struct DaeState {
 };
 
 struct NewtonOptions {
-  double tol_residual = 1e-8;     ///< absolute part of the tolerance on ‖r + Φ,qᵀλ‖∞ (N, N·m)
+  double tol_residual = 1e-8;  ///< absolute part of the tolerance on ‖r + Φ,qᵀλ‖∞ (N, N·m)
   double rel_residual = 1e-13;    ///< relative part, times F (about 450 ε: sums of many terms)
   double tol_constraint = 1e-10;  ///< on ‖Φ‖∞ (m, rad)
   int max_iterations = 25;
@@ -81,7 +81,7 @@ class GeneralizedAlphaDae {
   Eigen::SparseMatrix<double> S_, B_, A_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
   std::vector<int> pattern_outer_, pattern_inner_;  ///< the pattern lu_ was analysed for
-  std::vector<std::pair<int, int>> imposed_;        ///< (DOF, drive row) of the imposed coordinates in q
+  std::vector<std::pair<int, int>> imposed_;  ///< (DOF, drive row) of the imposed coordinates in q
 
   void assemble_saddle(const Eigen::SparseMatrix<double>& top_left, double scale);
 };

@@ -47,10 +47,13 @@ LoadedModel load(const std::string& path, const std::vector<std::string>& sets) 
   char line[512];
   const gmp::MechanismSpec spec = gmp::read_mechanism(path, sets);
   m.model = std::make_unique<gmp::Mechanism>(spec);
-  m.rho_inf = spec.integrator.rho_inf, m.step = spec.integrator.step, m.t_end = spec.integrator.t_end;
-  std::snprintf(line, sizeof line, "  mechanism: %zu bodies, %zu joints, %zu rigid coordinates, %d DOFs, %d constraints\n",
-                spec.bodies.size(), spec.joints.size(), spec.coordinates.size(), m.model->n_dof(),
-                m.model->n_constraints());
+  m.rho_inf = spec.integrator.rho_inf, m.step = spec.integrator.step,
+  m.t_end = spec.integrator.t_end;
+  std::snprintf(
+      line, sizeof line,
+      "  mechanism: %zu bodies, %zu joints, %zu rigid coordinates, %d DOFs, %d constraints\n",
+      spec.bodies.size(), spec.joints.size(), spec.coordinates.size(), m.model->n_dof(),
+      m.model->n_constraints());
   m.description = line;
   return m;
 }
@@ -66,10 +69,13 @@ int main(int argc, char** argv) {
   app.add_option("input", input_path, "input file (TOML)")->required();
   app.add_option("-o,--output", output_path, "output CSV (t and the model's outputs)")->required();
   app.add_option("--t-end", t_end, "end time [s], overrides [integrator] t_end");
-  app.add_option("--set", sets, "change a value of the input, KEY=VALUE (e.g. bodies.rod.elements=16); repeatable");
+  app.add_option(
+      "--set", sets,
+      "change a value of the input, KEY=VALUE (e.g. bodies.rod.elements=16); repeatable");
   std::string paraview_path;
   long frames = 100;
-  app.add_option("--paraview", paraview_path, "also write the deformed mechanism over time for ParaView (OUT.pvd)");
+  app.add_option("--paraview", paraview_path,
+                 "also write the deformed mechanism over time for ParaView (OUT.pvd)");
   app.add_option("--frames", frames, "frames of the ParaView series (evenly spaced in steps)")
       ->check(CLI::PositiveNumber);
   try {
@@ -87,12 +93,15 @@ int main(int argc, char** argv) {
       throw gmp::InputError("--t-end: must be > 0 s, got " + std::to_string(t_end));
     if (t_end <= 0) t_end = m.t_end;
     const long steps = gmp::step_count(t_end, m.step);
-    std::fprintf(stderr, "gmp-fom: input %s\n%s  integrator: rho_inf = %g, h = %g s, t_end = %g s (%ld steps)\n",
-                 input_path.c_str(), m.description.c_str(), m.rho_inf, m.step, t_end, steps);
+    std::fprintf(
+        stderr,
+        "gmp-fom: input %s\n%s  integrator: rho_inf = %g, h = %g s, t_end = %g s (%ld steps)\n",
+        input_path.c_str(), m.description.c_str(), m.rho_inf, m.step, t_end, steps);
     gmp::OutputFile out(output_path);
     std::unique_ptr<gmp::ParaviewSeries> series;
     if (!paraview_path.empty())
-      series = std::make_unique<gmp::ParaviewSeries>(*m.model, paraview_path, std::max(1L, steps / frames));
+      series = std::make_unique<gmp::ParaviewSeries>(*m.model, paraview_path,
+                                                     std::max(1L, steps / frames));
 
     // 3. Integrate, writing one row per step (and the series' frames).
     const std::vector<std::string> names = m.model->output_names();
@@ -104,7 +113,8 @@ int main(int argc, char** argv) {
     const gmp::FomSummary sum = gmp::simulate_model(
         *m.model, m.rho_inf, m.step, t_end,
         [&](const gmp::DaeState& s) {
-          if (series && series->due(step)) series->add(step, s.t, s.q, series->rigid(series->coordinates(s.q)));
+          if (series && series->due(step))
+            series->add(step, s.t, s.q, series->rigid(series->coordinates(s.q)));
           ++step;
           m.model->outputs(s.t, s.q, s.v, s.lambda, y.data());
           std::fprintf(out.stream(), "%.17g", s.t);
@@ -116,12 +126,15 @@ int main(int argc, char** argv) {
     out.commit();
 
     // 4. Summary.
-    std::fprintf(stderr,
-                 "gmp-fom: wrote %s\n  steps %ld, Newton iterations %ld (%.2f per step), wall time %.3f s, "
-                 "max |Phi| %.3e, steps stopped at round-off %ld\n",
-                 output_path.c_str(), sum.steps, sum.newton, double(sum.newton) / std::max(sum.steps, 1L),
-                 sum.seconds, sum.max_phi, sum.stagnated);
-    if (series) std::fprintf(stderr, "  ParaView: %s (%ld frames)\n", paraview_path.c_str(), series->frames());
+    std::fprintf(
+        stderr,
+        "gmp-fom: wrote %s\n  steps %ld, Newton iterations %ld (%.2f per step), wall time %.3f s, "
+        "max |Phi| %.3e, steps stopped at round-off %ld\n",
+        output_path.c_str(), sum.steps, sum.newton, double(sum.newton) / std::max(sum.steps, 1L),
+        sum.seconds, sum.max_phi, sum.stagnated);
+    if (series)
+      std::fprintf(stderr, "  ParaView: %s (%ld frames)\n", paraview_path.c_str(),
+                   series->frames());
     return 0;
   } catch (const gmp::InputError& e) {
     std::cerr << "gmp-fom: error: " << e.what() << "\n";

@@ -9,7 +9,8 @@
 
 namespace gmp {
 
-StaticResult solve_static(const Model& model, double t, const Eigen::VectorXd& q0, int increments, double tol) {
+StaticResult solve_static(const Model& model, double t, const Eigen::VectorXd& q0, int increments,
+                          double tol) {
   const int n = model.n_dof(), m = model.n_constraints();
   StaticResult r;
   r.q = q0;
@@ -36,15 +37,16 @@ StaticResult solve_static(const Model& model, double t, const Eigen::VectorXd& q
       const bool stagnated = it >= 2 && rn < 100 * bound && rn >= 0.5 * before_previous;
       if ((rn < bound || stagnated) && phi.lpNorm<Eigen::Infinity>() < tol) break;
       before_previous = previous, previous = rn;
-      GMP_VERIFY(it < 50, "static Newton did not converge in increment " << inc << ": |residual| = "
-                                                                          << res.lpNorm<Eigen::Infinity>());
+      GMP_VERIFY(it < 50, "static Newton did not converge in increment "
+                              << inc << ": |residual| = " << res.lpNorm<Eigen::Infinity>());
       model.stiffness(r.q, K);
       model.applied_force_tangent(t, r.q, zero, Kq, Cv);
       Model::Sparse S = K + load * Kq;
       model.add_constraint_hessian(t, r.q, r.lambda, S);
       std::vector<Eigen::Triplet<double>> tr;
       for (int k = 0; k < S.outerSize(); ++k)
-        for (Model::Sparse::InnerIterator i(S, k); i; ++i) tr.emplace_back(i.row(), i.col(), i.value());
+        for (Model::Sparse::InnerIterator i(S, k); i; ++i)
+          tr.emplace_back(i.row(), i.col(), i.value());
       for (int k = 0; k < B.outerSize(); ++k)
         for (Model::Sparse::InnerIterator i(B, k); i; ++i) {
           tr.emplace_back(n + i.row(), i.col(), i.value());

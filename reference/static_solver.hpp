@@ -16,7 +16,7 @@ struct StaticResult {
 /// equal steps, to |residual| < tol + 1e-15 F (F the size of the terms it sums, as in the DAE
 /// solver, or stagnation within 100 times that) and |Φ| < tol.
 /// @throws gmp::Error if an increment does not converge.
-StaticResult solve_static(const Model& model, double t, const Eigen::VectorXd& q0, int increments = 10,
-                          double tol = 1e-10);
+StaticResult solve_static(const Model& model, double t, const Eigen::VectorXd& q0,
+                          int increments = 10, double tol = 1e-10);
 
 }  // namespace gmp

@@ -23,47 +23,59 @@ struct Reader {
   std::string path;
   hid_t file;
 
-  [[noreturn]] void fail(gmp_status s, const std::string& what) const { throw Failure(s, path + ": " + what); }
+  [[noreturn]] void fail(gmp_status s, const std::string& what) const {
+    throw Failure(s, path + ": " + what);
+  }
 
   std::string string_attribute(const char* name) const {
-    if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
+    if (H5Aexists(file, name) <= 0)
+      fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
     Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
     Handle t(H5Aget_type(a), H5Tclose);
     if (!a.ok() || !t.ok() || H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) > 0)
       fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not a fixed-length string");
     const size_t size = H5Tget_size(t);
-    if (size == 0 || size > (size_t(1) << 26)) fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' has a bad size");
+    if (size == 0 || size > (size_t(1) << 26))
+      fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' has a bad size");
     std::string s(size, '\0');
-    if (H5Aread(a, t, s.data()) < 0) fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
+    if (H5Aread(a, t, s.data()) < 0)
+      fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
     return std::string(s.c_str());
   }
 
   long integer_attribute(const char* name) const {
-    if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
+    if (H5Aexists(file, name) <= 0)
+      fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
     Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
     Handle t(H5Aget_type(a), H5Tclose);
     Handle s(H5Aget_space(a), H5Sclose);
     if (!a.ok() || H5Tget_class(t) != H5T_INTEGER || H5Sget_simple_extent_npoints(s) != 1)
       fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not an integer");
     long v = 0;
-    if (H5Aread(a, H5T_NATIVE_LONG, &v) < 0) fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
+    if (H5Aread(a, H5T_NATIVE_LONG, &v) < 0)
+      fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
     return v;
   }
 
   double real_attribute(const char* name) const {
-    if (H5Aexists(file, name) <= 0) fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
+    if (H5Aexists(file, name) <= 0)
+      fail(GMP_ERR_FORMAT, std::string("missing attribute '") + name + "'");
     Handle a(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
     Handle t(H5Aget_type(a), H5Tclose);
     Handle s(H5Aget_space(a), H5Sclose);
     if (!a.ok() || H5Tget_class(t) != H5T_FLOAT || H5Sget_simple_extent_npoints(s) != 1)
       fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not a number");
     double v = 0;
-    if (H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
-    if (!std::isfinite(v)) fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not finite");
+    if (H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0)
+      fail(GMP_ERR_FILE, std::string("cannot read attribute '") + name + "'");
+    if (!std::isfinite(v))
+      fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' is not finite");
     return v;
   }
 
-  bool has(const char* name) const { return H5Lexists(file, name, H5P_DEFAULT) > 0 && H5Oexists_by_name(file, name, H5P_DEFAULT) > 0; }
+  bool has(const char* name) const {
+    return H5Lexists(file, name, H5P_DEFAULT) > 0 && H5Oexists_by_name(file, name, H5P_DEFAULT) > 0;
+  }
 
   /// Reads a float dataset whose shape must be `dims` (0 = any, returned in dims).
   std::vector<double> dataset(const char* name, std::vector<hsize_t>& dims) const {
@@ -71,27 +83,31 @@ struct Reader {
     Handle d(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
     if (!d.ok()) fail(GMP_ERR_FORMAT, std::string("cannot open dataset ") + name);
     Handle t(H5Dget_type(d), H5Tclose);
-    if (H5Tget_class(t) != H5T_FLOAT) fail(GMP_ERR_FORMAT, std::string(name) + " is not a floating-point dataset");
+    if (H5Tget_class(t) != H5T_FLOAT)
+      fail(GMP_ERR_FORMAT, std::string(name) + " is not a floating-point dataset");
     Handle s(H5Dget_space(d), H5Sclose);
     const int nd = H5Sget_simple_extent_ndims(s);
     if (nd != static_cast<int>(dims.size()))
-      fail(GMP_ERR_FORMAT, std::string(name) + " has " + std::to_string(nd) + " dimensions, expected " +
-                               std::to_string(dims.size()));
+      fail(GMP_ERR_FORMAT, std::string(name) + " has " + std::to_string(nd) +
+                               " dimensions, expected " + std::to_string(dims.size()));
     std::vector<hsize_t> got(nd);
     H5Sget_simple_extent_dims(s, got.data(), nullptr);
     size_t count = 1;
     for (int k = 0; k < nd; ++k) {
       if (dims[k] != 0 && got[k] != dims[k])
-        fail(GMP_ERR_FORMAT, std::string(name) + " has extent " + std::to_string(got[k]) + " in dimension " +
-                                 std::to_string(k) + ", expected " + std::to_string(dims[k]));
+        fail(GMP_ERR_FORMAT, std::string(name) + " has extent " + std::to_string(got[k]) +
+                                 " in dimension " + std::to_string(k) + ", expected " +
+                                 std::to_string(dims[k]));
       dims[k] = got[k];
-      if (got[k] == 0 || got[k] > (hsize_t(1) << 31)) fail(GMP_ERR_FORMAT, std::string(name) + " has a bad extent");
+      if (got[k] == 0 || got[k] > (hsize_t(1) << 31))
+        fail(GMP_ERR_FORMAT, std::string(name) + " has a bad extent");
       count *= got[k];
     }
     if (count > (size_t(1) << 31)) fail(GMP_ERR_FORMAT, std::string(name) + " is too large");
     std::vector<double> v(count);
     if (H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
-      fail(GMP_ERR_FILE, std::string("cannot read dataset ") + name + " (HDF5: " + h5::error_stack() + ")");
+      fail(GMP_ERR_FILE,
+           std::string("cannot read dataset ") + name + " (HDF5: " + h5::error_stack() + ")");
     for (double x : v)
       if (!std::isfinite(x)) fail(GMP_ERR_FORMAT, std::string(name) + " holds a NaN or Inf value");
     return v;
@@ -109,7 +125,8 @@ Handle open_file(const std::string& path, Database::FileStamp* stamp) {
             static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec};
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   // HDF5's own reason: a lock held by a writer, a damaged superblock, a failed checksum ...
-  if (!file.ok()) throw Failure(GMP_ERR_FILE, path + ": cannot open (HDF5: " + h5::error_stack() + ")");
+  if (!file.ok())
+    throw Failure(GMP_ERR_FILE, path + ": cannot open (HDF5: " + h5::error_stack() + ")");
   return file;
 }
 
@@ -123,15 +140,17 @@ Database load_database(const std::string& path) {
 
   // 1. Format and version.
   if (H5Aexists(file, db::kAttrFormat) <= 0 || r.string_attribute(db::kAttrFormat) != db::kFormat)
-    r.fail(GMP_ERR_FORMAT, std::string("not a GMP database (attribute '") + db::kAttrFormat + "' is not \"" +
-                               db::kFormat + "\")");
+    r.fail(GMP_ERR_FORMAT, std::string("not a GMP database (attribute '") + db::kAttrFormat +
+                               "' is not \"" + db::kFormat + "\")");
   const long version = r.integer_attribute(db::kAttrVersion);
   if (version == 1)
-    r.fail(GMP_ERR_FORMAT, "a version-1 database (the slider beam's own format, retired on 2026-12-18); rebuild it "
-                           "with this gmp-build from the mechanism form of its input (inputs/slider_beam_*.toml)");
+    r.fail(GMP_ERR_FORMAT,
+           "a version-1 database (the slider beam's own format, retired on 2026-12-18); rebuild it "
+           "with this gmp-build from the mechanism form of its input (inputs/slider_beam_*.toml)");
   if (version != db::kVersion)
-    r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) + ", this runtime reads version " +
-                               std::to_string(db::kVersion) + "; rebuild it with this gmp-build");
+    r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) +
+                               ", this runtime reads version " + std::to_string(db::kVersion) +
+                               "; rebuild it with this gmp-build");
 
   Database d;
   d.stamp = stamp;
@@ -139,18 +158,23 @@ Database load_database(const std::string& path) {
   d.version = static_cast<int>(version);
   d.input_text = r.string_attribute(db::kAttrInput);
   d.mode_set = r.string_attribute(db::kAttrModeSet);
-  const long n_dof = r.integer_attribute(db::kAttrNDof), n_modes = r.integer_attribute(db::kAttrNModes);
+  const long n_dof = r.integer_attribute(db::kAttrNDof),
+             n_modes = r.integer_attribute(db::kAttrNModes);
   if (n_modes < 1 || n_modes > GMP_MAX_MODES)
-    r.fail(GMP_ERR_FORMAT, "n_modes = " + std::to_string(n_modes) + " outside [1, " + std::to_string(GMP_MAX_MODES) + "]");
+    r.fail(GMP_ERR_FORMAT, "n_modes = " + std::to_string(n_modes) + " outside [1, " +
+                               std::to_string(GMP_MAX_MODES) + "]");
   if (n_dof < 1) r.fail(GMP_ERR_FORMAT, "n_dof = " + std::to_string(n_dof) + " is not positive");
 
   // 2. Datasets, with shapes checked against each other. With s > 1 coordinates the per-coordinate
   //    datasets carry the coordinate dimensions after the grid index (cd below).
-  const long S = H5Aexists(file, db::kAttrNCoordinates) > 0 ? r.integer_attribute(db::kAttrNCoordinates) : 1;
+  const long S =
+      H5Aexists(file, db::kAttrNCoordinates) > 0 ? r.integer_attribute(db::kAttrNCoordinates) : 1;
   if (S < 1 || S > kMaxAxes)
-    r.fail(GMP_ERR_FORMAT, "n_coordinates = " + std::to_string(S) + " outside [1, " + std::to_string(kMaxAxes) + "]");
+    r.fail(GMP_ERR_FORMAT, "n_coordinates = " + std::to_string(S) + " outside [1, " +
+                               std::to_string(kMaxAxes) + "]");
   d.n_coordinates = static_cast<int>(S);
-  std::vector<hsize_t> dims = S == 1 ? std::vector<hsize_t>{0} : std::vector<hsize_t>{0, hsize_t(S)};
+  std::vector<hsize_t> dims =
+      S == 1 ? std::vector<hsize_t>{0} : std::vector<hsize_t>{0, hsize_t(S)};
   d.theta = r.dataset(db::kTheta, dims);
   const hsize_t N = dims[0], nd = n_modes, s = S, pairs = S * (S + 1) / 2;
   auto cd = [&](std::vector<hsize_t> coordinate, std::vector<hsize_t> rest) {
@@ -163,7 +187,8 @@ Database load_database(const std::string& path) {
   if (S == 1)
     for (hsize_t p = 1; p < N; ++p)
       if (!(d.theta[p] > d.theta[p - 1]))
-        r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " is not strictly increasing at index " + std::to_string(p));
+        r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " is not strictly increasing at index " +
+                                   std::to_string(p));
   auto square = [&](const char* name) {
     std::vector<hsize_t> s{N, nd, nd};
     return r.dataset(name, s);
@@ -193,12 +218,15 @@ Database load_database(const std::string& path) {
     d.Kg2 = r.dataset(db::kKg2, b);
   }
   if (r.has(db::kK3) || r.has(db::kK4)) {  // prestress = "modal" (2026-12-23)
-    if (S > 1) r.fail(GMP_ERR_FORMAT, std::string(db::kK3) + " with several rigid coordinates is not supported");
+    if (S > 1)
+      r.fail(GMP_ERR_FORMAT,
+             std::string(db::kK3) + " with several rigid coordinates is not supported");
     std::vector<hsize_t> s3{N, nd, nd, nd}, s4{N, nd, nd, nd, nd};
     d.K3 = r.dataset(db::kK3, s3);
     d.K4 = r.dataset(db::kK4, s4);
   }
-  if (r.has(db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
+  if (r.has(
+          db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
     std::vector<hsize_t> sp{N, 3, nd};
     d.prestress_force = r.dataset(db::kPrestressForce, sp);
   } else {
@@ -249,11 +277,12 @@ Database load_database(const std::string& path) {
     {
       const std::string text = g.string_attribute(db::kAttrNames);
       size_t at = 0;
-      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) names.push_back(text.substr(at, nl - at));
+      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+        names.push_back(text.substr(at, nl - at));
     }
     if (static_cast<long>(names.size()) != S)
-      g.fail(GMP_ERR_FORMAT, "attribute 'names' lists " + std::to_string(names.size()) + " axes for " + std::to_string(S) +
-                                 " coordinates");
+      g.fail(GMP_ERR_FORMAT, "attribute 'names' lists " + std::to_string(names.size()) +
+                                 " axes for " + std::to_string(S) + " coordinates");
     hsize_t count = 1;
     for (const std::string& name : names) {
       CoordinateAxis x;
@@ -272,15 +301,16 @@ Database load_database(const std::string& path) {
       if (x.values.size() < (x.invariant ? 3u : 2u) || (x.invariant && x.values.size() != 3))
         a.fail(GMP_ERR_FORMAT, "an axis has at least 2 points (an invariant one exactly 3)");
       for (size_t k = 1; k < x.values.size(); ++k)
-        if (!(x.values[k] > x.values[k - 1])) a.fail(GMP_ERR_FORMAT, "the axis is not strictly increasing");
+        if (!(x.values[k] > x.values[k - 1]))
+          a.fail(GMP_ERR_FORMAT, "the axis is not strictly increasing");
       if (x.periodic && !(x.period > x.values.back() - x.values.front()))
         a.fail(GMP_ERR_FORMAT, "the period does not exceed the axis's span");
       count *= x.values.size();
       d.axes.push_back(std::move(x));
     }
     if (count != N)
-      r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " has " + std::to_string(N) + " points, its axes make " +
-                                 std::to_string(count));
+      r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " has " + std::to_string(N) +
+                                 " points, its axes make " + std::to_string(count));
     for (hsize_t p = 0; p < N; ++p) {
       hsize_t rest = p;
       for (long i = S - 1; i >= 0; --i) {
@@ -293,7 +323,8 @@ Database load_database(const std::string& path) {
     }
     d.coordinate = d.axes[0].name;
     d.coordinate_units = d.axes[0].units;
-    d.imposed = std::all_of(d.axes.begin(), d.axes.end(), [](const CoordinateAxis& x) { return x.imposed; });
+    d.imposed = std::all_of(d.axes.begin(), d.axes.end(),
+                            [](const CoordinateAxis& x) { return x.imposed; });
     d.periodic = false;
   } else {
     const Handle th = object(db::kTheta);
@@ -305,7 +336,8 @@ Database load_database(const std::string& path) {
     d.period = a.real_attribute(db::kAttrPeriod);
     read_law(a, d.law);
     if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
-      a.fail(GMP_ERR_FORMAT, "the period " + std::to_string(d.period) + " does not exceed the grid's span");
+      a.fail(GMP_ERR_FORMAT,
+             "the period " + std::to_string(d.period) + " does not exceed the grid's span");
   }
   {
     const Handle out = object(db::kGroupOutputs);
@@ -314,29 +346,35 @@ Database load_database(const std::string& path) {
       std::vector<std::string> v;
       const std::string text = a.string_attribute(name);
       size_t at = 0;
-      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
+      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+        v.push_back(text.substr(at, nl - at));
       if (v.size() != so[1])
-        a.fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' names " + std::to_string(v.size()) +
-                                   " outputs, the datasets hold " + std::to_string(so[1]));
+        a.fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' names " +
+                                   std::to_string(v.size()) + " outputs, the datasets hold " +
+                                   std::to_string(so[1]));
       return v;
     };
     d.output_names = lines(db::kAttrNames);
     d.output_units = lines(db::kAttrUnits);
     d.output_depends = lines(db::kAttrDepends);
-    if (H5Aexists(out, db::kAttrOutputCoordinates) > 0) d.output_coordinates = lines(db::kAttrOutputCoordinates);
-    else if (S > 1) a.fail(GMP_ERR_FORMAT, std::string("missing attribute '") + db::kAttrOutputCoordinates + "'");
+    if (H5Aexists(out, db::kAttrOutputCoordinates) > 0)
+      d.output_coordinates = lines(db::kAttrOutputCoordinates);
+    else if (S > 1)
+      a.fail(GMP_ERR_FORMAT, std::string("missing attribute '") + db::kAttrOutputCoordinates + "'");
     for (const std::string& dep : d.output_depends)
-      if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" && dep != "drive_torque" && dep != "energy" &&
-          dep != "time")
+      if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" &&
+          dep != "drive_torque" && dep != "energy" && dep != "time")
         a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
   }
-  if (H5Lexists(file, db::kGroupLoads, H5P_DEFAULT) > 0) {  // the external loads (each dataset required)
+  if (H5Lexists(file, db::kGroupLoads, H5P_DEFAULT) >
+      0) {  // the external loads (each dataset required)
     const Handle lg = object(db::kGroupLoads);
     const Reader a{path + ": " + db::kGroupLoads, lg};
     auto split = [](const std::string& text) {
       std::vector<std::string> v;
       size_t at = 0;
-      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1) v.push_back(text.substr(at, nl - at));
+      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+        v.push_back(text.substr(at, nl - at));
       return v;
     };
     d.load_names = split(a.string_attribute(db::kAttrNames));
@@ -344,7 +382,8 @@ Database load_database(const std::string& path) {
     if (constant.size() != d.load_names.size())
       a.fail(GMP_ERR_FORMAT, "attributes 'names' and 'constant' list different numbers of loads");
     for (const std::string& c : constant) {
-      if (c != "0" && c != "1") a.fail(GMP_ERR_FORMAT, "attribute 'constant' holds \"" + c + "\", not 0 or 1");
+      if (c != "0" && c != "1")
+        a.fail(GMP_ERR_FORMAT, "attribute 'constant' holds \"" + c + "\", not 0 or 1");
       d.load_constant.push_back(c == "1" ? 1 : 0);
     }
     const hsize_t nl = d.load_names.size();
@@ -365,25 +404,28 @@ Database load_database(const std::string& path) {
       if (!d.load_constant[k]) load_inputs.push_back(d.load_names[k]);
     std::string expected;
     if (S == 1) {
-      for (const std::string& name : db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
+      for (const std::string& name :
+           db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
         expected += name + "\n";
     } else {
       for (long i = 0; i < S; ++i) {
         const CoordinateAxis& x = d.axes[i];
-        for (const std::string& name : db::input_names(x.name, x.imposed, x.law.servo, i + 1 == S ? load_inputs
-                                                                                                 : std::vector<std::string>{}))
+        for (const std::string& name :
+             db::input_names(x.name, x.imposed, x.law.servo,
+                             i + 1 == S ? load_inputs : std::vector<std::string>{}))
           expected += name + "\n";
       }
     }
     if (r.string_attribute(db::kAttrInputs) != expected)
-      r.fail(GMP_ERR_FORMAT, std::string("attribute '") + db::kAttrInputs +
-                                 "' does not list the inputs that the coordinate and the loads define");
+      r.fail(GMP_ERR_FORMAT,
+             std::string("attribute '") + db::kAttrInputs +
+                 "' does not list the inputs that the coordinate and the loads define");
   }
   d.step = r.real_attribute(db::kAttrStep);
   d.rho_inf = r.real_attribute(db::kAttrRhoInf);
   if (!(d.step > 0) || !(d.rho_inf >= 0 && d.rho_inf <= 1))
-    r.fail(GMP_ERR_FORMAT, "step = " + std::to_string(d.step) + " s or rho_inf = " + std::to_string(d.rho_inf) +
-                               " outside (0, inf) and [0, 1]");
+    r.fail(GMP_ERR_FORMAT, "step = " + std::to_string(d.step) + " s or rho_inf = " +
+                               std::to_string(d.rho_inf) + " outside (0, inf) and [0, 1]");
   // Ψ stays in the file until read_psi asks for it (a database of 10⁴ points and thousands of DOFs
   // holds gigabytes of it); the Newton tolerance needs only its column sums.
   d.has_psi = r.has(db::kPsi);
@@ -396,7 +438,8 @@ Database load_database(const std::string& path) {
     d.psi_l1.assign(N * nd, 0.0);
     for (hsize_t p = 0; p < N; ++p)
       for (hsize_t k = 0; k < hsize_t(n_dof); ++k)
-        for (hsize_t j = 0; j < nd; ++j) d.psi_l1[p * nd + j] += std::abs(psi[(p * n_dof + k) * nd + j]);
+        for (hsize_t j = 0; j < nd; ++j)
+          d.psi_l1[p * nd + j] += std::abs(psi[(p * n_dof + k) * nd + j]);
   }
   d.n_points = static_cast<int>(N);
   d.n_modes = static_cast<int>(nd);
@@ -405,11 +448,13 @@ Database load_database(const std::string& path) {
 
   // 3. Mr symmetric positive definite at every point.
   for (hsize_t p = 0; p < N; ++p) {
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(
-        d.M.data() + p * nd * nd, nd, nd);
-    if ((M - M.transpose()).norm() > 1e-9 * M.norm() || Eigen::LLT<Eigen::MatrixXd>(M).info() != Eigen::Success)
-      r.fail(GMP_ERR_FORMAT, std::string(db::kMass) + " is not symmetric positive definite at grid point " +
-                                 std::to_string(p) + " (theta = " + std::to_string(d.theta[p * S]) + ")");
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        M(d.M.data() + p * nd * nd, nd, nd);
+    if ((M - M.transpose()).norm() > 1e-9 * M.norm() ||
+        Eigen::LLT<Eigen::MatrixXd>(M).info() != Eigen::Success)
+      r.fail(GMP_ERR_FORMAT,
+             std::string(db::kMass) + " is not symmetric positive definite at grid point " +
+                 std::to_string(p) + " (theta = " + std::to_string(d.theta[p * S]) + ")");
   }
   return d;
 }
@@ -419,12 +464,15 @@ std::vector<double> read_psi(const Database& db) {
   Database::FileStamp now;
   const Handle file = open_file(db.path, &now);
   if (!(now == db.stamp))  // rebuilt or replaced: its Ψ would not be the tables' modes
-    throw Failure(GMP_ERR_FILE, db.path + ": the file changed since gmp_open (rebuilt or replaced?): close the "
-                                          "runtime and open the database again to read its modes");
+    throw Failure(GMP_ERR_FILE,
+                  db.path +
+                      ": the file changed since gmp_open (rebuilt or replaced?): close the "
+                      "runtime and open the database again to read its modes");
   const Reader r{db.path, file};
   if (!r.has(db::kPsi))
-    r.fail(GMP_ERR_FORMAT, std::string("no dataset ") + db::kPsi +
-                               ": the database was built with gmp-build --no-psi; rebuild it without --no-psi");
+    r.fail(GMP_ERR_FORMAT,
+           std::string("no dataset ") + db::kPsi +
+               ": the database was built with gmp-build --no-psi; rebuild it without --no-psi");
   std::vector<hsize_t> sp{hsize_t(db.n_points), hsize_t(db.n_dof), hsize_t(db.n_modes)};
   return r.dataset(db::kPsi, sp);
 }

@@ -48,31 +48,35 @@ struct Database {
   std::vector<double> M, K, G1, H;  ///< [N × nδ × nδ]
   std::vector<double> output;       ///< [N × n_out × nδ]: Y
   bool has_psi = false;             ///< the file holds /modes/psi (read by read_psi, on request)
-  std::vector<double> psi_l1;       ///< [N × nδ]: Σ_k |Ψ_kj| (the Newton tolerance's weights); empty without Ψ
-  std::vector<double> g1, g2, m1;   ///< [N × nδ]
-  std::vector<double> Kg1, Kg2;     ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
-  std::vector<double> prestress_force;  ///< [N × 3 × nδ]: p11, p12, p22 per unit θ̈², θ̈θ̇², θ̇⁴ (zero if absent)
-  std::vector<double> K3, K4;       ///< [N × nδ³], [N × nδ⁴]: the modal prestress (empty if absent)
-  std::vector<double> m0, dm0;      ///< [N]
-  std::vector<double> m2;           ///< [N × s × P × nδ] (several coordinates; empty if absent)
-  std::vector<double> y0;           ///< [N × n_out]
-  std::vector<double> dy0;          ///< [N × n_out], dy0/dθ; empty if the database has none
-  std::vector<double> Y2;           ///< [N × n_out × nδ × nδ], the outputs' Hessians in δ; empty if none
+  std::vector<double>
+      psi_l1;  ///< [N × nδ]: Σ_k |Ψ_kj| (the Newton tolerance's weights); empty without Ψ
+  std::vector<double> g1, g2, m1;  ///< [N × nδ]
+  std::vector<double> Kg1, Kg2;  ///< [N × nδ × nδ]: stress stiffening per unit θ̈ and θ̇²
+  std::vector<double>
+      prestress_force;  ///< [N × 3 × nδ]: p11, p12, p22 per unit θ̈², θ̈θ̇², θ̇⁴ (zero if absent)
+  std::vector<double> K3, K4;  ///< [N × nδ³], [N × nδ⁴]: the modal prestress (empty if absent)
+  std::vector<double> m0, dm0;  ///< [N]
+  std::vector<double> m2;       ///< [N × s × P × nδ] (several coordinates; empty if absent)
+  std::vector<double> y0;       ///< [N × n_out]
+  std::vector<double> dy0;      ///< [N × n_out], dy0/dθ; empty if the database has none
+  std::vector<double> Y2;  ///< [N × n_out × nδ × nδ], the outputs' Hessians in δ; empty if none
   // The external loads (/loads; none: empty): names, constant (gravity: amplitude 1, not an input).
   std::vector<std::string> load_names;
   std::vector<int> load_constant;
   std::vector<double> load_f, load_tau_delta;  ///< [N × n_l × nδ]: Ψᵀ f_k, Ψ,θᵀ f_k
   std::vector<double> load_tau;                ///< [N × n_l]: ρ,θᵀ f_k
-  std::vector<double> load_K;                  ///< [N × n_l × nδ × nδ]: Ψᵀ Kσ[u_k] Ψ (load stiffening); empty if absent
+  std::vector<double>
+      load_K;  ///< [N × n_l × nδ × nδ]: Ψᵀ Kσ[u_k] Ψ (load stiffening); empty if absent
   std::vector<std::string> output_names, output_units, output_depends;
-  std::vector<std::string> output_coordinates;  ///< per output its coordinate's name, or "" (empty if absent)
+  std::vector<std::string>
+      output_coordinates;  ///< per output its coordinate's name, or "" (empty if absent)
   /// s, the rigid coordinates; with several, theta is [N × s] and axes describes each (the
   /// one-coordinate fields below then hold the first coordinate's)
   int n_coordinates = 1;
   std::vector<CoordinateAxis> axes;
   std::string coordinate, coordinate_units;
   bool imposed = true, periodic = false;
-  CoordinateLaw law;                ///< a free coordinate's force elements
+  CoordinateLaw law;  ///< a free coordinate's force elements
   double period = 0.0, step = 0.0, rho_inf = 0.0;
 };
 

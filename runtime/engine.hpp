@@ -13,7 +13,8 @@
 
 namespace gmp::rt {
 
-using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
+using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES,
+                          GMP_MAX_MODES>;
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES, 1>;
 
 class Engine {

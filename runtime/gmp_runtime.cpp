@@ -12,12 +12,15 @@
 #include "runtime/simulator.hpp"
 #include "runtime/tensor_simulator.hpp"
 
-static_assert(GMP_MAX_MODES == gmp::db::kMaxModes, "gmp_runtime.h and the database schema disagree on the mode limit");
+static_assert(GMP_MAX_MODES == gmp::db::kMaxModes,
+              "gmp_runtime.h and the database schema disagree on the mode limit");
 
 struct gmp_runtime {
   static constexpr unsigned long kAlive = 0x676d7052554e4e47UL;  // "GMPRUNNG"
-  unsigned long magic = kAlive;  ///< cleared by gmp_close: a stale pointer is caught on a best-effort basis
-  std::unique_ptr<gmp::rt::Engine> sim;  ///< Simulator (one coordinate) or TensorSimulator (several)
+  unsigned long magic =
+      kAlive;  ///< cleared by gmp_close: a stale pointer is caught on a best-effort basis
+  std::unique_ptr<gmp::rt::Engine>
+      sim;  ///< Simulator (one coordinate) or TensorSimulator (several)
 };
 
 namespace {
@@ -43,8 +46,8 @@ gmp_status no_state(gmp::rt::Engine& s, const char* call) {
 
 extern "C" {
 
-gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runtime** out, char* error,
-                    size_t error_size) {
+gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runtime** out,
+                    char* error, size_t error_size) {
   write_error(error, error_size, "");
   if (!out) {
     write_error(error, error_size, "gmp_open: out is NULL");
@@ -56,7 +59,8 @@ gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runti
     return GMP_ERR_ARGUMENT;
   }
   if (interpolation != GMP_INTERP_LINEAR && interpolation != GMP_INTERP_CUBIC) {
-    write_error(error, error_size, "gmp_open: unknown interpolation (use GMP_INTERP_LINEAR or GMP_INTERP_CUBIC)");
+    write_error(error, error_size,
+                "gmp_open: unknown interpolation (use GMP_INTERP_LINEAR or GMP_INTERP_CUBIC)");
     return GMP_ERR_ARGUMENT;
   }
   try {
@@ -117,11 +121,17 @@ const char* gmp_coordinate_units(const gmp_runtime* rt) {
   const auto& d = rt->sim->database();
   return d.coordinate_units.c_str();
 }
-int gmp_database_version(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().version : 0; }
+int gmp_database_version(const gmp_runtime* rt) {
+  return alive(rt) ? rt->sim->database().version : 0;
+}
 double gmp_step_size(const gmp_runtime* rt) { return alive(rt) ? rt->sim->step_size() : NAN; }
 double gmp_rho_inf(const gmp_runtime* rt) { return alive(rt) ? rt->sim->rho_inf() : NAN; }
-double gmp_time(const gmp_runtime* rt) { return alive(rt) && rt->sim->started() ? rt->sim->time() : NAN; }
-const char* gmp_input_text(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().input_text.c_str() : ""; }
+double gmp_time(const gmp_runtime* rt) {
+  return alive(rt) && rt->sim->started() ? rt->sim->time() : NAN;
+}
+const char* gmp_input_text(const gmp_runtime* rt) {
+  return alive(rt) ? rt->sim->database().input_text.c_str() : "";
+}
 
 gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* theta_max) {
   if (!alive(rt) || !theta_min || !theta_max) return null_handle();
@@ -129,7 +139,9 @@ gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* the
   return GMP_OK;
 }
 
-int gmp_n_coordinates(const gmp_runtime* rt) { return alive(rt) ? rt->sim->database().n_coordinates : 0; }
+int gmp_n_coordinates(const gmp_runtime* rt) {
+  return alive(rt) ? rt->sim->database().n_coordinates : 0;
+}
 
 const char* gmp_coordinate_name_at(const gmp_runtime* rt, int i) {
   if (!alive(rt) || i < 0 || i >= gmp_n_coordinates(rt)) return "";
@@ -148,7 +160,8 @@ gmp_status gmp_reset_inputs(gmp_runtime* rt, double t0) {
   return rt->sim->reset_from_inputs(t0);
 }
 
-gmp_status gmp_reset_coordinates(gmp_runtime* rt, double t0, const double* theta, const double* theta_dot, size_t n) {
+gmp_status gmp_reset_coordinates(gmp_runtime* rt, double t0, const double* theta,
+                                 const double* theta_dot, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Engine& s = *rt->sim;
   if (!theta || !theta_dot || n < static_cast<size_t>(s.database().n_coordinates)) {
@@ -170,11 +183,17 @@ gmp_status gmp_get_coordinates(const gmp_runtime* rt, double* theta, double* the
   return GMP_OK;
 }
 
-int gmp_last_iterations(const gmp_runtime* rt) { return alive(rt) ? rt->sim->last_iterations() : 0; }
+int gmp_last_iterations(const gmp_runtime* rt) {
+  return alive(rt) ? rt->sim->last_iterations() : 0;
+}
 
-int gmp_coordinate_imposed(const gmp_runtime* rt) { return alive(rt) && rt->sim->imposed() ? 1 : 0; }
+int gmp_coordinate_imposed(const gmp_runtime* rt) {
+  return alive(rt) && rt->sim->imposed() ? 1 : 0;
+}
 
-int gmp_n_inputs(const gmp_runtime* rt) { return alive(rt) ? static_cast<int>(rt->sim->input_names().size()) : 0; }
+int gmp_n_inputs(const gmp_runtime* rt) {
+  return alive(rt) ? static_cast<int>(rt->sim->input_names().size()) : 0;
+}
 
 const char* gmp_input_name(const gmp_runtime* rt, int k) {
   if (!alive(rt) || k < 0 || k >= gmp_n_inputs(rt)) return "";
@@ -194,7 +213,8 @@ gmp_status gmp_set_input(gmp_runtime* rt, int k, double value) {
   return rt->sim->set_input(k, value);
 }
 
-gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot, double theta_ddot) {
+gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot,
+                     double theta_ddot) {
   if (!alive(rt)) return null_handle();
   return rt->sim->reset(t0, theta, theta_dot, theta_ddot);
 }
@@ -209,7 +229,8 @@ gmp_status gmp_check_step_size(gmp_runtime* rt, double h) {
   const double expected = rt->sim->step_size();
   if (!(std::isfinite(h) && std::abs(h - expected) <= 1e-12 * expected)) {
     char m[256];
-    std::snprintf(m, sizeof m, "gmp_check_step_size: h = %.17g s, but the database was built for h = %.17g s", h,
+    std::snprintf(m, sizeof m,
+                  "gmp_check_step_size: h = %.17g s, but the database was built for h = %.17g s", h,
                   expected);
     rt->sim->set_message(m);
     return GMP_ERR_ARGUMENT;
@@ -222,11 +243,14 @@ gmp_status gmp_step(gmp_runtime* rt) {
   return rt->sim->step();
 }
 
-gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, double* outputs, size_t n_out) {
+gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, double* outputs,
+                       size_t n_out) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Engine& s = *rt->sim;
-  if (!inputs || !outputs || n_in != s.input_names().size() || n_out < static_cast<size_t>(s.database().n_out)) {
-    s.set_message("gmp_step_io: NULL arrays, n_in other than gmp_n_inputs, or n_out below gmp_n_outputs");
+  if (!inputs || !outputs || n_in != s.input_names().size() ||
+      n_out < static_cast<size_t>(s.database().n_out)) {
+    s.set_message(
+        "gmp_step_io: NULL arrays, n_in other than gmp_n_inputs, or n_out below gmp_n_outputs");
     return GMP_ERR_ARGUMENT;
   }
   if (!s.started()) return no_state(s, "gmp_step_io");
@@ -243,7 +267,8 @@ gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n) {
   return rt->sim->set_fixed_iterations(n);
 }
 
-gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, double stiffness, double damping) {
+gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, double stiffness,
+                                  double damping) {
   if (!alive(rt)) return null_handle();
   return rt->sim->set_force_gradient(coordinate, stiffness, damping);
 }
@@ -313,8 +338,9 @@ gmp_status gmp_get_dofs(const gmp_runtime* rt, double* q, size_t n) {
   if (!alive(rt)) return null_handle();
   gmp::rt::Engine& s = *rt->sim;
   if (!s.has_psi()) {
-    s.set_message(s.database().has_psi ? "gmp_get_dofs: the modes are not read yet; call gmp_load_dofs first"
-                                       : "gmp_get_dofs: the database has no /modes/psi (built with --no-psi)");
+    s.set_message(s.database().has_psi
+                      ? "gmp_get_dofs: the modes are not read yet; call gmp_load_dofs first"
+                      : "gmp_get_dofs: the database has no /modes/psi (built with --no-psi)");
     return GMP_ERR_STATE;
   }
   if (!s.started()) return no_state(s, "gmp_get_dofs");

@@ -28,14 +28,14 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <vector>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <vector>
 
-#include <CLI/CLI.hpp>
 #include <hdf5.h>
+#include <CLI/CLI.hpp>
 
 #include "common/error.hpp"
 #include "common/mechanism/mechanism.hpp"
@@ -50,15 +50,20 @@ namespace {
 /// The scenario of the stored mechanism input (the imposed coordinate's motion, the loads'
 /// histories), every output of the case in the columns gmp-fom writes (t and the outputs' names).
 int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
-             const std::vector<std::string>& sets, bool has_t_end, double t_end, const std::string& paraview_path,
-             long frames, bool latency) {
+             const std::vector<std::string>& sets, bool has_t_end, double t_end,
+             const std::string& paraview_path, long frames, bool latency) {
   for (const std::string& set : sets)
     if ((set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos) &&
-        (set.rfind("loads[", 0) != 0 || set.find("].history.") == std::string::npos) && set.rfind("integrator.", 0) != 0)
-      throw gmp::InputError("--set " + set + ": only coordinates.NAME.motion.*, loads[K].history.* and integrator.* "
-                            "can change after the build (the database holds the model and the grid)");
-  const gmp::MechanismSpec spec = gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
-  if (has_t_end && !(t_end > 0 && std::isfinite(t_end))) throw gmp::InputError("--t-end: must be > 0 s");
+        (set.rfind("loads[", 0) != 0 || set.find("].history.") == std::string::npos) &&
+        set.rfind("integrator.", 0) != 0)
+      throw gmp::InputError(
+          "--set " + set +
+          ": only coordinates.NAME.motion.*, loads[K].history.* and integrator.* "
+          "can change after the build (the database holds the model and the grid)");
+  const gmp::MechanismSpec spec =
+      gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
+  if (has_t_end && !(t_end > 0 && std::isfinite(t_end)))
+    throw gmp::InputError("--t-end: must be > 0 s");
   if (!has_t_end) t_end = spec.integrator.t_end;
   // The simulator's step and ρ∞ (the database's unless --set integrator.* changes them).
   if (gmp_set_integrator(rt, spec.integrator.step, spec.integrator.rho_inf) != GMP_OK)
@@ -74,27 +79,35 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   const int no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
   std::string names = coord.name;
   for (int i = 1; i < S; ++i) names += ", " + model.coordinate(i).name;
-  const gmp::ReductionSpec& red = spec.reduction;  // as built (the input's text, with the build's --set)
-  const char* prestress = !red.stress_stiffening                                     ? ""
-                          : red.prestress == gmp::ReductionSpec::Prestress::modal   ? ", the modal prestress"
-                          : red.prestress == gmp::ReductionSpec::Prestress::stress ? ", the stress part of the prestress"
-                                                                                    : ", the tangent prestress";
-  std::fprintf(stderr, "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes%s, h = %g s, %ld steps\n",
-               db_path.c_str(), S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free", gmp_n_modes(rt),
-               prestress, h, steps);
+  const gmp::ReductionSpec& red =
+      spec.reduction;  // as built (the input's text, with the build's --set)
+  const char* prestress = !red.stress_stiffening ? ""
+                          : red.prestress == gmp::ReductionSpec::Prestress::modal
+                              ? ", the modal prestress"
+                          : red.prestress == gmp::ReductionSpec::Prestress::stress
+                              ? ", the stress part of the prestress"
+                              : ", the tangent prestress";
+  std::fprintf(stderr,
+               "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes%s, h = %g s, %ld steps\n",
+               db_path.c_str(), S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free",
+               gmp_n_modes(rt), prestress, h, steps);
   // Several coordinates: an imposed one's inputs NAME, NAME_dot, NAME_ddot from its motion; a free
   // one's servo reference NAME_ref, NAME_ref_dot from it (no host force: 0), if it has a servo.
   std::vector<std::array<int, 3>> coordinate_inputs;
   for (int i = 0; S > 1 && i < S; ++i) {
     const std::string& name = model.coordinate(i).name;
-    std::array<int, 3> k{gmp_input_index(rt, name.c_str()), gmp_input_index(rt, (name + "_dot").c_str()),
+    std::array<int, 3> k{gmp_input_index(rt, name.c_str()),
+                         gmp_input_index(rt, (name + "_dot").c_str()),
                          gmp_input_index(rt, (name + "_ddot").c_str())};
     if (k[0] < 0) {  // free
-      k = {-1, gmp_input_index(rt, (name + "_ref").c_str()), gmp_input_index(rt, (name + "_ref_dot").c_str())};
+      k = {-1, gmp_input_index(rt, (name + "_ref").c_str()),
+           gmp_input_index(rt, (name + "_ref_dot").c_str())};
       if (gmp_input_index(rt, (name + "_force").c_str()) < 0)
-        throw gmp::InputError(db_path + ": coordinate " + name + " of the stored input has no inputs in the database");
+        throw gmp::InputError(db_path + ": coordinate " + name +
+                              " of the stored input has no inputs in the database");
     } else if (k[1] < 0 || k[2] < 0) {
-      throw gmp::InputError(db_path + ": coordinate " + name + " of the stored input has no inputs in the database");
+      throw gmp::InputError(db_path + ": coordinate " + name +
+                            " of the stored input has no inputs in the database");
     }
     coordinate_inputs.push_back(k);
   }
@@ -106,7 +119,8 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
       for (int j = 0; j < 3; ++j) {
         // A free coordinate's reference: θ_ref, θ̇_ref at slots 1 and 2 (none without a servo).
         const double value = k[0] < 0 ? (j == 0 ? 0.0 : g[j - 1]) : g[j];
-        if (k[j] >= 0 && gmp_set_input(rt, k[j], value) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+        if (k[j] >= 0 && gmp_set_input(rt, k[j], value) != GMP_OK)
+          throw gmp::Error(gmp_error_message(rt));
       }
     }
   };
@@ -115,10 +129,12 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   // The loads' amplitudes: their histories in the stored input.
   std::vector<std::pair<int, const gmp::TimeFunction*>> loads;
   for (const gmp::LoadSpec& l : spec.loads)
-    if (const int k = gmp_input_index(rt, l.name.c_str()); k >= 0) loads.emplace_back(k, &l.history);
+    if (const int k = gmp_input_index(rt, l.name.c_str()); k >= 0)
+      loads.emplace_back(k, &l.history);
   auto set_loads = [&](double t) {
     for (const auto& [k, history] : loads)
-      if (gmp_set_input(rt, k, history->value(t)) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+      if (gmp_set_input(rt, k, history->value(t)) != GMP_OK)
+        throw gmp::Error(gmp_error_message(rt));
   };
   auto set_free_inputs = [&](double t) {  // the servo's reference (no host force: 0)
     if (ref < 0) return;
@@ -142,7 +158,8 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
       throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)));
     std::fprintf(stderr, "gmp-sim: read the modes (/modes/psi) in %.3f s\n",
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - reading).count());
-    series = std::make_unique<gmp::ParaviewSeries>(model, paraview_path, std::max(1L, steps / frames));
+    series =
+        std::make_unique<gmp::ParaviewSeries>(model, paraview_path, std::max(1L, steps / frames));
   }
   auto frame = [&](long k, double t) {
     if (!series || !series->due(k)) return;
@@ -182,7 +199,8 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
       const int dof = model.rigid_coordinates().at(i).dof;
       theta0(i) = q0(dof), rate0(i) = v0(dof);
     }
-    if (gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+    if (gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S) != GMP_OK)
+      throw gmp::Error(gmp_error_message(rt));
   } else if (gmp_reset(rt, 0.0, f[0], f[1], f[2]) != GMP_OK) {
     throw gmp::Error(gmp_error_message(rt));
   }
@@ -221,17 +239,24 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   out.commit();
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   std::fprintf(stderr,
-               "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step, Newton iterations %.2f per step "
+               "gmp-sim: wrote %s\n  steps %ld, wall time %.3f s, %.3f us per step, Newton "
+               "iterations %.2f per step "
                "(at most %d)\n",
-               out_path.c_str(), steps, wall, 1e6 * step_seconds / steps, static_cast<double>(iterations) / steps, most);
-  if (series) std::fprintf(stderr, "  ParaView: %s (%ld frames)\n", paraview_path.c_str(), series->frames());
+               out_path.c_str(), steps, wall, 1e6 * step_seconds / steps,
+               static_cast<double>(iterations) / steps, most);
+  if (series)
+    std::fprintf(stderr, "  ParaView: %s (%ld frames)\n", paraview_path.c_str(), series->frames());
   if (latency && !per_step.empty()) {
     std::sort(per_step.begin(), per_step.end());
-    auto q = [&](double p) { return 1e6 * per_step[std::min(per_step.size() - 1, static_cast<size_t>(p * per_step.size()))]; };
-    std::fprintf(stderr,
-                 "  latency per step [us]: median %.3f, 99th %.3f, 99.9th %.3f, max %.3f; real time allows "
-                 "%.1f us (h), max/h = %.3f\n",
-                 q(0.5), q(0.99), q(0.999), 1e6 * per_step.back(), 1e6 * h, per_step.back() / h);
+    auto q = [&](double p) {
+      return 1e6 *
+             per_step[std::min(per_step.size() - 1, static_cast<size_t>(p * per_step.size()))];
+    };
+    std::fprintf(
+        stderr,
+        "  latency per step [us]: median %.3f, 99th %.3f, 99.9th %.3f, max %.3f; real time allows "
+        "%.1f us (h), max/h = %.3f\n",
+        q(0.5), q(0.99), q(0.999), 1e6 * per_step.back(), 1e6 * h, per_step.back() / h);
   }
   return 0;
 }
@@ -247,17 +272,21 @@ int main(int argc, char** argv) {
   app.add_option("database", db_path, "GMP database (HDF5) from gmp-build")->required();
   app.add_option("-o,--output", out_path, "output CSV (t and the outputs)")->required();
   app.add_option("--t-end", t_end, "end time [s], overrides the input's [integrator] t_end");
-  app.add_option("--interp", interp, "interpolation in theta")->check(CLI::IsMember({"linear", "cubic"}));
+  app.add_option("--interp", interp, "interpolation in theta")
+      ->check(CLI::IsMember({"linear", "cubic"}));
   bool latency = false;
   app.add_flag("--latency", latency, "report the distribution of the time per step");
   std::string paraview_path;
   long frames = 100;
-  app.add_option("--paraview", paraview_path, "also write the deformed mechanism over time for ParaView (OUT.pvd; "
-                                              "a database with /modes/psi)");
+  app.add_option("--paraview", paraview_path,
+                 "also write the deformed mechanism over time for ParaView (OUT.pvd; "
+                 "a database with /modes/psi)");
   app.add_option("--frames", frames, "frames of the ParaView series (evenly spaced in steps)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--set", sets, "change the scenario, KEY=VALUE with KEY in coordinates.NAME.motion.*, "
-                                "loads[K].history.* or integrator.* (e.g. loads[0].history.amplitude=2); repeatable");
+  app.add_option(
+      "--set", sets,
+      "change the scenario, KEY=VALUE with KEY in coordinates.NAME.motion.*, "
+      "loads[K].history.* or integrator.* (e.g. loads[0].history.amplitude=2); repeatable");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -274,7 +303,8 @@ int main(int argc, char** argv) {
   char err[1024];
   gmp_runtime* rt = nullptr;
   const auto opening = std::chrono::steady_clock::now();
-  if (gmp_open(db_path.c_str(), interp == "cubic" ? GMP_INTERP_CUBIC : GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) {
+  if (gmp_open(db_path.c_str(), interp == "cubic" ? GMP_INTERP_CUBIC : GMP_INTERP_LINEAR, &rt, err,
+               sizeof err) != GMP_OK) {
     std::fprintf(stderr, "gmp-sim: error: %s\n", err);
     return 2;
   }
@@ -287,7 +317,8 @@ int main(int argc, char** argv) {
 
   try {
     // 3. The scenario of the stored input, stepped; only gmp_step is timed.
-    return simulate(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end, paraview_path, frames, latency);
+    return simulate(rt, db_path, out_path, sets, app.count("--t-end") > 0, t_end, paraview_path,
+                    frames, latency);
   } catch (const gmp::InputError& e) {
     std::fprintf(stderr, "gmp-sim: error: %s\n", e.what());
     return 2;

@@ -49,9 +49,11 @@ struct ModeTypes<Eigen::Dynamic> {
 /// fixed-size kernels, Eigen::Dynamic on the general path. No allocation.
 template <int N = Eigen::Dynamic>
 inline void modal_prestress_terms(const double* k, int nd, const typename ModeTypes<N>::V& d,
-                                  typename ModeTypes<N>::M* Kt, typename ModeTypes<N>::V* F, double* V) {
+                                  typename ModeTypes<N>::M* Kt, typename ModeTypes<N>::V* F,
+                                  double* V) {
   using M = typename ModeTypes<N>::M;
-  using Block = std::conditional_t<N == Eigen::Dynamic, Eigen::MatrixXd, Eigen::Matrix<double, N, N>>;
+  using Block =
+      std::conditional_t<N == Eigen::Dynamic, Eigen::MatrixXd, Eigen::Matrix<double, N, N>>;
   if constexpr (N != Eigen::Dynamic) nd = N;
   const int n2 = nd * nd, n3 = n2 * nd;
   M A = M::Zero(nd, nd), B = M::Zero(nd, nd);  // K3[δ], K4[δ, δ]
@@ -75,10 +77,11 @@ inline void modal_prestress_terms(const double* k, int nd, const typename ModeTy
 /// force F(δ) added to Ke δ and its tangent Kt; every iteration then re-forms the iteration
 /// matrix (Newton), up to 12 of them.
 template <class Nonlinear = Linear>
-inline bool linear_alpha_step(const GeneralizedAlpha& c, double h, double beta_p, double gamma_p, const Mat& M,
-                              const Mat& C, const Mat& Ke, const Vec& f, const Vec& tol, int fixed, Vec& d_n,
-                              Vec& v_n, Vec& acc_n, Vec& a_n, Mat& S, Eigen::PartialPivLU<Mat>& lu, Vec& r, Vec& x,
-                              int* iterations, const Nonlinear& nl = {}) {
+inline bool linear_alpha_step(const GeneralizedAlpha& c, double h, double beta_p, double gamma_p,
+                              const Mat& M, const Mat& C, const Mat& Ke, const Vec& f,
+                              const Vec& tol, int fixed, Vec& d_n, Vec& v_n, Vec& acc_n, Vec& a_n,
+                              Mat& S, Eigen::PartialPivLU<Mat>& lu, Vec& r, Vec& x, int* iterations,
+                              const Nonlinear& nl = {}) {
   constexpr int kMaxIterations = Nonlinear::active ? 12 : 3;
   const Eigen::Index nd = d_n.size();
   Vec F;

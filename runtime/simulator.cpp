@@ -13,7 +13,8 @@
 namespace gmp::rt {
 
 namespace {
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES,
+                             GMP_MAX_MODES>;
 constexpr double kEpsilonForce = 1e-8;  // ε of paper Eq. 25 [N], projected as in Eq. 27
 }  // namespace
 
@@ -35,9 +36,12 @@ std::vector<double> closed_grid(const Database& db) {
 Simulator::Simulator(Database db, gmp_interpolation interpolation)
     : db_(std::move(db)), grid_(closed_grid(db_)), kind_(interpolation), nd_(db_.n_modes) {
   if (db_.n_coordinates != 1)
-    throw Failure(GMP_ERR_FORMAT, db_.path + ": " + std::to_string(db_.n_coordinates) +
-                                      " rigid coordinates: the one-coordinate engine cannot step it (TensorSimulator can)");
-  const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
+    throw Failure(
+        GMP_ERR_FORMAT,
+        db_.path + ": " + std::to_string(db_.n_coordinates) +
+            " rigid coordinates: the one-coordinate engine cannot step it (TensorSimulator can)");
+  const Interpolation kind =
+      interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
   h_ = db_.step;
   rho_inf_ = db_.rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
@@ -72,10 +76,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     const std::string& dep = db_.output_depends[k];
     output_kind_[k] = dep == "coordinate"        ? OutputKind::coordinate
                       : dep == "coordinate_rate" ? OutputKind::coordinate_rate
-                      : dep == "drive_torque"  ? OutputKind::drive_torque
-                      : dep == "time"          ? OutputKind::time
-                      : dep == "energy"        ? OutputKind::energy
-                                               : OutputKind::configuration;
+                      : dep == "drive_torque"    ? OutputKind::drive_torque
+                      : dep == "time"            ? OutputKind::time
+                      : dep == "energy"          ? OutputKind::energy
+                                                 : OutputKind::configuration;
   }
   m0_ = table(db_.m0, 1, kind);
   dm0_ = table(db_.dm0, 1, kind);
@@ -94,8 +98,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     const size_t n3 = static_cast<size_t>(nd) * nd * nd, n4 = n3 * nd;
     std::vector<double> k34(static_cast<size_t>(N) * (n3 + n4));
     for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
-      std::copy_n(db_.K3.begin() + static_cast<long>(p * n3), n3, k34.begin() + static_cast<long>(p * (n3 + n4)));
-      std::copy_n(db_.K4.begin() + static_cast<long>(p * n4), n4, k34.begin() + static_cast<long>(p * (n3 + n4) + n3));
+      std::copy_n(db_.K3.begin() + static_cast<long>(p * n3), n3,
+                  k34.begin() + static_cast<long>(p * (n3 + n4)));
+      std::copy_n(db_.K4.begin() + static_cast<long>(p * n4), n4,
+                  k34.begin() + static_cast<long>(p * (n3 + n4) + n3));
     }
     K34_ = table(k34, static_cast<int>(n3 + n4), kind);
     k34_.assign(n3 + n4, 0.0);
@@ -126,8 +132,10 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     load_buf_.assign(static_cast<size_t>(n_loads_) * nd * (db_.load_K.empty() ? 1 : nd), 0.0);
     if (!db_.load_K.empty()) {
       if (!db_.imposed)
-        throw Failure(GMP_ERR_FORMAT, db_.path + ": load stiffening (/loads/K) with a free coordinate is not "
-                                                 "supported yet (its theta equation needs the stiffness's slope)");
+        throw Failure(GMP_ERR_FORMAT,
+                      db_.path +
+                          ": load stiffening (/loads/K) with a free coordinate is not "
+                          "supported yet (its theta equation needs the stiffness's slope)");
       load_K_ = table(db_.load_K, n_loads_ * nd * nd, kind);
     }
   }
@@ -158,13 +166,15 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
     };
     for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
       double* out = &packed[p * stride];
-      for (const std::vector<double>* m : squares) {  // column-major: the kernels' products vectorize
+      for (const std::vector<double>* m :
+           squares) {  // column-major: the kernels' products vectorize
         put(m, p, nd2, out);
         Eigen::Map<Eigen::MatrixXd>(out - nd2, nd, nd).transposeInPlace();
       }
       for (const std::vector<double>* v : vectors) {
         put(v, p, nd, out);
-        if (v == &tol) put(&db_.prestress_force, p, 3 * static_cast<size_t>(nd), out);  // p11 p12 p22 after tol
+        if (v == &tol)
+          put(&db_.prestress_force, p, 3 * static_cast<size_t>(nd), out);  // p11 p12 p22 after tol
       }
       for (const std::vector<double>* v : scalars) put(v, p, 1, out);
       if (modal_) {  // K3 then K4, symmetric: any storage order
@@ -177,14 +187,17 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   }
 
   // Work space: everything the step touches is sized here.
-  for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_, &Kg1r_, &Kg2r_}) m->setZero(nd, nd);
-  for (Vec* v : {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_, &g1r_, &g2r_, &lf_, &dlf_, &ltd_, &dltd_}) v->setZero(nd);
-  lu_ = Eigen::PartialPivLU<Mat>(nd);
-  for (Mat* m : {&co_.M, &co_.K, &co_.G1, &co_.H, &co_.Kg1, &co_.Kg2, &co_.dM, &co_.dK, &co_.dG1, &co_.dH, &co_.dKg1,
-                 &co_.dKg2, &co_.d2Kg1})
+  for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_, &Kg1r_, &Kg2r_})
     m->setZero(nd, nd);
-  for (Vec* v : {&co_.g1, &co_.g2, &co_.m1, &co_.dg1, &co_.dg2, &co_.dm1, &co_.tol, &co_.p11, &co_.p12, &co_.p22,
-                 &co_.dp12, &co_.dp22, &co_.d2p12})
+  for (Vec* v :
+       {&d_, &v_, &acc_, &a_, &f_, &tol_v_, &r_, &x_, &g1r_, &g2r_, &lf_, &dlf_, &ltd_, &dltd_})
+    v->setZero(nd);
+  lu_ = Eigen::PartialPivLU<Mat>(nd);
+  for (Mat* m : {&co_.M, &co_.K, &co_.G1, &co_.H, &co_.Kg1, &co_.Kg2, &co_.dM, &co_.dK, &co_.dG1,
+                 &co_.dH, &co_.dKg1, &co_.dKg2, &co_.d2Kg1})
+    m->setZero(nd, nd);
+  for (Vec* v : {&co_.g1, &co_.g2, &co_.m1, &co_.dg1, &co_.dg2, &co_.dm1, &co_.tol, &co_.p11,
+                 &co_.p12, &co_.p22, &co_.dp12, &co_.dp22, &co_.d2p12})
     v->setZero(nd);
   J_.setZero(nd + 1, nd + 1);
   rE_.setZero(nd + 1);
@@ -199,8 +212,9 @@ void Simulator::load_dofs() {
   if (psi_loaded_) return;
   const std::vector<double> psi = read_psi(db_);
   const int n = db_.n_dof, nd = nd_;
-  psi_ = Table(grid_, closed(psi, static_cast<size_t>(n) * nd, db_.periodic), n * nd,
-               kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear, db_.periodic);
+  psi_ =
+      Table(grid_, closed(psi, static_cast<size_t>(n) * nd, db_.periodic), n * nd,
+            kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear, db_.periodic);
   scratch_psi_.assign(static_cast<size_t>(n) * nd, 0.0);
   psi_loaded_ = true;
 }
@@ -248,8 +262,9 @@ void Simulator::evaluate(int i, double t, double theta_dot, double theta_ddot) {
   tol_v_ = Eigen::Map<const Vec>(buf, nd);
   C_ = (2.0 * theta_dot) * G1r_;
   // θ̇² dG1/dθ = θ̇ dG1/dt, by the backward difference along the trajectory (see the header).
-  Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot / h_) * (G1r_ - G1_prev_) - (theta_dot * theta_dot) * Hr_;
-  if (!db_.load_K.empty()) Ke_ += lk_;  // the loads' prestress
+  Ke_ = Kr_ + theta_ddot * G1r_ + (theta_dot / h_) * (G1r_ - G1_prev_) -
+        (theta_dot * theta_dot) * Hr_;
+  if (!db_.load_K.empty()) Ke_ += lk_;        // the loads' prestress
   if (modal_) K34_.value(i, t, k34_.data());  // the modal prestress, at δ in the step's iterations
   if (stiffening_) {  // the stiffness and the force of the inertial prestress
     square(Kg1_, Kg1r_);
@@ -292,16 +307,21 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
 }
 
 gmp_status Simulator::reset_from_inputs(double t0) {
-  if (free_) return fail(GMP_ERR_STATE, "gmp_reset_inputs: the coordinate is free: start it with gmp_reset (t0 = %g s)", t0);
+  if (free_)
+    return fail(GMP_ERR_STATE,
+                "gmp_reset_inputs: the coordinate is free: start it with gmp_reset (t0 = %g s)",
+                t0);
   if ((pending_ & required_) != required_)
-    return fail(GMP_ERR_STATE, "gmp_reset_inputs: not every input of the coordinate is set (t0 = %g s)", t0);
+    return fail(GMP_ERR_STATE,
+                "gmp_reset_inputs: not every input of the coordinate is set (t0 = %g s)", t0);
   return reset(t0, in_[0], in_[1], in_[2]);
 }
 
 gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot) {
   if (free_)
     return fail(GMP_ERR_STATE,
-                "gmp_set_inputs: the coordinate is free: give its generalized force with gmp_set_input (input "
+                "gmp_set_inputs: the coordinate is free: give its generalized force with "
+                "gmp_set_input (input "
                 "NAME_force) (t = %g s)",
                 t_);
   const std::pair<const char*, double> in[] = {
@@ -311,7 +331,8 @@ gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_dd
   int i = 0;
   double t = 0.0;
   if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_set_inputs: theta = %.17g lies outside the database's grid", theta);
+    return fail(GMP_ERR_RANGE, "gmp_set_inputs: theta = %.17g lies outside the database's grid",
+                theta);
   in_cell_i_ = i, in_cell_t_ = t, in_cell_ = true;
   in_[0] = theta;
   in_[1] = theta_dot;
@@ -322,7 +343,8 @@ gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_dd
 
 gmp_status Simulator::set_input(int k, double value) {
   if (k < 0 || k >= static_cast<int>(input_names_.size()))
-    return fail(GMP_ERR_ARGUMENT, "gmp_set_input: no input %g (see gmp_n_inputs and gmp_input_index)", k);
+    return fail(GMP_ERR_ARGUMENT,
+                "gmp_set_input: no input %g (see gmp_n_inputs and gmp_input_index)", k);
   if (!std::isfinite(value)) return fail_input("gmp_set_input", input_names_[k].c_str(), value);
   if (k >= n_base_inputs_) {  // a load's amplitude, held until changed
     amp_[input_load_[k - n_base_inputs_]] = value;
@@ -332,7 +354,8 @@ gmp_status Simulator::set_input(int k, double value) {
     int i = 0;
     double t = 0.0;
     if (!locate(value, &i, &t))
-      return fail(GMP_ERR_RANGE, "gmp_set_input: theta = %.17g lies outside the database's grid", value);
+      return fail(GMP_ERR_RANGE, "gmp_set_input: theta = %.17g lies outside the database's grid",
+                  value);
     in_cell_i_ = i, in_cell_t_ = t, in_cell_ = true;
   }
   in_[k] = value;
@@ -347,7 +370,9 @@ gmp_status Simulator::step() {
     return with_fixed_size([this](auto n) { return step_free<decltype(n)::value>(); });
   }
   if ((pending_ & required_) != required_)
-    return fail(GMP_ERR_STATE, "gmp_step: not every input of the coordinate is set for the step after t = %g s", t_);
+    return fail(GMP_ERR_STATE,
+                "gmp_step: not every input of the coordinate is set for the step after t = %g s",
+                t_);
   // The kernel's linear step is one correction (fixed or checked); with the modal prestress it
   // iterates as the general path does.
   if (fixed_size_ && (fixed_iterations_ <= 1 || modal_))
@@ -360,14 +385,19 @@ gmp_status Simulator::step() {
 
   // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).
   const double h = h_;
-  auto modal = [this](const Vec& d, Vec& F, Mat& Kt) { modal_prestress_terms(k34_.data(), nd_, d, &Kt, &F, nullptr); };
+  auto modal = [this](const Vec& d, Vec& F, Mat& Kt) {
+    modal_prestress_terms(k34_.data(), nd_, d, &Kt, &F, nullptr);
+  };
   const bool converged =
-      modal_ ? linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_,
-                                 a_, S_, lu_, r_, x_, &last_iterations_, NonlinearForce<decltype(modal)>{modal})
-             : linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_,
-                                 a_, S_, lu_, r_, x_, &last_iterations_);
+      modal_
+          ? linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_,
+                              d_, v_, acc_, a_, S_, lu_, r_, x_, &last_iterations_,
+                              NonlinearForce<decltype(modal)>{modal})
+          : linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_,
+                              d_, v_, acc_, a_, S_, lu_, r_, x_, &last_iterations_);
   if (!converged)
-    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
+    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
+                t_ + h);
   G1_prev_ = G1r_;
   t_ = t0_ + static_cast<double>(++steps_) * h;  // no drift from repeated addition
   theta_ = in_[0];
@@ -381,8 +411,9 @@ gmp_status Simulator::step() {
 void Simulator::set_recurrence() {
   const double h = h_, m = 1.0 - c_.alpha_m;
   inv_h_ = 1.0 / h;
-  rc_ = {h * h * (0.5 - c_.beta), h * h * c_.beta, h * (1.0 - c_.gamma), h * c_.gamma, c_.alpha_f / m,
-         c_.alpha_m / m, (1.0 - c_.alpha_f) / m, c_.alpha_f / m, c_.alpha_m / m};
+  rc_ = {h * h * (0.5 - c_.beta), h * h * c_.beta, h * (1.0 - c_.gamma),   h * c_.gamma,
+         c_.alpha_f / m,          c_.alpha_m / m,  (1.0 - c_.alpha_f) / m, c_.alpha_f / m,
+         c_.alpha_m / m};
 }
 
 void Simulator::set_cell() { locate(theta_, &cell_i_, &cell_t_); }
@@ -390,7 +421,8 @@ void Simulator::set_cell() { locate(theta_, &cell_i_, &cell_t_); }
 gmp_status Simulator::step_io(const double* inputs, double* outputs_out) {
   const int n = static_cast<int>(input_names_.size());
   for (int k = 0; k < n; ++k)
-    if (!std::isfinite(inputs[k])) return fail_input("gmp_step_io", input_names_[k].c_str(), inputs[k]);
+    if (!std::isfinite(inputs[k]))
+      return fail_input("gmp_step_io", input_names_[k].c_str(), inputs[k]);
   double saved[4];
   std::copy(in_, in_ + 4, saved);
   std::copy(inputs, inputs + n_base_inputs_, in_);
@@ -425,23 +457,29 @@ gmp_status Simulator::set_integrator(double h, double rho_inf) {
 
 gmp_status Simulator::set_force_gradient(int i, double k, double c) {
   if (i != 0 || !free_)
-    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: coordinate %g is not a free coordinate of the database", i);
+    return fail(GMP_ERR_ARGUMENT,
+                "gmp_set_force_gradient: coordinate %g is not a free coordinate of the database",
+                i);
   if (!(k >= 0.0 && c >= 0.0 && std::isfinite(k) && std::isfinite(c)))
-    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: the stiffness and damping must be finite and >= 0 (k = %g)", k);
+    return fail(
+        GMP_ERR_ARGUMENT,
+        "gmp_set_force_gradient: the stiffness and damping must be finite and >= 0 (k = %g)", k);
   host_k_ = k, host_c_ = c;
   return GMP_OK;
 }
 
 gmp_status Simulator::set_fixed_iterations(int n) {
-  if (n < 0 || n > 50) return fail(GMP_ERR_ARGUMENT, "gmp_set_fixed_iterations: n = %g outside [0, 50]", n);
+  if (n < 0 || n > 50)
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_fixed_iterations: n = %g outside [0, 50]", n);
   fixed_iterations_ = n;
   return GMP_OK;
 }
 
-void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out) {
+void Simulator::back_transform(const Table& rows, std::vector<double>& scratch, int n_rows,
+                               double* out) {
   rows.value(cell_i_, cell_t_, scratch.data());
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> R(scratch.data(),
-                                                                                                  n_rows, nd_);
+  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> R(
+      scratch.data(), n_rows, nd_);
   Eigen::Map<Eigen::VectorXd>(out, n_rows).noalias() = R * d_;
 }
 
@@ -465,7 +503,8 @@ void Simulator::load_terms(int i, double t, bool slopes) {
   double* buf = load_buf_.data();
   auto sum_rows = [&](Vec& out) {  // Σ_k a_k row k of an [n_l × nδ] table value in buf
     out.setZero();
-    for (int k = 0; k < nl; ++k) out += amp_[k] * Eigen::Map<const Vec>(buf + static_cast<size_t>(k) * nd, nd);
+    for (int k = 0; k < nl; ++k)
+      out += amp_[k] * Eigen::Map<const Vec>(buf + static_cast<size_t>(k) * nd, nd);
   };
   auto sum = [&]() {
     double s = 0.0;
@@ -473,7 +512,8 @@ void Simulator::load_terms(int i, double t, bool slopes) {
     return s;
   };
   using F = void (Table::*)(int, double, double*) const;
-  auto fill = [&](F f, Vec& on_delta, Vec& on_theta_delta, double& on_theta) {  // values or θ-slopes
+  auto fill = [&](F f, Vec& on_delta, Vec& on_theta_delta,
+                  double& on_theta) {  // values or θ-slopes
     (load_f_.*f)(i, t, buf);
     sum_rows(on_delta);
     (load_tau_delta_.*f)(i, t, buf);
@@ -500,14 +540,27 @@ void Simulator::outputs(double* out) {
     y2_.value(i, t, scratch_y2_.data());
     const int nd = nd_;
     for (int k = 0; k < db_.n_out; ++k)
-      scratch_y0_[k] += 0.5 * d_.dot(Eigen::Map<const RowMat>(scratch_y2_.data() + static_cast<size_t>(k) * nd * nd, nd, nd) * d_);
+      scratch_y0_[k] +=
+          0.5 * d_.dot(Eigen::Map<const RowMat>(
+                           scratch_y2_.data() + static_cast<size_t>(k) * nd * nd, nd, nd) *
+                       d_);
   }
   for (int k = 0; k < db_.n_out; ++k) switch (output_kind_[k]) {
-      case OutputKind::configuration: out[k] += scratch_y0_[k]; break;
-      case OutputKind::coordinate: out[k] = theta_; break;
-      case OutputKind::coordinate_rate: out[k] = theta_dot_; break;
-      case OutputKind::drive_torque: out[k] = theta_equation(i, t); break;
-      case OutputKind::time: out[k] = t_; break;
+      case OutputKind::configuration:
+        out[k] += scratch_y0_[k];
+        break;
+      case OutputKind::coordinate:
+        out[k] = theta_;
+        break;
+      case OutputKind::coordinate_rate:
+        out[k] = theta_dot_;
+        break;
+      case OutputKind::drive_torque:
+        out[k] = theta_equation(i, t);
+        break;
+      case OutputKind::time:
+        out[k] = t_;
+        break;
       case OutputKind::energy:
         coefficients(i, t, true);
         out[k] = energy();

@@ -42,7 +42,8 @@ using gmp::Grid;
 using gmp::Table;
 
 /// η = [θ; δ] of a free coordinate.
-using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES + 1, GMP_MAX_MODES + 1>;
+using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
+                           GMP_MAX_MODES + 1, GMP_MAX_MODES + 1>;
 using VecE = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + 1, 1>;
 
 class Simulator final : public Engine {
@@ -68,8 +69,12 @@ class Simulator final : public Engine {
   bool imposed() const override { return !free_; }
   double theta() const override { return theta_; }
   double theta_dot() const override { return theta_dot_; }
-  void coordinates(double* theta, double* theta_dot) const override { *theta = theta_, *theta_dot = theta_dot_; }
-  void coordinate_range(int, double* lo, double* hi) const override { *lo = grid_.front(), *hi = grid_.back(); }
+  void coordinates(double* theta, double* theta_dot) const override {
+    *theta = theta_, *theta_dot = theta_dot_;
+  }
+  void coordinate_range(int, double* lo, double* hi) const override {
+    *lo = grid_.front(), *hi = grid_.back();
+  }
   /// The named inputs: an imposed coordinate's NAME, NAME_dot, NAME_ddot; a free one's NAME_force (the host's generalized force on θ, held
   /// until changed, 0 at first), and with a servo NAME_ref, NAME_ref_dot (its reference).
   const std::vector<std::string>& input_names() const override { return input_names_; }
@@ -118,10 +123,10 @@ class Simulator final : public Engine {
   bool psi_loaded_ = false;
   Table M_, K_, G1_, H_, out_, tol_, psi_;
   Table g1_, g2_, y0_, m0_, dm0_, m1_;
-  Table y2_;                            ///< the outputs' Hessians in δ (/outputs/Y2), if stored
-  Table Kg1_, Kg2_;                     ///< stress stiffening per unit θ̈ and θ̇²
-  Table P_;                             ///< the prestress force p11 p12 p22 (3nδ per point; zero if absent)
-  bool stiffening_ = false;             ///< Kg1, Kg2, P are not all zero
+  Table y2_;                 ///< the outputs' Hessians in δ (/outputs/Y2), if stored
+  Table Kg1_, Kg2_;          ///< stress stiffening per unit θ̈ and θ̇²
+  Table P_;                  ///< the prestress force p11 p12 p22 (3nδ per point; zero if absent)
+  bool stiffening_ = false;  ///< Kg1, Kg2, P are not all zero
   enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time, energy };
   std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
@@ -164,7 +169,7 @@ class Simulator final : public Engine {
   Table load_f_, load_tau_, load_tau_delta_;
   Table load_K_;  ///< the loads' geometric stiffness (/loads/K), if stored
   Vec lf_, dlf_, ltd_, dltd_;
-  Mat lk_;        ///< Σ a_k K_k at the current θ (zero without /loads/K)
+  Mat lk_;  ///< Σ a_k K_k at the current θ (zero without /loads/K)
   double lt_ = 0.0, dlt_ = 0.0;
   /// The sums above at interval i, local coordinate t (slopes too when `slopes`).
   void load_terms(int i, double t, bool slopes);
@@ -179,7 +184,8 @@ class Simulator final : public Engine {
     static constexpr bool curved = true;  ///< has second θ-derivatives (cubic interpolation)
     Mat M, K, G1, H, Kg1, Kg2, dM, dK, dG1, dH, dKg1, dKg2, d2Kg1;
     Vec g1, g2, m1, dg1, dg2, dm1, tol;
-    Vec p11, p12, p22, dp12, dp22, d2p12;  ///< the prestress force and the θ-slopes that a free θ needs
+    Vec p11, p12, p22, dp12, dp22,
+        d2p12;  ///< the prestress force and the θ-slopes that a free θ needs
     double m0 = 0, dm0 = 0, ddm0 = 0;
   } co_;
   MatE J_;
@@ -225,10 +231,14 @@ class Simulator final : public Engine {
   template <class F>
   decltype(auto) with_fixed_size(F&& f) const {
     switch (nd_) {
-      case 1: return f(std::integral_constant<int, 1>{});
-      case 2: return f(std::integral_constant<int, 2>{});
-      case 3: return f(std::integral_constant<int, 3>{});
-      default: return f(std::integral_constant<int, 4>{});
+      case 1:
+        return f(std::integral_constant<int, 1>{});
+      case 2:
+        return f(std::integral_constant<int, 2>{});
+      case 3:
+        return f(std::integral_constant<int, 3>{});
+      default:
+        return f(std::integral_constant<int, 4>{});
     }
   }
   gmp_status fail(gmp_status s, const char* format, double value);
@@ -240,7 +250,8 @@ class Simulator final : public Engine {
   // fixed-size kernels read them from the packed table).
   bool modal_ = false;
   Table K34_;
-  std::vector<double> k34_, dk34_;  ///< K34_ at θ and its θ-slope (evaluate, coefficients): modal_prestress_terms
+  std::vector<double> k34_,
+      dk34_;  ///< K34_ at θ and its θ-slope (evaluate, coefficients): modal_prestress_terms
 };
 
 }  // namespace gmp::rt

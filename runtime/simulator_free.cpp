@@ -21,12 +21,21 @@ constexpr int kMaxIterationsFree = 12;
 template <class V>
 struct Products {
   V Kd, Gd, Hd, K1d, K2d, dKd, dGd, dHd, dK1d, dK2d, d2K1d;  // · δ
-  V Gv, Hv, K1v, K2v, dGv, dK1v;                              // · δ̇
-  V Ma, dMa, GTa, K1a;                                        // · δ̈ (GTa = G1ᵀ δ̈)
+  V Gv, Hv, K1v, K2v, dGv, dK1v;                             // · δ̇
+  V Ma, dMa, GTa, K1a;                                       // · δ̈ (GTa = G1ᵀ δ̈)
   template <class C>
   Products(const C& c, bool stiffening, const V& d, const V& v, const V& acc)
-      : Kd(c.K * d), Gd(c.G1 * d), Hd(c.H * d), dKd(c.dK * d), dGd(c.dG1 * d), dHd(c.dH * d),
-        Gv(c.G1 * v), Hv(c.H * v), dGv(c.dG1 * v), Ma(c.M * acc), dMa(c.dM * acc),
+      : Kd(c.K * d),
+        Gd(c.G1 * d),
+        Hd(c.H * d),
+        dKd(c.dK * d),
+        dGd(c.dG1 * d),
+        dHd(c.dH * d),
+        Gv(c.G1 * v),
+        Hv(c.H * v),
+        dGv(c.dG1 * v),
+        Ma(c.M * acc),
+        dMa(c.dM * acc),
         GTa(c.G1.transpose() * acc) {
     if (!stiffening) return;
     K1d = c.Kg1 * d, K2d = c.Kg2 * d, dK1d = c.dKg1 * d, dK2d = c.dKg2 * d;
@@ -51,7 +60,8 @@ double theta_equation_lhs(const C& c, const Products<V>& p, bool stiffening, dou
            thdd * d.dot(p.K2d) - 2 * thd * p.K2d.dot(v) - 0.5 * w2 * d.dot(p.dK2d);
     // The prestress force's share, from its Lagrangian (θ̇³/3) d/dt(p12ᵀδ) − θ̇⁴ p22ᵀδ.
     tau += 4 * w2 * thdd * c.dp12.dot(d) + 2 * thd * thdd * c.p12.dot(v) + 2 * w3 * c.dp12.dot(v) +
-           w2 * c.p12.dot(acc) - 12 * w2 * thdd * c.p22.dot(d) - 3 * w4 * c.dp22.dot(d) - 4 * w3 * c.p22.dot(v);
+           w2 * c.p12.dot(acc) - 12 * w2 * thdd * c.p22.dot(d) - 3 * w4 * c.dp22.dot(d) -
+           4 * w3 * c.p22.dot(v);
     if constexpr (C::curved) tau += 0.5 * w2 * d.dot(p.d2K1d) + w4 * c.d2p12.dot(d);
   }
   return tau;
@@ -93,12 +103,34 @@ struct FreePacked {
   double m0, dm0, ddm0;
   const double *k34, *dk34;  ///< K3 and K4 at θ, and their θ-slopes (modal_prestress_terms)
   FreePacked(const double* v, const double* s)
-      : M(v), K(v + N2), G1(v + 2 * N2), H(v + 3 * N2), Kg1(v + 4 * N2), Kg2(v + 5 * N2),
-        dM(s), dK(s + N2), dG1(s + 2 * N2), dH(s + 3 * N2), dKg1(s + 4 * N2), dKg2(s + 5 * N2),
-        g1(v + 6 * N2), g2(v + 6 * N2 + N), tol(v + 6 * N2 + 2 * N), p11(v + 6 * N2 + 3 * N),
-        p12(v + 6 * N2 + 4 * N), p22(v + 6 * N2 + 5 * N), m1(v + 6 * N2 + 6 * N), dg1(s + 6 * N2),
-        dg2(s + 6 * N2 + N), dp12(s + 6 * N2 + 4 * N), dp22(s + 6 * N2 + 5 * N), dm1(s + 6 * N2 + 6 * N),
-        m0(v[6 * N2 + 7 * N]), dm0(v[6 * N2 + 7 * N + 1]), ddm0(s[6 * N2 + 7 * N + 1]), k34(v + kSize),
+      : M(v),
+        K(v + N2),
+        G1(v + 2 * N2),
+        H(v + 3 * N2),
+        Kg1(v + 4 * N2),
+        Kg2(v + 5 * N2),
+        dM(s),
+        dK(s + N2),
+        dG1(s + 2 * N2),
+        dH(s + 3 * N2),
+        dKg1(s + 4 * N2),
+        dKg2(s + 5 * N2),
+        g1(v + 6 * N2),
+        g2(v + 6 * N2 + N),
+        tol(v + 6 * N2 + 2 * N),
+        p11(v + 6 * N2 + 3 * N),
+        p12(v + 6 * N2 + 4 * N),
+        p22(v + 6 * N2 + 5 * N),
+        m1(v + 6 * N2 + 6 * N),
+        dg1(s + 6 * N2),
+        dg2(s + 6 * N2 + N),
+        dp12(s + 6 * N2 + 4 * N),
+        dp22(s + 6 * N2 + 5 * N),
+        dm1(s + 6 * N2 + 6 * N),
+        m0(v[6 * N2 + 7 * N]),
+        dm0(v[6 * N2 + 7 * N + 1]),
+        ddm0(s[6 * N2 + 7 * N + 1]),
+        k34(v + kSize),
         dk34(s + kSize) {}
 };
 }  // namespace
@@ -160,7 +192,8 @@ void Simulator::coefficients(int i, double t, bool slopes) {
 
 double Simulator::theta_lhs(double thd, double thdd, const Vec& d, const Vec& v,
                             const Vec& acc) const {
-  double tau = theta_equation_lhs(co_, Products<Vec>(co_, stiffening_, d, v, acc), stiffening_, thd, thdd, d, v, acc);
+  double tau = theta_equation_lhs(co_, Products<Vec>(co_, stiffening_, d, v, acc), stiffening_, thd,
+                                  thdd, d, v, acc);
   if (modal_) {  // + ∂V/∂θ at fixed δ of the modal prestress's potential
     double dV = 0;
     modal_prestress_terms(dk34_.data(), nd_, d, nullptr, nullptr, &dV);
@@ -180,8 +213,10 @@ double Simulator::energy() const {
   double E = 0.5 * thd * thd * (c.m0 + 2 * c.m1.dot(d) + d.dot(c.H * d)) +
              thd * v.dot(c.g1 + c.G1 * d) + 0.5 * v.dot(c.M * v) + 0.5 * d.dot(c.K * d);
   if (stiffening_)  // + the prestress force's θ̇³ d/dt(p12ᵀδ) − 3θ̇⁴ p22ᵀδ (README)
-    E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) - 0.5 * thd * thd * d.dot(c.Kg2 * d) +
-         thd * thd * thd * (thd * c.dp12.dot(d) + c.p12.dot(v)) - 3 * thd * thd * thd * thd * c.p22.dot(d);
+    E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) -
+         0.5 * thd * thd * d.dot(c.Kg2 * d) +
+         thd * thd * thd * (thd * c.dp12.dot(d) + c.p12.dot(v)) -
+         3 * thd * thd * thd * thd * c.p22.dot(d);
   if (modal_) {  // the potential's cubic and quartic terms
     double V = 0;
     modal_prestress_terms(k34_.data(), nd_, d, nullptr, nullptr, &V);
@@ -213,7 +248,8 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   const double w2 = theta_dot * theta_dot;
   rE_(0) = Q - 0.5 * w2 * co_.dm0;
   rE_.tail(nd) = -w2 * co_.g2;
-  if (stiffening_) rE_.tail(nd) -= (w2 * w2) * co_.p22;  // the prestress force (a free θ: θ̇⁴ p22 alone)
+  if (stiffening_)
+    rE_.tail(nd) -= (w2 * w2) * co_.p22;  // the prestress force (a free θ: θ̇⁴ p22 alone)
   if (n_loads_ > 0) rE_.tail(nd) += lf_;
   luE_.compute(J_);
   xE_ = luE_.solve(rE_);
@@ -325,12 +361,12 @@ gmp_status Simulator::step_free() {
     // the terms second order in δ in the θ row are left out (the residual is exact).
     const V m1Hd = c.m1 + p.Hd;
     double m_tt = c.m0 + 2 * c.m1.dot(d) + d.dot(p.Hd);
-    double c_tt = 2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(p.dHd)) + 2 * m1Hd.dot(v) + cQ;
+    double c_tt =
+        2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(p.dHd)) + 2 * m1Hd.dot(v) + cQ;
     V row = bp * (c.g1 + p.Gd) + (2 * gp * thd + 2 * thdd) * m1Hd + p.GTa + th2 * (c.dm1 + p.dHd) +
             (2 * thd) * p.Hv + p.dKd;
-    V col = bp * (c.g1 + p.Gd) +
-            gp * (2.0 * p.Gv + dG1hd - (2 * thd) * p.Hd + (2 * thd) * c.g2) + p.dMa +
-            (2 * thd) * p.dGv + p.dKd + (thdd + thd * inv_h_) * p.dGd - th2 * p.dHd +
+    V col = bp * (c.g1 + p.Gd) + gp * (2.0 * p.Gv + dG1hd - (2 * thd) * p.Hd + (2 * thd) * c.g2) +
+            p.dMa + (2 * thd) * p.dGv + p.dKd + (thdd + thd * inv_h_) * p.dGd - th2 * p.dHd +
             thdd * c.dg1 + th2 * c.dg2;
     if (stiff) {
       m_tt += d.dot(p.dK1d) - d.dot(p.K2d);
@@ -449,8 +485,8 @@ double Simulator::theta_equation_packed(int i, double t) {
   packed_.derivative(i, t, slope);
   const P c(value, slope);
   const V d = d_, v = v_, acc = acc_;
-  double tau = theta_equation_lhs(c, Products<V>(c, stiffening_, d, v, acc), stiffening_, theta_dot_, theta_ddot_, d,
-                                  v, acc);
+  double tau = theta_equation_lhs(c, Products<V>(c, stiffening_, d, v, acc), stiffening_,
+                                  theta_dot_, theta_ddot_, d, v, acc);
   if (modal_) {  // + ∂V/∂θ at fixed δ, as theta_lhs
     double dV = 0;
     modal_prestress_terms<N>(c.dk34, N, d, nullptr, nullptr, &dV);

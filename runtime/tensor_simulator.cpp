@@ -11,8 +11,10 @@
 namespace gmp::rt {
 
 namespace {
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
-constexpr double kEpsilonForce = 1e-8;  // ε of paper Eq. 25 [N], projected as in Eq. 27 (as simulator.cpp)
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES,
+                             GMP_MAX_MODES>;
+constexpr double kEpsilonForce =
+    1e-8;  // ε of paper Eq. 25 [N], projected as in Eq. 27 (as simulator.cpp)
 }  // namespace
 
 TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
@@ -20,7 +22,8 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   kind_ = interpolation;
   const std::string where = db_.path + ": ";
   if (s_ < 2 || static_cast<int>(db_.axes.size()) != s_)
-    throw Failure(GMP_ERR_FORMAT, where + "the tensor engine steps databases of several rigid coordinates");
+    throw Failure(GMP_ERR_FORMAT,
+                  where + "the tensor engine steps databases of several rigid coordinates");
   for (int i = 0; i < s_; ++i) {
     const CoordinateAxis& x = db_.axes[i];
     free_[i] = !x.imposed;
@@ -28,19 +31,24 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     any_free_ = any_free_ || free_[i];
     axis_of_[i] = x.invariant ? -1 : static_cast<int>(gridded_.size());
     if (x.invariant) {
-      if (invariant_ >= 0) throw Failure(GMP_ERR_FORMAT, where + "more than one invariant coordinate");
+      if (invariant_ >= 0)
+        throw Failure(GMP_ERR_FORMAT, where + "more than one invariant coordinate");
       invariant_ = i;
     } else {
       gridded_.push_back(i);
     }
   }
-  if (gridded_.empty()) throw Failure(GMP_ERR_FORMAT, where + "every coordinate is invariant: no grid");
+  if (gridded_.empty())
+    throw Failure(GMP_ERR_FORMAT, where + "every coordinate is invariant: no grid");
   pairs_ = s_ * (s_ + 1) / 2;
   if (any_free_ && db_.m2.empty())
-    throw Failure(GMP_ERR_FORMAT, where + "a coordinate is free, and the database has no " + db::kM2 +
-                                      " (the θ equations of several coordinates, since 2026-12-23): rebuild it with this gmp-build");
+    throw Failure(GMP_ERR_FORMAT, where + "a coordinate is free, and the database has no " +
+                                      db::kM2 +
+                                      " (the θ equations of several coordinates, since "
+                                      "2026-12-23): rebuild it with this gmp-build");
   n_loads_ = static_cast<int>(db_.load_names.size());
-  const Interpolation kind = interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
+  const Interpolation kind =
+      interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
   h_ = db_.step;
   rho_inf_ = db_.rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
@@ -90,14 +98,22 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   const int nd2 = nd_ * nd_;
   std::vector<double> tol(static_cast<size_t>(N) * nd_, kEpsilonForce);
   for (size_t k = 0; k < db_.psi_l1.size(); ++k) tol[k] = kEpsilonForce * db_.psi_l1[k];
-  step_width_ = 2 * nd2 + s_ * nd2 + s_ * s_ * nd2 + s_ * nd_ + pairs_ * nd_ + nd_ + (s_ + pairs_) * nd2;
-  o_K_ = nd2, o_G1_ = 2 * nd2, o_H_ = o_G1_ + s_ * nd2, o_g1_ = o_H_ + s_ * s_ * nd2, o_g2_ = o_g1_ + s_ * nd_;
+  step_width_ =
+      2 * nd2 + s_ * nd2 + s_ * s_ * nd2 + s_ * nd_ + pairs_ * nd_ + nd_ + (s_ + pairs_) * nd2;
+  o_K_ = nd2, o_G1_ = 2 * nd2, o_H_ = o_G1_ + s_ * nd2, o_g1_ = o_H_ + s_ * s_ * nd2,
+  o_g2_ = o_g1_ + s_ * nd_;
   o_Kg1_ = o_g2_ + pairs_ * nd_ + nd_, o_Kg2_ = o_Kg1_ + s_ * nd2;
   const int middle = invariant_ >= 0 ? 1 : 0;
   step_table_ = TensorTable(*grid_,
                             gather(middle, step_width_,
-                                   {{&db_.M, nd2}, {&db_.K, nd2}, {&db_.G1, s_ * nd2}, {&db_.H, s_ * s_ * nd2},
-                                    {&db_.g1, s_ * nd_}, {&db_.g2, pairs_ * nd_}, {&tol, nd_}, {&db_.Kg1, s_ * nd2},
+                                   {{&db_.M, nd2},
+                                    {&db_.K, nd2},
+                                    {&db_.G1, s_ * nd2},
+                                    {&db_.H, s_ * s_ * nd2},
+                                    {&db_.g1, s_ * nd_},
+                                    {&db_.g2, pairs_ * nd_},
+                                    {&tol, nd_},
+                                    {&db_.Kg1, s_ * nd2},
                                     {&db_.Kg2, pairs_ * nd2}}),
                             step_width_, kind);
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
@@ -107,7 +123,9 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     free_width_ = s_ * s_ + s_ * s_ * s_ + s_ * s_ * nd_ + s_ * pairs_ * nd_;
     free_table_ = TensorTable(*grid_,
                               gather(middle, free_width_,
-                                     {{&db_.m0, s_ * s_}, {&db_.dm0, s_ * s_ * s_}, {&db_.m1, s_ * s_ * nd_},
+                                     {{&db_.m0, s_ * s_},
+                                      {&db_.dm0, s_ * s_ * s_},
+                                      {&db_.m1, s_ * s_ * nd_},
                                       {&db_.m2, s_ * pairs_ * nd_}}),
                               free_width_, kind);
   }
@@ -127,10 +145,12 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
       std::vector<std::pair<const std::vector<double>*, int>> lp{{&db_.load_f, n_loads_ * nd_}};
       if (!db_.load_K.empty()) lp.emplace_back(&db_.load_K, n_loads_ * nd2);
       if (theta_equations_)
-        lp.emplace_back(&db_.load_tau, s_ * n_loads_), lp.emplace_back(&db_.load_tau_delta, s_ * n_loads_ * nd_);
+        lp.emplace_back(&db_.load_tau, s_ * n_loads_),
+            lp.emplace_back(&db_.load_tau_delta, s_ * n_loads_ * nd_);
       load_tables_.emplace_back(*grid_, gather(k, load_width_, lp), load_width_, kind);
     }
-    std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no}, {&db_.output, no * nd_}};
+    std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no},
+                                                                  {&db_.output, no * nd_}};
     if (y2) parts.emplace_back(&db_.Y2, y2);
     output_tables_.emplace_back(*grid_, gather(k, output_width_, parts), output_width_, kind);
   }
@@ -143,17 +163,19 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     for (int i = 0; i < s_; ++i)
       if (db_.axes[i].name == c) ci = i;
     output_coordinate_.push_back(ci);
-    output_kind_.push_back(dep == "configuration"                     ? OutputKind::configuration
-                           : dep == "coordinate" && ci >= 0           ? OutputKind::coordinate
-                           : dep == "coordinate_rate" && ci >= 0      ? OutputKind::coordinate_rate
-                           : dep == "time"                            ? OutputKind::time
-                           : dep == "energy"                          ? OutputKind::energy
-                           : dep == "drive_torque" && ci >= 0 && !free_[ci] && theta_equations_ ? OutputKind::drive_torque
-                                                                      : OutputKind::unsupported);
+    output_kind_.push_back(dep == "configuration"                ? OutputKind::configuration
+                           : dep == "coordinate" && ci >= 0      ? OutputKind::coordinate
+                           : dep == "coordinate_rate" && ci >= 0 ? OutputKind::coordinate_rate
+                           : dep == "time"                       ? OutputKind::time
+                           : dep == "energy"                     ? OutputKind::energy
+                           : dep == "drive_torque" && ci >= 0 && !free_[ci] && theta_equations_
+                               ? OutputKind::drive_torque
+                               : OutputKind::unsupported);
   }
   for (int i = 0; i < s_; ++i) {
     in_at_[i] = static_cast<int>(input_names_.size());
-    const std::vector<std::string> names = db::input_names(db_.axes[i].name, !free_[i], law_[i].servo);
+    const std::vector<std::string> names =
+        db::input_names(db_.axes[i].name, !free_[i], law_[i].servo);
     for (const std::string& name : names) input_names_.push_back(name);
     if (!free_[i])  // an imposed coordinate's 3 inputs anew before each step; a free one's held
       for (int k = 0; k < 3; ++k) required_ |= 1u << (in_at_[i] + k);
@@ -194,7 +216,9 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   }
 }
 
-void TensorSimulator::set_message(const char* m) { std::snprintf(message_, sizeof message_, "%s", m); }
+void TensorSimulator::set_message(const char* m) {
+  std::snprintf(message_, sizeof message_, "%s", m);
+}
 
 gmp_status TensorSimulator::fail(gmp_status s, const char* format, double value) {
   std::snprintf(message_, sizeof message_, format, value);
@@ -229,8 +253,8 @@ bool TensorSimulator::locate(const double* th, TensorCell* cell, double* w) cons
   return true;
 }
 
-void TensorSimulator::combine(const std::vector<TensorTable>& tabs, const TensorCell& cell, const double* w,
-                              double* out, std::vector<double>& scratch) {
+void TensorSimulator::combine(const std::vector<TensorTable>& tabs, const TensorCell& cell,
+                              const double* w, double* out, std::vector<double>& scratch) {
   const int width = tabs[0].size();
   if (slices_ == 1) {
     tabs[0].value(cell, out);
@@ -243,7 +267,8 @@ void TensorSimulator::combine(const std::vector<TensorTable>& tabs, const Tensor
   }
 }
 
-void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const double* thd, const double* thdd) {
+void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const double* thd,
+                               const double* thdd) {
   const int nd = nd_, nd2 = nd * nd;
   step_table_.value(cell, buf_.data());
   const double* b = buf_.data();
@@ -264,7 +289,8 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
     C_ += (2.0 * thd[i]) * G1_[i];
     Ke_ += thdd[i] * G1_[i] + (thd[i] / h_) * (G1_[i] - G1_prev_[i]);
     f_ -= thdd[i] * Eigen::Map<const Vec>(g1 + i * nd, nd);
-    for (int j = 0; j < s_; ++j) Ke_ -= (thd[i] * thd[j]) * Eigen::Map<const RowMat>(H + (i * s_ + j) * nd2, nd, nd);
+    for (int j = 0; j < s_; ++j)
+      Ke_ -= (thd[i] * thd[j]) * Eigen::Map<const RowMat>(H + (i * s_ + j) * nd2, nd, nd);
     // The acceleration prestress for an imposed θ_i only: a free one's θ̈_i carries the ringing of
     // the joint's small condensed inertia, and a stiffness scaled by it made case S diverge
     // (README, "Several free coordinates"); the rate prestress Kg2 stays for every coordinate.
@@ -278,31 +304,37 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
   }
   if (n_loads_ > 0) {
     combine(load_tables_, cell, w, load_buf_.data(), slice_buf_);
-    for (int k = 0; k < n_loads_; ++k) f_ += amp_[k] * Eigen::Map<const Vec>(load_buf_.data() + k * nd, nd);
+    for (int k = 0; k < n_loads_; ++k)
+      f_ += amp_[k] * Eigen::Map<const Vec>(load_buf_.data() + k * nd, nd);
     if (!db_.load_K.empty())  // the loads' prestress: Σ_k a_k K_k
       for (int k = 0; k < n_loads_; ++k)
-        Ke_ += amp_[k] * Eigen::Map<const RowMat>(load_buf_.data() + n_loads_ * nd + k * nd2, nd, nd);
+        Ke_ +=
+            amp_[k] * Eigen::Map<const RowMat>(load_buf_.data() + n_loads_ * nd + k * nd2, nd, nd);
   }
 }
 
 gmp_status TensorSimulator::reset(double, double, double, double) {
   return fail(GMP_ERR_STATE,
-              "gmp_reset: the database has %g rigid coordinates: set each one's inputs (gmp_set_input) and call "
+              "gmp_reset: the database has %g rigid coordinates: set each one's inputs "
+              "(gmp_set_input) and call "
               "gmp_reset_inputs",
               s_);
 }
 
 gmp_status TensorSimulator::set_inputs(double, double, double) {
   return fail(GMP_ERR_STATE,
-              "gmp_set_inputs: the database has %g rigid coordinates: set each one's inputs with gmp_set_input", s_);
+              "gmp_set_inputs: the database has %g rigid coordinates: set each one's inputs with "
+              "gmp_set_input",
+              s_);
 }
 
 gmp_status TensorSimulator::set_input(int k, double value) {
   if (k < 0 || k >= static_cast<int>(input_names_.size()))
-    return fail(GMP_ERR_ARGUMENT, "gmp_set_input: no input %g (see gmp_n_inputs and gmp_input_index)", k);
+    return fail(GMP_ERR_ARGUMENT,
+                "gmp_set_input: no input %g (see gmp_n_inputs and gmp_input_index)", k);
   if (!std::isfinite(value)) {
-    std::snprintf(message_, sizeof message_, "gmp_set_input: %s = %g is not a finite number", input_names_[k].c_str(),
-                  value);
+    std::snprintf(message_, sizeof message_, "gmp_set_input: %s = %g is not a finite number",
+                  input_names_[k].c_str(), value);
     return GMP_ERR_ARGUMENT;
   }
   if (k >= coordinate_inputs_) {
@@ -315,17 +347,24 @@ gmp_status TensorSimulator::set_input(int k, double value) {
 }
 
 gmp_status TensorSimulator::reset_from_inputs(double t0) {
-  if (!std::isfinite(t0)) return fail(GMP_ERR_ARGUMENT, "gmp_reset_inputs: t0 = %g is not a finite number", t0);
+  if (!std::isfinite(t0))
+    return fail(GMP_ERR_ARGUMENT, "gmp_reset_inputs: t0 = %g is not a finite number", t0);
   if (any_free_)
     return fail(GMP_ERR_STATE,
-                "gmp_reset_inputs: a coordinate is free: give its initial state with gmp_reset_coordinates (t0 = %g s)", t0);
+                "gmp_reset_inputs: a coordinate is free: give its initial state with "
+                "gmp_reset_coordinates (t0 = %g s)",
+                t0);
   if ((pending_ & required_) != required_)
-    return fail(GMP_ERR_STATE, "gmp_reset_inputs: not every coordinate's inputs are set (t0 = %g s)", t0);
+    return fail(GMP_ERR_STATE,
+                "gmp_reset_inputs: not every coordinate's inputs are set (t0 = %g s)", t0);
   double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {};
-  for (int i = 0; i < s_; ++i) th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
+  for (int i = 0; i < s_; ++i)
+    th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
   if (!locate(th, &cell, w))
-    return fail(GMP_ERR_RANGE, "gmp_reset_inputs: the coordinates lie outside the database's grid (t0 = %g s)", t0);
+    return fail(GMP_ERR_RANGE,
+                "gmp_reset_inputs: the coordinates lie outside the database's grid (t0 = %g s)",
+                t0);
   for (int i = 0; i < s_; ++i) G1_prev_[i].setZero();
   evaluate(cell, w, thd, thdd);
   for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
@@ -347,23 +386,28 @@ gmp_status TensorSimulator::reset_from_inputs(double t0) {
 gmp_status TensorSimulator::step() {
   if (!started_)
     return fail(GMP_ERR_STATE,
-                any_free_ ? "gmp_step: call gmp_reset_coordinates first (t = %g)" : "gmp_step: call gmp_reset_inputs first (t = %g)",
+                any_free_ ? "gmp_step: call gmp_reset_coordinates first (t = %g)"
+                          : "gmp_step: call gmp_reset_inputs first (t = %g)",
                 t_);
   if ((pending_ & required_) != required_)
-    return fail(GMP_ERR_STATE, "gmp_step: not every coordinate's input is set for the step after t = %g s", t_);
+    return fail(GMP_ERR_STATE,
+                "gmp_step: not every coordinate's input is set for the step after t = %g s", t_);
   if (any_free_) return step_free();
   double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {};
-  for (int i = 0; i < s_; ++i) th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
+  for (int i = 0; i < s_; ++i)
+    th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
   if (!locate(th, &cell, w))
-    return fail(GMP_ERR_RANGE, "gmp_step: the coordinates lie outside the database's grid at t = %g s", t_ + h_);
+    return fail(GMP_ERR_RANGE,
+                "gmp_step: the coordinates lie outside the database's grid at t = %g s", t_ + h_);
   evaluate(cell, w, thd, thdd);
 
   // Predictor, then Newton (the reduced ODE is linear: one solve, one check).
   const double h = h_;
-  if (!linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_, acc_, a_, S_, lu_,
-                         r_, x_, &last_iterations_))
-    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", t_ + h);
+  if (!linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_,
+                         v_, acc_, a_, S_, lu_, r_, x_, &last_iterations_))
+    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
+                t_ + h);
   for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
   t_ = t0_ + static_cast<double>(++steps_) * h;
   for (int i = 0; i < s_; ++i) th_[i] = th[i], thd_[i] = thd[i], thdd_[i] = thdd[i];
@@ -375,8 +419,8 @@ gmp_status TensorSimulator::step_io(const double* inputs, double* out) {
   const int n = static_cast<int>(input_names_.size());
   for (int k = 0; k < n; ++k)
     if (!std::isfinite(inputs[k])) {
-      std::snprintf(message_, sizeof message_, "gmp_step_io: %s = %g is not a finite number", input_names_[k].c_str(),
-                    inputs[k]);
+      std::snprintf(message_, sizeof message_, "gmp_step_io: %s = %g is not a finite number",
+                    input_names_[k].c_str(), inputs[k]);
       return GMP_ERR_ARGUMENT;
     }
   double saved_in[3 * kMaxAxes];
@@ -411,15 +455,20 @@ gmp_status TensorSimulator::set_integrator(double h, double rho_inf) {
 
 gmp_status TensorSimulator::set_force_gradient(int i, double k, double c) {
   if (i < 0 || i >= s_ || !free_[i])
-    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: coordinate %g is not a free coordinate of the database", i);
+    return fail(GMP_ERR_ARGUMENT,
+                "gmp_set_force_gradient: coordinate %g is not a free coordinate of the database",
+                i);
   if (!(k >= 0.0 && c >= 0.0 && std::isfinite(k) && std::isfinite(c)))
-    return fail(GMP_ERR_ARGUMENT, "gmp_set_force_gradient: the stiffness and damping must be finite and >= 0 (k = %g)", k);
+    return fail(
+        GMP_ERR_ARGUMENT,
+        "gmp_set_force_gradient: the stiffness and damping must be finite and >= 0 (k = %g)", k);
   host_k_[i] = k, host_c_[i] = c;
   return GMP_OK;
 }
 
 gmp_status TensorSimulator::set_fixed_iterations(int n) {
-  if (n < 0 || n > 50) return fail(GMP_ERR_ARGUMENT, "gmp_set_fixed_iterations: n = %g outside [0, 50]", n);
+  if (n < 0 || n > 50)
+    return fail(GMP_ERR_ARGUMENT, "gmp_set_fixed_iterations: n = %g outside [0, 50]", n);
   fixed_iterations_ = n;
   return GMP_OK;
 }
@@ -438,13 +487,15 @@ void TensorSimulator::outputs(double* out) {
   const double* Y2 = db_.Y2.empty() ? nullptr : Y + no * nd;
   // The drive torques: every θ equation's residual at the state, once (the tables at θ and their
   // slopes; the outputs' tables are read above, the step's are read again).
-  if (std::find(output_kind_.begin(), output_kind_.end(), OutputKind::drive_torque) != output_kind_.end()) {
+  if (std::find(output_kind_.begin(), output_kind_.end(), OutputKind::drive_torque) !=
+      output_kind_.end()) {
     double dw[3] = {};
     weight_slope(th_.data(), dw);
     evaluate(cell, w, thd_.data(), thdd_.data());
     free_table_.value(cell, fbuf_.data());
     slopes(cell, w, dw);
-    free_equations(th_.data(), thd_.data(), thdd_.data(), d_, v_, acc_, false, beta_p_, gamma_p_, 1.0, true);
+    free_equations(th_.data(), thd_.data(), thdd_.data(), d_, v_, acc_, false, beta_p_, gamma_p_,
+                   1.0, true);
   }
   for (int k = 0; k < no; ++k) {
     switch (output_kind_[k]) {
@@ -457,18 +508,30 @@ void TensorSimulator::outputs(double* out) {
         out[k] = y;
         break;
       }
-      case OutputKind::coordinate: out[k] = th_[output_coordinate_[k]]; break;
-      case OutputKind::coordinate_rate: out[k] = thd_[output_coordinate_[k]]; break;
-      case OutputKind::time: out[k] = t_; break;
-      case OutputKind::energy: out[k] = energy(); break;
-      case OutputKind::drive_torque: out[k] = rE_(output_coordinate_[k]); break;
-      case OutputKind::unsupported: out[k] = std::nan(""); break;
+      case OutputKind::coordinate:
+        out[k] = th_[output_coordinate_[k]];
+        break;
+      case OutputKind::coordinate_rate:
+        out[k] = thd_[output_coordinate_[k]];
+        break;
+      case OutputKind::time:
+        out[k] = t_;
+        break;
+      case OutputKind::energy:
+        out[k] = energy();
+        break;
+      case OutputKind::drive_torque:
+        out[k] = rE_(output_coordinate_[k]);
+        break;
+      case OutputKind::unsupported:
+        out[k] = std::nan("");
+        break;
     }
   }
 }
 
-std::vector<double> TensorSimulator::gather(int k, int width,
-                                            const std::vector<std::pair<const std::vector<double>*, int>>& parts) const {
+std::vector<double> TensorSimulator::gather(
+    int k, int width, const std::vector<std::pair<const std::vector<double>*, int>>& parts) const {
   std::vector<double> out(grid_->points() * static_cast<size_t>(width));
   for (int p = 0; p < db_.n_points; ++p) {
     if (slice_[p] != k) continue;
@@ -485,10 +548,12 @@ void TensorSimulator::load_dofs() {
   if (has_psi()) return;
   const std::vector<double> psi = read_psi(db_);
   const int width = db_.n_dof * nd_;
-  const Interpolation kind = kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
+  const Interpolation kind =
+      kind_ == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
   std::vector<TensorTable> tables;
   tables.reserve(slices_);
-  for (int k = 0; k < slices_; ++k) tables.emplace_back(*grid_, gather(k, width, {{&psi, width}}), width, kind);
+  for (int k = 0; k < slices_; ++k)
+    tables.emplace_back(*grid_, gather(k, width, {{&psi, width}}), width, kind);
   psi_buf_.assign(static_cast<size_t>(width), 0.0);
   psi_tables_ = std::move(tables);
 }
@@ -505,7 +570,8 @@ void TensorSimulator::dofs(double* q) {
   std::fill_n(q, n, 0.0);
   for (int k = 0; k < slices_; ++k) {
     psi_tables_[k].value(cell, psi_buf_.data());
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> P(psi_buf_.data(), n, nd_);
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
+        P(psi_buf_.data(), n, nd_);
     Eigen::Map<Eigen::VectorXd>(q, n).noalias() += (slices_ == 1 ? 1.0 : w[k]) * (P * d_);
   }
 }

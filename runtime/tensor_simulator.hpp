@@ -92,7 +92,7 @@ class TensorSimulator final : public Engine {
  private:
   Database db_;
   int s_ = 0, nd_ = 0, pairs_ = 0, n_loads_ = 0;
-  bool stiffening_ = false;  ///< Kg1, Kg2 are not all zero
+  bool stiffening_ = false;           ///< Kg1, Kg2 are not all zero
   std::unique_ptr<TensorGrid> grid_;  ///< the axes that have a grid (not the invariant one)
   std::vector<int> gridded_;          ///< their coordinates
   int invariant_ = -1;                ///< the invariant coordinate, if any
@@ -104,13 +104,22 @@ class TensorSimulator final : public Engine {
   /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.
   /// Per slice Ψ (n nδ), once load_dofs has read it.
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
-  std::vector<int> slice_, place_;  ///< each database point's slice and its index in the slice's grid
+  std::vector<int> slice_,
+      place_;  ///< each database point's slice and its index in the slice's grid
   gmp_interpolation kind_ = GMP_INTERP_LINEAR;  ///< the interpolation asked at open
   /// Copies per point of `width` values from the database's arrays into slice k's table.
-  std::vector<double> gather(int k, int width,
-                             const std::vector<std::pair<const std::vector<double>*, int>>& parts) const;
+  std::vector<double> gather(
+      int k, int width, const std::vector<std::pair<const std::vector<double>*, int>>& parts) const;
   int step_width_ = 0, output_width_ = 0, load_width_ = 0;
-  enum class OutputKind { configuration, coordinate, coordinate_rate, time, energy, drive_torque, unsupported };
+  enum class OutputKind {
+    configuration,
+    coordinate,
+    coordinate_rate,
+    time,
+    energy,
+    drive_torque,
+    unsupported
+  };
   std::vector<OutputKind> output_kind_;
   std::vector<int> output_coordinate_;
   GeneralizedAlpha c_{};
@@ -137,11 +146,13 @@ class TensorSimulator final : public Engine {
   char message_[512] = "";
 
   // Free coordinates.
-  using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes,
-                             GMP_MAX_MODES + kMaxAxes>;
-  using VecE = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes, 1>;
+  using MatE = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
+                             GMP_MAX_MODES + kMaxAxes, GMP_MAX_MODES + kMaxAxes>;
+  using VecE =
+      Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes, 1>;
   bool any_free_ = false;
-  bool theta_equations_ = false;  ///< the θ equations' tables are there (m2: databases since 2026-12-23)
+  bool theta_equations_ =
+      false;  ///< the θ equations' tables are there (m2: databases since 2026-12-23)
   std::array<bool, kMaxAxes> free_{};
   std::array<CoordinateLaw, kMaxAxes> law_{};
   std::array<int, kMaxAxes> in_at_{};  ///< coordinate i's first input
@@ -153,14 +164,16 @@ class TensorSimulator final : public Engine {
   // Offsets in the step table's row (values or slopes) and the load table's.
   int o_K_ = 0, o_G1_ = 0, o_H_ = 0, o_g1_ = 0, o_g2_ = 0, o_Kg1_ = 0, o_Kg2_ = 0;
   int o_loadK_ = 0, o_tau_ = 0, o_taud_ = 0;
-  std::vector<double> fbuf_;                               ///< free_table_ at θ
-  std::array<std::vector<double>, kMaxAxes> dstep_, dfree_, dload_;  ///< their slopes along each θ_a
-  std::array<double, kMaxAxes> a_th_{};                    ///< the coordinates' acceleration-like variables
+  std::vector<double> fbuf_;  ///< free_table_ at θ
+  std::array<std::vector<double>, kMaxAxes> dstep_, dfree_,
+      dload_;                            ///< their slopes along each θ_a
+  std::array<double, kMaxAxes> a_th_{};  ///< the coordinates' acceleration-like variables
   MatE JE_;
   VecE rE_, xE_;
   Eigen::PartialPivLU<MatE> luE_;
   std::array<double, kMaxAxes> scale_{};
-  std::array<double, kMaxAxes> host_k_{}, host_c_{};  ///< the host forces' gradients (set_force_gradient)  ///< the θ equations' size, for their convergence check
+  std::array<double, kMaxAxes> host_k_{},
+      host_c_{};  ///< the host forces' gradients (set_force_gradient)  ///< the θ equations' size, for their convergence check
 
   gmp_status fail(gmp_status s, const char* format, double value);
   /// The slopes along every coordinate of the tables at `cell` (weights w, their θ-derivative dw).
@@ -171,8 +184,9 @@ class TensorSimulator final : public Engine {
   /// identity (its correction 0).
   /// With all_rows (no jacobian) every coordinate's θ equation, an imposed one's without force: its
   /// residual is the drive's torque.
-  void free_equations(const double* th, const double* thd, const double* thdd, const Vec& d, const Vec& v,
-                      const Vec& acc, bool jacobian, double bp, double gp, double kf, bool all_rows = false);
+  void free_equations(const double* th, const double* thd, const double* thdd, const Vec& d,
+                      const Vec& v, const Vec& acc, bool jacobian, double bp, double gp, double kf,
+                      bool all_rows = false);
   gmp_status step_free();
   /// The invariant coordinate's harmonic weights' θ-derivative at th, into dw[3].
   void weight_slope(const double* th, double* dw) const;
@@ -181,8 +195,8 @@ class TensorSimulator final : public Engine {
   /// The equations' matrices and force at coordinates (th, thd, thdd), into Mr_ … f_.
   void evaluate(const TensorCell& cell, const double* w, const double* thd, const double* thdd);
   /// Table `tabs` combined over the slices with weights w, into out[width].
-  void combine(const std::vector<TensorTable>& tabs, const TensorCell& cell, const double* w, double* out,
-               std::vector<double>& scratch);
+  void combine(const std::vector<TensorTable>& tabs, const TensorCell& cell, const double* w,
+               double* out, std::vector<double>& scratch);
 };
 
 }  // namespace gmp::rt

@@ -35,7 +35,8 @@
 namespace gmp::rt {
 
 namespace {
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES, GMP_MAX_MODES>;
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES,
+                             GMP_MAX_MODES>;
 constexpr int kMaxIterationsFree = 12;
 
 /// The index of the pair (i, j), i ≤ j, in the order (0,0) (0,1) … (1,1) … (kinematics.hpp).
@@ -82,9 +83,9 @@ void TensorSimulator::slopes(const TensorCell& cell, const double* w, const doub
   }
 }
 
-void TensorSimulator::free_equations(const double* th, const double* thd, const double* thdd, const Vec& d,
-                                     const Vec& v, const Vec& acc, bool jacobian, double bp, double gp, double kf,
-                                     bool all_rows) {
+void TensorSimulator::free_equations(const double* th, const double* thd, const double* thdd,
+                                     const Vec& d, const Vec& v, const Vec& acc, bool jacobian,
+                                     double bp, double gp, double kf, bool all_rows) {
   const int s = s_, nd = nd_, nd2 = nd * nd, P = pairs_, nl = n_loads_;
   const double* b = buf_.data();
   const double* m0 = fbuf_.data();
@@ -138,7 +139,8 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
       for (int m = 0; m < s; ++m) {
         const double G0 = dm0[(m * s + k) * s + j] - 0.5 * dm0[(k * s + j) * s + m];
         const Vec C = W(k, j, m) + VC(dfree_[m].data() + o_m1 + (j * s + k) * nd) - W(j, k, m);
-        gam[j * s + m] = G0 + C.dot(d) + d.dot(H(dstep_[m].data(), k, j) * d) - 0.5 * d.dot(H(dstep_[k].data(), j, m) * d);
+        gam[j * s + m] = G0 + C.dot(d) + d.dot(H(dstep_[m].data(), k, j) * d) -
+                         0.5 * d.dot(H(dstep_[k].data(), j, m) * d);
         scale += std::abs(thd[j] * thd[m] * G0);
         row += kf * thd[j] * thd[m] * C;
       }
@@ -169,13 +171,15 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
     // The coordinate's force elements and the host's force.
     // (An imposed coordinate's row, for its drive torque: no force; its inputs are θ, θ̇, θ̈.)
     const int at = in_at_[k];
-    const double ref = law_[k].servo ? in_[at + 1] : 0.0, ref_dot = law_[k].servo ? in_[at + 2] : 0.0;
+    const double ref = law_[k].servo ? in_[at + 1] : 0.0,
+                 ref_dot = law_[k].servo ? in_[at + 2] : 0.0;
     double kq = 0.0, cq = 0.0;  // −∂Q/∂θ, −∂Q/∂θ̇
     // The force elements, and the host's force with its gradient about the step's start (at the
     // reset th_ is th: no share).
-    const double Q = !free_[k] ? 0.0
-                               : law_[k].force(th[k], thd[k], ref, ref_dot, &kq, &cq) + in_[at] -
-                                     host_k_[k] * (th[k] - th_[k]) - host_c_[k] * (thd[k] - thd_[k]);
+    const double Q = !free_[k]
+                         ? 0.0
+                         : law_[k].force(th[k], thd[k], ref, ref_dot, &kq, &cq) + in_[at] -
+                               host_k_[k] * (th[k] - th_[k]) - host_c_[k] * (thd[k] - thd_[k]);
     kq += host_k_[k], cq += host_c_[k];
     r -= Q;
     scale += std::abs(Q);
@@ -194,7 +198,8 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
   if (!jacobian) return;
   // The δ equations' columns of θ_k: their θ̈_k and θ̇_k terms.
   for (int k = 0; k < s; ++k) {
-    Vec col = bp * (VC(b + o_g1_ + k * nd) + G1_[k] * d) + gp * ((2.0 * G1_[k]) * v + ((G1_[k] - G1_prev_[k]) / h_) * d);
+    Vec col = bp * (VC(b + o_g1_ + k * nd) + G1_[k] * d) +
+              gp * ((2.0 * G1_[k]) * v + ((G1_[k] - G1_prev_[k]) / h_) * d);
     for (int j = 0; j < s; ++j) {
       col -= gp * thd[j] * (H(b, k, j) * d + H(b, j, k) * d);
       col += gp * (2 * thd[j]) * VC(b + o_g2_ + pair_of(k, j, s) * nd);
@@ -204,16 +209,21 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
   }
 }
 
-gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta, const double* theta_dot) {
+gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta,
+                                              const double* theta_dot) {
   if (!any_free_) return reset_from_inputs(t0);
-  if (!std::isfinite(t0)) return fail(GMP_ERR_ARGUMENT, "gmp_reset_coordinates: t0 = %g is not a finite number", t0);
+  if (!std::isfinite(t0))
+    return fail(GMP_ERR_ARGUMENT, "gmp_reset_coordinates: t0 = %g is not a finite number", t0);
   if ((pending_ & required_) != required_)
-    return fail(GMP_ERR_STATE, "gmp_reset_coordinates: not every imposed coordinate's inputs are set (t0 = %g s)", t0);
+    return fail(GMP_ERR_STATE,
+                "gmp_reset_coordinates: not every imposed coordinate's inputs are set (t0 = %g s)",
+                t0);
   double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {}, dw[3] = {};
   for (int i = 0; i < s_; ++i) {
     if (free_[i]) {
       if (!std::isfinite(theta[i]) || !std::isfinite(theta_dot[i])) {
-        std::snprintf(message_, sizeof message_, "gmp_reset_coordinates: %s = %g, rate %g: not finite",
+        std::snprintf(message_, sizeof message_,
+                      "gmp_reset_coordinates: %s = %g, rate %g: not finite",
                       db_.axes[i].name.c_str(), theta[i], theta_dot[i]);
         return GMP_ERR_ARGUMENT;
       }
@@ -224,9 +234,12 @@ gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta, co
   }
   TensorCell cell;
   if (!locate(th, &cell, w))
-    return fail(GMP_ERR_RANGE, "gmp_reset_coordinates: the coordinates lie outside the database's grid (t0 = %g s)", t0);
+    return fail(
+        GMP_ERR_RANGE,
+        "gmp_reset_coordinates: the coordinates lie outside the database's grid (t0 = %g s)", t0);
   weight_slope(th, dw);
-  for (int i = 0; i < s_; ++i) th_[i] = th[i], thd_[i] = thd[i];  // the host force's gradient: no share
+  for (int i = 0; i < s_; ++i)
+    th_[i] = th[i], thd_[i] = thd[i];  // the host force's gradient: no share
   for (int i = 0; i < s_; ++i) G1_prev_[i].setZero();
   evaluate(cell, w, thd, thdd);
   for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
@@ -239,7 +252,8 @@ gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta, co
   luE_.compute(JE_);
   xE_ = luE_.solve(-rE_);
   if (!xE_.allFinite())
-    return fail(GMP_ERR_SOLVER, "gmp_reset_coordinates: the initial accelerations are not finite (t0 = %g s)", t0);
+    return fail(GMP_ERR_SOLVER,
+                "gmp_reset_coordinates: the initial accelerations are not finite (t0 = %g s)", t0);
   t0_ = t_ = t0;
   steps_ = 0;
   for (int i = 0; i < s_; ++i) {
@@ -286,7 +300,8 @@ gmp_status TensorSimulator::step_free() {
       break;
     }
     if (!locate(th, &cell, w))
-      return fail(GMP_ERR_RANGE, "gmp_step: the coordinates leave the database's grid at t = %g s", tn1);
+      return fail(GMP_ERR_RANGE, "gmp_step: the coordinates leave the database's grid at t = %g s",
+                  tn1);
     weight_slope(th, dw);
     evaluate(cell, w, thd, thdd);
     free_table_.value(cell, fbuf_.data());
@@ -314,10 +329,12 @@ gmp_status TensorSimulator::step_free() {
   bool finite = d.allFinite();
   for (int i = 0; i < s_; ++i) finite = finite && std::isfinite(th[i]) && std::isfinite(thd[i]);
   if (!converged || !finite)
-    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s", tn1);
+    return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
+                tn1);
   if (fixed_iterations_ > 0) {  // G1 at θ_{n+1}, which no evaluation has seen
     if (!locate(th, &cell, w))
-      return fail(GMP_ERR_RANGE, "gmp_step: the coordinates leave the database's grid at t = %g s", tn1);
+      return fail(GMP_ERR_RANGE, "gmp_step: the coordinates leave the database's grid at t = %g s",
+                  tn1);
     evaluate(cell, w, thd, thdd);
   }
   for (int i = 0; i < s_; ++i) {
@@ -358,11 +375,13 @@ double TensorSimulator::energy() {
   for (int i = 0; i < s; ++i) {
     T += thd_[i] * (VC(b + o_g1_ + i * nd) + G1_[i] * d).dot(v);
     for (int j = 0; j < s; ++j) {
-      const double A = m0[i * s + j] + (VC(m1 + (i * s + j) * nd) + VC(m1 + (j * s + i) * nd)).dot(d) +
+      const double A = m0[i * s + j] +
+                       (VC(m1 + (i * s + j) * nd) + VC(m1 + (j * s + i) * nd)).dot(d) +
                        d.dot(SQ(b + o_H_ + (i * s + j) * nd2) * d);
       T += 0.5 * thd_[i] * thd_[j] * A;
     }
-    if (law_[i].spring) V += 0.5 * law_[i].stiffness * (th_[i] - law_[i].rest) * (th_[i] - law_[i].rest);
+    if (law_[i].spring)
+      V += 0.5 * law_[i].stiffness * (th_[i] - law_[i].rest) * (th_[i] - law_[i].rest);
   }
   return T + V;
 }

@@ -12,8 +12,8 @@ namespace {
 
 // 5-point Gauss–Legendre rule on [0, 1]: exact to degree 9 (the mass, degree 6, exactly).
 constexpr int kGauss = 5;
-const double kGaussX[kGauss] = {0.04691007703066800, 0.23076534494715845, 0.5,
-                                0.76923465505284155, 0.95308992296933200};
+const double kGaussX[kGauss] = {0.04691007703066800, 0.23076534494715845, 0.5, 0.76923465505284155,
+                                0.95308992296933200};
 const double kGaussW[kGauss] = {0.11846344252809454, 0.23931433524968324, 0.28444444444444444,
                                 0.23931433524968324, 0.11846344252809454};
 
@@ -30,7 +30,9 @@ Eigen::Matrix4d hermite(double x) {
 
 /// J a: a rotated by +90°.
 template <class S>
-Eigen::Matrix<S, 2, 1> perp(const Eigen::Matrix<S, 2, 1>& a) { return {-a.y(), a.x()}; }
+Eigen::Matrix<S, 2, 1> perp(const Eigen::Matrix<S, 2, 1>& a) {
+  return {-a.y(), a.x()};
+}
 
 /// The strains ε, κ at one Gauss point and their first and second derivatives with respect to
 /// the element DOFs e, for a scalar type T: double, or a forward-mode dual number for the exact
@@ -78,10 +80,11 @@ Eigen::Matrix<T, 8, 8> tangent_at(const AncfBeam::Mat28& S1, const AncfBeam::Mat
 AncfBeam::AncfBeam(const BeamSection& s) : p_(s) {
   GMP_VERIFY(s.length > 0 && s.elements >= 1 && s.EA > 0 && s.EI > 0 && s.rhoA > 0,
              "beam properties must be positive (length " << s.length << ", elements " << s.elements
-                                                          << ", EA " << s.EA << ", EI " << s.EI
-                                                          << ", rhoA " << s.rhoA << ")");
+                                                         << ", EA " << s.EA << ", EI " << s.EI
+                                                         << ", rhoA " << s.rhoA << ")");
   le_ = s.length / s.elements;
-  for (int g = 0; g < kGauss; ++g) gauss_S1_[g] = shape(kGaussX[g], 1), gauss_S2_[g] = shape(kGaussX[g], 2);
+  for (int g = 0; g < kGauss; ++g)
+    gauss_S1_[g] = shape(kGaussX[g], 1), gauss_S2_[g] = shape(kGaussX[g], 2);
   mass_.setZero();
   for (int g = 0; g < kGauss; ++g) {
     const Mat28 S = shape(kGaussX[g], 0);
@@ -104,7 +107,10 @@ int AncfBeam::locate(double s, double* xi) const {
 
 AncfBeam::Mat28 AncfBeam::shape(double xi, int d) const {
   const Eigen::Matrix4d h = hermite(xi);
-  const double scale = d == 0 ? 1.0 : d == 1 ? 1.0 / le_ : d == 2 ? 1.0 / (le_ * le_) : 1.0 / (le_ * le_ * le_);
+  const double scale = d == 0   ? 1.0
+                       : d == 1 ? 1.0 / le_
+                       : d == 2 ? 1.0 / (le_ * le_)
+                                : 1.0 / (le_ * le_ * le_);
   Mat28 S = Mat28::Zero();
   for (int k = 0; k < 4; ++k) S(0, 2 * k) = S(1, 2 * k + 1) = scale * h(d, k);
   return S;
@@ -112,7 +118,8 @@ AncfBeam::Mat28 AncfBeam::shape(double xi, int d) const {
 
 AncfBeam::Vec8 AncfBeam::element_gravity(const Eigen::Vector2d& g) const {
   Vec8 f = Vec8::Zero();
-  for (int k = 0; k < kGauss; ++k) f += (kGaussW[k] * le_ * p_.rhoA) * shape(kGaussX[k], 0).transpose() * g;
+  for (int k = 0; k < kGauss; ++k)
+    f += (kGaussW[k] * le_ * p_.rhoA) * shape(kGaussX[k], 0).transpose() * g;
   return f;
 }
 
@@ -155,7 +162,8 @@ void AncfBeam::element_stiffness_derivative(const Vec8& e, const Vec8& de, Mat8&
   dK.setZero();
   for (int k = 0; k < kGauss; ++k) {
     const double w = kGaussW[k] * le_;
-    const Eigen::Matrix<Dual, 8, 8> Kd = tangent_at<Dual>(gauss_S1_[k], gauss_S2_[k], x, w * p_.EA, w * p_.EI);
+    const Eigen::Matrix<Dual, 8, 8> Kd =
+        tangent_at<Dual>(gauss_S1_[k], gauss_S2_[k], x, w * p_.EA, w * p_.EI);
     for (int i = 0; i < 8; ++i)
       for (int j = 0; j < 8; ++j) dK(i, j) += Kd(i, j).derivatives()(0);
   }

@@ -13,11 +13,11 @@ namespace gmp {
 
 namespace {
 
-using toml_input::fmt;
 using Eigen::MatrixXd;
 using Eigen::RowVectorXd;
 using Eigen::Vector2d;
 using Eigen::VectorXd;
+using toml_input::fmt;
 using Triplets = std::vector<Eigen::Triplet<double>>;
 
 Vector2d perp(const Vector2d& a) { return {-a.y(), a.x()}; }
@@ -39,9 +39,9 @@ struct Mechanism::Impl {
   struct Body {
     BodySpec::Type type;
     int dof0 = 0, ndof = 0;
-    std::unique_ptr<AncfBeam> beam;      ///< ANCF beams
-    std::unique_ptr<HermiteBeam> linear; ///< linear beams: lateral DOFs, then u
-    Vector2d start{0, 0}, e{1, 0};       ///< linear beams: reference line
+    std::unique_ptr<AncfBeam> beam;       ///< ANCF beams
+    std::unique_ptr<HermiteBeam> linear;  ///< linear beams: lateral DOFs, then u
+    Vector2d start{0, 0}, e{1, 0};        ///< linear beams: reference line
     int u_dof() const { return dof0 + ndof - 1; }
   };
   struct Frame {
@@ -65,9 +65,9 @@ struct Mechanism::Impl {
     enum class Kind { coincide, angle, prismatic_perp, prismatic_axial, drive } kind;
     int a = -1, b = -1;  ///< frames
     double offset = 0.0, axis = 0.0;
-    int coord = -1;      ///< coordinate whose DOF enters (or that a drive imposes)
+    int coord = -1;  ///< coordinate whose DOF enters (or that a drive imposes)
     int row = 0;
-    std::string what;    ///< for messages: "joint A", "drive of phi1"
+    std::string what;  ///< for messages: "joint A", "drive of phi1"
     int rows() const { return kind == Kind::coincide ? 2 : 1; }
   };
   struct ConstraintValue {
@@ -79,7 +79,8 @@ struct Mechanism::Impl {
   struct Coord {
     CoordinateSpec spec;
     int dof = -1, joint = -1, drive_row = -1;
-    std::vector<double> breaks;  ///< a sliding joint's coordinate: the beam's element nodes inside it
+    std::vector<double>
+        breaks;  ///< a sliding joint's coordinate: the beam's element nodes inside it
   };
   struct Load {
     LoadSpec spec;
@@ -90,12 +91,13 @@ struct Mechanism::Impl {
     int a = -1, b = -1;
   };
   /// A spring-damper's generalized force Q on its local DOFs, and −∂Q/∂q, −∂Q/∂q̇ (when asked).
-  void eval_spring(const Spring& sp, const VectorXd& q, const VectorXd& v, std::vector<int>& dofs, VectorXd& Q,
-                   MatrixXd* Kq, MatrixXd* Cv) const {
+  void eval_spring(const Spring& sp, const VectorXd& q, const VectorXd& v, std::vector<int>& dofs,
+                   VectorXd& Q, MatrixXd* Kq, MatrixXd* Cv) const {
     FrameValue fa, fb;
     eval_frame(sp.a, q, fa);
     eval_frame(sp.b, q, fb);
-    const int ka = static_cast<int>(fa.dofs.size()), kb = static_cast<int>(fb.dofs.size()), k = ka + kb;
+    const int ka = static_cast<int>(fa.dofs.size()), kb = static_cast<int>(fb.dofs.size()),
+              k = ka + kb;
     dofs = fa.dofs;
     dofs.insert(dofs.end(), fb.dofs.begin(), fb.dofs.end());
     MatrixXd D = MatrixXd::Zero(2, k);
@@ -118,7 +120,8 @@ struct Mechanism::Impl {
     const Eigen::Matrix2d Pperp = (Eigen::Matrix2d::Identity() - u * u.transpose()) / l;
     const VectorXd Dtu = D.transpose() * u;
     // ∂(u·ḋ)/∂q = ḋᵀ (I − uuᵀ)/ℓ D + Σ_i u_i (Hd_i v)ᵀ
-    const RowVectorXd dldot = dd.transpose() * Pperp * D + u(0) * (Hu[0] * vl).transpose() + u(1) * (Hu[1] * vl).transpose();
+    const RowVectorXd dldot = dd.transpose() * Pperp * D + u(0) * (Hu[0] * vl).transpose() +
+                              u(1) * (Hu[1] * vl).transpose();
     *Kq = Dtu * (sp.spec.stiffness * Dtu.transpose() + sp.spec.damping * dldot) +
           N * (u(0) * Hu[0] + u(1) * Hu[1] + D.transpose() * Pperp * D);
     *Cv = sp.spec.damping * Dtu * Dtu.transpose();
@@ -139,8 +142,8 @@ struct Mechanism::Impl {
   std::vector<Load> loads;
   std::vector<Spring> springs;
   std::vector<Output> outputs;
-  Sparse M, M_abs;                      ///< constant mass matrix and its absolute values
-  std::vector<Sparse> linear_K_abs;     ///< per body: |K| of a linear beam (else empty)
+  Sparse M, M_abs;                   ///< constant mass matrix and its absolute values
+  std::vector<Sparse> linear_K_abs;  ///< per body: |K| of a linear beam (else empty)
   VectorXd gravity_force;
   bool has_gravity = false;  ///< a gravity that is not zero (the first of load_info's loads)
   VectorXd q0, v0;
@@ -167,7 +170,8 @@ struct Mechanism::Impl {
       f.kind = Frame::Kind::ground;
       if (!point.empty()) {
         const auto it = spec.ground_points.find(point);
-        GMP_VERIFY(it != spec.ground_points.end(), "unknown ground point in frame \"" << name << "\"");
+        GMP_VERIFY(it != spec.ground_points.end(),
+                   "unknown ground point in frame \"" << name << "\"");
         f.c = {it->second[0], it->second[1]};
       }
     } else {
@@ -193,8 +197,9 @@ struct Mechanism::Impl {
           if (point == "start") s = 0.0;
           if (point == "end") s = b.section.length;
           if (point == "mid") s = 0.5 * b.section.length;
-          GMP_VERIFY(s_dof >= 0 || (s >= 0.0 && s <= b.section.length),
-                     "frame \"" << name << "\": a beam point is start, end, mid or @S with 0 <= S <= L");
+          GMP_VERIFY(
+              s_dof >= 0 || (s >= 0.0 && s <= b.section.length),
+              "frame \"" << name << "\": a beam point is start, end, mid or @S with 0 <= S <= L");
           f.s = s;
           break;
       }
@@ -202,7 +207,9 @@ struct Mechanism::Impl {
     return f;
   }
 
-  void eval_frame(int index, const VectorXd& q, FrameValue& out) const { eval_frame(frames[index], q, out); }
+  void eval_frame(int index, const VectorXd& q, FrameValue& out) const {
+    eval_frame(frames[index], q, out);
+  }
 
   /// Adds `scale` times load l's generalized force at q to Q.
   void add_load(const Load& l, const VectorXd& q, double scale, VectorXd& Q) const {
@@ -219,7 +226,8 @@ struct Mechanism::Impl {
   /// ∂(the load's generalized force at unit amplitude)/∂q on the frame's DOFs f.dofs.
   MatrixXd load_tangent(const Load& l, const VectorXd& q, FrameValue& f) const {
     eval_frame(l.frame, q, f);
-    if (l.spec.type == LoadSpec::Type::force) return l.spec.force[0] * f.Hp[0] + l.spec.force[1] * f.Hp[1];
+    if (l.spec.type == LoadSpec::Type::force)
+      return l.spec.force[0] * f.Hp[0] + l.spec.force[1] * f.Hp[1];
     return l.spec.moment * f.Ha;
   }
 
@@ -439,7 +447,8 @@ struct Mechanism::Impl {
   }
 
   /// θ of a revolute (relative angle) or prismatic (slide along the axis) joint at q.
-  double coordinate_value_from_geometry(const JointSpec& j, int fa, int fb, const VectorXd& q) const {
+  double coordinate_value_from_geometry(const JointSpec& j, int fa, int fb,
+                                        const VectorXd& q) const {
     FrameValue a, b;
     eval_frame(fa, q, a);
     eval_frame(fb, q, b);
@@ -515,7 +524,8 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
     const int fa = m.add_frame(spec_, j.a);
     int fb;
     if (j.type == JointSpec::Type::sliding) {
-      GMP_VERIFY(coord >= 0, what << ": a sliding joint needs its coordinate (the arc length at the guide)");
+      GMP_VERIFY(coord >= 0,
+                 what << ": a sliding joint needs its coordinate (the arc length at the guide)");
       fb = m.add_frame(spec_, j.b, m.coords[coord].dof);
       // The arc length at the guide, from the straight beam at t = 0.
       const BodySpec& beam = spec_.bodies[m.frames[fb].body];
@@ -523,8 +533,9 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
       m.eval_frame(fa, m.q0, a);
       const double s0 = (a.p - Vector2d(beam.start[0], beam.start[1])).dot(unit(beam.angle));
       if (!(s0 >= 0.0 && s0 <= beam.section.length))
-        throw InputError(spec_.path + ": " + what + ": the guide " + j.a + " lies at arc length " + fmt(s0) +
-                         " m of beam " + beam.name + ", outside [0, " + fmt(beam.section.length) + "] m");
+        throw InputError(spec_.path + ": " + what + ": the guide " + j.a + " lies at arc length " +
+                         fmt(s0) + " m of beam " + beam.name + ", outside [0, " +
+                         fmt(beam.section.length) + "] m");
       m.q0(m.coords[coord].dof) = s0;
       for (int k = 1; k < beam.section.elements; ++k)
         m.coords[coord].breaks.push_back(beam.section.length * k / beam.section.elements);
@@ -574,8 +585,9 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
     if (!co.spec.motion_has_initial) co.spec.motion.initial = theta0;
     const double start = co.spec.motion.value(0.0);
     if (std::abs(start - theta0) > 1e-9 * (1.0 + std::abs(theta0)))
-      throw InputError(spec_.path + ": coordinates." + co.spec.name + ".motion: starts at " + fmt(start) +
-                       ", but the geometry puts the coordinate at " + fmt(theta0) + " at t = 0");
+      throw InputError(spec_.path + ": coordinates." + co.spec.name + ".motion: starts at " +
+                       fmt(start) + ", but the geometry puts the coordinate at " + fmt(theta0) +
+                       " at t = 0");
     if (co.spec.drive != CoordinateSpec::Drive::imposed) continue;
     co.drive_row = n_rows_;
     push({Impl::Constraint::Kind::drive, -1, -1, 0, 0, static_cast<int>(ci), 0,
@@ -592,8 +604,9 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
       m.eval_constraint(c, 0.0, m.q0, false, cv);
       const double err = cv.phi.lpNorm<Eigen::Infinity>();
       if (err > 1e-9 * size)
-        throw InputError(spec_.path + ": the configuration at t = 0 violates " + c.what + " by " + fmt(err) +
-                         " (positions in m, angles in rad): bodies must meet where their joints are");
+        throw InputError(
+            spec_.path + ": the configuration at t = 0 violates " + c.what + " by " + fmt(err) +
+            " (positions in m, angles in rad): bodies must meet where their joints are");
     }
   }
   // 7. Constant matrices: mass and gravity.
@@ -608,12 +621,14 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
       const HermiteBeam& beam = *body.linear;
       const Sparse& Ml = beam.mass();
       for (int k = 0; k < Ml.outerSize(); ++k)
-        for (Sparse::InnerIterator it(Ml, k); it; ++it) tm.emplace_back(body.dof0 + it.row(), body.dof0 + it.col(), it.value());
+        for (Sparse::InnerIterator it(Ml, k); it; ++it)
+          tm.emplace_back(body.dof0 + it.row(), body.dof0 + it.col(), it.value());
       const double rhoA = b.material.density * b.material.area, le = beam.element_length();
       tm.emplace_back(body.u_dof(), body.u_dof(), rhoA * b.material.length);
       const double gn = g.dot(perp(body.e));
       const Eigen::Vector4d fe = gn * rhoA * le * Eigen::Vector4d(0.5, 1.0 / 12, 0.5, -1.0 / 12);
-      for (int e = 0; e < b.material.elements; ++e) m.gravity_force.segment<4>(body.dof0 + 2 * e) += fe;
+      for (int e = 0; e < b.material.elements; ++e)
+        m.gravity_force.segment<4>(body.dof0 + 2 * e) += fe;
       m.gravity_force(body.u_dof()) += g.dot(body.e) * rhoA * b.material.length;
     } else if (b.type == BodySpec::Type::beam) {
       const AncfBeam& beam = *body.beam;
@@ -623,7 +638,8 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
         m.gravity_force.segment<8>(d) += fg;
         for (int r = 0; r < 8; ++r)
           for (int c = 0; c < 8; ++c)
-            if (beam.element_mass()(r, c) != 0.0) tm.emplace_back(d + r, d + c, beam.element_mass()(r, c));
+            if (beam.element_mass()(r, c) != 0.0)
+              tm.emplace_back(d + r, d + c, beam.element_mass()(r, c));
       }
     } else {
       for (int r = 0; r < 2; ++r) {
@@ -638,18 +654,21 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
   m.M.setFromTriplets(tm.begin(), tm.end());
   m.M.makeCompressed();
   m.M_abs = m.M.cwiseAbs();
-  for (const Impl::Body& b : m.bodies) m.linear_K_abs.push_back(b.linear ? Sparse(b.linear->stiffness().cwiseAbs()) : Sparse());
+  for (const Impl::Body& b : m.bodies)
+    m.linear_K_abs.push_back(b.linear ? Sparse(b.linear->stiffness().cwiseAbs()) : Sparse());
 
   // 8. Loads and outputs.
   for (const LoadSpec& l : spec_.loads) m.loads.push_back({l, m.add_frame(spec_, l.frame)});
   for (const ForceElementSpec& fe : spec_.force_elements) {
     Impl::Spring sp{fe, m.add_frame(spec_, fe.a), m.add_frame(spec_, fe.b)};
-    if (sp.spec.rest_length < 0) sp.spec.rest_length = (frame_position(fe.b, m.q0) - frame_position(fe.a, m.q0)).norm();
+    if (sp.spec.rest_length < 0)
+      sp.spec.rest_length = (frame_position(fe.b, m.q0) - frame_position(fe.a, m.q0)).norm();
     Impl::FrameValue a, b;
     m.eval_frame(sp.a, m.q0, a);
     m.eval_frame(sp.b, m.q0, b);
     if ((b.p - a.p).norm() < 1e-9)
-      throw InputError(spec_.path + ": force element " + fe.name + ": its two points coincide at t = 0 (no direction)");
+      throw InputError(spec_.path + ": force element " + fe.name +
+                       ": its two points coincide at t = 0 (no direction)");
     m.springs.push_back(sp);
   }
   for (const OutputSpec& o : spec_.outputs) {
@@ -675,7 +694,8 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
     outputs(0.0, m.q0, VectorXd::Zero(n_dof_), VectorXd::Zero(n_rows_), y.data());
     for (size_t i = 0; i < m.outputs.size(); ++i) {
       const auto k = m.outputs[i].spec.kind;
-      if (k == OutputSpec::Kind::displacement || k == OutputSpec::Kind::chord_deflection) m.outputs[i].reference = y[i];
+      if (k == OutputSpec::Kind::displacement || k == OutputSpec::Kind::chord_deflection)
+        m.outputs[i].reference = y[i];
     }
   }
 
@@ -698,8 +718,9 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
       const Sparse BBt = B * B.transpose();
       Eigen::SparseLU<Sparse> lu(BBt);
       if (lu.info() != Eigen::Success)
-        throw InputError(spec_.path + ": the joints and drives at t = 0 are not independent (a body held twice "
-                                      "the same way?), so their speeds cannot be made consistent");
+        throw InputError(spec_.path +
+                         ": the joints and drives at t = 0 are not independent (a body held twice "
+                         "the same way?), so their speeds cannot be made consistent");
       m.v0 -= B.transpose() * lu.solve(res);
     }
   }
@@ -709,15 +730,16 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
 
 void Mechanism::mass(double, const Vector&, Sparse& M) const { M = impl_->M; }
 
-void Mechanism::residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const {
+void Mechanism::residual(double t, const Vector& q, const Vector& v, const Vector& a,
+                         Vector& r) const {
   Vector Q;
   internal_force(q, r);
   applied_force(t, q, v, Q);
   r += impl_->M * a - Q;
 }
 
-void Mechanism::iteration_matrix(double t, const Vector& q, const Vector& v, const Vector&, double beta_p,
-                                 double gamma_p, Sparse& S) const {
+void Mechanism::iteration_matrix(double t, const Vector& q, const Vector& v, const Vector&,
+                                 double beta_p, double gamma_p, Sparse& S) const {
   Sparse K, Kq, Cv;
   stiffness(q, K);
   applied_force_tangent(t, q, v, Kq, Cv);
@@ -742,7 +764,8 @@ void Mechanism::internal_force(const Vector& q, Vector& f, Vector* abs_terms) co
     if (b.linear) {
       const int nl = b.linear->n_dof();
       f.segment(b.dof0, nl) = b.linear->stiffness() * q.segment(b.dof0, nl);
-      if (abs_terms) abs_terms->segment(b.dof0, nl) = impl_->linear_K_abs[i] * q.segment(b.dof0, nl).cwiseAbs();
+      if (abs_terms)
+        abs_terms->segment(b.dof0, nl) = impl_->linear_K_abs[i] * q.segment(b.dof0, nl).cwiseAbs();
     }
     if (!b.beam) continue;
     for (int e = 0; e < b.beam->elements(); ++e) {
@@ -762,7 +785,8 @@ void Mechanism::stiffness(const Vector& q, Sparse& K) const {
     if (b.linear) {
       const Sparse& Kl = b.linear->stiffness();
       for (int k = 0; k < Kl.outerSize(); ++k)
-        for (Sparse::InnerIterator it(Kl, k); it; ++it) t.emplace_back(b.dof0 + it.row(), b.dof0 + it.col(), it.value());
+        for (Sparse::InnerIterator it(Kl, k); it; ++it)
+          t.emplace_back(b.dof0 + it.row(), b.dof0 + it.col(), it.value());
     }
     if (!b.beam) continue;
     for (int e = 0; e < b.beam->elements(); ++e) {
@@ -777,8 +801,9 @@ void Mechanism::stiffness(const Vector& q, Sparse& K) const {
 }
 
 void Mechanism::beam_matrices(const Vector& q, const Vector& dq, Sparse& A,
-                              void (AncfBeam::*element)(const AncfBeam::Vec8&, const AncfBeam::Vec8&,
-                                                        AncfBeam::Mat8&) const) const {
+                              void (AncfBeam::*element)(const AncfBeam::Vec8&,
+                                                        const AncfBeam::Vec8&, AncfBeam::Mat8&)
+                                  const) const {
   Triplets t;
   AncfBeam::Mat8 Ke;
   for (const Impl::Body& b : impl_->bodies) {
@@ -805,8 +830,8 @@ void Mechanism::geometric_stiffness(const Vector& q, const Vector& dq, Sparse& K
   beam_matrices(q, dq, Kg, &AncfBeam::element_geometric_stiffness);
 }
 
-double Mechanism::coordinate_force(const CoordinateSpec& c, double t, double th, double thd, double* k,
-                                   double* d) {
+double Mechanism::coordinate_force(const CoordinateSpec& c, double t, double th, double thd,
+                                   double* k, double* d) {
   double r[3] = {0, 0, 0};
   if (c.servo) c.motion.evaluate(t, r);
   return c.force(th, thd, r[0], r[1], k, d);
@@ -853,7 +878,8 @@ void Mechanism::load_force_derivative(int k, const Vector& q, const Vector& dq, 
   df = Vector::Zero(n_dof_);
   if (impl_->has_gravity && k == 0) return;  // constant
   const int l = k - (impl_->has_gravity ? 1 : 0);
-  GMP_VERIFY(l >= 0 && l < static_cast<int>(impl_->loads.size()), "load_force_derivative: no load " << k);
+  GMP_VERIFY(l >= 0 && l < static_cast<int>(impl_->loads.size()),
+             "load_force_derivative: no load " << k);
   Impl::FrameValue f;
   const Eigen::MatrixXd H = impl_->load_tangent(impl_->loads[l], q, f);
   for (size_t i = 0; i < f.dofs.size(); ++i)
@@ -915,7 +941,8 @@ void Mechanism::constraint_jacobian(double t, const Vector& q, Sparse& B) const 
   B.setFromTriplets(tr.begin(), tr.end());
 }
 
-void Mechanism::add_constraint_hessian(double t, const Vector& q, const Vector& lambda, Sparse& S) const {
+void Mechanism::add_constraint_hessian(double t, const Vector& q, const Vector& lambda,
+                                       Sparse& S) const {
   Triplets tr;
   Impl::ConstraintValue cv;
   for (const Impl::Constraint& c : impl_->cons) {
@@ -932,7 +959,8 @@ void Mechanism::add_constraint_hessian(double t, const Vector& q, const Vector& 
   S += H;
 }
 
-void Mechanism::constraint_acceleration_terms(double t, const Vector& q, const Vector& v, Vector& c) const {
+void Mechanism::constraint_acceleration_terms(double t, const Vector& q, const Vector& v,
+                                              Vector& c) const {
   c = Vector::Zero(n_rows_);
   Impl::ConstraintValue cv;
   for (const Impl::Constraint& k : impl_->cons) {
@@ -978,15 +1006,27 @@ std::vector<OutputInfo> Mechanism::output_info() const {
   using D = OutputInfo::Depends;
   for (const Impl::Output& o : impl_->outputs) {
     OutputInfo info{o.spec.name, D::configuration, o.coord, "m"};
-    const bool linear = o.coord >= 0 && impl_->coords[o.coord].joint >= 0 &&
-                        spec_.joints[impl_->coords[o.coord].joint].type != JointSpec::Type::revolute;
+    const bool linear =
+        o.coord >= 0 && impl_->coords[o.coord].joint >= 0 &&
+        spec_.joints[impl_->coords[o.coord].joint].type != JointSpec::Type::revolute;
     switch (o.spec.kind) {
-      case K::time: info.depends = D::time, info.units = "s"; break;
-      case K::coordinate: info.depends = D::coordinate, info.units = linear ? "m" : "rad"; break;
-      case K::coordinate_rate: info.depends = D::coordinate_rate, info.units = linear ? "m/s" : "rad/s"; break;
-      case K::drive_torque: info.depends = D::drive_torque, info.units = linear ? "N" : "N m"; break;
-      case K::energy: info.depends = D::energy, info.units = "J"; break;
-      default: break;
+      case K::time:
+        info.depends = D::time, info.units = "s";
+        break;
+      case K::coordinate:
+        info.depends = D::coordinate, info.units = linear ? "m" : "rad";
+        break;
+      case K::coordinate_rate:
+        info.depends = D::coordinate_rate, info.units = linear ? "m/s" : "rad/s";
+        break;
+      case K::drive_torque:
+        info.depends = D::drive_torque, info.units = linear ? "N" : "N m";
+        break;
+      case K::energy:
+        info.depends = D::energy, info.units = "J";
+        break;
+      default:
+        break;
     }
     if (info.depends == D::configuration) info.coordinate = -1;
     out.push_back(info);
@@ -994,7 +1034,8 @@ std::vector<OutputInfo> Mechanism::output_info() const {
   return out;
 }
 
-void Mechanism::outputs(double t, const Vector& q, const Vector& v, const Vector& lambda, double* out) const {
+void Mechanism::outputs(double t, const Vector& q, const Vector& v, const Vector& lambda,
+                        double* out) const {
   const Impl& m = *impl_;
   Impl::FrameValue p, f;
   for (size_t i = 0; i < m.outputs.size(); ++i) {
@@ -1014,7 +1055,8 @@ void Mechanism::outputs(double t, const Vector& q, const Vector& v, const Vector
       case K::drive_torque: {
         const Impl::Coord& c = m.coords[o.coord];
         double k, d;
-        y = c.drive_row >= 0 ? -lambda(c.drive_row) : coordinate_force(c.spec, t, q(c.dof), v(c.dof), &k, &d);
+        y = c.drive_row >= 0 ? -lambda(c.drive_row)
+                             : coordinate_force(c.spec, t, q(c.dof), v(c.dof), &k, &d);
         break;
       }
       case K::position:
@@ -1078,7 +1120,8 @@ double Mechanism::energy(const Vector& q, const Vector& v) const {
       const int nl = b.linear->n_dof();
       E += 0.5 * q.segment(b.dof0, nl).dot(b.linear->stiffness() * q.segment(b.dof0, nl));
     } else if (b.beam) {
-      for (int e = 0; e < b.beam->elements(); ++e) E += b.beam->element_energy(q.segment<8>(b.dof0 + 4 * e));
+      for (int e = 0; e < b.beam->elements(); ++e)
+        E += b.beam->element_energy(q.segment<8>(b.dof0 + 4 * e));
     }
   }
   for (const Impl::Coord& c : m.coords)
@@ -1172,10 +1215,13 @@ void Mechanism::rigid_map(const Vector& z, Vector& q, Sparse* J) const {
   }
 }
 
-void Mechanism::transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to, const Eigen::MatrixXd& U,
-                          Eigen::MatrixXd& out, Eigen::MatrixXd& dout) const {
-  GMP_VERIFY(U.rows() == n_dof_ && z_from.size() == n_pose() && z_to.size() == n_pose() && dz_to.size() == n_pose(),
-             "transport: fields of " << U.rows() << " rows for " << n_dof_ << " DOFs, or poses of the wrong size");
+void Mechanism::transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to,
+                          const Eigen::MatrixXd& U, Eigen::MatrixXd& out,
+                          Eigen::MatrixXd& dout) const {
+  GMP_VERIFY(U.rows() == n_dof_ && z_from.size() == n_pose() && z_to.size() == n_pose() &&
+                 dz_to.size() == n_pose(),
+             "transport: fields of " << U.rows() << " rows for " << n_dof_
+                                     << " DOFs, or poses of the wrong size");
   out = U;
   dout = Eigen::MatrixXd::Zero(U.rows(), U.cols());
   // Rows r, r + 1 (a planar vector) turned by the angle change at pose k, and the rate of it.
@@ -1231,7 +1277,8 @@ double Mechanism::strain_energy(const Vector& q) const {
   double U = 0.0;
   for (const Impl::Body& b : impl_->bodies) {
     if (b.beam)
-      for (int e = 0; e < b.beam->elements(); ++e) U += b.beam->element_energy(q.segment<8>(b.dof0 + 4 * e));
+      for (int e = 0; e < b.beam->elements(); ++e)
+        U += b.beam->element_energy(q.segment<8>(b.dof0 + 4 * e));
     if (b.linear) {
       const int nl = b.linear->n_dof();
       U += 0.5 * q.segment(b.dof0, nl).dot(b.linear->stiffness() * q.segment(b.dof0, nl));
@@ -1258,7 +1305,8 @@ int Mechanism::body_dof(const std::string& name) const {
 
 const AncfBeam& Mechanism::beam(const std::string& name) const {
   const auto it = impl_->body_index.find(name);
-  GMP_VERIFY(it != impl_->body_index.end() && impl_->bodies[it->second].beam, name << " is not a beam");
+  GMP_VERIFY(it != impl_->body_index.end() && impl_->bodies[it->second].beam,
+             name << " is not a beam");
   return *impl_->bodies[it->second].beam;
 }
 

@@ -33,10 +33,10 @@
 
 #include "common/beam_model.hpp"
 #include "common/coordinate_law.hpp"
-#include "common/toml_reader.hpp"
 #include "common/mechanism/ancf_beam.hpp"
 #include "common/model.hpp"
 #include "common/time_function.hpp"
+#include "common/toml_reader.hpp"
 
 namespace gmp {
 
@@ -57,8 +57,8 @@ struct BodySpec {
   Point2 start{0, 0};
   double angle = 0.0;  ///< beam: direction from start; rigid: the body's angle at t = 0 [rad]
   // rigid body and point mass
-  double mass = 0.0, inertia = 0.0;  ///< [kg], about the centre [kg m²]
-  Point2 centre{0, 0};               ///< rigid: centre of mass; point mass: position
+  double mass = 0.0, inertia = 0.0;      ///< [kg], about the centre [kg m²]
+  Point2 centre{0, 0};                   ///< rigid: centre of mass; point mass: position
   std::map<std::string, Point2> points;  ///< rigid: named points in the body frame
 };
 
@@ -75,13 +75,13 @@ struct CoordinateSpec : CoordinateLaw {
   enum class Drive { imposed, free };
   std::string name, joint;
   Drive drive = Drive::free;
-  TimeFunction motion;          ///< imposed: θ(t); servo: the reference profile
+  TimeFunction motion;              ///< imposed: θ(t); servo: the reference profile
   bool motion_has_initial = false;  ///< else motion.initial is θ at t = 0 from the geometry
 };
 
 struct LoadSpec {
   enum class Type { force, moment };
-  std::string name;      ///< the runtime's input of its amplitude (default load1, load2, ...)
+  std::string name;  ///< the runtime's input of its amplitude (default load1, load2, ...)
   Type type = Type::force;
   std::string frame;
   Point2 force{0, 0};    ///< world components [N]
@@ -98,19 +98,28 @@ struct ForceElementSpec {
 };
 
 struct OutputSpec {
-  enum class Kind { time, coordinate, coordinate_rate, drive_torque, position, displacement,
-                    chord_deflection, rigid_chain_deviation, energy };
+  enum class Kind {
+    time,
+    coordinate,
+    coordinate_rate,
+    drive_torque,
+    position,
+    displacement,
+    chord_deflection,
+    rigid_chain_deviation,
+    energy
+  };
   std::string name;
   Kind kind = Kind::coordinate;
-  std::string coordinate;         ///< coordinate, coordinate_rate, drive_torque
-  std::string point;              ///< position, displacement, chord_deflection, rigid_chain_deviation
-  int component = 0;              ///< 0: x, 1: y
-  std::string frame;              ///< position, displacement: express in this frame (default: world)
-  std::string rotor;              ///< ... or in the rotor frame of this coordinate's joint
+  std::string coordinate;  ///< coordinate, coordinate_rate, drive_torque
+  std::string point;       ///< position, displacement, chord_deflection, rigid_chain_deviation
+  int component = 0;       ///< 0: x, 1: y
+  std::string frame;       ///< position, displacement: express in this frame (default: world)
+  std::string rotor;       ///< ... or in the rotor frame of this coordinate's joint
   std::string chord_from, chord_to;  ///< chord_deflection
-  Point2 origin{0, 0};            ///< rigid_chain_deviation
-  std::vector<std::string> chain; ///< rigid_chain_deviation: coordinates, summed angles
-  std::vector<double> lengths;    ///< rigid_chain_deviation: link lengths
+  Point2 origin{0, 0};               ///< rigid_chain_deviation
+  std::vector<std::string> chain;    ///< rigid_chain_deviation: coordinates, summed angles
+  std::vector<double> lengths;       ///< rigid_chain_deviation: link lengths
 };
 
 /// The grid of one rigid coordinate in gmp-build ([reduction] for one coordinate, [reduction.grid.NAME]
@@ -128,9 +137,9 @@ struct AxisSpec {
 
 /// How gmp-build reduces the mechanism (GMP over its rigid coordinates).
 struct ReductionSpec {
-  bool present = false;            ///< the input has a [reduction] section
-  int grid_points = 0;             ///< points of the θ grid
-  int eigenmodes = 0;              ///< lowest constrained eigenmodes kept
+  bool present = false;  ///< the input has a [reduction] section
+  int grid_points = 0;   ///< points of the θ grid
+  int eigenmodes = 0;    ///< lowest constrained eigenmodes kept
   /// > 0: the paper's threshold rule instead of a count [Hz]: gmp-build keeps as many eigenmodes
   /// as lie below it at any point of the first grid (eigenmodes is then 0 here)
   double eigen_frequency_max = 0.0;
@@ -139,22 +148,28 @@ struct ReductionSpec {
   /// names of [[loads]], or "gravity"
   std::vector<std::string> static_loads;
   /// The modes in all: the eigenmodes, 2 inertial static modes when asked, one per static load.
-  int modes() const { return eigenmodes + (inertial_static_modes ? 2 : 0) + static_cast<int>(static_loads.size()); }
+  int modes() const {
+    return eigenmodes + (inertial_static_modes ? 2 : 0) + static_cast<int>(static_loads.size());
+  }
   /// Which eigenmodes are kept: the lowest ones (none), or the lowest whose participation in a
   /// load or output path reaches participation_min (paths; README, "Which eigenmodes").
   enum class Participation { paths, none };
   Participation participation = Participation::paths;
-  double participation_min = 0.01;  ///< paths: the share of a path's impulse energy a kept mode takes at least
-  bool stress_stiffening = true;   ///< the geometric stiffness of the rigid motion's inertial prestress
+  double participation_min =
+      0.01;  ///< paths: the share of a path's impulse energy a kept mode takes at least
+  bool stress_stiffening =
+      true;  ///< the geometric stiffness of the rigid motion's inertial prestress
   /// tangent: Kg from the whole dK[u] of the quasi-static prestress, scaled by θ̈ and θ̇², with its
   /// force; stress: Kσ[u] alone; modal: the prestress carried by the modal amplitudes, the strain
   /// energy's cubic and quartic terms in δ (MechanismRecord::K3, K4)
   enum class Prestress { tangent, stress, modal };
   Prestress prestress = Prestress::tangent;
-  bool second_order_outputs = false;  ///< the outputs' second order in δ, from the modal derivatives
-  bool load_stiffening = false;       ///< the geometric stiffness of the external loads' prestress (gravity)
-  bool periodic = false;           ///< the grid covers one period [range[0], range[0] + 2π) and wraps
-  double range[2] = {0.0, 0.0};    ///< θ range [rad or m]
+  bool second_order_outputs =
+      false;  ///< the outputs' second order in δ, from the modal derivatives
+  bool load_stiffening =
+      false;              ///< the geometric stiffness of the external loads' prestress (gravity)
+  bool periodic = false;  ///< the grid covers one period [range[0], range[0] + 2π) and wraps
+  double range[2] = {0.0, 0.0};  ///< θ range [rad or m]
   /// One per rigid coordinate, in the order of [coordinates]; with one coordinate axes[0] holds
   /// grid_points, periodic and range above (the one-coordinate builder reads those).
   std::vector<AxisSpec> axes;
@@ -163,11 +178,13 @@ struct ReductionSpec {
   /// frozen: the same without the rotation (modes frozen in the world frame).
   enum class Basis { gmp, fixed, frozen };
   Basis basis = Basis::gmp;
-  bool has_reference = false;      ///< fixed, frozen: reference given, else the coordinate's initial value
-  double reference = 0.0;          ///< fixed, frozen: θ of the configuration whose modes are kept
+  bool has_reference =
+      false;               ///< fixed, frozen: reference given, else the coordinate's initial value
+  double reference = 0.0;  ///< fixed, frozen: θ of the configuration whose modes are kept
 };
 
-using IntegratorSpec = toml_input::IntegratorInput;  ///< the same [integrator] section as every input
+using IntegratorSpec =
+    toml_input::IntegratorInput;  ///< the same [integrator] section as every input
 
 struct MechanismSpec {
   std::string path, text;  ///< where it was read from, and the input text
@@ -206,18 +223,22 @@ class Mechanism : public Model {
   void load_force_derivative(int k, const Vector& q, const Vector& dq, Vector& df) const override;
   void constraints(double t, const Vector& q, Vector& phi) const override;
   void constraint_jacobian(double t, const Vector& q, Sparse& B) const override;
-  void add_constraint_hessian(double t, const Vector& q, const Vector& lambda, Sparse& S) const override;
-  void constraint_acceleration_terms(double t, const Vector& q, const Vector& v, Vector& c) const override;
+  void add_constraint_hessian(double t, const Vector& q, const Vector& lambda,
+                              Sparse& S) const override;
+  void constraint_acceleration_terms(double t, const Vector& q, const Vector& v,
+                                     Vector& c) const override;
   void constraint_rate(double t, const Vector& q, Vector& phi_t) const override;
   // Faster equivalents of the composed forms (constant M and |M|, cached |K| of linear beams).
-  void residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const override;
-  void iteration_matrix(double t, const Vector& q, const Vector& v, const Vector& a, double beta_p, double gamma_p,
-                        Sparse& S) const override;
+  void residual(double t, const Vector& q, const Vector& v, const Vector& a,
+                Vector& r) const override;
+  void iteration_matrix(double t, const Vector& q, const Vector& v, const Vector& a, double beta_p,
+                        double gamma_p, Sparse& S) const override;
   double force_scale(double t, const Vector& q, const Vector& v, const Vector& a) const override;
   std::vector<RigidCoordinate> rigid_coordinates() const override;
   std::vector<std::string> output_names() const override;
   std::vector<OutputInfo> output_info() const override;
-  void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda, double* out) const override;
+  void outputs(double t, const Vector& q, const Vector& v, const Vector& lambda,
+               double* out) const override;
   void initial_state(Vector& q0, Vector& v0) const override;
 
   /// Poses: an ANCF beam (x, y, angle) of its start, a linear beam its axial translation u, a rigid
@@ -229,8 +250,9 @@ class Mechanism : public Model {
   std::vector<int> coordinate_poses() const override;
   /// A beam turns its nodal positions and slopes by the change of its pose angle, a rigid body its
   /// translation (its angle DOF is a rotation already); point masses and coordinates do not turn.
-  void transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to, const Eigen::MatrixXd& U,
-                 Eigen::MatrixXd& out, Eigen::MatrixXd& dout) const override;
+  void transport(const Vector& z_from, const Vector& z_to, const Vector& dz_to,
+                 const Eigen::MatrixXd& U, Eigen::MatrixXd& out,
+                 Eigen::MatrixXd& dout) const override;
 
   const MechanismSpec& spec() const { return spec_; }
   /// The mechanical energy at (q, q̇): kinetic ½ q̇ᵀMq̇, strain, gravity's potential (0 at the
@@ -241,7 +263,8 @@ class Mechanism : public Model {
   const CoordinateSpec& coordinate(int i) const;
   /// The generalized force of coordinate c's force elements at time t (CoordinateLaw::force with
   /// the servo's reference from c.motion).
-  static double coordinate_force(const CoordinateSpec& c, double t, double th, double thd, double* k, double* d);
+  static double coordinate_force(const CoordinateSpec& c, double t, double th, double thd,
+                                 double* k, double* d);
   /// Strain energy of all beams, kinetic energy ½ q̇ᵀ M q̇, and the potential of gravity.
   double strain_energy(const Vector& q) const;
   double kinetic_energy(const Vector& v) const;
@@ -262,8 +285,8 @@ class Mechanism : public Model {
   std::unique_ptr<Impl> impl_;
   /// Assembles an element matrix of every ANCF beam that depends on (q, dq).
   void beam_matrices(const Vector& q, const Vector& dq, Sparse& A,
-                     void (AncfBeam::*element)(const AncfBeam::Vec8&, const AncfBeam::Vec8&, AncfBeam::Mat8&)
-                         const) const;
+                     void (AncfBeam::*element)(const AncfBeam::Vec8&, const AncfBeam::Vec8&,
+                                               AncfBeam::Mat8&) const) const;
 };
 
 }  // namespace gmp

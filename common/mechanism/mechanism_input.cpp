@@ -49,17 +49,24 @@ TimeFunction time_function(const toml::value& v, const std::string& file, const 
   f.initial = t.real_or("initial", initial_default);
   std::vector<std::string> needs;
   switch (f.kind) {
-    case K::constant: break;
-    case K::harmonic: needs = {"amplitude", "frequency"}; break;
+    case K::constant:
+      break;
+    case K::harmonic:
+      needs = {"amplitude", "frequency"};
+      break;
     case K::smoothed_step:
-    case K::rest_to_rest: needs = {"amplitude", "duration"}; break;
+    case K::rest_to_rest:
+      needs = {"amplitude", "duration"};
+      break;
     case K::speed_ramp_cosine:
-    case K::speed_ramp_cycloidal: needs = {"speed", "duration"}; break;
+    case K::speed_ramp_cycloidal:
+      needs = {"speed", "duration"};
+      break;
   }
   for (const char* k : {"amplitude", "frequency", "speed", "duration"})
     if (t.has(k) && std::find(needs.begin(), needs.end(), k) == needs.end())
-      t.fail(k, "is not used by kind \"" + TimeFunction::kind_names()[int(f.kind)] + "\", which takes: initial" +
-                    (needs.empty() ? "" : ", " + join(needs)));
+      t.fail(k, "is not used by kind \"" + TimeFunction::kind_names()[int(f.kind)] +
+                    "\", which takes: initial" + (needs.empty() ? "" : ", " + join(needs)));
   for (const std::string& k : needs) {
     const double x = t.real(k);
     if (k == "amplitude") f.amplitude = x;
@@ -71,8 +78,8 @@ TimeFunction time_function(const toml::value& v, const std::string& file, const 
 }
 
 /// Checks a frame string against the bodies; fails at `key` of `t` naming what is wrong.
-void check_frame(TableReader& t, const std::string& key, const std::string& frame, const MechanismSpec& s,
-                 bool beam_only = false) {
+void check_frame(TableReader& t, const std::string& key, const std::string& frame,
+                 const MechanismSpec& s, bool beam_only = false) {
   std::string body = frame, point;
   bool at_s = false;
   double arc = 0.0;
@@ -81,7 +88,8 @@ void check_frame(TableReader& t, const std::string& key, const std::string& fram
     try {
       size_t used = 0;
       arc = std::stod(frame.substr(at + 1), &used);
-      t.require(used == frame.size() - at - 1, key, "\"" + frame + "\": after @ comes an arc length in m");
+      t.require(used == frame.size() - at - 1, key,
+                "\"" + frame + "\": after @ comes an arc length in m");
     } catch (const std::logic_error&) {
       t.fail(key, "\"" + frame + "\": after @ comes an arc length in m");
     }
@@ -98,7 +106,8 @@ void check_frame(TableReader& t, const std::string& key, const std::string& fram
                 "\"" + frame + "\": [ground] points has no point \"" + point + "\"");
     return;
   }
-  const auto b = std::find_if(s.bodies.begin(), s.bodies.end(), [&](const BodySpec& x) { return x.name == body; });
+  const auto b = std::find_if(s.bodies.begin(), s.bodies.end(),
+                              [&](const BodySpec& x) { return x.name == body; });
   if (b == s.bodies.end()) {
     std::vector<std::string> names = {"ground"};
     for (const BodySpec& x : s.bodies) names.push_back(x.name);
@@ -112,21 +121,24 @@ void check_frame(TableReader& t, const std::string& key, const std::string& fram
   switch (b->type) {
     case BodySpec::Type::beam:
       if (at_s)
-        t.require(arc >= 0 && arc <= b->section.length, key,
-                  "\"" + frame + "\": the arc length must lie in [0, " + fmt(b->section.length) + "] m");
+        t.require(
+            arc >= 0 && arc <= b->section.length, key,
+            "\"" + frame + "\": the arc length must lie in [0, " + fmt(b->section.length) + "] m");
       else
         t.require(point == "start" || point == "end" || point == "mid", key,
-                  "\"" + frame + "\": a beam's points are " + body + ".start, " + body + ".end, " + body +
-                      ".mid or " + body + "@S (arc length S in m)");
+                  "\"" + frame + "\": a beam's points are " + body + ".start, " + body + ".end, " +
+                      body + ".mid or " + body + "@S (arc length S in m)");
       return;
     case BodySpec::Type::rigid:
       t.require(!at_s, key, "\"" + frame + "\": a rigid body has named points, not arc lengths");
       if (!point.empty())
-        t.require(b->points.count(point) > 0, key,
-                  "\"" + frame + "\": body " + body + " has no point \"" + point + "\" (see its points)");
+        t.require(
+            b->points.count(point) > 0, key,
+            "\"" + frame + "\": body " + body + " has no point \"" + point + "\" (see its points)");
       return;
     case BodySpec::Type::point_mass:
-      t.require(point.empty() && !at_s, key, "\"" + frame + "\": a point mass is its only point; write \"" + body + "\"");
+      t.require(point.empty() && !at_s, key,
+                "\"" + frame + "\": a point mass is its only point; write \"" + body + "\"");
       return;
   }
 }
@@ -143,7 +155,8 @@ bool valid_name(const std::string& n) {
 }
 
 /// A points = { NAME = [x, y], ... } table.
-std::map<std::string, Point2> read_points(const toml::value& pts, const std::string& file, const std::string& qualified) {
+std::map<std::string, Point2> read_points(const toml::value& pts, const std::string& file,
+                                          const std::string& qualified) {
   std::vector<std::string> known;
   for (const auto& kv : pts.as_table()) known.push_back(kv.first);
   TableReader p(pts, file, qualified, known);
@@ -164,13 +177,15 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
   MechanismSpec s;
   s.path = name;
   s.text = doc.text;
-  if (root.is_table() && root.as_table().count("bodies") == 0 && root.as_table().count("beam") > 0 &&
-      root.as_table().count("slider") > 0)
-    throw InputError(name + ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired "
-                            "on 2026-12-18: write it as a mechanism, as inputs/slider_beam_2eig.toml does");
+  if (root.is_table() && root.as_table().count("bodies") == 0 &&
+      root.as_table().count("beam") > 0 && root.as_table().count("slider") > 0)
+    throw InputError(
+        name +
+        ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired "
+        "on 2026-12-18: write it as a mechanism, as inputs/slider_beam_2eig.toml does");
   TableReader top(root, name, "",
-                  {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements", "outputs",
-                   "integrator", "reduction"});
+                  {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements",
+                   "outputs", "integrator", "reduction"});
   auto section = [&](const std::string& key) -> const toml::value& {
     if (!top.has(key)) fail_at(name, toml::source_location(), "[" + key + "]", "missing section");
     return top.table(key);
@@ -193,17 +208,19 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       const std::string q = "bodies." + bname;
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
       if (!valid_name(bname) || bname == "ground")
-        fail_at(name, v->location(), q, "a body name may not be \"ground\" or contain , . @ spaces or quotes");
+        fail_at(name, v->location(), q,
+                "a body name may not be \"ground\" or contain , . @ spaces or quotes");
       TableReader t0(*v, name, q,
-                     {"type", "formulation", "length", "elements", "youngs_modulus", "density", "area", "inertia",
-                      "start", "angle", "mass", "centre", "points", "position"});
+                     {"type", "formulation", "length", "elements", "youngs_modulus", "density",
+                      "area", "inertia", "start", "angle", "mass", "centre", "points", "position"});
       BodySpec b;
       b.name = bname;
       b.type = static_cast<BodySpec::Type>(choice(t0, "type", {"beam", "rigid", "point_mass"}));
       std::vector<std::string> keys;
       switch (b.type) {
         case BodySpec::Type::beam:
-          keys = {"type", "formulation", "length", "elements", "youngs_modulus", "density", "area", "inertia", "start", "angle"};
+          keys = {"type",    "formulation", "length",  "elements", "youngs_modulus",
+                  "density", "area",        "inertia", "start",    "angle"};
           break;
         case BodySpec::Type::rigid:
           keys = {"type", "mass", "inertia", "centre", "angle", "points"};
@@ -218,7 +235,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         positive(t, "length", L, "m");
         const long ne = t.integer("elements");
         t.require(ne >= 1 && ne <= kMaxElements, "elements",
-                  "must be an integer in [1, " + std::to_string(kMaxElements) + "], got " + std::to_string(ne));
+                  "must be an integer in [1, " + std::to_string(kMaxElements) + "], got " +
+                      std::to_string(ne));
         const double E = t.real("youngs_modulus"), rho = t.real("density"), A = t.real("area"),
                      I = t.real("inertia");
         positive(t, "youngs_modulus", E, "Pa");
@@ -228,7 +246,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         b.section = {L, static_cast<int>(ne), E * A, E * I, rho * A};
         b.material = {L, static_cast<int>(ne), A, I, rho, E};
         if (t.has("formulation"))
-          b.formulation = static_cast<BodySpec::Formulation>(choice(t, "formulation", {"ancf", "linear"}));
+          b.formulation =
+              static_cast<BodySpec::Formulation>(choice(t, "formulation", {"ancf", "linear"}));
         b.start = t.point("start");
         b.angle = t.real("angle");
       } else {
@@ -259,7 +278,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       TableReader t(*v, name, q, {"type", "a", "b", "axis"});
       JointSpec j;
       j.name = jname;
-      j.type = static_cast<JointSpec::Type>(choice(t, "type", {"revolute", "prismatic", "weld", "sliding"}));
+      j.type = static_cast<JointSpec::Type>(
+          choice(t, "type", {"revolute", "prismatic", "weld", "sliding"}));
       j.a = t.string("a");
       j.b = t.string("b");
       check_frame(t, "a", j.a, s);
@@ -269,8 +289,10 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         t.require(axis, "axis", "only prismatic and sliding joints have an axis");
         j.axis = t.real("axis");
       }
-      if (axis) t.require(frame_has_angle(j.a, s), "a", "the guide of a " + t.string("type") +
-                                                         " joint must be a frame with an angle (ground, rigid body or beam)");
+      if (axis)
+        t.require(frame_has_angle(j.a, s), "a",
+                  "the guide of a " + t.string("type") +
+                      " joint must be a frame with an angle (ground, rigid body or beam)");
       s.joints.push_back(j);
     }
   }
@@ -282,22 +304,27 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     for (const auto& [cname, v] : toml_input::in_file_order(coords)) {
       const std::string q = "coordinates." + cname;
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
-      if (!valid_name(cname)) fail_at(name, v->location(), q, "a coordinate name may not contain , . @ spaces or quotes");
+      if (!valid_name(cname))
+        fail_at(name, v->location(), q, "a coordinate name may not contain , . @ spaces or quotes");
       TableReader t(*v, name, q, {"joint", "drive", "motion", "motor", "servo", "spring_damper"});
       CoordinateSpec c;
       c.name = cname;
       c.joint = t.string("joint");
-      const auto j = std::find_if(s.joints.begin(), s.joints.end(), [&](const JointSpec& x) { return x.name == c.joint; });
+      const auto j = std::find_if(s.joints.begin(), s.joints.end(),
+                                  [&](const JointSpec& x) { return x.name == c.joint; });
       if (j == s.joints.end()) t.fail("joint", "unknown joint \"" + c.joint + "\"");
       t.require(j->type != JointSpec::Type::weld, "joint", "a weld has no coordinate");
-      t.require(used_joints.insert(c.joint).second, "joint", "joint " + c.joint + " already has a coordinate");
+      t.require(used_joints.insert(c.joint).second, "joint",
+                "joint " + c.joint + " already has a coordinate");
       if (j->type == JointSpec::Type::revolute)
         t.require(frame_has_angle(j->a, s) && frame_has_angle(j->b, s), "joint",
-                  "the angle of revolute joint " + c.joint + " needs frames with an angle (not a point mass)");
+                  "the angle of revolute joint " + c.joint +
+                      " needs frames with an angle (not a point mass)");
       c.drive = static_cast<CoordinateSpec::Drive>(choice(t, "drive", {"imposed", "free"}));
       const bool imposed = c.drive == CoordinateSpec::Drive::imposed;
       if (t.has("motion"))
-        c.motion = time_function(t.table("motion"), name, q + ".motion", &c.motion_has_initial, 0.0);
+        c.motion =
+            time_function(t.table("motion"), name, q + ".motion", &c.motion_has_initial, 0.0);
       if (t.has("motor")) {
         t.require(!imposed, "motor", "an imposed coordinate has no motor (its drive imposes it)");
         TableReader m(t.table("motor"), name, q + ".motor", {"stall_torque", "no_load_speed"});
@@ -308,27 +335,33 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       }
       if (t.has("servo")) {
         t.require(!imposed, "servo", "an imposed coordinate has no servo (its drive imposes it)");
-        t.require(t.has("motion"), "servo", "a servo tracks the coordinate's motion = { ... }, which is missing");
+        t.require(t.has("motion"), "servo",
+                  "a servo tracks the coordinate's motion = { ... }, which is missing");
         TableReader m(t.table("servo"), name, q + ".servo", {"kp", "kd"});
         c.servo = true;
         non_negative(m, "kp", c.kp = m.real("kp"), "N m/rad");
         non_negative(m, "kd", c.kd = m.real("kd"), "N m s/rad");
       }
       if (t.has("spring_damper")) {
-        TableReader m(t.table("spring_damper"), name, q + ".spring_damper", {"stiffness", "damping", "rest"});
+        TableReader m(t.table("spring_damper"), name, q + ".spring_damper",
+                      {"stiffness", "damping", "rest"});
         c.spring = true;
         non_negative(m, "stiffness", c.stiffness = m.real("stiffness"), "(N m/rad or N/m)");
         non_negative(m, "damping", c.damping = m.real("damping"), "(N m s/rad or N s/m)");
         c.rest = m.real_or("rest", 0.0);
       }
-      if (imposed) t.require(t.has("motion"), "drive", "an imposed coordinate needs motion = { kind = ..., ... }");
-      if (!imposed && t.has("motion") && !c.servo) t.fail("motion", "a free coordinate uses a motion only for its servo");
+      if (imposed)
+        t.require(t.has("motion"), "drive",
+                  "an imposed coordinate needs motion = { kind = ..., ... }");
+      if (!imposed && t.has("motion") && !c.servo)
+        t.fail("motion", "a free coordinate uses a motion only for its servo");
       s.coordinates.push_back(c);
     }
   }
   for (const JointSpec& j : s.joints)
     if (j.type == JointSpec::Type::sliding &&
-        std::none_of(s.coordinates.begin(), s.coordinates.end(), [&](const CoordinateSpec& c) { return c.joint == j.name; }))
+        std::none_of(s.coordinates.begin(), s.coordinates.end(),
+                     [&](const CoordinateSpec& c) { return c.joint == j.name; }))
       fail_at(name, top.at("joints").location(), "joints." + j.name,
               "a sliding joint needs a coordinate (the arc length at the guide) in [coordinates]");
 
@@ -347,7 +380,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                 "must be a non-empty name without spaces, '=' or ','");
       for (const LoadSpec& other : s.loads)
         t.require(other.name != l.name, "name", "\"" + l.name + "\" names two loads");
-      t.require(l.name != "gravity", "name", "\"gravity\" is the model's gravity (the input's gravity key)");
+      t.require(l.name != "gravity", "name",
+                "\"gravity\" is the model's gravity (the input's gravity key)");
       l.type = static_cast<LoadSpec::Type>(choice(t, "type", {"force", "moment"}));
       l.frame = t.string("frame");
       check_frame(t, "frame", l.frame, s);
@@ -360,7 +394,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         l.moment = t.real("moment");
       }
       l.history.initial = 1.0;
-      if (t.has("history")) l.history = time_function(t.table("history"), name, q + ".history", nullptr, 0.0);
+      if (t.has("history"))
+        l.history = time_function(t.table("history"), name, q + ".history", nullptr, 0.0);
       s.loads.push_back(l);
     }
   }
@@ -381,48 +416,68 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       check_frame(t, "b", f.b, s);
       non_negative(t, "stiffness", f.stiffness = t.real("stiffness"), "N/m");
       non_negative(t, "damping", f.damping = t.real("damping"), "N s/m");
-      if (t.has("rest_length")) non_negative(t, "rest_length", f.rest_length = t.real("rest_length"), "m");
+      if (t.has("rest_length"))
+        non_negative(t, "rest_length", f.rest_length = t.real("rest_length"), "m");
       s.force_elements.push_back(f);
     }
   }
 
   // [[outputs]]
   {
-    if (!top.has("outputs")) fail_at(name, toml::source_location(), "[[outputs]]", "missing: a run needs outputs");
+    if (!top.has("outputs"))
+      fail_at(name, toml::source_location(), "[[outputs]]", "missing: a run needs outputs");
     const toml::value& outs = top.at("outputs");
     if (!outs.is_array()) top.fail("outputs", "must be an array of tables [[outputs]]");
     std::set<std::string> names = {"t"};
-    const std::vector<std::string> kinds = {"coordinate", "coordinate_rate", "drive_torque", "position",
-                                            "displacement", "chord_deflection", "rigid_chain_deviation", "energy"};
+    const std::vector<std::string> kinds = {
+        "coordinate",   "coordinate_rate",  "drive_torque",          "position",
+        "displacement", "chord_deflection", "rigid_chain_deviation", "energy"};
     for (size_t i = 0; i < outs.as_array().size(); ++i) {
       const toml::value& v = outs.as_array()[i];
       const std::string q = "outputs[" + std::to_string(i) + "]";
       if (!v.is_table()) fail_at(name, v.location(), q, "must be a table");
       TableReader t0(v, name, q,
-                     {"name", "kind", "coordinate", "point", "component", "frame", "rotor", "chord", "origin",
-                      "chain", "lengths"});
+                     {"name", "kind", "coordinate", "point", "component", "frame", "rotor", "chord",
+                      "origin", "chain", "lengths"});
       OutputSpec o;
       o.name = t0.string("name");
-      t0.require(valid_name(o.name), "name", "an output name may not be empty or contain , . @ spaces or quotes");
-      t0.require(names.insert(o.name).second, "name", "output \"" + o.name + "\" is listed twice (t is always the first column)");
+      t0.require(valid_name(o.name), "name",
+                 "an output name may not be empty or contain , . @ spaces or quotes");
+      t0.require(names.insert(o.name).second, "name",
+                 "output \"" + o.name + "\" is listed twice (t is always the first column)");
       o.kind = static_cast<OutputSpec::Kind>(choice(t0, "kind", kinds) + 1);
       using K = OutputSpec::Kind;
       std::vector<std::string> keys = {"name", "kind"};
       switch (o.kind) {
-        case K::coordinate: case K::coordinate_rate: case K::drive_torque: keys.push_back("coordinate"); break;
-        case K::position: case K::displacement: keys.insert(keys.end(), {"point", "component", "frame", "rotor"}); break;
-        case K::chord_deflection: keys.insert(keys.end(), {"point", "chord"}); break;
-        case K::rigid_chain_deviation: keys.insert(keys.end(), {"point", "component", "origin", "chain", "lengths"}); break;
-        case K::time: case K::energy: break;
+        case K::coordinate:
+        case K::coordinate_rate:
+        case K::drive_torque:
+          keys.push_back("coordinate");
+          break;
+        case K::position:
+        case K::displacement:
+          keys.insert(keys.end(), {"point", "component", "frame", "rotor"});
+          break;
+        case K::chord_deflection:
+          keys.insert(keys.end(), {"point", "chord"});
+          break;
+        case K::rigid_chain_deviation:
+          keys.insert(keys.end(), {"point", "component", "origin", "chain", "lengths"});
+          break;
+        case K::time:
+        case K::energy:
+          break;
       }
       TableReader t(v, name, q, keys);
       auto coordinate = [&](const std::string& key) {
         const std::string c = t.string(key);
-        if (std::none_of(s.coordinates.begin(), s.coordinates.end(), [&](const CoordinateSpec& x) { return x.name == c; }))
+        if (std::none_of(s.coordinates.begin(), s.coordinates.end(),
+                         [&](const CoordinateSpec& x) { return x.name == c; }))
           t.fail(key, "unknown coordinate \"" + c + "\"");
         return c;
       };
-      if (t.has("coordinate") || o.kind == K::coordinate || o.kind == K::coordinate_rate || o.kind == K::drive_torque)
+      if (t.has("coordinate") || o.kind == K::coordinate || o.kind == K::coordinate_rate ||
+          o.kind == K::drive_torque)
         o.coordinate = coordinate("coordinate");
       if (o.kind >= K::position && o.kind != K::energy) {
         o.point = t.string("point");
@@ -438,10 +493,13 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       }
       if (t.has("rotor")) {
         o.rotor = coordinate("rotor");
-        const CoordinateSpec& c = *std::find_if(s.coordinates.begin(), s.coordinates.end(),
-                                                [&](const CoordinateSpec& x) { return x.name == o.rotor; });
-        const JointSpec& j = *std::find_if(s.joints.begin(), s.joints.end(), [&](const JointSpec& x) { return x.name == c.joint; });
-        t.require(j.type == JointSpec::Type::revolute, "rotor", "the rotor frame is that of a revolute joint's coordinate");
+        const CoordinateSpec& c =
+            *std::find_if(s.coordinates.begin(), s.coordinates.end(),
+                          [&](const CoordinateSpec& x) { return x.name == o.rotor; });
+        const JointSpec& j = *std::find_if(s.joints.begin(), s.joints.end(),
+                                           [&](const JointSpec& x) { return x.name == c.joint; });
+        t.require(j.type == JointSpec::Type::revolute, "rotor",
+                  "the rotor frame is that of a revolute joint's coordinate");
       }
       if (o.kind == K::chord_deflection) {
         const std::vector<std::string> chord = t.strings("chord");
@@ -454,11 +512,13 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         if (t.has("origin")) o.origin = t.point("origin");
         o.chain = t.strings("chain");
         for (const std::string& c : o.chain)
-          t.require(std::any_of(s.coordinates.begin(), s.coordinates.end(), [&](const CoordinateSpec& x) { return x.name == c; }),
+          t.require(std::any_of(s.coordinates.begin(), s.coordinates.end(),
+                                [&](const CoordinateSpec& x) { return x.name == c; }),
                     "chain", "unknown coordinate \"" + c + "\"");
         o.lengths = t.reals("lengths");
         t.require(o.lengths.size() == o.chain.size() && !o.chain.empty(), "lengths",
-                  "must have one length per coordinate of chain (" + std::to_string(o.chain.size()) + ")");
+                  "must have one length per coordinate of chain (" +
+                      std::to_string(o.chain.size()) + ")");
       }
       s.outputs.push_back(o);
     }
@@ -468,10 +528,11 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
 
   // [reduction]
   if (top.has("reduction")) {
-    TableReader t(section("reduction"), name, "reduction",
-                  {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
-                   "prestress", "second_order_outputs", "periodic", "range", "basis", "reference", "participation",
-                   "participation_min", "eigen_frequency_max", "grid", "load_stiffening"});
+    TableReader t(
+        section("reduction"), name, "reduction",
+        {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
+         "prestress", "second_order_outputs", "periodic", "range", "basis", "reference",
+         "participation", "participation_min", "eigen_frequency_max", "grid", "load_stiffening"});
     ReductionSpec& r = s.reduction;
     r.present = true;
     const bool several = s.coordinates.size() > 1;
@@ -485,19 +546,24 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       // all the same: the grid of the full tensor build, with --set reduction.grid.NAME.invariant=false.
       if (x.invariant && !a.has("grid_points")) {
         for (const char* k : {"range", "periodic"})
-          if (a.has(k)) a.fail(k, "an invariant coordinate's grid (for invariant = false) needs grid_points too");
+          if (a.has(k))
+            a.fail(k,
+                   "an invariant coordinate's grid (for invariant = false) needs grid_points too");
         x.grid_points = 3;
         return x;
       }
       const long np = a.integer("grid_points");
-      if (np < 2 || np > 100000000) a.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
+      if (np < 2 || np > 100000000)
+        a.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
       x.grid_points = static_cast<int>(np);
       x.periodic = a.has("periodic") && a.boolean("periodic");
-      if (x.periodic && np < 3) a.fail("grid_points", "a periodic grid needs at least 3 points, got " + std::to_string(np));
+      if (x.periodic && np < 3)
+        a.fail("grid_points", "a periodic grid needs at least 3 points, got " + std::to_string(np));
       if (x.periodic) {
         if (a.has("range")) {
           const std::vector<double> v = a.reals("range");
-          if (v.size() != 1) a.fail("range", "with periodic = true, give the start only: range = [min]");
+          if (v.size() != 1)
+            a.fail("range", "with periodic = true, give the start only: range = [min]");
           x.range[0] = v[0];
         }
         x.range[1] = x.range[0] + 2 * M_PI;
@@ -506,23 +572,31 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         if (v.size() != 2 || !(v[0] < v[1])) a.fail("range", "must be [min, max] with min < max");
         x.range[0] = v[0], x.range[1] = v[1];
       }
-      if (x.invariant) x.grid_points = 3, x.periodic = false;  // its 3 samples (the grid above is for invariant = false)
+      if (x.invariant)
+        x.grid_points = 3,
+        x.periodic = false;  // its 3 samples (the grid above is for invariant = false)
       return x;
     };
     if (several) {
       for (const char* k : {"grid_points", "range", "periodic"})
         if (t.has(k))
-          t.fail(k, "with several rigid coordinates each has its grid in [reduction.grid.NAME] (grid_points, range, "
-                    "periodic, or invariant = true)");
+          t.fail(k,
+                 "with several rigid coordinates each has its grid in [reduction.grid.NAME] "
+                 "(grid_points, range, "
+                 "periodic, or invariant = true)");
       const toml::value& grids = t.at("grid");
-      if (!grids.is_table()) t.fail("grid", "must be a table of the coordinates' grids, [reduction.grid.NAME]");
+      if (!grids.is_table())
+        t.fail("grid", "must be a table of the coordinates' grids, [reduction.grid.NAME]");
       std::vector<std::string> names;
       for (const CoordinateSpec& c : s.coordinates) names.push_back(c.name);
       TableReader all(grids, name, "reduction.grid", names);
       for (const CoordinateSpec& c : s.coordinates) {
         if (!all.has(c.name))
-          all.fail(c.name, "missing: every rigid coordinate needs its grid (grid_points and range, or invariant = true)");
-        TableReader a(all.at(c.name), name, "reduction.grid." + c.name, {"grid_points", "range", "periodic", "invariant"});
+          all.fail(c.name,
+                   "missing: every rigid coordinate needs its grid (grid_points and range, or "
+                   "invariant = true)");
+        TableReader a(all.at(c.name), name, "reduction.grid." + c.name,
+                      {"grid_points", "range", "periodic", "invariant"});
         r.axes.push_back(read_axis(a, c.name));
       }
       if (std::all_of(r.axes.begin(), r.axes.end(), [](const AxisSpec& x) { return x.invariant; }))
@@ -530,7 +604,9 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       r.grid_points = 1;
       for (const AxisSpec& x : r.axes) r.grid_points *= x.grid_points;
     } else {
-      if (t.has("grid")) t.fail("grid", "is for several rigid coordinates; with one, give grid_points and range here");
+      if (t.has("grid"))
+        t.fail("grid",
+               "is for several rigid coordinates; with one, give grid_points and range here");
       if (s.coordinates.size() == 1) {
         r.axes.push_back(read_axis(t, s.coordinates[0].name));
         r.grid_points = r.axes[0].grid_points;
@@ -539,12 +615,15 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       }
     }
     const bool by_count = t.has("eigenmodes"), by_frequency = t.has("eigen_frequency_max");
-    if (by_count && by_frequency) t.fail("eigen_frequency_max", "give either eigenmodes or eigen_frequency_max, not both");
-    const long ne = by_frequency ? 0 : t.integer("eigenmodes");  // (missing: the error names eigenmodes)
+    if (by_count && by_frequency)
+      t.fail("eigen_frequency_max", "give either eigenmodes or eigen_frequency_max, not both");
+    const long ne =
+        by_frequency ? 0 : t.integer("eigenmodes");  // (missing: the error names eigenmodes)
     if (by_frequency) {
       r.eigen_frequency_max = t.real("eigen_frequency_max");
       if (!(r.eigen_frequency_max > 0.0 && r.eigen_frequency_max < 1e12))
-        t.fail("eigen_frequency_max", "must lie in (0, 1e12) Hz, got " + fmt(r.eigen_frequency_max));
+        t.fail("eigen_frequency_max",
+               "must lie in (0, 1e12) Hz, got " + fmt(r.eigen_frequency_max));
     }
     r.inertial_static_modes = t.has("inertial_static_modes") && t.boolean("inertial_static_modes");
     if (t.has("static_loads")) {
@@ -553,10 +632,12 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       for (const LoadSpec& l : s.loads) known += (known.empty() ? "\"" : ", \"") + l.name + "\"";
       for (const std::string& name : t.strings("static_loads")) {
         const bool found = (name == "gravity" && gravity) ||
-                           std::any_of(s.loads.begin(), s.loads.end(), [&](const LoadSpec& l) { return l.name == name; });
+                           std::any_of(s.loads.begin(), s.loads.end(),
+                                       [&](const LoadSpec& l) { return l.name == name; });
         if (!found)
-          t.fail("static_loads", "\"" + name + "\" is not a load of this input (" +
-                                     (known.empty() ? std::string("it has none") : "it has " + known) + ")");
+          t.fail("static_loads",
+                 "\"" + name + "\" is not a load of this input (" +
+                     (known.empty() ? std::string("it has none") : "it has " + known) + ")");
         if (std::find(r.static_loads.begin(), r.static_loads.end(), name) != r.static_loads.end())
           t.fail("static_loads", "\"" + name + "\" is named twice");
         r.static_loads.push_back(name);
@@ -564,12 +645,14 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     }
     const long others = r.modes();
     if (ne < 0 || ne > 16 - others)
-      t.fail("eigenmodes", "must lie in [0, " + std::to_string(16 - others) + "] (at most 16 modes in all), got " +
-                               std::to_string(ne));
+      t.fail("eigenmodes", "must lie in [0, " + std::to_string(16 - others) +
+                               "] (at most 16 modes in all), got " + std::to_string(ne));
     r.eigenmodes = static_cast<int>(ne);
-    if (r.modes() == 0 && by_count) t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
+    if (r.modes() == 0 && by_count)
+      t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
     if (t.has("participation"))
-      r.participation = static_cast<ReductionSpec::Participation>(choice(t, "participation", {"paths", "none"}));
+      r.participation =
+          static_cast<ReductionSpec::Participation>(choice(t, "participation", {"paths", "none"}));
     if (t.has("participation_min")) {
       if (r.participation == ReductionSpec::Participation::none)
         t.fail("participation_min", "is for participation = \"paths\" only");
@@ -579,30 +662,40 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     }
     r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
     if (t.has("prestress"))  // (without stress stiffening it has nothing to choose)
-      r.prestress = static_cast<ReductionSpec::Prestress>(choice(t, "prestress", {"tangent", "stress", "modal"}));
+      r.prestress = static_cast<ReductionSpec::Prestress>(
+          choice(t, "prestress", {"tangent", "stress", "modal"}));
     if (r.prestress == ReductionSpec::Prestress::modal) {
-      if (!r.stress_stiffening) t.fail("prestress", "\"modal\" is a kind of stress stiffening, and stress_stiffening = false");
+      if (!r.stress_stiffening)
+        t.fail("prestress",
+               "\"modal\" is a kind of stress stiffening, and stress_stiffening = false");
       if (!r.inertial_static_modes)
-        t.fail("prestress", "\"modal\" needs inertial_static_modes = true: the inertial modes' amplitudes carry the prestress");
-      if (several) t.fail("prestress", "\"modal\" is for one rigid coordinate (not yet for several)");
+        t.fail("prestress",
+               "\"modal\" needs inertial_static_modes = true: the inertial modes' amplitudes carry "
+               "the prestress");
+      if (several)
+        t.fail("prestress", "\"modal\" is for one rigid coordinate (not yet for several)");
     }
     r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
     r.load_stiffening = t.has("load_stiffening") && t.boolean("load_stiffening");
     if (r.load_stiffening && s.loads.empty() && s.gravity[0] == 0.0 && s.gravity[1] == 0.0)
-      t.fail("load_stiffening", "the mechanism has no external load (no gravity, no [[loads]]) to stiffen it");
+      t.fail("load_stiffening",
+             "the mechanism has no external load (no gravity, no [[loads]]) to stiffen it");
     if (r.second_order_outputs && r.eigenmodes == 0)
-      t.fail("second_order_outputs", "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");
-    if (t.has("basis")) r.basis = static_cast<ReductionSpec::Basis>(choice(t, "basis", {"gmp", "fixed", "frozen"}));
+      t.fail("second_order_outputs",
+             "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");
+    if (t.has("basis"))
+      r.basis = static_cast<ReductionSpec::Basis>(choice(t, "basis", {"gmp", "fixed", "frozen"}));
     if (t.has("reference")) {
-      if (r.basis == ReductionSpec::Basis::gmp) t.fail("reference", "is for basis = \"fixed\" or \"frozen\" only");
+      if (r.basis == ReductionSpec::Basis::gmp)
+        t.fail("reference", "is for basis = \"fixed\" or \"frozen\" only");
       r.has_reference = true;
       r.reference = t.real("reference");
     }
-    if (s.coordinates.empty()) t.fail("grid_points", "the mechanism has no rigid coordinate to reduce over");
+    if (s.coordinates.empty())
+      t.fail("grid_points", "the mechanism has no rigid coordinate to reduce over");
   }
   return s;
 }
-
 
 MechanismSpec read_mechanism(const std::string& path, const std::vector<std::string>& sets) {
   return parse_mechanism(toml_input::read_file(path), path, sets);

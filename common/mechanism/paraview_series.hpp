@@ -53,9 +53,9 @@ class ParaviewSeries {
   const Mechanism& model_;
   std::string pvd_path_, folder_, tmp_folder_, folder_name_;
   long every_;
-  std::vector<std::string> points_;  ///< the frames whose positions are the points
-  std::vector<int> point_part_;      ///< the part of each point
-  std::vector<int> verts_;           ///< the points that no polyline holds: vertex cells
+  std::vector<std::string> points_;      ///< the frames whose positions are the points
+  std::vector<int> point_part_;          ///< the part of each point
+  std::vector<int> verts_;               ///< the points that no polyline holds: vertex cells
   std::vector<std::vector<int>> lines_;  ///< polylines (point indices), one per beam
   std::vector<int> line_part_;
   std::vector<double> times_;

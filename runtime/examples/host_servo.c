@@ -20,7 +20,8 @@
 #include "gmp_runtime.h"
 
 /* The reference θ_ref(t) = θ0 + Δ s(t/T), s = 10τ³ − 15τ⁴ + 6τ⁵ (then 1), and its rate. */
-static void reference(double t, double theta0, double amplitude, double duration, double* ref, double* rate) {
+static void reference(double t, double theta0, double amplitude, double duration, double* ref,
+                      double* rate) {
   const double tau = t / duration;
   if (tau >= 1.0) {
     *ref = theta0 + amplitude;
@@ -50,7 +51,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (gmp_n_coordinates(rt) != 2) {
-    fprintf(stderr, "%s: the two-link arm has 2 rigid coordinates, this database %d\n", argv[1], gmp_n_coordinates(rt));
+    fprintf(stderr, "%s: the two-link arm has 2 rigid coordinates, this database %d\n", argv[1],
+            gmp_n_coordinates(rt));
     gmp_close(&rt);
     return 1;
   }

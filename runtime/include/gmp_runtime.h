@@ -69,7 +69,7 @@ typedef struct gmp_runtime gmp_runtime; /* opaque */
  * On failure *out is NULL and, if error is not NULL, a message naming the file and the dataset
  * is written there (truncated to error_size, always NUL-terminated). */
 GMP_API gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runtime** out,
-                    char* error, size_t error_size);
+                            char* error, size_t error_size);
 
 /* Frees *rt and sets *rt = NULL; rt == NULL or *rt == NULL (already closed) do nothing. */
 GMP_API void gmp_close(gmp_runtime** rt);
@@ -117,10 +117,11 @@ GMP_API gmp_status gmp_reset_inputs(gmp_runtime* rt, double t0);
  * rate theta_dot[i] (its θ̈ from the equations), each imposed one at its inputs set so far (its
  * theta[i], theta_dot[i] not used); n ≥ gmp_n_coordinates. Any database: with one coordinate it
  * is gmp_reset for a free one and gmp_reset_inputs for an imposed one. */
-GMP_API gmp_status gmp_reset_coordinates(gmp_runtime* rt, double t0, const double* theta, const double* theta_dot,
-                                         size_t n);
+GMP_API gmp_status gmp_reset_coordinates(gmp_runtime* rt, double t0, const double* theta,
+                                         const double* theta_dot, size_t n);
 /* Every rigid coordinate and its rate, into theta[n] and theta_dot[n] (n ≥ gmp_n_coordinates). */
-GMP_API gmp_status gmp_get_coordinates(const gmp_runtime* rt, double* theta, double* theta_dot, size_t n);
+GMP_API gmp_status gmp_get_coordinates(const gmp_runtime* rt, double* theta, double* theta_dot,
+                                       size_t n);
 
 /* Whether the database's rigid coordinate is imposed (1: θ, θ̇, θ̈ are inputs) or free (0: its
  * generalized force is an input; its own force elements, motor, servo or spring-damper, act in
@@ -142,12 +143,13 @@ GMP_API gmp_status gmp_set_input(gmp_runtime* rt, int k, double value);
  * accelerations. A free coordinate starts at θ with rate θ̇; its θ̈ comes from the equations
  * (theta_ddot is not used). The load amplitudes are those set (0 until set). */
 GMP_API gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot,
-                     double theta_ddot);
+                             double theta_ddot);
 
 /* An imposed coordinate's inputs at the end of the next step, t_{n+1} = t_n + h: θ and its first
  * two time derivatives (the same as gmp_set_input on its first three inputs). GMP_ERR_STATE for a
  * free coordinate (use gmp_set_input). */
-GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot);
+GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot,
+                                  double theta_ddot);
 
 /* Checks that the simulator's step is the database's h (the full model's, which the reduced one
  * must share to be compared with it): GMP_OK if |h − gmp_step_size| ≤ 1e-12 h, else
@@ -160,7 +162,8 @@ GMP_API gmp_status gmp_step(gmp_runtime* rt);
 /* The fused call of a real-time loop: sets every input (n_in = gmp_n_inputs values, in the order of
  * gmp_input_name), steps, and writes every output (n_out ≥ gmp_n_outputs), with one lookup of θ in
  * the grid. On failure nothing changes: the state, the inputs and outputs[] are as they were. */
-GMP_API gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, double* outputs, size_t n_out);
+GMP_API gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, double* outputs,
+                               size_t n_out);
 
 /* The integrator: the step size h [s] and ρ∞ ∈ [0, 1] from now on (defaults: the database's,
  * gmp_step_size and gmp_rho_inf). Nothing in the database depends on h: a rig runs at its own
@@ -178,7 +181,8 @@ GMP_API gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n);
  * gains. Without it the host's torque is explicit, which diverges when h damping exceeds twice the
  * joint's condensed inertia (on the two-link arm 4e-5 kg m² against Kd = 3 N m s at h = 1e-4 s:
  * README "Several free coordinates"). Both ≥ 0; 0 and 0 (the default) take F as it is. */
-GMP_API gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, double stiffness, double damping);
+GMP_API gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, double stiffness,
+                                          double damping);
 
 /* on ≠ 0 (the default): with nδ ≤ 4 and linear interpolation, the step runs on fixed-size kernels
  * over one packed table per grid point; on = 0: always the general path (per-quantity tables,

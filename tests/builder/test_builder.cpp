@@ -11,9 +11,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
-#include <cstring>
 #include <regex>
 #include <sstream>
 
@@ -53,7 +53,9 @@ void expect_continuous(const std::string& name, int eigenmodes, double static_ma
 
 /// The slider beam's DOFs are the beam's lateral ones (those of HermiteBeam, first) and its axial
 /// translation u (last): the rows of Ψ that HermiteBeam's matrices act on.
-Eigen::MatrixXd lateral(const Eigen::MatrixXd& psi, const HermiteBeam& beam) { return psi.topRows(beam.n_dof()); }
+Eigen::MatrixXd lateral(const Eigen::MatrixXd& psi, const HermiteBeam& beam) {
+  return psi.topRows(beam.n_dof());
+}
 
 void expect_same_database(const std::string& x, const std::string& y, double tol = 1e-12) {
   const test::H5Reader a(db(x)), b(db(y));
@@ -84,13 +86,14 @@ TEST(Builder, SeveralCoordinatesAreTheSameOnEveryPartitionAndLaidOutOnTheirTenso
   expect_same_database("arm_small_np1.h5", "arm_small_np2.h5", 0.0);
   const test::H5Reader a(db("arm.h5")), f(db("arm_2d.h5"));
   // theta1 invariant: 3 samples at the initial -pi/2 and +-pi/6 from it, times theta2's 33 points.
-  const test::Array t1 = a.read("/axes/theta1"), t2 = a.read("/axes/theta2"), th = a.read(db::kTheta);
+  const test::Array t1 = a.read("/axes/theta1"), t2 = a.read("/axes/theta2"),
+                    th = a.read(db::kTheta);
   ASSERT_EQ(t1.data.size(), 3u);
   EXPECT_NEAR(t1.data[0], -M_PI / 2 - M_PI / 6, 1e-15);
   EXPECT_NEAR(t1.data[2], -M_PI / 2 + M_PI / 6, 1e-15);
   ASSERT_EQ(t2.data.size(), 33u);
   EXPECT_EQ(th.dims, (std::vector<hsize_t>{99, 2}));
-  EXPECT_EQ(th.data[2 * 40], t1.data[1]);       // row-major, theta2 fastest: row 40 = (1, 7)
+  EXPECT_EQ(th.data[2 * 40], t1.data[1]);  // row-major, theta2 fastest: row 40 = (1, 7)
   EXPECT_EQ(th.data[2 * 40 + 1], t2.data[7]);
   const int nd = 6;  // 2 eigenmodes, 4 inertial (theta1'', theta2'', theta1'^2, theta1' theta2')
   EXPECT_EQ(a.read(db::kG1).dims, (std::vector<hsize_t>{99, 2, nd, nd}));
@@ -106,8 +109,9 @@ TEST(Builder, SeveralCoordinatesAreTheSameOnEveryPartitionAndLaidOutOnTheirTenso
   // harmonics a + b cos + c sin through the invariant database's 3 samples (each mode's sign
   // aligned by its Ψ), and its reduced matrices are the invariant database's middle sample's.
   const test::Array psi = a.read(db::kPsi), fpsi = f.read(db::kPsi), lf = a.read(db::kLoadForce),
-                    flf = f.read(db::kLoadForce), Y = a.read(db::kY), fY = f.read(db::kY), K = a.read(db::kStiffness),
-                    fK = f.read(db::kStiffness), G1 = a.read(db::kG1), fG1 = f.read(db::kG1);
+                    flf = f.read(db::kLoadForce), Y = a.read(db::kY), fY = f.read(db::kY),
+                    K = a.read(db::kStiffness), fK = f.read(db::kStiffness), G1 = a.read(db::kG1),
+                    fG1 = f.read(db::kG1);
   const size_t n = psi.dims[1];
   Eigen::Matrix3d V;
   for (int k = 0; k < 3; ++k) V.col(k) << 1.0, std::cos(t1.data[k]), std::sin(t1.data[k]);
@@ -120,7 +124,8 @@ TEST(Builder, SeveralCoordinatesAreTheSameOnEveryPartitionAndLaidOutOnTheirTenso
   };
   for (int i = 0; i < 32; ++i)
     for (int j = 0; j < 33; j += 4) {
-      const Eigen::Vector3d w = Vi * Eigen::Vector3d(1.0, std::cos(ft1.data[i]), std::sin(ft1.data[i]));
+      const Eigen::Vector3d w =
+          Vi * Eigen::Vector3d(1.0, std::cos(ft1.data[i]), std::sin(ft1.data[i]));
       auto harmonic = [&](const test::Array& x) {
         Eigen::VectorXd v = Eigen::VectorXd::Zero(x.data.size() / x.dims[0]);
         for (int k = 0; k < 3; ++k) v += w(k) * slice(x, k * 33 + j);
@@ -138,22 +143,31 @@ TEST(Builder, SeveralCoordinatesAreTheSameOnEveryPartitionAndLaidOutOnTheirTenso
         for (Eigen::Index r = 0; r < v.size(); ++r) v(r) *= sign(r % nd);
         return v;
       };
-      auto rel = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) { return (x - y).norm() / y.norm(); };
-      worst_harmonic = std::max({worst_harmonic, rel(signed_columns(p), q), rel(signed_columns(harmonic(lf)), slice(flf, row)),
+      auto rel = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+        return (x - y).norm() / y.norm();
+      };
+      worst_harmonic = std::max({worst_harmonic, rel(signed_columns(p), q),
+                                 rel(signed_columns(harmonic(lf)), slice(flf, row)),
                                  rel(signed_columns(harmonic(Y)), slice(fY, row))});
       const Eigen::MatrixXd S = sign.asDiagonal();
       auto square = [&](const Eigen::VectorXd& v, int b) {
-        return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(v.data() + b * nd * nd, nd, nd);
+        return Eigen::Map<
+            const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            v.data() + b * nd * nd, nd, nd);
       };
-      const Eigen::VectorXd k1 = slice(K, 33 + j), k2 = slice(fK, row), g1 = slice(G1, 33 + j), g2 = slice(fG1, row);
-      worst_invariant = std::max(worst_invariant, (S * square(k1, 0) * S - square(k2, 0)).norm() / square(k2, 0).norm());
+      const Eigen::VectorXd k1 = slice(K, 33 + j), k2 = slice(fK, row), g1 = slice(G1, 33 + j),
+                            g2 = slice(fG1, row);
+      worst_invariant = std::max(
+          worst_invariant, (S * square(k1, 0) * S - square(k2, 0)).norm() / square(k2, 0).norm());
       for (int c = 0; c < 2; ++c)
         g1_errors.push_back((S * square(g1, c) * S - square(g2, c)).norm() / square(g2, c).norm());
     }
   std::sort(g1_errors.begin(), g1_errors.end());
   const double g1_median = g1_errors[g1_errors.size() / 2], g1_worst = g1_errors.back();
-  std::printf("  invariant theta1 against the full grid: first harmonics %.2e, K %.2e, G1 median %.2e, worst %.2e\n",
-              worst_harmonic, worst_invariant, g1_median, g1_worst);
+  std::printf(
+      "  invariant theta1 against the full grid: first harmonics %.2e, K %.2e, G1 median %.2e, "
+      "worst %.2e\n",
+      worst_harmonic, worst_invariant, g1_median, g1_worst);
   // Round-off: the inertial static modes' 5e-7 (tests/builder/test_several_coordinates.cpp), times
   // the harmonic weights' size far from the samples (up to about 15 half a turn away). G1 holds
   // their sensitivities, whose round-off the M-orthogonalization amplifies most where link 2
@@ -179,8 +193,9 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   // What each mode is: the default mode set, and one eigenmode with the push's static mode.
   EXPECT_EQ(a.string_attribute(db::kAttrKinds, db::kGroupModes),
             "eigenmode 1\neigenmode 2\ninertial theta''\ninertial theta'^2\n");
-  EXPECT_EQ(test::H5Reader(db("crank_push_static.h5")).string_attribute(db::kAttrKinds, db::kGroupModes),
-            "eigenmode 1\nstatic push\n");
+  EXPECT_EQ(
+      test::H5Reader(db("crank_push_static.h5")).string_attribute(db::kAttrKinds, db::kGroupModes),
+      "eigenmode 1\nstatic push\n");
   const test::Array theta = a.read(db::kTheta), mac = a.read(db::kMac), hz = a.read(db::kFrequency);
   ASSERT_EQ(theta.dims[0], 64u);
   EXPECT_NEAR(theta.data[1] - theta.data[0], 2 * M_PI / 64, 1e-15) << "one period, without its end";
@@ -188,7 +203,8 @@ TEST(Builder, AMechanismDatabaseIsTheSameOnEveryPartitionAndTracksItsModesRoundT
   // the rod stays near its pinned-pinned 203 Hz all round the turn.
   const size_t nd = 4, nf = hz.dims[1];
   for (size_t p = 0; p < 64; ++p) {
-    for (size_t j = 0; j < 2; ++j) EXPECT_GT(mac.data[p * nd + j], 0.99) << "point " << p << " mode " << j;
+    for (size_t j = 0; j < 2; ++j)
+      EXPECT_GT(mac.data[p * nd + j], 0.99) << "point " << p << " mode " << j;
     EXPECT_NEAR(hz.data[p * nf], 203.2, 3.0) << "point " << p;
   }
 }
@@ -207,14 +223,16 @@ TEST(Builder, TheSpinUpsFixedBasisIsItsGmpBasis) {
     for (double v : x.data) s += v * v;
     return std::sqrt(s);
   };
-  const double sM = norm(a.read(db::kMass)), sK = norm(a.read(db::kStiffness)), sg = norm(a.read(db::kG1Rigid));
-  const std::pair<const char*, double> tables[] = {{db::kMass, sM}, {db::kG1, sM},      {db::kH, sM},
-                                                   {db::kStiffness, sK}, {db::kKg1, sK}, {db::kKg2, sK},
-                                                   {db::kG1Rigid, sg}, {db::kG2Rigid, sg}};
+  const double sM = norm(a.read(db::kMass)), sK = norm(a.read(db::kStiffness)),
+               sg = norm(a.read(db::kG1Rigid));
+  const std::pair<const char*, double> tables[] = {
+      {db::kMass, sM}, {db::kG1, sM},  {db::kH, sM},       {db::kStiffness, sK},
+      {db::kKg1, sK},  {db::kKg2, sK}, {db::kG1Rigid, sg}, {db::kG2Rigid, sg}};
   for (const auto& [name, scale] : tables) {
     const test::Array x = a.read(name), y = b.read(name);
     double d = 0;
-    for (size_t i = 0; i < x.data.size(); ++i) d += (x.data[i] - y.data[i]) * (x.data[i] - y.data[i]);
+    for (size_t i = 0; i < x.data.size(); ++i)
+      d += (x.data[i] - y.data[i]) * (x.data[i] - y.data[i]);
     std::printf("  spin-up, fixed basis against GMP: %-16s %.2e\n", name, std::sqrt(d) / scale);
     EXPECT_LT(std::sqrt(d) / scale, 1e-8) << name;
   }
@@ -228,9 +246,17 @@ struct QuasiStatic {
   const test::H5Reader& r;
   test::Array theta, K, G1, H, Kg1, Kg2, g1, g2, y0, Y;
   explicit QuasiStatic(const test::H5Reader& reader)
-      : r(reader), theta(r.read(db::kTheta)), K(r.read(db::kStiffness)), G1(r.read(db::kG1)), H(r.read(db::kH)),
-        Kg1(r.read(db::kKg1)), Kg2(r.read(db::kKg2)), g1(r.read(db::kG1Rigid)), g2(r.read(db::kG2Rigid)),
-        y0(r.read(db::kY0)), Y(r.read(db::kY)) {}
+      : r(reader),
+        theta(r.read(db::kTheta)),
+        K(r.read(db::kStiffness)),
+        G1(r.read(db::kG1)),
+        H(r.read(db::kH)),
+        Kg1(r.read(db::kKg1)),
+        Kg2(r.read(db::kKg2)),
+        g1(r.read(db::kG1Rigid)),
+        g2(r.read(db::kG2Rigid)),
+        y0(r.read(db::kY0)),
+        Y(r.read(db::kY)) {}
   Eigen::VectorXd at(double th, double W, double A) const {
     const int N = theta.points();
     th = theta.data[0] + std::fmod(th - theta.data[0] + 4 * M_PI, 2 * M_PI);
@@ -239,7 +265,9 @@ struct QuasiStatic {
     const double x0 = theta.data[i], x1 = i + 1 < N ? theta.data[i + 1] : theta.data[0] + 2 * M_PI;
     const double t = (th - x0) / (x1 - x0);
     const int j = (i + 1) % N;
-    auto lerp = [&](const test::Array& a) -> Eigen::MatrixXd { return (1 - t) * a.at(i) + t * a.at(j); };
+    auto lerp = [&](const test::Array& a) -> Eigen::MatrixXd {
+      return (1 - t) * a.at(i) + t * a.at(j);
+    };
     const Eigen::MatrixXd k = lerp(K), y = lerp(Y);
     const Eigen::VectorXd d1 = (k + W * W * (lerp(Kg2) - lerp(H))).lu().solve(-W * W * lerp(g2));
     const Eigen::VectorXd d2 = (k + A * (lerp(G1) + lerp(Kg1))).lu().solve(-A * lerp(g1));
@@ -275,16 +303,20 @@ TEST(Builder, AMechanismGridRefinedAdaptivelyMeetsItsToleranceBetweenItsPoints) 
   Eigen::VectorXd scale;
   for (int p = 0; p < M; ++p) {
     exact.push_back(fine.at(fine.theta.data[p], W, A));
-    scale = p == 0 ? Eigen::VectorXd(exact[0].cwiseAbs()) : Eigen::VectorXd(scale.cwiseMax(exact[p].cwiseAbs()));
+    scale = p == 0 ? Eigen::VectorXd(exact[0].cwiseAbs())
+                   : Eigen::VectorXd(scale.cwiseMax(exact[p].cwiseAbs()));
   }
   scale = scale.cwiseMax(1e-300);  // an output that is zero everywhere (none here) has no error
   double worst = 0;
   for (int p = 0; p < M; ++p) {
-    const Eigen::VectorXd e = (refined.at(fine.theta.data[p], W, A) - exact[p]).cwiseQuotient(scale);
+    const Eigen::VectorXd e =
+        (refined.at(fine.theta.data[p], W, A) - exact[p]).cwiseQuotient(scale);
     worst = std::max(worst, e.cwiseAbs().maxCoeff());
   }
-  std::printf("  refined crank: %d points, worst relative error of the quasi-static outputs %.2e (tolerance 1e-2)\n", N,
-              worst);
+  std::printf(
+      "  refined crank: %d points, worst relative error of the quasi-static outputs %.2e "
+      "(tolerance 1e-2)\n",
+      N, worst);
   EXPECT_LT(worst, 1e-2);
 }
 
@@ -297,11 +329,15 @@ TEST(Builder, TheSpinningArmIsUnstableWithoutStressStiffeningAndStableWithIt) {
   EXPECT_EQ(a.number_attribute(db::kAttrStressStiffening), 1);
   EXPECT_EQ(b.number_attribute(db::kAttrStressStiffening), 0);
   const double omega1 = std::pow(1.8751040687, 2) * std::sqrt(1.4e4 / (1.2 * 1e4)), W = 6.0;
-  const test::Array K = a.read(db::kStiffness), H = a.read(db::kH), Kg2 = a.read(db::kKg2), Kg2b = b.read(db::kKg2);
+  const test::Array K = a.read(db::kStiffness), H = a.read(db::kH), Kg2 = a.read(db::kKg2),
+                    Kg2b = b.read(db::kKg2);
   for (int p = 0; p < K.points(); ++p) {
     EXPECT_NEAR(std::sqrt(K.at(p)(0, 0)), omega1, 1e-4 * omega1) << "point " << p;
-    const double soft = K.at(p)(0, 0) - W * W * H.at(p)(0, 0), stiff = soft + W * W * Kg2.at(p)(0, 0);
-    if (p == 0) std::printf("  mode 1 at 6 rad/s: K - W^2 H = %.3f, + W^2 Kg2 = %.3f (rad/s)^2\n", soft, stiff);
+    const double soft = K.at(p)(0, 0) - W * W * H.at(p)(0, 0),
+                 stiff = soft + W * W * Kg2.at(p)(0, 0);
+    if (p == 0)
+      std::printf("  mode 1 at 6 rad/s: K - W^2 H = %.3f, + W^2 Kg2 = %.3f (rad/s)^2\n", soft,
+                  stiff);
     EXPECT_LT(soft, 0.0) << "point " << p;
     EXPECT_GT(stiff, 0.0) << "point " << p;
     EXPECT_EQ(Kg2b.at(p).norm(), 0.0) << "built without stress stiffening";
@@ -329,7 +365,8 @@ TEST(Builder, AMechanismsThresholdRuleKeepsEveryEigenmodeBelowTheFrequencySomewh
   std::vector<int> counts;
   for (int p = 0; p < f.points(); ++p) {
     const Eigen::VectorXd row = f.at(p).col(0);
-    ASSERT_GT(row(row.size() - 1), 2850.0) << "the stored eigenfrequencies do not reach the threshold";
+    ASSERT_GT(row(row.size() - 1), 2850.0)
+        << "the stored eigenfrequencies do not reach the threshold";
     counts.push_back(static_cast<int>((row.array() < 2850.0).count()));
   }
   const int below = *std::max_element(counts.begin(), counts.end());
@@ -338,8 +375,9 @@ TEST(Builder, AMechanismsThresholdRuleKeepsEveryEigenmodeBelowTheFrequencySomewh
   EXPECT_GT(std::count(counts.begin(), counts.end(), 3), 0);
   EXPECT_GT(std::count(counts.begin(), counts.end(), 4), 0);
   EXPECT_EQ(t.number_attribute(db::kAttrNModes), below + 2);  // + the two inertial static modes
-  EXPECT_EQ(t.string_attribute(db::kAttrKinds, db::kGroupModes),
-            "eigenmode 1\neigenmode 2\neigenmode 3\neigenmode 4\ninertial theta''\ninertial theta'^2\n");
+  EXPECT_EQ(
+      t.string_attribute(db::kAttrKinds, db::kGroupModes),
+      "eigenmode 1\neigenmode 2\neigenmode 3\neigenmode 4\ninertial theta''\ninertial theta'^2\n");
 }
 
 TEST(Builder, ASlidingJointsGridIsSplitAtTheBeamsElementNodes) {
@@ -354,7 +392,8 @@ TEST(Builder, ASlidingJointsGridIsSplitAtTheBeamsElementNodes) {
     for (double side : {-1.0, 1.0}) expected.push_back(0.53 * k / 30 + side * 1e-8);
   std::sort(expected.begin(), expected.end());
   ASSERT_EQ(theta.size(), expected.size());
-  for (size_t i = 0; i < theta.size(); ++i) EXPECT_NEAR(theta[i], expected[i], 1e-15) << "point " << i;
+  for (size_t i = 0; i < theta.size(); ++i)
+    EXPECT_NEAR(theta[i], expected[i], 1e-15) << "point " << i;
 }
 
 TEST(Builder, AdaptiveGridSplitsEveryNodeAndEachRowIsItsPoint) {
@@ -366,7 +405,9 @@ TEST(Builder, AdaptiveGridSplitsEveryNodeAndEachRowIsItsPoint) {
   for (int p = 1; p < ta.points(); ++p) ASSERT_GT(x[p], x[p - 1]) << "strictly increasing";
   // The 11 starting points are kept (none is within the minimum spacing of a node).
   for (int p = 0; p < 11; ++p)
-    EXPECT_TRUE(std::binary_search(x.begin(), x.end(), p == 10 ? 0.25 : 0.15 + (0.25 - 0.15) * p / 10)) << p;
+    EXPECT_TRUE(
+        std::binary_search(x.begin(), x.end(), p == 10 ? 0.25 : 0.15 + (0.25 - 0.15) * p / 10))
+        << p;
   // Every element node inside the range is split into θ_k ± 1e-7 · range, and G1 jumps across it
   // while Mr is continuous.
   const HermiteBeam beam(test::case_beam());
@@ -408,7 +449,8 @@ TEST(Builder, RootAttributesDescribeTheDatabase) {
   const test::H5Reader r(db("1eig_1static.h5"));
   EXPECT_EQ(r.string_attribute(db::kAttrFormat), db::kFormat);
   EXPECT_EQ(r.number_attribute(db::kAttrVersion), db::kVersion);
-  EXPECT_EQ(r.number_attribute(db::kAttrNDof), 64);  // 62 lateral DOFs of 30 elements, u and the slide
+  EXPECT_EQ(r.number_attribute(db::kAttrNDof),
+            64);  // 62 lateral DOFs of 30 elements, u and the slide
   EXPECT_EQ(r.number_attribute(db::kAttrNModes), 2);
   EXPECT_EQ(r.number_attribute(db::kAttrRanks), 2);
   EXPECT_GT(r.number_attribute(db::kAttrBuildSeconds), 0.0);
@@ -478,7 +520,8 @@ TEST(Builder, SixteenModesAtThreeHundredElementsAreTheFullModelsLoadedPartModes)
       const auto [u, l] = beam.kinetic_energy_split(P.col(j), theta.data[p]);
       EXPECT_GT(l / (u + l), 0.5) << "theta " << theta.data[p] << " mode " << j;
     }
-    EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(M.at(p)).info(), Eigen::Success) << "theta " << theta.data[p];
+    EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(M.at(p)).info(), Eigen::Success)
+        << "theta " << theta.data[p];
     if (p % 5) continue;  // dense solves at three points
     // The dense solve's eigenvalues carry round-off of order ε λmax (1e-6 relative at 113 Hz with
     // 602 DOFs); the Rayleigh quotients of its eigenvectors, second order in their error, do not.
@@ -487,7 +530,9 @@ TEST(Builder, SixteenModesAtThreeHundredElementsAreTheFullModelsLoadedPartModes)
     for (int i = 0; i < dm.hz.size() && full.size() < 17; ++i) {
       const Eigen::VectorXd x = dm.shapes.col(i);
       const auto [u, l] = beam.kinetic_energy_split(x, theta.data[p]);
-      if (l > u) full.push_back(std::sqrt(x.dot(beam.stiffness() * x) / x.dot(beam.mass() * x)) / (2 * M_PI));
+      if (l > u)
+        full.push_back(std::sqrt(x.dot(beam.stiffness() * x) / x.dot(beam.mass() * x)) /
+                       (2 * M_PI));
     }
     ASSERT_EQ(full.size(), 17u);
     const Eigen::MatrixXd Kp = K.at(p), Mp = M.at(p);
@@ -496,7 +541,8 @@ TEST(Builder, SixteenModesAtThreeHundredElementsAreTheFullModelsLoadedPartModes)
       const double hz = std::sqrt(Kp(j, j) / Mp(j, j)) / (2 * M_PI);
       double nearest = 1e300;
       for (int i = 0; i < 17; ++i) nearest = std::min(nearest, std::abs(full[i] - hz) / full[i]);
-      EXPECT_LT(nearest, 1e-8) << "theta " << theta.data[p] << " mode " << j << " at " << hz << " Hz";
+      EXPECT_LT(nearest, 1e-8) << "theta " << theta.data[p] << " mode " << j << " at " << hz
+                               << " Hz";
       ++plain;
     }
   }
@@ -521,8 +567,8 @@ void expect_loaded_modes(const std::string& name, int eigenmodes, double turned_
       least = std::min(least, l / (u + l));
     }
   }
-  std::printf("  %s: least loaded share %.4f of the plain modes, %.4f of %d turned ones\n", name.c_str(), worst,
-              worst_turned, turned);
+  std::printf("  %s: least loaded share %.4f of the plain modes, %.4f of %d turned ones\n",
+              name.c_str(), worst, worst_turned, turned);
   EXPECT_GE(worst, 0.98) << name;
   EXPECT_GE(worst_turned, turned_min) << name;
 }
@@ -556,12 +602,14 @@ void expect_continuous(const std::string& name, int eigenmodes, double static_ma
       const double ab = a.col(j).dot(Mf * b.col(j));
       const double mac = ab * ab / (a.col(j).dot(Mf * a.col(j)) * b.col(j).dot(Mf * b.col(j)));
       if (j >= eigenmodes) worst_static = std::min(worst_static, mac);
-      EXPECT_GE(mac, j < eigenmodes ? 0.98 : static_mac) << name << " mode " << j << " between points " << p - 1
-                                                          << " and " << p;
+      EXPECT_GE(mac, j < eigenmodes ? 0.98 : static_mac)
+          << name << " mode " << j << " between points " << p - 1 << " and " << p;
       EXPECT_GT(ab, 0.0) << name << " mode " << j << " flips sign at point " << p;
     }
   }
-  if (eigenmodes < static_cast<int>(psi.dims[2])) std::printf("  %s: least MAC of a static mode with its neighbour %.4f\n", name.c_str(), worst_static);
+  if (eigenmodes < static_cast<int>(psi.dims[2]))
+    std::printf("  %s: least MAC of a static mode with its neighbour %.4f\n", name.c_str(),
+                worst_static);
 }
 
 TEST(Builder, ModesAreContinuousAndTheReducedMassIsPositiveDefinite) {
@@ -580,13 +628,15 @@ std::vector<double> g1_fd_errors(const std::string& name, double* worst_theta = 
                     rot = r.read(db::kRotation), dpsi = r.read(db::kPsiTheta);
   std::vector<double> errors;
   for (int p = 1; p + 1 < theta.points(); ++p) {
-    const double a = theta.data[p - 1] / beam.element_length(), b = theta.data[p + 1] / beam.element_length();
+    const double a = theta.data[p - 1] / beam.element_length(),
+                 b = theta.data[p + 1] / beam.element_length();
     if (std::floor(a) != std::floor(b) || rot.at(p - 1) != rot.at(p + 1)) continue;
     const Eigen::MatrixXd MPsi = beam.mass() * lateral(psi.at(p), beam);
-    const Eigen::MatrixXd fd =
-        MPsi.transpose() * lateral(psi.at(p + 1) - psi.at(p - 1), beam) / (theta.data[p + 1] - theta.data[p - 1]);
+    const Eigen::MatrixXd fd = MPsi.transpose() * lateral(psi.at(p + 1) - psi.at(p - 1), beam) /
+                               (theta.data[p + 1] - theta.data[p - 1]);
     errors.push_back((fd - G1.at(p)).norm() / (MPsi.norm() * lateral(dpsi.at(p), beam).norm()));
-    if (worst_theta && errors.back() >= *std::max_element(errors.begin(), errors.end())) *worst_theta = theta.data[p];
+    if (worst_theta && errors.back() >= *std::max_element(errors.begin(), errors.end()))
+      *worst_theta = theta.data[p];
   }
   std::sort(errors.begin(), errors.end());
   return errors;
@@ -596,12 +646,15 @@ TEST(Builder, G1AgreesWithCentredDifferencesOfPsiAwayFromNodes) {
   // Same mode set (two eigenmodes and the static mode) at Δθ = 2.5e-3 and 1e-4: the centred
   // differences converge to the stored G1 at second order.
   double worst_at = 0.0;
-  const std::vector<double> coarse = g1_fd_errors("repro_np1.h5"), fine = g1_fd_errors("fine.h5", &worst_at);
+  const std::vector<double> coarse = g1_fd_errors("repro_np1.h5"),
+                            fine = g1_fd_errors("fine.h5", &worst_at);
   ASSERT_GE(coarse.size(), 20u);
   ASSERT_GE(fine.size(), 900u);
   const double median_coarse = coarse[coarse.size() / 2], median_fine = fine[fine.size() / 2];
-  std::printf("  G1 vs centred differences: median %.2e at 41 points, %.2e at 1001 (max %.2e at theta %.4f)\n",
-              median_coarse, median_fine, fine.back(), worst_at);
+  std::printf(
+      "  G1 vs centred differences: median %.2e at 41 points, %.2e at 1001 (max %.2e at theta "
+      "%.4f)\n",
+      median_coarse, median_fine, fine.back(), worst_at);
   EXPECT_LT(median_fine, 1e-3);
   // The largest where the static mode turns fastest, near the range's end (its own centred
   // difference at this step misses Ψ,θ by 7.7e-2 at θ = 0.2475: PsiThetaIsTheDerivativeOfPsi).
@@ -614,7 +667,8 @@ TEST(Builder, G1AgreesWithCentredDifferencesOfPsiAwayFromNodes) {
 /// tip mode made as the builder makes a load's static mode: the static response to the tip load,
 /// M-orthogonalized against the eigenmodes and mass-normalized. Each column's sign is that of
 /// `like` (the stored Ψ at a nearby θ).
-Eigen::MatrixXd dense_psi(const HermiteBeam& beam, double theta, int k, bool tip_static, const Eigen::MatrixXd& like) {
+Eigen::MatrixXd dense_psi(const HermiteBeam& beam, double theta, int k, bool tip_static,
+                          const Eigen::MatrixXd& like) {
   const test::DenseModes m = test::clamped_modes(beam, theta);
   const Eigen::SparseMatrix<double>& M = beam.mass();
   Eigen::MatrixXd out(beam.n_dof(), k + (tip_static ? 1 : 0));
@@ -657,12 +711,17 @@ TEST(Builder, PsiThetaIsTheDerivativeOfPsi) {
     // The stored Ψ is the dense one (as the builder makes it), and Ψ,θ its centred difference,
     // for plain modes inside an element.
     const double d = 3e-6, x = th / beam.element_length();
-    if (rot.at(p).cwiseAbs().maxCoeff() > 0 || std::floor(x - 1e-3) != std::floor(x + 1e-3)) continue;
+    if (rot.at(p).cwiseAbs().maxCoeff() > 0 || std::floor(x - 1e-3) != std::floor(x + 1e-3))
+      continue;
     EXPECT_LT((dense_psi(beam, th, 2, true, P) - P).norm(), 1e-7 * P.norm()) << "theta " << th;
-    auto centred = [&](double h) { return Eigen::MatrixXd((dense_psi(beam, th + h, 2, true, P) - dense_psi(beam, th - h, 2, true, P)) / (2 * h)); };
+    auto centred = [&](double h) {
+      return Eigen::MatrixXd(
+          (dense_psi(beam, th + h, 2, true, P) - dense_psi(beam, th - h, 2, true, P)) / (2 * h));
+    };
     const Eigen::MatrixXd fd = centred(d);
     for (int j = 0; j < 2; ++j)
-      EXPECT_LT((fd.col(j) - D.col(j)).norm(), 3e-5 * D.col(j).norm()) << "theta " << th << " mode " << j;
+      EXPECT_LT((fd.col(j) - D.col(j)).norm(), 3e-5 * D.col(j).norm())
+          << "theta " << th << " mode " << j;
     // The static mode, M-orthogonalized against the eigenmodes, is a small difference of nearly
     // parallel vectors: the dense solve's round-off in it, divided by the step, is 1e-4 of its
     // derivative at a step of 1e-5 (measured), and near the range's end it also turns fast (MAC
@@ -670,14 +729,17 @@ TEST(Builder, PsiThetaIsTheDerivativeOfPsi) {
     // steps at which the round-off is 1e-5 of it (worst 4.4e-5, 0.5 mm from a node).
     ++checked;
     const double le = beam.element_length();
-    if (std::floor((th - 4e-4) / le) != std::floor((th + 4e-4) / le)) continue;  // a node inside the stencil
+    if (std::floor((th - 4e-4) / le) != std::floor((th + 4e-4) / le))
+      continue;  // a node inside the stencil
     const Eigen::VectorXd rich = (4 * centred(1e-4).col(2) - centred(2e-4).col(2)) / 3;
     ++checked_static;
     worst_static = std::max(worst_static, (rich - D.col(2)).norm() / D.col(2).norm());
     EXPECT_LT((rich - D.col(2)).norm(), 1e-4 * D.col(2).norm()) << "theta " << th << " static mode";
   }
-  std::printf("  the static mode's Psi_theta against the dense Richardson difference: worst %.2e at %d points\n",
-              worst_static, checked_static);
+  std::printf(
+      "  the static mode's Psi_theta against the dense Richardson difference: worst %.2e at %d "
+      "points\n",
+      worst_static, checked_static);
   EXPECT_GE(checked, 20);
   EXPECT_GE(checked_static, 15);
 }
@@ -685,7 +747,9 @@ TEST(Builder, PsiThetaIsTheDerivativeOfPsi) {
 using test::Exec;
 using test::exists;
 /// gmp-build under the launcher FindMPI found ("mpiexec [flags] -n"): args start with the rank count.
-Exec run(const std::string& args) { return test::run_command(std::string(GMP_MPIEXEC) + " " + args); }
+Exec run(const std::string& args) {
+  return test::run_command(std::string(GMP_MPIEXEC) + " " + args);
+}
 
 TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductions) {
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
@@ -703,23 +767,31 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
   const struct {
     std::string args, expect, file = "slider_crank.toml";
   } cases[] = {
-      {"--split-nodes", "--split-nodes: coordinate phi1 of " + kSrc + "/inputs/slider_crank.toml has no breaks to split"},
-      {"--set 'reduction.basis=\"body\"'", "reduction.basis: unknown value \"body\"; known: \"gmp\", \"fixed\", \"frozen\""},
-      {"--set reduction.eigenmodes=40", "reduction.eigenmodes: must lie in [0, 14] (at most 16 modes in all), got 40"},
+      {"--split-nodes", "--split-nodes: coordinate phi1 of " + kSrc +
+                            "/inputs/slider_crank.toml has no breaks to split"},
+      {"--set 'reduction.basis=\"body\"'",
+       "reduction.basis: unknown value \"body\"; known: \"gmp\", \"fixed\", \"frozen\""},
+      {"--set reduction.eigenmodes=40",
+       "reduction.eigenmodes: must lie in [0, 14] (at most 16 modes in all), got 40"},
       {"--set reduction.grid_points=1", "reduction.grid_points: must lie in [2, 100000000], got 1"},
       {"--set reduction.periodic=false", "reduction.range: missing key"},
-      {"--set reduction.stress_stiffening=3", "reduction.stress_stiffening: must be true or false, got integer 3"},
+      {"--set reduction.stress_stiffening=3",
+       "reduction.stress_stiffening: must be true or false, got integer 3"},
       {"", "no [reduction] section", no_reduction},
       // Several rigid coordinates: what the tensor grid does not do yet, and a bad grid.
-      {"--set reduction.participation='\"paths\"'", "reduction.participation must be \"none\"", "two_link_arm.toml"},
-      {"--set reduction.prestress='\"tangent\"'", "stress stiffening takes the stress part alone", "two_link_arm.toml"},
-      {"--split-nodes", "--split-nodes and --grid-points are for one coordinate", "two_link_arm.toml"},
-      {"--set reduction.grid.theta2.grid_points=1", "reduction.grid.theta2.grid_points: must lie in [2, 100000000], got 1",
+      {"--set reduction.participation='\"paths\"'", "reduction.participation must be \"none\"",
        "two_link_arm.toml"},
+      {"--set reduction.prestress='\"tangent\"'", "stress stiffening takes the stress part alone",
+       "two_link_arm.toml"},
+      {"--split-nodes", "--split-nodes and --grid-points are for one coordinate",
+       "two_link_arm.toml"},
+      {"--set reduction.grid.theta2.grid_points=1",
+       "reduction.grid.theta2.grid_points: must lie in [2, 100000000], got 1", "two_link_arm.toml"},
       {"--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.range=[0.5,0.1]",
-       "reduction.grid.theta1.range: with periodic = true, give the start only: range = [min]", "two_link_arm.toml"},
-      {"--set reduction.grid.theta2.range=[0.5,0.1]", "reduction.grid.theta2.range: must be [min, max] with min < max",
+       "reduction.grid.theta1.range: with periodic = true, give the start only: range = [min]",
        "two_link_arm.toml"},
+      {"--set reduction.grid.theta2.range=[0.5,0.1]",
+       "reduction.grid.theta2.range: must be [min, max] with min < max", "two_link_arm.toml"},
   };
   for (const auto& c : cases) {
     const std::string input = c.file[0] == '/' ? c.file : kSrc + "/inputs/" + c.file;
@@ -736,16 +808,19 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
   const std::string out = ::testing::TempDir() + "/fail.h5";
   std::remove(out.c_str());
-  std::system(("rm -rf " + out + ".partial").c_str());  // left by an earlier, failed run of this test
+  std::system(
+      ("rm -rf " + out + ".partial").c_str());  // left by an earlier, failed run of this test
 
   // An eigensolver limited to one iteration of a small basis cannot converge. The solve throws
   // half-way, and PETSc's -malloc_dump lists at PetscFinalize whatever was not freed: nothing.
-  Exec e = run("2 " + build + " " + input + " -o " + out + " -- -eps_max_it 1 -eps_ncv 9 -malloc_dump");
+  Exec e =
+      run("2 " + build + " " + input + " -o " + out + " -- -eps_max_it 1 -eps_ncv 9 -malloc_dump");
   EXPECT_NE(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("eigensolver converged"), std::string::npos) << e.output;
   EXPECT_NE(e.output.find("theta ="), std::string::npos) << e.output;
   EXPECT_FALSE(std::regex_search(e.output, std::regex(R"(\[ *[0-9]+\] *[0-9]+ bytes )")))
-      << "PETSc objects leaked on the error path:\n" << e.output;
+      << "PETSc objects leaked on the error path:\n"
+      << e.output;
   EXPECT_FALSE(exists(out));
   std::system(("rm -rf " + out + ".partial").c_str());
 
@@ -772,8 +847,10 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
           " --set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=4"
           " --set reduction.grid.theta2.invariant=true");
   EXPECT_NE(e.code, 0) << e.output;
-  EXPECT_NE(e.output.find("reduction.grid.theta2.invariant = true, but the reduced matrices change with it"),
-            std::string::npos) << e.output;
+  EXPECT_NE(e.output.find(
+                "reduction.grid.theta2.invariant = true, but the reduced matrices change with it"),
+            std::string::npos)
+      << e.output;
   EXPECT_FALSE(exists(out));
   std::system(("rm -rf " + out + ".partial").c_str());
 
@@ -781,14 +858,19 @@ TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {
   // build stops and says why, and writes no database.
   std::ifstream crank(kSrc + "/inputs/slider_crank.toml");
   std::stringstream cs;
-  cs << crank.rdbuf() << "\n[[loads]]\nname = \"tip\"\ntype = \"force\"\nframe = \"crank.A\"\nforce = [0.0, -20.0]\n";
+  cs << crank.rdbuf()
+     << "\n[[loads]]\nname = \"tip\"\ntype = \"force\"\nframe = \"crank.A\"\nforce = [0.0, "
+        "-20.0]\n";
   const std::string tip_path = ::testing::TempDir() + "/crank_tip_load.toml";
   std::ofstream(tip_path) << cs.str();
-  e = run("2 " + build + " " + tip_path + " -o " + out + " --set 'reduction.static_loads=[\"tip\"]'");
+  e = run("2 " + build + " " + tip_path + " -o " + out +
+          " --set 'reduction.static_loads=[\"tip\"]'");
   EXPECT_NE(e.code, 0) << e.output;
-  EXPECT_NE(e.output.find("the static mode of load \"tip\" is zero: with the coordinate held the joints carry the "
-                          "load and nothing deforms"),
-            std::string::npos)
+  EXPECT_NE(
+      e.output.find(
+          "the static mode of load \"tip\" is zero: with the coordinate held the joints carry the "
+          "load and nothing deforms"),
+      std::string::npos)
       << e.output;
   EXPECT_FALSE(exists(out));
   std::system(("rm -rf " + out + ".partial").c_str());
@@ -840,7 +922,8 @@ std::vector<std::string> checkpoint_files(const std::string& partial) {
   std::vector<std::string> files;
   FILE* ls = popen(("ls " + partial + "/points_* 2>/dev/null").c_str(), "r");
   char line[4096];
-  while (ls && std::fgets(line, sizeof line, ls)) files.emplace_back(std::string(line, std::strlen(line) - 1));
+  while (ls && std::fgets(line, sizeof line, ls))
+    files.emplace_back(std::string(line, std::strlen(line) - 1));
   if (ls) pclose(ls);
   return files;
 }
@@ -848,7 +931,8 @@ std::vector<std::string> checkpoint_files(const std::string& partial) {
 TEST(BuilderExecutable, ADamagedCheckpointIsReportedAndItsPointsComputedAgain) {
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
   const std::string input = kSrc + "/inputs/slider_beam_2eig.toml";
-  const std::string out = ::testing::TempDir() + "/damaged_checkpoint.h5", partial = out + ".partial";
+  const std::string out = ::testing::TempDir() + "/damaged_checkpoint.h5",
+                    partial = out + ".partial";
   std::remove(out.c_str());
   std::system(("rm -rf " + partial).c_str());
   Exec e = run("2 " + build + " " + input + " -o " + out + " --abort-after 15");
@@ -876,13 +960,15 @@ TEST(BuilderExecutable, ADamagedCheckpointIsReportedAndItsPointsComputedAgain) {
     f.write(&c, 1);
   }
   // 3. A foreign file with our magic and a length beyond its end, and one of random bytes.
-  std::ofstream(partial + "/points_99_1", std::ios::binary) << "GMPPNT03\xff\xff\xff\xff\xff\xff\xff\x7f";
+  std::ofstream(partial + "/points_99_1", std::ios::binary)
+      << "GMPPNT03\xff\xff\xff\xff\xff\xff\xff\x7f";
   std::ofstream(partial + "/points_98_1", std::ios::binary) << std::string(1000, '\x42');
   e = run("2 " + build + " " + input + " -o " + out + " --resume");
   ASSERT_EQ(e.code, 0) << e.output;
   EXPECT_NE(e.output.find("damaged, truncated or foreign records"), std::string::npos) << e.output;
   const test::H5Reader a(out), b(db("2eig.h5"));
-  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  for (const std::string& name : b.datasets())
+    EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
   std::remove(out.c_str());
 }
 
@@ -906,7 +992,8 @@ TEST(BuilderExecutable, ABuildKilledPartWayResumesToTheSameDatabase) {
   EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
   EXPECT_FALSE(exists(partial)) << "the checkpoint goes once the database is in place";
   const test::H5Reader a(out), b(db("2eig.h5"));
-  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  for (const std::string& name : b.datasets())
+    EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
   std::remove(out.c_str());
 }
 
@@ -916,8 +1003,9 @@ TEST(BuilderExecutable, ATensorGridBuildKilledPartWayResumesToTheSameDatabase) {
   // and the resumed build gives the same database, bit for bit.
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
   const std::string input = kSrc + "/inputs/two_link_arm.toml";
-  const std::string args = " --set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=6"
-                           " --set reduction.grid.theta2.grid_points=7";
+  const std::string args =
+      " --set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=6"
+      " --set reduction.grid.theta2.grid_points=7";
   const std::string out = ::testing::TempDir() + "/arm_resumed.h5", partial = out + ".partial";
   std::remove(out.c_str());
   std::system(("rm -rf " + partial).c_str());
@@ -930,7 +1018,8 @@ TEST(BuilderExecutable, ATensorGridBuildKilledPartWayResumesToTheSameDatabase) {
   EXPECT_NE(e.output.find("resuming:"), std::string::npos) << e.output;
   EXPECT_FALSE(exists(partial));
   const test::H5Reader a(out), b(db("arm_small_np2.h5"));
-  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  for (const std::string& name : b.datasets())
+    EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
   std::remove(out.c_str());
 }
 
@@ -941,35 +1030,46 @@ TEST(BuilderExecutable, ATensorGridIsRefinedPerAxisAndItsPointsAreThoseOfAnyGrid
   // (every point is walked from the initial pose): at the 9 first points, the refined database's
   // basis-free tables are bit for bit the 9-point database's.
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
-  const std::string input = kSrc + "/inputs/two_link_arm.toml", nine = " --set reduction.grid.theta2.grid_points=9";
-  const std::string out = ::testing::TempDir() + "/arm_refined.h5", coarse = ::testing::TempDir() + "/arm_nine.h5";
-  Exec e = run("2 " + build + " " + input + " -o " + out + " --force" + nine + " --refine-tol 1e-2");
+  const std::string input = kSrc + "/inputs/two_link_arm.toml",
+                    nine = " --set reduction.grid.theta2.grid_points=9";
+  const std::string out = ::testing::TempDir() + "/arm_refined.h5",
+                    coarse = ::testing::TempDir() + "/arm_nine.h5";
+  Exec e =
+      run("2 " + build + " " + input + " -o " + out + " --force" + nine + " --refine-tol 1e-2");
   ASSERT_EQ(e.code, 0) << e.output;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(e.output, m, std::regex("refined grid: 3 x ([0-9]+) = ([0-9]+) points"))) << e.output;
+  ASSERT_TRUE(
+      std::regex_search(e.output, m, std::regex("refined grid: 3 x ([0-9]+) = ([0-9]+) points")))
+      << e.output;
   const int n2 = std::stoi(m[1]);
   EXPECT_GT(n2, 9);
   // The last round's largest error, below the tolerance.
   double last = 1.0;
   const std::regex largest("largest error ([0-9.e+-]+)");
-  for (std::sregex_iterator it(e.output.begin(), e.output.end(), largest), end; it != end; ++it) last = std::stod((*it)[1]);
+  for (std::sregex_iterator it(e.output.begin(), e.output.end(), largest), end; it != end; ++it)
+    last = std::stod((*it)[1]);
   EXPECT_LT(last, 1e-2) << e.output;
   e = run("2 " + build + " " + input + " -o " + coarse + " --force" + nine);
   ASSERT_EQ(e.code, 0) << e.output;
   const test::H5Reader r(out), c(coarse);
-  const test::Array axis = r.read("/axes/theta2"), theta = r.read(db::kTheta), theta9 = c.read(db::kTheta);
+  const test::Array axis = r.read("/axes/theta2"), theta = r.read(db::kTheta),
+                    theta9 = c.read(db::kTheta);
   ASSERT_EQ(static_cast<int>(axis.data.size()), n2);
   EXPECT_TRUE(std::is_sorted(axis.data.begin(), axis.data.end()));
   ASSERT_EQ(theta.points(), 3 * n2);
-  for (int p = 0; p < theta.points(); ++p) EXPECT_EQ(theta.data[2 * p + 1], axis.data[p % n2]) << "row-major, theta2 fastest";
-  const test::Array m0 = r.read(db::kM0), m0_9 = c.read(db::kM0), K = r.read(db::kStiffness), K9 = c.read(db::kStiffness),
-                    y0 = r.read(db::kY0), y0_9 = c.read(db::kY0);
+  for (int p = 0; p < theta.points(); ++p)
+    EXPECT_EQ(theta.data[2 * p + 1], axis.data[p % n2]) << "row-major, theta2 fastest";
+  const test::Array m0 = r.read(db::kM0), m0_9 = c.read(db::kM0), K = r.read(db::kStiffness),
+                    K9 = c.read(db::kStiffness), y0 = r.read(db::kY0), y0_9 = c.read(db::kY0);
   int shared = 0;
   for (int q = 0; q < theta9.points(); ++q)
     for (int p = 0; p < theta.points(); ++p) {
-      if (theta.data[2 * p] != theta9.data[2 * q] || theta.data[2 * p + 1] != theta9.data[2 * q + 1]) continue;
+      if (theta.data[2 * p] != theta9.data[2 * q] ||
+          theta.data[2 * p + 1] != theta9.data[2 * q + 1])
+        continue;
       ++shared;
-      for (int k = 0; k < 4; ++k) EXPECT_EQ(m0.data[4 * p + k], m0_9.data[4 * q + k]) << "m0 at row " << p;
+      for (int k = 0; k < 4; ++k)
+        EXPECT_EQ(m0.data[4 * p + k], m0_9.data[4 * q + k]) << "m0 at row " << p;
       EXPECT_EQ(K.at(p).diagonal(), K9.at(q).diagonal()) << "K's diagonal at row " << p;
       EXPECT_EQ(y0.at(p), y0_9.at(q)) << "y0 at row " << p;
     }
@@ -983,7 +1083,8 @@ TEST(BuilderExecutable, AMechanismBuildKilledPartWayResumesToTheSameDatabase) {
   // without interruption): rank 0 dies after 30 new points, in the second refinement round. The
   // resumed build takes the checkpoint's points (uniform and refined) and gives the same database.
   const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
-  const std::string input = kSrc + "/inputs/slider_crank.toml", args = " --grid-points 16 --refine-tol 1e-2";
+  const std::string input = kSrc + "/inputs/slider_crank.toml",
+                    args = " --grid-points 16 --refine-tol 1e-2";
   const std::string out = ::testing::TempDir() + "/crank_resumed.h5", partial = out + ".partial";
   std::remove(out.c_str());
   std::system(("rm -rf " + partial).c_str());
@@ -1020,8 +1121,9 @@ TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
   ss << f.rdbuf();
   std::string text = ss.str();
   text.replace(text.find("elements = 30"), 13, "elements = 3000");
-  const std::string input = ::testing::TempDir() + "/big.toml", out = ::testing::TempDir() + "/big.h5",
-                    partial = out + ".partial", ref = ::testing::TempDir() + "/big_ref.h5";
+  const std::string input = ::testing::TempDir() + "/big.toml",
+                    out = ::testing::TempDir() + "/big.h5", partial = out + ".partial",
+                    ref = ::testing::TempDir() + "/big_ref.h5";
   std::ofstream(input) << text;
   std::remove(out.c_str());
   std::remove(ref.c_str());
@@ -1031,8 +1133,8 @@ TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   const pid_t pid = fork();
   if (pid == 0) {
-    const std::string cmd = "exec " + std::string(GMP_MPIEXEC) + " 2 " + build + " " + input + " -o " + out +
-                            " --grid-points 241";
+    const std::string cmd = "exec " + std::string(GMP_MPIEXEC) + " 2 " + build + " " + input +
+                            " -o " + out + " --grid-points 241";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), (char*)nullptr);
     _exit(127);
   }
@@ -1062,7 +1164,8 @@ TEST(BuilderExecutable, SigtermStopsAfterThePointAtHandAndTheBuildResumes) {
   e = run("2 " + build + " " + input + " -o " + ref + " --grid-points 241");
   ASSERT_EQ(e.code, 0) << e.output;
   const test::H5Reader a(out), b(ref);
-  for (const std::string& name : b.datasets()) EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
+  for (const std::string& name : b.datasets())
+    EXPECT_EQ(relative_difference(a.read(name), b.read(name)), 0.0) << name;
   std::remove(out.c_str());
   std::remove(ref.c_str());
 }

@@ -23,7 +23,9 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-std::string input(const std::string& name) { return std::string(GMP_SOURCE_DIR) + "/inputs/" + name; }
+std::string input(const std::string& name) {
+  return std::string(GMP_SOURCE_DIR) + "/inputs/" + name;
+}
 
 /// The raw modes of a point by a dense solver on Zᵀ K Z, Zᵀ M Z (independent of SLEPc), with the
 /// static responses the mode set needs.
@@ -37,7 +39,8 @@ RawModes dense_raw_modes(const PointModel& p, int nev, const ModeSetOptions& o) 
   const MatrixXd f = static_response_loads(p, o);
   // No static responses: no solve (Eigen's triangular solve binds a null reference on an empty
   // right-hand side, which UBSan reports).
-  raw.statics = f.cols() ? MatrixXd(Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f))) : MatrixXd(p.M.rows(), 0);
+  raw.statics = f.cols() ? MatrixXd(Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f)))
+                         : MatrixXd(p.M.rows(), 0);
   return raw;
 }
 
@@ -79,7 +82,8 @@ TEST(MechanismPoint, ThirdDerivativeOfTheRigidConfigurationMatchesTheSliderCrank
     const RigidConfiguration r = rigid_configuration(m, VectorXd::Constant(1, th), z);
     z = r.z;
     const long double h = 1e-4L;
-    const double x3 = static_cast<double>((-x2(th + 2 * h) + 8 * x2(th + h) - 8 * x2(th - h) + x2(th - 2 * h)) / (12 * h));
+    const double x3 = static_cast<double>(
+        (-x2(th + 2 * h) + 8 * x2(th + h) - 8 * x2(th - h) + x2(th - 2 * h)) / (12 * h));
     worst = std::max(worst, std::abs(r.q_theta3(xB) - x3));
     size = std::max(size, std::abs(x3));
   }
@@ -93,13 +97,14 @@ VectorXd aligned(const Model::Sparse& M, const VectorXd& a, VectorXd b) {
   return b;
 }
 
-void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetOptions& o, double tol,
-                         double h = 1e-4) {
+void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetOptions& o,
+                         double tol, double h = 1e-4) {
   const std::string file = spec.path;
   const Mechanism m(spec);
   VectorXd z;
   m.initial_pose(z);
-  const int nev = eigenpairs_needed(o, static_cast<int>(linearize_at(m, theta, z).null_space.Z.cols()));
+  const int nev =
+      eigenpairs_needed(o, static_cast<int>(linearize_at(m, theta, z).null_space.Z.cols()));
   auto modes_at = [&](double th, PointModel* pm) {
     *pm = linearize_at(m, th, z);
     return gmp_modes(m, *pm, dense_raw_modes(*pm, nev, o), o);
@@ -114,9 +119,10 @@ void check_sensitivities(const MechanismSpec& spec, double theta, const ModeSetO
     const VectorXd plus = aligned(p.M, c.psi.col(j), a.psi.col(j));
     const VectorXd minus = aligned(p.M, c.psi.col(j), b.psi.col(j));
     const VectorXd fd = (plus - minus) / (2 * h);
-    const double err = (c.psi_theta[0].col(j) - fd).norm() / std::max(fd.norm(), c.psi.col(j).norm());
-    std::printf("  %s theta %.4f: mode %d, |psi_theta - central difference| / |psi| = %.2e\n", file.c_str(), theta,
-                j + 1, err);
+    const double err =
+        (c.psi_theta[0].col(j) - fd).norm() / std::max(fd.norm(), c.psi.col(j).norm());
+    std::printf("  %s theta %.4f: mode %d, |psi_theta - central difference| / |psi| = %.2e\n",
+                file.c_str(), theta, j + 1, err);
     worst = std::max(worst, err);
   }
   EXPECT_LT(worst, tol);
@@ -129,7 +135,8 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
   ModeSetOptions o;
   o.eigenmodes = 4;
   o.inertial_static = true;
-  for (double th : {0.4, 2.0, 4.5}) check_sensitivities(read_mechanism(input("slider_crank.toml")), th, o, 1e-6);
+  for (double th : {0.4, 2.0, 4.5})
+    check_sensitivities(read_mechanism(input("slider_crank.toml")), th, o, 1e-6);
 }
 
 // The slider beam as a mechanism: its lowest eigenmodes alternate between the part beyond the
@@ -141,16 +148,20 @@ TEST(MechanismPoint, SliderCrankModeSensitivitiesMatchCentralDifferences) {
 // sensitivities match central differences.
 TEST(MechanismPoint, ASlidingCoordinatesBreaksAreTheBeamsElementNodesAndTheGridSplitsThere) {
   // The slider beam: 30 elements over L = 0.53 m, so the 29 inner nodes k L / 30.
-  const std::vector<double> breaks = Mechanism(read_mechanism(input("slider_beam_2eig.toml"))).rigid_coordinates()[0].breaks;
+  const std::vector<double> breaks =
+      Mechanism(read_mechanism(input("slider_beam_2eig.toml"))).rigid_coordinates()[0].breaks;
   ASSERT_EQ(breaks.size(), 29u);
   for (int k = 1; k <= 29; ++k) EXPECT_NEAR(breaks[k - 1], 0.53 * k / 30, 1e-15);
-  EXPECT_TRUE(Mechanism(read_mechanism(input("slider_crank.toml"))).rigid_coordinates()[0].breaks.empty());
+  EXPECT_TRUE(
+      Mechanism(read_mechanism(input("slider_crank.toml"))).rigid_coordinates()[0].breaks.empty());
   // On [0, 1] by 0.25, breaks at 0.5 (a grid point, which goes), 0.6 (none near) and 1.0 (the end:
   // not inside); a spacing of 0.01.
   int pairs = -1;
-  const std::vector<double> x = split_at_breaks({0.0, 0.25, 0.5, 0.75, 1.0}, {0.5, 0.6, 1.0}, 0.01, &pairs);
+  const std::vector<double> x =
+      split_at_breaks({0.0, 0.25, 0.5, 0.75, 1.0}, {0.5, 0.6, 1.0}, 0.01, &pairs);
   EXPECT_EQ(pairs, 2);
-  const std::vector<double> expected = {0.0, 0.25, 0.5 - 1e-7, 0.5 + 1e-7, 0.6 - 1e-7, 0.6 + 1e-7, 0.75, 1.0};
+  const std::vector<double> expected = {0.0,        0.25,       0.5 - 1e-7, 0.5 + 1e-7,
+                                        0.6 - 1e-7, 0.6 + 1e-7, 0.75,       1.0};
   ASSERT_EQ(x.size(), expected.size());
   for (size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(x[i], expected[i], 1e-16) << i;
 }
@@ -164,7 +175,8 @@ TEST(MechanismPoint, ParticipationKeepsTheSliderBeamsLoadedModes) {
     return z0;
   }();
   const BeamProperties& beam = spec.bodies.front().material;
-  const double L = beam.length, c = std::sqrt(beam.youngs_modulus * beam.inertia / (beam.density * beam.area));
+  const double L = beam.length,
+               c = std::sqrt(beam.youngs_modulus * beam.inertia / (beam.density * beam.area));
   auto clamped_free = [&](double beta, double l) { return beta * beta / (2 * M_PI * l * l) * c; };
   const double b1 = 1.8751040687, b2 = 4.6940911330;  // the roots of cos β cosh β = −1
   ASSERT_EQ(spec.bodies.front().name, "beam");
@@ -182,14 +194,19 @@ TEST(MechanismPoint, ParticipationKeepsTheSliderBeamsLoadedModes) {
     const VectorXd part = participation(m, p, raw);
     const PointModes kept = point_modes(p, raw, o, &part), lowest = point_modes(p, raw, plain);
     auto hz = [&](const PointModes& s, int j) {
-      return std::sqrt(s.psi.col(j).dot(p.K * s.psi.col(j)) / s.psi.col(j).dot(p.M * s.psi.col(j))) / (2 * M_PI);
+      return std::sqrt(s.psi.col(j).dot(p.K * s.psi.col(j)) /
+                       s.psi.col(j).dot(p.M * s.psi.col(j))) /
+             (2 * M_PI);
     };
-    std::printf("  theta %.2f: kept %.1f, %.1f Hz (loaded part %.1f, %.1f); lowest %.1f, %.1f Hz (other part %.1f)\n",
-                th, hz(kept, 0), hz(kept, 1), clamped_free(b1, L - th), clamped_free(b2, L - th), hz(lowest, 0),
-                hz(lowest, 1), clamped_free(b1, th));
+    std::printf(
+        "  theta %.2f: kept %.1f, %.1f Hz (loaded part %.1f, %.1f); lowest %.1f, %.1f Hz (other "
+        "part %.1f)\n",
+        th, hz(kept, 0), hz(kept, 1), clamped_free(b1, L - th), clamped_free(b2, L - th),
+        hz(lowest, 0), hz(lowest, 1), clamped_free(b1, th));
     EXPECT_NEAR(hz(kept, 0) / clamped_free(b1, L - th), 1.0, 0.03);
     EXPECT_NEAR(hz(kept, 1) / clamped_free(b2, L - th), 1.0, 0.03);
-    EXPECT_NEAR(hz(lowest, 1) / clamped_free(b1, th), 1.0, 0.03) << "the plain second mode is the other part's first";
+    EXPECT_NEAR(hz(lowest, 1) / clamped_free(b1, th), 1.0, 0.03)
+        << "the plain second mode is the other part's first";
     EXPECT_LT(part(1), 1e-3) << "the other part's first mode";
     EXPECT_GT(part(0), 0.1);
     EXPECT_GT(part(2), 0.1);
@@ -225,7 +242,8 @@ TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysConti
   o.participation_min = 0.01;
   auto sets = [&](double th, PointModes* turned, PointModes* plain) {
     const PointModel p = linearize_at(m, th, z);
-    const RawModes raw = dense_raw_modes(p, eigenpairs_needed(o, static_cast<int>(p.null_space.Z.cols())), o);
+    const RawModes raw =
+        dense_raw_modes(p, eigenpairs_needed(o, static_cast<int>(p.null_space.Z.cols())), o);
     *turned = gmp_modes(m, p, raw, o);
     const VectorXd part = participation(m, p, raw);
     *plain = point_modes(p, raw, o, &part);
@@ -248,9 +266,11 @@ TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysConti
     prev_t = t;
     prev_p = pl;
   }
-  std::printf("  least MAC between neighbours on [0.149, 0.157]: turned %.6f, plain %.6f\n", worst_turned, worst_plain);
+  std::printf("  least MAC between neighbours on [0.149, 0.157]: turned %.6f, plain %.6f\n",
+              worst_turned, worst_plain);
   EXPECT_GT(worst_turned, 0.99);
-  EXPECT_LT(worst_plain, 0.5) << "the plain set no longer jumps here: the test does not see the veering";
+  EXPECT_LT(worst_plain, 0.5)
+      << "the plain set no longer jumps here: the test does not see the veering";
   // Turned fully at 0.1505 and 0.1515 m; at 0.1553 m the blends in |β*| and in κ are part way
   // (w = 0.17): their slopes enter. There w falls from 1 to 0 within 2 mm, and the central
   // difference's truncation dominates down to h = 1e-6 m (measured at 0.1575 m with the former
@@ -263,7 +283,8 @@ TEST(MechanismPoint, TheSliderBeamsVeeringPairIsTurnedSoThatTheModeSetStaysConti
     ASSERT_GE(v.pair_of[1], 0) << "theta " << th << ": the veering pair is not turned";
     const VeeringPair& vp = v.pairs[v.pair_of[1]];
     EXPECT_EQ(vp.i, 1);
-    EXPECT_TRUE(th < 0.152 ? vp.weight == 1.0 : vp.weight > 0.1 && vp.weight < 0.9) << th << ": w = " << vp.weight;
+    EXPECT_TRUE(th < 0.152 ? vp.weight == 1.0 : vp.weight > 0.1 && vp.weight < 0.9)
+        << th << ": w = " << vp.weight;
     check_sensitivities(spec, th, o, 1e-5, th < 0.152 ? 1e-5 : 1e-6);
   }
 }
@@ -310,11 +331,13 @@ TEST(MechanismPoint, ATurnedPairsDerivativeHoldsInsideItsBlends) {
     ASSERT_EQ(b.cols(), 2);
     const MatrixXd d = veering_pair_derivatives(p, vp);
     for (int j = 0; j < 2; ++j) {
-      const VectorXd fd = (aligned(p.M, c.col(j), a.col(j)) - aligned(p.M, c.col(j), b.col(j))) / (2 * h);
+      const VectorXd fd =
+          (aligned(p.M, c.col(j), a.col(j)) - aligned(p.M, c.col(j), b.col(j))) / (2 * h);
       const double err = (d.col(j) - fd).norm() / std::max(fd.norm(), c.col(j).norm());
-      std::printf("  crank theta %.2f: w_beta %.3f, w_minor %.3f, w_coupling %.3f; turned vector %d: "
-                  "|derivative - central difference| / |psi| = %.2e\n",
-                  th, vp.w_beta, vp.w_minor, vp.w_coupling, j + 1, err);
+      std::printf(
+          "  crank theta %.2f: w_beta %.3f, w_minor %.3f, w_coupling %.3f; turned vector %d: "
+          "|derivative - central difference| / |psi| = %.2e\n",
+          th, vp.w_beta, vp.w_minor, vp.w_coupling, j + 1, err);
       EXPECT_LT(err, 1e-6);
     }
   }
@@ -333,8 +356,10 @@ MechanismSpec loaded_crank() {
   std::ifstream f(input("slider_crank.toml"));
   std::ostringstream text;
   text << f.rdbuf()
-       << "\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = \"piston\"\ntype = \"force\"\nframe = \"block\"\n"
-          "force = [-30.0, 0.0]\n\n[[loads]]\nname = \"twist\"\ntype = \"moment\"\nframe = \"rod@0.07\"\nmoment = 2.0\n";
+       << "\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = \"piston\"\ntype = "
+          "\"force\"\nframe = \"block\"\n"
+          "force = [-30.0, 0.0]\n\n[[loads]]\nname = \"twist\"\ntype = \"moment\"\nframe = "
+          "\"rod@0.07\"\nmoment = 2.0\n";
   return parse_mechanism(text.str(), "loaded_crank.toml");
 }
 
@@ -369,12 +394,14 @@ TEST(MechanismPoint, ALoadsStaticModeMakesItsStaticResponseExact) {
       const MatrixXd Kr = modes.psi.transpose() * (p.K * modes.psi);
       const VectorXd x = modes.psi * Kr.ldlt().solve(modes.psi.transpose() * p.load_f.col(k));
       const double err = (x - exact).norm() / exact.norm();
-      std::printf("  load %d, %s its static mode: |reduced - full static response| / |full| = %.2e\n", k,
-                  with ? "with" : "without", err);
+      std::printf(
+          "  load %d, %s its static mode: |reduced - full static response| / |full| = %.2e\n", k,
+          with ? "with" : "without", err);
       if (with) {
         EXPECT_LT(err, 1e-10) << "load " << k;
       } else {
-        EXPECT_GT(err, 1e-3) << "load " << k << ": two eigenmodes already hold it, so the test shows nothing";
+        EXPECT_GT(err, 1e-3) << "load " << k
+                             << ": two eigenmodes already hold it, so the test shows nothing";
       }
     }
   }
@@ -412,8 +439,9 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
       const PointModes c = at(theta, &p), a = at(theta + 1e-5, &pp), b = at(theta - 1e-5, &pm);
       const MatrixXd fd = (a.psi - b.psi) / 2e-5;
       const double err = (c.psi_theta[0] - fd).norm() / std::max(fd.norm(), c.psi.norm());
-      std::printf("  fixed basis (%s) at theta %.1f: |psi_theta - central difference| / |.| = %.2e\n",
-                  turn ? "turned" : "frozen", theta, err);
+      std::printf(
+          "  fixed basis (%s) at theta %.1f: |psi_theta - central difference| / |.| = %.2e\n",
+          turn ? "turned" : "frozen", theta, err);
       EXPECT_LT(err, 1e-7);
       EXPECT_LT((p.B * c.psi).cwiseAbs().maxCoeff(), 1e-10 * c.psi.cwiseAbs().maxCoeff());
       if (!turn) {
@@ -429,7 +457,8 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
 
 /// The full model's nonlinear static solution with θ and the joints held, under the constant load
 /// f: Newton on [f_int(q) + Bᵀλ − f; the held constraints' change from ρ] from q = ρ + u0.
-VectorXd held_static_solution(const Model& m, const PointModel& p, const VectorXd& f, const VectorXd& u0) {
+VectorXd held_static_solution(const Model& m, const PointModel& p, const VectorXd& f,
+                              const VectorXd& u0) {
   const int n = m.n_dof(), mc = m.n_constraints(), nb = static_cast<int>(p.null_space.rows.size());
   const std::vector<RigidCoordinate> coords = m.rigid_coordinates();
   VectorXd phi0;
@@ -511,8 +540,8 @@ TEST(MechanismPoint, SecondOrderOutputsFollowTheNonlinearStaticSolutionToThirdOr
     for (int k = 0; k < n_out; ++k) {
       if (info[k].depends != OutputInfo::Depends::configuration) continue;
       const double o1 = std::log2(e1[1](k) / e1[2](k)), o2 = std::log2(e2[1](k) / e2[2](k));
-      std::printf("  %s %-6s linear: error %.2e (order %.2f); second order: %.2e (order %.2f)\n", file,
-                  info[k].name.c_str(), e1[2](k), o1, e2[2](k), o2);
+      std::printf("  %s %-6s linear: error %.2e (order %.2f); second order: %.2e (order %.2f)\n",
+                  file, info[k].name.c_str(), e1[2](k), o1, e2[2](k), o2);
       // An output linear in q near ρ (the spin-up's tip_w, in the hub's frame) has no second order
       // to capture: its linearization is already third order, and stays so.
       EXPECT_GT(o2, 2.8) << file << " " << info[k].name;
@@ -534,7 +563,8 @@ TEST(MechanismPoint, TheProjectionHoldsItsIdentities) {
   // mode, near the pinned-pinned 203 Hz (the block and the crank's tip make the ends pins).
   EXPECT_NEAR(r.M(0, 0), 1.0, 1e-12);
   EXPECT_NEAR(r.M(1, 1), 1.0, 1e-12);
-  EXPECT_NEAR(std::sqrt(r.K(0, 0)) / (2 * M_PI), modes.frequency_hz(0), 1e-9 * modes.frequency_hz(0));
+  EXPECT_NEAR(std::sqrt(r.K(0, 0)) / (2 * M_PI), modes.frequency_hz(0),
+              1e-9 * modes.frequency_hz(0));
   EXPECT_NEAR(modes.frequency_hz(0), 203.2, 2.0);
   // The inertial modes are M-orthonormal to the rest.
   EXPECT_LT((r.M - MatrixXd::Identity(4, 4)).cwiseAbs().maxCoeff(), 1e-10);
@@ -575,15 +605,20 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
   // (2I/A) ∫ [x φ' φ'' − ½ (L² − x²) φ''²] dx / ∫ φ² dx (I/A = 5e-4 m², −3.6e-5 of the Southwell
   // coefficient).
   const double L = 10.0, beta = 1.8751040687119611 / L;
-  const double sigma = (std::cosh(beta * L) + std::cos(beta * L)) / (std::sinh(beta * L) + std::sin(beta * L));
+  const double sigma =
+      (std::cosh(beta * L) + std::cos(beta * L)) / (std::sinh(beta * L) + std::sin(beta * L));
   auto dphi = [&](double x) {
-    return beta * (std::sinh(beta * x) + std::sin(beta * x) - sigma * (std::cosh(beta * x) - std::cos(beta * x)));
+    return beta * (std::sinh(beta * x) + std::sin(beta * x) -
+                   sigma * (std::cosh(beta * x) - std::cos(beta * x)));
   };
   auto ddphi = [&](double x) {
-    return beta * beta * (std::cosh(beta * x) + std::cos(beta * x) - sigma * (std::sinh(beta * x) + std::sin(beta * x)));
+    return beta * beta *
+           (std::cosh(beta * x) + std::cos(beta * x) -
+            sigma * (std::sinh(beta * x) + std::sin(beta * x)));
   };
   auto phi = [&](double x) {
-    return std::cosh(beta * x) - std::cos(beta * x) - sigma * (std::sinh(beta * x) - std::sin(beta * x));
+    return std::cosh(beta * x) - std::cos(beta * x) -
+           sigma * (std::sinh(beta * x) - std::sin(beta * x));
   };
   double num = 0, den = 0, bend = 0;
   const int n = 20000;  // Simpson's rule: error ~1e-15 relative
@@ -593,9 +628,12 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
     den += w * phi(x) * phi(x);
     bend += w * (x * dphi(x) * ddphi(x) - 0.5 * (L * L - x * x) * ddphi(x) * ddphi(x));
   }
-  const double southwell = num / den, I_over_A = 2.0e-7 / 4.0e-4, tangent = southwell + 2 * I_over_A * bend / den;
-  std::printf("  Southwell coefficient of the exact first mode %.9f, with the bending's displacement part %.9f\n",
-              southwell, tangent);
+  const double southwell = num / den, I_over_A = 2.0e-7 / 4.0e-4,
+               tangent = southwell + 2 * I_over_A * bend / den;
+  std::printf(
+      "  Southwell coefficient of the exact first mode %.9f, with the bending's displacement part "
+      "%.9f\n",
+      southwell, tangent);
   EXPECT_NEAR(southwell, 1.193, 1e-3) << "the quadrature of the closed form";
 
   const Mechanism m(read_mechanism(input("spin_up.toml")));
@@ -611,8 +649,11 @@ TEST(MechanismPoint, TheSpinningArmsStiffeningMatchesTheExactModesSouthwellCoeff
     const PointModes modes = point_modes(p, dense_raw_modes(p, 3, o), o);
     const MechanismRecord r = project_point(m, p, modes);
     const MechanismRecord rs = project_point(m, p, point_modes(p, dense_raw_modes(p, 3, os), os));
-    std::printf("  theta = %.1f: Kg2(0,0) / M(0,0) = %.9f (stress part %.9f), Kg1(0,0) = %.3e, |Kg2 - Kg2'| = %.1e\n",
-                th, r.Kg2(0, 0) / r.M(0, 0), rs.Kg2(0, 0) / rs.M(0, 0), r.Kg1(0, 0), (r.Kg2 - r.Kg2.transpose()).norm());
+    std::printf(
+        "  theta = %.1f: Kg2(0,0) / M(0,0) = %.9f (stress part %.9f), Kg1(0,0) = %.3e, |Kg2 - "
+        "Kg2'| = %.1e\n",
+        th, r.Kg2(0, 0) / r.M(0, 0), rs.Kg2(0, 0) / rs.M(0, 0), r.Kg1(0, 0),
+        (r.Kg2 - r.Kg2.transpose()).norm());
     EXPECT_NEAR(rs.Kg2(0, 0) / rs.M(0, 0), southwell, 1e-6 * southwell) << "theta = " << th;
     EXPECT_NEAR(r.Kg2(0, 0) / r.M(0, 0), tangent, 1e-6 * southwell) << "theta = " << th;
     // A rigid rotation of the whole system: the reduced stiffening does not depend on θ.
@@ -650,15 +691,18 @@ TEST(MechanismPoint, ThePrestressForceAndStiffnessFollowTheFullModelToSecondOrde
   os.prestress_tangent = false;
   const PointModel p = linearize_at(m, 0.8, initial_pose(m));
   const PointModes modes = point_modes(p, dense_raw_modes(p, 4, o), o);
-  const MechanismRecord r = project_point(m, p, modes), rs = project_point(m, p, point_modes(p, dense_raw_modes(p, 4, os), os));
+  const MechanismRecord r = project_point(m, p, modes),
+                        rs = project_point(m, p, point_modes(p, dense_raw_modes(p, 4, os), os));
   const MatrixXd& Psi = modes.psi;
   for (const auto& [a, b] : {std::pair{1.0, 0.0}, {0.0, 1.0}, {1.0, 1.0}}) {
     const VectorXd u = a * modes.prestress.col(0) + b * modes.prestress.col(1);
-    const VectorXd du = r.M.ldlt().solve(Psi.transpose() * (p.M * u));  // Ψ du = u: the M-projection
+    const VectorXd du =
+        r.M.ldlt().solve(Psi.transpose() * (p.M * u));  // Ψ du = u: the M-projection
     ASSERT_LT((Psi * du - u).norm(), 1e-9 * u.norm()) << "the prestress lies in the span";
     const double base = 2e-5 / u.lpNorm<Eigen::Infinity>();  // the largest DOF moves 20 µm
     const MatrixXd Kg = a * r.Kg1 + b * r.Kg2, Kgs = a * rs.Kg1 + b * rs.Kg2;
-    const VectorXd P = a * a * r.prestress_force.row(0).transpose() + a * b * r.prestress_force.row(1).transpose() +
+    const VectorXd P = a * a * r.prestress_force.row(0).transpose() +
+                       a * b * r.prestress_force.row(1).transpose() +
                        b * b * r.prestress_force.row(2).transpose();
     std::vector<double> ef, ef_lin, ek, ek_stress;
     for (double scale : {1.0, 0.5, 0.25}) {
@@ -676,9 +720,12 @@ TEST(MechanismPoint, ThePrestressForceAndStiffnessFollowTheFullModelToSecondOrde
       ek_stress.push_back((rs.K.topLeftCorner(2, 2) + eps * Kgs.topLeftCorner(2, 2) - KE).norm());
     }
     auto order = [](const std::vector<double>& e) { return std::log2(e[1] / e[2]); };
-    std::printf("  (a, b) = (%g, %g): force %.2e (order %.2f), linear %.2e (order %.2f); eigenmodes' tangent %.2e "
-                "(order %.2f), stress part alone %.2e (order %.2f)\n",
-                a, b, ef[2], order(ef), ef_lin[2], order(ef_lin), ek[2], order(ek), ek_stress[2], order(ek_stress));
+    std::printf(
+        "  (a, b) = (%g, %g): force %.2e (order %.2f), linear %.2e (order %.2f); eigenmodes' "
+        "tangent %.2e "
+        "(order %.2f), stress part alone %.2e (order %.2f)\n",
+        a, b, ef[2], order(ef), ef_lin[2], order(ef_lin), ek[2], order(ek), ek_stress[2],
+        order(ek_stress));
     EXPECT_GT(order(ef), 2.8) << a << ", " << b;
     EXPECT_LT(ef[2], 0.1 * ef_lin[2]) << a << ", " << b;
     EXPECT_GT(order(ek), 1.8) << a << ", " << b;
@@ -713,7 +760,8 @@ TEST(MechanismPoint, TheModalPrestressIsTheStrainEnergysTaylorSeriesAlongTheMode
   const int nd = static_cast<int>(Psi.cols());
   ASSERT_EQ(built.K3.rows(), nd);
   ASSERT_EQ(built.K4.rows(), nd * nd);
-  EXPECT_EQ(built.Kg1.norm() + built.Kg2.norm() + built.prestress_force.norm(), 0.0) << "no θ̈, θ̇² prestress beside it";
+  EXPECT_EQ(built.Kg1.norm() + built.Kg2.norm() + built.prestress_force.norm(), 0.0)
+      << "no θ̈, θ̇² prestress beside it";
   MechanismRecord r = built;  // the Taylor series itself, without the condensed stiff directions
   modal_prestress(m, p, Psi, &r, false);
   EXPECT_EQ((r.K3 - built.K3).norm(), 0.0) << "the condensation changes the quartic terms alone";
@@ -735,7 +783,8 @@ TEST(MechanismPoint, TheModalPrestressIsTheStrainEnergysTaylorSeriesAlongTheMode
     *f3 = 0.5 * A * d, *f4 = B * d / 6.0, *k3 = A, *k4 = 0.5 * B;
   };
   // Directions: an eigenmode with an inertial mode (bending with stretch), and all four.
-  const std::vector<VectorXd> directions = {(VectorXd(4) << 1, 0, 1, 0).finished(), VectorXd::Ones(4)};
+  const std::vector<VectorXd> directions = {(VectorXd(4) << 1, 0, 1, 0).finished(),
+                                            VectorXd::Ones(4)};
   for (const VectorXd& dir : directions) {
     const double base = 2e-3 / (Psi * dir).lpNorm<Eigen::Infinity>();  // the largest DOF moves 2 mm
     std::vector<double> e4, e3, ek;
@@ -753,8 +802,9 @@ TEST(MechanismPoint, TheModalPrestressIsTheStrainEnergysTaylorSeriesAlongTheMode
       ek.push_back((r.K + k3 + k4 - Psi.transpose() * (Kq * Psi)).norm());
     }
     auto order = [](const std::vector<double>& e) { return std::log2(e[1] / e[2]); };
-    std::printf("  force with K4 %.2e (order %.2f), without %.2e (order %.2f); tangent %.2e (order %.2f)\n", e4[2],
-                order(e4), e3[2], order(e3), ek[2], order(ek));
+    std::printf(
+        "  force with K4 %.2e (order %.2f), without %.2e (order %.2f); tangent %.2e (order %.2f)\n",
+        e4[2], order(e4), e3[2], order(e3), ek[2], order(ek));
     EXPECT_GT(order(e4), 3.7);
     EXPECT_GT(order(e3), 2.8);
     EXPECT_GT(order(ek), 2.8);

@@ -25,7 +25,9 @@ using Eigen::MatrixXd;
 using Eigen::Vector2d;
 using Eigen::VectorXd;
 
-std::string input(const std::string& name) { return std::string(GMP_SOURCE_DIR) + "/inputs/" + name; }
+std::string input(const std::string& name) {
+  return std::string(GMP_SOURCE_DIR) + "/inputs/" + name;
+}
 
 VectorXd initial_pose(const Model& m) {
   VectorXd z;
@@ -39,14 +41,16 @@ VectorXd at(double t1, double t2) { return (VectorXd(2) << t1, t2).finished(); }
 RawModes dense_raw_modes(const PointModel& p, int nev, const ModeSetOptions& o) {
   const Model::Sparse& Z = p.null_space.Z;
   const MatrixXd Kz = MatrixXd(Z.transpose() * p.K * Z), Mz = MatrixXd(Z.transpose() * p.M * Z);
-  const Eigen::GeneralizedSelfAdjointEigenSolver<MatrixXd> es(0.5 * (Kz + Kz.transpose()), 0.5 * (Mz + Mz.transpose()));
+  const Eigen::GeneralizedSelfAdjointEigenSolver<MatrixXd> es(0.5 * (Kz + Kz.transpose()),
+                                                              0.5 * (Mz + Mz.transpose()));
   RawModes raw;
   raw.lambda = es.eigenvalues().head(nev);
   raw.phi = Z * es.eigenvectors().leftCols(nev);
   const MatrixXd f = static_response_loads(p, o);
   // No static responses: no solve (Eigen's triangular solve binds a null reference on an empty
   // right-hand side, which UBSan reports).
-  raw.statics = f.cols() ? MatrixXd(Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f))) : MatrixXd(p.M.rows(), 0);
+  raw.statics = f.cols() ? MatrixXd(Z * Kz.ldlt().solve(MatrixXd(Z.transpose() * f)))
+                         : MatrixXd(p.M.rows(), 0);
   return raw;
 }
 
@@ -90,7 +94,8 @@ MatrixXd turned(const Mechanism& m, const MatrixXd& U, double d) {
   for (const BodySpec& b : m.spec().bodies) {
     const int dof0 = m.body_dof(b.name);
     const int pairs = b.type == BodySpec::Type::beam ? 2 * (b.section.elements + 1) : 1;
-    for (int k = 0; k < pairs; ++k) out.middleRows(dof0 + 2 * k, 2) = R * U.middleRows(dof0 + 2 * k, 2);
+    for (int k = 0; k < pairs; ++k)
+      out.middleRows(dof0 + 2 * k, 2) = R * U.middleRows(dof0 + 2 * k, 2);
   }
   return out;
 }
@@ -111,11 +116,14 @@ TEST(SeveralCoordinates, TheArmsMixedDerivativesAreTheRigidChains) {
       const Vector2d e1(std::cos(t1), std::sin(t1)), e12(std::cos(t1 + t2), std::sin(t1 + t2));
       const Vector2d tip = 0.5 * (e1 + e12), b = 0.5 * e12;
       const Vector2d exact1[2] = {J(tip), J(b)};
-      const Vector2d exact2[3] = {-tip, -b, -b};                 // (1,1) (1,2) (2,2)
+      const Vector2d exact2[3] = {-tip, -b, -b};                  // (1,1) (1,2) (2,2)
       const Vector2d exact3[4] = {-J(tip), -J(b), -J(b), -J(b)};  // (1,1,1) (1,1,2) (1,2,2) (2,2,2)
-      for (int i = 0; i < 2; ++i) worst = std::max(worst, (r.q1.col(i).segment<2>(p) - exact1[i]).norm());
-      for (int c = 0; c < 3; ++c) worst = std::max(worst, (r.q2.col(c).segment<2>(p) - exact2[c]).norm());
-      for (int c = 0; c < 4; ++c) worst = std::max(worst, (r.q3.col(c).segment<2>(p) - exact3[c]).norm());
+      for (int i = 0; i < 2; ++i)
+        worst = std::max(worst, (r.q1.col(i).segment<2>(p) - exact1[i]).norm());
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, (r.q2.col(c).segment<2>(p) - exact2[c]).norm());
+      for (int c = 0; c < 4; ++c)
+        worst = std::max(worst, (r.q3.col(c).segment<2>(p) - exact3[c]).norm());
       EXPECT_EQ(pair_index(1, 0, 2), 1);
       EXPECT_EQ(triple_index(1, 0, 1, 2), 2);
     }
@@ -128,7 +136,8 @@ TEST(SeveralCoordinates, OneCoordinatesDerivativesAreTheDirectionalOnesBitForBit
   const VectorXd theta = VectorXd::Constant(1, 0.9);
   const RigidConfiguration c = rigid_configuration(m, theta, initial_pose(m));
   const RigidDerivatives d = rigid_derivatives(m, theta, initial_pose(m));
-  EXPECT_TRUE(d.q1.col(0) == c.q_theta && d.q2.col(0) == c.q_theta2 && d.q3.col(0) == c.q_theta3 && d.z1.col(0) == c.z_theta);
+  EXPECT_TRUE(d.q1.col(0) == c.q_theta && d.q2.col(0) == c.q_theta2 && d.q3.col(0) == c.q_theta3 &&
+              d.z1.col(0) == c.z_theta);
 }
 
 TEST(SeveralCoordinates, EachCoordinatesModeSensitivityMatchesCentralDifferences) {
@@ -151,11 +160,14 @@ TEST(SeveralCoordinates, EachCoordinatesModeSensitivityMatchesCentralDifferences
     for (int i = 0; i < 2; ++i) {
       const VectorXd e = VectorXd::Unit(2, i);
       const ArmPoint a = arm_point(m, theta + h * e, o), b = arm_point(m, theta - h * e, o);
-      const VectorXd sa = signs(c.p.M, c.modes.psi, a.modes.psi), sb = signs(c.p.M, c.modes.psi, b.modes.psi);
+      const VectorXd sa = signs(c.p.M, c.modes.psi, a.modes.psi),
+                     sb = signs(c.p.M, c.modes.psi, b.modes.psi);
       for (int j = h < 5e-3 ? 0 : 2; j < (h < 5e-3 ? 2 : 6); ++j) {
         const VectorXd fd = (sa(j) * a.modes.psi.col(j) - sb(j) * b.modes.psi.col(j)) / (2 * h);
-        const double err = (c.modes.psi_theta[i].col(j) - fd).norm() / std::max(fd.norm(), c.modes.psi.col(j).norm());
-        std::printf("  theta_%d, mode %d, h %g: |psi_theta - central difference| / |psi| = %.2e\n", i + 1, j + 1, h, err);
+        const double err = (c.modes.psi_theta[i].col(j) - fd).norm() /
+                           std::max(fd.norm(), c.modes.psi.col(j).norm());
+        std::printf("  theta_%d, mode %d, h %g: |psi_theta - central difference| / |psi| = %.2e\n",
+                    i + 1, j + 1, h, err);
         worst[j < 2 ? 0 : 1] = std::max(worst[j < 2 ? 0 : 1], err);
       }
     }
@@ -165,7 +177,8 @@ TEST(SeveralCoordinates, EachCoordinatesModeSensitivityMatchesCentralDifferences
   for (int i = 0; i < 2; ++i)
     EXPECT_LT((c.p.B * c.modes.psi_theta[i] + c.p.dB[i] * c.modes.psi).cwiseAbs().maxCoeff(), 1e-8);
   // The two coordinates' sensitivities differ (the test would pass with one copied into the other).
-  EXPECT_GT((c.modes.psi_theta[0] - c.modes.psi_theta[1]).norm(), 0.1 * c.modes.psi_theta[1].norm());
+  EXPECT_GT((c.modes.psi_theta[0] - c.modes.psi_theta[1]).norm(),
+            0.1 * c.modes.psi_theta[1].norm());
 }
 
 TEST(SeveralCoordinates, TheMixedSecondDerivativeIsSymmetric) {
@@ -208,22 +221,32 @@ TEST(SeveralCoordinates, TheShoulderAngleLeavesEveryReducedMatrixAndTurnsGravity
     const VectorXd s = signs(b.p.M, T, b.modes.psi);
     flip_modes(b.r, s);
     worst_modes = std::max(worst_modes, (b.r.psi - T).norm() / T.norm());
-    auto rel = [](const MatrixXd& x, const MatrixXd& y) { return (x - y).norm() / std::max(y.norm(), 1e-300); };
-    for (const auto& [x, y] : {std::pair{&b.r.M, &ref.r.M}, {&b.r.K, &ref.r.K}, {&b.r.g1, &ref.r.g1}, {&b.r.g2, &ref.r.g2},
+    auto rel = [](const MatrixXd& x, const MatrixXd& y) {
+      return (x - y).norm() / std::max(y.norm(), 1e-300);
+    };
+    for (const auto& [x, y] : {std::pair{&b.r.M, &ref.r.M},
+                               {&b.r.K, &ref.r.K},
+                               {&b.r.g1, &ref.r.g1},
+                               {&b.r.g2, &ref.r.g2},
                                {&b.r.m0, &ref.r.m0}})
       worst_tables = std::max(worst_tables, rel(*x, *y));
     for (int i = 0; i < 2; ++i)
-      worst_tables = std::max({worst_tables, rel(b.r.G1[i], ref.r.G1[i]), rel(b.r.m1[i], ref.r.m1[i])});
+      worst_tables =
+          std::max({worst_tables, rel(b.r.G1[i], ref.r.G1[i]), rel(b.r.m1[i], ref.r.m1[i])});
     for (int k = 0; k < 4; ++k) worst_tables = std::max(worst_tables, rel(b.r.H[k], ref.r.H[k]));
     // Gravity (load 0): Ψᵀg at θ1 + d is cos d Ψᵀg(θ1) + sin d Ψᵀg(θ1 + π/2), its signs those of ref.
     MatrixXd fq = quarter.r.load_f;
-    fq = fq * signs(quarter.p.M, turned(m, ref.modes.psi, M_PI / 2), quarter.modes.psi).asDiagonal();
+    fq =
+        fq * signs(quarter.p.M, turned(m, ref.modes.psi, M_PI / 2), quarter.modes.psi).asDiagonal();
     const MatrixXd harmonic = std::cos(d) * ref.r.load_f + std::sin(d) * fq;
     worst_load = std::max(worst_load, rel(b.r.load_f, harmonic));
-    EXPECT_GT(rel(b.r.load_f, ref.r.load_f), 0.1) << "gravity's projection changes with the shoulder angle";
+    EXPECT_GT(rel(b.r.load_f, ref.r.load_f), 0.1)
+        << "gravity's projection changes with the shoulder angle";
   }
-  std::printf("  turned by the shoulder: modes %.2e, reduced tables %.2e, gravity against its first harmonic %.2e\n",
-              worst_modes, worst_tables, worst_load);
+  std::printf(
+      "  turned by the shoulder: modes %.2e, reduced tables %.2e, gravity against its first "
+      "harmonic %.2e\n",
+      worst_modes, worst_tables, worst_load);
   // Round-off: the eigenmodes agree to 1e-9; the inertial static modes to 5e-7 (see the sensitivity
   // test), and through them G1 and H to 1e-5.
   EXPECT_LT(worst_modes, 2e-6);

@@ -78,11 +78,13 @@ TEST(HermiteBeam, ConstraintDerivativesMatchCentredDifferencesInsideElements) {
   for (double theta : {0.151, 0.2, 0.2345}) {
     const Eigen::MatrixXd B = Eigen::MatrixXd(beam.slider_constraint(theta, 1));
     const Eigen::MatrixXd fd = (Eigen::MatrixXd(beam.slider_constraint(theta + d)) -
-                                Eigen::MatrixXd(beam.slider_constraint(theta - d))) / (2 * d);
+                                Eigen::MatrixXd(beam.slider_constraint(theta - d))) /
+                               (2 * d);
     EXPECT_LT((B - fd).norm(), 1e-6 * B.norm()) << theta;
     const Eigen::MatrixXd B2 = Eigen::MatrixXd(beam.slider_constraint(theta, 2));
     const Eigen::MatrixXd fd2 = (Eigen::MatrixXd(beam.slider_constraint(theta + d, 1)) -
-                                 Eigen::MatrixXd(beam.slider_constraint(theta - d, 1))) / (2 * d);
+                                 Eigen::MatrixXd(beam.slider_constraint(theta - d, 1))) /
+                                (2 * d);
     EXPECT_LT((B2 - fd2).norm(), 1e-6 * B2.norm()) << theta;
   }
 }
@@ -177,7 +179,8 @@ TEST(HermiteBeam, StaticTipDeflectionInsideAnElementIsStifferAndConverges) {
   const double exact = std::pow(ell, 3) / (3 * p.youngs_modulus * p.inertia);
   double previous = 1.0;
   for (int ne : {30, 60, 120, 240}) {
-    const double gap = (exact - test::static_tip_deflection(HermiteBeam(case_beam(ne)), theta)) / exact;
+    const double gap =
+        (exact - test::static_tip_deflection(HermiteBeam(case_beam(ne)), theta)) / exact;
     EXPECT_GT(gap, 0.0) << ne;
     if (ne == 30) {
       EXPECT_NEAR(gap, 0.012, 0.004);

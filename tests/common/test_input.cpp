@@ -61,19 +61,25 @@ TEST(Input, ShippedInputsCarryTheCaseNumbers) {
   EXPECT_EQ(in.text, slurp(kDefault));
 
   // The three mode sets differ only in [reduction].
-  const MechanismSpec a = read_mechanism(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_1eig.toml");
+  const MechanismSpec a =
+      read_mechanism(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_1eig.toml");
   EXPECT_EQ(a.reduction.eigenmodes, 1);
   EXPECT_TRUE(a.reduction.static_loads.empty());
-  const MechanismSpec c = read_mechanism(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_2eig.toml");
+  const MechanismSpec c =
+      read_mechanism(std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_2eig.toml");
   EXPECT_EQ(c.reduction.eigenmodes, 2);
   EXPECT_TRUE(c.reduction.static_loads.empty());
-  auto model_part = [](const std::string& text) { return text.substr(text.find("\n[ground]"), text.find("\n[reduction]") - text.find("\n[ground]")); };
+  auto model_part = [](const std::string& text) {
+    return text.substr(text.find("\n[ground]"),
+                       text.find("\n[reduction]") - text.find("\n[ground]"));
+  };
   EXPECT_EQ(model_part(a.text), model_part(in.text));
   EXPECT_EQ(model_part(c.text), model_part(in.text));
 }
 
 TEST(Input, TheFirstSliderBeamFormatIsRefusedWithItsReplacement) {
-  const std::string old = "[beam]\nlength = 0.53\nelements = 30\n[slider]\ntheta_min = 0.15\ntheta_max = 0.25\n";
+  const std::string old =
+      "[beam]\nlength = 0.53\nelements = 30\n[slider]\ntheta_min = 0.15\ntheta_max = 0.25\n";
   try {
     parse_mechanism(old, "old.toml");
     FAIL() << "accepted";
@@ -108,8 +114,10 @@ std::string refusal(const std::string& find, const std::string& replace) {
 TEST(Input, MessagesStateTheAcceptedRange) {
   // The database's mode limit (the runtime's GMP_MAX_MODES) is checked where the input is read.
   EXPECT_NE(refusal("eigenmodes = 1", "eigenmodes = 17").find("[0, 15]"), std::string::npos);
-  EXPECT_NE(refusal("eigenmodes = 1", "eigenmodes = 16").find("at most 16 modes"), std::string::npos);
-  EXPECT_NE(refusal("grid_points = 101", "grid_points = 1").find("[2, 100000000]"), std::string::npos);
+  EXPECT_NE(refusal("eigenmodes = 1", "eigenmodes = 16").find("at most 16 modes"),
+            std::string::npos);
+  EXPECT_NE(refusal("grid_points = 101", "grid_points = 1").find("[2, 100000000]"),
+            std::string::npos);
   // 15 eigenmodes and the static mode make 16: accepted.
   EXPECT_EQ(refusal("eigenmodes = 1", "eigenmodes = 15"), "accepted");
 }
@@ -163,16 +171,19 @@ TEST(Input, MissingEmptyAndDirectoryInputsAreRefused) {
 
 TEST(Input, SetChangesValuesAndTheRecordedTextReproducesThem) {
   const std::vector<std::string> sets = {"bodies.beam.elements=60", "integrator.step=1e-5",
-                                         "coordinates.theta.motion.amplitude=0.03", "loads[0].history.amplitude=2.0"};
+                                         "coordinates.theta.motion.amplitude=0.03",
+                                         "loads[0].history.amplitude=2.0"};
   const MechanismSpec in = read_mechanism(kDefault, sets);
   EXPECT_EQ(in.bodies[0].material.elements, 60);
   EXPECT_EQ(in.integrator.step, 1e-5);
   EXPECT_EQ(in.coordinates[0].motion.amplitude, 0.03);
   EXPECT_EQ(in.loads[0].history.amplitude, 2.0);
   // The text a database records parses to the same input, and says what was changed.
-  EXPECT_EQ(in.text.rfind("# gmp: the input " + kDefault + ", with these --set changes applied on top:\n"
-                          "#@set bodies.beam.elements=60\n#@set integrator.step=1e-5\n"
-                          "#@set coordinates.theta.motion.amplitude=0.03\n#@set loads[0].history.amplitude=2.0\n",
+  EXPECT_EQ(in.text.rfind("# gmp: the input " + kDefault +
+                              ", with these --set changes applied on top:\n"
+                              "#@set bodies.beam.elements=60\n#@set integrator.step=1e-5\n"
+                              "#@set coordinates.theta.motion.amplitude=0.03\n#@set "
+                              "loads[0].history.amplitude=2.0\n",
                           0),
             0u);
   // The file's own text follows, unchanged.
@@ -189,8 +200,9 @@ TEST(Input, SetChangesValuesAndTheRecordedTextReproducesThem) {
   const MechanismSpec twice = parse_mechanism(in.text, "recorded", {"bodies.beam.elements=40"});
   EXPECT_EQ(twice.bodies[0].material.elements, 40);
   EXPECT_EQ(twice.integrator.step, 1e-5);
-  EXPECT_NE(twice.text.find("#@set loads[0].history.amplitude=2.0\n#@set bodies.beam.elements=40\n"),
-            std::string::npos);
+  EXPECT_NE(
+      twice.text.find("#@set loads[0].history.amplitude=2.0\n#@set bodies.beam.elements=40\n"),
+      std::string::npos);
   EXPECT_EQ(parse_mechanism(twice.text, "recorded twice").bodies[0].material.elements, 40);
   // Without changes the file's text is kept as it is.
   EXPECT_EQ(read_mechanism(kDefault).text, slurp(kDefault));
@@ -202,20 +214,24 @@ TEST(Input, SetChangesValuesAndTheRecordedTextReproducesThem) {
     }
     return std::string();
   };
-  EXPECT_NE(message("bodies.beam.element=60").find("--set bodies.beam.element=60: " + kDefault +
-                                                   " has no key bodies.beam.element"),
-            std::string::npos);
+  EXPECT_NE(
+      message("bodies.beam.element=60")
+          .find("--set bodies.beam.element=60: " + kDefault + " has no key bodies.beam.element"),
+      std::string::npos);
   EXPECT_NE(message("bodies.beam.elements=0").find("bodies.beam.elements"), std::string::npos)
       << message("bodies.beam.elements=0");
-  EXPECT_NE(message("coordinates.theta.drive=imposed").find("the value is not TOML (strings need quotes)"),
+  EXPECT_NE(message("coordinates.theta.drive=imposed")
+                .find("the value is not TOML (strings need quotes)"),
             std::string::npos);
   // An array's element by index: out of range, or a key that is not an array, is named.
-  EXPECT_NE(message("loads[1].history.amplitude=2").find("has no loads[1] (loads has 1 elements, from 0)"),
+  EXPECT_NE(message("loads[1].history.amplitude=2")
+                .find("has no loads[1] (loads has 1 elements, from 0)"),
             std::string::npos)
       << message("loads[1].history.amplitude=2");
   EXPECT_NE(message("integrator[0].step=1").find("integrator is not an array"), std::string::npos)
       << message("integrator[0].step=1");
-  EXPECT_NE(message("loads[x].name=\"a\"").find("the index in [] must be a number from 0"), std::string::npos)
+  EXPECT_NE(message("loads[x].name=\"a\"").find("the index in [] must be a number from 0"),
+            std::string::npos)
       << message("loads[x].name=\"a\"");
 }
 

@@ -92,7 +92,8 @@ TEST(Interpolation, ABreakKeepsAJumpSharpAndEachSideExact) {
       worst = std::max(worst, std::abs(y - f(s)));
     }
     if (gap < 1e-6) {
-      EXPECT_LT(worst, 1e-12) << "cubic Hermite with one-sided parabola slopes is exact on each side";
+      EXPECT_LT(worst, 1e-12)
+          << "cubic Hermite with one-sided parabola slopes is exact on each side";
       // Inside the break: the straight line between the two one-sided values.
       int i;
       double t, y;
@@ -155,7 +156,8 @@ TEST(Interpolation, HermiteWithExactSlopesIsExactOnCubicsAndFourthOrder) {
     }
     const Grid grid(xs);
     const Table herm(grid, vs, ms, 1);
-    const double err = max_error_on_unit_interval(grid, herm, [](double x) { return std::sin(3 * x); });
+    const double err =
+        max_error_on_unit_interval(grid, herm, [](double x) { return std::sin(3 * x); });
     const double h = 1.0 / (n - 1);
     EXPECT_LE(err, std::pow(h, 4) * 81 / 384 * (1 + 1e-9)) << n;
     if (prev > 0) {
@@ -183,8 +185,10 @@ TEST(Interpolation, APeriodicTableHasNoSeamAndSecondDerivativesAreExactOnQuadrat
     open.derivative(n - 1, 1.0, &open_left);
     open.derivative(0, 0.0, &open_right);
     EXPECT_NEAR(left, right, 1e-15) << n;
-    EXPECT_NEAR(right, std::cos(0.7), 7.0 / (n * n)) << "the parabola across the seam: error h² f''' / 6";
-    EXPECT_GT(std::abs(open_left - open_right), 10 * std::abs(left - right)) << "one-sided slopes differ";
+    EXPECT_NEAR(right, std::cos(0.7), 7.0 / (n * n))
+        << "the parabola across the seam: error h² f''' / 6";
+    EXPECT_GT(std::abs(open_left - open_right), 10 * std::abs(left - right))
+        << "one-sided slopes differ";
     double err = 0;
     for (int i : {0, n - 1})
       for (double t = 0; t <= 1; t += 0.01) {
@@ -198,7 +202,8 @@ TEST(Interpolation, APeriodicTableHasNoSeamAndSecondDerivativesAreExactOnQuadrat
     prev = err;
   }
   std::vector<double> x, v;
-  for (int i = 0; i < 7; ++i) x.push_back(0.2 * i + 0.03 * std::cos(i)), v.push_back(3 * x.back() * x.back() - x.back());
+  for (int i = 0; i < 7; ++i)
+    x.push_back(0.2 * i + 0.03 * std::cos(i)), v.push_back(3 * x.back() * x.back() - x.back());
   const Grid grid(x);
   const Table cub(grid, v, 1, Interpolation::cubic), lin(grid, v, 1, Interpolation::linear);
   for (int i = 0; i < 6; ++i)

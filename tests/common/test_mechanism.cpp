@@ -17,7 +17,9 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-std::string input(const std::string& name) { return std::string(GMP_SOURCE_DIR) + "/inputs/" + name; }
+std::string input(const std::string& name) {
+  return std::string(GMP_SOURCE_DIR) + "/inputs/" + name;
+}
 
 std::string toml_text(const std::string& name) {
   std::ifstream f(input(name));
@@ -62,12 +64,14 @@ void check_derivatives(const MechanismSpec& spec, double t) {
   // Stiffness.
   Model::Sparse K;
   m.stiffness(q, K);
-  const MatrixXd Kfd = fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.internal_force(x, f); }, q, n);
+  const MatrixXd Kfd =
+      fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.internal_force(x, f); }, q, n);
   EXPECT_LT(rel_error(MatrixXd(K), Kfd), 1e-6) << "stiffness";
   // Constraint Jacobian.
   Model::Sparse B;
   m.constraint_jacobian(t, q, B);
-  const MatrixXd Bfd = fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.constraints(t, x, f); }, q, c);
+  const MatrixXd Bfd =
+      fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.constraints(t, x, f); }, q, c);
   EXPECT_LT(rel_error(MatrixXd(B), Bfd), 1e-7) << "constraint Jacobian";
   // Constraint Hessian: ∂(Bᵀλ)/∂q.
   const VectorXd lambda = VectorXd::LinSpaced(c, 0.3, 1.7);
@@ -98,8 +102,10 @@ void check_derivatives(const MechanismSpec& spec, double t) {
   // Applied forces.
   Model::Sparse Kq, Cv;
   m.applied_force_tangent(t, q, v, Kq, Cv);
-  const MatrixXd Kqfd = fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.applied_force(t, x, v, f); }, q, n);
-  const MatrixXd Cvfd = fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.applied_force(t, q, x, f); }, v, n);
+  const MatrixXd Kqfd =
+      fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.applied_force(t, x, v, f); }, q, n);
+  const MatrixXd Cvfd =
+      fd_jacobian([&](const VectorXd& x, VectorXd& f) { m.applied_force(t, q, x, f); }, v, n);
   EXPECT_LT(rel_error(MatrixXd(Kq), -Kqfd), 1e-7) << "applied force, -dQ/dq";
   EXPECT_LT(rel_error(MatrixXd(Cv), -Cvfd), 1e-7) << "applied force, -dQ/dv";
   // Each external load's turn with the configuration along v (the static modes' sensitivities).
@@ -108,13 +114,14 @@ void check_derivatives(const MechanismSpec& spec, double t) {
     m.load_force_derivative(k, q, v, df);
     m.load_force(k, q + 1e-6 * v, fp);
     m.load_force(k, q - 1e-6 * v, fm);
-    EXPECT_LT(rel_error(df, (fp - fm) / 2e-6), 1e-7) << "load " << m.load_info()[k].name << ", df/dq v";
+    EXPECT_LT(rel_error(df, (fp - fm) / 2e-6), 1e-7)
+        << "load " << m.load_info()[k].name << ", df/dq v";
   }
 }
 
 TEST(Mechanism, AnalyticDerivativesMatchFiniteDifferences) {
-  for (const char* f : {"slider_crank.toml", "slider_crank_motor.toml", "spin_up.toml", "two_link_arm.toml",
-                        "two_link_arm_servo.toml"})
+  for (const char* f : {"slider_crank.toml", "slider_crank_motor.toml", "spin_up.toml",
+                        "two_link_arm.toml", "two_link_arm_servo.toml"})
     check_derivatives(read_mechanism(input(f)), 0.03);
 }
 
@@ -283,18 +290,28 @@ std::string input_error(const std::string& text, const std::vector<std::string>&
 }
 
 TEST(MechanismInput, SetChangesAValueAndRefusesUnknownKeys) {
-  const MechanismSpec s = read_mechanism(input("slider_crank.toml"), {"bodies.rod.elements=16", "integrator.step=1e-5"});
+  const MechanismSpec s = read_mechanism(input("slider_crank.toml"),
+                                         {"bodies.rod.elements=16", "integrator.step=1e-5"});
   EXPECT_EQ(s.bodies[1].section.elements, 16);
   EXPECT_EQ(s.integrator.step, 1e-5);
   const std::string text = toml_text("slider_crank.toml");
-  EXPECT_NE(input_error(text, {"bodies.rod.elemnts=16"}).find("--set bodies.rod.elemnts=16: m.toml has no key bodies.rod.elemnts"), std::string::npos);
-  EXPECT_NE(input_error(text, {"bodies.rod.elements=0"}).find("--set bodies.rod.elements=0: bodies.rod.elements: must be an integer in [1, 10000000], got 0"), std::string::npos)
+  EXPECT_NE(input_error(text, {"bodies.rod.elemnts=16"})
+                .find("--set bodies.rod.elemnts=16: m.toml has no key bodies.rod.elemnts"),
+            std::string::npos);
+  EXPECT_NE(input_error(text, {"bodies.rod.elements=0"})
+                .find("--set bodies.rod.elements=0: bodies.rod.elements: must be an integer in [1, "
+                      "10000000], got 0"),
+            std::string::npos)
       << input_error(text, {"bodies.rod.elements=0"});
-  EXPECT_NE(input_error(text, {"bodies.rod.elements"}).find("expected KEY=VALUE"), std::string::npos);
+  EXPECT_NE(input_error(text, {"bodies.rod.elements"}).find("expected KEY=VALUE"),
+            std::string::npos);
   EXPECT_NE(input_error(text, {"bodies.rod=3"}).find("is a section"), std::string::npos);
   // The modal prestress needs the inertial static modes, whose amplitudes carry it.
-  const std::string modal = input_error(text, {"reduction.prestress=\"modal\"", "reduction.inertial_static_modes=false"});
-  EXPECT_NE(modal.find("reduction.prestress: \"modal\" needs inertial_static_modes = true"), std::string::npos) << modal;
+  const std::string modal =
+      input_error(text, {"reduction.prestress=\"modal\"", "reduction.inertial_static_modes=false"});
+  EXPECT_NE(modal.find("reduction.prestress: \"modal\" needs inertial_static_modes = true"),
+            std::string::npos)
+      << modal;
   EXPECT_EQ(input_error(text, {"reduction.prestress=\"modal\""}), "");
 }
 
@@ -302,24 +319,30 @@ TEST(MechanismInput, TheRecordedTextOfAChangedInputKeepsTheFileOrderAndSoTheDofN
   // A database records the input as run; its readers (gmp-sim, the FMU, ParaView output) rebuild the
   // model from it, and Psi's rows must mean the same DOFs. The bodies, joints and DOFs in the order
   // of the file, as the unchanged input has them.
-  const MechanismSpec changed = read_mechanism(input("slider_crank.toml"), {"reduction.eigenmodes=1"});
+  const MechanismSpec changed =
+      read_mechanism(input("slider_crank.toml"), {"reduction.eigenmodes=1"});
   const MechanismSpec again = parse_mechanism(changed.text, "recorded");
   const MechanismSpec plain = read_mechanism(input("slider_crank.toml"));
   ASSERT_EQ(again.bodies.size(), plain.bodies.size());
-  for (size_t b = 0; b < plain.bodies.size(); ++b) EXPECT_EQ(again.bodies[b].name, plain.bodies[b].name);
-  for (size_t j = 0; j < plain.joints.size(); ++j) EXPECT_EQ(again.joints[j].name, plain.joints[j].name);
+  for (size_t b = 0; b < plain.bodies.size(); ++b)
+    EXPECT_EQ(again.bodies[b].name, plain.bodies[b].name);
+  for (size_t j = 0; j < plain.joints.size(); ++j)
+    EXPECT_EQ(again.joints[j].name, plain.joints[j].name);
   EXPECT_EQ(again.reduction.eigenmodes, 1);
   const Mechanism m_again(again), m_plain(plain);
-  for (const BodySpec& b : plain.bodies) EXPECT_EQ(m_again.body_dof(b.name), m_plain.body_dof(b.name)) << b.name;
+  for (const BodySpec& b : plain.bodies)
+    EXPECT_EQ(m_again.body_dof(b.name), m_plain.body_dof(b.name)) << b.name;
 }
 
 TEST(MechanismInput, TheLoadsSumToTheAppliedForce) {
   // Gravity and two named loads on the slider-crank: Q(t, q) = Σ_k a_k(t) f_k(q) with a = 1 for
   // gravity and a_k the history, at a deformed q (the loads' split that GMP projects).
-  const std::string text = toml_text("slider_crank.toml") +
-                           "\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = \"push\"\ntype = \"force\"\n"
-                           "frame = \"rod.mid\"\nforce = [1.0, -20.0]\nhistory = { kind = \"harmonic\", amplitude = 2.0, "
-                           "frequency = 5.0 }\n\n[[loads]]\ntype = \"moment\"\nframe = \"rod@0.1\"\nmoment = 3.0\n";
+  const std::string text =
+      toml_text("slider_crank.toml") +
+      "\n[model]\ngravity = [0.0, -9.81]\n\n[[loads]]\nname = \"push\"\ntype = \"force\"\n"
+      "frame = \"rod.mid\"\nforce = [1.0, -20.0]\nhistory = { kind = \"harmonic\", amplitude = "
+      "2.0, "
+      "frequency = 5.0 }\n\n[[loads]]\ntype = \"moment\"\nframe = \"rod@0.1\"\nmoment = 3.0\n";
   const MechanismSpec spec = parse_mechanism(text, "loaded.toml");
   const Mechanism m(spec);
   const std::vector<LoadInfo> info = m.load_info();
@@ -342,23 +365,31 @@ TEST(MechanismInput, TheLoadsSumToTheAppliedForce) {
   EXPECT_LT((Q - sum).lpNorm<Eigen::Infinity>(), 1e-12 * Q.lpNorm<Eigen::Infinity>());
   EXPECT_GT(Q.lpNorm<Eigen::Infinity>(), 1.0);
   // Two loads of one name, and the reserved name, are refused.
-  EXPECT_NE(input_error(text + "\n[[loads]]\nname = \"push\"\ntype = \"force\"\nframe = \"block\"\nforce = [1.0, 0.0]\n", {})
+  EXPECT_NE(input_error(text + "\n[[loads]]\nname = \"push\"\ntype = \"force\"\nframe = "
+                               "\"block\"\nforce = [1.0, 0.0]\n",
+                        {})
                 .find("names two loads"),
             std::string::npos);
-  EXPECT_NE(input_error(text + "\n[[loads]]\nname = \"gravity\"\ntype = \"force\"\nframe = \"block\"\nforce = [1.0, 0.0]\n", {})
+  EXPECT_NE(input_error(text + "\n[[loads]]\nname = \"gravity\"\ntype = \"force\"\nframe = "
+                               "\"block\"\nforce = [1.0, 0.0]\n",
+                        {})
                 .find("the model's gravity"),
             std::string::npos);
   // The static modes' loads are named; an unknown name is refused with the ones there are.
-  EXPECT_EQ(parse_mechanism(text, "loaded.toml", {"reduction.static_loads=[\"push\",\"gravity\"]"}).reduction.modes(),
+  EXPECT_EQ(parse_mechanism(text, "loaded.toml", {"reduction.static_loads=[\"push\",\"gravity\"]"})
+                .reduction.modes(),
             2 + 2 + 2);
   const std::string e = input_error(text, {"reduction.static_loads=[\"pull\"]"});
-  EXPECT_NE(e.find("reduction.static_loads: \"pull\" is not a load of this input (it has \"gravity\", \"push\", "
+  EXPECT_NE(e.find("reduction.static_loads: \"pull\" is not a load of this input (it has "
+                   "\"gravity\", \"push\", "
                    "\"load2\")"),
             std::string::npos)
       << e;
-  EXPECT_NE(input_error(text, {"reduction.static_loads=[\"push\",\"push\"]"}).find("\"push\" is named twice"),
+  EXPECT_NE(input_error(text, {"reduction.static_loads=[\"push\",\"push\"]"})
+                .find("\"push\" is named twice"),
             std::string::npos);
-  EXPECT_NE(input_error(text, {"reduction.static_loads=[\"push\"]", "reduction.eigenmodes=14"}).find("[0, 13]"),
+  EXPECT_NE(input_error(text, {"reduction.static_loads=[\"push\"]", "reduction.eigenmodes=14"})
+                .find("[0, 13]"),
             std::string::npos);
 }
 
@@ -367,14 +398,17 @@ TEST(MechanismInput, TheEigenmodesSelectionIsReadAndItsBadValuesAreRefused) {
   const MechanismSpec plain = parse_mechanism(text, "m.toml");
   EXPECT_EQ(plain.reduction.participation, ReductionSpec::Participation::paths);
   EXPECT_EQ(plain.reduction.participation_min, 0.01);
-  EXPECT_EQ(parse_mechanism(text + "participation_min = 1e-3\n", "m.toml").reduction.participation_min, 1e-3);
+  EXPECT_EQ(
+      parse_mechanism(text + "participation_min = 1e-3\n", "m.toml").reduction.participation_min,
+      1e-3);
   EXPECT_EQ(parse_mechanism(text + "participation = \"none\"\n", "m.toml").reduction.participation,
             ReductionSpec::Participation::none);
   const std::string e1 = input_error(text + "participation = \"loads\"\n");
   EXPECT_NE(e1.find("reduction.participation"), std::string::npos) << e1;
   EXPECT_NE(e1.find("\"paths\""), std::string::npos) << e1;
   const std::string e2 = input_error(text + "participation_min = 1.5\n");
-  EXPECT_NE(e2.find("reduction.participation_min: must lie in (0, 1), got 1.5"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("reduction.participation_min: must lie in (0, 1), got 1.5"), std::string::npos)
+      << e2;
   const std::string e3 = input_error(text + "participation = \"none\"\nparticipation_min = 0.1\n");
   EXPECT_NE(e3.find("is for participation = \"paths\" only"), std::string::npos) << e3;
 }
@@ -389,9 +423,12 @@ TEST(MechanismInput, TheThresholdRuleReplacesTheEigenmodeCount) {
   EXPECT_EQ(r.eigen_frequency_max, 900.0);
   EXPECT_EQ(r.eigenmodes, 0);  // the builder counts them
   const std::string e1 = input_error(text, {"reduction.eigen_frequency_max=-1.0"});
-  EXPECT_NE(e1.find("reduction.eigen_frequency_max: must lie in (0, 1e12) Hz, got -1"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("reduction.eigen_frequency_max: must lie in (0, 1e12) Hz, got -1"),
+            std::string::npos)
+      << e1;
   const std::string e2 = input_error(text + "eigenmodes = 2\n");
-  EXPECT_NE(e2.find("give either eigenmodes or eigen_frequency_max, not both"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("give either eigenmodes or eigen_frequency_max, not both"), std::string::npos)
+      << e2;
   text.replace(at, threshold.size(), "\n");
   const std::string e3 = input_error(text);
   EXPECT_NE(e3.find("reduction.eigenmodes: missing key"), std::string::npos) << e3;
@@ -415,20 +452,29 @@ TEST(MechanismInput, BadReferencesNameTheLineTheKeyAndWhatIsKnown) {
     return t;
   };
   const std::string e1 = input_error(replaced("b = \"rod.start\"", "b = \"rod.begin\""));
-  EXPECT_NE(e1.find("m.toml:39: joints.A.b: \"rod.begin\": a beam's points are rod.start, rod.end, rod.mid or rod@S"), std::string::npos) << e1;
+  EXPECT_NE(e1.find("m.toml:39: joints.A.b: \"rod.begin\": a beam's points are rod.start, rod.end, "
+                    "rod.mid or rod@S"),
+            std::string::npos)
+      << e1;
   const std::string e2 = input_error(replaced("a = \"crank.A\"", "a = \"crank.B\""));
-  EXPECT_NE(e2.find("joints.A.a: \"crank.B\": body crank has no point \"B\""), std::string::npos) << e2;
+  EXPECT_NE(e2.find("joints.A.a: \"crank.B\": body crank has no point \"B\""), std::string::npos)
+      << e2;
   const std::string e3 = input_error(replaced("joint = \"O\"", "joint = \"P\""));
   EXPECT_NE(e3.find("coordinates.phi1.joint: unknown joint \"P\""), std::string::npos) << e3;
   const std::string e4 = input_error(replaced("kind = \"speed_ramp_cosine\"", "kind = \"ramp\""));
-  EXPECT_NE(e4.find("coordinates.phi1.motion.kind: unknown value \"ramp\"; known: \"constant\""), std::string::npos) << e4;
+  EXPECT_NE(e4.find("coordinates.phi1.motion.kind: unknown value \"ramp\"; known: \"constant\""),
+            std::string::npos)
+      << e4;
   const std::string e5 = input_error(replaced("position = [0.45, 0.0]", "position = [0.46, 0.0]"));
   EXPECT_EQ(e5, "");  // parses; the geometry is checked when the model is built:
   try {
-    Mechanism m(parse_mechanism(replaced("position = [0.45, 0.0]", "position = [0.46, 0.0]"), "m.toml"));
+    Mechanism m(
+        parse_mechanism(replaced("position = [0.45, 0.0]", "position = [0.46, 0.0]"), "m.toml"));
     ADD_FAILURE() << "a block 1 cm off the rod's end was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("the configuration at t = 0 violates joint B by 0.01"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the configuration at t = 0 violates joint B by 0.01"),
+              std::string::npos)
+        << e.what();
   }
 }
 

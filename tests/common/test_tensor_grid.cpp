@@ -37,9 +37,10 @@ std::vector<double> sample(const TensorGrid& g, const Fn& f) {
 
 /// The largest error of the table's derivative of orders `order` (all 0: its value) against df
 /// (and its second column against 2 df + offset) at `n` random points of the box `lo`..`hi`.
-double max_derivative_error(const TensorGrid& g, const TensorTable& t, const int* order, const Fn& df,
-                            const std::vector<double>& lo, const std::vector<double>& hi, int n = 500,
-                            double offset = 0.0, unsigned seed = 11) {
+double max_derivative_error(const TensorGrid& g, const TensorTable& t, const int* order,
+                            const Fn& df, const std::vector<double>& lo,
+                            const std::vector<double>& hi, int n = 500, double offset = 0.0,
+                            unsigned seed = 11) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double worst = 0.0;
@@ -56,8 +57,8 @@ double max_derivative_error(const TensorGrid& g, const TensorTable& t, const int
 }
 
 /// The largest error of the table against f (and 2 f + 1) at `n` random points of the box `lo`..`hi`.
-double max_error(const TensorGrid& g, const TensorTable& t, const Fn& f, const std::vector<double>& lo,
-                 const std::vector<double>& hi, int n = 2000) {
+double max_error(const TensorGrid& g, const TensorTable& t, const Fn& f,
+                 const std::vector<double>& lo, const std::vector<double>& hi, int n = 2000) {
   const int value[kMaxAxes] = {};
   return max_derivative_error(g, t, value, f, lo, hi, n, 1.0, 7);
 }
@@ -82,16 +83,22 @@ TEST(TensorGrid, ContiguousBlocksAreBalancedAndCoverEveryPointOnce) {
 
 TEST(TensorGrid, MultilinearIsExactOnFunctionsAffineInEachCoordinate) {
   // A uniform axis, a non-uniform one and a third uniform one.
-  const TensorGrid g({axis({0.0, 0.25, 0.5, 0.75, 1.0}), axis({-1.0, -0.3, 0.1, 0.8, 2.0}), axis({0.0, 1.0, 2.0})});
+  const TensorGrid g({axis({0.0, 0.25, 0.5, 0.75, 1.0}), axis({-1.0, -0.3, 0.1, 0.8, 2.0}),
+                      axis({0.0, 1.0, 2.0})});
   EXPECT_EQ(g.points(), 5 * 5 * 3);
   EXPECT_TRUE(g.axis(0).uniform());
   EXPECT_FALSE(g.axis(1).uniform());
-  const Fn f = [](const double* x) { return 1 + 2 * x[0] - 3 * x[1] + 0.5 * x[2] + 4 * x[0] * x[1] - x[1] * x[2] + 0.7 * x[0] * x[1] * x[2]; };
+  const Fn f = [](const double* x) {
+    return 1 + 2 * x[0] - 3 * x[1] + 0.5 * x[2] + 4 * x[0] * x[1] - x[1] * x[2] +
+           0.7 * x[0] * x[1] * x[2];
+  };
   const TensorTable t(g, sample(g, f), 2, Interpolation::linear);
   EXPECT_LT(max_error(g, t, f, {0, -1, 0}, {1, 2, 2}), 1e-13);
   // ... and not on a quadratic (the test can fail).
   const Fn q = [](const double* x) { return x[0] * x[0]; };
-  EXPECT_GT(max_error(g, TensorTable(g, sample(g, q), 2, Interpolation::linear), q, {0, -1, 0}, {1, 2, 2}), 1e-3);
+  EXPECT_GT(max_error(g, TensorTable(g, sample(g, q), 2, Interpolation::linear), q, {0, -1, 0},
+                      {1, 2, 2}),
+            1e-3);
   // Outside a non-periodic axis: refused.
   TensorCell c;
   const double out[3] = {0.5, 2.5, 1.0};
@@ -100,13 +107,15 @@ TEST(TensorGrid, MultilinearIsExactOnFunctionsAffineInEachCoordinate) {
 
 TEST(TensorGrid, CubicIsExactOnFunctionsQuadraticInEachCoordinate) {
   for (int s : {1, 2, 3}) {
-    std::vector<TensorGrid::Axis> axes = {axis({0.0, 0.2, 0.35, 0.6, 0.8, 1.0}), axis({-1.0, -0.5, 0.0, 0.5, 1.0}),
+    std::vector<TensorGrid::Axis> axes = {axis({0.0, 0.2, 0.35, 0.6, 0.8, 1.0}),
+                                          axis({-1.0, -0.5, 0.0, 0.5, 1.0}),
                                           axis({0.0, 0.3, 1.0, 1.2})};
     axes.resize(s);
     const TensorGrid g(axes);
     const Fn f = [s](const double* x) {
       const double a = x[0], b = s > 1 ? x[1] : 0.3, c = s > 2 ? x[2] : -0.2;
-      return 1 + a - 2 * a * a + (3 - b + b * b) * (0.5 + a * a) * (1 + c * c) + a * a * b * b * c * c - 2 * a * b * c;
+      return 1 + a - 2 * a * a + (3 - b + b * b) * (0.5 + a * a) * (1 + c * c) +
+             a * a * b * b * c * c - 2 * a * b * c;
     };
     const TensorTable t(g, sample(g, f), 2, Interpolation::cubic);
     const std::vector<double> lo = {0, -1, 0}, hi = {1, 1, 1.2};
@@ -115,7 +124,8 @@ TEST(TensorGrid, CubicIsExactOnFunctionsQuadraticInEachCoordinate) {
     EXPECT_LT(e, 1e-12) << s << " axes";
     // A cubic in one coordinate is not reproduced (the test can fail).
     const Fn c3 = [](const double* x) { return x[0] * x[0] * x[0]; };
-    EXPECT_GT(max_error(g, TensorTable(g, sample(g, c3), 2, Interpolation::cubic), c3, lo, hi), 1e-5);
+    EXPECT_GT(max_error(g, TensorTable(g, sample(g, c3), 2, Interpolation::cubic), c3, lo, hi),
+              1e-5);
   }
 }
 
@@ -128,12 +138,22 @@ TEST(TensorGrid, DerivativesAreExactWhereTheInterpolantIs) {
   const Fn f = [](const double* x) { return 1 + 2 * x[0] - 3 * x[1] + 4 * x[0] * x[1]; };
   const TensorTable tl(g, sample(g, f), 2, Interpolation::linear);
   const int da[2] = {1, 0}, db[2] = {0, 1}, dab[2] = {1, 1}, daa[2] = {2, 0};
-  EXPECT_LT(max_derivative_error(g, tl, da, [](const double* x) { return 2 + 4 * x[1]; }, lo, hi), 1e-12);
-  EXPECT_LT(max_derivative_error(g, tl, db, [](const double* x) { return -3 + 4 * x[0]; }, lo, hi), 1e-12);
-  EXPECT_LT(max_derivative_error(g, tl, dab, [](const double*) { return 4.0; }, lo, hi), 1e-11);
-  EXPECT_LT(max_derivative_error(g, tl, daa, [](const double*) { return 0.0; }, lo, hi), 1e-12);
+  EXPECT_LT(max_derivative_error(
+                g, tl, da, [](const double* x) { return 2 + 4 * x[1]; }, lo, hi),
+            1e-12);
+  EXPECT_LT(max_derivative_error(
+                g, tl, db, [](const double* x) { return -3 + 4 * x[0]; }, lo, hi),
+            1e-12);
+  EXPECT_LT(max_derivative_error(
+                g, tl, dab, [](const double*) { return 4.0; }, lo, hi),
+            1e-11);
+  EXPECT_LT(max_derivative_error(
+                g, tl, daa, [](const double*) { return 0.0; }, lo, hi),
+            1e-12);
   // Cubic on a tensor quadratic q = (1 + a − 2a²)(3 − b + b²): first, mixed and second derivatives.
-  const Fn q = [](const double* x) { return (1 + x[0] - 2 * x[0] * x[0]) * (3 - x[1] + x[1] * x[1]); };
+  const Fn q = [](const double* x) {
+    return (1 + x[0] - 2 * x[0] * x[0]) * (3 - x[1] + x[1] * x[1]);
+  };
   const TensorTable tc(g, sample(g, q), 2, Interpolation::cubic);
   const Fn qa = [](const double* x) { return (1 - 4 * x[0]) * (3 - x[1] + x[1] * x[1]); };
   const Fn qb = [](const double* x) { return (1 + x[0] - 2 * x[0] * x[0]) * (-1 + 2 * x[1]); };
@@ -151,7 +171,8 @@ TEST(TensorGrid, ABreakKeepsAJumpSharpAndEachSideExact) {
   // Axis 0 breaks at 0.5 (a pair 0.5 ± 1e-8, as gmp-build --split-nodes puts at a node): f jumps
   // there and is quadratic on each side; axis 1 is smooth.
   const double d = 1e-8;
-  const TensorGrid g({axis({0.0, 0.2, 0.4, 0.5 - d, 0.5 + d, 0.6, 0.8, 1.0}), axis({0.0, 0.5, 1.0, 1.5})});
+  const TensorGrid g(
+      {axis({0.0, 0.2, 0.4, 0.5 - d, 0.5 + d, 0.6, 0.8, 1.0}), axis({0.0, 0.5, 1.0, 1.5})});
   ASSERT_TRUE(g.axis(0).is_break(3));
   const Fn f = [](const double* x) {
     const double side = x[0] < 0.5 ? 1.0 : -2.0;
@@ -164,7 +185,9 @@ TEST(TensorGrid, ABreakKeepsAJumpSharpAndEachSideExact) {
 
 TEST(TensorGrid, APeriodicAxisWrapsWithoutASeamAndConvergesAtItsOrder) {
   // θ1 periodic on [0, 2π) with uniform points, θ2 plain; f smooth and 2π-periodic in θ1.
-  const Fn f = [](const double* x) { return std::sin(x[0]) * (1 + x[1] * x[1]) + std::cos(2 * x[0]) * x[1]; };
+  const Fn f = [](const double* x) {
+    return std::sin(x[0]) * (1 + x[1] * x[1]) + std::cos(2 * x[0]) * x[1];
+  };
   double previous[2] = {0, 0};
   for (int n : {16, 32, 64}) {
     std::vector<double> th(n), y;
@@ -197,7 +220,8 @@ TEST(TensorGrid, APeriodicAxisWrapsWithoutASeamAndConvergesAtItsOrder) {
       EXPECT_NEAR(at(-e), at(e), 1e-6);
       if (kind == Interpolation::cubic) {
         const double h = 2 * M_PI / n;
-        const double left = (at(-e) - at(-h / 2)) / (h / 2 - e), right = (at(h / 2) - at(e)) / (h / 2 - e);
+        const double left = (at(-e) - at(-h / 2)) / (h / 2 - e),
+                     right = (at(h / 2) - at(e)) / (h / 2 - e);
         const double mid = (at(h / 4) - at(-h / 4)) / (h / 2);  // a secant across the seam
         EXPECT_NEAR(left, mid, 0.2 * std::abs(mid) + 0.05);
         EXPECT_NEAR(right, mid, 0.2 * std::abs(mid) + 0.05);
@@ -206,7 +230,8 @@ TEST(TensorGrid, APeriodicAxisWrapsWithoutASeamAndConvergesAtItsOrder) {
       const int k = kind == Interpolation::cubic;
       if (previous[k] > 0) {
         const double ratio = previous[k] / err;
-        std::printf("  periodic, %s, %d points: error %.3e, ratio %.2f\n", k ? "cubic " : "linear", n, err, ratio);
+        std::printf("  periodic, %s, %d points: error %.3e, ratio %.2f\n", k ? "cubic " : "linear",
+                    n, err, ratio);
         // Third order (8 per halving) and second (4); measured 8.7, 8.5 and 3.5 (16 to 32 points,
         // before the asymptotic range), 4.3.
         EXPECT_GT(ratio, k ? 6.0 : 3.2) << n << " points";
@@ -218,12 +243,15 @@ TEST(TensorGrid, APeriodicAxisWrapsWithoutASeamAndConvergesAtItsOrder) {
 
 TEST(TensorGrid, BadAxesAreRefused) {
   EXPECT_THROW(TensorGrid({}), std::invalid_argument);
-  EXPECT_THROW(TensorGrid({axis({0, 1}), axis({0, 1}), axis({0, 1}), axis({0, 1})}), std::invalid_argument);
+  EXPECT_THROW(TensorGrid({axis({0, 1}), axis({0, 1}), axis({0, 1}), axis({0, 1})}),
+               std::invalid_argument);
   EXPECT_THROW(TensorGrid({axis({0.0})}), std::invalid_argument);
   EXPECT_THROW(TensorGrid({axis({0.0, 0.0, 1.0})}), std::invalid_argument);
-  EXPECT_THROW(TensorGrid({{{0.0, 1.0, 2.0}, true, 2.0}}), std::invalid_argument);  // period not beyond the span
+  EXPECT_THROW(TensorGrid({{{0.0, 1.0, 2.0}, true, 2.0}}),
+               std::invalid_argument);  // period not beyond the span
   const TensorGrid g({axis({0, 1})});
-  EXPECT_THROW(TensorTable(g, std::vector<double>(3), 2, Interpolation::linear), std::invalid_argument);
+  EXPECT_THROW(TensorTable(g, std::vector<double>(3), 2, Interpolation::linear),
+               std::invalid_argument);
 }
 
 }  // namespace

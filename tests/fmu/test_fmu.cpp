@@ -104,7 +104,8 @@ Description read_description(const fs::path& file) {
   xmlNode* root = xmlDocGetRootElement(doc);
   d.root = attributes(root);
   auto is = [](xmlNode* n, const char* name) {
-    return n->type == XML_ELEMENT_NODE && std::strcmp(reinterpret_cast<const char*>(n->name), name) == 0;
+    return n->type == XML_ELEMENT_NODE &&
+           std::strcmp(reinterpret_cast<const char*>(n->name), name) == 0;
   };
   for (xmlNode* n = root->children; n; n = n->next) {
     if (is(n, "CoSimulation")) d.cosim = attributes(n);
@@ -128,7 +129,8 @@ Description read_description(const fs::path& file) {
     if (is(n, "ModelStructure"))
       for (xmlNode* s = n->children; s; s = s->next) {
         if (is(s, "Output")) d.outputs.push_back(std::stoul(attributes(s)["valueReference"]));
-        if (is(s, "InitialUnknown")) d.initial_unknowns.push_back(std::stoul(attributes(s)["valueReference"]));
+        if (is(s, "InitialUnknown"))
+          d.initial_unknowns.push_back(std::stoul(attributes(s)["valueReference"]));
       }
   }
   xmlFreeDoc(doc);
@@ -164,7 +166,8 @@ struct Log {
     return s;
   }
 };
-void log_callback(fmi3InstanceEnvironment env, fmi3Status, fmi3String category, fmi3String message) {
+void log_callback(fmi3InstanceEnvironment env, fmi3Status, fmi3String category,
+                  fmi3String message) {
   static_cast<Log*>(env)->messages.push_back(std::string(category) + ": " + message);
 }
 
@@ -184,11 +187,12 @@ struct Fmu {
     unzip(fmu, dir / "x");
     xml = read_description(dir / "x" / "modelDescription.xml");
     resources = (dir / "x" / "resources").string() + "/";
-    const fs::path so = dir / "x" / "binaries" / "x86_64-linux" / (xml.cosim.at("modelIdentifier") + ".so");
+    const fs::path so =
+        dir / "x" / "binaries" / "x86_64-linux" / (xml.cosim.at("modelIdentifier") + ".so");
     fmi.handle = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!fmi.handle) throw std::runtime_error(std::string("dlopen: ") + dlerror());
-#define GMP_FMI_RESOLVE(name)                                                               \
-  fmi.name = reinterpret_cast<decltype(fmi.name)>(dlsym(fmi.handle, #name));                \
+#define GMP_FMI_RESOLVE(name)                                                \
+  fmi.name = reinterpret_cast<decltype(fmi.name)>(dlsym(fmi.handle, #name)); \
   if (!fmi.name) throw std::runtime_error(so.string() + ": does not export " #name);
     GMP_FMI_RESOLVE(fmi3GetVersion)
     GMP_FMI_RESOLVE(fmi3InstantiateCoSimulation)
@@ -211,13 +215,14 @@ struct Fmu {
     fs::remove_all(dir, ec);
   }
   fmi3Instance instantiate(const char* name, Log* log, const std::string& token = "") const {
-    return fmi.fmi3InstantiateCoSimulation(name, (token.empty() ? xml.root.at("instantiationToken") : token).c_str(),
-                                           resources.c_str(), false, false, false, false, nullptr, 0, log,
-                                           log_callback, nullptr);
+    return fmi.fmi3InstantiateCoSimulation(
+        name, (token.empty() ? xml.root.at("instantiationToken") : token).c_str(),
+        resources.c_str(), false, false, false, false, nullptr, 0, log, log_callback, nullptr);
   }
   fmi3ValueReference vr(const std::string& name) const { return xml.by_name(name).vr; }
   std::string so_path() const {
-    return (dir / "x" / "binaries" / "x86_64-linux" / (xml.cosim.at("modelIdentifier") + ".so")).string();
+    return (dir / "x" / "binaries" / "x86_64-linux" / (xml.cosim.at("modelIdentifier") + ".so"))
+        .string();
   }
 };
 
@@ -266,8 +271,10 @@ void check_description(const Fmu& f) {
     } else if (v.causality == "output") {
       EXPECT_NE(v.variability, "fixed") << v.name;
       EXPECT_NE(v.variability, "tunable") << v.name;
-      EXPECT_TRUE(v.initial == "calculated" || v.initial == "approx" || v.initial == "exact") << v.name;
-      EXPECT_EQ(v.has_start, v.initial != "calculated") << v.name << ": start iff initial is not calculated";
+      EXPECT_TRUE(v.initial == "calculated" || v.initial == "approx" || v.initial == "exact")
+          << v.name;
+      EXPECT_EQ(v.has_start, v.initial != "calculated")
+          << v.name << ": start iff initial is not calculated";
     } else {
       ADD_FAILURE() << v.name << ": causality " << v.causality;
     }
@@ -287,7 +294,8 @@ void check_description(const Fmu& f) {
   EXPECT_EQ(d.initial_unknowns, calculated);
   EXPECT_DOUBLE_EQ(std::stod(d.experiment.at("stepSize")), d.by_name("integrator.h").start);
   // Well-formed by xmllint too.
-  const std::string lint = run("xmllint --noout " + (f.dir / "x" / "modelDescription.xml").string());
+  const std::string lint =
+      run("xmllint --noout " + (f.dir / "x" / "modelDescription.xml").string());
   EXPECT_EQ(lint, "") << lint;
 }
 
@@ -301,7 +309,9 @@ TEST(Fmu, DescriptionFollowsTheStandardForAFreeAndAnImposedCoordinate) {
   // The inputs are the database's, the outputs its outputs and the coordinate's state.
   gmp_runtime* rt = nullptr;
   char err[512];
-  ASSERT_EQ(gmp_open((kDb + "/crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open((kDb + "/crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err),
+            GMP_OK)
+      << err;
   for (int k = 0; k < gmp_n_inputs(rt); ++k)
     EXPECT_EQ(c.xml.by_name(std::string("inputs.") + gmp_input_name(rt, k)).causality, "input");
   for (int k = 0; k < gmp_n_outputs(rt); ++k)
@@ -323,10 +333,11 @@ TEST(Fmu, BinaryNeedsSerialHdf5AndTheCRuntimeOnlyAndExportsFmi3Only) {
   const Fmu m(kDb + "/crank_motor.h5", "crank_M");
   const std::string needed = run("readelf -d " + m.so_path());
   std::set<std::string> libs;
-  for (size_t p = needed.find("Shared library: ["); p != std::string::npos; p = needed.find("Shared library: [", p + 1))
+  for (size_t p = needed.find("Shared library: ["); p != std::string::npos;
+       p = needed.find("Shared library: [", p + 1))
     libs.insert(needed.substr(p + 17, needed.find(']', p) - p - 17));
-  const std::set<std::string> allowed = {"libhdf5_serial.so.103", "libstdc++.so.6", "libm.so.6", "libgcc_s.so.1",
-                                         "libc.so.6"};
+  const std::set<std::string> allowed = {"libhdf5_serial.so.103", "libstdc++.so.6", "libm.so.6",
+                                         "libgcc_s.so.1", "libc.so.6"};
   EXPECT_FALSE(libs.empty()) << needed;
   for (const auto& l : libs) EXPECT_EQ(allowed.count(l), 1u) << "the FMU binary needs " << l;
   const std::string symbols = run("nm -D --defined-only " + m.so_path());
@@ -350,8 +361,8 @@ TEST(Fmu, BinaryNeedsSerialHdf5AndTheCRuntimeOnlyAndExportsFmi3Only) {
 
 /// The reference: the same inputs through the runtime's C API. Returns every step's outputs and
 /// coordinate state.
-std::vector<double> c_api_run(const std::string& db, const std::vector<std::vector<double>>& inputs, int substeps,
-                              double theta0, double theta_dot0) {
+std::vector<double> c_api_run(const std::string& db, const std::vector<std::vector<double>>& inputs,
+                              int substeps, double theta0, double theta_dot0) {
   gmp_runtime* rt = nullptr;
   char err[512];
   EXPECT_EQ(gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
@@ -386,8 +397,9 @@ std::vector<double> c_api_run(const std::string& db, const std::vector<std::vect
 
 /// The FMU's run with the same inputs: inputs[0] during initialization, inputs[n] before the n-th
 /// communication step of `substeps` internal steps.
-std::vector<double> fmu_run(const Fmu& f, fmi3Instance in, const std::vector<std::vector<double>>& inputs,
-                            int substeps, Log& log) {
+std::vector<double> fmu_run(const Fmu& f, fmi3Instance in,
+                            const std::vector<std::vector<double>>& inputs, int substeps,
+                            Log& log) {
   std::vector<fmi3ValueReference> in_vr, out_vr;
   for (const auto& v : f.xml.variables) {
     if (v.causality == "input") in_vr.push_back(v.vr);
@@ -395,14 +407,17 @@ std::vector<double> fmu_run(const Fmu& f, fmi3Instance in, const std::vector<std
   }
   const double h = get(f, in, f.vr("integrator.h"));
   std::vector<double> rows, y(out_vr.size());
-  EXPECT_EQ(f.fmi.fmi3EnterInitializationMode(in, false, 0.0, 0.0, false, 0.0), fmi3OK) << log.all();
-  EXPECT_EQ(f.fmi.fmi3SetFloat64(in, in_vr.data(), in_vr.size(), inputs[0].data(), in_vr.size()), fmi3OK);
+  EXPECT_EQ(f.fmi.fmi3EnterInitializationMode(in, false, 0.0, 0.0, false, 0.0), fmi3OK)
+      << log.all();
+  EXPECT_EQ(f.fmi.fmi3SetFloat64(in, in_vr.data(), in_vr.size(), inputs[0].data(), in_vr.size()),
+            fmi3OK);
   EXPECT_EQ(f.fmi.fmi3ExitInitializationMode(in), fmi3OK) << log.all();
   EXPECT_EQ(f.fmi.fmi3GetFloat64(in, out_vr.data(), out_vr.size(), y.data(), y.size()), fmi3OK);
   rows.insert(rows.end(), y.begin(), y.end());
   double t = 0.0;
   for (size_t n = 1; n < inputs.size(); ++n) {
-    EXPECT_EQ(f.fmi.fmi3SetFloat64(in, in_vr.data(), in_vr.size(), inputs[n].data(), in_vr.size()), fmi3OK);
+    EXPECT_EQ(f.fmi.fmi3SetFloat64(in, in_vr.data(), in_vr.size(), inputs[n].data(), in_vr.size()),
+              fmi3OK);
     EXPECT_EQ(do_step(f, in, t, substeps * h), fmi3OK) << log.all();
     t += substeps * h;
     EXPECT_EQ(f.fmi.fmi3GetFloat64(in, out_vr.data(), out_vr.size(), y.data(), y.size()), fmi3OK);
@@ -445,7 +460,8 @@ TEST(Fmu, FreeCoordinateRunEqualsTheCApiBitwise) {
     if (v.has_start) {
       EXPECT_EQ(get(f, in, v.vr), v.start) << v.name;
     }
-  const double th0 = f.xml.by_name("start.phi1").start, thd0 = f.xml.by_name("start.phi1_dot").start;
+  const double th0 = f.xml.by_name("start.phi1").start,
+               thd0 = f.xml.by_name("start.phi1_dot").start;
   for (int substeps : {1, 4}) {
     const auto u = torques(300 / substeps, 0.5);
     const std::vector<double> a = fmu_run(f, in, u, substeps, log);
@@ -497,7 +513,8 @@ TEST(Fmu, TwoInstancesInOneProcessAreIndependent) {
   fmi3Instance a = f.instantiate("a", &log_a), b = f.instantiate("b", &log_b);
   ASSERT_NE(a, nullptr);
   ASSERT_NE(b, nullptr);
-  const double th0 = f.xml.by_name("start.phi1").start, thd0 = f.xml.by_name("start.phi1_dot").start;
+  const double th0 = f.xml.by_name("start.phi1").start,
+               thd0 = f.xml.by_name("start.phi1_dot").start;
   // Different inputs, and b starts from another angle; steps interleaved.
   const auto ua = torques(200, 0.5), ub = torques(200, -2.0);
   ASSERT_EQ(set(f, b, f.vr("start.phi1"), 1.0), fmi3OK);
@@ -541,7 +558,8 @@ bool logged(const Log& log, const std::string& part) {
 TEST(Fmu, ADatabaseOfSeveralCoordinatesIsRefusedWithAMessage) {
   const std::string out = run(kBin + "/gmp-fmu " + kDb + "/arm.h5 -o /tmp/gmp_fmu_test_arm.fmu");
   EXPECT_EQ(out.rfind("FAILED", 0), 0u) << out;
-  EXPECT_NE(out.find("2 rigid coordinates: the FMU takes a database of one"), std::string::npos) << out;
+  EXPECT_NE(out.find("2 rigid coordinates: the FMU takes a database of one"), std::string::npos)
+      << out;
   EXPECT_FALSE(fs::exists("/tmp/gmp_fmu_test_arm.fmu"));
 }
 
@@ -552,10 +570,13 @@ TEST(Fmu, MisuseIsAnErrorWithAMessage) {
   // A wrong token, no resources, model exchange.
   EXPECT_EQ(m.instantiate("x", &log, "{00000000-0000-0000-0000-000000000000}"), nullptr);
   EXPECT_TRUE(logged(log, "does not match")) << log.all();
-  EXPECT_EQ(m.fmi.fmi3InstantiateCoSimulation("x", m.xml.root.at("instantiationToken").c_str(), nullptr, false, false,
-                                              false, false, nullptr, 0, &log, log_callback, nullptr),
+  EXPECT_EQ(m.fmi.fmi3InstantiateCoSimulation("x", m.xml.root.at("instantiationToken").c_str(),
+                                              nullptr, false, false, false, false, nullptr, 0, &log,
+                                              log_callback, nullptr),
             nullptr);
-  EXPECT_EQ(m.fmi.fmi3InstantiateModelExchange("x", "", m.resources.c_str(), false, false, &log, log_callback), nullptr);
+  EXPECT_EQ(m.fmi.fmi3InstantiateModelExchange("x", "", m.resources.c_str(), false, false, &log,
+                                               log_callback),
+            nullptr);
   EXPECT_TRUE(logged(log, "co-simulation only"));
 
   fmi3Instance in = m.instantiate("M", &log);
@@ -625,7 +646,8 @@ TEST(Fmu, ThetaOutsideTheGridIsAnErrorAndResetRecovers) {
   std::vector<std::vector<double>> u;
   for (int k = 0; k <= 100; ++k) {
     const double t = k * h;
-    u.push_back({0.2 + 0.01 * std::sin(100 * t), std::cos(100 * t), -100 * std::sin(100 * t), t > 0 ? 1.0 : 0.0});
+    u.push_back({0.2 + 0.01 * std::sin(100 * t), std::cos(100 * t), -100 * std::sin(100 * t),
+                 t > 0 ? 1.0 : 0.0});
   }
   EXPECT_TRUE(bitwise_equal(fmu_run(f, in, u, 1, log), c_api_run(db, u, 1, 0.0, 0.0)));
   f.fmi.fmi3FreeInstance(in);

@@ -23,7 +23,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     gmp_theta_range(rt, &lo, &hi);
     if (gmp_reset(rt, 0, 0.5 * (lo + hi), 0, 0) == GMP_OK)
       for (int k = 0; k < 20; ++k) {
-        if (gmp_set_inputs(rt, lo + (hi - lo) * k / 19.0, 1.0, 0.0) != GMP_OK || gmp_step(rt) != GMP_OK) break;
+        if (gmp_set_inputs(rt, lo + (hi - lo) * k / 19.0, 1.0, 0.0) != GMP_OK ||
+            gmp_step(rt) != GMP_OK)
+          break;
         gmp_get_outputs(rt, &w, 1);
       }
     gmp_close(&rt);

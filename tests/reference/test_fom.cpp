@@ -12,11 +12,11 @@
 
 #include <gtest/gtest.h>
 
-#include "reference/fom.hpp"
 #include "common/mechanism/mechanism_input.hpp"
+#include "reference/fom.hpp"
 #include "tests/support/bad_inputs.hpp"
-#include "tests/support/slider_beam_dae.hpp"
 #include "tests/support/exec.hpp"
+#include "tests/support/slider_beam_dae.hpp"
 
 namespace gmp {
 namespace {
@@ -30,10 +30,11 @@ std::vector<double> tip_w(const std::vector<std::string>& sets, double t_end, Fo
   const Mechanism model(spec);
   std::vector<double> w;
   double y[1];
-  *sum = simulate_model(model, spec.integrator.rho_inf, spec.integrator.step, t_end, [&](const DaeState& s) {
-    model.outputs(s.t, s.q, s.v, s.lambda, y);
-    w.push_back(y[0]);
-  });
+  *sum = simulate_model(model, spec.integrator.rho_inf, spec.integrator.step, t_end,
+                        [&](const DaeState& s) {
+                          model.outputs(s.t, s.q, s.v, s.lambda, y);
+                          w.push_back(y[0]);
+                        });
   return w;
 }
 
@@ -87,9 +88,10 @@ TEST(Fom, TheSliderBeamAsAMechanismGivesTheDirectModelsResponse) {
     peak = std::max(peak, std::abs(w_direct[k]));
     diff = std::max(diff, std::abs(w_mech[k] - w_direct[k]));
   }
-  std::printf("  max |tip_w| %.6e m; mechanism vs direct: max |diff| %.3e m (%.2e relative); %.3f Newton "
-              "iterations per step, max |Phi| %.1e\n",
-              peak, diff, diff / peak, double(sum.newton) / sum.steps, sum.max_phi);
+  std::printf(
+      "  max |tip_w| %.6e m; mechanism vs direct: max |diff| %.3e m (%.2e relative); %.3f Newton "
+      "iterations per step, max |Phi| %.1e\n",
+      peak, diff, diff / peak, double(sum.newton) / sum.steps, sum.max_phi);
   EXPECT_LT(diff, 1e-9 * peak);
 }
 
@@ -103,13 +105,14 @@ TEST(Fom, ThirtyThousandElementsConvergeAndTheResponseConvergesUnderRefinement) 
   std::vector<std::vector<double>> w;
   for (int elements : {300, 3000, 30000}) {
     FomSummary sum;
-    ASSERT_NO_THROW(w.push_back(tip_w({"bodies.beam.elements=" + std::to_string(elements)}, t_end, &sum)))
+    ASSERT_NO_THROW(
+        w.push_back(tip_w({"bodies.beam.elements=" + std::to_string(elements)}, t_end, &sum)))
         << elements << " elements";
     EXPECT_EQ(sum.steps, 50);
     EXPECT_LT(sum.max_phi, 1e-10);
     EXPECT_LE(sum.newton, sum.steps) << "a linear model needs one solve per step";
-    std::printf("  %d elements: %ld Newton iterations, %ld steps stopped at round-off\n", elements, sum.newton,
-                sum.stagnated);
+    std::printf("  %d elements: %ld Newton iterations, %ld steps stopped at round-off\n", elements,
+                sum.newton, sum.stagnated);
   }
   auto difference = [&](int a, int b) {
     double d = 0, size = 0;
@@ -165,7 +168,8 @@ TEST(FomExecutable, EachMechanismCaseWritesTheColumnsOfItsCaseFile) {
   for (const auto& [name, header] : cases) {
     const std::string out = ::testing::TempDir() + "/" + name + ".csv";
     std::remove(out.c_str());
-    const test::Exec r = run(std::string(GMP_SOURCE_DIR) + "/inputs/" + name + ".toml -o " + out + " --t-end 0.002");
+    const test::Exec r =
+        run(std::string(GMP_SOURCE_DIR) + "/inputs/" + name + ".toml -o " + out + " --t-end 0.002");
     ASSERT_EQ(r.code, 0) << name << ": " << r.output;
     EXPECT_NE(r.output.find("Newton iterations"), std::string::npos) << r.output;
     std::ifstream f(out);
@@ -183,7 +187,8 @@ TEST(FomExecutable, EachMechanismCaseWritesTheColumnsOfItsCaseFile) {
   const std::string crank = std::string(GMP_SOURCE_DIR) + "/inputs/slider_crank.toml";
   const test::Exec bad = run(crank + " -o " + out + " --set bodies.rod.density=-1");
   EXPECT_EQ(bad.code, 2) << bad.output;
-  EXPECT_NE(bad.output.find("bodies.rod.density: must be > 0 kg/m^3, got -1"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("bodies.rod.density: must be > 0 kg/m^3, got -1"), std::string::npos)
+      << bad.output;
   EXPECT_FALSE(exists(out));
   const test::Exec typo = run(crank + " -o " + out + " --set bodies.rod.elemnts=4");
   EXPECT_EQ(typo.code, 2) << typo.output;

@@ -20,7 +20,8 @@ class SmallModel : public Model {
     M.resize(n_, n_);
     for (int i = 0; i < n_; ++i) M.insert(i, i) = m_;
   }
-  void applied_force_tangent(double, const Vector&, const Vector&, Sparse& Kq, Sparse& Cv) const override {
+  void applied_force_tangent(double, const Vector&, const Vector&, Sparse& Kq,
+                             Sparse& Cv) const override {
     Kq.resize(n_, n_);
     Cv.resize(n_, n_);
   }
@@ -53,10 +54,13 @@ class Oscillator : public SmallModel {
     K.resize(1, 1);
     K.insert(0, 0) = k_;
   }
-  void applied_force(double, const Vector&, const Vector&, Vector& Q) const override { Q = Vector::Zero(1); }
+  void applied_force(double, const Vector&, const Vector&, Vector& Q) const override {
+    Q = Vector::Zero(1);
+  }
   void constraints(double, const Vector&, Vector& phi) const override { phi.resize(0); }
   void constraint_jacobian(double, const Vector&, Sparse& B) const override { B.resize(0, 1); }
-  void constraint_acceleration_terms(double, const Vector&, const Vector&, Vector& c) const override {
+  void constraint_acceleration_terms(double, const Vector&, const Vector&,
+                                     Vector& c) const override {
     c.resize(0);
   }
 
@@ -79,7 +83,8 @@ class Pendulum : public SmallModel {
     Q = Vector::Zero(2);
     Q(1) = -m * g;
   }
-  void add_constraint_hessian(double, const Vector&, const Vector& lambda, Sparse& S) const override {
+  void add_constraint_hessian(double, const Vector&, const Vector& lambda,
+                              Sparse& S) const override {
     S.coeffRef(0, 0) += lambda(0);
     S.coeffRef(1, 1) += lambda(0);
   }
@@ -92,7 +97,8 @@ class Pendulum : public SmallModel {
     B.insert(0, 0) = q(0);
     B.insert(0, 1) = q(1);
   }
-  void constraint_acceleration_terms(double, const Vector&, const Vector& v, Vector& c) const override {
+  void constraint_acceleration_terms(double, const Vector&, const Vector& v,
+                                     Vector& c) const override {
     c.resize(1);
     c(0) = v.squaredNorm();
   }
@@ -197,7 +203,8 @@ TEST(GeneralizedAlphaDae, NonlinearPendulumDaeConvergesAtSecondOrderAndKeepsItsC
 class NoisyOscillator : public Oscillator {
  public:
   NoisyOscillator(double omega, double noise) : Oscillator(omega), noise_(noise) {}
-  void residual(double t, const Vector& q, const Vector& v, const Vector& a, Vector& r) const override {
+  void residual(double t, const Vector& q, const Vector& v, const Vector& a,
+                Vector& r) const override {
     Oscillator::residual(t, q, v, a, r);
     sign_ = -sign_;
     r(0) += sign_ * noise_;

@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   tip = gmp_input_index(rt, "tip");
-  if (tip != 3 || gmp_input_index(rt, "no such input") != -1 || gmp_set_input(rt, tip, 1.0) != GMP_OK) {
+  if (tip != 3 || gmp_input_index(rt, "no such input") != -1 ||
+      gmp_set_input(rt, tip, 1.0) != GMP_OK) {
     fprintf(stderr, "the tip load is not input 3 or cannot be set\n");
     return 1;
   }
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
     }
   }
   gmp_get_outputs(rt, &w, 1);
-  printf("c_api_test: %d modes, h = %g s, tip w after 1000 steps = %.6e m\n", gmp_n_modes(rt), gmp_step_size(rt), w);
+  printf("c_api_test: %d modes, h = %g s, tip w after 1000 steps = %.6e m\n", gmp_n_modes(rt),
+         gmp_step_size(rt), w);
   /* The same by name and through the fused call, with one fixed Newton correction. */
   {
     double in[4], w2 = 0.0;

@@ -59,7 +59,8 @@ void run_steps(const char* name, gmp_interpolation interp) {
   const int tip = gmp_input_index(rt, "tip");
   ASSERT_GE(tip, 0);
   ASSERT_EQ(gmp_reset(rt, 0.0, 0.2, 0.0, 0.0), GMP_OK);
-  ASSERT_EQ(gmp_load_dofs(rt), GMP_OK) << gmp_error_message(rt);  // a set-up call: before the witnesses
+  ASSERT_EQ(gmp_load_dofs(rt), GMP_OK)
+      << gmp_error_message(rt);  // a set-up call: before the witnesses
   std::vector<double> q(gmp_n_dofs(rt));
   double w = 0, d[GMP_MAX_MODES], v[GMP_MAX_MODES];
   // The witnesses are armed only around the real-time calls.
@@ -72,9 +73,8 @@ void run_steps(const char* name, gmp_interpolation interp) {
     const double theta = 0.2 + 0.04 * std::sin(62.83185307179586 * t);
     if (gmp_set_inputs(rt, theta, 2.5 * std::cos(62.83185307179586 * t),
                        -157.9 * std::sin(62.83185307179586 * t)) != GMP_OK ||
-        gmp_set_input(rt, tip, t) != GMP_OK ||
-        gmp_step(rt) != GMP_OK || gmp_get_outputs(rt, &w, 1) != GMP_OK ||
-        gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK ||
+        gmp_set_input(rt, tip, t) != GMP_OK || gmp_step(rt) != GMP_OK ||
+        gmp_get_outputs(rt, &w, 1) != GMP_OK || gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK ||
         gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK)
       worst = GMP_ERR_SOLVER;
   }
@@ -203,7 +203,8 @@ void run_arm_steps(gmp_interpolation kind) {
       for (int k = 0; k < 6; ++k)
         if (gmp_set_input(rt, k, in[k]) != GMP_OK) worst = GMP_ERR_ARGUMENT;
       if (gmp_step(rt) != GMP_OK || gmp_get_outputs(rt, y.data(), y.size()) != GMP_OK ||
-          gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK || gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK ||
+          gmp_get_state(rt, d, v, GMP_MAX_MODES) != GMP_OK ||
+          gmp_get_dofs(rt, q.data(), q.size()) != GMP_OK ||
           gmp_get_coordinates(rt, th, thd, 2) != GMP_OK)
         worst = GMP_ERR_SOLVER;
     }
@@ -235,7 +236,8 @@ TEST(RealTime, SeveralFreeCoordinatesStepsDoNotAllocate) {
     ASSERT_EQ(n, 6);  // per joint NAME_force, NAME_ref, NAME_ref_dot
     const double theta0[2] = {-M_PI / 2, 0.0}, rate0[2] = {0.0, 0.0};
     auto inputs = [&](double t, double* in) {
-      for (int i = 0; i < 2; ++i) in[3 * i] = 0.01, in[3 * i + 1] = theta0[i] + 0.3 * t, in[3 * i + 2] = 0.3;
+      for (int i = 0; i < 2; ++i)
+        in[3 * i] = 0.01, in[3 * i + 1] = theta0[i] + 0.3 * t, in[3 * i + 2] = 0.3;
     };
     double in[6];
     inputs(0.0, in);
@@ -296,8 +298,9 @@ TEST(RealTime, StepsWithExternalLoadsDoNotAllocate) {
     const Armed armed;
     for (int k = 1; k <= 1000; ++k) {
       const double t = k * 2e-5;
-      if (gmp_set_inputs(c, 150.0 * t, 150.0, 0.0) != GMP_OK || gmp_set_input(c, push, std::sin(t)) != GMP_OK ||
-          gmp_step(c) != GMP_OK || gmp_get_outputs(c, y.data(), y.size()) != GMP_OK)
+      if (gmp_set_inputs(c, 150.0 * t, 150.0, 0.0) != GMP_OK ||
+          gmp_set_input(c, push, std::sin(t)) != GMP_OK || gmp_step(c) != GMP_OK ||
+          gmp_get_outputs(c, y.data(), y.size()) != GMP_OK)
         worst = GMP_ERR_SOLVER;
       if (gmp_set_input(m, piston, 1.0) != GMP_OK || gmp_step(m) != GMP_OK ||
           gmp_get_outputs(m, y.data(), y.size()) != GMP_OK)
@@ -305,7 +308,8 @@ TEST(RealTime, StepsWithExternalLoadsDoNotAllocate) {
     }
     for (int k = 1001; k <= 1500; ++k) {
       const double in[4] = {150.0 * k * 2e-5, 150.0, 0.0, 1.0}, inm[2] = {0.0, 1.0};
-      if (gmp_step_io(c, in, 4, y.data(), y.size()) != GMP_OK || gmp_step_io(m, inm, 2, y.data(), y.size()) != GMP_OK)
+      if (gmp_step_io(c, in, 4, y.data(), y.size()) != GMP_OK ||
+          gmp_step_io(m, inm, 2, y.data(), y.size()) != GMP_OK)
         worst = GMP_ERR_SOLVER;
     }
   }

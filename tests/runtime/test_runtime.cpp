@@ -9,8 +9,8 @@
 #include <csignal>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -22,8 +22,8 @@
 #include "common/interpolation.hpp"
 #include "common/mechanism/mechanism_input.hpp"
 #include "tests/support/dense_beam.hpp"
-#include "tests/support/h5_reader.hpp"
 #include "tests/support/exec.hpp"
+#include "tests/support/h5_reader.hpp"
 #include "tests/support/rom_support.hpp"
 
 namespace gmp {
@@ -67,12 +67,15 @@ TEST(Runtime, RefiningTheGridConverges) {
     double interpolation[3], full[3];
     const int points[3] = {11, 51, 201};
     for (int i = 0; i < 3; ++i) {
-      const std::vector<double> rom = test::run_rom(db("refine_" + std::to_string(points[i]) + ".h5"), interp);
+      const std::vector<double> rom =
+          test::run_rom(db("refine_" + std::to_string(points[i]) + ".h5"), interp);
       interpolation[i] = test::error_measures(rom, fine, kH).rms;
       full[i] = test::error_measures(rom, fom, kH).rms;
-      std::printf("  %s, %3d points: interpolation error %.4f %%, error against gmp-fom %.4f %% (mode set's %.4f %%)\n",
-                  interp == GMP_INTERP_CUBIC ? "cubic " : "linear", points[i], 100 * interpolation[i], 100 * full[i],
-                  100 * floor);
+      std::printf(
+          "  %s, %3d points: interpolation error %.4f %%, error against gmp-fom %.4f %% (mode "
+          "set's %.4f %%)\n",
+          interp == GMP_INTERP_CUBIC ? "cubic " : "linear", points[i], 100 * interpolation[i],
+          100 * full[i], 100 * floor);
     }
     EXPECT_LT(interpolation[1], 0.5 * interpolation[0]);
     EXPECT_LT(interpolation[2], 0.5 * interpolation[1]);
@@ -96,7 +99,9 @@ TEST(Runtime, GridsSplitAtTheNodesConvergeAtSecondOrder) {
     double e[3];
     const int points[3] = {161, 321, 641};
     for (int i = 0; i < 3; ++i) {
-      e[i] = test::error_measures(test::run_rom(db("split_" + std::to_string(points[i]) + ".h5"), interp), ref, kH).rms;
+      e[i] = test::error_measures(
+                 test::run_rom(db("split_" + std::to_string(points[i]) + ".h5"), interp), ref, kH)
+                 .rms;
       std::printf("  %s, %3d points split at the nodes: interpolation error %.5f %%\n",
                   interp == GMP_INTERP_CUBIC ? "cubic " : "linear", points[i], 100 * e[i]);
     }
@@ -104,7 +109,8 @@ TEST(Runtime, GridsSplitAtTheNodesConvergeAtSecondOrder) {
     if (interp == GMP_INTERP_LINEAR) {
       EXPECT_GT(e[0] / e[1], 3.0);
     }
-    const double plain = test::error_measures(test::run_rom(db("refine_201.h5"), interp), ref, kH).rms;
+    const double plain =
+        test::error_measures(test::run_rom(db("refine_201.h5"), interp), ref, kH).rms;
     std::printf("  %s, 201 points, plain grid: interpolation error %.5f %%\n",
                 interp == GMP_INTERP_CUBIC ? "cubic " : "linear", 100 * plain);
     EXPECT_LT(e[0], 0.5 * plain);  // 161 uniform points (+ 12 at the nodes) beat 201 plain ones
@@ -113,9 +119,12 @@ TEST(Runtime, GridsSplitAtTheNodesConvergeAtSecondOrder) {
 
 TEST(Runtime, NonUniformAdaptiveGridRunsAsWellAsTheUniformOne) {
   const std::vector<double> fom = test::run_fom(db("adaptive.h5"));
-  const test::ErrorMeasures a = test::error_measures(test::run_rom(db("adaptive.h5"), GMP_INTERP_LINEAR), fom, kH);
-  const test::ErrorMeasures u = test::error_measures(test::run_rom(db("repro_np1.h5"), GMP_INTERP_LINEAR), fom, kH);
-  std::printf("  2eig + tip: RMS error %.4f %% adaptive, %.4f %% on 41 uniform points\n", 100 * a.rms, 100 * u.rms);
+  const test::ErrorMeasures a =
+      test::error_measures(test::run_rom(db("adaptive.h5"), GMP_INTERP_LINEAR), fom, kH);
+  const test::ErrorMeasures u =
+      test::error_measures(test::run_rom(db("repro_np1.h5"), GMP_INTERP_LINEAR), fom, kH);
+  std::printf("  2eig + tip: RMS error %.4f %% adaptive, %.4f %% on 41 uniform points\n",
+              100 * a.rms, 100 * u.rms);
   // The adaptive grid (--refine-tol 1e-4, nodes split: about 300 points) is bisected from 11 points
   // and located by bisection in the runtime; measured 0.05 % against 0.36 %.
   EXPECT_LT(a.rms, 0.25 * u.rms);
@@ -134,9 +143,11 @@ std::vector<double> modal_superposition(const Eigen::MatrixXd& psi_all, const He
   const Eigen::VectorXd p = psi.transpose() * beam.tip_load();
   const Eigen::RowVectorXd out = psi.row(beam.tip_w_dof());
   const double rho = in.integrator.rho_inf, h = in.integrator.step;
-  const double am = (2 * rho - 1) / (rho + 1), af = rho / (rho + 1), g = 0.5 + af - am, b = 0.25 * (g + 0.5) * (g + 0.5);
+  const double am = (2 * rho - 1) / (rho + 1), af = rho / (rho + 1), g = 0.5 + af - am,
+               b = 0.25 * (g + 0.5) * (g + 0.5);
   const int nd = psi.cols();
-  Eigen::VectorXd d = Eigen::VectorXd::Zero(nd), v = d, acc = Mr.ldlt().solve(p * load.value(0.0)), a = acc;
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(nd), v = d, acc = Mr.ldlt().solve(p * load.value(0.0)),
+                  a = acc;
   // d_{n+1} = d̂ + h² β (1 − αf)/(1 − αm) q̈_{n+1}, with d̂ from the known part of the step.
   const double c = h * h * b * (1 - af) / (1 - am), cv = h * g * (1 - af) / (1 - am);
   const Eigen::MatrixXd S = Mr + c * Kr;
@@ -240,7 +251,8 @@ TEST(RuntimeErrors, DamagedOrForeignDatabasesAreRefusedWithAStatusNamingTheProbl
 
   // Truncated: half of the file.
   {
-    const std::string full = copy_of("2eig.h5", "full.h5"), cut = ::testing::TempDir() + "/truncated.h5";
+    const std::string full = copy_of("2eig.h5", "full.h5"),
+                      cut = ::testing::TempDir() + "/truncated.h5";
     struct stat st {};
     stat(full.c_str(), &st);
     std::ifstream in(full, std::ios::binary);
@@ -281,23 +293,27 @@ TEST(RuntimeErrors, DamagedOrForeignDatabasesAreRefusedWithAStatusNamingTheProbl
          H5Awrite(a, H5T_NATIVE_INT, &v);
          H5Aclose(a);
        },
-       "a version-1 database (the slider beam's own format, retired on 2026-12-18); rebuild it with this gmp-build "
+       "a version-1 database (the slider beam's own format, retired on 2026-12-18); rebuild it "
+       "with this gmp-build "
        "from the mechanism form of its input (inputs/slider_beam_*.toml)"},
-      {"missing_rigid_dataset", [](hid_t f) { H5Ldelete(f, db::kG1Rigid, H5P_DEFAULT); }, "/reduced/g1"},
+      {"missing_rigid_dataset", [](hid_t f) { H5Ldelete(f, db::kG1Rigid, H5P_DEFAULT); },
+       "/reduced/g1"},
       {"missing_dataset", [](hid_t f) { H5Ldelete(f, db::kG1, H5P_DEFAULT); }, "/reduced/G1"},
       {"wrong_type",
        [](hid_t f) {
          H5Ldelete(f, db::kStiffness, H5P_DEFAULT);
          const hsize_t dims[3] = {101, 2, 2};
          const hid_t s = H5Screate_simple(3, dims, nullptr);
-         const hid_t d = H5Dcreate2(f, db::kStiffness, H5T_NATIVE_INT, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+         const hid_t d = H5Dcreate2(f, db::kStiffness, H5T_NATIVE_INT, s, H5P_DEFAULT, H5P_DEFAULT,
+                                    H5P_DEFAULT);
          std::vector<int> ones(101 * 4, 1);
          H5Dwrite(d, H5T_NATIVE_INT, H5S_ALL, H5S_ALL, H5P_DEFAULT, ones.data());
          H5Dclose(d);
          H5Sclose(s);
        },
        "not a floating-point dataset"},
-      {"nan_value", [](hid_t f) { overwrite_value(f, db::kStiffness, 3, std::nan("")); }, "/reduced/K"},
+      {"nan_value", [](hid_t f) { overwrite_value(f, db::kStiffness, 3, std::nan("")); },
+       "/reduced/K"},
       {"non_increasing_grid", [](hid_t f) { overwrite_value(f, db::kTheta, 4, 0.1); }, "/theta"},
       {"mass_not_positive", [](hid_t f) { overwrite_value(f, db::kMass, 0, -5.0); }, "/reduced/M"},
       {"wrong_shape",
@@ -305,7 +321,8 @@ TEST(RuntimeErrors, DamagedOrForeignDatabasesAreRefusedWithAStatusNamingTheProbl
          H5Ldelete(f, db::kG2Rigid, H5P_DEFAULT);
          const hsize_t dims[2] = {3, 2};
          const hid_t s = H5Screate_simple(2, dims, nullptr);
-         const hid_t d = H5Dcreate2(f, db::kG2Rigid, H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+         const hid_t d = H5Dcreate2(f, db::kG2Rigid, H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT,
+                                    H5P_DEFAULT);
          const double zeros[6] = {0, 0, 0, 0, 0, 0};
          H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros);
          H5Dclose(d);
@@ -343,14 +360,18 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
   EXPECT_EQ(gmp_set_inputs(rt, lo - 1e-6, 0, 0), GMP_ERR_RANGE);
   // A non-finite input is refused with its own name in the message, whichever it is.
   EXPECT_EQ(gmp_set_inputs(rt, std::nan(""), 0, 0), GMP_ERR_ARGUMENT);
-  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_set_inputs: theta = nan"), std::string::npos)
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_set_inputs: theta = nan"),
+            std::string::npos)
       << gmp_error_message(rt);
   EXPECT_EQ(gmp_set_inputs(rt, 0.2, INFINITY, 0), GMP_ERR_ARGUMENT);
-  EXPECT_NE(std::string(gmp_error_message(rt)).find("theta_dot = inf"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("theta_dot = inf"), std::string::npos)
+      << gmp_error_message(rt);
   EXPECT_EQ(gmp_set_inputs(rt, 0.2, 0, -INFINITY), GMP_ERR_ARGUMENT);
-  EXPECT_NE(std::string(gmp_error_message(rt)).find("theta_ddot = -inf"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("theta_ddot = -inf"), std::string::npos)
+      << gmp_error_message(rt);
   EXPECT_EQ(gmp_set_input(rt, gmp_input_index(rt, "tip"), std::nan("")), GMP_ERR_ARGUMENT);
-  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_set_input: tip = nan"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_set_input: tip = nan"), std::string::npos)
+      << gmp_error_message(rt);
   EXPECT_EQ(gmp_step(rt), GMP_ERR_STATE);  // the refused inputs were not taken
   gmp_get_state(rt, d1, v1, GMP_MAX_MODES);
   gmp_get_outputs(rt, &w1, 1);
@@ -386,11 +407,13 @@ TEST(RuntimeErrors, BadStepInputsAreRefusedAndLeaveTheStateAsItWas) {
 TEST(RuntimeErrors, TheStateGettersRefuseToAnswerBeforeReset) {
   char err[256];
   gmp_runtime* rt = nullptr;
-  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   double w = 42.0, d[GMP_MAX_MODES], v[GMP_MAX_MODES];
   std::vector<double> q(gmp_n_dofs(rt));
   EXPECT_EQ(gmp_get_outputs(rt, &w, 1), GMP_ERR_STATE);
-  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_reset"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("gmp_reset"), std::string::npos)
+      << gmp_error_message(rt);
   EXPECT_EQ(w, 42.0) << "nothing written";
   EXPECT_EQ(gmp_get_state(rt, d, v, GMP_MAX_MODES), GMP_ERR_STATE);
   EXPECT_EQ(gmp_get_dofs(rt, q.data(), q.size()), GMP_ERR_STATE);
@@ -520,11 +543,14 @@ TEST(RuntimeApi, TheModesStayInTheFileUntilGmpLoadDofsReadsThem) {
   // The database rebuilt in place after gmp_open (another file renamed over it, as gmp-build puts
   // its output in place; here with the same sizes, 1eig_1static over 2eig): its Ψ would not be the
   // tables' modes, so gmp_load_dofs refuses it; the untouched file is read.
-  const std::string kept = copy_of("2eig.h5", "psi_kept.h5"), other = copy_of("1eig_1static.h5", "psi_other.h5");
+  const std::string kept = copy_of("2eig.h5", "psi_kept.h5"),
+                    other = copy_of("1eig_1static.h5", "psi_other.h5");
   ASSERT_EQ(gmp_open(kept.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
   gmp_runtime *untouched = nullptr, *same_sizes = nullptr;
-  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &untouched, err, sizeof err), GMP_OK) << err;
-  ASSERT_EQ(gmp_open(other.c_str(), GMP_INTERP_LINEAR, &same_sizes, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &untouched, err, sizeof err), GMP_OK)
+      << err;
+  ASSERT_EQ(gmp_open(other.c_str(), GMP_INTERP_LINEAR, &same_sizes, err, sizeof err), GMP_OK)
+      << err;
   ASSERT_EQ(gmp_n_dofs(rt), gmp_n_dofs(same_sizes)) << "Ψ's shape alone would not tell them apart";
   ASSERT_EQ(gmp_n_modes(rt), gmp_n_modes(same_sizes));
   gmp_close(&same_sizes);
@@ -545,7 +571,8 @@ TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
   // message, or, if it opens, give exactly the undamaged results: never a crash or a silent change.
   const std::string good = db("few_np1.h5");
   std::ifstream in(good, std::ios::binary);
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
   std::string input0;
   gmp_status s0;
   const std::vector<double> ref = first_steps(good, &input0, &s0);
@@ -560,7 +587,8 @@ TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
     const std::vector<double> w = first_steps(path, &input, &s);
     ++tried;
     // Every HDF5 identifier the loader opened is closed again, on the error paths too.
-    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0) << what << ": HDF5 identifiers left open";
+    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0)
+        << what << ": HDF5 identifiers left open";
     if (s != GMP_OK) {
       ++refused;
       return;
@@ -570,9 +598,11 @@ TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
     ++harmless;
   };
   for (size_t cut = 0; cut < bytes.size(); cut += std::max<size_t>(1, bytes.size() / 97))
-    check(std::vector<char>(bytes.begin(), bytes.begin() + cut), "truncated at " + std::to_string(cut));
+    check(std::vector<char>(bytes.begin(), bytes.begin() + cut),
+          "truncated at " + std::to_string(cut));
   for (size_t cut = bytes.size() - 64; cut < bytes.size(); ++cut)
-    check(std::vector<char>(bytes.begin(), bytes.begin() + cut), "truncated at " + std::to_string(cut));
+    check(std::vector<char>(bytes.begin(), bytes.begin() + cut),
+          "truncated at " + std::to_string(cut));
   unsigned long state = 12345;
   for (int k = 0; k < 400; ++k) {
     state = state * 6364136223846793005UL + 1442695040888963407UL;
@@ -581,15 +611,17 @@ TEST(RuntimeErrors, EveryTruncationAndByteFlipIsRefusedOrHarmless) {
     b[at] = static_cast<char>(b[at] ^ (1 + (state >> 5) % 255));
     check(b, "byte " + std::to_string(at) + " changed");
   }
-  std::printf("  %d damaged copies: %d refused, %d harmless (the change hit unused bytes)\n", tried, refused,
-              harmless);
+  std::printf("  %d damaged copies: %d refused, %d harmless (the change hit unused bytes)\n", tried,
+              refused, harmless);
   EXPECT_GT(refused, tried / 2);
 }
 
 // ---- gmp-sim ----------------------------------------------------------------------------------
 
 using test::Exec;
-Exec run(const std::string& args) { return test::run_command(std::string(GMP_BIN_DIR) + "/gmp-sim " + args); }
+Exec run(const std::string& args) {
+  return test::run_command(std::string(GMP_BIN_DIR) + "/gmp-sim " + args);
+}
 
 TEST(GmpSim, WritesTheSameRowsAsTheLibraryAndReportsItsCost) {
   const std::string out = ::testing::TempDir() + "/rom.csv";
@@ -664,13 +696,16 @@ using Csv = std::map<std::string, std::vector<double>>;
 /// gmp-sim on a test database and gmp-fom on an input of inputs/, their columns (empty on failure,
 /// which is reported).
 std::pair<Csv, Csv> reduced_and_full(const std::string& database, const std::string& input,
-                                     const std::string& input_dir = std::string(GMP_SOURCE_DIR) + "/inputs") {
+                                     const std::string& input_dir = std::string(GMP_SOURCE_DIR) +
+                                                                    "/inputs") {
   // Named after the test and the database: ctest runs tests in parallel, in the same TempDir.
-  const std::string tag = ::testing::TempDir() + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
-                          "_" + database;
+  const std::string tag = ::testing::TempDir() + "/" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+                          database;
   const std::string rom = tag + "_rom.csv", fom = tag + "_fom.csv";
   const Exec e = run(db(database) + " -o " + rom);
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + input_dir + "/" + input + ".toml -o " + fom);
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + input_dir + "/" +
+                                   input + ".toml -o " + fom);
   if (e.code != 0 || f.code != 0) {
     ADD_FAILURE() << e.output << f.output;
     return {};
@@ -686,11 +721,14 @@ TEST(Runtime, TheRigidPartOfTheOutputsIsInterpolatedWithItsExactSlope) {
   // bound h^4/384 max|x_B''''| of the closed form x_B = L1 cos(phi) + sqrt(L2^2 - L1^2 sin^2(phi)).
   // Linear interpolation of y0 (before dy0 was stored) gave up to h^2/8 max|x_B''| = 2.7e-4 m.
   const double L1 = 0.15, L2 = 0.30;
-  auto x_B = [&](double p) { return L1 * std::cos(p) + std::sqrt(L2 * L2 - L1 * L1 * std::sin(p) * std::sin(p)); };
+  auto x_B = [&](double p) {
+    return L1 * std::cos(p) + std::sqrt(L2 * L2 - L1 * L1 * std::sin(p) * std::sin(p));
+  };
   double d4 = 0.0;
   const double e = 1e-2;
   for (double p = 0; p < 2 * M_PI; p += 1e-3)
-    d4 = std::max(d4, std::abs(x_B(p - 2 * e) - 4 * x_B(p - e) + 6 * x_B(p) - 4 * x_B(p + e) + x_B(p + 2 * e)) /
+    d4 = std::max(d4, std::abs(x_B(p - 2 * e) - 4 * x_B(p - e) + 6 * x_B(p) - 4 * x_B(p + e) +
+                               x_B(p + 2 * e)) /
                           std::pow(e, 4));
   for (gmp_interpolation kind : {GMP_INTERP_LINEAR, GMP_INTERP_CUBIC}) {
     gmp_runtime* rt = nullptr;
@@ -709,7 +747,8 @@ TEST(Runtime, TheRigidPartOfTheOutputsIsInterpolatedWithItsExactSlope) {
       worst = std::max(worst, std::abs(y[k] - x_B(p)));
     }
     const double bound = std::pow(h, 4) / 384 * d4;
-    std::printf("  x_B at rest between grid points: error %.2e m, fourth-order bound %.2e m\n", worst, bound);
+    std::printf("  x_B at rest between grid points: error %.2e m, fourth-order bound %.2e m\n",
+                worst, bound);
     EXPECT_LE(worst, 1.05 * bound);
     EXPECT_GT(worst, 0.0);
     gmp_close(&rt);
@@ -729,18 +768,25 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   for (const char* c : {"phi1", "w_mid", "x_B", "torque"}) {
     const double rel = relative_rms(r[c], q[c]);
     std::printf("  slider-crank C, %-6s RMS error / RMS of the full model %.3e\n", c, rel);
-    const double bound = std::string(c) == "phi1" ? 1e-14 : std::string(c) == "x_B" ? 1e-4 : std::string(c) == "torque" ? 3e-2 : 1e-2;
+    const double bound = std::string(c) == "phi1"     ? 1e-14
+                         : std::string(c) == "x_B"    ? 1e-4
+                         : std::string(c) == "torque" ? 3e-2
+                                                      : 1e-2;
     EXPECT_LT(rel, bound) << c;
   }
   // The scenario may change after the build (the crank's speed), the model may not.
-  const Exec slower = run(db("crank_np2.h5") + " -o " + rom + " --t-end 0.01 --set coordinates.phi1.motion.speed=75");
+  const Exec slower = run(db("crank_np2.h5") + " -o " + rom +
+                          " --t-end 0.01 --set coordinates.phi1.motion.speed=75");
   EXPECT_EQ(slower.code, 0) << slower.output;
   const Exec refused = run(db("crank_np2.h5") + " -o " + rom + " --set bodies.rod.elements=4");
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("only coordinates.NAME.motion.*, loads[K].history.* and integrator.* can change"), std::string::npos)
+  EXPECT_NE(refused.output.find(
+                "only coordinates.NAME.motion.*, loads[K].history.* and integrator.* can change"),
+            std::string::npos)
       << refused.output;
   // The step is the simulator's: h/4 runs (4 times the rows over 0.001 s).
-  const Exec quarter = run(db("crank_np2.h5") + " -o " + rom + " --t-end 0.001 --set integrator.step=5e-6");
+  const Exec quarter =
+      run(db("crank_np2.h5") + " -o " + rom + " --t-end 0.001 --set integrator.step=5e-6");
   ASSERT_EQ(quarter.code, 0) << quarter.output;
   EXPECT_EQ(read_csv(rom)["t"].size(), 201u);
 }
@@ -757,21 +803,29 @@ TEST(GmpSim, ExternalLoadsReducedAgainstTheFullModel) {
     std::vector<std::pair<std::string, double>> bounds;
     std::string load_input;
   };
-  const Case cases[] = {
-      {"crank_loaded.h5", "crank_loaded", "slider_crank", {{"w_mid", 1e-2}, {"x_B", 1e-4}, {"torque", 3e-2}}, "push"},
-      {"motor_loaded.h5", "motor_loaded", "slider_crank_motor",
-       {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"w_mid", 1.5e-2}, {"x_B", 2e-3}}, "piston"}};
+  const Case cases[] = {{"crank_loaded.h5",
+                         "crank_loaded",
+                         "slider_crank",
+                         {{"w_mid", 1e-2}, {"x_B", 1e-4}, {"torque", 3e-2}},
+                         "push"},
+                        {"motor_loaded.h5",
+                         "motor_loaded",
+                         "slider_crank_motor",
+                         {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"w_mid", 1.5e-2}, {"x_B", 2e-3}},
+                         "piston"}};
   for (const Case& c : cases) {
     auto [r, q] = reduced_and_full(c.db, c.input, kDb);
     ASSERT_FALSE(q.empty());
     const std::string plain = ::testing::TempDir() + "/" + c.input + "_unloaded.csv";
-    ASSERT_EQ(test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR + "/inputs/" + c.unloaded +
-                                ".toml -o " + plain).code, 0);
+    ASSERT_EQ(test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                                "/inputs/" + c.unloaded + ".toml -o " + plain)
+                  .code,
+              0);
     Csv u = read_csv(plain);
     for (const auto& [name, bound] : c.bounds) {
       const double rel = relative_rms(r[name], q[name]), effect = relative_rms(u[name], q[name]);
-      std::printf("  %s, %-8s RMS error / RMS of the full model %.3e (the loads' effect %.3e)\n", c.input, name.c_str(),
-                  rel, effect);
+      std::printf("  %s, %-8s RMS error / RMS of the full model %.3e (the loads' effect %.3e)\n",
+                  c.input, name.c_str(), rel, effect);
       EXPECT_LT(rel, bound) << c.input << " " << name;
       // (On case C the loads move x_B and the torque by little more than the reduction's error.)
       if (std::string(c.input) == "motor_loaded" || name == "w_mid") {
@@ -803,9 +857,12 @@ TEST(GmpSim, ALoadsStaticModeTakesItsQuasiStaticResponseToTheFullModel) {
     auto [s, q2] = reduced_and_full(std::string(c.input) + "_static.h5", c.input, kDb);
     ASSERT_FALSE(q.empty());
     ASSERT_FALSE(q2.empty());
-    const double without = relative_rms(e["w_q"], q["w_q"]), with = relative_rms(s["w_q"], q["w_q"]);
-    std::printf("  %s, w_q RMS error / RMS of the full model: 1 eigenmode %.3e, + the push's static mode %.3e\n",
-                c.input, without, with);
+    const double without = relative_rms(e["w_q"], q["w_q"]),
+                 with = relative_rms(s["w_q"], q["w_q"]);
+    std::printf(
+        "  %s, w_q RMS error / RMS of the full model: 1 eigenmode %.3e, + the push's static mode "
+        "%.3e\n",
+        c.input, without, with);
     EXPECT_GT(without, c.without) << c.input;
     EXPECT_LT(with, c.with) << c.input;
   }
@@ -830,9 +887,13 @@ TEST(GmpSim, SecondOrderOutputsHoldTheCranksForeshortening) {
   ASSERT_FALSE(qt2.empty());
   const double x2 = relative_rms(r["x_B"], q["x_B"]), x1 = relative_rms(r1["x_B"], q1["x_B"]);
   const double w2 = relative_rms(r["w_mid"], q["w_mid"]), xt = relative_rms(rt["x_B"], qt["x_B"]);
-  const double xt2 = relative_rms(rt2["x_B"], qt2["x_B"]), wt2 = relative_rms(rt2["w_mid"], qt2["w_mid"]);
-  std::printf("  slider-crank C, x_B: stress part, linear outputs %.3e, second order %.3e (w_mid %.3e); whole dK[u], "
-              "linear outputs %.3e, second order %.3e (w_mid %.3e)\n", x1, x2, w2, xt, xt2, wt2);
+  const double xt2 = relative_rms(rt2["x_B"], qt2["x_B"]),
+               wt2 = relative_rms(rt2["w_mid"], qt2["w_mid"]);
+  std::printf(
+      "  slider-crank C, x_B: stress part, linear outputs %.3e, second order %.3e (w_mid %.3e); "
+      "whole dK[u], "
+      "linear outputs %.3e, second order %.3e (w_mid %.3e)\n",
+      x1, x2, w2, xt, xt2, wt2);
   EXPECT_LT(x2, 2e-6);
   EXPECT_GT(x1, 1e-5);
   EXPECT_LT(w2, 1e-2);
@@ -848,7 +909,8 @@ TEST(GmpSim, TheWholeStiffeningHoldsTheCranksFreeVibrationUnderRotation) {
   // the error was 5.0e-3 of the full model's RMS (measured); with the stress part alone 0.13,
   // the rod stiffening by +0.17 Hz at 150 rad/s against the full model's +0.69 (README, "A free
   // coordinate").
-  const std::string dir = ::testing::TempDir(), fast = " --set coordinates.phi1.motion.duration=0.01";
+  const std::string dir = ::testing::TempDir(),
+                    fast = " --set coordinates.phi1.motion.duration=0.01";
   const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
                                    "/inputs/slider_crank.toml -o " + dir + "/fast_fom.csv" + fast);
   ASSERT_EQ(f.code, 0) << f.output;
@@ -862,8 +924,11 @@ TEST(GmpSim, TheWholeStiffeningHoldsTheCranksFreeVibrationUnderRotation) {
     ASSERT_EQ(rom["t"].size(), q.at("t").size());
     e[k] = relative_rms(rom["w_mid"], q.at("w_mid"));
   }
-  std::printf("  slider-crank C started in 0.01 s, w_mid RMS error / RMS of the full model: whole dK[u] %.3e, stress "
-              "part alone %.3e\n", e[0], e[1]);
+  std::printf(
+      "  slider-crank C started in 0.01 s, w_mid RMS error / RMS of the full model: whole dK[u] "
+      "%.3e, stress "
+      "part alone %.3e\n",
+      e[0], e[1]);
   EXPECT_LT(e[0], 1e-2) << "issue 11's target, on the harder start";
   EXPECT_GT(e[1], 5e-2) << "the stress part alone misses the rod's frequency under rotation";
 }
@@ -880,7 +945,8 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   const double rel = relative_rms(r["tip_w"], q["tip_w"]);
   std::printf("  spin-up, tip_w RMS error / RMS of the full model %.3e (peak %.3f m)\n", rel, peak);
   EXPECT_LT(rel, 2e-2);
-  EXPECT_LT(peak, 0.63) << "below the quasi-static lag of the peak angular acceleration (case file)";
+  EXPECT_LT(peak, 0.63)
+      << "below the quasi-static lag of the peak angular acceleration (case file)";
   // tip_u is the foreshortening of the bending, −½∫w'², second order in the modes: the input's
   // second-order outputs hold it (measured 6.1e-2; linear in δ it was 100 %), and with the
   // inertial static modes, which hold the centrifugal stretch too, tip_u and tip_w are at 1e-3 (with
@@ -891,7 +957,8 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   EXPECT_LT(u_rel, 0.1);
   auto [ri, qi] = reduced_and_full("spin_up_inertial.h5", "spin_up");
   ASSERT_FALSE(qi.empty());
-  const double wi = relative_rms(ri["tip_w"], qi["tip_w"]), ui = relative_rms(ri["tip_u"], qi["tip_u"]);
+  const double wi = relative_rms(ri["tip_w"], qi["tip_w"]),
+               ui = relative_rms(ri["tip_u"], qi["tip_u"]);
   std::printf("  spin-up with the inertial modes: tip_w %.3e, tip_u %.3e\n", wi, ui);
   EXPECT_LT(wi, 2e-3);
   EXPECT_LT(ui, 5e-3);
@@ -920,9 +987,10 @@ TEST(GmpSim, GmpAgainstAFixedBasisOnTheSliderCrank) {
   for (const Run& run_ : runs) {
     auto [r, q] = reduced_and_full(run_.db, "slider_crank");
     ASSERT_FALSE(q.empty());
-    const double w = relative_rms(r["w_mid"], q["w_mid"]), tau = relative_rms(r["torque"], q["torque"]);
-    std::printf("  slider-crank C, %s: w_mid %.3e, x_B %.3e, torque %.3e\n", run_.db, w, relative_rms(r["x_B"], q["x_B"]),
-                tau);
+    const double w = relative_rms(r["w_mid"], q["w_mid"]),
+                 tau = relative_rms(r["torque"], q["torque"]);
+    std::printf("  slider-crank C, %s: w_mid %.3e, x_B %.3e, torque %.3e\n", run_.db, w,
+                relative_rms(r["x_B"], q["x_B"]), tau);
     if (run_.below) {
       EXPECT_LT(w, run_.w_mid) << run_.db;
       EXPECT_LT(tau, run_.torque) << run_.db;
@@ -941,10 +1009,13 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   ASSERT_FALSE(q.empty());
   const Exec e = run(db("crank_motor.h5") + " -o " + ::testing::TempDir() + "/motor_rom_again.csv");
   EXPECT_NE(e.output.find("coordinate phi1 free"), std::string::npos) << e.output;
-  EXPECT_NE(e.output.find("4 modes, the modal prestress"), std::string::npos) << "gmp-sim says which: " << e.output;
+  EXPECT_NE(e.output.find("4 modes, the modal prestress"), std::string::npos)
+      << "gmp-sim says which: " << e.output;
   const test::H5Reader file(db("crank_motor.h5"));
-  EXPECT_TRUE(file.has("/reduced/K3") && file.has("/reduced/K4")) << "the input's prestress is the modal one";
-  const std::pair<const char*, double> bounds[] = {{"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}, {"w_mid", 1e-2}};
+  EXPECT_TRUE(file.has("/reduced/K3") && file.has("/reduced/K4"))
+      << "the input's prestress is the modal one";
+  const std::pair<const char*, double> bounds[] = {
+      {"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}, {"w_mid", 1e-2}};
   for (const auto& [c, bound] : bounds) {
     const double rel = relative_rms(r[c], q[c]);
     std::printf("  slider-crank M, %-8s RMS error / RMS of the full model %.3e\n", c, rel);
@@ -965,8 +1036,12 @@ TEST(GmpSim, TheTangentPrestressMissesOnePercentOnCaseMAndTheModalOneHoldsCaseC)
     const char* input;
     std::vector<std::pair<const char*, double>> bounds;
     double w_mid_above;  ///< w_mid's error lies above this (0: no lower bound)
-  } cases[] = {{"crank_motor_tangent.h5", "slider_crank_motor", {{"w_mid", 2e-2}, {"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}}, 1e-2},
-               {"crank_modal.h5", "slider_crank", {{"w_mid", 4e-3}, {"x_B", 1e-5}, {"torque", 2e-2}}, 0}};
+  } cases[] = {
+      {"crank_motor_tangent.h5",
+       "slider_crank_motor",
+       {{"w_mid", 2e-2}, {"phi1", 1e-3}, {"phi1_dot", 3e-3}, {"x_B", 2e-3}},
+       1e-2},
+      {"crank_modal.h5", "slider_crank", {{"w_mid", 4e-3}, {"x_B", 1e-5}, {"torque", 2e-2}}, 0}};
   for (const Case& c : cases) {
     auto [r, q] = reduced_and_full(c.db, c.input);
     ASSERT_FALSE(q.empty()) << c.db;
@@ -975,7 +1050,8 @@ TEST(GmpSim, TheTangentPrestressMissesOnePercentOnCaseMAndTheModalOneHoldsCaseC)
       std::printf("  %s, %-8s RMS error / RMS of the full model %.3e\n", c.db, name, rel);
       EXPECT_LT(rel, bound) << c.db << " " << name;
     }
-    EXPECT_GT(relative_rms(r["w_mid"], q["w_mid"]), c.w_mid_above) << c.db << ": the tangent prestress misses 1 % on M";
+    EXPECT_GT(relative_rms(r["w_mid"], q["w_mid"]), c.w_mid_above)
+        << c.db << ": the tangent prestress misses 1 % on M";
   }
 }
 
@@ -988,8 +1064,8 @@ TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
   // slopes (dm0, the θ-slopes in the θ equation) and the interpolants agree only to O(Δθ²). It falls
   // at second order with the grid (5.6e-5 on 256 points) and to 5e-5 with cubic interpolation.
   const std::string dir = ::testing::TempDir();
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + db("crank_spring.toml") + " -o " + dir +
-                                   "/spring_fom.csv");
+  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " +
+                                   db("crank_spring.toml") + " -o " + dir + "/spring_fom.csv");
   ASSERT_EQ(f.code, 0) << f.output;
   auto wander = [](const std::vector<double>& E) {
     double w = 0;
@@ -1001,13 +1077,14 @@ TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
   struct Run {
     std::string db, args;
     double bound;
-  } runs[] = {{"crank_spring.h5", "", 2e-3},
-              {"crank_spring_256.h5", "", 2e-4},
-              {"crank_spring.h5", " --interp cubic", 2e-4},
-              // The tangent prestress: no drift either. The prestress's terms are small on this slow
-              // swing (the modal force halved changes the wander by 1e-5): the case M tests above are
-              // what check them.
-              {"crank_spring_tangent.h5", "", 2e-3}};
+  } runs[] = {
+      {"crank_spring.h5", "", 2e-3},
+      {"crank_spring_256.h5", "", 2e-4},
+      {"crank_spring.h5", " --interp cubic", 2e-4},
+      // The tangent prestress: no drift either. The prestress's terms are small on this slow
+      // swing (the modal force halved changes the wander by 1e-5): the case M tests above are
+      // what check them.
+      {"crank_spring_tangent.h5", "", 2e-3}};
   std::vector<double> w;
   for (const Run& r : runs) {
     const Exec e = run(db(r.db) + " -o " + dir + "/spring_rom.csv" + r.args);
@@ -1016,8 +1093,9 @@ TEST(GmpSim, AFreeMechanismKeepsItsEnergyAsTheFullModelDoes) {
     ASSERT_EQ(E.size(), full.size());
     EXPECT_NEAR(E.front(), 45.0, 1e-9);
     w.push_back(wander(E));
-    std::printf("  %s%s: energy wanders by %.2e (full model %.2e), drift at the end %.2e\n", r.db.c_str(),
-                r.args.c_str(), w.back(), wander(full), (E.back() - E.front()) / E.front());
+    std::printf("  %s%s: energy wanders by %.2e (full model %.2e), drift at the end %.2e\n",
+                r.db.c_str(), r.args.c_str(), w.back(), wander(full),
+                (E.back() - E.front()) / E.front());
     EXPECT_LT(w.back(), r.bound) << r.db << r.args;
     EXPECT_LT(std::abs(E.back() - E.front()) / E.front(), 1e-5) << "no drift: " << r.db << r.args;
   }
@@ -1029,13 +1107,15 @@ TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   char err[512];
   gmp_runtime* rt = nullptr;
   // The slider beam: its imposed slide θ and rates by name, then its tip load's amplitude.
-  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("2eig.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   EXPECT_EQ(gmp_n_inputs(rt), 4);
   EXPECT_STREQ(gmp_input_name(rt, 0), "theta");
   EXPECT_EQ(gmp_input_index(rt, "tip"), 3);
   EXPECT_EQ(gmp_coordinate_imposed(rt), 1);
   gmp_close(&rt);
-  ASSERT_EQ(gmp_open(db("crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   ASSERT_EQ(gmp_n_inputs(rt), 3);
   EXPECT_STREQ(gmp_input_name(rt, 0), "phi1");
   EXPECT_STREQ(gmp_input_name(rt, 2), "phi1_ddot");
@@ -1052,13 +1132,15 @@ TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   EXPECT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
   EXPECT_EQ(gmp_set_input(rt, 9, 0.0), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_set_input(rt, 1, NAN), GMP_ERR_ARGUMENT);
-  EXPECT_NE(std::string(gmp_error_message(rt)).find("phi1_dot = nan"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("phi1_dot = nan"), std::string::npos)
+      << gmp_error_message(rt);
   gmp_close(&rt);
   // A free coordinate: its force by name, gmp_set_inputs refused, θ̈ from the equations. At rest
   // the motor's stall torque T = 10 N m accelerates the crank against the reduced inertia at
   // θ = 0, the Schur complement m0 − g1ᵀ M⁻¹ g1 (the modes lag behind, so less than the rigid m0),
   // read here from the database: φ1(h) ≈ ½ θ̈ h².
-  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   EXPECT_EQ(gmp_coordinate_imposed(rt), 0);
   ASSERT_EQ(gmp_n_inputs(rt), 1);
   EXPECT_STREQ(gmp_input_name(rt, 0), "phi1_force");
@@ -1076,12 +1158,14 @@ TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   std::vector<double> y(gmp_n_outputs(rt));
   gmp_get_outputs(rt, y.data(), y.size());
   const double h = gmp_step_size(rt), expect = 0.5 * 10.0 / inertia * h * h;
-  std::printf("  free crank after one step: phi1 = %.6e, 1/2 T/(m0 - g1'M^-1 g1) h^2 = %.6e (rigid %.6e)\n", y[0],
-              expect, 0.5 * 10.0 / m0 * h * h);
+  std::printf(
+      "  free crank after one step: phi1 = %.6e, 1/2 T/(m0 - g1'M^-1 g1) h^2 = %.6e (rigid %.6e)\n",
+      y[0], expect, 0.5 * 10.0 / m0 * h * h);
   EXPECT_NEAR(y[0], expect, 5e-3 * expect);  // measured 1e-3: the first step of generalized-α
   gmp_close(&rt);
   // The host's force adds to the motor's: with −10 N m the crank stays put.
-  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   ASSERT_EQ(gmp_set_input(rt, 0, -10.0), GMP_OK);
   ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0), GMP_OK);
   for (int k = 0; k < 100; ++k) ASSERT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
@@ -1097,8 +1181,12 @@ TEST(RuntimeApi, AHostForceWithItsGradientIsTheForceElementInTheStep) {
   // equations (to Newton's tolerance). Without the gradient the torque lags a step: O(h) apart.
   char err[512];
   gmp_runtime *law = nullptr, *host = nullptr;
-  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &law, err, sizeof err), GMP_OK) << err;
-  ASSERT_EQ(gmp_open(db("crank_motor_off.h5").c_str(), GMP_INTERP_LINEAR, &host, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &law, err, sizeof err),
+            GMP_OK)
+      << err;
+  ASSERT_EQ(gmp_open(db("crank_motor_off.h5").c_str(), GMP_INTERP_LINEAR, &host, err, sizeof err),
+            GMP_OK)
+      << err;
   const double Ts = 10.0, W0 = 150.0;
   EXPECT_EQ(gmp_set_force_gradient(host, 0, -1.0, 0.0), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_set_force_gradient(host, 1, 0.0, 0.0), GMP_ERR_ARGUMENT) << "one coordinate";
@@ -1120,12 +1208,13 @@ TEST(RuntimeApi, AHostForceWithItsGradientIsTheForceElementInTheStep) {
   const auto [th_host, w_host] = run(host, true, steps);
   ASSERT_EQ(gmp_set_force_gradient(host, 0, 0.0, 0.0), GMP_OK);
   const auto [th_explicit, w_explicit] = run(host, true, steps);
-  std::printf("  host motor: phi1 %.12f (law) %.12f (host, gradient) %.12f (host, explicit)\n", th_law, th_host,
-              th_explicit);
+  std::printf("  host motor: phi1 %.12f (law) %.12f (host, gradient) %.12f (host, explicit)\n",
+              th_law, th_host, th_explicit);
   EXPECT_GT(th_law, 1.0) << "the crank turns";
   EXPECT_NEAR(th_host, th_law, 1e-8 * th_law);
   EXPECT_NEAR(w_host, w_law, 1e-8 * w_law);
-  EXPECT_GT(std::abs(th_explicit - th_law), 100 * std::abs(th_host - th_law)) << "the gradient matters";
+  EXPECT_GT(std::abs(th_explicit - th_law), 100 * std::abs(th_host - th_law))
+      << "the gradient matters";
   gmp_close(&law);
   gmp_close(&host);
 }
@@ -1153,7 +1242,8 @@ std::vector<double> run_crank(gmp_runtime* rt, double h, long steps, bool fused,
 TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   char err[512];
   gmp_runtime* rt = nullptr;
-  ASSERT_EQ(gmp_open(db("crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_np2.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   const double h = gmp_step_size(rt);
   const long n = 7500;  // 0.15 s
   const std::vector<double> plain = run_crank(rt, h, n, false);
@@ -1170,8 +1260,11 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   const std::vector<double> general = run_crank(rt, h, n, true);
   double worst = 0, peak = 0;
   for (size_t k = 0; k < plain.size(); ++k)
-    worst = std::max(worst, std::abs(general[k] - plain[k])), peak = std::max(peak, std::abs(plain[k]));
-  std::printf("  fixed-size kernel against the general step: max |w_mid difference| = %.2e of %.2e m\n", worst, peak);
+    worst = std::max(worst, std::abs(general[k] - plain[k])),
+    peak = std::max(peak, std::abs(plain[k]));
+  std::printf(
+      "  fixed-size kernel against the general step: max |w_mid difference| = %.2e of %.2e m\n",
+      worst, peak);
   EXPECT_LT(worst, 1e-10 * peak);
   ASSERT_EQ(gmp_set_fixed_iterations(rt, 0), GMP_OK);
   // The drive torque (the θ equation's residual, from the packed table's values and slopes on the
@@ -1186,9 +1279,11 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
   double tau_worst = 0, tau_peak = 0;
   for (size_t k = 0; k < tau.size(); ++k)
-    tau_worst = std::max(tau_worst, std::abs(tau[k] - tau_general[k])), tau_peak = std::max(tau_peak, std::abs(tau[k]));
-  std::printf("  fixed-size kernel against the general step: max |torque difference| = %.2e of %.2e N m\n", tau_worst,
-              tau_peak);
+    tau_worst = std::max(tau_worst, std::abs(tau[k] - tau_general[k])),
+    tau_peak = std::max(tau_peak, std::abs(tau[k]));
+  std::printf(
+      "  fixed-size kernel against the general step: max |torque difference| = %.2e of %.2e N m\n",
+      tau_worst, tau_peak);
   EXPECT_LT(tau_worst, 1e-10 * tau_peak);
   // Half the step: the reduced model against the full one at the same h/2 (an independent run),
   // as close as at h (w_mid 3.1e-3).
@@ -1199,8 +1294,9 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   EXPECT_EQ(gmp_step_size(rt), h / 2);
   const std::vector<double> half = run_crank(rt, h / 2, 2 * n, true);
   const std::string fom = ::testing::TempDir() + "/crank_fom_half.csv";
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
-                                   "/inputs/slider_crank.toml -o " + fom + " --set integrator.step=1e-5");
+  const Exec f =
+      test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                        "/inputs/slider_crank.toml -o " + fom + " --set integrator.step=1e-5");
   ASSERT_EQ(f.code, 0) << f.output;
   const std::vector<double> ref = read_csv(fom)["w_mid"];
   ASSERT_EQ(ref.size(), half.size());
@@ -1211,18 +1307,21 @@ TEST(RuntimeApi, TheSimulatorChoosesItsStepAndCanFixItsIterations) {
   EXPECT_EQ(gmp_step_io(rt, in, 2, y, 8), GMP_ERR_ARGUMENT);
   in[1] = NAN;
   EXPECT_EQ(gmp_step_io(rt, in, 3, y, 8), GMP_ERR_ARGUMENT);
-  EXPECT_NE(std::string(gmp_error_message(rt)).find("phi1_dot = nan"), std::string::npos) << gmp_error_message(rt);
+  EXPECT_NE(std::string(gmp_error_message(rt)).find("phi1_dot = nan"), std::string::npos)
+      << gmp_error_message(rt);
   EXPECT_EQ(y[0], 7.0);
   gmp_close(&rt);
 
   // A free coordinate: two fixed corrections are what the adaptive iteration takes on case M.
-  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   std::vector<double> a(gmp_n_outputs(rt)), b(a.size());
   for (int fixed : {0, 2}) {
     ASSERT_EQ(gmp_set_fixed_iterations(rt, fixed), GMP_OK);
     ASSERT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, 0.0), GMP_OK);
     const double force = 0.0;
-    for (int k = 0; k < 2000; ++k) ASSERT_EQ(gmp_step_io(rt, &force, 1, (fixed ? b : a).data(), a.size()), GMP_OK);
+    for (int k = 0; k < 2000; ++k)
+      ASSERT_EQ(gmp_step_io(rt, &force, 1, (fixed ? b : a).data(), a.size()), GMP_OK);
     EXPECT_EQ(gmp_last_iterations(rt), 2);
   }
   EXPECT_EQ(a, b);
@@ -1243,7 +1342,8 @@ std::vector<std::vector<double>> run_motor(gmp_runtime* rt, long steps) {
 }
 
 /// max_k |a_k[j] − b_k[j]| / max_k |b_k[j]| over the outputs j.
-double worst_relative(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
+double worst_relative(const std::vector<std::vector<double>>& a,
+                      const std::vector<std::vector<double>>& b) {
   double worst = 0;
   for (size_t j = 0; j < b.front().size(); ++j) {
     double diff = 0, peak = 0;
@@ -1268,12 +1368,14 @@ TEST(RuntimeApi, TheFreeCoordinatesFixedSizeKernelIsTheGeneralPath) {
     ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
     const auto general = run_motor(rt, n);
     const double d = worst_relative(fixed, general);
-    std::printf("  %s, fixed-size kernel against the general path: %.2e of each output's peak\n", name, d);
+    std::printf("  %s, fixed-size kernel against the general path: %.2e of each output's peak\n",
+                name, d);
     EXPECT_LT(d, 1e-9) << name;
     EXPECT_GT(fixed.back()[0], 10.0) << "the motor turned the crank";
     gmp_close(&rt);
   }
-  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_motor.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   const auto fixed = run_motor(rt, n);
   // A bounded cost: one correction per step instead of the two that converge. Measured 2.6e-6 of
   // the outputs' peaks (2.1e-5 with the tangent prestress), far under the reduced model's own
@@ -1281,7 +1383,8 @@ TEST(RuntimeApi, TheFreeCoordinatesFixedSizeKernelIsTheGeneralPath) {
   ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 1), GMP_OK);
   ASSERT_EQ(gmp_set_fixed_iterations(rt, 1), GMP_OK);
   const double one = worst_relative(run_motor(rt, n), fixed);
-  std::printf("  case M, one Newton correction per step against converged steps: %.2e of the peak\n", one);
+  std::printf(
+      "  case M, one Newton correction per step against converged steps: %.2e of the peak\n", one);
   EXPECT_LT(one, 1e-3);
   EXPECT_EQ(gmp_last_iterations(rt), 1);
   gmp_close(&rt);
@@ -1294,7 +1397,8 @@ TEST(RuntimeApi, TheImposedKernelCarriesTheModalPrestressAsTheGeneralPathDoes) {
   // w_mid and on the drive torque (the θ equation with ∂V/∂θ).
   char err[512];
   gmp_runtime* rt = nullptr;
-  ASSERT_EQ(gmp_open(db("crank_modal.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("crank_modal.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK)
+      << err;
   const double h = gmp_step_size(rt);
   const long n = 7500;
   int torque = -1;
@@ -1310,9 +1414,11 @@ TEST(RuntimeApi, TheImposedKernelCarriesTheModalPrestressAsTheGeneralPathDoes) {
     EXPECT_EQ(gmp_last_iterations(rt), iterations);
     double worst = 0, peak = 0;
     for (size_t k = 0; k < fixed.size(); ++k)
-      worst = std::max(worst, std::abs(fixed[k] - general[k])), peak = std::max(peak, std::abs(general[k]));
-    std::printf("  case C, modal: kernel against the general path, output %d: %.2e of its peak %.3e\n", column,
-                worst / peak, peak);
+      worst = std::max(worst, std::abs(fixed[k] - general[k])),
+      peak = std::max(peak, std::abs(general[k]));
+    std::printf(
+        "  case C, modal: kernel against the general path, output %d: %.2e of its peak %.3e\n",
+        column, worst / peak, peak);
     EXPECT_LT(worst, 1e-9 * peak) << "output " << column;
   }
   // Iterated (the elastic force is nonlinear in δ), and with one correction per step: measured
@@ -1324,8 +1430,11 @@ TEST(RuntimeApi, TheImposedKernelCarriesTheModalPrestressAsTheGeneralPathDoes) {
   EXPECT_EQ(gmp_last_iterations(rt), 1);
   double worst = 0, peak = 0;
   for (size_t k = 0; k < one.size(); ++k)
-    worst = std::max(worst, std::abs(one[k] - converged[k])), peak = std::max(peak, std::abs(converged[k]));
-  std::printf("  case C, modal: one correction per step against converged steps: %.2e of the peak\n", worst / peak);
+    worst = std::max(worst, std::abs(one[k] - converged[k])),
+    peak = std::max(peak, std::abs(converged[k]));
+  std::printf(
+      "  case C, modal: one correction per step against converged steps: %.2e of the peak\n",
+      worst / peak);
   EXPECT_LT(worst, 1e-9 * peak);
   EXPECT_GT(worst, 0.0) << "one correction does not solve the nonlinear step exactly";
   gmp_close(&rt);
@@ -1347,13 +1456,15 @@ TEST(RuntimeApi, TheFixedSizeKernelsCarryTheLoadsAsTheGeneralPathDoes) {
       std::vector<std::vector<double>> y;
       // The amplitude is held until changed, and the initial accelerations use it: 0 at t = 0.
       EXPECT_EQ(gmp_set_input(rt, load, 0.0), GMP_OK);
-      EXPECT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, imposed ? alpha : 0.0), GMP_OK) << gmp_error_message(rt);
+      EXPECT_EQ(gmp_reset(rt, 0.0, 0.0, 0.0, imposed ? alpha : 0.0), GMP_OK)
+          << gmp_error_message(rt);
       std::vector<double> in(ni, 0.0), out(gmp_n_outputs(rt));
       for (long k = 1; k <= 4000; ++k) {
         const double t = k * h;
         if (imposed) in[0] = 0.5 * alpha * t * t, in[1] = alpha * t, in[2] = alpha;
         in[load] = std::min(1.0, t / 0.02);
-        EXPECT_EQ(gmp_step_io(rt, in.data(), in.size(), out.data(), out.size()), GMP_OK) << gmp_error_message(rt);
+        EXPECT_EQ(gmp_step_io(rt, in.data(), in.size(), out.data(), out.size()), GMP_OK)
+            << gmp_error_message(rt);
         y.push_back(out);
       }
       return y;
@@ -1362,17 +1473,22 @@ TEST(RuntimeApi, TheFixedSizeKernelsCarryTheLoadsAsTheGeneralPathDoes) {
     ASSERT_EQ(gmp_use_fixed_size_kernels(rt, 0), GMP_OK);
     const auto general = run_all();
     const double d = worst_relative(fixed, general);
-    std::printf("  %s, fixed-size kernels against the general path: %.2e of each output's peak\n", name, d);
+    std::printf("  %s, fixed-size kernels against the general path: %.2e of each output's peak\n",
+                name, d);
     EXPECT_LT(d, 1e-9) << name;
     if (std::string(name) == "crank_loaded_stiff.h5") {  // the stiffness acts: the outputs move
       gmp_runtime* plain = nullptr;
-      ASSERT_EQ(gmp_open(db("crank_loaded.h5").c_str(), GMP_INTERP_LINEAR, &plain, err, sizeof err), GMP_OK) << err;
+      ASSERT_EQ(gmp_open(db("crank_loaded.h5").c_str(), GMP_INTERP_LINEAR, &plain, err, sizeof err),
+                GMP_OK)
+          << err;
       std::swap(rt, plain);
       const auto unstiffened = run_all();
       std::swap(rt, plain);
       gmp_close(&plain);
       const double moved = worst_relative(unstiffened, general);
-      std::printf("  the loads' prestress stiffness moves the crank's outputs by %.2e of their peak\n", moved);
+      std::printf(
+          "  the loads' prestress stiffness moves the crank's outputs by %.2e of their peak\n",
+          moved);
       EXPECT_GT(moved, 1e-6);
     }
     gmp_close(&rt);
@@ -1380,22 +1496,28 @@ TEST(RuntimeApi, TheFixedSizeKernelsCarryTheLoadsAsTheGeneralPathDoes) {
   // A free coordinate with the loads' stiffness is refused at open, with what is missing.
   char err[512];
   gmp_runtime* rt = nullptr;
-  EXPECT_EQ(gmp_open(db("motor_loaded_stiff.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_ERR_FORMAT);
-  EXPECT_NE(std::string(err).find("load stiffening (/loads/K) with a free coordinate"), std::string::npos) << err;
+  EXPECT_EQ(gmp_open(db("motor_loaded_stiff.h5").c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err),
+            GMP_ERR_FORMAT);
+  EXPECT_NE(std::string(err).find("load stiffening (/loads/K) with a free coordinate"),
+            std::string::npos)
+      << err;
 }
 
 TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
   const std::string out = ::testing::TempDir() + "/rom_set.csv";
   std::remove(out.c_str());
-  const Exec refused = run(db("1eig_1static.h5") + " -o " + out + " --t-end 0.01 --set bodies.beam.elements=3");
+  const Exec refused =
+      run(db("1eig_1static.h5") + " -o " + out + " --t-end 0.01 --set bodies.beam.elements=3");
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find("--set bodies.beam.elements=3: only coordinates.NAME.motion.*, loads[K].history.* "
-                                "and integrator.* can change"),
+  EXPECT_NE(refused.output.find(
+                "--set bodies.beam.elements=3: only coordinates.NAME.motion.*, loads[K].history.* "
+                "and integrator.* can change"),
             std::string::npos)
       << refused.output;
   EXPECT_FALSE(std::ifstream(out).good());
   // Twice the load: the reduced model is linear in it from rest.
-  const Exec e = run(db("1eig_1static.h5") + " -o " + out + " --t-end 0.01 --set loads[0].history.amplitude=2.0");
+  const Exec e = run(db("1eig_1static.h5") + " -o " + out +
+                     " --t-end 0.01 --set loads[0].history.amplitude=2.0");
   ASSERT_EQ(e.code, 0) << e.output;
   const std::vector<double> once = test::run_rom(db("1eig_1static.h5"), GMP_INTERP_LINEAR, 0.01);
   std::ifstream f(out);
@@ -1428,21 +1550,27 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
   // is at 0.06 % (README, "Several rigid coordinates").
   auto [r, q] = reduced_and_full("arm.h5", "two_link_arm");
   ASSERT_FALSE(q.empty());
-  const double dx = relative_rms(r["tip_dx"], q["tip_dx"]), dy = relative_rms(r["tip_dy"], q["tip_dy"]);
+  const double dx = relative_rms(r["tip_dx"], q["tip_dx"]),
+               dy = relative_rms(r["tip_dy"], q["tip_dy"]);
   const double x = relative_rms(r["tip_x"], q["tip_x"]), y = relative_rms(r["tip_y"], q["tip_y"]);
-  std::printf("  arm, case P: tip_dx %.3e, tip_dy %.3e, tip_x %.3e, tip_y %.3e (RMS error / RMS of the full model)\n",
-              dx, dy, x, y);
+  std::printf(
+      "  arm, case P: tip_dx %.3e, tip_dy %.3e, tip_x %.3e, tip_y %.3e (RMS error / RMS of the "
+      "full model)\n",
+      dx, dy, x, y);
   EXPECT_LT(dx, 0.08);
   EXPECT_LT(dy, 0.05);
   EXPECT_LT(x, 0.015);
   EXPECT_LT(y, 0.006);
-  EXPECT_LT(relative_rms(r["theta2"], q["theta2"]), 1e-12) << "the imposed motion, as the full model's";
+  EXPECT_LT(relative_rms(r["theta2"], q["theta2"]), 1e-12)
+      << "the imposed motion, as the full model's";
   // The drive torques, each θ equation's residual at the state (tensor_simulator_free.cpp):
   // measured 5.2 % and 10.2 % (torque2 at the final pose is all flexible: link 2 stands up, and
   // its torque is link 1's sag tilting it); with links 1000 times stiffer 0.18 % and 0.26 % (the
   // stiff links' ringing, which the torque carries and 6 modes do not all span).
-  const double t1 = relative_rms(r["torque1"], q["torque1"]), t2 = relative_rms(r["torque2"], q["torque2"]);
-  const std::string stiff = " --set bodies.link1.youngs_modulus=7e13 --set bodies.link2.youngs_modulus=7e13";
+  const double t1 = relative_rms(r["torque1"], q["torque1"]),
+               t2 = relative_rms(r["torque2"], q["torque2"]);
+  const std::string stiff =
+      " --set bodies.link1.youngs_modulus=7e13 --set bodies.link2.youngs_modulus=7e13";
   const std::string tag = ::testing::TempDir() + "/arm_stiff_torques";
   const Exec es = run(db("arm_stiff.h5") + " -o " + tag + "_rom.csv");
   const Exec fs = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
@@ -1450,8 +1578,10 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
   ASSERT_EQ(es.code, 0) << es.output;
   ASSERT_EQ(fs.code, 0) << fs.output;
   Csv rs = read_csv(tag + "_rom.csv"), qs = read_csv(tag + "_fom.csv");
-  const double s1 = relative_rms(rs["torque1"], qs["torque1"]), s2 = relative_rms(rs["torque2"], qs["torque2"]);
-  std::printf("  arm, case P drive torques: %.3e, %.3e; with stiff links %.3e, %.3e\n", t1, t2, s1, s2);
+  const double s1 = relative_rms(rs["torque1"], qs["torque1"]),
+               s2 = relative_rms(rs["torque2"], qs["torque2"]);
+  std::printf("  arm, case P drive torques: %.3e, %.3e; with stiff links %.3e, %.3e\n", t1, t2, s1,
+              s2);
   EXPECT_LT(t1, 0.07);
   EXPECT_LT(t2, 0.13);
   EXPECT_LT(s1, 5e-3);
@@ -1467,11 +1597,13 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
   // A gentle move (0.2 rad in 2 s): the links deflect by 2 cm under gravity, and the reduced model
   // follows the full one to 6e-4 with gravity's prestress; without it, to 15 % (the hanging links'
   // tension stiffens them: a model linear about the undeformed configuration misses it).
-  const std::string set = " --set coordinates.theta1.motion.amplitude=0.2 --set coordinates.theta2.motion.amplitude=0.2"
-                          " --set coordinates.theta1.motion.duration=2.0 --set coordinates.theta2.motion.duration=2.0";
+  const std::string set =
+      " --set coordinates.theta1.motion.amplitude=0.2 --set coordinates.theta2.motion.amplitude=0.2"
+      " --set coordinates.theta1.motion.duration=2.0 --set coordinates.theta2.motion.duration=2.0";
   const std::string dir = ::testing::TempDir();
-  const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR + "/inputs/two_link_arm.toml -o " +
-                                   dir + "/arm_gentle_fom.csv" + set);
+  const Exec f =
+      test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
+                        "/inputs/two_link_arm.toml -o " + dir + "/arm_gentle_fom.csv" + set);
   ASSERT_EQ(f.code, 0) << f.output;
   const Csv full = read_csv(dir + "/arm_gentle_fom.csv");
   double gentle[2];
@@ -1481,7 +1613,8 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
     ASSERT_EQ(e.code, 0) << e.output;
     gentle[k] = relative_rms(read_csv(out)["tip_dx"], full.at("tip_dx"));
   }
-  std::printf("  arm, gentle move: tip_dx %.3e with gravity's prestress, %.3e without\n", gentle[0], gentle[1]);
+  std::printf("  arm, gentle move: tip_dx %.3e with gravity's prestress, %.3e without\n", gentle[0],
+              gentle[1]);
   EXPECT_LT(gentle[0], 2e-3);
   EXPECT_GT(gentle[1], 0.05);
 }
@@ -1490,9 +1623,12 @@ TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
 struct ArmErrors {
   double t1, t2, dx, dy;
   ArmErrors(Csv& r, Csv& q, const char* what)
-      : t1(relative_rms(r["theta1"], q["theta1"])), t2(relative_rms(r["theta2"], q["theta2"])),
-        dx(relative_rms(r["tip_dx"], q["tip_dx"])), dy(relative_rms(r["tip_dy"], q["tip_dy"])) {
-    std::printf("  arm, %s: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", what, t1, t2, dx, dy);
+      : t1(relative_rms(r["theta1"], q["theta1"])),
+        t2(relative_rms(r["theta2"], q["theta2"])),
+        dx(relative_rms(r["tip_dx"], q["tip_dx"])),
+        dy(relative_rms(r["tip_dy"], q["tip_dy"])) {
+    std::printf("  arm, %s: theta1 %.3e, theta2 %.3e, tip_dx %.3e, tip_dy %.3e\n", what, t1, t2, dx,
+                dy);
   }
 };
 
@@ -1501,14 +1637,16 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
   // the step. The θ equations (tensor_simulator_free.cpp) against gmp-fom's DAE, first with links
   // 1000 times stiffer, where the reduced model is the rigid arm's equations and must agree with
   // the full one (measured theta1 1.3e-5, theta2 4.6e-6, tip_x 1.4e-4 RMS relative).
-  const std::string stiff = " --set bodies.link1.youngs_modulus=7e13 --set bodies.link2.youngs_modulus=7e13";
+  const std::string stiff =
+      " --set bodies.link1.youngs_modulus=7e13 --set bodies.link2.youngs_modulus=7e13";
   const std::string dir = ::testing::TempDir() + "/free_arm_";
   // The database holds the model (gmp-sim takes the motion's --set only): the full model's links.
   auto pair = [&](const std::string& database, const std::string& set, const std::string& tag,
                   const std::string& model = "") {
     const Exec e = run(db(database) + " -o " + dir + tag + "_rom.csv" + set);
     const Exec f = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-fom " + GMP_SOURCE_DIR +
-                                     "/inputs/two_link_arm_servo.toml -o " + dir + tag + "_fom.csv" + set + model);
+                                     "/inputs/two_link_arm_servo.toml -o " + dir + tag +
+                                     "_fom.csv" + set + model);
     EXPECT_EQ(e.code, 0) << e.output;
     EXPECT_EQ(f.code, 0) << f.output;
     return std::pair<Csv, Csv>(read_csv(dir + tag + "_rom.csv"), read_csv(dir + tag + "_fom.csv"));
@@ -1516,9 +1654,11 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
   {
     auto [r, q] = pair("arm_servo_stiff.h5", "", "stiff", stiff);
     ASSERT_FALSE(q.empty());
-    const double t1 = relative_rms(r["theta1"], q["theta1"]), t2 = relative_rms(r["theta2"], q["theta2"]);
+    const double t1 = relative_rms(r["theta1"], q["theta1"]),
+                 t2 = relative_rms(r["theta2"], q["theta2"]);
     const double dx = relative_rms(r["tip_x"], q["tip_x"]);
-    std::printf("  arm, case S with stiff links: theta1 %.3e, theta2 %.3e, tip_x %.3e\n", t1, t2, dx);
+    std::printf("  arm, case S with stiff links: theta1 %.3e, theta2 %.3e, tip_x %.3e\n", t1, t2,
+                dx);
     EXPECT_LT(t1, 1e-4);
     EXPECT_LT(t2, 1e-4);
     EXPECT_LT(dx, 5e-4);
@@ -1544,8 +1684,11 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
   }
   // A gentle move (0.2 rad in 2 s): measured theta1 1.5e-6, theta2 1.4e-5, tip_dx 5.2e-4, tip_dy 7.0e-4.
   {
-    const std::string gentle = " --set coordinates.theta1.motion.amplitude=0.2 --set coordinates.theta2.motion.amplitude=0.2"
-                               " --set coordinates.theta1.motion.duration=2.0 --set coordinates.theta2.motion.duration=2.0";
+    const std::string gentle =
+        " --set coordinates.theta1.motion.amplitude=0.2 --set "
+        "coordinates.theta2.motion.amplitude=0.2"
+        " --set coordinates.theta1.motion.duration=2.0 --set "
+        "coordinates.theta2.motion.duration=2.0";
     auto [r, q] = pair("arm_servo.h5", gentle, "gentle");
     ASSERT_FALSE(q.empty());
     const ArmErrors e(r, q, "case S gentle");
@@ -1561,7 +1704,8 @@ TEST(GmpSim, AnImposedJointAmongFreeOnes) {
   // servo. Newton takes the free θ2 and δ, the imposed θ1 keeps its inputs (its row the identity).
   // Measured against gmp-fom: theta1 2.9e-16 (the imposed motion), theta2 1.3e-3, tip_dx 6.5 %,
   // tip_dy 4.4 % (between case P's 6.1 / 3.8 % and case S's 9.7 / 7.0 %).
-  auto [r, q] = reduced_and_full("arm_mixed.h5", "arm_mixed", std::string(GMP_SOURCE_DIR) + "/tests/runtime");
+  auto [r, q] =
+      reduced_and_full("arm_mixed.h5", "arm_mixed", std::string(GMP_SOURCE_DIR) + "/tests/runtime");
   ASSERT_FALSE(q.empty());
   const ArmErrors e(r, q, "theta1 imposed and theta2 free");
   EXPECT_LT(e.t1, 1e-12);
@@ -1576,8 +1720,8 @@ TEST(GmpSim, AHostServoThroughTheCInterfaceAgainstTheServoInTheStep) {
   // servo that the step evaluates itself (the reference at t_n against t_{n+1}: measured 2.0e-4 and
   // 1.1e-4 on the angles, 7.2e-4 on tip_dx, RMS relative).
   const std::string dir = ::testing::TempDir() + "/host_servo_";
-  const Exec h = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-host-servo " + db("arm_servo_host.h5") + " " + dir +
-                                   "host.csv");
+  const Exec h = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-host-servo " +
+                                   db("arm_servo_host.h5") + " " + dir + "host.csv");
   ASSERT_EQ(h.code, 0) << h.output;
   const Exec e = run(db("arm_servo.h5") + " -o " + dir + "step.csv");
   ASSERT_EQ(e.code, 0) << e.output;
@@ -1589,7 +1733,8 @@ TEST(GmpSim, AHostServoThroughTheCInterfaceAgainstTheServoInTheStep) {
     EXPECT_LT(rel, std::string(c).rfind("theta", 0) == 0 ? 1e-3 : 3e-3) << c;
   }
   // A wrong database (an imposed coordinate) is refused with a message.
-  const Exec wrong = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-host-servo " + db("arm.h5") + " " + dir + "x.csv");
+  const Exec wrong = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-host-servo " +
+                                       db("arm.h5") + " " + dir + "x.csv");
   EXPECT_NE(wrong.code, 0);
   EXPECT_NE(wrong.output.find("theta1_force"), std::string::npos) << wrong.output;
 }
@@ -1617,10 +1762,13 @@ TEST(GmpSim, AFreeArmWithoutLoadsOrDampingKeepsItsEnergy) {
   double swing = 0.0;
   for (double t : r["theta2"]) swing = std::max(swing, std::abs(t));
   const double reduced = drift(r["energy"]), full = drift(q["energy"]);
-  std::printf("  free arm: energy %.4e J (reduced) %.4e J (full); drift %.2e reduced, %.2e full; theta2 swings %.3f rad\n",
-              r["energy"][0], q["energy"][0], reduced, full, swing);
+  std::printf(
+      "  free arm: energy %.4e J (reduced) %.4e J (full); drift %.2e reduced, %.2e full; theta2 "
+      "swings %.3f rad\n",
+      r["energy"][0], q["energy"][0], reduced, full, swing);
   EXPECT_GT(swing, 0.2) << "the arm moves";
-  EXPECT_NEAR(r["energy"][0], q["energy"][0], 1e-9 * q["energy"][0]) << "the springs' energy at the start";
+  EXPECT_NEAR(r["energy"][0], q["energy"][0], 1e-9 * q["energy"][0])
+      << "the springs' energy at the start";
   EXPECT_LT(reduced, 1e-3);
 }
 
@@ -1628,7 +1776,8 @@ TEST(RuntimeApi, SeveralCoordinatesByNameAndTheInvariantOneAgainstTheFullGrid) {
   char err[512];
   gmp_runtime *a = nullptr, *g = nullptr;
   ASSERT_EQ(gmp_open(db("arm.h5").c_str(), GMP_INTERP_LINEAR, &a, err, sizeof err), GMP_OK) << err;
-  ASSERT_EQ(gmp_open(db("arm_2d.h5").c_str(), GMP_INTERP_LINEAR, &g, err, sizeof err), GMP_OK) << err;
+  ASSERT_EQ(gmp_open(db("arm_2d.h5").c_str(), GMP_INTERP_LINEAR, &g, err, sizeof err), GMP_OK)
+      << err;
   EXPECT_EQ(gmp_n_coordinates(a), 2);
   EXPECT_STREQ(gmp_coordinate_name_at(a, 1), "theta2");
   EXPECT_STREQ(gmp_coordinate_name_at(a, 2), "");
@@ -1642,7 +1791,8 @@ TEST(RuntimeApi, SeveralCoordinatesByNameAndTheInvariantOneAgainstTheFullGrid) {
   EXPECT_NEAR(hi, M_PI, 1e-14);
   // One coordinate's calls are refused with a message; a step before every input is set too.
   EXPECT_EQ(gmp_reset(a, 0.0, 0.0, 0.0, 0.0), GMP_ERR_STATE);
-  EXPECT_NE(std::string(gmp_error_message(a)).find("gmp_reset_inputs"), std::string::npos) << gmp_error_message(a);
+  EXPECT_NE(std::string(gmp_error_message(a)).find("gmp_reset_inputs"), std::string::npos)
+      << gmp_error_message(a);
   EXPECT_EQ(gmp_reset_inputs(a, 0.0), GMP_ERR_STATE);
 
   // Held still under gravity at a point of the full grid, the two databases give the same motion
@@ -1668,9 +1818,12 @@ TEST(RuntimeApi, SeveralCoordinatesByNameAndTheInvariantOneAgainstTheFullGrid) {
   };
   const double node1 = -M_PI + 2 * M_PI * 5 / 32, node2 = -0.3 + (M_PI / 2 + 0.6) * 12 / 32;
   const double at_node = relative_rms(hold(a, node1, node2), hold(g, node1, node2));
-  const double between = relative_rms(hold(a, node1 + M_PI / 32, node2), hold(g, node1 + M_PI / 32, node2));
-  std::printf("  held under gravity: the invariant database against the full grid %.2e at a grid point, %.2e between\n",
-              at_node, between);
+  const double between =
+      relative_rms(hold(a, node1 + M_PI / 32, node2), hold(g, node1 + M_PI / 32, node2));
+  std::printf(
+      "  held under gravity: the invariant database against the full grid %.2e at a grid point, "
+      "%.2e between\n",
+      at_node, between);
   EXPECT_LT(at_node, 1e-6);
   EXPECT_GT(between, 10 * at_node);
   gmp_close(&a);

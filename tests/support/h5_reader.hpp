@@ -28,12 +28,15 @@ struct Array {
 
 class H5Reader {
  public:
-  explicit H5Reader(const std::string& path) : file_(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)) {
+  explicit H5Reader(const std::string& path)
+      : file_(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT)) {
     if (file_ < 0) throw std::runtime_error("cannot open " + path);
   }
   ~H5Reader() { H5Fclose(file_); }
 
-  bool has(const std::string& name) const { return H5Lexists(file_, name.c_str(), H5P_DEFAULT) > 0; }
+  bool has(const std::string& name) const {
+    return H5Lexists(file_, name.c_str(), H5P_DEFAULT) > 0;
+  }
 
   Array read(const std::string& name) const {
     const hid_t d = H5Dopen2(file_, name.c_str(), H5P_DEFAULT);
@@ -53,13 +56,14 @@ class H5Reader {
 
   std::vector<std::string> datasets() const {
     std::vector<std::string> out;
-    H5Ovisit(file_, H5_INDEX_NAME, H5_ITER_NATIVE,
-             [](hid_t, const char* name, const H5O_info_t* info, void* op) -> herr_t {
-               if (info->type == H5O_TYPE_DATASET)
-                 static_cast<std::vector<std::string>*>(op)->push_back("/" + std::string(name));
-               return 0;
-             },
-             &out);
+    H5Ovisit(
+        file_, H5_INDEX_NAME, H5_ITER_NATIVE,
+        [](hid_t, const char* name, const H5O_info_t* info, void* op) -> herr_t {
+          if (info->type == H5O_TYPE_DATASET)
+            static_cast<std::vector<std::string>*>(op)->push_back("/" + std::string(name));
+          return 0;
+        },
+        &out);
     return out;
   }
 

@@ -17,7 +17,8 @@ namespace gmp::test {
 
 /// The first output (the slider beam's tip_w) at t = 0, h, 2h, ... of the scenario stored in the
 /// database: its imposed coordinate's motion and each load's history, as gmp-sim runs it.
-inline std::vector<double> run_rom(const std::string& db, gmp_interpolation interp, double t_end = -1) {
+inline std::vector<double> run_rom(const std::string& db, gmp_interpolation interp,
+                                   double t_end = -1) {
   char err[1024];
   gmp_runtime* rt = nullptr;
   if (gmp_open(db.c_str(), interp, &rt, err, sizeof err) != GMP_OK) throw std::runtime_error(err);
@@ -27,13 +28,15 @@ inline std::vector<double> run_rom(const std::string& db, gmp_interpolation inte
   const long steps = step_count(t_end, h);
   const TimeFunction& m = spec.coordinates.at(0).motion;
   std::vector<std::pair<int, const TimeFunction*>> loads;
-  for (const LoadSpec& l : spec.loads) loads.emplace_back(gmp_input_index(rt, l.name.c_str()), &l.history);
+  for (const LoadSpec& l : spec.loads)
+    loads.emplace_back(gmp_input_index(rt, l.name.c_str()), &l.history);
   const int no = gmp_n_outputs(rt);
   std::vector<double> w(steps + 1), y(no);
   double f[3];
   bool ok = true;
   auto set_loads = [&](double t) {
-    for (const auto& [k, history] : loads) ok = ok && gmp_set_input(rt, k, history->value(t)) == GMP_OK;
+    for (const auto& [k, history] : loads)
+      ok = ok && gmp_set_input(rt, k, history->value(t)) == GMP_OK;
   };
   m.evaluate(0.0, f);
   set_loads(0.0);
@@ -61,27 +64,29 @@ inline std::vector<double> run_rom(const std::string& db, gmp_interpolation inte
 inline std::vector<double> run_fom(const std::string& db) {
   char err[1024];
   gmp_runtime* rt = nullptr;
-  if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) throw std::runtime_error(err);
+  if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK)
+    throw std::runtime_error(err);
   const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), db);
   gmp_close(&rt);
   const Mechanism model(spec);
   std::vector<double> w;
   std::vector<double> y(model.output_names().size());
-  simulate_model(model, spec.integrator.rho_inf, spec.integrator.step, spec.integrator.t_end, [&](const DaeState& s) {
-    model.outputs(s.t, s.q, s.v, s.lambda, y.data());
-    w.push_back(y[0]);
-  });
+  simulate_model(model, spec.integrator.rho_inf, spec.integrator.step, spec.integrator.t_end,
+                 [&](const DaeState& s) {
+                   model.outputs(s.t, s.q, s.v, s.lambda, y.data());
+                   w.push_back(y[0]);
+                 });
   return w;
 }
 
 struct ErrorMeasures {
-  double rms = 0, max = 0;  ///< relative to the reference's RMS and maximum
-  double low = 0, high = 0; ///< RMS of the error below / above the split frequency, relative
+  double rms = 0, max = 0;   ///< relative to the reference's RMS and maximum
+  double low = 0, high = 0;  ///< RMS of the error below / above the split frequency, relative
 };
 
 /// Error of `rom` against `ref` sampled every h seconds; the split is at `split_hz`.
-inline ErrorMeasures error_measures(const std::vector<double>& rom, const std::vector<double>& ref, double h,
-                                    double split_hz = 100.0) {
+inline ErrorMeasures error_measures(const std::vector<double>& rom, const std::vector<double>& ref,
+                                    double h, double split_hz = 100.0) {
   const size_t n = ref.size();
   if (rom.size() != n) throw std::runtime_error("series of different lengths");
   std::vector<double> e(n);

@@ -7,8 +7,8 @@
 #pragma once
 
 #include "common/beam_model.hpp"
-#include "tests/support/slider_beam_scenario.hpp"
 #include "common/model.hpp"
+#include "tests/support/slider_beam_scenario.hpp"
 
 namespace gmp {
 
@@ -16,13 +16,18 @@ class SliderBeamDae : public Model {
  public:
   /// Does not take ownership of the beam, which must outlive the model.
   SliderBeamDae(const HermiteBeam& beam, const HarmonicMotion& motion, const SmoothedStepLoad& load)
-      : beam_(beam), motion_(motion), load_(load), f_tip_(beam.tip_load()), abs_mass_(beam.mass().cwiseAbs()),
+      : beam_(beam),
+        motion_(motion),
+        load_(load),
+        f_tip_(beam.tip_load()),
+        abs_mass_(beam.mass().cwiseAbs()),
         abs_stiffness_(beam.stiffness().cwiseAbs()) {}
 
   int n_dof() const override { return beam_.n_dof(); }
   int n_constraints() const override { return 2; }
 
-  void residual(double t, const Vector& q, const Vector&, const Vector& a, Vector& r) const override {
+  void residual(double t, const Vector& q, const Vector&, const Vector& a,
+                Vector& r) const override {
     r = beam_.mass() * a + beam_.stiffness() * q - load_(t) * f_tip_;
   }
   void iteration_matrix(double, const Vector&, const Vector&, const Vector&, double beta_p, double,
@@ -35,8 +40,11 @@ class SliderBeamDae : public Model {
     if (abs_terms) *abs_terms = abs_stiffness_ * q.cwiseAbs();
   }
   void stiffness(const Vector&, Sparse& K) const override { K = beam_.stiffness(); }
-  void applied_force(double t, const Vector&, const Vector&, Vector& Q) const override { Q = load_(t) * f_tip_; }
-  void applied_force_tangent(double, const Vector&, const Vector&, Sparse& Kq, Sparse& Cv) const override {
+  void applied_force(double t, const Vector&, const Vector&, Vector& Q) const override {
+    Q = load_(t) * f_tip_;
+  }
+  void applied_force_tangent(double, const Vector&, const Vector&, Sparse& Kq,
+                             Sparse& Cv) const override {
     Kq.resize(n_dof(), n_dof());
     Cv.resize(n_dof(), n_dof());
   }
@@ -45,7 +53,9 @@ class SliderBeamDae : public Model {
     const SliderRows s = beam_.slider_rows(motion_.theta(t));
     phi_t = motion_.theta_dot(t) * s.B_theta * q.segment<4>(s.first_dof);
   }
-  std::vector<RigidCoordinate> rigid_coordinates() const override { return {{"theta", -1, true, -1, {}}}; }
+  std::vector<RigidCoordinate> rigid_coordinates() const override {
+    return {{"theta", -1, true, -1, {}}};
+  }
   std::vector<std::string> output_names() const override { return {"tip_w"}; }
   void outputs(double, const Vector& q, const Vector&, const Vector&, double* out) const override {
     out[0] = q(beam_.tip_w_dof());
@@ -55,8 +65,8 @@ class SliderBeamDae : public Model {
     v0 = Vector::Zero(n_dof());
   }
   double force_scale(double t, const Vector& q, const Vector&, const Vector& a) const override {
-    const Vector terms =
-        abs_mass_ * a.cwiseAbs() + abs_stiffness_ * q.cwiseAbs() + std::abs(load_(t)) * f_tip_.cwiseAbs();
+    const Vector terms = abs_mass_ * a.cwiseAbs() + abs_stiffness_ * q.cwiseAbs() +
+                         std::abs(load_(t)) * f_tip_.cwiseAbs();
     return terms.lpNorm<Eigen::Infinity>();
   }
   void constraints(double t, const Vector& q, Vector& phi) const override {
