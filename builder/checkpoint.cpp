@@ -19,7 +19,7 @@ namespace gmp {
 namespace {
 
 // A frame's mark, and the record layout's version: a checkpoint of another layout ("GMPPOINT"
-// before m2, "GMPPNT02" before K3 and K4, both 2026-12-23) is not recognized, and its points are
+// before m2, "GMPPNT02" before K3 and K4) is not recognized, and its points are
 // computed again.
 constexpr char kMagic[8] = {'G', 'M', 'P', 'P', 'N', 'T', '0', '3'};
 

@@ -106,6 +106,7 @@ Handle create_file(MPI_Comm comm, const std::string& path, const DatabaseHeader&
                         "creating " + path);
   string_attribute(file, db::kAttrFormat, db::kFormat);
   scalar_attribute(file, db::kAttrVersion, H5T_NATIVE_INT, version);
+  scalar_attribute(file, db::kAttrVersionMinor, H5T_NATIVE_INT, db::kVersionMinor);
   string_attribute(file, db::kAttrInput, h.input_text);
   string_attribute(file, db::kAttrModeSet, h.mode_set);
   scalar_attribute(file, db::kAttrNDof, H5T_NATIVE_INT, h.n_dof);

@@ -212,6 +212,7 @@ py::dict read_database(const std::string& path) {
   py::dict out;
   out["path"] = d.path;
   out["version"] = d.version;
+  out["version_minor"] = d.version_minor;
   out["mode_set"] = d.mode_set;
   out["input"] = d.input_text;
   out["n_coordinates"] = d.n_coordinates;

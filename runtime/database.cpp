@@ -130,6 +130,28 @@ Handle open_file(const std::string& path, Database::FileStamp* stamp) {
   return file;
 }
 
+/// The file's minor version (database_schema.hpp, kVersionMinor): its attribute version_minor,
+/// or, for a file written before that attribute (2.0 to 2.5), the lowest minor version consistent
+/// with what the file holds. Decided here once; the loader branches on the version from there on.
+int minor_version(const Reader& r) {
+  if (H5Aexists(r.file, db::kAttrVersionMinor) > 0) {
+    const long m = r.integer_attribute(db::kAttrVersionMinor);
+    if (m < 0 || m > db::kVersionMinor)
+      r.fail(GMP_ERR_FORMAT,
+             "database version " + std::to_string(db::kVersion) + "." + std::to_string(m) +
+                 ", this runtime reads up to " + std::to_string(db::kVersion) + "." +
+                 std::to_string(db::kVersionMinor) +
+                 ": read it with a newer gmp runtime or rebuild it with this gmp-build");
+    return static_cast<int>(m);
+  }
+  if (r.has(db::kK3) || r.has(db::kK4)) return 5;
+  if (r.has(db::kPsiL1)) return 4;
+  if (r.has(db::kM2)) return 3;
+  if (H5Aexists(r.file, db::kAttrNCoordinates) > 0) return 2;
+  if (r.has(db::kPrestressForce)) return 1;
+  return 0;
+}
+
 }  // namespace
 
 Database load_database(const std::string& path) {
@@ -145,14 +167,17 @@ Database load_database(const std::string& path) {
   const long version = r.integer_attribute(db::kAttrVersion);
   if (version == 1)
     r.fail(GMP_ERR_FORMAT,
-           "a version-1 database (the slider beam's own format, retired on 2026-12-18); rebuild it "
+           "a version-1 database (the slider beam's own format, retired); rebuild it "
            "with this gmp-build from the mechanism form of its input (inputs/slider_beam_*.toml)");
   if (version != db::kVersion)
     r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) +
                                ", this runtime reads version " + std::to_string(db::kVersion) +
                                "; rebuild it with this gmp-build");
 
+  const int minor = minor_version(r);
+
   Database d;
+  d.version_minor = minor;
   d.stamp = stamp;
   d.path = path;
   d.version = static_cast<int>(version);
@@ -167,8 +192,7 @@ Database load_database(const std::string& path) {
 
   // 2. Datasets, with shapes checked against each other. With s > 1 coordinates the per-coordinate
   //    datasets carry the coordinate dimensions after the grid index (cd below).
-  const long S =
-      H5Aexists(file, db::kAttrNCoordinates) > 0 ? r.integer_attribute(db::kAttrNCoordinates) : 1;
+  const long S = minor >= 2 ? r.integer_attribute(db::kAttrNCoordinates) : 1;
   if (S < 1 || S > kMaxAxes)
     r.fail(GMP_ERR_FORMAT, "n_coordinates = " + std::to_string(S) + " outside [1, " +
                                std::to_string(kMaxAxes) + "]");
@@ -210,14 +234,14 @@ Database load_database(const std::string& path) {
   }
   if (!r.has(db::kKg1))
     r.fail(GMP_ERR_FORMAT, std::string("missing dataset ") + db::kKg1 +
-                               " (stress stiffening, added on 2026-12-15): rebuild the database "
-                               "with this gmp-build");
+                               " (a database from before stress stiffening): rebuild it with this "
+                               "gmp-build");
   {
     std::vector<hsize_t> a = cd({s}, {nd, nd}), b = cd({pairs}, {nd, nd});
     d.Kg1 = r.dataset(db::kKg1, a);
     d.Kg2 = r.dataset(db::kKg2, b);
   }
-  if (r.has(db::kK3) || r.has(db::kK4)) {  // prestress = "modal" (2026-12-23)
+  if (minor >= 5 && (r.has(db::kK3) || r.has(db::kK4))) {  // prestress = "modal"
     if (S > 1)
       r.fail(GMP_ERR_FORMAT,
              std::string(db::kK3) + " with several rigid coordinates is not supported");
@@ -225,8 +249,8 @@ Database load_database(const std::string& path) {
     d.K3 = r.dataset(db::kK3, s3);
     d.K4 = r.dataset(db::kK4, s4);
   }
-  if (r.has(
-          db::kPrestressForce)) {  // absent before 2026-12-18 (Kg then the stress part alone): zero
+  // Absent from 2.0 (whose Kg are the stress part alone) and without stress stiffening: zero.
+  if (minor >= 1 && r.has(db::kPrestressForce)) {
     std::vector<hsize_t> sp{N, 3, nd};
     d.prestress_force = r.dataset(db::kPrestressForce, sp);
   } else {
@@ -236,7 +260,7 @@ Database load_database(const std::string& path) {
     std::vector<hsize_t> a = cd({s, s}, {}), b = cd({s, s, s}, {});
     d.m0 = r.dataset(db::kM0, a);
     d.dm0 = r.dataset(db::kDM0, b);
-    if (S > 1 && r.has(db::kM2)) {  // absent before 2026-12-23: free coordinates are then refused
+    if (S > 1 && minor >= 3) {  // without it (2.2) free coordinates are refused
       std::vector<hsize_t> c2{N, s, pairs, nd};
       d.m2 = r.dataset(db::kM2, c2);
     }
@@ -357,10 +381,7 @@ Database load_database(const std::string& path) {
     d.output_names = lines(db::kAttrNames);
     d.output_units = lines(db::kAttrUnits);
     d.output_depends = lines(db::kAttrDepends);
-    if (H5Aexists(out, db::kAttrOutputCoordinates) > 0)
-      d.output_coordinates = lines(db::kAttrOutputCoordinates);
-    else if (S > 1)
-      a.fail(GMP_ERR_FORMAT, std::string("missing attribute '") + db::kAttrOutputCoordinates + "'");
+    if (minor >= 2) d.output_coordinates = lines(db::kAttrOutputCoordinates);
     for (const std::string& dep : d.output_depends)
       if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" &&
           dep != "drive_torque" && dep != "energy" && dep != "time")
@@ -429,10 +450,10 @@ Database load_database(const std::string& path) {
   // Ψ stays in the file until read_psi asks for it (a database of 10⁴ points and thousands of DOFs
   // holds gigabytes of it); the Newton tolerance needs only its column sums.
   d.has_psi = r.has(db::kPsi);
-  if (r.has(db::kPsiL1)) {
+  if (minor >= 4) {
     std::vector<hsize_t> sw{N, nd};
     d.psi_l1 = r.dataset(db::kPsiL1, sw);
-  } else if (d.has_psi) {  // a database from before 2026-12-23: the sums from Ψ itself, once
+  } else if (d.has_psi) {  // before 2.4: the sums from Ψ itself, once
     std::vector<hsize_t> sp{N, hsize_t(n_dof), nd};
     const std::vector<double> psi = r.dataset(db::kPsi, sp);
     d.psi_l1.assign(N * nd, 0.0);

@@ -29,7 +29,7 @@ struct CoordinateAxis {
   CoordinateLaw law;
 };
 
-/// The database in memory (version 2). Per-point arrays are row-major with the grid index first,
+/// The database in memory (version 2.m, m ≤ db::kVersionMinor). Per-point arrays are row-major with the grid index first,
 /// then (several coordinates) the coordinate dimensions of common/database_schema.hpp.
 struct Database {
   std::string path, input_text, mode_set;
@@ -43,6 +43,7 @@ struct Database {
     }
   } stamp;
   int version = 2;
+  int version_minor = 0;  ///< database_schema.hpp: kVersionMinor and its history
   int n_points = 0, n_modes = 0, n_dof = 0, n_out = 0;
   std::vector<double> theta;
   std::vector<double> M, K, G1, H;  ///< [N × nδ × nδ]

@@ -42,10 +42,10 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     throw Failure(GMP_ERR_FORMAT, where + "every coordinate is invariant: no grid");
   pairs_ = s_ * (s_ + 1) / 2;
   if (any_free_ && db_.m2.empty())
-    throw Failure(GMP_ERR_FORMAT, where + "a coordinate is free, and the database has no " +
-                                      db::kM2 +
-                                      " (the θ equations of several coordinates, since "
-                                      "2026-12-23): rebuild it with this gmp-build");
+    throw Failure(GMP_ERR_FORMAT,
+                  where + "a coordinate is free, and the database has no " + db::kM2 +
+                      " (the θ equations of several coordinates, database version 2.3): rebuild it "
+                      "with this gmp-build");
   n_loads_ = static_cast<int>(db_.load_names.size());
   const Interpolation kind =
       interpolation == GMP_INTERP_CUBIC ? Interpolation::cubic : Interpolation::linear;
@@ -293,7 +293,7 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
       Ke_ -= (thd[i] * thd[j]) * Eigen::Map<const RowMat>(H + (i * s_ + j) * nd2, nd, nd);
     // The acceleration prestress for an imposed θ_i only: a free one's θ̈_i carries the ringing of
     // the joint's small condensed inertia, and a stiffness scaled by it made case S diverge
-    // (README, "Several free coordinates"); the rate prestress Kg2 stays for every coordinate.
+    // (docs/validation.md, "Several free coordinates"); the rate prestress Kg2 stays for every coordinate.
     if (stiffening_ && !free_[i]) Ke_ += thdd[i] * Eigen::Map<const RowMat>(Kg1 + i * nd2, nd, nd);
     for (int j = i; j < s_; ++j) {
       const int pair = i * s_ - i * (i - 1) / 2 + (j - i);  // kinematics.hpp, pair_index

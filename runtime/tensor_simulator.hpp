@@ -1,4 +1,4 @@
-// The reduced GMP model of a database with several rigid coordinates θ ∈ R^s (issue 12), each
+// The reduced GMP model of a database with several rigid coordinates θ ∈ R^s, each
 // imposed or free, and its generalized-α integrator.
 //
 // With q = ρ(θ) + Ψ(θ) δ the Galerkin projection is the ODE (common/database_schema.hpp)
@@ -151,8 +151,7 @@ class TensorSimulator final : public Engine {
   using VecE =
       Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes, 1>;
   bool any_free_ = false;
-  bool theta_equations_ =
-      false;  ///< the θ equations' tables are there (m2: databases since 2026-12-23)
+  bool theta_equations_ = false;  ///< the θ equations' tables are there (m2: database version 2.3)
   std::array<bool, kMaxAxes> free_{};
   std::array<CoordinateLaw, kMaxAxes> law_{};
   std::array<int, kMaxAxes> in_at_{};  ///< coordinate i's first input

@@ -78,6 +78,15 @@ target_compile_definitions(test_runtime PRIVATE GMP_SOURCE_DIR="${PROJECT_SOURCE
 add_dependencies(test_runtime gmp-sim)
 gtest_discover_tests(test_runtime DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs TIMEOUT 600 LABELS mpi)
 
+# The database format's versions: a file of each supported minor version (runtime linked
+# statically, for its loader's version).
+add_executable(test_database_versions runtime/test_database_versions.cpp)
+target_link_libraries(test_database_versions PRIVATE gmp_runtime_checked PkgConfig::HDF5_SERIAL
+                      GTest::gtest_main)
+set_target_properties(test_database_versions PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_compile_definitions(test_database_versions PRIVATE GMP_DB_DIR="${GMP_DB_DIR}")
+gtest_discover_tests(test_database_versions DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
+
 # The real-time contract: no allocation in the step (runtime linked statically, malloc wrapped).
 add_executable(test_no_alloc runtime/test_no_alloc.cpp)
 target_link_libraries(test_no_alloc PRIVATE gmp_runtime_checked GTest::gtest_main

@@ -181,8 +181,8 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       root.as_table().count("beam") > 0 && root.as_table().count("slider") > 0)
     throw InputError(
         name +
-        ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired "
-        "on 2026-12-18: write it as a mechanism, as inputs/slider_beam_2eig.toml does");
+        ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired: "
+        "write it as a mechanism, as inputs/slider_beam_2eig.toml does");
   TableReader top(root, name, "",
                   {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements",
                    "outputs", "integrator", "reduction"});

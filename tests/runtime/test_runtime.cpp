@@ -293,7 +293,7 @@ TEST(RuntimeErrors, DamagedOrForeignDatabasesAreRefusedWithAStatusNamingTheProbl
          H5Awrite(a, H5T_NATIVE_INT, &v);
          H5Aclose(a);
        },
-       "a version-1 database (the slider beam's own format, retired on 2026-12-18); rebuild it "
+       "a version-1 database (the slider beam's own format, retired); rebuild it "
        "with this gmp-build "
        "from the mechanism form of its input (inputs/slider_beam_*.toml)"},
       {"missing_rigid_dataset", [](hid_t f) { H5Ldelete(f, db::kG1Rigid, H5P_DEFAULT); },
@@ -533,9 +533,13 @@ TEST(RuntimeApi, TheModesStayInTheFileUntilGmpLoadDofsReadsThem) {
   ASSERT_EQ(no_psi.size(), 200u);
   EXPECT_EQ(std::vector<double>(with_psi.begin(), with_psi.begin() + 200), no_psi);
 
-  // A database from before /modes/psi_l1: the tolerance's weights from Ψ itself, the same steps.
+  // A database from before /modes/psi_l1 (version 2.2): the tolerance's weights from Ψ itself,
+  // the same steps.
   const std::string old = copy_of("2eig.h5", "psi_l1_none.h5");
-  edit_copy(old, [](hid_t f) { H5Ldelete(f, db::kPsiL1, H5P_DEFAULT); });
+  edit_copy(old, [](hid_t f) {
+    H5Ldelete(f, db::kPsiL1, H5P_DEFAULT);
+    H5Adelete(f, db::kAttrVersionMinor);
+  });
   gmp_status s_old;
   EXPECT_EQ(first_steps(old, &input, &s_old), with_psi);
   EXPECT_EQ(s_old, GMP_OK);
@@ -759,7 +763,7 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   // Case C (imposed crank angle), 2 eigenmodes + the inertial static modes + stress stiffening on
   // 64 points of a turn, against gmp-fom on the same input. Measured: phi1 exact, x_B 2.7e-5
   // (3.5e-4 when y0 was interpolated linearly), torque 1.1e-2 and w_mid 3.1e-3 RMS relative to the
-  // full model's RMS (5.4e-2 without the stiffening). w_mid is held to issue 11's target, 1 %; x_B
+  // full model's RMS (5.4e-2 without the stiffening). w_mid is held to the target, 1 %; x_B
   // and the torque to about three times what they reach (the torque's error is the grid's: 8.8e-4
   // on 256 points).
   auto [r, q] = reduced_and_full("crank_np2.h5", "slider_crank");
@@ -871,7 +875,7 @@ TEST(GmpSim, ALoadsStaticModeTakesItsQuasiStaticResponseToTheFullModel) {
 TEST(GmpSim, SecondOrderOutputsHoldTheCranksForeshortening) {
   // With the stiffening's stress part alone, case C's x_B floor (2.7e-5 of its RMS) is the rod's
   // foreshortening, second order in the modes; the second-order outputs take it to 3.3e-7
-  // (measured). w_mid gets worse, 3.1e-3 to 6.4e-3 (README, "Second-order outputs"): bounded here,
+  // (measured). w_mid gets worse, 3.1e-3 to 6.4e-3 (docs/validation.md, "Second-order outputs"): bounded here,
   // not claimed. With the whole dK[u] (the default), the prestress force holds the foreshortening
   // of the quasi-static deflection in the equations: x_B is at 1.7e-6 with outputs linear in δ, and
   // the second-order outputs, which then take only the modal derivatives' part that the equations'
@@ -907,7 +911,7 @@ TEST(GmpSim, TheWholeStiffeningHoldsTheCranksFreeVibrationUnderRotation) {
   // the rest of the run, so w_mid follows the full model only if the reduced rod's frequency under
   // rotation is right to about 1e-4. With the whole dK[u] and its prestress force (the default)
   // the error was 5.0e-3 of the full model's RMS (measured); with the stress part alone 0.13,
-  // the rod stiffening by +0.17 Hz at 150 rad/s against the full model's +0.69 (README, "A free
+  // the rod stiffening by +0.17 Hz at 150 rad/s against the full model's +0.69 (docs/validation.md, "A free
   // coordinate").
   const std::string dir = ::testing::TempDir(),
                     fast = " --set coordinates.phi1.motion.duration=0.01";
@@ -929,13 +933,13 @@ TEST(GmpSim, TheWholeStiffeningHoldsTheCranksFreeVibrationUnderRotation) {
       "%.3e, stress "
       "part alone %.3e\n",
       e[0], e[1]);
-  EXPECT_LT(e[0], 1e-2) << "issue 11's target, on the harder start";
+  EXPECT_LT(e[0], 1e-2) << "the 1 % target, on the harder start";
   EXPECT_GT(e[1], 5e-2) << "the stress part alone misses the rod's frequency under rotation";
 }
 
 TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   // The spin-up (2 eigenmodes, 16 points of a turn) against gmp-fom over its 30 s: with the
-  // stiffening of the centrifugal prestress tip_w is within issue 11's 2 % RMS target (measured
+  // stiffening of the centrifugal prestress tip_w is within the 2 % RMS target (measured
   // 4.6e-3; 4 eigenmodes 7e-4); without it the reduced model diverges once the hub turns faster
   // than the first bending frequency (3.80 rad/s), and gmp-sim fails without writing its output.
   auto [r, q] = reduced_and_full("spin_up.h5", "spin_up");
@@ -951,7 +955,7 @@ TEST(GmpSim, TheSpinUpNeedsItsStressStiffening) {
   // second-order outputs hold it (measured 6.1e-2; linear in δ it was 100 %), and with the
   // inertial static modes, which hold the centrifugal stretch too, tip_u and tip_w are at 1e-3 (with
   // the stiffening's stress part: with the whole dK[u] the prestress force holds the
-  // foreshortening too, and tip_u counts it twice, 0.82: README).
+  // foreshortening too, and tip_u counts it twice, 0.82: docs/validation.md).
   const double u_rel = relative_rms(r["tip_u"], q["tip_u"]);
   std::printf("  spin-up, tip_u RMS error / RMS of the full model %.3e\n", u_rel);
   EXPECT_LT(u_rel, 0.1);
@@ -978,7 +982,7 @@ TEST(GmpSim, GmpAgainstAFixedBasisOnTheSliderCrank) {
   // modes hardly change round the turn. Frozen in the world frame they are admissible (the held
   // joints do not move) but wrong once the rod has turned: w_mid 99 %, the torque 380 %. (The fixed
   // basis's torque went from 9.1e-3 to 3.4e-2 with the whole dK[u] of the stiffening; GMP's from
-  // 1.1e-2 to 1.2e-2: README.)
+  // 1.1e-2 to 1.2e-2: docs/validation.md.)
   struct Run {
     const char* db;
     double w_mid, torque;  // bounds
@@ -1004,7 +1008,7 @@ TEST(GmpSim, GmpAgainstAFixedBasisOnTheSliderCrank) {
 TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   // Case M: the crank free, T = 10 (1 − φ̇1/150) N m; the runtime integrates φ1 with the modes
   // (the input's: 2 eigenmodes + 2 inertial, the modal prestress, 64 points). Measured (RMS error /
-  // RMS of the full model): φ1 1.8e-4, φ̇1 6.2e-4, x_B 3.4e-4, w_mid 7.9e-3: under issue 11's 1 %.
+  // RMS of the full model): φ1 1.8e-4, φ̇1 6.2e-4, x_B 3.4e-4, w_mid 7.9e-3: under the 1 % target.
   auto [r, q] = reduced_and_full("crank_motor.h5", "slider_crank_motor");
   ASSERT_FALSE(q.empty());
   const Exec e = run(db("crank_motor.h5") + " -o " + ::testing::TempDir() + "/motor_rom_again.csv");
@@ -1027,8 +1031,8 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
 TEST(GmpSim, TheTangentPrestressMissesOnePercentOnCaseMAndTheModalOneHoldsCaseC) {
   // prestress = "modal": the strain energy's cubic and quartic terms in δ (K3, K4, the stiff
   // directions condensed) instead of Kg θ̈, Kg θ̇². A free step can hold all of it; the tangent
-  // prestress loses its θ̈ terms there (README, "The modal prestress"). So on case M it is what
-  // takes w_mid under issue 11's 1 % (the test above: 7.9e-3); with the tangent prestress, w_mid is
+  // prestress loses its θ̈ terms there (docs/theory.md, "The modal prestress"). So on case M it is what
+  // takes w_mid under the 1 % target (the test above: 7.9e-3); with the tangent prestress, w_mid is
   // at 1.4e-2 and the rest as close. On case C (imposed) both hold every term: modal w_mid 2.5e-3
   // (tangent 2.3e-3), x_B 1.5e-6, torque 1.2e-2. RMS error / RMS of the full model.
   struct Case {
@@ -1542,12 +1546,12 @@ namespace gmp {
 namespace {
 
 TEST(GmpSim, TheTwoLinkArmReducedAgainstItsFullModel) {
-  // Case P of ../shared/cases/two_link_arm.md: both joints imposed, theta1 invariant (3 samples)
+  // Case P of docs/cases.md: both joints imposed, theta1 invariant (3 samples)
   // on theta2's grid, 2 eigenmodes and the 4 inertial static modes, with the inertial prestress's
   // stress part, gravity's prestress (load stiffening) and second-order outputs. Measured against
   // gmp-fom: tip_dx 6.1 %, tip_dy 3.8 % RMS; the payload's position 0.96 % and 0.40 %. What is left
   // is the full model's geometric nonlinearity (links bent by 0.2 m at 1 m): a gentle move, below,
-  // is at 0.06 % (README, "Several rigid coordinates").
+  // is at 0.06 % (docs/theory.md, "Several rigid coordinates").
   auto [r, q] = reduced_and_full("arm.h5", "two_link_arm");
   ASSERT_FALSE(q.empty());
   const double dx = relative_rms(r["tip_dx"], q["tip_dx"]),
@@ -1633,7 +1637,7 @@ struct ArmErrors {
 };
 
 TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
-  // Case S of ../shared/cases/two_link_arm.md: both joints free, each driven by its PD servo inside
+  // Case S of docs/cases.md: both joints free, each driven by its PD servo inside
   // the step. The θ equations (tensor_simulator_free.cpp) against gmp-fom's DAE, first with links
   // 1000 times stiffer, where the reduced model is the rigid arm's equations and must agree with
   // the full one (measured theta1 1.3e-5, theta2 4.6e-6, tip_x 1.4e-4 RMS relative).
@@ -1667,7 +1671,7 @@ TEST(GmpSim, TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel) {
   // part (a free joint's θ̈ Kg1 is left out: it made the equations unstable): measured theta1
   // 0.37 %, theta2 0.16 %, tip_dx 9.7 %, tip_dy 7.0 %; without the inertial prestress (and outputs
   // linear in δ) 1.7 %, 0.42 %, 19 %, 31 %. What is left is the full model's geometric
-  // nonlinearity, as in case P (README, "Several free coordinates").
+  // nonlinearity, as in case P (docs/validation.md, "Several free coordinates").
   {
     auto [r, q] = pair("arm_servo.h5", "", "case");
     ASSERT_FALSE(q.empty());
