@@ -204,7 +204,7 @@ Document parse_with_overrides(const std::string& text, const std::string& name,
 }
 
 IntegratorInput read_integrator(const toml::value& section, const std::string& name) {
-  TableReader t(section, name, "integrator", {"rho_inf", "step", "t_end"});
+  TableReader t(section, name, "integrator", kIntegratorKeys);
   IntegratorInput g;
   g.rho_inf = t.real("rho_inf");
   t.require(g.rho_inf >= 0 && g.rho_inf <= 1, "rho_inf",

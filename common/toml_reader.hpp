@@ -222,6 +222,8 @@ struct IntegratorInput {
 };
 
 /// The checked [integrator] section (rho_inf, step, t_end) that every input schema shares.
+/// The keys of [integrator].
+inline const std::vector<std::string> kIntegratorKeys = {"rho_inf", "step", "t_end"};
 IntegratorInput read_integrator(const toml::value& section, const std::string& name);
 
 /// The parsed document with the --set changes applied, and the text a run records (effective_text).

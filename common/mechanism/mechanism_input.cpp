@@ -9,6 +9,64 @@
 
 namespace gmp {
 
+const std::vector<InputTable>& input_tables() {
+  using K = std::vector<std::string>;
+  static const std::vector<InputTable> tables = {
+      {"", "",
+       K{"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements", "outputs",
+         "integrator", "reduction"}},
+      {"model", "", K{"gravity"}},
+      {"ground", "", K{"points"}},
+      {"bodies.NAME", "beam",
+       K{"type", "formulation", "length", "elements", "youngs_modulus", "density", "area",
+         "inertia", "start", "angle"}},
+      {"bodies.NAME", "rigid", K{"type", "mass", "inertia", "centre", "angle", "points"}},
+      {"bodies.NAME", "point_mass", K{"type", "mass", "position"}},
+      {"joints.NAME", "", K{"type", "a", "b", "axis"}},
+      {"coordinates.NAME", "", K{"joint", "drive", "motion", "motor", "servo", "spring_damper"}},
+      {"coordinates.NAME.motor", "", K{"stall_torque", "no_load_speed"}},
+      {"coordinates.NAME.servo", "", K{"kp", "kd"}},
+      {"coordinates.NAME.spring_damper", "", K{"stiffness", "damping", "rest"}},
+      {"time_function", "", K{"kind", "initial", "amplitude", "frequency", "speed", "duration"}},
+      {"loads", "", K{"name", "type", "frame", "force", "moment", "history"}},
+      {"force_elements.NAME", "", K{"type", "a", "b", "stiffness", "damping", "rest_length"}},
+      {"outputs", "coordinate", K{"name", "kind", "coordinate"}},
+      {"outputs", "coordinate_rate", K{"name", "kind", "coordinate"}},
+      {"outputs", "drive_torque", K{"name", "kind", "coordinate"}},
+      {"outputs", "position", K{"name", "kind", "point", "component", "frame", "rotor"}},
+      {"outputs", "displacement", K{"name", "kind", "point", "component", "frame", "rotor"}},
+      {"outputs", "chord_deflection", K{"name", "kind", "point", "chord"}},
+      {"outputs", "rigid_chain_deviation",
+       K{"name", "kind", "point", "component", "origin", "chain", "lengths"}},
+      {"outputs", "energy", K{"name", "kind"}},
+      {"integrator", "", toml_input::kIntegratorKeys},
+      {"reduction", "",
+       K{"grid_points", "eigenmodes", "eigen_frequency_max", "inertial_static_modes",
+         "static_loads", "participation", "participation_min", "stress_stiffening", "prestress",
+         "second_order_outputs", "load_stiffening", "periodic", "range", "grid", "basis",
+         "reference"}},
+      {"reduction.grid.NAME", "", K{"grid_points", "range", "periodic", "invariant"}},
+  };
+  return tables;
+}
+
+const std::vector<std::string>& input_keys(const std::string& section, const std::string& variant) {
+  for (const InputTable& t : input_tables())
+    if (t.section == section && t.variant == variant) return t.keys;
+  GMP_VERIFY(false, "no input table " << section << " " << variant);
+  static const std::vector<std::string> none;
+  return none;
+}
+
+std::vector<std::string> input_keys_any(const std::string& section) {
+  std::vector<std::string> keys;
+  for (const InputTable& t : input_tables())
+    if (t.section == section)
+      for (const std::string& k : t.keys)
+        if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  return keys;
+}
+
 namespace {
 
 using toml_input::fail_at;
@@ -41,7 +99,7 @@ void non_negative(TableReader& t, const std::string& key, double x, const std::s
 /// A time function table; `initial_default` applies when the table has no `initial` key.
 TimeFunction time_function(const toml::value& v, const std::string& file, const std::string& name,
                            bool* has_initial, double initial_default) {
-  TableReader t(v, file, name, {"kind", "initial", "amplitude", "frequency", "speed", "duration"});
+  TableReader t(v, file, name, input_keys("time_function"));
   TimeFunction f;
   f.kind = static_cast<TimeFunction::Kind>(choice(t, "kind", TimeFunction::kind_names()));
   using K = TimeFunction::Kind;
@@ -183,9 +241,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         name +
         ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired: "
         "write it as a mechanism, as inputs/slider_beam_2eig.toml does");
-  TableReader top(root, name, "",
-                  {"model", "ground", "bodies", "joints", "coordinates", "loads", "force_elements",
-                   "outputs", "integrator", "reduction"});
+  TableReader top(root, name, "", input_keys(""));
   auto section = [&](const std::string& key) -> const toml::value& {
     if (!top.has(key)) fail_at(name, toml::source_location(), "[" + key + "]", "missing section");
     return top.table(key);
@@ -193,11 +249,11 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
 
   // [model], [ground]
   if (top.has("model")) {
-    TableReader t(section("model"), name, "model", {"gravity"});
+    TableReader t(section("model"), name, "model", input_keys("model"));
     if (t.has("gravity")) s.gravity = t.point("gravity");
   }
   if (top.has("ground")) {
-    TableReader t(section("ground"), name, "ground", {"points"});
+    TableReader t(section("ground"), name, "ground", input_keys("ground"));
     if (t.has("points")) s.ground_points = read_points(t.table("points"), name, "ground.points");
   }
 
@@ -210,26 +266,11 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       if (!valid_name(bname) || bname == "ground")
         fail_at(name, v->location(), q,
                 "a body name may not be \"ground\" or contain , . @ spaces or quotes");
-      TableReader t0(*v, name, q,
-                     {"type", "formulation", "length", "elements", "youngs_modulus", "density",
-                      "area", "inertia", "start", "angle", "mass", "centre", "points", "position"});
+      TableReader t0(*v, name, q, input_keys_any("bodies.NAME"));
       BodySpec b;
       b.name = bname;
       b.type = static_cast<BodySpec::Type>(choice(t0, "type", {"beam", "rigid", "point_mass"}));
-      std::vector<std::string> keys;
-      switch (b.type) {
-        case BodySpec::Type::beam:
-          keys = {"type",    "formulation", "length",  "elements", "youngs_modulus",
-                  "density", "area",        "inertia", "start",    "angle"};
-          break;
-        case BodySpec::Type::rigid:
-          keys = {"type", "mass", "inertia", "centre", "angle", "points"};
-          break;
-        case BodySpec::Type::point_mass:
-          keys = {"type", "mass", "position"};
-          break;
-      }
-      TableReader t(*v, name, q, keys);
+      TableReader t(*v, name, q, input_keys("bodies.NAME", t0.string("type")));
       if (b.type == BodySpec::Type::beam) {
         const double L = t.real("length");
         positive(t, "length", L, "m");
@@ -275,7 +316,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     for (const auto& [jname, v] : toml_input::in_file_order(joints)) {
       const std::string q = "joints." + jname;
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
-      TableReader t(*v, name, q, {"type", "a", "b", "axis"});
+      TableReader t(*v, name, q, input_keys("joints.NAME"));
       JointSpec j;
       j.name = jname;
       j.type = static_cast<JointSpec::Type>(
@@ -306,7 +347,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
       if (!valid_name(cname))
         fail_at(name, v->location(), q, "a coordinate name may not contain , . @ spaces or quotes");
-      TableReader t(*v, name, q, {"joint", "drive", "motion", "motor", "servo", "spring_damper"});
+      TableReader t(*v, name, q, input_keys("coordinates.NAME"));
       CoordinateSpec c;
       c.name = cname;
       c.joint = t.string("joint");
@@ -327,7 +368,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
             time_function(t.table("motion"), name, q + ".motion", &c.motion_has_initial, 0.0);
       if (t.has("motor")) {
         t.require(!imposed, "motor", "an imposed coordinate has no motor (its drive imposes it)");
-        TableReader m(t.table("motor"), name, q + ".motor", {"stall_torque", "no_load_speed"});
+        TableReader m(t.table("motor"), name, q + ".motor", input_keys("coordinates.NAME.motor"));
         c.motor = true;
         c.stall_torque = m.real("stall_torque");
         c.no_load_speed = m.real("no_load_speed");
@@ -337,14 +378,14 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
         t.require(!imposed, "servo", "an imposed coordinate has no servo (its drive imposes it)");
         t.require(t.has("motion"), "servo",
                   "a servo tracks the coordinate's motion = { ... }, which is missing");
-        TableReader m(t.table("servo"), name, q + ".servo", {"kp", "kd"});
+        TableReader m(t.table("servo"), name, q + ".servo", input_keys("coordinates.NAME.servo"));
         c.servo = true;
         non_negative(m, "kp", c.kp = m.real("kp"), "N m/rad");
         non_negative(m, "kd", c.kd = m.real("kd"), "N m s/rad");
       }
       if (t.has("spring_damper")) {
         TableReader m(t.table("spring_damper"), name, q + ".spring_damper",
-                      {"stiffness", "damping", "rest"});
+                      input_keys("coordinates.NAME.spring_damper"));
         c.spring = true;
         non_negative(m, "stiffness", c.stiffness = m.real("stiffness"), "(N m/rad or N/m)");
         non_negative(m, "damping", c.damping = m.real("damping"), "(N m s/rad or N s/m)");
@@ -373,7 +414,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       const toml::value& v = loads.as_array()[i];
       const std::string q = "loads[" + std::to_string(i) + "]";
       if (!v.is_table()) fail_at(name, v.location(), q, "must be a table");
-      TableReader t(v, name, q, {"name", "type", "frame", "force", "moment", "history"});
+      TableReader t(v, name, q, input_keys("loads"));
       LoadSpec l;
       l.name = t.has("name") ? t.string("name") : "load" + std::to_string(i + 1);
       t.require(!l.name.empty() && l.name.find_first_of(" \t\n=,") == std::string::npos, "name",
@@ -406,7 +447,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     for (const auto& [fname, v] : toml_input::in_file_order(fes)) {
       const std::string q = "force_elements." + fname;
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
-      TableReader t(*v, name, q, {"type", "a", "b", "stiffness", "damping", "rest_length"});
+      TableReader t(*v, name, q, input_keys("force_elements.NAME"));
       choice(t, "type", {"spring_damper"});
       ForceElementSpec f;
       f.name = fname;
@@ -436,9 +477,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       const toml::value& v = outs.as_array()[i];
       const std::string q = "outputs[" + std::to_string(i) + "]";
       if (!v.is_table()) fail_at(name, v.location(), q, "must be a table");
-      TableReader t0(v, name, q,
-                     {"name", "kind", "coordinate", "point", "component", "frame", "rotor", "chord",
-                      "origin", "chain", "lengths"});
+      TableReader t0(v, name, q, input_keys_any("outputs"));
       OutputSpec o;
       o.name = t0.string("name");
       t0.require(valid_name(o.name), "name",
@@ -447,28 +486,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                  "output \"" + o.name + "\" is listed twice (t is always the first column)");
       o.kind = static_cast<OutputSpec::Kind>(choice(t0, "kind", kinds) + 1);
       using K = OutputSpec::Kind;
-      std::vector<std::string> keys = {"name", "kind"};
-      switch (o.kind) {
-        case K::coordinate:
-        case K::coordinate_rate:
-        case K::drive_torque:
-          keys.push_back("coordinate");
-          break;
-        case K::position:
-        case K::displacement:
-          keys.insert(keys.end(), {"point", "component", "frame", "rotor"});
-          break;
-        case K::chord_deflection:
-          keys.insert(keys.end(), {"point", "chord"});
-          break;
-        case K::rigid_chain_deviation:
-          keys.insert(keys.end(), {"point", "component", "origin", "chain", "lengths"});
-          break;
-        case K::time:
-        case K::energy:
-          break;
-      }
-      TableReader t(v, name, q, keys);
+      TableReader t(v, name, q, input_keys("outputs", t0.string("kind")));
       auto coordinate = [&](const std::string& key) {
         const std::string c = t.string(key);
         if (std::none_of(s.coordinates.begin(), s.coordinates.end(),
@@ -528,11 +546,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
 
   // [reduction]
   if (top.has("reduction")) {
-    TableReader t(
-        section("reduction"), name, "reduction",
-        {"grid_points", "eigenmodes", "inertial_static_modes", "static_loads", "stress_stiffening",
-         "prestress", "second_order_outputs", "periodic", "range", "basis", "reference",
-         "participation", "participation_min", "eigen_frequency_max", "grid", "load_stiffening"});
+    TableReader t(section("reduction"), name, "reduction", input_keys("reduction"));
     ReductionSpec& r = s.reduction;
     r.present = true;
     const bool several = s.coordinates.size() > 1;
@@ -596,7 +610,7 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
                    "missing: every rigid coordinate needs its grid (grid_points and range, or "
                    "invariant = true)");
         TableReader a(all.at(c.name), name, "reduction.grid." + c.name,
-                      {"grid_points", "range", "periodic", "invariant"});
+                      input_keys("reduction.grid.NAME"));
         r.axes.push_back(read_axis(a, c.name));
       }
       if (std::all_of(r.axes.begin(), r.axes.end(), [](const AxisSpec& x) { return x.invariant; }))

@@ -58,6 +58,23 @@
 
 namespace gmp {
 
+/// One table of the input file and the keys the parser accepts in it: the parser's own list, from
+/// which it takes its checks and against which docs/input-reference.md is tested. `section` is the
+/// table's path with NAME for a user's name ("bodies.NAME"; "" the file's top level;
+/// "time_function" every motion = { ... } and history = { ... }); `variant` the value of its
+/// type or kind key where the keys depend on it, else "".
+struct InputTable {
+  std::string section, variant;
+  std::vector<std::string> keys;
+};
+/// Every table, in the order of the input reference.
+const std::vector<InputTable>& input_tables();
+/// The keys of one table; `variant` as in InputTable.
+const std::vector<std::string>& input_keys(const std::string& section,
+                                           const std::string& variant = "");
+/// The keys of a table over all its variants (what may appear before the variant is known).
+std::vector<std::string> input_keys_any(const std::string& section);
+
 /// Reads and checks a mechanism file, after applying --set KEY=VALUE changes (`sets`).
 /// @throws gmp::InputError naming file, line and key (or the --set option).
 MechanismSpec read_mechanism(const std::string& path, const std::vector<std::string>& sets = {});

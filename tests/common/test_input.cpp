@@ -2,6 +2,7 @@
 // first format is refused with its replacement, --set changes values (array elements too) and is
 // recorded, and a table of malformed files each fails with a message naming the file, the line and
 // the key.
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -24,7 +25,7 @@ std::string slurp(const std::string& path) {
 const std::string kDefault = std::string(GMP_SOURCE_DIR) + "/inputs/slider_beam_1eig_1static.toml";
 
 TEST(Input, ShippedInputsCarryTheCaseNumbers) {
-  // ../shared/cases/slider_beam.md, as a mechanism: a linear beam through a guide on the ground.
+  // docs/cases.md, as a mechanism: a linear beam through a guide on the ground.
   const MechanismSpec in = read_mechanism(kDefault);
   ASSERT_EQ(in.bodies.size(), 1u);
   const BodySpec& b = in.bodies[0];
@@ -233,6 +234,75 @@ TEST(Input, SetChangesValuesAndTheRecordedTextReproducesThem) {
   EXPECT_NE(message("loads[x].name=\"a\"").find("the index in [] must be a number from 0"),
             std::string::npos)
       << message("loads[x].name=\"a\"");
+}
+
+}  // namespace
+}  // namespace gmp
+
+// ---- The input reference (docs/input-reference.md) against the parser's own table of keys ------
+
+namespace gmp {
+namespace {
+
+/// The key tables of the input reference: each `<!-- table: "SECTION" "VARIANT" -->` marker and
+/// the first-column keys of the Markdown table below it, in order.
+std::vector<InputTable> reference_tables(const std::string& text) {
+  std::vector<InputTable> tables;
+  std::istringstream in(text);
+  std::string line;
+  InputTable* open = nullptr;
+  while (std::getline(in, line)) {
+    if (line.rfind("<!-- table: ", 0) == 0) {
+      const size_t a = line.find('"'), b = line.find('"', a + 1), c = line.find('"', b + 1),
+                   d = line.find('"', c + 1);
+      EXPECT_NE(d, std::string::npos) << line;
+      if (d == std::string::npos) continue;
+      tables.push_back({line.substr(a + 1, b - a - 1), line.substr(c + 1, d - c - 1), {}});
+      open = &tables.back();
+    } else if (open && line.rfind("| `", 0) == 0) {
+      // "| `a`, `b` | ..." documents two keys in one row.
+      const std::string cell = line.substr(1, line.find('|', 1) - 1);
+      for (size_t at = cell.find('`'); at != std::string::npos;) {
+        const size_t end = cell.find('`', at + 1);
+        open->keys.push_back(cell.substr(at + 1, end - at - 1));
+        at = cell.find('`', end + 1);
+      }
+    } else if (open && line.empty() && !open->keys.empty()) {
+      open = nullptr;
+    }
+  }
+  return tables;
+}
+
+TEST(InputReference, DocumentsEveryKeyOfEveryTableTheParserReads) {
+  const std::string text = slurp(std::string(GMP_SOURCE_DIR) + "/docs/input-reference.md");
+  ASSERT_FALSE(text.empty()) << "docs/input-reference.md";
+  const std::vector<InputTable> doc = reference_tables(text);
+  // Every table of the parser once, with exactly its keys.
+  for (const InputTable& p : input_tables()) {
+    const auto d = std::find_if(doc.begin(), doc.end(), [&](const InputTable& t) {
+      return t.section == p.section && t.variant == p.variant;
+    });
+    ASSERT_NE(d, doc.end()) << "the reference has no table \"" << p.section << "\" \"" << p.variant
+                            << "\"";
+    std::vector<std::string> a = p.keys, b = d->keys;
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(b, a) << "keys of \"" << p.section << "\" \"" << p.variant << "\"";
+  }
+  // And no table the parser does not have.
+  EXPECT_EQ(doc.size(), input_tables().size());
+}
+
+TEST(InputReference, TheParserRefusesAKeyOutsideItsTable) {
+  // The table is what the parser checks: a key of another body type is refused for this one.
+  const std::string crank = slurp(std::string(GMP_SOURCE_DIR) + "/inputs/slider_crank.toml");
+  try {
+    parse_mechanism(crank, "crank.toml", {"bodies.rod.mass=1"});
+    FAIL() << "a beam took a rigid body's key";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bodies.rod.mass"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
