@@ -1,4 +1,4 @@
-// GMP at one grid point of a mechanism with rigid coordinates θ (s of them; issues 11 and 12): the
+// GMP at one grid point of a mechanism with rigid coordinates θ (s of them): the
 // model linearized at the rigid configuration ρ(θ) with θ held, the mode set Ψ(θ) with its analytic
 // sensitivities Ψ,i = ∂Ψ/∂θ_i, and the projected quantities of the reduced equations (database v2).
 // Pure Eigen on the model interface (no PETSc, no MPI): the eigenpairs come from the caller (SLEPc
@@ -58,8 +58,8 @@
 //   p12 = −(Kg1 c2 + Kg2 c1) + Ψᵀ dK[u1] u2,   p22 = −Kg2 c2 + ½ Ψᵀ dK[u2] u2
 // (MechanismRecord::prestress_force). Without P, Kg δ counts the prestress's own force twice. The
 // displacement part matters where a bending mode carries axial strain: the crank rod's bending
-// frequency at 150 rad/s rises by +0.69 Hz in the full model, +0.17 Hz with Kσ alone (README,
-// "A free coordinate"). common/database_schema.hpp has the equations, README the derivation from a
+// frequency at 150 rad/s rises by +0.69 Hz in the full model, +0.17 Hz with Kσ alone (docs/validation.md,
+// "A free coordinate"). common/database_schema.hpp has the equations, docs/theory.md the derivation from a
 // Lagrangian, which also gives the θ equation's terms.
 #pragma once
 
@@ -294,7 +294,7 @@ struct MechanismRecord {
 /// of the modes Psi at the point's ρ(θ) (MechanismRecord), symmetrized over their indices. With
 /// `condense`, K4 also holds the stiff directions outside the span, relaxed quasi-statically with
 /// the joints held (the modal derivatives X_ij, K-orthogonal to Ψ): without them the rod's
-/// stretch, which the few modes cannot relax, locks its bending (README, "The modal prestress").
+/// stretch, which the few modes cannot relax, locks its bending (docs/theory.md, "The modal prestress").
 /// Without, K3 and K4 are the strain energy's Taylor series along the modes.
 void modal_prestress(const Model& model, const PointModel& p, const Eigen::MatrixXd& Psi,
                      MechanismRecord* r, bool condense = true);

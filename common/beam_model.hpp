@@ -1,5 +1,5 @@
 // The finite element matrices of a linear Euler–Bernoulli beam: the body of the mechanisms' linear
-// beam formulation (mechanism/mechanism.hpp), the slider beam's (../shared/cases/slider_beam.md).
+// beam formulation (mechanism/mechanism.hpp), the slider beam's (docs/cases.md).
 //
 // A planar Euler–Bernoulli beam, lateral dynamics only, of `elements` identical two-noded Hermite
 // (cubic) elements with consistent mass. Node i sits at s_i = i L / elements; its DOFs are

@@ -1,4 +1,4 @@
-// Tensor-product grids over s = 1 … 3 rigid coordinates (issue 12), and the interpolation of
+// Tensor-product grids over s = 1 … 3 rigid coordinates, and the interpolation of
 // per-point arrays on them, for the runtime and the builder alike. Each axis is a Grid
 // (interpolation.hpp: O(1) location on a uniform axis, breaks); a periodic axis holds one period
 // without its end and wraps. Points are numbered row-major, the last axis fastest:

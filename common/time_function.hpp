@@ -1,5 +1,5 @@
 // Scalar functions of time with their first two derivatives: the imposed motions, reference
-// profiles and load histories of the cases (../shared/cases/).
+// profiles and load histories of the cases (docs/cases.md).
 #pragma once
 
 #include <cmath>

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""An independent model of the slider-crank's rod (case C of ../shared/cases/slider_crank.md): a
+"""An independent model of the slider-crank's rod (case C of docs/cases.md): a
 chain of point masses, for checking gmp-fom and gmp-sim against a computation that shares no code
 and no formulation with them.
 
@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-# Case C's numbers (../shared/cases/slider_crank.md).
+# Case C's numbers (docs/cases.md).
 L1, L2 = 0.15, 0.30
 E, RHO, AREA, INERTIA = 2.0e11, 7870.0, 6.4e-5, 3.41333e-10
 M_BLOCK = 0.075552

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The slider-crank rod's bending frequency under rotation: full model, reduced model and an
-independent chain of point masses (jobs/chain_model.py), side by side (README, "A free coordinate
+independent chain of point masses (jobs/chain_model.py), side by side (docs/validation.md, "A free coordinate
 (case M)": why case M misses its target).
 
 Case C's crank is started in 0.01 s and, separately, in 0.02 s; after the start both turn at the

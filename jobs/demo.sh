@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # The main job, end to end: installs what it needs, builds, then
-#  1. the slider beam (the default case, ../shared/cases/slider_beam.md): for the paper's three
+#  1. the slider beam (the default case, docs/cases.md): for the paper's three
 #     mode sets, the GMP database with mpirun -np 2, the reduced model (gmp-sim) and the full
 #     model (gmp-fom), and the validation table (jobs/validate.sh);
-#  2. the mechanisms (../shared/cases/slider_crank.md, spin_up.md): every mode set of the
+#  2. the mechanisms (docs/cases.md): every mode set of the
 #     slider-crank, imposed (case C) and free under its motor (case M), and of the spin-up, the
 #     same three steps, with the crank's grid refinement (uniform and adaptive) and GMP against a
 #     fixed basis, their tables and plots, and the slider-crank for ParaView, as an animation and
 #     as an FMU (jobs/reduced_mechanisms.sh);
-#  3. the two-link arm (../shared/cases/two_link_arm.md, two rigid coordinates): case P and a
+#  3. the two-link arm (docs/cases.md, two rigid coordinates): case P and a
 #     gentle move, theta1 invariant and on the full grid, its table and plot (jobs/two_link_arm.sh).
 # The plots stay in the folders it names.
 #   bash jobs/demo.sh        (about two minutes after the build)

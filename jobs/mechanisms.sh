@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The mechanism cases with the full-order model (../shared/cases/): runs gmp-fom on
+# The mechanism cases with the full-order model (docs/cases.md): runs gmp-fom on
 # slider_crank (C), slider_crank_motor (M), spin_up, two_link_arm (P) and two_link_arm_servo (S),
 # the slider-crank's and spin-up's mesh and step studies, and writes PNG plots of each case's main
 # outputs and a Markdown table of the convergence study to OUT_DIR.

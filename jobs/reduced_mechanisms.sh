@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# GMP on the mechanism cases, reduced against full (issue 11): builds each mode set's database
+# GMP on the mechanism cases, reduced against full: builds each mode set's database
 # with `mpirun -np 2 gmp-build`, runs gmp-sim and gmp-fom on the same input, and writes to OUT_DIR
 # the Markdown tables of the RMS and max errors (relative to the full model's RMS of each output),
 # the slider-crank's grid refinement, and PNG plots of reduced against full; then the slider-crank
@@ -88,7 +88,7 @@ for ki in 2:true 4:true 4:false; do
   rom "motor_e${ki%%:*}_i${ki#*:}_strue_ps" slider_crank_motor $(set_of "${ki%%:*}" "${ki#*:}" true) \
     --set 'reduction.prestress="stress"'
 done
-# The prestress carried by the modal amplitudes (README, "The modal prestress"; case M's input
+# The prestress carried by the modal amplitudes (docs/theory.md, "The modal prestress"; case M's input
 # has it) on C and on the spin-up with its inertial modes (which diverges with it); M with the
 # tangent prestress of the other inputs.
 for k in 1 2 4; do

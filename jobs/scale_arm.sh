@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Scale study of the two-dimensional database (issue 12): the two-link arm on its full (theta1,
+# Scale study of the two-dimensional database: the two-link arm on its full (theta1,
 # theta2) grid, G x G points (GMP_ARM_GRIDS, default "33 65"), with E elements per link
 # (GMP_ARM_ELEMENTS, default "8 128 1024"). For each: gmp-build's wall time with -np 1 and -np 2
 # (the speed-up; this machine has 2 cores), peak memory per rank, and the database's size with and

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The two-link flexible arm (../shared/cases/two_link_arm.md) reduced against full (issue 12): case
+# The two-link flexible arm (docs/cases.md) reduced against full: case
 # P (two imposed joint angles) and case S (both joints free, driven by PD servos inside the step,
 # and by the same servos in a host program through the C API: runtime/examples/host_servo.c).
 # Builds each mode set's database with `mpirun -np 2 gmp-build` (theta1 invariant on theta2's grid,

@@ -88,7 +88,7 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   Kg2_ = table(db_.Kg2, nd * nd, kind);
   // A free coordinate keeps the prestress force's θ̇⁴ p22 alone: θ̈² p11 and θ̈θ̇² p12, forces in
   // its own acceleration, feed θ̈ back through the mass coupling and make the step unstable
-  // (README, "A free coordinate").
+  // (docs/validation.md, "A free coordinate").
   if (!db_.imposed)
     for (size_t p = 0; p < static_cast<size_t>(N); ++p)
       std::fill_n(db_.prestress_force.begin() + static_cast<long>(p * 3 * nd), 2 * nd, 0.0);

@@ -1,6 +1,6 @@
 // The reduced equations' coefficients at θ, the θ equation, and the step of a free rigid
 // coordinate: η = [θ; δ] integrated together by generalized-α with Newton iterations on the
-// 1 + nδ equations (common/database_schema.hpp has them; README "A free coordinate" the
+// 1 + nδ equations (common/database_schema.hpp has them; docs/validation.md "A free coordinate" the
 // Jacobian). Nothing here allocates: every matrix has a fixed capacity, sized at construction.
 #include <cmath>
 #include <type_traits>
@@ -212,7 +212,7 @@ double Simulator::energy() const {
   const double thd = theta_dot_;
   double E = 0.5 * thd * thd * (c.m0 + 2 * c.m1.dot(d) + d.dot(c.H * d)) +
              thd * v.dot(c.g1 + c.G1 * d) + 0.5 * v.dot(c.M * v) + 0.5 * d.dot(c.K * d);
-  if (stiffening_)  // + the prestress force's θ̇³ d/dt(p12ᵀδ) − 3θ̇⁴ p22ᵀδ (README)
+  if (stiffening_)  // + the prestress force's θ̇³ d/dt(p12ᵀδ) − 3θ̇⁴ p22ᵀδ (docs/theory.md, "Stress stiffening")
     E += thd * (d.dot(c.Kg1 * v) + 0.5 * thd * d.dot(c.dKg1 * d)) -
          0.5 * thd * thd * d.dot(c.Kg2 * d) +
          thd * thd * thd * (thd * c.dp12.dot(d) + c.p12.dot(v)) -
@@ -328,7 +328,7 @@ gmp_status Simulator::step_free() {
     if (stiff) Ked += thdd * p.K1d + th2 * p.K2d;
     V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
     // The prestress force: θ̇⁴ p22 alone for a free θ (the constructor zeroes p11 and p12, which
-    // would feed θ̈ back: README, "Stress stiffening").
+    // would feed θ̈ back: docs/theory.md, "Stress stiffening").
     if (stiff) r += (th2 * th2) * c.p22;
     if (loaded) r -= lf_;
     double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
@@ -357,7 +357,7 @@ gmp_status Simulator::step_free() {
     }
     if (it == most) return -1;
 
-    // The Jacobian β' ∂r/∂η̈ + γ' ∂r/∂η̇ + ∂r/∂η (README, "A free coordinate"); the θ-slopes of
+    // The Jacobian β' ∂r/∂η̈ + γ' ∂r/∂η̇ + ∂r/∂η (docs/validation.md, "A free coordinate"); the θ-slopes of
     // the terms second order in δ in the θ row are left out (the residual is exact).
     const V m1Hd = c.m1 + p.Hd;
     double m_tt = c.m0 + 2 * c.m1.dot(d) + d.dot(p.Hd);

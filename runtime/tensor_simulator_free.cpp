@@ -5,7 +5,7 @@
 // The θ equations are Lagrange's for T = ½ θ̇ᵀA θ̇ + θ̇ᵀBᵀ δ̇ + ½ δ̇ᵀM δ̇ with q = ρ(θ) + Ψ(θ) δ,
 //   A_ij = m0_ij + (e_ij + e_ji)·δ + δᵀH_ij δ,  B_i = g1_i + G1_i δ,  e_ij = Ψ,iᵀMρ,j (m1),
 // and V = ½ δᵀ(K + Σ a_l K_l) δ; the δ equations are the imposed ones (tensor_simulator.hpp).
-// Equation k (README "Several free coordinates"; every sum over all j, m):
+// Equation k (docs/validation.md "Several free coordinates"; every sum over all j, m):
 //   Σ_j A_kj θ̈_j + B_k·δ̈ + Σ_jm θ̇_jθ̇_m [Γ_kjm + C_kjm·δ + δᵀ(∂_mH_kj − ½ ∂_kH_jm) δ]
 //   + 2 Σ_j θ̇_j (e_jk + H_jk δ)·δ̇ + ½ δᵀ ∂_k(K + Σ a_l K_l) δ = Q_k + Σ_l a_l (τ_lk + τδ_kl·δ),
 //   Γ_kjm = ∂_m m0_kj − ½ ∂_k m0_jm (from the stored dm0, exact),
@@ -17,7 +17,7 @@
 // matrices and the harmonic weights' slope for the loads). Q_k: the coordinate's force elements
 // (common/coordinate_law.hpp), implicit in the step, plus the host's force NAME_force. With stress
 // stiffening the δ equations keep the rate prestress Σ θ̇_iθ̇_j Kg2_ij and an imposed coordinate's
-// θ̈_i Kg1_i, not a free one's (it made case S unstable: README "Several free coordinates"); the
+// θ̈_i Kg1_i, not a free one's (it made case S unstable: docs/validation.md "Several free coordinates"); the
 // θ equations leave out the stiffening's share, second order in δ, so the energy is then not kept.
 //
 // The iteration matrix is analytic in the rates, the accelerations and δ, without the terms second

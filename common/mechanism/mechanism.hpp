@@ -130,7 +130,7 @@ struct AxisSpec {
   bool periodic = false;   ///< the points cover one period [range[0], range[0] + 2π) and wrap
   /// The coordinate moves the whole mechanism rigidly (a ground pivot): every reduced matrix is the
   /// same at every value and the rest is a first harmonic in it, so 3 samples, at the initial value
-  /// and ±π/6 from it, hold it exactly (issue 12); gmp-build checks the matrices agree.
+  /// and ±π/6 from it, hold it exactly; gmp-build checks the matrices agree.
   bool invariant = false;
   double range[2] = {0.0, 0.0};  ///< [rad or m] (an invariant axis: the samples' extremes)
 };
@@ -152,7 +152,7 @@ struct ReductionSpec {
     return eigenmodes + (inertial_static_modes ? 2 : 0) + static_cast<int>(static_loads.size());
   }
   /// Which eigenmodes are kept: the lowest ones (none), or the lowest whose participation in a
-  /// load or output path reaches participation_min (paths; README, "Which eigenmodes").
+  /// load or output path reaches participation_min (paths; docs/theory.md, "Which eigenmodes").
   enum class Participation { paths, none };
   Participation participation = Participation::paths;
   double participation_min =

@@ -12,7 +12,7 @@
 # 1); each group owns a block of theta points. OUT.h5 must be on a file system every node sees
 # (a parallel file system such as Lustre or GPFS, not a node's /tmp): all ranks write it together
 # with MPI-IO, and the temporary file gmp-build renames at the end lives next to it.
-# Choosing P and K: see README.md, "Running on a cluster".
+# Choosing P and K: see docs/user-guide.md, "Running on a cluster".
 #SBATCH --job-name=gmp-build
 #SBATCH --time=02:00:00
 #SBATCH --output=gmp-build-%j.log

@@ -1,5 +1,5 @@
 /* A host program that drives the reduced two-link arm through the plain C interface: its own PD
- * servo on each joint (case S of ../shared/cases/two_link_arm.md, Kp = 60 N m/rad, Kd = 3 N m s/rad,
+ * servo on each joint (case S of docs/cases.md, Kp = 60 N m/rad, Kd = 3 N m s/rad,
  * tracking the rest-to-rest profile of case P), computed from the runtime's θ and θ̇ and given as
  * each joint's generalized force NAME_force. This is how a controller is tested against the
  * reduced model: the controller runs in the host, at the host's rate, and sees the model's state.
@@ -12,7 +12,7 @@
  * The host computes each torque from the state at the step's start and tells the runtime its
  * gradient, the servo's gains (gmp_set_force_gradient): the step then takes the torque implicitly,
  * as the database's own servo. Taken as it is (explicitly), the torque diverges on this arm, whose
- * joints see a condensed inertia of about 4e-5 kg m² (README "Several free coordinates"). */
+ * joints see a condensed inertia of about 4e-5 kg m² (docs/validation.md "Several free coordinates"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

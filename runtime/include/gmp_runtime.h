@@ -180,7 +180,7 @@ GMP_API gmp_status gmp_set_fixed_iterations(gmp_runtime* rt, int n);
  * (θ_n, θ̇_n) at the step's start from which the host computed F: for a PD servo in the host, its
  * gains. Without it the host's torque is explicit, which diverges when h damping exceeds twice the
  * joint's condensed inertia (on the two-link arm 4e-5 kg m² against Kd = 3 N m s at h = 1e-4 s:
- * README "Several free coordinates"). Both ≥ 0; 0 and 0 (the default) take F as it is. */
+ * docs/validation.md "Several free coordinates"). Both ≥ 0; 0 and 0 (the default) take F as it is. */
 GMP_API gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, double stiffness,
                                           double damping);
 

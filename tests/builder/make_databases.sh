@@ -146,7 +146,7 @@ run 2 "$src/inputs/slider_crank.toml" -o "$out/crank_second_order_tangent.h5" --
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up.h5"
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_unstiffened.h5" --set reduction.stress_stiffening=false
 # The spin-up with the inertial static modes (its centrifugal stretch) and second-order outputs,
-# with the stiffening's stress part alone (README, "Reduced against full": with the whole dK[u]
+# with the stiffening's stress part alone (docs/validation.md, "Reduced against full": with the whole dK[u]
 # this set's tip_u is 0.19, not traced).
 run 2 "$src/inputs/spin_up.toml" -o "$out/spin_up_inertial.h5" --set reduction.inertial_static_modes=true \
   --set 'reduction.prestress="stress"'

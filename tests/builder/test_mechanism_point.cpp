@@ -447,7 +447,7 @@ TEST(MechanismPoint, AFixedBasisIsAdmissibleEverywhereAndItsSensitivityIsExact) 
       if (!turn) {
         // With the crank held, the crank tip A is fixed and the block B slides along x whatever
         // φ1: the held joints do not change in the world frame, so frozen modes are admissible
-        // as they are (and wrong once the rod has turned: README, "GMP against a fixed basis").
+        // as they are (and wrong once the rod has turned: docs/validation.md, "GMP against a fixed basis").
         EXPECT_LT((c.psi - psi_ref).cwiseAbs().maxCoeff(), 1e-12 * psi_ref.cwiseAbs().maxCoeff());
         EXPECT_LT(c.psi_theta[0].cwiseAbs().maxCoeff(), 1e-9 * psi_ref.cwiseAbs().maxCoeff());
       }

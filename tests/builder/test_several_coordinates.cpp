@@ -1,5 +1,5 @@
-// GMP at a point of a mechanism with several rigid coordinates (issue 12), on the two-link arm
-// (../shared/cases/two_link_arm.md, θ1 the shoulder, θ2 the elbow), against independent
+// GMP at a point of a mechanism with several rigid coordinates, on the two-link arm
+// (docs/cases.md, θ1 the shoulder, θ2 the elbow), against independent
 // computations: the rigid configuration's mixed derivatives against the closed form of the rigid
 // chain; each Ψ,i against central differences of modes solved independently at θ ± h e_i (a dense
 // generalized eigensolver); the symmetry of the mixed second derivative, ΨᵀMΨ,12 = ΨᵀMΨ,21, from

@@ -158,7 +158,7 @@ TEST(FomExecutable, WritesTheCsvOfAShortRun) {
 }
 
 TEST(FomExecutable, EachMechanismCaseWritesTheColumnsOfItsCaseFile) {
-  // The headers of ../shared/cases/*.md, in their order.
+  // The headers of docs/cases.md, in their order.
   const std::pair<const char*, const char*> cases[] = {
       {"slider_crank", "t,phi1,w_mid,x_B,torque"},
       {"slider_crank_motor", "t,phi1,phi1_dot,w_mid,x_B"},

@@ -25,8 +25,7 @@ std::string db(const std::string& name) { return std::string(GMP_DB_DIR) + "/" +
 /// A copy of fixture database `name` with the datasets `drop` and the root attributes `attrs`
 /// removed, and each group attribute `group_attrs` (group, attribute) removed.
 std::string downgraded(const std::string& name, const std::string& to,
-                       const std::vector<const char*>& drop,
-                       const std::vector<const char*>& attrs,
+                       const std::vector<const char*>& drop, const std::vector<const char*>& attrs,
                        const std::vector<std::pair<const char*, const char*>>& group_attrs = {}) {
   const std::string out = ::testing::TempDir() + "/" + to;
   {
