@@ -102,6 +102,15 @@ set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
 target_link_libraries(c_api_test PRIVATE gmp_runtime m)
 add_test(NAME runtime_c_api COMMAND c_api_test ${GMP_DB_DIR}/1eig_1static.h5)
 set_tests_properties(runtime_c_api PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
+# The README's first run from C (examples/first_run.c) against gmp-sim.
+add_executable(example_first_run ${PROJECT_SOURCE_DIR}/examples/first_run.c)
+set_target_properties(example_first_run PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF
+                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(example_first_run PRIVATE gmp_runtime m)
+add_test(NAME readme_first_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runtime/first_run.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:example_first_run> $<TARGET_FILE:gmp-sim> ${GMP_DB_DIR}/crank_motor.h5)
+set_tests_properties(readme_first_run PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
 # The FMU through a small importer (dlopen, libzip, libxml2), against the C API.
 if(GMP_BUILD_FMU)
   pkg_check_modules(GMP_LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
