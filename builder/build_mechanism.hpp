@@ -1,4 +1,5 @@
-// gmp-build's work: database v2 over a mechanism's one rigid coordinate.
+// gmp-build's work: a GMP database over a mechanism's rigid coordinates (the steps and their files:
+// builder/build_steps.hpp).
 //
 // The grid (the input's [reduction]: a range, or one period that wraps; split at the coordinate's
 // breaks with split_breaks, and always when refining) is cut into contiguous

@@ -1,0 +1,96 @@
+// Step 1 of gmp-build (build_steps.hpp): the input, each coordinate's axis and the path.
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "builder/build_steps.hpp"
+#include "builder/build_tables.hpp"
+#include "builder/collective.hpp"
+#include "builder/refinement.hpp"
+#include "common/error.hpp"
+
+namespace gmp {
+
+MechanismBuilder::MechanismBuilder(MPI_Comm world, const MechanismBuild& b)
+    : b_(b),
+      world_(world),
+      t_start_(MPI_Wtime()),
+      spec_(check_mechanism_build(b)),
+      red_(spec_.reduction),
+      model_(spec_),
+      coords_(model_.rigid_coordinates()),
+      S_(static_cast<int>(coords_.size())) {
+  MPI_Comm_rank(world_, &rank_);
+  MPI_Comm_size(world_, &size_);
+  uniform_ = b_.grid_points > 0 ? b_.grid_points : red_.grid_points;
+  if (b_.ranks_per_point < 1 || size_ % b_.ranks_per_point)
+    throw InputError("--ranks-per-point " + std::to_string(b_.ranks_per_point) +
+                     " does not divide the " + std::to_string(size_) + " ranks");
+  model_.initial_pose(z0_);
+  model_.initial_state(q0_, v0_);
+  theta0_.resize(S_);
+  for (int i = 0; i < S_; ++i) theta0_(i) = q0_(coords_[i].dof);
+  // Each axis's points: uniform, one period, or an invariant coordinate's 3 samples.
+  axes_.resize(S_);
+  for (int i = 0; i < S_; ++i) {
+    const AxisSpec& x = red_.axes.at(i);
+    const int n_a = S_ == 1 ? uniform_ : x.grid_points;
+    for (int p = 0; p < n_a; ++p)
+      axes_[i].push_back(x.invariant    ? theta0_(i) + (p - 1) * M_PI / 6
+                         : x.periodic   ? x.range[0] + 2 * M_PI * p / n_a
+                         : p == n_a - 1 ? x.range[1]
+                                        : x.range[0] + (x.range[1] - x.range[0]) * p / (n_a - 1));
+  }
+  grid_ = axes_[0];
+  // The breaks of the coordinate (a sliding joint's element nodes) split, on request or when
+  // refining: refinement is then spent on the smooth variation, not on the kinks.
+  const double span = red_.periodic ? 2 * M_PI : red_.range[1] - red_.range[0];
+  min_spacing_ = b_.min_spacing > 0 ? b_.min_spacing : 1e-4 * span;
+  if ((b_.split_breaks || b_.refine_tol > 0) && !red_.periodic && !coords_[0].breaks.empty())
+    grid_ = split_at_breaks(grid_, coords_[0].breaks, min_spacing_, &split_);
+  if (S_ == 1)
+    for (size_t p = 0; p < grid_.size(); ++p)
+      path_.push_back(Eigen::VectorXd::Constant(1, grid_[p]));
+  else
+    tensor_path();
+  N_ = S_ == 1 ? static_cast<int>(grid_.size()) : static_cast<int>(path_.size());
+}
+
+MechanismBuilder::~MechanismBuilder() {
+  if (group_ != MPI_COMM_NULL) MPI_Comm_free(&group_);
+  if (column_ != MPI_COMM_NULL) MPI_Comm_free(&column_);
+}
+
+// The points in the order the groups walk them: the tensor grid's boustrophedon (a reflected
+// Gray order: consecutive points are neighbours on one axis, so that the continuation of ρ and
+// the tracking of the modes go from neighbour to neighbour), and each point's database row
+// (row-major over the axes, the last fastest).
+void MechanismBuilder::tensor_path() {
+  path_.clear();
+  path_row_.clear();
+  std::vector<int> extent(S_);
+  for (int i = 0; i < S_; ++i) extent[i] = static_cast<int>(axes_[i].size());
+  size_t count = 1;
+  for (int e : extent) count *= static_cast<size_t>(e);
+  for (size_t k = 0; k < count; ++k) {
+    std::vector<int> digit(S_);
+    size_t rest = k;
+    for (int i = S_ - 1; i >= 0; --i)
+      digit[i] = static_cast<int>(rest % extent[i]), rest /= extent[i];
+    int parity = 0, row = 0;
+    Eigen::VectorXd th(S_);
+    for (int i = 0; i < S_; ++i) {
+      const int e = parity % 2 ? extent[i] - 1 - digit[i] : digit[i];
+      parity += digit[i];
+      row = row * extent[i] + e;
+      th(i) = axes_[i][e];
+    }
+    path_.push_back(th);
+    path_row_.push_back(row);
+  }
+}
+
+}  // namespace gmp
