@@ -152,15 +152,9 @@ int minor_version(const Reader& r) {
   return 0;
 }
 
-}  // namespace
-
-Database load_database(const std::string& path) {
-  h5::QuietErrors quiet;
-  Database::FileStamp stamp;
-  const Handle file = open_file(path, &stamp);
-  Reader r{path, file};
-
-  // 1. Format and version.
+/// Step 1: the format and the major version (database_schema.hpp). Returns the version.
+long check_version(const Reader& r) {
+  const hid_t file = r.file;
   if (H5Aexists(file, db::kAttrFormat) <= 0 || r.string_attribute(db::kAttrFormat) != db::kFormat)
     r.fail(GMP_ERR_FORMAT, std::string("not a GMP database (attribute '") + db::kAttrFormat +
                                "' is not \"" + db::kFormat + "\")");
@@ -173,25 +167,25 @@ Database load_database(const std::string& path) {
     r.fail(GMP_ERR_FORMAT, "database version " + std::to_string(version) +
                                ", this runtime reads version " + std::to_string(db::kVersion) +
                                "; rebuild it with this gmp-build");
+  return version;
+}
 
-  const int minor = minor_version(r);
+/// A database's sizes, and the shape of its datasets.
+struct Shape {
+  hsize_t N = 0, nd = 0, s = 1, pairs = 1, n_out = 0;
+  /// A per-coordinate dataset: the grid index, then (several coordinates) `coordinate`, then
+  /// `rest`.
+  std::vector<hsize_t> cd(std::vector<hsize_t> coordinate, std::vector<hsize_t> rest) const {
+    std::vector<hsize_t> v{N};
+    if (s > 1) v.insert(v.end(), coordinate.begin(), coordinate.end());
+    v.insert(v.end(), rest.begin(), rest.end());
+    return v;
+  }
+};
 
-  Database d;
-  d.version_minor = minor;
-  d.stamp = stamp;
-  d.path = path;
-  d.version = static_cast<int>(version);
-  d.input_text = r.string_attribute(db::kAttrInput);
-  d.mode_set = r.string_attribute(db::kAttrModeSet);
-  const long n_dof = r.integer_attribute(db::kAttrNDof),
-             n_modes = r.integer_attribute(db::kAttrNModes);
-  if (n_modes < 1 || n_modes > GMP_MAX_MODES)
-    r.fail(GMP_ERR_FORMAT, "n_modes = " + std::to_string(n_modes) + " outside [1, " +
-                               std::to_string(GMP_MAX_MODES) + "]");
-  if (n_dof < 1) r.fail(GMP_ERR_FORMAT, "n_dof = " + std::to_string(n_dof) + " is not positive");
-
-  // 2. Datasets, with shapes checked against each other. With s > 1 coordinates the per-coordinate
-  //    datasets carry the coordinate dimensions after the grid index (cd below).
+/// The grid /theta and the sizes. With s > 1 coordinates the per-coordinate datasets carry the
+/// coordinate dimensions after the grid index (Shape::cd).
+Shape read_grid(const Reader& r, int minor, long n_modes, Database& d) {
   const long S = minor >= 2 ? r.integer_attribute(db::kAttrNCoordinates) : 1;
   if (S < 1 || S > kMaxAxes)
     r.fail(GMP_ERR_FORMAT, "n_coordinates = " + std::to_string(S) + " outside [1, " +
@@ -200,19 +194,23 @@ Database load_database(const std::string& path) {
   std::vector<hsize_t> dims =
       S == 1 ? std::vector<hsize_t>{0} : std::vector<hsize_t>{0, hsize_t(S)};
   d.theta = r.dataset(db::kTheta, dims);
-  const hsize_t N = dims[0], nd = n_modes, s = S, pairs = S * (S + 1) / 2;
-  auto cd = [&](std::vector<hsize_t> coordinate, std::vector<hsize_t> rest) {
-    std::vector<hsize_t> v{N};
-    if (S > 1) v.insert(v.end(), coordinate.begin(), coordinate.end());
-    v.insert(v.end(), rest.begin(), rest.end());
-    return v;
-  };
+  Shape z;
+  z.N = dims[0], z.nd = n_modes, z.s = S, z.pairs = S * (S + 1) / 2;
+  const hsize_t N = z.N;
   if (N < 2) r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " has fewer than 2 grid points");
   if (S == 1)
     for (hsize_t p = 1; p < N; ++p)
       if (!(d.theta[p] > d.theta[p - 1]))
         r.fail(GMP_ERR_FORMAT, std::string(db::kTheta) + " is not strictly increasing at index " +
                                    std::to_string(p));
+  return z;
+}
+
+/// /reduced: the reduced equations' tables, as the minor version holds them.
+void read_reduced(const Reader& r, int minor, const Shape& z, Database& d) {
+  const hsize_t N = z.N, nd = z.nd, s = z.s, pairs = z.pairs;
+  const long S = static_cast<long>(z.s);
+  auto cd = [&z](std::vector<hsize_t> c, std::vector<hsize_t> rest) { return z.cd(c, rest); };
   auto square = [&](const char* name) {
     std::vector<hsize_t> s{N, nd, nd};
     return r.dataset(name, s);
@@ -265,6 +263,13 @@ Database load_database(const std::string& path) {
       d.m2 = r.dataset(db::kM2, c2);
     }
   }
+}
+
+/// /outputs' datasets; sets z.n_out.
+void read_output_tables(const Reader& r, Shape& z, Database& d) {
+  const hsize_t N = z.N, nd = z.nd, s = z.s;
+  auto cd = [&z](std::vector<hsize_t> c, std::vector<hsize_t> rest) { return z.cd(c, rest); };
+  std::vector<hsize_t> so{N, 0, nd};
   d.output = r.dataset(db::kY, so);
   std::vector<hsize_t> sy{N, so[1]};
   d.y0 = r.dataset(db::kY0, sy);
@@ -276,24 +281,37 @@ Database load_database(const std::string& path) {
     std::vector<hsize_t> s2{N, so[1], nd, nd};
     d.Y2 = r.dataset(db::kY2, s2);
   }
-  auto object = [&](const char* name) {
-    Handle o(H5Oopen(file, name, H5P_DEFAULT), H5Oclose);
-    if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
-    return o;
-  };
-  auto read_law = [](const Reader& a, CoordinateLaw& l) {
-    l.motor = a.integer_attribute(db::kAttrMotor) != 0;
-    l.servo = a.integer_attribute(db::kAttrServo) != 0;
-    l.spring = a.integer_attribute(db::kAttrSpring) != 0;
-    l.stall_torque = a.real_attribute(db::kAttrStallTorque);
-    l.no_load_speed = a.real_attribute(db::kAttrNoLoadSpeed);
-    l.kp = a.real_attribute(db::kAttrKp);
-    l.kd = a.real_attribute(db::kAttrKd);
-    l.stiffness = a.real_attribute(db::kAttrStiffness);
-    l.damping = a.real_attribute(db::kAttrDamping);
-    l.rest = a.real_attribute(db::kAttrRest);  // real_attribute refuses a non-finite value
-    if (l.motor && l.no_load_speed == 0) a.fail(GMP_ERR_FORMAT, "the motor's no_load_speed is 0");
-  };
+  z.n_out = so[1];
+}
+
+Handle open_object(const Reader& r, const char* name) {
+  Handle o(H5Oopen(r.file, name, H5P_DEFAULT), H5Oclose);
+  if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
+  return o;
+}
+
+/// A free coordinate's force elements, from the attributes of its /theta or /axes/NAME.
+void read_law(const Reader& a, CoordinateLaw& l) {
+  l.motor = a.integer_attribute(db::kAttrMotor) != 0;
+  l.servo = a.integer_attribute(db::kAttrServo) != 0;
+  l.spring = a.integer_attribute(db::kAttrSpring) != 0;
+  l.stall_torque = a.real_attribute(db::kAttrStallTorque);
+  l.no_load_speed = a.real_attribute(db::kAttrNoLoadSpeed);
+  l.kp = a.real_attribute(db::kAttrKp);
+  l.kd = a.real_attribute(db::kAttrKd);
+  l.stiffness = a.real_attribute(db::kAttrStiffness);
+  l.damping = a.real_attribute(db::kAttrDamping);
+  l.rest = a.real_attribute(db::kAttrRest);  // real_attribute refuses a non-finite value
+  if (l.motor && l.no_load_speed == 0) a.fail(GMP_ERR_FORMAT, "the motor's no_load_speed is 0");
+}
+
+/// The rigid coordinates: one /theta with its attributes, or several /axes/NAME whose row-major
+/// tensor product /theta must be.
+void read_coordinates(const Reader& r, const Shape& z, Database& d) {
+  const hsize_t N = z.N;
+  const long S = static_cast<long>(z.s);
+  const std::string& path = r.path;
+  auto object = [&r](const char* name) { return open_object(r, name); };
   if (S > 1) {  // the axes, and the points as their row-major tensor product
     const Handle ga = object(db::kGroupAxes);
     const Reader g{path + ": " + db::kGroupAxes, ga};
@@ -363,92 +381,108 @@ Database load_database(const std::string& path) {
       a.fail(GMP_ERR_FORMAT,
              "the period " + std::to_string(d.period) + " does not exceed the grid's span");
   }
-  {
-    const Handle out = object(db::kGroupOutputs);
-    const Reader a{path + ": " + db::kGroupOutputs, out};
-    auto lines = [&](const char* name) {
-      std::vector<std::string> v;
-      const std::string text = a.string_attribute(name);
-      size_t at = 0;
-      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
-        v.push_back(text.substr(at, nl - at));
-      if (v.size() != so[1])
-        a.fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' names " +
-                                   std::to_string(v.size()) + " outputs, the datasets hold " +
-                                   std::to_string(so[1]));
-      return v;
-    };
-    d.output_names = lines(db::kAttrNames);
-    d.output_units = lines(db::kAttrUnits);
-    d.output_depends = lines(db::kAttrDepends);
-    if (minor >= 2) d.output_coordinates = lines(db::kAttrOutputCoordinates);
-    for (const std::string& dep : d.output_depends)
-      if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" &&
-          dep != "drive_torque" && dep != "energy" && dep != "time")
-        a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
+}
+
+/// /outputs' attributes: names, units, dependences and (since 2.2) coordinates, one per output.
+void read_output_attributes(const Reader& r, int minor, const Shape& z, Database& d) {
+  const std::string& path = r.path;
+  const Handle out = open_object(r, db::kGroupOutputs);
+  const Reader a{path + ": " + db::kGroupOutputs, out};
+  auto lines = [&](const char* name) {
+    std::vector<std::string> v;
+    const std::string text = a.string_attribute(name);
+    size_t at = 0;
+    for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+      v.push_back(text.substr(at, nl - at));
+    if (v.size() != z.n_out)
+      a.fail(GMP_ERR_FORMAT, std::string("attribute '") + name + "' names " +
+                                 std::to_string(v.size()) + " outputs, the datasets hold " +
+                                 std::to_string(z.n_out));
+    return v;
+  };
+  d.output_names = lines(db::kAttrNames);
+  d.output_units = lines(db::kAttrUnits);
+  d.output_depends = lines(db::kAttrDepends);
+  if (minor >= 2) d.output_coordinates = lines(db::kAttrOutputCoordinates);
+  for (const std::string& dep : d.output_depends)
+    if (dep != "configuration" && dep != "coordinate" && dep != "coordinate_rate" &&
+        dep != "drive_torque" && dep != "energy" && dep != "time")
+      a.fail(GMP_ERR_FORMAT, "unknown output dependence \"" + dep + "\"");
+}
+
+/// /loads, when the database has external loads (each dataset then required).
+void read_loads(const Reader& r, const Shape& z, Database& d) {
+  if (H5Lexists(r.file, db::kGroupLoads, H5P_DEFAULT) <= 0) return;
+  const hsize_t N = z.N, nd = z.nd, s = z.s;
+  auto cd = [&z](std::vector<hsize_t> c, std::vector<hsize_t> rest) { return z.cd(c, rest); };
+  const std::string& path = r.path;
+  const Handle lg = open_object(r, db::kGroupLoads);
+  const Reader a{path + ": " + db::kGroupLoads, lg};
+  auto split = [](const std::string& text) {
+    std::vector<std::string> v;
+    size_t at = 0;
+    for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+      v.push_back(text.substr(at, nl - at));
+    return v;
+  };
+  d.load_names = split(a.string_attribute(db::kAttrNames));
+  const std::vector<std::string> constant = split(a.string_attribute(db::kAttrConstant));
+  if (constant.size() != d.load_names.size())
+    a.fail(GMP_ERR_FORMAT, "attributes 'names' and 'constant' list different numbers of loads");
+  for (const std::string& c : constant) {
+    if (c != "0" && c != "1")
+      a.fail(GMP_ERR_FORMAT, "attribute 'constant' holds \"" + c + "\", not 0 or 1");
+    d.load_constant.push_back(c == "1" ? 1 : 0);
   }
-  if (H5Lexists(file, db::kGroupLoads, H5P_DEFAULT) >
-      0) {  // the external loads (each dataset required)
-    const Handle lg = object(db::kGroupLoads);
-    const Reader a{path + ": " + db::kGroupLoads, lg};
-    auto split = [](const std::string& text) {
-      std::vector<std::string> v;
-      size_t at = 0;
-      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
-        v.push_back(text.substr(at, nl - at));
-      return v;
-    };
-    d.load_names = split(a.string_attribute(db::kAttrNames));
-    const std::vector<std::string> constant = split(a.string_attribute(db::kAttrConstant));
-    if (constant.size() != d.load_names.size())
-      a.fail(GMP_ERR_FORMAT, "attributes 'names' and 'constant' list different numbers of loads");
-    for (const std::string& c : constant) {
-      if (c != "0" && c != "1")
-        a.fail(GMP_ERR_FORMAT, "attribute 'constant' holds \"" + c + "\", not 0 or 1");
-      d.load_constant.push_back(c == "1" ? 1 : 0);
-    }
-    const hsize_t nl = d.load_names.size();
-    std::vector<hsize_t> sf{N, nl, nd}, st = cd({s}, {nl}), std_ = cd({s}, {nl, nd});
-    d.load_f = r.dataset(db::kLoadForce, sf);
-    d.load_tau = r.dataset(db::kLoadTau, st);
-    d.load_tau_delta = r.dataset(db::kLoadTauDelta, std_);
-    if (r.has(db::kLoadStiffness)) {
-      std::vector<hsize_t> sk{N, nl, nd, nd};
-      d.load_K = r.dataset(db::kLoadStiffness, sk);
-    }
+  const hsize_t nl = d.load_names.size();
+  std::vector<hsize_t> sf{N, nl, nd}, st = cd({s}, {nl}), std_ = cd({s}, {nl, nd});
+  d.load_f = r.dataset(db::kLoadForce, sf);
+  d.load_tau = r.dataset(db::kLoadTau, st);
+  d.load_tau_delta = r.dataset(db::kLoadTauDelta, std_);
+  if (r.has(db::kLoadStiffness)) {
+    std::vector<hsize_t> sk{N, nl, nd, nd};
+    d.load_K = r.dataset(db::kLoadStiffness, sk);
   }
-  // The named inputs that the builder recorded are those this runtime will offer: a damaged
-  // name, flag or load list is refused here rather than giving other inputs.
-  {
-    std::vector<std::string> load_inputs;
-    for (size_t k = 0; k < d.load_names.size(); ++k)
-      if (!d.load_constant[k]) load_inputs.push_back(d.load_names[k]);
-    std::string expected;
-    if (S == 1) {
+}
+
+/// The named inputs that the builder recorded are those this runtime will offer: a damaged name,
+/// flag or load list is refused here rather than giving other inputs.
+void check_inputs(const Reader& r, const Shape& z, const Database& d) {
+  const long S = static_cast<long>(z.s);
+  std::vector<std::string> load_inputs;
+  for (size_t k = 0; k < d.load_names.size(); ++k)
+    if (!d.load_constant[k]) load_inputs.push_back(d.load_names[k]);
+  std::string expected;
+  if (S == 1) {
+    for (const std::string& name :
+         db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
+      expected += name + "\n";
+  } else {
+    for (long i = 0; i < S; ++i) {
+      const CoordinateAxis& x = d.axes[i];
       for (const std::string& name :
-           db::input_names(d.coordinate, d.imposed, d.law.servo, load_inputs))
+           db::input_names(x.name, x.imposed, x.law.servo,
+                           i + 1 == S ? load_inputs : std::vector<std::string>{}))
         expected += name + "\n";
-    } else {
-      for (long i = 0; i < S; ++i) {
-        const CoordinateAxis& x = d.axes[i];
-        for (const std::string& name :
-             db::input_names(x.name, x.imposed, x.law.servo,
-                             i + 1 == S ? load_inputs : std::vector<std::string>{}))
-          expected += name + "\n";
-      }
     }
-    if (r.string_attribute(db::kAttrInputs) != expected)
-      r.fail(GMP_ERR_FORMAT,
-             std::string("attribute '") + db::kAttrInputs +
-                 "' does not list the inputs that the coordinate and the loads define");
   }
+  if (r.string_attribute(db::kAttrInputs) != expected)
+    r.fail(GMP_ERR_FORMAT,
+           std::string("attribute '") + db::kAttrInputs +
+               "' does not list the inputs that the coordinate and the loads define");
+}
+
+/// The integrator's defaults and the Newton tolerance's weights Σ_k |Ψ_kj| (since 2.4 stored; Ψ
+/// stays in the file until read_psi asks for it: a database of 10⁴ points and thousands of DOFs
+/// holds gigabytes of it).
+void read_integrator_and_tolerance(const Reader& r, int minor, const Shape& z, long n_dof,
+                                   Database& d) {
+  const hsize_t N = z.N, nd = z.nd;
   d.step = r.real_attribute(db::kAttrStep);
   d.rho_inf = r.real_attribute(db::kAttrRhoInf);
   if (!(d.step > 0) || !(d.rho_inf >= 0 && d.rho_inf <= 1))
     r.fail(GMP_ERR_FORMAT, "step = " + std::to_string(d.step) + " s or rho_inf = " +
                                std::to_string(d.rho_inf) + " outside (0, inf) and [0, 1]");
-  // Ψ stays in the file until read_psi asks for it (a database of 10⁴ points and thousands of DOFs
-  // holds gigabytes of it); the Newton tolerance needs only its column sums.
   d.has_psi = r.has(db::kPsi);
   if (minor >= 4) {
     std::vector<hsize_t> sw{N, nd};
@@ -462,12 +496,12 @@ Database load_database(const std::string& path) {
         for (hsize_t j = 0; j < nd; ++j)
           d.psi_l1[p * nd + j] += std::abs(psi[(p * n_dof + k) * nd + j]);
   }
-  d.n_points = static_cast<int>(N);
-  d.n_modes = static_cast<int>(nd);
-  d.n_dof = static_cast<int>(n_dof);
-  d.n_out = static_cast<int>(so[1]);
+}
 
-  // 3. Mr symmetric positive definite at every point.
+/// Step 3: Mr symmetric positive definite at every point.
+void check_mass(const Reader& r, const Shape& z, const Database& d) {
+  const hsize_t N = z.N, nd = z.nd;
+  const long S = static_cast<long>(z.s);
   for (hsize_t p = 0; p < N; ++p) {
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
         M(d.M.data() + p * nd * nd, nd, nd);
@@ -477,6 +511,48 @@ Database load_database(const std::string& path) {
              std::string(db::kMass) + " is not symmetric positive definite at grid point " +
                  std::to_string(p) + " (theta = " + std::to_string(d.theta[p * S]) + ")");
   }
+}
+
+}  // namespace
+Database load_database(const std::string& path) {
+  h5::QuietErrors quiet;
+  Database::FileStamp stamp;
+  const Handle file = open_file(path, &stamp);
+  Reader r{path, file};
+
+  // 1. Format and version.
+  const long version = check_version(r);
+  const int minor = minor_version(r);
+  Database d;
+  d.version_minor = minor;
+  d.stamp = stamp;
+  d.path = path;
+  d.version = static_cast<int>(version);
+  d.input_text = r.string_attribute(db::kAttrInput);
+  d.mode_set = r.string_attribute(db::kAttrModeSet);
+  const long n_dof = r.integer_attribute(db::kAttrNDof),
+             n_modes = r.integer_attribute(db::kAttrNModes);
+  if (n_modes < 1 || n_modes > GMP_MAX_MODES)
+    r.fail(GMP_ERR_FORMAT, "n_modes = " + std::to_string(n_modes) + " outside [1, " +
+                               std::to_string(GMP_MAX_MODES) + "]");
+  if (n_dof < 1) r.fail(GMP_ERR_FORMAT, "n_dof = " + std::to_string(n_dof) + " is not positive");
+
+  // 2. Datasets and attributes, with shapes checked against each other.
+  Shape z = read_grid(r, minor, n_modes, d);
+  read_reduced(r, minor, z, d);
+  read_output_tables(r, z, d);
+  read_coordinates(r, z, d);
+  read_output_attributes(r, minor, z, d);
+  read_loads(r, z, d);
+  check_inputs(r, z, d);
+  read_integrator_and_tolerance(r, minor, z, n_dof, d);
+  d.n_points = static_cast<int>(z.N);
+  d.n_modes = static_cast<int>(z.nd);
+  d.n_dof = static_cast<int>(n_dof);
+  d.n_out = static_cast<int>(z.n_out);
+
+  // 3. Mr symmetric positive definite at every point.
+  check_mass(r, z, d);
   return d;
 }
 

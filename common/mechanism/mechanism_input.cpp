@@ -226,40 +226,30 @@ std::map<std::string, Point2> read_points(const toml::value& pts, const std::str
   return out;
 }
 
-}  // namespace
+/// A required section of the file's top level.
+const toml::value& section(TableReader& top, const std::string& name, const std::string& key) {
+  if (!top.has(key)) fail_at(name, toml::source_location(), "[" + key + "]", "missing section");
+  return top.table(key);
+}
 
-MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
-                              const std::vector<std::string>& sets) {
-  const toml_input::Document doc = toml_input::parse_with_overrides(text, name, sets);
-  const toml::value& root = doc.root;
-  MechanismSpec s;
-  s.path = name;
-  s.text = doc.text;
-  if (root.is_table() && root.as_table().count("bodies") == 0 &&
-      root.as_table().count("beam") > 0 && root.as_table().count("slider") > 0)
-    throw InputError(
-        name +
-        ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired: "
-        "write it as a mechanism, as inputs/slider_beam_2eig.toml does");
-  TableReader top(root, name, "", input_keys(""));
-  auto section = [&](const std::string& key) -> const toml::value& {
-    if (!top.has(key)) fail_at(name, toml::source_location(), "[" + key + "]", "missing section");
-    return top.table(key);
-  };
-
+/// [model] and [ground].
+void read_model(TableReader& top, const std::string& name, MechanismSpec& s) {
   // [model], [ground]
   if (top.has("model")) {
-    TableReader t(section("model"), name, "model", input_keys("model"));
+    TableReader t(section(top, name, "model"), name, "model", input_keys("model"));
     if (t.has("gravity")) s.gravity = t.point("gravity");
   }
   if (top.has("ground")) {
-    TableReader t(section("ground"), name, "ground", input_keys("ground"));
+    TableReader t(section(top, name, "ground"), name, "ground", input_keys("ground"));
     if (t.has("points")) s.ground_points = read_points(t.table("points"), name, "ground.points");
   }
+}
 
+/// [bodies.NAME].
+void read_bodies(TableReader& top, const std::string& name, MechanismSpec& s) {
   // [bodies.NAME]
   {
-    const toml::value& bodies = section("bodies");
+    const toml::value& bodies = section(top, name, "bodies");
     for (const auto& [bname, v] : toml_input::in_file_order(bodies)) {
       const std::string q = "bodies." + bname;
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
@@ -309,10 +299,13 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
     }
     if (s.bodies.empty()) fail_at(name, bodies.location(), "[bodies]", "no bodies");
   }
+}
 
+/// [joints.NAME].
+void read_joints(TableReader& top, const std::string& name, MechanismSpec& s) {
   // [joints.NAME]
   if (top.has("joints")) {
-    const toml::value& joints = section("joints");
+    const toml::value& joints = section(top, name, "joints");
     for (const auto& [jname, v] : toml_input::in_file_order(joints)) {
       const std::string q = "joints." + jname;
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
@@ -337,10 +330,13 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       s.joints.push_back(j);
     }
   }
+}
 
+/// [coordinates.NAME], then the check that every sliding joint has one.
+void read_coordinates(TableReader& top, const std::string& name, MechanismSpec& s) {
   // [coordinates.NAME]
   if (top.has("coordinates")) {
-    const toml::value& coords = section("coordinates");
+    const toml::value& coords = section(top, name, "coordinates");
     std::set<std::string> used_joints;
     for (const auto& [cname, v] : toml_input::in_file_order(coords)) {
       const std::string q = "coordinates." + cname;
@@ -399,13 +395,17 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       s.coordinates.push_back(c);
     }
   }
+
   for (const JointSpec& j : s.joints)
     if (j.type == JointSpec::Type::sliding &&
         std::none_of(s.coordinates.begin(), s.coordinates.end(),
                      [&](const CoordinateSpec& c) { return c.joint == j.name; }))
       fail_at(name, top.at("joints").location(), "joints." + j.name,
               "a sliding joint needs a coordinate (the arc length at the guide) in [coordinates]");
+}
 
+/// [[loads]].
+void read_loads(TableReader& top, const std::string& name, MechanismSpec& s) {
   // [[loads]]
   if (top.has("loads")) {
     const toml::value& loads = top.at("loads");
@@ -440,10 +440,13 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       s.loads.push_back(l);
     }
   }
+}
 
+/// [force_elements.NAME].
+void read_force_elements(TableReader& top, const std::string& name, MechanismSpec& s) {
   // [force_elements.NAME]
   if (top.has("force_elements")) {
-    const toml::value& fes = section("force_elements");
+    const toml::value& fes = section(top, name, "force_elements");
     for (const auto& [fname, v] : toml_input::in_file_order(fes)) {
       const std::string q = "force_elements." + fname;
       if (!v->is_table()) fail_at(name, v->location(), q, "must be a table [" + q + "]");
@@ -462,7 +465,10 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       s.force_elements.push_back(f);
     }
   }
+}
 
+/// [[outputs]].
+void read_outputs(TableReader& top, const std::string& name, MechanismSpec& s) {
   // [[outputs]]
   {
     if (!top.has("outputs"))
@@ -541,173 +547,204 @@ MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
       s.outputs.push_back(o);
     }
   }
+}
 
-  s.integrator = toml_input::read_integrator(section("integrator"), name);
-
-  // [reduction]
-  if (top.has("reduction")) {
-    TableReader t(section("reduction"), name, "reduction", input_keys("reduction"));
-    ReductionSpec& r = s.reduction;
-    r.present = true;
-    const bool several = s.coordinates.size() > 1;
-    // The axes: [reduction]'s own grid_points, periodic and range for one coordinate; a
-    // [reduction.grid.NAME] table for each of several.
-    auto read_axis = [&](TableReader& a, const std::string& coordinate) {
-      AxisSpec x;
-      x.coordinate = coordinate;
-      x.invariant = a.has("invariant") && a.boolean("invariant");
-      // An invariant coordinate's grid_points, range and periodic (optional) are read and checked
-      // all the same: the grid of the full tensor build, with --set reduction.grid.NAME.invariant=false.
-      if (x.invariant && !a.has("grid_points")) {
-        for (const char* k : {"range", "periodic"})
-          if (a.has(k))
-            a.fail(k,
-                   "an invariant coordinate's grid (for invariant = false) needs grid_points too");
-        x.grid_points = 3;
-        return x;
-      }
-      const long np = a.integer("grid_points");
-      if (np < 2 || np > 100000000)
-        a.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
-      x.grid_points = static_cast<int>(np);
-      x.periodic = a.has("periodic") && a.boolean("periodic");
-      if (x.periodic && np < 3)
-        a.fail("grid_points", "a periodic grid needs at least 3 points, got " + std::to_string(np));
-      if (x.periodic) {
-        if (a.has("range")) {
-          const std::vector<double> v = a.reals("range");
-          if (v.size() != 1)
-            a.fail("range", "with periodic = true, give the start only: range = [min]");
-          x.range[0] = v[0];
-        }
-        x.range[1] = x.range[0] + 2 * M_PI;
-      } else {
-        const std::vector<double> v = a.reals("range");
-        if (v.size() != 2 || !(v[0] < v[1])) a.fail("range", "must be [min, max] with min < max");
-        x.range[0] = v[0], x.range[1] = v[1];
-      }
-      if (x.invariant)
-        x.grid_points = 3,
-        x.periodic = false;  // its 3 samples (the grid above is for invariant = false)
-      return x;
-    };
-    if (several) {
-      for (const char* k : {"grid_points", "range", "periodic"})
-        if (t.has(k))
-          t.fail(k,
-                 "with several rigid coordinates each has its grid in [reduction.grid.NAME] "
-                 "(grid_points, range, "
-                 "periodic, or invariant = true)");
-      const toml::value& grids = t.at("grid");
-      if (!grids.is_table())
-        t.fail("grid", "must be a table of the coordinates' grids, [reduction.grid.NAME]");
-      std::vector<std::string> names;
-      for (const CoordinateSpec& c : s.coordinates) names.push_back(c.name);
-      TableReader all(grids, name, "reduction.grid", names);
-      for (const CoordinateSpec& c : s.coordinates) {
-        if (!all.has(c.name))
-          all.fail(c.name,
-                   "missing: every rigid coordinate needs its grid (grid_points and range, or "
-                   "invariant = true)");
-        TableReader a(all.at(c.name), name, "reduction.grid." + c.name,
-                      input_keys("reduction.grid.NAME"));
-        r.axes.push_back(read_axis(a, c.name));
-      }
-      if (std::all_of(r.axes.begin(), r.axes.end(), [](const AxisSpec& x) { return x.invariant; }))
-        all.fail(s.coordinates[0].name, "every coordinate is invariant: at least one needs a grid");
-      r.grid_points = 1;
-      for (const AxisSpec& x : r.axes) r.grid_points *= x.grid_points;
-    } else {
-      if (t.has("grid"))
-        t.fail("grid",
-               "is for several rigid coordinates; with one, give grid_points and range here");
-      if (s.coordinates.size() == 1) {
-        r.axes.push_back(read_axis(t, s.coordinates[0].name));
-        r.grid_points = r.axes[0].grid_points;
-        r.periodic = r.axes[0].periodic;
-        r.range[0] = r.axes[0].range[0], r.range[1] = r.axes[0].range[1];
-      }
-    }
-    const bool by_count = t.has("eigenmodes"), by_frequency = t.has("eigen_frequency_max");
-    if (by_count && by_frequency)
-      t.fail("eigen_frequency_max", "give either eigenmodes or eigen_frequency_max, not both");
-    const long ne =
-        by_frequency ? 0 : t.integer("eigenmodes");  // (missing: the error names eigenmodes)
-    if (by_frequency) {
-      r.eigen_frequency_max = t.real("eigen_frequency_max");
-      if (!(r.eigen_frequency_max > 0.0 && r.eigen_frequency_max < 1e12))
-        t.fail("eigen_frequency_max",
-               "must lie in (0, 1e12) Hz, got " + fmt(r.eigen_frequency_max));
-    }
-    r.inertial_static_modes = t.has("inertial_static_modes") && t.boolean("inertial_static_modes");
-    if (t.has("static_loads")) {
-      const bool gravity = s.gravity[0] != 0.0 || s.gravity[1] != 0.0;
-      std::string known = gravity ? "\"gravity\"" : "";
-      for (const LoadSpec& l : s.loads) known += (known.empty() ? "\"" : ", \"") + l.name + "\"";
-      for (const std::string& name : t.strings("static_loads")) {
-        const bool found = (name == "gravity" && gravity) ||
-                           std::any_of(s.loads.begin(), s.loads.end(),
-                                       [&](const LoadSpec& l) { return l.name == name; });
-        if (!found)
-          t.fail("static_loads",
-                 "\"" + name + "\" is not a load of this input (" +
-                     (known.empty() ? std::string("it has none") : "it has " + known) + ")");
-        if (std::find(r.static_loads.begin(), r.static_loads.end(), name) != r.static_loads.end())
-          t.fail("static_loads", "\"" + name + "\" is named twice");
-        r.static_loads.push_back(name);
-      }
-    }
-    const long others = r.modes();
-    if (ne < 0 || ne > 16 - others)
-      t.fail("eigenmodes", "must lie in [0, " + std::to_string(16 - others) +
-                               "] (at most 16 modes in all), got " + std::to_string(ne));
-    r.eigenmodes = static_cast<int>(ne);
-    if (r.modes() == 0 && by_count)
-      t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
-    if (t.has("participation"))
-      r.participation =
-          static_cast<ReductionSpec::Participation>(choice(t, "participation", {"paths", "none"}));
-    if (t.has("participation_min")) {
-      if (r.participation == ReductionSpec::Participation::none)
-        t.fail("participation_min", "is for participation = \"paths\" only");
-      r.participation_min = t.real("participation_min");
-      if (!(r.participation_min > 0.0 && r.participation_min < 1.0))
-        t.fail("participation_min", "must lie in (0, 1), got " + fmt(r.participation_min));
-    }
-    r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
-    if (t.has("prestress"))  // (without stress stiffening it has nothing to choose)
-      r.prestress = static_cast<ReductionSpec::Prestress>(
-          choice(t, "prestress", {"tangent", "stress", "modal"}));
-    if (r.prestress == ReductionSpec::Prestress::modal) {
-      if (!r.stress_stiffening)
-        t.fail("prestress",
-               "\"modal\" is a kind of stress stiffening, and stress_stiffening = false");
-      if (!r.inertial_static_modes)
-        t.fail("prestress",
-               "\"modal\" needs inertial_static_modes = true: the inertial modes' amplitudes carry "
-               "the prestress");
-      if (several)
-        t.fail("prestress", "\"modal\" is for one rigid coordinate (not yet for several)");
-    }
-    r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
-    r.load_stiffening = t.has("load_stiffening") && t.boolean("load_stiffening");
-    if (r.load_stiffening && s.loads.empty() && s.gravity[0] == 0.0 && s.gravity[1] == 0.0)
-      t.fail("load_stiffening",
-             "the mechanism has no external load (no gravity, no [[loads]]) to stiffen it");
-    if (r.second_order_outputs && r.eigenmodes == 0)
-      t.fail("second_order_outputs",
-             "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");
-    if (t.has("basis"))
-      r.basis = static_cast<ReductionSpec::Basis>(choice(t, "basis", {"gmp", "fixed", "frozen"}));
-    if (t.has("reference")) {
-      if (r.basis == ReductionSpec::Basis::gmp)
-        t.fail("reference", "is for basis = \"fixed\" or \"frozen\" only");
-      r.has_reference = true;
-      r.reference = t.real("reference");
-    }
-    if (s.coordinates.empty())
-      t.fail("grid_points", "the mechanism has no rigid coordinate to reduce over");
+/// One coordinate's grid: [reduction]'s grid_points, range and periodic for one coordinate, a
+/// [reduction.grid.NAME] table for each of several.
+AxisSpec read_axis(TableReader& a, const std::string& coordinate) {
+  AxisSpec x;
+  x.coordinate = coordinate;
+  x.invariant = a.has("invariant") && a.boolean("invariant");
+  // An invariant coordinate's grid_points, range and periodic (optional) are read and checked
+  // all the same: the grid of the full tensor build, with --set reduction.grid.NAME.invariant=false.
+  if (x.invariant && !a.has("grid_points")) {
+    for (const char* k : {"range", "periodic"})
+      if (a.has(k))
+        a.fail(k, "an invariant coordinate's grid (for invariant = false) needs grid_points too");
+    x.grid_points = 3;
+    return x;
   }
+  const long np = a.integer("grid_points");
+  if (np < 2 || np > 100000000)
+    a.fail("grid_points", "must lie in [2, 100000000], got " + std::to_string(np));
+  x.grid_points = static_cast<int>(np);
+  x.periodic = a.has("periodic") && a.boolean("periodic");
+  if (x.periodic && np < 3)
+    a.fail("grid_points", "a periodic grid needs at least 3 points, got " + std::to_string(np));
+  if (x.periodic) {
+    if (a.has("range")) {
+      const std::vector<double> v = a.reals("range");
+      if (v.size() != 1)
+        a.fail("range", "with periodic = true, give the start only: range = [min]");
+      x.range[0] = v[0];
+    }
+    x.range[1] = x.range[0] + 2 * M_PI;
+  } else {
+    const std::vector<double> v = a.reals("range");
+    if (v.size() != 2 || !(v[0] < v[1])) a.fail("range", "must be [min, max] with min < max");
+    x.range[0] = v[0], x.range[1] = v[1];
+  }
+  if (x.invariant)
+    x.grid_points = 3,
+    x.periodic = false;  // its 3 samples (the grid above is for invariant = false)
+  return x;
+}
+
+/// The reduction's grid: its axes and point count.
+void read_reduction_grid(TableReader& t, const std::string& name, MechanismSpec& s) {
+  ReductionSpec& r = s.reduction;
+  const bool several = s.coordinates.size() > 1;
+  if (several) {
+    for (const char* k : {"grid_points", "range", "periodic"})
+      if (t.has(k))
+        t.fail(k,
+               "with several rigid coordinates each has its grid in [reduction.grid.NAME] "
+               "(grid_points, range, "
+               "periodic, or invariant = true)");
+    const toml::value& grids = t.at("grid");
+    if (!grids.is_table())
+      t.fail("grid", "must be a table of the coordinates' grids, [reduction.grid.NAME]");
+    std::vector<std::string> names;
+    for (const CoordinateSpec& c : s.coordinates) names.push_back(c.name);
+    TableReader all(grids, name, "reduction.grid", names);
+    for (const CoordinateSpec& c : s.coordinates) {
+      if (!all.has(c.name))
+        all.fail(c.name,
+                 "missing: every rigid coordinate needs its grid (grid_points and range, or "
+                 "invariant = true)");
+      TableReader a(all.at(c.name), name, "reduction.grid." + c.name,
+                    input_keys("reduction.grid.NAME"));
+      r.axes.push_back(read_axis(a, c.name));
+    }
+    if (std::all_of(r.axes.begin(), r.axes.end(), [](const AxisSpec& x) { return x.invariant; }))
+      all.fail(s.coordinates[0].name, "every coordinate is invariant: at least one needs a grid");
+    r.grid_points = 1;
+    for (const AxisSpec& x : r.axes) r.grid_points *= x.grid_points;
+  } else {
+    if (t.has("grid"))
+      t.fail("grid", "is for several rigid coordinates; with one, give grid_points and range here");
+    if (s.coordinates.size() == 1) {
+      r.axes.push_back(read_axis(t, s.coordinates[0].name));
+      r.grid_points = r.axes[0].grid_points;
+      r.periodic = r.axes[0].periodic;
+      r.range[0] = r.axes[0].range[0], r.range[1] = r.axes[0].range[1];
+    }
+  }
+}
+
+/// [reduction] (gmp-build): the grid, the modes, the prestress, the basis.
+void read_reduction(TableReader& top, const std::string& name, MechanismSpec& s) {
+  if (!top.has("reduction")) return;
+  TableReader t(section(top, name, "reduction"), name, "reduction", input_keys("reduction"));
+  ReductionSpec& r = s.reduction;
+  r.present = true;
+  const bool several = s.coordinates.size() > 1;
+  read_reduction_grid(t, name, s);
+  const bool by_count = t.has("eigenmodes"), by_frequency = t.has("eigen_frequency_max");
+  if (by_count && by_frequency)
+    t.fail("eigen_frequency_max", "give either eigenmodes or eigen_frequency_max, not both");
+  const long ne =
+      by_frequency ? 0 : t.integer("eigenmodes");  // (missing: the error names eigenmodes)
+  if (by_frequency) {
+    r.eigen_frequency_max = t.real("eigen_frequency_max");
+    if (!(r.eigen_frequency_max > 0.0 && r.eigen_frequency_max < 1e12))
+      t.fail("eigen_frequency_max", "must lie in (0, 1e12) Hz, got " + fmt(r.eigen_frequency_max));
+  }
+  r.inertial_static_modes = t.has("inertial_static_modes") && t.boolean("inertial_static_modes");
+  if (t.has("static_loads")) {
+    const bool gravity = s.gravity[0] != 0.0 || s.gravity[1] != 0.0;
+    std::string known = gravity ? "\"gravity\"" : "";
+    for (const LoadSpec& l : s.loads) known += (known.empty() ? "\"" : ", \"") + l.name + "\"";
+    for (const std::string& name : t.strings("static_loads")) {
+      const bool found = (name == "gravity" && gravity) ||
+                         std::any_of(s.loads.begin(), s.loads.end(),
+                                     [&](const LoadSpec& l) { return l.name == name; });
+      if (!found)
+        t.fail("static_loads",
+               "\"" + name + "\" is not a load of this input (" +
+                   (known.empty() ? std::string("it has none") : "it has " + known) + ")");
+      if (std::find(r.static_loads.begin(), r.static_loads.end(), name) != r.static_loads.end())
+        t.fail("static_loads", "\"" + name + "\" is named twice");
+      r.static_loads.push_back(name);
+    }
+  }
+  const long others = r.modes();
+  if (ne < 0 || ne > 16 - others)
+    t.fail("eigenmodes", "must lie in [0, " + std::to_string(16 - others) +
+                             "] (at most 16 modes in all), got " + std::to_string(ne));
+  r.eigenmodes = static_cast<int>(ne);
+  if (r.modes() == 0 && by_count)
+    t.fail("eigenmodes", "0 eigenmodes and no static modes leave no mode");
+  if (t.has("participation"))
+    r.participation =
+        static_cast<ReductionSpec::Participation>(choice(t, "participation", {"paths", "none"}));
+  if (t.has("participation_min")) {
+    if (r.participation == ReductionSpec::Participation::none)
+      t.fail("participation_min", "is for participation = \"paths\" only");
+    r.participation_min = t.real("participation_min");
+    if (!(r.participation_min > 0.0 && r.participation_min < 1.0))
+      t.fail("participation_min", "must lie in (0, 1), got " + fmt(r.participation_min));
+  }
+  r.stress_stiffening = !t.has("stress_stiffening") || t.boolean("stress_stiffening");
+  if (t.has("prestress"))  // (without stress stiffening it has nothing to choose)
+    r.prestress = static_cast<ReductionSpec::Prestress>(
+        choice(t, "prestress", {"tangent", "stress", "modal"}));
+  if (r.prestress == ReductionSpec::Prestress::modal) {
+    if (!r.stress_stiffening)
+      t.fail("prestress",
+             "\"modal\" is a kind of stress stiffening, and stress_stiffening = false");
+    if (!r.inertial_static_modes)
+      t.fail("prestress",
+             "\"modal\" needs inertial_static_modes = true: the inertial modes' amplitudes carry "
+             "the prestress");
+    if (several) t.fail("prestress", "\"modal\" is for one rigid coordinate (not yet for several)");
+  }
+  r.second_order_outputs = t.has("second_order_outputs") && t.boolean("second_order_outputs");
+  r.load_stiffening = t.has("load_stiffening") && t.boolean("load_stiffening");
+  if (r.load_stiffening && s.loads.empty() && s.gravity[0] == 0.0 && s.gravity[1] == 0.0)
+    t.fail("load_stiffening",
+           "the mechanism has no external load (no gravity, no [[loads]]) to stiffen it");
+  if (r.second_order_outputs && r.eigenmodes == 0)
+    t.fail("second_order_outputs",
+           "comes from the eigenmodes' modal derivatives, and eigenmodes = 0");
+  if (t.has("basis"))
+    r.basis = static_cast<ReductionSpec::Basis>(choice(t, "basis", {"gmp", "fixed", "frozen"}));
+  if (t.has("reference")) {
+    if (r.basis == ReductionSpec::Basis::gmp)
+      t.fail("reference", "is for basis = \"fixed\" or \"frozen\" only");
+    r.has_reference = true;
+    r.reference = t.real("reference");
+  }
+  if (s.coordinates.empty())
+    t.fail("grid_points", "the mechanism has no rigid coordinate to reduce over");
+}
+
+}  // namespace
+
+MechanismSpec parse_mechanism(const std::string& text, const std::string& name,
+                              const std::vector<std::string>& sets) {
+  const toml_input::Document doc = toml_input::parse_with_overrides(text, name, sets);
+  const toml::value& root = doc.root;
+  MechanismSpec s;
+  s.path = name;
+  s.text = doc.text;
+  if (root.is_table() && root.as_table().count("bodies") == 0 &&
+      root.as_table().count("beam") > 0 && root.as_table().count("slider") > 0)
+    throw InputError(
+        name +
+        ": a slider-beam input of the first format ([beam], [slider], [motion], [load]), retired: "
+        "write it as a mechanism, as inputs/slider_beam_2eig.toml does");
+  TableReader top(root, name, "", input_keys(""));
+
+  read_model(top, name, s);
+  read_bodies(top, name, s);
+  read_joints(top, name, s);
+  read_coordinates(top, name, s);
+  read_loads(top, name, s);
+  read_force_elements(top, name, s);
+  read_outputs(top, name, s);
+  s.integrator = toml_input::read_integrator(section(top, name, "integrator"), name);
+  read_reduction(top, name, s);
   return s;
 }
 
