@@ -23,6 +23,29 @@ bash "$here/two_link_arm.sh" "$arm"
 out=$(cd "$out" && pwd)
 mech=$(cd "$mech" && pwd)
 arm=$(cd "$arm" && pwd)
+# The tables just measured, into the validation report's tables page, with the date and the machine.
+source "$here/setup.sh"
+tables=$here/../docs/validation-tables.md
+{
+  echo "# Validation tables"
+  echo
+  echo "Written by \`bash jobs/demo.sh\` on $(date -u +%Y-%m-%d) on $(gmp_machine) ($(uname -m),"
+  echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')); do not edit by hand. What"
+  echo "each table measures is explained in [validation.md](validation.md) and [cases.md](cases.md)."
+  echo
+  echo "## The slider beam (the paper's three mode sets)"
+  echo
+  cat "$out/table.md"
+  echo
+  echo "## The mechanisms: the slider-crank (cases C and M) and the spin-up"
+  echo
+  sed 's/^#/##/' "$mech/reduced_mechanisms.md"
+  echo
+  echo "## The two-link arm (two rigid coordinates)"
+  echo
+  sed 's/^#/##/' "$arm/tables.md"
+} > "$tables.tmp"
+mv "$tables.tmp" "$tables"
 echo
 echo "gmp demo: results in $out"
 echo "  fom.csv, rom_<set>_<interp>.csv   tip displacement w(L, t), full and reduced"
@@ -42,3 +65,4 @@ echo "and in $arm (two rigid coordinates)"
 echo "  fom.csv, arm*.csv, *_gentle.csv   the two-link arm's case P and a gentle move, full and reduced"
 echo "  arm.h5, arm_2d.h5                 theta1 invariant on theta2's grid, and the full (theta1, theta2) grid"
 echo "  tables.md, two_link_arm.png       the arm's tables above and its plot"
+echo "and the tables, with the date and this machine, in docs/validation-tables.md"
