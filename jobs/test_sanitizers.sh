@@ -3,8 +3,10 @@
 # in their own build folder (build-sanitize/). The builder runs there only to make the tests'
 # databases, with leak detection off: Open MPI's own allocations at exit are reported as leaks.
 # The no-allocation test (which wraps malloc itself) and the install test are left to jobs/test.sh,
-# and so is the mechanisms' convergence study (8 minutes under the sanitizers; the same code runs
-# in the other mechanism tests here). The FMU's binary runs here too, loaded by the importer test;
+# and so are the mechanisms' convergence study (8 minutes under the sanitizers) and the three
+# accuracy tests whose time is the full model's long runs (the two-link arm's cases P and S, 6 and
+# 4 minutes, and the spin-up's stiffening, 4 minutes): the same code runs here in the shorter
+# mechanism tests (the tensor engine imposed and free, the spin-up's database, gmp-fom's cases). The FMU's binary runs here too, loaded by the importer test;
 # only its dependency check is left out (built with the sanitizers it needs their libraries).
 #   bash jobs/test_sanitizers.sh
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
@@ -18,4 +20,4 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$GMP_ROOT/tests/lsan.supp
 ctest --output-on-failure -j"$GMP_CORES" \
   -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|TensorGrid|SeveralCoordinates|GmpSim|runtime_c_api|Fmu|builder_databases' \
-  -E 'MechanismConvergence|Fmu.BinaryNeeds'
+  -E 'MechanismConvergence|Fmu.BinaryNeeds|GmpSim.TheTwoLinkArmReducedAgainstItsFullModel|GmpSim.TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel|GmpSim.TheSpinUpNeedsItsStressStiffening'
