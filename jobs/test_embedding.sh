@@ -25,7 +25,7 @@ if grep -qiE '^(PETSC|SLEPC|MPI)_' "$work/runtime/CMakeCache.txt"; then
 fi
 cmake --build "$work/runtime" -j"$GMP_CORES" > "$work/build.log"
 cmake --install "$work/runtime" --prefix "$prefix" > /dev/null
-for f in include/gmp_runtime.h lib/libgmp_runtime.so lib/libgmp_runtime.a bin/gmp-sim bin/gmp-fom \
+for f in include/gmp_runtime.h include/gmp_status.h lib/libgmp_runtime.so lib/libgmp_runtime.a bin/gmp-sim bin/gmp-fom \
          lib/cmake/gmp_runtime/gmp_runtimeConfig.cmake lib/pkgconfig/gmp_runtime.pc; do
   [[ -e $prefix/$f ]] || { echo "test_embedding: $f was not installed"; exit 1; }
 done

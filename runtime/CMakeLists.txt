@@ -56,7 +56,7 @@ target_link_libraries(gmp-host-servo PRIVATE gmp_runtime m)
 # -> gmp::runtime, and gmp::runtime_static where HDF5 is found) and a pkg-config file.
 include(CMakePackageConfigHelpers)
 set(GMP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gmp_runtime)
-install(FILES include/gmp_runtime.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES include/gmp_runtime.h include/gmp_status.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS gmp_runtime EXPORT gmp_runtimeTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS gmp_runtime_static EXPORT gmp_runtimeStaticTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

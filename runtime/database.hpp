@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "common/coordinate_law.hpp"
-#include "gmp_runtime.h"
+#include "gmp_status.h"
 
 namespace gmp::rt {
 

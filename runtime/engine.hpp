@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "gmp_runtime.h"
+#include "gmp_status.h"
 #include "runtime/database.hpp"
 
 namespace gmp::rt {
