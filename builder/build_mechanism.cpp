@@ -61,14 +61,14 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   build.print_plan();
   // 3. Groups of ranks_per_point ranks, the checkpoint, the solver (build_points.cpp).
   build.form_groups();
-  // 2'. The threshold rule's eigenmode count, and a fixed basis's modes (build_modes.cpp).
+  // 4. The threshold rule's eigenmode count, and a fixed basis's modes (build_modes.cpp).
   build.apply_threshold_rule();
   build.compute_fixed_basis();
-  // 4'. A tensor grid refined per axis (build_refine.cpp).
+  // 5. A tensor grid refined per axis (build_refine.cpp).
   build.refine_tensor_grid();
-  // 3'. Every point of the path, each group its block (build_points.cpp).
+  // 6. Every point of the path, each group its block (build_points.cpp).
   build.compute_path();
-  // 5. The modes tracked along the path (build_tracking.cpp); then a tensor grid's rows and its
+  // 7. The modes tracked along the path (build_tracking.cpp); then a tensor grid's rows and its
   //    invariant axes, or one coordinate's refinement (build_refine.cpp) and its neighbours.
   build.track_path();
   if (build.several_coordinates())
@@ -76,7 +76,7 @@ void build_mechanism(MPI_Comm world, const MechanismBuild& b) {
   else
     build.refine_and_check_neighbours();
   build.warn_if_modes_change();
-  // 6. Written collectively and renamed into place, then the report (build_write.cpp).
+  // 8. Written collectively and renamed into place, then the report (build_write.cpp).
   build.write_database();
   build.report();
 }

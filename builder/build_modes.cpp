@@ -1,4 +1,4 @@
-// Step 2 of gmp-build (build_steps.hpp): the mode set, the threshold rule and a fixed basis.
+// Steps 2 and 4 of gmp-build (build_steps.hpp): the mode set, the threshold rule and a fixed basis.
 #include <mpi.h>
 
 #include <algorithm>

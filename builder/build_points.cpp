@@ -1,4 +1,4 @@
-// Step 3 of gmp-build (build_steps.hpp): the groups, the partition of a list of points into
+// Steps 3 and 6 of gmp-build (build_steps.hpp): the groups, the partition of a list of points into
 // blocks, and each point's solve.
 #include <mpi.h>
 

@@ -1,4 +1,4 @@
-// Step 4 of gmp-build (build_steps.hpp): adaptive refinement of the grid, by rounds of bisection
+// Steps 5 and 7 of gmp-build (build_steps.hpp): adaptive refinement of the grid, by rounds of bisection
 // (builder/refinement.hpp), for one coordinate and for each axis of a tensor grid.
 #include <mpi.h>
 

@@ -1,11 +1,11 @@
 // The steps of gmp-build, over the state they share. build_mechanism (build_mechanism.cpp) runs
 // them in order; each step is defined in a file of its own:
 //   build_grid.cpp      1. the input, each coordinate's axis, the path the groups walk
-//   build_modes.cpp     2. the mode set, the threshold rule, a fixed basis
-//   build_points.cpp    3. the groups, the partition of a list of points, each point's solve
-//   build_refine.cpp    4. adaptive refinement (one coordinate, and each axis of a tensor grid)
-//   build_tracking.cpp  5. the modes tracked along the grid, the MAC, the invariant axes
-//   build_write.cpp     6. the database written collectively and renamed into place, the report
+//   build_modes.cpp     2. and 4. the mode set, the threshold rule, a fixed basis
+//   build_points.cpp    3. and 6. the groups, the partition of a list of points, each point's solve
+//   build_refine.cpp    5. and 7. adaptive refinement (each axis of a tensor grid; one coordinate)
+//   build_tracking.cpp  7. the modes tracked along the grid, the MAC, the invariant axes
+//   build_write.cpp     8. the database written collectively and renamed into place, the report
 // builder/build_mechanism.hpp describes what the build does; build_tables.hpp holds the
 // computations on records that the steps share.
 #pragma once
@@ -40,24 +40,24 @@ class MechanismBuilder {
   void print_plan() const;
   /// 3. The groups of ranks_per_point ranks, the checkpoint and the solver.
   void form_groups();
-  /// 2'. The paper's threshold rule: as many eigenmodes as lie below eigen_frequency_max
-  ///     somewhere on the first grid. Collective.
+  /// 4. The paper's threshold rule: as many eigenmodes as lie below eigen_frequency_max
+  ///    somewhere on the first grid. Collective.
   void apply_threshold_rule();
-  /// 2''. A fixed basis: the modes at the reference, on every group alike. Collective.
+  /// 4. A fixed basis: the modes at the reference, on every group alike. Collective.
   void compute_fixed_basis();
-  /// 4'. Adaptive refinement of each axis of a tensor grid (several coordinates). Collective.
+  /// 5. Adaptive refinement of each axis of a tensor grid (several coordinates). Collective.
   void refine_tensor_grid();
-  /// 3'. This group's block of the final path, computed or taken from the checkpoint.
+  /// 6. This group's block of the final path, computed or taken from the checkpoint.
   void compute_path();
-  /// 5. The modes' signs along the path: within the block, then across blocks.
+  /// 7. The modes' signs along the path: within the block, then across blocks.
   void track_path();
-  /// 5'. A tensor grid: the records in row order, the worst MAC, the invariant axes' check.
+  /// 7. A tensor grid: the records in row order, the worst MAC, the invariant axes' check.
   void finish_tensor_grid();
-  /// 4 and 5''. One coordinate: adaptive refinement, then every point against its neighbour.
+  /// 7. One coordinate: adaptive refinement, then every point against its neighbour.
   void refine_and_check_neighbours();
-  /// 5'''. The worst MAC between neighbours over the grid, with a warning below 0.5. Collective.
+  /// 7. The worst MAC between neighbours over the grid, with a warning below 0.5. Collective.
   void warn_if_modes_change();
-  /// 6. Writes the database under a temporary name and renames it; then the report.
+  /// 8. Writes the database under a temporary name and renames it; then the report.
   void write_database();
   void report() const;
   bool several_coordinates() const { return S_ > 1; }

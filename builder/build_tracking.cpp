@@ -1,4 +1,4 @@
-// Step 5 of gmp-build (build_steps.hpp): the modes tracked along the grid. The sign of each mode
+// Step 7 of gmp-build (build_steps.hpp): the modes tracked along the grid. The sign of each mode
 // follows its neighbour (Ψ_kᵀ M Ψ_{k−1} > 0), within a block directly and across blocks by a
 // product scan; one coordinate's points are then checked against their grid neighbours (the MAC,
 // and a periodic grid's seam), a tensor grid's records put in row order and its invariant axes

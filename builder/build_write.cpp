@@ -1,4 +1,4 @@
-// Step 6 of gmp-build (build_steps.hpp): the database written collectively under a temporary name
+// Step 8 of gmp-build (build_steps.hpp): the database written collectively under a temporary name
 // and renamed into place (the checkpoint removed), then the report.
 #include <sys/resource.h>
 #include <unistd.h>
