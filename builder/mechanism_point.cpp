@@ -587,40 +587,24 @@ void modal_prestress(const Model& model, const PointModel& p, const MatrixXd& Ps
   r->K4 = K4;
 }
 
-MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes,
-                              bool second_order_outputs) {
-  MechanismRecord r;
+namespace {
+
+/// Whether mode j carries the inertial prestress (PointModes::carries_prestress).
+bool carries_prestress(const PointModes& modes, int j) {
+  return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j];
+}
+
+/// The record's stress stiffening: Kg1, Kg2 and the prestress force (project_point).
+void project_stiffening(const Model& model, const PointModel& p, const PointModes& modes,
+                        const MatrixXd& MPsi, MechanismRecord* r_out) {
+  MechanismRecord& r = *r_out;
   const int sc = p.coordinates();
   const MatrixXd& Psi = modes.psi;
-  const std::vector<MatrixXd>& dPsi = modes.psi_theta;
-  GMP_VERIFY(static_cast<int>(dPsi.size()) == sc, p.where() << ": the modes have sensitivities in "
-                                                            << dPsi.size()
-                                                            << " coordinates, the point " << sc);
-  GMP_VERIFY(
-      modes.prestress.cols() == 0 || sc == 1 || !modes.prestress_tangent,
-      p.where()
-          << ": with several rigid coordinates stress stiffening takes the stress part alone");
-  r.theta = p.theta(0);
-  r.thetas = p.theta;
-  const MatrixXd MPsi = p.M * Psi;
-  r.M = Psi.transpose() * MPsi;
-  r.K = Psi.transpose() * (p.K * Psi);
-  std::vector<MatrixXd> MdPsi(sc);
-  r.G1.resize(sc);
-  r.H.resize(sc * sc);
-  for (int i = 0; i < sc; ++i) {
-    MdPsi[i] = p.M * dPsi[i];
-    r.G1[i] = MPsi.transpose() * dPsi[i];
-  }
-  for (int i = 0; i < sc; ++i)
-    for (int j = 0; j < sc; ++j) r.H[i * sc + j] = dPsi[i].transpose() * MdPsi[j];
   // The stress stiffening (see the header): Kg_s = Ψᵀ dK[u_s] Ψ on the block of the modes that do
   // not carry the prestress, Ψᵀ Kσ[u_s] Ψ where a carrier is involved, and the prestress force
   // P = −Kg δ_qs + ½ Ψᵀ dK[u] u in the monomials θ̈², θ̈θ̇², θ̇⁴.
   const int nd = static_cast<int>(Psi.cols());
-  auto carrier = [&](int j) {
-    return j < static_cast<int>(modes.carries_prestress.size()) && modes.carries_prestress[j];
-  };
+  auto carrier = [&modes](int j) { return carries_prestress(modes, j); };
   r.Kg1 = MatrixXd::Zero(sc * nd, nd);  // several coordinates: s and s(s+1)/2 blocks (see below)
   r.Kg2 = MatrixXd::Zero(sc * (sc + 1) / 2 * nd, nd);
   r.prestress_force = MatrixXd::Zero(3, nd);
@@ -677,59 +661,16 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
     r.prestress_force.row(1) = (-(r.Kg1 * c2 + r.Kg2 * c1) + e.col(1)).transpose();
     r.prestress_force.row(2) = (-(r.Kg2 * c2) + 0.5 * e.col(2)).transpose();
   }
-  if (modes.prestress_modal) modal_prestress(model, p, Psi, &r);
-  const MatrixXd& r1 = p.rho.q1;
-  r.g1 = MPsi.transpose() * r1;
-  r.g2 = MPsi.transpose() * p.rho.q2;
-  const MatrixXd Mr1 = p.M * r1;
-  r.m1.resize(sc);
-  for (int i = 0; i < sc; ++i) r.m1[i] = dPsi[i].transpose() * Mr1;
-  r.m2.clear();
-  if (sc > 1) {
-    const MatrixXd Mr2 = p.M * p.rho.q2;
-    for (int i = 0; i < sc; ++i) r.m2.push_back(dPsi[i].transpose() * Mr2);
-  }
-  r.m0 = r1.transpose() * Mr1;
-  // ∂m0_ij/∂θ_k = ρ,ikᵀMρ,j + ρ,iᵀMρ,jk: C(i, j) = ρ,ikᵀMρ,j, then C + Cᵀ (one coordinate: 2 ρ,θᵀMρ,θθ).
-  r.dm0.resize(sc);
-  for (int k = 0; k < sc; ++k) {
-    MatrixXd C(sc, sc);
-    for (int i = 0; i < sc; ++i)
-      for (int j = 0; j < sc; ++j) C(i, j) = Mr1.col(j).dot(p.rho.q2.col(pair_index(i, k, sc)));
-    r.dm0[k] = sc == 1 ? MatrixXd::Constant(1, 1, 2.0 * Mr1.col(0).dot(p.rho.q2.col(0)))
-                       : MatrixXd(C + C.transpose());
-  }
-  // The external loads at unit amplitude, at ρ(θ).
-  r.load_f = (Psi.transpose() * p.load_f).transpose();
-  r.load_tau = p.load_f.transpose() * r1;
-  r.load_tau_delta.resize(sc);
-  for (int i = 0; i < sc; ++i) r.load_tau_delta[i] = (dPsi[i].transpose() * p.load_f).transpose();
-  // Load stiffening: the stress part alone (the whole dK[u_k] couples the prestress's stretch to
-  // the bending through EA and locks, as for the inertial prestress; on the two-link arm at
-  // (−π/2 + 0.2, 0.2) the held static tip deflection under gravity is −3.194 cm nonlinear, −3.605
-  // linear, −3.174 with Kσ[u_g] and −0.076 with dK[u_g]).
-  r.load_K.clear();
-  if (modes.load_prestress.cols() > 0) {
-    GMP_VERIFY(modes.load_prestress.cols() == p.load_f.cols(),
-               p.where() << ": " << modes.load_prestress.cols() << " load prestresses for "
-                         << p.load_f.cols() << " loads");
-    Sparse Ks;
-    for (int k = 0; k < p.load_f.cols(); ++k) {
-      model.geometric_stiffness(p.rho.q, modes.load_prestress.col(k), Ks);
-      const MatrixXd Kk = Psi.transpose() * (Ks * Psi);
-      r.load_K.push_back(0.5 * (Kk + Kk.transpose()));
-    }
-  }
-  r.psi = Psi;
-  r.psi_theta = dPsi;
-  r.frequency_hz = modes.frequency_hz;
-  r.rotation = modes.rotation;
-  r.mac = VectorXd::Ones(Psi.cols());
-  Eigen::LLT<MatrixXd> llt(r.M);
-  GMP_VERIFY(llt.info() == Eigen::Success,
-             p.where() << ": the reduced mass matrix is not positive definite "
-                          "(the modes are linearly dependent)");
+}
 
+/// The record's outputs: y0, dy0, Y, and with `second_order_outputs` Y2 (project_point).
+void project_outputs(const Model& model, const PointModel& p, const PointModes& modes,
+                     bool second_order_outputs, MechanismRecord* r_out) {
+  MechanismRecord& r = *r_out;
+  const int sc = p.coordinates(), nd = static_cast<int>(modes.psi.cols());
+  const MatrixXd& Psi = modes.psi;
+  const MatrixXd& r1 = p.rho.q1;
+  auto carrier = [&modes](int j) { return carries_prestress(modes, j); };
   // Outputs: y0 = y(ρ) and, for the configuration outputs, Y = ∂y/∂q Ψ by a five-point central
   // difference of the output function along each mode at fixed θ (exact for the outputs linear in
   // q; the step, 1e-4 of the configuration's size, leaves ~1e-13 of the nonlinear ones).
@@ -805,6 +746,92 @@ MechanismRecord project_point(const Model& model, const PointModel& p, const Poi
             r.Y2(k, i * nd + j) = r.Y2(k, j * nd + i) = y2(k);
       }
   }
+}
+
+}  // namespace
+
+MechanismRecord project_point(const Model& model, const PointModel& p, const PointModes& modes,
+                              bool second_order_outputs) {
+  MechanismRecord r;
+  const int sc = p.coordinates();
+  const MatrixXd& Psi = modes.psi;
+  const std::vector<MatrixXd>& dPsi = modes.psi_theta;
+  GMP_VERIFY(static_cast<int>(dPsi.size()) == sc, p.where() << ": the modes have sensitivities in "
+                                                            << dPsi.size()
+                                                            << " coordinates, the point " << sc);
+  GMP_VERIFY(
+      modes.prestress.cols() == 0 || sc == 1 || !modes.prestress_tangent,
+      p.where()
+          << ": with several rigid coordinates stress stiffening takes the stress part alone");
+  r.theta = p.theta(0);
+  r.thetas = p.theta;
+  const MatrixXd MPsi = p.M * Psi;
+  r.M = Psi.transpose() * MPsi;
+  r.K = Psi.transpose() * (p.K * Psi);
+  std::vector<MatrixXd> MdPsi(sc);
+  r.G1.resize(sc);
+  r.H.resize(sc * sc);
+  for (int i = 0; i < sc; ++i) {
+    MdPsi[i] = p.M * dPsi[i];
+    r.G1[i] = MPsi.transpose() * dPsi[i];
+  }
+  for (int i = 0; i < sc; ++i)
+    for (int j = 0; j < sc; ++j) r.H[i * sc + j] = dPsi[i].transpose() * MdPsi[j];
+  project_stiffening(model, p, modes, MPsi, &r);
+  if (modes.prestress_modal) modal_prestress(model, p, Psi, &r);
+  const MatrixXd& r1 = p.rho.q1;
+  r.g1 = MPsi.transpose() * r1;
+  r.g2 = MPsi.transpose() * p.rho.q2;
+  const MatrixXd Mr1 = p.M * r1;
+  r.m1.resize(sc);
+  for (int i = 0; i < sc; ++i) r.m1[i] = dPsi[i].transpose() * Mr1;
+  r.m2.clear();
+  if (sc > 1) {
+    const MatrixXd Mr2 = p.M * p.rho.q2;
+    for (int i = 0; i < sc; ++i) r.m2.push_back(dPsi[i].transpose() * Mr2);
+  }
+  r.m0 = r1.transpose() * Mr1;
+  // ∂m0_ij/∂θ_k = ρ,ikᵀMρ,j + ρ,iᵀMρ,jk: C(i, j) = ρ,ikᵀMρ,j, then C + Cᵀ (one coordinate: 2 ρ,θᵀMρ,θθ).
+  r.dm0.resize(sc);
+  for (int k = 0; k < sc; ++k) {
+    MatrixXd C(sc, sc);
+    for (int i = 0; i < sc; ++i)
+      for (int j = 0; j < sc; ++j) C(i, j) = Mr1.col(j).dot(p.rho.q2.col(pair_index(i, k, sc)));
+    r.dm0[k] = sc == 1 ? MatrixXd::Constant(1, 1, 2.0 * Mr1.col(0).dot(p.rho.q2.col(0)))
+                       : MatrixXd(C + C.transpose());
+  }
+  // The external loads at unit amplitude, at ρ(θ).
+  r.load_f = (Psi.transpose() * p.load_f).transpose();
+  r.load_tau = p.load_f.transpose() * r1;
+  r.load_tau_delta.resize(sc);
+  for (int i = 0; i < sc; ++i) r.load_tau_delta[i] = (dPsi[i].transpose() * p.load_f).transpose();
+  // Load stiffening: the stress part alone (the whole dK[u_k] couples the prestress's stretch to
+  // the bending through EA and locks, as for the inertial prestress; on the two-link arm at
+  // (−π/2 + 0.2, 0.2) the held static tip deflection under gravity is −3.194 cm nonlinear, −3.605
+  // linear, −3.174 with Kσ[u_g] and −0.076 with dK[u_g]).
+  r.load_K.clear();
+  if (modes.load_prestress.cols() > 0) {
+    GMP_VERIFY(modes.load_prestress.cols() == p.load_f.cols(),
+               p.where() << ": " << modes.load_prestress.cols() << " load prestresses for "
+                         << p.load_f.cols() << " loads");
+    Sparse Ks;
+    for (int k = 0; k < p.load_f.cols(); ++k) {
+      model.geometric_stiffness(p.rho.q, modes.load_prestress.col(k), Ks);
+      const MatrixXd Kk = Psi.transpose() * (Ks * Psi);
+      r.load_K.push_back(0.5 * (Kk + Kk.transpose()));
+    }
+  }
+  r.psi = Psi;
+  r.psi_theta = dPsi;
+  r.frequency_hz = modes.frequency_hz;
+  r.rotation = modes.rotation;
+  r.mac = VectorXd::Ones(Psi.cols());
+  Eigen::LLT<MatrixXd> llt(r.M);
+  GMP_VERIFY(llt.info() == Eigen::Success,
+             p.where() << ": the reduced mass matrix is not positive definite "
+                          "(the modes are linearly dependent)");
+
+  project_outputs(model, p, modes, second_order_outputs, &r);
   return r;
 }
 
