@@ -153,40 +153,49 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   // The loads keep their own tables (load_terms), which the kernels read too. The modal prestress's
   // K3 and K4 follow.
   fixed_size_possible_ = fixed_size_ = nd <= 4 && kind == Interpolation::linear;
-  if (fixed_size_) {
-    const size_t nd2 = static_cast<size_t>(nd) * nd, n34 = modal_ ? nd2 * nd + nd2 * nd2 : 0,
-                 stride = 6 * nd2 + 7 * nd + 2 + n34;
-    std::vector<double> packed(static_cast<size_t>(N) * stride);
-    const std::vector<double>* squares[] = {&db_.M, &db_.K, &db_.G1, &db_.H, &db_.Kg1, &db_.Kg2};
-    const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &tol, &db_.m1};
-    const std::vector<double>* scalars[] = {&db_.m0, &db_.dm0};
-    auto put = [](const std::vector<double>* from, size_t p, size_t n, double*& out) {
-      std::copy(from->begin() + p * n, from->begin() + (p + 1) * n, out);
-      out += n;
-    };
-    for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
-      double* out = &packed[p * stride];
-      for (const std::vector<double>* m :
-           squares) {  // column-major: the kernels' products vectorize
-        put(m, p, nd2, out);
-        Eigen::Map<Eigen::MatrixXd>(out - nd2, nd, nd).transposeInPlace();
-      }
-      for (const std::vector<double>* v : vectors) {
-        put(v, p, nd, out);
-        if (v == &tol)
-          put(&db_.prestress_force, p, 3 * static_cast<size_t>(nd), out);  // p11 p12 p22 after tol
-      }
-      for (const std::vector<double>* v : scalars) put(v, p, 1, out);
-      if (modal_) {  // K3 then K4, symmetric: any storage order
-        put(&db_.K3, p, nd2 * nd, out);
-        put(&db_.K4, p, nd2 * nd2, out);
-      }
-    }
-    packed_ = table(packed, static_cast<int>(stride), Interpolation::linear);
-    packed_buffer_.assign(stride, 0.0);
-  }
+  if (fixed_size_) pack_fixed_size_table(tol);
+  size_work_space();
+}
 
-  // Work space: everything the step touches is sized here.
+/// The packed table of the fixed-size kernels: per point every quantity of the step, in the
+/// layout of simulator.hpp (`tol`: the Newton tolerance per mode).
+void Simulator::pack_fixed_size_table(const std::vector<double>& tol) {
+  const int nd = nd_, N = db_.n_points;
+  const size_t nd2 = static_cast<size_t>(nd) * nd, n34 = modal_ ? nd2 * nd + nd2 * nd2 : 0,
+               stride = 6 * nd2 + 7 * nd + 2 + n34;
+  std::vector<double> packed(static_cast<size_t>(N) * stride);
+  const std::vector<double>* squares[] = {&db_.M, &db_.K, &db_.G1, &db_.H, &db_.Kg1, &db_.Kg2};
+  const std::vector<double>* vectors[] = {&db_.g1, &db_.g2, &tol, &db_.m1};
+  const std::vector<double>* scalars[] = {&db_.m0, &db_.dm0};
+  auto put = [](const std::vector<double>* from, size_t p, size_t n, double*& out) {
+    std::copy(from->begin() + p * n, from->begin() + (p + 1) * n, out);
+    out += n;
+  };
+  for (size_t p = 0; p < static_cast<size_t>(N); ++p) {
+    double* out = &packed[p * stride];
+    for (const std::vector<double>* m : squares) {  // column-major: the kernels' products vectorize
+      put(m, p, nd2, out);
+      Eigen::Map<Eigen::MatrixXd>(out - nd2, nd, nd).transposeInPlace();
+    }
+    for (const std::vector<double>* v : vectors) {
+      put(v, p, nd, out);
+      if (v == &tol)
+        put(&db_.prestress_force, p, 3 * static_cast<size_t>(nd), out);  // p11 p12 p22 after tol
+    }
+    for (const std::vector<double>* v : scalars) put(v, p, 1, out);
+    if (modal_) {  // K3 then K4, symmetric: any storage order
+      put(&db_.K3, p, nd2 * nd, out);
+      put(&db_.K4, p, nd2 * nd2, out);
+    }
+  }
+  packed_ = Table(grid_, closed(packed, stride, db_.periodic), static_cast<int>(stride),
+                  Interpolation::linear, db_.periodic);
+  packed_buffer_.assign(stride, 0.0);
+}
+
+/// Work space: everything the step touches is sized here.
+void Simulator::size_work_space() {
+  const int nd = nd_, no = db_.n_out;
   for (Mat* m : {&Mr_, &Kr_, &G1r_, &G1_prev_, &Hr_, &C_, &Ke_, &S_, &Kg1r_, &Kg2r_})
     m->setZero(nd, nd);
   for (Vec* v :

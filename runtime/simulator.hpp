@@ -139,6 +139,8 @@ class Simulator final : public Engine {
   } rc_{};
   double inv_h_ = 0.0, inv_period_ = 0.0;
   void set_recurrence();
+  void pack_fixed_size_table(const std::vector<double>& tol);
+  void size_work_space();
   // θ's cell as set_input / set_inputs found it (a step reuses it instead of a second lookup).
   int in_cell_i_ = 0;
   double in_cell_t_ = 0.0;

@@ -156,6 +156,14 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   }
 
   // 4. Outputs and inputs.
+  name_outputs_and_inputs();
+  // 5. Work space.
+  size_work_space();
+}
+
+/// Step 4 of the constructor: each output's kind and coordinate, and the named inputs.
+void TensorSimulator::name_outputs_and_inputs() {
+  const int no = db_.n_out;
   for (int k = 0; k < no; ++k) {
     const std::string& dep = db_.output_depends[k];
     const std::string c = db_.output_coordinates.empty() ? "" : db_.output_coordinates[k];
@@ -192,8 +200,10 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   }
   in_.assign(input_names_.size(), 0.0);
   amp_saved_ = amp_;
+}
 
-  // 5. Work space.
+/// Step 5 of the constructor: everything the step touches is sized here.
+void TensorSimulator::size_work_space() {
   buf_.assign(step_width_, 0.0);
   load_buf_.assign(std::max(load_width_, 1), 0.0);
   out_buf_.assign(output_width_, 0.0);

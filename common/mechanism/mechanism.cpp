@@ -461,138 +461,11 @@ Mechanism::~Mechanism() = default;
 
 Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  // 1. Bodies and their DOFs.
-  for (const BodySpec& b : spec_.bodies) {
-    Impl::Body body;
-    body.type = b.type;
-    body.dof0 = n_dof_;
-    if (b.type == BodySpec::Type::beam && b.formulation == BodySpec::Formulation::linear) {
-      body.linear = std::make_unique<HermiteBeam>(b.material);
-      body.ndof = body.linear->n_dof() + 1;
-      body.start = {b.start[0], b.start[1]};
-      body.e = unit(b.angle);
-    } else if (b.type == BodySpec::Type::beam) {
-      body.beam = std::make_unique<AncfBeam>(b.section);
-      body.ndof = body.beam->n_dof();
-    } else {
-      body.ndof = b.type == BodySpec::Type::rigid ? 3 : 2;
-    }
-    n_dof_ += body.ndof;
-    m.body_index[b.name] = static_cast<int>(m.bodies.size());
-    m.bodies.push_back(std::move(body));
-  }
-  // 2. One massless DOF per rigid coordinate.
-  for (const CoordinateSpec& c : spec_.coordinates) {
-    Impl::Coord co;
-    co.spec = c;
-    co.dof = n_dof_++;
-    const auto j = std::find_if(spec_.joints.begin(), spec_.joints.end(),
-                                [&](const JointSpec& js) { return js.name == c.joint; });
-    GMP_VERIFY(j != spec_.joints.end(), "coordinate " << c.name << ": unknown joint " << c.joint);
-    co.joint = static_cast<int>(j - spec_.joints.begin());
-    m.coord_index[c.name] = static_cast<int>(m.coords.size());
-    m.coords.push_back(co);
-  }
-  m.n = n_dof_;
-
-  // 3. The initial configuration of the bodies.
-  m.q0 = VectorXd::Zero(n_dof_);
-  for (size_t i = 0; i < spec_.bodies.size(); ++i) {
-    const BodySpec& b = spec_.bodies[i];
-    const Impl::Body& body = m.bodies[i];
-    if (body.beam)
-      m.q0.segment(body.dof0, body.ndof) = body.beam->straight({b.start[0], b.start[1]}, b.angle);
-    else if (body.linear)
-      ;  // w = 0, u = 0: straight and at its reference
-    else
-      m.q0.segment<2>(body.dof0) << b.centre[0], b.centre[1];
-    if (b.type == BodySpec::Type::rigid) m.q0(body.dof0 + 2) = b.angle;
-  }
-
-  // 4. Joints: their constraints, and the initial values of their coordinates.
-  auto push = [&](Impl::Constraint c) {
-    c.row = n_rows_;
-    n_rows_ += c.rows();
-    m.cons.push_back(c);
-  };
-  for (size_t ji = 0; ji < spec_.joints.size(); ++ji) {
-    const JointSpec& j = spec_.joints[ji];
-    int coord = -1;
-    for (size_t ci = 0; ci < m.coords.size(); ++ci)
-      if (m.coords[ci].joint == static_cast<int>(ji)) coord = static_cast<int>(ci);
-    const std::string what = "joint " + j.name;
-    const int fa = m.add_frame(spec_, j.a);
-    int fb;
-    if (j.type == JointSpec::Type::sliding) {
-      GMP_VERIFY(coord >= 0,
-                 what << ": a sliding joint needs its coordinate (the arc length at the guide)");
-      fb = m.add_frame(spec_, j.b, m.coords[coord].dof);
-      // The arc length at the guide, from the straight beam at t = 0.
-      const BodySpec& beam = spec_.bodies[m.frames[fb].body];
-      Impl::FrameValue a;
-      m.eval_frame(fa, m.q0, a);
-      const double s0 = (a.p - Vector2d(beam.start[0], beam.start[1])).dot(unit(beam.angle));
-      if (!(s0 >= 0.0 && s0 <= beam.section.length))
-        throw InputError(spec_.path + ": " + what + ": the guide " + j.a + " lies at arc length " +
-                         fmt(s0) + " m of beam " + beam.name + ", outside [0, " +
-                         fmt(beam.section.length) + "] m");
-      m.q0(m.coords[coord].dof) = s0;
-      for (int k = 1; k < beam.section.elements; ++k)
-        m.coords[coord].breaks.push_back(beam.section.length * k / beam.section.elements);
-    } else {
-      fb = m.add_frame(spec_, j.b);
-    }
-    Impl::FrameValue a, b;
-    m.eval_frame(fa, m.q0, a);
-    m.eval_frame(fb, m.q0, b);
-    const bool both_angles = a.has_angle && b.has_angle;
-    if (coord >= 0 && j.type != JointSpec::Type::sliding)
-      m.q0(m.coords[coord].dof) = m.coordinate_value_from_geometry(j, fa, fb, m.q0);
-    using K = Impl::Constraint::Kind;
-    switch (j.type) {
-      case JointSpec::Type::revolute:
-        push({K::coincide, fa, fb, 0, 0, -1, 0, what});
-        if (coord >= 0) {
-          GMP_VERIFY(both_angles, what << ": a revolute coordinate needs two frames with an angle");
-          push({K::angle, fa, fb, 0, 0, coord, 0, what});
-        }
-        break;
-      case JointSpec::Type::weld:
-        push({K::coincide, fa, fb, 0, 0, -1, 0, what});
-        if (both_angles) push({K::angle, fa, fb, wrap(b.alpha - a.alpha), 0, -1, 0, what});
-        break;
-      case JointSpec::Type::prismatic:
-        push({K::prismatic_perp, fa, fb, 0, j.axis, -1, 0, what});
-        if (both_angles) push({K::angle, fa, fb, wrap(b.alpha - a.alpha), 0, -1, 0, what});
-        if (coord >= 0) push({K::prismatic_axial, fa, fb, 0, j.axis, coord, 0, what});
-        break;
-      case JointSpec::Type::sliding: {
-        GMP_VERIFY(m.frames[fb].kind == Impl::Frame::Kind::beam_sliding,
-                   what << ": frame b of a sliding joint must be a beam");
-        push({K::coincide, fa, fb, 0, 0, -1, 0, what});
-        Impl::FrameValue bs;
-        m.eval_frame(fb, m.q0, bs);
-        push({K::angle, fa, fb, wrap(bs.alpha - a.alpha), 0, -1, 0, what});
-        break;
-      }
-    }
-  }
-  // 5. Drives of the imposed coordinates.
-  for (size_t ci = 0; ci < m.coords.size(); ++ci) {
-    Impl::Coord& co = m.coords[ci];
-    if (co.spec.drive != CoordinateSpec::Drive::imposed && !co.spec.servo) continue;
-    const double theta0 = m.q0(co.dof);
-    if (!co.spec.motion_has_initial) co.spec.motion.initial = theta0;
-    const double start = co.spec.motion.value(0.0);
-    if (std::abs(start - theta0) > 1e-9 * (1.0 + std::abs(theta0)))
-      throw InputError(spec_.path + ": coordinates." + co.spec.name + ".motion: starts at " +
-                       fmt(start) + ", but the geometry puts the coordinate at " + fmt(theta0) +
-                       " at t = 0");
-    if (co.spec.drive != CoordinateSpec::Drive::imposed) continue;
-    co.drive_row = n_rows_;
-    push({Impl::Constraint::Kind::drive, -1, -1, 0, 0, static_cast<int>(ci), 0,
-          "the drive of " + co.spec.name});
-  }
+  // 1.–3. Bodies, coordinates and the initial configuration (add_bodies).
+  add_bodies();
+  // 4.–5. Joints: their constraints and the initial values of their coordinates; the drives of
+  //        the imposed coordinates (add_joints).
+  add_joints();
   // 6. The start must satisfy every joint.
   {
     double size = 1.0;
@@ -723,6 +596,148 @@ Mechanism::Mechanism(const MechanismSpec& spec) : spec_(spec), impl_(std::make_u
                          "the same way?), so their speeds cannot be made consistent");
       m.v0 -= B.transpose() * lu.solve(res);
     }
+  }
+}
+
+/// Steps 1 to 3 of the constructor: the bodies and their DOFs, one massless DOF per rigid
+/// coordinate, and the bodies' initial configuration.
+void Mechanism::add_bodies() {
+  Impl& m = *impl_;
+  // 1. Bodies and their DOFs.
+  for (const BodySpec& b : spec_.bodies) {
+    Impl::Body body;
+    body.type = b.type;
+    body.dof0 = n_dof_;
+    if (b.type == BodySpec::Type::beam && b.formulation == BodySpec::Formulation::linear) {
+      body.linear = std::make_unique<HermiteBeam>(b.material);
+      body.ndof = body.linear->n_dof() + 1;
+      body.start = {b.start[0], b.start[1]};
+      body.e = unit(b.angle);
+    } else if (b.type == BodySpec::Type::beam) {
+      body.beam = std::make_unique<AncfBeam>(b.section);
+      body.ndof = body.beam->n_dof();
+    } else {
+      body.ndof = b.type == BodySpec::Type::rigid ? 3 : 2;
+    }
+    n_dof_ += body.ndof;
+    m.body_index[b.name] = static_cast<int>(m.bodies.size());
+    m.bodies.push_back(std::move(body));
+  }
+  // 2. One massless DOF per rigid coordinate.
+  for (const CoordinateSpec& c : spec_.coordinates) {
+    Impl::Coord co;
+    co.spec = c;
+    co.dof = n_dof_++;
+    const auto j = std::find_if(spec_.joints.begin(), spec_.joints.end(),
+                                [&](const JointSpec& js) { return js.name == c.joint; });
+    GMP_VERIFY(j != spec_.joints.end(), "coordinate " << c.name << ": unknown joint " << c.joint);
+    co.joint = static_cast<int>(j - spec_.joints.begin());
+    m.coord_index[c.name] = static_cast<int>(m.coords.size());
+    m.coords.push_back(co);
+  }
+  m.n = n_dof_;
+
+  // 3. The initial configuration of the bodies.
+  m.q0 = VectorXd::Zero(n_dof_);
+  for (size_t i = 0; i < spec_.bodies.size(); ++i) {
+    const BodySpec& b = spec_.bodies[i];
+    const Impl::Body& body = m.bodies[i];
+    if (body.beam)
+      m.q0.segment(body.dof0, body.ndof) = body.beam->straight({b.start[0], b.start[1]}, b.angle);
+    else if (body.linear)
+      ;  // w = 0, u = 0: straight and at its reference
+    else
+      m.q0.segment<2>(body.dof0) << b.centre[0], b.centre[1];
+    if (b.type == BodySpec::Type::rigid) m.q0(body.dof0 + 2) = b.angle;
+  }
+}
+
+/// Steps 4 and 5 of the constructor: the joints' constraints and the initial values of their
+/// coordinates, then the drives of the imposed coordinates.
+void Mechanism::add_joints() {
+  Impl& m = *impl_;
+  auto push = [&](Impl::Constraint c) {
+    c.row = n_rows_;
+    n_rows_ += c.rows();
+    m.cons.push_back(c);
+  };
+  for (size_t ji = 0; ji < spec_.joints.size(); ++ji) {
+    const JointSpec& j = spec_.joints[ji];
+    int coord = -1;
+    for (size_t ci = 0; ci < m.coords.size(); ++ci)
+      if (m.coords[ci].joint == static_cast<int>(ji)) coord = static_cast<int>(ci);
+    const std::string what = "joint " + j.name;
+    const int fa = m.add_frame(spec_, j.a);
+    int fb;
+    if (j.type == JointSpec::Type::sliding) {
+      GMP_VERIFY(coord >= 0,
+                 what << ": a sliding joint needs its coordinate (the arc length at the guide)");
+      fb = m.add_frame(spec_, j.b, m.coords[coord].dof);
+      // The arc length at the guide, from the straight beam at t = 0.
+      const BodySpec& beam = spec_.bodies[m.frames[fb].body];
+      Impl::FrameValue a;
+      m.eval_frame(fa, m.q0, a);
+      const double s0 = (a.p - Vector2d(beam.start[0], beam.start[1])).dot(unit(beam.angle));
+      if (!(s0 >= 0.0 && s0 <= beam.section.length))
+        throw InputError(spec_.path + ": " + what + ": the guide " + j.a + " lies at arc length " +
+                         fmt(s0) + " m of beam " + beam.name + ", outside [0, " +
+                         fmt(beam.section.length) + "] m");
+      m.q0(m.coords[coord].dof) = s0;
+      for (int k = 1; k < beam.section.elements; ++k)
+        m.coords[coord].breaks.push_back(beam.section.length * k / beam.section.elements);
+    } else {
+      fb = m.add_frame(spec_, j.b);
+    }
+    Impl::FrameValue a, b;
+    m.eval_frame(fa, m.q0, a);
+    m.eval_frame(fb, m.q0, b);
+    const bool both_angles = a.has_angle && b.has_angle;
+    if (coord >= 0 && j.type != JointSpec::Type::sliding)
+      m.q0(m.coords[coord].dof) = m.coordinate_value_from_geometry(j, fa, fb, m.q0);
+    using K = Impl::Constraint::Kind;
+    switch (j.type) {
+      case JointSpec::Type::revolute:
+        push({K::coincide, fa, fb, 0, 0, -1, 0, what});
+        if (coord >= 0) {
+          GMP_VERIFY(both_angles, what << ": a revolute coordinate needs two frames with an angle");
+          push({K::angle, fa, fb, 0, 0, coord, 0, what});
+        }
+        break;
+      case JointSpec::Type::weld:
+        push({K::coincide, fa, fb, 0, 0, -1, 0, what});
+        if (both_angles) push({K::angle, fa, fb, wrap(b.alpha - a.alpha), 0, -1, 0, what});
+        break;
+      case JointSpec::Type::prismatic:
+        push({K::prismatic_perp, fa, fb, 0, j.axis, -1, 0, what});
+        if (both_angles) push({K::angle, fa, fb, wrap(b.alpha - a.alpha), 0, -1, 0, what});
+        if (coord >= 0) push({K::prismatic_axial, fa, fb, 0, j.axis, coord, 0, what});
+        break;
+      case JointSpec::Type::sliding: {
+        GMP_VERIFY(m.frames[fb].kind == Impl::Frame::Kind::beam_sliding,
+                   what << ": frame b of a sliding joint must be a beam");
+        push({K::coincide, fa, fb, 0, 0, -1, 0, what});
+        Impl::FrameValue bs;
+        m.eval_frame(fb, m.q0, bs);
+        push({K::angle, fa, fb, wrap(bs.alpha - a.alpha), 0, -1, 0, what});
+        break;
+      }
+    }
+  }
+  // 5. Drives of the imposed coordinates.
+  for (size_t ci = 0; ci < m.coords.size(); ++ci) {
+    Impl::Coord& co = m.coords[ci];
+    if (co.spec.drive != CoordinateSpec::Drive::imposed && !co.spec.servo) continue;
+    const double theta0 = m.q0(co.dof);
+    if (!co.spec.motion_has_initial) co.spec.motion.initial = theta0;
+    const double start = co.spec.motion.value(0.0);
+    if (std::abs(start - theta0) > 1e-9 * (1.0 + std::abs(theta0)))
+      throw InputError(spec_.path + ": coordinates." + co.spec.name + ".motion: starts at " +
+                       fmt(start) + ", but the geometry puts the coordinate at " + fmt(theta0) +
+                       " at t = 0");
+    if (co.spec.drive != CoordinateSpec::Drive::imposed) continue;
+    co.drive_row = n_rows_;
+    push({Impl::Constraint::Kind::drive, -1, -1, 0, 0, static_cast<int>(ci), 0,
+          "the drive of " + co.spec.name});
   }
 }
 

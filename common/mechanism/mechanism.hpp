@@ -280,6 +280,8 @@ class Mechanism : public Model {
   struct Impl;
 
  private:
+  void add_bodies();  ///< the constructor's steps 1 to 3
+  void add_joints();  ///< its steps 4 and 5
   MechanismSpec spec_;
   int n_dof_ = 0, n_rows_ = 0;
   std::unique_ptr<Impl> impl_;
