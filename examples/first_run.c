@@ -13,10 +13,12 @@ int main(void) {
     fprintf(stderr, "%s\n", err); /* names the file and what is wrong with it */
     return 1;
   }
-  gmp_reset(rt, 0.0, 0.0, 0.0, 0.0); /* t0, then the free crank's phi1 and phi1_dot */
-  double y[4];                       /* phi1, phi1_dot, w_mid, x_B: see gmp_output_name */
-  for (int n = 0; n < 7500; ++n) {   /* 0.15 s at the database's h = 2e-5 s */
-    if (gmp_step(rt) != GMP_OK) {    /* a status and a message, never an abort */
+  /* t0 = 0, the free crank's angle phi1 and rate; undeformed and at rest in the modes */
+  const double phi1 = 0.0, phi1_dot = 0.0;
+  gmp_reset_coordinates(rt, 0.0, &phi1, &phi1_dot, 1);
+  double y[4];                     /* phi1, phi1_dot, w_mid, x_B: see gmp_output_name */
+  for (int n = 0; n < 7500; ++n) { /* 0.15 s at the database's h = 2e-5 s */
+    if (gmp_step(rt) != GMP_OK) {  /* a status and a message, never an abort */
       fprintf(stderr, "%s\n", gmp_error_message(rt));
       break;
     }

@@ -99,17 +99,16 @@ fmi3Status start_run(Instance* in) {
   gmp_runtime* rt = in->rt;
   const double h = in->param(R::step), rho = in->param(R::rho_inf);
   if (gmp_set_integrator(rt, h, rho) != GMP_OK) return fail(in, gmp_error_message(rt));
-  double u[3] = {0, 0, 0};
   for (size_t k = 0; k < in->input_vr.size(); ++k) {
     const double v = in->value[in->input_vr[k]];
-    if (k < 3) u[k] = v;
-    // Every input before the reset: a free coordinate's force and reference, and the loads'
-    // amplitudes, which the initial accelerations use.
+    // Every input before the reset: an imposed coordinate's motion at t0, a free one's force and
+    // reference, and the loads' amplitudes, which the initial accelerations use.
     if (gmp_set_input(rt, static_cast<int>(k), v) != GMP_OK) return fail(in, gmp_error_message(rt));
   }
-  const gmp_status s = in->layout.imposed ? gmp_reset(rt, in->t0, u[0], u[1], u[2])
-                                          : gmp_reset(rt, in->t0, in->param(R::start_theta),
-                                                      in->param(R::start_theta_dot), 0.0);
+  const double theta0 = in->param(R::start_theta), theta_dot0 = in->param(R::start_theta_dot);
+  const gmp_status s = in->layout.imposed
+                           ? gmp_reset_inputs(rt, in->t0)
+                           : gmp_reset_coordinates(rt, in->t0, &theta0, &theta_dot0, 1);
   if (s != GMP_OK) return fail(in, gmp_error_message(rt));
   in->h = h;
   in->steps = 0;
@@ -295,7 +294,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[],
       const Variable& v = in->layout.variables[vrs[i]];
       if (v.causality == C::output && !(have_state || in->mode == Instance::Mode::initialization))
         return fail(in, "fmi3GetFloat64: " + v.name + " has no value in " + mode_name(in->mode));
-      double theta = 0.0, theta_dot = 0.0;
+      double theta[GMP_MAX_COORDINATES] = {}, theta_dot[GMP_MAX_COORDINATES] = {};
       switch (v.role) {
         case R::time:
           values[i] = in->mode == Instance::Mode::instantiated ? in->t0 : in->time();
@@ -305,8 +304,8 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[],
           break;
         case R::coordinate:
         case R::coordinate_rate:
-          gmp_get_coordinate(in->rt, &theta, &theta_dot);
-          values[i] = v.role == R::coordinate ? theta : theta_dot;
+          gmp_get_coordinates(in->rt, theta, theta_dot, GMP_MAX_COORDINATES);
+          values[i] = v.role == R::coordinate ? theta[0] : theta_dot[0];
           break;
         default:
           values[i] = in->value[vrs[i]];

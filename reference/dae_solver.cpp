@@ -14,8 +14,7 @@ GeneralizedAlphaDae::GeneralizedAlphaDae(const Model& model, const GeneralizedAl
                                          double h, const NewtonOptions& options)
     : model_(model), c_(coeffs), h_(h), opt_(options) {
   GMP_VERIFY(h > 0 && std::isfinite(h), "the time step must be positive, got " << h);
-  beta_p_ = c_.beta_prime(h);
-  gamma_p_ = c_.gamma_prime(h);
+  st_ = AlphaStep::of(c_, h);
   for (const RigidCoordinate& c : model.rigid_coordinates())
     if (c.dof >= 0 && c.drive_row >= 0) imposed_.push_back({c.dof, c.drive_row});
 }
@@ -84,10 +83,8 @@ int GeneralizedAlphaDae::step(DaeState& s) {
   const int n = model_.n_dof(), m = model_.n_constraints();
   const double h = h_, t1 = s.t + h;
   // Predictor: q̈_{n+1} = 0, a and q, q̇ from the recurrences.
-  const Eigen::VectorXd a1_pred = (c_.alpha_f * s.qdd - c_.alpha_m * s.a) / (1.0 - c_.alpha_m);
-  Eigen::VectorXd q = s.q + h * s.v + h * h * (0.5 - c_.beta) * s.a + h * h * c_.beta * a1_pred;
-  Eigen::VectorXd v = s.v + h * (1.0 - c_.gamma) * s.a + h * c_.gamma * a1_pred;
-  Eigen::VectorXd qdd = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd q, v, qdd = Eigen::VectorXd::Zero(n);
+  st_.predict(s.q, s.v, s.qdd, s.a, q, v);
   Eigen::VectorXd lambda = s.lambda;
   // Imposed rigid coordinates start Newton at their imposed value: their drive rows, θ − θ_ref(t),
   // are linear with a unit coefficient, so this is the Newton update of those rows alone. With θ
@@ -96,9 +93,7 @@ int GeneralizedAlphaDae::step(DaeState& s) {
     model_.constraints(t1, q, phi_);
     for (const auto& [dof, row] : imposed_) {
       const double d = -phi_(row);
-      q(dof) += d;
-      v(dof) += gamma_p_ * d;
-      qdd(dof) += beta_p_ * d;
+      st_.correct(d, q(dof), v(dof), qdd(dof));
     }
   }
 
@@ -122,7 +117,7 @@ int GeneralizedAlphaDae::step(DaeState& s) {
       last_residual_ = res;
       last_constraint_ = con;
       last_tolerance_ = tol;
-      s.a = ((1.0 - c_.alpha_f) * qdd + c_.alpha_f * s.qdd - c_.alpha_m * s.a) / (1.0 - c_.alpha_m);
+      st_.advance(qdd, s.qdd, s.a);
       s.t = t1;
       s.q = std::move(q);
       s.v = std::move(v);
@@ -137,15 +132,13 @@ int GeneralizedAlphaDae::step(DaeState& s) {
                                                  << "), |constraints| = " << con);
     before_previous_res = previous_res;
     previous_res = res;
-    model_.iteration_matrix(t1, q, v, qdd, beta_p_, gamma_p_, S_);
+    model_.iteration_matrix(t1, q, v, qdd, st_.beta_p, st_.gamma_p, S_);
     model_.add_constraint_hessian(t1, q, lambda, S_);
-    assemble_saddle(S_, 1.0 / beta_p_);
-    rhs_ << -r_ / beta_p_, -phi_;
+    assemble_saddle(S_, 1.0 / st_.beta_p);
+    rhs_ << -r_ / st_.beta_p, -phi_;
     dx_ = lu_.solve(rhs_);
-    q += dx_.head(n);
-    v += gamma_p_ * dx_.head(n);
-    qdd += beta_p_ * dx_.head(n);
-    lambda += beta_p_ * dx_.tail(m);
+    st_.correct(dx_.head(n), q, v, qdd);
+    lambda += st_.beta_p * dx_.tail(m);
   }
 }
 

@@ -72,7 +72,8 @@ class GeneralizedAlphaDae {
  private:
   const Model& model_;
   GeneralizedAlpha c_;
-  double h_, beta_p_, gamma_p_;
+  double h_;
+  AlphaStep st_;  ///< the recurrences for h, the same component the reduced model steps with
   NewtonOptions opt_;
   double last_residual_ = 0.0, last_constraint_ = 0.0, last_tolerance_ = 0.0;
   long stagnated_ = 0;

@@ -33,9 +33,6 @@ class Engine {
   virtual bool started() const = 0;
   /// Whether every rigid coordinate is imposed.
   virtual bool imposed() const = 0;
-  /// The first rigid coordinate and its rate (the one of a one-coordinate database).
-  virtual double theta() const = 0;
-  virtual double theta_dot() const = 0;
   /// Every rigid coordinate and its rate, into theta[s] and theta_dot[s].
   virtual void coordinates(double* theta, double* theta_dot) const = 0;
   /// The range of coordinate i that the database covers (an invariant coordinate: all of it).
@@ -44,16 +41,16 @@ class Engine {
   virtual const std::vector<std::string>& input_names() const = 0;
 
   /// The following return GMP_OK or a status with message(); on failure the state is unchanged.
-  /// One coordinate: its θ, θ̇, θ̈ (a free one: θ, θ̇).
-  virtual gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot) = 0;
+  /// The one-coordinate calls of the C interface (gmp_reset, gmp_set_inputs, gmp_get_coordinate)
+  /// are wrappers over these in gmp_runtime.cpp: an engine has one way to start and one to set
+  /// inputs, whatever its number of coordinates.
   /// The state at t0 from the inputs set so far (every imposed coordinate's NAME, NAME_dot,
   /// NAME_ddot), at rest in the modes.
   virtual gmp_status reset_from_inputs(double t0) = 0;
   /// The state at t0 with every free coordinate i at theta[i], theta_dot[i] and every imposed one at
   /// its inputs (set first), at rest in the modes. @pre theta, theta_dot have s values.
   virtual gmp_status reset_coordinates(double t0, const double* theta, const double* theta_dot) = 0;
-  /// One coordinate: its θ, θ̇, θ̈ at the end of the next step.
-  virtual gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) = 0;
+  /// Input k (0 ≤ k < input_names().size()) for the next step.
   virtual gmp_status set_input(int k, double value) = 0;
   virtual gmp_status step() = 0;
   /// Every input, one step, every output. @pre inputs has input_names().size() values, outputs n_out.

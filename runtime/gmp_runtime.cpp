@@ -4,16 +4,20 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <memory>
 #include <new>
 
 #include "common/database_schema.hpp"
+#include "common/tensor_grid.hpp"
 #include "runtime/simulator.hpp"
 #include "runtime/tensor_simulator.hpp"
 
 static_assert(GMP_MAX_MODES == gmp::db::kMaxModes,
               "gmp_runtime.h and the database schema disagree on the mode limit");
+static_assert(GMP_MAX_COORDINATES == gmp::kMaxAxes,
+              "gmp_status.h and the tensor grid disagree on the coordinate limit");
 
 struct gmp_runtime {
   static constexpr unsigned long kAlive = 0x676d7052554e4e47UL;  // "GMPRUNNG"
@@ -40,6 +44,54 @@ gmp_status no_state(gmp::rt::Engine& s, const char* call) {
   std::snprintf(m, sizeof m, "%s: no state yet; call gmp_reset first", call);
   s.set_message(m);
   return GMP_ERR_STATE;
+}
+
+/// The one-coordinate calls (gmp_reset, gmp_set_inputs, gmp_get_coordinate) are thin wrappers
+/// over the calls for any number of coordinates, and this is their one rule: they take a database
+/// of one rigid coordinate and refuse any other with GMP_ERR_STATE and what to call instead.
+gmp_status one_coordinate(gmp::rt::Engine& s, const char* call, const char* instead) {
+  const int n = s.database().n_coordinates;
+  if (n == 1) return GMP_OK;
+  char m[256];
+  std::snprintf(m, sizeof m, "%s: the database has %d rigid coordinates: %s", call, n, instead);
+  s.set_message(m);
+  return GMP_ERR_STATE;
+}
+
+/// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number" for the first value that is
+/// not finite, GMP_OK if all are.
+gmp_status all_finite(gmp::rt::Engine& s, const char* call, const char* const* names,
+                      const double* values, int n) {
+  for (int k = 0; k < n; ++k)
+    if (!std::isfinite(values[k])) {
+      char m[256];
+      std::snprintf(m, sizeof m, "%s: %s = %g is not a finite number", call, names[k], values[k]);
+      s.set_message(m);
+      return GMP_ERR_ARGUMENT;
+    }
+  return GMP_OK;
+}
+
+/// A wrapper's failure in the name of the call the host made: the message of the inner call
+/// `inner` ("gmp_set_input: ...") is given the wrapper's name `outer`.
+gmp_status as_call(gmp::rt::Engine& s, gmp_status status, const char* inner, const char* outer) {
+  const size_t n = std::strlen(inner);
+  const char* m = s.message();
+  if (status != GMP_OK && std::strncmp(m, inner, n) == 0 && m[n] == ':') {
+    char renamed[512];
+    std::snprintf(renamed, sizeof renamed, "%s%s", outer, m + n);
+    s.set_message(renamed);
+  }
+  return status;
+}
+
+/// An imposed coordinate's three inputs θ, θ̇, θ̈ (its first three: input_names order).
+gmp_status set_coordinate_inputs(gmp::rt::Engine& s, const char* call, const double* in) {
+  for (int k = 0; k < 3; ++k) {
+    const gmp_status status = as_call(s, s.set_input(k, in[k]), "gmp_set_input", call);
+    if (status != GMP_OK) return status;
+  }
+  return GMP_OK;
 }
 
 }  // namespace
@@ -216,12 +268,37 @@ gmp_status gmp_set_input(gmp_runtime* rt, int k, double value) {
 gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot,
                      double theta_ddot) {
   if (!alive(rt)) return null_handle();
-  return rt->sim->reset(t0, theta, theta_dot, theta_ddot);
+  gmp::rt::Engine& s = *rt->sim;
+  static const char* const names[] = {"t0", "theta", "theta_dot", "theta_ddot"};
+  const double values[] = {t0, theta, theta_dot, theta_ddot};
+  gmp_status status = one_coordinate(
+      s, "gmp_reset", "set each one's inputs (gmp_set_input) and call gmp_reset_inputs");
+  if (status == GMP_OK) status = all_finite(s, "gmp_reset", names, values, 4);
+  if (status != GMP_OK) return status;
+  if (!s.imposed())  // a free coordinate: its θ̈ comes from the equations
+    return as_call(s, s.reset_coordinates(t0, &theta, &theta_dot), "gmp_reset_coordinates",
+                   "gmp_reset");
+  status = set_coordinate_inputs(s, "gmp_reset", values + 1);
+  return status == GMP_OK ? as_call(s, s.reset_from_inputs(t0), "gmp_reset_inputs", "gmp_reset")
+                          : status;
 }
 
 gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot, double theta_ddot) {
   if (!alive(rt)) return null_handle();
-  return rt->sim->set_inputs(theta, theta_dot, theta_ddot);
+  gmp::rt::Engine& s = *rt->sim;
+  static const char* const names[] = {"theta", "theta_dot", "theta_ddot"};
+  const double values[] = {theta, theta_dot, theta_ddot};
+  gmp_status status =
+      one_coordinate(s, "gmp_set_inputs", "set each one's inputs with gmp_set_input");
+  if (status != GMP_OK) return status;
+  if (!s.imposed()) {
+    s.set_message(
+        "gmp_set_inputs: the coordinate is free: give its generalized force with gmp_set_input "
+        "(input NAME_force)");
+    return GMP_ERR_STATE;
+  }
+  status = all_finite(s, "gmp_set_inputs", names, values, 3);
+  return status == GMP_OK ? set_coordinate_inputs(s, "gmp_set_inputs", values) : status;
 }
 
 gmp_status gmp_check_step_size(gmp_runtime* rt, double h) {
@@ -299,8 +376,10 @@ gmp_status gmp_get_coordinate(const gmp_runtime* rt, double* theta, double* thet
     s.set_message("gmp_get_coordinate: NULL pointer");
     return GMP_ERR_ARGUMENT;
   }
-  *theta = s.theta();
-  *theta_dot = s.theta_dot();
+  double th[GMP_MAX_COORDINATES], thd[GMP_MAX_COORDINATES];  // the first of them
+  s.coordinates(th, thd);
+  *theta = th[0];
+  *theta_dot = thd[0];
   return GMP_OK;
 }
 

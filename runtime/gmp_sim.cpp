@@ -74,7 +74,6 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   // coordinate's servo: its reference) starting where the geometry puts θ.
   const gmp::Mechanism model(spec);
   const gmp::CoordinateSpec& coord = model.coordinate(0);
-  const gmp::TimeFunction& motion = coord.motion;
   const bool imposed = gmp_coordinate_imposed(rt) != 0;
   const int no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
   std::string names = coord.name;
@@ -91,10 +90,10 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
                "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes%s, h = %g s, %ld steps\n",
                db_path.c_str(), S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free",
                gmp_n_modes(rt), prestress, h, steps);
-  // Several coordinates: an imposed one's inputs NAME, NAME_dot, NAME_ddot from its motion; a free
+  // Every coordinate: an imposed one's inputs NAME, NAME_dot, NAME_ddot from its motion; a free
   // one's servo reference NAME_ref, NAME_ref_dot from it (no host force: 0), if it has a servo.
   std::vector<std::array<int, 3>> coordinate_inputs;
-  for (int i = 0; S > 1 && i < S; ++i) {
+  for (int i = 0; i < S; ++i) {
     const std::string& name = model.coordinate(i).name;
     std::array<int, 3> k{gmp_input_index(rt, name.c_str()),
                          gmp_input_index(rt, (name + "_dot").c_str()),
@@ -124,8 +123,6 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
       }
     }
   };
-  const int ref = gmp_input_index(rt, (coord.name + "_ref").c_str()),
-            ref_dot = gmp_input_index(rt, (coord.name + "_ref_dot").c_str());
   // The loads' amplitudes: their histories in the stored input.
   std::vector<std::pair<int, const gmp::TimeFunction*>> loads;
   for (const gmp::LoadSpec& l : spec.loads)
@@ -135,13 +132,6 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
     for (const auto& [k, history] : loads)
       if (gmp_set_input(rt, k, history->value(t)) != GMP_OK)
         throw gmp::Error(gmp_error_message(rt));
-  };
-  auto set_free_inputs = [&](double t) {  // the servo's reference (no host force: 0)
-    if (ref < 0) return;
-    double r[3];
-    motion.evaluate(t, r);
-    if (gmp_set_input(rt, ref, r[0]) != GMP_OK || gmp_set_input(rt, ref_dot, r[1]) != GMP_OK)
-      throw gmp::Error(gmp_error_message(rt));
   };
   gmp::OutputFile out(out_path);
   // The ParaView series: the back-transformation q = ρ(θ) + Ψ(θ) δ, with ρ(θ) from the model's
@@ -180,19 +170,9 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   std::fprintf(out.stream(), "t");
   for (int k = 0; k < no; ++k) std::fprintf(out.stream(), ",%s", gmp_output_name(rt, k));
   std::fprintf(out.stream(), "\n");
-  double f[3];
-  if (imposed) {
-    motion.evaluate(0.0, f);
-  } else {
-    Eigen::VectorXd q0, v0;
-    model.initial_state(q0, v0);
-    const int dof = model.rigid_coordinates().at(0).dof;
-    f[0] = q0(dof), f[1] = v0(dof), f[2] = 0.0;
-    set_free_inputs(0.0);
-  }
   set_loads(0.0);
-  if (S > 1) {  // a free coordinate starts where the geometry puts it, with its initial rate
-    set_coordinates(0.0);
+  set_coordinates(0.0);
+  {  // a free coordinate starts where the geometry puts it, with its initial rate
     Eigen::VectorXd q0, v0, theta0(S), rate0(S);
     model.initial_state(q0, v0);
     for (int i = 0; i < S; ++i) {
@@ -201,8 +181,6 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
     }
     if (gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S) != GMP_OK)
       throw gmp::Error(gmp_error_message(rt));
-  } else if (gmp_reset(rt, 0.0, f[0], f[1], f[2]) != GMP_OK) {
-    throw gmp::Error(gmp_error_message(rt));
   }
   row(0.0);
   frame(0, 0.0);
@@ -215,14 +193,7 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   const auto start = Clock::now();
   for (long k = 1; k <= steps; ++k) {
     const double t = k * h;
-    if (S > 1) {
-      set_coordinates(t);
-    } else if (imposed) {
-      motion.evaluate(t, f);
-      if (gmp_set_inputs(rt, f[0], f[1], f[2]) != GMP_OK) throw gmp::Error(gmp_error_message(rt));
-    } else {
-      set_free_inputs(t);
-    }
+    set_coordinates(t);
     set_loads(t);
     const auto t0 = Clock::now();
     const gmp_status s = gmp_step(rt);

@@ -68,7 +68,7 @@ inline void modal_prestress_terms(const double* k, int nd, const typename ModeTy
   if (V) *V = d.dot(Ad) / 6.0 + d.dot(Bd) / 24.0;
 }
 
-/// One step of size h with iteration-matrix factors beta_p, gamma_p, from the state (d, v, acc, a)
+/// One step of the recurrences st (common/generalized_alpha.hpp) from the state (d, v, acc, a)
 /// at t_n (δ, δ̇, δ̈ and the acceleration-like variable of the recurrences), advanced to t_{n+1} on
 /// success; S, lu, r, x are work space sized nδ. Returns false (the state unchanged) if the
 /// residual check fails after the iterations or δ is not finite; iterations receives the Newton
@@ -77,19 +77,17 @@ inline void modal_prestress_terms(const double* k, int nd, const typename ModeTy
 /// force F(δ) added to Ke δ and its tangent Kt; every iteration then re-forms the iteration
 /// matrix (Newton), up to 12 of them.
 template <class Nonlinear = Linear>
-inline bool linear_alpha_step(const GeneralizedAlpha& c, double h, double beta_p, double gamma_p,
-                              const Mat& M, const Mat& C, const Mat& Ke, const Vec& f,
-                              const Vec& tol, int fixed, Vec& d_n, Vec& v_n, Vec& acc_n, Vec& a_n,
-                              Mat& S, Eigen::PartialPivLU<Mat>& lu, Vec& r, Vec& x, int* iterations,
-                              const Nonlinear& nl = {}) {
+inline bool linear_alpha_step(const AlphaStep& recurrence, const Mat& M, const Mat& C,
+                              const Mat& Ke, const Vec& f, const Vec& tol, int fixed, Vec& d_n,
+                              Vec& v_n, Vec& acc_n, Vec& a_n, Mat& S, Eigen::PartialPivLU<Mat>& lu,
+                              Vec& r, Vec& x, int* iterations, const Nonlinear& nl = {}) {
   constexpr int kMaxIterations = Nonlinear::active ? 12 : 3;
+  const AlphaStep st = recurrence;  // a local copy: the stores of the step cannot alias it
   const Eigen::Index nd = d_n.size();
   Vec F;
   Mat Kt;
-  const Vec a1 = (c.alpha_f * acc_n - c.alpha_m * a_n) / (1.0 - c.alpha_m);
-  Vec d = d_n + h * v_n + (h * h * (0.5 - c.beta)) * a_n + (h * h * c.beta) * a1;
-  Vec v = v_n + (h * (1.0 - c.gamma)) * a_n + (h * c.gamma) * a1;
-  Vec acc = Vec::Zero(nd);
+  Vec d, v, acc = Vec::Zero(nd);
+  st.predict(d_n, v_n, acc_n, a_n, d, v);
   bool converged = false;
   const int most = fixed > 0 ? fixed : kMaxIterations;
   for (int it = 0; it <= most; ++it) {
@@ -113,17 +111,15 @@ inline bool linear_alpha_step(const GeneralizedAlpha& c, double h, double beta_p
     }
     if (it == most) break;
     if (Nonlinear::active || it == 0) {
-      S = beta_p * M + gamma_p * C + Ke;
+      S = st.beta_p * M + st.gamma_p * C + Ke;
       if constexpr (Nonlinear::active) S += Kt;
       lu.compute(S);
     }
     x = lu.solve(-r);
-    d += x;
-    v += gamma_p * x;
-    acc += beta_p * x;
+    st.correct(x, d, v, acc);
   }
   if (!converged || !d.allFinite()) return false;
-  a_n = ((1.0 - c.alpha_f) * acc + c.alpha_f * acc_n - c.alpha_m * a_n) / (1.0 - c.alpha_m);
+  st.advance(acc, acc_n, a_n);
   acc_n = acc;
   d_n = d;
   v_n = v;

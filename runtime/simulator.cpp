@@ -45,8 +45,6 @@ Simulator::Simulator(Database db, gmp_interpolation interpolation)
   h_ = db_.step;
   rho_inf_ = db_.rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
-  beta_p_ = c_.beta_prime(h_);
-  gamma_p_ = c_.gamma_prime(h_);
   set_recurrence();
   inv_period_ = db_.periodic ? 1.0 / db_.period : 0.0;
 
@@ -290,12 +288,13 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   const std::pair<const char*, double> in[] = {
       {"t0", t0}, {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}};
   for (const auto& [name, value] : in)
-    if (!std::isfinite(value)) return fail_input("gmp_reset", name, value);
+    if (!std::isfinite(value)) return fail_input("gmp_reset_coordinates", name, value);
   if (free_) return reset_free(t0, theta, theta_dot);
   int i = 0;
   double t = 0.0;
   if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g lies outside the database's grid", theta);
+    return fail(GMP_ERR_RANGE, "gmp_reset_inputs: theta = %.17g lies outside the database's grid",
+                theta);
   evaluate(i, t, theta_dot, theta_ddot);
   G1_prev_ = G1r_;
   t0_ = t_ = t0;
@@ -317,37 +316,14 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
 
 gmp_status Simulator::reset_from_inputs(double t0) {
   if (free_)
-    return fail(GMP_ERR_STATE,
-                "gmp_reset_inputs: the coordinate is free: start it with gmp_reset (t0 = %g s)",
-                t0);
+    return fail(
+        GMP_ERR_STATE,
+        "gmp_reset_inputs: the coordinate is free: start it with gmp_reset_coordinates (t0 = %g s)",
+        t0);
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE,
                 "gmp_reset_inputs: not every input of the coordinate is set (t0 = %g s)", t0);
   return reset(t0, in_[0], in_[1], in_[2]);
-}
-
-gmp_status Simulator::set_inputs(double theta, double theta_dot, double theta_ddot) {
-  if (free_)
-    return fail(GMP_ERR_STATE,
-                "gmp_set_inputs: the coordinate is free: give its generalized force with "
-                "gmp_set_input (input "
-                "NAME_force) (t = %g s)",
-                t_);
-  const std::pair<const char*, double> in[] = {
-      {"theta", theta}, {"theta_dot", theta_dot}, {"theta_ddot", theta_ddot}};
-  for (const auto& [name, value] : in)
-    if (!std::isfinite(value)) return fail_input("gmp_set_inputs", name, value);
-  int i = 0;
-  double t = 0.0;
-  if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_set_inputs: theta = %.17g lies outside the database's grid",
-                theta);
-  in_cell_i_ = i, in_cell_t_ = t, in_cell_ = true;
-  in_[0] = theta;
-  in_[1] = theta_dot;
-  in_[2] = theta_ddot;
-  pending_ = required_;
-  return GMP_OK;
 }
 
 gmp_status Simulator::set_input(int k, double value) {
@@ -398,12 +374,11 @@ gmp_status Simulator::step() {
     modal_prestress_terms(k34_.data(), nd_, d, &Kt, &F, nullptr);
   };
   const bool converged =
-      modal_
-          ? linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_,
-                              d_, v_, acc_, a_, S_, lu_, r_, x_, &last_iterations_,
-                              NonlinearForce<decltype(modal)>{modal})
-          : linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_,
-                              d_, v_, acc_, a_, S_, lu_, r_, x_, &last_iterations_);
+      modal_ ? linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_, a_,
+                                 S_, lu_, r_, x_, &last_iterations_,
+                                 NonlinearForce<decltype(modal)>{modal})
+             : linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_v_, fixed_iterations_, d_, v_, acc_, a_,
+                                 S_, lu_, r_, x_, &last_iterations_);
   if (!converged)
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                 t_ + h);
@@ -418,11 +393,8 @@ gmp_status Simulator::step() {
 }
 
 void Simulator::set_recurrence() {
-  const double h = h_, m = 1.0 - c_.alpha_m;
-  inv_h_ = 1.0 / h;
-  rc_ = {h * h * (0.5 - c_.beta), h * h * c_.beta, h * (1.0 - c_.gamma),   h * c_.gamma,
-         c_.alpha_f / m,          c_.alpha_m / m,  (1.0 - c_.alpha_f) / m, c_.alpha_f / m,
-         c_.alpha_m / m};
+  st_ = AlphaStep::of(c_, h_);
+  inv_h_ = 1.0 / h_;
 }
 
 void Simulator::set_cell() { locate(theta_, &cell_i_, &cell_t_); }
@@ -457,8 +429,6 @@ gmp_status Simulator::set_integrator(double h, double rho_inf) {
   h_ = h;
   rho_inf_ = rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
-  beta_p_ = c_.beta_prime(h_);
-  gamma_p_ = c_.gamma_prime(h_);
   set_recurrence();
   started_ = false;
   return GMP_OK;

@@ -67,8 +67,6 @@ class Simulator final : public Engine {
   /// Whether the rigid coordinate is imposed (θ, θ̇, θ̈ are inputs) or free (its generalized
   /// force is, with the coordinate's own force elements evaluated inside the step).
   bool imposed() const override { return !free_; }
-  double theta() const override { return theta_; }
-  double theta_dot() const override { return theta_dot_; }
   void coordinates(double* theta, double* theta_dot) const override {
     *theta = theta_, *theta_dot = theta_dot_;
   }
@@ -80,16 +78,11 @@ class Simulator final : public Engine {
   const std::vector<std::string>& input_names() const override { return input_names_; }
 
   /// The following return GMP_OK or a status with message(); on failure the state is unchanged.
-  /// A free coordinate starts from θ and θ̇; its θ̈ comes from the equations (theta_ddot is not
-  /// used).
-  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot) override;
   gmp_status reset_coordinates(double t0, const double* theta, const double* theta_dot) override {
     return free_ ? reset(t0, theta[0], theta_dot[0], 0.0) : reset_from_inputs(t0);
   }
   /// An imposed coordinate from its inputs NAME, NAME_dot, NAME_ddot (a free one: gmp_reset).
   gmp_status reset_from_inputs(double t0) override;
-  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) override;
-  /// Input k (0 ≤ k < input_names().size()) for the next step.
   gmp_status set_input(int k, double value) override;
   gmp_status step() override;
   /// The fused call: every input (input_names() order), one step, every output, with one θ lookup
@@ -130,18 +123,13 @@ class Simulator final : public Engine {
   enum class OutputKind { configuration, coordinate, coordinate_rate, drive_torque, time, energy };
   std::vector<OutputKind> output_kind_;
   GeneralizedAlpha c_{};
-  double h_ = 0.0, rho_inf_ = 0.0, beta_p_ = 0.0, gamma_p_ = 0.0;
-  /// The generalized-α recurrences' constants for h (no division in a step): the predictor
-  /// d = d_n + h v_n + pd_a a_n + pd_a1 a1, v = v_n + pv_a a_n + pv_a1 a1 with
-  /// a1 = af_acc acc_n − af_a a_n, and a_{n+1} = an_acc acc + an_accn acc_n − an_a a_n.
-  struct Recurrence {
-    double pd_a, pd_a1, pv_a, pv_a1, af_acc, af_a, an_acc, an_accn, an_a;
-  } rc_{};
+  double h_ = 0.0, rho_inf_ = 0.0;
+  AlphaStep st_{};  ///< the generalized-α recurrences for h (common/generalized_alpha.hpp)
   double inv_h_ = 0.0, inv_period_ = 0.0;
   void set_recurrence();
   void pack_fixed_size_table(const std::vector<double>& tol);
   void size_work_space();
-  // θ's cell as set_input / set_inputs found it (a step reuses it instead of a second lookup).
+  // θ's cell as set_input found it (a step reuses it instead of a second lookup).
   int in_cell_i_ = 0;
   double in_cell_t_ = 0.0;
   bool in_cell_ = false;
@@ -201,6 +189,9 @@ class Simulator final : public Engine {
   std::vector<double> scratch_out_, scratch_psi_, scratch_y0_, scratch_y2_;
 
   bool locate(double theta, int* i, double* t);
+  /// The state at t0 from θ, θ̇ and (an imposed coordinate) θ̈, at rest in the modes; a free
+  /// coordinate's θ̈ comes from the equations (theta_ddot is not used).
+  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot);
   /// out[n_rows] = rows(θ) δ at the current θ, rows interpolated into `scratch` (no allocation).
   void back_transform(const Table& rows, std::vector<double>& scratch, int n_rows, double* out);
   void evaluate(int i, double t, double theta_dot, double theta_ddot);

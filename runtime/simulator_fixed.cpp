@@ -47,11 +47,9 @@ gmp_status Simulator::step_fixed() {
   }
 
   const VN acc_n = acc_s, a_n = a_s, d_n = d_s, v_n = v_s;
-  const Recurrence& q = rc_;
-  const VN a1 = q.af_acc * acc_n - q.af_a * a_n;
-  VN d = d_n + h * v_n + q.pd_a * a_n + q.pd_a1 * a1;
-  VN v = v_n + q.pv_a * a_n + q.pv_a1 * a1;
-  VN acc = VN::Zero();
+  const AlphaStep st = st_;  // a local copy: the stores of the step cannot alias it
+  VN d, v, acc = VN::Zero();
+  st.predict(d_n, v_n, acc_n, a_n, d, v);
   if (modal_) {  // Newton on M δ̈ + C δ̇ + Ke δ + F(δ) = f, as linear_alpha_step does
     constexpr int kBase = 6 * N2 + 7 * N + 2, kModal = N2 * N + N2 * N2;
     packed_.value(i, t, b + kBase, kBase, kModal);  // K3 and K4 at θ
@@ -73,11 +71,9 @@ gmp_status Simulator::step_fixed() {
         break;
       }
       if (it == most) break;
-      const MN S = beta_p_ * M + gamma_p_ * C + Ke + Kt;
+      const MN S = st.beta_p * M + st.gamma_p * C + Ke + Kt;
       const VN x = -(S.inverse() * r);
-      d += x;
-      v += gamma_p_ * x;
-      acc += beta_p_ * x;
+      st.correct(x, d, v, acc);
     }
     if (!converged || !d.allFinite())
       return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
@@ -85,11 +81,9 @@ gmp_status Simulator::step_fixed() {
   } else {
     // One Newton correction solves the linear equations; then the residual check of paper Eq. 27.
     const VN r0 = C * v + Ke * d - f;
-    const MN S = beta_p_ * M + gamma_p_ * C + Ke;
+    const MN S = st.beta_p * M + st.gamma_p * C + Ke;
     const VN x = -(S.inverse() * r0);
-    d += x;
-    v += gamma_p_ * x;
-    acc += beta_p_ * x;
+    st.correct(x, d, v, acc);
     if (fixed_iterations_ != 1) {
       // The residual after the correction, M δ̈ + C δ̇ + Ke δ − f with δ̈ = β′x, δ̇ = δ̇_p + γ′x,
       // δ = δ_p + x, is r0 + S x exactly (the equations are linear): one product instead of three.
@@ -100,7 +94,9 @@ gmp_status Simulator::step_fixed() {
     }
     last_iterations_ = 1;
   }
-  a_s = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
+  VN a = a_n;
+  st.advance(acc, acc_n, a);
+  a_s = a;
   acc_s = acc;
   d_s = d;
   v_s = v;

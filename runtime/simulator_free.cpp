@@ -231,7 +231,8 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   int i = 0;
   double t = 0.0;
   if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_reset: theta = %.17g lies outside the database's grid", theta);
+    return fail(GMP_ERR_RANGE,
+                "gmp_reset_coordinates: theta = %.17g lies outside the database's grid", theta);
   coefficients(i, t, false);
   // At δ = δ̇ = 0: [m0 g1ᵀ; g1 M] [θ̈; δ̈] = [Q + F − θ̇² dm0/2; −θ̇² g2 + loads].
   const int nd = nd_;
@@ -254,8 +255,8 @@ gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   luE_.compute(J_);
   xE_ = luE_.solve(rE_);
   if (!xE_.allFinite())
-    return fail(GMP_ERR_SOLVER, "gmp_reset: the initial accelerations are not finite (t = %g s)",
-                t0);
+    return fail(GMP_ERR_SOLVER,
+                "gmp_reset_coordinates: the initial accelerations are not finite (t = %g s)", t0);
   t0_ = t_ = t0;
   steps_ = 0;
   theta_ = theta;
@@ -285,16 +286,12 @@ gmp_status Simulator::step_free() {
   const int nd = kFixed ? N : nd_;
   const double h = h_, tn1 = t0_ + static_cast<double>(steps_ + 1) * h;
   // Predictor (the generalized-α recurrences for θ and δ alike), then Newton on the residuals.
-  const Recurrence& q = rc_;
-  const double a1t = q.af_acc * theta_ddot_ - q.af_a * a_theta_;
-  double th = theta_ + h * theta_dot_ + q.pd_a * a_theta_ + q.pd_a1 * a1t;
-  double thd = theta_dot_ + q.pv_a * a_theta_ + q.pv_a1 * a1t;
-  double thdd = 0.0;
-  const V acc_n = acc_, a_n = a_;
-  const V a1 = q.af_acc * acc_n - q.af_a * a_n;
-  V d = d_ + h * v_ + q.pd_a * a_n + q.pd_a1 * a1;
-  V v = v_ + q.pv_a * a_n + q.pv_a1 * a1;
-  V acc = V::Zero(nd);
+  const AlphaStep st = st_;  // a local copy: the stores of the step cannot alias it
+  double th = 0.0, thd = 0.0, thdd = 0.0;
+  st.predict(theta_, theta_dot_, theta_ddot_, a_theta_, th, thd);
+  const V acc_n = acc_, a_n = a_, d_n = d_, v_n = v_;
+  V d, v, acc = V::Zero(nd);
+  st.predict(d_n, v_n, acc_n, a_n, d, v);
   const M G1prev = G1_prev_;
   M G1_last = G1prev;
   // The fixed-size kernel's coefficients: the packed table's values and slopes at θ (room for the
@@ -302,7 +299,7 @@ gmp_status Simulator::step_free() {
   using Packed = FreePacked<kFixed ? N : 1>;
   double packed_v[kFixed ? Packed::kSize + Packed::kModal : 1];
   double packed_s[kFixed ? Packed::kSize + Packed::kModal : 1];
-  const double bp = beta_p_, gp = gamma_p_;
+  const double bp = st.beta_p, gp = st.gamma_p;
 
   // One Newton iteration with the coefficients c at the current θ: 1 when converged, 0 to go on,
   // −1 when out of iterations.
@@ -416,13 +413,9 @@ gmp_status Simulator::step_free() {
       luE_.compute(J);
       x = luE_.solve(rhs);
     }
-    th += x(0);
-    thd += gp * x(0);
-    thdd += bp * x(0);
+    st.correct(x(0), th, thd, thdd);
     const V xd = corner<1, 0>(x);
-    d += xd;
-    v += gp * xd;
-    acc += bp * xd;
+    st.correct(xd, d, v, acc);
     return 0;
   };
 
@@ -450,8 +443,10 @@ gmp_status Simulator::step_free() {
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                 tn1);
 
-  a_theta_ = q.an_acc * thdd + q.an_accn * theta_ddot_ - q.an_a * a_theta_;
-  a_ = q.an_acc * acc + q.an_accn * acc_n - q.an_a * a_n;
+  st.advance(thdd, theta_ddot_, a_theta_);
+  V a = a_n;
+  st.advance(acc, acc_n, a);
+  a_ = a;
   theta_ = th;
   theta_dot_ = thd;
   theta_ddot_ = thdd;

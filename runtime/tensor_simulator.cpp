@@ -52,8 +52,7 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   h_ = db_.step;
   rho_inf_ = db_.rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
-  beta_p_ = c_.beta_prime(h_);
-  gamma_p_ = c_.gamma_prime(h_);
+  st_ = AlphaStep::of(c_, h_);
 
   // 1. The grid of the gridded axes, and each point's slice (its invariant sample) and place in it.
   std::vector<TensorGrid::Axis> axes;
@@ -323,21 +322,6 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
   }
 }
 
-gmp_status TensorSimulator::reset(double, double, double, double) {
-  return fail(GMP_ERR_STATE,
-              "gmp_reset: the database has %g rigid coordinates: set each one's inputs "
-              "(gmp_set_input) and call "
-              "gmp_reset_inputs",
-              s_);
-}
-
-gmp_status TensorSimulator::set_inputs(double, double, double) {
-  return fail(GMP_ERR_STATE,
-              "gmp_set_inputs: the database has %g rigid coordinates: set each one's inputs with "
-              "gmp_set_input",
-              s_);
-}
-
 gmp_status TensorSimulator::set_input(int k, double value) {
   if (k < 0 || k >= static_cast<int>(input_names_.size()))
     return fail(GMP_ERR_ARGUMENT,
@@ -414,8 +398,8 @@ gmp_status TensorSimulator::step() {
 
   // Predictor, then Newton (the reduced ODE is linear: one solve, one check).
   const double h = h_;
-  if (!linear_alpha_step(c_, h, beta_p_, gamma_p_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_,
-                         v_, acc_, a_, S_, lu_, r_, x_, &last_iterations_))
+  if (!linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_, acc_, a_, S_, lu_,
+                         r_, x_, &last_iterations_))
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                 t_ + h);
   for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
@@ -457,8 +441,7 @@ gmp_status TensorSimulator::set_integrator(double h, double rho_inf) {
   h_ = h;
   rho_inf_ = rho_inf;
   c_ = GeneralizedAlpha::from_rho_inf(rho_inf_);
-  beta_p_ = c_.beta_prime(h_);
-  gamma_p_ = c_.gamma_prime(h_);
+  st_ = AlphaStep::of(c_, h_);
   started_ = false;
   return GMP_OK;
 }
@@ -504,8 +487,8 @@ void TensorSimulator::outputs(double* out) {
     evaluate(cell, w, thd_.data(), thdd_.data());
     free_table_.value(cell, fbuf_.data());
     slopes(cell, w, dw);
-    free_equations(th_.data(), thd_.data(), thdd_.data(), d_, v_, acc_, false, beta_p_, gamma_p_,
-                   1.0, true);
+    free_equations(th_.data(), thd_.data(), thdd_.data(), d_, v_, acc_, false, st_.beta_p,
+                   st_.gamma_p, 1.0, true);
   }
   for (int k = 0; k < no; ++k) {
     switch (output_kind_[k]) {

@@ -60,16 +60,12 @@ class TensorSimulator final : public Engine {
   int last_iterations() const override { return last_iterations_; }
   bool started() const override { return started_; }
   bool imposed() const override { return !any_free_; }
-  double theta() const override { return th_[0]; }
-  double theta_dot() const override { return thd_[0]; }
   void coordinates(double* theta, double* theta_dot) const override;
   void coordinate_range(int i, double* lo, double* hi) const override;
   const std::vector<std::string>& input_names() const override { return input_names_; }
 
-  gmp_status reset(double t0, double theta, double theta_dot, double theta_ddot) override;
   gmp_status reset_from_inputs(double t0) override;
   gmp_status reset_coordinates(double t0, const double* theta, const double* theta_dot) override;
-  gmp_status set_inputs(double theta, double theta_dot, double theta_ddot) override;
   gmp_status set_input(int k, double value) override;
   gmp_status step() override;
   gmp_status step_io(const double* inputs, double* outputs) override;
@@ -125,7 +121,8 @@ class TensorSimulator final : public Engine {
   std::vector<OutputKind> output_kind_;
   std::vector<int> output_coordinate_;
   GeneralizedAlpha c_{};
-  double h_ = 0.0, rho_inf_ = 0.0, beta_p_ = 0.0, gamma_p_ = 0.0;
+  double h_ = 0.0, rho_inf_ = 0.0;
+  AlphaStep st_{};  ///< the generalized-α recurrences for h (common/generalized_alpha.hpp)
   int last_iterations_ = 0, fixed_iterations_ = 0;
   bool started_ = false;
   double t0_ = 0.0, t_ = 0.0;

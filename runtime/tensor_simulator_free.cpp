@@ -272,24 +272,20 @@ gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta,
 }
 
 gmp_status TensorSimulator::step_free() {
-  const GeneralizedAlpha& c = c_;
-  const double h = h_, am = c.alpha_m, af = c.alpha_f, be = c.beta, ga = c.gamma;
+  const AlphaStep st = st_;  // a local copy: the stores of the step cannot alias it
+  const double h = h_;
   const double tn1 = t0_ + static_cast<double>(steps_ + 1) * h;
   // Predictor: the recurrences for the free θ and for δ; the imposed θ from the inputs.
   double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {}, dw[3] = {};
   for (int i = 0; i < s_; ++i) {
     if (free_[i]) {
-      const double a1 = (af * thdd_[i] - am * a_th_[i]) / (1.0 - am);
-      th[i] = th_[i] + h * thd_[i] + h * h * (0.5 - be) * a_th_[i] + h * h * be * a1;
-      thd[i] = thd_[i] + h * (1.0 - ga) * a_th_[i] + h * ga * a1;
+      st.predict(th_[i], thd_[i], thdd_[i], a_th_[i], th[i], thd[i]);
     } else {
       th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
     }
   }
-  const Vec a1 = (af * acc_ - am * a_) / (1.0 - am);
-  Vec d = d_ + h * v_ + (h * h * (0.5 - be)) * a_ + (h * h * be) * a1;
-  Vec v = v_ + (h * (1.0 - ga)) * a_ + (h * ga) * a1;
-  Vec acc = Vec::Zero(nd_);
+  Vec d, v, acc = Vec::Zero(nd_);
+  st.predict(d_, v_, acc_, a_, d, v);
   const int most = fixed_iterations_ > 0 ? fixed_iterations_ : kMaxIterationsFree;
   bool converged = false;
   TensorCell cell;
@@ -306,7 +302,7 @@ gmp_status TensorSimulator::step_free() {
     evaluate(cell, w, thd, thdd);
     free_table_.value(cell, fbuf_.data());
     slopes(cell, w, dw);
-    free_equations(th, thd, thdd, d, v, acc, true, beta_p_, gamma_p_, 1.0);
+    free_equations(th, thd, thdd, d, v, acc, true, st.beta_p, st.gamma_p, 1.0);
     if (fixed_iterations_ == 0 && it > 0) {
       bool ok = (rE_.tail(nd_).array().abs() < tol_.array()).all();
       for (int k = 0; k < s_ && ok; ++k)
@@ -321,10 +317,8 @@ gmp_status TensorSimulator::step_free() {
     luE_.compute(JE_);
     xE_ = luE_.solve(-rE_);
     for (int i = 0; i < s_; ++i)
-      if (free_[i]) th[i] += xE_(i), thd[i] += gamma_p_ * xE_(i), thdd[i] += beta_p_ * xE_(i);
-    d += xE_.tail(nd_);
-    v += gamma_p_ * xE_.tail(nd_);
-    acc += beta_p_ * xE_.tail(nd_);
+      if (free_[i]) st.correct(xE_(i), th[i], thd[i], thdd[i]);
+    st.correct(xE_.tail(nd_), d, v, acc);
   }
   bool finite = d.allFinite();
   for (int i = 0; i < s_; ++i) finite = finite && std::isfinite(th[i]) && std::isfinite(thd[i]);
@@ -338,11 +332,11 @@ gmp_status TensorSimulator::step_free() {
     evaluate(cell, w, thd, thdd);
   }
   for (int i = 0; i < s_; ++i) {
-    a_th_[i] = ((1.0 - af) * thdd[i] + af * thdd_[i] - am * a_th_[i]) / (1.0 - am);
+    st.advance(thdd[i], thdd_[i], a_th_[i]);
     th_[i] = th[i], thd_[i] = thd[i], thdd_[i] = thdd[i];
     G1_prev_[i] = G1_[i];
   }
-  a_ = ((1.0 - af) * acc + af * acc_ - am * a_) / (1.0 - am);
+  st.advance(acc, acc_, a_);
   acc_ = acc;
   d_ = d;
   v_ = v;

@@ -1,24 +1,32 @@
 /* gmp_runtime.h: the real-time GMP reduced simulator, as a plain C interface.
  *
  * A simulator opens a database written by gmp-build, then for every time step sets the inputs at
- * the end of the step (an imposed rigid coordinate's θ, θ̇, θ̈, or a free one's generalized force;
- * the amplitudes of the external loads), steps, and reads the named outputs or the reduced state:
+ * the end of the step (each imposed rigid coordinate's θ, θ̇, θ̈, each free one's generalized
+ * force; the amplitudes of the external loads), steps, and reads the named outputs or the reduced
+ * state. The same calls serve any number of rigid coordinates, imposed or free in any mix:
  *
  *   char err[256];
  *   gmp_runtime* rt = NULL;
  *   if (gmp_open("db.h5", GMP_INTERP_LINEAR, &rt, err, sizeof err) != GMP_OK) { puts(err); ... }
- *   const int tip = gmp_input_index(rt, "tip");    // a load's amplitude, by name
- *   gmp_reset(rt, 0.0, theta0, 0.0, 0.0);         // t0 = 0: undeformed, at rest, θ0
- *   for (k = 1; k <= steps; ++k) {
- *     gmp_set_inputs(rt, theta, theta_dot, theta_ddot);   // an imposed θ at t_k = k h
- *     gmp_set_input(rt, tip, force);
+ *   const int th = gmp_input_index(rt, "phi1");   // an imposed coordinate: phi1, _dot, _ddot
+ *   const int tip = gmp_input_index(rt, "tip");   // a load's amplitude, by name
+ *   gmp_set_input(rt, th, theta0), gmp_set_input(rt, th + 1, 0.0), gmp_set_input(rt, th + 2, 0.0);
+ *   gmp_reset_inputs(rt, 0.0);                    // t0 = 0: undeformed, at rest, θ0
+ *   for (k = 1; k <= steps; ++k) {                // the inputs at t_k = k h
+ *     gmp_set_input(rt, th, theta), gmp_set_input(rt, th + 1, theta_dot);
+ *     gmp_set_input(rt, th + 2, theta_ddot), gmp_set_input(rt, tip, force);
  *     if (gmp_step(rt) != GMP_OK) { puts(gmp_error_message(rt)); break; }
  *     gmp_get_outputs(rt, outputs, n_outputs);
  *   }
- *   gmp_close(&rt);                                // frees the instance and sets rt = NULL
+ *   gmp_close(&rt);                               // frees the instance and sets rt = NULL
+ *
+ * A free coordinate starts with gmp_reset_coordinates (its θ and θ̇). gmp_step_io sets every
+ * input, steps and reads every output in one call: the fastest way to step. gmp_reset,
+ * gmp_set_inputs and gmp_get_coordinate, which take one coordinate, are deprecated wrappers over
+ * these (CHANGELOG.md), kept so that existing hosts compile and give the same numbers.
  *
  * Contracts. Every call returns a status; nothing aborts or throws. The instance allocates all
- * it needs in gmp_open (and gmp_load_dofs); gmp_set_inputs, gmp_step and the getters do no heap
+ * it needs in gmp_open (and gmp_load_dofs); gmp_set_input, gmp_step and the getters do no heap
  * allocation and no I/O, and a step costs the same every time. A failed step leaves the state as it was. An
  * instance is single-threaded: use one per thread. The step size h and ρ∞ are those of the
  * database's input ([integrator]), the same the full model uses.
@@ -123,15 +131,18 @@ GMP_API const char* gmp_input_name(const gmp_runtime* rt, int k); /* "" out of r
 GMP_API int gmp_input_index(const gmp_runtime* rt, const char* name);
 GMP_API gmp_status gmp_set_input(gmp_runtime* rt, int k, double value);
 
-/* Starts at time t0 undeformed and at rest (δ = δ̇ = 0), with the inputs at t0 giving the initial
+/* Deprecated (a wrapper: gmp_set_input on the coordinate's three inputs and gmp_reset_inputs for
+ * an imposed coordinate, gmp_reset_coordinates for a free one). A database of one coordinate:
+ * starts at time t0 undeformed and at rest (δ = δ̇ = 0), with the inputs at t0 giving the initial
  * accelerations. A free coordinate starts at θ with rate θ̇; its θ̈ comes from the equations
- * (theta_ddot is not used). The load amplitudes are those set (0 until set). */
+ * (theta_ddot is not used). The load amplitudes are those set (0 until set). GMP_ERR_STATE for a
+ * database of several coordinates. */
 GMP_API gmp_status gmp_reset(gmp_runtime* rt, double t0, double theta, double theta_dot,
                              double theta_ddot);
 
-/* An imposed coordinate's inputs at the end of the next step, t_{n+1} = t_n + h: θ and its first
- * two time derivatives (the same as gmp_set_input on its first three inputs). GMP_ERR_STATE for a
- * free coordinate (use gmp_set_input). */
+/* Deprecated (a wrapper: gmp_set_input on the coordinate's first three inputs). A database of one
+ * imposed coordinate: its inputs at the end of the next step, t_{n+1} = t_n + h: θ and its first
+ * two time derivatives. GMP_ERR_STATE for a free coordinate (use gmp_set_input) or several. */
 GMP_API gmp_status gmp_set_inputs(gmp_runtime* rt, double theta, double theta_dot,
                                   double theta_ddot);
 
@@ -183,7 +194,8 @@ GMP_API double gmp_time(const gmp_runtime* rt);
 /* The outputs of the current state, in the order of gmp_output_name; n must be ≥ gmp_n_outputs. */
 GMP_API gmp_status gmp_get_outputs(const gmp_runtime* rt, double* outputs, size_t n);
 
-/* The rigid coordinate θ and its rate θ̇ of the current state (imposed: the last inputs). */
+/* Deprecated (a wrapper over gmp_get_coordinates): the first rigid coordinate θ and its rate θ̇
+ * of the current state (imposed: the last inputs). */
 GMP_API gmp_status gmp_get_coordinate(const gmp_runtime* rt, double* theta, double* theta_dot);
 
 /* The reduced state δ, δ̇ of the current state; each array must hold ≥ gmp_n_modes values. */

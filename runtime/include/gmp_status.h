@@ -21,5 +21,7 @@ typedef enum {
 
 /* Largest number of modes (nδ) a database may have. */
 #define GMP_MAX_MODES 16
+/* Largest number of rigid coordinates a database may have. */
+#define GMP_MAX_COORDINATES 3
 
 #endif /* GMP_STATUS_H */

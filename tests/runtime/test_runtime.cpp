@@ -1178,6 +1178,86 @@ TEST(RuntimeApi, InputsByNameAndAFreeCoordinatesRules) {
   gmp_close(&rt);
 }
 
+TEST(RuntimeApi, TheOneCoordinateCallsAreWrappersOverTheGeneralOnes) {
+  char err[512];
+  auto open = [&](const char* name) {
+    gmp_runtime* rt = nullptr;
+    EXPECT_EQ(gmp_open(db(name).c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+    return rt;
+  };
+  auto outputs = [](gmp_runtime* rt) {
+    std::vector<double> y(gmp_n_outputs(rt));
+    EXPECT_EQ(gmp_get_outputs(rt, y.data(), y.size()), GMP_OK) << gmp_error_message(rt);
+    return y;
+  };
+  // An imposed crank at 150 rad/s: gmp_reset and gmp_set_inputs against gmp_set_input on phi1,
+  // phi1_dot, phi1_ddot with gmp_reset_inputs, bit for bit.
+  gmp_runtime *a = open("crank_np2.h5"), *g = open("crank_np2.h5");
+  ASSERT_TRUE(a && g);
+  const double W = 150.0, h = gmp_step_size(a);
+  ASSERT_EQ(gmp_reset(a, 0.0, 0.0, W, 0.0), GMP_OK) << gmp_error_message(a);
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(gmp_set_input(g, k, k == 1 ? W : 0.0), GMP_OK);
+  ASSERT_EQ(gmp_reset_inputs(g, 0.0), GMP_OK) << gmp_error_message(g);
+  for (int n = 1; n <= 400; ++n) {
+    const double in[3] = {W * n * h, W, 0.0};
+    ASSERT_EQ(gmp_set_inputs(a, in[0], in[1], in[2]), GMP_OK) << gmp_error_message(a);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(gmp_set_input(g, k, in[k]), GMP_OK);
+    ASSERT_EQ(gmp_step(a), GMP_OK) << gmp_error_message(a);
+    ASSERT_EQ(gmp_step(g), GMP_OK) << gmp_error_message(g);
+  }
+  EXPECT_EQ(outputs(a), outputs(g));
+  double th = 0, thd = 0, ths[GMP_MAX_COORDINATES], thds[GMP_MAX_COORDINATES];
+  ASSERT_EQ(gmp_get_coordinate(a, &th, &thd), GMP_OK);
+  ASSERT_EQ(gmp_get_coordinates(g, ths, thds, GMP_MAX_COORDINATES), GMP_OK);
+  EXPECT_EQ(th, ths[0]);
+  EXPECT_EQ(thd, thds[0]);
+  EXPECT_NEAR(th, W * 400 * h, 1e-12) << "an imposed coordinate is its last input";
+  gmp_close(&a), gmp_close(&g);
+
+  // A free crank under its motor: gmp_reset against gmp_reset_coordinates.
+  a = open("crank_motor.h5"), g = open("crank_motor.h5");
+  ASSERT_TRUE(a && g);
+  const double th0 = 0.1, thd0 = 5.0;
+  ASSERT_EQ(gmp_reset(a, 0.0, th0, thd0, 123.0), GMP_OK) << "theta_ddot is not used";
+  ASSERT_EQ(gmp_reset_coordinates(g, 0.0, &th0, &thd0, 1), GMP_OK) << gmp_error_message(g);
+  for (int n = 0; n < 300; ++n) {
+    ASSERT_EQ(gmp_step(a), GMP_OK) << gmp_error_message(a);
+    ASSERT_EQ(gmp_step(g), GMP_OK) << gmp_error_message(g);
+  }
+  EXPECT_EQ(outputs(a), outputs(g));
+  EXPECT_EQ(gmp_set_inputs(a, 0.0, 0.0, 0.0), GMP_ERR_STATE);
+  EXPECT_NE(std::string(gmp_error_message(a)).find("NAME_force"), std::string::npos)
+      << gmp_error_message(a);
+  gmp_close(&a), gmp_close(&g);
+
+  // A failure in a wrapper names the call the host made, not the one inside; the state is kept.
+  a = open("2eig.h5");
+  ASSERT_TRUE(a);
+  double lo = 0, hi = 0;
+  ASSERT_EQ(gmp_theta_range(a, &lo, &hi), GMP_OK);
+  EXPECT_EQ(gmp_reset(a, 0.0, hi + 1.0, 0.0, 0.0), GMP_ERR_RANGE);
+  EXPECT_EQ(std::string(gmp_error_message(a)).rfind("gmp_reset: theta", 0), 0u)
+      << gmp_error_message(a);
+  ASSERT_EQ(gmp_reset(a, 0.0, lo, 0.0, 0.0), GMP_OK) << gmp_error_message(a);
+  EXPECT_EQ(gmp_set_inputs(a, hi + 1.0, 0.0, 0.0), GMP_ERR_RANGE);
+  EXPECT_EQ(std::string(gmp_error_message(a)).rfind("gmp_set_inputs: theta", 0), 0u)
+      << gmp_error_message(a);
+  EXPECT_EQ(gmp_reset(a, NAN, lo, 0.0, 0.0), GMP_ERR_ARGUMENT);
+  EXPECT_NE(std::string(gmp_error_message(a)).find("gmp_reset: t0 = nan"), std::string::npos)
+      << gmp_error_message(a);
+  EXPECT_EQ(gmp_time(a), 0.0) << "the failed calls kept the state";
+  gmp_close(&a);
+
+  // Several coordinates: the one-coordinate calls are refused by one rule, with what to call.
+  a = open("arm.h5");
+  ASSERT_TRUE(a);
+  EXPECT_EQ(gmp_set_inputs(a, 0.0, 0.0, 0.0), GMP_ERR_STATE);
+  EXPECT_NE(std::string(gmp_error_message(a)).find("2 rigid coordinates: set each one's inputs"),
+            std::string::npos)
+      << gmp_error_message(a);
+  gmp_close(&a);
+}
+
 TEST(RuntimeApi, AHostForceWithItsGradientIsTheForceElementInTheStep) {
   // Case M's motor, T = T_s (1 − θ̇/Ω0), computed by the host from θ̇_n and given with its gradient
   // (damping T_s/Ω0) on a database whose own motor has no torque: the step takes
