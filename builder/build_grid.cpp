@@ -45,11 +45,12 @@ MechanismBuilder::MechanismBuilder(MPI_Comm world, const MechanismBuild& b)
                                         : x.range[0] + (x.range[1] - x.range[0]) * p / (n_a - 1));
   }
   grid_ = axes_[0];
-  // The breaks of the coordinate (a sliding joint's element nodes) split, on request or when
-  // refining: refinement is then spent on the smooth variation, not on the kinks.
+  // The breaks of the coordinate (a sliding joint's element nodes) split unless the grid is to
+  // stay plain: the interpolation then keeps each jump of G1 and H sharp, and refinement is spent
+  // on the smooth variation, not on the kinks.
   const double span = red_.periodic ? 2 * M_PI : red_.range[1] - red_.range[0];
   min_spacing_ = b_.min_spacing > 0 ? b_.min_spacing : 1e-4 * span;
-  if ((b_.split_breaks || b_.refine_tol > 0) && !red_.periodic && !coords_[0].breaks.empty())
+  if (b_.breaks != MechanismBuild::Breaks::keep && !red_.periodic && !coords_[0].breaks.empty())
     grid_ = split_at_breaks(grid_, coords_[0].breaks, min_spacing_, &split_);
   if (S_ == 1)
     for (size_t p = 0; p < grid_.size(); ++p)

@@ -18,7 +18,7 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
   if (spec.coordinates.size() > 1) {  // a tensor grid: what it does not do yet
     const std::string what =
         b.input + ": with " + std::to_string(spec.coordinates.size()) + " rigid coordinates ";
-    if (b.split_breaks || b.grid_points > 0)
+    if (b.breaks == MechanismBuild::Breaks::split || b.grid_points > 0)
       throw InputError(
           what +
           "the grid is each coordinate's [reduction.grid.NAME] (--split-nodes and --grid-points "
@@ -43,7 +43,7 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
   if (!spec.force_elements.empty())
     throw InputError(b.input +
                      ": force elements between bodies are not reduced yet for mechanisms");
-  if (b.split_breaks) {
+  if (b.breaks == MechanismBuild::Breaks::split) {
     const RigidCoordinate c = Mechanism(spec).rigid_coordinates().at(0);
     if (red.periodic || c.breaks.empty())
       throw InputError(

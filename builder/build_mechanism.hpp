@@ -56,9 +56,13 @@ struct MechanismBuild {
   int max_points = 1000;      ///< at most this many points when refining
   double min_spacing = 0.0;   ///< no refined interval narrower (0: 1e-4 of the range)
   bool refine_cubic = false;  ///< refinement measures cubic interpolation (else linear)
-  /// Split the first grid at the coordinate's breaks (RigidCoordinate::breaks; implied by
-  /// refine_tol > 0 when it has any): a sliding joint's element nodes, where G1 and H jump.
-  bool split_breaks = false;
+  /// Whether the first grid is split at the coordinate's breaks (RigidCoordinate::breaks): a
+  /// sliding joint's element nodes, where G1 and H jump. `automatic` (the default) splits when
+  /// the coordinate has breaks: on a plain grid the interval holding a node smears its jump, and
+  /// refining such a grid can make the reduced model worse; `split` asks for it (refused on a
+  /// coordinate without breaks); `keep` leaves the grid plain.
+  enum class Breaks { automatic, split, keep };
+  Breaks breaks = Breaks::automatic;
   bool resume = false;  ///< take the points of the checkpoint (prepared by the caller)
   int abort_after = 0;  ///< tests only: rank 0 dies after this many new points
   const volatile std::sig_atomic_t* stop =

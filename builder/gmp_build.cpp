@@ -9,7 +9,7 @@
 //
 // Usage:
 //   mpirun -np P build/bin/gmp-build INPUT.toml -o DB.h5 [--grid-points N] [--set KEY=VALUE ...]
-//          [--ranks-per-point K] [--force] [--resume] [--no-psi] [--split-nodes]
+//          [--ranks-per-point K] [--force] [--resume] [--no-psi] [--split-nodes|--no-split-nodes]
 //          [--refine-tol EPS [--max-points M] [--min-spacing DS] [--refine-interp linear|cubic]]
 //          [-- PETSc/SLEPc options: -log_view, -eps_*, -st_*, -options_file F, ...]
 // Sample runs:
@@ -29,10 +29,10 @@
 // 1e-4 of its range or period); the database then has a non-uniform grid. With several
 // coordinates each gridded axis is refined so (the other axes' points kept: the grid stays a tensor
 // product), an interval missing the tolerance on any line along its axis. G1 and H jump where a
-// sliding joint's guide crosses an element node: --split-nodes (implied by --refine-tol on such a
-// coordinate; refused on one without breaks) replaces the grid points near each of these breaks
-// by a pair θ_k ± δ (δ = 1e-7 of the range), a break that the interpolation keeps sharp
-// (common/interpolation.hpp). --no-psi leaves out /modes/psi and /modes/psi_theta (large models;
+// sliding joint's guide crosses an element node: on such a coordinate gmp-build replaces the grid
+// points near each of these breaks by a pair θ_k ± δ (δ = 1e-7 of the range), a break that the
+// interpolation keeps sharp (common/interpolation.hpp); --no-split-nodes keeps the grid plain, and
+// --split-nodes asks for the split (refused on a coordinate without breaks). --no-psi leaves out /modes/psi and /modes/psi_theta (large models;
 // the runtime then cannot return all DOFs). The file is written under a temporary name in the
 // target folder and renamed only when every rank has succeeded; an existing database is kept
 // unless --force is given. Every computed point is also checkpointed in DB.h5.partial/
@@ -69,8 +69,12 @@ struct Options {
   int max_points = 1000;
   double min_spacing = 0.0;  // 0: 1e-4 of the θ range
   std::string refine_interp = "linear";
-  bool force = false, no_psi = false, resume = false, split_nodes = false;
+  bool force = false, no_psi = false, resume = false, split_nodes = false, no_split_nodes = false;
   int abort_after = 0;  // test only: rank 0 dies after this many new points
+  gmp::MechanismBuild::Breaks breaks() const {
+    using B = gmp::MechanismBuild::Breaks;
+    return split_nodes ? B::split : no_split_nodes ? B::keep : B::automatic;
+  }
 };
 
 /// Our options (CLI11), from the arguments before the first "--"; PETSc took the ones after it.
@@ -97,8 +101,12 @@ int parse_options(int argc, char** argv, int rank, Options* o) {
   app.add_flag("--force", o->force, "replace an existing database or checkpoint");
   app.add_flag("--resume", o->resume, "go on from the checkpoint of an interrupted build");
   app.add_flag("--no-psi", o->no_psi, "leave /modes/psi and /modes/psi_theta out of the database");
-  app.add_flag("--split-nodes", o->split_nodes,
-               "split the grid at the element nodes (a break at each)");
+  CLI::Option* split = app.add_flag(
+      "--split-nodes", o->split_nodes,
+      "split the grid at the element nodes, a break at each (the default where there are any)");
+  app.add_flag("--no-split-nodes", o->no_split_nodes,
+               "keep the grid plain at the element nodes (their jumps smeared)")
+      ->excludes(split);
   CLI::Option* tol =
       app.add_option("--refine-tol", o->refine_tol, "adaptive refinement to this relative error")
           ->check(CLI::Range(0.0, 1.0) & CLI::PositiveNumber);
@@ -191,7 +199,7 @@ int main(int argc, char** argv) {
       gmp::MechanismBuild check;
       check.input = opt.input;
       check.sets = opt.sets;
-      check.split_breaks = opt.split_nodes;
+      check.breaks = opt.breaks();
       check.refine_tol = opt.refine_tol;
       check.grid_points = opt.grid_points;
       input_text = gmp::check_mechanism_build(check).text;  // for the checkpoint's manifest
@@ -219,8 +227,8 @@ int main(int argc, char** argv) {
     std::ostringstream manifest;
     manifest << input_text << "\n# gmp-build: grid_points " << opt.grid_points << " refine_tol "
              << opt.refine_tol << " max_points " << opt.max_points << " min_spacing "
-             << opt.min_spacing << " refine_interp " << opt.refine_interp << " split_nodes "
-             << opt.split_nodes << "\n";
+             << opt.min_spacing << " refine_interp " << opt.refine_interp << " breaks "
+             << static_cast<int>(opt.breaks()) << "\n";
     if (rank == 0) {
       try {
         gmp::Checkpoint::prepare(opt.output, manifest.str(), opt.resume, opt.force);
@@ -250,7 +258,7 @@ int main(int argc, char** argv) {
     mb.max_points = opt.max_points;
     mb.min_spacing = opt.min_spacing;
     mb.refine_cubic = opt.refine_interp == "cubic";
-    mb.split_breaks = opt.split_nodes;
+    mb.breaks = opt.breaks();
     mb.resume = opt.resume;
     mb.abort_after = opt.abort_after;
     mb.stop = &g_signal;

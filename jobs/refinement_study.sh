@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Database refinement study: what the grid costs and what it buys.
 # For each input (default: the paper's three mode sets) builds databases on uniform grids of
-# 11, 21, 41, 81, 161, 321, 641 points (GMP_GRIDS overrides the list), plain and split at the
-# element nodes (--split-nodes), and adaptive ones (GMP_TOLS, default 1e-3 3e-4 1e-4 3e-5, from 11
+# 11, 21, 41, 81, 161, 321, 641 points (GMP_GRIDS overrides the list), plain (--no-split-nodes) and
+# split at the element nodes (the default), and adaptive ones (GMP_TOLS, default 1e-3 3e-4 1e-4 3e-5, from 11
 # points, split at the nodes), runs gmp-sim with each interpolation, compares with gmp-fom and
 # with a 6401-point reference database split at the nodes, and writes a table (errors, database
 # size, build time, cost per step), the points each kind of grid needs for a given error, and
@@ -44,7 +44,7 @@ for input in "${inputs[@]}"; do
   build "$set.ref" "$input" "$set" --grid-points 6401 --split-nodes
   for n in "${grids[@]}"; do
     grid_label="uniform"
-    build "$set.u$n" "$input" "$set" --grid-points "$n"
+    build "$set.u$n" "$input" "$set" --grid-points "$n" --no-split-nodes
     grid_label="uniform split"
     build "$set.s$n" "$input" "$set" --grid-points "$n" --split-nodes
   done

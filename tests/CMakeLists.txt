@@ -129,6 +129,11 @@ if(GMP_BUILD_PYTHON)
   add_test(NAME python_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_gmp.py -v)
   set_tests_properties(python_module PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;GMP_DB_DIR=${GMP_DB_DIR};GMP_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+  # examples/crank_motor.py against gmp-sim.
+  add_test(NAME example_python COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runtime/example_python.sh
+           ${PROJECT_SOURCE_DIR} $<TARGET_FILE:gmp-sim> ${GMP_DB_DIR}/crank_motor.h5)
+  set_tests_properties(example_python PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
   # gmp-fom's and gmp-sim's ParaView series, read back with VTK (Debian's python3-vtk9).
   add_test(NAME paraview_output COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_paraview.py -v)
   set_tests_properties(paraview_output PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi

@@ -17,19 +17,22 @@ run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/2eig.h5"
 run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/1eig_1static.h5"
 run 2 "$src/inputs/slider_beam_1eig.toml" -o "$out/1eig.h5"
 
-# Grid refinement of 1eig_1static (runtime tests).
+# Grid refinement of 1eig_1static (runtime tests): split at the element nodes (the default), and
+# one plain grid.
 for n in 11 51 201; do
   run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/refine_$n.h5" --grid-points $n
 done
+run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/plain_201.h5" --grid-points 201 --no-split-nodes
 
 # The same with every element node split (a break at each jump of G1 and H), and a fine reference.
 for n in 161 321 641 2561; do
   run 2 "$src/inputs/slider_beam_1eig_1static.toml" -o "$out/split_$n.h5" --grid-points $n --split-nodes
 done
 
-# The slider held fixed at theta = 0.20 (a point of the 11-point grid), k eigenmodes, no static mode.
+# The slider held fixed at theta = 0.20 (a point of the plain 11-point grid), k eigenmodes, no
+# static mode.
 for k in 1 2 4 8; do
-  run 2 "$src/inputs/slider_beam_1eig.toml" -o "$out/fixed_$k.h5" --grid-points 11 \
+  run 2 "$src/inputs/slider_beam_1eig.toml" -o "$out/fixed_$k.h5" --grid-points 11 --no-split-nodes \
     --set coordinates.theta.motion.amplitude=0.0 --set reduction.eigenmodes=$k
 done
 
@@ -43,9 +46,9 @@ run 2 "$out/2eig_tip.toml" -o "$out/repro_np2_k2.h5" --grid-points 41 --ranks-pe
 run 2 "$out/2eig_tip.toml" -o "$out/adaptive.h5" --grid-points 11 --refine-tol 1e-4
 # The same on a fine grid, for the convergence of differences of Psi to G1.
 run 2 "$out/2eig_tip.toml" -o "$out/fine.h5" --grid-points 1001
-# More ranks than points: one of three groups has nothing to do.
-run 1 "$out/2eig_tip.toml" -o "$out/few_np1.h5" --grid-points 2
-run 3 "$out/2eig_tip.toml" -o "$out/few_np3.h5" --grid-points 2
+# More ranks than points: one of three groups has nothing to do (a plain grid of two points).
+run 1 "$out/2eig_tip.toml" -o "$out/few_np1.h5" --grid-points 2 --no-split-nodes
+run 3 "$out/2eig_tip.toml" -o "$out/few_np3.h5" --grid-points 2 --no-split-nodes
 # Two points split at the six nodes, without Psi: a small non-uniform seed for the database fuzzer.
 run 2 "$out/2eig_tip.toml" -o "$out/few_split.h5" --grid-points 2 --split-nodes --no-psi
 
@@ -62,7 +65,9 @@ sed -e 's/^points = { guide = \[0.20, 0.0\] }/points = { guide = [0.265, 0.0] }/
 run 2 "$out/half.toml" -o "$out/half.h5"
 # The most modes a database holds (16), at 300 elements: high modes of the two sides lie closer
 # than the veering gap without mixing (this once stopped the build with "does not separate").
-run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/many_modes.h5" --grid-points 11 \
+# A plain grid: split at the nodes, it would hold points where two of the high modes are within
+# 1e-3 (eigenmodes 11 and 12 at θ = 0.1855), which gmp-build refuses for mechanisms.
+run 2 "$src/inputs/slider_beam_2eig.toml" -o "$out/many_modes.h5" --grid-points 11 --no-split-nodes \
   --set bodies.beam.elements=300 --set reduction.eigenmodes=16
 
 # The slider beam split at the element nodes inside its range, from 11 points (a break at each kink

@@ -459,11 +459,29 @@ TEST(Builder, RootAttributesDescribeTheDatabase) {
   std::stringstream text;
   text << f.rdbuf();
   EXPECT_EQ(r.string_attribute(db::kAttrInput), text.str());
+  // The input's 101 points of [0.15, 0.25], split at the six element nodes k L / 30 inside (L =
+  // 0.53 m): the points within 1e-4 of the range of a node give way to the pair node ± 1e-7 of
+  // the range (0.159 and 0.212 are grid points, the other four lie between them).
+  std::vector<double> expect;
+  const double node_length = 0.53 / 30, delta = 1e-7 * 0.1;
+  std::vector<double> nodes;
+  for (int k = 1; k < 30; ++k)
+    if (k * node_length > 0.15 && k * node_length < 0.25) nodes.push_back(k * node_length);
+  ASSERT_EQ(nodes.size(), 6u);
+  for (int p = 0; p <= 100; ++p) {
+    const double x = p == 100 ? 0.25 : 0.15 + 0.1 * p / 100;
+    bool near = false;
+    for (double n : nodes) near = near || std::abs(x - n) < 1e-4 * 0.1;
+    if (!near) expect.push_back(x);
+  }
+  for (double n : nodes) expect.push_back(n - delta), expect.push_back(n + delta);
+  std::sort(expect.begin(), expect.end());
   const test::Array theta = r.read(db::kTheta);
-  ASSERT_EQ(theta.points(), 101);
+  ASSERT_EQ(theta.points(), 111);
+  ASSERT_EQ(expect.size(), 111u);
+  for (int p = 0; p < 111; ++p) EXPECT_NEAR(theta.data[p], expect[p], 1e-15) << "point " << p;
   EXPECT_EQ(theta.data.front(), 0.15);
   EXPECT_EQ(theta.data.back(), 0.25);
-  for (int p = 1; p < 101; ++p) EXPECT_NEAR(theta.data[p] - theta.data[p - 1], 0.001, 1e-15);
 }
 
 /// Loaded-part eigenfrequencies of the full model at θ by a dense solve (most energy beyond θ).
@@ -492,7 +510,7 @@ TEST(Builder, ReducedFrequenciesAreTheFullModelsLoadedPartFrequencies) {
       ++plain;
     }
     const double x = th / beam.element_length();
-    if (std::abs(x - std::round(x)) < 1e-9) {
+    if (std::abs(x - std::round(x)) < 1e-6) {  // a node ± 1e-8 m: the split pair
       for (int i = 0; i < 2; ++i) {
         const double exact = test::clamped_free_hz(beam.properties(), 0.53 - th, i);
         EXPECT_NEAR(hz(i), exact, 1e-4 * exact) << "node at theta " << th;
@@ -501,7 +519,7 @@ TEST(Builder, ReducedFrequenciesAreTheFullModelsLoadedPartFrequencies) {
     }
   }
   EXPECT_GE(plain, 85) << "most grid points should hold plain eigenmodes";
-  EXPECT_EQ(nodes, 2) << "0.159 and 0.212 are nodes of the default grid";
+  EXPECT_EQ(nodes, 12) << "the default grid splits each of the six nodes in its range";
 }
 
 TEST(Builder, SixteenModesAtThreeHundredElementsAreTheFullModelsLoadedPartModes) {
@@ -583,7 +601,8 @@ TEST(Builder, SelectedEigenmodesLiveInTheLoadedPart) {
 /// no sign flip, and a MAC of at least 0.98 for the eigenmodes (the first `eigenmodes` columns),
 /// `static_mac` for the static modes. A static mode M-orthogonalized against the eigenmodes (as
 /// the builder makes it) turns fast where the tip's static response is nearly in their span, at
-/// the range's ends: measured MAC 0.887 over 1 mm (1eig_1static.h5 near θ = 0.25) and 0.744 on the
+/// the range's ends: measured MAC 0.887 over 1 mm (1eig_1static.h5 on a plain grid near θ = 0.25;
+/// 0.849 over the 0.67 mm from the node at 0.2473 to 0.248 on the split grid) and 0.744 on the
 /// adaptive grid (two eigenmodes), where the same mode unorthogonalized stayed above 0.98; a mode
 /// that jumps to another one has a MAC near 0.
 void expect_continuous(const std::string& name, int eigenmodes, double static_mac) {
@@ -614,7 +633,7 @@ void expect_continuous(const std::string& name, int eigenmodes, double static_ma
 
 TEST(Builder, ModesAreContinuousAndTheReducedMassIsPositiveDefinite) {
   expect_continuous("2eig.h5", 2, 1.0);
-  expect_continuous("1eig_1static.h5", 1, 0.85);
+  expect_continuous("1eig_1static.h5", 1, 0.8);
   expect_continuous("half.h5", 2, 1.0);
 }
 

@@ -55,11 +55,12 @@ TEST(Runtime, ThePapersThreeModeSetsAgainstTheFullModel) {
 }
 
 TEST(Runtime, RefiningTheGridConverges) {
-  // Plain uniform grids of 11, 51 and 201 points: their interpolation error (against the same
-  // model on 2561 points split at the nodes) falls with every refinement, and their error against
-  // the full model falls towards the mode set's own (that of the 2561-point grid). Against the full
-  // model alone the errors need not fall: measured 1.05 %, 0.184 %, 0.213 % (linear), where the
-  // 51-point grid's interpolation error partly cancels the mode set's.
+  // Uniform grids of 11, 51 and 201 points, split at the element nodes as gmp-build does by
+  // default: their interpolation error (against the same model on 2561 points) falls with every
+  // refinement, and so does their error against the full model, towards the mode set's own (that
+  // of the 2561-point grid). Refinement must not make the reduced model worse: on plain grids,
+  // whose intervals smear the jumps of G1 and H at the nodes, it did (linear: 1.05 %, 0.184 %,
+  // 0.213 %; split: 1.83 %, 0.240 %, 0.181 %, measured).
   const std::vector<double> fom = test::run_fom(db("refine_11.h5"));
   for (gmp_interpolation interp : {GMP_INTERP_LINEAR, GMP_INTERP_CUBIC}) {
     const std::vector<double> fine = test::run_rom(db("split_2561.h5"), interp);
@@ -79,9 +80,9 @@ TEST(Runtime, RefiningTheGridConverges) {
     }
     EXPECT_LT(interpolation[1], 0.5 * interpolation[0]);
     EXPECT_LT(interpolation[2], 0.5 * interpolation[1]);
-    // What remains against the full model is the mode set's error and the plain grid's smearing of
-    // the jumps of G1 and H at the nodes (0.067 % of interpolation error at 201 points, measured).
-    EXPECT_LT(full[2], 0.25 * full[0]);
+    EXPECT_LT(full[1], full[0]);
+    EXPECT_LT(full[2], full[1]);
+    EXPECT_LT(full[2], 1.1 * floor) << "201 points reach the mode set's own error";
   }
 }
 
@@ -110,7 +111,7 @@ TEST(Runtime, GridsSplitAtTheNodesConvergeAtSecondOrder) {
       EXPECT_GT(e[0] / e[1], 3.0);
     }
     const double plain =
-        test::error_measures(test::run_rom(db("refine_201.h5"), interp), ref, kH).rms;
+        test::error_measures(test::run_rom(db("plain_201.h5"), interp), ref, kH).rms;
     std::printf("  %s, 201 points, plain grid: interpolation error %.5f %%\n",
                 interp == GMP_INTERP_CUBIC ? "cubic " : "linear", 100 * plain);
     EXPECT_LT(e[0], 0.5 * plain);  // 161 uniform points (+ 12 at the nodes) beat 201 plain ones
