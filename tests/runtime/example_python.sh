@@ -7,7 +7,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp "$db" "$work/crank.h5"
 cd "$work"
-got=$(/usr/bin/python3 "$src/examples/crank_motor.py" crank.h5 crank.png | head -n 1)
+/usr/bin/python3 "$src/examples/crank_motor.py" crank.h5 crank.png > out.txt
+got=$(sed -n 1p out.txt)
 "$sim" crank.h5 -o rom.csv > /dev/null 2>&1
 want=$(tail -n 1 rom.csv | awk -F, '{printf "t = %g s: w_mid = %.6g m", $1, $4}')
 echo "example: $got"
