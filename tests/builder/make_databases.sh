@@ -42,6 +42,9 @@ grep -q '^eigenmodes = 2 ' "$out/2eig_tip.toml" || { echo "2eig_tip.toml: the ei
 run 1 "$out/2eig_tip.toml" -o "$out/repro_np1.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2.h5" --grid-points 41
 run 2 "$out/2eig_tip.toml" -o "$out/repro_np2_k2.h5" --grid-points 41 --ranks-per-point 2
+# One rank per point with MUMPS, the factorization two ranks per point use.
+run 1 "$out/2eig_tip.toml" -o "$out/repro_np1_mumps.h5" --grid-points 41 \
+  -- -st_pc_factor_mat_solver_type mumps -static_pc_factor_mat_solver_type mumps
 # Adaptive refinement of the same from 11 points (every element node split).
 run 2 "$out/2eig_tip.toml" -o "$out/adaptive.h5" --grid-points 11 --refine-tol 1e-4
 # The same on a fine grid, for the convergence of differences of Psi to G1.

@@ -73,10 +73,13 @@ void expect_same_database(const std::string& x, const std::string& y, double tol
 TEST(Builder, PartitionDoesNotChangeTheDatabase) {
   // Groups of one rank: every point is solved by the same serial code, whichever rank holds it.
   expect_same_database("repro_np1.h5", "repro_np2.h5");
-  // Points solved by two ranks together: MUMPS's distributed factorization rounds otherwise, the
-  // eigenvectors agree to SLEPc's tolerance (1e-14) times their conditioning, and the sensitivities
-  // (bordered solves across the slider beam's close pairs) amplify that: measured 5.6e-11 on G1.
+  // Points solved by two ranks together factorize with MUMPS, one rank with PETSc's own LU: the
+  // two round differently, the shift-and-invert solves and the sensitivities (bordered solves
+  // across the slider beam's close pairs) amplify it, measured 9.6e-11 on G1, 1.6e-13 on the
+  // frequencies (SLEPc's tolerance is not what binds: -eps_tol 1e-15 gives the same). With MUMPS
+  // on one rank too, the rank split alone leaves 1.5e-12 on G1 and 3.1e-12 on Ψ,θ.
   expect_same_database("repro_np1.h5", "repro_np2_k2.h5", 1e-10);
+  expect_same_database("repro_np1_mumps.h5", "repro_np2_k2.h5", 1e-11);
   expect_same_database("few_np1.h5", "few_np3.h5");
 }
 
