@@ -380,6 +380,13 @@ void read_coordinates(const Reader& r, const Shape& z, Database& d) {
     if (d.periodic && !(d.period > d.theta.back() - d.theta.front()))
       a.fail(GMP_ERR_FORMAT,
              "the period " + std::to_string(d.period) + " does not exceed the grid's span");
+    // One coordinate is a grid of one axis: the same description as several.
+    CoordinateAxis x;
+    x.name = d.coordinate, x.units = d.coordinate_units;
+    x.values = d.theta;
+    x.imposed = d.imposed, x.periodic = d.periodic, x.period = d.period;
+    x.law = d.law;
+    d.axes.push_back(std::move(x));
   }
 }
 

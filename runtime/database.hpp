@@ -20,7 +20,7 @@ class Failure : public std::runtime_error {
   gmp_status status_;
 };
 
-/// One rigid coordinate of a database with several (/axes/NAME).
+/// One rigid coordinate: /axes/NAME of a database with several, /theta of a database with one.
 struct CoordinateAxis {
   std::string name, units;
   std::vector<double> values;  ///< the axis (an invariant coordinate: its 3 samples)
@@ -71,8 +71,8 @@ struct Database {
   std::vector<std::string> output_names, output_units, output_depends;
   std::vector<std::string>
       output_coordinates;  ///< per output its coordinate's name, or "" (empty if absent)
-  /// s, the rigid coordinates; with several, theta is [N × s] and axes describes each (the
-  /// one-coordinate fields below then hold the first coordinate's)
+  /// s, the rigid coordinates, and axes describing each (one axis for one coordinate); with
+  /// several, theta is [N × s] (the one-coordinate fields below then hold the first coordinate's)
   int n_coordinates = 1;
   std::vector<CoordinateAxis> axes;
   std::string coordinate, coordinate_units;

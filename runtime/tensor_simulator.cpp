@@ -21,9 +21,8 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     : db_(std::move(db)), s_(db_.n_coordinates), nd_(db_.n_modes) {
   kind_ = interpolation;
   const std::string where = db_.path + ": ";
-  if (s_ < 2 || static_cast<int>(db_.axes.size()) != s_)
-    throw Failure(GMP_ERR_FORMAT,
-                  where + "the tensor engine steps databases of several rigid coordinates");
+  if (s_ < 1 || static_cast<int>(db_.axes.size()) != s_)
+    throw Failure(GMP_ERR_FORMAT, where + "the coordinates are not described by their axes");
   for (int i = 0; i < s_; ++i) {
     const CoordinateAxis& x = db_.axes[i];
     free_[i] = !x.imposed;

@@ -1,5 +1,7 @@
-// The reduced GMP model of a database with several rigid coordinates θ ∈ R^s, each
-// imposed or free, and its generalized-α integrator.
+// The reduced GMP model of a database with rigid coordinates θ ∈ R^s, each imposed or free, and
+// its generalized-α integrator. gmp_open gives it the databases of several coordinates; it steps
+// one of one coordinate too, a grid of one axis, where it has every feature the database uses
+// (docs/theory.md, "One core": the test against the one-coordinate engine and what is left).
 //
 // With q = ρ(θ) + Ψ(θ) δ the Galerkin projection is the ODE (common/database_schema.hpp)
 //   Mr δ̈ + 2 Σ_i θ̇_i G1_i δ̇ + (Kr + Σ_i θ̈_i G1_i + Σ_i θ̇_i dG1_i/dt − Σ_ij θ̇_i θ̇_j H_ij) δ
