@@ -212,6 +212,9 @@ class Simulator final : public Engine {
   /// the packed one.
   template <int N>
   gmp_status step_free();
+  /// G1_prev_ ← G1 at the current cell (a step of fixed iterations ends without evaluating it).
+  template <int N>
+  void g1_at_cell();
   // The fixed-size kernels: nδ ≤ 4 with linear interpolation, from one packed table per point,
   // [M K G1 H Kg1 Kg2 (nδ² each, column-major) g1 g2 tol p11 p12 p22 m1 (nδ each) m0 dm0], then
   // with the modal prestress K3 K4 (nδ³ + nδ⁴).

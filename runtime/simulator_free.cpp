@@ -133,6 +133,84 @@ struct FreePacked {
         k34(v + kSize),
         dk34(s + kSize) {}
 };
+/// x = J⁻¹ rhs for the bordered system of a free coordinate's step: a closed-form inverse up to
+/// 4 × 4, a fixed-size LU above, the work space's LU on the general path (N = Eigen::Dynamic).
+template <int N, class JE, class VE, class LU>
+void solve_bordered(const JE& J, const VE& rhs, LU& lu, VE& x) {
+  if constexpr (N != Eigen::Dynamic && N <= 3) {
+    x = J.inverse() * rhs;
+  } else if constexpr (N != Eigen::Dynamic) {
+    x = J.partialPivLu().solve(rhs);
+  } else {
+    lu.compute(J);
+    x = lu.solve(rhs);
+  }
+}
+
+/// The δ equations' residual of a free coordinate's step, without the loads: inertia, gyroscopic
+/// and stiffness terms, the rigid motion's forces, and the prestress force θ̇⁴ p22 alone (the
+/// constructor zeroes p11 and p12 for a free θ, which would feed θ̈ back: docs/theory.md, "Stress
+/// stiffening"). dG1hd = (G1 − G1(θ_n)) δ / h.
+template <class C, class V>
+[[gnu::always_inline]] inline V delta_residual(const C& c, const Products<V>& p, bool stiff,
+                                               double thd, double thdd, const V& dG1hd) {
+  const double th2 = thd * thd;
+  V Ked = p.Kd + thdd * p.Gd + thd * dG1hd - th2 * p.Hd;
+  if (stiff) Ked += thdd * p.K1d + th2 * p.K2d;
+  V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
+  if (stiff) r += (th2 * th2) * c.p22;
+  return r;
+}
+
+/// The rates and constants of one Newton iteration of a free coordinate's step.
+struct IterationRates {
+  double thd, thdd;  ///< θ̇ and θ̈ at the iterate
+  double bp, gp;     ///< β′ and γ′ of the recurrences
+  double inv_h, cQ;  ///< 1/h, and the force elements' (and host's) ∂Q/∂θ̇
+};
+
+/// The θ border of a free coordinate's Jacobian β′ ∂r/∂η̈ + γ′ ∂r/∂η̇ + ∂r/∂η (docs/validation.md,
+/// "A free coordinate"), without the force elements' ∂Q/∂θ, the loads and the modal prestress,
+/// which the step adds: the corner's mass and damping parts m_tt, c_tt, the θ row (∂r_θ/∂δ) and the
+/// θ column (∂r_δ/∂θ). The θ-slopes of the terms second order in δ in the θ row are left out (the
+/// residual is exact). dG1hd = (G1 − G1(θ_n)) δ / h.
+template <bool kCurved, class C, class V>
+[[gnu::always_inline]] inline void theta_border(const C& c, const Products<V>& p, bool stiff,
+                                                const IterationRates& q, const V& d, const V& v,
+                                                const V& dG1hd, double* m_tt_out, double* c_tt_out,
+                                                V* row_out, V* col_out) {
+  const double thd = q.thd, thdd = q.thdd, bp = q.bp, gp = q.gp, th2 = thd * thd;
+  const V m1Hd = c.m1 + p.Hd;
+  double m_tt = c.m0 + 2 * c.m1.dot(d) + d.dot(p.Hd);
+  double c_tt =
+      2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(p.dHd)) + 2 * m1Hd.dot(v) + q.cQ;
+  V row = bp * (c.g1 + p.Gd) + (2 * gp * thd + 2 * thdd) * m1Hd + p.GTa + th2 * (c.dm1 + p.dHd) +
+          (2 * thd) * p.Hv + p.dKd;
+  V col = bp * (c.g1 + p.Gd) + gp * (2.0 * p.Gv + dG1hd - (2 * thd) * p.Hd + (2 * thd) * c.g2) +
+          p.dMa + (2 * thd) * p.dGv + p.dKd + (thdd + thd * q.inv_h) * p.dGd - th2 * p.dHd +
+          thdd * c.dg1 + th2 * c.dg2;
+  if (stiff) {
+    m_tt += d.dot(p.dK1d) - d.dot(p.K2d);
+    c_tt += 2 * p.dK1d.dot(v) - 2 * p.K2d.dot(v) - thd * d.dot(p.dK2d);
+    row += bp * p.K1d + gp * (2.0 * p.K1v + (2 * thd) * (p.dK1d - p.K2d)) + p.K1a +
+           (2 * thd) * (p.dK1v - p.K2v) + (2 * thdd) * (p.dK1d - p.K2d) - th2 * p.dK2d;
+    col += bp * p.K1d + gp * (2 * thd) * p.K2d + thdd * p.dK1d + th2 * p.dK2d;
+    // The prestress force θ̇⁴ p22, in the δ equations and in the θ equation (p12 is zero for a
+    // free θ; the θ-slopes of its θ equation terms are left out).
+    const double th3 = th2 * thd, th4 = th2 * th2;
+    const double rd = c.p22.dot(d), drd = c.dp22.dot(d), rv = c.p22.dot(v);
+    m_tt += -12 * th2 * rd;
+    c_tt += -24 * thd * thdd * rd - 12 * th3 * drd - 12 * th2 * rv;
+    row += -gp * (4 * th3) * c.p22 - (12 * th2 * thdd) * c.p22 - (3 * th4) * c.dp22;
+    col += gp * (4 * th3) * c.p22 + th4 * c.dp22;
+    if constexpr (kCurved) {
+      c_tt += thd * d.dot(p.d2K1d);
+      row += th2 * p.d2K1d;
+    }
+  }
+  *m_tt_out = m_tt, *c_tt_out = c_tt, *row_out = row, *col_out = col;
+}
+
 }  // namespace
 
 void Simulator::coefficients(int i, double t, bool slopes) {
@@ -321,12 +399,7 @@ gmp_status Simulator::step_free() {
     // (G1 − G1(θ_n)) / h along the trajectory, as for an imposed θ.
     const V dG1hd = (p.Gd - G1prev * d) * inv_h_;
     const double th2 = thd * thd;
-    V Ked = p.Kd + thdd * p.Gd + thd * dG1hd - th2 * p.Hd;
-    if (stiff) Ked += thdd * p.K1d + th2 * p.K2d;
-    V r = p.Ma + (2.0 * thd) * p.Gv + Ked + thdd * c.g1 + th2 * c.g2;
-    // The prestress force: θ̇⁴ p22 alone for a free θ (the constructor zeroes p11 and p12, which
-    // would feed θ̈ back: docs/theory.md, "Stress stiffening").
-    if (stiff) r += (th2 * th2) * c.p22;
+    V r = delta_residual(c, p, stiff, thd, thdd, dG1hd);
     if (loaded) r -= lf_;
     double r_theta = theta_equation_lhs(c, p, stiff, thd, thdd, d, v, acc) - Q;
     // The modal prestress: its force and tangent at δ, and the θ-slopes of its potential (dV) and
@@ -354,36 +427,11 @@ gmp_status Simulator::step_free() {
     }
     if (it == most) return -1;
 
-    // The Jacobian β' ∂r/∂η̈ + γ' ∂r/∂η̇ + ∂r/∂η (docs/validation.md, "A free coordinate"); the θ-slopes of
-    // the terms second order in δ in the θ row are left out (the residual is exact).
-    const V m1Hd = c.m1 + p.Hd;
-    double m_tt = c.m0 + 2 * c.m1.dot(d) + d.dot(p.Hd);
-    double c_tt =
-        2 * thd * (0.5 * c.dm0 + c.dm1.dot(d) + 0.5 * d.dot(p.dHd)) + 2 * m1Hd.dot(v) + cQ;
-    V row = bp * (c.g1 + p.Gd) + (2 * gp * thd + 2 * thdd) * m1Hd + p.GTa + th2 * (c.dm1 + p.dHd) +
-            (2 * thd) * p.Hv + p.dKd;
-    V col = bp * (c.g1 + p.Gd) + gp * (2.0 * p.Gv + dG1hd - (2 * thd) * p.Hd + (2 * thd) * c.g2) +
-            p.dMa + (2 * thd) * p.dGv + p.dKd + (thdd + thd * inv_h_) * p.dGd - th2 * p.dHd +
-            thdd * c.dg1 + th2 * c.dg2;
-    if (stiff) {
-      m_tt += d.dot(p.dK1d) - d.dot(p.K2d);
-      c_tt += 2 * p.dK1d.dot(v) - 2 * p.K2d.dot(v) - thd * d.dot(p.dK2d);
-      row += bp * p.K1d + gp * (2.0 * p.K1v + (2 * thd) * (p.dK1d - p.K2d)) + p.K1a +
-             (2 * thd) * (p.dK1v - p.K2v) + (2 * thdd) * (p.dK1d - p.K2d) - th2 * p.dK2d;
-      col += bp * p.K1d + gp * (2 * thd) * p.K2d + thdd * p.dK1d + th2 * p.dK2d;
-      // The prestress force θ̇⁴ p22, in the δ equations and in the θ equation (p12 is zero for a
-      // free θ; the θ-slopes of its θ equation terms are left out).
-      const double th3 = th2 * thd, th4 = th2 * th2;
-      const double rd = c.p22.dot(d), drd = c.dp22.dot(d), rv = c.p22.dot(v);
-      m_tt += -12 * th2 * rd;
-      c_tt += -24 * thd * thdd * rd - 12 * th3 * drd - 12 * th2 * rv;
-      row += -gp * (4 * th3) * c.p22 - (12 * th2 * thdd) * c.p22 - (3 * th4) * c.dp22;
-      col += gp * (4 * th3) * c.p22 + th4 * c.dp22;
-      if constexpr (kCurved) {
-        c_tt += thd * d.dot(p.d2K1d);
-        row += th2 * p.d2K1d;
-      }
-    }
+    // The Jacobian β' ∂r/∂η̈ + γ' ∂r/∂η̇ + ∂r/∂η (docs/validation.md, "A free coordinate").
+    double m_tt = 0, c_tt = 0;
+    V row, col;
+    theta_border<kCurved>(c, p, stiff, {thd, thdd, bp, gp, inv_h_, cQ}, d, v, dG1hd, &m_tt, &c_tt,
+                          &row, &col);
     if (modal_) row += modal_dF, col += modal_dF;
     double k_tt = c.dm0 * thdd + (c.dg1 + p.dGd).dot(acc) + 0.5 * th2 * c.ddm0 + kQ;
     if (loaded) {
@@ -405,14 +453,7 @@ gmp_status Simulator::step_free() {
     if constexpr (!kFixed) rhs.resize(nd + 1);
     rhs(0) = -r_theta;
     corner<1, 0>(rhs) = -r;
-    if constexpr (kFixed && N <= 3) {
-      x = J.inverse() * rhs;  // closed form up to 4 × 4
-    } else if constexpr (kFixed) {
-      x = J.partialPivLu().solve(rhs);
-    } else {
-      luE_.compute(J);
-      x = luE_.solve(rhs);
-    }
+    solve_bordered<N>(J, rhs, luE_, x);
     st.correct(x(0), th, thd, thdd);
     const V xd = corner<1, 0>(x);
     st.correct(xd, d, v, acc);
@@ -456,19 +497,25 @@ gmp_status Simulator::step_free() {
   t_ = tn1;
   ++steps_;
   set_cell();
-  if (unchecked) {  // G1 at θ_{n+1}, which no evaluation has seen
-    if constexpr (kFixed) {
-      constexpr int N2 = N * N;  // G1 is the packed table's third square
-      packed_.value(cell_i_, cell_t_, packed_v, 2 * N2, N2);
-      G1_last = Eigen::Map<const typename FreePacked<N>::MN>(packed_v);
-    } else {
-      double buf[GMP_MAX_MODES * GMP_MAX_MODES];
-      G1_.value(cell_i_, cell_t_, buf);
-      G1_last = Eigen::Map<const RowMat>(buf, nd, nd);
-    }
-  }
-  put(G1_prev_, G1_last);
+  if (unchecked)
+    g1_at_cell<N>();  // G1 at θ_{n+1}, which no evaluation has seen
+  else
+    put(G1_prev_, G1_last);
   return GMP_OK;
+}
+
+template <int N>
+void Simulator::g1_at_cell() {
+  if constexpr (N != Eigen::Dynamic) {
+    constexpr int N2 = N * N;          // G1 is the packed table's third square
+    double packed_v[N2 < 2 ? 2 : N2];  // ≥ 2: Eigen's packet copy reads two
+    packed_.value(cell_i_, cell_t_, packed_v, 2 * N2, N2);
+    G1_prev_ = Eigen::Map<const typename FreePacked<N>::MN>(packed_v);
+  } else {
+    double buf[GMP_MAX_MODES * GMP_MAX_MODES];
+    G1_.value(cell_i_, cell_t_, buf);
+    G1_prev_ = Eigen::Map<const RowMat>(buf, nd_, nd_);
+  }
 }
 
 template <int N>

@@ -65,16 +65,15 @@ double largest_difference(Engine& a, Engine& b, int steps) {
     }
   }
   double worst = 0;
-  for (int k = 0; k < no; ++k)
-    worst = std::max(worst, peak[k] > 0 ? diff[k] / peak[k] : diff[k]);
+  for (int k = 0; k < no; ++k) worst = std::max(worst, peak[k] > 0 ? diff[k] / peak[k] : diff[k]);
   return worst;
 }
 
 TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes) {
   // The slider beam's mode sets: 1, 2 and 16 modes (the fixed-size kernels and the general
   // path); uniform, split, plain and adaptive grids; its tip load.
-  const char* names[] = {"1eig.h5",      "1eig_1static.h5", "2eig.h5",     "refine_51.h5",
-                         "plain_201.h5", "adaptive.h5",     "half.h5",     "many_modes.h5"};
+  const char* names[] = {"1eig.h5",      "1eig_1static.h5", "2eig.h5", "refine_51.h5",
+                         "plain_201.h5", "adaptive.h5",     "half.h5", "many_modes.h5"};
   for (const char* name : names) {
     const std::string path = std::string(GMP_DB_DIR) + "/" + name;
     for (bool fixed : {true, false}) {
