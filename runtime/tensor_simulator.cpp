@@ -116,6 +116,16 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
                             step_width_, kind);
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
+  for (double x : db_.prestress_force) prestress_force_ = prestress_force_ || x != 0.0;
+  if (prestress_force_) {  // one coordinate's table: [N × 3 × nδ]
+    if (s_ > 1 || any_free_)
+      throw Failure(GMP_ERR_FORMAT,
+                    where + "a prestress force (" + db::kPrestressForce +
+                        ") is for one imposed coordinate: the one-coordinate engine steps it");
+    force_table_ = TensorTable(*grid_, db_.prestress_force, 3 * nd_, kind);
+    force_buf_.assign(3 * static_cast<size_t>(nd_), 0.0);
+    stiffening_ = true;
+  }
   theta_equations_ = !db_.m2.empty();
   if (theta_equations_) {  // the rigid inertia's tables, for the θ equations
     free_width_ = s_ * s_ + s_ * s_ * s_ + s_ * s_ * nd_ + s_ * pairs_ * nd_;
@@ -309,6 +319,13 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
       f_ -= w2 * Eigen::Map<const Vec>(g2 + pair * nd, nd);
       if (stiffening_) Ke_ += w2 * Eigen::Map<const RowMat>(Kg2 + pair * nd2, nd, nd);
     }
+  }
+  if (prestress_force_) {  // one imposed coordinate: −(θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22)
+    force_table_.value(cell, force_buf_.data());
+    const double* p = force_buf_.data();
+    const double a = thdd[0], w2 = thd[0] * thd[0];
+    f_ -= (a * a) * Eigen::Map<const Vec>(p, nd) + (a * w2) * Eigen::Map<const Vec>(p + nd, nd) +
+          (w2 * w2) * Eigen::Map<const Vec>(p + 2 * nd, nd);
   }
   if (n_loads_ > 0) {
     combine(load_tables_, cell, w, load_buf_.data(), slice_buf_);

@@ -101,6 +101,11 @@ class TensorSimulator final : public Engine {
   /// The tables the step reads, per point: M K (nδ² each), G1_i (s nδ²), H_ij (s² nδ²), g1_i (s nδ),
   /// g2_ij (pairs nδ), the tolerance (nδ): at the invariant coordinate's middle sample.
   TensorTable step_table_;
+  /// The prestress force p11 p12 p22 per unit θ̈², θ̈θ̇², θ̇⁴ (/reduced/prestress_force: one
+  /// imposed coordinate with stress stiffening), and its value at θ.
+  TensorTable force_table_;
+  bool prestress_force_ = false;
+  std::vector<double> force_buf_;
   /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.
   /// Per slice Ψ (n nδ), once load_dofs has read it.
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;
