@@ -145,6 +145,17 @@ class TensorTable {
     }
   }
 
+  /// Cubic Hermite along the one axis of `grid` with the given slopes ([points × size], d/dθ of
+  /// each value: exact sensitivities, not estimated from neighbours); breaks stay linear.
+  TensorTable(const TensorGrid& grid, std::vector<double> values, std::vector<double> slopes,
+              int size)
+      : grid_(&grid), size_(size), cubic_(true) {
+    if (grid.dims() != 1 || values.size() != static_cast<size_t>(grid.points()) * size ||
+        slopes.size() != values.size())
+      throw std::invalid_argument("given slopes need one axis, and points × size of each");
+    d_ = {std::move(values), std::move(slopes)};
+  }
+
   int size() const { return size_; }
 
   /// The interpolant in `cell`, into out[size].

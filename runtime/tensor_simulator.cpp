@@ -40,6 +40,12 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   if (gridded_.empty())
     throw Failure(GMP_ERR_FORMAT, where + "every coordinate is invariant: no grid");
   pairs_ = s_ * (s_ + 1) / 2;
+  if (!db_.K3.empty() || !db_.K4.empty())
+    throw Failure(GMP_ERR_FORMAT,
+                  where + "the modal prestress (" + db::kK3 + ", " + db::kK4 +
+                      ") is for one coordinate: the one-coordinate engine steps it");
+  // One coordinate needs no m2: it enters the θ equation as m2_k;jm − m2_j;km, zero for s = 1.
+  if (s_ == 1 && db_.m2.empty()) db_.m2.assign(static_cast<size_t>(db_.n_points) * nd_, 0.0);
   if (any_free_ && db_.m2.empty())
     throw Failure(GMP_ERR_FORMAT,
                   where + "a coordinate is free, and the database has no " + db::kM2 +
@@ -117,6 +123,14 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   for (double x : db_.prestress_force) prestress_force_ = prestress_force_ || x != 0.0;
+  // One free coordinate with stress stiffening: the one-coordinate engine keeps θ̈ Kg1, the
+  // prestress force's θ̇⁴ p22 and the stiffening's share of the θ equation; this one leaves them
+  // out for free coordinates (docs/theory.md, "One core"). Until one model is chosen, it refuses.
+  if (s_ == 1 && any_free_ && (stiffening_ || prestress_force_))
+    throw Failure(GMP_ERR_FORMAT,
+                  where +
+                      "stress stiffening with a free coordinate: for one coordinate, the "
+                      "one-coordinate engine steps it");
   if (prestress_force_) {  // one coordinate's table: [N × 3 × nδ]
     if (s_ > 1 || any_free_)
       throw Failure(GMP_ERR_FORMAT,
@@ -162,6 +176,9 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     if (y2) parts.emplace_back(&db_.Y2, y2);
     output_tables_.emplace_back(*grid_, gather(k, output_width_, parts), output_width_, kind);
   }
+  // One coordinate's rigid outputs y0 with their stored slopes dy0 (exact): Hermite, as the
+  // one-coordinate engine interpolates them.
+  if (s_ == 1 && !db_.dy0.empty()) y0_table_ = TensorTable(*grid_, db_.y0, db_.dy0, no);
 
   // 4. Outputs and inputs.
   name_outputs_and_inputs();
@@ -491,6 +508,7 @@ void TensorSimulator::outputs(double* out) {
     return;
   }
   combine(output_tables_, cell, w, out_buf_.data(), slice_buf_);
+  if (y0_table_.size() > 0) y0_table_.value(cell, out_buf_.data());  // y0 first in the buffer
   const double* y0 = out_buf_.data();
   const double* Y = y0 + no;
   const double* Y2 = db_.Y2.empty() ? nullptr : Y + no * nd;

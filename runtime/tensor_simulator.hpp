@@ -104,6 +104,7 @@ class TensorSimulator final : public Engine {
   /// The prestress force p11 p12 p22 per unit θ̈², θ̈θ̇², θ̇⁴ (/reduced/prestress_force: one
   /// imposed coordinate with stress stiffening), and its value at θ.
   TensorTable force_table_;
+  TensorTable y0_table_;  ///< one coordinate's y0, Hermite with its stored slopes dy0 (if any)
   bool prestress_force_ = false;
   std::vector<double> force_buf_;
   /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.

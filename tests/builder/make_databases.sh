@@ -107,6 +107,11 @@ sed -e 's/^motor = { stall_torque = 10.0, no_load_speed = 150.0 }/spring_damper 
 printf '\n[[outputs]]\nname = "energy"\nkind = "energy"\n' >> "$out/crank_spring.toml"
 grep -q '^spring_damper = ' "$out/crank_spring.toml" || { echo "crank_spring.toml: the motor line was not replaced"; exit 1; }
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring.h5"
+# The free crank under its motor and on its spring without stress stiffening (the one-core test).
+run 2 "$src/inputs/slider_crank_motor.toml" -o "$out/crank_motor_plain.h5" --set reduction.stress_stiffening=false \
+  --set 'reduction.prestress="tangent"'
+run 2 "$out/crank_spring.toml" -o "$out/crank_spring_plain.h5" --set reduction.stress_stiffening=false \
+  --set 'reduction.prestress="tangent"'
 run 2 "$out/crank_spring.toml" -o "$out/crank_spring_256.h5" --grid-points 256
 # Case C and the spring with the other prestress: case C carried by the modal amplitudes (case M's
 # and the spring's default, prestress = "modal"), the spring with the tangent prestress.
