@@ -89,7 +89,7 @@ gtest_discover_tests(test_database_versions DISCOVERY_TIMEOUT 60 PROPERTIES FIXT
 
 # The real-time contract: no allocation in the step (runtime linked statically, malloc wrapped).
 add_executable(test_one_core runtime/test_one_core.cpp)
-target_link_libraries(test_one_core PRIVATE gmp_runtime_checked gmp_common GTest::gtest_main)
+target_link_libraries(test_one_core PRIVATE gmp_runtime_checked gmp_reference gmp_common GTest::gtest_main)
 target_include_directories(test_one_core PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(test_one_core PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_compile_definitions(test_one_core PRIVATE GMP_DB_DIR="${GMP_DB_DIR}")

@@ -18,6 +18,7 @@
 
 #include "common/mechanism/mechanism.hpp"
 #include "common/mechanism/mechanism_input.hpp"
+#include "reference/fom.hpp"
 #include "runtime/database.hpp"
 #include "runtime/simulator.hpp"
 #include "runtime/tensor_simulator.hpp"
@@ -144,6 +145,77 @@ TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes)
   }
   std::printf("  %d databases compared, %d refused\n", compared, refused);
   EXPECT_GE(compared, 40);
+}
+
+}  // namespace
+
+namespace {
+
+/// The drive torque of an imposed coordinate over the database's scenario: through `e`, or
+/// (e == nullptr) from the full model of its input.
+std::vector<double> torque_series(const std::string& path, Engine* e, int steps) {
+  const gmp::MechanismSpec spec =
+      gmp::parse_mechanism(gmp::rt::load_database(path).input_text, path);
+  const gmp::Mechanism model(spec);
+  const std::vector<std::string> names = model.output_names();
+  const int k = static_cast<int>(std::find(names.begin(), names.end(), "torque") - names.begin());
+  std::vector<double> out;
+  if (!e) {
+    std::vector<double> y(names.size());
+    gmp::simulate_model(model, spec.integrator.rho_inf, spec.integrator.step,
+                        steps * spec.integrator.step, [&](const gmp::DaeState& s) {
+                          model.outputs(s.t, s.q, s.v, s.lambda, y.data());
+                          out.push_back(y[k]);
+                        });
+    return out;
+  }
+  const gmp::TimeFunction& motion = spec.coordinates.at(0).motion;
+  std::vector<double> y(e->database().n_out);
+  double in[3];
+  for (int n = 0; n <= steps; ++n) {
+    motion.evaluate(n * e->step_size(), in);
+    for (int j = 0; j < 3; ++j) e->set_input(j, in[j]);
+    if (n == 0)
+      EXPECT_EQ(e->reset_from_inputs(0.0), GMP_OK) << e->message();
+    else
+      EXPECT_EQ(e->step(), GMP_OK) << e->message();
+    e->outputs(y.data());
+    out.push_back(y[k]);
+  }
+  return out;
+}
+
+double relative_rms(const std::vector<double>& a, const std::vector<double>& ref) {
+  double e = 0, r = 0;
+  for (size_t i = 0; i < ref.size(); ++i)
+    e += (a[i] - ref[i]) * (a[i] - ref[i]), r += ref[i] * ref[i];
+  return std::sqrt(e / r);
+}
+
+TEST(OneCore, TheTwoEnginesDriveTorquesAgainstTheFullModel) {
+  // Case C's drive torque through each engine's θ equation, against gmp-fom's over its 0.15 s:
+  // the one-coordinate engine's keeps the stress stiffening's share (second order in δ), the
+  // other's leaves it out. Measured: 1.24 % against 0.90 % (tangent prestress), 1.09 % against
+  // 1.07 % (its stress part): the share does not bring the torque closer, and the one core can
+  // leave it out for every coordinate count.
+  for (const char* name : {"crank_np1.h5", "crank_stress.h5"}) {
+    const std::string path = std::string(GMP_DB_DIR) + "/" + name;
+    const int steps = 7500;
+    const std::vector<double> fom = torque_series(path, nullptr, steps);
+    gmp::rt::Simulator one(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
+    gmp::rt::TensorSimulator several(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
+    const std::vector<double> a = torque_series(path, &one, steps),
+                              b = torque_series(path, &several, steps);
+    ASSERT_EQ(a.size(), fom.size());
+    ASSERT_EQ(b.size(), fom.size());
+    const double ea = relative_rms(a, fom), eb = relative_rms(b, fom);
+    std::printf(
+        "  %s: torque RMS error against gmp-fom: one-coordinate engine %.4f %%, the other %.4f "
+        "%%\n",
+        name, 100 * ea, 100 * eb);
+    EXPECT_LT(ea, 0.015);
+    EXPECT_LE(eb, ea) << name;
+  }
 }
 
 }  // namespace
