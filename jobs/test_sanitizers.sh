@@ -13,11 +13,11 @@ source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 gmp_install_packages
 build=$GMP_ROOT/build-sanitize
 cmake -S "$GMP_ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGMP_SANITIZE=ON > /dev/null
-cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime test_builder_units c_api_test test_fmu \
+cmake --build "$build" -j"$GMP_CORES" --target test_common test_reference test_runtime test_one_core test_builder_units c_api_test test_fmu \
   gmp-build gmp-fom gmp-sim gmp-host-servo gmp-fmu gmp_fmu
 cd "$build"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$GMP_ROOT/tests/lsan.supp
 ctest --output-on-failure -j"$GMP_CORES" \
-  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|TensorGrid|SeveralCoordinates|GmpSim|runtime_c_api|Fmu|builder_databases' \
+  -R 'HermiteBeam|Input|BadInput|GeneralizedAlpha|Fom|Mechanism|Kinematics|NullSpace|InertialStatic|Runtime|Interpolation|TensorGrid|SeveralCoordinates|GmpSim|OneCore|runtime_c_api|Fmu|builder_databases' \
   -E 'MechanismConvergence|Fmu.BinaryNeeds|GmpSim.TheTwoLinkArmReducedAgainstItsFullModel|GmpSim.TheTwoLinkArmWithFreeJointsReducedAgainstItsFullModel|GmpSim.TheSpinUpNeedsItsStressStiffening'
