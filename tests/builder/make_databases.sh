@@ -7,7 +7,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # Under the sanitizer build (jobs/test_sanitizers.sh) Open MPI's allocations at exit read as leaks.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=0}
 mkdir -p "$out"
-rm -rf "$out"/*.h5 "$out"/*.h5.partial
+rm -rf "$out"/*.h5 "$out"/*.h5.partial "$out/.complete"
 # The launcher and its flags up to the rank count, from FindMPI through ctest (GMP_MPIEXEC).
 mpiexec=${GMP_MPIEXEC:-mpirun --oversubscribe --bind-to none -np}
 run() { local np=$1; shift; $mpiexec "$np" "$bin/gmp-build" "$@" > "$out/last.log" 2>&1 || { cat "$out/last.log"; exit 1; }; }
@@ -192,4 +192,5 @@ run 2 "$src/tests/runtime/arm_mixed.toml" -o "$out/arm_mixed.h5"
 small="--set reduction.grid.theta1.invariant=false --set reduction.grid.theta1.grid_points=6 --set reduction.grid.theta2.grid_points=7"
 run 1 "$src/inputs/two_link_arm.toml" -o "$out/arm_small_np1.h5" $small
 run 2 "$src/inputs/two_link_arm.toml" -o "$out/arm_small_np2.h5" $small
+touch "$out/.complete"  # every database made (jobs/test_sanitizers.sh may reuse them)
 echo "databases in $out"
