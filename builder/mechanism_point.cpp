@@ -271,6 +271,36 @@ PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw,
   return point_modes(p, raw, o, &part, &veering);
 }
 
+namespace {
+
+/// Column `col` of out's modes from x (with its θ-slopes dx): M-orthogonalized against the columns
+/// before it (Gram–Schmidt, differentiated by the product rule) and mass-normalized, refused if
+/// almost nothing of it (1e-10 of `before`, its norm before) lies outside their span.
+void put_orthonormal(const Sparse& M, int col, VectorXd x, std::vector<VectorXd> dx, double before,
+                     const std::string& theta, const std::string& what, PointModes* out) {
+  const int sc = static_cast<int>(dx.size());
+  for (int j = 0; j < col; ++j) {
+    const VectorXd& pj = out->psi.col(j);
+    const double a = m_dot(M, pj, x);
+    for (int i = 0; i < sc; ++i) {
+      const VectorXd& dpj = out->psi_theta[i].col(j);
+      const double da = m_dot(M, dpj, x) + m_dot(M, pj, dx[i]);
+      dx[i] -= da * pj + a * dpj;
+    }
+    x -= a * pj;
+  }
+  const double norm = std::sqrt(m_dot(M, x, x));
+  GMP_VERIFY(norm > 1e-10 * before,
+             theta << ": the " << what << " lies in the span of the modes before it");
+  out->psi.col(col) = x / norm;
+  for (int i = 0; i < sc; ++i) {
+    const double dnorm = m_dot(M, x, dx[i]) / norm;
+    out->psi_theta[i].col(col) = dx[i] / norm - x * (dnorm / (norm * norm));
+  }
+}
+
+}  // namespace
+
 PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOptions& o,
                        const VectorXd* part, const Veering* veering) {
   const int n = p.M.rows(), k = o.eigenmodes, nev = raw.phi.cols();
@@ -416,25 +446,8 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
         dx[i] = bordered_solve(K, p.B, MatrixXd(n, 0),
                                df[i].col(from) - p.dK[i] * x - p.dB[i].transpose() * mu,
                                -(p.dB[i] * x), scale, theta, what.c_str());
-      const int col = k + s;
-      for (int j = 0; j < col; ++j) {
-        const VectorXd& pj = out.psi.col(j);
-        const double a = m_dot(M, pj, x);
-        for (int i = 0; i < sc; ++i) {
-          const VectorXd& dpj = out.psi_theta[i].col(j);
-          const double da = m_dot(M, dpj, x) + m_dot(M, pj, dx[i]);
-          dx[i] -= da * pj + a * dpj;
-        }
-        x -= a * pj;
-      }
-      const double norm = std::sqrt(m_dot(M, x, x));
-      GMP_VERIFY(norm > 1e-10 * std::sqrt(m_dot(M, raw.statics.col(from), raw.statics.col(from))),
-                 theta << ": the " << what << " lies in the span of the modes before it");
-      out.psi.col(col) = x / norm;
-      for (int i = 0; i < sc; ++i) {
-        const double dnorm = m_dot(M, x, dx[i]) / norm;
-        out.psi_theta[i].col(col) = dx[i] / norm - x * (dnorm / (norm * norm));
-      }
+      const double before = std::sqrt(m_dot(M, raw.statics.col(from), raw.statics.col(from)));
+      put_orthonormal(M, k + s, x, dx, before, theta, what, &out);
     }
   }
   return out;

@@ -47,11 +47,8 @@
 
 namespace {
 
-/// The scenario of the stored mechanism input (the imposed coordinate's motion, the loads'
-/// histories), every output of the case in the columns gmp-fom writes (t and the outputs' names).
-int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
-             const std::vector<std::string>& sets, bool has_t_end, double t_end,
-             const std::string& paraview_path, long frames, bool latency) {
+/// --set changes the scenario only: the database holds the model and the grid.
+void check_scenario_sets(const std::vector<std::string>& sets) {
   for (const std::string& set : sets)
     if ((set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos) &&
         (set.rfind("loads[", 0) != 0 || set.find("].history.") == std::string::npos) &&
@@ -60,6 +57,57 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
           "--set " + set +
           ": only coordinates.NAME.motion.*, loads[K].history.* and integrator.* "
           "can change after the build (the database holds the model and the grid)");
+}
+
+/// Every coordinate's inputs: an imposed one's NAME, NAME_dot, NAME_ddot (its motion); a free
+/// one's -1, NAME_ref, NAME_ref_dot (a servo's reference; -1 without a servo).
+std::vector<std::array<int, 3>> coordinate_inputs_of(gmp_runtime* rt, const gmp::Mechanism& model,
+                                                     const std::string& db_path) {
+  std::vector<std::array<int, 3>> coordinate_inputs;
+  for (int i = 0; i < gmp_n_coordinates(rt); ++i) {
+    const std::string& name = model.coordinate(i).name;
+    std::array<int, 3> k{gmp_input_index(rt, name.c_str()),
+                         gmp_input_index(rt, (name + "_dot").c_str()),
+                         gmp_input_index(rt, (name + "_ddot").c_str())};
+    if (k[0] < 0) {  // free
+      k = {-1, gmp_input_index(rt, (name + "_ref").c_str()),
+           gmp_input_index(rt, (name + "_ref_dot").c_str())};
+      if (gmp_input_index(rt, (name + "_force").c_str()) < 0)
+        throw gmp::InputError(db_path + ": coordinate " + name +
+                              " of the stored input has no inputs in the database");
+    } else if (k[1] < 0 || k[2] < 0) {
+      throw gmp::InputError(db_path + ": coordinate " + name +
+                            " of the stored input has no inputs in the database");
+    }
+    coordinate_inputs.push_back(k);
+  }
+  return coordinate_inputs;
+}
+
+/// The ParaView series of a run (--paraview): the back-transformation q = ρ(θ) + Ψ(θ) δ, with ρ(θ)
+/// from the model's kinematics and Ψ(θ) δ from the runtime (the database's /modes/psi,
+/// interpolated as the step interpolates); none without a path.
+std::unique_ptr<gmp::ParaviewSeries> open_paraview(gmp_runtime* rt, const gmp::Mechanism& model,
+                                                   const std::string& db_path,
+                                                   const std::string& paraview_path, long every) {
+  if (paraview_path.empty()) return nullptr;
+  if (gmp_n_dofs(rt) != model.n_dof())
+    throw gmp::InputError(db_path + ": the database has " + std::to_string(gmp_n_dofs(rt)) +
+                          " DOFs, the model of its input " + std::to_string(model.n_dof()));
+  const auto reading = std::chrono::steady_clock::now();
+  if (gmp_load_dofs(rt) != GMP_OK)  // before any output is written
+    throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)));
+  std::fprintf(stderr, "gmp-sim: read the modes (/modes/psi) in %.3f s\n",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - reading).count());
+  return std::make_unique<gmp::ParaviewSeries>(model, paraview_path, every);
+}
+
+/// The scenario of the stored mechanism input (the imposed coordinate's motion, the loads'
+/// histories), every output of the case in the columns gmp-fom writes (t and the outputs' names).
+int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
+             const std::vector<std::string>& sets, bool has_t_end, double t_end,
+             const std::string& paraview_path, long frames, bool latency) {
+  check_scenario_sets(sets);
   const gmp::MechanismSpec spec =
       gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
   if (has_t_end && !(t_end > 0 && std::isfinite(t_end)))
@@ -92,24 +140,8 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
                gmp_n_modes(rt), prestress, h, steps);
   // Every coordinate: an imposed one's inputs NAME, NAME_dot, NAME_ddot from its motion; a free
   // one's servo reference NAME_ref, NAME_ref_dot from it (no host force: 0), if it has a servo.
-  std::vector<std::array<int, 3>> coordinate_inputs;
-  for (int i = 0; i < S; ++i) {
-    const std::string& name = model.coordinate(i).name;
-    std::array<int, 3> k{gmp_input_index(rt, name.c_str()),
-                         gmp_input_index(rt, (name + "_dot").c_str()),
-                         gmp_input_index(rt, (name + "_ddot").c_str())};
-    if (k[0] < 0) {  // free
-      k = {-1, gmp_input_index(rt, (name + "_ref").c_str()),
-           gmp_input_index(rt, (name + "_ref_dot").c_str())};
-      if (gmp_input_index(rt, (name + "_force").c_str()) < 0)
-        throw gmp::InputError(db_path + ": coordinate " + name +
-                              " of the stored input has no inputs in the database");
-    } else if (k[1] < 0 || k[2] < 0) {
-      throw gmp::InputError(db_path + ": coordinate " + name +
-                            " of the stored input has no inputs in the database");
-    }
-    coordinate_inputs.push_back(k);
-  }
+  const std::vector<std::array<int, 3>> coordinate_inputs =
+      coordinate_inputs_of(rt, model, db_path);
   auto set_coordinates = [&](double t) {
     for (int i = 0; i < static_cast<int>(coordinate_inputs.size()); ++i) {
       double g[3];
@@ -134,23 +166,10 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
         throw gmp::Error(gmp_error_message(rt));
   };
   gmp::OutputFile out(out_path);
-  // The ParaView series: the back-transformation q = ρ(θ) + Ψ(θ) δ, with ρ(θ) from the model's
-  // kinematics and Ψ(θ) δ from the runtime (the database's /modes/psi, interpolated as the step
-  // interpolates).
-  std::unique_ptr<gmp::ParaviewSeries> series;
+  // The ParaView series (--paraview), read before any output is written.
+  const std::unique_ptr<gmp::ParaviewSeries> series =
+      open_paraview(rt, model, db_path, paraview_path, std::max(1L, steps / frames));
   Eigen::VectorXd psi_delta(gmp_n_dofs(rt));
-  if (!paraview_path.empty()) {
-    if (gmp_n_dofs(rt) != model.n_dof())
-      throw gmp::InputError(db_path + ": the database has " + std::to_string(gmp_n_dofs(rt)) +
-                            " DOFs, the model of its input " + std::to_string(model.n_dof()));
-    const auto reading = std::chrono::steady_clock::now();
-    if (gmp_load_dofs(rt) != GMP_OK)  // before any output is written
-      throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)));
-    std::fprintf(stderr, "gmp-sim: read the modes (/modes/psi) in %.3f s\n",
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - reading).count());
-    series =
-        std::make_unique<gmp::ParaviewSeries>(model, paraview_path, std::max(1L, steps / frames));
-  }
   auto frame = [&](long k, double t) {
     if (!series || !series->due(k)) return;
     Eigen::VectorXd theta(S), theta_dot(S);

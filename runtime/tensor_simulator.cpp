@@ -60,42 +60,8 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   st_ = AlphaStep::of(c_, h_);
 
   // 1. The grid of the gridded axes, and each point's slice (its invariant sample) and place in it.
-  std::vector<TensorGrid::Axis> axes;
-  for (int i : gridded_) {
-    TensorGrid::Axis a;
-    a.points = db_.axes[i].values;
-    a.periodic = db_.axes[i].periodic;
-    a.period = db_.axes[i].period;
-    axes.push_back(std::move(a));
-  }
-  grid_ = std::make_unique<TensorGrid>(std::move(axes));
-  slices_ = invariant_ >= 0 ? 3 : 1;
-  if (invariant_ >= 0) {
-    Eigen::Matrix3d V;
-    for (int k = 0; k < 3; ++k) {
-      const double phi = db_.axes[invariant_].values[k];
-      V.col(k) << 1.0, std::cos(phi), std::sin(phi);
-    }
-    harmonic_inverse_ = V.inverse();
-  }
+  lay_out_grid();
   const int N = db_.n_points, no = db_.n_out;
-  std::vector<int>& slice = slice_;
-  std::vector<int>& place = place_;
-  slice.assign(N, 0), place.assign(N, 0);
-  for (int p = 0; p < N; ++p) {
-    int rest = p, g = 0, gstride = 1, k = 0;
-    for (int i = s_ - 1; i >= 0; --i) {
-      const int e = static_cast<int>(db_.axes[i].values.size()), digit = rest % e;
-      rest /= e;
-      if (i == invariant_) {
-        k = digit;
-      } else {
-        g += digit * gstride;
-        gstride *= e;
-      }
-    }
-    slice[p] = k, place[p] = g;
-  }
 
   // 2. The step's table at the middle sample (the invariant tables), with the tolerance of paper
   //    Eq. 27 per mode: ε Σ_k |Ψ_kj|, or ε without Ψ.
@@ -184,6 +150,47 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   name_outputs_and_inputs();
   // 5. Work space.
   size_work_space();
+}
+
+/// Step 1 of the constructor: the grid of the gridded axes, the invariant coordinate's harmonic
+/// weights, and each point's slice (its invariant sample) and place in the grid.
+void TensorSimulator::lay_out_grid() {
+  std::vector<TensorGrid::Axis> axes;
+  for (int i : gridded_) {
+    TensorGrid::Axis a;
+    a.points = db_.axes[i].values;
+    a.periodic = db_.axes[i].periodic;
+    a.period = db_.axes[i].period;
+    axes.push_back(std::move(a));
+  }
+  grid_ = std::make_unique<TensorGrid>(std::move(axes));
+  slices_ = invariant_ >= 0 ? 3 : 1;
+  if (invariant_ >= 0) {
+    Eigen::Matrix3d V;
+    for (int k = 0; k < 3; ++k) {
+      const double phi = db_.axes[invariant_].values[k];
+      V.col(k) << 1.0, std::cos(phi), std::sin(phi);
+    }
+    harmonic_inverse_ = V.inverse();
+  }
+  const int N = db_.n_points;
+  std::vector<int>& slice = slice_;
+  std::vector<int>& place = place_;
+  slice.assign(N, 0), place.assign(N, 0);
+  for (int p = 0; p < N; ++p) {
+    int rest = p, g = 0, gstride = 1, k = 0;
+    for (int i = s_ - 1; i >= 0; --i) {
+      const int e = static_cast<int>(db_.axes[i].values.size()), digit = rest % e;
+      rest /= e;
+      if (i == invariant_) {
+        k = digit;
+      } else {
+        g += digit * gstride;
+        gstride *= e;
+      }
+    }
+    slice[p] = k, place[p] = g;
+  }
 }
 
 /// Step 4 of the constructor: each output's kind and coordinate, and the named inputs.

@@ -88,6 +88,7 @@ class TensorSimulator final : public Engine {
   double energy();
 
  private:
+  void lay_out_grid();
   void name_outputs_and_inputs();
   void size_work_space();
   Database db_;
