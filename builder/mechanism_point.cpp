@@ -273,6 +273,15 @@ PointModes gmp_modes(const Model& model, const PointModel& p, RawModes raw,
 
 namespace {
 
+/// The name of static mode s in messages: inertial static mode s + 1, or the static mode of load
+/// l (l ≥ 0), by its name if it has one.
+std::string static_mode_name(const ModeSetOptions& o, int s, int l) {
+  if (l < 0) return "inertial static mode " + std::to_string(s + 1);
+  return "static mode of load " + (l < static_cast<int>(o.static_load_names.size())
+                                       ? "\"" + o.static_load_names[l] + "\""
+                                       : std::to_string(o.static_loads[l]));
+}
+
 /// Column `col` of out's modes from x (with its θ-slopes dx): M-orthogonalized against the columns
 /// before it (Gram–Schmidt, differentiated by the product rule) and mass-normalized, refused if
 /// almost nothing of it (1e-10 of `before`, its norm before) lies outside their span.
@@ -430,11 +439,7 @@ PointModes point_modes(const PointModel& p, const RawModes& raw, const ModeSetOp
     for (int s = 0; s < ns; ++s) {
       const int l = s - (ns - nl);               // the static load, if s is one
       const int from = l < 0 ? s : nr - nl + l;  // its column of raw.statics
-      const std::string what =
-          l < 0 ? "inertial static mode " + std::to_string(s + 1)
-                : "static mode of load " + (l < static_cast<int>(o.static_load_names.size())
-                                                ? "\"" + o.static_load_names[l] + "\""
-                                                : std::to_string(o.static_loads[l]));
+      const std::string what = static_mode_name(o, s, l);
       VectorXd x = raw.statics.col(from);
       GMP_VERIFY((K * x).norm() > 1e-10 * f.col(from).norm(),
                  theta << ": the " << what << " is zero: with the coordinate"
