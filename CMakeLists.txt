@@ -11,7 +11,7 @@
 # A simulator vendor builds the runtime alone, without MPI, PETSc, pybind11 or Google Benchmark:
 #   cmake -S . -B build -DGMP_BUILD_BUILDER=OFF -DGMP_BUILD_BENCH=OFF -DGMP_BUILD_PYTHON=OFF -DGMP_BUILD_FMU=OFF -DGMP_BUILD_TESTS=OFF
 cmake_minimum_required(VERSION 3.25)
-project(gmp VERSION 0.6.0 LANGUAGES C CXX)
+project(gmp VERSION 0.7.0 LANGUAGES C CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -57,6 +57,7 @@ void MechanismBuilder::write_database() {
   h.load_stiffening = mo_.load_stiffening;
   h.step = spec_.integrator.step;
   h.rho_inf = spec_.integrator.rho_inf;
+  h.scenario = model_.scenario();
   long pid = rank_ == 0 ? static_cast<long>(getpid()) : 0;
   MPI_Bcast(&pid, 1, MPI_LONG, 0, world_);
   const std::string tmp = b_.output + ".tmp." + std::to_string(pid);

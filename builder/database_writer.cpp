@@ -121,6 +121,39 @@ Handle create_group(hid_t file, const char* name) {
   return checked(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, name);
 }
 
+/// A time function as the group NAME of `parent`: its kind and parameters as attributes.
+void write_function(hid_t parent, const char* name, const TimeFunction& f) {
+  const Handle g = create_group(parent, name);
+  string_attribute(g, db::kAttrKind, TimeFunction::kind_names()[static_cast<int>(f.kind)]);
+  TimeFunction copy = f;
+  for (const char* p : db::kFunctionParameters)
+    scalar_attribute(g, p, H5T_NATIVE_DOUBLE, *copy.parameter(p));
+}
+
+/// /scenario (common/database_schema.hpp): the scenario as data, attributes only.
+void write_scenario(hid_t file, const Scenario& s) {
+  const Handle g = create_group(file, db::kGroupScenario);
+  scalar_attribute(g, db::kAttrTEnd, H5T_NATIVE_DOUBLE, s.t_end);
+  const Handle gc = create_group(file, db::kGroupScenarioCoordinates);
+  std::string names;
+  for (const Scenario::Coordinate& c : s.coordinates) {
+    names += c.name + "\n";
+    const Handle gi = create_group(gc, c.name.c_str());
+    scalar_attribute(gi, db::kAttrStart, H5T_NATIVE_DOUBLE, c.start);
+    scalar_attribute(gi, db::kAttrStartRate, H5T_NATIVE_DOUBLE, c.start_rate);
+    if (c.has_motion) write_function(gi, db::kMotion, c.motion);
+  }
+  string_attribute(gc, db::kAttrNames, names);
+  const Handle gl = create_group(file, db::kGroupScenarioLoads);
+  names.clear();
+  for (const Scenario::Load& l : s.loads) {
+    names += l.name + "\n";
+    const Handle gk = create_group(gl, l.name.c_str());
+    write_function(gk, db::kHistory, l.history);
+  }
+  string_attribute(gl, db::kAttrNames, names);
+}
+
 /// Row-major copy of a per-point matrix, vector (one row) or scalar of records of any type.
 template <class Rec>
 std::function<void(std::vector<double>&)> rows_of_records(
@@ -164,6 +197,7 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
       inputs += name + "\n";
   }
   string_attribute(file, db::kAttrInputs, inputs);
+  write_scenario(file, mh.scenario);
   const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes),
                g3 = create_group(file, db::kGroupOutputs);
   std::string names, units, depends;

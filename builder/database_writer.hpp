@@ -12,6 +12,7 @@
 
 #include "builder/mechanism_point.hpp"
 #include "common/coordinate_law.hpp"
+#include "common/scenario.hpp"
 
 namespace gmp {
 
@@ -46,6 +47,7 @@ struct MechanismHeader {
   std::vector<std::string> mode_kinds;  ///< what each mode is (/modes attribute kinds)
   bool second_order_outputs = false;    ///< /outputs/Y2 (the records' Y2)
   bool load_stiffening = false;         ///< /loads/K (the records' load_K)
+  Scenario scenario;                    ///< /scenario: the input's, as the model resolves it
 };
 
 /// Collective on `comm`. Ranks with `writes` = true contribute `records` for the grid rows

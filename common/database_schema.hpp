@@ -26,7 +26,9 @@ inline constexpr int kVersion = 2;
 ///   5  /reduced/K3, /reduced/K4 (optional: prestress = "modal")
 ///   6  the root attribute version_minor (before it, the loader infers the minor version once from
 ///      what the file holds: infer_minor_version in runtime/database.cpp)
-inline constexpr int kVersionMinor = 6;
+///   7  /scenario: the input's scenario as data (common/scenario.hpp), so that nothing parses the
+///      input again to replay it
+inline constexpr int kVersionMinor = 7;
 /// Most modes (nδ) a database may hold: the runtime's fixed-capacity step is sized for it
 /// (GMP_MAX_MODES in gmp_runtime.h, checked equal at compile time), and the input is refused
 /// beyond it.
@@ -137,6 +139,24 @@ inline constexpr const char* kLoadTauDelta = "/loads/tau_delta";
 inline constexpr const char* kLoadStiffness = "/loads/K";
 /// Attribute of /loads: one 1/0 per line, whether load k is constant (gravity: amplitude 1, not an input).
 inline constexpr const char* kAttrConstant = "constant";
-inline constexpr const char* kAttrKinds = "kinds";  ///< /modes: what each mode is
+inline constexpr const char* kAttrKinds = "kinds";
+
+// The scenario (since minor version 7): /scenario with the attribute t_end;
+// /scenario/coordinates (attribute names, one per line, in the coordinates' order) with a group
+// per coordinate, attributes start and start_rate, and a subgroup motion if it has one;
+// /scenario/loads (attribute names, the loads' inputs) with a group per load and its subgroup
+// history. A time function's group: the attribute kind (TimeFunction::kind_names) and the
+// doubles initial, amplitude, frequency, speed, duration.
+inline constexpr const char* kGroupScenario = "/scenario";
+inline constexpr const char* kGroupScenarioCoordinates = "/scenario/coordinates";
+inline constexpr const char* kGroupScenarioLoads = "/scenario/loads";
+inline constexpr const char* kAttrTEnd = "t_end";
+inline constexpr const char* kAttrStart = "start";
+inline constexpr const char* kAttrStartRate = "start_rate";
+inline constexpr const char* kAttrKind = "kind";
+inline constexpr const char* kMotion = "motion";
+inline constexpr const char* kHistory = "history";
+inline constexpr const char* kFunctionParameters[] = {"initial", "amplitude", "frequency", "speed",
+                                                      "duration"};  ///< /modes: what each mode is
 
 }  // namespace gmp::db

@@ -28,6 +28,33 @@ struct TimeFunction {
     return n;
   }
 
+  /// The parameters a kind takes besides `initial`, as the input files spell them.
+  static std::vector<std::string> parameters(Kind k) {
+    switch (k) {
+      case Kind::harmonic:
+        return {"amplitude", "frequency"};
+      case Kind::smoothed_step:
+      case Kind::rest_to_rest:
+        return {"amplitude", "duration"};
+      case Kind::speed_ramp_cosine:
+      case Kind::speed_ramp_cycloidal:
+        return {"speed", "duration"};
+      case Kind::constant:
+        break;
+    }
+    return {};
+  }
+
+  /// The parameter of that name (initial, amplitude, frequency, speed, duration); nullptr if none.
+  double* parameter(const std::string& name) {
+    if (name == "initial") return &initial;
+    if (name == "amplitude") return &amplitude;
+    if (name == "frequency") return &frequency;
+    if (name == "speed") return &speed;
+    if (name == "duration") return &duration;
+    return nullptr;
+  }
+
   /// f(t), ḟ(t), f̈(t) into d[0..2].
   void evaluate(double t, double d[3]) const {
     const double T = duration;

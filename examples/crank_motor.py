@@ -1,5 +1,5 @@
-"""The motor-driven slider-crank (case M) from Python: opens its database, runs 0.15 s in one call
-(the loop in C++, through the C API), prints the last w_mid (the last row of gmp-sim's output) and,
+"""The motor-driven slider-crank (case M) from Python: opens its database, runs the scenario it
+stores (0.15 s) in one call (the loop in C++, through the C API), prints the last w_mid (the last row of gmp-sim's output) and,
 given a second argument, plots the rod's mid-span deflection and the crank's speed.
 
     mpirun -np 2 build/bin/gmp-build inputs/slider_crank_motor.toml -o crank.h5
@@ -13,10 +13,11 @@ import gmp
 
 path = sys.argv[1] if len(sys.argv) > 1 else "crank.h5"
 rt = gmp.Runtime(path)                    # interpolation="linear" (the default) or "cubic"
-rt.reset_coordinates(0.0, [0.0], [0.0])   # t0 = 0; the free crank's phi1 and rate; at rest
-steps = 7500                              # 0.15 s at the database's h = 2e-5 s
-Y = rt.run(np.zeros((steps, len(rt.inputs))))  # phi1_force = 0: the motor alone drives it
+theta0, rate0 = rt.scenario_start()       # the scenario the database stores: phi1 at rest, 0
+rt.reset_coordinates(0.0, theta0, rate0)  # t0 = 0
+steps = round(rt.scenario_end_time / rt.step_size)  # 0.15 s at the database's h = 2e-5 s
 t = rt.step_size * np.arange(1, steps + 1)
+Y = rt.run(rt.scenario_inputs(t))         # phi1_force = 0: the motor alone drives it
 w_mid = Y[:, rt.outputs.index("w_mid")]
 print("t = %g s: w_mid = %.6g m" % (rt.time, w_mid[-1]))
 

@@ -10,14 +10,14 @@ add_library(gmp_fmu MODULE gmp_fmu_binary.cpp fmu_layout.cpp)
 set_target_properties(gmp_fmu PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden
                       VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(gmp_fmu PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(gmp_fmu PRIVATE gmp_runtime_static gmp_common)
+target_link_libraries(gmp_fmu PRIVATE gmp_runtime_static)
 target_link_options(gmp_fmu PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined
                     -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/fmi3_exports.map)
 set_target_properties(gmp_fmu PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fmi3_exports.map)
 
 add_executable(gmp-fmu gmp_fmu.cpp fmu_layout.cpp)
 target_include_directories(gmp-fmu PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(gmp-fmu PRIVATE gmp_runtime gmp_common CLI11::CLI11 PkgConfig::HDF5_SERIAL PkgConfig::GMP_LIBZIP)
+target_link_libraries(gmp-fmu PRIVATE gmp_runtime CLI11::CLI11 PkgConfig::HDF5_SERIAL PkgConfig::GMP_LIBZIP)
 add_dependencies(gmp-fmu gmp_fmu)
 install(TARGETS gmp-fmu RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS gmp_fmu LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -6,8 +6,6 @@
 #include <set>
 
 #include "common/error.hpp"
-#include "common/mechanism/mechanism.hpp"
-#include "common/mechanism/mechanism_input.hpp"
 
 namespace gmp::fmu {
 
@@ -44,35 +42,19 @@ Layout layout(gmp_runtime* rt, const std::string& db_path) {
   l.h = gmp_step_size(rt), l.rho_inf = gmp_rho_inf(rt);
   l.n_outputs = gmp_n_outputs(rt);
   const std::string u = gmp_coordinate_units(rt), c = l.coordinate;
-  const std::string where = db_path + " (attribute 'input')";
 
-  // The inputs' values at t = 0 and a free coordinate's initial state, from the stored input as
-  // gmp-sim reads it.
+  // The inputs' values at t = 0, a free coordinate's initial state and the stop time, from the
+  // database's scenario as gmp-sim replays it.
   std::vector<double> input_start(gmp_n_inputs(rt), 0.0);
   double theta0 = 0.0, theta_dot0 = 0.0;
+  if (gmp_scenario_inputs(rt, 0.0, input_start.data(), input_start.size()) != GMP_OK ||
+      gmp_scenario_start(rt, &theta0, &theta_dot0, 1) != GMP_OK ||
+      gmp_scenario_end_time(rt, &l.stop_time) != GMP_OK)
+    throw Error(db_path + ": " + gmp_error_message(rt));
+  // The loads' inputs: those that are not the coordinate's.
   std::set<std::string> load_inputs;
-  auto set_start = [&](const std::string& name, double value) {
-    const int k = gmp_input_index(rt, name.c_str());
-    if (k >= 0) input_start[k] = value;
-  };
-  const MechanismSpec spec = parse_mechanism(gmp_input_text(rt), where);
-  l.stop_time = spec.integrator.t_end;
-  const Mechanism model(spec);
-  for (const LoadSpec& load : spec.loads) {
-    set_start(load.name, load.history.value(0.0));
-    load_inputs.insert(load.name);
-  }
-  double f[3];
-  model.coordinate(0).motion.evaluate(0.0, f);
-  if (l.imposed) {
-    set_start(c, f[0]), set_start(c + "_dot", f[1]), set_start(c + "_ddot", f[2]);
-  } else {
-    set_start(c + "_ref", f[0]), set_start(c + "_ref_dot", f[1]);
-    Eigen::VectorXd q0, v0;
-    model.initial_state(q0, v0);
-    const int dof = model.rigid_coordinates().at(0).dof;
-    theta0 = q0(dof), theta_dot0 = v0(dof);
-  }
+  for (int k = 0; k < gmp_n_inputs(rt); ++k)
+    if (input_units(gmp_input_name(rt, k), c, u) == "1") load_inputs.insert(gmp_input_name(rt, k));
 
   // 1. Time and the parameters.
   l.variables.push_back(

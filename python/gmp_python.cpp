@@ -174,6 +174,31 @@ class Runtime {
     check(gmp_get_dofs(rt_, q.mutable_data(), static_cast<size_t>(q.size())));
     return q;
   }
+  /// The stored scenario's inputs at each time of t (one row per time, in the order of `inputs`).
+  Array scenario_inputs(const Array& t) const {
+    const py::ssize_t ni = gmp_n_inputs(rt_), n = t.size();
+    Array U({n, ni});
+    for (py::ssize_t k = 0; k < n; ++k)  // t is C-contiguous: its values in order, any shape
+      check(gmp_scenario_inputs(rt_, t.data()[k], U.mutable_data() + k * ni,
+                                static_cast<size_t>(ni)));
+    return U;
+  }
+  py::tuple scenario_start() const {
+    Array th(gmp_n_coordinates(rt_)), thd(gmp_n_coordinates(rt_));
+    check(gmp_scenario_start(rt_, th.mutable_data(), thd.mutable_data(),
+                             static_cast<size_t>(th.size())));
+    return py::make_tuple(th, thd);
+  }
+  double scenario_end_time() const {
+    double t_end = 0.0;
+    check(gmp_scenario_end_time(rt_, &t_end));
+    return t_end;
+  }
+  void set_scenario(const std::vector<std::string>& assignments) {
+    std::vector<const char*> list;
+    for (const std::string& a : assignments) list.push_back(a.c_str());
+    check(gmp_scenario_set(rt_, list.data(), list.size()));
+  }
   gmp_runtime* handle() const { return rt_; }
 
  private:
@@ -308,6 +333,15 @@ PYBIND11_MODULE(gmp, m) {
       .def("step", &Runtime::step, py::arg("inputs"), "One step with every input; the outputs.")
       .def("run", &Runtime::run, py::arg("inputs"),
            "One step per row of inputs[n_steps, n_inputs]; the outputs [n_steps, n_outputs].")
+      .def("scenario_inputs", &Runtime::scenario_inputs, py::arg("t"),
+           "The stored scenario's inputs at the times t: [len(t), n_inputs], for run.")
+      .def("scenario_start", &Runtime::scenario_start,
+           "(theta, theta_dot) of every coordinate at t = 0 in the stored scenario.")
+      .def_property_readonly("scenario_end_time", &Runtime::scenario_end_time,
+                             "the stored scenario's t_end [s]")
+      .def("set_scenario", &Runtime::set_scenario, py::arg("assignments"),
+           "Changes the stored scenario by KEY=VALUE assignments, all or nothing (gmp-sim's "
+           "--set).")
       .def("output_values", &Runtime::output_values, "The outputs of the current state.")
       .def("state", &Runtime::state, "(delta, delta_dot) of the current state.")
       .def("dofs", &Runtime::dofs,

@@ -29,7 +29,8 @@ target_link_options(gmp_runtime PRIVATE -Wl,--exclude-libs,ALL)  # export the C 
 # the slider beam's load argument; 0.3: several rigid coordinates, gmp_n_coordinates,
 # gmp_reset_inputs, ...; 0.4: free coordinates with several, gmp_reset_coordinates; 0.5: the modes
 # read on request, gmp_load_dofs before gmp_get_dofs; 0.6: the one-coordinate calls wrappers over
-# the general ones), so the soname carries major.minor: libgmp_runtime.so.0.6.
+# the general ones; 0.7: the database's scenario, gmp_scenario_*, and gmp_mode_set), so the soname
+# carries major.minor: libgmp_runtime.so.0.7.
 set_target_properties(gmp_runtime PROPERTIES OUTPUT_NAME gmp_runtime VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} EXPORT_NAME runtime)
 set_target_properties(gmp_runtime_static PROPERTIES OUTPUT_NAME gmp_runtime EXPORT_NAME runtime_static)

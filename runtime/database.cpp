@@ -505,6 +505,81 @@ void read_integrator_and_tolerance(const Reader& r, int minor, const Shape& z, l
   }
 }
 
+/// One line per entry of a names attribute.
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> v;
+  size_t at = 0;
+  for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+    v.push_back(text.substr(at, nl - at));
+  return v;
+}
+
+/// A time function's group NAME in `parent` (database_schema.hpp, the scenario).
+TimeFunction read_function(const Reader& parent, const char* name) {
+  const Handle g = open_object(parent, name);
+  const Reader a{parent.path + "/" + name, g};
+  const std::string kind = a.string_attribute(db::kAttrKind);
+  const std::vector<std::string>& kinds = TimeFunction::kind_names();
+  const auto it = std::find(kinds.begin(), kinds.end(), kind);
+  if (it == kinds.end()) a.fail(GMP_ERR_FORMAT, "unknown kind \"" + kind + "\"");
+  TimeFunction f;
+  f.kind = static_cast<TimeFunction::Kind>(it - kinds.begin());
+  for (const char* p : db::kFunctionParameters) *f.parameter(p) = a.real_attribute(p);
+  return f;
+}
+
+/// /scenario (since 2.7): the input's scenario as data, checked against the coordinates, their
+/// drives and the loads' inputs; before 2.7 the database stores none.
+void read_scenario(const Reader& r, int minor, Database& d) {
+  if (minor < 7) return;
+  const Handle g = open_object(r, db::kGroupScenario);
+  Scenario& s = d.scenario;
+  s.t_end = Reader{r.path + ": " + db::kGroupScenario, g}.real_attribute(db::kAttrTEnd);
+  s.step = d.step, s.rho_inf = d.rho_inf;
+  const Handle gc = open_object(r, db::kGroupScenarioCoordinates);
+  const Reader c{r.path + ": " + db::kGroupScenarioCoordinates, gc};
+  const std::vector<std::string> names = lines(c.string_attribute(db::kAttrNames));
+  if (names.size() != d.axes.size())
+    c.fail(GMP_ERR_FORMAT, "lists " + std::to_string(names.size()) +
+                               " coordinates, the database has " + std::to_string(d.axes.size()));
+  for (size_t i = 0; i < names.size(); ++i) {
+    const CoordinateAxis& x = d.axes[i];
+    if (names[i] != x.name)
+      c.fail(GMP_ERR_FORMAT,
+             "coordinate " + std::to_string(i) + " is \"" + names[i] + "\", not " + x.name);
+    const Handle gi = open_object(c, names[i].c_str());
+    const Reader a{c.path + "/" + names[i], gi};
+    Scenario::Coordinate sc;
+    sc.name = names[i];
+    sc.imposed = x.imposed;
+    sc.start = a.real_attribute(db::kAttrStart),
+    sc.start_rate = a.real_attribute(db::kAttrStartRate);
+    sc.has_motion = a.has(db::kMotion);
+    if (sc.has_motion != (x.imposed || x.law.servo))
+      a.fail(GMP_ERR_FORMAT, sc.has_motion ? "a motion for a free coordinate without a servo"
+                                           : "no motion, which its drive needs");
+    if (sc.has_motion) sc.motion = read_function(a, db::kMotion);
+    s.coordinates.push_back(sc);
+  }
+  const Handle gl = open_object(r, db::kGroupScenarioLoads);
+  const Reader l{r.path + ": " + db::kGroupScenarioLoads, gl};
+  std::vector<std::string> inputs;
+  for (size_t k = 0; k < d.load_names.size(); ++k)
+    if (!d.load_constant[k]) inputs.push_back(d.load_names[k]);
+  if (lines(l.string_attribute(db::kAttrNames)) != inputs)
+    l.fail(GMP_ERR_FORMAT, "does not list the loads' inputs of /loads");
+  for (const std::string& name : inputs) {
+    const Handle gk = open_object(l, name.c_str());
+    s.loads.push_back({name, read_function(Reader{l.path + "/" + name, gk}, db::kHistory)});
+  }
+  try {
+    s.check(r.path + ": " + db::kGroupScenario + ":");
+  } catch (const InputError& e) {
+    throw Failure(GMP_ERR_FORMAT, e.what());
+  }
+  d.has_scenario = true;
+}
+
 /// Step 3: Mr symmetric positive definite at every point.
 void check_mass(const Reader& r, const Shape& z, const Database& d) {
   const hsize_t N = z.N, nd = z.nd;
@@ -553,6 +628,7 @@ Database load_database(const std::string& path) {
   read_loads(r, z, d);
   check_inputs(r, z, d);
   read_integrator_and_tolerance(r, minor, z, n_dof, d);
+  read_scenario(r, minor, d);
   d.n_points = static_cast<int>(z.N);
   d.n_modes = static_cast<int>(z.nd);
   d.n_dof = static_cast<int>(n_dof);

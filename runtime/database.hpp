@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/coordinate_law.hpp"
+#include "common/scenario.hpp"
 #include "gmp_status.h"
 
 namespace gmp::rt {
@@ -79,6 +80,9 @@ struct Database {
   bool imposed = true, periodic = false;
   CoordinateLaw law;  ///< a free coordinate's force elements
   double period = 0.0, step = 0.0, rho_inf = 0.0;
+  /// The scenario it was built for (/scenario, since 2.7; before, none: has_scenario false).
+  bool has_scenario = false;
+  Scenario scenario;
 };
 
 /// Reads and validates: format and version, shapes against each other, finite values, a strictly

@@ -2,6 +2,7 @@
 // the boundary, and reports failures as a status plus a message.
 #include "gmp_runtime.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -25,6 +26,11 @@ struct gmp_runtime {
       kAlive;  ///< cleared by gmp_close: a stale pointer is caught on a best-effort basis
   std::unique_ptr<gmp::rt::Engine>
       sim;  ///< Simulator (one coordinate) or TensorSimulator (several)
+  /// The database's scenario as gmp_scenario_set leaves it, and where each input comes from in it:
+  /// {function, derivative}, the function a coordinate's motion (its index) or a load's history
+  /// (the coordinates' count plus its index), −1 for none (a free coordinate's force: 0).
+  gmp::Scenario scenario;
+  std::vector<std::array<int, 2>> scenario_inputs;
 };
 
 namespace {
@@ -94,6 +100,37 @@ gmp_status set_coordinate_inputs(gmp::rt::Engine& s, const char* call, const dou
   return GMP_OK;
 }
 
+/// Each input's source in the scenario, in the database's input order (db::input_names).
+std::vector<std::array<int, 2>> scenario_sources(const gmp::rt::Database& d) {
+  std::vector<std::array<int, 2>> k;
+  const int nc = static_cast<int>(d.axes.size());
+  for (int i = 0; i < nc; ++i) {
+    if (d.axes[i].imposed)
+      k.insert(k.end(), {{i, 0}, {i, 1}, {i, 2}});
+    else if (d.axes[i].law.servo)
+      k.insert(k.end(), {{-1, 0}, {i, 0}, {i, 1}});
+    else
+      k.push_back({-1, 0});
+  }
+  int load = 0;
+  for (size_t l = 0; l < d.load_names.size(); ++l)
+    if (!d.load_constant[l]) k.push_back({nc + load++, 0});
+  return k;
+}
+
+/// GMP_ERR_STATE if the database stores no scenario (before 2.7).
+gmp_status has_scenario(gmp::rt::Engine& s, const char* call) {
+  if (s.database().has_scenario) return GMP_OK;
+  char m[256];
+  std::snprintf(
+      m, sizeof m,
+      "%s: the database (version 2.%d) stores no scenario; rebuild it with this gmp-build, "
+      "or set the inputs yourself",
+      call, s.database().version_minor);
+  s.set_message(m);
+  return GMP_ERR_STATE;
+}
+
 }  // namespace
 
 extern "C" {
@@ -122,6 +159,11 @@ gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runti
       rt->sim = std::make_unique<gmp::rt::TensorSimulator>(std::move(db), interpolation);
     else
       rt->sim = std::make_unique<gmp::rt::Simulator>(std::move(db), interpolation);
+    rt->scenario = rt->sim->database().scenario;
+    rt->scenario_inputs = scenario_sources(rt->sim->database());
+    if (rt->scenario_inputs.size() != rt->sim->input_names().size())
+      throw gmp::rt::Failure(GMP_ERR_FORMAT,
+                             std::string(path) + ": the scenario's inputs are not the runtime's");
     *out = rt.release();
     return GMP_OK;
   } catch (const gmp::rt::Failure& e) {
@@ -180,6 +222,9 @@ double gmp_step_size(const gmp_runtime* rt) { return alive(rt) ? rt->sim->step_s
 double gmp_rho_inf(const gmp_runtime* rt) { return alive(rt) ? rt->sim->rho_inf() : NAN; }
 double gmp_time(const gmp_runtime* rt) {
   return alive(rt) && rt->sim->started() ? rt->sim->time() : NAN;
+}
+const char* gmp_mode_set(const gmp_runtime* rt) {
+  return alive(rt) ? rt->sim->database().mode_set.c_str() : "";
 }
 const char* gmp_input_text(const gmp_runtime* rt) {
   return alive(rt) ? rt->sim->database().input_text.c_str() : "";
@@ -332,6 +377,90 @@ gmp_status gmp_step_io(gmp_runtime* rt, const double* inputs, size_t n_in, doubl
   }
   if (!s.started()) return no_state(s, "gmp_step_io");
   return s.step_io(inputs, outputs);
+}
+
+gmp_status gmp_scenario_inputs(const gmp_runtime* rt, double t, double* inputs, size_t n) {
+  if (!alive(rt) || !inputs) return null_handle();
+  gmp::rt::Engine& s = *rt->sim;
+  if (const gmp_status st = has_scenario(s, "gmp_scenario_inputs"); st != GMP_OK) return st;
+  if (!std::isfinite(t)) {
+    s.set_message("gmp_scenario_inputs: t is not a finite number");
+    return GMP_ERR_ARGUMENT;
+  }
+  if (n < rt->scenario_inputs.size()) {
+    s.set_message("gmp_scenario_inputs: n is less than gmp_n_inputs");
+    return GMP_ERR_ARGUMENT;
+  }
+  const int nc = static_cast<int>(rt->scenario.coordinates.size());
+  double d[3] = {0.0, 0.0, 0.0};
+  int evaluated = -1;  // a coordinate's inputs follow one another: one evaluation for them
+  for (size_t k = 0; k < rt->scenario_inputs.size(); ++k) {
+    const auto [f, derivative] = rt->scenario_inputs[k];
+    if (f < 0) {
+      inputs[k] = 0.0;
+      continue;
+    }
+    if (f != evaluated) {
+      if (f < nc)
+        rt->scenario.coordinates[f].motion.evaluate(t, d);
+      else
+        rt->scenario.loads[f - nc].history.evaluate(t, d);
+      evaluated = f;
+    }
+    inputs[k] = d[derivative];
+  }
+  return GMP_OK;
+}
+
+gmp_status gmp_scenario_start(const gmp_runtime* rt, double* theta, double* theta_dot, size_t n) {
+  if (!alive(rt) || !theta || !theta_dot) return null_handle();
+  gmp::rt::Engine& s = *rt->sim;
+  if (const gmp_status st = has_scenario(s, "gmp_scenario_start"); st != GMP_OK) return st;
+  if (n < rt->scenario.coordinates.size()) {
+    s.set_message("gmp_scenario_start: n is less than gmp_n_coordinates");
+    return GMP_ERR_ARGUMENT;
+  }
+  for (size_t i = 0; i < rt->scenario.coordinates.size(); ++i)
+    theta[i] = rt->scenario.coordinates[i].start,
+    theta_dot[i] = rt->scenario.coordinates[i].start_rate;
+  return GMP_OK;
+}
+
+gmp_status gmp_scenario_end_time(const gmp_runtime* rt, double* t_end) {
+  if (!alive(rt) || !t_end) return null_handle();
+  if (const gmp_status st = has_scenario(*rt->sim, "gmp_scenario_end_time"); st != GMP_OK)
+    return st;
+  *t_end = rt->scenario.t_end;
+  return GMP_OK;
+}
+
+gmp_status gmp_scenario_set(gmp_runtime* rt, const char* const* assignments, size_t n) {
+  if (!alive(rt) || (n > 0 && !assignments)) return null_handle();
+  gmp::rt::Engine& s = *rt->sim;
+  if (const gmp_status st = has_scenario(s, "gmp_scenario_set"); st != GMP_OK) return st;
+  try {
+    std::vector<std::string> list;
+    for (size_t k = 0; k < n; ++k) {
+      if (!assignments[k]) {
+        s.set_message("gmp_scenario_set: an assignment is NULL");
+        return GMP_ERR_ARGUMENT;
+      }
+      list.emplace_back(assignments[k]);
+    }
+    gmp::Scenario changed = rt->scenario;
+    changed.set(list, "gmp_scenario_set:");
+    if (changed.step != rt->scenario.step || changed.rho_inf != rt->scenario.rho_inf)
+      if (const gmp_status st = s.set_integrator(changed.step, changed.rho_inf); st != GMP_OK)
+        return st;
+    rt->scenario = std::move(changed);
+    return GMP_OK;
+  } catch (const gmp::InputError& e) {
+    s.set_message(e.what());
+    return GMP_ERR_ARGUMENT;
+  } catch (const std::exception& e) {
+    s.set_message((std::string("gmp_scenario_set: ") + e.what()).c_str());
+    return GMP_ERR_ARGUMENT;
+  }
 }
 
 gmp_status gmp_set_integrator(gmp_runtime* rt, double h, double rho_inf) {

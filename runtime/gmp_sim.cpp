@@ -1,9 +1,9 @@
 // gmp-sim: the reduced GMP simulation of the scenario a database was built for.
 //
-// Opens DB.h5 through the runtime's C interface, rebuilds the scenario (the coordinate's motion or
-// a free coordinate's own force elements, the loads' histories, h, t_end) from the input file
-// stored in the database, steps the reduced model and writes the case's output columns, as gmp-fom
-// does.
+// Opens DB.h5 through the runtime's C interface, replays the scenario the database stores (the
+// coordinates' motions or servo references, the loads' histories, h, t_end: gmp_scenario_inputs),
+// steps the reduced model and writes the case's output columns, as gmp-fom does. It parses no
+// input file and builds no full model, unless --paraview asks for the deformed mechanism.
 //
 // Usage:
 //   build/bin/gmp-sim DB.h5 -o OUT.csv [--t-end T] [--interp linear|cubic] [--latency] [--set KEY=V ...]
@@ -12,8 +12,8 @@
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --interp cubic
 //   build/bin/gmp-sim results/validation/2eig.h5 -o rom.csv --t-end 10 --latency
 //   build/bin/gmp-sim crank.h5 -o rom.csv --set coordinates.phi1.motion.speed=100 --set 'loads[0].history.amplitude=2'
-// --set changes the scenario only (coordinates.NAME.motion.*, loads[K].history.*, integrator.*):
-// the database holds the model and the grid.
+// --set changes the scenario and the integrator only (coordinates.NAME.motion.*, loads[K].history.*,
+// integrator.*), by the runtime's rule (gmp_scenario_set): the database holds the model and the grid.
 // --latency reports the distribution of the time per step (median, 99th and 99.9th percentiles,
 // max) against the step h that real time allows.
 //
@@ -47,128 +47,88 @@
 
 namespace {
 
-/// --set changes the scenario only: the database holds the model and the grid.
-void check_scenario_sets(const std::vector<std::string>& sets) {
-  for (const std::string& set : sets)
-    if ((set.rfind("coordinates.", 0) != 0 || set.find(".motion.") == std::string::npos) &&
-        (set.rfind("loads[", 0) != 0 || set.find("].history.") == std::string::npos) &&
-        set.rfind("integrator.", 0) != 0)
-      throw gmp::InputError(
-          "--set " + set +
-          ": only coordinates.NAME.motion.*, loads[K].history.* and integrator.* "
-          "can change after the build (the database holds the model and the grid)");
+/// --set changes the database's scenario and integrator by the runtime's one rule
+/// (gmp_scenario_set, all or nothing); its messages are given the option's name.
+void set_scenario(gmp_runtime* rt, const std::vector<std::string>& sets) {
+  std::vector<const char*> list;
+  for (const std::string& set : sets) list.push_back(set.c_str());
+  if (gmp_scenario_set(rt, list.data(), list.size()) == GMP_OK) return;
+  std::string m = gmp_error_message(rt);
+  const std::string call = "gmp_scenario_set: ";
+  if (m.rfind(call, 0) == 0) m = "--set " + m.substr(call.size());
+  throw gmp::InputError(m);
 }
 
-/// Every coordinate's inputs: an imposed one's NAME, NAME_dot, NAME_ddot (its motion); a free
-/// one's -1, NAME_ref, NAME_ref_dot (a servo's reference; -1 without a servo).
-std::vector<std::array<int, 3>> coordinate_inputs_of(gmp_runtime* rt, const gmp::Mechanism& model,
-                                                     const std::string& db_path) {
-  std::vector<std::array<int, 3>> coordinate_inputs;
-  for (int i = 0; i < gmp_n_coordinates(rt); ++i) {
-    const std::string& name = model.coordinate(i).name;
-    std::array<int, 3> k{gmp_input_index(rt, name.c_str()),
-                         gmp_input_index(rt, (name + "_dot").c_str()),
-                         gmp_input_index(rt, (name + "_ddot").c_str())};
-    if (k[0] < 0) {  // free
-      k = {-1, gmp_input_index(rt, (name + "_ref").c_str()),
-           gmp_input_index(rt, (name + "_ref_dot").c_str())};
-      if (gmp_input_index(rt, (name + "_force").c_str()) < 0)
-        throw gmp::InputError(db_path + ": coordinate " + name +
-                              " of the stored input has no inputs in the database");
-    } else if (k[1] < 0 || k[2] < 0) {
-      throw gmp::InputError(db_path + ": coordinate " + name +
-                            " of the stored input has no inputs in the database");
-    }
-    coordinate_inputs.push_back(k);
-  }
-  return coordinate_inputs;
+/// The coordinates' names, "phi1" or "phi1, phi2".
+std::string coordinate_names(gmp_runtime* rt) {
+  std::string names;
+  for (int i = 0; i < gmp_n_coordinates(rt); ++i)
+    names += (i ? ", " : "") + std::string(gmp_coordinate_name_at(rt, i));
+  return names;
 }
 
 /// The ParaView series of a run (--paraview): the back-transformation q = ρ(θ) + Ψ(θ) δ, with ρ(θ)
 /// from the model's kinematics and Ψ(θ) δ from the runtime (the database's /modes/psi,
 /// interpolated as the step interpolates); none without a path.
-std::unique_ptr<gmp::ParaviewSeries> open_paraview(gmp_runtime* rt, const gmp::Mechanism& model,
-                                                   const std::string& db_path,
-                                                   const std::string& paraview_path, long every) {
-  if (paraview_path.empty()) return nullptr;
-  if (gmp_n_dofs(rt) != model.n_dof())
+/// Only this builds the full model, from the stored input (with the scenario's --set, which the
+/// kinematics do not read).
+struct Paraview {
+  std::unique_ptr<gmp::Mechanism> model;  ///< the series reads its kinematics
+  std::unique_ptr<gmp::ParaviewSeries> series;
+};
+Paraview open_paraview(gmp_runtime* rt, const std::string& db_path,
+                       const std::string& paraview_path, long every) {
+  if (paraview_path.empty()) return {};
+  Paraview p;
+  p.model = std::make_unique<gmp::Mechanism>(
+      gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')"));
+  if (gmp_n_dofs(rt) != p.model->n_dof())
     throw gmp::InputError(db_path + ": the database has " + std::to_string(gmp_n_dofs(rt)) +
-                          " DOFs, the model of its input " + std::to_string(model.n_dof()));
+                          " DOFs, the model of its input " + std::to_string(p.model->n_dof()));
   const auto reading = std::chrono::steady_clock::now();
   if (gmp_load_dofs(rt) != GMP_OK)  // before any output is written
     throw gmp::InputError("--paraview: " + std::string(gmp_error_message(rt)));
   std::fprintf(stderr, "gmp-sim: read the modes (/modes/psi) in %.3f s\n",
                std::chrono::duration<double>(std::chrono::steady_clock::now() - reading).count());
-  return std::make_unique<gmp::ParaviewSeries>(model, paraview_path, every);
+  p.series = std::make_unique<gmp::ParaviewSeries>(*p.model, paraview_path, every);
+  return p;
 }
 
-/// The scenario of the stored mechanism input (the imposed coordinate's motion, the loads'
-/// histories), every output of the case in the columns gmp-fom writes (t and the outputs' names).
+/// The database's scenario (gmp_scenario_inputs: the coordinates' motions and servo references,
+/// the loads' histories), every output of the case in the columns gmp-fom writes (t and the
+/// outputs' names).
 int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out_path,
              const std::vector<std::string>& sets, bool has_t_end, double t_end,
              const std::string& paraview_path, long frames, bool latency) {
-  check_scenario_sets(sets);
-  const gmp::MechanismSpec spec =
-      gmp::parse_mechanism(gmp_input_text(rt), db_path + " (attribute 'input')", sets);
+  auto ok = [rt](gmp_status s) {
+    if (s != GMP_OK) throw gmp::Error(gmp_error_message(rt));
+  };
+  double stored_t_end = 0.0;  // and a database before 2.7, which stores no scenario, is refused
+  if (gmp_scenario_end_time(rt, &stored_t_end) != GMP_OK)
+    throw gmp::InputError(gmp_error_message(rt));
+  set_scenario(rt, sets);
   if (has_t_end && !(t_end > 0 && std::isfinite(t_end)))
     throw gmp::InputError("--t-end: must be > 0 s");
-  if (!has_t_end) t_end = spec.integrator.t_end;
-  // The simulator's step and ρ∞ (the database's unless --set integrator.* changes them).
-  if (gmp_set_integrator(rt, spec.integrator.step, spec.integrator.rho_inf) != GMP_OK)
-    throw gmp::Error(gmp_error_message(rt));
+  if (!has_t_end) ok(gmp_scenario_end_time(rt, &t_end));
   const double h = gmp_step_size(rt);
   const long steps = gmp::step_count(t_end, h);
-  // The model as the full one sees it: the initial state, and the motion (imposed: θ(t); a free
-  // coordinate's servo: its reference) starting where the geometry puts θ.
-  const gmp::Mechanism model(spec);
-  const gmp::CoordinateSpec& coord = model.coordinate(0);
   const bool imposed = gmp_coordinate_imposed(rt) != 0;
-  const int no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
-  std::string names = coord.name;
-  for (int i = 1; i < S; ++i) names += ", " + model.coordinate(i).name;
-  const gmp::ReductionSpec& red =
-      spec.reduction;  // as built (the input's text, with the build's --set)
-  const char* prestress = !red.stress_stiffening ? ""
-                          : red.prestress == gmp::ReductionSpec::Prestress::modal
-                              ? ", the modal prestress"
-                          : red.prestress == gmp::ReductionSpec::Prestress::stress
-                              ? ", the stress part of the prestress"
-                              : ", the tangent prestress";
+  const int no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt), ni = gmp_n_inputs(rt);
   std::fprintf(stderr,
-               "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes%s, h = %g s, %ld steps\n",
-               db_path.c_str(), S > 1 ? "s" : "", names.c_str(), imposed ? "imposed" : "free",
-               gmp_n_modes(rt), prestress, h, steps);
-  // Every coordinate: an imposed one's inputs NAME, NAME_dot, NAME_ddot from its motion; a free
-  // one's servo reference NAME_ref, NAME_ref_dot from it (no host force: 0), if it has a servo.
-  const std::vector<std::array<int, 3>> coordinate_inputs =
-      coordinate_inputs_of(rt, model, db_path);
-  auto set_coordinates = [&](double t) {
-    for (int i = 0; i < static_cast<int>(coordinate_inputs.size()); ++i) {
-      double g[3];
-      model.coordinate(i).motion.evaluate(t, g);
-      const std::array<int, 3>& k = coordinate_inputs[i];
-      for (int j = 0; j < 3; ++j) {
-        // A free coordinate's reference: θ_ref, θ̇_ref at slots 1 and 2 (none without a servo).
-        const double value = k[0] < 0 ? (j == 0 ? 0.0 : g[j - 1]) : g[j];
-        if (k[j] >= 0 && gmp_set_input(rt, k[j], value) != GMP_OK)
-          throw gmp::Error(gmp_error_message(rt));
-      }
-    }
-  };
-  // The loads' amplitudes: their histories in the stored input.
-  std::vector<std::pair<int, const gmp::TimeFunction*>> loads;
-  for (const gmp::LoadSpec& l : spec.loads)
-    if (const int k = gmp_input_index(rt, l.name.c_str()); k >= 0)
-      loads.emplace_back(k, &l.history);
-  auto set_loads = [&](double t) {
-    for (const auto& [k, history] : loads)
-      if (gmp_set_input(rt, k, history->value(t)) != GMP_OK)
-        throw gmp::Error(gmp_error_message(rt));
+               "gmp-sim: %s (mechanism, coordinate%s %s %s), %d modes: %s; h = %g s, %ld steps\n",
+               db_path.c_str(), S > 1 ? "s" : "", coordinate_names(rt).c_str(),
+               imposed ? "imposed" : "free", gmp_n_modes(rt), gmp_mode_set(rt), h, steps);
+  // Every input from the scenario: an imposed coordinate's motion, a free one's servo reference
+  // (its host force 0), the loads' amplitudes.
+  std::vector<double> u(ni);
+  auto set_inputs = [&](double t) {
+    ok(gmp_scenario_inputs(rt, t, u.data(), u.size()));
+    for (int k = 0; k < ni; ++k) ok(gmp_set_input(rt, k, u[k]));
   };
   gmp::OutputFile out(out_path);
   // The ParaView series (--paraview), read before any output is written.
-  const std::unique_ptr<gmp::ParaviewSeries> series =
-      open_paraview(rt, model, db_path, paraview_path, std::max(1L, steps / frames));
+  const Paraview paraview = open_paraview(rt, db_path, paraview_path, std::max(1L, steps / frames));
+  gmp::ParaviewSeries* series = paraview.series.get();
   Eigen::VectorXd psi_delta(gmp_n_dofs(rt));
   auto frame = [&](long k, double t) {
     if (!series || !series->due(k)) return;
@@ -189,17 +149,11 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   std::fprintf(out.stream(), "t");
   for (int k = 0; k < no; ++k) std::fprintf(out.stream(), ",%s", gmp_output_name(rt, k));
   std::fprintf(out.stream(), "\n");
-  set_loads(0.0);
-  set_coordinates(0.0);
+  set_inputs(0.0);
   {  // a free coordinate starts where the geometry puts it, with its initial rate
-    Eigen::VectorXd q0, v0, theta0(S), rate0(S);
-    model.initial_state(q0, v0);
-    for (int i = 0; i < S; ++i) {
-      const int dof = model.rigid_coordinates().at(i).dof;
-      theta0(i) = q0(dof), rate0(i) = v0(dof);
-    }
-    if (gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S) != GMP_OK)
-      throw gmp::Error(gmp_error_message(rt));
+    std::vector<double> theta0(S), rate0(S);
+    ok(gmp_scenario_start(rt, theta0.data(), rate0.data(), S));
+    ok(gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S));
   }
   row(0.0);
   frame(0, 0.0);
@@ -212,8 +166,7 @@ int simulate(gmp_runtime* rt, const std::string& db_path, const std::string& out
   const auto start = Clock::now();
   for (long k = 1; k <= steps; ++k) {
     const double t = k * h;
-    set_coordinates(t);
-    set_loads(t);
+    set_inputs(t);
     const auto t0 = Clock::now();
     const gmp_status s = gmp_step(rt);
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -18,7 +18,7 @@ endfunction()
 
 gmp_add_test(test_common
   SOURCES common/test_beam_model.cpp common/test_input.cpp common/test_interpolation.cpp common/test_tensor_grid.cpp
-          common/test_mechanism.cpp common/test_kinematics.cpp
+          common/test_mechanism.cpp common/test_kinematics.cpp common/test_scenario.cpp
   LIBS gmp_common)
 gmp_add_test(test_reference
   SOURCES reference/test_generalized_alpha.cpp reference/test_fom.cpp reference/test_mechanisms.cpp
@@ -86,6 +86,14 @@ target_link_libraries(test_database_versions PRIVATE gmp_runtime_checked PkgConf
 set_target_properties(test_database_versions PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_compile_definitions(test_database_versions PRIVATE GMP_DB_DIR="${GMP_DB_DIR}")
 gtest_discover_tests(test_database_versions DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
+
+add_executable(test_scenario runtime/test_scenario.cpp)
+target_link_libraries(test_scenario PRIVATE gmp_runtime gmp_common PkgConfig::HDF5_SERIAL GTest::gtest_main)
+target_include_directories(test_scenario PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(test_scenario PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_compile_definitions(test_scenario PRIVATE GMP_DB_DIR="${GMP_DB_DIR}" GMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+add_dependencies(test_scenario gmp-sim)
+gtest_discover_tests(test_scenario DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED builder_dbs LABELS mpi)
 
 # The real-time contract: no allocation in the step (runtime linked statically, malloc wrapped).
 add_executable(test_one_core runtime/test_one_core.cpp)

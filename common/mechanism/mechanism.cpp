@@ -857,6 +857,25 @@ const CoordinateSpec& Mechanism::coordinate(int i) const {
   return impl_->coords[i].spec;
 }
 
+Scenario Mechanism::scenario() const {
+  Scenario s;
+  Vector q0, v0;
+  initial_state(q0, v0);
+  for (const Impl::Coord& co : impl_->coords) {
+    Scenario::Coordinate c;
+    c.name = co.spec.name;
+    c.imposed = co.spec.drive == CoordinateSpec::Drive::imposed;
+    c.has_motion = c.imposed || co.spec.servo;
+    if (c.has_motion) c.motion = co.spec.motion;
+    c.start = q0(co.dof), c.start_rate = v0(co.dof);
+    s.coordinates.push_back(c);
+  }
+  for (const LoadSpec& l : spec_.loads) s.loads.push_back({l.name, l.history});
+  s.t_end = spec_.integrator.t_end;
+  s.step = spec_.integrator.step, s.rho_inf = spec_.integrator.rho_inf;
+  return s;
+}
+
 void Mechanism::applied_force(double t, const Vector& q, const Vector& v, Vector& Q) const {
   Q = impl_->gravity_force;
   for (const Impl::Load& l : impl_->loads) impl_->add_load(l, q, l.spec.history.value(t), Q);

@@ -35,6 +35,7 @@
 #include "common/coordinate_law.hpp"
 #include "common/mechanism/ancf_beam.hpp"
 #include "common/model.hpp"
+#include "common/scenario.hpp"
 #include "common/time_function.hpp"
 #include "common/toml_reader.hpp"
 
@@ -261,6 +262,9 @@ class Mechanism : public Model {
   double energy(const Vector& q, const Vector& v) const;
   /// Coordinate i as the model uses it (a servo's profile starts where the geometry puts θ).
   const CoordinateSpec& coordinate(int i) const;
+  /// The input's scenario as data (common/scenario.hpp): the coordinates' state at t = 0 and
+  /// motions as the model uses them, the loads' histories, t_end and the integrator.
+  Scenario scenario() const;
   /// The generalized force of coordinate c's force elements at time t (CoordinateLaw::force with
   /// the servo's reference from c.motion).
   static double coordinate_force(const CoordinateSpec& c, double t, double th, double thd,

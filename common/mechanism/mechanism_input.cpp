@@ -102,25 +102,9 @@ TimeFunction time_function(const toml::value& v, const std::string& file, const 
   TableReader t(v, file, name, input_keys("time_function"));
   TimeFunction f;
   f.kind = static_cast<TimeFunction::Kind>(choice(t, "kind", TimeFunction::kind_names()));
-  using K = TimeFunction::Kind;
   if (has_initial) *has_initial = t.has("initial");
   f.initial = t.real_or("initial", initial_default);
-  std::vector<std::string> needs;
-  switch (f.kind) {
-    case K::constant:
-      break;
-    case K::harmonic:
-      needs = {"amplitude", "frequency"};
-      break;
-    case K::smoothed_step:
-    case K::rest_to_rest:
-      needs = {"amplitude", "duration"};
-      break;
-    case K::speed_ramp_cosine:
-    case K::speed_ramp_cycloidal:
-      needs = {"speed", "duration"};
-      break;
-  }
+  const std::vector<std::string> needs = TimeFunction::parameters(f.kind);
   for (const char* k : {"amplitude", "frequency", "speed", "duration"})
     if (t.has(k) && std::find(needs.begin(), needs.end(), k) == needs.end())
       t.fail(k, "is not used by kind \"" + TimeFunction::kind_names()[int(f.kind)] +

@@ -87,6 +87,9 @@ GMP_API int gmp_database_version(const gmp_runtime* rt);
 GMP_API double gmp_step_size(const gmp_runtime* rt);
 GMP_API double gmp_rho_inf(const gmp_runtime* rt);
 GMP_API gmp_status gmp_theta_range(const gmp_runtime* rt, double* theta_min, double* theta_max);
+/* What the modes are, for people (the database's `mode_set`: the mode counts, the prestress).
+ * Owned by rt. */
+GMP_API const char* gmp_mode_set(const gmp_runtime* rt);
 /* The input file the database was built from (its `input` attribute). Owned by rt. */
 GMP_API const char* gmp_input_text(const gmp_runtime* rt);
 
@@ -130,6 +133,29 @@ GMP_API int gmp_n_inputs(const gmp_runtime* rt);
 GMP_API const char* gmp_input_name(const gmp_runtime* rt, int k); /* "" out of range */
 GMP_API int gmp_input_index(const gmp_runtime* rt, const char* name);
 GMP_API gmp_status gmp_set_input(gmp_runtime* rt, int k, double value);
+
+/* The scenario the database was built for (database 2.7, C API 0.7): each coordinate's state at
+ * t = 0, the imposed coordinates' motions and the servos' references, the loads' histories and
+ * the end time, stored by gmp-build as data. gmp-sim, the FMU and Python replay it with these
+ * calls; a host may too, or set its own inputs. A database before 2.7 stores none: the calls then
+ * return GMP_ERR_STATE and say so. */
+/* Every input's value at time t, in gmp_input_name order, into inputs[n] (n ≥ gmp_n_inputs): an
+ * imposed coordinate's motion, a free one's servo reference, 0 for a free coordinate's force, the
+ * loads' histories. */
+GMP_API gmp_status gmp_scenario_inputs(const gmp_runtime* rt, double t, double* inputs, size_t n);
+/* Each coordinate's θ and θ̇ at t = 0 (the geometry's), into theta[n], theta_dot[n]. */
+GMP_API gmp_status gmp_scenario_start(const gmp_runtime* rt, double* theta, double* theta_dot,
+                                      size_t n);
+/* Its end time t_end [s]. */
+GMP_API gmp_status gmp_scenario_end_time(const gmp_runtime* rt, double* t_end);
+/* Changes it by n assignments "KEY=VALUE", all or nothing. KEY is integrator.step,
+ * integrator.rho_inf, integrator.t_end, coordinates.NAME.motion.FIELD (a coordinate with a motion)
+ * or loads[K].history.FIELD (also loads.NAME.history.FIELD), FIELD one of kind, initial,
+ * amplitude, frequency, speed, duration, as in the input file. A changed kind keeps the parameters
+ * it shares with the old kind and needs the others among the assignments. integrator.step and
+ * integrator.rho_inf also set the integrator (gmp_set_integrator). On any error nothing changes:
+ * GMP_ERR_ARGUMENT, and the message names the assignment and what is wrong. */
+GMP_API gmp_status gmp_scenario_set(gmp_runtime* rt, const char* const* assignments, size_t n);
 
 /* Deprecated (a wrapper: gmp_set_input on the coordinate's three inputs and gmp_reset_inputs for
  * an imposed coordinate, gmp_reset_coordinates for a free one). A database of one coordinate:

@@ -107,6 +107,32 @@ class Tables(unittest.TestCase):
         with self.assertRaisesRegex(gmp.Error, "gmp_reset_coordinates"):
             rt.reset_inputs(0.0)
 
+    def test_the_stored_scenario_is_case_s_in_closed_form(self):
+        # The servos' references of case S, rest-to-rest over T (s = 10 tau^3 - 15 tau^4 + 6 tau^5),
+        # from the database's /scenario; and changed as gmp-sim's --set changes them.
+        rt = gmp.Runtime(db("arm_servo.h5"))
+        t = np.linspace(0.0, 2.5, 11)
+
+        def inputs(T2):
+            U = np.zeros((len(t), 6))
+            for col, start, T in ((1, -math.pi / 2, 1.0), (4, 0.0, T2)):
+                tau = np.minimum(t / T, 1.0)
+                U[:, col] = start + math.pi / 2 * tau ** 3 * (10 - 15 * tau + 6 * tau ** 2)
+                U[:, col + 1] = math.pi / 2 * 30 * tau ** 2 * (1 - tau) ** 2 / T
+            return U
+
+        np.testing.assert_allclose(rt.scenario_inputs(t), inputs(1.0), rtol=0, atol=1e-14)
+        theta, rate = rt.scenario_start()
+        np.testing.assert_allclose(theta, [-math.pi / 2, 0.0], atol=1e-15)
+        np.testing.assert_array_equal(rate, [0.0, 0.0])
+        self.assertEqual(rt.scenario_end_time, 2.0)
+        rt.set_scenario(["coordinates.theta2.motion.duration=0.5", "integrator.t_end=1"])
+        np.testing.assert_allclose(rt.scenario_inputs(t), inputs(0.5), rtol=0, atol=1e-13)
+        self.assertEqual(rt.scenario_end_time, 1.0)
+        with self.assertRaisesRegex(gmp.Error, "frequency: is not used by kind \"rest_to_rest\""):
+            rt.set_scenario(["integrator.t_end=3", "coordinates.theta2.motion.frequency=1"])
+        self.assertEqual(rt.scenario_end_time, 1.0, "a refused change changes nothing")
+
     def test_a_damaged_path_is_a_gmp_error(self):
         with self.assertRaises(gmp.Error) as e:
             gmp.read_database(db("no_such.h5"))

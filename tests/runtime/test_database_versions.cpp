@@ -22,11 +22,14 @@ namespace {
 
 std::string db(const std::string& name) { return std::string(GMP_DB_DIR) + "/" + name; }
 
-/// A copy of fixture database `name` with the datasets `drop` and the root attributes `attrs`
-/// removed, and each group attribute `group_attrs` (group, attribute) removed.
+/// A copy of fixture database `name` with the datasets or groups `drop` and the root attributes
+/// `attrs` removed, each group attribute `group_attrs` (group, attribute) removed, and, if
+/// `minor` >= 0, the attribute version_minor set to it. /scenario (2.7) is always dropped.
 std::string downgraded(const std::string& name, const std::string& to,
-                       const std::vector<const char*>& drop, const std::vector<const char*>& attrs,
-                       const std::vector<std::pair<const char*, const char*>>& group_attrs = {}) {
+                       std::vector<const char*> drop, const std::vector<const char*>& attrs,
+                       const std::vector<std::pair<const char*, const char*>>& group_attrs = {},
+                       int minor = -1) {
+  drop.push_back(db::kGroupScenario);
   const std::string out = ::testing::TempDir() + "/" + to;
   {
     std::ifstream in(db(name), std::ios::binary);
@@ -37,6 +40,11 @@ std::string downgraded(const std::string& name, const std::string& to,
   for (const char* d : drop) EXPECT_GE(H5Ldelete(f, d, H5P_DEFAULT), 0) << d;
   for (const char* a : attrs) EXPECT_GE(H5Adelete(f, a), 0) << a;
   for (const auto& [g, a] : group_attrs) EXPECT_GE(H5Adelete_by_name(f, g, a, H5P_DEFAULT), 0) << a;
+  if (minor >= 0) {
+    const hid_t a = H5Aopen(f, db::kAttrVersionMinor, H5P_DEFAULT);
+    EXPECT_GE(H5Awrite(a, H5T_NATIVE_INT, &minor), 0);
+    H5Aclose(a);
+  }
   H5Fclose(f);
   return out;
 }
@@ -93,10 +101,11 @@ TEST(Database, ReadsAFileOfEachSupportedVersion) {
   using P = std::pair<const char*, const char*>;
   const char* vm = db::kAttrVersionMinor;
   const Version versions[] = {
-      // 2.6 as this builder writes it: one coordinate, several, the modal prestress.
-      {"2.6, one coordinate", 6, db("2eig.h5"), "2eig.h5"},
-      {"2.6, the modal prestress", 6, db("crank_motor.h5"), "crank_motor.h5"},
-      {"2.6, two free coordinates", 6, db("arm_servo.h5"), "arm_servo.h5"},
+      // 2.7 as this builder writes it: one coordinate, several, the modal prestress.
+      {"2.7, one coordinate", 7, db("2eig.h5"), "2eig.h5"},
+      {"2.7, the modal prestress", 7, db("crank_motor.h5"), "crank_motor.h5"},
+      {"2.7, two free coordinates", 7, db("arm_servo.h5"), "arm_servo.h5"},
+      {"2.6", 6, downgraded("arm_servo.h5", "v6.h5", {}, {}, {}, 6), "arm_servo.h5"},
       {"2.5", 5, downgraded("crank_motor.h5", "v5.h5", {}, {vm}), "crank_motor.h5"},
       {"2.4", 4, downgraded("arm_servo.h5", "v4.h5", {}, {vm}), "arm_servo.h5"},
       {"2.3", 3, downgraded("arm_servo.h5", "v3.h5", {db::kPsiL1}, {vm}), "arm_servo.h5"},
@@ -115,6 +124,7 @@ TEST(Database, ReadsAFileOfEachSupportedVersion) {
     const rt::Database d = rt::load_database(v.path);
     EXPECT_EQ(d.version, 2);
     EXPECT_EQ(d.version_minor, v.minor);
+    EXPECT_EQ(d.has_scenario, v.minor >= 7) << "the scenario is stored since 2.7";
     gmp_status a, b;
     const std::vector<double> got = run(v.path, 100, &a), want = run(db(v.original), 100, &b);
     ASSERT_EQ(a, GMP_OK);

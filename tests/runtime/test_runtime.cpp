@@ -785,8 +785,7 @@ TEST(GmpSim, TheSliderCrankReducedAgainstItsFullModel) {
   EXPECT_EQ(slower.code, 0) << slower.output;
   const Exec refused = run(db("crank_np2.h5") + " -o " + rom + " --set bodies.rod.elements=4");
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find(
-                "only coordinates.NAME.motion.*, loads[K].history.* and integrator.* can change"),
+  EXPECT_NE(refused.output.find("not a key of the scenario; it takes integrator.step"),
             std::string::npos)
       << refused.output;
   // The step is the simulator's: h/4 runs (4 times the rows over 0.001 s).
@@ -1014,7 +1013,9 @@ TEST(GmpSim, TheSliderCrankUnderItsMotorReducedAgainstItsFullModel) {
   ASSERT_FALSE(q.empty());
   const Exec e = run(db("crank_motor.h5") + " -o " + ::testing::TempDir() + "/motor_rom_again.csv");
   EXPECT_NE(e.output.find("coordinate phi1 free"), std::string::npos) << e.output;
-  EXPECT_NE(e.output.find("4 modes, the modal prestress"), std::string::npos)
+  EXPECT_NE(e.output.find("4 modes: 2 eigenmodes (participation >= 0.01) + 2 inertial static modes "
+                          "(unit theta'' and theta'^2), stress stiffening (modal"),
+            std::string::npos)
       << "gmp-sim says which: " << e.output;
   const test::H5Reader file(db("crank_motor.h5"));
   EXPECT_TRUE(file.has("/reduced/K3") && file.has("/reduced/K4"))
@@ -1594,10 +1595,10 @@ TEST(GmpSim, SetChangesTheScenarioButNotWhatTheDatabaseHolds) {
   const Exec refused =
       run(db("1eig_1static.h5") + " -o " + out + " --t-end 0.01 --set bodies.beam.elements=3");
   EXPECT_EQ(refused.code, 2) << refused.output;
-  EXPECT_NE(refused.output.find(
-                "--set bodies.beam.elements=3: only coordinates.NAME.motion.*, loads[K].history.* "
-                "and integrator.* can change"),
-            std::string::npos)
+  EXPECT_NE(
+      refused.output.find(
+          "--set bodies.beam.elements=3: not a key of the scenario; it takes integrator.step"),
+      std::string::npos)
       << refused.output;
   EXPECT_FALSE(std::ifstream(out).good());
   // Twice the load: the reduced model is linear in it from rest.
