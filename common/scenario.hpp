@@ -37,8 +37,38 @@ struct Scenario {
   };
   std::vector<Coordinate> coordinates;
   std::vector<Load> loads;
-  double t_end = 0.0;                 ///< [s]
+  double t_end = 0.0;                ///< [s]
   double step = 0.0, rho_inf = 0.0;  ///< the integrator [s], [1]
+
+  /// Where a runtime input comes from: function `function` (coordinate i's motion for i below the
+  /// coordinates' count, load k's history at the count plus k) and its derivative (0 to 2);
+  /// function −1 for none (a free coordinate's force: 0).
+  struct Source {
+    int function = -1, derivative = 0;
+  };
+
+  /// Every input at time t, by its source, into out[sources.size()]. Each function is evaluated
+  /// once for the inputs in a row that read it. No allocation.
+  void inputs(double t, const std::vector<Source>& sources, double* out) const {
+    const int nc = static_cast<int>(coordinates.size());
+    double d[3] = {0.0, 0.0, 0.0};
+    int evaluated = -1;
+    for (size_t k = 0; k < sources.size(); ++k) {
+      const Source& src = sources[k];
+      if (src.function < 0) {
+        out[k] = 0.0;
+        continue;
+      }
+      if (src.function != evaluated) {
+        if (src.function < nc)
+          coordinates[src.function].motion.evaluate(t, d);
+        else
+          loads[src.function - nc].history.evaluate(t, d);
+        evaluated = src.function;
+      }
+      out[k] = d[src.derivative];
+    }
+  }
 
   /// The keys that `set` takes, for messages and the docs.
   static std::string keys() {
@@ -66,7 +96,7 @@ struct Scenario {
       if (eq == std::string::npos || eq == 0) fail("not KEY=VALUE");
       const std::string key = text.substr(0, eq), value = unquoted(text.substr(eq + 1));
       if (key == "integrator.step" || key == "integrator.rho_inf" || key == "integrator.t_end") {
-        double& x = key == "integrator.step"  ? s.step
+        double& x = key == "integrator.step"    ? s.step
                     : key == "integrator.t_end" ? s.t_end
                                                 : s.rho_inf;
         if (!number(value, &x)) fail("not a finite number");
@@ -109,9 +139,8 @@ struct Scenario {
       check_function(c.motion, where + " coordinates." + c.name + ".motion");
       const double start = c.motion.value(0.0);
       if (std::abs(start - c.start) > 1e-9 * (1.0 + std::abs(c.start)))
-        throw InputError(where + " coordinates." + c.name + ".motion: starts at " +
-                         g(start) + ", but the coordinate is at " + g(c.start) +
-                         " at t = 0 (the geometry's)");
+        throw InputError(where + " coordinates." + c.name + ".motion: starts at " + g(start) +
+                         ", but the coordinate is at " + g(c.start) + " at t = 0 (the geometry's)");
     }
     for (size_t k = 0; k < loads.size(); ++k)
       check_function(loads[k].history, where + " loads[" + std::to_string(k) + "].history");
@@ -131,8 +160,9 @@ struct Scenario {
       before.coordinates[i].motion.evaluate(0.0, then);
       if (now[1] == then[1]) continue;
       if (any_free)
-        throw InputError(where + " coordinates." + c.name + ".motion: its rate at t = 0 moves from " +
-                         g(then[1]) + " to " + g(now[1]) +
+        throw InputError(where + " coordinates." + c.name +
+                         ".motion: its rate at t = 0 moves from " + g(then[1]) + " to " +
+                         g(now[1]) +
                          ", which changes the free coordinates' start rates through the joints; "
                          "rebuild the database with the new motion");
       c.start_rate = now[1];
@@ -164,7 +194,8 @@ struct Scenario {
   static void check_function(const TimeFunction& f, const std::string& what) {
     if (!(f.frequency >= 0))
       throw InputError(what + ".frequency: must be >= 0 Hz, got " + g(f.frequency));
-    if (!(f.duration > 0)) throw InputError(what + ".duration: must be > 0 s, got " + g(f.duration));
+    if (!(f.duration > 0))
+      throw InputError(what + ".duration: must be > 0 s, got " + g(f.duration));
   }
 
   /// The function a key names (its index: the coordinates', then the loads') and the field.
@@ -180,7 +211,8 @@ struct Scenario {
     for (size_t i = 0; i < coordinates.size(); ++i)
       if (head == "coordinates." + coordinates[i].name + ".motion") {
         if (!coordinates[i].has_motion)
-          (*fail)("coordinate " + coordinates[i].name + " has no motion (a free coordinate without "
+          (*fail)("coordinate " + coordinates[i].name +
+                  " has no motion (a free coordinate without "
                   "a servo)");
         return {static_cast<int>(i), field};
       }

@@ -56,15 +56,14 @@ class TensorGrid {
   };
 
   /// @throws std::invalid_argument for no axis or more than kMaxAxes, an axis of fewer than two
-  /// points (three when periodic) or not increasing, a period not beyond the axis's span, or a
+  /// points or not increasing, a period not beyond the axis's span, or a
   /// periodic axis with breaks.
   explicit TensorGrid(std::vector<Axis> axes) : axes_(std::move(axes)) {
     if (axes_.empty() || axes_.size() > kMaxAxes)
       throw std::invalid_argument("a tensor grid has 1 to 3 axes");
     for (const Axis& a : axes_) {
       const size_t n = a.points.size();
-      if (n < (a.periodic ? 3u : 2u))
-        throw std::invalid_argument("an axis needs 2 points (3 when periodic)");
+      if (n < 2) throw std::invalid_argument("an axis needs 2 points");
       for (size_t k = 1; k < n; ++k)
         if (!(a.points[k] > a.points[k - 1]))
           throw std::invalid_argument("an axis's points must increase strictly");

@@ -639,6 +639,23 @@ Database load_database(const std::string& path) {
   return d;
 }
 
+std::vector<Scenario::Source> scenario_sources(const Database& d) {
+  std::vector<Scenario::Source> k;
+  const int nc = static_cast<int>(d.axes.size());
+  for (int i = 0; i < nc; ++i) {
+    if (d.axes[i].imposed)
+      k.insert(k.end(), {{i, 0}, {i, 1}, {i, 2}});
+    else if (d.axes[i].law.servo)
+      k.insert(k.end(), {{-1, 0}, {i, 0}, {i, 1}});
+    else
+      k.push_back({-1, 0});
+  }
+  int load = 0;
+  for (size_t l = 0; l < d.load_names.size(); ++l)
+    if (!d.load_constant[l]) k.push_back({nc + load++, 0});
+  return k;
+}
+
 std::vector<double> read_psi(const Database& db) {
   h5::QuietErrors quiet;
   Database::FileStamp now;

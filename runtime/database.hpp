@@ -90,6 +90,9 @@ struct Database {
 /// @throws Failure (GMP_ERR_FILE or GMP_ERR_FORMAT) naming the dataset.
 Database load_database(const std::string& path);
 
+/// Each of the database's inputs (db::input_names order) as a source in its scenario.
+std::vector<Scenario::Source> scenario_sources(const Database& d);
+
 /// Ψ of a database that load_database read, from its file: [N × n × nδ], finite.
 /// @throws Failure (GMP_ERR_FILE, or GMP_ERR_FORMAT without /modes/psi or with another shape).
 std::vector<double> read_psi(const Database& db);

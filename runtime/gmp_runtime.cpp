@@ -2,7 +2,6 @@
 // the boundary, and reports failures as a status plus a message.
 #include "gmp_runtime.h"
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -26,11 +25,9 @@ struct gmp_runtime {
       kAlive;  ///< cleared by gmp_close: a stale pointer is caught on a best-effort basis
   std::unique_ptr<gmp::rt::Engine>
       sim;  ///< Simulator (one coordinate) or TensorSimulator (several)
-  /// The database's scenario as gmp_scenario_set leaves it, and where each input comes from in it:
-  /// {function, derivative}, the function a coordinate's motion (its index) or a load's history
-  /// (the coordinates' count plus its index), −1 for none (a free coordinate's force: 0).
+  /// The database's scenario as gmp_scenario_set leaves it, and where each input comes from in it.
   gmp::Scenario scenario;
-  std::vector<std::array<int, 2>> scenario_inputs;
+  std::vector<gmp::Scenario::Source> scenario_inputs;
 };
 
 namespace {
@@ -100,24 +97,6 @@ gmp_status set_coordinate_inputs(gmp::rt::Engine& s, const char* call, const dou
   return GMP_OK;
 }
 
-/// Each input's source in the scenario, in the database's input order (db::input_names).
-std::vector<std::array<int, 2>> scenario_sources(const gmp::rt::Database& d) {
-  std::vector<std::array<int, 2>> k;
-  const int nc = static_cast<int>(d.axes.size());
-  for (int i = 0; i < nc; ++i) {
-    if (d.axes[i].imposed)
-      k.insert(k.end(), {{i, 0}, {i, 1}, {i, 2}});
-    else if (d.axes[i].law.servo)
-      k.insert(k.end(), {{-1, 0}, {i, 0}, {i, 1}});
-    else
-      k.push_back({-1, 0});
-  }
-  int load = 0;
-  for (size_t l = 0; l < d.load_names.size(); ++l)
-    if (!d.load_constant[l]) k.push_back({nc + load++, 0});
-  return k;
-}
-
 /// GMP_ERR_STATE if the database stores no scenario (before 2.7).
 gmp_status has_scenario(gmp::rt::Engine& s, const char* call) {
   if (s.database().has_scenario) return GMP_OK;
@@ -160,7 +139,7 @@ gmp_status gmp_open(const char* path, gmp_interpolation interpolation, gmp_runti
     else
       rt->sim = std::make_unique<gmp::rt::Simulator>(std::move(db), interpolation);
     rt->scenario = rt->sim->database().scenario;
-    rt->scenario_inputs = scenario_sources(rt->sim->database());
+    rt->scenario_inputs = gmp::rt::scenario_sources(rt->sim->database());
     if (rt->scenario_inputs.size() != rt->sim->input_names().size())
       throw gmp::rt::Failure(GMP_ERR_FORMAT,
                              std::string(path) + ": the scenario's inputs are not the runtime's");
@@ -391,24 +370,7 @@ gmp_status gmp_scenario_inputs(const gmp_runtime* rt, double t, double* inputs, 
     s.set_message("gmp_scenario_inputs: n is less than gmp_n_inputs");
     return GMP_ERR_ARGUMENT;
   }
-  const int nc = static_cast<int>(rt->scenario.coordinates.size());
-  double d[3] = {0.0, 0.0, 0.0};
-  int evaluated = -1;  // a coordinate's inputs follow one another: one evaluation for them
-  for (size_t k = 0; k < rt->scenario_inputs.size(); ++k) {
-    const auto [f, derivative] = rt->scenario_inputs[k];
-    if (f < 0) {
-      inputs[k] = 0.0;
-      continue;
-    }
-    if (f != evaluated) {
-      if (f < nc)
-        rt->scenario.coordinates[f].motion.evaluate(t, d);
-      else
-        rt->scenario.loads[f - nc].history.evaluate(t, d);
-      evaluated = f;
-    }
-    inputs[k] = d[derivative];
-  }
+  rt->scenario.inputs(t, rt->scenario_inputs, inputs);
   return GMP_OK;
 }
 

@@ -40,10 +40,6 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   if (gridded_.empty())
     throw Failure(GMP_ERR_FORMAT, where + "every coordinate is invariant: no grid");
   pairs_ = s_ * (s_ + 1) / 2;
-  if (!db_.K3.empty() || !db_.K4.empty())
-    throw Failure(GMP_ERR_FORMAT,
-                  where + "the modal prestress (" + db::kK3 + ", " + db::kK4 +
-                      ") is for one coordinate: the one-coordinate engine steps it");
   // One coordinate needs no m2: it enters the θ equation as m2_k;jm − m2_j;km, zero for s = 1.
   if (s_ == 1 && db_.m2.empty()) db_.m2.assign(static_cast<size_t>(db_.n_points) * nd_, 0.0);
   if (any_free_ && db_.m2.empty())
@@ -105,6 +101,12 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
     force_table_ = TensorTable(*grid_, db_.prestress_force, 3 * nd_, kind);
     force_buf_.assign(3 * static_cast<size_t>(nd_), 0.0);
     stiffening_ = true;
+  }
+  modal_ = !db_.K3.empty();
+  if (modal_) {  // K3 then K4 per point (both symmetric: either storage order reads the same)
+    const int n3 = nd2 * nd_, n4 = nd2 * nd2;
+    k34_table_ =
+        TensorTable(*grid_, gather(middle, n3 + n4, {{&db_.K3, n3}, {&db_.K4, n4}}), n3 + n4, kind);
   }
   theta_equations_ = !db_.m2.empty();
   if (theta_equations_) {  // the rigid inertia's tables, for the θ equations
@@ -244,9 +246,11 @@ void TensorSimulator::size_work_space() {
   for (int i = 0; i < kMaxAxes; ++i) G1_[i].setZero(nd_, nd_), G1_prev_[i].setZero(nd_, nd_);
   for (Vec* v : {&f_, &tol_, &r_, &x_, &d_, &v_, &acc_, &a_}) v->setZero(nd_);
   lu_ = Eigen::PartialPivLU<Mat>(nd_);
+  if (modal_) k34_.assign(k34_table_.size(), 0.0);
   if (theta_equations_) {
     fbuf_.assign(free_width_, 0.0);
     for (int a = 0; a < s_; ++a) {  // an invariant coordinate's slopes of the step tables stay 0
+      if (modal_) dk34_[a].assign(k34_table_.size(), 0.0);
       dstep_[a].assign(step_width_, 0.0);
       dfree_[a].assign(free_width_, 0.0);
       dload_[a].assign(std::max(load_width_, 1), 0.0);
@@ -344,6 +348,7 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
       if (stiffening_) Ke_ += w2 * Eigen::Map<const RowMat>(Kg2 + pair * nd2, nd, nd);
     }
   }
+  if (modal_) k34_table_.value(cell, k34_.data());
   if (prestress_force_) {  // one imposed coordinate: −(θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22)
     force_table_.value(cell, force_buf_.data());
     const double* p = force_buf_.data();
@@ -438,8 +443,16 @@ gmp_status TensorSimulator::step() {
 
   // Predictor, then Newton (the reduced ODE is linear: one solve, one check).
   const double h = h_;
-  if (!linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_, acc_, a_, S_, lu_,
-                         r_, x_, &last_iterations_))
+  // With the modal prestress the elastic force is nonlinear in δ: Newton on its force and tangent.
+  auto modal = [this](const Vec& d, Vec& F, Mat& Kt) {
+    modal_prestress_terms(k34_.data(), nd_, d, &Kt, &F, nullptr);
+  };
+  const bool ok = modal_ ? linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_,
+                                             acc_, a_, S_, lu_, r_, x_, &last_iterations_,
+                                             NonlinearForce<decltype(modal)>{modal})
+                         : linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_,
+                                             acc_, a_, S_, lu_, r_, x_, &last_iterations_);
+  if (!ok)
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                 t_ + h);
   for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];

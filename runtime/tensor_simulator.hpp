@@ -108,6 +108,12 @@ class TensorSimulator final : public Engine {
   TensorTable y0_table_;  ///< one coordinate's y0, Hermite with its stored slopes dy0 (if any)
   bool prestress_force_ = false;
   std::vector<double> force_buf_;
+  /// The modal prestress (/reduced/K3, K4): the potential's cubic and quartic terms in δ, one table
+  /// of nδ³ + nδ⁴ per point; at θ (k34_) and its slopes along each θ_a (dk34_, free coordinates).
+  bool modal_ = false;
+  TensorTable k34_table_;
+  std::vector<double> k34_;
+  std::array<std::vector<double>, kMaxAxes> dk34_;
   /// Per slice (invariant sample): the loads' Ψᵀ f_k (n_l nδ), and the outputs' y0, Y, Y2.
   /// Per slice Ψ (n nδ), once load_dofs has read it.
   std::vector<TensorTable> load_tables_, output_tables_, psi_tables_;

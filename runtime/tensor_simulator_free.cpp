@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "runtime/linear_step.hpp"
 #include "runtime/tensor_simulator.hpp"
 
 namespace gmp::rt {
@@ -63,6 +64,7 @@ void TensorSimulator::slopes(const TensorCell& cell, const double* w, const doub
       order[g] = 1;
       step_table_.derivative(cell, order, dstep_[a].data());
       free_table_.derivative(cell, order, dfree_[a].data());
+      if (modal_) k34_table_.derivative(cell, order, dk34_[a].data());
       order[g] = 0;
     }
     if (n_loads_ == 0) continue;
@@ -111,6 +113,13 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
     JE_.setZero();
     JE_.bottomRightCorner(nd, nd) = bp * Mr_ + gp * C_ + kf * Ke_;
   }
+  if (modal_) {  // the modal prestress's force F(δ) and tangent (linear_step.hpp)
+    Vec F;
+    Mat Kt;
+    modal_prestress_terms(k34_.data(), nd, d, &Kt, &F, nullptr);
+    rE_.tail(nd) += F;
+    if (jacobian) JE_.bottomRightCorner(nd, nd) += kf * Kt;
+  }
 
   for (int k = 0; k < s; ++k) {
     if (!free_[k] && !all_rows) {  // imposed: its correction is 0
@@ -152,6 +161,13 @@ void TensorSimulator::free_equations(const double* th, const double* thd, const 
     const Vec dKd = SQ(dstep_[k].data() + o_K_) * d;
     r += 0.5 * d.dot(dKd);
     row += kf * dKd;
+    if (modal_) {  // + ∂V/∂θ_k at fixed δ of the modal prestress's cubic and quartic terms
+      double dV = 0.0;
+      Vec dF;
+      modal_prestress_terms(dk34_[k].data(), nd, d, nullptr, &dF, &dV);
+      r += dV;
+      row += kf * dF;
+    }
     for (int l = 0; l < nl; ++l) {
       const double a = amp_[l];
       if (a == 0.0) continue;
@@ -366,6 +382,11 @@ double TensorSimulator::energy() {
   const Vec& d = d_;
   const Vec& v = v_;
   double T = 0.5 * v.dot(Mr_ * v), V = 0.5 * d.dot(Kr_ * d);
+  if (modal_) {  // + the potential's cubic and quartic terms
+    double Vm = 0.0;
+    modal_prestress_terms(k34_.data(), nd, d, nullptr, nullptr, &Vm);
+    V += Vm;
+  }
   for (int i = 0; i < s; ++i) {
     T += thd_[i] * (VC(b + o_g1_ + i * nd) + G1_[i] * d).dot(v);
     for (int j = 0; j < s; ++j) {

@@ -51,7 +51,8 @@ std::string error_of(Scenario& s, const std::vector<std::string>& sets) {
 
 TEST(Scenario, ANewAmplitudeAndFrequencyGiveTheHarmonicClosedForm) {
   Scenario s = slider();
-  s.set({"coordinates.theta.motion.amplitude=0.05", "coordinates.theta.motion.frequency=5"}, "--set");
+  s.set({"coordinates.theta.motion.amplitude=0.05", "coordinates.theta.motion.frequency=5"},
+        "--set");
   const double t = 0.013, w = 2 * M_PI * 5;
   const std::vector<double> got = at(s.coordinates[0].motion, t);
   EXPECT_DOUBLE_EQ(got[0], 0.2 + 0.05 * std::sin(w * t));
@@ -61,16 +62,17 @@ TEST(Scenario, ANewAmplitudeAndFrequencyGiveTheHarmonicClosedForm) {
 
 TEST(Scenario, AChangedKindNeedsTheParametersItDoesNotShareAndNothingChangesWithout) {
   Scenario s = slider();
-  const std::string e = error_of(s, {"coordinates.theta.motion.kind=speed_ramp_cosine",
-                                     "coordinates.theta.motion.speed=0.5"});
+  const std::string e = error_of(
+      s, {"coordinates.theta.motion.kind=speed_ramp_cosine", "coordinates.theta.motion.speed=0.5"});
   EXPECT_NE(e.find("kind \"speed_ramp_cosine\" also needs duration"), std::string::npos) << e;
-  EXPECT_NE(e.find("--set coordinates.theta.motion.kind=speed_ramp_cosine"), std::string::npos) << e;
+  EXPECT_NE(e.find("--set coordinates.theta.motion.kind=speed_ramp_cosine"), std::string::npos)
+      << e;
   EXPECT_EQ(at(s.coordinates[0].motion, 0.013), at(slider().coordinates[0].motion, 0.013))
       << "a refused change leaves the scenario as it was";
   // Given both, in either order: ḟ = v (1 − cos(π t / T)) / 2 up to T, f(0) = initial.
   Scenario a = slider(), b = slider();
-  a.set({"coordinates.theta.motion.kind=\"speed_ramp_cosine\"", "coordinates.theta.motion.speed=0.5",
-         "coordinates.theta.motion.duration=0.1"},
+  a.set({"coordinates.theta.motion.kind=\"speed_ramp_cosine\"",
+         "coordinates.theta.motion.speed=0.5", "coordinates.theta.motion.duration=0.1"},
         "--set");
   b.set({"coordinates.theta.motion.duration=0.1", "coordinates.theta.motion.speed=0.5",
          "coordinates.theta.motion.kind=speed_ramp_cosine"},
@@ -146,8 +148,9 @@ TEST(Scenario, AnImposedRateAtTheStartMovesOnlyWhenNoCoordinateIsFree) {
                    "1.256637061, which changes the free coordinates' start rates"),
             std::string::npos)
       << e;
-  EXPECT_NE(error_of(m, {"coordinates.phi.motion.amplitude=1"}).find("coordinate phi has no motion"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(m, {"coordinates.phi.motion.amplitude=1"}).find("coordinate phi has no motion"),
+      std::string::npos);
   m.set({"coordinates.theta.motion.amplitude=0.02", "coordinates.theta.motion.frequency=20"},
         "--set");  // the same rate at t = 0
   EXPECT_EQ(m.coordinates[1].start_rate, 3.0);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <functional>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -238,6 +239,25 @@ TEST(TensorGrid, APeriodicAxisWrapsWithoutASeamAndConvergesAtItsOrder) {
       }
       previous[k] = err;
     }
+  }
+}
+
+TEST(TensorGrid, APeriodicAxisOfTwoPointsIsTheTwoChordsOfItsPeriod) {
+  // Points 0 and 2 on a period of 5: between them the chord from f(0) to f(2), then from 2 to 5 ≡ 0
+  // the chord back to f(0), whose slope the derivative gives; a period on or back is the same.
+  const TensorGrid g({{{0.0, 2.0}, true, 5.0}});
+  const std::vector<double> f = {1.0, 7.0};
+  const TensorTable t(g, f, 1, Interpolation::linear);
+  for (const auto& [x, want, slope] :
+       {std::tuple{0.5, 2.5, 3.0}, {3.5, 4.0, -2.0}, {3.5 - 5.0, 4.0, -2.0}, {12.0, 7.0, -2.0}}) {
+    TensorCell c;
+    ASSERT_TRUE(g.locate(&x, &c)) << x;
+    double v, d;
+    const int order[1] = {1};
+    t.value(c, &v);
+    t.derivative(c, order, &d);
+    EXPECT_NEAR(v, want, 1e-14) << x;
+    EXPECT_NEAR(d, slope, 1e-14) << x;
   }
 }
 

@@ -5,8 +5,8 @@
 // other's tables, products and back-transformation.
 //
 // What the engine of several coordinates does not do yet for one coordinate (the drive torque
-// and free coordinates, the modal prestress, the one-coordinate engine's cubic slopes and y0
-// Hermite: docs/theory.md, "One core") keeps the other databases out of this test.
+// and stress stiffening with a free coordinate, the one-coordinate engine's cubic slopes:
+// docs/theory.md, "One core") keeps the other databases out of this test.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -27,38 +27,26 @@ namespace {
 
 using gmp::rt::Engine;
 
-/// Every output of `steps` steps of both engines in the scenario of the database's input (the
-/// coordinate's motion, the loads' histories): the largest difference over time relative to the
-/// output's largest value (each output's worst; an output one engine has and the other not: ∞).
+/// Every output of `steps` steps of both engines in the scenario the database stores (the
+/// coordinate's motion or servo reference, the loads' histories, its start): the largest
+/// difference over time relative to the output's largest value (each output's worst; an output
+/// one engine has and the other not: ∞).
 double largest_difference(Engine& a, Engine& b, int steps, std::string* which) {
-  const gmp::MechanismSpec spec = gmp::parse_mechanism(a.database().input_text, a.database().path);
-  const gmp::TimeFunction& motion = spec.coordinates.at(0).motion;
-  std::vector<std::pair<int, const gmp::TimeFunction*>> loads;
-  const std::vector<std::string>& names = a.input_names();
-  for (const gmp::LoadSpec& l : spec.loads)
-    for (size_t k = 0; k < names.size(); ++k)
-      if (names[k] == l.name) loads.emplace_back(static_cast<int>(k), &l.history);
+  const gmp::Scenario& scenario = a.database().scenario;
+  EXPECT_TRUE(a.database().has_scenario) << a.database().path;
+  const std::vector<gmp::Scenario::Source> sources = gmp::rt::scenario_sources(a.database());
   const int no = a.database().n_out;
   EXPECT_EQ(a.input_names(), b.input_names());
-  double in[3];
-  // An imposed coordinate's inputs: its motion; a free one's: no host force, and a servo's
-  // reference from the motion.
-  const bool imposed = a.imposed(),
-             servo = names.size() > 2 && names[1].find("_ref") != std::string::npos;
+  std::vector<double> u(sources.size());
   auto set = [&](Engine& e, double t) {
-    motion.evaluate(t, in);
-    for (int k = 0; k < 3 && imposed; ++k) EXPECT_EQ(e.set_input(k, in[k]), GMP_OK) << e.message();
-    for (int k = 1; k < 3 && servo; ++k) EXPECT_EQ(e.set_input(k, in[k - 1]), GMP_OK);
-    for (const auto& [k, history] : loads)
-      EXPECT_EQ(e.set_input(k, history->value(t)), GMP_OK) << e.message();
+    scenario.inputs(t, sources, u.data());
+    for (size_t k = 0; k < u.size(); ++k)
+      EXPECT_EQ(e.set_input(static_cast<int>(k), u[k]), GMP_OK) << e.message();
   };
   set(a, 0.0), set(b, 0.0);
   // A free coordinate starts where the geometry puts it, with its initial rate.
-  Eigen::VectorXd q0, v0;
-  const gmp::Mechanism model(spec);
-  model.initial_state(q0, v0);
-  const int dof = model.rigid_coordinates().at(0).dof;
-  const double theta0 = q0(dof), rate0 = v0(dof);
+  const double theta0 = scenario.coordinates.at(0).start,
+               rate0 = scenario.coordinates.at(0).start_rate;
   EXPECT_EQ(a.reset_coordinates(0.0, &theta0, &rate0), GMP_OK) << a.message();
   EXPECT_EQ(b.reset_coordinates(0.0, &theta0, &rate0), GMP_OK) << b.message();
   std::vector<double> ya(no), yb(no), diff(no, 0.0), peak(no, 0.0);
@@ -84,17 +72,42 @@ double largest_difference(Engine& a, Engine& b, int steps, std::string* which) {
   return worst;
 }
 
+/// Whether `e` steps `steps` steps of its database's scenario with every output finite.
+bool steps_its_scenario(Engine& e, int steps) {
+  const gmp::Scenario& scenario = e.database().scenario;
+  const std::vector<gmp::Scenario::Source> sources = gmp::rt::scenario_sources(e.database());
+  std::vector<double> u(sources.size()), y(e.database().n_out);
+  auto set = [&](double t) {
+    scenario.inputs(t, sources, u.data());
+    for (size_t k = 0; k < u.size(); ++k) e.set_input(static_cast<int>(k), u[k]);
+  };
+  set(0.0);
+  const double theta0 = scenario.coordinates.at(0).start,
+               rate0 = scenario.coordinates.at(0).start_rate;
+  if (e.reset_coordinates(0.0, &theta0, &rate0) != GMP_OK) return false;
+  for (int n = 1; n <= steps; ++n) {
+    set(n * e.step_size());
+    if (e.step() != GMP_OK) return false;
+    e.outputs(y.data());
+    for (int k = 0; k < e.database().n_out; ++k)
+      if (e.database().output_names[k] != "energy" && !std::isfinite(y[k])) return false;
+  }
+  return true;
+}
+
 /// Why the engine of several coordinates refuses a database of one, by the rule it states at
 /// open: "" if it should step it.
 std::string expected_refusal(const gmp::rt::Database& d) {
   bool stiff = false;
   for (const std::vector<double>* v : {&d.prestress_force, &d.Kg1, &d.Kg2})
     for (double x : *v) stiff = stiff || x != 0.0;
-  if (!d.K3.empty()) return "the modal prestress";
   if (stiff && !d.imposed) return "stress stiffening with a free coordinate";
-  if (!d.load_K.empty() && !d.imposed) return "load stiffening";
-  if (d.periodic && d.theta.size() < 3) return "an axis needs";
   return "";
+}
+
+/// Why the one-coordinate engine refuses one that the engine of several steps: "" if it steps it.
+std::string refused_by_the_one_coordinate_engine(const gmp::rt::Database& d) {
+  return !d.load_K.empty() && !d.imposed ? "load stiffening (/loads/K) with a free coordinate" : "";
 }
 
 TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes) {
@@ -107,8 +120,9 @@ TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes)
   // engine's fixed-size kernels and on its general path. The drive torque is left out: the
   // engines' θ equations differ in the stress stiffening's share (measured 2.7e-3 of the peak
   // with the tangent prestress, 4e-4 with the stress part). What the engine refuses must be what
-  // its rules say (the modal prestress; stress stiffening with a free coordinate: docs/theory.md).
-  int compared = 0, refused = 0;
+  // its rules say (stress stiffening with a free coordinate: docs/theory.md). With the modal
+  // prestress both iterate Newton on the elastic force, to the δ tolerance.
+  int compared = 0, refused = 0, only_several = 0;
   for (const auto& entry : std::filesystem::directory_iterator(GMP_DB_DIR)) {
     const std::string path = entry.path().string(), name = entry.path().filename().string();
     if (entry.path().extension() != ".h5") continue;
@@ -124,6 +138,19 @@ TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes)
         std::printf("  %-28s refused: %s\n", name.c_str(), why.c_str());
       }
       ++refused;
+      continue;
+    }
+    if (const std::string one = refused_by_the_one_coordinate_engine(d); !one.empty()) {
+      try {
+        gmp::rt::Simulator refusing(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
+        ADD_FAILURE() << name << ": the one-coordinate engine opened it, though " << one;
+      } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find(one), std::string::npos) << name << ": " << e.what();
+      }
+      gmp::rt::TensorSimulator several(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
+      EXPECT_TRUE(steps_its_scenario(several, 2000)) << name;
+      std::printf("  %-28s only the engine of several steps it (%s)\n", name.c_str(), one.c_str());
+      ++only_several;
       continue;
     }
     for (bool fixed : {true, false}) {
@@ -143,7 +170,8 @@ TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes)
     }
     ++compared;
   }
-  std::printf("  %d databases compared, %d refused\n", compared, refused);
+  std::printf("  %d databases compared, %d refused, %d stepped by the engine of several alone\n",
+              compared, refused, only_several);
   EXPECT_GE(compared, 40);
 }
 

@@ -53,12 +53,14 @@ std::vector<double> inputs_from_the_input(gmp_runtime* rt, const MechanismSpec& 
     if (const int r = gmp_input_index(rt, (name + "_ref").c_str()); r >= 0)
       u[r] = g[0], u[r + 1] = g[1];
   }
-  for (const LoadSpec& l : spec.loads) u.at(gmp_input_index(rt, l.name.c_str())) = l.history.value(t);
+  for (const LoadSpec& l : spec.loads)
+    u.at(gmp_input_index(rt, l.name.c_str())) = l.history.value(t);
   return u;
 }
 
 /// The stored scenario against the input's at t = 0, inside, at and past t_end.
-void expect_the_input_scenario(gmp_runtime* rt, const MechanismSpec& spec, const std::string& what) {
+void expect_the_input_scenario(gmp_runtime* rt, const MechanismSpec& spec,
+                               const std::string& what) {
   SCOPED_TRACE(what);
   const Mechanism model(spec);
   double t_end = 0;
@@ -99,7 +101,8 @@ TEST(Scenario, EveryDatabaseStoresTheScenarioOfItsInput) {
 
 TEST(Scenario, ItsChangesAreTheInputsSetWhereBothApply) {
   const std::pair<const char*, std::vector<std::string>> cases[] = {
-      {"crank_np1.h5", {"coordinates.phi1.motion.speed=100", "coordinates.phi1.motion.duration=0.02"}},
+      {"crank_np1.h5",
+       {"coordinates.phi1.motion.speed=100", "coordinates.phi1.motion.duration=0.02"}},
       {"2eig.h5", {"loads[0].history.amplitude=2", "integrator.step=4e-5", "integrator.t_end=0.1"}},
       {"2eig.h5", {"coordinates.theta.motion.frequency=3", "integrator.rho_inf=0.5"}},
       {"arm.h5", {"coordinates.theta2.motion.amplitude=1.0"}},
