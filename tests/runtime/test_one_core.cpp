@@ -31,28 +31,43 @@ using gmp::rt::Engine;
 /// coordinate's motion or servo reference, the loads' histories, its start): the largest
 /// difference over time relative to the output's largest value (each output's worst; an output
 /// one engine has and the other not: ∞).
+/// The scenario an engine's database stores: every input at t (set), and the start (start: a
+/// free coordinate where the geometry puts it, with its initial rate).
+class ScenarioDriver {
+ public:
+  explicit ScenarioDriver(const gmp::rt::Database& d)
+      : scenario_(d.scenario), sources_(gmp::rt::scenario_sources(d)), u_(sources_.size()) {
+    EXPECT_TRUE(d.has_scenario) << d.path;
+  }
+  bool set(Engine& e, double t) {
+    scenario_.inputs(t, sources_, u_.data());
+    bool ok = true;
+    for (size_t k = 0; k < u_.size(); ++k)
+      ok = e.set_input(static_cast<int>(k), u_[k]) == GMP_OK && ok;
+    return ok;
+  }
+  bool start(Engine& e) {
+    const double theta0 = scenario_.coordinates.at(0).start,
+                 rate0 = scenario_.coordinates.at(0).start_rate;
+    return set(e, 0.0) && e.reset_coordinates(0.0, &theta0, &rate0) == GMP_OK;
+  }
+
+ private:
+  const gmp::Scenario& scenario_;
+  std::vector<gmp::Scenario::Source> sources_;
+  std::vector<double> u_;
+};
+
 double largest_difference(Engine& a, Engine& b, int steps, std::string* which) {
-  const gmp::Scenario& scenario = a.database().scenario;
-  EXPECT_TRUE(a.database().has_scenario) << a.database().path;
-  const std::vector<gmp::Scenario::Source> sources = gmp::rt::scenario_sources(a.database());
+  ScenarioDriver drive(a.database());
   const int no = a.database().n_out;
   EXPECT_EQ(a.input_names(), b.input_names());
-  std::vector<double> u(sources.size());
-  auto set = [&](Engine& e, double t) {
-    scenario.inputs(t, sources, u.data());
-    for (size_t k = 0; k < u.size(); ++k)
-      EXPECT_EQ(e.set_input(static_cast<int>(k), u[k]), GMP_OK) << e.message();
-  };
-  set(a, 0.0), set(b, 0.0);
-  // A free coordinate starts where the geometry puts it, with its initial rate.
-  const double theta0 = scenario.coordinates.at(0).start,
-               rate0 = scenario.coordinates.at(0).start_rate;
-  EXPECT_EQ(a.reset_coordinates(0.0, &theta0, &rate0), GMP_OK) << a.message();
-  EXPECT_EQ(b.reset_coordinates(0.0, &theta0, &rate0), GMP_OK) << b.message();
+  EXPECT_TRUE(drive.start(a)) << a.message();
+  EXPECT_TRUE(drive.start(b)) << b.message();
   std::vector<double> ya(no), yb(no), diff(no, 0.0), peak(no, 0.0);
   for (int n = 1; n <= steps; ++n) {
     const double t = n * a.step_size();
-    set(a, t), set(b, t);
+    EXPECT_TRUE(drive.set(a, t) && drive.set(b, t));
     EXPECT_EQ(a.step(), GMP_OK) << a.message();
     EXPECT_EQ(b.step(), GMP_OK) << b.message();
     a.outputs(ya.data()), b.outputs(yb.data());
@@ -74,20 +89,11 @@ double largest_difference(Engine& a, Engine& b, int steps, std::string* which) {
 
 /// Whether `e` steps `steps` steps of its database's scenario with every output finite.
 bool steps_its_scenario(Engine& e, int steps) {
-  const gmp::Scenario& scenario = e.database().scenario;
-  const std::vector<gmp::Scenario::Source> sources = gmp::rt::scenario_sources(e.database());
-  std::vector<double> u(sources.size()), y(e.database().n_out);
-  auto set = [&](double t) {
-    scenario.inputs(t, sources, u.data());
-    for (size_t k = 0; k < u.size(); ++k) e.set_input(static_cast<int>(k), u[k]);
-  };
-  set(0.0);
-  const double theta0 = scenario.coordinates.at(0).start,
-               rate0 = scenario.coordinates.at(0).start_rate;
-  if (e.reset_coordinates(0.0, &theta0, &rate0) != GMP_OK) return false;
+  ScenarioDriver drive(e.database());
+  std::vector<double> y(e.database().n_out);
+  if (!drive.start(e)) return false;
   for (int n = 1; n <= steps; ++n) {
-    set(n * e.step_size());
-    if (e.step() != GMP_OK) return false;
+    if (!drive.set(e, n * e.step_size()) || e.step() != GMP_OK) return false;
     e.outputs(y.data());
     for (int k = 0; k < e.database().n_out; ++k)
       if (e.database().output_names[k] != "energy" && !std::isfinite(y[k])) return false;
@@ -243,6 +249,68 @@ TEST(OneCore, TheTwoEnginesDriveTorquesAgainstTheFullModel) {
         name, 100 * ea, 100 * eb);
     EXPECT_LT(ea, 0.015);
     EXPECT_LE(eb, ea) << name;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+/// Every output at t = 0, h, ... of `steps` steps of `e` in the scenario its database stores.
+std::vector<std::vector<double>> output_series(Engine& e, int steps) {
+  ScenarioDriver drive(e.database());
+  std::vector<double> y(e.database().n_out);
+  std::vector<std::vector<double>> out;
+  EXPECT_TRUE(drive.start(e)) << e.message();
+  e.outputs(y.data());
+  out.push_back(y);
+  for (int n = 1; n <= steps; ++n) {
+    EXPECT_TRUE(drive.set(e, n * e.step_size()));
+    EXPECT_EQ(e.step(), GMP_OK) << e.message();
+    e.outputs(y.data());
+    out.push_back(y);
+  }
+  return out;
+}
+
+TEST(OneCore, ItsCubicRuleIsAsAccurateAsTheOneCoordinateEnginesAgainstTheFullModel) {
+  // The engines interpolate cubic differently (docs/theory.md, "One core"): the one core takes
+  // every table of the step cubic, the one-coordinate engine keeps G1, H and the tolerance linear.
+  // Against gmp-fom over each input's scenario (RMS error of the flexible output, relative to its
+  // RMS), measured one-coordinate engine / one core: the slider beam 1eig_1static 1.769e-3 /
+  // 1.767e-3, at 51 split points 1.779e-3 / 1.863e-3; case C 6.28e-4 / 6.25e-4, case M 1.907e-3 /
+  // 1.910e-3, C with the modal prestress 3.06e-4 / 3.02e-4. Neither rule is the more accurate, so
+  // the one core keeps its own, the one rule for every table.
+  const std::pair<const char*, const char*> cases[] = {{"1eig_1static.h5", "tip_w"},
+                                                       {"refine_51.h5", "tip_w"},
+                                                       {"crank_np1.h5", "w_mid"},
+                                                       {"crank_motor.h5", "w_mid"},
+                                                       {"crank_modal.h5", "w_mid"}};
+  for (const auto& [name, output] : cases) {
+    const std::string path = std::string(GMP_DB_DIR) + "/" + name;
+    const gmp::rt::Database d = gmp::rt::load_database(path);
+    const int o = static_cast<int>(std::find(d.output_names.begin(), d.output_names.end(), output) -
+                                   d.output_names.begin());
+    ASSERT_LT(o, d.n_out) << name;
+    const gmp::MechanismSpec spec = gmp::parse_mechanism(d.input_text, path);
+    const gmp::Mechanism model(spec);
+    std::vector<double> full, y(model.output_names().size());
+    gmp::simulate_model(model, spec.integrator.rho_inf, spec.integrator.step, spec.integrator.t_end,
+                        [&](const gmp::DaeState& s) {
+                          model.outputs(s.t, s.q, s.v, s.lambda, y.data());
+                          full.push_back(y[o]);
+                        });
+    const int steps = static_cast<int>(full.size()) - 1;
+    gmp::rt::Simulator one(gmp::rt::load_database(path), GMP_INTERP_CUBIC);
+    gmp::rt::TensorSimulator several(gmp::rt::load_database(path), GMP_INTERP_CUBIC);
+    std::vector<double> a, b;
+    for (const std::vector<double>& row : output_series(one, steps)) a.push_back(row[o]);
+    for (const std::vector<double>& row : output_series(several, steps)) b.push_back(row[o]);
+    const double ea = relative_rms(a, full), eb = relative_rms(b, full);
+    std::printf("  %-16s %-6s cubic against gmp-fom: one-coordinate engine %.4e, one core %.4e\n",
+                name, output, ea, eb);
+    EXPECT_LT(eb, 1.1 * ea) << name;
+    EXPECT_LT(ea, 1.1 * eb) << name;
   }
 }
 
