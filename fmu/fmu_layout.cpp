@@ -22,7 +22,8 @@ Variable variable(std::string name, std::string units, std::string description, 
   return v;
 }
 
-/// The units of an input, from its name's suffix and the coordinate's units.
+/// The units of an input, from its name's suffix and its coordinate's units ("" if it is not one
+/// of that coordinate's).
 std::string input_units(const std::string& name, const std::string& coordinate,
                         const std::string& u) {
   const bool linear = u == "m";
@@ -30,31 +31,34 @@ std::string input_units(const std::string& name, const std::string& coordinate,
   if (name == coordinate + "_dot" || name == coordinate + "_ref_dot") return u + "/s";
   if (name == coordinate + "_ddot") return u + "/s2";
   if (name == coordinate + "_force") return linear ? "N" : "N m";
-  return "1";
+  return "";
 }
 
 }  // namespace
 
 Layout layout(gmp_runtime* rt, const std::string& db_path) {
   Layout l;
-  l.coordinate = gmp_coordinate_name(rt);
-  l.imposed = gmp_coordinate_imposed(rt) != 0;
+  const int S = gmp_n_coordinates(rt);
+  std::vector<std::string> units;
+  l.imposed = false;
+  for (int i = 0; i < S; ++i) {
+    l.coordinates.push_back(gmp_coordinate_name_at(rt, i));
+    units.push_back(gmp_coordinate_units_at(rt, i));
+    // A coordinate is imposed if its name is an input (its θ), free if NAME_force is.
+    const bool free = gmp_input_index(rt, (l.coordinates[i] + "_force").c_str()) >= 0;
+    l.free.push_back(free);
+    l.imposed = l.imposed || !free;
+  }
   l.h = gmp_step_size(rt), l.rho_inf = gmp_rho_inf(rt);
   l.n_outputs = gmp_n_outputs(rt);
-  const std::string u = gmp_coordinate_units(rt), c = l.coordinate;
 
-  // The inputs' values at t = 0, a free coordinate's initial state and the stop time, from the
+  // The inputs' values at t = 0, the free coordinates' initial state and the stop time, from the
   // database's scenario as gmp-sim replays it.
-  std::vector<double> input_start(gmp_n_inputs(rt), 0.0);
-  double theta0 = 0.0, theta_dot0 = 0.0;
+  std::vector<double> input_start(gmp_n_inputs(rt), 0.0), theta0(S), theta_dot0(S);
   if (gmp_scenario_inputs(rt, 0.0, input_start.data(), input_start.size()) != GMP_OK ||
-      gmp_scenario_start(rt, &theta0, &theta_dot0, 1) != GMP_OK ||
+      gmp_scenario_start(rt, theta0.data(), theta_dot0.data(), S) != GMP_OK ||
       gmp_scenario_end_time(rt, &l.stop_time) != GMP_OK)
     throw Error(db_path + ": " + gmp_error_message(rt));
-  // The loads' inputs: those that are not the coordinate's.
-  std::set<std::string> load_inputs;
-  for (int k = 0; k < gmp_n_inputs(rt); ++k)
-    if (input_units(gmp_input_name(rt, k), c, u) == "1") load_inputs.insert(gmp_input_name(rt, k));
 
   // 1. Time and the parameters.
   l.variables.push_back(
@@ -66,36 +70,46 @@ Layout layout(gmp_runtime* rt, const std::string& db_path) {
   l.variables.push_back(variable("integrator.rho_inf", "1",
                                  "generalized-alpha spectral radius at infinity, in [0, 1]",
                                  C::parameter, R::rho_inf, -1, true, l.rho_inf));
-  if (!l.imposed) {
-    l.variables.push_back(variable("start." + c, u, "the free coordinate at the start time",
-                                   C::parameter, R::start_theta, -1, true, theta0));
-    l.variables.push_back(variable("start." + c + "_dot", u + "/s", "its rate at the start time",
-                                   C::parameter, R::start_theta_dot, -1, true, theta_dot0));
+  for (int i = 0; i < S; ++i) {
+    if (!l.free[i]) continue;
+    const std::string& c = l.coordinates[i];
+    l.variables.push_back(variable("start." + c, units[i], "a free coordinate at the start time",
+                                   C::parameter, R::start_theta, -1, true, theta0[i]));
+    l.variables.back().coordinate = i;
+    l.variables.push_back(variable("start." + c + "_dot", units[i] + "/s",
+                                   "its rate at the start time", C::parameter, R::start_theta_dot,
+                                   -1, true, theta_dot0[i]));
+    l.variables.back().coordinate = i;
   }
-  // 2. The runtime's named inputs.
+  // 2. The runtime's named inputs: a coordinate's, or a load's amplitude.
   for (int k = 0; k < gmp_n_inputs(rt); ++k) {
     const std::string name = gmp_input_name(rt, k);
     const std::string when =
         l.imposed ? "at the end of each communication step" : "held over each communication step";
-    const std::string what =
-        load_inputs.count(name)
-            ? "a load's amplitude (the multiplier of its force or moment), " + when
-        : l.imposed ? "imposed motion " + when
-                    : when;
-    l.variables.push_back(variable("inputs." + name, input_units(name, c, u), what, C::input,
-                                   R::input, k, true, input_start[k]));
+    std::string u, what = "a load's amplitude (the multiplier of its force or moment), " + when;
+    for (int i = 0; i < S && u.empty(); ++i)
+      if (!(u = input_units(name, l.coordinates[i], units[i])).empty())
+        what = l.free[i] ? "held over each communication step"
+                         : "imposed motion at the end of each communication step";
+    l.variables.push_back(variable("inputs." + name, u.empty() ? "1" : u, what, C::input, R::input,
+                                   k, true, input_start[k]));
   }
-  // 3. The outputs and the coordinate's state.
+  // 3. The outputs and the coordinates' state.
   for (int k = 0; k < l.n_outputs; ++k) {
-    std::string units = gmp_output_units(rt, k);
+    std::string out_units = gmp_output_units(rt, k);
     l.variables.push_back(variable(std::string("outputs.") + gmp_output_name(rt, k),
-                                   units == "1" ? "1" : units, "the case's output", C::output,
-                                   R::output, k, false, 0.0));
+                                   out_units == "1" ? "1" : out_units, "the case's output",
+                                   C::output, R::output, k, false, 0.0));
   }
-  l.variables.push_back(variable("coordinate." + c, u, "the rigid coordinate", C::output,
-                                 R::coordinate, -1, false, 0.0));
-  l.variables.push_back(variable("coordinate." + c + "_dot", u + "/s", "its rate", C::output,
-                                 R::coordinate_rate, -1, false, 0.0));
+  for (int i = 0; i < S; ++i) {
+    const std::string& c = l.coordinates[i];
+    l.variables.push_back(variable("coordinate." + c, units[i], "a rigid coordinate", C::output,
+                                   R::coordinate, -1, false, 0.0));
+    l.variables.back().coordinate = i;
+    l.variables.push_back(variable("coordinate." + c + "_dot", units[i] + "/s", "its rate",
+                                   C::output, R::coordinate_rate, -1, false, 0.0));
+    l.variables.back().coordinate = i;
+  }
   return l;
 }
 

@@ -6,12 +6,12 @@
 //   0                 time                       independent
 //   integrator.h      the step size h [s]        parameter, fixed, start: the database's
 //   integrator.rho_inf                           parameter, fixed, start: the database's ρ∞
-//   start.NAME, start.NAME_dot                   parameter, fixed (a free coordinate only): θ, θ̇ at
-//                                                the start time, start: the input's initial state
+//   start.NAME, start.NAME_dot                   parameter, fixed (each free coordinate): θ, θ̇ at
+//                                                the start time, start: the stored scenario's
 //   inputs.K          the runtime's named inputs input, continuous, start: their values at t = 0
 //                                                (imposed motion, servo reference; a force: 0)
 //   outputs.K         the database's named outputs  output, continuous, initial calculated
-//   coordinate.NAME, coordinate.NAME_dot         output: the rigid coordinate's state
+//   coordinate.NAME, coordinate.NAME_dot         output: each rigid coordinate's state
 #pragma once
 
 #include <string>
@@ -37,17 +37,19 @@ struct Variable {
   std::string name, units, description;
   Causality causality = Causality::output;
   Role role = Role::output;
-  int index = -1;  ///< the runtime's input or output index (Role::input, Role::output)
+  int index = -1;       ///< the runtime's input or output index (Role::input, Role::output)
+  int coordinate = -1;  ///< the coordinate of start_theta, start_theta_dot, coordinate, its rate
   bool has_start = false;
   double start = 0.0;
 };
 
 struct Layout {
-  std::vector<Variable> variables;  ///< value reference = position
-  std::string coordinate;           ///< the rigid coordinate's name
-  bool imposed = true;              ///< its inputs are its motion at the end of each step
-  double h = 0.0, rho_inf = 0.0;    ///< the database's defaults
-  double stop_time = 0.0;           ///< the input's end time, for <DefaultExperiment>
+  std::vector<Variable> variables;       ///< value reference = position
+  std::vector<std::string> coordinates;  ///< the rigid coordinates' names
+  std::vector<bool> free;                ///< per coordinate: free (else imposed)
+  bool imposed = true;  ///< a coordinate is imposed: its inputs are its motion at each step's end
+  double h = 0.0, rho_inf = 0.0;  ///< the database's defaults
+  double stop_time = 0.0;         ///< the input's end time, for <DefaultExperiment>
   int n_outputs = 0;
 };
 

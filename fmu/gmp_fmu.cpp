@@ -22,6 +22,7 @@
 #include <unistd.h>
 #include <zip.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -94,14 +95,28 @@ Unit fmi_unit(const std::string& u) {
   return it != known.end() ? it->second : Unit{u, ""};
 }
 
+/// "free coordinate phi1", "imposed coordinates theta1, theta2", "coordinates theta1 (imposed),
+/// theta2 (free)".
+std::string coordinates_text(const gmp::fmu::Layout& l) {
+  const size_t S = l.coordinates.size();
+  const size_t n_free = static_cast<size_t>(std::count(l.free.begin(), l.free.end(), true));
+  const bool mixed = n_free > 0 && n_free < S;
+  std::string t = mixed ? "" : (n_free ? "free " : "imposed ");
+  t += S > 1 ? "coordinates " : "coordinate ";
+  for (size_t i = 0; i < S; ++i) {
+    t += (i ? ", " : "") + xml_escape(l.coordinates[i]);
+    if (mixed) t += l.free[i] ? " (free)" : " (imposed)";
+  }
+  return t;
+}
+
 std::string model_description(const gmp::fmu::Layout& l, gmp_runtime* rt, const std::string& id,
                               const std::string& token) {
   using Cz = Variable::Causality;
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"" << xml_escape(id) << "\"\n"
-    << "  description=\"GMP reduced model (" << gmp_n_modes(rt) << " modes, "
-    << (l.imposed ? "imposed" : "free") << " coordinate " << xml_escape(l.coordinate)
+    << "  description=\"GMP reduced model (" << gmp_n_modes(rt) << " modes, " << coordinates_text(l)
     << ") built by gmp-build\"\n"
     << "  generationTool=\"gmp-fmu\" instantiationToken=\"" << token
     << "\" variableNamingConvention=\"structured\">\n\n"
@@ -265,10 +280,6 @@ int main(int argc, char** argv) {
       gmp_runtime* rt;
       ~Closer() { gmp_close(&rt); }
     } closer{rt};
-    if (gmp_n_coordinates(rt) != 1)  // its variables and start values are one coordinate's
-      throw gmp::InputError(
-          db_path + ": " + std::to_string(gmp_n_coordinates(rt)) +
-          " rigid coordinates: the FMU takes a database of one (several: not yet)");
     const gmp::fmu::Layout layout = gmp::fmu::layout(rt, db_path);
     const std::string xml =
         model_description(layout, rt, id, gmp::fmu::instantiation_token(db_path));
@@ -284,8 +295,9 @@ int main(int argc, char** argv) {
     zip.commit();
     std::fprintf(
         stderr,
-        "gmp-fmu: wrote %s (%zu variables: %d inputs, %d outputs + the coordinate; h = %g s)\n",
-        out_path.c_str(), layout.variables.size(), gmp_n_inputs(rt), layout.n_outputs, layout.h);
+        "gmp-fmu: wrote %s (%zu variables: %d inputs, %d outputs + %d coordinates; h = %g s)\n",
+        out_path.c_str(), layout.variables.size(), gmp_n_inputs(rt), layout.n_outputs,
+        gmp_n_coordinates(rt), layout.h);
     return 0;
   } catch (const gmp::InputError& e) {
     std::fprintf(stderr, "gmp-fmu: error: %s\n", e.what());

@@ -105,10 +105,15 @@ fmi3Status start_run(Instance* in) {
     // reference, and the loads' amplitudes, which the initial accelerations use.
     if (gmp_set_input(rt, static_cast<int>(k), v) != GMP_OK) return fail(in, gmp_error_message(rt));
   }
-  const double theta0 = in->param(R::start_theta), theta_dot0 = in->param(R::start_theta_dot);
-  const gmp_status s = in->layout.imposed
-                           ? gmp_reset_inputs(rt, in->t0)
-                           : gmp_reset_coordinates(rt, in->t0, &theta0, &theta_dot0, 1);
+  // Each free coordinate at its start.* parameters; the imposed ones at their inputs.
+  double theta0[GMP_MAX_COORDINATES] = {}, theta_dot0[GMP_MAX_COORDINATES] = {};
+  for (size_t vr = 0; vr < in->layout.variables.size(); ++vr) {
+    const Variable& v = in->layout.variables[vr];
+    if (v.role == R::start_theta) theta0[v.coordinate] = in->value[vr];
+    if (v.role == R::start_theta_dot) theta_dot0[v.coordinate] = in->value[vr];
+  }
+  const gmp_status s =
+      gmp_reset_coordinates(rt, in->t0, theta0, theta_dot0, in->layout.coordinates.size());
   if (s != GMP_OK) return fail(in, gmp_error_message(rt));
   in->h = h;
   in->steps = 0;
@@ -181,10 +186,6 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
     char err[1024];
     if (gmp_open(db.c_str(), GMP_INTERP_LINEAR, &in->rt, err, sizeof err) != GMP_OK)
       return refuse(err);
-    if (gmp_n_coordinates(in->rt) != 1) {
-      gmp_close(&in->rt);
-      return refuse(db + ": several rigid coordinates: the FMU takes a database of one");
-    }
     in->layout = gmp::fmu::layout(in->rt, db);
     const auto& vars = in->layout.variables;
     in->value.assign(vars.size(), 0.0);
@@ -305,7 +306,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vrs[],
         case R::coordinate:
         case R::coordinate_rate:
           gmp_get_coordinates(in->rt, theta, theta_dot, GMP_MAX_COORDINATES);
-          values[i] = v.role == R::coordinate ? theta[0] : theta_dot[0];
+          values[i] = v.role == R::coordinate ? theta[v.coordinate] : theta_dot[v.coordinate];
           break;
         default:
           values[i] = in->value[vrs[i]];
@@ -384,8 +385,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 H, fmi3B
       std::snprintf(
           m, sizeof m,
           "fmi3DoStep: communicationStepSize = %.17g s: the imposed coordinate's inputs are its "
-          "motion at "
-          "the end of the step, so each communication step must be integrator.h = %.17g s",
+          "motion at the end of the step, so each communication step must be integrator.h = "
+          "%.17g s",
           H, h);
       return fail(in, m);
     }

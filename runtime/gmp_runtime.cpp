@@ -194,6 +194,10 @@ const char* gmp_coordinate_units(const gmp_runtime* rt) {
   const auto& d = rt->sim->database();
   return d.coordinate_units.c_str();
 }
+const char* gmp_coordinate_units_at(const gmp_runtime* rt, int i) {
+  if (!alive(rt) || i < 0 || i >= static_cast<int>(rt->sim->database().axes.size())) return "";
+  return rt->sim->database().axes[i].units.c_str();
+}
 int gmp_database_version(const gmp_runtime* rt) {
   return alive(rt) ? rt->sim->database().version : 0;
 }

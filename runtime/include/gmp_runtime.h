@@ -104,6 +104,7 @@ GMP_API const char* gmp_input_text(const gmp_runtime* rt);
  * the database has no stress stiffening. */
 GMP_API int gmp_n_coordinates(const gmp_runtime* rt);
 GMP_API const char* gmp_coordinate_name_at(const gmp_runtime* rt, int i);
+GMP_API const char* gmp_coordinate_units_at(const gmp_runtime* rt, int i); /* "" out of range */
 GMP_API gmp_status gmp_coordinate_range_at(const gmp_runtime* rt, int i, double* lo, double* hi);
 /* Starts at time t0 undeformed and at rest in the modes, every imposed coordinate at the inputs
  * set so far (all of them needed), as gmp_reset does for one. */

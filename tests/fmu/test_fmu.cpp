@@ -555,12 +555,104 @@ bool logged(const Log& log, const std::string& part) {
   return false;
 }
 
-TEST(Fmu, ADatabaseOfSeveralCoordinatesIsRefusedWithAMessage) {
-  const std::string out = run(kBin + "/gmp-fmu " + kDb + "/arm.h5 -o /tmp/gmp_fmu_test_arm.fmu");
-  EXPECT_EQ(out.rfind("FAILED", 0), 0u) << out;
-  EXPECT_NE(out.find("2 rigid coordinates: the FMU takes a database of one"), std::string::npos)
-      << out;
-  EXPECT_FALSE(fs::exists("/tmp/gmp_fmu_test_arm.fmu"));
+/// The reference for any number of coordinates: the same inputs through the general C calls.
+/// Returns every step's outputs and each coordinate's θ and θ̇, as the FMU orders its outputs.
+std::vector<double> c_api_run_general(const std::string& db,
+                                      const std::vector<std::vector<double>>& inputs, int substeps,
+                                      const std::vector<double>& theta0,
+                                      const std::vector<double>& rate0) {
+  gmp_runtime* rt = nullptr;
+  char err[512];
+  EXPECT_EQ(gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  const int ni = gmp_n_inputs(rt), no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
+  std::vector<double> rows, y(no), th(S), thd(S);
+  auto record = [&] {
+    EXPECT_EQ(gmp_get_outputs(rt, y.data(), no), GMP_OK);
+    EXPECT_EQ(gmp_get_coordinates(rt, th.data(), thd.data(), S), GMP_OK);
+    rows.insert(rows.end(), y.begin(), y.end());
+    for (int i = 0; i < S; ++i) rows.push_back(th[i]), rows.push_back(thd[i]);
+  };
+  for (int k = 0; k < ni; ++k) gmp_set_input(rt, k, inputs[0][k]);
+  EXPECT_EQ(gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S), GMP_OK)
+      << gmp_error_message(rt);
+  record();
+  for (size_t n = 1; n < inputs.size(); ++n) {
+    for (int s = 0; s < substeps; ++s) {
+      for (int k = 0; k < ni; ++k) EXPECT_EQ(gmp_set_input(rt, k, inputs[n][k]), GMP_OK);
+      EXPECT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
+    }
+    record();
+  }
+  gmp_close(&rt);
+  return rows;
+}
+
+/// The database's stored scenario at the communication points n H, n = 0 … steps (every input),
+/// and its start; a host torque sin(0.05 n) × `torque` added on each free coordinate's force.
+std::vector<std::vector<double>> scenario_inputs(const std::string& db, int steps, double H,
+                                                 double torque, std::vector<double>* theta0,
+                                                 std::vector<double>* rate0) {
+  gmp_runtime* rt = nullptr;
+  char err[512];
+  EXPECT_EQ(gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
+  const int S = gmp_n_coordinates(rt);
+  theta0->assign(S, 0.0), rate0->assign(S, 0.0);
+  EXPECT_EQ(gmp_scenario_start(rt, theta0->data(), rate0->data(), S), GMP_OK);
+  std::vector<std::vector<double>> u;
+  for (int n = 0; n <= steps; ++n) {
+    std::vector<double> row(gmp_n_inputs(rt));
+    EXPECT_EQ(gmp_scenario_inputs(rt, n * H, row.data(), row.size()), GMP_OK);
+    for (size_t k = 0; k < row.size(); ++k)
+      if (std::string(gmp_input_name(rt, static_cast<int>(k))).find("_force") != std::string::npos)
+        row[k] += torque * std::sin(0.05 * n);
+    u.push_back(row);
+  }
+  gmp_close(&rt);
+  return u;
+}
+
+TEST(Fmu, SeveralCoordinatesFreeOrImposedRunAsTheCApiBitwise) {
+  // Case S: the two-link arm's joints both free, each servo tracking the stored reference, plus a
+  // host torque on each; communication steps of h and of 4h.
+  const std::string db = kDb + "/arm_servo.h5";
+  const Fmu f(db, "arm_S");
+  check_description(f);
+  EXPECT_EQ(f.xml.by_name("coordinate.theta2").unit, "rad");
+  EXPECT_EQ(f.xml.by_name("coordinate.theta1_dot").unit, "rad/s");
+  EXPECT_EQ(f.xml.by_name("inputs.theta2_force").unit, "N.m");
+  EXPECT_NEAR(f.xml.by_name("start.theta1").start, -M_PI / 2, 1e-12);
+  EXPECT_EQ(f.xml.by_name("start.theta2").start, 0.0);
+  EXPECT_EQ(f.xml.cosim.at("canHandleVariableCommunicationStepSize"), "true");
+  Log log;
+  fmi3Instance in = f.instantiate("S", &log);
+  ASSERT_NE(in, nullptr) << log.all();
+  const double h = get(f, in, f.vr("integrator.h"));
+  for (int substeps : {1, 4}) {
+    std::vector<double> th0, rate0;
+    const auto u = scenario_inputs(db, 800 / substeps, substeps * h, 0.5, &th0, &rate0);
+    const std::vector<double> a = fmu_run(f, in, u, substeps, log);
+    const std::vector<double> b = c_api_run_general(db, u, substeps, th0, rate0);
+    EXPECT_TRUE(bitwise_equal(a, b)) << "communication steps of " << substeps << " h";
+    EXPECT_GT(a[a.size() - 2], 0.003) << "theta2 turned with its servo (reference 0.0071 rad)";
+    ASSERT_EQ(f.fmi.fmi3Reset(in), fmi3OK);
+  }
+  f.fmi.fmi3FreeInstance(in);
+
+  // Case P: both joints imposed, their stored motions at the end of each step.
+  const std::string dbp = kDb + "/arm.h5";
+  const Fmu p(dbp, "arm_P");
+  check_description(p);
+  EXPECT_EQ(p.xml.cosim.at("canHandleVariableCommunicationStepSize"), "false");
+  EXPECT_THROW(p.xml.by_name("start.theta1"), std::runtime_error) << "no start for imposed ones";
+  fmi3Instance ip = p.instantiate("P", &log);
+  ASSERT_NE(ip, nullptr) << log.all();
+  std::vector<double> th0, rate0;
+  const auto u = scenario_inputs(dbp, 800, h, 0.0, &th0, &rate0);
+  const std::vector<double> a = fmu_run(p, ip, u, 1, log);
+  EXPECT_TRUE(bitwise_equal(a, c_api_run_general(dbp, u, 1, th0, rate0)));
+  EXPECT_EQ(a[a.size() - 2], u.back()[3]) << "theta2 is its imposed motion";
+  p.fmi.fmi3FreeInstance(ip);
+  EXPECT_TRUE(log.messages.empty()) << log.all();
 }
 
 TEST(Fmu, MisuseIsAnErrorWithAMessage) {
