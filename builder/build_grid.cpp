@@ -44,6 +44,7 @@ MechanismBuilder::MechanismBuilder(MPI_Comm world, const MechanismBuild& b)
                          : p == n_a - 1 ? x.range[1]
                                         : x.range[0] + (x.range[1] - x.range[0]) * p / (n_a - 1));
   }
+  check_scenario_in_grid();
   grid_ = axes_[0];
   // The breaks of the coordinate (a sliding joint's element nodes) split unless the grid is to
   // stay plain: the interpolation then keeps each jump of G1 and H sharp, and refinement is spent
@@ -58,6 +59,31 @@ MechanismBuilder::MechanismBuilder(MPI_Comm world, const MechanismBuild& b)
   else
     tensor_path();
   N_ = S_ == 1 ? static_cast<int>(grid_.size()) : static_cast<int>(path_.size());
+}
+
+void MechanismBuilder::check_scenario_in_grid() const {
+  if (rank_ != 0) return;
+  const Scenario scenario = model_.scenario();
+  for (int i = 0; i < S_; ++i) {
+    const AxisSpec& x = red_.axes.at(i);
+    const Scenario::Coordinate& c = scenario.coordinates.at(i);
+    if (x.periodic || x.invariant || !c.imposed) continue;  // (the start: check_mechanism_build)
+    const double lo = axes_[i].front(), hi = axes_[i].back();
+    const std::string key = S_ == 1 ? "reduction.range" : "reduction.grid." + c.name + ".range";
+    // The imposed motion over the scenario, sampled at its steps (at most 10^5 samples).
+    const long n = std::min(100000L, std::max(1L, std::lround(scenario.t_end / scenario.step)));
+    for (long k = 0; k <= n; ++k) {
+      const double t = scenario.t_end * static_cast<double>(k) / static_cast<double>(n),
+                   th = c.motion.value(t);
+      if (th >= lo && th <= hi) continue;
+      std::fprintf(stderr,
+                   "gmp-build: warning: coordinates.%s.motion leaves the grid [%.10g, %.10g] at "
+                   "t = %.6g s (%s = %.10g): the input's scenario stops there when gmp-sim runs "
+                   "it; widen %s to run it to t_end\n",
+                   c.name.c_str(), lo, hi, t, c.name.c_str(), th, key.c_str());
+      break;
+    }
+  }
 }
 
 MechanismBuilder::~MechanismBuilder() {

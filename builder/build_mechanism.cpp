@@ -7,6 +7,30 @@
 
 namespace gmp {
 
+namespace {
+
+/// Refuses a grid that excludes where the geometry puts a coordinate at t = 0 (the scenario's
+/// start): the database could not even start its own scenario.
+void check_start_in_grid(const MechanismSpec& spec) {
+  const ReductionSpec& red = spec.reduction;
+  const Scenario scenario = Mechanism(spec).scenario();
+  const size_t S = scenario.coordinates.size();
+  for (size_t i = 0; i < S && i < red.axes.size(); ++i) {
+    const AxisSpec& x = red.axes[i];
+    if (x.periodic || x.invariant) continue;  // every θ is on the grid
+    const Scenario::Coordinate& c = scenario.coordinates[i];
+    const double lo = x.range[0], hi = x.range[1];
+    if (c.start >= lo && c.start <= hi) continue;
+    const std::string key = S == 1 ? "reduction.range" : "reduction.grid." + c.name + ".range";
+    throw InputError(spec.path + ": " + key + ": coordinate " + c.name + " starts at " +
+                     toml_input::fmt(c.start) + " (where the geometry puts it at t = 0), outside " +
+                     "the grid [" + toml_input::fmt(lo) + ", " + toml_input::fmt(hi) +
+                     "]: widen the range to include it");
+  }
+}
+
+}  // namespace
+
 MechanismSpec check_mechanism_build(const MechanismBuild& b) {
   MechanismSpec spec = read_mechanism(b.input, b.sets);
   const ReductionSpec& red = spec.reduction;
@@ -50,6 +74,7 @@ MechanismSpec check_mechanism_build(const MechanismBuild& b) {
           "--split-nodes: coordinate " + c.name + " of " + b.input +
           " has no breaks to split (a sliding joint's coordinate has: the beam's element nodes)");
   }
+  check_start_in_grid(spec);
   return spec;
 }
 

@@ -65,6 +65,9 @@ class MechanismBuilder {
  private:
   // The step helpers, in the files of their steps.
   void tensor_path();
+  /// Warns where an imposed motion of the input's scenario leaves the grid before t_end (a grid
+  /// that excludes a coordinate's start is refused before: check_mechanism_build).
+  void check_scenario_in_grid() const;
   int block(int count, int h) const;
   Eigen::VectorXd walk(Eigen::VectorXd z, const Eigen::VectorXd& from,
                        const Eigen::VectorXd& to) const;

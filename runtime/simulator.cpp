@@ -233,6 +233,17 @@ gmp_status Simulator::fail_input(const char* call, const char* name, double valu
   return GMP_ERR_ARGUMENT;
 }
 
+gmp_status Simulator::outside_grid(const char* call, double theta, double t) {
+  double lo = 0.0, hi = 0.0;
+  coordinate_range(0, &lo, &hi);
+  const int n = std::snprintf(message_, sizeof message_,
+                              "%s: %s = %.17g lies outside the database's grid [%.10g, %.10g]",
+                              call, db_.coordinate.c_str(), theta, lo, hi);
+  if (t >= 0.0 && n > 0 && static_cast<size_t>(n) < sizeof message_)
+    std::snprintf(message_ + n, sizeof message_ - n, " at t = %.10g s", t);
+  return GMP_ERR_RANGE;
+}
+
 gmp_status Simulator::fail(gmp_status s, const char* format, double value) {
   std::snprintf(message_, sizeof message_, format, value);
   return s;
@@ -292,9 +303,7 @@ gmp_status Simulator::reset(double t0, double theta, double theta_dot, double th
   if (free_) return reset_free(t0, theta, theta_dot);
   int i = 0;
   double t = 0.0;
-  if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_reset_inputs: theta = %.17g lies outside the database's grid",
-                theta);
+  if (!locate(theta, &i, &t)) return outside_grid("gmp_reset_inputs", theta, t0);
   evaluate(i, t, theta_dot, theta_ddot);
   G1_prev_ = G1r_;
   t0_ = t_ = t0;
@@ -339,8 +348,7 @@ gmp_status Simulator::set_input(int k, double value) {
     int i = 0;
     double t = 0.0;
     if (!locate(value, &i, &t))
-      return fail(GMP_ERR_RANGE, "gmp_set_input: theta = %.17g lies outside the database's grid",
-                  value);
+      return outside_grid("gmp_set_input", value, started_ ? t_ + h_ : -1.0);
     in_cell_i_ = i, in_cell_t_ = t, in_cell_ = true;
   }
   in_[k] = value;
@@ -364,8 +372,7 @@ gmp_status Simulator::step() {
     return with_fixed_size([this](auto n) { return step_fixed<decltype(n)::value>(); });
   int i = 0;
   double t = 0.0;
-  if (!locate(in_[0], &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
+  if (!locate(in_[0], &i, &t)) return outside_grid("gmp_step", in_[0], t_ + h_);
   evaluate(i, t, in_[1], in_[2]);
 
   // Predictor, then Newton iterations (the reduced ODE is linear: one solve, one check).

@@ -238,6 +238,9 @@ class Simulator final : public Engine {
     }
   }
   gmp_status fail(gmp_status s, const char* format, double value);
+  /// GMP_ERR_RANGE: "CALL: NAME = θ lies outside the database's grid [lo, hi] at t = T s" (t < 0:
+  /// without the time).
+  gmp_status outside_grid(const char* call, double theta, double t);
   /// GMP_ERR_ARGUMENT with "CALL: NAME = VALUE is not a finite number".
   gmp_status fail_input(const char* call, const char* name, double value);
 

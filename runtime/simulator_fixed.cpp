@@ -21,8 +21,7 @@ gmp_status Simulator::step_fixed() {
   Eigen::Map<Eigen::Matrix<double, N, N>> G1prev(G1_prev_.data());
   int i = in_cell_i_;
   double t = in_cell_t_;
-  if (!in_cell_ && !locate(in_[0], &i, &t))
-    return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g lies outside the database's grid", in_[0]);
+  if (!in_cell_ && !locate(in_[0], &i, &t)) return outside_grid("gmp_step", in_[0], t_ + h_);
   constexpr int N2 = N * N;
   double* b = packed_buffer_.data();
   packed_.linear_value<6 * N2 + 6 * N>(i, t, b);

@@ -308,9 +308,7 @@ double Simulator::energy() const {
 gmp_status Simulator::reset_free(double t0, double theta, double theta_dot) {
   int i = 0;
   double t = 0.0;
-  if (!locate(theta, &i, &t))
-    return fail(GMP_ERR_RANGE,
-                "gmp_reset_coordinates: theta = %.17g lies outside the database's grid", theta);
+  if (!locate(theta, &i, &t)) return outside_grid("gmp_reset_coordinates", theta, t0);
   coefficients(i, t, false);
   // At δ = δ̇ = 0: [m0 g1ᵀ; g1 M] [θ̈; δ̈] = [Q + F − θ̇² dm0/2; −θ̇² g2 + loads].
   const int nd = nd_;
@@ -466,8 +464,7 @@ gmp_status Simulator::step_free() {
   for (int it = 0; it < evaluations && state == 0; ++it) {
     int i = 0;
     double t = 0.0;
-    if (!locate(th, &i, &t))
-      return fail(GMP_ERR_RANGE, "gmp_step: theta = %.17g leaves the database's grid", th);
+    if (!locate(th, &i, &t)) return outside_grid("gmp_step", th, t_ + h_);
     if (n_loads_ > 0) load_terms(i, t, true);
     if constexpr (kFixed) {
       packed_.value(i, t, packed_v);

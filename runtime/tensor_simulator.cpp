@@ -266,6 +266,21 @@ void TensorSimulator::set_message(const char* m) {
   std::snprintf(message_, sizeof message_, "%s", m);
 }
 
+gmp_status TensorSimulator::outside_grid(const char* call, const double* th, double t) {
+  for (int i = 0; i < s_; ++i) {
+    double lo = 0.0, hi = 0.0;
+    coordinate_range(i, &lo, &hi);
+    if (db_.axes[i].periodic || (th[i] >= lo && th[i] <= hi)) continue;
+    std::snprintf(message_, sizeof message_,
+                  "%s: %s = %.17g lies outside the database's grid [%.10g, %.10g] at t = %.10g s",
+                  call, db_.axes[i].name.c_str(), th[i], lo, hi, t);
+    return GMP_ERR_RANGE;
+  }
+  std::snprintf(message_, sizeof message_,
+                "%s: the coordinates lie outside the database's grid at t = %.10g s", call, t);
+  return GMP_ERR_RANGE;
+}
+
 gmp_status TensorSimulator::fail(gmp_status s, const char* format, double value) {
   std::snprintf(message_, sizeof message_, format, value);
   return s;
@@ -400,10 +415,7 @@ gmp_status TensorSimulator::reset_from_inputs(double t0) {
   for (int i = 0; i < s_; ++i)
     th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
-  if (!locate(th, &cell, w))
-    return fail(GMP_ERR_RANGE,
-                "gmp_reset_inputs: the coordinates lie outside the database's grid (t0 = %g s)",
-                t0);
+  if (!locate(th, &cell, w)) return outside_grid("gmp_reset_inputs", th, t0);
   for (int i = 0; i < s_; ++i) G1_prev_[i].setZero();
   evaluate(cell, w, thd, thdd);
   for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
@@ -436,9 +448,7 @@ gmp_status TensorSimulator::step() {
   for (int i = 0; i < s_; ++i)
     th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
-  if (!locate(th, &cell, w))
-    return fail(GMP_ERR_RANGE,
-                "gmp_step: the coordinates lie outside the database's grid at t = %g s", t_ + h_);
+  if (!locate(th, &cell, w)) return outside_grid("gmp_step", th, t_ + h_);
   evaluate(cell, w, thd, thdd);
 
   // Predictor, then Newton (the reduced ODE is linear: one solve, one check).

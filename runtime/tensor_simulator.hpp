@@ -189,6 +189,9 @@ class TensorSimulator final : public Engine {
       host_c_{};  ///< the host forces' gradients (set_force_gradient)  ///< the θ equations' size, for their convergence check
 
   gmp_status fail(gmp_status s, const char* format, double value);
+  /// GMP_ERR_RANGE: "CALL: NAME = θ lies outside the database's grid [lo, hi] at t = T s", for the
+  /// first coordinate of th off its axis.
+  gmp_status outside_grid(const char* call, const double* th, double t);
   /// The slopes along every coordinate of the tables at `cell` (weights w, their θ-derivative dw).
   void slopes(const TensorCell& cell, const double* w, const double* dw);
   /// The free system's residual rE_ (θ equations, then δ) at the state (th, thd, thdd, d, v, acc),

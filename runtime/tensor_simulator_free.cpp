@@ -249,10 +249,7 @@ gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta,
     }
   }
   TensorCell cell;
-  if (!locate(th, &cell, w))
-    return fail(
-        GMP_ERR_RANGE,
-        "gmp_reset_coordinates: the coordinates lie outside the database's grid (t0 = %g s)", t0);
+  if (!locate(th, &cell, w)) return outside_grid("gmp_reset_coordinates", th, t0);
   weight_slope(th, dw);
   for (int i = 0; i < s_; ++i)
     th_[i] = th[i], thd_[i] = thd[i];  // the host force's gradient: no share
@@ -311,9 +308,7 @@ gmp_status TensorSimulator::step_free() {
       last_iterations_ = it;
       break;
     }
-    if (!locate(th, &cell, w))
-      return fail(GMP_ERR_RANGE, "gmp_step: the coordinates leave the database's grid at t = %g s",
-                  tn1);
+    if (!locate(th, &cell, w)) return outside_grid("gmp_step", th, tn1);
     weight_slope(th, dw);
     evaluate(cell, w, thd, thdd);
     free_table_.value(cell, fbuf_.data());
@@ -342,9 +337,7 @@ gmp_status TensorSimulator::step_free() {
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
                 tn1);
   if (fixed_iterations_ > 0) {  // G1 at θ_{n+1}, which no evaluation has seen
-    if (!locate(th, &cell, w))
-      return fail(GMP_ERR_RANGE, "gmp_step: the coordinates leave the database's grid at t = %g s",
-                  tn1);
+    if (!locate(th, &cell, w)) return outside_grid("gmp_step", th, tn1);
     evaluate(cell, w, thd, thdd);
   }
   for (int i = 0; i < s_; ++i) {

@@ -814,6 +814,16 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
        "two_link_arm.toml"},
       {"--set reduction.grid.theta2.range=[0.5,0.1]",
        "reduction.grid.theta2.range: must be [min, max] with min < max", "two_link_arm.toml"},
+      // A grid that excludes where the coordinate starts: free (the arm's elbow, at 0), imposed
+      // (the slider beam's slide, at 0.2 m).
+      {"--set reduction.grid.theta2.range=[0.2,1.8]",
+       "reduction.grid.theta2.range: coordinate theta2 starts at 0 (where the geometry puts it at "
+       "t = 0), outside the grid [0.2, 1.8]: widen the range to include it",
+       "two_link_arm_servo.toml"},
+      {"--set reduction.range=[0.21,0.25]",
+       "reduction.range: coordinate theta starts at 0.2 (where the geometry puts it at t = 0), "
+       "outside the grid [0.21, 0.25]",
+       "slider_beam_2eig.toml"},
   };
   for (const auto& c : cases) {
     const std::string input = c.file[0] == '/' ? c.file : kSrc + "/inputs/" + c.file;
@@ -823,6 +833,38 @@ TEST(BuilderExecutable, AMechanismInputRefusesWhatItDoesNotSupportAndBadReductio
     EXPECT_FALSE(exists(out)) << c.args;
     EXPECT_FALSE(exists(out + ".partial")) << c.args << ": a refused input leaves no checkpoint";
   }
+}
+
+TEST(BuilderExecutable, AGridTheInputsMotionLeavesIsWarnedAndTheRunSaysWhereItLeaves) {
+  // The slider beam on [0.17, 0.25] m: its slide θ = 0.2 + 0.04 sin(20πt) first falls below 0.17
+  // at t* = (π + asin(3/4)) / (20π) = 0.063497 s; gmp-build warns and builds, and the run stops
+  // at the first step past t* (h = 2e-5 s), naming the coordinate, the grid and the time.
+  const std::string build = std::string(GMP_BIN_DIR) + "/gmp-build";
+  const std::string db = ::testing::TempDir() + "/narrow.h5", out = db + ".csv";
+  std::remove(db.c_str()), std::remove(out.c_str());
+  const Exec b = run("2 " + build + " " + kSrc + "/inputs/slider_beam_2eig.toml -o " + db +
+                     " --set reduction.range=[0.17,0.25] --set reduction.grid_points=11");
+  ASSERT_EQ(b.code, 0) << b.output;
+  const double t_star = (M_PI + std::asin(0.75)) / (20 * M_PI);
+  auto time_in = [](const std::string& text, const std::string& after) {
+    const size_t at = text.find(after);
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + after.size()));
+  };
+  EXPECT_NE(b.output.find("warning: coordinates.theta.motion leaves the grid [0.17, 0.25] at t = "),
+            std::string::npos)
+      << b.output;
+  const double warned = time_in(b.output, "leaves the grid [0.17, 0.25] at t = ");
+  EXPECT_GE(warned, t_star);
+  EXPECT_LT(warned, t_star + 2e-5);
+  const Exec sim = test::run_command(std::string(GMP_BIN_DIR) + "/gmp-sim " + db + " -o " + out);
+  EXPECT_EQ(sim.code, 1) << sim.output;
+  EXPECT_NE(sim.output.find("theta = 0.1699"), std::string::npos) << sim.output;
+  const double stopped =
+      time_in(sim.output, "lies outside the database's grid [0.17, 0.25] at t = ");
+  EXPECT_GE(stopped, t_star) << sim.output;
+  EXPECT_LT(stopped, t_star + 2e-5) << sim.output;
+  EXPECT_FALSE(exists(out)) << "a failed run writes nothing";
+  std::remove(db.c_str());
 }
 
 TEST(BuilderExecutable, FailuresLeaveNoDatabaseAndExitNonZero) {

@@ -730,7 +730,10 @@ TEST(Fmu, ThetaOutsideTheGridIsAnErrorAndResetRecovers) {
   ASSERT_EQ(f.fmi.fmi3ExitInitializationMode(in), fmi3OK) << log.all();
   ASSERT_EQ(set(f, in, f.vr("inputs.theta"), 0.30), fmi3OK);
   EXPECT_EQ(do_step(f, in, 0.0, h), fmi3Error);
-  EXPECT_TRUE(logged(log, "outside the database's grid")) << log.all();
+  EXPECT_TRUE(logged(log,
+                     "gmp_set_input: theta = 0.29999999999999999 lies outside the "
+                     "database's grid [0.15, 0.25] at t = 2e-05 s"))
+      << "the coordinate, its grid and the step's time: " << log.all();
   // The error state: only reset (or free) is allowed, and a run after the reset is as a fresh one.
   EXPECT_EQ(do_step(f, in, 0.0, h), fmi3Error);
   EXPECT_TRUE(logged(log, "error state"));

@@ -147,6 +147,31 @@ TEST(Scenario, ARefusedChangeChangesNothing) {
   EXPECT_EQ(gmp_scenario_inputs(h.rt, NAN, after.data(), after.size()), GMP_ERR_ARGUMENT);
 }
 
+TEST(Scenario, ACoordinateOffTheGridIsNamedWithItsGridAndTheTime) {
+  // The two-link arm's elbow θ2 on [-0.3, π/2 + 0.3]: at reset and in a step (h = 1e-4 s).
+  Handle h(db("arm.h5"));
+  ASSERT_NE(h.rt, nullptr);
+  std::vector<double> u(gmp_n_inputs(h.rt));
+  ASSERT_EQ(gmp_scenario_inputs(h.rt, 0.0, u.data(), u.size()), GMP_OK);
+  const int k = gmp_input_index(h.rt, "theta2");
+  auto set_all = [&](double theta2) {
+    for (size_t j = 0; j < u.size(); ++j)
+      gmp_set_input(h.rt, static_cast<int>(j), static_cast<int>(j) == k ? theta2 : u[j]);
+  };
+  set_all(3.0);
+  EXPECT_EQ(gmp_reset_inputs(h.rt, 0.0), GMP_ERR_RANGE);
+  EXPECT_STREQ(gmp_error_message(h.rt),
+               "gmp_reset_inputs: theta2 = 3 lies outside the database's grid [-0.3, "
+               "1.870796327] at t = 0 s");
+  set_all(u[k]);
+  ASSERT_EQ(gmp_reset_inputs(h.rt, 0.0), GMP_OK) << gmp_error_message(h.rt);
+  set_all(-0.5);
+  EXPECT_EQ(gmp_step(h.rt), GMP_ERR_RANGE);
+  EXPECT_STREQ(gmp_error_message(h.rt),
+               "gmp_step: theta2 = -0.5 lies outside the database's grid [-0.3, 1.870796327] at "
+               "t = 0.0001 s");
+}
+
 TEST(Scenario, ADatabaseBeforeItIsRefusedWithWhatToDo) {
   // 2.6: the fixture's file without /scenario and with version_minor 6.
   const std::string path = ::testing::TempDir() + "/no_scenario.h5";
