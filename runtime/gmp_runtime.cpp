@@ -415,8 +415,17 @@ gmp_status gmp_scenario_set(gmp_runtime* rt, const char* const* assignments, siz
     }
     gmp::Scenario changed = rt->scenario;
     changed.set(list, "gmp_scenario_set:");
-    if (changed.step != rt->scenario.step || changed.rho_inf != rt->scenario.rho_inf)
-      if (const gmp_status st = s.set_integrator(changed.step, changed.rho_inf); st != GMP_OK)
+    // An integrator key sets that value on the integrator; the other keeps the runtime's own
+    // (which gmp_set_integrator may have changed).
+    bool step = false, rho = false;
+    for (const std::string& a : list) {
+      const std::string key = a.substr(0, a.find('='));
+      step = step || key == "integrator.step", rho = rho || key == "integrator.rho_inf";
+    }
+    if (step || rho)
+      if (const gmp_status st = s.set_integrator(step ? changed.step : s.step_size(),
+                                                 rho ? changed.rho_inf : s.rho_inf());
+          st != GMP_OK)
         return st;
     rt->scenario = std::move(changed);
     return GMP_OK;

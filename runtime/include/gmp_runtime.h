@@ -154,7 +154,8 @@ GMP_API gmp_status gmp_scenario_end_time(const gmp_runtime* rt, double* t_end);
  * or loads[K].history.FIELD (also loads.NAME.history.FIELD), FIELD one of kind, initial,
  * amplitude, frequency, speed, duration, as in the input file. A changed kind keeps the parameters
  * it shares with the old kind and needs the others among the assignments. integrator.step and
- * integrator.rho_inf also set the integrator (gmp_set_integrator). On any error nothing changes:
+ * integrator.rho_inf also set that value on the integrator (gmp_set_integrator), the other kept
+ * as the runtime has it. On any error nothing changes:
  * GMP_ERR_ARGUMENT, and the message names the assignment and what is wrong. */
 GMP_API gmp_status gmp_scenario_set(gmp_runtime* rt, const char* const* assignments, size_t n);
 

@@ -142,6 +142,16 @@ TEST(Scenario, ARefusedChangeChangesNothing) {
   EXPECT_NE(std::string(gmp_error_message(h.rt)).find("more than 1e10 steps"), std::string::npos);
   ASSERT_EQ(gmp_scenario_inputs(h.rt, 0.1, after.data(), after.size()), GMP_OK);
   EXPECT_EQ(after, before);
+  // An integrator key sets that value and keeps the other as the runtime has it.
+  ASSERT_EQ(gmp_set_integrator(h.rt, 1e-5, 0.7), GMP_OK);
+  const char* rho[] = {"integrator.rho_inf=0.5"};
+  ASSERT_EQ(gmp_scenario_set(h.rt, rho, 1), GMP_OK) << gmp_error_message(h.rt);
+  EXPECT_EQ(gmp_step_size(h.rt), 1e-5);
+  EXPECT_EQ(gmp_rho_inf(h.rt), 0.5);
+  const char* same_step[] = {"integrator.step=2e-5"};  // the scenario's own value, set anew
+  ASSERT_EQ(gmp_scenario_set(h.rt, same_step, 1), GMP_OK) << gmp_error_message(h.rt);
+  EXPECT_EQ(gmp_step_size(h.rt), 2e-5);
+  EXPECT_EQ(gmp_rho_inf(h.rt), 0.5);
   std::vector<double> few(before.size() - 1);
   EXPECT_EQ(gmp_scenario_inputs(h.rt, 0.1, few.data(), few.size()), GMP_ERR_ARGUMENT);
   EXPECT_EQ(gmp_scenario_inputs(h.rt, NAN, after.data(), after.size()), GMP_ERR_ARGUMENT);
