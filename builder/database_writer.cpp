@@ -169,18 +169,12 @@ std::function<void(std::vector<double>&)> rows_of_records(
 
 }  // namespace
 
-void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& mh,
-                              const std::vector<int>& rows,
-                              const std::vector<MechanismRecord>& recs, bool writes) {
-  const DatabaseHeader& h = mh.base;
+namespace {
+
+/// The root attributes of a mechanism database beyond every version's (create_file), its named
+/// inputs and its scenario.
+void write_root_attributes(hid_t file, const MechanismHeader& mh) {
   const int S = static_cast<int>(mh.coordinates.size());
-  GMP_VERIFY(S >= 1, "a database needs a rigid coordinate");
-  for (const MechanismRecord& r :
-       recs)  // before the file is created: nothing is written for a bad record
-    GMP_VERIFY(static_cast<int>(r.G1.size()) == S && r.thetas.size() == S,
-               "the database has " << S << " rigid coordinates; the record at theta = " << r.theta
-                                   << " has " << r.thetas.size());
-  const Handle file = create_file(comm, path, h, db::kVersion);
   scalar_attribute(file, db::kAttrNCoordinates, H5T_NATIVE_INT, S);
   scalar_attribute(file, db::kAttrNOutputs, H5T_NATIVE_INT, static_cast<int>(mh.outputs.size()));
   scalar_attribute(file, db::kAttrStep, H5T_NATIVE_DOUBLE, mh.step);
@@ -198,6 +192,10 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   }
   string_attribute(file, db::kAttrInputs, inputs);
   write_scenario(file, mh.scenario);
+}
+
+/// The groups /reduced, /modes, /outputs, and the attributes of the outputs and the modes.
+void write_groups(hid_t file, const MechanismHeader& mh) {
   const Handle g1 = create_group(file, db::kGroupReduced), g2 = create_group(file, db::kGroupModes),
                g3 = create_group(file, db::kGroupOutputs);
   std::string names, units, depends;
@@ -227,183 +225,237 @@ void write_mechanism_database(MPI_Comm comm, const std::string& path, const Mech
   std::string kinds;
   for (const std::string& k : mh.mode_kinds) kinds += k + "\n";
   string_attribute(g2, db::kAttrKinds, kinds);
+}
 
-  const hsize_t N = h.n_points, nd = h.n_modes, n = h.n_dof, no = mh.outputs.size();
+/// A coordinate's attributes on its /theta or /axes/NAME.
+void coordinate_attributes(hid_t obj, const CoordinateHeader& c) {
+  string_attribute(obj, db::kAttrName, c.name);
+  scalar_attribute(obj, db::kAttrImposed, H5T_NATIVE_INT, c.imposed ? 1 : 0);
+  scalar_attribute(obj, db::kAttrPeriodic, H5T_NATIVE_INT, c.periodic ? 1 : 0);
+  scalar_attribute(obj, db::kAttrPeriod, H5T_NATIVE_DOUBLE, c.period);
+  scalar_attribute(obj, db::kAttrRangeMin, H5T_NATIVE_DOUBLE, c.range_min);
+  scalar_attribute(obj, db::kAttrRangeMax, H5T_NATIVE_DOUBLE, c.range_max);
+  const CoordinateLaw& l = c.law;
+  for (const auto& [name, on] :
+       {std::pair{db::kAttrMotor, l.motor}, {db::kAttrServo, l.servo}, {db::kAttrSpring, l.spring}})
+    scalar_attribute(obj, name, H5T_NATIVE_INT, on ? 1 : 0);
+  for (const auto& [name, x] : {std::pair{db::kAttrStallTorque, l.stall_torque},
+                                {db::kAttrNoLoadSpeed, l.no_load_speed},
+                                {db::kAttrKp, l.kp},
+                                {db::kAttrKd, l.kd},
+                                {db::kAttrStiffness, l.stiffness},
+                                {db::kAttrDamping, l.damping},
+                                {db::kAttrRest, l.rest}})
+    scalar_attribute(obj, name, H5T_NATIVE_DOUBLE, x);
+}
+
+/// Per-coordinate matrices stacked row-wise: the row-major copy is [s × rows × cols].
+Eigen::MatrixXd stack(const std::vector<Eigen::MatrixXd>& list) {
+  Eigen::Index rows = 0;
+  for (const Eigen::MatrixXd& m : list) rows += m.rows();
+  Eigen::MatrixXd out(rows, list.empty() ? 0 : list[0].cols());
+  Eigen::Index at = 0;
+  for (const Eigen::MatrixXd& m : list) out.middleRows(at, m.rows()) = m, at += m.rows();
+  return out;
+}
+Eigen::MatrixXd row(const Eigen::VectorXd& v) { return Eigen::MatrixXd(v.transpose()); }
+Eigen::MatrixXd scalar(double x) { return Eigen::MatrixXd::Constant(1, 1, x); }
+
+/// The per-point datasets, each written collectively from the records (write_dataset): the
+/// coordinates, the reduced tables, the outputs', the loads' and the modes'.
+struct Tables {
   using R = const MechanismRecord&;
-  auto rows_of = [&recs](std::function<Eigen::MatrixXd(R)> get) {
+  hid_t file;
+  const MechanismHeader& mh;
+  const std::vector<int>& rows;
+  const std::vector<MechanismRecord>& recs;
+  bool writes;
+  int S;
+  hsize_t N, nd, n, no, s, pairs;
+  std::string u, per, per2;  ///< the coordinate unit ("coordinate unit" for several), " per " it
+
+  Tables(hid_t f, const MechanismHeader& h, const std::vector<int>& r,
+         const std::vector<MechanismRecord>& records, bool w)
+      : file(f),
+        mh(h),
+        rows(r),
+        recs(records),
+        writes(w),
+        S(static_cast<int>(h.coordinates.size())),
+        N(h.base.n_points),
+        nd(h.base.n_modes),
+        n(h.base.n_dof),
+        no(h.outputs.size()),
+        s(S),
+        pairs(S * (S + 1) / 2),
+        u(S == 1 ? h.coordinates[0].units : "coordinate unit"),
+        per(" per " + u),
+        per2(" per " + u + "^2") {}
+  std::function<void(std::vector<double>&)> of(std::function<Eigen::MatrixXd(R)> get) const {
     return rows_of_records<MechanismRecord>(recs, std::move(get));
-  };
-  auto row = [](const Eigen::VectorXd& v) { return Eigen::MatrixXd(v.transpose()); };
-  auto scalar = [](double x) { return Eigen::MatrixXd::Constant(1, 1, x); };
-  // The coordinate dimensions follow the grid index, and are left out with one coordinate.
-  const hsize_t s = S, pairs = S * (S + 1) / 2;
-  auto dims = [&](std::vector<hsize_t> coordinate, std::vector<hsize_t> rest) {
+  }
+  void put(const char* name, const std::vector<hsize_t>& dims, const std::string& units,
+           const std::function<void(std::vector<double>&)>& fill) const {
+    write_dataset(file, name, dims, rows, writes, units.c_str(), fill);
+  }
+  /// The coordinate dimensions follow the grid index, and are left out with one coordinate.
+  std::vector<hsize_t> dims(std::vector<hsize_t> coordinate, std::vector<hsize_t> rest) const {
     std::vector<hsize_t> d{N};
     if (S > 1) d.insert(d.end(), coordinate.begin(), coordinate.end());
     d.insert(d.end(), rest.begin(), rest.end());
     return d;
-  };
-  // Per-coordinate matrices stacked row-wise: the row-major copy is [s × rows × cols].
-  auto stack = [](const std::vector<Eigen::MatrixXd>& list) {
-    Eigen::Index rows = 0;
-    for (const Eigen::MatrixXd& m : list) rows += m.rows();
-    Eigen::MatrixXd out(rows, list.empty() ? 0 : list[0].cols());
-    Eigen::Index at = 0;
-    for (const Eigen::MatrixXd& m : list) out.middleRows(at, m.rows()) = m, at += m.rows();
-    return out;
-  };
-  // The units of a coordinate ("rad", "m"): one coordinate's, or "the coordinates' units" for several.
-  const std::string u = S == 1 ? mh.coordinates[0].units : "coordinate unit";
-  auto coordinate_attributes = [&](hid_t obj, const CoordinateHeader& c) {
-    string_attribute(obj, db::kAttrName, c.name);
-    scalar_attribute(obj, db::kAttrImposed, H5T_NATIVE_INT, c.imposed ? 1 : 0);
-    scalar_attribute(obj, db::kAttrPeriodic, H5T_NATIVE_INT, c.periodic ? 1 : 0);
-    scalar_attribute(obj, db::kAttrPeriod, H5T_NATIVE_DOUBLE, c.period);
-    scalar_attribute(obj, db::kAttrRangeMin, H5T_NATIVE_DOUBLE, c.range_min);
-    scalar_attribute(obj, db::kAttrRangeMax, H5T_NATIVE_DOUBLE, c.range_max);
-    const CoordinateLaw& l = c.law;
-    for (const auto& [name, on] : {std::pair{db::kAttrMotor, l.motor},
-                                   {db::kAttrServo, l.servo},
-                                   {db::kAttrSpring, l.spring}})
-      scalar_attribute(obj, name, H5T_NATIVE_INT, on ? 1 : 0);
-    for (const auto& [name, x] : {std::pair{db::kAttrStallTorque, l.stall_torque},
-                                  {db::kAttrNoLoadSpeed, l.no_load_speed},
-                                  {db::kAttrKp, l.kp},
-                                  {db::kAttrKd, l.kd},
-                                  {db::kAttrStiffness, l.stiffness},
-                                  {db::kAttrDamping, l.damping},
-                                  {db::kAttrRest, l.rest}})
-      scalar_attribute(obj, name, H5T_NATIVE_DOUBLE, x);
-  };
-  if (S == 1) {
-    write_dataset(file, db::kTheta, {N}, rows, writes, u.c_str(),
-                  rows_of([&](R r) { return scalar(r.theta); }));
-    const Handle th = checked(H5Dopen2(file, db::kTheta, H5P_DEFAULT), H5Dclose, db::kTheta);
-    coordinate_attributes(th, mh.coordinates[0]);
-  } else {
-    write_dataset(file, db::kTheta, {N, s}, rows, writes, "each coordinate's (/axes/NAME)",
-                  rows_of([&](R r) { return row(r.thetas); }));
-    const Handle ga = create_group(file, db::kGroupAxes);
-    std::string names;
-    for (const CoordinateHeader& c : mh.coordinates) {
-      names += c.name + "\n";
-      const hsize_t na = c.values.size();
-      const Handle space = checked(H5Screate_simple(1, &na, nullptr), H5Sclose, "axis space");
-      const std::string name = std::string(db::kGroupAxes) + "/" + c.name;
-      const Handle d = checked(H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT,
-                                          H5P_DEFAULT, H5P_DEFAULT),
-                               H5Dclose, "creating " + name);
-      check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.values.data()),
-            "writing " + name);
-      string_attribute(d, db::kAttrUnits, c.units);
-      coordinate_attributes(d, c);
-      scalar_attribute(d, db::kAttrInvariant, H5T_NATIVE_INT, c.invariant ? 1 : 0);
+  }
+
+  void coordinates() const {
+    if (S == 1) {
+      put(db::kTheta, {N}, u.c_str(), of([&](R r) { return scalar(r.theta); }));
+      const Handle th = checked(H5Dopen2(file, db::kTheta, H5P_DEFAULT), H5Dclose, db::kTheta);
+      coordinate_attributes(th, mh.coordinates[0]);
+    } else {
+      put(db::kTheta, {N, s}, "each coordinate's (/axes/NAME)",
+          of([&](R r) { return row(r.thetas); }));
+      const Handle ga = create_group(file, db::kGroupAxes);
+      std::string names;
+      for (const CoordinateHeader& c : mh.coordinates) {
+        names += c.name + "\n";
+        const hsize_t na = c.values.size();
+        const Handle space = checked(H5Screate_simple(1, &na, nullptr), H5Sclose, "axis space");
+        const std::string name = std::string(db::kGroupAxes) + "/" + c.name;
+        const Handle d = checked(H5Dcreate2(file, name.c_str(), H5T_NATIVE_DOUBLE, space,
+                                            H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                 H5Dclose, "creating " + name);
+        check(H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.values.data()),
+              "writing " + name);
+        string_attribute(d, db::kAttrUnits, c.units);
+        coordinate_attributes(d, c);
+        scalar_attribute(d, db::kAttrInvariant, H5T_NATIVE_INT, c.invariant ? 1 : 0);
+      }
+      string_attribute(ga, db::kAttrNames, names);
     }
-    string_attribute(ga, db::kAttrNames, names);
   }
-  const std::string per = " per " + u, per2 = " per " + u + "^2";
-  const char* modal = "SI in modal coordinates (every mode of unit modal mass, kg^(1/2))";
-  write_dataset(file, db::kMass, {N, nd, nd}, rows, writes, modal,
-                rows_of([](R r) { return r.M; }));
-  write_dataset(file, db::kStiffness, {N, nd, nd}, rows, writes, modal,
-                rows_of([](R r) { return r.K; }));
-  write_dataset(file, db::kG1, dims({s}, {nd, nd}), rows, writes, ("modal" + per).c_str(),
-                rows_of([&](R r) { return stack(r.G1); }));
-  write_dataset(file, db::kH, dims({s, s}, {nd, nd}), rows, writes, ("modal" + per2).c_str(),
-                rows_of([&](R r) { return stack(r.H); }));
-  const std::string kg = mh.stress_stiffening ? "" : " (zero: built without stress stiffening)";
-  write_dataset(file, db::kKg1, dims({s}, {nd, nd}), rows, writes,
-                ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(),
-                rows_of([](R r) { return r.Kg1; }));
-  write_dataset(file, db::kKg2, dims({pairs}, {nd, nd}), rows, writes,
-                ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(),
-                rows_of([](R r) { return r.Kg2; }));
-  if (mh.stress_stiffening)
-    write_dataset(file, db::kPrestressForce, {N, 3, nd}, rows, writes,
-                  ("modal force (as K times a modal coordinate) per " + u +
-                   "^2/s^4: rows theta''^2, theta'' theta'^2, "
-                   "theta'^4")
-                      .c_str(),
-                  rows_of([](R r) { return r.prestress_force; }));
-  if (mh.modal_prestress) {
-    write_dataset(file, db::kK3, {N, nd, nd, nd}, rows, writes,
-                  "modal stiffness (as K) per modal unit", rows_of([](R r) { return r.K3; }));
-    write_dataset(file, db::kK4, {N, nd, nd, nd, nd}, rows, writes,
-                  "modal stiffness (as K) per modal unit squared",
-                  rows_of([](R r) { return r.K4; }));
+
+  void reduced() const {
+    const char* modal = "SI in modal coordinates (every mode of unit modal mass, kg^(1/2))";
+    put(db::kMass, {N, nd, nd}, modal, of([](R r) { return r.M; }));
+    put(db::kStiffness, {N, nd, nd}, modal, of([](R r) { return r.K; }));
+    put(db::kG1, dims({s}, {nd, nd}), ("modal" + per).c_str(),
+        of([&](R r) { return stack(r.G1); }));
+    put(db::kH, dims({s, s}, {nd, nd}), ("modal" + per2).c_str(),
+        of([&](R r) { return stack(r.H); }));
+    const std::string kg = mh.stress_stiffening ? "" : " (zero: built without stress stiffening)";
+    put(db::kKg1, dims({s}, {nd, nd}),
+        ("modal stiffness (as K) per " + u + "/s^2 of theta''" + kg).c_str(),
+        of([](R r) { return r.Kg1; }));
+    put(db::kKg2, dims({pairs}, {nd, nd}),
+        ("modal stiffness (as K) per (" + u + "/s)^2 of theta'^2" + kg).c_str(),
+        of([](R r) { return r.Kg2; }));
+    if (mh.stress_stiffening)
+      put(db::kPrestressForce, {N, 3, nd},
+          ("modal force (as K times a modal coordinate) per " + u +
+           "^2/s^4: rows theta''^2, theta'' theta'^2, "
+           "theta'^4")
+              .c_str(),
+          of([](R r) { return r.prestress_force; }));
+    if (mh.modal_prestress) {
+      put(db::kK3, {N, nd, nd, nd}, "modal stiffness (as K) per modal unit",
+          of([](R r) { return r.K3; }));
+      put(db::kK4, {N, nd, nd, nd, nd}, "modal stiffness (as K) per modal unit squared",
+          of([](R r) { return r.K4; }));
+    }
+    put(db::kG1Rigid, dims({s}, {nd}), ("kg^(1/2) m" + per).c_str(),
+        of([&](R r) { return Eigen::MatrixXd(r.g1.transpose()); }));
+    put(db::kG2Rigid, dims({pairs}, {nd}), ("kg^(1/2) m" + per2).c_str(),
+        of([&](R r) { return Eigen::MatrixXd(r.g2.transpose()); }));
+    put(db::kM1, dims({s, s}, {nd}), ("kg^(1/2) m" + per2).c_str(), of([&](R r) {
+          std::vector<Eigen::MatrixXd> t;
+          for (const Eigen::MatrixXd& m : r.m1) t.push_back(m.transpose());  // row j: Ψ,iᵀMρ,j
+          return stack(t);
+        }));
+    if (s > 1)
+      put(db::kM2, {N, s, pairs, nd}, ("kg^(1/2) m" + per2).c_str(), of([&](R r) {
+            std::vector<Eigen::MatrixXd> t;
+            for (const Eigen::MatrixXd& m : r.m2)
+              t.push_back(m.transpose());  // row pair(b, c): Ψ,aᵀMρ,bc
+            return stack(t);
+          }));
+    put(db::kM0, dims({s, s}, {}), ("kg m^2" + per2).c_str(), of([&](R r) { return r.m0; }));
+    put(db::kDM0, dims({s, s, s}, {}), ("kg m^2 per " + u + "^3").c_str(),
+        of([&](R r) { return stack(r.dm0); }));
   }
-  write_dataset(file, db::kG1Rigid, dims({s}, {nd}), rows, writes, ("kg^(1/2) m" + per).c_str(),
-                rows_of([&](R r) { return Eigen::MatrixXd(r.g1.transpose()); }));
-  write_dataset(file, db::kG2Rigid, dims({pairs}, {nd}), rows, writes,
-                ("kg^(1/2) m" + per2).c_str(),
-                rows_of([&](R r) { return Eigen::MatrixXd(r.g2.transpose()); }));
-  write_dataset(file, db::kM1, dims({s, s}, {nd}), rows, writes, ("kg^(1/2) m" + per2).c_str(),
-                rows_of([&](R r) {
-                  std::vector<Eigen::MatrixXd> t;
-                  for (const Eigen::MatrixXd& m : r.m1)
-                    t.push_back(m.transpose());  // row j: Ψ,iᵀMρ,j
-                  return stack(t);
-                }));
-  if (s > 1)
-    write_dataset(file, db::kM2, {N, s, pairs, nd}, rows, writes, ("kg^(1/2) m" + per2).c_str(),
-                  rows_of([&](R r) {
-                    std::vector<Eigen::MatrixXd> t;
-                    for (const Eigen::MatrixXd& m : r.m2)
-                      t.push_back(m.transpose());  // row pair(b, c): Ψ,aᵀMρ,bc
-                    return stack(t);
-                  }));
-  write_dataset(file, db::kM0, dims({s, s}, {}), rows, writes, ("kg m^2" + per2).c_str(),
-                rows_of([&](R r) { return r.m0; }));
-  write_dataset(file, db::kDM0, dims({s, s, s}, {}), rows, writes,
-                ("kg m^2 per " + u + "^3").c_str(), rows_of([&](R r) { return stack(r.dm0); }));
-  write_dataset(file, db::kY0, {N, no}, rows, writes,
-                "the outputs' units (/outputs attribute units)",
-                rows_of([&](R r) { return row(r.y0); }));
-  write_dataset(file, db::kY, {N, no, nd}, rows, writes, "the outputs' units per modal unit",
-                rows_of([](R r) { return r.Y; }));
-  write_dataset(file, db::kDY0, dims({s}, {no}), rows, writes, ("the outputs' units" + per).c_str(),
-                rows_of([&](R r) { return Eigen::MatrixXd(r.dy0.transpose()); }));
-  if (mh.second_order_outputs)
-    write_dataset(file, db::kY2, {N, no, nd, nd}, rows, writes,
-                  "the outputs' units per modal unit^2", rows_of([](R r) { return r.Y2; }));
-  if (!mh.loads.empty()) {
-    const Handle g4 = create_group(file, db::kGroupLoads);
-    std::string load_names, constant;
-    for (const LoadInfo& l : mh.loads)
-      load_names += l.name + "\n", constant += (l.constant ? "1\n" : "0\n");
-    string_attribute(g4, db::kAttrNames, load_names);
-    string_attribute(g4, db::kAttrConstant, constant);
-    const hsize_t nl = mh.loads.size();
-    const std::string force = u == "m" ? "N" : "N m";
-    write_dataset(file, db::kLoadForce, {N, nl, nd}, rows, writes,
-                  "N kg^(-1/2) (a modal force) per unit amplitude",
-                  rows_of([](R r) { return r.load_f; }));
-    write_dataset(file, db::kLoadTau, dims({s}, {nl}), rows, writes,
-                  (force + " per unit amplitude").c_str(),
-                  rows_of([&](R r) { return Eigen::MatrixXd(r.load_tau.transpose()); }));
-    write_dataset(file, db::kLoadTauDelta, dims({s}, {nl, nd}), rows, writes,
-                  (force + " per modal unit per unit amplitude").c_str(),
-                  rows_of([&](R r) { return stack(r.load_tau_delta); }));
-    if (mh.load_stiffening)
-      write_dataset(file, db::kLoadStiffness, {N, nl, nd, nd}, rows, writes,
-                    "modal stiffness (as K) per unit amplitude",
-                    rows_of([&](R r) { return stack(r.load_K); }));
+
+  void outputs() const {
+    put(db::kY0, {N, no}, "the outputs' units (/outputs attribute units)",
+        of([&](R r) { return row(r.y0); }));
+    put(db::kY, {N, no, nd}, "the outputs' units per modal unit", of([](R r) { return r.Y; }));
+    put(db::kDY0, dims({s}, {no}), ("the outputs' units" + per).c_str(),
+        of([&](R r) { return Eigen::MatrixXd(r.dy0.transpose()); }));
+    if (mh.second_order_outputs)
+      put(db::kY2, {N, no, nd, nd}, "the outputs' units per modal unit^2",
+          of([](R r) { return r.Y2; }));
   }
-  if (h.write_psi) {
-    write_dataset(file, db::kPsi, {N, n, nd}, rows, writes, "DOF units per modal unit",
-                  rows_of([](R r) { return r.psi; }));
-    write_dataset(file, db::kPsiTheta, dims({s}, {n, nd}), rows, writes,
-                  ("DOF units per modal unit" + per).c_str(),
-                  rows_of([&](R r) { return stack(r.psi_theta); }));
+
+  void loads() const {
+    if (!mh.loads.empty()) {
+      const Handle g4 = create_group(file, db::kGroupLoads);
+      std::string load_names, constant;
+      for (const LoadInfo& l : mh.loads)
+        load_names += l.name + "\n", constant += (l.constant ? "1\n" : "0\n");
+      string_attribute(g4, db::kAttrNames, load_names);
+      string_attribute(g4, db::kAttrConstant, constant);
+      const hsize_t nl = mh.loads.size();
+      const std::string force = u == "m" ? "N" : "N m";
+      put(db::kLoadForce, {N, nl, nd}, "N kg^(-1/2) (a modal force) per unit amplitude",
+          of([](R r) { return r.load_f; }));
+      put(db::kLoadTau, dims({s}, {nl}), (force + " per unit amplitude").c_str(),
+          of([&](R r) { return Eigen::MatrixXd(r.load_tau.transpose()); }));
+      put(db::kLoadTauDelta, dims({s}, {nl, nd}),
+          (force + " per modal unit per unit amplitude").c_str(),
+          of([&](R r) { return stack(r.load_tau_delta); }));
+      if (mh.load_stiffening)
+        put(db::kLoadStiffness, {N, nl, nd, nd}, "modal stiffness (as K) per unit amplitude",
+            of([&](R r) { return stack(r.load_K); }));
+    }
   }
-  write_dataset(file, db::kPsiL1, {N, nd}, rows, writes, "DOF units per modal unit",
-                rows_of([](R r) { return Eigen::MatrixXd(r.psi.cwiseAbs().colwise().sum()); }));
-  write_dataset(file, db::kFrequency, {N, hsize_t(h.n_freq)}, rows, writes, "Hz",
-                rows_of([&](R r) { return row(r.frequency_hz); }));
-  write_dataset(file, db::kRotation, {N, nd}, rows, writes, "1",
-                rows_of([&](R r) { return row(r.rotation); }));
-  write_dataset(file, db::kMac, {N, nd}, rows, writes, "1",
-                rows_of([&](R r) { return row(r.mac); }));
+
+  void modes() const {
+    const DatabaseHeader& h = mh.base;
+    if (h.write_psi) {
+      put(db::kPsi, {N, n, nd}, "DOF units per modal unit", of([](R r) { return r.psi; }));
+      put(db::kPsiTheta, dims({s}, {n, nd}), ("DOF units per modal unit" + per).c_str(),
+          of([&](R r) { return stack(r.psi_theta); }));
+    }
+    put(db::kPsiL1, {N, nd}, "DOF units per modal unit",
+        of([](R r) { return Eigen::MatrixXd(r.psi.cwiseAbs().colwise().sum()); }));
+    put(db::kFrequency, {N, hsize_t(h.n_freq)}, "Hz", of([&](R r) { return row(r.frequency_hz); }));
+    put(db::kRotation, {N, nd}, "1", of([&](R r) { return row(r.rotation); }));
+    put(db::kMac, {N, nd}, "1", of([&](R r) { return row(r.mac); }));
+  }
+};
+
+}  // namespace
+
+void write_mechanism_database(MPI_Comm comm, const std::string& path, const MechanismHeader& mh,
+                              const std::vector<int>& rows,
+                              const std::vector<MechanismRecord>& recs, bool writes) {
+  const DatabaseHeader& h = mh.base;
+  const int S = static_cast<int>(mh.coordinates.size());
+  GMP_VERIFY(S >= 1, "a database needs a rigid coordinate");
+  for (const MechanismRecord& r :
+       recs)  // before the file is created: nothing is written for a bad record
+    GMP_VERIFY(static_cast<int>(r.G1.size()) == S && r.thetas.size() == S,
+               "the database has " << S << " rigid coordinates; the record at theta = " << r.theta
+                                   << " has " << r.thetas.size());
+  // 1. The file, its root attributes and groups.
+  const Handle file = create_file(comm, path, h, db::kVersion);
+  write_root_attributes(file, mh);
+  write_groups(file, mh);
+  // 2. The per-point datasets, in the schema's order.
+  const Tables t(file, mh, rows, recs, writes);
+  t.coordinates();
+  t.reduced();
+  t.outputs();
+  t.loads();
+  t.modes();
   check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flushing " + path);
 }
 

@@ -284,6 +284,15 @@ void read_output_tables(const Reader& r, Shape& z, Database& d) {
   z.n_out = so[1];
 }
 
+/// One line per entry of a names attribute.
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> v;
+  size_t at = 0;
+  for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+    v.push_back(text.substr(at, nl - at));
+  return v;
+}
+
 Handle open_object(const Reader& r, const char* name) {
   Handle o(H5Oopen(r.file, name, H5P_DEFAULT), H5Oclose);
   if (!o.ok()) r.fail(GMP_ERR_FORMAT, std::string("cannot open ") + name);
@@ -315,13 +324,7 @@ void read_coordinates(const Reader& r, const Shape& z, Database& d) {
   if (S > 1) {  // the axes, and the points as their row-major tensor product
     const Handle ga = object(db::kGroupAxes);
     const Reader g{path + ": " + db::kGroupAxes, ga};
-    std::vector<std::string> names;
-    {
-      const std::string text = g.string_attribute(db::kAttrNames);
-      size_t at = 0;
-      for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
-        names.push_back(text.substr(at, nl - at));
-    }
+    const std::vector<std::string> names = lines(g.string_attribute(db::kAttrNames));
     if (static_cast<long>(names.size()) != S)
       g.fail(GMP_ERR_FORMAT, "attribute 'names' lists " + std::to_string(names.size()) +
                                  " axes for " + std::to_string(S) + " coordinates");
@@ -425,15 +428,8 @@ void read_loads(const Reader& r, const Shape& z, Database& d) {
   const std::string& path = r.path;
   const Handle lg = open_object(r, db::kGroupLoads);
   const Reader a{path + ": " + db::kGroupLoads, lg};
-  auto split = [](const std::string& text) {
-    std::vector<std::string> v;
-    size_t at = 0;
-    for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
-      v.push_back(text.substr(at, nl - at));
-    return v;
-  };
-  d.load_names = split(a.string_attribute(db::kAttrNames));
-  const std::vector<std::string> constant = split(a.string_attribute(db::kAttrConstant));
+  d.load_names = lines(a.string_attribute(db::kAttrNames));
+  const std::vector<std::string> constant = lines(a.string_attribute(db::kAttrConstant));
   if (constant.size() != d.load_names.size())
     a.fail(GMP_ERR_FORMAT, "attributes 'names' and 'constant' list different numbers of loads");
   for (const std::string& c : constant) {
@@ -503,15 +499,6 @@ void read_integrator_and_tolerance(const Reader& r, int minor, const Shape& z, l
         for (hsize_t j = 0; j < nd; ++j)
           d.psi_l1[p * nd + j] += std::abs(psi[(p * n_dof + k) * nd + j]);
   }
-}
-
-/// One line per entry of a names attribute.
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> v;
-  size_t at = 0;
-  for (size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
-    v.push_back(text.substr(at, nl - at));
-  return v;
 }
 
 /// A time function's group NAME in `parent` (database_schema.hpp, the scenario).

@@ -359,30 +359,26 @@ TEST(Fmu, BinaryNeedsSerialHdf5AndTheCRuntimeOnlyAndExportsFmi3Only) {
 
 // --- Runs against the C API. ------------------------------------------------------------------------
 
-/// The reference: the same inputs through the runtime's C API. Returns every step's outputs and
-/// coordinate state.
-std::vector<double> c_api_run(const std::string& db, const std::vector<std::vector<double>>& inputs,
-                              int substeps, double theta0, double theta_dot0) {
+/// The reference for any number of coordinates: the same inputs through the general C calls.
+/// Returns every step's outputs and each coordinate's θ and θ̇, as the FMU orders its outputs.
+std::vector<double> c_api_run_general(const std::string& db,
+                                      const std::vector<std::vector<double>>& inputs, int substeps,
+                                      const std::vector<double>& theta0,
+                                      const std::vector<double>& rate0) {
   gmp_runtime* rt = nullptr;
   char err[512];
   EXPECT_EQ(gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
-  const bool imposed = gmp_coordinate_imposed(rt);
-  const int ni = gmp_n_inputs(rt), no = gmp_n_outputs(rt);
-  std::vector<double> rows;
+  const int ni = gmp_n_inputs(rt), no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
+  std::vector<double> rows, y(no), th(S), thd(S);
   auto record = [&] {
-    std::vector<double> y(no + 2);
     EXPECT_EQ(gmp_get_outputs(rt, y.data(), no), GMP_OK);
-    EXPECT_EQ(gmp_get_coordinate(rt, &y[no], &y[no + 1]), GMP_OK);
+    EXPECT_EQ(gmp_get_coordinates(rt, th.data(), thd.data(), S), GMP_OK);
     rows.insert(rows.end(), y.begin(), y.end());
+    for (int i = 0; i < S; ++i) rows.push_back(th[i]), rows.push_back(thd[i]);
   };
-  const std::vector<double>& u0 = inputs[0];
-  if (imposed) {
-    for (int k = 3; k < ni; ++k) gmp_set_input(rt, k, u0[k]);  // the loads' amplitudes
-    EXPECT_EQ(gmp_reset(rt, 0.0, u0[0], u0[1], u0[2]), GMP_OK);
-  } else {
-    for (int k = 0; k < ni; ++k) gmp_set_input(rt, k, u0[k]);
-    EXPECT_EQ(gmp_reset(rt, 0.0, theta0, theta_dot0, 0.0), GMP_OK) << gmp_error_message(rt);
-  }
+  for (int k = 0; k < ni; ++k) gmp_set_input(rt, k, inputs[0][k]);
+  EXPECT_EQ(gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S), GMP_OK)
+      << gmp_error_message(rt);
   record();
   for (size_t n = 1; n < inputs.size(); ++n) {
     for (int s = 0; s < substeps; ++s) {
@@ -465,7 +461,7 @@ TEST(Fmu, FreeCoordinateRunEqualsTheCApiBitwise) {
   for (int substeps : {1, 4}) {
     const auto u = torques(300 / substeps, 0.5);
     const std::vector<double> a = fmu_run(f, in, u, substeps, log);
-    const std::vector<double> b = c_api_run(db, u, substeps, th0, thd0);
+    const std::vector<double> b = c_api_run_general(db, u, substeps, {th0}, {thd0});
     EXPECT_TRUE(bitwise_equal(a, b)) << "communication steps of " << substeps << " h";
     // The crank turned under its motor (a run that did something).
     EXPECT_GT(a[a.size() - 2], 0.01) << "phi1 at the end";
@@ -484,7 +480,7 @@ TEST(Fmu, ImposedCoordinateRunEqualsTheCApiBitwise) {
   const double h = get(f, in, f.vr("integrator.h"));
   const auto u = crank_motion(400, h);
   const std::vector<double> a = fmu_run(f, in, u, 1, log);
-  const std::vector<double> b = c_api_run(db, u, 1, 0.0, 0.0);
+  const std::vector<double> b = c_api_run_general(db, u, 1, {0.0}, {0.0});
   EXPECT_TRUE(bitwise_equal(a, b));
   // The coordinate outputs are the imposed motion.
   const size_t row = a.size() / u.size();
@@ -501,7 +497,7 @@ TEST(Fmu, ImposedCoordinateRunEqualsTheCApiBitwise) {
   auto ul = crank_motion(400, h);
   for (size_t k = 0; k < ul.size(); ++k) ul[k].push_back(0.5 + 0.5 * std::sin(0.01 * k));
   const std::vector<double> al = fmu_run(fl, il, ul, 1, log);
-  EXPECT_TRUE(bitwise_equal(al, c_api_run(dbl, ul, 1, 0.0, 0.0)));
+  EXPECT_TRUE(bitwise_equal(al, c_api_run_general(dbl, ul, 1, {0.0}, {0.0})));
   EXPECT_FALSE(bitwise_equal(al, a)) << "the loads change the outputs";
   fl.fmi.fmi3FreeInstance(il);
 }
@@ -540,8 +536,8 @@ TEST(Fmu, TwoInstancesInOneProcessAreIndependent) {
     ASSERT_EQ(do_step(f, b, t, h), fmi3OK);
     record(a, ra), record(b, rb);
   }
-  EXPECT_TRUE(bitwise_equal(ra, c_api_run(db, ua, 1, th0, thd0)));
-  EXPECT_TRUE(bitwise_equal(rb, c_api_run(db, ub, 1, 1.0, thd0)));
+  EXPECT_TRUE(bitwise_equal(ra, c_api_run_general(db, ua, 1, {th0}, {thd0})));
+  EXPECT_TRUE(bitwise_equal(rb, c_api_run_general(db, ub, 1, {1.0}, {thd0})));
   EXPECT_FALSE(bitwise_equal(ra, rb));
   f.fmi.fmi3FreeInstance(a);
   f.fmi.fmi3FreeInstance(b);
@@ -553,38 +549,6 @@ bool logged(const Log& log, const std::string& part) {
   for (const auto& m : log.messages)
     if (m.find(part) != std::string::npos) return true;
   return false;
-}
-
-/// The reference for any number of coordinates: the same inputs through the general C calls.
-/// Returns every step's outputs and each coordinate's θ and θ̇, as the FMU orders its outputs.
-std::vector<double> c_api_run_general(const std::string& db,
-                                      const std::vector<std::vector<double>>& inputs, int substeps,
-                                      const std::vector<double>& theta0,
-                                      const std::vector<double>& rate0) {
-  gmp_runtime* rt = nullptr;
-  char err[512];
-  EXPECT_EQ(gmp_open(db.c_str(), GMP_INTERP_LINEAR, &rt, err, sizeof err), GMP_OK) << err;
-  const int ni = gmp_n_inputs(rt), no = gmp_n_outputs(rt), S = gmp_n_coordinates(rt);
-  std::vector<double> rows, y(no), th(S), thd(S);
-  auto record = [&] {
-    EXPECT_EQ(gmp_get_outputs(rt, y.data(), no), GMP_OK);
-    EXPECT_EQ(gmp_get_coordinates(rt, th.data(), thd.data(), S), GMP_OK);
-    rows.insert(rows.end(), y.begin(), y.end());
-    for (int i = 0; i < S; ++i) rows.push_back(th[i]), rows.push_back(thd[i]);
-  };
-  for (int k = 0; k < ni; ++k) gmp_set_input(rt, k, inputs[0][k]);
-  EXPECT_EQ(gmp_reset_coordinates(rt, 0.0, theta0.data(), rate0.data(), S), GMP_OK)
-      << gmp_error_message(rt);
-  record();
-  for (size_t n = 1; n < inputs.size(); ++n) {
-    for (int s = 0; s < substeps; ++s) {
-      for (int k = 0; k < ni; ++k) EXPECT_EQ(gmp_set_input(rt, k, inputs[n][k]), GMP_OK);
-      EXPECT_EQ(gmp_step(rt), GMP_OK) << gmp_error_message(rt);
-    }
-    record();
-  }
-  gmp_close(&rt);
-  return rows;
 }
 
 /// The database's stored scenario at the communication points n H, n = 0 … steps (every input),
@@ -744,7 +708,7 @@ TEST(Fmu, ThetaOutsideTheGridIsAnErrorAndResetRecovers) {
     u.push_back({0.2 + 0.01 * std::sin(100 * t), std::cos(100 * t), -100 * std::sin(100 * t),
                  t > 0 ? 1.0 : 0.0});
   }
-  EXPECT_TRUE(bitwise_equal(fmu_run(f, in, u, 1, log), c_api_run(db, u, 1, 0.0, 0.0)));
+  EXPECT_TRUE(bitwise_equal(fmu_run(f, in, u, 1, log), c_api_run_general(db, u, 1, {0.0}, {0.0})));
   f.fmi.fmi3FreeInstance(in);
 }
 
