@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@
 #include "gmp_runtime.h"
 #include "reference/dae_solver.hpp"
 #include "reference/fom.hpp"
+#include "runtime/database.hpp"
+#include "runtime/tensor_simulator.hpp"
 
 namespace {
 
@@ -117,6 +120,43 @@ void mechanism_reduced_step(benchmark::State& state, const std::string& path, St
   state.counters["modes"] = gmp_n_modes(rt);
   state.counters["newton/step"] = double(iterations) / std::max(steps, 1L);
   gmp_close(&rt);
+}
+
+/// The `core` variant: the same database and inputs as `step`, stepped by the engine of several
+/// coordinates (the one core, TensorSimulator) directly, whatever engine gmp_open would choose:
+/// what moving a database onto the one core costs or gains.
+void mechanism_core_step(benchmark::State& state, const std::string& path) {
+  std::unique_ptr<gmp::rt::TensorSimulator> e;
+  try {
+    e = std::make_unique<gmp::rt::TensorSimulator>(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
+  } catch (const std::exception& x) {
+    state.SkipWithError(x.what());
+    return;
+  }
+  const int ni = static_cast<int>(e->input_names().size());
+  const bool imposed = e->imposed();
+  const double h = e->step_size(), W = 150.0;
+  constexpr int kSteps = 4096;
+  std::vector<double> in(static_cast<size_t>(kSteps) * ni, 0.0);
+  for (int k = 0; k < kSteps && imposed; ++k) in[k * ni] = W * (k + 1) * h, in[k * ni + 1] = W;
+  int k = kSteps;
+  long iterations = 0, steps = 0;
+  for (auto _ : state) {
+    if (k == kSteps) {  // back to the start, as `step`
+      k = 0;
+      const double theta = 0.0, rate = imposed ? W : 0.0;
+      if (imposed) e->set_input(0, theta), e->set_input(1, rate), e->set_input(2, 0.0);
+      e->reset_coordinates(0.0, &theta, &rate);
+    }
+    const double* x = &in[static_cast<size_t>(k++) * ni];
+    for (int j = 0; j < ni; ++j) e->set_input(j, x[j]);
+    e->step();
+    iterations += e->last_iterations();
+    ++steps;
+    benchmark::DoNotOptimize(e->delta().data());
+  }
+  state.counters["modes"] = e->n_modes();
+  state.counters["newton/step"] = double(iterations) / std::max(steps, 1L);
 }
 
 /// Steps a model's DAE with generalized-α and Newton, from its initial state over and over (back to
@@ -224,6 +264,11 @@ int main(int argc, char** argv) {
                                        [file, variant = variant](benchmark::State& st) {
                                          mechanism_reduced_step(st, file, variant);
                                        });
+        benchmark::RegisterBenchmark(
+            (std::string("mechanism/") + kind + "/core/" + (nd < 10 ? "0" : "") +
+             std::to_string(nd))
+                .c_str(),
+            [file](benchmark::State& st) { mechanism_core_step(st, file); });
       }
     }
   benchmark::RegisterBenchmark("full/dae_step", full_step);

@@ -46,6 +46,7 @@ struct GeneralizedAlpha {
 ///   advance  → a_{n+1} from q̈_{n+1}, q̈_n and a_n once the equations hold.
 struct AlphaStep {
   double h = 0.0;
+  double inv_h = 0.0;                  ///< 1 / h (no division in a step)
   double beta_p = 0.0, gamma_p = 0.0;  ///< ∂q̈/∂q and ∂q̇/∂q along the recurrences
   /// q = q_n + h q̇_n + pd_a a_n + pd_a1 a1, q̇ = q̇_n + pv_a a_n + pv_a1 a1 with the predicted
   /// a1 = af_acc q̈_n − af_a a_n, and a_{n+1} = an_acc q̈ + an_accn q̈_n − an_a a_n.
@@ -56,6 +57,7 @@ struct AlphaStep {
     const double m = 1.0 - c.alpha_m;
     AlphaStep s;
     s.h = h;
+    s.inv_h = 1.0 / h;
     s.beta_p = c.beta_prime(h);
     s.gamma_p = c.gamma_prime(h);
     s.pd_a = h * h * (0.5 - c.beta), s.pd_a1 = h * h * c.beta;

@@ -79,6 +79,7 @@ class TensorGrid {
           if (grids_.back().is_break(k))
             throw std::invalid_argument("a periodic axis may not have breaks");
     }
+    for (const Axis& a : axes_) inv_period_.push_back(a.periodic ? 1.0 / a.period : 0.0);
     stride_.assign(axes_.size(), 1);
     for (int d = static_cast<int>(axes_.size()) - 2; d >= 0; --d)
       stride_[d] = stride_[d + 1] * count(d + 1);
@@ -108,7 +109,7 @@ class TensorGrid {
       if (a.periodic && std::isfinite(x)) {
         const double s = x - a.points.front();
         if (!(s >= 0.0 && s < a.period))
-          x = a.points.front() + s - a.period * std::floor(s / a.period);
+          x = a.points.front() + s - a.period * std::floor(s * inv_period_[d]);
       }
       if (!grids_[d].locate(x, &cell->i[d], &cell->t[d])) return false;
     }
@@ -118,6 +119,7 @@ class TensorGrid {
  private:
   std::vector<Axis> axes_;
   std::vector<Grid> grids_;
+  std::vector<double> inv_period_;  ///< 1 / period of a periodic axis (no division in a step)
   std::vector<long> stride_;
 };
 
@@ -162,14 +164,28 @@ class TensorTable {
     const std::array<int, kMaxAxes> none{};
     derivative(cell, none.data(), out);
   }
+  /// The first `count` values of the interpolant in `cell` (0 < count ≤ size), into out[count]:
+  /// the columns a step needs when the others are not.
+  void value(const TensorCell& cell, double* out, int count) const {
+    const std::array<int, kMaxAxes> none{};
+    derivative(cell, none.data(), out, count);
+  }
 
   /// A derivative of the interpolant in `cell`, into out[size]: of order order[d] ∈ {0, 1, 2}
   /// along each axis d (all 0: the value). Within a cell the interpolant is a polynomial (linear
   /// or cubic per axis), so its derivatives are exact ones of it; linear interpolation has no
   /// second derivative along an axis (0).
   void derivative(const TensorCell& cell, const int* order, double* out) const {
+    derivative(cell, order, out, size_);
+  }
+  /// The same for the first `count` values.
+  void derivative(const TensorCell& cell, const int* order, double* out, int count) const {
     const int s = grid_->dims();
-    for (int j = 0; j < size_; ++j) out[j] = 0.0;
+    if (!cubic_ && std::all_of(order, order + s, [](int o) { return o == 0; })) {
+      linear_value(cell, out, count);
+      return;
+    }
+    for (int j = 0; j < count; ++j) out[j] = 0.0;
     // Per axis the weights of the cell's lower and upper point, for the value and (cubic) the slope.
     std::array<std::array<double, 2>, kMaxAxes> wv{}, ws{};
     for (int d = 0; d < s; ++d) {
@@ -207,7 +223,7 @@ class TensorTable {
         }
         if (w == 0.0) continue;
         const double* v = d_[mask].data() + at;
-        for (int j = 0; j < size_; ++j) out[j] += w * v[j];
+        for (int j = 0; j < count; ++j) out[j] += w * v[j];
       }
     }
   }
@@ -216,6 +232,40 @@ class TensorTable {
   const TensorGrid* grid_ = nullptr;
   int size_ = 0;
   bool cubic_ = false;
+
+  /// The multilinear interpolant's value, the step's case: the same sums as derivative()'s, in
+  /// the same order (so the same bits), without its Hermite weights.
+  void linear_value(const TensorCell& cell, double* out, int count) const {
+    const int s = grid_->dims();
+    const double* f = d_[0].data();
+    if (s == 1) {
+      int up = cell.i[0] + 1;
+      const double* a = f + static_cast<size_t>(grid_->index(cell.i.data())) * size_;
+      const double* b = f + static_cast<size_t>(grid_->index(&up)) * size_;
+      const double wa = 1.0 - cell.t[0], wb = cell.t[0];
+      if (wb == 0.0)
+        for (int j = 0; j < count; ++j) out[j] = 0.0 + wa * a[j];
+      else if (wa == 0.0)
+        for (int j = 0; j < count; ++j) out[j] = 0.0 + wb * b[j];
+      else
+        for (int j = 0; j < count; ++j) out[j] = 0.0 + wa * a[j] + wb * b[j];
+      return;
+    }
+    for (int j = 0; j < count; ++j) out[j] = 0.0;
+    for (unsigned c = 0; c < (1u << s); ++c) {
+      int idx[kMaxAxes];
+      double w = 1.0;
+      for (int d = 0; d < s && w != 0.0; ++d) {
+        const unsigned up = (c >> d) & 1u;
+        idx[d] = cell.i[d] + static_cast<int>(up);
+        w *= up ? cell.t[d] : 1.0 - cell.t[d];
+      }
+      if (w == 0.0) continue;
+      for (int d = 0; d < s; ++d) idx[d] = cell.i[d] + static_cast<int>((c >> d) & 1u);
+      const double* v = f + static_cast<size_t>(grid_->index(idx)) * size_;
+      for (int j = 0; j < count; ++j) out[j] += w * v[j];
+    }
+  }
   std::vector<std::vector<double>> d_;  ///< per set of axes (bit d: axis d), the mixed derivative
 
   /// The derivative along axis d of `f` at every point: the three-point parabola within each piece

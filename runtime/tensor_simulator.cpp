@@ -84,6 +84,7 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
                             step_width_, kind);
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
+  imposed_layout_.stiffening = stiffening_;  // Kg1, Kg2 not all zero
   for (double x : db_.prestress_force) prestress_force_ = prestress_force_ || x != 0.0;
   // One free coordinate with stress stiffening: the one-coordinate engine keeps θ̈ Kg1, the
   // prestress force's θ̇⁴ p22 and the stiffening's share of the θ equation; this one leaves them
@@ -150,8 +151,18 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
 
   // 4. Outputs and inputs.
   name_outputs_and_inputs();
-  // 5. Work space.
+  // 5. Work space, and the imposed step's kernel.
   size_work_space();
+  if (!any_free_) {
+    imposed_layout_.s = s_, imposed_layout_.nd = nd_, imposed_layout_.n_loads = n_loads_;
+    imposed_layout_.load_K = !db_.load_K.empty();
+    imposed_layout_.force = prestress_force_;
+    imposed_layout_.modal = modal_;
+    for (int i = 0; i < s_; ++i) imposed_layout_.acceleration_prestress[i] = !free_[i];
+    imposed_step_width_ = imposed_layout_.stiffening ? step_width_ : o_Kg1_;
+    imposed_load_width_ = std::max(o_tau_, 1);
+    set_fixed_size(true);
+  }
 }
 
 /// Step 1 of the constructor: the grid of the gridded axes, the invariant coordinate's harmonic
@@ -443,33 +454,48 @@ gmp_status TensorSimulator::step() {
   if ((pending_ & required_) != required_)
     return fail(GMP_ERR_STATE,
                 "gmp_step: not every coordinate's input is set for the step after t = %g s", t_);
-  if (any_free_) return step_free();
+  return any_free_ ? step_free() : step_imposed();
+}
+
+/// Every coordinate imposed: their inputs at t_{n+1}, the tables there, and the kernel's step.
+gmp_status TensorSimulator::step_imposed() {
   double th[kMaxAxes] = {}, thd[kMaxAxes] = {}, thdd[kMaxAxes] = {}, w[3] = {};
   for (int i = 0; i < s_; ++i)
     th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
   if (!locate(th, &cell, w)) return outside_grid("gmp_step", th, t_ + h_);
-  evaluate(cell, w, thd, thdd);
-
-  // Predictor, then Newton (the reduced ODE is linear: one solve, one check).
-  const double h = h_;
-  // With the modal prestress the elastic force is nonlinear in δ: Newton on its force and tangent.
-  auto modal = [this](const Vec& d, Vec& F, Mat& Kt) {
-    modal_prestress_terms(k34_.data(), nd_, d, &Kt, &F, nullptr);
-  };
-  const bool ok = modal_ ? linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_,
-                                             acc_, a_, S_, lu_, r_, x_, &last_iterations_,
-                                             NonlinearForce<decltype(modal)>{modal})
-                         : linear_alpha_step(st_, Mr_, C_, Ke_, f_, tol_, fixed_iterations_, d_, v_,
-                                             acc_, a_, S_, lu_, r_, x_, &last_iterations_);
-  if (!ok)
+  step_table_.value(cell, buf_.data(), imposed_step_width_);
+  ImposedTerms at;
+  at.row = buf_.data();
+  at.thd = thd, at.thdd = thdd;
+  if (n_loads_ > 0) {
+    if (slices_ == 1)
+      load_tables_[0].value(cell, load_buf_.data(), imposed_load_width_);
+    else
+      combine(load_tables_, cell, w, load_buf_.data(), slice_buf_);
+    at.loads = load_buf_.data();
+    at.amp = amp_.data();
+  }
+  if (prestress_force_) {
+    force_table_.value(cell, force_buf_.data());
+    at.force = force_buf_.data();
+  }
+  if (modal_) {
+    k34_table_.value(cell, k34_.data());
+    at.k34 = k34_.data();
+  }
+  ModalState x{d_, v_, acc_, a_, G1_prev_};
+  if (!imposed_kernel_->step(at, st_, fixed_iterations_, x, &last_iterations_))
     return fail(GMP_ERR_SOLVER, "gmp_step: the reduced equations did not converge at t = %g s",
-                t_ + h);
-  for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
-  t_ = t0_ + static_cast<double>(++steps_) * h;
+                t_ + h_);
+  t_ = t0_ + static_cast<double>(++steps_) * h_;
   for (int i = 0; i < s_; ++i) th_[i] = th[i], thd_[i] = thd[i], thdd_[i] = thdd[i];
   pending_ = 0;
   return GMP_OK;
+}
+
+void TensorSimulator::set_fixed_size(bool on) {
+  if (!any_free_) imposed_kernel_ = make_imposed_kernel(imposed_layout_, on);
 }
 
 gmp_status TensorSimulator::step_io(const double* inputs, double* out) {

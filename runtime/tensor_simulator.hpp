@@ -43,6 +43,7 @@
 #include "common/generalized_alpha.hpp"
 #include "common/tensor_grid.hpp"
 #include "runtime/engine.hpp"
+#include "runtime/kernels/imposed_kernel.hpp"
 
 namespace gmp::rt {
 
@@ -74,7 +75,11 @@ class TensorSimulator final : public Engine {
   gmp_status set_integrator(double h, double rho_inf) override;
   gmp_status set_fixed_iterations(int n) override;
   gmp_status set_force_gradient(int i, double k, double c) override;
-  void set_fixed_size(bool) override {}
+  /// The imposed step's kernel: fixed-size for nδ ≤ 8 (the default) or the general one
+  /// (runtime/kernels/imposed_kernel.hpp); a free coordinate's step has one kernel.
+  void set_fixed_size(bool on) override;
+  /// The imposed step's kernel's name ("fixed-size", "general"; "" with a free coordinate).
+  const char* kernel_name() const { return imposed_kernel_ ? imposed_kernel_->name() : ""; }
   void outputs(double* out) override;
   void load_dofs() override;
   void dofs(double* q) override;
@@ -124,6 +129,12 @@ class TensorSimulator final : public Engine {
   std::vector<double> gather(
       int k, int width, const std::vector<std::pair<const std::vector<double>*, int>>& parts) const;
   int step_width_ = 0, output_width_ = 0, load_width_ = 0;
+  /// The columns of the step's and the loads' rows that an imposed step reads (without the
+  /// stiffening's when it is zero, without the loads' torques on θ).
+  int imposed_step_width_ = 0, imposed_load_width_ = 0;
+  ImposedLayout imposed_layout_{};
+  std::unique_ptr<ImposedKernel> imposed_kernel_;
+  gmp_status step_imposed();
   enum class OutputKind {
     configuration,
     coordinate,

@@ -47,9 +47,10 @@ class ScenarioDriver {
     return ok;
   }
   bool start(Engine& e) {
-    const double theta0 = scenario_.coordinates.at(0).start,
-                 rate0 = scenario_.coordinates.at(0).start_rate;
-    return set(e, 0.0) && e.reset_coordinates(0.0, &theta0, &rate0) == GMP_OK;
+    std::vector<double> theta0, rate0;
+    for (const auto& c : scenario_.coordinates)
+      theta0.push_back(c.start), rate0.push_back(c.start_rate);
+    return set(e, 0.0) && e.reset_coordinates(0.0, theta0.data(), rate0.data()) == GMP_OK;
   }
 
  private:
@@ -179,6 +180,42 @@ TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes)
   std::printf("  %d databases compared, %d refused, %d stepped by the engine of several alone\n",
               compared, refused, only_several);
   EXPECT_GE(compared, 40);
+}
+
+TEST(OneCore, ItsFixedSizeKernelsStepAsItsGeneralKernel) {
+  // Every database of imposed coordinates the fixture builds, of one coordinate or several (the
+  // two-link arm's case P), 1 to 16 modes, with loads, their stiffness, stress stiffening, the
+  // prestress force and the modal prestress: the one core's imposed step on the kernel chosen at
+  // open (fixed-size for nδ ≤ 8) against its general kernel (runtime/kernels/imposed_kernel.hpp),
+  // every output over the stored scenario. Both sum the same terms in the same order, so they
+  // differ by the round-off of fixed-size against dynamic-size products alone.
+  int fixed_size = 0, general = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(GMP_DB_DIR)) {
+    const std::string path = entry.path().string(), name = entry.path().filename().string();
+    if (entry.path().extension() != ".h5") continue;
+    const gmp::rt::Database d = gmp::rt::load_database(path);
+    bool imposed = true;
+    for (const auto& axis : d.axes) imposed = imposed && axis.imposed;
+    if (!imposed) continue;
+    gmp::rt::TensorSimulator chosen(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
+    gmp::rt::TensorSimulator reference(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
+    reference.set_fixed_size(false);
+    EXPECT_STREQ(reference.kernel_name(), "general");
+    EXPECT_STREQ(chosen.kernel_name(), d.n_modes <= 8 ? "fixed-size" : "general") << name;
+    if (d.n_modes > 8) {
+      ++general;
+      continue;
+    }
+    std::string which;
+    const double diff = largest_difference(reference, chosen, 1500, &which);
+    std::printf("  %-24s %d coordinate(s) %2d modes: largest difference %.2e of the peak (%s)\n",
+                name.c_str(), d.n_coordinates, d.n_modes, diff, which.c_str());
+    EXPECT_LT(diff, 1e-12) << name;
+    ++fixed_size;
+  }
+  std::printf("  %d databases on fixed-size kernels compared, %d on the general one alone\n",
+              fixed_size, general);
+  EXPECT_GE(fixed_size, 30);
 }
 
 }  // namespace
