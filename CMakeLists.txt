@@ -51,7 +51,7 @@ find_package(CLI11 2.1 REQUIRED)
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 # The runtime's sources (runtime/), listed once for its libraries and for the database fuzzer.
-set(GMP_RUNTIME_FILES database.cpp kernels/imposed_kernel.cpp simulator.cpp simulator_free.cpp simulator_fixed.cpp tensor_simulator.cpp tensor_simulator_free.cpp gmp_runtime.cpp)
+set(GMP_RUNTIME_FILES database.cpp kernels/imposed_kernel.cpp kernels/free_kernel.cpp simulator.cpp simulator_free.cpp simulator_fixed.cpp tensor_simulator.cpp tensor_simulator_free.cpp gmp_runtime.cpp)
 
 if(GMP_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -178,14 +178,17 @@ class TensorTable {
   void derivative(const TensorCell& cell, const int* order, double* out) const {
     derivative(cell, order, out, size_);
   }
-  /// The same for the first `count` values.
-  void derivative(const TensorCell& cell, const int* order, double* out, int count) const {
+  /// The same for the `count` values from column `first` on, into out[first, first + count) (the
+  /// other values of out untouched): the columns a step needs when the others are not.
+  void derivative(const TensorCell& cell, const int* order, double* out, int count,
+                  int first = 0) const {
     const int s = grid_->dims();
     if (!cubic_ && std::all_of(order, order + s, [](int o) { return o == 0; })) {
-      linear_value(cell, out, count);
+      linear_value(cell, out + first, count, first);
       return;
     }
-    for (int j = 0; j < count; ++j) out[j] = 0.0;
+    const int end = first + count;
+    for (int j = first; j < end; ++j) out[j] = 0.0;
     // Per axis the weights of the cell's lower and upper point, for the value and (cubic) the slope.
     std::array<std::array<double, 2>, kMaxAxes> wv{}, ws{};
     for (int d = 0; d < s; ++d) {
@@ -223,7 +226,7 @@ class TensorTable {
         }
         if (w == 0.0) continue;
         const double* v = d_[mask].data() + at;
-        for (int j = 0; j < count; ++j) out[j] += w * v[j];
+        for (int j = first; j < end; ++j) out[j] += w * v[j];
       }
     }
   }
@@ -235,9 +238,9 @@ class TensorTable {
 
   /// The multilinear interpolant's value, the step's case: the same sums as derivative()'s, in
   /// the same order (so the same bits), without its Hermite weights.
-  void linear_value(const TensorCell& cell, double* out, int count) const {
+  void linear_value(const TensorCell& cell, double* out, int count, int first) const {
     const int s = grid_->dims();
-    const double* f = d_[0].data();
+    const double* f = d_[0].data() + first;
     if (s == 1) {
       int up = cell.i[0] + 1;
       const double* a = f + static_cast<size_t>(grid_->index(cell.i.data())) * size_;

@@ -1,7 +1,8 @@
 // What the C interface (gmp_runtime.cpp) asks of a reduced model: one interface, two engines.
 // Simulator (runtime/simulator.hpp) steps a database of one rigid coordinate, imposed or free,
-// with its fixed-size kernels; TensorSimulator (runtime/tensor_simulator.hpp) steps a database of
-// several coordinates, imposed or free, on their tensor grid. Neither allocates or throws in a step.
+// with its fixed-size kernels; TensorSimulator (runtime/tensor_simulator.hpp), the one core, steps
+// a database of any number of coordinates, imposed or free, on their tensor grid, with the kernels
+// of runtime/kernels/. Neither allocates or throws in a step.
 #pragma once
 
 #include <Eigen/Dense>

@@ -84,7 +84,7 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
                             step_width_, kind);
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
-  imposed_layout_.stiffening = stiffening_;  // Kg1, Kg2 not all zero
+  layout_.stiffening = stiffening_;  // Kg1, Kg2 not all zero
   for (double x : db_.prestress_force) prestress_force_ = prestress_force_ || x != 0.0;
   // One free coordinate with stress stiffening: the one-coordinate engine keeps θ̈ Kg1, the
   // prestress force's θ̇⁴ p22 and the stiffening's share of the θ equation; this one leaves them
@@ -151,18 +151,19 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
 
   // 4. Outputs and inputs.
   name_outputs_and_inputs();
-  // 5. Work space, and the imposed step's kernel.
+  // 5. Work space, and the step's kernels.
   size_work_space();
-  if (!any_free_) {
-    imposed_layout_.s = s_, imposed_layout_.nd = nd_, imposed_layout_.n_loads = n_loads_;
-    imposed_layout_.load_K = !db_.load_K.empty();
-    imposed_layout_.force = prestress_force_;
-    imposed_layout_.modal = modal_;
-    for (int i = 0; i < s_; ++i) imposed_layout_.acceleration_prestress[i] = !free_[i];
-    imposed_step_width_ = imposed_layout_.stiffening ? step_width_ : o_Kg1_;
-    imposed_load_width_ = std::max(o_tau_, 1);
-    set_fixed_size(true);
-  }
+  layout_.s = s_, layout_.nd = nd_, layout_.n_loads = n_loads_;
+  layout_.load_K = !db_.load_K.empty();
+  layout_.force = prestress_force_;
+  layout_.modal = modal_;
+  for (int i = 0; i < s_; ++i) layout_.acceleration_prestress[i] = !free_[i];
+  imposed_step_width_ = layout_.stiffening ? step_width_ : o_Kg1_;
+  imposed_load_width_ = std::max(o_tau_, 1);
+  free_layout_.step = layout_;
+  free_layout_.free = free_;
+  free_layout_.o_loadK = o_loadK_, free_layout_.o_tau = o_tau_, free_layout_.o_taud = o_taud_;
+  set_fixed_size(true);
 }
 
 /// Step 1 of the constructor: the grid of the gridded axes, the invariant coordinate's harmonic
@@ -266,10 +267,8 @@ void TensorSimulator::size_work_space() {
       dfree_[a].assign(free_width_, 0.0);
       dload_[a].assign(std::max(load_width_, 1), 0.0);
     }
-    JE_.setZero(s_ + nd_, s_ + nd_);
     rE_.setZero(s_ + nd_);
     xE_.setZero(s_ + nd_);
-    luE_ = Eigen::PartialPivLU<MatE>(s_ + nd_);
   }
 }
 
@@ -339,58 +338,42 @@ void TensorSimulator::combine(const std::vector<TensorTable>& tabs, const Tensor
   }
 }
 
+void TensorSimulator::interpolate(const TensorCell& cell, const double* w) {
+  step_table_.value(cell, buf_.data());
+  if (modal_) k34_table_.value(cell, k34_.data());
+  if (prestress_force_) force_table_.value(cell, force_buf_.data());
+  if (n_loads_ > 0) combine(load_tables_, cell, w, load_buf_.data(), slice_buf_);
+}
+
+StepTerms TensorSimulator::step_terms(const double* thd, const double* thdd) const {
+  StepTerms at;
+  at.row = buf_.data();
+  at.thd = thd, at.thdd = thdd;
+  if (n_loads_ > 0) at.loads = load_buf_.data(), at.amp = amp_.data();
+  if (prestress_force_) at.force = force_buf_.data();
+  if (modal_) at.k34 = k34_.data();
+  return at;
+}
+
+void TensorSimulator::keep_G1() {
+  const ModeSpace<Eigen::Dynamic> ms{nd_};
+  for (int i = 0; i < s_; ++i) G1_prev_[i] = ms.square(buf_.data() + o_G1_ + i * nd_ * nd_);
+}
+
 void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const double* thd,
                                const double* thdd) {
-  const int nd = nd_, nd2 = nd * nd;
-  step_table_.value(cell, buf_.data());
-  const double* b = buf_.data();
-  Mr_ = Eigen::Map<const RowMat>(b, nd, nd);
-  Kr_ = Eigen::Map<const RowMat>(b + nd2, nd, nd);
-  const double* G1 = b + 2 * nd2;
-  const double* H = G1 + s_ * nd2;
-  const double* g1 = H + s_ * s_ * nd2;
-  const double* g2 = g1 + s_ * nd;
-  tol_ = Eigen::Map<const Vec>(g2 + pairs_ * nd, nd);
-  const double* Kg1 = g2 + pairs_ * nd + nd;
-  const double* Kg2 = Kg1 + s_ * nd2;
-  C_.setZero();
-  Ke_ = Kr_;
-  f_.setZero();
-  for (int i = 0; i < s_; ++i) {
-    G1_[i] = Eigen::Map<const RowMat>(G1 + i * nd2, nd, nd);
-    C_ += (2.0 * thd[i]) * G1_[i];
-    Ke_ += thdd[i] * G1_[i] + (thd[i] / h_) * (G1_[i] - G1_prev_[i]);
-    f_ -= thdd[i] * Eigen::Map<const Vec>(g1 + i * nd, nd);
-    for (int j = 0; j < s_; ++j)
-      Ke_ -= (thd[i] * thd[j]) * Eigen::Map<const RowMat>(H + (i * s_ + j) * nd2, nd, nd);
-    // The acceleration prestress for an imposed θ_i only: a free one's θ̈_i carries the ringing of
-    // the joint's small condensed inertia, and a stiffness scaled by it made case S diverge
-    // (docs/validation.md, "Several free coordinates"); the rate prestress Kg2 stays for every coordinate.
-    if (stiffening_ && !free_[i]) Ke_ += thdd[i] * Eigen::Map<const RowMat>(Kg1 + i * nd2, nd, nd);
-    for (int j = i; j < s_; ++j) {
-      const int pair = i * s_ - i * (i - 1) / 2 + (j - i);  // kinematics.hpp, pair_index
-      const double w2 = (i == j ? 1.0 : 2.0) * thd[i] * thd[j];
-      f_ -= w2 * Eigen::Map<const Vec>(g2 + pair * nd, nd);
-      if (stiffening_) Ke_ += w2 * Eigen::Map<const RowMat>(Kg2 + pair * nd2, nd, nd);
-    }
-  }
-  if (modal_) k34_table_.value(cell, k34_.data());
-  if (prestress_force_) {  // one imposed coordinate: −(θ̈² p11 + θ̈θ̇² p12 + θ̇⁴ p22)
-    force_table_.value(cell, force_buf_.data());
-    const double* p = force_buf_.data();
-    const double a = thdd[0], w2 = thd[0] * thd[0];
-    f_ -= (a * a) * Eigen::Map<const Vec>(p, nd) + (a * w2) * Eigen::Map<const Vec>(p + nd, nd) +
-          (w2 * w2) * Eigen::Map<const Vec>(p + 2 * nd, nd);
-  }
-  if (n_loads_ > 0) {
-    combine(load_tables_, cell, w, load_buf_.data(), slice_buf_);
-    for (int k = 0; k < n_loads_; ++k)
-      f_ += amp_[k] * Eigen::Map<const Vec>(load_buf_.data() + k * nd, nd);
-    if (!db_.load_K.empty())  // the loads' prestress: Σ_k a_k K_k
-      for (int k = 0; k < n_loads_; ++k)
-        Ke_ +=
-            amp_[k] * Eigen::Map<const RowMat>(load_buf_.data() + n_loads_ * nd + k * nd2, nd, nd);
-  }
+  interpolate(cell, w);
+  const StepTerms at = step_terms(thd, thdd);
+  const ModeSpace<Eigen::Dynamic> ms{nd_};
+  ModeSpace<Eigen::Dynamic>::M Mr, C, Ke;
+  Vec f, tol;
+  with_coordinate_count(s_, [&](auto s) {
+    assemble_equations<Eigen::Dynamic, decltype(s)::value>(ms, layout_, at, st_.inv_h, G1_prev_, Mr,
+                                                           C, Ke, f, tol);
+  });
+  Mr_ = Mr, C_ = C, Ke_ = Ke, f_ = f, tol_ = tol;
+  Kr_ = ms.square(buf_.data() + o_K_);
+  for (int i = 0; i < s_; ++i) G1_[i] = ms.square(buf_.data() + o_G1_ + i * nd_ * nd_);
 }
 
 gmp_status TensorSimulator::set_input(int k, double value) {
@@ -427,9 +410,8 @@ gmp_status TensorSimulator::reset_from_inputs(double t0) {
     th[i] = in_[in_at_[i]], thd[i] = in_[in_at_[i] + 1], thdd[i] = in_[in_at_[i] + 2];
   TensorCell cell;
   if (!locate(th, &cell, w)) return outside_grid("gmp_reset_inputs", th, t0);
-  for (int i = 0; i < s_; ++i) G1_prev_[i].setZero();
-  evaluate(cell, w, thd, thdd);
-  for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
+  interpolate(cell, w);
+  keep_G1();
   evaluate(cell, w, thd, thdd);  // with G1_prev = G1: no rate term at the start
   t0_ = t_ = t0;
   steps_ = 0;
@@ -495,7 +477,8 @@ gmp_status TensorSimulator::step_imposed() {
 }
 
 void TensorSimulator::set_fixed_size(bool on) {
-  if (!any_free_) imposed_kernel_ = make_imposed_kernel(imposed_layout_, on);
+  if (!any_free_) imposed_kernel_ = make_imposed_kernel(layout_, on);
+  if (theta_equations_) free_kernel_ = make_free_kernel(free_layout_, on);
 }
 
 gmp_status TensorSimulator::step_io(const double* inputs, double* out) {
@@ -574,7 +557,7 @@ void TensorSimulator::outputs(double* out) {
       output_kind_.end()) {
     double dw[3] = {};
     weight_slope(th_.data(), dw);
-    evaluate(cell, w, thd_.data(), thdd_.data());
+    interpolate(cell, w);
     free_table_.value(cell, fbuf_.data());
     slopes(cell, w, dw);
     free_equations(th_.data(), thd_.data(), thdd_.data(), d_, v_, acc_, false, st_.beta_p,

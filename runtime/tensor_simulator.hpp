@@ -30,8 +30,10 @@
 // and rates, the time, an imposed coordinate's drive torque (its θ equation's residual, without the
 // stress stiffening's share, second order in δ), and the energy of a free mechanism without loads.
 //
-// All storage is allocated at construction; a step interpolates into fixed buffers and never
-// allocates.
+// A step interpolates the tables at θ into fixed buffers (only the columns it reads) and hands
+// them to its kernel (runtime/kernels/): the imposed step's, or the free equations', over which
+// step_free runs Newton; fixed-size for nδ ≤ 8 or general, chosen at open. All storage is
+// allocated at construction; a step never allocates.
 #pragma once
 
 #include <array>
@@ -43,6 +45,7 @@
 #include "common/generalized_alpha.hpp"
 #include "common/tensor_grid.hpp"
 #include "runtime/engine.hpp"
+#include "runtime/kernels/free_kernel.hpp"
 #include "runtime/kernels/imposed_kernel.hpp"
 
 namespace gmp::rt {
@@ -75,11 +78,13 @@ class TensorSimulator final : public Engine {
   gmp_status set_integrator(double h, double rho_inf) override;
   gmp_status set_fixed_iterations(int n) override;
   gmp_status set_force_gradient(int i, double k, double c) override;
-  /// The imposed step's kernel: fixed-size for nδ ≤ 8 (the default) or the general one
-  /// (runtime/kernels/imposed_kernel.hpp); a free coordinate's step has one kernel.
+  /// The step's kernels: fixed-size for nδ ≤ 8 (the default) or the general ones
+  /// (runtime/kernels/imposed_kernel.hpp, free_kernel.hpp).
   void set_fixed_size(bool on) override;
-  /// The imposed step's kernel's name ("fixed-size", "general"; "" with a free coordinate).
-  const char* kernel_name() const { return imposed_kernel_ ? imposed_kernel_->name() : ""; }
+  /// The step's kernel's name: "fixed-size" or "general".
+  const char* kernel_name() const {
+    return imposed_kernel_ ? imposed_kernel_->name() : free_kernel_ ? free_kernel_->name() : "";
+  }
   void outputs(double* out) override;
   void load_dofs() override;
   void dofs(double* q) override;
@@ -132,8 +137,10 @@ class TensorSimulator final : public Engine {
   /// The columns of the step's and the loads' rows that an imposed step reads (without the
   /// stiffening's when it is zero, without the loads' torques on θ).
   int imposed_step_width_ = 0, imposed_load_width_ = 0;
-  ImposedLayout imposed_layout_{};
-  std::unique_ptr<ImposedKernel> imposed_kernel_;
+  StepLayout layout_{};
+  FreeLayout free_layout_{};
+  std::unique_ptr<ImposedKernel> imposed_kernel_;  ///< every coordinate imposed
+  std::unique_ptr<FreeKernel> free_kernel_;        ///< the θ equations (free ones, drive torques)
   gmp_status step_imposed();
   enum class OutputKind {
     configuration,
@@ -192,9 +199,7 @@ class TensorSimulator final : public Engine {
   std::array<std::vector<double>, kMaxAxes> dstep_, dfree_,
       dload_;                            ///< their slopes along each θ_a
   std::array<double, kMaxAxes> a_th_{};  ///< the coordinates' acceleration-like variables
-  MatE JE_;
-  VecE rE_, xE_;
-  Eigen::PartialPivLU<MatE> luE_;
+  VecE rE_, xE_;                         ///< the free system's residual and correction
   std::array<double, kMaxAxes> scale_{};
   std::array<double, kMaxAxes> host_k_{},
       host_c_{};  ///< the host forces' gradients (set_force_gradient)  ///< the θ equations' size, for their convergence check
@@ -219,7 +224,15 @@ class TensorSimulator final : public Engine {
   void weight_slope(const double* th, double* dw) const;
   /// The cell of coordinates th on the grid and the invariant coordinate's weights w[3].
   bool locate(const double* th, TensorCell* cell, double* w) const;
-  /// The equations' matrices and force at coordinates (th, thd, thdd), into Mr_ … f_.
+  /// The tables at `cell` (the invariant coordinate's weights w) into buf_, load_buf_, force_buf_,
+  /// k34_: what the kernels read.
+  void interpolate(const TensorCell& cell, const double* w);
+  /// Pointers to what interpolate() gave, with the rates (th, thd).
+  StepTerms step_terms(const double* thd, const double* thdd) const;
+  /// G1_prev_ ← G1 of buf_ (at the θ interpolate() saw).
+  void keep_G1();
+  /// interpolate(), then the equations' matrices and force at (θ̇, θ̈) into Mr_ … f_ (the reset
+  /// and the energy; a step's kernel assembles them itself).
   void evaluate(const TensorCell& cell, const double* w, const double* thd, const double* thdd);
   /// Table `tabs` combined over the slices with weights w, into out[width].
   void combine(const std::vector<TensorTable>& tabs, const TensorCell& cell, const double* w,

@@ -40,11 +40,6 @@ using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowM
                              GMP_MAX_MODES>;
 constexpr int kMaxIterationsFree = 12;
 
-/// The index of the pair (i, j), i ≤ j, in the order (0,0) (0,1) … (1,1) … (kinematics.hpp).
-int pair_of(int i, int j, int s) {
-  if (i > j) std::swap(i, j);
-  return i * s - i * (i - 1) / 2 + (j - i);
-}
 }  // namespace
 
 void TensorSimulator::weight_slope(const double* th, double* dw) const {
@@ -58,29 +53,34 @@ void TensorSimulator::weight_slope(const double* th, double* dw) const {
 
 void TensorSimulator::slopes(const TensorCell& cell, const double* w, const double* dw) {
   int order[kMaxAxes] = {};
+  const int nd2 = nd_ * nd_, o_m1 = s_ * s_ + s_ * s_ * s_;  // m1's place in the inertia row
   for (int a = 0; a < s_; ++a) {
     const int g = axis_of_[a];
     if (g >= 0) {
+      // Only the slopes the θ equations read: K's and H's, m1's, the loads' K's, K3 and K4.
       order[g] = 1;
-      step_table_.derivative(cell, order, dstep_[a].data());
-      free_table_.derivative(cell, order, dfree_[a].data());
+      step_table_.derivative(cell, order, dstep_[a].data(), nd2, o_K_);
+      step_table_.derivative(cell, order, dstep_[a].data(), s_ * s_ * nd2, o_H_);
+      free_table_.derivative(cell, order, dfree_[a].data(), s_ * s_ * nd_, o_m1);
       if (modal_) k34_table_.derivative(cell, order, dk34_[a].data());
       order[g] = 0;
     }
-    if (n_loads_ == 0) continue;
-    std::fill(dload_[a].begin(), dload_[a].end(), 0.0);
+    if (db_.load_K.empty()) continue;  // the loads' stiffness is the only slope of theirs read
+    const int first = o_loadK_, count = o_tau_ - o_loadK_;
+    std::fill_n(dload_[a].begin() + first, count, 0.0);
     for (int k = 0; k < slices_; ++k) {
       double wk;
       if (g >= 0) {
         order[g] = 1;
-        load_tables_[k].derivative(cell, order, slice_buf_.data());
+        load_tables_[k].derivative(cell, order, slice_buf_.data(), count, first);
         order[g] = 0;
         wk = slices_ == 1 ? 1.0 : w[k];
       } else {  // the first harmonic's slope
-        load_tables_[k].value(cell, slice_buf_.data());
+        const int none[kMaxAxes] = {};
+        load_tables_[k].derivative(cell, none, slice_buf_.data(), count, first);
         wk = dw[k];
       }
-      for (int j = 0; j < load_width_; ++j) dload_[a][j] += wk * slice_buf_[j];
+      for (int j = first; j < first + count; ++j) dload_[a][j] += wk * slice_buf_[j];
     }
   }
 }
@@ -88,141 +88,29 @@ void TensorSimulator::slopes(const TensorCell& cell, const double* w, const doub
 void TensorSimulator::free_equations(const double* th, const double* thd, const double* thdd,
                                      const Vec& d, const Vec& v, const Vec& acc, bool jacobian,
                                      double bp, double gp, double kf, bool all_rows) {
-  const int s = s_, nd = nd_, nd2 = nd * nd, P = pairs_, nl = n_loads_;
-  const double* b = buf_.data();
-  const double* m0 = fbuf_.data();
-  const double* dm0 = m0 + s * s;
-  const double* m1 = dm0 + s * s * s;
-  const double* m2 = m1 + s * s * nd;
-  const int o_m1 = s * s + s * s * s;  // m1's place in a row of the free table (and its slopes)
-  const double* lb = load_buf_.data();
-  auto SQ = [nd](const double* p) { return Eigen::Map<const RowMat>(p, nd, nd); };
-  auto VC = [nd](const double* p) { return Eigen::Map<const Vec>(p, nd); };
-  auto e = [&](int i, int j) { return VC(m1 + (i * s + j) * nd); };
-  auto W = [&](int a, int i, int j) { return VC(m2 + (a * P + pair_of(i, j, s)) * nd); };
-  auto H = [&](const double* base, int i, int j) { return SQ(base + o_H_ + (i * s + j) * nd2); };
-  auto Kg2 = [&](int i, int j) { return SQ(b + o_Kg2_ + pair_of(i, j, s) * nd2); };
-  const bool loadK = !db_.load_K.empty();
-
-  // The δ equations (evaluate() assembled them at this θ, θ̇, θ̈).
-  rE_.tail(nd).noalias() = Mr_ * acc;
-  rE_.tail(nd).noalias() += C_ * v;
-  rE_.tail(nd).noalias() += Ke_ * d;
-  rE_.tail(nd) -= f_;
-  if (jacobian) {
-    JE_.setZero();
-    JE_.bottomRightCorner(nd, nd) = bp * Mr_ + gp * C_ + kf * Ke_;
+  FreeTerms at;
+  at.step = step_terms(thd, thdd);
+  if (n_loads_ > 0) at.step.loads = load_buf_.data();  // the whole row: the torques on θ too
+  at.inertia = fbuf_.data();
+  for (int a = 0; a < s_; ++a) {
+    at.d_step[a] = dstep_[a].data(), at.d_inertia[a] = dfree_[a].data();
+    at.d_loads[a] = dload_[a].data();
+    if (modal_) at.d_k34[a] = dk34_[a].data();
   }
-  if (modal_) {  // the modal prestress's force F(δ) and tangent (linear_step.hpp)
-    Vec F;
-    Mat Kt;
-    modal_prestress_terms(k34_.data(), nd, d, &Kt, &F, nullptr);
-    rE_.tail(nd) += F;
-    if (jacobian) JE_.bottomRightCorner(nd, nd) += kf * Kt;
-  }
-
-  for (int k = 0; k < s; ++k) {
-    if (!free_[k] && !all_rows) {  // imposed: its correction is 0
-      rE_(k) = 0.0;
-      if (jacobian) JE_(k, k) = 1.0;
-      continue;
-    }
-    double r = 0.0, scale = 0.0;
-    Vec row = Vec::Zero(nd);  // ∂r_k/∂δ (times kf), with the rate and acceleration parts
-    double gam[kMaxAxes * kMaxAxes];  // the coefficient of θ̇_jθ̇_m
-    const Vec G1d = G1_[k] * d;
-    const Vec g1k = VC(b + o_g1_ + k * nd);
-    for (int j = 0; j < s; ++j) {
-      const Vec Hd = H(b, k, j) * d;
-      const double A = m0[k * s + j] + (e(k, j) + e(j, k)).dot(d) + d.dot(Hd);
-      r += A * thdd[j];
-      scale += std::abs(m0[k * s + j] * thdd[j]);
-      row += kf * thdd[j] * (e(k, j) + e(j, k) + Hd + H(b, j, k) * d);
-      if (jacobian) JE_(k, j) += bp * A;
-    }
-    r += (g1k + G1d).dot(acc);
-    scale += std::abs(g1k.dot(acc));
-    row += bp * (g1k + G1d) + kf * (G1_[k].transpose() * acc);
-    // The θ̇_jθ̇_m terms, gam[j s + m] their coefficient.
-    for (int j = 0; j < s; ++j)
-      for (int m = 0; m < s; ++m) {
-        const double G0 = dm0[(m * s + k) * s + j] - 0.5 * dm0[(k * s + j) * s + m];
-        const Vec C = W(k, j, m) + VC(dfree_[m].data() + o_m1 + (j * s + k) * nd) - W(j, k, m);
-        gam[j * s + m] = G0 + C.dot(d) + d.dot(H(dstep_[m].data(), k, j) * d) -
-                         0.5 * d.dot(H(dstep_[k].data(), j, m) * d);
-        scale += std::abs(thd[j] * thd[m] * G0);
-        row += kf * thd[j] * thd[m] * C;
-      }
-    for (int j = 0; j < s; ++j) {
-      const Vec ev = e(j, k) + H(b, j, k) * d;
-      r += 2 * thd[j] * ev.dot(v);
-      row += gp * (2 * thd[j]) * ev + kf * (2 * thd[j]) * (H(b, j, k).transpose() * v);
-    }
-    const Vec dKd = SQ(dstep_[k].data() + o_K_) * d;
-    r += 0.5 * d.dot(dKd);
-    row += kf * dKd;
-    if (modal_) {  // + ∂V/∂θ_k at fixed δ of the modal prestress's cubic and quartic terms
-      double dV = 0.0;
-      Vec dF;
-      modal_prestress_terms(dk34_[k].data(), nd, d, nullptr, &dF, &dV);
-      r += dV;
-      row += kf * dF;
-    }
-    for (int l = 0; l < nl; ++l) {
-      const double a = amp_[l];
-      if (a == 0.0) continue;
-      if (loadK) {
-        const Vec dKl = SQ(dload_[k].data() + o_loadK_ + l * nd2) * d;
-        r += 0.5 * a * d.dot(dKl);
-        row += kf * a * dKl;
-      }
-      const double tau = lb[o_tau_ + k * nl + l];
-      const Vec taud = VC(lb + o_taud_ + (k * nl + l) * nd);
-      r -= a * (tau + taud.dot(d));
-      scale += std::abs(a * tau);
-      row -= kf * a * taud;
-    }
-    for (int j = 0; j < s; ++j)
-      for (int m = 0; m < s; ++m) r += thd[j] * thd[m] * gam[j * s + m];
-    // The coordinate's force elements and the host's force.
-    // (An imposed coordinate's row, for its drive torque: no force; its inputs are θ, θ̇, θ̈.)
-    const int at = in_at_[k];
-    const double ref = law_[k].servo ? in_[at + 1] : 0.0,
-                 ref_dot = law_[k].servo ? in_[at + 2] : 0.0;
+  // The force elements, and the host's force with its gradient about the step's start (at the
+  // reset th_ is th: no share). An imposed coordinate: none (its inputs are θ, θ̇, θ̈).
+  for (int k = 0; k < s_; ++k) {
+    if (!free_[k]) continue;
+    const int in = in_at_[k];
+    const double ref = law_[k].servo ? in_[in + 1] : 0.0,
+                 ref_dot = law_[k].servo ? in_[in + 2] : 0.0;
     double kq = 0.0, cq = 0.0;  // −∂Q/∂θ, −∂Q/∂θ̇
-    // The force elements, and the host's force with its gradient about the step's start (at the
-    // reset th_ is th: no share).
-    const double Q = !free_[k]
-                         ? 0.0
-                         : law_[k].force(th[k], thd[k], ref, ref_dot, &kq, &cq) + in_[at] -
-                               host_k_[k] * (th[k] - th_[k]) - host_c_[k] * (thd[k] - thd_[k]);
-    kq += host_k_[k], cq += host_c_[k];
-    r -= Q;
-    scale += std::abs(Q);
-    rE_(k) = r;
-    scale_[k] = scale;
-    if (!jacobian) continue;
-    // The θ row: ∂/∂θ̇_l of the rate terms, the force elements' stiffness and damping.
-    for (int l = 0; l < s; ++l) {
-      double c = 2 * (e(l, k) + H(b, l, k) * d).dot(v);
-      for (int m = 0; m < s; ++m) c += thd[m] * (gam[l * s + m] + gam[m * s + l]);
-      JE_(k, l) += gp * c;
-    }
-    JE_(k, k) += kf * kq + gp * cq;
-    JE_.block(k, s, 1, nd) = row.transpose();
+    at.Q[k] = law_[k].force(th[k], thd[k], ref, ref_dot, &kq, &cq) + in_[in] -
+              host_k_[k] * (th[k] - th_[k]) - host_c_[k] * (thd[k] - thd_[k]);
+    at.kq[k] = kq + host_k_[k], at.cq[k] = cq + host_c_[k];
   }
-  if (!jacobian) return;
-  // The δ equations' columns of θ_k: their θ̈_k and θ̇_k terms.
-  for (int k = 0; k < s; ++k) {
-    Vec col = bp * (VC(b + o_g1_ + k * nd) + G1_[k] * d) +
-              gp * ((2.0 * G1_[k]) * v + ((G1_[k] - G1_prev_[k]) / h_) * d);
-    for (int j = 0; j < s; ++j) {
-      col -= gp * thd[j] * (H(b, k, j) * d + H(b, j, k) * d);
-      col += gp * (2 * thd[j]) * VC(b + o_g2_ + pair_of(k, j, s) * nd);
-      if (stiffening_) col += gp * (2 * thd[j]) * (Kg2(k, j) * d);
-    }
-    JE_.block(s, k, nd, 1) = col;
-  }
+  free_kernel_->equations(at, G1_prev_, st_.inv_h, d, v, acc, jacobian, bp, gp, kf, all_rows,
+                          rE_.data(), scale_.data());
 }
 
 gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta,
@@ -253,17 +141,14 @@ gmp_status TensorSimulator::reset_coordinates(double t0, const double* theta,
   weight_slope(th, dw);
   for (int i = 0; i < s_; ++i)
     th_[i] = th[i], thd_[i] = thd[i];  // the host force's gradient: no share
-  for (int i = 0; i < s_; ++i) G1_prev_[i].setZero();
-  evaluate(cell, w, thd, thdd);
-  for (int i = 0; i < s_; ++i) G1_prev_[i] = G1_[i];
-  evaluate(cell, w, thd, thdd);  // with G1_prev = G1: no rate term at the start
+  interpolate(cell, w);
+  keep_G1();  // no rate term at the start
   free_table_.value(cell, fbuf_.data());
   slopes(cell, w, dw);
   // At δ = δ̇ = 0 the equations are linear in the accelerations: M_ηη [θ̈; δ̈] = forces.
   const Vec zero = Vec::Zero(nd_);
   free_equations(th, thd, thdd, zero, zero, zero, true, 1.0, 0.0, 0.0);
-  luE_.compute(JE_);
-  xE_ = luE_.solve(-rE_);
+  free_kernel_->solve(rE_.data(), xE_.data());
   if (!xE_.allFinite())
     return fail(GMP_ERR_SOLVER,
                 "gmp_reset_coordinates: the initial accelerations are not finite (t0 = %g s)", t0);
@@ -310,12 +195,13 @@ gmp_status TensorSimulator::step_free() {
     }
     if (!locate(th, &cell, w)) return outside_grid("gmp_step", th, tn1);
     weight_slope(th, dw);
-    evaluate(cell, w, thd, thdd);
+    interpolate(cell, w);
     free_table_.value(cell, fbuf_.data());
     slopes(cell, w, dw);
     free_equations(th, thd, thdd, d, v, acc, true, st.beta_p, st.gamma_p, 1.0);
     if (fixed_iterations_ == 0 && it > 0) {
-      bool ok = (rE_.tail(nd_).array().abs() < tol_.array()).all();
+      const Eigen::Map<const Vec> tol(buf_.data() + o_g2_ + pairs_ * nd_, nd_);
+      bool ok = (rE_.tail(nd_).array().abs() < tol.array()).all();
       for (int k = 0; k < s_ && ok; ++k)
         if (free_[k]) ok = std::abs(rE_(k)) < 1e-10 * scale_[k] + 1e-14;
       if (ok) {
@@ -325,8 +211,7 @@ gmp_status TensorSimulator::step_free() {
       }
     }
     if (it == most) break;
-    luE_.compute(JE_);
-    xE_ = luE_.solve(-rE_);
+    free_kernel_->solve(rE_.data(), xE_.data());
     for (int i = 0; i < s_; ++i)
       if (free_[i]) st.correct(xE_(i), th[i], thd[i], thdd[i]);
     st.correct(xE_.tail(nd_), d, v, acc);
@@ -338,12 +223,12 @@ gmp_status TensorSimulator::step_free() {
                 tn1);
   if (fixed_iterations_ > 0) {  // G1 at θ_{n+1}, which no evaluation has seen
     if (!locate(th, &cell, w)) return outside_grid("gmp_step", th, tn1);
-    evaluate(cell, w, thd, thdd);
+    interpolate(cell, w);
   }
+  keep_G1();
   for (int i = 0; i < s_; ++i) {
     st.advance(thdd[i], thdd_[i], a_th_[i]);
     th_[i] = th[i], thd_[i] = thd[i], thdd_[i] = thdd[i];
-    G1_prev_[i] = G1_[i];
   }
   st.advance(acc, acc_, a_);
   acc_ = acc;

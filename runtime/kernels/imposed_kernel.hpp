@@ -18,36 +18,12 @@
 #include "common/generalized_alpha.hpp"
 #include "common/tensor_grid.hpp"
 #include "runtime/engine.hpp"
+#include "runtime/kernels/reduced_equations.hpp"
 
 namespace gmp::rt {
 
-/// Which terms a database's imposed step has, fixed at open.
-struct ImposedLayout {
-  int s = 1;            ///< coordinates
-  int nd = 0;           ///< modes
-  int n_loads = 0;      ///< external loads
-  bool stiffening = false;  ///< the step table's row ends with Kg1_i, Kg2_ij (stress stiffening)
-  bool load_K = false;      ///< the loads' row holds their stiffness K_k after their forces
-  bool force = false;       ///< the prestress force p11 p12 p22 of one imposed coordinate
-  bool modal = false;       ///< the modal prestress K3, K4 (Newton in δ)
-  /// θ̈_i Kg1_i for coordinate i: an imposed one's (a free one's θ̈ would feed the joint's ringing
-  /// back: docs/validation.md, "Several free coordinates").
-  std::array<bool, kMaxAxes> acceleration_prestress{};
-};
-
-/// The tables at θ_{n+1} and the inputs of one step.
-struct ImposedTerms {
-  /// The step table's row: M, K (nδ² each), G1_i (s nδ²), H_ij (s² nδ²), g1_i (s nδ), g2_ij (one
-  /// per pair i ≤ j, nδ each), the tolerance (nδ), then with stiffening Kg1_i (s nδ²) and Kg2_ij
-  /// (per pair, nδ²); every square row-major.
-  const double* row = nullptr;
-  const double* loads = nullptr;  ///< Ψᵀ f_k (n_l nδ), then with load_K the K_k (n_l nδ²)
-  const double* amp = nullptr;    ///< the loads' amplitudes a_k
-  const double* force = nullptr;  ///< p11 p12 p22 (nδ each), with force
-  const double* k34 = nullptr;    ///< K3 then K4 at θ (nδ³ + nδ⁴), with modal
-  const double* thd = nullptr;    ///< θ̇_i at t_{n+1}
-  const double* thdd = nullptr;   ///< θ̈_i at t_{n+1}
-};
+using ImposedLayout = StepLayout;
+using ImposedTerms = StepTerms;
 
 /// The state of the modes at t_n, advanced to t_{n+1} by a successful step.
 struct ModalState {

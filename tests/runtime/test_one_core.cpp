@@ -183,20 +183,20 @@ TEST(OneCore, TheEngineOfSeveralCoordinatesStepsOneAsTheOneCoordinateEngineDoes)
 }
 
 TEST(OneCore, ItsFixedSizeKernelsStepAsItsGeneralKernel) {
-  // Every database of imposed coordinates the fixture builds, of one coordinate or several (the
-  // two-link arm's case P), 1 to 16 modes, with loads, their stiffness, stress stiffening, the
-  // prestress force and the modal prestress: the one core's imposed step on the kernel chosen at
-  // open (fixed-size for nδ ≤ 8) against its general kernel (runtime/kernels/imposed_kernel.hpp),
+  // Every database the fixture builds that the one core opens, of one coordinate or several (the
+  // two-link arm's cases P and S and their mix), imposed or free, 1 to 16 modes, with loads, their
+  // stiffness, stress stiffening, the prestress force and the modal prestress: the one core on the
+  // kernels chosen at open (fixed-size for nδ ≤ 8: runtime/kernels/) against its general kernels,
   // every output over the stored scenario. Both sum the same terms in the same order, so they
-  // differ by the round-off of fixed-size against dynamic-size products alone.
-  int fixed_size = 0, general = 0;
+  // differ by the round-off of fixed-size against dynamic-size products, which Newton's stopping
+  // test carries into the free coordinates' steps (to the θ equations' tolerance, 1e-10 of their
+  // terms).
+  int fixed_size = 0, general = 0, free = 0;
   for (const auto& entry : std::filesystem::directory_iterator(GMP_DB_DIR)) {
     const std::string path = entry.path().string(), name = entry.path().filename().string();
     if (entry.path().extension() != ".h5") continue;
     const gmp::rt::Database d = gmp::rt::load_database(path);
-    bool imposed = true;
-    for (const auto& axis : d.axes) imposed = imposed && axis.imposed;
-    if (!imposed) continue;
+    if (d.n_coordinates == 1 && !expected_refusal(d).empty()) continue;
     gmp::rt::TensorSimulator chosen(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
     gmp::rt::TensorSimulator reference(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
     reference.set_fixed_size(false);
@@ -208,14 +208,20 @@ TEST(OneCore, ItsFixedSizeKernelsStepAsItsGeneralKernel) {
     }
     std::string which;
     const double diff = largest_difference(reference, chosen, 1500, &which);
-    std::printf("  %-24s %d coordinate(s) %2d modes: largest difference %.2e of the peak (%s)\n",
-                name.c_str(), d.n_coordinates, d.n_modes, diff, which.c_str());
-    EXPECT_LT(diff, 1e-12) << name;
+    std::printf(
+        "  %-24s %d coordinate(s), %s, %2d modes: largest difference %.2e of the peak (%s)\n",
+        name.c_str(), d.n_coordinates, chosen.imposed() ? "imposed" : "free", d.n_modes, diff,
+        which.c_str());
+    EXPECT_LT(diff, chosen.imposed() ? 1e-12 : 1e-10) << name;
     ++fixed_size;
+    free += chosen.imposed() ? 0 : 1;
   }
-  std::printf("  %d databases on fixed-size kernels compared, %d on the general one alone\n",
-              fixed_size, general);
-  EXPECT_GE(fixed_size, 30);
+  std::printf(
+      "  %d databases on fixed-size kernels compared (%d with a free coordinate), %d on the "
+      "general one alone\n",
+      fixed_size, free, general);
+  EXPECT_GE(fixed_size, 60);
+  EXPECT_GE(free, 10);
 }
 
 }  // namespace
