@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <utility>
 
 #include "common/database_schema.hpp"
@@ -11,8 +12,21 @@
 namespace gmp::rt {
 
 namespace {
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES,
-                             GMP_MAX_MODES>;
+/// The database stores each nδ × nδ square row-major; the kernels read them column-major (a
+/// matrix-vector product then adds whole columns): in each point's row of a gathered table, the
+/// `count` squares from column `first` on of each (first, count), transposed in place.
+std::vector<double> column_major(std::vector<double> t, int width, int nd,
+                                 std::initializer_list<std::pair<int, int>> squares) {
+  const size_t points = t.size() / static_cast<size_t>(width);
+  for (size_t p = 0; p < points; ++p)
+    for (const auto& [first, count] : squares)
+      for (int k = 0; k < count; ++k) {
+        double* q = t.data() + p * width + first + static_cast<size_t>(k) * nd * nd;
+        for (int i = 0; i < nd; ++i)
+          for (int j = i + 1; j < nd; ++j) std::swap(q[i * nd + j], q[j * nd + i]);
+      }
+  return t;
+}
 constexpr double kEpsilonForce =
     1e-8;  // ε of paper Eq. 25 [N], projected as in Eq. 27 (as simulator.cpp)
 }  // namespace
@@ -70,18 +84,20 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   o_g2_ = o_g1_ + s_ * nd_;
   o_Kg1_ = o_g2_ + pairs_ * nd_ + nd_, o_Kg2_ = o_Kg1_ + s_ * nd2;
   const int middle = invariant_ >= 0 ? 1 : 0;
-  step_table_ = TensorTable(*grid_,
-                            gather(middle, step_width_,
-                                   {{&db_.M, nd2},
-                                    {&db_.K, nd2},
-                                    {&db_.G1, s_ * nd2},
-                                    {&db_.H, s_ * s_ * nd2},
-                                    {&db_.g1, s_ * nd_},
-                                    {&db_.g2, pairs_ * nd_},
-                                    {&tol, nd_},
-                                    {&db_.Kg1, s_ * nd2},
-                                    {&db_.Kg2, pairs_ * nd2}}),
-                            step_width_, kind);
+  step_table_ =
+      TensorTable(*grid_,
+                  column_major(gather(middle, step_width_,
+                                      {{&db_.M, nd2},
+                                       {&db_.K, nd2},
+                                       {&db_.G1, s_ * nd2},
+                                       {&db_.H, s_ * s_ * nd2},
+                                       {&db_.g1, s_ * nd_},
+                                       {&db_.g2, pairs_ * nd_},
+                                       {&tol, nd_},
+                                       {&db_.Kg1, s_ * nd2},
+                                       {&db_.Kg2, pairs_ * nd2}}),
+                               step_width_, nd_, {{0, 2 + s_ + s_ * s_}, {o_Kg1_, s_ + pairs_}}),
+                  step_width_, kind);
   for (const std::vector<double>* v : {&db_.Kg1, &db_.Kg2})
     for (double x : *v) stiffening_ = stiffening_ || x != 0.0;
   layout_.stiffening = stiffening_;  // Kg1, Kg2 not all zero
@@ -138,7 +154,10 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
       if (theta_equations_)
         lp.emplace_back(&db_.load_tau, s_ * n_loads_),
             lp.emplace_back(&db_.load_tau_delta, s_ * n_loads_ * nd_);
-      load_tables_.emplace_back(*grid_, gather(k, load_width_, lp), load_width_, kind);
+      load_tables_.emplace_back(*grid_,
+                                column_major(gather(k, load_width_, lp), load_width_, nd_,
+                                             {{o_loadK_, db_.load_K.empty() ? 0 : n_loads_}}),
+                                load_width_, kind);
     }
     std::vector<std::pair<const std::vector<double>*, int>> parts{{&db_.y0, no},
                                                                   {&db_.output, no * nd_}};

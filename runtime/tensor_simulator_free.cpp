@@ -36,8 +36,6 @@
 namespace gmp::rt {
 
 namespace {
-using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, GMP_MAX_MODES,
-                             GMP_MAX_MODES>;
 constexpr int kMaxIterationsFree = 12;
 
 }  // namespace
@@ -255,7 +253,7 @@ double TensorSimulator::energy() {
   const double* b = buf_.data();
   const double* m0 = fbuf_.data();
   const double* m1 = m0 + s * s + s * s * s;
-  auto SQ = [nd](const double* p) { return Eigen::Map<const RowMat>(p, nd, nd); };
+  auto SQ = [nd](const double* p) { return Eigen::Map<const Mat>(p, nd, nd); };
   auto VC = [nd](const double* p) { return Eigen::Map<const Vec>(p, nd); };
   const Vec& d = d_;
   const Vec& v = v_;

@@ -14,14 +14,15 @@ class FixedFreeKernel final : public FreeKernel {
   using V = typename ModeSpace<N>::V;
   using M = typename ModeSpace<N>::M;
   static constexpr int kEta = N == Eigen::Dynamic ? Eigen::Dynamic : Ns + N;
-  using J = std::conditional_t<N == Eigen::Dynamic,
-                               Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
-                                             GMP_MAX_MODES + kMaxAxes, GMP_MAX_MODES + kMaxAxes>,
-                               Eigen::Matrix<double, kEta, kEta>>;
-  using VE = std::conditional_t<N == Eigen::Dynamic,
-                                Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor,
-                                              GMP_MAX_MODES + kMaxAxes, 1>,
-                                Eigen::Matrix<double, kEta, 1>>;
+  using J =
+      std::conditional_t<N == Eigen::Dynamic,
+                         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
+                                       GMP_MAX_MODES + kMaxAxes, GMP_MAX_MODES + kMaxAxes>,
+                         Eigen::Matrix<double, kEta, kEta>>;
+  using VE = std::conditional_t<
+      N == Eigen::Dynamic,
+      Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, GMP_MAX_MODES + kMaxAxes, 1>,
+      Eigen::Matrix<double, kEta, 1>>;
 
  public:
   explicit FixedFreeKernel(const FreeLayout& l) : l_(l), ms_{l.step.nd} {
@@ -77,9 +78,9 @@ class FixedFreeKernel final : public FreeKernel {
 
 template <int N, int Ns>
 void FixedFreeKernel<N, Ns>::equations(const FreeTerms& at, const std::array<Mat, kMaxAxes>& G1prev,
-                                       double inv_h, const Vec& dv, const Vec& vv,
-                                       const Vec& accv, bool jacobian, double bp, double gp,
-                                       double kf, bool all_rows, double* r_out, double* scale_out) {
+                                       double inv_h, const Vec& dv, const Vec& vv, const Vec& accv,
+                                       bool jacobian, double bp, double gp, double kf,
+                                       bool all_rows, double* r_out, double* scale_out) {
   constexpr int s = Ns, P = Ns * (Ns + 1) / 2;
   const ModeSpace<N>& ms = ms_;
   const int nd = ms.nd, nd2 = nd * nd, nl = l_.step.n_loads;
@@ -138,7 +139,7 @@ void FixedFreeKernel<N, Ns>::equations(const FreeTerms& at, const std::array<Mat
       continue;
     }
     double r = 0.0, sc = 0.0;
-    V row = V::Zero(nd);              // ∂r_k/∂δ (times kf), with the rate and acceleration parts
+    V row = V::Zero(nd);  // ∂r_k/∂δ (times kf), with the rate and acceleration parts
     double gam[kMaxAxes * kMaxAxes];  // the coefficient of θ̇_jθ̇_m
     const V G1d = G1(k) * d;
     const auto g1k = VC(b + o.g1 + k * nd);

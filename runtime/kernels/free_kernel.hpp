@@ -48,10 +48,9 @@ class FreeKernel {
   /// bp ∂r/∂η̈ + gp ∂r/∂η̇ + kf ∂r/∂δ (∂r/∂θ at fixed rates left out). An imposed coordinate's row
   /// is the identity with r = 0, or with all_rows (no jacobian) its θ equation without force: the
   /// drive's torque. G1prev: G1_i at t_n.
-  virtual void equations(const FreeTerms& at, const std::array<Mat, kMaxAxes>& G1prev,
-                         double inv_h, const Vec& d, const Vec& v, const Vec& acc, bool jacobian,
-                         double bp, double gp, double kf, bool all_rows, double* r,
-                         double* scale) = 0;
+  virtual void equations(const FreeTerms& at, const std::array<Mat, kMaxAxes>& G1prev, double inv_h,
+                         const Vec& d, const Vec& v, const Vec& acc, bool jacobian, double bp,
+                         double gp, double kf, bool all_rows, double* r, double* scale) = 0;
   /// x[s + nδ] = −J⁻¹ r with the last iteration matrix.
   virtual void solve(const double* r, double* x) = 0;
 };

@@ -5,8 +5,8 @@
 //        (+ Σ_i θ̈_i Kg1_i for an imposed θ_i + Σ_ij θ̇_iθ̇_j Kg2_ij) (+ Σ_k a_k K_k),
 //   f = −Σ_i θ̈_i g1_i − Σ_ij θ̇_iθ̇_j g2_ij (− θ̈² p11 − θ̈θ̇² p12 − θ̇⁴ p22) + Σ_k a_k Ψᵀf_k
 // (runtime/tensor_simulator.hpp). ModeSpace<N> gives the types of nδ = N modes, fixed-size or
-// (N = Eigen::Dynamic) the runtime's fixed-capacity ones, and maps the rows' squares (row-major)
-// and vectors; assemble_equations<N, Ns> sums the terms for Ns coordinates, in one order for every
+// (N = Eigen::Dynamic) the runtime's fixed-capacity ones, and maps the rows' squares
+// (column-major) and vectors; assemble_equations<N, Ns> sums the terms for Ns coordinates, in one order for every
 // kernel, so that they agree to round-off.
 #pragma once
 
@@ -37,7 +37,7 @@ struct StepLayout {
 struct StepTerms {
   /// The step table's row: M, K (nδ² each), G1_i (s nδ²), H_ij (s² nδ²), g1_i (s nδ), g2_ij (one
   /// per pair i ≤ j, nδ each), the tolerance (nδ), then with stiffening Kg1_i (s nδ²) and Kg2_ij
-  /// (per pair, nδ²); every square row-major.
+  /// (per pair, nδ²); every square column-major.
   const double* row = nullptr;
   const double* loads = nullptr;  ///< Ψᵀ f_k (n_l nδ), then with load_K the K_k (n_l nδ²)
   const double* amp = nullptr;    ///< the loads' amplitudes a_k
@@ -66,11 +66,9 @@ constexpr int pair_index(int i, int j, int s) {
 template <int N>
 struct ModeSpace {
   using V = typename ModeTypes<N>::V;
-  /// The rows' squares are row-major, so the kernels' matrices are too: their sums vectorize.
-  using M = std::conditional_t<N == Eigen::Dynamic,
-                               Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor,
-                                             GMP_MAX_MODES, GMP_MAX_MODES>,
-                               Eigen::Matrix<double, N, N, N == 1 ? Eigen::ColMajor : Eigen::RowMajor>>;
+  /// The rows' squares are column-major (TensorSimulator transposes the database's at open), as
+  /// the kernels' matrices: a matrix-vector product adds whole columns.
+  using M = typename ModeTypes<N>::M;
   int nd;
 
   Eigen::Map<const M> square(const double* p) const {
@@ -85,14 +83,8 @@ struct ModeSpace {
     else
       return Eigen::Map<const V>(p);
   }
-  /// A matrix of the runtime's fixed-capacity (column-major) storage, as nδ × nδ.
-  auto stored(const Mat& G) const {
-    using ColM = typename ModeTypes<N>::M;
-    if constexpr (N == Eigen::Dynamic)
-      return Eigen::Map<const ColM>(G.data(), nd, nd);
-    else
-      return Eigen::Map<const ColM>(G.data());
-  }
+  /// A matrix of the runtime's fixed-capacity storage, as nδ × nδ.
+  auto stored(const Mat& G) const { return square(G.data()); }
   /// A vector of the runtime's fixed-capacity storage, as nδ.
   auto stored(const Vec& v) const {
     if constexpr (N == Eigen::Dynamic)
@@ -126,8 +118,7 @@ void assemble_equations(const ModeSpace<N>& ms, const StepLayout& l, const StepT
     Ke += thdd[i] * Gi + (thd[i] * inv_h) * (Gi - ms.stored(G1prev[i]));
     f -= thdd[i] * ms.vector(b + o.g1 + i * nd);
     for (int j = 0; j < s; ++j) Ke -= (thd[i] * thd[j]) * ms.square(b + o.H + (i * s + j) * nd2);
-    if (l.stiffening && l.acceleration_prestress[i])
-      Ke += thdd[i] * ms.square(b + o.Kg1 + i * nd2);
+    if (l.stiffening && l.acceleration_prestress[i]) Ke += thdd[i] * ms.square(b + o.Kg1 + i * nd2);
     for (int j = i; j < s; ++j) {
       const int pair = pair_index(i, j, s);
       const double w2 = (i == j ? 1.0 : 2.0) * thd[i] * thd[j];

@@ -188,9 +188,10 @@ TEST(OneCore, ItsFixedSizeKernelsStepAsItsGeneralKernel) {
   // stiffness, stress stiffening, the prestress force and the modal prestress: the one core on the
   // kernels chosen at open (fixed-size for nδ ≤ 8: runtime/kernels/) against its general kernels,
   // every output over the stored scenario. Both sum the same terms in the same order, so they
-  // differ by the round-off of fixed-size against dynamic-size products, which Newton's stopping
-  // test carries into the free coordinates' steps (to the θ equations' tolerance, 1e-10 of their
-  // terms).
+  // differ by the round-off of fixed-size against dynamic-size products. With a free coordinate
+  // both take the same 4 corrections a step (a stopping test could tip one way in one kernel and
+  // the other in the other), and the mechanism's dynamics carry the round-off on: measured up to
+  // 7.2e-12 of the peak (arm_servo_host), 1e-10 allowed.
   int fixed_size = 0, general = 0, free = 0;
   for (const auto& entry : std::filesystem::directory_iterator(GMP_DB_DIR)) {
     const std::string path = entry.path().string(), name = entry.path().filename().string();
@@ -200,6 +201,10 @@ TEST(OneCore, ItsFixedSizeKernelsStepAsItsGeneralKernel) {
     gmp::rt::TensorSimulator chosen(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
     gmp::rt::TensorSimulator reference(gmp::rt::load_database(path), GMP_INTERP_LINEAR);
     reference.set_fixed_size(false);
+    if (!chosen.imposed()) {  // the same corrections in both: no stopping test to tip either way
+      EXPECT_EQ(chosen.set_fixed_iterations(4), GMP_OK);
+      EXPECT_EQ(reference.set_fixed_iterations(4), GMP_OK);
+    }
     EXPECT_STREQ(reference.kernel_name(), "general");
     EXPECT_STREQ(chosen.kernel_name(), d.n_modes <= 8 ? "fixed-size" : "general") << name;
     if (d.n_modes > 8) {
