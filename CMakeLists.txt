@@ -43,6 +43,16 @@ if(GMP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The largest mode count with fixed-size step kernels (runtime/kernels/reduced_equations.hpp):
+# each size is one more instantiation of the same templates, minutes of compile time under the
+# sanitizers, so their build and the fuzzers' compile the sizes 1 and 2 only.
+if(GMP_SANITIZE OR GMP_FUZZ)
+  set(GMP_FIXED_KERNEL_MAX_DEFAULT 2)
+else()
+  set(GMP_FIXED_KERNEL_MAX_DEFAULT 8)
+endif()
+set(GMP_FIXED_KERNEL_MAX ${GMP_FIXED_KERNEL_MAX_DEFAULT} CACHE STRING "The largest mode count with fixed-size step kernels")
+add_compile_definitions(GMP_FIXED_KERNEL_MAX=${GMP_FIXED_KERNEL_MAX})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(toml11 3.7 REQUIRED)

@@ -5,6 +5,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET ${GMP_HDF5_SERIAL_PC})
 
 set(GMP_RUNTIME_SOURCES ${GMP_RUNTIME_FILES})
+if(GMP_SANITIZE)
+  # The step kernels' templates without debug information: half their compile time under the
+  # sanitizers (a report there still names the function).
+  set_source_files_properties(kernels/imposed_kernel.cpp kernels/free_kernel.cpp PROPERTIES COMPILE_OPTIONS -g0)
+endif()
 
 # Shared and static libraries from the same objects.
 add_library(gmp_runtime_objects OBJECT ${GMP_RUNTIME_SOURCES})

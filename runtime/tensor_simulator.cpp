@@ -386,10 +386,7 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
   const ModeSpace<Eigen::Dynamic> ms{nd_};
   ModeSpace<Eigen::Dynamic>::M Mr, C, Ke;
   Vec f, tol;
-  with_coordinate_count(s_, [&](auto s) {
-    assemble_equations<Eigen::Dynamic, decltype(s)::value>(ms, layout_, at, st_.inv_h, G1_prev_, Mr,
-                                                           C, Ke, f, tol);
-  });
+  assemble_equations<Eigen::Dynamic, 0>(ms, layout_, at, st_.inv_h, G1_prev_, Mr, C, Ke, f, tol);
   Mr_ = Mr, C_ = C, Ke_ = Ke, f_ = f, tol_ = tol;
   Kr_ = ms.square(buf_.data() + o_K_);
   for (int i = 0; i < s_; ++i) G1_[i] = ms.square(buf_.data() + o_G1_ + i * nd_ * nd_);

@@ -32,7 +32,7 @@
 //
 // A step interpolates the tables at θ into fixed buffers (only the columns it reads) and hands
 // them to its kernel (runtime/kernels/): the imposed step's, or the free equations', over which
-// step_free runs Newton; fixed-size for nδ ≤ 8 or general, chosen at open. All storage is
+// step_free runs Newton; fixed-size for nδ ≤ 8 and s ≤ 2, or general, chosen at open. All storage is
 // allocated at construction; a step never allocates.
 #pragma once
 
@@ -78,7 +78,7 @@ class TensorSimulator final : public Engine {
   gmp_status set_integrator(double h, double rho_inf) override;
   gmp_status set_fixed_iterations(int n) override;
   gmp_status set_force_gradient(int i, double k, double c) override;
-  /// The step's kernels: fixed-size for nδ ≤ 8 (the default) or the general ones
+  /// The step's kernels: fixed-size for nδ ≤ 8 and s ≤ 2 (the default) or the general ones
   /// (runtime/kernels/imposed_kernel.hpp, free_kernel.hpp).
   void set_fixed_size(bool on) override;
   /// The step's kernel's name: "fixed-size" or "general".

@@ -208,7 +208,7 @@ GMP_API gmp_status gmp_set_force_gradient(gmp_runtime* rt, int coordinate, doubl
                                           double damping);
 
 /* on ≠ 0 (the default): the step runs on fixed-size kernels where they apply (one coordinate:
- * nδ ≤ 4 and linear interpolation, over one packed table per grid point; several: nδ ≤ 8); on = 0:
+ * nδ ≤ 4 and linear interpolation, over one packed table per grid point; several: nδ ≤ 8, 2 of them); on = 0:
  * always the general path (dynamic sizes), the reference the kernels are tested against. The same
  * equations, equal to round-off; the state is kept. A set-up call: it may allocate. */
 GMP_API gmp_status gmp_use_fixed_size_kernels(gmp_runtime* rt, int on);

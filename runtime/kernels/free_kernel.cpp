@@ -6,9 +6,8 @@ namespace gmp::rt {
 
 namespace {
 
-constexpr int kLargestFixed = 8;  ///< the largest nδ with a fixed-size kernel
-
-/// nδ = N modes (Eigen::Dynamic: any) and Ns coordinates, both known at compile time.
+/// nδ = N modes (Eigen::Dynamic: any) and Ns coordinates, both known at compile time (the general
+/// kernel: Eigen::Dynamic and 0, both at run time).
 template <int N, int Ns>
 class FixedFreeKernel final : public FreeKernel {
   using V = typename ModeSpace<N>::V;
@@ -26,16 +25,16 @@ class FixedFreeKernel final : public FreeKernel {
 
  public:
   explicit FixedFreeKernel(const FreeLayout& l) : l_(l), ms_{l.step.nd} {
-    const int n = Ns + l.step.nd;
+    const int n = ns() + l.step.nd;
     J_.setZero(n, n);
     if constexpr (N == Eigen::Dynamic) lu_ = Eigen::PartialPivLU<J>(n);
   }
   const char* name() const override { return N == Eigen::Dynamic ? "general" : "fixed-size"; }
 
-  [[gnu::flatten]] void equations(const FreeTerms& at, const std::array<Mat, kMaxAxes>& G1prev,
-                                  double inv_h, const Vec& dv, const Vec& vv, const Vec& accv,
-                                  bool jacobian, double bp, double gp, double kf, bool all_rows,
-                                  double* r, double* scale) override;
+  GMP_KERNEL_FLATTEN void equations(const FreeTerms& at, const std::array<Mat, kMaxAxes>& G1prev,
+                                    double inv_h, const Vec& dv, const Vec& vv, const Vec& accv,
+                                    bool jacobian, double bp, double gp, double kf, bool all_rows,
+                                    double* r, double* scale) override;
 
   /// J's δ block, a θ row's δ part and a θ column's δ part, sized at compile time where N is.
   auto delta_block() {
@@ -46,13 +45,13 @@ class FixedFreeKernel final : public FreeKernel {
   }
   auto theta_row(int k) {
     if constexpr (N == Eigen::Dynamic)
-      return J_.block(k, Ns, 1, ms_.nd);
+      return J_.block(k, ns(), 1, ms_.nd);
     else
       return J_.template block<1, N>(k, Ns);
   }
   auto theta_column(int k) {
     if constexpr (N == Eigen::Dynamic)
-      return J_.block(Ns, k, ms_.nd, 1);
+      return J_.block(ns(), k, ms_.nd, 1);
     else
       return J_.template block<N, 1>(Ns, k);
   }
@@ -60,7 +59,7 @@ class FixedFreeKernel final : public FreeKernel {
   void solve(const double* r, double* x) override {
     lu_.compute(J_);
     if constexpr (N == Eigen::Dynamic) {
-      const int n = Ns + ms_.nd;
+      const int n = ns() + ms_.nd;
       Eigen::Map<VE> out(x, n);
       out = -lu_.solve(Eigen::Map<const VE>(r, n));
     } else {
@@ -71,6 +70,7 @@ class FixedFreeKernel final : public FreeKernel {
 
  private:
   FreeLayout l_;
+  int ns() const { return Ns > 0 ? Ns : l_.step.s; }
   ModeSpace<N> ms_;
   J J_;
   Eigen::PartialPivLU<J> lu_;
@@ -81,7 +81,7 @@ void FixedFreeKernel<N, Ns>::equations(const FreeTerms& at, const std::array<Mat
                                        double inv_h, const Vec& dv, const Vec& vv, const Vec& accv,
                                        bool jacobian, double bp, double gp, double kf,
                                        bool all_rows, double* r_out, double* scale_out) {
-  constexpr int s = Ns, P = Ns * (Ns + 1) / 2;
+  const int s = ns(), P = s * (s + 1) / 2;
   const ModeSpace<N>& ms = ms_;
   const int nd = ms.nd, nd2 = nd * nd, nl = l_.step.n_loads;
   const RowOffsets o(s, nd);
@@ -125,8 +125,8 @@ void FixedFreeKernel<N, Ns>::equations(const FreeTerms& at, const std::array<Mat
 
   // The θ equations (runtime/tensor_simulator_free.cpp), with each product H_ij δ and each
   // quadratic form δᵀ ∂_m H_ij δ formed once.
-  std::array<V, s * s> Hd;
-  double dHdd[s * s * s];  // δᵀ ∂_m H_ij δ at [(m s + i) s + j]
+  std::array<V, kMaxAxes * kMaxAxes> Hd;
+  double dHdd[kMaxAxes * kMaxAxes * kMaxAxes];  // δᵀ ∂_m H_ij δ at [(m s + i) s + j]
   for (int i = 0; i < s; ++i)
     for (int j = 0; j < s; ++j) Hd[i * s + j] = H(b, i, j) * d;
   for (int m = 0; m < s; ++m)
@@ -228,16 +228,20 @@ void FixedFreeKernel<N, Ns>::equations(const FreeTerms& at, const std::array<Mat
   }
 }
 
+/// The kernel of N modes for the layout's coordinate count: fixed-size ones for 1 and 2
+/// coordinates (the mechanisms there are), the general one for 3 (its compile time saved).
 template <int N>
 std::unique_ptr<FreeKernel> with_coordinates(const FreeLayout& l) {
-  return with_coordinate_count(l.step.s, [&](auto s) -> std::unique_ptr<FreeKernel> {
-    return std::make_unique<FixedFreeKernel<N, decltype(s)::value>>(l);
-  });
+  if constexpr (N != Eigen::Dynamic) {
+    if (l.step.s == 1) return std::make_unique<FixedFreeKernel<N, 1>>(l);
+    if (l.step.s == 2) return std::make_unique<FixedFreeKernel<N, 2>>(l);
+  }
+  return std::make_unique<FixedFreeKernel<Eigen::Dynamic, 0>>(l);
 }
 
 template <int N>
 std::unique_ptr<FreeKernel> fixed_or_larger(const FreeLayout& l) {
-  if constexpr (N > kLargestFixed) {
+  if constexpr (N > kLargestFixedKernel) {
     return with_coordinates<Eigen::Dynamic>(l);
   } else {
     if (l.step.nd == N) return with_coordinates<N>(l);

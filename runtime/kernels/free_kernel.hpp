@@ -4,7 +4,7 @@
 // Lagrange's for the kinetic energy of q = ρ(θ) + Ψ(θ) δ: runtime/tensor_simulator_free.cpp gives
 // them). TensorSimulator runs Newton over them; a kernel assembles and solves. Two strategies,
 // chosen once at open by make_free_kernel:
-//   FixedFreeKernel<N, s>  nδ = N ∈ {1, …, 8}, s coordinates: fixed-size Eigen on the stack;
+//   FixedFreeKernel<N, s>  nδ = N ∈ {1, …, 8}, s ∈ {1, 2} coordinates: fixed-size Eigen;
 //   the general kernel      any nδ ≤ GMP_MAX_MODES: the runtime's fixed-capacity matrices.
 // Both sum the same terms in the same order (tests/runtime/test_one_core.cpp compares them).
 // Neither allocates or throws.
@@ -55,7 +55,7 @@ class FreeKernel {
   virtual void solve(const double* r, double* x) = 0;
 };
 
-/// The fixed-size kernel for nδ ≤ 8 when fixed_size, else the general one.
+/// The fixed-size kernel for nδ ≤ 8 and 1 or 2 coordinates when fixed_size, else the general one.
 std::unique_ptr<FreeKernel> make_free_kernel(const FreeLayout& layout, bool fixed_size);
 
 }  // namespace gmp::rt

@@ -8,10 +8,8 @@ namespace gmp::rt {
 
 namespace {
 
-constexpr int kLargestFixed = 8;  ///< the largest nδ with a fixed-size kernel
-
 /// nδ = N modes (Eigen::Dynamic: any) and Ns coordinates, both known at compile time so that the
-/// sums over the coordinates unroll.
+/// sums over the coordinates unroll (the general kernel: Eigen::Dynamic and 0, both at run time).
 template <int N, int Ns>
 class FixedImposedKernel final : public ImposedKernel {
   using V = typename ModeSpace<N>::V;
@@ -26,8 +24,8 @@ class FixedImposedKernel final : public ImposedKernel {
   const char* name() const override { return N == Eigen::Dynamic ? "general" : "fixed-size"; }
 
   // Flattened: Eigen's small fixed-size loops inline into the step instead of being called.
-  [[gnu::flatten]] bool step(const ImposedTerms& at, const AlphaStep& st, int fixed, ModalState& x,
-                             int* iterations) override {
+  GMP_KERNEL_FLATTEN bool step(const ImposedTerms& at, const AlphaStep& st, int fixed,
+                               ModalState& x, int* iterations) override {
     M Mr, C, Ke;
     V f, tol;
     assemble_equations<N, Ns>(ms_, l_, at, st.inv_h, x.G1, Mr, C, Ke, f, tol);
@@ -39,8 +37,9 @@ class FixedImposedKernel final : public ImposedKernel {
     const bool ok = l_.modal ? advance<true>(st, fixed, Mr, C, Ke, f, tol, F, x, iterations)
                              : advance<false>(st, fixed, Mr, C, Ke, f, tol, F, x, iterations);
     if (!ok) return false;
-    const RowOffsets o(Ns, ms_.nd);
-    for (int i = 0; i < Ns; ++i) x.G1[i] = ms_.square(at.row + o.G1 + i * ms_.nd * ms_.nd);
+    const int s = Ns > 0 ? Ns : l_.s;
+    const RowOffsets o(s, ms_.nd);
+    for (int i = 0; i < s; ++i) x.G1[i] = ms_.square(at.row + o.G1 + i * ms_.nd * ms_.nd);
     return true;
   }
 
@@ -123,16 +122,20 @@ class FixedImposedKernel final : public ImposedKernel {
   }
 };
 
+/// The kernel of N modes for the layout's coordinate count: fixed-size ones for 1 and 2
+/// coordinates (the mechanisms there are), the general one for 3 (its compile time saved).
 template <int N>
 std::unique_ptr<ImposedKernel> with_coordinates(const ImposedLayout& l) {
-  return with_coordinate_count(l.s, [&](auto s) -> std::unique_ptr<ImposedKernel> {
-    return std::make_unique<FixedImposedKernel<N, decltype(s)::value>>(l);
-  });
+  if constexpr (N != Eigen::Dynamic) {
+    if (l.s == 1) return std::make_unique<FixedImposedKernel<N, 1>>(l);
+    if (l.s == 2) return std::make_unique<FixedImposedKernel<N, 2>>(l);
+  }
+  return std::make_unique<FixedImposedKernel<Eigen::Dynamic, 0>>(l);
 }
 
 template <int N>
 std::unique_ptr<ImposedKernel> fixed_or_larger(const ImposedLayout& l) {
-  if constexpr (N > kLargestFixed) {
+  if constexpr (N > kLargestFixedKernel) {
     return with_coordinates<Eigen::Dynamic>(l);
   } else {
     if (l.nd == N) return with_coordinates<N>(l);

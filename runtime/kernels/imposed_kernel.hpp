@@ -4,7 +4,7 @@
 // (runtime/tensor_simulator.hpp gives the terms) and takes one generalized-α step of them with the
 // recurrences of common/generalized_alpha.hpp. Two strategies, chosen once at open by
 // make_imposed_kernel:
-//   FixedImposedKernel<N>  nδ = N ∈ {1, …, 8}: fixed-size Eigen on the stack, a closed-form inverse
+//   FixedImposedKernel<N, s>  nδ = N ∈ {1, …, 8}, s ∈ {1, 2}: fixed-size Eigen, a closed-form inverse
 //                          for N ≤ 4 and a fixed-size LU above;
 //   FixedImposedKernel<Eigen::Dynamic>, the general kernel: any nδ ≤ GMP_MAX_MODES, the runtime's
 //                          fixed-capacity matrices and an LU sized at open.
@@ -48,7 +48,7 @@ class ImposedKernel {
                     int* iterations) = 0;
 };
 
-/// The fixed-size kernel for nδ ≤ 8 when fixed_size, else the general one.
+/// The fixed-size kernel for nδ ≤ 8 and 1 or 2 coordinates when fixed_size, else the general one.
 std::unique_ptr<ImposedKernel> make_imposed_kernel(const ImposedLayout& layout, bool fixed_size);
 
 }  // namespace gmp::rt

@@ -19,6 +19,32 @@
 
 namespace gmp::rt {
 
+/// The largest nδ with fixed-size kernels (for 1 and 2 coordinates; 3 take the general ones). Each
+/// size is an instantiation of the same templates, and they cost compile time: the sanitizer and
+/// fuzzing builds compile fewer (CMake's GMP_FIXED_KERNEL_MAX).
+#ifndef GMP_FIXED_KERNEL_MAX
+#define GMP_FIXED_KERNEL_MAX 8
+#endif
+inline constexpr int kLargestFixedKernel = GMP_FIXED_KERNEL_MAX;
+
+/// A kernel's step flattened (Eigen's small fixed-size loops inlined into it instead of called):
+/// for speed, so not under the sanitizers, whose compile time it multiplies.
+#if defined(__SANITIZE_ADDRESS__)
+#define GMP_KERNEL_FLATTEN
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GMP_KERNEL_FLATTEN
+#endif
+#endif
+#ifndef GMP_KERNEL_FLATTEN
+#define GMP_KERNEL_FLATTEN [[gnu::flatten]]
+#endif
+
+/// Whether nδ modes and s coordinates step on a fixed-size kernel (when they are asked for).
+constexpr bool has_fixed_size_kernel(int nd, int s) {
+  return nd >= 1 && nd <= kLargestFixedKernel && s <= 2;
+}
+
 /// Which terms a database's step has, fixed at open.
 struct StepLayout {
   int s = 1;                ///< coordinates
@@ -94,15 +120,15 @@ struct ModeSpace {
   }
 };
 
-/// Mr, C, Ke, f and the tolerance at θ (the equations above), for Ns coordinates; G1prev holds
-/// G1_i at t_n.
+/// Mr, C, Ke, f and the tolerance at θ (the equations above), for Ns coordinates (0: l.s, known at
+/// run time: the general kernel's); G1prev holds G1_i at t_n.
 template <int N, int Ns>
 void assemble_equations(const ModeSpace<N>& ms, const StepLayout& l, const StepTerms& at,
                         double inv_h, const std::array<Mat, kMaxAxes>& G1prev,
                         typename ModeSpace<N>::M& Mr, typename ModeSpace<N>::M& C,
                         typename ModeSpace<N>::M& Ke, typename ModeSpace<N>::V& f,
                         typename ModeSpace<N>::V& tol) {
-  constexpr int s = Ns;
+  const int s = Ns > 0 ? Ns : l.s;
   const int nd = ms.nd, nd2 = nd * nd;
   const RowOffsets o(s, nd);
   const double* b = at.row;
@@ -135,20 +161,6 @@ void assemble_equations(const ModeSpace<N>& ms, const StepLayout& l, const StepT
   if (l.load_K)  // the loads' prestress: Σ_k a_k K_k
     for (int k = 0; k < l.n_loads; ++k)
       Ke += at.amp[k] * ms.square(at.loads + l.n_loads * nd + k * nd2);
-}
-
-/// f(std::integral_constant<int, Ns>{}) for s = Ns ∈ {1, 2, 3}: the coordinate count's dispatch.
-template <class F>
-decltype(auto) with_coordinate_count(int s, F&& f) {
-  static_assert(kMaxAxes == 3, "a case per coordinate count");
-  switch (s) {
-    case 1:
-      return f(std::integral_constant<int, 1>{});
-    case 2:
-      return f(std::integral_constant<int, 2>{});
-    default:
-      return f(std::integral_constant<int, 3>{});
-  }
 }
 
 }  // namespace gmp::rt

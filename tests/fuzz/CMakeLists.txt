@@ -9,6 +9,9 @@ add_executable(fuzz_input fuzz_input.cpp ${PROJECT_SOURCE_DIR}/common/toml_reade
                ${PROJECT_SOURCE_DIR}/common/beam_model.cpp ${gmp_fuzz_model_sources})
 list(TRANSFORM GMP_RUNTIME_FILES PREPEND ${PROJECT_SOURCE_DIR}/runtime/ OUTPUT_VARIABLE gmp_fuzz_runtime_sources)
 add_executable(fuzz_database fuzz_database.cpp ${gmp_fuzz_runtime_sources})
+# The step kernels' templates without debug information (the loader is what is fuzzed).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/runtime/kernels/imposed_kernel.cpp
+                            ${PROJECT_SOURCE_DIR}/runtime/kernels/free_kernel.cpp PROPERTIES COMPILE_OPTIONS -g0)
 foreach(t fuzz_input fuzz_database)
   target_compile_options(${t} PRIVATE ${fuzz_flags})
   target_link_options(${t} PRIVATE ${fuzz_flags})

@@ -206,8 +206,9 @@ TEST(OneCore, ItsFixedSizeKernelsStepAsItsGeneralKernel) {
       EXPECT_EQ(reference.set_fixed_iterations(4), GMP_OK);
     }
     EXPECT_STREQ(reference.kernel_name(), "general");
-    EXPECT_STREQ(chosen.kernel_name(), d.n_modes <= 8 ? "fixed-size" : "general") << name;
-    if (d.n_modes > 8) {
+    const bool fixed = gmp::rt::has_fixed_size_kernel(d.n_modes, d.n_coordinates);
+    EXPECT_STREQ(chosen.kernel_name(), fixed ? "fixed-size" : "general") << name;
+    if (!fixed) {
       ++general;
       continue;
     }
