@@ -172,6 +172,12 @@ TensorSimulator::TensorSimulator(Database db, gmp_interpolation interpolation)
   name_outputs_and_inputs();
   // 5. Work space, and the step's kernels.
   size_work_space();
+  lay_out_kernels();
+}
+
+/// Step 5 of the constructor: which terms the kernels read, and the kernels (fixed-size where
+/// they apply).
+void TensorSimulator::lay_out_kernels() {
   layout_.s = s_, layout_.nd = nd_, layout_.n_loads = n_loads_;
   layout_.load_K = !db_.load_K.empty();
   layout_.force = prestress_force_;

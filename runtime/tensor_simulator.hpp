@@ -101,6 +101,7 @@ class TensorSimulator final : public Engine {
   void lay_out_grid();
   void name_outputs_and_inputs();
   void size_work_space();
+  void lay_out_kernels();
   Database db_;
   int s_ = 0, nd_ = 0, pairs_ = 0, n_loads_ = 0;
   bool stiffening_ = false;           ///< Kg1, Kg2 are not all zero

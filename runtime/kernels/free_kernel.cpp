@@ -69,6 +69,11 @@ class FixedFreeKernel final : public FreeKernel {
   }
 
  private:
+  /// The δ equations' columns of each θ_k in the iteration matrix: their θ̈_k and θ̇_k terms
+  /// (Hd: each H_ij δ).
+  void theta_columns(const FreeTerms& at, const std::array<Mat, kMaxAxes>& G1prev, double inv_h,
+                     const Eigen::Map<const V>& d, const Eigen::Map<const V>& v, const V* Hd,
+                     double bp, double gp);
   FreeLayout l_;
   int ns() const { return Ns > 0 ? Ns : l_.step.s; }
   ModeSpace<N> ms_;
@@ -213,16 +218,29 @@ void FixedFreeKernel<N, Ns>::equations(const FreeTerms& at, const std::array<Mat
     J_(k, k) += kf * at.kq[k] + gp * at.cq[k];
     theta_row(k) = row.transpose();
   }
-  if (!jacobian) return;
-  // The δ equations' columns of θ_k: their θ̈_k and θ̇_k terms.
+  if (jacobian) theta_columns(at, G1prev, inv_h, d, v, Hd.data(), bp, gp);
+}
+
+template <int N, int Ns>
+void FixedFreeKernel<N, Ns>::theta_columns(const FreeTerms& at,
+                                           const std::array<Mat, kMaxAxes>& G1prev, double inv_h,
+                                           const Eigen::Map<const V>& d,
+                                           const Eigen::Map<const V>& v, const V* Hd, double bp,
+                                           double gp) {
+  const ModeSpace<N>& ms = ms_;
+  const int s = ns(), nd = ms.nd, nd2 = nd * nd;
+  const RowOffsets o(s, nd);
+  const double* b = at.step.row;
+  const double* thd = at.step.thd;
   for (int k = 0; k < s; ++k) {
-    V col = bp * (VC(b + o.g1 + k * nd) + G1(k) * d) +
-            gp * ((2.0 * G1(k)) * v + ((G1(k) - ms.stored(G1prev[k])) * inv_h) * d);
+    const auto G1 = ms.square(b + o.G1 + k * nd2);
+    V col = bp * (ms.vector(b + o.g1 + k * nd) + G1 * d) +
+            gp * ((2.0 * G1) * v + ((G1 - ms.stored(G1prev[k])) * inv_h) * d);
     for (int j = 0; j < s; ++j) {
       col -= gp * thd[j] * (Hd[k * s + j] + Hd[j * s + k]);
-      col += gp * (2 * thd[j]) * VC(b + o.g2 + pair_index(k, j, s) * nd);
+      col += gp * (2 * thd[j]) * ms.vector(b + o.g2 + pair_index(k, j, s) * nd);
       if (l_.step.stiffening)
-        col += gp * (2 * thd[j]) * (SQ(b + o.Kg2 + pair_index(k, j, s) * nd2) * d);
+        col += gp * (2 * thd[j]) * (ms.square(b + o.Kg2 + pair_index(k, j, s) * nd2) * d);
     }
     theta_column(k) = col;
   }
