@@ -246,31 +246,11 @@ void FixedFreeKernel<N, Ns>::theta_columns(const FreeTerms& at,
   }
 }
 
-/// The kernel of N modes for the layout's coordinate count: fixed-size ones for 1 and 2
-/// coordinates (the mechanisms there are), the general one for 3 (its compile time saved).
-template <int N>
-std::unique_ptr<FreeKernel> with_coordinates(const FreeLayout& l) {
-  if constexpr (N != Eigen::Dynamic) {
-    if (l.step.s == 1) return std::make_unique<FixedFreeKernel<N, 1>>(l);
-    if (l.step.s == 2) return std::make_unique<FixedFreeKernel<N, 2>>(l);
-  }
-  return std::make_unique<FixedFreeKernel<Eigen::Dynamic, 0>>(l);
-}
-
-template <int N>
-std::unique_ptr<FreeKernel> fixed_or_larger(const FreeLayout& l) {
-  if constexpr (N > kLargestFixedKernel) {
-    return with_coordinates<Eigen::Dynamic>(l);
-  } else {
-    if (l.step.nd == N) return with_coordinates<N>(l);
-    return fixed_or_larger<N + 1>(l);
-  }
-}
-
 }  // namespace
 
 std::unique_ptr<FreeKernel> make_free_kernel(const FreeLayout& layout, bool fixed_size) {
-  return fixed_size ? fixed_or_larger<1>(layout) : with_coordinates<Eigen::Dynamic>(layout);
+  return choose_kernel<FreeKernel, FixedFreeKernel>(layout, layout.step.nd, layout.step.s,
+                                                    fixed_size);
 }
 
 }  // namespace gmp::rt

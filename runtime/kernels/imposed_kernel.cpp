@@ -122,31 +122,10 @@ class FixedImposedKernel final : public ImposedKernel {
   }
 };
 
-/// The kernel of N modes for the layout's coordinate count: fixed-size ones for 1 and 2
-/// coordinates (the mechanisms there are), the general one for 3 (its compile time saved).
-template <int N>
-std::unique_ptr<ImposedKernel> with_coordinates(const ImposedLayout& l) {
-  if constexpr (N != Eigen::Dynamic) {
-    if (l.s == 1) return std::make_unique<FixedImposedKernel<N, 1>>(l);
-    if (l.s == 2) return std::make_unique<FixedImposedKernel<N, 2>>(l);
-  }
-  return std::make_unique<FixedImposedKernel<Eigen::Dynamic, 0>>(l);
-}
-
-template <int N>
-std::unique_ptr<ImposedKernel> fixed_or_larger(const ImposedLayout& l) {
-  if constexpr (N > kLargestFixedKernel) {
-    return with_coordinates<Eigen::Dynamic>(l);
-  } else {
-    if (l.nd == N) return with_coordinates<N>(l);
-    return fixed_or_larger<N + 1>(l);
-  }
-}
-
 }  // namespace
 
 std::unique_ptr<ImposedKernel> make_imposed_kernel(const ImposedLayout& layout, bool fixed_size) {
-  return fixed_size ? fixed_or_larger<1>(layout) : with_coordinates<Eigen::Dynamic>(layout);
+  return choose_kernel<ImposedKernel, FixedImposedKernel>(layout, layout.nd, layout.s, fixed_size);
 }
 
 }  // namespace gmp::rt

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <type_traits>
 
 #include "common/tensor_grid.hpp"
@@ -43,6 +44,22 @@ inline constexpr int kLargestFixedKernel = GMP_FIXED_KERNEL_MAX;
 /// Whether nδ modes and s coordinates step on a fixed-size kernel (when they are asked for).
 constexpr bool has_fixed_size_kernel(int nd, int s) {
   return nd >= 1 && nd <= kLargestFixedKernel && s <= 2;
+}
+
+/// The kernel Kernel<N, s> for nδ = nd and s coordinates (Base its interface, made from l): the
+/// fixed-size one where has_fixed_size_kernel says so and fixed_size asks for it, else the general
+/// one, Kernel<Eigen::Dynamic, 0>. The one rule both kinds of kernel are chosen by.
+template <class Base, template <int, int> class Kernel, class Layout, int N = 1>
+std::unique_ptr<Base> choose_kernel(const Layout& l, int nd, int s, bool fixed_size) {
+  if constexpr (N <= kLargestFixedKernel) {
+    if (fixed_size && nd == N && has_fixed_size_kernel(nd, s)) {
+      if (s == 1) return std::make_unique<Kernel<N, 1>>(l);
+      return std::make_unique<Kernel<N, 2>>(l);
+    }
+    return choose_kernel<Base, Kernel, Layout, N + 1>(l, nd, s, fixed_size);
+  } else {
+    return std::make_unique<Kernel<Eigen::Dynamic, 0>>(l);
+  }
 }
 
 /// Which terms a database's step has, fixed at open.
