@@ -226,8 +226,14 @@ TEST(OneCore, ItsFixedSizeKernelsStepAsItsGeneralKernel) {
       "  %d databases on fixed-size kernels compared (%d with a free coordinate), %d on the "
       "general one alone\n",
       fixed_size, free, general);
-  EXPECT_GE(fixed_size, 60);
-  EXPECT_GE(free, 10);
+  // The sanitizer and fuzzing builds compile the fixed-size kernels of 1 and 2 modes only
+  // (GMP_FIXED_KERNEL_MAX), and no free test database has so few modes.
+  if (gmp::rt::kLargestFixedKernel >= 8) {
+    EXPECT_GE(fixed_size, 60);
+    EXPECT_GE(free, 10);
+  } else {
+    EXPECT_GE(fixed_size, 20);
+  }
 }
 
 }  // namespace
