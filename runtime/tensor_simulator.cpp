@@ -279,9 +279,9 @@ void TensorSimulator::size_work_space() {
   load_buf_.assign(std::max(load_width_, 1), 0.0);
   out_buf_.assign(output_width_, 0.0);
   slice_buf_.assign(std::max(load_buf_.size(), out_buf_.size()), 0.0);
-  for (Mat* m : {&Mr_, &Kr_, &C_, &Ke_, &S_}) m->setZero(nd_, nd_);
+  for (Mat* m : {&Mr_, &Kr_}) m->setZero(nd_, nd_);
   for (int i = 0; i < kMaxAxes; ++i) G1_[i].setZero(nd_, nd_), G1_prev_[i].setZero(nd_, nd_);
-  for (Vec* v : {&f_, &tol_, &r_, &x_, &d_, &v_, &acc_, &a_}) v->setZero(nd_);
+  for (Vec* v : {&f_, &d_, &v_, &acc_, &a_}) v->setZero(nd_);
   lu_ = Eigen::PartialPivLU<Mat>(nd_);
   if (modal_) k34_.assign(k34_table_.size(), 0.0);
   if (theta_equations_) {
@@ -393,7 +393,7 @@ void TensorSimulator::evaluate(const TensorCell& cell, const double* w, const do
   ModeSpace<Eigen::Dynamic>::M Mr, C, Ke;
   Vec f, tol;
   assemble_equations<Eigen::Dynamic, 0>(ms, layout_, at, st_.inv_h, G1_prev_, Mr, C, Ke, f, tol);
-  Mr_ = Mr, C_ = C, Ke_ = Ke, f_ = f, tol_ = tol;
+  Mr_ = Mr, f_ = f;  // what the reset and the energy read (C, Ke and the tolerance: the kernels')
   Kr_ = ms.square(buf_.data() + o_K_);
   for (int i = 0; i < s_; ++i) G1_[i] = ms.square(buf_.data() + o_G1_ + i * nd_ * nd_);
 }

@@ -172,9 +172,9 @@ class TensorSimulator final : public Engine {
   std::vector<double> amp_, amp_saved_;
   // Work space.
   std::vector<double> buf_, load_buf_, out_buf_, psi_buf_, slice_buf_;
-  Mat Mr_, Kr_, C_, Ke_, S_;
+  Mat Mr_, Kr_;  // at the θ evaluate() saw: the reset's and the energy's
   std::array<Mat, kMaxAxes> G1_, G1_prev_;
-  Vec f_, tol_, r_, x_;
+  Vec f_;
   Eigen::PartialPivLU<Mat> lu_;
   char message_[512] = "";
 
